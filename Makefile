@@ -1,0 +1,45 @@
+# shakerdeck: the two commands a newcomer needs are `make demo` and `make test`.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.shakerdeck-installed
+PIP    := $(BIN)/python -m pip
+LAMMPS_PIN := lammps[mpi]==2025.7.22.*
+SOURCES := pyproject.toml setup.py $(wildcard custom_pair/*.cpp custom_pair/*.h)
+PYTEST_ARGS ?=
+
+.PHONY: demo test bench dev sysdeps lint clean
+
+# venv + editable install; the install step compiles the plugin (custom_pair/) against the lammps wheel
+$(STAMP): $(SOURCES)
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "setuptools>=68" wheel "$(LAMMPS_PIN)"
+	$(PIP) install -q --no-build-isolation -e ".[dev]"
+	touch $@
+
+dev: $(STAMP)
+
+# system packages the tests need: LIGGGHTS (Debian), SLURM + munge (started by the tests themselves)
+sysdeps:
+	@command -v liggghts >/dev/null 2>&1 && command -v slurmctld >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  $$SUDO apt-get update -qq && \
+	  $$SUDO apt-get install -y -qq --no-install-recommends liggghts slurmctld slurmd slurm-client munge >/dev/null; }
+
+demo: $(STAMP)
+	$(BIN)/shakerdeck demo
+
+test: sysdeps $(STAMP)
+	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
+
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+lint: $(STAMP)
+	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+
+clean:
+	rm -rf build dist *.egg-info shakerdeck/plugins/*.so shakerdeck/plugins/*.json

@@ -1,0 +1,1 @@
+"""Directory of the compiled LAMMPS plugin (``*plugin.so``)."""

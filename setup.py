@@ -8,7 +8,6 @@ the runtime dependency), and linked with an RPATH to ``site-packages/lammps``.
 from __future__ import annotations
 
 import importlib.metadata as md
-import json
 import importlib.util
 import os
 import shutil
@@ -67,8 +66,6 @@ class BuildPlugin(build_ext):
         ]
         self.announce(" ".join(cmd), level=2)
         subprocess.run(cmd, check=True)
-        meta = {"lammps_version": lammps_version_string(), "compiler": " ".join(cmd[:1])}
-        out.with_suffix(".json").write_text(json.dumps(meta, indent=1) + "\n")
 
 
 class BuildPyWithResources(build_py):

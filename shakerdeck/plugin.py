@@ -6,8 +6,8 @@ and puts the result on ``LAMMPS_PLUGIN_PATH``, so ``pair_style gran/hertz/viscoe
 
 from __future__ import annotations
 
-import json
 import os
+import re
 from pathlib import Path
 
 from shakerdeck.errors import UserError
@@ -37,11 +37,11 @@ def plugin_path() -> Path:
 def plugin_info() -> dict[str, str]:
     """Path, style name and the LAMMPS version the plugin was compiled against."""
     path = plugin_path()
-    meta_file = path.with_suffix(".json")
-    meta = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
+    match = re.search(rb"shakerdeck-plugin:style=([^;]*);lammps=([^;]*);", path.read_bytes())
+    if match is None:
+        raise UserError(f"{path} is not a shakerdeck plugin build; rebuild it with `make dev`")
     return {
         "path": str(path),
-        "style": STYLE,
-        "lammps_version": meta.get("lammps_version", "unknown"),
-        "compiler": meta.get("compiler", "unknown"),
+        "style": match.group(1).decode(),
+        "lammps_version": match.group(2).decode(),
     }

@@ -1,0 +1,55 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   shakerdeck: the contact law of Salueña & Pöschel (1999), eqs. (1)-(4),
+   as inline functions shared by every code path. cgs units.
+
+   Normal (eq. 1):  F_N = Y/(1-nu^2) sqrt(R_eff) (2/3 xi^{3/2} + B sqrt(xi) dxi/dt)
+   R_eff (eq. 2):   R_i R_j / (R_i + R_j)
+   Shear (eq. 3):   |F_S| = min(gamma_s m_eff |v_rel|, mu |F_N|), opposing v_rel
+   v_rel (eq. 4):   tangential velocity of the contact point, both spins included
+------------------------------------------------------------------------- */
+
+#ifndef SHAKERDECK_HERTZ_VISCOELASTIC_KERNEL_H
+#define SHAKERDECK_HERTZ_VISCOELASTIC_KERNEL_H
+
+#include <cmath>
+
+namespace HertzViscoelastic {
+
+// eq. (2)
+inline double effective_radius(double ri, double rj)
+{
+  return ri * rj / (ri + rj);
+}
+
+// m_eff of eq. (3); a particle with infinite mass (a driven wall particle) gives the other one's mass
+inline double effective_mass(double mi, double mj, bool i_infinite, bool j_infinite)
+{
+  if (i_infinite && !j_infinite) return mj;
+  if (j_infinite && !i_infinite) return mi;
+  return mi * mj / (mi + mj);
+}
+
+// eq. (1): normal force (positive = repulsive) from compression xi > 0 and its rate xidot
+inline double normal_force(double y_reduced, double sqrt_reff, double xi, double xidot, double b)
+{
+  const double sqrt_xi = std::sqrt(xi);
+  return y_reduced * sqrt_reff * sqrt_xi * (2.0 / 3.0 * xi + b * xidot);
+}
+
+// elastic energy whose derivative is the elastic part of eq. (1): 4/15 Y* sqrt(R_eff) xi^{5/2}
+inline double elastic_energy(double y_reduced, double sqrt_reff, double xi)
+{
+  return 4.0 / 15.0 * y_reduced * sqrt_reff * xi * xi * std::sqrt(xi);
+}
+
+// eq. (3): magnitude of the Haff-Werner shear force for a sliding speed vt >= 0
+inline double shear_force(double gamma_s, double meff, double vt, double mu, double fn)
+{
+  const double viscous = gamma_s * meff * vt;
+  const double coulomb = mu * std::fabs(fn);
+  return viscous < coulomb ? viscous : coulomb;
+}
+
+}    // namespace HertzViscoelastic
+
+#endif

@@ -1,0 +1,425 @@
+/* ----------------------------------------------------------------------
+   shakerdeck: pair style gran/hertz/viscoelastic (see the header)
+
+   pair_style gran/hertz/viscoelastic [limit_damping] [wall GROUP-ID] [wall_mass infinite|own]
+   pair_coeff I J Y nu B gamma_s mu
+------------------------------------------------------------------------- */
+
+#include "pair_gran_hertz_viscoelastic.h"
+
+#include "hertz_viscoelastic_kernel.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+/* ---------------------------------------------------------------------- */
+
+PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
+    Pair(lmp), limit_damping(0), wall_mass_infinite(1), wall_groupbit(0), youngs(nullptr),
+    poisson(nullptr), bdamp(nullptr), gamma_s(nullptr), mu(nullptr), y_reduced(nullptr),
+    maxrad(nullptr)
+{
+  single_enable = 0;
+  restartinfo = 1;
+  finitecutflag = 1;
+  no_virial_fdotr_compute = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairGranHertzViscoelastic::~PairGranHertzViscoelastic()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(youngs);
+    memory->destroy(poisson);
+    memory->destroy(bdamp);
+    memory->destroy(gamma_s);
+    memory->destroy(mu);
+    memory->destroy(y_reduced);
+    delete[] maxrad;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    const double radi = radius[i];
+    const int itype = type[i];
+    const bool iwall = (mask[i] & wallbit) != 0;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+
+      const double delx = xtmp - x[j][0];
+      const double dely = ytmp - x[j][1];
+      const double delz = ztmp - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+      if (rsq >= radsum * radsum) continue;
+
+      const int jtype = type[j];
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+
+      // unit normal n pointing from i to j
+      const double nx = -delx * rinv;
+      const double ny = -dely * rinv;
+      const double nz = -delz * rinv;
+
+      // compression and its rate: dxi/dt = (v_i - v_j) . n
+      const double xi = radsum - r;
+      const double vr1 = v[i][0] - v[j][0];
+      const double vr2 = v[i][1] - v[j][1];
+      const double vr3 = v[i][2] - v[j][2];
+      const double vnn = vr1 * nx + vr2 * ny + vr3 * nz;
+
+      // eq. (1)
+      const double reff = HertzViscoelastic::effective_radius(radi, radj);
+      const double sqrt_reff = std::sqrt(reff);
+      double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], sqrt_reff, xi, vnn,
+                                                  bdamp[itype][jtype]);
+      if (limit_damping && fn < 0.0) fn = 0.0;
+
+      // eq. (4): velocity of the contact point of i relative to that of j,
+      // v_i - v_j + (R_i w_i + R_j w_j) x n, and its tangential part
+      const double wx = radi * omega[i][0] + radj * omega[j][0];
+      const double wy = radi * omega[i][1] + radj * omega[j][1];
+      const double wz = radi * omega[i][2] + radj * omega[j][2];
+      const double vc1 = vr1 + (wy * nz - wz * ny);
+      const double vc2 = vr2 + (wz * nx - wx * nz);
+      const double vc3 = vr3 + (wx * ny - wy * nx);
+      const double vcn = vc1 * nx + vc2 * ny + vc3 * nz;
+      const double vt1 = vc1 - vcn * nx;
+      const double vt2 = vc2 - vcn * ny;
+      const double vt3 = vc3 - vcn * nz;
+      const double vt = std::sqrt(vt1 * vt1 + vt2 * vt2 + vt3 * vt3);
+
+      // eq. (3): shear force on i, opposing the sliding velocity
+      double ft1 = 0.0, ft2 = 0.0, ft3 = 0.0;
+      if (vt > 0.0) {
+        const double meff = HertzViscoelastic::effective_mass(rmass[i], rmass[j], iwall,
+                                                              (mask[j] & wallbit) != 0);
+        const double fs =
+            HertzViscoelastic::shear_force(gamma_s[itype][jtype], meff, vt, mu[itype][jtype], fn);
+        const double scale = -fs / vt;
+        ft1 = scale * vt1;
+        ft2 = scale * vt2;
+        ft3 = scale * vt3;
+      }
+
+      // total force on i: normal part along -n (repulsion), plus shear
+      const double fx = -fn * nx + ft1;
+      const double fy = -fn * ny + ft2;
+      const double fz = -fn * nz + ft3;
+
+      // torque from the contact point: R n x F_shear, the same for i and j (F_j = -F_i, r_cj = -R_j n)
+      const double tx = ny * ft3 - nz * ft2;
+      const double ty = nz * ft1 - nx * ft3;
+      const double tz = nx * ft2 - ny * ft1;
+
+      f[i][0] += fx;
+      f[i][1] += fy;
+      f[i][2] += fz;
+      torque[i][0] += radi * tx;
+      torque[i][1] += radi * ty;
+      torque[i][2] += radi * tz;
+
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+        torque[j][0] += radj * tx;
+        torque[j][1] += radj * ty;
+        torque[j][2] += radj * tz;
+      }
+
+      if (evflag) {
+        const double evdwl =
+            eflag ? HertzViscoelastic::elastic_energy(y_reduced[itype][jtype], sqrt_reff, xi) : 0.0;
+        ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  for (int i = 1; i < n; i++)
+    for (int j = i; j < n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(youngs, n, n, "pair:youngs");
+  memory->create(poisson, n, n, "pair:poisson");
+  memory->create(bdamp, n, n, "pair:bdamp");
+  memory->create(gamma_s, n, n, "pair:gamma_s");
+  memory->create(mu, n, n, "pair:mu");
+  memory->create(y_reduced, n, n, "pair:y_reduced");
+  maxrad = new double[n];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::settings(int narg, char **arg)
+{
+  limit_damping = 0;
+  wall_mass_infinite = 1;
+  wall_group.clear();
+
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "limit_damping") == 0) {
+      limit_damping = 1;
+      iarg++;
+    } else if (strcmp(arg[iarg], "wall") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gran/hertz/viscoelastic wall", error);
+      wall_group = arg[iarg + 1];
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "wall_mass") == 0) {
+      if (iarg + 2 > narg)
+        utils::missing_cmd_args(FLERR, "pair_style gran/hertz/viscoelastic wall_mass", error);
+      if (strcmp(arg[iarg + 1], "infinite") == 0)
+        wall_mass_infinite = 1;
+      else if (strcmp(arg[iarg + 1], "own") == 0)
+        wall_mass_infinite = 0;
+      else
+        error->all(FLERR, "Pair gran/hertz/viscoelastic: wall_mass must be 'infinite' or 'own', not '{}'",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR,
+                 "Pair gran/hertz/viscoelastic: unknown keyword '{}' (expected limit_damping, wall "
+                 "GROUP-ID, wall_mass infinite|own)",
+                 arg[iarg]);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::coeff(int narg, char **arg)
+{
+  if (narg != 7)
+    error->all(FLERR, "Pair gran/hertz/viscoelastic: pair_coeff needs I J Y nu B gamma_s mu (got {} args)",
+               narg);
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  const double y = utils::numeric(FLERR, arg[2], false, lmp);
+  const double nu = utils::numeric(FLERR, arg[3], false, lmp);
+  const double b = utils::numeric(FLERR, arg[4], false, lmp);
+  const double gs = utils::numeric(FLERR, arg[5], false, lmp);
+  const double m = utils::numeric(FLERR, arg[6], false, lmp);
+
+  if (y <= 0.0) error->all(FLERR, "Pair gran/hertz/viscoelastic: Young modulus Y must be > 0, got {}", y);
+  if (nu <= -1.0 || nu >= 0.5)
+    error->all(FLERR, "Pair gran/hertz/viscoelastic: Poisson ratio nu must be in (-1, 0.5), got {}", nu);
+  if (b < 0.0) error->all(FLERR, "Pair gran/hertz/viscoelastic: damping constant B must be >= 0, got {}", b);
+  if (gs < 0.0)
+    error->all(FLERR, "Pair gran/hertz/viscoelastic: shear damping gamma_s must be >= 0, got {}", gs);
+  if (m < 0.0) error->all(FLERR, "Pair gran/hertz/viscoelastic: friction mu must be >= 0, got {}", m);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      youngs[i][j] = y;
+      poisson[i][j] = nu;
+      bdamp[i][j] = b;
+      gamma_s[i][j] = gs;
+      mu[i][j] = m;
+      y_reduced[i][j] = y / (1.0 - nu * nu);
+      setflag[i][j] = 1;
+      count++;
+    }
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients" + utils::errorurl(21));
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::init_style()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR,
+               "Pair gran/hertz/viscoelastic requires per-atom radius, rmass, omega and torque: use "
+               "atom_style sphere");
+  if (comm->ghost_velocity == 0)
+    error->all(FLERR, "Pair gran/hertz/viscoelastic requires ghost atoms to store velocity: add "
+                      "'comm_modify vel yes'");
+
+  wall_groupbit = 0;
+  if (!wall_group.empty()) {
+    const int igroup = group->find(wall_group);
+    if (igroup < 0)
+      error->all(FLERR, "Pair gran/hertz/viscoelastic: wall group '{}' does not exist", wall_group);
+    wall_groupbit = group->bitmask[igroup];
+  }
+
+  neighbor->add_request(this, NeighConst::REQ_SIZE);
+
+  // largest radius of each type, for the force cutoff (radius sum) of each type pair
+  const int ntypes = atom->ntypes;
+  auto *onerad = new double[ntypes + 1];
+  for (int i = 0; i <= ntypes; i++) onerad[i] = 0.0;
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  for (int i = 0; i < atom->nlocal; i++) onerad[type[i]] = MAX(onerad[type[i]], radius[i]);
+  MPI_Allreduce(onerad + 1, maxrad + 1, ntypes, MPI_DOUBLE, MPI_MAX, world);
+  delete[] onerad;
+
+  // types without atoms yet get the largest radius of all
+  double biggest = 0.0;
+  for (int i = 1; i <= ntypes; i++) biggest = MAX(biggest, maxrad[i]);
+  for (int i = 1; i <= ntypes; i++)
+    if (maxrad[i] == 0.0) maxrad[i] = biggest;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranHertzViscoelastic::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0)
+    error->all(FLERR, "Pair gran/hertz/viscoelastic: no pair_coeff for types {} {} (coefficients are "
+               "not mixed)", i, j);
+
+  youngs[j][i] = youngs[i][j];
+  poisson[j][i] = poisson[i][j];
+  bdamp[j][i] = bdamp[i][j];
+  gamma_s[j][i] = gamma_s[i][j];
+  mu[j][i] = mu[i][j];
+  y_reduced[j][i] = y_reduced[i][j];
+
+  return maxrad[i] + maxrad[j];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++) {
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&youngs[i][j], sizeof(double), 1, fp);
+        fwrite(&poisson[i][j], sizeof(double), 1, fp);
+        fwrite(&bdamp[i][j], sizeof(double), 1, fp);
+        fwrite(&gamma_s[i][j], sizeof(double), 1, fp);
+        fwrite(&mu[i][j], sizeof(double), 1, fp);
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++) {
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        double buf[5];
+        if (me == 0) utils::sfread(FLERR, buf, sizeof(double), 5, fp, nullptr, error);
+        MPI_Bcast(buf, 5, MPI_DOUBLE, 0, world);
+        youngs[i][j] = buf[0];
+        poisson[i][j] = buf[1];
+        bdamp[i][j] = buf[2];
+        gamma_s[i][j] = buf[3];
+        mu[i][j] = buf[4];
+        y_reduced[i][j] = buf[0] / (1.0 - buf[1] * buf[1]);
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::write_restart_settings(FILE *fp)
+{
+  fwrite(&limit_damping, sizeof(int), 1, fp);
+  fwrite(&wall_mass_infinite, sizeof(int), 1, fp);
+  const int n = static_cast<int>(wall_group.size());
+  fwrite(&n, sizeof(int), 1, fp);
+  if (n > 0) fwrite(wall_group.data(), sizeof(char), n, fp);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::read_restart_settings(FILE *fp)
+{
+  int n = 0;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &limit_damping, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &wall_mass_infinite, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &n, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&limit_damping, 1, MPI_INT, 0, world);
+  MPI_Bcast(&wall_mass_infinite, 1, MPI_INT, 0, world);
+  MPI_Bcast(&n, 1, MPI_INT, 0, world);
+  std::string name(n, '\0');
+  if (n > 0) {
+    if (comm->me == 0) utils::sfread(FLERR, name.data(), sizeof(char), n, fp, nullptr, error);
+    MPI_Bcast(name.data(), n, MPI_CHAR, 0, world);
+  }
+  wall_group = name;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranHertzViscoelastic::memory_usage()
+{
+  const double n = atom->ntypes + 1;
+  return 8.0 * n * n * sizeof(double) + n * sizeof(double);
+}

@@ -1,0 +1,37 @@
+/* ----------------------------------------------------------------------
+   shakerdeck: plugin registration of pair style gran/hertz/viscoelastic
+------------------------------------------------------------------------- */
+
+#include "lammpsplugin.h"
+
+#include "pair_gran_hertz_viscoelastic.h"
+
+#ifndef LAMMPS_VERSION
+#define LAMMPS_VERSION "22 Jul 2025"
+#endif
+
+using namespace LAMMPS_NS;
+
+// read back by `shakerdeck plugin` from the file itself (no need to load it)
+extern "C" __attribute__((used)) const char shakerdeck_plugin_build_info[] =
+    "shakerdeck-plugin:style=gran/hertz/viscoelastic;lammps=" LAMMPS_VERSION ";";
+
+static Pair *gran_hertz_viscoelastic_creator(LAMMPS *lmp)
+{
+  return new PairGranHertzViscoelastic(lmp);
+}
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  lammpsplugin_t plugin;
+  auto register_plugin = (lammpsplugin_regfunc) regfunc;
+
+  plugin.version = LAMMPS_VERSION;
+  plugin.style = "pair";
+  plugin.name = "gran/hertz/viscoelastic";
+  plugin.info = "shakerdeck: viscoelastic Hertz + Haff-Werner shear (Saluena & Poschel 1999, eqs. 1-4)";
+  plugin.author = "shakerdeck developers";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &gran_hertz_viscoelastic_creator;
+  plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+}

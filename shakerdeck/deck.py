@@ -22,7 +22,7 @@ import numpy as np
 
 from shakerdeck import __version__, geometry, restitution
 from shakerdeck.derived import derived as compute_derived
-from shakerdeck.derived import grain_mass, pair_effective
+from shakerdeck.derived import pair_effective
 from shakerdeck.errors import UserError
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec import Spec
@@ -40,6 +40,12 @@ def template_name(engine: str, model: str) -> str:
     if engine == "liggghts":
         return "liggghts.in.j2"
     return f"lammps_{model}.in.j2"
+
+
+def template_files(engine: str, model: str) -> list[str]:
+    """The template and the templates it extends (all of them enter the template hash)."""
+    name = template_name(engine, model)
+    return [name, "lammps_exact.in.j2"] if name == "lammps_stock.in.j2" else [name]
 
 
 def _environment() -> jinja2.Environment:
@@ -100,37 +106,29 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     dev_max = 0.0
     eps_all: list[float] = []
     eps_exact_all: list[float] = []
-    members = [(c["type"], c, False) for c in classes]
-    for a_idx, (ti, ci, _) in enumerate(members):
-        partners = [*members[a_idx:], (wall_type, None, True)]
-        for tj, cj, is_wall in partners:
-            rj_rep = spec.system.radius_min * 0.5 + spec.system.radius_max * 0.5 if is_wall else cj["r_rep"]
-            r_rep, m_rep = pair_effective(spec, ci["r_rep"], rj_rep, wall=True) if is_wall and \
-                spec.material.wall_mass == "infinite" else pair_effective(spec, ci["r_rep"], rj_rep)
-            if is_wall and spec.material.wall_mass == "infinite":
-                m_rep = grain_mass(spec, ci["r_rep"])
+    r_wall_rep = 0.5 * (spec.system.radius_min + spec.system.radius_max)
+    grid = 5  # radii sampled per class to measure the deviation
+    for a_idx, ci in enumerate(classes):
+        partners = [(cj, False) for cj in classes[a_idx:]] + [(None, True)]
+        for cj, is_wall in partners:
+            tj = wall_type if is_wall else cj["type"]
+            rj_rep = r_wall_rep if is_wall else cj["r_rep"]
+            r_rep, m_rep = pair_effective(spec, ci["r_rep"], rj_rep, wall=is_wall)
             eta0 = m.gamma_n / m_rep
             delta = (15.0 * m_rep * v0**2 / (16.0 * e_star * math.sqrt(r_rep))) ** 0.4
             a_ref = math.sqrt(r_rep * delta)
-            # deviation of eps(v0) over the actual radii inside the classes
-            ri = np.linspace(ci["r_lo"], ci["r_hi"], 5)
-            rj = (np.linspace(spec.system.radius_min, spec.system.radius_max, 5) if is_wall
-                  else np.linspace(cj["r_lo"], cj["r_hi"], 5))
+            ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
+            rj = (np.linspace(spec.system.radius_min, spec.system.radius_max, grid) if is_wall
+                  else np.linspace(cj["r_lo"], cj["r_hi"], grid))
             RI, RJ = np.meshgrid(ri, rj)
-            r_eff = RI * RJ / (RI + RJ)
-            mi = np.vectorize(lambda r: grain_mass(spec, r))(RI)
-            if is_wall and spec.material.wall_mass == "infinite":
-                m_eff = mi
-            else:
-                mj = np.vectorize(lambda r: grain_mass(spec, r))(RJ)
-                m_eff = mi * mj / (mi + mj)
+            r_eff, m_eff = pair_effective(spec, RI, RJ, wall=is_wall)
             eps_exact = restitution.epsilon_pade(d["B"], v0, r_eff, m_eff, m.y_reduced)
             eps_stock = restitution.epsilon_pade(d["B"] * m_eff / m_rep, v0, r_eff, m_eff, m.y_reduced)
             dev = float(np.max(np.abs(eps_stock - eps_exact)))
             dev_max = max(dev_max, dev)
             eps_all += list(np.ravel(eps_stock))
             eps_exact_all += list(np.ravel(eps_exact))
-            pairs.append({"i": min(ti, tj), "j": max(ti, tj), "kn": kn, "eta_n0": eta0,
+            pairs.append({"i": min(ci["type"], tj), "j": max(ci["type"], tj), "kn": kn, "eta_n0": eta0,
                           "x_gamma_t": m.gamma_s / (eta0 * a_ref), "gamma_t": m.gamma_s / a_ref,
                           "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
     return {
@@ -152,6 +150,32 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             ],
         },
     }
+
+
+def _class_ids(conf: geometry.Configuration, stock: dict[str, Any]) -> dict[int, list[int]]:
+    """Atom ids (1-based) of the grains in each radius class."""
+    out: dict[int, list[int]] = {}
+    r = conf.radius
+    grains = np.flatnonzero(~conf.is_wall)
+    classes = stock["classes"]
+    for k, c in enumerate(classes):
+        upper = r[grains] < c["r_hi"] if k < len(classes) - 1 else np.ones(grains.size, bool)
+        sel = grains[(r[grains] >= c["r_lo"]) & upper] if k > 0 else grains[upper]
+        out[c["type"]] = [int(i) + 1 for i in sel]
+    return out
+
+
+def _liggghts_matrices(stock: dict[str, Any]) -> dict[str, str]:
+    """Row-major per-type-pair matrices for LIGGGHTS ``property/global ... peratomtypepair``."""
+    n = stock["n_types"]
+    mats = {name: np.zeros((n, n)) for name in ("kn", "kt", "gamman", "gammat", "mu")}
+    mats["kn"][:] = stock["pairs"][0]["kn"]  # the wall-wall entry is never used (excluded)
+    for p in stock["pairs"]:
+        for a, b in ((p["i"] - 1, p["j"] - 1), (p["j"] - 1, p["i"] - 1)):
+            mats["gamman"][a, b] = p["eta_n0"]
+            mats["gammat"][a, b] = p["gamma_t"]
+            mats["mu"][a, b] = p["mu"]
+    return {k: " ".join(f"{v:.10g}" for v in m.ravel()) for k, m in mats.items()}
 
 
 def _versions(engine: str, model: str) -> dict[str, str]:
@@ -187,7 +211,6 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     """Rendered deck text and the template's sha256."""
     name = template_name(engine, model)
     env = _environment()
-    source_path = templates_dir() / name
     template = env.get_template(name)
     plugin_path = ""
     if engine == "lammps" and model == "exact":
@@ -213,9 +236,14 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
         "dump_file": DUMP_FILE,
         "dump_columns": DUMP_COLUMNS,
         "stock": stock,
+        "class_ids": _class_ids(conf, stock) if stock is not None else {},
+        "matrices": _liggghts_matrices(stock) if stock is not None else {},
     }
     text = template.render(**ctx)
-    digest = hashlib.sha256(source_path.read_bytes()).hexdigest()
+    hasher = hashlib.sha256()
+    for used in template_files(engine, model):
+        hasher.update((templates_dir() / used).read_bytes())
+    digest = hasher.hexdigest()
     return text, f"sha256:{digest}"
 
 
@@ -240,6 +268,9 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         raise UserError(f"--model must be one of {', '.join(MODELS)} (got {model!r})")
     if engine == "liggghts" and model == "exact":
         model = "stock"  # LIGGGHTS has no run-time plugins: its deck is always an approximation
+    if engine == "liggghts" and spec.system.mass_model != "sphere":
+        raise UserError(f"{spec.source}: [system] mass_model = \"{spec.system.mass_model}\" is not available "
+                        "for LIGGGHTS decks (sphere masses only); use --engine lammps or mass_model = sphere")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 1):
         raise UserError(f"--seed must be a positive integer (got {seed!r})")
     seed = spec.run.seed if seed is None else seed
@@ -299,6 +330,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         wall_density = spec.system.density * (WALL_DENSITY_FACTOR if stock is not None else 1.0)
         geometry.write_data(conf, tmp / DATA_NAME, box=box, density=spec.system.density,
                             wall_density=wall_density,
+                            n_types=stock["n_types"] if engine == "liggghts" and stock else 2,
                             title=f"shakerdeck {__version__} initial configuration, seed {seed}")
         (tmp / deck_name).write_text(text)
         (tmp / "dumps").mkdir()

@@ -157,17 +157,19 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
 
 
 def write_data(conf: Configuration, path, *, box: dict[str, float], density: float,
-               wall_density: float | None = None, title: str = "shakerdeck initial configuration") -> None:
+               wall_density: float | None = None, n_types: int = 2,
+               title: str = "shakerdeck initial configuration") -> None:
     """Write a LAMMPS data file, ``atom_style sphere`` (``id type diameter density x y z``), 2D (z = 0).
 
-    Type 1: grains, type 2: wall particles. Densities in g/cm³ (the deck sets the masses again).
+    Type 1: grains, type 2: wall particles; ``n_types`` > 2 declares more (unused) types for decks that
+    split the grains into radius classes. Densities in g/cm³ (the deck sets the masses again).
     """
     wd = density if wall_density is None else wall_density
     lines = [
         f"# {title}",
         "",
         f"{conf.n} atoms",
-        "2 atom types",
+        f"{n_types} atom types",
         "",
         f"{box['xlo']:.10g} {box['xhi']:.10g} xlo xhi",
         f"{box['ylo']:.10g} {box['yhi']:.10g} ylo yhi",

@@ -13,7 +13,7 @@ one; unknown sections or keys are errors.
     ``y_reduced`` Y/(1-ν²) (dyn/cm², 1e8), ``gamma_n`` γ_n = B·Y/(1-ν²) (dyn·s/cm², 1e4) *or* ``B`` (s) — not
     both —, ``gamma_s`` (1/s, 1e3), ``mu`` (–, 0.5), ``limit_damping`` (bool, false: eq. (1) literal, the
     normal force may turn attractive at the end of a contact), ``wall_mass`` ("infinite": m_eff of a
-    grain-wall contact is the grain's mass, or "own"), ``radius_classes`` (–, 4: number of radius classes on
+    grain-wall contact is the grain's mass, or "own"), ``radius_classes`` (–, 8: number of radius classes on
     which the stock LAMMPS and LIGGGHTS approximations set per-type-pair coefficients).
 ``[drive]``
     ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.
@@ -89,7 +89,7 @@ class MaterialSpec:
         "", "clamp the total normal force at >= 0 (false: eq. 1 literal)"))
     wall_mass: str = field(default="infinite", metadata=_meta(
         "", "m_eff of grain-wall contacts: infinite (grain mass) or own", choices=("infinite", "own")))
-    radius_classes: int = field(default=4, metadata=_meta(
+    radius_classes: int = field(default=8, metadata=_meta(
         "", "radius classes of the stock/LIGGGHTS per-type-pair approximation", _at_least_one))
 
 

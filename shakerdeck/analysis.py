@@ -1,0 +1,265 @@
+"""Top level of ``shakerdeck analyze``: a run directory, foreign dump files, or a sweep of run directories.
+
+Outputs (``OUTDIR``, by default ``RUNDIR/analysis``): ``fields.nc`` (xarray/NetCDF, dims (y, x): ``ux, uy``
+cm/s, ``ux_sem, uy_sem``, ``count``, ``packing``), ``pattern.json`` (rolls, wall flow, surface, pattern class),
+``fig2.png`` and ``sections.png``; for a sweep ``sweep.csv``, ``transitions.json`` and ``fig3.png``.
+``pattern.json`` is written last: it marks a complete analysis.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+from collections.abc import Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+
+from shakerdeck.dump import extra_columns, open_reader, scan_dump
+from shakerdeck.errors import UserError
+from shakerdeck.fields import CycleAccumulator, CycleAverage, Drive
+from shakerdeck.patterns import find_pattern
+
+
+def _version() -> str:
+    try:
+        from shakerdeck import __version__
+
+        return str(__version__)
+    except ImportError:  # pragma: no cover
+        return "unknown"
+
+
+def _write_json(path: Path, obj: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, default=str) + "\n")
+    os.replace(tmp, path)
+
+
+def analyze_dumps(
+    paths: Sequence[str | Path],
+    frequency: float,
+    amplitude: float,
+    width: float,
+    timestep: float,
+    grain_types: Sequence[int],
+    outdir: str | Path,
+    shake_start_step: int = 0,
+    *,
+    cell: float | None = None,
+    x_origin: float = 0.0,
+    y_origin: float = 0.0,
+    progress: bool = True,
+    provenance: dict | None = None,
+    title: str = "",
+) -> dict:
+    """Analyse dump file(s) of one run (read in the given order as one trajectory).
+
+    Parameters
+    ----------
+    frequency, amplitude, timestep : float
+        Drive frequency (Hz), amplitude (cm), MD timestep (s); frame time = (step − shake_start_step) × timestep.
+    width : float
+        Inner container width, cm; the container spans ``x_origin ≤ x ≤ x_origin + width`` at drive phase 0.
+    grain_types : sequence of int
+        Atom types of the grains.
+    outdir : path
+        Where the outputs go (created).
+    cell : float, optional
+        Cell size, cm (default: mean grain diameter).
+    x_origin, y_origin : float
+        Container frame origin: the left inner wall at drive phase 0 and the floor (cm; shakerdeck's geometry
+        puts both at 0).
+
+    Returns
+    -------
+    dict
+        ``fields``, ``pattern``, ``fig2``, ``sections`` (paths), ``result`` (the pattern dict), ``dataset``.
+    """
+    from shakerdeck import plots
+
+    if not paths:
+        raise UserError("no dump file given; pass RUNDIR or DUMP files")
+    drive = Drive(float(frequency), float(amplitude), float(timestep), int(shake_start_step))
+    infos = [scan_dump(p) for p in paths]
+    acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell)
+    for info in infos:
+        reader = open_reader(info, extra_columns(info), timestep=drive.timestep)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                CycleAverage(reader, info, acc).run(
+                    stop=info.n_frames, verbose=progress,
+                    progressbar_kwargs={"desc": f"analyse {info.path.name}", "unit": "frame"},
+                )
+        finally:
+            reader.close()
+    attrs = {
+        "source_files": [str(i.path) for i in infos],
+        "truncated_files": [str(i.path) for i in infos if i.truncated],
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "shakerdeck_version": _version(),
+    }
+    attrs.update(provenance or {})
+    ds = acc.dataset(attrs)
+    result = find_pattern(ds)
+    result["source"] = {
+        "files": attrs["source_files"],
+        "n_frames": ds.attrs["n_frames"],
+        "cycles_averaged": ds.attrs["cycles_averaged"],
+        "cell_cm": ds.attrs["cell_cm"],
+        **{k: v for k, v in (provenance or {}).items() if k in ("rundir", "gamma_n", "run_state")},
+    }
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    out = {
+        "fields": outdir / "fields.nc",
+        "pattern": outdir / "pattern.json",
+        "fig2": outdir / "fig2.png",
+        "sections": outdir / "sections.png",
+    }
+    if out["pattern"].exists():
+        out["pattern"].unlink()  # the old result must not look like the new one if this fails half-way
+    tmp_nc = outdir / "fields.nc.tmp"
+    ds.to_netcdf(tmp_nc, engine="netcdf4")
+    os.replace(tmp_nc, out["fields"])
+    plots.fig2(ds, result, out["fig2"], title=title)
+    plots.sections(ds, result, out["sections"], title=title)
+    _write_json(out["pattern"], result)
+    return {**out, "result": result, "dataset": ds}
+
+
+def read_manifest(rundir: str | Path) -> dict:
+    """The run's ``manifest.json`` (UserError if missing or unreadable)."""
+    path = Path(rundir) / "manifest.json"
+    if not path.is_file():
+        raise UserError(f"{rundir}: no manifest.json; give a run directory made by `shakerdeck generate`, "
+                        "or dump files with --frequency --amplitude --width --timestep")
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise UserError(f"{path}: unreadable manifest ({exc}); regenerate the run directory") from exc
+
+
+def run_state(rundir: str | Path) -> str:
+    """``state`` of the run's ``status.json`` (``unknown`` if absent or unreadable)."""
+    try:
+        return str(json.loads((Path(rundir) / "status.json").read_text()).get("state", "unknown"))
+    except (OSError, json.JSONDecodeError, AttributeError):
+        return "unknown"
+
+
+def _gamma_n(manifest: dict) -> float | None:
+    value = (manifest.get("physics") or {}).get("gamma_n")
+    if value is None:
+        value = ((manifest.get("spec") or {}).get("material") or {}).get("gamma_n")
+    return float(value) if value is not None else None
+
+
+def _run_parameters(rundir: Path, manifest: dict) -> dict:
+    def need(*keys):
+        node = manifest
+        for k in keys:
+            if not isinstance(node, dict) or k not in node:
+                raise UserError(f"{rundir}/manifest.json lacks {'.'.join(keys)}; regenerate the run directory")
+            node = node[k]
+        return node
+
+    width = ((manifest.get("spec") or {}).get("system") or {}).get("width")
+    if width is None:
+        box = need("box")
+        width = float(box["xhi"]) - float(box["xlo"])
+    return {
+        "frequency": float(need("drive", "frequency")),
+        "amplitude": float(need("drive", "amplitude")),
+        "timestep": float(need("timestep")),
+        "shake_start_step": int(need("phases", "shake_start_step")),
+        "grain_types": [int(t) for t in need("types", "grain")],
+        "width": float(width),
+        "dump": rundir / need("dump", "file"),
+    }
+
+
+def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progress: bool = True) -> dict:
+    """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``."""
+    rundir = Path(rundir)
+    manifest = read_manifest(rundir)
+    p = _run_parameters(rundir, manifest)
+    if not p["dump"].is_file():
+        raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
+    state = run_state(rundir)
+    if state != "done":
+        warnings.warn(f"{rundir}: run state is '{state}', not 'done'; analysing the frames written so far",
+                      stacklevel=2)
+    gamma_n = _gamma_n(manifest)
+    provenance = {
+        "rundir": str(rundir.resolve()),
+        "run_state": state,
+        "gamma_n": gamma_n if gamma_n is not None else "unknown",
+        "manifest": {k: manifest.get(k) for k in ("shakerdeck_version", "created", "seed", "engine", "model",
+                                                   "versions", "template_hash", "physics", "phases", "drive")},
+    }
+    title = f"{rundir.name}  γ_n = {gamma_n:g}" if gamma_n is not None else rundir.name
+    return analyze_dumps(
+        [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
+        outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
+        progress=progress, provenance=provenance, title=title,
+    )
+
+
+def _fresh(rundir: Path, outdir: Path, dump: Path) -> bool:
+    pattern = outdir / "pattern.json"
+    fields = outdir / "fields.nc"
+    if not (pattern.is_file() and fields.is_file() and dump.is_file()):
+        return False
+    newest_input = max(dump.stat().st_mtime, (rundir / "manifest.json").stat().st_mtime)
+    return pattern.stat().st_mtime >= newest_input and fields.stat().st_mtime >= newest_input
+
+
+def sweep_members(path: str | Path) -> list[Path]:
+    """The run directories (holding ``manifest.json``) directly inside ``path``, sorted by name."""
+    path = Path(path)
+    return sorted(d for d in path.iterdir() if d.is_dir() and (d / "manifest.json").is_file())
+
+
+def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True) -> dict:
+    """Analyse every run directory of a sweep (reusing up-to-date analyses) and write the sweep outputs."""
+    import xarray as xr
+
+    from shakerdeck.sweep_analysis import write_sweep
+
+    if not dirs:
+        raise UserError("the sweep holds no run directory (folders with manifest.json)")
+    records = []
+    datasets = []
+    for d in dirs:
+        d = Path(d)
+        manifest = read_manifest(d)
+        p = _run_parameters(d, manifest)
+        rec = {"rundir": str(d), "gamma_n": _gamma_n(manifest), "state": run_state(d)}
+        if rec["gamma_n"] is None:
+            raise UserError(f"{d}/manifest.json has no physics.gamma_n; a sweep is ordered by gamma_n")
+        adir = d / "analysis"
+        if _fresh(d, adir, p["dump"]):
+            rec["pattern"] = json.loads((adir / "pattern.json").read_text())
+            with xr.open_dataset(adir / "fields.nc") as ds:
+                ds.load()
+        elif p["dump"].is_file():
+            try:
+                res = analyze_rundir(d, progress=progress)
+            except UserError as exc:
+                warnings.warn(f"{d}: left out of the sweep: {exc}", stacklevel=2)
+                records.append(rec)
+                continue
+            rec["pattern"] = res["result"]
+            ds = res["dataset"]
+        else:
+            warnings.warn(f"{d}: left out of the sweep: no dump file", stacklevel=2)
+            records.append(rec)
+            continue
+        rec["attrs"] = dict(ds.attrs)
+        records.append(rec)
+        datasets.append(ds)
+    paths = write_sweep(records, datasets, Path(outdir))
+    return {**paths, "records": records}

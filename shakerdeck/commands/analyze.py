@@ -1,0 +1,115 @@
+"""``shakerdeck analyze RUNDIR | SWEEPDIR | RUNDIR... | DUMP...``: cycle-averaged fields, rolls, Figs. 2 and 3."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+from shakerdeck.errors import UserError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "analyze",
+        help="cycle-averaged velocity field, convection rolls and pictures of a run, a sweep or dump files",
+        description="RUNDIR (has manifest.json): analyse its dump into RUNDIR/analysis (fields.nc, pattern.json, "
+        "fig2.png, sections.png). SWEEPDIR (subfolders with manifest.json) or several RUNDIRs: analyse each "
+        "and write sweep.csv, transitions.json, fig3.png. DUMP files (LAMMPS/LIGGGHTS `dump custom` with id type "
+        "x y z): give the drive with --frequency --amplitude --width --timestep.",
+    )
+    p.add_argument("paths", nargs="+", metavar="PATH", help="run folder, sweep folder, run folders or dump files")
+    p.add_argument("-o", "--outdir", help="output folder (default RUNDIR/analysis, SWEEPDIR/analysis, or "
+                   "'analysis' next to the first dump)")
+    p.add_argument("--frequency", type=float, help="dump files: drive frequency f (Hz)")
+    p.add_argument("--amplitude", type=float, help="dump files: drive amplitude A (cm)")
+    p.add_argument("--width", type=float, help="dump files: inner container width L (cm)")
+    p.add_argument("--timestep", type=float, help="dump files: MD timestep (s); frame time = timestep × step")
+    p.add_argument("--grain-types", default="1", help="dump files: atom types of the grains, comma-separated "
+                   "(default 1)")
+    p.add_argument("--shake-start-step", type=int, default=0, help="dump files: step at which the drive phase "
+                   "is 0 (default 0)")
+    p.add_argument("--x-origin", type=float, default=0.0, help="dump files: x of the left inner wall at rest (cm)")
+    p.add_argument("--y-origin", type=float, default=0.0, help="dump files: y of the floor (cm)")
+    p.add_argument("--cell", type=float, help="dump files: cell size (cm; default mean grain diameter)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _grain_types(text: str) -> list[int]:
+    try:
+        types = [int(t) for t in text.replace(" ", "").split(",") if t]
+    except ValueError as exc:
+        raise UserError(f"--grain-types must be integers separated by commas (got {text!r}), e.g. 1,3") from exc
+    if not types:
+        raise UserError("--grain-types is empty; give e.g. --grain-types 1")
+    return types
+
+
+def _show(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"shakerdeck: warning: {message}", file=sys.stderr)
+
+
+def run(args: argparse.Namespace) -> int:
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", UserWarning)
+        warnings.showwarning = _show
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from shakerdeck.analysis import analyze_dumps, analyze_rundir, analyze_sweep, sweep_members
+
+    paths = [Path(p) for p in args.paths]
+    progress = not args.no_progress
+    for p in paths:
+        if not p.exists():
+            raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
+    dirs = [p for p in paths if p.is_dir()]
+    if dirs and len(dirs) != len(paths):
+        raise UserError("mix of folders and files; give either run/sweep folders or dump files")
+    if dirs:
+        if len(dirs) == 1 and (dirs[0] / "manifest.json").is_file():
+            out = analyze_rundir(dirs[0], args.outdir, progress=progress)
+            _report(out)
+            return 0
+        if len(dirs) == 1:
+            members = sweep_members(dirs[0])
+            if not members:
+                raise UserError(f"{dirs[0]}: neither a run folder (manifest.json) nor a sweep folder "
+                                "(subfolders with manifest.json)")
+            outdir = Path(args.outdir) if args.outdir else dirs[0] / "analysis"
+        else:
+            missing = [str(d) for d in dirs if not (d / "manifest.json").is_file()]
+            if missing:
+                raise UserError(f"{missing[0]}: no manifest.json; several folders must all be run folders")
+            if not args.outdir:
+                raise UserError("several run folders: say where the sweep analysis goes with -o OUTDIR")
+            members, outdir = dirs, Path(args.outdir)
+        res = analyze_sweep(members, outdir, progress=progress)
+        print(f"sweep.csv:        {res['csv']}")
+        print(f"transitions.json: {res['transitions']}")
+        print(f"fig3.png:         {res['fig3']}")
+        return 0
+    missing = [f"--{n.replace('_', '-')}" for n in ("frequency", "amplitude", "width", "timestep")
+               if getattr(args, n) is None]
+    if missing:
+        raise UserError(f"dump files need the drive: pass {' '.join(missing)} (or give a run folder)")
+    outdir = Path(args.outdir) if args.outdir else paths[0].parent / "analysis"
+    out = analyze_dumps(
+        paths, args.frequency, args.amplitude, args.width, args.timestep, _grain_types(args.grain_types),
+        outdir, args.shake_start_step, cell=args.cell, x_origin=args.x_origin, y_origin=args.y_origin,
+        progress=progress,
+    )
+    _report(out)
+    return 0
+
+
+def _report(out: dict) -> None:
+    res = out["result"]
+    walls = res["wall_flow"]
+    print(f"pattern: {res['pattern']} ({res['n_bulk_rolls']} bulk, {res['n_surface_rolls']} surface rolls; "
+          f"wall flow left {walls['left']}, right {walls['right']}; surface at y = {res['surface_height']})")
+    for key in ("fields", "pattern", "fig2", "sections"):
+        print(f"{out[key].name + ':':14s}{out[key]}")

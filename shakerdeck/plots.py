@@ -1,0 +1,148 @@
+"""Pictures of the analysis: ``fig2.png`` (the field, like the paper's Fig. 2), ``sections.png`` and the sweep
+map ``fig3.png`` (like the paper's Fig. 3). Lengths cm, velocities cm/s, displacements cm per cycle."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+SECTION_UX_X = 30.0  # cm, the paper's section for horizontal displacements
+SECTION_UY_X = 10.0  # cm, the paper's section for vertical displacements
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def section(ds, var: str, x_at: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(y, values)`` of ``var`` in the column holding ``x_at`` (cm, container frame)."""
+    x = ds["x"].values
+    h = float(ds.attrs.get("cell_cm", x[1] - x[0] if len(x) > 1 else 1.0))
+    col = int(np.clip(np.floor((x_at - (x[0] - 0.5 * h)) / h), 0, len(x) - 1))
+    return ds["y"].values, ds[var].values[:, col]
+
+
+def _ylim(ds, pattern: dict | None) -> float:
+    surf = (pattern or {}).get("surface_height")
+    y = ds["y"].values
+    top = float(y[-1]) if len(y) else 1.0
+    if surf is not None and math.isfinite(surf):
+        return min(top + 0.5, 1.25 * surf + 4.0)
+    return top
+
+
+def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
+    """Arrows of the cycle-averaged field over the container, with the bed's outline (half-bulk packing)."""
+    plt = _pyplot()
+    x = ds["x"].values
+    y = ds["y"].values
+    ux = ds["ux"].values.copy()
+    uy = ds["uy"].values.copy()
+    count = ds["count"].values
+    weak = count < 5
+    ux[weak] = np.nan
+    uy[weak] = np.nan
+    h = float(ds.attrs.get("cell_cm", 1.0))
+    width = float(ds.attrs.get("width_cm", len(x) * h))
+    x0 = float(ds.attrs.get("x_origin_cm", 0.0))
+    ytop = _ylim(ds, pattern)
+    fig, ax = plt.subplots(figsize=(8, 8 * max(0.3, min(1.5, ytop / width))))
+    speed = np.hypot(ux, uy)
+    ref = float(np.nanpercentile(speed, 95)) if np.isfinite(speed).any() else 1.0
+    ref = ref if ref > 0 else 1.0
+    X, Y = np.meshgrid(x, y)
+    q = ax.quiver(X, Y, ux, uy, angles="xy", scale_units="xy", scale=ref / (1.2 * h), width=0.0025)
+    ax.quiverkey(q, 0.85, 1.02, ref, f"{ref:.3g} cm/s", labelpos="E", coordinates="axes")
+    packing = ds["packing"].values
+    bulk = (pattern or {}).get("bulk_packing") or 0.0
+    if bulk > 0 and packing.shape[0] > 1 and packing.shape[1] > 1:
+        ax.contour(X, Y, packing, levels=[0.5 * bulk], colors="0.4", linewidths=1.0)
+    ax.plot([x0, x0, x0 + width, x0 + width], [ytop, 0, 0, ytop], color="k", lw=1.5)
+    for roll in (pattern or {}).get("rolls", []):
+        cx, cy = roll["centre"]
+        ax.plot(cx, cy, marker="o", color="tab:red" if roll["kind"] == "surface" else "tab:blue", ms=6)
+        ax.annotate(f'{roll["sense"]}', (cx, cy), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.set_xlim(x0 - 2, x0 + width + 2)
+    ax.set_ylim(float(ds["y"].values[0]) - 0.5 * h - 1, ytop)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cm, container frame)")
+    ax.set_ylabel("y (cm)")
+    label = (pattern or {}).get("pattern", "")
+    ax.set_title(f"{title}  pattern: {label}".strip(), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
+    """Horizontal velocity vs depth at x = 30 and vertical velocity vs depth at x = 10."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(8, 5), sharey=True)
+    ytop = _ylim(ds, pattern)
+    for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "u_x"), (axes[1], "uy", SECTION_UY_X, "u_y")):
+        y, v = section(ds, var, xs)
+        _, e = section(ds, var + "_sem", xs)
+        ax.axvline(0, color="0.6", lw=0.8)
+        ax.errorbar(v, y, xerr=e, fmt="o-", ms=3, lw=1, capsize=0)
+        ax.set_xlabel(f"{lab} at x = {xs:g} cm (cm/s)")
+        surf = (pattern or {}).get("surface_height")
+        if surf is not None:
+            ax.axhline(surf, color="tab:brown", ls="--", lw=0.8, label="surface")
+            ax.legend(loc="lower right", fontsize=8)
+    axes[0].set_ylabel("y (cm)")
+    axes[0].set_ylim(0, ytop)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequence[float | None] = ()) -> Path:
+    """Grey-scale maps over the sweep: horizontal displacement per cycle at x = 30 (left) and vertical at x = 10
+    (right) versus height, γ_n decreasing on a log axis; white = positive (right, up), black = negative."""
+    plt = _pyplot()
+    order = np.argsort(gammas)[::-1]
+    g = np.asarray(gammas, dtype=float)[order]
+    sets = [datasets[i] for i in order]
+    ymax = max(float(ds["y"].values[-1]) for ds in sets)
+    h = min(float(ds.attrs.get("cell_cm", 1.0)) for ds in sets)
+    yedges = np.arange(0.0, ymax + h, h)
+    yc = 0.5 * (yedges[1:] + yedges[:-1])
+    if len(g) > 1:
+        lg = np.log(g)
+        mids = 0.5 * (lg[1:] + lg[:-1])
+        gedges = np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
+    else:
+        gedges = np.array([g[0] * 1.2, g[0] / 1.2])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True)
+    for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "horizontal"), (axes[1], "uy", SECTION_UY_X, "vertical")):
+        grid = np.full((len(yc), len(g)), np.nan)
+        for j, ds in enumerate(sets):
+            y, v = section(ds, var, xs)
+            period = float(ds.attrs.get("period_s", 1.0))
+            grid[:, j] = np.interp(yc, y, v * period, left=np.nan, right=np.nan)
+        vmax = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
+        mesh = ax.pcolormesh(gedges, yedges, grid, cmap="gray", vmin=-vmax, vmax=vmax, shading="flat")
+        ax.set_xscale("log")
+        ax.set_xlim(gedges[0], gedges[-1])  # decreasing γ_n to the right
+        ax.set_xlabel("γ_n (decreasing)")
+        ax.set_title(f"{lab} displacement per cycle at x = {xs:g} cm", fontsize=10)
+        fig.colorbar(mesh, ax=ax, label="cm per cycle")
+        if len(surfaces):
+            s = np.asarray([np.nan if v is None else v for v in surfaces], dtype=float)[order]
+            ax.plot(g, s, "c.--", lw=0.8, label="surface")
+    axes[0].set_ylabel("y (cm)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,174 @@
+"""SLURM job arrays against a real single-node SLURM (started once for this module by tools/slurm/)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+from batch_helpers import REPO, assert_one_line_error, cli, standin_runner, standin_sweep
+
+from shakerdeck.batch import default_runner, load_jobs, read_run_status, submit, sweep_status
+
+pytestmark = pytest.mark.slurm
+SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")
+
+
+@pytest.fixture(scope="module")
+def slurm() -> Iterator[None]:
+    """A running single-node SLURM; stopped afterwards (by pid) if this fixture started it."""
+    env = {**os.environ, "SLURM_LOCAL_DIR": SLURM_DIR}
+    r = subprocess.run([str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True,
+                       timeout=300, check=False)
+    assert r.returncode == 0, r.stderr + r.stdout
+    started_here = "already running" not in r.stdout
+    yield
+    if started_here:
+        subprocess.run([str(REPO / "tools/slurm/stop-slurm.sh")], env=env, timeout=120, check=False)
+
+
+def wait_for(pred: Callable[[], bool], timeout: float, what: str) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if pred():
+            return
+        time.sleep(0.25)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def states(sweep) -> list[str]:
+    return [s.state for s in sweep_status(sweep)]
+
+
+def settled(sweep) -> bool:
+    return not any(s.active for s in sweep_status(sweep))
+
+
+def scontrol(job: str) -> dict[str, str]:
+    out = subprocess.run(["scontrol", "show", "job", "-o", job], capture_output=True, text=True,
+                         check=True).stdout.splitlines()[0]
+    return dict(kv.split("=", 1) for kv in out.split() if "=" in kv)
+
+
+def run_state(sweep, p) -> str | None:
+    return (read_run_status(sweep.rundir(p)) or {}).get("state")
+
+
+def starts(sweep, p) -> list[str]:
+    f = sweep.rundir(p) / "starts.log"
+    return f.read_text().splitlines() if f.exists() else []
+
+
+def test_array_of_three_points_completes(slurm, tmp_path):
+    sweep = standin_sweep(tmp_path / "s", 3, seconds=0.5)
+    sub = submit(sweep, scheduler="slurm", runner=standin_runner(tmp_path), then_analyze=True)
+    assert sub.job_id and [p.id for p in sub.points] == ["p0000", "p0001", "p0002"]
+    dep = scontrol(sub.analyze_job_id)["Dependency"]
+    assert dep.startswith(f"afterok:{sub.job_id}_*"), dep
+    wait_for(lambda: states(sweep) == ["done"] * 3, 90, "3 points done")
+    for p in sweep.points:  # each point ran once, inside its own array task of this job
+        (line,) = starts(sweep, p)
+        assert line.split()[-1] != ""
+    jobs = {starts(sweep, p)[0].split()[-1] for p in sweep.points}
+    assert len(jobs) == 3
+    r = cli("status", str(sweep.path))
+    assert r.returncode == 0, r.stderr
+    summary = "3 points: 3 done, 0 running, 0 pending, 0 failed, 0 cancelled"
+    assert r.stdout.strip().splitlines()[-1] == summary
+    assert [ln.split()[1] for ln in r.stdout.strip().splitlines()[:3]] == ["done"] * 3
+    # submitting again submits nothing
+    assert submit(sweep, scheduler="slurm", runner=standin_runner(tmp_path)).points == []
+    assert len(load_jobs(sweep)) == 1
+
+
+def test_failed_point_then_resubmit_failed_reruns_only_it(slurm, tmp_path):
+    sweep = standin_sweep(tmp_path / "s", 3, seconds=0.3)
+    runner = standin_runner(tmp_path)
+    bad = sweep.points[1]
+    deck = sweep.rundir(bad) / "in.lammps"
+    deck.write_text("CORRUPT\n")
+    sub = submit(sweep, scheduler="slurm", runner=runner, then_analyze=True)
+    wait_for(lambda: settled(sweep), 90, "the array to finish")
+    st = sweep_status(sweep)
+    assert [s.state for s in st] == ["done", "failed", "done"]
+    assert "Unknown command: CORRUPT" in st[1].reason
+    assert scontrol(f"{sub.job_id}_1")["JobState"] == "FAILED"
+    # afterok can never be satisfied: kill_invalid_depend cancels the analysis job
+    wait_for(lambda: scontrol(sub.analyze_job_id)["JobState"] != "PENDING", 30, "the analysis job to go")
+    analyze = scontrol(sub.analyze_job_id)
+    assert analyze["JobState"] == "CANCELLED" and analyze["Reason"] == "DependencyNeverSatisfied"
+    good = [p for p in sweep.points if p is not bad]
+    mtimes = {p.id: (sweep.rundir(p) / "result.txt").stat().st_mtime_ns for p in good}
+    plain = submit(sweep, scheduler="slurm", runner=runner)
+    assert plain.points == [] and "--resubmit-failed" in plain.notes[0]
+    deck.write_text("# fixed\nrun 10\n")
+    again = submit(sweep, scheduler="slurm", runner=runner, resubmit_failed=True)
+    assert [p.id for p in again.points] == [bad.id]
+    assert (sweep.path / load_jobs(sweep)[-1]["tasks_file"]).read_text() == f"{sweep.rundir(bad)}\n"
+    wait_for(lambda: states(sweep) == ["done"] * 3, 90, "the fixed point")
+    assert mtimes == {p.id: (sweep.rundir(p) / "result.txt").stat().st_mtime_ns for p in good}
+    assert [len(starts(sweep, p)) for p in sweep.points] == [1, 2, 1]
+
+
+def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
+    sweep = standin_sweep(tmp_path / "s", 3, seconds=120)
+    runner = standin_runner(tmp_path)
+    sub = submit(sweep, scheduler="slurm", runner=runner, max_parallel=2)
+    wait_for(lambda: [run_state(sweep, p) for p in sweep.points] == ["running", "running", None], 60,
+             "two started runs")
+    st = sweep_status(sweep)
+    assert [s.state for s in st] == ["running", "running", "pending"]
+    assert st[2].active and f"{sub.job_id}_2" in st[2].reason
+    subprocess.run(["scancel", sub.job_id], check=True)
+    wait_for(lambda: settled(sweep), 60, "the cancelled array to leave the queue")
+    st = sweep_status(sweep)
+    assert [s.state for s in st] == ["cancelled"] * 3, [s.line() for s in st]
+    assert "signal 15" in st[0].reason and "signal 15" in st[1].reason  # the runs got SIGTERM
+    assert "before the run started" in st[2].reason and "CANCELLED" in st[2].reason
+    for p in sweep.points:
+        (sweep.rundir(p) / "standin.json").write_text(json.dumps({"seconds": 0.2}))
+    later = submit(sweep, scheduler="slurm", runner=runner)
+    assert [p.id for p in later.points] == [p.id for p in sweep.points]
+    wait_for(lambda: states(sweep) == ["done"] * 3, 90, "the resubmitted points")
+    assert [len(starts(sweep, p)) for p in sweep.points] == [2, 2, 1]
+
+
+def test_dry_run_script_carries_resources_and_array_range(tmp_path):
+    sweep = standin_sweep(tmp_path / "s", 5)
+    r = cli("submit", str(sweep.path), "--scheduler", "slurm", "--dry-run", "--np", "2",
+            "--max-parallel", "3", "--partition", "debug", "--time", "90", "--account", "proj42",
+            "--then-analyze")
+    assert r.returncode == 0, r.stderr
+    script = sweep.path / "batch" / "slurm-001.sh"
+    text = script.read_text()
+    directives = [ln for ln in text.splitlines() if ln.startswith("#SBATCH")]
+    for d in ("--array=0-4%3", "--ntasks=2", "--partition=debug", "--time=01:30:00", "--account=proj42",
+              f"--chdir={sweep.path}"):
+        assert f"#SBATCH {d}" in directives, (d, directives)
+    runner = shlex.join(default_runner())
+    assert f'exec {runner} run "$rundir" --np 2' in text
+    exe = Path(default_runner()[0])  # the venv's own shakerdeck: batch jobs do not inherit an activated venv
+    assert exe.is_absolute() and exe.parent == Path(sys.executable).parent
+    tasks = (sweep.path / "batch" / "slurm-001.tasks").read_text().splitlines()
+    assert tasks == [str(sweep.rundir(p)) for p in sweep.points]
+    out = r.stdout
+    assert f"would run: sbatch --parsable {script}" in out
+    assert "--dependency=afterok:ARRAY_JOB_ID" in out
+    assert "analyze" in (sweep.path / "batch" / "slurm-001-analyze.sh").read_text()
+    assert load_jobs(sweep) == []  # nothing was submitted
+    subprocess.run(["bash", "-n", str(script)], check=True)
+
+
+def test_missing_sbatch_is_one_line_error(tmp_path):
+    sweep = standin_sweep(tmp_path / "s", 2)
+    empty = tmp_path / "bin"
+    empty.mkdir()
+    r = cli("submit", str(sweep.path), "--scheduler", "slurm", env={**os.environ, "PATH": str(empty)})
+    assert_one_line_error(r, "sbatch not found")
+    assert load_jobs(sweep) == []

@@ -55,7 +55,7 @@ class BuildPlugin(build_ext):
         out.parent.mkdir(parents=True, exist_ok=True)
         lmp = lammps_dir()
         cmd = [
-            mpicxx(), "-std=c++17", "-O3", "-fPIC", "-shared", "-Wall", "-Wextra",
+            mpicxx(), "-std=c++17", "-O3", "-fno-math-errno", "-fPIC", "-shared", "-Wall", "-Wextra",
             "-DLAMMPS_SMALLBIG", f'-DLAMMPS_VERSION="{lammps_version_string()}"',
             f"-I{lmp / 'include' / 'lammps'}", f"-I{ROOT / 'custom_pair'}",
             *[str(ROOT / s) for s in ext.sources],

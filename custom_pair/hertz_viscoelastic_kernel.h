@@ -29,25 +29,32 @@ inline double effective_mass(double mi, double mj, bool i_infinite, bool j_infin
   return mi * mj / (mi + mj);
 }
 
-// eq. (1): normal force (positive = repulsive) from compression xi > 0 and its rate xidot
-inline double normal_force(double y_reduced, double sqrt_reff, double xi, double xidot, double b)
+// Hertz contact radius a = sqrt(R_eff xi); eq. (1) is Y* a (2/3 xi + B dxi/dt)
+inline double contact_radius(double reff, double xi)
 {
-  const double sqrt_xi = std::sqrt(xi);
-  return y_reduced * sqrt_reff * sqrt_xi * (2.0 / 3.0 * xi + b * xidot);
+  return std::sqrt(reff * xi);
 }
 
-// elastic energy whose derivative is the elastic part of eq. (1): 4/15 Y* sqrt(R_eff) xi^{5/2}
-inline double elastic_energy(double y_reduced, double sqrt_reff, double xi)
+// eq. (1): normal force (positive = repulsive) from the contact radius a, compression xi > 0 and its rate
+inline double normal_force(double y_reduced, double a, double xi, double xidot, double b)
 {
-  return 4.0 / 15.0 * y_reduced * sqrt_reff * xi * xi * std::sqrt(xi);
+  return y_reduced * a * (2.0 / 3.0 * xi + b * xidot);
 }
 
-// eq. (3): magnitude of the Haff-Werner shear force for a sliding speed vt >= 0
-inline double shear_force(double gamma_s, double meff, double vt, double mu, double fn)
+// elastic energy whose derivative is the elastic part of eq. (1): 4/15 Y* sqrt(R_eff) xi^{5/2} = 4/15 Y* a xi^2
+inline double elastic_energy(double y_reduced, double a, double xi)
 {
-  const double viscous = gamma_s * meff * vt;
+  return 4.0 / 15.0 * y_reduced * a * xi * xi;
+}
+
+// eq. (3) as a factor s with F_S = s v_t (v_t: sliding velocity vector, |v_t|^2 = vt_sq):
+// s = -gamma_s m_eff while gamma_s m_eff |v_t| <= mu |F_N| (viscous), else -mu |F_N| / |v_t| (Coulomb)
+inline double shear_factor(double gamma_s, double meff, double vt_sq, double mu, double fn)
+{
+  const double viscous = gamma_s * meff;
   const double coulomb = mu * std::fabs(fn);
-  return viscous < coulomb ? viscous : coulomb;
+  if (viscous * viscous * vt_sq <= coulomb * coulomb) return -viscous;
+  return -coulomb / std::sqrt(vt_sq);
 }
 
 }    // namespace HertzViscoelastic

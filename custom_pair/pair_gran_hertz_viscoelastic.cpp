@@ -84,6 +84,10 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
     const double radi = radius[i];
     const int itype = type[i];
     const bool iwall = (mask[i] & wallbit) != 0;
+    const double *yred_i = y_reduced[itype];
+    const double *bdamp_i = bdamp[itype];
+    const double *gamma_s_i = gamma_s[itype];
+    const double *mu_i = mu[itype];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
 
@@ -116,9 +120,8 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
 
       // eq. (1)
       const double reff = HertzViscoelastic::effective_radius(radi, radj);
-      const double sqrt_reff = std::sqrt(reff);
-      double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], sqrt_reff, xi, vnn,
-                                                  bdamp[itype][jtype]);
+      const double a = HertzViscoelastic::contact_radius(reff, xi);
+      double fn = HertzViscoelastic::normal_force(yred_i[jtype], a, xi, vnn, bdamp_i[jtype]);
       if (limit_damping && fn < 0.0) fn = 0.0;
 
       // eq. (4): velocity of the contact point of i relative to that of j,
@@ -133,20 +136,15 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
       const double vt1 = vc1 - vcn * nx;
       const double vt2 = vc2 - vcn * ny;
       const double vt3 = vc3 - vcn * nz;
-      const double vt = std::sqrt(vt1 * vt1 + vt2 * vt2 + vt3 * vt3);
+      const double vt_sq = vt1 * vt1 + vt2 * vt2 + vt3 * vt3;
 
       // eq. (3): shear force on i, opposing the sliding velocity
-      double ft1 = 0.0, ft2 = 0.0, ft3 = 0.0;
-      if (vt > 0.0) {
-        const double meff = HertzViscoelastic::effective_mass(rmass[i], rmass[j], iwall,
-                                                              (mask[j] & wallbit) != 0);
-        const double fs =
-            HertzViscoelastic::shear_force(gamma_s[itype][jtype], meff, vt, mu[itype][jtype], fn);
-        const double scale = -fs / vt;
-        ft1 = scale * vt1;
-        ft2 = scale * vt2;
-        ft3 = scale * vt3;
-      }
+      const double meff =
+          HertzViscoelastic::effective_mass(rmass[i], rmass[j], iwall, (mask[j] & wallbit) != 0);
+      const double s = HertzViscoelastic::shear_factor(gamma_s_i[jtype], meff, vt_sq, mu_i[jtype], fn);
+      const double ft1 = s * vt1;
+      const double ft2 = s * vt2;
+      const double ft3 = s * vt3;
 
       // total force on i: normal part along -n (repulsion), plus shear
       const double fx = -fn * nx + ft1;
@@ -176,7 +174,7 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
 
       if (evflag) {
         const double evdwl =
-            eflag ? HertzViscoelastic::elastic_energy(y_reduced[itype][jtype], sqrt_reff, xi) : 0.0;
+            eflag ? HertzViscoelastic::elastic_energy(yred_i[jtype], a, xi) : 0.0;
         ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
       }
     }

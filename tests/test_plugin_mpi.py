@@ -30,7 +30,7 @@ def run_deck(tmp: Path, cmds: list[str], np_ranks: int) -> np.ndarray:
         env=lmp_env(), cwd=tmp, capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    assert f"on {np_ranks} procs" in proc.stdout or np_ranks == 1 and "on 1 procs" in proc.stdout
+    assert f"on {np_ranks} procs" in proc.stdout or (np_ranks == 1 and "on 1 procs" in proc.stdout)
     return np.loadtxt(out, skiprows=9)
 
 

@@ -33,6 +33,7 @@ class Configuration:
     is_wall: np.ndarray
     wall_height: float
     width: float
+    side: np.ndarray  # per particle: "" grain, "corner", "bottom", "lid", "left", "right"
 
     @property
     def n(self) -> int:
@@ -128,24 +129,32 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
     wx = [-rc[0], L + rc[1], -rc[2], L + rc[3]]
     wy = [-rc[0], -rc[1], H + rc[2], H + rc[3]]
     wr = list(rc)
+    chain_sizes: list[int] = []
     p, r = _chain(rng, lo, hi, -rc[0], rc[0], L + rc[1], rc[1])      # bottom, along x
+    chain_sizes.append(len(p))
     wx += p
     wy += [-q for q in r]
     wr += r
     p, r = _chain(rng, lo, hi, -rc[2], rc[2], L + rc[3], rc[3])      # lid, along x
+    chain_sizes.append(len(p))
     wx += p
     wy += [H + q for q in r]
     wr += r
     p, r = _chain(rng, lo, hi, -rc[0], rc[0], H + rc[2], rc[2])      # left, along y
+    chain_sizes.append(len(p))
     wx += [-q for q in r]
     wy += p
     wr += r
     p, r = _chain(rng, lo, hi, -rc[1], rc[1], H + rc[3], rc[3])      # right, along y
+    chain_sizes.append(len(p))
     wx += [L + q for q in r]
     wy += p
     wr += r
 
     n_w = len(wr)
+    side = ["corner"] * 4
+    for name, n in zip(("bottom", "lid", "left", "right"), chain_sizes, strict=True):
+        side += [name] * n
     return Configuration(
         x=np.concatenate([gx, np.asarray(wx)]),
         y=np.concatenate([gy, np.asarray(wy)]),
@@ -153,6 +162,7 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
         is_wall=np.concatenate([np.zeros(s.n_grains, bool), np.ones(n_w, bool)]),
         wall_height=H,
         width=L,
+        side=np.asarray([""] * s.n_grains + side),
     )
 
 

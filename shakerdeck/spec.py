@@ -198,9 +198,9 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
         if name not in SECTIONS:
             raise UserError(f"{source}: unknown section [{name}]; allowed: {', '.join(SECTIONS)}")
     for name, cls in SECTIONS.items():
-        raw = dict(data.get(name, {}) or {})
         if not isinstance(data.get(name, {}), Mapping):
             raise UserError(f"{source}: [{name}] must be a table")
+        raw = dict(data.get(name, {}))
         fields = {f.name: f for f in dataclasses.fields(cls)}
         values: dict[str, Any] = {}
         if name == "material" and "B" in raw:

@@ -1,0 +1,12 @@
+"""In-house reference integrator: the paper's model (eqs. 1–4) with a Gear 6-value predictor-corrector.
+
+Independent of LAMMPS (nothing here imports it). :func:`run_rundir` runs a generated run directory and writes
+the same dump file as the LAMMPS deck; :class:`Simulation` integrates any set of spheres.
+"""
+
+from shakerdeck.reference.contact import contact_force, param_vector
+from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
+from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_rundir
+
+__all__ = ["Drive", "ReferenceRunError", "Simulation", "contact_force", "mass_and_inertia", "param_vector",
+           "read_data", "run_rundir"]

@@ -1,0 +1,133 @@
+"""The contact law of Salueña & Pöschel (1999), eqs. (1)-(4), as numba kernels (cgs units).
+
+This module is the reference integrator's single copy of the force law; it never calls LAMMPS.
+Conventions (the same as the plugin's, see docs/CONTRACTS.md): the unit normal ``n`` points from i to j,
+ξ = R_i + R_j − |r_ij|, dξ/dt = (v_i − v_j)·n, and
+
+* normal (eq. 1): F_N = Y* √R_eff (2/3 ξ^{3/2} + B √ξ dξ/dt), acting on i along −n (repulsive when F_N > 0);
+  with ``limit_damping`` F_N = max(F_N, 0);
+* contact-point velocity (eq. 4): v_c = v_i − v_j + (R_i ω_i + R_j ω_j) × n, tangential part v_t;
+* shear (eq. 3): F_t on i = −min(γ_s m_eff |v_t|, μ |F_N|) v_t/|v_t|;
+* torques: R_i n × F_t on i and R_j n × F_t on j.
+
+Y* = Y/(1 − ν²) is ``y_reduced``; with ``wall_mass`` infinite a grain–wall contact has m_eff = m_grain.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# indices into the parameter vector handed to the kernels
+P_Y_REDUCED, P_B, P_GAMMA_S, P_MU, P_LIMIT, P_WALL_INFINITE = range(6)
+
+
+def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_damping: bool,
+                 wall_mass: str = "infinite") -> np.ndarray:
+    """Pack the contact parameters for the kernels.
+
+    Parameters
+    ----------
+    y_reduced
+        Y/(1 − ν²) (dyn/cm²).
+    B
+        Dissipative constant (s); γ_n = B · y_reduced.
+    gamma_s
+        Shear damping (1/s).
+    mu
+        Coulomb friction coefficient.
+    limit_damping
+        Clamp the normal force at ≥ 0.
+    wall_mass
+        ``"infinite"`` (m_eff of a grain–wall contact is the grain's mass) or ``"own"``.
+    """
+    if wall_mass not in ("infinite", "own"):
+        raise ValueError(f"wall_mass must be 'infinite' or 'own', not {wall_mass!r}")
+    return np.array([y_reduced, B, gamma_s, mu, 1.0 if limit_damping else 0.0,
+                     1.0 if wall_mass == "infinite" else 0.0])
+
+
+@njit(cache=True, inline="always")
+def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0, wi1, wi2, wj0, wj1, wj2,
+                 ri, rj, mi, mj, iwall, jwall, p):
+    """Force on i and torques on i and j of one contact (all scalars, cgs).
+
+    Returns ``(touching, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz)``; F_j = −F_i; zeros when apart.
+    """
+    dx = xj0 - xi0
+    dy = xj1 - xi1
+    dz = xj2 - xi2
+    rsq = dx * dx + dy * dy + dz * dz
+    rsum = ri + rj
+    if rsq >= rsum * rsum:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    r = math.sqrt(rsq)
+    nx = dx / r
+    ny = dy / r
+    nz = dz / r
+    xi = rsum - r
+    vr0 = vi0 - vj0
+    vr1 = vi1 - vj1
+    vr2 = vi2 - vj2
+    xidot = vr0 * nx + vr1 * ny + vr2 * nz
+    reff = ri * rj / rsum
+    # eq. (1), with the optional clamp at zero
+    fn = p[P_Y_REDUCED] * math.sqrt(reff * xi) * (2.0 / 3.0 * xi + p[P_B] * xidot)
+    if p[P_LIMIT] != 0.0 and fn < 0.0:
+        fn = 0.0
+    # eq. (4): contact-point relative velocity v_i - v_j + (R_i w_i + R_j w_j) x n, tangential part
+    w0 = ri * wi0 + rj * wj0
+    w1 = ri * wi1 + rj * wj1
+    w2 = ri * wi2 + rj * wj2
+    vc0 = vr0 + (w1 * nz - w2 * ny)
+    vc1 = vr1 + (w2 * nx - w0 * nz)
+    vc2 = vr2 + (w0 * ny - w1 * nx)
+    vcn = vc0 * nx + vc1 * ny + vc2 * nz
+    vt0 = vc0 - vcn * nx
+    vt1 = vc1 - vcn * ny
+    vt2 = vc2 - vcn * nz
+    vt = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+    # eq. (3): shear force on i opposing the sliding
+    ft0 = 0.0
+    ft1 = 0.0
+    ft2 = 0.0
+    if vt > 0.0:
+        if p[P_WALL_INFINITE] != 0.0 and jwall and not iwall:
+            meff = mi
+        elif p[P_WALL_INFINITE] != 0.0 and iwall and not jwall:
+            meff = mj
+        else:
+            meff = mi * mj / (mi + mj)
+        fs = min(p[P_GAMMA_S] * meff * vt, p[P_MU] * abs(fn))
+        s = -fs / vt
+        ft0 = s * vt0
+        ft1 = s * vt1
+        ft2 = s * vt2
+    # torques R n x F_t on both
+    tx = ny * ft2 - nz * ft1
+    ty = nz * ft0 - nx * ft2
+    tz = nx * ft1 - ny * ft0
+    return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, ri * tx, ri * ty, ri * tz,
+            rj * tx, rj * ty, rj * tz)
+
+
+@njit(cache=True)
+def _pair_contact_arrays(xi, xj, vi, vj, wi, wj, ri, rj, mi, mj, iwall, jwall, p):
+    return pair_contact(xi[0], xi[1], xi[2], xj[0], xj[1], xj[2], vi[0], vi[1], vi[2], vj[0], vj[1], vj[2],
+                        wi[0], wi[1], wi[2], wj[0], wj[1], wj[2], ri, rj, mi, mj, iwall, jwall, p)
+
+
+def contact_force(xi, xj, vi, vj, wi, wj, ri: float, rj: float, mi: float, mj: float,
+                  params: np.ndarray, iwall: bool = False, jwall: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Python access to the kernel: (force on i, torque on i, torque on j) in dyn and dyn·cm.
+
+    Vectors are 3-vectors (cm, cm/s, rad/s); zero arrays if the spheres do not touch.
+    """
+    as3 = [np.ascontiguousarray(a, dtype=np.float64) for a in (xi, xj, vi, vj, wi, wj)]
+    res = _pair_contact_arrays(*as3, float(ri), float(rj), float(mi), float(mj), bool(iwall), bool(jwall),
+                               params)
+    out = np.array(res[1:], dtype=float)
+    return out[0:3], out[3:6], out[6:9]

@@ -1,0 +1,290 @@
+"""Particle integrator of the reference engine: Gear predictor-corrector, eqs. (1)-(4), gravity, driven walls.
+
+Grains move under contact forces and gravity; their translation is a second-order and their rotation a
+first-order Gear six-value scheme (:mod:`shakerdeck.reference.gear`). Wall particles are not integrated: their
+positions are prescribed, ``x0 + A sin(2π f (step − origin_step) dt)`` along the drive axis while shaking
+(with the matching velocity) and ``x0`` at rest otherwise, as LAMMPS's ``fix move wiggle`` does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from shakerdeck.reference.contact import pair_contact
+from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
+from shakerdeck.reference.neighbors import build_pairs
+
+
+@njit(cache=True)
+def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt):
+    """Contact forces and torques of all listed pairs at the state held in R, W (scaled derivatives)."""
+    n = R.shape[0]
+    for i in range(n):
+        for d in range(3):
+            F[i, d] = 0.0
+            T[i, d] = 0.0
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        hit, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz = pair_contact(
+            R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[j, 0, 0], R[j, 0, 1], R[j, 0, 2],
+            R[i, 1, 0] * inv_dt, R[i, 1, 1] * inv_dt, R[i, 1, 2] * inv_dt,
+            R[j, 1, 0] * inv_dt, R[j, 1, 1] * inv_dt, R[j, 1, 2] * inv_dt,
+            W[i, 0, 0], W[i, 0, 1], W[i, 0, 2], W[j, 0, 0], W[j, 0, 1], W[j, 0, 2],
+            radius[i], radius[j], mass[i], mass[j], is_wall[i], is_wall[j], params)
+        if hit:
+            F[i, 0] += fx
+            F[i, 1] += fy
+            F[i, 2] += fz
+            F[j, 0] -= fx
+            F[j, 1] -= fy
+            F[j, 2] -= fz
+            T[i, 0] += tix
+            T[i, 1] += tiy
+            T[i, 2] += tiz
+            T[j, 0] += tjx
+            T[j, 1] += tjy
+            T[j, 2] += tjz
+
+
+@njit(cache=True)
+def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
+             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, two_d):
+    """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list and the number of builds.
+
+    In 2D (``two_d``) only x, y of the translation and z of the rotation are integrated (the others stay 0).
+    """
+    n = R.shape[0]
+    half_skin_sq = 0.25 * skin * skin
+    amp = drive[0]
+    omega = drive[1]
+    axis = int(drive[2])
+    hdt2 = 0.5 * dt * dt
+    nt = 2 if two_d else 3
+    r_lo = 2 if two_d else 0
+    nbuild = 0
+    for s in range(nsteps):
+        step = step0 + s + 1
+        # predictor (grains) and prescribed motion (walls)
+        if shaking:
+            ph = omega * (step - origin_step) * dt
+            wdisp = amp * math.sin(ph)
+            wvel = amp * omega * math.cos(ph)
+        else:
+            wdisp = 0.0
+            wvel = 0.0
+        maxd = 0.0
+        for i in range(n):
+            if is_wall[i]:
+                for d in range(3):
+                    R[i, 0, d] = wall_x0[i, d]
+                    R[i, 1, d] = 0.0
+                R[i, 0, axis] += wdisp
+                R[i, 1, axis] = wvel * dt
+            else:
+                for d in range(nt):
+                    predict(R, i, d)
+                for d in range(r_lo, 3):
+                    predict(W, i, d)
+            dx = R[i, 0, 0] - xbuild[i, 0]
+            dy = R[i, 0, 1] - xbuild[i, 1]
+            dz = R[i, 0, 2] - xbuild[i, 2]
+            dd = dx * dx + dy * dy + dz * dz
+            if dd > maxd:
+                maxd = dd
+        # neighbour list
+        if maxd > half_skin_sq:
+            pi, pj = build_pairs(R[:, 0, :], radius, is_wall, skin)
+            for i in range(n):
+                for d in range(3):
+                    xbuild[i, d] = R[i, 0, d]
+            nbuild += 1
+        # forces at the predicted state
+        _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, 1.0 / dt)
+        # corrector
+        for i in range(n):
+            if is_wall[i]:
+                continue
+            im = 1.0 / mass[i]
+            ii = 1.0 / inertia[i]
+            for d in range(nt):
+                a = F[i, d] * im + gravity[d]
+                correct(R, i, d, hdt2 * a - R[i, 2, d], GEAR2)
+            for d in range(r_lo, 3):
+                correct(W, i, d, dt * T[i, d] * ii - W[i, 1, d], GEAR1)
+    return pi, pj, nbuild
+
+
+@njit(cache=True)
+def _elastic_energy(x, radius, y_reduced, pi, pj):
+    e = 0.0
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        dx = x[j, 0] - x[i, 0]
+        dy = x[j, 1] - x[i, 1]
+        dz = x[j, 2] - x[i, 2]
+        xi = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy + dz * dz)
+        if xi > 0.0:
+            reff = radius[i] * radius[j] / (radius[i] + radius[j])
+            e += 4.0 / 15.0 * y_reduced * math.sqrt(reff) * xi * xi * math.sqrt(xi)
+    return e
+
+
+def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model: str
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Masses (g) and moments of inertia (g·cm²): sphere 4/3 π r³ ρ, 2/5 m r²; disc π r² ρ, 1/2 m r²."""
+    r = np.asarray(radius, dtype=float)
+    if mass_model == "sphere":
+        m = 4.0 / 3.0 * np.pi * r**3 * density
+        return m, 0.4 * m * r**2
+    if mass_model == "disc":
+        m = np.pi * r**2 * density
+        return m, 0.5 * m * r**2
+    raise ValueError(f"mass_model must be 'sphere' or 'disc', not {mass_model!r}")
+
+
+@dataclass
+class Drive:
+    """Prescribed wall motion x0 + A sin(2π f (step − origin_step) dt) along ``axis`` (0 = x)."""
+
+    amplitude: float
+    frequency: float
+    axis: int = 0
+    origin_step: int = 0
+
+
+@dataclass
+class Simulation:
+    """A set of spheres integrated by the reference engine.
+
+    Parameters
+    ----------
+    x, v, omega
+        (n, 3) positions (cm), velocities (cm/s), angular velocities (rad/s); z = 0 and ω ∥ z in 2D.
+    radius, mass, inertia
+        (n,) in cm, g, g·cm².
+    is_wall
+        (n,) True for driven wall particles (not integrated).
+    params
+        Contact parameters from :func:`shakerdeck.reference.contact.param_vector`.
+    dt
+        Time step (s).
+    gravity
+        Acceleration vector (cm/s²).
+    skin
+        Verlet skin (cm).
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    is_wall: np.ndarray
+    params: np.ndarray
+    dt: float
+    gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    skin: float = 0.2
+    step: int = 0
+    drive: Drive | None = None
+    shaking: bool = False
+    builds: int = 0
+
+    def __post_init__(self) -> None:
+        n = len(self.radius)
+        self.radius = np.ascontiguousarray(self.radius, dtype=float)
+        self.mass = np.ascontiguousarray(self.mass, dtype=float)
+        self.inertia = np.ascontiguousarray(self.inertia, dtype=float)
+        self.is_wall = np.ascontiguousarray(self.is_wall, dtype=np.bool_)
+        self.gravity = np.ascontiguousarray(self.gravity, dtype=float)
+        self._R = np.zeros((n, 6, 3))
+        self._W = np.zeros((n, 6, 3))
+        self._R[:, 0] = self.x
+        self._R[:, 1] = np.asarray(self.v, dtype=float) * self.dt
+        self._W[:, 0] = self.omega
+        self.two_d = bool(np.all(self._R[:, 0, 2] == 0.0) and np.all(self._R[:, 1, 2] == 0.0)
+                          and np.all(self._W[:, 0, :2] == 0.0) and self.gravity[2] == 0.0)
+        self._F = np.zeros((n, 3))
+        self._T = np.zeros((n, 3))
+        self._wall_x0 = np.array(self.x, dtype=float, copy=True)
+        self._xbuild = np.full((n, 3), np.inf)
+        self._pi = np.zeros(0, dtype=np.int64)
+        self._pj = np.zeros(0, dtype=np.int64)
+        # start the Gear history from the accelerations at t = 0 (higher derivatives zero)
+        self._init_accelerations()
+
+    def _init_accelerations(self) -> None:
+        self._pi, self._pj = build_pairs(self._R[:, 0], self.radius, self.is_wall, self.skin)
+        self._xbuild[:] = self._R[:, 0]
+        _accumulate(self._R, self._W, self._F, self._T, self.radius, self.mass, self.is_wall, self.params,
+                    self._pi, self._pj, 1.0 / self.dt)
+        grains = ~self.is_wall
+        a = self._F / self.mass[:, None] + self.gravity
+        self._R[grains, 2] = 0.5 * self.dt**2 * a[grains]
+        self._W[grains, 1] = self.dt * self._T[grains] / self.inertia[grains, None]
+
+    def start_shaking(self, drive: Drive) -> None:
+        """Drive the walls from now on about their present positions; phase origin ``drive.origin_step``."""
+        self._wall_x0 = self._R[:, 0].copy()
+        self.drive = drive
+        self.shaking = True
+
+    def run(self, nsteps: int) -> None:
+        """Advance ``nsteps`` time steps."""
+        if nsteps <= 0:
+            return
+        d = self.drive
+        drive = np.array([d.amplitude, 2.0 * np.pi * d.frequency, float(d.axis)]) if d else np.zeros(3)
+        origin = d.origin_step if d else 0
+        self._pi, self._pj, nb = _advance(
+            self._R, self._W, self._F, self._T, self.is_wall, self.radius, self.mass, self.inertia,
+            self._wall_x0, self.params, self.gravity, drive, bool(self.shaking and d is not None),
+            int(self.step), int(origin), int(nsteps), float(self.dt), float(self.skin),
+            self._pi, self._pj, self._xbuild, self.two_d)
+        self.builds += int(nb)
+        self.step += int(nsteps)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(n, 3) positions (cm)."""
+        return self._R[:, 0].copy()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """(n, 3) velocities (cm/s)."""
+        return self._R[:, 1] / self.dt
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        """(n, 3) angular velocities (rad/s)."""
+        return self._W[:, 0].copy()
+
+    @property
+    def forces(self) -> np.ndarray:
+        """(n, 3) contact forces of the last step (dyn), gravity excluded."""
+        return self._F.copy()
+
+    def kinetic_energy(self, grains_only: bool = True) -> float:
+        """Translational plus rotational kinetic energy (erg)."""
+        sel = ~self.is_wall if grains_only else np.ones(len(self.radius), bool)
+        v = self.velocities[sel]
+        w = self._W[:, 0][sel]
+        return float(0.5 * np.sum(self.mass[sel] * np.sum(v * v, axis=1))
+                     + 0.5 * np.sum(self.inertia[sel] * np.sum(w * w, axis=1)))
+
+    def elastic_energy(self) -> float:
+        """Elastic energy stored in the contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg)."""
+        x = np.ascontiguousarray(self._R[:, 0])
+        pi, pj = build_pairs(x, self.radius, self.is_wall, 0.0)
+        return float(_elastic_energy(x, self.radius, float(self.params[0]), pi, pj))
+
+    def potential_energy(self) -> float:
+        """Gravitational potential energy of the grains, −Σ m g·x (erg)."""
+        g = ~self.is_wall
+        return float(-np.sum(self.mass[g] * (self._R[:, 0][g] @ self.gravity)))

@@ -1,0 +1,267 @@
+"""Run a generated run directory with the reference integrator (``shakerdeck run RUNDIR --engine reference``).
+
+Reads ``manifest.json`` (``physics``, ``phases``, ``drive``, ``timestep``, ``dump``, ``types``) and
+``initial.data`` and writes the same ``dump custom`` text file, at the same steps, as the LAMMPS deck does:
+settle with the walls at rest, then shake them as x0 + A sin(2π f (step − shake_start_step) dt), and during
+the average phase write a frame at every step that is a multiple of ``dump.every_steps`` (as LAMMPS's ``dump``
+does, the first one at the start of the phase). The dump is written to ``<file>.part`` and renamed when the
+last frame is out, so an interrupted run never leaves a dump that looks complete.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from shakerdeck.errors import UserError
+from shakerdeck.reference.contact import param_vector
+from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
+
+Progress = Callable[[int, int], None]
+COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "diameter", "mass",
+           "omegax", "omegay", "omegaz", "fx", "fy", "fz")
+
+
+class ReferenceRunError(RuntimeError):
+    """The reference run failed (lost grains, non-finite state)."""
+
+
+def read_data(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a LAMMPS data file, ``atom_style sphere`` (``id type diameter density x y z [ix iy iz]``).
+
+    Returns ids, types, radius, density, x (n, 3), v and omega (n, 3, from ``Velocities`` if present) and box
+    (3 (lo, hi) pairs), sorted by id.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"data file {p} not found: regenerate the run directory with `shakerdeck generate`")
+    lines = p.read_text().splitlines()
+    natoms = None
+    box = [(-0.5, 0.5)] * 3
+    sections: dict[str, list[str]] = {}
+    i = 1
+    while i < len(lines):
+        s = lines[i].split("#")[0].strip()
+        words = s.split()
+        if len(words) >= 2 and words[-1] == "atoms" and natoms is None:
+            natoms = int(words[0])
+        elif len(words) == 4 and words[2] in ("xlo", "ylo", "zlo"):
+            box[("xlo", "ylo", "zlo").index(words[2])] = (float(words[0]), float(words[1]))
+        elif s in ("Atoms", "Velocities"):
+            j = i + 1
+            while j < len(lines) and not lines[j].strip():
+                j += 1
+            body = []
+            while j < len(lines) and lines[j].strip():
+                body.append(lines[j])
+                j += 1
+            sections[s] = body
+            i = j
+            continue
+        i += 1
+    if natoms is None or "Atoms" not in sections or len(sections["Atoms"]) != natoms:
+        raise UserError(f"{p} is not a complete LAMMPS data file with an `Atoms # sphere` section of the "
+                        "declared atom count: regenerate it with `shakerdeck generate`")
+    a = np.array([[float(w) for w in ln.split("#")[0].split()[:7]] for ln in sections["Atoms"]])
+    order = np.argsort(a[:, 0])
+    a = a[order]
+    out: dict[str, Any] = {"ids": a[:, 0].astype(np.int64), "types": a[:, 1].astype(np.int64),
+                           "radius": 0.5 * a[:, 2], "density": a[:, 3], "x": a[:, 4:7].copy(), "box": box}
+    v = np.zeros((natoms, 3))
+    w = np.zeros((natoms, 3))
+    if "Velocities" in sections:
+        vel = np.array([[float(x) for x in ln.split()[:7]] for ln in sections["Velocities"]])
+        pos = np.searchsorted(out["ids"], vel[:, 0].astype(np.int64))
+        v[pos] = vel[:, 1:4]
+        w[pos] = vel[:, 4:7]
+    out["v"], out["omega"] = v, w
+    return out
+
+
+def _get(d: dict[str, Any], path: str) -> Any:
+    cur: Any = d
+    for k in path.split("."):
+        if not isinstance(cur, dict) or k not in cur:
+            raise UserError(f"manifest.json has no `{path}`: regenerate the run directory with "
+                            "`shakerdeck generate`")
+        cur = cur[k]
+    return cur
+
+
+def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
+    """The parts of ``manifest.json`` the reference engine needs, checked."""
+    mpath = Path(rundir) / "manifest.json"
+    if not mpath.is_file():
+        raise UserError(f"{mpath} not found: is {rundir} a run directory written by `shakerdeck generate`?")
+    try:
+        m = json.loads(mpath.read_text())
+    except json.JSONDecodeError as exc:
+        raise UserError(f"{mpath} is not valid JSON ({exc.msg}): regenerate the run directory") from exc
+    phys = _get(m, "physics")
+    plan = {
+        "physics": phys,
+        "dt": float(_get(m, "timestep")),
+        "settle_steps": int(_get(m, "phases.settle_steps")),
+        "shake_start_step": int(_get(m, "phases.shake_start_step")),
+        "transient_steps": int(_get(m, "phases.transient_steps")),
+        "average_steps": int(_get(m, "phases.average_steps")),
+        "dump_every": int(_get(m, "dump.every_steps")),
+        "dump_file": str(_get(m, "dump.file")),
+        "columns": list(_get(m, "dump.columns")),
+        "dump_group": m.get("dump", {}).get("group", "all"),
+        "wall_types": [int(t) for t in _get(m, "types.wall")],
+        "data": m.get("files", {}).get("data", "initial.data"),
+        "axis": m.get("drive", {}).get("axis", "x"),
+        "origin_step": int(m.get("drive", {}).get("phase_origin_step", _get(m, "phases.shake_start_step"))),
+    }
+    for key in ("y_reduced", "B", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model", "density",
+                "gravity", "dimension", "amplitude", "frequency"):
+        _get(m, f"physics.{key}")
+    bad = [c for c in plan["columns"] if c not in COLUMNS]
+    if bad:
+        raise UserError(f"manifest dump.columns {bad} are not supported by the reference engine "
+                        f"(supported: {', '.join(COLUMNS)})")
+    if plan["dt"] <= 0 or plan["dump_every"] <= 0:
+        raise UserError("manifest timestep and dump.every_steps must be positive: regenerate the run")
+    if plan["axis"] not in ("x", "y", "z"):
+        raise UserError(f"manifest drive.axis must be x, y or z (got {plan['axis']!r})")
+    if plan["dump_group"] not in ("all", "grains"):
+        raise UserError(f"manifest dump.group must be 'all' or 'grains' (got {plan['dump_group']!r})")
+    return plan
+
+
+def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
+    """The reference :class:`Simulation` of a run directory's initial state."""
+    ph = plan["physics"]
+    is_wall = np.isin(data["types"], plan["wall_types"])
+    m, inertia = mass_and_inertia(data["radius"], float(ph["density"]), str(ph["mass_model"]))
+    if int(ph["dimension"]) == 2 and np.any(data["x"][:, 2] != 0.0):
+        raise UserError("initial.data has z != 0 in a 2D run: regenerate the run directory")
+    params = param_vector(float(ph["y_reduced"]), float(ph["B"]), float(ph["gamma_s"]), float(ph["mu"]),
+                          bool(ph["limit_damping"]), str(ph["wall_mass"]))
+    skin = 0.15 * float(np.max(data["radius"]))
+    return Simulation(x=data["x"], v=np.where(is_wall[:, None], 0.0, data["v"]),
+                      omega=np.where(is_wall[:, None], 0.0, data["omega"]), radius=data["radius"], mass=m,
+                      inertia=inertia, is_wall=is_wall, params=params, dt=plan["dt"],
+                      gravity=np.array([0.0, -float(ph["gravity"]), 0.0]), skin=skin,
+                      step=plan["shake_start_step"] - plan["settle_steps"])
+
+
+def _frame(sim: Simulation, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh) -> None:
+    x = sim.positions[sel]
+    v = sim.velocities[sel]
+    w = sim.angular_velocities[sel]
+    f = sim.forces[sel]
+    cols = {"id": data["ids"][sel], "type": data["types"][sel], "x": x[:, 0], "y": x[:, 1], "z": x[:, 2],
+            "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "radius": sim.radius[sel],
+            "diameter": 2.0 * sim.radius[sel], "mass": sim.mass[sel], "omegax": w[:, 0], "omegay": w[:, 1],
+            "omegaz": w[:, 2], "fx": f[:, 0], "fy": f[:, 1], "fz": f[:, 2]}
+    fh.write(f"ITEM: TIMESTEP\n{sim.step}\nITEM: NUMBER OF ATOMS\n{int(sel.sum())}\n"
+             f"ITEM: BOX BOUNDS {data['bounds_flags']}\n")
+    for lo, hi in data["box"]:
+        fh.write(f"{lo:.10g} {hi:.10g}\n")
+    fh.write("ITEM: ATOMS " + " ".join(columns) + "\n")
+    table = np.column_stack([cols[c] for c in columns])
+    fmt = " ".join("%d" if c in ("id", "type") else "%.10g" for c in columns)
+    np.savetxt(fh, table, fmt=fmt)
+
+
+def _check(sim: Simulation, data: dict[str, Any], two_d: bool) -> None:
+    x = sim.positions
+    if not np.all(np.isfinite(x)):
+        raise ReferenceRunError(f"non-finite positions at step {sim.step}: the time step is too large")
+    grains = ~sim.is_wall
+    lost = 0
+    for d, (lo, hi) in enumerate(data["box"][: 2 if two_d else 3]):
+        if data["bounds_flags"].split()[d] == "pp":
+            continue
+        lost = max(lost, int(np.sum(grains & ((x[:, d] < lo) | (x[:, d] > hi)))))
+    if lost:
+        raise ReferenceRunError(f"{lost} grain(s) left the box at step {sim.step} (LAMMPS would stop with "
+                                "'Lost atoms'): raise system.wall_height")
+
+
+def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None, chunk_steps: int = 2000
+               ) -> Path:
+    """Run a run directory with the reference engine; returns the dump file's path.
+
+    Parameters
+    ----------
+    rundir
+        Directory written by ``shakerdeck generate``.
+    progress
+        Called as ``progress(steps_done, steps_total)`` after every chunk.
+    chunk_steps
+        Steps between progress calls (and lost-grain checks).
+    """
+    root = Path(rundir)
+    plan = load_plan(root)
+    data = read_data(root / plan["data"])
+    two_d = int(plan["physics"]["dimension"]) == 2
+    data["bounds_flags"] = _boundary_flags(root, two_d)
+    sim = build_simulation(plan, data)
+    sel = ~sim.is_wall if plan["dump_group"] == "grains" else np.ones(len(sim.radius), bool)
+    total = plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]
+    done = 0
+
+    def advance(n: int) -> None:
+        nonlocal done
+        while n > 0:
+            k = min(n, chunk_steps)
+            sim.run(k)
+            n -= k
+            done += k
+            _check(sim, data, two_d)
+            if progress is not None:
+                progress(done, total)
+
+    advance(plan["settle_steps"])
+    ph = plan["physics"]
+    sim.start_shaking(Drive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
+                            axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"]))
+    advance(plan["transient_steps"])
+    out = root / plan["dump_file"]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    part = out.with_name(out.name + ".part")
+    every = plan["dump_every"]
+    end = sim.step + plan["average_steps"]
+    try:
+        with open(part, "w") as fh:
+            while True:
+                if sim.step % every == 0:
+                    _frame(sim, data, sel, plan["columns"], fh)
+                if sim.step >= end:
+                    break
+                nxt = min(end, (sim.step // every + 1) * every)
+                advance(nxt - sim.step)
+        os.replace(part, out)
+    except BaseException:
+        part.unlink(missing_ok=True)
+        raise
+    return out
+
+
+def _boundary_flags(root: Path, two_d: bool) -> str:
+    """``ITEM: BOX BOUNDS`` flags from the deck's ``boundary`` line (default ``ff ff pp``)."""
+    deck = root / "in.lammps"
+    flags = ["f", "f", "p" if two_d else "f"]
+    if deck.is_file():
+        for line in deck.read_text().splitlines():
+            w = line.split("#")[0].split()
+            if len(w) == 4 and w[0] == "boundary":
+                flags = w[1:]
+    return " ".join(f if len(f) == 2 else f * 2 for f in flags)
+
+
+def estimate_seconds(rundir: str | os.PathLike[str], atom_steps_per_second: float = 5e6) -> float:
+    """Rough wall time (s) of a reference run at the given speed."""
+    plan = load_plan(rundir)
+    data = read_data(Path(rundir) / plan["data"])
+    steps = plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]
+    return float(len(data["ids"]) * steps / atom_steps_per_second) if math.isfinite(steps) else math.inf

@@ -1,0 +1,50 @@
+"""The embedded default job behind ``make demo``: the paper's system, shortened, from spec to pattern."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from shakerdeck.analysis import analyze_rundir
+from shakerdeck.deck import generate
+from shakerdeck.engine import run_rundir
+from shakerdeck.errors import UserError
+from shakerdeck.resources import examples_dir
+from shakerdeck.spec import load_spec, with_overrides
+
+# a few cycles of the paper's system: enough to see the pipeline work, far too few for a converged field
+SHORT = {"settle_time": 0.5, "transient_cycles": 10, "average_cycles": 30, "restart_every_cycles": 5}
+
+
+@dataclass(frozen=True)
+class DemoResult:
+    rundir: Path
+    analysis: Path
+    seconds: float
+
+
+def run_demo(outdir: str | Path = "demo-output", *, gamma_n: float | None = None, np: int = 1,
+             progress: bool = True) -> DemoResult:
+    """Generate, run and analyse a short version of ``examples/paper.toml`` in ``outdir/run``.
+
+    An existing complete demo run is reused (resumed if it was interrupted); its analysis is redone.
+    """
+    start = time.perf_counter()
+    overrides: dict[str, float] = dict(SHORT)
+    if gamma_n is not None:
+        overrides["gamma_n"] = gamma_n
+    spec = with_overrides(load_spec(examples_dir() / "paper.toml"), overrides)
+    rundir = (Path(outdir) / "run").resolve()
+    status_file = rundir / "status.json"
+    state = json.loads(status_file.read_text()).get("state") if status_file.is_file() else None
+    if state is None:
+        generate(spec, rundir, force=rundir.exists())
+    if state != "done":
+        outcome = run_rundir(rundir, np=np, resume=state in ("running", "cancelled", "failed"),
+                             progress=progress)
+        if outcome.exit_code != 0:
+            raise UserError(f"demo run {rundir} ended '{outcome.state}': {outcome.reason}", exit_code=1)
+    analyze_rundir(rundir, progress=progress)
+    return DemoResult(rundir, rundir / "analysis", time.perf_counter() - start)

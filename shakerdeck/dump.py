@@ -89,7 +89,7 @@ def scan_dump(path: str | Path) -> DumpInfo:
     truncated = False
     box: dict[str, float] = {}
     try:
-        fh = open(path, "rb")  # noqa: SIM115 - closed below
+        fh = open(path, "rb")
     except OSError as exc:
         raise UserError(f"{path}: cannot open dump file ({exc.strerror}); check the path and permissions") from exc
     with fh:
@@ -99,6 +99,8 @@ def scan_dump(path: str | Path) -> DumpInfo:
             if not head:
                 break
             if len(head) < 9 or not head[-1].endswith(b"\n"):
+                if frame == 0 and not head[0].startswith(b"ITEM: TIMESTEP"):
+                    raise _bad(path, "not a LAMMPS `dump custom` text file (no ITEM: TIMESTEP header)")
                 truncated = True
                 break
             try:
@@ -139,28 +141,24 @@ def scan_dump(path: str | Path) -> DumpInfo:
                     "constant atom count (atoms were lost or added; dump a fixed group or split the file)",
                 )
             if n > 0:
-                last = None
-                count = 0
-                for last in islice(fh, n - 1):
-                    count += 1
+                count = sum(1 for _ in islice(fh, n - 1))
                 tail = fh.readline()
                 if count < n - 1 or not tail.endswith(b"\n") or len(tail.split()) != len(columns):
                     truncated = True
                     break
-                del last
             steps.append(step)
             los.append((bounds[0][0], bounds[1][0], bounds[2][0]))
             frame += 1
         if truncated and fh.read(1) and steps:
             # an incomplete frame followed by more text is corruption, not truncation
             raise _bad(path, f"frame {len(steps)} is incomplete but the file goes on; the file is corrupt")
+    if not steps or columns is None or n_atoms is None:
+        raise _bad(path, "holds no complete frame; the run wrote no dump yet or the file is empty")
     if truncated:
         warnings.warn(
             f"{path}: the last frame is incomplete (truncated file); using the {len(steps)} complete frames",
             stacklevel=2,
         )
-    if not steps or columns is None or n_atoms is None:
-        raise _bad(path, "holds no complete frame; the run wrote no dump yet or the file is empty")
     if n_atoms == 0:
         raise _bad(path, "frames hold no atoms")
     return DumpInfo(

@@ -387,6 +387,17 @@ def summary_line(statuses: Sequence[PointStatus]) -> str:
     return f"{len(statuses)} points: " + ", ".join(f"{counts[s]} {s}" for s in order)
 
 
+def run_flag(status: PointStatus) -> str | None:
+    """The ``shakerdeck run`` flag for rerunning a point: cancelled → ``--resume``, failed → ``--force``."""
+    return {"cancelled": "--resume", "failed": "--force"}.get(status.state)
+
+
+def point_command(base: Sequence[str], rundir: Path, np: int, flag: str | None) -> list[str]:
+    """``shakerdeck run RUNDIR [FLAG] --no-progress [--np N]`` (the sweep shows progress, not each run)."""
+    return [*base, "run", str(rundir), *([flag] if flag else []), "--no-progress",
+            *(["--np", str(np)] if np > 1 else [])]
+
+
 def select_points(statuses: Sequence[PointStatus], *, resubmit_failed: bool) -> tuple[list[Point], list[str]]:
     """Points to submit, and notes on what is skipped.
 
@@ -474,8 +485,14 @@ def _write_script(path: Path, text: str) -> None:
 def submit_array(sweep: Sweep, points: Sequence[Point], scheduler: str, *, np: int = 1,
                  max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
                  account: str | None = None, then_analyze: bool = False, dry_run: bool = False,
-                 runner: Sequence[str] | None = None) -> Submission:
-    """Render the array (and analysis) scripts for ``points`` and submit them with sbatch/qsub."""
+                 runner: Sequence[str] | None = None,
+                 flags: dict[int, str | None] | None = None) -> Submission:
+    """Render the array (and analysis) scripts for ``points`` and submit them with sbatch/qsub.
+
+    ``flags``: point index → extra ``shakerdeck run`` flag (:func:`run_flag`), written next to the run folder
+    in the task list.
+    """
+    flags = flags or {}
     _check_whitespace(sweep)
     submit_cmd = "sbatch" if scheduler == "slurm" else "qsub"
     if not dry_run and shutil.which(submit_cmd) is None:
@@ -486,7 +503,8 @@ def submit_array(sweep: Sweep, points: Sequence[Point], scheduler: str, *, np: i
     number = _next_number(sweep)
     stem = f"{scheduler}-{number:03d}"
     tasks_file = bdir / f"{stem}.tasks"
-    tasks_file.write_text("".join(f"{sweep.rundir(p)}\n" for p in points))
+    tasks_file.write_text("".join(f"{sweep.rundir(p)} {flags.get(p.index) or ''}".rstrip() + "\n"
+                                  for p in points))
     runner_text = shlex.join(list(runner) if runner else default_runner())
     throttle = max_parallel and scheduler == "slurm"  # PBS arrays have no portable throttle
     ctx = {"sweep_name": sweep.path.name, "number": number, "ntasks": len(points), "np": np,
@@ -567,7 +585,7 @@ def record_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1,
 
 def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_parallel: int | None = None,
               progress: bool = True, runner: Sequence[str] | None = None,
-              entry: dict[str, Any] | None = None) -> Submission:
+              entry: dict[str, Any] | None = None, flags: dict[int, str | None] | None = None) -> Submission:
     """Run ``points`` as ``shakerdeck run RUNDIR`` processes, at most ``max_parallel`` at a time.
 
     ``max_parallel`` defaults to cores // np. One progress bar for the sweep. On interruption (Ctrl-C or
@@ -597,7 +615,7 @@ def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_paralle
         while queue or running:
             while queue and len(running) < k:
                 t, p = queue.pop(0)
-                cmd = [*base, "run", str(sweep.rundir(p)), *(["--np", str(np)] if np > 1 else [])]
+                cmd = point_command(base, sweep.rundir(p), np, (flags or {}).get(p.index))
                 sub.commands.append(cmd)
                 log = open(logs / f"local-{number:03d}-{t}.out", "wb")
                 proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
@@ -683,22 +701,22 @@ def submit(sweep: Sweep, *, scheduler: str = "local", np: int = 1, max_parallel:
     with sweep_lock(sweep):
         statuses = sweep_status(sweep)
         points, notes = select_points(statuses, resubmit_failed=resubmit_failed)
+        flags = {st.point.index: run_flag(st) for st in statuses}
         if not points:
             return Submission(scheduler, [], [], [], dry_run=dry_run, notes=tuple(notes))
         if scheduler == "local":
             if dry_run:
                 base = list(runner) if runner else default_runner()
-                cmds = [[*base, "run", str(sweep.rundir(p)), *(["--np", str(np)] if np > 1 else [])]
-                        for p in points]
+                cmds = [point_command(base, sweep.rundir(p), np, flags[p.index]) for p in points]
                 return Submission("local", points, cmds, [], dry_run=True, notes=tuple(notes))
             # recorded under the lock; a second submit meanwhile sees these points queued and skips them
             entry = record_local(sweep, points, np=np, max_parallel=max_parallel)
         else:
             sub = submit_array(sweep, points, scheduler, np=np, max_parallel=max_parallel,
                                partition=partition, time_limit=time_limit, account=account,
-                               then_analyze=then_analyze, dry_run=dry_run, runner=runner)
+                               then_analyze=then_analyze, dry_run=dry_run, runner=runner, flags=flags)
             sub.notes = tuple(notes)
             return sub
-    sub = run_local(sweep, points, np=np, progress=progress, runner=runner, entry=entry)
+    sub = run_local(sweep, points, np=np, progress=progress, runner=runner, entry=entry, flags=flags)
     sub.notes = tuple(notes)
     return sub

@@ -98,3 +98,24 @@ def assert_one_line_error(r: subprocess.CompletedProcess[str], *needles: str) ->
     assert lines[0].startswith("shakerdeck: error:"), r.stderr
     for needle in needles:
         assert needle in lines[0], (needle, lines[0])
+
+
+BAD_LINE = "CORRUPT_deck_line"
+
+
+def corrupt_deck(rundir: Path) -> str:
+    """Put an unknown command at the top of ``RUNDIR/in.lammps``; returns the original text."""
+    deck = rundir / "in.lammps"
+    text = deck.read_text()
+    deck.write_text(f"{BAD_LINE}\n{text}")
+    return text
+
+
+def dump_mtimes(sweep: Sweep, points) -> dict[str, int]:
+    """``st_mtime_ns`` of every file under each point's ``dumps/`` (and its ``status.json``)."""
+    out = {}
+    for p in points:
+        d = sweep.rundir(p)
+        for f in [*sorted((d / "dumps").glob("*")), d / "status.json"]:
+            out[str(f.relative_to(sweep.path))] = f.stat().st_mtime_ns
+    return out

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shlex
 import subprocess
@@ -12,7 +11,16 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
-from batch_helpers import REPO, assert_one_line_error, cli, standin_runner, standin_sweep
+from batch_helpers import (
+    BAD_LINE,
+    REPO,
+    assert_one_line_error,
+    cli,
+    corrupt_deck,
+    dump_mtimes,
+    standin_sweep,
+    tiny_sweep,
+)
 
 from shakerdeck.batch import default_runner, load_jobs, read_run_status, submit, sweep_status
 
@@ -60,68 +68,71 @@ def run_state(sweep, p) -> str | None:
     return (read_run_status(sweep.rundir(p)) or {}).get("state")
 
 
-def starts(sweep, p) -> list[str]:
-    f = sweep.rundir(p) / "starts.log"
-    return f.read_text().splitlines() if f.exists() else []
-
-
-def test_array_of_three_points_completes(slurm, tmp_path):
-    sweep = standin_sweep(tmp_path / "s", 3, seconds=0.5)
-    sub = submit(sweep, scheduler="slurm", runner=standin_runner(tmp_path), then_analyze=True)
+def test_array_of_three_tiny_runs_completes_then_analysis(slurm, tmp_path):
+    sweep = tiny_sweep(tmp_path / "s", {"gamma_n": [1e3, 3e3, 1e4]})
+    sub = submit(sweep, scheduler="slurm", then_analyze=True)
     assert sub.job_id and [p.id for p in sub.points] == ["p0000", "p0001", "p0002"]
     dep = scontrol(sub.analyze_job_id)["Dependency"]
     assert dep.startswith(f"afterok:{sub.job_id}_*"), dep
-    wait_for(lambda: states(sweep) == ["done"] * 3, 90, "3 points done")
-    for p in sweep.points:  # each point ran once, inside its own array task of this job
-        (line,) = starts(sweep, p)
-        assert line.split()[-1] != ""
-    jobs = {starts(sweep, p)[0].split()[-1] for p in sweep.points}
-    assert len(jobs) == 3
+    wait_for(lambda: states(sweep) == ["done"] * 3, 120, "3 points done")
+    tasks = [f"{sub.job_id}_{t}" for t in range(3)]  # status.json says done just before the job ends
+    wait_for(lambda: all(scontrol(t)["JobState"] == "COMPLETED" for t in tasks), 30, "the array to end")
+    for t, p in enumerate(sweep.points):  # each point ran in its own array task, inside SLURM
+        assert (sweep.rundir(p) / "dumps" / "dump.avg.txt").stat().st_size > 0
+        log = (sweep.path / "batch" / "logs" / f"slurm-{sub.job_id}_{t}.out").read_text()
+        assert f"array task {t} -> {sweep.rundir(p)}" in log
     r = cli("status", str(sweep.path))
     assert r.returncode == 0, r.stderr
-    summary = "3 points: 3 done, 0 running, 0 pending, 0 failed, 0 cancelled"
-    assert r.stdout.strip().splitlines()[-1] == summary
-    assert [ln.split()[1] for ln in r.stdout.strip().splitlines()[:3]] == ["done"] * 3
+    lines = r.stdout.strip().splitlines()
+    assert [ln.split()[:2] for ln in lines[:3]] == [[p.id, "done"] for p in sweep.points]
+    assert lines[3] == "3 points: 3 done, 0 running, 0 pending, 0 failed, 0 cancelled"
+    # the analysis job ran after the array (afterok) and analysed the sweep
+    wait_for(lambda: scontrol(sub.analyze_job_id)["JobState"] not in ("PENDING", "RUNNING"), 120, "analysis")
+    assert scontrol(sub.analyze_job_id)["JobState"] == "COMPLETED"
+    assert (sweep.path / "analysis" / "fig3.png").is_file()
     # submitting again submits nothing
-    assert submit(sweep, scheduler="slurm", runner=standin_runner(tmp_path)).points == []
+    assert submit(sweep, scheduler="slurm").points == []
     assert len(load_jobs(sweep)) == 1
 
 
-def test_failed_point_then_resubmit_failed_reruns_only_it(slurm, tmp_path):
-    sweep = standin_sweep(tmp_path / "s", 3, seconds=0.3)
-    runner = standin_runner(tmp_path)
+def test_bad_deck_fails_then_resubmit_failed_reruns_only_it(slurm, tmp_path):
+    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3]})
     bad = sweep.points[1]
-    deck = sweep.rundir(bad) / "in.lammps"
-    deck.write_text("CORRUPT\n")
-    sub = submit(sweep, scheduler="slurm", runner=runner, then_analyze=True)
-    wait_for(lambda: settled(sweep), 90, "the array to finish")
+    original = corrupt_deck(sweep.rundir(bad))
+    sub = submit(sweep, scheduler="slurm", then_analyze=True)
+    wait_for(lambda: settled(sweep), 120, "the array to finish")
     st = sweep_status(sweep)
     assert [s.state for s in st] == ["done", "failed", "done"]
-    assert "Unknown command: CORRUPT" in st[1].reason
+    assert f"Unknown command: {BAD_LINE}" in st[1].reason
     assert scontrol(f"{sub.job_id}_1")["JobState"] == "FAILED"
     # afterok can never be satisfied: kill_invalid_depend cancels the analysis job
     wait_for(lambda: scontrol(sub.analyze_job_id)["JobState"] != "PENDING", 30, "the analysis job to go")
     analyze = scontrol(sub.analyze_job_id)
     assert analyze["JobState"] == "CANCELLED" and analyze["Reason"] == "DependencyNeverSatisfied"
     good = [p for p in sweep.points if p is not bad]
-    mtimes = {p.id: (sweep.rundir(p) / "result.txt").stat().st_mtime_ns for p in good}
-    plain = submit(sweep, scheduler="slurm", runner=runner)
+    before = dump_mtimes(sweep, good)
+    plain = submit(sweep, scheduler="slurm")
     assert plain.points == [] and "--resubmit-failed" in plain.notes[0]
-    deck.write_text("# fixed\nrun 10\n")
-    again = submit(sweep, scheduler="slurm", runner=runner, resubmit_failed=True)
+    (sweep.rundir(bad) / "in.lammps").write_text(original)
+    again = submit(sweep, scheduler="slurm", resubmit_failed=True)
     assert [p.id for p in again.points] == [bad.id]
-    assert (sweep.path / load_jobs(sweep)[-1]["tasks_file"]).read_text() == f"{sweep.rundir(bad)}\n"
-    wait_for(lambda: states(sweep) == ["done"] * 3, 90, "the fixed point")
-    assert mtimes == {p.id: (sweep.rundir(p) / "result.txt").stat().st_mtime_ns for p in good}
-    assert [len(starts(sweep, p)) for p in sweep.points] == [1, 2, 1]
+    tasks = (sweep.path / load_jobs(sweep)[-1]["tasks_file"]).read_text()
+    assert tasks == f"{sweep.rundir(bad)} --force\n"
+    wait_for(lambda: states(sweep) == ["done"] * 3, 120, "the fixed point")
+    assert before == dump_mtimes(sweep, good)  # the others' outputs untouched
+    assert (sweep.rundir(bad) / "dumps" / "dump.avg.txt").stat().st_size > 0
 
 
 def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
-    sweep = standin_sweep(tmp_path / "s", 3, seconds=120)
-    runner = standin_runner(tmp_path)
-    sub = submit(sweep, scheduler="slurm", runner=runner, max_parallel=2)
-    wait_for(lambda: [run_state(sweep, p) for p in sweep.points] == ["running", "running", None], 60,
-             "two started runs")
+    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3], "average_cycles": [80]})
+    sub = submit(sweep, scheduler="slurm", max_parallel=2)
+
+    def two_running_with_restarts() -> bool:
+        runs = [read_run_status(sweep.rundir(p)) or {} for p in sweep.points]
+        return [r.get("state") for r in runs] == ["running", "running", None] and all(
+            r.get("cycles_done", 0) >= 1 for r in runs[:2])
+
+    wait_for(two_running_with_restarts, 90, "two runs past their first restart")
     st = sweep_status(sweep)
     assert [s.state for s in st] == ["running", "running", "pending"]
     assert st[2].active and f"{sub.job_id}_2" in st[2].reason
@@ -131,12 +142,13 @@ def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
     assert [s.state for s in st] == ["cancelled"] * 3, [s.line() for s in st]
     assert "signal 15" in st[0].reason and "signal 15" in st[1].reason  # the runs got SIGTERM
     assert "before the run started" in st[2].reason and "CANCELLED" in st[2].reason
-    for p in sweep.points:
-        (sweep.rundir(p) / "standin.json").write_text(json.dumps({"seconds": 0.2}))
-    later = submit(sweep, scheduler="slurm", runner=runner)
+    later = submit(sweep, scheduler="slurm")
     assert [p.id for p in later.points] == [p.id for p in sweep.points]
-    wait_for(lambda: states(sweep) == ["done"] * 3, 90, "the resubmitted points")
-    assert [len(starts(sweep, p)) for p in sweep.points] == [2, 2, 1]
+    tasks = (sweep.path / load_jobs(sweep)[-1]["tasks_file"]).read_text().splitlines()
+    assert tasks == [f"{sweep.rundir(p)} --resume" for p in sweep.points]
+    wait_for(lambda: states(sweep) == ["done"] * 3, 180, "the resubmitted points")
+    for p in sweep.points[:2]:  # continued from a restart file, not started over
+        assert "read_restart" in (sweep.rundir(p) / "log.lammps").read_text()
 
 
 def test_dry_run_script_carries_resources_and_array_range(tmp_path):
@@ -152,7 +164,7 @@ def test_dry_run_script_carries_resources_and_array_range(tmp_path):
               f"--chdir={sweep.path}"):
         assert f"#SBATCH {d}" in directives, (d, directives)
     runner = shlex.join(default_runner())
-    assert f'exec {runner} run "$rundir" --np 2' in text
+    assert f'exec {runner} run "$rundir" ${{flag:+"$flag"}} --no-progress --np 2' in text
     exe = Path(default_runner()[0])  # the venv's own shakerdeck: batch jobs do not inherit an activated venv
     assert exe.is_absolute() and exe.parent == Path(sys.executable).parent
     tasks = (sweep.path / "batch" / "slurm-001.tasks").read_text().splitlines()

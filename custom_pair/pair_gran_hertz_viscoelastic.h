@@ -1,7 +1,7 @@
 /* -*- c++ -*- ----------------------------------------------------------
    shakerdeck: pair style gran/hertz/viscoelastic
 
-   The exact contact law of Salueña & Pöschel, Eur. Phys. J. E 1 (1999):
+   The exact contact law of Salueña & Pöschel (1999), "Convection in horizontally shaken granular material":
    viscoelastic Hertz normal force (eq. 1) and history-free Haff-Werner
    shear force (eq. 3) with the contact-point velocity of eq. (4).
 ------------------------------------------------------------------------- */

@@ -298,13 +298,19 @@ class PointStatus:
         return f"{text}  ({self.reason})" if self.reason else text
 
 
+def task_log(sweep: Sweep, sub: dict[str, Any], task: int) -> Path:
+    """Log file of array task ``task`` of submission ``sub``."""
+    logs = sweep.path / BATCH_DIR / "logs"
+    if sub["scheduler"] == "slurm":
+        return logs / f"slurm-{sub['job_id']}_{task}.out"
+    return logs / f"{sub['scheduler']}-{int(sub['number']):03d}-{task}.out"
+
+
 def _combine(sweep: Sweep, point: Point, run: dict[str, Any] | None, sub: dict[str, Any] | None,
              task: int | None, ts: TaskState | None) -> PointStatus:
     state = str(run.get("state")) if run else None
     reason = run.get("reason") if run else None
-    log = None
-    if sub is not None and task is not None:
-        log = sweep.path / BATCH_DIR / "logs" / f"{sub['scheduler']}-{sub['number']:03d}-{task}.out"
+    log = task_log(sweep, sub, task) if sub is not None and task is not None else None
     if state == "done":
         return PointStatus(point, "done", job=ts.job if ts else None)
     if ts is not None and ts.active:

@@ -11,11 +11,12 @@ import time
 from pathlib import Path
 
 import pytest
-from batch_helpers import REPO, assert_one_line_error, cli, standin_runner, standin_sweep
+from batch_helpers import REPO, assert_one_line_error, cli, dump_mtimes, standin_runner, standin_sweep, tiny_sweep
 
 from shakerdeck.batch import (
     available_cores,
     load_jobs,
+    read_run_status,
     record_local,
     select_points,
     submit,
@@ -125,6 +126,39 @@ def test_interrupt_then_resume_skips_finished_points(tmp_path):
     assert _starts(sweep, first) == 1
     assert (sweep.rundir(first) / "result.txt").stat().st_mtime_ns == done_mtime
     assert [_starts(sweep, p) for p in sweep.points[1:]] == [2, 1, 1]
+
+
+def test_cli_local_sweep_of_tiny_runs_interrupted_and_resumed(tmp_path):
+    sweep = tiny_sweep(tmp_path / "s", {"average_cycles": [2, 40, 41]})
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--max-parallel", "1",
+                             "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    runs = lambda: [read_run_status(sweep.rundir(p)) or {} for p in sweep.points]  # noqa: E731
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            r = runs()
+            if r[0].get("state") == "done" and r[1].get("state") == "running" and r[1].get("cycles_done", 0) >= 1:
+                break
+            time.sleep(0.1)
+        else:
+            raise AssertionError(f"the sweep did not get going: {runs()}")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    st = sweep_status(sweep)
+    assert [s.state for s in st] == ["done", "cancelled", "cancelled"], [s.line() for s in st]
+    assert "SIGINT" in st[1].reason
+    before = dump_mtimes(sweep, sweep.points[:1])
+    r = cli("submit", str(sweep.path), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "3 points: 3 done, 0 running, 0 pending, 0 failed, 0 cancelled"
+    assert dump_mtimes(sweep, sweep.points[:1]) == before  # the finished point was not rerun
+    assert "read_restart" in (sweep.rundir(sweep.points[1]) / "log.lammps").read_text()  # p0001 continued
+    assert load_jobs(sweep)[-1]["tasks"] == [1, 2]
 
 
 def test_failed_point_is_rerun_only_with_resubmit_failed(tmp_path):

@@ -13,7 +13,16 @@ import re
 import subprocess
 
 import pytest
-from batch_helpers import assert_one_line_error, cli, standin_runner, standin_sweep
+from batch_helpers import (
+    BAD_LINE,
+    assert_one_line_error,
+    cli,
+    corrupt_deck,
+    dump_mtimes,
+    standin_runner,
+    standin_sweep,
+    tiny_sweep,
+)
 
 from shakerdeck.batch import load_jobs, parse_time, pbs_task_states, submit, sweep_status
 from shakerdeck.errors import UserError
@@ -103,32 +112,42 @@ def test_time_formats():
             parse_time(bad)
 
 
-def test_stub_qsub_runs_the_array_index_by_index(tmp_path, pbs_path):
-    sweep = standin_sweep(tmp_path / "s", 3, seconds=0.05)
-    runner = standin_runner(tmp_path)
+def test_stub_qsub_runs_the_array_of_tiny_runs_index_by_index(tmp_path, pbs_path):
+    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3]})
     bad = sweep.points[2]
-    # this run crashes after writing "running" and before any final state
-    (sweep.rundir(bad) / "standin.json").unlink()
-    sub = submit(sweep, scheduler="pbs", runner=runner, then_analyze=True)
+    original = corrupt_deck(sweep.rundir(bad))
+    sub = submit(sweep, scheduler="pbs", then_analyze=True)
     assert sub.job_id == "1[].stub" and sub.analyze_job_id == "2.stub"
     db = json.loads((pbs_path / "state.json").read_text())
     assert db["jobs"]["2.stub"]["depend"] == "depend=afterok:1[].stub"
     assert db["jobs"]["1[].stub"]["codes"] == {"0": 0, "1": 0, "2": 1}
-    for i, p in enumerate(sweep.points):  # index i ran point i, with its index in both PBS variables
-        assert f"array index {i} -> {sweep.rundir(p)}" in (sweep.path / f"batch/logs/1.{i}.log").read_text()
+    for i, p in enumerate(sweep.points):  # index i ran point i
+        assert f"array index {i} -> {sweep.rundir(p)}" in (sweep.path / f"batch/logs/pbs-001-{i}.out").read_text()
     states = pbs_task_states("1[].stub", 3)
     assert {i: s.kind for i, s in states.items()} == {0: "completed", 1: "completed", 2: "failed"}
     st = sweep_status(sweep)
     assert [s.state for s in st] == ["done", "done", "failed"]
-    assert "1[2].stub" in st[2].reason and "Exit_status=1" in st[2].reason
-    # fix it: a one-point resubmission is a plain job (no -J), run as index 0
-    (sweep.rundir(bad) / "standin.json").write_text(json.dumps({"seconds": 0.05}))
-    again = submit(sweep, scheduler="pbs", runner=runner, resubmit_failed=True)
+    assert f"Unknown command: {BAD_LINE}" in st[2].reason
+    before = dump_mtimes(sweep, sweep.points[:2])
+    # fixed, a one-point resubmission is a plain job (no -J), run as index 0
+    (sweep.rundir(bad) / "in.lammps").write_text(original)
+    again = submit(sweep, scheduler="pbs", resubmit_failed=True)
     assert [p.id for p in again.points] == [bad.id] and again.job_id == "3.stub"
     assert "#PBS -J" not in (sweep.path / load_jobs(sweep)[-1]["script"]).read_text()
     assert [s.state for s in sweep_status(sweep)] == ["done"] * 3
-    assert len((sweep.rundir(sweep.points[0]) / "starts.log").read_text().splitlines()) == 1
-    assert submit(sweep, scheduler="pbs", runner=runner).points == []
+    assert dump_mtimes(sweep, sweep.points[:2]) == before
+    assert submit(sweep, scheduler="pbs").points == []
+
+
+def test_job_that_ended_without_a_final_state_is_failed_with_the_job_exit(tmp_path, pbs_path):
+    sweep = standin_sweep(tmp_path / "s", 2, seconds=0.05)
+    # the second run crashes after writing "running" and before any final state
+    (sweep.rundir(sweep.points[1]) / "standin.json").unlink()
+    sub = submit(sweep, scheduler="pbs", runner=standin_runner(tmp_path))
+    st = sweep_status(sweep)
+    assert [s.state for s in st] == ["done", "failed"]
+    assert f"{sub.job_id.split('[')[0]}[1].stub" in st[1].reason and "Exit_status=1" in st[1].reason
+    assert "Traceback" in st[1].reason or "Error" in st[1].reason  # the log's last line
 
 
 def test_pbs_env_variants_pick_the_point(tmp_path, pbs_path):
@@ -139,10 +158,13 @@ def test_pbs_env_variants_pick_the_point(tmp_path, pbs_path):
         env = {k: v for k, v in os.environ.items() if not k.startswith("PBS_")} | {var: "1"}
         r = subprocess.run(["bash", str(script)], env=env, capture_output=True, text=True, check=False)
         assert r.returncode == 0, r.stderr
-        assert f"-> {sweep.rundir(sweep.points[1])}" in r.stdout
+        log = sweep.path / "batch" / "logs" / "pbs-001-1.out"
+        assert f"-> {sweep.rundir(sweep.points[1])}" in log.read_text()
+        log.unlink()
     env = {k: v for k, v in os.environ.items() if not k.startswith("PBS_")} | {"PBS_ARRAY_INDEX": "7"}
     r = subprocess.run(["bash", str(script)], env=env, capture_output=True, text=True, check=False)
-    assert r.returncode == 2 and "no point for array index 7" in r.stderr
+    log = sweep.path / "batch" / "logs" / "pbs-001-7.out"
+    assert r.returncode == 2 and "no point for array index 7" in log.read_text()
 
 
 def test_missing_qsub_is_one_line_error(tmp_path):

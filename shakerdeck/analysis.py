@@ -166,10 +166,11 @@ def _run_parameters(rundir: Path, manifest: dict) -> dict:
             node = node[k]
         return node
 
-    width = ((manifest.get("spec") or {}).get("system") or {}).get("width")
+    container = manifest.get("container") or {}
+    faces = container.get("inner_faces") or {}
+    width = container.get("width", ((manifest.get("spec") or {}).get("system") or {}).get("width"))
     if width is None:
-        box = need("box")
-        width = float(box["xhi"]) - float(box["xlo"])
+        raise UserError(f"{rundir}/manifest.json lacks container.width and spec.system.width; regenerate it")
     return {
         "frequency": float(need("drive", "frequency")),
         "amplitude": float(need("drive", "amplitude")),
@@ -178,6 +179,8 @@ def _run_parameters(rundir: Path, manifest: dict) -> dict:
         "grain_types": [int(t) for t in need("types", "grain")],
         "width": float(width),
         "dump": rundir / need("dump", "file"),
+        "x_origin": float(faces.get("left", 0.0)),
+        "y_origin": float(faces.get("bottom", 0.0)),
     }
 
 
@@ -204,7 +207,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
     return analyze_dumps(
         [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
         outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
-        progress=progress, provenance=provenance, title=title,
+        x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
     )
 
 

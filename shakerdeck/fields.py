@@ -135,7 +135,6 @@ class CycleAccumulator:
         self.n_pairs = 0
         self.n_samples = 0
         self.n_outside = 0
-        self.n_jumps = 0
         self.last_step: int | None = None
         self.n_skipped = 0
         self.steps_range: list[int] = []
@@ -234,11 +233,8 @@ class CycleAccumulator:
                             "every frame (dump a fixed group)")
         disp = xy1 - xy0
         mid = 0.5 * (xy0 + xy1)
-        jump = np.abs(disp[:, 0]) > 0.5 * self.width  # a periodic wrap, not a displacement
         flat, ok = self._cells(mid)
-        ok &= ~jump
-        self.n_jumps += int(jump.sum())
-        self.n_outside += int((~ok).sum()) - int(jump.sum())
+        self.n_outside += int((~ok).sum())
         vel = disp[ok] / lag
         flat = flat[ok]
         self._add("n", flat, None)
@@ -319,7 +315,6 @@ class CycleAccumulator:
                 "n_frame_pairs": int(self.n_pairs),
                 "n_samples": int(self.n_samples),
                 "n_samples_outside_grid": int(self.n_outside),
-                "n_samples_wrapped": int(self.n_jumps),
                 "n_repeated_frames_skipped": int(self.n_skipped),
                 "cycles_averaged": float(self.n_pairs / max(1, self.frames_per_period_estimate())),
                 "first_step": int(self.steps_range[0]),

@@ -11,6 +11,7 @@ import numpy as np
 
 SECTION_UX_X = 30.0  # cm, the paper's section for horizontal displacements
 SECTION_UY_X = 10.0  # cm, the paper's section for vertical displacements
+MIN_SAMPLES = 5  # cells with fewer samples are not drawn
 
 
 def _pyplot():
@@ -47,7 +48,7 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     ux = ds["ux"].values.copy()
     uy = ds["uy"].values.copy()
     count = ds["count"].values
-    weak = count < 5
+    weak = count < MIN_SAMPLES
     ux[weak] = np.nan
     uy[weak] = np.nan
     h = float(ds.attrs.get("cell_cm", 1.0))
@@ -63,8 +64,11 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     ax.quiverkey(q, 0.85, 1.02, ref, f"{ref:.3g} cm/s", labelpos="E", coordinates="axes")
     packing = ds["packing"].values
     bulk = (pattern or {}).get("bulk_packing") or 0.0
-    if bulk > 0 and packing.shape[0] > 1 and packing.shape[1] > 1:
-        ax.contour(X, Y, packing, levels=[0.5 * bulk], colors="0.4", linewidths=1.0)
+    if bulk > 0 and packing.shape[0] > 2 and packing.shape[1] > 2:
+        from scipy.ndimage import uniform_filter
+
+        smooth = uniform_filter(packing, size=3, mode="nearest")  # the outline, not single-cell specks
+        ax.contour(X, Y, smooth, levels=[0.5 * bulk], colors="0.4", linewidths=1.0)
     ax.plot([x0, x0, x0 + width, x0 + width], [ytop, 0, 0, ytop], color="k", lw=1.5)
     for roll in (pattern or {}).get("rolls", []):
         cx, cy = roll["centre"]
@@ -91,6 +95,8 @@ def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "u_x"), (axes[1], "uy", SECTION_UY_X, "u_y")):
         y, v = section(ds, var, xs)
         _, e = section(ds, var + "_sem", xs)
+        _, n = section(ds, "count", xs)
+        v = np.where(n >= MIN_SAMPLES, v, np.nan)
         ax.axvline(0, color="0.6", lw=0.8)
         ax.errorbar(v, y, xerr=e, fmt="o-", ms=3, lw=1, capsize=0)
         ax.set_xlabel(f"{lab} at x = {xs:g} cm (cm/s)")
@@ -129,6 +135,8 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
         grid = np.full((len(yc), len(g)), np.nan)
         for j, ds in enumerate(sets):
             y, v = section(ds, var, xs)
+            _, n = section(ds, "count", xs)
+            v = np.where(n >= MIN_SAMPLES, v, np.nan)
             period = float(ds.attrs.get("period_s", 1.0))
             grid[:, j] = np.interp(yc, y, v * period, left=np.nan, right=np.nan)
         vmax = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0

@@ -53,6 +53,8 @@ def sweep_table(records: Sequence[dict]) -> pd.DataFrame:
             }
         )
     df = pd.DataFrame(rows, columns=COLUMNS)
+    for col in ("n_bulk_rolls", "n_surface_rolls", "n_frames"):
+        df[col] = df[col].astype("Int64")
     return df.sort_values("gamma_n", ascending=False, kind="stable").reset_index(drop=True)
 
 

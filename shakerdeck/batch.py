@@ -146,7 +146,7 @@ def _log_tail(path: Path, lines: int = 1) -> str:
 
 @dataclass(frozen=True)
 class TaskState:
-    """What a scheduler says about one array task: kind is queued|running|completed|failed|cancelled."""
+    """What a scheduler says about one array task: queued|running|completed|failed|cancelled|unknown."""
 
     kind: str
     job: str
@@ -155,7 +155,8 @@ class TaskState:
 
     @property
     def active(self) -> bool:
-        return self.kind in ("queued", "running")
+        """Queued or running — or unknown (the scheduler cannot be asked): never submitted twice."""
+        return self.kind in ("queued", "running", "unknown")
 
 
 _SLURM_KINDS = {
@@ -313,6 +314,9 @@ def _combine(sweep: Sweep, point: Point, run: dict[str, Any] | None, sub: dict[s
     log = task_log(sweep, sub, task) if sub is not None and task is not None else None
     if state == "done":
         return PointStatus(point, "done", job=ts.job if ts else None)
+    if ts is not None and ts.kind == "unknown":
+        return PointStatus(point, "pending" if state != "running" else "running",
+                           f"submitted as job {ts.job}; its state is unknown ({ts.detail})", ts.job, True)
     if ts is not None and ts.active:
         if state == "running" or (ts.kind == "running" and ts.raw != "LOCAL"):
             return PointStatus(point, "running", f"job {ts.job}", ts.job, True)
@@ -366,6 +370,10 @@ def sweep_status(sweep: Sweep) -> list[PointStatus]:
 
     def task_states(sub: dict[str, Any]) -> dict[int, TaskState]:
         n = int(sub["number"])
+        tool = {"slurm": "squeue", "pbs": "qstat"}.get(sub["scheduler"])
+        if n not in cache and tool and shutil.which(tool) is None:
+            unknown = TaskState("unknown", str(sub["job_id"]), "UNKNOWN", f"{tool} not found on this machine")
+            cache[n] = dict.fromkeys(range(len(sub["tasks"])), unknown)
         if n not in cache:
             if sub["scheduler"] == "slurm":
                 cache[n] = slurm_task_states(str(sub["job_id"]), len(sub["tasks"]))

@@ -148,6 +148,11 @@ def test_job_that_ended_without_a_final_state_is_failed_with_the_job_exit(tmp_pa
     assert [s.state for s in st] == ["done", "failed"]
     assert f"{sub.job_id.split('[')[0]}[1].stub" in st[1].reason and "Exit_status=1" in st[1].reason
     assert "Traceback" in st[1].reason or "Error" in st[1].reason  # the log's last line
+    # without qstat the job's fate is unknown: shown as such, and never submitted a second time
+    (pbs_path / "qstat").unlink()
+    st = sweep_status(sweep)
+    assert st[0].state == "done" and st[1].active and "qstat not found" in st[1].reason
+    assert submit(sweep, scheduler="pbs", runner=standin_runner(tmp_path), resubmit_failed=True).points == []
 
 
 def test_pbs_env_variants_pick_the_point(tmp_path, pbs_path):

@@ -124,7 +124,7 @@ def test_bad_deck_fails_then_resubmit_failed_reruns_only_it(slurm, tmp_path):
 
 
 def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
-    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3], "average_cycles": [80]})
+    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3], "average_cycles": [50]})
     sub = submit(sweep, scheduler="slurm", max_parallel=2)
 
     def two_running_with_restarts() -> bool:

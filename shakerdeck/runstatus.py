@@ -1,0 +1,110 @@
+"""``RUNDIR/status.json``: the state of a run, written atomically, plus the lock held while a run is going.
+
+States: ``generated`` → ``running`` → ``done`` | ``failed`` | ``cancelled``. A process killed with ``kill -9``
+leaves ``running`` behind; :func:`is_locked` tells such a stale state from a run that is really going.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import socket
+from collections.abc import Iterator
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from shakerdeck.errors import UserError
+
+STATES = ("generated", "running", "done", "failed", "cancelled")
+STATUS_FILE = "status.json"
+LOCK_FILE = ".run.lock"
+
+
+def now_iso() -> str:
+    """Current UTC time, ISO-8601 with seconds."""
+    return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
+    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace``."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=2, sort_keys=False)
+        fh.write("\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def read_status(rundir: str | Path) -> dict[str, Any]:
+    """Contents of ``status.json``; a run directory without one counts as ``generated``."""
+    path = Path(rundir) / STATUS_FILE
+    if not path.is_file():
+        return {"state": "generated", "reason": None, "updated": None, "cycles_done": 0, "engine": None}
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise UserError(f"{path} is unreadable ({exc}); delete it to treat the run as freshly generated") from exc
+    if data.get("state") not in STATES:
+        raise UserError(f"{path}: unknown state {data.get('state')!r}; expected one of {', '.join(STATES)}")
+    return data
+
+
+def write_status(rundir: str | Path, state: str, *, engine: str | None, reason: str | None = None,
+                 cycles_done: int = 0, **extra: Any) -> dict[str, Any]:
+    """Write ``status.json`` atomically; returns what was written.
+
+    Extra keys (``step``, ``total_steps``, ``lost_atoms``, ``escaped_grains``, ``np``, ...) are kept as given.
+    """
+    if state not in STATES:
+        raise ValueError(f"unknown run state {state!r}")
+    data: dict[str, Any] = {"state": state, "reason": reason, "updated": now_iso(),
+                            "cycles_done": int(cycles_done), "engine": engine,
+                            "host": socket.gethostname(), "pid": os.getpid()}
+    data.update(extra)
+    write_json_atomic(Path(rundir) / STATUS_FILE, data)
+    return data
+
+
+@contextlib.contextmanager
+def run_lock(rundir: str | Path) -> Iterator[None]:
+    """Hold an exclusive ``flock`` on ``RUNDIR/.run.lock`` (released by the kernel even after ``kill -9``).
+
+    Raises
+    ------
+    UserError
+        If another process is running this directory.
+    """
+    path = Path(rundir) / LOCK_FILE
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
+            raise UserError(f"{rundir} is being run right now (pid {holder}); wait for it or stop it") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        yield
+    finally:
+        os.close(fd)
+
+
+def is_locked(rundir: str | Path) -> bool:
+    """Whether some process holds the run lock of ``rundir`` now."""
+    path = Path(rundir) / LOCK_FILE
+    if not path.exists():
+        return False
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    else:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    finally:
+        os.close(fd)

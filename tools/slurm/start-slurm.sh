@@ -54,7 +54,9 @@ mkdir -p "$pids" "$logs"
 if pid_alive "$pids/slurmctld.pid" slurmctld && pid_alive "$pids/slurmd.pid" slurmd; then
   echo "start-slurm: already running (slurmctld $(cat "$pids/slurmctld.pid"), slurmd $(cat "$pids/slurmd.pid"))"
 else
+  # a just-stopped slurmctld's helper (slurmscriptd) may hold its port for a moment: wait up to 10 s
   for port in 6817 6818; do
+    for _ in $(seq 40); do port_busy $port || break; sleep 0.25; done
     port_busy $port && fail "port $port is in use: another SLURM is running; stop it first"
   done
   rm -rf "$spool"

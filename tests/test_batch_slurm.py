@@ -151,6 +151,16 @@ def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
         assert "read_restart" in (sweep.rundir(p) / "log.lammps").read_text()
 
 
+def test_point_with_two_mpi_ranks_inside_its_allocation(slurm, tmp_path):
+    sweep = tiny_sweep(tmp_path / "s", {"seed": [5]})
+    sub = submit(sweep, scheduler="slurm", np=2)
+    assert scontrol(f"{sub.job_id}_0")["NumTasks"] == "2"
+    wait_for(lambda: states(sweep) == ["done"], 120, "the 2-rank point")
+    run = read_run_status(sweep.rundir(sweep.points[0]))
+    assert run["np"] == 2
+    assert "with 2 MPI tasks" in (sweep.rundir(sweep.points[0]) / "log.lammps").read_text()
+
+
 def test_dry_run_script_carries_resources_and_array_range(tmp_path):
     sweep = standin_sweep(tmp_path / "s", 5)
     r = cli("submit", str(sweep.path), "--scheduler", "slurm", "--dry-run", "--np", "2",

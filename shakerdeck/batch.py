@@ -178,11 +178,16 @@ def _run(cmd: list[str], timeout: float = 30.0) -> subprocess.CompletedProcess[s
         return None
 
 
-def slurm_task_states(job_id: str, ntasks: int) -> dict[int, TaskState]:
-    """Array task index → state of SLURM array job ``job_id`` (squeue, then sacct, then scontrol)."""
+def slurm_task_states(job_id: str, ntasks: int) -> dict[int, TaskState] | None:
+    """Array task index → state of SLURM array job ``job_id`` (squeue, then sacct, then scontrol).
+
+    ``None`` when the controller cannot be asked; tasks missing from the result are unknown to SLURM.
+    """
     states: dict[int, TaskState] = {}
     r = _run(["squeue", "-h", "-r", "-t", "all", "-j", job_id, "-o", "%i|%T|%r"])
-    if r is not None and r.returncode == 0:
+    if r is None or (r.returncode != 0 and "invalid job id" not in r.stderr.lower()):
+        return None
+    if r.returncode == 0:
         for line in r.stdout.splitlines():
             m = re.fullmatch(rf"{re.escape(job_id)}_(\d+)\|(\S+)\|(.*)", line.strip())
             if m:
@@ -214,12 +219,17 @@ def slurm_task_states(job_id: str, ntasks: int) -> dict[int, TaskState]:
     return states
 
 
-def pbs_task_states(job_id: str, ntasks: int) -> dict[int, TaskState]:
-    """Array index → state of PBS job ``job_id`` (``qstat -x -f -t``; a one-point job has index 0)."""
+def pbs_task_states(job_id: str, ntasks: int) -> dict[int, TaskState] | None:
+    """Array index → state of PBS job ``job_id`` (``qstat -x -f -t``; a one-point job has index 0).
+
+    ``None`` when the server cannot be asked; an unknown job gives an empty result.
+    """
     states: dict[int, TaskState] = {}
     r = _run(["qstat", "-x", "-f", "-t", job_id])
-    if r is None or r.returncode != 0:
-        return states
+    if r is None:
+        return None
+    if r.returncode != 0:
+        return states if "unknown job" in r.stderr.lower() else None
     base = job_id.split("[")[0].split(".")[0]
     for block in re.split(r"\n(?=Job Id:)", r.stdout):
         m = re.match(r"Job Id:\s*(\S+)", block.strip())
@@ -370,18 +380,26 @@ def sweep_status(sweep: Sweep) -> list[PointStatus]:
 
     def task_states(sub: dict[str, Any]) -> dict[int, TaskState]:
         n = int(sub["number"])
+        if n in cache:
+            return cache[n]
         tool = {"slurm": "squeue", "pbs": "qstat"}.get(sub["scheduler"])
-        if n not in cache and tool and shutil.which(tool) is None:
-            unknown = TaskState("unknown", str(sub["job_id"]), "UNKNOWN", f"{tool} not found on this machine")
-            cache[n] = dict.fromkeys(range(len(sub["tasks"])), unknown)
-        if n not in cache:
-            if sub["scheduler"] == "slurm":
-                cache[n] = slurm_task_states(str(sub["job_id"]), len(sub["tasks"]))
-            elif sub["scheduler"] == "pbs":
-                cache[n] = pbs_task_states(str(sub["job_id"]), len(sub["tasks"]))
-            else:
-                cache[n] = local_task_states(sub)
-        return cache[n]
+        got: dict[int, TaskState] | None
+        why = f"{tool} not found on this machine"
+        if tool and shutil.which(tool) is None:
+            got = None
+        elif sub["scheduler"] == "slurm":
+            got = slurm_task_states(str(sub["job_id"]), len(sub["tasks"]))
+            why = "the SLURM controller does not answer"
+        elif sub["scheduler"] == "pbs":
+            got = pbs_task_states(str(sub["job_id"]), len(sub["tasks"]))
+            why = "the PBS server does not answer"
+        else:
+            got = local_task_states(sub)
+        if got is None:
+            unknown = TaskState("unknown", str(sub["job_id"]), "UNKNOWN", why)
+            got = dict.fromkeys(range(len(sub["tasks"])), unknown)
+        cache[n] = got
+        return got
 
     out = []
     for p in sweep.points:

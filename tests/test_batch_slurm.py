@@ -22,7 +22,7 @@ from batch_helpers import (
     tiny_sweep,
 )
 
-from shakerdeck.batch import default_runner, load_jobs, read_run_status, submit, sweep_status
+from shakerdeck.batch import default_runner, load_jobs, read_run_status, select_points, submit, sweep_status
 
 pytestmark = pytest.mark.slurm
 SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")
@@ -194,3 +194,27 @@ def test_missing_sbatch_is_one_line_error(tmp_path):
     r = cli("submit", str(sweep.path), "--scheduler", "slurm", env={**os.environ, "PATH": str(empty)})
     assert_one_line_error(r, "sbatch not found")
     assert load_jobs(sweep) == []
+
+
+@pytest.mark.parametrize("answer, active", [
+    ("slurm_load_jobs error: Unable to contact slurm controller (connect failure)", True),
+    ("slurm_load_jobs error: Invalid job id specified", False),
+])
+def test_controller_down_is_unknown_and_a_purged_job_is_gone(tmp_path, monkeypatch, answer, active):
+    sweep = standin_sweep(tmp_path / "s", 2)
+    (sweep.path / "batch").mkdir()
+    (sweep.path / "batch" / "jobs.json").write_text(
+        '{"submissions": [{"number": 1, "scheduler": "slurm", "job_id": "77", "tasks": [0, 1]}]}')
+    fake = tmp_path / "fakebin"
+    fake.mkdir()
+    for tool in ("squeue", "sacct", "scontrol"):
+        (fake / tool).write_text(f"#!/bin/sh\necho '{answer}' >&2\nexit 1\n")
+        (fake / tool).chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake}:{os.environ['PATH']}")
+    st = sweep_status(sweep)
+    assert [s.state for s in st] == ["pending", "pending"]
+    assert all(s.active == active for s in st)
+    assert ("does not answer" in st[0].reason) == active
+    assert ("has no record" in st[0].reason) == (not active)
+    todo, _ = select_points(st, resubmit_failed=False)
+    assert len(todo) == (0 if active else 2)

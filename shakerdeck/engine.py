@@ -81,6 +81,7 @@ class Plan:
     system: tuple[int, int] | None   # indices of the begin and end markers
     sha256: str
     atom_style: str = "atomic"
+    dimension: int = 3
 
     @property
     def total_steps(self) -> int:
@@ -111,6 +112,7 @@ def read_plan(deck: Path) -> Plan:
     begin = end = None
     phase: str | None = None
     atom_style = "atomic"
+    dimension = 3
     for pos, cmd in enumerate(commands):
         if cmd.marker:
             if cmd.marker == "system-begin":
@@ -127,6 +129,8 @@ def read_plan(deck: Path) -> Plan:
             variables.define(words)
         elif cmd.name == "atom_style" and len(cmd.words) > 1:
             atom_style = " ".join(cmd.words[1:])
+        elif cmd.name == "dimension" and len(cmd.words) > 1 and cmd.words[1] in ("2", "3"):
+            dimension = int(cmd.words[1])
         elif cmd.name in UNSUPPORTED:
             raise UserError(f"{cmd.where}: `{cmd.name}` is not supported by shakerdeck run (it chunks every run); "
                             "unroll the loop or run the deck with lmp directly")
@@ -152,7 +156,7 @@ def read_plan(deck: Path) -> Plan:
         raise UserError(f"{deck}: the `# shakerdeck:system-begin` and `# shakerdeck:system-end` markers must "
                         "come as a pair, begin before end")
     sha = hashlib.sha256(b"".join(c.text.encode() + b"\n" for c in commands)).hexdigest()
-    return Plan(deck, commands, runs, system, sha, atom_style)
+    return Plan(deck, commands, runs, system, sha, atom_style, dimension)
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -630,6 +634,7 @@ def _in_process(rundir: Path, plan: Plan, settings: Settings, actions: list[Acti
     from shakerdeck.lammps_runtime import new_lammps
 
     lmp = new_lammps(load_plugin=_needs_plugin(plan))
+    usable = True
     try:
         with contextlib.chdir(rundir):
             lmp.command(f"log log.lammps{' append' if resume else ''}")
@@ -649,8 +654,15 @@ def _in_process(rundir: Path, plan: Plan, settings: Settings, actions: list[Acti
                 prog.chunk(act, step, int(lmp.get_natoms()))
             lmp.command(final_dump_command(plan, "lammps"))
             prog.escaped = _escaped_in_process(lmp, settings)
+    except Exception as exc:
+        # after an MPI_Abort-class error (LAMMPS's error->one) the instance must not be touched again
+        usable = type(exc).__name__ != "MPIAbortException"
+        if not usable:
+            raise RuntimeError(getattr(exc, "message", str(exc))) from exc
+        raise
     finally:
-        lmp.close()
+        if usable:
+            lmp.close()
 
 
 def _escaped_in_process(lmp: Any, settings: Settings) -> int | None:
@@ -670,6 +682,9 @@ def render_engine_deck(plan: Plan, settings: Settings, actions: list[Action], re
            f"log {log}{' append' if resume else ''}",
            "variable sd_step equal step",
            "variable sd_atoms equal atoms"]
+    if plan.dimension == 2 and not any(c.name == "processors" for c in plan.commands):
+        # a tall 2D box split along y puts the whole bed on one rank: split along x only
+        out.append("processors * 1 1")
     for act in actions:
         if isinstance(act, Chunk):
             out.append(f"run {act.nsteps}")
@@ -922,23 +937,29 @@ def _run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunO
     if resume:
         raise UserError("the reference engine cannot resume; run again without --resume (use --force)")
     try:
-        from shakerdeck.reference import run_rundir as reference_run  # type: ignore[attr-defined]
+        from shakerdeck.reference import run_rundir as reference_run
     except ImportError as exc:
         raise UserError(f"the reference integrator is not available ({exc}); use --engine lammps") from exc
+    settings = Settings.from_rundir(rundir)
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(desc=f"reference {rundir.name}", unit="step", file=sys.stderr, mininterval=0.5)
+    last = {"done": 0, "total": None}
 
-    def report(done: float, total: float | None = None, *_: Any, **__: Any) -> None:
+    def status(state: str, reason: str | None = None) -> None:
+        write_status(rundir, state, engine="reference", reason=reason, cycles_done=settings.cycles(last["done"]),
+                     step=last["done"], steps_done=last["done"], total_steps=last["total"], np=1)
+
+    def report(done: int, total: int | None = None, *_: Any, **__: Any) -> None:
         if bar is not None:
             if total is not None and bar.total != total:
                 bar.total = total
-            bar.n = done
-            bar.refresh()
-        write_status(rundir, "running", engine="reference", steps_done=done, total_steps=total)
+            bar.update(done - bar.n)
+        last["done"], last["total"] = int(done), total
+        status("running")
 
-    write_status(rundir, "running", engine="reference")
+    status("running")
     t0 = time.monotonic()
     try:
         with _sigterm_cancels():
@@ -947,7 +968,7 @@ def _run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunO
     except (KeyboardInterrupt, _CancelledError) as exc:
         out = RunOutcome("cancelled", str(exc) or "interrupted (SIGINT)", 130, rundir)
     except UserError:
-        write_status(rundir, "failed", engine="reference", reason="bad input")
+        status("failed", "bad input")
         raise
     except Exception as exc:
         out = RunOutcome("failed", f"{type(exc).__name__}: {exc}".splitlines()[0], 1, rundir)
@@ -955,5 +976,6 @@ def _run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunO
         if bar is not None:
             bar.close()
     out.wall_seconds = time.monotonic() - t0
-    write_status(rundir, out.state, engine="reference", reason=out.reason)
+    out.steps_done = int(last["done"])
+    status(out.state, out.reason)
     return out

@@ -57,6 +57,16 @@ class Problem:
         return f"{self.file}:{self.line}: [{self.rule}] {self.message}"
 
 
+def hertz_contact_time(v: float, r_eff: float, m_eff: float, y_reduced: float) -> float:
+    """Hertz contact time (s): :func:`shakerdeck.restitution.hertz_contact_time` where available, else
+    t_c = 2.87 (m_eff² / (R_eff E*² v))^{1/5} with E* = y_reduced/2 (cgs)."""
+    try:
+        from shakerdeck.restitution import hertz_contact_time as tc
+    except ImportError:
+        return 2.87 * (m_eff**2 / (r_eff * (y_reduced / 2.0) ** 2 * v)) ** 0.2
+    return float(tc(v, r_eff, m_eff, y_reduced))
+
+
 def _is_integrator(style: str) -> bool:
     base = style.split("/")[0]
     return base in ("nve", "nvt", "npt", "nph") or style.startswith("rigid")
@@ -545,8 +555,6 @@ class _Linter:
 
     def shortest_contact(self, speed: float) -> tuple[float, str] | None:
         """Shortest contact time (s) over the type pairs present, and which pair gives it."""
-        from shakerdeck import restitution
-
         best: tuple[float, str] | None = None
         types = sorted(self.parts.rmin)
         for a in types:
@@ -561,7 +569,7 @@ class _Linter:
                 reff = ra * rb / (ra + rb)
                 y = self._y_reduced(a, b)
                 if y is not None and y > 0:
-                    tc = float(restitution.hertz_contact_time(speed, reff, meff, y))
+                    tc = hertz_contact_time(speed, reff, meff, y)
                 else:
                     kn = self.mat.pair_value(self.mat.hooke, a, b)
                     if kn is None or kn <= 0:

@@ -28,14 +28,15 @@ def now_iso() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
-def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
-    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace``."""
+def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True) -> None:
+    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace`` (``fsync`` if durable)."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w") as fh:
         json.dump(data, fh, indent=2, sort_keys=False)
         fh.write("\n")
         fh.flush()
-        os.fsync(fh.fileno())
+        if durable:
+            os.fsync(fh.fileno())
     os.replace(tmp, path)
 
 
@@ -65,7 +66,8 @@ def write_status(rundir: str | Path, state: str, *, engine: str | None, reason: 
                             "cycles_done": int(cycles_done), "engine": engine,
                             "host": socket.gethostname(), "pid": os.getpid()}
     data.update(extra)
-    write_json_atomic(Path(rundir) / STATUS_FILE, data)
+    # progress updates need not survive a power cut; the final states do
+    write_json_atomic(Path(rundir) / STATUS_FILE, data, durable=state != "running")
     return data
 
 

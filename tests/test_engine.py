@@ -123,6 +123,17 @@ def test_done_run_refuses_plain_rerun_unless_forced(tmp_path: Path, capsys: pyte
     assert read_status(rundir)["state"] == "done"
 
 
+def test_reference_engine_dispatch(tmp_path: Path) -> None:
+    rundir = tiny(tmp_path, settle_time=0.1, transient_cycles=0, average_cycles=1)
+    m = manifest(rundir)
+    assert main(["run", str(rundir), "--engine", "reference", "--no-progress"]) == 0
+    status = read_status(rundir)
+    assert status["state"] == "done" and status["engine"] == "reference"
+    assert status["steps_done"] == status["total_steps"] == m["derived"]["settle_steps"] + m["derived"]["average_steps"]
+    assert dump_steps(rundir / m["dump"]["file"]) == expected_dump_steps(m)
+    assert main(["run", str(rundir), "--engine", "reference", "--resume", "--no-progress"]) == 0  # done already
+
+
 # ------------------------------------------------------------------------------------------------------------
 # failures
 

@@ -1,0 +1,107 @@
+"""`shakerdeck run` on the paper's system (1000 grains, exact model): seconds per drive cycle serial and with
+2 MPI ranks, and the overhead of the engine's chunked in-process run (one ``run`` per cycle, restart files,
+status updates) against one plain in-process execution of the same deck (``lmp -in`` semantics).
+
+A short version of ``examples/paper.toml``: settle 0.5 s, 3 transient and 1 averaging cycle. Seconds per cycle
+are the median LAMMPS loop time of the shaken cycles (one chunk per cycle in ``log.lammps``). The overhead is
+the best of two alternating repetitions of each variant (target ≤ 2 %).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import re
+import shutil
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from shakerdeck.deck import generate
+from shakerdeck.engine import run_rundir
+from shakerdeck.lammps_runtime import new_lammps
+from shakerdeck.spec import load_spec, with_overrides
+
+REPO = Path(__file__).resolve().parents[1]
+OVERRIDES = {"settle_time": 0.3, "transient_cycles": 5, "average_cycles": 1}
+REPEATS = 2
+LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps")
+
+
+def _rundir(root: Path, name: str) -> Path:
+    spec = with_overrides(load_spec(REPO / "examples" / "paper.toml"), OVERRIDES)
+    return generate(spec, root / name)
+
+
+def _shaken_cycle_seconds(rundir: Path, settle_chunks: int) -> list[float]:
+    loops = [float(m.group(1)) for m in LOOP.finditer((rundir / "log.lammps").read_text())]
+    return loops[settle_chunks:]
+
+
+def _engine(rundir: Path, np_: int = 1) -> tuple[float, float]:
+    """Wall and CPU seconds of ``shakerdeck run`` (CPU: this process, i.e. in-process LAMMPS)."""
+    c0, w0 = time.process_time(), time.perf_counter()
+    out = run_rundir(rundir, np=np_, progress=False, force=True)
+    if out.state != "done":
+        raise RuntimeError(f"{rundir}: {out.state}: {out.reason}")
+    return time.perf_counter() - w0, time.process_time() - c0
+
+
+def _plain(rundir: Path) -> tuple[float, float]:
+    """The same deck executed in-process in one go (every ``run N`` whole, the deck's own restart command);
+    timed like the engine, LAMMPS start-up and shut-down included."""
+    for d in ("dumps", "restart"):
+        (rundir / d).mkdir(exist_ok=True)
+    c0, w0 = time.process_time(), time.perf_counter()
+    lmp = new_lammps()
+    try:
+        with contextlib.chdir(rundir):
+            lmp.command("log log.lammps")
+            lmp.file("in.lammps")
+    finally:
+        lmp.close()
+    return time.perf_counter() - w0, time.process_time() - c0
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory(prefix="bench-run-") as tmp:
+        root = Path(tmp)
+        serial = _rundir(root, "serial")
+        m = json.loads((serial / "manifest.json").read_text())
+        d = m["derived"]
+        spc = d["steps_per_cycle"]
+        settle_chunks = -(-d["settle_steps"] // spc)
+        n_atoms = m["container"]["n_grains"] + m["container"]["n_wall_particles"]
+        print(f"paper system: {m['container']['n_grains']} grains + {m['container']['n_wall_particles']} wall "
+              f"particles, dt = {d['timestep']:.4g} s, {spc} steps/cycle; settle {d['settle_steps']} steps, "
+              f"{OVERRIDES['transient_cycles'] + OVERRIDES['average_cycles']} shaken cycles")
+
+        plain_dir = root / "plain"
+        shutil.copytree(serial, plain_dir)
+        engine_times, plain_times = [], []
+        for _ in range(REPEATS):
+            engine_times.append(_engine(serial))
+            plain_times.append(_plain(plain_dir))
+        per_cycle = _shaken_cycle_seconds(serial, settle_chunks)
+        s1 = statistics.median(per_cycle)
+        print(f"serial (in-process): {s1:.3f} s per shaken cycle "
+              f"({n_atoms * spc / s1:.3g} atom-steps/s; cycles {', '.join(f'{t:.3f}' for t in per_cycle)})")
+
+        mpi = root / "mpi"
+        shutil.copytree(serial, mpi)
+        _engine(mpi, np_=2)
+        per_cycle2 = _shaken_cycle_seconds(mpi, settle_chunks)
+        s2 = statistics.median(per_cycle2)
+        print(f"2 ranks (mpiexec -n 2 lmp): {s2:.3f} s per shaken cycle; speed-up {s1 / s2:.2f}x")
+
+        for k, what in ((0, "wall"), (1, "CPU")):
+            e = min(t[k] for t in engine_times)
+            p = min(t[k] for t in plain_times)
+            overhead = (e - p) / p * 100.0
+            verdict = "OK" if overhead <= 2.0 else "ABOVE TARGET"
+            print(f"whole deck in-process, {what}: chunked engine {e:.2f} s, plain lmp.file {p:.2f} s "
+                  f"(best of {REPEATS}); chunking overhead {overhead:+.2f} % (target <= 2 %): {verdict}")
+
+if __name__ == "__main__":
+    main()

@@ -5,7 +5,8 @@ moving towards each other with normal relative speed ``v_n`` (centre-of-mass fra
 speed ``v_t`` along y. The run goes on until the spheres are apart again; ε is measured from the velocities
 after the contact, ε = −(v₀ − v₁)·n after / (v₀ − v₁)·n before, n the initial normal. With ``wall=True``
 particle 0 is a wall particle driven as x = A sin(2π f t) with A·2πf = v_n (it meets the resting grain at its
-fastest, where its acceleration vanishes). No gravity. cgs units.
+fastest, where its acceleration vanishes; it still decelerates by ≈ A(2πf)³t_c²/2 during the contact, which raises
+the measured ε by that over v_n: use a low ``drive_frequency`` to compare with two-body theory). No gravity. cgs units.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ class Collision:
     wall: bool = False
     wall_mass: str = "infinite"
     steps_per_contact: int = 2000
+    drive_frequency: float = DRIVE_FREQUENCY
 
     @property
     def B(self) -> float:  # noqa: N802 (the paper's symbol)
@@ -78,7 +80,8 @@ class Collision:
         drive = None
         if self.wall:
             v = np.array([[self.v_n, 0.0, 0.0], [0.0, -self.v_t, 0.0]])
-            drive = Drive(amplitude=self.v_n / (2.0 * math.pi * DRIVE_FREQUENCY), frequency=DRIVE_FREQUENCY)
+            f = self.drive_frequency
+            drive = Drive(amplitude=self.v_n / (2.0 * math.pi * f), frequency=f)
         else:
             mt = m[0] + m[1]
             v = np.array([[self.v_n * m[1] / mt, self.v_t * m[1] / mt, 0.0],
@@ -154,7 +157,7 @@ def collide(c: Collision, engine: str, fault: dict[str, float] | None = None,
         vrel1 = v[0, 0] - v[1, 0]
         if c.wall:
             # the wall particle keeps its prescribed velocity; use its value at separation
-            omega = 2.0 * math.pi * DRIVE_FREQUENCY
+            omega = 2.0 * math.pi * c.drive_frequency
             amp = c.v_n / omega
             vrel1 = amp * omega * math.cos(omega * t_sep) - v[1, 0]
         return CollisionResult(engine=engine, epsilon=float(-vrel1 / vrel0),
@@ -174,3 +177,43 @@ def sliding_theory(c: Collision, epsilon: float) -> dict[str, float]:
     jt = c.mu * c.m_eff * (1.0 + epsilon) * c.v_n
     r0, r1 = c.radii
     return {"dv_t0": -jt / m[0], "omega0": -r0 * jt / inertia[0], "omega1": -r1 * jt / inertia[1]}
+
+
+def restitution_report(gamma_n: float, velocity: float, radii: tuple[float, float] = (1.0, 1.0),
+                       shape: str = "sphere", limit_damping: bool = False, y_reduced: float = 1e8,
+                       density: float = 2.0, steps_per_contact: int = 2000) -> dict:
+    """ε of a head-on collision from theory, the reference integrator and LAMMPS (``shakerdeck restitution``).
+
+    Keys: the inputs, ``B``, ``r_eff``, ``m_eff``, ``v_star``, ``theory_series``, ``theory_pade``,
+    ``reference``, ``lammps`` (each ε), ``eta`` (1 − ε², LAMMPS), ``contact_time`` (s, LAMMPS, until the
+    spheres are apart), ``contact_time_hertz`` (s, elastic theory). The Padé form applies with
+    ``limit_damping``; the literal eq. (1) (attraction allowed) gives a slightly lower ε, and the series holds
+    at small v* only.
+    """
+    from shakerdeck.errors import UserError
+
+    checks = {"--gamma-n": gamma_n, "--velocity": velocity, "--y-reduced": y_reduced, "--density": density}
+    for name, value in checks.items():
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise UserError(f"{name} must be a positive number (got {value!r})")
+    if len(radii) != 2 or not all(math.isfinite(r) and r > 0 for r in radii):
+        raise UserError(f"--radius/--radii must be positive numbers in cm (got {list(radii)!r})")
+    if shape not in ("sphere", "disc"):
+        raise UserError(f"--shape must be sphere or disc (got {shape!r})")
+    if steps_per_contact < 50:
+        raise UserError(f"--steps-per-contact must be at least 50 (got {steps_per_contact})")
+    c = Collision(gamma_n=float(gamma_n), v_n=float(velocity), radii=(float(radii[0]), float(radii[1])),
+                  shape=shape, limit_damping=bool(limit_damping), y_reduced=float(y_reduced),
+                  density=float(density), steps_per_contact=int(steps_per_contact))
+    th = c.theory()
+    ref = collide(c, "reference")
+    lmp = collide(c, "lammps")
+    return {
+        "gamma_n": c.gamma_n, "velocity": c.v_n, "radii": list(c.radii), "shape": shape,
+        "limit_damping": c.limit_damping, "y_reduced": c.y_reduced, "density": c.density,
+        "B": c.B, "r_eff": c.r_eff, "m_eff": c.m_eff, "v_star": th["v_star"],
+        "theory_series": th["series"], "theory_pade": th["pade"],
+        "reference": ref.epsilon, "lammps": lmp.epsilon, "eta": lmp.eta,
+        "contact_time": lmp.contact_time, "contact_time_hertz": th["hertz_time"],
+        "timestep": c.timestep(),
+    }

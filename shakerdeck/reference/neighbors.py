@@ -38,7 +38,7 @@ def build_pairs(x, radius, is_wall, skin):
     nc = np.ones(3, dtype=np.int64)
     for d in range(3):
         nc[d] = max(1, math.floor((hi[d] - lo[d]) / cell) + 1)
-    while nc[0] * nc[1] * nc[2] > max(1_000_000, 4 * n):
+    while nc[0] * nc[1] * nc[2] > max(200_000, 8 * n):
         cell *= 1.5
         for d in range(3):
             nc[d] = max(1, math.floor((hi[d] - lo[d]) / cell) + 1)

@@ -1,0 +1,35 @@
+"""``shakerdeck validate``: cross-check LAMMPS (plugin) against the reference integrator and theory."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from shakerdeck.errors import UserError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "validate",
+        help="cross-check LAMMPS against the in-house reference integrator and restitution theory",
+        description="Cases: 1 head-on restitution, 2 oblique collisions, 3 grain on a driven wall particle, "
+        "4 small shaken system (trajectories vs dt, long-time statistics; the full suite adds the paper's "
+        "1000 grains), 5 the paper's η claims. Prints a table; exit 1 if any check fails.",
+    )
+    p.add_argument("--quick", action="store_true", help="short averages, no paper-sized system (< 1 min)")
+    p.add_argument("--case", type=int, action="append", dest="cases", metavar="N",
+                   help="run only case N (repeatable; 1-5)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from shakerdeck.validate import CASES, run_suite
+
+    for c in args.cases or []:
+        if c not in CASES:
+            raise UserError(f"--case must be one of {sorted(CASES)} (got {c})")
+    progress = None if args.json else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    report = run_suite(quick=args.quick, cases=args.cases, progress=progress)
+    print(report.to_json() if args.json else report.table())
+    return 0 if report.passed else 1

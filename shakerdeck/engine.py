@@ -55,6 +55,7 @@ SYSTEM_SETTINGS = frozenset({
 UNSUPPORTED = frozenset({"label", "jump", "next", "clear", "rerun", "loop"})
 CHUNK_TAG = "shakerdeck:chunk"
 DONE_TAG = "shakerdeck:done"
+START_TAG = "shakerdeck:start"
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -685,8 +686,12 @@ def render_engine_deck(plan: Plan, settings: Settings, actions: list[Action], re
     if plan.dimension == 2 and not any(c.name == "processors" for c in plan.commands):
         # a tall 2D box split along y puts the whole bed on one rank: split along x only
         out.append("processors * 1 1")
+    started = False
     for act in actions:
         if isinstance(act, Chunk):
+            if not started:
+                out.append(f'print "{START_TAG} atoms=${{sd_atoms}}"')
+                started = True
             out.append(f"run {act.nsteps}")
             if act.restart:
                 out.append(f"write_restart {RESTART_DIR}/restart.*")
@@ -758,6 +763,11 @@ def _subprocess(rundir: Path, plan: Plan, settings: Settings, actions: list[Acti
                 prog.chunk(chunk, step, atoms)
             elif line.startswith(DONE_TAG):
                 done = True
+            elif line.startswith(START_TAG) and prog.atoms_initial is None:
+                m0 = re.search(r"atoms=(\d+)", line)
+                if m0:
+                    prog.atoms_initial = int(m0.group(1))
+                    prog.lost_atoms = 0
         rc = proc.wait()
     except BaseException:
         _stop(proc)

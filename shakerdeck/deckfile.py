@@ -75,8 +75,12 @@ def split_words(text: str) -> tuple[str, ...]:
         return tuple(text.split())
 
 
-def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int = 0) -> list[Command]:
-    """Logical commands of the deck at ``path`` (``include`` files inlined, relative to the deck's folder).
+def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int = 0,
+                  _root: Path | None = None) -> list[Command]:
+    """Logical commands of the deck at ``path``.
+
+    ``include FILE`` (paths relative to the top deck's folder, LAMMPS's working directory) is replaced by the
+    commands of FILE; the ``include`` line itself stays as an empty command so that nothing runs twice.
 
     Raises
     ------
@@ -113,9 +117,10 @@ def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int
         cmd = Command(path, start + 1, text, words, marker)
         if follow_includes and cmd.name == "include" and len(words) >= 2 and "$" not in words[1]:
             inc = Path(words[1])
-            inc = inc if inc.is_absolute() else path.parent / inc
-            out.append(cmd)
-            out.extend(read_commands(inc, follow_includes=True, _depth=_depth + 1))
+            root = _root or path.parent
+            inc = inc if inc.is_absolute() else root / inc
+            out.append(Command(path, start + 1, "", ()))
+            out.extend(read_commands(inc, follow_includes=True, _depth=_depth + 1, _root=root))
             continue
         out.append(cmd)
     return out

@@ -272,6 +272,18 @@ def test_resume_actions_skip_finished_work(tmp_path: Path) -> None:
     assert sum(c.nsteps for c in chunks) == plan.runs[1].nsteps + plan.runs[2].nsteps
 
 
+def test_plan_inlines_includes_and_resolves_variables(tmp_path: Path) -> None:
+    (tmp_path / "phase.in").write_text("variable n equal 2*${half}\nrun ${n}\n")
+    (tmp_path / "in.lammps").write_text("variable half equal 150\n# shakerdeck:phase settle\n"
+                                        "include phase.in\nrun &\n  50 # fifty\n")
+    plan = read_plan(tmp_path / "in.lammps")
+    assert [(r.nsteps, r.phase) for r in plan.runs] == [(300, "settle"), (50, "settle")]
+    from shakerdeck.engine import Settings
+    acts = build_actions(plan, Settings(chunk_steps=100), None)
+    assert not any(isinstance(a, str) and a.startswith(("include", "run")) for a in acts)
+    assert [a.nsteps for a in acts if not isinstance(a, str)] == [100, 100, 100, 50]
+
+
 # ------------------------------------------------------------------------------------------------------------
 # dump bookkeeping and lost-grain counting (pure functions)
 

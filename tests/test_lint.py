@@ -300,6 +300,18 @@ def test_liggghts_insertion_refuses_2d(deckdir: Path) -> None:
     assert only(problems, "liggghts-2d").line == line_of(text, "insert/pack")
 
 
+def test_included_file_problems_carry_its_name_and_line(deckdir: Path) -> None:
+    (deckdir / "material.in").write_text("# material\npair_style      gran/hertz/viscoelastic wall walls\n"
+                                         "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n")
+    text = good_lammps().replace("comm_modify     vel yes\n", "").replace(
+        "pair_style      gran/hertz/viscoelastic wall walls\npair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n",
+        "include         material.in\n")
+    path = write_deck(deckdir, text)
+    p = only(lint_deck(path, env={}), "comm-vel")
+    assert (p.file.name, p.line) == ("material.in", 2)
+    assert engine_parse(path) != []   # LAMMPS agrees: the granular pair style needs ghost velocities
+
+
 def test_run_directory_target_and_bad_target(deckdir: Path, tmp_path: Path) -> None:
     write_deck(deckdir, good_lammps())
     assert lint(deckdir, env={}) == []

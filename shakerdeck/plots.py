@@ -14,13 +14,11 @@ SECTION_UY_X = 10.0  # cm, the paper's section for vertical displacements
 MIN_SAMPLES = 5  # cells with fewer samples are not drawn
 
 
-def _pyplot():
-    import matplotlib
+def _figure(figsize: tuple[float, float]):
+    """A matplotlib Figure without pyplot (no GUI backend, nothing global to close)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return Figure(figsize=figsize)
 
 
 def section(ds, var: str, x_at: float) -> tuple[np.ndarray, np.ndarray]:
@@ -42,7 +40,6 @@ def _ylim(ds, pattern: dict | None) -> float:
 
 def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     """Arrows of the cycle-averaged field over the container, with the bed's outline (half-bulk packing)."""
-    plt = _pyplot()
     x = ds["x"].values
     y = ds["y"].values
     ux = ds["ux"].values.copy()
@@ -55,7 +52,8 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     width = float(ds.attrs.get("width_cm", len(x) * h))
     x0 = float(ds.attrs.get("x_origin_cm", 0.0))
     ytop = _ylim(ds, pattern)
-    fig, ax = plt.subplots(figsize=(8, 8 * max(0.3, min(1.5, ytop / width))))
+    fig = _figure((8, 8 * max(0.3, min(1.5, ytop / width))))
+    ax = fig.subplots()
     speed = np.hypot(ux, uy)
     ref = float(np.nanpercentile(speed, 95)) if np.isfinite(speed).any() else 1.0
     ref = ref if ref > 0 else 1.0
@@ -83,14 +81,13 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     ax.set_title(f"{title}  pattern: {label}".strip(), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
 def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     """Horizontal velocity vs depth at x = 30 and vertical velocity vs depth at x = 10."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(8, 5), sharey=True)
+    fig = _figure((8, 5))
+    axes = fig.subplots(1, 2, sharey=True)
     ytop = _ylim(ds, pattern)
     for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "u_x"), (axes[1], "uy", SECTION_UY_X, "u_y")):
         y, v = section(ds, var, xs)
@@ -109,14 +106,12 @@ def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
 def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequence[float | None] = ()) -> Path:
     """Grey-scale maps over the sweep: horizontal displacement per cycle at x = 30 (left) and vertical at x = 10
     (right) versus height, γ_n decreasing on a log axis; white = positive (right, up), black = negative."""
-    plt = _pyplot()
     order = np.argsort(gammas)[::-1]
     g = np.asarray(gammas, dtype=float)[order]
     sets = [datasets[i] for i in order]
@@ -130,7 +125,8 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
         gedges = np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
     else:
         gedges = np.array([g[0] * 1.2, g[0] / 1.2])
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True)
+    fig = _figure((11, 5))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "horizontal"), (axes[1], "uy", SECTION_UY_X, "vertical")):
         grid = np.full((len(yc), len(g)), np.nan)
         for j, ds in enumerate(sets):
@@ -152,5 +148,4 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
     axes[0].set_ylabel("y (cm)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path

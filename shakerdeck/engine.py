@@ -32,11 +32,20 @@ import numpy as np
 
 from shakerdeck.deckfile import Command, Variables, read_commands, resolved_words
 from shakerdeck.errors import UserError
-from shakerdeck.runstatus import read_status, run_lock, write_json_atomic, write_status
+from shakerdeck.runfiles import (
+    FINAL_DUMP,
+    RESTART_DIR,
+    RestartPoint,
+    count_escaped,
+    finish_dumps,
+    list_restarts,
+    prepare_dumps,
+    read_final_dump,
+    record_restart,
+)
+from shakerdeck.runstatus import read_status, run_lock, write_status
 
 ENGINES = ("lammps", "liggghts", "reference")
-RESTART_DIR = "restart"
-FINAL_DUMP = "final.dump"
 ENGINE_DECK = "engine.in"
 DEFAULT_CHUNK_STEPS = 1000
 #: commands that change the atoms' state or write files about it; on resume those before the restart point
@@ -244,190 +253,6 @@ def find_deck(rundir: Path, settings: Settings, engine: str) -> Path:
 
 
 # ------------------------------------------------------------------------------------------------------------
-# restart bookkeeping
-
-
-@dataclass(frozen=True)
-class RestartPoint:
-    """A valid restart: the file and where in the deck it was written."""
-
-    file: Path
-    step: int
-    run_index: int
-    offset: int          # steps of run ``run_index`` done
-    atoms_initial: int | None
-    deck_sha256: str
-
-
-def _sidecar(restart: Path) -> Path:
-    return restart.with_name(restart.name + ".json")
-
-
-def list_restarts(rundir: Path) -> list[RestartPoint]:
-    """Valid restarts of ``rundir`` (file and side file present), oldest first by deck position."""
-    out = []
-    for side in (rundir / RESTART_DIR).glob("restart.*.json"):
-        try:
-            info = json.loads(side.read_text())
-            point = RestartPoint(rundir / RESTART_DIR / info["file"], int(info["step"]), int(info["run_index"]),
-                                 int(info["offset"]), info.get("atoms_initial"), str(info["deck_sha256"]))
-        except (OSError, json.JSONDecodeError, KeyError, ValueError, TypeError):
-            continue
-        if point.file.is_file() and point.file.stat().st_size > 0:
-            out.append(point)
-    return sorted(out, key=lambda p: (p.run_index, p.offset))
-
-
-def _record_restart(rundir: Path, step: int, run_index: int, offset: int, atoms_initial: int | None,
-                    sha: str, keep: int = 2) -> None:
-    """Write the side file of ``restart/restart.<step>`` and prune all but the last ``keep`` restarts."""
-    name = f"restart.{step}"
-    write_json_atomic(rundir / RESTART_DIR / f"{name}.json",
-                      {"file": name, "step": step, "run_index": run_index, "offset": offset,
-                       "atoms_initial": atoms_initial, "deck_sha256": sha})
-    points = list_restarts(rundir)
-    for old in points[:-keep]:
-        for f in (old.file, _sidecar(old.file)):
-            with contextlib.suppress(OSError):
-                f.unlink()
-
-
-# ------------------------------------------------------------------------------------------------------------
-# dump files
-
-
-@dataclass(frozen=True)
-class DumpDef:
-    """A ``dump`` command of the deck."""
-
-    dump_id: str
-    file: str
-    every: int | None
-    position: int
-
-
-def deck_dumps(plan: Plan) -> list[DumpDef]:
-    """Every ``dump`` of the deck (files relative to the run directory)."""
-    variables = Variables()
-    out = []
-    for pos, cmd in enumerate(plan.commands):
-        if cmd.name == "variable":
-            variables.define(resolved_words(cmd, variables) or cmd.words)
-        elif cmd.name == "dump":
-            words = resolved_words(cmd, variables) or cmd.words
-            if len(words) >= 6:
-                try:
-                    every = int(float(words[4]))
-                except ValueError:
-                    every = None
-                out.append(DumpDef(words[1], words[5], every, pos))
-    return out
-
-
-def _dump_paths(rundir: Path, name: str) -> list[Path]:
-    if "*" in name:
-        return sorted(rundir.glob(name))
-    path = rundir / name
-    return [path] if path.exists() else []
-
-
-_STEP_IN_NAME = re.compile(r"(\d+)")
-
-
-def _frames(path: Path) -> Iterator[tuple[int, int, int]]:
-    """``(step, start_byte, end_byte)`` of each frame of a text dump (last one may be partial)."""
-    with open(path, "rb") as fh:
-        data = fh.read()
-    starts = [m.start() for m in re.finditer(rb"^ITEM: TIMESTEP\s*$", data, flags=re.M)]
-    for k, start in enumerate(starts):
-        end = starts[k + 1] if k + 1 < len(starts) else len(data)
-        m = re.match(rb"ITEM: TIMESTEP\s*\n\s*(-?\d+)", data[start:end])
-        step = int(m.group(1)) if m else -1
-        yield step, start, end
-
-
-def trim_dump(path: Path, after_step: int) -> int:
-    """Cut a text dump at its first frame with step > ``after_step``; returns the frames removed."""
-    frames = list(_frames(path))
-    removed = 0
-    for k, (step, start, _) in enumerate(frames):
-        if step > after_step or step < 0:
-            with open(path, "r+b") as fh:
-                fh.truncate(start)
-            removed = len(frames) - k
-            break
-    with open(path, "r+b") as fh:   # a cut-off last line must not swallow the next frame's header
-        fh.seek(0, os.SEEK_END)
-        if fh.tell() > 0:
-            fh.seek(-1, os.SEEK_END)
-            if fh.read(1) != b"\n":
-                fh.write(b"\n")
-    return removed
-
-
-def _frame_complete(chunk: bytes) -> bool:
-    """Whether a text dump frame holds as many atom lines as its header says."""
-    m = re.search(rb"ITEM: NUMBER OF ATOMS\s*\n\s*(\d+)", chunk)
-    k = chunk.find(b"ITEM: ATOMS")
-    if not m or k < 0:
-        return False
-    body = chunk[k:].split(b"\n", 1)
-    ncols = len(body[0].split()) - 2
-    lines = [ln for ln in body[1].split(b"\n") if ln.strip()] if len(body) > 1 else []
-    return len(lines) == int(m.group(1)) and all(len(ln.split()) == ncols for ln in lines)
-
-
-def dedupe_dump(path: Path) -> int:
-    """Drop repeated frames of the same step (a resumed dump rewrites the frame of its restart step).
-
-    The first complete copy is kept: it is the one an uninterrupted run writes (same atom order).
-    """
-    frames = list(_frames(path))
-    if len(frames) < 2:
-        return 0
-    data = path.read_bytes()
-    keep: list[bytes] = []
-    steps: list[int] = []
-    for step, start, end in frames:
-        chunk = data[start:end]
-        if steps and steps[-1] == step:
-            if not _frame_complete(keep[-1]) and _frame_complete(chunk):
-                keep[-1] = chunk
-            continue
-        keep.append(chunk)
-        steps.append(step)
-    removed = len(frames) - len(keep)
-    if removed:
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_bytes(data[:frames[0][1]] + b"".join(keep))
-        os.replace(tmp, path)
-    return removed
-
-
-def _prepare_dumps(rundir: Path, plan: Plan, resume: RestartPoint | None) -> None:
-    """Fresh start: delete old dump files. Resume: trim frames past the restart step."""
-    for d in deck_dumps(plan):
-        for path in _dump_paths(rundir, d.file):
-            if resume is None:
-                path.unlink()
-            elif "*" in d.file:
-                m = _STEP_IN_NAME.findall(path.name)
-                if m and int(m[-1]) > resume.step:
-                    path.unlink()
-            else:
-                trim_dump(path, resume.step)
-        if "*" not in d.file:
-            (rundir / d.file).parent.mkdir(parents=True, exist_ok=True)
-
-
-def _finish_dumps(rundir: Path, plan: Plan) -> None:
-    for d in deck_dumps(plan):
-        if "*" not in d.file:
-            for path in _dump_paths(rundir, d.file):
-                dedupe_dump(path)
-
-
-# ------------------------------------------------------------------------------------------------------------
 # actions: what to execute, shared by the in-process and the subprocess drivers
 
 
@@ -537,30 +362,6 @@ def lammps_message(text: str) -> str:
     return re.sub(r"\s*\([\w./-]*\.(?:cpp|h|c):\d+\)\s*$", "", pick)
 
 
-def count_escaped(types: np.ndarray, x: np.ndarray, y: np.ndarray, settings: Settings) -> int | None:
-    """Grains outside the box spanned by the wall particles (x beyond the side walls or above their top)."""
-    if not settings.wall_types:
-        return None
-    walls = np.isin(types, settings.wall_types)
-    grains = np.isin(types, settings.grain_types) if settings.grain_types else ~walls
-    if not walls.any():
-        return None
-    xlo, xhi, yhi = x[walls].min(), x[walls].max(), y[walls].max()
-    out = grains & ((x < xlo) | (x > xhi) | (y > yhi))
-    return int(out.sum())
-
-
-def read_final_dump(path: Path) -> dict[str, np.ndarray]:
-    """Columns of a single-frame ``write_dump`` file, sorted by id."""
-    lines = path.read_text().splitlines()
-    k = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
-    cols = lines[k].split()[2:]
-    data = np.array([ln.split() for ln in lines[k + 1:] if ln.strip()], dtype=float).reshape(-1, len(cols))
-    out = {c: data[:, i] for i, c in enumerate(cols)}
-    order = np.argsort(out["id"]) if "id" in out else slice(None)
-    return {c: v[order] for c, v in out.items()}
-
-
 class Progress:
     """tqdm bar in drive cycles (or steps) with simulated seconds per wall second, plus status updates."""
 
@@ -650,7 +451,7 @@ def _in_process(rundir: Path, plan: Plan, settings: Settings, actions: list[Acti
                 step = int(lmp.extract_global("ntimestep"))
                 if act.restart:
                     lmp.command(f"write_restart {RESTART_DIR}/restart.{step}")
-                    _record_restart(rundir, step, act.run_index, act.offset_end, prog.atoms_initial, plan.sha256)
+                    record_restart(rundir, step, act.run_index, act.offset_end, prog.atoms_initial, plan.sha256)
                 prog.escaped = _escaped_in_process(lmp, settings)
                 prog.chunk(act, step, int(lmp.get_natoms()))
             lmp.command(final_dump_command(plan, "lammps"))
@@ -672,7 +473,7 @@ def _escaped_in_process(lmp: Any, settings: Settings) -> int | None:
     nlocal = int(lmp.extract_global("nlocal"))
     x = np.array(lmp.numpy.extract_atom("x"))[:nlocal]
     types = np.array(lmp.numpy.extract_atom("type"))[:nlocal]
-    return count_escaped(types, x[:, 0], x[:, 1], settings)
+    return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types)
 
 
 def render_engine_deck(plan: Plan, settings: Settings, actions: list[Action], resume: RestartPoint | None,
@@ -759,7 +560,7 @@ def _subprocess(rundir: Path, plan: Plan, settings: Settings, actions: list[Acti
                 if prog.atoms_initial is None:
                     prog.atoms_initial = atoms
                 if restart:
-                    _record_restart(rundir, step, run_index, offset, prog.atoms_initial, plan.sha256)
+                    record_restart(rundir, step, run_index, offset, prog.atoms_initial, plan.sha256)
                 prog.chunk(chunk, step, atoms)
             elif line.startswith(DONE_TAG):
                 done = True
@@ -780,7 +581,8 @@ def _subprocess(rundir: Path, plan: Plan, settings: Settings, actions: list[Acti
     if final.is_file():
         cols = read_final_dump(final)
         if "type" in cols:
-            prog.escaped = count_escaped(cols["type"].astype(int), cols["x"], cols["y"], settings)
+            prog.escaped = count_escaped(cols["type"].astype(int), cols["x"], cols["y"], settings.grain_types,
+                                          settings.wall_types)
 
 
 def _stop(proc: subprocess.Popen[str]) -> None:
@@ -897,7 +699,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
             with contextlib.suppress(FileNotFoundError):
                 (rundir / FINAL_DUMP).unlink()
         (rundir / RESTART_DIR).mkdir(exist_ok=True)
-        _prepare_dumps(rundir, plan, point)
+        prepare_dumps(rundir, plan.commands, point)
         actions = build_actions(plan, settings, point)
         start_steps = plan.steps_before(point.run_index) + point.offset if point else 0
         prog = Progress(rundir, settings, plan, engine, np, start_steps, progress,
@@ -913,7 +715,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
                     _in_process(rundir, plan, settings, actions, point, prog)
                 else:
                     _subprocess(rundir, plan, settings, actions, point, prog, engine, np)
-                _finish_dumps(rundir, plan)
+                finish_dumps(rundir, plan.commands)
             outcome = RunOutcome("done", None, 0, rundir)
         except (KeyboardInterrupt, _CancelledError) as exc:
             reason = str(exc) if isinstance(exc, _CancelledError) else "interrupted (SIGINT)"

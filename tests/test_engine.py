@@ -16,17 +16,8 @@ import pytest
 
 from shakerdeck.cli import main
 from shakerdeck.deck import generate
-from shakerdeck.engine import (
-    FINAL_DUMP,
-    build_actions,
-    count_escaped,
-    dedupe_dump,
-    list_restarts,
-    read_final_dump,
-    read_plan,
-    run_rundir,
-    trim_dump,
-)
+from shakerdeck.engine import build_actions, read_plan, run_rundir
+from shakerdeck.runfiles import FINAL_DUMP, count_escaped, dedupe_dump, list_restarts, read_final_dump, trim_dump
 from shakerdeck.runstatus import read_status
 from shakerdeck.spec import load_spec, with_overrides
 
@@ -311,12 +302,11 @@ def test_trim_and_dedupe_dump(tmp_path: Path) -> None:
 
 
 def test_count_escaped() -> None:
-    from shakerdeck.engine import Settings
-    s = Settings(grain_types=(1,), wall_types=(2,))
     types = np.array([2, 2, 2, 1, 1, 1, 1])
     x = np.array([0.0, 10.0, 0.0, 5.0, -1.0, 11.0, 5.0])
     y = np.array([0.0, 0.0, 20.0, 5.0, 5.0, 5.0, 25.0])
-    assert count_escaped(types, x, y, s) == 3
+    assert count_escaped(types, x, y, (1,), (2,)) == 3
+    assert count_escaped(types, x, y, (1,), ()) is None
 
 
 def test_missing_rundir_and_bad_flags(tmp_path: Path) -> None:

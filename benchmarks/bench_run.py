@@ -2,9 +2,11 @@
 2 MPI ranks, and the overhead of the engine's chunked in-process run (one ``run`` per cycle, restart files,
 status updates) against one plain in-process execution of the same deck (``lmp -in`` semantics).
 
-A short version of ``examples/paper.toml``: settle 0.5 s, 3 transient and 1 averaging cycle. Seconds per cycle
-are the median LAMMPS loop time of the shaken cycles (one chunk per cycle in ``log.lammps``). The overhead is
-the best of two alternating repetitions of each variant (target ≤ 2 %).
+A short version of ``examples/paper.toml``: settle 1 s (as the paper spec), 5 transient and 1 averaging
+cycle. Seconds per cycle are the median LAMMPS loop time of the shaken cycles (one chunk per cycle in
+``log.lammps``). The overhead is the best of two alternating repetitions of each variant (target ≤ 2 %), in
+wall and in CPU time (CPU time is the steadier one on a shared machine). MPI timings need idle cores: on a
+loaded machine the ranks wait for each other.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from shakerdeck.lammps_runtime import new_lammps
 from shakerdeck.spec import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
-OVERRIDES = {"settle_time": 0.3, "transient_cycles": 5, "average_cycles": 1}
+OVERRIDES = {"settle_time": 1.0, "transient_cycles": 5, "average_cycles": 1}
 REPEATS = 2
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps")
 

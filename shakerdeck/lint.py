@@ -2,7 +2,8 @@
 
 Rules (the ``rule`` of each :class:`Problem`):
 
-``units-box``        a ``region`` or ``fix move`` without ``units box`` (both default to lattice units)
+``units-box``        a ``region`` or ``fix move`` without ``units box`` (both default to lattice units; not
+                     flagged after an explicit ``lattice`` command)
 ``move-integrated``  a group moved by ``fix move`` that is also time-integrated (nve, nvt, rigid, ...)
 ``comm-vel``         granular pair style or ``fix move`` without ``comm_modify vel yes``
 ``enforce2d``        ``dimension 2`` without ``fix enforce2d``
@@ -275,6 +276,7 @@ class _Linter:
         self.groups = _Groups()
         self.parts = _Particles()
         self.mat = _Material()
+        self.lattice = False   # an explicit lattice makes lattice units deliberate
 
     def _guess_engine(self) -> str:
         if self.manifest.get("engine") in ("lammps", "liggghts"):
@@ -356,8 +358,10 @@ class _Linter:
                 self._set(words)
             elif name == "group":
                 self.groups.define(words)
+            elif name == "lattice" and len(words) > 1:
+                self.lattice = words[1] != "none"
             elif name == "region":
-                if _keyword(words, "units") != "box":
+                if _keyword(words, "units") != "box" and not self.lattice:
                     self.add(cmd, "units-box", f"region {words[1] if len(words) > 1 else ''} has no "
                              "`units box` (the default is lattice units); append `units box`")
             elif name == "pair_style":
@@ -512,7 +516,7 @@ class _Linter:
         fid, group, style = words[1], words[2], words[3]
         speed = 0.0
         if style == "move":
-            if _keyword(words, "units") != "box":
+            if _keyword(words, "units") != "box" and not self.lattice:
                 self.add(cmd, "units-box", f"fix {fid} move has no `units box` (the default is lattice "
                          "units); append `units box`")
             for other_id, (g, ocmd) in integrators.items():

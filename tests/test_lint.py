@@ -154,6 +154,12 @@ def test_region_without_units_box(deckdir: Path) -> None:
     assert p.line == line_of(text, "region")
 
 
+def test_lattice_units_are_fine_after_an_explicit_lattice(deckdir: Path) -> None:
+    problems, _ = planted(deckdir, "INF INF &\n                units box", "INF INF",
+                          base=good_lammps().replace("timestep ", "lattice         sq 1.0\ntimestep ", 1))
+    assert problems == []
+
+
 def test_fix_move_without_units_box(deckdir: Path) -> None:
     problems, text = planted(deckdir, "0.1 units box", "0.1")
     assert only(problems, "units-box").line == line_of(text, "fix             shake")

@@ -1,15 +1,15 @@
 """Analysis speed and memory: frames per second for a 1250-atom dump of 400 frames (the dump columns of a
 shakerdeck run), the wall time of the whole analysis (fields, patterns, NetCDF, pictures; target ≤ 3 s), and
-the peak traced memory of the frame loop for 400 versus 1600 frames (must stay flat: frames are streamed).
+the peak memory of the frame loop for 400 versus 1600 frames (must stay flat: frames are streamed).
 """
 
 from __future__ import annotations
 
-import gc
 import math
+import subprocess
+import sys
 import tempfile
 import time
-import tracemalloc
 import warnings
 from pathlib import Path
 
@@ -60,14 +60,33 @@ def frame_loop(path: Path) -> tuple[float, int]:
     return time.perf_counter() - t0, info.n_frames
 
 
-def peak_memory(path: Path) -> float:
-    """Peak traced memory (MiB) of :func:`frame_loop`."""
-    gc.collect()
-    tracemalloc.start()
-    frame_loop(path)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return peak / 2**20
+_MEMORY_PROBE = """
+import sys
+from pathlib import Path
+from benchmarks.bench_analyze import frame_loop
+
+def status(key):
+    for line in open("/proc/self/status"):
+        if line.startswith(key):
+            return int(line.split()[1]) / 1024
+
+frame_loop(Path(sys.argv[1]))  # warm-up: imports, MDAnalysis and numpy caches
+with open("/proc/self/clear_refs", "w") as fh:
+    fh.write("5")  # reset the peak resident size (VmHWM) to the current one
+base = status("VmRSS")
+frame_loop(Path(sys.argv[2]))
+print(base, status("VmHWM"))
+"""
+
+
+def peak_memory(warmup: Path, path: Path) -> tuple[float, float]:
+    """``(baseline, growth)`` in MiB: resident memory of a warmed-up process, and how far :func:`frame_loop` over
+    ``path`` raises its peak above it (Linux ``VmHWM`` after resetting it through ``/proc/self/clear_refs``)."""
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(warmup), str(path)], capture_output=True,
+                         text=True, check=True, cwd=root).stdout.split()
+    base, peak = (float(v) for v in out[-2:])
+    return base, peak - base
 
 
 def main() -> None:
@@ -88,9 +107,10 @@ def main() -> None:
         secs_l, n_l = frame_loop(large)
         print(f"frame loop, {n_l} frames: {secs_l:.2f} s = {n_l / secs_l:.0f} frames/s "
               f"(time ratio 1600/400: {secs_l / secs:.2f}, ideal 4)")
-        m_small, m_large = peak_memory(small), peak_memory(large)
-        print(f"peak traced memory of the frame loop: 400 frames {m_small:.1f} MiB, 1600 frames {m_large:.1f} MiB "
-              f"(ratio {m_large / m_small:.2f}; flat ≈ 1)")
+        (base, m_small), (_, m_large) = peak_memory(small, small), peak_memory(small, large)
+        print(f"peak memory added by the frame loop (VmHWM over a {base:.0f} MiB warmed-up process): "
+              f"400 frames {m_small:.1f} MiB, 1600 frames {m_large:.1f} MiB (difference "
+              f"{m_large - m_small:+.1f} MiB; flat ≈ 0)")
 
 
 if __name__ == "__main__":

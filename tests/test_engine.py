@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -193,6 +194,42 @@ def test_sigint_cancels_cleanly_and_resume_finishes(tmp_path: Path) -> None:
     assert main(["run", str(rundir), "--no-progress", "--resume"]) == 0
     m = manifest(rundir)
     assert dump_steps(rundir / m["dump"]["file"]) == expected_dump_steps(m)
+
+
+def test_sigterm_stops_mpi_ranks_and_cancels(tmp_path: Path) -> None:
+    rundir = tiny(tmp_path, average_cycles=20)
+    proc = _start_cli(str(rundir), "--np", "2")
+    _wait_for(lambda: read_status(rundir).get("steps_done", 0) > 0 or proc.poll() is not None)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert read_status(rundir)["state"] == "cancelled"
+
+    _wait_for(lambda: not _engine_processes(rundir), timeout=20)   # no orphaned rank keeps running
+
+
+def _engine_processes(rundir: Path) -> list[int]:
+    """Processes running ``lmp`` with ``rundir`` as their working directory."""
+    out = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            cwd = os.readlink(f"/proc/{pid}/cwd")
+            cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+        except OSError:
+            continue
+        if cwd == str(rundir.resolve()) and b"lmp" in cmd:
+            out.append(int(pid))
+    return out
+
+
+def test_concurrent_run_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from shakerdeck.runstatus import run_lock
+    rundir = tiny(tmp_path)
+    with run_lock(rundir):
+        code = subprocess.run([sys.executable, "-m", "shakerdeck", "run", str(rundir), "--no-progress"],
+                              cwd=ROOT, capture_output=True, text=True)
+    assert code.returncode == 2 and "being run right now" in code.stderr
+    assert read_status(rundir)["state"] == "generated"
 
 
 KILLER = textwrap.dedent("""

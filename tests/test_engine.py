@@ -181,7 +181,7 @@ def _wait_for(cond, timeout: float = 60.0) -> None:
 
 
 def test_sigint_cancels_cleanly_and_resume_finishes(tmp_path: Path) -> None:
-    rundir = tiny(tmp_path, average_cycles=4)
+    rundir = tiny(tmp_path, average_cycles=20)
     proc = _start_cli(str(rundir))
     _wait_for(lambda: read_status(rundir).get("steps_done", 0) > 0 or proc.poll() is not None)
     proc.send_signal(signal.SIGINT)

@@ -4,7 +4,8 @@ Method (cgs units throughout):
 
 * Frame time ``t = (step - shake_start_step) * timestep``; positions go to the container frame by subtracting the
   wall displacement ``amplitude * sin(2π frequency t)`` from x.
-* Every frame is paired with the frame one drive period ``T = 1/frequency`` earlier (within ``2 %`` of T); with
+* Every frame is paired with the frame closest to one drive period ``T = 1/frequency`` earlier (if within
+  ``2 %`` of T); with
   the usual two snapshots per cycle (phases 0 and π) each grain thus gives two samples per cycle. The sample is the
   grain's container-frame displacement over that period divided by the pair's time lag (≈ T), binned at the
   midpoint of the two positions.
@@ -220,10 +221,9 @@ class CycleAccumulator:
         tol = PAIR_TOLERANCE * period
         while self._buffer and t - self._buffer[0][0] > period + tol:
             self._buffer.popleft()
-        for t0, ids0, xy0 in self._buffer:
-            if abs((t - t0) - period) <= tol:
-                self._pair(t - t0, ids0, xy0, ids, xy, frame.step)
-                break
+        best = min(self._buffer, key=lambda e: abs((t - e[0]) - period), default=None)
+        if best is not None and abs((t - best[0]) - period) <= tol:
+            self._pair(t - best[0], best[1], best[2], ids, xy, frame.step)
         self._buffer.append((t, ids, xy))
 
     def _pair(self, lag: float, ids0: np.ndarray, xy0: np.ndarray, ids1: np.ndarray, xy1: np.ndarray,

@@ -55,10 +55,17 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     fig = _figure((8, 8 * max(0.3, min(1.5, ytop / width))))
     ax = fig.subplots()
     speed = np.hypot(ux, uy)
+    surf = (pattern or {}).get("surface_height")
+    if surf is not None and np.isfinite(speed[y < surf]).any():
+        speed = speed[y < surf]  # arrow scale from the bed, not from the few grains flying above it
     ref = float(np.nanpercentile(speed, 95)) if np.isfinite(speed).any() else 1.0
     ref = ref if ref > 0 else 1.0
     X, Y = np.meshgrid(x, y)
-    q = ax.quiver(X, Y, ux, uy, angles="xy", scale_units="xy", scale=ref / (1.2 * h), width=0.0025)
+    above = Y > surf if surf is not None else np.zeros(X.shape, bool)
+    kw = {"angles": "xy", "scale_units": "xy", "scale": ref / (1.2 * h), "width": 0.0025}
+    q = ax.quiver(X, Y, np.where(above, np.nan, ux), np.where(above, np.nan, uy), **kw)
+    if above.any():  # dilute grains above the free surface: few samples, drawn light
+        ax.quiver(X, Y, np.where(above, ux, np.nan), np.where(above, uy, np.nan), color="0.65", **kw)
     ax.quiverkey(q, 0.85, 1.02, ref, f"{ref:.3g} cm/s", labelpos="E", coordinates="axes")
     packing = ds["packing"].values
     bulk = (pattern or {}).get("bulk_packing") or 0.0

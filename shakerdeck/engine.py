@@ -651,7 +651,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     UserError
         Bad arguments, a missing run directory or deck, or a state that forbids the request.
     """
-    rundir = Path(rundir)
+    rundir = Path(rundir).resolve()  # LAMMPS runs with the run directory as its working directory
     if not rundir.is_dir():
         raise UserError(f"run directory {rundir} does not exist; create it with `shakerdeck generate SPEC -o DIR`")
     if np < 1:

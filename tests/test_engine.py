@@ -115,6 +115,14 @@ def test_done_run_refuses_plain_rerun_unless_forced(tmp_path: Path, capsys: pyte
     assert read_status(rundir)["state"] == "done"
 
 
+def test_relative_run_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """`shakerdeck run DIR` with DIR relative to the current directory (LAMMPS itself runs inside DIR)."""
+    tiny(tmp_path, "rel", settle_time=0.1, transient_cycles=0, average_cycles=1)
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "rel", "--no-progress"]) == 0
+    assert read_status(tmp_path / "rel")["state"] == "done"
+
+
 def test_reference_engine_dispatch(tmp_path: Path) -> None:
     rundir = tiny(tmp_path, settle_time=0.1, transient_cycles=0, average_cycles=1)
     m = manifest(rundir)

@@ -3,7 +3,8 @@
 One core, one run: the paper-sized run directory (examples/paper.toml: 1000 grains, 1124 wall particles) is
 generated, its bed settled by LAMMPS (not timed) and written as a data file; both engines then shake that same
 settled bed for the same number of steps. Atom-steps count every atom (grains and wall particles), as
-LAMMPS's own performance line does. Target: the reference within 3× of the plugin (ratio ≤ 3).
+LAMMPS's own performance line does. Each engine is timed ``--repeat`` times, alternating, and the best time
+counts (the machines are shared). Target: the reference within 3× of the plugin (ratio ≤ 3).
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--settle-steps", type=int, default=30000)
     ap.add_argument("--steps", type=int, default=10000)
+    ap.add_argument("--repeat", type=int, default=3, help="alternating timings per engine (best counts)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from shakerdeck import deck
@@ -64,32 +66,39 @@ def main(argv: list[str] | None = None) -> int:
 
         ph = m["physics"]
         drive = f"fix shake walls move wiggle {ph['amplitude']} 0.0 NULL {1.0 / ph['frequency']} units box"
-        lmp = new_lammps()
-        for c in _lammps_commands(m, settled):
-            lmp.command(c)
-        lmp.command(drive)
-        natoms = int(lmp.get_natoms())
-        lmp.command("run 100")
-        t0 = time.perf_counter()
-        lmp.command(f"run {args.steps}")
-        t_lmp = time.perf_counter() - t0
-        lmp.close()
-
         plan = load_plan(rundir)
         data = read_data(settled)
-        sim = build_simulation(plan, data)
-        sim.step = 0
-        sim.start_shaking(Drive(ph["amplitude"], ph["frequency"], 0, 0))
-        sim.run(100)  # JIT compile / load from cache, first neighbour list
-        t0 = time.perf_counter()
-        sim.run(args.steps)
-        t_ref = time.perf_counter() - t0
-        assert np.all(np.isfinite(sim.positions))
+        t_lmp, t_ref = [], []
+        for _ in range(args.repeat):  # alternate the engines; the best of each counts (shared machines)
+            lmp = new_lammps()
+            for c in _lammps_commands(m, settled):
+                lmp.command(c)
+            lmp.command(drive)
+            natoms = int(lmp.get_natoms())
+            lmp.command("run 100")
+            t0 = time.perf_counter()
+            lmp.command(f"run {args.steps}")
+            t_lmp.append(time.perf_counter() - t0)
+            lmp.close()
 
+            sim = build_simulation(plan, data)
+            sim.step = 0
+            sim.start_shaking(Drive(ph["amplitude"], ph["frequency"], 0, 0))
+            sim.run(100)  # JIT compile / load from cache, first neighbour list
+            t0 = time.perf_counter()
+            sim.run(args.steps)
+            t_ref.append(time.perf_counter() - t0)
+            assert np.all(np.isfinite(sim.positions))
+        print(f"reference: 2D path {sim.two_d}, {sim.builds} pair-list builds, {len(sim._pi)} pairs listed")
+        print(f"timings (s) LAMMPS {[round(t, 3) for t in t_lmp]}, reference {[round(t, 3) for t in t_ref]}")
+        t_lmp_best, t_ref_best = min(t_lmp), min(t_ref)
+
+    t_lmp, t_ref = t_lmp_best, t_ref_best
     r_lmp = natoms * args.steps / t_lmp
     r_ref = natoms * args.steps / t_ref
     print(f"system: {natoms} atoms ({m['container']['n_grains']} grains), {args.steps} shaking steps, "
           f"dt = {m['timestep']:.4g} s, after {args.settle_steps} settling steps")
+    print(f"best of {args.repeat}:")
     print(f"LAMMPS plugin (in-process, 1 core): {t_lmp:8.3f} s  {r_lmp:10.3e} atom-steps/s")
     print(f"reference (numba, 1 core):          {t_ref:8.3f} s  {r_ref:10.3e} atom-steps/s")
     print(f"ratio plugin/reference: {r_lmp / r_ref:.2f} (target <= 3: {'met' if r_lmp / r_ref <= 3 else 'NOT met'})")

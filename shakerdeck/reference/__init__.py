@@ -4,9 +4,13 @@ Independent of LAMMPS (nothing here imports it). :func:`run_rundir` runs a gener
 the same dump file as the LAMMPS deck; :class:`Simulation` integrates any set of spheres.
 """
 
-from shakerdeck.reference.contact import contact_force, param_vector
-from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
-from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_rundir
+from shakerdeck.reference import _cache
+
+_cache.refresh()
+
+from shakerdeck.reference.contact import contact_force, param_vector  # noqa: E402
+from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia  # noqa: E402
+from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_rundir  # noqa: E402
 
 __all__ = ["Drive", "ReferenceRunError", "Simulation", "contact_force", "mass_and_inertia", "param_vector",
            "read_data", "run_rundir"]

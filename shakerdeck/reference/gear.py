@@ -38,15 +38,16 @@ def predict(r, i, d):
     r[i, 4, d] = r4 + 5.0 * r5
 
 
+TINY = 1e-280  # scaled derivatives below this are set to zero: decaying ones would become denormal numbers,
+# which cost the CPU a hundred times a normal operation (free-flying grains have decaying higher derivatives)
+
+
 @njit(cache=True, inline="always")
 def correct(r, i, d, delta, c):
-    """Add ``c[k] · delta`` to the scaled derivatives of component d of atom i."""
-    r[i, 0, d] += c[0] * delta
-    r[i, 1, d] += c[1] * delta
-    r[i, 2, d] += c[2] * delta
-    r[i, 3, d] += c[3] * delta
-    r[i, 4, d] += c[4] * delta
-    r[i, 5, d] += c[5] * delta
+    """Add ``c[k] · delta`` to the scaled derivatives of component d of atom i (tiny values flushed to 0)."""
+    for k in range(6):
+        v = r[i, k, d] + c[k] * delta
+        r[i, k, d] = v if abs(v) > TINY else 0.0
 
 
 def scaled_state(derivatives: np.ndarray, dt: float) -> np.ndarray:

@@ -18,8 +18,12 @@ from shakerdeck.reference.contact import pair_contact
 from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
 from shakerdeck.reference.neighbors import build_pairs
 
+# LLVM fast-math flags without reassociation or approximate functions: fused multiply-add, reciprocal
+# multiplication, signless zeros (results change in the last bits only)
+FASTMATH = {"nsz", "arcp", "contract"}
 
-@njit(cache=True)
+
+@njit(cache=True, fastmath=FASTMATH)
 def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt):
     """Contact forces and torques of all listed pairs at the state held in R, W (scaled derivatives)."""
     n = R.shape[0]
@@ -51,12 +55,15 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt):
             T[j, 2] += tjz
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
-             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, two_d):
+             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d):
     """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list and the number of builds.
 
     In 2D (``two_d``) only x, y of the translation and z of the rotation are integrated (the others stay 0).
+    The pair list is checked in the frame of the walls: the walls move rigidly, so a grain's displacement since
+    the last build minus the walls' (``wbuild`` holds the wall displacement then) bounds the change of every
+    grain–grain and grain–wall distance; the list is rebuilt when it exceeds skin/2.
     """
     n = R.shape[0]
     half_skin_sq = 0.25 * skin * skin
@@ -78,6 +85,7 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
             wdisp = 0.0
             wvel = 0.0
         maxd = 0.0
+        shift = wdisp - wbuild[0]
         for i in range(n):
             if is_wall[i]:
                 for d in range(3):
@@ -85,15 +93,17 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
                     R[i, 1, d] = 0.0
                 R[i, 0, axis] += wdisp
                 R[i, 1, axis] = wvel * dt
-            else:
-                for d in range(nt):
-                    predict(R, i, d)
-                for d in range(r_lo, 3):
-                    predict(W, i, d)
-            dx = R[i, 0, 0] - xbuild[i, 0]
-            dy = R[i, 0, 1] - xbuild[i, 1]
-            dz = R[i, 0, 2] - xbuild[i, 2]
-            dd = dx * dx + dy * dy + dz * dz
+                continue
+            for d in range(nt):
+                predict(R, i, d)
+            for d in range(r_lo, 3):
+                predict(W, i, d)
+            dd = 0.0
+            for d in range(3):
+                u = R[i, 0, d] - xbuild[i, d]
+                if d == axis:
+                    u -= shift
+                dd += u * u
             if dd > maxd:
                 maxd = dd
         # neighbour list
@@ -102,6 +112,7 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
             for i in range(n):
                 for d in range(3):
                     xbuild[i, d] = R[i, 0, d]
+            wbuild[0] = wdisp
             nbuild += 1
         # forces at the predicted state
         _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, 1.0 / dt)
@@ -214,6 +225,7 @@ class Simulation:
         self._T = np.zeros((n, 3))
         self._wall_x0 = np.array(self.x, dtype=float, copy=True)
         self._xbuild = np.full((n, 3), np.inf)
+        self._wbuild = np.zeros(1)
         self._pi = np.zeros(0, dtype=np.int64)
         self._pj = np.zeros(0, dtype=np.int64)
         # start the Gear history from the accelerations at t = 0 (higher derivatives zero)
@@ -222,6 +234,7 @@ class Simulation:
     def _init_accelerations(self) -> None:
         self._pi, self._pj = build_pairs(self._R[:, 0], self.radius, self.is_wall, self.skin)
         self._xbuild[:] = self._R[:, 0]
+        self._wbuild[0] = 0.0
         _accumulate(self._R, self._W, self._F, self._T, self.radius, self.mass, self.is_wall, self.params,
                     self._pi, self._pj, 1.0 / self.dt)
         grains = ~self.is_wall
@@ -232,6 +245,8 @@ class Simulation:
     def start_shaking(self, drive: Drive) -> None:
         """Drive the walls from now on about their present positions; phase origin ``drive.origin_step``."""
         self._wall_x0 = self._R[:, 0].copy()
+        self._xbuild[:] = np.inf  # rebuild at the first shaken step
+        self._wbuild[0] = 0.0
         self.drive = drive
         self.shaking = True
 
@@ -246,7 +261,7 @@ class Simulation:
             self._R, self._W, self._F, self._T, self.is_wall, self.radius, self.mass, self.inertia,
             self._wall_x0, self.params, self.gravity, drive, bool(self.shaking and d is not None),
             int(self.step), int(origin), int(nsteps), float(self.dt), float(self.skin),
-            self._pi, self._pj, self._xbuild, self.two_d)
+            self._pi, self._pj, self._xbuild, self._wbuild, self.two_d)
         self.builds += int(nb)
         self.step += int(nsteps)
 

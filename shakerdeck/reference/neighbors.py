@@ -65,8 +65,33 @@ def build_pairs(x, radius, is_wall, skin):
         order[fill[k]] = i
         fill[k] += 1
     cap = 8 * n + 16
-    pi = np.empty(cap, dtype=np.int64)
-    pj = np.empty(cap, dtype=np.int64)
+    while True:
+        pi = np.empty(cap, dtype=np.int64)
+        pj = np.empty(cap, dtype=np.int64)
+        npair = _fill(x, radius, is_wall, skin, cidx, nc, start, order, pi, pj)
+        if npair >= 0:
+            return pi[:npair].copy(), pj[:npair].copy()
+        cap *= 2
+
+
+@njit(cache=True)
+def _fill(x, radius, is_wall, skin, cidx, nc, start, order, pi, pj):
+    """Write the pairs into pi, pj; returns their number, or -1 if the arrays are too short."""
+    n = x.shape[0]
+    cap = pi.shape[0]
+    # atom data in cell order, so that the candidates of a cell are contiguous in memory
+    sx = np.empty(n)
+    sy = np.empty(n)
+    sz = np.empty(n)
+    sr = np.empty(n)
+    sw = np.empty(n, dtype=np.bool_)
+    for m in range(n):
+        j = order[m]
+        sx[m] = x[j, 0]
+        sy[m] = x[j, 1]
+        sz[m] = x[j, 2]
+        sr[m] = radius[j]
+        sw[m] = is_wall[j]
     npair = 0
     # only grains look for partners: a wall particle's pairs are found from the grain's side
     for i in range(n):
@@ -76,6 +101,8 @@ def build_pairs(x, radius, is_wall, skin):
         xi1 = x[i, 1]
         xi2 = x[i, 2]
         ri = radius[i] + skin
+        zlo = -1 if nc[2] > 1 else 0
+        zhi = 2 if nc[2] > 1 else 1
         for ox in range(-1, 2):
             cx = cidx[i, 0] + ox
             if cx < 0 or cx >= nc[0]:
@@ -84,33 +111,23 @@ def build_pairs(x, radius, is_wall, skin):
                 cy = cidx[i, 1] + oy
                 if cy < 0 or cy >= nc[1]:
                     continue
-                for oz in range(-1, 2):
+                for oz in range(zlo, zhi):
                     cz = cidx[i, 2] + oz
                     if cz < 0 or cz >= nc[2]:
                         continue
                     k = (cx * nc[1] + cy) * nc[2] + cz
                     for m in range(start[k], start[k + 1]):
-                        j = order[m]
-                        if j == i or (j < i and not is_wall[j]):
-                            continue
-                        cut = ri + radius[j]
-                        dx = x[j, 0] - xi0
-                        dy = x[j, 1] - xi1
-                        dz = x[j, 2] - xi2
+                        cut = ri + sr[m]
+                        dx = sx[m] - xi0
+                        dy = sy[m] - xi1
+                        dz = sz[m] - xi2
                         if dx * dx + dy * dy + dz * dz < cut * cut:
+                            j = order[m]
+                            if j == i or (j < i and not sw[m]):
+                                continue
                             if npair == cap:
-                                cap *= 2
-                                pi2 = np.empty(cap, dtype=np.int64)
-                                pj2 = np.empty(cap, dtype=np.int64)
-                                pi2[:npair] = pi[:npair]
-                                pj2[:npair] = pj[:npair]
-                                pi = pi2
-                                pj = pj2
-                            if is_wall[j] or i < j:
-                                pi[npair] = i
-                                pj[npair] = j
-                            else:
-                                pi[npair] = j
-                                pj[npair] = i
+                                return -1
+                            pi[npair] = i
+                            pj[npair] = j
                             npair += 1
-    return pi[:npair].copy(), pj[:npair].copy()
+    return npair

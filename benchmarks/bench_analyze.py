@@ -47,16 +47,16 @@ def write_bench_dump(path: Path, frames: int, seed: int = 0) -> None:
             write_dump(fh, step, ids, types, pos, box, extra=extra, bounds_flags="ff ff pp")
 
 
-def frame_loop(path: Path) -> tuple[float, int]:
+def frame_loop(path: Path, reader: str = "fast") -> tuple[float, int]:
     """Seconds and frames of scan + MDAnalysis streaming + accumulation."""
     t0 = time.perf_counter()
     info = scan_dump(path)
     acc = CycleAccumulator(Drive(F, A, DT), 100.0, [1])
-    reader = open_reader(info, extra_columns(info), DT)
+    traj = open_reader(info, extra_columns(info), DT, reader=reader)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        CycleAverage(reader, info, acc).run(stop=info.n_frames, verbose=False)
-    reader.close()
+        CycleAverage(traj, info, acc).run(stop=info.n_frames, verbose=False)
+    traj.close()
     return time.perf_counter() - t0, info.n_frames
 
 
@@ -96,17 +96,20 @@ def main() -> None:
         write_bench_dump(small, 400)
         write_bench_dump(large, 1600)
         frame_loop(small)  # warm-up (imports, caches)
-        secs, n = min(frame_loop(small) for _ in range(2))
-        print(f"frame loop (scan + MDAnalysis read + accumulate), {N_ATOMS} atoms: {n} frames in {secs:.2f} s "
-              f"= {n / secs:.0f} frames/s")
+        secs = {}
+        for reader in ("fast", "mdanalysis"):
+            secs[reader], n = min(frame_loop(small, reader) for _ in range(2))
+            print(f"frame loop (scan + read + accumulate), {N_ATOMS} atoms, reader {reader}: {n} frames in "
+                  f"{secs[reader]:.2f} s = {n / secs[reader]:.0f} frames/s")
+        print(f"fast reader speed-up over MDAnalysis's line parser: {secs['mdanalysis'] / secs['fast']:.1f}x")
         t0 = time.perf_counter()
         analyze_dumps([small], F, A, 100.0, DT, [1], tmp / "out", progress=False)
         total = time.perf_counter() - t0
-        print(f"whole analysis of 400 frames (fields + patterns + NetCDF + 2 PNGs): {total:.2f} s "
+        print(f"whole analysis of 400 frames, fast reader (fields + patterns + NetCDF + 2 PNGs): {total:.2f} s "
               f"(target ≤ {TARGET_S:g} s: {'met' if total <= TARGET_S else 'NOT met'})")
         secs_l, n_l = frame_loop(large)
         print(f"frame loop, {n_l} frames: {secs_l:.2f} s = {n_l / secs_l:.0f} frames/s "
-              f"(time ratio 1600/400: {secs_l / secs:.2f}, ideal 4)")
+              f"(time ratio 1600/400: {secs_l / secs['fast']:.2f}, ideal 4)")
         (base, m_small), (_, m_large) = peak_memory(small, small), peak_memory(small, large)
         print(f"peak memory added by the frame loop (VmHWM over a {base:.0f} MiB warmed-up process): "
               f"400 frames {m_small:.1f} MiB, 1600 frames {m_large:.1f} MiB (difference "

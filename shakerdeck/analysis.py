@@ -52,6 +52,7 @@ def analyze_dumps(
     progress: bool = True,
     provenance: dict | None = None,
     title: str = "",
+    reader: str = "fast",
 ) -> dict:
     """Analyse dump file(s) of one run (read in the given order as one trajectory).
 
@@ -67,6 +68,8 @@ def analyze_dumps(
         Where the outputs go (created).
     cell : float, optional
         Cell size, cm (default: mean grain diameter).
+    reader : {"fast", "mdanalysis"}
+        MDAnalysis ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or MDAnalysis's stock one.
     x_origin, y_origin : float
         Container frame origin: the left inner wall at drive phase 0 and the floor (cm; shakerdeck's geometry
         puts both at 0).
@@ -84,21 +87,24 @@ def analyze_dumps(
     infos = [scan_dump(p) for p in paths]
     acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell)
     for info in infos:
-        reader = open_reader(info, extra_columns(info), timestep=drive.timestep)
+        traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                CycleAverage(reader, info, acc).run(
+                CycleAverage(traj, info, acc).run(
                     stop=info.n_frames, verbose=progress,
                     progressbar_kwargs={"desc": f"analyse {info.path.name}", "unit": "frame"},
                 )
+        except (ValueError, IndexError, OSError) as exc:
+            raise UserError(f"{info.path}: unreadable atom lines ({exc}); the file is corrupt") from exc
         finally:
-            reader.close()
+            traj.close()
     attrs = {
         "source_files": [str(i.path) for i in infos],
         "truncated_files": [str(i.path) for i in infos if i.truncated],
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "shakerdeck_version": _version(),
+        "reader": reader,
     }
     attrs.update(provenance or {})
     ds = acc.dataset(attrs)
@@ -184,7 +190,8 @@ def _run_parameters(rundir: Path, manifest: dict) -> dict:
     }
 
 
-def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progress: bool = True) -> dict:
+def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progress: bool = True,
+                   reader: str = "fast") -> dict:
     """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``."""
     rundir = Path(rundir)
     manifest = read_manifest(rundir)
@@ -208,6 +215,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
         outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
         x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
+        reader=reader,
     )
 
 
@@ -226,7 +234,8 @@ def sweep_members(path: str | Path) -> list[Path]:
     return sorted(d for d in path.iterdir() if d.is_dir() and (d / "manifest.json").is_file())
 
 
-def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True) -> dict:
+def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True,
+                  reader: str = "fast") -> dict:
     """Analyse every run directory of a sweep (reusing up-to-date analyses) and write the sweep outputs."""
     import xarray as xr
 
@@ -250,7 +259,7 @@ def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool
                 ds.load()
         elif p["dump"].is_file():
             try:
-                res = analyze_rundir(d, progress=progress)
+                res = analyze_rundir(d, progress=progress, reader=reader)
             except UserError as exc:
                 warnings.warn(f"{d}: left out of the sweep: {exc}", stacklevel=2)
                 records.append(rec)

@@ -166,3 +166,51 @@ def test_missing_file_and_wrong_types(tmp_path, capsys):
     assert rc == 2 and "--grain-types" in err
     rc, _, err = _run([str(dump), *DRIVE, "--grain-types", "x"], capsys)
     assert rc == 2 and "--grain-types" in err
+
+
+@pytest.mark.parametrize(
+    ("columns", "flags"),
+    [(("id", "type", "x", "y", "z", "radius", "vx", "c_extra"), "pp ff pp"), (LIGGGHTS_COLUMNS, "ff ff pp"),
+     (("x", "y", "z", "type", "id"), "ff ff ff")],
+)
+def test_fast_reader_gives_mdanalysis_frames(tmp_path, columns, flags):
+    """The numpy-parsing reader returns exactly what MDAnalysis's stock DumpReader returns."""
+    dump = tmp_path / "d.txt"
+    write_synthetic(dump, "two", n_grains=200, cycles=3, columns=columns, bounds_flags=flags)
+    fast = list(iter_frames(dump, reader="fast"))
+    stock = list(iter_frames(dump, reader="mdanalysis"))
+    assert len(fast) == len(stock) == 6
+    for a, b in zip(fast, stock, strict=True):
+        assert a.step == b.step
+        np.testing.assert_array_equal(a.ids, b.ids)
+        np.testing.assert_array_equal(a.types, b.types)
+        np.testing.assert_array_equal(a.positions, b.positions)
+        assert a.data.keys() == b.data.keys()
+        for key in a.data:
+            np.testing.assert_array_equal(a.data[key], b.data[key])
+    assert np.all(np.diff(fast[0].ids) > 0)  # sorted by id although the file is not
+
+
+def test_both_readers_give_the_same_analysis(tmp_path):
+    dump = tmp_path / "d.txt"
+    write_synthetic(dump, "four", n_grains=300, cycles=10)
+    results = []
+    for reader in ("fast", "mdanalysis"):
+        assert main(["analyze", str(dump), *DRIVE, "--reader", reader, "-o", str(tmp_path / reader)]) == 0
+        import xarray as xr
+
+        with xr.open_dataset(tmp_path / reader / "fields.nc") as ds:
+            results.append({k: ds[k].values.copy() for k in ("ux", "uy", "count", "packing")})
+    for key in results[0]:
+        np.testing.assert_array_equal(results[0][key], results[1][key])
+
+
+@pytest.mark.parametrize("reader", ["fast", "mdanalysis"])
+def test_corrupt_atom_line(tmp_path, capsys, reader):
+    dump = tmp_path / "d.txt"
+    _tiny(dump, [(0, 5), (5000, 5), (10000, 5)])
+    lines = dump.read_text().splitlines(keepends=True)
+    lines[9 + 14 + 2] = "3 1 garbage 5 0\n"  # an atom line of the second frame
+    dump.write_text("".join(lines))
+    rc, _, err = _run([str(dump), *DRIVE, "--reader", reader], capsys)
+    assert rc == 2 and "unreadable atom lines" in err and "Traceback" not in err

@@ -33,6 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--x-origin", type=float, default=0.0, help="dump files: x of the left inner wall at rest (cm)")
     p.add_argument("--y-origin", type=float, default=0.0, help="dump files: y of the floor (cm)")
     p.add_argument("--cell", type=float, help="dump files: cell size (cm; default mean grain diameter)")
+    p.add_argument("--reader", choices=["fast", "mdanalysis"], default="fast",
+                   help="MDAnalysis LAMMPSDUMP reader with numpy-parsed atom lines (fast, default) or MDAnalysis's "
+                   "stock line-by-line parser (same frames, ≈ 3× slower)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -71,7 +74,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError("mix of folders and files; give either run/sweep folders or dump files")
     if dirs:
         if len(dirs) == 1 and (dirs[0] / "manifest.json").is_file():
-            out = analyze_rundir(dirs[0], args.outdir, progress=progress)
+            out = analyze_rundir(dirs[0], args.outdir, progress=progress, reader=args.reader)
             _report(out)
             return 0
         if len(dirs) == 1:
@@ -87,7 +90,7 @@ def _run(args: argparse.Namespace) -> int:
             if not args.outdir:
                 raise UserError("several run folders: say where the sweep analysis goes with -o OUTDIR")
             members, outdir = dirs, Path(args.outdir)
-        res = analyze_sweep(members, outdir, progress=progress)
+        res = analyze_sweep(members, outdir, progress=progress, reader=args.reader)
         print(f"sweep.csv:        {res['csv']}")
         print(f"transitions.json: {res['transitions']}")
         print(f"fig3.png:         {res['fig3']}")
@@ -100,7 +103,7 @@ def _run(args: argparse.Namespace) -> int:
     out = analyze_dumps(
         paths, args.frequency, args.amplitude, args.width, args.timestep, _grain_types(args.grain_types),
         outdir, args.shake_start_step, cell=args.cell, x_origin=args.x_origin, y_origin=args.y_origin,
-        progress=progress,
+        progress=progress, reader=args.reader,
     )
     _report(out)
     return 0

@@ -214,3 +214,23 @@ def test_corrupt_atom_line(tmp_path, capsys, reader):
     dump.write_text("".join(lines))
     rc, _, err = _run([str(dump), *DRIVE, "--reader", reader], capsys)
     assert rc == 2 and "unreadable atom lines" in err and "Traceback" not in err
+
+
+def test_several_dump_files_are_one_trajectory(tmp_path, capsys):
+    whole = tmp_path / "whole.txt"
+    write_synthetic(whole, "two", n_grains=300, cycles=10)
+    lines = whole.read_text().splitlines(keepends=True)
+    per_frame = 9 + 300 + 2 * len(range(1, 80, 2))  # grains + wall particles of analyze_synth
+    assert len(lines) == 20 * per_frame
+    cut = 7 * per_frame  # an odd number of frames: the pairs across the cut must still be found
+    (tmp_path / "a.txt").write_text("".join(lines[:cut + per_frame]))  # one frame overlaps (restart)
+    (tmp_path / "b.txt").write_text("".join(lines[cut:]))
+    assert main(["analyze", str(whole), *DRIVE, "-o", str(tmp_path / "one")]) == 0
+    assert main(["analyze", str(tmp_path / "a.txt"), str(tmp_path / "b.txt"), *DRIVE,
+                 "-o", str(tmp_path / "two")]) == 0
+    import xarray as xr
+
+    with xr.open_dataset(tmp_path / "one" / "fields.nc") as one, xr.open_dataset(tmp_path / "two" / "fields.nc") as two:
+        np.testing.assert_array_equal(one["count"].values, two["count"].values)
+        np.testing.assert_array_equal(one["ux"].values, two["ux"].values)
+        assert two.attrs["n_repeated_frames_skipped"] == 1

@@ -77,7 +77,9 @@ class Drive:
         return (step - self.shake_start_step) * self.timestep
 
     def wall_x(self, t: float) -> float:
-        """Wall displacement at time ``t``, cm."""
+        """Wall displacement at time ``t``, cm (0 before the drive starts, t < 0)."""
+        if t < 0:
+            return 0.0
         return self.amplitude * math.sin(2.0 * math.pi * self.frequency * t)
 
 

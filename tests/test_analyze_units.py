@@ -88,3 +88,10 @@ def test_bad_parameters_are_user_errors():
     fr = next(_frames(lambda t: np.array([20.0, 40.0, 60.0]), 2, 1, 0, 0))
     with pytest.raises(UserError, match="grain-types"):
         acc.add(fr)
+
+
+def test_wall_is_at_rest_before_the_drive_starts():
+    drive = Drive(F, A, DT, shake_start_step=1000)
+    assert drive.wall_x(drive.time(900)) == 0.0
+    assert drive.wall_x(drive.time(1000 + 250)) == pytest.approx(A)  # a quarter period after the start
+    assert drive.time(1250) == pytest.approx(250 * DT)

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-SECTION_UX_X = 30.0  # cm, the paper's section for horizontal displacements
-SECTION_UY_X = 10.0  # cm, the paper's section for vertical displacements
+SECTION_UX_FRACTION = 0.3  # of the width: the paper's x = 30 (L = 100) for horizontal displacements
+SECTION_UY_FRACTION = 0.1  # the paper's x = 10 for vertical displacements
 MIN_SAMPLES = 5  # cells with fewer samples are not drawn
 
 
@@ -19,6 +19,11 @@ def _figure(figsize: tuple[float, float]):
     from matplotlib.figure import Figure
 
     return Figure(figsize=figsize)
+
+
+def section_x(ds, fraction: float) -> float:
+    """x (cm, container frame) at ``fraction`` of the width from the left wall."""
+    return float(ds.attrs.get("x_origin_cm", 0.0)) + fraction * float(ds.attrs.get("width_cm", 100.0))
 
 
 def section(ds, var: str, x_at: float) -> tuple[np.ndarray, np.ndarray]:
@@ -92,11 +97,13 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
 
 
 def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
-    """Horizontal velocity vs depth at x = 30 and vertical velocity vs depth at x = 10."""
+    """Horizontal velocity vs height at x = 0.3 L and vertical velocity at x = 0.1 L (the paper's x = 30, 10)."""
     fig = _figure((8, 5))
     axes = fig.subplots(1, 2, sharey=True)
     ytop = _ylim(ds, pattern)
-    for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "u_x"), (axes[1], "uy", SECTION_UY_X, "u_y")):
+    for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "u_x"),
+                               (axes[1], "uy", SECTION_UY_FRACTION, "u_y")):
+        xs = section_x(ds, frac)
         y, v = section(ds, var, xs)
         _, e = section(ds, var + "_sem", xs)
         _, n = section(ds, "count", xs)
@@ -117,8 +124,9 @@ def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
 
 
 def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequence[float | None] = ()) -> Path:
-    """Grey-scale maps over the sweep: horizontal displacement per cycle at x = 30 (left) and vertical at x = 10
-    (right) versus height, γ_n decreasing on a log axis; white = positive (right, up), black = negative."""
+    """Grey-scale maps over the sweep: horizontal displacement per cycle at x = 0.3 L (left) and vertical at
+    x = 0.1 L (right; the paper's x = 30 and 10 for L = 100) versus height, γ_n decreasing on a log axis;
+    white = positive (right, up), black = negative."""
     order = np.argsort(gammas)[::-1]
     g = np.asarray(gammas, dtype=float)[order]
     sets = [datasets[i] for i in order]
@@ -134,9 +142,12 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
         gedges = np.array([g[0] * 1.2, g[0] / 1.2])
     fig = _figure((11, 5))
     axes = fig.subplots(1, 2, sharey=True)
-    for ax, var, xs, lab in ((axes[0], "ux", SECTION_UX_X, "horizontal"), (axes[1], "uy", SECTION_UY_X, "vertical")):
+    for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
+                               (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):
         grid = np.full((len(yc), len(g)), np.nan)
+        xs = section_x(sets[0], frac)
         for j, ds in enumerate(sets):
+            xs = section_x(ds, frac)
             y, v = section(ds, var, xs)
             _, n = section(ds, "count", xs)
             v = np.where(n >= MIN_SAMPLES, v, np.nan)

@@ -140,3 +140,16 @@ def test_pictures_written(analysed):
             path = analysed[kind][key]
             assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
             assert path.stat().st_size > 10_000
+
+
+def test_sections_are_the_papers_columns(analysed):
+    from shakerdeck.plots import section, section_x
+
+    ds = analysed["four"]["dataset"]
+    assert section_x(ds, 0.3) == pytest.approx(30.0) and section_x(ds, 0.1) == pytest.approx(10.0)
+    for var, x_at, comp in (("ux", 30.0, 0), ("uy", 10.0, 1)):
+        y, v = section(ds, var, x_at)
+        centre = (math.floor(x_at / ds.attrs["cell_cm"]) + 0.5) * ds.attrs["cell_cm"]
+        expected = flow("four")(np.full_like(y, centre), y)[comp]
+        bed = y < H - 2
+        assert np.sqrt(np.mean((v[bed] - expected[bed]) ** 2)) < 0.15 * U0

@@ -92,6 +92,8 @@ class Runner(Protocol):
     @property
     def angular_velocities(self) -> np.ndarray: ...
 
+    def start_drive(self, amplitude: float, frequency: float) -> None: ...
+
     def close(self) -> None: ...
 
 
@@ -132,6 +134,10 @@ class ReferenceRunner:
     def angular_velocities(self) -> np.ndarray:
         """(n, 3) rad/s."""
         return self.sim.angular_velocities
+
+    def start_drive(self, amplitude: float, frequency: float) -> None:
+        """Drive the wall particles along x from now on, phase 0 at the present step."""
+        self.sim.start_shaking(Drive(amplitude, frequency, 0, self.sim.step))
 
     def close(self) -> None:
         """Nothing to release."""
@@ -201,6 +207,7 @@ class LammpsRunner:
         for c in cmds:
             self.lmp.command(c)
         self._first = True
+        self._two_d = two_d
 
     def _index(self) -> np.ndarray:
         ids = self.lmp.numpy.extract_atom("id")[: self._n]
@@ -236,6 +243,12 @@ class LammpsRunner:
     def angular_velocities(self) -> np.ndarray:
         """(n, 3) rad/s."""
         return self._gather("omega")
+
+    def start_drive(self, amplitude: float, frequency: float) -> None:
+        """Drive the wall particles along x from now on (``fix move wiggle``), phase 0 at the present step."""
+        az = "NULL" if self._two_d else "0.0"
+        self.lmp.command(f"fix drive walls move wiggle {amplitude!r} 0.0 {az} {1.0 / frequency!r} units box")
+        self._first = True
 
     def close(self) -> None:
         """Release the LAMMPS instance."""

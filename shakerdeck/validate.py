@@ -184,15 +184,24 @@ def _shaken(x, radius, is_wall, dt, amplitude, gamma_n=1e4) -> SmallSystem:
 
 
 def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cycles: int,
-                samples_per_cycle: int = 20) -> dict[str, float]:
-    """Mean grain kinetic energy (erg) and mean grain height (cm) with block standard errors."""
+                samples_per_cycle: int = 20, drive: tuple[float, float] | None = None) -> dict[str, float]:
+    """Mean grain kinetic energy (erg) and mean grain height (cm), with standard errors from 5 blocks.
+
+    With ``drive`` = (A, f) the walls rest during the settling cycles and are shaken afterwards (the mean
+    height at the end of settling is returned as ``settled_height``); otherwise ``system.drive`` applies
+    throughout.
+    """
     g = ~system.is_wall
     m, _ = mass_and_inertia(system.radius, system.density, system.mass_model)
     spc = round(0.1 / system.dt)
     every = max(1, spc // samples_per_cycle)
     r = open_engine(system, engine, fault)
+    out = {}
     try:
         run_checked(r, settle_cycles * spc)
+        out["settled_height"] = float(np.mean(r.positions[g, 1]))
+        if drive is not None:
+            r.start_drive(*drive)
         ke, h = [], []
         for _ in range(cycles * samples_per_cycle):
             run_checked(r, every)
@@ -201,12 +210,22 @@ def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cyc
             h.append(float(np.mean(r.positions[g, 1])))
     finally:
         r.close()
-    out = {}
     for name, a in (("ke", np.array(ke)), ("height", np.array(h))):
         blocks = a[: (len(a) // 5) * 5].reshape(5, -1).mean(axis=1)
         out[name] = float(a.mean())
         out[name + "_err"] = float(blocks.std(ddof=1) / math.sqrt(len(blocks)))
     return out
+
+
+def _stat_rows(stats: dict, label: str, floor: float) -> list[Row]:
+    rows = []
+    for key, what in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)")):
+        lv, rv = stats["lammps"][key], stats["reference"][key]
+        err = math.hypot(stats["lammps"][key + "_err"], stats["reference"][key + "_err"]) / abs(rv)
+        tol = max(floor, 3.0 * err)
+        rows.append(_row(4, f"{label}: {what}", lv, rv, None, tol,
+                         f"tolerance max({floor:.0%}, 3 sigma); sigma = {err:.3f} from 5 block averages"))
+    return rows
 
 
 def case_shaken(faults: Faults, quick: bool) -> list[Row]:
@@ -239,34 +258,27 @@ def case_shaken(faults: Faults, quick: bool) -> list[Row]:
     rows.append(Row(4, "trajectory difference vs dt: fitted order (expect 1: LAMMPS's velocity Verlet with "
                     "velocity-dependent forces)", None, None, 1.0, order, 0.7, ok,
                     "pass: differences shrink monotonically and order >= 0.7"))
-    # statistics at dt0/2: at t_c/50 LAMMPS's velocity Verlet (damping from half-step velocities, first order)
-    # still lifts the 50-grain bed by about 5 %
-    cycles = 40 if quick else 200
-    s = _shaken(x, radius, is_wall, dt0 / 2.0, 1.0)
+    # statistics: at t_c/50 LAMMPS's velocity Verlet (damping from half-step velocities, first order) lifts the
+    # 50-grain bed by about 5 %, so the comparison runs at dt0/2 (quick) or dt0/4 (full)
+    cycles, k = (40, 2) if quick else (200, 4)
+    s = _shaken(x, radius, is_wall, dt0 / k, 1.0)
     stats = {e: _statistics(s, e, faults.get(e), 2, cycles) for e in ("lammps", "reference")}
-    for key, label in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)")):
-        lv, rv = stats["lammps"][key], stats["reference"][key]
-        err = math.hypot(stats["lammps"][key + "_err"], stats["reference"][key + "_err"]) / abs(rv)
-        tol = max(0.05, 3.0 * err)
-        rows.append(_row(4, f"50 grains, A=1 f=10, dt={dt0 / 2:.3g}, {cycles} cycles: {label}", lv, rv, None, tol,
-                         f"tolerance max(5 %, 3 sigma); sigma = {err:.3f} from block averages"))
+    rows += _stat_rows(stats, f"50 grains, A=1 f=10, dt={dt0 / k:.3g}, {cycles} cycles", 0.05)
     if not quick:
         rows += _paper_system(faults)
     return rows
 
 
 def _paper_system(faults: Faults) -> list[Row]:
-    """The paper's 1000 grains: settle, shake a few cycles, compare the same statistics."""
+    """The paper's 1000 grains: settle 0.5 s with the walls at rest, then shake 5 cycles; same statistics."""
     x, radius, is_wall = small_box(1000, 100.0, seed=1)
     s = _shaken(x, radius, is_wall, 1.6835016835016837e-05, 4.0)
-    stats = {e: _statistics(s, e, faults.get(e), 3, 3, samples_per_cycle=10) for e in ("lammps", "reference")}
-    rows = []
-    for key, label in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)")):
-        lv, rv = stats["lammps"][key], stats["reference"][key]
-        err = math.hypot(stats["lammps"][key + "_err"], stats["reference"][key + "_err"]) / abs(rv)
-        tol = max(0.05, 3.0 * err)
-        rows.append(_row(4, f"1000 grains, A=4 f=10, 3 cycles: {label}", lv, rv, None, tol,
-                         f"tolerance max(5 %, 3 sigma); sigma = {err:.3f}"))
+    s.drive = None
+    stats = {e: _statistics(s, e, faults.get(e), 5, 5, samples_per_cycle=10, drive=(4.0, 10.0))
+             for e in ("lammps", "reference")}
+    lv, rv = stats["lammps"]["settled_height"], stats["reference"]["settled_height"]
+    rows = [_row(4, "1000 grains settled 0.5 s (walls at rest): mean grain height (cm)", lv, rv, None, 0.02)]
+    rows += _stat_rows(stats, "1000 grains, then A=4 f=10, 5 cycles from the start of shaking", 0.10)
     return rows
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import os
 from pathlib import Path
 
 SOURCES = ("contact.py", "gear.py", "neighbors.py", "integrator.py")
@@ -19,12 +20,16 @@ def refresh() -> None:
     """Drop this package's numba cache files if any kernel source changed since they were written."""
     here = Path(__file__).resolve().parent
     digest = hashlib.sha256(b"".join((here / s).read_bytes() for s in SOURCES if (here / s).is_file()))
-    cache = here / "__pycache__"
-    stamp = cache / "kernels.sha256"
-    with contextlib.suppress(OSError):
-        if stamp.is_file() and stamp.read_text() == digest.hexdigest():
-            return
-        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
-            f.unlink(missing_ok=True)
-        cache.mkdir(exist_ok=True)
-        stamp.write_text(digest.hexdigest())
+    caches = [here / "__pycache__"]
+    user_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if user_dir:  # numba mirrors the source folder below $NUMBA_CACHE_DIR
+        caches.append(Path(user_dir) / here.relative_to(here.anchor))
+    for cache in caches:
+        stamp = cache / "kernels.sha256"
+        with contextlib.suppress(OSError):
+            if stamp.is_file() and stamp.read_text() == digest.hexdigest():
+                continue
+            for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
+                f.unlink(missing_ok=True)
+            cache.mkdir(parents=True, exist_ok=True)
+            stamp.write_text(digest.hexdigest())

@@ -89,3 +89,27 @@ def test_literal_model_has_lower_epsilon_and_matches_series_at_small_v_star():
     th = soft.theory()
     assert th["v_star"] < 0.2
     assert collide(soft, "reference").epsilon == pytest.approx(th["series"], abs=1e-5)
+
+
+def test_reference_agrees_with_lammps_in_3d():
+    """An oblique 3D collision with spins: velocities and angular velocities after contact, both engines."""
+    from shakerdeck.small_system import SmallSystem, open_engine
+
+    n = np.array([1.2, 0.9, 1.1]) / np.linalg.norm([1.2, 0.9, 1.1])
+    s = SmallSystem(x=[[0.0, 0.0, 0.0], 1.95 * n], v=[[40.0, 30.0, 20.0], [-10.0, 0.0, 5.0]],
+                    omega=[[3.0, -2.0, 1.0], [0.0, 4.0, -1.0]], radius=[1.0, 0.9], is_wall=[False, False],
+                    dt=2e-6, B=2e-5, dimension=3)
+    out = {}
+    for engine in ("reference", "lammps"):
+        r = open_engine(s, engine)
+        try:
+            r.run(3000)
+            out[engine] = (r.velocities, r.angular_velocities)
+            assert np.linalg.norm(r.positions[1] - r.positions[0]) > 1.9  # apart again
+        finally:
+            r.close()
+    v_ref, w_ref = out["reference"]
+    v_lmp, w_lmp = out["lammps"]
+    assert np.abs(v_ref - s.v).max() > 1.0 and np.abs(w_ref - s.omega).max() > 1.0
+    assert np.allclose(v_ref, v_lmp, rtol=0, atol=2e-3 * np.abs(s.v).max())
+    assert np.allclose(w_ref, w_lmp, rtol=0, atol=2e-3 * np.abs(w_ref).max())

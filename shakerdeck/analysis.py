@@ -18,7 +18,9 @@ from pathlib import Path
 from shakerdeck.dump import extra_columns, open_reader, scan_dump
 from shakerdeck.errors import UserError
 from shakerdeck.fields import CycleAccumulator, CycleAverage, Drive
+from shakerdeck.manifest import read_manifest
 from shakerdeck.patterns import find_pattern
+from shakerdeck.runstatus import read_status
 
 
 def _version() -> str:
@@ -136,23 +138,17 @@ def analyze_dumps(
     return {**out, "result": result, "dataset": ds}
 
 
-def read_manifest(rundir: str | Path) -> dict:
+def run_manifest(rundir: str | Path) -> dict:
     """The run's ``manifest.json`` (UserError if missing or unreadable)."""
-    path = Path(rundir) / "manifest.json"
-    if not path.is_file():
-        raise UserError(f"{rundir}: no manifest.json; give a run directory made by `shakerdeck generate`, "
-                        "or dump files with --frequency --amplitude --width --timestep")
-    try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise UserError(f"{path}: unreadable manifest ({exc}); regenerate the run directory") from exc
+    return read_manifest(rundir, missing="give a run directory made by `shakerdeck generate`, "
+                                         "or dump files with --frequency --amplitude --width --timestep")
 
 
 def run_state(rundir: str | Path) -> str:
-    """``state`` of the run's ``status.json`` (``unknown`` if absent or unreadable)."""
+    """``state`` of the run's ``status.json`` (``unknown`` if unreadable)."""
     try:
-        return str(json.loads((Path(rundir) / "status.json").read_text()).get("state", "unknown"))
-    except (OSError, json.JSONDecodeError, AttributeError):
+        return str(read_status(rundir)["state"])
+    except UserError:
         return "unknown"
 
 
@@ -194,7 +190,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
                    reader: str = "fast") -> dict:
     """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``."""
     rundir = Path(rundir)
-    manifest = read_manifest(rundir)
+    manifest = run_manifest(rundir)
     p = _run_parameters(rundir, manifest)
     if not p["dump"].is_file():
         raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
@@ -247,7 +243,7 @@ def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool
     datasets = []
     for d in dirs:
         d = Path(d)
-        manifest = read_manifest(d)
+        manifest = run_manifest(d)
         p = _run_parameters(d, manifest)
         rec = {"rundir": str(d), "gamma_n": _gamma_n(manifest), "state": run_state(d)}
         if rec["gamma_n"] is None:

@@ -11,7 +11,9 @@ from shakerdeck.analysis import analyze_rundir
 from shakerdeck.deck import generate
 from shakerdeck.engine import run_rundir
 from shakerdeck.errors import UserError
+from shakerdeck.manifest import read_manifest
 from shakerdeck.resources import examples_dir
+from shakerdeck.runstatus import read_status
 from shakerdeck.spec import load_spec, with_overrides
 
 # a few cycles of the paper's system: enough to see the pipeline work, far too few for a converged field
@@ -25,24 +27,26 @@ class DemoResult:
     seconds: float
 
 
-def run_demo(outdir: str | Path = "demo-output", *, gamma_n: float | None = None, np: int = 1,
-             progress: bool = True) -> DemoResult:
-    """Generate, run and analyse a short version of ``examples/paper.toml`` in ``outdir/run``.
+def run_demo(outdir: str | Path = "demo-output", *, spec_file: str | Path | None = None,
+             gamma_n: float | None = None, np: int = 1, progress: bool = True) -> DemoResult:
+    """Generate, run and analyse a short version of ``spec_file`` (default ``examples/paper.toml``) in ``outdir/run``.
 
-    An existing complete demo run is reused (resumed if it was interrupted); its analysis is redone.
+    An earlier demo run of the same spec is reused (resumed if it was interrupted); its analysis is redone.
     """
     start = time.perf_counter()
     overrides: dict[str, float] = dict(SHORT)
     if gamma_n is not None:
         overrides["gamma_n"] = gamma_n
-    spec = with_overrides(load_spec(examples_dir() / "paper.toml"), overrides)
+    spec = with_overrides(load_spec(spec_file or examples_dir() / "paper.toml"), overrides)
     rundir = (Path(outdir) / "run").resolve()
-    status_file = rundir / "status.json"
-    state = json.loads(status_file.read_text()).get("state") if status_file.is_file() else None
-    if state is None:
+    # reuse an earlier demo run of the same spec (resuming it if it was interrupted), else start afresh
+    if read_manifest(rundir).get("spec") == json.loads(json.dumps(spec.to_dict())):
+        state = read_status(rundir)["state"]
+    else:
         generate(spec, rundir, force=rundir.exists())
+        state = "generated"
     if state != "done":
-        outcome = run_rundir(rundir, np=np, resume=state in ("running", "cancelled", "failed"),
+        outcome = run_rundir(rundir, np=np, resume=state in ("running", "cancelled"), force=state == "failed",
                              progress=progress)
         if outcome.exit_code != 0:
             raise UserError(f"demo run {rundir} ended '{outcome.state}': {outcome.reason}", exit_code=1)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import hashlib
-import json
 import math
 import os
 import re
@@ -32,6 +31,7 @@ import numpy as np
 
 from shakerdeck.deckfile import Command, Variables, read_commands, resolved_words
 from shakerdeck.errors import UserError
+from shakerdeck.manifest import read_manifest
 from shakerdeck.runfiles import (
     FINAL_DUMP,
     RESTART_DIR,
@@ -203,13 +203,7 @@ class Settings:
     @classmethod
     def from_rundir(cls, rundir: Path) -> Settings:
         """Read ``rundir/manifest.json`` (all keys optional)."""
-        path = rundir / "manifest.json"
-        manifest: dict[str, Any] = {}
-        if path.is_file():
-            try:
-                manifest = json.loads(path.read_text())
-            except json.JSONDecodeError as exc:
-                raise UserError(f"{path} is not valid JSON ({exc}); regenerate the run directory") from exc
+        manifest = read_manifest(rundir)
         s = cls(manifest=manifest)
         s.engine = str(manifest.get("engine", "lammps"))
         s.deck = (manifest.get("files") or {}).get("deck")

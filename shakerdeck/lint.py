@@ -33,6 +33,7 @@ from typing import Any
 
 from shakerdeck.deckfile import Command, Variables, read_commands, resolved_words, split_words, to_float
 from shakerdeck.errors import UserError
+from shakerdeck.manifest import read_manifest
 
 PLUGIN_STYLE = "gran/hertz/viscoelastic"
 PLUGIN_FILE = "gran_hertz_viscoelasticplugin.so"
@@ -660,13 +661,7 @@ def resolve_target(target: str | Path) -> tuple[Path, dict[str, Any]]:
     """The deck of ``target`` (a deck file or a run directory) and the run directory's manifest (or ``{}``)."""
     target = Path(target)
     if target.is_dir():
-        manifest_path = target / "manifest.json"
-        manifest: dict[str, Any] = {}
-        if manifest_path.is_file():
-            try:
-                manifest = json.loads(manifest_path.read_text())
-            except json.JSONDecodeError as exc:
-                raise UserError(f"{manifest_path} is not valid JSON ({exc}); regenerate the run directory") from exc
+        manifest = read_manifest(target)
         name = (manifest.get("files") or {}).get("deck")
         for cand in ([name] if name else []) + ["in.lammps", "in.liggghts"]:
             if cand and (target / cand).is_file():

@@ -17,13 +17,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         + ". Prints where the output lies.",
     )
     p.add_argument("-o", "--output", default="demo-output", help="output folder (default: demo-output)")
+    p.add_argument("--spec", default=None, help="spec to shorten (default: examples/paper.toml)")
     p.add_argument("--gamma-n", type=float, default=None, help="normal damping γ_n (default: the paper's 1e4)")
     p.add_argument("--np", type=int, default=1, help="MPI ranks (default 1: in-process)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    result = run_demo(args.output, gamma_n=args.gamma_n, np=args.np)
+    result = run_demo(args.output, spec_file=args.spec, gamma_n=args.gamma_n, np=args.np)
     pattern = json.loads((result.analysis / "pattern.json").read_text())
     print(f"run folder:   {result.rundir.resolve()}  (manifest.json, in.lammps, dumps/, log.lammps)")
     print(f"velocity map: {(result.analysis / 'fig2.png').resolve()}")

@@ -10,7 +10,6 @@ last frame is out, so an interrupted run never leaves a dump that looks complete
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable
@@ -20,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
+from shakerdeck.manifest import read_manifest
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
 
@@ -96,13 +96,7 @@ def _get(d: dict[str, Any], path: str) -> Any:
 
 def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
     """The parts of ``manifest.json`` the reference engine needs, checked."""
-    mpath = Path(rundir) / "manifest.json"
-    if not mpath.is_file():
-        raise UserError(f"{mpath} not found: is {rundir} a run directory written by `shakerdeck generate`?")
-    try:
-        m = json.loads(mpath.read_text())
-    except json.JSONDecodeError as exc:
-        raise UserError(f"{mpath} is not valid JSON ({exc.msg}): regenerate the run directory") from exc
+    m = read_manifest(rundir, missing=f"is {rundir} a run directory written by `shakerdeck generate`?")
     phys = _get(m, "physics")
     plan = {
         "physics": phys,

@@ -14,7 +14,7 @@ PYTEST_ARGS ?=
 $(STAMP): $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -q "setuptools>=68" wheel "$(LAMMPS_PIN)"
+	$(PIP) install -q "setuptools>=77" wheel "$(LAMMPS_PIN)"
 	$(PIP) install -q --no-build-isolation -e ".[dev]"
 	touch $@
 

@@ -22,7 +22,7 @@ N_GRAINS = 1000
 WIDTH = 100.0
 DT = 1e-5
 STEPS = 2000
-ROUNDS = 5
+ROUNDS = 11  # the styles alternate within each round; ratios are taken round by round (VM speed drifts)
 Y, B, GAMMA_S, MU = 1e8, 1e-4, 1e3, 0.5
 M_MEAN = 4 / 3 * math.pi * 1.0**3 * 2.0
 
@@ -33,6 +33,13 @@ COMMON = [
     "boundary f f p",
     "comm_modify vel yes",
 ]
+def hooke_pair(xi_mean: float) -> list[str]:
+    """gran/hooke with Kn = the Hertz secant stiffness 2/3 Y sqrt(R_eff xi) at the bed's mean overlap (R_eff = 0.5),
+    so that the same load gives the same overlaps and about as many contacts; Kt = 2/7 Kn."""
+    kn = 2 / 3 * Y * math.sqrt(0.5 * xi_mean)
+    return [f"pair_style gran/hooke {kn!r} {2 / 7 * kn!r} 2000.0 1000.0 {MU} 1", "pair_coeff * *"]
+
+
 PAIRS = {
     "plugin gran/hertz/viscoelastic": [
         "pair_style gran/hertz/viscoelastic limit_damping wall walls",
@@ -43,13 +50,22 @@ PAIRS = {
         f"pair_coeff * * hertz/material {Y} {Y * B / (M_MEAN / 2)} 0.0 damping viscoelastic "
         f"tangential linear_nohistory 1.0 {MU} limit_damping",
     ],
-    # Kn from a contact time of ~1 ms for the mean grain pair, Kt = 2/7 Kn
-    "gran/hooke": [
-        f"pair_style gran/hooke {M_MEAN / 2 * (math.pi / 1e-3) ** 2} {2 / 7 * M_MEAN / 2 * (math.pi / 1e-3) ** 2}"
-        f" 2000.0 1000.0 {MU} 1",
-        "pair_coeff * *",
-    ],
+    "gran/hooke": [],  # set from the settled bed by hooke_pair()
 }
+
+
+def contacts(lmp) -> tuple[int, float]:
+    """Grain contacts (wall-wall pairs excluded) and their mean overlap (cm) in the current state."""
+    from scipy.spatial import cKDTree
+
+    n = lmp.get_natoms()
+    x = np.array(lmp.numpy.extract_atom("x")[:n, :2])
+    r = np.array(lmp.numpy.extract_atom("radius")[:n])
+    t = np.array(lmp.numpy.extract_atom("type")[:n])
+    i, j = np.array(sorted(cKDTree(x).query_pairs(2 * r.max()))).T
+    overlap = r[i] + r[j] - np.linalg.norm(x[i] - x[j], axis=1)
+    touching = (overlap > 0) & ~((t[i] == 2) & (t[j] == 2))
+    return int(touching.sum()), float(overlap[touching].mean())
 
 
 def bed_commands(rng: np.random.Generator) -> list[str]:
@@ -101,6 +117,13 @@ def main() -> None:
         t0 = time.perf_counter()
         settled_bed(data)
         print(f"settled the bed in {time.perf_counter() - t0:.1f} s")
+        probe = new_lammps()
+        probe.commands_list([*COMMON, f"read_data {data}", "group walls type 2",
+                             *PAIRS["plugin gran/hertz/viscoelastic"], "run 0"])
+        n_contacts, xi_mean = contacts(probe)
+        probe.close()
+        PAIRS["gran/hooke"] = hooke_pair(xi_mean)
+        print(f"settled bed: {n_contacts} contacts, mean overlap {xi_mean:.4f} cm -> {PAIRS['gran/hooke'][0]}")
         instances = {}
         for name, pair in PAIRS.items():
             lmp = new_lammps()
@@ -118,15 +141,18 @@ def main() -> None:
                 start = time.perf_counter()
                 lmp.command(f"run {STEPS} pre no post no")
                 rates[name].append(natoms * STEPS / (time.perf_counter() - start))
+        touching = {name: contacts(lmp)[0] for name, lmp in instances.items()}
         for lmp in instances.values():
             lmp.close()
     med = {name: statistics.median(r) for name, r in rates.items()}
     print(f"{natoms} atoms ({N_GRAINS} grains + walls), {ROUNDS} interleaved rounds of {STEPS} steps, dt {DT}")
     for name, rate in med.items():
-        print(f"  {name:32s} {rate:12.3e} atom-steps/s")
-    plugin = med["plugin gran/hertz/viscoelastic"]
-    print(f"  plugin / pair granular = {plugin / med['pair granular']:.2f}  (target >= 1.2)")
-    print(f"  plugin / gran/hooke    = {plugin / med['gran/hooke']:.2f}  (target >= 0.95)")
+        print(f"  {name:32s} {rate:12.3e} atom-steps/s (median), {touching[name]} contacts at the end")
+    plugin = rates["plugin gran/hertz/viscoelastic"]
+    for other, target in (("pair granular", 1.2), ("gran/hooke", 0.95)):
+        ratios = sorted(p / o for p, o in zip(plugin, rates[other], strict=True))
+        print(f"  plugin / {other:14s} = {statistics.median(ratios):.2f} (median of rounds, range "
+              f"{ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= {target})")
 
 
 if __name__ == "__main__":

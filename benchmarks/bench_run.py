@@ -27,7 +27,7 @@ from shakerdeck.spec import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 OVERRIDES = {"settle_time": 1.0, "transient_cycles": 5, "average_cycles": 1}
-REPEATS = 2
+REPEATS = 5  # alternating engine/plain pairs: one machine's speed drifts by ~10 % between runs
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps")
 
 
@@ -82,9 +82,13 @@ def main() -> None:
         plain_dir = root / "plain"
         shutil.copytree(serial, plain_dir)
         engine_times, plain_times = [], []
-        for _ in range(REPEATS):
-            engine_times.append(_engine(serial))
-            plain_times.append(_plain(plain_dir))
+        for k in range(REPEATS):
+            if k % 2:
+                plain_times.append(_plain(plain_dir))
+                engine_times.append(_engine(serial))
+            else:
+                engine_times.append(_engine(serial))
+                plain_times.append(_plain(plain_dir))
         per_cycle = _shaken_cycle_seconds(serial, settle_chunks)
         s1 = statistics.median(per_cycle)
         print(f"serial (in-process): {s1:.3f} s per shaken cycle "
@@ -98,12 +102,15 @@ def main() -> None:
         print(f"2 ranks (mpiexec -n 2 lmp): {s2:.3f} s per shaken cycle; speed-up {s1 / s2:.2f}x")
 
         for k, what in ((0, "wall"), (1, "CPU")):
-            e = min(t[k] for t in engine_times)
-            p = min(t[k] for t in plain_times)
-            overhead = (e - p) / p * 100.0
+            ratios = sorted((e[k] - p[k]) / p[k] * 100.0 for e, p in zip(engine_times, plain_times, strict=True))
+            overhead = statistics.median(ratios)
             verdict = "OK" if overhead <= 2.0 else "ABOVE TARGET"
-            print(f"whole deck in-process, {what}: chunked engine {e:.2f} s, plain lmp.file {p:.2f} s "
-                  f"(best of {REPEATS}); chunking overhead {overhead:+.2f} % (target <= 2 %): {verdict}")
+            e_med = statistics.median(t[k] for t in engine_times)
+            p_med = statistics.median(t[k] for t in plain_times)
+            print(f"whole deck in-process, {what}: chunked engine {e_med:.2f} s, "
+                  f"plain lmp.file {p_med:.2f} s (medians of {REPEATS}); "
+                  f"chunking overhead {overhead:+.2f} % (median of pairs, range {ratios[0]:+.1f} .. "
+                  f"{ratios[-1]:+.1f} %; target <= 2 %): {verdict}")
 
 if __name__ == "__main__":
     main()

@@ -25,11 +25,12 @@ import sys
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.resources import templates_dir
+from shakerdeck.runstatus import now_iso, write_json_atomic
 from shakerdeck.sweep import Point, Sweep
 
 SCHEDULERS = ("local", "slurm", "pbs")
@@ -56,16 +57,6 @@ def available_cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - non-Linux
         return os.cpu_count() or 1
-
-
-def _now() -> str:
-    return datetime.now(UTC).isoformat(timespec="seconds")
-
-
-def _write_json(path: Path, data: Any) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    os.replace(tmp, path)
 
 
 def batch_dir(sweep: Sweep) -> Path:
@@ -100,7 +91,7 @@ def load_jobs(sweep: Sweep) -> list[dict[str, Any]]:
 def _record(sweep: Sweep, entry: dict[str, Any]) -> None:
     subs = load_jobs(sweep)
     subs = [s for s in subs if s["number"] != entry["number"]] + [entry]
-    _write_json(batch_dir(sweep) / JOBS_FILE, {"submissions": subs})
+    write_json_atomic(batch_dir(sweep) / JOBS_FILE, {"submissions": subs})
 
 
 def read_run_status(rundir: Path) -> dict[str, Any] | None:
@@ -461,12 +452,11 @@ def select_points(statuses: Sequence[PointStatus], *, resubmit_failed: bool) -> 
 
 
 def template_dir() -> Path:
-    """Folder of the batch templates (``templates/batch`` in the package or the source tree)."""
-    here = Path(__file__).resolve().parent
-    for cand in (here / "templates" / "batch", here.parent / "templates" / "batch"):
-        if (cand / "slurm.sh.j2").is_file():
-            return cand
-    raise UserError("the batch templates (templates/batch/*.j2) are missing: reinstall shakerdeck")
+    """Folder of the batch templates (``templates/batch``)."""
+    folder = templates_dir() / "batch"
+    if not (folder / "slurm.sh.j2").is_file():
+        raise UserError(f"the batch templates ({folder}/*.j2) are missing: reinstall shakerdeck")
+    return folder
 
 
 def render(name: str, **context: Any) -> str:
@@ -582,7 +572,7 @@ def submit_array(sweep: Sweep, points: Sequence[Point], scheduler: str, *, np: i
     sub.job_id = job_id
     entry = {"number": number, "scheduler": scheduler, "job_id": job_id,
              "tasks": [p.index for p in points], "script": str(script.relative_to(sweep.path)),
-             "tasks_file": str(tasks_file.relative_to(sweep.path)), "submitted": _now(), "np": np,
+             "tasks_file": str(tasks_file.relative_to(sweep.path)), "submitted": now_iso(), "np": np,
              "analyze_job_id": None}
     _record(sweep, entry)
     if then_analyze:
@@ -609,7 +599,7 @@ def record_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1,
     number = _next_number(sweep)
     entry = {"number": number, "scheduler": "local", "job_id": f"local-{number:03d}", "pid": os.getpid(),
              "pid_start": _pid_start(os.getpid()), "host": socket.gethostname(),
-             "tasks": [p.index for p in points], "finished": [], "submitted": _now(), "np": np,
+             "tasks": [p.index for p in points], "finished": [], "submitted": now_iso(), "np": np,
              "max_parallel": k}
     _record(sweep, entry)
     return entry

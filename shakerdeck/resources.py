@@ -14,18 +14,19 @@ _PACKAGE = Path(__file__).resolve().parent
 _SOURCE_ROOT = _PACKAGE.parent
 
 
-def _find(name: str) -> Path:
+def _find(name: str, marker: str) -> Path:
+    # the marker keeps an unrelated top-level folder of the same name (e.g. in site-packages) from matching
     for candidate in (_SOURCE_ROOT / name, _PACKAGE / name):
-        if candidate.is_dir() and any(candidate.iterdir()):
+        if (candidate / marker).is_file():
             return candidate
     raise UserError(f"the {name}/ folder of shakerdeck is missing; reinstall shakerdeck")
 
 
 def templates_dir() -> Path:
     """Folder of the Jinja deck templates."""
-    return _find("templates")
+    return _find("templates", "lammps_exact.in.j2")
 
 
 def examples_dir() -> Path:
     """Folder of the example specs (``paper.toml``, ``tiny.toml``)."""
-    return _find("examples")
+    return _find("examples", "paper.toml")

@@ -15,21 +15,13 @@ from collections.abc import Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
+from shakerdeck import __version__
 from shakerdeck.dump import extra_columns, open_reader, scan_dump
 from shakerdeck.errors import UserError
 from shakerdeck.fields import CycleAccumulator, CycleAverage, Drive
 from shakerdeck.manifest import read_manifest
 from shakerdeck.patterns import find_pattern
 from shakerdeck.runstatus import read_status
-
-
-def _version() -> str:
-    try:
-        from shakerdeck import __version__
-
-        return str(__version__)
-    except ImportError:  # pragma: no cover
-        return "unknown"
 
 
 def _write_json(path: Path, obj: dict) -> None:
@@ -105,7 +97,7 @@ def analyze_dumps(
         "source_files": [str(i.path) for i in infos],
         "truncated_files": [str(i.path) for i in infos if i.truncated],
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "shakerdeck_version": _version(),
+        "shakerdeck_version": __version__,
         "reader": reader,
     }
     attrs.update(provenance or {})

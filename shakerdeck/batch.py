@@ -30,7 +30,7 @@ from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.resources import templates_dir
-from shakerdeck.runstatus import now_iso, write_json_atomic
+from shakerdeck.runstatus import is_locked, now_iso, write_json_atomic
 from shakerdeck.sweep import Point, Sweep
 
 SCHEDULERS = ("local", "slurm", "pbs")
@@ -268,10 +268,6 @@ def local_task_states(sub: dict[str, Any]) -> dict[int, TaskState]:
 
 def _run_locked(rundir: Path) -> bool | None:
     """Whether a process holds the run lock of ``rundir`` (``None`` if that cannot be told)."""
-    try:
-        from shakerdeck.runstatus import is_locked
-    except ImportError:  # pragma: no cover - run engine not installed
-        return None
     try:
         return bool(is_locked(rundir))
     except OSError:

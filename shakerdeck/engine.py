@@ -742,10 +742,7 @@ def _run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunO
         raise UserError("the reference engine runs serially; drop --np")
     if resume:
         raise UserError("the reference engine cannot resume; run again without --resume (use --force)")
-    try:
-        from shakerdeck.reference import run_rundir as reference_run
-    except ImportError as exc:
-        raise UserError(f"the reference integrator is not available ({exc}); use --engine lammps") from exc
+    from shakerdeck.reference import run_rundir as reference_run  # numba compiles on first use: import lazily
     settings = Settings.from_rundir(rundir)
     bar = None
     if progress:

@@ -34,6 +34,7 @@ from typing import Any
 from shakerdeck.deckfile import Command, Variables, read_commands, resolved_words, split_words, to_float
 from shakerdeck.errors import UserError
 from shakerdeck.manifest import read_manifest
+from shakerdeck.restitution import hertz_contact_time
 
 PLUGIN_STYLE = "gran/hertz/viscoelastic"
 PLUGIN_FILE = "gran_hertz_viscoelasticplugin.so"
@@ -57,16 +58,6 @@ class Problem:
 
     def __str__(self) -> str:
         return f"{self.file}:{self.line}: [{self.rule}] {self.message}"
-
-
-def hertz_contact_time(v: float, r_eff: float, m_eff: float, y_reduced: float) -> float:
-    """Hertz contact time (s): :func:`shakerdeck.restitution.hertz_contact_time` where available, else
-    t_c = 2.87 (m_eff² / (R_eff E*² v))^{1/5} with E* = y_reduced/2 (cgs)."""
-    try:
-        from shakerdeck.restitution import hertz_contact_time as tc
-    except ImportError:
-        return 2.87 * (m_eff**2 / (r_eff * (y_reduced / 2.0) ** 2 * v)) ** 0.2
-    return float(tc(v, r_eff, m_eff, y_reduced))
 
 
 def _is_integrator(style: str) -> bool:
@@ -574,7 +565,7 @@ class _Linter:
                 reff = ra * rb / (ra + rb)
                 y = self._y_reduced(a, b)
                 if y is not None and y > 0:
-                    tc = hertz_contact_time(speed, reff, meff, y)
+                    tc = float(hertz_contact_time(speed, reff, meff, y))
                 else:
                     kn = self.mat.pair_value(self.mat.hooke, a, b)
                     if kn is None or kn <= 0:

@@ -18,8 +18,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from shakerdeck import geometry, restitution
 from shakerdeck.errors import UserError
+from shakerdeck.particles import particle_mass
 from shakerdeck.spec import AUTO, Spec
 
 AUTO_DIVISOR = 50.0      # timestep = "auto": t_c / 50
@@ -27,12 +30,9 @@ MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless
 SKIN_FACTOR = 0.3        # neighbour skin = 0.3 r_max
 
 
-def grain_mass(spec: Spec, r: float) -> float:
-    """Mass (g) of a grain of radius r (cm) under the spec's mass model."""
-    s = spec.system
-    if s.mass_model == "disc":
-        return math.pi * r**2 * s.density
-    return 4.0 / 3.0 * math.pi * r**3 * s.density
+def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:
+    """Mass (g) of grains of radius r (cm) under the spec's mass model."""
+    return particle_mass(r, spec.system.density, spec.system.mass_model)
 
 
 def pair_effective(spec: Spec, r1: float, r2: float, *, wall: bool = False) -> tuple[float, float]:

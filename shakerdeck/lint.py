@@ -34,6 +34,7 @@ from typing import Any
 from shakerdeck.deckfile import Command, Variables, read_commands, resolved_words, split_words, to_float
 from shakerdeck.errors import UserError
 from shakerdeck.manifest import read_manifest
+from shakerdeck.particles import particle_mass
 from shakerdeck.restitution import hertz_contact_time
 
 PLUGIN_STYLE = "gran/hertz/viscoelastic"
@@ -184,7 +185,7 @@ class _Particles:
         rho = self.density.get(t)
         if rho is None:
             return None
-        return math.pi * r * r * rho if self.disc else 4.0 / 3.0 * math.pi * r**3 * rho
+        return float(particle_mass(r, rho, "disc" if self.disc else "sphere"))
 
 
 def read_data_particles(path: Path, parts: _Particles, max_bytes: int = 200_000_000) -> bool:

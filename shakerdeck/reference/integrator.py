@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from shakerdeck.particles import particle_mass
 from shakerdeck.reference.contact import pair_contact
 from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
 from shakerdeck.reference.neighbors import build_pairs
@@ -150,13 +151,8 @@ def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Masses (g) and moments of inertia (g·cm²): sphere 4/3 π r³ ρ, 2/5 m r²; disc π r² ρ, 1/2 m r²."""
     r = np.asarray(radius, dtype=float)
-    if mass_model == "sphere":
-        m = 4.0 / 3.0 * np.pi * r**3 * density
-        return m, 0.4 * m * r**2
-    if mass_model == "disc":
-        m = np.pi * r**2 * density
-        return m, 0.5 * m * r**2
-    raise ValueError(f"mass_model must be 'sphere' or 'disc', not {mass_model!r}")
+    m = np.asarray(particle_mass(r, density, mass_model))
+    return m, (0.4 if mass_model == "sphere" else 0.5) * m * r**2
 
 
 @dataclass

@@ -12,7 +12,6 @@ import json
 import os
 import warnings
 from collections.abc import Sequence
-from datetime import UTC, datetime
 from pathlib import Path
 
 from shakerdeck import __version__
@@ -21,13 +20,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.fields import CycleAccumulator, CycleAverage, Drive
 from shakerdeck.manifest import read_manifest
 from shakerdeck.patterns import find_pattern
-from shakerdeck.runstatus import read_status
-
-
-def _write_json(path: Path, obj: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, default=str) + "\n")
-    os.replace(tmp, path)
+from shakerdeck.runstatus import now_iso, read_status, write_json_atomic
 
 
 def analyze_dumps(
@@ -96,7 +89,7 @@ def analyze_dumps(
     attrs = {
         "source_files": [str(i.path) for i in infos],
         "truncated_files": [str(i.path) for i in infos if i.truncated],
-        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "created": now_iso(),
         "shakerdeck_version": __version__,
         "reader": reader,
     }
@@ -126,7 +119,7 @@ def analyze_dumps(
     os.replace(tmp_nc, out["fields"])
     plots.fig2(ds, result, out["fig2"], title=title)
     plots.sections(ds, result, out["sections"], title=title)
-    _write_json(out["pattern"], result)
+    write_json_atomic(out["pattern"], result, durable=False, default=str)
     return {**out, "result": result, "dataset": ds}
 
 

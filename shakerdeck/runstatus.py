@@ -11,7 +11,7 @@ import fcntl
 import json
 import os
 import socket
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -28,11 +28,14 @@ def now_iso() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
-def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True) -> None:
-    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace`` (``fsync`` if durable)."""
+def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True,
+                      default: Callable[[Any], Any] | None = None) -> None:
+    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace`` (``fsync`` if durable).
+
+    ``default`` converts objects JSON cannot hold (as in :func:`json.dump`)."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=2, sort_keys=False)
+        json.dump(data, fh, indent=2, sort_keys=False, default=default)
         fh.write("\n")
         fh.flush()
         if durable:

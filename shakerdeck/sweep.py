@@ -19,11 +19,11 @@ import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.runstatus import now_iso
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -273,7 +273,7 @@ def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value
     root = Path(sweepdir).resolve()
     sweep = Sweep(root, digest, params, points, engine=engine, model=model, seed=seed,
                   meta={"shakerdeck_version": __version__,
-                        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+                        "created": now_iso(),
                         "spec_path": str(Path(spec_path).resolve())})
     # every override is checked (UserError naming the field) before anything is written
     point_specs = {p.index: with_overrides(spec, p.overrides) if p.overrides else spec for p in points}

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from shakerdeck.analysis import analyze_dumps
-from shakerdeck.dump import extra_columns, open_reader, scan_dump, write_dump
-from shakerdeck.fields import CycleAccumulator, CycleAverage, Drive
+from shakerdeck.analysis.dump import extra_columns, open_reader, scan_dump, write_dump
+from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive
+from shakerdeck.analysis.pipeline import analyze_dumps
 
 N_ATOMS = 1250
 F, A, DT = 10.0, 4.0, 2e-5  # Hz, cm, s

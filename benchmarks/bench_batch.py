@@ -14,9 +14,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from shakerdeck.batch import submit, sweep_status
 from shakerdeck.resources import examples_dir
-from shakerdeck.sweep import create_sweep
+from shakerdeck.sweep.batch.core import submit, sweep_status
+from shakerdeck.sweep.plan import create_sweep
 
 POINTS = 4
 PARAMS = {"seed": list(range(1, POINTS + 1)), "average_cycles": [40]}

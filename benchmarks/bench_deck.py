@@ -11,10 +11,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from shakerdeck import deck
-from shakerdeck.lammps_runtime import new_lammps
+from shakerdeck.deck import render as deck
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec import load_spec, with_overrides
+from shakerdeck.run.lammps_runtime import new_lammps
+from shakerdeck.spec.schema import load_spec, with_overrides
 
 CYCLES = 3
 

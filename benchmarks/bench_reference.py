@@ -47,11 +47,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="alternating timings per engine (best counts)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from shakerdeck import deck
-    from shakerdeck.lammps_runtime import new_lammps
+    from shakerdeck.deck import render as deck
     from shakerdeck.reference.integrator import Drive
     from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
-    from shakerdeck.spec import load_spec
+    from shakerdeck.run.lammps_runtime import new_lammps
+    from shakerdeck.spec.schema import load_spec
 
     with tempfile.TemporaryDirectory() as tmp:
         rundir = deck.generate(load_spec(ROOT / "examples" / "paper.toml"), Path(tmp) / "paper")

@@ -20,10 +20,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from shakerdeck.deck import generate
-from shakerdeck.engine import run_rundir
-from shakerdeck.lammps_runtime import new_lammps
-from shakerdeck.spec import load_spec, with_overrides
+from shakerdeck.deck.render import generate
+from shakerdeck.run.engine import run_rundir
+from shakerdeck.run.lammps_runtime import new_lammps
+from shakerdeck.spec.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 OVERRIDES = {"settle_time": 1.0, "transient_cycles": 5, "average_cycles": 1}

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.deck import ENGINES, MODELS, generate
-from shakerdeck.spec import load_spec
+from shakerdeck.deck.render import ENGINES, MODELS, generate
+from shakerdeck.spec.schema import load_spec
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

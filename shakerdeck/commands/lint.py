@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from shakerdeck.lint import lint
+from shakerdeck.deck.lint.linter import lint
 
 
 def register(subparsers: Any) -> None:

@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import Any
 
-from shakerdeck.engine import ENGINES, run_rundir
+from shakerdeck.run.engine import ENGINES, run_rundir
 
 
 def register(subparsers: Any) -> None:

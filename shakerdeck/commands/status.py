@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.batch import summary_line, sweep_status
-from shakerdeck.sweep import load_sweep
+from shakerdeck.sweep.batch.core import summary_line, sweep_status
+from shakerdeck.sweep.plan import load_sweep
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

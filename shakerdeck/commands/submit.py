@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from shakerdeck.batch import SCHEDULERS, submit, summary_line, sweep_status
-from shakerdeck.sweep import load_sweep
+from shakerdeck.sweep.batch.core import SCHEDULERS, submit, summary_line, sweep_status
+from shakerdeck.sweep.plan import load_sweep
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.sweep import create_sweep, parse_params
+from shakerdeck.sweep.plan import create_sweep, parse_params
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

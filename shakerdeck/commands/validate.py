@@ -24,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.validate import CASES, run_suite
+    from shakerdeck.validate.suite import CASES, run_suite
 
     for c in args.cases or []:
         if c not in CASES:

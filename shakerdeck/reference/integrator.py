@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from shakerdeck.particles import particle_mass
+from shakerdeck.model.particles import particle_mass
 from shakerdeck.reference.contact import pair_contact
 from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
 from shakerdeck.reference.neighbors import build_pairs

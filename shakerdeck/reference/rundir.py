@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
-from shakerdeck.manifest import read_manifest
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
+from shakerdeck.rundir.manifest import read_manifest
 
 Progress = Callable[[int, int], None]
 COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "diameter", "mass",

@@ -1,0 +1,1 @@
+"""Dumps -> cycle-averaged fields -> roll patterns and plots."""

@@ -1,0 +1,258 @@
+"""Top level of ``shakerdeck analyze``: a run directory, foreign dump files, or a sweep of run directories.
+
+Outputs (``OUTDIR``, by default ``RUNDIR/analysis``): ``fields.nc`` (xarray/NetCDF, dims (y, x): ``ux, uy``
+cm/s, ``ux_sem, uy_sem``, ``count``, ``packing``), ``pattern.json`` (rolls, wall flow, surface, pattern class),
+``fig2.png`` and ``sections.png``; for a sweep ``sweep.csv``, ``transitions.json`` and ``fig3.png``.
+``pattern.json`` is written last: it marks a complete analysis.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+from shakerdeck import __version__
+from shakerdeck.analysis.dump import extra_columns, open_reader, scan_dump
+from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive
+from shakerdeck.analysis.patterns import find_pattern
+from shakerdeck.errors import UserError
+from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.status import now_iso, read_status, write_json_atomic
+
+
+def analyze_dumps(
+    paths: Sequence[str | Path],
+    frequency: float,
+    amplitude: float,
+    width: float,
+    timestep: float,
+    grain_types: Sequence[int],
+    outdir: str | Path,
+    shake_start_step: int = 0,
+    *,
+    cell: float | None = None,
+    x_origin: float = 0.0,
+    y_origin: float = 0.0,
+    progress: bool = True,
+    provenance: dict | None = None,
+    title: str = "",
+    reader: str = "fast",
+) -> dict:
+    """Analyse dump file(s) of one run (read in the given order as one trajectory).
+
+    Parameters
+    ----------
+    frequency, amplitude, timestep : float
+        Drive frequency (Hz), amplitude (cm), MD timestep (s); frame time = (step − shake_start_step) × timestep.
+    width : float
+        Inner container width, cm; the container spans ``x_origin ≤ x ≤ x_origin + width`` at drive phase 0.
+    grain_types : sequence of int
+        Atom types of the grains.
+    outdir : path
+        Where the outputs go (created).
+    cell : float, optional
+        Cell size, cm (default: mean grain diameter).
+    reader : {"fast", "mdanalysis"}
+        MDAnalysis ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or MDAnalysis's stock one.
+    x_origin, y_origin : float
+        Container frame origin: the left inner wall at drive phase 0 and the floor (cm; shakerdeck's geometry
+        puts both at 0).
+
+    Returns
+    -------
+    dict
+        ``fields``, ``pattern``, ``fig2``, ``sections`` (paths), ``result`` (the pattern dict), ``dataset``.
+    """
+    from shakerdeck.analysis import plots
+
+    if not paths:
+        raise UserError("no dump file given; pass RUNDIR or DUMP files")
+    drive = Drive(float(frequency), float(amplitude), float(timestep), int(shake_start_step))
+    infos = [scan_dump(p) for p in paths]
+    acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell)
+    for info in infos:
+        traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                CycleAverage(traj, info, acc).run(
+                    stop=info.n_frames, verbose=progress,
+                    progressbar_kwargs={"desc": f"analyse {info.path.name}", "unit": "frame"},
+                )
+        except (ValueError, IndexError, OSError) as exc:
+            raise UserError(f"{info.path}: unreadable atom lines ({exc}); the file is corrupt") from exc
+        finally:
+            traj.close()
+    attrs = {
+        "source_files": [str(i.path) for i in infos],
+        "truncated_files": [str(i.path) for i in infos if i.truncated],
+        "created": now_iso(),
+        "shakerdeck_version": __version__,
+        "reader": reader,
+    }
+    attrs.update(provenance or {})
+    ds = acc.dataset(attrs)
+    result = find_pattern(ds)
+    result["source"] = {
+        "files": attrs["source_files"],
+        "n_frames": ds.attrs["n_frames"],
+        "cycles_averaged": ds.attrs["cycles_averaged"],
+        "cell_cm": ds.attrs["cell_cm"],
+        **{k: v for k, v in (provenance or {}).items() if k in ("rundir", "gamma_n", "run_state")},
+    }
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    out = {
+        "fields": outdir / "fields.nc",
+        "pattern": outdir / "pattern.json",
+        "fig2": outdir / "fig2.png",
+        "sections": outdir / "sections.png",
+    }
+    if out["pattern"].exists():
+        out["pattern"].unlink()  # the old result must not look like the new one if this fails half-way
+    tmp_nc = outdir / "fields.nc.tmp"
+    ds.to_netcdf(tmp_nc, engine="netcdf4")
+    os.replace(tmp_nc, out["fields"])
+    plots.fig2(ds, result, out["fig2"], title=title)
+    plots.sections(ds, result, out["sections"], title=title)
+    write_json_atomic(out["pattern"], result, durable=False, default=str)
+    return {**out, "result": result, "dataset": ds}
+
+
+def run_manifest(rundir: str | Path) -> dict:
+    """The run's ``manifest.json`` (UserError if missing or unreadable)."""
+    return read_manifest(rundir, missing="give a run directory made by `shakerdeck generate`, "
+                                         "or dump files with --frequency --amplitude --width --timestep")
+
+
+def run_state(rundir: str | Path) -> str:
+    """``state`` of the run's ``status.json`` (``unknown`` if unreadable)."""
+    try:
+        return str(read_status(rundir)["state"])
+    except UserError:
+        return "unknown"
+
+
+def _gamma_n(manifest: dict) -> float | None:
+    value = (manifest.get("physics") or {}).get("gamma_n")
+    if value is None:
+        value = ((manifest.get("spec") or {}).get("material") or {}).get("gamma_n")
+    return float(value) if value is not None else None
+
+
+def _run_parameters(rundir: Path, manifest: dict) -> dict:
+    def need(*keys):
+        node = manifest
+        for k in keys:
+            if not isinstance(node, dict) or k not in node:
+                raise UserError(f"{rundir}/manifest.json lacks {'.'.join(keys)}; regenerate the run directory")
+            node = node[k]
+        return node
+
+    container = manifest.get("container") or {}
+    faces = container.get("inner_faces") or {}
+    width = container.get("width", ((manifest.get("spec") or {}).get("system") or {}).get("width"))
+    if width is None:
+        raise UserError(f"{rundir}/manifest.json lacks container.width and spec.system.width; regenerate it")
+    return {
+        "frequency": float(need("drive", "frequency")),
+        "amplitude": float(need("drive", "amplitude")),
+        "timestep": float(need("timestep")),
+        "shake_start_step": int(need("phases", "shake_start_step")),
+        "grain_types": [int(t) for t in need("types", "grain")],
+        "width": float(width),
+        "dump": rundir / need("dump", "file"),
+        "x_origin": float(faces.get("left", 0.0)),
+        "y_origin": float(faces.get("bottom", 0.0)),
+    }
+
+
+def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progress: bool = True,
+                   reader: str = "fast") -> dict:
+    """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``."""
+    rundir = Path(rundir)
+    manifest = run_manifest(rundir)
+    p = _run_parameters(rundir, manifest)
+    if not p["dump"].is_file():
+        raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
+    state = run_state(rundir)
+    if state != "done":
+        warnings.warn(f"{rundir}: run state is '{state}', not 'done'; analysing the frames written so far",
+                      stacklevel=2)
+    gamma_n = _gamma_n(manifest)
+    provenance = {
+        "rundir": str(rundir.resolve()),
+        "run_state": state,
+        "gamma_n": gamma_n if gamma_n is not None else "unknown",
+        "manifest": {k: manifest.get(k) for k in ("shakerdeck_version", "created", "seed", "engine", "model",
+                                                   "versions", "template_hash", "physics", "phases", "drive")},
+    }
+    title = f"{rundir.name}  γ_n = {gamma_n:g}" if gamma_n is not None else rundir.name
+    return analyze_dumps(
+        [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
+        outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
+        x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
+        reader=reader,
+    )
+
+
+def _fresh(rundir: Path, outdir: Path, dump: Path) -> bool:
+    pattern = outdir / "pattern.json"
+    fields = outdir / "fields.nc"
+    if not (pattern.is_file() and fields.is_file() and dump.is_file()):
+        return False
+    newest_input = max(dump.stat().st_mtime, (rundir / "manifest.json").stat().st_mtime)
+    return pattern.stat().st_mtime >= newest_input and fields.stat().st_mtime >= newest_input
+
+
+def sweep_members(path: str | Path) -> list[Path]:
+    """The run directories (holding ``manifest.json``) directly inside ``path``, sorted by name."""
+    path = Path(path)
+    return sorted(d for d in path.iterdir() if d.is_dir() and (d / "manifest.json").is_file())
+
+
+def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True,
+                  reader: str = "fast") -> dict:
+    """Analyse every run directory of a sweep (reusing up-to-date analyses) and write the sweep outputs."""
+    import xarray as xr
+
+    from shakerdeck.sweep.summary import write_sweep
+
+    if not dirs:
+        raise UserError("the sweep holds no run directory (folders with manifest.json)")
+    records = []
+    datasets = []
+    for d in dirs:
+        d = Path(d)
+        manifest = run_manifest(d)
+        p = _run_parameters(d, manifest)
+        rec = {"rundir": str(d), "gamma_n": _gamma_n(manifest), "state": run_state(d)}
+        if rec["gamma_n"] is None:
+            raise UserError(f"{d}/manifest.json has no physics.gamma_n; a sweep is ordered by gamma_n")
+        adir = d / "analysis"
+        if _fresh(d, adir, p["dump"]):
+            rec["pattern"] = json.loads((adir / "pattern.json").read_text())
+            with xr.open_dataset(adir / "fields.nc") as ds:
+                ds.load()
+        elif p["dump"].is_file():
+            try:
+                res = analyze_rundir(d, progress=progress, reader=reader)
+            except UserError as exc:
+                warnings.warn(f"{d}: left out of the sweep: {exc}", stacklevel=2)
+                records.append(rec)
+                continue
+            rec["pattern"] = res["result"]
+            ds = res["dataset"]
+        else:
+            warnings.warn(f"{d}: left out of the sweep: no dump file", stacklevel=2)
+            records.append(rec)
+            continue
+        rec["attrs"] = dict(ds.attrs)
+        records.append(rec)
+        datasets.append(ds)
+    paths = write_sweep(records, datasets, Path(outdir))
+    return {**paths, "records": records}

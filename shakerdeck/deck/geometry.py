@@ -1,0 +1,176 @@
+"""Initial configuration: grains on a jittered lattice in a closed container of rough particle walls (cgs).
+
+The container's inner faces are the lines x = 0, x = L (side walls), y = 0 (bottom) and y = H (lid,
+H = wall height). Wall particles (radii from the grains' distribution, the paper's "attached particles of the
+same radii and material") sit outside these lines, each tangent to its line, neighbours touching, so no
+gap is left; the four corner particles are tangent to two lines. Grains start on a lattice of square cells of
+side 2.2 r_max above the bottom, each with a random radius and a random offset inside its own cell, so no two
+grains and no grain and wall particle overlap. Everything is reproducible from the seed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from shakerdeck.spec.schema import Spec
+from shakerdeck.spec.sizes import lattice, wall_height
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """Particles of the initial configuration; grains first (ids 1..n_grains), then wall particles."""
+
+    x: np.ndarray
+    y: np.ndarray
+    radius: np.ndarray
+    is_wall: np.ndarray
+    wall_height: float
+    width: float
+    side: np.ndarray  # per particle: "" grain, "corner", "bottom", "lid", "left", "right"
+
+    @property
+    def n(self) -> int:
+        return int(self.x.size)
+
+    @property
+    def n_grains(self) -> int:
+        return int(np.count_nonzero(~self.is_wall))
+
+    @property
+    def n_walls(self) -> int:
+        return int(np.count_nonzero(self.is_wall))
+
+
+def _chain(rng: np.random.Generator, r_lo: float, r_hi: float, s0: float, r0: float,
+           s1: float, r1: float) -> tuple[list[float], list[float]]:
+    """Interior particles of a chain tangent to one line, from a particle (s0, r0) to one at (s1, r1).
+
+    Neighbours touch: two spheres tangent to the same line with radii a, b touch at an along-line distance
+    2 √(a b). Particles are added until the last one touches or overlaps the end particle.
+    """
+    pos: list[float] = []
+    rad: list[float] = []
+    s, r = s0, r0
+    while s1 - s > 2.0 * math.sqrt(r * r1):
+        r_new = float(rng.uniform(r_lo, r_hi))
+        s = s + 2.0 * math.sqrt(r * r_new)
+        r = r_new
+        pos.append(s)
+        rad.append(r)
+    return pos, rad
+
+
+def build(spec: Spec, seed: int | None = None) -> Configuration:
+    """The initial configuration for ``spec`` (seed defaults to ``spec.run.seed``)."""
+    s = spec.system
+    rng = np.random.default_rng(spec.run.seed if seed is None else seed)
+    L, H = s.width, wall_height(spec)
+    lo, hi = s.radius_min, s.radius_max
+
+    # grains: one per lattice cell, row by row from the bottom
+    cell, per_row, _ = lattice(spec)
+    idx = np.arange(s.n_grains)
+    col, row = idx % per_row, idx // per_row
+    r_g = rng.uniform(lo, hi, s.n_grains)
+    slack = 0.95 * (cell / 2.0 - r_g)
+    margin = (L - per_row * cell) / 2.0
+    gx = margin + (col + 0.5) * cell + rng.uniform(-1.0, 1.0, s.n_grains) * slack
+    gy = (row + 0.5) * cell + rng.uniform(-1.0, 1.0, s.n_grains) * slack
+
+    # walls: four corner particles, then chains bottom, top, left, right
+    rc = rng.uniform(lo, hi, 4)  # bottom-left, bottom-right, top-left, top-right
+    wx = [-rc[0], L + rc[1], -rc[2], L + rc[3]]
+    wy = [-rc[0], -rc[1], H + rc[2], H + rc[3]]
+    wr = list(rc)
+    chain_sizes: list[int] = []
+    p, r = _chain(rng, lo, hi, -rc[0], rc[0], L + rc[1], rc[1])      # bottom, along x
+    chain_sizes.append(len(p))
+    wx += p
+    wy += [-q for q in r]
+    wr += r
+    p, r = _chain(rng, lo, hi, -rc[2], rc[2], L + rc[3], rc[3])      # lid, along x
+    chain_sizes.append(len(p))
+    wx += p
+    wy += [H + q for q in r]
+    wr += r
+    p, r = _chain(rng, lo, hi, -rc[0], rc[0], H + rc[2], rc[2])      # left, along y
+    chain_sizes.append(len(p))
+    wx += [-q for q in r]
+    wy += p
+    wr += r
+    p, r = _chain(rng, lo, hi, -rc[1], rc[1], H + rc[3], rc[3])      # right, along y
+    chain_sizes.append(len(p))
+    wx += [L + q for q in r]
+    wy += p
+    wr += r
+
+    n_w = len(wr)
+    side = ["corner"] * 4
+    for name, n in zip(("bottom", "lid", "left", "right"), chain_sizes, strict=True):
+        side += [name] * n
+    return Configuration(
+        x=np.concatenate([gx, np.asarray(wx)]),
+        y=np.concatenate([gy, np.asarray(wy)]),
+        radius=np.concatenate([r_g, np.asarray(wr)]),
+        is_wall=np.concatenate([np.zeros(s.n_grains, bool), np.ones(n_w, bool)]),
+        wall_height=H,
+        width=L,
+        side=np.asarray([""] * s.n_grains + side),
+    )
+
+
+def write_data(conf: Configuration, path, *, box: dict[str, float], density: float,
+               wall_density: float | None = None, n_types: int = 2,
+               title: str = "shakerdeck initial configuration") -> None:
+    """Write a LAMMPS data file, ``atom_style sphere`` (``id type diameter density x y z``), 2D (z = 0).
+
+    Type 1: grains, type 2: wall particles; ``n_types`` > 2 declares more (unused) types for decks that
+    split the grains into radius classes. Densities in g/cm³ (the deck sets the masses again).
+    """
+    wd = density if wall_density is None else wall_density
+    lines = [
+        f"# {title}",
+        "",
+        f"{conf.n} atoms",
+        f"{n_types} atom types",
+        "",
+        f"{box['xlo']:.10g} {box['xhi']:.10g} xlo xhi",
+        f"{box['ylo']:.10g} {box['yhi']:.10g} ylo yhi",
+        "-0.5 0.5 zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
+    for i in range(conf.n):
+        t = 2 if conf.is_wall[i] else 1
+        rho = wd if conf.is_wall[i] else density
+        lines.append(f"{i + 1} {t} {2.0 * conf.radius[i]:.12g} {rho:.10g} "
+                     f"{conf.x[i]:.12g} {conf.y[i]:.12g} 0")
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def min_gap(conf: Configuration, which: str = "all") -> float:
+    """Smallest surface gap |r_i - r_j| - R_i - R_j (cm) among grain pairs and grain-wall pairs.
+
+    ``which``: "grains" (grain-grain only), "walls" (grain-wall only), "all". Negative means overlap.
+    """
+    g = ~conf.is_wall
+    gx, gy, gr = conf.x[g], conf.y[g], conf.radius[g]
+    best = math.inf
+    targets = []
+    if which in ("grains", "all"):
+        targets.append((gx, gy, gr, True))
+    if which in ("walls", "all"):
+        w = conf.is_wall
+        targets.append((conf.x[w], conf.y[w], conf.radius[w], False))
+    for tx, ty, tr, same in targets:
+        for i in range(gx.size):
+            d = np.hypot(tx - gx[i], ty - gy[i]) - tr - gr[i]
+            if same:
+                d[i] = math.inf
+            best = min(best, float(d.min()))
+    return best

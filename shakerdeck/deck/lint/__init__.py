@@ -1,0 +1,1 @@
+"""Static checks of LAMMPS/LIGGGHTS decks (ours or hand-written)."""

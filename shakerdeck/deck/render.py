@@ -1,0 +1,352 @@
+"""Spec -> run directory: initial data file, rendered deck, manifest (cgs units).
+
+:func:`generate` writes ``RUNDIR`` atomically (a temporary sibling, renamed at the end), so a run directory
+that exists is complete. Decks follow the marker contract of docs/CONTRACTS.md (``# shakerdeck:system-begin``
+/ ``-end``, ``# shakerdeck:phase NAME`` each ending with one ``run N``).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import numpy as np
+
+from shakerdeck import __version__
+from shakerdeck.deck import geometry
+from shakerdeck.errors import UserError
+from shakerdeck.model import restitution
+from shakerdeck.resources import templates_dir
+from shakerdeck.spec.derived import derived as compute_derived
+from shakerdeck.spec.derived import pair_effective
+from shakerdeck.spec.schema import Spec
+
+ENGINES = ("lammps", "liggghts")
+MODELS = ("exact", "stock")
+DUMP_FILE = "dumps/dump.avg.txt"
+DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "omegaz"]
+DATA_NAME = "initial.data"
+WALL_DENSITY_FACTOR = 1.0e9  # stock models: wall particles ~infinitely heavy, so m_eff -> grain mass
+
+
+def template_name(engine: str, model: str) -> str:
+    """Template file for an engine/model pair."""
+    if engine == "liggghts":
+        return "liggghts.in.j2"
+    return f"lammps_{model}.in.j2"
+
+
+def template_files(engine: str, model: str) -> list[str]:
+    """The template and the templates it extends (all of them enter the template hash)."""
+    name = template_name(engine, model)
+    return [name, "lammps_exact.in.j2"] if name == "lammps_stock.in.j2" else [name]
+
+
+def _environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        trim_blocks=False,
+        autoescape=False,
+    )
+
+
+def box_bounds(spec: Spec, H: float) -> dict[str, float]:
+    """Simulation box (cm): the container with its wall particles, swept by the drive, plus a margin."""
+    s, A = spec.system, spec.drive.amplitude
+    pad = 3.0 * s.radius_max
+    return {"xlo": -A - pad, "xhi": s.width + A + pad, "ylo": -pad, "yhi": H + pad}
+
+
+def interior_bounds(spec: Spec, H: float) -> dict[str, float]:
+    """Container interior at rest (cm) widened by r_max; a grain centre outside it has left the container."""
+    r = spec.system.radius_max
+    return {"xlo": -r, "xhi": spec.system.width + r, "ylo": -r, "yhi": H + r}
+
+
+def radius_classes(spec: Spec) -> list[dict[str, float | int]]:
+    """K equal-width radius classes for the stock/LIGGGHTS models: type, r_lo, r_hi, r_rep (midpoint).
+
+    Class 1 keeps type 1; class k >= 2 becomes type k + 1 (type 2 stays the wall).
+    """
+    s = spec.system
+    K = spec.material.radius_classes
+    edges = np.linspace(s.radius_min, s.radius_max, K + 1)
+    out = []
+    for k in range(K):
+        out.append({"type": 1 if k == 0 else k + 2, "r_lo": float(edges[k]), "r_hi": float(edges[k + 1]),
+                    "r_rep": float(0.5 * (edges[k] + edges[k + 1]))})
+    return out
+
+
+def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
+    """Per-type-pair coefficients of the stock approximations and their deviation from eqs. (1)-(4).
+
+    Both stock LAMMPS ``pair granular hertz ... damping viscoelastic`` and LIGGGHTS ``hertz/stiffness``
+    write F_N = k_n √(R δ) δ + η₀ m_eff √(R δ) dδ/dt. With k_n = 2/3 Y/(1-ν²) the elastic part is eq. (1);
+    the damping equals eq. (1)'s for η₀ = γ_n / m_eff, exact only for the class representatives, so a pair of
+    actual radii sees an effective B' = B m_eff / m_eff,rep. The tangential damping η_t = x_γ η₀ a m_eff
+    (LAMMPS) or γ_t a m_eff (LIGGGHTS) with contact radius a = √(R δ) equals γ_s m_eff at a = a_ref, the
+    contact radius at maximal Hertz compression at v₀ = A ω.
+    """
+    m = spec.material
+    v0 = d["v_drive"]
+    classes = radius_classes(spec)
+    wall_type = 2
+    e_star = m.y_reduced / 2.0
+    kn = 2.0 / 3.0 * m.y_reduced
+    pairs = []
+    dev_max = 0.0
+    eps_all: list[float] = []
+    eps_exact_all: list[float] = []
+    r_wall_rep = 0.5 * (spec.system.radius_min + spec.system.radius_max)
+    grid = 5  # radii sampled per class to measure the deviation
+    for a_idx, ci in enumerate(classes):
+        partners = [(cj, False) for cj in classes[a_idx:]] + [(None, True)]
+        for cj, is_wall in partners:
+            tj = wall_type if is_wall else cj["type"]
+            rj_rep = r_wall_rep if is_wall else cj["r_rep"]
+            r_rep, m_rep = pair_effective(spec, ci["r_rep"], rj_rep, wall=is_wall)
+            eta0 = m.gamma_n / m_rep
+            delta = (15.0 * m_rep * v0**2 / (16.0 * e_star * math.sqrt(r_rep))) ** 0.4
+            a_ref = math.sqrt(r_rep * delta)
+            ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
+            rj = (np.linspace(spec.system.radius_min, spec.system.radius_max, grid) if is_wall
+                  else np.linspace(cj["r_lo"], cj["r_hi"], grid))
+            RI, RJ = np.meshgrid(ri, rj)
+            r_eff, m_eff = pair_effective(spec, RI, RJ, wall=is_wall)
+            eps_exact = restitution.epsilon_pade(d["B"], v0, r_eff, m_eff, m.y_reduced)
+            eps_stock = restitution.epsilon_pade(d["B"] * m_eff / m_rep, v0, r_eff, m_eff, m.y_reduced)
+            dev = float(np.max(np.abs(eps_stock - eps_exact)))
+            dev_max = max(dev_max, dev)
+            eps_all += list(np.ravel(eps_stock))
+            eps_exact_all += list(np.ravel(eps_exact))
+            pairs.append({"i": min(ci["type"], tj), "j": max(ci["type"], tj), "kn": kn, "eta_n0": eta0,
+                          "x_gamma_t": m.gamma_s / (eta0 * a_ref), "gamma_t": m.gamma_s / a_ref,
+                          "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
+    return {
+        "classes": classes,
+        "pairs": pairs,
+        "wall_type": wall_type,
+        "n_types": len(classes) + 1,
+        "deviation": {
+            "epsilon_v0_max_abs_error": dev_max,
+            "epsilon_v0_range_model": [float(min(eps_all)), float(max(eps_all))],
+            "epsilon_v0_range_exact": [float(min(eps_exact_all)), float(max(eps_exact_all))],
+            "notes": [
+                "normal damping exact only for the class-representative radii "
+                "(effective B' = B m_eff/m_eff,rep)",
+                "tangential damping proportional to the contact radius a, "
+                "equal to gamma_s m_eff at a = a_ref",
+                "Coulomb limit uses the elastic normal force, not |F_N| of eq. (3)",
+                "wall particles have 1e9 times the grain density instead of infinite mass",
+            ],
+        },
+    }
+
+
+def _class_ids(conf: geometry.Configuration, stock: dict[str, Any]) -> dict[int, list[int]]:
+    """Atom ids (1-based) of the grains in each radius class."""
+    out: dict[int, list[int]] = {}
+    r = conf.radius
+    grains = np.flatnonzero(~conf.is_wall)
+    classes = stock["classes"]
+    for k, c in enumerate(classes):
+        upper = r[grains] < c["r_hi"] if k < len(classes) - 1 else np.ones(grains.size, bool)
+        sel = grains[(r[grains] >= c["r_lo"]) & upper] if k > 0 else grains[upper]
+        out[c["type"]] = [int(i) + 1 for i in sel]
+    return out
+
+
+def _liggghts_matrices(stock: dict[str, Any]) -> dict[str, str]:
+    """Row-major per-type-pair matrices for LIGGGHTS ``property/global ... peratomtypepair``."""
+    n = stock["n_types"]
+    mats = {name: np.zeros((n, n)) for name in ("kn", "kt", "gamman", "gammat", "mu")}
+    mats["kn"][:] = stock["pairs"][0]["kn"]  # the wall-wall entry is never used (excluded)
+    for p in stock["pairs"]:
+        for a, b in ((p["i"] - 1, p["j"] - 1), (p["j"] - 1, p["i"] - 1)):
+            mats["gamman"][a, b] = p["eta_n0"]
+            mats["gammat"][a, b] = p["gamma_t"]
+            mats["mu"][a, b] = p["mu"]
+    return {k: " ".join(f"{v:.10g}" for v in m.ravel()) for k, m in mats.items()}
+
+
+def _versions(engine: str, model: str) -> dict[str, str]:
+    versions = {"shakerdeck": __version__}
+    if engine == "lammps":
+        from shakerdeck.run.lammps_runtime import lammps_version
+
+        try:
+            versions["lammps"] = lammps_version()
+        except Exception as exc:  # LAMMPS missing or broken: record, do not fail generation
+            versions["lammps"] = f"unavailable ({exc.__class__.__name__})"
+        if model == "exact":
+            from shakerdeck.run.plugin import plugin_info
+
+            info = plugin_info()
+            versions["plugin"] = f"{info['style']} for LAMMPS {info['lammps_version']} ({info['path']})"
+    else:
+        versions["liggghts"] = "3.8.0 (Debian package, not probed at generation)"
+    return versions
+
+
+def physics_block(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
+    """The flat ``physics`` block of the manifest (what any engine needs)."""
+    s, m, dr = spec.system, spec.material, spec.drive
+    return {"y_reduced": m.y_reduced, "B": d["B"], "gamma_n": m.gamma_n, "gamma_s": m.gamma_s, "mu": m.mu,
+            "limit_damping": m.limit_damping, "wall_mass": m.wall_mass, "mass_model": s.mass_model,
+            "density": s.density, "gravity": s.gravity, "dimension": s.dimension,
+            "amplitude": dr.amplitude, "frequency": dr.frequency}
+
+
+def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed: int, engine: str,
+           model: str, stock: dict[str, Any] | None) -> tuple[str, str]:
+    """Rendered deck text and the template's sha256."""
+    name = template_name(engine, model)
+    env = _environment()
+    template = env.get_template(name)
+    plugin_path = ""
+    if engine == "lammps" and model == "exact":
+        from shakerdeck.run.plugin import plugin_path as _pp
+
+        plugin_path = str(_pp())
+    H = conf.wall_height
+    ctx = {
+        "version": __version__,
+        "spec": spec.to_dict(),
+        "spec_source": spec.source,
+        "seed": seed,
+        "template_name": name,
+        "d": d,
+        "n_grains": conf.n_grains,
+        "n_walls": conf.n_walls,
+        "data_name": DATA_NAME,
+        "deck_name": "in.liggghts" if engine == "liggghts" else "in.lammps",
+        "plugin_path": plugin_path,
+        "density_keyword": "density/disc" if spec.system.mass_model == "disc" else "density",
+        "wall_density": spec.system.density * WALL_DENSITY_FACTOR,
+        "interior": {k: f"{v:.10g}" for k, v in interior_bounds(spec, H).items()},
+        "dump_file": DUMP_FILE,
+        "dump_columns": DUMP_COLUMNS,
+        "stock": stock,
+        "class_ids": _class_ids(conf, stock) if stock is not None else {},
+        "matrices": _liggghts_matrices(stock) if stock is not None else {},
+    }
+    text = template.render(**ctx)
+    hasher = hashlib.sha256()
+    for used in template_files(engine, model):
+        hasher.update((templates_dir() / used).read_bytes())
+    digest = hasher.hexdigest()
+    return text, f"sha256:{digest}"
+
+
+def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
+             model: str = "exact", force: bool = False) -> Path:
+    """Write a complete run directory for ``spec``; returns its path.
+
+    Parameters
+    ----------
+    spec
+        A validated spec.
+    rundir
+        Target directory; it must not exist unless ``force`` (then it is replaced).
+    seed
+        Seed of the initial configuration (default ``spec.run.seed``).
+    engine, model
+        ``lammps`` with ``exact`` (plugin) or ``stock`` (``pair granular``); ``liggghts`` (stock only).
+    """
+    if engine not in ENGINES:
+        raise UserError(f"--engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    if model not in MODELS:
+        raise UserError(f"--model must be one of {', '.join(MODELS)} (got {model!r})")
+    if engine == "liggghts" and model == "exact":
+        model = "stock"  # LIGGGHTS has no run-time plugins: its deck is always an approximation
+    if engine == "liggghts" and spec.system.mass_model != "sphere":
+        raise UserError(f"{spec.source}: [system] mass_model = \"{spec.system.mass_model}\" is not available "
+                        "for LIGGGHTS decks (sphere masses only); use --engine lammps or mass_model = sphere")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 1):
+        raise UserError(f"--seed must be a positive integer (got {seed!r})")
+    seed = spec.run.seed if seed is None else seed
+    target = Path(rundir).resolve()
+    if target.exists() and not force:
+        raise UserError(f"run directory {target} exists; choose another -o or pass --force to replace it")
+
+    d = compute_derived(spec)
+    conf = geometry.build(spec, seed=seed)
+    stock = stock_coefficients(spec, d) if model == "stock" else None
+    text, template_hash = render(spec, d, conf, seed=seed, engine=engine, model=model, stock=stock)
+    deck_name = "in.liggghts" if engine == "liggghts" else "in.lammps"
+    box = box_bounds(spec, conf.wall_height)
+
+    if stock is not None:
+        grain_types = [c["type"] for c in stock["classes"]]
+    else:
+        grain_types = [1]
+    manifest: dict[str, Any] = {
+        "shakerdeck_version": __version__,
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "seed": seed,
+        "engine": engine,
+        "model": model,
+        "spec": spec.to_dict(),
+        "derived": d,
+        "physics": physics_block(spec, d),
+        "drive": {"amplitude": spec.drive.amplitude, "frequency": spec.drive.frequency,
+                  "period": d["period"], "axis": "x", "phase_origin_step": d["shake_start_step"]},
+        "types": {"grain": grain_types, "wall": [2]},
+        "dimension": spec.system.dimension,
+        "box": box,
+        "container": {"width": spec.system.width, "wall_height": conf.wall_height,
+                      "n_grains": conf.n_grains, "n_wall_particles": conf.n_walls,
+                      "inner_faces": {"left": 0.0, "right": spec.system.width, "bottom": 0.0,
+                                      "lid": conf.wall_height}},
+        "timestep": d["timestep"],
+        "phases": {"settle_steps": d["settle_steps"], "transient_cycles": spec.run.transient_cycles,
+                   "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],
+                   "transient_steps": d["transient_steps"], "average_steps": d["average_steps"],
+                   "average_start_step": d["average_start_step"], "steps_per_cycle": d["steps_per_cycle"]},
+        "dump": {"file": DUMP_FILE, "every_steps": d["dump_every_steps"], "columns": DUMP_COLUMNS,
+                 "group": "grains", "frames": d["n_dump_frames"]},
+        "restart": {"dir": "restart", "every_steps": d["restart_every_steps"]},
+        "versions": _versions(engine, model),
+        "template": template_name(engine, model),
+        "template_hash": template_hash,
+        "files": {"deck": deck_name, "data": DATA_NAME},
+    }
+    if stock is not None:
+        manifest["approximation"] = {"radius_classes": stock["classes"], "pairs": stock["pairs"],
+                                     "deviation": stock["deviation"]}
+
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    try:
+        wall_density = spec.system.density * (WALL_DENSITY_FACTOR if stock is not None else 1.0)
+        geometry.write_data(conf, tmp / DATA_NAME, box=box, density=spec.system.density,
+                            wall_density=wall_density,
+                            n_types=stock["n_types"] if engine == "liggghts" and stock else 2,
+                            title=f"shakerdeck {__version__} initial configuration, seed {seed}")
+        (tmp / deck_name).write_text(text)
+        (tmp / "dumps").mkdir()
+        (tmp / "restart").mkdir()
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1, allow_nan=False) + "\n")
+        os.chmod(tmp, 0o755)
+        if target.exists():
+            old = target.with_name(f".{target.name}.old-{os.getpid()}")
+            target.rename(old)
+            tmp.rename(target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            tmp.rename(target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return target

@@ -1,0 +1,1 @@
+"""Formulas of the paper's model: contact law, particle masses, restitution theory (cgs)."""

@@ -1,0 +1,121 @@
+"""Quantities derived once from a spec and recorded in the manifest (cgs units).
+
+* ``B`` = γ_n / (Y/(1-ν²)) (s); ``omega`` = 2π f; ``period`` = 1/f.
+* ``Gamma`` = A ω² / g; ``v_drive`` = A ω; ``froude_like`` = A ω / √(g L).
+* ``v_max``: largest expected relative speed, max(2 A ω, √(2 g h_fill)) — a grain thrown by one wall
+  meeting the other, or a grain falling from the top of the initial lattice.
+* ``t_contact_min``: Hertz contact time of the two smallest grains at ``v_max`` (the shortest contact).
+* ``timestep``: ``auto`` aims at t_c/50; an explicit one above t_c/20 is an error unless ``force_timestep``.
+  Either is then lowered to T/n with n (``steps_per_cycle``) a multiple of 2 and of ``snapshots_per_cycle``,
+  so that the phases 0 and π (and every snapshot) fall on exact steps.
+* ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
+  v₀ = A ω; ``epsilon_v0_wall``, ``eta_v0_wall``: the same for a grain of mean radius hitting a wall
+  particle of mean radius; ``epsilon_v0_series``: the two-term series, for comparison.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from shakerdeck.errors import UserError
+from shakerdeck.model import restitution
+from shakerdeck.model.particles import particle_mass
+from shakerdeck.spec import sizes
+from shakerdeck.spec.schema import AUTO, Spec
+
+AUTO_DIVISOR = 50.0      # timestep = "auto": t_c / 50
+MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless forced
+SKIN_FACTOR = 0.3        # neighbour skin = 0.3 r_max
+
+
+def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:
+    """Mass (g) of grains of radius r (cm) under the spec's mass model."""
+    return particle_mass(r, spec.system.density, spec.system.mass_model)
+
+
+def pair_effective(spec: Spec, r1: float, r2: float, *, wall: bool = False) -> tuple[float, float]:
+    """(R_eff, m_eff) of a contact of a grain of radius r1 with a grain (or wall particle if ``wall``) r2."""
+    r_eff = r1 * r2 / (r1 + r2)
+    m1 = grain_mass(spec, r1)
+    if wall and spec.material.wall_mass == "infinite":
+        return r_eff, m1
+    m2 = grain_mass(spec, r2)
+    return r_eff, m1 * m2 / (m1 + m2)
+
+
+def lcm(a: int, b: int) -> int:
+    return a * b // math.gcd(a, b)
+
+
+def derived(spec: Spec) -> dict[str, Any]:
+    """All derived quantities of ``spec`` (see the module docstring)."""
+    s, m, d, r = spec.system, spec.material, spec.drive, spec.run
+    omega = 2.0 * math.pi * d.frequency
+    period = 1.0 / d.frequency
+    v_drive = d.amplitude * omega
+    B = m.gamma_n / m.y_reduced
+    h_fill = sizes.fill_height(spec)
+    v_max = max(2.0 * v_drive, math.sqrt(2.0 * s.gravity * h_fill))
+    r_eff_min, m_eff_min = pair_effective(spec, s.radius_min, s.radius_min)
+    t_c = float(restitution.hertz_contact_time(v_max, r_eff_min, m_eff_min, m.y_reduced))
+
+    if r.timestep == AUTO:
+        dt_target = t_c / AUTO_DIVISOR
+        requested = None
+    else:
+        requested = float(r.timestep)
+        if requested > t_c / MAX_DIVISOR and not r.force_timestep:
+            raise UserError(
+                f"{spec.source}: [run] timestep {requested:.3g} s exceeds t_c/20 = {t_c / MAX_DIVISOR:.3g} s "
+                f"(shortest contact t_c = {t_c:.3g} s); lower it, use \"auto\", or set force_timestep = true")
+        dt_target = requested
+    multiple = lcm(2, r.snapshots_per_cycle)
+    steps_per_cycle = multiple * math.ceil(period / (multiple * dt_target) - 1e-9)
+    timestep = period / steps_per_cycle
+
+    r_mean = 0.5 * (s.radius_min + s.radius_max)
+    rg, mg = pair_effective(spec, r_mean, r_mean)
+    rw, mw = pair_effective(spec, r_mean, r_mean, wall=True)
+    eps = float(restitution.epsilon_pade(B, v_drive, rg, mg, m.y_reduced))
+    eps_w = float(restitution.epsilon_pade(B, v_drive, rw, mw, m.y_reduced))
+    eps_series = float(restitution.epsilon_series(B, v_drive, rg, mg, m.y_reduced))
+
+    settle_cycles = math.ceil(r.settle_time / period - 1e-9)
+    settle_steps = settle_cycles * steps_per_cycle
+    H = sizes.wall_height(spec)
+    return {
+        "B": B,
+        "omega": omega,
+        "period": period,
+        "Gamma": d.amplitude * omega**2 / s.gravity,
+        "v_drive": v_drive,
+        "froude_like": v_drive / math.sqrt(s.gravity * s.width),
+        "v_max": v_max,
+        "t_contact_min": t_c,
+        "timestep": timestep,
+        "timestep_requested": requested,
+        "dt_over_tc": timestep / t_c,
+        "steps_per_cycle": steps_per_cycle,
+        "dump_every_steps": steps_per_cycle // r.snapshots_per_cycle,
+        "restart_every_steps": r.restart_every_cycles * steps_per_cycle,
+        "settle_cycles": settle_cycles,
+        "settle_steps": settle_steps,
+        "transient_steps": r.transient_cycles * steps_per_cycle,
+        "average_steps": r.average_cycles * steps_per_cycle,
+        "shake_start_step": settle_steps,
+        "average_start_step": settle_steps + r.transient_cycles * steps_per_cycle,
+        "n_dump_frames": r.average_cycles * r.snapshots_per_cycle + 1,
+        "r_mean": r_mean,
+        "epsilon_v0": eps,
+        "eta_v0": float(restitution.eta_from_epsilon(eps)),
+        "epsilon_v0_wall": eps_w,
+        "eta_v0_wall": float(restitution.eta_from_epsilon(eps_w)),
+        "epsilon_v0_series": eps_series,
+        "bed_height_estimate": sizes.bed_height_estimate(spec),
+        "fill_height": h_fill,
+        "wall_height": H,
+        "skin": SKIN_FACTOR * s.radius_max,
+    }

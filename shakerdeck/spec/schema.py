@@ -1,0 +1,296 @@
+"""The spec of a shaken box: TOML schema, defaults, validation, overrides (cgs units).
+
+Sections and fields (unit, default). Defaults are the paper's values (Salueña & Pöschel 1999) where it gives
+one; unknown sections or keys are errors.
+
+``[system]``
+    ``n_grains`` (–, 1000), ``dimension`` (–, 2; only 2 is supported), ``width`` L (cm, 100),
+    ``radius_min`` / ``radius_max`` (cm, 0.6 / 1.4; radii uniform in between), ``density`` (g/cm³, 2),
+    ``mass_model`` ("sphere": m = 4/3 π r³ ρ, or "disc": m = π r² ρ), ``gravity`` (cm/s², 981),
+    ``wall_height`` ("auto" or cm: height of the rough particle walls, closed by a rough particle lid;
+    "auto" = 25 × the estimated settled bed height, the paper's "infinite height").
+``[material]``
+    ``y_reduced`` Y/(1-ν²) (dyn/cm², 1e8), ``gamma_n`` γ_n = B·Y/(1-ν²) (dyn·s/cm², 1e4) *or* ``B`` (s) — not
+    both —, ``gamma_s`` (1/s, 1e3), ``mu`` (–, 0.5), ``limit_damping`` (bool, false: eq. (1) literal, the
+    normal force may turn attractive at the end of a contact), ``wall_mass`` ("infinite": m_eff of a
+    grain-wall contact is the grain's mass, or "own"), ``radius_classes`` (–, 8: number of radius classes on
+    which the stock LAMMPS and LIGGGHTS approximations set per-type-pair coefficients).
+``[drive]``
+    ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.
+``[run]``
+    ``timestep`` ("auto" ≈ t_c/50, or s; an explicit one larger than t_c/20 is an error unless
+    ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time`` (s, 1.0; rounded up to whole
+    drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200), ``snapshots_per_cycle``
+    (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed`` (–, 1).
+
+In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gamma_n``; ``B`` is derived.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from shakerdeck.errors import UserError
+
+AUTO = "auto"
+
+
+def _meta(unit: str, doc: str, check: Callable[[Any], str | None] | None = None,
+          choices: tuple[str, ...] | None = None, auto: bool = False) -> dict[str, Any]:
+    return {"unit": unit, "doc": doc, "check": check, "choices": choices, "auto": auto}
+
+
+def _positive(v: Any) -> str | None:
+    return None if v > 0 else "must be > 0"
+
+
+def _non_negative(v: Any) -> str | None:
+    return None if v >= 0 else "must be >= 0"
+
+
+def _at_least_one(v: Any) -> str | None:
+    return None if v >= 1 else "must be >= 1"
+
+
+@dataclass(frozen=True)
+class SystemSpec:
+    """Container and grains."""
+
+    n_grains: int = field(default=1000, metadata=_meta("", "number of grains", _at_least_one))
+    dimension: int = field(default=2, metadata=_meta(
+        "", "spatial dimension (only 2 is supported)", lambda v: None if v == 2 else "must be 2"))
+    width: float = field(default=100.0, metadata=_meta("cm", "inner width L of the container", _positive))
+    radius_min: float = field(default=0.6, metadata=_meta("cm", "smallest grain radius", _positive))
+    radius_max: float = field(default=1.4, metadata=_meta("cm", "largest grain radius", _positive))
+    density: float = field(default=2.0, metadata=_meta("g/cm^3", "material density", _positive))
+    mass_model: str = field(default="sphere", metadata=_meta(
+        "", "grain mass: sphere 4/3 pi r^3 rho or disc pi r^2 rho", choices=("sphere", "disc")))
+    gravity: float = field(default=981.0, metadata=_meta("cm/s^2", "gravitational acceleration", _positive))
+    wall_height: float | str = field(default=AUTO, metadata=_meta(
+        "cm", "height of the rough particle walls (closed by a particle lid)", _positive, auto=True))
+
+
+@dataclass(frozen=True)
+class MaterialSpec:
+    """Contact law of eqs. (1)-(4)."""
+
+    y_reduced: float = field(default=1.0e8, metadata=_meta("dyn/cm^2", "Y/(1-nu^2)", _positive))
+    gamma_n: float = field(default=1.0e4, metadata=_meta(
+        "dyn s/cm^2", "normal damping gamma_n = B Y/(1-nu^2) (give gamma_n or B)", _positive))
+    gamma_s: float = field(default=1.0e3, metadata=_meta("1/s", "shear damping (Haff-Werner)", _non_negative))
+    mu: float = field(default=0.5, metadata=_meta("", "Coulomb friction coefficient", _non_negative))
+    limit_damping: bool = field(default=False, metadata=_meta(
+        "", "clamp the total normal force at >= 0 (false: eq. 1 literal)"))
+    wall_mass: str = field(default="infinite", metadata=_meta(
+        "", "m_eff of grain-wall contacts: infinite (grain mass) or own", choices=("infinite", "own")))
+    radius_classes: int = field(default=8, metadata=_meta(
+        "", "radius classes of the stock/LIGGGHTS per-type-pair approximation", _at_least_one))
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """Horizontal drive x(t) = A sin(2 pi f t)."""
+
+    amplitude: float = field(default=4.0, metadata=_meta("cm", "drive amplitude A", _positive))
+    frequency: float = field(default=10.0, metadata=_meta("Hz", "drive frequency f", _positive))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Time step, phases and output."""
+
+    timestep: float | str = field(default=AUTO, metadata=_meta(
+        "s", "time step ('auto' = t_c/50, adjusted to divide the period evenly)", _positive, auto=True))
+    force_timestep: bool = field(default=False, metadata=_meta(
+        "", "accept an explicit timestep larger than t_c/20"))
+    settle_time: float = field(default=1.0, metadata=_meta(
+        "s", "settling under gravity with the walls at rest", _non_negative))
+    transient_cycles: int = field(default=20, metadata=_meta(
+        "", "shaken cycles before averaging", _non_negative))
+    average_cycles: int = field(default=200, metadata=_meta("", "shaken cycles with dumps", _at_least_one))
+    snapshots_per_cycle: int = field(default=2, metadata=_meta(
+        "", "dump frames per cycle (even; 2 = phases 0 and pi)",
+        lambda v: None if v >= 2 and v % 2 == 0 else "must be an even number >= 2"))
+    restart_every_cycles: int = field(default=10, metadata=_meta(
+        "", "restart file interval in cycles", _at_least_one))
+    seed: int = field(default=1, metadata=_meta(
+        "", "random seed of the initial configuration", _at_least_one))
+
+
+SECTIONS: dict[str, type] = {
+    "system": SystemSpec, "material": MaterialSpec, "drive": DriveSpec, "run": RunSpec}
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A validated, fully resolved spec."""
+
+    system: SystemSpec = field(default_factory=SystemSpec)
+    material: MaterialSpec = field(default_factory=MaterialSpec)
+    drive: DriveSpec = field(default_factory=DriveSpec)
+    run: RunSpec = field(default_factory=RunSpec)
+    source: str = field(default="<defaults>", compare=False)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Resolved spec as nested plain dicts (every field filled; damping as ``gamma_n``)."""
+        return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+
+    @property
+    def B(self) -> float:  # noqa: N802 (the paper's symbol)
+        """Dissipative constant B = γ_n / (Y/(1-ν²)) (s)."""
+        return self.material.gamma_n / self.material.y_reduced
+
+
+def _fail(where: str, msg: str) -> UserError:
+    return UserError(f"{where}: {msg}")
+
+
+def _coerce(where: str, f: dataclasses.Field, value: Any) -> Any:
+    """Check one TOML value against its field's type and constraints."""
+    meta = f.metadata
+    ftype = str(f.type)
+    if meta.get("auto") and isinstance(value, str):
+        if value != AUTO:
+            raise _fail(where, f'must be "auto" or a number in {meta["unit"]} (got "{value}")')
+        return AUTO
+    if ftype.startswith("bool"):
+        if not isinstance(value, bool):
+            raise _fail(where, f"must be true or false (got {value!r})")
+        return value
+    if ftype.startswith("int"):
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            else:
+                raise _fail(where, f"must be an integer (got {value!r})")
+    elif ftype.startswith("float"):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            unit = f" in {meta['unit']}" if meta["unit"] else ""
+            hint = ' or "auto"' if meta.get("auto") else ""
+            raise _fail(where, f"must be a number{unit}{hint} (got {value!r})")
+        value = float(value)
+        if not math.isfinite(value):
+            raise _fail(where, f"must be finite (got {value})")
+    elif ftype.startswith("str"):
+        if not isinstance(value, str) or value not in (meta["choices"] or ()):
+            raise _fail(where, f"must be one of {', '.join(meta['choices'])} (got {value!r})")
+        return value
+    check = meta.get("check")
+    if check is not None:
+        problem = check(value)
+        if problem:
+            raise _fail(where, f"{problem} (got {value})")
+    return value
+
+
+def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
+    """Validate a nested mapping (as read from TOML) into a :class:`Spec`; raises :class:`UserError`."""
+    if not isinstance(data, Mapping):
+        raise UserError(f"{source}: the spec must be a table of sections {', '.join(SECTIONS)}")
+    sections: dict[str, Any] = {}
+    for name in data:
+        if name not in SECTIONS:
+            raise UserError(f"{source}: unknown section [{name}]; allowed: {', '.join(SECTIONS)}")
+    for name, cls in SECTIONS.items():
+        if not isinstance(data.get(name, {}), Mapping):
+            raise UserError(f"{source}: [{name}] must be a table")
+        raw = dict(data.get(name, {}))
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        values: dict[str, Any] = {}
+        if name == "material" and "B" in raw:
+            if "gamma_n" in raw:
+                raise UserError(f"{source}: [material] give gamma_n or B, not both")
+            b = _coerce(f"{source}: [material] B", fields["gamma_n"], raw.pop("B"))
+            y = _coerce(f"{source}: [material] y_reduced", fields["y_reduced"],
+                        raw.get("y_reduced", fields["y_reduced"].default))
+            raw["gamma_n"] = b * y
+        for key, value in raw.items():
+            if key not in fields:
+                extra = ", B" if name == "material" else ""
+                raise UserError(f"{source}: unknown key [{name}] {key}; allowed: {', '.join(fields)}{extra}")
+            values[key] = _coerce(f"{source}: [{name}] {key}", fields[key], value)
+        sections[name] = cls(**values)
+    spec = Spec(**sections, source=source)
+    _check_consistency(spec)
+    return spec
+
+
+def _check_consistency(spec: Spec) -> None:
+    s, src = spec.system, spec.source
+    if s.radius_min > s.radius_max:
+        raise UserError(f"{src}: [system] radius_min ({s.radius_min}) must not exceed "
+                        f"radius_max ({s.radius_max})")
+    if s.width < 4 * s.radius_max:
+        raise UserError(f"{src}: [system] width ({s.width} cm) must be at least 4 radius_max "
+                        f"({4 * s.radius_max} cm)")
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate a TOML spec file."""
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"spec file not found: {p}")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"{p}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise UserError(f"{p}: not a text file") from None
+    return spec_from_dict(data, source=str(p))
+
+
+def _leaf_index() -> dict[str, list[str]]:
+    index: dict[str, list[str]] = {}
+    for sec, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            index.setdefault(f.name, []).append(sec)
+    index.setdefault("B", []).append("material")
+    return index
+
+
+def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
+    """A new spec with some fields replaced and everything re-validated.
+
+    Keys are unique leaf names (``"gamma_n"``) or dotted paths (``"drive.amplitude"``). ``B`` replaces the
+    damping (γ_n = B · y_reduced with the resulting y_reduced); overriding ``y_reduced`` alone keeps γ_n.
+    """
+    data = spec.to_dict()
+    index = _leaf_index()
+    b_value = None
+    for key, value in overrides.items():
+        if "." in key:
+            sec, _, leaf = key.partition(".")
+            if sec not in SECTIONS or leaf not in index or sec not in index[leaf]:
+                raise UserError(f"unknown spec field {key!r} in override")
+        else:
+            secs = index.get(key)
+            if not secs:
+                raise UserError(f"unknown spec field {key!r} in override")
+            if len(secs) > 1:
+                raise UserError(f"ambiguous spec field {key!r}: use one of "
+                                + ", ".join(f"{s}.{key}" for s in secs))
+            sec, leaf = secs[0], key
+        if leaf == "B":
+            b_value = value
+            continue
+        data[sec][leaf] = value
+    if b_value is not None:
+        data["material"].pop("gamma_n", None)
+        data["material"]["B"] = b_value
+    return spec_from_dict(data, source=f"{spec.source} (overridden)")
+
+
+def describe_fields() -> list[dict[str, Any]]:
+    """Every field: section, name, unit, default, description (for docs and ``--help`` texts)."""
+    rows = []
+    for sec, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            rows.append({"section": sec, "name": f.name, "unit": f.metadata["unit"],
+                         "default": f.default, "doc": f.metadata["doc"]})
+    return rows

@@ -1,0 +1,1 @@
+"""Sweeps (many specs) and their batch submission (local, SLURM, PBS)."""

@@ -1,0 +1,1 @@
+"""Batch submission of sweep points: local pool, SLURM and PBS job arrays."""

@@ -1,0 +1,303 @@
+"""Parameter sweeps: ``--param`` parsing, the cartesian product of points, and the sweep folder.
+
+A sweep folder holds one run folder per point (``SWEEPDIR/p0000``, ``p0001``, …, each written by
+:func:`shakerdeck.deck.render.generate` from the base spec with that point's overrides), ``sweep.json`` (the sweep's
+identity: base spec hash, parameters, points) and ``sweep.csv`` (the same points as a table). Parameter values
+are in the spec's units (cgs). Three parameter names are not spec fields: ``seed`` (passed to ``generate`` as
+its seed), ``engine`` and ``model`` (passed to ``generate`` as such).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from shakerdeck.errors import UserError
+from shakerdeck.rundir.status import now_iso
+
+SWEEP_FILE = "sweep.json"
+TABLE_FILE = "sweep.csv"
+GENERATE_KEYS = ("seed", "engine", "model")
+"""Parameter names passed to ``deck.generate`` as keywords instead of spec overrides."""
+
+Value = int | float | bool | str
+
+_INT = re.compile(r"[+-]?\d+")
+_RANGE = re.compile(r"([+-]?\d+)\.\.([+-]?\d+)")
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
+def _scalar(text: str, param: str) -> Value:
+    """One list element: int, float, bool (``true``/``false``) or a bare word."""
+    t = text.strip()
+    if not t:
+        raise UserError(f"--param {param}: empty value in the list; write e.g. {param.split('=')[0]}=2,4,6")
+    if _INT.fullmatch(t):
+        return int(t)
+    try:
+        value = float(t)
+    except ValueError:
+        if t.lower() in ("true", "false"):
+            return t.lower() == "true"
+        if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_/.-]*", t):
+            return t
+        raise UserError(f"--param {param}: cannot read {t!r} as a number or word") from None
+    if not math.isfinite(value):
+        raise UserError(f"--param {param}: {t!r} is not a finite number")
+    return value
+
+
+def _number(text: str, what: str, param: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise UserError(f"--param {param}: {what} {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise UserError(f"--param {param}: {what} {text!r} is not finite")
+    return value
+
+
+def _count(text: str, param: str) -> int:
+    if not _INT.fullmatch(text.strip()) or int(text) < 1:
+        raise UserError(f"--param {param}: the point count {text!r} must be an integer ≥ 1")
+    return int(text)
+
+
+def parse_values(spec: str, param: str = "") -> list[Value]:
+    """Values of one parameter from its text.
+
+    Parameters
+    ----------
+    spec
+        ``a,b,c`` (a list; numbers or words), ``lin:a:b:n`` (n evenly spaced values from a to b),
+        ``log:a:b:n`` (n log-spaced values from a to b, both > 0), ``i..j`` (integers i to j inclusive).
+    param
+        The whole ``--param`` text, for error messages.
+    """
+    param = param or spec
+    s = spec.strip()
+    if not s:
+        raise UserError(f"--param {param}: no values; write e.g. gamma_n=log:50:10000:30 or seed=1..5")
+    kind, _, rest = s.partition(":")
+    if kind in ("lin", "log") and rest:
+        parts = rest.split(":")
+        if len(parts) != 3:
+            raise UserError(f"--param {param}: write {kind}:START:STOP:COUNT (got {s!r})")
+        a = _number(parts[0], "start", param)
+        b = _number(parts[1], "stop", param)
+        n = _count(parts[2], param)
+        if kind == "lin":
+            if n == 1:
+                return [a]
+            return [a + (b - a) * k / (n - 1) for k in range(n)]
+        if a <= 0 or b <= 0:
+            raise UserError(f"--param {param}: log ranges need START and STOP > 0 (got {a:g}, {b:g})")
+        if n == 1:
+            return [a]
+        la, lb = math.log(a), math.log(b)
+        values = [math.exp(la + (lb - la) * k / (n - 1)) for k in range(n)]
+        values[0], values[-1] = a, b
+        return values
+    m = _RANGE.fullmatch(s)
+    if m:
+        i, j = int(m.group(1)), int(m.group(2))
+        if j < i:
+            raise UserError(f"--param {param}: integer range {s!r} runs backwards; write {j}..{i}")
+        return list(range(i, j + 1))
+    if ".." in s:
+        raise UserError(f"--param {param}: integer ranges are I..J with integers I ≤ J (got {s!r})")
+    if kind in ("lin", "log"):
+        raise UserError(f"--param {param}: write {kind}:START:STOP:COUNT (got {s!r})")
+    return [_scalar(t, param) for t in s.split(",")]
+
+
+def parse_param(text: str) -> tuple[str, list[Value]]:
+    """``name=values`` → ``(name, values)``; see :func:`parse_values` for the value forms."""
+    name, sep, values = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise UserError(f"--param {text!r}: write NAME=VALUES, e.g. gamma_n=log:50:10000:30")
+    if not _NAME.fullmatch(name):
+        raise UserError(f"--param {text!r}: {name!r} is not a spec field name (a leaf name or dotted path)")
+    vals = parse_values(values, text)
+    if len(set(map(repr, vals))) != len(vals):
+        raise UserError(f"--param {text!r}: values repeat; each point must be distinct")
+    if name == "seed" and not all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
+        raise UserError(f"--param {text!r}: seeds must be integers, e.g. seed=1..5")
+    return name, vals
+
+
+def parse_params(texts: Sequence[str]) -> dict[str, list[Value]]:
+    """Several ``--param`` texts → ``{name: values}`` in the given order; a name may appear once."""
+    params: dict[str, list[Value]] = {}
+    for text in texts:
+        name, vals = parse_param(text)
+        if name in params:
+            raise UserError(f"--param {name} is given twice; give all its values in one --param")
+        params[name] = vals
+    return params
+
+
+@dataclass(frozen=True)
+class Point:
+    """One sweep point: its index, folder name (relative to the sweep folder) and parameter values."""
+
+    index: int
+    id: str
+    params: dict[str, Value]
+
+    @property
+    def overrides(self) -> dict[str, Value]:
+        """Spec overrides (every parameter except ``seed``, ``engine``, ``model``)."""
+        return {k: v for k, v in self.params.items() if k not in GENERATE_KEYS}
+
+    def label(self) -> str:
+        """``name=value`` pairs, values in short form."""
+        return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in self.params.items())
+
+
+def point_id(index: int, total: int) -> str:
+    """Folder name of point ``index`` of ``total``: ``p0000`` (wider when needed)."""
+    return f"p{index:0{max(4, len(str(total - 1)))}d}"
+
+
+def plan_points(params: dict[str, list[Value]]) -> list[Point]:
+    """Cartesian product of the parameter values, the first parameter varying slowest."""
+    if not params:
+        raise UserError("a sweep needs at least one --param NAME=VALUES")
+    names = list(params)
+    combos = list(itertools.product(*(params[n] for n in names)))
+    n = len(combos)
+    return [Point(i, point_id(i, n), dict(zip(names, c, strict=True))) for i, c in enumerate(combos)]
+
+
+def spec_hash(spec_dict: dict[str, Any]) -> str:
+    """``sha256:<hex>`` of a resolved spec (canonical JSON)."""
+    text = json.dumps(spec_dict, sort_keys=True, separators=(",", ":"), default=str)
+    return "sha256:" + hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass
+class Sweep:
+    """A sweep folder as recorded in its ``sweep.json``."""
+
+    path: Path
+    spec_hash: str
+    params: dict[str, list[Value]]
+    points: list[Point]
+    engine: str = "lammps"
+    model: str = "exact"
+    seed: int | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def rundir(self, point: Point) -> Path:
+        """Absolute run folder of ``point``."""
+        return self.path / point.id
+
+    def is_generated(self, point: Point) -> bool:
+        """Whether the point's run folder is complete (``generate`` writes ``manifest.json`` atomically)."""
+        return (self.rundir(point) / "manifest.json").is_file()
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            **self.meta,
+            "spec_hash": self.spec_hash,
+            "engine": self.engine,
+            "model": self.model,
+            "seed": self.seed,
+            "params": self.params,
+            "points": [{"index": p.index, "id": p.id, "rundir": p.id, "params": p.params}
+                       for p in self.points],
+        }
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _table(sweep: Sweep) -> str:
+    buf = io.StringIO()
+    names = list(sweep.params)
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["index", "id", "rundir", *names, "spec_hash"])
+    for p in sweep.points:
+        w.writerow([p.index, p.id, p.id, *(p.params[n] for n in names), sweep.spec_hash])
+    return buf.getvalue()
+
+
+def load_sweep(sweepdir: str | os.PathLike[str]) -> Sweep:
+    """Read ``SWEEPDIR/sweep.json``; a missing or unreadable one is a :class:`UserError`."""
+    path = Path(sweepdir).resolve()
+    f = path / SWEEP_FILE
+    if not f.is_file():
+        raise UserError(f"{path} is not a sweep folder (no {SWEEP_FILE}): create it with shakerdeck sweep")
+    try:
+        data = json.loads(f.read_text())
+        points = [Point(int(p["index"]), str(p["id"]), dict(p["params"])) for p in data["points"]]
+        known = {"spec_hash", "engine", "model", "seed", "params", "points"}
+        return Sweep(path, str(data["spec_hash"]), {k: list(v) for k, v in data["params"].items()}, points,
+                     engine=data.get("engine", "lammps"), model=data.get("model", "exact"),
+                     seed=data.get("seed"), meta={k: v for k, v in data.items() if k not in known})
+    except (ValueError, KeyError, TypeError) as exc:
+        raise UserError(f"{f} is damaged ({exc}): recreate the sweep in a new folder") from None
+
+
+def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value]],
+                 sweepdir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
+                 model: str = "exact", progress: bool = True) -> Sweep:
+    """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point.
+
+    Re-running with the same spec and parameters generates only the points still missing; a folder made
+    from another spec or other parameters is refused.
+    """
+    from tqdm import tqdm
+
+    from shakerdeck import __version__
+    from shakerdeck.spec.schema import load_spec, with_overrides
+
+    spec = load_spec(spec_path)
+    digest = spec_hash(spec.to_dict())
+    points = plan_points(params)
+    root = Path(sweepdir).resolve()
+    sweep = Sweep(root, digest, params, points, engine=engine, model=model, seed=seed,
+                  meta={"shakerdeck_version": __version__,
+                        "created": now_iso(),
+                        "spec_path": str(Path(spec_path).resolve())})
+    # every override is checked (UserError naming the field) before anything is written
+    point_specs = {p.index: with_overrides(spec, p.overrides) if p.overrides else spec for p in points}
+    if (root / SWEEP_FILE).is_file():
+        old = load_sweep(root)
+        if old.spec_hash != digest:
+            raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
+                            "choose a new -o folder")
+        if (old.params, old.engine, old.model, old.seed) != (params, engine, model, seed):
+            raise UserError(f"{root} holds a sweep of this spec with other --param/--seed/--engine/--model "
+                            "values: choose a new -o folder")
+        sweep = old
+    elif root.exists() and (not root.is_dir() or any(root.iterdir())):
+        raise UserError(f"{root} exists and is not a sweep folder: choose a new or empty -o folder")
+    else:
+        root.mkdir(parents=True, exist_ok=True)
+        _write_atomic(root / SWEEP_FILE, json.dumps(sweep.to_json(), indent=2) + "\n")
+        _write_atomic(root / TABLE_FILE, _table(sweep))
+
+    from shakerdeck.deck.render import generate
+
+    todo = [p for p in sweep.points if not sweep.is_generated(p)]
+    for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
+        kw = {k: p.params.get(k, default) for k, default in
+              (("seed", sweep.seed), ("engine", sweep.engine), ("model", sweep.model))}
+        generate(point_specs[p.index], sweep.rundir(p), **kw)
+    return sweep

@@ -1,0 +1,122 @@
+"""Sweep analysis: one row per run (``sweep.csv``), the γ_n of the pattern changes (``transitions.json``) and the
+Fig. 3 map (``fig3.png``).
+
+A transition is located between two neighbouring sweep points (ordered by decreasing γ_n) where a property
+changes: ``surface_rolls_appear`` — ``n_surface_rolls > 0`` becomes true; ``downward_wall_flow_vanishes`` —
+``down`` at either wall becomes false. Its ``gamma_n`` is the geometric mean of the bracketing points. When the
+property already holds at the highest γ_n, or never changes, the status says so and no value is invented; every
+further change (a non-monotonic sweep) is listed in ``changes``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shakerdeck.errors import UserError
+
+COLUMNS = [
+    "rundir", "gamma_n", "state", "pattern", "n_bulk_rolls", "n_surface_rolls", "wall_flow_left",
+    "wall_flow_right", "surface_height", "cycles_averaged", "n_frames",
+]
+
+
+def sweep_table(records: Sequence[dict]) -> pd.DataFrame:
+    """DataFrame with one row per run (``COLUMNS``), sorted by decreasing γ_n.
+
+    Each record holds ``rundir``, ``gamma_n``, ``state`` and, if analysed, ``pattern`` (the pattern.json dict)
+    and ``attrs`` (the field's attributes).
+    """
+    rows = []
+    for rec in records:
+        pat = rec.get("pattern") or {}
+        attrs = rec.get("attrs") or {}
+        wall = pat.get("wall_flow") or {}
+        rows.append(
+            {
+                "rundir": str(rec["rundir"]),
+                "gamma_n": float(rec["gamma_n"]) if rec.get("gamma_n") is not None else math.nan,
+                "state": rec.get("state", "unknown"),
+                "pattern": pat.get("pattern"),
+                "n_bulk_rolls": pat.get("n_bulk_rolls"),
+                "n_surface_rolls": pat.get("n_surface_rolls"),
+                "wall_flow_left": wall.get("left"),
+                "wall_flow_right": wall.get("right"),
+                "surface_height": pat.get("surface_height"),
+                "cycles_averaged": attrs.get("cycles_averaged"),
+                "n_frames": attrs.get("n_frames"),
+            }
+        )
+    df = pd.DataFrame(rows, columns=COLUMNS)
+    for col in ("n_bulk_rolls", "n_surface_rolls", "n_frames"):
+        df[col] = df[col].astype("Int64")
+    return df.sort_values("gamma_n", ascending=False, kind="stable").reset_index(drop=True)
+
+
+def _transition(gammas: np.ndarray, flags: np.ndarray, becomes: bool, what: str) -> dict:
+    changes = []
+    for i in range(1, len(flags)):
+        if flags[i] != flags[i - 1]:
+            lo, hi = float(gammas[i]), float(gammas[i - 1])
+            changes.append({"to": bool(flags[i]), "between": [hi, lo], "gamma_n": math.sqrt(hi * lo)})
+    out: dict = {"property": what, "changes": changes}
+    if len(flags) == 0:
+        out.update(status="no_data", gamma_n=None, between=None)
+    elif flags[0] == becomes:
+        out.update(status="already_at_highest_gamma_n", gamma_n=None, between=None,
+                   note=f"holds at the highest gamma_n of the sweep ({gammas[0]:g})")
+    else:
+        first = next((c for c in changes if c["to"] == becomes), None)
+        if first is None:
+            out.update(status="not_found", gamma_n=None, between=None,
+                       note=f"does not happen down to the lowest gamma_n of the sweep ({gammas[-1]:g})")
+        else:
+            out.update(status="found", gamma_n=first["gamma_n"], between=first["between"])
+    out["non_monotonic"] = len(changes) > 1
+    return out
+
+
+def transitions(df: pd.DataFrame) -> dict:
+    """The two transitions of the paper's Fig. 3, from the analysed rows of a :func:`sweep_table`."""
+    ok = df[df["pattern"].notna() & df["gamma_n"].notna()].sort_values("gamma_n", ascending=False)
+    g = ok["gamma_n"].to_numpy(dtype=float)
+    surface = (ok["n_surface_rolls"].fillna(0).to_numpy(dtype=float) > 0)
+    down = ((ok["wall_flow_left"] == "down") | (ok["wall_flow_right"] == "down")).to_numpy()
+    return {
+        "surface_rolls_appear": _transition(g, surface, True, "n_surface_rolls > 0"),
+        "downward_wall_flow_vanishes": _transition(g, down, False, "downward flow at either wall"),
+        "points": [float(v) for v in g],
+        "runs_left_out": [r for r in df["rundir"][~df.index.isin(ok.index)]],
+    }
+
+
+def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> dict[str, Path]:
+    """Write ``sweep.csv``, ``transitions.json`` and ``fig3.png`` into ``outdir``; returns their paths.
+
+    ``datasets`` are the fields of the analysed records (same order as those records with a ``pattern``).
+    """
+    from shakerdeck.analysis.plots import fig3
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    df = sweep_table(records)
+    analysed = [r for r in records if r.get("pattern")]
+    if not analysed:
+        raise UserError("no run of the sweep could be analysed (no complete dump); run the sweep first")
+    trans = transitions(df)
+    paths = {"csv": outdir / "sweep.csv", "transitions": outdir / "transitions.json", "fig3": outdir / "fig3.png"}
+    trans_path = paths["transitions"]
+    if trans_path.exists():
+        trans_path.unlink()
+    df.to_csv(paths["csv"], index=False)
+    fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
+         surfaces=[r["pattern"].get("surface_height") for r in analysed])
+    tmp = trans_path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(trans, indent=2) + "\n")
+    tmp.replace(trans_path)
+    return paths

@@ -1,0 +1,1 @@
+"""Cross-checks of LAMMPS against restitution theory and the reference integrator."""

@@ -1,0 +1,1 @@
+"""Shared test helpers: synthetic dumps, sweeps, an independent Python model of eqs. 1-4, plugin cases."""

@@ -7,7 +7,8 @@ constant ``B`` (s) and impact speed ``v`` (cm/s) (Schwager & Pöschel 1998, 2008
 * ρ = 2 y_reduced √R_eff / 3, β = (3/2) B (ρ/m_eff)^{2/5}, v* = β^{1/2} v^{1/10};
 * series ε = 1 - C₁ β v^{1/5} + C₂ β² v^{2/5} - …, C₁ = 1.15344, C₂ = 0.79826;
 * Padé [3/6] approximant in v*, valid at all v* for contacts that end when the force vanishes;
-* Hertz contact time t_c = 2.87 (m_eff² / (R_eff E*² v))^{1/5}, E* = y_reduced / 2.
+* Hertz contact time t_c = 2.87 (m_eff² / (R_eff E*² v))^{1/5}, E* = y_reduced / 2 (in model/contact.py,
+  re-exported here).
 
 All functions accept numpy arrays and broadcast.
 """
@@ -17,21 +18,22 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shakerdeck.model.contact import HERTZ_TIME_FACTOR, hertz_contact_time
+
+__all__ = [
+    "HERTZ_TIME_FACTOR",
+    "beta",
+    "epsilon_pade",
+    "epsilon_series",
+    "eta_from_epsilon",
+    "hertz_contact_time",
+    "v_star",
+]
+
 C1 = 1.15344
 C2 = 0.79826
 PADE_NUMERATOR = (1.0, 1.07232, 0.574198, 0.141552)
 PADE_DENOMINATOR = (1.0, 1.07232, 1.72765, 1.37842, 1.19449, 0.467273, 0.235585)
-HERTZ_TIME_FACTOR = 2.87
-
-
-def hertz_contact_time(v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:
-    """Duration (s) of an elastic Hertz contact at impact speed ``v`` (cm/s).
-
-    t_c = 2.87 (m_eff² / (R_eff E*² v))^{1/5} with E* = y_reduced/2, y_reduced = Y/(1-ν²) in dyn/cm².
-    """
-    e_star = np.asarray(y_reduced, dtype=float) / 2.0
-    return HERTZ_TIME_FACTOR * (np.asarray(m_eff, float) ** 2
-                                / (np.asarray(r_eff, float) * e_star**2 * np.asarray(v, float))) ** 0.2
 
 
 def beta(B: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:

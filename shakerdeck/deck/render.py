@@ -23,10 +23,10 @@ import numpy as np
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
 from shakerdeck.errors import UserError
-from shakerdeck.model import restitution
+from shakerdeck.model import contact, restitution
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec.derived import derived as compute_derived
-from shakerdeck.spec.derived import pair_effective
+from shakerdeck.spec.derived import pair_effective, shear_mass
 from shakerdeck.spec.schema import Spec
 
 ENGINES = ("lammps", "liggghts")
@@ -96,14 +96,14 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     the damping equals eq. (1)'s for η₀ = γ_n / m_eff, exact only for the class representatives, so a pair of
     actual radii sees an effective B' = B m_eff / m_eff,rep. The tangential damping η_t = x_γ η₀ a m_eff
     (LAMMPS) or γ_t a m_eff (LIGGGHTS) with contact radius a = √(R δ) equals γ_s m_eff at a = a_ref, the
-    contact radius at maximal Hertz compression at v₀ = A ω.
+    contact radius at maximal Hertz compression at v₀ = A ω. Stock m_eff of a grain–wall pair is the grain's
+    mass (heavy walls), so with ``wall_mass = "own"`` γ_s is scaled by eq. (3)'s m_eff over the grain's mass.
     """
     m = spec.material
     v0 = d["v_drive"]
     classes = radius_classes(spec)
     wall_type = 2
-    e_star = m.y_reduced / 2.0
-    kn = 2.0 / 3.0 * m.y_reduced
+    kn = float(contact.hertz_stiffness(m.y_reduced, 1.0))  # k_n of F = k_n √(R δ) δ: 2/3 Y* = k / √R_eff
     pairs = []
     dev_max = 0.0
     eps_all: list[float] = []
@@ -116,8 +116,9 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             tj = wall_type if is_wall else cj["type"]
             rj_rep = r_wall_rep if is_wall else cj["r_rep"]
             r_rep, m_rep = pair_effective(spec, ci["r_rep"], rj_rep, wall=is_wall)
+            shear_ratio = shear_mass(spec, ci["r_rep"], rj_rep, wall=is_wall) / m_rep  # ≠ 1: wall_mass own
             eta0 = m.gamma_n / m_rep
-            delta = (15.0 * m_rep * v0**2 / (16.0 * e_star * math.sqrt(r_rep))) ** 0.4
+            delta = float(contact.hertz_max_compression(v0, r_rep, m_rep, m.y_reduced))
             a_ref = math.sqrt(r_rep * delta)
             ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
             rj = (np.linspace(spec.system.radius_min, spec.system.radius_max, grid) if is_wall
@@ -131,7 +132,8 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             eps_all += list(np.ravel(eps_stock))
             eps_exact_all += list(np.ravel(eps_exact))
             pairs.append({"i": min(ci["type"], tj), "j": max(ci["type"], tj), "kn": kn, "eta_n0": eta0,
-                          "x_gamma_t": m.gamma_s / (eta0 * a_ref), "gamma_t": m.gamma_s / a_ref,
+                          "x_gamma_t": m.gamma_s * shear_ratio / (eta0 * a_ref),
+                          "gamma_t": m.gamma_s * shear_ratio / a_ref,
                           "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
     return {
         "classes": classes,

@@ -52,6 +52,17 @@ def effective_mass(m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False,
     return np.where(j_wall & ~i_wall, m_i, np.where(i_wall & ~j_wall, m_j, both))
 
 
+def normal_motion_mass(m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False,
+                       j_wall: ArrayLike = False) -> np.ndarray:
+    """Reduced mass (g) of the normal relative motion, for the Hertz time and the restitution theory.
+
+    Wall particles follow a prescribed motion (``fix move``), so against one the relative motion has the
+    grain's mass whatever ``wall_mass`` says (``wall_mass`` enters eq. (3) only); otherwise
+    m_i m_j / (m_i + m_j). Equal to :func:`effective_mass` with ``wall_mass = "infinite"``.
+    """
+    return effective_mass(m_i, m_j, i_wall=i_wall, j_wall=j_wall, wall_mass="infinite")
+
+
 def reduced_modulus(youngs: ArrayLike, poisson: ArrayLike) -> np.ndarray:
     """Y* = Y / (1 − ν²) (dyn/cm²) from Young's modulus Y (dyn/cm²) and Poisson's ratio ν."""
     return _f(youngs) / (1.0 - _f(poisson) ** 2)

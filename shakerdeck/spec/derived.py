@@ -10,7 +10,8 @@
   so that the phases 0 and π (and every snapshot) fall on exact steps.
 * ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
   v₀ = A ω; ``epsilon_v0_wall``, ``eta_v0_wall``: the same for a grain of mean radius hitting a wall
-  particle of mean radius; ``epsilon_v0_series``: the two-term series, for comparison.
+  particle of mean radius (m_eff = the grain's mass: the wall particles move by prescription, whatever
+  ``wall_mass``); ``epsilon_v0_series``: the two-term series, for comparison.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
-from shakerdeck.model import restitution
+from shakerdeck.model import contact, restitution
 from shakerdeck.model.particles import particle_mass
 from shakerdeck.spec import sizes
 from shakerdeck.spec.schema import AUTO, Spec
@@ -36,14 +37,26 @@ def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:
     return particle_mass(r, spec.system.density, spec.system.mass_model)
 
 
-def pair_effective(spec: Spec, r1: float, r2: float, *, wall: bool = False) -> tuple[float, float]:
-    """(R_eff, m_eff) of a contact of a grain of radius r1 with a grain (or wall particle if ``wall``) r2."""
-    r_eff = r1 * r2 / (r1 + r2)
-    m1 = grain_mass(spec, r1)
-    if wall and spec.material.wall_mass == "infinite":
-        return r_eff, m1
-    m2 = grain_mass(spec, r2)
-    return r_eff, m1 * m2 / (m1 + m2)
+def _scalar_or_array(a: np.ndarray) -> float | np.ndarray:
+    return float(a) if np.ndim(a) == 0 else a
+
+
+def pair_effective(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wall: bool = False
+                   ) -> tuple[float | np.ndarray, float | np.ndarray]:
+    """(R_eff, m_eff of the normal motion) of a grain r1 (cm) touching a grain (or wall particle if ``wall``) r2.
+
+    Wall particles move by prescription, so against one m_eff is the grain's mass whatever ``wall_mass`` says:
+    these are the masses of the Hertz time and the restitution theory (see :func:`shear_mass` for eq. (3)).
+    """
+    m_eff = contact.normal_motion_mass(grain_mass(spec, r1), grain_mass(spec, r2), j_wall=wall)
+    return _scalar_or_array(contact.effective_radius(r1, r2)), _scalar_or_array(m_eff)
+
+
+def shear_mass(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wall: bool = False
+               ) -> float | np.ndarray:
+    """m_eff (g) of the shear force, eq. (3), with the spec's ``wall_mass`` (arguments as pair_effective)."""
+    return _scalar_or_array(contact.effective_mass(grain_mass(spec, r1), grain_mass(spec, r2), j_wall=wall,
+                                                   wall_mass=spec.material.wall_mass))
 
 
 def lcm(a: int, b: int) -> int:
@@ -56,11 +69,11 @@ def derived(spec: Spec) -> dict[str, Any]:
     omega = 2.0 * math.pi * d.frequency
     period = 1.0 / d.frequency
     v_drive = d.amplitude * omega
-    B = m.gamma_n / m.y_reduced
+    B = float(contact.dissipative_constant(m.gamma_n, m.y_reduced))
     h_fill = sizes.fill_height(spec)
     v_max = max(2.0 * v_drive, math.sqrt(2.0 * s.gravity * h_fill))
     r_eff_min, m_eff_min = pair_effective(spec, s.radius_min, s.radius_min)
-    t_c = float(restitution.hertz_contact_time(v_max, r_eff_min, m_eff_min, m.y_reduced))
+    t_c = float(contact.hertz_contact_time(v_max, r_eff_min, m_eff_min, m.y_reduced))
 
     if r.timestep == AUTO:
         dt_target = t_c / AUTO_DIVISOR

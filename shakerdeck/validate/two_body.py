@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from shakerdeck.model import restitution
+from shakerdeck.model import contact, restitution
 from shakerdeck.reference.integrator import Drive, mass_and_inertia
 from shakerdeck.validate.small_system import SmallSystem, open_engine
 
@@ -55,18 +55,27 @@ class Collision:
     @property
     def r_eff(self) -> float:
         """Effective radius (cm)."""
-        r1, r2 = self.radii
-        return r1 * r2 / (r1 + r2)
+        return float(contact.effective_radius(*self.radii))
 
     @property
     def m_eff(self) -> float:
-        """Effective mass of the normal motion (g): the grain's mass against a driven wall particle."""
+        """m_eff of the shear force, eq. (3) (g), with the wall treatment of ``wall_mass`` (particle 0 the wall)."""
         m, _ = self.masses()
-        return float(m[1]) if self.wall else float(m[0] * m[1] / (m[0] + m[1]))
+        return float(contact.effective_mass(m[0], m[1], i_wall=self.wall, wall_mass=self.wall_mass))
+
+    @property
+    def m_normal(self) -> float:
+        """Reduced mass of the normal motion (g): the grain's mass against the driven wall particle.
+
+        The wall particle moves by prescription, so this holds for either ``wall_mass``; it sets the Hertz
+        time, the time step and the restitution theory.
+        """
+        m, _ = self.masses()
+        return float(contact.normal_motion_mass(m[0], m[1], i_wall=self.wall))
 
     def hertz_time(self) -> float:
         """Elastic Hertz contact time at v_n (s)."""
-        return float(restitution.hertz_contact_time(self.v_n, self.r_eff, self.m_eff, self.y_reduced))
+        return float(contact.hertz_contact_time(self.v_n, self.r_eff, self.m_normal, self.y_reduced))
 
     def timestep(self) -> float:
         """Time step: the Hertz contact time / ``steps_per_contact`` (s)."""
@@ -93,7 +102,7 @@ class Collision:
 
     def theory(self) -> dict[str, float]:
         """ε from the Schwager–Pöschel series and from the Padé form, η of each, the Hertz time."""
-        args = (self.B, self.v_n, self.r_eff, self.m_eff, self.y_reduced)
+        args = (self.B, self.v_n, self.r_eff, self.m_normal, self.y_reduced)
         return {"series": float(restitution.epsilon_series(*args)),
                 "pade": float(restitution.epsilon_pade(*args)),
                 "v_star": float(restitution.v_star(*args)),
@@ -171,10 +180,11 @@ def sliding_theory(c: Collision, epsilon: float) -> dict[str, float]:
     """Tangential velocity change of particle 0 and both spins (z) if the contact slides throughout.
 
     The shear impulse is then μ times the normal one, J_n = m_eff (1 + ε) v_n (``limit_damping``, no
-    attraction), and opposes the tangential relative velocity (+y for particle 0 relative to 1).
+    attraction), m_eff that of the normal motion, and opposes the tangential relative velocity (+y for
+    particle 0 relative to 1).
     """
     m, inertia = c.masses()
-    jt = c.mu * c.m_eff * (1.0 + epsilon) * c.v_n
+    jt = c.mu * c.m_normal * (1.0 + epsilon) * c.v_n
     r0, r1 = c.radii
     return {"dv_t0": -jt / m[0], "omega0": -r0 * jt / inertia[0], "omega1": -r1 * jt / inertia[1]}
 

@@ -1,6 +1,7 @@
 """The contact law of Salueña & Pöschel (1999), eqs. (1)-(4), as numba kernels (cgs units).
 
-This module is the reference integrator's single copy of the force law; it never calls LAMMPS.
+This module is the reference integrator's jitted copy of the force law of :mod:`shakerdeck.model.contact`
+(tests/reference compare the two on random contacts); it never calls LAMMPS.
 Conventions (the same as the plugin's, see docs/CONTRACTS.md): the unit normal ``n`` points from i to j,
 ξ = R_i + R_j − |r_ij|, dξ/dt = (v_i − v_j)·n, and
 
@@ -19,6 +20,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from shakerdeck.model.contact import WALL_MASS_MODES
 
 # indices into the parameter vector handed to the kernels
 P_Y_REDUCED, P_B, P_GAMMA_S, P_MU, P_LIMIT, P_WALL_INFINITE = range(6)
@@ -43,8 +46,8 @@ def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_da
     wall_mass
         ``"infinite"`` (m_eff of a grain–wall contact is the grain's mass) or ``"own"``.
     """
-    if wall_mass not in ("infinite", "own"):
-        raise ValueError(f"wall_mass must be 'infinite' or 'own', not {wall_mass!r}")
+    if wall_mass not in WALL_MASS_MODES:
+        raise ValueError(f"wall_mass must be one of {', '.join(WALL_MASS_MODES)}, not {wall_mass!r}")
     return np.array([y_reduced, B, gamma_s, mu, 1.0 if limit_damping else 0.0,
                      1.0 if wall_mass == "infinite" else 0.0])
 

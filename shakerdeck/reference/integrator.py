@@ -14,8 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from shakerdeck.model import contact
 from shakerdeck.model.particles import particle_mass
-from shakerdeck.reference.contact import pair_contact
+from shakerdeck.reference.contact import P_Y_REDUCED, pair_contact
 from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
 from shakerdeck.reference.neighbors import build_pairs
 
@@ -129,22 +130,6 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
             for d in range(r_lo, 3):
                 correct(W, i, d, dt * T[i, d] * ii - W[i, 1, d], GEAR1)
     return pi, pj, nbuild
-
-
-@njit(cache=True)
-def _elastic_energy(x, radius, y_reduced, pi, pj):
-    e = 0.0
-    for k in range(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        dx = x[j, 0] - x[i, 0]
-        dy = x[j, 1] - x[i, 1]
-        dz = x[j, 2] - x[i, 2]
-        xi = radius[i] + radius[j] - math.sqrt(dx * dx + dy * dy + dz * dz)
-        if xi > 0.0:
-            reff = radius[i] * radius[j] / (radius[i] + radius[j])
-            e += 4.0 / 15.0 * y_reduced * math.sqrt(reff) * xi * xi * math.sqrt(xi)
-    return e
 
 
 def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model: str
@@ -293,7 +278,12 @@ class Simulation:
         """Elastic energy stored in the contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg)."""
         x = np.ascontiguousarray(self._R[:, 0])
         pi, pj = build_pairs(x, self.radius, self.is_wall, 0.0)
-        return float(_elastic_energy(x, self.radius, float(self.params[0]), pi, pj))
+        r_i, r_j = self.radius[pi], self.radius[pj]
+        xi = r_i + r_j - np.linalg.norm(x[pj] - x[pi], axis=1)
+        touching = xi > 0.0
+        energy = contact.elastic_energy(float(self.params[P_Y_REDUCED]),
+                                        contact.effective_radius(r_i[touching], r_j[touching]), xi[touching])
+        return float(np.sum(energy))
 
     def potential_energy(self) -> float:
         """Gravitational potential energy of the grains, −Σ m g·x (erg)."""

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
+from shakerdeck.model import contact as model_contact
 from shakerdeck.model import restitution
 from shakerdeck.reference.contact import contact_force, param_vector
 from shakerdeck.reference.integrator import Simulation, mass_and_inertia
@@ -113,3 +116,53 @@ def test_reference_agrees_with_lammps_in_3d():
     assert np.abs(v_ref - s.v).max() > 1.0 and np.abs(w_ref - s.omega).max() > 1.0
     assert np.allclose(v_ref, v_lmp, rtol=0, atol=2e-3 * np.abs(s.v).max())
     assert np.allclose(w_ref, w_lmp, rtol=0, atol=2e-3 * np.abs(w_ref).max())
+
+
+@pytest.mark.parametrize("wall_mass", ["infinite", "own"])
+def test_kernel_agrees_with_model_contact_on_random_contacts(wall_mass):
+    """The jitted twin against shakerdeck.model.contact: both regimes of eq. (3), walls on either side."""
+    rng = np.random.default_rng(7)
+    coulomb_seen = set()
+    for k in range(60):
+        r_i, r_j = rng.uniform(0.3, 1.5, 2)
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        x_i = rng.normal(size=3)
+        x_j = x_i + (r_i + r_j - rng.uniform(1e-5, 3e-2) * min(r_i, r_j)) * n
+        scale = 1e-3 if k % 2 == 0 else 30.0  # slow: viscous shear; fast: Coulomb limit
+        v_i, v_j, w_i, w_j = (scale * rng.normal(size=3) for _ in range(4))
+        m_i, m_j = rng.uniform(0.5, 10.0, 2)
+        i_wall, j_wall = k % 4 == 1, k % 4 == 3
+        limit = k % 3 == 0
+        B, gamma_s, mu = 2e-4, 1e3, 0.4
+        f, t_i, t_j = contact_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j,
+                                    param_vector(Y, B, gamma_s, mu, limit, wall_mass), iwall=i_wall, jwall=j_wall)
+        kw = dict(y_reduced=Y, B=B, gamma_s=gamma_s, mu=mu, limit_damping=limit, i_wall=i_wall, j_wall=j_wall,
+                  wall_mass=wall_mass)
+        f_m, t_i_m, t_j_m = model_contact.pair_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, **kw)
+        big = np.abs(f_m).max()
+        assert np.allclose(f, f_m, rtol=0, atol=1e-12 * big)
+        assert np.allclose(t_i, t_i_m, rtol=0, atol=1e-12 * big * r_i)
+        assert np.allclose(t_j, t_j_m, rtol=0, atol=1e-12 * big * r_j)
+        # which branch of eq. (3) this contact took
+        dist = np.linalg.norm(x_j - x_i)
+        fn = model_contact.normal_force(Y, model_contact.effective_radius(r_i, r_j), r_i + r_j - dist,
+                                        np.dot(v_i - v_j, n), B, limit_damping=limit)
+        vt = model_contact.sliding_velocity(v_i, v_j, w_i, w_j, r_i, r_j, n)
+        meff = model_contact.effective_mass(m_i, m_j, i_wall=i_wall, j_wall=j_wall, wall_mass=wall_mass)
+        coulomb_seen.add(bool(model_contact.shear_is_coulomb(gamma_s, meff, vt, mu, fn)))
+    assert coulomb_seen == {True, False}
+
+
+def test_elastic_energy_of_the_simulation_uses_model_contact():
+    r = np.array([1.0, 0.8, 0.6])
+    x = np.array([[0.0, 0.0, 0.0], [1.79, 0.0, 0.0], [0.0, 1.58, 0.0]])
+    m, inertia = mass_and_inertia(r, 2.0, "sphere")
+    sim = Simulation(x=x, v=np.zeros((3, 3)), omega=np.zeros((3, 3)), radius=r, mass=m, inertia=inertia,
+                     is_wall=np.zeros(3, bool), params=param_vector(Y, 0.0, 0.0, 0.5, False), dt=1e-7)
+    expected = sum(float(model_contact.elastic_energy(Y, model_contact.effective_radius(r[0], r[k]),
+                                                      r[0] + r[k] - np.linalg.norm(x[k])))
+                   for k in (1, 2))
+    assert sim.elastic_energy() == pytest.approx(expected, rel=1e-12)
+    assert sim.elastic_energy() == pytest.approx(4 / 15 * Y * (math.sqrt(0.8 / 1.8) * 0.01**2.5
+                                                               + math.sqrt(0.6 / 1.6) * 0.02**2.5), rel=1e-9)

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from shakerdeck.resources import examples_dir
-from shakerdeck.sweep.batch.core import submit, sweep_status
+from shakerdeck.sweep.batch import submit, sweep_status
 from shakerdeck.sweep.plan import create_sweep
 
 POINTS = 4

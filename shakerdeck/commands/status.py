@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.sweep.batch.core import summary_line, sweep_status
+from shakerdeck.sweep.batch import summary_line, sweep_status
 from shakerdeck.sweep.plan import load_sweep
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from shakerdeck.sweep.batch.core import SCHEDULERS, submit, summary_line, sweep_status
+from shakerdeck.sweep.batch import SCHEDULERS, submit, summary_line, sweep_status
 from shakerdeck.sweep.plan import load_sweep
 
 
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         for c in sub.commands:
             print(f"would run: {shlex.join(c)}")
         return 0
-    if sub.scheduler == "local":
+    if sub.ran:  # run here to their end (local), not only queued
         print(summary_line(sweep_status(sweep)))
         return 1 if sub.failed else 0
     print(f"submitted {len(sub.points)} point(s) ({ids}) as {sub.scheduler.upper()} array job {sub.job_id}")

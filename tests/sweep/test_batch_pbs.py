@@ -25,7 +25,10 @@ from helpers.batch_helpers import (
 )
 
 from shakerdeck.errors import UserError
-from shakerdeck.sweep.batch.core import load_jobs, parse_time, pbs_task_states, submit, sweep_status
+from shakerdeck.sweep.batch import submit, sweep_status
+from shakerdeck.sweep.batch.array import parse_time
+from shakerdeck.sweep.batch.pbs import pbs_task_states
+from shakerdeck.sweep.batch.records import load_jobs
 
 QSUB = r"""#!/usr/bin/env python3
 import json, os, re, subprocess, sys

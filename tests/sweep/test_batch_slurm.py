@@ -22,7 +22,9 @@ from helpers.batch_helpers import (
     tiny_sweep,
 )
 
-from shakerdeck.sweep.batch.core import default_runner, load_jobs, read_run_status, select_points, submit, sweep_status
+from shakerdeck.sweep.batch import select_points, submit, sweep_status
+from shakerdeck.sweep.batch.records import load_jobs, read_run_status
+from shakerdeck.sweep.batch.scheduler import default_runner
 
 pytestmark = pytest.mark.slurm
 SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")

@@ -17,8 +17,11 @@ import pytest
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
-from shakerdeck.run.engine import build_actions, read_plan, run_rundir
-from shakerdeck.rundir.restarts import FINAL_DUMP, count_escaped, dedupe_dump, list_restarts, read_final_dump, trim_dump
+from shakerdeck.run.engine import run_rundir
+from shakerdeck.run.plan import build_actions, read_plan
+from shakerdeck.run.settings import Settings
+from shakerdeck.rundir.dumps import FINAL_DUMP, count_escaped, dedupe_dump, read_final_dump, trim_dump
+from shakerdeck.rundir.restarts import RestartPoint, list_restarts
 from shakerdeck.rundir.status import read_status
 from shakerdeck.spec.schema import load_spec, with_overrides
 
@@ -264,7 +267,7 @@ KILLER = textwrap.dedent("""
 
 
 def test_resume_after_kill9_is_bit_identical(tmp_path: Path) -> None:
-    ref = tiny(tmp_path, "ref", average_cycles=6)
+    ref = tiny(tmp_path, "ref", average_cycles=12)   # the kill lands after 2 of them: ample margin
     killed = tmp_path / "killed"
     shutil.copytree(ref, killed)
     assert run_rundir(ref, progress=False).state == "done"
@@ -295,7 +298,6 @@ def test_resume_after_kill9_is_bit_identical(tmp_path: Path) -> None:
 def test_resume_actions_skip_finished_work(tmp_path: Path) -> None:
     rundir = tiny(tmp_path)
     plan = read_plan(rundir / "in.lammps")
-    from shakerdeck.run.engine import RestartPoint, Settings
     settings = Settings.from_rundir(rundir)
     run = plan.runs[1]
     point = RestartPoint(rundir / "restart" / "restart.1", 1, run.index, 0, 10, plan.sha256)
@@ -314,7 +316,6 @@ def test_plan_inlines_includes_and_resolves_variables(tmp_path: Path) -> None:
                                         "include phase.in\nrun &\n  50 # fifty\n")
     plan = read_plan(tmp_path / "in.lammps")
     assert [(r.nsteps, r.phase) for r in plan.runs] == [(300, "settle"), (50, "settle")]
-    from shakerdeck.run.engine import Settings
     acts = build_actions(plan, Settings(chunk_steps=100), None)
     assert not any(isinstance(a, str) and a.startswith(("include", "run")) for a in acts)
     assert [a.nsteps for a in acts if not isinstance(a, str)] == [100, 100, 100, 50]

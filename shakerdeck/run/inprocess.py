@@ -1,0 +1,105 @@
+"""The serial driver: the chunked actions executed through the LAMMPS Python module, in this process.
+
+Only the calls into LAMMPS are guarded: the errors the ``lammps`` wheel raises for LAMMPS's own ``ERROR``
+(a plain ``Exception``, or ``lammps.MPIAbortException`` after ``error->one``) become :class:`EngineError`
+with LAMMPS's message in one line; anything else raised here is a shakerdeck bug and propagates.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+
+import numpy as np
+
+from shakerdeck.run.job import Job
+from shakerdeck.run.outcome import EngineError, lammps_message
+from shakerdeck.run.plan import Chunk, final_dump_command, loads_plugin, uses_plugin_style
+from shakerdeck.run.settings import Settings
+from shakerdeck.rundir.dumps import count_escaped
+from shakerdeck.rundir.restarts import RESTART_DIR, record_restart
+
+
+class LammpsSession:
+    """A ``lammps.lammps`` instance whose LAMMPS errors raise :class:`EngineError`."""
+
+    def __init__(self, load_plugin: bool) -> None:
+        from lammps import MPIAbortException
+
+        from shakerdeck.run.lammps_runtime import new_lammps
+
+        self._abort = MPIAbortException
+        self.usable = True
+        with self.guard():
+            self.lmp = new_lammps(load_plugin=load_plugin)
+
+    @contextlib.contextmanager
+    def guard(self) -> Iterator[None]:
+        """Turn LAMMPS's own errors raised inside the block into :class:`EngineError`."""
+        try:
+            yield
+        except self._abort as exc:
+            self.usable = False   # after an MPI_Abort-class error the instance must not be touched again
+            raise EngineError(lammps_message(exc.message)) from exc
+        except Exception as exc:
+            if type(exc) is not Exception:   # the wheel raises exactly Exception for LAMMPS's ERROR
+                raise
+            raise EngineError(lammps_message(str(exc))) from exc
+
+    def command(self, line: str) -> None:
+        """Execute one LAMMPS command line."""
+        with self.guard():
+            self.lmp.command(line)
+
+    def natoms(self) -> int:
+        """Atoms in the system now."""
+        with self.guard():
+            return int(self.lmp.get_natoms())
+
+    def step(self) -> int:
+        """The current LAMMPS time step."""
+        with self.guard():
+            return int(self.lmp.extract_global("ntimestep"))
+
+    def escaped(self, settings: Settings) -> int | None:
+        """Grains outside the wall particles' box now (see :func:`count_escaped`); ``None`` without walls."""
+        if not settings.wall_types:
+            return None
+        with self.guard():
+            nlocal = int(self.lmp.extract_global("nlocal"))
+            x = np.array(self.lmp.numpy.extract_atom("x"))[:nlocal]
+            types = np.array(self.lmp.numpy.extract_atom("type"))[:nlocal]
+        return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types)
+
+    def close(self) -> None:
+        """Free the instance (unless an MPI_Abort-class error left it unusable)."""
+        if self.usable:
+            self.lmp.close()
+
+
+def run_in_process(job: Job) -> None:
+    """Execute ``job.actions`` through the LAMMPS Python module (serial)."""
+    plan, prog = job.plan, job.progress
+    session = LammpsSession(load_plugin=uses_plugin_style(plan) and not loads_plugin(plan))
+    try:
+        with contextlib.chdir(job.rundir):
+            session.command(f"log log.lammps{' append' if job.resume else ''}")
+            for act in job.actions:
+                if not isinstance(act, Chunk):
+                    session.command(act)
+                    continue
+                if prog.atoms_initial is None:
+                    prog.atoms_initial = session.natoms()
+                    prog.lost_atoms = 0
+                session.command(f"run {act.nsteps}")
+                step = session.step()
+                if act.restart:
+                    session.command(f"write_restart {RESTART_DIR}/restart.{step}")
+                    record_restart(job.rundir, step, act.run_index, act.offset_end, prog.atoms_initial,
+                                   plan.sha256)
+                prog.escaped = session.escaped(job.settings)
+                prog.chunk(act, step, session.natoms())
+            session.command(final_dump_command(plan, "lammps"))
+            prog.escaped = session.escaped(job.settings)
+    finally:
+        session.close()

@@ -13,9 +13,10 @@ import os
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from shakerdeck import __version__
-from shakerdeck.analysis.dump import extra_columns, open_reader, scan_dump
+from shakerdeck.analysis.dump import Frame, extra_columns, open_reader, scan_dump
 from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive
 from shakerdeck.analysis.patterns import find_pattern
 from shakerdeck.errors import UserError
@@ -75,14 +76,17 @@ def analyze_dumps(
     acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell)
     for info in infos:
         traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
+        fields = _FieldCode(acc)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                CycleAverage(traj, info, acc).run(
+                CycleAverage(traj, info, fields).run(
                     stop=info.n_frames, verbose=progress,
                     progressbar_kwargs={"desc": f"analyse {info.path.name}", "unit": "frame"},
                 )
         except (ValueError, IndexError, OSError) as exc:
+            if fields.raised:
+                raise   # a bug in the field code, not a bad file: keep its traceback
             raise UserError(f"{info.path}: unreadable atom lines ({exc}); the file is corrupt") from exc
         finally:
             traj.close()
@@ -121,6 +125,25 @@ def analyze_dumps(
     plots.sections(ds, result, out["sections"], title=title)
     write_json_atomic(out["pattern"], result, durable=False, default=str)
     return {**out, "result": result, "dataset": ds}
+
+
+class _FieldCode:
+    """The accumulator, noting whether an exception came from it (a bug) rather than from the dump reader."""
+
+    def __init__(self, accumulator: CycleAccumulator) -> None:
+        self.accumulator = accumulator
+        self.raised = False
+
+    def add(self, frame: Frame) -> None:
+        """:meth:`CycleAccumulator.add`, remembering a failure."""
+        try:
+            self.accumulator.add(frame)
+        except BaseException:
+            self.raised = True
+            raise
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.accumulator, name)
 
 
 def run_manifest(rundir: str | Path) -> dict:

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.run.plugin import plugin_path
+from shakerdeck.run.plugin import plugin_built, plugin_path
 
 
 @functools.cache
@@ -90,13 +90,24 @@ def mpiexec_binary() -> Path:
     return Path(found)
 
 
-def lmp_env(base: dict[str, str] | None = None) -> dict[str, str]:
-    """Environment for ``lmp``: MPICH on ``LD_LIBRARY_PATH``, the plugin's folder on ``LAMMPS_PLUGIN_PATH``."""
+def lmp_env(base: dict[str, str] | None = None, *, require_plugin: bool = False) -> dict[str, str]:
+    """Environment for ``lmp``: MPICH on ``LD_LIBRARY_PATH``, the plugin's folder on ``LAMMPS_PLUGIN_PATH``.
+
+    Parameters
+    ----------
+    base
+        Environment to extend (default: this process's).
+    require_plugin
+        The deck uses the plugin's pair style: a plugin that is not built is a :class:`UserError`. Otherwise
+        (stock decks) the plugin's folder is added only where the plugin is built.
+    """
     env = dict(os.environ if base is None else base)
     ld = env.get("LD_LIBRARY_PATH", "")
     env["LD_LIBRARY_PATH"] = f"{mpich_lib_dir()}:{ld}" if ld else str(mpich_lib_dir())
-    pp = env.get("LAMMPS_PLUGIN_PATH", "")
+    if not (require_plugin or plugin_built()):
+        return env
     plugin_folder = str(plugin_path().parent)
+    pp = env.get("LAMMPS_PLUGIN_PATH", "")
     env["LAMMPS_PLUGIN_PATH"] = f"{plugin_folder}:{pp}" if pp else plugin_folder
     return env
 

@@ -22,11 +22,21 @@ def plugin_dir() -> str:
     return str(Path(__file__).resolve().parent.parent / "plugins")
 
 
+def _plugin_location() -> Path:
+    override = os.environ.get(PLUGIN_ENV)
+    return Path(override) if override else Path(plugin_dir()) / PLUGIN_FILE
+
+
+def plugin_built() -> bool:
+    """Whether the plugin ``.so`` exists (at ``$SHAKERDECK_PLUGIN`` if set)."""
+    return _plugin_location().is_file()
+
+
 def plugin_path() -> Path:
     """Absolute path of the plugin ``.so``; ``$SHAKERDECK_PLUGIN`` overrides the installed one."""
-    override = os.environ.get(PLUGIN_ENV)
-    path = Path(override) if override else Path(plugin_dir()) / PLUGIN_FILE
+    path = _plugin_location()
     if not path.is_file():
+        override = os.environ.get(PLUGIN_ENV)
         where = f"${PLUGIN_ENV}={override}" if override else str(path)
         raise UserError(
             f"LAMMPS plugin not found at {where}; rebuild it with `make dev` (or `pip install .`)"

@@ -6,6 +6,9 @@
    R_eff (eq. 2):   R_i R_j / (R_i + R_j)
    Shear (eq. 3):   |F_S| = min(gamma_s m_eff |v_rel|, mu |F_N|), opposing v_rel
    v_rel (eq. 4):   tangential velocity of the contact point, both spins included
+   Torques:         R_i n x F_S on i, R_j n x F_S on j (n: unit normal from i to j)
+
+   The Python twin is shakerdeck/model/contact.py; the pair style only loops and accumulates.
 ------------------------------------------------------------------------- */
 
 #ifndef SHAKERDECK_HERTZ_VISCOELASTIC_KERNEL_H
@@ -55,6 +58,44 @@ inline double shear_factor(double gamma_s, double meff, double vt_sq, double mu,
   const double coulomb = mu * std::fabs(fn);
   if (viscous * viscous * vt_sq <= coulomb * coulomb) return -viscous;
   return -coulomb / std::sqrt(vt_sq);
+}
+
+// c = a x b
+inline void cross3(const double *a, const double *b, double *c)
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+// eq. (4): vt = tangential part of the velocity of the contact point of i relative to that of j,
+// vr + (R_i w_i + R_j w_j) x n, with vr = v_i - v_j and n the unit normal from i to j; returns |vt|^2
+inline double sliding_velocity(const double *vr, const double *omegai, const double *omegaj, double radi,
+                               double radj, const double *n, double *vt)
+{
+  const double w[3] = {radi * omegai[0] + radj * omegaj[0], radi * omegai[1] + radj * omegaj[1],
+                       radi * omegai[2] + radj * omegaj[2]};
+  double wxn[3];
+  cross3(w, n, wxn);
+  const double vc[3] = {vr[0] + wxn[0], vr[1] + wxn[1], vr[2] + wxn[2]};
+  const double vcn = vc[0] * n[0] + vc[1] * n[1] + vc[2] * n[2];
+  vt[0] = vc[0] - vcn * n[0];
+  vt[1] = vc[1] - vcn * n[1];
+  vt[2] = vc[2] - vcn * n[2];
+  return vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];
+}
+
+// torques of the shear force fs (acting on i) about the centres: R_i n x fs on i and R_j n x fs on j
+// (j's contact point is at -R_j n and it feels -fs, so both have the same sign)
+inline void contact_torques(double radi, double radj, const double *n, const double *fs, double *torquei,
+                            double *torquej)
+{
+  double t[3];
+  cross3(n, fs, t);
+  for (int k = 0; k < 3; k++) {
+    torquei[k] = radi * t[k];
+    torquej[k] = radj * t[k];
+  }
 }
 
 }    // namespace HertzViscoelastic

@@ -35,6 +35,7 @@ PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
   restartinfo = 1;
   finitecutflag = 1;
   no_virial_fdotr_compute = 1;
+  centroidstressflag = CENTROID_NOTAVAIL;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -107,16 +108,12 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
       const double rinv = 1.0 / r;
 
       // unit normal n pointing from i to j
-      const double nx = -delx * rinv;
-      const double ny = -dely * rinv;
-      const double nz = -delz * rinv;
+      const double n[3] = {-delx * rinv, -dely * rinv, -delz * rinv};
 
       // compression and its rate: dxi/dt = (v_i - v_j) . n
       const double xi = radsum - r;
-      const double vr1 = v[i][0] - v[j][0];
-      const double vr2 = v[i][1] - v[j][1];
-      const double vr3 = v[i][2] - v[j][2];
-      const double vnn = vr1 * nx + vr2 * ny + vr3 * nz;
+      const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+      const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
 
       // eq. (1)
       const double reff = HertzViscoelastic::effective_radius(radi, radj);
@@ -124,52 +121,36 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
       double fn = HertzViscoelastic::normal_force(yred_i[jtype], a, xi, vnn, bdamp_i[jtype]);
       if (limit_damping && fn < 0.0) fn = 0.0;
 
-      // eq. (4): velocity of the contact point of i relative to that of j,
-      // v_i - v_j + (R_i w_i + R_j w_j) x n, and its tangential part
-      const double wx = radi * omega[i][0] + radj * omega[j][0];
-      const double wy = radi * omega[i][1] + radj * omega[j][1];
-      const double wz = radi * omega[i][2] + radj * omega[j][2];
-      const double vc1 = vr1 + (wy * nz - wz * ny);
-      const double vc2 = vr2 + (wz * nx - wx * nz);
-      const double vc3 = vr3 + (wx * ny - wy * nx);
-      const double vcn = vc1 * nx + vc2 * ny + vc3 * nz;
-      const double vt1 = vc1 - vcn * nx;
-      const double vt2 = vc2 - vcn * ny;
-      const double vt3 = vc3 - vcn * nz;
-      const double vt_sq = vt1 * vt1 + vt2 * vt2 + vt3 * vt3;
-
-      // eq. (3): shear force on i, opposing the sliding velocity
+      // eqs. (4) and (3): shear force on i, opposing the sliding velocity of the contact point
+      double vt[3];
+      const double vt_sq =
+          HertzViscoelastic::sliding_velocity(vr, omega[i], omega[j], radi, radj, n, vt);
       const double meff =
           HertzViscoelastic::effective_mass(rmass[i], rmass[j], iwall, (mask[j] & wallbit) != 0);
       const double s = HertzViscoelastic::shear_factor(gamma_s_i[jtype], meff, vt_sq, mu_i[jtype], fn);
-      const double ft1 = s * vt1;
-      const double ft2 = s * vt2;
-      const double ft3 = s * vt3;
+      const double fs[3] = {s * vt[0], s * vt[1], s * vt[2]};
 
-      // total force on i: normal part along -n (repulsion), plus shear
-      const double fx = -fn * nx + ft1;
-      const double fy = -fn * ny + ft2;
-      const double fz = -fn * nz + ft3;
-
-      // torque from the contact point: R n x F_shear, the same for i and j (F_j = -F_i, r_cj = -R_j n)
-      const double tx = ny * ft3 - nz * ft2;
-      const double ty = nz * ft1 - nx * ft3;
-      const double tz = nx * ft2 - ny * ft1;
+      // total force on i: normal part along -n (repulsion), plus shear; torques of the shear force
+      const double fx = -fn * n[0] + fs[0];
+      const double fy = -fn * n[1] + fs[1];
+      const double fz = -fn * n[2] + fs[2];
+      double tori[3], torj[3];
+      HertzViscoelastic::contact_torques(radi, radj, n, fs, tori, torj);
 
       f[i][0] += fx;
       f[i][1] += fy;
       f[i][2] += fz;
-      torque[i][0] += radi * tx;
-      torque[i][1] += radi * ty;
-      torque[i][2] += radi * tz;
+      torque[i][0] += tori[0];
+      torque[i][1] += tori[1];
+      torque[i][2] += tori[2];
 
       if (newton_pair || j < nlocal) {
         f[j][0] -= fx;
         f[j][1] -= fy;
         f[j][2] -= fz;
-        torque[j][0] += radj * tx;
-        torque[j][1] += radj * ty;
-        torque[j][2] += radj * tz;
+        torque[j][0] += torj[0];
+        torque[j][1] += torj[1];
+        torque[j][2] += torj[2];
       }
 
       if (evflag) {

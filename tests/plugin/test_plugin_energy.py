@@ -5,19 +5,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
+from shakerdeck.model import contact
 from shakerdeck.run.lammps_runtime import new_lammps
 
 Y = 1e8
 DENSITY = 2.0
 N = 256
 STEPS, EVERY = 10_000, 250
-
-
-def hertz_contact_time(v: float, r_eff: float, m_eff: float) -> float:
-    """t_c ≈ 2.87 (m_eff² / (R_eff E*² v))^{1/5}, E* = Y / (2(1 − ν²)) (here ν = 0)."""
-    e_star = Y / 2
-    return 2.87 * (m_eff**2 / (r_eff * e_star**2 * v)) ** 0.2
 
 
 def test_elastic_energy_conserved() -> None:
@@ -28,7 +24,7 @@ def test_elastic_energy_conserved() -> None:
     # shortest contact: smallest grains at the largest relative speed we will see (~6 sigma)
     r_min = 0.6
     m_min = 4 / 3 * math.pi * r_min**3 * DENSITY
-    dt = hertz_contact_time(6 * sigma, r_min / 2, m_min / 2) / 50
+    dt = float(contact.hertz_contact_time(6 * sigma, r_min / 2, m_min / 2, Y)) / 50
 
     lmp = new_lammps()
     try:
@@ -87,3 +83,23 @@ def test_elastic_energy_conserved() -> None:
     drift = np.max(np.abs(energies - energies[0])) / energies[0]
     print(f"relative energy deviation {drift:.2e}, energy {energies[0]:.4e}")
     assert drift < 1e-4, f"relative energy deviation {drift:.2e}"
+
+
+def test_pair_energy_is_model_elastic_energy() -> None:
+    """The plugin's pair energy of one static contact equals model/contact.py's 4/15 Y* √R_eff ξ^{5/2}."""
+    r_i, r_j, dist, y, nu = 0.7, 1.1, 1.77, 2e8, 0.3
+    lmp = new_lammps()
+    try:
+        lmp.commands_list([
+            "units cgs", "dimension 3", "atom_style sphere", "comm_modify vel yes",
+            "region box block -5 5 -5 5 -5 5 units box", "create_box 1 box",
+            "create_atoms 1 single 0 0 0 units box", f"create_atoms 1 single {dist} 0 0 units box",
+            f"set atom 1 diameter {2 * r_i}", f"set atom 2 diameter {2 * r_j}", "set group all density 2.0",
+            "pair_style gran/hertz/viscoelastic", f"pair_coeff * * {y} {nu} 1e-4 1e3 0.5",
+            "thermo_style custom step pe", "run 0"])
+        pe = lmp.get_thermo("pe")
+    finally:
+        lmp.close()
+    expected = float(contact.elastic_energy(contact.reduced_modulus(y, nu), contact.effective_radius(r_i, r_j),
+                                            r_i + r_j - dist))
+    assert pe == pytest.approx(expected, rel=1e-12)

@@ -106,3 +106,20 @@ def test_missing_plugin_is_one_line_error(monkeypatch: pytest.MonkeyPatch, tmp_p
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "plugin not found" in proc.stderr
+
+
+def test_centroid_stress_is_refused_but_stress_atom_works() -> None:
+    """The plugin sets centroidstressflag = CENTROID_NOTAVAIL, as LAMMPS's granular pair styles do."""
+    err = lammps_error([*BASE, "pair_style gran/hertz/viscoelastic", *GOOD_COEFFS,
+                        "compute cs all centroid/stress/atom NULL", "run 0"])
+    first = err.strip().splitlines()[0]
+    assert first.startswith("ERROR: Pair style does not support compute centroid/stress/atom"), err
+    lmp = new_lammps()
+    try:
+        lmp.commands_list([*BASE, "set group all diameter 2.0", "pair_style gran/hertz/viscoelastic",
+                           *GOOD_COEFFS, "compute s all stress/atom NULL", "compute sxx all reduce sum c_s[1]",
+                           "thermo_style custom step c_sxx", "run 0"])
+        # stress/atom is minus the virial; the repulsive pair along x has Σ x_ij F_ij > 0
+        assert lmp.extract_compute("sxx", 0, 0) < 0.0
+    finally:
+        lmp.close()

@@ -81,8 +81,10 @@ def test_forces_match_paper_equations(dim: int, limit: bool, newton: str, wall: 
         assert np.allclose(t[a] / si.radius, t[b] / sj.radius, rtol=1e-12, atol=1e-12 * tscale)
         sliding += slides
         clamped += limit and np.linalg.norm(fi) < 1e-300
-    # the random set covers both regimes of eq. (3)
+    # the random set covers both regimes of eq. (3), and limit_damping's clamp where it is on
     assert 3 <= sliding <= N_PAIRS - 3, f"{sliding} of {N_PAIRS} contacts slide"
+    if limit:
+        assert clamped >= 1, f"no contact of {N_PAIRS} was clamped by limit_damping"
 
 
 def test_limit_damping_clamps_attraction() -> None:

@@ -7,7 +7,9 @@ Conventions (the plugin's, see docs/CONTRACTS.md): the unit normal ``n`` points 
 
 * eq. (1): F_N = Y* √R_eff (2/3 ξ^{3/2} + B √ξ dξ/dt), acting on i along −n (repulsive when F_N > 0);
 * eq. (2): R_eff = R_i R_j / (R_i + R_j);
-* eq. (3): F_S on i = −min(γ_s m_eff |v_rel|, μ |F_N|) v_rel/|v_rel|;
+* eq. (3): F_S on i = −min(γ_s m_eff |v_rel|, μ |F_N|) v_rel/|v_rel|, m_eff with the ``wall_mass`` treatment
+  (:func:`effective_mass`); the normal motion against a driven wall particle has the grain's mass whatever
+  ``wall_mass`` (:func:`normal_motion_mass`, for the Hertz time and the restitution theory);
 * eq. (4): v_rel = tangential part of v_i − v_j + (R_i ω_i + R_j ω_j) × n (the contact points' velocity);
 * torques: R_i n × F_S on i and R_j n × F_S on j;
 * elastic energy 4/15 Y* √R_eff ξ^{5/2}, whose −d/dξ is the elastic part of eq. (1).

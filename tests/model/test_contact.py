@@ -147,3 +147,31 @@ def test_pair_force_is_zero_apart_and_broadcasts():
     one, _, _ = contact.pair_force(x_i[0], x_j[0], v[0], z[0], z[0], z[0], 1.0, 1.0, 1.0, 1.0, y_reduced=Y,
                                    B=1e-4, gamma_s=1e3, mu=0.5)
     assert np.array_equal(one, f[0])
+
+
+def test_pair_force_agrees_with_the_paper_model_in_2d():
+    """The paper's 2D form of eqs. (3)-(4) (n^S = ẑ × n, scalar spins) is the 3D law restricted to the plane."""
+    rng = np.random.default_rng(5)
+    mat = pm.Material(y=1e8, nu=0.0, b=1e-4, gamma_s=1e3, mu=0.5)
+    regimes = set()
+    for k in range(30):
+        r_i, r_j = rng.uniform(0.5, 1.4, 2)
+        phi = rng.uniform(0.0, 2 * math.pi)
+        n = np.array([math.cos(phi), math.sin(phi), 0.0])
+        x_i = np.array([rng.normal(), rng.normal(), 0.0])
+        x_j = x_i + (r_i + r_j - rng.uniform(1e-4, 2e-2)) * n
+        scale = 1e-3 if k % 2 == 0 else 30.0
+        v_i, v_j = (scale * np.append(rng.normal(size=2), 0.0) for _ in range(2))
+        w_i, w_j = (np.array([0.0, 0.0, scale * rng.normal()]) for _ in range(2))
+        m_i, m_j = rng.uniform(0.5, 10.0, 2)
+        si = pm.Sphere(tuple(x_i), tuple(v_i), tuple(w_i), r_i, m_i)
+        sj = pm.Sphere(tuple(x_j), tuple(v_j), tuple(w_j), r_j, m_j)
+        fi, _, tzi, tzj, slides = pm.forces_2d(si, sj, mat, False)
+        f, t_i, t_j = contact.pair_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, y_reduced=mat.y,
+                                         B=mat.b, gamma_s=mat.gamma_s, mu=mat.mu)
+        big = np.abs(fi).max()
+        assert np.allclose(f, fi, rtol=0, atol=1e-12 * big)
+        assert np.allclose(t_i, [0.0, 0.0, tzi], rtol=0, atol=1e-12 * big * r_i)
+        assert np.allclose(t_j, [0.0, 0.0, tzj], rtol=0, atol=1e-12 * big * r_j)
+        regimes.add(slides)
+    assert regimes == {True, False}

@@ -144,7 +144,7 @@ def run_external(job: Job, command: Command) -> None:
         cols = read_final_dump(final)
         if "type" in cols:
             prog.escaped = count_escaped(cols["type"].astype(int), cols["x"], cols["y"], job.settings.grain_types,
-                                         job.settings.wall_types)
+                                         job.settings.wall_types, job.settings.ceiling)
 
 
 def stop(proc: subprocess.Popen[str]) -> None:

@@ -62,14 +62,15 @@ class LammpsSession:
             return int(self.lmp.extract_global("ntimestep"))
 
     def escaped(self, settings: Settings) -> int | None:
-        """Grains outside the wall particles' box now (see :func:`count_escaped`); ``None`` without walls."""
+        """Grains outside the container now (see :func:`count_escaped`); ``None`` without walls."""
         if not settings.wall_types:
             return None
         with self.guard():
             nlocal = int(self.lmp.extract_global("nlocal"))
             x = np.array(self.lmp.numpy.extract_atom("x"))[:nlocal]
             types = np.array(self.lmp.numpy.extract_atom("type"))[:nlocal]
-        return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types)
+        return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types,
+                             settings.ceiling)
 
     def close(self) -> None:
         """Free the instance (unless an MPI_Abort-class error left it unusable)."""

@@ -36,6 +36,7 @@ class Settings:
     restart_every_chunks: int = 1
     grain_types: tuple[int, ...] = ()
     wall_types: tuple[int, ...] = ()
+    ceiling: float | None = None     # the lid's inner face (cm): grains above it have left the container
     manifest: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
@@ -58,6 +59,8 @@ class Settings:
         types = manifest.get("types") or {}
         s.grain_types = tuple(int(t) for t in types.get("grain", ()))
         s.wall_types = tuple(int(t) for t in types.get("wall", ()))
+        lid = ((manifest.get("container") or {}).get("inner_faces") or {}).get("lid")
+        s.ceiling = float(lid) if isinstance(lid, int | float) else None
         return s
 
     def cycles(self, step: int) -> int:

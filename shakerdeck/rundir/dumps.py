@@ -154,16 +154,18 @@ def finish_dumps(rundir: Path, commands: list[Command]) -> None:
 
 
 def count_escaped(types: np.ndarray, x: np.ndarray, y: np.ndarray, grain_types: tuple[int, ...],
-                  wall_types: tuple[int, ...]) -> int | None:
-    """Grains outside the box spanned by the wall particles (x beyond the outermost wall particles or y above
-    the highest one); ``None`` without wall types. Positions in cm."""
+                  wall_types: tuple[int, ...], ceiling: float | None = None) -> int | None:
+    """Grains outside the container: x beyond the outermost wall particles, or y above ``ceiling`` (the lid's
+    inner face; default: the highest wall particle, for containers walled with particles all the way up).
+    ``None`` without wall types. Positions in cm."""
     if not wall_types:
         return None
     walls = np.isin(types, wall_types)
     grains = np.isin(types, grain_types) if grain_types else ~walls
     if not walls.any():
         return None
-    xlo, xhi, yhi = x[walls].min(), x[walls].max(), y[walls].max()
+    xlo, xhi = x[walls].min(), x[walls].max()
+    yhi = y[walls].max() if ceiling is None else ceiling
     out = grains & ((x < xlo) | (x > xhi) | (y > yhi))
     return int(out.sum())
 

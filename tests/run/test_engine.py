@@ -62,7 +62,7 @@ def assert_grains_inside(rundir: Path) -> None:
     assert grains.sum() == m["container"]["n_grains"]
     x, y = final["x"], final["y"]
     assert x[grains].min() > x[walls].min() and x[grains].max() < x[walls].max()
-    assert y[grains].max() < y[walls].max()
+    assert y[grains].max() < m["container"]["inner_faces"]["lid"]
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -353,6 +353,9 @@ def test_count_escaped() -> None:
     y = np.array([0.0, 0.0, 20.0, 5.0, 5.0, 5.0, 25.0])
     assert count_escaped(types, x, y, (1,), (2,)) == 3
     assert count_escaped(types, x, y, (1,), ()) is None
+    # a lid above the highest wall particle (flat upper walls): the grain at y = 25 is inside below y = 30
+    assert count_escaped(types, x, y, (1,), (2,), ceiling=30.0) == 2
+    assert count_escaped(types, x, y, (1,), (2,), ceiling=4.0) == 4
 
 
 def test_missing_rundir_and_bad_flags(tmp_path: Path) -> None:

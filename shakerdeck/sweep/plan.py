@@ -4,7 +4,8 @@ A sweep folder holds one run folder per point (``SWEEPDIR/p0000``, ``p0001``, â€
 :func:`shakerdeck.deck.render.generate` from the base spec with that point's overrides), ``sweep.json`` (the sweep's
 identity: base spec hash, parameters, points) and ``sweep.csv`` (the same points as a table). Parameter values
 are in the spec's units (cgs). Three parameter names are not spec fields: ``seed`` (passed to ``generate`` as
-its seed), ``engine`` and ``model`` (passed to ``generate`` as such).
+its seed), ``engine`` and ``model`` (passed to ``generate`` as such). Every point is generated (and so checked
+in full) before the sweep folder is written: a bad point leaves nothing behind.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import json
 import math
 import os
 import re
+import shutil
+import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +27,7 @@ from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.status import now_iso
+from shakerdeck.spec.schema import Spec, load_spec, with_overrides
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -254,29 +258,17 @@ def load_sweep(sweepdir: str | os.PathLike[str]) -> Sweep:
         raise UserError(f"{f} is damaged ({exc}): recreate the sweep in a new folder") from None
 
 
-def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value]],
-                 sweepdir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
-                 model: str = "exact", progress: bool = True) -> Sweep:
-    """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point.
+def _point_spec(spec: Spec, point: Point) -> Spec:
+    """The base spec with ``point``'s overrides, re-validated (a :class:`UserError` names the point)."""
+    try:
+        return with_overrides(spec, point.overrides) if point.overrides else spec
+    except UserError as exc:
+        raise UserError(f"point {point.id} ({point.label()}): {exc}", exc.exit_code) from None
 
-    Re-running with the same spec and parameters generates only the points still missing; a folder made
-    from another spec or other parameters is refused.
-    """
-    from tqdm import tqdm
 
-    from shakerdeck import __version__
-    from shakerdeck.spec.schema import load_spec, with_overrides
-
-    spec = load_spec(spec_path)
-    digest = spec_hash(spec.to_dict())
-    points = plan_points(params)
-    root = Path(sweepdir).resolve()
-    sweep = Sweep(root, digest, params, points, engine=engine, model=model, seed=seed,
-                  meta={"shakerdeck_version": __version__,
-                        "created": now_iso(),
-                        "spec_path": str(Path(spec_path).resolve())})
-    # every override is checked (UserError naming the field) before anything is written
-    point_specs = {p.index: with_overrides(spec, p.overrides) if p.overrides else spec for p in points}
+def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], engine: str, model: str,
+                    seed: int | None) -> Sweep | None:
+    """The sweep already in ``root`` if it is this one, ``None`` if ``root`` is free; otherwise a UserError."""
     if (root / SWEEP_FILE).is_file():
         old = load_sweep(root)
         if old.spec_hash != digest:
@@ -285,19 +277,72 @@ def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value
         if (old.params, old.engine, old.model, old.seed) != (params, engine, model, seed):
             raise UserError(f"{root} holds a sweep of this spec with other --param/--seed/--engine/--model "
                             "values: choose a new -o folder")
-        sweep = old
-    elif root.exists() and (not root.is_dir() or any(root.iterdir())):
+        return old
+    if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise UserError(f"{root} exists and is not a sweep folder: choose a new or empty -o folder")
-    else:
-        root.mkdir(parents=True, exist_ok=True)
-        _write_atomic(root / SWEEP_FILE, json.dumps(sweep.to_json(), indent=2) + "\n")
-        _write_atomic(root / TABLE_FILE, _table(sweep))
+    return None
+
+
+def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec], *, new: bool,
+                     progress: bool) -> None:
+    """Generate the ``todo`` points, all of them, before the sweep folder is touched.
+
+    Each point is generated (every check ``generate`` makes) into a hidden staging folder beside or inside
+    the sweep folder; only when all succeeded are ``sweep.json`` / ``sweep.csv`` written (for a ``new``
+    sweep) and the run folders moved in. A point that fails leaves nothing behind and names itself.
+    """
+    from tqdm import tqdm
 
     from shakerdeck.deck.render import generate
 
+    for p in todo:
+        if sweep.rundir(p).exists():
+            raise UserError(f"point {p.id}: {sweep.rundir(p)} exists without manifest.json (not written by "
+                            "shakerdeck sweep, or damaged): remove it and rerun the same command")
+    anchor = sweep.path
+    while not anchor.exists():
+        anchor = anchor.parent
+    staging = Path(tempfile.mkdtemp(prefix=f".{sweep.path.name}.new-", dir=anchor))
+    try:
+        for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
+            kw = {k: p.params.get(k, default) for k, default in
+                  (("seed", sweep.seed), ("engine", sweep.engine), ("model", sweep.model))}
+            try:
+                generate(specs[p.index], staging / p.id, **kw)
+            except UserError as exc:
+                raise UserError(f"point {p.id} ({p.label()}): {exc}", exc.exit_code) from None
+        sweep.path.mkdir(parents=True, exist_ok=True)
+        if new:  # the identity first: a sweep killed while moving points in is completed by a rerun
+            _write_atomic(sweep.path / SWEEP_FILE, json.dumps(sweep.to_json(), indent=2) + "\n")
+            _write_atomic(sweep.path / TABLE_FILE, _table(sweep))
+        for p in todo:
+            (staging / p.id).rename(sweep.rundir(p))
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value]],
+                 sweepdir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
+                 model: str = "exact", progress: bool = True) -> Sweep:
+    """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point.
+
+    Every point is checked in full (its overridden spec, derived quantities, geometry, deck: all that
+    ``generate`` checks) before anything is written; a bad point is a :class:`UserError` naming it and its
+    field, and leaves no sweep folder behind. Re-running with the same spec and parameters generates only the
+    points still missing; a folder made from another spec or other parameters is refused.
+    """
+    from shakerdeck import __version__
+
+    spec = load_spec(spec_path)
+    digest = spec_hash(spec.to_dict())
+    points = plan_points(params)
+    root = Path(sweepdir).resolve()
+    point_specs = {p.index: _point_spec(spec, p) for p in points}
+    old = _existing_sweep(root, digest, params, engine, model, seed)
+    sweep = old or Sweep(root, digest, params, points, engine=engine, model=model, seed=seed,
+                         meta={"shakerdeck_version": __version__, "created": now_iso(),
+                               "spec_path": str(Path(spec_path).resolve())})
     todo = [p for p in sweep.points if not sweep.is_generated(p)]
-    for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
-        kw = {k: p.params.get(k, default) for k, default in
-              (("seed", sweep.seed), ("engine", sweep.engine), ("model", sweep.model))}
-        generate(point_specs[p.index], sweep.rundir(p), **kw)
+    if todo:
+        _generate_points(sweep, todo, point_specs, new=old is None, progress=progress)
     return sweep

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -120,3 +121,44 @@ def test_existing_sweepdir_of_another_spec_is_refused(tmp_path):
     (tmp_path / "busy" / "x").write_text("")
     r = cli("sweep", str(TINY), "--no-progress", "-p", "seed=2", "-o", str(tmp_path / "busy"))
     assert_one_line_error(r, "not a sweep folder")
+
+
+@pytest.mark.parametrize("bad, good, needles", [
+    # t_c/20 is about 4.2e-5 s for tiny.toml: 1e-3 s is refused by the derived quantities
+    ("timestep=1e-5,1e-3", "timestep=1e-5,2e-5", ["p0001", "timestep=0.001", "[run] timestep", "t_c/20"]),
+    # the initial lattice of 50 grains is ~28 cm high: a 20 cm container is refused by the geometry sizes
+    ("wall_height=200,20", "wall_height=200,60", ["p0001", "wall_height=20", "[system] wall_height"]),
+    # a seed of 0 is refused by generate itself
+    ("seed=0..1", "seed=1..2", ["p0000", "seed=0", "--seed"]),
+])
+def test_sweep_with_one_bad_point_writes_nothing_then_the_fixed_sweep_works(tmp_path, bad, good, needles):
+    out = tmp_path / "s"
+    r = cli("sweep", str(TINY), "--no-progress", "-p", bad, "-o", str(out))
+    assert_one_line_error(r, *needles)
+    assert r.returncode == 2
+    assert list(tmp_path.iterdir()) == []  # no sweep folder, no staging folder left behind
+    r = cli("sweep", str(TINY), "--no-progress", "-p", good, "-o", str(out))  # the same folder, fixed values
+    assert r.returncode == 0, r.stderr
+    sweep = load_sweep(out)
+    name, values = parse_param(good)
+    assert [p.params[name] for p in sweep.points] == values
+    assert all(sweep.is_generated(p) for p in sweep.points)
+    assert sorted(f.name for f in out.iterdir()) == ["p0000", "p0001", "sweep.csv", "sweep.json"]
+
+
+def test_point_folder_without_manifest_is_named_and_a_rerun_completes_it(tmp_path):
+    out = tmp_path / "s"
+    args = ("sweep", str(TINY), "--no-progress", "-p", "seed=1..3", "-o", str(out))
+    assert cli(*args).returncode == 0
+    sweep = load_sweep(out)
+    (sweep.rundir(sweep.points[1]) / "manifest.json").unlink()  # not a folder generate wrote
+    shutil.rmtree(sweep.rundir(sweep.points[2]))  # a point lost
+    r = cli(*args)
+    assert_one_line_error(r, "point p0001", "manifest.json", "remove it")
+    assert sorted(f.name for f in out.iterdir()) == ["p0000", "p0001", "sweep.csv", "sweep.json"]
+    shutil.rmtree(sweep.rundir(sweep.points[1]))
+    before = (out / "p0000" / "manifest.json").stat().st_mtime_ns
+    assert cli(*args).returncode == 0
+    assert all(sweep.is_generated(p) for p in sweep.points)
+    assert (out / "p0000" / "manifest.json").stat().st_mtime_ns == before  # only the missing points
+    assert sorted(f.name for f in out.iterdir()) == ["p0000", "p0001", "p0002", "sweep.csv", "sweep.json"]

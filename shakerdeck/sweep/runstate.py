@@ -65,7 +65,7 @@ def run_state(rundir: str | Path) -> RunState:
         return RunState(path, state, status)
     alive = process_alive(path, status)
     if alive is False:
-        return RunState(path, STALE, status, f"status.json says running (pid {status.get('pid', '?')}), but no "
+        return RunState(path, STALE, status, f"status.json says running for pid {status.get('pid', '?')}, but no "
                                              "process holds the run lock: it was killed or its node crashed")
     if alive is None:
         return RunState(path, state, status, f"on host {status.get('host')}: cannot check from "

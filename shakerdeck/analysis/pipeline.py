@@ -238,12 +238,13 @@ def sweep_members(path: str | Path) -> list[Path]:
     return sorted(d for d in path.iterdir() if d.is_dir() and (d / "manifest.json").is_file())
 
 
-def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True,
-                  reader: str = "fast") -> dict:
-    """Analyse every run directory of a sweep (reusing up-to-date analyses) and write the sweep outputs."""
-    import xarray as xr
+def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str = "fast") -> tuple[list, list]:
+    """Analyse every run directory of a sweep (reusing up-to-date analyses): its records and their fields.
 
-    from shakerdeck.sweep.summary import write_sweep
+    A record holds ``rundir``, ``gamma_n``, ``state`` and, when analysed, ``pattern`` and ``attrs``; the fields
+    are those of the analysed records, in order (see :func:`shakerdeck.sweep.summary.write_sweep`).
+    """
+    import xarray as xr
 
     if not dirs:
         raise UserError("the sweep holds no run directory (folders with manifest.json)")
@@ -277,5 +278,4 @@ def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool
         rec["attrs"] = dict(ds.attrs)
         records.append(rec)
         datasets.append(ds)
-    paths = write_sweep(records, datasets, Path(outdir))
-    return {**paths, "records": records}
+    return records, datasets

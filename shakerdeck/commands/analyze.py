@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from shakerdeck.analysis.pipeline import analyze_dumps, analyze_rundir, analyze_sweep, sweep_members
+    from shakerdeck.analysis.pipeline import analyze_dumps, analyze_rundir, sweep_members
+    from shakerdeck.sweep.summary import analyze_sweep
 
     paths = [Path(p) for p in args.paths]
     progress = not args.no_progress

@@ -1,5 +1,6 @@
 """Sweep analysis: one row per run (``sweep.csv``), the γ_n of the pattern changes (``transitions.json``) and the
-Fig. 3 map (``fig3.png``).
+Fig. 3 map (``fig3.png``), written by :func:`analyze_sweep` from the runs :mod:`shakerdeck.analysis.pipeline`
+analyses (analysis never imports sweep).
 
 A transition is located between two neighbouring sweep points (ordered by decreasing γ_n) where a property
 changes: ``surface_rolls_appear`` — ``n_surface_rolls > 0`` becomes true; ``downward_wall_flow_vanishes`` —
@@ -120,3 +121,15 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
     tmp.write_text(json.dumps(trans, indent=2) + "\n")
     tmp.replace(trans_path)
     return paths
+
+
+def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True,
+                  reader: str = "fast") -> dict:
+    """Analyse every run directory of a sweep (reusing up-to-date analyses) and write the sweep outputs.
+
+    Returns the paths of :func:`write_sweep` and the ``records``.
+    """
+    from shakerdeck.analysis.pipeline import analyze_runs
+
+    records, datasets = analyze_runs(dirs, progress=progress, reader=reader)
+    return {**write_sweep(records, datasets, Path(outdir)), "records": records}

@@ -13,8 +13,9 @@ import pandas as pd
 import pytest
 from helpers.analyze_synth import write_synthetic
 
-from shakerdeck.analysis.pipeline import analyze_rundir, analyze_sweep
+from shakerdeck.analysis.pipeline import analyze_rundir
 from shakerdeck.cli import main
+from shakerdeck.sweep.summary import analyze_sweep
 
 GAMMAS = [8000.0, 4000.0, 2000.0, 1000.0, 500.0, 250.0, 125.0]
 

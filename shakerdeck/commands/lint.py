@@ -1,33 +1,62 @@
-"""``shakerdeck lint DECK|RUNDIR [--engine lammps|liggghts] [--engine-check]``."""
+"""``shakerdeck lint DECK|RUNDIR [--engine lammps|liggghts] [--engine-check] [--select/--ignore RULE,...]
+[--strict] [--format text|json]`` and ``shakerdeck lint --list-rules``."""
 
 from __future__ import annotations
 
 import argparse
+import json
 from typing import Any
 
-from shakerdeck.deck.lint.linter import lint
+from shakerdeck.deck.lint import fails, lint
+from shakerdeck.deck.lint.finding import Finding, Severity
+from shakerdeck.deck.lint.ruledoc import rules_json, rules_text
+from shakerdeck.errors import UserError
+
+
+def _names(text: str) -> list[str]:
+    return [n for n in text.split(",") if n.strip()]
 
 
 def register(subparsers: Any) -> None:
     """Add the ``lint`` sub-command."""
     p = subparsers.add_parser(
         "lint", help="static checks of a LAMMPS/LIGGGHTS deck or run directory",
-        description="Report every problem of a deck at once (file:line: [rule] message); exit 1 if any.")
-    p.add_argument("target", metavar="DECK|RUNDIR", help="an input deck or a run directory")
+        description="Report every finding of a deck at once (file:line: severity: message [rule]); exit 1 if "
+                    "an error is found (with --strict also for a warning). Silence a rule on one deck line with "
+                    "`# shakerdeck: ignore[RULE]`.")
+    p.add_argument("target", metavar="DECK|RUNDIR", nargs="?", help="an input deck or a run directory")
     p.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
                    help="deck dialect (default: from the manifest, the file name and the commands)")
     p.add_argument("--engine-check", action="store_true",
                    help="also let the engine parse the deck (LAMMPS -skiprun) in a scratch copy")
+    p.add_argument("--select", type=_names, default=None, metavar="RULE,...", help="run only these rules")
+    p.add_argument("--ignore", type=_names, default=None, metavar="RULE,...", help="skip these rules")
+    p.add_argument("--strict", action="store_true", help="warnings fail too (exit 1)")
+    p.add_argument("--format", choices=("text", "json"), default="text",
+                   help="text (default) or json: a list of {file, line, rule, severity, message}")
+    p.add_argument("--list-rules", action="store_true", help="print the rules with their severities and exit")
     p.set_defaults(func=run)
 
 
+def _summary(findings: list[Finding], target: str) -> str:
+    counts = [(sum(f.severity == sev for f in findings), str(sev)) for sev in Severity]
+    parts = [f"{n} {name}{'s' if n != 1 and name != 'info' else ''}" for n, name in counts if n]
+    return f"{', '.join(parts)} in {target}"
+
+
 def run(args: argparse.Namespace) -> int:
-    """Print the problems; 0 if clean, 1 otherwise."""
-    problems = lint(args.target, engine=args.engine, engine_check=args.engine_check)
-    for p in problems:
-        print(p)
-    if problems:
-        print(f"{len(problems)} problem{'s' if len(problems) != 1 else ''} in {args.target}")
-        return 1
-    print(f"{args.target}: no problems found")
-    return 0
+    """Print the findings (or the rules); 1 if an error (``--strict``: or a warning) was found, else 0."""
+    if args.list_rules:
+        print(json.dumps(rules_json(), indent=2) if args.format == "json" else rules_text().rstrip("\n"))
+        return 0
+    if args.target is None:
+        raise UserError("lint needs a DECK or RUNDIR (or --list-rules)")
+    findings = lint(args.target, engine=args.engine, engine_check=args.engine_check, select=args.select,
+                    ignore=args.ignore)
+    if args.format == "json":
+        print(json.dumps([f.as_json() for f in findings], indent=2))
+    else:
+        for f in findings:
+            print(f)
+        print(_summary(findings, args.target) if findings else f"{args.target}: no problems found")
+    return 1 if fails(findings, strict=args.strict) else 0

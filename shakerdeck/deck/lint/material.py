@@ -1,0 +1,199 @@
+"""What a deck says about its grains and their contacts: radii and densities per atom type (data file, ``set``),
+and the contact stiffness per type pair (``pair_style``/``pair_coeff``, LIGGGHTS ``fix property/global``).
+
+Lengths in the deck's length unit (cm in cgs), densities in its mass per volume (per area for ``density/disc``).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shakerdeck.deck.lint.groups import type_list
+from shakerdeck.deck.parse import Variables, to_float
+from shakerdeck.model.contact import hertz_stiffness, reduced_modulus
+from shakerdeck.model.particles import particle_mass
+
+PLUGIN_STYLE = "gran/hertz/viscoelastic"
+PairKey = tuple[int, int] | None   # None: every pair
+
+
+def y_reduced_from_kn(kn: float) -> float:
+    """Y* = Y/(1-ν²) of a LAMMPS/LIGGGHTS Hertz ``kn``: their elastic force kn ξ √(R_eff ξ) is the Hertz
+    stiffness of :func:`shakerdeck.model.contact.hertz_stiffness` times ξ^{3/2}, so kn = k/√R_eff."""
+    return kn / float(hertz_stiffness(1.0, 1.0))
+
+
+@dataclass
+class Particles:
+    """Smallest and largest radius and the density of each atom type."""
+
+    rmin: dict[int, float] = field(default_factory=dict)
+    rmax: dict[int, float] = field(default_factory=dict)
+    density: dict[int, float] = field(default_factory=dict)
+    disc: bool = False
+    ntypes: int | None = None
+
+    def add(self, t: int, radius: float, density: float | None) -> None:
+        """One atom of type ``t``."""
+        self.rmin[t] = min(self.rmin.get(t, math.inf), radius)
+        self.rmax[t] = max(self.rmax.get(t, 0.0), radius)
+        if density is not None:
+            self.density[t] = density
+
+    def mass(self, t: int, r: float) -> float | None:
+        """Mass of a type-``t`` grain of radius ``r`` (``None`` without a density)."""
+        rho = self.density.get(t)
+        if rho is None:
+            return None
+        return float(particle_mass(r, rho, "disc" if self.disc else "sphere"))
+
+    def apply_set(self, key: str, value: float | None, types: Iterable[int] | None) -> None:
+        """A ``set ... KEY VALUE`` on the atoms of ``types`` (``None``: atoms not known by type)."""
+        if key == "density/disc":
+            self.disc = True
+        if value is None or types is None:
+            return
+        for t in types:
+            if key in ("density", "density/disc"):
+                self.density[t] = value
+            elif key == "diameter":
+                self.rmin[t] = self.rmax[t] = value / 2.0
+
+
+def read_data_particles(path: Path, parts: Particles, max_bytes: int = 200_000_000) -> bool:
+    """Fill ``parts`` from a LAMMPS data file (``Atoms # sphere``/``granular``: id type diameter density x y z)."""
+    try:
+        if path.stat().st_size > max_bytes:
+            return False
+        lines = path.read_text(errors="replace").splitlines()
+    except OSError:
+        return False
+    section = None
+    style = None
+    for raw in lines[1:]:
+        line = raw.split("#", 1)[0].strip()
+        head = raw.strip()
+        m = re.match(r"(\d+)\s+atom\s+types", line)
+        if m and section is None:
+            parts.ntypes = int(m.group(1))
+            continue
+        if head and head.split()[0][0].isalpha():
+            section = head.split()[0]
+            style = head.split("#", 1)[1].strip() if "#" in head else None
+            continue
+        if section != "Atoms" or not line:
+            continue
+        w = line.split()
+        if style not in (None, "sphere", "granular") or len(w) < 7:
+            continue
+        try:
+            t, d, rho = int(w[1]), float(w[2]), float(w[3])
+        except ValueError:
+            continue
+        if d > 0:
+            parts.add(t, d / 2.0, rho)
+    return bool(parts.rmax)
+
+
+def pair_targets(words: tuple[str, ...], ntypes: int | None) -> list[tuple[int, int]] | None:
+    """Type pairs of ``pair_coeff I J ...`` (``*`` and ranges); ``None`` means all pairs."""
+    if len(words) < 3:
+        return []
+    if words[1] in ("*", "*:*") and words[2] in ("*", "*:*"):
+        return None
+    a = type_list((words[1],), ntypes)
+    b = type_list((words[2],), ntypes)
+    if a is None or b is None:
+        return None
+    return [(i, j) for i in a for j in b]
+
+
+@dataclass
+class Material:
+    """Contact stiffness: Y* = Y/(1-ν²) per type pair for Hertz laws, or kn (force/length) for Hooke laws."""
+
+    hertz: dict[PairKey, float] = field(default_factory=dict)
+    hooke: dict[PairKey, float] = field(default_factory=dict)
+    young: list[float] = field(default_factory=list)      # LIGGGHTS per-type properties
+    poisson: list[float] = field(default_factory=list)
+    kn_matrix: list[float] = field(default_factory=list)  # LIGGGHTS hertz/stiffness kn peratomtypepair
+
+    @staticmethod
+    def pair_value(table: dict[PairKey, float], i: int, j: int) -> float | None:
+        """The entry for pair (i, j), either order, else the all-pairs entry."""
+        for key in ((i, j), (j, i)):
+            if key in table:
+                return table[key]
+        return table.get(None)
+
+    def pair_style(self, words: tuple[str, ...], variables: Variables) -> None:
+        """Global stiffness given on the ``pair_style`` line (``gran/hertz/history``, ``gran/hooke*``)."""
+        style = words[1] if len(words) > 1 else ""
+        kn = to_float(words[2], variables) if len(words) > 2 else None
+        if kn is None:
+            return
+        if style.startswith("gran/hertz/history"):
+            self.hertz[None] = y_reduced_from_kn(kn)
+        elif style.startswith("gran/hooke"):
+            self.hooke[None] = kn
+
+    def pair_coeff(self, words: tuple[str, ...], style: str, ntypes: int | None, variables: Variables) -> None:
+        """Per-pair stiffness of a ``pair_coeff`` line under pair style ``style``."""
+        targets = pair_targets(words, ntypes)
+        keys: list[PairKey] = [None] if targets is None else list(targets)
+        rest = words[3:]
+        if style == PLUGIN_STYLE and len(rest) >= 2:
+            y, nu = to_float(rest[0], variables), to_float(rest[1], variables)
+            if y is not None and nu is not None and abs(nu) < 1:
+                self._put(self.hertz, keys, float(reduced_modulus(y, nu)))
+        elif style == "granular" and rest:
+            model, vals = rest[0], [to_float(w, variables) for w in rest[1:4]]
+            if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and vals[0] is not None \
+                    and vals[2] is not None:
+                self._put(self.hertz, keys, float(reduced_modulus(vals[0], vals[2])))
+            elif model == "hertz" and vals and vals[0] is not None:
+                self._put(self.hertz, keys, y_reduced_from_kn(vals[0]))
+            elif model == "hooke" and vals and vals[0] is not None:
+                self._put(self.hooke, keys, vals[0])
+
+    @staticmethod
+    def _put(table: dict[PairKey, float], keys: list[PairKey], value: float) -> None:
+        for k in keys:
+            table[k] = value
+
+    def liggghts_property(self, words: tuple[str, ...], variables: Variables) -> None:
+        """``fix ID all property/global youngsModulus|poissonsRatio|kn KIND values...``."""
+        if len(words) < 6:
+            return
+        prop, kind = words[4], words[5]
+        nums = [to_float(w, variables) for w in words[6:]]
+        if kind == "peratomtypepair" and nums:
+            nums = nums[1:]
+        vals = [v for v in nums if v is not None]
+        if prop == "youngsModulus":
+            self.young = vals
+        elif prop == "poissonsRatio":
+            self.poisson = vals
+        elif prop == "kn":
+            self.kn_matrix = vals
+
+    def y_reduced(self, i: int, j: int, ntypes: int | None) -> float | None:
+        """Y* of the contact between types i and j: 2 E* with 1/E* = 1/(2 Y*_i) + 1/(2 Y*_j) for LIGGGHTS's
+        per-type moduli, else the pair's Hertz entry."""
+        v = self.pair_value(self.hertz, i, j)
+        if v is not None:
+            return v
+        n = ntypes or 0
+        if self.young and self.poisson and n and len(self.young) >= max(i, j):
+            nu_i = self.poisson[i - 1] if len(self.poisson) >= i else 0.0
+            nu_j = self.poisson[j - 1] if len(self.poisson) >= j else 0.0
+            y_i = float(reduced_modulus(self.young[i - 1], nu_i))
+            y_j = float(reduced_modulus(self.young[j - 1], nu_j))
+            return 2.0 / (1.0 / y_i + 1.0 / y_j)
+        if self.kn_matrix and n and len(self.kn_matrix) >= n * n:
+            return y_reduced_from_kn(self.kn_matrix[(i - 1) * n + (j - 1)])
+        return None

@@ -7,7 +7,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from shakerdeck.analysis.pipeline import analyze_rundir
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.resources import examples_dir
@@ -50,5 +49,7 @@ def run_demo(outdir: str | Path = "demo-output", *, spec_file: str | Path | None
                              progress=progress)
         if outcome.exit_code != 0:
             raise UserError(f"demo run {rundir} ended '{outcome.state}': {outcome.reason}", exit_code=1)
+    from shakerdeck.analysis.pipeline import analyze_rundir  # MDAnalysis: 0.7 s to import, not on every CLI start
+
     analyze_rundir(rundir, progress=progress)
     return DemoResult(rundir, rundir / "analysis", time.perf_counter() - start)

@@ -1,9 +1,11 @@
 /* ----------------------------------------------------------------------
    shakerdeck: plugin registration of pair style gran/hertz/viscoelastic
+   and fix wall/hertz/viscoelastic
 ------------------------------------------------------------------------- */
 
 #include "lammpsplugin.h"
 
+#include "fix_wall_hertz_viscoelastic.h"
 #include "pair_gran_hertz_viscoelastic.h"
 
 #ifndef LAMMPS_VERSION
@@ -12,13 +14,20 @@
 
 using namespace LAMMPS_NS;
 
-// read back by `shakerdeck plugin` from the file itself (no need to load it)
+// read back by `shakerdeck plugin` from the file itself (no need to load it); the fix style comes after
+// the fields that reader parses
 extern "C" __attribute__((used)) const char shakerdeck_plugin_build_info[] =
-    "shakerdeck-plugin:style=gran/hertz/viscoelastic;lammps=" LAMMPS_VERSION ";";
+    "shakerdeck-plugin:style=gran/hertz/viscoelastic;lammps=" LAMMPS_VERSION
+    ";fix=wall/hertz/viscoelastic;";
 
 static Pair *gran_hertz_viscoelastic_creator(LAMMPS *lmp)
 {
   return new PairGranHertzViscoelastic(lmp);
+}
+
+static Fix *wall_hertz_viscoelastic_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixWallHertzViscoelastic(lmp, argc, argv);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -33,5 +42,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "shakerdeck developers";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &gran_hertz_viscoelastic_creator;
   plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "wall/hertz/viscoelastic";
+  plugin.info = "shakerdeck: flat moving walls with the contact law of gran/hertz/viscoelastic";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_hertz_viscoelastic_creator;
   (*register_plugin)(&plugin, lmp);
 }

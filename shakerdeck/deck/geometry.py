@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shakerdeck.spec.schema import Spec
-from shakerdeck.spec.sizes import lattice, wall_height
+from shakerdeck.spec.sizes import lattice, rough_wall_height, wall_height
 
 
 @dataclass(frozen=True)
@@ -28,6 +28,8 @@ class Configuration:
     radius: np.ndarray
     is_wall: np.ndarray
     wall_height: float
+    rough_height: float  # design top of the rough particle side walls (cm); = wall_height for a closed box
+    rough_top: float     # centre height of the lower of the two topmost side-wall particles (cm)
     width: float
     side: np.ndarray  # per particle: "" grain, "corner", "bottom", "lid", "left", "right"
 
@@ -63,6 +65,22 @@ def _chain(rng: np.random.Generator, r_lo: float, r_hi: float, s0: float, r0: fl
     return pos, rad
 
 
+def cusp_depth(r: float, a: float) -> float:
+    """How far (cm) a grain of radius r resting between two touching wall particles of radius a reaches past
+    the wall's inner face (the particles are tangent to it from outside): a + r − √(r² + 2 r a).
+
+    It grows with a and falls with r, so ``cusp_depth(r_min, r_max)`` bounds it for a wall of the grains' radii.
+    """
+    return a + r - math.sqrt(r * r + 2.0 * r * a)
+
+
+def flat_wall_offset(spec: Spec) -> float:
+    """Distance (cm) of the flat upper side walls outside the inner faces: the deepest cusp plus 5 % of r_min,
+    so that a grain rising from the rough wall into the flat one never starts that contact with an overlap."""
+    s = spec.system
+    return cusp_depth(s.radius_min, s.radius_max) + 0.05 * s.radius_min
+
+
 def build(spec: Spec, seed: int | None = None) -> Configuration:
     """The initial configuration for ``spec`` (seed defaults to ``spec.run.seed``)."""
     s = spec.system
@@ -80,35 +98,49 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
     gx = margin + (col + 0.5) * cell + rng.uniform(-1.0, 1.0, s.n_grains) * slack
     gy = (row + 0.5) * cell + rng.uniform(-1.0, 1.0, s.n_grains) * slack
 
-    # walls: four corner particles, then chains bottom, top, left, right
+    # walls: corner particles, then chains bottom, lid, left, right. With walls.upper = "particles" the side
+    # chains close on top corners at the lid; with "smooth" they end at the rough height (no lid particles:
+    # the flat walls of the deck take over above it). The same random numbers are drawn either way.
+    H_rough = rough_wall_height(spec)
+    closed = spec.walls.upper == "particles"
     rc = rng.uniform(lo, hi, 4)  # bottom-left, bottom-right, top-left, top-right
-    wx = [-rc[0], L + rc[1], -rc[2], L + rc[3]]
-    wy = [-rc[0], -rc[1], H + rc[2], H + rc[3]]
-    wr = list(rc)
+    n_corner = 4 if closed else 2
+    wx = [-rc[0], L + rc[1], -rc[2], L + rc[3]][:n_corner]
+    wy = [-rc[0], -rc[1], H + rc[2], H + rc[3]][:n_corner]
+    wr = list(rc[:n_corner])
     chain_sizes: list[int] = []
     p, r = _chain(rng, lo, hi, -rc[0], rc[0], L + rc[1], rc[1])      # bottom, along x
     chain_sizes.append(len(p))
     wx += p
     wy += [-q for q in r]
     wr += r
-    p, r = _chain(rng, lo, hi, -rc[2], rc[2], L + rc[3], rc[3])      # lid, along x
+    if closed:
+        p, r = _chain(rng, lo, hi, -rc[2], rc[2], L + rc[3], rc[3])  # lid, along x
+    else:
+        p, r = [], []
     chain_sizes.append(len(p))
     wx += p
     wy += [H + q for q in r]
     wr += r
-    p, r = _chain(rng, lo, hi, -rc[0], rc[0], H + rc[2], rc[2])      # left, along y
+    if closed:  # side chains end on the top corners
+        top_l, top_r = (H + rc[2], rc[2]), (H + rc[3], rc[3])
+    else:       # side chains end below the rough height
+        top_l = top_r = (H_rough, lo)
+    p, r = _chain(rng, lo, hi, -rc[0], rc[0], *top_l)                # left, along y
+    left_y = p or [-rc[0]]
     chain_sizes.append(len(p))
     wx += [-q for q in r]
     wy += p
     wr += r
-    p, r = _chain(rng, lo, hi, -rc[1], rc[1], H + rc[3], rc[3])      # right, along y
+    p, r = _chain(rng, lo, hi, -rc[1], rc[1], *top_r)                # right, along y
+    right_y = p or [-rc[1]]
     chain_sizes.append(len(p))
     wx += [L + q for q in r]
     wy += p
     wr += r
 
     n_w = len(wr)
-    side = ["corner"] * 4
+    side = ["corner"] * n_corner
     for name, n in zip(("bottom", "lid", "left", "right"), chain_sizes, strict=True):
         side += [name] * n
     return Configuration(
@@ -117,6 +149,8 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
         radius=np.concatenate([r_g, np.asarray(wr)]),
         is_wall=np.concatenate([np.zeros(s.n_grains, bool), np.ones(n_w, bool)]),
         wall_height=H,
+        rough_height=H_rough,
+        rough_top=H if closed else float(min(max(left_y), max(right_y))),
         width=L,
         side=np.asarray([""] * s.n_grains + side),
     )

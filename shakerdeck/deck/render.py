@@ -7,6 +7,7 @@ that exists is complete. Decks follow the marker contract of docs/CONTRACTS.md (
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import hashlib
 import json
@@ -25,6 +26,7 @@ from shakerdeck.deck import geometry
 from shakerdeck.errors import UserError
 from shakerdeck.model import contact, restitution
 from shakerdeck.resources import templates_dir
+from shakerdeck.spec import sizes
 from shakerdeck.spec.derived import derived as compute_derived
 from shakerdeck.spec.derived import pair_effective, shear_mass
 from shakerdeck.spec.schema import Spec
@@ -192,7 +194,7 @@ def _versions(engine: str, model: str) -> dict[str, str]:
         except Exception as exc:  # LAMMPS missing or broken: record, do not fail generation
             versions["lammps"] = f"unavailable ({exc.__class__.__name__})"
         if model == "exact":
-            from shakerdeck.run.plugin import plugin_info
+            from shakerdeck.plugins import plugin_info
 
             info = plugin_info()
             versions["plugin"] = f"{info['style']} for LAMMPS {info['lammps_version']} ({info['path']})"
@@ -210,6 +212,30 @@ def physics_block(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             "amplitude": dr.amplitude, "frequency": dr.frequency}
 
 
+def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
+    """The container's walls as the deck and the manifest describe them (cm)."""
+    bed = sizes.bed_height_estimate(spec)
+    off = geometry.flat_wall_offset(spec)
+    return {"upper": spec.walls.upper, "height": conf.wall_height, "rough_height": conf.rough_height,
+            # the flat side walls stand just outside the deepest cusp of the rough wall, so a grain rising from
+            # the rough wall into the flat one never starts that contact with an overlap; they begin at the centre
+            # of the topmost wall particle, so no gap is left between the two
+            "flat_offset": off, "flat_xlo": -off, "flat_xhi": spec.system.width + off,
+            "flat_ymin": conf.rough_top,
+            "bed_height": bed, "rough_factor": conf.rough_height / bed, "height_factor": conf.wall_height / bed,
+            "why": ("rough particle side walls up to rough_height (clear of the settled bed, which therefore only "
+                    "touches rough walls); flat walls with the same contact law above them and as the lid, "
+                    "which cost nothing while no grain is there") if spec.walls.upper == "smooth" else
+                   "attached particles all the way up to the lid (walls.upper = particles)"}
+
+
+def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
+    """Stock and LIGGGHTS decks have no plugin fix for flat walls: they keep particle walls up to the lid."""
+    if spec.walls.upper == "smooth" and (engine == "liggghts" or model == "stock"):
+        return dataclasses.replace(spec, walls=dataclasses.replace(spec.walls, upper="particles"))
+    return spec
+
+
 def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed: int, engine: str,
            model: str, stock: dict[str, Any] | None) -> tuple[str, str]:
     """Rendered deck text and the template's sha256."""
@@ -218,11 +244,12 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     template = env.get_template(name)
     plugin_path = ""
     if engine == "lammps" and model == "exact":
-        from shakerdeck.run.plugin import plugin_path as _pp
+        from shakerdeck.plugins import plugin_path as _pp
 
         plugin_path = str(_pp())
     H = conf.wall_height
     ctx = {
+        "walls": walls_block(spec, conf),
         "version": __version__,
         "spec": spec.to_dict(),
         "spec_source": spec.source,
@@ -282,6 +309,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if target.exists() and not force:
         raise UserError(f"run directory {target} exists; choose another -o or pass --force to replace it")
 
+    spec = _particle_walls_only(spec, engine, model)
     d = compute_derived(spec)
     conf = geometry.build(spec, seed=seed)
     stock = stock_coefficients(spec, d) if model == "stock" else None
@@ -311,6 +339,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
                       "n_grains": conf.n_grains, "n_wall_particles": conf.n_walls,
                       "inner_faces": {"left": 0.0, "right": spec.system.width, "bottom": 0.0,
                                       "lid": conf.wall_height}},
+        "walls": walls_block(spec, conf),
         "timestep": d["timestep"],
         "phases": {"settle_steps": d["settle_steps"], "transient_cycles": spec.run.transient_cycles,
                    "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],

@@ -5,7 +5,11 @@
 * ``v_max``: largest expected relative speed, max(2 A ω, √(2 g h_fill)) — a grain thrown by one wall
   meeting the other, or a grain falling from the top of the initial lattice.
 * ``t_contact_min``: Hertz contact time of the two smallest grains at ``v_max`` (the shortest contact).
-* ``timestep``: ``auto`` aims at t_c/50; an explicit one above t_c/20 is an error unless ``force_timestep``.
+* ``timestep``: ``auto`` aims at t_c/25; an explicit one above t_c/20 is an error unless ``force_timestep``.
+  Why t_c/25 (``benchmarks/bench_study.py``): at the worst impact (two r_min grains at 2Aω, 25 steps per
+  contact) LAMMPS's ε is 0.19 % off its dt → 0 value (0.06 % at t_c/50), and the paper bed's mean height, kinetic
+  energy, ψ_max and wall-band u_y over 100 cycles agree at t_c/25, /35, /50 and /100 within their sampling
+  errors; t_c/25 halves the cost of t_c/50.
   Either is then lowered to T/n with n (``steps_per_cycle``) a multiple of 2 and of ``snapshots_per_cycle``,
   so that the phases 0 and π (and every snapshot) fall on exact steps.
 * ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
@@ -27,7 +31,7 @@ from shakerdeck.model.particles import particle_mass
 from shakerdeck.spec import sizes
 from shakerdeck.spec.schema import AUTO, Spec
 
-AUTO_DIVISOR = 50.0      # timestep = "auto": t_c / 50
+AUTO_DIVISOR = 25.0      # timestep = "auto": t_c / 25 (see the module docstring)
 MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless forced
 SKIN_FACTOR = 0.3        # neighbour skin = 0.3 r_max
 

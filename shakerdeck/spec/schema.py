@@ -7,18 +7,25 @@ one; unknown sections or keys are errors.
     ``n_grains`` (–, 1000), ``dimension`` (–, 2; only 2 is supported), ``width`` L (cm, 100),
     ``radius_min`` / ``radius_max`` (cm, 0.6 / 1.4; radii uniform in between), ``density`` (g/cm³, 2),
     ``mass_model`` ("sphere": m = 4/3 π r³ ρ, or "disc": m = π r² ρ), ``gravity`` (cm/s², 981),
-    ``wall_height`` ("auto" or cm: height of the rough particle walls, closed by a rough particle lid;
-    "auto" = 25 × the estimated settled bed height, the paper's "infinite height").
+    ``wall_height`` ("auto" or cm: height H of the container, closed by a lid at y = H; "auto" = 25 × the
+    estimated settled bed height, the paper's "infinite height").
 ``[material]``
     ``y_reduced`` Y/(1-ν²) (dyn/cm², 1e8), ``gamma_n`` γ_n = B·Y/(1-ν²) (dyn·s/cm², 1e4) *or* ``B`` (s) — not
     both —, ``gamma_s`` (1/s, 1e3), ``mu`` (–, 0.5), ``limit_damping`` (bool, false: eq. (1) literal, the
     normal force may turn attractive at the end of a contact), ``wall_mass`` ("infinite": m_eff of a
     grain-wall contact is the grain's mass, or "own"), ``radius_classes`` (–, 8: number of radius classes on
     which the stock LAMMPS and LIGGGHTS approximations set per-type-pair coefficients).
+``[walls]``
+    ``upper`` ("smooth" or "particles": what lines the side walls above ``rough_height`` and forms the lid —
+    flat walls moving with the drive under the same contact law (``fix wall/hertz/viscoelastic`` of the
+    plugin: R_eff = R_i, m_eff = m_i), or attached particles all the way up, the first round's container),
+    ``rough_height`` ("auto" or cm: top of the rough particle side walls; "auto" = 3.5 settled bed heights, at
+    least the initial fill height + 10 r_max, with ``upper = "smooth"``; the whole wall height with
+    ``upper = "particles"``).
 ``[drive]``
     ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.
 ``[run]``
-    ``timestep`` ("auto" ≈ t_c/50, or s; an explicit one larger than t_c/20 is an error unless
+    ``timestep`` ("auto" ≈ t_c/25, or s; an explicit one larger than t_c/20 is an error unless
     ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time`` (s, 1.0; rounded up to whole
     drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200), ``snapshots_per_cycle``
     (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed`` (–, 1).
@@ -73,7 +80,18 @@ class SystemSpec:
         "", "grain mass: sphere 4/3 pi r^3 rho or disc pi r^2 rho", choices=("sphere", "disc")))
     gravity: float = field(default=981.0, metadata=_meta("cm/s^2", "gravitational acceleration", _positive))
     wall_height: float | str = field(default=AUTO, metadata=_meta(
-        "cm", "height of the rough particle walls (closed by a particle lid)", _positive, auto=True))
+        "cm", "container height H (lid at y = H); 'auto' = 25 settled bed heights", _positive, auto=True))
+
+
+@dataclass(frozen=True)
+class WallsSpec:
+    """Container walls: rough walls of attached particles, and what continues them above ``rough_height``."""
+
+    upper: str = field(default="smooth", metadata=_meta(
+        "", "above rough_height and as lid: smooth (flat, same contact law) or particles",
+        choices=("smooth", "particles")))
+    rough_height: float | str = field(default=AUTO, metadata=_meta(
+        "cm", "top of the rough particle side walls ('auto' = 3.5 settled bed heights)", _positive, auto=True))
 
 
 @dataclass(frozen=True)
@@ -106,7 +124,7 @@ class RunSpec:
     """Time step, phases and output."""
 
     timestep: float | str = field(default=AUTO, metadata=_meta(
-        "s", "time step ('auto' = t_c/50, adjusted to divide the period evenly)", _positive, auto=True))
+        "s", "time step ('auto' = t_c/25, adjusted to divide the period evenly)", _positive, auto=True))
     force_timestep: bool = field(default=False, metadata=_meta(
         "", "accept an explicit timestep larger than t_c/20"))
     settle_time: float = field(default=1.0, metadata=_meta(
@@ -124,7 +142,7 @@ class RunSpec:
 
 
 SECTIONS: dict[str, type] = {
-    "system": SystemSpec, "material": MaterialSpec, "drive": DriveSpec, "run": RunSpec}
+    "system": SystemSpec, "material": MaterialSpec, "walls": WallsSpec, "drive": DriveSpec, "run": RunSpec}
 
 
 @dataclass(frozen=True)
@@ -133,6 +151,7 @@ class Spec:
 
     system: SystemSpec = field(default_factory=SystemSpec)
     material: MaterialSpec = field(default_factory=MaterialSpec)
+    walls: WallsSpec = field(default_factory=WallsSpec)
     drive: DriveSpec = field(default_factory=DriveSpec)
     run: RunSpec = field(default_factory=RunSpec)
     source: str = field(default="<defaults>", compare=False)

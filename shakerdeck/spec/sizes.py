@@ -14,6 +14,7 @@ from shakerdeck.spec.schema import AUTO, Spec
 CELL_FACTOR = 2.2        # lattice cell side in units of r_max
 PACKING_ESTIMATE = 0.82  # 2D area fraction of a settled polydisperse bed (for the bed-height estimate)
 AUTO_WALL_FACTOR = 25.0  # wall_height = "auto": this many settled bed heights
+AUTO_ROUGH_FACTOR = 3.5  # walls.rough_height = "auto": this many settled bed heights of rough side walls
 
 
 
@@ -54,4 +55,30 @@ def wall_height(spec: Spec) -> float:
     if h < top + s.radius_max:
         raise UserError(f"{spec.source}: [system] wall_height ({h} cm) must exceed the initial fill height "
                         f"({top + s.radius_max:.1f} cm) for {s.n_grains} grains; raise it or use \"auto\"")
+    return h
+
+
+def rough_wall_height(spec: Spec) -> float:
+    """Top of the rough particle side walls (cm).
+
+    With ``walls.upper = "particles"`` the rough walls reach the lid (the wall height). With ``"smooth"``:
+    explicit, or 3.5 settled bed heights (at least the initial fill height + 10 r_max), never above the wall
+    height. It must clear the settled bed by 2 r_max, so that the bed itself only touches rough walls.
+    """
+    s, w = spec.system, spec.walls
+    H = wall_height(spec)
+    if w.upper == "particles":
+        return H
+    if w.rough_height == AUTO:
+        auto = max(AUTO_ROUGH_FACTOR * bed_height_estimate(spec), fill_height(spec) + 10 * s.radius_max)
+        return float(min(math.ceil(auto), H))
+    h = float(w.rough_height)
+    low = bed_height_estimate(spec) + 2 * s.radius_max
+    if h < low:
+        raise UserError(f"{spec.source}: [walls] rough_height ({h} cm) must clear the settled bed "
+                        f"(estimated top {bed_height_estimate(spec):.1f} cm + 2 radius_max = {low:.1f} cm); "
+                        "raise it or use \"auto\"")
+    if h > H:
+        raise UserError(f"{spec.source}: [walls] rough_height ({h} cm) exceeds the container height "
+                        f"[system] wall_height ({H} cm); lower it or raise wall_height")
     return h

@@ -92,7 +92,7 @@ def test_deck_markers_and_commands(tmp_path):
     spc = man["derived"]["steps_per_cycle"]
     assert phases == [("settle", [ph["settle_steps"]]), ("transient", [ph["transient_cycles"] * spc]),
                       ("average", [ph["average_cycles"] * spc])]
-    for needle in ("comm_modify     vel yes", "fix             planar all enforce2d", "atom_style      sphere",
+    for needle in ("comm_modify     vel yes", "fix             planar grains enforce2d", "atom_style      sphere",
                    "dimension       2", "pair_style      gran/hertz/viscoelastic wall walls wall_mass infinite",
                    "pair_coeff      * * 100000000.0 0.0 0.0001 1000.0 0.5", "exclude group walls walls",
                    "fix             integrate grains nve/sphere\n", "move wiggle 4.0 0.0 NULL 0.1 units box",

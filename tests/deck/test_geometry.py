@@ -22,6 +22,12 @@ def paper_conf() -> geometry.Configuration:
     return geometry.build(PAPER)
 
 
+@pytest.fixture(scope="module")
+def closed_conf() -> geometry.Configuration:
+    """The first round's container: attached particles all the way up and as the lid."""
+    return geometry.build(with_overrides(PAPER, {"walls.upper": "particles"}))
+
+
 def _min_gap_bruteforce(x, y, r, xs, ys, rs, same: bool) -> float:
     d = np.hypot(x[:, None] - xs[None, :], y[:, None] - ys[None, :]) - r[:, None] - rs[None, :]
     if same:
@@ -52,9 +58,10 @@ def test_radii_from_the_distribution(paper_conf):
         assert c.radius[sel].mean() == pytest.approx(1.0, abs=5 * 0.231 / math.sqrt(sel.sum()))
 
 
-def test_walls_are_closed_chains_tangent_to_the_inner_faces(paper_conf):
-    c = paper_conf
+def test_walls_are_closed_chains_tangent_to_the_inner_faces(closed_conf):
+    c = closed_conf
     L, H = c.width, c.wall_height
+    assert c.rough_height == H
     w = c.is_wall
     x, y, r = c.x, c.y, c.radius
     corners = np.flatnonzero(c.side == "corner")
@@ -75,6 +82,36 @@ def test_walls_are_closed_chains_tangent_to_the_inner_faces(paper_conf):
         dist = np.hypot(np.diff(x[chain]), np.diff(y[chain]))
         assert np.all(dist <= r[chain][1:] + r[chain][:-1] + 1e-9)
     assert w.sum() == c.n_walls == np.count_nonzero(c.side != "")
+
+
+def test_open_top_rough_walls_end_at_the_rough_height(paper_conf, closed_conf):
+    """walls.upper = smooth: bottom chain and side chains up to the rough height, no lid, same grains."""
+    c = paper_conf
+    bed = sizes.bed_height_estimate(PAPER)
+    assert c.rough_height == math.ceil(max(3.5 * bed, sizes.fill_height(PAPER) + 10 * 1.4))
+    assert not np.any(c.side == "lid") and np.count_nonzero(c.side == "corner") == 2
+    x, y, r = c.x, c.y, c.radius
+    for side, (along, depth) in {"left": (y, -x), "right": (y, x - c.width)}.items():
+        idx = np.flatnonzero((c.side == side) | ((c.side == "corner") & (np.abs(depth - r) < 1e-9)))
+        idx = idx[np.argsort(along[idx])]
+        np.testing.assert_allclose(depth[idx], r[idx], rtol=0, atol=1e-9)
+        dist = np.hypot(np.diff(x[idx]), np.diff(y[idx]))
+        assert np.all(dist <= r[idx][1:] + r[idx][:-1] + 1e-9)          # no gap from floor to top
+        top = along[idx].max()
+        assert c.rough_height - 2 * 1.4 <= top <= c.rough_height         # ends just below the rough height
+    # the grains do not depend on the wall mode (the walls draw their random numbers after the grains)
+    g, gc = ~c.is_wall, ~closed_conf.is_wall
+    np.testing.assert_array_equal(c.x[g], closed_conf.x[gc])
+    np.testing.assert_array_equal(c.radius[g], closed_conf.radius[gc])
+    assert c.n_walls < closed_conf.n_walls / 4
+
+
+def test_rough_height_checks():
+    assert geometry.build(with_overrides(PAPER, {"rough_height": 200.0})).rough_height == 200.0
+    with pytest.raises(UserError, match=r"\[walls\] rough_height .* must clear the settled bed"):
+        geometry.build(with_overrides(PAPER, {"rough_height": 30.0}))
+    with pytest.raises(UserError, match=r"exceeds the container height"):
+        geometry.build(with_overrides(PAPER, {"rough_height": 2000.0}))
 
 
 def test_auto_wall_height_is_25_bed_heights():

@@ -51,7 +51,7 @@ def test_empty_spec_gives_paper_defaults(tmp_path):
 def test_to_dict_round_trips_and_fills_every_field(tmp_path):
     s = load_spec(TINY)
     d = s.to_dict()
-    assert set(d) == {"system", "material", "drive", "run"}
+    assert set(d) == {"system", "material", "walls", "drive", "run"}
     assert d["material"]["gamma_n"] == 1e4 and "B" not in d["material"]
     assert spec_from_dict(d).to_dict() == d
     assert d["run"]["timestep"] == "auto" and d["system"]["wall_height"] == "auto"
@@ -144,10 +144,10 @@ def test_derived_against_independent_formulas():
     tc = 2.87 * ((m / 2) ** 2 / (0.3 * (1e8 / 2) ** 2 * v)) ** 0.2
     assert d["t_contact_min"] == pytest.approx(tc, rel=1e-12)
     assert 0.7e-3 < tc < 1.0e-3  # DESIGN: about 0.9 ms
-    # timestep: <= t_c/50, within one step of it, an even number of steps per period
+    # timestep "auto": <= t_c/25, within one step of it, an even number of steps per period
     n = d["steps_per_cycle"]
     assert n % 2 == 0 and n * d["timestep"] == pytest.approx(1 / f, rel=1e-12)
-    assert d["timestep"] <= tc / 50 and (1 / f) / (n - 2) > tc / 50
+    assert d["timestep"] <= tc / 25 and (1 / f) / (n - 2) > tc / 25
     assert d["dump_every_steps"] * 2 == n
     # expected restitution, two grains of mean radius 1.0 at v0 = A w (own Pade evaluation)
     r_eff, m_eff = 0.5, (4 / 3 * math.pi * 2.0) / 2

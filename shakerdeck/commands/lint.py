@@ -7,10 +7,10 @@ import argparse
 import json
 from typing import Any
 
-from shakerdeck.deck.lint import fails, lint
-from shakerdeck.deck.lint.finding import Finding, Severity
-from shakerdeck.deck.lint.ruledoc import rules_json, rules_text
 from shakerdeck.errors import UserError
+from shakerdeck.lint import fails, lint
+from shakerdeck.lint.finding import Finding, Severity
+from shakerdeck.lint.ruledoc import rules_json, rules_text
 
 
 def _names(text: str) -> list[str]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.run.plugin import plugin_info, plugin_path
+from shakerdeck.plugins import plugin_info, plugin_path
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

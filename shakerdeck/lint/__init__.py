@@ -4,10 +4,10 @@
 :mod:`runner` runs the selected rules and honours inline ignores; :mod:`engine_check` lets the engine parse.
 """
 
-from shakerdeck.deck.lint.engine_check import engine_parse
-from shakerdeck.deck.lint.finding import Finding, Severity
-from shakerdeck.deck.lint.rules import RULES, Rule
-from shakerdeck.deck.lint.runner import fails, lint, lint_deck, resolve_target, selected_rules
+from shakerdeck.lint.engine_check import engine_parse
+from shakerdeck.lint.finding import Finding, Severity
+from shakerdeck.lint.rules import RULES, Rule
+from shakerdeck.lint.runner import fails, lint, lint_deck, resolve_target, selected_rules
 
 __all__ = ["RULES", "Finding", "Rule", "Severity", "engine_parse", "fails", "lint", "lint_deck", "resolve_target",
            "selected_rules"]

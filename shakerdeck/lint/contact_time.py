@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from shakerdeck.deck.lint.material import Material, Particles
+from shakerdeck.lint.material import Material, Particles
 from shakerdeck.model.contact import effective_mass, effective_radius, hertz_contact_time
 
 

@@ -10,10 +10,10 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from shakerdeck.deck.lint.finding import Finding
-from shakerdeck.deck.lint.rules import RULES
 from shakerdeck.deck.parse import Command, read_commands, split_words
 from shakerdeck.errors import UserError
+from shakerdeck.lint.finding import Finding
+from shakerdeck.lint.rules import RULES
 
 
 def staging_copy(deck: Path, dest: Path, max_bytes: int = 200_000_000) -> Path:

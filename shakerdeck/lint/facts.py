@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.deck.lint.groups import Group, Groups, type_list
-from shakerdeck.deck.lint.material import PLUGIN_STYLE, Material, Particles, read_data_particles
 from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words, to_float
+from shakerdeck.lint.groups import Group, Groups, type_list
+from shakerdeck.lint.material import PLUGIN_STYLE, Material, Particles, read_data_particles
 
 PLUGIN_FILE = "gran_hertz_viscoelasticplugin.so"
 # LAMMPS's default neighbour skin per `units` style (in that style's length unit)

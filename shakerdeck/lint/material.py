@@ -12,8 +12,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shakerdeck.deck.lint.groups import type_list
 from shakerdeck.deck.parse import Variables, to_float
+from shakerdeck.lint.groups import type_list
 from shakerdeck.model.contact import hertz_stiffness, reduced_modulus
 from shakerdeck.model.particles import particle_mass
 

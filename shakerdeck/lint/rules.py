@@ -9,11 +9,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
-from shakerdeck.deck.lint.contact_time import shortest_contact
-from shakerdeck.deck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
-from shakerdeck.deck.lint.finding import Severity
-from shakerdeck.deck.lint.material import PLUGIN_STYLE
 from shakerdeck.deck.parse import to_float
+from shakerdeck.lint.contact_time import shortest_contact
+from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
+from shakerdeck.lint.finding import Severity
+from shakerdeck.lint.material import PLUGIN_STYLE
 
 Hit = tuple[Stmt | None, str]
 Check = Callable[[DeckFacts], Iterator[Hit]]

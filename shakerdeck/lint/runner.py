@@ -12,12 +12,12 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.deck.lint.engine_check import engine_parse
-from shakerdeck.deck.lint.facts import DeckFacts, gather
-from shakerdeck.deck.lint.finding import Finding, Severity
-from shakerdeck.deck.lint.rules import RULES
 from shakerdeck.deck.parse import Command, read_commands, strip_comment
 from shakerdeck.errors import UserError
+from shakerdeck.lint.engine_check import engine_parse
+from shakerdeck.lint.facts import DeckFacts, gather
+from shakerdeck.lint.finding import Finding, Severity
+from shakerdeck.lint.rules import RULES
 from shakerdeck.rundir.manifest import read_manifest
 
 IGNORE_COMMENT = re.compile(r"shakerdeck:\s*ignore\[([^\]]*)\]")

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.run.plugin import plugin_built, plugin_path
+from shakerdeck.plugins import plugin_built, plugin_path
 
 
 @functools.cache

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words
 from shakerdeck.errors import UserError
-from shakerdeck.run.plugin import STYLE as PLUGIN_STYLE
+from shakerdeck.plugins import STYLE as PLUGIN_STYLE
 from shakerdeck.run.settings import Settings
 from shakerdeck.rundir.dumps import FINAL_DUMP
 from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint

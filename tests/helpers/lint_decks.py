@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shakerdeck.deck.lint import Finding, lint_deck
-from shakerdeck.run.plugin import plugin_path
+from shakerdeck.lint import Finding, lint_deck
+from shakerdeck.plugins import plugin_path
 
 R_MIN, R_MAX = 0.6, 0.9
 DENSITY = 2.0

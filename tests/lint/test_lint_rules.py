@@ -20,10 +20,10 @@ from helpers.lint_decks import (
     write_deck,
 )
 
-from shakerdeck.deck.lint import RULES, Severity, lint_deck
-from shakerdeck.deck.lint.contact_time import shortest_contact
-from shakerdeck.deck.lint.facts import gather
-from shakerdeck.run.plugin import plugin_path
+from shakerdeck.lint import RULES, Severity, lint_deck
+from shakerdeck.lint.contact_time import shortest_contact
+from shakerdeck.lint.facts import gather
+from shakerdeck.plugins import plugin_path
 
 UNITS_BOX = "INF INF &\n                units box"
 GOOD_LAMMPS_WITH_LATTICE = GOOD_LAMMPS.replace("timestep ", "lattice         sq 1.0\ntimestep ", 1)

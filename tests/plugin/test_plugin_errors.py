@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from shakerdeck.errors import UserError
+from shakerdeck.plugins import plugin_path
 from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env, new_lammps
-from shakerdeck.run.plugin import plugin_path
 
 BASE = [
     "units cgs",

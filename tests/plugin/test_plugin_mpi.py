@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from helpers.plugin_cases import build_commands, random_cases
 
+from shakerdeck.plugins import plugin_path
 from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env
-from shakerdeck.run.plugin import plugin_path
 
 pytestmark = pytest.mark.mpi
 

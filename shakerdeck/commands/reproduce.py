@@ -1,0 +1,78 @@
+"""``shakerdeck reproduce``: the paper's Figs. 2 and 3, transitions and restitution, with a report checking each
+claim (``make demo`` runs ``--quick``)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from shakerdeck.reproduce.modes import FULL, MODES, QUICK
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "reproduce", help="reproduce the paper's study end to end and write a report that checks each claim",
+        description="Run the paper's study as three sweeps (DIR/fig2, DIR/fig3, DIR/seeds) plus restitution, "
+        "analyse them and write DIR/report.md and a self-contained DIR/report.html with a claims table. --full: "
+        f"{FULL.summary}. --quick: {QUICK.summary}. A rerun reuses finished points and completes the rest; quick "
+        "and full reproductions never share a folder.")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--quick", dest="mode", action="store_const", const="quick",
+                   help="the reduced study (default for a new folder)")
+    g.add_argument("--full", dest="mode", action="store_const", const="full", help="the paper's study")
+    p.add_argument("-o", "--output", default=None, metavar="DIR",
+                   help=f"reproduction folder (default: {QUICK.outdir}/ or {FULL.outdir}/)")
+    p.add_argument("--spec", default=None, help="spec (default: examples/paper.toml, or the folder's own)")
+    p.add_argument("--seeds", type=int, default=None, metavar="N",
+                   help=f"seeds per repeated point (default: quick {QUICK.seeds}, full {FULL.seeds}, or the "
+                        "folder's own)")
+    p.add_argument("--scheduler", default="local", help="local (default), slurm or pbs")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks per point (default 1)")
+    p.add_argument("--max-parallel", type=int, default=None, metavar="K",
+                   help="points at a time (local: default cores/np; slurm: array throttle)")
+    p.add_argument("--partition", default=None, help="partition (SLURM) or queue (PBS)")
+    p.add_argument("--time", default=None, help="time limit per job: minutes, HH:MM:SS or D-HH:MM:SS")
+    p.add_argument("--account", default=None, help="account to charge")
+    p.add_argument("--resubmit-failed", action="store_true", help="also rerun failed points")
+    p.add_argument("--report-only", action="store_true",
+                   help="submit nothing: analyse the finished points and write the report")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=run)
+
+
+def _mode_name(args: argparse.Namespace) -> str:
+    if args.mode:
+        return args.mode
+    if args.output:
+        from shakerdeck.reproduce.record import read_record
+
+        rec = read_record(Path(args.output).resolve())
+        if rec is not None:
+            return str(rec["mode"])
+    return QUICK.name
+
+
+def run(args: argparse.Namespace) -> int:
+    from shakerdeck.reproduce.study import Options, reproduce
+
+    mode = MODES[_mode_name(args)]
+    opts = Options(scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel, partition=args.partition,
+                   time_limit=args.time, account=args.account, resubmit_failed=args.resubmit_failed,
+                   progress=not args.no_progress)
+    out = reproduce(args.output, mode, spec_file=args.spec, seeds=args.seeds, opts=opts,
+                    report_only=args.report_only)
+    for note in out.notes:
+        print(f"note: {note}")
+    if out.links:
+        print(f"{len(out.links)} point(s) share the run of an identical point of another sweep (symlinks)")
+    if out.report_job:
+        print(f"report job {out.report_job} writes {out.outdir / 'report.md'} once jobs {', '.join(out.jobs)} "
+              "have succeeded")
+    if out.report:
+        print(f"report:   {out.report['md']}")
+        print(f"          {out.report['html']} (self-contained)")
+        print(f"verdicts: {out.report['verdicts']}")
+    if out.failed:
+        print(f"{out.failed} point(s) failed: see the report's run folders table; rerun with --resubmit-failed")
+        return 1
+    return 0

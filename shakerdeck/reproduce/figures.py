@@ -1,0 +1,173 @@
+"""The report's figures, drawn from the analysed runs (their ``fig2.png`` and ``fields.nc`` readings).
+
+* ``fig2.png`` — the Fig. 2 runs' own ``analysis/fig2.png`` as panels in the paper's order (γ_n decreasing, left to
+  right, top to bottom), each titled with γ_n and its pattern label.
+* ``fig3.png`` — the paper's Fig. 3: horizontal displacement per cycle at x = 0.3 L (left) and vertical at
+  x = 0.1 L (right) versus height, γ_n decreasing on a log axis, white positive, black negative; the transitions
+  as vertical lines (dashed: from pattern.json, dotted: from the sections), the free surface as a cyan line; cells
+  without enough samples are left pale blue (no data), the height is cut at 1.5 × the highest surface.
+* ``sections.png`` — the Fig. 2 runs' sections overlaid (u_x at x = 0.3 L, u_y at x = 0.1 L, cm/s).
+* ``averaging.png`` — Fig. 2 at the highest γ_n averaged over one period and over half periods, side by side.
+
+Velocities cm/s, displacements cm per drive period, lengths cm.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from shakerdeck.analysis.plots import MIN_SAMPLES, SECTION_UX_FRACTION, SECTION_UY_FRACTION, section, section_x
+from shakerdeck.reproduce.readings import Frame
+
+DPI = 110
+NO_DATA = "#cfe0f0"  # background of map cells without enough samples (white and black are data)
+
+
+def _figure(figsize: tuple[float, float]):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize)
+
+
+def frame_title(f: Frame) -> str:
+    """``γ_n = …: pattern (b bulk, s surface rolls), wall flow L/R``."""
+    p = f.pattern
+    wf = p.get("wall_flow") or {}
+    return (f"γ_n = {f.gamma_n:g}: {p.get('pattern')} ({p.get('n_bulk_rolls')} bulk, {p.get('n_surface_rolls')} "
+            f"surface), walls {wf.get('left')}/{wf.get('right')}")
+
+
+def panels(images: Sequence[tuple[Path, str]], path: Path, ncols: int = 2) -> Path | None:
+    """PNG ``images`` (path, title) as one figure of ``ncols`` columns, in order left→right, top→bottom."""
+    import matplotlib.image as mpimg
+
+    images = [(p, t) for p, t in images if p.is_file()]
+    if not images:
+        return None
+    ncols = min(ncols, len(images))
+    nrows = math.ceil(len(images) / ncols)
+    first = mpimg.imread(images[0][0])
+    aspect = first.shape[0] / first.shape[1]
+    fig = _figure((5.0 * ncols, 5.0 * aspect * nrows + 0.4 * nrows))
+    axes = np.atleast_1d(fig.subplots(nrows, ncols)).ravel()
+    for ax in axes:
+        ax.set_axis_off()
+    for ax, (p, title) in zip(axes, images, strict=False):
+        ax.imshow(mpimg.imread(p))
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+def fig2_panels(frames: Sequence[Frame], path: Path) -> Path | None:
+    """The Fig. 2 runs' ``analysis/fig2.png`` in the paper's order, titled with their pattern labels."""
+    ordered = sorted(frames, key=lambda f: -f.gamma_n)
+    return panels([(f.rundir / "analysis" / "fig2.png", frame_title(f)) for f in ordered], path)
+
+
+def averaging_panels(period: Frame, half: Frame | None, path: Path, half_dir: str) -> Path | None:
+    """Fig. 2 of one run averaged over periods and over half periods (when that analysis exists)."""
+    images = [(period.rundir / "analysis" / "fig2.png", "period averaging: " + frame_title(period))]
+    if half is not None:
+        images.append((half.rundir / half_dir / "fig2.png", "half-period averaging: " + frame_title(half)))
+    return panels(images, path)
+
+
+def _edges(g: np.ndarray) -> np.ndarray:
+    if len(g) == 1:
+        return np.array([g[0] * 1.2, g[0] / 1.2])
+    lg = np.log(g)
+    mids = 0.5 * (lg[1:] + lg[:-1])
+    return np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
+
+
+def _grid(frames: Sequence[Frame], var: str, frac: float, yc: np.ndarray, fields: dict) -> np.ndarray:
+    grid = np.full((len(yc), len(frames)), np.nan)
+    for j, f in enumerate(frames):
+        ds = fields[f.rundir]
+        y, v = section(ds, var, section_x(ds, frac))
+        _, n = section(ds, "count", section_x(ds, frac))
+        v = np.where(n >= MIN_SAMPLES, v, np.nan) * float(ds.attrs.get("period_s", 1.0))
+        grid[:, j] = np.interp(yc, y, v, left=np.nan, right=np.nan)
+    return grid
+
+
+def fig3_map(frames: Sequence[Frame], fields: dict, path: Path, lines: dict[str, list[tuple[float, str]]],
+             paper: dict[str, float]) -> Path | None:
+    """The grey-scale maps of Fig. 3 over ``frames`` (their fields in ``fields``, by run folder).
+
+    ``lines``: panel (``ux`` / ``uy``) → ``(γ_n, linestyle)`` of the detected transitions; ``paper``: panel → the
+    paper's γ_n of that transition (a tick on the top axis).
+    """
+    fs = sorted(frames, key=lambda f: -f.gamma_n)
+    if not fs:
+        return None
+    g = np.array([f.gamma_n for f in fs])
+    h = min(float(fields[f.rundir].attrs.get("cell_cm", 1.0)) for f in fs)
+    ymax = max(float(fields[f.rundir]["y"].values[-1]) for f in fs)
+    yedges = np.arange(0.0, ymax + h, h)
+    yc = 0.5 * (yedges[1:] + yedges[:-1])
+    gedges = _edges(g)
+    fig = _figure((11, 5))
+    axes = fig.subplots(1, 2, sharey=True)
+    surf = np.array([np.nan if f.pattern.get("surface_height") is None else f.pattern["surface_height"] for f in fs])
+    for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
+                               (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):
+        grid = _grid(fs, var, frac, yc, fields)
+        vmax = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
+        mesh = ax.pcolormesh(gedges, yedges, grid, cmap="gray", vmin=-vmax, vmax=vmax or 1.0, shading="flat")
+        ax.set_facecolor(NO_DATA)
+        ax.set_xscale("log")
+        ax.set_xlim(gedges[0], gedges[-1])
+        if np.isfinite(surf).any():
+            ax.set_ylim(0.0, min(ymax, 1.5 * float(np.nanmax(surf))))
+        ax.plot(g, surf, "c.-", lw=0.8, label="surface (half bulk packing)")
+        for gamma, style in lines.get(var, []):
+            ax.axvline(gamma, color="tab:red", ls=style, lw=1.4)
+        if var in paper:
+            ax.axvline(paper[var], color="tab:orange", ls="-", lw=0.8, alpha=0.8)
+        xs = section_x(fields[fs[0].rundir], frac)
+        ax.set_title(f"{lab} displacement per cycle at x = {xs:g} cm", fontsize=10)
+        ax.set_xlabel("γ_n (decreasing)")
+        fig.colorbar(mesh, ax=ax, label="cm per cycle")
+    axes[0].set_ylabel("y (cm)")
+    axes[0].legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+def sections_overlay(frames: Sequence[Frame], fields: dict, path: Path) -> Path | None:
+    """u_x at x = 0.3 L and u_y at x = 0.1 L versus height for each of ``frames`` (one line per γ_n)."""
+    fs = sorted(frames, key=lambda f: -f.gamma_n)
+    if not fs:
+        return None
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
+    fig = _figure((10, 5))
+    axes = fig.subplots(1, 2, sharey=True)
+    top = 0.0
+    for k, f in enumerate(fs):
+        ds = fields[f.rundir]
+        colour = cmap(k / max(1, len(fs) - 1))
+        for ax, var, frac in ((axes[0], "ux", SECTION_UX_FRACTION), (axes[1], "uy", SECTION_UY_FRACTION)):
+            y, v = section(ds, var, section_x(ds, frac))
+            _, n = section(ds, "count", section_x(ds, frac))
+            ax.plot(np.where(n >= MIN_SAMPLES, v, np.nan), y, "-", color=colour, lw=1.2, label=f"{f.gamma_n:g}")
+        s = f.pattern.get("surface_height")
+        top = max(top, 1.3 * s if s else float(ds["y"].values[-1]))
+    for ax, lab, frac in ((axes[0], "u_x", SECTION_UX_FRACTION), (axes[1], "u_y", SECTION_UY_FRACTION)):
+        ax.axvline(0, color="0.6", lw=0.8)
+        ax.set_xlabel(f"{lab} at x = {frac:g} L (cm/s)")
+    axes[0].set_ylim(0, top)
+    axes[0].set_ylabel("y (cm)")
+    axes[1].legend(title="γ_n", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    return path

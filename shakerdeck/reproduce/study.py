@@ -1,0 +1,239 @@
+"""``shakerdeck reproduce``: the paper's study as three ordinary sweeps, their analyses, restitution, the report.
+
+``DIR/spec.toml`` (the spec as run: the mode's caps applied), ``DIR/fig2``, ``DIR/fig3`` and ``DIR/seeds`` (sweeps
+of :mod:`shakerdeck.sweep.plan`; a point identical to one of an earlier sweep is a symlink to it,
+:mod:`.reuse`), ``DIR/restitution.json``, ``DIR/reproduction.json`` (:mod:`.record`), then the report
+(:mod:`.report`). The runs go through :func:`shakerdeck.sweep.batch.submit`: locally (this call runs them to
+their end, the batch layer's progress bar and Ctrl-C handling included) or as SLURM/PBS job arrays followed by one
+report job (``afterok`` on every array) that runs ``shakerdeck reproduce --report-only``. A rerun skips what is
+done and completes the rest.
+"""
+
+from __future__ import annotations
+
+import resource
+import shlex
+import time
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from shakerdeck.errors import UserError
+from shakerdeck.reproduce.modes import Mode
+from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, seed_analysis_dir
+from shakerdeck.reproduce.record import check_compatible, new_record, read_record, session_entry, write_record
+from shakerdeck.reproduce.restitution import ensure_restitution
+from shakerdeck.reproduce.reuse import link_identical, own_points
+from shakerdeck.reproduce.specfile import write_spec
+from shakerdeck.resources import examples_dir, templates_dir
+from shakerdeck.rundir.status import now_iso
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.sweep.plan import Sweep, create_sweep, spec_hash
+
+SPEC_FILE = "spec.toml"
+
+
+@dataclass(frozen=True)
+class Options:
+    """How the points run: ``scheduler`` (local, slurm, pbs) and its options as in ``shakerdeck submit``."""
+
+    scheduler: str = "local"
+    np: int = 1
+    max_parallel: int | None = None
+    partition: str | None = None
+    time_limit: str | None = None
+    account: str | None = None
+    resubmit_failed: bool = False
+    progress: bool = True
+    runner: Sequence[str] | None = None
+
+
+@dataclass
+class Outcome:
+    """What a call did: the folder, the sweeps, the linked points, the report (if written), job ids, notes."""
+
+    outdir: Path
+    sweeps: dict[str, Sweep]
+    links: dict[Path, Path]
+    report: dict[str, Path] | None = None
+    jobs: list[str] = field(default_factory=list)
+    report_job: str | None = None
+    notes: list[str] = field(default_factory=list)
+    failed: int = 0
+
+
+def _params(mode: Mode, seeds: int, base_seed: int) -> dict[str, dict[str, list]]:
+    return {"fig2": {"gamma_n": list(mode.fig2)}, "fig3": {"gamma_n": list(mode.fig3)},
+            "seeds": {"gamma_n": list(mode.seed_gammas), "seed": list(range(base_seed, base_seed + seeds))}}
+
+
+def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, *,
+            progress: bool = True) -> tuple[dict[str, Sweep], dict[Path, Path], dict[str, Any]]:
+    """Write (or check and complete) the reproduction folder: record, spec, sweeps, links, restitution."""
+    if seeds < 1:
+        raise UserError(f"--seeds must be at least 1 (got {seeds})")
+    old = read_record(outdir)
+    if spec_file:
+        source = Path(spec_file)
+    elif old is not None:
+        source = Path(old["spec_source"])  # a rerun without --spec continues with the folder's spec
+    else:
+        source = examples_dir() / "paper.toml"
+    spec, reductions = mode.reduced_spec(load_spec(source))
+    digest = spec_hash(spec.to_dict())
+    if old is not None:
+        check_compatible(old, mode.name, digest, seeds, outdir)
+        record = old
+    else:
+        if outdir.exists() and (not outdir.is_dir() or any(outdir.iterdir())):
+            raise UserError(f"{outdir} exists and is not a reproduction folder: choose a new or empty -o folder")
+        record = new_record(mode.name, str(source.resolve()), digest, seeds, reductions)
+        write_record(outdir, record)
+    header = (f"The spec of a --{mode.name} reproduction (shakerdeck reproduce), from {source.resolve()}"
+              + "".join(f"\nrun.{k}: {v['spec']} -> {v['used']}" for k, v in reductions.items()))
+    spec_path = write_spec(spec, outdir / SPEC_FILE, header)
+    sweeps = {name: create_sweep(spec_path, params, outdir / name, progress=progress)
+              for name, params in _params(mode, seeds, spec.run.seed).items()}
+    links = link_identical([sweeps[n] for n in SWEEPS])
+    ensure_restitution(spec, outdir)
+    return sweeps, links, record
+
+
+def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> str:
+    """Submit the report job (afterok on the jobs ``after``) to the array scheduler; returns its job id."""
+    import subprocess
+
+    import jinja2
+
+    from shakerdeck.sweep.batch import SCHEDULERS
+    from shakerdeck.sweep.batch.array import parse_time
+    from shakerdeck.sweep.batch.scheduler import default_runner
+
+    sched = SCHEDULERS[opts.scheduler]
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates_dir() / "report"), trim_blocks=True,
+                             lstrip_blocks=True, keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
+    env.filters["shq"] = lambda v: shlex.quote(str(v))
+    slurm_time, pbs_time = parse_time(opts.time_limit)
+    logs = outdir / "batch-report"
+    logs.mkdir(exist_ok=True)
+    number = len(list(logs.glob("report-*.sh"))) + 1
+    script = logs / f"report-{number:03d}.sh"
+    script.write_text(env.get_template(f"{opts.scheduler}-report.sh.j2").render(
+        outdir=str(outdir), mode=mode.name, log_dir=str(logs), partition=opts.partition, account=opts.account,
+        time=slurm_time if opts.scheduler == "slurm" else pbs_time, job_name=f"sd-report-{outdir.name}"[:40],
+        runner=shlex.join(list(opts.runner) if opts.runner else default_runner()), after=", ".join(after)))
+    script.chmod(0o755)
+    r = subprocess.run(sched.after_command(script, ":".join(after)), capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        msg = (r.stderr.strip() or r.stdout.strip() or str(r.returncode)).splitlines()[-1]
+        raise UserError(f"the arrays were submitted ({', '.join(after)}), but the report job was refused: {msg}; "
+                        f"rerun with --report-only once they have finished", exit_code=1)
+    out = r.stdout.strip().splitlines()
+    return out[-1].split(";")[0].strip() if out else ""
+
+
+def run_points(outdir: Path, mode: Mode, sweeps: dict[str, Sweep], links: dict[Path, Path],
+               opts: Options) -> Outcome:
+    """Submit each sweep's own unfinished points (linked points run in the sweep they link to)."""
+    from shakerdeck.sweep.batch import submit, sweep_status
+
+    out = Outcome(outdir, sweeps, links)
+    for name in SWEEPS:
+        sub = submit(own_points(sweeps[name], links), scheduler=opts.scheduler, np=opts.np,
+                     max_parallel=opts.max_parallel, partition=opts.partition, time_limit=opts.time_limit,
+                     account=opts.account, resubmit_failed=opts.resubmit_failed, progress=opts.progress,
+                     runner=opts.runner)
+        out.notes += [f"{name}: {n}" for n in sub.notes]
+        out.failed += sub.failed
+        if sub.job_id and not sub.ran:
+            out.jobs.append(sub.job_id)
+            out.notes.append(f"{name}: {len(sub.points)} point(s) submitted as {opts.scheduler.upper()} job "
+                             f"{sub.job_id}")
+    if opts.scheduler != "local":
+        active = [st for name in SWEEPS for st in sweep_status(sweeps[name]) if st.active]
+        if out.jobs:
+            out.report_job = _report_job(outdir, mode, opts, out.jobs)
+        elif active:
+            out.notes.append(f"{len(active)} point(s) still queued or running in earlier jobs; the report job "
+                             "submitted with them writes the report")
+    return out
+
+
+def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) -> None:
+    """Analyse the finished points of each sweep (each seed of the seed sweep apart) and the half-period field.
+
+    Up-to-date analyses are reused by the analysis layer; a sweep with no finished point is skipped.
+    """
+    from shakerdeck.analysis.pipeline import analyze_rundir
+    from shakerdeck.sweep.batch import sweep_status
+    from shakerdeck.sweep.summary import analyze_sweep
+
+    done = {name: [st.point for st in sweep_status(s) if st.state == "done"] for name, s in sweeps.items()}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the analysis warns about each point it leaves out; the report lists them
+        for name in ("fig2", "fig3"):
+            if done[name]:
+                analyze_sweep([sweeps[name].rundir(p) for p in done[name]], outdir / name / "analysis",
+                              progress=progress)
+        seeds = sweeps["seeds"]
+        for seed in sorted({p.params["seed"] for p in done["seeds"]}):
+            dirs = [seeds.rundir(p) for p in done["seeds"] if p.params["seed"] == seed]
+            analyze_sweep(dirs, seed_analysis_dir(outdir, int(seed)), progress=progress)
+        if done["fig2"]:
+            top = max(done["fig2"], key=lambda p: float(p.params["gamma_n"]))
+            rundir = sweeps["fig2"].rundir(top)
+            half = rundir / HALF_PERIOD_DIR
+            newest = max((f.stat().st_mtime for f in (rundir / "dumps").glob("*")), default=0.0)
+            if not ((half / "pattern.json").is_file() and (half / "pattern.json").stat().st_mtime >= newest):
+                analyze_rundir(rundir, half, progress=progress, averaging="half-period")
+
+
+def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | None = None,
+              seeds: int | None = None, opts: Options = Options(), report_only: bool = False) -> Outcome:
+    """Run (or continue) a reproduction in ``outdir`` (default: the mode's folder) and write its report.
+
+    ``report_only``: analyse what has finished and write the report, submitting nothing. With a job-array
+    scheduler the call returns after submitting; the report job writes the report.
+    """
+    from shakerdeck.reproduce.report import write_report
+
+    root = Path(outdir or mode.outdir).resolve()
+    old = read_record(root)
+    if report_only and old is None:
+        raise UserError(f"{root} holds no reproduction to report on: run shakerdeck reproduce -o {root} first")
+    n_seeds = mode.seeds if seeds is None else seeds
+    if seeds is None and old is not None:
+        n_seeds = int(old.get("seeds", n_seeds))  # a rerun without --seeds continues with the folder's seeds
+    started, t0 = now_iso(), time.perf_counter()
+    cpu0 = _cpu_seconds()
+    sweeps, links, record = prepare(root, mode, spec_file, n_seeds, progress=opts.progress)
+    out = Outcome(root, sweeps, links)
+    outcome = "interrupted"
+    try:
+        if not report_only:
+            out = run_points(root, mode, sweeps, links, opts)
+        if report_only or opts.scheduler == "local":
+            analyze(root, sweeps, progress=opts.progress)
+            outcome = "report"
+        else:
+            outcome = "submitted"
+    finally:
+        record = read_record(root) or record
+        entry = session_entry(started, time.perf_counter() - t0, _cpu_seconds() - cpu0, opts.scheduler, opts.np,
+                              outcome if not report_only else f"report-only ({outcome})")
+        record.setdefault("sessions", []).append(entry)
+        if out.report_job:
+            record.setdefault("report_jobs", []).append({"job_id": out.report_job, "after": out.jobs,
+                                                          "submitted": now_iso()})
+        write_record(root, record)
+    if outcome == "report":
+        out.report = write_report(root)
+    return out
+
+
+def _cpu_seconds() -> float:
+    """CPU seconds (user + system) of this process and of its finished child processes (the local runs)."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                 resource.getrusage(resource.RUSAGE_CHILDREN)))

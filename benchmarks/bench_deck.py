@@ -12,8 +12,8 @@ import time
 from pathlib import Path
 
 from shakerdeck.deck import render as deck
+from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.resources import examples_dir
-from shakerdeck.run.lammps_runtime import new_lammps
 from shakerdeck.spec.schema import load_spec, with_overrides
 
 CYCLES = 3

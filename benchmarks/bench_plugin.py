@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shakerdeck.run.lammps_runtime import new_lammps
+from shakerdeck.plugins.lammps_runtime import new_lammps
 
 N_GRAINS = 1000
 WIDTH = 100.0

@@ -48,9 +48,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from shakerdeck.deck import render as deck
+    from shakerdeck.plugins.lammps_runtime import new_lammps
     from shakerdeck.reference.integrator import Drive
     from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
-    from shakerdeck.run.lammps_runtime import new_lammps
     from shakerdeck.spec.schema import load_spec
 
     with tempfile.TemporaryDirectory() as tmp:

@@ -21,8 +21,8 @@ import time
 from pathlib import Path
 
 from shakerdeck.deck.render import generate
+from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.run.lammps_runtime import new_lammps
 from shakerdeck.spec.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from shakerdeck.deck.render import generate
-from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env
+from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 from shakerdeck.spec.derived import derived
 from shakerdeck.spec.schema import load_spec, with_overrides
 

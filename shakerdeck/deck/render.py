@@ -187,7 +187,7 @@ def _liggghts_matrices(stock: dict[str, Any]) -> dict[str, str]:
 def _versions(engine: str, model: str) -> dict[str, str]:
     versions = {"shakerdeck": __version__}
     if engine == "lammps":
-        from shakerdeck.run.lammps_runtime import lammps_version
+        from shakerdeck.plugins.lammps_runtime import lammps_version
 
         try:
             versions["lammps"] = lammps_version()

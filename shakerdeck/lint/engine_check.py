@@ -58,7 +58,7 @@ def _argv_env(engine: str, staged: Path) -> tuple[list[str], dict[str, str]]:
         lines = [re.sub(r"^(\s*run\s+)\S+", r"\g<1>0", ln) for ln in staged.read_text().splitlines()]
         staged.write_text("\n".join(lines) + "\n")
         return [exe, "-echo", "screen", "-log", "none", "-in", staged.name], dict(os.environ)
-    from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env
+    from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 
     return [*lmp_argv(1), "-skiprun", "-nocite", "-echo", "screen", "-log", "none", "-in", staged.name], lmp_env()
 

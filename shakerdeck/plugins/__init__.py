@@ -1,4 +1,5 @@
-"""The compiled LAMMPS plugin (``*plugin.so`` in this folder): where it lives and what it was built for.
+"""The LAMMPS side: the compiled plugin (``*plugin.so`` in this folder), where it lives and what it was built
+for; ``lammps_runtime`` starts the wheel's LAMMPS (MPICH preloaded, plugin loaded) and finds `lmp`.
 
 Also the target of the ``lammps.plugins`` entry point: the wheel's ``lmp`` calls :func:`plugin_dir` at start-up
 and puts the result on ``LAMMPS_PLUGIN_PATH``, so ``pair_style gran/hertz/viscoelastic`` works in plain decks.

@@ -67,7 +67,7 @@ def render_engine_deck(plan: Plan, actions: list[Action], resume: RestartPoint |
 def lmp_command(plan: Plan, np_: int, deck_name: str) -> tuple[list[str], dict[str, str]]:
     """The wheel's ``lmp`` (through its ``mpiexec`` for ``np_`` > 1); the plugin is required only if the deck
     uses its pair style without loading it itself."""
-    from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env
+    from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 
     argv = [*lmp_argv(np_), "-nocite", "-log", "none", "-echo", "none", "-in", deck_name]
     return argv, lmp_env(require_plugin=uses_plugin_style(plan) and not loads_plugin(plan))

@@ -26,7 +26,7 @@ class LammpsSession:
     def __init__(self, load_plugin: bool) -> None:
         from lammps import MPIAbortException
 
-        from shakerdeck.run.lammps_runtime import new_lammps
+        from shakerdeck.plugins.lammps_runtime import new_lammps
 
         self._abort = MPIAbortException
         self.usable = True

@@ -4,7 +4,7 @@
 runner with ``run(nsteps)``, ``positions``, ``velocities``, ``angular_velocities`` and ``close()`` for either
 engine, so the cross-checks (:mod:`shakerdeck.validate.two_body`, :mod:`shakerdeck.validate.suite`) compare
 like with like.
-LAMMPS runs in-process (:func:`shakerdeck.run.lammps_runtime.new_lammps`). cgs units; gravity along −y.
+LAMMPS runs in-process (:func:`shakerdeck.plugins.lammps_runtime.new_lammps`). cgs units; gravity along −y.
 """
 
 from __future__ import annotations
@@ -148,7 +148,7 @@ class LammpsRunner:
     """The system in LAMMPS (in-process, plugin ``gran/hertz/viscoelastic``, ``fix nve/sphere``)."""
 
     def __init__(self, system: SmallSystem) -> None:
-        from shakerdeck.run.lammps_runtime import new_lammps
+        from shakerdeck.plugins.lammps_runtime import new_lammps
 
         s = system
         if s.B < 0 or s.gamma_s < 0 or s.mu < 0:

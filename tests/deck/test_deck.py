@@ -16,8 +16,8 @@ import pytest
 from shakerdeck.deck import geometry
 from shakerdeck.deck import render as deck
 from shakerdeck.errors import UserError
+from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.resources import examples_dir, templates_dir
-from shakerdeck.run.lammps_runtime import new_lammps
 from shakerdeck.spec.derived import derived
 from shakerdeck.spec.schema import load_spec
 

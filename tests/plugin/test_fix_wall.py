@@ -15,7 +15,7 @@ from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR
 
 from shakerdeck.model.restitution import epsilon_pade, hertz_contact_time
 from shakerdeck.plugins import plugin_path
-from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env, new_lammps
+from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env, new_lammps
 
 Y_RED = 1e8  # Y/(1 - nu^2) with nu = 0 (dyn/cm^2)
 DENSITY = 2.0

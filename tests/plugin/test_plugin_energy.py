@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from shakerdeck.model import contact
-from shakerdeck.run.lammps_runtime import new_lammps
+from shakerdeck.plugins.lammps_runtime import new_lammps
 
 Y = 1e8
 DENSITY = 2.0

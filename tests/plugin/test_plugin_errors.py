@@ -10,7 +10,7 @@ import pytest
 
 from shakerdeck.errors import UserError
 from shakerdeck.plugins import plugin_path
-from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env, new_lammps
+from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env, new_lammps
 
 BASE = [
     "units cgs",

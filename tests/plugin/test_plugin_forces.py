@@ -9,7 +9,7 @@ import pytest
 from helpers.paper_model import forces_2d, forces_3d
 from helpers.plugin_cases import build_commands, material, random_cases
 
-from shakerdeck.run.lammps_runtime import new_lammps
+from shakerdeck.plugins.lammps_runtime import new_lammps
 
 RTOL = 1e-10
 N_PAIRS = 25

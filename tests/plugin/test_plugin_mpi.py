@@ -10,7 +10,7 @@ import pytest
 from helpers.plugin_cases import build_commands, random_cases
 
 from shakerdeck.plugins import plugin_path
-from shakerdeck.run.lammps_runtime import lmp_argv, lmp_env
+from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 
 pytestmark = pytest.mark.mpi
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from shakerdeck.run.lammps_runtime import new_lammps
+from shakerdeck.plugins.lammps_runtime import new_lammps
 
 Y = 1e8
 RADIUS = 1.0

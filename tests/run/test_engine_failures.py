@@ -11,9 +11,9 @@ from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.plugins import PLUGIN_ENV, plugin_path
+from shakerdeck.plugins.lammps_runtime import lmp_env
 from shakerdeck.run import external, inprocess
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.run.lammps_runtime import lmp_env
 from shakerdeck.rundir.dumps import FINAL_DUMP
 from shakerdeck.rundir.status import read_status
 from shakerdeck.spec.schema import load_spec, with_overrides

@@ -4,7 +4,9 @@ Method (documented thresholds are the module constants; every one is also writte
 
 * **Free surface.** ``φ(y)`` = packing averaged over the columns; the bulk value is the median of ``φ`` over the
   rows with ``φ >= ½ max φ``; ``surface_height`` is where ``φ`` first falls below half the bulk value above its
-  maximum (linear interpolation between row centres).
+  maximum (linear interpolation between row centres). ``surface_heights`` adds the other definitions of
+  :mod:`shakerdeck.analysis.surface` (a tenth of the bulk packing, 99 % of the grain area, the dense-equivalent
+  height); only ``surface_height`` is used below.
 * **Stream function.** The cycle-averaged mass flux ``q = φ u`` is nearly divergence-free in a steady state. Its
   vorticity ``ω_q = ∂q_y/∂x − ∂q_x/∂y`` (central differences, empty cells as zero flux) gives ``ψ`` from
   ``∇²ψ = −ω_q`` with ``ψ = 0`` on the grid boundary (5-point Laplacian, sparse LU). Then ``q_x = ∂ψ/∂y``,
@@ -22,7 +24,9 @@ Method (documented thresholds are the module constants; every one is also writte
 * **Wall flow.** ``u_y`` in the ``WALL_BAND`` columns next to each wall, count-weighted per row, over the rows
   between ``BOTTOM_SKIP`` rows above the floor and the surface. A row is significant if ``|u_y|`` exceeds
   ``SIG_FACTOR`` × its standard error (× ``SEM_INFLATION``); ``down`` if a run of at least ``MIN_RUN``
-  significant downward rows exists, else ``up`` for such an upward run, else ``none``.
+  significant downward rows exists, else ``up`` for such an upward run, else ``none``. ``wall_band_uy`` gives
+  the numbers behind it: the count-weighted mean u_y of each band (and of both) with a standard error from
+  blocking over cycles (:mod:`shakerdeck.analysis.wallband`).
 * **Pattern**: ``bulk`` (bulk rolls only), ``coexisting`` (bulk and surface rolls), ``surface`` (surface rolls
   only), ``none``.
 """
@@ -33,14 +37,17 @@ import math
 
 import numpy as np
 
+from shakerdeck.analysis.surface import surface_height, surface_heights
+from shakerdeck.analysis.wallband import BOTTOM_SKIP, WALL_BAND, band_columns, band_rows, wall_band_uy
+
+__all__ = ["THRESHOLDS", "find_pattern", "stream_function", "surface_height", "wall_flow"]
+
 MIN_COUNT = 5
 REL_THRESHOLD = 0.1
 NOISE_FACTOR = 3.0
 NOISE_REALISATIONS = 12
 SEM_INFLATION = 2.0
 MIN_CELLS = 6
-WALL_BAND = 3
-BOTTOM_SKIP = 3
 SIG_FACTOR = 3.0
 MIN_RUN = 2
 
@@ -56,22 +63,6 @@ THRESHOLDS = {
     "SIG_FACTOR": SIG_FACTOR,
     "MIN_RUN": MIN_RUN,
 }
-
-
-def surface_height(y: np.ndarray, packing: np.ndarray) -> tuple[float, float]:
-    """``(surface_height, bulk_packing)``: where the column-averaged packing falls to half its bulk value (cm)."""
-    phi = np.nanmean(packing, axis=1) if packing.size else np.zeros(0)
-    if phi.size == 0 or not np.any(phi > 0):
-        return float("nan"), 0.0
-    bulk = float(np.median(phi[phi >= 0.5 * phi.max()]))
-    half = 0.5 * bulk
-    top = int(np.argmax(phi))
-    for i in range(top, len(phi) - 1):
-        if phi[i] >= half > phi[i + 1]:
-            frac = (phi[i] - half) / (phi[i] - phi[i + 1])
-            return float(y[i] + frac * (y[i + 1] - y[i])), bulk
-    h = y[1] - y[0] if len(y) > 1 else 1.0
-    return float(y[-1] + 0.5 * h), bulk
 
 
 class PoissonSolver:
@@ -128,13 +119,9 @@ def wall_flow(ds, surface: float) -> dict[str, str]:
     uy = ds["uy"].values
     sem = ds["uy_sem"].values
     n = ds["count"].values.astype(float)
-    y = ds["y"].values
-    nx = uy.shape[1]
-    band = min(WALL_BAND, max(1, nx // 2))
-    rows = np.arange(len(y))
-    rows = rows[(rows >= BOTTOM_SKIP) & (y < surface)]
+    rows = band_rows(ds["y"].values, surface)
     out = {}
-    for side, cols in (("left", slice(0, band)), ("right", slice(nx - band, nx))):
+    for side, cols in band_columns(uy.shape[1]).items():
         w = n[rows, cols]
         wsum = w.sum(axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -156,8 +143,9 @@ def find_pattern(ds, seed: int = 0) -> dict:
     """Rolls, wall flow, surface height and pattern class of a field from :mod:`shakerdeck.analysis.fields`.
 
     Returns the ``pattern.json`` dictionary (keys ``rolls``, ``n_bulk_rolls``, ``n_surface_rolls``,
-    ``wall_flow``, ``surface_height``, ``pattern``, plus ``bulk_packing``, ``psi_noise``, ``psi_threshold``,
-    ``method``). Lengths cm, velocities cm/s, circulation and ψ cm²/s.
+    ``wall_flow``, ``wall_band_uy``, ``surface_height``, ``surface_heights``, ``pattern``, ``averaging``, plus
+    ``bulk_packing``, ``psi_max``, ``psi_noise``, ``psi_threshold``, ``method``). Lengths cm, velocities cm/s,
+    circulation and ψ cm²/s.
     """
     ux = ds["ux"].values
     uy = ds["uy"].values
@@ -237,7 +225,10 @@ def find_pattern(ds, seed: int = 0) -> dict:
         "n_bulk_rolls": int(n_bulk),
         "n_surface_rolls": int(n_surface),
         "wall_flow": wall_flow(ds, surf),
+        "wall_band_uy": wall_band_uy(ds, surf),
         "surface_height": round(surf, 3) if math.isfinite(surf) else None,
+        "surface_heights": surface_heights(y, packing),
+        "averaging": str(ds.attrs.get("averaging", "period")),
         "pattern": pattern,
         "bulk_packing": round(bulk, 4),
         "psi_max": psi_max,
@@ -246,6 +237,11 @@ def find_pattern(ds, seed: int = 0) -> dict:
         "method": {
             "stream_function": "psi of the mass flux packing*u, Laplace(psi) = -curl, psi = 0 on the grid edge",
             "roll_kind": "bulk = flow down along the nearer wall, surface = flow up along it",
+            "wall_band_uy": "count-weighted mean u_y in the wall_flow bands and rows; sem from blocking over "
+                            "cycles (see sem_method)",
+            "surface_heights": "half_bulk_packing (= surface_height), tenth_bulk_packing, area_99 (99 % of the "
+                               "grain area below), dense_equivalent (all grains at the bulk packing)",
+            "averaging": str(ds.attrs.get("method", "")),
             "thresholds": THRESHOLDS,
         },
     }

@@ -153,3 +153,35 @@ def test_sections_are_the_papers_columns(analysed):
         expected = flow("four")(np.full_like(y, centre), y)[comp]
         bed = y < H - 2
         assert np.sqrt(np.mean((v[bed] - expected[bed]) ** 2)) < 0.15 * U0
+
+
+def test_wall_band_uy_of_the_prescribed_flow(analysed):
+    """The band means recover the prescribed u_y at the band cells (weighted like the field, by sample counts)."""
+    from shakerdeck.analysis.wallband import band_columns, band_rows
+
+    p = _pattern(analysed, "two")
+    ds = analysed["two"]["dataset"]
+    band = p["wall_band_uy"]
+    X, Y = np.meshgrid(ds["x"].values, ds["y"].values)
+    _, v = flow("two")(X, Y)
+    n = ds["count"].values.astype(float)
+    rows = band_rows(ds["y"].values, p["surface_height"])
+    y = ds["y"].values
+    assert rows[0] == 3 and np.all(np.diff(rows) == 1)  # BOTTOM_SKIP rows left out, then every row …
+    assert y[rows[-1]] < p["surface_height"] <= y[rows[-1] + 1]  # … whose centre lies below the surface
+    for side, cols in band_columns(ds.sizes["x"]).items():
+        w = n[rows][:, cols]
+        expected = float((w * v[rows][:, cols]).sum() / w.sum())
+        assert expected < -3.0  # down at both walls: -U0 cos(2πx/L) sin(πy/H) over the band
+        got = band[side]
+        assert got["mean"] == pytest.approx(expected, abs=4 * got["sem"]), (side, got, expected)
+        assert got["n_rows"] == len(rows) and got["n_samples"] == int(w.sum())
+        assert 0 < got["sem"] < 0.1 * U0 and got["block_cycles"] >= 1 and "blocking" in got["sem_method"]
+    left, right, both = band["left"], band["right"], band["both"]
+    pooled = (left["mean"] * left["n_samples"] + right["mean"] * right["n_samples"]) / both["n_samples"]
+    assert both["mean"] == pytest.approx(pooled, rel=1e-9)
+    assert both["n_samples"] == left["n_samples"] + right["n_samples"]
+    assert p["psi_max"] > 0 and p["averaging"] == "period"
+    heights = p["surface_heights"]
+    assert heights["half_bulk_packing"] == p["surface_height"]
+    assert heights["dense_equivalent"] == pytest.approx(H, abs=2.0)  # a uniform bed 0 … H

@@ -2,8 +2,10 @@
 
 Outputs (``OUTDIR``, by default ``RUNDIR/analysis``): ``fields.nc`` (xarray/NetCDF, dims (y, x): ``ux, uy``
 cm/s, ``ux_sem, uy_sem``, ``count``, ``packing``), ``pattern.json`` (rolls, wall flow, surface, pattern class),
-``fig2.png`` and ``sections.png``; for a sweep ``sweep.csv``, ``transitions.json`` and ``fig3.png``.
-``pattern.json`` is written last: it marks a complete analysis.
+``fig2.png`` and ``sections.png``; with ``phases=K`` also ``phases.nc`` (dims (phase, y, x)), ``phases.json`` and
+``phases.png``; for a sweep ``sweep.csv``, ``transitions.json`` and ``fig3.png``. ``pattern.json`` is written last:
+it marks a complete analysis. ``averaging`` (``period`` or ``half-period``, :data:`~shakerdeck.analysis.fields.
+AVERAGINGS`) is recorded in ``fields.nc`` and ``pattern.json``.
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ from typing import Any
 
 from shakerdeck import __version__
 from shakerdeck.analysis.dump import Frame, extra_columns, open_reader, scan_dump
-from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive
+from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive, averaging_of
 from shakerdeck.analysis.patterns import find_pattern
+from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_per_period
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import now_iso, read_status, write_json_atomic
@@ -41,6 +44,9 @@ def analyze_dumps(
     provenance: dict | None = None,
     title: str = "",
     reader: str = "fast",
+    averaging: str = "period",
+    phases: int | None = None,
+    snapshots_per_cycle: int | None = None,
 ) -> dict:
     """Analyse dump file(s) of one run (read in the given order as one trajectory).
 
@@ -61,22 +67,43 @@ def analyze_dumps(
     x_origin, y_origin : float
         Container frame origin: the left inner wall at drive phase 0 and the floor (cm; shakerdeck's geometry
         puts both at 0).
+    averaging : {"period", "half-period"}
+        How the field's displacement samples are formed (:mod:`shakerdeck.analysis.fields`).
+    phases : int, optional
+        ``K``: also write the phase-resolved analysis (:mod:`shakerdeck.analysis.phases`) in K phase bins.
+    snapshots_per_cycle : int, optional
+        Frames per drive period from the run's spec (checked against ``phases``); None: estimated from the
+        dumps' steps.
 
     Returns
     -------
     dict
-        ``fields``, ``pattern``, ``fig2``, ``sections`` (paths), ``result`` (the pattern dict), ``dataset``.
+        ``fields``, ``pattern``, ``fig2``, ``sections`` (paths), ``result`` (the pattern dict), ``dataset``; with
+        ``phases`` also ``phases_nc``, ``phases_json``, ``phases_png`` (paths), ``phase_summary``,
+        ``phase_dataset``.
     """
     from shakerdeck.analysis import plots
 
     if not paths:
         raise UserError("no dump file given; pass RUNDIR or DUMP files")
     drive = Drive(float(frequency), float(amplitude), float(timestep), int(shake_start_step))
+    averaging_of(averaging)
     infos = [scan_dump(p) for p in paths]
-    acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell)
+    acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell,
+                           averaging=averaging)
+    phase_acc = None
+    if phases is not None:
+        if snapshots_per_cycle is not None:
+            per = check_phases(phases, snapshots_per_cycle, from_spec=True)
+        else:
+            steps = [s for i in infos for s in i.steps]
+            per = check_phases(phases, frames_per_period(steps, drive), from_spec=False)
+        phase_acc = PhaseAccumulator(drive, float(width), grain_types, phases, per, x_origin=x_origin,
+                                     y_origin=y_origin, cell=cell)
+    feed = acc if phase_acc is None else _Feed([acc, phase_acc])
     for info in infos:
         traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
-        fields = _FieldCode(acc)
+        fields = _FieldCode(feed)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
@@ -99,12 +126,14 @@ def analyze_dumps(
     }
     attrs.update(provenance or {})
     ds = acc.dataset(attrs)
+    pds = phase_acc.dataset(attrs) if phase_acc is not None else None  # its errors before anything is written
     result = find_pattern(ds)
     result["source"] = {
         "files": attrs["source_files"],
         "n_frames": ds.attrs["n_frames"],
         "cycles_averaged": ds.attrs["cycles_averaged"],
         "cell_cm": ds.attrs["cell_cm"],
+        "averaging": averaging,
         **{k: v for k, v in (provenance or {}).items() if k in ("rundir", "gamma_n", "run_state")},
     }
 
@@ -118,13 +147,55 @@ def analyze_dumps(
     }
     if out["pattern"].exists():
         out["pattern"].unlink()  # the old result must not look like the new one if this fails half-way
-    tmp_nc = outdir / "fields.nc.tmp"
-    ds.to_netcdf(tmp_nc, engine="netcdf4")
-    os.replace(tmp_nc, out["fields"])
+    _write_netcdf(ds, out["fields"])
     plots.fig2(ds, result, out["fig2"], title=title)
     plots.sections(ds, result, out["sections"], title=title)
+    extra: dict[str, Any] = {}
+    if pds is not None:
+        extra = _write_phases(pds, result, outdir, title)
     write_json_atomic(out["pattern"], result, durable=False, default=str)
-    return {**out, "result": result, "dataset": ds}
+    return {**out, **extra, "result": result, "dataset": ds}
+
+
+def _write_netcdf(ds, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    ds.to_netcdf(tmp, engine="netcdf4")
+    os.replace(tmp, path)
+
+
+def _write_phases(pds, result: dict, outdir: Path, title: str) -> dict:
+    """Write ``phases.nc``, ``phases.png`` and ``phases.json`` (surface from the field's pattern)."""
+    from shakerdeck.analysis.phase_plots import phases_png
+    from shakerdeck.analysis.phase_summary import phase_summary
+
+    surface = result["surface_height"]
+    summary = phase_summary(pds, float("nan") if surface is None else float(surface))
+    summary["source"] = {**result["source"], "surface_from": "pattern.json surface_height (half bulk packing)"}
+    paths = {"phases_nc": outdir / "phases.nc", "phases_json": outdir / "phases.json",
+             "phases_png": outdir / "phases.png"}
+    if paths["phases_json"].exists():
+        paths["phases_json"].unlink()
+    _write_netcdf(pds, paths["phases_nc"])
+    phases_png(pds, summary, paths["phases_png"], title=title)
+    write_json_atomic(paths["phases_json"], summary, durable=False, default=str)
+    return {**paths, "phase_summary": summary, "phase_dataset": pds}
+
+
+class _Feed:
+    """Several accumulators fed from one reading of the frames."""
+
+    def __init__(self, accumulators: Sequence) -> None:
+        self.accumulators = list(accumulators)
+
+    def add(self, frame: Frame) -> None:
+        """Add the frame to every accumulator."""
+        for acc in self.accumulators:
+            acc.add(frame)
+
+    @property
+    def n_pairs(self) -> int:
+        """Pairs of the first (the field's) accumulator."""
+        return self.accumulators[0].n_pairs
 
 
 class _FieldCode:
@@ -191,15 +262,36 @@ def _run_parameters(rundir: Path, manifest: dict) -> dict:
         "dump": rundir / need("dump", "file"),
         "x_origin": float(faces.get("left", 0.0)),
         "y_origin": float(faces.get("bottom", 0.0)),
+        "snapshots_per_cycle": _snapshots_per_cycle(manifest),
     }
 
 
+def _snapshots_per_cycle(manifest: dict) -> int | None:
+    """``[run] snapshots_per_cycle`` of the run's spec (or steps per cycle / dump interval), None if unknown."""
+    value = (((manifest.get("spec") or {}).get("run")) or {}).get("snapshots_per_cycle")
+    if value is not None:
+        return int(value)
+    steps = (manifest.get("phases") or {}).get("steps_per_cycle")
+    every = (manifest.get("dump") or {}).get("every_steps")
+    return int(steps) // int(every) if steps and every else None
+
+
 def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progress: bool = True,
-                   reader: str = "fast") -> dict:
-    """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``."""
+                   reader: str = "fast", averaging: str = "period", phases: int | None = None) -> dict:
+    """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``.
+
+    ``averaging`` and ``phases`` as for :func:`analyze_dumps`; ``phases`` is checked against the spec's
+    ``[run] snapshots_per_cycle`` before the dump is read.
+    """
     rundir = Path(rundir)
     manifest = run_manifest(rundir)
     p = _run_parameters(rundir, manifest)
+    averaging_of(averaging)
+    if phases is not None:
+        if p["snapshots_per_cycle"] is None:
+            raise UserError(f"{rundir}/manifest.json lacks spec.run.snapshots_per_cycle; regenerate the run "
+                            "directory to use --phases")
+        check_phases(phases, p["snapshots_per_cycle"], from_spec=True)
     if not p["dump"].is_file():
         raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
     state = run_state(rundir)
@@ -219,17 +311,23 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
         outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
         x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
-        reader=reader,
+        reader=reader, averaging=averaging, phases=phases, snapshots_per_cycle=p["snapshots_per_cycle"],
     )
 
 
-def _fresh(rundir: Path, outdir: Path, dump: Path) -> bool:
+def _fresh(rundir: Path, outdir: Path, dump: Path, averaging: str = "period") -> bool:
     pattern = outdir / "pattern.json"
     fields = outdir / "fields.nc"
     if not (pattern.is_file() and fields.is_file() and dump.is_file()):
         return False
     newest_input = max(dump.stat().st_mtime, (rundir / "manifest.json").stat().st_mtime)
-    return pattern.stat().st_mtime >= newest_input and fields.stat().st_mtime >= newest_input
+    if not (pattern.stat().st_mtime >= newest_input and fields.stat().st_mtime >= newest_input):
+        return False
+    try:
+        done = json.loads(pattern.read_text()).get("averaging", "period")
+    except (OSError, ValueError):
+        return False
+    return done == averaging
 
 
 def sweep_members(path: str | Path) -> list[Path]:
@@ -238,8 +336,10 @@ def sweep_members(path: str | Path) -> list[Path]:
     return sorted(d for d in path.iterdir() if d.is_dir() and (d / "manifest.json").is_file())
 
 
-def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str = "fast") -> tuple[list, list]:
-    """Analyse every run directory of a sweep (reusing up-to-date analyses): its records and their fields.
+def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str = "fast",
+                 averaging: str = "period") -> tuple[list, list]:
+    """Analyse every run directory of a sweep (reusing up-to-date analyses made with the same ``averaging``):
+    its records and their fields.
 
     A record holds ``rundir``, ``gamma_n``, ``state`` and, when analysed, ``pattern`` and ``attrs``; the fields
     are those of the analysed records, in order (see :func:`shakerdeck.sweep.summary.write_sweep`).
@@ -258,13 +358,13 @@ def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str 
         if rec["gamma_n"] is None:
             raise UserError(f"{d}/manifest.json has no physics.gamma_n; a sweep is ordered by gamma_n")
         adir = d / "analysis"
-        if _fresh(d, adir, p["dump"]):
+        if _fresh(d, adir, p["dump"], averaging):
             rec["pattern"] = json.loads((adir / "pattern.json").read_text())
             with xr.open_dataset(adir / "fields.nc") as ds:
                 ds.load()
         elif p["dump"].is_file():
             try:
-                res = analyze_rundir(d, progress=progress, reader=reader)
+                res = analyze_rundir(d, progress=progress, reader=reader, averaging=averaging)
             except UserError as exc:
                 warnings.warn(f"{d}: left out of the sweep: {exc}", stacklevel=2)
                 records.append(rec)

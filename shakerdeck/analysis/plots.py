@@ -14,7 +14,7 @@ SECTION_UY_FRACTION = 0.1  # the paper's x = 10 for vertical displacements
 MIN_SAMPLES = 5  # cells with fewer samples are not drawn
 
 
-def _figure(figsize: tuple[float, float]):
+def new_figure(figsize: tuple[float, float]):
     """A matplotlib Figure without pyplot (no GUI backend, nothing global to close)."""
     from matplotlib.figure import Figure
 
@@ -57,7 +57,7 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     width = float(ds.attrs.get("width_cm", len(x) * h))
     x0 = float(ds.attrs.get("x_origin_cm", 0.0))
     ytop = _ylim(ds, pattern)
-    fig = _figure((8, 8 * max(0.3, min(1.5, ytop / width))))
+    fig = new_figure((8, 8 * max(0.3, min(1.5, ytop / width))))
     ax = fig.subplots()
     speed = np.hypot(ux, uy)
     surf = (pattern or {}).get("surface_height")
@@ -98,7 +98,7 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
 
 def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     """Horizontal velocity vs height at x = 0.3 L and vertical velocity at x = 0.1 L (the paper's x = 30, 10)."""
-    fig = _figure((8, 5))
+    fig = new_figure((8, 5))
     axes = fig.subplots(1, 2, sharey=True)
     ytop = _ylim(ds, pattern)
     for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "u_x"),
@@ -140,7 +140,7 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
         gedges = np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
     else:
         gedges = np.array([g[0] * 1.2, g[0] / 1.2])
-    fig = _figure((11, 5))
+    fig = new_figure((11, 5))
     axes = fig.subplots(1, 2, sharey=True)
     for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
                                (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):

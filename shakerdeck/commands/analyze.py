@@ -16,8 +16,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="cycle-averaged velocity field, convection rolls and pictures of a run, a sweep or dump files",
         description="RUNDIR (has manifest.json): analyse its dump into RUNDIR/analysis (fields.nc, pattern.json, "
         "fig2.png, sections.png). SWEEPDIR (subfolders with manifest.json) or several RUNDIRs: analyse each "
-        "and write sweep.csv, transitions.json, fig3.png. DUMP files (LAMMPS/LIGGGHTS `dump custom` with id type "
-        "x y z): give the drive with --frequency --amplitude --width --timestep.",
+        "and write sweep.csv, transitions.json, fig3.png. --averaging half-period: the paper's half-period "
+        "displacements; --phases K: phase-resolved fields at the walls. DUMP files (LAMMPS/LIGGGHTS "
+        "`dump custom` with id type x y z): give the drive with --frequency --amplitude --width --timestep.",
     )
     p.add_argument("paths", nargs="+", metavar="PATH", help="run folder, sweep folder, run folders or dump files")
     p.add_argument("-o", "--outdir", help="output folder (default RUNDIR/analysis, SWEEPDIR/analysis, or "
@@ -36,6 +37,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--reader", choices=["fast", "mdanalysis"], default="fast",
                    help="MDAnalysis LAMMPSDUMP reader with numpy-parsed atom lines (fast, default) or MDAnalysis's "
                    "stock line-by-line parser (same frames, ≈ 3× slower)")
+    p.add_argument("--averaging", choices=["period", "half-period"], default="period",
+                   help="period (default): displacement over one drive period, binned at the midpoint; "
+                   "half-period: displacement between frames half a period apart, binned at the earlier position "
+                   "(the paper's wording; needs an even number of frames per period)")
+    p.add_argument("--phases", type=int, metavar="K", help="also write the phase-resolved analysis in K bins of "
+                   "the drive phase (phases.nc, phases.json, phases.png); K must divide the frames per period "
+                   "([run] snapshots_per_cycle); one run folder or dump files only")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -75,9 +83,14 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError("mix of folders and files; give either run/sweep folders or dump files")
     if dirs:
         if len(dirs) == 1 and (dirs[0] / "manifest.json").is_file():
-            out = analyze_rundir(dirs[0], args.outdir, progress=progress, reader=args.reader)
+            out = analyze_rundir(dirs[0], args.outdir, progress=progress, reader=args.reader,
+                                 averaging=args.averaging, phases=args.phases)
             _report(out)
             return 0
+        for flag, value, default in (("--phases", args.phases, None), ("--averaging", args.averaging, "period")):
+            if value != default:
+                raise UserError(f"{flag} works on one run folder or on dump files, not on a sweep; analyse the "
+                                "run folder alone")
         if len(dirs) == 1:
             members = sweep_members(dirs[0])
             if not members:
@@ -104,7 +117,7 @@ def _run(args: argparse.Namespace) -> int:
     out = analyze_dumps(
         paths, args.frequency, args.amplitude, args.width, args.timestep, _grain_types(args.grain_types),
         outdir, args.shake_start_step, cell=args.cell, x_origin=args.x_origin, y_origin=args.y_origin,
-        progress=progress, reader=args.reader,
+        progress=progress, reader=args.reader, averaging=args.averaging, phases=args.phases,
     )
     _report(out)
     return 0
@@ -113,7 +126,17 @@ def _run(args: argparse.Namespace) -> int:
 def _report(out: dict) -> None:
     res = out["result"]
     walls = res["wall_flow"]
+    band = res["wall_band_uy"]
     print(f"pattern: {res['pattern']} ({res['n_bulk_rolls']} bulk, {res['n_surface_rolls']} surface rolls; "
-          f"wall flow left {walls['left']}, right {walls['right']}; surface at y = {res['surface_height']})")
-    for key in ("fields", "pattern", "fig2", "sections"):
-        print(f"{out[key].name + ':':14s}{out[key]}")
+          f"wall flow left {walls['left']}, right {walls['right']}; surface at y = {res['surface_height']}; "
+          f"{res['averaging']} averaging)")
+    print("wall-band u_y: " + ", ".join(f"{side} {band[side]['mean']:+.3g} ± {band[side]['sem']:.2g} cm/s"
+                                        for side in ("left", "right", "both")))
+    if "phase_summary" in out:
+        for side in ("left", "right"):
+            tr = out["phase_summary"][side]["transport"]
+            print(f"{side} wall band transport: compression {tr['compression']:+.3g}, expansion "
+                  f"{tr['expansion']:+.3g}, total {tr['total']:+.3g} cm per cycle")
+    for key in ("fields", "pattern", "fig2", "sections", "phases_nc", "phases_json", "phases_png"):
+        if key in out:
+            print(f"{out[key].name + ':':14s}{out[key]}")

@@ -3,6 +3,7 @@ checked against an independent plain-numpy reading of its dump text."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -84,3 +85,43 @@ def test_real_run_end_to_end(analysed_run):
     area = float(np.sum(np.pi * frames[0][1]["radius"] ** 2))
     assert float(ds["packing"].sum()) * h * h == pytest.approx(area, rel=0.02)
     assert 0 < pattern["surface_height"] < manifest["container"]["wall_height"]
+
+
+def test_real_run_half_period_averaging_and_phases(analysed_run, tmp_path):
+    """The same run with --averaging half-period --phases 2, checked against the plain-numpy reading."""
+    rundir = analysed_run
+    out = tmp_path / "half"
+    assert main(["analyze", str(rundir), "--averaging", "half-period", "--phases", "2", "--no-progress",
+                 "-o", str(out)]) == 0
+    manifest = json.loads((rundir / "manifest.json").read_text())
+    pattern = json.loads((out / "pattern.json").read_text())
+    assert pattern["averaging"] == "half-period" and pattern["source"]["averaging"] == "half-period"
+    assert set(pattern["wall_band_uy"]) == {"left", "right", "both"}
+    frames = _read_text_dump(rundir / manifest["dump"]["file"])
+    dt, s0 = manifest["timestep"], manifest["phases"]["shake_start_step"]
+    f, a = manifest["drive"]["frequency"], manifest["drive"]["amplitude"]
+    with xr.open_dataset(out / "fields.nc") as ds:
+        ds.load()
+    assert ds.attrs["averaging"] == "half-period"
+    h = ds.attrs["cell_cm"]
+    counts = np.zeros((ds.sizes["y"], ds.sizes["x"]))
+    sums = np.zeros_like(counts)
+    for (s_a, fa), (s_b, fb) in itertools.pairwise(frames):  # two frames per period: half a period apart
+        ta, tb = (s_a - s0) * dt, (s_b - s0) * dt
+        xa = fa["x"] - a * math.sin(2 * math.pi * f * ta)
+        ix, iy = np.floor(xa / h).astype(int), np.floor(fa["y"] / h).astype(int)  # the earlier position
+        ok = (ix >= 0) & (ix < counts.shape[1]) & (iy >= 0) & (iy < counts.shape[0])
+        np.add.at(counts, (iy[ok], ix[ok]), 1)
+        np.add.at(sums, (iy[ok], ix[ok]), (fb["y"] - fa["y"])[ok] / (tb - ta))
+    np.testing.assert_array_equal(ds["count"].values, counts)
+    occupied = counts > 0
+    np.testing.assert_allclose(ds["uy"].values[occupied], sums[occupied] / counts[occupied], rtol=1e-4, atol=1e-3)
+    summary = json.loads((out / "phases.json").read_text())
+    assert summary["n_phases"] == 2 and summary["frames_per_period"] == 2
+    assert summary["left"]["compression_fraction"] == [0.5, 0.5]
+    with xr.open_dataset(out / "phases.nc") as pds:
+        assert int(pds["pairs"].sum()) == len(frames) - 1
+        assert pds.attrs["rundir"] == str(rundir.resolve())
+        # every grain gives one sample per consecutive pair, inside the grid or counted outside it
+        n_grains = manifest["container"]["n_grains"]
+        assert int(pds["count"].sum()) + pds.attrs["n_samples_outside_grid"] == n_grains * (len(frames) - 1)

@@ -12,6 +12,11 @@ Conventions (the same as the plugin's, see docs/CONTRACTS.md): the unit normal `
 * torques: R_i n × F_t on i and R_j n × F_t on j.
 
 Y* = Y/(1 − ν²) is ``y_reduced``; with ``wall_mass`` infinite a grain–wall contact has m_eff = m_grain.
+
+A flat wall (:func:`wall_contact`, the plugin's ``fix wall/hertz/viscoelastic``) is the same law for a plane
+and an infinitely heavy, non-spinning body: ξ = R_i − d (d: the centre's distance from the plane, contact
+only while 0 < ξ < 2 R_i), n from the grain into the wall, v_j = the wall's velocity, R_eff = R_i,
+m_eff = m_i whatever ``wall_mass``, torque R_i n × F_t on the grain.
 """
 
 from __future__ import annotations
@@ -114,6 +119,76 @@ def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0
     tz = nx * ft1 - ny * ft0
     return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, ri * tx, ri * ty, ri * tz,
             rj * tx, rj * ty, rj * tz)
+
+
+@njit(cache=True, inline="always")
+def wall_contact(x0, x1, x2, v0, v1, v2, w0, w1, w2, ri, mi, axis, side, pos, vw0, vw1, vw2, p):
+    """Force and torque on a grain from a flat wall (all scalars, cgs).
+
+    The wall is the plane ``x[axis] = pos``; ``side`` = +1 for a lower wall (the grain lives at larger
+    coordinates), −1 for an upper one; (vw0, vw1, vw2) is the wall's velocity. Returns
+    ``(touching, fx, fy, fz, tx, ty, tz)``; zeros when apart or wholly beyond the plane (ξ ≥ 2 R_i).
+    """
+    c = x0 if axis == 0 else (x1 if axis == 1 else x2)
+    xi = ri - side * (c - pos)
+    if xi <= 0.0 or xi >= 2.0 * ri:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # n from the grain into the wall: -side along the axis
+    nx = -side if axis == 0 else 0.0
+    ny = -side if axis == 1 else 0.0
+    nz = -side if axis == 2 else 0.0
+    vr0 = v0 - vw0
+    vr1 = v1 - vw1
+    vr2 = v2 - vw2
+    xidot = vr0 * nx + vr1 * ny + vr2 * nz
+    # eq. (1) with R_eff = R_i
+    fn = p[P_Y_REDUCED] * math.sqrt(ri * xi) * (2.0 / 3.0 * xi + p[P_B] * xidot)
+    if p[P_LIMIT] != 0.0 and fn < 0.0:
+        fn = 0.0
+    # eq. (4), the wall does not spin
+    a0 = ri * w0
+    a1 = ri * w1
+    a2 = ri * w2
+    vc0 = vr0 + (a1 * nz - a2 * ny)
+    vc1 = vr1 + (a2 * nx - a0 * nz)
+    vc2 = vr2 + (a0 * ny - a1 * nx)
+    vcn = vc0 * nx + vc1 * ny + vc2 * nz
+    vt0 = vc0 - vcn * nx
+    vt1 = vc1 - vcn * ny
+    vt2 = vc2 - vcn * nz
+    vt = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+    # eq. (3) with m_eff = m_i (infinitely heavy wall)
+    ft0 = 0.0
+    ft1 = 0.0
+    ft2 = 0.0
+    if vt > 0.0:
+        fs = min(p[P_GAMMA_S] * mi * vt, p[P_MU] * abs(fn))
+        s = -fs / vt
+        ft0 = s * vt0
+        ft1 = s * vt1
+        ft2 = s * vt2
+    return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, ri * (ny * ft2 - nz * ft1),
+            ri * (nz * ft0 - nx * ft2), ri * (nx * ft1 - ny * ft0))
+
+
+@njit(cache=True)
+def _wall_contact_arrays(x, v, w, ri, mi, axis, side, pos, vw, p):
+    return wall_contact(x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], ri, mi, axis, side, pos,
+                        vw[0], vw[1], vw[2], p)
+
+
+def flat_wall_force(x, v, w, ri: float, mi: float, axis: int, side: float, position: float, params: np.ndarray,
+                    wall_velocity=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """Python access to :func:`wall_contact`: (force, torque) on the grain in dyn and dyn·cm.
+
+    ``x``, ``v``, ``w`` are the grain's position (cm), velocity (cm/s) and spin (rad/s); the wall is the plane
+    ``x[axis] = position`` (cm) with ``side`` +1 (lower wall) or −1 (upper wall), moving at ``wall_velocity``.
+    """
+    as3 = [np.ascontiguousarray(a, dtype=np.float64) for a in (x, v, w, wall_velocity)]
+    res = _wall_contact_arrays(as3[0], as3[1], as3[2], float(ri), float(mi), int(axis), float(side),
+                               float(position), as3[3], params)
+    out = np.array(res[1:], dtype=float)
+    return out[0:3], out[3:6]
 
 
 @njit(cache=True)

@@ -4,6 +4,8 @@ Grains move under contact forces and gravity; their translation is a second-orde
 first-order Gear six-value scheme (:mod:`shakerdeck.reference.gear`). Wall particles are not integrated: their
 positions are prescribed, ``x0 + A sin(2π f (step − origin_step) dt)`` along the drive axis while shaking
 (with the matching velocity) and ``x0`` at rest otherwise, as LAMMPS's ``fix move wiggle`` does.
+Flat walls (:class:`FlatWalls`, the plugin's ``fix wall/hertz/viscoelastic``) move the same way: planes
+perpendicular to the drive axis are displaced by the drive, every plane has the drive's velocity.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from numba import njit
 
 from shakerdeck.model import contact
 from shakerdeck.model.particles import particle_mass
-from shakerdeck.reference.contact import P_Y_REDUCED, pair_contact
+from shakerdeck.reference.contact import P_Y_REDUCED, pair_contact, wall_contact
 from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
 from shakerdeck.reference.neighbors import build_pairs
 
@@ -26,8 +28,10 @@ FASTMATH = {"nsz", "arcp", "contract"}
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt):
-    """Contact forces and torques of all listed pairs at the state held in R, W (scaled derivatives)."""
+def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, planes, ppos, ymin, vwall):
+    """Contact forces and torques of all listed pairs and flat walls at the state held in R, W (scaled
+    derivatives). ``planes`` (k, 2) holds each flat wall's axis and side, ``ppos`` its present position;
+    walls along x act only on grain centres above ``ymin``; ``vwall`` is the walls' velocity."""
     n = R.shape[0]
     for i in range(n):
         for d in range(3):
@@ -55,12 +59,35 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt):
             T[j, 0] += tjx
             T[j, 1] += tjy
             T[j, 2] += tjz
+    if planes.shape[0] == 0:
+        return
+    for i in range(n):
+        if is_wall[i]:
+            continue
+        for k in range(planes.shape[0]):
+            axis = int(planes[k, 0])
+            if axis == 0 and R[i, 0, 1] <= ymin:
+                continue
+            hit, fx, fy, fz, tx, ty, tz = wall_contact(
+                R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[i, 1, 0] * inv_dt, R[i, 1, 1] * inv_dt,
+                R[i, 1, 2] * inv_dt, W[i, 0, 0], W[i, 0, 1], W[i, 0, 2], radius[i], mass[i], axis,
+                planes[k, 1], ppos[k], vwall[0], vwall[1], vwall[2], params)
+            if hit:
+                F[i, 0] += fx
+                F[i, 1] += fy
+                F[i, 2] += fz
+                T[i, 0] += tx
+                T[i, 1] += ty
+                T[i, 2] += tz
 
 
 @njit(cache=True, fastmath=FASTMATH)
 def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
-             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d):
+             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d, planes, ymin):
     """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list and the number of builds.
+
+    ``planes`` (k, 3): axis, side and rest position of each flat wall; ``ymin`` the rest height above which
+    the walls along x act (both follow the drive as the wall particles do).
 
     In 2D (``two_d``) only x, y of the translation and z of the rotation are integrated (the others stay 0).
     The pair list is checked in the frame of the walls: the walls move rigidly, so a grain's displacement since
@@ -76,6 +103,8 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
     nt = 2 if two_d else 3
     r_lo = 2 if two_d else 0
     nbuild = 0
+    ppos = np.empty(planes.shape[0])
+    vwall = np.zeros(3)
     for s in range(nsteps):
         step = step0 + s + 1
         # predictor (grains) and prescribed motion (walls)
@@ -116,8 +145,14 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
                     xbuild[i, d] = R[i, 0, d]
             wbuild[0] = wdisp
             nbuild += 1
+        # flat walls at this step
+        for k in range(planes.shape[0]):
+            ppos[k] = planes[k, 2] + (wdisp if int(planes[k, 0]) == axis else 0.0)
+        vwall[axis] = wvel
+        ymin_now = ymin + (wdisp if axis == 1 else 0.0)
         # forces at the predicted state
-        _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, 1.0 / dt)
+        _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, 1.0 / dt, planes[:, :2], ppos, ymin_now,
+                    vwall)
         # corrector
         for i in range(n):
             if is_wall[i]:
@@ -150,6 +185,37 @@ class Drive:
     origin_step: int = 0
 
 
+@dataclass(frozen=True)
+class FlatWalls:
+    """Flat walls of the plugin's ``fix wall/hertz/viscoelastic`` at rest (cm); ``None``: no such wall.
+
+    Side walls at x = ``xlo`` and x = ``xhi`` act only on grain centres above y = ``ymin`` (``None``: at
+    every height); the floor is y = ``ylo``, the lid y = ``yhi``. Each acts by eqs. (1)-(4) with R_eff = R_i,
+    m_eff = m_i, wall spin 0 (:func:`shakerdeck.reference.contact.wall_contact`).
+    """
+
+    xlo: float | None = None
+    xhi: float | None = None
+    ylo: float | None = None
+    yhi: float | None = None
+    ymin: float | None = None
+
+    def planes(self) -> np.ndarray:
+        """(k, 3) rows of axis (0 = x, 1 = y), side (+1 lower wall, −1 upper wall), position (cm)."""
+        rows = [(axis, side, float(pos)) for axis, side, pos in
+                ((0, 1.0, self.xlo), (0, -1.0, self.xhi), (1, 1.0, self.ylo), (1, -1.0, self.yhi))
+                if pos is not None]
+        return np.array(rows, dtype=float).reshape(-1, 3)
+
+    @property
+    def ymin_value(self) -> float:
+        """``ymin`` as a number (−inf: the side walls act at every height)."""
+        return -math.inf if self.ymin is None else float(self.ymin)
+
+
+NO_PLANES = np.zeros((0, 3))
+
+
 @dataclass
 class Simulation:
     """A set of spheres integrated by the reference engine.
@@ -170,6 +236,8 @@ class Simulation:
         Acceleration vector (cm/s²).
     skin
         Verlet skin (cm).
+    walls
+        Flat walls (:class:`FlatWalls`), moved by the drive like the wall particles; ``None``: none.
     """
 
     x: np.ndarray
@@ -187,6 +255,7 @@ class Simulation:
     drive: Drive | None = None
     shaking: bool = False
     builds: int = 0
+    walls: FlatWalls | None = None
 
     def __post_init__(self) -> None:
         n = len(self.radius)
@@ -209,6 +278,8 @@ class Simulation:
         self._wbuild = np.zeros(1)
         self._pi = np.zeros(0, dtype=np.int64)
         self._pj = np.zeros(0, dtype=np.int64)
+        self._planes = NO_PLANES if self.walls is None else self.walls.planes()
+        self._ymin = -math.inf if self.walls is None else self.walls.ymin_value
         # start the Gear history from the accelerations at t = 0 (higher derivatives zero)
         self._init_accelerations()
 
@@ -216,8 +287,10 @@ class Simulation:
         self._pi, self._pj = build_pairs(self._R[:, 0], self.radius, self.is_wall, self.skin)
         self._xbuild[:] = self._R[:, 0]
         self._wbuild[0] = 0.0
+        # the walls rest at t = 0
         _accumulate(self._R, self._W, self._F, self._T, self.radius, self.mass, self.is_wall, self.params,
-                    self._pi, self._pj, 1.0 / self.dt)
+                    self._pi, self._pj, 1.0 / self.dt, self._planes[:, :2], self._planes[:, 2].copy(),
+                    self._ymin, np.zeros(3))
         grains = ~self.is_wall
         a = self._F / self.mass[:, None] + self.gravity
         self._R[grains, 2] = 0.5 * self.dt**2 * a[grains]
@@ -242,7 +315,7 @@ class Simulation:
             self._R, self._W, self._F, self._T, self.is_wall, self.radius, self.mass, self.inertia,
             self._wall_x0, self.params, self.gravity, drive, bool(self.shaking and d is not None),
             int(self.step), int(origin), int(nsteps), float(self.dt), float(self.skin),
-            self._pi, self._pj, self._xbuild, self._wbuild, self.two_d)
+            self._pi, self._pj, self._xbuild, self._wbuild, self.two_d, self._planes, self._ymin)
         self.builds += int(nb)
         self.step += int(nsteps)
 
@@ -275,7 +348,7 @@ class Simulation:
                      + 0.5 * np.sum(self.inertia[sel] * np.sum(w * w, axis=1)))
 
     def elastic_energy(self) -> float:
-        """Elastic energy stored in the contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg)."""
+        """Elastic energy stored in the particle contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg); flat walls excluded."""
         x = np.ascontiguousarray(self._R[:, 0])
         pi, pj = build_pairs(x, self.radius, self.is_wall, 0.0)
         r_i, r_j = self.radius[pi], self.radius[pj]

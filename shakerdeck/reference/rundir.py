@@ -5,7 +5,8 @@ Reads ``manifest.json`` (``physics``, ``phases``, ``drive``, ``timestep``, ``dum
 settle with the walls at rest, then shake them as x0 + A sin(2π f (step − shake_start_step) dt), and during
 the average phase write a frame at every step that is a multiple of ``dump.every_steps`` (as LAMMPS's ``dump``
 does, the first one at the start of the phase). The dump is written to ``<file>.part`` and renamed when the
-last frame is out, so an interrupted run never leaves a dump that looks complete.
+last frame is out, so an interrupted run never leaves a dump that looks complete. The flat walls of the
+deck's ``fix wall/hertz/viscoelastic`` come from the manifest's ``walls.flat`` block (:func:`flat_walls`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 
 from shakerdeck.errors import UserError
 from shakerdeck.reference.contact import param_vector
-from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
+from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
 from shakerdeck.rundir.manifest import read_manifest
 
 Progress = Callable[[int, int], None]
@@ -94,6 +95,35 @@ def _get(d: dict[str, Any], path: str) -> Any:
     return cur
 
 
+def flat_walls(manifest: dict[str, Any]) -> FlatWalls | None:
+    """The flat walls of a run directory's deck, from ``manifest["walls"]`` (cm); ``None`` without any.
+
+    ``walls.flat`` lists the planes of the deck's ``fix wall/hertz/viscoelastic``: ``xplane`` [lo, hi] and
+    ``ymin`` (side walls acting above it; null: at every height), ``yplane`` [lo, hi] (floor, lid); null for
+    a missing plane. Manifests written before that block have ``upper = "smooth"`` with ``flat_xlo``,
+    ``flat_xhi``, ``flat_ymin`` and the lid at ``height``.
+    """
+    walls = manifest.get("walls")
+    if not isinstance(walls, dict):
+        return None
+    flat = walls.get("flat")
+    if flat is None and walls.get("upper") == "smooth":
+        flat = {"xplane": [walls["flat_xlo"], walls["flat_xhi"]], "ymin": walls["flat_ymin"],
+                "yplane": [None, walls["height"]]}
+    if not flat:
+        return None
+    try:
+        xlo, xhi = flat.get("xplane") or (None, None)
+        ylo, yhi = flat.get("yplane") or (None, None)
+        out = FlatWalls(xlo=xlo, xhi=xhi, ylo=ylo, yhi=yhi, ymin=flat.get("ymin"))
+        n_planes = len(out.planes())
+        out.ymin_value  # noqa: B018 (checks the type)
+    except (TypeError, ValueError, AttributeError):
+        raise UserError("manifest.json walls.flat is malformed: regenerate the run directory with "
+                        "`shakerdeck generate`") from None
+    return out if n_planes else None
+
+
 def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
     """The parts of ``manifest.json`` the reference engine needs, checked."""
     m = read_manifest(rundir, missing=f"is {rundir} a run directory written by `shakerdeck generate`?")
@@ -113,6 +143,7 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
         "data": m.get("files", {}).get("data", "initial.data"),
         "axis": m.get("drive", {}).get("axis", "x"),
         "origin_step": int(m.get("drive", {}).get("phase_origin_step", _get(m, "phases.shake_start_step"))),
+        "flat_walls": flat_walls(m),
     }
     for key in ("y_reduced", "B", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model", "density",
                 "gravity", "dimension", "amplitude", "frequency"):
@@ -144,7 +175,7 @@ def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
                       omega=np.where(is_wall[:, None], 0.0, data["omega"]), radius=data["radius"], mass=m,
                       inertia=inertia, is_wall=is_wall, params=params, dt=plan["dt"],
                       gravity=np.array([0.0, -float(ph["gravity"]), 0.0]), skin=skin,
-                      step=plan["shake_start_step"] - plan["settle_steps"])
+                      step=plan["shake_start_step"] - plan["settle_steps"], walls=plan.get("flat_walls"))
 
 
 def _frame(sim: Simulation, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh) -> None:

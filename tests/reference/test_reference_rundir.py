@@ -47,3 +47,19 @@ def test_dump_frames_at_the_lammps_steps(rundir):
 def test_missing_manifest_is_a_user_error(tmp_path):
     with pytest.raises(UserError, match=r"manifest\.json"):
         run_rundir(tmp_path)
+
+
+def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
+    """γ_n = 1e2 throws grains far above the rough side walls: the manifest's flat walls and lid contain them."""
+    spec = spec_from_dict({"system": {"n_grains": 30, "width": 15.0}, "material": {"gamma_n": 1e2},
+                           "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3}})
+    rd = deck.generate(spec, tmp_path / "run")
+    walls = json.loads((rd / "manifest.json").read_text())["walls"]
+    text = run_rundir(rd).read_text()
+    frames = [np.loadtxt(b.splitlines()[8:]) for b in text.split("ITEM: TIMESTEP\n")[1:]]
+    x = np.concatenate([f[:, 2] for f in frames])
+    y = np.concatenate([f[:, 3] for f in frames])
+    assert y.max() > walls["rough_height"] + 20  # above the rough walls: only the flat ones hold them there
+    assert y.max() < walls["height"]
+    amp = spec.drive.amplitude
+    assert walls["flat_xlo"] - amp < x.min() and x.max() < walls["flat_xhi"] + amp

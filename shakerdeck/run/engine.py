@@ -26,7 +26,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.run.external import liggghts_command, lmp_command, run_external
 from shakerdeck.run.inprocess import run_in_process
 from shakerdeck.run.job import Driver, Job
-from shakerdeck.run.outcome import CancelledError, EngineError, RunOutcome, lammps_message, sigterm_cancels
+from shakerdeck.run.outcome import CancelledError, EngineError, RunOutcome, sigterm_cancels
 from shakerdeck.run.plan import build_actions, read_plan
 from shakerdeck.run.progress import Progress
 from shakerdeck.run.reference_driver import run_reference
@@ -35,7 +35,7 @@ from shakerdeck.rundir.dumps import FINAL_DUMP, finish_dumps, prepare_dumps
 from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint, list_restarts
 from shakerdeck.rundir.status import read_status, run_lock
 
-__all__ = ["ENGINES", "ENGINE_TABLE", "Engine", "RunOutcome", "find_deck", "lammps_message", "run_rundir"]
+__all__ = ["ENGINES", "ENGINE_TABLE", "Engine", "RunOutcome", "find_deck", "run_rundir"]
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ PIP    := $(BIN)/python -m pip
 LAMMPS_PIN := lammps[mpi]==2025.7.22.*
 SOURCES := pyproject.toml setup.py $(wildcard custom_pair/*.cpp custom_pair/*.h)
 PYTEST_ARGS ?=
+DEMO_ARGS ?=
 
 .PHONY: demo test bench dev sysdeps lint clean
 
@@ -28,8 +29,9 @@ sysdeps:
 	  $$SUDO apt-get update -qq && \
 	  $$SUDO apt-get install -y -qq --no-install-recommends liggghts slurmctld slurmd slurm-client munge >/dev/null; }
 
+# the paper's study, reduced to a few minutes on 2 cores: reproduction-quick/report.html
 demo: $(STAMP)
-	$(BIN)/shakerdeck demo
+	$(BIN)/shakerdeck reproduce --quick $(DEMO_ARGS)
 
 test: sysdeps $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py

@@ -1,4 +1,5 @@
-"""``shakerdeck demo``: the paper's system, a few cycles, from spec to roll pattern (``make demo``)."""
+"""``shakerdeck demo``: one run of the paper's system, a few cycles, from spec to roll pattern (``make demo`` runs
+the whole reduced study instead: ``shakerdeck reproduce --quick``)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="generate, run and analyse a short version of the paper's system",
         description="Generate, run and analyse examples/paper.toml shortened to "
         + ", ".join(f"{k} = {v}" for k, v in SHORT.items())
-        + ". Prints where the output lies.",
+        + ". Prints where the output lies. For the paper's whole study, reduced to minutes, run "
+        "shakerdeck reproduce --quick (make demo).",
     )
     p.add_argument("-o", "--output", default="demo-output", help="output folder (default: demo-output)")
     p.add_argument("--spec", default=None, help="spec to shorten (default: examples/paper.toml)")

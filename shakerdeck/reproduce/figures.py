@@ -15,6 +15,7 @@ Velocities cm/s, displacements cm per drive period, lengths cm.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -58,7 +59,7 @@ def panels(images: Sequence[tuple[Path, str]], path: Path, ncols: int = 2) -> Pa
         ax.set_axis_off()
     for ax, (p, title) in zip(axes, images, strict=False):
         ax.imshow(mpimg.imread(p))
-        ax.set_title(title, fontsize=9)
+        ax.set_title(textwrap.fill(title, 70), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     return path

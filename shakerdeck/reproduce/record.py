@@ -35,11 +35,16 @@ def read_record(outdir: Path) -> dict[str, Any] | None:
     return data
 
 
-def check_compatible(old: dict[str, Any], mode: str, spec_hash: str, seeds: int, outdir: Path) -> None:
-    """Refuse to continue ``old`` (a record) with another mode, spec or number of seeds."""
+def check_mode(old: dict[str, Any], mode: str, outdir: Path) -> None:
+    """Refuse to continue ``old`` (a record) in another mode."""
     if old["mode"] != mode:
         raise UserError(f"{outdir} holds a --{old['mode']} reproduction: rerun with --{old['mode']}, or give "
                         f"--{mode} another -o folder (quick and full points never mix)")
+
+
+def check_compatible(old: dict[str, Any], mode: str, spec_hash: str, seeds: int, outdir: Path) -> None:
+    """Refuse to continue ``old`` (a record) with another mode, spec or number of seeds."""
+    check_mode(old, mode, outdir)
     if old.get("spec_hash") != spec_hash:
         raise UserError(f"{outdir} is a reproduction of another spec ({old.get('spec_source', '?')}): rerun with "
                         "that --spec or choose another -o folder")

@@ -23,7 +23,14 @@ from typing import Any
 from shakerdeck.errors import UserError
 from shakerdeck.reproduce.modes import Mode
 from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, seed_analysis_dir
-from shakerdeck.reproduce.record import check_compatible, new_record, read_record, session_entry, write_record
+from shakerdeck.reproduce.record import (
+    check_compatible,
+    check_mode,
+    new_record,
+    read_record,
+    session_entry,
+    write_record,
+)
 from shakerdeck.reproduce.restitution import ensure_restitution
 from shakerdeck.reproduce.reuse import link_identical, own_points
 from shakerdeck.reproduce.specfile import write_spec
@@ -75,9 +82,11 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
     if seeds < 1:
         raise UserError(f"--seeds must be at least 1 (got {seeds})")
     old = read_record(outdir)
+    if old is not None:
+        check_mode(old, mode.name, outdir)
     if spec_file:
         source = Path(spec_file)
-    elif old is not None:
+    elif old is not None and old.get("spec_source"):
         source = Path(old["spec_source"])  # a rerun without --spec continues with the folder's spec
     else:
         source = examples_dir() / "paper.toml"

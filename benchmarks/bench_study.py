@@ -32,6 +32,7 @@ import statistics
 import subprocess
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -151,7 +152,9 @@ def bed_statistics(rundir: Path) -> dict[str, tuple[float, float]]:
     for fr in _frames(rundir / "dumps" / "dump.avg.txt"):
         heights.append(fr["y"].mean())
         kinetic.append((0.5 * fr["mass"] * (fr["vx"] ** 2 + fr["vy"] ** 2)).mean())
-    analyze_rundir(rundir, progress=False)
+    with warnings.catch_warnings():  # run by plain lmp: status.json still says "generated"
+        warnings.simplefilter("ignore", UserWarning)
+        analyze_rundir(rundir, progress=False)
     pattern = json.loads((rundir / "analysis" / "pattern.json").read_text())
     band = pattern.get("wall_band_uy", {}).get("both", {})
     return {

@@ -51,6 +51,10 @@ def _header(study: Study) -> list[Block]:
              f"seeds: {rec.get('seeds')} seed(s) at γ_n = {', '.join(f'{g:g}' for g in mode.seed_gammas)}"]
     for k, v in (study.reductions or {}).items():
         items.append(f"reduced: run.{k} = {v['used']} (the spec says {v['spec']})")
+    linked = [f"{name}/{s['point']}" for name in SWEEPS for s in study.states.get(name, []) if s["linked"]]
+    if linked:
+        items.append(f"{len(linked)} point(s) repeat an identical point of an earlier sweep and share its run folder "
+                     f"(run once): {', '.join(linked)}")
     if mode.name == "quick":
         items.append("a quick reproduction has far fewer averaged cycles and γ_n values than the paper: its "
                      "numbers are noisy and its transitions coarse; --full runs the paper's study")

@@ -2,11 +2,11 @@
 
 ``DIR/spec.toml`` (the spec as run: the mode's caps applied), ``DIR/fig2``, ``DIR/fig3`` and ``DIR/seeds`` (sweeps
 of :mod:`shakerdeck.sweep.plan`; a point identical to one of an earlier sweep is a symlink to it,
-:mod:`.reuse`), ``DIR/restitution.json``, ``DIR/reproduction.json`` (:mod:`.record`), then the report
-(:mod:`.report`). The runs go through :func:`shakerdeck.sweep.batch.submit`: locally (this call runs them to
-their end, the batch layer's progress bar and Ctrl-C handling included) or as SLURM/PBS job arrays followed by one
-report job (``afterok`` on every array) that runs ``shakerdeck reproduce --report-only``. A rerun skips what is
-done and completes the rest.
+:mod:`.reuse`), ``DIR/restitution.json``, ``DIR/reproduction.json`` (:mod:`.record`), then the analyses
+(:mod:`.analyses`) and the report (:mod:`.report`). The runs go through :func:`shakerdeck.sweep.batch.submit`:
+locally (this call runs them to their end, the batch layer's progress bar and Ctrl-C handling included) or as
+SLURM/PBS job arrays followed by one report job (``afterok`` on every array) that runs ``shakerdeck reproduce
+--report-only``. A rerun skips what is done and completes the rest.
 """
 
 from __future__ import annotations
@@ -14,15 +14,15 @@ from __future__ import annotations
 import resource
 import shlex
 import time
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.reproduce.analyses import analyze
 from shakerdeck.reproduce.modes import Mode
-from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, seed_analysis_dir
+from shakerdeck.reproduce.readings import SWEEPS
 from shakerdeck.reproduce.record import (
     check_compatible,
     check_mode,
@@ -168,35 +168,6 @@ def run_points(outdir: Path, mode: Mode, sweeps: dict[str, Sweep], links: dict[P
             out.notes.append(f"{len(active)} point(s) still queued or running in earlier jobs; the report job "
                              "submitted with them writes the report")
     return out
-
-
-def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) -> None:
-    """Analyse the finished points of each sweep (each seed of the seed sweep apart) and the half-period field.
-
-    Up-to-date analyses are reused by the analysis layer; a sweep with no finished point is skipped.
-    """
-    from shakerdeck.analysis.pipeline import analyze_rundir
-    from shakerdeck.sweep.batch import sweep_status
-    from shakerdeck.sweep.summary import analyze_sweep
-
-    done = {name: [st.point for st in sweep_status(s) if st.state == "done"] for name, s in sweeps.items()}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the analysis warns about each point it leaves out; the report lists them
-        for name in ("fig2", "fig3"):
-            if done[name]:
-                analyze_sweep([sweeps[name].rundir(p) for p in done[name]], outdir / name / "analysis",
-                              progress=progress)
-        seeds = sweeps["seeds"]
-        for seed in sorted({p.params["seed"] for p in done["seeds"]}):
-            dirs = [seeds.rundir(p) for p in done["seeds"] if p.params["seed"] == seed]
-            analyze_sweep(dirs, seed_analysis_dir(outdir, int(seed)), progress=progress)
-        if done["fig2"]:
-            top = max(done["fig2"], key=lambda p: float(p.params["gamma_n"]))
-            rundir = sweeps["fig2"].rundir(top)
-            half = rundir / HALF_PERIOD_DIR
-            newest = max((f.stat().st_mtime for f in (rundir / "dumps").glob("*")), default=0.0)
-            if not ((half / "pattern.json").is_file() and (half / "pattern.json").stat().st_mtime >= newest):
-                analyze_rundir(rundir, half, progress=progress, averaging="half-period")
 
 
 def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | None = None,

@@ -1,0 +1,83 @@
+"""The analyses a report reads: every finished point (in parallel), each sweep, each seed, the half-period field.
+
+Per point ``RUNDIR/analysis`` (:func:`shakerdeck.analysis.pipeline.analyze_rundir`, run for the points whose
+analysis is missing or older than their dump, in up to one process per core); per sweep ``SWEEPDIR/analysis``
+(:func:`shakerdeck.sweep.summary.analyze_sweep`: sweep.csv, transitions.json, fig3.png), the seed sweep one seed at
+a time (``seeds/analysis/seed-S``); the highest-γ_n Fig. 2 point once more with ``averaging = half-period``.
+Only points whose run is ``done`` are analysed: an interrupted run's frames never reach the report.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, seed_analysis_dir
+from shakerdeck.sweep.plan import Sweep
+
+
+def is_current(rundir: Path, outdir: Path, averaging: str = "period") -> bool:
+    """Whether ``outdir`` holds a complete analysis (pattern.json, fields.nc) of ``rundir``'s dumps as they are now."""
+    pattern, fields = outdir / "pattern.json", outdir / "fields.nc"
+    if not (pattern.is_file() and fields.is_file()):
+        return False
+    inputs = [rundir / "manifest.json", *(rundir / "dumps").glob("*")]
+    newest = max(p.stat().st_mtime for p in inputs if p.is_file())
+    if min(pattern.stat().st_mtime, fields.stat().st_mtime) < newest:
+        return False
+    try:
+        return json.loads(pattern.read_text()).get("averaging", "period") == averaging
+    except ValueError:
+        return False
+
+
+def _analyze_one(rundir: str, outdir: str, averaging: str) -> str:
+    from shakerdeck.analysis.pipeline import analyze_rundir
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        analyze_rundir(rundir, outdir, progress=False, averaging=averaging)
+    return rundir
+
+
+def analyze_points(jobs: list[tuple[Path, Path, str]], *, progress: bool = True) -> None:
+    """Run ``(rundir, outdir, averaging)`` analyses, up to one process per core (a bug's traceback propagates)."""
+    from tqdm import tqdm
+
+    from shakerdeck.sweep.batch.local import available_cores
+
+    if not jobs:
+        return
+    workers = min(len(jobs), available_cores())
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(_analyze_one, str(r), str(o), a) for r, o, a in jobs]
+        for fut in tqdm(futures, desc="analyse", unit="run", disable=not progress):
+            fut.result()
+
+
+def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) -> None:
+    """Analyse the finished points, each sweep and each seed, and the half-period field (see the module text)."""
+    from shakerdeck.sweep.batch import sweep_status
+    from shakerdeck.sweep.summary import analyze_sweep
+
+    done = {name: [st.point for st in sweep_status(s) if st.state == "done"] for name, s in sweeps.items()}
+    runs = {sweeps[name].rundir(p).resolve() for name in sweeps for p in done[name]}
+    jobs = [(d, d / "analysis", "period") for d in sorted(runs) if not is_current(d, d / "analysis")]
+    if done["fig2"]:
+        top = sweeps["fig2"].rundir(max(done["fig2"], key=lambda p: float(p.params["gamma_n"]))).resolve()
+        if not is_current(top, top / HALF_PERIOD_DIR, "half-period"):
+            jobs.append((top, top / HALF_PERIOD_DIR, "half-period"))
+    analyze_points(jobs, progress=progress)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the analysis warns about each point it leaves out; the report lists them
+        for name in ("fig2", "fig3"):
+            if done[name]:
+                analyze_sweep([sweeps[name].rundir(p) for p in done[name]], outdir / name / "analysis",
+                              progress=progress)
+        seeds = sweeps["seeds"]
+        for seed in sorted({int(p.params["seed"]) for p in done["seeds"]}):
+            dirs = [seeds.rundir(p) for p in done["seeds"] if p.params["seed"] == seed]
+            analyze_sweep(dirs, seed_analysis_dir(outdir, seed), progress=progress)

@@ -112,6 +112,32 @@ def select_grains(frame: Frame, grain_types: np.ndarray) -> np.ndarray:
     return grains
 
 
+def container_frame(acc, frame: Frame) -> tuple[np.ndarray, np.ndarray, float, np.ndarray] | None:
+    """The first step of every accumulator (this one and :class:`shakerdeck.analysis.phases.PhaseAccumulator`).
+
+    Skips a repeated frame (the overlap of a restarted run's dump files; counted in ``acc.n_skipped``), sets the
+    grid up on the first frame, and returns the grain mask, radii (cm), time since the drive started (s) and the
+    grains' positions in the container frame (cm), or None for a skipped frame.
+    """
+    if acc.last_step is not None and frame.step <= acc.last_step:
+        acc.n_skipped += 1
+        return None
+    acc.last_step = frame.step
+    grains = select_grains(frame, acc.grain_types)
+    radii = grain_radii(frame, grains)
+    if not acc.grid.ready:
+        acc._setup(radii)
+        acc.steps_range = [frame.step, frame.step]
+    acc.steps_range[1] = frame.step
+    if radii is None:
+        r = acc.radius_request if acc.radius_request is not None else 0.5 * acc.grid.h
+        radii = np.full(int(grains.sum()), float(r))
+    t = acc.drive.time(frame.step)
+    xy = frame.positions[grains, :2].copy()
+    xy[:, 0] -= acc.drive.wall_x(t)
+    return grains, radii, t, xy
+
+
 class CycleAccumulator:
     """Accumulates per-cell sums of displacement samples and of grain area, frame by frame.
 
@@ -191,22 +217,10 @@ class CycleAccumulator:
     # -- frames -----------------------------------------------------------------------------------------------
     def add(self, frame: Frame) -> None:
         """Add one frame (atoms sorted by id)."""
-        if self.last_step is not None and frame.step <= self.last_step:
-            self.n_skipped += 1  # repeated frame, e.g. the overlap of a restarted run's dump files
+        sample = container_frame(self, frame)
+        if sample is None:
             return
-        self.last_step = frame.step
-        grains = select_grains(frame, self.grain_types)
-        radii = grain_radii(frame, grains)
-        if not self.grid.ready:
-            self._setup(radii)
-            self.steps_range = [frame.step, frame.step]
-        self.steps_range[1] = frame.step
-        if radii is None:
-            r = self.radius_request if self.radius_request is not None else 0.5 * self.grid.h
-            radii = np.full(int(grains.sum()), float(r))
-        t = self.drive.time(frame.step)
-        xy = frame.positions[grains, :2].copy()
-        xy[:, 0] -= self.drive.wall_x(t)
+        grains, radii, t, xy = sample
         ids = frame.ids[grains]
         self.n_frames += 1
 

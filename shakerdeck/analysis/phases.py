@@ -29,8 +29,8 @@ import numpy as np
 
 from shakerdeck.analysis.drive import Drive
 from shakerdeck.analysis.dump import Frame
-from shakerdeck.analysis.fields import PAIR_TOLERANCE, grain_types_array, select_grains
-from shakerdeck.analysis.grid import MAX_ROWS, CellGrid, grain_radii
+from shakerdeck.analysis.fields import PAIR_TOLERANCE, container_frame, grain_types_array
+from shakerdeck.analysis.grid import MAX_ROWS, CellGrid
 from shakerdeck.analysis.wallband import SIDES
 from shakerdeck.errors import UserError
 
@@ -120,6 +120,7 @@ class PhaseAccumulator:
         self.n_frames = 0
         self.n_outside = 0
         self.last_step: int | None = None
+        self.n_skipped = 0
         self.steps_range: list[int] = []
 
     def _setup(self, radii: np.ndarray | None) -> None:
@@ -149,21 +150,10 @@ class PhaseAccumulator:
 
     def add(self, frame: Frame) -> None:
         """Add one frame (atoms sorted by id)."""
-        if self.last_step is not None and frame.step <= self.last_step:
-            return  # repeated frame (restart overlap)
-        self.last_step = frame.step
-        grains = select_grains(frame, self.grain_types)
-        radii = grain_radii(frame, grains)
-        if not self.grid.ready:
-            self._setup(radii)
-            self.steps_range = [frame.step, frame.step]
-        self.steps_range[1] = frame.step
-        if radii is None:
-            r = self.radius_request if self.radius_request is not None else 0.5 * self.grid.h
-            radii = np.full(int(grains.sum()), float(r))
-        t = self.drive.time(frame.step)
-        xy = frame.positions[grains, :2].copy()
-        xy[:, 0] -= self.drive.wall_x(t)
+        sample = container_frame(self, frame)
+        if sample is None:
+            return
+        grains, radii, t, xy = sample
         flat, ok = self.grid.cells(xy)
         gap, has = self._gaps(xy, radii)
         cur = {"t": t, "ids": frame.ids[grains], "xy": xy, "flat": flat[ok], "area": np.pi * radii[ok] ** 2,

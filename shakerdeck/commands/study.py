@@ -1,0 +1,70 @@
+"""``shakerdeck study SPEC --vary KEY=VALUES [--vary ...] [--at KEY=VALUES] -o DIR``: one knob at a time."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from shakerdeck.sweep.batch import SCHEDULERS, summary_line
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "study", help="one knob at a time from a spec: run, analyse, tabulate (study.csv, study.md, study.png)",
+        description="For each --vary KEY and each of its values that differs from the spec, a point at each "
+        "--at value, plus the baseline (the spec) at each --at value. KEY: any spec field (leaf name or "
+        "section.field), or engine (lammps, liggghts, reference), model, seed. Values: a,b,c | lin:A:B:N | "
+        "log:A:B:N | I..J | true/false | words (cgs units). The points are one sweep in DIR (shakerdeck submit DIR "
+        "works on it); rerunning the same command resumes: done points and up-to-date analyses are reused.")
+    p.add_argument("spec", help="base spec file (TOML)")
+    p.add_argument("--vary", action="append", default=[], metavar="KEY=VALUES",
+                   help="a knob and its values; repeat for more knobs (each is varied alone)")
+    p.add_argument("--at", action="append", default=[], metavar="KEY=VALUES",
+                   help="run the baseline and every knob value at each of these values (e.g. gamma_n=1e4,1e2); "
+                   "repeat for a grid")
+    p.add_argument("--engine", choices=("lammps", "reference"), default="lammps",
+                   help="engine of the baseline and the knobs (default lammps)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="study folder")
+    p.add_argument("--phases", type=int, metavar="K", help="also the phase-resolved analysis in K bins (needs "
+                   "[run] snapshots_per_cycle a multiple of K); adds the wall bands' transport to the table")
+    p.add_argument("--scheduler", default="local", help=f"one of {', '.join(SCHEDULERS)} (default local)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks per point (default 1)")
+    p.add_argument("--max-parallel", type=int, default=None, metavar="K",
+                   help="points at a time (local: default cores/np; slurm: array throttle)")
+    p.add_argument("--partition", default=None, help="partition (SLURM) or queue (PBS)")
+    p.add_argument("--time", default=None, help="time limit per point: minutes, HH:MM:SS or D-HH:MM:SS")
+    p.add_argument("--account", default=None, help="account to charge")
+    p.add_argument("--resubmit-failed", action="store_true", help="also rerun failed points")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=run)
+
+
+def _show(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"shakerdeck: warning: {message}", file=sys.stderr)
+
+
+def run(args: argparse.Namespace) -> int:
+    from shakerdeck.study.runner import run_study
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", UserWarning)
+        warnings.showwarning = _show
+        out = run_study(args.spec, args.vary, args.at, outdir=args.output, engine=args.engine,
+                        scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
+                        partition=args.partition, time_limit=args.time, account=args.account,
+                        resubmit_failed=args.resubmit_failed, phases=args.phases, progress=not args.no_progress)
+    for note in out.notes:
+        print(f"note: {note}")
+    analysed = sum(1 for r in out.results if r.pattern is not None)
+    print(f"study {out.root}: {summary_line(out.statuses)}; {analysed} analysed")
+    for r in out.results:
+        if r.note:
+            print(f"note: {r.point.id} ({r.point.label()}): {r.note}")
+    if out.waiting:
+        print(f"{len(out.waiting)} point(s) still queued or running: rerun the same command when they have "
+              "finished to complete the tables")
+    for key in ("csv", "md", "png"):
+        print(f"{out.paths[key].name + ':':11s}{out.paths[key]}")
+    return 1 if out.failed else 0
+

@@ -1,0 +1,168 @@
+"""The study folder ``DIR``: one ordinary sweep folder (``sweep.json``, ``sweep.csv``, run folders ``p0000`` …,
+see :mod:`shakerdeck.sweep.plan`) whose points are the study's, plus ``study.json`` (the study's identity and
+what each point varies). ``shakerdeck submit DIR``, ``shakerdeck status DIR/p0003`` work on it as on any sweep.
+
+Each point's run folder is written by :func:`shakerdeck.deck.render.generate` from the base spec with the point's
+overrides, seed, model and deck engine. A point that runs with another engine than its deck's (``reference``)
+has that engine as its manifest's ``engine``: ``shakerdeck run RUNDIR`` — what the batch layer runs — then runs
+it as ``shakerdeck run RUNDIR --engine reference`` does.
+
+A new study is built in a hidden staging folder beside ``DIR`` and moved into place when every point was
+generated (every check ``generate`` makes), so a bad point leaves nothing behind. Rerunning the same study reuses
+the folder and generates only missing run folders; a folder of another spec, engine, ``--vary`` or ``--at`` is
+refused.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from shakerdeck.errors import UserError
+from shakerdeck.rundir.manifest import MANIFEST_FILE
+from shakerdeck.rundir.status import now_iso, write_json_atomic
+from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, spec_hash
+
+STUDY_FILE = "study.json"
+
+
+def _normal(data: object) -> object:
+    """``data`` as it reads back from JSON (tuples become lists)."""
+    return json.loads(json.dumps(data))
+
+
+def read_study(root: Path) -> dict:
+    """``root/study.json``; a damaged one is a :class:`UserError`."""
+    path = root / STUDY_FILE
+    try:
+        data = json.loads(path.read_text())
+        if not isinstance(data, dict) or not isinstance(data.get("points"), list):
+            raise ValueError("no list of points")
+        return data
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{path} is damaged ({exc}): start the study in a new -o folder") from None
+
+
+def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
+    new = _normal(plan.identity())
+    if old.get("spec_hash") != new["spec_hash"]:
+        raise UserError(f"{root} holds a study of another spec ({old.get('spec_path', '?')}): choose a new -o "
+                        "folder")
+    for key, flag in (("engine", "--engine"), ("vary", "--vary"), ("at", "--at")):
+        if old.get(key) != new[key]:
+            raise UserError(f"{root} holds a study of this spec with other {flag} values: repeat its command "
+                            "to resume it, or choose a new -o folder")
+
+
+def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> Sweep:
+    from shakerdeck import __version__
+
+    params: dict[str, list] = {}
+    for p in plan.points:
+        for k, v in p.params.items():
+            if v not in params.setdefault(k, []):
+                params[k].append(v)
+    points = [Point(p.index, p.id, p.params) for p in plan.points]
+    meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": str(Path(spec_path).resolve()),
+            "study": STUDY_FILE}
+    return Sweep(root, spec_hash(plan.spec.to_dict()), params, points, engine=SWEEP_ENGINE, meta=meta)
+
+
+def sweep_table(sweep: Sweep) -> str:
+    """``sweep.csv`` of a sweep whose points need not share their parameters (blank where a point has none)."""
+    buf = io.StringIO()
+    names = list(sweep.params)
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["index", "id", "rundir", *names, "spec_hash"])
+    for p in sweep.points:
+        w.writerow([p.index, p.id, p.id, *(p.params.get(n, "") for n in names), sweep.spec_hash])
+    return buf.getvalue()
+
+
+def _generate(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
+    """Write the run folders of ``points`` into ``into`` (a :class:`UserError` names the point)."""
+    from tqdm import tqdm
+
+    from shakerdeck.deck.render import generate
+
+    for p in tqdm(points, desc="generate", unit="point", disable=not progress or not points):
+        where = p.label() + (f" at {p.at_label()}" if p.at else "")
+        try:
+            generate(plan.point_spec(p), into / p.id, seed=p.seed, engine=p.deck_engine, model=p.model)
+        except UserError as exc:
+            raise UserError(f"point {p.id} ({where}): {exc}", exc.exit_code) from None
+        if p.run_engine != p.deck_engine:
+            manifest_path = into / p.id / MANIFEST_FILE
+            manifest = json.loads(manifest_path.read_text())
+            manifest["engine"] = p.run_engine  # `shakerdeck run RUNDIR` runs the manifest's engine
+            write_json_atomic(manifest_path, manifest, durable=False)
+
+
+def _staging(target: Path) -> Path:
+    """A hidden empty folder beside ``target`` (in its nearest existing ancestor)."""
+    anchor = target.parent
+    while not anchor.exists():
+        anchor = anchor.parent
+    return Path(tempfile.mkdtemp(prefix=f".{target.name}.study-new-", dir=anchor))
+
+
+def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None:
+    """Build the whole study in a staging folder, then move it to ``root`` (absent or empty)."""
+    staging = _staging(root)
+    try:
+        _generate(plan, plan.points, staging, progress)
+        sweep = _sweep(plan, root, spec_path)
+        write_json_atomic(staging / SWEEP_FILE, sweep.to_json(), durable=False)
+        (staging / TABLE_FILE).write_text(sweep_table(sweep))
+        study = {**plan.identity(), "spec_path": str(Path(spec_path).resolve()), "spec_arg": spec_path,
+                 "created": sweep.meta["created"], "notes": plan.notes,
+                 "points": [p.to_json() for p in plan.points]}
+        write_json_atomic(staging / STUDY_FILE, study, durable=False)
+        root.parent.mkdir(parents=True, exist_ok=True)
+        if root.is_dir():
+            root.rmdir()  # empty: checked by the caller
+        os.rename(staging, root)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
+    """The study's sweep, with run folders that have gone missing generated again."""
+    sweep = load_sweep(root)
+    if [(p.id, p.params) for p in sweep.points] != _normal([(p.id, p.params) for p in plan.points]):
+        raise UserError(f"{root / SWEEP_FILE} does not list this study's points: start the study in a new -o "
+                        "folder")
+    todo = [p for p in plan.points if not (root / p.id / MANIFEST_FILE).is_file()]
+    blocked = [p.id for p in todo if (root / p.id).exists()]
+    if blocked:
+        raise UserError(f"{root / blocked[0]} exists without manifest.json (damaged): remove it and rerun the "
+                        "same command")
+    if todo:
+        staging = _staging(root / "points")
+        try:
+            _generate(plan, todo, staging, progress)
+            for p in todo:
+                (staging / p.id).rename(root / p.id)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+    return sweep
+
+
+def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str], outdir: str | os.PathLike[str], *,
+               progress: bool = True) -> Sweep:
+    """Create the study folder (or reuse the one of this very study); returns its sweep."""
+    root = Path(outdir).resolve()
+    if (root / STUDY_FILE).is_file():
+        _check_same(root, read_study(root), plan)
+        return _complete(plan, root, progress)
+    if root.exists() and (not root.is_dir() or any(root.iterdir())):
+        raise UserError(f"{root} exists and is not a study folder: choose a new or empty -o folder")
+    _create(plan, str(spec_path), root, progress)
+    return load_sweep(root)

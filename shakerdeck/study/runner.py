@@ -1,0 +1,131 @@
+"""``run_study``: plan the points, check every option, write (or reuse) the study folder, run the unfinished
+points through the batch layer, analyse the finished ones and write ``study.csv``, ``study.md`` and
+``study.png``.
+
+Every error a user can cause in the options (a key, a value, ``--at``, ``--phases``, the scheduler options) is
+raised before anything is written. With the local scheduler the points run here, to their end; with SLURM or
+PBS they are queued, and rerunning the same command later (or after an interruption) analyses what has finished
+and writes the tables again: done points are never rerun, up-to-date analyses are reused.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shakerdeck.errors import UserError
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.folder import open_study
+from shakerdeck.study.knobs import parse_knobs
+from shakerdeck.study.plan import StudyPlan, plan_study
+from shakerdeck.study.results import PointResult, analyse_points
+from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
+
+CSV_FILE, MD_FILE, PNG_FILE = "study.csv", "study.md", "study.png"
+
+
+@dataclass
+class StudyOutcome:
+    """What a study call did: its folder, plan, per-point results, the files written, the submission, the
+    points' batch states, the points still queued or running in a scheduler (``waiting``), notes for the user."""
+
+    root: Path
+    plan: StudyPlan
+    results: list[PointResult]
+    paths: dict[str, Path]
+    submission: Submission | None
+    statuses: list[PointStatus] = field(default_factory=list)
+    waiting: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[str]:
+        """Ids of the points whose run failed or was cancelled."""
+        return [r.point.id for r in self.results if r.state in ("failed", "cancelled")]
+
+
+def study_command(spec_path: str, plan: StudyPlan, outdir: str, phases: int | None = None) -> str:
+    """The ``shakerdeck study`` command line of this study."""
+    parts = ["shakerdeck", "study", spec_path]
+    for knob in [*plan.knobs, *plan.ats]:
+        flag, _, rest = knob.text.partition(" ")
+        parts += [flag, rest]
+    if plan.engine != "lammps":
+        parts += ["--engine", plan.engine]
+    if phases:
+        parts += ["--phases", str(phases)]
+    return shlex.join([*parts, "-o", outdir])
+
+
+def check_options(plan: StudyPlan, *, scheduler: str, np: int, max_parallel: int | None, phases: int | None,
+                  partition: str | None = None, time_limit: str | None = None, account: str | None = None) -> None:
+    """The run and analysis options, against every point (UserError before anything is written)."""
+    from shakerdeck.analysis.phases import check_phases
+    from shakerdeck.sweep.batch.scheduler import SubmitOptions
+    from shakerdeck.sweep.batch.table import scheduler as get_scheduler
+
+    if np < 1:
+        raise UserError(f"--np must be at least 1 (got {np})")
+    if max_parallel is not None and max_parallel < 1:
+        raise UserError(f"--max-parallel must be at least 1 (got {max_parallel})")
+    reference = [p for p in plan.points if p.run_engine == "reference"]
+    if np > 1 and reference:
+        raise UserError(f"--np {np}: the reference engine runs serially and this study runs {len(reference)} "
+                        "point(s) with it; drop --np, or study the reference engine on its own")
+    if phases is not None:
+        for p in plan.points:
+            try:
+                check_phases(phases, plan.point_spec(p).run.snapshots_per_cycle, from_spec=True)
+            except UserError as exc:
+                raise UserError(f"{p.label()}: {exc}".replace("regenerate the run with", "set [run]"),
+                                exc.exit_code) from None
+    get_scheduler(scheduler).check_options(SubmitOptions(np=np, max_parallel=max_parallel, partition=partition,
+                                                         time_limit=time_limit, account=account))
+
+
+def write_outputs(outcome: StudyOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
+    """``study.csv``, ``study.md``, ``study.png`` into the study folder; their paths go to ``outcome.paths``."""
+    from shakerdeck.study.figure import study_png
+    from shakerdeck.study.table import csv_text, markdown, write_text
+
+    root, plan = outcome.root, outcome.plan
+    at_names = [a.name for a in plan.ats]
+    command = study_command(spec_path, plan, outdir, phases)
+    outcome.paths["csv"] = write_text(root / CSV_FILE, csv_text(outcome.results, at_names))
+    outcome.paths["md"] = write_text(root / MD_FILE, markdown(outcome.results, at_names, spec=spec_path,
+                                                               command=command, phases=phases, np=np,
+                                                               notes=plan.notes))
+    outcome.paths["png"] = study_png(outcome.results, root / PNG_FILE, title=f"{Path(spec_path).name}: "
+                                     "one knob at a time")
+
+
+def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequence[str] = (), *,
+              outdir: str | os.PathLike[str], engine: str = "lammps", scheduler: str = "local", np: int = 1,
+              max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
+              account: str | None = None, resubmit_failed: bool = False, phases: int | None = None,
+              progress: bool = True, runner: Sequence[str] | None = None) -> StudyOutcome:
+    """Run a one-knob-at-a-time study of ``spec_path`` into ``outdir`` (see the module docstring).
+
+    ``vary`` / ``at``: the ``KEY=VALUES`` texts of ``--vary`` / ``--at``; ``engine``: the baseline's engine
+    (``lammps`` or ``reference``); the scheduler options as for ``shakerdeck submit``; ``phases``: also the
+    phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for each point.
+    """
+    spec_arg, out_arg = str(spec_path), str(outdir)
+    plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine)
+    check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=phases,
+                  partition=partition, time_limit=time_limit, account=account)
+    sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+    sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                 time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
+                 runner=runner)
+    statuses = sweep_status(sweep)
+    states = {s.point.id: (s.state, s.reason) for s in statuses}
+    results = analyse_points(plan.points, sweep.path, states, phases=phases, progress=progress)
+    outcome = StudyOutcome(sweep.path, plan, results, {}, sub, statuses,
+                           waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
+                           notes=[*plan.notes, *sub.notes])
+    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
+    return outcome

@@ -27,7 +27,7 @@ from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.status import now_iso
-from shakerdeck.spec.schema import Spec, load_spec, with_overrides
+from shakerdeck.spec.schema import Spec, load_spec, spec_from_dict, with_overrides
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -266,11 +266,35 @@ def _point_spec(spec: Spec, point: Point) -> Spec:
         raise UserError(f"point {point.id} ({point.label()}): {exc}", exc.exit_code) from None
 
 
+def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
+    """Whether the resolved spec a run folder's manifest records is ``spec`` under today's schema.
+
+    Fields added to the schema since the run was generated take their defaults (which keep the earlier
+    behaviour), so a sweep made by an earlier shakerdeck is still recognised as the same sweep.
+    """
+    try:
+        recorded = json.loads(manifest_path.read_text())["spec"]
+        return spec_from_dict(recorded, source=str(manifest_path)).to_dict() == spec.to_dict()
+    except (OSError, ValueError, KeyError, UserError):
+        return False
+
+
 def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], engine: str, model: str,
-                    seed: int | None) -> Sweep | None:
-    """The sweep already in ``root`` if it is this one, ``None`` if ``root`` is free; otherwise a UserError."""
+                    seed: int | None, point_specs: dict[int, Spec] | None = None) -> Sweep | None:
+    """The sweep already in ``root`` if it is this one, ``None`` if ``root`` is free; otherwise a UserError.
+
+    A stored spec hash from an older schema is accepted when the first point's recorded spec, read with
+    today's schema, is the point's spec now (see :func:`same_resolved_spec`); the hash is then updated.
+    """
     if (root / SWEEP_FILE).is_file():
         old = load_sweep(root)
+        if old.spec_hash != digest and point_specs and old.points:
+            first = old.points[0]
+            manifest = old.rundir(first) / "manifest.json"
+            if first.index in point_specs and same_resolved_spec(manifest, point_specs[first.index]):
+                old.spec_hash = digest
+                _write_atomic(root / SWEEP_FILE, json.dumps(old.to_json(), indent=2) + "\n")
+                _write_atomic(root / TABLE_FILE, _table(old))
         if old.spec_hash != digest:
             raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
                             "choose a new -o folder")
@@ -338,7 +362,7 @@ def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value
     points = plan_points(params)
     root = Path(sweepdir).resolve()
     point_specs = {p.index: _point_spec(spec, p) for p in points}
-    old = _existing_sweep(root, digest, params, engine, model, seed)
+    old = _existing_sweep(root, digest, params, engine, model, seed, point_specs)
     sweep = old or Sweep(root, digest, params, points, engine=engine, model=model, seed=seed,
                          meta={"shakerdeck_version": __version__, "created": now_iso(),
                                "spec_path": str(Path(spec_path).resolve())})

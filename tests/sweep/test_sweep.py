@@ -12,6 +12,7 @@ import pytest
 from helpers.batch_helpers import TINY, assert_one_line_error, cli
 
 from shakerdeck.errors import UserError
+from shakerdeck.spec.schema import load_spec
 from shakerdeck.sweep.plan import load_sweep, parse_param, parse_params, parse_values, plan_points, spec_hash
 
 
@@ -162,3 +163,37 @@ def test_point_folder_without_manifest_is_named_and_a_rerun_completes_it(tmp_pat
     assert all(sweep.is_generated(p) for p in sweep.points)
     assert (out / "p0000" / "manifest.json").stat().st_mtime_ns == before  # only the missing points
     assert sorted(f.name for f in out.iterdir()) == ["p0000", "p0001", "p0002", "sweep.csv", "sweep.json"]
+
+
+def _age(sweepdir, *, drop: tuple[str, str], change: dict | None = None) -> None:
+    """Make a sweep look as if an older shakerdeck (without the field `drop`) had written it."""
+    sec, key = drop
+    data = json.loads((sweepdir / "sweep.json").read_text())
+    data["spec_hash"] = "sha256:" + "0" * 64  # the older schema hashed fewer fields
+    (sweepdir / "sweep.json").write_text(json.dumps(data))
+    for p in data["points"]:
+        man_path = sweepdir / p["rundir"] / "manifest.json"
+        man = json.loads(man_path.read_text())
+        del man["spec"][sec][key]
+        for (s, k), v in (change or {}).items():
+            man["spec"][s][k] = v
+        man_path.write_text(json.dumps(man))
+
+
+def test_a_sweep_from_an_older_schema_is_still_the_same_sweep(tmp_path):
+    """New spec fields take their defaults: an unchanged spec finds its sweep, and the hash is brought up to date."""
+    out = tmp_path / "s"
+    args = ("sweep", str(TINY), "--no-progress", "-p", "gamma_n=100,1000", "-o", str(out))
+    assert cli(*args).returncode == 0
+    _age(out, drop=("walls", "upper"))
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((out / "sweep.json").read_text())["spec_hash"] == spec_hash(load_spec(TINY).to_dict())
+
+
+def test_an_older_sweep_of_another_spec_is_still_refused(tmp_path):
+    out = tmp_path / "s"
+    args = ("sweep", str(TINY), "--no-progress", "-p", "gamma_n=100,1000", "-o", str(out))
+    assert cli(*args).returncode == 0
+    _age(out, drop=("walls", "upper"), change={("material", "mu"): 0.3})
+    assert_one_line_error(cli(*args), "holds a sweep of another spec")

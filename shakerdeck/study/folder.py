@@ -136,7 +136,7 @@ def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None
 def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
     """The study's sweep, with run folders that have gone missing generated again."""
     sweep = load_sweep(root)
-    if [(p.id, p.params) for p in sweep.points] != _normal([(p.id, p.params) for p in plan.points]):
+    if _normal([[p.id, p.params] for p in sweep.points]) != _normal([[p.id, p.params] for p in plan.points]):
         raise UserError(f"{root / SWEEP_FILE} does not list this study's points: start the study in a new -o "
                         "folder")
     todo = [p for p in plan.points if not (root / p.id / MANIFEST_FILE).is_file()]

@@ -1,0 +1,65 @@
+"""An interrupted ``shakerdeck study`` (Ctrl-C while a point runs) is completed by the same command: the finished
+point is not rerun, the interrupted one continues from its restart file, the rest run, and the table has them
+all."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from helpers.batch_helpers import REPO, TINY, cli
+
+
+def _state(rundir) -> dict:
+    try:
+        return json.loads((rundir / "status.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
+    out = tmp_path / "study"
+    args = ["study", str(TINY), "--vary", "average_cycles=150", "--vary", "mu=0.3", "-o", str(out),
+            "--max-parallel", "1", "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            first, second = _state(out / "p0000"), _state(out / "p0001")
+            if first.get("state") == "done" and second.get("state") == "running" and \
+                    second.get("cycles_done", 0) >= 5:
+                break
+            time.sleep(0.05)
+        else:
+            raise AssertionError(f"the study did not get going: {_state(out / 'p0000')}, {_state(out / 'p0001')}")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert [_state(out / p).get("state") for p in ("p0000", "p0001")] == ["done", "cancelled"]
+    assert not (out / "study.csv").exists()  # interrupted before the tables
+    dump = out / "p0000" / "dumps" / "dump.avg.txt"
+    done_mtime = dump.stat().st_mtime_ns
+
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    assert "3 points: 3 done, 0 running, 0 pending, 0 failed, 0 cancelled; 3 analysed" in r.stdout
+    assert dump.stat().st_mtime_ns == done_mtime  # the finished point was not rerun
+    assert "read_restart" in (out / "p0001" / "log.lammps").read_text()  # the interrupted one continued
+    with open(out / "study.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["knob"], r["value"], r["state"]) for r in rows] == [
+        ("baseline", "", "done"), ("average_cycles", "150", "done"), ("mu", "0.3", "done")]
+    assert all(r["pattern"] for r in rows)
+    pattern = json.loads((out / "p0001" / "analysis" / "pattern.json").read_text())
+    assert rows[1]["cycles_averaged"] == str(pattern["source"]["cycles_averaged"])
+    assert float(rows[1]["cycles_averaged"]) > 100  # the whole run, not the part before the interruption

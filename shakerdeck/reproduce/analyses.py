@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
-from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, seed_analysis_dir
+from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, seed_analysis_dir
 from shakerdeck.sweep.plan import Sweep
 
 
@@ -64,6 +64,7 @@ def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) ->
     from shakerdeck.sweep.summary import analyze_sweep
 
     done = {name: [st.point for st in sweep_status(s) if st.state == "done"] for name, s in sweeps.items()}
+    done = {name: done.get(name, []) for name in SWEEPS}
     runs = {sweeps[name].rundir(p).resolve() for name in sweeps for p in done[name]}
     jobs = [(d, d / "analysis", "period") for d in sorted(runs) if not is_current(d, d / "analysis")]
     if done["fig2"]:
@@ -77,7 +78,6 @@ def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) ->
             if done[name]:
                 analyze_sweep([sweeps[name].rundir(p) for p in done[name]], outdir / name / "analysis",
                               progress=progress)
-        seeds = sweeps["seeds"]
         for seed in sorted({int(p.params["seed"]) for p in done["seeds"]}):
-            dirs = [seeds.rundir(p) for p in done["seeds"] if p.params["seed"] == seed]
+            dirs = [sweeps["seeds"].rundir(p) for p in done["seeds"] if p.params["seed"] == seed]
             analyze_sweep(dirs, seed_analysis_dir(outdir, seed), progress=progress)

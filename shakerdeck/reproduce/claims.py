@@ -14,23 +14,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from shakerdeck.reproduce.readings import Frame, Study, seed_analysis_dir
+from shakerdeck.reproduce.transitions import TRANSITIONS, transition_readings, transition_text, transition_verdict
+from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE, Verdict, combine
 
-AGREES, DISAGREES, INCONCLUSIVE = "agrees", "disagrees", "inconclusive"
-TRANSITION_FACTOR = 2.0
-"""A detected transition agrees with the paper's value when its bracket overlaps [value / 2, value × 2]."""
 SURFACE_TOLERANCE = 0.10
 """A surface height agrees with the paper's y ≈ 60 within 10 %."""
 BOTTOM_ROWS = (1, 5)
 """Thickness (rows of cells, one cell ≈ one mean grain diameter) that counts as "about 3 particle rows"."""
-
-
-@dataclass(frozen=True)
-class Verdict:
-    """What a rule found: the measured value (text), the verdict, and the files or run folders behind it."""
-
-    value: str
-    verdict: str
-    sources: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -41,11 +31,6 @@ class Claim:
     paper: str
     rule: str
     judge: Callable[[Study], Verdict] = field(repr=False)
-
-
-def combine(verdicts: Sequence[str]) -> str:
-    """One verdict from several readings: the common one if all agree on it, else inconclusive."""
-    return verdicts[0] if verdicts and all(v == verdicts[0] for v in verdicts) else INCONCLUSIVE
 
 
 def _majority(per_run: Sequence[str]) -> str:
@@ -137,95 +122,6 @@ HIGH_DAMPING_RULE = ("per run at γ_n = 1e4 (every seed): agrees if pattern.json
                      "and wall flow 'down' at both walls; disagrees if neither wall flows down and one flows up, or "
                      "there are surface rolls and no bulk roll; the verdict is the runs' common one, else "
                      "inconclusive")
-
-
-# ------------------------------------------------------------------------------------------- transitions
-
-
-def first_change(gammas: Sequence[float], flags: Sequence[bool], becomes: bool) -> dict:
-    """Where ``flags`` (ordered by decreasing ``gammas``) first turn to ``becomes``; as in transitions.json.
-
-    ``gamma_n`` is the geometric mean of the bracketing points; ``status`` is ``found``,
-    ``already_at_highest_gamma_n``, ``not_found`` or ``no_data``.
-    """
-    if not gammas:
-        return {"status": "no_data", "gamma_n": None, "between": None}
-    if flags[0] == becomes:
-        return {"status": "already_at_highest_gamma_n", "gamma_n": None, "between": None}
-    for i in range(1, len(flags)):
-        if flags[i] == becomes and flags[i - 1] != becomes:
-            hi, lo = float(gammas[i - 1]), float(gammas[i])
-            return {"status": "found", "gamma_n": math.sqrt(hi * lo), "between": [hi, lo]}
-    return {"status": "not_found", "gamma_n": None, "between": None}
-
-
-def transition_verdict(t: dict | None, paper: float, sampled: Sequence[float]) -> str:
-    """A detected transition against the paper's value (see :data:`TRANSITION_FACTOR`)."""
-    if not t or t.get("status") in (None, "no_data") or not sampled:
-        return INCONCLUSIVE
-    lo_ok, hi_ok = paper / TRANSITION_FACTOR, paper * TRANSITION_FACTOR
-    if t["status"] == "found":
-        hi, lo = t["between"]
-        return AGREES if lo <= hi_ok and hi >= lo_ok else DISAGREES
-    if t["status"] == "already_at_highest_gamma_n":
-        return DISAGREES if max(sampled) >= hi_ok else INCONCLUSIVE
-    return DISAGREES if min(sampled) <= lo_ok else INCONCLUSIVE  # not_found
-
-
-def transition_text(t: dict | None, key: str) -> str:
-    """A transition (of transitions.json or :func:`first_change`) of kind ``key`` in words."""
-    if not t:
-        return "no data"
-    status = t.get("status")
-    if status == "found":
-        hi, lo = t["between"]
-        return f"at γ_n ≈ {t['gamma_n']:.4g} (between {hi:g} and {lo:g})"
-    before, after = TRANSITIONS[key].before, TRANSITIONS[key].after
-    if status == "already_at_highest_gamma_n":
-        return f"{after} already at the highest γ_n"
-    if status == "not_found":
-        return f"{before} down to the lowest γ_n"
-    return "no data" if status == "no_data" else str(status)
-
-
-def section_transition(frames: Sequence[Frame], key: str) -> dict:
-    """The transition read from the sections (``surface`` / ``wall``) of ``frames``, ordered by decreasing γ_n."""
-    fs = sorted(frames, key=lambda f: -f.gamma_n)
-    if key == "surface":
-        return first_change([f.gamma_n for f in fs], [bool(f.shades.get("white_over_black")) for f in fs], True)
-    return first_change([f.gamma_n for f in fs], [bool(f.wall.get("down")) for f in fs], False)
-
-
-@dataclass(frozen=True)
-class Transition:
-    """A transition of Fig. 3: its key in transitions.json, the paper's γ_n, the states before and after it."""
-
-    prop: str
-    paper: float
-    before: str
-    after: str
-
-
-TRANSITIONS = {
-    "surface": Transition("surface_rolls_appear", 2000.0, "no surface rolls", "surface rolls"),
-    "wall": Transition("downward_wall_flow_vanishes", 200.0, "downward wall flow", "no downward wall flow"),
-}
-"""Section key (``surface``: Fig. 3 left, ``wall``: Fig. 3 right) → :class:`Transition`."""
-
-
-def transition_readings(study: Study, key: str) -> list[tuple[str, dict | None, list[float]]]:
-    """``(where, transition, sampled γ_n)`` for Fig. 3 (pattern.json and sections) and each seed."""
-    prop = TRANSITIONS[key].prop
-    fig3 = study.frames.get("fig3", [])
-    sampled = [f.gamma_n for f in fig3]
-    out = [("fig3 pattern.json", (study.transitions.get("fig3") or {}).get(prop), sampled),
-           ("fig3 sections", section_transition(fig3, key) if fig3 else None, sampled)]
-    seeds = sorted({f.seed for f in study.frames.get("seeds", []) if f.seed is not None})
-    for s in seeds:
-        runs = [f for f in study.frames["seeds"] if f.seed == s]
-        out.append((f"seed {s} pattern.json", (study.transitions.get(f"seed-{s}") or {}).get(prop),
-                    [f.gamma_n for f in runs]))
-    return out
 
 
 def _transition_claim(key: str) -> Callable[[Study], Verdict]:

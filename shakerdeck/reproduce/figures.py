@@ -25,6 +25,7 @@ from shakerdeck.analysis.plots import MIN_SAMPLES, SECTION_UX_FRACTION, SECTION_
 from shakerdeck.reproduce.readings import Frame
 
 DPI = 110
+TITLE_PX = 22  # title font size of the pasted panels (pixels)
 NO_DATA = "#cfe0f0"  # background of map cells without enough samples (white and black are data)
 
 
@@ -43,25 +44,30 @@ def frame_title(f: Frame) -> str:
 
 
 def panels(images: Sequence[tuple[Path, str]], path: Path, ncols: int = 2) -> Path | None:
-    """PNG ``images`` (path, title) as one figure of ``ncols`` columns, in order left→right, top→bottom."""
-    import matplotlib.image as mpimg
+    """PNG ``images`` (path, title) pasted into one PNG of ``ncols`` columns, left→right, top→bottom, each under
+    its title (the images keep their own pixels: no resampling)."""
+    from matplotlib import font_manager
+    from PIL import Image, ImageDraw, ImageFont
 
     images = [(p, t) for p, t in images if p.is_file()]
     if not images:
         return None
-    ncols = min(ncols, len(images))
-    nrows = math.ceil(len(images) / ncols)
-    first = mpimg.imread(images[0][0])
-    aspect = first.shape[0] / first.shape[1]
-    fig = _figure((5.0 * ncols, 5.0 * aspect * nrows + 0.4 * nrows))
-    axes = np.atleast_1d(fig.subplots(nrows, ncols)).ravel()
-    for ax in axes:
-        ax.set_axis_off()
-    for ax, (p, title) in zip(axes, images, strict=False):
-        ax.imshow(mpimg.imread(p))
-        ax.set_title(textwrap.fill(title, 70), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    tiles = [Image.open(p).convert("RGB") for p, _ in images]
+    font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"), TITLE_PX)
+    w = max(t.width for t in tiles)
+    lines = [textwrap.wrap(title, max(20, int(w / (0.55 * TITLE_PX)))) for _, title in images]
+    head = (max(len(x) for x in lines) + 1) * int(1.3 * TITLE_PX)
+    h = max(t.height for t in tiles) + head
+    ncols = min(ncols, len(tiles))
+    nrows = math.ceil(len(tiles) / ncols)
+    sheet = Image.new("RGB", (ncols * w, nrows * h), "white")
+    draw = ImageDraw.Draw(sheet)
+    for k, (tile, text) in enumerate(zip(tiles, lines, strict=True)):
+        x0, y0 = (k % ncols) * w, (k // ncols) * h
+        for i, line in enumerate(text):
+            draw.text((x0 + 10, y0 + 6 + i * int(1.3 * TITLE_PX)), line, fill="black", font=font)
+        sheet.paste(tile, (x0 + (w - tile.width) // 2, y0 + head))
+    sheet.save(path)
     return path
 
 

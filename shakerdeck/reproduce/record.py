@@ -42,10 +42,15 @@ def check_mode(old: dict[str, Any], mode: str, outdir: Path) -> None:
                         f"--{mode} another -o folder (quick and full points never mix)")
 
 
-def check_compatible(old: dict[str, Any], mode: str, spec_hash: str, seeds: int, outdir: Path) -> None:
+def check_compatible(old: dict[str, Any], mode: str, spec_hash: str, seeds: int, outdir: Path,
+                     spec_source: str) -> None:
     """Refuse to continue ``old`` (a record) with another mode, spec or number of seeds."""
     check_mode(old, mode, outdir)
     if old.get("spec_hash") != spec_hash:
+        if old.get("spec_source") == spec_source:
+            raise UserError(f"{spec_source} resolves to another spec than when {outdir} was made (the file or "
+                            "shakerdeck's spec defaults changed): choose another -o folder, or report on what is "
+                            "there with --report-only")
         raise UserError(f"{outdir} is a reproduction of another spec ({old.get('spec_source', '?')}): rerun with "
                         "that --spec or choose another -o folder")
     if int(old.get("seeds", seeds)) != seeds:

@@ -14,11 +14,12 @@ from typing import Any
 
 from shakerdeck import __version__
 from shakerdeck.reproduce import claims as claims_mod
-from shakerdeck.reproduce import cost, figures
+from shakerdeck.reproduce import cost, figures, transitions
 from shakerdeck.reproduce.document import Block, Bullets, Code, Heading, Image, Para, Table, to_html, to_markdown
 from shakerdeck.reproduce.modes import get_mode
 from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, Frame, Study, read_study, seed_analysis_dir
 from shakerdeck.reproduce.sections import RULES as SECTION_RULES
+from shakerdeck.reproduce.verdicts import DISAGREES, INCONCLUSIVE, Verdict
 from shakerdeck.rundir.status import now_iso, write_json_atomic
 
 REPORT_MD, REPORT_HTML, FIGURES_DIR, VERDICTS_FILE = "report.md", "report.html", "figures", "verdicts.json"
@@ -77,11 +78,11 @@ def _claims(study: Study, judged: list) -> list[Block]:
     rows = tuple((c.name, c.paper, v.value, v.verdict, c.rule) for c, v in judged)
     blocks: list[Block] = [Heading(2, "Claims"),
                            Table(("claim", "the paper", "measured here", "verdict", "rule"), rows)]
-    bad = [(c, v) for c, v in judged if v.verdict == claims_mod.DISAGREES]
+    bad = [(c, v) for c, v in judged if v.verdict == DISAGREES]
     if bad:
         blocks.append(Para("Where these data disagree with the paper:"))
         blocks.append(Bullets(tuple(f"{c.name}: the paper says {c.paper}; here, {v.value}." for c, v in bad)))
-    unclear = [c.name for c, v in judged if v.verdict == claims_mod.INCONCLUSIVE]
+    unclear = [c.name for c, v in judged if v.verdict == INCONCLUSIVE]
     if unclear:
         blocks.append(Para("Inconclusive (the readings differ between methods or seeds, or data are missing): "
                            + ", ".join(unclear) + "."))
@@ -136,10 +137,10 @@ def _figures(study: Study, figdir: Path) -> list[Block]:
     blocks.append(Heading(2, "Fig. 3: sections versus γ_n"))
     lines: dict[str, list[tuple[float, str]]] = {"ux": [], "uy": []}
     for key, panel in (("surface", "ux"), ("wall", "uy")):
-        for where, t, _ in claims_mod.transition_readings(study, key)[:2]:
+        for where, t, _ in transitions.transition_readings(study, key)[:2]:
             if t and t.get("status") == "found":
                 lines[panel].append((t["gamma_n"], "--" if "pattern" in where else ":"))
-    paper = {"ux": claims_mod.TRANSITIONS["surface"].paper, "uy": claims_mod.TRANSITIONS["wall"].paper}
+    paper = {"ux": transitions.TRANSITIONS["surface"].paper, "uy": transitions.TRANSITIONS["wall"].paper}
     p = figures.fig3_map(fig3, fields, figdir / "fig3.png", lines, paper)
     if p:
         blocks.append(Image(p, "Fig. 3: displacement per cycle, white positive (right, up), black negative; red "
@@ -168,13 +169,13 @@ def _figures(study: Study, figdir: Path) -> list[Block]:
 
 def _transitions(study: Study) -> list[Block]:
     rows = []
-    for key, tr in claims_mod.TRANSITIONS.items():
-        for where, t, sampled in claims_mod.transition_readings(study, key):
-            v = claims_mod.transition_verdict(t, tr.paper, sampled)
-            rows.append((tr.prop, f"{tr.paper:g}", where, claims_mod.transition_text(t, key), v))
-    for key, tr in claims_mod.TRANSITIONS.items():
+    for key, tr in transitions.TRANSITIONS.items():
+        for where, t, sampled in transitions.transition_readings(study, key):
+            v = transitions.transition_verdict(t, tr.paper, sampled)
+            rows.append((tr.prop, f"{tr.paper:g}", where, transitions.transition_text(t, key), v))
+    for key, tr in transitions.TRANSITIONS.items():
         t = (study.transitions.get("fig2") or {}).get(tr.prop)
-        rows.append((tr.prop, f"{tr.paper:g}", "fig2 pattern.json", claims_mod.transition_text(t, key),
+        rows.append((tr.prop, f"{tr.paper:g}", "fig2 pattern.json", transitions.transition_text(t, key),
                      "(Fig. 2's sampling, not judged)"))
     return [Heading(2, "Transitions"),
             Para("Detected two ways: from pattern.json (the sweep analysis's transitions.json: the first point, by "
@@ -312,7 +313,7 @@ def _provenance(study: Study) -> list[Block]:
             Table(("sweep", "point", "γ_n", "seed", "state", "run folder", "reason"), tuple(rows))]
 
 
-def build(study: Study) -> tuple[list[Block], list[tuple[claims_mod.Claim, claims_mod.Verdict]]]:
+def build(study: Study) -> tuple[list[Block], list[tuple[claims_mod.Claim, Verdict]]]:
     """The report's blocks (figures written to ``DIR/figures``) and the judged claims."""
     judged = claims_mod.judge_all(study)
     blocks = _header(study) + _claims(study, judged) + _figures(study, study.outdir / FIGURES_DIR)

@@ -37,7 +37,7 @@ from shakerdeck.reproduce.specfile import write_spec
 from shakerdeck.resources import examples_dir, templates_dir
 from shakerdeck.rundir.status import now_iso
 from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.plan import Sweep, create_sweep, spec_hash
+from shakerdeck.sweep.plan import SWEEP_FILE, Sweep, create_sweep, load_sweep, spec_hash
 
 SPEC_FILE = "spec.toml"
 
@@ -93,7 +93,7 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
     spec, reductions = mode.reduced_spec(load_spec(source))
     digest = spec_hash(spec.to_dict())
     if old is not None:
-        check_compatible(old, mode.name, digest, seeds, outdir)
+        check_compatible(old, mode.name, digest, seeds, outdir, str(source.resolve()))
         record = old
     else:
         if outdir.exists() and (not outdir.is_dir() or any(outdir.iterdir())):
@@ -108,6 +108,11 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
     links = link_identical([sweeps[n] for n in SWEEPS])
     ensure_restitution(spec, outdir)
     return sweeps, links, record
+
+
+def existing_sweeps(outdir: Path) -> dict[str, Sweep]:
+    """The sweeps already in ``outdir`` (by name), as their ``sweep.json`` records them."""
+    return {name: load_sweep(outdir / name) for name in SWEEPS if (outdir / name / SWEEP_FILE).is_file()}
 
 
 def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> str:
@@ -174,8 +179,9 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
               seeds: int | None = None, opts: Options = Options(), report_only: bool = False) -> Outcome:
     """Run (or continue) a reproduction in ``outdir`` (default: the mode's folder) and write its report.
 
-    ``report_only``: analyse what has finished and write the report, submitting nothing. With a job-array
-    scheduler the call returns after submitting; the report job writes the report.
+    ``report_only``: analyse what has finished and write the report from the folder's files alone (its sweeps
+    as they are; no spec is read, nothing generated or submitted). With a job-array scheduler the call returns
+    after submitting; the report job writes the report.
     """
     from shakerdeck.reproduce.report import write_report
 
@@ -188,7 +194,11 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
         n_seeds = int(old.get("seeds", n_seeds))  # a rerun without --seeds continues with the folder's seeds
     started, t0 = now_iso(), time.perf_counter()
     cpu0 = _cpu_seconds()
-    sweeps, links, record = prepare(root, mode, spec_file, n_seeds, progress=opts.progress)
+    if report_only:
+        check_mode(old, mode.name, root)
+        sweeps, links, record = existing_sweeps(root), {}, old
+    else:
+        sweeps, links, record = prepare(root, mode, spec_file, n_seeds, progress=opts.progress)
     out = Outcome(root, sweeps, links)
     outcome = "interrupted"
     try:

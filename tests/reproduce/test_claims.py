@@ -15,6 +15,8 @@ import pytest
 
 from shakerdeck.reproduce import claims
 from shakerdeck.reproduce.readings import Frame, Study, frame_from
+from shakerdeck.reproduce.transitions import first_change, transition_verdict
+from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
 WIDTH, CELL, HEIGHT = 100.0, 2.0, 120.0
 COUNT, SEM = 50, 0.5
@@ -121,11 +123,11 @@ def frames_of(bottom: dict) -> Frame:
 
 
 @pytest.mark.parametrize(("pat", "expected"), [
-    (pattern(2, 0, "down", "down"), claims.AGREES),
-    (pattern(0, 2, "up", "up"), claims.DISAGREES),      # the rolls measured here: rising at both walls
-    (pattern(2, 0, "up", "none"), claims.DISAGREES),
-    (pattern(2, 0, "down", "none"), claims.INCONCLUSIVE),
-    (pattern(2, 2, "down", "down"), claims.INCONCLUSIVE),
+    (pattern(2, 0, "down", "down"), AGREES),
+    (pattern(0, 2, "up", "up"), DISAGREES),      # the rolls measured here: rising at both walls
+    (pattern(2, 0, "up", "none"), DISAGREES),
+    (pattern(2, 0, "down", "none"), INCONCLUSIVE),
+    (pattern(2, 2, "down", "down"), INCONCLUSIVE),
 ])
 def test_high_damping_run(pat: dict, expected: str) -> None:
     assert claims.high_damping_run(frame(1e4, pat)) == expected
@@ -140,12 +142,12 @@ def test_coexisting_and_low_damping_runs() -> None:
     above = pattern(2, 2, rolls=[_roll("bulk", "left", 20), _roll("surface", "left", 50)])
     below = pattern(1, 1, rolls=[_roll("bulk", "left", 50), _roll("surface", "left", 20)])
     apart = pattern(1, 1, rolls=[_roll("bulk", "left", 20), _roll("surface", "right", 50)])
-    assert claims.coexisting_run(frame(1e3, above)) == claims.AGREES
-    assert claims.coexisting_run(frame(1e3, below)) == claims.DISAGREES
-    assert claims.coexisting_run(frame(1e3, apart)) == claims.DISAGREES
-    assert claims.low_damping_run(frame(50, pattern(0, 2))) == claims.AGREES
-    assert claims.low_damping_run(frame(50, pattern(2, 2))) == claims.DISAGREES
-    assert claims.low_damping_run(frame(50, pattern(0, 0))) == claims.INCONCLUSIVE
+    assert claims.coexisting_run(frame(1e3, above)) == AGREES
+    assert claims.coexisting_run(frame(1e3, below)) == DISAGREES
+    assert claims.coexisting_run(frame(1e3, apart)) == DISAGREES
+    assert claims.low_damping_run(frame(50, pattern(0, 2))) == AGREES
+    assert claims.low_damping_run(frame(50, pattern(2, 2))) == DISAGREES
+    assert claims.low_damping_run(frame(50, pattern(0, 0))) == INCONCLUSIVE
 
 
 # ------------------------------------------------------------------------------------------- transitions
@@ -153,26 +155,26 @@ def test_coexisting_and_low_damping_runs() -> None:
 
 def test_first_change_brackets_like_transitions_json() -> None:
     g = [1e4, 3000.0, 1000.0, 300.0]
-    t = claims.first_change(g, [False, False, True, True], True)
+    t = first_change(g, [False, False, True, True], True)
     assert t == {"status": "found", "gamma_n": np.sqrt(3000.0 * 1000.0), "between": [3000.0, 1000.0]}
-    assert claims.first_change(g, [True, True, True, True], True)["status"] == "already_at_highest_gamma_n"
-    assert claims.first_change(g, [False] * 4, True)["status"] == "not_found"
-    assert claims.first_change([], [], True)["status"] == "no_data"
+    assert first_change(g, [True, True, True, True], True)["status"] == "already_at_highest_gamma_n"
+    assert first_change(g, [False] * 4, True)["status"] == "not_found"
+    assert first_change([], [], True)["status"] == "no_data"
 
 
 def test_transition_verdicts() -> None:
     sampled = [1e4, 50.0]
     found = {"status": "found", "gamma_n": 1732.0, "between": [3000.0, 1000.0]}
-    assert claims.transition_verdict(found, 2000.0, sampled) == claims.AGREES
-    assert claims.transition_verdict({**found, "between": [300.0, 100.0]}, 2000.0, sampled) == claims.DISAGREES
+    assert transition_verdict(found, 2000.0, sampled) == AGREES
+    assert transition_verdict({**found, "between": [300.0, 100.0]}, 2000.0, sampled) == DISAGREES
     # a wide bracket reaching into [1000, 4000] agrees
-    assert claims.transition_verdict({**found, "between": [1e4, 900.0]}, 2000.0, sampled) == claims.AGREES
-    assert claims.transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, sampled) == claims.DISAGREES
-    assert claims.transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, [3000.0, 50.0]) == \
-        claims.INCONCLUSIVE  # the sweep does not reach twice the paper's value
-    assert claims.transition_verdict({"status": "not_found"}, 200.0, sampled) == claims.DISAGREES
-    assert claims.transition_verdict({"status": "not_found"}, 200.0, [1e4, 500.0]) == claims.INCONCLUSIVE
-    assert claims.transition_verdict(None, 200.0, sampled) == claims.INCONCLUSIVE
+    assert transition_verdict({**found, "between": [1e4, 900.0]}, 2000.0, sampled) == AGREES
+    assert transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, sampled) == DISAGREES
+    assert transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, [3000.0, 50.0]) == \
+        INCONCLUSIVE  # the sweep does not reach twice the paper's value
+    assert transition_verdict({"status": "not_found"}, 200.0, sampled) == DISAGREES
+    assert transition_verdict({"status": "not_found"}, 200.0, [1e4, 500.0]) == INCONCLUSIVE
+    assert transition_verdict(None, 200.0, sampled) == INCONCLUSIVE
 
 
 GAMMAS = [1e4, 3000.0, 1000.0, 300.0, 100.0, 50.0]
@@ -196,11 +198,11 @@ def _claim(name: str) -> claims.Claim:
 def test_surface_rolls_claim_agrees_disagrees_inconclusive() -> None:
     judge = _claim("surface_rolls").judge
     agree = judge(_fig3_study(1000.0, [3000.0, 1000.0]))
-    assert agree.verdict == claims.AGREES and "between 3000 and 1000" in agree.value
-    assert judge(_fig3_study(100.0, [300.0, 100.0])).verdict == claims.DISAGREES
+    assert agree.verdict == AGREES and "between 3000 and 1000" in agree.value
+    assert judge(_fig3_study(100.0, [300.0, 100.0])).verdict == DISAGREES
     # the sections put it at 3000–1000, pattern.json at 300–100: the two readings differ
-    assert judge(_fig3_study(1000.0, [300.0, 100.0])).verdict == claims.INCONCLUSIVE
-    assert judge(_fig3_study(1000.0, None)).verdict == claims.INCONCLUSIVE  # no transitions.json
+    assert judge(_fig3_study(1000.0, [300.0, 100.0])).verdict == INCONCLUSIVE
+    assert judge(_fig3_study(1000.0, None)).verdict == INCONCLUSIVE  # no transitions.json
 
 
 def test_wall_flow_claim_from_transitions_and_sections() -> None:
@@ -210,11 +212,11 @@ def test_wall_flow_claim_from_transitions_and_sections() -> None:
     frames = [frame(g, pattern(), field(uy=down if g >= 300 else zero)) for g in GAMMAS]
     trans = {"fig3": {"downward_wall_flow_vanishes": {"status": "found", "between": [300.0, 100.0],
                                                       "gamma_n": float(np.sqrt(3e4))}}}
-    assert _claim("wall_flow").judge(study({"fig3": frames}, trans)).verdict == claims.AGREES
+    assert _claim("wall_flow").judge(study({"fig3": frames}, trans)).verdict == AGREES
     rising = [frame(g, pattern(), field(uy=lambda x, y: 2.0 + 0 * x)) for g in GAMMAS]
     trans = {"fig3": {"downward_wall_flow_vanishes": {"status": "already_at_highest_gamma_n"}}}
     v = _claim("wall_flow").judge(study({"fig3": rising}, trans))
-    assert v.verdict == claims.DISAGREES and "already at the highest" in v.value
+    assert v.verdict == DISAGREES and "already at the highest" in v.value
 
 
 def test_seeds_that_differ_make_a_transition_inconclusive() -> None:
@@ -222,10 +224,10 @@ def test_seeds_that_differ_make_a_transition_inconclusive() -> None:
     s.frames["seeds"] = [frame(g, pattern(), sweep="seeds", seed=2) for g in (1e4, 2000.0, 200.0, 50.0)]
     s.transitions["seed-2"] = {"surface_rolls_appear": {"status": "found", "between": [1e4, 2000.0],
                                                         "gamma_n": float(np.sqrt(2e7))}}
-    assert _claim("surface_rolls").judge(s).verdict == claims.AGREES
+    assert _claim("surface_rolls").judge(s).verdict == AGREES
     s.transitions["seed-2"]["surface_rolls_appear"] = {"status": "found", "between": [200.0, 50.0],
                                                        "gamma_n": 100.0}
-    assert _claim("surface_rolls").judge(s).verdict == claims.INCONCLUSIVE
+    assert _claim("surface_rolls").judge(s).verdict == INCONCLUSIVE
 
 
 # ----------------------------------------------------------------------------------------- whole claims
@@ -243,49 +245,49 @@ def _restitution(eta_wall: list[float], reference_shift: float = 0.0) -> dict:
 
 def test_eta_claims() -> None:
     judge = _claim("eta_1e4").judge
-    assert judge(study({}, restitution=_restitution([0.57, 0.39, 0.29]))).verdict == claims.AGREES
-    assert judge(study({}, restitution=_restitution([0.45, 0.39, 0.29]))).verdict == claims.DISAGREES
-    assert judge(study({}, restitution=_restitution([0.57, 0.39, 0.29], 0.05))).verdict == claims.INCONCLUSIVE
-    assert judge(study({})).verdict == claims.INCONCLUSIVE
+    assert judge(study({}, restitution=_restitution([0.57, 0.39, 0.29]))).verdict == AGREES
+    assert judge(study({}, restitution=_restitution([0.45, 0.39, 0.29]))).verdict == DISAGREES
+    assert judge(study({}, restitution=_restitution([0.57, 0.39, 0.29], 0.05))).verdict == INCONCLUSIVE
+    assert judge(study({})).verdict == INCONCLUSIVE
     # γ_n = 1e3 rows are a tenth of those: 0.057 … 0.029 holds 0.05
-    assert _claim("eta_1e3").judge(study({}, restitution=_restitution([0.57, 0.39, 0.29]))).verdict == claims.AGREES
+    assert _claim("eta_1e3").judge(study({}, restitution=_restitution([0.57, 0.39, 0.29]))).verdict == AGREES
 
 
 def test_high_damping_claim_over_seeds() -> None:
     judge = _claim("high_damping").judge
     good = [frame(1e4, pattern(2, 0, "down", "down"), seed=s, sweep="seeds") for s in (1, 2)]
     bad = frame(1e4, pattern(0, 2, "up", "up"), seed=3, sweep="seeds")
-    assert judge(study({"seeds": good})).verdict == claims.AGREES
-    assert judge(study({"seeds": [bad]})).verdict == claims.DISAGREES
-    assert judge(study({"seeds": [*good, bad]})).verdict == claims.INCONCLUSIVE
-    assert judge(study({})).verdict == claims.INCONCLUSIVE
+    assert judge(study({"seeds": good})).verdict == AGREES
+    assert judge(study({"seeds": [bad]})).verdict == DISAGREES
+    assert judge(study({"seeds": [*good, bad]})).verdict == INCONCLUSIVE
+    assert judge(study({})).verdict == INCONCLUSIVE
 
 
 def test_coexistence_low_damping_bottom_and_surface_claims() -> None:
     above = pattern(2, 2, rolls=[_roll("bulk", "left", 20), _roll("surface", "left", 50)])
     coex = [frame(g, above) for g in (1500.0, 800.0, 300.0)] + [frame(1e4, pattern(2, 0))]
-    assert _claim("coexistence").judge(study({"fig3": coex})).verdict == claims.AGREES
+    assert _claim("coexistence").judge(study({"fig3": coex})).verdict == AGREES
     mixed = [*coex[:1], frame(800.0, pattern(2, 0))]
-    assert _claim("coexistence").judge(study({"fig3": mixed})).verdict == claims.INCONCLUSIVE
-    assert _claim("coexistence").judge(study({"fig3": [frame(800.0, pattern(2, 0))]})).verdict == claims.DISAGREES
+    assert _claim("coexistence").judge(study({"fig3": mixed})).verdict == INCONCLUSIVE
+    assert _claim("coexistence").judge(study({"fig3": [frame(800.0, pattern(2, 0))]})).verdict == DISAGREES
 
     low = [frame(1e4, pattern(2, 0)), frame(50.0, pattern(0, 2))]
-    assert _claim("low_damping").judge(study({"fig3": low})).verdict == claims.AGREES
+    assert _claim("low_damping").judge(study({"fig3": low})).verdict == AGREES
 
     layered = field(ux=_steps([(6, -20.0), (60, 5.0)]))
     runs = [frame(g, pattern(), layered) for g in GAMMAS]
-    assert _claim("bottom_layer").judge(study({"fig3": runs})).verdict == claims.AGREES
+    assert _claim("bottom_layer").judge(study({"fig3": runs})).verdict == AGREES
     runs[0] = frame(1e4, pattern(), field(ux=lambda x, y: -20.0 + 0 * x))
-    assert _claim("bottom_layer").judge(study({"fig3": runs})).verdict == claims.INCONCLUSIVE
-    assert _claim("bottom_layer").judge(study({"fig3": runs[:1]})).verdict == claims.DISAGREES
+    assert _claim("bottom_layer").judge(study({"fig3": runs})).verdict == INCONCLUSIVE
+    assert _claim("bottom_layer").judge(study({"fig3": runs[:1]})).verdict == DISAGREES
 
     surf = _claim("free_surface").judge
     assert surf(study({"fig3": [frame(1e4, pattern(surface=58.0)), frame(50.0, pattern(surface=63.0))]})).verdict \
-        == claims.AGREES
+        == AGREES
     v = surf(study({"fig3": [frame(1e4, pattern(surface=44.0, surface_heights={"tenth_bulk_packing": 59.0}))]}))
-    assert v.verdict == claims.DISAGREES and "tenth bulk packing: 59.0 … 59.0 (≈ 60)" in v.value
+    assert v.verdict == DISAGREES and "tenth bulk packing: 59.0 … 59.0 (≈ 60)" in v.value
     assert surf(study({"fig3": [frame(1e4, pattern(surface=44.0)), frame(50, pattern(surface=60.0))]})).verdict \
-        == claims.INCONCLUSIVE
+        == INCONCLUSIVE
 
 
 def test_every_claim_has_a_rule_and_a_unique_name() -> None:
@@ -293,4 +295,4 @@ def test_every_claim_has_a_rule_and_a_unique_name() -> None:
     assert len(names) == len(set(names)) >= 9
     assert all(c.rule and c.paper for c in claims.CLAIMS)
     empty = claims.judge_all(study({}))
-    assert {v.verdict for _, v in empty} == {claims.INCONCLUSIVE}  # no data: never a verdict either way
+    assert {v.verdict for _, v in empty} == {INCONCLUSIVE}  # no data: never a verdict either way

@@ -170,18 +170,26 @@ def test_quick_and_full_never_mix(repro: dict, tmp_path: Path, capsys: pytest.Ca
     assert main(["reproduce", "--quick", "-o", str(full), "--no-progress"]) == 2
     assert "holds a --full reproduction" in capsys.readouterr().err
     assert not (full / "fig2").exists()
-    # another --seeds on the same folder is refused too, before anything runs
+    assert main(["reproduce", "--full", "-o", str(root), "--report-only"]) == 2
+    assert "holds a --quick reproduction" in capsys.readouterr().err
+    # another --seeds or another spec on the same folder is refused too, before anything runs
     assert main(["reproduce", "--quick", "--spec", str(TINY), "--seeds", "3", "-o", str(root)]) == 2
     assert "--seeds 2" in capsys.readouterr().err
+    assert main(["reproduce", "--quick", "--spec", str(REPO / "examples" / "paper.toml"), "-o", str(root)]) == 2
+    assert "is a reproduction of another spec" in capsys.readouterr().err
 
 
-def test_make_demo_runs_reproduce_quick_on_the_tiny_spec(repro: dict, tmp_path: Path) -> None:
+def test_make_demo_runs_reproduce_quick_on_the_tiny_spec(repro: dict) -> None:
+    """``make demo``'s command is the fixture's; on the finished folder it only rewrites the report."""
+    root = repro["root"]
     dry = subprocess.run(["make", "-n", "demo", f"BIN={SHAKERDECK.parent}",
-                          f"DEMO_ARGS=--spec {TINY} -o {tmp_path / 'demo'} --seeds 1 --no-progress"],
+                          f"DEMO_ARGS=--spec {TINY} -o {root} --no-progress"],
                          cwd=REPO, capture_output=True, text=True, check=True)
     command = dry.stdout.strip().splitlines()[-1]
-    assert "reproduce --quick" in command
+    assert command.startswith(f"{SHAKERDECK} reproduce --quick ")
+    before = _dump_mtimes(root)
+    (root / "report.html").unlink()
     r = subprocess.run(shlex.split(command), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert (tmp_path / "demo" / "report.html").is_file()
-    assert str(tmp_path / "demo" / "report.md") in r.stdout
+    assert (root / "report.html").is_file() and str(root / "report.md") in r.stdout
+    assert _dump_mtimes(root) == before  # nothing reran

@@ -1,1 +1,1 @@
-"""Spec -> deck: particle geometry, data file, rendered LAMMPS/LIGGGHTS decks, deck parsing and lint."""
+"""Spec -> deck: particle geometry, data file, rendered LAMMPS/LIGGGHTS decks, deck parsing."""

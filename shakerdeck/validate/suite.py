@@ -233,7 +233,7 @@ def case_shaken(faults: Faults, quick: bool) -> list[Row]:
     rows = []
     x, radius, is_wall = small_box()
     g = ~is_wall
-    dt0 = 1.6835016835016837e-05  # the paper spec's automatic time step (t_c/50)
+    dt0 = 1.6835016835016837e-05  # t_c/50 of the paper spec (the first round's automatic step; auto is t_c/25 now)
     t_end = 0.03
     diffs, dts = [], []
     for k in (1, 2, 4):

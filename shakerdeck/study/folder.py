@@ -10,7 +10,7 @@ it as ``shakerdeck run RUNDIR --engine reference`` does.
 A new study is built in a hidden staging folder beside ``DIR`` and moved into place when every point was
 generated (every check ``generate`` makes), so a bad point leaves nothing behind. Rerunning the same study reuses
 the folder and generates only missing run folders; a folder of another spec, engine, ``--vary`` or ``--at`` is
-refused.
+refused (a study written before the schema gained fields, whose defaults keep the old behaviour, is the same).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, spec_hash
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, same_resolved_spec, spec_hash
 
 STUDY_FILE = "study.json"
 
@@ -50,9 +50,25 @@ def read_study(root: Path) -> dict:
         raise UserError(f"{path} is damaged ({exc}): start the study in a new -o folder") from None
 
 
+def _adopt_new_schema(root: Path, old: dict, plan: StudyPlan) -> bool:
+    """Whether a study written before the schema gained fields is this one: its first point's recorded spec,
+    read with today's schema, is that point's spec now (:func:`shakerdeck.sweep.plan.same_resolved_spec`).
+    If so, the stored spec hashes are updated."""
+    first = plan.points[0]
+    if not same_resolved_spec(root / first.id / MANIFEST_FILE, plan.point_spec(first)):
+        return False
+    digest = plan.identity()["spec_hash"]
+    write_json_atomic(root / STUDY_FILE, {**old, "spec_hash": digest}, durable=False)
+    sweep = load_sweep(root)
+    sweep.spec_hash = digest
+    write_json_atomic(root / SWEEP_FILE, sweep.to_json(), durable=False)
+    (root / TABLE_FILE).write_text(sweep_table(sweep))
+    return True
+
+
 def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
     new = _normal(plan.identity())
-    if old.get("spec_hash") != new["spec_hash"]:
+    if old.get("spec_hash") != new["spec_hash"] and not _adopt_new_schema(root, old, plan):
         raise UserError(f"{root} holds a study of another spec ({old.get('spec_path', '?')}): choose a new -o "
                         "folder")
     for key, flag in (("engine", "--engine"), ("vary", "--vary"), ("at", "--at")):

@@ -5,7 +5,8 @@ points through the batch layer, analyse the finished ones and write ``study.csv`
 Every error a user can cause in the options (a key, a value, ``--at``, ``--phases``, the scheduler options) is
 raised before anything is written. With the local scheduler the points run here, to their end; with SLURM or
 PBS they are queued, and rerunning the same command later (or after an interruption) analyses what has finished
-and writes the tables again: done points are never rerun, up-to-date analyses are reused.
+and writes the tables again: done points are never rerun, up-to-date analyses are reused. An interrupted point of
+the reference engine (which has no restart files) is started over; LAMMPS points continue from their restarts.
 """
 
 from __future__ import annotations
@@ -17,12 +18,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shakerdeck.errors import UserError
+from shakerdeck.rundir.status import write_status
 from shakerdeck.spec.schema import load_spec
 from shakerdeck.study.folder import open_study
 from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.plan import StudyPlan, plan_study
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
+from shakerdeck.sweep.plan import Sweep
 
 CSV_FILE, MD_FILE, PNG_FILE = "study.csv", "study.md", "study.png"
 
@@ -86,6 +89,19 @@ def check_options(plan: StudyPlan, *, scheduler: str, np: int, max_parallel: int
                                                          time_limit=time_limit, account=account))
 
 
+def restart_interrupted_reference_runs(sweep: Sweep, plan: StudyPlan) -> list[str]:
+    """Mark interrupted points of the reference engine to start over (it has no restart files; the batch layer
+    would resume them with ``--resume``, which it refuses); returns a note per point."""
+    notes = []
+    for st in sweep_status(sweep):
+        point = plan.points[st.point.index]
+        if point.run_engine == "reference" and st.state == "cancelled":
+            write_status(sweep.rundir(st.point), "generated", engine="reference",
+                         reason=f"interrupted ({st.reason}); the reference engine starts over")
+            notes.append(f"{point.id} ({point.label()}) was interrupted: the reference engine starts it over")
+    return notes
+
+
 def write_outputs(outcome: StudyOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
     """``study.csv``, ``study.md``, ``study.png`` into the study folder; their paths go to ``outcome.paths``."""
     from shakerdeck.study.figure import study_png
@@ -118,6 +134,7 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=phases,
                   partition=partition, time_limit=time_limit, account=account)
     sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+    restarted = restart_interrupted_reference_runs(sweep, plan)
     sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                  time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
                  runner=runner)
@@ -126,6 +143,6 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
     results = analyse_points(plan.points, sweep.path, states, phases=phases, progress=progress)
     outcome = StudyOutcome(sweep.path, plan, results, {}, sub, statuses,
                            waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
-                           notes=[*plan.notes, *sub.notes])
+                           notes=[*plan.notes, *restarted, *sub.notes])
     write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
     return outcome

@@ -3,14 +3,18 @@ written — not the study folder, not a staging folder beside it."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 from helpers.batch_helpers import TINY
 
 from shakerdeck.cli import main
+from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import load_spec
 from shakerdeck.study.folder import open_study
 from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.plan import plan_study
+from shakerdeck.sweep.plan import load_sweep
 
 
 def _error(capsys, args, *needles):
@@ -81,3 +85,25 @@ def test_a_folder_holding_something_else_or_another_study_is_refused(tmp_path, c
     changed = make_spec(tmp_path, "[walls]\nupper = \"particles\"\n")
     _error(capsys, [str(changed), "--vary", "mu=0", "-o", str(tmp_path / "s")], "another spec")
     assert sorted(p.name for p in (tmp_path / "s").iterdir()) == before
+
+
+def test_a_study_written_before_the_schema_gained_fields_is_the_same_study(tmp_path):
+    plan = plan_study(load_spec(TINY), parse_knobs(["mu=0"], "--vary"))
+    root = tmp_path / "s"
+    open_study(plan, TINY, root, progress=False)
+    study = json.loads((root / "study.json").read_text())
+    manifest_path = root / "p0000" / "manifest.json"
+    manifest = json.loads(manifest_path.read_text())
+    manifest["spec"]["walls"].pop("rough_height")  # a field the old schema lacked; its default is the spec's
+    manifest_path.write_text(json.dumps(manifest))
+    (root / "study.json").write_text(json.dumps({**study, "spec_hash": "sha256:older-schema"}))
+    sweep = json.loads((root / "sweep.json").read_text())
+    (root / "sweep.json").write_text(json.dumps({**sweep, "spec_hash": "sha256:older-schema"}))
+    assert open_study(plan, TINY, root, progress=False).spec_hash == study["spec_hash"]
+    assert json.loads((root / "study.json").read_text())["spec_hash"] == study["spec_hash"]
+    assert load_sweep(root).spec_hash == study["spec_hash"]
+    manifest["spec"]["material"]["mu"] = 0.9  # recorded spec differs: another spec after all
+    manifest_path.write_text(json.dumps(manifest))
+    (root / "study.json").write_text(json.dumps({**study, "spec_hash": "sha256:older-schema"}))
+    with pytest.raises(UserError, match="another spec"):
+        open_study(plan, TINY, root, progress=False)

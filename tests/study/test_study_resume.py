@@ -63,3 +63,23 @@ def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
     pattern = json.loads((out / "p0001" / "analysis" / "pattern.json").read_text())
     assert rows[1]["cycles_averaged"] == str(pattern["source"]["cycles_averaged"])
     assert float(rows[1]["cycles_averaged"]) > 100  # the whole run, not the part before the interruption
+
+
+def test_an_interrupted_reference_point_starts_over(particle_spec, tmp_path):
+    # the reference engine has no restart files and refuses --resume: the study starts such a point over
+    from shakerdeck.rundir.status import write_status
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.study.folder import open_study
+    from shakerdeck.study.knobs import parse_knobs
+    from shakerdeck.study.plan import plan_study
+    from shakerdeck.study.runner import run_study
+
+    out = tmp_path / "study"
+    plan = plan_study(load_spec(particle_spec), parse_knobs(["engine=reference"], "--vary"))
+    open_study(plan, particle_spec, out, progress=False)
+    write_status(out / "p0001", "cancelled", engine="reference", reason="interrupted (SIGINT)", cycles_done=1)
+    res = run_study(particle_spec, ["engine=reference"], outdir=out, progress=False)
+    assert [r.state for r in res.results] == ["done", "done"]
+    assert any("p0001" in n and "starts it over" in n for n in res.notes), res.notes
+    assert json.loads((out / "p0001" / "status.json").read_text())["engine"] == "reference"
+    assert res.results[1].pattern is not None

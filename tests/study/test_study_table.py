@@ -117,7 +117,9 @@ def test_a_rows_command_reproduces_its_point(study, tmp_path):
     r = subprocess.run(["bash", "-c", command], cwd=tmp_path, env=env, capture_output=True, text=True,
                        timeout=180, check=False)
     assert r.returncode == 0, r.stderr
-    again = tmp_path / "repro-p0002" / "p0000" / "analysis"
+    for name in ("in.lammps", "initial.data"):  # the same run folder …
+        assert (tmp_path / "repro-p0002" / "p0000" / name).read_text() == (study.root / "p0002" / name).read_text()
+    again = tmp_path / "repro-p0002" / "p0000" / "analysis"  # … and the same run
     with xr.open_dataset(again / "fields.nc") as a, xr.open_dataset(study.root / "p0002/analysis/fields.nc") as b:
         for var in ("ux", "uy", "count", "packing"):
             assert np.array_equal(a[var].values, b[var].values, equal_nan=True), var

@@ -20,9 +20,12 @@
    wall normal n (into the box) and v_w the wall velocity, eqs. (1)-(4) of the pair style apply with
    R_eff = R_i, m_eff = m_i (the wall is infinitely heavy), dxi/dt = -(v_i - v_w).n, and the sliding
    velocity of the contact point r_i - R_i n relative to the wall (wall spin 0). The shear force acts
-   at the contact point and gives the torque -R_i n x F_S on i. fix_modify energy yes adds the elastic
-   energy of the wall contacts (the fix's global scalar) to the potential energy. The drive's phase
-   origin is stored in restart files. Needs atom_style sphere; per-atom, so no communication.
+   at the contact point and gives the torque -R_i n x F_S on i. The pair style's diagnostic torque paper
+   (M_i = F R_i, M_j = -F R_j) changes nothing here: a wall contact has one sphere, the paper's first
+   one, whose M_i = F R_i is the physical torque, so this fix has no torque keyword. fix_modify energy
+   yes adds the elastic energy of the wall contacts (the fix's global scalar) to the potential energy.
+   The drive's phase origin is stored in restart files. Needs atom_style sphere; per-atom, so no
+   communication.
 ------------------------------------------------------------------------- */
 
 #include "fix_wall_hertz_viscoelastic.h"

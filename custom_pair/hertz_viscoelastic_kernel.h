@@ -7,6 +7,8 @@
    Shear (eq. 3):   |F_S| = min(gamma_s m_eff |v_rel|, mu |F_N|), opposing v_rel
    v_rel (eq. 4):   tangential velocity of the contact point, both spins included
    Torques:         R_i n x F_S on i, R_j n x F_S on j (n: unit normal from i to j)
+   Paper torques:   DIAGNOSTIC ONLY (paper_torques): M_i = F R_i, M_j = -F R_j as the paper prints them,
+                    the second sphere's torque negated (anti-damps its spin, depends on pair order)
 
    The Python twin is shakerdeck/model/contact.py; the pair style only loops and accumulates.
 ------------------------------------------------------------------------- */
@@ -95,6 +97,19 @@ inline void contact_torques(double radi, double radj, const double *n, const dou
   for (int k = 0; k < 3; k++) {
     torquei[k] = radi * t[k];
     torquej[k] = radj * t[k];
+  }
+}
+
+// DIAGNOSTIC, not the physical law: the torques as the paper prints them, M_i = F R_i and M_j = -F R_j.
+// Sphere i (the "first" one) gets its physical torque R_i n x fs, sphere j the opposite of its physical one.
+inline void paper_torques(double radi, double radj, const double *n, const double *fs, double *torquei,
+                          double *torquej)
+{
+  double t[3];
+  cross3(n, fs, t);
+  for (int k = 0; k < 3; k++) {
+    torquei[k] = radi * t[k];
+    torquej[k] = -radj * t[k];
   }
 }
 

@@ -2,7 +2,13 @@
    shakerdeck: pair style gran/hertz/viscoelastic (see the header)
 
    pair_style gran/hertz/viscoelastic [limit_damping] [wall GROUP-ID] [wall_mass infinite|own]
+                                      [torque physical|paper]
    pair_coeff I J Y nu B gamma_s mu
+
+   torque paper is a DIAGNOSTIC, never the physical model: the torques as the paper prints them,
+   M_i = F R_i and M_j = -F R_j, where the first sphere is the one with the lower atom ID (so that the
+   result does not depend on the neighbor list or the processor count); that sphere keeps its physical
+   torque, the other gets the opposite of its physical one.
 ------------------------------------------------------------------------- */
 
 #include "pair_gran_hertz_viscoelastic.h"
@@ -27,7 +33,7 @@ using namespace LAMMPS_NS;
 /* ---------------------------------------------------------------------- */
 
 PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
-    Pair(lmp), limit_damping(0), wall_mass_infinite(1), wall_groupbit(0), youngs(nullptr),
+    Pair(lmp), limit_damping(0), wall_mass_infinite(1), torque_paper(0), wall_groupbit(0), youngs(nullptr),
     poisson(nullptr), bdamp(nullptr), gamma_s(nullptr), mu(nullptr), y_reduced(nullptr),
     maxrad(nullptr)
 {
@@ -70,6 +76,7 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   const double *rmass = atom->rmass;
   const int *type = atom->type;
   const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
@@ -135,7 +142,15 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
       const double fy = -fn * n[1] + fs[1];
       const double fz = -fn * n[2] + fs[2];
       double tori[3], torj[3];
-      HertzViscoelastic::contact_torques(radi, radj, n, fs, tori, torj);
+      if (!torque_paper)
+        HertzViscoelastic::contact_torques(radi, radj, n, fs, tori, torj);
+      else if (tag[i] < tag[j])    // diagnostic: i is the paper's first sphere
+        HertzViscoelastic::paper_torques(radi, radj, n, fs, tori, torj);
+      else {    // j is first: its normal to i is -n and it feels -fs
+        const double nj[3] = {-n[0], -n[1], -n[2]};
+        const double fsj[3] = {-fs[0], -fs[1], -fs[2]};
+        HertzViscoelastic::paper_torques(radj, radi, nj, fsj, torj, tori);
+      }
 
       f[i][0] += fx;
       f[i][1] += fy;
@@ -187,6 +202,7 @@ void PairGranHertzViscoelastic::settings(int narg, char **arg)
 {
   limit_damping = 0;
   wall_mass_infinite = 1;
+  torque_paper = 0;
   wall_group.clear();
 
   int iarg = 0;
@@ -209,10 +225,21 @@ void PairGranHertzViscoelastic::settings(int narg, char **arg)
         error->all(FLERR, "Pair gran/hertz/viscoelastic: wall_mass must be 'infinite' or 'own', not '{}'",
                    arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "torque") == 0) {
+      if (iarg + 2 > narg)
+        utils::missing_cmd_args(FLERR, "pair_style gran/hertz/viscoelastic torque", error);
+      if (strcmp(arg[iarg + 1], "physical") == 0)
+        torque_paper = 0;
+      else if (strcmp(arg[iarg + 1], "paper") == 0)
+        torque_paper = 1;
+      else
+        error->all(FLERR, "Pair gran/hertz/viscoelastic: torque must be 'physical' or 'paper', not '{}'",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else {
       error->all(FLERR,
                  "Pair gran/hertz/viscoelastic: unknown keyword '{}' (expected limit_damping, wall "
-                 "GROUP-ID, wall_mass infinite|own)",
+                 "GROUP-ID, wall_mass infinite|own, torque physical|paper)",
                  arg[iarg]);
     }
   }
@@ -367,8 +394,10 @@ void PairGranHertzViscoelastic::read_restart(FILE *fp)
 
 void PairGranHertzViscoelastic::write_restart_settings(FILE *fp)
 {
+  // bit 0: wall_mass infinite, bit 1: torque paper (restart files without bit 1 read as torque physical)
+  const int flags = wall_mass_infinite | (torque_paper << 1);
   fwrite(&limit_damping, sizeof(int), 1, fp);
-  fwrite(&wall_mass_infinite, sizeof(int), 1, fp);
+  fwrite(&flags, sizeof(int), 1, fp);
   const int n = static_cast<int>(wall_group.size());
   fwrite(&n, sizeof(int), 1, fp);
   if (n > 0) fwrite(wall_group.data(), sizeof(char), n, fp);
@@ -378,14 +407,16 @@ void PairGranHertzViscoelastic::write_restart_settings(FILE *fp)
 
 void PairGranHertzViscoelastic::read_restart_settings(FILE *fp)
 {
-  int n = 0;
+  int n = 0, flags = 1;
   if (comm->me == 0) {
     utils::sfread(FLERR, &limit_damping, sizeof(int), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &wall_mass_infinite, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &flags, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &n, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&limit_damping, 1, MPI_INT, 0, world);
-  MPI_Bcast(&wall_mass_infinite, 1, MPI_INT, 0, world);
+  MPI_Bcast(&flags, 1, MPI_INT, 0, world);
+  wall_mass_infinite = flags & 1;
+  torque_paper = (flags >> 1) & 1;
   MPI_Bcast(&n, 1, MPI_INT, 0, world);
   std::string name(n, '\0');
   if (n > 0) {

@@ -3,7 +3,8 @@
 
    The exact contact law of Salueña & Pöschel (1999), "Convection in horizontally shaken granular material":
    viscoelastic Hertz normal force (eq. 1) and history-free Haff-Werner
-   shear force (eq. 3) with the contact-point velocity of eq. (4).
+   shear force (eq. 3) with the contact-point velocity of eq. (4). Keyword torque paper: a diagnostic
+   with the torques as the paper prints them (see the .cpp).
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_PAIR_GRAN_HERTZ_VISCOELASTIC_H
@@ -34,6 +35,7 @@ class PairGranHertzViscoelastic : public Pair {
  protected:
   int limit_damping;        // 1: clamp the total normal force at >= 0
   int wall_mass_infinite;   // 1: wall particles have infinite mass in m_eff
+  int torque_paper;         // 1: DIAGNOSTIC, the paper's printed torques (M_i = F R_i, M_j = -F R_j)
   std::string wall_group;   // group of driven wall particles ("" = none)
   int wall_groupbit;
 

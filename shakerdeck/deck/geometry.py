@@ -2,10 +2,13 @@
 
 The container's inner faces are the lines x = 0, x = L (side walls), y = 0 (bottom) and y = H (lid,
 H = wall height). Wall particles (radii from the grains' distribution, the paper's "attached particles of the
-same radii and material") sit outside these lines, each tangent to its line, neighbours touching, so no
-gap is left; the four corner particles are tangent to two lines. Grains start on a lattice of square cells of
-side 2.2 r_max above the bottom, each with a random radius and a random offset inside its own cell, so no two
-grains and no grain and wall particle overlap. Everything is reproducible from the seed.
+same radii and material", or one fixed radius per wall: ``walls.side_radius`` for the side walls, the lid and
+the top corners, ``walls.bottom_radius`` for the bottom and its corners) sit outside these lines, each tangent
+to its line, neighbours touching, so no gap is left; the corner particles are tangent to two lines. A smooth
+wall (``walls.side`` / ``walls.bottom`` = "smooth") has no particles (the deck's flat walls stand there);
+the bottom corners then belong to the other wall, and vanish when both are smooth. Grains start on a lattice
+of square cells of side 2.2 r_max above the bottom, each with a random radius and a random offset inside its
+own cell, so no two grains and no grain and wall particle overlap. Everything is reproducible from the seed.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shakerdeck.spec.schema import Spec
-from shakerdeck.spec.sizes import lattice, rough_wall_height, wall_height
+from shakerdeck.spec.sizes import lattice, rough_wall_height, wall_height, wall_radius_range
 
 
 @dataclass(frozen=True)
@@ -29,7 +32,7 @@ class Configuration:
     is_wall: np.ndarray
     wall_height: float
     rough_height: float  # design top of the rough particle side walls (cm); = wall_height for a closed box
-    rough_top: float     # centre height of the lower of the two topmost side-wall particles (cm)
+    rough_top: float     # centre height of the lower of the two topmost side-wall particles (cm; 0: none)
     width: float
     side: np.ndarray  # per particle: "" grain, "corner", "bottom", "lid", "left", "right"
 
@@ -69,16 +72,19 @@ def cusp_depth(r: float, a: float) -> float:
     """How far (cm) a grain of radius r resting between two touching wall particles of radius a reaches past
     the wall's inner face (the particles are tangent to it from outside): a + r − √(r² + 2 r a).
 
-    It grows with a and falls with r, so ``cusp_depth(r_min, r_max)`` bounds it for a wall of the grains' radii.
+    It grows with a and falls with r, so ``cusp_depth(r_min, a_max)`` bounds it for a wall of radii up to a_max.
     """
     return a + r - math.sqrt(r * r + 2.0 * r * a)
 
 
 def flat_wall_offset(spec: Spec) -> float:
-    """Distance (cm) of the flat upper side walls outside the inner faces: the deepest cusp plus 5 % of r_min,
-    so that a grain rising from the rough wall into the flat one never starts that contact with an overlap."""
+    """Distance (cm) of the flat upper side walls outside the inner faces: the deepest cusp of the rough side
+    wall plus 5 % of r_min, so that a grain rising from the rough wall into the flat one never starts that
+    contact with an overlap; 0 with ``walls.side = "smooth"`` (flat side walls at the inner faces)."""
     s = spec.system
-    return cusp_depth(s.radius_min, s.radius_max) + 0.05 * s.radius_min
+    if spec.walls.side == "smooth":
+        return 0.0
+    return cusp_depth(s.radius_min, wall_radius_range(spec, "side")[1]) + 0.05 * s.radius_min
 
 
 def build(spec: Spec, seed: int | None = None) -> Configuration:
@@ -100,24 +106,28 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
 
     # walls: corner particles, then chains bottom, lid, left, right. With walls.upper = "particles" the side
     # chains close on top corners at the lid; with "smooth" they end at the rough height (no lid particles:
-    # the flat walls of the deck take over above it). The same random numbers are drawn either way.
+    # the flat walls of the deck take over above it). A smooth side or bottom has no chain. With the
+    # defaults the same random numbers are drawn either way.
     H_rough = rough_wall_height(spec)
-    closed = spec.walls.upper == "particles"
-    rc = rng.uniform(lo, hi, 4)  # bottom-left, bottom-right, top-left, top-right
-    n_corner = 4 if closed else 2
-    wx = [-rc[0], L + rc[1], -rc[2], L + rc[3]][:n_corner]
-    wy = [-rc[0], -rc[1], H + rc[2], H + rc[3]][:n_corner]
-    wr = list(rc[:n_corner])
+    w = spec.walls
+    closed = w.upper == "particles"
+    side_rough, bottom_rough = w.side == "rough", w.bottom == "rough"
+    s_lo, s_hi = wall_radius_range(spec, "side")
+    b_lo, b_hi = wall_radius_range(spec, "bottom")
+    c_lo, c_hi = (b_lo, b_hi) if bottom_rough else (s_lo, s_hi)  # the bottom corners' wall
+    # bottom-left, bottom-right, top-left, top-right
+    rc = rng.uniform(np.array([c_lo, c_lo, s_lo, s_lo]), np.array([c_hi, c_hi, s_hi, s_hi]))
+    corners = ([0, 1] if side_rough or bottom_rough else []) + ([2, 3] if closed else [])
+    wx = [[-rc[0], L + rc[1], -rc[2], L + rc[3]][k] for k in corners]
+    wy = [[-rc[0], -rc[1], H + rc[2], H + rc[3]][k] for k in corners]
+    wr = [float(rc[k]) for k in corners]
     chain_sizes: list[int] = []
-    p, r = _chain(rng, lo, hi, -rc[0], rc[0], L + rc[1], rc[1])      # bottom, along x
+    p, r = _chain(rng, b_lo, b_hi, -rc[0], rc[0], L + rc[1], rc[1]) if bottom_rough else ([], [])  # along x
     chain_sizes.append(len(p))
     wx += p
     wy += [-q for q in r]
     wr += r
-    if closed:
-        p, r = _chain(rng, lo, hi, -rc[2], rc[2], L + rc[3], rc[3])  # lid, along x
-    else:
-        p, r = [], []
+    p, r = _chain(rng, s_lo, s_hi, -rc[2], rc[2], L + rc[3], rc[3]) if closed else ([], [])  # lid, along x
     chain_sizes.append(len(p))
     wx += p
     wy += [H + q for q in r]
@@ -125,14 +135,14 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
     if closed:  # side chains end on the top corners
         top_l, top_r = (H + rc[2], rc[2]), (H + rc[3], rc[3])
     else:       # side chains end below the rough height
-        top_l = top_r = (H_rough, lo)
-    p, r = _chain(rng, lo, hi, -rc[0], rc[0], *top_l)                # left, along y
+        top_l = top_r = (H_rough, s_lo)
+    p, r = _chain(rng, s_lo, s_hi, -rc[0], rc[0], *top_l) if side_rough else ([], [])  # left, along y
     left_y = p or [-rc[0]]
     chain_sizes.append(len(p))
     wx += [-q for q in r]
     wy += p
     wr += r
-    p, r = _chain(rng, lo, hi, -rc[1], rc[1], *top_r)                # right, along y
+    p, r = _chain(rng, s_lo, s_hi, -rc[1], rc[1], *top_r) if side_rough else ([], [])  # right, along y
     right_y = p or [-rc[1]]
     chain_sizes.append(len(p))
     wx += [L + q for q in r]
@@ -140,7 +150,7 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
     wr += r
 
     n_w = len(wr)
-    side = ["corner"] * n_corner
+    side = ["corner"] * len(corners)
     for name, n in zip(("bottom", "lid", "left", "right"), chain_sizes, strict=True):
         side += [name] * n
     return Configuration(
@@ -150,7 +160,7 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
         is_wall=np.concatenate([np.zeros(s.n_grains, bool), np.ones(n_w, bool)]),
         wall_height=H,
         rough_height=H_rough,
-        rough_top=H if closed else float(min(max(left_y), max(right_y))),
+        rough_top=H if closed else (float(min(max(left_y), max(right_y))) if side_rough else 0.0),
         width=L,
         side=np.asarray([""] * s.n_grains + side),
     )

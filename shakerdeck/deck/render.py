@@ -90,6 +90,13 @@ def radius_classes(spec: Spec) -> list[dict[str, float | int]]:
     return out
 
 
+def wall_radius_span(spec: Spec) -> tuple[float, float]:
+    """Smallest and largest wall particle radius (cm) over the rough walls (side walls and lid, bottom)."""
+    walls = [k for k in ("side", "bottom") if getattr(spec.walls, k) == "rough"] or ["side", "bottom"]
+    ranges = [sizes.wall_radius_range(spec, k) for k in walls]
+    return min(r[0] for r in ranges), max(r[1] for r in ranges)
+
+
 def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     """Per-type-pair coefficients of the stock approximations and their deviation from eqs. (1)-(4).
 
@@ -100,6 +107,7 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     (LAMMPS) or γ_t a m_eff (LIGGGHTS) with contact radius a = √(R δ) equals γ_s m_eff at a = a_ref, the
     contact radius at maximal Hertz compression at v₀ = A ω. Stock m_eff of a grain–wall pair is the grain's
     mass (heavy walls), so with ``wall_mass = "own"`` γ_s is scaled by eq. (3)'s m_eff over the grain's mass.
+    The grain–wall pair's representative wall radius is the middle of the wall radii (:func:`wall_radius_span`).
     """
     m = spec.material
     v0 = d["v_drive"]
@@ -110,7 +118,8 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     dev_max = 0.0
     eps_all: list[float] = []
     eps_exact_all: list[float] = []
-    r_wall_rep = 0.5 * (spec.system.radius_min + spec.system.radius_max)
+    w_lo, w_hi = wall_radius_span(spec)
+    r_wall_rep = 0.5 * (w_lo + w_hi)
     grid = 5  # radii sampled per class to measure the deviation
     for a_idx, ci in enumerate(classes):
         partners = [(cj, False) for cj in classes[a_idx:]] + [(None, True)]
@@ -123,8 +132,7 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             delta = float(contact.hertz_max_compression(v0, r_rep, m_rep, m.y_reduced))
             a_ref = math.sqrt(r_rep * delta)
             ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
-            rj = (np.linspace(spec.system.radius_min, spec.system.radius_max, grid) if is_wall
-                  else np.linspace(cj["r_lo"], cj["r_hi"], grid))
+            rj = (np.linspace(w_lo, w_hi, grid) if is_wall else np.linspace(cj["r_lo"], cj["r_hi"], grid))
             RI, RJ = np.meshgrid(ri, rj)
             r_eff, m_eff = pair_effective(spec, RI, RJ, wall=is_wall)
             eps_exact = restitution.epsilon_pade(d["B"], v0, r_eff, m_eff, m.y_reduced)
@@ -153,6 +161,7 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
                 "equal to gamma_s m_eff at a = a_ref",
                 "Coulomb limit uses the elastic normal force, not |F_N| of eq. (3)",
                 "wall particles have 1e9 times the grain density instead of infinite mass",
+                "one grain-wall coefficient set for all wall particle radii (representative: their middle)",
             ],
         },
     }
@@ -203,36 +212,96 @@ def _versions(engine: str, model: str) -> dict[str, str]:
     return versions
 
 
+PAPER_TORQUE_WARNING = ("DIAGNOSTIC ONLY, NOT THE PHYSICAL MODEL: material.torque = \"paper\" gives the torques as "
+                        "the paper prints them, M_i = F R_i, M_j = -F R_j (the sphere of the higher atom id gets "
+                        "the opposite of its physical torque, which anti-damps its spin and depends on pair "
+                        "order); a flat wall contact has one sphere, whose torque stays the physical one")
+
+
 def physics_block(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     """The flat ``physics`` block of the manifest (what any engine needs)."""
     s, m, dr = spec.system, spec.material, spec.drive
     return {"y_reduced": m.y_reduced, "B": d["B"], "gamma_n": m.gamma_n, "gamma_s": m.gamma_s, "mu": m.mu,
             "limit_damping": m.limit_damping, "wall_mass": m.wall_mass, "mass_model": s.mass_model,
             "density": s.density, "gravity": s.gravity, "dimension": s.dimension,
-            "amplitude": dr.amplitude, "frequency": dr.frequency}
+            "amplitude": dr.amplitude, "frequency": dr.frequency, "rotation": m.rotation, "torque": m.torque}
+
+
+def flat_planes(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
+    """Planes of the deck's ``fix wall/hertz/viscoelastic`` (cm), ``None`` if it has none.
+
+    ``xplane`` [lo, hi]: the side walls, at the inner faces with ``walls.side = "smooth"``, else (with
+    ``walls.upper = "smooth"``) just outside the rough walls' deepest cusp, acting above ``ymin`` = the topmost
+    side-wall particle's centre (null: at every height); ``yplane`` [lo, hi]: the floor (``walls.bottom =
+    "smooth"``) and the lid (``walls.upper = "smooth"``), null for a missing one.
+    """
+    w, L = spec.walls, spec.system.width
+    xplane, ymin = None, None
+    if w.side == "smooth":
+        xplane = [0.0, L]
+    elif w.upper == "smooth":
+        off = geometry.flat_wall_offset(spec)
+        xplane, ymin = [-off, L + off], conf.rough_top
+    ylo = 0.0 if w.bottom == "smooth" else None
+    yhi = conf.wall_height if w.upper == "smooth" else None
+    yplane = None if ylo is None and yhi is None else [ylo, yhi]
+    if xplane is None and yplane is None:
+        return None
+    return {"xplane": xplane, "ymin": ymin, "yplane": yplane}
+
+
+def _walls_why(spec: Spec) -> str:
+    w = spec.walls
+    parts = []
+    if w.side == "smooth":
+        parts.append("flat side walls at the inner faces x = 0 and x = L at every height (walls.side = smooth)")
+    elif w.upper == "smooth":
+        parts.append("rough particle side walls up to rough_height (clear of the settled bed, which therefore "
+                     "only touches rough walls); flat walls with the same contact law above them, which cost "
+                     "nothing while no grain is there")
+    else:
+        parts.append("attached particles all the way up to the lid (walls.upper = particles)")
+    parts.append("a flat lid moving with the drive" if w.upper == "smooth" else "a lid of attached particles")
+    parts.append("a flat floor at y = 0 (walls.bottom = smooth)" if w.bottom == "smooth" else
+                 "a rough bottom of attached particles")
+    return "; ".join(parts)
 
 
 def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
     """The container's walls as the deck and the manifest describe them (cm)."""
     bed = sizes.bed_height_estimate(spec)
-    off = geometry.flat_wall_offset(spec)
-    return {"upper": spec.walls.upper, "height": conf.wall_height, "rough_height": conf.rough_height,
-            # the flat side walls stand just outside the deepest cusp of the rough wall, so a grain rising from
-            # the rough wall into the flat one never starts that contact with an overlap; they begin at the centre
-            # of the topmost wall particle, so no gap is left between the two
-            "flat_offset": off, "flat_xlo": -off, "flat_xhi": spec.system.width + off,
-            "flat_ymin": conf.rough_top,
+    w = spec.walls
+    flat = flat_planes(spec, conf)
+    xplane = (flat or {}).get("xplane") or [None, None]
+    return {"side": w.side, "bottom": w.bottom, "side_radius": w.side_radius, "bottom_radius": w.bottom_radius,
+            "side_radius_range": list(sizes.wall_radius_range(spec, "side")),
+            "bottom_radius_range": list(sizes.wall_radius_range(spec, "bottom")),
+            "upper": w.upper, "height": conf.wall_height, "rough_height": conf.rough_height,
+            # the flat upper side walls stand just outside the deepest cusp of the rough wall, so a grain rising
+            # from the rough wall into the flat one never starts that contact with an overlap; they begin at the
+            # centre of the topmost wall particle, so no gap is left between the two
+            "flat_offset": geometry.flat_wall_offset(spec), "flat_xlo": xplane[0], "flat_xhi": xplane[1],
+            "flat_ymin": (flat or {}).get("ymin"), "flat": flat,
             "bed_height": bed, "rough_factor": conf.rough_height / bed, "height_factor": conf.wall_height / bed,
-            "why": ("rough particle side walls up to rough_height (clear of the settled bed, which therefore only "
-                    "touches rough walls); flat walls with the same contact law above them and as the lid, "
-                    "which cost nothing while no grain is there") if spec.walls.upper == "smooth" else
-                   "attached particles all the way up to the lid (walls.upper = particles)"}
+            "why": _walls_why(spec)}
 
 
 def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
-    """Stock and LIGGGHTS decks have no plugin fix for flat walls: they keep particle walls up to the lid."""
-    if spec.walls.upper == "smooth" and (engine == "liggghts" or model == "stock"):
-        return dataclasses.replace(spec, walls=dataclasses.replace(spec.walls, upper="particles"))
+    """Stock and LIGGGHTS decks have no plugin fix for flat walls: they keep particle walls up to the lid, and
+    cannot express a smooth side or bottom, nor the paper's torques (one-line errors)."""
+    if engine != "liggghts" and model != "stock":
+        return spec
+    deck = "the LIGGGHTS deck" if engine == "liggghts" else "the stock LAMMPS deck"
+    w, src = spec.walls, spec.source
+    for key in ("side", "bottom"):
+        if getattr(w, key) == "smooth":
+            raise UserError(f'{src}: [walls] {key} = "smooth" cannot be expressed by {deck} (no flat wall with '
+                            'the paper\'s contact law); use --engine lammps --model exact or rough walls')
+    if spec.material.torque == "paper":
+        raise UserError(f'{src}: [material] torque = "paper" cannot be expressed by {deck} (its pair style has '
+                        'no such torque); use --engine lammps --model exact or torque = "physical"')
+    if w.upper == "smooth":
+        return dataclasses.replace(spec, walls=dataclasses.replace(w, upper="particles"))
     return spec
 
 
@@ -264,6 +333,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
         "density_keyword": "density/disc" if spec.system.mass_model == "disc" else "density",
         "wall_density": spec.system.density * WALL_DENSITY_FACTOR,
         "interior": {k: f"{v:.10g}" for k, v in interior_bounds(spec, H).items()},
+        "paper_torque_warning": PAPER_TORQUE_WARNING,
         "dump_file": DUMP_FILE,
         "dump_columns": DUMP_COLUMNS,
         "stock": stock,
@@ -356,6 +426,8 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if stock is not None:
         manifest["approximation"] = {"radius_classes": stock["classes"], "pairs": stock["pairs"],
                                      "deviation": stock["deviation"]}
+    if spec.material.torque == "paper":
+        manifest["diagnostic"] = PAPER_TORQUE_WARNING
 
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))

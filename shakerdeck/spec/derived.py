@@ -12,6 +12,22 @@
   errors; t_c/25 halves the cost of t_c/50.
   Either is then lowered to T/n with n (``steps_per_cycle``) a multiple of 2 and of ``snapshots_per_cycle``,
   so that the phases 0 and π (and every snapshot) fall on exact steps.
+* ``damping_rate_normal`` λ_n = γ_n a_max / m_eff (1/s), the rate of eq. (1)'s damping in the stiffest
+  contact: two r_min grains, or an r_min grain on a flat wall (R_eff = R_i, m_eff = m_i), at the elastic
+  Hertz compression at ``v_max`` (a bound: damping only lowers the compression), a_max = √(R_eff ξ_max);
+  ``damping_rate_shear`` λ_t = γ_s (1 + m R²/I) (eq. (3)'s viscous branch relaxing the sliding velocity,
+  3.5 γ_s for spheres, 3 γ_s for discs, γ_s with ``rotation = false``); ``damping_rate`` the larger.
+* ``timestep_limit_damping`` = 2/λ: the explicit stability limit of a damped contact in LAMMPS's velocity
+  Verlet, the theoretical limit of one linear damped contact (measured with the plugin: a 150-grain bed
+  shaken at γ_n = 1e6 runs at λ dt = 3.9 and loses atoms at 5.5; a grain rolling on a flat wall stops
+  sliding cleanly at λ_t dt = 1.2 and chatters at 3.5). ``auto`` never exceeds it (it binds from γ_n ≈ 2.6e5
+  on; at 1e6 it gives t_c/97), an explicit timestep above it is an error unless ``force_timestep``;
+  ``timestep_rule`` says which limit set the step.
+* ``timestep_limit_gear`` = 0.07/λ: the same for the reference engine's Gear predictor-corrector, whose
+  stability region is far smaller (one damped oscillator: λ dt < 0.17; the 150-grain bed at γ_n = 3e4 is
+  stable at λ_n dt = 0.12 and blows up at 0.17; a rolling grain's sliding velocity relaxes cleanly up to
+  λ_t dt = 0.084 and chatters at the Coulomb cap from 0.105 on); ``reference_substeps`` = how many Gear steps
+  the reference engine takes per deck step to stay below it (2 for the paper's γ_s = 1e3 at t_c/25).
 * ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
   v₀ = A ω; ``epsilon_v0_wall``, ``eta_v0_wall``: the same for a grain of mean radius hitting a wall
   particle of mean radius (m_eff = the grain's mass: the wall particles move by prescription, whatever
@@ -34,6 +50,8 @@ from shakerdeck.spec.schema import AUTO, Spec
 AUTO_DIVISOR = 25.0      # timestep = "auto": t_c / 25 (see the module docstring)
 MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless forced
 SKIN_FACTOR = 0.3        # neighbour skin = 0.3 r_max
+VERLET_DAMPING_LIMIT = 2.0  # LAMMPS: timestep <= 2/λ (see the module docstring)
+GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ
 
 
 def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:
@@ -63,6 +81,18 @@ def shear_mass(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wa
                                                    wall_mass=spec.material.wall_mass))
 
 
+def damping_rates(spec: Spec, v_max: float) -> tuple[float, float]:
+    """(λ_n, λ_t) in 1/s: the largest relaxation rates of eq. (1)'s damping and eq. (3)'s viscous shear."""
+    s, m = spec.system, spec.material
+    rates = []
+    for r_eff, m_eff in (pair_effective(spec, s.radius_min, s.radius_min),
+                         (s.radius_min, grain_mass(spec, s.radius_min))):  # grain pair, grain on a flat wall
+        xi = float(contact.hertz_max_compression(v_max, r_eff, m_eff, m.y_reduced))
+        rates.append(m.gamma_n * math.sqrt(r_eff * xi) / m_eff)
+    spin = (2.5 if s.mass_model == "sphere" else 2.0) if m.rotation else 0.0  # m R²/I
+    return max(rates), m.gamma_s * (1.0 + spin)
+
+
 def lcm(a: int, b: int) -> int:
     return a * b // math.gcd(a, b)
 
@@ -79,8 +109,12 @@ def derived(spec: Spec) -> dict[str, Any]:
     r_eff_min, m_eff_min = pair_effective(spec, s.radius_min, s.radius_min)
     t_c = float(contact.hertz_contact_time(v_max, r_eff_min, m_eff_min, m.y_reduced))
 
+    rate_n, rate_t = damping_rates(spec, v_max)
+    rate = max(rate_n, rate_t)
+    dt_damping = VERLET_DAMPING_LIMIT / rate if rate > 0 else math.inf
     if r.timestep == AUTO:
-        dt_target = t_c / AUTO_DIVISOR
+        dt_target = min(t_c / AUTO_DIVISOR, dt_damping)
+        rule = "t_c/25" if dt_target < dt_damping else "damping limit 2/lambda"
         requested = None
     else:
         requested = float(r.timestep)
@@ -88,7 +122,13 @@ def derived(spec: Spec) -> dict[str, Any]:
             raise UserError(
                 f"{spec.source}: [run] timestep {requested:.3g} s exceeds t_c/20 = {t_c / MAX_DIVISOR:.3g} s "
                 f"(shortest contact t_c = {t_c:.3g} s); lower it, use \"auto\", or set force_timestep = true")
+        if requested > dt_damping and not r.force_timestep:
+            raise UserError(
+                f"{spec.source}: [run] timestep {requested:.3g} s exceeds the damping's stability limit "
+                f"2/lambda = {dt_damping:.3g} s (gamma_n = {m.gamma_n:g}, gamma_s = {m.gamma_s:g}); lower it, "
+                "use \"auto\", or set force_timestep = true")
         dt_target = requested
+        rule = "explicit"
     multiple = lcm(2, r.snapshots_per_cycle)
     steps_per_cycle = multiple * math.ceil(period / (multiple * dt_target) - 1e-9)
     timestep = period / steps_per_cycle
@@ -115,6 +155,13 @@ def derived(spec: Spec) -> dict[str, Any]:
         "timestep": timestep,
         "timestep_requested": requested,
         "dt_over_tc": timestep / t_c,
+        "timestep_rule": rule,
+        "damping_rate_normal": rate_n,
+        "damping_rate_shear": rate_t,
+        "damping_rate": rate,
+        "timestep_limit_damping": dt_damping,
+        "timestep_limit_gear": GEAR_DAMPING_LIMIT / rate if rate > 0 else math.inf,
+        "reference_substeps": max(1, math.ceil(timestep * rate / GEAR_DAMPING_LIMIT - 1e-9)),
         "steps_per_cycle": steps_per_cycle,
         "dump_every_steps": steps_per_cycle // r.snapshots_per_cycle,
         "restart_every_steps": r.restart_every_cycles * steps_per_cycle,

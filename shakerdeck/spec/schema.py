@@ -14,21 +14,32 @@ one; unknown sections or keys are errors.
     both —, ``gamma_s`` (1/s, 1e3), ``mu`` (–, 0.5), ``limit_damping`` (bool, false: eq. (1) literal, the
     normal force may turn attractive at the end of a contact), ``wall_mass`` ("infinite": m_eff of a
     grain-wall contact is the grain's mass, or "own"), ``radius_classes`` (–, 8: number of radius classes on
-    which the stock LAMMPS and LIGGGHTS approximations set per-type-pair coefficients).
+    which the stock LAMMPS and LIGGGHTS approximations set per-type-pair coefficients), ``rotation`` (bool,
+    true: grains spin under the contact torques; false: ω stays 0, torques are ignored), ``torque``
+    ("physical": R_i n × F_S on i and R_j n × F_S on j, the same sign; "paper": a DIAGNOSTIC only, the
+    torques as the paper prints them, M_i = F R_i, M_j = −F R_j, the sphere of the higher atom id getting
+    the opposite sign — it anti-damps that sphere's spin and depends on pair order).
 ``[walls]``
+    ``side`` / ``bottom`` ("rough": attached particles; "smooth": no wall particles there, a flat wall of
+    the same contact law at the inner face x = 0 and x = L at every height / y = 0, moving with the drive),
+    ``side_radius`` / ``bottom_radius`` ("grains": wall particle radii uniform in [radius_min, radius_max],
+    the paper's; or one radius in cm for every particle of that wall — smaller is smoother, larger rougher;
+    the side radius also serves the lid and its corners, the bottom radius the bottom corners),
     ``upper`` ("smooth" or "particles": what lines the side walls above ``rough_height`` and forms the lid —
     flat walls moving with the drive under the same contact law (``fix wall/hertz/viscoelastic`` of the
-    plugin: R_eff = R_i, m_eff = m_i), or attached particles all the way up, the first round's container),
-    ``rough_height`` ("auto" or cm: top of the rough particle side walls; "auto" = 3.5 settled bed heights, at
-    least the initial fill height + 10 r_max, with ``upper = "smooth"``; the whole wall height with
-    ``upper = "particles"``).
+    plugin: R_eff = R_i, m_eff = m_i), or attached particles all the way up, the first round's container;
+    ``side = "smooth"`` needs ``"smooth"``), ``rough_height`` ("auto" or cm: top of the rough particle side
+    walls; "auto" = 3.5 settled bed heights, at least the initial fill height + 10 r_max, with
+    ``upper = "smooth"``; the whole wall height with ``upper = "particles"``; none with ``side = "smooth"``).
 ``[drive]``
     ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.
 ``[run]``
-    ``timestep`` ("auto" ≈ t_c/25, or s; an explicit one larger than t_c/20 is an error unless
-    ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time`` (s, 1.0; rounded up to whole
-    drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200), ``snapshots_per_cycle``
-    (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed`` (–, 1).
+    ``timestep`` ("auto" ≈ t_c/25, lowered where the damping terms need it, see
+    :mod:`shakerdeck.spec.derived`; or s: an explicit one larger than t_c/20 or than the damping's stability
+    limit is an error unless ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time``
+    (s, 1.0; rounded up to whole drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200),
+    ``snapshots_per_cycle`` (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed``
+    (–, 1).
 
 In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gamma_n``; ``B`` is derived.
 """
@@ -46,11 +57,14 @@ from typing import Any
 from shakerdeck.errors import UserError
 
 AUTO = "auto"
+GRAINS = "grains"  # walls.side_radius / bottom_radius: the grains' radius distribution
 
 
 def _meta(unit: str, doc: str, check: Callable[[Any], str | None] | None = None,
-          choices: tuple[str, ...] | None = None, auto: bool = False) -> dict[str, Any]:
-    return {"unit": unit, "doc": doc, "check": check, "choices": choices, "auto": auto}
+          choices: tuple[str, ...] | None = None, auto: bool | str = False) -> dict[str, Any]:
+    """Field metadata; ``auto`` = True lets the field be "auto", a string lets it be that word instead."""
+    return {"unit": unit, "doc": doc, "check": check, "choices": choices,
+            "auto": AUTO if auto is True else (auto or None)}
 
 
 def _positive(v: Any) -> str | None:
@@ -87,6 +101,17 @@ class SystemSpec:
 class WallsSpec:
     """Container walls: rough walls of attached particles, and what continues them above ``rough_height``."""
 
+    side: str = field(default="rough", metadata=_meta(
+        "", "side walls: rough (attached particles) or smooth (flat walls at x = 0 and x = L, every height)",
+        choices=("rough", "smooth")))
+    bottom: str = field(default="rough", metadata=_meta(
+        "", "bottom: rough (attached particles) or smooth (a flat floor at y = 0)", choices=("rough", "smooth")))
+    side_radius: float | str = field(default=GRAINS, metadata=_meta(
+        "cm", "radius of the side wall (and lid) particles: 'grains' = uniform in [radius_min, radius_max]",
+        _positive, auto=GRAINS))
+    bottom_radius: float | str = field(default=GRAINS, metadata=_meta(
+        "cm", "radius of the bottom wall particles: 'grains' = uniform in [radius_min, radius_max]", _positive,
+        auto=GRAINS))
     upper: str = field(default="smooth", metadata=_meta(
         "", "above rough_height and as lid: smooth (flat, same contact law) or particles",
         choices=("smooth", "particles")))
@@ -109,6 +134,11 @@ class MaterialSpec:
         "", "m_eff of grain-wall contacts: infinite (grain mass) or own", choices=("infinite", "own")))
     radius_classes: int = field(default=8, metadata=_meta(
         "", "radius classes of the stock/LIGGGHTS per-type-pair approximation", _at_least_one))
+    rotation: bool = field(default=True, metadata=_meta(
+        "", "grains rotate under the contact torques (false: omega stays 0, torques ignored)"))
+    torque: str = field(default="physical", metadata=_meta(
+        "", "contact torques: physical (same sign on both spheres) or paper (DIAGNOSTIC: M_i = F R_i, "
+        "M_j = -F R_j as printed in the paper)", choices=("physical", "paper")))
 
 
 @dataclass(frozen=True)
@@ -174,10 +204,11 @@ def _coerce(where: str, f: dataclasses.Field, value: Any) -> Any:
     """Check one TOML value against its field's type and constraints."""
     meta = f.metadata
     ftype = str(f.type)
-    if meta.get("auto") and isinstance(value, str):
-        if value != AUTO:
-            raise _fail(where, f'must be "auto" or a number in {meta["unit"]} (got "{value}")')
-        return AUTO
+    word = meta.get("auto")
+    if word and isinstance(value, str):
+        if value != word:
+            raise _fail(where, f'must be "{word}" or a number in {meta["unit"]} (got "{value}")')
+        return word
     if ftype.startswith("bool"):
         if not isinstance(value, bool):
             raise _fail(where, f"must be true or false (got {value!r})")
@@ -191,7 +222,7 @@ def _coerce(where: str, f: dataclasses.Field, value: Any) -> Any:
     elif ftype.startswith("float"):
         if isinstance(value, bool) or not isinstance(value, int | float):
             unit = f" in {meta['unit']}" if meta["unit"] else ""
-            hint = ' or "auto"' if meta.get("auto") else ""
+            hint = f' or "{word}"' if word else ""
             raise _fail(where, f"must be a number{unit}{hint} (got {value!r})")
         value = float(value)
         if not math.isfinite(value):
@@ -248,6 +279,13 @@ def _check_consistency(spec: Spec) -> None:
     if s.width < 4 * s.radius_max:
         raise UserError(f"{src}: [system] width ({s.width} cm) must be at least 4 radius_max "
                         f"({4 * s.radius_max} cm)")
+    w = spec.walls
+    if w.side == "smooth" and w.upper == "particles":
+        raise UserError(f'{src}: [walls] side = "smooth" has flat side walls up to the lid, which needs '
+                        'upper = "smooth" (not "particles")')
+    if w.side == "smooth" and w.rough_height != AUTO:
+        raise UserError(f'{src}: [walls] rough_height has no rough side walls to end with side = "smooth": '
+                        'remove it or use side = "rough"')
 
 
 def load_spec(path: str | Path) -> Spec:

@@ -1,4 +1,5 @@
-"""Sizes derived from a spec before any particle is placed: initial lattice, fill height, bed height, wall height (cm).
+"""Sizes derived from a spec before any particle is placed: initial lattice, fill height, bed height, wall height,
+wall particle radii (cm).
 
 They live with the spec (not with the geometry that uses them) so that derived quantities and the geometry both
 import them and nothing imports back.
@@ -9,13 +10,24 @@ from __future__ import annotations
 import math
 
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import AUTO, Spec
+from shakerdeck.spec.schema import AUTO, GRAINS, Spec
 
 CELL_FACTOR = 2.2        # lattice cell side in units of r_max
 PACKING_ESTIMATE = 0.82  # 2D area fraction of a settled polydisperse bed (for the bed-height estimate)
 AUTO_WALL_FACTOR = 25.0  # wall_height = "auto": this many settled bed heights
 AUTO_ROUGH_FACTOR = 3.5  # walls.rough_height = "auto": this many settled bed heights of rough side walls
 
+
+def wall_radius_range(spec: Spec, wall: str) -> tuple[float, float]:
+    """(smallest, largest) radius (cm) of the particles of the ``"side"`` (also lid) or ``"bottom"`` wall.
+
+    ``walls.side_radius`` / ``bottom_radius`` = "grains": the grains' [radius_min, radius_max]; a number: that
+    one radius.
+    """
+    value = {"side": spec.walls.side_radius, "bottom": spec.walls.bottom_radius}[wall]
+    if value == GRAINS:
+        return spec.system.radius_min, spec.system.radius_max
+    return float(value), float(value)
 
 
 def mean_square_radius(r_min: float, r_max: float) -> float:
@@ -64,9 +76,12 @@ def rough_wall_height(spec: Spec) -> float:
     With ``walls.upper = "particles"`` the rough walls reach the lid (the wall height). With ``"smooth"``:
     explicit, or 3.5 settled bed heights (at least the initial fill height + 10 r_max), never above the wall
     height. It must clear the settled bed by 2 r_max, so that the bed itself only touches rough walls.
+    With ``walls.side = "smooth"`` there are no rough side walls: 0.
     """
     s, w = spec.system, spec.walls
     H = wall_height(spec)
+    if w.side == "smooth":
+        return 0.0
     if w.upper == "particles":
         return H
     if w.rough_height == AUTO:

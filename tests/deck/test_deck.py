@@ -26,7 +26,7 @@ PAPER = load_spec(examples_dir() / "paper.toml")
 MANIFEST_KEYS = {"shakerdeck_version", "created", "seed", "engine", "model", "spec", "derived", "drive", "types",
                  "dimension", "box", "timestep", "phases", "dump", "versions", "template_hash", "files", "physics"}
 PHYSICS_KEYS = {"y_reduced", "B", "gamma_n", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model",
-                "density", "gravity", "dimension", "amplitude", "frequency"}
+                "density", "gravity", "dimension", "amplitude", "frequency", "rotation", "torque"}
 
 
 def _phases(text: str) -> list[tuple[str, list[int]]]:

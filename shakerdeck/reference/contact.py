@@ -9,14 +9,17 @@ Conventions (the same as the plugin's, see docs/CONTRACTS.md): the unit normal `
   with ``limit_damping`` F_N = max(F_N, 0);
 * contact-point velocity (eq. 4): v_c = v_i − v_j + (R_i ω_i + R_j ω_j) × n, tangential part v_t;
 * shear (eq. 3): F_t on i = −min(γ_s m_eff |v_t|, μ |F_N|) v_t/|v_t|;
-* torques: R_i n × F_t on i and R_j n × F_t on j.
+* torques: R_i n × F_t on i and R_j n × F_t on j; with ``torque = "paper"`` (a DIAGNOSTIC, never the model)
+  the paper's printed M_i = F R_i, M_j = −F R_j: the sphere of the higher index (atom id) gets the opposite
+  of its physical torque.
 
 Y* = Y/(1 − ν²) is ``y_reduced``; with ``wall_mass`` infinite a grain–wall contact has m_eff = m_grain.
 
 A flat wall (:func:`wall_contact`, the plugin's ``fix wall/hertz/viscoelastic``) is the same law for a plane
 and an infinitely heavy, non-spinning body: ξ = R_i − d (d: the centre's distance from the plane, contact
 only while 0 < ξ < 2 R_i), n from the grain into the wall, v_j = the wall's velocity, R_eff = R_i,
-m_eff = m_i whatever ``wall_mass``, torque R_i n × F_t on the grain.
+m_eff = m_i whatever ``wall_mass``, torque R_i n × F_t on the grain (the contact's one sphere: the paper's
+M_i = F R_i is the physical torque, so ``torque`` does not change it).
 """
 
 from __future__ import annotations
@@ -29,11 +32,12 @@ from numba import njit
 from shakerdeck.model.contact import WALL_MASS_MODES
 
 # indices into the parameter vector handed to the kernels
-P_Y_REDUCED, P_B, P_GAMMA_S, P_MU, P_LIMIT, P_WALL_INFINITE = range(6)
+P_Y_REDUCED, P_B, P_GAMMA_S, P_MU, P_LIMIT, P_WALL_INFINITE, P_TORQUE_PAPER = range(7)
+TORQUE_MODES = ("physical", "paper")
 
 
 def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_damping: bool,
-                 wall_mass: str = "infinite") -> np.ndarray:
+                 wall_mass: str = "infinite", torque: str = "physical") -> np.ndarray:
     """Pack the contact parameters for the kernels.
 
     Parameters
@@ -50,19 +54,24 @@ def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_da
         Clamp the normal force at ≥ 0.
     wall_mass
         ``"infinite"`` (m_eff of a grain–wall contact is the grain's mass) or ``"own"``.
+    torque
+        ``"physical"`` or ``"paper"`` (diagnostic: the paper's printed M_i = F R_i, M_j = −F R_j).
     """
     if wall_mass not in WALL_MASS_MODES:
         raise ValueError(f"wall_mass must be one of {', '.join(WALL_MASS_MODES)}, not {wall_mass!r}")
+    if torque not in TORQUE_MODES:
+        raise ValueError(f"torque must be one of {', '.join(TORQUE_MODES)}, not {torque!r}")
     return np.array([y_reduced, B, gamma_s, mu, 1.0 if limit_damping else 0.0,
-                     1.0 if wall_mass == "infinite" else 0.0])
+                     1.0 if wall_mass == "infinite" else 0.0, 1.0 if torque == "paper" else 0.0])
 
 
 @njit(cache=True, inline="always")
 def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0, wi1, wi2, wj0, wj1, wj2,
-                 ri, rj, mi, mj, iwall, jwall, p):
+                 ri, rj, mi, mj, iwall, jwall, p, ifirst):
     """Force on i and torques on i and j of one contact (all scalars, cgs).
 
     Returns ``(touching, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz)``; F_j = −F_i; zeros when apart.
+    ``ifirst``: i has the lower index (atom id); with the paper's torques the other sphere's is negated.
     """
     dx = xj0 - xi0
     dy = xj1 - xi1
@@ -113,12 +122,19 @@ def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0
         ft0 = s * vt0
         ft1 = s * vt1
         ft2 = s * vt2
-    # torques R n x F_t on both
+    # torques R n x F_t on both (physical); the paper's: the second sphere's negated
     tx = ny * ft2 - nz * ft1
     ty = nz * ft0 - nx * ft2
     tz = nx * ft1 - ny * ft0
-    return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, ri * tx, ri * ty, ri * tz,
-            rj * tx, rj * ty, rj * tz)
+    si = 1.0
+    sj = 1.0
+    if p[P_TORQUE_PAPER] != 0.0:
+        if ifirst:
+            sj = -1.0
+        else:
+            si = -1.0
+    return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, si * ri * tx, si * ri * ty, si * ri * tz,
+            sj * rj * tx, sj * rj * ty, sj * rj * tz)
 
 
 @njit(cache=True, inline="always")
@@ -192,20 +208,21 @@ def flat_wall_force(x, v, w, ri: float, mi: float, axis: int, side: float, posit
 
 
 @njit(cache=True)
-def _pair_contact_arrays(xi, xj, vi, vj, wi, wj, ri, rj, mi, mj, iwall, jwall, p):
+def _pair_contact_arrays(xi, xj, vi, vj, wi, wj, ri, rj, mi, mj, iwall, jwall, p, ifirst):
     return pair_contact(xi[0], xi[1], xi[2], xj[0], xj[1], xj[2], vi[0], vi[1], vi[2], vj[0], vj[1], vj[2],
-                        wi[0], wi[1], wi[2], wj[0], wj[1], wj[2], ri, rj, mi, mj, iwall, jwall, p)
+                        wi[0], wi[1], wi[2], wj[0], wj[1], wj[2], ri, rj, mi, mj, iwall, jwall, p, ifirst)
 
 
 def contact_force(xi, xj, vi, vj, wi, wj, ri: float, rj: float, mi: float, mj: float,
-                  params: np.ndarray, iwall: bool = False, jwall: bool = False
+                  params: np.ndarray, iwall: bool = False, jwall: bool = False, i_first: bool = True
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Python access to the kernel: (force on i, torque on i, torque on j) in dyn and dyn·cm.
 
-    Vectors are 3-vectors (cm, cm/s, rad/s); zero arrays if the spheres do not touch.
+    Vectors are 3-vectors (cm, cm/s, rad/s); zero arrays if the spheres do not touch. ``i_first``: i has the
+    lower atom id (matters for the paper's torques only).
     """
     as3 = [np.ascontiguousarray(a, dtype=np.float64) for a in (xi, xj, vi, vj, wi, wj)]
     res = _pair_contact_arrays(*as3, float(ri), float(rj), float(mi), float(mj), bool(iwall), bool(jwall),
-                               params)
+                               params, bool(i_first))
     out = np.array(res[1:], dtype=float)
     return out[0:3], out[3:6], out[6:9]

@@ -45,7 +45,7 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, plane
             R[i, 1, 0] * inv_dt, R[i, 1, 1] * inv_dt, R[i, 1, 2] * inv_dt,
             R[j, 1, 0] * inv_dt, R[j, 1, 1] * inv_dt, R[j, 1, 2] * inv_dt,
             W[i, 0, 0], W[i, 0, 1], W[i, 0, 2], W[j, 0, 0], W[j, 0, 1], W[j, 0, 2],
-            radius[i], radius[j], mass[i], mass[j], is_wall[i], is_wall[j], params)
+            radius[i], radius[j], mass[i], mass[j], is_wall[i], is_wall[j], params, i < j)
         if hit:
             F[i, 0] += fx
             F[i, 1] += fy
@@ -83,11 +83,12 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, plane
 
 @njit(cache=True, fastmath=FASTMATH)
 def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
-             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d, planes, ymin):
+             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d, planes, ymin, rotation):
     """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list and the number of builds.
 
     ``planes`` (k, 3): axis, side and rest position of each flat wall; ``ymin`` the rest height above which
-    the walls along x act (both follow the drive as the wall particles do).
+    the walls along x act (both follow the drive as the wall particles do). Without ``rotation`` the spins
+    are neither predicted nor corrected (they keep their value, 0 for the grains of a run directory).
 
     In 2D (``two_d``) only x, y of the translation and z of the rotation are integrated (the others stay 0).
     The pair list is checked in the frame of the walls: the walls move rigidly, so a grain's displacement since
@@ -102,6 +103,8 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
     hdt2 = 0.5 * dt * dt
     nt = 2 if two_d else 3
     r_lo = 2 if two_d else 0
+    if not rotation:
+        r_lo = 3
     nbuild = 0
     ppos = np.empty(planes.shape[0])
     vwall = np.zeros(3)
@@ -238,6 +241,8 @@ class Simulation:
         Verlet skin (cm).
     walls
         Flat walls (:class:`FlatWalls`), moved by the drive like the wall particles; ``None``: none.
+    rotation
+        Integrate the spins (False: ω keeps its initial value, the torques are ignored).
     """
 
     x: np.ndarray
@@ -256,6 +261,7 @@ class Simulation:
     shaking: bool = False
     builds: int = 0
     walls: FlatWalls | None = None
+    rotation: bool = True
 
     def __post_init__(self) -> None:
         n = len(self.radius)
@@ -294,7 +300,8 @@ class Simulation:
         grains = ~self.is_wall
         a = self._F / self.mass[:, None] + self.gravity
         self._R[grains, 2] = 0.5 * self.dt**2 * a[grains]
-        self._W[grains, 1] = self.dt * self._T[grains] / self.inertia[grains, None]
+        if self.rotation:
+            self._W[grains, 1] = self.dt * self._T[grains] / self.inertia[grains, None]
 
     def start_shaking(self, drive: Drive) -> None:
         """Drive the walls from now on about their present positions; phase origin ``drive.origin_step``."""
@@ -315,7 +322,8 @@ class Simulation:
             self._R, self._W, self._F, self._T, self.is_wall, self.radius, self.mass, self.inertia,
             self._wall_x0, self.params, self.gravity, drive, bool(self.shaking and d is not None),
             int(self.step), int(origin), int(nsteps), float(self.dt), float(self.skin),
-            self._pi, self._pj, self._xbuild, self._wbuild, self.two_d, self._planes, self._ymin)
+            self._pi, self._pj, self._xbuild, self._wbuild, self.two_d, self._planes, self._ymin,
+            bool(self.rotation))
         self.builds += int(nb)
         self.step += int(nsteps)
 

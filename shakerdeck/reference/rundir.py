@@ -7,6 +7,10 @@ the average phase write a frame at every step that is a multiple of ``dump.every
 does, the first one at the start of the phase). The dump is written to ``<file>.part`` and renamed when the
 last frame is out, so an interrupted run never leaves a dump that looks complete. The flat walls of the
 deck's ``fix wall/hertz/viscoelastic`` come from the manifest's ``walls.flat`` block (:func:`flat_walls`).
+Each deck step is ``derived.reference_substeps`` Gear steps, which keeps the Gear integrator inside its far
+smaller stability region for the damping terms (see :mod:`shakerdeck.spec.derived`); steps in the dump,
+progress and errors are deck steps. ``physics.rotation`` false keeps ω = 0, ``physics.torque`` "paper" gives
+the paper's printed torques (a diagnostic).
 """
 
 from __future__ import annotations
@@ -144,6 +148,7 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
         "axis": m.get("drive", {}).get("axis", "x"),
         "origin_step": int(m.get("drive", {}).get("phase_origin_step", _get(m, "phases.shake_start_step"))),
         "flat_walls": flat_walls(m),
+        "substeps": int(m.get("derived", {}).get("reference_substeps", 1)),
     }
     for key in ("y_reduced", "B", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model", "density",
                 "gravity", "dimension", "amplitude", "frequency"):
@@ -152,8 +157,9 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
     if bad:
         raise UserError(f"manifest dump.columns {bad} are not supported by the reference engine "
                         f"(supported: {', '.join(COLUMNS)})")
-    if plan["dt"] <= 0 or plan["dump_every"] <= 0:
-        raise UserError("manifest timestep and dump.every_steps must be positive: regenerate the run")
+    if plan["dt"] <= 0 or plan["dump_every"] <= 0 or plan["substeps"] < 1:
+        raise UserError("manifest timestep, dump.every_steps and derived.reference_substeps must be positive: "
+                        "regenerate the run")
     if plan["axis"] not in ("x", "y", "z"):
         raise UserError(f"manifest drive.axis must be x, y or z (got {plan['axis']!r})")
     if plan["dump_group"] not in ("all", "grains"):
@@ -162,23 +168,30 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
 
 
 def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
-    """The reference :class:`Simulation` of a run directory's initial state."""
+    """The reference :class:`Simulation` of a run directory's initial state.
+
+    Its time step is the deck's divided by ``plan["substeps"]``, and its step counter counts those Gear steps.
+    """
     ph = plan["physics"]
     is_wall = np.isin(data["types"], plan["wall_types"])
     m, inertia = mass_and_inertia(data["radius"], float(ph["density"]), str(ph["mass_model"]))
     if int(ph["dimension"]) == 2 and np.any(data["x"][:, 2] != 0.0):
         raise UserError("initial.data has z != 0 in a 2D run: regenerate the run directory")
     params = param_vector(float(ph["y_reduced"]), float(ph["B"]), float(ph["gamma_s"]), float(ph["mu"]),
-                          bool(ph["limit_damping"]), str(ph["wall_mass"]))
+                          bool(ph["limit_damping"]), str(ph["wall_mass"]), str(ph.get("torque", "physical")))
+    rotation = bool(ph.get("rotation", True))
     skin = 0.15 * float(np.max(data["radius"]))
+    k = int(plan.get("substeps", 1))
+    spins = rotation & ~is_wall[:, None]
     return Simulation(x=data["x"], v=np.where(is_wall[:, None], 0.0, data["v"]),
-                      omega=np.where(is_wall[:, None], 0.0, data["omega"]), radius=data["radius"], mass=m,
-                      inertia=inertia, is_wall=is_wall, params=params, dt=plan["dt"],
+                      omega=np.where(spins, data["omega"], 0.0), radius=data["radius"], mass=m,
+                      inertia=inertia, is_wall=is_wall, params=params, dt=plan["dt"] / k,
                       gravity=np.array([0.0, -float(ph["gravity"]), 0.0]), skin=skin,
-                      step=plan["shake_start_step"] - plan["settle_steps"], walls=plan.get("flat_walls"))
+                      step=(plan["shake_start_step"] - plan["settle_steps"]) * k, walls=plan.get("flat_walls"),
+                      rotation=rotation)
 
 
-def _frame(sim: Simulation, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh) -> None:
+def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh) -> None:
     x = sim.positions[sel]
     v = sim.velocities[sel]
     w = sim.angular_velocities[sel]
@@ -187,7 +200,7 @@ def _frame(sim: Simulation, data: dict[str, Any], sel: np.ndarray, columns: list
             "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "radius": sim.radius[sel],
             "diameter": 2.0 * sim.radius[sel], "mass": sim.mass[sel], "omegax": w[:, 0], "omegay": w[:, 1],
             "omegaz": w[:, 2], "fx": f[:, 0], "fy": f[:, 1], "fz": f[:, 2]}
-    fh.write(f"ITEM: TIMESTEP\n{sim.step}\nITEM: NUMBER OF ATOMS\n{int(sel.sum())}\n"
+    fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{int(sel.sum())}\n"
              f"ITEM: BOX BOUNDS {data['bounds_flags']}\n")
     for lo, hi in data["box"]:
         fh.write(f"{lo:.10g} {hi:.10g}\n")
@@ -197,10 +210,10 @@ def _frame(sim: Simulation, data: dict[str, Any], sel: np.ndarray, columns: list
     np.savetxt(fh, table, fmt=fmt)
 
 
-def _check(sim: Simulation, data: dict[str, Any], two_d: bool) -> None:
+def _check(sim: Simulation, step: int, data: dict[str, Any], two_d: bool) -> None:
     x = sim.positions
     if not np.all(np.isfinite(x)):
-        raise ReferenceRunError(f"non-finite positions at step {sim.step}: the time step is too large")
+        raise ReferenceRunError(f"non-finite positions at step {step}: the time step is too large")
     grains = ~sim.is_wall
     lost = 0
     for d, (lo, hi) in enumerate(data["box"][: 2 if two_d else 3]):
@@ -208,7 +221,7 @@ def _check(sim: Simulation, data: dict[str, Any], two_d: bool) -> None:
             continue
         lost = max(lost, int(np.sum(grains & ((x[:, d] < lo) | (x[:, d] > hi)))))
     if lost:
-        raise ReferenceRunError(f"{lost} grain(s) left the box at step {sim.step} (LAMMPS would stop with "
+        raise ReferenceRunError(f"{lost} grain(s) left the box at step {step} (LAMMPS would stop with "
                                 "'Lost atoms'): raise system.wall_height")
 
 
@@ -231,40 +244,43 @@ def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None,
     two_d = int(plan["physics"]["dimension"]) == 2
     data["bounds_flags"] = _boundary_flags(root, two_d)
     sim = build_simulation(plan, data)
+    sub = int(plan["substeps"])
     sel = ~sim.is_wall if plan["dump_group"] == "grains" else np.ones(len(sim.radius), bool)
     total = plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]
     done = 0
+    step = plan["shake_start_step"] - plan["settle_steps"]  # deck steps; the simulation counts sub times more
 
     def advance(n: int) -> None:
-        nonlocal done
+        nonlocal done, step
         while n > 0:
             k = min(n, chunk_steps)
-            sim.run(k)
+            sim.run(k * sub)
             n -= k
             done += k
-            _check(sim, data, two_d)
+            step += k
+            _check(sim, step, data, two_d)
             if progress is not None:
                 progress(done, total)
 
     advance(plan["settle_steps"])
     ph = plan["physics"]
     sim.start_shaking(Drive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
-                            axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"]))
+                            axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"] * sub))
     advance(plan["transient_steps"])
     out = root / plan["dump_file"]
     out.parent.mkdir(parents=True, exist_ok=True)
     part = out.with_name(out.name + ".part")
     every = plan["dump_every"]
-    end = sim.step + plan["average_steps"]
+    end = step + plan["average_steps"]
     try:
         with open(part, "w") as fh:
             while True:
-                if sim.step % every == 0:
-                    _frame(sim, data, sel, plan["columns"], fh)
-                if sim.step >= end:
+                if step % every == 0:
+                    _frame(sim, step, data, sel, plan["columns"], fh)
+                if step >= end:
                     break
-                nxt = min(end, (sim.step // every + 1) * every)
-                advance(nxt - sim.step)
+                nxt = min(end, (step // every + 1) * every)
+                advance(nxt - step)
         os.replace(part, out)
     except BaseException:
         part.unlink(missing_ok=True)

@@ -301,8 +301,8 @@ def _boundary_flags(root: Path, two_d: bool) -> str:
 
 
 def estimate_seconds(rundir: str | os.PathLike[str], atom_steps_per_second: float = 5e6) -> float:
-    """Rough wall time (s) of a reference run at the given speed."""
+    """Rough wall time (s) of a reference run at the given speed (atom-steps per second of Gear steps)."""
     plan = load_plan(rundir)
     data = read_data(Path(rundir) / plan["data"])
-    steps = plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]
+    steps = (plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]) * plan["substeps"]
     return float(len(data["ids"]) * steps / atom_steps_per_second) if math.isfinite(steps) else math.inf

@@ -36,7 +36,7 @@ from shakerdeck.reproduce.reuse import link_identical, own_points
 from shakerdeck.reproduce.specfile import write_spec
 from shakerdeck.resources import examples_dir, templates_dir
 from shakerdeck.rundir.status import now_iso
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.spec.schema import Spec, load_spec
 from shakerdeck.sweep.plan import SWEEP_FILE, Sweep, create_sweep, load_sweep, spec_hash
 
 SPEC_FILE = "spec.toml"
@@ -93,6 +93,9 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
     spec, reductions = mode.reduced_spec(load_spec(source))
     digest = spec_hash(spec.to_dict())
     if old is not None:
+        if old.get("spec_hash") != digest and _same_as_folder_spec(outdir, spec):
+            old["spec_hash"] = digest  # made before new spec fields existed: their defaults keep its behaviour
+            write_record(outdir, old)
         check_compatible(old, mode.name, digest, seeds, outdir, str(source.resolve()))
         record = old
     else:
@@ -113,6 +116,14 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
 def existing_sweeps(outdir: Path) -> dict[str, Sweep]:
     """The sweeps already in ``outdir`` (by name), as their ``sweep.json`` records them."""
     return {name: load_sweep(outdir / name) for name in SWEEPS if (outdir / name / SWEEP_FILE).is_file()}
+
+
+def _same_as_folder_spec(outdir: Path, spec: Spec) -> bool:
+    """Whether the folder's own ``spec.toml`` (the spec as run), read with today's schema, is ``spec``."""
+    try:
+        return load_spec(outdir / SPEC_FILE).to_dict() == spec.to_dict()
+    except UserError:
+        return False
 
 
 def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> str:

@@ -193,3 +193,27 @@ def test_make_demo_runs_reproduce_quick_on_the_tiny_spec(repro: dict) -> None:
     assert r.returncode == 0, r.stdout + r.stderr
     assert (root / "report.html").is_file() and str(root / "report.md") in r.stdout
     assert _dump_mtimes(root) == before  # nothing reran
+
+
+def test_a_folder_made_before_new_spec_fields_continues(repro: dict) -> None:
+    """A reproduction written by a shakerdeck without some spec field: the field's default keeps the old
+    behaviour, so the same command continues the folder (nothing is rerun) instead of refusing it."""
+    root = repro["root"]
+    record = json.loads((root / "reproduction.json").read_text())
+    record["spec_hash"] = "sha256:" + "0" * 64
+    (root / "reproduction.json").write_text(json.dumps(record))
+    spec_toml = root / "spec.toml"
+    spec_toml.write_text(re.sub(r'(?m)^upper = .*\n', "", spec_toml.read_text()))
+    for sweep in ("fig2", "fig3", "seeds"):
+        data = json.loads((root / sweep / "sweep.json").read_text())
+        data["spec_hash"] = "sha256:" + "1" * 64
+        (root / sweep / "sweep.json").write_text(json.dumps(data))
+        for p in data["points"]:
+            man_path = root / sweep / p["rundir"] / "manifest.json"
+            man = json.loads(man_path.read_text())
+            man["spec"]["walls"].pop("upper", None)
+            man_path.write_text(json.dumps(man))
+    before = _dump_mtimes(root)
+    assert main(["reproduce", "--quick", "--spec", str(TINY), "-o", str(root), "--no-progress"]) == 0
+    assert _dump_mtimes(root) == before
+    assert json.loads((root / "reproduction.json").read_text())["spec_hash"] != "sha256:" + "0" * 64

@@ -1,5 +1,6 @@
 """``shakerdeck run --engine reference``: the in-house Gear integrator on a run directory, with ``status.json``
-and a progress bar around it (serial, no restarts)."""
+and a progress bar around it (serial, no restart files: ``--resume`` of an interrupted reference run starts it
+over from ``initial.data``, so that a batch layer that resumes cancelled points still completes them)."""
 
 from __future__ import annotations
 
@@ -22,8 +23,9 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     """
     if np_ != 1:
         raise UserError("the reference engine runs serially; drop --np")
-    if resume:
-        raise UserError("the reference engine cannot resume; run again without --resume (use --force)")
+    if resume:  # no restart files to continue from: the run starts over (run_rundir replaces the dumps)
+        print(f"shakerdeck: {rundir}: the reference engine keeps no restart files; --resume starts it over",
+              file=sys.stderr)
     # numba compiles on first use: import lazily
     from shakerdeck.reference import ReferenceRunError
     from shakerdeck.reference import run_rundir as reference_run

@@ -137,6 +137,22 @@ def test_reference_engine_dispatch(tmp_path: Path) -> None:
     assert main(["run", str(rundir), "--engine", "reference", "--resume", "--no-progress"]) == 0  # done already
 
 
+def test_interrupted_reference_run_resumes_by_starting_over(tmp_path: Path) -> None:
+    """No restart files: --resume (what the batch layer gives a cancelled point) reruns it whole, same dumps."""
+    rundir = tiny(tmp_path, settle_time=0.1, transient_cycles=0, average_cycles=1)
+    m = manifest(rundir)
+    dump = rundir / m["dump"]["file"]
+    assert main(["run", str(rundir), "--engine", "reference", "--no-progress"]) == 0
+    whole = dump.read_bytes()
+    # an interruption: a cancelled status and a dump cut in the middle of a frame
+    dump.write_bytes(whole[: len(whole) // 3])
+    status = json.loads((rundir / "status.json").read_text())
+    (rundir / "status.json").write_text(json.dumps({**status, "state": "cancelled"}))
+    assert main(["run", str(rundir), "--engine", "reference", "--resume", "--no-progress"]) == 0
+    assert read_status(rundir)["state"] == "done"
+    assert dump.read_bytes() == whole
+
+
 # ------------------------------------------------------------------------------------------------------------
 # failures
 

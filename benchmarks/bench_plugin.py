@@ -76,9 +76,8 @@ def bed_commands(rng: np.random.Generator) -> list[str]:
     for x, y in walls:
         cmds.append(f"create_atoms 2 single {x:.6f} {y:.6f} 0 units box")
     per_row = int((WIDTH - 4) // 3.0)
-    for k in range(N_GRAINS):
-        cmds.append(f"create_atoms 1 single {3.0 + (k % per_row) * 3.0:.6f} {4.0 + (k // per_row) * 3.0:.6f} 0 "
-                    "units box")
+    cmds.extend(f"create_atoms 1 single {3.0 + (k % per_row) * 3.0:.6f} {4.0 + (k // per_row) * 3.0:.6f} 0 "
+                "units box" for k in range(N_GRAINS))
     cmds += ["set type 2 diameter 2.0"]
     n_walls = len(walls)
     for k in range(N_GRAINS):

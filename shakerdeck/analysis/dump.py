@@ -89,7 +89,7 @@ def scan_dump(path: str | Path) -> DumpInfo:
     truncated = False
     box: dict[str, float] = {}
     try:
-        fh = open(path, "rb")
+        fh = open(path, "rb")  # noqa: SIM115 (only the open is guarded; the handle is used in `with` below)
     except OSError as exc:
         raise UserError(f"{path}: cannot open dump file ({exc.strerror}); check the path and permissions") from exc
     with fh:

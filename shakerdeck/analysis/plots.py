@@ -66,7 +66,7 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     ref = float(np.nanpercentile(speed, 95)) if np.isfinite(speed).any() else 1.0
     ref = ref if ref > 0 else 1.0
     X, Y = np.meshgrid(x, y)
-    above = Y > surf if surf is not None else np.zeros(X.shape, bool)
+    above = surf < Y if surf is not None else np.zeros(X.shape, bool)
     kw = {"angles": "xy", "scale_units": "xy", "scale": ref / (1.2 * h), "width": 0.0025}
     q = ax.quiver(X, Y, np.where(above, np.nan, ux), np.where(above, np.nan, uy), **kw)
     if above.any():  # dilute grains above the free surface: few samples, drawn light

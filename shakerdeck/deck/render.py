@@ -83,11 +83,8 @@ def radius_classes(spec: Spec) -> list[dict[str, float | int]]:
     s = spec.system
     K = spec.material.radius_classes
     edges = np.linspace(s.radius_min, s.radius_max, K + 1)
-    out = []
-    for k in range(K):
-        out.append({"type": 1 if k == 0 else k + 2, "r_lo": float(edges[k]), "r_hi": float(edges[k + 1]),
-                    "r_rep": float(0.5 * (edges[k] + edges[k + 1]))})
-    return out
+    return [{"type": 1 if k == 0 else k + 2, "r_lo": float(edges[k]), "r_hi": float(edges[k + 1]),
+             "r_rep": float(0.5 * (edges[k] + edges[k + 1]))} for k in range(K)]
 
 
 def wall_radius_span(spec: Spec) -> tuple[float, float]:
@@ -387,10 +384,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     deck_name = "in.liggghts" if engine == "liggghts" else "in.lammps"
     box = box_bounds(spec, conf.wall_height)
 
-    if stock is not None:
-        grain_types = [c["type"] for c in stock["classes"]]
-    else:
-        grain_types = [1]
+    grain_types = [c["type"] for c in stock["classes"]] if stock is not None else [1]
     manifest: dict[str, Any] = {
         "shakerdeck_version": __version__,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),

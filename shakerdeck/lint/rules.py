@@ -164,7 +164,7 @@ def check_skin(f: DeckFacts) -> Iterator[Hit]:
         return
     rmax = max(f.particles.rmax.values())
     x = f.unit_names[1]
-    value, stmt = f.skin if f.skin else (DEFAULT_SKIN.get(f.units, DEFAULT_SKIN["lj"]), pairs[0])
+    value, stmt = f.skin or (DEFAULT_SKIN.get(f.units, DEFAULT_SKIN["lj"]), pairs[0])
     check, speed = f.neigh_check, _impact_speed(f)
     if value < SKIN_OVER_RMAX_MIN * rmax:
         what = f"neighbour skin {value:g} {x}" if f.skin else f"no `neighbor` command: the default skin {value:g} {x}"

@@ -297,12 +297,9 @@ def _provenance(study: Study) -> list[Block]:
         f"# this report and its figures ({d / FIGURES_DIR}), from the files above only:",
         f"shakerdeck reproduce --{mode} -o {d} --report-only",
     ])
-    rows = []
-    for name in SWEEPS:
-        for s in study.states.get(name, []):
-            rows.append((name, s["point"], _f(s["gamma_n"], "g"), str(s["seed"]), s["state"],
-                         s["rundir"] + (" (linked: shared with an identical point)" if s["linked"] else ""),
-                         s.get("reason") or ""))
+    rows = [(name, s["point"], _f(s["gamma_n"], "g"), str(s["seed"]), s["state"],
+             s["rundir"] + (" (linked: shared with an identical point)" if s["linked"] else ""), s.get("reason") or "")
+            for name in SWEEPS for s in study.states.get(name, [])]
     return [Heading(2, "Versions and seeds"),
             Bullets(tuple([f"{k}: {', '.join(sorted(v))}" for k, v in versions.items()]
                           + [f"seeds: {', '.join(str(s) for s in sorted(seeds))}"])),

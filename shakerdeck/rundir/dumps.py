@@ -59,7 +59,7 @@ def _frames(path: Path) -> Iterator[tuple[int, int, int]]:
     """``(step, start_byte, end_byte)`` of each frame of a text dump (last one may be partial)."""
     with open(path, "rb") as fh:
         data = fh.read()
-    starts = [m.start() for m in re.finditer(rb"^ITEM: TIMESTEP\s*$", data, flags=re.M)]
+    starts = [m.start() for m in re.finditer(rb"^ITEM: TIMESTEP\s*$", data, flags=re.MULTILINE)]
     for k, start in enumerate(starts):
         end = starts[k + 1] if k + 1 < len(starts) else len(data)
         m = re.match(rb"ITEM: TIMESTEP\s*\n\s*(-?\d+)", data[start:end])

@@ -345,9 +345,5 @@ def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
 
 def describe_fields() -> list[dict[str, Any]]:
     """Every field: section, name, unit, default, description (for docs and ``--help`` texts)."""
-    rows = []
-    for sec, cls in SECTIONS.items():
-        for f in dataclasses.fields(cls):
-            rows.append({"section": sec, "name": f.name, "unit": f.metadata["unit"],
-                         "default": f.default, "doc": f.metadata["doc"]})
-    return rows
+    return [{"section": sec, "name": f.name, "unit": f.metadata["unit"], "default": f.default,
+             "doc": f.metadata["doc"]} for sec, cls in SECTIONS.items() for f in dataclasses.fields(cls)]

@@ -92,7 +92,7 @@ def transitions(df: pd.DataFrame) -> dict:
         "surface_rolls_appear": _transition(g, surface, True, "n_surface_rolls > 0"),
         "downward_wall_flow_vanishes": _transition(g, down, False, "downward flow at either wall"),
         "points": [float(v) for v in g],
-        "runs_left_out": [r for r in df["rundir"][~df.index.isin(ok.index)]],
+        "runs_left_out": list(df["rundir"][~df.index.isin(ok.index)]),
     }
 
 

@@ -48,7 +48,7 @@ def _run_short(rundir: Path, steps: int, monkeypatch) -> object:
     text = (rundir / "in.lammps").read_text()
     monkeypatch.chdir(rundir)
     lmp = new_lammps(load_plugin=False)
-    lmp.commands_string(re.sub(r"^run\s+\d+", f"run {steps}", text, flags=re.M))
+    lmp.commands_string(re.sub(r"^run\s+\d+", f"run {steps}", text, flags=re.MULTILINE))
     return lmp
 
 
@@ -57,7 +57,7 @@ def test_generate_exact_rundir(tmp_path):
     assert sorted(p.name for p in rd.iterdir()) == ["dumps", "in.lammps", "initial.data", "manifest.json",
                                                     "restart"]
     man = json.loads((rd / "manifest.json").read_text())
-    assert MANIFEST_KEYS <= set(man)
+    assert set(man) >= MANIFEST_KEYS
     assert set(man["physics"]) == PHYSICS_KEYS
     d = derived(TINY)
     assert man["derived"]["steps_per_cycle"] == d["steps_per_cycle"] and man["timestep"] == d["timestep"]
@@ -246,13 +246,13 @@ def test_liggghts_deck_runs(tmp_path):
     assert exe, "the Debian liggghts binary is needed (make sysdeps)"
     rd = deck.generate(TINY, tmp_path / "run", engine="liggghts")
     text = (rd / "in.liggghts").read_text()
-    (rd / "in.short").write_text(re.sub(r"^run\s+\d+", "run 150", text, flags=re.M))
+    (rd / "in.short").write_text(re.sub(r"^run\s+\d+", "run 150", text, flags=re.MULTILINE))
     proc = subprocess.run([exe, "-in", "in.short", "-log", "log.short", "-screen", "/dev/null"], cwd=rd,
                           capture_output=True, text=True, timeout=120)
     log = (rd / "log.short").read_text()
     assert proc.returncode == 0, log[-2000:]
     assert "ERROR" not in log
-    assert re.search(r"^\s+450\s+333\s", log, flags=re.M)  # step 450, all 333 atoms kept
+    assert re.search(r"^\s+450\s+333\s", log, flags=re.MULTILINE)  # step 450, all 333 atoms kept
 
 
 def test_cli_generate(tmp_path):

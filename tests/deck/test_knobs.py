@@ -82,12 +82,12 @@ def test_all_smooth_container_has_no_wall_particles_and_holds_the_grains(tmp_pat
     monkeypatch.chdir(rd)
     lmp = new_lammps(load_plugin=False)
     try:  # settle and shake briefly: the flat walls alone keep every grain in
-        lmp.commands_string(re.sub(r"^run\s+\d+", "run 1500", text, flags=re.M))
+        lmp.commands_string(re.sub(r"^run\s+\d+", "run 1500", text, flags=re.MULTILINE))
         n = lmp.extract_setting("nlocal")
         x = np.asarray(lmp.numpy.extract_atom("x")[:n])
         assert n == TINY.system.n_grains and lmp.extract_variable("n_lost") == 0
         A = spec.drive.amplitude
-        assert x[:, 1].min() > 0.0 and -A < x[:, 0].min() and x[:, 0].max() < spec.system.width + A
+        assert x[:, 1].min() > 0.0 and x[:, 0].min() > -A and x[:, 0].max() < spec.system.width + A
     finally:
         lmp.close()
 
@@ -158,13 +158,13 @@ def test_fixed_wall_radius_reaches_the_stock_coefficients(tmp_path):
 
 def test_rotation_off_integrates_translation_only(tmp_path):
     text, man = _gen(tmp_path, {"rotation": False})
-    assert re.search(r"^fix\s+integrate grains nve$", text, flags=re.M)
+    assert re.search(r"^fix\s+integrate grains nve$", text, flags=re.MULTILINE)
     assert "nve/sphere" not in text.split("# shakerdeck:system-end")[1]
     assert man["physics"]["rotation"] is False
     on, _ = _gen(tmp_path, {}, "on")
-    assert re.search(r"^fix\s+integrate grains nve/sphere$", on, flags=re.M)
+    assert re.search(r"^fix\s+integrate grains nve/sphere$", on, flags=re.MULTILINE)
     lig, _ = _gen(tmp_path, {"rotation": False}, "lig", engine="liggghts")
-    assert re.search(r"^fix\s+integrate grains nve$", lig, flags=re.M)
+    assert re.search(r"^fix\s+integrate grains nve$", lig, flags=re.MULTILINE)
 
 
 def test_rotation_off_keeps_omega_zero_in_the_lammps_deck(tmp_path, monkeypatch):
@@ -173,7 +173,7 @@ def test_rotation_off_keeps_omega_zero_in_the_lammps_deck(tmp_path, monkeypatch)
     monkeypatch.chdir(rd)
     lmp = new_lammps(load_plugin=False)
     try:
-        lmp.commands_string(re.sub(r"^run\s+\d+", "run 2000", text, flags=re.M))
+        lmp.commands_string(re.sub(r"^run\s+\d+", "run 2000", text, flags=re.MULTILINE))
         n = lmp.extract_setting("nlocal")
         w = np.asarray(lmp.numpy.extract_atom("omega")[:n])
         t = np.asarray(lmp.numpy.extract_atom("torque")[:n])
@@ -185,7 +185,7 @@ def test_rotation_off_keeps_omega_zero_in_the_lammps_deck(tmp_path, monkeypatch)
 def test_paper_torque_is_a_loud_diagnostic(tmp_path):
     text, man = _gen(tmp_path, {"torque": "paper"})
     assert re.search(r"^pair_style\s+gran/hertz/viscoelastic wall walls wall_mass infinite torque paper$", text,
-                     flags=re.M)
+                     flags=re.MULTILINE)
     assert "DIAGNOSTIC ONLY, NOT THE PHYSICAL MODEL" in text and "DIAGNOSTIC" in man["diagnostic"]
     assert man["physics"]["torque"] == "paper"
     default, dman = _gen(tmp_path, {}, "default")
@@ -214,7 +214,7 @@ def test_contact_and_drive_fields_reach_the_lammps_deck(tmp_path, overrides, nee
 def test_contact_fields_reach_the_liggghts_deck(tmp_path):
     text, man = _gen(tmp_path, {"limit_damping": True, "gamma_n": 3e4, "mu": 0.2}, engine="liggghts")
     assert "tangential no_history limitForce on" in text
-    mu = re.search(r"coefficientFriction peratomtypepair \d+ (.*)$", text, flags=re.M).group(1).split()
+    mu = re.search(r"coefficientFriction peratomtypepair \d+ (.*)$", text, flags=re.MULTILINE).group(1).split()
     assert set(mu) == {"0.2", "0"}
     p = man["approximation"]["pairs"][0]
     assert p["eta_n0"] * (4 / 3 * math.pi * man["approximation"]["radius_classes"][0]["r_rep"] ** 3 * 2.0) / 2 \
@@ -229,10 +229,10 @@ def test_system_and_run_fields_reach_the_deck(tmp_path):
     assert man["container"]["n_grains"] == 37
     assert " xplane -" in text and f"{24.0 + man['walls']['flat_offset']:.10g} ymin" in text
     spc = man["derived"]["steps_per_cycle"]
-    runs = [int(m) for m in re.findall(r"^run\s+(\d+)", text, flags=re.M)]
+    runs = [int(m) for m in re.findall(r"^run\s+(\d+)", text, flags=re.MULTILINE)]
     assert runs[1:] == [3 * spc, 5 * spc]
     assert man["timestep"] == pytest.approx(2e-5, rel=0.01) and man["derived"]["timestep_rule"] == "explicit"
-    assert re.search(rf"^timestep\s+{man['timestep']:.12g}$", text, flags=re.M)
+    assert re.search(rf"^timestep\s+{man['timestep']:.12g}$", text, flags=re.MULTILINE)
 
 
 # ------------------------------------------------------------------------------------------------------------

@@ -456,7 +456,6 @@ def test_two_ranks_equal_serial(tmp_path: Path) -> None:
     """Forces, torques and the wall energy of grains touching all four walls: 2 MPI ranks = serial."""
     rng = np.random.default_rng(11)
     lines = [f"plugin load {plugin_path()}", *box_commands(2, (-2.0, -2.0, 0.0), (22.0, 22.0, 0.0))]
-    aid = 0
     for k in range(40):
         r = float(rng.uniform(0.6, 1.4))
         axis, side = divmod(k, 2)
@@ -464,8 +463,7 @@ def test_two_ranks_equal_serial(tmp_path: Path) -> None:
         x = [float(rng.uniform(2, 18)), float(rng.uniform(2, 18)), 0.0]
         x[axis] = r * 0.98 if side == 0 else 20.0 - r * 0.98
         v = (*(float(c) for c in rng.normal(0, 30, 2)), 0.0)
-        aid += 1
-        lines += grain_commands(aid, Grain(tuple(x), v, (0.0, 0.0, float(rng.normal(0, 20))), r))
+        lines += grain_commands(k + 1, Grain(tuple(x), v, (0.0, 0.0, float(rng.normal(0, 20))), r))
     lines += [f"fix flat all wall/hertz/viscoelastic {Law().coeffs()} xplane 0.0 20.0 yplane 0.0 20.0 "
               "ymin 3.0 wiggle x 1.0 0.1 limit_damping", "timestep 1e-5", "run 7",
               'print "WALL_ENERGY $(f_flat:%.17g)"']

@@ -137,8 +137,8 @@ def test_kernel_agrees_with_model_contact_on_random_contacts(wall_mass):
         B, gamma_s, mu = 2e-4, 1e3, 0.4
         f, t_i, t_j = contact_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j,
                                     param_vector(Y, B, gamma_s, mu, limit, wall_mass), iwall=i_wall, jwall=j_wall)
-        kw = dict(y_reduced=Y, B=B, gamma_s=gamma_s, mu=mu, limit_damping=limit, i_wall=i_wall, j_wall=j_wall,
-                  wall_mass=wall_mass)
+        kw = {"y_reduced": Y, "B": B, "gamma_s": gamma_s, "mu": mu, "limit_damping": limit, "i_wall": i_wall,
+              "j_wall": j_wall, "wall_mass": wall_mass}
         f_m, t_i_m, t_j_m = model_contact.pair_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, **kw)
         big = np.abs(f_m).max()
         assert np.allclose(f, f_m, rtol=0, atol=1e-12 * big)

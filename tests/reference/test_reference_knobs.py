@@ -145,7 +145,7 @@ T_END = 0.02  # s: the walls hit the lattice's outer grains a few times; later, 
 def _lammps_state(rundir, steps: int, monkeypatch) -> np.ndarray:
     text = (rundir / "in.lammps").read_text()
     lengths = iter(["0", str(steps), "0"])  # no settling: the drive starts at step 0, as below
-    text = re.sub(r"^run\s+\d+", lambda _: f"run {next(lengths)}", text, flags=re.M)
+    text = re.sub(r"^run\s+\d+", lambda _: f"run {next(lengths)}", text, flags=re.MULTILINE)
     monkeypatch.chdir(rundir)
     lmp = new_lammps(load_plugin=False)
     try:

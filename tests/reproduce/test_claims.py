@@ -35,7 +35,7 @@ def field(ux: Field = zero, uy: Field = zero, surface: float = 60.0):
     x = np.arange(CELL / 2, WIDTH, CELL)
     y = np.arange(CELL / 2, HEIGHT, CELL)
     X, Y = np.meshgrid(x, y)
-    bed = Y < surface
+    bed = surface > Y
     count = np.where(bed, COUNT, 0)
     nan = np.where(bed, 1.0, np.nan)
     data = {"ux": ux(X, Y) * nan, "uy": uy(X, Y) * nan, "ux_sem": SEM * nan, "uy_sem": SEM * nan,

@@ -40,7 +40,7 @@ def test_paper_spec_is_the_papers_system():
     assert (s.drive.amplitude, s.drive.frequency) == (4, 10)
     m = s.material
     assert (m.y_reduced, m.gamma_n, m.gamma_s, m.mu, m.wall_mass) == (1e8, 1e4, 1e3, 0.5, "infinite")
-    assert s.B == pytest.approx(1e-4)
+    assert pytest.approx(1e-4) == s.B
     assert s.run.average_cycles == 200 and s.run.snapshots_per_cycle == 2
 
 
@@ -119,7 +119,7 @@ def test_overrides():
     b = with_overrides(s, {"B": 1e-3})
     assert b.material.gamma_n == pytest.approx(1e5)
     y = with_overrides(s, {"y_reduced": 2e8})
-    assert y.material.gamma_n == 1e4 and y.B == pytest.approx(5e-5)
+    assert y.material.gamma_n == 1e4 and pytest.approx(5e-5) == y.B
     with pytest.raises(UserError, match="unknown spec field"):
         with_overrides(s, {"gamma": 1.0})
     with pytest.raises(UserError, match="unknown spec field"):

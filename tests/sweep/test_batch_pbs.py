@@ -98,7 +98,8 @@ def test_dry_run_script_carries_resources_and_array_range(tmp_path):
     for d in ("-J 0-4", "-l select=1:ncpus=4:mpiprocs=4", "-l walltime=26:03:04", "-q short", "-A proj42",
               "-j oe", f"-o {sweep.path}/batch/logs/"):
         assert f"#PBS {d}" in directives, (d, directives)
-    assert re.search(r'^exec .* run "\$rundir" \$\{flag:\+"\$flag"\} --no-progress --np 4$', script.read_text(), re.M)
+    assert re.search(r'^exec .* run "\$rundir" \$\{flag:\+"\$flag"\} --no-progress --np 4$', script.read_text(),
+                     re.MULTILINE)
     assert f"would run: qsub {script}" in r.stdout
     assert "would run: qsub -W depend=afterok:ARRAY_JOB_ID" in r.stdout
     assert load_jobs(sweep) == []

@@ -109,7 +109,7 @@ def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_paralle
                 t, p = queue.pop(0)
                 cmd = point_command(base, sweep.rundir(p), np, (flags or {}).get(p.index))
                 sub.commands.append(cmd)
-                log = open(logs / f"local-{number:03d}-{t}.out", "wb")  # closed when the point ends
+                log = open(logs / f"local-{number:03d}-{t}.out", "wb")  # noqa: SIM115 (closed when the point ends)
                 proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                         cwd=sweep.path, start_new_session=True)
                 running[t] = (proc, p, log)

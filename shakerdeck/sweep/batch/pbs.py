@@ -45,7 +45,7 @@ def pbs_task_states(job_id: str, ntasks: int) -> dict[int, TaskState] | None:
         idx = re.fullmatch(rf"{re.escape(base)}\[(\d+)\].*", jid)
         if idx is None and not (ntasks == 1 and jid.split(".")[0] == base):
             continue  # the array parent or another job
-        fields = dict(re.findall(r"^\s*([A-Za-z_]+)\s*=\s*(.*)$", block, flags=re.M))
+        fields = dict(re.findall(r"^\s*([A-Za-z_]+)\s*=\s*(.*)$", block, flags=re.MULTILINE))
         s = fields.get("job_state", "?").strip()
         code = fields.get("Exit_status", "").strip()
         detail = f"Exit_status={code}" if code else ""

@@ -11,7 +11,6 @@ import dataclasses
 import datetime as _dt
 import hashlib
 import json
-import math
 import os
 import shutil
 import tempfile
@@ -19,16 +18,14 @@ from pathlib import Path
 from typing import Any
 
 import jinja2
-import numpy as np
 
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
+from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
 from shakerdeck.errors import UserError
-from shakerdeck.model import contact, restitution
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec import sizes
 from shakerdeck.spec.derived import derived as compute_derived
-from shakerdeck.spec.derived import pair_effective, shear_mass
 from shakerdeck.spec.schema import Spec
 
 ENGINES = ("lammps", "liggghts")
@@ -73,121 +70,6 @@ def interior_bounds(spec: Spec, H: float) -> dict[str, float]:
     """Container interior at rest (cm) widened by r_max; a grain centre outside it has left the container."""
     r = spec.system.radius_max
     return {"xlo": -r, "xhi": spec.system.width + r, "ylo": -r, "yhi": H + r}
-
-
-def radius_classes(spec: Spec) -> list[dict[str, float | int]]:
-    """K equal-width radius classes for the stock/LIGGGHTS models: type, r_lo, r_hi, r_rep (midpoint).
-
-    Class 1 keeps type 1; class k >= 2 becomes type k + 1 (type 2 stays the wall).
-    """
-    s = spec.system
-    K = spec.material.radius_classes
-    edges = np.linspace(s.radius_min, s.radius_max, K + 1)
-    return [{"type": 1 if k == 0 else k + 2, "r_lo": float(edges[k]), "r_hi": float(edges[k + 1]),
-             "r_rep": float(0.5 * (edges[k] + edges[k + 1]))} for k in range(K)]
-
-
-def wall_radius_span(spec: Spec) -> tuple[float, float]:
-    """Smallest and largest wall particle radius (cm) over the rough walls (side walls and lid, bottom)."""
-    walls = [k for k in ("side", "bottom") if getattr(spec.walls, k) == "rough"] or ["side", "bottom"]
-    ranges = [sizes.wall_radius_range(spec, k) for k in walls]
-    return min(r[0] for r in ranges), max(r[1] for r in ranges)
-
-
-def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
-    """Per-type-pair coefficients of the stock approximations and their deviation from eqs. (1)-(4).
-
-    Both stock LAMMPS ``pair granular hertz ... damping viscoelastic`` and LIGGGHTS ``hertz/stiffness``
-    write F_N = k_n √(R δ) δ + η₀ m_eff √(R δ) dδ/dt. With k_n = 2/3 Y/(1-ν²) the elastic part is eq. (1);
-    the damping equals eq. (1)'s for η₀ = γ_n / m_eff, exact only for the class representatives, so a pair of
-    actual radii sees an effective B' = B m_eff / m_eff,rep. The tangential damping η_t = x_γ η₀ a m_eff
-    (LAMMPS) or γ_t a m_eff (LIGGGHTS) with contact radius a = √(R δ) equals γ_s m_eff at a = a_ref, the
-    contact radius at maximal Hertz compression at v₀ = A ω. Stock m_eff of a grain–wall pair is the grain's
-    mass (heavy walls), so with ``wall_mass = "own"`` γ_s is scaled by eq. (3)'s m_eff over the grain's mass.
-    The grain–wall pair's representative wall radius is the middle of the wall radii (:func:`wall_radius_span`).
-    """
-    m = spec.material
-    v0 = d["v_drive"]
-    classes = radius_classes(spec)
-    wall_type = 2
-    kn = float(contact.hertz_stiffness(m.y_reduced, 1.0))  # k_n of F = k_n √(R δ) δ: 2/3 Y* = k / √R_eff
-    pairs = []
-    dev_max = 0.0
-    eps_all: list[float] = []
-    eps_exact_all: list[float] = []
-    w_lo, w_hi = wall_radius_span(spec)
-    r_wall_rep = 0.5 * (w_lo + w_hi)
-    grid = 5  # radii sampled per class to measure the deviation
-    for a_idx, ci in enumerate(classes):
-        partners = [(cj, False) for cj in classes[a_idx:]] + [(None, True)]
-        for cj, is_wall in partners:
-            tj = wall_type if is_wall else cj["type"]
-            rj_rep = r_wall_rep if is_wall else cj["r_rep"]
-            r_rep, m_rep = pair_effective(spec, ci["r_rep"], rj_rep, wall=is_wall)
-            shear_ratio = shear_mass(spec, ci["r_rep"], rj_rep, wall=is_wall) / m_rep  # ≠ 1: wall_mass own
-            eta0 = m.gamma_n / m_rep
-            delta = float(contact.hertz_max_compression(v0, r_rep, m_rep, m.y_reduced))
-            a_ref = math.sqrt(r_rep * delta)
-            ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
-            rj = (np.linspace(w_lo, w_hi, grid) if is_wall else np.linspace(cj["r_lo"], cj["r_hi"], grid))
-            RI, RJ = np.meshgrid(ri, rj)
-            r_eff, m_eff = pair_effective(spec, RI, RJ, wall=is_wall)
-            eps_exact = restitution.epsilon_pade(d["B"], v0, r_eff, m_eff, m.y_reduced)
-            eps_stock = restitution.epsilon_pade(d["B"] * m_eff / m_rep, v0, r_eff, m_eff, m.y_reduced)
-            dev = float(np.max(np.abs(eps_stock - eps_exact)))
-            dev_max = max(dev_max, dev)
-            eps_all += list(np.ravel(eps_stock))
-            eps_exact_all += list(np.ravel(eps_exact))
-            pairs.append({"i": min(ci["type"], tj), "j": max(ci["type"], tj), "kn": kn, "eta_n0": eta0,
-                          "x_gamma_t": m.gamma_s * shear_ratio / (eta0 * a_ref),
-                          "gamma_t": m.gamma_s * shear_ratio / a_ref,
-                          "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
-    return {
-        "classes": classes,
-        "pairs": pairs,
-        "wall_type": wall_type,
-        "n_types": len(classes) + 1,
-        "deviation": {
-            "epsilon_v0_max_abs_error": dev_max,
-            "epsilon_v0_range_model": [float(min(eps_all)), float(max(eps_all))],
-            "epsilon_v0_range_exact": [float(min(eps_exact_all)), float(max(eps_exact_all))],
-            "notes": [
-                "normal damping exact only for the class-representative radii "
-                "(effective B' = B m_eff/m_eff,rep)",
-                "tangential damping proportional to the contact radius a, "
-                "equal to gamma_s m_eff at a = a_ref",
-                "Coulomb limit uses the elastic normal force, not |F_N| of eq. (3)",
-                "wall particles have 1e9 times the grain density instead of infinite mass",
-                "one grain-wall coefficient set for all wall particle radii (representative: their middle)",
-            ],
-        },
-    }
-
-
-def _class_ids(conf: geometry.Configuration, stock: dict[str, Any]) -> dict[int, list[int]]:
-    """Atom ids (1-based) of the grains in each radius class."""
-    out: dict[int, list[int]] = {}
-    r = conf.radius
-    grains = np.flatnonzero(~conf.is_wall)
-    classes = stock["classes"]
-    for k, c in enumerate(classes):
-        upper = r[grains] < c["r_hi"] if k < len(classes) - 1 else np.ones(grains.size, bool)
-        sel = grains[(r[grains] >= c["r_lo"]) & upper] if k > 0 else grains[upper]
-        out[c["type"]] = [int(i) + 1 for i in sel]
-    return out
-
-
-def _liggghts_matrices(stock: dict[str, Any]) -> dict[str, str]:
-    """Row-major per-type-pair matrices for LIGGGHTS ``property/global ... peratomtypepair``."""
-    n = stock["n_types"]
-    mats = {name: np.zeros((n, n)) for name in ("kn", "kt", "gamman", "gammat", "mu")}
-    mats["kn"][:] = stock["pairs"][0]["kn"]  # the wall-wall entry is never used (excluded)
-    for p in stock["pairs"]:
-        for a, b in ((p["i"] - 1, p["j"] - 1), (p["j"] - 1, p["i"] - 1)):
-            mats["gamman"][a, b] = p["eta_n0"]
-            mats["gammat"][a, b] = p["gamma_t"]
-            mats["mu"][a, b] = p["mu"]
-    return {k: " ".join(f"{v:.10g}" for v in m.ravel()) for k, m in mats.items()}
 
 
 def _versions(engine: str, model: str) -> dict[str, str]:
@@ -334,8 +216,8 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
         "dump_file": DUMP_FILE,
         "dump_columns": DUMP_COLUMNS,
         "stock": stock,
-        "class_ids": _class_ids(conf, stock) if stock is not None else {},
-        "matrices": _liggghts_matrices(stock) if stock is not None else {},
+        "class_ids": class_ids(conf, stock) if stock is not None else {},
+        "matrices": liggghts_matrices(stock) if stock is not None else {},
     }
     text = template.render(**ctx)
     hasher = hashlib.sha256()

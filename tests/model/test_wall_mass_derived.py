@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from shakerdeck.deck.render import stock_coefficients
+from shakerdeck.deck.stock import stock_coefficients
 from shakerdeck.model import contact, restitution
 from shakerdeck.spec.derived import derived, grain_mass, pair_effective, shear_mass
 from shakerdeck.spec.schema import spec_from_dict

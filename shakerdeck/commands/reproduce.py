@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shakerdeck.commands._batch_options import add_batch_options
 from shakerdeck.reproduce.modes import FULL, MODES, QUICK
 
 
@@ -26,17 +27,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seeds", type=int, default=None, metavar="N",
                    help=f"seeds per repeated point (default: quick {QUICK.seeds}, full {FULL.seeds}, or the "
                         "folder's own)")
-    p.add_argument("--scheduler", default="local", help="local (default), slurm or pbs")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks per point (default 1)")
-    p.add_argument("--max-parallel", type=int, default=None, metavar="K",
-                   help="points at a time (local: default cores/np; slurm: array throttle)")
-    p.add_argument("--partition", default=None, help="partition (SLURM) or queue (PBS)")
-    p.add_argument("--time", default=None, help="time limit per job: minutes, HH:MM:SS or D-HH:MM:SS")
-    p.add_argument("--account", default=None, help="account to charge")
-    p.add_argument("--resubmit-failed", action="store_true", help="also rerun failed points")
+    add_batch_options(p, time_per="job")
     p.add_argument("--report-only", action="store_true",
                    help="submit nothing: analyse the finished points and write the report")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=run)
 
 

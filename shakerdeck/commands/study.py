@@ -6,7 +6,8 @@ import argparse
 import sys
 import warnings
 
-from shakerdeck.sweep.batch import SCHEDULERS, summary_line
+from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.sweep.batch import summary_line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,15 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="study folder")
     p.add_argument("--phases", type=int, metavar="K", help="also the phase-resolved analysis in K bins (needs "
                    "[run] snapshots_per_cycle a multiple of K); adds the wall bands' transport to the table")
-    p.add_argument("--scheduler", default="local", help=f"one of {', '.join(SCHEDULERS)} (default local)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks per point (default 1)")
-    p.add_argument("--max-parallel", type=int, default=None, metavar="K",
-                   help="points at a time (local: default cores/np; slurm: array throttle)")
-    p.add_argument("--partition", default=None, help="partition (SLURM) or queue (PBS)")
-    p.add_argument("--time", default=None, help="time limit per point: minutes, HH:MM:SS or D-HH:MM:SS")
-    p.add_argument("--account", default=None, help="account to charge")
-    p.add_argument("--resubmit-failed", action="store_true", help="also rerun failed points")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_batch_options(p)
     p.set_defaults(func=run)
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from shakerdeck.sweep.batch import SCHEDULERS, submit, summary_line, sweep_status
+from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.sweep.batch import submit, summary_line, sweep_status
 from shakerdeck.sweep.plan import load_sweep
 
 
@@ -16,18 +17,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "processes (default) or as a SLURM/PBS job array. Failed points are rerun only with "
                     "--resubmit-failed.")
     p.add_argument("sweepdir", help="sweep folder written by shakerdeck sweep")
-    p.add_argument("--scheduler", default="local", help=f"one of {', '.join(SCHEDULERS)} (default local)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks per point (default 1)")
-    p.add_argument("--max-parallel", type=int, default=None, metavar="K",
-                   help="points at a time (local: default cores/np; slurm: array throttle %%K)")
-    p.add_argument("--partition", default=None, help="partition (SLURM) or queue (PBS)")
-    p.add_argument("--time", default=None, help="time limit per point: minutes, HH:MM:SS or D-HH:MM:SS")
-    p.add_argument("--account", default=None, help="account to charge")
+    add_batch_options(p)
     p.add_argument("--dry-run", action="store_true", help="write the scripts, print the submit command only")
     p.add_argument("--then-analyze", action="store_true",
                    help="also submit `shakerdeck analyze SWEEPDIR` to run after the array succeeds (afterok)")
-    p.add_argument("--resubmit-failed", action="store_true", help="also rerun failed points")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar (local)")
     p.set_defaults(func=run)
 
 

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 from pathlib import Path
 
+from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.errors import UserError
 
 
@@ -58,14 +57,9 @@ def _grain_types(text: str) -> list[int]:
     return types
 
 
-def _show(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"shakerdeck: warning: {message}", file=sys.stderr)
-
 
 def run(args: argparse.Namespace) -> int:
-    with warnings.catch_warnings():
-        warnings.simplefilter("always", UserWarning)
-        warnings.showwarning = _show
+    with one_line_warnings():
         return _run(args)
 
 

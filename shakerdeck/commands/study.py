@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 
 from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.sweep.batch import summary_line
 
 
@@ -33,16 +32,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _show(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"shakerdeck: warning: {message}", file=sys.stderr)
-
 
 def run(args: argparse.Namespace) -> int:
     from shakerdeck.study.runner import run_study
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("always", UserWarning)
-        warnings.showwarning = _show
+    with one_line_warnings():
         out = run_study(args.spec, args.vary, args.at, outdir=args.output, engine=args.engine,
                         scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
                         partition=args.partition, time_limit=args.time, account=args.account,

@@ -126,7 +126,10 @@ def fig3_map(frames: Sequence[Frame], fields: dict, path: Path, lines: dict[str,
     for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
                                (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):
         grid = _grid(fs, var, frac, yc, fields)
-        vmax = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
+        # grey scale from the bed: the few grains flying above the surface would wash the bed out to mid-grey
+        bed = grid[yc < float(np.nanmax(surf)), :] if np.isfinite(surf).any() else grid
+        vals = np.abs(bed[np.isfinite(bed)])
+        vmax = float(np.percentile(vals, 98)) if vals.size else 1.0
         mesh = ax.pcolormesh(gedges, yedges, grid, cmap="gray", vmin=-vmax, vmax=vmax or 1.0, shading="flat")
         ax.set_facecolor(NO_DATA)
         ax.set_xscale("log")

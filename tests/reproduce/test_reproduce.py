@@ -182,7 +182,7 @@ def test_quick_and_full_never_mix(repro: dict, tmp_path: Path, capsys: pytest.Ca
 def test_make_demo_runs_reproduce_quick_on_the_tiny_spec(repro: dict) -> None:
     """``make demo``'s command is the fixture's; on the finished folder it only rewrites the report."""
     root = repro["root"]
-    dry = subprocess.run(["make", "-n", "demo", f"BIN={SHAKERDECK.parent}",
+    dry = subprocess.run(["make", "--no-print-directory", "-n", "demo", f"BIN={SHAKERDECK.parent}",
                           f"DEMO_ARGS=--spec {TINY} -o {root} --no-progress"],
                          cwd=REPO, capture_output=True, text=True, check=True)
     command = dry.stdout.strip().splitlines()[-1]

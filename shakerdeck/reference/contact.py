@@ -66,6 +66,34 @@ def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_da
 
 
 @njit(cache=True, inline="always")
+def _law(vr0, vr1, vr2, a0, a1, a2, nx, ny, nz, reff, xi, meff, p):
+    """Eqs. (1), (4), (3) at one contact: normal force ``fn`` (> 0 repulsive) and shear force on i (cgs).
+
+    ``vr`` = v_i − v_j (or − v_wall), ``a`` = R_i ω_i + R_j ω_j (a wall does not spin), ``n`` the unit normal
+    from i towards the other body, ``xi`` > 0 the compression, ``meff`` eq. (3)'s effective mass.
+    """
+    xidot = vr0 * nx + vr1 * ny + vr2 * nz
+    # eq. (1), with the optional clamp at zero
+    fn = p[P_Y_REDUCED] * math.sqrt(reff * xi) * (2.0 / 3.0 * xi + p[P_B] * xidot)
+    if p[P_LIMIT] != 0.0 and fn < 0.0:
+        fn = 0.0
+    # eq. (4): contact-point relative velocity v_r + a x n, tangential part
+    vc0 = vr0 + (a1 * nz - a2 * ny)
+    vc1 = vr1 + (a2 * nx - a0 * nz)
+    vc2 = vr2 + (a0 * ny - a1 * nx)
+    vcn = vc0 * nx + vc1 * ny + vc2 * nz
+    vt0 = vc0 - vcn * nx
+    vt1 = vc1 - vcn * ny
+    vt2 = vc2 - vcn * nz
+    vt = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+    # eq. (3): shear force on i opposing the sliding
+    if vt <= 0.0:
+        return fn, 0.0, 0.0, 0.0
+    s = -min(p[P_GAMMA_S] * meff * vt, p[P_MU] * abs(fn)) / vt
+    return fn, s * vt0, s * vt1, s * vt2
+
+
+@njit(cache=True, inline="always")
 def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0, wi1, wi2, wj0, wj1, wj2,
                  ri, rj, mi, mj, iwall, jwall, p, ifirst):
     """Force on i and torques on i and j of one contact (all scalars, cgs).
@@ -88,40 +116,15 @@ def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0
     vr0 = vi0 - vj0
     vr1 = vi1 - vj1
     vr2 = vi2 - vj2
-    xidot = vr0 * nx + vr1 * ny + vr2 * nz
     reff = ri * rj / rsum
-    # eq. (1), with the optional clamp at zero
-    fn = p[P_Y_REDUCED] * math.sqrt(reff * xi) * (2.0 / 3.0 * xi + p[P_B] * xidot)
-    if p[P_LIMIT] != 0.0 and fn < 0.0:
-        fn = 0.0
-    # eq. (4): contact-point relative velocity v_i - v_j + (R_i w_i + R_j w_j) x n, tangential part
-    w0 = ri * wi0 + rj * wj0
-    w1 = ri * wi1 + rj * wj1
-    w2 = ri * wi2 + rj * wj2
-    vc0 = vr0 + (w1 * nz - w2 * ny)
-    vc1 = vr1 + (w2 * nx - w0 * nz)
-    vc2 = vr2 + (w0 * ny - w1 * nx)
-    vcn = vc0 * nx + vc1 * ny + vc2 * nz
-    vt0 = vc0 - vcn * nx
-    vt1 = vc1 - vcn * ny
-    vt2 = vc2 - vcn * nz
-    vt = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
-    # eq. (3): shear force on i opposing the sliding
-    ft0 = 0.0
-    ft1 = 0.0
-    ft2 = 0.0
-    if vt > 0.0:
-        if p[P_WALL_INFINITE] != 0.0 and jwall and not iwall:
-            meff = mi
-        elif p[P_WALL_INFINITE] != 0.0 and iwall and not jwall:
-            meff = mj
-        else:
-            meff = mi * mj / (mi + mj)
-        fs = min(p[P_GAMMA_S] * meff * vt, p[P_MU] * abs(fn))
-        s = -fs / vt
-        ft0 = s * vt0
-        ft1 = s * vt1
-        ft2 = s * vt2
+    if p[P_WALL_INFINITE] != 0.0 and jwall and not iwall:
+        meff = mi
+    elif p[P_WALL_INFINITE] != 0.0 and iwall and not jwall:
+        meff = mj
+    else:
+        meff = mi * mj / (mi + mj)
+    fn, ft0, ft1, ft2 = _law(vr0, vr1, vr2, ri * wi0 + rj * wj0, ri * wi1 + rj * wj1, ri * wi2 + rj * wj2,
+                             nx, ny, nz, reff, xi, meff, p)
     # torques R n x F_t on both (physical); the paper's: the second sphere's negated
     tx = ny * ft2 - nz * ft1
     ty = nz * ft0 - nx * ft2
@@ -156,33 +159,8 @@ def wall_contact(x0, x1, x2, v0, v1, v2, w0, w1, w2, ri, mi, axis, side, pos, vw
     vr0 = v0 - vw0
     vr1 = v1 - vw1
     vr2 = v2 - vw2
-    xidot = vr0 * nx + vr1 * ny + vr2 * nz
-    # eq. (1) with R_eff = R_i
-    fn = p[P_Y_REDUCED] * math.sqrt(ri * xi) * (2.0 / 3.0 * xi + p[P_B] * xidot)
-    if p[P_LIMIT] != 0.0 and fn < 0.0:
-        fn = 0.0
-    # eq. (4), the wall does not spin
-    a0 = ri * w0
-    a1 = ri * w1
-    a2 = ri * w2
-    vc0 = vr0 + (a1 * nz - a2 * ny)
-    vc1 = vr1 + (a2 * nx - a0 * nz)
-    vc2 = vr2 + (a0 * ny - a1 * nx)
-    vcn = vc0 * nx + vc1 * ny + vc2 * nz
-    vt0 = vc0 - vcn * nx
-    vt1 = vc1 - vcn * ny
-    vt2 = vc2 - vcn * nz
-    vt = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
-    # eq. (3) with m_eff = m_i (infinitely heavy wall)
-    ft0 = 0.0
-    ft1 = 0.0
-    ft2 = 0.0
-    if vt > 0.0:
-        fs = min(p[P_GAMMA_S] * mi * vt, p[P_MU] * abs(fn))
-        s = -fs / vt
-        ft0 = s * vt0
-        ft1 = s * vt1
-        ft2 = s * vt2
+    # eqs. (1), (4), (3) with R_eff = R_i, m_eff = m_i (an infinitely heavy wall) and no wall spin
+    fn, ft0, ft1, ft2 = _law(vr0, vr1, vr2, ri * w0, ri * w1, ri * w2, nx, ny, nz, ri, xi, mi, p)
     return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, ri * (ny * ft2 - nz * ft1),
             ri * (nz * ft0 - nx * ft2), ri * (nx * ft1 - ny * ft0))
 

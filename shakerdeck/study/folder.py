@@ -15,8 +15,6 @@ refused (a study written before the schema gained fields, whose defaults keep th
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 import shutil
@@ -28,7 +26,16 @@ from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, same_resolved_spec, spec_hash
+from shakerdeck.sweep.plan import (
+    SWEEP_FILE,
+    TABLE_FILE,
+    Point,
+    Sweep,
+    load_sweep,
+    points_table,
+    same_resolved_spec,
+    spec_hash,
+)
 
 STUDY_FILE = "study.json"
 
@@ -62,7 +69,7 @@ def _adopt_new_schema(root: Path, old: dict, plan: StudyPlan) -> bool:
     sweep = load_sweep(root)
     sweep.spec_hash = digest
     write_json_atomic(root / SWEEP_FILE, sweep.to_json(), durable=False)
-    (root / TABLE_FILE).write_text(sweep_table(sweep))
+    (root / TABLE_FILE).write_text(points_table(sweep))
     return True
 
 
@@ -89,17 +96,6 @@ def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> Sweep:
     meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": str(Path(spec_path).resolve()),
             "study": STUDY_FILE}
     return Sweep(root, spec_hash(plan.spec.to_dict()), params, points, engine=SWEEP_ENGINE, meta=meta)
-
-
-def sweep_table(sweep: Sweep) -> str:
-    """``sweep.csv`` of a sweep whose points need not share their parameters (blank where a point has none)."""
-    buf = io.StringIO()
-    names = list(sweep.params)
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["index", "id", "rundir", *names, "spec_hash"])
-    for p in sweep.points:
-        w.writerow([p.index, p.id, p.id, *(p.params.get(n, "") for n in names), sweep.spec_hash])
-    return buf.getvalue()
 
 
 def _generate(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
@@ -136,7 +132,7 @@ def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None
         _generate(plan, plan.points, staging, progress)
         sweep = _sweep(plan, root, spec_path)
         write_json_atomic(staging / SWEEP_FILE, sweep.to_json(), durable=False)
-        (staging / TABLE_FILE).write_text(sweep_table(sweep))
+        (staging / TABLE_FILE).write_text(points_table(sweep))
         study = {**plan.identity(), "spec_path": str(Path(spec_path).resolve()), "spec_arg": spec_path,
                  "created": sweep.meta["created"], "notes": plan.notes,
                  "points": [p.to_json() for p in plan.points]}

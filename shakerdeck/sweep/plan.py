@@ -231,13 +231,14 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _table(sweep: Sweep) -> str:
+def points_table(sweep: Sweep) -> str:
+    """``sweep.csv``: one row per point (blank where a point does not set a parameter)."""
     buf = io.StringIO()
     names = list(sweep.params)
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["index", "id", "rundir", *names, "spec_hash"])
     for p in sweep.points:
-        w.writerow([p.index, p.id, p.id, *(p.params[n] for n in names), sweep.spec_hash])
+        w.writerow([p.index, p.id, p.id, *(p.params.get(n, "") for n in names), sweep.spec_hash])
     return buf.getvalue()
 
 
@@ -294,7 +295,7 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
             if first.index in point_specs and same_resolved_spec(manifest, point_specs[first.index]):
                 old.spec_hash = digest
                 _write_atomic(root / SWEEP_FILE, json.dumps(old.to_json(), indent=2) + "\n")
-                _write_atomic(root / TABLE_FILE, _table(old))
+                _write_atomic(root / TABLE_FILE, points_table(old))
         if old.spec_hash != digest:
             raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
                             "choose a new -o folder")
@@ -338,7 +339,7 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
         sweep.path.mkdir(parents=True, exist_ok=True)
         if new:  # the identity first: a sweep killed while moving points in is completed by a rerun
             _write_atomic(sweep.path / SWEEP_FILE, json.dumps(sweep.to_json(), indent=2) + "\n")
-            _write_atomic(sweep.path / TABLE_FILE, _table(sweep))
+            _write_atomic(sweep.path / TABLE_FILE, points_table(sweep))
         for p in todo:
             (staging / p.id).rename(sweep.rundir(p))
     finally:

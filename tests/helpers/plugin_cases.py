@@ -121,3 +121,18 @@ def build_commands(cases: list[PairCase], dim: int, newton: str, pair_style_args
         cmds.append(f"pair_coeff {ti} {tj} {m.y!r} {m.nu!r} {m.b!r} {m.gamma_s!r} {m.mu!r}")
     cmds.append("run 0")
     return cmds
+
+
+def lammps_error(cmds: list[str]) -> str:
+    """The message of the error LAMMPS raises on ``cmds`` (in-process, plugin loaded); fails if none is raised."""
+    import pytest
+
+    from shakerdeck.plugins.lammps_runtime import new_lammps
+
+    lmp = new_lammps()
+    try:
+        with pytest.raises(Exception) as info:  # the wheel raises a plain Exception for LAMMPS's ERROR
+            lmp.commands_list(cmds)
+        return str(info.value)
+    finally:
+        lmp.close()

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.plugin_cases import lammps_error
 from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR
 
 from shakerdeck.model.restitution import epsilon_pade, hertz_contact_time
@@ -496,15 +497,6 @@ ERROR_BASE = [*box_commands(2, (0.0, 0.0, 0.0), (10.0, 10.0, 0.0)), *grain_comma
 STYLE = "fix flat all wall/hertz/viscoelastic"
 GOOD = "1e8 0 1e-4 1e3 0.5"
 
-
-def lammps_error(cmds: list[str]) -> str:
-    lmp = new_lammps()
-    try:
-        with pytest.raises(Exception) as info:
-            lmp.commands_list(cmds)
-        return str(info.value)
-    finally:
-        lmp.close()
 
 
 @pytest.mark.parametrize(

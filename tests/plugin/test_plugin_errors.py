@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from helpers.plugin_cases import lammps_error
 
 from shakerdeck.errors import UserError
 from shakerdeck.plugins import plugin_path
@@ -26,15 +27,6 @@ BASE = [
 GOOD_COEFFS = ["pair_coeff 1 1 1e8 0 1e-4 1e3 0.5", "pair_coeff 1 2 1e8 0 1e-4 1e3 0.5",
                "pair_coeff 2 2 1e8 0 1e-4 1e3 0.5"]
 
-
-def lammps_error(cmds: list[str]) -> str:
-    lmp = new_lammps()
-    try:
-        with pytest.raises(Exception) as info:
-            lmp.commands_list(cmds)
-        return str(info.value)
-    finally:
-        lmp.close()
 
 
 @pytest.mark.parametrize(

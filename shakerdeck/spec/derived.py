@@ -7,9 +7,10 @@
 * ``t_contact_min``: Hertz contact time of the two smallest grains at ``v_max`` (the shortest contact).
 * ``timestep``: ``auto`` aims at t_c/25; an explicit one above t_c/20 is an error unless ``force_timestep``.
   Why t_c/25 (``benchmarks/bench_study.py``): at the worst impact (two r_min grains at 2Aω, 25 steps per
-  contact) LAMMPS's ε is 0.19 % off its dt → 0 value (0.06 % at t_c/50), and the paper bed's mean height, kinetic
-  energy, ψ_max and wall-band u_y over 100 cycles agree at t_c/25, /35, /50 and /100 within their sampling
-  errors; t_c/25 halves the cost of t_c/50.
+  contact) LAMMPS's ε is 0.19 % off its dt → 0 value (0.06 % at t_c/50); over 100 cycles of the paper bed the
+  mean height sits 0.9 ± 0.3 % above its dt → 0 extrapolation (0.4 % at t_c/50: velocity Verlet's first order),
+  the kinetic energy within 2 %, ψ_max and the wall-band u_y within their ±10 % sampling noise; t_c/25 halves
+  the cost of t_c/50.
   Either is then lowered to T/n with n (``steps_per_cycle``) a multiple of 2 and of ``snapshots_per_cycle``,
   so that the phases 0 and π (and every snapshot) fall on exact steps.
 * ``damping_rate_normal`` λ_n = γ_n a_max / m_eff (1/s), the rate of eq. (1)'s damping in the stiffest

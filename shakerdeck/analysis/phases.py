@@ -49,7 +49,8 @@ def check_phases(n_phases: int, frames_per_period: float, *, from_spec: bool) ->
     if from_spec:
         if s < n_phases or s % n_phases:
             raise UserError(f"--phases {n_phases} needs {FIELD} >= {n_phases} and a multiple of {n_phases} (this "
-                            f"run has {s}); regenerate the run with snapshots_per_cycle = {n_phases} or a multiple")
+                            f"run has {s}); regenerate the run with snapshots_per_cycle = "
+                            f"{n_phases * (2 // math.gcd(n_phases, 2))} (it must be even) or a multiple")
         return s
     if s < 1 or abs(frames_per_period - s) > PAIR_TOLERANCE * s:
         raise UserError(f"--phases {n_phases}: the dump holds {frames_per_period:.3g} frames per drive period, not "

@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -35,6 +34,7 @@ from shakerdeck.sweep.plan import (
     points_table,
     same_resolved_spec,
     spec_hash,
+    staging_folder,
 )
 
 STUDY_FILE = "study.json"
@@ -117,17 +117,9 @@ def _generate(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progres
             write_json_atomic(manifest_path, manifest, durable=False)
 
 
-def _staging(target: Path) -> Path:
-    """A hidden empty folder beside ``target`` (in its nearest existing ancestor)."""
-    anchor = target.parent
-    while not anchor.exists():
-        anchor = anchor.parent
-    return Path(tempfile.mkdtemp(prefix=f".{target.name}.study-new-", dir=anchor))
-
-
 def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None:
     """Build the whole study in a staging folder, then move it to ``root`` (absent or empty)."""
-    staging = _staging(root)
+    staging = staging_folder(root, "study-new")
     try:
         _generate(plan, plan.points, staging, progress)
         sweep = _sweep(plan, root, spec_path)
@@ -157,7 +149,7 @@ def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
         raise UserError(f"{root / blocked[0]} exists without manifest.json (damaged): remove it and rerun the "
                         "same command")
     if todo:
-        staging = _staging(root / "points")
+        staging = staging_folder(root / "points", "study-new")
         try:
             _generate(plan, todo, staging, progress)
             for p in todo:

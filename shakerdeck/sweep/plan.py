@@ -308,6 +308,15 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
     return None
 
 
+def staging_folder(target: Path, tag: str, *, inside: bool = False) -> Path:
+    """A hidden empty folder ``.<name>.<tag>-*`` beside ``target`` (inside it if ``inside`` and it exists), in the
+    nearest existing ancestor: the same file system, so finished run folders can be renamed into place."""
+    anchor = target if inside else target.parent
+    while not anchor.exists():
+        anchor = anchor.parent
+    return Path(tempfile.mkdtemp(prefix=f".{target.name}.{tag}-", dir=anchor))
+
+
 def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec], *, new: bool,
                      progress: bool) -> None:
     """Generate the ``todo`` points, all of them, before the sweep folder is touched.
@@ -324,10 +333,7 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
         if sweep.rundir(p).exists():
             raise UserError(f"point {p.id}: {sweep.rundir(p)} exists without manifest.json (not written by "
                             "shakerdeck sweep, or damaged): remove it and rerun the same command")
-    anchor = sweep.path
-    while not anchor.exists():
-        anchor = anchor.parent
-    staging = Path(tempfile.mkdtemp(prefix=f".{sweep.path.name}.new-", dir=anchor))
+    staging = staging_folder(sweep.path, "new", inside=True)
     try:
         for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
             kw = {k: p.params.get(k, default) for k, default in

@@ -21,18 +21,19 @@ from pathlib import Path
 
 import numpy as np
 
-from shakerdeck.analysis.plots import MIN_SAMPLES, SECTION_UX_FRACTION, SECTION_UY_FRACTION, section, section_x
+from shakerdeck.analysis.plots import (
+    MIN_SAMPLES,
+    SECTION_UX_FRACTION,
+    SECTION_UY_FRACTION,
+    new_figure,
+    section,
+    section_x,
+)
 from shakerdeck.reproduce.readings import Frame
 
 DPI = 110
 TITLE_PX = 22  # title font size of the pasted panels (pixels)
 NO_DATA = "#cfe0f0"  # background of map cells without enough samples (white and black are data)
-
-
-def _figure(figsize: tuple[float, float]):
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=figsize)
 
 
 def frame_title(f: Frame) -> str:
@@ -120,7 +121,7 @@ def fig3_map(frames: Sequence[Frame], fields: dict, path: Path, lines: dict[str,
     yedges = np.arange(0.0, ymax + h, h)
     yc = 0.5 * (yedges[1:] + yedges[:-1])
     gedges = _edges(g)
-    fig = _figure((11, 5))
+    fig = new_figure((11, 5))
     axes = fig.subplots(1, 2, sharey=True)
     surf = np.array([np.nan if f.pattern.get("surface_height") is None else f.pattern["surface_height"] for f in fs])
     for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
@@ -160,7 +161,7 @@ def sections_overlay(frames: Sequence[Frame], fields: dict, path: Path) -> Path 
     from matplotlib import colormaps
 
     cmap = colormaps["viridis"]
-    fig = _figure((10, 5))
+    fig = new_figure((10, 5))
     axes = fig.subplots(1, 2, sharey=True)
     top = 0.0
     for k, f in enumerate(fs):

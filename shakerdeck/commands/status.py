@@ -6,10 +6,10 @@ import argparse
 from pathlib import Path
 
 from shakerdeck.errors import UserError
+from shakerdeck.rundir.liveness import RunState, run_state
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.sweep.batch import summary_line, sweep_status
 from shakerdeck.sweep.plan import SWEEP_FILE, load_sweep
-from shakerdeck.sweep.runstate import RunState, run_state
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -14,10 +14,10 @@ from pathlib import Path
 from helpers.batch_helpers import REPO, TINY, cli, standin_runner, standin_sweep
 
 from shakerdeck.deck.render import generate
+from shakerdeck.rundir.liveness import STALE, run_state
 from shakerdeck.spec.schema import load_spec, with_overrides
 from shakerdeck.sweep.batch import submit, sweep_status
 from shakerdeck.sweep.batch.records import read_run_status
-from shakerdeck.sweep.runstate import STALE, run_state
 
 HOLDER = """
 import sys, time

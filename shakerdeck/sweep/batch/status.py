@@ -3,7 +3,7 @@
 ``done`` from the run folder always wins; a job that is queued or running in the scheduler makes the point
 ``pending`` / ``running``; otherwise the run folder's ``failed`` / ``cancelled`` (with its reason) or, where the
 engine never got to write one, what the scheduler reports about the job that ended. A ``running`` run folder
-whose process is gone (see :mod:`shakerdeck.sweep.runstate`) is ``cancelled`` (stale), so that ``submit``
+whose process is gone (see :mod:`shakerdeck.rundir.liveness`) is ``cancelled`` (stale), so that ``submit``
 resumes it.
 """
 
@@ -14,11 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from shakerdeck.rundir.liveness import process_alive
 from shakerdeck.sweep.batch.records import load_jobs, log_tail, logs_dir, read_run_status
 from shakerdeck.sweep.batch.scheduler import TaskState
 from shakerdeck.sweep.batch.table import SCHEDULERS
 from shakerdeck.sweep.plan import Point, Sweep
-from shakerdeck.sweep.runstate import process_alive
 
 STATES = ("pending", "running", "done", "failed", "cancelled")
 MISSING_RUNDIR = "run folder missing: rerun shakerdeck sweep with the same arguments"

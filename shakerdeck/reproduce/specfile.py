@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
+from shakerdeck.rundir.status import write_text_atomic
 from shakerdeck.spec.schema import Spec, load_spec
 
 
@@ -38,9 +38,7 @@ def write_spec(spec: Spec, path: Path, header: str = "") -> Path:
     """Write ``spec`` to ``path`` as TOML (atomically; unchanged text is not rewritten), checking it reads back."""
     text = spec_toml(spec, header)
     if not (path.is_file() and path.read_text() == text):
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
+        write_text_atomic(path, text, durable=False)
     back = load_spec(path)
     if back.to_dict() != spec.to_dict():
         raise AssertionError(f"{path} does not read back as the spec it was written from")

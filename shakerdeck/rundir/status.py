@@ -28,19 +28,30 @@ def now_iso() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
+def write_text_atomic(path: Path, text: str, *, durable: bool = True) -> None:
+    """Write ``text`` to ``path`` through a temporary sibling and ``os.replace`` (``fsync`` if durable).
+
+    A failed write (a full disk, say) leaves ``path`` as it was and no temporary file behind."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            if durable:
+                os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+
+
 def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True,
                       default: Callable[[Any], Any] | None = None) -> None:
-    """Write ``data`` as JSON to ``path`` through a temporary file and ``os.replace`` (``fsync`` if durable).
+    """Write ``data`` as JSON (indent 2, a final newline) to ``path`` atomically (:func:`write_text_atomic`).
 
     ``default`` converts objects JSON cannot hold (as in :func:`json.dump`)."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=2, sort_keys=False, default=default)
-        fh.write("\n")
-        fh.flush()
-        if durable:
-            os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False, default=default) + "\n", durable=durable)
 
 
 def read_status(rundir: str | Path) -> dict[str, Any]:

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.status import now_iso
+from shakerdeck.rundir.status import now_iso, write_json_atomic, write_text_atomic
 from shakerdeck.spec.schema import Spec, load_spec, spec_from_dict, with_overrides
 
 SWEEP_FILE = "sweep.json"
@@ -225,12 +225,6 @@ class Sweep:
         }
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def points_table(sweep: Sweep) -> str:
     """``sweep.csv``: one row per point (blank where a point does not set a parameter)."""
     buf = io.StringIO()
@@ -294,8 +288,8 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
             manifest = old.rundir(first) / "manifest.json"
             if first.index in point_specs and same_resolved_spec(manifest, point_specs[first.index]):
                 old.spec_hash = digest
-                _write_atomic(root / SWEEP_FILE, json.dumps(old.to_json(), indent=2) + "\n")
-                _write_atomic(root / TABLE_FILE, points_table(old))
+                write_json_atomic(root / SWEEP_FILE, old.to_json(), durable=False)
+                write_text_atomic(root / TABLE_FILE, points_table(old), durable=False)
         if old.spec_hash != digest:
             raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
                             "choose a new -o folder")
@@ -344,8 +338,8 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
                 raise UserError(f"point {p.id} ({p.label()}): {exc}", exc.exit_code) from None
         sweep.path.mkdir(parents=True, exist_ok=True)
         if new:  # the identity first: a sweep killed while moving points in is completed by a rerun
-            _write_atomic(sweep.path / SWEEP_FILE, json.dumps(sweep.to_json(), indent=2) + "\n")
-            _write_atomic(sweep.path / TABLE_FILE, points_table(sweep))
+            write_json_atomic(sweep.path / SWEEP_FILE, sweep.to_json(), durable=False)
+            write_text_atomic(sweep.path / TABLE_FILE, points_table(sweep), durable=False)
         for p in todo:
             (staging / p.id).rename(sweep.rundir(p))
     finally:

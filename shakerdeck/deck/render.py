@@ -14,18 +14,22 @@ import json
 import os
 import shutil
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
 import jinja2
+import numpy as np
 
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
 from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
 from shakerdeck.errors import UserError
+from shakerdeck.lockfile import is_locked, run_lock
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec import sizes
 from shakerdeck.spec.derived import derived as compute_derived
+from shakerdeck.spec.limits import check_limits
 from shakerdeck.spec.schema import Spec
 
 ENGINES = ("lammps", "liggghts")
@@ -33,6 +37,7 @@ MODELS = ("exact", "stock")
 DUMP_FILE = "dumps/dump.avg.txt"
 DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "omegaz"]
 DATA_NAME = "initial.data"
+MANIFEST_FILE = "manifest.json"   # rundir.manifest reads it
 WALL_DENSITY_FACTOR = 1.0e9  # stock models: wall particles ~infinitely heavy, so m_eff -> grain mass
 
 
@@ -255,11 +260,13 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         raise UserError(f"--seed must be a positive integer (got {seed!r})")
     seed = spec.run.seed if seed is None else seed
     target = Path(rundir).resolve()
-    if target.exists() and not force:
-        raise UserError(f"run directory {target} exists; choose another -o or pass --force to replace it")
+    _check_target(target, force)
 
     spec = _particle_walls_only(spec, engine, model)
-    d = compute_derived(spec)
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)   # an overflow is refused by check_limits, by name
+        d = compute_derived(spec)
+    check_limits(spec, d)
     conf = geometry.build(spec, seed=seed)
     stock = stock_coefficients(spec, d) if model == "stock" else None
     text, template_hash = render(spec, d, conf, seed=seed, engine=engine, model=model, stock=stock)
@@ -305,8 +312,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if spec.material.torque == "paper":
         manifest["diagnostic"] = PAPER_TORQUE_WARNING
 
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    tmp = _staging_folder(target)
     try:
         wall_density = spec.system.density * (WALL_DENSITY_FACTOR if stock is not None else 1.0)
         geometry.write_data(conf, tmp / DATA_NAME, box=box, density=spec.system.density,
@@ -316,16 +322,53 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         (tmp / deck_name).write_text(text)
         (tmp / "dumps").mkdir()
         (tmp / "restart").mkdir()
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1, allow_nan=False) + "\n")
+        (tmp / MANIFEST_FILE).write_text(json.dumps(manifest, indent=1, allow_nan=False) + "\n")
         os.chmod(tmp, 0o755)
         if target.exists():
+            _check_target(target, force)
             old = target.with_name(f".{target.name}.old-{os.getpid()}")
-            target.rename(old)
-            tmp.rename(target)
+            with run_lock(target):   # no run can start in the old folder while it is swapped out
+                target.rename(old)
+                tmp.rename(target)
             shutil.rmtree(old, ignore_errors=True)
         else:
             tmp.rename(target)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise UserError(f"cannot write the run directory {target} ({exc.strerror or exc}); nothing was written",
+                        exit_code=1) from exc
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return target
+
+
+def _check_target(target: Path, force: bool) -> None:
+    """``-o`` may name a new folder, or with ``force`` a run folder (``manifest.json``) that no run holds."""
+    if not target.exists():
+        return
+    if not force:
+        raise UserError(f"run directory {target} exists; choose another -o or pass --force to replace it")
+    if not target.is_dir():
+        raise UserError(f"{target} is a file, not a run directory; --force replaces run directories only")
+    if not (target / MANIFEST_FILE).is_file():
+        raise UserError(f"{target} is not a run directory (no {MANIFEST_FILE}); --force replaces only folders "
+                        "made by `shakerdeck generate`, so nothing in it was touched: choose another -o")
+    if is_locked(target):
+        raise UserError(f"{target} is being run right now; --force would delete it under the running process: "
+                        "wait for the run or stop it first")
+
+
+def _staging_folder(target: Path) -> Path:
+    """A fresh temporary sibling of ``target`` (its parent created), or a one-line UserError."""
+    for up in (target.parent, *target.parent.parents):
+        if up.exists():
+            if not up.is_dir():
+                raise UserError(f"cannot create {target}: {up} is a file, not a folder; choose another -o")
+            break
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        return Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    except OSError as exc:
+        raise UserError(f"cannot create {target} ({exc.strerror or exc}: {exc.filename or target.parent}); "
+                        "choose a writable -o", exit_code=1) from exc

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from shakerdeck.rundir.restarts import list_restarts
 from shakerdeck.rundir.status import is_locked, read_status
 
 STALE = "stale"
@@ -34,11 +35,17 @@ def process_alive(rundir: Path, status: dict[str, Any]) -> bool | None:
 
 
 def resume_hint(rundir: Path, state: str) -> str | None:
-    """The command that carries a run on from ``state`` (``None`` for ``done`` and a live ``running``)."""
+    """The command that carries a run on from ``state`` (``None`` for ``done`` and a live ``running``).
+
+    A failed run with a restart file is resumed, not started over: a full disk or an unwritable folder loses
+    no cycle done."""
+    if state == "failed":
+        if list_restarts(rundir):
+            return f"fix the cause, then shakerdeck run {rundir} --resume (or --force to start over)"
+        return f"fix the cause, then shakerdeck run {rundir} --force"
     return {"generated": f"shakerdeck run {rundir}",
             STALE: f"shakerdeck run {rundir} --resume",
-            "cancelled": f"shakerdeck run {rundir} --resume",
-            "failed": f"fix the cause, then shakerdeck run {rundir} --force"}.get(state)
+            "cancelled": f"shakerdeck run {rundir} --resume"}.get(state)
 
 
 @dataclass(frozen=True)

@@ -7,20 +7,22 @@ leaves ``running`` behind; :func:`is_locked` tells such a stale state from a run
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 import socket
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.lockfile import LOCK_FILE, is_locked, run_lock
+
+__all__ = ["LOCK_FILE", "STATES", "STATUS_FILE", "is_locked", "now_iso", "read_status", "run_lock",
+           "write_json_atomic", "write_status", "write_text_atomic"]
 
 STATES = ("generated", "running", "done", "failed", "cancelled")
 STATUS_FILE = "status.json"
-LOCK_FILE = ".run.lock"
 
 
 def now_iso() -> str:
@@ -80,47 +82,18 @@ def write_status(rundir: str | Path, state: str, *, engine: str | None, reason: 
                             "cycles_done": int(cycles_done), "engine": engine,
                             "host": socket.gethostname(), "pid": os.getpid()}
     data.update(extra)
-    # progress updates need not survive a power cut; the final states do
-    write_json_atomic(Path(rundir) / STATUS_FILE, data, durable=state != "running")
+    path = Path(rundir) / STATUS_FILE
+    try:
+        # progress updates need not survive a power cut; the final states do
+        write_json_atomic(path, data, durable=state != "running")
+    except OSError:
+        if state == "running" or not path.is_file():
+            raise
+        # a full disk has no room for a new file, but the old one's blocks still hold a final state
+        text = json.dumps(data, indent=2) + "\n"
+        with open(path, "r+") as fh:
+            fh.write(text)
+            fh.truncate()
+            fh.flush()
+            os.fsync(fh.fileno())
     return data
-
-
-@contextlib.contextmanager
-def run_lock(rundir: str | Path) -> Iterator[None]:
-    """Hold an exclusive ``flock`` on ``RUNDIR/.run.lock`` (released by the kernel even after ``kill -9``).
-
-    Raises
-    ------
-    UserError
-        If another process is running this directory.
-    """
-    path = Path(rundir) / LOCK_FILE
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
-            raise UserError(f"{rundir} is being run right now (pid {holder}); wait for it or stop it") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, str(os.getpid()).encode(), 0)
-        yield
-    finally:
-        os.close(fd)
-
-
-def is_locked(rundir: str | Path) -> bool:
-    """Whether some process holds the run lock of ``rundir`` now."""
-    path = Path(rundir) / LOCK_FILE
-    if not path.exists():
-        return False
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        return True
-    else:
-        fcntl.flock(fd, fcntl.LOCK_UN)
-        return False
-    finally:
-        os.close(fd)

@@ -139,8 +139,9 @@ def test_failure_leaves_no_rundir(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(geometry, "write_data", broken)
-    with pytest.raises(OSError):
+    with pytest.raises(UserError, match="disk full") as err:   # one line, exit 1 (not a traceback)
         deck.generate(TINY, tmp_path / "run")
+    assert err.value.exit_code == 1
     assert list(tmp_path.iterdir()) == []
 
 

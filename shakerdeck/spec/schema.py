@@ -291,6 +291,8 @@ def _check_consistency(spec: Spec) -> None:
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a TOML spec file."""
     p = Path(path)
+    if p.is_dir():
+        raise UserError(f"{p} is a directory, not a spec file; give a TOML file such as examples/paper.toml")
     if not p.is_file():
         raise UserError(f"spec file not found: {p}")
     try:
@@ -299,6 +301,11 @@ def load_spec(path: str | Path) -> Spec:
         raise UserError(f"{p}: not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise UserError(f"{p}: not a text file") from None
+    except OSError as exc:
+        raise UserError(f"{p}: cannot read the spec file ({exc.strerror or exc})") from None
+    if not data:
+        raise UserError(f"{p} is empty: it would silently be the full paper system; give at least one section "
+                        "(e.g. [system] n_grains = ...), or copy examples/paper.toml for the paper's values")
     return spec_from_dict(data, source=str(p))
 
 

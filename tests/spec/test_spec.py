@@ -44,8 +44,16 @@ def test_paper_spec_is_the_papers_system():
     assert s.run.average_cycles == 200 and s.run.snapshots_per_cycle == 2
 
 
-def test_empty_spec_gives_paper_defaults(tmp_path):
-    assert load_spec(_write(tmp_path, "")).to_dict() == load_spec(PAPER).to_dict()
+def test_defaults_are_the_paper_but_an_empty_spec_file_is_refused(tmp_path):
+    assert spec_from_dict({}).to_dict() == load_spec(PAPER).to_dict()
+    for text in ("", "# only a comment\n"):   # a file that says nothing is a mistake, not the paper system
+        with pytest.raises(UserError, match="is empty: it would silently be the full paper system"):
+            load_spec(_write(tmp_path, text))
+
+
+def test_a_directory_is_not_a_spec_file(tmp_path):
+    with pytest.raises(UserError, match="is a directory, not a spec file"):
+        load_spec(tmp_path)
 
 
 def test_to_dict_round_trips_and_fills_every_field(tmp_path):

@@ -1,0 +1,105 @@
+"""What a run can hold: a spec whose derived step counts or memory no engine can run is refused at ``generate``,
+with the field that caused it named (not at ``run``, by LAMMPS, after the allocation started).
+
+* LAMMPS reads ``run N`` and the intervals of ``dump``, ``restart`` and ``thermo`` as 32-bit integers
+  (:data:`MAX_RUN_STEPS`); every phase, one drive cycle (a chunk of the engine) and every interval must fit.
+  The step counter itself is 64-bit (:data:`MAX_TOTAL_STEPS`).
+* Memory: about :data:`BYTES_PER_ATOM` per atom (LAMMPS's per-atom arrays, neighbour lists with the contact
+  history, the deck writer's arrays), grains plus an upper bound on the wall particles; more than the machine's
+  physical memory is refused.
+* A settling time that rounds to zero drive periods, and derived values that overflow (not finite), are
+  refused too.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+from shakerdeck.errors import UserError
+from shakerdeck.spec.schema import Spec
+
+MAX_RUN_STEPS = 2**31 - 1     # LAMMPS: `run N`, dump/restart/thermo intervals (int)
+MAX_TOTAL_STEPS = 2**63 - 1   # LAMMPS: the time step counter (bigint)
+BYTES_PER_ATOM = 2048         # an upper estimate for granular atoms (arrays, neighbour lists, contact history)
+GIB = 2.0**30
+
+#: derived step count -> (spec field that sets it, in the spec's words)
+_PHASE_FIELDS = {
+    "settle_steps": "[run] settle_time",
+    "transient_steps": "[run] transient_cycles",
+    "average_steps": "[run] average_cycles",
+    "restart_every_steps": "[run] restart_every_cycles",
+}
+_RULE_FIELDS = {
+    "explicit": "[run] timestep",
+    "t_c/25": "the contact time (t_c/25 from [material] y_reduced and [system] radius_min)",
+    "damping limit 2/lambda": "the damping limit 2/lambda ([material] gamma_n, gamma_s)",
+}
+
+
+def physical_memory() -> float | None:
+    """Bytes of physical memory of this machine (None if it cannot be told)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE")) * float(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def atoms_estimate(spec: Spec, wall_height: float) -> float:
+    """Grains plus an upper bound on the wall particles (both side walls and floor and lid, smallest radius)."""
+    s = spec.system
+    return float(s.n_grains) + (2.0 * wall_height + 2.0 * s.width) / (2.0 * s.radius_min)
+
+
+def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> None:
+    """Refuse a spec whose run is impossible (see the module docstring).
+
+    Parameters
+    ----------
+    spec
+        The validated spec.
+    d
+        Its derived quantities (:func:`shakerdeck.spec.derived.derived`).
+    memory
+        Bytes available (default: this machine's physical memory).
+
+    Raises
+    ------
+    UserError
+        Naming the field whose value makes the run impossible.
+    """
+    src = spec.source
+    memory = physical_memory() if memory is None else memory
+    need = atoms_estimate(spec, float(d["wall_height"])) * BYTES_PER_ATOM
+    if memory is not None and not need <= memory:
+        raise UserError(f"{src}: [system] n_grains = {spec.system.n_grains:g} needs about {need / GIB:.3g} GiB of "
+                        f"memory (grains and wall particles), more than this machine's {memory / GIB:.3g} GiB; "
+                        "lower n_grains (or the width or wall_height)")
+    period = float(d["period"])
+    dt = float(d["timestep"])
+    cause = _RULE_FIELDS.get(str(d["timestep_rule"]), "the time step rule")
+    spc = d["steps_per_cycle"]
+    if not (math.isfinite(dt) and dt > 0 and spc <= MAX_RUN_STEPS):
+        raise UserError(f"{src}: one drive period ([drive] frequency = {spec.drive.frequency:g} Hz) at the time "
+                        f"step {dt:.3g} s set by {cause} is {float(spc):.3g} steps, beyond LAMMPS's limit of "
+                        f"{MAX_RUN_STEPS} steps in one run; raise the frequency or the time step (or lower "
+                        "gamma_n)")
+    for key, field in _PHASE_FIELDS.items():
+        if d[key] > MAX_RUN_STEPS:
+            raise UserError(f"{src}: {field} makes {d[key]:.3g} steps ({key}, {spc} steps per drive period), "
+                            f"beyond LAMMPS's limit of {MAX_RUN_STEPS} steps in one run; lower it")
+    total = d["settle_steps"] + d["transient_steps"] + d["average_steps"]
+    if total > MAX_TOTAL_STEPS:
+        raise UserError(f"{src}: the run is {total:.3g} steps in all, beyond LAMMPS's step counter "
+                        f"({MAX_TOTAL_STEPS}); lower [run] average_cycles")
+    if spec.run.settle_time > 0 and d["settle_steps"] == 0:
+        raise UserError(f"{src}: [run] settle_time = {spec.run.settle_time:g} s rounds to 0 drive periods "
+                        f"(period {period:.3g} s): settling lasts whole periods; raise settle_time or set it to 0")
+    bad = sorted(k for k, v in d.items() if isinstance(v, float) and not math.isfinite(v)
+                 and not k.startswith("timestep_limit"))
+    if bad:
+        raise UserError(f"{src}: derived {', '.join(bad)} overflow (not finite): a value of the spec is out of "
+                        f"range ([material] gamma_n = {spec.material.gamma_n:g}, y_reduced = "
+                        f"{spec.material.y_reduced:g}); use physical values")

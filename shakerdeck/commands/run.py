@@ -6,7 +6,9 @@ import argparse
 import sys
 from typing import Any
 
+from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.run.engine import ENGINES, run_rundir
+from shakerdeck.rundir.liveness import resume_hint
 
 
 def register(subparsers: Any) -> None:
@@ -27,8 +29,10 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the directory; prints where the output lies or the engine's error."""
-    out = run_rundir(args.rundir, np=args.np, resume=args.resume, engine=args.engine, force=args.force,
-                     progress=not args.no_progress)
+    with one_line_warnings():
+        out = run_rundir(args.rundir, np=args.np, resume=args.resume, engine=args.engine, force=args.force,
+                         progress=not args.no_progress)
+    note = f"; {out.status_note}" if out.status_note else ""
     if out.state == "done":
         extra = ""
         if out.escaped_grains:
@@ -37,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"shakerdeck: {out.rundir}: {msg}")
     elif out.state == "cancelled":
         print(f"shakerdeck: {out.rundir}: cancelled ({out.reason}); continue with "
-              f"`shakerdeck run {out.rundir} --resume`", file=sys.stderr)
+              f"`shakerdeck run {out.rundir} --resume`{note}", file=sys.stderr)
     else:
-        print(f"shakerdeck: {out.rundir}: run failed: {out.reason}", file=sys.stderr)
+        print(f"shakerdeck: {out.rundir}: run failed: {out.reason}; {resume_hint(out.rundir, 'failed')}{note}",
+              file=sys.stderr)
     return out.exit_code

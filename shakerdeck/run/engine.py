@@ -7,9 +7,13 @@ the deck's system block by ``read_restart``, skips finished runs, shortens the c
 frames past the restart step, so that in serial the final state is bit-identical to an uninterrupted run.
 ``status.json`` goes ``running`` → ``done`` | ``failed`` | ``cancelled``.
 
-Failures: the engine's own errors (LAMMPS's ``ERROR``, an engine process that dies) and OSError make a failed
-run with a one-line reason; a :class:`UserError` and any other exception (a shakerdeck bug) propagate, after
-``status.json`` says ``failed``.
+Failures: the engine's own errors (LAMMPS's ``ERROR``, an engine process that dies) and OSError (a full disk,
+an unwritable file, while preparing or running) make a failed run with a one-line reason; a :class:`UserError`
+and any other exception (a shakerdeck bug) propagate, after ``status.json`` says ``failed``. Where
+``status.json`` itself cannot be written, :attr:`RunOutcome.status_note` says what it still holds. ``--resume``
+starts from the newest restart that matches its side file's size and checksum (damaged newer ones are skipped
+with a warning), and a SIGINT or SIGTERM that LAMMPS does not let through within a few seconds still cancels the
+run (:func:`shakerdeck.run.outcome.sigterm_cancels`).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import shutil
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -32,8 +37,9 @@ from shakerdeck.run.progress import Progress
 from shakerdeck.run.reference_driver import run_reference
 from shakerdeck.run.settings import Settings
 from shakerdeck.rundir.dumps import FINAL_DUMP, finish_dumps, prepare_dumps
-from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint, list_restarts
-from shakerdeck.rundir.status import read_status, run_lock
+from shakerdeck.rundir.manifest import MANIFEST_FILE
+from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint, newest_intact
+from shakerdeck.rundir.status import read_status, run_lock, write_status
 
 __all__ = ["ENGINES", "ENGINE_TABLE", "Engine", "RunOutcome", "find_deck", "run_rundir"]
 
@@ -109,8 +115,14 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
         Bad arguments, a missing run directory or deck, or a state that forbids the request.
     """
     rundir = Path(rundir).resolve()  # LAMMPS runs with the run directory as its working directory
-    if not rundir.is_dir():
+    if not rundir.exists():
         raise UserError(f"run directory {rundir} does not exist; create it with `shakerdeck generate SPEC -o DIR`")
+    if not rundir.is_dir():
+        raise UserError(f"{rundir} is a file, not a run directory; give the folder `shakerdeck generate` made")
+    decks = [e.deck for e in ENGINE_TABLE.values() if e.deck]
+    if not (rundir / MANIFEST_FILE).is_file() and not any((rundir / d).is_file() for d in decks):
+        raise UserError(f"{rundir} is not a run directory (no {MANIFEST_FILE}, no {' or '.join(decks)}); create "
+                        "one with `shakerdeck generate SPEC -o DIR`")
     if np < 1:
         raise UserError(f"--np must be at least 1 (got {np})")
     if resume and force:
@@ -141,8 +153,35 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
         driver = kind.serial if np == 1 else kind.parallel
         if driver is None:
             raise UserError(f"engine {engine} cannot run with --np {np}")
-        job = _plan_job(rundir, settings, engine, np, resume, progress)
+        try:
+            job = _plan_job(rundir, settings, engine, np, resume, progress)
+        except OSError as exc:
+            reason = _os_reason(exc)
+            return RunOutcome("failed", reason, 1, rundir, status_note=_mark_failed(rundir, engine, reason))
         return _execute(job, driver)
+
+
+def _os_reason(exc: OSError) -> str:
+    """An OSError in one line: ``OSError: [Errno 28] No space left on device: 'FILE'``."""
+    return f"{type(exc).__name__}: {exc}".splitlines()[0]
+
+
+def _mark_failed(rundir: Path, engine: str, reason: str) -> str | None:
+    """Write ``failed`` into ``status.json``; if that cannot be done, say what the file still holds."""
+    try:
+        write_status(rundir, "failed", engine=engine, reason=reason)
+    except OSError as exc:
+        return _unwritten_note(rundir, exc)
+    return None
+
+
+def _unwritten_note(rundir: Path, exc: OSError) -> str:
+    """``status.json could not be written (why); it still says 'STATE'``."""
+    try:
+        before = read_status(rundir).get("state")
+    except UserError:
+        before = "something unreadable"
+    return f"status.json could not be written ({exc.strerror or exc}); it still says {before!r}"
 
 
 def _plan_job(rundir: Path, settings: Settings, engine: str, np_: int, resume: bool, progress: bool) -> Job:
@@ -151,9 +190,8 @@ def _plan_job(rundir: Path, settings: Settings, engine: str, np_: int, resume: b
     plan = read_plan(deck)
     point: RestartPoint | None = None
     if resume:
-        points = list_restarts(rundir)
-        if points:
-            point = points[-1]
+        point = newest_intact(rundir)
+        if point is not None:
             if point.deck_sha256 != plan.sha256:
                 raise UserError(f"{deck.name} changed since restart {point.file.name} was written; "
                                 "start over with --force")
@@ -178,11 +216,11 @@ def _plan_job(rundir: Path, settings: Settings, engine: str, np_: int, resume: b
 def _execute(job: Job, driver: Driver) -> RunOutcome:
     """Run ``job`` with ``driver`` and turn how it ended into a :class:`RunOutcome` and ``status.json``."""
     rundir, prog = job.rundir, job.progress
-    prog.status("running")
     t0 = time.monotonic()
     outcome: RunOutcome
     try:
-        with sigterm_cancels():
+        prog.status("running")
+        with sigterm_cancels(on_stuck=functools.partial(_stuck, prog)):
             driver(job)
             finish_dumps(rundir, job.plan.commands)
         outcome = RunOutcome("done", None, 0, rundir)
@@ -192,7 +230,7 @@ def _execute(job: Job, driver: Driver) -> RunOutcome:
     except EngineError as exc:
         outcome = RunOutcome("failed", str(exc), 1, rundir)
     except OSError as exc:
-        outcome = RunOutcome("failed", f"{type(exc).__name__}: {exc}".splitlines()[0], 1, rundir)
+        outcome = RunOutcome("failed", _os_reason(exc), 1, rundir)
     except UserError:
         prog.close()
         prog.status("failed", "could not start the engine")
@@ -211,5 +249,21 @@ def _execute(job: Job, driver: Driver) -> RunOutcome:
                              prog.lost_atoms, prog.escaped, outcome.wall_seconds)
     if outcome.state == "done":
         prog.steps_done = job.plan.total_steps
-    prog.status(outcome.state, outcome.reason)
+    try:
+        prog.status(outcome.state, outcome.reason)
+    except OSError as exc:
+        outcome.status_note = _unwritten_note(rundir, exc)
+        if outcome.state == "done":   # nothing half-done may look complete
+            outcome = RunOutcome("failed", f"finished, but {outcome.status_note}", 1, rundir, outcome.steps_done,
+                                 outcome.lost_atoms, outcome.escaped_grains, outcome.wall_seconds,
+                                 outcome.status_note)
     return outcome
+
+
+def _stuck(prog: Progress, signum: int) -> None:
+    """Called from the signal watchdog when the engine holds the main thread: record the cancellation."""
+    prog.close()
+    reason = f"terminated by signal {signum} while the engine was busy (stopped by the watchdog)"
+    print(f"shakerdeck: {prog.rundir}: cancelled ({reason}); continue with "
+          f"`shakerdeck run {prog.rundir} --resume`", file=sys.stderr, flush=True)
+    prog.status("cancelled", reason)

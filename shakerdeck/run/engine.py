@@ -188,6 +188,8 @@ def _plan_job(rundir: Path, settings: Settings, engine: str, np_: int, resume: b
     """Read the deck, pick the restart point (resume) or clear old outputs (fresh), and plan the actions."""
     deck = find_deck(rundir, settings, engine)
     plan = read_plan(deck)
+    for stray in [*rundir.glob(".status.json.*.tmp"), *(rundir / RESTART_DIR).glob(".restart.*.json.*.tmp")]:
+        stray.unlink()   # left by a writer killed between its temporary file and the rename (we hold the lock)
     point: RestartPoint | None = None
     if resume:
         point = newest_intact(rundir)

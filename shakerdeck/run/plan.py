@@ -163,9 +163,11 @@ def build_actions(plan: Plan, settings: Settings, resume: RestartPoint | None) -
     """The command lines and chunks to execute (fresh or from ``resume``)."""
     actions: list[Action] = []
     past_end = -1   # commands at positions < past_end already took effect before the restart
+    flush = False   # a restart at the end of a run: flush its fix state before the next phase's commands
     if resume is not None:
         run = plan.runs[resume.run_index]
-        past_end = run.position + (1 if resume.offset >= run.nsteps else 0)
+        flush = resume.offset >= run.nsteps
+        past_end = run.position + (1 if flush else 0)
     runs_at = {r.position: r for r in plan.runs}
     for pos, cmd in enumerate(plan.commands):
         if plan.system and plan.system[0] <= pos <= plan.system[1]:
@@ -180,6 +182,12 @@ def build_actions(plan: Plan, settings: Settings, resume: RestartPoint | None) -
             continue
         if not cmd.text:
             continue
+        if flush and pos >= past_end:
+            # LAMMPS hands a restart file's fix state to every later fix of the same ID until the first run's
+            # init: without this `run 0`, a fix redefined at the phase start (the flat walls, now with their
+            # drive) would get the old fix's time origin instead of this step, unlike the uninterrupted run
+            actions.append("run 0 post no")
+            flush = False
         if cmd.name == "restart":
             continue  # the engine writes its own restart files
         if pos in runs_at:

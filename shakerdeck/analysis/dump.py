@@ -76,7 +76,8 @@ def scan_dump(path: str | Path) -> DumpInfo:
     ------
     UserError
         The file is missing or unreadable, lacks a required column (``id type x y z``), changes its columns or
-        its atom count between frames, or holds no complete frame. An incomplete last frame is dropped with a
+        its atom count between frames, has a frame whose step is lower than the one before (a repeated step,
+        as a resumed run writes it, is fine), or holds no complete frame. An incomplete last frame is dropped with a
         warning.
     """
     path = Path(path)
@@ -146,6 +147,9 @@ def scan_dump(path: str | Path) -> DumpInfo:
                 if count < n - 1 or not tail.endswith(b"\n") or len(tail.split()) != len(columns):
                     truncated = True
                     break
+            if steps and step < steps[-1]:
+                raise _bad(path, f"frame {frame} has step {step} after step {steps[-1]}: the frames go backwards "
+                           "in this file (reordered or spliced by hand?); frames must come in step order")
             steps.append(step)
             los.append((bounds[0][0], bounds[1][0], bounds[2][0]))
             frame += 1

@@ -115,7 +115,9 @@ def select_grains(frame: Frame, grain_types: np.ndarray) -> np.ndarray:
 def container_frame(acc, frame: Frame) -> tuple[np.ndarray, np.ndarray, float, np.ndarray] | None:
     """The first step of every accumulator (this one and :class:`shakerdeck.analysis.phases.PhaseAccumulator`).
 
-    Skips a repeated frame (the overlap of a restarted run's dump files; counted in ``acc.n_skipped``), sets the
+    Skips a repeated frame (the overlap of a restarted run's dump files; counted in ``acc.n_skipped``: frames
+    arrive in step order, :func:`shakerdeck.analysis.pipeline.order_dumps` and :func:`~shakerdeck.analysis.dump.
+    scan_dump` refuse steps that go backwards, so a step not after the last is one already read), sets the
     grid up on the first frame, and returns the grain mask, radii (cm), time since the drive started (s) and the
     grains' positions in the container frame (cm), or None for a skipped frame.
     """

@@ -18,13 +18,15 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck import __version__
-from shakerdeck.analysis.dump import Frame, extra_columns, open_reader, scan_dump
+from shakerdeck.analysis.dump import DumpInfo, Frame, extra_columns, open_reader, scan_dump
 from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive, averaging_of
 from shakerdeck.analysis.patterns import find_pattern
 from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_per_period
 from shakerdeck.errors import UserError
+from shakerdeck.rundir import liveness
+from shakerdeck.rundir.liveness import STALE
 from shakerdeck.rundir.manifest import read_manifest
-from shakerdeck.rundir.status import now_iso, read_status, write_json_atomic
+from shakerdeck.rundir.status import now_iso, write_json_atomic
 
 
 def analyze_dumps(
@@ -88,7 +90,7 @@ def analyze_dumps(
         raise UserError("no dump file given; pass RUNDIR or DUMP files")
     drive = Drive(float(frequency), float(amplitude), float(timestep), int(shake_start_step))
     averaging_of(averaging)
-    infos = [scan_dump(p) for p in paths]
+    infos = order_dumps([scan_dump(p) for p in paths])
     acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell,
                            averaging=averaging)
     phase_acc = None
@@ -138,22 +140,26 @@ def analyze_dumps(
     }
 
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    out = {
-        "fields": outdir / "fields.nc",
-        "pattern": outdir / "pattern.json",
-        "fig2": outdir / "fig2.png",
-        "sections": outdir / "sections.png",
-    }
-    if out["pattern"].exists():
-        out["pattern"].unlink()  # the old result must not look like the new one if this fails half-way
-    _write_netcdf(ds, out["fields"])
-    plots.fig2(ds, result, out["fig2"], title=title)
-    plots.sections(ds, result, out["sections"], title=title)
-    extra: dict[str, Any] = {}
-    if pds is not None:
-        extra = _write_phases(pds, result, outdir, title)
-    write_json_atomic(out["pattern"], result, durable=False, default=str)
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+        out = {
+            "fields": outdir / "fields.nc",
+            "pattern": outdir / "pattern.json",
+            "fig2": outdir / "fig2.png",
+            "sections": outdir / "sections.png",
+        }
+        if out["pattern"].exists():
+            out["pattern"].unlink()  # the old result must not look like the new one if this fails half-way
+        _write_netcdf(ds, out["fields"])
+        plots.fig2(ds, result, out["fig2"], title=title)
+        plots.sections(ds, result, out["sections"], title=title)
+        extra: dict[str, Any] = {}
+        if pds is not None:
+            extra = _write_phases(pds, result, outdir, title)
+        write_json_atomic(out["pattern"], result, durable=False, default=str)
+    except OSError as exc:   # a read-only run folder, a full disk: nothing computed is claimed as written
+        raise UserError(f"cannot write the analysis to {outdir} ({exc.strerror or exc}); give a writable "
+                        "folder with -o OUTDIR", exit_code=1) from exc
     return {**out, **extra, "result": result, "dataset": ds}
 
 
@@ -217,6 +223,31 @@ class _FieldCode:
         return getattr(self.accumulator, name)
 
 
+def order_dumps(infos: Sequence[DumpInfo]) -> list[DumpInfo]:
+    """The dump files of one run in step order: sorted by their first step (a one-line warning if that is not
+    the order given, as a shell glob gives ``dump.10.txt`` before ``dump.9.txt``).
+
+    Frames are one trajectory ordered by step; a step seen before is a true repeat (the overlap of a resumed
+    run's files, skipped), but a step lower than the last one read that no earlier frame had is an error naming
+    file and step (overlapping files of different runs or intervals).
+    """
+    ordered = sorted(infos, key=lambda i: int(i.steps[0]))
+    if [i.path for i in ordered] != [i.path for i in infos]:
+        warnings.warn("dump files read in step order (sorted by their first step): "
+                      + " ".join(i.path.name for i in ordered), stacklevel=3)
+    seen: set[int] = set()
+    last: int | None = None
+    for info in ordered:
+        for step in (int(s) for s in info.steps):
+            if last is not None and step < last and step not in seen:
+                raise UserError(f"{info.path}: step {step} lies before step {last} of the files read so far and "
+                                "is no repeat of a frame already read: the files overlap without matching (dumps "
+                                "of different runs or intervals?); give the dump files of one run")
+            seen.add(step)
+            last = step if last is None else max(last, step)
+    return ordered
+
+
 def run_manifest(rundir: str | Path) -> dict:
     """The run's ``manifest.json`` (UserError if missing or unreadable)."""
     return read_manifest(rundir, missing="give a run directory made by `shakerdeck generate`, "
@@ -224,9 +255,10 @@ def run_manifest(rundir: str | Path) -> dict:
 
 
 def run_state(rundir: str | Path) -> str:
-    """``state`` of the run's ``status.json`` (``unknown`` if unreadable)."""
+    """The run's state as :func:`shakerdeck.rundir.liveness.run_state` tells it (``stale`` for a killed run;
+    ``unknown`` if ``status.json`` is unreadable)."""
     try:
-        return str(read_status(rundir)["state"])
+        return liveness.run_state(rundir).state
     except UserError:
         return "unknown"
 
@@ -292,11 +324,16 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
             raise UserError(f"{rundir}/manifest.json lacks spec.run.snapshots_per_cycle; regenerate the run "
                             "directory to use --phases")
         check_phases(phases, p["snapshots_per_cycle"], from_spec=True)
-    if not p["dump"].is_file():
-        raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
     state = run_state(rundir)
+    if not p["dump"].is_file():
+        if state == "done":
+            raise UserError(f"{rundir}: its run is done but the dump file {p['dump'].name} is gone (deleted?); "
+                            f"run it again with `shakerdeck run {rundir} --force`")
+        raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
     if state != "done":
-        warnings.warn(f"{rundir}: run state is '{state}', not 'done'; analysing the frames written so far",
+        how = ("'stale' (status.json says running but its process is gone: killed or crashed)" if state == STALE
+               else f"'{state}'")
+        warnings.warn(f"{rundir}: run state is {how}, not 'done'; analysing the frames written so far",
                       stacklevel=2)
     gamma_n = _gamma_n(manifest)
     provenance = {

@@ -89,8 +89,9 @@ def liggghts_command(plan: Plan, np_: int, deck_name: str) -> tuple[list[str], d
     return argv, dict(os.environ)
 
 
-def _pdeathsig() -> None:  # pragma: no cover - runs in the child
-    """Make the child die with its parent (Linux ``PR_SET_PDEATHSIG``), even after ``kill -9`` of the parent."""
+def die_with_parent() -> None:  # pragma: no cover - runs in the child
+    """Make the child get SIGTERM when its parent dies (Linux ``PR_SET_PDEATHSIG``), even after ``kill -9`` of
+    the parent: a ``preexec_fn`` for :class:`subprocess.Popen`."""
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)
 
@@ -106,7 +107,7 @@ def run_external(job: Job, command: Command) -> None:
     done = False
     proc = subprocess.Popen(argv, cwd=rundir, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             stdin=subprocess.DEVNULL, text=True, errors="replace", bufsize=1,
-                            preexec_fn=_pdeathsig, start_new_session=True)
+                            preexec_fn=die_with_parent, start_new_session=True)
     try:
         assert proc.stdout is not None
         for line in proc.stdout:

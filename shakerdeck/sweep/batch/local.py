@@ -1,7 +1,10 @@
 """The local scheduler: ``shakerdeck run RUNDIR`` processes, at most K at a time, started by ``submit`` itself.
 
 A local submission is recorded with the submitting process (``pid``, its start time ``pid_start`` from
-``/proc``, ``host``) and the array tasks it has ``finished``; it is active while that process lives.
+``/proc``, ``host``) and the array tasks it has ``finished``; it is active while that process lives. Its
+points die with it (SIGTERM when ``submit`` dies, even by ``kill -9``: they end ``cancelled`` and are resumed
+by the next submit), and a point of the sweep that some other process is running (its run lock is held)
+counts against ``--max-parallel``.
 """
 
 from __future__ import annotations
@@ -18,7 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.status import now_iso
+from shakerdeck.run.external import die_with_parent
+from shakerdeck.rundir.status import is_locked, now_iso
 from shakerdeck.sweep.batch.records import batch_dir, next_number, read_run_status, record, sweep_lock
 from shakerdeck.sweep.batch.scheduler import (
     Scheduler,
@@ -105,13 +109,13 @@ def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_paralle
     bar = tqdm(total=len(points), desc="sweep", unit="point", disable=not progress)
     try:
         while queue or running:
-            while queue and len(running) < k:
+            while queue and len(running) + _running_elsewhere(sweep, running_points(running)) < k:
                 t, p = queue.pop(0)
                 cmd = point_command(base, sweep.rundir(p), np, (flags or {}).get(p.index))
                 sub.commands.append(cmd)
                 log = open(logs / f"local-{number:03d}-{t}.out", "wb")  # noqa: SIM115 (closed when the point ends)
                 proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                        cwd=sweep.path, start_new_session=True)
+                                        cwd=sweep.path, start_new_session=True, preexec_fn=die_with_parent)
                 running[t] = (proc, p, log)
             time.sleep(0.1)
             for t in list(running):
@@ -142,6 +146,21 @@ def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_paralle
             signal.signal(signal.SIGTERM, old)
     sub.failed = len(failed)
     return sub
+
+
+def running_points(running: dict[int, tuple[subprocess.Popen[bytes], Point, Any]]) -> set[int]:
+    """Indices of the points this submission runs now."""
+    return {p.index for _proc, p, _log in running.values()}
+
+
+def _running_elsewhere(sweep: Sweep, mine: set[int]) -> int:
+    """Points of ``sweep`` that another process runs now (their run lock is held)."""
+    busy = 0
+    for p in sweep.points:
+        if p.index not in mine:
+            with contextlib.suppress(OSError):
+                busy += is_locked(sweep.rundir(p))
+    return busy
 
 
 def _stop_children(procs: Sequence[subprocess.Popen[bytes]], grace: float = STOP_GRACE) -> None:

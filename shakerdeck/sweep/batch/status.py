@@ -129,6 +129,11 @@ def summary_line(statuses: Sequence[PointStatus]) -> str:
     return f"{len(statuses)} points: " + ", ".join(f"{counts[s]} {s}" for s in order)
 
 
-def run_flag(status: PointStatus) -> str | None:
-    """The ``shakerdeck run`` flag for rerunning a point: cancelled → ``--resume``, failed → ``--force``."""
+def run_flag(status: PointStatus, run: dict[str, Any] | None = None) -> str | None:
+    """The ``shakerdeck run`` flag for rerunning a point: cancelled → ``--resume``, failed → ``--force``.
+
+    ``run``: the point's ``status.json``; a cancelled point whose run never started (no status, or
+    ``generated``: its submission ended before it) gets no flag, a plain start."""
+    if status.state == "cancelled" and (run or {}).get("state", "generated") == "generated":
+        return None
     return {"cancelled": "--resume", "failed": "--force"}.get(status.state)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from shakerdeck.errors import UserError
-from shakerdeck.sweep.batch.records import sweep_lock
+from shakerdeck.sweep.batch.records import read_run_status, sweep_lock
 from shakerdeck.sweep.batch.scheduler import Submission, SubmitOptions
 from shakerdeck.sweep.batch.status import MISSING_RUNDIR, PointStatus, run_flag, sweep_status
 from shakerdeck.sweep.batch.table import scheduler as get_scheduler
@@ -60,7 +60,7 @@ def submit(sweep: Sweep, *, scheduler: str = "local", np: int = 1, max_parallel:
     with sweep_lock(sweep):
         statuses = sweep_status(sweep)
         points, notes = select_points(statuses, resubmit_failed=resubmit_failed)
-        flags = {st.point.index: run_flag(st) for st in statuses}
+        flags = {st.point.index: run_flag(st, read_run_status(sweep.rundir(st.point))) for st in statuses}
         if not points:
             return Submission(scheduler, [], [], [], dry_run=dry_run, notes=tuple(notes))
         sub = sched.enqueue(sweep, points, opts, flags)

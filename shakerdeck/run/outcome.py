@@ -52,7 +52,8 @@ def lammps_message(text: str) -> str:
     return re.sub(r"\s*\([\w./-]*\.(?:cpp|h|c):\d+\)\s*$", "", pick)
 
 
-STUCK_GRACE = 5.0   # s a signal may wait for the main thread before the watchdog exits the process
+STUCK_GRACE = 2.0   # s a signal may wait for the main thread before the watchdog exits the process (a chunk
+#                     cut off loses nothing a handled signal would keep: its restart comes after it)
 
 
 class _Watchdog:

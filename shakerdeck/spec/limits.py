@@ -88,8 +88,9 @@ def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> 
                         "gamma_n)")
     for key, field in _PHASE_FIELDS.items():
         if d[key] > MAX_RUN_STEPS:
-            raise UserError(f"{src}: {field} makes {d[key]:.3g} steps ({key}, {spc} steps per drive period), "
-                            f"beyond LAMMPS's limit of {MAX_RUN_STEPS} steps in one run; lower it")
+            raise UserError(f"{src}: {field} makes {d[key]:.3g} steps ({key}; {spc} steps per drive period at "
+                            f"the time step {dt:.3g} s set by {cause}), beyond LAMMPS's limit of {MAX_RUN_STEPS} "
+                            "steps in one run; lower it or raise the time step")
     total = d["settle_steps"] + d["transient_steps"] + d["average_steps"]
     if total > MAX_TOTAL_STEPS:
         raise UserError(f"{src}: the run is {total:.3g} steps in all, beyond LAMMPS's step counter "

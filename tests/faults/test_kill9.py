@@ -1,0 +1,82 @@
+"""kill -9 at seeded random points of a run (after a chunk, between a restart file and its side file, between a
+JSON file's temporary and its rename, at a random moment inside LAMMPS), then ``run --resume``: bit-identical
+to the uninterrupted run, with no temporary file left over."""
+
+from __future__ import annotations
+
+import random
+import signal
+from pathlib import Path
+
+import pytest
+from helpers.fault_harness import assert_identical, assert_no_traceback, cli, copy_run, python, status
+
+KILLER = r"""
+import os, random, signal, sys, threading, time
+from pathlib import Path
+from shakerdeck.rundir import restarts, status
+from shakerdeck.run import progress
+from shakerdeck.run.engine import run_rundir
+
+rundir, hook, n, delay = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
+calls = {"n": 0}
+
+def kill_at_nth():
+    calls["n"] += 1
+    if calls["n"] >= n:
+        os.kill(os.getpid(), signal.SIGKILL)
+
+if hook == "chunk":                      # after a chunk's dump frames and status update
+    orig_chunk = progress.Progress.chunk
+    def chunk(self, *a, **k):
+        orig_chunk(self, *a, **k)
+        kill_at_nth()
+    progress.Progress.chunk = chunk
+elif hook == "restart":                  # the restart file written, its side file not yet
+    orig_record = restarts.write_json_atomic
+    def record(path, *a, **k):
+        kill_at_nth()
+        orig_record(path, *a, **k)
+    restarts.write_json_atomic = record
+elif hook == "replace":                  # a JSON file's temporary written, not yet renamed over the old one
+    class Os:
+        def __getattr__(self, name):
+            return getattr(os, name)
+        def replace(self, src, dst):
+            kill_at_nth()
+            os.replace(src, dst)
+    status.os = Os()
+elif hook == "timer":                    # a random moment after the first chunk, mostly inside LAMMPS
+    orig_chunk = progress.Progress.chunk
+    def chunk(self, *a, **k):
+        orig_chunk(self, *a, **k)
+        if not calls["n"]:
+            calls["n"] = 1
+            threading.Timer(delay, lambda: os.kill(os.getpid(), signal.SIGKILL)).start()
+    progress.Progress.chunk = chunk
+run_rundir(rundir, progress=False)
+print("FINISHED")
+"""
+
+HOOKS = ("chunk", "restart", "replace", "timer")
+SEEDS = range(8)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(seed: int, template: Path, reference: Path,
+                                                              tmp_path: Path) -> None:
+    rng = random.Random(seed)
+    hook = HOOKS[seed % len(HOOKS)]
+    n = rng.randint(1, 7)            # the tiny run has 8 chunks (3 settle, 1 transient, 4 averaging cycles)
+    delay = rng.uniform(0.005, 0.1)  # the 7 chunks after the first take about 0.2 s
+    rundir = copy_run(template, tmp_path / "run")
+    killed = python(KILLER, str(rundir), hook, str(n), str(delay))
+    assert killed.returncode == -signal.SIGKILL, (hook, n, delay, killed.stdout, killed.stderr)
+    assert status(rundir).get("state", "generated") in ("running", "generated")   # what kill -9 leaves
+    assert not list(rundir.glob(".*.tmp")) or hook == "replace"
+
+    r = cli("run", str(rundir), "--resume", "--no-progress")
+    assert_no_traceback(r)
+    assert r.returncode == 0, r.stderr
+    assert_identical(rundir, reference)
+    assert not list(rundir.rglob(".*.tmp")), "a temporary file left over"

@@ -241,7 +241,9 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     spec
         A validated spec.
     rundir
-        Target directory; it must not exist unless ``force`` (then it is replaced).
+        Target directory; it must not exist unless ``force``: then it must be a run directory (it holds
+        ``manifest.json``) that no live run holds, and it is replaced (under its run lock). Any other folder is
+        a :class:`UserError` and is left as it was; an unwritable parent is a :class:`UserError` with exit 1.
     seed
         Seed of the initial configuration (default ``spec.run.seed``).
     engine, model

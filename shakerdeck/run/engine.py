@@ -230,7 +230,10 @@ def _execute(job: Job, driver: Driver) -> RunOutcome:
         reason = str(exc) if isinstance(exc, CancelledError) else "interrupted (SIGINT)"
         outcome = RunOutcome("cancelled", reason, 130, rundir)
     except EngineError as exc:
-        outcome = RunOutcome("failed", str(exc), 1, rundir)
+        reason = str(exc)
+        if job.resume is not None and "restart" in reason.lower():
+            reason += f" (reading {RESTART_DIR}/{job.resume.file.name})"
+        outcome = RunOutcome("failed", reason, 1, rundir)
     except OSError as exc:
         outcome = RunOutcome("failed", _os_reason(exc), 1, rundir)
     except UserError:

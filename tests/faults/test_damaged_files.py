@@ -105,3 +105,17 @@ def test_side_file_records_size_and_checksum(reference: Path) -> None:
         assert info["size"] == point.file.stat().st_size
         assert info["sha256"] == hashlib.sha256(point.file.read_bytes()).hexdigest()
         assert damage(point) is None
+
+
+def test_a_damaged_restart_of_an_older_side_file_is_named_in_the_failure(template: Path, tmp_path: Path) -> None:
+    """A side file written before size and checksum were recorded cannot be verified: LAMMPS's error then names
+    the file it was reading."""
+    rundir = interrupted(template, tmp_path / "run", 6)
+    newest = _restarts(rundir)[-1]
+    side = newest.with_name(newest.name + ".json")
+    info = json.loads(side.read_text())
+    side.write_text(json.dumps({k: v for k, v in info.items() if k not in ("size", "sha256")}))
+    _damage(newest, "truncated", 0)
+    r = cli("run", str(rundir), "--resume", "--no-progress", timeout=60)
+    assert_one_line_failure(r, 1, "restart", f"(reading restart/{newest.name})")
+    assert status(rundir)["state"] == "failed"

@@ -62,13 +62,20 @@ HOOKS = ("chunk", "restart", "replace", "timer")
 SEEDS = range(8)
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(seed: int, template: Path, reference: Path,
-                                                              tmp_path: Path) -> None:
+def _seeded(seed: int) -> tuple[str, int, float]:
     rng = random.Random(seed)
-    hook = HOOKS[seed % len(HOOKS)]
     n = rng.randint(1, 7)            # the tiny run has 8 chunks (3 settle, 1 transient, 4 averaging cycles)
     delay = rng.uniform(0.005, 0.1)  # the 7 chunks after the first take about 0.2 s
+    return HOOKS[seed % len(HOOKS)], n, delay
+
+
+#: seeded points, plus the first write of all (status.json's temporary, before any restart exists)
+CASES = [_seeded(seed) for seed in SEEDS] + [("replace", 1, 0.0)]
+
+
+@pytest.mark.parametrize(("hook", "n", "delay"), CASES)
+def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int, delay: float, template: Path,
+                                                              reference: Path, tmp_path: Path) -> None:
     rundir = copy_run(template, tmp_path / "run")
     killed = python(KILLER, str(rundir), hook, str(n), str(delay))
     assert killed.returncode == -signal.SIGKILL, (hook, n, delay, killed.stdout, killed.stderr)

@@ -56,6 +56,8 @@ elif hook == "timer":                    # a random moment after the first chunk
     progress.Progress.chunk = chunk
 run_rundir(rundir, progress=False)
 print("FINISHED")
+if hook == "timer":   # a machine fast enough to finish first: the kill then lands on a done run
+    time.sleep(5)
 """
 
 HOOKS = ("chunk", "restart", "replace", "timer")
@@ -65,7 +67,7 @@ SEEDS = range(8)
 def _seeded(seed: int) -> tuple[str, int, float]:
     rng = random.Random(seed)
     n = rng.randint(1, 7)            # the tiny run has 8 chunks (3 settle, 1 transient, 4 averaging cycles)
-    delay = rng.uniform(0.005, 0.1)  # the 7 chunks after the first take about 0.2 s
+    delay = rng.uniform(0.005, 0.06)  # the 7 chunks after the first take about 0.2 s here
     return HOOKS[seed % len(HOOKS)], n, delay
 
 

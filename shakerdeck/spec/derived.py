@@ -24,11 +24,20 @@
   sliding cleanly at λ_t dt = 1.2 and chatters at 3.5). ``auto`` never exceeds it (it binds from γ_n ≈ 2.6e5
   on; at 1e6 it gives t_c/97), an explicit timestep above it is an error unless ``force_timestep``;
   ``timestep_rule`` says which limit set the step.
-* ``timestep_limit_gear`` = 0.07/λ: the same for the reference engine's Gear predictor-corrector, whose
-  stability region is far smaller (one damped oscillator: λ dt < 0.17; the 150-grain bed at γ_n = 3e4 is
-  stable at λ_n dt = 0.12 and blows up at 0.17; a rolling grain's sliding velocity relaxes cleanly up to
-  λ_t dt = 0.084 and chatters at the Coulomb cap from 0.105 on); ``reference_substeps`` = how many Gear steps
-  the reference engine takes per deck step to stay below it (2 for the paper's γ_s = 1e3 at t_c/25).
+* ``timestep_limit_gear`` = 0.07/λ_ref: the same for the reference engine's Gear predictor-corrector, whose
+  stability regions are far smaller than velocity Verlet's. Linear analysis of the six-value scheme as
+  :mod:`shakerdeck.reference.gear` applies it (one prediction, one correction): the first-order (rotation)
+  scheme relaxes ω̇ = −λω only for λ dt < 0.0877 (beyond, a period-2 mode grows: spin chatter, held to a finite
+  amplitude by the Coulomb cap); the second-order scheme damps ẍ = −λẋ for λ dt < 0.163. ``λ_ref`` is the
+  largest rate in a *bed*, not in one contact: ``damping_rate_spin_bed`` = z γ_s m R²/I with z = 6 contacts
+  (the dense 2D packing; a grain held by z contacts of infinitely heavy partners, or the mode of a network of
+  equal grains whose contact points all move alike, relaxes its spin at that rate: 15 γ_s for spheres), so
+  λ_ref = max(λ_n, λ_t, λ_spin_bed). The old rule sized the step by one contact (λ_t = 3.5 γ_s) and gave
+  2 Gear steps per deck step for the paper: a grain with z ≥ 3 contacts then sat beyond the rotation's limit,
+  its spin chattered (a quarter of the grain-steps of a dense bed flipped the sign of ω three times in a row)
+  and the wall bands' u_y came out ~70 % above LAMMPS's (``docs/CROSSCHECK.md``).
+  ``reference_substeps`` = how many Gear steps the reference engine takes per deck step to stay below
+  0.07/λ_ref (8 for the paper's γ_s = 1e3 at t_c/25), or the spec's ``[run] reference_substeps``.
 * ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
   v₀ = A ω; ``epsilon_v0_wall``, ``eta_v0_wall``: the same for a grain of mean radius hitting a wall
   particle of mean radius (m_eff = the grain's mass: the wall particles move by prescription, whatever
@@ -52,7 +61,8 @@ AUTO_DIVISOR = 25.0      # timestep = "auto": t_c / 25 (see the module docstring
 MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless forced
 SKIN_FACTOR = 0.5        # neighbour skin = 0.5 r_max: at t_c/25 half the rebuilds of 0.3 r_max, ~8 % less CPU
 VERLET_DAMPING_LIMIT = 2.0  # LAMMPS: timestep <= 2/λ (see the module docstring)
-GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ
+GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ_ref (80 % of the rotation's limit 0.0877)
+BED_CONTACTS = 6            # contacts per grain in a dense 2D bed: sizes the spin-relaxation rate of the bed
 
 
 def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:
@@ -82,6 +92,29 @@ def shear_mass(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wa
                                                    wall_mass=spec.material.wall_mass))
 
 
+def spin_ratio(mass_model: str, rotation: bool = True) -> float:
+    """m R²/I of a grain: 2.5 for spheres, 2 for discs, 0 without rotation."""
+    if not rotation:
+        return 0.0
+    return 2.5 if mass_model == "sphere" else 2.0
+
+
+def spin_relaxation_rate(gamma_s: float, mass_model: str, rotation: bool = True,
+                         contacts: int = BED_CONTACTS) -> float:
+    """Rate (1/s) at which eq. (3)'s viscous branch relaxes the spin of a grain held by ``contacts`` contacts
+    with infinitely heavy partners: z γ_s m R²/I (the torque of each is −R γ_s m R ω)."""
+    return contacts * gamma_s * spin_ratio(mass_model, rotation)
+
+
+def gear_substeps(dt: float, gamma_s: float, mass_model: str, rotation: bool = True, rate_other: float = 0.0
+                  ) -> int:
+    """Gear steps per step ``dt`` (s) that keep the reference engine below ``GEAR_DAMPING_LIMIT``/λ_ref, with
+    λ_ref the larger of the bed's spin relaxation, one contact's sliding relaxation and ``rate_other``."""
+    ratio = spin_ratio(mass_model, rotation)
+    rate = max(spin_relaxation_rate(gamma_s, mass_model, rotation), gamma_s * (1.0 + ratio), rate_other)
+    return max(1, math.ceil(dt * rate / GEAR_DAMPING_LIMIT - 1e-9))
+
+
 def damping_rates(spec: Spec, v_max: float) -> tuple[float, float]:
     """(λ_n, λ_t) in 1/s: the largest relaxation rates of eq. (1)'s damping and eq. (3)'s viscous shear."""
     s, m = spec.system, spec.material
@@ -90,8 +123,7 @@ def damping_rates(spec: Spec, v_max: float) -> tuple[float, float]:
                          (s.radius_min, grain_mass(spec, s.radius_min))):  # grain pair, grain on a flat wall
         xi = float(contact.hertz_max_compression(v_max, r_eff, m_eff, m.y_reduced))
         rates.append(m.gamma_n * math.sqrt(r_eff * xi) / m_eff)
-    spin = (2.5 if s.mass_model == "sphere" else 2.0) if m.rotation else 0.0  # m R²/I
-    return max(rates), m.gamma_s * (1.0 + spin)
+    return max(rates), m.gamma_s * (1.0 + spin_ratio(s.mass_model, m.rotation))
 
 
 def lcm(a: int, b: int) -> int:
@@ -112,6 +144,8 @@ def derived(spec: Spec) -> dict[str, Any]:
 
     rate_n, rate_t = damping_rates(spec, v_max)
     rate = max(rate_n, rate_t)
+    rate_spin_bed = spin_relaxation_rate(m.gamma_s, s.mass_model, m.rotation)
+    rate_ref = max(rate, rate_spin_bed)
     dt_damping = VERLET_DAMPING_LIMIT / rate if rate > 0 else math.inf
     if r.timestep == AUTO:
         dt_target = min(t_c / AUTO_DIVISOR, dt_damping)
@@ -161,8 +195,12 @@ def derived(spec: Spec) -> dict[str, Any]:
         "damping_rate_shear": rate_t,
         "damping_rate": rate,
         "timestep_limit_damping": dt_damping,
-        "timestep_limit_gear": GEAR_DAMPING_LIMIT / rate if rate > 0 else math.inf,
-        "reference_substeps": max(1, math.ceil(timestep * rate / GEAR_DAMPING_LIMIT - 1e-9)),
+        "damping_rate_spin_bed": rate_spin_bed,
+        "damping_rate_reference": rate_ref,
+        "timestep_limit_gear": GEAR_DAMPING_LIMIT / rate_ref if rate_ref > 0 else math.inf,
+        "reference_substeps": (gear_substeps(timestep, m.gamma_s, s.mass_model, m.rotation, rate)
+                               if r.reference_substeps == AUTO else int(r.reference_substeps)),
+        "reference_substeps_rule": "auto" if r.reference_substeps == AUTO else "explicit",
         "steps_per_cycle": steps_per_cycle,
         "dump_every_steps": steps_per_cycle // r.snapshots_per_cycle,
         "restart_every_steps": r.restart_every_cycles * steps_per_cycle,

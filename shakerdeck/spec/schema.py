@@ -36,7 +36,10 @@ one; unknown sections or keys are errors.
 ``[run]``
     ``timestep`` ("auto" ≈ t_c/25, lowered where the damping terms need it, see
     :mod:`shakerdeck.spec.derived`; or s: an explicit one larger than t_c/20 or than the damping's stability
-    limit is an error unless ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time``
+    limit is an error unless ``force_timestep = true``), ``force_timestep`` (bool, false), ``reference_substeps``
+    ("auto" or an integer ≥ 1: Gear steps of the reference engine per deck step; "auto" keeps a bed of grains
+    with six contacts each inside the Gear integrator's stability limit, see :mod:`shakerdeck.spec.derived`;
+    LAMMPS ignores it), ``settle_time``
     (s, 1.0; rounded up to whole drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200),
     ``snapshots_per_cycle`` (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed``
     (–, 1).
@@ -157,6 +160,9 @@ class RunSpec:
         "s", "time step ('auto' = t_c/25, adjusted to divide the period evenly)", _positive, auto=True))
     force_timestep: bool = field(default=False, metadata=_meta(
         "", "accept an explicit timestep larger than t_c/20"))
+    reference_substeps: int | str = field(default=AUTO, metadata=_meta(
+        "", "Gear steps of the reference engine per deck step ('auto' = the contact network's stability rule)",
+        _at_least_one, auto=True))
     settle_time: float = field(default=1.0, metadata=_meta(
         "s", "settling under gravity with the walls at rest", _non_negative))
     transient_cycles: int = field(default=20, metadata=_meta(

@@ -265,8 +265,12 @@ def test_damping_rates_and_limits(overrides):
     lam = max(lam_n, lam_t)
     assert d["timestep_limit_damping"] == pytest.approx(2 / lam)
     assert d["timestep"] <= min(d["t_contact_min"] / 25, 2 / lam) * (1 + 1e-12)
-    assert d["reference_substeps"] == math.ceil(d["timestep"] * lam / 0.07 - 1e-9)
-    assert d["timestep"] / d["reference_substeps"] <= 0.07 / lam * (1 + 1e-12)
+    # the reference engine: also the spin relaxation of a grain with six contacts, 6 gamma_s m R^2/I
+    m_r2_over_i = 0.0 if not spec.material.rotation else (2.5 if spec.system.mass_model == "sphere" else 2.0)
+    lam_ref = max(lam, 6 * spec.material.gamma_s * m_r2_over_i)
+    assert d["damping_rate_reference"] == pytest.approx(lam_ref, rel=1e-12)
+    assert d["reference_substeps"] == math.ceil(d["timestep"] * lam_ref / 0.07 - 1e-9)
+    assert d["timestep"] / d["reference_substeps"] <= 0.07 / lam_ref * (1 + 1e-12)
 
 
 def test_auto_timestep_follows_the_damping_limit_at_high_gamma_n(tmp_path):
@@ -281,6 +285,12 @@ def test_auto_timestep_follows_the_damping_limit_at_high_gamma_n(tmp_path):
         derived(with_overrides(PAPER, {"gamma_n": 1e6, "timestep": 2e-5}))
     forced = derived(with_overrides(PAPER, {"gamma_n": 1e6, "timestep": 2e-5, "force_timestep": True}))
     assert forced["timestep"] == pytest.approx(2e-5, rel=0.01)
-    # the paper's defaults: the reference engine takes two Gear steps per deck step (shear, 3.5 gamma_s)
-    assert base["reference_substeps"] == 2 and base["damping_rate"] == base["damping_rate_shear"] == 3.5e3
+    # the paper's defaults: the reference engine takes eight Gear steps per deck step (a grain's spin held by six
+    # contacts relaxes at 15 gamma_s; one contact's sliding at 3.5 gamma_s, the deck's own limit)
+    assert base["reference_substeps"] == 8 and base["damping_rate"] == base["damping_rate_shear"] == 3.5e3
+    assert base["damping_rate_reference"] == 1.5e4
+    explicit = derived(with_overrides(PAPER, {"reference_substeps": 3}))
+    assert explicit["reference_substeps"] == 3 and explicit["reference_substeps_rule"] == "explicit"
+    with pytest.raises(UserError, match=r"reference_substeps.*must be >= 1"):
+        with_overrides(PAPER, {"reference_substeps": 0})
     assert contact.dissipative_constant(1e6, 1e8) == pytest.approx(1e-2)

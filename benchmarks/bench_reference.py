@@ -4,7 +4,8 @@ One core, one run: the paper-sized run directory (examples/paper.toml: 1000 grai
 generated, its bed settled by LAMMPS (not timed) and written as a data file; both engines then shake that same
 settled bed for the same number of steps. Atom-steps count every atom (grains and wall particles), as
 LAMMPS's own performance line does. Each engine is timed ``--repeat`` times, alternating, and the best time
-counts (the machines are shared). Target: the reference within 3× of the plugin (ratio ≤ 3).
+counts (the machines are shared). Target: the reference within 3× of the plugin (ratio ≤ 3) per step; the cost
+per simulated second is that ratio times the reference's sub-steps (8 for the paper since the bed's spin rule).
 """
 
 from __future__ import annotations
@@ -102,6 +103,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"LAMMPS plugin (in-process, 1 core): {t_lmp:8.3f} s  {r_lmp:10.3e} atom-steps/s")
     print(f"reference (numba, 1 core):          {t_ref:8.3f} s  {r_ref:10.3e} atom-steps/s")
     print(f"ratio plugin/reference: {r_lmp / r_ref:.2f} (target <= 3: {'met' if r_lmp / r_ref <= 3 else 'NOT met'})")
+    k = int(plan["substeps"])
+    print(f"per simulated second the reference takes {k} Gear steps per deck step "
+          f"(derived.reference_substeps): LAMMPS is {k * r_lmp / r_ref:.1f}x faster")
     return 0
 
 

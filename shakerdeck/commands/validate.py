@@ -13,13 +13,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "validate",
         help="cross-check LAMMPS against the in-house reference integrator and restitution theory",
         description="Cases: 1 head-on restitution, 2 oblique collisions, 3 grain on a driven wall particle, "
-        "4 small shaken system (trajectories vs dt, long-time statistics; the full suite adds the paper's "
-        "1000 grains), 5 the paper's η claims. Prints a table; exit 1 if any check fails.",
+        "4 small shaken system (trajectories vs dt; long-time statistics as paired ensembles of seeds; the full "
+        "suite adds the paper's 1000 grains), 5 the paper's η claims, 6 spin relaxation of a grain held by "
+        "z = 1...6 contacts, 7 spin chatter in a settled bed. Prints a table; exit 1 if any check fails.",
     )
     p.add_argument("--quick", action="store_true", help="short averages, no paper-sized system (< 1 min)")
     p.add_argument("--case", type=int, action="append", dest="cases", metavar="N",
-                   help="run only case N (repeatable; 1-5)")
+                   help="run only case N (repeatable; 1-7)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--seed-start", type=int, default=1, metavar="N",
+                   help="first seed of the ensembles of chaotic systems (default 1): another start repeats the "
+                   "statistical checks on other initial data")
     p.set_defaults(func=run)
 
 
@@ -30,6 +34,8 @@ def run(args: argparse.Namespace) -> int:
         if c not in CASES:
             raise UserError(f"--case must be one of {sorted(CASES)} (got {c})")
     progress = None if args.json else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    report = run_suite(quick=args.quick, cases=args.cases, progress=progress)
+    if args.seed_start < 1:
+        raise UserError(f"--seed-start must be at least 1 (got {args.seed_start})")
+    report = run_suite(quick=args.quick, cases=args.cases, progress=progress, seed_start=args.seed_start)
     print(report.to_json() if args.json else report.table())
     return 0 if report.passed else 1

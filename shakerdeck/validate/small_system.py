@@ -17,6 +17,7 @@ import numpy as np
 
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
+from shakerdeck.spec.derived import gear_substeps
 
 ENGINES = ("reference", "lammps")
 FAULT_KEYS = ("y_reduced", "B", "gamma_s", "mu", "gravity")
@@ -48,6 +49,7 @@ class SmallSystem:
     dimension: int = 2
     drive: Drive | None = None
     skin: float = 0.2
+    reference_substeps: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -62,6 +64,14 @@ class SmallSystem:
     def n(self) -> int:
         """Number of particles."""
         return len(self.radius)
+
+    def gear_substeps(self) -> int:
+        """Gear steps the reference engine takes per step ``dt``: ``reference_substeps``, or the run folders'
+        rule (:func:`shakerdeck.spec.derived.gear_substeps`: a bed of six-contact grains inside the Gear
+        scheme's stability limit)."""
+        if self.reference_substeps is not None:
+            return int(self.reference_substeps)
+        return gear_substeps(self.dt, self.gamma_s, self.mass_model, rotation=True)
 
     def masses(self) -> tuple[np.ndarray, np.ndarray]:
         """Masses (g) and moments of inertia (g·cm²) from ``mass_model``."""
@@ -84,6 +94,8 @@ class Runner(Protocol):
 
     def run(self, nsteps: int) -> None: ...
 
+    def run_own_steps(self, nsteps: int) -> None: ...
+
     @property
     def positions(self) -> np.ndarray: ...
 
@@ -99,26 +111,31 @@ class Runner(Protocol):
 
 
 class ReferenceRunner:
-    """The system in the in-house Gear integrator."""
+    """The system in the in-house Gear integrator, ``system.gear_substeps()`` Gear steps per step ``dt``."""
 
     def __init__(self, system: SmallSystem) -> None:
         m, inertia = system.masses()
+        self.substeps = system.gear_substeps()
         self.sim = Simulation(
             x=system.x, v=system.v, omega=system.omega, radius=system.radius, mass=m, inertia=inertia,
             is_wall=system.is_wall,
             params=param_vector(system.y_reduced, system.B, system.gamma_s, system.mu, system.limit_damping,
                                 system.wall_mass),
-            dt=system.dt, gravity=np.array([0.0, -system.gravity, 0.0]), skin=system.skin)
+            dt=system.dt / self.substeps, gravity=np.array([0.0, -system.gravity, 0.0]), skin=system.skin)
         if system.drive is not None:
             self.sim.start_shaking(system.drive)
 
     @property
     def step(self) -> int:
-        """Steps done."""
-        return self.sim.step
+        """Steps of ``dt`` done."""
+        return self.sim.step // self.substeps
 
     def run(self, nsteps: int) -> None:
-        """Advance ``nsteps`` steps."""
+        """Advance ``nsteps`` steps of ``dt``."""
+        self.sim.run(nsteps * self.substeps)
+
+    def run_own_steps(self, nsteps: int) -> None:
+        """Advance ``nsteps`` Gear steps (``dt / substeps`` each)."""
         self.sim.run(nsteps)
 
     @property
@@ -230,6 +247,10 @@ class LammpsRunner:
             raise RuntimeError(f"LAMMPS lost atoms: {self.lmp.get_natoms()} of {self._n} left")
         self.step += int(nsteps)
 
+    def run_own_steps(self, nsteps: int) -> None:
+        """Advance ``nsteps`` steps (LAMMPS's own step is ``dt``)."""
+        self.run(nsteps)
+
     @property
     def positions(self) -> np.ndarray:
         """(n, 3) cm."""
@@ -264,3 +285,30 @@ def open_engine(system: SmallSystem, engine: str, fault: dict[str, float] | None
     if engine == "lammps":
         return LammpsRunner(sys_)
     raise ValueError(f"engine must be one of {ENGINES}, not {engine!r}")
+
+
+def small_box(n_grains: int = 50, width: float = 20.0, seed: int = 7) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions (n, 3), radii and wall flags of a generated container (``shakerdeck.deck.geometry``)."""
+    from shakerdeck.deck import geometry
+    from shakerdeck.spec.schema import spec_from_dict
+
+    spec = spec_from_dict({"system": {"n_grains": n_grains, "width": width}, "run": {"seed": seed}})
+    conf = geometry.build(spec, seed=seed)
+    x = np.column_stack([conf.x, conf.y, np.zeros(len(conf.x))])
+    return x, np.asarray(conf.radius, float), np.asarray(conf.is_wall, bool)
+
+
+V_RUNAWAY = 1e4  # cm/s: forty times the drive velocity; beyond it a run has blown up
+
+
+def run_checked(runner, nsteps: int, chunk: int = 500) -> None:
+    """Advance ``runner`` by ``nsteps`` in chunks, stopping with RuntimeError if the grains run away."""
+    done = 0
+    while done < nsteps:
+        k = min(chunk, nsteps - done)
+        runner.run(k)
+        done += k
+        v = runner.velocities
+        if not np.all(np.isfinite(v)) or float(np.max(np.abs(v))) > V_RUNAWAY:
+            raise RuntimeError(f"{type(runner).__name__}: grains ran away (|v| > {V_RUNAWAY:g} cm/s) "
+                               f"at step {runner.step}")

@@ -11,7 +11,11 @@ Cases (``shakerdeck validate``):
    drive, rebound velocity and spin for ``wall_mass`` infinite and own;
 4. a small shaken system (50 grains): trajectories agree over a short time and their difference shrinks with
    dt; mean kinetic energy and bed height over many cycles agree (the full suite adds the paper's 1000 grains);
-5. the paper's claims: η ≈ 50 % at γ_n = 1e4 and ≈ 5 % at γ_n = 1e3 for v₀ = Aω against the incoming wall.
+5. the paper's claims: η ≈ 50 % at γ_n = 1e4 and ≈ 5 % at γ_n = 1e3 for v₀ = Aω against the incoming wall;
+6. spin relaxation (:mod:`shakerdeck.validate.spin`): a grain held by z = 1…6 fixed contacts relaxes its slip at
+   the paper's automatic step in both engines (the reference with its automatic sub-steps), to the theory's rate
+   in the reference;
+7. spin chatter: a settled 50-grain bed watched step by step in both engines shows no period-2 oscillation of ω.
 
 Every row carries the LAMMPS, reference and theory values it compares, the measured relative difference (the
 largest over the pairs it has) and its tolerance. ``faults`` multiplies physical parameters seen by one engine
@@ -31,7 +35,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from shakerdeck.reference.integrator import Drive, mass_and_inertia
-from shakerdeck.validate.small_system import SmallSystem, open_engine
+from shakerdeck.validate.small_system import SmallSystem, open_engine, run_checked, small_box
 from shakerdeck.validate.two_body import Collision, collide, sliding_theory
 
 GAMMAS = (1e2, 2e2, 1e3, 2e3, 1e4)
@@ -81,7 +85,7 @@ def _both(c: Collision, faults: Faults):
     return (collide(c, "lammps", faults.get("lammps")), collide(c, "reference", faults.get("reference")))
 
 
-def case_head_on(faults: Faults, quick: bool) -> list[Row]:
+def case_head_on(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     """Case 1: ε of head-on collisions, both engines and theory."""
     rows = []
     for g, v, radii, limit in itertools.product(GAMMAS, VELOCITIES, RADII, (True, False)):
@@ -102,7 +106,7 @@ def case_head_on(faults: Faults, quick: bool) -> list[Row]:
     return rows
 
 
-def case_oblique(faults: Faults, quick: bool) -> list[Row]:
+def case_oblique(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     """Case 2: tangential velocity change and spins, sliding and sticking."""
     rows = []
     # sliding: tangential speed 6 × normal, the contact slides throughout (limit_damping: F_N >= 0); speeds so
@@ -133,7 +137,7 @@ def case_oblique(faults: Faults, quick: bool) -> list[Row]:
     return rows
 
 
-def case_wall(faults: Faults, quick: bool) -> list[Row]:
+def case_wall(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     """Case 3: a grain hit by a driven wall particle."""
     rows = []
     for g in (1e3, 1e4):
@@ -149,33 +153,6 @@ def case_wall(faults: Faults, quick: bool) -> list[Row]:
         rows.append(_row(3, f"wall A=4 f=10, v_t=50, wall_mass {wm}: grain omega_z after",
                          lmp.omega_after[1][2], ref.omega_after[1][2], None, 1e-3, "engines only"))
     return rows
-
-
-def small_box(n_grains: int = 50, width: float = 20.0, seed: int = 7) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Positions (n, 3), radii and wall flags of a generated container (``shakerdeck.deck.geometry``)."""
-    from shakerdeck.deck import geometry
-    from shakerdeck.spec.schema import spec_from_dict
-
-    spec = spec_from_dict({"system": {"n_grains": n_grains, "width": width}, "run": {"seed": seed}})
-    conf = geometry.build(spec, seed=seed)
-    x = np.column_stack([conf.x, conf.y, np.zeros(len(conf.x))])
-    return x, np.asarray(conf.radius, float), np.asarray(conf.is_wall, bool)
-
-
-V_RUNAWAY = 1e4  # cm/s: forty times the drive velocity; beyond it a run has blown up
-
-
-def run_checked(runner, nsteps: int, chunk: int = 500) -> None:
-    """Advance ``runner`` by ``nsteps`` in chunks, stopping with RuntimeError if the grains run away."""
-    done = 0
-    while done < nsteps:
-        k = min(chunk, nsteps - done)
-        runner.run(k)
-        done += k
-        v = runner.velocities
-        if not np.all(np.isfinite(v)) or float(np.max(np.abs(v))) > V_RUNAWAY:
-            raise RuntimeError(f"{type(runner).__name__}: grains ran away (|v| > {V_RUNAWAY:g} cm/s) "
-                               f"at step {runner.step}")
 
 
 def _shaken(x, radius, is_wall, dt, amplitude, gamma_n=1e4) -> SmallSystem:
@@ -217,18 +194,53 @@ def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cyc
     return out
 
 
+STAT_ALPHA = 1e-4    # false-failure probability of one ensemble check (two in --quick: 2e-4 per CI run)
+STAT_SEEDS_QUICK, STAT_SEEDS_FULL = 8, 12
+STAT_FLOOR = 0.02    # relative difference always accepted: the engines' own dt bias (measured at dt0/2, 8 seeds:
+#                     heights +0.3 %, KE -2 % +- 6 %; LAMMPS's first-order velocity Verlet at t_c/50: ~5 %)
+
+
+def ensemble_row(case: int, label: str, lammps: Sequence[float], reference: Sequence[float], floor: float,
+                 alpha: float = STAT_ALPHA) -> Row:
+    """A paired-ensemble check: the relative mean difference of LAMMPS from the reference over seeds (each seed's
+    two runs start from the same configuration) against max(``floor``, t_crit · SE), t_crit Student's for
+    two-sided ``alpha`` and K − 1 degrees of freedom. When the engines agree within ``floor`` the row fails by
+    chance with probability at most ``alpha``."""
+    from scipy import stats
+
+    lv, rv = np.asarray(lammps, float), np.asarray(reference, float)
+    k = len(lv)
+    d = (lv - rv) / abs(float(rv.mean()))
+    mean, se = float(d.mean()), float(d.std(ddof=1) / math.sqrt(k))
+    crit = float(stats.t.ppf(1.0 - alpha / 2.0, k - 1))
+    tol = max(floor, crit * se)
+    ok = bool(math.isfinite(mean) and abs(mean) <= tol)
+    return Row(case, label, float(lv.mean()), float(rv.mean()), None, abs(mean), tol, ok,
+               f"{k} paired seeds: mean rel. difference {mean:+.3%} +- {se:.3%} (SE over seeds); tolerance "
+               f"max({floor:.0%}, t({1 - alpha / 2:g}, {k - 1}) = {crit:.2f} x SE): false failure <= {alpha:g}")
+
+
+def _ensemble_statistics(x: np.ndarray, radius: np.ndarray, is_wall: np.ndarray, dt: float, amplitude: float,
+                         faults: Faults, seeds: Sequence[int], settle_cycles: int, cycles: int,
+                         make=None) -> dict[str, dict[str, list[float]]]:
+    """Per engine and observable (``ke``, ``height``), the values of the seeds' runs (see :func:`_statistics`)."""
+    out: dict[str, dict[str, list[float]]] = {e: {"ke": [], "height": []} for e in ("lammps", "reference")}
+    for seed in seeds:
+        xs, rs, ws = (x, radius, is_wall) if make is None else make(seed)
+        s = _shaken(xs, rs, ws, dt, amplitude)
+        for e in out:
+            st = _statistics(s, e, faults.get(e), settle_cycles, cycles)
+            out[e]["ke"].append(st["ke"])
+            out[e]["height"].append(st["height"])
+    return out
+
+
 def _stat_rows(stats: dict, label: str, floor: float) -> list[Row]:
-    rows = []
-    for key, what in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)")):
-        lv, rv = stats["lammps"][key], stats["reference"][key]
-        err = math.hypot(stats["lammps"][key + "_err"], stats["reference"][key + "_err"]) / abs(rv)
-        tol = max(floor, 3.0 * err)
-        rows.append(_row(4, f"{label}: {what}", lv, rv, None, tol,
-                         f"tolerance max({floor:.0%}, 3 sigma); sigma = {err:.3f} from 5 block averages"))
-    return rows
+    return [ensemble_row(4, f"{label}: {what}", stats["lammps"][key], stats["reference"][key], floor)
+            for key, what in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)"))]
 
 
-def case_shaken(faults: Faults, quick: bool) -> list[Row]:
+def case_shaken(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     """Case 4: a small shaken system; the full suite adds the paper-sized one."""
     rows = []
     x, radius, is_wall = small_box()
@@ -258,31 +270,42 @@ def case_shaken(faults: Faults, quick: bool) -> list[Row]:
     rows.append(Row(4, "trajectory difference vs dt: fitted order (expect 1: LAMMPS's velocity Verlet with "
                     "velocity-dependent forces)", None, None, 1.0, order, 0.7, ok,
                     "pass: differences shrink monotonically and order >= 0.7"))
-    # statistics: at t_c/50 LAMMPS's velocity Verlet (damping from half-step velocities, first order) lifts the
-    # 50-grain bed by about 5 %, so the comparison runs at dt0/2 (quick) or dt0/4 (full)
-    cycles, k = (40, 2) if quick else (200, 4)
-    s = _shaken(x, radius, is_wall, dt0 / k, 1.0)
-    stats = {e: _statistics(s, e, faults.get(e), 2, cycles) for e in ("lammps", "reference")}
-    rows += _stat_rows(stats, f"50 grains, A=1 f=10, dt={dt0 / k:.3g}, {cycles} cycles", 0.05)
+    # statistics of a chaotic bed: an ensemble of initial configurations (seeds of the container), each run by
+    # both engines; at t_c/50 LAMMPS's velocity Verlet (damping from half-step velocities, first order) lifts the
+    # 50-grain bed by about 5 %, so the comparison runs at dt0/2
+    k, cycles = (STAT_SEEDS_QUICK, 10) if quick else (STAT_SEEDS_FULL, 40)
+    seeds = range(seed_start, seed_start + k)
+    stats = _ensemble_statistics(x, radius, is_wall, dt0 / 2, 1.0, faults, list(seeds), 2, cycles,
+                                 make=lambda seed: small_box(seed=seed))
+    rows += _stat_rows(stats, f"50 grains, A=1 f=10, dt={dt0 / 2:.3g}, {cycles} cycles x {len(seeds)} seeds",
+                       STAT_FLOOR)
     if not quick:
-        rows += _paper_system(faults)
+        rows += _paper_system(faults, seed_start)
     return rows
 
 
-def _paper_system(faults: Faults) -> list[Row]:
-    """The paper's 1000 grains: settle 0.5 s with the walls at rest, then shake 5 cycles; same statistics."""
-    x, radius, is_wall = small_box(1000, 100.0, seed=1)
-    s = _shaken(x, radius, is_wall, 1.6835016835016837e-05, 4.0)
-    s.drive = None
-    stats = {e: _statistics(s, e, faults.get(e), 5, 5, samples_per_cycle=10, drive=(4.0, 10.0))
-             for e in ("lammps", "reference")}
-    lv, rv = stats["lammps"]["settled_height"], stats["reference"]["settled_height"]
-    rows = [_row(4, "1000 grains settled 0.5 s (walls at rest): mean grain height (cm)", lv, rv, None, 0.02)]
+def _paper_system(faults: Faults, seed_start: int = 1) -> list[Row]:
+    """The paper's 1000 grains, three seeds: settled 0.5 s with the walls at rest (mean height), then shaken 5
+    cycles (the same statistics, paired over the seeds)."""
+    seeds = range(seed_start, seed_start + 3)
+    settled: dict[str, list[float]] = {"lammps": [], "reference": []}
+    stats: dict[str, dict[str, list[float]]] = {e: {"ke": [], "height": []} for e in settled}
+    for seed in seeds:
+        x, radius, is_wall = small_box(1000, 100.0, seed=seed)
+        s = _shaken(x, radius, is_wall, 1.6835016835016837e-05, 4.0)
+        s.drive = None
+        for e in settled:
+            st = _statistics(s, e, faults.get(e), 5, 5, samples_per_cycle=10, drive=(4.0, 10.0))
+            settled[e].append(st["settled_height"])
+            stats[e]["ke"].append(st["ke"])
+            stats[e]["height"].append(st["height"])
+    rows = [ensemble_row(4, "1000 grains settled 0.5 s (walls at rest): mean grain height (cm)",
+                         settled["lammps"], settled["reference"], 0.02)]
     rows += _stat_rows(stats, "1000 grains, then A=4 f=10, 5 cycles from the start of shaking", 0.10)
     return rows
 
 
-def case_paper(faults: Faults, quick: bool) -> list[Row]:
+def case_paper(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     """Case 5: the paper's η ≈ 50 % (γ_n = 1e4) and ≈ 5 % (γ_n = 1e3) at v₀ = Aω."""
     rows = []
     v0 = 4.0 * 2.0 * math.pi * 10.0
@@ -299,12 +322,54 @@ def case_paper(faults: Faults, quick: bool) -> list[Row]:
     return rows
 
 
-CASES: dict[int, tuple[str, Callable[[Faults, bool], list[Row]]]] = {
+PAPER_DT = 3.3670033670033675e-05  # the paper spec's automatic deck step (t_c/25, a whole number per period)
+TOL_SPIN_RATIO = 1e-3  # the held grain's slip after 12/λ, relative to its start (exact: 6e-6; z = 1 rolls: 1e-4)
+TOL_SPIN_RATE = 0.02   # the reference's fitted relaxation rate against z γ_s m R²/I (Gear: exact to 1e-4)
+TOL_CHATTER = 0.005    # fraction of grain-steps with three sign flips of ω in a row (the old step: 0.10)
+
+
+def case_spin(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
+    """Case 6: a grain held by z = 1…6 contacts relaxes its slip in both engines at the paper's step."""
+    from shakerdeck.validate.spin import held_grain
+
+    rows = []
+    for z in range(1, 7):
+        res = {e: held_grain(z, e, PAPER_DT, fault=faults.get(e)) for e in ("lammps", "reference")}
+        worst = max(r.ratio for r in res.values())
+        chatter = max(r.sign_flips for r in res.values())
+        ok = bool(math.isfinite(worst) and worst <= TOL_SPIN_RATIO and chatter < 3)
+        rows.append(Row(6, f"held by z={z}: slip after 12/lambda over slip at start (lambda = "
+                        f"{res['reference'].rate_theory:.4g} 1/s, dt = {PAPER_DT:.4g} s)", res["lammps"].ratio,
+                        res["reference"].ratio, math.exp(-12.0), worst, TOL_SPIN_RATIO, ok,
+                        f"pass: both below {TOL_SPIN_RATIO:g}, fewer than 3 sign flips in a row (longest: "
+                        f"{chatter})"))
+        if z >= 2:
+            ref = res["reference"]
+            rows.append(_row(6, f"held by z={z}: reference relaxation rate (1/s)", None, ref.rate_fitted,
+                             ref.rate_theory, TOL_SPIN_RATE, "theory: z gamma_s m R^2/I"))
+    return rows
+
+
+def case_chatter(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
+    """Case 7: no period-2 oscillation of the spins in a settled small bed, either engine."""
+    from shakerdeck.validate.spin import bed_chatter
+
+    seed = 6 + seed_start   # the container of seed 7 by default
+    values = {e: bed_chatter(e, PAPER_DT, seed=seed, fault=faults.get(e)) for e in ("lammps", "reference")}
+    worst = max(values.values())
+    return [Row(7, f"50-grain bed settled 0.3 s at dt = {PAPER_DT:.4g} s: fraction of grain-steps with three "
+                "sign flips of omega in a row", values["lammps"], values["reference"], 0.0, worst, TOL_CHATTER,
+                bool(worst <= TOL_CHATTER), "each engine's own steps (the reference's Gear sub-steps)")]
+
+
+CASES: dict[int, tuple[str, Callable[[Faults, bool, int], list[Row]]]] = {
     1: ("head-on restitution", case_head_on),
     2: ("oblique collisions", case_oblique),
     3: ("grain on driven wall particle", case_wall),
     4: ("shaken system", case_shaken),
     5: ("paper's claims", case_paper),
+    6: ("spin relaxation of a held grain", case_spin),
+    7: ("spin chatter in a settled bed", case_chatter),
 }
 
 
@@ -361,7 +426,7 @@ class Report:
 
 
 def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Faults | None = None,
-              progress: Callable[[str], None] | None = None) -> Report:
+              progress: Callable[[str], None] | None = None, seed_start: int = 1) -> Report:
     """Run the cross-check cases (all by default) and return the report.
 
     Parameters
@@ -369,12 +434,15 @@ def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Fa
     quick
         Keep the suite under a minute (shorter averages, no paper-sized system).
     cases
-        Case numbers to run (1-5).
+        Case numbers to run (1-7).
     faults
         ``{"reference"|"lammps": {"B"|"gamma_s"|"mu"|"y_reduced"|"gravity": factor}}`` multiplies those
         parameters for that engine only (the plugin rejects negative B, gamma_s, mu).
     progress
         Called with each case's title before it runs.
+    seed_start
+        First seed of the ensembles of chaotic systems (cases 4, 7): another start runs every statistical check
+        on other initial data.
     """
     faults = faults or {}
     bad = set(faults) - {"reference", "lammps"}
@@ -391,7 +459,7 @@ def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Fa
         if progress:
             progress(f"case {c}: {title}")
         try:
-            rows += fn(faults, quick)
+            rows += fn(faults, quick, seed_start)
         except (RuntimeError, FloatingPointError) as exc:
             rows.append(Row(c, f"{title}: run failed", None, None, None, math.inf, 0.0, False, str(exc)[:200]))
     return Report(rows=rows, quick=quick, seconds=time.perf_counter() - t0, faults=faults)

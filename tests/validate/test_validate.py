@@ -18,8 +18,9 @@ def quick_report():
 def test_every_quick_case_passes(quick_report):
     failed = [(r.case, r.quantity, r.rel_diff, r.tolerance) for r in quick_report.rows if not r.passed]
     assert not failed
-    assert {r.case for r in quick_report.rows} == {1, 2, 3, 4, 5}
-    assert quick_report.seconds < 60.0
+    assert {r.case for r in quick_report.rows} == {1, 2, 3, 4, 5, 6, 7}
+    # the statistical rows say where their tolerance comes from (speed: benchmarks/bench_validate.py)
+    assert all("false failure <=" in r.note for r in quick_report.rows if "seeds:" in r.quantity)
     # case 1 covers the whole grid with and without limit_damping, Padé where it applies
     head_on = [r for r in quick_report.rows if r.case == 1]
     assert len(head_on) == 5 * 3 * 2 * 2
@@ -38,6 +39,8 @@ def test_table_lists_every_row(quick_report):
     ({"reference": {"gamma_s": -1.0}}, 2),  # viscous shear force pointing the wrong way
     ({"lammps": {"B": 1.5}}, 1),            # wrong damping constant passed to the plugin
     ({"lammps": {"gamma_s": 0.5}}, 3),      # wrong shear damping on the LAMMPS side
+    ({"reference": {"gamma_s": 0.5}}, 6),   # half the shear damping: the spin relaxes at half the rate
+    ({"lammps": {"gravity": 0.7}}, 4),      # a weaker gravity lifts the shaken bed: the ensemble sees it
 ])
 def test_broken_force_fails_its_case(fault, case):
     report = run_suite(quick=True, cases=[case], faults=fault)

@@ -1,0 +1,96 @@
+"""``run_crosscheck``: plan the paired points, write (or reuse) the folder, run what is unfinished through the
+batch layer, analyse the finished points, then compare every variant with the first one seed by seed and write
+``crosscheck.json``, ``crosscheck.md`` and ``crosscheck.png``.
+
+It is a study underneath (:mod:`shakerdeck.study.runner`): options are checked before anything is written,
+rerunning the same command resumes (done points are never rerun, up-to-date analyses are reused), and with
+SLURM or PBS a later rerun completes the tables once the jobs have finished.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shakerdeck.crosscheck.plan import CrosscheckPlan, parse_seeds, plan_crosscheck
+from shakerdeck.crosscheck.variants import parse_variants
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.folder import open_study
+from shakerdeck.study.results import PointResult, analyse_points
+from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
+from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
+
+
+@dataclass
+class CrosscheckOutcome:
+    """The folder, plan, per-point results, the comparison (``report``), files written, batch states."""
+
+    root: Path
+    plan: CrosscheckPlan
+    results: list[PointResult]
+    report: dict
+    paths: dict[str, Path]
+    submission: Submission | None
+    statuses: list[PointStatus] = field(default_factory=list)
+    waiting: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[str]:
+        """Ids of the points whose run failed or was cancelled."""
+        return [r.point.id for r in self.results if r.state in ("failed", "cancelled")]
+
+
+def crosscheck_command(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[str], outdir: str) -> str:
+    """The ``shakerdeck crosscheck`` command line that reruns (resumes) this cross-check."""
+    parts = ["shakerdeck", "crosscheck", spec_path, "--seeds", seeds]
+    for v in variants:
+        parts += ["--variant", v]
+    for a in at:
+        parts += ["--at", a]
+    return shlex.join([*parts, "-o", outdir])
+
+
+def prepare(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[str], *, scheduler: str = "local",
+            np: int = 1, max_parallel: int | None = None, partition: str | None = None,
+            time_limit: str | None = None, account: str | None = None) -> CrosscheckPlan:
+    """The plan, with every option checked (nothing written)."""
+    plan = plan_crosscheck(load_spec(spec_path), parse_variants(variants), parse_seeds(seeds), at)
+    check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=None, partition=partition,
+                  time_limit=time_limit, account=account)
+    return plan
+
+
+def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = (), seeds: str = "8",
+                   at: Sequence[str] = (), *, outdir: str | os.PathLike[str], scheduler: str = "local", np: int = 1,
+                   max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
+                   account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
+                   runner: Sequence[str] | None = None) -> CrosscheckOutcome:
+    """Run the paired cross-check of ``spec_path`` into ``outdir`` (see the module docstring).
+
+    ``variants``: ``--variant`` texts (default: LAMMPS and the reference engine, both automatic); ``seeds``:
+    ``K`` or a list of seeds; ``at``: ``--at KEY=VALUES`` texts; the scheduler options as for ``submit``.
+    """
+    from shakerdeck.crosscheck.report import compare, write_outputs
+
+    spec_arg, out_arg = str(spec_path), str(outdir)
+    plan = prepare(spec_arg, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
+                   partition=partition, time_limit=time_limit, account=account)
+    sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+    restarted = restart_interrupted_reference_runs(sweep, plan)
+    sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                 time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
+                 runner=runner)
+    statuses = sweep_status(sweep)
+    states = {s.point.id: (s.state, s.reason) for s in statuses}
+    results = analyse_points(plan.points, sweep.path, states, progress=progress)
+    report = compare(plan, results, progress=progress)
+    report["command"] = crosscheck_command(spec_arg, [v.label_option() for v in plan.variants], seeds, at, out_arg)
+    outcome = CrosscheckOutcome(sweep.path, plan, results, report, {}, sub, statuses,
+                                waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
+                                notes=[*restarted, *sub.notes])
+    outcome.paths = write_outputs(outcome.root, report)
+    return outcome

@@ -1,0 +1,117 @@
+"""The ``--variant`` options of a cross-check: what each run of a seed does differently.
+
+A variant is ``KEY=VALUE[,KEY=VALUE…]`` with keys ``engine`` (``lammps`` or ``reference``), ``timestep``
+(``auto``, seconds, or ``t_c/N``: the shortest Hertz contact time of the point's spec over N) and
+``reference_substeps`` (``auto`` or Gear steps per deck step; reference engine only), e.g.
+``engine=reference,reference_substeps=2``. The first variant is the one every other is paired with.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from shakerdeck.errors import UserError
+from shakerdeck.spec.schema import AUTO
+
+ENGINES = ("lammps", "reference")
+KEYS = ("engine", "timestep", "reference_substeps")
+DEFAULT_VARIANTS = ("engine=lammps", "engine=reference")
+_TC = re.compile(r"^t_c/(\d+(?:\.\d*)?)$")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One way of running a seed: engine, time step (``auto``, s, or ``t_c/N``), reference sub-steps."""
+
+    engine: str = "lammps"
+    timestep: str = AUTO
+    reference_substeps: str = AUTO
+
+    @property
+    def label(self) -> str:
+        """Short name, e.g. ``lammps dt=t_c/50`` or ``reference substeps=2``."""
+        parts = [self.engine]
+        if self.timestep != AUTO:
+            parts.append(f"dt={self.timestep}")
+        if self.engine == "reference" and self.reference_substeps != AUTO:
+            parts.append(f"substeps={self.reference_substeps}")
+        return " ".join(parts)
+
+    def label_option(self) -> str:
+        """The ``--variant`` text that gives this variant."""
+        parts = [f"engine={self.engine}"]
+        if self.timestep != AUTO:
+            parts.append(f"timestep={self.timestep}")
+        if self.reference_substeps != AUTO:
+            parts.append(f"reference_substeps={self.reference_substeps}")
+        return ",".join(parts)
+
+    def timestep_value(self, t_contact: float) -> float | str:
+        """The spec's ``timestep`` for a spec whose shortest contact lasts ``t_contact`` (s)."""
+        m = _TC.match(self.timestep)
+        if m:
+            return t_contact / float(m.group(1))
+        return AUTO if self.timestep == AUTO else float(self.timestep)
+
+    def to_json(self) -> dict:
+        return {"engine": self.engine, "timestep": self.timestep, "reference_substeps": self.reference_substeps}
+
+
+def _timestep(text: str, where: str) -> str:
+    if text == AUTO or _TC.match(text):
+        if _TC.match(text) and float(_TC.match(text).group(1)) <= 0:
+            raise UserError(f"{where}: t_c/N needs N > 0")
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise UserError(f"{where}: timestep must be auto, a number of seconds or t_c/N (got {text!r})") from None
+    if not value > 0:
+        raise UserError(f"{where}: timestep must be > 0 (got {text})")
+    return repr(value)
+
+
+def _substeps(text: str, where: str) -> str:
+    if text == AUTO:
+        return text
+    if not text.isdigit() or int(text) < 1:
+        raise UserError(f"{where}: reference_substeps must be auto or an integer >= 1 (got {text!r})")
+    return str(int(text))
+
+
+def parse_variant(text: str) -> Variant:
+    """One ``--variant`` text; a bad key or value is a one-line :class:`UserError`."""
+    where = f"--variant {text}"
+    fields: dict[str, str] = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not value:
+            raise UserError(f"{where}: expected KEY=VALUE[,KEY=VALUE...] with keys {', '.join(KEYS)}")
+        if key not in KEYS:
+            raise UserError(f"{where}: unknown key {key!r}; a variant sets {', '.join(KEYS)}")
+        if key in fields:
+            raise UserError(f"{where}: {key} given twice")
+        fields[key] = value
+    engine = fields.get("engine", "lammps")
+    if engine not in ENGINES:
+        raise UserError(f"{where}: engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    substeps = _substeps(fields.get("reference_substeps", AUTO), where)
+    if engine != "reference" and substeps != AUTO:
+        raise UserError(f"{where}: reference_substeps applies to engine=reference only")
+    return Variant(engine, _timestep(fields.get("timestep", AUTO), where), substeps)
+
+
+def parse_variants(texts: Sequence[str]) -> list[Variant]:
+    """The ``--variant`` options (the defaults without any); at least two, no two alike."""
+    variants = [parse_variant(t) for t in (texts or DEFAULT_VARIANTS)]
+    if len(variants) < 2:
+        raise UserError("a cross-check compares at least two variants: give --variant twice or more")
+    seen: dict[Variant, int] = {}
+    for i, v in enumerate(variants):
+        if v in seen:
+            raise UserError(f"--variant {texts[i]}: the same as variant {seen[v] + 1} ({v.label})")
+        seen[v] = i
+    return variants

@@ -1,0 +1,77 @@
+"""``shakerdeck crosscheck`` end to end on the tiny spec: paired folders, the files, and resume after Ctrl-C."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from helpers.batch_helpers import REPO, TINY, cli
+
+
+def _state(rundir) -> dict:
+    try:
+        return json.loads((rundir / "status.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
+    out = tmp_path / "cc"
+    args = ["crosscheck", str(TINY), "--seeds", "3", "--variant", "engine=lammps",
+            "--variant", "engine=reference,reference_substeps=2", "-o", str(out), "--max-parallel", "1",
+            "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            if _state(out / "p0000").get("state") == "done" and _state(out / "p0001").get("state") == "running":
+                break
+            time.sleep(0.02)
+        else:
+            raise AssertionError(f"the cross-check did not get going: {_state(out / 'p0001')}")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert not (out / "crosscheck.json").exists()   # nothing half-done looks complete
+    dump = out / "p0000" / "dumps" / "dump.avg.txt"
+    done_mtime = dump.stat().st_mtime_ns
+
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    assert "6 points: 6 done" in r.stdout
+    assert "reference substeps=2 - lammps: wall band u_y" in r.stdout
+    assert dump.stat().st_mtime_ns == done_mtime      # the finished point was not rerun
+    report = json.loads((out / "crosscheck.json").read_text())
+    block = report["combos"][0]
+    assert block["pairing_ok"]
+    base, other = block["variants"]
+    assert [s["seed"] for s in base["seeds"]] == [1, 2, 3]
+    # same initial data within a seed, different across seeds
+    assert [s["initial_data_sha256"] for s in base["seeds"]] == [s["initial_data_sha256"] for s in other["seeds"]]
+    assert len({s["initial_data_sha256"] for s in base["seeds"]}) == 3
+    paired = other["paired"]["wall_uy_both"]
+    values = [(o["observables"]["wall_uy_both"], b["observables"]["wall_uy_both"])
+              for o, b in zip(other["seeds"], base["seeds"], strict=True)]
+    assert paired["n"] == 3
+    assert abs(paired["mean"] - sum(x - y for x, y in values) / 3) < 1e-9
+    assert paired["verdict"] in ("agree", "differ")
+    assert json.loads((out / "p0001" / "manifest.json").read_text())["derived"]["reference_substeps"] == 2
+    md = (out / "crosscheck.md").read_text()
+    assert "| 3 |" in md and "Rerun (resumes): `shakerdeck crosscheck" in md
+    assert (out / "crosscheck.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    again = cli(*args)   # a done cross-check: nothing runs, the same numbers
+    assert again.returncode == 0 and dump.stat().st_mtime_ns == done_mtime
+    assert json.loads((out / "crosscheck.json").read_text())["combos"] == report["combos"]
+
+    other_variants = cli("crosscheck", str(TINY), "--seeds", "3", "-o", str(out), "--no-progress")
+    assert other_variants.returncode == 2 and "other --vary values" in other_variants.stderr

@@ -1,16 +1,19 @@
-"""``shakerdeck lint DECK|RUNDIR [--engine lammps|liggghts] [--engine-check] [--select/--ignore RULE,...]
-[--strict] [--format text|json]`` and ``shakerdeck lint --list-rules``."""
+"""``shakerdeck lint DECK|RUNDIR [--engine lammps|liggghts] [--engine-check] [-var NAME VALUE]...
+[--select/--ignore RULE,...] [--strict] [--format text|json]`` and ``shakerdeck lint --list-rules``."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.lint import fails, lint
+from shakerdeck.lint.engine_check import engine_choice
 from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.ruledoc import rules_json, rules_text
+from shakerdeck.lint.runner import engine_explained
 
 
 def _names(text: str) -> list[str]:
@@ -29,6 +32,8 @@ def register(subparsers: Any) -> None:
                    help="deck dialect (default: from the manifest, the file name and the commands)")
     p.add_argument("--engine-check", action="store_true",
                    help="also let the engine parse the deck (LAMMPS -skiprun) in a scratch copy")
+    p.add_argument("-var", "--var", nargs=2, action="append", default=None, metavar=("NAME", "VALUE"),
+                   help="define an index-style variable, as `lmp -var NAME VALUE` does (repeatable)")
     p.add_argument("--select", type=_names, default=None, metavar="RULE,...", help="run only these rules")
     p.add_argument("--ignore", type=_names, default=None, metavar="RULE,...", help="skip these rules")
     p.add_argument("--strict", action="store_true", help="warnings fail too (exit 1)")
@@ -51,8 +56,12 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.target is None:
         raise UserError("lint needs a DECK or RUNDIR (or --list-rules)")
+    variables = dict(args.var or [])
+    if args.engine_check:
+        engine, why = engine_explained(args.target, args.engine)
+        print(engine_choice(engine, why), file=sys.stderr)
     findings = lint(args.target, engine=args.engine, engine_check=args.engine_check, select=args.select,
-                    ignore=args.ignore)
+                    ignore=args.ignore, variables=variables)
     if args.format == "json":
         print(json.dumps([f.as_json() for f in findings], indent=2))
     else:

@@ -1,8 +1,14 @@
 """The ``engine`` rule: let LAMMPS (``-skiprun``) or LIGGGHTS (every ``run`` made ``run 0``) parse a deck in a
-scratch copy of its folder, and report the engine's own error on the deck line that caused it."""
+scratch copy of its folder, and report the engine's own error on the deck line that caused it.
+
+A style the installed build lacks (e.g. ``compute continuum/chunk`` in a wheel built without its package) is a
+limitation of that build, not a mistake in the deck: it is reported as ``info``.
+"""
 
 from __future__ import annotations
 
+import difflib
+import functools
 import os
 import re
 import shutil
@@ -12,20 +18,71 @@ from pathlib import Path
 
 from shakerdeck.deck.parse import Command, read_commands, split_words
 from shakerdeck.errors import UserError
-from shakerdeck.lint.finding import Finding
+from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.rules import RULES
 
+# engine messages about a style the binary does not have (LAMMPS: "Unrecognized fix style 'x'", "... is part of
+# the X package which is not enabled"; LIGGGHTS: "Invalid fix style")
+UNKNOWN_STYLE = re.compile(r"(?:Unrecognized|Unknown|Invalid) (\w+) style '?([\w/.-]+)'?")
+NOT_ENABLED = re.compile(r"is part of the \w+ package which is not enabled")
+STYLE_SECTION = re.compile(r"^\* (\w+) styles", re.IGNORECASE)
 
-def staging_copy(deck: Path, dest: Path, max_bytes: int = 200_000_000) -> Path:
+
+@functools.cache
+def installed_styles(binary: str) -> dict[str, frozenset[str]]:
+    """The styles ``binary -h`` lists, per kind (``fix``, ``compute``, ``pair``...), ``{}`` if it cannot tell."""
+    try:
+        out = subprocess.run([binary, "-h"], capture_output=True, text=True, errors="replace", timeout=60,
+                             stdin=subprocess.DEVNULL).stdout
+    except (OSError, subprocess.TimeoutExpired):
+        return {}
+    styles: dict[str, set[str]] = {}
+    kind = None
+    for line in out.splitlines():
+        m = STYLE_SECTION.match(line)
+        if m:
+            kind = m.group(1).lower()
+            styles[kind] = set()
+        elif line.startswith("*") or (kind and not line.strip() and styles[kind]):
+            kind = None if line.startswith("*") else kind
+        elif kind:
+            styles[kind].update(w for w in line.split() if not w.startswith("("))
+    return {k: frozenset(v) for k, v in styles.items()}
+
+
+def build_limitation(message: str, binary: str) -> str | None:
+    """Why ``message`` is a style this build lacks rather than a typo (``None``: a deck error).
+
+    A style LAMMPS names as part of a package not enabled is one; so is an unknown style with no installed
+    style of that kind close to its name (a typo such as ``gravityy`` has one: ``gravity``).
+    """
+    if NOT_ENABLED.search(message):
+        return "its package is not enabled in this build"
+    m = UNKNOWN_STYLE.search(message)
+    if m is None:
+        return None
+    kind, name = m.group(1).lower(), m.group(2)
+    known = installed_styles(binary).get(kind)
+    if not known:
+        return None
+    close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.8)
+    if close:
+        return None
+    return f"this build has no {kind} style {name} (a newer or optional style)"
+
+
+def staging_copy(deck: Path, dest: Path, max_bytes: int = 200_000_000,
+                 commands: list[Command] | None = None) -> Path:
     """Copy what the deck reads into ``dest`` for a dry parse: the deck, every existing file a command names
-    by a relative path, and the deck folder's sub-folders (empty, for output paths)."""
+    by a relative path (``commands``: the deck's commands, includes inlined), and the deck folder's
+    sub-folders (empty, for output paths)."""
     src = deck.parent
     dest.mkdir(parents=True, exist_ok=True)
     for sub in src.iterdir():
         if sub.is_dir() and not sub.name.startswith("."):
             (dest / sub.name).mkdir(exist_ok=True)
     shutil.copy2(deck, dest / deck.name)
-    for cmd in read_commands(deck):
+    for cmd in read_commands(deck, follow_includes=False) if commands is None else commands:
         for w in cmd.words[1:]:
             p = Path(w)
             if p.is_absolute() or ".." in p.parts or "*" in w:
@@ -49,37 +106,67 @@ def _line_of(cmds: list[Command], text: str) -> Command | None:
     return None
 
 
-def _argv_env(engine: str, staged: Path) -> tuple[list[str], dict[str, str]]:
-    """Command line and environment of a dry parse of ``staged`` (rewritten in place for LIGGGHTS)."""
+def _var_args(variables: dict[str, str] | None) -> list[str]:
+    return [a for name, value in (variables or {}).items() for a in ("-var", name, value)]
+
+
+def engine_binary(engine: str) -> str:
+    """The binary a dry parse with ``engine`` runs (``liggghts`` on the PATH; LAMMPS: the project's ``lmp``)."""
     if engine == "liggghts":
         exe = shutil.which("liggghts")
         if exe is None:
             raise UserError("--engine-check of a LIGGGHTS deck needs the liggghts binary (`apt-get install liggghts`)")
+        return exe
+    from shakerdeck.plugins.lammps_runtime import lmp_argv
+
+    return lmp_argv(1)[-1]
+
+
+def engine_choice(engine: str, why: str) -> str:
+    """One line saying which binary ``--engine-check`` runs and why (``why``: how the engine was chosen)."""
+    name = "LIGGGHTS" if engine == "liggghts" else "LAMMPS"
+    return f"engine check: ran {engine_binary(engine)} ({name}, {why})"
+
+
+def _argv_env(engine: str, staged: Path, variables: dict[str, str] | None = None
+              ) -> tuple[list[str], dict[str, str]]:
+    """Command line and environment of a dry parse of ``staged`` (rewritten in place for LIGGGHTS)."""
+    if engine == "liggghts":
+        exe = engine_binary(engine)
         lines = [re.sub(r"^(\s*run\s+)\S+", r"\g<1>0", ln) for ln in staged.read_text().splitlines()]
         staged.write_text("\n".join(lines) + "\n")
-        return [exe, "-echo", "screen", "-log", "none", "-in", staged.name], dict(os.environ)
+        return [exe, "-echo", "screen", "-log", "none", *_var_args(variables), "-in", staged.name], dict(os.environ)
     from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 
-    return [*lmp_argv(1), "-skiprun", "-nocite", "-echo", "screen", "-log", "none", "-in", staged.name], lmp_env()
+    return [*lmp_argv(1), "-skiprun", "-nocite", "-echo", "screen", "-log", "none", *_var_args(variables), "-in",
+            staged.name], lmp_env()
 
 
-def _finding(file: Path, line: int, message: str) -> Finding:
+def _finding(file: Path, line: int, message: str, severity: Severity | None = None) -> Finding:
     rule = RULES["engine"]
-    return Finding(file, line, rule.name, rule.severity, message)
+    return Finding(file, line, rule.name, severity or rule.severity, message)
 
 
-def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 120.0) -> list[Finding]:
+def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 120.0,
+                 variables: dict[str, str] | None = None, commands: list[Command] | None = None,
+                 engine_given: bool = True) -> list[Finding]:
     """The engine's own complaint about ``deck`` as ``engine`` findings (``[]`` if it parses).
 
-    Runs in a temporary copy of the deck's folder, so nothing there is overwritten; ``timeout`` in seconds.
+    Runs in a temporary copy of the deck's folder, so nothing there is overwritten; ``timeout`` in seconds;
+    ``variables`` go to the engine as ``-var NAME VALUE``; ``commands``: the deck's commands with includes
+    inlined (read here if not given). A style the build lacks gives an ``info`` finding (a build limitation).
     """
     from shakerdeck.run.outcome import lammps_message
 
     deck = Path(deck).resolve()
-    cmds = read_commands(deck)
+    if commands is None:
+        from shakerdeck.lint.facts import gather
+
+        commands = gather(deck, engine=engine, env={}, variables=variables).commands
+    cmds = [c for c in commands if c.words]
     with tempfile.TemporaryDirectory(prefix="shakerdeck-lint-") as tmp:
-        staged = staging_copy(deck, Path(tmp) / "deck")
-        argv, env = _argv_env(engine, staged)
+        staged = staging_copy(deck, Path(tmp) / "deck", commands=commands)
+        argv, env = _argv_env(engine, staged, variables)
         try:
             proc = subprocess.run(argv, cwd=staged.parent, env=env, capture_output=True, text=True,
                                   errors="replace", timeout=timeout, stdin=subprocess.DEVNULL)
@@ -104,4 +191,12 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
             if where is not None:
                 break
     message = lammps_message(lines[err_idx])
-    return [_finding(where.file if where else deck, where.lineno if where else 1, message)]
+    file, line = (where.file, where.lineno) if where else (deck, 1)
+    limit = build_limitation(message, argv[0])
+    if limit is not None:
+        return [_finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
+                         f"({argv[0]}), not a mistake in the deck; the engine check stopped at this line",
+                         Severity.INFO)]
+    if not engine_given and engine == "liggghts":
+        message += " (the deck was taken for LIGGGHTS from its commands; give --engine lammps if it is not)"
+    return [_finding(file, line, message)]

@@ -1,7 +1,10 @@
-"""What a deck says about its grains and their contacts: radii and densities per atom type (data file, ``set``),
-and the contact stiffness per type pair (``pair_style``/``pair_coeff``, LIGGGHTS ``fix property/global``).
+"""What a deck says about its grains and their contacts: radii, densities and atom counts per atom type (data
+file, ``create_atoms``/``set``, ``fix pour``, LIGGGHTS particle templates), and the contact stiffness per type pair
+(``pair_style``/``pair_coeff``, LIGGGHTS ``fix property/global``).
 
 Lengths in the deck's length unit (cm in cgs), densities in its mass per volume (per area for ``density/disc``).
+Physically meaningless values (radius or density ≤ 0, Y ≤ 0, |ν| ≥ 1) are kept out, so no contact time is
+computed from them.
 """
 
 from __future__ import annotations
@@ -21,6 +24,11 @@ PLUGIN_STYLE = "gran/hertz/viscoelastic"
 PairKey = tuple[int, int] | None   # None: every pair
 
 
+def valid_modulus(youngs: float | None, poisson: float | None) -> bool:
+    """Whether Y* = Y/(1-ν²) is a finite positive number (Y > 0, |ν| < 1)."""
+    return youngs is not None and poisson is not None and youngs > 0 and abs(poisson) < 1
+
+
 def y_reduced_from_kn(kn: float) -> float:
     """Y* = Y/(1-ν²) of a LAMMPS/LIGGGHTS Hertz ``kn``: their elastic force kn ξ √(R_eff ξ) is the Hertz
     stiffness of :func:`shakerdeck.model.contact.hertz_stiffness` times ξ^{3/2}, so kn = k/√R_eff."""
@@ -29,20 +37,33 @@ def y_reduced_from_kn(kn: float) -> float:
 
 @dataclass
 class Particles:
-    """Smallest and largest radius and the density of each atom type."""
+    """Smallest and largest radius, the density and how many atoms (``math.inf``: inserted, created on a lattice
+    or at random) of each atom type."""
 
     rmin: dict[int, float] = field(default_factory=dict)
     rmax: dict[int, float] = field(default_factory=dict)
     density: dict[int, float] = field(default_factory=dict)
+    count: dict[int, float] = field(default_factory=dict)
     disc: bool = False
     ntypes: int | None = None
 
-    def add(self, t: int, radius: float, density: float | None) -> None:
-        """One atom of type ``t``."""
-        self.rmin[t] = min(self.rmin.get(t, math.inf), radius)
-        self.rmax[t] = max(self.rmax.get(t, 0.0), radius)
-        if density is not None:
+    def add(self, t: int, radius: float, density: float | None, n: float = 1) -> None:
+        """``n`` atoms of type ``t`` with radius ``radius`` (ignored unless > 0) and density ``density``."""
+        self.count[t] = self.count.get(t, 0) + n
+        if radius > 0 and math.isfinite(radius):
+            self.rmin[t] = min(self.rmin.get(t, math.inf), radius)
+            self.rmax[t] = max(self.rmax.get(t, 0.0), radius)
+        if density is not None and density > 0:
             self.density[t] = density
+
+    def exist(self, t: int, n: float = math.inf) -> None:
+        """``n`` more atoms of type ``t`` whose size the command does not tell."""
+        self.count[t] = self.count.get(t, 0) + n
+
+    def forget_radius(self, t: int) -> None:
+        """Type ``t``'s radii are no longer known (set from a per-atom variable)."""
+        self.rmin.pop(t, None)
+        self.rmax.pop(t, None)
 
     def mass(self, t: int, r: float) -> float | None:
         """Mass of a type-``t`` grain of radius ``r`` (``None`` without a density)."""
@@ -55,13 +76,19 @@ class Particles:
         """A ``set ... KEY VALUE`` on the atoms of ``types`` (``None``: atoms not known by type)."""
         if key == "density/disc":
             self.disc = True
-        if value is None or types is None:
+        if types is None:
             return
         for t in types:
             if key in ("density", "density/disc"):
-                self.density[t] = value
+                if value is not None and value > 0:
+                    self.density[t] = value
+                else:
+                    self.density.pop(t, None)
             elif key == "diameter":
-                self.rmin[t] = self.rmax[t] = value / 2.0
+                if value is not None and value > 0:
+                    self.rmin[t] = self.rmax[t] = value / 2.0
+                else:
+                    self.forget_radius(t)
 
 
 def read_data_particles(path: Path, parts: Particles, max_bytes: int = 200_000_000) -> bool:
@@ -94,8 +121,7 @@ def read_data_particles(path: Path, parts: Particles, max_bytes: int = 200_000_0
             t, d, rho = int(w[1]), float(w[2]), float(w[3])
         except ValueError:
             continue
-        if d > 0:
-            parts.add(t, d / 2.0, rho)
+        parts.add(t, d / 2.0, rho)
     return bool(parts.rmax)
 
 
@@ -131,10 +157,16 @@ class Material:
         return table.get(None)
 
     def pair_style(self, words: tuple[str, ...], variables: Variables) -> None:
-        """Global stiffness given on the ``pair_style`` line (``gran/hertz/history``, ``gran/hooke*``)."""
+        """Global stiffness given on the ``pair_style`` line (``gran/hertz/history``, ``gran/hooke*``, also as a
+        sub-style of ``hybrid``)."""
+        if words[1:2] in (("hybrid",), ("hybrid/overlay",), ("hybrid/scaled",)):
+            sub = next((k for k, w in enumerate(words) if w.startswith("gran/")), None)
+            if sub is None:
+                return
+            words = ("pair_style", *words[sub:])
         style = words[1] if len(words) > 1 else ""
         kn = to_float(words[2], variables) if len(words) > 2 else None
-        if kn is None:
+        if kn is None or kn <= 0:
             return
         if style.startswith("gran/hertz/history"):
             self.hertz[None] = y_reduced_from_kn(kn)
@@ -148,16 +180,15 @@ class Material:
         rest = words[3:]
         if style == PLUGIN_STYLE and len(rest) >= 2:
             y, nu = to_float(rest[0], variables), to_float(rest[1], variables)
-            if y is not None and nu is not None and abs(nu) < 1:
+            if valid_modulus(y, nu):
                 self._put(self.hertz, keys, float(reduced_modulus(y, nu)))
         elif style == "granular" and rest:
             model, vals = rest[0], [to_float(w, variables) for w in rest[1:4]]
-            if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and vals[0] is not None \
-                    and vals[2] is not None:
+            if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and valid_modulus(vals[0], vals[2]):
                 self._put(self.hertz, keys, float(reduced_modulus(vals[0], vals[2])))
-            elif model == "hertz" and vals and vals[0] is not None:
+            elif model == "hertz" and vals and vals[0] is not None and vals[0] > 0:
                 self._put(self.hertz, keys, y_reduced_from_kn(vals[0]))
-            elif model == "hooke" and vals and vals[0] is not None:
+            elif model == "hooke" and vals and vals[0] is not None and vals[0] > 0:
                 self._put(self.hooke, keys, vals[0])
 
     @staticmethod
@@ -187,13 +218,16 @@ class Material:
         v = self.pair_value(self.hertz, i, j)
         if v is not None:
             return v
-        n = ntypes or 0
+        n = ntypes or len(self.young)
         if self.young and self.poisson and n and len(self.young) >= max(i, j):
             nu_i = self.poisson[i - 1] if len(self.poisson) >= i else 0.0
             nu_j = self.poisson[j - 1] if len(self.poisson) >= j else 0.0
+            if not (valid_modulus(self.young[i - 1], nu_i) and valid_modulus(self.young[j - 1], nu_j)):
+                return None
             y_i = float(reduced_modulus(self.young[i - 1], nu_i))
             y_j = float(reduced_modulus(self.young[j - 1], nu_j))
             return 2.0 / (1.0 / y_i + 1.0 / y_j)
         if self.kn_matrix and n and len(self.kn_matrix) >= n * n:
-            return y_reduced_from_kn(self.kn_matrix[(i - 1) * n + (j - 1)])
+            kn = self.kn_matrix[(i - 1) * n + (j - 1)]
+            return y_reduced_from_kn(kn) if kn > 0 else None
         return None

@@ -1,7 +1,9 @@
 """The lint rules: each a small function of the deck's facts, all registered in one table, :data:`RULES`.
 
-A check yields ``(stmt, message)`` pairs (``stmt`` ``None`` for the deck as a whole); the runner adds the file,
-line, rule name and severity. The rule list in ``docs/LINT_RULES.md`` is rendered from this table.
+A check yields ``(stmt, message)`` pairs (``stmt`` ``None`` for the deck as a whole), or ``(stmt, message,
+severity)`` where a finding is milder than its rule's severity; the runner adds the file, line, rule name and
+severity. Each rule carries a short *why* and the documentation it rests on; ``docs/LINT_RULES.md`` is rendered
+from this table.
 """
 
 from __future__ import annotations
@@ -10,35 +12,45 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from shakerdeck.deck.parse import to_float
-from shakerdeck.lint.contact_time import shortest_contact
+from shakerdeck.lint.contact_time import shortest
 from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
 from shakerdeck.lint.finding import Severity
+from shakerdeck.lint.insertion import Speed
 from shakerdeck.lint.material import PLUGIN_STYLE
 
-Hit = tuple[Stmt | None, str]
+Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
 
 ANALYZE_COLUMNS = ("id", "type", "x", "y", "z")
 OUR_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius")
-DT_OVER_TC_MAX = 1.0 / 20.0
-SKIN_OVER_RMAX_MIN = 0.1
-# impact speed (per `units` style) when the deck has no `fix move wiggle` to estimate it from: 100 cm/s
+DT_OVER_TC_WARN = 1.0 / 20.0    # warn above t_c/20
+DT_OVER_TC_ERROR = 1.0 / 5.0     # error above t_c/5: a contact resolved by fewer than 5 steps
+# impact speed (per `units` style) when the deck tells none (no move, insertion velocity or gravity): 1 m/s
 DEFAULT_IMPACT_SPEED = {"cgs": 100.0, "si": 1.0}
+# regions whose arguments hold no distances (the lattice cannot scale them)
+NO_DISTANCE_REGIONS = ("union", "intersect", "delete", "mesh/tet")
 
 
 @dataclass(frozen=True)
 class Rule:
-    """One lint rule: its name, severity, one-line doc and check (``None``: found by the engine parse)."""
+    """One lint rule: name, severity, one-line doc, check (``None``: found by the engine parse), and for the
+    docs page a short why and the documentation it rests on."""
 
     name: str
     severity: Severity
     doc: str
     check: Check | None
+    why: str = ""
+    source: str = ""
 
 
-def _impact_speed(f: DeckFacts) -> float | None:
-    """Relative speed of the hardest impacts: twice the drive's velocity amplitude, else a default per units."""
-    return 2.0 * f.drive_speed if f.drive_speed > 0 else DEFAULT_IMPACT_SPEED.get(f.units)
+def _impact_speed(f: DeckFacts) -> Speed | None:
+    """The deck's fastest approach (:meth:`DeckFacts.impact_speed`), else an assumed 1 m/s in cgs and si."""
+    found = f.impact_speed()
+    if found is not None:
+        return found
+    default = DEFAULT_IMPACT_SPEED.get(f.units)
+    return Speed(default, "assumed (the deck tells no speed)") if default else None
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -49,8 +61,27 @@ def _is_default_lattice(words: tuple[str, ...]) -> bool:
     return words[1:2] == ("none",) and to_float(words[2] if len(words) > 2 else "1") == 1.0
 
 
+def _has_distances(words: tuple[str, ...]) -> bool:
+    """Whether a region's arguments hold a distance the lattice would scale (not union/intersect, not all INF)."""
+    if len(words) < 3 or words[2] in NO_DISTANCE_REGIONS:
+        return False
+    return any(to_float(w) is not None for w in words[3:])
+
+
+def _box_unit_sizes(f: DeckFacts) -> bool:
+    """Whether the deck gives grain sizes, which are always in box units (data file, ``set diameter``, ``fix pour
+    diam``, particle templates)."""
+    return bool(f.particles.rmin) or bool(f.templates)
+
+
 def check_units_box(f: DeckFacts) -> Iterator[Hit]:
-    """Regions and moves in lattice units while a ``lattice`` other than the default ``none 1.0`` is in effect."""
+    """Granular decks only: regions and moves in lattice units while a ``lattice`` with a spacing is in effect.
+
+    In a deck without grain sizes (LJ atoms on a lattice) lattice units are the deck's own length unit, as in
+    LAMMPS's examples; a granular deck mixes them with box-unit sizes and walls.
+    """
+    if not f.granular or not _box_unit_sizes(f):
+        return
     lattice: Stmt | None = None
     for s in f.stmts:
         if s.name == "lattice" and len(s.words) > 1:
@@ -59,12 +90,14 @@ def check_units_box(f: DeckFacts) -> Iterator[Hit]:
         if lattice is None or keyword(s.words, "units") is not None:
             continue
         where = f"`lattice` on line {lattice.cmd.lineno}"
-        if s.name == "region" and len(s.words) > 2 and s.words[2] != "delete":
-            yield s, (f"region {s.words[1]} is in lattice units, which the {where} scales; append `units box` "
-                      "if its numbers are distances (or `units lattice` if the scaling is meant)")
+        if s.name == "region" and _has_distances(s.words):
+            yield s, (f"region {s.words[1]} is in lattice units, which the {where} scales, while the grain sizes "
+                      "are in box units; append `units box` if its numbers are distances (or `units lattice` if "
+                      "the scaling is meant)")
         elif s.name == "fix" and s.words[3:4] == ("move",) and s.words[4:5] != ("variable",):
-            yield s, (f"fix {s.words[1]} move is in lattice units, which the {where} scales; append "
-                      "`units box` if its numbers are distances (or `units lattice` if the scaling is meant)")
+            yield s, (f"fix {s.words[1]} move is in lattice units, which the {where} scales, while the grain "
+                      "sizes are in box units; append `units box` if its numbers are distances (or `units "
+                      "lattice` if the scaling is meant)")
 
 
 def _overlapping(fix: FixFact, f: DeckFacts, wanted: Callable[[FixFact], bool]) -> Iterator[FixFact]:
@@ -101,9 +134,10 @@ def check_double_integration(f: DeckFacts) -> Iterator[Hit]:
 
 
 def check_enforce2d(f: DeckFacts) -> Iterator[Hit]:
-    """A 2D deck needs ``fix enforce2d`` somewhere."""
-    if f.dimension == 2 and not any(fix.style == "enforce2d" for fix in f.fixes):
-        yield f.dimension_stmt, "2D deck without `fix ID all enforce2d`; add it after the integrator fixes"
+    """A 2D granular deck needs ``fix enforce2d`` somewhere (point particles with in-plane forces stay put)."""
+    if f.dimension == 2 and f.granular and not any(fix.style == "enforce2d" for fix in f.fixes):
+        yield f.dimension_stmt, ("2D granular deck without `fix ID all enforce2d`; add it after the integrator fixes "
+                                 "so that grains stay in the plane")
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -111,14 +145,16 @@ def check_enforce2d(f: DeckFacts) -> Iterator[Hit]:
 
 
 def check_comm_vel(f: DeckFacts) -> Iterator[Hit]:
-    """LAMMPS decks only: ghost velocities for granular contacts and moves; no LIGGGHTS ``communicate``."""
+    """LAMMPS decks only: ghost velocities for granular pair styles and walls; no ``communicate``."""
     if f.liggghts:
         return
     for s in f.named("communicate"):
-        yield s, "`communicate` is LIGGGHTS syntax; LAMMPS needs `comm_modify vel yes`"
+        yield s, ("`communicate` is not a LAMMPS command (LAMMPS replaced it by `comm_modify` in 2014; LIGGGHTS "
+                  "keeps it); write `comm_modify vel yes`")
     first = f.needs_ghost_velocities()
     if first is not None and not f.ghost_velocities_on():
-        yield first, "granular pair styles and fix move need ghost velocities: add `comm_modify vel yes`"
+        yield first, ("granular pair styles and granular walls read ghost-atom velocities: add "
+                      "`comm_modify vel yes`")
 
 
 def check_plugin(f: DeckFacts) -> Iterator[Hit]:
@@ -143,38 +179,69 @@ def check_plugin(f: DeckFacts) -> Iterator[Hit]:
 
 
 def check_timestep(f: DeckFacts) -> Iterator[Hit]:
-    """dt ≤ t_c/20 for the shortest contact; Hertz contacts at twice the drive speed (or a default per ``units``)."""
-    speed = _impact_speed(f)
-    found = shortest_contact(f.particles, f.material, speed) if f.timestep is not None else None
-    if found is None or f.timestep is None:
+    """dt against the shortest contact: warning above t_c/20, error above t_c/5 (under 5 steps per contact;
+    velocity Verlet itself turns unstable at ω dt = 2, dt ≈ 0.64 t_c for a Hooke contact)."""
+    if f.timestep is None:
         return
-    tc, where = found
+    speed = _impact_speed(f)
+    found = shortest(f.particles, f.material, speed.value if speed else None, f.heavy_types())
+    if found is None:
+        return
     dt, stmt = f.timestep
+    if not dt > 0 or dt <= DT_OVER_TC_WARN * found.tc:
+        return
     t, x = f.unit_names
-    at = f" at {speed:.3g} {x}/{t}" if speed is not None else ""
-    if dt > DT_OVER_TC_MAX * tc:
-        yield stmt, (f"timestep {dt:g} {t} exceeds t_c/20 = {tc * DT_OVER_TC_MAX:.3g} {t} (shortest contact "
-                     f"t_c = {tc:.3g} {t}{at}, {where} {x}); use about t_c/50 = {tc / 50:.3g} {t}")
+    law = ("Hooke, π √(m_eff/kn), the same at any speed" if found.law == "hooke"
+           else f"Hertz at {speed.value:.3g} {x}/{t}, {speed.source}" if speed else "Hertz")
+    steps = found.tc / dt
+    sev = Severity.ERROR if dt > DT_OVER_TC_ERROR * found.tc else Severity.WARNING
+    limit = "t_c/5: a contact lasts under 5 steps" if sev is Severity.ERROR else "t_c/20"
+    yield stmt, (f"timestep {dt:g} {t} exceeds {limit} (shortest contact t_c = {found.tc:.3g} {t}, "
+                 f"{steps:.3g} steps; {found.where} {x}; {law}); use about t_c/50 = {found.tc / 50:.3g} {t}"), sev
 
 
 def check_skin(f: DeckFacts) -> Iterator[Hit]:
-    """skin ≥ 0.1 R_max; with ``check no``, travel between rebuilds at the impact speed ≤ skin/2."""
-    pairs = f.named("pair_style")
-    if not f.particles.rmax or not pairs:
+    """Travel between neighbour-list checks (``every``/``delay``, all of them with ``check no``) at the impact
+    speed ≤ skin/2 (LAMMPS rebuilds once an atom moved half the skin, but only when it checks)."""
+    if not f.granular or f.timestep is None:
         return
-    rmax = max(f.particles.rmax.values())
+    speed = f.impact_speed()
+    if speed is None:
+        return
     x = f.unit_names[1]
-    value, stmt = f.skin or (DEFAULT_SKIN.get(f.units, DEFAULT_SKIN["lj"]), pairs[0])
-    check, speed = f.neigh_check, _impact_speed(f)
-    if value < SKIN_OVER_RMAX_MIN * rmax:
-        what = f"neighbour skin {value:g} {x}" if f.skin else f"no `neighbor` command: the default skin {value:g} {x}"
-        yield stmt, (f"{what} is below {SKIN_OVER_RMAX_MIN:g} x the largest radius {rmax:g} {x}; use "
-                     f"`neighbor {0.3 * rmax:.3g} bin`")
-    elif check is not None and not check.check and f.timestep is not None and speed is not None:
-        travel = speed * f.timestep[0] * max(check.every, check.delay, 1)
-        if travel > value / 2.0:
-            yield check.stmt, (f"with `check no` grains move up to {travel:.3g} {x} between rebuilds, more than "
-                               f"half the skin {value:g} {x}; use `check yes` or a larger skin")
+    value, stmt = f.skin or (DEFAULT_SKIN.get(f.units, DEFAULT_SKIN["lj"]), None)
+    check = f.neigh_check
+    steps = max(check.every, check.delay, 1) if check is not None else 1
+    travel = speed.value * f.timestep[0] * steps
+    if travel > value / 2.0:
+        what = f"neighbour skin {value:g} {x}" if f.skin else f"the default skin {value:g} {x}"
+        yield (check.stmt if check is not None else stmt), (
+            f"grains move up to {travel:.3g} {x} ({speed.source}) in the {steps} step(s) between neighbour-list "
+            f"checks, more than half the {what}; check more often (`neigh_modify delay 0 every 1 check yes`) "
+            "or enlarge the skin")
+
+
+# ------------------------------------------------------------------------------------------------------------
+# includes, variables
+
+
+def check_include(f: DeckFacts) -> Iterator[Hit]:
+    """Every ``include`` names a readable file (the rest of the deck is linted either way)."""
+    for stmt, path, why in f.missing_includes:
+        yield stmt, (f"`include {stmt.words[1]}` looked for {path}: {why}; the commands in it were not checked "
+                     "(LAMMPS reads include paths from its working directory, the deck's folder here)")
+
+
+def check_undefined_variable(f: DeckFacts) -> Iterator[Hit]:
+    """Every ``$x``/``${x}`` (and ``v_x`` inside ``$(...)``) is defined before the line that uses it."""
+    seen: set[str] = set()
+    for stmt, name in f.undefined:
+        if name in seen:
+            continue
+        seen.add(name)
+        yield stmt, (f"variable {name} is used but not defined before this line (by `variable`, a loop or "
+                     f"`-var {name} VALUE` on the command line); {'LIGGGHTS' if f.liggghts else 'LAMMPS'} stops "
+                     "with \"Substitution for illegal variable\"")
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -227,7 +294,7 @@ def check_liggghts_comm(f: DeckFacts) -> Iterator[Hit]:
         yield s, "LIGGGHTS 3.8 has no comm_modify; use `communicate single vel yes`"
     first = f.needs_ghost_velocities()
     if first is not None and not f.ghost_velocities_on():
-        yield first, "granular contacts (or fix move) need ghost velocities: add `communicate single vel yes`"
+        yield first, "granular contacts and walls need ghost velocities: add `communicate single vel yes`"
 
 
 def check_liggghts_newton(f: DeckFacts) -> Iterator[Hit]:
@@ -252,31 +319,119 @@ def check_liggghts_2d(f: DeckFacts) -> Iterator[Hit]:
                              "create_atoms")
 
 
+# youngsModulus bounds LIGGGHTS enforces per `units` (src/global_properties.cpp: createYoungsModulus)
+LIGGGHTS_Y_MIN = {"si": 5e6, "cgs": 5e7}
+LIGGGHTS_Y_MAX = {"si": 1e9, "cgs": 1e10}
+
+
+def check_liggghts_refusals(f: DeckFacts) -> Iterator[Hit]:
+    """LIGGGHTS decks only: what LIGGGHTS-PUBLIC 3.8's source refuses (``pair gran`` with ``units metal|real``;
+    poissonsRatio outside [0, 0.5]; youngsModulus outside its bounds for si/cgs without ``soft_particles`` /
+    ``hard_particles``) or warns about (``neigh_modify delay`` ≠ 0 with a granular pair style)."""
+    if not f.liggghts:
+        return
+    gran = [s for s in f.named("pair_style") if s.words[1:2] == ("gran",)]
+    if gran and f.units in ("metal", "real"):
+        yield gran[0], (f"LIGGGHTS refuses pair gran with `units {f.units}` (\"Cannot use a non-consistent unit "
+                        "system with pair gran. Please use si,cgs or lj.\")")
+    for s in f.named("fix"):
+        if s.words[3:5] not in (("property/global", "poissonsRatio"), ("property/global", "youngsModulus")):
+            continue
+        vals = [to_float(w, f.variables) for w in s.words[6:]]
+        nums = [v for v in vals if v is not None]
+        if s.words[4] == "poissonsRatio":
+            bad = [v for v in nums if v < 0 or v > 0.5]
+            if bad:
+                yield s, f"LIGGGHTS refuses poissonsRatio {bad[0]:g} (\"0 <= poissonsRatio <= 0.5 required\")"
+            continue
+        lo, hi = LIGGGHTS_Y_MIN.get(f.units), LIGGGHTS_Y_MAX.get(f.units)
+        if lo is not None and not f.soft_particles and any(v < lo for v in nums):
+            yield s, (f"LIGGGHTS refuses youngsModulus below {lo:g} in {f.units} units unless `soft_particles "
+                      "yes` comes first")
+        elif hi is not None and not f.hard_particles and any(v > hi for v in nums):
+            yield s, (f"LIGGGHTS refuses youngsModulus above {hi:g} in {f.units} units unless `hard_particles "
+                      "yes` comes first")
+    check = f.neigh_check
+    if gran and check is not None and check.delay != 0:
+        yield check.stmt, ("LIGGGHTS warns \"It is heavily recommended to use 'neigh_modify delay 0' with "
+                           "granular pair styles\": contacts can be missed between rebuilds"), Severity.WARNING
+
+
 ERROR, WARNING, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
+LAMMPS_DOC = "https://docs.lammps.org/"
+LIGGGHTS_DOC = "https://www.cfdem.com/media/DEM/docu/"
 
 RULES: dict[str, Rule] = {r.name: r for r in (
     Rule("double-integration", ERROR, "the same atoms time-integrated by two fixes at once (nve/sphere on `all` "
-         "twice, or integrators on overlapping groups)", check_double_integration),
+         "twice, or integrators on overlapping groups)", check_double_integration,
+         "each integrator advances positions every step, so doubly integrated atoms move twice as far",
+         f"{LAMMPS_DOC}fix_nve_sphere.html, {LAMMPS_DOC}Howto_thermostat.html (one integrator per atom)"),
     Rule("move-integrated", ERROR, "a group moved by `fix move` that is also time-integrated (nve, nvt, rigid, "
-         "...)", check_move_integrated),
-    Rule("timestep", ERROR, "time step above t_c/20 for the shortest contact (radii from the data file or `set`)",
-         check_timestep),
+         "...)", check_move_integrated,
+         "fix move sets positions and velocities itself; an integrator on the same atoms fights it",
+         f"{LAMMPS_DOC}fix_move.html (\"do not use a time integration fix on the same atoms\")"),
+    Rule("timestep", ERROR, "time step above t_c/20 for the shortest contact (warning; error above t_c/5) - "
+         "radii and densities from data files, `create_atoms`/`set`, `fix pour`, LIGGGHTS particle templates; "
+         "only type pairs that can meet", check_timestep,
+         "a contact must span many steps to be integrated accurately; Hooke's t_c = π √(m_eff/kn) is the same "
+         "at any speed, Hertz's shortens with the impact speed (fix move, velocity, insertion velocity, free "
+         "fall); frozen or moved partners are infinitely heavy",
+         f"{LAMMPS_DOC}pair_gran.html, {LAMMPS_DOC}pair_granular.html, {LAMMPS_DOC}fix_pour.html (defaults "
+         f"diam 1, dens 1), {LAMMPS_DOC}set.html, {LIGGGHTS_DOC}fix_particletemplate_sphere.html"),
     Rule("plugin", ERROR, f"`{PLUGIN_STYLE}` used without `plugin load` (or LAMMPS_PLUGIN_PATH), or a "
-         "`plugin load` of a missing file", check_plugin),
-    Rule("comm-vel", ERROR, "granular pair style or `fix move` without `comm_modify vel yes`, or LIGGGHTS's "
-         "`communicate` in a LAMMPS deck", check_comm_vel),
+         "`plugin load` of a missing file", check_plugin,
+         "LAMMPS knows the style only once the plugin is loaded",
+         f"{LAMMPS_DOC}plugin.html"),
+    Rule("comm-vel", ERROR, "granular pair style or granular wall without `comm_modify vel yes`, or the removed "
+         "`communicate` command in a LAMMPS deck", check_comm_vel,
+         "granular forces use ghost-atom velocities (LAMMPS stops: \"Pair granular requires ghost atoms store "
+         "velocity\"); fix move needs none; `communicate` was replaced by comm_modify",
+         f"{LAMMPS_DOC}comm_modify.html, {LAMMPS_DOC}pair_granular.html (restrictions)"),
     Rule("liggghts-comm", ERROR, "LIGGGHTS deck without `communicate single vel yes`, or with LAMMPS's "
-         "`comm_modify`", check_liggghts_comm),
-    Rule("liggghts-newton", ERROR, "LIGGGHTS history (shear) model without `newton off`", check_liggghts_newton),
-    Rule("liggghts-2d", ERROR, "LIGGGHTS insertion fix in a 2D deck (LIGGGHTS refuses it)", check_liggghts_2d),
-    Rule("engine", ERROR, "the engine's own parse (LAMMPS `-skiprun`) failed; only with `--engine-check`", None),
-    Rule("units-box", WARNING, "region or `fix move` without `units box` after a `lattice` command set a "
-         "spacing (lattice units scale it)", check_units_box),
-    Rule("skin", WARNING, "neighbour skin below 0.1 x the largest radius, or (with `check no`) below twice the "
-         "distance grains move between rebuilds", check_skin),
-    Rule("enforce2d", WARNING, "`dimension 2` without `fix enforce2d`", check_enforce2d),
+         "`comm_modify`", check_liggghts_comm,
+         "LIGGGHTS's pair gran also needs ghost velocities and has no comm_modify",
+         f"{LIGGGHTS_DOC}communicate.html, LIGGGHTS-PUBLIC src/pair_gran.cpp (init_style)"),
+    Rule("liggghts-newton", ERROR, "LIGGGHTS history (shear) model without `newton off`", check_liggghts_newton,
+         "LIGGGHTS's contact history needs newton off", f"{LIGGGHTS_DOC}pair_gran.html (restrictions)"),
+    Rule("liggghts-2d", ERROR, "LIGGGHTS insertion fix in a 2D deck (LIGGGHTS refuses it)", check_liggghts_2d,
+         "LIGGGHTS's insertion fixes are 3D only", f"{LIGGGHTS_DOC}fix_insert_pack.html (restrictions)"),
+    Rule("liggghts-refusals", ERROR, "what LIGGGHTS refuses: pair gran with `units metal|real`, poissonsRatio "
+         "outside [0, 0.5], youngsModulus out of bounds in si/cgs; warning: `neigh_modify delay` ≠ 0 with pair "
+         "gran", check_liggghts_refusals,
+         "LIGGGHTS stops on these (or, for the delay, warns) before the first step",
+         "LIGGGHTS-PUBLIC src/pair_gran.cpp (init_style), src/global_properties.cpp (createYoungsModulus, "
+         "createPoissonsRatio)"),
+    Rule("include", WARNING, "an `include` whose file is missing or unreadable (the rest of the deck is still "
+         "linted)", check_include,
+         "the engine stops at that line; what the file holds cannot be checked",
+         f"{LAMMPS_DOC}include.html"),
+    Rule("undefined-variable", ERROR, "`$x`/`${x}` (or `v_x` in `$(...)`) used before any `variable`, loop or "
+         "`-var NAME VALUE` defines it", check_undefined_variable,
+         "the engine substitutes variables as it reads each line and stops on an unknown one; quoted text is "
+         "substituted later and not checked",
+         f"{LAMMPS_DOC}Commands_parse.html, {LAMMPS_DOC}variable.html, {LAMMPS_DOC}Run_options.html (-var)"),
+    Rule("engine", ERROR, "the engine's own parse (LAMMPS `-skiprun`, LIGGGHTS `run 0`) failed; only with "
+         "`--engine-check`", None,
+         "the engine is the final word on syntax; a style missing from the installed build is reported as a "
+         "build limitation", f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
+    Rule("units-box", WARNING, "granular decks: region or `fix move` without `units box` after a `lattice` "
+         "command set a spacing (lattice units scale it, grain sizes are in box units)", check_units_box,
+         "regions and moves default to lattice units; in a granular deck whose sizes and walls are box units "
+         "that is rarely meant. Not for union/intersect regions (no distances) nor for decks without grain "
+         "sizes, where the lattice is the deck's length unit",
+         f"{LAMMPS_DOC}region.html (units keyword), {LAMMPS_DOC}fix_move.html, {LAMMPS_DOC}lattice.html"),
+    Rule("skin", WARNING, "granular decks: grains move more than half the neighbour skin between two neighbour-"
+         "list checks (`neigh_modify every/delay`, or `check no`) at the impact speed", check_skin,
+         "LAMMPS rebuilds the lists once an atom moved half the skin, but only when it checks; a small skin "
+         "with frequent checks only costs speed",
+         f"{LAMMPS_DOC}neighbor.html, {LAMMPS_DOC}neigh_modify.html"),
+    Rule("enforce2d", WARNING, "granular `dimension 2` deck without `fix enforce2d`", check_enforce2d,
+         "enforce2d zeroes z forces and velocities so that grains stay in the plane; point particles with "
+         "in-plane pair forces stay there anyway",
+         f"{LAMMPS_DOC}fix_enforce2d.html, {LAMMPS_DOC}Howto_2d.html"),
     Rule("dump-atom", INFO, "`dump atom` (scaled coordinates): `shakerdeck analyze` needs `dump custom`",
-         check_dump_atom),
+         check_dump_atom, "analyze reads unscaled x y z", f"{LAMMPS_DOC}dump.html"),
     Rule("dump-columns", INFO, "`dump custom` lacking `id type x y z` that analyze needs (the manifest's dump: "
-         "also `vx vy vz radius`), or the manifest's dump missing", check_dump_columns),
+         "also `vx vy vz radius`), or the manifest's dump missing", check_dump_columns,
+         "analyze needs these columns", "docs/CONTRACTS.md (dump columns)"),
 )}

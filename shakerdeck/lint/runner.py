@@ -15,7 +15,7 @@ from typing import Any
 from shakerdeck.deck.parse import Command, read_commands, strip_comment
 from shakerdeck.errors import UserError
 from shakerdeck.lint.engine_check import engine_parse
-from shakerdeck.lint.facts import DeckFacts, gather
+from shakerdeck.lint.facts import DeckFacts, engine_reason, flat_commands, gather
 from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.rules import RULES
 from shakerdeck.rundir.manifest import read_manifest
@@ -102,9 +102,11 @@ def run_rules(facts: DeckFacts, names: set[str]) -> list[Finding]:
     for rule in RULES.values():
         if rule.check is None or rule.name not in names:
             continue
-        for stmt, message in rule.check(facts):
+        for hit in rule.check(facts):
+            stmt, message = hit[0], hit[1]
+            severity = hit[2] if len(hit) > 2 else rule.severity  # type: ignore[misc]
             file, line = (stmt.cmd.file, stmt.cmd.lineno) if stmt else (facts.deck, 1)
-            out.append(Finding(file, line, rule.name, rule.severity, message))
+            out.append(Finding(file, line, rule.name, severity, message))
     return out
 
 
@@ -121,8 +123,8 @@ def _kept(findings: list[Finding], cmds: list[Command], names: set[str]) -> list
 
 def lint_deck(deck: str | Path, *, engine: str | None = None, manifest: Mapping[str, Any] | None = None,
               env: Mapping[str, str] | None = None, select: Iterable[str] | None = None,
-              ignore: Iterable[str] | None = None, engine_check: bool = False, timeout: float = 120.0
-              ) -> list[Finding]:
+              ignore: Iterable[str] | None = None, engine_check: bool = False, timeout: float = 120.0,
+              variables: Mapping[str, str] | None = None) -> list[Finding]:
     """Every finding of ``deck``.
 
     Parameters
@@ -139,26 +141,45 @@ def lint_deck(deck: str | Path, *, engine: str | None = None, manifest: Mapping[
         Rule names to run (default all) and to skip.
     engine_check, timeout
         Also let the engine parse the deck (rule ``engine``), for at most ``timeout`` seconds.
+    variables
+        ``-var NAME VALUE`` pairs, as given to the engine on its command line.
     """
     if engine not in (None, "lammps", "liggghts"):
         raise UserError(f"--engine must be lammps or liggghts (got {engine!r})")
     names = selected_rules(select, ignore)
     deck = Path(deck)
-    cmds = read_commands(deck)
-    facts = gather(deck, engine=engine, manifest=manifest, env=env, cmds=cmds)
+    facts = gather(deck, engine=engine, manifest=manifest, env=env, cmds=read_commands(deck, follow_includes=False),
+                   variables=variables)
     findings = run_rules(facts, names)
     if engine_check and "engine" in names:
-        findings += engine_parse(deck, engine=facts.engine, timeout=timeout)
-    return _kept(findings, cmds, names)
+        findings += engine_parse(deck, engine=facts.engine, timeout=timeout, variables=variables,
+                                 commands=facts.commands, engine_given=engine is not None or
+                                 manifest_engine(manifest) is not None)
+    return _kept(findings, facts.commands, names)
+
+
+def manifest_engine(manifest: Mapping[str, Any] | None) -> str | None:
+    """The engine a run directory's manifest names, else ``None``."""
+    value = (manifest or {}).get("engine")
+    return str(value) if value in ("lammps", "liggghts") else None
 
 
 def lint(target: str | Path, *, engine: str | None = None, engine_check: bool = False,
          env: Mapping[str, str] | None = None, timeout: float = 120.0, select: Iterable[str] | None = None,
-         ignore: Iterable[str] | None = None) -> list[Finding]:
+         ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
     """Lint a deck file or run directory (its deck, with its manifest); arguments as :func:`lint_deck`."""
     deck, manifest = resolve_target(target)
     return lint_deck(deck, engine=engine, manifest=manifest, env=env, select=select, ignore=ignore,
-                     engine_check=engine_check, timeout=timeout)
+                     engine_check=engine_check, timeout=timeout, variables=variables)
+
+
+def engine_explained(target: str | Path, engine: str | None = None) -> tuple[str, str]:
+    """``(engine, why)`` for ``target``: ``--engine`` if given, else as :func:`shakerdeck.lint.facts.gather`
+    guesses it."""
+    if engine is not None:
+        return engine, "chosen with --engine"
+    deck, manifest = resolve_target(target)
+    return engine_reason(deck, flat_commands(deck, read_commands(deck, follow_includes=False)), manifest)
 
 
 def fails(findings: Iterable[Finding], *, strict: bool = False) -> bool:

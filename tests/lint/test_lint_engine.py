@@ -49,12 +49,16 @@ def test_engine_check_leaves_outputs_alone(deckdir: Path) -> None:
     assert dump.read_text() == "precious\n"
 
 
-def test_included_file_lammps_agrees_ghost_velocities_are_needed(deckdir: Path) -> None:
+def test_included_file_is_staged_for_the_engine_and_linted_in_place(deckdir: Path) -> None:
     (deckdir / "material.in").write_text("# material\npair_style      gran/hertz/viscoelastic wall walls\n"
                                          "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n")
-    planted(deckdir, "comm_modify     vel yes\npair_style      gran/hertz/viscoelastic wall walls\n"
-            "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n", "include         material.in\n")
-    assert [p.rule for p in engine_parse(deckdir / "in.lammps")] == ["engine"]
+    problems, _ = planted(deckdir, "comm_modify     vel yes\npair_style      gran/hertz/viscoelastic wall walls\n"
+                          "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n", "include         material.in\n")
+    # LAMMPS -skiprun reads the included file (staged with the deck) without complaint: the ghost-velocity
+    # check comes at `run` init, which -skiprun skips; the static rule finds it on the included line
+    assert engine_parse(deckdir / "in.lammps") == []
+    p = only(problems, "comm-vel")
+    assert (p.file.name, p.line) == ("material.in", 2)
 
 
 @pytest.mark.liggghts

@@ -250,10 +250,19 @@ def test_hooke_contact_time_is_half_a_period(tmp_path: Path) -> None:
     assert tc == pytest.approx(math.pi * math.sqrt(m / 2 / kn), rel=1e-12)
 
 
-def test_skin_too_small(deckdir: Path) -> None:
-    problems, text = planted(deckdir, "neighbor        0.3 bin", "neighbor        0.05 bin")
+def test_small_skin_with_checks_every_step_is_fine(deckdir: Path) -> None:
+    # LAMMPS rebuilds as soon as an atom moved half the skin: a small skin costs speed, not correctness
+    problems, _ = planted(deckdir, "neighbor        0.3 bin", "neighbor        0.05 bin")
+    assert problems == []
+
+
+def test_skin_too_small_for_the_checks_every_ten_steps(deckdir: Path) -> None:
+    # 10 steps of 2e-5 s at twice the wall's 251 cm/s: 0.1 cm, more than half of 0.05 cm
+    problems, text = planted(deckdir, "neighbor        0.3 bin\nneigh_modify    delay 0 every 1 check yes",
+                             "neighbor        0.05 bin\nneigh_modify    delay 0 every 10 check yes")
     p = only(problems, "skin")
-    assert p.line == line_of(text, "neighbor") and p.severity is Severity.WARNING
+    assert p.line == line_of(text, "neigh_modify") and p.severity is Severity.WARNING
+    assert "0.101 cm" in p.message and "twice the `fix move` speed" in p.message
 
 
 def test_skin_too_small_for_check_no(deckdir: Path) -> None:

@@ -23,7 +23,10 @@ from shakerdeck.lint.rules import RULES
 
 # engine messages about a style the binary does not have (LAMMPS: "Unrecognized fix style 'x'", "... is part of
 # the X package which is not enabled"; LIGGGHTS: "Invalid fix style")
-UNKNOWN_STYLE = re.compile(r"(?:Unrecognized|Unknown|Invalid) (\w+) style '?([\w/.-]+)'?")
+UNKNOWN_STYLE = re.compile(r"(?:Unrecognized|Unknown|Invalid) (\w+) style(?: '?([\w/.-]+)'?)?")
+# where a command names its style: the word after the command (pair_style, atom_style...) or after ID GROUP
+STYLE_WORD = {"pair_style": 1, "atom_style": 1, "bond_style": 1, "angle_style": 1, "run_style": 1,
+              "region": 2, "fix": 3, "compute": 3, "dump": 3}
 NOT_ENABLED = re.compile(r"is part of the \w+ package which is not enabled")
 STYLE_SECTION = re.compile(r"^\* (\w+) styles", re.IGNORECASE)
 
@@ -50,7 +53,7 @@ def installed_styles(binary: str) -> dict[str, frozenset[str]]:
     return {k: frozenset(v) for k, v in styles.items()}
 
 
-def build_limitation(message: str, binary: str) -> str | None:
+def build_limitation(message: str, binary: str, where: Command | None = None) -> str | None:
     """Why ``message`` is a style this build lacks rather than a typo (``None``: a deck error).
 
     A style LAMMPS names as part of a package not enabled is one; so is an unknown style with no installed
@@ -62,13 +65,16 @@ def build_limitation(message: str, binary: str) -> str | None:
     if m is None:
         return None
     kind, name = m.group(1).lower(), m.group(2)
+    if name is None and where is not None:
+        k = STYLE_WORD.get(where.name)
+        name = where.words[k] if k is not None and len(where.words) > k else None
     known = installed_styles(binary).get(kind)
-    if not known:
+    if not known or not name:
         return None
     close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.8)
     if close:
         return None
-    return f"this build has no {kind} style {name} (a newer or optional style)"
+    return f"this build has no {kind} style {name} (a style of another version or of an optional package)"
 
 
 def staging_copy(deck: Path, dest: Path, max_bytes: int = 200_000_000,
@@ -192,7 +198,7 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
                 break
     message = lammps_message(lines[err_idx])
     file, line = (where.file, where.lineno) if where else (deck, 1)
-    limit = build_limitation(message, argv[0])
+    limit = build_limitation(message, argv[0], where)
     if limit is not None:
         return [_finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
                          f"({argv[0]}), not a mistake in the deck; the engine check stopped at this line",

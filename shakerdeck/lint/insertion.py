@@ -103,30 +103,30 @@ def create_atoms(words: tuple[str, ...], parts: Particles, variables: Variables,
 
 
 def particle_template(words: tuple[str, ...], variables: Variables) -> Template | None:
-    """``fix ID group particletemplate/sphere SEED atom_type T density constant RHO radius constant R`` (also
-    ``radius gaussian|lognormal|uniform ...``: its smallest plausible radius)."""
+    """``fix ID group particletemplate/sphere SEED atom_type T density constant RHO radius constant R`` (the only
+    distributions LIGGGHTS-PUBLIC 3.8 accepts, src/fix_template_sphere.cpp; others leave the size unknown)."""
     at = _after(words, "atom_type", 1, variables)
     if at is None or at[0] is None:
         return None
-    rho = None
-    if "density" in words:
-        k = words.index("density")
-        if words[k + 1:k + 2] == ("constant",):
-            rho = to_float(words[k + 2], variables) if k + 2 < len(words) else None
-    rmin = rmax = None
-    if "radius" in words:
-        k = words.index("radius")
-        kind = words[k + 1] if k + 1 < len(words) else ""
-        skip = 1 if words[k + 2:k + 3] == ("number",) else 0
-        vals = [to_float(w, variables) for w in words[k + 2 + skip:k + 4 + skip]]
-        if kind == "constant" and vals and vals[0] is not None:
-            rmin = rmax = vals[0]
-        elif kind in ("gaussian", "lognormal") and len(vals) == 2 and vals[0] is not None and vals[1] is not None:
-            rmin, rmax = vals[0] - 3.0 * abs(vals[1]), vals[0] + 3.0 * abs(vals[1])
-            rmin = rmin if rmin > 0 else vals[0] / 2.0
-        elif kind == "uniform" and len(vals) == 2 and None not in vals:
-            rmin, rmax = vals[0], vals[1]
-    return Template(int(at[0]), rmin, rmax, rho)
+    values = {}
+    for key in ("density", "radius"):
+        k = words.index(key) if key in words else -1
+        ok = k >= 0 and words[k + 1:k + 2] == ("constant",) and k + 2 < len(words)
+        values[key] = to_float(words[k + 2], variables) if ok else None
+    r = values["radius"]
+    return Template(int(at[0]), r, r, values["density"])
+
+
+def template_refusal(words: tuple[str, ...]) -> str | None:
+    """What LIGGGHTS-PUBLIC refuses in a ``particletemplate/sphere``: a ``radius``/``density`` other than
+    ``constant``."""
+    for key in ("radius", "density"):
+        if key in words:
+            k = words.index(key)
+            kind = words[k + 1] if k + 1 < len(words) else ""
+            if kind != "constant":
+                return f"{key} {kind}"
+    return None
 
 
 def distribution_templates(words: tuple[str, ...]) -> list[str]:

@@ -15,7 +15,7 @@ from shakerdeck.deck.parse import to_float
 from shakerdeck.lint.contact_time import shortest
 from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
 from shakerdeck.lint.finding import Severity
-from shakerdeck.lint.insertion import Speed
+from shakerdeck.lint.insertion import Speed, template_refusal
 from shakerdeck.lint.material import PLUGIN_STYLE
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
@@ -335,6 +335,12 @@ def check_liggghts_refusals(f: DeckFacts) -> Iterator[Hit]:
         yield gran[0], (f"LIGGGHTS refuses pair gran with `units {f.units}` (\"Cannot use a non-consistent unit "
                         "system with pair gran. Please use si,cgs or lj.\")")
     for s in f.named("fix"):
+        if s.words[3:4] == ("particletemplate/sphere",):
+            bad = template_refusal(s.words)
+            if bad:
+                yield s, (f"LIGGGHTS-PUBLIC refuses `{bad}` in particletemplate/sphere (\"invalid radius random "
+                          "style\"): only `constant` radii and densities")
+            continue
         if s.words[3:5] not in (("property/global", "poissonsRatio"), ("property/global", "youngsModulus")):
             continue
         vals = [to_float(w, f.variables) for w in s.words[6:]]
@@ -396,11 +402,11 @@ RULES: dict[str, Rule] = {r.name: r for r in (
     Rule("liggghts-2d", ERROR, "LIGGGHTS insertion fix in a 2D deck (LIGGGHTS refuses it)", check_liggghts_2d,
          "LIGGGHTS's insertion fixes are 3D only", f"{LIGGGHTS_DOC}fix_insert_pack.html (restrictions)"),
     Rule("liggghts-refusals", ERROR, "what LIGGGHTS refuses: pair gran with `units metal|real`, poissonsRatio "
-         "outside [0, 0.5], youngsModulus out of bounds in si/cgs; warning: `neigh_modify delay` ≠ 0 with pair "
-         "gran", check_liggghts_refusals,
+         "outside [0, 0.5], youngsModulus out of bounds in si/cgs, particle templates with non-constant radius or "
+         "density; warning: `neigh_modify delay` ≠ 0 with pair gran", check_liggghts_refusals,
          "LIGGGHTS stops on these (or, for the delay, warns) before the first step",
          "LIGGGHTS-PUBLIC src/pair_gran.cpp (init_style), src/global_properties.cpp (createYoungsModulus, "
-         "createPoissonsRatio)"),
+         "createPoissonsRatio), src/fix_template_sphere.cpp"),
     Rule("include", WARNING, "an `include` whose file is missing or unreadable (the rest of the deck is still "
          "linted)", check_include,
          "the engine stops at that line; what the file holds cannot be checked",

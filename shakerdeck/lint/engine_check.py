@@ -34,9 +34,14 @@ STYLE_SECTION = re.compile(r"^\* (\w+) styles", re.IGNORECASE)
 @functools.cache
 def installed_styles(binary: str) -> dict[str, frozenset[str]]:
     """The styles ``binary -h`` lists, per kind (``fix``, ``compute``, ``pair``...), ``{}`` if it cannot tell."""
+    env = dict(os.environ)
+    if Path(binary).name == "lmp":
+        from shakerdeck.plugins.lammps_runtime import lmp_env
+
+        env = lmp_env()
     try:
         out = subprocess.run([binary, "-h"], capture_output=True, text=True, errors="replace", timeout=60,
-                             stdin=subprocess.DEVNULL).stdout
+                             stdin=subprocess.DEVNULL, env=env).stdout
     except (OSError, subprocess.TimeoutExpired):
         return {}
     styles: dict[str, set[str]] = {}

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from shakerdeck.lint.material import Material, Particles
 from shakerdeck.model.contact import effective_radius, hertz_contact_time
 
@@ -45,7 +47,17 @@ def _can_meet(parts: Particles, a: int, b: int, heavy: frozenset[int]) -> bool:
 
 def contacts(parts: Particles, material: Material, speed: float | None,
              heavy: frozenset[int] = frozenset()) -> list[Contact]:
-    """The contact of every type pair that can meet and whose radii, densities and stiffness are known."""
+    """The contact of every type pair that can meet and whose radii, densities and stiffness are known (values
+    so extreme that the formulas overflow give none)."""
+    with np.errstate(all="ignore"):
+        try:
+            return _contacts(parts, material, speed, heavy)
+        except (OverflowError, ZeroDivisionError):
+            return []
+
+
+def _contacts(parts: Particles, material: Material, speed: float | None,
+              heavy: frozenset[int]) -> list[Contact]:
     out: list[Contact] = []
     types = sorted(t for t in parts.rmin if parts.count.get(t, 0) > 0 or not parts.count)
     for a in types:
@@ -54,7 +66,7 @@ def contacts(parts: Particles, material: Material, speed: float | None,
                 continue
             ra, rb = parts.rmin[a], parts.rmin[b]
             ma, mb = parts.mass(a, ra), parts.mass(b, rb)
-            if ma is None or mb is None or ma <= 0 or mb <= 0:
+            if ma is None or mb is None or not (0 < ma < math.inf and 0 < mb < math.inf):
                 continue
             meff = ma if b in heavy else mb if a in heavy else ma * mb / (ma + mb)
             y = material.y_reduced(a, b, parts.ntypes)

@@ -199,7 +199,8 @@ def hostile_inputs() -> Iterator[tuple[str, bytes]]:
     pour = ("units lj\natom_style sphere\nregion b block 0 10 0 10 0 10\ncreate_box 1 b\ncomm_modify vel yes\n"
             "pair_style granular\npair_coeff * * hertz/material {y} 0.5 {nu} tangential linear_history 1 1 0.5\n"
             "fix p all pour 100 1 1 region b diam one {d}\nfix g all gravity 1 vector 0 0 -1\ntimestep 0.001\n")
-    for y, nu, d in ((1e5, 1.0, 1.0), (1e5, -1.0, 1.0), (0.0, 0.3, 1.0), (1e5, 0.3, -1.0), (-1e5, 0.3, 0.0)):
+    for y, nu, d in ((1e5, 1.0, 1.0), (1e5, -1.0, 1.0), (0.0, 0.3, 1.0), (1e5, 0.3, -1.0), (-1e5, 0.3, 0.0),
+                     (1e300, 0.3, 1e300), (float("inf"), 0.3, float("nan"))):
         yield f"lammps hertz/material Y={y:g} nu={nu:g} diam={d:g}", pour.format(y=y, nu=nu, d=d).encode()
     ligg = ("units si\natom_style granular\nnewton off\ncommunicate single vel yes\nregion b block 0 1 0 1 0 1 "
             "units box\ncreate_box 2 b\nfix m1 all property/global youngsModulus peratomtype {y} {y}\n"
@@ -219,6 +220,7 @@ def hostile_inputs() -> Iterator[tuple[str, bytes]]:
     yield "not UTF-8", "units si\ntimestep 1e-5 \u00e9\u00e8\n".encode("latin-1") + b"\xff\xfe\n"
     yield "unbalanced quotes and braces", b'variable a string "unterminated\nprint ${a\nregion r block $( 1 2\n'
     yield "include loop", b"include in.deck\n"
+    yield "absurd sizes", b"create_box 1e300 b\ngroup g type 1*99999999999\ndimension 1e400\nneigh_modify every nan\n"
 
 
 def crash_free(root: Path | None = None) -> list[str]:

@@ -16,15 +16,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words, to_float
+from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words
 from shakerdeck.errors import UserError
 from shakerdeck.lint import insertion
 from shakerdeck.lint.groups import Group, Groups, type_list
 from shakerdeck.lint.insertion import Box, Speed, Template
-from shakerdeck.lint.material import PLUGIN_STYLE, Material, Particles, read_data_particles
+from shakerdeck.lint.material import PLUGIN_STYLE, Material, Particles, number, read_data_particles
 
 PLUGIN_FILE = "gran_hertz_viscoelasticplugin.so"
 MAX_INCLUDE_DEPTH = 20
+MAX_TYPES = 1000          # more atom types than this: treated as unknown (the group cells would not fit)
 # LAMMPS's default neighbour skin per `units` style (in that style's length unit)
 DEFAULT_SKIN = {"lj": 0.3, "real": 2.0, "metal": 2.0, "si": 0.001, "cgs": 0.1, "electron": 2.0, "micro": 0.1,
                 "nano": 0.1}
@@ -254,7 +255,7 @@ def _units(f: DeckFacts, s: Stmt) -> None:
 
 def _dimension(f: DeckFacts, s: Stmt) -> None:
     if len(s.words) > 1:
-        f.dimension = int(to_float(s.words[1]) or 3)
+        f.dimension = 2 if number(s.words[1]) == 2 else 3
         f.dimension_stmt = s
 
 
@@ -278,9 +279,9 @@ def _read_data(f: DeckFacts, s: Stmt) -> None:
 
 
 def _create_box(f: DeckFacts, s: Stmt) -> None:
-    n = to_float(s.words[1], f.variables) if len(s.words) > 1 else None
+    n = number(s.words[1], f.variables) if len(s.words) > 1 else None
     if n is not None and n >= 1:
-        f.particles.ntypes = f.groups.ntypes = int(n)
+        f.particles.ntypes = f.groups.ntypes = int(n) if n <= MAX_TYPES else None
     region = f.regions.get(s.words[2]) if len(s.words) > 2 else None
     box = insertion.block_extent(region, f.variables) if region else None
     if box is not None:
@@ -326,7 +327,7 @@ def _set(f: DeckFacts, s: Stmt) -> None:
     kv = s.words[3:]
     for k, key in enumerate(kv[:-1]):
         if key in ("diameter", "density", "density/disc"):
-            f.particles.apply_set(key, to_float(kv[k + 1], f.variables), types)
+            f.particles.apply_set(key, number(kv[k + 1], f.variables), types)
 
 
 def _group(f: DeckFacts, s: Stmt) -> None:
@@ -343,21 +344,21 @@ def _pair_coeff(f: DeckFacts, s: Stmt) -> None:
 
 
 def _neighbor(f: DeckFacts, s: Stmt) -> None:
-    val = to_float(s.words[1], f.variables) if len(s.words) > 1 else None
+    val = number(s.words[1], f.variables) if len(s.words) > 1 else None
     if val is not None:
         f.skin = (val, s)
 
 
 def _neigh_modify(f: DeckFacts, s: Stmt) -> None:
     check = keyword(s.words, "check")
-    every = to_float(keyword(s.words, "every") or "1") or 1
-    delay = to_float(keyword(s.words, "delay") or "0") or 0
+    every = number(keyword(s.words, "every") or "1") or 1
+    delay = number(keyword(s.words, "delay") or "0") or 0
     prev = f.neigh_check
     f.neigh_check = NeighCheck(check != "no" if check else (prev.check if prev else True), int(every), int(delay), s)
 
 
 def _timestep(f: DeckFacts, s: Stmt) -> None:
-    val = to_float(s.words[1], f.variables) if len(s.words) > 1 else None
+    val = number(s.words[1], f.variables) if len(s.words) > 1 else None
     if val is not None:
         f.timestep = (val, s)
 
@@ -382,7 +383,7 @@ def _fix_facts(f: DeckFacts, s: Stmt, style: str) -> None:
         if sp is not None:
             f.drive_speed = max(f.drive_speed, sp.value)
     elif style == "gravity" and len(s.words) > 4:
-        g = to_float(s.words[4], v)
+        g = number(s.words[4], v)
         if g is not None and math.isfinite(g):
             f.gravity = max(f.gravity, abs(g))
     elif style == "pour":

@@ -15,6 +15,7 @@ import re
 from dataclasses import dataclass, field
 
 MAX_REGION_BITS = 10
+MAX_RANGE = 1000          # a type range wider than this is left undecided
 _COMPARISONS = {"<": lambda t, v: t < v[0], "<=": lambda t, v: t <= v[0], ">": lambda t, v: t > v[0],
                 ">=": lambda t, v: t >= v[0], "==": lambda t, v: t == v[0], "!=": lambda t, v: t != v[0],
                 "<>": lambda t, v: v[0] <= t <= v[-1]}
@@ -32,7 +33,7 @@ def type_list(words: tuple[str, ...], ntypes: int | None) -> frozenset[int] | No
             vals = [int(w) for w in words[1:]]
         except ValueError:
             return None
-        if not vals or ntypes is None:
+        if not vals or ntypes is None or ntypes > MAX_RANGE:
             return None
         return frozenset(t for t in range(1, ntypes + 1) if _COMPARISONS[words[0]](t, vals))
     out: set[int] = set()
@@ -44,6 +45,8 @@ def type_list(words: tuple[str, ...], ntypes: int | None) -> frozenset[int] | No
                 if not m.group(2) and ntypes is None:
                     return None
                 hi = int(m.group(2)) if m.group(2) else int(ntypes or lo)
+                if hi - lo > MAX_RANGE:
+                    return None
                 out.update(range(lo, hi + 1))
             else:
                 out.add(int(w))

@@ -12,8 +12,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shakerdeck.deck.parse import Variables, to_float
-from shakerdeck.lint.material import Particles
+from shakerdeck.deck.parse import Variables
+from shakerdeck.lint.material import Particles, number
 
 
 @dataclass(frozen=True)
@@ -40,14 +40,14 @@ def _after(words: tuple[str, ...], key: str, n: int, variables: Variables) -> li
     if not idx:
         return None
     k = idx[-1]
-    return [to_float(w, variables) for w in words[k + 1:k + 1 + n]] + [None] * max(0, k + 1 + n - len(words))
+    return [number(w, variables) for w in words[k + 1:k + 1 + n]] + [None] * max(0, k + 1 + n - len(words))
 
 
 def pour(words: tuple[str, ...], parts: Particles, variables: Variables, dimension: int) -> Speed | None:
     """``fix ID group pour N type seed ...``: its atom type with diameters and densities; its insertion speed."""
     if len(words) < 7:
         return None
-    ptype = to_float(words[5], variables)
+    ptype = number(words[5], variables)
     if ptype is None or ptype < 1 or "mol" in words[7:]:
         return None
     t = int(ptype)
@@ -56,16 +56,16 @@ def pour(words: tuple[str, ...], parts: Particles, variables: Variables, dimensi
     if "diam" in rest:
         k = rest.index("diam")
         kind = rest[k + 1] if k + 1 < len(rest) else ""
-        vals = [to_float(w, variables) for w in rest[k + 2:k + 4]]
+        vals = [number(w, variables) for w in rest[k + 2:k + 4]]
         if kind == "one" and vals and vals[0] is not None:
             dlo = dhi = vals[0]
         elif kind == "range" and len(vals) == 2 and None not in vals:
             dlo, dhi = float(vals[0] or 0.0), float(vals[1] or 0.0)
-        elif to_float(kind, variables) is not None and vals and vals[0] is not None:
-            dlo, dhi = float(to_float(kind, variables) or 0.0), float(vals[0])   # old syntax: diam lo hi
+        elif number(kind, variables) is not None and vals and vals[0] is not None:
+            dlo, dhi = float(number(kind, variables) or 0.0), float(vals[0])   # old syntax: diam lo hi
         elif kind == "poly":
-            n = int(to_float(rest[k + 2], variables) or 0) if k + 2 < len(rest) else 0
-            ds = [to_float(w, variables) for w in rest[k + 3:k + 3 + 2 * n:2]]
+            n = int(number(rest[k + 2], variables) or 0) if k + 2 < len(rest) else 0
+            ds = [number(w, variables) for w in rest[k + 3:k + 3 + 2 * n:2]]
             known = [d for d in ds if d is not None]
             if not known:
                 return None
@@ -83,7 +83,7 @@ def pour(words: tuple[str, ...], parts: Particles, variables: Variables, dimensi
     vx = max(abs(vel[0] or 0.0), abs(vel[1] or 0.0))
     vy = max(abs(vel[2] or 0.0), abs(vel[3] or 0.0)) if n == 3 else 0.0
     vz = abs(vel[-1] or 0.0)
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    speed = math.hypot(vx, vy, vz)
     return Speed(speed, f"`fix {words[1]} pour` vel") if speed > 0 else None
 
 
@@ -92,7 +92,7 @@ def create_atoms(words: tuple[str, ...], parts: Particles, variables: Variables,
     density 1 unless the type's size is known already (``set`` changes them later)."""
     if len(words) < 3 or "mol" in words[3:]:
         return
-    t = to_float(words[1], variables)
+    t = number(words[1], variables)
     if t is None or t < 1:
         return
     n = 1 if words[2] == "single" else math.inf
@@ -112,7 +112,7 @@ def particle_template(words: tuple[str, ...], variables: Variables) -> Template 
     for key in ("density", "radius"):
         k = words.index(key) if key in words else -1
         ok = k >= 0 and words[k + 1:k + 2] == ("constant",) and k + 2 < len(words)
-        values[key] = to_float(words[k + 2], variables) if ok else None
+        values[key] = number(words[k + 2], variables) if ok else None
     r = values["radius"]
     return Template(int(at[0]), r, r, values["density"])
 
@@ -141,10 +141,10 @@ def insertion_speed(words: tuple[str, ...], variables: Variables) -> Speed | Non
     k = words.index("vel")
     if words[k + 1:k + 2] != ("constant",):
         return None
-    vals = [to_float(w, variables) for w in words[k + 2:k + 5]]
+    vals = [number(w, variables) for w in words[k + 2:k + 5]]
     if len(vals) < 3 or None in vals:
         return None
-    speed = math.sqrt(sum(float(v or 0.0) ** 2 for v in vals))
+    speed = math.hypot(*(float(v or 0.0) for v in vals))
     return Speed(speed, f"`fix {words[1]} {words[3]}` vel") if speed > 0 else None
 
 
@@ -152,14 +152,14 @@ def move_speed(words: tuple[str, ...], variables: Variables) -> Speed | None:
     """Largest speed of a ``fix ID group move wiggle|linear ...`` (wiggle: 2π A/T)."""
     style = words[4] if len(words) > 4 else ""
     if style == "wiggle" and len(words) > 8:
-        amps = [to_float(w, variables) for w in words[5:8]]
-        period = to_float(words[8], variables)
-        amp = math.sqrt(sum((a or 0.0) ** 2 for a in amps if a is not None))
+        amps = [number(w, variables) for w in words[5:8]]
+        period = number(words[8], variables)
+        amp = math.hypot(*(a or 0.0 for a in amps))
         if period and period > 0 and amp > 0:
             return Speed(2.0 * math.pi * amp / period, f"`fix {words[1]} move wiggle`")
     elif style == "linear" and len(words) > 7:
-        vs = [to_float(w, variables) for w in words[5:8]]
-        v = math.sqrt(sum((x or 0.0) ** 2 for x in vs if x is not None))
+        vs = [number(w, variables) for w in words[5:8]]
+        v = math.hypot(*(x or 0.0 for x in vs))
         if v > 0:
             return Speed(v, f"`fix {words[1]} move linear`")
     return None
@@ -169,8 +169,8 @@ def velocity_speed(words: tuple[str, ...], variables: Variables) -> Speed | None
     """``velocity GROUP set vx vy vz``: the speed it gives."""
     if len(words) < 6 or words[2] != "set":
         return None
-    vs = [to_float(w, variables) for w in words[3:6]]
-    v = math.sqrt(sum((x or 0.0) ** 2 for x in vs if x is not None))
+    vs = [number(w, variables) for w in words[3:6]]
+    v = math.hypot(*(x or 0.0 for x in vs))
     return Speed(v, f"`velocity {words[1]} set`") if v > 0 else None
 
 
@@ -191,7 +191,7 @@ def block_extent(words: tuple[str, ...], variables: Variables) -> Box | None:
     """Extent of ``region ID block xlo xhi ylo yhi zlo zhi ...`` (``None`` for other styles)."""
     if len(words) < 9 or words[2] != "block":
         return None
-    vals = [to_float(w, variables) for w in words[3:9]]
+    vals = [number(w, variables) for w in words[3:9]]
     return Box([vals[0], vals[2], vals[4]], [vals[1], vals[3], vals[5]])
 
 
@@ -207,5 +207,5 @@ def read_data_box(path: Path, max_lines: int = 60) -> Box | None:
         w = line.split("#", 1)[0].split()
         for axis, (lo, hi) in enumerate((("xlo", "xhi"), ("ylo", "yhi"), ("zlo", "zhi"))):
             if w[2:4] == [lo, hi]:
-                box.lo[axis], box.hi[axis] = to_float(w[0]), to_float(w[1])
+                box.lo[axis], box.hi[axis] = number(w[0]), number(w[1])
     return box if any(v is not None for v in box.lo) else None

@@ -24,6 +24,12 @@ PLUGIN_STYLE = "gran/hertz/viscoelastic"
 PairKey = tuple[int, int] | None   # None: every pair
 
 
+def number(word: str, variables: Variables | None = None) -> float | None:
+    """``word`` as a finite float (``v_name`` resolved through ``variables``), else ``None`` (also for inf, nan)."""
+    value = to_float(word, variables)
+    return value if value is not None and math.isfinite(value) else None
+
+
 def valid_modulus(youngs: float | None, poisson: float | None) -> bool:
     """Whether Y* = Y/(1-ν²) is a finite positive number (Y > 0, |ν| < 1)."""
     return youngs is not None and poisson is not None and youngs > 0 and abs(poisson) < 1
@@ -49,6 +55,8 @@ class Particles:
 
     def add(self, t: int, radius: float, density: float | None, n: float = 1) -> None:
         """``n`` atoms of type ``t`` with radius ``radius`` (ignored unless > 0) and density ``density``."""
+        if t < 1:
+            return
         self.count[t] = self.count.get(t, 0) + n
         if radius > 0 and math.isfinite(radius):
             self.rmin[t] = min(self.rmin.get(t, math.inf), radius)
@@ -58,7 +66,8 @@ class Particles:
 
     def exist(self, t: int, n: float = math.inf) -> None:
         """``n`` more atoms of type ``t`` whose size the command does not tell."""
-        self.count[t] = self.count.get(t, 0) + n
+        if t >= 1:
+            self.count[t] = self.count.get(t, 0) + n
 
     def forget_radius(self, t: int) -> None:
         """Type ``t``'s radii are no longer known (set from a per-atom variable)."""
@@ -106,7 +115,7 @@ def read_data_particles(path: Path, parts: Particles, max_bytes: int = 200_000_0
         head = raw.strip()
         m = re.match(r"(\d+)\s+atom\s+types", line)
         if m and section is None:
-            parts.ntypes = int(m.group(1))
+            parts.ntypes = int(m.group(1)) if int(m.group(1)) <= 1000 else None
             continue
         if head and head.split()[0][0].isalpha():
             section = head.split()[0]
@@ -120,6 +129,8 @@ def read_data_particles(path: Path, parts: Particles, max_bytes: int = 200_000_0
         try:
             t, d, rho = int(w[1]), float(w[2]), float(w[3])
         except ValueError:
+            continue
+        if not (math.isfinite(d) and math.isfinite(rho)):
             continue
         parts.add(t, d / 2.0, rho)
     return bool(parts.rmax)
@@ -165,7 +176,7 @@ class Material:
                 return
             words = ("pair_style", *words[sub:])
         style = words[1] if len(words) > 1 else ""
-        kn = to_float(words[2], variables) if len(words) > 2 else None
+        kn = number(words[2], variables) if len(words) > 2 else None
         if kn is None or kn <= 0:
             return
         if style.startswith("gran/hertz/history"):
@@ -179,11 +190,11 @@ class Material:
         keys: list[PairKey] = [None] if targets is None else list(targets)
         rest = words[3:]
         if style == PLUGIN_STYLE and len(rest) >= 2:
-            y, nu = to_float(rest[0], variables), to_float(rest[1], variables)
+            y, nu = number(rest[0], variables), number(rest[1], variables)
             if valid_modulus(y, nu):
                 self._put(self.hertz, keys, float(reduced_modulus(y, nu)))
         elif style == "granular" and rest:
-            model, vals = rest[0], [to_float(w, variables) for w in rest[1:4]]
+            model, vals = rest[0], [number(w, variables) for w in rest[1:4]]
             if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and valid_modulus(vals[0], vals[2]):
                 self._put(self.hertz, keys, float(reduced_modulus(vals[0], vals[2])))
             elif model == "hertz" and vals and vals[0] is not None and vals[0] > 0:
@@ -201,7 +212,7 @@ class Material:
         if len(words) < 6:
             return
         prop, kind = words[4], words[5]
-        nums = [to_float(w, variables) for w in words[6:]]
+        nums = [number(w, variables) for w in words[6:]]
         if kind == "peratomtypepair" and nums:
             nums = nums[1:]
         vals = [v for v in nums if v is not None]
@@ -219,6 +230,8 @@ class Material:
         if v is not None:
             return v
         n = ntypes or len(self.young)
+        if min(i, j) < 1:
+            return None
         if self.young and self.poisson and n and len(self.young) >= max(i, j):
             nu_i = self.poisson[i - 1] if len(self.poisson) >= i else 0.0
             nu_j = self.poisson[j - 1] if len(self.poisson) >= j else 0.0
@@ -226,7 +239,8 @@ class Material:
                 return None
             y_i = float(reduced_modulus(self.young[i - 1], nu_i))
             y_j = float(reduced_modulus(self.young[j - 1], nu_j))
-            return 2.0 / (1.0 / y_i + 1.0 / y_j)
+            y = 2.0 / (1.0 / y_i + 1.0 / y_j)
+            return y if math.isfinite(y) else None
         if self.kn_matrix and n and len(self.kn_matrix) >= n * n:
             kn = self.kn_matrix[(i - 1) * n + (j - 1)]
             return y_reduced_from_kn(kn) if kn > 0 else None

@@ -11,12 +11,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
-from shakerdeck.deck.parse import to_float
 from shakerdeck.lint.contact_time import shortest
 from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
 from shakerdeck.lint.finding import Severity
 from shakerdeck.lint.insertion import Speed, template_refusal
-from shakerdeck.lint.material import PLUGIN_STYLE
+from shakerdeck.lint.material import PLUGIN_STYLE, number
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
@@ -58,14 +57,14 @@ def _impact_speed(f: DeckFacts) -> Speed | None:
 
 
 def _is_default_lattice(words: tuple[str, ...]) -> bool:
-    return words[1:2] == ("none",) and to_float(words[2] if len(words) > 2 else "1") == 1.0
+    return words[1:2] == ("none",) and number(words[2] if len(words) > 2 else "1") == 1.0
 
 
 def _has_distances(words: tuple[str, ...]) -> bool:
     """Whether a region's arguments hold a distance the lattice would scale (not union/intersect, not all INF)."""
     if len(words) < 3 or words[2] in NO_DISTANCE_REGIONS:
         return False
-    return any(to_float(w) is not None for w in words[3:])
+    return any(number(w) is not None for w in words[3:])
 
 
 def _box_unit_sizes(f: DeckFacts) -> bool:
@@ -343,7 +342,7 @@ def check_liggghts_refusals(f: DeckFacts) -> Iterator[Hit]:
             continue
         if s.words[3:5] not in (("property/global", "poissonsRatio"), ("property/global", "youngsModulus")):
             continue
-        vals = [to_float(w, f.variables) for w in s.words[6:]]
+        vals = [number(w, f.variables) for w in s.words[6:]]
         nums = [v for v in vals if v is not None]
         if s.words[4] == "poissonsRatio":
             bad = [v for v in nums if v < 0 or v > 0.5]

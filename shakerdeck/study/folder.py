@@ -98,7 +98,7 @@ def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> Sweep:
     return Sweep(root, spec_hash(plan.spec.to_dict()), params, points, engine=SWEEP_ENGINE, meta=meta)
 
 
-def _generate(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
+def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
     """Write the run folders of ``points`` into ``into`` (a :class:`UserError` names the point)."""
     from tqdm import tqdm
 
@@ -121,7 +121,7 @@ def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None
     """Build the whole study in a staging folder, then move it to ``root`` (absent or empty)."""
     staging = staging_folder(root, "study-new")
     try:
-        _generate(plan, plan.points, staging, progress)
+        generate_points(plan, plan.points, staging, progress)
         sweep = _sweep(plan, root, spec_path)
         write_json_atomic(staging / SWEEP_FILE, sweep.to_json(), durable=False)
         (staging / TABLE_FILE).write_text(points_table(sweep))
@@ -151,7 +151,7 @@ def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
     if todo:
         staging = staging_folder(root / "points", "study-new")
         try:
-            _generate(plan, todo, staging, progress)
+            generate_points(plan, todo, staging, progress)
             for p in todo:
                 (staging / p.id).rename(root / p.id)
         finally:

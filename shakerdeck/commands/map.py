@@ -1,0 +1,75 @@
+"""``shakerdeck map SPEC --x KEY=VALUES --y KEY=VALUES [--hold Q] [--seeds K] [--refine N] [--phases K] -o DIR``:
+a regime map; ``shakerdeck map --collapse DIR1 DIR2 … -o OUT``: their boundaries against Γ, Aω/√(gL), A/d̄."""
+
+from __future__ import annotations
+
+import argparse
+
+from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.commands._warnings import one_line_warnings
+from shakerdeck.errors import UserError
+from shakerdeck.study.plan import short_value
+from shakerdeck.sweep.batch import summary_line
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "map", help="a regime map over two knobs: run, analyse, locate the u_y = 0 boundary (map.csv, map.png)",
+        description="A grid of two knobs (--x, --y: any key study accepts, or the derived drive keys gamma = "
+        "Aω²/g and drive_velocity = Aω/√(gL), with --hold naming the drive quantity kept at the spec's value; "
+        "default frequency), run as one sweep in DIR (shakerdeck submit DIR works on it), analysed and drawn. "
+        "--refine N bisects each row where the wall-band u_y changes sign N times; --seeds K runs every boundary "
+        "point with K seeds. Rerunning the same command resumes: done points and up-to-date analyses are reused. "
+        "--collapse DIR ... -o OUT draws the boundaries of several maps against Γ, Aω/√(gL) and A/d̄.")
+    p.add_argument("spec", nargs="?", help="base spec file (TOML)")
+    p.add_argument("--x", metavar="KEY=VALUES", help="the horizontal knob and its values (rows are bisected in x)")
+    p.add_argument("--y", metavar="KEY=VALUES", help="the vertical knob and its values")
+    p.add_argument("--hold", metavar="Q", help="with a derived drive axis: the drive quantity held at the spec's "
+                   "value (amplitude, frequency, gamma, drive_velocity; default frequency)")
+    p.add_argument("--seeds", type=int, default=1, metavar="K", help="seeds of every boundary point (default 1)")
+    p.add_argument("--refine", type=int, default=0, metavar="N", help="bisection rounds of every sign change "
+                   "along x (default 0)")
+    p.add_argument("--phases", type=int, metavar="K", help="also the phase-resolved analysis in K bins")
+    p.add_argument("--engine", choices=("lammps", "reference"), default="lammps", help="engine (default lammps)")
+    p.add_argument("--collapse", nargs="+", metavar="DIR", help="map folders whose boundaries to collapse")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="map folder (with --collapse: where "
+                   "collapse.png and collapse.csv go)")
+    add_batch_options(p)
+    p.set_defaults(func=run)
+
+
+def _collapse(args: argparse.Namespace) -> int:
+    from shakerdeck.regime.runner import collapse
+
+    if args.spec or args.x or args.y:
+        raise UserError("--collapse takes map folders only: drop SPEC, --x and --y")
+    paths = collapse(args.collapse, args.output)
+    for key in ("png", "csv"):
+        print(f"{paths[key].name + ':':14s}{paths[key]}")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    from shakerdeck.regime.runner import run_map
+
+    if args.collapse:
+        return _collapse(args)
+    if not args.spec or not args.x or not args.y:
+        raise UserError("shakerdeck map needs SPEC, --x KEY=VALUES and --y KEY=VALUES (or --collapse DIR ...)")
+    with one_line_warnings():
+        out = run_map(args.spec, args.x, args.y, outdir=args.output, hold=args.hold, seeds=args.seeds,
+                      refine=args.refine, phases=args.phases, engine=args.engine, scheduler=args.scheduler,
+                      np=args.np, max_parallel=args.max_parallel, partition=args.partition, time_limit=args.time,
+                      account=args.account, resubmit_failed=args.resubmit_failed, progress=not args.no_progress)
+    for note in out.notes:
+        print(f"note: {note}")
+    analysed = sum(1 for r in out.results if r.pattern is not None)
+    print(f"map {out.root}: {summary_line(out.statuses)}; {analysed} analysed; stage {out.stage}")
+    wall = [b for b in out.bounds if b["kind"] == "wall_flow" and b["along"] == "x"]
+    for b in wall:
+        where = f"{b['value']:.4g}" if b["value"] is not None else "–"
+        print(f"u_y changes sign at {b['fixed_name']} = {short_value(b['fixed_value'])}: {b['name']} ≈ {where} "
+              f"(between {short_value(b['lo'])} and {short_value(b['hi'])}{'' if b['decided'] else '; undecided'})")
+    for key in ("csv", "boundary", "md", "png"):
+        print(f"{out.paths[key].name + ':':14s}{out.paths[key]}")
+    return 1 if out.failed else 0

@@ -1,0 +1,232 @@
+"""The regime boundary of a map: where the wall-band u_y (both walls) changes sign, and where surface rolls
+appear, located from the points' rows of ``map.csv`` (:mod:`shakerdeck.regime.table`), written as
+``boundary.csv``.
+
+* **wall_flow** along x (each row, fixed y; grid and refinement points): between neighbours whose u_y (spec seed)
+  have opposite signs, the zero crossing interpolated linearly in x (in log x on a log axis) from the seeds' mean
+  u_y at both ends (:func:`crossing`), and each seed's own crossing where that seed has both ends and changes
+  sign there (``value_min`` … ``value_max``: the seeds' spread). ``decided``: |mean u_y| ≥ 2 SE at both ends, SE
+  the larger of the blocked standard errors combined and the seeds' scatter.
+* **wall_flow** along y (each column of grid x, spec seed): the same, one seed.
+* **surface_rolls** along x and along y: between neighbours of which one has ``n_surface_rolls > 0`` and the
+  other not; the value is the bracket's midpoint (geometric on a log axis), as ``sweep`` locates transitions.
+
+Every record carries the drive at its value — A (cm), f (Hz), Γ = Aω²/g, Aω/√(gL), A/d̄ (d̄ = radius_min +
+radius_max, the mean diameter), Aω (cm/s) — and the point's γ_n, computed from the spec with the map's axes and
+``--hold`` (:func:`shakerdeck.regime.axes.resolve`). On a categorical axis no value is interpolated (empty).
+The zero line of the map (:func:`zero_line`) is the level-0 contour of the grid's u_y, linear in the plotted
+coordinates (log10 on log axes), by ``contourpy`` (matplotlib's contouring).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import math
+import statistics
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, drive_quantities, resolve
+from shakerdeck.regime.plan import MapPlan, midpoint
+from shakerdeck.spec.schema import with_overrides
+
+DECIDED_SIGMAS = 2.0
+"""A point is decided when |u_y| ≥ 2 SE."""
+
+SPREAD = ("Gamma", "drive_velocity", "amplitude_over_d")
+"""Drive quantities also given at the ends of the seeds' spread (``Gamma_min`` … ``amplitude_over_d_max``)."""
+COLUMNS = ["kind", "along", "fixed_key", "fixed_name", "fixed_value", "key", "name", "lo", "hi", "direction",
+           "value", "value_min", "value_max", "n_seeds", "n_seeds_crossing", "decided", "amplitude_cm",
+           "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n",
+           *(f"{q}_{end}" for q in SPREAD for end in ("min", "max"))]
+
+
+def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
+    """Zero of the straight line through (x0, u0), (x1, u1) — in log x when ``log``."""
+    t = u0 / (u0 - u1)
+    if log:
+        return math.exp(math.log(x0) + t * (math.log(x1) - math.log(x0)))
+    return x0 + t * (x1 - x0)
+
+
+def _num(v: Any) -> float | None:
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        return None
+    return float(v)
+
+
+def is_decided(mean: float | None, sem: float | None) -> bool:
+    """|mean| ≥ 2 SE (a missing SE is no evidence: undecided)."""
+    return mean is not None and sem is not None and abs(mean) >= DECIDED_SIGMAS * sem
+
+
+def _same(a: Any, b: Any) -> bool:
+    return repr(a) == repr(b) or (_num(a) is not None and _num(b) is not None and math.isclose(a, b, rel_tol=1e-9))
+
+
+def drive_at(plan: MapPlan, values: dict[str, Any]) -> dict[str, float]:
+    """The drive (and γ_n) of a point of the map whose axes have ``values`` (canonical keys)."""
+    params = resolve(plan.spec, values, plan.hold)
+    spec = with_overrides(plan.spec, {k: v for k, v in params.items() if k not in ("seed", "engine", "model")})
+    q = drive_quantities(spec.drive.amplitude, spec.drive.frequency, spec.system.gravity, spec.system.width)
+    d_mean = spec.system.radius_min + spec.system.radius_max
+    return {"amplitude_cm": q[AMPLITUDE], "frequency_Hz": q[FREQUENCY], "Gamma": q[GAMMA],
+            "drive_velocity": q[DRIVE_VELOCITY], "amplitude_over_d": q[AMPLITUDE] / d_mean,
+            "v_drive_cm_s": q[AMPLITUDE] * 2.0 * math.pi * q[FREQUENCY], "gamma_n": spec.material.gamma_n}
+
+
+def _mean_sem(rows: Sequence[dict]) -> tuple[float | None, float | None]:
+    """Seeds' mean u_y at one point and its SE: the larger of the blocked SEs combined and the seeds' scatter."""
+    us = [(r["u"], r["sem"]) for r in rows if r["u"] is not None]
+    if not us:
+        return None, None
+    mean = statistics.fmean(u for u, _ in us)
+    sems = [s for _, s in us if s is not None]
+    blocked = math.sqrt(sum(s * s for s in sems)) / len(us) if len(sems) == len(us) else None
+    scatter = statistics.stdev([u for u, _ in us]) / math.sqrt(len(us)) if len(us) > 1 else 0.0
+    return mean, (None if blocked is None else max(blocked, scatter))
+
+
+def _samples(rows: Sequence[dict], plan: MapPlan) -> list[dict]:
+    """The rows as samples: x, y, seed (``None``: the spec's), u, sem, surface (bool or None), stage."""
+    out = []
+    for r in rows:
+        n_surf = _num(r.get("n_surface_rolls"))
+        seed = r.get("seed")
+        out.append({"x": r[plan.x.name], "y": r[plan.y.name], "seed": None if seed in (None, plan.base_seed) else seed,
+                    "stage": r.get("stage"),
+                    "u": _num(r.get("wall_band_uy_both")), "sem": _num(r.get("wall_band_uy_both_sem")),
+                    "surface": None if r.get("pattern") in (None, "") else bool(n_surf and n_surf > 0)})
+    return out
+
+
+def _record(plan: MapPlan, kind: str, along: str, fixed: Any, lo: Any, hi: Any, direction: str,
+            value: float | None, **extra: Any) -> dict:
+    ax, other = (plan.x, plan.y) if along == "x" else (plan.y, plan.x)
+    rec = {"kind": kind, "along": along, "fixed_key": other.key, "fixed_name": other.name, "fixed_value": fixed,
+           "key": ax.key, "name": ax.name, "lo": lo, "hi": hi, "direction": direction, "value": value,
+           "value_min": None, "value_max": None, "n_seeds": None, "n_seeds_crossing": None, "decided": None,
+           **extra}
+    where = value if value is not None else (midpoint(lo, hi, ax.log) if ax.numeric else None)
+    if where is not None:
+        rec.update(drive_at(plan, {ax.key: where, other.key: fixed}))
+    return rec
+
+
+def _sign(u: float) -> str:
+    return "+" if u > 0 else "-"
+
+
+def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
+    ax, other = (plan.x, plan.y) if along == "x" else (plan.y, plan.x)
+    fixed_values = other.values
+    out = []
+    for fv in fixed_values:
+        line = [s for s in samples if _same(s["y" if along == "x" else "x"], fv)]
+        base = [s for s in line if s["seed"] is None and (along == "x" or s["stage"] == "grid")]
+        pos = {repr(v): i for i, v in enumerate(ax.values)}
+        base.sort(key=lambda s: float(s[along]) if ax.numeric else pos.get(repr(s[along]), 0))
+        for i in range(len(base) - 1):
+            a, b = base[i], base[i + 1]
+            if a["u"] is None or b["u"] is None or a["u"] * b["u"] >= 0:
+                continue
+            at_a = [s for s in line if _same(s[along], a[along])] if along == "x" else [a]
+            at_b = [s for s in line if _same(s[along], b[along])] if along == "x" else [b]
+            (ma, sa), (mb, sb) = _mean_sem(at_a), _mean_sem(at_b)
+            value = crossing(float(a[along]), ma, float(b[along]), mb, ax.log) \
+                if ax.numeric and ma is not None and mb is not None and ma * mb < 0 else None
+            seeds = {s["seed"] for s in at_a} & {s["seed"] for s in at_b}
+            per_seed = []
+            for sd in seeds:
+                ua = next(s["u"] for s in at_a if s["seed"] == sd)
+                ub = next(s["u"] for s in at_b if s["seed"] == sd)
+                if ax.numeric and ua is not None and ub is not None and ua * ub < 0:
+                    per_seed.append(crossing(float(a[along]), ua, float(b[along]), ub, ax.log))
+            rec = _record(plan, "wall_flow", along, fv, a[along], b[along], f"{_sign(a['u'])}{_sign(b['u'])}",
+                          value)
+            rec.update(value_min=min(per_seed) if per_seed else None, value_max=max(per_seed) if per_seed else None,
+                       n_seeds=len(seeds), n_seeds_crossing=len(per_seed),
+                       decided=is_decided(ma, sa) and is_decided(mb, sb))
+            for end in ("min", "max"):
+                v = rec[f"value_{end}"]
+                if v is not None:
+                    d = drive_at(plan, {ax.key: v, other.key: fv})
+                    rec.update({f"{q}_{end}": d[q] for q in SPREAD})
+            out.append(rec)
+    return out
+
+
+def _surface_rolls(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
+    ax, other = (plan.x, plan.y) if along == "x" else (plan.y, plan.x)
+    out = []
+    pos = {repr(v): i for i, v in enumerate(ax.values)}
+    for fv in other.values:
+        line = [s for s in samples if s["seed"] is None and _same(s["y" if along == "x" else "x"], fv)
+                and (along == "x" or s["stage"] == "grid")]
+        line.sort(key=lambda s: float(s[along]) if ax.numeric else pos.get(repr(s[along]), 0))
+        for a, b in itertools.pairwise(line):
+            if a["surface"] is None or b["surface"] is None or a["surface"] == b["surface"]:
+                continue
+            value = midpoint(float(a[along]), float(b[along]), ax.log) if ax.numeric else None
+            direction = f"{'yes' if a['surface'] else 'no'}-{'yes' if b['surface'] else 'no'}"
+            rec = _record(plan, "surface_rolls", along, fv, a[along], b[along], direction, value)
+            rec.update(n_seeds=1, decided=True)
+            out.append(rec)
+    return out
+
+
+def boundaries(plan: MapPlan, rows: Sequence[dict]) -> list[dict]:
+    """Every boundary record of the map (see the module docstring) from its ``map.csv`` rows (as dicts with the
+    axis values, ``seed``, ``stage``, ``wall_band_uy_both``, ``_sem``, ``pattern``, ``n_surface_rolls``)."""
+    samples = _samples(rows, plan)
+    out = _wall_flow(plan, samples, "x") + _wall_flow(plan, samples, "y")
+    return out + _surface_rolls(plan, samples, "x") + _surface_rolls(plan, samples, "y")
+
+
+def csv_text(records: Sequence[dict]) -> str:
+    """``boundary.csv``."""
+    from shakerdeck.study.plan import format_value
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(COLUMNS)
+    for r in records:
+        w.writerow(["" if r.get(c) is None else format_value(r[c]) if isinstance(r[c], bool | int | float | str)
+                    else str(r[c]) for c in COLUMNS])
+    return buf.getvalue()
+
+
+def plot_coords(values: Sequence[Any], log: bool, numeric: bool) -> np.ndarray:
+    """Coordinates of axis values as drawn: log10 on a log axis, the values on a linear one, 0, 1, … for
+    categories."""
+    if not numeric:
+        return np.arange(len(values), dtype=float)
+    v = np.asarray(values, dtype=float)
+    return np.log10(v) if log else v
+
+
+def zero_line(xs: Sequence[float], ys: Sequence[float], u: np.ndarray, *, log_x: bool = False,
+              log_y: bool = False) -> list[np.ndarray]:
+    """The u = 0 contour of a grid field ``u`` (shape (len(ys), len(xs)), NaN where missing) as polylines of
+    (x, y) in data coordinates, interpolated linearly in the plotted coordinates (log10 on log axes)."""
+    import contourpy
+
+    xc = np.log10(np.asarray(xs, float)) if log_x else np.asarray(xs, float)
+    yc = np.log10(np.asarray(ys, float)) if log_y else np.asarray(ys, float)
+    z = np.ma.masked_invalid(np.asarray(u, dtype=float))
+    if z.count() < 4 or len(xc) < 2 or len(yc) < 2:
+        return []
+    gen = contourpy.contour_generator(x=xc, y=yc, z=z, line_type=contourpy.LineType.Separate)
+    lines = []
+    for seg in gen.lines(0.0):
+        seg = np.array(seg, dtype=float)
+        if log_x:
+            seg[:, 0] = 10.0 ** seg[:, 0]
+        if log_y:
+            seg[:, 1] = 10.0 ** seg[:, 1]
+        lines.append(seg)
+    return lines

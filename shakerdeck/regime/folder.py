@@ -1,0 +1,159 @@
+"""The map folder ``DIR``: one ordinary sweep folder (``sweep.json``, ``sweep.csv``, run folders ``p0000`` …,
+``batch/``; :mod:`shakerdeck.sweep.plan`) whose points are the map's, plus ``map.json`` (the map's identity and
+every point with its axis values, seed and stage). ``shakerdeck submit DIR`` and ``shakerdeck status DIR`` work on
+it as on any sweep.
+
+The sweep grows: the refinement rounds and the seeds of the boundary points are added to ``map.json`` and
+``sweep.json`` (new indices after the old ones; no point changes) when the points they depend on are analysed.
+A new map is built in a hidden staging folder beside ``DIR`` and moved into place when every grid point was
+generated, so a bad point leaves nothing behind. Added points are written to ``map.json`` and ``sweep.json`` first
+and generated after (into a staging folder inside ``DIR``, then renamed), so an interruption leaves points without
+run folders, which the next call generates. A folder of another spec, axes, ``--hold``, ``--engine``, ``--seeds``
+or ``--refine`` is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+
+from shakerdeck.errors import UserError
+from shakerdeck.regime.plan import MapPlan, MapPoint
+from shakerdeck.rundir.manifest import MANIFEST_FILE
+from shakerdeck.rundir.status import now_iso, write_json_atomic
+from shakerdeck.study.folder import generate_points
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, points_table, staging_folder
+
+MAP_FILE = "map.json"
+
+
+def read_map(root: Path) -> dict:
+    """``root/map.json``; a damaged one is a :class:`UserError`."""
+    path = root / MAP_FILE
+    try:
+        data = json.loads(path.read_text())
+        if not isinstance(data, dict) or not isinstance(data.get("points"), list):
+            raise ValueError("no list of points")
+        return data
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{path} is damaged ({exc}): start the map in a new -o folder") from None
+
+
+def map_points(data: dict) -> list[MapPoint]:
+    """The points recorded in a ``map.json`` dict."""
+    try:
+        return [MapPoint.from_json(d) for d in data["points"]]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise UserError(f"{MAP_FILE} is damaged ({exc}): start the map in a new -o folder") from None
+
+
+def _normal(data: object) -> object:
+    return json.loads(json.dumps(data))
+
+
+def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
+    new = _normal(plan.identity())
+    if old.get("spec_hash") != new["spec_hash"]:
+        raise UserError(f"{root} holds a map of another spec ({old.get('spec_path', '?')}): choose a new -o folder")
+    for key, flag in (("x", "--x"), ("y", "--y"), ("hold", "--hold"), ("engine", "--engine"),
+                      ("seeds", "--seeds"), ("refine", "--refine")):
+        if old.get(key) != new[key]:
+            raise UserError(f"{root} holds a map of this spec with other {flag} values: repeat its command to "
+                            "resume it, or choose a new -o folder")
+
+
+def _sweep(plan: MapPlan, root: Path, points: Sequence[MapPoint], meta: dict) -> Sweep:
+    params: dict[str, list] = {}
+    for p in points:
+        for k, v in p.params.items():
+            if v not in params.setdefault(k, []):
+                params[k].append(v)
+    return Sweep(root, plan.identity()["spec_hash"], params, [Point(p.index, p.id, p.params) for p in points],
+                 engine="lammps", meta=meta)
+
+
+def _write_records(plan: MapPlan, where: Path, root: Path, record: dict, points: Sequence[MapPoint]) -> None:
+    """``map.json``, ``sweep.json`` and ``sweep.csv`` of ``points`` into ``where`` (the folder or its staging)."""
+    sweep = _sweep(plan, root, points, {k: record[k] for k in ("shakerdeck_version", "created", "spec_path")}
+                   | {"map": MAP_FILE})
+    write_json_atomic(where / SWEEP_FILE, sweep.to_json(), durable=False)
+    (where / f".{TABLE_FILE}.tmp").write_text(points_table(sweep))
+    (where / f".{TABLE_FILE}.tmp").replace(where / TABLE_FILE)
+    write_json_atomic(where / MAP_FILE, {**record, "points": [p.to_json() for p in points]}, durable=False)
+
+
+def _generate_missing(plan: MapPlan, root: Path, points: Sequence[MapPoint], progress: bool) -> None:
+    todo = [p for p in points if not (root / p.id / MANIFEST_FILE).is_file()]
+    blocked = [p.id for p in todo if (root / p.id).exists()]
+    if blocked:
+        raise UserError(f"{root / blocked[0]} exists without manifest.json (damaged): remove it and rerun the same "
+                        "command")
+    if not todo:
+        return
+    staging = staging_folder(root / "points", "map-new")
+    try:
+        sp = plan.study_plan(todo)
+        generate_points(sp, sp.points, staging, progress)
+        for p in todo:
+            (staging / p.id).rename(root / p.id)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
+             progress: bool = True) -> tuple[Path, list[MapPoint]]:
+    """Create the map folder with its grid (or reuse the one of this very map); returns it and its points."""
+    from shakerdeck import __version__
+
+    root = Path(outdir).resolve()
+    if (root / MAP_FILE).is_file():
+        old = read_map(root)
+        _check_same(root, old, plan)
+        points = map_points(old)
+        _generate_missing(plan, root, points, progress)
+        return root, points
+    if root.exists() and (not root.is_dir() or any(root.iterdir())):
+        raise UserError(f"{root} exists and is not a map folder: choose a new or empty -o folder")
+    points = plan.grid()
+    record = {**plan.identity(), "shakerdeck_version": __version__, "created": now_iso(),
+              "spec_path": str(Path(spec_arg).resolve()), "spec_arg": spec_arg}
+    staging = staging_folder(root, "map-new")
+    try:
+        sp = plan.study_plan(points)
+        generate_points(sp, sp.points, staging, progress)
+        _write_records(plan, staging, root, record, points)
+        root.parent.mkdir(parents=True, exist_ok=True)
+        if root.is_dir():
+            root.rmdir()  # empty: checked above
+        os.rename(staging, root)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return root, points
+
+
+def add_points(plan: MapPlan, root: Path, points: list[MapPoint], new: Sequence[tuple], stage: str, *,
+               progress: bool = True) -> list[MapPoint]:
+    """Append the points ``new`` (``(x, y)`` or ``(x, y, seed)``) of ``stage`` that the map lacks; returns all
+    points. Each is validated before anything is written."""
+    have = {p.key() for p in points}
+    added: list[MapPoint] = []
+    for item in new:
+        x, y, seed = (*item, None)[:3]
+        p = plan.point(len(points) + len(added), x, y, seed, stage)
+        if p.key() not in have:
+            have.add(p.key())
+            added.append(p)
+    if not added:
+        return points
+    everything = [*points, *added]
+    _write_records(plan, root, root, read_map(root), everything)
+    _generate_missing(plan, root, added, progress)
+    return everything
+
+
+def sweep_of(root: Path) -> Sweep:
+    """The map's sweep as ``sweep.json`` records it."""
+    return load_sweep(root)

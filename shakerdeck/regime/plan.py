@@ -1,0 +1,206 @@
+"""The points of a map: the grid, the refinement rounds and the seeds of the boundary points.
+
+* **grid**: every (x, y) of the two axes, rows of fixed y one after another (y varies slowest), the spec's seed;
+* **refine-r** (r = 1 … N, ``--refine N``): in each row (fixed y), every pair of neighbouring points (sorted by x,
+  of the grid and of rounds < r, the spec's seed) whose wall-band u_y have opposite signs gets its midpoint
+  (geometric on a log-spaced axis, :func:`midpoint`). A point without a value (not run, not analysed) breaks the
+  pairs it is in. After N rounds each sign change lies in a bracket 2^-N of the grid step (of log x on a log axis);
+* **seeds** (``--seeds K``, K ≥ 2): both points of every bracket left at the end (:func:`boundary_pairs`) are run
+  again with seeds s₀+1 … s₀+K−1 (s₀ the spec's ``run.seed``).
+
+Each point's ``params`` are its sweep parameters: the spec overrides from :func:`shakerdeck.regime.axes.resolve`
+(derived drive axes become ``drive.amplitude`` and ``drive.frequency``) and ``seed`` where it is not the spec's.
+Every point's spec is validated when it is planned (:func:`shakerdeck.spec.schema.with_overrides`), so a bad value
+is a one-line error before anything is written.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from shakerdeck.errors import UserError
+from shakerdeck.regime.axes import Axis, resolve
+from shakerdeck.spec.schema import Spec
+from shakerdeck.study.plan import STUDY_ENGINES, StudyPlan, StudyPoint, format_value
+from shakerdeck.sweep.plan import Value, spec_hash
+
+GRID, SEEDS = "grid", "seeds"
+
+
+def refine_stage(r: int) -> str:
+    """Stage name of refinement round ``r`` (1-based)."""
+    return f"refine-{r}"
+
+
+def point_id(index: int) -> str:
+    """Folder name of point ``index``: ``p0000`` … (stable while the map grows)."""
+    return f"p{index:04d}"
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    """One point: its index and folder, its axis values, seed (``None``: the spec's), stage, sweep parameters."""
+
+    index: int
+    id: str
+    x: Value
+    y: Value
+    seed: int | None
+    stage: str
+    params: dict[str, Value]
+
+    def to_json(self) -> dict:
+        return {"index": self.index, "id": self.id, "x": self.x, "y": self.y, "seed": self.seed,
+                "stage": self.stage, "params": self.params}
+
+    @classmethod
+    def from_json(cls, d: Mapping) -> MapPoint:
+        return cls(int(d["index"]), str(d["id"]), d["x"], d["y"], d.get("seed"), str(d["stage"]),
+                   dict(d["params"]))
+
+    def key(self) -> tuple:
+        """What makes two points the same point: axis values and seed."""
+        return (repr(self.x), repr(self.y), self.seed)
+
+
+def midpoint(a: float, b: float, log: bool) -> float:
+    """The middle of [a, b]: geometric on a log axis, arithmetic otherwise."""
+    return math.sqrt(a * b) if log else 0.5 * (a + b)
+
+
+def sign_pairs(row: Sequence[tuple[Value, float | None]]) -> list[tuple[int, int]]:
+    """Indices (i, i+1) of neighbours of ``row`` (sorted by x: ``(x, u)``) whose u have opposite signs; a u of
+    ``None`` or 0 belongs to no pair."""
+    out = []
+    for i in range(len(row) - 1):
+        u0, u1 = row[i][1], row[i + 1][1]
+        if u0 is not None and u1 is not None and u0 * u1 < 0:
+            out.append((i, i + 1))
+    return out
+
+
+def _by_x(row: Sequence[tuple[Value, float | None]]) -> list[tuple[Value, float | None]]:
+    return sorted(row, key=lambda p: float(p[0]))
+
+
+def bisect_round(row: Sequence[tuple[Value, float | None]], log: bool) -> list[float]:
+    """The x of the next refinement round in one row (``(x, u)`` pairs in any order): the midpoints of the
+    sign-changing neighbours."""
+    ordered = _by_x(row)
+    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in sign_pairs(ordered)]
+
+
+def boundary_pairs(row: Sequence[tuple[Value, float | None]]) -> list[tuple[Value, Value]]:
+    """The brackets of one row: (x_lo, x_hi) of every pair of sign-changing neighbours (x as given)."""
+    ordered = _by_x(row)
+    return [(ordered[i][0], ordered[j][0]) for i, j in sign_pairs(ordered)]
+
+
+@dataclass
+class MapPlan:
+    """A map's spec, axes, held drive quantity, engine, seeds and refinement rounds."""
+
+    spec: Spec
+    x: Axis
+    y: Axis
+    hold: str | None
+    engine: str = "lammps"
+    seeds: int = 1
+    refine: int = 0
+
+    def identity(self) -> dict:
+        """What makes two maps the same (``map.json``)."""
+        return {"spec_hash": spec_hash(self.spec.to_dict()), "engine": self.engine, "x": self.x.to_json(),
+                "y": self.y.to_json(), "hold": self.hold, "seeds": self.seeds, "refine": self.refine}
+
+    @property
+    def base_seed(self) -> int:
+        return int(self.spec.run.seed)
+
+    def params(self, x: Value, y: Value, seed: int | None) -> dict[str, Value]:
+        """Sweep parameters of the point at (x, y) with ``seed``, its spec validated (a UserError names it)."""
+        where = f"{self.x.name}={format_value(x)}, {self.y.name}={format_value(y)}"
+        params = resolve(self.spec, {self.x.key: x, self.y.key: y}, self.hold)
+        if seed is not None and seed != self.base_seed:
+            params["seed"] = seed
+        _validate(self, params, where)
+        return params
+
+    def point(self, index: int, x: Value, y: Value, seed: int | None, stage: str) -> MapPoint:
+        seed = None if seed == self.base_seed else seed
+        return MapPoint(index, point_id(index), x, y, seed, stage, self.params(x, y, seed))
+
+    def grid(self) -> list[MapPoint]:
+        """The grid points (y slowest)."""
+        pts: list[MapPoint] = []
+        for yv in self.y.values:
+            for xv in self.x.values:
+                pts.append(self.point(len(pts), xv, yv, None, GRID))
+        return pts
+
+    def study_point(self, p: MapPoint) -> StudyPoint:
+        """The point as a study point (the study layer generates, runs and analyses it)."""
+        at = {self.x.name: p.x, self.y.name: p.y, **({"seed": p.seed} if p.seed is not None else {})}
+        params = {**p.params, **({"engine": self.engine} if self.engine != "lammps" else {})}
+        return StudyPoint(p.index, p.id, None, None, None, at, params, self.engine)
+
+    def study_plan(self, points: Sequence[MapPoint]) -> StudyPlan:
+        """A study plan of ``points`` (for the study layer's checks, generation and analysis)."""
+        return StudyPlan(self.spec, self.engine, [], [], [self.study_point(p) for p in points])
+
+
+def _validate(plan: MapPlan, params: dict[str, Value], where: str) -> None:
+    from shakerdeck.spec.schema import with_overrides
+
+    overrides = {k: v for k, v in params.items() if k not in ("seed", "engine", "model")}
+    try:
+        with_overrides(plan.spec, overrides)
+    except UserError as exc:
+        raise UserError(f"point {where}: {exc}", exc.exit_code) from None
+
+
+def check_plan(plan: MapPlan) -> None:
+    """The options that need no point: engine, seeds, refinement."""
+    if plan.engine not in STUDY_ENGINES:
+        raise UserError(f"--engine must be one of {', '.join(STUDY_ENGINES)} (got {plan.engine!r})")
+    if plan.seeds < 1:
+        raise UserError(f"--seeds {plan.seeds}: give at least 1 seed")
+    if plan.refine < 0:
+        raise UserError(f"--refine {plan.refine}: give a number of rounds ≥ 0")
+    if plan.refine and not plan.x.numeric:
+        raise UserError(f"--refine {plan.refine}: {plan.x.text} is not numeric; refinement bisects a numeric x axis")
+
+
+def row_values(points: Sequence[MapPoint], values: Mapping[str, float | None], y: Value,
+               stages: Sequence[str]) -> list[tuple[Value, float | None]]:
+    """``(x, u)`` of the spec-seed points of row ``y`` in ``stages``; ``values``: point id → u (``None``: none)."""
+    return [(p.x, values.get(p.id)) for p in points
+            if p.seed is None and p.stage in stages and repr(p.y) == repr(y)]
+
+
+def next_refinement(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
+                    r: int) -> list[tuple[float, Value]]:
+    """(x, y) of round ``r``'s points from the points of the grid and rounds < r and their u (by point id)."""
+    stages = [GRID, *(refine_stage(k) for k in range(1, r))]
+    out = []
+    for yv in plan.y.values:
+        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages), plan.x.log)]
+    return out
+
+
+def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None]) \
+        -> list[tuple[Value, Value, int]]:
+    """(x, y, seed) of the extra seeds of every boundary point (both ends of every bracket left)."""
+    if plan.seeds < 2:
+        return []
+    stages = [GRID, *(refine_stage(k) for k in range(1, plan.refine + 1))]
+    out: list[tuple[Value, Value, int]] = []
+    for yv in plan.y.values:
+        ends: list[Value] = []
+        for lo, hi in boundary_pairs(row_values(points, values, yv, stages)):
+            ends += [e for e in (lo, hi) if e not in ends]
+        for e in ends:
+            out += [(e, yv, plan.base_seed + k) for k in range(1, plan.seeds)]
+    return out

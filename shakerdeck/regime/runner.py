@@ -1,0 +1,230 @@
+"""``run_map``: check every option, write (or reuse) the map folder, run its points through the batch layer
+stage by stage — the grid, each refinement round, the seeds of the boundary points — analysing the finished ones
+between stages, and write ``map.csv``, ``map.md``, ``map.png`` and ``boundary.csv``. ``collapse``: the boundary
+points of several maps on one figure.
+
+Every error a user can cause in the options (a key, a value, ``--hold``, ``--refine``, ``--seeds``, ``--phases``,
+the scheduler options) is raised before anything is written: the grid is planned and each of its points' spec
+validated first. With the local scheduler the whole map runs here; with SLURM or PBS a call queues the stage it
+can and returns, and rerunning the same command later (or after an interruption, Ctrl-C included) analyses what
+has finished, plans the next stage and writes the tables again: done points are never rerun, up-to-date analyses
+are reused, a stage's points follow from the analyses of the stages before it.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import shlex
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shakerdeck.errors import UserError
+from shakerdeck.regime import boundary as bnd
+from shakerdeck.regime.axes import DRIVE_KEYS, check_axes, parse_axis, parse_hold
+from shakerdeck.regime.folder import MAP_FILE, add_points, map_points, open_map, read_map
+from shakerdeck.regime.plan import (
+    GRID,
+    SEEDS,
+    MapPlan,
+    MapPoint,
+    check_plan,
+    next_refinement,
+    refine_stage,
+    seed_points,
+)
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.results import PointResult, analyse_points
+from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
+from shakerdeck.sweep.batch import PointStatus, submit, sweep_status
+from shakerdeck.sweep.plan import load_sweep
+
+CSV_FILE, MD_FILE, PNG_FILE, BOUNDARY_FILE = "map.csv", "map.md", "map.png", "boundary.csv"
+COLLAPSE_PNG, COLLAPSE_CSV = "collapse.png", "collapse.csv"
+
+
+@dataclass
+class MapOutcome:
+    """What a map call did: its folder, plan, points, results and rows, boundary records, files written, the
+    points' batch states, the points still queued or running (``waiting``), the stage reached, notes."""
+
+    root: Path
+    plan: MapPlan
+    points: list[MapPoint]
+    results: list[PointResult]
+    rows: list[dict]
+    bounds: list[dict]
+    paths: dict[str, Path]
+    statuses: list[PointStatus] = field(default_factory=list)
+    waiting: list[str] = field(default_factory=list)
+    stage: str = GRID
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[str]:
+        return [r.point.id for r in self.results if r.state in ("failed", "cancelled")]
+
+
+def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | None = None, seeds: int = 1,
+             refine: int = 0, engine: str = "lammps") -> MapPlan:
+    """The map's plan from the option texts; its grid is validated point by point (UserError otherwise)."""
+    xa, ya = parse_axis(x, "--x"), parse_axis(y, "--y")
+    held = check_axes(xa, ya, parse_hold(hold))
+    plan = MapPlan(load_spec(spec_path), xa, ya, held, engine=engine, seeds=seeds, refine=refine)
+    check_plan(plan)
+    plan.grid()
+    return plan
+
+
+def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None = None) -> str:
+    """The ``shakerdeck map`` command line of this map."""
+    parts = ["shakerdeck", "map", spec_path, "--x", plan.x.text.partition(" ")[2], "--y",
+             plan.y.text.partition(" ")[2]]
+    if plan.hold:
+        parts += ["--hold", plan.hold.removeprefix("drive.")]
+    if plan.seeds > 1:
+        parts += ["--seeds", str(plan.seeds)]
+    if plan.refine:
+        parts += ["--refine", str(plan.refine)]
+    if plan.engine != "lammps":
+        parts += ["--engine", plan.engine]
+    if phases:
+        parts += ["--phases", str(phases)]
+    return shlex.join([*parts, "-o", outdir])
+
+
+def _u_values(points: Sequence[MapPoint], rows: Sequence[dict]) -> dict[str, float | None]:
+    """Point id → wall-band u_y both walls (``None`` without an analysis)."""
+    return {p.id: r.get("wall_band_uy_both") for p, r in zip(points, rows, strict=True)}  # type: ignore[misc]
+
+
+def _stages(plan: MapPlan) -> list[str]:
+    return [GRID, *(refine_stage(r) for r in range(1, plan.refine + 1)), *([SEEDS] if plan.seeds > 1 else [])]
+
+
+def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | os.PathLike[str],
+            hold: str | None = None, seeds: int = 1, refine: int = 0, phases: int | None = None,
+            engine: str = "lammps", scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
+            partition: str | None = None, time_limit: str | None = None, account: str | None = None,
+            resubmit_failed: bool = False, progress: bool = True,
+            runner: Sequence[str] | None = None) -> MapOutcome:
+    """Run (or continue) the map of ``spec_path`` over ``x`` × ``y`` (``KEY=VALUES`` texts) into ``outdir``
+    (see the module docstring); the scheduler options as for ``shakerdeck submit``."""
+    from shakerdeck.regime.table import map_row
+
+    spec_arg, out_arg = str(spec_path), str(outdir)
+    plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine)
+    check_options(plan.study_plan(plan.grid()), scheduler=scheduler, np=np, max_parallel=max_parallel,
+                  phases=phases, partition=partition, time_limit=time_limit, account=account)
+    root, points = open_map(plan, spec_arg, out_arg, progress=progress)
+    rows: list[dict] = []
+    notes: list[str] = []
+    stage = GRID
+    for stage in _stages(plan):
+        if stage != GRID:
+            values = _u_values(points, rows)
+            if stage == SEEDS:
+                new: list[tuple] = list(seed_points(plan, points, values))
+            else:
+                new = list(next_refinement(plan, points, values, int(stage.split("-")[1])))
+            points = add_points(plan, root, points, new, stage, progress=progress)
+        sweep = load_sweep(root)
+        sp = plan.study_plan(points)
+        notes += restart_interrupted_reference_runs(sweep, sp)
+        sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                     time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
+                     runner=runner)
+        notes += [n for n in sub.notes if n not in notes]
+        statuses = sweep_status(sweep)
+        states = {s.point.id: (s.state, s.reason) for s in statuses}
+        results = analyse_points(sp.points, root, states, phases=phases, progress=progress)
+        rows = [map_row(plan, p, r) for p, r in zip(points, results, strict=True)]
+        waiting = [s.point.id for s in statuses if s.state in ("pending", "running")]
+        if waiting:
+            notes.append(f"stage {stage}: {len(waiting)} point(s) queued or running; rerun the same command when "
+                         "they have finished to plan the next stage and complete the tables")
+            break
+    bounds = bnd.boundaries(plan, rows)
+    outcome = MapOutcome(root, plan, points, results, rows, bounds, {}, statuses, waiting, stage, notes)
+    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
+    return outcome
+
+
+def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
+    """``map.csv``, ``boundary.csv``, ``map.md``, ``map.png`` into the map folder (paths in ``outcome.paths``)."""
+    from shakerdeck.regime.figure import map_png
+    from shakerdeck.regime.table import csv_text, markdown
+    from shakerdeck.study.table import write_text
+
+    root, plan = outcome.root, outcome.plan
+    notes = list(outcome.notes)
+    if outcome.waiting:
+        notes.insert(0, f"INCOMPLETE: {len(outcome.waiting)} point(s) of stage {outcome.stage} have not finished")
+    p = outcome.paths
+    p["csv"] = write_text(root / CSV_FILE, csv_text(plan, outcome.rows))
+    p["boundary"] = write_text(root / BOUNDARY_FILE, bnd.csv_text(outcome.bounds))
+    p["md"] = write_text(root / MD_FILE, markdown(plan, outcome.points, outcome.results, outcome.rows,
+                                                  outcome.bounds, spec=spec_path,
+                                                  command=map_command(spec_path, plan, outdir, phases),
+                                                  phases=phases, np=np, notes=notes))
+    p["png"] = map_png(plan, outcome.rows, outcome.bounds, root / PNG_FILE,
+                       title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < 2 SE)")
+
+
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def collapse(dirs: Sequence[str | os.PathLike[str]], outdir: str | os.PathLike[str]) -> dict[str, Path]:
+    """``collapse.png`` and ``collapse.csv`` in ``outdir`` from the wall-flow crossings along the drive axis of
+    each map folder in ``dirs`` (read from ``map.json`` and ``boundary.csv``)."""
+    from shakerdeck.regime.figure import collapse_png
+    from shakerdeck.study.table import write_text
+
+    if not dirs:
+        raise UserError("--collapse needs at least one map folder")
+    maps = []
+    lines = ["map,fixed_name,fixed_value,Gamma,drive_velocity,amplitude_over_d,"
+             "Gamma_min,Gamma_max,drive_velocity_min,drive_velocity_max,amplitude_over_d_min,amplitude_over_d_max"]
+    for d in dirs:
+        root = Path(d).resolve()
+        if not (root / MAP_FILE).is_file():
+            raise UserError(f"{root} is not a map folder (no {MAP_FILE}): make it with shakerdeck map")
+        if not (root / BOUNDARY_FILE).is_file():
+            raise UserError(f"{root} has no {BOUNDARY_FILE} yet: rerun its shakerdeck map command")
+        info = read_map(root)
+        map_points(info)
+        x, y = info["x"], info["y"]
+        along = "x" if x["key"] in DRIVE_KEYS else "y" if y["key"] in DRIVE_KEYS else None
+        if along is None:
+            raise UserError(f"{root}: neither axis is a drive quantity (amplitude, frequency, gamma, "
+                            "drive_velocity): its boundary has no drive to collapse")
+        fixed = y if along == "x" else x
+        pts = []
+        for r in _read_csv(root / BOUNDARY_FILE):
+            if r["kind"] != "wall_flow" or r["along"] != along or not r["value"] or not r["Gamma"]:
+                continue
+            p: dict = {"fixed_value": float(r["fixed_value"]) if _is_float(r["fixed_value"]) else None}
+            for q in bnd.SPREAD:
+                p[q] = float(r[q])
+                p[f"{q}_lo"] = float(r[f"{q}_min"]) if r[f"{q}_min"] else p[q]
+                p[f"{q}_hi"] = float(r[f"{q}_max"]) if r[f"{q}_max"] else p[q]
+            pts.append(p)
+            lines.append(",".join([root.name, fixed["name"], r["fixed_value"], r["Gamma"], r["drive_velocity"],
+                                   r["amplitude_over_d"], r["Gamma_min"], r["Gamma_max"], r["drive_velocity_min"],
+                                   r["drive_velocity_max"], r["amplitude_over_d_min"], r["amplitude_over_d_max"]]))
+        maps.append((root.name, pts, {"fixed_name": fixed["name"], "fixed_log": bool(fixed.get("log"))}))
+    out = Path(outdir).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    return {"png": collapse_png(maps, out / COLLAPSE_PNG),
+            "csv": write_text(out / COLLAPSE_CSV, "\n".join(lines) + "\n")}
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

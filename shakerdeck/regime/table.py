@@ -1,0 +1,135 @@
+"""``map.csv`` and ``map.md``: one row per point and seed, read from its run folder's ``manifest.json`` (the
+drive) and ``analysis/pattern.json`` (``phases.json`` with ``--phases``). Velocities cm/s, lengths cm, ψ cm²/s.
+
+Columns: the two axes (named as written), ``seed``, ``stage`` (grid, refine-1 …, seeds), ``engine``, ``state``,
+``amplitude_cm``, ``frequency_Hz``, ``Gamma`` (Aω²/g), ``drive_velocity`` (Aω/√(gL)), ``amplitude_over_d`` (A/d̄,
+d̄ = radius_min + radius_max), ``v_drive_cm_s`` (Aω), ``gamma_n``, ``pattern``, ``wall_flow_left`` / ``_right``,
+``wall_band_uy_{left,right,both}`` with ``_sem`` (blocked standard error), ``undecided`` (|u_y both| < 2 SE),
+``n_bulk_rolls``, ``n_surface_rolls``, ``psi_max``, ``surface_height``, ``cycles_averaged``,
+``transport_{left,right}_{compression,expansion}`` (``--phases``), ``note``, ``rundir`` (relative to the map).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Sequence
+from pathlib import Path
+
+from shakerdeck.regime.boundary import is_decided
+from shakerdeck.regime.plan import MapPlan, MapPoint
+from shakerdeck.study.plan import format_value, short_value
+from shakerdeck.study.results import PointResult
+from shakerdeck.study.table import HALVES, SIDES, reproduce_command, study_row
+
+DRIVE = ["amplitude_cm", "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n"]
+TAIL = ["engine", "state", *DRIVE, "pattern", "wall_flow_left", "wall_flow_right",
+        "wall_band_uy_left", "wall_band_uy_left_sem", "wall_band_uy_right", "wall_band_uy_right_sem",
+        "wall_band_uy_both", "wall_band_uy_both_sem", "undecided", "n_bulk_rolls", "n_surface_rolls", "psi_max",
+        "surface_height", "cycles_averaged", *(f"transport_{s}_{h}" for s in SIDES for h in HALVES), "note",
+        "rundir"]
+
+
+def columns(plan: MapPlan) -> list[str]:
+    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL]
+
+
+def _drive(rundir: Path) -> dict[str, object]:
+    """The drive of a run folder from its manifest (spec and derived quantities)."""
+    from shakerdeck.rundir.manifest import read_manifest
+
+    m = read_manifest(rundir)
+    spec, der = m.get("spec") or {}, m.get("derived") or {}
+    drive, system = spec.get("drive") or {}, spec.get("system") or {}
+    a, f = drive.get("amplitude"), drive.get("frequency")
+    d_mean = (system.get("radius_min") or 0.0) + (system.get("radius_max") or 0.0)
+    return {"amplitude_cm": a, "frequency_Hz": f, "Gamma": der.get("Gamma"), "drive_velocity": der.get("froude_like"),
+            "amplitude_over_d": a / d_mean if a is not None and d_mean else None, "v_drive_cm_s": der.get("v_drive"),
+            "gamma_n": (spec.get("material") or {}).get("gamma_n")}
+
+
+def map_row(plan: MapPlan, p: MapPoint, res: PointResult) -> dict[str, object]:
+    """One row (see the module docstring); ``None`` where there is no value."""
+    s = study_row(res)
+    row: dict[str, object] = {plan.x.name: p.x, plan.y.name: p.y, "seed": p.seed or plan.base_seed,
+                              "stage": p.stage, **_drive(res.rundir)}
+    for k in TAIL:
+        if k in s and k not in row:
+            row[k] = s[k]
+    mean, sem = row.get("wall_band_uy_both"), row.get("wall_band_uy_both_sem")
+    row["undecided"] = None if mean is None else not is_decided(mean, sem)  # type: ignore[arg-type]
+    row["rundir"] = p.id
+    return row
+
+
+def _cell(v: object) -> str:
+    if v is None:
+        return ""
+    return format_value(v) if isinstance(v, bool | int | float | str) else str(v)
+
+
+def csv_text(plan: MapPlan, rows: Sequence[dict]) -> str:
+    """``map.csv``."""
+    cols = columns(plan)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for row in rows:
+        w.writerow([_cell(row.get(c)) for c in cols])
+    return buf.getvalue()
+
+
+def _pm(mean: object, sem: object) -> str:
+    if not isinstance(mean, int | float):
+        return ""
+    return f"{mean:+.3g}" + (f" ± {sem:.2g}" if isinstance(sem, int | float) else "")
+
+
+def _g(v: object) -> str:
+    return f"{v:.4g}" if isinstance(v, int | float) and not isinstance(v, bool) else ("" if v is None else str(v))
+
+
+def markdown(plan: MapPlan, points: Sequence[MapPoint], results: Sequence[PointResult], rows: Sequence[dict],
+             bounds: Sequence[dict], *, spec: str, command: str, phases: int | None = None, np: int = 1,
+             notes: Sequence[str] = ()) -> str:
+    """``map.md``: how the map was made, the boundary, the table and per row the command that reruns it."""
+    head = [plan.x.name, plan.y.name, "seed", "stage", "Γ", "Aω/√(gL)", "A/d̄", "pattern", "u_y left (cm/s)",
+            "u_y right (cm/s)", "u_y both (cm/s)", "undecided", "rolls bulk / surface", "ψ_max (cm²/s)",
+            "surface (cm)", "state", "run folder", "rerun"]
+    lines = ["# Regime map", "", f"Spec `{spec}`. Made by:", "", f"    {command}", "",
+             "u_y: count-weighted mean vertical velocity in the wall bands (3 cell columns next to each wall, from 3 "
+             "rows above the floor to the surface) ± its standard error from blocking over cycles; *undecided*: "
+             "|u_y both| < 2 SE. Γ = Aω²/g, Aω/√(gL), A/d̄ with d̄ the mean grain diameter.", ""]
+    wall = [b for b in bounds if b["kind"] == "wall_flow"]
+    lines += ["## Where u_y (both walls) changes sign", ""]
+    if wall:
+        lines += ["| along | at | between | sign | crossing | seeds' spread | decided | Γ | Aω/√(gL) | A/d̄ |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for b in wall:
+            spread = (f"{_g(b['value_min'])} … {_g(b['value_max'])} ({b['n_seeds_crossing']} of {b['n_seeds']})"
+                      if b.get("n_seeds") and b["n_seeds"] > 1 else "")
+            lines.append(f"| {b['name']} | {b['fixed_name']} = {short_value(b['fixed_value'])} | "
+                         f"{short_value(b['lo'])} – {short_value(b['hi'])} | {b['direction']} | {_g(b['value'])} | "
+                         f"{spread} | {'yes' if b['decided'] else 'no'} | {_g(b.get('Gamma'))} | "
+                         f"{_g(b.get('drive_velocity'))} | {_g(b.get('amplitude_over_d'))} |")
+    else:
+        lines.append("No sign change between neighbouring points.")
+    lines += ["", "## Points", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    by_id = {p.id: p for p in points}
+    for res, r in zip(results, rows, strict=True):
+        p = by_id[res.point.id]
+        und = r.get("undecided")
+        cells = [short_value(p.x), short_value(p.y), str(r["seed"]), str(r["stage"]), _g(r.get("Gamma")),
+                 _g(r.get("drive_velocity")), _g(r.get("amplitude_over_d")), str(r.get("pattern") or ""),
+                 _pm(r.get("wall_band_uy_left"), r.get("wall_band_uy_left_sem")),
+                 _pm(r.get("wall_band_uy_right"), r.get("wall_band_uy_right_sem")),
+                 _pm(r.get("wall_band_uy_both"), r.get("wall_band_uy_both_sem")),
+                 "" if und is None else ("yes" if und else "no"),
+                 f"{r.get('n_bulk_rolls')} / {r.get('n_surface_rolls')}" if r.get("pattern") else "",
+                 _g(r.get("psi_max")), _g(r.get("surface_height")),
+                 str(r["state"]) + (f": {r['note']}" if r.get("note") else ""), f"`{p.id}`",
+                 f"`{reproduce_command(spec, res.point, phases=phases, np=np)}`"]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    if notes:
+        lines += ["", "Notes:", "", *(f"- {n}" for n in notes)]
+    return "\n".join(lines) + "\n"

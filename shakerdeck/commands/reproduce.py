@@ -28,6 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help=f"seeds per repeated point (default: quick {QUICK.seeds}, full {FULL.seeds}, or the "
                         "folder's own)")
     add_batch_options(p, time_per="job")
+    p.add_argument("--map", action="append", default=[], metavar="DIR",
+                   help="a regime map folder (shakerdeck map) for the map claims; repeat for several; recorded in "
+                   "the folder, and maps in DIR/maps/ are found by themselves")
     p.add_argument("--report-only", action="store_true",
                    help="submit nothing: analyse the finished points and write the report")
     p.set_defaults(func=run)
@@ -53,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
                    time_limit=args.time, account=args.account, resubmit_failed=args.resubmit_failed,
                    progress=not args.no_progress)
     out = reproduce(args.output, mode, spec_file=args.spec, seeds=args.seeds, opts=opts,
-                    report_only=args.report_only)
+                    report_only=args.report_only, maps=args.map)
     for note in out.notes:
         print(f"note: {note}")
     if out.links:

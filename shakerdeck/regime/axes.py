@@ -62,8 +62,13 @@ class Axis:
     def is_drive(self) -> bool:
         return self.key in DRIVE_KEYS
 
+    @property
+    def role(self) -> str:
+        """``drive`` (a drive quantity), ``damping`` (γ_n or B) or ``other`` — recorded in ``map.json``."""
+        return "drive" if self.is_drive else "damping" if self.key in DAMPING_KEYS else "other"
+
     def to_json(self) -> dict:
-        return {"key": self.key, "name": self.name, "values": list(self.values), "log": self.log}
+        return {"key": self.key, "name": self.name, "values": list(self.values), "log": self.log, "role": self.role}
 
 
 def log_spaced(values: Sequence[Value], declared: bool = False) -> bool:

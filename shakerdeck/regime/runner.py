@@ -22,7 +22,16 @@ from pathlib import Path
 
 from shakerdeck.errors import UserError
 from shakerdeck.regime import boundary as bnd
-from shakerdeck.regime.axes import DRIVE_KEYS, check_axes, parse_axis, parse_hold
+from shakerdeck.regime.axes import (
+    DERIVED_KEYS,
+    DRIVE_KEYS,
+    FREQUENCY,
+    Axis,
+    check_axes,
+    parse_axis,
+    parse_hold,
+    resolve,
+)
 from shakerdeck.regime.folder import MAP_FILE, add_points, map_points, open_map, read_map
 from shakerdeck.regime.plan import (
     GRID,
@@ -35,6 +44,7 @@ from shakerdeck.regime.plan import (
     seed_points,
 )
 from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.plan import format_value
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
 from shakerdeck.sweep.batch import PointStatus, submit, sweep_status
@@ -73,8 +83,23 @@ def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | N
     held = check_axes(xa, ya, parse_hold(hold))
     plan = MapPlan(load_spec(spec_path), xa, ya, held, engine=engine, seeds=seeds, refine=refine)
     check_plan(plan)
+    for axis in (xa, ya):
+        check_axis_values(plan, axis)
     plan.grid()
     return plan
+
+
+def check_axis_values(plan: MapPlan, axis: Axis) -> None:
+    """Each value of ``axis`` alone (the other knob at the spec's value): a bad one is a UserError naming it."""
+    from shakerdeck.spec.schema import with_overrides
+
+    hold = None if not axis.is_drive else plan.hold or (FREQUENCY if axis.key in DERIVED_KEYS else None)
+    for v in axis.values:
+        try:
+            params = resolve(plan.spec, {axis.key: v}, hold)
+            with_overrides(plan.spec, {k: w for k, w in params.items() if k != "model"})
+        except UserError as exc:
+            raise UserError(f"{axis.text}: {axis.name} = {format_value(v)}: {exc}", exc.exit_code) from None
 
 
 def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None = None) -> str:

@@ -10,11 +10,20 @@ paper's text, and a claim the data contradict is reported as disagreeing.
 from __future__ import annotations
 
 import math
+import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from shakerdeck.reproduce.maps import MapReading
 from shakerdeck.reproduce.readings import Frame, Study, seed_analysis_dir
-from shakerdeck.reproduce.transitions import TRANSITIONS, transition_readings, transition_text, transition_verdict
+from shakerdeck.reproduce.transitions import (
+    TRANSITION_FACTOR,
+    TRANSITIONS,
+    first_change,
+    transition_readings,
+    transition_text,
+    transition_verdict,
+)
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE, Verdict, combine
 
 SURFACE_TOLERANCE = 0.10
@@ -257,6 +266,226 @@ SURFACE_HEIGHT_RULE = ("surface_height of pattern.json (packing at half its bulk
                        "values are within 10 %")
 
 
+# ------------------------------------------------------------------------------------------ regime maps
+
+INDICATOR_FACTOR = 2.0
+"""Claim 3: Aω/√(gL) is "much better" when the boundaries' spread in it is at most half their spread in Γ."""
+
+
+def _sign(row: dict) -> int | None:
+    """+1 / −1 for a decided wall-band u_y (both walls; |u_y| ≥ 2 SE), ``None`` otherwise."""
+    u = row.get("wall_band_uy_both")
+    if not isinstance(u, float) or row.get("undecided") is not False or u == 0:
+        return None
+    return 1 if u > 0 else -1
+
+
+def _surface(row: dict) -> bool | None:
+    """Surface rolls present (``n_surface_rolls > 0``), ``None`` without an analysis."""
+    n = row.get("n_surface_rolls")
+    return None if row.get("pattern") is None or not isinstance(n, float) else n > 0
+
+
+def _lines(m: MapReading, role: str) -> list[tuple[str, object, list[dict]]]:
+    """(fixed name, fixed value, rows) of the lines of ``m``'s grid (spec seed) along its axis of ``role``
+    (``drive``, ``damping``); none if it has no such axis."""
+    w = m.axis_of(role)
+    if w is None:
+        return []
+    along, other = m.axis(w)["name"], m.axis("y" if w == "x" else "x")["name"]
+    groups: dict[str, tuple[object, list[dict]]] = {}
+    for r in m.base_seed_rows:
+        groups.setdefault(repr(r.get(other)), (r.get(other), []))[1].append(r)
+    return [(other, v, sorted(rs, key=lambda r: r.get(along) if isinstance(r.get(along), float) else 0.0))
+            for v, rs in groups.values()]
+
+
+def _no_map(what: str) -> Verdict:
+    return Verdict(f"no regime map {what} (give reproduce --map DIR, or put shakerdeck map folders in DIR/maps/)",
+                   INCONCLUSIVE)
+
+
+def _lower_acceleration(study: Study) -> Verdict:
+    lines = [(m, *ln) for m in study.maps for ln in _lines(m, "drive")]
+    lines = [ln for ln in lines if len({round(r.get("Gamma") or 0.0, 9) for r in ln[3]}) > 1]
+    if not lines:
+        return _no_map("along a drive quantity that changes Γ")
+    flips, steady, changing = [], [], []
+    for m, name, value, rows in lines:
+        decided = [(r["Gamma"], _sign(r)) for r in rows if _sign(r) is not None]
+        where = f"{m.label}: {name} = {_g(value) if isinstance(value, float) else value}"
+        classes = sorted({str(r["pattern"]) for r in rows if r.get("pattern") is not None})
+        if {s for _, s in decided} == {1, -1}:
+            ups = [g for g, s in decided if s > 0]
+            downs = [g for g, s in decided if s < 0]
+            flips.append(f"{where}: u_y up at Γ = {', '.join(f'{g:.3g}' for g in ups)}, down at "
+                         f"Γ = {', '.join(f'{g:.3g}' for g in downs)}")
+        elif len(decided) >= 2:
+            us = [abs(r["wall_band_uy_both"]) for r in rows if _sign(r) is not None]
+            text = (f"{where}: {'up' if decided[0][1] > 0 else 'down'} at all {len(decided)} decided points, "
+                    f"|u_y| {min(us):.2g} … {max(us):.2g} cm/s over Γ {min(g for g, _ in decided):.3g} … "
+                    f"{max(g for g, _ in decided):.3g}, pattern {'/'.join(classes)}")
+            (changing if len(classes) > 1 else steady).append(text)
+    sources = tuple(dict.fromkeys(str(m.root) for m, *_ in lines))
+    if flips:
+        return Verdict("the wall flow reverses as Γ changes: " + "; ".join(flips), DISAGREES, sources)
+    if not steady and not changing:
+        return Verdict("no line along the drive has 2 decided points (|u_y| ≥ 2 SE)", INCONCLUSIVE, sources)
+    if changing:
+        return Verdict("same sense of the wall flow, but the pattern class changes: " + "; ".join(changing),
+                       INCONCLUSIVE, sources)
+    return Verdict("; ".join(steady), AGREES, sources)
+
+
+LOWER_ACCELERATION_RULE = (
+    "from every regime map (reproduce --map) with an axis along a drive quantity that changes Γ = Aω²/g: along each "
+    "line of the grid (spec seed) at fixed other knob, disagrees if two decided points (wall-band u_y of both walls, "
+    "|u_y| ≥ 2 SE) have opposite signs (the wall flow reverses); agrees if every line with at least 2 decided points "
+    "keeps one sign and one pattern class; inconclusive otherwise (the class changes without a reversal, or no line "
+    "has 2 decided points, or there is no such map)")
+
+
+def _property_transitions(m: MapReading, prop: Callable[[dict], object]) -> tuple[str, str]:
+    """(verdict, text) of one property's transition along the damping axis of ``m``, compared across the lines
+    at fixed drive: see :data:`AMPLITUDE_RULE`."""
+    lines = _lines(m, "damping")
+    found: dict[str, float] = {}
+    testable = 0
+    for _, value, rows in lines:
+        pts = sorted(((r["gamma_n"], prop(r)) for r in rows if prop(r) is not None and
+                      isinstance(r.get("gamma_n"), float)), key=lambda p: -p[0])
+        if len(pts) < 2:
+            continue
+        testable += 1
+        first = pts[0][1]
+        t = first_change([g for g, _ in pts], [v != first for _, v in pts], True)
+        if t["status"] == "found":
+            found[_g(value) if isinstance(value, float) else str(value)] = t["gamma_n"]
+    by_gamma: dict[float, set] = {}
+    for _, _, rows in lines:
+        for r in rows:
+            if prop(r) is not None and isinstance(r.get("gamma_n"), float):
+                by_gamma.setdefault(round(r["gamma_n"], 6), set()).add(prop(r))
+    changing = sorted(g for g, vals in by_gamma.items() if len(vals) > 1)
+    far = [g for g in changing if all(max(g / t, t / g) >= TRANSITION_FACTOR for t in found.values())]
+    text = (", ".join(f"{k}: γ_n ≈ {v:.3g}" for k, v in found.items()) or "no transition") + \
+        f" ({testable} lines)" + (f"; changes with the drive at fixed γ_n = {', '.join(f'{g:g}' for g in far)}, "
+                                  "a factor ≥ 2 from every transition" if far else "")
+    if testable < 2:
+        return "untested", text
+    spread = max(found.values()) / min(found.values()) if len(found) >= 2 else 1.0
+    if spread >= TRANSITION_FACTOR or far:
+        return DISAGREES, text + (f"; the transitions span a factor {spread:.2g}" if spread > 1 else "")
+    if len(found) == testable:
+        return AGREES, text + f"; they span a factor {spread:.2g}"
+    if not found and not changing:
+        return "untested", text + "; no transition in the mapped range"
+    return INCONCLUSIVE, text
+
+
+def _amplitude_dependence(study: Study) -> Verdict:
+    maps = [m for m in study.maps if m.axis_of("damping") and m.axis_of("drive")]
+    if not maps:
+        return _no_map("over a drive quantity × γ_n")
+    verdicts, parts = [], []
+    for m in maps:
+        aw = [r["v_drive_cm_s"] for r in m.base_seed_rows if isinstance(r.get("v_drive_cm_s"), float)]
+        for what, prop in (("wall flow (sign of u_y)", _sign), ("surface rolls", _surface)):
+            v, text = _property_transitions(m, prop)
+            verdicts.append(v)
+            parts.append(f"{m.label}, {what} over Aω = {min(aw):.3g} … {max(aw):.3g} cm/s: {text} → {v}")
+    if DISAGREES in verdicts:
+        verdict = DISAGREES
+    elif AGREES in verdicts and all(v in (AGREES, "untested") for v in verdicts):
+        verdict = AGREES
+    else:
+        verdict = INCONCLUSIVE
+    return Verdict("; ".join(parts), verdict, tuple(str(m.root) for m in maps))
+
+
+AMPLITUDE_RULE = (
+    "from every regime map over a drive quantity × γ_n: for the wall flow (sign of the decided wall-band u_y) and "
+    "for surface rolls (n_surface_rolls > 0), on each line of fixed drive (grid, spec seed) the transition is the "
+    "first change by decreasing γ_n (geometric mean of the bracketing points); disagrees if the transitions span "
+    "a factor ≥ 2, or if at some fixed γ_n a factor ≥ 2 from every transition the property differs between drive "
+    "values; agrees if every line with ≥ 2 points has a transition and they span less than a factor 2 (a property "
+    "without any change in the mapped range is not judged); inconclusive otherwise or without such a map")
+
+
+def _collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
+    """Pooled RMS deviation of ln(``key``) from each group's mean (groups of ≥ 2 frequencies only)."""
+    devs = []
+    for pts in groups.values():
+        logs = [math.log(p[key]) for p in pts]
+        mean = statistics.fmean(logs)
+        devs += [(v - mean) ** 2 for v in logs]
+    return math.sqrt(statistics.fmean(devs)) if devs else math.nan
+
+
+def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
+    """The decided wall-flow crossings along the drive axis of every map, grouped by where they lie on the other
+    axis (its key and value; γ_n when the other axis is a drive quantity too); groups of ≥ 2 frequencies only."""
+    groups: dict[tuple, list[dict]] = {}
+    for m in maps:
+        w = m.axis_of("drive")
+        if w is None:
+            continue
+        for b in m.bounds:
+            if b.get("kind") != "wall_flow" or b.get("along") != w or b.get("decided") is not True or \
+                    not all(isinstance(b.get(q), float) and b[q] > 0 for q in ("Gamma", "drive_velocity",
+                                                                             "amplitude_over_d")):
+                continue
+            other = m.axis("y" if w == "x" else "x")
+            key = (("material.gamma_n", round(b["gamma_n"], 6)) if other.get("role") == "drive" else
+                   (b.get("fixed_key"), b.get("fixed_value")))
+            groups.setdefault(key, []).append({**b, "map": m.label})
+    return {k: v for k, v in groups.items() if len({round(p["frequency_Hz"], 6) for p in v}) >= 2}
+
+
+def _seed_noise(groups: dict[tuple, list[dict]], key: str) -> float:
+    """Largest half log-spread of one boundary point over its seeds (0 with one seed)."""
+    out = 0.0
+    for pts in groups.values():
+        for p in pts:
+            lo, hi = p.get(f"{key}_min"), p.get(f"{key}_max")
+            if isinstance(lo, float) and isinstance(hi, float) and lo > 0 and hi > 0:
+                out = max(out, 0.5 * abs(math.log(hi / lo)))
+    return out
+
+
+def _indicator(study: Study) -> Verdict:
+    maps = [m for m in study.maps if m.axis_of("drive")]
+    if not maps:
+        return _no_map("over a drive quantity")
+    groups = boundary_groups(maps)
+    sources = tuple(str(m.root) for m in maps)
+    if not groups:
+        return Verdict("no decided boundary point (u_y = 0 along the drive) at two or more frequencies for the same "
+                       "other knob", INCONCLUSIVE, sources)
+    spread = {q: _collapse_spread(groups, q) for q in ("Gamma", "drive_velocity", "amplitude_over_d")}
+    noise = max(_seed_noise(groups, q) for q in ("Gamma", "drive_velocity"))
+    freqs = sorted({p["frequency_Hz"] for pts in groups.values() for p in pts})
+    text = (f"{sum(len(v) for v in groups.values())} boundary points in {len(groups)} group(s), f = "
+            + ", ".join(f"{f:g}" for f in freqs) + " Hz; RMS spread of ln(value) within the groups: Γ "
+            f"{spread['Gamma']:.3f}, Aω/√(gL) {spread['drive_velocity']:.3f}, A/d̄ {spread['amplitude_over_d']:.3f}"
+            + (f"; seeds' spread up to {noise:.3f}" if noise else ""))
+    if max(spread["Gamma"], spread["drive_velocity"]) <= noise:
+        return Verdict(text + "; both within the seeds' spread", INCONCLUSIVE, sources)
+    if spread["drive_velocity"] * INDICATOR_FACTOR <= spread["Gamma"]:
+        return Verdict(text, AGREES, sources)
+    if spread["Gamma"] <= spread["drive_velocity"]:
+        return Verdict(text, DISAGREES, sources)
+    return Verdict(text, INCONCLUSIVE, sources)
+
+
+INDICATOR_RULE = (
+    "from the decided boundary points (wall-band u_y = 0 along the drive axis, both ends |u_y| ≥ 2 SE) of every "
+    "regime map, grouped by the other knob's value, groups with ≥ 2 frequencies: the RMS spread of ln Γ and of "
+    "ln Aω/√(gL) within the groups (A/d̄ shown too); agrees if the spread in Aω/√(gL) is at most half that in Γ, "
+    "disagrees if the spread in Γ is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the "
+    "seeds' spread of a boundary point, or without such points")
+
+
 CLAIMS: tuple[Claim, ...] = (
     Claim("eta_1e4", "η = 1 − ε² is typically 50 % at γ_n = 1e4 for v₀ ≈ A·2πf (collisions with the incoming wall)",
           ETA_RULE, lambda s: _eta(s, 1.0e4)),
@@ -274,6 +503,13 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("bottom_layer", "a thin layer of about 3 particle rows at the bottom moves differently, in every frame",
           BOTTOM_RULE, _bottom_layer),
     Claim("free_surface", "the free surface lies at y ≈ 60 (Fig. 3's vertical axis)", SURFACE_HEIGHT_RULE, _surface),
+    Claim("lower_acceleration", "lower accelerations affect the intensity of the convection but do not change the "
+          "basic features of the convection pattern (set-up paragraph)", LOWER_ACCELERATION_RULE,
+          _lower_acceleration),
+    Claim("amplitude_dependence", "the transitions shown in Fig. 3 depend also weakly on the amplitude of the "
+          "shaking velocity (after eq. 5)", AMPLITUDE_RULE, _amplitude_dependence),
+    Claim("velocity_indicator", "a much better indicator of the convective state is the dimensionless velocity "
+          "A2πf/√(Lg) rather than the acceleration Γ = Aω²/g", INDICATOR_RULE, _indicator),
 )
 
 

@@ -17,6 +17,7 @@ from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.reproduce import sections
+from shakerdeck.reproduce.maps import MapReading, map_folders, read_map_folder
 from shakerdeck.reproduce.record import read_record
 from shakerdeck.reproduce.restitution import RESTITUTION_FILE
 
@@ -63,6 +64,8 @@ class Study:
     restitution: dict[str, Any] | None
     half_period: Frame | None = None
     reductions: dict[str, Any] = field(default_factory=dict)
+    maps: list[MapReading] = field(default_factory=list)
+    """Regime maps for the map claims (``reproduce --map DIR``, ``DIR/maps/*``; :mod:`.maps`)."""
 
     def distinct(self, sweeps: Sequence[str] = SWEEPS) -> list[Frame]:
         """The analysed runs of ``sweeps``, each run folder once (a linked point is the run it links to)."""
@@ -138,7 +141,8 @@ def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any
 
 
 def read_study(outdir: str | Path) -> Study:
-    """Read a reproduction folder written by :func:`shakerdeck.reproduce.study.reproduce`."""
+    """Read a reproduction folder written by :func:`shakerdeck.reproduce.study.reproduce` (with the map folders its
+    record lists under ``maps`` and those in ``DIR/maps/``)."""
     outdir = Path(outdir).resolve()
     record = read_record(outdir)
     if record is None:
@@ -161,5 +165,6 @@ def read_study(outdir: str | Path) -> Study:
         top = frames["fig2"][0]
         half = read_frame(top.rundir, sweep="fig2", point=top.point, gamma_n=top.gamma_n, seed=top.seed,
                           linked=top.linked, analysis=HALF_PERIOD_DIR)
+    maps = [read_map_folder(p) for p in map_folders(outdir, record.get("maps") or [])]
     return Study(outdir, record, frames, states, transitions, _read_json(outdir / RESTITUTION_FILE), half,
-                 reductions=record.get("reductions") or {})
+                 reductions=record.get("reductions") or {}, maps=maps)

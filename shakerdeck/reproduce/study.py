@@ -187,15 +187,19 @@ def run_points(outdir: Path, mode: Mode, sweeps: dict[str, Sweep], links: dict[P
 
 
 def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | None = None,
-              seeds: int | None = None, opts: Options = Options(), report_only: bool = False) -> Outcome:
+              seeds: int | None = None, opts: Options = Options(), report_only: bool = False,
+              maps: Sequence[str | Path] = ()) -> Outcome:
     """Run (or continue) a reproduction in ``outdir`` (default: the mode's folder) and write its report.
 
     ``report_only``: analyse what has finished and write the report from the folder's files alone (its sweeps
     as they are; no spec is read, nothing generated or submitted). With a job-array scheduler the call returns
-    after submitting; the report job writes the report.
+    after submitting; the report job writes the report. ``maps``: regime map folders (``shakerdeck map``) for the
+    map claims, checked first and recorded in ``reproduction.json``, so later reports (and report jobs) use them.
     """
+    from shakerdeck.reproduce.maps import read_map_folder
     from shakerdeck.reproduce.report import write_report
 
+    map_dirs = [str(read_map_folder(m).root) for m in maps]  # a bad folder is an error before anything is written
     root = Path(outdir or mode.outdir).resolve()
     old = read_record(root)
     if report_only and old is None:
@@ -225,6 +229,8 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
         entry = session_entry(started, time.perf_counter() - t0, _cpu_seconds() - cpu0, opts.scheduler, opts.np,
                               outcome if not report_only else f"report-only ({outcome})")
         record.setdefault("sessions", []).append(entry)
+        if map_dirs:
+            record["maps"] = list(dict.fromkeys([*record.get("maps", []), *map_dirs]))
         if out.report_job:
             record.setdefault("report_jobs", []).append({"job_id": out.report_job, "after": out.jobs,
                                                           "submitted": now_iso()})

@@ -30,7 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, drive_quantities, resolve
+from shakerdeck.errors import UserError
+from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, Axis, drive_quantities, resolve
 from shakerdeck.regime.plan import MapPlan, midpoint
 from shakerdeck.spec.schema import with_overrides
 
@@ -111,10 +112,23 @@ def _record(plan: MapPlan, kind: str, along: str, fixed: Any, lo: Any, hi: Any, 
            "key": ax.key, "name": ax.name, "lo": lo, "hi": hi, "direction": direction, "value": value,
            "value_min": None, "value_max": None, "n_seeds": None, "n_seeds_crossing": None, "decided": None,
            **extra}
-    where = value if value is not None else (midpoint(lo, hi, ax.log) if ax.numeric else None)
-    if where is not None:
-        rec.update(drive_at(plan, {ax.key: where, other.key: fixed}))
+    rec.update(_drive_of_record(plan, ax, other, fixed, lo, hi, value))
     return rec
+
+
+def _drive_of_record(plan: MapPlan, ax: Axis, other: Axis, fixed: Any, lo: Any, hi: Any,
+                     value: float | None) -> dict[str, float]:
+    """The drive at a record: at its value along a drive axis (the bracket's midpoint without one); along
+    another axis at the bracket's lower point (a real point; Γ and Aω/√(gL) change along g or L only), with
+    γ_n = the value where the axis is γ_n. Empty where the spec refuses the point."""
+    where = (value if value is not None else midpoint(float(lo), float(hi), ax.log)) if ax.is_drive else lo
+    try:
+        d = drive_at(plan, {ax.key: where, other.key: fixed})
+    except UserError:
+        return {}
+    if ax.key == "material.gamma_n" and value is not None:
+        d["gamma_n"] = value
+    return d
 
 
 def _sign(u: float) -> str:
@@ -153,9 +167,9 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
                        decided=is_decided(ma, sa) and is_decided(mb, sb))
             for end in ("min", "max"):
                 v = rec[f"value_{end}"]
-                if v is not None:
-                    d = drive_at(plan, {ax.key: v, other.key: fv})
-                    rec.update({f"{q}_{end}": d[q] for q in SPREAD})
+                if v is not None and ax.is_drive:
+                    d = _drive_of_record(plan, ax, other, fv, a[along], b[along], v)
+                    rec.update({f"{q}_{end}": d[q] for q in SPREAD if q in d})
             out.append(rec)
     return out
 

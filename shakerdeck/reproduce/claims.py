@@ -280,7 +280,7 @@ def _sign(row: dict) -> int | None:
     return 1 if u > 0 else -1
 
 
-def _surface(row: dict) -> bool | None:
+def _has_surface_rolls(row: dict) -> bool | None:
     """Surface rolls present (``n_surface_rolls > 0``), ``None`` without an analysis."""
     n = row.get("n_surface_rolls")
     return None if row.get("pattern") is None or not isinstance(n, float) else n > 0
@@ -390,7 +390,7 @@ def _amplitude_dependence(study: Study) -> Verdict:
     verdicts, parts = [], []
     for m in maps:
         aw = [r["v_drive_cm_s"] for r in m.base_seed_rows if isinstance(r.get("v_drive_cm_s"), float)]
-        for what, prop in (("wall flow (sign of u_y)", _sign), ("surface rolls", _surface)):
+        for what, prop in (("wall flow (sign of u_y)", _sign), ("surface rolls", _has_surface_rolls)):
             v, text = _property_transitions(m, prop)
             verdicts.append(v)
             parts.append(f"{m.label}, {what} over Aω = {min(aw):.3g} … {max(aw):.3g} cm/s: {text} → {v}")
@@ -472,6 +472,8 @@ def _indicator(study: Study) -> Verdict:
     if max(spread["Gamma"], spread["drive_velocity"]) <= noise:
         return Verdict(text + "; both within the seeds' spread", INCONCLUSIVE, sources)
     if spread["drive_velocity"] * INDICATOR_FACTOR <= spread["Gamma"]:
+        if spread["amplitude_over_d"] * INDICATOR_FACTOR <= spread["drive_velocity"]:
+            return Verdict(text + "; A/d̄ collapses them much better than either", INCONCLUSIVE, sources)
         return Verdict(text, AGREES, sources)
     if spread["Gamma"] <= spread["drive_velocity"]:
         return Verdict(text, DISAGREES, sources)
@@ -481,9 +483,10 @@ def _indicator(study: Study) -> Verdict:
 INDICATOR_RULE = (
     "from the decided boundary points (wall-band u_y = 0 along the drive axis, both ends |u_y| ≥ 2 SE) of every "
     "regime map, grouped by the other knob's value, groups with ≥ 2 frequencies: the RMS spread of ln Γ and of "
-    "ln Aω/√(gL) within the groups (A/d̄ shown too); agrees if the spread in Aω/√(gL) is at most half that in Γ, "
-    "disagrees if the spread in Γ is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the "
-    "seeds' spread of a boundary point, or without such points")
+    "ln Aω/√(gL) (and of ln A/d̄) within the groups; agrees if the spread in Aω/√(gL) is at most half that in Γ "
+    "(and A/d̄'s is not at most half of Aω/√(gL)'s: then A, not Aω, sets the boundary), disagrees if the spread in Γ "
+    "is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the seeds' spread of a boundary "
+    "point, or without such points")
 
 
 CLAIMS: tuple[Claim, ...] = (

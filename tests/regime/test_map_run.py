@@ -1,0 +1,142 @@
+"""``shakerdeck map`` end to end on ``examples/tiny.toml`` (50 grains, 2 averaged cycles): the grid, a refinement
+round and the seeds of the boundary points run through the batch layer and analysed; the tables, the figure and
+the boundary agree with each other; a rerun reruns nothing; the collapse plot reads the folder; and a map
+interrupted by Ctrl-C is completed by the same command."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from helpers.batch_helpers import REPO, TINY, cli
+
+from shakerdeck.regime.plan import midpoint
+
+
+def _csv(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _num(text):
+    return float(text) if text else None
+
+
+def test_a_small_map_with_refinement_and_seeds(tmp_path):
+    out = tmp_path / "map"
+    args = ["map", str(TINY), "--x", "amplitude=1,2,4", "--y", "gamma_n=1e3,1e4", "--refine", "1", "--seeds", "2",
+            "-o", str(out), "--no-progress"]
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    info = json.loads((out / "map.json").read_text())
+    points = info["points"]
+    rows = _csv(out / "map.csv")
+    assert [row["rundir"] for row in rows] == [p["id"] for p in points]
+    assert all(row["state"] == "done" and row["pattern"] for row in rows)
+    u = {row["rundir"]: _num(row["wall_band_uy_both"]) for row in rows}
+    # the grid, then round 1 = the midpoints (geometric: log-spaced A) of the sign changes of each row's grid
+    grid = [p for p in points if p["stage"] == "grid"]
+    assert [(p["x"], p["y"]) for p in grid] == [(a, g) for g in (1e3, 1e4) for a in (1, 2, 4)]
+    want = []
+    for g in (1e3, 1e4):
+        row = [p for p in grid if p["y"] == g]
+        want += [(midpoint(a["x"], b["x"], True), g) for a, b in itertools.pairwise(row)
+                 if u[a["id"]] * u[b["id"]] < 0]
+    refined = [(p["x"], p["y"]) for p in points if p["stage"] == "refine-1"]
+    assert refined == want
+    # the seeds: both ends of every bracket left (grid and round 1, the spec's seed 7) with seed 8
+    ends = []
+    for g in (1e3, 1e4):
+        row = sorted((p for p in points if p["y"] == g and p["seed"] is None), key=lambda p: p["x"])
+        for a, b in itertools.pairwise(row):
+            if u[a["id"]] * u[b["id"]] < 0:
+                ends += [(e, g) for e in (a["x"], b["x"]) if (e, g) not in ends]
+    assert [(p["x"], p["y"], p["seed"]) for p in points if p["stage"] == "seeds"] == [(x, g, 8) for x, g in ends]
+    assert all(row["seed"] == "8" for row in rows if row["stage"] == "seeds")
+    # the drive columns come from each point's manifest: Γ = Aω²/g at f = 10 Hz, A/d̄ with d̄ = 2 cm
+    for row in rows:
+        a = float(row["amplitude"])
+        assert float(row["amplitude_cm"]) == a and float(row["frequency_Hz"]) == 10.0
+        assert float(row["Gamma"]) == pytest.approx(a * (20 * math.pi) ** 2 / 981.0)
+        assert float(row["amplitude_over_d"]) == pytest.approx(a / 2.0)
+        und = abs(float(row["wall_band_uy_both"])) < 2 * float(row["wall_band_uy_both_sem"])
+        assert row["undecided"] == ("true" if und else "false")
+    # boundary.csv: one wall-flow record along x per bracket left, its crossing inside the bracket
+    bounds = [b for b in _csv(out / "boundary.csv") if b["kind"] == "wall_flow" and b["along"] == "x"]
+    assert len(bounds) == len(ends) // 2
+    for b in bounds:
+        if b["value"]:
+            assert float(b["lo"]) <= float(b["value"]) <= float(b["hi"])
+        assert b["n_seeds"] == "2"
+    md = (out / "map.md").read_text()
+    assert md.count("shakerdeck sweep") == len(points)  # one rerun command per point
+    assert "shakerdeck map " in md and "--refine 1" in md and "--seeds 2" in md
+    from PIL import Image
+
+    with Image.open(out / "map.png") as img:
+        assert img.size[0] > 400 and img.size[1] > 300
+    # a rerun of the same command reruns nothing and writes the same table
+    dumps = {p["id"]: (out / p["id"] / "dumps" / "dump.avg.txt").stat().st_mtime_ns for p in points}
+    r2 = cli(*args)
+    assert r2.returncode == 0, r2.stderr
+    assert {p: (out / p / "dumps" / "dump.avg.txt").stat().st_mtime_ns for p in dumps} == dumps
+    assert _csv(out / "map.csv") == rows
+    # the collapse plot of this map
+    r3 = cli("map", "--collapse", str(out), "-o", str(tmp_path / "collapse"))
+    assert r3.returncode == 0, r3.stderr
+    assert (tmp_path / "collapse" / "collapse.png").is_file()
+    lines = (tmp_path / "collapse" / "collapse.csv").read_text().splitlines()
+    assert len(lines) == 1 + sum(1 for b in bounds if b["value"])
+
+
+def _state(rundir) -> dict:
+    try:
+        return json.loads((rundir / "status.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
+    out = tmp_path / "map"
+    args = ["map", str(TINY), "--x", "mu=0.3,0.5", "--y", "average_cycles=2,100", "-o", str(out),
+            "--max-parallel", "1", "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            third = _state(out / "p0002")
+            if _state(out / "p0001").get("state") == "done" and third.get("state") == "running" and \
+                    third.get("cycles_done", 0) >= 5:
+                break
+            time.sleep(0.05)
+        else:
+            raise AssertionError(f"the map did not get going: {_state(out / 'p0002')}")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert [_state(out / p).get("state") for p in ("p0000", "p0001", "p0002")] == ["done", "done", "cancelled"]
+    assert not (out / "map.csv").exists()  # interrupted before the tables: nothing looks complete
+    done_mtime = (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns
+
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    assert "4 points: 4 done" in r.stdout
+    assert (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns == done_mtime  # not rerun
+    assert "read_restart" in (out / "p0002" / "log.lammps").read_text()  # continued from its restart
+    rows = _csv(out / "map.csv")
+    assert [(r["mu"], r["average_cycles"], r["state"]) for r in rows] == [
+        ("0.3", "2", "done"), ("0.5", "2", "done"), ("0.3", "100", "done"), ("0.5", "100", "done")]
+    assert float(rows[2]["cycles_averaged"]) > 90  # the whole run, not the part before the interruption

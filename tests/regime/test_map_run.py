@@ -95,6 +95,21 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     assert (tmp_path / "collapse" / "collapse.png").is_file()
     lines = (tmp_path / "collapse" / "collapse.csv").read_text().splitlines()
     assert len(lines) == 1 + sum(1 for b in bounds if b["value"])
+    # reproduce --map: the map is recorded in the reproduction and its claims' rows read it
+    from shakerdeck.reproduce.modes import MODES
+    from shakerdeck.reproduce.study import reproduce
+
+    repro = tmp_path / "repro"
+    repro.mkdir()
+    (repro / "reproduction.json").write_text(json.dumps({"mode": "quick", "seeds": 1}))
+    reproduce(repro, MODES["quick"], report_only=True, maps=[out])
+    assert json.loads((repro / "reproduction.json").read_text())["maps"] == [str(out)]
+    claims = {c["name"]: c for c in json.loads((repro / "verdicts.json").read_text())["claims"]}
+    for name in ("lower_acceleration", "amplitude_dependence", "velocity_indicator"):
+        assert claims[name]["verdict"] in ("agrees", "disagrees", "inconclusive") and claims[name]["rule"]
+    assert claims["lower_acceleration"]["sources"] == [str(out)]
+    report = (repro / "report.md").read_text()
+    assert "| lower_acceleration |" in report and "opposite signs (the wall flow reverses)" in report
 
 
 def _state(rundir) -> dict:

@@ -14,6 +14,8 @@ are reused, a stage's points follow from the analyses of the stages before it.
 from __future__ import annotations
 
 import csv
+import itertools
+import math
 import os
 import shlex
 from collections.abc import Sequence
@@ -86,6 +88,14 @@ def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | N
     for axis in (xa, ya):
         check_axis_values(plan, axis)
     plan.grid()
+    xs = sorted(float(v) for v in xa.values) if refine else []  # type: ignore[arg-type]
+    for x0, x1 in itertools.pairwise(xs):  # the finest point the refinement can ask for in each interval
+        finest = math.exp(math.log(x0) + math.log(x1 / x0) / 2**refine) if xa.log else x0 + (x1 - x0) / 2**refine
+        try:
+            plan.params(finest, ya.values[0], None)
+        except UserError as exc:
+            raise UserError(f"--refine {refine}: {xa.text} cannot be bisected {refine} times (a point it would ask "
+                            f"for is refused: {exc})", exc.exit_code) from None
     return plan
 
 

@@ -216,6 +216,8 @@ def _error(capsys, args, *needles):
     (["--x", "seed=1,2", "--y", "gamma_n=1e3,1e4"], ["--x seed=1,2", "--seeds"]),
     (["--x", "walls.bottom=rough,smooth", "--y", "gamma_n=1e3,1e4", "--refine", "1"], ["--refine 1", "numeric"]),
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--seeds", "0"], ["--seeds 0", "at least 1"]),
+    (["--x", "average_cycles=2,4", "--y", "gamma_n=1e3,1e4", "--refine", "2"], ["--refine 2", "cannot be bisected",
+                                                                              "integer"]),
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--phases", "4"], ["--phases 4", "snapshots_per_cycle"]),
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--scheduler", "condor"], ["condor", "local"]),
     (["--x", "amplitude=1,2"], ["needs SPEC, --x KEY=VALUES and --y"]),

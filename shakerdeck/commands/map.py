@@ -1,4 +1,5 @@
-"""``shakerdeck map SPEC --x KEY=VALUES --y KEY=VALUES [--hold Q] [--seeds K] [--refine N] [--phases K] -o DIR``:
+"""``shakerdeck map SPEC --x KEY=VALUES --y KEY=VALUES [--at KEY=VALUE] [--hold Q] [--seeds K] [--refine N]
+[--phases K] -o DIR``:
 a regime map; ``shakerdeck map --collapse DIR1 DIR2 … -o OUT``: their boundaries against Γ, Aω/√(gL), A/d̄."""
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("spec", nargs="?", help="base spec file (TOML)")
     p.add_argument("--x", metavar="KEY=VALUES", help="the horizontal knob and its values (rows are bisected in x)")
     p.add_argument("--y", metavar="KEY=VALUES", help="the vertical knob and its values")
+    p.add_argument("--at", action="append", default=[], metavar="KEY=VALUE",
+                   help="a spec field fixed for the whole map (e.g. --at frequency=5 --at walls.bottom=smooth); "
+                   "repeat for more")
     p.add_argument("--hold", metavar="Q", help="with a derived drive axis: the drive quantity held at the spec's "
                    "value (amplitude, frequency, gamma, drive_velocity; default frequency)")
     p.add_argument("--seeds", type=int, default=1, metavar="K", help="seeds of every boundary point (default 1)")
@@ -41,8 +45,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _collapse(args: argparse.Namespace) -> int:
     from shakerdeck.regime.runner import collapse
 
-    if args.spec or args.x or args.y:
-        raise UserError("--collapse takes map folders only: drop SPEC, --x and --y")
+    if args.spec or args.x or args.y or args.at:
+        raise UserError("--collapse takes map folders only: drop SPEC, --x, --y and --at")
     paths = collapse(args.collapse, args.output)
     for key in ("png", "csv"):
         print(f"{paths[key].name + ':':14s}{paths[key]}")
@@ -60,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
         out = run_map(args.spec, args.x, args.y, outdir=args.output, hold=args.hold, seeds=args.seeds,
                       refine=args.refine, phases=args.phases, engine=args.engine, scheduler=args.scheduler,
                       np=args.np, max_parallel=args.max_parallel, partition=args.partition, time_limit=args.time,
-                      account=args.account, resubmit_failed=args.resubmit_failed, progress=not args.no_progress)
+                      account=args.account, resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
+                      at=args.at)
     for note in out.notes:
         print(f"note: {note}")
     analysed = sum(1 for r in out.results if r.pattern is not None)

@@ -8,8 +8,8 @@ The sweep grows: the refinement rounds and the seeds of the boundary points are 
 A new map is built in a hidden staging folder beside ``DIR`` and moved into place when every grid point was
 generated, so a bad point leaves nothing behind. Added points are written to ``map.json`` and ``sweep.json`` first
 and generated after (into a staging folder inside ``DIR``, then renamed), so an interruption leaves points without
-run folders, which the next call generates. A folder of another spec, axes, ``--hold``, ``--engine``, ``--seeds``
-or ``--refine`` is refused.
+run folders, which the next call generates. A folder of another spec, axes, ``--at``, ``--hold``, ``--engine``,
+``--seeds`` or ``--refine`` is refused.
 """
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
     new = _normal(plan.identity())
     if old.get("spec_hash") != new["spec_hash"]:
         raise UserError(f"{root} holds a map of another spec ({old.get('spec_path', '?')}): choose a new -o folder")
-    for key, flag in (("x", "--x"), ("y", "--y"), ("hold", "--hold"), ("engine", "--engine"),
+    for key, flag in (("x", "--x"), ("y", "--y"), ("at", "--at"), ("hold", "--hold"), ("engine", "--engine"),
                       ("seeds", "--seeds"), ("refine", "--refine")):
         if old.get(key) != new[key]:
             raise UserError(f"{root} holds a map of this spec with other {flag} values: repeat its command to "

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from shakerdeck.errors import UserError
 from shakerdeck.regime.axes import Axis, resolve
@@ -109,11 +109,15 @@ class MapPlan:
     engine: str = "lammps"
     seeds: int = 1
     refine: int = 0
+    fixed: dict[str, Value] = field(default_factory=dict)
+    """``--at`` overrides (canonical key → value), already applied to ``spec``; every point's params hold them."""
+    fixed_texts: tuple[str, ...] = ()
 
     def identity(self) -> dict:
         """What makes two maps the same (``map.json``)."""
         return {"spec_hash": spec_hash(self.spec.to_dict()), "engine": self.engine, "x": self.x.to_json(),
-                "y": self.y.to_json(), "hold": self.hold, "seeds": self.seeds, "refine": self.refine}
+                "y": self.y.to_json(), "hold": self.hold, "seeds": self.seeds, "refine": self.refine,
+                "at": dict(self.fixed)}
 
     @property
     def base_seed(self) -> int:
@@ -122,7 +126,7 @@ class MapPlan:
     def params(self, x: Value, y: Value, seed: int | None) -> dict[str, Value]:
         """Sweep parameters of the point at (x, y) with ``seed``, its spec validated (a UserError names it)."""
         where = f"{self.x.name}={format_value(x)}, {self.y.name}={format_value(y)}"
-        params = resolve(self.spec, {self.x.key: x, self.y.key: y}, self.hold)
+        params = {**self.fixed, **resolve(self.spec, {self.x.key: x, self.y.key: y}, self.hold)}
         if seed is not None and seed != self.base_seed:
             params["seed"] = seed
         _validate(self, params, where)

@@ -45,12 +45,12 @@ from shakerdeck.regime.plan import (
     refine_stage,
     seed_points,
 )
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.spec.schema import Spec, load_spec
 from shakerdeck.study.plan import format_value
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
 from shakerdeck.sweep.batch import PointStatus, submit, sweep_status
-from shakerdeck.sweep.plan import load_sweep
+from shakerdeck.sweep.plan import Value, load_sweep
 
 CSV_FILE, MD_FILE, PNG_FILE, BOUNDARY_FILE = "map.csv", "map.md", "map.png", "boundary.csv"
 COLLAPSE_PNG, COLLAPSE_CSV = "collapse.png", "collapse.csv"
@@ -78,12 +78,36 @@ class MapOutcome:
         return [r.point.id for r in self.results if r.state in ("failed", "cancelled")]
 
 
+def fixed_overrides(spec: Spec, at: Sequence[str], axes: Sequence[Axis]) -> tuple[Spec, dict[str, Value]]:
+    """``--at KEY=VALUE`` options (one value each, spec fields only) applied to ``spec``."""
+    from shakerdeck.spec.schema import with_overrides
+    from shakerdeck.study.knobs import parse_knob
+
+    fixed: dict[str, Value] = {}
+    for text in at:
+        knob = parse_knob(text, "--at")
+        if knob.key in ("seed", "engine", "model") or len(knob.values) != 1:
+            raise UserError(f"{knob.text}: --at takes one value of a spec field (e.g. --at frequency=5); vary "
+                            "more on an axis")
+        twin = next((a for a in axes if a.key == knob.key), None)
+        if twin is not None or knob.key in fixed:
+            raise UserError(f"{knob.text}: {knob.name} is already " + (f"the axis {twin.text}" if twin else
+                                                                         "given by another --at"))
+        fixed[knob.key] = knob.values[0]
+    try:
+        return (with_overrides(spec, fixed) if fixed else spec), fixed
+    except UserError as exc:
+        raise UserError(f"--at {' '.join(at)}: {exc}", exc.exit_code) from None
+
+
 def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | None = None, seeds: int = 1,
-             refine: int = 0, engine: str = "lammps") -> MapPlan:
+             refine: int = 0, engine: str = "lammps", at: Sequence[str] = ()) -> MapPlan:
     """The map's plan from the option texts; its grid is validated point by point (UserError otherwise)."""
     xa, ya = parse_axis(x, "--x"), parse_axis(y, "--y")
     held = check_axes(xa, ya, parse_hold(hold))
-    plan = MapPlan(load_spec(spec_path), xa, ya, held, engine=engine, seeds=seeds, refine=refine)
+    spec, fixed = fixed_overrides(load_spec(spec_path), at, (xa, ya))
+    plan = MapPlan(spec, xa, ya, held, engine=engine, seeds=seeds, refine=refine, fixed=fixed,
+                   fixed_texts=tuple(at))
     check_plan(plan)
     for axis in (xa, ya):
         check_axis_values(plan, axis)
@@ -116,6 +140,8 @@ def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None =
     """The ``shakerdeck map`` command line of this map."""
     parts = ["shakerdeck", "map", spec_path, "--x", plan.x.text.partition(" ")[2], "--y",
              plan.y.text.partition(" ")[2]]
+    for text in plan.fixed_texts:
+        parts += ["--at", text]
     if plan.hold:
         parts += ["--hold", plan.hold.removeprefix("drive.")]
     if plan.seeds > 1:
@@ -142,14 +168,15 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
             hold: str | None = None, seeds: int = 1, refine: int = 0, phases: int | None = None,
             engine: str = "lammps", scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
             partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-            resubmit_failed: bool = False, progress: bool = True,
+            resubmit_failed: bool = False, progress: bool = True, at: Sequence[str] = (),
             runner: Sequence[str] | None = None) -> MapOutcome:
     """Run (or continue) the map of ``spec_path`` over ``x`` × ``y`` (``KEY=VALUES`` texts) into ``outdir``
-    (see the module docstring); the scheduler options as for ``shakerdeck submit``."""
+    (see the module docstring); ``at``: ``KEY=VALUE`` overrides of the whole map (``--at``); the scheduler options
+    as for ``shakerdeck submit``."""
     from shakerdeck.regime.table import map_row
 
     spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine)
+    plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at)
     check_options(plan.study_plan(plan.grid()), scheduler=scheduler, np=np, max_parallel=max_parallel,
                   phases=phases, partition=partition, time_limit=time_limit, account=account)
     root, points = open_map(plan, spec_arg, out_arg, progress=progress)

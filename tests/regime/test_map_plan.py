@@ -79,6 +79,14 @@ def test_derived_axes_write_both_drive_fields_to_the_manifest(tmp_path):
         assert m["spec"]["drive"]["amplitude"] == pytest.approx(p.x * G / w**2, rel=1e-12)
         assert m["derived"]["Gamma"] == pytest.approx(p.x, rel=1e-12)
         assert m["spec"]["material"]["gamma_n"] == p.y
+    # Γ at a frequency fixed by --at (5 Hz): the points' params carry it (their rerun commands too)
+    plan = plan_map(TINY, "gamma=4,16", "gamma_n=1e3,1e4", at=["frequency=5", "walls.bottom=smooth"])
+    root, points = open_map(plan, str(TINY), tmp_path / "gamma-f5", progress=False)
+    w5 = 2 * math.pi * 5.0
+    for p, m in zip(points, _manifests(root, points), strict=True):
+        assert m["spec"]["drive"]["frequency"] == 5.0 and m["spec"]["walls"]["bottom"] == "smooth"
+        assert m["spec"]["drive"]["amplitude"] == pytest.approx(p.x * G / w5**2, rel=1e-12)
+        assert p.params[FREQUENCY] == 5.0 and p.params["walls.bottom"] == "smooth"
     # Aω/√(gL) at the spec's amplitude (4 cm): f = v √(gL) / (2π A)
     plan = plan_map(TINY, "drive_velocity=0.5,1", "mu=0.3,0.5", hold="amplitude")
     root, points = open_map(plan, str(TINY), tmp_path / "velocity", progress=False)
@@ -221,6 +229,9 @@ def _error(capsys, args, *needles):
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--phases", "4"], ["--phases 4", "snapshots_per_cycle"]),
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--scheduler", "condor"], ["condor", "local"]),
     (["--x", "amplitude=1,2"], ["needs SPEC, --x KEY=VALUES and --y"]),
+    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "mu=0.1,0.2"], ["--at mu=0.1,0.2", "one value"]),
+    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "amplitude=3"], ["--at amplitude=3", "the axis"]),
+    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "mu=-1"], ["--at mu=-1", "must be >= 0"]),
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--refine", "-1"], ["--refine -1", "≥ 0"]),
 ])
 def test_bad_options_are_one_line_errors_before_anything_is_written(tmp_path, capsys, args, needles):

@@ -5,6 +5,7 @@ a regime map; ``shakerdeck map --collapse DIR1 DIR2 … -o OUT``: their boundari
 from __future__ import annotations
 
 import argparse
+import math
 
 from shakerdeck.commands._batch_options import add_batch_options
 from shakerdeck.commands._warnings import one_line_warnings
@@ -43,11 +44,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _collapse(args: argparse.Namespace) -> int:
-    from shakerdeck.regime.runner import collapse
+    from shakerdeck.regime.runner import collapse, collapse_spreads
 
     if args.spec or args.x or args.y or args.at:
         raise UserError("--collapse takes map folders only: drop SPEC, --x, --y and --at")
-    paths = collapse(args.collapse, args.output)
+    with one_line_warnings():
+        paths = collapse(args.collapse, args.output)
+    spreads = collapse_spreads(args.collapse)
+    if all(math.isnan(v) for v in spreads.values()):
+        print("no decided boundary points at two or more frequencies for the same other knob: no spread to compare")
+    else:
+        print("RMS spread of ln(value) at the boundary, within groups of equal other knob: "
+              + ", ".join(f"{k} {v:.3f}" for k, v in spreads.items()))
     for key in ("png", "csv"):
         print(f"{paths[key].name + ':':14s}{paths[key]}")
     return 0

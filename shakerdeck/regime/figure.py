@@ -158,10 +158,14 @@ def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -
             ax.errorbar(xs[order], ys[order], xerr=[xs[order] - np.minimum(lo, xs)[order],
                                                     np.maximum(hi, xs)[order] - xs[order]],
                         fmt="-o", ms=4, capsize=2, color=f"C{k}", label=name)
-        ax.set_xscale("log")
         ax.set_xlabel(label)
         if log_y:
             ax.set_yscale("log")
+        ys = {float(p["fixed_value"]) for _, pts, _ in maps for p in pts if _num(p.get("fixed_value")) is not None}
+        if len(ys) == 1:  # one row: give the axis some extent
+            (v,) = ys
+            ax.set_ylim(*((v / 2, v * 2) if log_y and v > 0 else (v - 1, v + 1)))
+        ax.set_xscale("log")
     axes[0].set_ylabel(", ".join(fixed_names) + " at the boundary row")
     axes[0].legend(fontsize=6)
     fig.suptitle("wall-flow boundaries (u_y = 0 along the drive) of several maps", fontsize=9)

@@ -412,7 +412,7 @@ AMPLITUDE_RULE = (
     "without any change in the mapped range is not judged); inconclusive otherwise or without such a map")
 
 
-def _collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
+def collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
     """Pooled RMS deviation of ln(``key``) from each group's mean (groups of ≥ 2 frequencies only)."""
     devs = []
     for pts in groups.values():
@@ -462,7 +462,7 @@ def _indicator(study: Study) -> Verdict:
     if not groups:
         return Verdict("no decided boundary point (u_y = 0 along the drive) at two or more frequencies for the same "
                        "other knob", INCONCLUSIVE, sources)
-    spread = {q: _collapse_spread(groups, q) for q in ("Gamma", "drive_velocity", "amplitude_over_d")}
+    spread = {q: collapse_spread(groups, q) for q in ("Gamma", "drive_velocity", "amplitude_over_d")}
     noise = max(_seed_noise(groups, q) for q in ("Gamma", "drive_velocity"))
     freqs = sorted({p["frequency_Hz"] for pts in groups.values() for p in pts})
     text = (f"{sum(len(v) for v in groups.values())} boundary points in {len(groups)} group(s), f = "

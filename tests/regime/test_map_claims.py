@@ -128,3 +128,41 @@ def test_reproduce_map_refuses_a_folder_that_is_not_a_map_before_writing(tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notmap"]
     with pytest.raises(UserError, match="not a map folder"):
         read_map_folder(tmp_path / "missing")
+
+
+def _write_map_folder(root: Path, m: MapReading) -> None:
+    """Write a synthetic map's ``map.json``, ``map.csv`` and ``boundary.csv`` as ``shakerdeck map`` does."""
+    import csv
+    import json
+
+    from shakerdeck.regime.boundary import csv_text
+
+    root.mkdir(parents=True)
+    (root / "map.json").write_text(json.dumps({**m.identity, "points": []}))
+    with open(root / "map.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(m.rows[0]))
+        w.writeheader()
+        w.writerows(m.rows)
+    (root / "boundary.csv").write_text(csv_text(m.bounds))
+
+
+def test_collapse_of_several_map_folders(tmp_path):
+    from shakerdeck.regime.runner import collapse, collapse_spreads
+
+    def at_velocity(g, f):
+        return 0.5 * math.sqrt(G * L) / (2 * math.pi * f)  # Aω/√(gL) = 0.5 at every γ_n and f
+
+    dirs = []
+    for f in (5.0, 10.0, 20.0):
+        m = boundary_map(f, at_velocity, name=f"f{f:g}")
+        _write_map_folder(tmp_path / f"f{f:g}", m)
+        dirs.append(tmp_path / f"f{f:g}")
+    paths = collapse(dirs, tmp_path / "collapse")
+    rows = paths["csv"].read_text().splitlines()
+    assert len(rows) == 1 + 3 * len(GAMMAS) and rows[1].startswith("f5,gamma_n,100.0,")
+    spreads = collapse_spreads(dirs)
+    assert spreads["drive_velocity"] == pytest.approx(0.0, abs=1e-12)
+    # Γ ∝ f at fixed Aω/√(gL): ln Γ spreads as ln f over 5, 10, 20 Hz (RMS of −ln 2, 0, ln 2)
+    assert spreads["Gamma"] == pytest.approx(math.log(2) * math.sqrt(2 / 3))
+    assert spreads["amplitude_over_d"] == pytest.approx(math.log(2) * math.sqrt(2 / 3))
+    assert paths["png"].stat().st_size > 10_000

@@ -45,6 +45,7 @@ from shakerdeck.regime.plan import (
     refine_stage,
     seed_points,
 )
+from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.spec.schema import Spec, load_spec
 from shakerdeck.study.plan import format_value
 from shakerdeck.study.results import PointResult, analyse_points
@@ -232,6 +233,10 @@ def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: i
                                                   phases=phases, np=np, notes=notes))
     p["png"] = map_png(plan, outcome.rows, outcome.bounds, root / PNG_FILE,
                        title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < 2 SE)")
+    record = read_map(root)  # the tables are written: say whether they hold every stage (the claims read it)
+    done = not outcome.waiting and outcome.stage == _stages(plan)[-1]
+    write_json_atomic(root / MAP_FILE, {**record, "complete": done, "stage": outcome.stage, "tables": now_iso()},
+                      durable=False)
 
 
 def _read_csv(path: Path) -> list[dict[str, str]]:

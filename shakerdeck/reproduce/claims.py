@@ -300,13 +300,18 @@ def _lines(m: MapReading, role: str) -> list[tuple[str, object, list[dict]]]:
             for v, rs in groups.values()]
 
 
+def _finished(study: Study) -> list[MapReading]:
+    """The maps whose every stage has finished (``map.json``'s ``complete``); a map still running is left out."""
+    return [m for m in study.maps if m.identity.get("complete") is True]
+
+
 def _no_map(what: str) -> Verdict:
-    return Verdict(f"no regime map {what} (give reproduce --map DIR, or put shakerdeck map folders in DIR/maps/)",
-                   INCONCLUSIVE)
+    return Verdict(f"no finished regime map {what} (give reproduce --map DIR, or put shakerdeck map folders in "
+                   "DIR/maps/)", INCONCLUSIVE)
 
 
 def _lower_acceleration(study: Study) -> Verdict:
-    lines = [(m, *ln) for m in study.maps for ln in _lines(m, "drive")]
+    lines = [(m, *ln) for m in _finished(study) for ln in _lines(m, "drive")]
     lines = [ln for ln in lines if len({round(r.get("Gamma") or 0.0, 9) for r in ln[3]}) > 1]
     if not lines:
         return _no_map("along a drive quantity that changes Γ")
@@ -384,7 +389,7 @@ def _property_transitions(m: MapReading, prop: Callable[[dict], object]) -> tupl
 
 
 def _amplitude_dependence(study: Study) -> Verdict:
-    maps = [m for m in study.maps if m.axis_of("damping") and m.axis_of("drive")]
+    maps = [m for m in _finished(study) if m.axis_of("damping") and m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity × γ_n")
     verdicts, parts = [], []
@@ -454,7 +459,7 @@ def _seed_noise(groups: dict[tuple, list[dict]], key: str) -> float:
 
 
 def _indicator(study: Study) -> Verdict:
-    maps = [m for m in study.maps if m.axis_of("drive")]
+    maps = [m for m in _finished(study) if m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity")
     groups = boundary_groups(maps)

@@ -36,7 +36,7 @@ def amplitude_map(u, *, f: float = 10.0, sem: float = 0.5, pattern=lambda a, g: 
                          "undecided": abs(uy) < 2 * sem, "pattern": pat,
                          "n_surface_rolls": 2.0 if pat in ("surface", "coexisting") else 0.0})
     identity = {"x": _axis("drive.amplitude", "amplitude", AMPLITUDES, "drive"),
-                "y": _axis("material.gamma_n", "gamma_n", GAMMAS, "damping")}
+                "y": _axis("material.gamma_n", "gamma_n", GAMMAS, "damping"), "complete": True}
     return MapReading(Path(f"/synthetic/{name}"), identity, rows, [])
 
 
@@ -60,6 +60,9 @@ def test_lower_acceleration_claim():
     classes = amplitude_map(lambda a, g: 3.0 * a, pattern=lambda a, g: "bulk" if a < 3 else "coexisting")
     assert _judge("lower_acceleration", [classes]).verdict == INCONCLUSIVE
     assert _judge("lower_acceleration", []).verdict == INCONCLUSIVE
+    running = amplitude_map(lambda a, g: 3.0 * (a - 1.5))
+    running.identity["complete"] = False  # a map whose later stages are still queued is not judged
+    assert _judge("lower_acceleration", [running]).verdict == INCONCLUSIVE
 
 
 # ------------------------------------------------------------- 2: the Fig. 3 transitions and the amplitude

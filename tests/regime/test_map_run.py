@@ -37,6 +37,7 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     r = cli(*args)
     assert r.returncode == 0, r.stderr
     info = json.loads((out / "map.json").read_text())
+    assert info["complete"] is True and info["stage"] == "seeds"
     points = info["points"]
     rows = _csv(out / "map.csv")
     assert [row["rundir"] for row in rows] == [p["id"] for p in points]
@@ -144,6 +145,7 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
             proc.kill()
     assert [_state(out / p).get("state") for p in ("p0000", "p0001", "p0002")] == ["done", "done", "cancelled"]
     assert not (out / "map.csv").exists()  # interrupted before the tables: nothing looks complete
+    assert "complete" not in json.loads((out / "map.json").read_text())
     done_mtime = (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns
 
     r = cli(*args)

@@ -76,7 +76,7 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
     xa, ya = plan.x, plan.y
     xc, yc = plot_coords(xa.values, xa.log, xa.numeric), plot_coords(ya.values, ya.log, ya.numeric)
     u, _, undecided = grid_field(plan, rows)
-    fig = new_figure((7.5, 5.2))
+    fig = new_figure((7.5, 5.6))
     ax = fig.subplots()
     finite = u[np.isfinite(u)]
     norm = CenteredNorm(vcenter=0.0, halfrange=float(np.max(np.abs(finite))) if finite.size and
@@ -128,7 +128,7 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
         ticks(centres, [f"{v:g}" if isinstance(v, float) else str(v) for v in axis.values])
     ax.set_xlim(xe[0], xe[-1])
     ax.set_ylim(ye[0], ye[-1])
-    ax.legend(fontsize=6, loc="best", framealpha=0.8)
+    ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=4, frameon=False)
     ax.set_title(title or "regime map: hatched = undecided (|u_y| < 2 SE)", fontsize=8)
     fig.tight_layout()
     return _save(fig, path)

@@ -65,10 +65,15 @@ class Axis:
     @property
     def role(self) -> str:
         """``drive`` (a drive quantity), ``damping`` (γ_n or B) or ``other`` — recorded in ``map.json``."""
-        return "drive" if self.is_drive else "damping" if self.key in DAMPING_KEYS else "other"
+        return role_of(self.key)
 
     def to_json(self) -> dict:
         return {"key": self.key, "name": self.name, "values": list(self.values), "log": self.log, "role": self.role}
+
+
+def role_of(key: str) -> str:
+    """``drive`` (a drive quantity), ``damping`` (γ_n or B) or ``other``, of a canonical key."""
+    return "drive" if key in DRIVE_KEYS else "damping" if key in DAMPING_KEYS else "other"
 
 
 def log_spaced(values: Sequence[Value], declared: bool = False) -> bool:

@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from shakerdeck.errors import UserError
-from shakerdeck.regime.axes import Axis, resolve
+from shakerdeck.regime.axes import Axis, resolve, role_of
 from shakerdeck.spec.schema import Spec
 from shakerdeck.study.plan import STUDY_ENGINES, StudyPlan, StudyPoint, format_value
 from shakerdeck.sweep.plan import Value, spec_hash
@@ -117,7 +117,7 @@ class MapPlan:
         """What makes two maps the same (``map.json``)."""
         return {"spec_hash": spec_hash(self.spec.to_dict()), "engine": self.engine, "x": self.x.to_json(),
                 "y": self.y.to_json(), "hold": self.hold, "seeds": self.seeds, "refine": self.refine,
-                "at": dict(self.fixed)}
+                "at": dict(self.fixed), "at_roles": {k: role_of(k) for k in self.fixed}}
 
     @property
     def base_seed(self) -> int:

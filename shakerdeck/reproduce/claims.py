@@ -429,7 +429,9 @@ def collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
 
 def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
     """The decided wall-flow crossings along the drive axis of every map, grouped by where they lie on the other
-    axis (its key and value; γ_n when the other axis is a drive quantity too); groups of ≥ 2 frequencies only."""
+    axis (its key and value; γ_n when the other axis is a drive quantity too) and by the maps' ``--at`` values
+    other than the drive's; groups of ≥ 2 frequencies only. Maps of different specs should not be given
+    together."""
     groups: dict[tuple, list[dict]] = {}
     for m in maps:
         w = m.axis_of("drive")
@@ -442,9 +444,16 @@ def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
                 continue
             other = m.axis("y" if w == "x" else "x")
             key = (("material.gamma_n", round(b["gamma_n"], 6)) if other.get("role") == "drive" else
-                   (b.get("fixed_key"), b.get("fixed_value")))
+                   (b.get("fixed_key"), b.get("fixed_value"))) + (_fixed_non_drive(m),)
             groups.setdefault(key, []).append({**b, "map": m.label})
     return {k: v for k, v in groups.items() if len({round(p["frequency_Hz"], 6) for p in v}) >= 2}
+
+
+def _fixed_non_drive(m: MapReading) -> tuple:
+    """The map's ``--at`` values that are no drive quantity (e.g. a smooth floor): maps differing in them are never
+    grouped together."""
+    at, roles = m.identity.get("at") or {}, m.identity.get("at_roles") or {}
+    return tuple(sorted((k, repr(v)) for k, v in at.items() if roles.get(k) != "drive"))
 
 
 def _seed_noise(groups: dict[tuple, list[dict]], key: str) -> float:
@@ -487,7 +496,8 @@ def _indicator(study: Study) -> Verdict:
 
 INDICATOR_RULE = (
     "from the decided boundary points (wall-band u_y = 0 along the drive axis, both ends |u_y| ≥ 2 SE) of every "
-    "regime map, grouped by the other knob's value, groups with ≥ 2 frequencies: the RMS spread of ln Γ and of "
+    "regime map, grouped by the other knob's value (and the maps' non-drive --at values), groups with ≥ 2 "
+    "frequencies: the RMS spread of ln Γ and of "
     "ln Aω/√(gL) (and of ln A/d̄) within the groups; agrees if the spread in Aω/√(gL) is at most half that in Γ "
     "(and A/d̄'s is not at most half of Aω/√(gL)'s: then A, not Aω, sets the boundary), disagrees if the spread in Γ "
     "is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the seeds' spread of a boundary "

@@ -113,6 +113,9 @@ def test_velocity_indicator_claim():
     assert v.verdict == DISAGREES and "Γ 0.000" in v.value
     one_f = [boundary_map(10.0, at_velocity, name="a"), boundary_map(10.0, at_gamma, name="b")]
     assert _judge("velocity_indicator", one_f).verdict == INCONCLUSIVE  # Γ ∝ Aω/√(gL) at one frequency
+    floors = [boundary_map(f, at_velocity, name=f"f{f:g}") for f in (5.0, 20.0)]
+    floors[1].identity.update(at={"walls.bottom": "smooth"}, at_roles={"walls.bottom": "other"})
+    assert _judge("velocity_indicator", floors).verdict == INCONCLUSIVE  # another floor: never one group
     undecided = [boundary_map(f, at_velocity, name=f"f{f:g}", decided=False) for f in (5.0, 20.0)]
     assert _judge("velocity_indicator", undecided).verdict == INCONCLUSIVE
     # A itself sets it: Aω/√(gL) spreads half as much as Γ, but A/d̄ not at all → inconclusive

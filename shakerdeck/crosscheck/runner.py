@@ -64,6 +64,23 @@ def prepare(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[st
     return plan
 
 
+def _check_same_crosscheck(plan: CrosscheckPlan, root: Path) -> None:
+    """A folder of another cross-check (other variants, seeds or ``--at``) is refused in the cross-check's words."""
+    import json
+
+    from shakerdeck.errors import UserError
+    from shakerdeck.study.folder import STUDY_FILE, read_study
+
+    if not (root / STUDY_FILE).is_file():
+        return
+    old = read_study(root)
+    new = json.loads(json.dumps(plan.identity()))
+    for key, what in (("vary", "--variant"), ("at", "--seeds or --at")):
+        if old.get(key) != new[key]:
+            raise UserError(f"{root} holds a cross-check with other {what} values: repeat its command (see "
+                            f"{root / 'crosscheck.md'}) to resume it, or choose a new -o folder")
+
+
 def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = (), seeds: str = "8",
                    at: Sequence[str] = (), *, outdir: str | os.PathLike[str], scheduler: str = "local", np: int = 1,
                    max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
@@ -79,6 +96,7 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
     spec_arg, out_arg = str(spec_path), str(outdir)
     plan = prepare(spec_arg, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
                    partition=partition, time_limit=time_limit, account=account)
+    _check_same_crosscheck(plan, Path(out_arg))
     sweep = open_study(plan, spec_arg, out_arg, progress=progress)
     restarted = restart_interrupted_reference_runs(sweep, plan)
     sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,

@@ -44,7 +44,7 @@ def _limit(radius) -> float:
 def test_rotation_limit_is_0_0877_and_the_rule_stays_below_it():
     limit = _limit(radius_first_order)
     assert limit == pytest.approx(0.0877, abs=5e-4)
-    assert GEAR_DAMPING_LIMIT < limit
+    assert limit > GEAR_DAMPING_LIMIT
     assert radius_first_order(0.05) == pytest.approx(np.exp(-0.05), rel=1e-3)  # accurate well inside
 
 

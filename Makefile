@@ -21,13 +21,16 @@ $(STAMP): $(SOURCES)
 
 dev: $(STAMP)
 
-# system packages the tests need: LIGGGHTS (Debian), SLURM + munge (started by the tests themselves)
+# system packages the tests need: LIGGGHTS (Debian), SLURM + munge (started by the tests themselves), ffmpeg
+# (`shakerdeck movie` to MP4), Chromium (the HTML report opened in a real, headless browser)
 sysdeps:
-	@command -v liggghts >/dev/null 2>&1 && command -v slurmctld >/dev/null 2>&1 || { \
+	@command -v liggghts >/dev/null 2>&1 && command -v slurmctld >/dev/null 2>&1 && \
+	  command -v ffmpeg >/dev/null 2>&1 && command -v chromium >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
 	  export DEBIAN_FRONTEND=noninteractive; \
 	  $$SUDO apt-get update -qq && \
-	  $$SUDO apt-get install -y -qq --no-install-recommends liggghts slurmctld slurmd slurm-client munge >/dev/null; }
+	  $$SUDO apt-get install -y -qq --no-install-recommends liggghts slurmctld slurmd slurm-client munge \
+	    ffmpeg chromium >/dev/null; }
 
 # the paper's study, reduced to a few minutes on 2 cores: reproduction-quick/report.html
 demo: $(STAMP)

@@ -32,6 +32,8 @@ ENGINES = ("lammps", "liggghts")
 MODELS = ("exact", "stock")
 DUMP_FILE = "dumps/dump.avg.txt"
 DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "omegaz"]
+MOVIE_FILE = "dumps/dump.movie.txt"
+MOVIE_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]
 DATA_NAME = "initial.data"
 WALL_DENSITY_FACTOR = 1.0e9  # stock models: wall particles ~infinitely heavy, so m_eff -> grain mass
 
@@ -146,6 +148,27 @@ def _walls_why(spec: Spec) -> str:
     return "; ".join(parts)
 
 
+def movie_dump(spec: Spec, d: dict[str, Any]) -> dict[str, Any] | None:
+    """The optional movie dump (``[run] movie_every`` s > 0): all atoms during the averaged cycles, about every
+    ``movie_every`` seconds: a whole number of frames per drive period where a divisor of ``steps_per_cycle``
+    lies within 10 % of T / movie_every (whole periods above T), else ``movie_every`` rounded to whole steps;
+    ``None`` without one. The analysis dump is apart and unchanged."""
+    every_s = spec.run.movie_every
+    if every_s <= 0:
+        return None
+    spc = d["steps_per_cycle"]
+    target = d["period"] / every_s
+    if target < 1.0:
+        every = spc * max(1, round(1.0 / target))
+    else:
+        divisors = [n for n in range(1, spc + 1) if spc % n == 0]
+        n = min(divisors, key=lambda k: (abs(k - target), -k))
+        every = spc // n if abs(n - target) <= 0.1 * target else max(1, round(every_s / d["timestep"]))
+    return {"file": MOVIE_FILE, "every_steps": every, "every_s": every * d["timestep"],
+            "frames_per_cycle": spc / every, "columns": MOVIE_COLUMNS, "group": "all",
+            "frames": d["average_steps"] // every + 1}
+
+
 def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
     """The container's walls as the deck and the manifest describe them (cm)."""
     bed = sizes.bed_height_estimate(spec)
@@ -215,6 +238,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
         "paper_torque_warning": PAPER_TORQUE_WARNING,
         "dump_file": DUMP_FILE,
         "dump_columns": DUMP_COLUMNS,
+        "movie": movie_dump(spec, d),
         "stock": stock,
         "class_ids": class_ids(conf, stock) if stock is not None else {},
         "matrices": liggghts_matrices(stock) if stock is not None else {},
@@ -293,6 +317,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
                    "average_start_step": d["average_start_step"], "steps_per_cycle": d["steps_per_cycle"]},
         "dump": {"file": DUMP_FILE, "every_steps": d["dump_every_steps"], "columns": DUMP_COLUMNS,
                  "group": "grains", "frames": d["n_dump_frames"]},
+        "movie_dump": movie_dump(spec, d),
         "restart": {"dir": "restart", "every_steps": d["restart_every_steps"]},
         "versions": _versions(engine, model),
         "template": template_name(engine, model),

@@ -39,7 +39,9 @@ one; unknown sections or keys are errors.
     limit is an error unless ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time``
     (s, 1.0; rounded up to whole drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200),
     ``snapshots_per_cycle`` (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed``
-    (–, 1).
+    (–, 1), ``movie_every`` (s, 0: none; else an extra dump of all atoms, grains and wall particles, every
+    that many seconds, rounded to whole steps, during the averaged cycles, for ``shakerdeck movie``; about
+    a twentieth of the drive period gives a smooth movie; the analysis dump is not touched).
 
 In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gamma_n``; ``B`` is derived.
 """
@@ -169,6 +171,9 @@ class RunSpec:
         "", "restart file interval in cycles", _at_least_one))
     seed: int = field(default=1, metadata=_meta(
         "", "random seed of the initial configuration", _at_least_one))
+    movie_every: float = field(default=0.0, metadata=_meta(
+        "s", "interval of an extra dump of all atoms for `shakerdeck movie` during the averaged cycles "
+        "(0 = none; smooth movies need about period/20)", _non_negative))
 
 
 SECTIONS: dict[str, type] = {

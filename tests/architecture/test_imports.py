@@ -17,7 +17,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "shakerdeck"
 
 # which stage may import which (transitively closed by the DAG check below); top-level modules count as stages
 LAYERS = ["errors", "resources", "model", "plugins", "spec", "deck", "rundir", "reference", "run", "lint",
-          "analysis", "sweep", "validate", "reproduce", "study", "commands", "cli", "__main__"]
+          "analysis", "movie", "sweep", "validate", "reproduce", "study", "commands", "cli", "__main__"]
 
 
 def _stage(module: str) -> str:

@@ -1,0 +1,190 @@
+"""What stays fixed over a movie of one run folder: its dump, drive, atom types, particle and flat walls.
+
+The dump is the run folder's movie dump (``[run] movie_every`` > 0: every atom, grains and wall particles,
+``manifest["movie_dump"]``) when it holds frames, else the analysis dump (grains only, ``snapshots_per_cycle``
+frames per cycle, ``manifest["dump"]``; the one every engine writes). Wall particles missing from the dump are
+drawn where the drive puts them: their positions in ``initial.data`` shifted by ``x_wall(t) = A sin(2π f t)``
+(``fix move wiggle`` moves them rigidly from the shake start). The flat walls are the planes of the deck's
+``fix wall/hertz/viscoelastic`` (``manifest["walls"]["flat"]``), moving with the drive too. Lengths cm, times s.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from shakerdeck.analysis.drive import Drive
+from shakerdeck.analysis.dump import DumpInfo, extra_columns, frame_from_ts, open_reader, scan_dump
+from shakerdeck.errors import UserError
+from shakerdeck.rundir.manifest import read_manifest
+
+
+@dataclass(frozen=True)
+class FlatPlanes:
+    """Flat walls at rest (cm; ``None``: absent): side walls x = ``xlo``, ``xhi`` acting above ``ymin``,
+    floor y = ``ylo``, lid y = ``yhi``."""
+
+    xlo: float | None = None
+    xhi: float | None = None
+    ymin: float | None = None
+    ylo: float | None = None
+    yhi: float | None = None
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A run folder's dump and the fixed parts of its pictures (cm, s)."""
+
+    rundir: Path
+    dump: DumpInfo
+    source: str                     # "movie" (every atom) or "analysis" (grains only)
+    drive: Drive
+    width: float                    # L, inner faces x = 0 and x = L at rest
+    height: float                   # H, the lid's inner face
+    bed_height: float               # estimated settled bed height
+    grain_types: tuple[int, ...]
+    wall_types: tuple[int, ...]
+    flat: FlatPlanes
+    r_max: float
+    data_ids: np.ndarray            # every atom of initial.data, by id
+    data_types: np.ndarray
+    data_radius: np.ndarray
+    data_xy: np.ndarray             # (n, 2) positions at rest
+
+    @property
+    def walls_in_dump(self) -> bool:
+        """Whether the dump holds the wall particles (else they are drawn from ``initial.data`` + drive)."""
+        return self.source == "movie"
+
+    def times(self) -> np.ndarray:
+        """Time since the drive started (s) of every complete frame."""
+        return np.array([self.drive.time(int(s)) for s in self.dump.steps])
+
+    def cycles(self) -> np.ndarray:
+        """Drive cycles since the drive started of every complete frame."""
+        return self.times() * self.drive.frequency
+
+
+@dataclass
+class MovieFrame:
+    """One frame: atoms sorted by id (cm, cm/s); ``velocity`` None if the dump has none."""
+
+    index: int
+    step: int
+    time: float
+    ids: np.ndarray
+    types: np.ndarray
+    xy: np.ndarray
+    radius: np.ndarray
+    velocity: np.ndarray | None
+
+
+def _need(m: dict[str, Any], *keys: str) -> Any:
+    cur: Any = m
+    for k in keys:
+        if not isinstance(cur, dict) or k not in cur:
+            raise UserError(f"manifest.json has no `{'.'.join(keys)}`: regenerate the run folder with "
+                            "`shakerdeck generate`")
+        cur = cur[k]
+    return cur
+
+
+def flat_planes(manifest: dict[str, Any]) -> FlatPlanes:
+    """The flat walls of ``manifest["walls"]["flat"]`` (none if the block is null or absent)."""
+    flat = (manifest.get("walls") or {}).get("flat") or {}
+    xlo, xhi = flat.get("xplane") or (None, None)
+    ylo, yhi = flat.get("yplane") or (None, None)
+    return FlatPlanes(xlo=xlo, xhi=xhi, ymin=flat.get("ymin"), ylo=ylo, yhi=yhi)
+
+
+def _pick_dump(rundir: Path, manifest: dict[str, Any]) -> tuple[DumpInfo, str]:
+    movie = manifest.get("movie_dump") or {}
+    if movie.get("file") and (rundir / movie["file"]).is_file():
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                return scan_dump(rundir / movie["file"]), "movie"
+        except UserError:
+            pass  # no complete frame yet: fall back to the analysis dump
+    path = rundir / str(_need(manifest, "dump", "file"))
+    if not path.is_file():
+        raise UserError(f"{rundir} has no dumps yet ({path.relative_to(rundir)} is missing): run "
+                        f"`shakerdeck run {rundir}` first")
+    return scan_dump(path), "analysis"
+
+
+def check_rundir(rundir: str | Path) -> Path:
+    """``rundir`` as a Path if it is a folder (one-line error otherwise)."""
+    root = Path(rundir)
+    if not root.is_dir():
+        raise UserError(f"{root}: no such run folder; give a folder written by `shakerdeck generate`")
+    return root
+
+
+def load_scene(rundir: str | Path) -> Scene:
+    """Read a run folder's manifest, initial data file and dump header (no atom lines yet).
+
+    Raises
+    ------
+    UserError
+        Not a run folder, no dump yet, or a dump without complete frames.
+    """
+    from shakerdeck.reference.rundir import read_data
+
+    root = check_rundir(rundir)
+    m = read_manifest(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")
+    info, source = _pick_dump(root, m)
+    drive = Drive(frequency=float(_need(m, "drive", "frequency")), amplitude=float(_need(m, "drive", "amplitude")),
+                  timestep=float(_need(m, "timestep")), shake_start_step=int(_need(m, "drive", "phase_origin_step")))
+    data = read_data(root / str((m.get("files") or {}).get("data", "initial.data")))
+    types = m.get("types") or {}
+    return Scene(
+        rundir=root, dump=info, source=source, drive=drive,
+        width=float(_need(m, "container", "width")), height=float(_need(m, "container", "wall_height")),
+        bed_height=float((m.get("walls") or {}).get("bed_height") or 0.0),
+        grain_types=tuple(int(t) for t in types.get("grain", [1])),
+        wall_types=tuple(int(t) for t in types.get("wall", [2])),
+        flat=flat_planes(m), r_max=float(data["radius"].max()),
+        data_ids=data["ids"], data_types=data["types"], data_radius=data["radius"], data_xy=data["x"][:, :2],
+    )
+
+
+def read_frames(scene: Scene, indices: Sequence[int]) -> Iterator[MovieFrame]:
+    """Stream the frames ``indices`` (of the complete frames) of the scene's dump, with the wall particles
+    added from ``initial.data`` and the drive when the dump lacks them."""
+    info = scene.dump
+    reader = open_reader(info, extra_columns(info))
+    walls = np.isin(scene.data_types, scene.wall_types)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for i in indices:
+                ts = reader[int(i)]
+                f = frame_from_ts(info, ts, int(i))
+                t = scene.drive.time(f.step)
+                if "radius" in f.data:
+                    radius = np.asarray(f.data["radius"], float)
+                elif "diameter" in f.data:
+                    radius = 0.5 * np.asarray(f.data["diameter"], float)
+                else:
+                    radius = scene.data_radius[np.searchsorted(scene.data_ids, f.ids)]
+                velocity = np.asarray(ts.velocities[:, :2], float) if ts.has_velocities else None
+                ids, types, xy = f.ids, f.types, f.positions[:, :2]
+                if not scene.walls_in_dump and walls.any() and not np.isin(types, scene.wall_types).any():
+                    wxy = scene.data_xy[walls] + np.array([scene.drive.wall_x(t), 0.0])
+                    ids = np.concatenate([ids, scene.data_ids[walls]])
+                    types = np.concatenate([types, scene.data_types[walls]])
+                    xy = np.concatenate([xy, wxy])
+                    radius = np.concatenate([radius, scene.data_radius[walls]])
+                    if velocity is not None:
+                        vwall = np.tile([scene.drive.wall_velocity(t), 0.0], (int(walls.sum()), 1))
+                        velocity = np.concatenate([velocity, vwall])
+                yield MovieFrame(index=int(i), step=f.step, time=t, ids=ids, types=types, xy=xy, radius=radius,
+                                 velocity=velocity)
+    finally:
+        reader.close()

@@ -217,3 +217,22 @@ def test_a_folder_made_before_new_spec_fields_continues(repro: dict) -> None:
     assert main(["reproduce", "--quick", "--spec", str(TINY), "-o", str(root), "--no-progress"]) == 0
     assert _dump_mtimes(root) == before
     assert json.loads((root / "reproduction.json").read_text())["spec_hash"] != "sha256:" + "0" * 64
+
+
+def test_report_html_in_a_real_browser(repro: dict, tmp_path: Path) -> None:
+    """Headless Chromium opens report.html: every embedded image decodes at the size of its PNG, and the page
+    it draws is not blank (text and figures: many non-white and dark pixels)."""
+    import numpy as np
+    from helpers.browser import image_sizes, screenshot
+    from PIL import Image
+
+    page = repro["root"] / "report.html"
+    uris = re.findall(r'<img[^>]*src="data:image/png;base64,([^"]+)"', page.read_text())
+    expected = [Image.open(io.BytesIO(base64.b64decode(u))).size for u in uris]
+    sizes = image_sizes(page, tmp_path)
+    assert len(sizes) == len(expected) == 4
+    assert [(w, h) for w, h, _ in sizes] == expected and all(done for *_, done in sizes)
+    assert all(w > 0 and h > 0 for w, h, _ in sizes)
+    shot = np.asarray(Image.open(screenshot(page, tmp_path / "report.png", (1280, 3000))).convert("L"), float)
+    assert shot.shape == (3000, 1280)
+    assert shot.std() > 20 and (shot < 250).mean() > 0.05 and (shot < 80).mean() > 0.005

@@ -123,47 +123,77 @@ def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     return path
 
 
-def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequence[float | None] = ()) -> Path:
-    """Grey-scale maps over the sweep: horizontal displacement per cycle at x = 0.3 L (left) and vertical at
-    x = 0.1 L (right; the paper's x = 30 and 10 for L = 100) versus height, γ_n decreasing on a log axis;
-    white = positive (right, up), black = negative."""
-    order = np.argsort(gammas)[::-1]
+NO_DATA = "#cfe0f0"  # background of Fig. 3 map cells without enough samples (white and black are data)
+
+
+def _log_edges(g: np.ndarray) -> np.ndarray:
+    """Cell edges on a log axis around the (decreasing) γ_n values ``g``."""
+    if len(g) == 1:
+        return np.array([g[0] * 1.2, g[0] / 1.2])
+    lg = np.log(g)
+    mids = 0.5 * (lg[1:] + lg[:-1])
+    return np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
+
+
+def _map_grid(sets: Sequence, var: str, frac: float, yc: np.ndarray) -> np.ndarray:
+    """Displacement per cycle (cm) of ``var`` in the column at ``frac`` L, one column per dataset, on ``yc``."""
+    grid = np.full((len(yc), len(sets)), np.nan)
+    for j, ds in enumerate(sets):
+        y, v = section(ds, var, section_x(ds, frac))
+        _, n = section(ds, "count", section_x(ds, frac))
+        v = np.where(n >= MIN_SAMPLES, v, np.nan) * float(ds.attrs.get("period_s", 1.0))
+        grid[:, j] = np.interp(yc, y, v, left=np.nan, right=np.nan)
+    return grid
+
+
+def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequence[float | None] = (),
+         lines: dict[str, list[tuple[float, str]]] | None = None, paper: dict[str, float] | None = None,
+         dpi: int = 120) -> Path:
+    """The paper's Fig. 3 over a sweep: grey-scale maps of the horizontal displacement per cycle at x = 0.3 L
+    (left) and the vertical at x = 0.1 L (right; the paper's x = 30 and 10 for L = 100) versus height, γ_n
+    decreasing on a log axis; white = positive (right, up), black = negative.
+
+    The grey scale is set by the bed (98th percentile of |displacement| below the highest free surface: the few
+    grains flying above it would wash the bed out to mid-grey); cells without enough samples are pale blue (no
+    data); the height is cut at 1.5 × the highest surface. ``surfaces``: the free surface of each point (cyan);
+    ``lines``: panel (``ux`` / ``uy``) → ``(γ_n, linestyle)`` of detected transitions (red vertical lines);
+    ``paper``: panel → the paper's γ_n of that transition (orange).
+    """
+    order = sorted(range(len(gammas)), key=lambda i: -float(gammas[i]))
     g = np.asarray(gammas, dtype=float)[order]
     sets = [datasets[i] for i in order]
-    ymax = max(float(ds["y"].values[-1]) for ds in sets)
     h = min(float(ds.attrs.get("cell_cm", 1.0)) for ds in sets)
+    ymax = max(float(ds["y"].values[-1]) for ds in sets)
     yedges = np.arange(0.0, ymax + h, h)
     yc = 0.5 * (yedges[1:] + yedges[:-1])
-    if len(g) > 1:
-        lg = np.log(g)
-        mids = 0.5 * (lg[1:] + lg[:-1])
-        gedges = np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
-    else:
-        gedges = np.array([g[0] * 1.2, g[0] / 1.2])
+    gedges = _log_edges(g)
+    surf = np.asarray([np.nan if v is None else v for v in surfaces], dtype=float)[order] if len(surfaces) \
+        else np.full(len(g), np.nan)
     fig = new_figure((11, 5))
     axes = fig.subplots(1, 2, sharey=True)
     for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
                                (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):
-        grid = np.full((len(yc), len(g)), np.nan)
-        xs = section_x(sets[0], frac)
-        for j, ds in enumerate(sets):
-            xs = section_x(ds, frac)
-            y, v = section(ds, var, xs)
-            _, n = section(ds, "count", xs)
-            v = np.where(n >= MIN_SAMPLES, v, np.nan)
-            period = float(ds.attrs.get("period_s", 1.0))
-            grid[:, j] = np.interp(yc, y, v * period, left=np.nan, right=np.nan)
-        vmax = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
-        mesh = ax.pcolormesh(gedges, yedges, grid, cmap="gray", vmin=-vmax, vmax=vmax, shading="flat")
+        grid = _map_grid(sets, var, frac, yc)
+        bed = grid[yc < float(np.nanmax(surf)), :] if np.isfinite(surf).any() else grid
+        vals = np.abs(bed[np.isfinite(bed)])
+        vmax = float(np.percentile(vals, 98)) if vals.size else 1.0
+        mesh = ax.pcolormesh(gedges, yedges, grid, cmap="gray", vmin=-vmax, vmax=vmax or 1.0, shading="flat")
+        ax.set_facecolor(NO_DATA)
         ax.set_xscale("log")
         ax.set_xlim(gedges[0], gedges[-1])  # decreasing γ_n to the right
-        ax.set_xlabel("γ_n (decreasing)")
+        if np.isfinite(surf).any():
+            ax.set_ylim(0.0, min(ymax, 1.5 * float(np.nanmax(surf))))
+        ax.plot(g, surf, "c.-", lw=0.8, label="surface (half bulk packing)")
+        for gamma, style in (lines or {}).get(var, []):
+            ax.axvline(gamma, color="tab:red", ls=style, lw=1.4)
+        if var in (paper or {}):
+            ax.axvline(paper[var], color="tab:orange", ls="-", lw=0.8, alpha=0.8)
+        xs = section_x(sets[0], frac)
         ax.set_title(f"{lab} displacement per cycle at x = {xs:g} cm", fontsize=10)
+        ax.set_xlabel("γ_n (decreasing)")
         fig.colorbar(mesh, ax=ax, label="cm per cycle")
-        if len(surfaces):
-            s = np.asarray([np.nan if v is None else v for v in surfaces], dtype=float)[order]
-            ax.plot(g, s, "c.--", lw=0.8, label="surface")
     axes[0].set_ylabel("y (cm)")
+    axes[0].legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=dpi)
     return path

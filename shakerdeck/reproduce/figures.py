@@ -25,6 +25,7 @@ from shakerdeck.analysis.plots import (
     MIN_SAMPLES,
     SECTION_UX_FRACTION,
     SECTION_UY_FRACTION,
+    fig3,
     new_figure,
     section,
     section_x,
@@ -33,7 +34,6 @@ from shakerdeck.reproduce.readings import Frame
 
 DPI = 110
 TITLE_PX = 22  # title font size of the pasted panels (pixels)
-NO_DATA = "#cfe0f0"  # background of map cells without enough samples (white and black are data)
 
 
 def frame_title(f: Frame) -> str:
@@ -86,71 +86,18 @@ def averaging_panels(period: Frame, half: Frame | None, path: Path, half_dir: st
     return panels(images, path)
 
 
-def _edges(g: np.ndarray) -> np.ndarray:
-    if len(g) == 1:
-        return np.array([g[0] * 1.2, g[0] / 1.2])
-    lg = np.log(g)
-    mids = 0.5 * (lg[1:] + lg[:-1])
-    return np.exp(np.concatenate([[lg[0] + (lg[0] - mids[0])], mids, [lg[-1] - (mids[-1] - lg[-1])]]))
-
-
-def _grid(frames: Sequence[Frame], var: str, frac: float, yc: np.ndarray, fields: dict) -> np.ndarray:
-    grid = np.full((len(yc), len(frames)), np.nan)
-    for j, f in enumerate(frames):
-        ds = fields[f.rundir]
-        y, v = section(ds, var, section_x(ds, frac))
-        _, n = section(ds, "count", section_x(ds, frac))
-        v = np.where(n >= MIN_SAMPLES, v, np.nan) * float(ds.attrs.get("period_s", 1.0))
-        grid[:, j] = np.interp(yc, y, v, left=np.nan, right=np.nan)
-    return grid
-
-
 def fig3_map(frames: Sequence[Frame], fields: dict, path: Path, lines: dict[str, list[tuple[float, str]]],
              paper: dict[str, float]) -> Path | None:
-    """The grey-scale maps of Fig. 3 over ``frames`` (their fields in ``fields``, by run folder).
+    """The grey-scale maps of Fig. 3 over ``frames`` (their fields in ``fields``, by run folder): the sweep's own
+    drawing, :func:`shakerdeck.analysis.plots.fig3`.
 
     ``lines``: panel (``ux`` / ``uy``) → ``(γ_n, linestyle)`` of the detected transitions; ``paper``: panel → the
-    paper's γ_n of that transition (a tick on the top axis).
+    paper's γ_n of that transition.
     """
-    fs = sorted(frames, key=lambda f: -f.gamma_n)
-    if not fs:
+    if not frames:
         return None
-    g = np.array([f.gamma_n for f in fs])
-    h = min(float(fields[f.rundir].attrs.get("cell_cm", 1.0)) for f in fs)
-    ymax = max(float(fields[f.rundir]["y"].values[-1]) for f in fs)
-    yedges = np.arange(0.0, ymax + h, h)
-    yc = 0.5 * (yedges[1:] + yedges[:-1])
-    gedges = _edges(g)
-    fig = new_figure((11, 5))
-    axes = fig.subplots(1, 2, sharey=True)
-    surf = np.array([np.nan if f.pattern.get("surface_height") is None else f.pattern["surface_height"] for f in fs])
-    for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
-                               (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):
-        grid = _grid(fs, var, frac, yc, fields)
-        # grey scale from the bed: the few grains flying above the surface would wash the bed out to mid-grey
-        bed = grid[yc < float(np.nanmax(surf)), :] if np.isfinite(surf).any() else grid
-        vals = np.abs(bed[np.isfinite(bed)])
-        vmax = float(np.percentile(vals, 98)) if vals.size else 1.0
-        mesh = ax.pcolormesh(gedges, yedges, grid, cmap="gray", vmin=-vmax, vmax=vmax or 1.0, shading="flat")
-        ax.set_facecolor(NO_DATA)
-        ax.set_xscale("log")
-        ax.set_xlim(gedges[0], gedges[-1])
-        if np.isfinite(surf).any():
-            ax.set_ylim(0.0, min(ymax, 1.5 * float(np.nanmax(surf))))
-        ax.plot(g, surf, "c.-", lw=0.8, label="surface (half bulk packing)")
-        for gamma, style in lines.get(var, []):
-            ax.axvline(gamma, color="tab:red", ls=style, lw=1.4)
-        if var in paper:
-            ax.axvline(paper[var], color="tab:orange", ls="-", lw=0.8, alpha=0.8)
-        xs = section_x(fields[fs[0].rundir], frac)
-        ax.set_title(f"{lab} displacement per cycle at x = {xs:g} cm", fontsize=10)
-        ax.set_xlabel("γ_n (decreasing)")
-        fig.colorbar(mesh, ax=ax, label="cm per cycle")
-    axes[0].set_ylabel("y (cm)")
-    axes[0].legend(loc="upper right", fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    return path
+    return fig3([f.gamma_n for f in frames], [fields[f.rundir] for f in frames], path,
+                surfaces=[f.pattern.get("surface_height") for f in frames], lines=lines, paper=paper, dpi=DPI)
 
 
 def sections_overlay(frames: Sequence[Frame], fields: dict, path: Path) -> Path | None:

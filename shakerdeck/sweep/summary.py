@@ -1,6 +1,7 @@
 """Sweep analysis: one row per run (``sweep.csv``), the γ_n of the pattern changes (``transitions.json``) and the
-Fig. 3 map (``fig3.png``), written by :func:`analyze_sweep` from the runs :mod:`shakerdeck.analysis.pipeline`
-analyses (analysis never imports sweep).
+Fig. 3 map (``fig3.png``: :func:`shakerdeck.analysis.plots.fig3`, the same drawing as the reproduction report's,
+with the transitions found here as red dashed lines), written by :func:`analyze_sweep` from the runs
+:mod:`shakerdeck.analysis.pipeline` analyses (analysis never imports sweep).
 
 A transition is located between two neighbouring sweep points (ordered by decreasing γ_n) where a property
 changes: ``surface_rolls_appear`` — ``n_surface_rolls > 0`` becomes true; ``downward_wall_flow_vanishes`` —
@@ -115,8 +116,11 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
     if trans_path.exists():
         trans_path.unlink()
     df.to_csv(paths["csv"], index=False)
+    found = {panel: [(t["gamma_n"], "--")] for panel, t in (("ux", trans["surface_rolls_appear"]),
+                                                             ("uy", trans["downward_wall_flow_vanishes"]))
+             if t.get("status") == "found"}
     fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
-         surfaces=[r["pattern"].get("surface_height") for r in analysed])
+         surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
     tmp = trans_path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(trans, indent=2) + "\n")
     tmp.replace(trans_path)

@@ -1,5 +1,6 @@
-"""Pictures of the analysis: ``fig2.png`` (the field, like the paper's Fig. 2), ``sections.png`` and the sweep
-map ``fig3.png`` (like the paper's Fig. 3). Lengths cm, velocities cm/s, displacements cm per cycle."""
+"""Pictures of the analysis: ``fig2.png`` (the field, like the paper's Fig. 2), ``sections.png``, the sweep
+map ``fig3.png`` (like the paper's Fig. 3) and :func:`draw_field`, a small Fig. 2 panel drawn onto given axes
+(the study's ``study.png``). Lengths cm, velocities cm/s, displacements cm per cycle."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import numpy as np
 SECTION_UX_FRACTION = 0.3  # of the width: the paper's x = 30 (L = 100) for horizontal displacements
 SECTION_UY_FRACTION = 0.1  # the paper's x = 10 for vertical displacements
 MIN_SAMPLES = 5  # cells with fewer samples are not drawn
+PANEL_ARROWS_ACROSS = 20  # draw_field: at most this many arrows across a small panel
 
 
 def new_figure(figsize: tuple[float, float]):
@@ -43,16 +45,68 @@ def _ylim(ds, pattern: dict | None) -> float:
     return top
 
 
+def masked_velocity(ds) -> tuple[np.ndarray, np.ndarray]:
+    """Copies of ``ux``, ``uy`` (cm/s) with the cells of fewer than ``MIN_SAMPLES`` samples set to NaN."""
+    ux, uy = ds["ux"].values.copy(), ds["uy"].values.copy()
+    weak = ds["count"].values < MIN_SAMPLES
+    ux[weak] = uy[weak] = np.nan
+    return ux, uy
+
+
+def _container(ax, x0: float, width: float, ytop: float, lw: float) -> None:
+    """The container's walls and floor (container frame) up to ``ytop``."""
+    ax.plot([x0, x0, x0 + width, x0 + width], [ytop, 0, 0, ytop], color="k", lw=lw)
+
+
+def _rolls(ax, pattern: dict | None, ms: float, annotate: bool) -> None:
+    """The rolls' centres (red: surface, blue: bulk), with their sense if ``annotate``."""
+    for roll in (pattern or {}).get("rolls") or []:
+        cx, cy = roll["centre"]
+        ax.plot(cx, cy, marker="o", color="tab:red" if roll.get("kind") == "surface" else "tab:blue", ms=ms)
+        if annotate:
+            ax.annotate(f'{roll["sense"]}', (cx, cy), textcoords="offset points", xytext=(4, 4), fontsize=8)
+
+
+def draw_field(ax, ds, pattern: dict | None, max_arrows_across: int = PANEL_ARROWS_ACROSS) -> float:
+    """Draw a field onto the axes ``ax`` as a small Fig. 2 panel: arrows of ``(ux, uy)`` over the bed, every
+    n-th cell so that at most ``max_arrows_across`` fit across, scaled to their 95th-percentile speed (given in
+    the corner, cm/s), with the container, the free surface and the rolls' centres. Returns that speed."""
+    x, y = ds["x"].values, ds["y"].values
+    ux, uy = masked_velocity(ds)
+    pattern = pattern or {}
+    h = float(ds.attrs.get("cell_cm", x[1] - x[0] if len(x) > 1 else 1.0))
+    x0 = float(ds.attrs.get("x_origin_cm", 0.0))
+    width = float(ds.attrs.get("width_cm", len(x) * h))
+    surf = pattern.get("surface_height")
+    top = float(y[-1]) + 0.5 * h if len(y) else 1.0
+    ytop = min(top, 1.2 * surf + 2 * h) if isinstance(surf, int | float) and math.isfinite(surf) else top
+    step = max(1, math.ceil(len(x) / max_arrows_across))
+    rows, cols = np.arange(0, len(y), step), np.arange(step // 2, len(x), step)
+    sub_u, sub_v = ux[np.ix_(rows, cols)], uy[np.ix_(rows, cols)]
+    keep = y[rows] <= ytop
+    sub_u, sub_v = sub_u[keep], sub_v[keep]
+    X, Y = np.meshgrid(x[cols], y[rows][keep])
+    speed = np.hypot(sub_u, sub_v)
+    ref = float(np.nanpercentile(speed, 95)) if np.isfinite(speed).any() else 1.0
+    ref = ref if ref > 0 else 1.0
+    ax.quiver(X, Y, sub_u, sub_v, angles="xy", scale_units="xy", scale=ref / (0.9 * step * h), width=0.006)
+    _container(ax, x0, width, ytop, lw=1.0)
+    if isinstance(surf, int | float) and math.isfinite(surf):
+        ax.axhline(surf, color="tab:brown", lw=0.6, ls="--")
+    _rolls(ax, pattern, ms=3, annotate=False)
+    ax.text(0.99, 0.99, f"{ref:.2g} cm/s", ha="right", va="top", fontsize=6, transform=ax.transAxes)
+    ax.set_xlim(x0 - h, x0 + width + h)
+    ax.set_ylim(-h, ytop)
+    ax.set_aspect("equal", adjustable="box")
+    ax.tick_params(labelsize=6)
+    return ref
+
+
 def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     """Arrows of the cycle-averaged field over the container, with the bed's outline (half-bulk packing)."""
     x = ds["x"].values
     y = ds["y"].values
-    ux = ds["ux"].values.copy()
-    uy = ds["uy"].values.copy()
-    count = ds["count"].values
-    weak = count < MIN_SAMPLES
-    ux[weak] = np.nan
-    uy[weak] = np.nan
+    ux, uy = masked_velocity(ds)
     h = float(ds.attrs.get("cell_cm", 1.0))
     width = float(ds.attrs.get("width_cm", len(x) * h))
     x0 = float(ds.attrs.get("x_origin_cm", 0.0))
@@ -79,11 +133,8 @@ def fig2(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
 
         smooth = uniform_filter(packing, size=3, mode="nearest")  # the outline, not single-cell specks
         ax.contour(X, Y, smooth, levels=[0.5 * bulk], colors="0.4", linewidths=1.0)
-    ax.plot([x0, x0, x0 + width, x0 + width], [ytop, 0, 0, ytop], color="k", lw=1.5)
-    for roll in (pattern or {}).get("rolls", []):
-        cx, cy = roll["centre"]
-        ax.plot(cx, cy, marker="o", color="tab:red" if roll["kind"] == "surface" else "tab:blue", ms=6)
-        ax.annotate(f'{roll["sense"]}', (cx, cy), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    _container(ax, x0, width, ytop, lw=1.5)
+    _rolls(ax, pattern, ms=6, annotate=True)
     ax.set_xlim(x0 - 2, x0 + width + 2)
     ax.set_ylim(float(ds["y"].values[0]) - 0.5 * h - 1, ytop)
     ax.set_aspect("equal")

@@ -173,17 +173,12 @@ def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
     """The container's walls as the deck and the manifest describe them (cm)."""
     bed = sizes.bed_height_estimate(spec)
     w = spec.walls
-    flat = flat_planes(spec, conf)
-    xplane = (flat or {}).get("xplane") or [None, None]
     return {"side": w.side, "bottom": w.bottom, "side_radius": w.side_radius, "bottom_radius": w.bottom_radius,
             "side_radius_range": list(sizes.wall_radius_range(spec, "side")),
             "bottom_radius_range": list(sizes.wall_radius_range(spec, "bottom")),
             "upper": w.upper, "height": conf.wall_height, "rough_height": conf.rough_height,
-            # the flat upper side walls stand just outside the deepest cusp of the rough wall, so a grain rising
-            # from the rough wall into the flat one never starts that contact with an overlap; they begin at the
-            # centre of the topmost wall particle, so no gap is left between the two
-            "flat_offset": geometry.flat_wall_offset(spec), "flat_xlo": xplane[0], "flat_xhi": xplane[1],
-            "flat_ymin": (flat or {}).get("ymin"), "flat": flat,
+            # the flat walls, stored once: the planes of the deck's fix wall/hertz/viscoelastic
+            "flat": flat_planes(spec, conf),
             "bed_height": bed, "rough_factor": conf.rough_height / bed, "height_factor": conf.wall_height / bed,
             "why": _walls_why(spec)}
 

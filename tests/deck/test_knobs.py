@@ -227,7 +227,7 @@ def test_system_and_run_fields_reach_the_deck(tmp_path):
     data = (tmp_path / "run" / "initial.data").read_text()
     assert f"{37 + man['container']['n_wall_particles']} atoms" in data
     assert man["container"]["n_grains"] == 37
-    assert " xplane -" in text and f"{24.0 + man['walls']['flat_offset']:.10g} ymin" in text
+    assert " xplane -" in text and f"{man['walls']['flat']['xplane'][1]:.10g} ymin" in text
     spc = man["derived"]["steps_per_cycle"]
     runs = [int(m) for m in re.findall(r"^run\s+(\d+)", text, flags=re.MULTILINE)]
     assert runs[1:] == [3 * spc, 5 * spc]

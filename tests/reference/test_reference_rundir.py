@@ -62,4 +62,5 @@ def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
     assert y.max() > walls["rough_height"] + 20  # above the rough walls: only the flat ones hold them there
     assert y.max() < walls["height"]
     amp = spec.drive.amplitude
-    assert walls["flat_xlo"] - amp < x.min() and x.max() < walls["flat_xhi"] + amp
+    xlo, xhi = walls["flat"]["xplane"]
+    assert xlo - amp < x.min() and x.max() < xhi + amp

@@ -75,7 +75,7 @@ def test_no_grain_leaves_and_the_flat_walls_are_reached(runs):
         status = json.loads((rundir / "status.json").read_text())
         assert status.get("escaped_grains", 0) == 0 and status.get("lost_atoms", 0) == 0
     top = max(float(h.max()) for h in _frame_heights(runs["today"] / "dumps" / "dump.avg.txt"))
-    assert top > today["walls"]["flat_ymin"], "no grain went above the rough walls: the test would test nothing"
+    assert top > today["walls"]["flat"]["ymin"], "no grain went above the rough walls: the test would test nothing"
     assert today["walls"]["upper"] == "smooth"
     assert today["container"]["n_wall_particles"] < 0.5 * json.loads(
         (runs["first_round"] / "manifest.json").read_text())["container"]["n_wall_particles"]

@@ -46,7 +46,7 @@ def _mode_name(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.reproduce.study import Options, reproduce
+    from shakerdeck.reproduce.orchestrate import Options, reproduce
 
     mode = MODES[_mode_name(args)]
     opts = Options(scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel, partition=args.partition,

@@ -138,7 +138,7 @@ def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any
 
 
 def read_study(outdir: str | Path) -> Study:
-    """Read a reproduction folder written by :func:`shakerdeck.reproduce.study.reproduce`."""
+    """Read a reproduction folder written by :func:`shakerdeck.reproduce.orchestrate.reproduce`."""
     outdir = Path(outdir).resolve()
     record = read_record(outdir)
     if record is None:

@@ -1,13 +1,14 @@
 """``DIR/report.md`` and the self-contained ``DIR/report.html``: the claims table, the figures, the transitions,
 the restitution table, the seeds' spread, the cost, versions, the commands that rebuild each figure and the run
-folders behind every number. Everything is read from the reproduction's files (:mod:`.readings`); the figures go
-to ``DIR/figures/``.
+folders behind every number, named relative to ``DIR`` (:mod:`.paths`; the spec too, the plugin by its file).
+Everything is read from the reproduction's files (:mod:`.readings`); the figures go to ``DIR/figures/``.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import re
 import statistics
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ from shakerdeck.reproduce import claims as claims_mod
 from shakerdeck.reproduce import cost, figures, transitions
 from shakerdeck.reproduce.document import Block, Bullets, Code, Heading, Image, Para, Table, to_html, to_markdown
 from shakerdeck.reproduce.modes import get_mode
+from shakerdeck.reproduce.paths import relative_text, shown
 from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, Frame, Study, read_study, seed_analysis_dir
 from shakerdeck.reproduce.sections import RULES as SECTION_RULES
 from shakerdeck.reproduce.verdicts import DISAGREES, INCONCLUSIVE, Verdict
@@ -45,8 +47,10 @@ def _header(study: Study) -> list[Block]:
     rec = study.record
     mode = get_mode(rec["mode"])
     blocks: list[Block] = [Heading(1, f"Salueña & Pöschel (1999) reproduced — {mode.name} reproduction")]
-    blocks.append(Para(f"Mode --{mode.name}: {mode.summary}. Spec {rec.get('spec_source')} (as run: "
-                       f"{study.outdir / 'spec.toml'}). Report written {now_iso()} by shakerdeck {__version__}."))
+    spec = shown(rec["spec_source"], study.outdir) if rec.get("spec_source") else "?"
+    blocks.append(Para(f"Mode --{mode.name}: {mode.summary}. Spec {spec} (as run: spec.toml). Report written "
+                       f"{now_iso()} by shakerdeck {__version__}. Paths are relative to this report's folder (the "
+                       "reproduction folder); run the commands below from it."))
     items = [f"Fig. 2: γ_n = {', '.join(f'{g:g}' for g in mode.fig2)}",
              f"Fig. 3: {len(mode.fig3)} values of γ_n in [{min(mode.fig3):g}, {max(mode.fig3):g}] (log-spaced)",
              f"seeds: {rec.get('seeds')} seed(s) at γ_n = {', '.join(f'{g:g}' for g in mode.seed_gammas)}"]
@@ -264,6 +268,9 @@ def _cost(study: Study) -> list[Block]:
             Table(("started", "wall (s)", "CPU (s)", "scheduler", "np", "outcome"), srows)]
 
 
+_PLUGIN_DIR = re.compile(r"\((?:/[^/()]+)+/(?=[^/()]+\.so\))")
+
+
 def _provenance(study: Study) -> list[Block]:
     versions: dict[str, set[str]] = {}
     seeds = set()
@@ -271,7 +278,7 @@ def _provenance(study: Study) -> list[Block]:
         m = f.attrs.get("manifest")
         man = json.loads(m) if isinstance(m, str) else (m or {})
         for k, v in (man.get("versions") or {}).items():
-            versions.setdefault(k, set()).add(str(v))
+            versions.setdefault(k, set()).add(_PLUGIN_DIR.sub("(", str(v)))  # the plugin's file, not its folder
         if f.seed is not None:
             seeds.add(f.seed)
     d = study.outdir
@@ -325,9 +332,10 @@ def write_report(outdir: str | Path) -> dict[str, Path]:
     blocks, judged = build(study)
     d = study.outdir
     paths = {"md": d / REPORT_MD, "html": d / REPORT_HTML, "verdicts": d / VERDICTS_FILE}
-    paths["md"].write_text(to_markdown(blocks, d))
-    paths["html"].write_text(to_html(blocks, f"shakerdeck reproduction ({study.record['mode']})"))
-    write_json_atomic(paths["verdicts"], {"mode": study.record["mode"], "written": now_iso(), "claims": [
-        {"name": c.name, "paper": c.paper, "rule": c.rule, "value": v.value, "verdict": v.verdict,
-         "sources": list(v.sources)} for c, v in judged]})
+    paths["md"].write_text(relative_text(to_markdown(blocks, d), d))
+    paths["html"].write_text(relative_text(to_html(blocks, f"shakerdeck reproduction ({study.record['mode']})"), d))
+    write_json_atomic(paths["verdicts"], relative_text({
+        "mode": study.record["mode"], "written": now_iso(), "claims": [
+            {"name": c.name, "paper": c.paper, "rule": c.rule, "value": v.value, "verdict": v.verdict,
+             "sources": list(v.sources)} for c, v in judged]}, d))
     return paths

@@ -103,15 +103,18 @@ def restart_interrupted_reference_runs(sweep: Sweep, plan: StudyPlan) -> list[st
 
 
 def write_outputs(outcome: StudyOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
-    """``study.csv``, ``study.md``, ``study.png`` into the study folder; their paths go to ``outcome.paths``."""
+    """``study.csv``, ``study.md``, ``study.png`` into the study folder; their paths go to ``outcome.paths``.
+    ``study.md`` names the spec relative to the study folder; its commands run from that folder."""
+    from shakerdeck.reproduce.paths import shown
     from shakerdeck.study.figure import study_png
     from shakerdeck.study.table import csv_text, markdown, write_text
 
     root, plan = outcome.root, outcome.plan
     at_names = [a.name for a in plan.ats]
-    command = study_command(spec_path, plan, outdir, phases)
+    spec = shown(spec_path, root)  # study.md names its paths relative to the study folder and runs from there
+    command = study_command(spec, plan, ".", phases)
     outcome.paths["csv"] = write_text(root / CSV_FILE, csv_text(outcome.results, at_names))
-    outcome.paths["md"] = write_text(root / MD_FILE, markdown(outcome.results, at_names, spec=spec_path,
+    outcome.paths["md"] = write_text(root / MD_FILE, markdown(outcome.results, at_names, spec=spec,
                                                                command=command, phases=phases, np=np,
                                                                notes=plan.notes))
     outcome.paths["png"] = study_png(outcome.results, root / PNG_FILE, title=f"{Path(spec_path).name}: "

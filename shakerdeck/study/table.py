@@ -130,7 +130,8 @@ def markdown(results: Sequence[PointResult], at_names: Sequence[str], *, spec: s
             "state", "run folder", "reproduce"]
     lines = [
         "# Study: one knob at a time", "",
-        f"Spec `{spec}`. Made by:", "", f"    {command}", "",
+        f"Spec `{spec}`. Made by (paths relative to this folder; run the commands from it):", "",
+        f"    {command}", "",
         "u_y: count-weighted mean vertical velocity in the wall bands (3 cell columns next to each wall, rows from "
         "3 above the floor to the surface) ± its standard error from blocking over cycles; (nσ) = mean / sem. "
         "Each row's *reproduce* makes, runs and analyses that point alone.", "",

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -98,7 +99,8 @@ def transitions(df: pd.DataFrame) -> dict:
 
 
 def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> dict[str, Path]:
-    """Write ``sweep.csv``, ``transitions.json`` and ``fig3.png`` into ``outdir``; returns their paths.
+    """Write ``sweep.csv``, ``transitions.json`` and ``fig3.png`` into ``outdir``; returns their paths. The run
+    folders are named relative to ``outdir`` (``../p0000`` for a sweep's own ``analysis/``).
 
     ``datasets`` are the fields of the analysed records (same order as those records with a ``pattern``).
     """
@@ -110,6 +112,8 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
     analysed = [r for r in records if r.get("pattern")]
     if not analysed:
         raise UserError("no run of the sweep could be analysed (no complete dump); run the sweep first")
+    # the files name the run folders relative to their own folder, never by the machine's absolute paths
+    df["rundir"] = [os.path.relpath(os.path.abspath(r), os.path.abspath(outdir)) for r in df["rundir"]]
     trans = transitions(df)
     paths = {"csv": outdir / "sweep.csv", "transitions": outdir / "transitions.json", "fig3": outdir / "fig3.png"}
     trans_path = paths["transitions"]

@@ -236,3 +236,17 @@ def test_report_html_in_a_real_browser(repro: dict, tmp_path: Path) -> None:
     shot = np.asarray(Image.open(screenshot(page, tmp_path / "report.png", (1280, 3000))).convert("L"), float)
     assert shot.shape == (3000, 1280)
     assert shot.std() > 20 and (shot < 250).mean() > 0.05 and (shot < 80).mean() > 0.005
+
+
+def test_reports_name_paths_relative_to_their_folder(repro: dict) -> None:
+    """No absolute path of the machine in the report, the verdicts or the sweep's map files."""
+    root = repro["root"]
+    for name in ("report.md", "report.html", "verdicts.json", "fig3/analysis/sweep.csv",
+                 "fig3/analysis/transitions.json"):
+        text = (root / name).read_text()
+        for absolute in (root.parent, REPO):  # as an absolute path, not inside a relative one (../../work/...)
+            assert not re.search(rf"(?<![\w.]){re.escape(str(absolute))}", text), (name, absolute)
+    md = (root / "report.md").read_text()
+    assert "| fig2 | p0000 |" in md and "fig2/p0000" in md and "-o . --report-only" in md
+    rows = (root / "fig3/analysis/sweep.csv").read_text().splitlines()
+    assert rows[1].startswith("../p0")

@@ -113,12 +113,17 @@ def test_a_rows_command_reproduces_its_point(study, tmp_path):
     md = (study.root / "study.md").read_text()
     line = next(ln for ln in md.splitlines() if "`p0002`" in ln)
     command = line.rstrip(" |").split("`")[-2]
+    assert str(study.root.parent) not in md  # the spec and the folders are named relative to the study folder
+    command = command.replace("repro-p0002", str(tmp_path / "repro-p0002"))  # out of the study folder
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    r = subprocess.run(["bash", "-c", command], cwd=tmp_path, env=env, capture_output=True, text=True,
+    r = subprocess.run(["bash", "-c", command], cwd=study.root, env=env, capture_output=True, text=True,
                        timeout=180, check=False)
     assert r.returncode == 0, r.stderr
-    for name in ("in.lammps", "initial.data"):  # the same run folder …
-        assert (tmp_path / "repro-p0002" / "p0000" / name).read_text() == (study.root / "p0002" / name).read_text()
+    for name in ("in.lammps", "initial.data"):  # the same run folder (but for the spec's path as given) …
+        mine, its = ((d / name).read_text().splitlines() for d in (tmp_path / "repro-p0002" / "p0000",
+                                                                   study.root / "p0002"))
+        same = [[ln for ln in lines if not ln.startswith("# spec: ")] for lines in (mine, its)]
+        assert same[0] == same[1]
     again = tmp_path / "repro-p0002" / "p0000" / "analysis"  # … and the same run
     with xr.open_dataset(again / "fields.nc") as a, xr.open_dataset(study.root / "p0002/analysis/fields.nc") as b:
         for var in ("ux", "uy", "count", "packing"):

@@ -242,3 +242,27 @@ def test_movie_dump_interval_rule():
     assert d4["steps_per_cycle"] == 2972  # 4 x 743: no divisor near 20
     md = movie_dump(with_overrides(TINY, {"snapshots_per_cycle": 4, "movie_every": 0.005}), d4)
     assert md["every_steps"] == round(0.005 / d4["timestep"])
+
+
+def test_flat_walls_are_lines_moving_with_the_drive(runs):
+    """The manifest's flat side walls (above the rough ones) are drawn at x_plane + A sin(2π f t)."""
+    from shakerdeck.movie.draw import FLAT_WALL
+
+    plain, _ = runs
+    flat = _manifest(plain)["walls"]["flat"]
+    assert flat["xplane"] and flat["ymin"] is not None
+    scene = load_scene(plain)
+    f, amp = scene.drive.frequency, scene.drive.amplitude
+    k = int(np.argmin(np.abs((scene.times() * f) % 1.0 - 0.25)))
+    t = float(scene.times()[k])
+    shift = amp * math.sin(2 * math.pi * f * t)
+    rgb, painter, _ = still(scene, t, ymax=flat["ymin"] + 20.0)
+    dark = round(float(FLAT_WALL) * 255)
+    y = flat["ymin"] + 10.0
+    for x in flat["xplane"]:
+        col, row = painter.to_pixel(x + shift, y)
+        assert np.all(np.abs(rgb[round(row), round(col)].astype(int) - dark) <= 3), x
+        col, row = painter.to_pixel(x, y)  # where the plane stands at rest: nothing there now
+        assert np.all(rgb[round(row), round(col)] == 255), x
+    col, row = painter.to_pixel(flat["xplane"][0] + shift, flat["ymin"] - 3.0)  # below ymin: no line
+    assert not np.all(np.abs(rgb[round(row), round(col)].astype(int) - dark) <= 3)

@@ -150,6 +150,11 @@ class Painter:
 
     def _flat_walls(self, t: float) -> None:
         f, dx = self.scene.flat, self.scene.drive.wall_x(t)
+        lines = (self.side_lo, self.side_hi, self.floor, self.lid)
+        if f is None:
+            for line in lines:
+                line.set_data([], [])
+            return
         top = self.scene.height if f.yhi is None else f.yhi
         y0 = 0.0 if f.ymin is None else f.ymin
         x0 = (f.xlo if f.xlo is not None else 0.0) + dx

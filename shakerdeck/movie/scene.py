@@ -14,7 +14,7 @@ import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,17 +23,8 @@ from shakerdeck.analysis.dump import DumpInfo, extra_columns, frame_from_ts, ope
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import read_manifest
 
-
-@dataclass(frozen=True)
-class FlatPlanes:
-    """Flat walls at rest (cm; ``None``: absent): side walls x = ``xlo``, ``xhi`` acting above ``ymin``,
-    floor y = ``ylo``, lid y = ``yhi``."""
-
-    xlo: float | None = None
-    xhi: float | None = None
-    ymin: float | None = None
-    ylo: float | None = None
-    yhi: float | None = None
+if TYPE_CHECKING:
+    from shakerdeck.reference.integrator import FlatWalls
 
 
 @dataclass(frozen=True)
@@ -49,7 +40,7 @@ class Scene:
     bed_height: float               # estimated settled bed height
     grain_types: tuple[int, ...]
     wall_types: tuple[int, ...]
-    flat: FlatPlanes
+    flat: FlatWalls | None          # the deck's flat walls at rest (None: none)
     r_max: float
     data_ids: np.ndarray            # every atom of initial.data, by id
     data_types: np.ndarray
@@ -94,14 +85,6 @@ def _need(m: dict[str, Any], *keys: str) -> Any:
     return cur
 
 
-def flat_planes(manifest: dict[str, Any]) -> FlatPlanes:
-    """The flat walls of ``manifest["walls"]["flat"]`` (none if the block is null or absent)."""
-    flat = (manifest.get("walls") or {}).get("flat") or {}
-    xlo, xhi = flat.get("xplane") or (None, None)
-    ylo, yhi = flat.get("yplane") or (None, None)
-    return FlatPlanes(xlo=xlo, xhi=xhi, ymin=flat.get("ymin"), ylo=ylo, yhi=yhi)
-
-
 def _pick_dump(rundir: Path, manifest: dict[str, Any]) -> tuple[DumpInfo, str]:
     movie = manifest.get("movie_dump") or {}
     if movie.get("file") and (rundir / movie["file"]).is_file():
@@ -134,7 +117,7 @@ def load_scene(rundir: str | Path) -> Scene:
     UserError
         Not a run folder, no dump yet, or a dump without complete frames.
     """
-    from shakerdeck.reference.rundir import read_data
+    from shakerdeck.reference.rundir import flat_walls, read_data
 
     root = check_rundir(rundir)
     m = read_manifest(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")
@@ -149,7 +132,7 @@ def load_scene(rundir: str | Path) -> Scene:
         bed_height=float((m.get("walls") or {}).get("bed_height") or 0.0),
         grain_types=tuple(int(t) for t in types.get("grain", [1])),
         wall_types=tuple(int(t) for t in types.get("wall", [2])),
-        flat=flat_planes(m), r_max=float(data["radius"].max()),
+        flat=flat_walls(m), r_max=float(data["radius"].max()),
         data_ids=data["ids"], data_types=data["types"], data_radius=data["radius"], data_xy=data["x"][:, :2],
     )
 

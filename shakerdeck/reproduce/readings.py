@@ -141,8 +141,8 @@ def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any
 
 
 def read_study(outdir: str | Path) -> Study:
-    """Read a reproduction folder written by :func:`shakerdeck.reproduce.study.reproduce` (with the map folders its
-    record lists under ``maps`` and those in ``DIR/maps/``)."""
+    """Read a reproduction folder written by :func:`shakerdeck.reproduce.orchestrate.reproduce` (with the map
+    folders its record lists under ``maps`` and those in ``DIR/maps/``)."""
     outdir = Path(outdir).resolve()
     record = read_record(outdir)
     if record is None:

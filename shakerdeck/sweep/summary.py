@@ -1,6 +1,7 @@
 """Sweep analysis: one row per run (``sweep.csv``), the γ_n of the pattern changes (``transitions.json``) and the
-Fig. 3 map (``fig3.png``), written by :func:`analyze_sweep` from the runs :mod:`shakerdeck.analysis.pipeline`
-analyses (analysis never imports sweep).
+Fig. 3 map (``fig3.png``: :func:`shakerdeck.analysis.plots.fig3`, the same drawing as the reproduction report's,
+with the transitions found here as red dashed lines), written by :func:`analyze_sweep` from the runs
+:mod:`shakerdeck.analysis.pipeline` analyses (analysis never imports sweep).
 
 A transition is located between two neighbouring sweep points (ordered by decreasing γ_n) where a property
 changes: ``surface_rolls_appear`` — ``n_surface_rolls > 0`` becomes true; ``downward_wall_flow_vanishes`` —
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -97,7 +99,8 @@ def transitions(df: pd.DataFrame) -> dict:
 
 
 def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> dict[str, Path]:
-    """Write ``sweep.csv``, ``transitions.json`` and ``fig3.png`` into ``outdir``; returns their paths.
+    """Write ``sweep.csv``, ``transitions.json`` and ``fig3.png`` into ``outdir``; returns their paths. The run
+    folders are named relative to ``outdir`` (``../p0000`` for a sweep's own ``analysis/``).
 
     ``datasets`` are the fields of the analysed records (same order as those records with a ``pattern``).
     """
@@ -109,14 +112,19 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
     analysed = [r for r in records if r.get("pattern")]
     if not analysed:
         raise UserError("no run of the sweep could be analysed (no complete dump); run the sweep first")
+    # the files name the run folders relative to their own folder, never by the machine's absolute paths
+    df["rundir"] = [os.path.relpath(os.path.abspath(r), os.path.abspath(outdir)) for r in df["rundir"]]
     trans = transitions(df)
     paths = {"csv": outdir / "sweep.csv", "transitions": outdir / "transitions.json", "fig3": outdir / "fig3.png"}
     trans_path = paths["transitions"]
     if trans_path.exists():
         trans_path.unlink()
     df.to_csv(paths["csv"], index=False)
+    found = {panel: [(t["gamma_n"], "--")] for panel, t in (("ux", trans["surface_rolls_appear"]),
+                                                             ("uy", trans["downward_wall_flow_vanishes"]))
+             if t.get("status") == "found"}
     fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
-         surfaces=[r["pattern"].get("surface_height") for r in analysed])
+         surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
     tmp = trans_path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(trans, indent=2) + "\n")
     tmp.replace(trans_path)

@@ -126,7 +126,7 @@ def test_velocity_indicator_claim():
 
 def test_reproduce_map_refuses_a_folder_that_is_not_a_map_before_writing(tmp_path):
     from shakerdeck.reproduce.modes import MODES
-    from shakerdeck.reproduce.study import reproduce
+    from shakerdeck.reproduce.orchestrate import reproduce
 
     (tmp_path / "notmap").mkdir()
     with pytest.raises(UserError, match="not a map folder"):

@@ -217,3 +217,36 @@ def test_a_folder_made_before_new_spec_fields_continues(repro: dict) -> None:
     assert main(["reproduce", "--quick", "--spec", str(TINY), "-o", str(root), "--no-progress"]) == 0
     assert _dump_mtimes(root) == before
     assert json.loads((root / "reproduction.json").read_text())["spec_hash"] != "sha256:" + "0" * 64
+
+
+def test_report_html_in_a_real_browser(repro: dict, tmp_path: Path) -> None:
+    """Headless Chromium opens report.html: every embedded image decodes at the size of its PNG, and the page
+    it draws is not blank (text and figures: many non-white and dark pixels)."""
+    import numpy as np
+    from helpers.browser import image_sizes, screenshot
+    from PIL import Image
+
+    page = repro["root"] / "report.html"
+    uris = re.findall(r'<img[^>]*src="data:image/png;base64,([^"]+)"', page.read_text())
+    expected = [Image.open(io.BytesIO(base64.b64decode(u))).size for u in uris]
+    sizes = image_sizes(page, tmp_path)
+    assert len(sizes) == len(expected) == 4
+    assert [(w, h) for w, h, _ in sizes] == expected and all(done for *_, done in sizes)
+    assert all(w > 0 and h > 0 for w, h, _ in sizes)
+    shot = np.asarray(Image.open(screenshot(page, tmp_path / "report.png", (1280, 3000))).convert("L"), float)
+    assert shot.shape == (3000, 1280)
+    assert shot.std() > 20 and (shot < 250).mean() > 0.05 and (shot < 80).mean() > 0.005
+
+
+def test_reports_name_paths_relative_to_their_folder(repro: dict) -> None:
+    """No absolute path of the machine in the report, the verdicts or the sweep's map files."""
+    root = repro["root"]
+    for name in ("report.md", "report.html", "verdicts.json", "fig3/analysis/sweep.csv",
+                 "fig3/analysis/transitions.json"):
+        text = (root / name).read_text()
+        for absolute in (root.parent, REPO):  # as an absolute path, not inside a relative one (../../work/...)
+            assert not re.search(rf"(?<![\w.]){re.escape(str(absolute))}", text), (name, absolute)
+    md = (root / "report.md").read_text()
+    assert "| fig2 | p0000 |" in md and "fig2/p0000" in md and "-o . --report-only" in md
+    rows = (root / "fig3/analysis/sweep.csv").read_text().splitlines()
+    assert rows[1].startswith("../p0")

@@ -36,10 +36,15 @@ one; unknown sections or keys are errors.
 ``[run]``
     ``timestep`` ("auto" ≈ t_c/25, lowered where the damping terms need it, see
     :mod:`shakerdeck.spec.derived`; or s: an explicit one larger than t_c/20 or than the damping's stability
-    limit is an error unless ``force_timestep = true``), ``force_timestep`` (bool, false), ``settle_time``
+    limit is an error unless ``force_timestep = true``), ``force_timestep`` (bool, false), ``reference_substeps``
+    ("auto" or an integer ≥ 1: Gear steps of the reference engine per deck step; "auto" keeps a bed of grains
+    with six contacts each inside the Gear integrator's stability limit, see :mod:`shakerdeck.spec.derived`;
+    LAMMPS ignores it), ``settle_time``
     (s, 1.0; rounded up to whole drive periods), ``transient_cycles`` (–, 20), ``average_cycles`` (–, 200),
     ``snapshots_per_cycle`` (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed``
-    (–, 1).
+    (–, 1), ``movie_every`` (s, 0: none; else an extra dump of all atoms, grains and wall particles, every
+    that many seconds, rounded to whole steps, during the averaged cycles, for ``shakerdeck movie``; about
+    a twentieth of the drive period gives a smooth movie; the analysis dump is not touched).
 
 In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gamma_n``; ``B`` is derived.
 """
@@ -157,6 +162,9 @@ class RunSpec:
         "s", "time step ('auto' = t_c/25, adjusted to divide the period evenly)", _positive, auto=True))
     force_timestep: bool = field(default=False, metadata=_meta(
         "", "accept an explicit timestep larger than t_c/20"))
+    reference_substeps: int | str = field(default=AUTO, metadata=_meta(
+        "", "Gear steps of the reference engine per deck step ('auto' = the contact network's stability rule)",
+        _at_least_one, auto=True))
     settle_time: float = field(default=1.0, metadata=_meta(
         "s", "settling under gravity with the walls at rest", _non_negative))
     transient_cycles: int = field(default=20, metadata=_meta(
@@ -169,6 +177,9 @@ class RunSpec:
         "", "restart file interval in cycles", _at_least_one))
     seed: int = field(default=1, metadata=_meta(
         "", "random seed of the initial configuration", _at_least_one))
+    movie_every: float = field(default=0.0, metadata=_meta(
+        "s", "interval of an extra dump of all atoms for `shakerdeck movie` during the averaged cycles "
+        "(0 = none; smooth movies need about period/20)", _non_negative))
 
 
 SECTIONS: dict[str, type] = {

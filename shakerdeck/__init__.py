@@ -1,3 +1,110 @@
-"""shakerdeck: LAMMPS/LIGGGHTS simulations of horizontally shaken granular material (cgs units)."""
+"""shakerdeck: LAMMPS/LIGGGHTS simulations of horizontally shaken granular material (cgs units).
+
+From Python::
+
+    import shakerdeck as sd
+    spec = sd.load_spec("examples/paper.toml").with_overrides(gamma_n=2000)
+    run = sd.generate(spec, "runs/g2000", seed=1)
+    run.run(np=1)
+    result = run.analyze(phases=8)
+
+The names of ``__all__`` are the public API (:mod:`shakerdeck.api`); they are imported on first use, so that
+``import shakerdeck`` (and the CLI's start) stays cheap.
+
+Four API functions share their names with subpackages: ``lint``, ``reproduce``, ``study``, ``sweep``. The
+package keeps the functions under those names: importing such a subpackage (``from shakerdeck.sweep.plan import
+...``, ``importlib.import_module("shakerdeck.sweep")``) works as ever, but does not rebind ``shakerdeck.sweep`` to
+it, so write ``from shakerdeck.sweep import plan`` rather than ``import shakerdeck.sweep.plan as plan``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+__all__ = [
+    "Analysis",
+    "Finding",
+    "PointStatus",
+    "RunError",
+    "RunFolder",
+    "RunOutcome",
+    "RunStatus",
+    "Severity",
+    "Spec",
+    "Submission",
+    "Sweep",
+    "SweepAnalysis",
+    "UserError",
+    "analyze",
+    "analyze_dumps",
+    "examples_dir",
+    "generate",
+    "lint",
+    "load_spec",
+    "open_run",
+    "open_sweep",
+    "reproduce",
+    "study",
+    "sweep",
+]
+
+if TYPE_CHECKING:
+    from shakerdeck.api import (
+        Analysis,
+        Finding,
+        PointStatus,
+        RunError,
+        RunFolder,
+        RunOutcome,
+        RunStatus,
+        Severity,
+        Spec,
+        Submission,
+        Sweep,
+        SweepAnalysis,
+        UserError,
+        analyze,
+        analyze_dumps,
+        examples_dir,
+        generate,
+        lint,
+        load_spec,
+        open_run,
+        open_sweep,
+        reproduce,
+        study,
+        sweep,
+    )
+
+
+_SUBPACKAGE_NAMES = frozenset({"lint", "reproduce", "study", "sweep"})
+"""API functions named like a subpackage: the import system must not rebind them to the subpackage."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in __all__:
+        value = getattr(importlib.import_module("shakerdeck.api"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'shakerdeck' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
+class _Package(types.ModuleType):
+    """The package's module type: binding a subpackage to its parent leaves an API function of that name."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _SUBPACKAGE_NAMES and isinstance(value, types.ModuleType):
+            return  # the subpackage stays in sys.modules; the name stays the API function's
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

@@ -1,0 +1,48 @@
+"""The public Python API of shakerdeck, re-exported by the package itself (``import shakerdeck as sd``).
+
+It sits above the pipeline's stages and below the CLI (``docs/ARCHITECTURE.md``): each function wraps the stage
+that does the work, with the CLI's checks and one-line errors (:class:`UserError`), and the CLI's commands
+call it. Modules: ``spec`` (:class:`Spec`, :func:`load_spec`), ``runs`` (:func:`generate`, :class:`RunFolder`),
+``results`` (:func:`analyze`, :class:`Analysis`, :class:`SweepAnalysis`), ``sweeps`` (:func:`sweep`,
+:class:`Sweep`), ``studies`` (:func:`study`, :func:`reproduce`), ``checks`` (:func:`lint`). Names and
+signatures listed in ``__all__`` are the contract (``tests/api/api_signatures.txt``).
+"""
+
+from shakerdeck.api.checks import lint
+from shakerdeck.api.results import Analysis, SweepAnalysis, analyze, analyze_dumps
+from shakerdeck.api.runs import RunError, RunFolder, RunStatus, generate, open_run
+from shakerdeck.api.spec import Spec, load_spec
+from shakerdeck.api.studies import reproduce, study
+from shakerdeck.api.sweeps import Sweep, open_sweep, sweep
+from shakerdeck.errors import UserError
+from shakerdeck.lint.finding import Finding, Severity
+from shakerdeck.resources import examples_dir
+from shakerdeck.run.outcome import RunOutcome
+from shakerdeck.sweep.batch import PointStatus, Submission
+
+__all__ = [
+    "Analysis",
+    "Finding",
+    "PointStatus",
+    "RunError",
+    "RunFolder",
+    "RunOutcome",
+    "RunStatus",
+    "Severity",
+    "Spec",
+    "Submission",
+    "Sweep",
+    "SweepAnalysis",
+    "UserError",
+    "analyze",
+    "analyze_dumps",
+    "examples_dir",
+    "generate",
+    "lint",
+    "load_spec",
+    "open_run",
+    "open_sweep",
+    "reproduce",
+    "study",
+    "sweep",
+]

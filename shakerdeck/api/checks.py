@@ -1,0 +1,42 @@
+"""Deck checks from Python: :func:`lint`."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from shakerdeck.api.spec import PathLike
+from shakerdeck.lint.finding import Finding
+
+
+def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = False,
+         select: Iterable[str] | None = None, ignore: Iterable[str] | None = None) -> list[Finding]:
+    """Every finding of a LAMMPS/LIGGGHTS deck (ours or hand-written) or of a run folder's deck.
+
+    Parameters
+    ----------
+    target : str or path
+        An input deck, or a run folder (its deck, checked with its manifest).
+    engine : {"lammps", "liggghts"}, optional
+        The deck's dialect (default: from the manifest, the file name and the commands).
+    engine_check : bool
+        Also let LAMMPS parse the deck (``-skiprun``) in a scratch copy.
+    select, ignore : iterable of str, optional
+        Rule names to run (default all) and to skip (``docs/LINT_RULES.md`` lists them); a text is split at
+        commas.
+
+    Returns
+    -------
+    list of Finding
+        ``file``, ``line``, ``rule``, ``severity`` (error, warning, info), ``message``; ``str(finding)`` is
+        the CLI's line. Lines with ``# shakerdeck: ignore[RULE]`` are honoured.
+
+    Raises
+    ------
+    UserError
+        A missing deck, an unknown rule or engine.
+    """
+    from shakerdeck.lint.runner import lint as lint_target
+
+    select = select.split(",") if isinstance(select, str) else select
+    ignore = ignore.split(",") if isinstance(ignore, str) else ignore
+    return lint_target(target, engine=engine, engine_check=engine_check, select=select, ignore=ignore)

@@ -1,0 +1,298 @@
+"""Analyses from Python: :func:`analyze` (a run folder, a sweep, several run folders or foreign dump files) and
+what it returns, :class:`Analysis` (one run) or :class:`SweepAnalysis` (a sweep)."""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from shakerdeck.api.spec import PathLike
+from shakerdeck.errors import UserError
+
+if TYPE_CHECKING:
+    import pandas as pd
+    import xarray as xr
+
+FIGURES = ("fig2", "sections", "phases")
+DUMP_DRIVE = frozenset({"frequency", "amplitude", "width", "timestep", "grain_types", "shake_start_step", "x_origin",
+                        "y_origin", "cell"})
+
+
+class Analysis:
+    """The analysis of one run: the files of ``RUNDIR/analysis`` (or another output folder).
+
+    Parameters
+    ----------
+    folder : str or path
+        The output folder; it must hold a complete analysis (``pattern.json``, written last).
+
+    Raises
+    ------
+    UserError
+        No complete analysis in ``folder``.
+    """
+
+    def __init__(self, folder: PathLike, *, _written: dict[str, Any] | None = None) -> None:
+        self.folder = Path(folder).resolve()
+        if not (self.folder / "pattern.json").is_file():
+            raise UserError(f"{self.folder} holds no complete analysis (no pattern.json): analyse the run first")
+        self._written = _written or {}
+
+    def __repr__(self) -> str:
+        return f"Analysis({str(self.folder)!r})"
+
+    @functools.cached_property
+    def fields(self) -> xr.Dataset:
+        """``fields.nc``: the cycle-averaged velocity on cells of about one mean diameter.
+
+        Dims ``(y, x)`` (cell centres, cm, container frame); ``ux``, ``uy`` (cm/s) with their standard errors
+        ``ux_sem``, ``uy_sem``, ``count`` (samples per cell), ``packing`` (area fraction); ``attrs`` hold the
+        drive, cell size, averaging, counts and provenance.
+        """
+        if "dataset" in self._written:
+            return self._written["dataset"]
+        return _load_netcdf(self.folder / "fields.nc")
+
+    @functools.cached_property
+    def pattern(self) -> dict[str, Any]:
+        """``pattern.json``: rolls, ``n_bulk_rolls``, ``n_surface_rolls``, ``wall_flow``, ``wall_band_uy``
+        (the wall bands' mean u_y in cm/s with its blocked standard error), ``surface_height`` (cm),
+        ``pattern`` (bulk, coexisting, surface or none) and ``source``."""
+        if "result" in self._written:
+            return self._written["result"]
+        return json.loads((self.folder / "pattern.json").read_text())
+
+    @property
+    def phases(self) -> xr.Dataset | None:
+        """``phases.nc`` (dims ``(phase, y, x)``) of a phase-resolved analysis, None without one."""
+        if "phase_dataset" in self._written:
+            return self._written["phase_dataset"]
+        path = self.folder / "phases.nc"
+        return _load_netcdf(path) if path.is_file() and not self._written else None
+
+    @property
+    def phase_summary(self) -> dict[str, Any] | None:
+        """``phases.json``: the wall bands' transport (cm per cycle) while the wall compresses and withdraws."""
+        if "phase_summary" in self._written:
+            return self._written["phase_summary"]
+        path = self.folder / "phases.json"
+        return json.loads(path.read_text()) if path.is_file() and not self._written else None
+
+    @property
+    def figures(self) -> dict[str, Path]:
+        """The pictures written: ``fig2`` (arrows, as the paper's Fig. 2), ``sections`` (as its Fig. 3) and,
+        phase-resolved, ``phases``."""
+        found = {name: self.folder / f"{name}.png" for name in FIGURES}
+        return {k: p for k, p in found.items() if p.is_file() and (k != "phases" or self.phases is not None)}
+
+
+class SweepAnalysis:
+    """The analysis of a sweep: ``sweep.csv``, ``transitions.json`` and ``fig3.png`` in its output folder.
+
+    Parameters
+    ----------
+    folder : str or path
+        The output folder (``SWEEPDIR/analysis`` by default); it must hold ``transitions.json`` (written last).
+    records : list of dict, optional
+        The per-run records of the call that wrote it (run folder, γ_n, state, pattern).
+    """
+
+    def __init__(self, folder: PathLike, records: list[dict[str, Any]] | None = None) -> None:
+        self.folder = Path(folder).resolve()
+        if not (self.folder / "transitions.json").is_file():
+            raise UserError(f"{self.folder} holds no sweep analysis (no transitions.json): analyse the sweep first")
+        self.records = records
+
+    def __repr__(self) -> str:
+        return f"SweepAnalysis({str(self.folder)!r})"
+
+    @functools.cached_property
+    def table(self) -> pd.DataFrame:
+        """``sweep.csv``: one row per run (γ_n in dyn·s/cm², pattern, roll counts, wall flow, surface in cm)."""
+        import pandas as pd
+
+        return pd.read_csv(self.folder / "sweep.csv")
+
+    @functools.cached_property
+    def transitions(self) -> dict[str, Any]:
+        """``transitions.json``: the γ_n where surface rolls appear and bulk rolls vanish, and how found."""
+        return json.loads((self.folder / "transitions.json").read_text())
+
+    @property
+    def fig3(self) -> Path:
+        """``fig3.png``: the velocity sections of every run as grey maps over γ_n (the paper's Fig. 3)."""
+        return self.folder / "fig3.png"
+
+
+def _load_netcdf(path: Path) -> xr.Dataset:
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: float, width: float,
+                  timestep: float, grain_types: Sequence[int] = (1,), outdir: PathLike | None = None,
+                  shake_start_step: int = 0, x_origin: float = 0.0, y_origin: float = 0.0,
+                  cell: float | None = None, phases: int | None = None, averaging: str = "period",
+                  reader: str = "fast", progress: bool = True) -> Analysis:
+    """Analyse LAMMPS/LIGGGHTS ``dump custom`` files (``id type x y z``) of one run, read in order.
+
+    Parameters
+    ----------
+    paths : sequence of str or path
+        The dump files.
+    frequency, amplitude : float
+        The drive x(t) = A sin(2π f t): f in Hz, A in cm.
+    width : float
+        Inner container width L, cm.
+    timestep : float
+        MD time step, s; a frame's time is (step − ``shake_start_step``) × timestep.
+    grain_types : sequence of int
+        Atom types of the grains.
+    outdir : str or path, optional
+        Output folder (default ``analysis`` next to the first dump).
+    shake_start_step : int
+        Step at which the drive phase is 0.
+    x_origin, y_origin : float
+        The left inner wall at phase 0 and the floor, cm.
+    cell : float, optional
+        Cell size, cm (default: the mean grain diameter).
+    phases, averaging, reader, progress
+        As for :meth:`RunFolder.analyze`.
+
+    Returns
+    -------
+    Analysis
+    """
+    from shakerdeck.analysis.pipeline import analyze_dumps as analyse
+
+    files = [Path(p) for p in paths]
+    if not files:
+        raise UserError("no dump file given; pass RUNDIR or DUMP files")
+    out = Path(outdir) if outdir is not None else files[0].parent / "analysis"
+    written = analyse(files, frequency, amplitude, width, timestep, list(grain_types), out, shake_start_step,
+                      cell=cell, x_origin=x_origin, y_origin=y_origin, progress=progress, reader=reader,
+                      averaging=averaging, phases=phases)
+    return Analysis(out, _written=written)
+
+
+def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = None, phases: int | None = None,
+            averaging: str = "period", reader: str = "fast", progress: bool = True,
+            **dump_drive: Any) -> Analysis | SweepAnalysis:
+    """Analyse what ``paths`` names, as ``shakerdeck analyze`` does.
+
+    Parameters
+    ----------
+    paths : str or path, or a sequence of them
+        One run folder (has ``manifest.json``) → :class:`Analysis` in ``RUNDIR/analysis``; one sweep folder
+        (subfolders with ``manifest.json``) or several run folders → :class:`SweepAnalysis` (up-to-date run
+        analyses are reused); dump files → :class:`Analysis`, with the drive given in ``dump_drive``.
+    outdir : str or path, optional
+        Output folder (default ``RUNDIR/analysis``, ``SWEEPDIR/analysis``, or ``analysis`` next to the first
+        dump; required for several run folders).
+    phases : int, optional
+        Phase-resolved fields in ``phases`` bins of the drive phase (one run folder or dump files only).
+    averaging : {"period", "half-period"}
+        See :meth:`RunFolder.analyze` (one run folder or dump files only).
+    reader : {"fast", "mdanalysis"}
+        The dump reader.
+    progress : bool
+        Show progress bars.
+    **dump_drive
+        For dump files: the keyword arguments of :func:`analyze_dumps` (``frequency``, ``amplitude``,
+        ``width``, ``timestep`` required).
+
+    Returns
+    -------
+    Analysis or SweepAnalysis
+
+    Raises
+    ------
+    UserError
+        A missing path, a mix of folders and files, an option that does not apply, or any error of the
+        analysis itself (one line).
+    """
+    from shakerdeck.analysis.pipeline import sweep_members
+
+    unknown = sorted(set(dump_drive) - DUMP_DRIVE)
+    if unknown:
+        raise TypeError(f"analyze() got an unexpected keyword argument {unknown[0]!r}")
+    items = [Path(paths)] if isinstance(paths, str | Path) or hasattr(paths, "__fspath__") else \
+        [Path(p) for p in paths]  # type: ignore[union-attr]
+    if not items:
+        raise UserError("nothing to analyse; give a run folder, a sweep folder or dump files")
+    for p in items:
+        if not p.exists():
+            raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
+    dirs = [p for p in items if p.is_dir()]
+    if dirs and len(dirs) != len(items):
+        raise UserError("mix of folders and files; give either run/sweep folders or dump files")
+    if not dirs:
+        need = [n for n in ("frequency", "amplitude", "width", "timestep") if dump_drive.get(n) is None]
+        if need:
+            raise UserError(f"dump files need the drive: pass {' '.join('--' + n for n in need)} (or give a "
+                            "run folder)")
+        return analyze_dumps(items, outdir=outdir, phases=phases, averaging=averaging, reader=reader,
+                             progress=progress, **dump_drive)
+    if dump_drive:
+        raise UserError(f"{', '.join(sorted(dump_drive))}: only for dump files; a run folder's manifest gives "
+                        "the drive")
+    if len(dirs) == 1 and (dirs[0] / "manifest.json").is_file():
+        return analyze_run(dirs[0], outdir=outdir, phases=phases, averaging=averaging, reader=reader,
+                           progress=progress)
+    for flag, value, default in (("--phases", phases, None), ("--averaging", averaging, "period")):
+        if value != default:
+            raise UserError(f"{flag} works on one run folder or on dump files, not on a sweep; analyse the "
+                            "run folder alone")
+    if len(dirs) == 1:
+        members = sweep_members(dirs[0])
+        if not members:
+            raise UserError(f"{dirs[0]}: neither a run folder (manifest.json) nor a sweep folder "
+                            "(subfolders with manifest.json)")
+        target = Path(outdir) if outdir is not None else dirs[0] / "analysis"
+    else:
+        missing = [str(d) for d in dirs if not (d / "manifest.json").is_file()]
+        if missing:
+            raise UserError(f"{missing[0]}: no manifest.json; several folders must all be run folders")
+        if outdir is None:
+            raise UserError("several run folders: say where the sweep analysis goes with -o OUTDIR")
+        members, target = dirs, Path(outdir)
+    return analyze_sweep(members, target, reader=reader, progress=progress)
+
+
+def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int | None = None,
+                averaging: str = "period", reader: str = "fast", progress: bool = True) -> Analysis:
+    """Analyse one run folder (see :meth:`RunFolder.analyze`)."""
+    from shakerdeck.analysis.pipeline import analyze_rundir
+
+    out = Path(outdir) if outdir is not None else Path(rundir) / "analysis"
+    written = analyze_rundir(rundir, out, progress=progress, reader=reader, averaging=averaging, phases=phases)
+    return Analysis(out, _written=written)
+
+
+def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str = "fast",
+                  progress: bool = True) -> SweepAnalysis:
+    """Analyse every run folder of a sweep (reusing up-to-date analyses) and write the sweep's files.
+
+    Parameters
+    ----------
+    rundirs : sequence of str or path
+        The run folders, each with a ``physics.gamma_n`` in its manifest.
+    outdir : str or path
+        Where ``sweep.csv``, ``transitions.json`` and ``fig3.png`` go.
+    reader, progress
+        As for :func:`analyze`.
+
+    Returns
+    -------
+    SweepAnalysis
+        Runs that cannot be analysed yet are left out with a warning.
+    """
+    from shakerdeck.sweep.summary import analyze_sweep as analyse
+
+    res = analyse(list(rundirs), outdir, progress=progress, reader=reader)
+    return SweepAnalysis(Path(res["transitions"]).parent, records=res["records"])

@@ -1,0 +1,257 @@
+"""Run folders from Python: :func:`generate` one, :func:`open_run` an existing one, and :class:`RunFolder` to run,
+inspect and analyse it."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from shakerdeck.api.results import Analysis, analyze_run
+from shakerdeck.api.spec import PathLike, Spec, as_spec
+from shakerdeck.errors import UserError
+from shakerdeck.run.outcome import RunOutcome
+from shakerdeck.rundir.manifest import MANIFEST_FILE, read_manifest
+
+if TYPE_CHECKING:
+    from shakerdeck.lint.finding import Finding
+
+
+class RunError(UserError):
+    """A run that ended ``failed`` or ``cancelled`` (one line: the engine's own message, or how it stopped).
+
+    ``outcome`` is the :class:`RunOutcome`; ``exit_code`` is the CLI's (1 failed, 130 cancelled).
+    """
+
+    def __init__(self, message: str, outcome: RunOutcome) -> None:
+        super().__init__(message, exit_code=outcome.exit_code)
+        self.outcome = outcome
+
+
+@dataclass(frozen=True)
+class RunStatus:
+    """A run folder's state as ``shakerdeck status RUNDIR`` shows it.
+
+    Attributes
+    ----------
+    rundir : Path
+        The run folder.
+    state : str
+        ``generated``, ``running``, ``done``, ``failed``, ``cancelled``, or ``stale`` (``running`` in
+        ``status.json`` but its process is gone: killed, or its node crashed).
+    cycles_done : int
+        Drive cycles finished (settling excluded).
+    engine : str or None
+        The engine that ran it (``lammps``, ``liggghts``, ``reference``), None before any run.
+    reason : str or None
+        Why it failed or stopped, or a remark on a done run.
+    escaped_grains : int or None
+        Grains that left the container (target 0); None before the run has counted them.
+    note : str or None
+        How a ``stale`` (or unverifiable ``running``) state was told.
+    hint : str or None
+        What to do next (a ``shakerdeck`` command line), None when nothing is to be done.
+    raw : dict
+        The whole ``status.json``.
+    """
+
+    rundir: Path
+    state: str
+    cycles_done: int
+    engine: str | None
+    reason: str | None
+    escaped_grains: int | None
+    note: str | None = None
+    hint: str | None = None
+    raw: dict[str, Any] = field(default_factory=dict, repr=False)
+
+
+class RunFolder(os.PathLike[str]):
+    """A run folder written by :func:`generate` (deck, data file, ``manifest.json``; later dumps, status, analysis).
+
+    Parameters
+    ----------
+    path : str or path
+        The folder; it must hold a ``manifest.json``.
+
+    Raises
+    ------
+    UserError
+        The folder has no ``manifest.json``.
+
+    Notes
+    -----
+    A ``RunFolder`` is a path (``os.fspath(run)``), so it can be given wherever a run folder's path is expected.
+    """
+
+    def __init__(self, path: PathLike) -> None:
+        self.path = Path(path).resolve()
+        if not (self.path / MANIFEST_FILE).is_file():
+            raise UserError(f"{self.path} is not a run folder (no {MANIFEST_FILE}): create one with "
+                            "shakerdeck.generate(spec, folder)")
+
+    def __fspath__(self) -> str:
+        return str(self.path)
+
+    def __repr__(self) -> str:
+        return f"RunFolder({str(self.path)!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, RunFolder) and other.path == self.path
+
+    def __hash__(self) -> int:
+        return hash(self.path)
+
+    @property
+    def manifest(self) -> dict[str, Any]:
+        """The run's ``manifest.json``: resolved spec, derived quantities (cgs), versions, hashes."""
+        return read_manifest(self.path, missing="regenerate the run folder")
+
+    @property
+    def spec(self) -> Spec:
+        """The resolved spec the run folder was generated from (as its manifest records it)."""
+        from shakerdeck.spec.schema import spec_from_dict
+
+        return Spec.of(spec_from_dict(self.manifest.get("spec", {}), source=str(self.path / MANIFEST_FILE)))
+
+    @property
+    def status(self) -> RunStatus:
+        """The run's state, cycles done, engine, reason and escaped grains (read afresh on every access)."""
+        from shakerdeck.rundir.liveness import run_state
+
+        rs = run_state(self.path)
+        s = rs.status
+        escaped = s.get("escaped_grains")
+        return RunStatus(rs.rundir, rs.state, int(s.get("cycles_done") or 0), s.get("engine"), s.get("reason"),
+                         None if escaped is None else int(escaped), rs.note, rs.hint, dict(s))
+
+    def run(self, *, np: int = 1, engine: str | None = None, resume: bool = False, force: bool = False,
+            progress: bool = True, check: bool = True) -> RunOutcome:
+        """Run the folder to its end (LAMMPS in-process or with MPI, LIGGGHTS, or the reference integrator).
+
+        Parameters
+        ----------
+        np : int
+            MPI ranks: 1 runs LAMMPS in-process, more run ``mpiexec -n np lmp``.
+        engine : {"lammps", "liggghts", "reference"}, optional
+            Default: the manifest's engine. ``reference`` is the in-house Gear integrator on the same folder.
+        resume : bool
+            Continue from the last restart file after an interruption (``kill -9`` included).
+        force : bool
+            Start over, even if the run is done or was interrupted.
+        progress : bool
+            Show a progress bar (cycles, simulated seconds per wall second, ETA) on stderr.
+        check : bool
+            Raise :class:`RunError` if the run fails or is cancelled (Ctrl-C, SIGTERM); False returns the
+            outcome instead.
+
+        Returns
+        -------
+        RunOutcome
+            ``state`` (``done``, or ``failed`` / ``cancelled`` without ``check``), ``reason``, ``steps_done``,
+            ``escaped_grains``, ``wall_seconds`` (s). Grains that left the container are also a warning.
+
+        Raises
+        ------
+        UserError
+            Bad arguments, or a state that forbids the request (a done run without ``force``, an interrupted
+            one without ``resume`` or ``force``).
+        RunError
+            With ``check``: the run failed (the engine's own message) or was cancelled.
+        """
+        from shakerdeck.run.engine import run_rundir
+
+        out = run_rundir(self.path, np=np, resume=resume, engine=engine, force=force, progress=progress)
+        if out.state == "done" and out.escaped_grains:
+            warnings.warn(f"{self.path}: {out.escaped_grains} grains left the container", stacklevel=2)
+        if check and out.state == "failed":
+            raise RunError(f"{self.path}: run failed: {out.reason}", out)
+        if check and out.state == "cancelled":
+            raise RunError(f"{self.path}: cancelled ({out.reason}); continue with run(resume=True)", out)
+        return out
+
+    def analyze(self, *, phases: int | None = None, averaging: str = "period", outdir: PathLike | None = None,
+                reader: str = "fast", progress: bool = True) -> Analysis:
+        """Cycle-averaged velocity field, rolls and pictures of the run's dumps (``RUNDIR/analysis``).
+
+        Parameters
+        ----------
+        phases : int, optional
+            Also the phase-resolved fields at the walls in ``phases`` bins of the drive phase; it must divide
+            ``[run] snapshots_per_cycle``.
+        averaging : {"period", "half-period"}
+            Displacements over one drive period (default) or between frames half a period apart (the paper's).
+        outdir : str or path, optional
+            Where the outputs go (default ``RUNDIR/analysis``).
+        reader : {"fast", "mdanalysis"}
+            MDAnalysis's ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or its stock parser.
+        progress : bool
+            Show a progress bar.
+
+        Returns
+        -------
+        Analysis
+            ``fields`` (xarray Dataset, cm/s), ``pattern`` (dict), the figures' paths.
+
+        Raises
+        ------
+        UserError
+            No dump yet, bad ``phases`` or ``averaging``, a corrupt dump. A run not yet done is analysed as
+            far as it got, with a warning.
+        """
+        return analyze_run(self.path, outdir=outdir, phases=phases, averaging=averaging, reader=reader,
+                           progress=progress)
+
+    @property
+    def analysis(self) -> Analysis:
+        """The analysis already written into ``RUNDIR/analysis`` (a :class:`UserError` if there is none)."""
+        return Analysis(self.path / "analysis")
+
+    def lint(self, **options: Any) -> list[Finding]:
+        """Every lint finding of the run's deck; ``options`` as for :func:`shakerdeck.lint`."""
+        from shakerdeck.api.checks import lint
+
+        return lint(self.path, **options)
+
+
+def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None, engine: str = "lammps",
+             model: str = "exact", force: bool = False) -> RunFolder:
+    """Write a complete run folder for ``spec``: deck, initial data file, ``manifest.json``.
+
+    Parameters
+    ----------
+    spec : Spec or str or path
+        The spec, or the path of a TOML spec file.
+    rundir : str or path
+        The folder to create; it must not exist unless ``force``. It is written atomically: if it exists, it
+        is complete.
+    seed : int, optional
+        Seed of the initial configuration (default: the spec's ``[run] seed``).
+    engine : {"lammps", "liggghts"}
+        Deck for LAMMPS 2025 or LIGGGHTS 3.8.
+    model : {"exact", "stock"}
+        ``exact``: the plugin's ``gran/hertz/viscoelastic`` (eqs. 1-4); ``stock``: the ``pair granular``
+        approximation (LIGGGHTS decks are always stock).
+    force : bool
+        Replace ``rundir`` if it exists.
+
+    Returns
+    -------
+    RunFolder
+        The new run folder.
+
+    Raises
+    ------
+    UserError
+        A bad spec or option, or an existing ``rundir`` without ``force`` (nothing is written).
+    """
+    from shakerdeck.deck.render import generate as render_run_folder
+
+    return RunFolder(render_run_folder(as_spec(spec), rundir, seed=seed, engine=engine, model=model, force=force))
+
+
+def open_run(rundir: PathLike) -> RunFolder:
+    """The run folder ``rundir`` (made by :func:`generate` or ``shakerdeck generate``); same as ``RunFolder``."""
+    return RunFolder(rundir)

@@ -1,0 +1,120 @@
+"""Whole studies from Python: :func:`study` (one knob at a time) and :func:`reproduce` (the paper's study)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from shakerdeck.api.spec import PathLike, Spec, spec_file
+from shakerdeck.api.sweeps import Values, param_texts
+from shakerdeck.errors import UserError
+
+if TYPE_CHECKING:
+    from shakerdeck.reproduce.study import Outcome as ReproductionOutcome
+    from shakerdeck.study.runner import StudyOutcome
+
+
+def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *,
+          at: Mapping[str, Values] | None = None, engine: str = "lammps", phases: int | None = None,
+          scheduler: str = "local", np: int = 1, max_parallel: int | None = None, partition: str | None = None,
+          time_limit: str | None = None, account: str | None = None, resubmit_failed: bool = False,
+          progress: bool = True) -> StudyOutcome:
+    """One knob at a time: run, analyse and tabulate what each knob does to the flow.
+
+    Parameters
+    ----------
+    spec : Spec or str or path
+        The baseline, or its TOML file (another spec is written beside the folder as ``FOLDER.spec.toml``).
+    vary : mapping
+        ``{key: values}``: each key is varied alone, each of its values that differs from the spec giving a
+        point. A key is a spec field (leaf name or ``section.field``), ``engine`` (``reference``: the Gear
+        integrator on the same run folder), ``model`` or ``seed``; values as for :func:`sweep` (cgs).
+    folder : str or path
+        The study folder (new, empty, or this very study: a rerun resumes it).
+    at : mapping, optional
+        Run the baseline and every knob at each of these values (e.g. ``{"gamma_n": [1e4, 1e2]}``).
+    engine : {"lammps", "reference"}
+        Engine of the baseline and the knobs.
+    phases : int, optional
+        Also the phase-resolved analysis in ``phases`` bins (adds the wall bands' transport to the table).
+    scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
+        How the points run, as for :meth:`Sweep.submit`.
+
+    Returns
+    -------
+    StudyOutcome
+        ``root``, ``results`` (one per point: pattern, wall-band u_y in cm/s...), ``paths`` (``csv``, ``md``,
+        ``png``), ``waiting`` (points still queued), ``failed``, ``notes``.
+
+    Raises
+    ------
+    UserError
+        A bad key, value, ``at``, ``phases`` or scheduler option (before anything is written).
+    """
+    from shakerdeck.study.runner import run_study
+
+    vary_texts, at_texts = param_texts(vary), param_texts(at or {})
+    with spec_file(spec, Path(folder)) as path:
+        return run_study(str(path), vary_texts, at_texts, outdir=folder, engine=engine, scheduler=scheduler,
+                         np=np, max_parallel=max_parallel, partition=partition, time_limit=time_limit,
+                         account=account, resubmit_failed=resubmit_failed, phases=phases, progress=progress)
+
+
+def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
+    """The mode of a reproduction: ``mode`` if given, else the folder's own, else ``quick``."""
+    from shakerdeck.reproduce.modes import MODES, QUICK
+    from shakerdeck.reproduce.record import read_record
+
+    if mode is not None:
+        if mode not in MODES:
+            raise UserError(f"mode must be one of {', '.join(MODES)} (got {mode!r})")
+        return mode
+    if folder is not None:
+        record = read_record(Path(folder).resolve())
+        if record is not None:
+            return str(record["mode"])
+    return QUICK.name
+
+
+def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: Spec | PathLike | None = None,
+              seeds: int | None = None, report_only: bool = False, scheduler: str = "local", np: int = 1,
+              max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
+              account: str | None = None, resubmit_failed: bool = False,
+              progress: bool = True) -> ReproductionOutcome:
+    """The paper's study end to end: three sweeps, restitution, their analyses and a report checking each claim.
+
+    Parameters
+    ----------
+    folder : str or path, optional
+        The reproduction folder (default ``reproduction-quick/`` or ``reproduction/``). A rerun reuses finished
+        points and completes the rest.
+    mode : {"quick", "full"}, optional
+        ``quick``: 5 γ_n values, 2 seeds, short runs (minutes on 2 cores); ``full``: the paper's study. Default:
+        the folder's own mode, else ``quick``.
+    spec : Spec or str or path, optional
+        The spec (default ``examples/paper.toml``, or the folder's own).
+    seeds : int, optional
+        Seeds per repeated point (default: the mode's, or the folder's own).
+    report_only : bool
+        Submit nothing: analyse the finished points and write the report.
+    scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
+        How the points run, as for :meth:`Sweep.submit` (``time_limit`` per job).
+
+    Returns
+    -------
+    ReproductionOutcome
+        ``outdir``, ``sweeps``, ``report`` (paths of ``md``, ``html``, ``verdicts``; None until written),
+        ``jobs``, ``report_job``, ``notes``, ``failed``.
+    """
+    from shakerdeck.reproduce.modes import MODES
+    from shakerdeck.reproduce.study import Options
+    from shakerdeck.reproduce.study import reproduce as run_reproduction
+
+    chosen = MODES[reproduction_mode(folder, mode)]
+    opts = Options(scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                   time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress)
+    if spec is None:
+        return run_reproduction(folder, chosen, spec_file=None, seeds=seeds, opts=opts, report_only=report_only)
+    with spec_file(spec, Path(folder or chosen.outdir)) as path:
+        return run_reproduction(folder, chosen, spec_file=path, seeds=seeds, opts=opts, report_only=report_only)

@@ -1,0 +1,212 @@
+"""Sweeps from Python: :func:`sweep` writes one, :func:`open_sweep` opens one, and :class:`Sweep` submits,
+follows and analyses its points."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
+
+from shakerdeck.api.results import SweepAnalysis, analyze
+from shakerdeck.api.runs import RunFolder
+from shakerdeck.api.spec import PathLike, Spec, spec_file
+from shakerdeck.errors import UserError
+
+if TYPE_CHECKING:
+    from shakerdeck.sweep.batch import PointStatus, Submission
+    from shakerdeck.sweep.plan import Point
+
+Values = str | Iterable[Any]
+"""A parameter's values: a text as on the command line (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``,
+``"lin:1:4:4"``) or the values themselves (``[2000.0, 1e4]``)."""
+
+
+def _scalar_text(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def values_text(name: str, values: Values) -> str:
+    """``NAME=VALUES`` as the CLI writes it (``--param``, ``--vary``, ``--at``) for ``values``."""
+    if isinstance(values, str):
+        return f"{name}={values}"
+    if isinstance(values, bool | int | float):
+        return f"{name}={_scalar_text(values)}"
+    try:
+        items = list(values)
+    except TypeError:
+        raise UserError(f"{name}: give its values as a text (e.g. 'log:50:10000:30') or a list") from None
+    return f"{name}={','.join(_scalar_text(v) for v in items)}"
+
+
+def param_texts(params: Mapping[str, Values]) -> list[str]:
+    """The ``NAME=VALUES`` texts of a parameter mapping (a :class:`UserError` if it is not one)."""
+    if not isinstance(params, Mapping):
+        raise UserError(f"parameters must be a mapping {{name: values}} (got {type(params).__name__})")
+    return [values_text(str(k), v) for k, v in params.items()]
+
+
+class Sweep(os.PathLike[str]):
+    """A sweep folder written by :func:`sweep` (``sweep.json``, ``sweep.csv``, one run folder per point).
+
+    Parameters
+    ----------
+    path : str or path
+        The sweep folder.
+
+    Raises
+    ------
+    UserError
+        ``path`` is not a sweep folder (no ``sweep.json``) or its ``sweep.json`` is damaged.
+    """
+
+    def __init__(self, path: PathLike) -> None:
+        from shakerdeck.sweep.plan import load_sweep
+
+        self._sweep = load_sweep(path)
+        self.path: Path = self._sweep.path
+
+    def __fspath__(self) -> str:
+        return str(self.path)
+
+    def __repr__(self) -> str:
+        return f"Sweep({str(self.path)!r}, {len(self.points)} points)"
+
+    @property
+    def params(self) -> dict[str, list[Any]]:
+        """The swept parameters and their values (cgs), in order."""
+        return self._sweep.params
+
+    @property
+    def points(self) -> list[Point]:
+        """The points: each has ``index``, ``id`` (its folder's name), ``params`` and ``label()``."""
+        return self._sweep.points
+
+    @property
+    def runs(self) -> list[RunFolder]:
+        """The points' run folders, in point order."""
+        return [RunFolder(self._sweep.rundir(p)) for p in self.points]
+
+    @property
+    def status(self) -> list[PointStatus]:
+        """Each point's state (pending, running, done, failed, cancelled) with reason and job, read afresh."""
+        from shakerdeck.sweep.batch import sweep_status
+
+        return sweep_status(self._sweep)
+
+    @property
+    def summary(self) -> str:
+        """One line: how many points are in each state."""
+        from shakerdeck.sweep.batch import summary_line
+
+        return summary_line(self.status)
+
+    def submit(self, *, scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
+               partition: str | None = None, time_limit: str | None = None, account: str | None = None,
+               dry_run: bool = False, then_analyze: bool = False, resubmit_failed: bool = False,
+               progress: bool = True) -> Submission:
+        """Run every point that is not done and not already queued or running.
+
+        Parameters
+        ----------
+        scheduler : {"local", "slurm", "pbs"}
+            ``local``: this call runs the points in parallel processes to their end; ``slurm`` / ``pbs``:
+            they are submitted as a job array and this call returns.
+        np : int
+            MPI ranks per point.
+        max_parallel : int, optional
+            Points at a time (local: default cores / np) or the array throttle (SLURM).
+        partition, time_limit, account : str, optional
+            The job array's partition (queue), time limit per point (minutes, HH:MM:SS or D-HH:MM:SS) and
+            account.
+        dry_run : bool
+            Write the job scripts only; ``commands`` says what would be run.
+        then_analyze : bool
+            Also submit the sweep's analysis to run after the array succeeds.
+        resubmit_failed : bool
+            Also rerun failed points (they are skipped otherwise, with a note).
+        progress : bool
+            One progress bar for the local points.
+
+        Returns
+        -------
+        Submission
+            The points submitted, the job ids, ``notes``; locally ``ran`` and ``failed`` (points that did not
+            end done, also a warning).
+
+        Raises
+        ------
+        UserError
+            An unknown scheduler or a bad option (before anything is submitted).
+        """
+        from shakerdeck.sweep.batch import submit
+
+        sub = submit(self._sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                     time_limit=time_limit, account=account, dry_run=dry_run, then_analyze=then_analyze,
+                     resubmit_failed=resubmit_failed, progress=progress)
+        if sub.ran and sub.failed:
+            warnings.warn(f"{self.path}: {sub.failed} point(s) did not finish: {self.summary}", stacklevel=2)
+        return sub
+
+    def analyze(self, *, outdir: PathLike | None = None, reader: str = "fast",
+                progress: bool = True) -> SweepAnalysis:
+        """Analyse every finished point (reusing up-to-date analyses) and write ``sweep.csv``,
+        ``transitions.json`` and ``fig3.png`` into ``outdir`` (default ``SWEEPDIR/analysis``).
+
+        Points without a complete dump are left out, with a warning each.
+        """
+        return cast(SweepAnalysis, analyze(self.path, outdir=outdir, reader=reader, progress=progress))
+
+    @property
+    def analysis(self) -> SweepAnalysis:
+        """The sweep analysis already in ``SWEEPDIR/analysis`` (a :class:`UserError` if there is none)."""
+        return SweepAnalysis(self.path / "analysis")
+
+
+def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike, *,
+          seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True) -> Sweep:
+    """Write a sweep: one generated run folder per point of the cartesian product of ``params``.
+
+    Parameters
+    ----------
+    spec : Spec or str or path
+        The base spec, or its TOML file. A spec that is not its file's (overridden, or built in code) is
+        written beside the folder as ``FOLDER.spec.toml``.
+    params : mapping
+        ``{name: values}``; a name is a spec field (leaf name or dotted path) or ``seed``, ``engine``,
+        ``model``; values as in :data:`Values` (cgs). The first parameter varies slowest.
+    folder : str or path
+        The sweep folder (new, empty, or this very sweep: then only missing points are generated).
+    seed : int, optional
+        Seed of every point (default: the spec's).
+    engine, model : str
+        As for :func:`generate`.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    Sweep
+
+    Raises
+    ------
+    UserError
+        A bad parameter or point (every point is checked before anything is written), or a folder that holds
+        something else.
+    """
+    from shakerdeck.sweep.plan import create_sweep, parse_params
+
+    parsed = parse_params(param_texts(params))
+    with spec_file(spec, Path(folder)) as path:
+        made = create_sweep(path, parsed, folder, seed=seed, engine=engine, model=model, progress=progress)
+    return Sweep(made.path)
+
+
+def open_sweep(folder: PathLike) -> Sweep:
+    """The sweep folder ``folder`` (made by :func:`sweep` or ``shakerdeck sweep``); same as ``Sweep``."""
+    return Sweep(folder)

@@ -17,8 +17,9 @@ PACKAGE = Path(__file__).resolve().parents[2] / "shakerdeck"
 
 # which stage may import which (transitively closed by the DAG check below); top-level modules count as stages
 LAYERS = ["errors", "resources", "lockfile", "model", "plugins", "spec", "deck", "rundir", "reference", "run", "lint",
-          "analysis", "movie", "sweep", "validate", "reproduce", "study", "crosscheck", "regime", "commands",
-          "cli", "__main__"]
+          "analysis", "movie", "sweep", "validate", "reproduce", "study", "crosscheck", "regime", "api",
+          "commands", "cli", "__main__"]
+ROOT = "shakerdeck"  # the package itself: __version__ for every stage, and the API's names, imported lazily
 
 
 def _stage(module: str) -> str:
@@ -68,6 +69,8 @@ IMPORTS = _imports()
 def _stage_graph() -> dict[str, set[str]]:
     graph: dict[str, set[str]] = defaultdict(set)
     for module, targets in IMPORTS.items():
+        if module == ROOT:
+            continue  # its imports are the named rule test_the_package_reexports_only_the_api
         src = _stage(module)
         for target, kind in targets:
             if kind == "shakerdeck":
@@ -93,7 +96,7 @@ def test_imports_point_down_the_layers(src, dst):
 
 
 def test_no_module_level_cycles():
-    graph = {m: {t for t, k in ts if k == "shakerdeck" and t in IMPORTS} for m, ts in IMPORTS.items()}
+    graph = {m: {t for t, k in ts if k == "shakerdeck" and t in IMPORTS} for m, ts in IMPORTS.items() if m != ROOT}
     list(graphlib.TopologicalSorter(graph).static_order())
 
 
@@ -108,6 +111,33 @@ def test_named_rules():
         if stage == "reference":
             assert not any(_within(n, "lammps") or _within(n, "shakerdeck.run") for n in names), \
                 f"{module} imports LAMMPS"
+
+
+def _runtime_imports(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
+    """Import statements run when the module is imported: none under ``if TYPE_CHECKING:`` or in a def/class."""
+    lazy = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
+    found = []
+    for node in tree.body:
+        if isinstance(node, lazy) or (isinstance(node, ast.If) and isinstance(node.test, ast.Name)
+                                      and node.test.id == "TYPE_CHECKING"):
+            continue
+        found += [n for n in ast.walk(node) if isinstance(n, ast.Import | ast.ImportFrom)]
+    return found
+
+
+def test_the_package_reexports_only_the_api():
+    """``shakerdeck/__init__.py`` names only ``shakerdeck.api`` (for type checkers, and lazily at first use), so
+    ``import shakerdeck`` loads no stage and every stage may take ``__version__`` from it."""
+    assert {t for t, k in IMPORTS[ROOT] if k == "shakerdeck"} <= {"shakerdeck.api"}
+    tree = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
+    at_import = [n.module if isinstance(n, ast.ImportFrom) else n.names[0].name for n in _runtime_imports(tree)]
+    assert not [m for m in at_import if m and m.startswith("shakerdeck")], at_import
+
+
+def test_the_api_is_above_the_stages():
+    """The API wraps the stages and the commands call it: it sits right below ``commands``."""
+    assert LAYERS.index("api") == LAYERS.index("commands") - 1
+    assert all(LAYERS.index(stage) < LAYERS.index("api") for stage in _stage_graph()["api"])
 
 
 def test_the_rules_can_fail():

@@ -35,11 +35,17 @@ class Analysis:
         No complete analysis in ``folder``.
     """
 
-    def __init__(self, folder: PathLike, *, _written: dict[str, Any] | None = None) -> None:
+    def __init__(self, folder: PathLike) -> None:
         self.folder = Path(folder).resolve()
         if not (self.folder / "pattern.json").is_file():
             raise UserError(f"{self.folder} holds no complete analysis (no pattern.json): analyse the run first")
-        self._written = _written or {}
+        self._written: dict[str, Any] = {}  # what the call that wrote the folder returned (datasets in memory)
+
+    @classmethod
+    def _of_call(cls, folder: Path, written: dict[str, Any]) -> Analysis:
+        analysis = cls(folder)
+        analysis._written = written
+        return analysis
 
     def __repr__(self) -> str:
         return f"Analysis({str(self.folder)!r})"
@@ -177,7 +183,7 @@ def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: flo
     written = analyse(files, frequency, amplitude, width, timestep, list(grain_types), out, shake_start_step,
                       cell=cell, x_origin=x_origin, y_origin=y_origin, progress=progress, reader=reader,
                       averaging=averaging, phases=phases)
-    return Analysis(out, _written=written)
+    return Analysis._of_call(out, written)
 
 
 def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = None, phases: int | None = None,
@@ -271,7 +277,7 @@ def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int
 
     out = Path(outdir) if outdir is not None else Path(rundir) / "analysis"
     written = analyze_rundir(rundir, out, progress=progress, reader=reader, averaging=averaging, phases=phases)
-    return Analysis(out, _written=written)
+    return Analysis._of_call(out, written)
 
 
 def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str = "fast",

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -209,11 +210,12 @@ class RunFolder(os.PathLike[str]):
         """The analysis already written into ``RUNDIR/analysis`` (a :class:`UserError` if there is none)."""
         return Analysis(self.path / "analysis")
 
-    def lint(self, **options: Any) -> list[Finding]:
-        """Every lint finding of the run's deck; ``options`` as for :func:`shakerdeck.lint`."""
+    def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
+             ignore: Iterable[str] | None = None) -> list[Finding]:
+        """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.lint`)."""
         from shakerdeck.api.checks import lint
 
-        return lint(self.path, **options)
+        return lint(self.path, engine_check=engine_check, select=select, ignore=ignore)
 
 
 def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None, engine: str = "lammps",

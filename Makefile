@@ -9,7 +9,7 @@ SOURCES := pyproject.toml setup.py $(wildcard custom_pair/*.cpp custom_pair/*.h)
 PYTEST_ARGS ?=
 DEMO_ARGS ?=
 
-.PHONY: demo test bench dev sysdeps lint clean
+.PHONY: demo test bench dev sysdeps lint docs clean
 
 # venv + editable install; the install step compiles the plugin (custom_pair/) against the lammps wheel
 $(STAMP): $(SOURCES)
@@ -38,7 +38,12 @@ demo: $(STAMP)
 
 test: sysdeps $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs/reference docs/_build/html
 	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
+
+# the API reference from the docstrings (Sphinx autodoc + napoleon), offline: docs/_build/html/index.html
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs/reference docs/_build/html
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks

@@ -72,3 +72,10 @@ def test_the_package_is_typed():
     assert (Path(shakerdeck.__file__).parent / "py.typed").is_file()
     data = tomllib.loads((REPO / "pyproject.toml").read_text())
     assert "py.typed" in data["tool"]["setuptools"]["package-data"]["shakerdeck"]
+
+
+def test_the_reference_documents_every_public_name():
+    """``docs/reference/api.rst`` (built by ``make docs``) has an entry for each name of ``__all__``."""
+    text = (REPO / "docs" / "reference" / "api.rst").read_text()
+    documented = {line.split("::", 1)[1].strip() for line in text.splitlines() if line.startswith(".. auto")}
+    assert documented == set(shakerdeck.__all__)

@@ -1,0 +1,26 @@
+"""Sphinx configuration of the API reference (``make docs`` → ``docs/_build/html``); offline, no extensions beyond
+Sphinx's own autodoc (the docstrings) and napoleon (their numpy style)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))  # document this checkout's shakerdeck, installed or not
+
+import shakerdeck  # noqa: E402
+
+project = "shakerdeck"
+release = version = shakerdeck.__version__
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon"]
+napoleon_google_docstring = False
+napoleon_numpy_docstring = True
+napoleon_use_rtype = False
+autodoc_member_order = "bysource"
+autodoc_typehints = "signature"
+autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": True}
+exclude_patterns = ["_build"]
+html_theme = "alabaster"
+html_title = f"shakerdeck {release}: the Python API"
+html_static_path: list[str] = []

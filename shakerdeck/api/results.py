@@ -88,6 +88,16 @@ class Analysis:
         return json.loads(path.read_text()) if path.is_file() and not self._written else None
 
     @property
+    def files(self) -> dict[str, Path]:
+        """Every file of the analysis: ``fields``, ``pattern``, ``fig2``, ``sections`` and, phase-resolved,
+        ``phases_nc``, ``phases_json``, ``phases_png`` (as the call that wrote them named them)."""
+        if self._written:
+            return {k: v for k, v in self._written.items() if isinstance(v, Path)}
+        names = {"fields": "fields.nc", "pattern": "pattern.json", "fig2": "fig2.png", "sections": "sections.png",
+                 "phases_nc": "phases.nc", "phases_json": "phases.json", "phases_png": "phases.png"}
+        return {k: self.folder / n for k, n in names.items() if (self.folder / n).is_file()}
+
+    @property
     def figures(self) -> dict[str, Path]:
         """The pictures written: ``fig2`` (arrows, as the paper's Fig. 2), ``sections`` (as its Fig. 3) and,
         phase-resolved, ``phases``."""

@@ -75,12 +75,13 @@ class RunFolder(os.PathLike[str]):
     Parameters
     ----------
     path : str or path
-        The folder; it must hold a ``manifest.json``.
+        The folder. A folder with a deck but no manifest can be run too (as ``shakerdeck run`` does); what
+        needs the manifest (:attr:`manifest`, :attr:`spec`, :meth:`analyze`) says so.
 
     Raises
     ------
     UserError
-        The folder has no ``manifest.json``.
+        The folder does not exist.
 
     Notes
     -----
@@ -89,9 +90,9 @@ class RunFolder(os.PathLike[str]):
 
     def __init__(self, path: PathLike) -> None:
         self.path = Path(path).resolve()
-        if not (self.path / MANIFEST_FILE).is_file():
-            raise UserError(f"{self.path} is not a run folder (no {MANIFEST_FILE}): create one with "
-                            "shakerdeck.generate(spec, folder)")
+        if not self.path.is_dir():
+            raise UserError(f"run directory {self.path} does not exist; create it with "
+                            "`shakerdeck generate SPEC -o DIR`")
 
     def __fspath__(self) -> str:
         return str(self.path)
@@ -108,14 +109,17 @@ class RunFolder(os.PathLike[str]):
     @property
     def manifest(self) -> dict[str, Any]:
         """The run's ``manifest.json``: resolved spec, derived quantities (cgs), versions, hashes."""
-        return read_manifest(self.path, missing="regenerate the run folder")
+        return read_manifest(self.path, missing="give a run folder made by generate (shakerdeck generate)")
 
     @property
     def spec(self) -> Spec:
         """The resolved spec the run folder was generated from (as its manifest records it)."""
         from shakerdeck.spec.schema import spec_from_dict
 
-        return Spec.of(spec_from_dict(self.manifest.get("spec", {}), source=str(self.path / MANIFEST_FILE)))
+        manifest = self.manifest
+        if "spec" not in manifest:
+            raise UserError(f"{self.path / MANIFEST_FILE} holds no spec; regenerate the run folder")
+        return Spec.of(spec_from_dict(manifest["spec"], source=str(self.path / MANIFEST_FILE)))
 
     @property
     def status(self) -> RunStatus:

@@ -52,7 +52,7 @@ class Analysis:
 
     @functools.cached_property
     def fields(self) -> xr.Dataset:
-        """``fields.nc``: the cycle-averaged velocity on cells of about one mean diameter.
+        """The cycle-averaged velocity on cells of about one mean diameter (``fields.nc``).
 
         Dims ``(y, x)`` (cell centres, cm, container frame); ``ux``, ``uy`` (cm/s) with their standard errors
         ``ux_sem``, ``uy_sem``, ``count`` (samples per cell), ``packing`` (area fraction); ``attrs`` hold the
@@ -64,9 +64,9 @@ class Analysis:
 
     @functools.cached_property
     def pattern(self) -> dict[str, Any]:
-        """``pattern.json``: rolls, ``n_bulk_rolls``, ``n_surface_rolls``, ``wall_flow``, ``wall_band_uy``
-        (the wall bands' mean u_y in cm/s with its blocked standard error), ``surface_height`` (cm),
-        ``pattern`` (bulk, coexisting, surface or none) and ``source``."""
+        """The flow's pattern (``pattern.json``) with rolls, ``n_bulk_rolls``, ``n_surface_rolls``, ``wall_flow``,
+        ``wall_band_uy`` (the wall bands' mean u_y in cm/s with its blocked standard error), ``surface_height``
+        (cm), ``pattern`` (bulk, coexisting, surface or none) and ``source``."""
         if "result" in self._written:
             return self._written["result"]
         return json.loads((self.folder / "pattern.json").read_text())
@@ -81,7 +81,8 @@ class Analysis:
 
     @property
     def phase_summary(self) -> dict[str, Any] | None:
-        """``phases.json``: the wall bands' transport (cm per cycle) while the wall compresses and withdraws."""
+        """The wall bands' transport (cm per cycle) while the wall compresses and withdraws (``phases.json``), None
+        without a phase-resolved analysis."""
         if "phase_summary" in self._written:
             return self._written["phase_summary"]
         path = self.folder / "phases.json"
@@ -89,8 +90,8 @@ class Analysis:
 
     @property
     def files(self) -> dict[str, Path]:
-        """Every file of the analysis: ``fields``, ``pattern``, ``fig2``, ``sections`` and, phase-resolved,
-        ``phases_nc``, ``phases_json``, ``phases_png`` (as the call that wrote them named them)."""
+        """Every file of the analysis by name (``fields``, ``pattern``, ``fig2``, ``sections`` and, phase-resolved,
+        ``phases_nc``, ``phases_json``, ``phases_png``), as the call that wrote them named them."""
         if self._written:
             return {k: v for k, v in self._written.items() if isinstance(v, Path)}
         names = {"fields": "fields.nc", "pattern": "pattern.json", "fig2": "fig2.png", "sections": "sections.png",
@@ -99,8 +100,8 @@ class Analysis:
 
     @property
     def figures(self) -> dict[str, Path]:
-        """The pictures written: ``fig2`` (arrows, as the paper's Fig. 2), ``sections`` (as its Fig. 3) and,
-        phase-resolved, ``phases``."""
+        """The pictures written, by name (``fig2``, arrows as the paper's Fig. 2; ``sections``, as its Fig. 3;
+        phase-resolved also ``phases``)."""
         found = {name: self.folder / f"{name}.png" for name in FIGURES}
         return {k: p for k, p in found.items() if p.is_file() and (k != "phases" or self.phases is not None)}
 
@@ -127,19 +128,21 @@ class SweepAnalysis:
 
     @functools.cached_property
     def table(self) -> pd.DataFrame:
-        """``sweep.csv``: one row per run (γ_n in dyn·s/cm², pattern, roll counts, wall flow, surface in cm)."""
+        """The table ``sweep.csv``, one row per run (γ_n in dyn·s/cm², pattern, roll counts, wall flow, surface
+        in cm)."""
         import pandas as pd
 
         return pd.read_csv(self.folder / "sweep.csv")
 
     @functools.cached_property
     def transitions(self) -> dict[str, Any]:
-        """``transitions.json``: the γ_n where surface rolls appear and bulk rolls vanish, and how found."""
+        """The γ_n where surface rolls appear and the downward wall flow vanishes, and how each was found
+        (``transitions.json``)."""
         return json.loads((self.folder / "transitions.json").read_text())
 
     @property
     def fig3(self) -> Path:
-        """``fig3.png``: the velocity sections of every run as grey maps over γ_n (the paper's Fig. 3)."""
+        """The picture ``fig3.png`` (the velocity sections of every run as grey maps over γ_n, the paper's Fig. 3)."""
         return self.folder / "fig3.png"
 
 

@@ -108,7 +108,7 @@ class RunFolder(os.PathLike[str]):
 
     @property
     def manifest(self) -> dict[str, Any]:
-        """The run's ``manifest.json``: resolved spec, derived quantities (cgs), versions, hashes."""
+        """The run's ``manifest.json`` (resolved spec, derived quantities in cgs, versions, hashes)."""
         return read_manifest(self.path, missing="give a run folder made by generate (shakerdeck generate)")
 
     @property

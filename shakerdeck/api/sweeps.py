@@ -84,7 +84,7 @@ class Sweep(os.PathLike[str]):
 
     @property
     def points(self) -> list[Point]:
-        """The points: each has ``index``, ``id`` (its folder's name), ``params`` and ``label()``."""
+        """The points, each with ``index``, ``id`` (its folder's name), ``params`` and ``label()``."""
         return self._sweep.points
 
     @property
@@ -101,7 +101,7 @@ class Sweep(os.PathLike[str]):
 
     @property
     def summary(self) -> str:
-        """One line: how many points are in each state."""
+        """How many points are in each state, in one line."""
         from shakerdeck.sweep.batch import summary_line
 
         return summary_line(self.status)

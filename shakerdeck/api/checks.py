@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from pathlib import Path
 
 from shakerdeck.api.spec import PathLike
 from shakerdeck.lint.finding import Finding
@@ -39,4 +40,4 @@ def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = Fa
 
     select = select.split(",") if isinstance(select, str) else select
     ignore = ignore.split(",") if isinstance(ignore, str) else ignore
-    return lint_target(target, engine=engine, engine_check=engine_check, select=select, ignore=ignore)
+    return lint_target(Path(target), engine=engine, engine_check=engine_check, select=select, ignore=ignore)

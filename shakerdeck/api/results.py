@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from shakerdeck.api.spec import PathLike
 from shakerdeck.errors import UserError
@@ -68,8 +69,8 @@ class Analysis:
         ``wall_band_uy`` (the wall bands' mean u_y in cm/s with its blocked standard error), ``surface_height``
         (cm), ``pattern`` (bulk, coexisting, surface or none) and ``source``."""
         if "result" in self._written:
-            return self._written["result"]
-        return json.loads((self.folder / "pattern.json").read_text())
+            return cast(dict[str, Any], self._written["result"])
+        return cast(dict[str, Any], json.loads((self.folder / "pattern.json").read_text()))
 
     @property
     def phases(self) -> xr.Dataset | None:
@@ -84,7 +85,7 @@ class Analysis:
         """The wall bands' transport (cm per cycle) while the wall compresses and withdraws (``phases.json``), None
         without a phase-resolved analysis."""
         if "phase_summary" in self._written:
-            return self._written["phase_summary"]
+            return cast(dict[str, Any], self._written["phase_summary"])
         path = self.folder / "phases.json"
         return json.loads(path.read_text()) if path.is_file() and not self._written else None
 
@@ -138,7 +139,7 @@ class SweepAnalysis:
     def transitions(self) -> dict[str, Any]:
         """The γ_n where surface rolls appear and the downward wall flow vanishes, and how each was found
         (``transitions.json``)."""
-        return json.loads((self.folder / "transitions.json").read_text())
+        return cast(dict[str, Any], json.loads((self.folder / "transitions.json").read_text()))
 
     @property
     def fig3(self) -> Path:
@@ -240,8 +241,7 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     unknown = sorted(set(dump_drive) - DUMP_DRIVE)
     if unknown:
         raise TypeError(f"analyze() got an unexpected keyword argument {unknown[0]!r}")
-    items = [Path(paths)] if isinstance(paths, str | Path) or hasattr(paths, "__fspath__") else \
-        [Path(p) for p in paths]  # type: ignore[union-attr]
+    items = [Path(paths)] if isinstance(paths, str | os.PathLike) else [Path(p) for p in paths]
     if not items:
         raise UserError("nothing to analyse; give a run folder, a sweep folder or dump files")
     for p in items:
@@ -289,7 +289,7 @@ def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int
     from shakerdeck.analysis.pipeline import analyze_rundir
 
     out = Path(outdir) if outdir is not None else Path(rundir) / "analysis"
-    written = analyze_rundir(rundir, out, progress=progress, reader=reader, averaging=averaging, phases=phases)
+    written = analyze_rundir(Path(rundir), out, progress=progress, reader=reader, averaging=averaging, phases=phases)
     return Analysis._of_call(out, written)
 
 
@@ -313,5 +313,5 @@ def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str 
     """
     from shakerdeck.sweep.summary import analyze_sweep as analyse
 
-    res = analyse(list(rundirs), outdir, progress=progress, reader=reader)
+    res = analyse([Path(d) for d in rundirs], Path(outdir), progress=progress, reader=reader)
     return SweepAnalysis(Path(res["transitions"]).parent, records=res["records"])

@@ -114,7 +114,8 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
     chosen = MODES[reproduction_mode(folder, mode)]
     opts = Options(scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                    time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress)
+    root = Path(folder) if folder is not None else None
     if spec is None:
-        return run_reproduction(folder, chosen, spec_file=None, seeds=seeds, opts=opts, report_only=report_only)
-    with spec_file(spec, Path(folder or chosen.outdir)) as path:
-        return run_reproduction(folder, chosen, spec_file=path, seeds=seeds, opts=opts, report_only=report_only)
+        return run_reproduction(root, chosen, spec_file=None, seeds=seeds, opts=opts, report_only=report_only)
+    with spec_file(spec, root or Path(chosen.outdir)) as path:
+        return run_reproduction(root, chosen, spec_file=path, seeds=seeds, opts=opts, report_only=report_only)

@@ -114,15 +114,21 @@ class SweepAnalysis:
     ----------
     folder : str or path
         The output folder (``SWEEPDIR/analysis`` by default); it must hold ``transitions.json`` (written last).
-    records : list of dict, optional
-        The per-run records of the call that wrote it (run folder, γ_n, state, pattern).
     """
 
-    def __init__(self, folder: PathLike, records: list[dict[str, Any]] | None = None) -> None:
+    def __init__(self, folder: PathLike) -> None:
         self.folder = Path(folder).resolve()
         if not (self.folder / "transitions.json").is_file():
             raise UserError(f"{self.folder} holds no sweep analysis (no transitions.json): analyse the sweep first")
-        self.records = records
+        self.records: list[dict[str, Any]] | None = None
+        """The per-run records of the call that wrote it (run folder, γ_n, state, pattern), else None."""
+        self._written: dict[str, Path] = {}
+
+    @property
+    def files(self) -> dict[str, Path]:
+        """The files by name (``csv``, ``transitions``, ``fig3``), as the call that wrote them named them."""
+        return self._written or {"csv": self.folder / "sweep.csv", "transitions": self.folder / "transitions.json",
+                                 "fig3": self.folder / "fig3.png"}
 
     def __repr__(self) -> str:
         return f"SweepAnalysis({str(self.folder)!r})"
@@ -314,4 +320,7 @@ def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str 
     from shakerdeck.sweep.summary import analyze_sweep as analyse
 
     res = analyse([Path(d) for d in rundirs], Path(outdir), progress=progress, reader=reader)
-    return SweepAnalysis(Path(res["transitions"]).parent, records=res["records"])
+    result = SweepAnalysis(Path(res["transitions"]).parent)
+    result.records = res["records"]
+    result._written = {k: v for k, v in res.items() if isinstance(v, Path)}
+    return result

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from shakerdeck.api.spec import PathLike
@@ -10,7 +10,8 @@ from shakerdeck.lint.finding import Finding
 
 
 def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = False,
-         select: Iterable[str] | None = None, ignore: Iterable[str] | None = None) -> list[Finding]:
+         select: Iterable[str] | None = None, ignore: Iterable[str] | None = None,
+         variables: Mapping[str, str] | None = None) -> list[Finding]:
     """Every finding of a LAMMPS/LIGGGHTS deck (ours or hand-written) or of a run folder's deck.
 
     Parameters
@@ -24,6 +25,8 @@ def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = Fa
     select, ignore : iterable of str, optional
         Rule names to run (default all) and to skip (``docs/LINT_RULES.md`` lists them); a text is split at
         commas.
+    variables : mapping, optional
+        Index-style variables ``{NAME: VALUE}``, as ``lmp -var NAME VALUE`` defines them.
 
     Returns
     -------
@@ -40,4 +43,5 @@ def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = Fa
 
     select = select.split(",") if isinstance(select, str) else select
     ignore = ignore.split(",") if isinstance(ignore, str) else ignore
-    return lint_target(Path(target), engine=engine, engine_check=engine_check, select=select, ignore=ignore)
+    return lint_target(Path(target), engine=engine, engine_check=engine_check, select=select, ignore=ignore,
+                       variables=variables)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -215,11 +215,11 @@ class RunFolder(os.PathLike[str]):
         return Analysis(self.path / "analysis")
 
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
-             ignore: Iterable[str] | None = None) -> list[Finding]:
+             ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
         """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.lint`)."""
         from shakerdeck.api.checks import lint
 
-        return lint(self.path, engine_check=engine_check, select=select, ignore=ignore)
+        return lint(self.path, engine_check=engine_check, select=select, ignore=ignore, variables=variables)
 
 
 def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None, engine: str = "lammps",

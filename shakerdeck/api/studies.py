@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -11,7 +11,7 @@ from shakerdeck.api.sweeps import Values, param_texts
 from shakerdeck.errors import UserError
 
 if TYPE_CHECKING:
-    from shakerdeck.reproduce.study import Outcome as ReproductionOutcome
+    from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
     from shakerdeck.study.runner import StudyOutcome
 
 
@@ -78,7 +78,8 @@ def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
 
 
 def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: Spec | PathLike | None = None,
-              seeds: int | None = None, report_only: bool = False, scheduler: str = "local", np: int = 1,
+              seeds: int | None = None, report_only: bool = False, maps: Sequence[PathLike] = (),
+              scheduler: str = "local", np: int = 1,
               max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
               account: str | None = None, resubmit_failed: bool = False,
               progress: bool = True) -> ReproductionOutcome:
@@ -98,6 +99,9 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
         Seeds per repeated point (default: the mode's, or the folder's own).
     report_only : bool
         Submit nothing: analyse the finished points and write the report.
+    maps : sequence of str or path
+        Regime map folders (``shakerdeck map``) for the report's map claims; recorded in the folder, so later
+        reports use them too (maps in ``FOLDER/maps/`` are found by themselves).
     scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
         How the points run, as for :meth:`Sweep.submit` (``time_limit`` per job).
 
@@ -108,14 +112,16 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
         ``jobs``, ``report_job``, ``notes``, ``failed``.
     """
     from shakerdeck.reproduce.modes import MODES
-    from shakerdeck.reproduce.study import Options
-    from shakerdeck.reproduce.study import reproduce as run_reproduction
+    from shakerdeck.reproduce.orchestrate import Options
+    from shakerdeck.reproduce.orchestrate import reproduce as run_reproduction
 
     chosen = MODES[reproduction_mode(folder, mode)]
     opts = Options(scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                    time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress)
     root = Path(folder) if folder is not None else None
     if spec is None:
-        return run_reproduction(root, chosen, spec_file=None, seeds=seeds, opts=opts, report_only=report_only)
+        return run_reproduction(root, chosen, spec_file=None, seeds=seeds, opts=opts, report_only=report_only,
+                                maps=[Path(m) for m in maps])
     with spec_file(spec, root or Path(chosen.outdir)) as path:
-        return run_reproduction(root, chosen, spec_file=path, seeds=seeds, opts=opts, report_only=report_only)
+        return run_reproduction(root, chosen, spec_file=path, seeds=seeds, opts=opts, report_only=report_only,
+                                maps=[Path(m) for m in maps])

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -128,4 +129,4 @@ def test_study_of_an_overridden_spec(tmp_path):
     assert len(out.results) == 2 and not out.failed and not out.waiting
     assert [(r.point.key, r.point.value) for r in out.results] == [(None, None), ("material.mu", 0.0)]
     assert all(r.pattern is not None for r in out.results)
-    assert str(spec_file) in out.paths["md"].read_text()
+    assert os.path.relpath(spec_file, out.root) in out.paths["md"].read_text()  # study.md: relative to its folder

@@ -171,10 +171,11 @@ class RunFolder(os.PathLike[str]):
         out = run_rundir(self.path, np=np, resume=resume, engine=engine, force=force, progress=progress)
         if out.state == "done" and out.escaped_grains:
             warnings.warn(f"{self.path}: {out.escaped_grains} grains left the container", stacklevel=2)
+        note = f"; {out.status_note}" if out.status_note else ""  # status.json could not be written
         if check and out.state == "failed":
-            raise RunError(f"{self.path}: run failed: {out.reason}", out)
+            raise RunError(f"{self.path}: run failed: {out.reason}{note}", out)
         if check and out.state == "cancelled":
-            raise RunError(f"{self.path}: cancelled ({out.reason}); continue with run(resume=True)", out)
+            raise RunError(f"{self.path}: cancelled ({out.reason}); continue with run(resume=True){note}", out)
         return out
 
     def analyze(self, *, phases: int | None = None, averaging: str = "period", outdir: PathLike | None = None,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.deck.render import ENGINES, MODELS, generate
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.api import generate
+from shakerdeck.deck.render import ENGINES, MODELS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,7 +27,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    spec = load_spec(args.spec)
-    path = generate(spec, args.output, seed=args.seed, engine=args.engine, model=args.model, force=args.force)
-    print(f"wrote {path}")
+    folder = generate(args.spec, args.output, seed=args.seed, engine=args.engine, model=args.model, force=args.force)
+    print(f"wrote {folder.path}")
     return 0

@@ -6,8 +6,9 @@ import argparse
 import sys
 from typing import Any
 
+from shakerdeck.api import open_run
 from shakerdeck.commands._warnings import one_line_warnings
-from shakerdeck.run.engine import ENGINES, run_rundir
+from shakerdeck.run.engine import ENGINES
 from shakerdeck.rundir.liveness import resume_hint
 
 
@@ -29,15 +30,12 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the directory; prints where the output lies or the engine's error."""
-    with one_line_warnings():
-        out = run_rundir(args.rundir, np=args.np, resume=args.resume, engine=args.engine, force=args.force,
-                         progress=not args.no_progress)
+    with one_line_warnings():  # grains that left the container
+        out = open_run(args.rundir).run(np=args.np, resume=args.resume, engine=args.engine, force=args.force,
+                                        progress=not args.no_progress, check=False)
     note = f"; {out.status_note}" if out.status_note else ""
     if out.state == "done":
-        extra = ""
-        if out.escaped_grains:
-            extra = f"; WARNING: {out.escaped_grains} grains left the container"
-        msg = out.reason or f"done in {out.wall_seconds:.1f} s; dumps in {out.rundir}/dumps{extra}"
+        msg = out.reason or f"done in {out.wall_seconds:.1f} s; dumps in {out.rundir}/dumps"
         print(f"shakerdeck: {out.rundir}: {msg}")
     elif out.state == "cancelled":
         print(f"shakerdeck: {out.rundir}: cancelled ({out.reason}); continue with "

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.errors import UserError
+
+if TYPE_CHECKING:
+    from shakerdeck.api import Analysis
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -64,61 +68,28 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from shakerdeck.analysis.pipeline import analyze_dumps, analyze_rundir, sweep_members
-    from shakerdeck.sweep.summary import analyze_sweep
+    from shakerdeck.api import Analysis, analyze
 
     paths = [Path(p) for p in args.paths]
-    progress = not args.no_progress
-    for p in paths:
-        if not p.exists():
-            raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
-    dirs = [p for p in paths if p.is_dir()]
-    if dirs and len(dirs) != len(paths):
-        raise UserError("mix of folders and files; give either run/sweep folders or dump files")
-    if dirs:
-        if len(dirs) == 1 and (dirs[0] / "manifest.json").is_file():
-            out = analyze_rundir(dirs[0], args.outdir, progress=progress, reader=args.reader,
-                                 averaging=args.averaging, phases=args.phases)
-            _report(out)
-            return 0
-        for flag, value, default in (("--phases", args.phases, None), ("--averaging", args.averaging, "period")):
-            if value != default:
-                raise UserError(f"{flag} works on one run folder or on dump files, not on a sweep; analyse the "
-                                "run folder alone")
-        if len(dirs) == 1:
-            members = sweep_members(dirs[0])
-            if not members:
-                raise UserError(f"{dirs[0]}: neither a run folder (manifest.json) nor a sweep folder "
-                                "(subfolders with manifest.json)")
-            outdir = Path(args.outdir) if args.outdir else dirs[0] / "analysis"
-        else:
-            missing = [str(d) for d in dirs if not (d / "manifest.json").is_file()]
-            if missing:
-                raise UserError(f"{missing[0]}: no manifest.json; several folders must all be run folders")
-            if not args.outdir:
-                raise UserError("several run folders: say where the sweep analysis goes with -o OUTDIR")
-            members, outdir = dirs, Path(args.outdir)
-        res = analyze_sweep(members, outdir, progress=progress, reader=args.reader)
-        print(f"sweep.csv:        {res['csv']}")
-        print(f"transitions.json: {res['transitions']}")
-        print(f"fig3.png:         {res['fig3']}")
+    drive = {}
+    if paths and all(p.is_file() for p in paths):
+        drive = {"frequency": args.frequency, "amplitude": args.amplitude, "width": args.width,
+                 "timestep": args.timestep, "grain_types": _grain_types(args.grain_types),
+                 "shake_start_step": args.shake_start_step, "x_origin": args.x_origin, "y_origin": args.y_origin,
+                 "cell": args.cell}
+    out = analyze(paths, outdir=args.outdir, phases=args.phases, averaging=args.averaging, reader=args.reader,
+                  progress=not args.no_progress, **drive)
+    if isinstance(out, Analysis):
+        _report(out)
         return 0
-    missing = [f"--{n.replace('_', '-')}" for n in ("frequency", "amplitude", "width", "timestep")
-               if getattr(args, n) is None]
-    if missing:
-        raise UserError(f"dump files need the drive: pass {' '.join(missing)} (or give a run folder)")
-    outdir = Path(args.outdir) if args.outdir else paths[0].parent / "analysis"
-    out = analyze_dumps(
-        paths, args.frequency, args.amplitude, args.width, args.timestep, _grain_types(args.grain_types),
-        outdir, args.shake_start_step, cell=args.cell, x_origin=args.x_origin, y_origin=args.y_origin,
-        progress=progress, reader=args.reader, averaging=args.averaging, phases=args.phases,
-    )
-    _report(out)
+    print(f"sweep.csv:        {out.files['csv']}")
+    print(f"transitions.json: {out.files['transitions']}")
+    print(f"fig3.png:         {out.files['fig3']}")
     return 0
 
 
-def _report(out: dict) -> None:
-    res = out["result"]
+def _report(out: Analysis) -> None:
+    res = out.pattern
     walls = res["wall_flow"]
     band = res["wall_band_uy"]
     print(f"pattern: {res['pattern']} ({res['n_bulk_rolls']} bulk, {res['n_surface_rolls']} surface rolls; "
@@ -126,11 +97,10 @@ def _report(out: dict) -> None:
           f"{res['averaging']} averaging)")
     print("wall-band u_y: " + ", ".join(f"{side} {band[side]['mean']:+.3g} ± {band[side]['sem']:.2g} cm/s"
                                         for side in ("left", "right", "both")))
-    if "phase_summary" in out:
+    if out.phase_summary is not None:
         for side in ("left", "right"):
-            tr = out["phase_summary"][side]["transport"]
+            tr = out.phase_summary[side]["transport"]
             print(f"{side} wall band transport: compression {tr['compression']:+.3g}, expansion "
                   f"{tr['expansion']:+.3g}, total {tr['total']:+.3g} cm per cycle")
-    for key in ("fields", "pattern", "fig2", "sections", "phases_nc", "phases_json", "phases_png"):
-        if key in out:
-            print(f"{out[key].name + ':':14s}{out[key]}")
+    for path in out.files.values():
+        print(f"{path.name + ':':14s}{path}")

@@ -8,8 +8,9 @@ import json
 import sys
 from typing import Any
 
+from shakerdeck.api import lint
 from shakerdeck.errors import UserError
-from shakerdeck.lint import fails, lint
+from shakerdeck.lint import fails
 from shakerdeck.lint.engine_check import engine_choice
 from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.ruledoc import rules_json, rules_text

@@ -4,10 +4,9 @@ claim (``make demo`` runs ``--quick``)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from shakerdeck.commands._batch_options import add_batch_options
-from shakerdeck.reproduce.modes import FULL, MODES, QUICK
+from shakerdeck.reproduce.modes import FULL, QUICK
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -36,27 +35,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _mode_name(args: argparse.Namespace) -> str:
-    if args.mode:
-        return args.mode
-    if args.output:
-        from shakerdeck.reproduce.record import read_record
-
-        rec = read_record(Path(args.output).resolve())
-        if rec is not None:
-            return str(rec["mode"])
-    return QUICK.name
-
-
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.reproduce.orchestrate import Options, reproduce
+    from shakerdeck.api import reproduce
 
-    mode = MODES[_mode_name(args)]
-    opts = Options(scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel, partition=args.partition,
-                   time_limit=args.time, account=args.account, resubmit_failed=args.resubmit_failed,
-                   progress=not args.no_progress)
-    out = reproduce(args.output, mode, spec_file=args.spec, seeds=args.seeds, opts=opts,
-                    report_only=args.report_only, maps=args.map)
+    out = reproduce(args.output, mode=args.mode, spec=args.spec, seeds=args.seeds, report_only=args.report_only,
+                    scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel, partition=args.partition,
+                    time_limit=args.time, account=args.account, resubmit_failed=args.resubmit_failed,
+                    maps=args.map, progress=not args.no_progress)
     for note in out.notes:
         print(f"note: {note}")
     if out.links:

@@ -146,3 +146,34 @@ def test_the_rules_can_fail():
     graph["errors"].add("cli")  # cli imports errors: a circle
     with pytest.raises(graphlib.CycleError):
         list(graphlib.TopologicalSorter(graph).static_order())
+
+
+# commands that are thin callers of the API, and the stage functions the API wraps for them (one code path)
+THIN_COMMANDS = {
+    "shakerdeck.commands.generate": {"shakerdeck.deck.render.generate", "shakerdeck.spec.schema.load_spec"},
+    "shakerdeck.commands.run": {"shakerdeck.run.engine.run_rundir"},
+    "shakerdeck.commands.analyze": {"shakerdeck.analysis.pipeline.analyze_rundir",
+                                    "shakerdeck.analysis.pipeline.analyze_dumps",
+                                    "shakerdeck.sweep.summary.analyze_sweep"},
+    "shakerdeck.commands.lint": {"shakerdeck.lint.lint", "shakerdeck.lint.runner.lint"},
+    "shakerdeck.commands.reproduce": {"shakerdeck.reproduce.orchestrate.reproduce",
+                                      "shakerdeck.reproduce.record.read_record"},
+}
+
+
+def _imported_names(module: str) -> set[str]:
+    path = PACKAGE.parent / (module.replace(".", "/") + ".py")
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            names |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
+        elif isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+    return names
+
+
+@pytest.mark.parametrize("module", sorted(THIN_COMMANDS))
+def test_thin_commands_go_through_the_api(module):
+    names = _imported_names(module)
+    assert any(_within(n, "shakerdeck.api") for n in names), f"{module} does not call shakerdeck.api"
+    assert not names & THIN_COMMANDS[module], f"{module} bypasses the API: {sorted(names & THIN_COMMANDS[module])}"

@@ -68,11 +68,13 @@ def test_rundir_analysis_defaults_to_rundir_analysis(tmp_path, capsys):
     rc = main(["analyze", str(rd), "--no-progress"])
     out, err = capsys.readouterr()
     assert rc == 0
-    assert "running" in err  # a run that is not done is analysed with a warning
+    # a run that is not done is analysed with a warning; "running" with no live run holding the folder is a
+    # killed run: stale (issue 15)
+    assert "stale" in err
     pattern = json.loads((rd / "analysis" / "pattern.json").read_text())
     assert pattern["pattern"] == "coexisting"
     assert pattern["source"]["gamma_n"] == 1000.0
-    assert pattern["source"]["run_state"] == "running"
+    assert pattern["source"]["run_state"] == "stale"
     assert str(rd / "analysis" / "fig2.png") in out and str(rd / "analysis" / "pattern.json") in out
     import xarray as xr
 

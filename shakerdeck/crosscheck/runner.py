@@ -19,29 +19,17 @@ from shakerdeck.crosscheck.plan import CrosscheckPlan, parse_seeds, plan_crossch
 from shakerdeck.crosscheck.variants import parse_variants
 from shakerdeck.spec.schema import load_spec
 from shakerdeck.study.folder import open_study
-from shakerdeck.study.results import PointResult, analyse_points
-from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
-from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
+from shakerdeck.study.results import analyse_points
+from shakerdeck.study.runner import StudyOutcome, check_options, restart_interrupted_reference_runs
+from shakerdeck.sweep.batch import submit, sweep_status
 
 
 @dataclass
-class CrosscheckOutcome:
-    """The folder, plan, per-point results, the comparison (``report``), files written, batch states."""
+class CrosscheckOutcome(StudyOutcome):
+    """A study's outcome (folder, plan, per-point results, files, submission, batch states, notes) with the
+    comparison, ``report``."""
 
-    root: Path
-    plan: CrosscheckPlan
-    results: list[PointResult]
-    report: dict
-    paths: dict[str, Path]
-    submission: Submission | None
-    statuses: list[PointStatus] = field(default_factory=list)
-    waiting: list[str] = field(default_factory=list)
-    notes: list[str] = field(default_factory=list)
-
-    @property
-    def failed(self) -> list[str]:
-        """Ids of the points whose run failed or was cancelled."""
-        return [r.point.id for r in self.results if r.state in ("failed", "cancelled")]
+    report: dict = field(default_factory=dict)
 
 
 def crosscheck_command(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[str], outdir: str) -> str:
@@ -107,8 +95,8 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
     results = analyse_points(plan.points, sweep.path, states, progress=progress)
     report = compare(plan, results, progress=progress)
     report["command"] = crosscheck_command(spec_arg, [v.label_option() for v in plan.variants], seeds, at, out_arg)
-    outcome = CrosscheckOutcome(sweep.path, plan, results, report, {}, sub, statuses,
+    outcome = CrosscheckOutcome(sweep.path, plan, results, {}, sub, statuses,
                                 waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
-                                notes=[*restarted, *sub.notes])
+                                notes=[*restarted, *sub.notes], report=report)
     outcome.paths = write_outputs(outcome.root, report)
     return outcome

@@ -3,20 +3,8 @@
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 
-from helpers.batch_helpers import REPO, TINY, cli
-
-
-def _state(rundir) -> dict:
-    try:
-        return json.loads((rundir / "status.json").read_text())
-    except (OSError, ValueError):
-        return {}
+from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
 
 
 def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
@@ -24,23 +12,8 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     args = ["crosscheck", str(TINY), "--seeds", "3", "--variant", "engine=lammps",
             "--variant", "engine=reference,reference_substeps=2", "-o", str(out), "--max-parallel", "1",
             "--no-progress"]
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            if _state(out / "p0000").get("state") == "done" and _state(out / "p0001").get("state") == "running":
-                break
-            time.sleep(0.02)
-        else:
-            raise AssertionError(f"the cross-check did not get going: {_state(out / 'p0001')}")
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        assert proc.returncode == 130, err
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    interrupt_when(args, lambda: run_state(out / "p0000").get("state") == "done"
+                   and run_state(out / "p0001").get("state") == "running", "cross-check")
     assert not (out / "crosscheck.json").exists()   # nothing half-done looks complete
     dump = out / "p0000" / "dumps" / "dump.avg.txt"
     done_mtime = dump.stat().st_mtime_ns

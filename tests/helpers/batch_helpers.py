@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 from shakerdeck.sweep.plan import Sweep, create_sweep, plan_points
@@ -119,3 +122,35 @@ def dump_mtimes(sweep: Sweep, points) -> dict[str, int]:
         for f in [*sorted((d / "dumps").glob("*")), d / "status.json"]:
             out[str(f.relative_to(sweep.path))] = f.stat().st_mtime_ns
     return out
+
+
+def run_state(rundir: Path) -> dict:
+    """``RUNDIR/status.json`` as a dict (empty while absent or being replaced)."""
+    try:
+        return json.loads((rundir / "status.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def interrupt_when(args: list[str], ready: Callable[[], bool], what: str, timeout: float = 120,
+                   poll: float = 0.05) -> str:
+    """Start ``python -m shakerdeck ARGS``, wait until ``ready()`` holds, Ctrl-C it (SIGINT), assert it exits
+    with 130, and return its stderr; ``what`` names the command in the failure message if it never got ready."""
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if ready():
+                break
+            time.sleep(poll)
+        else:
+            raise AssertionError(f"the {what} did not get going")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+        return err
+    finally:
+        if proc.poll() is None:
+            proc.kill()

@@ -9,14 +9,9 @@ import csv
 import itertools
 import json
 import math
-import os
-import signal
-import subprocess
-import sys
-import time
 
 import pytest
-from helpers.batch_helpers import REPO, TINY, cli
+from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
 
 from shakerdeck.regime.plan import midpoint
 
@@ -113,37 +108,14 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     assert "| lower_acceleration |" in report and "opposite signs (the wall flow reverses)" in report
 
 
-def _state(rundir) -> dict:
-    try:
-        return json.loads((rundir / "status.json").read_text())
-    except (OSError, ValueError):
-        return {}
-
-
 def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     out = tmp_path / "map"
     args = ["map", str(TINY), "--x", "mu=0.3,0.5", "--y", "average_cycles=2,100", "-o", str(out),
             "--max-parallel", "1", "--no-progress"]
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline:
-            third = _state(out / "p0002")
-            if _state(out / "p0001").get("state") == "done" and third.get("state") == "running" and \
-                    third.get("cycles_done", 0) >= 5:
-                break
-            time.sleep(0.05)
-        else:
-            raise AssertionError(f"the map did not get going: {_state(out / 'p0002')}")
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        assert proc.returncode == 130, err
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert [_state(out / p).get("state") for p in ("p0000", "p0001", "p0002")] == ["done", "done", "cancelled"]
+    interrupt_when(args, lambda: run_state(out / "p0001").get("state") == "done"
+                   and run_state(out / "p0002").get("state") == "running"
+                   and run_state(out / "p0002").get("cycles_done", 0) >= 5, "map", timeout=90)
+    assert [run_state(out / p).get("state") for p in ("p0000", "p0001", "p0002")] == ["done", "done", "cancelled"]
     assert not (out / "map.csv").exists()  # interrupted before the tables: nothing looks complete
     assert "complete" not in json.loads((out / "map.json").read_text())
     done_mtime = (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns

@@ -6,46 +6,18 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 
-from helpers.batch_helpers import REPO, TINY, cli
-
-
-def _state(rundir) -> dict:
-    try:
-        return json.loads((rundir / "status.json").read_text())
-    except (OSError, ValueError):
-        return {}
+from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
 
 
 def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
     out = tmp_path / "study"
     args = ["study", str(TINY), "--vary", "average_cycles=150", "--vary", "mu=0.3", "-o", str(out),
             "--max-parallel", "1", "--no-progress"]
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline:
-            first, second = _state(out / "p0000"), _state(out / "p0001")
-            if first.get("state") == "done" and second.get("state") == "running" and \
-                    second.get("cycles_done", 0) >= 5:
-                break
-            time.sleep(0.05)
-        else:
-            raise AssertionError(f"the study did not get going: {_state(out / 'p0000')}, {_state(out / 'p0001')}")
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        assert proc.returncode == 130, err
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert [_state(out / p).get("state") for p in ("p0000", "p0001")] == ["done", "cancelled"]
+    interrupt_when(args, lambda: run_state(out / "p0000").get("state") == "done"
+                   and run_state(out / "p0001").get("state") == "running"
+                   and run_state(out / "p0001").get("cycles_done", 0) >= 5, "study", timeout=90)
+    assert [run_state(out / p).get("state") for p in ("p0000", "p0001")] == ["done", "cancelled"]
     assert not (out / "study.csv").exists()  # interrupted before the tables
     dump = out / "p0000" / "dumps" / "dump.avg.txt"
     done_mtime = dump.stat().st_mtime_ns

@@ -147,7 +147,8 @@ def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
     later = submit(sweep, scheduler="slurm")
     assert [p.id for p in later.points] == [p.id for p in sweep.points]
     tasks = (sweep.path / load_jobs(sweep)[-1]["tasks_file"]).read_text().splitlines()
-    assert tasks == [f"{sweep.rundir(p)} --resume" for p in sweep.points]
+    # the two interrupted runs continue from their restarts; the one that never started starts (issue 15)
+    assert tasks == [f"{sweep.rundir(p)} --resume" for p in sweep.points[:2]] + [str(sweep.rundir(sweep.points[2]))]
     wait_for(lambda: states(sweep) == ["done"] * 3, 180, "the resubmitted points")
     for p in sweep.points[:2]:  # continued from a restart file, not started over
         assert "read_restart" in (sweep.rundir(p) / "log.lammps").read_text()

@@ -196,8 +196,8 @@ def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cyc
 
 STAT_ALPHA = 1e-4    # false-failure probability of one ensemble check (two in --quick: 2e-4 per CI run)
 STAT_SEEDS_QUICK, STAT_SEEDS_FULL = 8, 12
-STAT_FLOOR = 0.02    # relative difference always accepted: the engines' own dt bias (measured at dt0/2, 8 seeds:
-#                     heights +0.3 %, KE -2 % +- 6 %; LAMMPS's first-order velocity Verlet at t_c/50: ~5 %)
+STAT_FLOOR = 0.02    # relative difference always accepted: the engines' own dt bias (measured, 8 paired seeds:
+#                     heights +0.3 +- 0.6 % at dt0/2, +1.2 +- 0.9 % at dt0 = t_c/50; KE -2 +- 4 %, +4 +- 6 %)
 
 
 def ensemble_row(case: int, label: str, lammps: Sequence[float], reference: Sequence[float], floor: float,
@@ -271,8 +271,8 @@ def case_shaken(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
                     "velocity-dependent forces)", None, None, 1.0, order, 0.7, ok,
                     "pass: differences shrink monotonically and order >= 0.7"))
     # statistics of a chaotic bed: an ensemble of initial configurations (seeds of the container), each run by
-    # both engines; at t_c/50 LAMMPS's velocity Verlet (damping from half-step velocities, first order) lifts the
-    # 50-grain bed by about 5 %, so the comparison runs at dt0/2
+    # both engines; LAMMPS's velocity Verlet (damping from half-step velocities, first order) lifts the 50-grain
+    # bed by +1.2 +- 0.9 % at t_c/50 (+0.3 % at dt0/2), so the comparison runs at dt0/2
     k, cycles = (STAT_SEEDS_QUICK, 10) if quick else (STAT_SEEDS_FULL, 40)
     seeds = range(seed_start, seed_start + k)
     stats = _ensemble_statistics(x, radius, is_wall, dt0 / 2, 1.0, faults, list(seeds), 2, cycles,

@@ -81,7 +81,7 @@ class RunFolder(os.PathLike[str]):
     Raises
     ------
     UserError
-        The folder does not exist.
+        The folder does not exist, or is a file.
 
     Notes
     -----
@@ -89,10 +89,10 @@ class RunFolder(os.PathLike[str]):
     """
 
     def __init__(self, path: PathLike) -> None:
+        from shakerdeck.run.engine import require_folder
+
         self.path = Path(path).resolve()
-        if not self.path.is_dir():
-            raise UserError(f"run directory {self.path} does not exist; create it with "
-                            "`shakerdeck generate SPEC -o DIR`")
+        require_folder(self.path)
 
     def __fspath__(self) -> str:
         return str(self.path)

@@ -83,6 +83,14 @@ def find_deck(rundir: Path, settings: Settings, engine: str) -> Path:
                     f"`shakerdeck generate SPEC -o {rundir} --engine {engine}` or pick the engine it was made for")
 
 
+def require_folder(rundir: Path) -> None:
+    """A :class:`UserError` unless ``rundir`` is an existing folder (a missing one and a file say so)."""
+    if not rundir.exists():
+        raise UserError(f"run directory {rundir} does not exist; create it with `shakerdeck generate SPEC -o DIR`")
+    if not rundir.is_dir():
+        raise UserError(f"{rundir} is a file, not a run directory; give the folder `shakerdeck generate` made")
+
+
 def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine: str | None = None,
                force: bool = False, progress: bool = True, chunk_steps: int | None = None,
                restart_every_chunks: int | None = None) -> RunOutcome:
@@ -115,10 +123,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
         Bad arguments, a missing run directory or deck, or a state that forbids the request.
     """
     rundir = Path(rundir).resolve()  # LAMMPS runs with the run directory as its working directory
-    if not rundir.exists():
-        raise UserError(f"run directory {rundir} does not exist; create it with `shakerdeck generate SPEC -o DIR`")
-    if not rundir.is_dir():
-        raise UserError(f"{rundir} is a file, not a run directory; give the folder `shakerdeck generate` made")
+    require_folder(rundir)
     decks = [e.deck for e in ENGINE_TABLE.values() if e.deck]
     if not (rundir / MANIFEST_FILE).is_file() and not any((rundir / d).is_file() for d in decks):
         raise UserError(f"{rundir} is not a run directory (no {MANIFEST_FILE}, no {' or '.join(decks)}); create "

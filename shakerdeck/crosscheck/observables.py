@@ -24,7 +24,7 @@ OBSERVABLES: dict[str, str] = {
     "wall_uy_left": "wall band u_y, left (cm/s)",
     "wall_uy_right": "wall band u_y, right (cm/s)",
     "wall_uy_both": "wall band u_y, both walls (cm/s)",
-    "psi_max": "psi_max, stream function (g/s)",
+    "psi_max": "psi_max, stream function of the packing-weighted flow (cm²/s)",
     "surface_height": "surface height (cm)",
     "mean_height": "mean grain height (cm)",
     "kinetic_energy": "mean kinetic energy per grain (erg)",

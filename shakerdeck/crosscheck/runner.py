@@ -18,10 +18,7 @@ from pathlib import Path
 from shakerdeck.crosscheck.plan import CrosscheckPlan, parse_seeds, plan_crosscheck
 from shakerdeck.crosscheck.variants import parse_variants
 from shakerdeck.spec.schema import load_spec
-from shakerdeck.study.folder import open_study
-from shakerdeck.study.results import analyse_points
-from shakerdeck.study.runner import StudyOutcome, check_options, restart_interrupted_reference_runs
-from shakerdeck.sweep.batch import submit, sweep_status
+from shakerdeck.study.runner import StudyOutcome, check_options, run_plan
 
 
 @dataclass
@@ -85,18 +82,12 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
     plan = prepare(spec_arg, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
                    partition=partition, time_limit=time_limit, account=account)
     _check_same_crosscheck(plan, Path(out_arg))
-    sweep = open_study(plan, spec_arg, out_arg, progress=progress)
-    restarted = restart_interrupted_reference_runs(sweep, plan)
-    sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                 time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
-                 runner=runner)
-    statuses = sweep_status(sweep)
-    states = {s.point.id: (s.state, s.reason) for s in statuses}
-    results = analyse_points(plan.points, sweep.path, states, progress=progress)
-    report = compare(plan, results, progress=progress)
+    outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
+                       partition=partition, time_limit=time_limit, account=account,
+                       resubmit_failed=resubmit_failed, phases=None, progress=progress, runner=runner,
+                       outcome_type=CrosscheckOutcome)
+    report = compare(plan, outcome.results, progress=progress)
     report["command"] = crosscheck_command(spec_arg, [v.label_option() for v in plan.variants], seeds, at, out_arg)
-    outcome = CrosscheckOutcome(sweep.path, plan, results, {}, sub, statuses,
-                                waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
-                                notes=[*restarted, *sub.notes], report=report)
+    outcome.report = report
     outcome.paths = write_outputs(outcome.root, report)
     return outcome

@@ -136,6 +136,20 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
     plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine)
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=phases,
                   partition=partition, time_limit=time_limit, account=account)
+    outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
+                       partition=partition, time_limit=time_limit, account=account,
+                       resubmit_failed=resubmit_failed, phases=phases, progress=progress, runner=runner)
+    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
+    return outcome
+
+
+def run_plan(plan: StudyPlan, spec_arg: str, out_arg: str, *, scheduler: str, np: int, max_parallel: int | None,
+             partition: str | None, time_limit: str | None, account: str | None, resubmit_failed: bool,
+             phases: int | None, progress: bool, runner: Sequence[str] | None,
+             outcome_type: type[StudyOutcome] = StudyOutcome) -> StudyOutcome:
+    """Open (or reuse) the plan's study folder, run its unfinished points through the batch layer and analyse
+    the finished ones; an ``outcome_type`` (a :class:`StudyOutcome`) without the tables (the caller writes
+    them)."""
     sweep = open_study(plan, spec_arg, out_arg, progress=progress)
     restarted = restart_interrupted_reference_runs(sweep, plan)
     sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
@@ -144,8 +158,6 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
     statuses = sweep_status(sweep)
     states = {s.point.id: (s.state, s.reason) for s in statuses}
     results = analyse_points(plan.points, sweep.path, states, phases=phases, progress=progress)
-    outcome = StudyOutcome(sweep.path, plan, results, {}, sub, statuses,
-                           waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
-                           notes=[*plan.notes, *restarted, *sub.notes])
-    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
-    return outcome
+    return outcome_type(sweep.path, plan, results, {}, sub, statuses,
+                        waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
+                        notes=[*plan.notes, *restarted, *sub.notes])

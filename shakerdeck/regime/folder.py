@@ -24,7 +24,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import now_iso, write_json_atomic
-from shakerdeck.study.folder import generate_points
+from shakerdeck.study.folder import generate_points, read_points_file
 from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, points_table, staging_folder
 
 MAP_FILE = "map.json"
@@ -32,14 +32,7 @@ MAP_FILE = "map.json"
 
 def read_map(root: Path) -> dict:
     """``root/map.json``; a damaged one is a :class:`UserError`."""
-    path = root / MAP_FILE
-    try:
-        data = json.loads(path.read_text())
-        if not isinstance(data, dict) or not isinstance(data.get("points"), list):
-            raise ValueError("no list of points")
-        return data
-    except (OSError, ValueError) as exc:
-        raise UserError(f"{path} is damaged ({exc}): start the map in a new -o folder") from None
+    return read_points_file(root / MAP_FILE, "map")
 
 
 def map_points(data: dict) -> list[MapPoint]:

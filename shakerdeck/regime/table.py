@@ -18,9 +18,9 @@ from pathlib import Path
 
 from shakerdeck.regime.boundary import is_decided
 from shakerdeck.regime.plan import MapPlan, MapPoint
-from shakerdeck.study.plan import format_value, short_value
+from shakerdeck.study.plan import short_value
 from shakerdeck.study.results import PointResult
-from shakerdeck.study.table import HALVES, SIDES, reproduce_command, study_row
+from shakerdeck.study.table import HALVES, SIDES, cell_text, reproduce_command, study_row
 
 DRIVE = ["amplitude_cm", "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n"]
 TAIL = ["engine", "state", *DRIVE, "pattern", "wall_flow_left", "wall_flow_right",
@@ -62,12 +62,6 @@ def map_row(plan: MapPlan, p: MapPoint, res: PointResult) -> dict[str, object]:
     return row
 
 
-def _cell(v: object) -> str:
-    if v is None:
-        return ""
-    return format_value(v) if isinstance(v, bool | int | float | str) else str(v)
-
-
 def csv_text(plan: MapPlan, rows: Sequence[dict]) -> str:
     """``map.csv``."""
     cols = columns(plan)
@@ -75,7 +69,7 @@ def csv_text(plan: MapPlan, rows: Sequence[dict]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(cols)
     for row in rows:
-        w.writerow([_cell(row.get(c)) for c in cols])
+        w.writerow([cell_text(row.get(c)) for c in cols])
     return buf.getvalue()
 
 

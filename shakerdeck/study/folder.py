@@ -45,16 +45,21 @@ def _normal(data: object) -> object:
     return json.loads(json.dumps(data))
 
 
-def read_study(root: Path) -> dict:
-    """``root/study.json``; a damaged one is a :class:`UserError`."""
-    path = root / STUDY_FILE
+def read_points_file(path: Path, what: str) -> dict:
+    """A folder's JSON record with a list of ``points`` (``study.json``, ``map.json``); a damaged one is a
+    :class:`UserError` that tells to start the ``what`` in a new folder."""
     try:
         data = json.loads(path.read_text())
         if not isinstance(data, dict) or not isinstance(data.get("points"), list):
             raise ValueError("no list of points")
         return data
     except (OSError, ValueError) as exc:
-        raise UserError(f"{path} is damaged ({exc}): start the study in a new -o folder") from None
+        raise UserError(f"{path} is damaged ({exc}): start the {what} in a new -o folder") from None
+
+
+def read_study(root: Path) -> dict:
+    """``root/study.json``; a damaged one is a :class:`UserError`."""
+    return read_points_file(root / STUDY_FILE, "study")
 
 
 def _adopt_new_schema(root: Path, old: dict, plan: StudyPlan) -> bool:

@@ -77,7 +77,8 @@ def study_row(res: PointResult) -> dict[str, object]:
     return row
 
 
-def _cell(v: object) -> str:
+def cell_text(v: object) -> str:
+    """A CSV cell: empty for None, values as the options write them."""
     if v is None:
         return ""
     return format_value(v) if isinstance(v, bool | int | float | str) else str(v)
@@ -91,7 +92,7 @@ def csv_text(results: Sequence[PointResult], at_names: Sequence[str]) -> str:
     w.writerow(cols)
     for res in results:
         row = study_row(res)
-        w.writerow([_cell(row.get(c)) for c in cols])
+        w.writerow([cell_text(row.get(c)) for c in cols])
     return buf.getvalue()
 
 

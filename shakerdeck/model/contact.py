@@ -173,6 +173,14 @@ def hertz_max_compression(v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_re
     return (15.0 * _f(m_eff) * _f(v) ** 2 / (8.0 * _f(y_reduced) * np.sqrt(_f(r_eff)))) ** 0.4
 
 
+def wall_pass_speed(r: ArrayLike, m: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:
+    """Impact speed (cm/s) at which a grain of radius ``r`` (cm) and mass ``m`` (g) hitting a flat wall (R_eff = r,
+    m_eff = m) head on is compressed by its own radius, elastically: 4/15 Y* √r r^{5/2} = m v² / 2, so
+    v = √(8 Y* r³ / (15 m)) (spheres: √(2 Y* / (5 π ρ)), whatever the radius). ξ_max grows as v^{4/5}, so at
+    2^{5/4} v the compression reaches 2r: a flat wall that acts while 0 < ξ < 2r lets such a grain through."""
+    return np.sqrt(8.0 * _f(y_reduced) * _f(r) ** 3 / (15.0 * _f(m)))
+
+
 def hertz_contact_time(v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:
     """Duration (s) of an elastic Hertz contact at impact speed ``v`` (cm/s).
 

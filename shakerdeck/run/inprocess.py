@@ -72,10 +72,55 @@ class LammpsSession:
         return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types,
                              settings.ceiling)
 
+    def fastest_grain(self, settings: Settings) -> float | None:
+        """The largest grain speed now (cm/s); ``None`` without grain types or a usable instance."""
+        if not settings.grain_types or not self.usable:
+            return None
+        with self.guard():
+            nlocal = int(self.lmp.extract_global("nlocal"))
+            v = np.array(self.lmp.numpy.extract_atom("v"))[:nlocal]
+            types = np.array(self.lmp.numpy.extract_atom("type"))[:nlocal]
+        grains = np.isin(types, settings.grain_types)
+        return float(np.sqrt((v[grains, :2] ** 2).sum(axis=1)).max()) if grains.any() else None
+
     def close(self) -> None:
         """Free the instance (unless an MPI_Abort-class error left it unusable)."""
         if self.usable:
             self.lmp.close()
+
+
+FLAT_WALL_PASS = 2.0**1.25
+"""A flat wall (``fix wall/hertz/viscoelastic``) leaves a grain alone once ξ ≥ 2R: reached from 2^{5/4} v_pass
+(ξ_max ∝ v^{4/5})."""
+
+
+def lost_atoms_hint(fastest: float | None, v_pass: float | None) -> str:
+    """What a "Lost atoms" error most likely means, from the fastest grain left (cm/s) and the speed at which a
+    grain passes through a wall (``derived.v_pass_wall``); empty if neither is known or nothing stands out."""
+    if fastest is None:
+        return ""
+    text = f"; the fastest grain left moves at {fastest:.3g} cm/s"
+    if v_pass is not None and fastest >= 0.5 * v_pass:
+        text += (f" ({fastest / v_pass:.2g} v_pass): from v_pass = {v_pass:.3g} cm/s on, a head-on impact compresses "
+                 f"a grain by more than its radius, and from {FLAT_WALL_PASS * v_pass:.3g} cm/s it passes through a "
+                 "flat wall: the bed has become a gas that the contact law cannot contain (raise gamma_n or "
+                 "lower the drive)")
+    return text
+
+
+@contextlib.contextmanager
+def explain_lost_atoms(session: LammpsSession, settings: Settings) -> Iterator[None]:
+    """Add :func:`lost_atoms_hint` to LAMMPS's "Lost atoms" error."""
+    try:
+        yield
+    except EngineError as exc:
+        if "Lost atoms" not in str(exc):
+            raise
+        try:
+            fastest = session.fastest_grain(settings)
+        except EngineError:
+            fastest = None
+        raise EngineError(str(exc) + lost_atoms_hint(fastest, settings.v_pass_wall)) from exc
 
 
 def run_in_process(job: Job) -> None:
@@ -83,7 +128,7 @@ def run_in_process(job: Job) -> None:
     plan, prog = job.plan, job.progress
     session = LammpsSession(load_plugin=uses_plugin_style(plan) and not loads_plugin(plan))
     try:
-        with contextlib.chdir(job.rundir):
+        with contextlib.chdir(job.rundir), explain_lost_atoms(session, job.settings):
             session.command(f"log log.lammps{' append' if job.resume else ''}")
             for act in job.actions:
                 if not isinstance(act, Chunk):

@@ -37,6 +37,7 @@ class Settings:
     grain_types: tuple[int, ...] = ()
     wall_types: tuple[int, ...] = ()
     ceiling: float | None = None     # the lid's inner face (cm): grains above it have left the container
+    v_pass_wall: float | None = None  # cm/s: a grain this fast passes through a wall (derived.v_pass_wall)
     manifest: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
@@ -61,6 +62,8 @@ class Settings:
         s.wall_types = tuple(int(t) for t in types.get("wall", ()))
         lid = ((manifest.get("container") or {}).get("inner_faces") or {}).get("lid")
         s.ceiling = float(lid) if isinstance(lid, int | float) else None
+        v_pass = _find_key(manifest.get("derived", {}), "v_pass_wall")
+        s.v_pass_wall = float(v_pass) if isinstance(v_pass, int | float) else None
         return s
 
     def cycles(self, step: int) -> int:

@@ -5,6 +5,10 @@
 * ``v_max``: largest expected relative speed, max(2 A ω, √(2 g h_fill)) — a grain thrown by one wall
   meeting the other, or a grain falling from the top of the initial lattice.
 * ``t_contact_min``: Hertz contact time of the two smallest grains at ``v_max`` (the shortest contact).
+* ``v_pass_wall``: the impact speed (cm/s) at which a grain hitting a flat wall head on is compressed by its own
+  radius (:func:`shakerdeck.model.contact.wall_pass_speed`, the smaller of r_min and r_max): beyond it the
+  contact law is outside its range, and from 2^{5/4} of it (ξ_max = 2R) a grain passes through a flat wall
+  (LAMMPS then stops with "Lost atoms"); 2523 cm/s for the paper, against ``v_max`` = 503 cm/s.
 * ``timestep``: ``auto`` aims at t_c/25; an explicit one above t_c/20 is an error unless ``force_timestep``.
   Why t_c/25 (``benchmarks/bench_study.py``): at the worst impact (two r_min grains at 2Aω, 25 steps per
   contact) LAMMPS's ε is 0.19 % off its dt → 0 value (0.06 % at t_c/50); over 100 cycles of the paper bed the
@@ -187,6 +191,8 @@ def derived(spec: Spec) -> dict[str, Any]:
         "froude_like": v_drive / math.sqrt(s.gravity * s.width),
         "v_max": v_max,
         "t_contact_min": t_c,
+        "v_pass_wall": min(float(contact.wall_pass_speed(r, grain_mass(spec, r), m.y_reduced))
+                           for r in (s.radius_min, s.radius_max)),
         "timestep": timestep,
         "timestep_requested": requested,
         "dt_over_tc": timestep / t_c,

@@ -312,6 +312,37 @@ def test_head_on_restitution_matches_pade(b: float, speed: float) -> None:
     assert epsilon(False) < eps
 
 
+def _deepest_and_final(factor: float, v_pass: float) -> tuple[float, float]:
+    """Smallest centre distance to a resting flat wall at x = 0 and the final x of an elastic grain (R = 1 cm) fired
+    head on at ``factor`` v_pass."""
+    speed = factor * v_pass
+    grain = Grain((1.5, 0.0, 0.0), (-speed, 0.0, 0.0))
+    dt = contact_dt(grain, speed)
+    steps = int((0.5 / speed + 3 * 100 * dt) / dt)
+    traj = wall_trajectory(2, grain, Wall(0, "lo", 0.0), Law(b=0.0, gamma_s=0.0, mu=0.0), dt, steps, 10,
+                           use_particle=False)
+    return float(traj[:, 0].min()), float(traj[-1, 0])
+
+
+def test_wall_pass_speed() -> None:
+    """At v_pass (model.contact.wall_pass_speed) a head-on impact compresses the grain by its radius: the centre
+    just reaches the plane; a flat wall turns a grain back up to 2^{5/4} v_pass (ξ_max = 2R) and lets it through
+    beyond (the "Lost atoms" of a bed turned gas, run.inprocess.lost_atoms_hint)."""
+    from shakerdeck.model.contact import elastic_energy, wall_pass_speed
+    from shakerdeck.run.inprocess import FLAT_WALL_PASS
+
+    mass = Grain((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)).mass
+    v_pass = float(wall_pass_speed(1.0, mass, Y_RED))
+    assert 0.5 * mass * v_pass**2 == pytest.approx(float(elastic_energy(Y_RED, 1.0, 1.0)), rel=1e-12)
+    assert v_pass == pytest.approx(math.sqrt(2 * Y_RED / (5 * math.pi * DENSITY)), rel=1e-12)
+    below, _ = _deepest_and_final(0.99, v_pass)
+    above, _ = _deepest_and_final(1.01, v_pass)
+    assert 0.0 < below < 0.02 and -0.02 < above < 0.0   # ξ_max ∝ v^{4/5}: ±0.8 % of R at ±1 % of v
+    _, back = _deepest_and_final(0.97 * FLAT_WALL_PASS, v_pass)
+    _, through = _deepest_and_final(1.03 * FLAT_WALL_PASS, v_pass)
+    assert back > 1.0 and through < -1.0
+
+
 def test_elastic_walls_conserve_energy() -> None:
     """B = 0, gamma_s = 0: grains bouncing between four planes and off each other keep their total energy."""
     rng = np.random.default_rng(3)

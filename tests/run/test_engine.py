@@ -179,6 +179,38 @@ def test_lammps_abort_marks_run_failed_with_its_message(tmp_path: Path, capsys: 
     assert not (rundir / FINAL_DUMP).exists()
 
 
+def test_grain_through_the_lid_is_explained(tmp_path: Path) -> None:
+    """The two top grains of the initial lattice shot upward: one at 4.8 v_pass passes through the flat lid (lost
+    atoms), the other at 1.2 v_pass bounces; the error names the fastest grain left and the pass-through speed."""
+    rundir = tiny(tmp_path)
+    m = manifest(rundir)
+    v_pass = m["derived"]["v_pass_wall"]
+    text = (rundir / "initial.data").read_text().split("Atoms # sphere")[1].split("\n\n")[1]
+    grains = sorted((float(c[5]), int(c[0])) for c in (ln.split() for ln in text.splitlines()) if c[1] == "1")
+    (_, top), (_, second) = grains[-1], grains[-2]
+    _break_deck(rundir, "group           grains type 1", f"group           grains type 1\n"
+                f"set             atom {top} vy {4.8 * v_pass!r}\nset             atom {second} vy {1.2 * v_pass!r}")
+    assert main(["run", str(rundir), "--no-progress"]) == 1
+    reason = read_status(rundir)["reason"]
+    n_atoms = m["container"]["n_grains"] + m["container"]["n_wall_particles"]
+    assert reason.startswith(f"ERROR: Lost atoms: original {n_atoms} current {n_atoms - 1};")
+    assert "; the fastest grain left moves at " in reason and " v_pass): from v_pass = 2.52e+03 cm/s on" in reason
+    assert "\n" not in reason
+
+
+def test_lost_atoms_hint_names_the_pass_through_speed() -> None:
+    from shakerdeck.run.inprocess import FLAT_WALL_PASS, lost_atoms_hint
+
+    assert lost_atoms_hint(None, 2523.0) == ""
+    slow = lost_atoms_hint(300.0, 2523.0)
+    assert slow == "; the fastest grain left moves at 300 cm/s"
+    gas = lost_atoms_hint(7440.0, 2523.0)
+    assert gas.startswith("; the fastest grain left moves at 7.44e+03 cm/s (2.9 v_pass)")
+    assert f"from {FLAT_WALL_PASS * 2523.0:.3g} cm/s it passes through a flat wall" in gas
+    assert "(raise gamma_n or lower the drive)" in gas and "\n" not in gas
+    assert lost_atoms_hint(7440.0, None) == "; the fastest grain left moves at 7.44e+03 cm/s"
+
+
 @pytest.mark.parametrize("np_", [1, 2])
 def test_bad_command_fails_with_lammps_message(tmp_path: Path, np_: int) -> None:
     rundir = tiny(tmp_path)

@@ -2,7 +2,8 @@
 
 ``map.png``: the grid's wall-band u_y (both walls, cm/s; seeds averaged) as coloured cells (diverging map, zero
 white, symmetric about zero), cells with |u_y| < 2 SE hatched (undecided), the pattern class as a marker at each
-point (bulk ●, coexisting ■, surface ▲, none ✕), the refinement and seed points as small dots coloured alike, the
+point (bulk ●, coexisting ■, surface ▲, none ✕), grid points whose run failed (e.g. lost atoms: a bed turned gas)
+as grey cells with a red ✱ (:func:`failed_cells`), the refinement and seed points as small dots coloured alike, the
 interpolated zero line (:func:`shakerdeck.regime.boundary.zero_line`) in black and the refined crossings of each
 row as red diamonds with the seeds' spread as a bar. Log axes where the values are log-spaced; categories at
 equal spacing.
@@ -68,6 +69,16 @@ def grid_field(plan: MapPlan, rows: Sequence[dict]) -> tuple[np.ndarray, np.ndar
     return u, sem, undecided & np.isfinite(u)
 
 
+def failed_cells(plan: MapPlan, rows: Sequence[dict]) -> list[tuple[int, int]]:
+    """(row j, column i) of the grid points (spec seed) whose run failed or was cancelled, in the grid's order."""
+    xi = {repr(v): i for i, v in enumerate(plan.x.values)}
+    yi = {repr(v): j for j, v in enumerate(plan.y.values)}
+    cells = [(yi[repr(r[plan.y.name])], xi[repr(r[plan.x.name])]) for r in rows
+             if r.get("stage") == GRID and r.get("seed") == plan.base_seed and r.get("state") in ("failed", "cancelled")
+             and repr(r.get(plan.x.name)) in xi and repr(r.get(plan.y.name)) in yi]
+    return sorted(set(cells))
+
+
 def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: Path, title: str = "") -> Path:
     """Draw ``map.png`` (see the module docstring)."""
     from matplotlib.colors import CenteredNorm
@@ -89,6 +100,10 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
             if undecided[j, i]:
                 ax.add_patch(Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j], fill=False,
                                        hatch="///", edgecolor="0.45", lw=0))
+    for k, (j, i) in enumerate(failed_cells(plan, rows)):
+        ax.add_patch(Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j], color="0.8", lw=0))
+        ax.scatter([xc[i]], [yc[j]], marker="*", s=70, c="tab:red", zorder=3,
+                   label="run failed (see map.md)" if k == 0 else None)
     xi = {repr(v): i for i, v in enumerate(xa.values)}
     yi = {repr(v): j for j, v in enumerate(ya.values)}
 

@@ -254,3 +254,30 @@ def test_a_folder_of_another_map_is_refused(tmp_path, capsys):
     _error(capsys, ["--collapse", str(tmp_path / "other"), "-o", str(tmp_path / "c")], "not a map folder")
     assert sorted(p.name for p in (tmp_path / "m").iterdir()) == before
     assert MapPoint.from_json(json.loads((tmp_path / "m" / "map.json").read_text())["points"][0]).id == "p0000"
+
+
+def test_failed_grid_points_are_marked_in_the_figure(tmp_path):
+    """A failed run (e.g. lost atoms) is a grey cell with a star, not a hole that looks like an unmapped point."""
+    from PIL import Image
+
+    from shakerdeck.regime.figure import failed_cells, map_png
+
+    plan = plan_map(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4")
+    xn, yn, seed = plan.x.name, plan.y.name, plan.base_seed
+    rows = []
+    for j, g in enumerate(plan.y.values):
+        for i, a in enumerate(plan.x.values):
+            failed = (j, i) in ((0, 2), (1, 2))
+            rows.append({xn: a, yn: g, "stage": GRID, "seed": seed, "state": "failed" if failed else "done",
+                         "wall_band_uy_both": None if failed else a - 2.0 + j, "wall_band_uy_both_sem": 0.1,
+                         "pattern": None if failed else "bulk"})
+    rows.append({xn: 4.0, yn: 1e3, "stage": "seeds", "seed": seed + 1, "state": "failed"})  # not a grid cell
+    assert failed_cells(plan, rows) == [(0, 2), (1, 2)]
+    path = map_png(plan, rows, [], tmp_path / "map.png")
+    with Image.open(path) as img:
+        pixels = np.asarray(img.convert("RGB")).reshape(-1, 3)
+    grey = np.all(np.abs(pixels.astype(int) - 204) <= 1, axis=1).sum()   # colour "0.8"
+    rows = [r for r in rows if r["state"] == "done"]
+    with Image.open(map_png(plan, rows, [], tmp_path / "ok.png")) as img:
+        pixels = np.asarray(img.convert("RGB")).reshape(-1, 3)
+    assert grey > 1000 and grey > 10 * np.all(np.abs(pixels.astype(int) - 204) <= 1, axis=1).sum()

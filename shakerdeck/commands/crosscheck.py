@@ -29,6 +29,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="the whole cross-check at each of these values (e.g. gamma_n=1e4,1e2); repeat for a grid")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="cross-check folder")
     add_batch_options(p)
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: compare the runs that have finished and write the tables")
     p.set_defaults(func=run)
 
 
@@ -39,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
         out = run_crosscheck(args.spec, args.variant, args.seeds, args.at, outdir=args.output,
                              scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
                              partition=args.partition, time_limit=args.time, account=args.account,
-                             resubmit_failed=args.resubmit_failed, progress=not args.no_progress)
+                             resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
+                             report_only=args.report_only)
     for note in out.notes:
         print(f"note: {note}")
     print(f"crosscheck {out.root}: {summary_line(out.statuses)}")
@@ -50,8 +53,8 @@ def run(args: argparse.Namespace) -> int:
             at = ", ".join(f"{k.rpartition('.')[2]}={val}" for k, val in block["at"].items())
             print(f"{(at + ': ') if at else ''}{v['variant']} - {base}: wall band u_y {s['text']}")
     if out.waiting:
-        print(f"{len(out.waiting)} point(s) still queued or running: rerun the same command when they have "
-              "finished to complete the tables")
+        how = " without --report-only" if args.report_only else ""
+        print(f"{len(out.waiting)} point(s) not finished: rerun the same command{how} to complete the tables")
     for key in ("json", "md", "png"):
         print(f"{out.paths[key].name + ':':16s}{out.paths[key]}")
     return 1 if out.failed else 0

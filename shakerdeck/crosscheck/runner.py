@@ -70,8 +70,9 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
                    at: Sequence[str] = (), *, outdir: str | os.PathLike[str], scheduler: str = "local", np: int = 1,
                    max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
                    account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
-                   runner: Sequence[str] | None = None) -> CrosscheckOutcome:
-    """Run the paired cross-check of ``spec_path`` into ``outdir`` (see the module docstring).
+                   runner: Sequence[str] | None = None, report_only: bool = False) -> CrosscheckOutcome:
+    """Run the paired cross-check of ``spec_path`` into ``outdir`` (see the module docstring); ``report_only``:
+    run nothing, compare the seeds whose runs have finished (e.g. while the others are queued on a cluster).
 
     ``variants``: ``--variant`` texts (default: LAMMPS and the reference engine, both automatic); ``seeds``:
     ``K`` or a list of seeds; ``at``: ``--at KEY=VALUES`` texts; the scheduler options as for ``submit``.
@@ -85,7 +86,7 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
     outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
                        partition=partition, time_limit=time_limit, account=account,
                        resubmit_failed=resubmit_failed, phases=None, progress=progress, runner=runner,
-                       outcome_type=CrosscheckOutcome)
+                       outcome_type=CrosscheckOutcome, report_only=report_only)
     report = compare(plan, outcome.results, progress=progress)
     report["command"] = crosscheck_command(spec_arg, [v.label_option() for v in plan.variants], seeds, at, out_arg)
     outcome.report = report

@@ -20,7 +20,7 @@ from pathlib import Path
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.status import write_status
 from shakerdeck.spec.schema import load_spec
-from shakerdeck.study.folder import open_study
+from shakerdeck.study.folder import STUDY_FILE, open_study
 from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.plan import StudyPlan, plan_study
 from shakerdeck.study.results import PointResult, analyse_points
@@ -146,18 +146,31 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
 def run_plan(plan: StudyPlan, spec_arg: str, out_arg: str, *, scheduler: str, np: int, max_parallel: int | None,
              partition: str | None, time_limit: str | None, account: str | None, resubmit_failed: bool,
              phases: int | None, progress: bool, runner: Sequence[str] | None,
-             outcome_type: type[StudyOutcome] = StudyOutcome) -> StudyOutcome:
+             outcome_type: type[StudyOutcome] = StudyOutcome, report_only: bool = False) -> StudyOutcome:
     """Open (or reuse) the plan's study folder, run its unfinished points through the batch layer and analyse
     the finished ones; an ``outcome_type`` (a :class:`StudyOutcome`) without the tables (the caller writes
-    them)."""
-    sweep = open_study(plan, spec_arg, out_arg, progress=progress)
-    restarted = restart_interrupted_reference_runs(sweep, plan)
-    sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                 time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
-                 runner=runner)
+    them). ``report_only``: run nothing, analyse what has finished in an existing folder (the tables then hold
+    the finished points only, and ``waiting`` lists the others)."""
+    if report_only:
+        if not (Path(out_arg) / STUDY_FILE).is_file():
+            raise UserError(f"{Path(out_arg).resolve()} holds no {STUDY_FILE}: nothing to report; run the same "
+                            "command without --report-only first")
+        sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+        sub, notes = None, []
+    else:
+        sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+        restarted = restart_interrupted_reference_runs(sweep, plan)
+        sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                     time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
+                     runner=runner)
+        notes = [*restarted, *sub.notes]
     statuses = sweep_status(sweep)
     states = {s.point.id: (s.state, s.reason) for s in statuses}
     results = analyse_points(plan.points, sweep.path, states, phases=phases, progress=progress)
+    waiting = [s.point.id for s in statuses if s.state not in ("done", "failed")]  # cancelled: resumable
+    if report_only and waiting:
+        notes.append(f"report only: {len(waiting)} point(s) not finished are left out of the tables")
     return outcome_type(sweep.path, plan, results, {}, sub, statuses,
-                        waiting=[s.point.id for s in statuses if s.state in ("pending", "running")],
-                        notes=[*plan.notes, *restarted, *sub.notes])
+                        waiting=waiting if report_only else [s.point.id for s in statuses
+                                                             if s.state in ("pending", "running")],
+                        notes=[*plan.notes, *notes])

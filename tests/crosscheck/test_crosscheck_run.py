@@ -18,6 +18,20 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     dump = out / "p0000" / "dumps" / "dump.avg.txt"
     done_mtime = dump.stat().st_mtime_ns
 
+    # --report-only runs nothing and compares what has finished (one run: no pair yet); exit 1 while a run
+    # is cancelled, the tables say how many runs are done
+    partial = cli(*args, "--report-only")
+    assert partial.returncode == 1, partial.stderr
+    assert "report only: 5 point(s) not finished are left out of the tables" in partial.stdout
+    assert "5 point(s) not finished: rerun the same command without --report-only" in partial.stdout
+    first = json.loads((out / "crosscheck.json").read_text())
+    assert (first["n_done"], first["n_points"]) == (1, 6)
+    assert first["combos"][0]["variants"][1]["paired"]["wall_uy_both"]["n"] == 0
+    assert run_state(out / "p0002") == {} and dump.stat().st_mtime_ns == done_mtime
+    empty = cli(*args[:-5], "-o", str(tmp_path / "none"), "--report-only", "--no-progress")
+    assert empty.returncode == 2 and "holds no study.json: nothing to report" in empty.stderr
+    assert len(empty.stderr.strip().splitlines()) == 1 and not (tmp_path / "none").exists()
+
     r = cli(*args)
     assert r.returncode == 0, r.stderr
     assert "6 points: 6 done" in r.stdout

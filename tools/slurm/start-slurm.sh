@@ -27,6 +27,15 @@ pid_alive() {
   ! awk '{exit ($3 == "Z") ? 0 : 1}' "/proc/$pid/stat"
 }
 
+# starting_or_alive FILE NAME: as pid_alive, or the pid is still the `nohup` that is about to exec NAME (on a
+# loaded machine the first check can come before the exec)
+starting_or_alive() {
+  pid_alive "$1" "$2" && return 0
+  local pid
+  pid=$(cat "$1" 2>/dev/null) || return 1
+  [ -n "$pid" ] && [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = nohup ]
+}
+
 # retry SECONDS WHAT CMD...: run CMD every 0.25 s until it succeeds or SECONDS pass
 retry() {
   local secs=$1 what=$2; shift 2
@@ -123,8 +132,9 @@ fi
 end=$((SECONDS + timeout))
 state=
 while [ $SECONDS -lt $end ]; do
-  pid_alive "$pids/slurmctld.pid" slurmctld || fail "slurmctld exited: $(tail -n 3 "$logs/slurmctld.out" 2>/dev/null)"
-  pid_alive "$pids/slurmd.pid" slurmd || fail "slurmd exited: $(tail -n 3 "$logs/slurmd.out" 2>/dev/null)"
+  starting_or_alive "$pids/slurmctld.pid" slurmctld ||
+    fail "slurmctld exited: $(tail -n 3 "$logs/slurmctld.out" 2>/dev/null)"
+  starting_or_alive "$pids/slurmd.pid" slurmd || fail "slurmd exited: $(tail -n 3 "$logs/slurmd.out" 2>/dev/null)"
   state=$(sinfo -h -n "$host" -o %T 2>/dev/null || true)
   if [ "$state" = idle ]; then
     echo "start-slurm: node $host idle"

@@ -36,6 +36,8 @@ def slurm() -> Iterator[None]:
     env = {**os.environ, "SLURM_LOCAL_DIR": SLURM_DIR}
     r = subprocess.run([str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True,
                        timeout=300, check=False)
+    if r.returncode != 0:   # a half-started SLURM must not outlive the failed fixture
+        subprocess.run([str(REPO / "tools/slurm/stop-slurm.sh")], env=env, timeout=120, check=False)
     assert r.returncode == 0, r.stderr + r.stdout
     started_here = "already running" not in r.stdout
     yield

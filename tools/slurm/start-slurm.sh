@@ -27,13 +27,14 @@ pid_alive() {
   ! awk '{exit ($3 == "Z") ? 0 : 1}' "/proc/$pid/stat"
 }
 
-# starting_or_alive FILE NAME: as pid_alive, or the pid is still the `nohup` that is about to exec NAME (on a
-# loaded machine the first check can come before the exec)
-starting_or_alive() {
-  pid_alive "$1" "$2" && return 0
+# started_alive FILE: the pid in FILE, a daemon this script has just started, is a live, non-zombie process. Its
+# comm is not checked: right after `nohup daemon &` the child can still be the forked shell or nohup before the
+# exec (seen on a loaded machine), and a pid file this run has written cannot point to a reused pid yet.
+started_alive() {
   local pid
   pid=$(cat "$1" 2>/dev/null) || return 1
-  [ -n "$pid" ] && [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = nohup ]
+  [ -n "$pid" ] && [ -r "/proc/$pid/stat" ] || return 1
+  ! awk '{exit ($3 == "Z") ? 0 : 1}' "/proc/$pid/stat"
 }
 
 # retry SECONDS WHAT CMD...: run CMD every 0.25 s until it succeeds or SECONDS pass
@@ -132,9 +133,8 @@ fi
 end=$((SECONDS + timeout))
 state=
 while [ $SECONDS -lt $end ]; do
-  starting_or_alive "$pids/slurmctld.pid" slurmctld ||
-    fail "slurmctld exited: $(tail -n 3 "$logs/slurmctld.out" 2>/dev/null)"
-  starting_or_alive "$pids/slurmd.pid" slurmd || fail "slurmd exited: $(tail -n 3 "$logs/slurmd.out" 2>/dev/null)"
+  started_alive "$pids/slurmctld.pid" || fail "slurmctld exited: $(tail -n 3 "$logs/slurmctld.out" 2>/dev/null)"
+  started_alive "$pids/slurmd.pid" || fail "slurmd exited: $(tail -n 3 "$logs/slurmd.out" 2>/dev/null)"
   state=$(sinfo -h -n "$host" -o %T 2>/dev/null || true)
   if [ "$state" = idle ]; then
     echo "start-slurm: node $host idle"

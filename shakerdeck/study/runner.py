@@ -151,26 +151,26 @@ def run_plan(plan: StudyPlan, spec_arg: str, out_arg: str, *, scheduler: str, np
     the finished ones; an ``outcome_type`` (a :class:`StudyOutcome`) without the tables (the caller writes
     them). ``report_only``: run nothing, analyse what has finished in an existing folder (the tables then hold
     the finished points only, and ``waiting`` lists the others)."""
-    if report_only:
-        if not (Path(out_arg) / STUDY_FILE).is_file():
-            raise UserError(f"{Path(out_arg).resolve()} holds no {STUDY_FILE}: nothing to report; run the same "
-                            "command without --report-only first")
-        sweep = open_study(plan, spec_arg, out_arg, progress=progress)
-        sub, notes = None, []
-    else:
-        sweep = open_study(plan, spec_arg, out_arg, progress=progress)
-        restarted = restart_interrupted_reference_runs(sweep, plan)
+    if report_only and not (Path(out_arg) / STUDY_FILE).is_file():
+        raise UserError(f"{Path(out_arg).resolve()} holds no {STUDY_FILE}: nothing to report; run the same "
+                        "command without --report-only first")
+    sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+    sub: Submission | None = None
+    notes: list[str] = []
+    if not report_only:
+        notes += restart_interrupted_reference_runs(sweep, plan)
         sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                      time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
                      runner=runner)
-        notes = [*restarted, *sub.notes]
+        notes += sub.notes
     statuses = sweep_status(sweep)
     states = {s.point.id: (s.state, s.reason) for s in statuses}
     results = analyse_points(plan.points, sweep.path, states, phases=phases, progress=progress)
-    waiting = [s.point.id for s in statuses if s.state not in ("done", "failed")]  # cancelled: resumable
-    if report_only and waiting:
-        notes.append(f"report only: {len(waiting)} point(s) not finished are left out of the tables")
-    return outcome_type(sweep.path, plan, results, {}, sub, statuses,
-                        waiting=waiting if report_only else [s.point.id for s in statuses
-                                                             if s.state in ("pending", "running")],
+    if report_only:   # everything not finished, cancelled (resumable) points too
+        waiting = [s.point.id for s in statuses if s.state not in ("done", "failed")]
+        if waiting:
+            notes.append(f"report only: {len(waiting)} point(s) not finished are left out of the tables")
+    else:
+        waiting = [s.point.id for s in statuses if s.state in ("pending", "running")]
+    return outcome_type(sweep.path, plan, results, {}, sub, statuses, waiting=waiting,
                         notes=[*plan.notes, *notes])

@@ -20,11 +20,7 @@ fail() { echo "start-slurm: error: $*" >&2; exit 1; }
 
 # pid_alive FILE NAME: the pid in FILE is a live, non-zombie process whose comm is NAME
 pid_alive() {
-  local pid
-  pid=$(cat "$1" 2>/dev/null) || return 1
-  [ -n "$pid" ] && [ -r "/proc/$pid/stat" ] || return 1
-  [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "$2" ] || return 1
-  ! awk '{exit ($3 == "Z") ? 0 : 1}' "/proc/$pid/stat"
+  started_alive "$1" && [ "$(cat "/proc/$(cat "$1")/comm" 2>/dev/null)" = "$2" ]
 }
 
 # started_alive FILE: the pid in FILE, a daemon this script has just started, is a live, non-zombie process. Its

@@ -5,8 +5,15 @@ appear, located from the points' rows of ``map.csv`` (:mod:`shakerdeck.regime.ta
 * **wall_flow** along x (each row, fixed y; grid and refinement points): between neighbours whose u_y (spec seed)
   have opposite signs, the zero crossing interpolated linearly in x (in log x on a log axis) from the seeds' mean
   u_y at both ends (:func:`crossing`), and each seed's own crossing where that seed has both ends and changes
-  sign there (``value_min`` … ``value_max``: the seeds' spread). ``decided``: |mean u_y| ≥ 2 SE at both ends, SE
-  the larger of the blocked standard errors combined and the seeds' scatter.
+  sign there (``value_min`` … ``value_max``: the seeds' spread). The SE of a point's u_y is the larger of the
+  blocked standard errors combined and the seeds' scatter; a point is *decided* when |mean u_y| ≥ 2 SE.
+  ``ends_decided``: both ends of the bracket are decided. ``decided``: the sign change itself is established —
+  walking outward from the bracket along the line (every point of it, all seeds), the nearest decided point on
+  each side has that end's sign (``outer_lo`` … ``outer_hi``), and between those two the line's seed-mean u_y
+  changes sign only once. (The refinement bisects towards u_y = 0, so its final brackets' ends are seldom
+  decided themselves; the crossing is real when decided points of both signs enclose it.)
+  ``value_2se_lo`` … ``value_2se_hi``: the crossing ± 2 SE, propagated from the ends' SEs through the linear
+  interpolation (in log x on a log axis), with the drive quantities there (``Gamma_2se_lo`` …).
 * **wall_flow** along y (each column of grid x, spec seed): the same, one seed.
 * **surface_rolls** along x and along y: between neighbours of which one has ``n_surface_rolls > 0`` and the
   other not; the value is the bracket's midpoint (geometric on a log axis), as ``sweep`` locates transitions.
@@ -39,11 +46,15 @@ DECIDED_SIGMAS = 2.0
 """A point is decided when |u_y| ≥ 2 SE."""
 
 SPREAD = ("Gamma", "drive_velocity", "amplitude_over_d")
-"""Drive quantities also given at the ends of the seeds' spread (``Gamma_min`` … ``amplitude_over_d_max``)."""
+"""Drive quantities also given at the ends of the seeds' spread (``Gamma_min`` … ``amplitude_over_d_max``) and
+of the crossing's ± 2 SE (``Gamma_2se_lo`` … ``amplitude_over_d_2se_hi``)."""
+ENDS = ("min", "max", "2se_lo", "2se_hi")
 COLUMNS = ["kind", "along", "fixed_key", "fixed_name", "fixed_value", "key", "name", "lo", "hi", "direction",
            "value", "value_min", "value_max", "n_seeds", "n_seeds_crossing", "decided", "amplitude_cm",
            "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n",
-           *(f"{q}_{end}" for q in SPREAD for end in ("min", "max"))]
+           *(f"{q}_{end}" for q in SPREAD for end in ("min", "max")),
+           "ends_decided", "outer_lo", "outer_hi", "value_2se_lo", "value_2se_hi",
+           *(f"{q}_{end}" for q in SPREAD for end in ("2se_lo", "2se_hi"))]
 
 
 def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
@@ -52,6 +63,21 @@ def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
     if log:
         return math.exp(math.log(x0) + t * (math.log(x1) - math.log(x0)))
     return x0 + t * (x1 - x0)
+
+
+def crossing_2se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: float,
+                 log: bool) -> tuple[float, float]:
+    """The zero of :func:`crossing` ± 2 SE, the SEs ``s0``, ``s1`` of ``u0``, ``u1`` propagated to first order
+    (independent ends): t = u0/(u0 − u1), σ_t² = (u1² s0² + u0² s1²)/(u0 − u1)⁴; in log x when ``log``."""
+    d = u0 - u1
+    t = u0 / d
+    st = math.sqrt(u1 * u1 * s0 * s0 + u0 * u0 * s1 * s1) / (d * d)
+    if log:
+        l0, l1 = math.log(x0), math.log(x1)
+        ends = [math.exp(l0 + (t + k * st) * (l1 - l0)) for k in (-2.0, 2.0)]
+    else:
+        ends = [x0 + (t + k * st) * (x1 - x0) for k in (-2.0, 2.0)]
+    return min(ends), max(ends)
 
 
 def _num(v: Any) -> float | None:
@@ -137,41 +163,82 @@ def _sign(u: float) -> str:
 
 def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
     ax, other = (plan.x, plan.y) if along == "x" else (plan.y, plan.x)
-    fixed_values = other.values
+    pos = {repr(v): i for i, v in enumerate(ax.values)}
     out = []
-    for fv in fixed_values:
-        line = [s for s in samples if _same(s["y" if along == "x" else "x"], fv)]
-        base = [s for s in line if s["seed"] is None and (along == "x" or s["stage"] == "grid")]
-        pos = {repr(v): i for i, v in enumerate(ax.values)}
-        base.sort(key=lambda s: float(s[along]) if ax.numeric else pos.get(repr(s[along]), 0))
-        for i in range(len(base) - 1):
-            a, b = base[i], base[i + 1]
-            if a["u"] is None or b["u"] is None or a["u"] * b["u"] >= 0:
+    for fv in other.values:
+        line = [s for s in samples if _same(s["y" if along == "x" else "x"], fv)
+                and (along == "x" or (s["seed"] is None and s["stage"] == "grid"))]
+        groups = _groups(line, along, ax, pos)
+        profile = [(x, *_mean_sem(rows)) for x, rows in groups]
+        n_all = max((len(rows) for _, rows in groups), default=0)
+        for i in range(len(profile) - 1):
+            (xa, ma, sa), (xb, mb, sb) = profile[i], profile[i + 1]
+            if ma is None or mb is None or ma * mb >= 0:
                 continue
-            at_a = [s for s in line if _same(s[along], a[along])] if along == "x" else [a]
-            at_b = [s for s in line if _same(s[along], b[along])] if along == "x" else [b]
-            (ma, sa), (mb, sb) = _mean_sem(at_a), _mean_sem(at_b)
-            value = crossing(float(a[along]), ma, float(b[along]), mb, ax.log) \
-                if ax.numeric and ma is not None and mb is not None and ma * mb < 0 else None
-            seeds = {s["seed"] for s in at_a} & {s["seed"] for s in at_b}
-            per_seed = []
-            for sd in seeds:
-                ua = next(s["u"] for s in at_a if s["seed"] == sd)
-                ub = next(s["u"] for s in at_b if s["seed"] == sd)
-                if ax.numeric and ua is not None and ub is not None and ua * ub < 0:
-                    per_seed.append(crossing(float(a[along]), ua, float(b[along]), ub, ax.log))
-            rec = _record(plan, "wall_flow", along, fv, a[along], b[along], f"{_sign(a['u'])}{_sign(b['u'])}",
-                          value)
+            value = crossing(float(xa), ma, float(xb), mb, ax.log) if ax.numeric else None
+            seeds = {s["seed"] for s in groups[i][1]} & {s["seed"] for s in groups[i + 1][1]}
+            per_seed = [c for sd in {s["seed"] for s in line}
+                        if (c := _own_crossing(line, sd, along, ax, value)) is not None] if value is not None else []
+            rec = _record(plan, "wall_flow", along, fv, xa, xb, f"{_sign(ma)}{_sign(mb)}", value)
+            outer = _outer_bracket(profile, i, i + 1) \
+                if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
+            two_se = crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log) \
+                if value is not None and sa is not None and sb is not None else (None, None)
             rec.update(value_min=min(per_seed) if per_seed else None, value_max=max(per_seed) if per_seed else None,
                        n_seeds=len(seeds), n_seeds_crossing=len(per_seed),
-                       decided=is_decided(ma, sa) and is_decided(mb, sb))
-            for end in ("min", "max"):
+                       ends_decided=is_decided(ma, sa) and is_decided(mb, sb), decided=outer is not None,
+                       outer_lo=outer[0] if outer else None, outer_hi=outer[1] if outer else None,
+                       value_2se_lo=two_se[0], value_2se_hi=two_se[1])
+            for end in ENDS:
                 v = rec[f"value_{end}"]
                 if v is not None and ax.is_drive:
-                    d = _drive_of_record(plan, ax, other, fv, a[along], b[along], v)
+                    d = _drive_of_record(plan, ax, other, fv, xa, xb, v)
                     rec.update({f"{q}_{end}": d[q] for q in SPREAD if q in d})
             out.append(rec)
     return out
+
+
+def _groups(samples: Sequence[dict], along: str, ax: Axis, pos: dict[str, int]) -> list[tuple[Any, list[dict]]]:
+    """The samples of a line grouped by position (every seed there), in axis order."""
+    groups: list[tuple[Any, list[dict]]] = []
+    for s in samples:
+        g = next((g for g in groups if _same(g[0], s[along])), None)
+        if g is None:
+            groups.append((s[along], [s]))
+        else:
+            g[1].append(s)
+    groups.sort(key=lambda g: float(g[0]) if ax.numeric else pos.get(repr(g[0]), 0))
+    return groups
+
+
+def _own_crossing(line: Sequence[dict], seed: Any, along: str, ax: Axis, near: float) -> float | None:
+    """One seed's own zero crossing of u_y along the line (its points alone), the one nearest ``near`` (in log x on
+    a log axis); ``None`` where that seed's u_y does not change sign."""
+    own = sorted((float(s[along]), s["u"]) for s in line if s["seed"] == seed and s["u"] is not None)
+    found = [crossing(x0, u0, x1, u1, ax.log) for (x0, u0), (x1, u1) in itertools.pairwise(own) if u0 * u1 < 0]
+
+    def dist(c: float) -> float:
+        return abs(math.log(c / near)) if ax.log else abs(c - near)
+
+    return min(found, key=dist) if found else None
+
+
+def _outer_bracket(profile: Sequence[tuple[Any, float | None, float | None]], i: int,
+                   j: int) -> tuple[Any, Any] | None:
+    """The nearest decided points at or below ``profile[i]`` and at or above ``profile[j]`` (position, seeds'
+    mean u_y, SE) when they have the signs of the means at i and j and the mean changes sign once between them;
+    else ``None``."""
+    m_lo, m_hi = profile[i][1], profile[j][1]
+    if m_lo is None or m_hi is None or m_lo * m_hi >= 0:
+        return None
+    below = next((k for k in range(i, -1, -1) if is_decided(profile[k][1], profile[k][2])), None)
+    above = next((k for k in range(j, len(profile)) if is_decided(profile[k][1], profile[k][2])), None)
+    if below is None or above is None or profile[below][1] * m_lo <= 0 or profile[above][1] * m_hi <= 0:
+        return None
+    means = [p[1] for p in profile[below:above + 1] if p[1] is not None and p[1] != 0]
+    if sum(1 for u, v in itertools.pairwise(means) if u * v < 0) != 1:
+        return None
+    return profile[below][0], profile[above][0]
 
 
 def _surface_rolls(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:

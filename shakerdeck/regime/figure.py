@@ -5,12 +5,12 @@ white, symmetric about zero), cells with |u_y| < 2 SE hatched (undecided), the p
 point (bulk ●, coexisting ■, surface ▲, none ✕), grid points whose run failed (e.g. lost atoms: a bed turned gas)
 as grey cells with a red ✱ (:func:`failed_cells`), the refinement and seed points as small dots coloured alike, the
 interpolated zero line (:func:`shakerdeck.regime.boundary.zero_line`) in black and the refined crossings of each
-row as red diamonds with the seeds' spread as a bar. Log axes where the values are log-spaced; categories at
-equal spacing.
+row (the seeds' mean) as red diamonds, open where undecided, with a bar over their ± 2 SE and the seeds' own
+crossings. Log axes where the values are log-spaced; categories at equal spacing.
 
 ``collapse.png``: the wall-flow boundary points (crossings along the drive axis) of several maps against Γ,
 Aω/√(gL) and A/d̄, one panel each, the other coordinate (the fixed knob, e.g. γ_n) vertical; one colour per map,
-the seeds' spread as a bar.
+open markers where undecided, a bar over ± 2 SE and the seeds' spread.
 """
 
 from __future__ import annotations
@@ -130,12 +130,18 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
             sy = np.log10(seg[:, 1]) if ya.log else seg[:, 1]
             ax.plot(sx, sy, color="k", lw=1.4, label="u_y = 0 (grid, interpolated)" if k == 0 else None)
     rows_x = [b for b in bounds if b["kind"] == "wall_flow" and b["along"] == "x" and b["value"] is not None]
-    for k, b in enumerate(rows_x):
+    labelled: set[bool] = set()
+    for b in rows_x:
         bx, by = coord(b["value"], xa, xi), coord(b["fixed_value"], ya, yi)
-        lo = coord(b["value_min"], xa, xi) if b.get("value_min") is not None else bx
-        hi = coord(b["value_max"], xa, xi) if b.get("value_max") is not None else bx
-        ax.errorbar([bx], [by], xerr=[[bx - min(lo, bx)], [max(hi, bx) - bx]], fmt="D", color="tab:red", ms=5,
-                    capsize=3, label="crossing of the row (seeds' spread)" if k == 0 else None)
+        ends = [coord(b[k], xa, xi) for k in ("value_min", "value_max", "value_2se_lo", "value_2se_hi")
+                if b.get(k) is not None]
+        lo, hi = min([bx, *ends]), max([bx, *ends])
+        dec = bool(b.get("decided"))
+        ax.errorbar([bx], [by], xerr=[[bx - lo], [hi - bx]], fmt="D", color="tab:red", ms=5, capsize=3,
+                    mfc="tab:red" if dec else "white",
+                    label=None if dec in labelled else "crossing of the seeds' mean (± 2 SE, seeds' own)"
+                    + ("" if dec else ", undecided"))
+        labelled.add(dec)
     for axis, centres, setter, ticks in ((xa, xc, ax.set_xlabel, ax.set_xticks), (ya, yc, ax.set_ylabel,
                                                                                  ax.set_yticks)):
         label = axis.name + (" (log)" if axis.log else "")
@@ -154,8 +160,11 @@ COLLAPSE_AXES = (("Gamma", "Γ = Aω²/g"), ("drive_velocity", "Aω/√(gL)"), (
 
 def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -> Path:
     """Draw ``collapse.png``: ``maps`` are (label, boundary points, info) with each point's ``fixed_value`` (the
-    vertical coordinate), ``Gamma``, ``drive_velocity``, ``amplitude_over_d`` and ``*_lo``/``*_hi`` (the seeds'
-    spread); ``info`` has ``fixed_name`` and ``fixed_log``."""
+    vertical coordinate), ``Gamma``, ``drive_velocity``, ``amplitude_over_d``, ``*_lo``/``*_hi`` (the error bar:
+    the seeds' spread and ± 2 SE) and ``decided`` (filled marker; open: undecided); ``info`` has ``fixed_name`` and
+    ``fixed_log``."""
+    from matplotlib.ticker import NullFormatter
+
     fig = new_figure((11.0, 3.8))
     axes = fig.subplots(1, 3, sharey=True)
     fixed_names = sorted({str(info.get("fixed_name")) for _, _, info in maps})
@@ -172,7 +181,10 @@ def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -
             order = np.argsort(ys)
             ax.errorbar(xs[order], ys[order], xerr=[xs[order] - np.minimum(lo, xs)[order],
                                                     np.maximum(hi, xs)[order] - xs[order]],
-                        fmt="-o", ms=4, capsize=2, color=f"C{k}", label=name)
+                        fmt="-", capsize=2, color=f"C{k}", label=name)
+            dec = np.array([bool(p.get("decided", True)) for p in pts])
+            ax.plot(xs[dec], ys[dec], "o", ms=4, color=f"C{k}")
+            ax.plot(xs[~dec], ys[~dec], "o", ms=4, mfc="white", color=f"C{k}")
         ax.set_xlabel(label)
         if log_y:
             ax.set_yscale("log")
@@ -181,8 +193,10 @@ def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -
             (v,) = ys
             ax.set_ylim(*((v / 2, v * 2) if log_y and v > 0 else (v - 1, v + 1)))
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels of a short log span overlap
     axes[0].set_ylabel(", ".join(fixed_names) + " at the boundary row")
     axes[0].legend(fontsize=6)
-    fig.suptitle("wall-flow boundaries (u_y = 0 along the drive) of several maps", fontsize=9)
+    fig.suptitle("wall-flow boundaries (u_y = 0 along the drive) of several maps; open: undecided; bars: seeds' "
+                 "spread and ± 2 SE", fontsize=9)
     fig.tight_layout()
     return _save(fig, path)

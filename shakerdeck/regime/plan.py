@@ -6,7 +6,11 @@
   (geometric on a log-spaced axis, :func:`midpoint`). A point without a value (not run, not analysed) breaks the
   pairs it is in. After N rounds each sign change lies in a bracket 2^-N of the grid step (of log x on a log axis);
 * **seeds** (``--seeds K``, K ≥ 2): both points of every bracket left at the end (:func:`boundary_pairs`) are run
-  again with seeds s₀+1 … s₀+K−1 (s₀ the spec's ``run.seed``).
+  again with seeds s₀+1 … s₀+K−1 (s₀ the spec's ``run.seed``);
+* **seeds-2**, **seeds-3** (with ``--seeds K``): where the seeds' mean u_y does not change sign across such a
+  bracket (the spec's seed crossed there, the others did not), the zero of the mean lies beyond it: the next point
+  of the row on that side (:func:`seed_extension`) gets the K − 1 seeds too, so that the mean's sign change ends
+  up between points that have every seed. At most :data:`EXTEND_ROUNDS` such rounds.
 
 Each point's ``params`` are its sweep parameters: the spec overrides from :func:`shakerdeck.regime.axes.resolve`
 (derived drive axes become ``drive.amplitude`` and ``drive.frequency``) and ``seed`` where it is not the spec's.
@@ -27,6 +31,13 @@ from shakerdeck.study.plan import STUDY_ENGINES, StudyPlan, StudyPoint, format_v
 from shakerdeck.sweep.plan import Value, spec_hash
 
 GRID, SEEDS = "grid", "seeds"
+EXTEND_ROUNDS = 2
+"""Rounds of :func:`seed_extension` after the seeds stage."""
+
+
+def extend_stage(r: int) -> str:
+    """Stage name of seed-extension round ``r`` (1-based): ``seeds-2``, ``seeds-3``."""
+    return f"{SEEDS}-{r + 1}"
 
 
 def refine_stage(r: int) -> str:
@@ -207,4 +218,55 @@ def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, 
             ends += [e for e in (lo, hi) if e not in ends]
         for e in ends:
             out += [(e, yv, plan.base_seed + k) for k in range(1, plan.seeds)]
+    return out
+
+
+def _mean(us: Sequence[float | None]) -> float | None:
+    vals = [u for u in us if u is not None]
+    return sum(vals) / len(vals) if vals and len(vals) == len(us) else None
+
+
+def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None]) \
+        -> list[tuple[Value, Value, int]]:
+    """(x, y, seed) of the next seed-extension round: for every bracket of the spec's seed (grid and refinement
+    points) whose ends have every seed but whose seeds' mean u_y has one sign at both ends, the K − 1 extra seeds
+    at the first point beyond it, on the side where the mean's zero lies, that lacks them — unless a point
+    with every seed there already has the mean of the other sign. Empty with one seed."""
+    if plan.seeds < 2:
+        return []
+    stages = [GRID, *(refine_stage(k) for k in range(1, plan.refine + 1))]
+    extra = [plan.base_seed + k for k in range(1, plan.seeds)]
+    out: list[tuple[Value, Value, int]] = []
+    for yv in plan.y.values:
+        base = _by_x(row_values(points, values, yv, stages))
+        xs = [x for x, _ in base]
+
+        def mean_at(x: Value, yv: Value = yv, base: list = base) -> float | None:
+            """The mean over every seed at x; None unless all K have a value."""
+            u0 = next(u for bx, u in base if repr(bx) == repr(x))
+            us = [u0]
+            for sd in extra:
+                p = next((p for p in points if p.seed == sd and repr(p.y) == repr(yv) and repr(p.x) == repr(x)), None)
+                us.append(None if p is None else values.get(p.id))
+            return _mean(us)
+
+        def has_seeds(x: Value, yv: Value = yv) -> bool:
+            return all(any(p.seed == sd and repr(p.y) == repr(yv) and repr(p.x) == repr(x) for p in points)
+                       for sd in extra)
+
+        for lo, hi in boundary_pairs(base):
+            m_lo, m_hi = mean_at(lo), mean_at(hi)
+            if m_lo is None or m_hi is None or m_lo * m_hi < 0 or m_lo == 0:
+                continue
+            i, j = xs.index(lo), xs.index(hi)
+            sign_lo = (base[i][1] or 0) > 0
+            # the mean keeps lo's sign across the bracket → its zero is above hi; it keeps hi's → below lo
+            walk = range(j + 1, len(xs)) if (m_lo > 0) == sign_lo else range(i - 1, -1, -1)
+            for k in walk:
+                if not has_seeds(xs[k]):
+                    out += [(xs[k], yv, sd) for sd in extra if (xs[k], yv, sd) not in out]
+                    break
+                m = mean_at(xs[k])
+                if m is None or m * m_lo < 0:
+                    break
     return out

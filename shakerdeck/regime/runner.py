@@ -1,7 +1,7 @@
 """``run_map``: check every option, write (or reuse) the map folder, run its points through the batch layer
-stage by stage — the grid, each refinement round, the seeds of the boundary points — analysing the finished ones
-between stages, and write ``map.csv``, ``map.md``, ``map.png`` and ``boundary.csv``. ``collapse``: the boundary
-points of several maps on one figure.
+stage by stage — the grid, each refinement round, the seeds of the boundary points and their extension rounds —
+analysing the finished ones between stages, and write ``map.csv``, ``map.md``, ``map.png`` and ``boundary.csv``.
+``collapse``: the boundary points of several maps on one figure.
 
 Every error a user can cause in the options (a key, a value, ``--hold``, ``--refine``, ``--seeds``, ``--phases``,
 the scheduler options) is raised before anything is written: the grid is planned and each of its points' spec
@@ -36,13 +36,16 @@ from shakerdeck.regime.axes import (
 )
 from shakerdeck.regime.folder import MAP_FILE, add_points, map_points, open_map, read_map
 from shakerdeck.regime.plan import (
+    EXTEND_ROUNDS,
     GRID,
     SEEDS,
     MapPlan,
     MapPoint,
     check_plan,
+    extend_stage,
     next_refinement,
     refine_stage,
+    seed_extension,
     seed_points,
 )
 from shakerdeck.rundir.status import now_iso, write_json_atomic
@@ -162,7 +165,8 @@ def _u_values(points: Sequence[MapPoint], rows: Sequence[dict]) -> dict[str, flo
 
 
 def _stages(plan: MapPlan) -> list[str]:
-    return [GRID, *(refine_stage(r) for r in range(1, plan.refine + 1)), *([SEEDS] if plan.seeds > 1 else [])]
+    seeds = [SEEDS, *(extend_stage(r) for r in range(1, EXTEND_ROUNDS + 1))] if plan.seeds > 1 else []
+    return [GRID, *(refine_stage(r) for r in range(1, plan.refine + 1)), *seeds]
 
 
 def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | os.PathLike[str],
@@ -189,6 +193,8 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
             values = _u_values(points, rows)
             if stage == SEEDS:
                 new: list[tuple] = list(seed_points(plan, points, values))
+            elif stage.startswith(SEEDS):
+                new = list(seed_extension(plan, points, values))
             else:
                 new = list(next_refinement(plan, points, values, int(stage.split("-")[1])))
             points = add_points(plan, root, points, new, stage, progress=progress)
@@ -253,8 +259,8 @@ def collapse(dirs: Sequence[str | os.PathLike[str]], outdir: str | os.PathLike[s
     if not dirs:
         raise UserError("--collapse needs at least one map folder")
     maps = []
-    lines = ["map,fixed_name,fixed_value,Gamma,drive_velocity,amplitude_over_d,"
-             "Gamma_min,Gamma_max,drive_velocity_min,drive_velocity_max,amplitude_over_d_min,amplitude_over_d_max"]
+    extra = [f"{q}_{end}" for q in bnd.SPREAD for end in ("min", "max", "2se_lo", "2se_hi")]
+    lines = [",".join(["map", "fixed_name", "fixed_value", "decided", *bnd.SPREAD, *extra])]
     for d in dirs:
         root = Path(d).resolve()
         if not (root / MAP_FILE).is_file():
@@ -273,15 +279,15 @@ def collapse(dirs: Sequence[str | os.PathLike[str]], outdir: str | os.PathLike[s
         for r in _read_csv(root / BOUNDARY_FILE):
             if r["kind"] != "wall_flow" or r["along"] != along or not r["value"] or not r["Gamma"]:
                 continue
-            p: dict = {"fixed_value": float(r["fixed_value"]) if _is_float(r["fixed_value"]) else None}
-            for q in bnd.SPREAD:
+            p: dict = {"fixed_value": float(r["fixed_value"]) if _is_float(r["fixed_value"]) else None,
+                       "decided": r.get("decided") == "true"}
+            for q in bnd.SPREAD:  # the error bar: the seeds' own crossings and the crossing's ± 2 SE together
                 p[q] = float(r[q])
-                p[f"{q}_lo"] = float(r[f"{q}_min"]) if r[f"{q}_min"] else p[q]
-                p[f"{q}_hi"] = float(r[f"{q}_max"]) if r[f"{q}_max"] else p[q]
+                ends = [float(v) for e in ("min", "max", "2se_lo", "2se_hi") if (v := r.get(f"{q}_{e}"))]
+                p[f"{q}_lo"], p[f"{q}_hi"] = min([p[q], *ends]), max([p[q], *ends])
             pts.append(p)
-            lines.append(",".join([root.name, fixed["name"], r["fixed_value"], r["Gamma"], r["drive_velocity"],
-                                   r["amplitude_over_d"], r["Gamma_min"], r["Gamma_max"], r["drive_velocity_min"],
-                                   r["drive_velocity_max"], r["amplitude_over_d_min"], r["amplitude_over_d_max"]]))
+            lines.append(",".join([root.name, fixed["name"], r["fixed_value"], r.get("decided", ""),
+                                   *(r[q] for q in bnd.SPREAD), *(r.get(c, "") for c in extra)]))
         maps.append((root.name, pts, {"fixed_name": fixed["name"], "fixed_log": bool(fixed.get("log"))}))
     out = Path(outdir).resolve()
     out.mkdir(parents=True, exist_ok=True)

@@ -97,14 +97,22 @@ def markdown(plan: MapPlan, points: Sequence[MapPoint], results: Sequence[PointR
     wall = [b for b in bounds if b["kind"] == "wall_flow"]
     lines += ["## Where u_y (both walls) changes sign", ""]
     if wall:
-        lines += ["| along | at | between | sign | crossing | seeds' spread | decided | Γ | Aω/√(gL) | A/d̄ |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+        lines += ["The crossing is interpolated from the seeds' mean u_y at the ends of the bracket; ± 2 SE from "
+                  "their SEs; *seeds' spread*: each seed's own crossing on the line (how many seeds have one); "
+                  "*decided*: decided points (|u_y| ≥ 2 SE) of the two signs enclose it with no other sign change "
+                  "between them (their positions given).", "",
+                  "| along | at | between | sign | crossing | ± 2 SE | seeds' spread | decided | Γ | Aω/√(gL) | A/d̄ |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for b in wall:
             spread = (f"{_g(b['value_min'])} … {_g(b['value_max'])} ({b['n_seeds_crossing']} of {b['n_seeds']})"
                       if b.get("n_seeds") and b["n_seeds"] > 1 else "")
+            two_se = f"{_g(b.get('value_2se_lo'))} … {_g(b.get('value_2se_hi'))}" \
+                if b.get("value_2se_lo") is not None else ""
+            decided = (f"yes ({short_value(b['outer_lo'])} – {short_value(b['outer_hi'])})"
+                       if b["decided"] and b.get("outer_lo") is not None else "yes" if b["decided"] else "no")
             lines.append(f"| {b['name']} | {b['fixed_name']} = {short_value(b['fixed_value'])} | "
                          f"{short_value(b['lo'])} – {short_value(b['hi'])} | {b['direction']} | {_g(b['value'])} | "
-                         f"{spread} | {'yes' if b['decided'] else 'no'} | {_g(b.get('Gamma'))} | "
+                         f"{two_se} | {spread} | {decided} | {_g(b.get('Gamma'))} | "
                          f"{_g(b.get('drive_velocity'))} | {_g(b.get('amplitude_over_d'))} |")
     else:
         lines.append("No sign change between neighbouring points.")

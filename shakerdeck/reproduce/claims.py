@@ -467,6 +467,17 @@ def _seed_noise(groups: dict[tuple, list[dict]], key: str) -> float:
     return out
 
 
+def _location_noise(groups: dict[tuple, list[dict]], key: str) -> float:
+    """RMS over the boundary points of the half log-width of their crossing's ± 2 SE interval (0 without)."""
+    halves = []
+    for pts in groups.values():
+        for p in pts:
+            lo, hi = p.get(f"{key}_2se_lo"), p.get(f"{key}_2se_hi")
+            if isinstance(lo, float) and isinstance(hi, float) and lo > 0 and hi > 0:
+                halves.append(0.5 * abs(math.log(hi / lo)))
+    return math.sqrt(statistics.fmean(h * h for h in halves)) if halves else 0.0
+
+
 def _indicator(study: Study) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("drive")]
     if not maps:
@@ -477,14 +488,14 @@ def _indicator(study: Study) -> Verdict:
         return Verdict("no decided boundary point (u_y = 0 along the drive) at two or more frequencies for the same "
                        "other knob", INCONCLUSIVE, sources)
     spread = {q: collapse_spread(groups, q) for q in ("Gamma", "drive_velocity", "amplitude_over_d")}
-    noise = max(_seed_noise(groups, q) for q in ("Gamma", "drive_velocity"))
+    noise = max(max(_seed_noise(groups, q), _location_noise(groups, q)) for q in ("Gamma", "drive_velocity"))
     freqs = sorted({p["frequency_Hz"] for pts in groups.values() for p in pts})
     text = (f"{sum(len(v) for v in groups.values())} boundary points in {len(groups)} group(s), f = "
             + ", ".join(f"{f:g}" for f in freqs) + " Hz; RMS spread of ln(value) within the groups: Γ "
             f"{spread['Gamma']:.3f}, Aω/√(gL) {spread['drive_velocity']:.3f}, A/d̄ {spread['amplitude_over_d']:.3f}"
-            + (f"; seeds' spread up to {noise:.3f}" if noise else ""))
+            + (f"; the points' own uncertainty (seeds' spread, ± 2 SE) {noise:.3f}" if noise else ""))
     if max(spread["Gamma"], spread["drive_velocity"]) <= noise:
-        return Verdict(text + "; both within the seeds' spread", INCONCLUSIVE, sources)
+        return Verdict(text + "; both within the points' own uncertainty", INCONCLUSIVE, sources)
     if spread["drive_velocity"] * INDICATOR_FACTOR <= spread["Gamma"]:
         if spread["amplitude_over_d"] * INDICATOR_FACTOR <= spread["drive_velocity"]:
             return Verdict(text + "; A/d̄ collapses them much better than either", INCONCLUSIVE, sources)
@@ -495,13 +506,15 @@ def _indicator(study: Study) -> Verdict:
 
 
 INDICATOR_RULE = (
-    "from the decided boundary points (wall-band u_y = 0 along the drive axis, both ends |u_y| ≥ 2 SE) of every "
+    "from the decided boundary points (wall-band u_y = 0 along the drive axis, seeds' mean; decided: decided points "
+    "(|u_y| ≥ 2 SE) of both signs enclose the crossing with no other sign change between them) of every "
     "regime map, grouped by the other knob's value (and the maps' non-drive --at values), groups with ≥ 2 "
     "frequencies: the RMS spread of ln Γ and of "
     "ln Aω/√(gL) (and of ln A/d̄) within the groups; agrees if the spread in Aω/√(gL) is at most half that in Γ "
     "(and A/d̄'s is not at most half of Aω/√(gL)'s: then A, not Aω, sets the boundary), disagrees if the spread in Γ "
-    "is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the seeds' spread of a boundary "
-    "point, or without such points")
+    "is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the points' own uncertainty (the "
+    "largest half log-spread of a point's seeds, or the RMS half log-width of the points' ± 2 SE), or without "
+    "such points")
 
 
 CLAIMS: tuple[Claim, ...] = (

@@ -87,16 +87,21 @@ def test_amplitude_dependence_claim():
 # ------------------------------------------------------------------- 3: Aω/√(gL) or Γ as the indicator
 
 
-def boundary_map(f: float, boundary, *, name: str, decided: bool = True) -> MapReading:
-    """A map at frequency ``f`` whose wall-flow crossing along A at each γ_n is ``boundary(γ_n, f)`` (cm)."""
+def boundary_map(f: float, boundary, *, name: str, decided: bool = True, two_se: float | None = None) -> MapReading:
+    """A map at frequency ``f`` whose wall-flow crossing along A at each γ_n is ``boundary(γ_n, f)`` (cm);
+    ``two_se``: its ± 2 SE interval as a factor (A / two_se … A · two_se)."""
     w = 2 * math.pi * f
     m = amplitude_map(lambda a, g: 1.0, f=f, name=name)
     for g in GAMMAS:
         a = boundary(g, f)
-        m.bounds.append({"kind": "wall_flow", "along": "x", "fixed_key": "material.gamma_n", "fixed_value": g,
-                         "decided": decided, "value": a, "amplitude_cm": a, "frequency_Hz": f,
-                         "Gamma": a * w * w / G, "drive_velocity": a * w / math.sqrt(G * L),
-                         "amplitude_over_d": a / 2.0, "gamma_n": g})
+        rec = {"kind": "wall_flow", "along": "x", "fixed_key": "material.gamma_n", "fixed_value": g,
+               "decided": decided, "value": a, "amplitude_cm": a, "frequency_Hz": f,
+               "Gamma": a * w * w / G, "drive_velocity": a * w / math.sqrt(G * L),
+               "amplitude_over_d": a / 2.0, "gamma_n": g}
+        if two_se is not None:  # Γ, Aω/√(gL), A/d̄ ∝ A at fixed f: the same factor
+            for q in ("Gamma", "drive_velocity", "amplitude_over_d"):
+                rec[f"{q}_2se_lo"], rec[f"{q}_2se_hi"] = rec[q] / two_se, rec[q] * two_se
+        m.bounds.append(rec)
     return m
 
 
@@ -118,6 +123,13 @@ def test_velocity_indicator_claim():
     assert _judge("velocity_indicator", floors).verdict == INCONCLUSIVE  # another floor: never one group
     undecided = [boundary_map(f, at_velocity, name=f"f{f:g}", decided=False) for f in (5.0, 20.0)]
     assert _judge("velocity_indicator", undecided).verdict == INCONCLUSIVE
+    # 5 and 20 Hz at the same Aω/√(gL): Γ spreads by ½ ln 4 = 0.69; crossings located to ± 2 SE within a factor
+    # 1.5 (half log-width 0.41) decide it, within a factor 2.2 (0.79) not
+    located = [boundary_map(f, at_velocity, name=f"f{f:g}", two_se=1.5) for f in (5.0, 20.0)]
+    assert _judge("velocity_indicator", located).verdict == AGREES
+    vague = [boundary_map(f, at_velocity, name=f"f{f:g}", two_se=2.2) for f in (5.0, 20.0)]
+    v = _judge("velocity_indicator", vague)
+    assert v.verdict == INCONCLUSIVE and "within the points' own uncertainty" in v.value
     # A itself sets it: Aω/√(gL) spreads half as much as Γ, but A/d̄ not at all → inconclusive
     v = _judge("velocity_indicator", [boundary_map(f, lambda g, f: 2.0, name=f"f{f:g}") for f in (5.0, 20.0)])
     assert v.verdict == INCONCLUSIVE and "A/d̄ collapses them much better" in v.value

@@ -25,7 +25,16 @@ from shakerdeck.regime.axes import (
     log_spaced,
 )
 from shakerdeck.regime.folder import open_map
-from shakerdeck.regime.plan import GRID, MapPoint, next_refinement, refine_stage, seed_points
+from shakerdeck.regime.plan import (
+    GRID,
+    SEEDS,
+    MapPoint,
+    extend_stage,
+    next_refinement,
+    refine_stage,
+    seed_extension,
+    seed_points,
+)
 from shakerdeck.regime.runner import plan_map
 
 G, L = 981.0, 20.0  # tiny.toml: gravity (default), width
@@ -177,6 +186,91 @@ def test_boundary_records_with_seeds_spread_and_drive():
     assert column[0]["value"] == pytest.approx(10 ** (3 + 4 / 5))  # +4 at 1e3, −1 at 1e4, in log γ_n
     surf = [(b["along"], b["fixed_value"], b["value"]) for b in bounds if b["kind"] == "surface_rolls"]
     assert surf == [("x", 1e3, pytest.approx(2 * 2 ** 0.5)), ("y", 4, pytest.approx(10 ** 3.5))]
+
+
+def _with_seeds(plan, base: dict, extra: dict):
+    """Points and values: the spec's seed at ``base`` {x: u}, seeds at ``extra`` {(x, seed): u} (stage seeds)."""
+    points = [plan.point(i, x, plan.y.values[0], None, GRID) for i, x in enumerate(base)]
+    for x, sd in extra:
+        points.append(plan.point(len(points), x, plan.y.values[0], sd, SEEDS))
+    values = {p.id: (base[p.x] if p.seed is None else extra[(p.x, p.seed)]) for p in points}
+    return points, values
+
+
+def test_seed_extension_follows_the_seeds_mean_beyond_the_bracket():
+    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)  # spec seed 7, extra seeds 8, 9
+    y = 1e3
+    base = {1: -3.0, 2: -1.0, 4: 0.5, 8: 5.0}  # the spec's seed crosses between 2 and 4
+    # seeds 8, 9 sink at 4 as well: the mean (−0.5) keeps lo's sign → its zero is above 4 → seeds at 8
+    points, values = _with_seeds(plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): -1.0, (4, 9): -1.0})
+    assert seed_extension(plan, points, values) == [(8, y, 8), (8, y, 9)]
+    # with those run and the mean positive at 8, the mean's sign change is enclosed: nothing more
+    points, values = _with_seeds(plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): -1.0, (4, 9): -1.0,
+                                              (8, 8): 4.0, (8, 9): 6.0})
+    assert seed_extension(plan, points, values) == []
+    # the mean keeps hi's sign (seeds 8, 9 rise at 2): its zero is below 2 → seeds at 1
+    points, values = _with_seeds(plan, base, {(2, 8): 1.0, (2, 9): 1.0, (4, 8): 1.0, (4, 9): 1.0})
+    assert seed_extension(plan, points, values) == [(1, y, 8), (1, y, 9)]
+    # the mean changes sign across the bracket: nothing; one seed: nothing
+    points, values = _with_seeds(plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): 1.0, (4, 9): 1.0})
+    assert seed_extension(plan, points, values) == []
+    one = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4")
+    assert seed_extension(one, *_with_seeds(one, base, {})) == []
+    assert extend_stage(1) == "seeds-2"
+
+
+def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
+    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)
+    y = 1e3
+    data = [(1, y, 7, GRID, -3.0, 0.3, 0), (2, y, 7, GRID, -0.4, 0.3, 0), (4, y, 7, GRID, 0.3, 0.3, 0),
+            (8, y, 7, GRID, 5.0, 0.3, 0),
+            (2, y, 8, "seeds", -0.5, 0.3, 0), (2, y, 9, "seeds", -0.3, 0.3, 0),
+            (4, y, 8, "seeds", -0.6, 0.3, 0), (4, y, 9, "seeds", 0.0, 0.3, 0),
+            (8, y, 8, "seeds-2", 4.0, 0.3, 0), (8, y, 9, "seeds-2", 6.0, 0.3, 0)]
+    rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
+    # the seeds' mean: −3 (1), −0.4 ± 0.17 (2), −0.1 (4), +5 (8): one sign change, between 4 and 8 (not the spec
+    # seed's 2 … 4); its end 4 is undecided, but 2 is: decided, enclosed by the decided points 2 … 8
+    assert [(b["lo"], b["hi"], b["direction"]) for b in rec] == [(4, 8, "-+")]
+    b = rec[0]
+    assert b["value"] == pytest.approx(math.exp(math.log(4) + 0.1 / 5.1 * math.log(2)))
+    assert b["decided"] is True and b["ends_decided"] is False and (b["outer_lo"], b["outer_hi"]) == (2, 8)
+    # each seed's own crossing on the line, nearest the mean's: seed 7 between 2 and 4, seed 8 between 4 and 8,
+    # seed 9 has u = 0 at 4 (no sign change through zero) → between 2 and 8 is not counted: 2 of 3 seeds
+    own7 = bnd.crossing(2, -0.4, 4, 0.3, log=True)
+    own8 = bnd.crossing(4, -0.6, 8, 4.0, log=True)
+    assert (b["value_min"], b["value_max"]) == (pytest.approx(own7), pytest.approx(own8))
+    assert b["n_seeds"] == 3 and b["n_seeds_crossing"] == 2
+    lo, hi = b["value_2se_lo"], b["value_2se_hi"]
+    assert lo < b["value"] < hi
+    # the ± 2 SE of the crossing: σ_t² = (u1² s0² + u0² s1²)/(u0 − u1)⁴ in log x
+    m4, s4 = -0.1, max(0.3 * math.sqrt(3) / 3, np.std([0.3, -0.6, 0.0], ddof=1) / math.sqrt(3))
+    m8, s8 = 5.0, max(0.3 * math.sqrt(3) / 3, np.std([5.0, 4.0, 6.0], ddof=1) / math.sqrt(3))
+    st = math.sqrt(m8 ** 2 * s4 ** 2 + m4 ** 2 * s8 ** 2) / (m4 - m8) ** 2
+    assert math.log(hi / lo) == pytest.approx(4 * st * math.log(2))
+    assert b["Gamma_2se_lo"] == pytest.approx(lo * (20 * math.pi) ** 2 / G)
+
+
+def test_crossing_2se_against_sampling():
+    rng = np.random.default_rng(5)
+    u0, s0, u1, s1 = -1.0, 0.1, 3.0, 0.25
+    lo, hi = bnd.crossing_2se(2.0, u0, s0, 6.0, u1, s1, log=False)
+    a, b = u0 + s0 * rng.standard_normal(200_000), u1 + s1 * rng.standard_normal(200_000)
+    xs = 2.0 + a / (a - b) * 4.0
+    assert (hi - lo) / 4 == pytest.approx(np.std(xs), rel=0.02)  # first order: good for small SEs
+    assert (lo + hi) / 2 == pytest.approx(bnd.crossing(2.0, u0, 6.0, u1, log=False))
+
+
+def test_a_sign_change_among_undecided_points_is_not_decided():
+    plan = plan_map(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4")
+    y = 1e3
+    # decided −2 at 1, then noise −0.1, +0.1, −0.1 and a decided +3 at 16: three sign changes between them
+    data = [(1, y, 7, GRID, -2.0, 0.3, 0), (2, y, 7, GRID, -0.1, 0.3, 0), (4, y, 7, GRID, 0.1, 0.3, 0),
+            (8, y, 7, GRID, -0.1, 0.3, 0), (16, y, 7, GRID, 3.0, 0.3, 0)]
+    rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
+    assert [(b["lo"], b["decided"]) for b in rec] == [(2, False), (4, False), (8, False)]
+    data[3] = (8, y, 7, GRID, 0.2, 0.3, 0)  # one sign change left (2 … 4), enclosed by the decided 1 and 16
+    rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
+    assert [(b["lo"], b["decided"], b["outer_lo"], b["outer_hi"]) for b in rec] == [(2, True, 1, 16)]
 
 
 def test_zero_line_of_a_synthetic_field_lies_on_the_known_boundary():

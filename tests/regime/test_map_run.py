@@ -32,7 +32,7 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     r = cli(*args)
     assert r.returncode == 0, r.stderr
     info = json.loads((out / "map.json").read_text())
-    assert info["complete"] is True and info["stage"] == "seeds"
+    assert info["complete"] is True and info["stage"] == "seeds-3"  # the last seed-extension round
     points = info["points"]
     rows = _csv(out / "map.csv")
     assert [row["rundir"] for row in rows] == [p["id"] for p in points]
@@ -56,7 +56,11 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
             if u[a["id"]] * u[b["id"]] < 0:
                 ends += [(e, g) for e in (a["x"], b["x"]) if (e, g) not in ends]
     assert [(p["x"], p["y"], p["seed"]) for p in points if p["stage"] == "seeds"] == [(x, g, 8) for x, g in ends]
-    assert all(row["seed"] == "8" for row in rows if row["stage"] == "seeds")
+    assert all(row["seed"] == "8" for row in rows if row["stage"].startswith("seeds"))
+    # the extension rounds: seed 8 only at points of the spec's seed next to a bracket, none twice
+    ext = [(p["x"], p["y"]) for p in points if p["stage"] in ("seeds-2", "seeds-3")]
+    base_xy = {(p["x"], p["y"]) for p in points if p["seed"] is None}
+    assert set(ext) <= base_xy and len(set(ext)) == len(ext) and not set(ext) & set(ends)
     # the drive columns come from each point's manifest: Γ = Aω²/g at f = 10 Hz, A/d̄ with d̄ = 2 cm
     for row in rows:
         a = float(row["amplitude"])
@@ -65,13 +69,21 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
         assert float(row["amplitude_over_d"]) == pytest.approx(a / 2.0)
         und = abs(float(row["wall_band_uy_both"])) < 2 * float(row["wall_band_uy_both_sem"])
         assert row["undecided"] == ("true" if und else "false")
-    # boundary.csv: one wall-flow record along x per bracket left, its crossing inside the bracket
+    # boundary.csv: one wall-flow record along x per sign change of the seeds' mean along a row (all its points),
+    # its crossing inside the bracket
     bounds = [b for b in _csv(out / "boundary.csv") if b["kind"] == "wall_flow" and b["along"] == "x"]
-    assert len(bounds) == len(ends) // 2
+    expect = []
+    for g in (1e3, 1e4):
+        at: dict[float, list[float]] = {}
+        for p in points:
+            if p["y"] == g:
+                at.setdefault(float(p["x"]), []).append(u[p["id"]])
+        mean = sorted((x, sum(us) / len(us)) for x, us in at.items())
+        expect += [(g, a, b) for (a, ua), (b, ub) in itertools.pairwise(mean) if ua * ub < 0]
+    assert [(float(b["fixed_value"]), float(b["lo"]), float(b["hi"])) for b in bounds] == expect
     for b in bounds:
-        if b["value"]:
-            assert float(b["lo"]) <= float(b["value"]) <= float(b["hi"])
-        assert b["n_seeds"] == "2"
+        assert float(b["lo"]) <= float(b["value"]) <= float(b["hi"])
+        assert float(b["value_2se_lo"]) < float(b["value"]) < float(b["value_2se_hi"])
     md = (out / "map.md").read_text()
     assert md.count("shakerdeck sweep") == len(points)  # one rerun command per point
     assert "shakerdeck map " in md and "--refine 1" in md and "--seeds 2" in md

@@ -37,6 +37,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--phases", type=int, metavar="K", help="also the phase-resolved analysis in K bins")
     p.add_argument("--engine", choices=("lammps", "reference"), default="lammps", help="engine (default lammps)")
     p.add_argument("--collapse", nargs="+", metavar="DIR", help="map folders whose boundaries to collapse")
+    p.add_argument("--report-only", action="store_true", help="run and plan nothing: write the tables from the "
+                   "finished points of the existing map folder (e.g. while it is still running)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="map folder (with --collapse: where "
                    "collapse.png and collapse.csv go)")
     add_batch_options(p)
@@ -65,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
     from shakerdeck.regime.runner import run_map
 
     if args.collapse:
+        if args.report_only:
+            raise UserError("--report-only is for a map folder; --collapse only reads folders anyway")
         return _collapse(args)
     if not args.spec or not args.x or not args.y:
         raise UserError("shakerdeck map needs SPEC, --x KEY=VALUES and --y KEY=VALUES (or --collapse DIR ...)")
@@ -73,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
                       refine=args.refine, phases=args.phases, engine=args.engine, scheduler=args.scheduler,
                       np=args.np, max_parallel=args.max_parallel, partition=args.partition, time_limit=args.time,
                       account=args.account, resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
-                      at=args.at)
+                      at=args.at, report_only=args.report_only)
     for note in out.notes:
         print(f"note: {note}")
     analysed = sum(1 for r in out.results if r.pattern is not None)

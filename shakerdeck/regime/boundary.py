@@ -39,11 +39,8 @@ import numpy as np
 
 from shakerdeck.errors import UserError
 from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, Axis, drive_quantities, resolve
-from shakerdeck.regime.plan import MapPlan, midpoint
+from shakerdeck.regime.plan import MapPlan, enclosing, is_decided, midpoint
 from shakerdeck.spec.schema import with_overrides
-
-DECIDED_SIGMAS = 2.0
-"""A point is decided when |u_y| ≥ 2 SE."""
 
 SPREAD = ("Gamma", "drive_velocity", "amplitude_over_d")
 """Drive quantities also given at the ends of the seeds' spread (``Gamma_min`` … ``amplitude_over_d_max``) and
@@ -84,11 +81,6 @@ def _num(v: Any) -> float | None:
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
         return None
     return float(v)
-
-
-def is_decided(mean: float | None, sem: float | None) -> bool:
-    """|mean| ≥ 2 SE (a missing SE is no evidence: undecided)."""
-    return mean is not None and sem is not None and abs(mean) >= DECIDED_SIGMAS * sem
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -180,7 +172,7 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
             per_seed = [c for sd in {s["seed"] for s in line}
                         if (c := _own_crossing(line, sd, along, ax, value)) is not None] if value is not None else []
             rec = _record(plan, "wall_flow", along, fv, xa, xb, f"{_sign(ma)}{_sign(mb)}", value)
-            outer = _outer_bracket(profile, i, i + 1) \
+            outer = enclosing(profile, i, i + 1) \
                 if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
             two_se = crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log) \
                 if value is not None and sa is not None and sb is not None else (None, None)
@@ -221,24 +213,6 @@ def _own_crossing(line: Sequence[dict], seed: Any, along: str, ax: Axis, near: f
         return abs(math.log(c / near)) if ax.log else abs(c - near)
 
     return min(found, key=dist) if found else None
-
-
-def _outer_bracket(profile: Sequence[tuple[Any, float | None, float | None]], i: int,
-                   j: int) -> tuple[Any, Any] | None:
-    """The nearest decided points at or below ``profile[i]`` and at or above ``profile[j]`` (position, seeds'
-    mean u_y, SE) when they have the signs of the means at i and j and the mean changes sign once between them;
-    else ``None``."""
-    m_lo, m_hi = profile[i][1], profile[j][1]
-    if m_lo is None or m_hi is None or m_lo * m_hi >= 0:
-        return None
-    below = next((k for k in range(i, -1, -1) if is_decided(profile[k][1], profile[k][2])), None)
-    above = next((k for k in range(j, len(profile)) if is_decided(profile[k][1], profile[k][2])), None)
-    if below is None or above is None or profile[below][1] * m_lo <= 0 or profile[above][1] * m_hi <= 0:
-        return None
-    means = [p[1] for p in profile[below:above + 1] if p[1] is not None and p[1] != 0]
-    if sum(1 for u, v in itertools.pairwise(means) if u * v < 0) != 1:
-        return None
-    return profile[below][0], profile[above][0]
 
 
 def _surface_rolls(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:

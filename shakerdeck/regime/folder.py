@@ -97,8 +97,9 @@ def _generate_missing(plan: MapPlan, root: Path, points: Sequence[MapPoint], pro
 
 
 def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
-             progress: bool = True) -> tuple[Path, list[MapPoint]]:
-    """Create the map folder with its grid (or reuse the one of this very map); returns it and its points."""
+             progress: bool = True, generate: bool = True) -> tuple[Path, list[MapPoint]]:
+    """Create the map folder with its grid (or reuse the one of this very map); returns it and its points.
+    ``generate``: write the run folders a reused map lacks (off: read only, for a map another process runs)."""
     from shakerdeck import __version__
 
     root = Path(outdir).resolve()
@@ -106,7 +107,8 @@ def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
         old = read_map(root)
         _check_same(root, old, plan)
         points = map_points(old)
-        _generate_missing(plan, root, points, progress)
+        if generate:
+            _generate_missing(plan, root, points, progress)
         return root, points
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise UserError(f"{root} exists and is not a map folder: choose a new or empty -o folder")

@@ -20,6 +20,7 @@ is a one-line error before anything is written.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -92,21 +93,55 @@ def sign_pairs(row: Sequence[tuple[Value, float | None]]) -> list[tuple[int, int
     return out
 
 
-def _by_x(row: Sequence[tuple[Value, float | None]]) -> list[tuple[Value, float | None]]:
+def _by_x(row: Sequence[tuple]) -> list:
     return sorted(row, key=lambda p: float(p[0]))
 
 
-def bisect_round(row: Sequence[tuple[Value, float | None]], log: bool) -> list[float]:
-    """The x of the next refinement round in one row (``(x, u)`` pairs in any order): the midpoints of the
-    sign-changing neighbours."""
-    ordered = _by_x(row)
-    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in sign_pairs(ordered)]
+DECIDED_SIGMAS = 2.0
+"""A point is decided when |u_y| ≥ 2 SE."""
 
 
-def boundary_pairs(row: Sequence[tuple[Value, float | None]]) -> list[tuple[Value, Value]]:
-    """The brackets of one row: (x_lo, x_hi) of every pair of sign-changing neighbours (x as given)."""
+def is_decided(mean: float | None, sem: float | None) -> bool:
+    """|mean| ≥ 2 SE (a missing SE is no evidence: undecided)."""
+    return mean is not None and sem is not None and abs(mean) >= DECIDED_SIGMAS * sem
+
+
+def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j: int) -> tuple[Value, Value] | None:
+    """For neighbours i < j of ``row`` (``(x, u, SE)`` in axis order) whose u have opposite signs: the x of the
+    nearest decided points at or below i and at or above j when they have the signs of u_i and u_j and u changes
+    sign only once between them (the sign change is real, not noise about zero); else ``None``."""
+    u_lo, u_hi = row[i][1], row[j][1]
+    if u_lo is None or u_hi is None or u_lo * u_hi >= 0:
+        return None
+    below = next((k for k in range(i, -1, -1) if is_decided(row[k][1], row[k][2])), None)
+    above = next((k for k in range(j, len(row)) if is_decided(row[k][1], row[k][2])), None)
+    if below is None or above is None or row[below][1] * u_lo <= 0 or row[above][1] * u_hi <= 0:
+        return None
+    us = [r[1] for r in row[below:above + 1] if r[1] is not None and r[1] != 0]
+    if sum(1 for a, b in itertools.pairwise(us) if a * b < 0) != 1:
+        return None
+    return row[below][0], row[above][0]
+
+
+def _pairs(row: Sequence[tuple], sems: Mapping[str, float | None] | None) -> list[tuple[int, int]]:
+    """Sign-changing neighbours of an ordered row of ``(x, u[, SE])``; with SEs only those decided points
+    enclose (:func:`enclosing`)."""
+    pairs = sign_pairs([(r[0], r[1]) for r in row])
+    return pairs if sems is None else [(i, j) for i, j in pairs if enclosing(row, i, j) is not None]
+
+
+def bisect_round(row: Sequence[tuple], log: bool, sems: Mapping[str, float | None] | None = None) -> list[float]:
+    """The x of the next refinement round in one row (``(x, u)`` or ``(x, u, SE)`` in any order): the midpoints of
+    the sign-changing neighbours (with ``sems`` given, of those decided points enclose)."""
     ordered = _by_x(row)
-    return [(ordered[i][0], ordered[j][0]) for i, j in sign_pairs(ordered)]
+    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in _pairs(ordered, sems)]
+
+
+def boundary_pairs(row: Sequence[tuple], sems: Mapping[str, float | None] | None = None) -> list[tuple[Value, Value]]:
+    """The brackets of one row: (x_lo, x_hi) of every pair of sign-changing neighbours (x as given; with ``sems``
+    given, of those decided points enclose)."""
+    ordered = _by_x(row)
+    return [(ordered[i][0], ordered[j][0]) for i, j in _pairs(ordered, sems)]
 
 
 @dataclass
@@ -189,32 +224,35 @@ def check_plan(plan: MapPlan) -> None:
 
 
 def row_values(points: Sequence[MapPoint], values: Mapping[str, float | None], y: Value,
-               stages: Sequence[str]) -> list[tuple[Value, float | None]]:
-    """``(x, u)`` of the spec-seed points of row ``y`` in ``stages``; ``values``: point id → u (``None``: none)."""
-    return [(p.x, values.get(p.id)) for p in points
+               stages: Sequence[str], sems: Mapping[str, float | None] | None = None) -> list[tuple]:
+    """``(x, u)`` of the spec-seed points of row ``y`` in ``stages`` (``(x, u, SE)`` with ``sems``); ``values``,
+    ``sems``: point id → u, its SE (``None``: none)."""
+    return [(p.x, values.get(p.id), *(() if sems is None else (sems.get(p.id),))) for p in points
             if p.seed is None and p.stage in stages and repr(p.y) == repr(y)]
 
 
 def next_refinement(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                    r: int) -> list[tuple[float, Value]]:
-    """(x, y) of round ``r``'s points from the points of the grid and rounds < r and their u (by point id)."""
+                    r: int, sems: Mapping[str, float | None] | None = None) -> list[tuple[float, Value]]:
+    """(x, y) of round ``r``'s points from the points of the grid and rounds < r and their u (by point id); with
+    ``sems`` (their SEs) only sign changes that decided points enclose are bisected."""
     stages = [GRID, *(refine_stage(k) for k in range(1, r))]
     out = []
     for yv in plan.y.values:
-        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages), plan.x.log)]
+        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages, sems), plan.x.log, sems)]
     return out
 
 
-def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None]) \
-        -> list[tuple[Value, Value, int]]:
-    """(x, y, seed) of the extra seeds of every boundary point (both ends of every bracket left)."""
+def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
+                sems: Mapping[str, float | None] | None = None) -> list[tuple[Value, Value, int]]:
+    """(x, y, seed) of the extra seeds of every boundary point (both ends of every bracket left; with ``sems``,
+    of those decided points enclose)."""
     if plan.seeds < 2:
         return []
     stages = [GRID, *(refine_stage(k) for k in range(1, plan.refine + 1))]
     out: list[tuple[Value, Value, int]] = []
     for yv in plan.y.values:
         ends: list[Value] = []
-        for lo, hi in boundary_pairs(row_values(points, values, yv, stages)):
+        for lo, hi in boundary_pairs(row_values(points, values, yv, stages, sems), sems):
             ends += [e for e in (lo, hi) if e not in ends]
         for e in ends:
             out += [(e, yv, plan.base_seed + k) for k in range(1, plan.seeds)]
@@ -226,12 +264,13 @@ def _mean(us: Sequence[float | None]) -> float | None:
     return sum(vals) / len(vals) if vals and len(vals) == len(us) else None
 
 
-def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None]) \
-        -> list[tuple[Value, Value, int]]:
+def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
+                   sems: Mapping[str, float | None] | None = None) -> list[tuple[Value, Value, int]]:
     """(x, y, seed) of the next seed-extension round: for every bracket of the spec's seed (grid and refinement
     points) whose ends have every seed but whose seeds' mean u_y has one sign at both ends, the K − 1 extra seeds
     at the first point beyond it, on the side where the mean's zero lies, that lacks them — unless a point
-    with every seed there already has the mean of the other sign. Empty with one seed."""
+    with every seed there already has the mean of the other sign (with ``sems``: only the brackets decided
+    points of the spec's seed enclose, as the seeds stage). Empty with one seed."""
     if plan.seeds < 2:
         return []
     stages = [GRID, *(refine_stage(k) for k in range(1, plan.refine + 1))]
@@ -239,6 +278,7 @@ def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[st
     out: list[tuple[Value, Value, int]] = []
     for yv in plan.y.values:
         base = _by_x(row_values(points, values, yv, stages))
+        brackets = boundary_pairs(row_values(points, values, yv, stages, sems), sems)
         xs = [x for x, _ in base]
 
         def mean_at(x: Value, yv: Value = yv, base: list = base) -> float | None:
@@ -254,7 +294,7 @@ def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[st
             return all(any(p.seed == sd and repr(p.y) == repr(yv) and repr(p.x) == repr(x) for p in points)
                        for sd in extra)
 
-        for lo, hi in boundary_pairs(base):
+        for lo, hi in brackets:
             m_lo, m_hi = mean_at(lo), mean_at(hi)
             if m_lo is None or m_hi is None or m_lo * m_hi < 0 or m_lo == 0:
                 continue

@@ -159,9 +159,10 @@ def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None =
     return shlex.join([*parts, "-o", outdir])
 
 
-def _u_values(points: Sequence[MapPoint], rows: Sequence[dict]) -> dict[str, float | None]:
-    """Point id → wall-band u_y both walls (``None`` without an analysis)."""
-    return {p.id: r.get("wall_band_uy_both") for p, r in zip(points, rows, strict=True)}  # type: ignore[misc]
+def _u_values(points: Sequence[MapPoint], rows: Sequence[dict], key: str = "wall_band_uy_both") \
+        -> dict[str, float | None]:
+    """Point id → wall-band u_y both walls (``key``: or its ``_sem``; ``None`` without an analysis)."""
+    return {p.id: r.get(key) for p, r in zip(points, rows, strict=True)}  # type: ignore[misc]
 
 
 def _stages(plan: MapPlan) -> list[str]:
@@ -174,54 +175,84 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
             engine: str = "lammps", scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
             partition: str | None = None, time_limit: str | None = None, account: str | None = None,
             resubmit_failed: bool = False, progress: bool = True, at: Sequence[str] = (),
-            runner: Sequence[str] | None = None) -> MapOutcome:
+            runner: Sequence[str] | None = None, report_only: bool = False) -> MapOutcome:
     """Run (or continue) the map of ``spec_path`` over ``x`` × ``y`` (``KEY=VALUES`` texts) into ``outdir``
     (see the module docstring); ``at``: ``KEY=VALUE`` overrides of the whole map (``--at``); the scheduler options
-    as for ``shakerdeck submit``."""
+    as for ``shakerdeck submit``. ``report_only``: run and plan nothing — the tables from the points of the
+    existing folder that have finished, as far as the stages they complete reach (``map.json`` is left alone, so
+    a map still running elsewhere keeps its record)."""
     from shakerdeck.regime.table import map_row
 
     spec_arg, out_arg = str(spec_path), str(outdir)
     plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at)
     check_options(plan.study_plan(plan.grid()), scheduler=scheduler, np=np, max_parallel=max_parallel,
                   phases=phases, partition=partition, time_limit=time_limit, account=account)
-    root, points = open_map(plan, spec_arg, out_arg, progress=progress)
+    if report_only and not (Path(out_arg) / MAP_FILE).is_file():
+        raise UserError(f"--report-only: {Path(out_arg).resolve()} is not a map folder (no {MAP_FILE}); run the "
+                        "map first")
+    root, points = open_map(plan, spec_arg, out_arg, progress=progress, generate=not report_only)
     rows: list[dict] = []
     notes: list[str] = []
     stage = GRID
     for stage in _stages(plan):
         if stage != GRID:
-            values = _u_values(points, rows)
+            values, sems = _u_values(points, rows), _u_values(points, rows, "wall_band_uy_both_sem")
             if stage == SEEDS:
-                new: list[tuple] = list(seed_points(plan, points, values))
+                new: list[tuple] = list(seed_points(plan, points, values, sems))
             elif stage.startswith(SEEDS):
-                new = list(seed_extension(plan, points, values))
+                new = list(seed_extension(plan, points, values, sems))
             else:
-                new = list(next_refinement(plan, points, values, int(stage.split("-")[1])))
-            points = add_points(plan, root, points, new, stage, progress=progress)
+                new = list(next_refinement(plan, points, values, int(stage.split("-")[1]), sems))
+            if report_only:
+                unplanned = _not_in_map(plan, points, new, stage)
+                if unplanned:
+                    notes.append(f"report-only: stage {stage} has {len(unplanned)} point(s) not in the map yet; "
+                                 "the tables end at the stage before it")
+                    waiting = unplanned
+                    break
+            else:
+                points = add_points(plan, root, points, new, stage, progress=progress)
         sweep = load_sweep(root)
         sp = plan.study_plan(points)
-        notes += restart_interrupted_reference_runs(sweep, sp)
-        sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                     time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
-                     runner=runner)
-        notes += [n for n in sub.notes if n not in notes]
+        if not report_only:
+            notes += restart_interrupted_reference_runs(sweep, sp)
+            sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
+                         time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
+                         progress=progress, runner=runner)
+            notes += [n for n in sub.notes if n not in notes]
         statuses = sweep_status(sweep)
         states = {s.point.id: (s.state, s.reason) for s in statuses}
         results = analyse_points(sp.points, root, states, phases=phases, progress=progress)
         rows = [map_row(plan, p, r) for p, r in zip(points, results, strict=True)]
-        waiting = [s.point.id for s in statuses if s.state in ("pending", "running")]
+        # with --report-only a cancelled point (an interrupted map) is one not run yet: a rerun resumes it
+        waiting = [s.point.id for s in statuses
+                   if s.state in ("pending", "running") or (report_only and s.state == "cancelled")]
         if waiting:
-            notes.append(f"stage {stage}: {len(waiting)} point(s) queued or running; rerun the same command when "
-                         "they have finished to plan the next stage and complete the tables")
+            notes.append(f"stage {stage}: {len(waiting)} point(s) queued, running or interrupted; rerun the same "
+                         "command (without --report-only) to finish them, plan the next stage and complete the "
+                         "tables")
             break
     bounds = bnd.boundaries(plan, rows)
     outcome = MapOutcome(root, plan, points, results, rows, bounds, {}, statuses, waiting, stage, notes)
-    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
+    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np, record=not report_only)
     return outcome
 
 
-def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
-    """``map.csv``, ``boundary.csv``, ``map.md``, ``map.png`` into the map folder (paths in ``outcome.paths``)."""
+def _not_in_map(plan: MapPlan, points: Sequence[MapPoint], new: Sequence[tuple], stage: str) -> list[str]:
+    """The points of ``new`` (as for :func:`add_points`) that the map lacks, as ``x, y, seed`` texts."""
+    have = {p.key() for p in points}
+    out = []
+    for item in new:
+        x, y, seed = (*item, None)[:3]
+        if plan.point(0, x, y, seed, stage).key() not in have:
+            out.append(f"{format_value(x)}, {format_value(y)}, seed {seed if seed is not None else plan.base_seed}")
+    return out
+
+
+def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int,
+                  record: bool = True) -> None:
+    """``map.csv``, ``boundary.csv``, ``map.md``, ``map.png`` into the map folder (paths in ``outcome.paths``);
+    ``record``: also say in ``map.json`` whether the tables hold every stage."""
     from shakerdeck.regime.figure import map_png
     from shakerdeck.regime.table import csv_text, markdown
     from shakerdeck.study.table import write_text
@@ -239,9 +270,11 @@ def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: i
                                                   phases=phases, np=np, notes=notes))
     p["png"] = map_png(plan, outcome.rows, outcome.bounds, root / PNG_FILE,
                        title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < 2 SE)")
-    record = read_map(root)  # the tables are written: say whether they hold every stage (the claims read it)
+    if not record:
+        return
+    info = read_map(root)  # the tables are written: say whether they hold every stage (the claims read it)
     done = not outcome.waiting and outcome.stage == _stages(plan)[-1]
-    write_json_atomic(root / MAP_FILE, {**record, "complete": done, "stage": outcome.stage, "tables": now_iso()},
+    write_json_atomic(root / MAP_FILE, {**info, "complete": done, "stage": outcome.stage, "tables": now_iso()},
                       durable=False)
 
 

@@ -16,8 +16,7 @@ import io
 from collections.abc import Sequence
 from pathlib import Path
 
-from shakerdeck.regime.boundary import is_decided
-from shakerdeck.regime.plan import MapPlan, MapPoint
+from shakerdeck.regime.plan import MapPlan, MapPoint, is_decided
 from shakerdeck.study.plan import short_value
 from shakerdeck.study.results import PointResult
 from shakerdeck.study.table import HALVES, SIDES, cell_text, reproduce_command, study_row

@@ -150,6 +150,21 @@ def test_refinement_point_list_and_tolerance():
         (e, y, s) for y in (1e3, 1e4) for e in ends[y] for s in (8, 9)]
 
 
+def test_with_ses_only_sign_changes_that_decided_points_enclose_are_refined_and_seeded():
+    plan = plan_map(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", refine=1, seeds=2)
+    u = {1e3: [-2.0, -0.1, 0.1, -0.1, 3.0],  # noise about zero between decided −2 and +3: three sign changes
+         1e4: [-2.0, -1.0, 0.2, 3.0, 5.0]}   # one, between 2 (decided) and 4 (not): enclosed by 2 … 8
+    grid = plan.grid()
+    values = {p.id: u[p.y][[1, 2, 4, 8, 16].index(p.x)] for p in grid}
+    sems = {p.id: 0.3 for p in grid}
+    assert next_refinement(plan, grid, values, 1, sems) == [(pytest.approx(2 * 2 ** 0.5), 1e4)]
+    assert len(next_refinement(plan, grid, values, 1)) == 4  # without SEs: every sign change
+    assert seed_points(plan, grid, values, sems) == [(2, 1e4, 8), (4, 1e4, 8)]
+    # a decided point of the wrong sign beyond an undecided end does not enclose it
+    values2 = {**values, **{p.id: (-1.0 if p.x == 8 else values[p.id]) for p in grid if p.y == 1e4}}
+    assert next_refinement(plan, grid, values2, 1, sems) == [(pytest.approx(8 * 2 ** 0.5), 1e4)]
+
+
 def test_refinement_on_a_linear_axis_and_a_point_without_value():
     plan = plan_map(TINY, "mu=0.1,0.3,0.5,0.7", "gamma_n=1e3,1e4", refine=2)
     values = {p.id: (p.x - 0.42 if p.y == 1e3 else None if p.x == 0.5 else p.x - 0.42) for p in plan.grid()}

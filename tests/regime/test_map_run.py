@@ -13,7 +13,7 @@ import math
 import pytest
 from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
 
-from shakerdeck.regime.plan import midpoint
+from shakerdeck.regime.plan import enclosing, midpoint
 
 
 def _csv(path):
@@ -38,24 +38,31 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     assert [row["rundir"] for row in rows] == [p["id"] for p in points]
     assert all(row["state"] == "done" and row["pattern"] for row in rows)
     u = {row["rundir"]: _num(row["wall_band_uy_both"]) for row in rows}
+    se = {row["rundir"]: _num(row["wall_band_uy_both_sem"]) for row in rows}
+
+    def enclosed(row, i):  # the sign change i, i+1 of the row is enclosed by decided points (plan.enclosing)
+        return enclosing([(p["x"], u[p["id"]], se[p["id"]]) for p in row], i, i + 1) is not None
+
     # the grid, then round 1 = the midpoints (geometric: log-spaced A) of the sign changes of each row's grid
+    # that decided points enclose
     grid = [p for p in points if p["stage"] == "grid"]
     assert [(p["x"], p["y"]) for p in grid] == [(a, g) for g in (1e3, 1e4) for a in (1, 2, 4)]
     want = []
     for g in (1e3, 1e4):
         row = [p for p in grid if p["y"] == g]
-        want += [(midpoint(a["x"], b["x"], True), g) for a, b in itertools.pairwise(row)
-                 if u[a["id"]] * u[b["id"]] < 0]
+        want += [(midpoint(a["x"], b["x"], True), g) for i, (a, b) in enumerate(itertools.pairwise(row))
+                 if u[a["id"]] * u[b["id"]] < 0 and enclosed(row, i)]
     refined = [(p["x"], p["y"]) for p in points if p["stage"] == "refine-1"]
-    assert refined == want
-    # the seeds: both ends of every bracket left (grid and round 1, the spec's seed 7) with seed 8
+    assert refined == want and want  # tiny.toml's seed 7 has an enclosed sign change at γ_n = 1e4
+    # the seeds: both ends of every enclosed bracket left (grid and round 1, the spec's seed 7) with seed 8
     ends = []
     for g in (1e3, 1e4):
         row = sorted((p for p in points if p["y"] == g and p["seed"] is None), key=lambda p: p["x"])
-        for a, b in itertools.pairwise(row):
-            if u[a["id"]] * u[b["id"]] < 0:
+        for i, (a, b) in enumerate(itertools.pairwise(row)):
+            if u[a["id"]] * u[b["id"]] < 0 and enclosed(row, i):
                 ends += [(e, g) for e in (a["x"], b["x"]) if (e, g) not in ends]
-    assert [(p["x"], p["y"], p["seed"]) for p in points if p["stage"] == "seeds"] == [(x, g, 8) for x, g in ends]
+    assert ends and [(p["x"], p["y"], p["seed"]) for p in points if p["stage"] == "seeds"] == [
+        (x, g, 8) for x, g in ends]
     assert all(row["seed"] == "8" for row in rows if row["stage"].startswith("seeds"))
     # the extension rounds: seed 8 only at points of the spec's seed next to a bracket, none twice
     ext = [(p["x"], p["y"]) for p in points if p["stage"] in ("seeds-2", "seeds-3")]
@@ -131,6 +138,21 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     assert not (out / "map.csv").exists()  # interrupted before the tables: nothing looks complete
     assert "complete" not in json.loads((out / "map.json").read_text())
     done_mtime = (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns
+
+    # --report-only: the tables from what has finished, nothing run, map.json untouched
+    record = (out / "map.json").read_text()
+    states = [run_state(out / f"p000{i}") for i in range(4)]
+    r = cli(*args, "--report-only")
+    assert r.returncode == 1, r.stderr  # p0002 and p0003 were cancelled
+    assert [run_state(out / f"p000{i}") for i in range(4)] == states  # nothing run
+    assert (out / "map.json").read_text() == record
+    rows = _csv(out / "map.csv")
+    assert [(r["state"], bool(r["wall_band_uy_both"])) for r in rows] == [
+        ("done", True), ("done", True), ("cancelled", False), ("cancelled", False)]
+    assert "INCOMPLETE" in (out / "map.md").read_text()
+    missing = cli("map", str(TINY), "--x", "mu=0.3,0.5", "--y", "average_cycles=2,100", "-o",
+                  str(tmp_path / "none"), "--report-only")
+    assert missing.returncode == 2 and "not a map folder" in missing.stderr and not (tmp_path / "none").exists()
 
     r = cli(*args)
     assert r.returncode == 0, r.stderr

@@ -163,6 +163,8 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
         groups = _groups(line, along, ax, pos)
         profile = [(x, *_mean_sem(rows)) for x, rows in groups]
         n_all = max((len(rows) for _, rows in groups), default=0)
+        crossings = [crossing(float(a[0]), a[1], float(b[0]), b[1], ax.log) for a, b in itertools.pairwise(profile)
+                     if ax.numeric and a[1] is not None and b[1] is not None and a[1] * b[1] < 0]
         for i in range(len(profile) - 1):
             (xa, ma, sa), (xb, mb, sb) = profile[i], profile[i + 1]
             if ma is None or mb is None or ma * mb >= 0:
@@ -170,7 +172,8 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
             value = crossing(float(xa), ma, float(xb), mb, ax.log) if ax.numeric else None
             seeds = {s["seed"] for s in groups[i][1]} & {s["seed"] for s in groups[i + 1][1]}
             per_seed = [c for sd in {s["seed"] for s in line}
-                        if (c := _own_crossing(line, sd, along, ax, value)) is not None] if value is not None else []
+                        if (c := _own_crossing(line, sd, along, ax, value, crossings)) is not None] \
+                if value is not None else []
             rec = _record(plan, "wall_flow", along, fv, xa, xb, f"{_sign(ma)}{_sign(mb)}", value)
             outer = enclosing(profile, i, i + 1) \
                 if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
@@ -203,16 +206,19 @@ def _groups(samples: Sequence[dict], along: str, ax: Axis, pos: dict[str, int]) 
     return groups
 
 
-def _own_crossing(line: Sequence[dict], seed: Any, along: str, ax: Axis, near: float) -> float | None:
-    """One seed's own zero crossing of u_y along the line (its points alone), the one nearest ``near`` (in log x on
-    a log axis); ``None`` where that seed's u_y does not change sign."""
+def _own_crossing(line: Sequence[dict], seed: Any, along: str, ax: Axis, near: float,
+                  means: Sequence[float]) -> float | None:
+    """One seed's own zero crossing of u_y along the line (its points alone) that belongs to the mean's crossing
+    ``near``: the nearest to it (in log x on a log axis) of the seed's crossings that lie nearer to ``near`` than to
+    any other of the line's mean crossings ``means``; ``None`` where there is none."""
     own = sorted((float(s[along]), s["u"]) for s in line if s["seed"] == seed and s["u"] is not None)
     found = [crossing(x0, u0, x1, u1, ax.log) for (x0, u0), (x1, u1) in itertools.pairwise(own) if u0 * u1 < 0]
 
-    def dist(c: float) -> float:
-        return abs(math.log(c / near)) if ax.log else abs(c - near)
+    def dist(c: float, to: float) -> float:
+        return abs(math.log(c / to)) if ax.log else abs(c - to)
 
-    return min(found, key=dist) if found else None
+    mine = [c for c in found if all(dist(c, near) <= dist(c, m) for m in means)]
+    return min(mine, key=lambda c: dist(c, near)) if mine else None
 
 
 def _surface_rolls(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:

@@ -265,6 +265,18 @@ def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
     assert b["Gamma_2se_lo"] == pytest.approx(lo * (20 * math.pi) ** 2 / G)
 
 
+def test_a_seeds_own_crossing_counts_for_the_mean_crossing_nearest_it():
+    plan = plan_map(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", seeds=2)
+    y = 1e3
+    data = [(1, y, 7, GRID, 1.0, 0.3, 0), (2, y, 7, GRID, -1.0, 0.3, 0), (4, y, 7, GRID, -1.0, 0.3, 0),
+            (8, y, 7, GRID, 1.0, 0.3, 0), (16, y, 7, GRID, 2.0, 0.3, 0),
+            (4, y, 8, "seeds", -1.0, 0.3, 0), (8, y, 8, "seeds", 1.0, 0.3, 0)]
+    rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
+    # the mean crosses between 1 and 2 and between 4 and 8; seed 8's only crossing (4 … 8) belongs to the second
+    assert [(b["lo"], b["hi"], b["n_seeds_crossing"]) for b in rec] == [(1, 2, 1), (4, 8, 2)]
+    assert rec[0]["value_min"] == rec[0]["value_max"] == pytest.approx(2 ** 0.5)
+
+
 def test_crossing_2se_against_sampling():
     rng = np.random.default_rng(5)
     u0, s0, u1, s1 = -1.0, 0.1, 3.0, 0.25

@@ -163,13 +163,12 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
         groups = _groups(line, along, ax, pos)
         profile = [(x, *_mean_sem(rows)) for x, rows in groups]
         n_all = max((len(rows) for _, rows in groups), default=0)
-        crossings = [crossing(float(a[0]), a[1], float(b[0]), b[1], ax.log) for a, b in itertools.pairwise(profile)
-                     if ax.numeric and a[1] is not None and b[1] is not None and a[1] * b[1] < 0]
-        for i in range(len(profile) - 1):
+        changes = {i: crossing(float(a[0]), a[1], float(b[0]), b[1], ax.log) if ax.numeric else None
+                   for i, (a, b) in enumerate(itertools.pairwise(profile))
+                   if a[1] is not None and b[1] is not None and a[1] * b[1] < 0}
+        crossings = [c for c in changes.values() if c is not None]
+        for i, value in changes.items():
             (xa, ma, sa), (xb, mb, sb) = profile[i], profile[i + 1]
-            if ma is None or mb is None or ma * mb >= 0:
-                continue
-            value = crossing(float(xa), ma, float(xb), mb, ax.log) if ax.numeric else None
             seeds = {s["seed"] for s in groups[i][1]} & {s["seed"] for s in groups[i + 1][1]}
             per_seed = [c for sd in {s["seed"] for s in line}
                         if (c := _own_crossing(line, sd, along, ax, value, crossings)) is not None] \

@@ -123,25 +123,25 @@ def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j
     return row[below][0], row[above][0]
 
 
-def _pairs(row: Sequence[tuple], sems: Mapping[str, float | None] | None) -> list[tuple[int, int]]:
-    """Sign-changing neighbours of an ordered row of ``(x, u[, SE])``; with SEs only those decided points
+def _pairs(row: Sequence[tuple]) -> list[tuple[int, int]]:
+    """Sign-changing neighbours of an ordered row of ``(x, u)``; of ``(x, u, SE)`` only those that decided points
     enclose (:func:`enclosing`)."""
     pairs = sign_pairs([(r[0], r[1]) for r in row])
-    return pairs if sems is None else [(i, j) for i, j in pairs if enclosing(row, i, j) is not None]
+    return [(i, j) for i, j in pairs if enclosing(row, i, j) is not None] if row and len(row[0]) == 3 else pairs
 
 
-def bisect_round(row: Sequence[tuple], log: bool, sems: Mapping[str, float | None] | None = None) -> list[float]:
+def bisect_round(row: Sequence[tuple], log: bool) -> list[float]:
     """The x of the next refinement round in one row (``(x, u)`` or ``(x, u, SE)`` in any order): the midpoints of
-    the sign-changing neighbours (with ``sems`` given, of those decided points enclose)."""
+    the sign-changing neighbours (with SEs, of those decided points enclose)."""
     ordered = _by_x(row)
-    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in _pairs(ordered, sems)]
+    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in _pairs(ordered)]
 
 
-def boundary_pairs(row: Sequence[tuple], sems: Mapping[str, float | None] | None = None) -> list[tuple[Value, Value]]:
-    """The brackets of one row: (x_lo, x_hi) of every pair of sign-changing neighbours (x as given; with ``sems``
-    given, of those decided points enclose)."""
+def boundary_pairs(row: Sequence[tuple]) -> list[tuple[Value, Value]]:
+    """The brackets of one row: (x_lo, x_hi) of every pair of sign-changing neighbours (x as given; with SEs in the
+    row, of those decided points enclose)."""
     ordered = _by_x(row)
-    return [(ordered[i][0], ordered[j][0]) for i, j in _pairs(ordered, sems)]
+    return [(ordered[i][0], ordered[j][0]) for i, j in _pairs(ordered)]
 
 
 @dataclass
@@ -238,7 +238,7 @@ def next_refinement(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[s
     stages = [GRID, *(refine_stage(k) for k in range(1, r))]
     out = []
     for yv in plan.y.values:
-        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages, sems), plan.x.log, sems)]
+        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages, sems), plan.x.log)]
     return out
 
 
@@ -252,7 +252,7 @@ def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, 
     out: list[tuple[Value, Value, int]] = []
     for yv in plan.y.values:
         ends: list[Value] = []
-        for lo, hi in boundary_pairs(row_values(points, values, yv, stages, sems), sems):
+        for lo, hi in boundary_pairs(row_values(points, values, yv, stages, sems)):
             ends += [e for e in (lo, hi) if e not in ends]
         for e in ends:
             out += [(e, yv, plan.base_seed + k) for k in range(1, plan.seeds)]
@@ -278,21 +278,16 @@ def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[st
     out: list[tuple[Value, Value, int]] = []
     for yv in plan.y.values:
         base = _by_x(row_values(points, values, yv, stages))
-        brackets = boundary_pairs(row_values(points, values, yv, stages, sems), sems)
+        brackets = boundary_pairs(row_values(points, values, yv, stages, sems))
         xs = [x for x, _ in base]
+        row = {(repr(p.x), p.seed): values.get(p.id) for p in points if repr(p.y) == repr(yv)}
 
-        def mean_at(x: Value, yv: Value = yv, base: list = base) -> float | None:
+        def has_seeds(x: Value, row: dict = row) -> bool:
+            return all((repr(x), sd) in row for sd in extra)
+
+        def mean_at(x: Value, row: dict = row) -> float | None:
             """The mean over every seed at x; None unless all K have a value."""
-            u0 = next(u for bx, u in base if repr(bx) == repr(x))
-            us = [u0]
-            for sd in extra:
-                p = next((p for p in points if p.seed == sd and repr(p.y) == repr(yv) and repr(p.x) == repr(x)), None)
-                us.append(None if p is None else values.get(p.id))
-            return _mean(us)
-
-        def has_seeds(x: Value, yv: Value = yv) -> bool:
-            return all(any(p.seed == sd and repr(p.y) == repr(yv) and repr(p.x) == repr(x) for p in points)
-                       for sd in extra)
+            return _mean([row.get((repr(x), sd)) for sd in (None, *extra)])
 
         for lo, hi in brackets:
             m_lo, m_hi = mean_at(lo), mean_at(hi)

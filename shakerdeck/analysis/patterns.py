@@ -23,10 +23,11 @@ Method (documented thresholds are the module constants; every one is also writte
   roll carries them up (the paper's counter-rotating surface rolls). Each roll's depth below the surface is given.
 * **Wall flow.** ``u_y`` in the ``WALL_BAND`` columns next to each wall, count-weighted per row, over the rows
   between ``BOTTOM_SKIP`` rows above the floor and the surface. A row is significant if ``|u_y|`` exceeds
-  ``SIG_FACTOR`` × its standard error (× ``SEM_INFLATION``); ``down`` if a run of at least ``MIN_RUN``
-  significant downward rows exists, else ``up`` for such an upward run, else ``none``. ``wall_band_uy`` gives
-  the numbers behind it: the count-weighted mean u_y of each band (and of both) with a standard error from
-  blocking over cycles (:mod:`shakerdeck.analysis.wallband`).
+  ``SIG_FACTOR`` × its standard error (× ``SEM_INFLATION``); runs of at least ``MIN_RUN`` significant rows are
+  looked for in both senses alike: ``layered`` if both a downward and an upward run exist, else ``down`` or
+  ``up`` for the one that exists, else ``none``. ``wall_band_uy`` (the field's band mean here;
+  :mod:`shakerdeck.analysis.observable` replaces it by the phase-uniform headline in ``pattern.json``) gives the
+  numbers behind it, with a standard error from blocking over cycles (:mod:`shakerdeck.analysis.wallband`).
 * **Pattern**: ``bulk`` (bulk rolls only), ``coexisting`` (bulk and surface rolls), ``surface`` (surface rolls
   only), ``none``.
 """
@@ -114,8 +115,16 @@ def _runs(flags: np.ndarray) -> int:
     return best
 
 
+def _symmetric_class(down: bool, up: bool) -> str:
+    """``layered`` with both a downward and an upward run, else ``down``, ``up`` or ``none`` (no sense first)."""
+    if down and up:
+        return "layered"
+    return "down" if down else ("up" if up else "none")
+
+
 def wall_flow(ds, surface: float) -> dict[str, str]:
-    """``{"left": s, "right": s}``, s ∈ down/up/none: the sign of u_y next to each wall below the surface."""
+    """``{"left": s, "right": s}``, s ∈ down/up/layered/none: the sense of u_y next to each wall below the
+    surface (rows of the field; ``layered`` when runs of both senses are significant)."""
     uy = ds["uy"].values
     sem = ds["uy_sem"].values
     n = ds["count"].values.astype(float)
@@ -130,12 +139,7 @@ def wall_flow(ds, surface: float) -> dict[str, str]:
         good = (wsum >= MIN_COUNT) & np.isfinite(mean) & np.isfinite(err)
         down = good & (mean < -SIG_FACTOR * err)
         up = good & (mean > SIG_FACTOR * err)
-        if _runs(down) >= MIN_RUN:
-            out[side] = "down"
-        elif _runs(up) >= MIN_RUN:
-            out[side] = "up"
-        else:
-            out[side] = "none"
+        out[side] = _symmetric_class(_runs(down) >= MIN_RUN, _runs(up) >= MIN_RUN)
     return out
 
 

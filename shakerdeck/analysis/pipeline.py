@@ -20,6 +20,7 @@ from typing import Any
 from shakerdeck import __version__
 from shakerdeck.analysis.dump import DumpInfo, Frame, extra_columns, open_reader, scan_dump
 from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive, averaging_of
+from shakerdeck.analysis.observable import WallFlowAccumulator
 from shakerdeck.analysis.patterns import find_pattern
 from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_per_period
 from shakerdeck.errors import UserError
@@ -102,7 +103,14 @@ def analyze_dumps(
             per = check_phases(phases, frames_per_period(steps, drive), from_spec=False)
         phase_acc = PhaseAccumulator(drive, float(width), grain_types, phases, per, x_origin=x_origin,
                                      y_origin=y_origin, cell=cell)
-    feed = acc if phase_acc is None else _Feed([acc, phase_acc])
+    if snapshots_per_cycle is not None:
+        per_period = int(snapshots_per_cycle)
+    else:
+        per_period = max(1, round(frames_per_period([s for i in infos for s in i.steps], drive))) \
+            if sum(len(i.steps) for i in infos) >= 2 else 1
+    wall_acc = WallFlowAccumulator(drive, float(width), grain_types, per_period, x_origin=x_origin,
+                                   y_origin=y_origin, cell=cell)
+    feed = _Feed([acc, wall_acc] if phase_acc is None else [acc, wall_acc, phase_acc])
     for info in infos:
         traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
         fields = _FieldCode(feed)
@@ -130,6 +138,7 @@ def analyze_dumps(
     ds = acc.dataset(attrs)
     pds = phase_acc.dataset(attrs) if phase_acc is not None else None  # its errors before anything is written
     result = find_pattern(ds)
+    add_observable(result, wall_acc)
     result["source"] = {
         "files": attrs["source_files"],
         "n_frames": ds.attrs["n_frames"],
@@ -161,6 +170,24 @@ def analyze_dumps(
         raise UserError(f"cannot write the analysis to {outdir} ({exc.strerror or exc}); give a writable "
                         "folder with -o OUTDIR", exit_code=1) from exc
     return {**out, **extra, "result": result, "dataset": ds}
+
+
+def add_observable(result: dict, wall_acc: WallFlowAccumulator) -> None:
+    """Put the wall-flow observable (:mod:`shakerdeck.analysis.observable`) into the pattern dict ``result``.
+
+    ``wall_band_uy`` becomes the phase-uniform headline; the field's own band mean (the same for ``period``
+    averaging) stays as ``wall_band_uy_midpoint``; ``wall_class`` (down/up/layered/none per wall, from the cut
+    fluxes) and the details (``wall_flow_observable``) are added.
+    """
+    surface = result.get("surface_height")
+    obs = wall_acc.result(float("nan") if surface is None else float(surface))
+    result["wall_band_uy_midpoint"] = result["wall_band_uy"]
+    result["wall_band_uy"] = obs.pop("headline")
+    result["wall_class"] = {side: obs["wall_class"][side]["class"] for side in ("left", "right", "both")}
+    result["wall_flow_observable"] = obs
+    result["method"]["wall_band_uy"] = ("one-period displacement per period, binned at the midpoint, "
+                                        "count-weighted over all start phases of the dump in the wall bands "
+                                        "(analysis/observable.py); sem from blocking over cycles")
 
 
 def _write_netcdf(ds, path: Path) -> None:

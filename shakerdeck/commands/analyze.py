@@ -95,8 +95,23 @@ def _report(out: Analysis) -> None:
     print(f"pattern: {res['pattern']} ({res['n_bulk_rolls']} bulk, {res['n_surface_rolls']} surface rolls; "
           f"wall flow left {walls['left']}, right {walls['right']}; surface at y = {res['surface_height']}; "
           f"{res['averaging']} averaging)")
-    print("wall-band u_y: " + ", ".join(f"{side} {band[side]['mean']:+.3g} ± {band[side]['sem']:.2g} cm/s"
-                                        for side in ("left", "right", "both")))
+    obs = res.get("wall_flow_observable")
+    n_ph = f" (all {obs['n_phases']} phases of the dump)" if obs else ""
+    print(f"wall-band u_y{n_ph}: " + ", ".join(f"{side} {band[side]['mean']:+.3g} ± {band[side]['sem']:.2g} cm/s"
+                                              for side in ("left", "right", "both")))
+    if obs:
+        paper = obs["paper_averaging"]
+        d = paper["difference"]["both"]
+        print(f"paper_averaging (phases {', '.join(f'{p:g}' for p in paper['phases'])} of the period): both "
+              f"{paper['both']['mean']:+.3g} ± {paper['both']['sem']:.2g} cm/s, minus the headline "
+              f"{d['mean']:+.3g} ± {d['sem']:.2g}")
+        conv = "; ".join(f"K = {c['K']}: {c['both_mean_over_offsets']:+.3g} (spread {c['both_spread']:.2g})"
+                         for c in obs["convergence"])
+        print(f"phase convergence, both walls (mean over phase offsets): {conv}")
+        cls = obs["wall_class"]
+        print("wall class (fluxes through cuts at 1/4, 1/2, 3/4 depth): " + ", ".join(
+            f"{side} {cls[side]['class']}" + (f" ({cls[side]['layering']})" if cls[side]["layering"] else "")
+            for side in ("left", "right", "both")))
     if out.phase_summary is not None:
         for side in ("left", "right"):
             tr = out.phase_summary[side]["transport"]

@@ -117,7 +117,11 @@ def test_four_rolls_are_coexisting(analysed):
     p = _pattern(analysed, "four")
     assert p["pattern"] == "coexisting"
     assert (p["n_bulk_rolls"], p["n_surface_rolls"]) == (2, 2)
-    assert p["wall_flow"] == {"left": "down", "right": "down"}
+    # down along the walls below y = H/2, up above: both senses are significant, neither is checked first
+    assert p["wall_flow"] == {"left": "layered", "right": "layered"}
+    cls = p["wall_flow_observable"]["wall_class"]
+    for side in ("left", "right", "both"):
+        assert (cls[side]["class"], cls[side]["layering"]) == ("layered", "down below, up above")
     bulk = [r for r in p["rolls"] if r["kind"] == "bulk"]
     surf = [r for r in p["rolls"] if r["kind"] == "surface"]
     assert all(r["centre"][1] == pytest.approx(H / 4, abs=3.0) for r in bulk)

@@ -8,7 +8,8 @@ to its line, neighbours touching, so no gap is left; the corner particles are ta
 wall (``walls.side`` / ``walls.bottom`` = "smooth") has no particles (the deck's flat walls stand there);
 the bottom corners then belong to the other wall, and vanish when both are smooth. Grains start on a lattice
 of square cells of side 2.2 r_max above the bottom, each with a random radius and a random offset inside its
-own cell, so no two grains and no grain and wall particle overlap. Everything is reproducible from the seed.
+own cell, so no two grains and no grain and wall particle overlap. Everything is reproducible from the seeds:
+the run's seed draws the grains, ``[walls] seed`` (default: the run's) the wall and floor particles.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shakerdeck.spec.schema import Spec
+from shakerdeck.spec.schema import RUN_SEED, Spec
 from shakerdeck.spec.sizes import lattice, rough_wall_height, wall_height, wall_radius_range
 
 
@@ -87,10 +88,32 @@ def flat_wall_offset(spec: Spec) -> float:
     return cusp_depth(s.radius_min, wall_radius_range(spec, "side")[1]) + 0.05 * s.radius_min
 
 
+def walls_seed(spec: Spec, seed: int | None = None) -> int:
+    """Seed of the wall and floor particles: ``[walls] seed``, or the run's seed (``seed``, else
+    ``spec.run.seed``) when it is ``"run"``."""
+    run_seed = spec.run.seed if seed is None else seed
+    return run_seed if spec.walls.seed == RUN_SEED else int(spec.walls.seed)
+
+
+def _grain_draws(rng: np.random.Generator, n: int, lo: float, hi: float) -> tuple[np.ndarray, ...]:
+    """The grains' random numbers, in the order they are drawn: radii, x and y offsets (in [-1, 1))."""
+    r_g = rng.uniform(lo, hi, n)
+    ux = rng.uniform(-1.0, 1.0, n)
+    uy = rng.uniform(-1.0, 1.0, n)
+    return r_g, ux, uy
+
+
 def build(spec: Spec, seed: int | None = None) -> Configuration:
-    """The initial configuration for ``spec`` (seed defaults to ``spec.run.seed``)."""
+    """The initial configuration for ``spec`` (seed defaults to ``spec.run.seed``).
+
+    The grains come from the run's seed; the wall and floor particles from :func:`walls_seed`. Their stream is
+    that seed's generator *after* the grains' draws, so with ``[walls] seed = "run"`` (or equal to the run's
+    seed) every number is the one a single generator gave before the field existed; another wall seed changes
+    the wall particles and nothing of the grains.
+    """
     s = spec.system
-    rng = np.random.default_rng(spec.run.seed if seed is None else seed)
+    run_seed = spec.run.seed if seed is None else seed
+    rng = np.random.default_rng(run_seed)
     L, H = s.width, wall_height(spec)
     lo, hi = s.radius_min, s.radius_max
 
@@ -98,11 +121,15 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
     cell, per_row, _ = lattice(spec)
     idx = np.arange(s.n_grains)
     col, row = idx % per_row, idx // per_row
-    r_g = rng.uniform(lo, hi, s.n_grains)
+    r_g, ux, uy = _grain_draws(rng, s.n_grains, lo, hi)
     slack = 0.95 * (cell / 2.0 - r_g)
     margin = (L - per_row * cell) / 2.0
-    gx = margin + (col + 0.5) * cell + rng.uniform(-1.0, 1.0, s.n_grains) * slack
-    gy = (row + 0.5) * cell + rng.uniform(-1.0, 1.0, s.n_grains) * slack
+    gx = margin + (col + 0.5) * cell + ux * slack
+    gy = (row + 0.5) * cell + uy * slack
+    w_seed = walls_seed(spec, seed)
+    if w_seed != run_seed:
+        rng = np.random.default_rng(w_seed)
+        _grain_draws(rng, s.n_grains, lo, hi)  # the same position in the stream as the walls of the run's seed
 
     # walls: corner particles, then chains bottom, lid, left, right. With walls.upper = "particles" the side
     # chains close on top corners at the lid; with "smooth" they end at the rough height (no lid particles:

@@ -299,6 +299,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         "shakerdeck_version": __version__,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "seed": seed,
+        "walls_seed": geometry.walls_seed(spec, seed),
         "engine": engine,
         "model": model,
         "spec": spec.to_dict(),

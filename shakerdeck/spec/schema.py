@@ -30,7 +30,10 @@ one; unknown sections or keys are errors.
     plugin: R_eff = R_i, m_eff = m_i), or attached particles all the way up, the first round's container;
     ``side = "smooth"`` needs ``"smooth"``), ``rough_height`` ("auto" or cm: top of the rough particle side
     walls; "auto" = 3.5 settled bed heights, at least the initial fill height + 10 r_max, with
-    ``upper = "smooth"``; the whole wall height with ``upper = "particles"``; none with ``side = "smooth"``).
+    ``upper = "smooth"``; the whole wall height with ``upper = "particles"``; none with ``side = "smooth"``),
+    ``seed`` ("run" or an integer ≥ 1: the random seed of the wall and floor particles' radii, so that the
+    floor's quenched disorder and the grains' trajectory can be varied apart; "run" = the run's seed, which
+    draws exactly the walls every run folder had before this field existed).
 ``[drive]``
     ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.
 ``[run]``
@@ -63,13 +66,15 @@ from shakerdeck.errors import UserError
 
 AUTO = "auto"
 GRAINS = "grains"  # walls.side_radius / bottom_radius: the grains' radius distribution
+RUN_SEED = "run"  # walls.seed: the run's seed (spec.run.seed, or generate's --seed)
 
 
 def _meta(unit: str, doc: str, check: Callable[[Any], str | None] | None = None,
-          choices: tuple[str, ...] | None = None, auto: bool | str = False) -> dict[str, Any]:
-    """Field metadata; ``auto`` = True lets the field be "auto", a string lets it be that word instead."""
+          choices: tuple[str, ...] | None = None, auto: bool | str = False, bare: bool = True) -> dict[str, Any]:
+    """Field metadata; ``auto`` = True lets the field be "auto", a string lets it be that word instead;
+    ``bare`` = False: an override names it by its dotted path only (its leaf name belongs to another field)."""
     return {"unit": unit, "doc": doc, "check": check, "choices": choices,
-            "auto": AUTO if auto is True else (auto or None)}
+            "auto": AUTO if auto is True else (auto or None), "bare": bare}
 
 
 def _positive(v: Any) -> str | None:
@@ -122,6 +127,10 @@ class WallsSpec:
         choices=("smooth", "particles")))
     rough_height: float | str = field(default=AUTO, metadata=_meta(
         "cm", "top of the rough particle side walls ('auto' = 3.5 settled bed heights)", _positive, auto=True))
+    seed: int | str = field(default=RUN_SEED, metadata=_meta(
+        "", "random seed of the wall and floor particles ('run' = the run's seed: the walls of every earlier "
+        "run folder); overrides name it walls.seed (a bare seed is the run's)", _at_least_one, auto=RUN_SEED,
+        bare=False))
 
 
 @dataclass(frozen=True)
@@ -320,11 +329,12 @@ def load_spec(path: str | Path) -> Spec:
     return spec_from_dict(data, source=str(p))
 
 
-def _leaf_index() -> dict[str, list[str]]:
+def _leaf_index(bare_only: bool = False) -> dict[str, list[str]]:
     index: dict[str, list[str]] = {}
     for sec, cls in SECTIONS.items():
         for f in dataclasses.fields(cls):
-            index.setdefault(f.name, []).append(sec)
+            if f.metadata.get("bare", True) or not bare_only:
+                index.setdefault(f.name, []).append(sec)
     index.setdefault("B", []).append("material")
     return index
 
@@ -332,11 +342,13 @@ def _leaf_index() -> dict[str, list[str]]:
 def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
     """A new spec with some fields replaced and everything re-validated.
 
-    Keys are unique leaf names (``"gamma_n"``) or dotted paths (``"drive.amplitude"``). ``B`` replaces the
+    Keys are unique leaf names (``"gamma_n"``; ``"seed"`` is ``run.seed``) or dotted paths (``"drive.amplitude"``,
+    ``"walls.seed"``). ``B`` replaces the
     damping (γ_n = B · y_reduced with the resulting y_reduced); overriding ``y_reduced`` alone keeps γ_n.
     """
     data = spec.to_dict()
     index = _leaf_index()
+    bare_index = _leaf_index(bare_only=True)
     b_value = None
     for key, value in overrides.items():
         if "." in key:
@@ -344,7 +356,7 @@ def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
             if sec not in SECTIONS or leaf not in index or sec not in index[leaf]:
                 raise UserError(f"unknown spec field {key!r} in override")
         else:
-            secs = index.get(key)
+            secs = bare_index.get(key)
             if not secs:
                 raise UserError(f"unknown spec field {key!r} in override")
             if len(secs) > 1:

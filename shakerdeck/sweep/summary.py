@@ -5,9 +5,10 @@ with the transitions found here as red dashed lines), written by :func:`analyze_
 
 A transition is located between two neighbouring sweep points (ordered by decreasing γ_n) where a property
 changes: ``surface_rolls_appear`` — ``n_surface_rolls > 0`` becomes true; ``downward_wall_flow_vanishes`` —
-``down`` at either wall becomes false. Its ``gamma_n`` is the geometric mean of the bracketing points. When the
-property already holds at the highest γ_n, or never changes, the status says so and no value is invented; every
-further change (a non-monotonic sweep) is listed in ``changes``.
+a significant downward run at either wall (``wall_flow`` ``down`` or ``layered``) vanishes. Its ``gamma_n`` is
+the geometric mean of the bracketing points. When the property already holds at the highest γ_n, or never
+changes, the status says so and no value is invented; every further change (a non-monotonic sweep) is listed in
+``changes``.
 """
 
 from __future__ import annotations
@@ -89,7 +90,8 @@ def transitions(df: pd.DataFrame) -> dict:
     ok = df[df["pattern"].notna() & df["gamma_n"].notna()].sort_values("gamma_n", ascending=False)
     g = ok["gamma_n"].to_numpy(dtype=float)
     surface = (ok["n_surface_rolls"].fillna(0).to_numpy(dtype=float) > 0)
-    down = ((ok["wall_flow_left"] == "down") | (ok["wall_flow_right"] == "down")).to_numpy()
+    downward = ["down", "layered"]  # a layered wall holds a significant downward run too
+    down = (ok["wall_flow_left"].isin(downward) | ok["wall_flow_right"].isin(downward)).to_numpy()
     return {
         "surface_rolls_appear": _transition(g, surface, True, "n_surface_rolls > 0"),
         "downward_wall_flow_vanishes": _transition(g, down, False, "downward flow at either wall"),

@@ -75,11 +75,15 @@ from shakerdeck.analysis.wallband import (
     band_rows,
 )
 
-__all__ = ["BAND_WIDTHS", "CUT_FRACTIONS", "CUT_SIG", "WallFlowAccumulator", "difference_sem", "flow_class"]
+__all__ = ["BAND_WIDTHS", "CUT_FRACTIONS", "CUT_SIG", "PHASE_UNIFORM_MIN", "WallFlowAccumulator", "difference_sem",
+           "flow_class"]
 
 BAND_WIDTHS = (2, 3, 4)  # columns: the headline's (WALL_BAND) and its neighbours, for the width sensitivity
 CUT_FRACTIONS = (0.25, 0.5, 0.75)  # of the bed depth (floor to surface)
 CUT_SIG = 2.0  # a cut's flux is significant beyond CUT_SIG blocked SEs
+# phases per cycle from which the headline counts as phase-uniform: on the paper point (γ_n = 1e4, A = 4 cm, 100
+# cycles, seeds 1 and 2, 16 frames) the spread over phase offsets was 1.3-1.4 cm/s at K = 2, 0.32 at 4, 0.01 at 8
+PHASE_UNIFORM_MIN = 8
 
 
 def _pad(a: np.ndarray, ny: int) -> np.ndarray:
@@ -521,6 +525,7 @@ class WallFlowAccumulator:
             "definition": "one-period container-frame displacement / T of every grain, binned at the midpoint, "
                           f"count-weighted over all {S} start phases of the dump, in the wall bands",
             "n_phases": S,
+            "phase_uniform": S >= PHASE_UNIFORM_MIN,
             "convergence": convergence,
             "paper_averaging": {"phases": [phases[j] for j in paper_starts], **paper, "difference": diff},
             "band_widths": widths,

@@ -99,6 +99,9 @@ def _report(out: Analysis) -> None:
     n_ph = f" (all {obs['n_phases']} phases of the dump)" if obs else ""
     print(f"wall-band u_y{n_ph}: " + ", ".join(f"{side} {band[side]['mean']:+.3g} ± {band[side]['sem']:.2g} cm/s"
                                               for side in ("left", "right", "both")))
+    if obs and not obs.get("phase_uniform", True):
+        print(f"note: the dump holds {obs['n_phases']} frames per cycle, so the headline samples those phases only; "
+              "dump at least 8 ([run] snapshots_per_cycle) for the phase-uniform value")
     if obs:
         paper = obs["paper_averaging"]
         d = paper["difference"]["both"]

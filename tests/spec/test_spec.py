@@ -41,11 +41,16 @@ def test_paper_spec_is_the_papers_system():
     m = s.material
     assert (m.y_reduced, m.gamma_n, m.gamma_s, m.mu, m.wall_mass) == (1e8, 1e4, 1e3, 0.5, "infinite")
     assert pytest.approx(1e-4) == s.B
-    assert s.run.average_cycles == 200 and s.run.snapshots_per_cycle == 2
+    # the paper's 200 cycles; 10 dump frames per cycle (the phase-uniform wall-flow headline, issue 29) where the
+    # paper took 2: 10 divides its 2970 steps per cycle, so the step (and the trajectory) stay the paper's
+    assert s.run.average_cycles == 200 and s.run.snapshots_per_cycle == 10
+    assert derived(s)["steps_per_cycle"] == derived(with_overrides(s, {"snapshots_per_cycle": 2}))["steps_per_cycle"]
 
 
 def test_defaults_are_the_paper_but_an_empty_spec_file_is_refused(tmp_path):
-    assert spec_from_dict({}).to_dict() == load_spec(PAPER).to_dict()
+    # every default is the paper's value, its 2 snapshots per cycle included; examples/paper.toml dumps 10
+    paper = load_spec(PAPER)
+    assert spec_from_dict({}).to_dict() == with_overrides(paper, {"snapshots_per_cycle": 2}).to_dict()
     for text in ("", "# only a comment\n"):   # a file that says nothing is a mistake, not the paper system
         with pytest.raises(UserError, match="is empty: it would silently be the full paper system"):
             load_spec(_write(tmp_path, text))
@@ -156,7 +161,7 @@ def test_derived_against_independent_formulas():
     n = d["steps_per_cycle"]
     assert n % 2 == 0 and n * d["timestep"] == pytest.approx(1 / f, rel=1e-12)
     assert d["timestep"] <= tc / 25 and (1 / f) / (n - 2) > tc / 25
-    assert d["dump_every_steps"] * 2 == n
+    assert d["dump_every_steps"] * s.run.snapshots_per_cycle == n
     # expected restitution, two grains of mean radius 1.0 at v0 = A w (own Pade evaluation)
     r_eff, m_eff = 0.5, (4 / 3 * math.pi * 2.0) / 2
     beta = 1.5 * 1e-4 * ((2 * 1e8 * math.sqrt(r_eff) / 3) / m_eff) ** 0.4

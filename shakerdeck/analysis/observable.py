@@ -22,6 +22,9 @@ measured, not assumed (``convergence``: K = 2, 4, … S, every offset). For the 
 ``fields.nc`` the headline equals the field's band mean (kept as ``wall_band_uy_midpoint``) to round-off, and
 its SE too (the same blocks): a dump of 2 frames per cycle still gives the paper's phases only (``n_phases``).
 
+Start phases are the frames' drive phases rounded to the grid ``j/S`` (shakerdeck dumps lie on it; a foreign dump's
+offset from it, in periods, is ``frame_phase_offset``).
+
 **Errors.** The accumulator keeps the band sums per block of drive cycles (a pair belongs to the cycle of its later
 frame), per start phase and row; every mean here has its standard error from blocking over cycles
 (:mod:`shakerdeck.analysis.wallband`: the largest SE over blockings with at least ``MIN_BLOCKS`` blocks). A
@@ -235,6 +238,7 @@ class WallFlowAccumulator:
         self.n_skipped = 0
         self.steps_range: list[int] = []
         self.n_frames = 0
+        self.phase_offset = 0.0
         self.n_pairs = 0
         self.n_pairs_without_path = 0
         self._buffer: deque[dict] = deque(maxlen=self.S + 1)
@@ -260,6 +264,9 @@ class WallFlowAccumulator:
         grains, _, t, xy = sample
         self.grid.cells(xy)  # grows the rows to every grain's
         cur = {"t": t, "j": self._phase_index(t), "ids": frame.ids[grains], "xy": xy, "step": frame.step}
+        if self.n_frames == 0:
+            self.phase_offset = self.drive.phase(t) - cur["j"] / self.S
+            self.phase_offset -= round(self.phase_offset)
         self.n_frames += 1
         if self._buffer:
             prev = self._buffer[-1]
@@ -526,6 +533,7 @@ class WallFlowAccumulator:
                           f"count-weighted over all {S} start phases of the dump, in the wall bands",
             "n_phases": S,
             "phase_uniform": S >= PHASE_UNIFORM_MIN,
+            "frame_phase_offset": float(self.phase_offset),
             "convergence": convergence,
             "paper_averaging": {"phases": [phases[j] for j in paper_starts], **paper, "difference": diff},
             "band_widths": widths,

@@ -388,10 +388,11 @@ def _fresh(rundir: Path, outdir: Path, dump: Path, averaging: str = "period") ->
     if not (pattern.stat().st_mtime >= newest_input and fields.stat().st_mtime >= newest_input):
         return False
     try:
-        done = json.loads(pattern.read_text()).get("averaging", "period")
+        done = json.loads(pattern.read_text())
     except (OSError, ValueError):
         return False
-    return done == averaging
+    # an analysis from before the wall-flow observable (issue 29) is made again
+    return done.get("averaging", "period") == averaging and "wall_flow_observable" in done
 
 
 def sweep_members(path: str | Path) -> list[Path]:

@@ -111,6 +111,10 @@ def _report(out: Analysis) -> None:
         conv = "; ".join(f"K = {c['K']}: {c['both_mean_over_offsets']:+.3g} (spread {c['both_spread']:.2g})"
                          for c in obs["convergence"])
         print(f"phase convergence, both walls (mean over phase offsets): {conv}")
+        dec = obs["decomposition"]
+        print("when the band's displacement happens (count-weighted, sums to the headline × T): " + "; ".join(
+            f"{side} compression {dec[side]['compression_cm_per_cycle']:+.3g}, expansion "
+            f"{dec[side]['expansion_cm_per_cycle']:+.3g} cm per cycle" for side in ("left", "right")))
         cls = obs["wall_class"]
         print("wall class (fluxes through cuts at 1/4, 1/2, 3/4 depth): " + ", ".join(
             f"{side} {cls[side]['class']}" + (f" ({cls[side]['layering']})" if cls[side]["layering"] else "")

@@ -99,5 +99,29 @@ def test_analyze_prints_the_headline_the_paper_diagnostic_and_the_class(run, pat
     paper = pattern["wall_flow_observable"]["paper_averaging"]
     assert f"paper_averaging (phases 0, 0.5 of the period): both {paper['both']['mean']:+.3g}" in out
     assert "K = 2:" in out and "K = 8:" in out
+    assert "note:" not in out  # 8 phases: phase-uniform
+    dec = pattern["wall_flow_observable"]["decomposition"]["left"]
+    assert f"left compression {dec['compression_cm_per_cycle']:+.3g}, expansion" in out
     cls = pattern["wall_class"]
     assert f"wall class (fluxes through cuts at 1/4, 1/2, 3/4 depth): left {cls['left']}" in out
+
+
+def test_an_analysis_without_the_observable_is_not_reused(run, pattern, tmp_path):
+    """A sweep re-analyses a run whose pattern.json predates the observable (and keeps one that has it)."""
+    import os
+
+    from shakerdeck.analysis.pipeline import _fresh
+
+    dump = run / json.loads((run / "manifest.json").read_text())["dump"]["file"]
+    adir = run / "analysis"
+    assert _fresh(run, adir, dump)
+    old = {k: v for k, v in pattern.items() if k != "wall_flow_observable"}
+    saved = (adir / "pattern.json").read_text()
+    try:
+        (adir / "pattern.json").write_text(json.dumps(old))
+        stamp = os.stat(adir / "fields.nc").st_mtime
+        os.utime(adir / "pattern.json", (stamp, stamp))
+        assert not _fresh(run, adir, dump)
+    finally:
+        (adir / "pattern.json").write_text(saved)
+    assert _fresh(run, adir, dump)

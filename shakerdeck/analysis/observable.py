@@ -298,7 +298,7 @@ class WallFlowAccumulator:
         mid = 0.5 * (a["xy"] + b["xy"])
         ix, iy = self._cols(mid[:, 0]), g.rows(mid[:, 1])
         vel = (b["xy"][:, 1] - a["xy"][:, 1]) / lag
-        ny = g.ny
+        ny = max(g.ny, 1)
         cycle = math.floor(b["t"] / self.drive.period + 1e-6)
         block = self._blocks.current(cycle, ny)
         block["pairs"][0] += 1.0  # the pair count lives in row 0

@@ -123,6 +123,7 @@ def _report(out: Analysis) -> None:
         for side in ("left", "right"):
             tr = out.phase_summary[side]["transport"]
             print(f"{side} wall band transport: compression {tr['compression']:+.3g}, expansion "
-                  f"{tr['expansion']:+.3g}, total {tr['total']:+.3g} cm per cycle")
+                  f"{tr['expansion']:+.3g}, total {tr['total']:+.3g} cm per cycle (phases.json: every phase bin "
+                  "weighted alike)")
     for path in out.files.values():
         print(f"{path.name + ':':14s}{path}")

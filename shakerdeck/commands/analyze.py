@@ -111,6 +111,10 @@ def _report(out: Analysis) -> None:
         conv = "; ".join(f"K = {c['K']}: {c['both_mean_over_offsets']:+.3g} (spread {c['both_spread']:.2g})"
                          for c in obs["convergence"])
         print(f"phase convergence, both walls (mean over phase offsets): {conv}")
+        pairs = next((c for c in obs["convergence"] if c["K"] == 2), None)
+        if pairs is not None and len(pairs["offsets"]) > 1:
+            print("phase pairs (φ, φ + 1/2), both walls: " + ", ".join(
+                f"{r['phases'][0]:.4g}: {r['both']['mean']:+.3g}" for r in pairs["offsets"]))
         dec = obs["decomposition"]
         print("when the band's displacement happens (count-weighted, sums to the headline × T): " + "; ".join(
             f"{side} compression {dec[side]['compression_cm_per_cycle']:+.3g}, expansion "

@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 from helpers.analyze_synth import write_synthetic
 
-from shakerdeck.analysis.observable import CUT_SIG, flow_class
+from shakerdeck.analysis.observable import CUT_SIG, difference_sem, flow_class
 from shakerdeck.analysis.patterns import wall_flow
 from shakerdeck.analysis.pipeline import analyze_dumps
 
@@ -94,3 +94,22 @@ def test_cut_flux_classes_of_prescribed_rolls(flows, kind, expected):
     for side in ("left", "right"):
         assert all(sign * f > CUT_SIG * e for f, e in zip(cuts[side]["flux"], cuts[side]["sem"], strict=True))
     assert p["wall_flow"] == {"left": expected, "right": expected}
+    # two frames per cycle: the headline is the field's band mean, its blocked SE included, and flagged
+    for side in ("left", "right", "both"):
+        head, field = p["wall_band_uy"][side], p["wall_band_uy_midpoint"][side]
+        assert head["mean"] == pytest.approx(field["mean"], rel=1e-12)
+        assert head["sem"] == pytest.approx(field["sem"], rel=1e-9) and head["block_cycles"] == field["block_cycles"]
+    assert p["wall_flow_observable"]["n_phases"] == 2 and not p["wall_flow_observable"]["phase_uniform"]
+
+
+def test_difference_sem_of_a_constant_offset_is_zero_and_of_independent_series_adds_up():
+    rng = np.random.default_rng(3)
+    n = np.full(64, 50.0)
+    s1 = n * rng.normal(1.0, 0.2, 64)
+    assert difference_sem(n, s1, n, s1 + 0.5 * n)[0] == pytest.approx(0.0, abs=1e-12)
+    s2 = n * rng.normal(1.0, 0.2, 64)
+    se, _ = difference_sem(n, s1, n, s2)
+    from shakerdeck.analysis.wallband import ratio_sem
+    se1, se2 = ratio_sem(n, s1)[0], ratio_sem(n, s2)[0]
+    assert se >= np.sqrt(se1**2 + se2**2) * 0.8  # independent series: the variances add (blocking takes the max)
+    assert np.isnan(difference_sem(n[:4], s1[:4], n[:4], s2[:4])[0])  # too few blocks

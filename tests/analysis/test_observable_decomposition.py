@@ -100,6 +100,10 @@ def test_analyze_prints_the_headline_the_paper_diagnostic_and_the_class(run, pat
     assert f"paper_averaging (phases 0, 0.5 of the period): both {paper['both']['mean']:+.3g}" in out
     assert "K = 2:" in out and "K = 8:" in out
     assert "note:" not in out  # 8 phases: phase-uniform
+    pairs = pattern["wall_flow_observable"]["convergence"][0]
+    assert pairs["K"] == 2 and len(pairs["offsets"]) == S // 2
+    assert "phase pairs (φ, φ + 1/2), both walls: " + ", ".join(
+        f"{r['phases'][0]:.4g}: {r['both']['mean']:+.3g}" for r in pairs["offsets"]) in out
     dec = pattern["wall_flow_observable"]["decomposition"]["left"]
     assert f"left compression {dec['compression_cm_per_cycle']:+.3g}, expansion" in out
     cls = pattern["wall_class"]

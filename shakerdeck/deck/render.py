@@ -24,6 +24,7 @@ import numpy as np
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
 from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
+from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
 from shakerdeck.errors import UserError
 from shakerdeck.lockfile import is_locked, run_lock
 from shakerdeck.resources import templates_dir
@@ -217,13 +218,15 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     if engine == "lammps" and model == "exact":
         from shakerdeck.plugins import plugin_path as _pp
 
-        plugin_path = str(_pp())
+        plugin_path = deck_word(_pp(), "the plugin file (or $SHAKERDECK_PLUGIN)")
     H = conf.wall_height
     ctx = {
         "walls": walls_block(spec, conf),
         "version": __version__,
-        "spec": spec.to_dict(),
-        "spec_source": spec.source,
+        # every string a user controls passes deck_text (control characters escaped): the spec's values, and
+        # the spec file's name, which the header keeps readable
+        "spec": escaped_strings(spec.to_dict()),
+        "spec_source": deck_text(spec.source),
         "seed": seed,
         "template_name": name,
         "d": d,

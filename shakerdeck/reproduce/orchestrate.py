@@ -133,7 +133,7 @@ def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> st
     import jinja2
 
     from shakerdeck.sweep.batch import SCHEDULERS
-    from shakerdeck.sweep.batch.array import parse_time
+    from shakerdeck.sweep.batch.array import check_directive_options, directive_path, job_name, parse_time
     from shakerdeck.sweep.batch.scheduler import default_runner
 
     sched = SCHEDULERS[opts.scheduler]
@@ -141,13 +141,15 @@ def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> st
                              lstrip_blocks=True, keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
     env.filters["shq"] = lambda v: shlex.quote(str(v))
     slurm_time, pbs_time = parse_time(opts.time_limit)
+    check_directive_options(partition=opts.partition, account=opts.account)
+    directive_path(outdir, "the reproduction folder")
     logs = outdir / "batch-report"
     logs.mkdir(exist_ok=True)
     number = len(list(logs.glob("report-*.sh"))) + 1
     script = logs / f"report-{number:03d}.sh"
     script.write_text(env.get_template(f"{opts.scheduler}-report.sh.j2").render(
         outdir=str(outdir), mode=mode.name, log_dir=str(logs), partition=opts.partition, account=opts.account,
-        time=slurm_time if opts.scheduler == "slurm" else pbs_time, job_name=f"sd-report-{outdir.name}"[:40],
+        time=slurm_time if opts.scheduler == "slurm" else pbs_time, job_name=job_name(f"sd-report-{outdir.name}")[:40],
         runner=shlex.join(list(opts.runner) if opts.runner else default_runner()), after=", ".join(after)))
     script.chmod(0o755)
     r = subprocess.run(sched.after_command(script, ":".join(after)), capture_output=True, text=True, check=False)

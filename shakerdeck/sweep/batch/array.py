@@ -44,6 +44,48 @@ def parse_time(text: str | None) -> tuple[str, str] | tuple[None, None]:
     return slurm, hms
 
 
+# what a batch directive line (#SBATCH, #PBS) cannot hold unquoted: whitespace and control characters end the
+# value or the line (a newline would make the rest a job command), quotes, backslashes and # are parsed by sbatch
+DIRECTIVE_UNSAFE = re.compile(r"[\s'\"\\#\x00-\x1f\x7f-\x9f\u2028\u2029]")
+# a partition (queue) or account name: letters, digits and _ . , @ : + - (a comma-separated list, queue@server)
+OPTION_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.,@:+-]*")
+DIRECTIVE_OPTIONS = {"partition": "--partition", "account": "--account"}
+
+
+def directive_path(path: str | Path, what: str) -> str:
+    """``path`` as a batch directive's value (``--chdir``, ``--output``, ``-o``), or a one-line :class:`UserError`
+    naming ``what`` when it holds a character a directive cannot carry (shell lines quote paths with ``shq``)."""
+    text = str(path)
+    m = DIRECTIVE_UNSAFE.search(text)
+    if m:
+        from shakerdeck.deck.strings import deck_text
+
+        raise UserError(f"{what} {deck_text(text)} contains {deck_text(m.group(0))!r} (whitespace, a control "
+                        "character, a quote, a backslash or #), which a #SBATCH/#PBS line cannot hold: move it "
+                        "to a path without such characters")
+    return text
+
+
+def check_option_name(flag: str, value: str | None) -> str | None:
+    """A ``--partition`` or ``--account`` value, checked as ``--time`` is: a one-line :class:`UserError` for
+    anything but letters, digits and ``_ . , @ : + -`` (a newline would put a command into the job script)."""
+    if value is None:
+        return None
+    if not isinstance(value, str) or not OPTION_NAME.fullmatch(value):
+        from shakerdeck.deck.strings import deck_text
+
+        raise UserError(f"{flag} {deck_text(value)!r}: a name holds only letters, digits and _ . , @ : + - (no "
+                        "spaces, quotes, semicolons or control characters)")
+    return value
+
+
+def check_directive_options(**values: str | None) -> None:
+    """Check every directive option given by keyword (``partition=``, ``account=``) with
+    :func:`check_option_name`."""
+    for key, value in values.items():
+        check_option_name(DIRECTIVE_OPTIONS[key], value)
+
+
 def template_dir() -> Path:
     """Folder of the batch templates (``templates/batch``)."""
     folder = templates_dir() / "batch"
@@ -68,8 +110,13 @@ def _write_script(path: Path, text: str) -> None:
     path.chmod(0o755)
 
 
+def job_name(text: str) -> str:
+    """``text`` as a job name: every character but letters, digits and ``_ . -`` replaced by ``_``."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
+
+
 def _job_name(sweep: Sweep) -> str:
-    return "sd-" + re.sub(r"[^A-Za-z0-9_.-]", "_", sweep.path.name)[:40]
+    return "sd-" + job_name(sweep.path.name)[:40]
 
 
 def _refusal(r: subprocess.CompletedProcess[str]) -> str:
@@ -105,6 +152,7 @@ class ArrayScheduler(Scheduler):
 
     def check_options(self, opts: SubmitOptions) -> None:
         self.wall_time(opts.time_limit)
+        check_directive_options(partition=opts.partition, account=opts.account)
         if not opts.dry_run:
             self._check_tool()
 
@@ -116,9 +164,8 @@ class ArrayScheduler(Scheduler):
     def enqueue(self, sweep: Sweep, points: Sequence[Point], opts: SubmitOptions,
                 flags: dict[int, str | None]) -> Submission:
         """Render the array (and analysis) scripts for ``points`` and submit them (unless ``dry_run``)."""
-        if re.search(r"\s", str(sweep.path)):
-            raise UserError(f"the sweep folder {sweep.path} contains whitespace, which batch directives cannot "
-                            "hold: move it to a path without spaces")
+        directive_path(sweep.path, "the sweep folder")
+        check_directive_options(partition=opts.partition, account=opts.account)
         if not opts.dry_run:
             self._check_tool()
         bdir = batch_dir(sweep)

@@ -10,12 +10,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
 
+from shakerdeck.deck.parse import split_words
 from shakerdeck.lint.contact_time import shortest
 from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
 from shakerdeck.lint.finding import Severity
 from shakerdeck.lint.insertion import Speed, template_refusal
 from shakerdeck.lint.material import PLUGIN_STYLE, number
+from shakerdeck.lint.side_effects import carried_commands, foreign_plugin, outside_writes, runs_code
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
@@ -362,6 +365,31 @@ def check_liggghts_refusals(f: DeckFacts) -> Iterator[Hit]:
                            "granular pair styles\": contacts can be missed between rebuilds"), Severity.WARNING
 
 
+# ------------------------------------------------------------------------------------------------------------
+# side effects
+
+
+def check_side_effects(f: DeckFacts) -> Iterator[Hit]:
+    """Commands that do more than simulate: run code (``shell``, ``python``, ...) or write outside the deck's
+    folder (an absolute, ``~`` or ``..`` path in an output file)."""
+    for s in f.stmts:
+        lib = foreign_plugin(s.words)
+        if lib is not None and (f.deck.parent / Path(lib).expanduser()).is_file():   # a missing one: `plugin`
+            yield s, (f"`plugin load {lib}` loads compiled code other than shakerdeck's plugin: it runs with the "
+                      "user's rights (--engine-check never loads it)")
+        for words in [s.words, *(split_words(c) for c in carried_commands(s.words))]:
+            if not words:
+                continue
+            name = words[0] if words is s.words else f"{s.name} ... {words[0]}"
+            why = runs_code(words)
+            if why:
+                yield s, (f"`{name}` {why}: the deck does more than simulate; read what it runs before running "
+                          "it (--engine-check never runs it)")
+            for path in outside_writes(words):
+                yield s, (f"`{name}` writes {path}, outside the deck's folder: a deck that writes elsewhere can "
+                          "overwrite any file its user may write")
+
+
 ERROR, WARNING, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
 LAMMPS_DOC = "https://docs.lammps.org/"
 LIGGGHTS_DOC = "https://www.cfdem.com/media/DEM/docu/"
@@ -434,6 +462,13 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "enforce2d zeroes z forces and velocities so that grains stay in the plane; point particles with "
          "in-plane pair forces stay there anyway",
          f"{LAMMPS_DOC}fix_enforce2d.html, {LAMMPS_DOC}Howto_2d.html"),
+    Rule("side-effects", WARNING, "a command that runs code (`shell`, `python`, Python styles, `plugin load` of "
+         "another plugin, MDI or i-PI connections) or writes a file outside the deck's folder (absolute, `~` or "
+         "`..` path in `log`, `dump`, `write_*`, `restart`, `print`/`fix ... file`)", check_side_effects,
+         "a deck is a program: LAMMPS runs `shell` and `python` with the user's rights, and an output path can "
+         "name any file; one looks at such lines before running a deck one did not write",
+         f"{LAMMPS_DOC}shell.html, {LAMMPS_DOC}python.html, {LAMMPS_DOC}plugin.html, {LAMMPS_DOC}print.html, "
+         f"{LAMMPS_DOC}dump.html, {LAMMPS_DOC}log.html"),
     Rule("dump-atom", INFO, "`dump atom` (scaled coordinates): `shakerdeck analyze` needs `dump custom`",
          check_dump_atom, "analyze reads unscaled x y z", f"{LAMMPS_DOC}dump.html"),
     Rule("dump-columns", INFO, "`dump custom` lacking `id type x y z` that analyze needs (the manifest's dump: "

@@ -32,7 +32,12 @@ def register(subparsers: Any) -> None:
     p.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
                    help="deck dialect (default: from the manifest, the file name and the commands)")
     p.add_argument("--engine-check", action="store_true",
-                   help="also let the engine parse the deck (LAMMPS -skiprun) in a scratch copy")
+                   help="also let the engine parse the deck in a throw-away scratch copy: LAMMPS with -skiprun "
+                        "(every command but run/minimize executes), LIGGGHTS with every run made run 0. The copy "
+                        "never runs code or writes outside it: shell, python, plugin load (but shakerdeck's), and "
+                        "if/run-every carrying them are commented out; absolute, ~ and .. paths become files in "
+                        "the scratch folder; a command whose variables could expand to a path or a command is "
+                        "commented out (run becomes run 0). Each change is an info finding")
     p.add_argument("-var", "--var", nargs=2, action="append", default=None, metavar=("NAME", "VALUE"),
                    help="define an index-style variable, as `lmp -var NAME VALUE` does (repeatable)")
     p.add_argument("--select", type=_names, default=None, metavar="RULE,...", help="run only these rules")

@@ -16,7 +16,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from shakerdeck.deck.parse import Command, read_commands, split_words
+from shakerdeck.deck.parse import Command, split_words
 from shakerdeck.errors import UserError
 from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.rules import RULES
@@ -82,27 +82,27 @@ def build_limitation(message: str, binary: str, where: Command | None = None) ->
     return f"this build has no {kind} style {name} (a style of another version or of an optional package)"
 
 
-def staging_copy(deck: Path, dest: Path, max_bytes: int = 200_000_000,
-                 commands: list[Command] | None = None) -> Path:
-    """Copy what the deck reads into ``dest`` for a dry parse: the deck, every existing file a command names
-    by a relative path (``commands``: the deck's commands, includes inlined), and the deck folder's
-    sub-folders (empty, for output paths)."""
-    src = deck.parent
-    dest.mkdir(parents=True, exist_ok=True)
-    for sub in src.iterdir():
-        if sub.is_dir() and not sub.name.startswith("."):
-            (dest / sub.name).mkdir(exist_ok=True)
-    shutil.copy2(deck, dest / deck.name)
-    for cmd in read_commands(deck, follow_includes=False) if commands is None else commands:
-        for w in cmd.words[1:]:
-            p = Path(w)
-            if p.is_absolute() or ".." in p.parts or "*" in w:
-                continue
-            f = src / p
-            if f.is_file() and f.stat().st_size <= max_bytes and f.resolve() != deck:
-                (dest / p).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(f, dest / p)
-    return dest / deck.name
+def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = None,
+                 max_bytes: int = 200_000_000, shown: Path | None = None) -> tuple[Path, list[Finding]]:
+    """Write the neutralised copy of ``deck`` into ``dest`` (:mod:`shakerdeck.lint.sandbox`): the deck, the deck
+    files it includes or jumps to, every existing file a command names by a relative path, the deck folder's
+    sub-folders (empty, for output paths); returns the staged deck and one ``info`` finding per change (files
+    inside the deck's folder named relative to ``shown``, the deck as the user gave it)."""
+    from shakerdeck.lint.sandbox import Stager
+    from shakerdeck.plugins import plugin_built, plugin_path
+
+    plugin = plugin_path() if plugin_built() else None
+    stager = Stager(deck, dest, variables=variables, plugin=plugin, max_bytes=max_bytes)
+    staged = stager.stage()
+    base = (shown or deck).parent
+
+    def named(file: Path) -> Path:
+        try:
+            return base / file.relative_to(deck.parent)
+        except ValueError:
+            return file
+
+    return staged, [_finding(named(c.file), c.line, c.message, Severity.INFO) for c in stager.changes]
 
 
 def _line_of(cmds: list[Command], text: str) -> Command | None:
@@ -169,27 +169,28 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
     """
     from shakerdeck.run.outcome import lammps_message
 
-    deck = Path(deck).resolve()
+    shown = Path(deck)
+    deck = shown.resolve()
     if commands is None:
         from shakerdeck.lint.facts import gather
 
         commands = gather(deck, engine=engine, env={}, variables=variables).commands
     cmds = [c for c in commands if c.words]
     with tempfile.TemporaryDirectory(prefix="shakerdeck-lint-") as tmp:
-        staged = staging_copy(deck, Path(tmp) / "deck", commands=commands)
+        staged, notes = staging_copy(deck, Path(tmp) / "deck", variables=variables, shown=shown)
         argv, env = _argv_env(engine, staged, variables)
         try:
             proc = subprocess.run(argv, cwd=staged.parent, env=env, capture_output=True, text=True,
                                   errors="replace", timeout=timeout, stdin=subprocess.DEVNULL)
         except subprocess.TimeoutExpired:
-            return [_finding(deck, 1, f"{engine} did not finish parsing within {timeout:g} s")]
+            return [*notes, _finding(deck, 1, f"{engine} did not finish parsing within {timeout:g} s")]
     lines = ((proc.stdout or "") + "\n" + (proc.stderr or "")).splitlines()
     err_idx = next((k for k, ln in enumerate(lines) if ln.lstrip().startswith("ERROR")), None)
     if err_idx is None:
         if proc.returncode != 0:
             tail = next((ln for ln in reversed(lines) if ln.strip()), f"exit status {proc.returncode}")
-            return [_finding(deck, 1, f"{engine} failed: {tail.strip()}")]
-        return []
+            return [*notes, _finding(deck, 1, f"{engine} failed: {tail.strip()}")]
+        return notes
     where: Command | None = None
     for ln in lines[err_idx + 1:err_idx + 4]:
         m = re.match(r"\s*Last (?:command|input line):\s*(.*)", ln)
@@ -205,9 +206,9 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
     file, line = (where.file, where.lineno) if where else (deck, 1)
     limit = build_limitation(message, argv[0], where)
     if limit is not None:
-        return [_finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
+        return [*notes, _finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
                          f"({argv[0]}), not a mistake in the deck; the engine check stopped at this line",
                          Severity.INFO)]
     if not engine_given and engine == "liggghts":
         message += " (the deck was taken for LIGGGHTS from its commands; give --engine lammps if it is not)"
-    return [_finding(file, line, message)]
+    return [*notes, _finding(file, line, message)]

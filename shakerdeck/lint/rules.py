@@ -444,9 +444,12 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "substituted later and not checked",
          f"{LAMMPS_DOC}Commands_parse.html, {LAMMPS_DOC}variable.html, {LAMMPS_DOC}Run_options.html (-var)"),
     Rule("engine", ERROR, "the engine's own parse (LAMMPS `-skiprun`, LIGGGHTS `run 0`) failed; only with "
-         "`--engine-check`", None,
+         "`--engine-check`, which runs a scratch copy that cannot run code or write outside it (`shell`, `python`, "
+         "foreign plugins commented out, outside paths redirected into the scratch folder: info findings)", None,
          "the engine is the final word on syntax; a style missing from the installed build is reported as a "
-         "build limitation", f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
+         "build limitation. `-skiprun` still executes every command but run/minimize, so the copy is made "
+         "harmless first: a linter is the tool one points at a deck one does not trust",
+         f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
     Rule("units-box", WARNING, "granular decks: region or `fix move` without `units box` after a `lattice` "
          "command set a spacing (lattice units scale it, grain sizes are in box units)", check_units_box,
          "regions and moves default to lattice units; in a granular deck whose sizes and walls are box units "

@@ -34,6 +34,9 @@ def resolve_target(target: str | Path) -> tuple[Path, dict[str, Any]]:
             if cand and (target / cand).is_file():
                 return target / cand, manifest
         raise UserError(f"{target} holds no deck (in.lammps or in.liggghts); give a deck file or a run directory")
+    if target.exists() and not target.is_file():
+        raise UserError(f"{target} is not a regular file (a device, FIFO or socket); give a LAMMPS deck or a run "
+                        "directory")
     if not target.is_file():
         raise UserError(f"{target} does not exist; give a LAMMPS deck or a run directory")
     manifest = {}

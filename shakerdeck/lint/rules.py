@@ -385,9 +385,10 @@ def check_side_effects(f: DeckFacts) -> Iterator[Hit]:
             if why:
                 yield s, (f"`{name}` {why}: the deck does more than simulate; read what it runs before running "
                           "it (--engine-check never runs it)")
-            for path in outside_writes(words):
-                yield s, (f"`{name}` writes {path}, outside the deck's folder: a deck that writes elsewhere can "
-                          "overwrite any file its user may write")
+            paths = outside_writes(words)
+            if paths:
+                yield s, (f"`{name}` writes {', '.join(paths)}, outside the deck's folder: a deck that writes "
+                          "elsewhere can overwrite any file its user may write")
 
 
 ERROR, WARNING, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO

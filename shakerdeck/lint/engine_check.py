@@ -83,11 +83,14 @@ def build_limitation(message: str, binary: str, where: Command | None = None) ->
 
 
 def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = None,
-                 max_bytes: int = 200_000_000, shown: Path | None = None) -> tuple[Path, list[Finding]]:
+                 max_bytes: int = 200_000_000, shown: Path | None = None
+                 ) -> tuple[Path, list[Finding], dict[str, tuple[Path, int]], dict[str, str]]:
     """Write the neutralised copy of ``deck`` into ``dest`` (:mod:`shakerdeck.lint.sandbox`): the deck, the deck
     files it includes or jumps to, every existing file a command names by a relative path, the deck folder's
-    sub-folders (empty, for output paths); returns the staged deck and one ``info`` finding per change (files
-    inside the deck's folder named relative to ``shown``, the deck as the user gave it)."""
+    sub-folders (empty, for output paths); returns the staged deck, one ``info`` finding per change (files
+    inside the deck's folder named relative to ``shown``, the deck as the user gave it) and the original file and
+    line of each rewritten line (by its text, spaces collapsed), and the outside path each scratch file stands
+    for."""
     from shakerdeck.lint.sandbox import Stager
     from shakerdeck.plugins import plugin_built, plugin_path
 
@@ -102,7 +105,8 @@ def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = N
         except ValueError:
             return file
 
-    return staged, [_finding(named(c.file), c.line, c.message, Severity.INFO) for c in stager.changes]
+    notes = [_finding(named(c.file), c.line, c.message, Severity.INFO) for c in stager.changes]
+    return staged, notes, {text: (named(f), line) for text, (f, line) in stager.rewritten.items()}, stager.names
 
 
 def _line_of(cmds: list[Command], text: str) -> Command | None:
@@ -177,7 +181,7 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
         commands = gather(deck, engine=engine, env={}, variables=variables).commands
     cmds = [c for c in commands if c.words]
     with tempfile.TemporaryDirectory(prefix="shakerdeck-lint-") as tmp:
-        staged, notes = staging_copy(deck, Path(tmp) / "deck", variables=variables, shown=shown)
+        staged, notes, moved, names = staging_copy(deck, Path(tmp) / "deck", variables=variables, shown=shown)
         argv, env = _argv_env(engine, staged, variables)
         try:
             proc = subprocess.run(argv, cwd=staged.parent, env=env, capture_output=True, text=True,
@@ -195,14 +199,18 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
     for ln in lines[err_idx + 1:err_idx + 4]:
         m = re.match(r"\s*Last (?:command|input line):\s*(.*)", ln)
         if m:
-            where = _line_of(cmds, m.group(1))
+            at = moved.get(" ".join(m.group(1).split()))   # a line the scratch copy rewrote
+            where = Command(*at, m.group(1), ()) if at else _line_of(cmds, m.group(1))
             break
     if where is None:
         for ln in reversed([ln for ln in lines[:err_idx] if ln.strip() and split_words(ln)]):
-            where = _line_of(cmds, ln)
+            at = moved.get(" ".join(ln.split()))
+            where = Command(*at, ln, ()) if at else _line_of(cmds, ln)
             if where is not None:
                 break
     message = lammps_message(lines[err_idx])
+    for scratch, outside in sorted(names.items(), key=lambda kv: -len(kv[0])):   # name what the deck names
+        message = message.replace(scratch, outside)
     file, line = (where.file, where.lineno) if where else (deck, 1)
     limit = build_limitation(message, argv[0], where)
     if limit is not None:

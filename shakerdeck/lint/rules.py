@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from pathlib import Path
 
 from shakerdeck.deck.parse import split_words
 from shakerdeck.lint.contact_time import shortest
@@ -18,7 +17,14 @@ from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_int
 from shakerdeck.lint.finding import Severity
 from shakerdeck.lint.insertion import Speed, template_refusal
 from shakerdeck.lint.material import PLUGIN_STYLE, number
-from shakerdeck.lint.side_effects import carried_commands, foreign_plugin, outside_writes, runs_code
+from shakerdeck.lint.side_effects import (
+    carried_commands,
+    deck_path,
+    foreign_plugin,
+    is_file,
+    outside_writes,
+    runs_code,
+)
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
@@ -374,7 +380,7 @@ def check_side_effects(f: DeckFacts) -> Iterator[Hit]:
     folder (an absolute, ``~`` or ``..`` path in an output file)."""
     for s in f.stmts:
         lib = foreign_plugin(s.words)
-        if lib is not None and (f.deck.parent / Path(lib).expanduser()).is_file():   # a missing one: `plugin`
+        if lib is not None and is_file(deck_path(lib, f.deck.parent)):   # a missing one: the `plugin` rule
             yield s, (f"`plugin load {lib}` loads compiled code other than shakerdeck's plugin: it runs with the "
                       "user's rights (--engine-check never loads it)")
         for words in [s.words, *(split_words(c) for c in carried_commands(s.words))]:

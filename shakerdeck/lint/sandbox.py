@@ -25,7 +25,15 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from shakerdeck.deck.parse import split_words, strip_comment
-from shakerdeck.lint.side_effects import INPUT_COMMANDS, WRITE_COMMANDS, carried_commands, is_outside, runs_code
+from shakerdeck.lint.side_effects import (
+    INPUT_COMMANDS,
+    WRITE_COMMANDS,
+    carried_commands,
+    deck_path,
+    is_file,
+    is_outside,
+    runs_code,
+)
 
 OUTSIDE_DIR = "_outside"          # where the copy's replacements of outside paths live
 COMMENT = "# shakerdeck engine check, not run:"
@@ -105,6 +113,8 @@ class Stager:
     plugin: Path | None = None
     max_bytes: int = 200_000_000
     changes: list[Change] = field(default_factory=list)
+    rewritten: dict[str, tuple[Path, int]] = field(default_factory=dict)   # staged line -> original file, line
+    names: dict[str, str] = field(default_factory=dict)   # a scratch file -> the outside path it stands for
     _seen: dict[Path, Path] = field(default_factory=dict)
     _outside: int = 0
 
@@ -195,8 +205,10 @@ class Stager:
             if not words:
                 continue
             out.append(words)
-            if words[0] == "include" and len(words) > 1 and "$" not in words[1]:
-                out += self._all_words(self._source(words[1]), depth + 1, seen)
+            if words[0] in INPUT_COMMANDS and len(words) > 1 and "$" not in words[1] and words[1] != "SELF":
+                src = self._resolved(words[1])
+                if src is not None and is_file(src):
+                    out += self._all_words(src, depth + 1, seen)
         return out
 
     def _resolve(self, text: str) -> tuple[str, ...] | None:
@@ -209,19 +221,27 @@ class Stager:
 
     # -- files ---------------------------------------------------------------------------------------------
 
-    def _source(self, word: str) -> Path:
-        p = Path(word).expanduser()
-        return p if p.is_absolute() else self.root / p
+    def _source(self, word: str) -> Path | None:
+        return deck_path(word, self.root)
+
+    def _resolved(self, word: str) -> Path | None:
+        """``word``'s file, symlinks resolved (``None``: no such path can be formed or resolved)."""
+        src = self._source(word)
+        try:
+            return src.resolve() if src is not None else None
+        except (OSError, RuntimeError):
+            return None
 
     def _scratch_file(self, word: str) -> str:
         """A relative name in the scratch copy standing for the outside path ``word`` (a copy if readable)."""
         self._outside += 1
         name = PurePosixPath(word).name or "file"
         rel = f"{OUTSIDE_DIR}/{self._outside}-{name}"
+        self.names[rel] = word
         (self.dest / OUTSIDE_DIR).mkdir(exist_ok=True)
         src = self._source(word)
         try:
-            if src.is_file() and src.stat().st_size <= self.max_bytes:
+            if src is not None and is_file(src) and src.stat().st_size <= self.max_bytes:
                 shutil.copyfile(src, self.dest / rel)
         except OSError:
             pass
@@ -233,11 +253,11 @@ class Stager:
             return
         src = self.root / word
         try:
-            if (src.is_file() and src.stat().st_size <= self.max_bytes and src.resolve() not in self._seen
+            if (is_file(src) and src.stat().st_size <= self.max_bytes and src.resolve() not in self._seen
                     and not (self.dest / word).exists()):
                 (self.dest / word).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(src, self.dest / word)
-        except OSError:
+        except (OSError, RuntimeError):
             pass
 
     def stage(self) -> Path:
@@ -251,13 +271,14 @@ class Stager:
 
     def _copy_input(self, word: str, depth: int) -> str:
         """Stage an included file named ``word``; returns the name the copy is read by."""
-        src = self._source(word).resolve()
+        src = self._resolved(word)
+        if src is None or not is_file(src):
+            return self._scratch_file(word) if is_outside(word) else word   # the engine reports it missing
         if src in self._seen:
             return str(self._seen[src])
         rel = self._scratch_file(word) if is_outside(word) else word
         self._seen[src] = Path(rel)
-        if src.is_file():
-            self._stage_file(src, rel, depth + 1)
+        self._stage_file(src, rel, depth + 1)
         return rel
 
     def _stage_file(self, src: Path, rel: str, depth: int) -> None:
@@ -273,6 +294,7 @@ class Stager:
             new = self._neutralise(src, b, depth)
             if new is not None:
                 out[b.first] = new
+                self.rewritten[" ".join(new.split())] = (src, b.first + 1)
                 for k in range(b.first + 1, b.last + 1):
                     out[k] = ""
         target = self.dest / rel
@@ -361,10 +383,7 @@ class Stager:
     def _our_plugin(self, words: tuple[str, ...]) -> bool:
         if self.plugin is None or len(words) < 3 or words[1] != "load":
             return False
-        try:
-            return self._source(words[2]).resolve() == self.plugin.resolve()
-        except OSError:
-            return False
+        return self._resolved(words[2]) == self.plugin.resolve()
 
     def _mkdir(self, words: tuple[str, ...]) -> list[str]:
         """``shell mkdir [-p] DIR...`` of folders inside the deck's folder: made in the copy (``[]``: not such)."""

@@ -8,7 +8,7 @@ program (``mdi``, ``fix ipi``). It *writes* the files named at the positions :fu
 
 from __future__ import annotations
 
-from pathlib import PurePosixPath
+from pathlib import Path, PurePosixPath
 
 from shakerdeck.plugins import PLUGIN_FILE
 
@@ -60,6 +60,24 @@ def carried_commands(words: tuple[str, ...] | list[str]) -> list[str]:
         k = words.index("every") + 2
         return [w for w in words[k:] if w != "NULL"]
     return []
+
+
+def deck_path(word: str, base: Path) -> Path | None:
+    """``word`` as a path the engine would open from ``base`` (``~`` expanded), ``None`` if no such path can be
+    formed (an unknown user, a NUL byte)."""
+    try:
+        p = Path(word).expanduser()
+    except (RuntimeError, ValueError):
+        return None
+    return p if p.is_absolute() else base / p
+
+
+def is_file(path: Path | None) -> bool:
+    """Whether ``path`` is a regular file; ``False`` for what cannot be asked (a name too long, a symlink loop)."""
+    try:
+        return path is not None and path.is_file()
+    except (OSError, ValueError):
+        return False
 
 
 def is_outside(word: str) -> bool:

@@ -135,3 +135,19 @@ def test_help_says_what_the_engine_check_runs() -> None:
     text = " ".join(r.stdout.split())
     for needle in ("-skiprun", "run 0", "shell", "python", "scratch"):
         assert needle in text, needle
+
+
+def test_odd_paths_give_findings_not_tracebacks(world: dict[str, Path]) -> None:
+    deck_dir = world["deck"]
+    (deck_dir / "loop").symlink_to("loop")
+    long = "n" * 300
+    text = ("units lj\nprint \"x\" file ~nosuchuser/y\nplugin load ~nosuchuser/p.so\n"
+            "print \"x\" file /tmp/" + long + "\njump ~nosuchuser/j\ninclude ~nosuchuser/x\nread_data loop/x\n"
+            "print \"x\" file " + long + "/z\n")   # every line is staged, whatever the engine reaches
+    deck = write_deck(deck_dir, text, "in.odd")
+    before = snapshot(world["root"])
+    findings = lint(deck, engine="lammps", engine_check=True, env={})
+    assert snapshot(world["root"]) == before
+    [error] = [f for f in findings if f.rule == "engine" and f.severity is Severity.ERROR]
+    # the engine stops at the first file it cannot open, named as the deck names it (not the scratch copy's name)
+    assert (error.line, f"/tmp/{long}" in error.message) == (line_of(text, "/tmp/n"), True), str(error)

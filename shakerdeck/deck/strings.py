@@ -14,9 +14,8 @@ import re
 from collections.abc import Mapping
 from typing import Any
 
-# C0 controls, DEL, C1 controls and the Unicode line/paragraph separators (some readers split lines on them)
-CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]")
-_NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+from shakerdeck.errors import CONTROL, UserError, escape_controls
+
 # characters that make LAMMPS split a word, start a comment, substitute a variable, continue a line or quote
 _NEEDS_QUOTES = re.compile(r"[\s#$&'\"]")
 
@@ -26,20 +25,13 @@ def has_control(text: str) -> bool:
     return CONTROL.search(text) is not None
 
 
-def _escape(m: re.Match[str]) -> str:
-    ch = m.group(0)
-    if ch in _NAMED:
-        return _NAMED[ch]
-    return f"\\x{ord(ch):02x}" if ord(ch) < 0x100 else f"\\u{ord(ch):04x}"
-
-
 def deck_text(value: Any) -> str:
     """``value`` as text that stays on its line of a deck: control characters escaped (``\\n``, ``\\x1b``),
     and backslashes doubled so that the escape is unambiguous (``a\\nb`` names the file ``a<newline>b``)."""
     text = str(value)
     if not has_control(text) and "\\" not in text:
         return text
-    return CONTROL.sub(_escape, text.replace("\\", "\\\\"))
+    return escape_controls(text.replace("\\", "\\\\"))
 
 
 def deck_word(value: Any, field: str) -> str:
@@ -51,8 +43,6 @@ def deck_word(value: Any, field: str) -> str:
     UserError
         For a control character, or a value holding both kinds of quotes and triple quotes.
     """
-    from shakerdeck.errors import UserError
-
     text = str(value)
     if has_control(text):
         raise UserError(f"{field} {deck_text(text)!r} holds a control character (newline, carriage return, "

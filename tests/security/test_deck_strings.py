@@ -108,3 +108,13 @@ def test_deck_text_and_deck_word() -> None:
     assert deck_word('/a "b"/c', "x") == "'/a \"b\"/c'"
     with pytest.raises(UserError, match="the field"):
         deck_word("a\nb", "the field")
+
+
+def test_an_error_naming_a_hostile_file_stays_one_line(tmp_path: Path) -> None:
+    spec = tmp_path / "bad\nshakerdeck: error: forged line.toml"
+    spec.write_text("[system\n")
+    r = cli("generate", str(spec), "-o", str(tmp_path / "run"), cwd=tmp_path)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "not valid TOML" in lines[0] and "bad\\nshakerdeck" in lines[0], r.stderr
+    assert str(UserError("a\rb\x1bc")) == "a\\rb\\x1bc"

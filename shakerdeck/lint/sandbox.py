@@ -10,8 +10,8 @@ the files it ``include``s or ``jump``s to) is rewritten before the engine sees i
 * every word that names a path outside the deck's folder (absolute, ``~``, ``..``) is replaced by a file in the
   scratch folder (a copy of it where it is a readable file), so reads still work and writes stay inside;
 * a command whose words depend on a variable this module cannot pin down (defined twice, changed by ``next``,
-  ``getenv``/``python``/``file`` styles, ...) is commented out where it could write or run code (``run`` becomes
-  ``run 0``): its substitution could produce a path or a command.
+  ``getenv``/``python``/``file`` styles, ...) is commented out unless it is one that never writes or runs code
+  (:data:`NO_SIDE_EFFECTS`; ``run`` becomes ``run 0``): its substitution could produce a path or a command.
 
 The engine then runs in a throw-away scratch folder; relative outputs land there and vanish with it. Each
 change is reported as an ``info`` finding on the original line.
@@ -27,7 +27,6 @@ from pathlib import Path, PurePosixPath
 from shakerdeck.deck.parse import split_words, strip_comment
 from shakerdeck.lint.side_effects import (
     INPUT_COMMANDS,
-    WRITE_COMMANDS,
     carried_commands,
     deck_path,
     is_file,
@@ -37,9 +36,19 @@ from shakerdeck.lint.side_effects import (
 
 OUTSIDE_DIR = "_outside"          # where the copy's replacements of outside paths live
 COMMENT = "# shakerdeck engine check, not run:"
-# commands whose words, once a variable is substituted, could write a file or run code
-RISKY = frozenset({*WRITE_COMMANDS, "print", "fix", "if", "run", "shell", "python", "plugin", "include", "jump",
-                   "mdi", "pair_style"})
+# commands that neither write files nor run code whatever their words: kept with a variable this check cannot
+# pin down (any other such command is commented out; `run` becomes `run 0`)
+NO_SIDE_EFFECTS = frozenset({
+    "angle_coeff", "angle_style", "atom_modify", "atom_style", "bond_coeff", "bond_style", "boundary",
+    "change_box", "comm_modify", "comm_style", "communicate", "compute_modify", "create_atoms", "create_box",
+    "delete_atoms", "delete_bonds", "dielectric", "dihedral_coeff", "dihedral_style", "dimension",
+    "displace_atoms", "dump_modify", "fix_modify", "group", "improper_coeff", "improper_style", "kspace_modify",
+    "kspace_style", "label", "lattice", "mass", "min_modify", "min_style", "minimize", "molecule", "neigh_modify",
+    "neighbor", "newton", "next", "pair_coeff", "pair_modify", "processors", "read_data", "read_dump",
+    "read_restart", "region", "replicate", "reset_timestep", "run_style", "set", "special_bonds", "thermo",
+    "thermo_modify", "thermo_style", "timestep", "uncompute", "undump", "unfix", "units", "variable", "velocity",
+    "compute", "create_bonds", "reset_atoms",
+})
 NUMERIC_STYLES = frozenset({"equal", "loop", "uloop", "internal", "timer"})   # substituted as a number
 TEXT_STYLES = frozenset({"string", "index", "universe", "world"})                # text, known if one value
 MAX_DEPTH = 20
@@ -316,7 +325,7 @@ class Stager:
         raw_name = b.words[0] if b.words else ""
         if words is None:
             name = raw_name
-            if "$" in name or name in RISKY:
+            if "$" in name or name not in NO_SIDE_EFFECTS:
                 if name == "run":
                     self._note(src, b, "`run` with a variable this check cannot pin down became `run 0`")
                     return "run 0"

@@ -34,14 +34,14 @@ STYLE_AT = {"fix": 3, "pair_style": 1, "variable": 2}
 # commands whose every argument may be a file they write (the style words of dump/write_dump are no paths)
 WRITE_COMMANDS = ("log", "write_data", "write_restart", "write_dump", "write_coeff", "dump", "restart")
 # keywords followed by a file the command writes (print, fix print, fix ave/*, ...)
-WRITE_KEYWORDS = ("file", "append", "screen_file")
+WRITE_KEYWORDS = ("file", "append", "screen_file", "out")
 # commands that read another input file as commands
 INPUT_COMMANDS = ("include", "jump")
 
 
 def carried_commands(words: tuple[str, ...] | list[str]) -> list[str]:
-    """The commands that ``if`` (after ``then``/``else``, and ``elif COND``) and ``run N every M`` carry as
-    quoted arguments and execute themselves."""
+    """The commands that ``if`` (after ``then``/``else``, and ``elif COND``), ``run N every M`` and ``partition``
+    carry as arguments and execute themselves."""
     if not words:
         return []
     if words[0] == "if":
@@ -59,6 +59,8 @@ def carried_commands(words: tuple[str, ...] | list[str]) -> list[str]:
     if words[0] == "run" and "every" in words:
         k = words.index("every") + 2
         return [w for w in words[k:] if w != "NULL"]
+    if words[0] == "partition" and len(words) > 3:   # partition yes|no N COMMAND...
+        return [" ".join(words[3:])]
     return []
 
 
@@ -122,8 +124,12 @@ def written_words(words: tuple[str, ...] | list[str]) -> list[int]:
         return [5] if len(words) > 5 else []
     if name == "restart":             # restart N FILE [FILE2]
         return [k for k in (2, 3) if len(words) > k and words[k] not in ("fileper", "nfile")]
-    if name in ("print", "fix") or name.startswith("fix_"):
+    if name in ("print", "fix"):      # print ... file|append F, fix print|ave/* ... file F, fix balance ... out F
         return [k + 1 for k, w in enumerate(words[:-1]) if k > 0 and w in WRITE_KEYWORDS]
+    if name == "info":                # info ... out append|overwrite FILE
+        return [k + 1 for k, w in enumerate(words[:-1]) if k > 0 and w in ("append", "overwrite")]
+    if name == "balance":             # balance ... out FILE
+        return [k + 1 for k, w in enumerate(words[:-1]) if k > 0 and w == "out"]
     return []
 
 

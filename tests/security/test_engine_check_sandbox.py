@@ -35,6 +35,9 @@ write_dump all custom {out}/wdump_abs id x y
 dump evil all custom 10 {out}/dump_abs id x y
 fix evilprint all print 1 "hi" file {out}/fixprint_abs
 restart 10 {out}/restart_abs
+info system out overwrite {out}/info_abs
+info system out append ${{h}}/info_env
+partition yes 1 shell touch {out}/partition_shell
 include inc.in
 python pyf here """
 import os
@@ -87,7 +90,7 @@ def test_hostile_deck_leaves_no_trace_and_still_parses(world: dict[str, Path]) -
     noted = {(f.file.name, f.line) for f in engine}
     for needle in ("shell touch", "shell mkdir", "print_abs", "up_print", "up3_print", "${f}", "${h}", "${c}",
                    "if_shell", "log_abs", "data_abs", "up_restart", "wdump_abs", "dump_abs", "fixprint_abs",
-                   "restart_abs", "python pyf"):
+                   "restart_abs", "info_abs", "info_env", "partition_shell", "python pyf"):
         assert ("in.lammps", line_of(text, needle)) in noted, needle
     assert {("inc.in", 1), ("inc.in", 2), ("inc.in", 3), ("other.in", 1), ("other.in", 2)} <= noted
     side = {f.line for f in findings if f.rule == "side-effects"}

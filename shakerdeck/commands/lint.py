@@ -9,7 +9,7 @@ import sys
 from typing import Any
 
 from shakerdeck.api import lint
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, escape_controls
 from shakerdeck.lint import fails
 from shakerdeck.lint.engine_check import engine_choice
 from shakerdeck.lint.finding import Finding, Severity
@@ -73,5 +73,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         for f in findings:
             print(f)
-        print(_summary(findings, args.target) if findings else f"{args.target}: no problems found")
+        print(escape_controls(_summary(findings, args.target) if findings else f"{args.target}: no problems found"))
     return 1 if fails(findings, strict=args.strict) else 0

@@ -7,6 +7,8 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
+from shakerdeck.errors import escape_controls
+
 
 class Severity(StrEnum):
     """How bad a finding is (as in shellcheck and ruff).
@@ -31,7 +33,8 @@ class Finding:
     message: str
 
     def __str__(self) -> str:
-        return f"{self.file}:{self.line}: {self.severity}: {self.message} [{self.rule}]"
+        """``file:line: severity: message [rule]`` on one line (control characters from the deck escaped)."""
+        return escape_controls(f"{self.file}:{self.line}: {self.severity}: {self.message} [{self.rule}]")
 
     def as_json(self) -> dict[str, Any]:
         """The finding as a JSON object: file, line, rule, severity, message."""

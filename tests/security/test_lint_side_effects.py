@@ -89,3 +89,13 @@ def test_lint_of_a_device_says_what_it_is(target: str) -> None:
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "not a regular file" in lines[0] and "does not exist" not in lines[0], r.stderr
+
+
+def test_a_finding_is_one_line_whatever_the_deck_holds(tmp_path: Path) -> None:
+    folder = tmp_path / "a\x1b[2Jb"
+    folder.mkdir()
+    deck = folder / "in.deck"
+    deck.write_text("units lj\nshell touch \x1b]0;title\x07 PWNED\n")
+    r = cli("lint", str(deck))
+    assert "\x1b" not in r.stdout and "\x07" not in r.stdout
+    assert len([ln for ln in r.stdout.splitlines() if "[side-effects]" in ln]) == 1

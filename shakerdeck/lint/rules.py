@@ -473,8 +473,9 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "in-plane pair forces stay there anyway",
          f"{LAMMPS_DOC}fix_enforce2d.html, {LAMMPS_DOC}Howto_2d.html"),
     Rule("side-effects", WARNING, "a command that runs code (`shell`, `python`, Python styles, `plugin load` of "
-         "another plugin, MDI or i-PI connections) or writes a file outside the deck's folder (absolute, `~` or "
-         "`..` path in `log`, `dump`, `write_*`, `restart`, `print`/`fix ... file`)", check_side_effects,
+         "another plugin, other programs: MDI, i-PI, MESSAGE, PLUMED, Colvars, KIM), also carried by `if`, `run "
+         "every` or `partition`, or that writes a file outside the deck's folder (absolute, `~` or `..` path in "
+         "`log`, `dump`, `write_*`, `restart`, `info`, `balance`, `print`/`fix ... file`)", check_side_effects,
          "a deck is a program: LAMMPS runs `shell` and `python` with the user's rights, and an output path can "
          "name any file; one looks at such lines before running a deck one did not write",
          f"{LAMMPS_DOC}shell.html, {LAMMPS_DOC}python.html, {LAMMPS_DOC}plugin.html, {LAMMPS_DOC}print.html, "

@@ -17,6 +17,10 @@ CODE_COMMANDS = {
     "shell": "runs a system command",
     "python": "runs Python code",
     "mdi": "connects to another program (MDI)",
+    "message": "connects to another program (MESSAGE)",
+    "server": "serves another program (MESSAGE)",
+    "kim": "loads a KIM model (compiled code)",
+    "kim_init": "loads a KIM model (compiled code)",
 }
 # styles that run code, by (command, style): why
 CODE_STYLES = {
@@ -26,6 +30,9 @@ CODE_STYLES = {
     ("fix", "mdi/qm"): "connects to another program (MDI)",
     ("fix", "mdi/qmmm"): "connects to another program (MDI)",
     ("fix", "mdi/aimd"): "connects to another program (MDI)",
+    ("fix", "client/md"): "connects to another program (MESSAGE)",
+    ("fix", "plumed"): "runs PLUMED, whose own input can load code and write files anywhere",
+    ("fix", "colvars"): "runs the Colvars module, whose own input can write files anywhere",
     ("pair_style", "python"): "runs Python code",
     ("variable", "python"): "runs Python code",
 }

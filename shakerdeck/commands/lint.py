@@ -9,7 +9,7 @@ import sys
 from typing import Any
 
 from shakerdeck.api import lint
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, escape_controls
 from shakerdeck.lint import fails
 from shakerdeck.lint.engine_check import engine_choice
 from shakerdeck.lint.finding import Finding, Severity
@@ -32,7 +32,12 @@ def register(subparsers: Any) -> None:
     p.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
                    help="deck dialect (default: from the manifest, the file name and the commands)")
     p.add_argument("--engine-check", action="store_true",
-                   help="also let the engine parse the deck (LAMMPS -skiprun) in a scratch copy")
+                   help="also let the engine parse the deck in a throw-away scratch copy: LAMMPS with -skiprun "
+                        "(every command but run/minimize executes), LIGGGHTS with every run made run 0. The copy "
+                        "never runs code or writes outside it: shell, python, plugin load (but shakerdeck's), and "
+                        "if/run-every carrying them are commented out; absolute, ~ and .. paths become files in "
+                        "the scratch folder; a command whose variables could expand to a path or a command is "
+                        "commented out (run becomes run 0). Each change is an info finding")
     p.add_argument("-var", "--var", nargs=2, action="append", default=None, metavar=("NAME", "VALUE"),
                    help="define an index-style variable, as `lmp -var NAME VALUE` does (repeatable)")
     p.add_argument("--select", type=_names, default=None, metavar="RULE,...", help="run only these rules")
@@ -68,5 +73,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         for f in findings:
             print(f)
-        print(_summary(findings, args.target) if findings else f"{args.target}: no problems found")
+        print(escape_controls(_summary(findings, args.target) if findings else f"{args.target}: no problems found"))
     return 1 if fails(findings, strict=args.strict) else 0

@@ -11,11 +11,20 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
+from shakerdeck.deck.parse import split_words
 from shakerdeck.lint.contact_time import shortest
 from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
 from shakerdeck.lint.finding import Severity
 from shakerdeck.lint.insertion import Speed, template_refusal
 from shakerdeck.lint.material import PLUGIN_STYLE, number
+from shakerdeck.lint.side_effects import (
+    carried_commands,
+    deck_path,
+    foreign_plugin,
+    is_file,
+    outside_writes,
+    runs_code,
+)
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
@@ -362,6 +371,32 @@ def check_liggghts_refusals(f: DeckFacts) -> Iterator[Hit]:
                            "granular pair styles\": contacts can be missed between rebuilds"), Severity.WARNING
 
 
+# ------------------------------------------------------------------------------------------------------------
+# side effects
+
+
+def check_side_effects(f: DeckFacts) -> Iterator[Hit]:
+    """Commands that do more than simulate: run code (``shell``, ``python``, ...) or write outside the deck's
+    folder (an absolute, ``~`` or ``..`` path in an output file)."""
+    for s in f.stmts:
+        lib = foreign_plugin(s.words)
+        if lib is not None and is_file(deck_path(lib, f.deck.parent)):   # a missing one: the `plugin` rule
+            yield s, (f"`plugin load {lib}` loads compiled code other than shakerdeck's plugin: it runs with the "
+                      "user's rights (--engine-check never loads it)")
+        for words in [s.words, *(split_words(c) for c in carried_commands(s.words))]:
+            if not words:
+                continue
+            name = words[0] if words is s.words else f"{s.name} ... {words[0]}"
+            why = runs_code(words)
+            if why:
+                yield s, (f"`{name}` {why}: the deck does more than simulate; read what it runs before running "
+                          "it (--engine-check never runs it)")
+            paths = outside_writes(words)
+            if paths:
+                yield s, (f"`{name}` writes {', '.join(paths)}, outside the deck's folder: a deck that writes "
+                          "elsewhere can overwrite any file its user may write")
+
+
 ERROR, WARNING, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
 LAMMPS_DOC = "https://docs.lammps.org/"
 LIGGGHTS_DOC = "https://www.cfdem.com/media/DEM/docu/"
@@ -416,9 +451,12 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "substituted later and not checked",
          f"{LAMMPS_DOC}Commands_parse.html, {LAMMPS_DOC}variable.html, {LAMMPS_DOC}Run_options.html (-var)"),
     Rule("engine", ERROR, "the engine's own parse (LAMMPS `-skiprun`, LIGGGHTS `run 0`) failed; only with "
-         "`--engine-check`", None,
+         "`--engine-check`, which runs a scratch copy that cannot run code or write outside it (`shell`, `python`, "
+         "foreign plugins commented out, outside paths redirected into the scratch folder: info findings)", None,
          "the engine is the final word on syntax; a style missing from the installed build is reported as a "
-         "build limitation", f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
+         "build limitation. `-skiprun` still executes every command but run/minimize, so the copy is made "
+         "harmless first: a linter is the tool one points at a deck one does not trust",
+         f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
     Rule("units-box", WARNING, "granular decks: region or `fix move` without `units box` after a `lattice` "
          "command set a spacing (lattice units scale it, grain sizes are in box units)", check_units_box,
          "regions and moves default to lattice units; in a granular deck whose sizes and walls are box units "
@@ -434,6 +472,14 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "enforce2d zeroes z forces and velocities so that grains stay in the plane; point particles with "
          "in-plane pair forces stay there anyway",
          f"{LAMMPS_DOC}fix_enforce2d.html, {LAMMPS_DOC}Howto_2d.html"),
+    Rule("side-effects", WARNING, "a command that runs code (`shell`, `python`, Python styles, `plugin load` of "
+         "another plugin, other programs: MDI, i-PI, MESSAGE, PLUMED, Colvars, KIM), also carried by `if`, `run "
+         "every` or `partition`, or that writes a file outside the deck's folder (absolute, `~` or `..` path in "
+         "`log`, `dump`, `write_*`, `restart`, `info`, `balance`, `print`/`fix ... file`)", check_side_effects,
+         "a deck is a program: LAMMPS runs `shell` and `python` with the user's rights, and an output path can "
+         "name any file; one looks at such lines before running a deck one did not write",
+         f"{LAMMPS_DOC}shell.html, {LAMMPS_DOC}python.html, {LAMMPS_DOC}plugin.html, {LAMMPS_DOC}print.html, "
+         f"{LAMMPS_DOC}dump.html, {LAMMPS_DOC}log.html"),
     Rule("dump-atom", INFO, "`dump atom` (scaled coordinates): `shakerdeck analyze` needs `dump custom`",
          check_dump_atom, "analyze reads unscaled x y z", f"{LAMMPS_DOC}dump.html"),
     Rule("dump-columns", INFO, "`dump custom` lacking `id type x y z` that analyze needs (the manifest's dump: "

@@ -22,12 +22,15 @@ from shakerdeck.analysis.dump import DumpInfo, Frame, extra_columns, open_reader
 from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive, averaging_of
 from shakerdeck.analysis.patterns import find_pattern
 from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_per_period
+from shakerdeck.analysis.provenance import RECORD_KEY, is_current, make_record
 from shakerdeck.errors import UserError
 from shakerdeck.rundir import liveness
 from shakerdeck.rundir.liveness import STALE
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import now_iso, write_json_atomic
 
+PHASE_OUTPUTS = ("phases.nc", "phases.json", "phases.png")
+"""The files of a phase-resolved analysis."""
 
 def analyze_dumps(
     paths: Sequence[str | Path],
@@ -49,6 +52,7 @@ def analyze_dumps(
     averaging: str = "period",
     phases: int | None = None,
     snapshots_per_cycle: int | None = None,
+    made_from: dict | None = None,
 ) -> dict:
     """Analyse dump file(s) of one run (read in the given order as one trajectory).
 
@@ -76,6 +80,10 @@ def analyze_dumps(
     snapshots_per_cycle : int, optional
         Frames per drive period from the run's spec (checked against ``phases``); None: estimated from the
         dumps' steps.
+    made_from : dict, optional
+        What the analysis is made from (:func:`shakerdeck.analysis.provenance.make_record`), written into
+        ``pattern.json`` with the list of files written. Outputs of an earlier analysis that this one does not
+        write (``phases.*`` without ``phases``) are removed.
 
     Returns
     -------
@@ -150,12 +158,18 @@ def analyze_dumps(
         }
         if out["pattern"].exists():
             out["pattern"].unlink()  # the old result must not look like the new one if this fails half-way
+        if pds is None:
+            for name in PHASE_OUTPUTS:  # an earlier phase-resolved analysis's files must not be served as this one's
+                (outdir / name).unlink(missing_ok=True)
         _write_netcdf(ds, out["fields"])
         plots.fig2(ds, result, out["fig2"], title=title)
         plots.sections(ds, result, out["sections"], title=title)
         extra: dict[str, Any] = {}
         if pds is not None:
-            extra = _write_phases(pds, result, outdir, title)
+            extra = _write_phases(pds, result, outdir, title, made_from)
+        if made_from is not None:
+            written = sorted(p.name for p in (*out.values(), *extra.values()) if isinstance(p, Path))
+            result[RECORD_KEY] = {**made_from, "outputs": written}
         write_json_atomic(out["pattern"], result, durable=False, default=str)
     except OSError as exc:   # a read-only run folder, a full disk: nothing computed is claimed as written
         raise UserError(f"cannot write the analysis to {outdir} ({exc.strerror or exc}); give a writable "
@@ -169,7 +183,7 @@ def _write_netcdf(ds, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def _write_phases(pds, result: dict, outdir: Path, title: str) -> dict:
+def _write_phases(pds, result: dict, outdir: Path, title: str, made_from: dict | None = None) -> dict:
     """Write ``phases.nc``, ``phases.png`` and ``phases.json`` (surface from the field's pattern)."""
     from shakerdeck.analysis.phase_plots import phases_png
     from shakerdeck.analysis.phase_summary import phase_summary
@@ -177,6 +191,8 @@ def _write_phases(pds, result: dict, outdir: Path, title: str) -> dict:
     surface = result["surface_height"]
     summary = phase_summary(pds, float("nan") if surface is None else float(surface))
     summary["source"] = {**result["source"], "surface_from": "pattern.json surface_height (half bulk packing)"}
+    if made_from is not None:
+        summary[RECORD_KEY] = made_from
     paths = {"phases_nc": outdir / "phases.nc", "phases_json": outdir / "phases.json",
              "phases_png": outdir / "phases.png"}
     if paths["phases_json"].exists():
@@ -344,27 +360,14 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
                                                    "versions", "template_hash", "physics", "phases", "drive")},
     }
     title = f"{rundir.name}  γ_n = {gamma_n:g}" if gamma_n is not None else rundir.name
+    made_from = make_record(rundir, [p["dump"]], averaging=averaging, phases=phases, reader=reader)
     return analyze_dumps(
         [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
         outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
         x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
         reader=reader, averaging=averaging, phases=phases, snapshots_per_cycle=p["snapshots_per_cycle"],
+        made_from=made_from,
     )
-
-
-def _fresh(rundir: Path, outdir: Path, dump: Path, averaging: str = "period") -> bool:
-    pattern = outdir / "pattern.json"
-    fields = outdir / "fields.nc"
-    if not (pattern.is_file() and fields.is_file() and dump.is_file()):
-        return False
-    newest_input = max(dump.stat().st_mtime, (rundir / "manifest.json").stat().st_mtime)
-    if not (pattern.stat().st_mtime >= newest_input and fields.stat().st_mtime >= newest_input):
-        return False
-    try:
-        done = json.loads(pattern.read_text()).get("averaging", "period")
-    except (OSError, ValueError):
-        return False
-    return done == averaging
 
 
 def sweep_members(path: str | Path) -> list[Path]:
@@ -395,7 +398,7 @@ def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str 
         if rec["gamma_n"] is None:
             raise UserError(f"{d}/manifest.json has no physics.gamma_n; a sweep is ordered by gamma_n")
         adir = d / "analysis"
-        if _fresh(d, adir, p["dump"], averaging):
+        if is_current(d, adir, averaging=averaging):
             rec["pattern"] = json.loads((adir / "pattern.json").read_text())
             with xr.open_dataset(adir / "fields.nc") as ds:
                 ds.load()

@@ -49,7 +49,29 @@ class Analysis:
         return analysis
 
     def __repr__(self) -> str:
-        return f"Analysis({str(self.folder)!r})"
+        try:
+            pat = self.pattern
+            both = ((pat.get("wall_band_uy") or {}).get("both") or {}).get("mean")
+            uy = "" if both is None else f", wall_band_uy={float(both):+.3g}"
+            text = f", pattern={pat.get('pattern')!r}{uy}"
+        except (OSError, ValueError, AttributeError, TypeError):
+            text = ""
+        return f"Analysis({str(self.folder)!r}{text})"
+
+    @property
+    def made_from(self) -> dict[str, Any] | None:
+        """What the analysis was made from (``pattern.json``'s ``made_from``: the run's state and engine, the
+        manifest's sha256, each dump's size and mtime, the options, the files written); None for foreign dumps'
+        analyses made without a run folder, and for analyses by an older shakerdeck."""
+        record = self.pattern.get("made_from")
+        return cast(dict[str, Any], record) if isinstance(record, dict) else None
+
+    def _on_disk(self, name: str) -> bool:
+        """Whether ``name`` is a file of this analysis (on disk, and among the files it wrote where recorded)."""
+        if not (self.folder / name).is_file():
+            return False
+        outputs = (self.made_from or {}).get("outputs")
+        return outputs is None or name in outputs
 
     @functools.cached_property
     def fields(self) -> xr.Dataset:
@@ -78,7 +100,7 @@ class Analysis:
         if "phase_dataset" in self._written:
             return self._written["phase_dataset"]
         path = self.folder / "phases.nc"
-        return _load_netcdf(path) if path.is_file() and not self._written else None
+        return _load_netcdf(path) if self._on_disk(path.name) and not self._written else None
 
     @property
     def phase_summary(self) -> dict[str, Any] | None:
@@ -87,7 +109,7 @@ class Analysis:
         if "phase_summary" in self._written:
             return cast(dict[str, Any], self._written["phase_summary"])
         path = self.folder / "phases.json"
-        return json.loads(path.read_text()) if path.is_file() and not self._written else None
+        return json.loads(path.read_text()) if self._on_disk(path.name) and not self._written else None
 
     @property
     def files(self) -> dict[str, Path]:
@@ -97,14 +119,14 @@ class Analysis:
             return {k: v for k, v in self._written.items() if isinstance(v, Path)}
         names = {"fields": "fields.nc", "pattern": "pattern.json", "fig2": "fig2.png", "sections": "sections.png",
                  "phases_nc": "phases.nc", "phases_json": "phases.json", "phases_png": "phases.png"}
-        return {k: self.folder / n for k, n in names.items() if (self.folder / n).is_file()}
+        return {k: self.folder / n for k, n in names.items() if self._on_disk(n)}
 
     @property
     def figures(self) -> dict[str, Path]:
         """The pictures written, by name (``fig2``, arrows as the paper's Fig. 2; ``sections``, as its Fig. 3;
         phase-resolved also ``phases``)."""
         found = {name: self.folder / f"{name}.png" for name in FIGURES}
-        return {k: p for k, p in found.items() if p.is_file() and (k != "phases" or self.phases is not None)}
+        return {k: p for k, p in found.items() if self._on_disk(p.name) and (k != "phases" or self.phases is not None)}
 
 
 class SweepAnalysis:
@@ -131,7 +153,11 @@ class SweepAnalysis:
                                  "fig3": self.folder / "fig3.png"}
 
     def __repr__(self) -> str:
-        return f"SweepAnalysis({str(self.folder)!r})"
+        try:
+            rows = f", {len(self.table)} runs"
+        except (OSError, ValueError):
+            rows = ""
+        return f"SweepAnalysis({str(self.folder)!r}{rows})"
 
     @functools.cached_property
     def table(self) -> pd.DataFrame:

@@ -97,8 +97,15 @@ class RunFolder(os.PathLike[str]):
     def __fspath__(self) -> str:
         return str(self.path)
 
+    def __str__(self) -> str:
+        return str(self.path)
+
     def __repr__(self) -> str:
-        return f"RunFolder({str(self.path)!r})"
+        try:
+            state = f", state={self.status.state!r}"
+        except (UserError, OSError):
+            state = ""
+        return f"RunFolder({str(self.path)!r}{state})"
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, RunFolder) and other.path == self.path
@@ -212,8 +219,25 @@ class RunFolder(os.PathLike[str]):
 
     @property
     def analysis(self) -> Analysis:
-        """The analysis already written into ``RUNDIR/analysis`` (a :class:`UserError` if there is none)."""
-        return Analysis(self.path / "analysis")
+        """The analysis already written into ``RUNDIR/analysis``, if it is one of the run as it is now.
+
+        Raises
+        ------
+        UserError
+            There is none, or it is stale: made from another run (re-run since, with ``force=True`` or another
+            engine), from dumps or a manifest that changed since, or by a shakerdeck that did not record what it
+            was made from. :meth:`analyze` redoes it.
+        """
+        from shakerdeck.analysis.provenance import read_record, stale_reason
+
+        folder = self.path / "analysis"
+        reason = stale_reason(self.path, folder)
+        if reason is not None:
+            options = (read_record(folder) or {}).get("options") or {}
+            args = ", ".join(f"{k}={options[k]!r}" for k in ("phases", "averaging")
+                             if options.get(k) not in (None, "period"))
+            raise UserError(f"{reason}: not served; redo it with run.analyze({args})")
+        return Analysis(folder)
 
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
              ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:

@@ -1,7 +1,8 @@
 """The analyses a report reads: every finished point (in parallel), each sweep, each seed, the half-period field.
 
 Per point ``RUNDIR/analysis`` (:func:`shakerdeck.analysis.pipeline.analyze_rundir`, run for the points whose
-analysis is missing or older than their dump, in up to one process per core); per sweep ``SWEEPDIR/analysis``
+analysis is not current by :func:`shakerdeck.analysis.provenance.is_current`, in up to one process per core); per
+sweep ``SWEEPDIR/analysis``
 (:func:`shakerdeck.sweep.summary.analyze_sweep`: sweep.csv, transitions.json, fig3.png), the seed sweep one seed at
 a time (``seeds/analysis/seed-S``); the highest-γ_n Fig. 2 point once more with ``averaging = half-period``.
 Only points whose run is ``done`` are analysed: an interrupted run's frames never reach the report.
@@ -9,29 +10,14 @@ Only points whose run is ``done`` are analysed: an interrupted run's frames neve
 
 from __future__ import annotations
 
-import json
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
+from shakerdeck.analysis.provenance import is_current
 from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, seed_analysis_dir
 from shakerdeck.sweep.plan import Sweep
-
-
-def is_current(rundir: Path, outdir: Path, averaging: str = "period") -> bool:
-    """Whether ``outdir`` holds a complete analysis (pattern.json, fields.nc) of ``rundir``'s dumps as they are now."""
-    pattern, fields = outdir / "pattern.json", outdir / "fields.nc"
-    if not (pattern.is_file() and fields.is_file()):
-        return False
-    inputs = [rundir / "manifest.json", *(rundir / "dumps").glob("*")]
-    newest = max(p.stat().st_mtime for p in inputs if p.is_file())
-    if min(pattern.stat().st_mtime, fields.stat().st_mtime) < newest:
-        return False
-    try:
-        return json.loads(pattern.read_text()).get("averaging", "period") == averaging
-    except ValueError:
-        return False
 
 
 def _analyze_one(rundir: str, outdir: str, averaging: str) -> str:
@@ -66,10 +52,11 @@ def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) ->
     done = {name: [st.point for st in sweep_status(s) if st.state == "done"] for name, s in sweeps.items()}
     done = {name: done.get(name, []) for name in SWEEPS}
     runs = {sweeps[name].rundir(p).resolve() for name in sweeps for p in done[name]}
-    jobs = [(d, d / "analysis", "period") for d in sorted(runs) if not is_current(d, d / "analysis")]
+    jobs = [(d, d / "analysis", "period") for d in sorted(runs)
+            if not is_current(d, d / "analysis", averaging="period")]
     if done["fig2"]:
         top = sweeps["fig2"].rundir(max(done["fig2"], key=lambda p: float(p.params["gamma_n"]))).resolve()
-        if not is_current(top, top / HALF_PERIOD_DIR, "half-period"):
+        if not is_current(top, top / HALF_PERIOD_DIR, averaging="half-period"):
             jobs.append((top, top / HALF_PERIOD_DIR, "half-period"))
     analyze_points(jobs, progress=progress)
     with warnings.catch_warnings():

@@ -1,10 +1,10 @@
 """Each point's analysis: made with :func:`shakerdeck.analysis.pipeline.analyze_rundir` when the run is done and
-its analysis is missing or older than its dump, then read back from ``RUNDIR/analysis`` (``pattern.json``,
-``phases.json``, ``fields.nc``).
+its analysis is not current, then read back from ``RUNDIR/analysis`` (``pattern.json``, ``phases.json``,
+``fields.nc``).
 
-An analysis is up to date when ``pattern.json`` and ``fields.nc`` are newer than the dump and the manifest, made
-with the default (``period``) averaging, and — with ``phases=K`` — ``phases.json`` too, with K phase bins.
-Results are read only for runs that are done.
+An analysis is current when :func:`shakerdeck.analysis.provenance.is_current` says so (made from the run folder as
+it is now, with the default ``period`` averaging and — with ``phases=K`` — K phase bins). Results are read only for
+runs that are done.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from shakerdeck.analysis.provenance import is_current, read_record
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.study.plan import StudyPoint
 
 ANALYSIS_DIR = "analysis"
@@ -40,19 +40,6 @@ class PointResult:
         return self.rundir / ANALYSIS_DIR / "fields.nc"
 
 
-def _inputs_mtime(rundir: Path) -> float | None:
-    """Newest of the dump and the manifest (``None``: no dump yet)."""
-    manifest = read_manifest(rundir, missing="regenerate it: rerun the same shakerdeck study command")
-    dump = rundir / str((manifest.get("dump") or {}).get("file", "dumps/dump.avg.txt"))
-    if not dump.is_file():
-        return None
-    return max(dump.stat().st_mtime, (rundir / "manifest.json").stat().st_mtime)
-
-
-def _newer(path: Path, than: float) -> bool:
-    return path.is_file() and path.stat().st_mtime >= than
-
-
 def _read_json(path: Path) -> dict | None:
     try:
         data = json.loads(path.read_text())
@@ -61,30 +48,15 @@ def _read_json(path: Path) -> dict | None:
     return data if isinstance(data, dict) else None
 
 
-def up_to_date(rundir: Path, phases: int | None = None) -> bool:
-    """Whether ``RUNDIR/analysis`` holds an analysis of the current dump (see the module docstring)."""
-    newest = _inputs_mtime(rundir)
-    adir = rundir / ANALYSIS_DIR
-    if newest is None or not (_newer(adir / "pattern.json", newest) and _newer(adir / "fields.nc", newest)):
-        return False
-    pattern = _read_json(adir / "pattern.json")
-    if pattern is None or pattern.get("averaging", "period") != "period":
-        return False
-    if phases is None:
-        return True
-    summary = _read_json(adir / "phases.json") if _newer(adir / "phases.json", newest) else None
-    return summary is not None and summary.get("n_phases") == phases
-
-
 def read_result(point: StudyPoint, rundir: Path, state: str, reason: str | None = None) -> PointResult:
-    """The point's analysis as it is on disk (``phases.json`` only when newer than the dump)."""
+    """The point's analysis as it is on disk (``phases.json`` only when that analysis wrote it)."""
     res = PointResult(point, rundir, state, reason)
     if state != "done":
         return res
     adir = rundir / ANALYSIS_DIR
     res.pattern = _read_json(adir / "pattern.json")
-    newest = _inputs_mtime(rundir)
-    if newest is not None and _newer(adir / "phases.json", newest):
+    record = read_record(adir) or {}
+    if "phases.json" in (record.get("outputs") or []):
         res.phases = _read_json(adir / "phases.json")
     return res
 
@@ -103,7 +75,7 @@ def analyse_points(points: Sequence[StudyPoint], root: Path, states: dict[str, t
         rundir = root / p.id
         state, reason = states.get(p.id, ("pending", None))
         note = None
-        if state == "done" and not up_to_date(rundir, phases):
+        if state == "done" and not is_current(rundir, averaging="period", phases=phases):
             try:
                 analyze_rundir(rundir, progress=progress, phases=phases)
             except UserError as exc:

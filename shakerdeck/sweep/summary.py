@@ -8,6 +8,11 @@ changes: ``surface_rolls_appear`` — ``n_surface_rolls > 0`` becomes true; ``do
 ``down`` at either wall becomes false. Its ``gamma_n`` is the geometric mean of the bracketing points. When the
 property already holds at the highest γ_n, or never changes, the status says so and no value is invented; every
 further change (a non-monotonic sweep) is listed in ``changes``.
+
+Every swept knob other than γ_n (already a column) is a column of ``sweep.csv``, right after ``gamma_n``, named as
+swept: the parameters of the ``sweep.json`` the run folders belong to, or — for run folders of no one sweep — every
+spec field (leaf name, or ``section.field`` where a leaf name is not unique), ``seed``, ``engine`` or ``model`` whose
+value differs between them (:func:`swept_knobs`). A sweep over γ_n alone has no further column.
 """
 
 from __future__ import annotations
@@ -15,13 +20,16 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from shakerdeck.errors import UserError
+from shakerdeck.sweep.plan import GENERATE_KEYS, SWEEP_FILE, load_sweep
 
 COLUMNS = [
     "rundir", "gamma_n", "state", "pattern", "n_bulk_rolls", "n_surface_rolls", "wall_flow_left",
@@ -29,12 +37,76 @@ COLUMNS = [
 ]
 
 
+def _is_gamma_n(name: str) -> bool:
+    return name.rpartition(".")[2] == "gamma_n"
+
+
+def _flat(node: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(node, dict):
+        return {prefix: node}
+    out: dict[str, Any] = {}
+    for k, v in node.items():
+        out.update(_flat(v, f"{prefix}.{k}" if prefix else str(k)))
+    return out
+
+
+def _from_sweeps(dirs: Sequence[Path]) -> dict[str, dict[str, Any]] | None:
+    """Each run folder's point parameters from the ``sweep.json`` of its folder; None if one belongs to none."""
+    plans: dict[Path, tuple[list[str], dict[str, dict[str, Any]]]] = {}
+    out: dict[str, dict[str, Any]] = {}
+    for d in dirs:
+        if d.parent not in plans:
+            try:
+                plan = load_sweep(d.parent) if (d.parent / SWEEP_FILE).is_file() else None
+            except UserError:
+                plan = None
+            if plan is None:
+                return None
+            plans[d.parent] = list(plan.params), {p.id: dict(p.params) for p in plan.points}
+        names, points = plans[d.parent]
+        if d.name not in points:
+            return None
+        out[str(d)] = {n: points[d.name].get(n) for n in names}
+    return out
+
+
+def _from_manifests(dirs: Sequence[Path]) -> dict[str, dict[str, Any]]:
+    """The spec fields (and ``seed``, ``engine``, ``model``) whose values differ between the run folders."""
+    from shakerdeck.rundir.manifest import read_manifest
+
+    flat = {}
+    for d in dirs:
+        try:
+            manifest = read_manifest(d)
+        except UserError:
+            manifest = {}
+        flat[str(d)] = {**_flat(manifest.get("spec") or {}), **{k: manifest.get(k) for k in GENERATE_KEYS}}
+    keys = sorted({k for f in flat.values() for k in f})
+    varying = [k for k in keys if len({json.dumps(f.get(k), default=str) for f in flat.values()}) > 1]
+    leaves = [k.rpartition(".")[2] for k in keys]
+    name = {k: k.rpartition(".")[2] if leaves.count(k.rpartition(".")[2]) == 1 else k for k in varying}
+    return {d: {name[k]: f.get(k) for k in varying} for d, f in flat.items()}
+
+
+def swept_knobs(dirs: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
+    """Each run folder's values of the swept knobs other than γ_n (see the module text), by ``str(rundir)``."""
+    paths = [Path(d).resolve() for d in dirs]
+    knobs = _from_sweeps(paths) if paths else {}
+    if knobs is None:
+        knobs = _from_manifests(paths)
+    return {str(Path(d)): {k: v for k, v in knobs[str(p)].items() if not _is_gamma_n(k)}
+            for d, p in zip(dirs, paths, strict=True)}
+
+
 def sweep_table(records: Sequence[dict]) -> pd.DataFrame:
-    """DataFrame with one row per run (``COLUMNS``), sorted by decreasing γ_n.
+    """DataFrame with one row per run (``COLUMNS``, with a column per swept knob after ``gamma_n``), sorted by
+    decreasing γ_n.
 
     Each record holds ``rundir``, ``gamma_n``, ``state`` and, if analysed, ``pattern`` (the pattern.json dict)
-    and ``attrs`` (the field's attributes).
+    and ``attrs`` (the field's attributes); ``knobs`` (optional) maps the swept knobs to the run's values.
     """
+    names = list(dict.fromkeys(k for rec in records for k in (rec.get("knobs") or {}) if not _is_gamma_n(k)))
+    columns = [*COLUMNS[:2], *names, *COLUMNS[2:]]
     rows = []
     for rec in records:
         pat = rec.get("pattern") or {}
@@ -44,6 +116,7 @@ def sweep_table(records: Sequence[dict]) -> pd.DataFrame:
             {
                 "rundir": str(rec["rundir"]),
                 "gamma_n": float(rec["gamma_n"]) if rec.get("gamma_n") is not None else math.nan,
+                **{k: (rec.get("knobs") or {}).get(k) for k in names},
                 "state": rec.get("state", "unknown"),
                 "pattern": pat.get("pattern"),
                 "n_bulk_rolls": pat.get("n_bulk_rolls"),
@@ -55,7 +128,7 @@ def sweep_table(records: Sequence[dict]) -> pd.DataFrame:
                 "n_frames": attrs.get("n_frames"),
             }
         )
-    df = pd.DataFrame(rows, columns=COLUMNS)
+    df = pd.DataFrame(rows, columns=columns)
     for col in ("n_bulk_rolls", "n_surface_rolls", "n_frames"):
         df[col] = df[col].astype("Int64")
     return df.sort_values("gamma_n", ascending=False, kind="stable").reset_index(drop=True)
@@ -123,8 +196,11 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
     found = {panel: [(t["gamma_n"], "--")] for panel, t in (("ux", trans["surface_rolls_appear"]),
                                                              ("uy", trans["downward_wall_flow_vanishes"]))
              if t.get("status") == "found"}
-    fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
-         surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
+    with warnings.catch_warnings():  # matplotlib's about a sweep at one γ_n (a γ_n axis of zero extent)
+        warnings.simplefilter("ignore", UserWarning)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
+             surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
     tmp = trans_path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(trans, indent=2) + "\n")
     tmp.replace(trans_path)
@@ -140,4 +216,7 @@ def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool
     from shakerdeck.analysis.pipeline import analyze_runs
 
     records, datasets = analyze_runs(dirs, progress=progress, reader=reader)
+    knobs = swept_knobs([rec["rundir"] for rec in records])
+    for rec in records:
+        rec["knobs"] = knobs[str(rec["rundir"])]
     return {**write_sweep(records, datasets, Path(outdir)), "records": records}

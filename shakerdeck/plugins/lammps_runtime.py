@@ -44,6 +44,24 @@ def lammps_package_dir() -> Path:
     return Path(next(iter(spec.submodule_search_locations)))
 
 
+def lammps_module() -> Any:
+    """The ``lammps`` Python module, imported without its side effect on this process's environment.
+
+    Its first import puts the ``lammps.plugins`` entry points' folders on ``LAMMPS_PLUGIN_PATH`` and MPICH on
+    ``LD_LIBRARY_PATH`` in ``os.environ``; both are undone here (``new_lammps`` loads the plugin itself, MPICH is
+    preloaded, and ``lmp`` gets its own environment from :func:`lmp_env`), so a later lint of a deck still sees
+    the environment the user set.
+    """
+    saved = dict(os.environ)
+    try:
+        import lammps
+    finally:
+        for key in [k for k in os.environ if k not in saved]:
+            del os.environ[key]
+        os.environ.update(saved)
+    return lammps
+
+
 def new_lammps(cmdargs: Sequence[str] = (), *, load_plugin: bool = True, screen: bool = False,
                log: str | os.PathLike[str] | None = None) -> Any:
     """A ``lammps.lammps`` instance with MPICH preloaded and (by default) the plugin loaded.
@@ -60,7 +78,7 @@ def new_lammps(cmdargs: Sequence[str] = (), *, load_plugin: bool = True, screen:
         Log file; ``None`` gives ``-log none``.
     """
     preload_mpich()
-    from lammps import lammps
+    lammps = lammps_module().lammps
 
     args = ["-nocite", "-log", str(log) if log else "none"]
     if not screen:

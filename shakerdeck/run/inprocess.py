@@ -24,11 +24,9 @@ class LammpsSession:
     """A ``lammps.lammps`` instance whose LAMMPS errors raise :class:`EngineError`."""
 
     def __init__(self, load_plugin: bool) -> None:
-        from lammps import MPIAbortException
+        from shakerdeck.plugins.lammps_runtime import lammps_module, new_lammps
 
-        from shakerdeck.plugins.lammps_runtime import new_lammps
-
-        self._abort = MPIAbortException
+        self._abort = lammps_module().MPIAbortException
         self.usable = True
         with self.guard():
             self.lmp = new_lammps(load_plugin=load_plugin)

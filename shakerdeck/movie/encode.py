@@ -123,7 +123,7 @@ class _Mp4:
 
 
 def _bar(total: int, show: bool, desc: str):
-    from tqdm import tqdm
+    from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, unit="frame", disable=not show, file=sys.stderr, dynamic_ncols=True,
                 mininterval=0.5)

@@ -31,7 +31,7 @@ def _analyze_one(rundir: str, outdir: str, averaging: str) -> str:
 
 def analyze_points(jobs: list[tuple[Path, Path, str]], *, progress: bool = True) -> None:
     """Run ``(rundir, outdir, averaging)`` analyses, up to one process per core (a bug's traceback propagates)."""
-    from tqdm import tqdm
+    from tqdm.auto import tqdm
 
     from shakerdeck.sweep.batch.local import available_cores
 

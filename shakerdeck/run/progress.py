@@ -30,7 +30,7 @@ class Progress:
         self.scale = float(spc) if spc else 1.0
         self.unit = "cycles" if spc else "steps"
         if show:
-            from tqdm import tqdm
+            from tqdm.auto import tqdm
             total = plan.total_steps / self.scale
             fmt = ("{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} " + self.unit
                    + " [{elapsed}<{remaining}, {rate_fmt}{postfix}]")

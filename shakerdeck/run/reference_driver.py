@@ -33,7 +33,7 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     settings = Settings.from_rundir(rundir)
     bar = None
     if progress:
-        from tqdm import tqdm
+        from tqdm.auto import tqdm
         bar = tqdm(desc=f"reference {rundir.name}", unit="step", file=sys.stderr, mininterval=0.5)
     last: dict[str, Any] = {"done": 0, "total": None}
 

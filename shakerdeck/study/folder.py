@@ -105,7 +105,7 @@ def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> Sweep:
 
 def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
     """Write the run folders of ``points`` into ``into`` (a :class:`UserError` names the point)."""
-    from tqdm import tqdm
+    from tqdm.auto import tqdm
 
     from shakerdeck.deck.render import generate
 

@@ -319,7 +319,7 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
     the sweep folder; only when all succeeded are ``sweep.json`` / ``sweep.csv`` written (for a ``new``
     sweep) and the run folders moved in. A point that fails leaves nothing behind and names itself.
     """
-    from tqdm import tqdm
+    from tqdm.auto import tqdm
 
     from shakerdeck.deck.render import generate
 

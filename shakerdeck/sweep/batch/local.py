@@ -87,7 +87,7 @@ def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_paralle
     SIGTERM) the running points get SIGINT (SIGKILL after 30 s) and :class:`KeyboardInterrupt` propagates;
     a later submit resumes, skipping the points that are done.
     """
-    from tqdm import tqdm
+    from tqdm.auto import tqdm
 
     if entry is None:
         with sweep_lock(sweep):

@@ -11,7 +11,8 @@ From Python::
 The names of ``__all__`` are the public API (:mod:`shakerdeck.api`); they are imported on first use, so that
 ``import shakerdeck`` (and the CLI's start) stays cheap.
 
-Four API functions share their names with subpackages: ``lint``, ``reproduce``, ``study``, ``sweep``. The
+Seven API functions share their names with subpackages: ``crosscheck``, ``lint``, ``movie``, ``reproduce``,
+``study``, ``sweep``, ``validate``. The
 package keeps the functions under those names: importing such a subpackage (``from shakerdeck.sweep.plan import
 ...``, ``importlib.import_module("shakerdeck.sweep")``) works as ever, but does not rebind ``shakerdeck.sweep`` to
 it, so write ``from shakerdeck.sweep import plan`` rather than ``import shakerdeck.sweep.plan as plan``.
@@ -42,15 +43,22 @@ __all__ = [
     "UserError",
     "analyze",
     "analyze_dumps",
+    "crosscheck",
     "examples_dir",
     "generate",
     "lint",
     "load_spec",
+    "map",
+    "movie",
     "open_run",
     "open_sweep",
+    "plugin_path",
     "reproduce",
+    "restitution",
+    "set_progress",
     "study",
     "sweep",
+    "validate",
 ]
 
 if TYPE_CHECKING:
@@ -70,19 +78,26 @@ if TYPE_CHECKING:
         UserError,
         analyze,
         analyze_dumps,
+        crosscheck,
         examples_dir,
         generate,
         lint,
         load_spec,
+        map,
+        movie,
         open_run,
         open_sweep,
+        plugin_path,
         reproduce,
+        restitution,
+        set_progress,
         study,
         sweep,
+        validate,
     )
 
 
-_SUBPACKAGE_NAMES = frozenset({"lint", "reproduce", "study", "sweep"})
+_SUBPACKAGE_NAMES = frozenset({"crosscheck", "lint", "movie", "reproduce", "study", "sweep", "validate"})
 """API functions named like a subpackage: the import system must not rebind them to the subpackage."""
 
 

@@ -4,16 +4,21 @@ It sits above the pipeline's stages and below the CLI (``docs/ARCHITECTURE.md``)
 that does the work, with the CLI's checks and one-line errors (:class:`UserError`), and the CLI's commands
 call it. Modules: ``spec`` (:class:`Spec`, :func:`load_spec`), ``runs`` (:func:`generate`, :class:`RunFolder`),
 ``results`` (:func:`analyze`, :class:`Analysis`, :class:`SweepAnalysis`), ``sweeps`` (:func:`sweep`,
-:class:`Sweep`), ``studies`` (:func:`study`, :func:`reproduce`), ``checks`` (:func:`lint`). Names and
+:class:`Sweep`), ``studies`` (:func:`study`, :func:`reproduce`), ``checks`` (:func:`lint`), ``tools`` (:func:`movie`,
+:func:`map`, :func:`crosscheck`, :func:`validate`, :func:`restitution`, :func:`plugin_path`); :func:`set_progress`
+switches every progress bar off. Each call leaves ``os.environ``, the warnings filters and the working directory
+as it found them. Names and
 signatures listed in ``__all__`` are the contract (``tests/api/api_signatures.txt``).
 """
 
+from shakerdeck.api._state import set_progress
 from shakerdeck.api.checks import lint
 from shakerdeck.api.results import Analysis, SweepAnalysis, analyze, analyze_dumps
 from shakerdeck.api.runs import RunError, RunFolder, RunStatus, generate, open_run
 from shakerdeck.api.spec import Spec, load_spec
 from shakerdeck.api.studies import reproduce, study
 from shakerdeck.api.sweeps import Sweep, open_sweep, sweep
+from shakerdeck.api.tools import crosscheck, map, movie, plugin_path, restitution, validate
 from shakerdeck.errors import UserError
 from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.resources import examples_dir
@@ -36,13 +41,20 @@ __all__ = [
     "UserError",
     "analyze",
     "analyze_dumps",
+    "crosscheck",
     "examples_dir",
     "generate",
     "lint",
     "load_spec",
+    "map",
+    "movie",
     "open_run",
     "open_sweep",
+    "plugin_path",
     "reproduce",
+    "restitution",
+    "set_progress",
     "study",
     "sweep",
+    "validate",
 ]

@@ -5,10 +5,12 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike
 from shakerdeck.lint.finding import Finding
 
 
+@api_call
 def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = False,
          select: Iterable[str] | None = None, ignore: Iterable[str] | None = None,
          variables: Mapping[str, str] | None = None) -> list[Finding]:

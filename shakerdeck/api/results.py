@@ -10,12 +10,16 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
+from shakerdeck.api._lazy import LazyModule
+from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike
 from shakerdeck.errors import UserError
 
 if TYPE_CHECKING:
     import pandas as pd
     import xarray as xr
+else:  # imported on first use; the annotations still resolve (typing.get_type_hints)
+    pd, xr = LazyModule("pandas"), LazyModule("xarray")
 
 FIGURES = ("fig2", "sections", "phases")
 DUMP_DRIVE = frozenset({"frequency", "amplitude", "width", "timestep", "grain_types", "shake_start_step", "x_origin",
@@ -93,6 +97,20 @@ class Analysis:
         if "result" in self._written:
             return cast(dict[str, Any], self._written["result"])
         return cast(dict[str, Any], json.loads((self.folder / "pattern.json").read_text()))
+
+    @property
+    def wall_bands(self) -> pd.DataFrame:
+        """The wall bands' mean u_y (cm/s) as a table: one row per band (``left``, ``right``, ``both``), columns
+        ``mean``, ``sem`` (its blocked standard error), ``n_rows``, ``n_samples``, ``sem_independent``,
+        ``n_blocks``, ``block_cycles``, ``sem_method`` (from ``pattern["wall_band_uy"]``)."""
+        import pandas as pd
+
+        bands = self.pattern.get("wall_band_uy") or {}
+        rows = {side: {k: v for k, v in (band or {}).items() if not isinstance(v, dict)}
+                for side, band in bands.items()}
+        df = pd.DataFrame.from_dict(rows, orient="index")
+        df.index.name = "band"
+        return df
 
     @property
     def phases(self) -> xr.Dataset | None:
@@ -186,6 +204,7 @@ def _load_netcdf(path: Path) -> xr.Dataset:
         return ds.load()
 
 
+@api_call
 def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: float, width: float,
                   timestep: float, grain_types: Sequence[int] = (1,), outdir: PathLike | None = None,
                   shake_start_step: int = 0, x_origin: float = 0.0, y_origin: float = 0.0,
@@ -232,6 +251,7 @@ def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: flo
     return Analysis._of_call(out, written)
 
 
+@api_call
 def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = None, phases: int | None = None,
             averaging: str = "period", reader: str = "fast", progress: bool = True,
             **dump_drive: Any) -> Analysis | SweepAnalysis:
@@ -315,6 +335,7 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     return analyze_sweep(members, target, reader=reader, progress=progress)
 
 
+@api_call
 def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int | None = None,
                 averaging: str = "period", reader: str = "fast", progress: bool = True) -> Analysis:
     """Analyse one run folder (see :meth:`RunFolder.analyze`)."""
@@ -325,6 +346,7 @@ def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int
     return Analysis._of_call(out, written)
 
 
+@api_call
 def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str = "fast",
                   progress: bool = True) -> SweepAnalysis:
     """Analyse every run folder of a sweep (reusing up-to-date analyses) and write the sweep's files.

@@ -8,16 +8,15 @@ import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from shakerdeck.api._state import api_call
 from shakerdeck.api.results import Analysis, analyze_run
 from shakerdeck.api.spec import PathLike, Spec, as_spec
 from shakerdeck.errors import UserError
+from shakerdeck.lint.finding import Finding
 from shakerdeck.run.outcome import RunOutcome
 from shakerdeck.rundir.manifest import MANIFEST_FILE, read_manifest
-
-if TYPE_CHECKING:
-    from shakerdeck.lint.finding import Finding
 
 
 class RunError(UserError):
@@ -139,6 +138,7 @@ class RunFolder(os.PathLike[str]):
         return RunStatus(rs.rundir, rs.state, int(s.get("cycles_done") or 0), s.get("engine"), s.get("reason"),
                          None if escaped is None else int(escaped), rs.note, rs.hint, dict(s))
 
+    @api_call
     def run(self, *, np: int = 1, engine: str | None = None, resume: bool = False, force: bool = False,
             progress: bool = True, check: bool = True) -> RunOutcome:
         """Run the folder to its end (LAMMPS in-process or with MPI, LIGGGHTS, or the reference integrator).
@@ -185,6 +185,7 @@ class RunFolder(os.PathLike[str]):
             raise RunError(f"{self.path}: cancelled ({out.reason}); continue with run(resume=True){note}", out)
         return out
 
+    @api_call
     def analyze(self, *, phases: int | None = None, averaging: str = "period", outdir: PathLike | None = None,
                 reader: str = "fast", progress: bool = True) -> Analysis:
         """Cycle-averaged velocity field, rolls and pictures of the run's dumps (``RUNDIR/analysis``).
@@ -239,6 +240,7 @@ class RunFolder(os.PathLike[str]):
             raise UserError(f"{reason}: not served; redo it with run.analyze({args})")
         return Analysis(folder)
 
+    @api_call
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
              ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
         """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.lint`)."""
@@ -247,6 +249,7 @@ class RunFolder(os.PathLike[str]):
         return lint(self.path, engine_check=engine_check, select=select, ignore=ignore, variables=variables)
 
 
+@api_call
 def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None, engine: str = "lammps",
              model: str = "exact", force: bool = False) -> RunFolder:
     """Write a complete run folder for ``spec``: deck, initial data file, ``manifest.json``.

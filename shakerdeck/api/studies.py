@@ -4,17 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike, Spec, spec_file
 from shakerdeck.api.sweeps import Values, param_texts
 from shakerdeck.errors import UserError
-
-if TYPE_CHECKING:
-    from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
-    from shakerdeck.study.runner import StudyOutcome
+from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
+from shakerdeck.study.runner import StudyOutcome
 
 
+@api_call
 def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *,
           at: Mapping[str, Values] | None = None, engine: str = "lammps", phases: int | None = None,
           scheduler: str = "local", np: int = 1, max_parallel: int | None = None, partition: str | None = None,
@@ -77,6 +76,7 @@ def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
     return QUICK.name
 
 
+@api_call
 def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: Spec | PathLike | None = None,
               seeds: int | None = None, report_only: bool = False, maps: Sequence[PathLike] = (),
               scheduler: str = "local", np: int = 1,

@@ -7,16 +7,15 @@ import os
 import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
+from shakerdeck.api._state import api_call
 from shakerdeck.api.results import SweepAnalysis, analyze
 from shakerdeck.api.runs import RunFolder
 from shakerdeck.api.spec import PathLike, Spec, spec_file
 from shakerdeck.errors import UserError
-
-if TYPE_CHECKING:
-    from shakerdeck.sweep.batch import PointStatus, Submission
-    from shakerdeck.sweep.plan import Point
+from shakerdeck.sweep.batch import PointStatus, Submission
+from shakerdeck.sweep.plan import Point
 
 Values = str | Iterable[Any]
 """A parameter's values: a text as on the command line (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``,
@@ -106,6 +105,7 @@ class Sweep(os.PathLike[str]):
 
         return summary_line(self.status)
 
+    @api_call
     def submit(self, *, scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
                partition: str | None = None, time_limit: str | None = None, account: str | None = None,
                dry_run: bool = False, then_analyze: bool = False, resubmit_failed: bool = False,
@@ -153,6 +153,7 @@ class Sweep(os.PathLike[str]):
             warnings.warn(f"{self.path}: {sub.failed} point(s) did not finish: {self.summary}", stacklevel=2)
         return sub
 
+    @api_call
     def analyze(self, *, outdir: PathLike | None = None, reader: str = "fast",
                 progress: bool = True) -> SweepAnalysis:
         """Analyse every finished point (reusing up-to-date analyses) and write ``sweep.csv``,
@@ -168,6 +169,7 @@ class Sweep(os.PathLike[str]):
         return SweepAnalysis(self.path / "analysis")
 
 
+@api_call
 def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike, *,
           seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True) -> Sweep:
     """Write a sweep: one generated run folder per point of the cartesian product of ``params``.

@@ -1,0 +1,78 @@
+"""What every API call shares: it leaves the process as it found it, and it obeys :func:`set_progress`.
+
+A long-lived kernel (Jupyter) runs many calls in one process. An in-process LAMMPS run imports the ``lammps``
+module, which puts the plugin's folder on ``LAMMPS_PLUGIN_PATH`` (and MPICH on ``LD_LIBRARY_PATH``); libraries
+imported on the way add warnings filters. Left behind, they change later calls (``lint`` would no longer report a
+deck's missing ``plugin load``). :func:`api_call` restores ``os.environ``, the warnings filters and the working
+directory after each call.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import inspect
+import os
+import warnings
+from collections.abc import Callable, Iterator
+from typing import ParamSpec, TypeVar
+
+P = ParamSpec("P")
+R = TypeVar("R")
+
+_PROGRESS = {"on": True}
+
+
+def set_progress(enabled: bool) -> None:
+    """Switch every progress bar of the API on or off for this process (``progress=`` of a call can still turn
+    its own off).
+
+    Parameters
+    ----------
+    enabled : bool
+        False: no call shows a progress bar, whatever its ``progress`` argument.
+    """
+    _PROGRESS["on"] = bool(enabled)
+
+
+def progress_enabled() -> bool:
+    """Whether :func:`set_progress` leaves progress bars on."""
+    return _PROGRESS["on"]
+
+
+def _restore_environ(saved: dict[str, str]) -> None:
+    for key in [k for k in os.environ if k not in saved]:
+        del os.environ[key]
+    for key, value in saved.items():
+        if os.environ.get(key) != value:
+            os.environ[key] = value
+
+
+@contextlib.contextmanager
+def kept_process_state() -> Iterator[None]:
+    """Restore ``os.environ``, the warnings filters and the working directory on the way out."""
+    saved_env = dict(os.environ)
+    saved_cwd = os.getcwd()
+    try:
+        with warnings.catch_warnings():
+            yield
+    finally:
+        _restore_environ(saved_env)
+        with contextlib.suppress(OSError):
+            if os.getcwd() != saved_cwd:
+                os.chdir(saved_cwd)
+
+
+def api_call(func: Callable[P, R]) -> Callable[P, R]:
+    """Run ``func`` in :func:`kept_process_state`, its ``progress`` argument (if any) ANDed with
+    :func:`progress_enabled`."""
+    takes_progress = "progress" in inspect.signature(func).parameters
+
+    @functools.wraps(func)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
+        if takes_progress and not progress_enabled():
+            kwargs["progress"] = False
+        with kept_process_state():
+            return func(*args, **kwargs)
+
+    return wrapper

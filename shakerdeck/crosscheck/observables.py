@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from shakerdeck.analysis.dump import iter_frames
+from shakerdeck.analysis.provenance import RECORD_KEY, run_inputs
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import write_json_atomic
 from shakerdeck.study.results import ANALYSIS_DIR, PointResult
@@ -52,15 +53,19 @@ def dump_statistics(dump: Path) -> dict[str, float]:
 
 
 def _cached_dump_statistics(rundir: Path) -> dict[str, float]:
+    """:func:`dump_statistics`, cached with what it was made from (reused while the run folder's inputs are the
+    same: :func:`shakerdeck.analysis.provenance.run_inputs`)."""
     dump = _dump_path(rundir)
     cache = rundir / ANALYSIS_DIR / CACHE_FILE
-    if cache.is_file() and cache.stat().st_mtime >= dump.stat().st_mtime:
-        try:
-            return json.loads(cache.read_text())
-        except ValueError:
-            pass
+    inputs = json.loads(json.dumps(run_inputs(rundir, [dump])))
+    try:
+        cached = json.loads(cache.read_text()) if cache.is_file() else None
+    except (OSError, ValueError):
+        cached = None
+    if isinstance(cached, dict) and cached.get(RECORD_KEY) == inputs and isinstance(cached.get("stats"), dict):
+        return cached["stats"]
     stats = dump_statistics(dump)
-    write_json_atomic(cache, stats, durable=False)
+    write_json_atomic(cache, {"stats": stats, RECORD_KEY: inputs}, durable=False)
     return stats
 
 

@@ -73,6 +73,9 @@ class Sweep(os.PathLike[str]):
     def __fspath__(self) -> str:
         return str(self.path)
 
+    def __str__(self) -> str:
+        return str(self.path)
+
     def __repr__(self) -> str:
         return f"Sweep({str(self.path)!r}, {len(self.points)} points)"
 

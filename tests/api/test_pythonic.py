@@ -71,6 +71,7 @@ def test_reprs_are_one_short_line(analysed, tmp_path):
     for obj in (analysed, analysed.analysis, sweep):
         text = repr(obj)
         assert "\n" not in text and len(text) < 120 + len(str(analysed.path)), text
+    assert str(sweep) == os.fspath(sweep) == str(sweep.path)
     assert repr(analysed).endswith("state='done')")
     assert "pattern=" in repr(analysed.analysis) and "wall_band_uy=" in repr(analysed.analysis)
 

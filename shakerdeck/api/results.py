@@ -10,12 +10,16 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
+from shakerdeck.api._lazy import LazyModule
+from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike
 from shakerdeck.errors import UserError
 
 if TYPE_CHECKING:
     import pandas as pd
     import xarray as xr
+else:  # imported on first use; the annotations still resolve (typing.get_type_hints)
+    pd, xr = LazyModule("pandas"), LazyModule("xarray")
 
 FIGURES = ("fig2", "sections", "phases")
 DUMP_DRIVE = frozenset({"frequency", "amplitude", "width", "timestep", "grain_types", "shake_start_step", "x_origin",
@@ -49,7 +53,29 @@ class Analysis:
         return analysis
 
     def __repr__(self) -> str:
-        return f"Analysis({str(self.folder)!r})"
+        try:
+            pat = self.pattern
+            both = ((pat.get("wall_band_uy") or {}).get("both") or {}).get("mean")
+            uy = "" if both is None else f", wall_band_uy={float(both):+.3g}"
+            text = f", pattern={pat.get('pattern')!r}{uy}"
+        except (OSError, ValueError, AttributeError, TypeError):
+            text = ""
+        return f"Analysis({str(self.folder)!r}{text})"
+
+    @property
+    def made_from(self) -> dict[str, Any] | None:
+        """What the analysis was made from (``pattern.json``'s ``made_from``: the run's state and engine, the
+        manifest's sha256, each dump's size and mtime, the options, the files written); None for foreign dumps'
+        analyses made without a run folder, and for analyses by an older shakerdeck."""
+        record = self.pattern.get("made_from")
+        return cast(dict[str, Any], record) if isinstance(record, dict) else None
+
+    def _on_disk(self, name: str) -> bool:
+        """Whether ``name`` is a file of this analysis (on disk, and among the files it wrote where recorded)."""
+        if not (self.folder / name).is_file():
+            return False
+        outputs = (self.made_from or {}).get("outputs")
+        return outputs is None or name in outputs
 
     @functools.cached_property
     def fields(self) -> xr.Dataset:
@@ -73,12 +99,26 @@ class Analysis:
         return cast(dict[str, Any], json.loads((self.folder / "pattern.json").read_text()))
 
     @property
+    def wall_bands(self) -> pd.DataFrame:
+        """The wall bands' mean u_y (cm/s) as a table: one row per band (``left``, ``right``, ``both``), columns
+        ``mean``, ``sem`` (its blocked standard error), ``n_rows``, ``n_samples``, ``sem_independent``,
+        ``n_blocks``, ``block_cycles``, ``sem_method`` (from ``pattern["wall_band_uy"]``)."""
+        import pandas as pd
+
+        bands = self.pattern.get("wall_band_uy") or {}
+        rows = {side: {k: v for k, v in (band or {}).items() if not isinstance(v, dict)}
+                for side, band in bands.items()}
+        df = pd.DataFrame.from_dict(rows, orient="index")
+        df.index.name = "band"
+        return df
+
+    @property
     def phases(self) -> xr.Dataset | None:
         """``phases.nc`` (dims ``(phase, y, x)``) of a phase-resolved analysis, None without one."""
         if "phase_dataset" in self._written:
             return self._written["phase_dataset"]
         path = self.folder / "phases.nc"
-        return _load_netcdf(path) if path.is_file() and not self._written else None
+        return _load_netcdf(path) if self._on_disk(path.name) and not self._written else None
 
     @property
     def phase_summary(self) -> dict[str, Any] | None:
@@ -87,7 +127,7 @@ class Analysis:
         if "phase_summary" in self._written:
             return cast(dict[str, Any], self._written["phase_summary"])
         path = self.folder / "phases.json"
-        return json.loads(path.read_text()) if path.is_file() and not self._written else None
+        return json.loads(path.read_text()) if self._on_disk(path.name) and not self._written else None
 
     @property
     def files(self) -> dict[str, Path]:
@@ -97,14 +137,14 @@ class Analysis:
             return {k: v for k, v in self._written.items() if isinstance(v, Path)}
         names = {"fields": "fields.nc", "pattern": "pattern.json", "fig2": "fig2.png", "sections": "sections.png",
                  "phases_nc": "phases.nc", "phases_json": "phases.json", "phases_png": "phases.png"}
-        return {k: self.folder / n for k, n in names.items() if (self.folder / n).is_file()}
+        return {k: self.folder / n for k, n in names.items() if self._on_disk(n)}
 
     @property
     def figures(self) -> dict[str, Path]:
         """The pictures written, by name (``fig2``, arrows as the paper's Fig. 2; ``sections``, as its Fig. 3;
         phase-resolved also ``phases``)."""
         found = {name: self.folder / f"{name}.png" for name in FIGURES}
-        return {k: p for k, p in found.items() if p.is_file() and (k != "phases" or self.phases is not None)}
+        return {k: p for k, p in found.items() if self._on_disk(p.name) and (k != "phases" or self.phases is not None)}
 
 
 class SweepAnalysis:
@@ -131,7 +171,11 @@ class SweepAnalysis:
                                  "fig3": self.folder / "fig3.png"}
 
     def __repr__(self) -> str:
-        return f"SweepAnalysis({str(self.folder)!r})"
+        try:
+            rows = f", {len(self.table)} runs"
+        except (OSError, ValueError):
+            rows = ""
+        return f"SweepAnalysis({str(self.folder)!r}{rows})"
 
     @functools.cached_property
     def table(self) -> pd.DataFrame:
@@ -160,6 +204,7 @@ def _load_netcdf(path: Path) -> xr.Dataset:
         return ds.load()
 
 
+@api_call
 def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: float, width: float,
                   timestep: float, grain_types: Sequence[int] = (1,), outdir: PathLike | None = None,
                   shake_start_step: int = 0, x_origin: float = 0.0, y_origin: float = 0.0,
@@ -206,6 +251,7 @@ def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: flo
     return Analysis._of_call(out, written)
 
 
+@api_call
 def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = None, phases: int | None = None,
             averaging: str = "period", reader: str = "fast", progress: bool = True,
             **dump_drive: Any) -> Analysis | SweepAnalysis:
@@ -289,6 +335,7 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     return analyze_sweep(members, target, reader=reader, progress=progress)
 
 
+@api_call
 def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int | None = None,
                 averaging: str = "period", reader: str = "fast", progress: bool = True) -> Analysis:
     """Analyse one run folder (see :meth:`RunFolder.analyze`)."""
@@ -299,6 +346,7 @@ def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int
     return Analysis._of_call(out, written)
 
 
+@api_call
 def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str = "fast",
                   progress: bool = True) -> SweepAnalysis:
     """Analyse every run folder of a sweep (reusing up-to-date analyses) and write the sweep's files.

@@ -28,6 +28,10 @@ ANALYSIS_DIR = "analysis"
 ANY = object()
 """An option value that any recorded value satisfies."""
 
+ANALYSIS_VERSION = 2
+"""The version of what an analysis computes: raise it whenever a number in ``pattern.json`` changes meaning
+(2: the phase-uniform wall-flow headline of issue 29). An analysis recorded under another version is stale."""
+
 
 def _sha256(path: Path) -> str | None:
     try:
@@ -67,7 +71,8 @@ def run_inputs(rundir: str | Path, dumps: Sequence[str | Path]) -> dict[str, Any
 def make_record(rundir: str | Path, dumps: Sequence[str | Path], *, averaging: str, phases: int | None,
                 reader: str) -> dict[str, Any]:
     """The record an analysis of ``rundir``'s ``dumps`` writes (taken before the dumps are read)."""
-    return {**run_inputs(rundir, dumps), "options": {"averaging": averaging, "phases": phases, "reader": reader}}
+    return {**run_inputs(rundir, dumps), "analysis_version": ANALYSIS_VERSION,
+            "options": {"averaging": averaging, "phases": phases, "reader": reader}}
 
 
 def read_record(outdir: str | Path) -> dict[str, Any] | None:
@@ -108,6 +113,9 @@ def stale_reason(rundir: str | Path, outdir: str | Path | None = None, *, averag
     record = read_record(outdir)
     if record is None:
         return f"{outdir} does not record what it was made from (made by an older shakerdeck)"
+    if record.get("analysis_version") != ANALYSIS_VERSION:
+        return (f"{outdir} was made by analysis version {record.get('analysis_version')}, "
+                f"not {ANALYSIS_VERSION} (its numbers mean something else now)")
     dumps = [rundir / str(d.get("file")) for d in record.get("dumps") or []]
     now = run_inputs(rundir, dumps)
     if not dumps:

@@ -111,21 +111,20 @@ def test_analyze_prints_the_headline_the_paper_diagnostic_and_the_class(run, pat
 
 
 def test_an_analysis_without_the_observable_is_not_reused(run, pattern, tmp_path):
-    """A sweep re-analyses a run whose pattern.json predates the observable (and keeps one that has it)."""
-    import os
+    """An analysis made before the observable (no record, or a record of an older analysis version) is stale;
+    the one just made is current."""
+    from shakerdeck.analysis.provenance import ANALYSIS_VERSION, RECORD_KEY, is_current
 
-    from shakerdeck.analysis.pipeline import _fresh
-
-    dump = run / json.loads((run / "manifest.json").read_text())["dump"]["file"]
     adir = run / "analysis"
-    assert _fresh(run, adir, dump)
-    old = {k: v for k, v in pattern.items() if k != "wall_flow_observable"}
+    assert is_current(run, adir)
     saved = (adir / "pattern.json").read_text()
     try:
+        old = {k: v for k, v in pattern.items() if k not in ("wall_flow_observable", RECORD_KEY)}
         (adir / "pattern.json").write_text(json.dumps(old))
-        stamp = os.stat(adir / "fields.nc").st_mtime
-        os.utime(adir / "pattern.json", (stamp, stamp))
-        assert not _fresh(run, adir, dump)
+        assert not is_current(run, adir)
+        older = {**pattern, RECORD_KEY: {**pattern[RECORD_KEY], "analysis_version": ANALYSIS_VERSION - 1}}
+        (adir / "pattern.json").write_text(json.dumps(older))
+        assert not is_current(run, adir)
     finally:
         (adir / "pattern.json").write_text(saved)
-    assert _fresh(run, adir, dump)
+    assert is_current(run, adir)

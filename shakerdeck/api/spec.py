@@ -92,7 +92,7 @@ def load_spec(path: PathLike) -> Spec:
     UserError
         A missing file, invalid TOML, an unknown section or key, or a value out of range (one line).
     """
-    return Spec.of(schema.load_spec(Path(path)))
+    return Spec.of(schema.load_spec(path if not isinstance(path, str | os.PathLike) else Path(path)))
 
 
 def as_spec(spec: schema.Spec | PathLike) -> Spec:

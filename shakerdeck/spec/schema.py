@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -266,7 +267,7 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
         values: dict[str, Any] = {}
         if name == "material" and "B" in raw:
             if "gamma_n" in raw:
-                raise UserError(f"{source}: [material] give gamma_n or B, not both")
+                raise UserError(exclusive_message(source, ("material.B", "material.gamma_n")))
             b = _coerce(f"{source}: [material] B", fields["gamma_n"], raw.pop("B"))
             y = _coerce(f"{source}: [material] y_reduced", fields["y_reduced"],
                         raw.get("y_reduced", fields["y_reduced"].default))
@@ -301,6 +302,9 @@ def _check_consistency(spec: Spec) -> None:
 
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a TOML spec file."""
+    if not isinstance(path, str | os.PathLike):
+        raise UserError(f"a spec file must be given as a path (got {type(path).__name__} {path!r}); "
+                        "e.g. examples/paper.toml")
     p = Path(path)
     if p.is_dir():
         raise UserError(f"{p} is a directory, not a spec file; give a TOML file such as examples/paper.toml")
@@ -320,6 +324,22 @@ def load_spec(path: str | Path) -> Spec:
     return spec_from_dict(data, source=str(p))
 
 
+EXCLUSIVE: tuple[tuple[str, str, str], ...] = (
+    ("material.B", "material.gamma_n", "B is gamma_n / y_reduced: one value of the normal damping"),
+)
+"""Pairs of fields that are one quantity in two spellings: a spec file or one set of overrides gives one of them
+(the spec file's ``[material]`` and :func:`with_overrides` both refuse the pair with
+:func:`exclusive_message`)."""
+
+
+def exclusive_message(where: str, pair: tuple[str, str], values: tuple[Any, Any] | None = None) -> str:
+    """The one-line refusal of two fields of :data:`EXCLUSIVE` given together (``pair`` as dotted paths)."""
+    (sec, a), (_, b) = (k.partition(".")[::2] for k in pair)
+    why = next((w for x, y, w in EXCLUSIVE if {x, y} == set(pair)), "")
+    got = f" (got {a} = {values[0]!r}, {b} = {values[1]!r})" if values is not None else ""
+    return f"{where}: [{sec}] give {b} or {a}, not both{got}; {why}: drop one of them"
+
+
 def _leaf_index() -> dict[str, list[str]]:
     index: dict[str, list[str]] = {}
     for sec, cls in SECTIONS.items():
@@ -329,28 +349,68 @@ def _leaf_index() -> dict[str, list[str]]:
     return index
 
 
+def override_path(key: str) -> tuple[str, str]:
+    """``(section, field)`` of an override key: a unique leaf name (``"gamma_n"``, ``"B"``) or a dotted path."""
+    if not isinstance(key, str):
+        raise UserError(f"an override key must be a spec field name, not {type(key).__name__} {key!r}")
+    index = _leaf_index()
+    if "." in key:
+        sec, _, leaf = key.partition(".")
+        if sec not in SECTIONS or leaf not in index or sec not in index[leaf]:
+            raise UserError(f"unknown spec field {key!r} in override")
+        return sec, leaf
+    secs = index.get(key)
+    if not secs:
+        raise UserError(f"unknown spec field {key!r} in override")
+    if len(secs) > 1:
+        raise UserError(f"ambiguous spec field {key!r}: use one of " + ", ".join(f"{s}.{key}" for s in secs))
+    return secs[0], key
+
+
+def check_override_keys(overrides: Mapping[str, Any], where: str = "overrides") -> dict[str, Any]:
+    """``{"section.field": value}`` of ``overrides``; refuses a field given twice (``gamma_n`` and
+    ``material.gamma_n``) and a pair of :data:`EXCLUSIVE` (``B`` with ``gamma_n``) with one line.
+
+    This is the one rule behind :func:`with_overrides`, and so behind the API, ``sweep -p``, ``study``,
+    ``map`` and ``crosscheck``, which all build a point's spec through it.
+    """
+    resolved: dict[str, Any] = {}
+    spelled: dict[str, str] = {}
+    for key, value in overrides.items():
+        path = ".".join(override_path(key))
+        if path in resolved:
+            raise UserError(f"{where}: {spelled[path]!r} and {key!r} are the same spec field {path}: give it once")
+        resolved[path], spelled[path] = value, key
+    for a, b, _ in EXCLUSIVE:
+        if a in resolved and b in resolved:
+            raise UserError(exclusive_message(where, (a, b), (resolved[a], resolved[b])))
+    return resolved
+
+
+def _plain(value: Any) -> Any:
+    """A numpy scalar (``np.int64(50)``, ``np.float64(0.5)``, ``np.bool_``) as the Python number it holds."""
+    item = getattr(value, "item", None)
+    if item is not None and type(value).__module__ == "numpy" and getattr(value, "shape", None) == ():
+        return item()
+    return value
+
+
 def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
     """A new spec with some fields replaced and everything re-validated.
 
     Keys are unique leaf names (``"gamma_n"``) or dotted paths (``"drive.amplitude"``). ``B`` replaces the
     damping (γ_n = B · y_reduced with the resulting y_reduced); overriding ``y_reduced`` alone keeps γ_n.
+    ``B`` and ``gamma_n`` together, or one field under two spellings, are refused (:func:`check_override_keys`).
+    Numpy scalars are taken as the Python numbers they hold.
     """
+    if not isinstance(overrides, Mapping):
+        raise UserError(f"overrides must be a mapping of spec fields to values (got {type(overrides).__name__})")
+    where = f"{spec.source} (overridden)"
     data = spec.to_dict()
-    index = _leaf_index()
     b_value = None
-    for key, value in overrides.items():
-        if "." in key:
-            sec, _, leaf = key.partition(".")
-            if sec not in SECTIONS or leaf not in index or sec not in index[leaf]:
-                raise UserError(f"unknown spec field {key!r} in override")
-        else:
-            secs = index.get(key)
-            if not secs:
-                raise UserError(f"unknown spec field {key!r} in override")
-            if len(secs) > 1:
-                raise UserError(f"ambiguous spec field {key!r}: use one of "
-                                + ", ".join(f"{s}.{key}" for s in secs))
-            sec, leaf = secs[0], key
+    for path, value in check_override_keys(overrides, where).items():
+        sec, _, leaf = path.partition(".")
+        value = _plain(value)
         if leaf == "B":
             b_value = value
             continue
@@ -358,7 +418,7 @@ def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
     if b_value is not None:
         data["material"].pop("gamma_n", None)
         data["material"]["B"] = b_value
-    return spec_from_dict(data, source=f"{spec.source} (overridden)")
+    return spec_from_dict(data, source=where)
 
 
 def describe_fields() -> list[dict[str, Any]]:

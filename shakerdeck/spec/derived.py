@@ -17,6 +17,13 @@
   the cost of t_c/50.
   Either is then lowered to T/n with n (``steps_per_cycle``) a multiple of 2 and of ``snapshots_per_cycle``,
   so that the phases 0 and π (and every snapshot) fall on exact steps.
+* A drive period needs at least ``MIN_STEPS_PER_CYCLE`` = 20 steps (refused at ``generate``,
+  :mod:`shakerdeck.spec.limits`): the time-step rule never samples the shortest contact's force pulse with fewer
+  than 20 steps (t_c/20 is the largest step it accepts), and the drive's sinusoid, which moves the walls that
+  start those contacts, gets the same minimum. With ``auto`` (t_c/25) fewer than 20 steps per period means a
+  period shorter than 0.8 t_c: the wall turns back before one collision ends, and a dump at 2 frames per cycle
+  samples the drive only at sin = 0 (``frequency = 1e5``, a unit slip, gave 2 steps per cycle). Γ above
+  ``GAMMA_ABSURD`` = 1000 (a drive of more than 1000 g) is warned about.
 * ``damping_rate_normal`` λ_n = γ_n a_max / m_eff (1/s), the rate of eq. (1)'s damping in the stiffest
   contact: two r_min grains, or an r_min grain on a flat wall (R_eff = R_i, m_eff = m_i), at the elastic
   Hertz compression at ``v_max`` (a bound: damping only lowers the compression), a_max = √(R_eff ξ_max);
@@ -67,6 +74,8 @@ SKIN_FACTOR = 0.5        # neighbour skin = 0.5 r_max: at t_c/25 half the rebuil
 VERLET_DAMPING_LIMIT = 2.0  # LAMMPS: timestep <= 2/λ (see the module docstring)
 GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ_ref (80 % of the rotation's limit 0.0877)
 BED_CONTACTS = 6            # contacts per grain in a dense 2D bed: sizes the spin-relaxation rate of the bed
+MIN_STEPS_PER_CYCLE = int(MAX_DIVISOR)  # a drive period is sampled at least as finely as the shortest contact
+GAMMA_ABSURD = 1000.0       # Gamma = A omega^2 / g above this is warned about at generate (a unit slip, likely)
 
 
 def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:

@@ -6,24 +6,30 @@ with the field that caused it named (not at ``run``, by LAMMPS, after the alloca
   The step counter itself is 64-bit (:data:`MAX_TOTAL_STEPS`).
 * Memory: about :data:`BYTES_PER_ATOM` per atom (LAMMPS's per-atom arrays, neighbour lists with the contact
   history, the deck writer's arrays), grains plus an upper bound on the wall particles; more than the machine's
-  physical memory is refused.
+  physical memory is refused, naming ``n_grains`` or, where the wall particles outnumber the grains ten times
+  (a huge ``width``, a tiny ``radius_min``), the walls' fields.
 * A settling time that rounds to zero drive periods, and derived values that overflow (not finite), are
   refused too.
+* A drive period of fewer than :data:`~shakerdeck.spec.derived.MIN_STEPS_PER_CYCLE` steps is refused (why:
+  :mod:`shakerdeck.spec.derived`); Γ = Aω²/g above :data:`~shakerdeck.spec.derived.GAMMA_ABSURD` is a warning.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import warnings
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.spec.derived import GAMMA_ABSURD, MIN_STEPS_PER_CYCLE
 from shakerdeck.spec.schema import Spec
 
 MAX_RUN_STEPS = 2**31 - 1     # LAMMPS: `run N`, dump/restart/thermo intervals (int)
 MAX_TOTAL_STEPS = 2**63 - 1   # LAMMPS: the time step counter (bigint)
 BYTES_PER_ATOM = 2048         # an upper estimate for granular atoms (arrays, neighbour lists, contact history)
 GIB = 2.0**30
+WALL_SHARE_BLAMED = 10.0      # memory: the walls are named (not n_grains) when they hold 10x more particles
 
 #: derived step count -> (spec field that sets it, in the spec's words)
 _PHASE_FIELDS = {
@@ -72,7 +78,15 @@ def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> 
     """
     src = spec.source
     memory = physical_memory() if memory is None else memory
-    need = atoms_estimate(spec, float(d["wall_height"])) * BYTES_PER_ATOM
+    height = float(d["wall_height"])
+    need = atoms_estimate(spec, height) * BYTES_PER_ATOM
+    walls = atoms_estimate(spec, height) - spec.system.n_grains
+    if memory is not None and not need <= memory and not walls <= WALL_SHARE_BLAMED * spec.system.n_grains:
+        s = spec.system
+        raise UserError(f"{src}: the walls ([system] width = {s.width:g} cm, wall height {height:.4g} cm, lined "
+                        f"with particles down to radius_min = {s.radius_min:g} cm) need about {walls:.3g} wall "
+                        f"particles, {need / GIB:.3g} GiB of memory, more than this machine's {memory / GIB:.3g} "
+                        "GiB; lower width or wall_height, or raise radius_min")
     if memory is not None and not need <= memory:
         raise UserError(f"{src}: [system] n_grains = {spec.system.n_grains:g} needs about {need / GIB:.3g} GiB of "
                         f"memory (grains and wall particles), more than this machine's {memory / GIB:.3g} GiB; "
@@ -86,6 +100,16 @@ def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> 
                         f"step {dt:.3g} s set by {cause} is {float(spc):.3g} steps, beyond LAMMPS's limit of "
                         f"{MAX_RUN_STEPS} steps in one run; raise the frequency or the time step (or lower "
                         "gamma_n)")
+    if spc < MIN_STEPS_PER_CYCLE:
+        raise UserError(f"{src}: one drive period ([drive] frequency = {spec.drive.frequency:g} Hz, period "
+                        f"{period:.3g} s) is only {spc} steps of {dt:.3g} s (set by {cause}), fewer than the "
+                        f"{MIN_STEPS_PER_CYCLE} the time-step rule needs to sample it; check the unit of the "
+                        "frequency (Hz) or lower the time step")
+    gamma = float(d["Gamma"])
+    if gamma > GAMMA_ABSURD:
+        warnings.warn(f"{src}: the drive accelerates the walls at Gamma = A omega^2/g = {gamma:.3g} g "
+                      f"([drive] amplitude = {spec.drive.amplitude:g} cm, frequency = {spec.drive.frequency:g} "
+                      f"Hz), more than {GAMMA_ABSURD:g} g: check their units (cm, Hz)", UserWarning, stacklevel=2)
     for key, field in _PHASE_FIELDS.items():
         if d[key] > MAX_RUN_STEPS:
             raise UserError(f"{src}: {field} makes {d[key]:.3g} steps ({key}; {spc} steps per drive period at "

@@ -123,9 +123,20 @@ def container_frame(acc, frame: Frame) -> tuple[np.ndarray, np.ndarray, float, n
     """
     if acc.last_step is not None and frame.step <= acc.last_step:
         acc.n_skipped += 1
+        last = getattr(acc, "last_positions", None)
+        if frame.step == acc.last_step and last is not None and not np.array_equal(last, frame.positions):
+            acc.repeats_differing = [*getattr(acc, "repeats_differing", []), frame.step]
         return None
     acc.last_step = frame.step
+    acc.last_positions = frame.positions
     grains = select_grains(frame, acc.grain_types)
+    pos = frame.positions[grains, :2]
+    bad = ~(np.abs(pos) <= MAX_COORDINATE).all(axis=1)   # NaN fails the comparison too
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise UserError(f"step {frame.step}: grain id {int(frame.ids[grains][i])} is at x = {pos[i, 0]:g}, "
+                        f"y = {pos[i, 1]:g} cm ({int(bad.sum())} grain(s) not finite or beyond "
+                        f"{MAX_COORDINATE:g} cm): the dump is corrupt or its run blew up; analyse an intact dump")
     radii = grain_radii(frame, grains)
     if not acc.grid.ready:
         acc._setup(radii)
@@ -138,6 +149,9 @@ def container_frame(acc, frame: Frame) -> tuple[np.ndarray, np.ndarray, float, n
     xy = frame.positions[grains, :2].copy()
     xy[:, 0] -= acc.drive.wall_x(t)
     return grains, radii, t, xy
+
+
+MAX_COORDINATE = 1.0e12   # cm: a grain coordinate beyond this (or NaN) is a corrupt dump, refused by name
 
 
 class CycleAccumulator:
@@ -189,6 +203,8 @@ class CycleAccumulator:
         self.last_step: int | None = None
         self.n_skipped = 0
         self.steps_range: list[int] = []
+        #: what the "most grains lie outside" error tells to check (a run folder has no --width)
+        self.outside_hint = "check --width and --x-origin (x of the left inner wall at rest)"
 
     # the grid's geometry, as attributes of the accumulator
     width = property(lambda self: self.grid.width)
@@ -276,9 +292,12 @@ class CycleAccumulator:
                 "--timestep (frame time = timestep × step) and dump at least two frames per period over a period"
             )
         if self.n_samples == 0 or self.n_outside > 0.5 * (self.n_samples + self.n_outside):
+            top = self.y_origin + MAX_ROWS * self.h
+            rows = (f"; or --cell {self.grid.cell_request:g}: the grid's {MAX_ROWS} rows of {self.h:.3g} cm reach "
+                    f"only y = {top:.3g} cm" if self.cell_source == "given" else "")
             raise UserError(
                 f"most grains lie outside {self.x_origin:g} ≤ x ≤ {self.x_origin + self.width:g} in the container "
-                "frame; check --width and --x-origin (x of the left inner wall at rest)"
+                f"frame (or above the grid); {self.outside_hint}{rows}"
             )
 
     def dataset(self, attrs: dict | None = None):

@@ -10,10 +10,11 @@ AVERAGINGS`) is recorded in ``fields.nc`` and ``pattern.json``.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,7 @@ from shakerdeck.analysis.patterns import find_pattern
 from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_per_period
 from shakerdeck.errors import UserError
 from shakerdeck.rundir import liveness
+from shakerdeck.rundir.consistency import check_deck, dump_mismatch
 from shakerdeck.rundir.liveness import STALE
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import now_iso, write_json_atomic
@@ -49,6 +51,7 @@ def analyze_dumps(
     averaging: str = "period",
     phases: int | None = None,
     snapshots_per_cycle: int | None = None,
+    check_frames: Callable[[Sequence[DumpInfo]], None] | None = None,
 ) -> dict:
     """Analyse dump file(s) of one run (read in the given order as one trajectory).
 
@@ -76,6 +79,9 @@ def analyze_dumps(
     snapshots_per_cycle : int, optional
         Frames per drive period from the run's spec (checked against ``phases``); None: estimated from the
         dumps' steps.
+    check_frames : callable, optional
+        Called with the scanned dump files (their steps) before any frame is read; raises to refuse them
+        (:func:`analyze_rundir` compares them with the manifest).
 
     Returns
     -------
@@ -91,8 +97,13 @@ def analyze_dumps(
     drive = Drive(float(frequency), float(amplitude), float(timestep), int(shake_start_step))
     averaging_of(averaging)
     infos = order_dumps([scan_dump(p) for p in paths])
+    if check_frames is not None:
+        check_frames(infos)
     acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell,
                            averaging=averaging)
+    if (provenance or {}).get("rundir"):
+        acc.outside_hint = ("the dump does not fit the run folder's container (manifest.json: container.width, "
+                            "inner_faces): check that it is this run's dump, its x and y columns in order")
     phase_acc = None
     if phases is not None:
         if snapshots_per_cycle is not None:
@@ -119,6 +130,10 @@ def analyze_dumps(
             raise UserError(f"{info.path}: unreadable atom lines ({exc}); the file is corrupt") from exc
         finally:
             traj.close()
+    differing = getattr(acc, "repeats_differing", [])
+    if differing:
+        warnings.warn(f"{len(differing)} repeated step(s) (first {differing[0]}) hold other positions than their "
+                      "first copy, which is the one kept: are dumps of two runs mixed?", stacklevel=2)
     attrs = {
         "source_files": [str(i.path) for i in infos],
         "truncated_files": [str(i.path) for i in infos if i.truncated],
@@ -335,6 +350,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
                else f"'{state}'")
         warnings.warn(f"{rundir}: run state is {how}, not 'done'; analysing the frames written so far",
                       stacklevel=2)
+    check_deck(rundir, manifest)
     gamma_n = _gamma_n(manifest)
     provenance = {
         "rundir": str(rundir.resolve()),
@@ -349,7 +365,18 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
         x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
         reader=reader, averaging=averaging, phases=phases, snapshots_per_cycle=p["snapshots_per_cycle"],
+        check_frames=functools.partial(_check_frames, rundir, manifest, state),
     )
+
+
+def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[DumpInfo]) -> None:
+    """The run's dump against its manifest's average phase (:func:`shakerdeck.rundir.consistency.dump_mismatch`)."""
+    steps = [int(s) for info in infos for s in info.steps]
+    problem = dump_mismatch(steps, manifest, done=state == "done")
+    if problem:
+        name = infos[0].path.relative_to(rundir) if infos[0].path.is_relative_to(rundir) else infos[0].path
+        raise UserError(f"{rundir}: {name} {problem}; run it again with `shakerdeck run {rundir} --force` (or "
+                        "analyse the dump file alone with its drive flags)")
 
 
 def _fresh(rundir: Path, outdir: Path, dump: Path, averaging: str = "period") -> bool:

@@ -253,6 +253,11 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     for p in items:
         if not p.exists():
             raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
+    seen: dict[Path, Path] = {}
+    for p in items:
+        twin = seen.setdefault(p.resolve(), p)
+        if twin is not p:
+            raise UserError(f"{p} is given twice ({twin} and {p}); name each run folder or dump file once")
     dirs = [p for p in items if p.is_dir()]
     if dirs and len(dirs) != len(items):
         raise UserError("mix of folders and files; give either run/sweep folders or dump files")

@@ -6,8 +6,10 @@ import argparse
 from pathlib import Path
 
 from shakerdeck.errors import UserError
+from shakerdeck.run.engine import ENGINE_TABLE
 from shakerdeck.rundir.liveness import RunState, run_state
 from shakerdeck.rundir.manifest import MANIFEST_FILE
+from shakerdeck.rundir.status import STATUS_FILE
 from shakerdeck.sweep.batch import summary_line, sweep_status
 from shakerdeck.sweep.plan import SWEEP_FILE, load_sweep
 
@@ -43,6 +45,9 @@ def run_lines(rs: RunState) -> list[str]:
     return lines
 
 
+_RUN_FILES = (MANIFEST_FILE, STATUS_FILE, *(e.deck for e in ENGINE_TABLE.values() if e.deck))
+
+
 def run(args: argparse.Namespace) -> int:
     folder = Path(args.sweepdir)
     if (folder / SWEEP_FILE).is_file():
@@ -50,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         for s in statuses:
             print(s.line())
         print(summary_line(statuses))
-    elif (folder / MANIFEST_FILE).is_file():
+    elif any((folder / name).is_file() for name in _RUN_FILES):   # what `run` accepts as a run folder
         for line in run_lines(run_state(folder)):
             print(line)
     else:

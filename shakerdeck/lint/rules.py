@@ -16,6 +16,7 @@ from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_int
 from shakerdeck.lint.finding import Severity
 from shakerdeck.lint.insertion import Speed, template_refusal
 from shakerdeck.lint.material import PLUGIN_STYLE, number
+from shakerdeck.rundir.consistency import deck_mismatches
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
@@ -281,6 +282,15 @@ def check_dump_columns(f: DeckFacts) -> Iterator[Hit]:
         yield None, f"the manifest names dump file {ours_file} but no `dump custom` writes it; add the averaging dump"
 
 
+def check_manifest(f: DeckFacts) -> Iterator[Hit]:
+    """A run folder's manifest against its deck (:mod:`shakerdeck.rundir.consistency`)."""
+    stmts = {(s.cmd.file, s.cmd.lineno): s for s in f.stmts}
+    for m in deck_mismatches(f.commands, f.manifest):
+        stmt = stmts.get((m.command.file, m.command.lineno)) if m.command else None
+        yield stmt, (f"{m.text()}: the run would use the deck's value and label it with the manifest's; "
+                     f"regenerate the folder with `shakerdeck generate SPEC -o {f.deck.parent} --force`")
+
+
 # ------------------------------------------------------------------------------------------------------------
 # LIGGGHTS
 
@@ -439,4 +449,9 @@ RULES: dict[str, Rule] = {r.name: r for r in (
     Rule("dump-columns", INFO, "`dump custom` lacking `id type x y z` that analyze needs (the manifest's dump: "
          "also `vx vy vz radius`), or the manifest's dump missing", check_dump_columns,
          "analyze needs these columns", "docs/CONTRACTS.md (dump columns)"),
+    Rule("manifest", ERROR, "a run folder's manifest.json disagrees with its deck (contact coefficients, flat "
+         "walls, drive, time step, gravity, phases, the analysis dump)", check_manifest,
+         "LAMMPS runs the deck while the reference engine and analyze read the manifest: a manifest edited after "
+         "generate makes one physics run and another be reported",
+         "docs/CONTRACTS.md (Consistency between a folder's files)"),
 )}

@@ -36,10 +36,11 @@ from shakerdeck.run.plan import build_actions, read_plan
 from shakerdeck.run.progress import Progress
 from shakerdeck.run.reference_driver import run_reference
 from shakerdeck.run.settings import Settings
+from shakerdeck.rundir.consistency import check_deck
 from shakerdeck.rundir.dumps import FINAL_DUMP, finish_dumps, prepare_dumps
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint, newest_intact
-from shakerdeck.rundir.status import read_status, run_lock, write_status
+from shakerdeck.rundir.status import STATUS_FILE, read_status, run_lock, write_status
 
 __all__ = ["ENGINES", "ENGINE_TABLE", "Engine", "RunOutcome", "find_deck", "run_rundir"]
 
@@ -81,6 +82,14 @@ def find_deck(rundir: Path, settings: Settings, engine: str) -> Path:
             return rundir / name
     raise UserError(f"{rundir} has no {want} for engine {engine}; regenerate it with "
                     f"`shakerdeck generate SPEC -o {rundir} --engine {engine}` or pick the engine it was made for")
+
+
+def _deck_if_any(rundir: Path, settings: Settings, engine: str) -> Path | None:
+    """The engine's deck (:func:`find_deck`), ``None`` where there is none (the run then refuses it itself)."""
+    try:
+        return find_deck(rundir, settings, engine)
+    except UserError:
+        return None
 
 
 def require_folder(rundir: Path) -> None:
@@ -128,6 +137,8 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     if not (rundir / MANIFEST_FILE).is_file() and not any((rundir / d).is_file() for d in decks):
         raise UserError(f"{rundir} is not a run directory (no {MANIFEST_FILE}, no {' or '.join(decks)}); create "
                         "one with `shakerdeck generate SPEC -o DIR`")
+    if isinstance(np, bool) or not isinstance(np, int):
+        raise UserError(f"--np must be a whole number of MPI ranks (got {type(np).__name__} {np!r})")
     if np < 1:
         raise UserError(f"--np must be at least 1 (got {np})")
     if resume and force:
@@ -146,6 +157,8 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
 
     with run_lock(rundir):
         state = read_status(rundir).get("state")
+        if not (rundir / STATUS_FILE).is_file() and not (resume or force):
+            _refuse_unrecorded_work(rundir)
         if state == "done" and not force:
             if resume:
                 return RunOutcome("done", "already done; nothing to resume", 0, rundir)
@@ -153,6 +166,8 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
         if state in ("running", "cancelled") and not (resume or force):
             raise UserError(f"{rundir} was interrupted (state {state}); continue it with --resume "
                             "or start over with --force")
+        check_deck(rundir, settings.manifest,
+                   None if kind.deck is None else _deck_if_any(rundir, settings, engine))
         if kind.whole is not None:
             return kind.whole(rundir, np, resume, progress)
         driver = kind.serial if np == 1 else kind.parallel
@@ -164,6 +179,26 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
             reason = _os_reason(exc)
             return RunOutcome("failed", reason, 1, rundir, status_note=_mark_failed(rundir, engine, reason))
         return _execute(job, driver)
+
+
+def unrecorded_work(rundir: Path) -> list[str]:
+    """What a run left in ``rundir`` (dump files, ``final.dump``, restarts), as names relative to it."""
+    found = sorted(str(p.relative_to(rundir)) for p in (rundir / "dumps").glob("*") if p.is_file())
+    if (rundir / FINAL_DUMP).is_file():
+        found.append(FINAL_DUMP)
+    restarts = [p for p in (rundir / RESTART_DIR).glob("restart.*") if p.suffix != ".json"]
+    if restarts:
+        found.append(f"{len(restarts)} restart file{'s' if len(restarts) > 1 else ''} in {RESTART_DIR}/")
+    return found
+
+
+def _refuse_unrecorded_work(rundir: Path) -> None:
+    """A plain run of a folder without ``status.json`` that holds a run's outputs would delete them: refuse."""
+    found = unrecorded_work(rundir)
+    if found:
+        raise UserError(f"{rundir} has no {STATUS_FILE} but holds a run's outputs ({', '.join(found)}), which a "
+                        "fresh run would delete: continue from the newest restart with --resume, or start over "
+                        "with --force (deleting them)")
 
 
 def _os_reason(exc: OSError) -> str:

@@ -64,7 +64,9 @@ def read_status(rundir: str | Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
-        raise UserError(f"{path} is unreadable ({exc}); delete it to treat the run as freshly generated") from exc
+        raise UserError(f"{path} is unreadable ({exc}); the run's state is lost with it: delete it, then "
+                        f"`shakerdeck run {path.parent} --resume` continues from the newest restart (keeping the "
+                        "dumps) and `--force` starts over, deleting the dumps, final.dump and restarts") from exc
     if data.get("state") not in STATES:
         raise UserError(f"{path}: unknown state {data.get('state')!r}; expected one of {', '.join(STATES)}")
     return data

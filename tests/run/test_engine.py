@@ -166,11 +166,15 @@ def _break_deck(rundir: Path, old: str, new: str) -> None:
 
 def test_lammps_abort_marks_run_failed_with_its_message(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rundir = tiny(tmp_path)
-    # a time step 1000 times too large: grains fly through the walls and LAMMPS aborts with lost atoms
-    dt = manifest(rundir)["timestep"]
+    # a time step 1000 times too large: grains fly through the walls and LAMMPS aborts with lost atoms (written
+    # into the manifest too: a deck that contradicts its manifest is refused before LAMMPS starts)
+    m = manifest(rundir)
+    dt = m["timestep"]
     text = (rundir / "in.lammps").read_text()
     line = next(ln for ln in text.splitlines() if ln.startswith("timestep"))
     _break_deck(rundir, line, f"timestep        {dt * 1000:.6g}")
+    m["timestep"] = m["derived"]["timestep"] = float(f"{dt * 1000:.6g}")
+    (rundir / "manifest.json").write_text(json.dumps(m))
     assert main(["run", str(rundir), "--no-progress"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "ERROR: Lost atoms" in err[0]

@@ -1,0 +1,117 @@
+"""The analysis' input checks of issue 24: a NaN or huge coordinate, a repeated step with other data, the same
+folder given twice, a cell too fine for the grid, and the hint for a dump that does not fit its run folder."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from shakerdeck.cli import main
+from shakerdeck.deck.render import generate
+from shakerdeck.run.engine import run_rundir
+from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.spec.schema import load_spec
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = REPO / "examples" / "tiny.toml"
+DUMP = "dumps/dump.avg.txt"
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    rundir = generate(load_spec(TINY), tmp_path_factory.mktemp("finished") / "run")
+    assert run_rundir(rundir, progress=False).state == "done"
+    return rundir
+
+
+def _copy(src: Path, dst: Path) -> Path:
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".run.lock", "analysis"))
+    return dst
+
+
+def _frames(dump: Path) -> list[list[str]]:
+    lines = dump.read_text().splitlines(keepends=True)
+    n = int(lines[3]) + 9
+    return [lines[i:i + n] for i in range(0, len(lines), n)]
+
+
+def _write(dump: Path, frames: list[list[str]]) -> None:
+    dump.write_text("".join("".join(f) for f in frames))
+
+
+def _set_x(frame: list[str], row: int, value: str) -> None:
+    """Atom line ``row`` of ``frame``: its x column (third) set to ``value``."""
+    cols = frame[9 + row].split()
+    cols[2] = value
+    frame[9 + row] = " ".join(cols) + "\n"
+
+
+def _drive_flags(rundir: Path) -> list[str]:
+    m = read_manifest(rundir)
+    return ["--frequency", str(m["drive"]["frequency"]), "--amplitude", str(m["drive"]["amplitude"]),
+            "--width", str(m["container"]["width"]), "--timestep", repr(m["timestep"]),
+            "--shake-start-step", str(m["phases"]["shake_start_step"])]
+
+
+@pytest.mark.parametrize("value", ["nan", "1e300", "-inf"])
+def test_a_corrupt_coordinate_is_an_error_naming_step_and_grain(value: str, finished: Path, tmp_path: Path,
+                                                                capsys: pytest.CaptureFixture[str]) -> None:
+    rundir = _copy(finished, tmp_path / "run")
+    frames = _frames(rundir / DUMP)
+    _set_x(frames[2], 4, value)
+    _write(rundir / DUMP, frames)
+    assert main(["analyze", str(rundir), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    step = frames[2][1].strip()
+    grain = frames[2][9 + 4].split()[0]
+    assert len(err) == 1 and f"step {step}: grain id {grain}" in err[0] and "corrupt" in err[0], err
+    assert not (rundir / "analysis" / "pattern.json").exists()
+
+
+def test_a_repeated_step_with_other_data_is_warned_about(finished: Path, tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    rundir = _copy(finished, tmp_path / "run")
+    frames = _frames(rundir / DUMP)
+    twin = list(frames[2])
+    _set_x(twin, 0, "10.5")
+    _write(rundir / DUMP, [*frames[:3], twin, *frames[3:]])
+    assert main(["analyze", str(rundir), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert "1 repeated step(s) (first " + frames[2][1].strip() + ")" in err and "other positions" in err
+    _write(rundir / DUMP, [*frames[:3], frames[2], *frames[3:]])      # a true repeat (a resumed run's): silent
+    assert main(["analyze", str(rundir), "--no-progress"]) == 0
+    assert "repeated" not in capsys.readouterr().err
+
+
+def test_the_same_run_folder_twice_is_no_sweep(finished: Path, tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    rundir = _copy(finished, tmp_path / "run")
+    assert main(["analyze", str(rundir), str(rundir) + "/", "-o", str(tmp_path / "sw"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is given twice" in err[0], err
+    assert not (tmp_path / "sw").exists()
+
+
+def test_a_cell_too_fine_for_the_grid_names_cell(finished: Path, tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["analyze", str(finished / DUMP), *_drive_flags(finished), "--cell", "0.001", "-o",
+                 str(tmp_path / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--cell 0.001" in err[0] and "--width" not in err[0], err
+
+
+def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(finished: Path, tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """A run folder has no --width to pass: the hint names the manifest and the dump's columns instead."""
+    rundir = _copy(finished, tmp_path / "run")
+    frames = _frames(rundir / DUMP)
+    for frame in frames:
+        for row in range(len(frame) - 9):
+            _set_x(frame, row, str(float(frame[9 + row].split()[2]) + 1000.0))
+    _write(rundir / DUMP, frames)
+    assert main(["analyze", str(rundir), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "most grains lie outside" in err[0], err
+    assert "--width" not in err[0] and "manifest.json" in err[0] and "x and y columns" in err[0]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.sweep.plan import create_sweep, parse_params
 
 
@@ -26,8 +27,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = parse_params(args.param)
-    sweep = create_sweep(args.spec, params, args.output, seed=args.seed, engine=args.engine,
-                         model=args.model, progress=not args.no_progress)
+    with one_line_warnings():  # an absurd drive acceleration at a point
+        sweep = create_sweep(args.spec, params, args.output, seed=args.seed, engine=args.engine,
+                             model=args.model, progress=not args.no_progress)
     names = ", ".join(f"{k} ({len(v)})" for k, v in sweep.params.items())
     print(f"sweep {sweep.path}: {len(sweep.points)} points over {names}; submit with "
           f"shakerdeck submit {sweep.path}")

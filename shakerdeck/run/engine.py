@@ -129,7 +129,9 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     Raises
     ------
     UserError
-        Bad arguments, a missing run directory or deck, or a state that forbids the request.
+        Bad arguments, a missing run directory or deck, a state that forbids the request (a folder without
+        ``status.json`` that holds a run's outputs needs ``resume`` or ``force``), or a deck that contradicts
+        its manifest (:func:`shakerdeck.rundir.consistency.check_deck`).
     """
     rundir = Path(rundir).resolve()  # LAMMPS runs with the run directory as its working directory
     require_folder(rundir)

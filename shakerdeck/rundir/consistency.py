@@ -82,7 +82,11 @@ def _show(value: Any) -> str:
     return f"{value:.10g}" if isinstance(value, float) else str(value)
 
 
+_MISSING = object()
+
+
 def _lookup(manifest: dict[str, Any], path: str) -> Any:
+    """The manifest's value at dotted ``path`` (list items by index); ``_MISSING`` where it has none."""
     node: Any = manifest
     for key in path.split("."):
         if isinstance(node, list) and key.isdigit() and int(key) < len(node):
@@ -90,7 +94,7 @@ def _lookup(manifest: dict[str, Any], path: str) -> Any:
         elif isinstance(node, dict) and key in node:
             node = node[key]
         else:
-            return None
+            return _MISSING
     return node
 
 
@@ -118,6 +122,9 @@ def _coefficients(words: Sequence[str], start: int, variables: Variables) -> dic
     return {"y_reduced": yr, "B": b, "gamma_n": b * yr, "gamma_s": gs, "mu": mu}
 
 
+_WALL_KEYS = ("xplane", "yplane", "ymin", "wiggle", "limit_damping")
+
+
 def _keyword_values(words: Sequence[str], start: int) -> dict[str, list[str]]:
     """``keyword v1 v2 ...`` options after ``start`` (the words up to the next keyword of ``_WALL_KEYS``)."""
     out: dict[str, list[str]] = {}
@@ -129,9 +136,6 @@ def _keyword_values(words: Sequence[str], start: int) -> dict[str, list[str]]:
         elif key is not None:
             out[key].append(w)
     return out
-
-
-_WALL_KEYS = ("xplane", "yplane", "ymin", "wiggle", "limit_damping")
 
 
 def deck_quantities(commands: Iterable[Command], manifest: dict[str, Any]) -> list[tuple[str, Any, Command]]:
@@ -199,7 +203,7 @@ def deck_quantities(commands: Iterable[Command], manifest: dict[str, Any]) -> li
                     out.append(("period", period, cmd))
                     if period:
                         out.append(("frequency", 1.0 / period, cmd))
-    return [(k, v, c) for k, v, c in out if v is not None or k.startswith(("xplane", "yplane"))]
+    return [(k, v, c) for k, v, c in out if v is not None or k.startswith(("xplane", "yplane"))]  # NULL planes
 
 
 def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> list[Mismatch]:
@@ -211,9 +215,7 @@ def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> li
     for quantity, value, cmd in deck_quantities(commands, manifest):
         for path in MANIFEST_PATHS[quantity]:
             want = _lookup(manifest, path)
-            if want is None and not quantity.startswith(("xplane", "yplane")):
-                continue
-            if want is None and _lookup(manifest, "walls.flat") is None:
+            if want is _MISSING:
                 continue
             if not _same(want, value) and (path, cmd.lineno) not in seen:
                 seen.add((path, cmd.lineno))

@@ -308,6 +308,9 @@ def load_spec(path: str | Path) -> Spec:
     p = Path(path)
     if p.is_dir():
         raise UserError(f"{p} is a directory, not a spec file; give a TOML file such as examples/paper.toml")
+    if p.exists() and not p.is_file():
+        raise UserError(f"{p} is not a regular file (a device, FIFO or socket); give a TOML spec file such as "
+                        "examples/paper.toml")
     if not p.is_file():
         raise UserError(f"spec file not found: {p}")
     try:

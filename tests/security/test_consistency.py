@@ -96,6 +96,8 @@ def test_run_refuses_a_manifest_edited_after_generate(engine: str, tmp_path: Pat
     ({"physics__limit_damping": True}, "physics.limit_damping", "True", "False"),
     ({"physics__gravity": 100.0}, "physics.gravity", "100", "981"),
     ({"phases__average_steps": 2970}, "phases.average_steps", "2970", "5940"),
+    ({"walls__flat__ymin": 30.0}, "walls.flat.ymin", "30", "40.34493735"),
+    ({"dump__every_steps": 990}, "dump.every_steps", "990", "1485"),
 ])
 def test_each_physical_field_is_compared(edit: dict, field: str, manifest_value: str, deck_value: str,
                                         tmp_path: Path) -> None:
@@ -258,3 +260,6 @@ def test_an_absurd_gamma_is_warned_about(tmp_path: Path, capsys: pytest.CaptureF
     assert "1.61e+03 g" in err[0] and "frequency = 100 Hz" in err[0]
     assert main(["generate", str(TINY), "-o", str(tmp_path / "paper-like")]) == 0
     assert "warning" not in capsys.readouterr().err          # Γ = 16 of the paper's drive is fine
+    assert main(["sweep", str(TINY), "-p", "frequency=100", "-o", str(tmp_path / "sw"), "--no-progress"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("shakerdeck: warning: ") and "1.61e+03 g" in err[0], err

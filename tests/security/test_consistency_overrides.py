@@ -4,6 +4,7 @@ input checks (numpy scalars, a spec that is no path, ``np`` that is no integer, 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -105,6 +106,15 @@ def test_load_spec_of_no_path_is_a_user_error(bad: object) -> None:
         sd.load_spec(bad)  # type: ignore[arg-type]
     with pytest.raises(sd.UserError, match="must be given as a path"):
         load_spec(bad)  # type: ignore[arg-type]
+
+
+def test_a_device_or_fifo_as_spec_is_not_called_missing(tmp_path: Path) -> None:
+    fifo = tmp_path / "spec.fifo"
+    os.mkfifo(fifo)
+    for path in (Path("/dev/null"), fifo):
+        with pytest.raises(sd.UserError, match="is not a regular file") as exc:
+            sd.load_spec(path)
+        assert "not found" not in str(exc.value)
 
 
 def test_run_np_of_no_integer_is_a_user_error(tmp_path: Path) -> None:

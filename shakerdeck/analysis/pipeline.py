@@ -341,10 +341,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         check_phases(phases, p["snapshots_per_cycle"], from_spec=True)
     state = run_state(rundir)
     if not p["dump"].is_file():
-        if state == "done":
-            raise UserError(f"{rundir}: its run is done but the dump file {p['dump'].name} is gone (deleted?); "
-                            f"run it again with `shakerdeck run {rundir} --force`")
-        raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
+        raise UserError(_no_dump(rundir, p["dump"], state))
     if state != "done":
         how = ("'stale' (status.json says running but its process is gone: killed or crashed)" if state == STALE
                else f"'{state}'")
@@ -377,6 +374,28 @@ def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[Dump
         name = infos[0].path.relative_to(rundir) if infos[0].path.is_relative_to(rundir) else infos[0].path
         raise UserError(f"{rundir}: {name} {problem}; run it again with `shakerdeck run {rundir} --force` (or "
                         "analyse the dump file alone with its drive flags)")
+
+
+#: what the run's state says about a missing dump: (what happened, the command that gives one)
+_NO_DUMP = {
+    "done": ("its run is done but the dump file {name} is gone (deleted?)", "run it again with `{run} --force`"),
+    "running": ("its run is going and writes {name} only in the average phase",
+                "wait for it (`shakerdeck status {rundir}`)"),
+    STALE: ("its run was killed before it wrote {name}", "continue it with `{run} --resume`"),
+    "cancelled": ("its run was interrupted before it wrote {name}", "continue it with `{run} --resume`"),
+    "failed": ("its run failed before it wrote {name}", "start it over with `{run} --force`"),
+}
+
+
+def _no_dump(rundir: Path, dump: Path, state: str) -> str:
+    """The one line for a run folder without its dump file (a compressed copy is named)."""
+    packed = [q.name for q in sorted(dump.parent.glob(dump.name + ".*")) if q.suffix in (".gz", ".bz2", ".xz")]
+    if packed:
+        return (f"{rundir}: the dump file {dump.name} is compressed ({packed[0]}): decompress it in place "
+                f"(e.g. gunzip {dump.parent / packed[0]}) and analyse again")
+    what, fix = _NO_DUMP.get(state, ("no dump file {name} yet", "run it with `{run}`"))
+    words = {"name": dump.name, "rundir": rundir, "run": f"shakerdeck run {rundir}"}
+    return f"{rundir}: {what.format(**words)}; {fix.format(**words)}"
 
 
 def _fresh(rundir: Path, outdir: Path, dump: Path, averaging: str = "period") -> bool:

@@ -253,6 +253,9 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     for p in items:
         if not p.exists():
             raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
+        if not (p.is_dir() or p.is_file()):
+            raise UserError(f"{p} is not a regular file or folder (a device, FIFO or socket); give a run folder, "
+                            "a sweep folder or dump files")
     seen: dict[Path, Path] = {}
     for p in items:
         twin = seen.setdefault(p.resolve(), p)

@@ -50,6 +50,9 @@ _RUN_FILES = (MANIFEST_FILE, STATUS_FILE, *(e.deck for e in ENGINE_TABLE.values(
 
 def run(args: argparse.Namespace) -> int:
     folder = Path(args.sweepdir)
+    if not folder.is_dir():
+        what = "is a file, not a folder" if folder.exists() else "does not exist"
+        raise UserError(f"{folder} {what}: give a sweep folder or a run folder")
     if (folder / SWEEP_FILE).is_file():
         statuses = sweep_status(load_sweep(folder))
         for s in statuses:

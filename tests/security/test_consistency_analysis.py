@@ -1,9 +1,14 @@
 """The analysis' input checks of issue 24: a NaN or huge coordinate, a repeated step with other data, the same
-folder given twice, a cell too fine for the grid, and the hint for a dump that does not fit its run folder."""
+folder given twice, a cell too fine for the grid, the hint for a dump that does not fit its run folder, a missing
+dump explained by the run's state (or named compressed), a device given as a dump."""
 
 from __future__ import annotations
 
+import gzip
+import json
+import os
 import shutil
+import socket
 from pathlib import Path
 
 import pytest
@@ -12,6 +17,7 @@ from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.status import run_lock
 from shakerdeck.spec.schema import load_spec
 
 REPO = Path(__file__).resolve().parents[2]
@@ -115,3 +121,45 @@ def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(finished: Pat
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "most grains lie outside" in err[0], err
     assert "--width" not in err[0] and "manifest.json" in err[0] and "x and y columns" in err[0]
+
+
+@pytest.mark.parametrize(("state", "words"), [
+    ("running", ["its run is going", "wait for it", "shakerdeck status"]),
+    ("cancelled", ["interrupted before it wrote dump.avg.txt", "--resume"]),
+    ("failed", ["failed before it wrote", "--force"]),
+    ("generated", ["no dump file dump.avg.txt yet", "shakerdeck run"]),
+])
+def test_a_missing_dump_is_explained_by_the_runs_state(state: str, words: list[str], tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    """(``running``: this process holds the run lock and is the pid and host the status names.)"""
+    rundir = generate(load_spec(TINY), tmp_path / "run")
+    if state == "running":
+        with run_lock(rundir):
+            (rundir / "status.json").write_text(json.dumps({"state": state, "host": socket.gethostname(),
+                                                            "pid": os.getpid()}))
+            assert main(["analyze", str(rundir), "--no-progress"]) == 2
+    else:
+        if state != "generated":
+            (rundir / "status.json").write_text(json.dumps({"state": state}))
+        assert main(["analyze", str(rundir), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    for word in words:
+        assert word in err[0], (word, err[0])
+
+
+def test_a_compressed_dump_is_named(finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rundir = _copy(finished, tmp_path / "run")
+    (rundir / (DUMP + ".gz")).write_bytes(gzip.compress((rundir / DUMP).read_bytes()))
+    (rundir / DUMP).unlink()
+    assert main(["analyze", str(rundir), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is compressed (dump.avg.txt.gz)" in err[0] and "gunzip" in err[0], err
+    assert "is gone" not in err[0] and "--force" not in err[0]
+
+
+def test_a_device_is_no_dump_file(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["analyze", "/dev/zero", "--frequency", "10", "--amplitude", "4", "--width", "20",
+                 "--timestep", "1e-5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is not a regular file or folder" in err[0], err

@@ -94,3 +94,9 @@ def test_status_reads_a_folder_without_manifest_that_run_runs(tmp_path: Path,
     assert main(["status", str(folder)]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f"{folder.resolve()}: generated")
+
+
+def test_status_of_a_missing_folder_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["status", str(tmp_path / "nonexistent")]) == 2
+    err = capsys.readouterr().err
+    assert "does not exist" in err and "not a sweep folder" not in err

@@ -352,7 +352,12 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
             with run_lock(target):   # no run can start in the old folder while it is swapped out
                 target.rename(old)
                 tmp.rename(target)
+            extra = _foreign_files(old)
             shutil.rmtree(old, ignore_errors=True)
+            if extra:
+                warnings.warn(f"{target}: --force replaced the run folder and deleted {len(extra)} file(s) that "
+                              f"shakerdeck did not write: {', '.join(extra[:5])}{', ...' if len(extra) > 5 else ''}",
+                              UserWarning, stacklevel=2)
         else:
             tmp.rename(target)
     except OSError as exc:
@@ -363,6 +368,21 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return target
+
+
+#: what generate, run, analyze and movie write in a run folder (top-level names; ``analysis*``, ``frame-*`` too)
+OWN_FILES = frozenset({MANIFEST_FILE, "in.lammps", "in.liggghts", DATA_NAME, "status.json", ".run.lock",
+                       "log.lammps", "log.liggghts", "engine.in", "dumps", "restart", "final.dump", "movie.gif",
+                       "movie.mp4"})
+
+
+def _foreign_files(folder: Path) -> list[str]:
+    """Top-level entries of a run folder that shakerdeck does not write (a user's notes, copies), sorted."""
+    try:
+        names = sorted(p.name for p in folder.iterdir())
+    except OSError:
+        return []
+    return [n for n in names if n not in OWN_FILES and not n.startswith(("analysis", "frame-", ".status.json."))]
 
 
 def _check_target(target: Path, force: bool) -> None:

@@ -100,3 +100,15 @@ def test_status_of_a_missing_folder_says_so(tmp_path: Path, capsys: pytest.Captu
     assert main(["status", str(tmp_path / "nonexistent")]) == 2
     err = capsys.readouterr().err
     assert "does not exist" in err and "not a sweep folder" not in err
+
+
+def test_generate_force_names_the_users_files_it_deletes(finished: Path, tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    rundir = _copy(finished, tmp_path / "run")
+    (rundir / "notes.txt").write_text("what I saw\n")
+    (rundir / "analysis").mkdir()
+    assert main(["generate", str(TINY), "-o", str(rundir), "--force"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "deleted 1 file(s) that shakerdeck did not write: notes.txt" in err[0], err
+    assert main(["generate", str(TINY), "-o", str(rundir), "--force"]) == 0   # only its own files: silent
+    assert capsys.readouterr().err == ""

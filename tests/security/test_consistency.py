@@ -263,3 +263,15 @@ def test_an_absurd_gamma_is_warned_about(tmp_path: Path, capsys: pytest.CaptureF
     assert main(["sweep", str(TINY), "-p", "frequency=100", "-o", str(tmp_path / "sw"), "--no-progress"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("shakerdeck: warning: ") and "1.61e+03 g" in err[0], err
+
+
+def test_a_sweep_points_manifest_swapped_with_anothers_is_refused(tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """A garbled point: p0000 holds p0001's manifest (γ_n 3000 where its deck says 1000)."""
+    sweepdir = tmp_path / "sw"
+    assert main(["sweep", str(TINY), "-p", "gamma_n=1e3,3e3", "-o", str(sweepdir), "--no-progress"]) == 0
+    capsys.readouterr()
+    shutil.copy(sweepdir / "p0001" / "manifest.json", sweepdir / "p0000" / "manifest.json")
+    line = _one_error(capsys, 2, ["run", str(sweepdir / "p0000"), "--no-progress"])
+    assert "physics.B = 3e-05" in line and "1e-05" in line and "--force" in line
+    assert not (sweepdir / "p0000" / "status.json").exists()

@@ -39,6 +39,7 @@ import numpy as np
 
 from shakerdeck.analysis.surface import surface_height, surface_heights
 from shakerdeck.analysis.wallband import BOTTOM_SKIP, WALL_BAND, band_columns, band_rows, wall_band_uy
+from shakerdeck.errors import UserError
 
 __all__ = ["THRESHOLDS", "find_pattern", "stream_function", "surface_height", "wall_flow"]
 
@@ -78,7 +79,12 @@ class PoissonSolver:
         lap = sp.kron(sp.identity(ny), lap1(nx)) + sp.kron(lap1(ny), sp.identity(nx))
         self.shape = (ny, nx)
         self.h = h
-        self.lu = spla.splu((lap / (h * h)).tocsc())
+        try:
+            self.lu = spla.splu((lap / (h * h)).tocsc())
+        except (RuntimeError, MemoryError) as exc:  # SuperLU out of memory: a grid of far too many cells
+            raise UserError(f"the grid of {ny} x {nx} cells of {h:.3g} cm is too large for the stream function's "
+                            f"solver ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); raise "
+                            "--cell (the default is the mean grain diameter)") from exc
 
     def solve(self, f: np.ndarray) -> np.ndarray:
         """ψ for the right-hand side ``f`` (shape (ny, nx))."""

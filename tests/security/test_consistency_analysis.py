@@ -163,3 +163,19 @@ def test_a_device_is_no_dump_file(capsys: pytest.CaptureFixture[str]) -> None:
                  "--timestep", "1e-5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is not a regular file or folder" in err[0], err
+
+
+def test_a_grid_too_large_for_the_solver_names_cell(monkeypatch: pytest.MonkeyPatch) -> None:
+    """SuperLU out of memory (``--cell 0.006`` on a 20 cm box: 3333 columns) is one line naming --cell, not a
+    traceback (the allocation failure is simulated on a small grid: the real one needs gigabytes)."""
+    import scipy.sparse.linalg as spla
+
+    from shakerdeck.analysis.patterns import PoissonSolver
+    from shakerdeck.errors import UserError
+
+    def fail(*_: object, **__: object) -> None:
+        raise RuntimeError("SUPERLU_MALLOC fails for buf in intCalloc()")
+
+    monkeypatch.setattr(spla, "splu", fail)
+    with pytest.raises(UserError, match=r"grid of 30 x 20 cells of 0\.006 cm .*SUPERLU_MALLOC.* raise --cell"):
+        PoissonSolver(30, 20, 0.006)

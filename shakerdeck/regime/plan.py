@@ -172,7 +172,13 @@ class MapPlan:
     def params(self, x: Value, y: Value, seed: int | None) -> dict[str, Value]:
         """Sweep parameters of the point at (x, y) with ``seed``, its spec validated (a UserError names it)."""
         where = f"{self.x.name}={format_value(x)}, {self.y.name}={format_value(y)}"
-        params = {**self.fixed, **resolve(self.spec, {self.x.key: x, self.y.key: y}, self.hold)}
+        axes = resolve(self.spec, {self.x.key: x, self.y.key: y}, self.hold)
+        clash = next((k for k, v in axes.items() if k in self.fixed and self.fixed[k] != v), None)
+        if clash is not None:   # a derived axis (gamma, drive_velocity) sets this drive field at every point
+            raise UserError(f"--at {clash}={format_value(self.fixed[clash])}: the axes set {clash} themselves "
+                            f"({format_value(axes[clash])} at {where}); drop that --at, or keep the field with "
+                            f"--hold {clash.rpartition('.')[2]}")
+        params = {**self.fixed, **axes}
         if seed is not None and seed != self.base_seed:
             params["seed"] = seed
         _validate(self, params, where)

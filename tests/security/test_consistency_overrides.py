@@ -12,6 +12,7 @@ import pytest
 
 import shakerdeck as sd
 from shakerdeck.cli import main
+from shakerdeck.regime.runner import plan_map
 from shakerdeck.spec.derived import derived
 from shakerdeck.spec.limits import check_limits
 from shakerdeck.spec.schema import EXCLUSIVE, load_spec, spec_from_dict, with_overrides
@@ -88,6 +89,18 @@ def test_study_map_crosscheck_refuse_b_with_gamma_n(argv: list[str], tmp_path: P
     line = _one_error(capsys, 2, [*argv, "-o", str(out)])
     assert NOT_BOTH in line
     assert not out.exists()
+
+
+def test_map_at_a_drive_field_its_derived_axis_sets_is_refused(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """``--x gamma=...`` (frequency held) sets the amplitude at each point: ``--at amplitude=3`` was dropped."""
+    out = tmp_path / "out"
+    line = _one_error(capsys, 2, ["map", str(TINY), "--x", "gamma=4,8", "--y", "gamma_n=1e3,3e3", "--at",
+                                  "amplitude=3", "-o", str(out)])
+    assert "--at drive.amplitude=3" in line and "the axes set drive.amplitude" in line and "--hold amplitude" in line
+    assert not out.exists()
+    held = plan_map(TINY, "gamma=4,8", "gamma_n=1e3,3e3", at=["amplitude=3"], hold="amplitude")
+    assert {p.params["drive.amplitude"] for p in held.grid()} == {3.0}     # held: the --at value is used
 
 
 # ------------------------------------------------------------------------------------------------------------

@@ -10,10 +10,11 @@ AVERAGINGS`) is recorded in ``fields.nc`` and ``pattern.json``.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_pe
 from shakerdeck.analysis.provenance import RECORD_KEY, is_current, make_record
 from shakerdeck.errors import UserError
 from shakerdeck.rundir import liveness
+from shakerdeck.rundir.consistency import check_deck, dump_mismatch
 from shakerdeck.rundir.liveness import STALE
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import now_iso, write_json_atomic
@@ -54,6 +56,7 @@ def analyze_dumps(
     phases: int | None = None,
     snapshots_per_cycle: int | None = None,
     made_from: dict | None = None,
+    check_frames: Callable[[Sequence[DumpInfo]], None] | None = None,
 ) -> dict:
     """Analyse dump file(s) of one run (read in the given order as one trajectory).
 
@@ -85,6 +88,9 @@ def analyze_dumps(
         What the analysis is made from (:func:`shakerdeck.analysis.provenance.make_record`), written into
         ``pattern.json`` with the list of files written. Outputs of an earlier analysis that this one does not
         write (``phases.*`` without ``phases``) are removed.
+    check_frames : callable, optional
+        Called with the scanned dump files (their steps) before any frame is read; raises to refuse them
+        (:func:`analyze_rundir` compares them with the manifest).
 
     Returns
     -------
@@ -100,8 +106,13 @@ def analyze_dumps(
     drive = Drive(float(frequency), float(amplitude), float(timestep), int(shake_start_step))
     averaging_of(averaging)
     infos = order_dumps([scan_dump(p) for p in paths])
+    if check_frames is not None:
+        check_frames(infos)
     acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell,
                            averaging=averaging)
+    if (provenance or {}).get("rundir"):
+        acc.outside_hint = ("the dump does not fit the run folder's container (manifest.json: container.width, "
+                            "inner_faces): check that it is this run's dump, its x and y columns in order")
     phase_acc = None
     if phases is not None:
         if snapshots_per_cycle is not None:
@@ -135,6 +146,10 @@ def analyze_dumps(
             raise UserError(f"{info.path}: unreadable atom lines ({exc}); the file is corrupt") from exc
         finally:
             traj.close()
+    differing = getattr(acc, "repeats_differing", [])
+    if differing:
+        warnings.warn(f"{len(differing)} repeated step(s) (first {differing[0]}) hold other positions than their "
+                      "first copy, which is the one kept: are dumps of two runs mixed?", stacklevel=2)
     attrs = {
         "source_files": [str(i.path) for i in infos],
         "truncated_files": [str(i.path) for i in infos if i.truncated],
@@ -369,15 +384,13 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         check_phases(phases, p["snapshots_per_cycle"], from_spec=True)
     state = run_state(rundir)
     if not p["dump"].is_file():
-        if state == "done":
-            raise UserError(f"{rundir}: its run is done but the dump file {p['dump'].name} is gone (deleted?); "
-                            f"run it again with `shakerdeck run {rundir} --force`")
-        raise UserError(f"{rundir}: no dump file {p['dump'].name} yet; run it with `shakerdeck run {rundir}`")
+        raise UserError(_no_dump(rundir, p["dump"], state))
     if state != "done":
         how = ("'stale' (status.json says running but its process is gone: killed or crashed)" if state == STALE
                else f"'{state}'")
         warnings.warn(f"{rundir}: run state is {how}, not 'done'; analysing the frames written so far",
                       stacklevel=2)
+    check_deck(rundir, manifest)
     gamma_n = _gamma_n(manifest)
     provenance = {
         "rundir": str(rundir.resolve()),
@@ -394,7 +407,40 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
         reader=reader, averaging=averaging, phases=phases, snapshots_per_cycle=p["snapshots_per_cycle"],
         made_from=made_from,
+        check_frames=functools.partial(_check_frames, rundir, manifest, state),
     )
+
+
+def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[DumpInfo]) -> None:
+    """The run's dump against its manifest's average phase (:func:`shakerdeck.rundir.consistency.dump_mismatch`)."""
+    steps = [int(s) for info in infos for s in info.steps]
+    problem = dump_mismatch(steps, manifest, done=state == "done")
+    if problem:
+        name = infos[0].path.relative_to(rundir) if infos[0].path.is_relative_to(rundir) else infos[0].path
+        raise UserError(f"{rundir}: {name} {problem}; run it again with `shakerdeck run {rundir} --force` (or "
+                        "analyse the dump file alone with its drive flags)")
+
+
+#: what the run's state says about a missing dump: (what happened, the command that gives one)
+_NO_DUMP = {
+    "done": ("its run is done but the dump file {name} is gone (deleted?)", "run it again with `{run} --force`"),
+    "running": ("its run is going and writes {name} only in the average phase",
+                "wait for it (`shakerdeck status {rundir}`)"),
+    STALE: ("its run was killed before it wrote {name}", "continue it with `{run} --resume`"),
+    "cancelled": ("its run was interrupted before it wrote {name}", "continue it with `{run} --resume`"),
+    "failed": ("its run failed before it wrote {name}", "start it over with `{run} --force`"),
+}
+
+
+def _no_dump(rundir: Path, dump: Path, state: str) -> str:
+    """The one line for a run folder without its dump file (a compressed copy is named)."""
+    packed = [q.name for q in sorted(dump.parent.glob(dump.name + ".*")) if q.suffix in (".gz", ".bz2", ".xz")]
+    if packed:
+        return (f"{rundir}: the dump file {dump.name} is compressed ({packed[0]}): decompress it in place "
+                f"(e.g. gunzip {dump.parent / packed[0]}) and analyse again")
+    what, fix = _NO_DUMP.get(state, ("no dump file {name} yet", "run it with `{run}`"))
+    words = {"name": dump.name, "rundir": rundir, "run": f"shakerdeck run {rundir}"}
+    return f"{rundir}: {what.format(**words)}; {fix.format(**words)}"
 
 
 def sweep_members(path: str | Path) -> list[Path]:

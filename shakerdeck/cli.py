@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import pkgutil
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from typing import Any
 
 from shakerdeck import __version__, commands
-from shakerdeck.errors import UserError
+from shakerdeck.errors import Terminated, UserError, path_error
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -28,6 +32,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def sigterm_interrupts() -> Iterator[None]:
+    """SIGTERM raises :class:`~shakerdeck.errors.Terminated` (a ``KeyboardInterrupt``) while a command runs.
+
+    One handler for every command: whatever a command cleans up on Ctrl-C (a sweep's or generate's staging
+    folder, a half-written file) it cleans up on SIGTERM too, and the exit is 130. Commands that treat SIGTERM
+    in their own way (``run``: ``cancelled``; a local ``submit``: its points are stopped) install their own handler
+    inside and restore this one. An ignored SIGTERM stays ignored; outside the main thread nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        raise Terminated(signum)
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the process exit code."""
     parser = build_parser()
@@ -36,12 +64,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with sigterm_interrupts():
+            return int(args.func(args) or 0)
     except UserError as exc:
         print(f"shakerdeck: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("shakerdeck: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print(f"shakerdeck: {exc}" if isinstance(exc, Terminated) else "shakerdeck: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
         return 0
+    except (OSError, RuntimeError) as exc:   # a path the system cannot use (too long, a symlink loop): one line
+        error = path_error(exc)
+        if error is None:
+            raise
+        print(f"shakerdeck: error: {error}", file=sys.stderr)
+        return error.exit_code

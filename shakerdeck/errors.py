@@ -1,4 +1,12 @@
-"""Errors a user can cause: one line, naming the field and the fix."""
+"""Errors a user can cause: one line, naming the field and the fix; and the signal that stops a command."""
+
+from __future__ import annotations
+
+import errno
+import os
+
+#: the longest name one path component may have (bytes; Linux's NAME_MAX)
+NAME_MAX = 255
 
 
 class UserError(Exception):
@@ -7,3 +15,41 @@ class UserError(Exception):
     def __init__(self, message: str, exit_code: int = 2) -> None:
         super().__init__(message)
         self.exit_code = exit_code
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C's :class:`KeyboardInterrupt`, so that every clean-up written for Ctrl-C
+    (staging folders, temporary files, the points of a local submit) runs for it too."""
+
+    def __init__(self, signum: int = 15) -> None:
+        super().__init__(f"terminated by signal {signum}")
+        self.signum = signum
+
+
+def _short(path: str) -> str:
+    """``path`` with each component longer than :data:`NAME_MAX` bytes shortened to its start and its length."""
+    parts = []
+    for part in path.split(os.sep):
+        size = len(os.fsencode(part))
+        parts.append(f"{part[:16]}…({size} bytes)" if size > NAME_MAX else part)
+    return os.sep.join(parts)
+
+
+def path_error(exc: BaseException) -> UserError | None:
+    """The one-line :class:`UserError` for a path the operating system cannot use, else ``None``.
+
+    A component longer than 255 bytes (``ENAMETOOLONG``) or a symlink loop (``ELOOP``; Python 3.11's
+    ``Path.resolve`` raises ``RuntimeError("Symlink loop from ...")`` for it) is the user's path, never a bug.
+    """
+    if isinstance(exc, OSError) and exc.errno == errno.ENAMETOOLONG:
+        name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a path"
+        return UserError(f"{name}: a file or folder name in it is longer than {NAME_MAX} bytes (or the whole path "
+                         "too long); choose a shorter name")
+    if isinstance(exc, OSError) and exc.errno == errno.ELOOP:
+        name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a path"
+        return UserError(f"{name}: too many levels of symbolic links (a symlink loop); fix or remove the link")
+    if isinstance(exc, RuntimeError) and str(exc).startswith("Symlink loop from "):
+        name = str(exc).removeprefix("Symlink loop from ").strip("'\"")
+        return UserError(f"{_short(name)}: too many levels of symbolic links (a symlink loop); fix or remove the "
+                         "link")
+    return None

@@ -327,6 +327,32 @@ class Simulation:
         self.builds += int(nb)
         self.step += int(nsteps)
 
+    #: the arrays and counters that make up the state between two calls of :meth:`run`
+    _STATE = ("_R", "_W", "_F", "_T", "_wall_x0", "_xbuild", "_wbuild", "_pi", "_pj")
+
+    def state(self) -> dict[str, np.ndarray]:
+        """Everything :meth:`run` reads and writes (Gear history, forces, pair list, wall origins, step, drive):
+        :meth:`restore` of it continues bit-identically to an uninterrupted run (the steps do not depend on how
+        they are split into calls)."""
+        d = self.drive
+        out = {name.lstrip("_"): np.array(getattr(self, name), copy=True) for name in self._STATE}
+        out["counters"] = np.array([self.step, self.builds, int(self.shaking)], dtype=np.int64)
+        out["drive"] = (np.array([d.amplitude, d.frequency, d.axis, d.origin_step], dtype=float) if d
+                        else np.zeros(0))
+        return out
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from a :meth:`state` of a simulation built from the same initial data."""
+        for name in self._STATE:
+            value = np.asarray(state[name.lstrip("_")])
+            if value.shape != getattr(self, name).shape and name not in ("_pi", "_pj"):
+                raise ValueError(f"state {name} has shape {value.shape}, not {getattr(self, name).shape}")
+            setattr(self, name, np.ascontiguousarray(value, dtype=getattr(self, name).dtype))
+        self.step, self.builds, shaking = (int(v) for v in state["counters"])
+        self.shaking = bool(shaking)
+        d = np.asarray(state["drive"], dtype=float)
+        self.drive = Drive(float(d[0]), float(d[1]), int(d[2]), int(d[3])) if d.size else None
+
     @property
     def positions(self) -> np.ndarray:
         """(n, 3) positions (cm)."""

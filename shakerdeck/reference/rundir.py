@@ -15,8 +15,10 @@ the paper's printed torques (a diagnostic).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -225,8 +227,50 @@ def _check(sim: Simulation, step: int, data: dict[str, Any], two_d: bool) -> Non
                                 "'Lost atoms'): raise system.wall_height")
 
 
-def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None, chunk_steps: int = 2000
-               ) -> Path:
+CHECKPOINT = "restart/reference.npz"
+
+
+def _fingerprint(root: Path, plan: dict[str, Any]) -> str:
+    """sha256 of ``manifest.json`` and the data file: a checkpoint belongs to exactly these inputs."""
+    h = hashlib.sha256()
+    for name in ("manifest.json", plan["data"]):
+        h.update((root / name).read_bytes())
+    return h.hexdigest()
+
+
+def _save_checkpoint(root: Path, sim: Simulation, done: int, step: int, dump_bytes: int | None,
+                     fingerprint: str) -> None:
+    """Write :data:`CHECKPOINT` (temporary file, renamed): the state after ``done`` deck steps."""
+    path = root / CHECKPOINT
+    path.parent.mkdir(exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **sim.state(), position=np.array([done, step, -1 if dump_bytes is None else dump_bytes]),
+                     fingerprint=np.array(fingerprint))
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _load_checkpoint(root: Path, fingerprint: str) -> dict[str, np.ndarray] | None:
+    """The checkpoint's arrays if it exists, is readable and belongs to these inputs; else ``None``."""
+    path = root / CHECKPOINT
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            state = {k: z[k] for k in z.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+        return None
+    if str(state.get("fingerprint")) != fingerprint or "position" not in state:
+        return None
+    return state
+
+
+def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None, chunk_steps: int = 2000,
+               *, resume: bool = False, between: Callable[[], None] | None = None) -> Path:
     """Run a run directory with the reference engine; returns the dump file's path.
 
     Parameters
@@ -236,7 +280,15 @@ def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None,
     progress
         Called as ``progress(steps_done, steps_total)`` after every chunk.
     chunk_steps
-        Steps between progress calls (and lost-grain checks).
+        Steps between progress calls (and lost-grain checks); the result does not depend on it.
+    resume
+        Continue from the checkpoint ``restart/reference.npz`` that an interrupted run left (the dump is cut back
+        to what it held then; the checkpoint stays until the run is done, so a resumed run killed again resumes
+        from it): the result is bit-identical to an uninterrupted run. Without a usable checkpoint (none, damaged,
+        other inputs, its dump gone) the run starts over.
+    between
+        Called after every chunk, outside the compiled code, where the run can be continued: whatever it raises
+        (a pending Ctrl-C or SIGTERM) propagates once the state is saved to the checkpoint.
     """
     root = Path(rundir)
     plan = load_plan(root)
@@ -246,9 +298,28 @@ def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None,
     sim = build_simulation(plan, data)
     sub = int(plan["substeps"])
     sel = ~sim.is_wall if plan["dump_group"] == "grains" else np.ones(len(sim.radius), bool)
-    total = plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]
+    settle, transient = plan["settle_steps"], plan["transient_steps"]
+    total = settle + transient + plan["average_steps"]
+    fingerprint = _fingerprint(root, plan)
+    out = root / plan["dump_file"]
+    part = out.with_name(out.name + ".part")
     done = 0
-    step = plan["shake_start_step"] - plan["settle_steps"]  # deck steps; the simulation counts sub times more
+    step = plan["shake_start_step"] - settle  # deck steps; the simulation counts sub times more
+    dump_bytes: int | None = None   # bytes of the dump written so far (None: not started)
+    saved = _load_checkpoint(root, fingerprint) if resume else None
+    if saved is not None:
+        done, step, nbytes = (int(v) for v in saved["position"])
+        sim.restore(saved)
+        if nbytes >= 0:
+            if not part.is_file() or part.stat().st_size < nbytes:
+                saved = None     # the dump it continues is gone: start over
+                sim = build_simulation(plan, data)
+                done, step = 0, plan["shake_start_step"] - settle
+            else:
+                dump_bytes = nbytes
+    if saved is None:   # a fresh start: an older checkpoint must not be continued later
+        (root / CHECKPOINT).unlink(missing_ok=True)
+    fh = None
 
     def advance(n: int) -> None:
         nonlocal done, step
@@ -261,19 +332,29 @@ def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None,
             _check(sim, step, data, two_d)
             if progress is not None:
                 progress(done, total)
+            if between is not None:
+                try:
+                    between()
+                except BaseException:
+                    if fh is not None:
+                        fh.flush()
+                    _save_checkpoint(root, sim, done, step, None if fh is None else fh.tell(), fingerprint)
+                    raise
 
-    advance(plan["settle_steps"])
-    ph = plan["physics"]
-    sim.start_shaking(Drive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
-                            axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"] * sub))
-    advance(plan["transient_steps"])
-    out = root / plan["dump_file"]
-    out.parent.mkdir(parents=True, exist_ok=True)
-    part = out.with_name(out.name + ".part")
-    every = plan["dump_every"]
-    end = step + plan["average_steps"]
     try:
-        with open(part, "w") as fh:
+        advance(max(0, settle - done))
+        if not sim.shaking:
+            ph = plan["physics"]
+            sim.start_shaking(Drive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
+                                    axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"] * sub))
+        advance(max(0, settle + transient - done))
+        out.parent.mkdir(parents=True, exist_ok=True)
+        every = plan["dump_every"]
+        end = step + (total - done)
+        if dump_bytes is not None:
+            with open(part, "r+b") as cut:
+                cut.truncate(dump_bytes)
+        with open(part, "w" if dump_bytes is None else "a") as fh:
             while True:
                 if step % every == 0:
                     _frame(sim, step, data, sel, plan["columns"], fh)
@@ -281,9 +362,12 @@ def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None,
                     break
                 nxt = min(end, (step // every + 1) * every)
                 advance(nxt - step)
+        fh = None
         os.replace(part, out)
+        (root / CHECKPOINT).unlink(missing_ok=True)
     except BaseException:
-        part.unlink(missing_ok=True)
+        if not (root / CHECKPOINT).is_file():   # nothing to continue from: no partial dump either
+            part.unlink(missing_ok=True)
         raise
     return out
 

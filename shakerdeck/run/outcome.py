@@ -130,3 +130,51 @@ def sigterm_cancels(on_stuck: Callable[[int], None] | None = None, grace: float 
             watchdog.close()
             signal.signal(signal.SIGINT, old_int)
         signal.signal(signal.SIGTERM, old)
+
+
+@contextlib.contextmanager
+def deferred_signals(on_stuck: Callable[[int], None] | None = None,
+                     grace: float = STUCK_GRACE) -> Iterator[Callable[[], None]]:
+    """Note SIGINT and SIGTERM while compiled code runs; yields ``check()``, which raises the first one noted.
+
+    For engines whose inner loop is compiled (the reference engine's numba kernels): a Python handler that
+    raises inside such a call leaves an exception the compiled code cannot propagate (numba turns it into a
+    ``SystemError``), so the handler only records the signal, and ``check()`` — called between two compiled calls,
+    where the run can be continued — raises :class:`KeyboardInterrupt` (SIGINT) or :class:`CancelledError`
+    (SIGTERM). An ignored SIGINT (a background job) stays ignored. ``on_stuck`` and ``grace`` as in
+    :func:`sigterm_cancels`: a signal not noted within ``grace`` s (the main thread held by one call) stops the
+    process with 130.
+    """
+    pending: list[int] = []
+    watchdog: _Watchdog | None = None
+
+    def note(signum: int, frame: Any) -> None:
+        if watchdog is not None:
+            watchdog.handled.set()
+        pending.append(signum)
+
+    def check() -> None:
+        if pending:
+            signum = pending[0]
+            if signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            raise CancelledError(f"terminated by signal {signum}")
+
+    try:
+        old_term = signal.signal(signal.SIGTERM, note)
+    except ValueError:  # not the main thread: signals are not ours to handle
+        yield check
+        return
+    old_int = signal.getsignal(signal.SIGINT)
+    if old_int is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, note)
+    if on_stuck is not None:
+        watchdog = _Watchdog(on_stuck, grace)
+    try:
+        yield check
+    finally:
+        if watchdog is not None:
+            watchdog.close()
+        if old_int is not None:
+            signal.signal(signal.SIGINT, old_int)
+        signal.signal(signal.SIGTERM, old_term)

@@ -1,6 +1,11 @@
 """``shakerdeck run --engine reference``: the in-house Gear integrator on a run directory, with ``status.json``
-and a progress bar around it (serial, no restart files: ``--resume`` of an interrupted reference run starts it
-over from ``initial.data``, so that a batch layer that resumes cancelled points still completes them)."""
+and a progress bar around it (serial).
+
+Ctrl-C and SIGTERM are only noted while the compiled kernels run and act between two chunks
+(:func:`shakerdeck.run.outcome.deferred_signals`): the run saves its state to ``restart/reference.npz`` and ends
+``cancelled`` (exit 130); ``--resume`` continues from there bit-identically. An interrupted run that left no
+checkpoint (``kill -9``, the watchdog) starts over from ``initial.data`` on ``--resume``, so that a batch layer
+that resumes cancelled points still completes them."""
 
 from __future__ import annotations
 
@@ -10,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.run.outcome import CancelledError, RunOutcome, sigterm_cancels
+from shakerdeck.run.outcome import CancelledError, RunOutcome, deferred_signals
 from shakerdeck.run.settings import Settings
 from shakerdeck.rundir.status import write_status
 
@@ -23,12 +28,14 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     """
     if np_ != 1:
         raise UserError("the reference engine runs serially; drop --np")
-    if resume:  # no restart files to continue from: the run starts over (run_rundir replaces the dumps)
-        print(f"shakerdeck: {rundir}: the reference engine keeps no restart files; --resume starts it over",
-              file=sys.stderr)
     # numba compiles on first use: import lazily
     from shakerdeck.reference import ReferenceRunError
     from shakerdeck.reference import run_rundir as reference_run
+    from shakerdeck.reference.rundir import CHECKPOINT
+
+    if resume and not (rundir / CHECKPOINT).is_file():   # killed, not interrupted: nothing to continue from
+        print(f"shakerdeck: {rundir}: no reference checkpoint ({CHECKPOINT}) to continue from; --resume starts "
+              "it over", file=sys.stderr)
 
     settings = Settings.from_rundir(rundir)
     bar = None
@@ -49,11 +56,18 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
         last["done"], last["total"] = int(done), total
         status("running")
 
+    def stuck(signum: int) -> None:   # from the watchdog: one chunk holds the main thread
+        reason = f"terminated by signal {signum} while the engine was busy (stopped by the watchdog)"
+        print(f"shakerdeck: {rundir}: cancelled ({reason}); `shakerdeck run {rundir} --resume` starts it over",
+              file=sys.stderr, flush=True)
+        status("cancelled", reason)
+
     status("running")
     t0 = time.monotonic()
     try:
-        with sigterm_cancels():
-            reference_run(rundir, progress=report)
+        with deferred_signals(on_stuck=stuck) as pending:
+            reference_run(rundir, progress=report, resume=resume, between=pending,
+                          chunk_steps=chunk_steps(rundir))
         out = RunOutcome("done", None, 0, rundir)
     except (KeyboardInterrupt, CancelledError) as exc:
         out = RunOutcome("cancelled", str(exc) or "interrupted (SIGINT)", 130, rundir)
@@ -72,3 +86,20 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     out.steps_done = int(last["done"])
     status(out.state, out.reason)
     return out
+
+
+#: a chunk of the reference engine lasts about this long (s), so that a signal acts soon after it comes
+CHUNK_SECONDS = 0.25
+
+
+def chunk_steps(rundir: Path) -> int:
+    """Deck steps per chunk of the reference engine: about :data:`CHUNK_SECONDS` at its usual speed, at most
+    2000 (the result does not depend on it)."""
+    from shakerdeck.reference.rundir import estimate_seconds, load_plan
+
+    plan = load_plan(rundir)
+    steps = plan["settle_steps"] + plan["transient_steps"] + plan["average_steps"]
+    seconds = estimate_seconds(rundir)
+    if steps <= 0 or not seconds > 0:
+        return 2000
+    return int(max(1, min(2000, CHUNK_SECONDS * steps / seconds)))

@@ -5,8 +5,9 @@ points through the batch layer, analyse the finished ones and write ``study.csv`
 Every error a user can cause in the options (a key, a value, ``--at``, ``--phases``, the scheduler options) is
 raised before anything is written. With the local scheduler the points run here, to their end; with SLURM or
 PBS they are queued, and rerunning the same command later (or after an interruption) analyses what has finished
-and writes the tables again: done points are never rerun, up-to-date analyses are reused. An interrupted point of
-the reference engine (which has no restart files) is started over; LAMMPS points continue from their restarts.
+and writes the tables again: done points are never rerun, up-to-date analyses are reused. Interrupted (cancelled)
+points are rerun, never skipped: LAMMPS points continue from their restarts, reference points from the checkpoint
+a Ctrl-C or SIGTERM left (``restart/reference.npz``); a reference point killed without one is started over.
 """
 
 from __future__ import annotations
@@ -90,12 +91,16 @@ def check_options(plan: StudyPlan, *, scheduler: str, np: int, max_parallel: int
 
 
 def restart_interrupted_reference_runs(sweep: Sweep, plan: StudyPlan) -> list[str]:
-    """Mark interrupted points of the reference engine to start over (it has no restart files; the batch layer
-    would resume them with ``--resume``, which it refuses); returns a note per point."""
+    """Mark interrupted points of the reference engine that left no checkpoint (killed, not interrupted) to
+    start over; returns a note per point. A point interrupted by Ctrl-C or SIGTERM holds
+    ``restart/reference.npz`` and stays ``cancelled``: the batch layer continues it with ``--resume``."""
+    from shakerdeck.reference.rundir import CHECKPOINT
+
     notes = []
     for st in sweep_status(sweep):
         point = plan.points[st.point.index]
-        if point.run_engine == "reference" and st.state == "cancelled":
+        if point.run_engine == "reference" and st.state == "cancelled" \
+                and not (sweep.rundir(st.point) / CHECKPOINT).is_file():
             write_status(sweep.rundir(st.point), "generated", engine="reference",
                          reason=f"interrupted ({st.reason}); the reference engine starts over")
             notes.append(f"{point.id} ({point.label()}) was interrupted: the reference engine starts it over")

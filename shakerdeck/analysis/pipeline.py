@@ -10,6 +10,8 @@ AVERAGINGS`) is recorded in ``fields.nc`` and ``pattern.json``.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import os
 import warnings
@@ -164,9 +166,26 @@ def analyze_dumps(
 
 
 def _write_netcdf(ds, path: Path) -> None:
+    """Write ``ds`` to ``path`` through a temporary sibling, removed if the write fails.
+
+    netCDF4/HDF5 report a full disk as ``RuntimeError: NetCDF: HDF error``: that becomes an ``OSError`` (the
+    caller's one-line error), with the free space of the folder when it is (nearly) none.
+    """
     tmp = path.with_name(path.name + ".tmp")
-    ds.to_netcdf(tmp, engine="netcdf4")
-    os.replace(tmp, path)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    except RuntimeError as exc:
+        tmp.unlink(missing_ok=True)
+        why = f"the NetCDF library failed ({exc})"
+        with contextlib.suppress(OSError):
+            st = os.statvfs(path.parent)
+            if st.f_bavail * st.f_frsize < 1 << 20:
+                why = f"No space left on device ({exc})"
+        raise OSError(errno.ENOSPC if why.startswith("No space") else errno.EIO, why, str(path)) from exc
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _write_phases(pds, result: dict, outdir: Path, title: str) -> dict:

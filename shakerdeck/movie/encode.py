@@ -183,7 +183,8 @@ def make_movie(rundir: str | os.PathLike[str], output: str | os.PathLike[str] | 
     except OSError as exc:
         writer.abort()
         part.unlink(missing_ok=True)
-        raise UserError(f"-o {out}: cannot write the movie ({exc.strerror or exc}); choose another -o") from exc
+        raise UserError(f"-o {out}: cannot write the movie ({exc.strerror or exc}); choose another -o",
+                        exit_code=1) from exc
     except BaseException:
         writer.abort()
         part.unlink(missing_ok=True)
@@ -221,7 +222,8 @@ def make_still(rundir: str | os.PathLike[str], time: float, output: str | os.Pat
         os.replace(part, out)
     except OSError as exc:
         part.unlink(missing_ok=True)
-        raise UserError(f"-o {out}: cannot write the picture ({exc.strerror or exc}); choose another -o") from exc
+        raise UserError(f"-o {out}: cannot write the picture ({exc.strerror or exc}); choose another -o",
+                        exit_code=1) from exc
     except BaseException:
         part.unlink(missing_ok=True)
         raise

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.sweep.batch import summary_line
 
@@ -31,6 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_batch_options(p)
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: compare the runs that have finished and write the tables")
+    add_max_points(p)
     p.set_defaults(func=run)
 
 
@@ -42,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
                              scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
                              partition=args.partition, time_limit=args.time, account=args.account,
                              resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
-                             report_only=args.report_only)
+                             report_only=args.report_only, max_points=args.max_points)
     for note in out.notes:
         print(f"note: {note}")
     print(f"crosscheck {out.root}: {summary_line(out.statuses)}")

@@ -8,6 +8,7 @@ import argparse
 import math
 
 from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.errors import UserError
 from shakerdeck.study.plan import short_value
@@ -42,6 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="map folder (with --collapse: where "
                    "collapse.png and collapse.csv go)")
     add_batch_options(p)
+    add_max_points(p)
     p.set_defaults(func=run)
 
 
@@ -77,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
                       refine=args.refine, phases=args.phases, engine=args.engine, scheduler=args.scheduler,
                       np=args.np, max_parallel=args.max_parallel, partition=args.partition, time_limit=args.time,
                       account=args.account, resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
-                      at=args.at, report_only=args.report_only)
+                      at=args.at, report_only=args.report_only, max_points=args.max_points)
     for note in out.notes:
         print(f"note: {note}")
     analysed = sum(1 for r in out.results if r.pattern is not None)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from shakerdeck.commands._batch_options import add_batch_options
+from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.sweep.batch import summary_line
 
@@ -29,6 +30,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--phases", type=int, metavar="K", help="also the phase-resolved analysis in K bins (needs "
                    "[run] snapshots_per_cycle a multiple of K); adds the wall bands' transport to the table")
     add_batch_options(p)
+    add_max_points(p)
     p.set_defaults(func=run)
 
 
@@ -40,7 +42,8 @@ def run(args: argparse.Namespace) -> int:
         out = run_study(args.spec, args.vary, args.at, outdir=args.output, engine=args.engine,
                         scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
                         partition=args.partition, time_limit=args.time, account=args.account,
-                        resubmit_failed=args.resubmit_failed, phases=args.phases, progress=not args.no_progress)
+                        resubmit_failed=args.resubmit_failed, phases=args.phases, progress=not args.no_progress,
+                        max_points=args.max_points)
     for note in out.notes:
         print(f"note: {note}")
     analysed = sum(1 for r in out.results if r.pattern is not None)

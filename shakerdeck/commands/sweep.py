@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from shakerdeck.commands._limits import add_max_points
 from shakerdeck.sweep.plan import create_sweep, parse_params
 
 
@@ -20,14 +21,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed for every point (default: the spec's)")
     p.add_argument("--engine", default="lammps", help="engine of the decks (default lammps)")
     p.add_argument("--model", default="exact", help="contact model of the decks (default exact)")
+    add_max_points(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    params = parse_params(args.param)
+    params = parse_params(args.param, args.max_points)
     sweep = create_sweep(args.spec, params, args.output, seed=args.seed, engine=args.engine,
-                         model=args.model, progress=not args.no_progress)
+                         model=args.model, progress=not args.no_progress, max_points=args.max_points)
     names = ", ".join(f"{k} ({len(v)})" for k, v in sweep.params.items())
     print(f"sweep {sweep.path}: {len(sweep.points)} points over {names}; submit with "
           f"shakerdeck submit {sweep.path}")

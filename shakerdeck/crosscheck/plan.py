@@ -9,6 +9,7 @@ keys are the user's plus ``seed``. Points of one seed and ``--at`` combination s
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -18,7 +19,7 @@ from shakerdeck.spec.derived import derived
 from shakerdeck.spec.schema import AUTO, Spec, with_overrides
 from shakerdeck.study.knobs import Knob, parse_knobs
 from shakerdeck.study.plan import StudyPlan, StudyPoint, format_value
-from shakerdeck.sweep.plan import GENERATE_KEYS, Value, parse_values, point_id
+from shakerdeck.sweep.plan import GENERATE_KEYS, MAX_POINTS, Value, check_point_count, parse_values, point_id
 
 VARIANT_KEY = "variant"
 MIN_SEEDS = 3
@@ -80,10 +81,13 @@ def _variant_params(spec: Spec, variant: Variant, where: str) -> dict[str, Value
     return {f"run.{k}": v for k, v in params.items()}
 
 
-def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[str] = ()
-                    ) -> CrosscheckPlan:
-    """Every ``--at`` combination × seed × variant (a bad key or value is a :class:`UserError` here)."""
+def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[str] = (),
+                    max_points: int | None = MAX_POINTS) -> CrosscheckPlan:
+    """Every ``--at`` combination × seed × variant (a bad key or value is a :class:`UserError` here, and so are
+    more than ``max_points`` points, counted before any is built)."""
     ats = parse_knobs(at, "--at")
+    check_point_count(math.prod(len(a.values) for a in ats) * len(seeds) * len(variants), max_points,
+                      "the cross-check")
     for a in ats:
         if a.key in ("seed", *[f"run.{k}" for k in ("timestep", "reference_substeps")]):
             raise UserError(f"{a.text}: {a.name} is set by --seeds / --variant, not --at")

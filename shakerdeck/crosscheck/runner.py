@@ -19,6 +19,7 @@ from shakerdeck.crosscheck.plan import CrosscheckPlan, parse_seeds, plan_crossch
 from shakerdeck.crosscheck.variants import parse_variants
 from shakerdeck.spec.schema import load_spec
 from shakerdeck.study.runner import StudyOutcome, check_options, run_plan
+from shakerdeck.sweep.plan import MAX_POINTS
 
 
 @dataclass
@@ -41,9 +42,10 @@ def crosscheck_command(spec_path: str, variants: Sequence[str], seeds: str, at: 
 
 def prepare(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[str], *, scheduler: str = "local",
             np: int = 1, max_parallel: int | None = None, partition: str | None = None,
-            time_limit: str | None = None, account: str | None = None) -> CrosscheckPlan:
+            time_limit: str | None = None, account: str | None = None,
+            max_points: int | None = MAX_POINTS) -> CrosscheckPlan:
     """The plan, with every option checked (nothing written)."""
-    plan = plan_crosscheck(load_spec(spec_path), parse_variants(variants), parse_seeds(seeds), at)
+    plan = plan_crosscheck(load_spec(spec_path), parse_variants(variants), parse_seeds(seeds), at, max_points)
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=None, partition=partition,
                   time_limit=time_limit, account=account)
     return plan
@@ -70,7 +72,8 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
                    at: Sequence[str] = (), *, outdir: str | os.PathLike[str], scheduler: str = "local", np: int = 1,
                    max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
                    account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
-                   runner: Sequence[str] | None = None, report_only: bool = False) -> CrosscheckOutcome:
+                   runner: Sequence[str] | None = None, report_only: bool = False,
+                   max_points: int | None = MAX_POINTS) -> CrosscheckOutcome:
     """Run the paired cross-check of ``spec_path`` into ``outdir`` (see the module docstring); ``report_only``:
     run nothing, compare the seeds whose runs have finished (e.g. while the others are queued on a cluster).
 
@@ -81,7 +84,7 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
 
     spec_arg, out_arg = str(spec_path), str(outdir)
     plan = prepare(spec_arg, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                   partition=partition, time_limit=time_limit, account=account)
+                   partition=partition, time_limit=time_limit, account=account, max_points=max_points)
     _check_same_crosscheck(plan, Path(out_arg))
     outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
                        partition=partition, time_limit=time_limit, account=account,

@@ -54,7 +54,7 @@ from shakerdeck.study.plan import format_value
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
 from shakerdeck.sweep.batch import PointStatus, submit, sweep_status
-from shakerdeck.sweep.plan import Value, load_sweep
+from shakerdeck.sweep.plan import MAX_POINTS, Value, check_point_count, load_sweep
 
 CSV_FILE, MD_FILE, PNG_FILE, BOUNDARY_FILE = "map.csv", "map.md", "map.png", "boundary.csv"
 COLLAPSE_PNG, COLLAPSE_CSV = "collapse.png", "collapse.csv"
@@ -105,9 +105,12 @@ def fixed_overrides(spec: Spec, at: Sequence[str], axes: Sequence[Axis]) -> tupl
 
 
 def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | None = None, seeds: int = 1,
-             refine: int = 0, engine: str = "lammps", at: Sequence[str] = ()) -> MapPlan:
-    """The map's plan from the option texts; its grid is validated point by point (UserError otherwise)."""
+             refine: int = 0, engine: str = "lammps", at: Sequence[str] = (),
+             max_points: int | None = MAX_POINTS) -> MapPlan:
+    """The map's plan from the option texts; its grid is validated point by point (UserError otherwise), and
+    a grid of more than ``max_points`` points is refused before any is built (``None``: no limit)."""
     xa, ya = parse_axis(x, "--x"), parse_axis(y, "--y")
+    check_point_count(len(xa.values) * len(ya.values), max_points, "the map's grid")
     held = check_axes(xa, ya, parse_hold(hold))
     spec, fixed = fixed_overrides(load_spec(spec_path), at, (xa, ya))
     plan = MapPlan(spec, xa, ya, held, engine=engine, seeds=seeds, refine=refine, fixed=fixed,
@@ -175,7 +178,8 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
             engine: str = "lammps", scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
             partition: str | None = None, time_limit: str | None = None, account: str | None = None,
             resubmit_failed: bool = False, progress: bool = True, at: Sequence[str] = (),
-            runner: Sequence[str] | None = None, report_only: bool = False) -> MapOutcome:
+            runner: Sequence[str] | None = None, report_only: bool = False,
+            max_points: int | None = MAX_POINTS) -> MapOutcome:
     """Run (or continue) the map of ``spec_path`` over ``x`` × ``y`` (``KEY=VALUES`` texts) into ``outdir``
     (see the module docstring); ``at``: ``KEY=VALUE`` overrides of the whole map (``--at``); the scheduler options
     as for ``shakerdeck submit``. ``report_only``: run and plan nothing — the tables from the points of the
@@ -184,7 +188,8 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
     from shakerdeck.regime.table import map_row
 
     spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at)
+    plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at,
+                    max_points=max_points)
     check_options(plan.study_plan(plan.grid()), scheduler=scheduler, np=np, max_parallel=max_parallel,
                   phases=phases, partition=partition, time_limit=time_limit, account=account)
     if report_only and not (Path(out_arg) / MAP_FILE).is_file():

@@ -20,13 +20,14 @@ knob's value, the ``--at`` values, and ``engine`` where the point does not run w
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import Spec, with_overrides
 from shakerdeck.study.knobs import Knob
-from shakerdeck.sweep.plan import GENERATE_KEYS, Value, point_id, spec_hash
+from shakerdeck.sweep.plan import GENERATE_KEYS, MAX_POINTS, Value, check_point_count, point_id, spec_hash
 
 BASELINE = "baseline"
 STUDY_ENGINES = ("lammps", "reference")
@@ -200,13 +201,17 @@ def _check_models(points: Sequence[StudyPoint], knobs: Sequence[Knob]) -> None:
                             "with --engine lammps")
 
 
-def plan_study(spec: Spec, knobs: Sequence[Knob], ats: Sequence[Knob] = (), engine: str = "lammps") -> StudyPlan:
-    """The study's points (see the module docstring); a bad key or value is a :class:`UserError`."""
+def plan_study(spec: Spec, knobs: Sequence[Knob], ats: Sequence[Knob] = (), engine: str = "lammps",
+               max_points: int | None = MAX_POINTS) -> StudyPlan:
+    """The study's points (see the module docstring); a bad key or value is a :class:`UserError`, and so are
+    more than ``max_points`` points (counted before any is built; ``None``: no limit)."""
     if engine not in STUDY_ENGINES:
         raise UserError(f"--engine must be one of {', '.join(STUDY_ENGINES)} (got {engine!r}); other engines "
                         "are a knob: --vary engine=liggghts")
     if not knobs:
         raise UserError("a study needs at least one --vary KEY=VALUES, e.g. --vary mu=0,1")
+    check_point_count(math.prod(len(a.values) for a in ats) * (1 + sum(len(k.values) for k in knobs)),
+                      max_points, "the study")
     at = _at_params(spec, ats)
     build = _Builder(ats)
     baseline = set()

@@ -26,7 +26,7 @@ from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.plan import StudyPlan, plan_study
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
-from shakerdeck.sweep.plan import Sweep
+from shakerdeck.sweep.plan import MAX_POINTS, Sweep
 
 CSV_FILE, MD_FILE, PNG_FILE = "study.csv", "study.md", "study.png"
 
@@ -130,15 +130,18 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
               outdir: str | os.PathLike[str], engine: str = "lammps", scheduler: str = "local", np: int = 1,
               max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
               account: str | None = None, resubmit_failed: bool = False, phases: int | None = None,
-              progress: bool = True, runner: Sequence[str] | None = None) -> StudyOutcome:
+              progress: bool = True, runner: Sequence[str] | None = None,
+              max_points: int | None = MAX_POINTS) -> StudyOutcome:
     """Run a one-knob-at-a-time study of ``spec_path`` into ``outdir`` (see the module docstring).
 
     ``vary`` / ``at``: the ``KEY=VALUES`` texts of ``--vary`` / ``--at``; ``engine``: the baseline's engine
     (``lammps`` or ``reference``); the scheduler options as for ``shakerdeck submit``; ``phases``: also the
-    phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for each point.
+    phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for each point;
+    ``max_points``: more points are refused before any is planned (``None``: no limit).
     """
     spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine)
+    plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine,
+                      max_points)
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=phases,
                   partition=partition, time_limit=time_limit, account=account)
     outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,

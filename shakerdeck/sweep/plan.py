@@ -77,6 +77,37 @@ def _count(text: str, param: str) -> int:
     return int(text)
 
 
+MAX_POINTS = 2000
+"""The most points a sweep, study or map builds unless told otherwise (``--max-points``): planning checks and
+generates every point before anything is written, so a typo such as ``log:50:10000:1000000`` would otherwise
+plan for minutes and stage tens of GB."""
+
+
+def count_values(spec: str, param: str = "") -> int:
+    """How many values :func:`parse_values` reads from ``spec``, counted from the text alone (nothing built);
+    a malformed text counts 1 (:func:`parse_values` then names the mistake)."""
+    s = spec.strip()
+    kind, _, rest = s.partition(":")
+    parts = rest.split(":")
+    if kind in ("lin", "log") and len(parts) == 3 and _INT.fullmatch(parts[2].strip()):
+        return max(1, int(parts[2]))
+    m = _RANGE.fullmatch(s)
+    if m:
+        return max(1, int(m.group(2)) - int(m.group(1)) + 1)
+    return s.count(",") + 1
+
+
+def check_point_count(n: int, max_points: int | None = MAX_POINTS, what: str = "the sweep") -> None:
+    """A one-line :class:`UserError` if ``n`` points exceed ``max_points`` (``None``: no limit).
+
+    Every layer that builds a sweep (``sweep``, ``study``, ``map``, ``crosscheck``) calls this with the count of
+    its points before it builds any of them.
+    """
+    if max_points is not None and n > max_points:
+        raise UserError(f"{what} would have {n} points, more than the limit of {max_points}: check the value "
+                        f"counts (lin:/log: take START:STOP:COUNT), or pass --max-points {n} to go past it")
+
+
 def parse_values(spec: str, param: str = "") -> list[Value]:
     """Values of one parameter from its text.
 
@@ -141,8 +172,13 @@ def parse_param(text: str) -> tuple[str, list[Value]]:
     return name, vals
 
 
-def parse_params(texts: Sequence[str]) -> dict[str, list[Value]]:
-    """Several ``--param`` texts → ``{name: values}`` in the given order; a name may appear once."""
+def parse_params(texts: Sequence[str], max_points: int | None = MAX_POINTS) -> dict[str, list[Value]]:
+    """Several ``--param`` texts → ``{name: values}`` in the given order; a name may appear once.
+
+    The points (the product of the value counts, counted from the texts before any value is built) must not
+    exceed ``max_points`` (:func:`check_point_count`; ``None``: no limit).
+    """
+    check_point_count(math.prod(count_values(t.partition("=")[2], t) for t in texts), max_points)
     params: dict[str, list[Value]] = {}
     for text in texts:
         name, vals = parse_param(text)
@@ -348,8 +384,10 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
 
 def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value]],
                  sweepdir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
-                 model: str = "exact", progress: bool = True) -> Sweep:
+                 model: str = "exact", progress: bool = True, max_points: int | None = MAX_POINTS) -> Sweep:
     """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point.
+
+    More than ``max_points`` points (``None``: no limit) are refused before anything is planned.
 
     Every point is checked in full (its overridden spec, derived quantities, geometry, deck: all that
     ``generate`` checks) before anything is written; a bad point is a :class:`UserError` naming it and its
@@ -358,6 +396,7 @@ def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value
     """
     from shakerdeck import __version__
 
+    check_point_count(math.prod(len(v) for v in params.values()), max_points)
     spec = load_spec(spec_path)
     digest = spec_hash(spec.to_dict())
     points = plan_points(params)

@@ -103,7 +103,8 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     resume
         Continue from the last restart file (after any interruption, ``kill -9`` included).
     engine
-        ``lammps``, ``liggghts`` or ``reference``; default from ``manifest.json``.
+        ``lammps``, ``liggghts`` or ``reference``; default: with ``resume``, the engine of the interrupted run
+        (``status.json``), else the one of ``manifest.json``.
     force
         Start over even if the run is done or was interrupted.
     progress
@@ -133,7 +134,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     if resume and force:
         raise UserError("--resume and --force exclude each other: --resume continues, --force starts over")
     settings = Settings.from_rundir(rundir)
-    engine = engine or settings.engine
+    engine = engine or _interrupted_engine(rundir, resume) or settings.engine
     if engine not in ENGINE_TABLE:
         raise UserError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
     if chunk_steps is not None:
@@ -164,6 +165,16 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
             reason = _os_reason(exc)
             return RunOutcome("failed", reason, 1, rundir, status_note=_mark_failed(rundir, engine, reason))
         return _execute(job, driver)
+
+
+def _interrupted_engine(rundir: Path, resume: bool) -> str | None:
+    """With ``resume``, the engine an interrupted run (``running`` or ``cancelled``) was run with: ``--resume``
+    continues it with that engine (e.g. ``run --engine reference``, Ctrl-C, ``run --resume``)."""
+    if not resume:
+        return None
+    st = read_status(rundir)
+    engine = st.get("engine")
+    return engine if st.get("state") in ("running", "cancelled") and engine in ENGINE_TABLE else None
 
 
 def _os_reason(exc: OSError) -> str:

@@ -345,6 +345,18 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         check_phases(phases, p["snapshots_per_cycle"], from_spec=True)
     state = run_state(rundir)
     if not p["dump"].is_file():
+        packed = [p["dump"].with_name(p["dump"].name + z) for z in (".gz", ".bz2", ".xz", ".zst")]
+        packed = [z for z in packed if z.is_file()]
+        if packed:
+            raise UserError(f"{rundir}: the dump file {p['dump'].name} is compressed ({packed[0].name}); "
+                            f"uncompress it in place (e.g. `gunzip {packed[0]}`) and analyse again")
+        if state == "running":
+            raise UserError(f"{rundir}: its run is still going and {p['dump'].name} does not exist yet (it is "
+                            "settling or in the transient; the reference engine writes its dump when done); "
+                            f"analyse it later (`shakerdeck status {rundir}` shows how far it is)")
+        if state in ("cancelled", STALE):
+            raise UserError(f"{rundir}: its run was interrupted before the averaging (no {p['dump'].name} yet); "
+                            f"continue it with `shakerdeck run {rundir} --resume`")
         if state == "done":
             raise UserError(f"{rundir}: its run is done but the dump file {p['dump'].name} is gone (deleted?); "
                             f"run it again with `shakerdeck run {rundir} --force`")

@@ -53,6 +53,9 @@ def run(args: argparse.Namespace) -> int:
     elif (folder / MANIFEST_FILE).is_file():
         for line in run_lines(run_state(folder)):
             print(line)
+    elif not folder.exists():
+        raise UserError(f"{folder.resolve()} does not exist: give a folder written by shakerdeck sweep or "
+                        "shakerdeck generate")
     else:
         raise UserError(f"{folder.resolve()} is not a sweep folder (no {SWEEP_FILE}) nor a run folder (no "
                         f"{MANIFEST_FILE}): give a folder written by shakerdeck sweep or shakerdeck generate")

@@ -280,6 +280,9 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 1):
         raise UserError(f"--seed must be a positive integer (got {seed!r})")
     seed = spec.run.seed if seed is None else seed
+    if Path(rundir).is_symlink() and not Path(rundir).exists():
+        raise UserError(f"-o {rundir} is a symbolic link to {os.readlink(rundir)}, which does not exist; remove "
+                        "the link or choose another -o (a dangling link is not followed)")
     target = Path(rundir).resolve()
     _check_target(target, force)
 

@@ -104,6 +104,9 @@ def _pick_dump(rundir: Path, manifest: dict[str, Any]) -> tuple[DumpInfo, str]:
 def check_rundir(rundir: str | Path) -> Path:
     """``rundir`` as a Path if it is a folder (one-line error otherwise)."""
     root = Path(rundir)
+    if root.exists() and not root.is_dir():
+        raise UserError(f"{root} is a file, not a run folder; give the folder `shakerdeck generate` wrote "
+                        "(write the movie elsewhere with -o FILE)")
     if not root.is_dir():
         raise UserError(f"{root}: no such run folder; give a folder written by `shakerdeck generate`")
     return root

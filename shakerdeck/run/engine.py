@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import shutil
+import socket
 import sys
 import time
 from collections.abc import Callable
@@ -154,6 +155,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
         if state in ("running", "cancelled") and not (resume or force):
             raise UserError(f"{rundir} was interrupted (state {state}); continue it with --resume "
                             "or start over with --force")
+        _warn_other_host(rundir, resume)
         if kind.whole is not None:
             return kind.whole(rundir, np, resume, progress)
         driver = kind.serial if np == 1 else kind.parallel
@@ -175,6 +177,16 @@ def _interrupted_engine(rundir: Path, resume: bool) -> str | None:
     st = read_status(rundir)
     engine = st.get("engine")
     return engine if st.get("state") in ("running", "cancelled") and engine in ENGINE_TABLE else None
+
+
+def _warn_other_host(rundir: Path, resume: bool) -> None:
+    """A one-line warning when ``--resume`` takes over a folder whose ``status.json`` says ``running`` on another
+    host: the lock cannot tell whether that run still goes there (a shared file system)."""
+    st = read_status(rundir)
+    host = st.get("host")
+    if resume and st.get("state") == "running" and host and host != socket.gethostname():
+        print(f"shakerdeck: warning: {rundir}: status.json says a run of it is going on host {host} (pid "
+              f"{st.get('pid')}); if it still is, both now write this folder: stop one of them", file=sys.stderr)
 
 
 def _os_reason(exc: OSError) -> str:

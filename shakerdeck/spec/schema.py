@@ -299,11 +299,24 @@ def _check_consistency(spec: Spec) -> None:
                         'remove it or use side = "rough"')
 
 
+def _kind_of(p: Path) -> str:
+    """What a path that is neither a folder nor a regular file is, in words."""
+    if p.is_fifo():
+        return "a named pipe (FIFO)"
+    if p.is_char_device() or p.is_block_device():
+        return "a device"
+    if p.is_socket():
+        return "a socket"
+    return "not a regular file"
+
+
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a TOML spec file."""
     p = Path(path)
     if p.is_dir():
         raise UserError(f"{p} is a directory, not a spec file; give a TOML file such as examples/paper.toml")
+    if p.exists() and not p.is_file():
+        raise UserError(f"{p} is {_kind_of(p)}, not a spec file; give a TOML file such as examples/paper.toml")
     if not p.is_file():
         raise UserError(f"spec file not found: {p}")
     try:

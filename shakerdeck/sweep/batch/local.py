@@ -78,6 +78,14 @@ def record_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1,
     return entry
 
 
+def _point_child() -> None:
+    """In a point's process before it starts: SIGINT back at its default (a backgrounded submit ignores it, and
+    an ignored signal survives exec: the point would then ignore the SIGINT that stops it and wait for the
+    SIGKILL 30 s later), and SIGTERM when submit dies."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    die_with_parent()
+
+
 def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_parallel: int | None = None,
               progress: bool = True, runner: Sequence[str] | None = None,
               entry: dict[str, Any] | None = None, flags: dict[int, str | None] | None = None) -> Submission:
@@ -115,7 +123,7 @@ def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_paralle
                 sub.commands.append(cmd)
                 log = open(logs / f"local-{number:03d}-{t}.out", "wb")  # noqa: SIM115 (closed when the point ends)
                 proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                        cwd=sweep.path, start_new_session=True, preexec_fn=die_with_parent)
+                                        cwd=sweep.path, start_new_session=True, preexec_fn=_point_child)
                 running[t] = (proc, p, log)
             time.sleep(0.1)
             for t in list(running):

@@ -1,0 +1,86 @@
+"""Small cases where a message named the wrong cause (issue 24's minor list): each says what the path really is and
+what to do."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import os
+import socket
+from pathlib import Path
+
+import pytest
+from helpers.fault_harness import TINY, assert_one_line_failure, cli, copy_run, make_run
+
+from shakerdeck.run.engine import run_rundir
+
+
+@pytest.fixture(scope="module")
+def done_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    rundir = make_run(tmp_path_factory.mktemp("minor"))
+    assert run_rundir(rundir, progress=False).state == "done"
+    return rundir
+
+
+def test_a_device_or_a_fifo_as_the_spec_says_what_it_is(tmp_path: Path) -> None:
+    r = cli("generate", os.devnull, "-o", str(tmp_path / "r"))
+    assert_one_line_failure(r, 2, f"{os.devnull} is a device, not a spec file")
+    fifo = tmp_path / "spec.toml"
+    os.mkfifo(fifo)
+    r = cli("generate", str(fifo), "-o", str(tmp_path / "r"), timeout=30)   # never opened: it would block
+    assert_one_line_failure(r, 2, "is a named pipe (FIFO), not a spec file")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.toml"]
+
+
+def test_status_of_a_missing_folder_says_it_does_not_exist(tmp_path: Path) -> None:
+    r = cli("status", str(tmp_path / "nonexistent"))
+    assert_one_line_failure(r, 2, "does not exist")
+
+
+def test_movie_of_a_file_says_it_is_a_file(tmp_path: Path) -> None:
+    r = cli("movie", str(TINY))
+    assert_one_line_failure(r, 2, "is a file, not a run folder")
+
+
+def test_a_dangling_output_link_is_not_followed(tmp_path: Path) -> None:
+    link = tmp_path / "out"
+    link.symlink_to(tmp_path / "elsewhere" / "run")
+    r = cli("generate", str(TINY), "-o", str(link))
+    assert_one_line_failure(r, 2, "symbolic link", "does not exist", "not followed")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_compressed_dump_is_called_compressed(done_run: Path, tmp_path: Path) -> None:
+    rundir = copy_run(done_run, tmp_path / "run")
+    dump = rundir / "dumps" / "dump.avg.txt"
+    with gzip.open(dump.with_name(dump.name + ".gz"), "wb") as fh:
+        fh.write(dump.read_bytes())
+    dump.unlink()
+    r = cli("analyze", str(rundir), "--no-progress")
+    line = assert_one_line_failure(r, 2, "is compressed (dump.avg.txt.gz)", "gunzip")
+    assert "gone" not in line and "--force" not in line
+
+
+def _running_elsewhere(rundir: Path) -> None:
+    status = json.loads((rundir / "status.json").read_text()) if (rundir / "status.json").exists() else {}
+    status.update({"state": "running", "host": f"not-{socket.gethostname()}", "pid": 4242, "engine": "lammps",
+                   "steps_done": 10, "cycles_done": 0})
+    (rundir / "status.json").write_text(json.dumps(status))
+
+
+def test_analyze_while_the_run_settles_says_it_is_still_going(done_run: Path, tmp_path: Path) -> None:
+    rundir = copy_run(done_run, tmp_path / "run")
+    (rundir / "dumps" / "dump.avg.txt").unlink()
+    _running_elsewhere(rundir)
+    r = cli("analyze", str(rundir), "--no-progress")
+    line = assert_one_line_failure(r, 2, "still going", "settling or in the transient")
+    assert "run it with" not in line
+
+
+def test_resume_of_a_run_going_on_another_host_warns(done_run: Path, tmp_path: Path) -> None:
+    rundir = copy_run(done_run, tmp_path / "run")
+    _running_elsewhere(rundir)
+    r = cli("run", str(rundir), "--resume", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    warning = [ln for ln in r.stderr.splitlines() if "warning" in ln]
+    assert len(warning) == 1 and f"not-{socket.gethostname()}" in warning[0] and "pid 4242" in warning[0], r.stderr

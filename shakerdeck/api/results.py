@@ -253,6 +253,9 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     for p in items:
         if not p.exists():
             raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
+        if not p.is_dir() and not p.is_file():
+            raise UserError(f"{p} is not a regular file (a device, a named pipe or a socket); give dump files, a "
+                            "run folder or a sweep folder")
     dirs = [p for p in items if p.is_dir()]
     if dirs and len(dirs) != len(items):
         raise UserError("mix of folders and files; give either run/sweep folders or dump files")

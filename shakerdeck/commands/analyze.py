@@ -72,7 +72,7 @@ def _run(args: argparse.Namespace) -> int:
 
     paths = [Path(p) for p in args.paths]
     drive = {}
-    if paths and all(p.is_file() for p in paths):
+    if paths and all(p.exists() and not p.is_dir() for p in paths):   # dump files (devices are refused by name)
         drive = {"frequency": args.frequency, "amplitude": args.amplitude, "width": args.width,
                  "timestep": args.timestep, "grain_types": _grain_types(args.grain_types),
                  "shake_start_step": args.shake_start_step, "x_origin": args.x_origin, "y_origin": args.y_origin,

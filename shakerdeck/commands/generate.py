@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from shakerdeck.api import generate
+from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.deck.render import ENGINES, MODELS
 
 
@@ -27,6 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    folder = generate(args.spec, args.output, seed=args.seed, engine=args.engine, model=args.model, force=args.force)
+    with one_line_warnings():
+        folder = generate(args.spec, args.output, seed=args.seed, engine=args.engine, model=args.model,
+                          force=args.force)
     print(f"wrote {folder.path}")
     return 0

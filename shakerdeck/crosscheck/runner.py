@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shakerdeck.crosscheck.plan import CrosscheckPlan, parse_seeds, plan_crosscheck
+from shakerdeck.crosscheck.plan import VARIANT_KEY, CrosscheckPlan, parse_seeds, plan_crosscheck
 from shakerdeck.crosscheck.variants import parse_variants
 from shakerdeck.spec.schema import load_spec
 from shakerdeck.study.runner import StudyOutcome, check_options, run_plan
@@ -62,10 +62,16 @@ def _check_same_crosscheck(plan: CrosscheckPlan, root: Path) -> None:
         return
     old = read_study(root)
     new = json.loads(json.dumps(plan.identity()))
+    vary = old.get("vary")
+    if not (isinstance(vary, list) and len(vary) == 1 and isinstance(vary[0], dict)
+            and vary[0].get("key") == VARIANT_KEY):
+        raise UserError(f"{root} holds a study ({STUDY_FILE}), not a cross-check: choose a new -o folder")
+    record = root / "crosscheck.md"
+    see = f" (see {record})" if record.is_file() else ""
     for key, what in (("vary", "--variant"), ("at", "--seeds or --at")):
         if old.get(key) != new[key]:
-            raise UserError(f"{root} holds a cross-check with other {what} values: repeat its command (see "
-                            f"{root / 'crosscheck.md'}) to resume it, or choose a new -o folder")
+            raise UserError(f"{root} holds a cross-check with other {what} values: repeat its command{see} to "
+                            "resume it, or choose a new -o folder")
 
 
 def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = (), seeds: str = "8",

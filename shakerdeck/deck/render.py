@@ -352,10 +352,16 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         if target.exists():
             _check_target(target, force)
             old = target.with_name(f".{target.name}.old-{os.getpid()}")
+            kept = user_entries(target, {p.name for p in tmp.iterdir()})
             with run_lock(target):   # no run can start in the old folder while it is swapped out
                 target.rename(old)
                 tmp.rename(target)
+                for name in kept:     # the user's own files stay (moved in before the old folder goes)
+                    (old / name).rename(target / name)
             shutil.rmtree(old, ignore_errors=True)
+            if kept:
+                warnings.warn(f"{target}: --force kept {', '.join(kept)} (not written by shakerdeck) in the new "
+                              "run folder", stacklevel=2)
         else:
             tmp.rename(target)
     except OSError as exc:
@@ -366,6 +372,21 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return target
+
+
+#: what a run, an analysis or a movie writes into a run folder (``generate --force`` replaces these with the
+#: rest of the old folder; anything else is the user's and is kept)
+RUN_OUTPUTS = ("status.json", ".run.lock", "log.lammps", "log.liggghts", "engine.in", "final.dump", "analysis*",
+               "movie.gif", "movie.mp4", "frame-*.png", "*.part", ".*.tmp", "*.tmp")
+
+
+def user_entries(rundir: Path, generated: set[str]) -> list[str]:
+    """Top-level names in ``rundir`` that neither ``generate`` (``generated``) nor a run, analysis or movie
+    (:data:`RUN_OUTPUTS`) writes: the user's own files, sorted."""
+    import fnmatch
+
+    return sorted(p.name for p in rundir.iterdir() if p.name not in generated
+                  and not any(fnmatch.fnmatch(p.name, pat) for pat in RUN_OUTPUTS))
 
 
 def _check_target(target: Path, force: bool) -> None:

@@ -84,3 +84,36 @@ def test_resume_of_a_run_going_on_another_host_warns(done_run: Path, tmp_path: P
     assert r.returncode == 0, r.stderr
     warning = [ln for ln in r.stderr.splitlines() if "warning" in ln]
     assert len(warning) == 1 and f"not-{socket.gethostname()}" in warning[0] and "pid 4242" in warning[0], r.stderr
+
+
+def test_analyze_of_a_device_says_so_even_with_the_drive_flags() -> None:
+    for extra in ([], ["--frequency", "10", "--amplitude", "4", "--width", "20", "--timestep", "1e-5"]):
+        r = cli("analyze", "/dev/zero", *extra, "--no-progress", timeout=60)
+        line = assert_one_line_failure(r, 2, "/dev/zero is not a regular file")
+        assert "need the drive" not in line
+
+
+def test_crosscheck_into_a_study_folder_says_it_is_a_study(tmp_path: Path) -> None:
+    folder = tmp_path / "study"
+    folder.mkdir()
+    record = {"vary": [{"key": "material.mu", "name": "mu", "values": [0.3]}], "at": [], "points": []}
+    (folder / "study.json").write_text(json.dumps(record))
+    r = cli("crosscheck", str(TINY), "--seeds", "3", "-o", str(folder), "--no-progress")
+    line = assert_one_line_failure(r, 2, "holds a study (study.json), not a cross-check")
+    assert "crosscheck.md" not in line            # it names no file that is not there
+    assert sorted(p.name for p in folder.iterdir()) == ["study.json"]
+
+
+def test_generate_force_keeps_and_names_the_users_files(done_run: Path, tmp_path: Path) -> None:
+    rundir = copy_run(done_run, tmp_path / "run")
+    (rundir / "notes.txt").write_text("my notes\n")
+    (rundir / "mine").mkdir()
+    (rundir / "mine" / "plot.py").write_text("print(1)\n")
+    r = cli("generate", str(TINY), "-o", str(rundir), "--force")
+    assert r.returncode == 0, r.stderr
+    warning = [ln for ln in r.stderr.splitlines() if "warning" in ln]
+    assert len(warning) == 1 and "kept mine, notes.txt" in warning[0], r.stderr
+    assert (rundir / "notes.txt").read_text() == "my notes\n"
+    assert (rundir / "mine" / "plot.py").read_text() == "print(1)\n"
+    assert not (rundir / "status.json").exists() and not (rundir / "final.dump").exists()
+    assert not (rundir / "analysis").exists() and (rundir / "manifest.json").is_file()

@@ -1,7 +1,5 @@
 """Errors a user can cause: one line, naming the field and the fix; and the signal that stops a command."""
 
-from __future__ import annotations
-
 import errno
 import os
 

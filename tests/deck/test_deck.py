@@ -129,8 +129,9 @@ def test_existing_rundir_and_force(tmp_path):
     (rd / "marker").write_text("old")
     with pytest.raises(UserError, match="exists"):
         deck.generate(TINY, rd)
-    deck.generate(TINY, rd, force=True)
-    assert not (rd / "marker").exists() and (rd / "manifest.json").is_file()
+    with pytest.warns(UserWarning, match="kept marker"):   # the user's file stays, named (issue 24)
+        deck.generate(TINY, rd, force=True)
+    assert (rd / "marker").read_text() == "old" and (rd / "manifest.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 

@@ -81,7 +81,7 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, plane
                 T[i, 2] += tz
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, nogil=True)   # without the GIL: the signal watchdog's thread can run
 def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
              step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d, planes, ymin, rotation):
     """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list and the number of builds.

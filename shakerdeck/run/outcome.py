@@ -142,19 +142,20 @@ def deferred_signals(on_stuck: Callable[[int], None] | None = None,
     ``SystemError``), so the handler only records the signal, and ``check()`` — called between two compiled calls,
     where the run can be continued — raises :class:`KeyboardInterrupt` (SIGINT) or :class:`CancelledError`
     (SIGTERM). An ignored SIGINT (a background job) stays ignored. ``on_stuck`` and ``grace`` as in
-    :func:`sigterm_cancels`: a signal not noted within ``grace`` s (the main thread held by one call) stops the
-    process with 130.
+    :func:`sigterm_cancels`: a signal that ``check()`` has not acted on within ``grace`` s (one compiled call
+    holds the main thread; the call must release the GIL for the watchdog's thread to run) stops the process
+    with 130.
     """
     pending: list[int] = []
     watchdog: _Watchdog | None = None
 
     def note(signum: int, frame: Any) -> None:
-        if watchdog is not None:
-            watchdog.handled.set()
         pending.append(signum)
 
     def check() -> None:
         if pending:
+            if watchdog is not None:   # acted on: the watchdog waits for this, not for the note
+                watchdog.handled.set()
             signum = pending[0]
             if signum == signal.SIGINT:
                 raise KeyboardInterrupt

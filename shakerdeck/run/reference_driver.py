@@ -65,7 +65,7 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     status("running")
     t0 = time.monotonic()
     try:
-        with deferred_signals(on_stuck=stuck) as pending:
+        with deferred_signals(on_stuck=stuck, grace=REFERENCE_GRACE) as pending:
             reference_run(rundir, progress=report, resume=resume, between=pending,
                           chunk_steps=chunk_steps(rundir))
         out = RunOutcome("done", None, 0, rundir)
@@ -90,6 +90,9 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
 
 #: a chunk of the reference engine lasts about this long (s), so that a signal acts soon after it comes
 CHUNK_SECONDS = 0.25
+#: s a signal may wait for the chunk that holds it up before the watchdog stops the run (without a checkpoint:
+#: ``--resume`` then starts over, so the grace is longer than LAMMPS's, whose restarts lose at most a chunk)
+REFERENCE_GRACE = 10.0
 
 
 def chunk_steps(rundir: Path) -> int:

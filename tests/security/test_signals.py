@@ -158,3 +158,75 @@ def test_a_signal_during_sweep_staging_leaves_no_staging_folder(sig: signal.Sign
     leftovers = [p.name for p in out.iterdir()] if out.exists() else []
     assert leftovers == [], leftovers
     shutil.rmtree(out, ignore_errors=True)
+
+
+STUCK = r"""
+import sys
+from shakerdeck.reference import integrator
+from shakerdeck.cli import main
+orig = integrator.Simulation.run
+calls = {"n": 0}
+def run(self, nsteps):
+    calls["n"] += 1
+    if calls["n"] == 3:               # one chunk that holds the main thread inside numba for minutes
+        print("STUCK", flush=True)
+        nsteps = 10 ** 9
+    return orig(self, nsteps)
+integrator.Simulation.run = run
+sys.exit(main(["run", sys.argv[1], "--engine", "reference", "--no-progress"]))
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_chunk_that_holds_the_signal_up_is_stopped_by_the_watchdog(sig: signal.Signals, template: Path,
+                                                                    uninterrupted: Path, tmp_path: Path) -> None:
+    """A signal the main thread cannot note for REFERENCE_GRACE s (one chunk inside numba): the watchdog records
+    ``cancelled`` and exits 130; no checkpoint is left, so ``--resume`` starts the run over, to the same dump."""
+    from shakerdeck.run.reference_driver import REFERENCE_GRACE as STUCK_GRACE
+
+    rundir = copy_run(template, tmp_path / "run")
+    proc = subprocess.Popen([sys.executable, "-c", STUCK, str(rundir)], cwd=REPO, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, "PYTHONPATH": str(REPO)})
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "STUCK"
+        t0 = time.monotonic()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=STUCK_GRACE + 60)
+        waited = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert waited >= STUCK_GRACE * 0.9
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    st = status(rundir)
+    assert st["state"] == "cancelled" and "watchdog" in st["reason"], st
+    assert not (rundir / CHECKPOINT).exists()
+    r = cli("run", str(rundir), "--resume", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert "starts it over" in r.stderr, r.stderr
+    assert (rundir / DUMP).read_bytes() == (uninterrupted / DUMP).read_bytes()
+
+
+GENERATE_TERMINATED = r"""
+import os, signal, sys
+from shakerdeck.deck import geometry
+from shakerdeck.cli import main
+orig = geometry.write_data
+def write_data(*a, **k):              # SIGTERM while the staging folder is half written
+    orig(*a, **k)
+    os.kill(os.getpid(), signal.SIGTERM)
+geometry.write_data = write_data
+sys.exit(main(["generate", sys.argv[1], "-o", sys.argv[2]]))
+"""
+
+
+def test_sigterm_during_generate_leaves_no_staging_folder(tmp_path: Path) -> None:
+    r = subprocess.run([sys.executable, "-c", GENERATE_TERMINATED, str(TINY), str(tmp_path / "run")], cwd=REPO,
+                       capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)}, timeout=120,
+                       check=False)
+    assert r.returncode == 130, r.stderr
+    assert r.stderr.strip() == "shakerdeck: terminated by signal 15", r.stderr
+    assert list(tmp_path.iterdir()) == []

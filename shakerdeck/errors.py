@@ -51,3 +51,12 @@ def path_error(exc: BaseException) -> UserError | None:
         return UserError(f"{_short(name)}: too many levels of symbolic links (a symlink loop); fix or remove the "
                          "link")
     return None
+
+
+def refuse_dangling_link(path: str | os.PathLike[str], flag: str = "-o") -> None:
+    """A :class:`UserError` if ``path`` is a symbolic link to nothing: an output folder is never created at the
+    end of a dangling link (somewhere the user did not name)."""
+    p = os.fspath(path)
+    if os.path.islink(p) and not os.path.exists(p):
+        raise UserError(f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist; remove the link "
+                        f"or choose another {flag} (a dangling link is not followed)")

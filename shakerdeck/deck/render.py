@@ -24,7 +24,7 @@ import numpy as np
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
 from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.lockfile import is_locked, run_lock
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec import sizes
@@ -280,9 +280,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 1):
         raise UserError(f"--seed must be a positive integer (got {seed!r})")
     seed = spec.run.seed if seed is None else seed
-    if Path(rundir).is_symlink() and not Path(rundir).exists():
-        raise UserError(f"-o {rundir} is a symbolic link to {os.readlink(rundir)}, which does not exist; remove "
-                        "the link or choose another -o (a dangling link is not followed)")
+    refuse_dangling_link(rundir)
     target = Path(rundir).resolve()
     _check_target(target, force)
 

@@ -20,7 +20,7 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import now_iso, write_json_atomic
@@ -102,6 +102,7 @@ def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
     ``generate``: write the run folders a reused map lacks (off: read only, for a map another process runs)."""
     from shakerdeck import __version__
 
+    refuse_dangling_link(outdir)
     root = Path(outdir).resolve()
     if (root / MAP_FILE).is_file():
         old = read_map(root)

@@ -21,7 +21,7 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
@@ -167,6 +167,7 @@ def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
 def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str], outdir: str | os.PathLike[str], *,
                progress: bool = True) -> Sweep:
     """Create the study folder (or reuse the one of this very study); returns its sweep."""
+    refuse_dangling_link(outdir)
     root = Path(outdir).resolve()
     if (root / STUDY_FILE).is_file():
         _check_same(root, read_study(root), plan)

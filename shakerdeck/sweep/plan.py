@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.rundir.status import now_iso, write_json_atomic, write_text_atomic
 from shakerdeck.spec.schema import Spec, load_spec, spec_from_dict, with_overrides
 
@@ -400,6 +400,7 @@ def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value
     spec = load_spec(spec_path)
     digest = spec_hash(spec.to_dict())
     points = plan_points(params)
+    refuse_dangling_link(sweepdir)
     root = Path(sweepdir).resolve()
     point_specs = {p.index: _point_spec(spec, p) for p in points}
     old = _existing_sweep(root, digest, params, engine, model, seed, point_specs)

@@ -42,10 +42,13 @@ def test_movie_of_a_file_says_it_is_a_file(tmp_path: Path) -> None:
     assert_one_line_failure(r, 2, "is a file, not a run folder")
 
 
-def test_a_dangling_output_link_is_not_followed(tmp_path: Path) -> None:
+@pytest.mark.parametrize("args", [["generate", str(TINY)], ["sweep", str(TINY), "-p", "gamma_n=1e3"],
+                                  ["study", str(TINY), "--vary", "mu=0.3", "--no-progress"],
+                                  ["map", str(TINY), "--x", "gamma_n=1e3,1e4", "--y", "amplitude=3,4"]])
+def test_a_dangling_output_link_is_not_followed(args: list[str], tmp_path: Path) -> None:
     link = tmp_path / "out"
     link.symlink_to(tmp_path / "elsewhere" / "run")
-    r = cli("generate", str(TINY), "-o", str(link))
+    r = cli(*args, "-o", str(link))
     assert_one_line_failure(r, 2, "symbolic link", "does not exist", "not followed")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 

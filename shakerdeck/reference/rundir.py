@@ -11,6 +11,10 @@ Each deck step is ``derived.reference_substeps`` Gear steps, which keeps the Gea
 smaller stability region for the damping terms (see :mod:`shakerdeck.spec.derived`); steps in the dump,
 progress and errors are deck steps. ``physics.rotation`` false keeps ω = 0, ``physics.torque`` "paper" gives
 the paper's printed torques (a diagnostic).
+
+An interrupted run (whatever ``between`` raises after a chunk: a pending Ctrl-C or SIGTERM) saves its state to
+``restart/reference.npz`` (the simulation's arrays, the deck step, the dump's length, and a hash of
+``manifest.json`` and the data file) and keeps its ``.part`` dump; ``resume=True`` continues from there.
 """
 
 from __future__ import annotations

@@ -230,3 +230,24 @@ def test_sigterm_during_generate_leaves_no_staging_folder(tmp_path: Path) -> Non
     assert r.returncode == 130, r.stderr
     assert r.stderr.strip() == "shakerdeck: terminated by signal 15", r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_backgrounded_submit_stops_its_points_at_once(tmp_path: Path) -> None:
+    """A submit started with SIGINT ignored (a background job of a shell) stops its points with SIGINT when it
+    gets SIGTERM: they hear it (end ``cancelled`` at once), instead of ignoring it until the SIGKILL 30 s later."""
+    from shakerdeck.sweep.plan import create_sweep
+
+    sweep = create_sweep(TINY, {"average_cycles": [40]}, tmp_path / "sw", progress=False)
+    point = sweep.rundir(sweep.points[0])
+    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--no-progress"],
+                            cwd=REPO, text=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            env={**os.environ, "PYTHONPATH": str(REPO)},
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    _wait(lambda: status(point).get("steps_done", 0) > 0 or proc.poll() is not None, "the point going")
+    assert proc.poll() is None, "the submit ended before the signal"
+    t0 = time.monotonic()
+    err = _stop(proc, signal.SIGTERM)
+    waited = time.monotonic() - t0
+    assert proc.returncode == 130, err
+    assert status(point)["state"] == "cancelled", status(point)
+    assert waited < 20, f"the point took {waited:.0f} s to stop: it ignored SIGINT"

@@ -19,6 +19,7 @@ An interrupted run (whatever ``between`` raises after a chunk: a pending Ctrl-C 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
@@ -340,9 +341,10 @@ def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None,
                 try:
                     between()
                 except BaseException:
-                    if fh is not None:
-                        fh.flush()
-                    _save_checkpoint(root, sim, done, step, None if fh is None else fh.tell(), fingerprint)
+                    with contextlib.suppress(OSError):   # no room for it: the interruption still stands
+                        if fh is not None:
+                            fh.flush()
+                        _save_checkpoint(root, sim, done, step, None if fh is None else fh.tell(), fingerprint)
                     raise
 
     try:

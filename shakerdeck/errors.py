@@ -57,6 +57,15 @@ def refuse_dangling_link(path: str | os.PathLike[str], flag: str = "-o") -> None
     """A :class:`UserError` if ``path`` is a symbolic link to nothing: an output folder is never created at the
     end of a dangling link (somewhere the user did not name)."""
     p = os.fspath(path)
-    if os.path.islink(p) and not os.path.exists(p):
+    if not os.path.islink(p):
+        return
+    try:
+        os.stat(p)
+        return
+    except OSError as exc:
+        loop = path_error(exc)
+        if loop is not None:   # a loop, not a missing target
+            raise loop from None
+    if not os.path.exists(p):
         raise UserError(f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist; remove the link "
                         f"or choose another {flag} (a dangling link is not followed)")

@@ -42,7 +42,7 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     if progress:
         from tqdm import tqdm
         bar = tqdm(desc=f"reference {rundir.name}", unit="step", file=sys.stderr, mininterval=0.5)
-    last: dict[str, Any] = {"done": 0, "total": None}
+    last: dict[str, Any] = {"done": 0, "total": None, "written": -float("inf")}
 
     def status(state: str, reason: str | None = None) -> None:
         write_status(rundir, state, engine="reference", reason=reason, cycles_done=settings.cycles(last["done"]),
@@ -54,7 +54,10 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
                 bar.total = total
             bar.update(done - bar.n)
         last["done"], last["total"] = int(done), total
-        status("running")
+        now = time.monotonic()
+        if now - last["written"] >= STATUS_SECONDS:   # chunks are short: progress in status.json twice a second
+            last["written"] = now
+            status("running")
 
     def stuck(signum: int) -> None:   # from the watchdog: one chunk holds the main thread
         reason = f"terminated by signal {signum} while the engine was busy (stopped by the watchdog)"
@@ -90,6 +93,8 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
 
 #: a chunk of the reference engine lasts about this long (s), so that a signal acts soon after it comes
 CHUNK_SECONDS = 0.25
+#: s between two progress updates of ``status.json``
+STATUS_SECONDS = 0.5
 #: s a signal may wait for the chunk that holds it up before the watchdog stops the run (without a checkpoint:
 #: ``--resume`` then starts over, so the grace is longer than LAMMPS's, whose restarts lose at most a chunk)
 REFERENCE_GRACE = 10.0

@@ -10,6 +10,8 @@ AVERAGINGS`) is recorded in ``fields.nc`` and ``pattern.json``.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import functools
 import json
 import os
@@ -220,9 +222,26 @@ def add_observable(result: dict, wall_acc: WallFlowAccumulator) -> None:
 
 
 def _write_netcdf(ds, path: Path) -> None:
+    """Write ``ds`` to ``path`` through a temporary sibling, removed if the write fails.
+
+    netCDF4/HDF5 report a full disk as ``RuntimeError: NetCDF: HDF error``: that becomes an ``OSError`` (the
+    caller's one-line error), with the free space of the folder when it is (nearly) none.
+    """
     tmp = path.with_name(path.name + ".tmp")
-    ds.to_netcdf(tmp, engine="netcdf4")
-    os.replace(tmp, path)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    except RuntimeError as exc:
+        tmp.unlink(missing_ok=True)
+        why = f"the NetCDF library failed ({exc})"
+        with contextlib.suppress(OSError):
+            st = os.statvfs(path.parent)
+            if st.f_bavail * st.f_frsize < 1 << 20:
+                why = f"No space left on device ({exc})"
+        raise OSError(errno.ENOSPC if why.startswith("No space") else errno.EIO, why, str(path)) from exc
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _write_phases(pds, result: dict, outdir: Path, title: str, made_from: dict | None = None) -> dict:
@@ -424,7 +443,7 @@ def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[Dump
 #: what the run's state says about a missing dump: (what happened, the command that gives one)
 _NO_DUMP = {
     "done": ("its run is done but the dump file {name} is gone (deleted?)", "run it again with `{run} --force`"),
-    "running": ("its run is going and writes {name} only in the average phase",
+    "running": ("its run is still going (settling or in the transient) and writes {name} only in the average phase",
                 "wait for it (`shakerdeck status {rundir}`)"),
     STALE: ("its run was killed before it wrote {name}", "continue it with `{run} --resume`"),
     "cancelled": ("its run was interrupted before it wrote {name}", "continue it with `{run} --resume`"),
@@ -434,7 +453,7 @@ _NO_DUMP = {
 
 def _no_dump(rundir: Path, dump: Path, state: str) -> str:
     """The one line for a run folder without its dump file (a compressed copy is named)."""
-    packed = [q.name for q in sorted(dump.parent.glob(dump.name + ".*")) if q.suffix in (".gz", ".bz2", ".xz")]
+    packed = [q.name for q in sorted(dump.parent.glob(dump.name + ".*")) if q.suffix in (".gz", ".bz2", ".xz", ".zst")]
     if packed:
         return (f"{rundir}: the dump file {dump.name} is compressed ({packed[0]}): decompress it in place "
                 f"(e.g. gunzip {dump.parent / packed[0]}) and analyse again")

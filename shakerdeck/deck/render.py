@@ -25,7 +25,7 @@ from shakerdeck import __version__
 from shakerdeck.deck import geometry
 from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
 from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.lockfile import is_locked, run_lock
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec import sizes
@@ -283,6 +283,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 1):
         raise UserError(f"--seed must be a positive integer (got {seed!r})")
     seed = spec.run.seed if seed is None else seed
+    refuse_dangling_link(rundir)
     target = Path(rundir).resolve()
     _check_target(target, force)
 
@@ -353,15 +354,16 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         if target.exists():
             _check_target(target, force)
             old = target.with_name(f".{target.name}.old-{os.getpid()}")
+            kept = user_entries(target, {p.name for p in tmp.iterdir()})
             with run_lock(target):   # no run can start in the old folder while it is swapped out
                 target.rename(old)
                 tmp.rename(target)
-            extra = _foreign_files(old)
+                for name in kept:     # the user's own files stay (moved in before the old folder goes)
+                    (old / name).rename(target / name)
             shutil.rmtree(old, ignore_errors=True)
-            if extra:
-                warnings.warn(f"{target}: --force replaced the run folder and deleted {len(extra)} file(s) that "
-                              f"shakerdeck did not write: {', '.join(extra[:5])}{', ...' if len(extra) > 5 else ''}",
-                              UserWarning, stacklevel=2)
+            if kept:
+                warnings.warn(f"{target}: --force kept {', '.join(kept)} (not written by shakerdeck) in the new "
+                              "run folder", stacklevel=2)
         else:
             tmp.rename(target)
     except OSError as exc:
@@ -374,19 +376,19 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     return target
 
 
-#: what generate, run, analyze and movie write in a run folder (top-level names; ``analysis*``, ``frame-*`` too)
-OWN_FILES = frozenset({MANIFEST_FILE, "in.lammps", "in.liggghts", DATA_NAME, "status.json", ".run.lock",
-                       "log.lammps", "log.liggghts", "engine.in", "dumps", "restart", "final.dump", "movie.gif",
-                       "movie.mp4"})
+#: what a run, an analysis or a movie writes into a run folder (``generate --force`` replaces these with the
+#: rest of the old folder; anything else is the user's and is kept)
+RUN_OUTPUTS = ("status.json", ".run.lock", "log.lammps", "log.liggghts", "engine.in", "final.dump", "analysis*",
+               "movie.gif", "movie.mp4", "frame-*.png", "*.part", ".*.tmp", "*.tmp")
 
 
-def _foreign_files(folder: Path) -> list[str]:
-    """Top-level entries of a run folder that shakerdeck does not write (a user's notes, copies), sorted."""
-    try:
-        names = sorted(p.name for p in folder.iterdir())
-    except OSError:
-        return []
-    return [n for n in names if n not in OWN_FILES and not n.startswith(("analysis", "frame-", ".status.json."))]
+def user_entries(rundir: Path, generated: set[str]) -> list[str]:
+    """Top-level names in ``rundir`` that neither ``generate`` (``generated``) nor a run, analysis or movie
+    (:data:`RUN_OUTPUTS`) writes: the user's own files, sorted."""
+    import fnmatch
+
+    return sorted(p.name for p in rundir.iterdir() if p.name not in generated
+                  and not any(fnmatch.fnmatch(p.name, pat) for pat in RUN_OUTPUTS))
 
 
 def _check_target(target: Path, force: bool) -> None:

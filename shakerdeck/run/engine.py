@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import shutil
+import socket
 import sys
 import time
 from collections.abc import Callable
@@ -112,7 +113,8 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     resume
         Continue from the last restart file (after any interruption, ``kill -9`` included).
     engine
-        ``lammps``, ``liggghts`` or ``reference``; default from ``manifest.json``.
+        ``lammps``, ``liggghts`` or ``reference``; default: with ``resume``, the engine of the interrupted run
+        (``status.json``), else the one of ``manifest.json``.
     force
         Start over even if the run is done or was interrupted.
     progress
@@ -146,7 +148,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     if resume and force:
         raise UserError("--resume and --force exclude each other: --resume continues, --force starts over")
     settings = Settings.from_rundir(rundir)
-    engine = engine or settings.engine
+    engine = engine or _interrupted_engine(rundir, resume) or settings.engine
     if engine not in ENGINE_TABLE:
         raise UserError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
     if chunk_steps is not None:
@@ -170,6 +172,7 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
                             "or start over with --force")
         check_deck(rundir, settings.manifest,
                    None if kind.deck is None else _deck_if_any(rundir, settings, engine))
+        _warn_other_host(rundir, resume)
         if kind.whole is not None:
             return kind.whole(rundir, np, resume, progress)
         driver = kind.serial if np == 1 else kind.parallel
@@ -201,6 +204,26 @@ def _refuse_unrecorded_work(rundir: Path) -> None:
         raise UserError(f"{rundir} has no {STATUS_FILE} but holds a run's outputs ({', '.join(found)}), which a "
                         "fresh run would delete: continue from the newest restart with --resume, or start over "
                         "with --force (deleting them)")
+
+
+def _interrupted_engine(rundir: Path, resume: bool) -> str | None:
+    """With ``resume``, the engine an interrupted run (``running`` or ``cancelled``) was run with: ``--resume``
+    continues it with that engine (e.g. ``run --engine reference``, Ctrl-C, ``run --resume``)."""
+    if not resume:
+        return None
+    st = read_status(rundir)
+    engine = st.get("engine")
+    return engine if st.get("state") in ("running", "cancelled") and engine in ENGINE_TABLE else None
+
+
+def _warn_other_host(rundir: Path, resume: bool) -> None:
+    """A one-line warning when ``--resume`` takes over a folder whose ``status.json`` says ``running`` on another
+    host: the lock cannot tell whether that run still goes there (a shared file system)."""
+    st = read_status(rundir)
+    host = st.get("host")
+    if resume and st.get("state") == "running" and host and host != socket.gethostname():
+        print(f"shakerdeck: warning: {rundir}: status.json says a run of it is going on host {host} (pid "
+              f"{st.get('pid')}); if it still is, both now write this folder: stop one of them", file=sys.stderr)
 
 
 def _os_reason(exc: OSError) -> str:

@@ -5,8 +5,9 @@ points through the batch layer, analyse the finished ones and write ``study.csv`
 Every error a user can cause in the options (a key, a value, ``--at``, ``--phases``, the scheduler options) is
 raised before anything is written. With the local scheduler the points run here, to their end; with SLURM or
 PBS they are queued, and rerunning the same command later (or after an interruption) analyses what has finished
-and writes the tables again: done points are never rerun, up-to-date analyses are reused. An interrupted point of
-the reference engine (which has no restart files) is started over; LAMMPS points continue from their restarts.
+and writes the tables again: done points are never rerun, up-to-date analyses are reused. Interrupted (cancelled)
+points are rerun, never skipped: LAMMPS points continue from their restarts, reference points from the checkpoint
+a Ctrl-C or SIGTERM left (``restart/reference.npz``); a reference point killed without one is started over.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.plan import StudyPlan, plan_study
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
-from shakerdeck.sweep.plan import Sweep
+from shakerdeck.sweep.plan import MAX_POINTS, Sweep
 
 CSV_FILE, MD_FILE, PNG_FILE = "study.csv", "study.md", "study.png"
 
@@ -90,12 +91,16 @@ def check_options(plan: StudyPlan, *, scheduler: str, np: int, max_parallel: int
 
 
 def restart_interrupted_reference_runs(sweep: Sweep, plan: StudyPlan) -> list[str]:
-    """Mark interrupted points of the reference engine to start over (it has no restart files; the batch layer
-    would resume them with ``--resume``, which it refuses); returns a note per point."""
+    """Mark interrupted points of the reference engine that left no checkpoint (killed, not interrupted) to
+    start over; returns a note per point. A point interrupted by Ctrl-C or SIGTERM holds
+    ``restart/reference.npz`` and stays ``cancelled``: the batch layer continues it with ``--resume``."""
+    from shakerdeck.reference.rundir import CHECKPOINT
+
     notes = []
     for st in sweep_status(sweep):
         point = plan.points[st.point.index]
-        if point.run_engine == "reference" and st.state == "cancelled":
+        if point.run_engine == "reference" and st.state == "cancelled" \
+                and not (sweep.rundir(st.point) / CHECKPOINT).is_file():
             write_status(sweep.rundir(st.point), "generated", engine="reference",
                          reason=f"interrupted ({st.reason}); the reference engine starts over")
             notes.append(f"{point.id} ({point.label()}) was interrupted: the reference engine starts it over")
@@ -125,15 +130,18 @@ def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequen
               outdir: str | os.PathLike[str], engine: str = "lammps", scheduler: str = "local", np: int = 1,
               max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
               account: str | None = None, resubmit_failed: bool = False, phases: int | None = None,
-              progress: bool = True, runner: Sequence[str] | None = None) -> StudyOutcome:
+              progress: bool = True, runner: Sequence[str] | None = None,
+              max_points: int | None = MAX_POINTS) -> StudyOutcome:
     """Run a one-knob-at-a-time study of ``spec_path`` into ``outdir`` (see the module docstring).
 
     ``vary`` / ``at``: the ``KEY=VALUES`` texts of ``--vary`` / ``--at``; ``engine``: the baseline's engine
     (``lammps`` or ``reference``); the scheduler options as for ``shakerdeck submit``; ``phases``: also the
-    phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for each point.
+    phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for each point;
+    ``max_points``: more points are refused before any is planned (``None``: no limit).
     """
     spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine)
+    plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine,
+                      max_points)
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=phases,
                   partition=partition, time_limit=time_limit, account=account)
     outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,

@@ -102,13 +102,13 @@ def test_status_of_a_missing_folder_says_so(tmp_path: Path, capsys: pytest.Captu
     assert "does not exist" in err and "not a sweep folder" not in err
 
 
-def test_generate_force_names_the_users_files_it_deletes(finished: Path, tmp_path: Path,
-                                                         capsys: pytest.CaptureFixture[str]) -> None:
+def test_generate_force_keeps_and_names_the_users_files(finished: Path, tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
     rundir = _copy(finished, tmp_path / "run")
     (rundir / "notes.txt").write_text("what I saw\n")
     (rundir / "analysis").mkdir()
     assert main(["generate", str(TINY), "-o", str(rundir), "--force"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "deleted 1 file(s) that shakerdeck did not write: notes.txt" in err[0], err
-    assert main(["generate", str(TINY), "-o", str(rundir), "--force"]) == 0   # only its own files: silent
-    assert capsys.readouterr().err == ""
+    assert len(err) == 1 and "kept notes.txt" in err[0], err
+    assert (rundir / "notes.txt").read_text() == "what I saw\n"
+    assert not (rundir / "analysis").exists()      # an analysis is shakerdeck's own: replaced, not kept

@@ -25,7 +25,8 @@ set_target_properties(lammps_shared PROPERTIES
   INTERFACE_COMPILE_DEFINITIONS LAMMPS_SMALLBIG)
 
 add_library(gran_hertz_viscoelasticplugin MODULE
-  plugin.cpp pair_gran_hertz_viscoelastic.cpp fix_wall_hertz_viscoelastic.cpp)
+  plugin.cpp pair_gran_hertz_viscoelastic.cpp fix_wall_hertz_viscoelastic.cpp fix_shaker_integrate.cpp
+  flat_walls.cpp)
 target_compile_definitions(gran_hertz_viscoelasticplugin PRIVATE LAMMPS_VERSION="${LAMMPS_VERSION}")
 target_compile_options(gran_hertz_viscoelasticplugin PRIVATE -O3 -fno-math-errno)
 target_link_libraries(gran_hertz_viscoelasticplugin PRIVATE lammps_shared)

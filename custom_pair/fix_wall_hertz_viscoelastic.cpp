@@ -30,7 +30,7 @@
 
 #include "fix_wall_hertz_viscoelastic.h"
 
-#include "hertz_viscoelastic_kernel.h"
+#include "flat_walls_parse.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -46,12 +46,11 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 static constexpr double TWO_PI = 6.28318530717958647692;
-static constexpr double NO_SPIN[3] = {0.0, 0.0, 0.0};
 
 /* ---------------------------------------------------------------------- */
 
 FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nplanes(0), limit_damping(0), ymin_flag(0), ymin(0.0), wiggle_dim(-1),
+    Fix(lmp, narg, arg), wiggle_dim(-1),
     amplitude(0.0), period(0.0), omega(0.0), time_origin(update->ntimestep), energy_local(0.0),
     energy_all(0.0), energy_summed(0)
 {
@@ -59,37 +58,15 @@ FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char *
     error->all(FLERR, "Fix wall/hertz/viscoelastic needs Y nu B gamma_s mu and at least one of xplane, "
                       "yplane (got {} args after the style)", narg - 3);
 
-  const double y = utils::numeric(FLERR, arg[3], false, lmp);
-  const double nu = utils::numeric(FLERR, arg[4], false, lmp);
-  bdamp = utils::numeric(FLERR, arg[5], false, lmp);
-  gamma_s = utils::numeric(FLERR, arg[6], false, lmp);
-  mu = utils::numeric(FLERR, arg[7], false, lmp);
-  if (y <= 0.0) error->all(FLERR, "Fix wall/hertz/viscoelastic: Young modulus Y must be > 0, got {}", y);
-  if (nu <= -1.0 || nu >= 0.5)
-    error->all(FLERR, "Fix wall/hertz/viscoelastic: Poisson ratio nu must be in (-1, 0.5), got {}", nu);
-  if (bdamp < 0.0)
-    error->all(FLERR, "Fix wall/hertz/viscoelastic: damping constant B must be >= 0, got {}", bdamp);
-  if (gamma_s < 0.0)
-    error->all(FLERR, "Fix wall/hertz/viscoelastic: shear damping gamma_s must be >= 0, got {}", gamma_s);
-  if (mu < 0.0) error->all(FLERR, "Fix wall/hertz/viscoelastic: friction mu must be >= 0, got {}", mu);
-  y_reduced = y / (1.0 - nu * nu);
+  const std::string style = "Fix wall/hertz/viscoelastic";
+  HertzViscoelastic::parse_flat_material(lmp, style, arg + 3, walls);
 
   int have_plane[2] = {0, 0};
   int iarg = 8;
   while (iarg < narg) {
-    if (strcmp(arg[iarg], "xplane") == 0 || strcmp(arg[iarg], "yplane") == 0) {
-      if (iarg + 3 > narg)
-        utils::missing_cmd_args(FLERR, std::string("fix wall/hertz/viscoelastic ") + arg[iarg], error);
-      const int axis = arg[iarg][0] == 'x' ? 0 : 1;
-      if (have_plane[axis]) error->all(FLERR, "Fix wall/hertz/viscoelastic: {} given twice", arg[iarg]);
-      have_plane[axis] = 1;
-      parse_plane(axis, arg[iarg + 1], arg[iarg + 2]);
-      iarg += 3;
-    } else if (strcmp(arg[iarg], "ymin") == 0) {
-      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix wall/hertz/viscoelastic ymin", error);
-      ymin_flag = 1;
-      ymin = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      iarg += 2;
+    const int used = HertzViscoelastic::parse_flat_keyword(lmp, style, narg, arg, iarg, walls, have_plane);
+    if (used > 0) {
+      iarg += used;
     } else if (strcmp(arg[iarg], "wiggle") == 0) {
       if (iarg + 4 > narg) utils::missing_cmd_args(FLERR, "fix wall/hertz/viscoelastic wiggle", error);
       if (strcmp(arg[iarg + 1], "x") == 0)
@@ -104,9 +81,6 @@ FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char *
         error->all(FLERR, "Fix wall/hertz/viscoelastic: wiggle period must be > 0, got {}", period);
       omega = TWO_PI / period;
       iarg += 4;
-    } else if (strcmp(arg[iarg], "limit_damping") == 0) {
-      limit_damping = 1;
-      iarg++;
     } else {
       error->all(FLERR,
                  "Fix wall/hertz/viscoelastic: unknown keyword '{}' (expected xplane, yplane, ymin, "
@@ -115,9 +89,9 @@ FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char *
     }
   }
 
-  if (nplanes == 0)
+  if (walls.nplanes == 0)
     error->all(FLERR, "Fix wall/hertz/viscoelastic: no wall given: add xplane lo hi and/or yplane lo hi");
-  if (ymin_flag && !have_plane[0])
+  if (walls.ymin_flag && !have_plane[0])
     error->all(FLERR, "Fix wall/hertz/viscoelastic: ymin needs xplane walls to act on");
 
   scalar_flag = 1;
@@ -126,24 +100,6 @@ FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char *
   energy_global_flag = 1;
   restart_global = 1;
   dynamic_group_allow = 1;
-}
-
-/* ----------------------------------------------------------------------
-   the lo and hi planes of one axis; either may be NULL, not both
-------------------------------------------------------------------------- */
-
-void FixWallHertzViscoelastic::parse_plane(int axis, const char *lo, const char *hi)
-{
-  const char *name = axis == 0 ? "xplane" : "yplane";
-  const bool has_lo = strcmp(lo, "NULL") != 0;
-  const bool has_hi = strcmp(hi, "NULL") != 0;
-  if (!has_lo && !has_hi) error->all(FLERR, "Fix wall/hertz/viscoelastic: {} lo and hi are both NULL", name);
-  const double vlo = has_lo ? utils::numeric(FLERR, lo, false, lmp) : 0.0;
-  const double vhi = has_hi ? utils::numeric(FLERR, hi, false, lmp) : 0.0;
-  if (has_lo && has_hi && vlo >= vhi)
-    error->all(FLERR, "Fix wall/hertz/viscoelastic: {} lo must be below hi, got {} >= {}", name, vlo, vhi);
-  if (has_lo) planes[nplanes++] = {axis, 1.0, vlo};
-  if (has_hi) planes[nplanes++] = {axis, -1.0, vhi};
 }
 
 /* ---------------------------------------------------------------------- */
@@ -217,61 +173,16 @@ void FixWallHertzViscoelastic::post_force(int /*vflag*/)
   wall_state(displacement, drive_velocity);
   double vwall[3] = {0.0, 0.0, 0.0};
   if (wiggle_dim >= 0) vwall[wiggle_dim] = drive_velocity;
-  const double ymin_now = ymin + (wiggle_dim == 1 ? displacement : 0.0);
-
-  double position[MAXPLANES];
-  for (int k = 0; k < nplanes; k++)
-    position[k] = planes[k].position + (planes[k].axis == wiggle_dim ? displacement : 0.0);
+  double position[HertzViscoelastic::FlatWalls::MAXPLANES], ymin_now;
+  walls.displaced(wiggle_dim, displacement, position, ymin_now);
 
   energy_local = 0.0;
   energy_summed = 0;
 
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double radi = radius[i];
-
-    for (int k = 0; k < nplanes; k++) {
-      const int axis = planes[k].axis;
-      const double side = planes[k].side;
-      if (axis == 0 && ymin_flag && x[i][1] <= ymin_now) continue;
-
-      // compression by the half-space beyond the plane; a grain wholly inside it (passed below ymin)
-      // does not touch the wall's surface
-      const double xi = radi - side * (x[i][axis] - position[k]);
-      if (xi <= 0.0 || xi >= 2.0 * radi) continue;
-
-      // as in the pair style, n points from the grain to the other body: here n = -side e_axis
-      double n[3] = {0.0, 0.0, 0.0};
-      n[axis] = -side;
-
-      // dxi/dt = (v_i - v_wall) . n
-      const double vr[3] = {v[i][0] - vwall[0], v[i][1] - vwall[1], v[i][2] - vwall[2]};
-      const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
-
-      // eq. (1) with R_eff = R_i
-      const double a = HertzViscoelastic::contact_radius(radi, xi);
-      double fn = HertzViscoelastic::normal_force(y_reduced, a, xi, vnn, bdamp);
-      if (limit_damping && fn < 0.0) fn = 0.0;
-
-      // eqs. (4) and (3): the wall does not spin, m_eff = m_i (infinitely heavy wall)
-      double vt[3];
-      const double vt_sq = HertzViscoelastic::sliding_velocity(vr, omega_atom[i], NO_SPIN, radi, 0.0, n, vt);
-      const double s = HertzViscoelastic::shear_factor(gamma_s, rmass[i], vt_sq, mu, fn);
-      const double fs[3] = {s * vt[0], s * vt[1], s * vt[2]};
-
-      // normal part along -n (repulsion), plus shear; torque of the shear force at r_i + R_i n
-      double tori[3], torwall[3];
-      HertzViscoelastic::contact_torques(radi, 0.0, n, fs, tori, torwall);
-      f[i][0] += -fn * n[0] + fs[0];
-      f[i][1] += -fn * n[1] + fs[1];
-      f[i][2] += -fn * n[2] + fs[2];
-      torque[i][0] += tori[0];
-      torque[i][1] += tori[1];
-      torque[i][2] += tori[2];
-
-      energy_local += HertzViscoelastic::elastic_energy(y_reduced, a, xi);
-    }
-  }
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit)
+      walls.apply(x[i], v[i], omega_atom[i], radius[i], rmass[i], f[i], torque[i], position, ymin_now, vwall,
+                  energy_local);
 }
 
 /* ----------------------------------------------------------------------

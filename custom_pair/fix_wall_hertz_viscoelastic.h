@@ -11,6 +11,7 @@
 #define LMP_FIX_WALL_HERTZ_VISCOELASTIC_H
 
 #include "fix.h"
+#include "flat_walls.h"
 
 namespace LAMMPS_NS {
 
@@ -29,22 +30,7 @@ class FixWallHertzViscoelastic : public Fix {
   void restart(char *) override;
 
  protected:
-  // one plane: coordinate `axis` (0 = x, 1 = y) at `position` (box units, before the drive);
-  // `side` = +1 for a lo wall (normal +axis, into the box), -1 for a hi wall
-  struct Plane {
-    int axis;
-    double side;
-    double position;
-  };
-  static constexpr int MAXPLANES = 4;
-  Plane planes[MAXPLANES];
-  int nplanes;
-
-  double y_reduced, bdamp, gamma_s, mu;    // Y/(1-nu^2) (dyn/cm^2), B (s), gamma_s (1/s), mu
-  int limit_damping;                       // 1: clamp the total normal force at >= 0
-
-  int ymin_flag;    // 1: x walls act only on centres above y = ymin (moved by a y drive)
-  double ymin;
+  HertzViscoelastic::FlatWalls walls;    // planes, material, ymin (flat_walls.h)
 
   int wiggle_dim;    // -1: walls at rest; 0 / 1: drive along x / y
   double amplitude, period, omega;    // cm, s, 1/s
@@ -53,7 +39,6 @@ class FixWallHertzViscoelastic : public Fix {
   double energy_local, energy_all;    // elastic energy of the wall contacts (erg)
   int energy_summed;
 
-  void parse_plane(int axis, const char *lo, const char *hi);
   void wall_state(double &displacement, double &velocity) const;
 };
 

@@ -1,10 +1,11 @@
 /* ----------------------------------------------------------------------
    shakerdeck: plugin registration of pair style gran/hertz/viscoelastic
-   and fix wall/hertz/viscoelastic
+   and fixes wall/hertz/viscoelastic, shaker/integrate
 ------------------------------------------------------------------------- */
 
 #include "lammpsplugin.h"
 
+#include "fix_shaker_integrate.h"
 #include "fix_wall_hertz_viscoelastic.h"
 #include "pair_gran_hertz_viscoelastic.h"
 
@@ -18,7 +19,7 @@ using namespace LAMMPS_NS;
 // the fields that reader parses
 extern "C" __attribute__((used)) const char shakerdeck_plugin_build_info[] =
     "shakerdeck-plugin:style=gran/hertz/viscoelastic;lammps=" LAMMPS_VERSION
-    ";fix=wall/hertz/viscoelastic;";
+    ";fix=wall/hertz/viscoelastic;fix=shaker/integrate;";
 
 static Pair *gran_hertz_viscoelastic_creator(LAMMPS *lmp)
 {
@@ -28,6 +29,11 @@ static Pair *gran_hertz_viscoelastic_creator(LAMMPS *lmp)
 static Fix *wall_hertz_viscoelastic_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixWallHertzViscoelastic(lmp, argc, argv);
+}
+
+static Fix *shaker_integrate_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixShakerIntegrate(lmp, argc, argv);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -48,5 +54,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "wall/hertz/viscoelastic";
   plugin.info = "shakerdeck: flat moving walls with the contact law of gran/hertz/viscoelastic";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_hertz_viscoelastic_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "shaker/integrate";
+  plugin.info = "shakerdeck: nve/sphere + gravity + enforce2d + flat walls + wiggled wall particles in one fix";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &shaker_integrate_creator;
   (*register_plugin)(&plugin, lmp);
 }

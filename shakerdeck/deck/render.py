@@ -207,6 +207,12 @@ def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
     return spec
 
 
+def fused_integrator(spec: Spec, engine: str, model: str) -> bool:
+    """Whether the deck uses the plugin's fix shaker/integrate (``[run] integrator = "fused"``): only the exact
+    LAMMPS deck, the one that loads the plugin; the stock-model and LIGGGHTS decks keep the stock fixes."""
+    return spec.run.integrator == "fused" and engine == "lammps" and model == "exact"
+
+
 def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed: int, engine: str,
            model: str, stock: dict[str, Any] | None) -> tuple[str, str]:
     """Rendered deck text and the template's sha256."""
@@ -232,6 +238,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
         "data_name": DATA_NAME,
         "deck_name": "in.liggghts" if engine == "liggghts" else "in.lammps",
         "plugin_path": plugin_path,
+        "fused": fused_integrator(spec, engine, model),
         "density_keyword": "density/disc" if spec.system.mass_model == "disc" else "density",
         "wall_density": spec.system.density * WALL_DENSITY_FACTOR,
         "interior": {k: f"{v:.10g}" for k, v in interior_bounds(spec, H).items()},

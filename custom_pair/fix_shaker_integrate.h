@@ -1,0 +1,73 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   shakerdeck: fix shaker/integrate
+
+   One fix for the whole per-step bookkeeping of a shaken granular bed: velocity-Verlet of the grains
+   (as fix nve/sphere, optionally its disc inertia, or fix nve), gravity (as fix gravity), the 2D
+   constraint (as fix enforce2d), flat walls of the contact law of gran/hertz/viscoelastic (as fix
+   wall/hertz/viscoelastic, same code: flat_walls.h) and the sinusoidal drive of the wall particles (as
+   fix move wiggle). Syntax: see the .cpp.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_FIX_SHAKER_INTEGRATE_H
+#define LMP_FIX_SHAKER_INTEGRATE_H
+
+#include "fix.h"
+#include "flat_walls.h"
+
+#include <string>
+
+namespace LAMMPS_NS {
+
+class FixShakerIntegrate : public Fix {
+ public:
+  FixShakerIntegrate(class LAMMPS *, int, char **);
+  ~FixShakerIntegrate() override;
+
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  void post_force(int) override;
+  void final_integrate() override;
+  double compute_scalar() override;
+  double memory_usage() override;
+
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int maxsize_restart() override;
+  int size_restart(int) override;
+
+ protected:
+  double dtv, dtf;      // dt and dt/2 (ftm2v included)
+  double inertia;       // moment of inertia prefactor: 0.4 (sphere) or 0.5 (disc)
+  int spin;             // 1: integrate omega (nve/sphere), 0: translation only (nve)
+  int gravity_flag;     // 1: gravity along -y
+  double yacc;          // gravity's y acceleration (cm/s^2, negative)
+  int planar;           // 1: 2D constraint on the grains (dimension 2)
+
+  int wall_flag;                          // 1: flat walls given
+  HertzViscoelastic::FlatWalls walls;     // planes, material, ymin (flat_walls.h)
+
+  int wiggle_flag;             // 1: drive the wall particles and the flat walls
+  std::string wiggle_group;    // group of the driven wall particles
+  int wiggle_groupbit;
+  int wiggle_dim;              // 0 / 1: drive along x / y
+  double amplitude, period, omega_drive;    // cm, s, 1/s
+  bigint time_origin;                       // step of the drive's phase 0
+
+  double **xoriginal;    // unwrapped positions of the driven atoms when this fix was defined
+
+  double energy_local, energy_all;    // elastic energy of the flat-wall contacts (erg)
+  int energy_summed;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,113 @@
+"""fix shaker/integrate (``[run] integrator = "fused"``): the fused deck follows the stock-fix deck's trajectory
+bit for bit, and a resumed fused run equals the uninterrupted one.
+
+Tolerance: none. The fused fix performs, atom by atom, the same floating-point expressions in the same order as
+the five stock fixes it replaces (fix nve/sphere, gravity, enforce2d, wall/hertz/viscoelastic, move wiggle), and
+the pair forces and neighbour lists are the same, so on one machine the two trajectories are identical to the
+last bit (a chaotic bed would turn any difference of one ulp into a visible one within a few thousand steps, so a
+tolerance would hide nothing and prove little). A build that contracts ``a*b + c`` into fused multiply-adds in the
+plugin but not in the wheel (``-march`` with FMA) would differ by round-off: the comparison then falls back to
+1e-9 cm / cm/s / 1/s after the few hundred shaken steps of the short case, and reports it.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import platform
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shakerdeck.deck.parse import read_commands
+from shakerdeck.deck.render import generate
+from shakerdeck.run import inprocess
+from shakerdeck.run.engine import run_rundir
+from shakerdeck.rundir import restarts
+from shakerdeck.rundir.dumps import FINAL_DUMP, read_final_dump
+from shakerdeck.rundir.restarts import list_restarts
+from shakerdeck.rundir.status import write_status
+from shakerdeck.spec.schema import load_spec, with_overrides
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = ROOT / "examples" / "tiny.toml"
+COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
+#: bit-identical where the plugin is compiled as the wheel is (x86-64 without FMA contraction)
+EXACT = platform.machine() in ("x86_64", "AMD64")
+ROUND_OFF = 1e-9
+
+#: knobs that change which code paths of the fix run: rough particle walls with flat ones above (the paper's
+#: container), flat side walls and floor everywhere (every grain touches a flat wall), disc inertia, no spin
+CASES = {
+    "rough": {},
+    "smooth": {"side": "smooth", "bottom": "smooth"},
+    "disc": {"mass_model": "disc", "side": "smooth"},
+    "no-spin": {"rotation": False, "limit_damping": True},
+}
+
+
+def _rundir(root: Path, name: str, integrator: str, **overrides: object) -> Path:
+    spec = with_overrides(load_spec(TINY), {"integrator": integrator, **overrides})
+    return generate(spec, root / name)
+
+
+def _fix_styles(rundir: Path) -> set[str]:
+    return {c.words[3] for c in read_commands(rundir / "in.lammps") if c.name == "fix"}
+
+
+def _assert_same_state(a: Path, b: Path) -> None:
+    fa, fb = read_final_dump(a / FINAL_DUMP), read_final_dump(b / FINAL_DUMP)
+    assert np.array_equal(fa["id"], fb["id"])
+    for col in COLUMNS:
+        if EXACT:
+            assert np.array_equal(fa[col], fb[col]), col
+        else:
+            assert np.max(np.abs(fa[col] - fb[col])) <= ROUND_OFF, col
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_fused_deck_follows_the_stock_fix_trajectory(tmp_path: Path, case: str) -> None:
+    """Settle (~9000 steps), one transient and two averaged cycles (~9000 shaken steps) from one data file."""
+    stock = _rundir(tmp_path, "stock", "stock", **CASES[case])
+    fused = _rundir(tmp_path, "fused", "fused", **CASES[case])
+    assert (stock / "initial.data").read_bytes() == (fused / "initial.data").read_bytes()
+    assert _fix_styles(fused) == {"shaker/integrate"}
+    assert {"gravity", "enforce2d", "move"} <= _fix_styles(stock)
+    for rundir in (stock, fused):
+        assert run_rundir(rundir, progress=False).state == "done"
+    _assert_same_state(stock, fused)
+    dump = "dumps/dump.avg.txt"
+    if EXACT:
+        assert (stock / dump).read_bytes() == (fused / dump).read_bytes()
+
+
+@pytest.mark.parametrize("where", ["mid-transient", "end-of-settle"])
+def test_fused_run_resumed_from_a_restart_equals_the_uninterrupted_run(tmp_path: Path, where: str,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """The drive's phase origin and the wall particles' original positions survive write_restart/read_restart:
+    mid-transient the wall particles are displaced (x0 must come from the restart file, not from x), at the
+    end of the settle phase the fix is redefined with its drive right after the restart point."""
+    # keep every restart file of the reference run (the engine keeps the last two)
+    monkeypatch.setattr(inprocess, "record_restart", functools.partial(restarts.record_restart, keep=100))
+    ref = _rundir(tmp_path, "ref", "fused", side="rough", transient_cycles=3, average_cycles=1)
+    assert run_rundir(ref, progress=False).state == "done"
+    points = list_restarts(ref)
+    spc = json.loads((ref / "manifest.json").read_text())["derived"]["steps_per_cycle"]
+    if where == "mid-transient":
+        keep = next(p for p in points if p.run_index == 1 and 0 < p.offset < 3 * spc)
+    else:
+        keep = next(p for p in points if p.run_index == 0)
+    resumed = tmp_path / "resumed"
+    shutil.copytree(ref, resumed)
+    for p in list_restarts(resumed):
+        if (p.run_index, p.offset) > (keep.run_index, keep.offset):
+            p.file.unlink()
+            p.file.with_name(p.file.name + ".json").unlink(missing_ok=True)
+    (resumed / FINAL_DUMP).unlink()
+    write_status(resumed, "cancelled", engine="lammps", reason="test: resume from an earlier restart")
+    assert [(p.run_index, p.offset) for p in list_restarts(resumed)][-1] == (keep.run_index, keep.offset)
+    assert run_rundir(resumed, resume=True, progress=False).state == "done"
+    _assert_same_state(ref, resumed)
+    assert (ref / FINAL_DUMP).read_bytes() == (resumed / FINAL_DUMP).read_bytes()

@@ -45,10 +45,32 @@ def keyword(words: tuple[str, ...], key: str) -> str | None:
     return val
 
 
+#: shakerdeck's plugin fix that integrates its group (as nve/sphere), applies gravity, keeps a 2D deck's grains
+#: in the plane (as enforce2d) and, with ``wiggle GROUP dim A T``, moves another group (as fix move wiggle)
+FUSED_STYLE = "shaker/integrate"
+
+
 def is_integrator(style: str) -> bool:
-    """Whether fix style ``style`` time-integrates its atoms (nve/nvt/npt/nph families, rigid bodies, brownian)."""
+    """Whether fix style ``style`` time-integrates its atoms (nve/nvt/npt/nph families, rigid bodies, brownian,
+    the plugin's shaker/integrate)."""
     base = style.split("/")[0]
-    return base in ("nve", "nvt", "npt", "nph", "nvk", "brownian") or style.startswith("rigid")
+    return base in ("nve", "nvt", "npt", "nph", "nvk", "brownian") or style.startswith("rigid") \
+        or style == FUSED_STYLE
+
+
+def enforces_2d(style: str) -> bool:
+    """Whether fix style ``style`` keeps its atoms in the plane (``enforce2d``, the plugin's shaker/integrate)."""
+    return style in ("enforce2d", FUSED_STYLE)
+
+
+def fused_wiggle(words: tuple[str, ...]) -> tuple[str, str, str, str] | None:
+    """``(GROUP, dim, A, T)`` of a ``fix ID group shaker/integrate ... wiggle GROUP dim A T``, else ``None``."""
+    if words[3:4] != (FUSED_STYLE,):
+        return None
+    for k, w in enumerate(words[4:-4], start=4):
+        if w == "wiggle":
+            return words[k + 1], words[k + 2], words[k + 3], words[k + 4]
+    return None
 
 
 def is_granular_pair(words: tuple[str, ...]) -> bool:
@@ -125,6 +147,8 @@ class FixFact:
     style: str
     group: Group
     active_before: tuple[FixFact, ...]
+    moved_name: str | None = None    # the group it moves (fix move: its own; shaker/integrate: its wiggle group)
+    moved: Group | None = None
 
 
 @dataclass(frozen=True)
@@ -218,6 +242,8 @@ class DeckFacts:
         for fix in self.fixes:
             if fix.style in ("freeze", "move"):
                 out |= self.groups.types_of(fix.group) or set()
+            elif fix.moved is not None:
+                out |= self.groups.types_of(fix.moved) or set()
         return frozenset(out)
 
     def impact_speed(self) -> Speed | None:
@@ -369,7 +395,12 @@ def _fix(f: DeckFacts, s: Stmt) -> None:
     fid, gname, style = s.words[1], s.words[2], s.words[3]
     f.active_fixes.pop(fid, None)    # a fix of the same ID replaces the old one
     group = f.groups.get(gname) or f.groups.unknown()
-    fix = FixFact(s, fid, gname, style, group, tuple(f.active_fixes.values()))
+    moved_name: str | None = gname if style == "move" else None
+    wiggle = fused_wiggle(s.words)
+    if wiggle is not None:
+        moved_name = wiggle[0]
+    moved = None if moved_name is None else (f.groups.get(moved_name) or f.groups.unknown())
+    fix = FixFact(s, fid, gname, style, group, tuple(f.active_fixes.values()), moved_name, moved)
     f.active_fixes[fid] = fix
     f.fixes.append(fix)
     _fix_facts(f, s, style)
@@ -386,6 +417,14 @@ def _fix_facts(f: DeckFacts, s: Stmt, style: str) -> None:
         g = number(s.words[4], v)
         if g is not None and math.isfinite(g):
             f.gravity = max(f.gravity, abs(g))
+    elif style == FUSED_STYLE:
+        g = number(keyword(s.words, "gravity") or "0", v)
+        if g is not None and math.isfinite(g):
+            f.gravity = max(f.gravity, abs(g))
+        wiggle = fused_wiggle(s.words)
+        amp, period = (number(wiggle[2], v), number(wiggle[3], v)) if wiggle else (None, None)
+        if amp and period and period > 0:
+            f.drive_speed = max(f.drive_speed, 2.0 * math.pi * abs(amp) / period)
     elif style == "pour":
         sp = insertion.pour(s.words, f.particles, v, f.dimension)
         if sp is not None:

@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from shakerdeck.lint.contact_time import shortest
-from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, is_integrator, keyword
+from shakerdeck.lint.facts import DEFAULT_SKIN, DeckFacts, FixFact, Stmt, enforces_2d, is_integrator, keyword
 from shakerdeck.lint.finding import Severity
 from shakerdeck.lint.insertion import Speed, template_refusal
 from shakerdeck.lint.material import PLUGIN_STYLE, number
@@ -105,19 +105,29 @@ def _overlapping(fix: FixFact, f: DeckFacts, wanted: Callable[[FixFact], bool]) 
             yield other
 
 
+def _moves_over(fix: FixFact, f: DeckFacts, other: FixFact) -> bool:
+    """Whether ``fix`` moves atoms that ``other`` integrates (``fix move``, or shaker/integrate's wiggle group)."""
+    return fix.moved is not None and is_integrator(other.style) and f.groups.overlap(fix.moved, other.group)
+
+
 def check_move_integrated(f: DeckFacts) -> Iterator[Hit]:
-    """Each ``fix move`` against the integrators in effect, and each integrator against the moves in effect."""
+    """Each ``fix move`` (or shaker/integrate ``wiggle`` group) against the integrators in effect, and each
+    integrator against the moves in effect; shaker/integrate's wiggle group against its own group."""
     for fix in f.fixes:
-        if fix.style == "move":
-            for other in _overlapping(fix, f, lambda o: is_integrator(o.style)):
-                yield fix.stmt, (f"group {fix.group_name} moved by fix {fix.fid} is also integrated by fix "
+        if fix.moved is not None:
+            others = [o for o in fix.active_before if _moves_over(fix, f, o)]
+            if fix.style != "move" and f.groups.overlap(fix.moved, fix.group):
+                others.append(fix)
+            for other in others:
+                yield fix.stmt, (f"group {fix.moved_name} moved by fix {fix.fid} is also integrated by fix "
                                  f"{other.fid} (line {other.stmt.cmd.lineno}); integrate only the other atoms, "
-                                 f"e.g. `group free subtract all {fix.group_name}`")
-        elif is_integrator(fix.style):
-            for other in _overlapping(fix, f, lambda o: o.style == "move"):
-                yield fix.stmt, (f"fix {fix.fid} {fix.style} integrates group {fix.group_name}, which fix "
-                                 f"{other.fid} (line {other.stmt.cmd.lineno}) already moves; leave the moved "
-                                 "atoms out")
+                                 f"e.g. `group free subtract all {fix.moved_name}`")
+        if is_integrator(fix.style):
+            for other in fix.active_before:
+                if other.moved is not None and f.groups.overlap(fix.group, other.moved):
+                    yield fix.stmt, (f"fix {fix.fid} {fix.style} integrates group {fix.group_name}, which fix "
+                                     f"{other.fid} (line {other.stmt.cmd.lineno}) already moves; leave the moved "
+                                     "atoms out")
 
 
 def check_double_integration(f: DeckFacts) -> Iterator[Hit]:
@@ -134,7 +144,7 @@ def check_double_integration(f: DeckFacts) -> Iterator[Hit]:
 
 def check_enforce2d(f: DeckFacts) -> Iterator[Hit]:
     """A 2D granular deck needs ``fix enforce2d`` somewhere (point particles with in-plane forces stay put)."""
-    if f.dimension == 2 and f.granular and not any(fix.style == "enforce2d" for fix in f.fixes):
+    if f.dimension == 2 and f.granular and not any(enforces_2d(fix.style) for fix in f.fixes):
         yield f.dimension_stmt, ("2D granular deck without `fix ID all enforce2d`; add it after the integrator fixes "
                                  "so that grains stay in the plane")
 

@@ -45,6 +45,8 @@
 #include "force.h"
 #include "group.h"
 #include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
 #include "update.h"
 #include "utils.h"
 
@@ -62,8 +64,8 @@ static const char STYLE[] = "Fix shaker/integrate";
 FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), inertia(0.4), spin(1), gravity_flag(0), yacc(0.0), planar(0),
     wall_flag(0), wiggle_flag(0), wiggle_groupbit(0), wiggle_dim(0), amplitude(0.0), period(0.0),
-    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), energy_local(0.0),
-    energy_all(0.0), energy_summed(0)
+    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), dtfm_cache(nullptr),
+    dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
   int have_plane[2] = {0, 0};
   int iarg = 3;
@@ -168,6 +170,8 @@ FixShakerIntegrate::~FixShakerIntegrate()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(xoriginal);
+  memory->destroy(dtfm_cache);
+  memory->destroy(dtirotate_cache);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -210,7 +214,38 @@ void FixShakerIntegrate::init()
 
 void FixShakerIntegrate::setup(int vflag)
 {
+  ncache = -1;    // masses, radii or dt may have changed since the last run
+  merged = 0;
   post_force(vflag);
+  merged = (modify->n_post_force_any == 1 && modify->n_final_integrate == 1) ? 1 : 0;
+}
+
+/* ----------------------------------------------------------------------
+   the per-atom factors of both velocity-Verlet halves, as fix nve/sphere computes them each step
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::cache_factors()
+{
+  const int nlocal = atom->nlocal;
+  if (nlocal > maxcache) {
+    maxcache = atom->nmax;
+    memory->destroy(dtfm_cache);
+    memory->destroy(dtirotate_cache);
+    memory->create(dtfm_cache, maxcache, "shaker/integrate:dtfm");
+    memory->create(dtirotate_cache, maxcache, "shaker/integrate:dtirotate");
+  }
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const int *mask = atom->mask;
+  const double dtfrotate = dtf / inertia;
+  rmax_local = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    dtfm_cache[i] = dtf / rmass[i];
+    dtirotate_cache[i] = dtfrotate / (radius[i] * radius[i] * rmass[i]);
+    rmax_local = MAX(rmax_local, radius[i]);
+  }
+  ncache = nlocal;
 }
 
 /* ----------------------------------------------------------------------
@@ -221,30 +256,35 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
 {
   double **x = atom->x;
   double **v = atom->v;
-  double **f = atom->f;
-  double **omega = atom->omega;
-  double **torque = atom->torque;
-  const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double dtfrotate = dtf / inertia;
+  const double dtv_ = dtv;
+
+  // the per-atom arrays are contiguous (nmax x 3): index them flat, no row pointers; every value of an atom
+  // is loaded before its first store (so that no load waits on a store it might alias)
+  double *const xx = nlocal ? x[0] : nullptr;
+  double *const vv = nlocal ? v[0] : nullptr;
+  const double *const ff = nlocal ? atom->f[0] : nullptr;
+  double *const ww = nlocal ? atom->omega[0] : nullptr;
+  const double *const tt = nlocal ? atom->torque[0] : nullptr;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / rmass[i];
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-    v[i][2] += dtfm * f[i][2];
-    x[i][0] += dtv * v[i][0];
-    x[i][1] += dtv * v[i][1];
-    x[i][2] += dtv * v[i][2];
-    if (spin) {
-      const double dtirotate = dtfrotate / (radius[i] * radius[i] * rmass[i]);
-      omega[i][0] += dtirotate * torque[i][0];
-      omega[i][1] += dtirotate * torque[i][1];
-      omega[i][2] += dtirotate * torque[i][2];
-    }
+    const int k = 3 * i;
+    const double dtfm = dtfm_cache[i];
+    const double v0 = vv[k] + dtfm * ff[k];
+    const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+    const double v2 = vv[k + 2] + dtfm * ff[k + 2];
+    const double x0 = xx[k] + dtv_ * v0;
+    const double x1 = xx[k + 1] + dtv_ * v1;
+    const double x2 = xx[k + 2] + dtv_ * v2;
+    vv[k] = v0;
+    vv[k + 1] = v1;
+    vv[k + 2] = v2;
+    xx[k] = x0;
+    xx[k + 1] = x1;
+    xx[k + 2] = x2;
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
   }
 
   if (!wiggle_flag) return;
@@ -259,63 +299,80 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & wiggle_groupbit)) continue;
     double xold[3] = {x[i][0], x[i][1], x[i][2]};
+    bool moved_periodic = false;
     for (int k = 0; k < 3; k++) {
       v[i][k] = amp[k] * omega_drive * cosine;
       x[i][k] = xoriginal[i][k] + amp[k] * sine;
+      if (domain->periodicity[k] && x[i][k] != xold[k]) moved_periodic = true;
     }
-    domain->remap_near(x[i], xold);
+    // as fix move (remap_near changes nothing along a coordinate that did not move or is not periodic)
+    if (moved_periodic) domain->remap_near(x[i], xold);
   }
 }
 
 /* ----------------------------------------------------------------------
-   after the pair forces: gravity (fix gravity), the 2D constraint (fix enforce2d), the flat walls
-   (fix wall/hertz/viscoelastic), in this order for each grain
+   the flat walls' state at this step, as fix wall/hertz/viscoelastic computes it: phase (omega (step - t0)) dt
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::wall_state(WallState &w) const
+{
+  double displacement = 0.0;
+  w.vwall[0] = w.vwall[1] = w.vwall[2] = 0.0;
+  if (wiggle_flag) {
+    const double arg = omega_drive * static_cast<double>(update->ntimestep - time_origin) * update->dt;
+    displacement = amplitude * std::sin(arg);
+    w.vwall[wiggle_dim] = amplitude * omega_drive * std::cos(arg);
+  }
+  w.ymin_now = 0.0;
+  if (!wall_flag) return;
+  walls.displaced(wiggle_flag ? wiggle_dim : -1, displacement, w.position, w.ymin_now);
+  walls.clear_box(rmax_local, w.position, w.clear_lo, w.clear_hi);
+}
+
+/* ----------------------------------------------------------------------
+   after the pair forces, on grain i: gravity (fix gravity), the 2D constraint (fix enforce2d), the flat
+   walls (fix wall/hertz/viscoelastic), in this order
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::grain_forces(int i, const WallState &w)
+{
+  const int k = 3 * i;
+  double *fi = atom->f[0] + k;
+  if (gravity_flag) fi[1] += atom->rmass[i] * yacc;
+  if (planar) {
+    double *vi = atom->v[0] + k;
+    double *wi = atom->omega[0] + k;
+    double *ti = atom->torque[0] + k;
+    vi[2] = 0.0;
+    fi[2] = 0.0;
+    wi[0] = 0.0;
+    wi[1] = 0.0;
+    ti[0] = 0.0;
+    ti[1] = 0.0;
+  }
+  const double *xi = atom->x[0] + k;
+  if (wall_flag && !walls.clear_of(xi, w.clear_lo, w.clear_hi, w.ymin_now))
+    walls.apply(xi, atom->v[0] + k, atom->omega[0] + k, atom->radius[i], atom->rmass[i], fi, atom->torque[0] + k,
+                w.position, w.ymin_now, w.vwall, energy_local);
+}
+
+/* ----------------------------------------------------------------------
+   the per-step forces of all grains; when this fix is the only one acting between the pair forces and the
+   second half-step (the fused deck), final_integrate applies them itself, grain by grain in the same loop
 ------------------------------------------------------------------------- */
 
 void FixShakerIntegrate::post_force(int /*vflag*/)
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  double **omega = atom->omega;
-  double **torque = atom->torque;
-  const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
-  const int *mask = atom->mask;
+  if (merged) return;
   const int nlocal = atom->nlocal;
-
-  // the flat walls' state, as fix wall/hertz/viscoelastic computes it: phase (omega (step - t0)) dt
-  double displacement = 0.0;
-  double vwall[3] = {0.0, 0.0, 0.0};
-  if (wiggle_flag) {
-    const double arg = omega_drive * static_cast<double>(update->ntimestep - time_origin) * update->dt;
-    displacement = amplitude * std::sin(arg);
-    vwall[wiggle_dim] = amplitude * omega_drive * std::cos(arg);
-  }
-  double position[HertzViscoelastic::FlatWalls::MAXPLANES], ymin_now = 0.0;
-  if (wall_flag) walls.displaced(wiggle_flag ? wiggle_dim : -1, displacement, position, ymin_now);
-
+  const int *mask = atom->mask;
+  if (neighbor->ago == 0 || ncache != nlocal) cache_factors();
+  WallState w;
+  wall_state(w);
   energy_local = 0.0;
   energy_summed = 0;
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    if (gravity_flag) {
-      const double massone = rmass[i];
-      f[i][1] += massone * yacc;
-    }
-    if (planar) {
-      v[i][2] = 0.0;
-      f[i][2] = 0.0;
-      omega[i][0] = 0.0;
-      omega[i][1] = 0.0;
-      torque[i][0] = 0.0;
-      torque[i][1] = 0.0;
-    }
-    if (wall_flag)
-      walls.apply(x[i], v[i], omega[i], radius[i], rmass[i], f[i], torque[i], position, ymin_now, vwall,
-                  energy_local);
-  }
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) grain_forces(i, w);
 }
 
 /* ----------------------------------------------------------------------
@@ -324,28 +381,35 @@ void FixShakerIntegrate::post_force(int /*vflag*/)
 
 void FixShakerIntegrate::final_integrate()
 {
-  double **v = atom->v;
-  double **f = atom->f;
-  double **omega = atom->omega;
-  double **torque = atom->torque;
-  const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double dtfrotate = dtf / inertia;
+
+  // atoms were reordered or exchanged only if the lists were rebuilt this step
+  if (neighbor->ago == 0 || ncache != nlocal) cache_factors();
+  WallState w;
+  if (merged) {
+    wall_state(w);
+    energy_local = 0.0;
+    energy_summed = 0;
+  }
+
+  double *const vv = nlocal ? atom->v[0] : nullptr;
+  const double *const ff = nlocal ? atom->f[0] : nullptr;
+  double *const ww = nlocal ? atom->omega[0] : nullptr;
+  const double *const tt = nlocal ? atom->torque[0] : nullptr;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / rmass[i];
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-    v[i][2] += dtfm * f[i][2];
-    if (spin) {
-      const double dtirotate = dtfrotate / (radius[i] * radius[i] * rmass[i]);
-      omega[i][0] += dtirotate * torque[i][0];
-      omega[i][1] += dtirotate * torque[i][1];
-      omega[i][2] += dtirotate * torque[i][2];
-    }
+    if (merged) grain_forces(i, w);
+    const int k = 3 * i;
+    const double dtfm = dtfm_cache[i];
+    const double v0 = vv[k] + dtfm * ff[k];
+    const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+    const double v2 = vv[k + 2] + dtfm * ff[k + 2];
+    vv[k] = v0;
+    vv[k + 1] = v1;
+    vv[k + 2] = v2;
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
   }
 }
 

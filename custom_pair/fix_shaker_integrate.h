@@ -64,6 +64,37 @@ class FixShakerIntegrate : public Fix {
 
   double **xoriginal;    // unwrapped positions of the driven atoms when this fix was defined
 
+  // dt/2 / m and dt/2 / (inertia r^2 m) of each local atom: the same divisions fix nve/sphere performs each
+  // step, done once per neighbour-list build (atoms are reordered and migrate only then)
+  double *dtfm_cache, *dtirotate_cache;
+  int ncache, maxcache;
+  double rmax_local;    // largest radius of the local grains (at the last cache_factors)
+  void cache_factors();
+
+  // 1: no other fix acts between the pair forces and the second half-step, so final_integrate applies
+  // the per-grain forces itself in its loop (the same operations in the same order, one pass fewer)
+  int merged;
+
+  struct WallState {
+    double position[HertzViscoelastic::FlatWalls::MAXPLANES];
+    double ymin_now;
+    double vwall[3];
+    double clear_lo[2], clear_hi[2];    // grains centred inside touch no flat wall
+  };
+  void wall_state(WallState &) const;
+  inline void grain_forces(int, const WallState &);
+
+  // omega += dt/2 torque / I (fix nve/sphere), loads before stores
+  static inline void kick_spin(double *omegai, const double *torquei, double dtirotate)
+  {
+    const double w0 = omegai[0] + dtirotate * torquei[0];
+    const double w1 = omegai[1] + dtirotate * torquei[1];
+    const double w2 = omegai[2] + dtirotate * torquei[2];
+    omegai[0] = w0;
+    omegai[1] = w1;
+    omegai[2] = w2;
+  }
+
   double energy_local, energy_all;    // elastic energy of the flat-wall contacts (erg)
   int energy_summed;
 };

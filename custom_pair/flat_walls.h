@@ -43,6 +43,30 @@ struct FlatWalls {
       position[k] = planes[k].position + (planes[k].axis == dim ? displacement : 0.0);
   }
 
+  // the box inside which a grain of radius <= rmax touches no plane (see clear_of for ymin); a margin
+  // of 1e-9 rmax keeps round-off in the planes' own test from ever mattering
+  void clear_box(double rmax, const double *position, double *lo, double *hi) const
+  {
+    const double reach = rmax * (1.0 + 1e-9);
+    lo[0] = lo[1] = -HUGE_VAL;
+    hi[0] = hi[1] = HUGE_VAL;
+    for (int k = 0; k < nplanes; k++) {
+      const int axis = planes[k].axis;
+      if (planes[k].side > 0.0)
+        lo[axis] = std::fmax(lo[axis], position[k] + reach);
+      else
+        hi[axis] = std::fmin(hi[axis], position[k] - reach);
+    }
+  }
+
+  // whether a grain centred at x is inside that box, i.e. no plane can touch it
+  bool clear_of(const double *x, const double *lo, const double *hi, double ymin_now) const
+  {
+    if (x[1] <= lo[1] || x[1] >= hi[1]) return false;
+    if (ymin_flag && x[1] <= ymin_now) return true;
+    return x[0] > lo[0] && x[0] < hi[0];
+  }
+
   // add the forces and torques of every plane on one grain (x, v, omega, radius, mass); planes at
   // `position`, walls moving with `vwall`; adds the elastic energy of its wall contacts to `energy`
   void apply(const double *x, const double *v, const double *omega, double radi, double massi, double *f,

@@ -86,10 +86,22 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  // the per-atom arrays are contiguous (nmax x 3): indexed flat, without row pointers; the forces and torques
+  // on i are summed in registers over its neighbours and added once
+  const bool any = atom->nmax > 0;
+  const double *const xx = any ? x[0] : nullptr;
+  const double *const vv = any ? v[0] : nullptr;
+  const double *const ww = any ? omega[0] : nullptr;
+  double *const ff = any ? f[0] : nullptr;
+  double *const tt = any ? torque[0] : nullptr;
+
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    const double xtmp = xx[3 * i], ytmp = xx[3 * i + 1], ztmp = xx[3 * i + 2];
+    const double vi[3] = {vv[3 * i], vv[3 * i + 1], vv[3 * i + 2]};
+    const double *omegai = ww + 3 * i;
     const double radi = radius[i];
+    const double massi = rmass[i];
     const int itype = type[i];
     const bool iwall = (mask[i] & wallbit) != 0;
     const double *yred_i = y_reduced[itype];
@@ -98,13 +110,16 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
     const double *mu_i = mu[itype];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      const int j3 = 3 * j;
 
-      const double delx = xtmp - x[j][0];
-      const double dely = ytmp - x[j][1];
-      const double delz = ztmp - x[j][2];
+      // reject pairs out of contact before any square root or division
+      const double delx = xtmp - xx[j3];
+      const double dely = ytmp - xx[j3 + 1];
+      const double delz = ztmp - xx[j3 + 2];
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radj = radius[j];
       const double radsum = radi + radj;
@@ -119,7 +134,7 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
 
       // compression and its rate: dxi/dt = (v_i - v_j) . n
       const double xi = radsum - r;
-      const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+      const double vr[3] = {vi[0] - vv[j3], vi[1] - vv[j3 + 1], vi[2] - vv[j3 + 2]};
       const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
 
       // eq. (1)
@@ -130,10 +145,9 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
 
       // eqs. (4) and (3): shear force on i, opposing the sliding velocity of the contact point
       double vt[3];
-      const double vt_sq =
-          HertzViscoelastic::sliding_velocity(vr, omega[i], omega[j], radi, radj, n, vt);
+      const double vt_sq = HertzViscoelastic::sliding_velocity(vr, omegai, ww + j3, radi, radj, n, vt);
       const double meff =
-          HertzViscoelastic::effective_mass(rmass[i], rmass[j], iwall, (mask[j] & wallbit) != 0);
+          HertzViscoelastic::effective_mass(massi, rmass[j], iwall, (mask[j] & wallbit) != 0);
       const double s = HertzViscoelastic::shear_factor(gamma_s_i[jtype], meff, vt_sq, mu_i[jtype], fn);
       const double fs[3] = {s * vt[0], s * vt[1], s * vt[2]};
 
@@ -152,20 +166,20 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
         HertzViscoelastic::paper_torques(radj, radi, nj, fsj, torj, tori);
       }
 
-      f[i][0] += fx;
-      f[i][1] += fy;
-      f[i][2] += fz;
-      torque[i][0] += tori[0];
-      torque[i][1] += tori[1];
-      torque[i][2] += tori[2];
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+      txi += tori[0];
+      tyi += tori[1];
+      tzi += tori[2];
 
       if (newton_pair || j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        torque[j][0] += torj[0];
-        torque[j][1] += torj[1];
-        torque[j][2] += torj[2];
+        ff[j3] -= fx;
+        ff[j3 + 1] -= fy;
+        ff[j3 + 2] -= fz;
+        tt[j3] += torj[0];
+        tt[j3 + 1] += torj[1];
+        tt[j3 + 2] += torj[2];
       }
 
       if (evflag) {
@@ -174,6 +188,13 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
         ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
       }
     }
+
+    ff[3 * i] += fxi;
+    ff[3 * i + 1] += fyi;
+    ff[3 * i + 2] += fzi;
+    tt[3 * i] += txi;
+    tt[3 * i + 1] += tyi;
+    tt[3 * i + 2] += tzi;
   }
 }
 

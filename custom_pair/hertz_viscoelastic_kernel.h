@@ -87,6 +87,25 @@ inline double sliding_velocity(const double *vr, const double *omegai, const dou
   return vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];
 }
 
+// eq. (4) in 2D (everything in the xy plane, spins along z): vr = (vr0, vr1), w = R_i w_i + R_j w_j (z
+// components), n = (n0, n1); the same arithmetic as sliding_velocity without its terms that are zero in 2D
+inline double sliding_velocity_2d(double vr0, double vr1, double w, double n0, double n1, double &vt0,
+                                  double &vt1)
+{
+  const double vc0 = vr0 + -(w * n1);
+  const double vc1 = vr1 + w * n0;
+  const double vcn = vc0 * n0 + vc1 * n1;
+  vt0 = vc0 - vcn * n0;
+  vt1 = vc1 - vcn * n1;
+  return vt0 * vt0 + vt1 * vt1;
+}
+
+// z component of n x fs in 2D: the torque of contact_torques is R_i times it on i and R_j times it on j
+inline double contact_torque_2d(double n0, double n1, double fs0, double fs1)
+{
+  return n0 * fs1 - n1 * fs0;
+}
+
 // torques of the shear force fs (acting on i) about the centres: R_i n x fs on i and R_j n x fs on j
 // (j's contact point is at -R_j n and it feels -fs, so both have the same sign)
 inline void contact_torques(double radi, double radj, const double *n, const double *fs, double *torquei,

@@ -17,6 +17,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "group.h"
@@ -66,6 +67,10 @@ PairGranHertzViscoelastic::~PairGranHertzViscoelastic()
 void PairGranHertzViscoelastic::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  if (domain->dimension == 2 && !torque_paper) {
+    compute_2d(eflag);
+    return;
+  }
 
   double **x = atom->x;
   double **v = atom->v;
@@ -194,6 +199,114 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
     ff[3 * i + 2] += fzi;
     tt[3 * i] += txi;
     tt[3 * i + 1] += tyi;
+    tt[3 * i + 2] += tzi;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   dimension 2: every position, velocity and force lies in the xy plane (z = 0, as LAMMPS keeps it in 2d
+   and fix enforce2d or shaker/integrate hold it), every spin along z. The same arithmetic as compute()
+   with the terms that are zero in 2d left out (the x, y forces and the z torques come out identical),
+   the z forces and x, y torques left untouched (they are zero).
+------------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::compute_2d(int eflag)
+{
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  const bool any = atom->nmax > 0;
+  const double *const xx = any ? atom->x[0] : nullptr;
+  const double *const vv = any ? atom->v[0] : nullptr;
+  const double *const ww = any ? atom->omega[0] : nullptr;
+  double *const ff = any ? atom->f[0] : nullptr;
+  double *const tt = any ? atom->torque[0] : nullptr;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = xx[3 * i], ytmp = xx[3 * i + 1];
+    const double vix = vv[3 * i], viy = vv[3 * i + 1];
+    const double radi = radius[i];
+    const double wi = radi * ww[3 * i + 2];
+    const double massi = rmass[i];
+    const int itype = type[i];
+    const bool iwall = (mask[i] & wallbit) != 0;
+    const double *yred_i = y_reduced[itype];
+    const double *bdamp_i = bdamp[itype];
+    const double *gamma_s_i = gamma_s[itype];
+    const double *mu_i = mu[itype];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fxi = 0.0, fyi = 0.0, tzi = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int j3 = 3 * j;
+
+      // reject pairs out of contact before any square root or division
+      const double delx = xtmp - xx[j3];
+      const double dely = ytmp - xx[j3 + 1];
+      const double rsq = delx * delx + dely * dely;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+      if (rsq >= radsum * radsum) continue;
+
+      const int jtype = type[j];
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double n0 = -delx * rinv, n1 = -dely * rinv;
+
+      // compression and its rate: dxi/dt = (v_i - v_j) . n
+      const double xi = radsum - r;
+      const double vr0 = vix - vv[j3], vr1 = viy - vv[j3 + 1];
+      const double vnn = vr0 * n0 + vr1 * n1;
+
+      // eq. (1)
+      const double reff = HertzViscoelastic::effective_radius(radi, radj);
+      const double a = HertzViscoelastic::contact_radius(reff, xi);
+      double fn = HertzViscoelastic::normal_force(yred_i[jtype], a, xi, vnn, bdamp_i[jtype]);
+      if (limit_damping && fn < 0.0) fn = 0.0;
+
+      // eqs. (4) and (3)
+      double vt0, vt1;
+      const double vt_sq =
+          HertzViscoelastic::sliding_velocity_2d(vr0, vr1, wi + radj * ww[j3 + 2], n0, n1, vt0, vt1);
+      const double meff =
+          HertzViscoelastic::effective_mass(massi, rmass[j], iwall, (mask[j] & wallbit) != 0);
+      const double s = HertzViscoelastic::shear_factor(gamma_s_i[jtype], meff, vt_sq, mu_i[jtype], fn);
+      const double fs0 = s * vt0, fs1 = s * vt1;
+
+      const double fx = -fn * n0 + fs0;
+      const double fy = -fn * n1 + fs1;
+      const double t = HertzViscoelastic::contact_torque_2d(n0, n1, fs0, fs1);
+
+      fxi += fx;
+      fyi += fy;
+      tzi += radi * t;
+      if (newton_pair || j < nlocal) {
+        ff[j3] -= fx;
+        ff[j3 + 1] -= fy;
+        tt[j3 + 2] += radj * t;
+      }
+
+      if (evflag) {
+        const double evdwl = eflag ? HertzViscoelastic::elastic_energy(yred_i[jtype], a, xi) : 0.0;
+        ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, 0.0, delx, dely, 0.0);
+      }
+    }
+
+    ff[3 * i] += fxi;
+    ff[3 * i + 1] += fyi;
     tt[3 * i + 2] += tzi;
   }
 }

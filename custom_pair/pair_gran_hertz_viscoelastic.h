@@ -44,6 +44,7 @@ class PairGranHertzViscoelastic : public Pair {
   double *maxrad;                                          // largest radius per type
 
   void allocate();
+  void compute_2d(int eflag);    // dimension 2, torque physical: the loop without its zero z terms
 };
 
 }    // namespace LAMMPS_NS

@@ -42,6 +42,8 @@
   and the wall bands' u_y came out ~70 % above LAMMPS's (``docs/CROSSCHECK.md``).
   ``reference_substeps`` = how many Gear steps the reference engine takes per deck step to stay below
   0.07/λ_ref (8 for the paper's γ_s = 1e3 at t_c/25), or the spec's ``[run] reference_substeps``.
+* ``neighbor``: the neighbour-list settings of the fused deck (``[run] integrator = "fused"``), from
+  :func:`neighbor_settings`, with the measurement behind them; the stock-fix deck keeps ``skin`` (0.5 r_max).
 * ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
   v₀ = A ω; ``epsilon_v0_wall``, ``eta_v0_wall``: the same for a grain of mean radius hitting a wall
   particle of mean radius (m_eff = the grain's mass: the wall particles move by prescription, whatever
@@ -64,6 +66,7 @@ from shakerdeck.spec.schema import AUTO, Spec
 AUTO_DIVISOR = 25.0      # timestep = "auto": t_c / 25 (see the module docstring)
 MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless forced
 SKIN_FACTOR = 0.5        # neighbour skin = 0.5 r_max: at t_c/25 half the rebuilds of 0.3 r_max, ~8 % less CPU
+FUSED_SKIN_FACTOR = 0.75  # the fused deck's skin, see neighbor_settings()
 VERLET_DAMPING_LIMIT = 2.0  # LAMMPS: timestep <= 2/λ (see the module docstring)
 GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ_ref (80 % of the rotation's limit 0.0877)
 BED_CONTACTS = 6            # contacts per grain in a dense 2D bed: sizes the spin-relaxation rate of the bed
@@ -128,6 +131,31 @@ def damping_rates(spec: Spec, v_max: float) -> tuple[float, float]:
         xi = float(contact.hertz_max_compression(v_max, r_eff, m_eff, m.y_reduced))
         rates.append(m.gamma_n * math.sqrt(r_eff * xi) / m_eff)
     return max(rates), m.gamma_s * (1.0 + spin_ratio(s.mass_model, m.rotation))
+
+
+def neighbor_settings(spec: Spec) -> dict[str, Any]:
+    """Neighbour-list settings of the fused deck and why (the reason goes into the deck's header).
+
+    Measured on the paper's bed in its shaken phase (1196 atoms, dt = t_c/25, fused deck, CPU time of
+    interleaved rounds, 2-core VM shared with other jobs; the harness of ``benchmarks/bench_speed.py`` with
+    the deck's neighbour commands replaced): against the old skin of 0.5 r_max (0.7 cm), 0.35 cm is 8 % slower
+    (twice the list builds), 0.7 r_max (1.0 cm) 2.7 % faster (range 1.1 .. 4.4 % over 4 rounds), 0.86 r_max
+    (1.2 cm) 3.9 % (-2.5 .. 6.5 %), 1.4 cm 2 %; with a 1.0 cm skin, ``every 2`` gains 1 % (within the noise),
+    a bin size of 2 cm or no atom sorting 1 % (within the noise), sorting every 100 steps nothing. The pair
+    style's list is sized per pair (radius sum + skin), so a wider skin adds few pairs (2.2 per atom) while
+    builds become rarer. Chosen: skin 0.75 r_max, check every step (``every 1 delay 0 check yes``, never a
+    missed contact), LAMMPS's default bins and sorting.
+    """
+    skin = FUSED_SKIN_FACTOR * spec.system.radius_max
+    return {
+        "skin": skin,
+        "every": 1,
+        "delay": 0,
+        "check": "yes",
+        "reason": (f"skin = {FUSED_SKIN_FACTOR} r_max = {skin:.4g} cm, every 1 delay 0 check yes: measured on the "
+                   "paper bed, shaken: 0.7-0.86 r_max ~3 % faster than the stock-fix deck's 0.5 r_max, every 2, "
+                   "bin size and atom sorting within 1-2 % (noise); see spec/derived.py: neighbor_settings"),
+    }
 
 
 def lcm(a: int, b: int) -> int:
@@ -227,4 +255,5 @@ def derived(spec: Spec) -> dict[str, Any]:
         "fill_height": h_fill,
         "wall_height": H,
         "skin": SKIN_FACTOR * s.radius_max,
+        "neighbor": neighbor_settings(spec),
     }

@@ -2,19 +2,19 @@
 bit for bit, and a resumed fused run equals the uninterrupted one.
 
 Tolerance: none. The fused fix performs, atom by atom, the same floating-point expressions in the same order as
-the five stock fixes it replaces (fix nve/sphere, gravity, enforce2d, wall/hertz/viscoelastic, move wiggle), and
-the pair forces and neighbour lists are the same, so on one machine the two trajectories are identical to the
-last bit (a chaotic bed would turn any difference of one ulp into a visible one within a few thousand steps, so a
-tolerance would hide nothing and prove little). A build that contracts ``a*b + c`` into fused multiply-adds in the
-plugin but not in the wheel (``-march`` with FMA) would differ by round-off: the comparison then falls back to
-1e-9 cm / cm/s / 1/s after the few hundred shaken steps of the short case, and reports it.
+the five stock fixes it replaces (fix nve/sphere, gravity, enforce2d, wall/hertz/viscoelastic, move wiggle); with
+the same neighbour settings (the stock-fix deck is given the fused deck's) the pair forces are summed in the same
+order, so the trajectories are identical to the last bit. A chaotic bed turns a difference of one ulp into a
+visible one within a few thousand steps (the same comparison without equal neighbour settings fails), so a
+tolerance would hide a real difference behind chaos and prove little. This holds where the plugin is compiled as
+the wheel is, without fused multiply-add contraction (x86-64 without ``-march``: the build of ``setup.py``); a
+build that contracts ``a*b + c`` on one side only would differ by round-off from the first step on.
 """
 
 from __future__ import annotations
 
 import functools
 import json
-import platform
 import shutil
 from pathlib import Path
 
@@ -34,9 +34,6 @@ from shakerdeck.spec.schema import load_spec, with_overrides
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "examples" / "tiny.toml"
 COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
-#: bit-identical where the plugin is compiled as the wheel is (x86-64 without FMA contraction)
-EXACT = platform.machine() in ("x86_64", "AMD64")
-ROUND_OFF = 1e-9
 
 #: knobs that change which code paths of the fix run: rough particle walls with flat ones above (the paper's
 #: container), flat side walls and floor everywhere (every grain touches a flat wall), disc inertia, no spin
@@ -53,6 +50,20 @@ def _rundir(root: Path, name: str, integrator: str, **overrides: object) -> Path
     return generate(spec, root / name)
 
 
+def _same_neighbor_lists(stock: Path, fused: Path) -> None:
+    """Give the stock-fix deck the fused deck's neighbour settings (the fused deck has its own, see
+    ``spec/derived.py: neighbor_settings``): the lists' order sets the order in which pair forces are summed,
+    and this test compares the integration fixes, not the lists."""
+    words = ("neighbor ", "neigh_modify ")
+    wanted = [ln for ln in (fused / "in.lammps").read_text().splitlines() if ln.startswith(words)]
+    lines = (stock / "in.lammps").read_text().splitlines(keepends=True)
+    at = [k for k, ln in enumerate(lines) if ln.startswith(words)]
+    assert len(at) == len(wanted) == 2
+    for k, ln in zip(at, wanted, strict=True):
+        lines[k] = ln + "\n"
+    (stock / "in.lammps").write_text("".join(lines))
+
+
 def _fix_styles(rundir: Path) -> set[str]:
     return {c.words[3] for c in read_commands(rundir / "in.lammps") if c.name == "fix"}
 
@@ -61,10 +72,7 @@ def _assert_same_state(a: Path, b: Path) -> None:
     fa, fb = read_final_dump(a / FINAL_DUMP), read_final_dump(b / FINAL_DUMP)
     assert np.array_equal(fa["id"], fb["id"])
     for col in COLUMNS:
-        if EXACT:
-            assert np.array_equal(fa[col], fb[col]), col
-        else:
-            assert np.max(np.abs(fa[col] - fb[col])) <= ROUND_OFF, col
+        assert np.array_equal(fa[col], fb[col]), col
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -75,12 +83,12 @@ def test_fused_deck_follows_the_stock_fix_trajectory(tmp_path: Path, case: str) 
     assert (stock / "initial.data").read_bytes() == (fused / "initial.data").read_bytes()
     assert _fix_styles(fused) == {"shaker/integrate"}
     assert {"gravity", "enforce2d", "move"} <= _fix_styles(stock)
+    _same_neighbor_lists(stock, fused)
     for rundir in (stock, fused):
         assert run_rundir(rundir, progress=False).state == "done"
     _assert_same_state(stock, fused)
     dump = "dumps/dump.avg.txt"
-    if EXACT:
-        assert (stock / dump).read_bytes() == (fused / dump).read_bytes()
+    assert (stock / dump).read_bytes() == (fused / dump).read_bytes()
 
 
 @pytest.mark.parametrize("where", ["mid-transient", "end-of-settle"])

@@ -18,8 +18,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "with the first one seed by seed: wall-band u_y (left, right, both), psi_max, surface height, mean "
         "height, kinetic energy, rms spin, and the whole field cell by cell; mean paired difference, its "
         "standard error over seeds, a t test and a verdict. A variant: engine=lammps|reference, "
-        "timestep=auto|SECONDS|t_c/N, reference_substeps=auto|N (default: engine=lammps and "
-        "engine=reference). Rerunning the same command resumes.")
+        "timestep=auto|SECONDS|t_c/N, reference_substeps=auto|N, integrator=auto|fused|stock (default: "
+        "engine=lammps and engine=reference). Rerunning the same command resumes.")
     p.add_argument("spec", help="base spec file (TOML)")
     p.add_argument("--seeds", default="8", metavar="K|LIST",
                    help="K independent initial conditions (seeds 1..K), or a list such as 3,4,5 (default 8)")

@@ -3,7 +3,7 @@
 The points are a :class:`shakerdeck.study.plan.StudyPlan` (so the study folder, the batch layer, resume and the
 per-point analyses are the study's): its one knob is ``variant`` (values: the variants' labels) and its ``--at``
 keys are the user's plus ``seed``. Points of one seed and ``--at`` combination share the spec apart from
-``timestep`` and ``reference_substeps``, neither of which changes ``initial.data``: they are paired.
+``timestep``, ``reference_substeps`` and ``integrator``, none of which changes ``initial.data``: they are paired.
 """
 
 from __future__ import annotations
@@ -73,6 +73,8 @@ def _variant_params(spec: Spec, variant: Variant, where: str) -> dict[str, Value
         params["timestep"] = variant.timestep_value(derived(spec)["t_contact_min"])
     if variant.reference_substeps != AUTO:
         params["reference_substeps"] = int(variant.reference_substeps)
+    if variant.integrator != AUTO:
+        params["integrator"] = variant.integrator
     try:
         with_overrides(spec, {f"run.{k}": v for k, v in params.items()})
     except UserError as exc:
@@ -85,7 +87,7 @@ def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int
     """Every ``--at`` combination × seed × variant (a bad key or value is a :class:`UserError` here)."""
     ats = parse_knobs(at, "--at")
     for a in ats:
-        if a.key in ("seed", *[f"run.{k}" for k in ("timestep", "reference_substeps")]):
+        if a.key in ("seed", *[f"run.{k}" for k in ("timestep", "reference_substeps", "integrator")]):
             raise UserError(f"{a.text}: {a.name} is set by --seeds / --variant, not --at")
     seed_knob = Knob("seed", "seed", tuple(seeds), "--seeds " + ",".join(map(str, seeds)))
     variant_knob = Knob(VARIANT_KEY, VARIANT_KEY, tuple(v.label for v in variants),

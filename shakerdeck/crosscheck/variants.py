@@ -1,9 +1,11 @@
 """The ``--variant`` options of a cross-check: what each run of a seed does differently.
 
 A variant is ``KEY=VALUE[,KEY=VALUE…]`` with keys ``engine`` (``lammps`` or ``reference``), ``timestep``
-(``auto``, seconds, or ``t_c/N``: the shortest Hertz contact time of the point's spec over N) and
-``reference_substeps`` (``auto`` or Gear steps per deck step; reference engine only), e.g.
-``engine=reference,reference_substeps=2``. The first variant is the one every other is paired with.
+(``auto``, seconds, or ``t_c/N``: the shortest Hertz contact time of the point's spec over N),
+``reference_substeps`` (``auto`` or Gear steps per deck step; reference engine only) and ``integrator``
+(``auto``: the spec's ``[run] integrator``, ``fused`` or ``stock``; LAMMPS only), e.g.
+``engine=reference,reference_substeps=2`` or ``integrator=stock``. The first variant is the one every other
+is paired with.
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import AUTO
 
 ENGINES = ("lammps", "reference")
-KEYS = ("engine", "timestep", "reference_substeps")
+KEYS = ("engine", "timestep", "reference_substeps", "integrator")
+INTEGRATORS = ("fused", "stock")
 DEFAULT_VARIANTS = ("engine=lammps", "engine=reference")
 _TC = re.compile(r"^t_c/(\d+(?:\.\d*)?)$")
 
@@ -28,6 +31,7 @@ class Variant:
     engine: str = "lammps"
     timestep: str = AUTO
     reference_substeps: str = AUTO
+    integrator: str = AUTO
 
     @property
     def label(self) -> str:
@@ -37,6 +41,8 @@ class Variant:
             parts.append(f"dt={self.timestep}")
         if self.engine == "reference" and self.reference_substeps != AUTO:
             parts.append(f"substeps={self.reference_substeps}")
+        if self.integrator != AUTO:
+            parts.append(f"integrator={self.integrator}")
         return " ".join(parts)
 
     def label_option(self) -> str:
@@ -46,6 +52,8 @@ class Variant:
             parts.append(f"timestep={self.timestep}")
         if self.reference_substeps != AUTO:
             parts.append(f"reference_substeps={self.reference_substeps}")
+        if self.integrator != AUTO:
+            parts.append(f"integrator={self.integrator}")
         return ",".join(parts)
 
     def timestep_value(self, t_contact: float) -> float | str:
@@ -56,7 +64,10 @@ class Variant:
         return AUTO if self.timestep == AUTO else float(self.timestep)
 
     def to_json(self) -> dict:
-        return {"engine": self.engine, "timestep": self.timestep, "reference_substeps": self.reference_substeps}
+        out = {"engine": self.engine, "timestep": self.timestep, "reference_substeps": self.reference_substeps}
+        if self.integrator != AUTO:
+            out["integrator"] = self.integrator
+        return out
 
 
 def _timestep(text: str, where: str) -> str:
@@ -101,7 +112,12 @@ def parse_variant(text: str) -> Variant:
     substeps = _substeps(fields.get("reference_substeps", AUTO), where)
     if engine != "reference" and substeps != AUTO:
         raise UserError(f"{where}: reference_substeps applies to engine=reference only")
-    return Variant(engine, _timestep(fields.get("timestep", AUTO), where), substeps)
+    integrator = fields.get("integrator", AUTO)
+    if integrator not in (AUTO, *INTEGRATORS):
+        raise UserError(f"{where}: integrator must be auto, {' or '.join(INTEGRATORS)} (got {integrator!r})")
+    if engine != "lammps" and integrator != AUTO:
+        raise UserError(f"{where}: integrator applies to engine=lammps only")
+    return Variant(engine, _timestep(fields.get("timestep", AUTO), where), substeps, integrator)
 
 
 def parse_variants(texts: Sequence[str]) -> list[Variant]:

@@ -180,7 +180,7 @@ class RunSpec:
     movie_every: float = field(default=0.0, metadata=_meta(
         "s", "interval of an extra dump of all atoms for `shakerdeck movie` during the averaged cycles "
         "(0 = none; smooth movies need about period/20)", _non_negative))
-    integrator: str = field(default="stock", metadata=_meta(
+    integrator: str = field(default="fused", metadata=_meta(
         "", "per-step fixes of the exact LAMMPS deck: fused (the plugin's fix shaker/integrate: integration, "
         "gravity, 2D, flat walls and the wall particles' drive in one fix) or stock (fix nve/sphere, gravity, "
         "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)", choices=("fused", "stock")))

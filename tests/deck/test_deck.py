@@ -19,7 +19,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.resources import examples_dir, templates_dir
 from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.spec.schema import load_spec, with_overrides
 
 TINY = load_spec(examples_dir() / "tiny.toml")
 PAPER = load_spec(examples_dir() / "paper.toml")
@@ -79,7 +79,7 @@ def test_generate_exact_rundir(tmp_path):
 
 
 def test_deck_markers_and_commands(tmp_path):
-    rd = deck.generate(TINY, tmp_path / "run")
+    rd = deck.generate(with_overrides(TINY, {"integrator": "stock"}), tmp_path / "run")   # the stock-fix deck
     text = (rd / "in.lammps").read_text()
     man = json.loads((rd / "manifest.json").read_text())
     lines = text.splitlines()
@@ -104,8 +104,6 @@ def test_deck_markers_and_commands(tmp_path):
 
 
 def test_disc_and_limit_damping_variants(tmp_path):
-    from shakerdeck.spec.schema import with_overrides
-
     s = with_overrides(TINY, {"mass_model": "disc", "limit_damping": True, "wall_mass": "own"})
     text = (deck.generate(s, tmp_path / "run") / "in.lammps").read_text()
     assert "nve/sphere disc" in text and "set             type 1 density/disc 2.0" in text

@@ -44,7 +44,7 @@ def _chain_gaps(c: geometry.Configuration, sel: np.ndarray, along: np.ndarray) -
 # walls: side, bottom, side_radius, bottom_radius
 
 def test_smooth_side_walls_are_flat_planes_at_the_inner_faces(tmp_path):
-    text, man = _gen(tmp_path, {"side": "smooth"})
+    text, man = _gen(tmp_path, {"side": "smooth", "integrator": "stock"})   # the stock-fix deck's flat fix
     c = geometry.build(with_overrides(TINY, {"side": "smooth"}))
     L = TINY.system.width
     assert not np.any(np.isin(c.side, ["left", "right"]))  # no side wall particles ...
@@ -157,11 +157,11 @@ def test_fixed_wall_radius_reaches_the_stock_coefficients(tmp_path):
 # material: rotation, torque, and the existing contact fields
 
 def test_rotation_off_integrates_translation_only(tmp_path):
-    text, man = _gen(tmp_path, {"rotation": False})
+    text, man = _gen(tmp_path, {"rotation": False, "integrator": "stock"})   # the stock-fix deck
     assert re.search(r"^fix\s+integrate grains nve$", text, flags=re.MULTILINE)
     assert "nve/sphere" not in text.split("# shakerdeck:system-end")[1]
     assert man["physics"]["rotation"] is False
-    on, _ = _gen(tmp_path, {}, "on")
+    on, _ = _gen(tmp_path, {"integrator": "stock"}, "on")
     assert re.search(r"^fix\s+integrate grains nve/sphere$", on, flags=re.MULTILINE)
     lig, _ = _gen(tmp_path, {"rotation": False}, "lig", engine="liggghts")
     assert re.search(r"^fix\s+integrate grains nve$", lig, flags=re.MULTILINE)
@@ -198,7 +198,7 @@ def test_paper_torque_is_a_loud_diagnostic(tmp_path):
     ({"wall_mass": "own"}, ["wall walls wall_mass own"]),
     ({"limit_damping": True}, ["gran/hertz/viscoelastic limit_damping wall walls", " 0.5 limit_damping xplane"]),
     ({"mass_model": "disc"}, ["set             type 1 density/disc 2.0", "nve/sphere disc"]),
-    ({"mu": 0.2, "gamma_s": 50.0, "gamma_n": 3e4},
+    ({"mu": 0.2, "gamma_s": 50.0, "gamma_n": 3e4, "integrator": "stock"},
      ["pair_coeff      * * 100000000.0 0.0 0.0003 50.0 0.2",
       "wall/hertz/viscoelastic 100000000.0 0.0 0.0003 50.0 0.2 "]),
     ({"amplitude": 2.5}, ["move wiggle 2.5 0.0 NULL 0.1 units box", " wiggle x 2.5 0.1"]),

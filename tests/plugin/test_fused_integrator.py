@@ -119,3 +119,24 @@ def test_fused_run_resumed_from_a_restart_equals_the_uninterrupted_run(tmp_path:
     assert run_rundir(resumed, resume=True, progress=False).state == "done"
     _assert_same_state(ref, resumed)
     assert (ref / FINAL_DUMP).read_bytes() == (resumed / FINAL_DUMP).read_bytes()
+
+
+@pytest.mark.parametrize(("overrides", "words"), [
+    ({}, ["gravity 981.0", "flat 100000000.0 0.0 0.0001 1000.0 0.5", "yplane NULL"]),
+    ({"mass_model": "disc", "limit_damping": True}, ["inertia disc", "0.5 limit_damping xplane"]),
+    ({"rotation": False}, ["spin no"]),
+    ({"side": "smooth", "bottom": "smooth"}, ["xplane 0 20", "yplane 0 "]),
+])
+def test_fused_deck_carries_the_knobs(tmp_path: Path, overrides: dict[str, object], words: list[str]) -> None:
+    """The default deck is the fused one; its fix carries the knobs the stock fixes carry, the drive from the
+    transient phase on (same amplitude and period as fix move), and its header says what it replaces."""
+    rundir = generate(with_overrides(load_spec(TINY), overrides), tmp_path / "run")
+    text = (rundir / "in.lammps").read_text()
+    fixes = [c for c in read_commands(rundir / "in.lammps") if c.name == "fix"]
+    assert [c.words[1:4] for c in fixes] == [("integrate", "grains", "shaker/integrate")] * 2
+    settle, shaken = (c.text for c in fixes)
+    for word in words:
+        assert word in settle and word in shaken, word
+    assert "wiggle" not in settle and shaken.endswith(" wiggle walls x 4.0 0.1")
+    assert "integrator = fused: the plugin's fix shaker/integrate replaces fix nve/sphere" in text
+    assert json.loads((rundir / "manifest.json").read_text())["spec"]["run"]["integrator"] == "fused"

@@ -214,10 +214,10 @@ def test_lost_atoms_hint_names_the_pass_through_speed() -> None:
 @pytest.mark.parametrize("np_", [1, 2])
 def test_bad_command_fails_with_lammps_message(tmp_path: Path, np_: int) -> None:
     rundir = tiny(tmp_path)
-    _break_deck(rundir, "fix             gravity grains gravity", "fix             gravity grains gravityy")
+    _break_deck(rundir, "compute         ke_grains grains ke\n", "compute         ke_grains grains kee\n")
     out = run_rundir(rundir, np=np_, progress=False)
     assert (out.state, out.exit_code) == ("failed", 1)
-    assert out.reason.startswith("ERROR: Unrecognized fix style 'gravityy'")
+    assert out.reason.startswith("ERROR: Unrecognized compute style 'kee'")
     assert read_status(rundir)["state"] == "failed"
     assert read_status(rundir)["reason"] == out.reason
 

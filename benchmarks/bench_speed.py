@@ -6,8 +6,9 @@ state is made once: the stock deck's settle phase (1 s) and two drive cycles, wr
 reads that state in its own LAMMPS instance, runs its commands up to the shaken phase (the settle ``run`` left
 out) and one warm-up cycle; then the decks alternate, one drive cycle each, for ``ROUNDS`` rounds (the machine's
 speed drifts; ratios are taken round by round). Printed: seconds per simulated second and ns per atom-step
-(medians), the speed-up (median of the rounds' ratios), LAMMPS's own split of the loop (Pair, Neigh, Comm,
-Modify, Output, Other; summed over the rounds) and the projected wall time of a 30-point study
+(medians of LAMMPS's loop times), the speed-up (median of the rounds' ratios, of loop time and of this
+process's CPU time: on a shared machine the CPU time is the steadier one), LAMMPS's own split of the loop
+(Pair, Neigh, Comm, Modify, Output, Other; summed over the rounds) and the projected wall time of a 30-point study
 (1 s settle + 220 cycles per point, as many points at once as this machine has cores) from the median
 per-step time. Loop times are LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute numbers
 move with the load; the ratios, measured side by side, are the robust part.
@@ -19,6 +20,7 @@ import os
 import re
 import statistics
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -46,6 +48,7 @@ class Timing:
     """Loop seconds and steps of the timed rounds, and LAMMPS's section seconds summed over them."""
 
     loops: list[float] = field(default_factory=list)
+    cpu: list[float] = field(default_factory=list)   # CPU seconds of this process over each round
     steps: int = 0
     natoms: int = 0
     sections: dict[str, float] = field(default_factory=lambda: dict.fromkeys(SECTIONS, 0.0))
@@ -128,10 +131,13 @@ class Deck:
         self.timing = Timing()
 
     def cycle(self) -> float:
+        c0 = time.process_time()
         self.lmp.command(f"run {self.spc}")
+        cpu = time.process_time() - c0
         loop, steps, natoms, sections = parse_last_run(self.log.read_text())
         t = self.timing
         t.loops.append(loop)
+        t.cpu.append(cpu)
         t.steps, t.natoms = steps, natoms
         for k in SECTIONS:
             t.sections[k] += sections.get(k, 0.0)
@@ -181,9 +187,10 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
     for name, t in timings.items():
         if name == "stock":
             continue
-        ratios = sorted(a / b for a, b in zip(base.loops, t.loops, strict=True))
-        print(f"  speed-up {name} / stock per simulated second: {statistics.median(ratios):.2f} "
-              f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
+        for what, a_, b_ in (("loop time", base.loops, t.loops), ("CPU time", base.cpu, t.cpu)):
+            ratios = sorted(a / b for a, b in zip(a_, b_, strict=True))
+            print(f"  speed-up {name} / stock per simulated second ({what}): {statistics.median(ratios):.2f} "
+                  f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
     for name, t in timings.items():
         steps, secs = study_seconds(spec, statistics.median(t.per_step()), cores)
         print(f"  30-point study, {name}: {steps} steps per point, {secs / 60:.1f} min on {cores} cores "

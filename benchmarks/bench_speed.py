@@ -37,8 +37,8 @@ STUDY_POINTS = 30
 ANALYSIS_S = 1.1   # s per point, from docs (shakerdeck analyze of a full paper point); not measured here
 SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
-SECTION = re.compile(r"^(Pair|Bond|Kspace|Neigh|Comm|Output|Modify|Other)\s*\|\s*([0-9.eE+-]+)\s*\|"
-                     r"\s*([0-9.eE+-]+)\s*\|", re.MULTILINE)
+SECTION = re.compile(r"^(Pair|Bond|Kspace|Neigh|Comm|Output|Modify|Other)\s*\|\s*([0-9.eE+-]*)\s*\|"
+                     r"\s*([0-9.eE+-]+)\s*\|", re.MULTILINE)   # min (empty for Other), avg
 #: commands of the deck that the benchmark leaves out (restart files and dumps are not what is compared)
 DROPPED = frozenset({"restart", "dump", "dump_modify", "undump", "run"})
 
@@ -55,6 +55,9 @@ class Timing:
 
     def per_step(self) -> list[float]:
         return [t / self.steps for t in self.loops]
+
+    def cpu_per_step(self) -> list[float]:
+        return [t / self.steps for t in self.cpu]
 
     def split(self) -> dict[str, float]:
         total = sum(self.sections.values())
@@ -177,13 +180,14 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
     base = timings["stock"]
     print(f"{base.natoms} atoms, {ROUNDS} interleaved rounds of {base.steps} steps (one drive cycle) per deck, "
           f"dt = {dt:.6g} s; {cores} cores (shared machine: absolute times move with the load)")
-    print(f"  {'deck':8s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s}   "
-          + " ".join(f"{k:>6s}" for k in SECTIONS))
+    print(f"  {'deck':8s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
+          f"{'CPU ns/atom-step':>17s}   " + " ".join(f"{k:>6s}" for k in SECTIONS))
     for name, t in timings.items():
         ps = statistics.median(t.per_step())
+        cps = statistics.median(t.cpu_per_step())
         split = t.split()
-        print(f"  {name:8s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f}   "
-              + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS))
+        print(f"  {name:8s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
+              f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS))
     for name, t in timings.items():
         if name == "stock":
             continue

@@ -124,12 +124,12 @@ def parse_last_run(log: str) -> tuple[float, int, int, dict[str, float]]:
 class Deck:
     """One deck in its own LAMMPS instance, ready to run shaken cycles."""
 
-    def __init__(self, name: str, rundir: Path, data: Path, log: Path) -> None:
+    def __init__(self, name: str, rundir: Path, data: Path, log: Path, extra: tuple[str, ...] = ()) -> None:
         self.name, self.rundir, self.log = name, rundir, log
         self.spc = _steps_per_cycle(rundir)
         self.lmp = new_lammps(log=log)
         os.chdir(rundir)
-        self.lmp.commands_list(deck_commands(rundir, data))
+        self.lmp.commands_list([*deck_commands(rundir, data), *extra])
         self.lmp.command(f"run {self.spc}")   # warm-up: neighbour lists, caches, first rebuilds
         self.timing = Timing()
 
@@ -150,10 +150,14 @@ class Deck:
         self.lmp.close()
 
 
-def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS) -> dict[str, Timing]:
-    """Interleaved rounds of one drive cycle per deck; the timings of each."""
+def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS,
+            extra: dict[str, tuple[str, ...]] | None = None) -> dict[str, Timing]:
+    """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name); the timings
+    of each."""
     here = Path.cwd()
-    live = {name: Deck(name, rundir, data, root / f"log.{name}") for name, rundir in decks.items()}
+    extra = extra or {}
+    live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ()))
+            for name, rundir in decks.items()}
     try:
         for _ in range(rounds):
             for deck in live.values():

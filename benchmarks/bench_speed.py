@@ -10,8 +10,9 @@ speed drifts; ratios are taken round by round). Printed: seconds per simulated s
 process's CPU time: on a shared machine the CPU time is the steadier one), LAMMPS's own split of the loop
 (Pair, Neigh, Comm, Modify, Output, Other; summed over the rounds) and the projected wall time of a 30-point study
 (1 s settle + 220 cycles per point, as many points at once as this machine has cores) from the median
-per-step time. Loop times are LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute numbers
-move with the load; the ratios, measured side by side, are the robust part.
+per-step CPU time (what an idle core would take) and from the loop time (at the present load). Loop times are
+LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute numbers move with the load; the ratios,
+measured side by side, are the robust part.
 """
 
 from __future__ import annotations
@@ -201,9 +202,11 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
                   f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
     for name, t in timings.items():
         steps, secs = study_seconds(spec, statistics.median(t.per_step()), cores)
-        print(f"  30-point study, {name}: {steps} steps per point, {secs / 60:.1f} min on {cores} cores "
-              f"({-(-STUDY_POINTS // cores)} waves of {min(cores, STUDY_POINTS)} points, analysis "
-              f"{ANALYSIS_S} s per point included)")
+        _, cpu_secs = study_seconds(spec, statistics.median(t.cpu_per_step()), cores)
+        print(f"  30-point study, {name}: {steps} steps per point, {cpu_secs / 60:.1f} min on {cores} idle cores "
+              f"(CPU time per step), {secs / 60:.1f} min at this load (loop time); "
+              f"{-(-STUDY_POINTS // cores)} waves of {min(cores, STUDY_POINTS)} points, analysis {ANALYSIS_S} s "
+              "per point included")
 
 
 def main() -> None:

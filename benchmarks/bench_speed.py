@@ -10,16 +10,23 @@ speed drifts; ratios are taken round by round). Printed: seconds per simulated s
 process's CPU time: on a shared machine the CPU time is the steadier one), LAMMPS's own split of the loop
 (Pair, Neigh, Comm, Modify, Output, Other; summed over the rounds) and the projected wall time of a 30-point study
 (1 s settle + 220 cycles per point, as many points at once as this machine has cores) from the median
-per-step CPU time (what an idle core would take) and from the loop time (at the present load). Loop times are
+per-step CPU time (what an idle core would take) and from the loop time (at the present load).
+
+With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), a third row, ``stock@base``,
+runs the stock-fix deck with that plugin in a subprocess of its own each round (only the named plugin loaded): today's
+deck with today's plugin, as the issue compares; without it ``stock`` runs with this checkout's plugin. Loop times are
 LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute numbers move with the load; the ratios,
 measured side by side, are the robust part.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -151,23 +158,67 @@ class Deck:
         self.lmp.close()
 
 
+BASELINE_ENV = "SHAKERDECK_BENCH_BASELINE_PLUGIN"
+
+
+def baseline_cycle(plugin: str, rundir: Path, data: Path, log: Path) -> tuple[float, float, int, dict[str, float]]:
+    """One timed drive cycle of ``rundir``'s deck with only ``plugin`` loaded, in a fresh process: loop seconds,
+    CPU seconds, steps and section seconds (after a warm-up cycle)."""
+    proc = subprocess.run([sys.executable, "-m", "benchmarks.bench_speed", "--baseline", plugin, str(rundir),
+                           str(data), str(log)], capture_output=True, text=True, check=False, cwd=REPO)
+    if proc.returncode:
+        raise RuntimeError(f"baseline run failed: {proc.stderr[-1000:]}")
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    return out["loop"], out["cpu"], out["steps"], out["sections"]
+
+
+def _baseline_child(plugin: str, rundir: Path, data: Path, log: Path) -> None:
+    import lammps  # noqa: F401  (its import puts the installed plugin on LAMMPS_PLUGIN_PATH: undo that)
+
+    os.environ["LAMMPS_PLUGIN_PATH"] = str(log.parent / "no-plugins")
+    lmp = new_lammps(log=log, load_plugin=False)
+    os.chdir(rundir)
+    cmds = [f"plugin load {plugin}" if c.startswith("plugin ") else c for c in deck_commands(rundir, data)]
+    lmp.commands_list(cmds)
+    spc = _steps_per_cycle(rundir)
+    lmp.command(f"run {spc}")
+    c0 = time.process_time()
+    lmp.command(f"run {spc}")
+    cpu = time.process_time() - c0
+    loop, steps, _natoms, sections = parse_last_run(log.read_text())
+    lmp.close()
+    print(json.dumps({"loop": loop, "cpu": cpu, "steps": steps, "sections": sections}))
+
+
 def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS,
-            extra: dict[str, tuple[str, ...]] | None = None) -> dict[str, Timing]:
-    """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name); the timings
-    of each."""
+            extra: dict[str, tuple[str, ...]] | None = None, baseline: str | None = None) -> dict[str, Timing]:
+    """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name; ``baseline``:
+    a plugin to run the ``stock`` deck with as well, in a subprocess per round); the timings of each."""
     here = Path.cwd()
     extra = extra or {}
     live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ()))
             for name, rundir in decks.items()}
+    base = Timing()
     try:
         for _ in range(rounds):
+            if baseline:
+                loop, cpu, steps, sections = baseline_cycle(baseline, decks["stock"], data, root / "log.base")
+                base.loops.append(loop)
+                base.cpu.append(cpu)
+                base.steps, base.natoms = steps, live["stock"].timing.natoms or 0
+                for k in SECTIONS:
+                    base.sections[k] += sections.get(k, 0.0)
             for deck in live.values():
                 deck.cycle()
     finally:
         for deck in live.values():
             deck.close()
         os.chdir(here)
-    return {name: deck.timing for name, deck in live.items()}
+    out = {name: deck.timing for name, deck in live.items()}
+    if baseline:
+        base.natoms = out["stock"].natoms
+        out = {"stock@base": base, **out}
+    return out
 
 
 def study_seconds(spec: Spec, per_step: float, cores: int) -> tuple[int, float]:
@@ -182,7 +233,8 @@ def study_seconds(spec: Spec, per_step: float, cores: int) -> tuple[int, float]:
 
 def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
     cores = os.cpu_count() or 1
-    base = timings["stock"]
+    base = timings.get("stock@base", timings["stock"])
+    base_name = "stock@base" if "stock@base" in timings else "stock"
     print(f"{base.natoms} atoms, {ROUNDS} interleaved rounds of {base.steps} steps (one drive cycle) per deck, "
           f"dt = {dt:.6g} s; {cores} cores (shared machine: absolute times move with the load)")
     print(f"  {'deck':8s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
@@ -194,11 +246,11 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
         print(f"  {name:8s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
               f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS))
     for name, t in timings.items():
-        if name == "stock":
+        if name == base_name:
             continue
         for what, a_, b_ in (("loop time", base.loops, t.loops), ("CPU time", base.cpu, t.cpu)):
             ratios = sorted(a / b for a, b in zip(a_, b_, strict=True))
-            print(f"  speed-up {name} / stock per simulated second ({what}): {statistics.median(ratios):.2f} "
+            print(f"  speed-up {name} / {base_name} per simulated second ({what}): {statistics.median(ratios):.2f} "
                   f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
     for name, t in timings.items():
         steps, secs = study_seconds(spec, statistics.median(t.per_step()), cores)
@@ -220,10 +272,14 @@ def main() -> None:
         finally:
             os.chdir(here)
         decks = {name: generate(paper_spec(name), root / name) for name in ("stock", "fused")}
-        timings = compare(decks, data, root)
+        (root / "no-plugins").mkdir()
+        timings = compare(decks, data, root, baseline=os.environ.get(BASELINE_ENV) or None)
         spec = paper_spec("fused")
         report(timings, float(derived(spec)["timestep"]), spec)
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:2] == ["--baseline"]:
+        _baseline_child(sys.argv[2], Path(sys.argv[3]), Path(sys.argv[4]), Path(sys.argv[5]))
+    else:
+        main()

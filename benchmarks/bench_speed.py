@@ -1,0 +1,285 @@
+"""Today's deck (stock fixes) against the fused one on the paper's system, shaken phase, serial, in one run.
+
+Both decks are generated from ``examples/paper.toml`` (``[run] integrator = "stock"`` and ``"fused"``; the fused
+deck also carries its own neighbour settings, see :func:`shakerdeck.spec.derived.neighbor_settings`). A shaken
+state is made once: the stock deck's settle phase (1 s) and two drive cycles, written at phase 0. Each deck then
+reads that state in its own LAMMPS instance, runs its commands up to the shaken phase (the settle ``run`` left
+out) and one warm-up cycle; then the decks alternate, one drive cycle each, for ``ROUNDS`` rounds (the machine's
+speed drifts; ratios are taken round by round). Printed: seconds per simulated second and ns per atom-step
+(medians of LAMMPS's loop times), the speed-up (median of the rounds' ratios, of loop time and of this
+process's CPU time: on a shared machine the CPU time is the steadier one), LAMMPS's own split of the loop
+(Pair, Neigh, Comm, Modify, Output, Other; summed over the rounds) and the projected wall time of a 30-point study
+(1 s settle + 220 cycles per point, as many points at once as this machine has cores) from the median
+per-step CPU time (what an idle core would take) and from the loop time (at the present load).
+
+With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), a third row, ``stock@base``,
+runs the stock-fix deck with that plugin in a subprocess of its own each round (only the named plugin loaded): today's
+deck with today's plugin, as the issue compares; without it ``stock`` runs with this checkout's plugin. Loop times are
+LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute numbers move with the load; the ratios,
+measured side by side, are the robust part.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from shakerdeck.deck.parse import read_commands
+from shakerdeck.deck.render import generate
+from shakerdeck.plugins.lammps_runtime import new_lammps
+from shakerdeck.spec.schema import Spec, load_spec, with_overrides
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = REPO / "examples" / "paper.toml"
+ROUNDS = 7
+STUDY_POINTS = 30
+ANALYSIS_S = 1.1   # s per point, from docs (shakerdeck analyze of a full paper point); not measured here
+SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
+LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+SECTION = re.compile(r"^(Pair|Bond|Kspace|Neigh|Comm|Output|Modify|Other)\s*\|\s*([0-9.eE+-]*)\s*\|"
+                     r"\s*([0-9.eE+-]+)\s*\|", re.MULTILINE)   # min (empty for Other), avg
+#: commands of the deck that the benchmark leaves out (restart files and dumps are not what is compared)
+DROPPED = frozenset({"restart", "dump", "dump_modify", "undump", "run"})
+
+
+@dataclass
+class Timing:
+    """Loop seconds and steps of the timed rounds, and LAMMPS's section seconds summed over them."""
+
+    loops: list[float] = field(default_factory=list)
+    cpu: list[float] = field(default_factory=list)   # CPU seconds of this process over each round
+    steps: int = 0
+    natoms: int = 0
+    sections: dict[str, float] = field(default_factory=lambda: dict.fromkeys(SECTIONS, 0.0))
+
+    def per_step(self) -> list[float]:
+        return [t / self.steps for t in self.loops]
+
+    def cpu_per_step(self) -> list[float]:
+        return [t / self.steps for t in self.cpu]
+
+    def split(self) -> dict[str, float]:
+        total = sum(self.sections.values())
+        return {k: v / total for k, v in self.sections.items()} if total else {}
+
+
+def paper_spec(integrator: str, **overrides: Any) -> Spec:
+    return with_overrides(load_spec(PAPER), {"integrator": integrator, **overrides})
+
+
+def deck_commands(rundir: Path, data: Path) -> list[str]:
+    """The deck's commands up to its averaging phase, reading ``data``, without runs, restarts and dumps."""
+    out: list[str] = []
+    for cmd in read_commands(rundir / "in.lammps"):
+        if cmd.marker == "phase average":
+            break
+        if not cmd.text or cmd.name in DROPPED:
+            continue
+        if cmd.name == "read_data":
+            out.append(f"read_data {data}")
+            continue
+        out.append(cmd.text)
+    return out
+
+
+def shaken_state(root: Path) -> Path:
+    """The stock deck's state after its settle phase and two drive cycles (phase 0), as a data file."""
+    rundir = generate(paper_spec("stock"), root / "prepare")
+    plan = read_commands(rundir / "in.lammps")
+    runs = [c for c in plan if c.name == "run"]
+    data = root / "shaken.data"
+    lmp = new_lammps()
+    try:
+        os.chdir(rundir)
+        for cmd in plan:
+            if cmd.marker == "phase average":
+                break
+            if not cmd.text or cmd.name in ("restart", "dump", "dump_modify", "undump"):
+                continue
+            if cmd is runs[1]:   # the transient run: two cycles, ending at phase 0
+                lmp.command(f"run {2 * _steps_per_cycle(rundir)}")
+                continue
+            lmp.command(cmd.text)
+        lmp.command(f"write_data {data}")
+    finally:
+        lmp.close()
+    return data
+
+
+def _steps_per_cycle(rundir: Path) -> int:
+    import json
+
+    return int(json.loads((rundir / "manifest.json").read_text())["derived"]["steps_per_cycle"])
+
+
+def parse_last_run(log: str) -> tuple[float, int, int, dict[str, float]]:
+    """Loop seconds, steps, atoms and section seconds of the last run in a LAMMPS log."""
+    m = list(LOOP.finditer(log))[-1]
+    tail = log[m.end():]
+    sections = {name: float(avg) for name, _mn, avg in SECTION.findall(tail.split("Nlocal")[0])}
+    return float(m.group(1)), int(m.group(3)), int(m.group(4)), sections
+
+
+class Deck:
+    """One deck in its own LAMMPS instance, ready to run shaken cycles."""
+
+    def __init__(self, name: str, rundir: Path, data: Path, log: Path, extra: tuple[str, ...] = ()) -> None:
+        self.name, self.rundir, self.log = name, rundir, log
+        self.spc = _steps_per_cycle(rundir)
+        self.lmp = new_lammps(log=log)
+        os.chdir(rundir)
+        self.lmp.commands_list([*deck_commands(rundir, data), *extra])
+        self.lmp.command(f"run {self.spc}")   # warm-up: neighbour lists, caches, first rebuilds
+        self.timing = Timing()
+
+    def cycle(self) -> float:
+        c0 = time.process_time()
+        self.lmp.command(f"run {self.spc}")
+        cpu = time.process_time() - c0
+        loop, steps, natoms, sections = parse_last_run(self.log.read_text())
+        t = self.timing
+        t.loops.append(loop)
+        t.cpu.append(cpu)
+        t.steps, t.natoms = steps, natoms
+        for k in SECTIONS:
+            t.sections[k] += sections.get(k, 0.0)
+        return loop
+
+    def close(self) -> None:
+        self.lmp.close()
+
+
+BASELINE_ENV = "SHAKERDECK_BENCH_BASELINE_PLUGIN"
+
+
+def baseline_cycle(plugin: str, rundir: Path, data: Path, log: Path) -> tuple[float, float, int, dict[str, float]]:
+    """One timed drive cycle of ``rundir``'s deck with only ``plugin`` loaded, in a fresh process: loop seconds,
+    CPU seconds, steps and section seconds (after a warm-up cycle)."""
+    proc = subprocess.run([sys.executable, "-m", "benchmarks.bench_speed", "--baseline", plugin, str(rundir),
+                           str(data), str(log)], capture_output=True, text=True, check=False, cwd=REPO)
+    if proc.returncode:
+        raise RuntimeError(f"baseline run failed: {proc.stderr[-1000:]}")
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    return out["loop"], out["cpu"], out["steps"], out["sections"]
+
+
+def _baseline_child(plugin: str, rundir: Path, data: Path, log: Path) -> None:
+    import lammps  # noqa: F401  (its import puts the installed plugin on LAMMPS_PLUGIN_PATH: undo that)
+
+    os.environ["LAMMPS_PLUGIN_PATH"] = str(log.parent / "no-plugins")
+    lmp = new_lammps(log=log, load_plugin=False)
+    os.chdir(rundir)
+    cmds = [f"plugin load {plugin}" if c.startswith("plugin ") else c for c in deck_commands(rundir, data)]
+    lmp.commands_list(cmds)
+    spc = _steps_per_cycle(rundir)
+    lmp.command(f"run {spc}")
+    c0 = time.process_time()
+    lmp.command(f"run {spc}")
+    cpu = time.process_time() - c0
+    loop, steps, _natoms, sections = parse_last_run(log.read_text())
+    lmp.close()
+    print(json.dumps({"loop": loop, "cpu": cpu, "steps": steps, "sections": sections}))
+
+
+def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS,
+            extra: dict[str, tuple[str, ...]] | None = None, baseline: str | None = None) -> dict[str, Timing]:
+    """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name; ``baseline``:
+    a plugin to run the ``stock`` deck with as well, in a subprocess per round); the timings of each."""
+    here = Path.cwd()
+    extra = extra or {}
+    live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ()))
+            for name, rundir in decks.items()}
+    base = Timing()
+    try:
+        for _ in range(rounds):
+            if baseline:
+                loop, cpu, steps, sections = baseline_cycle(baseline, decks["stock"], data, root / "log.base")
+                base.loops.append(loop)
+                base.cpu.append(cpu)
+                base.steps, base.natoms = steps, live["stock"].timing.natoms or 0
+                for k in SECTIONS:
+                    base.sections[k] += sections.get(k, 0.0)
+            for deck in live.values():
+                deck.cycle()
+    finally:
+        for deck in live.values():
+            deck.close()
+        os.chdir(here)
+    out = {name: deck.timing for name, deck in live.items()}
+    if baseline:
+        base.natoms = out["stock"].natoms
+        out = {"stock@base": base, **out}
+    return out
+
+
+def study_seconds(spec: Spec, per_step: float, cores: int) -> tuple[int, float]:
+    """Steps of one full paper point and the wall seconds of the 30-point study at ``per_step`` s/step."""
+    from shakerdeck.spec.derived import derived
+
+    d = derived(spec)
+    steps = int(d["settle_steps"] + d["transient_steps"] + d["average_steps"])
+    waves = -(-STUDY_POINTS // max(cores, 1))
+    return steps, waves * (steps * per_step + ANALYSIS_S)
+
+
+def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
+    cores = os.cpu_count() or 1
+    base = timings.get("stock@base", timings["stock"])
+    base_name = "stock@base" if "stock@base" in timings else "stock"
+    print(f"{base.natoms} atoms, {ROUNDS} interleaved rounds of {base.steps} steps (one drive cycle) per deck, "
+          f"dt = {dt:.6g} s; {cores} cores (shared machine: absolute times move with the load)")
+    print(f"  {'deck':8s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
+          f"{'CPU ns/atom-step':>17s}   " + " ".join(f"{k:>6s}" for k in SECTIONS))
+    for name, t in timings.items():
+        ps = statistics.median(t.per_step())
+        cps = statistics.median(t.cpu_per_step())
+        split = t.split()
+        print(f"  {name:8s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
+              f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS))
+    for name, t in timings.items():
+        if name == base_name:
+            continue
+        for what, a_, b_ in (("loop time", base.loops, t.loops), ("CPU time", base.cpu, t.cpu)):
+            ratios = sorted(a / b for a, b in zip(a_, b_, strict=True))
+            print(f"  speed-up {name} / {base_name} per simulated second ({what}): {statistics.median(ratios):.2f} "
+                  f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
+    for name, t in timings.items():
+        steps, secs = study_seconds(spec, statistics.median(t.per_step()), cores)
+        _, cpu_secs = study_seconds(spec, statistics.median(t.cpu_per_step()), cores)
+        print(f"  30-point study, {name}: {steps} steps per point, {cpu_secs / 60:.1f} min on {cores} idle cores "
+              f"(CPU time per step), {secs / 60:.1f} min at this load (loop time); "
+              f"{-(-STUDY_POINTS // cores)} waves of {min(cores, STUDY_POINTS)} points, analysis {ANALYSIS_S} s "
+              "per point included")
+
+
+def main() -> None:
+    from shakerdeck.spec.derived import derived
+
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        here = Path.cwd()
+        try:
+            data = shaken_state(root)
+        finally:
+            os.chdir(here)
+        decks = {name: generate(paper_spec(name), root / name) for name in ("stock", "fused")}
+        (root / "no-plugins").mkdir()
+        timings = compare(decks, data, root, baseline=os.environ.get(BASELINE_ENV) or None)
+        spec = paper_spec("fused")
+        report(timings, float(derived(spec)["timestep"]), spec)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:2] == ["--baseline"]:
+        _baseline_child(sys.argv[2], Path(sys.argv[3]), Path(sys.argv[4]), Path(sys.argv[5]))
+    else:
+        main()

@@ -1,0 +1,547 @@
+/* ----------------------------------------------------------------------
+   shakerdeck: fix shaker/integrate (see the header)
+
+   fix ID grains shaker/integrate keyword value ...
+
+     inertia sphere|disc   moment of inertia 2/5 m r^2 (default) or 1/2 m r^2, as fix nve/sphere [disc]
+     spin yes|no           yes (default): integrate positions, velocities and spins as fix nve/sphere;
+                           no: positions and velocities only, as fix nve (omega and torque unused)
+     gravity g             acceleration g (> 0) along -y on the grains, as fix gravity g vector 0 -1 0
+     flat Y nu B gamma_s mu  flat walls of the contact law of gran/hertz/viscoelastic on the grains, with
+                           the wall keywords of fix wall/hertz/viscoelastic:
+       xplane lo hi        side walls at x = lo and x = hi (either may be NULL)
+       yplane lo hi        floor / lid at y = lo / y = hi (either may be NULL)
+       ymin Y              the xplane walls act only on grains whose centre is above y = Y
+       limit_damping       clamp the total normal force of a wall contact at >= 0
+     wiggle GROUP dim A T  the atoms of GROUP (the wall particles; none of them in the fix group) move
+                           along dim (x or y) as fix move wiggle: x = x0 + A sin(2 pi (t - t0)/T),
+                           v = A (2 pi/T) cos(2 pi (t - t0)/T), the other coordinates held at x0 (velocity
+                           0); the flat walls (and ymin for dim = y) move with them; x0 = the positions
+                           and t0 = the step at which this fix was defined
+
+   In a 2D simulation the grains are held in the xy plane as by fix enforce2d (v_z, f_z, omega_x,y and
+   torque_x,y zeroed after the forces). The operations and their order are those of the stock fixes it
+   replaces, defined in the order
+
+     fix nve/sphere [disc] (or nve) on the grains, fix gravity, fix enforce2d, fix wall/hertz/viscoelastic,
+     fix move wiggle A 0.0 NULL (dim x) on the wall particles
+
+   so that a deck using it follows the same trajectory as the stock-fix deck to the last bit: each
+   update of a per-atom quantity is the same floating-point expression. (The drive's phase is computed
+   as fix move computes it for the wall particles and as fix wall/hertz/viscoelastic computes it for the
+   flat walls: the two differ in the last bit.) The drive's phase origin t0 and the positions x0 are
+   stored in restart files. fix_modify energy yes adds the elastic energy of the flat-wall contacts (the
+   fix's global scalar) to the potential energy. Needs atom_style sphere; not for run_style respa.
+------------------------------------------------------------------------- */
+
+#include "fix_shaker_integrate.h"
+
+#include "flat_walls_parse.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr double TWO_PI = 6.28318530717958647692;
+static const char STYLE[] = "Fix shaker/integrate";
+
+/* ---------------------------------------------------------------------- */
+
+FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), inertia(0.4), spin(1), gravity_flag(0), yacc(0.0), planar(0),
+    wall_flag(0), wiggle_flag(0), wiggle_groupbit(0), wiggle_dim(0), amplitude(0.0), period(0.0),
+    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), dtfm_cache(nullptr),
+    dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
+{
+  int have_plane[2] = {0, 0};
+  int iarg = 3;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "inertia") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix shaker/integrate inertia", error);
+      if (strcmp(arg[iarg + 1], "sphere") == 0)
+        inertia = 0.4;
+      else if (strcmp(arg[iarg + 1], "disc") == 0)
+        inertia = 0.5;
+      else
+        error->all(FLERR, "Fix shaker/integrate: inertia must be sphere or disc, not '{}'", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "spin") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix shaker/integrate spin", error);
+      spin = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "gravity") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix shaker/integrate gravity", error);
+      const double g = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (g < 0.0) error->all(FLERR, "Fix shaker/integrate: gravity g must be >= 0 (it acts along -y), got {}", g);
+      gravity_flag = 1;
+      yacc = g * -1.0;    // fix gravity g vector 0 -1 0: magnitude times the unit vector's y component
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "flat") == 0) {
+      if (iarg + 6 > narg) utils::missing_cmd_args(FLERR, "fix shaker/integrate flat", error);
+      if (wall_flag) error->all(FLERR, "Fix shaker/integrate: flat given twice");
+      HertzViscoelastic::parse_flat_material(lmp, STYLE, arg + iarg + 1, walls);
+      wall_flag = 1;
+      iarg += 6;
+    } else if (strcmp(arg[iarg], "wiggle") == 0) {
+      if (iarg + 5 > narg) utils::missing_cmd_args(FLERR, "fix shaker/integrate wiggle", error);
+      wiggle_flag = 1;
+      wiggle_group = arg[iarg + 1];
+      if (strcmp(arg[iarg + 2], "x") == 0)
+        wiggle_dim = 0;
+      else if (strcmp(arg[iarg + 2], "y") == 0)
+        wiggle_dim = 1;
+      else
+        error->all(FLERR, "Fix shaker/integrate: wiggle dim must be x or y, not '{}'", arg[iarg + 2]);
+      amplitude = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      period = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
+      if (period <= 0.0) error->all(FLERR, "Fix shaker/integrate: wiggle period must be > 0, got {}", period);
+      omega_drive = TWO_PI / period;
+      iarg += 5;
+    } else {
+      const int used = HertzViscoelastic::parse_flat_keyword(lmp, STYLE, narg, arg, iarg, walls, have_plane);
+      if (used == 0)
+        error->all(FLERR,
+                   "Fix shaker/integrate: unknown keyword '{}' (expected inertia, spin, gravity, flat, "
+                   "xplane, yplane, ymin, limit_damping, wiggle)",
+                   arg[iarg]);
+      iarg += used;
+    }
+  }
+
+  if (walls.nplanes > 0 && !wall_flag)
+    error->all(FLERR, "Fix shaker/integrate: xplane/yplane need the walls' material: add flat Y nu B gamma_s mu");
+  if (wall_flag && walls.nplanes == 0)
+    error->all(FLERR, "Fix shaker/integrate: flat needs a wall: add xplane lo hi and/or yplane lo hi");
+  if ((walls.ymin_flag || walls.limit_damping) && !wall_flag)
+    error->all(FLERR, "Fix shaker/integrate: ymin and limit_damping need flat walls: add flat Y nu B gamma_s mu");
+  if (walls.ymin_flag && !have_plane[0])
+    error->all(FLERR, "Fix shaker/integrate: ymin needs xplane walls to act on");
+  if (inertia == 0.5 && domain->dimension != 2)
+    error->all(FLERR, "Fix shaker/integrate: inertia disc requires a 2d simulation");
+
+  if (wiggle_flag) {
+    const int jgroup = group->find(wiggle_group);
+    if (jgroup < 0) error->all(FLERR, "Fix shaker/integrate: wiggle group '{}' does not exist", wiggle_group);
+    wiggle_groupbit = group->bitmask[jgroup];
+  }
+  planar = domain->dimension == 2 ? 1 : 0;
+
+  time_integrate = 1;
+  scalar_flag = 1;
+  global_freq = 1;
+  extscalar = 1;
+  energy_global_flag = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+
+  // the driven atoms' positions at definition (unwrapped, as fix move keeps them)
+  FixShakerIntegrate::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  double **x = atom->x;
+  const imageint *image = atom->image;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (mask[i] & wiggle_groupbit)
+      domain->unmap(x[i], image[i], xoriginal[i]);
+    else
+      xoriginal[i][0] = xoriginal[i][1] = xoriginal[i][2] = 0.0;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixShakerIntegrate::~FixShakerIntegrate()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(xoriginal);
+  memory->destroy(dtfm_cache);
+  memory->destroy(dtirotate_cache);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixShakerIntegrate::setmask()
+{
+  return INITIAL_INTEGRATE | POST_FORCE | FINAL_INTEGRATE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixShakerIntegrate::init()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR,
+               "Fix shaker/integrate requires per-atom radius, rmass, omega and torque: use atom_style sphere");
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix shaker/integrate does not support run_style respa");
+
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+
+  // grains need a size; a driven atom must not also be integrated
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  int bad[2] = {0, 0};
+  for (int i = 0; i < atom->nlocal; i++) {
+    if ((mask[i] & groupbit) && radius[i] == 0.0) bad[0] = 1;
+    if ((mask[i] & groupbit) && (mask[i] & wiggle_groupbit)) bad[1] = 1;
+  }
+  int bad_all[2];
+  MPI_Allreduce(bad, bad_all, 2, MPI_INT, MPI_MAX, world);
+  if (bad_all[0]) error->all(FLERR, "Fix shaker/integrate requires extended particles (radius > 0)");
+  if (bad_all[1])
+    error->all(FLERR, "Fix shaker/integrate: atoms of the wiggle group '{}' are also in the fix group: a driven "
+                      "atom is not integrated", wiggle_group);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixShakerIntegrate::setup(int vflag)
+{
+  ncache = -1;    // masses, radii or dt may have changed since the last run
+  merged = 0;
+  post_force(vflag);
+  merged = (modify->n_post_force_any == 1 && modify->n_final_integrate == 1) ? 1 : 0;
+}
+
+/* ----------------------------------------------------------------------
+   the per-atom factors of both velocity-Verlet halves, as fix nve/sphere computes them each step
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::cache_factors()
+{
+  const int nlocal = atom->nlocal;
+  if (nlocal > maxcache) {
+    maxcache = atom->nmax;
+    memory->destroy(dtfm_cache);
+    memory->destroy(dtirotate_cache);
+    memory->create(dtfm_cache, maxcache, "shaker/integrate:dtfm");
+    memory->create(dtirotate_cache, maxcache, "shaker/integrate:dtirotate");
+  }
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const int *mask = atom->mask;
+  const double dtfrotate = dtf / inertia;
+  rmax_local = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    dtfm_cache[i] = dtf / rmass[i];
+    dtirotate_cache[i] = dtfrotate / (radius[i] * radius[i] * rmass[i]);
+    rmax_local = MAX(rmax_local, radius[i]);
+  }
+  ncache = nlocal;
+}
+
+/* ----------------------------------------------------------------------
+   first half of velocity Verlet (fix nve/sphere or nve), then the drive (fix move wiggle)
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::initial_integrate(int /*vflag*/)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double dtv_ = dtv;
+
+  // the per-atom arrays are contiguous (nmax x 3): index them flat, no row pointers; every value of an atom
+  // is loaded before its first store (so that no load waits on a store it might alias)
+  double *const xx = nlocal ? x[0] : nullptr;
+  double *const vv = nlocal ? v[0] : nullptr;
+  const double *const ff = nlocal ? atom->f[0] : nullptr;
+  double *const ww = nlocal ? atom->omega[0] : nullptr;
+  const double *const tt = nlocal ? atom->torque[0] : nullptr;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const int k = 3 * i;
+    const double dtfm = dtfm_cache[i];
+    const double v0 = vv[k] + dtfm * ff[k];
+    const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+    const double v2 = vv[k + 2] + dtfm * ff[k + 2];
+    const double x0 = xx[k] + dtv_ * v0;
+    const double x1 = xx[k + 1] + dtv_ * v1;
+    const double x2 = xx[k + 2] + dtv_ * v2;
+    vv[k] = v0;
+    vv[k + 1] = v1;
+    vv[k + 2] = v2;
+    xx[k] = x0;
+    xx[k + 1] = x1;
+    xx[k + 2] = x2;
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+  }
+
+  if (!wiggle_flag) return;
+
+  // as fix move wiggle: phase omega * ((step - t0) dt); held coordinates get amplitude 0
+  const double delta = (update->ntimestep - time_origin) * update->dt;
+  const double arg = omega_drive * delta;
+  const double sine = std::sin(arg);
+  const double cosine = std::cos(arg);
+  double amp[3] = {0.0, 0.0, 0.0};
+  amp[wiggle_dim] = amplitude;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & wiggle_groupbit)) continue;
+    double xold[3] = {x[i][0], x[i][1], x[i][2]};
+    bool moved_periodic = false;
+    for (int k = 0; k < 3; k++) {
+      v[i][k] = amp[k] * omega_drive * cosine;
+      x[i][k] = xoriginal[i][k] + amp[k] * sine;
+      if (domain->periodicity[k] && x[i][k] != xold[k]) moved_periodic = true;
+    }
+    // as fix move (remap_near changes nothing along a coordinate that did not move or is not periodic)
+    if (moved_periodic) domain->remap_near(x[i], xold);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the flat walls' state at this step, as fix wall/hertz/viscoelastic computes it: phase (omega (step - t0)) dt
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::wall_state(WallState &w) const
+{
+  double displacement = 0.0;
+  w.vwall[0] = w.vwall[1] = w.vwall[2] = 0.0;
+  if (wiggle_flag) {
+    const double arg = omega_drive * static_cast<double>(update->ntimestep - time_origin) * update->dt;
+    displacement = amplitude * std::sin(arg);
+    w.vwall[wiggle_dim] = amplitude * omega_drive * std::cos(arg);
+  }
+  w.ymin_now = 0.0;
+  if (!wall_flag) return;
+  walls.displaced(wiggle_flag ? wiggle_dim : -1, displacement, w.position, w.ymin_now);
+  walls.clear_box(rmax_local, w.position, w.clear_lo, w.clear_hi);
+}
+
+/* ----------------------------------------------------------------------
+   after the pair forces, on grain i: gravity (fix gravity), the 2D constraint (fix enforce2d), the flat
+   walls (fix wall/hertz/viscoelastic), in this order
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::grain_forces(int i, const WallState &w)
+{
+  const int k = 3 * i;
+  double *fi = atom->f[0] + k;
+  if (gravity_flag) fi[1] += atom->rmass[i] * yacc;
+  if (planar) {
+    double *vi = atom->v[0] + k;
+    double *wi = atom->omega[0] + k;
+    double *ti = atom->torque[0] + k;
+    vi[2] = 0.0;
+    fi[2] = 0.0;
+    wi[0] = 0.0;
+    wi[1] = 0.0;
+    ti[0] = 0.0;
+    ti[1] = 0.0;
+  }
+  const double *xi = atom->x[0] + k;
+  if (wall_flag && !walls.clear_of(xi, w.clear_lo, w.clear_hi, w.ymin_now))
+    walls.apply(xi, atom->v[0] + k, atom->omega[0] + k, atom->radius[i], atom->rmass[i], fi, atom->torque[0] + k,
+                w.position, w.ymin_now, w.vwall, energy_local);
+}
+
+/* ----------------------------------------------------------------------
+   the per-step forces of all grains; when this fix is the only one acting between the pair forces and the
+   second half-step (the fused deck), final_integrate applies them itself, grain by grain in the same loop
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::post_force(int /*vflag*/)
+{
+  if (merged) return;
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  if (neighbor->ago == 0 || ncache != nlocal) cache_factors();
+  WallState w;
+  wall_state(w);
+  energy_local = 0.0;
+  energy_summed = 0;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) grain_forces(i, w);
+}
+
+/* ----------------------------------------------------------------------
+   second half of velocity Verlet (the driven atoms have no free coordinate)
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::final_integrate()
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+
+  // atoms were reordered or exchanged only if the lists were rebuilt this step
+  if (neighbor->ago == 0 || ncache != nlocal) cache_factors();
+  WallState w;
+  if (merged) {
+    wall_state(w);
+    energy_local = 0.0;
+    energy_summed = 0;
+  }
+
+  double *const vv = nlocal ? atom->v[0] : nullptr;
+  const double *const ff = nlocal ? atom->f[0] : nullptr;
+  double *const ww = nlocal ? atom->omega[0] : nullptr;
+  const double *const tt = nlocal ? atom->torque[0] : nullptr;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (merged) grain_forces(i, w);
+    const int k = 3 * i;
+    const double dtfm = dtfm_cache[i];
+    const double v0 = vv[k] + dtfm * ff[k];
+    const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+    const double v2 = vv[k + 2] + dtfm * ff[k + 2];
+    vv[k] = v0;
+    vv[k + 1] = v1;
+    vv[k + 2] = v2;
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   elastic energy (erg) stored in all flat-wall contacts at the last force evaluation
+------------------------------------------------------------------------- */
+
+double FixShakerIntegrate::compute_scalar()
+{
+  if (!energy_summed) {
+    MPI_Allreduce(&energy_local, &energy_all, 1, MPI_DOUBLE, MPI_SUM, world);
+    energy_summed = 1;
+  }
+  return energy_all;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixShakerIntegrate::memory_usage()
+{
+  return static_cast<double>(atom->nmax) * 3 * sizeof(double);
+}
+
+/* ----------------------------------------------------------------------
+   the drive's phase origin (global) and x0 (per atom), so that a fix redefined after read_restart
+   keeps both
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    const double list[1] = {static_cast<double>(time_origin)};
+    const int size = sizeof(list);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 1, fp);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixShakerIntegrate::restart(char *buf)
+{
+  const auto *list = reinterpret_cast<const double *>(buf);
+  time_origin = static_cast<bigint>(list[0]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixShakerIntegrate::grow_arrays(int nmax)
+{
+  memory->grow(xoriginal, nmax, 3, "shaker/integrate:xoriginal");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixShakerIntegrate::copy_arrays(int i, int j, int /*delflag*/)
+{
+  xoriginal[j][0] = xoriginal[i][0];
+  xoriginal[j][1] = xoriginal[i][1];
+  xoriginal[j][2] = xoriginal[i][2];
+}
+
+/* ----------------------------------------------------------------------
+   an atom created after this fix: driven atoms keep their position as x0
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::set_arrays(int i)
+{
+  if (atom->mask[i] & wiggle_groupbit)
+    domain->unmap(atom->x[i], atom->image[i], xoriginal[i]);
+  else
+    xoriginal[i][0] = xoriginal[i][1] = xoriginal[i][2] = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixShakerIntegrate::pack_exchange(int i, double *buf)
+{
+  buf[0] = xoriginal[i][0];
+  buf[1] = xoriginal[i][1];
+  buf[2] = xoriginal[i][2];
+  return 3;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixShakerIntegrate::unpack_exchange(int nlocal, double *buf)
+{
+  xoriginal[nlocal][0] = buf[0];
+  xoriginal[nlocal][1] = buf[1];
+  xoriginal[nlocal][2] = buf[2];
+  return 3;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixShakerIntegrate::pack_restart(int i, double *buf)
+{
+  // the first value is the number of values, itself included (LAMMPS's per-atom restart layout)
+  buf[0] = 4;
+  buf[1] = xoriginal[i][0];
+  buf[2] = xoriginal[i][1];
+  buf[3] = xoriginal[i][2];
+  return 4;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixShakerIntegrate::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+
+  // skip the values of the fixes stored before this one
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+
+  xoriginal[nlocal][0] = extra[nlocal][m++];
+  xoriginal[nlocal][1] = extra[nlocal][m++];
+  xoriginal[nlocal][2] = extra[nlocal][m++];
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixShakerIntegrate::maxsize_restart()
+{
+  return 4;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixShakerIntegrate::size_restart(int /*nlocal*/)
+{
+  return 4;
+}

@@ -443,7 +443,8 @@ def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[Dump
 #: what the run's state says about a missing dump: (what happened, the command that gives one)
 _NO_DUMP = {
     "done": ("its run is done but the dump file {name} is gone (deleted?)", "run it again with `{run} --force`"),
-    "running": ("its run is still going (settling or in the transient) and writes {name} only in the average phase",
+    "running": ("its run is still going (settling or in the transient) and writes {name} only in the average "
+                "phase",
                 "wait for it (`shakerdeck status {rundir}`)"),
     STALE: ("its run was killed before it wrote {name}", "continue it with `{run} --resume`"),
     "cancelled": ("its run was interrupted before it wrote {name}", "continue it with `{run} --resume`"),

@@ -64,6 +64,11 @@ class Painter:
 
         self.scene, self.color = scene, check_color(color)
         self.highlight = np.asarray(sorted({int(i) for i in highlight}), dtype=np.int64)
+        grain_ids = scene.data_ids[np.isin(scene.data_types, scene.grain_types)]
+        missing = self.highlight[~np.isin(self.highlight, grain_ids)]
+        if missing.size:
+            raise UserError(f"--highlight: no grain has atom id {', '.join(str(i) for i in missing[:5])} "
+                            f"(the grains' ids are {int(grain_ids.min())} … {int(grain_ids.max())})")
         if ymax is not None and not (math.isfinite(ymax) and ymax > 0):
             raise UserError(f"--ymax must be a positive height in cm (got {ymax!r})")
         A, r = scene.drive.amplitude, scene.r_max

@@ -208,6 +208,9 @@ def test_one_line_errors(runs, tmp_path, capsys):
         (["movie", str(movie), "--frame", "99"], "no frame near that time"),
         (["movie", str(movie), "--frame", "0.2", "-o", str(tmp_path / "f.gif")], "must end in .png"),
         (["movie", str(movie), "--highlight", "x"], "--highlight must be atom ids"),
+        (["movie", str(movie), "--highlight", "9999"], "--highlight: no grain has atom id 9999"),
+        (["movie", str(movie), "--frame", "0.2", "--highlight", "9999", "-o", str(tmp_path / "f.png")],
+         "--highlight: no grain has atom id 9999"),
     ]
     for argv, msg in cases:
         assert main([*argv, "--no-progress"] if "--frame" not in argv else argv) == 2, argv

@@ -124,7 +124,7 @@ def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(finished: Pat
 
 
 @pytest.mark.parametrize(("state", "words"), [
-    ("running", ["its run is going", "wait for it", "shakerdeck status"]),
+    ("running", ["its run is still going", "wait for it", "shakerdeck status"]),
     ("cancelled", ["interrupted before it wrote dump.avg.txt", "--resume"]),
     ("failed", ["failed before it wrote", "--force"]),
     ("generated", ["no dump file dump.avg.txt yet", "shakerdeck run"]),

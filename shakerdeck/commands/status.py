@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from shakerdeck.errors import UserError
+from shakerdeck.errors import UserError, path_error
 from shakerdeck.run.engine import ENGINE_TABLE
 from shakerdeck.rundir.liveness import RunState, run_state
 from shakerdeck.rundir.manifest import MANIFEST_FILE
@@ -51,6 +51,11 @@ _RUN_FILES = (MANIFEST_FILE, STATUS_FILE, *(e.deck for e in ENGINE_TABLE.values(
 def run(args: argparse.Namespace) -> int:
     folder = Path(args.sweepdir)
     if not folder.is_dir():
+        try:
+            folder.stat()
+        except OSError as exc:      # a symlink loop or an over-long name is said as such, not as "missing"
+            if (unusable := path_error(exc)) is not None:
+                raise unusable from None
         what = "is a file, not a folder" if folder.exists() else "does not exist"
         raise UserError(f"{folder} {what}: give a sweep folder or a run folder")
     if (folder / SWEEP_FILE).is_file():

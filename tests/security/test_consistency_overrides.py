@@ -125,7 +125,7 @@ def test_a_device_or_fifo_as_spec_is_not_called_missing(tmp_path: Path) -> None:
     fifo = tmp_path / "spec.fifo"
     os.mkfifo(fifo)
     for path in (Path("/dev/null"), fifo):
-        with pytest.raises(sd.UserError, match="is not a regular file") as exc:
+        with pytest.raises(sd.UserError, match=r"is (a device|a named pipe).*, not a spec file") as exc:
             sd.load_spec(path)
         assert "not found" not in str(exc.value)
 

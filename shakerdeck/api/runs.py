@@ -120,12 +120,12 @@ class RunFolder(os.PathLike[str]):
     @property
     def spec(self) -> Spec:
         """The resolved spec the run folder was generated from (as its manifest records it)."""
-        from shakerdeck.spec.schema import spec_from_dict
+        from shakerdeck.spec.schema import recorded_spec
 
         manifest = self.manifest
         if "spec" not in manifest:
             raise UserError(f"{self.path / MANIFEST_FILE} holds no spec; regenerate the run folder")
-        return Spec.of(spec_from_dict(manifest["spec"], source=str(self.path / MANIFEST_FILE)))
+        return Spec.of(recorded_spec(manifest["spec"], source=str(self.path / MANIFEST_FILE)))
 
     @property
     def status(self) -> RunStatus:

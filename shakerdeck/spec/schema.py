@@ -71,11 +71,14 @@ RUN_SEED = "run"  # walls.seed: the run's seed (spec.run.seed, or generate's --s
 
 
 def _meta(unit: str, doc: str, check: Callable[[Any], str | None] | None = None,
-          choices: tuple[str, ...] | None = None, auto: bool | str = False, bare: bool = True) -> dict[str, Any]:
+          choices: tuple[str, ...] | None = None, auto: bool | str = False, bare: bool = True,
+          legacy: Any = None) -> dict[str, Any]:
     """Field metadata; ``auto`` = True lets the field be "auto", a string lets it be that word instead;
-    ``bare`` = False: an override names it by its dotted path only (its leaf name belongs to another field)."""
+    ``bare`` = False: an override names it by its dotted path only (its leaf name belongs to another field);
+    ``legacy``: the value a run folder recorded before the field existed ran with, where the default is another
+    (:func:`recorded_spec`)."""
     return {"unit": unit, "doc": doc, "check": check, "choices": choices,
-            "auto": AUTO if auto is True else (auto or None), "bare": bare}
+            "auto": AUTO if auto is True else (auto or None), "bare": bare, "legacy": legacy}
 
 
 def _positive(v: Any) -> str | None:
@@ -193,7 +196,8 @@ class RunSpec:
     integrator: str = field(default="fused", metadata=_meta(
         "", "per-step fixes of the exact LAMMPS deck: fused (the plugin's fix shaker/integrate: integration, "
         "gravity, 2D, flat walls and the wall particles' drive in one fix) or stock (fix nve/sphere, gravity, "
-        "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)", choices=("fused", "stock")))
+        "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)", choices=("fused", "stock"),
+        legacy="stock"))
 
 
 SECTIONS: dict[str, type] = {
@@ -262,6 +266,28 @@ def _coerce(where: str, f: dataclasses.Field, value: Any) -> Any:
         if problem:
             raise _fail(where, f"{problem} (got {value})")
     return value
+
+
+def recorded_spec(data: Mapping[str, Any], source: str = "<manifest>") -> Spec:
+    """The spec a run folder's manifest recorded (``manifest["spec"]``), under today's schema.
+
+    A field added since the folder was generated takes its ``legacy`` value where it has one (what such a run
+    really did: ``run.integrator`` = "stock" before the fused fix existed), else its default (which then keeps
+    the earlier behaviour). Never use :func:`spec_from_dict` on a recorded spec: it would label an old run with
+    today's defaults.
+    """
+    if not isinstance(data, Mapping):
+        raise UserError(f"{source}: the recorded spec must be a table of sections {', '.join(SECTIONS)}")
+    filled = {name: dict(sec) if isinstance(sec, Mapping) else sec for name, sec in data.items()}
+    for name, cls in SECTIONS.items():
+        sec = filled.setdefault(name, {})
+        if not isinstance(sec, dict):
+            continue
+        for f in dataclasses.fields(cls):
+            legacy = f.metadata.get("legacy")
+            if legacy is not None and f.name not in sec:
+                sec[f.name] = legacy
+    return spec_from_dict(filled, source=source)
 
 
 def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:

@@ -27,7 +27,7 @@ from typing import Any
 
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.rundir.status import now_iso, write_json_atomic, write_text_atomic
-from shakerdeck.spec.schema import Spec, load_spec, spec_from_dict, with_overrides
+from shakerdeck.spec.schema import Spec, load_spec, recorded_spec, with_overrides
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -300,12 +300,13 @@ def _point_spec(spec: Spec, point: Point) -> Spec:
 def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
     """Whether the resolved spec a run folder's manifest records is ``spec`` under today's schema.
 
-    Fields added to the schema since the run was generated take their defaults (which keep the earlier
-    behaviour), so a sweep made by an earlier shakerdeck is still recognised as the same sweep.
+    Fields added to the schema since the run was generated take their legacy values or defaults
+    (:func:`shakerdeck.spec.schema.recorded_spec`), so a sweep made by an earlier shakerdeck is still recognised as
+    the same sweep, and never as one it was not (a stock-fix run is not today's fused default).
     """
     try:
         recorded = json.loads(manifest_path.read_text())["spec"]
-        return spec_from_dict(recorded, source=str(manifest_path)).to_dict() == spec.to_dict()
+        return recorded_spec(recorded, source=str(manifest_path)).to_dict() == spec.to_dict()
     except (OSError, ValueError, KeyError, UserError):
         return False
 

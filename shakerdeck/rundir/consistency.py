@@ -123,14 +123,18 @@ def _coefficients(words: Sequence[str], start: int, variables: Variables) -> dic
 
 
 _WALL_KEYS = ("xplane", "yplane", "ymin", "wiggle", "limit_damping")
+#: the keywords of the plugin's fused fix ``shaker/integrate`` (its flat walls take the wall fix's keywords)
+_FUSED_KEYS = (*_WALL_KEYS, "flat", "gravity", "spin", "inertia")
+FUSED_FIX = "shaker/integrate"
 
 
-def _keyword_values(words: Sequence[str], start: int) -> dict[str, list[str]]:
-    """``keyword v1 v2 ...`` options after ``start`` (the words up to the next keyword of ``_WALL_KEYS``)."""
+def _keyword_values(words: Sequence[str], start: int,
+                    keys: Sequence[str] = _WALL_KEYS) -> dict[str, list[str]]:
+    """``keyword v1 v2 ...`` options after ``start`` (the words up to the next keyword of ``keys``)."""
     out: dict[str, list[str]] = {}
     key = None
     for w in words[start:]:
-        if w in _WALL_KEYS:
+        if w in keys:
             key = w
             out[key] = []
         elif key is not None:
@@ -188,22 +192,37 @@ def deck_quantities(commands: Iterable[Command], manifest: dict[str, Any]) -> li
                 out.append(("period", period, cmd))
                 if period:
                     out.append(("frequency", 1.0 / period, cmd))
+            elif style == FUSED_FIX:   # the fused fix: gravity, the flat walls and the drive in one command
+                opts = _keyword_values(words, 4, _FUSED_KEYS)
+                if opts.get("gravity"):
+                    out.append(("gravity", to_float(opts["gravity"][0], variables), cmd))
+                if exact and len(opts.get("flat", [])) >= 5:
+                    out.extend((k, v, cmd) for k, v in _coefficients(["flat", *opts["flat"]], 1, variables).items())
+                out.extend(_flat_walls(opts, variables, cmd, wiggle_at=2))
             elif style == PLUGIN_WALL and exact:
                 out.extend((k, v, cmd) for k, v in _coefficients(words, 4, variables).items())
-                opts = _keyword_values(words, 9)
-                for plane in ("xplane", "yplane"):
-                    for side, word in zip(("lo", "hi"), opts.get(plane, []), strict=False):
-                        out.append((f"{plane}_{side}", None if word == "NULL" else to_float(word, variables), cmd))
-                if opts.get("ymin"):
-                    out.append(("ymin", to_float(opts["ymin"][0], variables), cmd))
-                wiggle = opts.get("wiggle", [])
-                if len(wiggle) >= 3:
-                    amp, period = to_float(wiggle[1], variables), to_float(wiggle[2], variables)
-                    out.append(("amplitude", amp, cmd))
-                    out.append(("period", period, cmd))
-                    if period:
-                        out.append(("frequency", 1.0 / period, cmd))
+                out.extend(_flat_walls(_keyword_values(words, 9), variables, cmd, wiggle_at=1))
     return [(k, v, c) for k, v, c in out if v is not None or k.startswith(("xplane", "yplane"))]  # NULL planes
+
+
+def _flat_walls(opts: dict[str, list[str]], variables: Variables, cmd: Command,
+                wiggle_at: int) -> list[tuple[str, Any, Command]]:
+    """The planes, ``ymin`` and the drive (``wiggle [GROUP] dim A T``: A at ``wiggle_at``) of a wall keyword list."""
+    out: list[tuple[str, Any, Command]] = []
+    for plane in ("xplane", "yplane"):
+        for side, word in zip(("lo", "hi"), opts.get(plane, []), strict=False):
+            out.append((f"{plane}_{side}", None if word == "NULL" else to_float(word, variables), cmd))
+    if opts.get("ymin"):
+        out.append(("ymin", to_float(opts["ymin"][0], variables), cmd))
+    wiggle = opts.get("wiggle", [])
+    if len(wiggle) >= wiggle_at + 2:
+        amp = to_float(wiggle[wiggle_at], variables)
+        period = to_float(wiggle[wiggle_at + 1], variables)
+        out.append(("amplitude", amp, cmd))
+        out.append(("period", period, cmd))
+        if period:
+            out.append(("frequency", 1.0 / period, cmd))
+    return out
 
 
 def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> list[Mismatch]:

@@ -99,9 +99,11 @@ def test_run_refuses_a_manifest_edited_after_generate(engine: str, tmp_path: Pat
     ({"walls__flat__ymin": 30.0}, "walls.flat.ymin", "30", "40.34493735"),
     ({"dump__every_steps": 990}, "dump.every_steps", "990", "1485"),
 ])
+@pytest.mark.parametrize("integrator", ["fused", "stock"])
 def test_each_physical_field_is_compared(edit: dict, field: str, manifest_value: str, deck_value: str,
-                                        tmp_path: Path) -> None:
-    rundir = generate(load_spec(TINY), tmp_path / "run")
+                                        integrator: str, tmp_path: Path) -> None:
+    """Both per-step decks: the fused fix's keywords and the five stock fixes say the same quantities."""
+    rundir = generate(with_overrides(load_spec(TINY), {"integrator": integrator}), tmp_path / "run")
     _edit_manifest(rundir, **edit)
     found = deck_mismatches(read_commands(rundir / "in.lammps"), read_manifest(rundir))
     hit = next((m for m in found if m.field == field), None)

@@ -14,6 +14,11 @@ appear, located from the points' rows of ``map.csv`` (:mod:`shakerdeck.regime.ta
   decided themselves; the crossing is real when decided points of both signs enclose it.)
   ``value_2se_lo`` … ``value_2se_hi``: the crossing ± 2 SE, propagated from the ends' SEs through the linear
   interpolation (in log x on a log axis), with the drive quantities there (``Gamma_2se_lo`` …).
+  The error model of issue 29 (:mod:`shakerdeck.regime.scatter`) gives the new columns: a point's SE from the
+  seeds' spread (at least the blocked SEs inflated by the map's excess ``excess``; one seed: the inflated blocked
+  SE), ``decided_z`` / ``ends_decided_z`` / ``outer_lo_z`` … ``outer_hi_z`` as above with |u| ≥ z SE (``z``:
+  Bonferroni on the grid's points), ``value_se`` (the crossing's SE from those SEs, in ln x on a log axis) and
+  ``value_1se_lo`` … ``value_1se_hi`` (the crossing ∓ 1 SE). The older columns keep their meaning.
 * **wall_flow** along y (each column of grid x, spec seed): the same, one seed.
 * **surface_rolls** along x and along y: between neighbours of which one has ``n_surface_rolls > 0`` and the
   other not; the value is the bracket's midpoint (geometric on a log axis), as ``sweep`` locates transitions.
@@ -38,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
+from shakerdeck.regime import scatter as sc
 from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, Axis, drive_quantities, resolve
 from shakerdeck.regime.plan import MapPlan, enclosing, is_decided, midpoint
 from shakerdeck.spec.schema import with_overrides
@@ -51,7 +57,9 @@ COLUMNS = ["kind", "along", "fixed_key", "fixed_name", "fixed_value", "key", "na
            "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n",
            *(f"{q}_{end}" for q in SPREAD for end in ("min", "max")),
            "ends_decided", "outer_lo", "outer_hi", "value_2se_lo", "value_2se_hi",
-           *(f"{q}_{end}" for q in SPREAD for end in ("2se_lo", "2se_hi"))]
+           *(f"{q}_{end}" for q in SPREAD for end in ("2se_lo", "2se_hi")),
+           "z", "excess", "ends_decided_z", "decided_z", "outer_lo_z", "outer_hi_z", "value_se", "value_1se_lo",
+           "value_1se_hi"]
 
 
 def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
@@ -62,18 +70,22 @@ def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
     return x0 + t * (x1 - x0)
 
 
-def crossing_2se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: float,
-                 log: bool) -> tuple[float, float]:
-    """The zero of :func:`crossing` ± 2 SE, the SEs ``s0``, ``s1`` of ``u0``, ``u1`` propagated to first order
-    (independent ends): t = u0/(u0 − u1), σ_t² = (u1² s0² + u0² s1²)/(u0 − u1)⁴; in log x when ``log``."""
+def crossing_se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: float, log: bool) -> float:
+    """SE of the zero of :func:`crossing` from the SEs ``s0``, ``s1`` of ``u0``, ``u1``, to first order
+    (independent ends): t = u0/(u0 − u1), σ_t² = (u1² s0² + u0² s1²)/(u0 − u1)⁴, σ = σ_t·|x1 − x0| — in ln x
+    when ``log`` (σ_t·|ln x1 − ln x0|, a relative error)."""
     d = u0 - u1
-    t = u0 / d
     st = math.sqrt(u1 * u1 * s0 * s0 + u0 * u0 * s1 * s1) / (d * d)
-    if log:
-        l0, l1 = math.log(x0), math.log(x1)
-        ends = [math.exp(l0 + (t + k * st) * (l1 - l0)) for k in (-2.0, 2.0)]
-    else:
-        ends = [x0 + (t + k * st) * (x1 - x0) for k in (-2.0, 2.0)]
+    return st * (abs(math.log(x1) - math.log(x0)) if log else abs(x1 - x0))
+
+
+def crossing_2se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: float,
+                 log: bool, sigmas: float = 2.0) -> tuple[float, float]:
+    """The zero of :func:`crossing` ± ``sigmas`` SE (:func:`crossing_se`; in log x when ``log``)."""
+    c = crossing(x0, u0, x1, u1, log)
+    se = crossing_se(x0, u0, s0, x1, u1, s1, log)
+    ends = [math.exp(math.log(c) + k * se) for k in (-sigmas, sigmas)] if log \
+        else [c + k * se for k in (-sigmas, sigmas)]
     return min(ends), max(ends)
 
 
@@ -153,8 +165,31 @@ def _sign(u: float) -> str:
     return "+" if u > 0 else "-"
 
 
+def _model_mean_se(rows: Sequence[dict], k: float, measured: bool) -> tuple[float | None, float | None]:
+    """Seeds' mean u_y at one point and its SE under the error model (:mod:`shakerdeck.regime.scatter`)."""
+    us = [r for r in rows if r["u"] is not None]
+    if not us:
+        return None, None
+    st = sc.with_excess(sc.raw_stats([r["u"] for r in us], [r["sem"] for r in us]), k, measured)
+    return st.mean, st.se
+
+
+def _excess(samples: Sequence[dict]) -> tuple[float, bool]:
+    """The map's excess k over every position's seeds and whether it was measured (some point has ≥ 2)."""
+    groups: dict[tuple[str, str], tuple[list[float], list[float | None]]] = {}
+    for s in samples:
+        if s["u"] is not None:
+            us, ss = groups.setdefault((repr(s["x"]), repr(s["y"])), ([], []))
+            us.append(s["u"])
+            ss.append(s["sem"])
+    _, k, _, dof = sc.map_stats(groups)  # type: ignore[arg-type]
+    return k, dof > 0
+
+
 def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
     ax, other = (plan.x, plan.y) if along == "x" else (plan.y, plan.x)
+    k, measured = _excess(samples)
+    z = plan.z
     pos = {repr(v): i for i, v in enumerate(ax.values)}
     out = []
     for fv in other.values:
@@ -162,6 +197,7 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
                 and (along == "x" or (s["seed"] is None and s["stage"] == "grid"))]
         groups = _groups(line, along, ax, pos)
         profile = [(x, *_mean_sem(rows)) for x, rows in groups]
+        model = [(x, *_model_mean_se(rows, k, measured)) for x, rows in groups]
         n_all = max((len(rows) for _, rows in groups), default=0)
         changes = {i: crossing(float(a[0]), a[1], float(b[0]), b[1], ax.log) if ax.numeric else None
                    for i, (a, b) in enumerate(itertools.pairwise(profile))
@@ -178,11 +214,23 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
                 if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
             two_se = crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log) \
                 if value is not None and sa is not None and sb is not None else (None, None)
+            sa_z, sb_z = model[i][2], model[i + 1][2]
+            outer_z = enclosing(model, i, i + 1, z) \
+                if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
+            if value is not None and sa_z is not None and sb_z is not None:
+                se_z = crossing_se(float(xa), ma, sa_z, float(xb), mb, sb_z, ax.log)
+                one_se = crossing_2se(float(xa), ma, sa_z, float(xb), mb, sb_z, ax.log, sigmas=1.0)
+            else:
+                se_z, one_se = None, (None, None)
             rec.update(value_min=min(per_seed) if per_seed else None, value_max=max(per_seed) if per_seed else None,
                        n_seeds=len(seeds), n_seeds_crossing=len(per_seed),
                        ends_decided=is_decided(ma, sa) and is_decided(mb, sb), decided=outer is not None,
                        outer_lo=outer[0] if outer else None, outer_hi=outer[1] if outer else None,
-                       value_2se_lo=two_se[0], value_2se_hi=two_se[1])
+                       value_2se_lo=two_se[0], value_2se_hi=two_se[1], z=z, excess=k,
+                       ends_decided_z=is_decided(ma, sa_z, z) and is_decided(mb, sb_z, z),
+                       decided_z=outer_z is not None, outer_lo_z=outer_z[0] if outer_z else None,
+                       outer_hi_z=outer_z[1] if outer_z else None, value_se=se_z, value_1se_lo=one_se[0],
+                       value_1se_hi=one_se[1])
             for end in ENDS:
                 v = rec[f"value_{end}"]
                 if v is not None and ax.is_drive:
@@ -234,7 +282,7 @@ def _surface_rolls(plan: MapPlan, samples: list[dict], along: str) -> list[dict]
             value = midpoint(float(a[along]), float(b[along]), ax.log) if ax.numeric else None
             direction = f"{'yes' if a['surface'] else 'no'}-{'yes' if b['surface'] else 'no'}"
             rec = _record(plan, "surface_rolls", along, fv, a[along], b[along], direction, value)
-            rec.update(n_seeds=1, decided=True)
+            rec.update(n_seeds=1, decided=True, decided_z=True)
             out.append(rec)
     return out
 

@@ -12,6 +12,11 @@
   of the row on that side (:func:`seed_extension`) gets the K − 1 seeds too, so that the mean's sign change ends
   up between points that have every seed. At most :data:`EXTEND_ROUNDS` such rounds.
 
+The map's planning (:func:`shakerdeck.regime.runner.run_map`) judges a sign change by the decided rule of
+:mod:`shakerdeck.regime.scatter`: |u_y| ≥ z SE with the map's Bonferroni z (:attr:`MapPlan.z`) and each run's
+blocked SE inflated by the excess the map's multi-seed points measure so far; the functions here default to the
+old 2 SE.
+
 Each point's ``params`` are its sweep parameters: the spec overrides from :func:`shakerdeck.regime.axes.resolve`
 (derived drive axes become ``drive.amplitude`` and ``drive.frequency``) and ``seed`` where it is not the spec's.
 Every point's spec is validated when it is planned (:func:`shakerdeck.spec.schema.with_overrides`), so a bad value
@@ -101,20 +106,23 @@ DECIDED_SIGMAS = 2.0
 """A point is decided when |u_y| ≥ 2 SE."""
 
 
-def is_decided(mean: float | None, sem: float | None) -> bool:
-    """|mean| ≥ 2 SE (a missing SE is no evidence: undecided)."""
-    return mean is not None and sem is not None and abs(mean) >= DECIDED_SIGMAS * sem
+def is_decided(mean: float | None, sem: float | None, z: float = DECIDED_SIGMAS) -> bool:
+    """|mean| ≥ z SE (default 2; the map's planning passes its Bonferroni z, :mod:`shakerdeck.regime.scatter`); a
+    missing SE is no evidence: undecided."""
+    return mean is not None and sem is not None and abs(mean) >= z * sem
 
 
-def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j: int) -> tuple[Value, Value] | None:
+def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j: int,
+              z: float = DECIDED_SIGMAS) -> tuple[Value, Value] | None:
     """For neighbours i < j of ``row`` (``(x, u, SE)`` in axis order) whose u have opposite signs: the x of the
     nearest decided points at or below i and at or above j when they have the signs of u_i and u_j and u changes
-    sign only once between them (the sign change is real, not noise about zero); else ``None``."""
+    sign only once between them (the sign change is real, not noise about zero); else ``None``. Decided:
+    :func:`is_decided` at ``z``."""
     u_lo, u_hi = row[i][1], row[j][1]
     if u_lo is None or u_hi is None or u_lo * u_hi >= 0:
         return None
-    below = next((k for k in range(i, -1, -1) if is_decided(row[k][1], row[k][2])), None)
-    above = next((k for k in range(j, len(row)) if is_decided(row[k][1], row[k][2])), None)
+    below = next((k for k in range(i, -1, -1) if is_decided(row[k][1], row[k][2], z)), None)
+    above = next((k for k in range(j, len(row)) if is_decided(row[k][1], row[k][2], z)), None)
     if below is None or above is None or row[below][1] * u_lo <= 0 or row[above][1] * u_hi <= 0:
         return None
     us = [r[1] for r in row[below:above + 1] if r[1] is not None and r[1] != 0]
@@ -123,25 +131,25 @@ def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j
     return row[below][0], row[above][0]
 
 
-def _pairs(row: Sequence[tuple]) -> list[tuple[int, int]]:
+def _pairs(row: Sequence[tuple], z: float = DECIDED_SIGMAS) -> list[tuple[int, int]]:
     """Sign-changing neighbours of an ordered row of ``(x, u)``; of ``(x, u, SE)`` only those that decided points
     enclose (:func:`enclosing`)."""
     pairs = sign_pairs([(r[0], r[1]) for r in row])
-    return [(i, j) for i, j in pairs if enclosing(row, i, j) is not None] if row and len(row[0]) == 3 else pairs
+    return [(i, j) for i, j in pairs if enclosing(row, i, j, z) is not None] if row and len(row[0]) == 3 else pairs
 
 
-def bisect_round(row: Sequence[tuple], log: bool) -> list[float]:
+def bisect_round(row: Sequence[tuple], log: bool, z: float = DECIDED_SIGMAS) -> list[float]:
     """The x of the next refinement round in one row (``(x, u)`` or ``(x, u, SE)`` in any order): the midpoints of
     the sign-changing neighbours (with SEs, of those decided points enclose)."""
     ordered = _by_x(row)
-    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in _pairs(ordered)]
+    return [midpoint(float(ordered[i][0]), float(ordered[j][0]), log) for i, j in _pairs(ordered, z)]
 
 
-def boundary_pairs(row: Sequence[tuple]) -> list[tuple[Value, Value]]:
+def boundary_pairs(row: Sequence[tuple], z: float = DECIDED_SIGMAS) -> list[tuple[Value, Value]]:
     """The brackets of one row: (x_lo, x_hi) of every pair of sign-changing neighbours (x as given; with SEs in the
     row, of those decided points enclose)."""
     ordered = _by_x(row)
-    return [(ordered[i][0], ordered[j][0]) for i, j in _pairs(ordered)]
+    return [(ordered[i][0], ordered[j][0]) for i, j in _pairs(ordered, z)]
 
 
 @dataclass
@@ -168,6 +176,18 @@ class MapPlan:
     @property
     def base_seed(self) -> int:
         return int(self.spec.run.seed)
+
+    @property
+    def n_tests(self) -> int:
+        """N of the decided rule: the grid's points (:mod:`shakerdeck.regime.scatter`)."""
+        return len(self.x.values) * len(self.y.values)
+
+    @property
+    def z(self) -> float:
+        """The map's decided z: Bonferroni on :attr:`n_tests` points, E = 0.5 expected false decisions."""
+        from shakerdeck.regime.scatter import decided_z
+
+        return decided_z(self.n_tests)
 
     def params(self, x: Value, y: Value, seed: int | None) -> dict[str, Value]:
         """Sweep parameters of the point at (x, y) with ``seed``, its spec validated (a UserError names it)."""
@@ -232,18 +252,20 @@ def row_values(points: Sequence[MapPoint], values: Mapping[str, float | None], y
 
 
 def next_refinement(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                    r: int, sems: Mapping[str, float | None] | None = None) -> list[tuple[float, Value]]:
+                    r: int, sems: Mapping[str, float | None] | None = None,
+                    z: float = DECIDED_SIGMAS) -> list[tuple[float, Value]]:
     """(x, y) of round ``r``'s points from the points of the grid and rounds < r and their u (by point id); with
     ``sems`` (their SEs) only sign changes that decided points enclose are bisected."""
     stages = [GRID, *(refine_stage(k) for k in range(1, r))]
     out = []
     for yv in plan.y.values:
-        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages, sems), plan.x.log)]
+        out += [(xm, yv) for xm in bisect_round(row_values(points, values, yv, stages, sems), plan.x.log, z)]
     return out
 
 
 def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                sems: Mapping[str, float | None] | None = None) -> list[tuple[Value, Value, int]]:
+                sems: Mapping[str, float | None] | None = None,
+                z: float = DECIDED_SIGMAS) -> list[tuple[Value, Value, int]]:
     """(x, y, seed) of the extra seeds of every boundary point (both ends of every bracket left; with ``sems``,
     of those decided points enclose)."""
     if plan.seeds < 2:
@@ -252,7 +274,7 @@ def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, 
     out: list[tuple[Value, Value, int]] = []
     for yv in plan.y.values:
         ends: list[Value] = []
-        for lo, hi in boundary_pairs(row_values(points, values, yv, stages, sems)):
+        for lo, hi in boundary_pairs(row_values(points, values, yv, stages, sems), z):
             ends += [e for e in (lo, hi) if e not in ends]
         for e in ends:
             out += [(e, yv, plan.base_seed + k) for k in range(1, plan.seeds)]
@@ -265,7 +287,8 @@ def _mean(us: Sequence[float | None]) -> float | None:
 
 
 def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                   sems: Mapping[str, float | None] | None = None) -> list[tuple[Value, Value, int]]:
+                   sems: Mapping[str, float | None] | None = None,
+                   z: float = DECIDED_SIGMAS) -> list[tuple[Value, Value, int]]:
     """(x, y, seed) of the next seed-extension round: for every bracket of the spec's seed (grid and refinement
     points) whose ends have every seed but whose seeds' mean u_y has one sign at both ends, the K − 1 extra seeds
     at the first point beyond it, on the side where the mean's zero lies, that lacks them — unless a point
@@ -278,7 +301,7 @@ def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[st
     out: list[tuple[Value, Value, int]] = []
     for yv in plan.y.values:
         base = _by_x(row_values(points, values, yv, stages))
-        brackets = boundary_pairs(row_values(points, values, yv, stages, sems))
+        brackets = boundary_pairs(row_values(points, values, yv, stages, sems), z)
         xs = [x for x, _ in base]
         row = {(repr(p.x), p.seed): values.get(p.id) for p in points if repr(p.y) == repr(yv)}
 

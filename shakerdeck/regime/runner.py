@@ -165,6 +165,16 @@ def _u_values(points: Sequence[MapPoint], rows: Sequence[dict], key: str = "wall
     return {p.id: r.get(key) for p, r in zip(points, rows, strict=True)}  # type: ignore[misc]
 
 
+def _planning_sems(plan: MapPlan, points: Sequence[MapPoint], rows: Sequence[dict]) -> dict[str, float | None]:
+    """Point id → the SE the planning judges a run's own u_y by: its blocked SE inflated by the excess measured
+    from the map's points with ≥ 2 seeds so far (:mod:`shakerdeck.regime.scatter`; 1 where there are none)."""
+    from shakerdeck.regime.table import point_stats
+
+    k = point_stats(plan, rows)[1]
+    return {p.id: (None if (s := r.get("wall_band_uy_both_sem")) is None else math.sqrt(k) * s)
+            for p, r in zip(points, rows, strict=True)}
+
+
 def _stages(plan: MapPlan) -> list[str]:
     seeds = [SEEDS, *(extend_stage(r) for r in range(1, EXTEND_ROUNDS + 1))] if plan.seeds > 1 else []
     return [GRID, *(refine_stage(r) for r in range(1, plan.refine + 1)), *seeds]
@@ -181,7 +191,7 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
     as for ``shakerdeck submit``. ``report_only``: run and plan nothing — the tables from the points of the
     existing folder that have finished, as far as the stages they complete reach (``map.json`` is left alone, so
     a map still running elsewhere keeps its record)."""
-    from shakerdeck.regime.table import map_row
+    from shakerdeck.regime.table import map_row, with_point_stats
 
     spec_arg, out_arg = str(spec_path), str(outdir)
     plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at)
@@ -196,13 +206,13 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
     stage = GRID
     for stage in _stages(plan):
         if stage != GRID:
-            values, sems = _u_values(points, rows), _u_values(points, rows, "wall_band_uy_both_sem")
+            values, sems = _u_values(points, rows), _planning_sems(plan, points, rows)
             if stage == SEEDS:
-                new: list[tuple] = list(seed_points(plan, points, values, sems))
+                new: list[tuple] = list(seed_points(plan, points, values, sems, plan.z))
             elif stage.startswith(SEEDS):
-                new = list(seed_extension(plan, points, values, sems))
+                new = list(seed_extension(plan, points, values, sems, plan.z))
             else:
-                new = list(next_refinement(plan, points, values, int(stage.split("-")[1]), sems))
+                new = list(next_refinement(plan, points, values, int(stage.split("-")[1]), sems, plan.z))
             if report_only:
                 unplanned = _not_in_map(plan, points, new, stage)
                 if unplanned:
@@ -223,7 +233,7 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
         statuses = sweep_status(sweep)
         states = {s.point.id: (s.state, s.reason) for s in statuses}
         results = analyse_points(sp.points, root, states, phases=phases, progress=progress)
-        rows = [map_row(plan, p, r) for p, r in zip(points, results, strict=True)]
+        rows = with_point_stats(plan, [map_row(plan, p, r) for p, r in zip(points, results, strict=True)])
         # with --report-only a cancelled point (an interrupted map) is one not run yet: a rerun resumes it
         waiting = [s.point.id for s in statuses
                    if s.state in ("pending", "running") or (report_only and s.state == "cancelled")]

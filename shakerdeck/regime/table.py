@@ -7,16 +7,25 @@ d̄ = radius_min + radius_max), ``v_drive_cm_s`` (Aω), ``gamma_n``, ``pattern``
 ``wall_band_uy_{left,right,both}`` with ``_sem`` (blocked standard error), ``undecided`` (|u_y both| < 2 SE),
 ``n_bulk_rolls``, ``n_surface_rolls``, ``psi_max``, ``surface_height``, ``cycles_averaged``,
 ``transport_{left,right}_{compression,expansion}`` (``--phases``), ``note``, ``rundir`` (relative to the map).
+
+The error model's columns (:mod:`shakerdeck.regime.scatter`), the same in every row of a point (all its seeds):
+``point_n_seeds``, ``seeds_mean`` (the seeds' mean u_y both walls), ``seeds_se`` (its SE: from the seeds' spread,
+at least the blocked SEs inflated by the map's excess; one seed: the inflated blocked SE) with ``seeds_se_source``
+(spread / inflated / blocked), ``seeds_chi2`` and ``seeds_dof`` (the seeds about their weighted mean with their
+blocked SEs; empty with one seed), ``excess`` (the map's k = max(1, Σχ²/Σν)), ``z`` (the map's Bonferroni z) and
+``decided`` (|seeds_mean| ≥ z·seeds_se). ``undecided`` keeps its old meaning (the row's own |u_y| < 2 blocked SE).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
 from shakerdeck.regime.plan import MapPlan, MapPoint, is_decided
+from shakerdeck.regime.scatter import PointStats, is_decided_z, map_stats
 from shakerdeck.study.plan import short_value
 from shakerdeck.study.results import PointResult
 from shakerdeck.study.table import HALVES, SIDES, cell_text, reproduce_command, study_row
@@ -27,10 +36,47 @@ TAIL = ["engine", "state", *DRIVE, "pattern", "wall_flow_left", "wall_flow_right
         "wall_band_uy_both", "wall_band_uy_both_sem", "undecided", "n_bulk_rolls", "n_surface_rolls", "psi_max",
         "surface_height", "cycles_averaged", *(f"transport_{s}_{h}" for s in SIDES for h in HALVES), "note",
         "rundir"]
+POINT = ["point_n_seeds", "seeds_mean", "seeds_se", "seeds_se_source", "seeds_chi2", "seeds_dof", "excess", "z",
+         "decided"]
+"""The error model's columns, after the old ones (a committed table's columns keep their places)."""
 
 
 def columns(plan: MapPlan) -> list[str]:
-    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL]
+    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL, *POINT]
+
+
+def _position(plan: MapPlan, row: dict) -> tuple[str, str]:
+    return repr(row.get(plan.x.name)), repr(row.get(plan.y.name))
+
+
+def point_stats(plan: MapPlan, rows: Sequence[dict]) -> tuple[dict[tuple[str, str], PointStats], float, float, int]:
+    """The error model over ``rows`` (:func:`shakerdeck.regime.scatter.map_stats`): per position (x, y) the
+    seeds' :class:`PointStats` (rows with a u_y both walls), the excess k, Σχ², Σν."""
+    groups: dict[tuple[str, str], tuple[list[float], list[float | None]]] = {}
+    for r in rows:
+        u = r.get("wall_band_uy_both")
+        if isinstance(u, int | float) and not isinstance(u, bool) and math.isfinite(u):
+            us, ss = groups.setdefault(_position(plan, r), ([], []))
+            s = r.get("wall_band_uy_both_sem")
+            us.append(float(u))
+            ss.append(float(s) if isinstance(s, int | float) and not isinstance(s, bool) else None)
+    return map_stats(groups)  # type: ignore[arg-type]
+
+
+def with_point_stats(plan: MapPlan, rows: Sequence[dict]) -> list[dict]:
+    """``rows`` with the error model's columns (:data:`POINT`; ``None`` where a point has no u_y)."""
+    stats, k, _, _ = point_stats(plan, rows)
+    z = plan.z
+    out = []
+    for r in rows:
+        st = stats.get(_position(plan, r))
+        extra: dict[str, object] = dict.fromkeys(POINT)
+        if st is not None:
+            extra.update(point_n_seeds=st.n, seeds_mean=st.mean, seeds_se=st.se, seeds_se_source=st.source,
+                         seeds_chi2=st.chi2, seeds_dof=st.dof if st.n > 1 else None, excess=k, z=z,
+                         decided=is_decided_z(st.mean, st.se, z))
+        out.append({**r, **extra})
+    return out
 
 
 def _drive(rundir: Path) -> dict[str, object]:
@@ -82,6 +128,33 @@ def _g(v: object) -> str:
     return f"{v:.4g}" if isinstance(v, int | float) and not isinstance(v, bool) else ("" if v is None else str(v))
 
 
+def error_model_lines(plan: MapPlan, rows: Sequence[dict]) -> list[str]:
+    """The ``map.md`` section on the error model and the decided rule (:mod:`shakerdeck.regime.scatter`)."""
+    from shakerdeck.regime.scatter import EXPECTED_FALSE, chi2_sf, expected_false_decisions
+
+    stats, k, tot, dof = point_stats(plan, rows)
+    z, n = plan.z, plan.n_tests
+    multi = [st for st in stats.values() if st.n > 1]
+    decided = sum(1 for st in stats.values() if is_decided_z(st.mean, st.se, z))
+    p = chi2_sf(tot, dof)
+    chi = (f"Σχ² = {tot:.4g} on Σν = {dof} degrees of freedom over the {len(multi)} points with ≥ 2 seeds "
+           f"(P(χ²_ν ≥ Σχ²) = {p:.2g} under the blocked SEs alone): excess k = {k:.3g}, so a 1-seed point's SE is "
+           f"its blocked SE × √k = × {math.sqrt(k):.3g}." if dof else
+           "No point has ≥ 2 seeds with SEs: the excess is not measured (k = 1) and a 1-seed point's SE is its "
+           "blocked SE alone, which understates the seed-to-seed scatter (the decisions are optimistic).")
+    return ["## Error model and decided rule", "",
+            "A point's u_y is the mean of its seeds; its SE is the SE of that mean from the seeds' spread "
+            "(sd/√n), at least the blocked SEs combined and inflated by the map's excess √k; a 1-seed point's SE "
+            "is its blocked SE × √k. k = max(1, Σχ²/Σν) of the seeds about their weighted mean with their blocked "
+            "SEs (column `seeds_chi2`, `seeds_dof` per point).", "", chi, "",
+            f"*Decided* (column `decided`): |u_y| ≥ z SE with z = {z:.3f}, Bonferroni on the N = {n} grid "
+            f"points: α = {EXPECTED_FALSE:g}/N = {EXPECTED_FALSE / n:.3g} per point, so that with u_y = 0 at "
+            f"every grid point the expected number of false decisions is {expected_false_decisions(n, z):.2g}; "
+            f"over the table's {len(stats)} positions (refinement included) it is "
+            f"{expected_false_decisions(len(stats), z):.2g}. {decided} of {len(stats)} positions are decided. "
+            "The column `undecided` is the old rule (the row's own |u_y| < 2 blocked SE).", ""]
+
+
 def markdown(plan: MapPlan, points: Sequence[MapPoint], results: Sequence[PointResult], rows: Sequence[dict],
              bounds: Sequence[dict], *, spec: str, command: str, phases: int | None = None, np: int = 1,
              notes: Sequence[str] = ()) -> str:
@@ -93,6 +166,7 @@ def markdown(plan: MapPlan, points: Sequence[MapPoint], results: Sequence[PointR
              "u_y: count-weighted mean vertical velocity in the wall bands (3 cell columns next to each wall, from 3 "
              "rows above the floor to the surface) ± its standard error from blocking over cycles; *undecided*: "
              "|u_y both| < 2 SE. Γ = Aω²/g, Aω/√(gL), A/d̄ with d̄ the mean grain diameter.", ""]
+    lines += error_model_lines(plan, rows)
     wall = [b for b in bounds if b["kind"] == "wall_flow"]
     lines += ["## Where u_y (both walls) changes sign", ""]
     if wall:

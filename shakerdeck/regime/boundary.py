@@ -14,7 +14,7 @@ appear, located from the points' rows of ``map.csv`` (:mod:`shakerdeck.regime.ta
   decided themselves; the crossing is real when decided points of both signs enclose it.)
   ``value_2se_lo`` … ``value_2se_hi``: the crossing ± 2 SE, propagated from the ends' SEs through the linear
   interpolation (in log x on a log axis), with the drive quantities there (``Gamma_2se_lo`` …).
-  The error model of issue 29 (:mod:`shakerdeck.regime.scatter`) gives the new columns: a point's SE from the
+  The error model of issue 29 (:mod:`shakerdeck.analysis.scatter`) gives the new columns: a point's SE from the
   seeds' spread (at least the blocked SEs inflated by the map's excess ``excess``; one seed: the inflated blocked
   SE), ``decided_z`` / ``ends_decided_z`` / ``outer_lo_z`` … ``outer_hi_z`` as above with |u| ≥ z SE (``z``:
   Bonferroni on the grid's points), ``value_se`` (the crossing's SE from those SEs, in ln x on a log axis) and
@@ -42,8 +42,8 @@ from typing import Any
 
 import numpy as np
 
+from shakerdeck.analysis import scatter as sc
 from shakerdeck.errors import UserError
-from shakerdeck.regime import scatter as sc
 from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, Axis, drive_quantities, resolve
 from shakerdeck.regime.plan import MapPlan, enclosing, is_decided, midpoint
 from shakerdeck.spec.schema import with_overrides
@@ -166,7 +166,7 @@ def _sign(u: float) -> str:
 
 
 def _model_mean_se(rows: Sequence[dict], k: float, measured: bool) -> tuple[float | None, float | None]:
-    """Seeds' mean u_y at one point and its SE under the error model (:mod:`shakerdeck.regime.scatter`)."""
+    """Seeds' mean u_y at one point and its SE under the error model (:mod:`shakerdeck.analysis.scatter`)."""
     us = [r for r in rows if r["u"] is not None]
     if not us:
         return None, None

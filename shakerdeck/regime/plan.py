@@ -13,7 +13,7 @@
   up between points that have every seed. At most :data:`EXTEND_ROUNDS` such rounds.
 
 The map's planning (:func:`shakerdeck.regime.runner.run_map`) judges a sign change by the decided rule of
-:mod:`shakerdeck.regime.scatter`: |u_y| ≥ z SE with the map's Bonferroni z (:attr:`MapPlan.z`) and each run's
+:mod:`shakerdeck.analysis.scatter`: |u_y| ≥ z SE with the map's Bonferroni z (:attr:`MapPlan.z`) and each run's
 blocked SE inflated by the excess the map's multi-seed points measure so far; the functions here default to the
 old 2 SE.
 
@@ -107,7 +107,7 @@ DECIDED_SIGMAS = 2.0
 
 
 def is_decided(mean: float | None, sem: float | None, z: float = DECIDED_SIGMAS) -> bool:
-    """|mean| ≥ z SE (default 2; the map's planning passes its Bonferroni z, :mod:`shakerdeck.regime.scatter`); a
+    """|mean| ≥ z SE (default 2; the map's planning passes its Bonferroni z, :mod:`shakerdeck.analysis.scatter`); a
     missing SE is no evidence: undecided."""
     return mean is not None and sem is not None and abs(mean) >= z * sem
 
@@ -179,13 +179,13 @@ class MapPlan:
 
     @property
     def n_tests(self) -> int:
-        """N of the decided rule: the grid's points (:mod:`shakerdeck.regime.scatter`)."""
+        """N of the decided rule: the grid's points (:mod:`shakerdeck.analysis.scatter`)."""
         return len(self.x.values) * len(self.y.values)
 
     @property
     def z(self) -> float:
         """The map's decided z: Bonferroni on :attr:`n_tests` points, E = 0.5 expected false decisions."""
-        from shakerdeck.regime.scatter import decided_z
+        from shakerdeck.analysis.scatter import decided_z
 
         return decided_z(self.n_tests)
 

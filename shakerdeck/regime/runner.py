@@ -167,7 +167,7 @@ def _u_values(points: Sequence[MapPoint], rows: Sequence[dict], key: str = "wall
 
 def _planning_sems(plan: MapPlan, points: Sequence[MapPoint], rows: Sequence[dict]) -> dict[str, float | None]:
     """Point id → the SE the planning judges a run's own u_y by: its blocked SE inflated by the excess measured
-    from the map's points with ≥ 2 seeds so far (:mod:`shakerdeck.regime.scatter`; 1 where there are none)."""
+    from the map's points with ≥ 2 seeds so far (:mod:`shakerdeck.analysis.scatter`; 1 where there are none)."""
     from shakerdeck.regime.table import point_stats
 
     k = point_stats(plan, rows)[1]

@@ -8,7 +8,10 @@ d̄ = radius_min + radius_max), ``v_drive_cm_s`` (Aω), ``gamma_n``, ``pattern``
 ``n_bulk_rolls``, ``n_surface_rolls``, ``psi_max``, ``surface_height``, ``cycles_averaged``,
 ``transport_{left,right}_{compression,expansion}`` (``--phases``), ``note``, ``rundir`` (relative to the map).
 
-The error model's columns (:mod:`shakerdeck.regime.scatter`), the same in every row of a point (all its seeds):
+``paper_uy_both`` with ``_sem`` (the paper's 2-snapshot average, phases 0 and π, of the same run),
+``paper_minus_headline`` with ``_sem`` (their paired difference), ``wall_class_both`` (down / up / layered / none).
+
+The error model's columns (:mod:`shakerdeck.analysis.scatter`), the same in every row of a point (all its seeds):
 ``point_n_seeds``, ``seeds_mean`` (the seeds' mean u_y both walls), ``seeds_se`` (its SE: from the seeds' spread,
 at least the blocked SEs inflated by the map's excess; one seed: the inflated blocked SE) with ``seeds_se_source``
 (spread / inflated / blocked), ``seeds_chi2`` and ``seeds_dof`` (the seeds about their weighted mean with their
@@ -24,8 +27,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
+from shakerdeck.analysis.scatter import PointStats, is_decided_z, map_stats
 from shakerdeck.regime.plan import MapPlan, MapPoint, is_decided
-from shakerdeck.regime.scatter import PointStats, is_decided_z, map_stats
 from shakerdeck.study.plan import short_value
 from shakerdeck.study.results import PointResult
 from shakerdeck.study.table import HALVES, SIDES, cell_text, reproduce_command, study_row
@@ -36,13 +39,30 @@ TAIL = ["engine", "state", *DRIVE, "pattern", "wall_flow_left", "wall_flow_right
         "wall_band_uy_both", "wall_band_uy_both_sem", "undecided", "n_bulk_rolls", "n_surface_rolls", "psi_max",
         "surface_height", "cycles_averaged", *(f"transport_{s}_{h}" for s in SIDES for h in HALVES), "note",
         "rundir"]
+PAPER = ["paper_uy_both", "paper_uy_both_sem", "paper_minus_headline", "paper_minus_headline_sem",
+         "wall_class_both"]
+"""The paper's 2-snapshot value of the same run (``wall_flow_observable.paper_averaging``: phases 0 and π) with its
+blocked SE, its paired difference from the headline, and the depth-resolved class of both walls (``wall_class``)."""
 POINT = ["point_n_seeds", "seeds_mean", "seeds_se", "seeds_se_source", "seeds_chi2", "seeds_dof", "excess", "z",
          "decided"]
 """The error model's columns, after the old ones (a committed table's columns keep their places)."""
 
 
 def columns(plan: MapPlan) -> list[str]:
-    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL, *POINT]
+    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL, *PAPER, *POINT]
+
+
+def _paper(pattern: dict | None) -> dict[str, object]:
+    """The :data:`PAPER` columns from a ``pattern.json`` (``None`` where absent: an older analysis)."""
+    out: dict[str, object] = dict.fromkeys(PAPER)
+    pat = pattern or {}
+    obs = pat.get("wall_flow_observable") or {}
+    paper = obs.get("paper_averaging") or {}
+    both, diff = paper.get("both") or {}, (paper.get("difference") or {}).get("both") or {}
+    out.update(paper_uy_both=both.get("mean"), paper_uy_both_sem=both.get("sem"),
+               paper_minus_headline=diff.get("mean"), paper_minus_headline_sem=diff.get("sem"),
+               wall_class_both=(pat.get("wall_class") or {}).get("both"))
+    return out
 
 
 def _position(plan: MapPlan, row: dict) -> tuple[str, str]:
@@ -50,7 +70,7 @@ def _position(plan: MapPlan, row: dict) -> tuple[str, str]:
 
 
 def point_stats(plan: MapPlan, rows: Sequence[dict]) -> tuple[dict[tuple[str, str], PointStats], float, float, int]:
-    """The error model over ``rows`` (:func:`shakerdeck.regime.scatter.map_stats`): per position (x, y) the
+    """The error model over ``rows`` (:func:`shakerdeck.analysis.scatter.map_stats`): per position (x, y) the
     seeds' :class:`PointStats` (rows with a u_y both walls), the excess k, Σχ², Σν."""
     groups: dict[tuple[str, str], tuple[list[float], list[float | None]]] = {}
     for r in rows:
@@ -104,6 +124,7 @@ def map_row(plan: MapPlan, p: MapPoint, res: PointResult) -> dict[str, object]:
     mean, sem = row.get("wall_band_uy_both"), row.get("wall_band_uy_both_sem")
     row["undecided"] = None if mean is None else not is_decided(mean, sem)  # type: ignore[arg-type]
     row["rundir"] = p.id
+    row.update(_paper(res.pattern))
     return row
 
 
@@ -129,8 +150,8 @@ def _g(v: object) -> str:
 
 
 def error_model_lines(plan: MapPlan, rows: Sequence[dict]) -> list[str]:
-    """The ``map.md`` section on the error model and the decided rule (:mod:`shakerdeck.regime.scatter`)."""
-    from shakerdeck.regime.scatter import EXPECTED_FALSE, chi2_sf, expected_false_decisions
+    """The ``map.md`` section on the error model and the decided rule (:mod:`shakerdeck.analysis.scatter`)."""
+    from shakerdeck.analysis.scatter import EXPECTED_FALSE, chi2_sf, expected_false_decisions
 
     stats, k, tot, dof = point_stats(plan, rows)
     z, n = plan.z, plan.n_tests

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from helpers.batch_helpers import TINY
 
+from shakerdeck.analysis import scatter as sc
 from shakerdeck.regime import boundary as bnd
-from shakerdeck.regime import scatter as sc
 from shakerdeck.regime.plan import GRID, MapPoint, bisect_round
 from shakerdeck.regime.runner import _planning_sems, plan_map
 from shakerdeck.regime.table import columns, error_model_lines, point_stats, with_point_stats

@@ -14,12 +14,24 @@ import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from shakerdeck.reproduce.mapclaims import (
+    alpha_fit,
+    alpha_verdict,
+    averaging_map,
+    common_value_chi2,
+    crossing_decided,
+    has_error_model,
+    intervals_verdict,
+    judge_maps,
+    line_intervals,
+    point_sign,
+    restitution_points,
+    restitution_verdict,
+)
 from shakerdeck.reproduce.maps import MapReading
 from shakerdeck.reproduce.readings import Frame, Study, seed_analysis_dir
 from shakerdeck.reproduce.transitions import (
-    TRANSITION_FACTOR,
     TRANSITIONS,
-    first_change,
     transition_readings,
     transition_text,
     transition_verdict,
@@ -273,11 +285,15 @@ INDICATOR_FACTOR = 2.0
 
 
 def _sign(row: dict) -> int | None:
-    """+1 / −1 for a decided wall-band u_y (both walls; |u_y| ≥ 2 SE), ``None`` otherwise."""
-    u = row.get("wall_band_uy_both")
-    if not isinstance(u, float) or row.get("undecided") is not False or u == 0:
-        return None
-    return 1 if u > 0 else -1
+    """+1 / −1 for a decided point (the error model's seeds' mean and ``decided``; an older table: the row's
+    |u_y| ≥ 2 SE), ``None`` otherwise (:func:`shakerdeck.reproduce.mapclaims.point_sign`)."""
+    return point_sign(row)
+
+
+def _u(row: dict) -> float:
+    """The point's u_y: the seeds' mean where the table has it, else the row's."""
+    v = row.get("seeds_mean") if row.get("decided") is not None else row.get("wall_band_uy_both")
+    return float(v) if isinstance(v, float) else math.nan
 
 
 def _has_surface_rolls(row: dict) -> bool | None:
@@ -326,7 +342,7 @@ def _lower_acceleration(study: Study) -> Verdict:
             flips.append(f"{where}: u_y up at Γ = {', '.join(f'{g:.3g}' for g in ups)}, down at "
                          f"Γ = {', '.join(f'{g:.3g}' for g in downs)}")
         elif len(decided) >= 2:
-            us = [abs(r["wall_band_uy_both"]) for r in rows if _sign(r) is not None]
+            us = [abs(_u(r)) for r in rows if _sign(r) is not None]
             text = (f"{where}: {'up' if decided[0][1] > 0 else 'down'} at all {len(decided)} decided points, "
                     f"|u_y| {min(us):.2g} … {max(us):.2g} cm/s over Γ {min(g for g, _ in decided):.3g} … "
                     f"{max(g for g, _ in decided):.3g}, pattern {'/'.join(classes)}")
@@ -335,7 +351,7 @@ def _lower_acceleration(study: Study) -> Verdict:
     if flips:
         return Verdict("the wall flow reverses as Γ changes: " + "; ".join(flips), DISAGREES, sources)
     if not steady and not changing:
-        return Verdict("no line along the drive has 2 decided points (|u_y| ≥ 2 SE)", INCONCLUSIVE, sources)
+        return Verdict("no line along the drive has 2 decided points", INCONCLUSIVE, sources)
     if changing:
         return Verdict("same sense of the wall flow, but the pattern class changes: " + "; ".join(changing),
                        INCONCLUSIVE, sources)
@@ -344,48 +360,23 @@ def _lower_acceleration(study: Study) -> Verdict:
 
 LOWER_ACCELERATION_RULE = (
     "from every regime map (reproduce --map) with an axis along a drive quantity that changes Γ = Aω²/g: along each "
-    "line of the grid (spec seed) at fixed other knob, disagrees if two decided points (wall-band u_y of both walls, "
-    "|u_y| ≥ 2 SE) have opposite signs (the wall flow reverses); agrees if every line with at least 2 decided points "
+    "line of the grid at fixed other knob, disagrees if two decided points (the seeds' mean wall-band u_y of both "
+    "walls, |u_y| ≥ z SE of the map's error model, docs/REGISTERED.md; a table without it: the row's |u_y| ≥ 2 "
+    "SE) have opposite signs (the wall flow reverses); agrees if every line with at least 2 decided points "
     "keeps one sign and one pattern class; inconclusive otherwise (the class changes without a reversal, or no line "
     "has 2 decided points, or there is no such map)")
 
 
 def _property_transitions(m: MapReading, prop: Callable[[dict], object]) -> tuple[str, str]:
-    """(verdict, text) of one property's transition along the damping axis of ``m``, compared across the lines
-    at fixed drive: see :data:`AMPLITUDE_RULE`."""
-    lines = _lines(m, "damping")
-    found: dict[str, float] = {}
-    testable = 0
-    for _, value, rows in lines:
-        pts = sorted(((r["gamma_n"], prop(r)) for r in rows if prop(r) is not None and
-                      isinstance(r.get("gamma_n"), float)), key=lambda p: -p[0])
-        if len(pts) < 2:
-            continue
-        testable += 1
-        first = pts[0][1]
-        t = first_change([g for g, _ in pts], [v != first for _, v in pts], True)
-        if t["status"] == "found":
-            found[_g(value) if isinstance(value, float) else str(value)] = t["gamma_n"]
-    by_gamma: dict[float, set] = {}
-    for _, _, rows in lines:
-        for r in rows:
-            if prop(r) is not None and isinstance(r.get("gamma_n"), float):
-                by_gamma.setdefault(round(r["gamma_n"], 6), set()).add(prop(r))
-    changing = sorted(g for g, vals in by_gamma.items() if len(vals) > 1)
-    far = [g for g in changing if all(max(g / t, t / g) >= TRANSITION_FACTOR for t in found.values())]
-    text = (", ".join(f"{k}: γ_n ≈ {v:.3g}" for k, v in found.items()) or "no transition") + \
-        f" ({testable} lines)" + (f"; changes with the drive at fixed γ_n = {', '.join(f'{g:g}' for g in far)}, "
-                                  "a factor ≥ 2 from every transition" if far else "")
-    if testable < 2:
-        return "untested", text
-    spread = max(found.values()) / min(found.values()) if len(found) >= 2 else 1.0
-    if spread >= TRANSITION_FACTOR or far:
-        return DISAGREES, text + (f"; the transitions span a factor {spread:.2g}" if spread > 1 else "")
-    if len(found) == testable:
-        return AGREES, text + f"; they span a factor {spread:.2g}"
-    if not found and not changing:
-        return "untested", text + "; no transition in the mapped range"
-    return INCONCLUSIVE, text
+    """(verdict, text) of one property's transitions along the damping axis of ``m``, one interval per line at
+    fixed drive: see :data:`AMPLITUDE_RULE`."""
+    lines = []
+    for _, value, rows in _lines(m, "damping"):
+        pts = [(r["gamma_n"], prop(r)) for r in rows if prop(r) is not None and isinstance(r.get("gamma_n"), float)]
+        lines.append((_g(value) if isinstance(value, float) else str(value), pts))
+    ivs = line_intervals(lines)
+    verdict, text = intervals_verdict(ivs)
+    return verdict, text + f" ({len(ivs)} lines)"
 
 
 def _amplitude_dependence(study: Study) -> Verdict:
@@ -398,7 +389,8 @@ def _amplitude_dependence(study: Study) -> Verdict:
         for what, prop in (("wall flow (sign of u_y)", _sign), ("surface rolls", _has_surface_rolls)):
             v, text = _property_transitions(m, prop)
             verdicts.append(v)
-            parts.append(f"{m.label}, {what} over Aω = {min(aw):.3g} … {max(aw):.3g} cm/s: {text} → {v}")
+            parts.append(f"{m.label}, {what} over Aω = {min(aw):.3g} … {max(aw):.3g} cm/s, transition intervals "
+                         f"in γ_n: {text} → {v}")
     if DISAGREES in verdicts:
         verdict = DISAGREES
     elif AGREES in verdicts and all(v in (AGREES, "untested") for v in verdicts):
@@ -409,12 +401,14 @@ def _amplitude_dependence(study: Study) -> Verdict:
 
 
 AMPLITUDE_RULE = (
-    "from every regime map over a drive quantity × γ_n: for the wall flow (sign of the decided wall-band u_y) and "
-    "for surface rolls (n_surface_rolls > 0), on each line of fixed drive (grid, spec seed) the transition is the "
-    "first change by decreasing γ_n (geometric mean of the bracketing points); disagrees if the transitions span "
-    "a factor ≥ 2, or if at some fixed γ_n a factor ≥ 2 from every transition the property differs between drive "
-    "values; agrees if every line with ≥ 2 points has a transition and they span less than a factor 2 (a property "
-    "without any change in the mapped range is not judged); inconclusive otherwise or without such a map")
+    "docs/REGISTERED.md rule 2 (with its amendment): from every regime map over a drive quantity × γ_n, for the wall "
+    "flow (sign of the decided points) and for surface rolls (n_surface_rolls > 0), on each grid line of fixed "
+    "drive the transition is the interval between the neighbouring points (with a value) that bracket the first "
+    "change by decreasing γ_n; a line with ≥ 2 points and no change gets (0, its lowest γ_n] if it keeps the "
+    "high-γ_n value of the lines that change, else [its highest γ_n, ∞); disagrees if one interval's lower end is "
+    "≥ 2 × another's upper end; agrees if every such line has a finite interval, ≥ 2 do, all overlap pairwise "
+    "and their geometric midpoints span less than a factor 2 (a property without any change is not judged); "
+    "inconclusive otherwise or without such a map")
 
 
 def collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
@@ -438,7 +432,7 @@ def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
         if w is None:
             continue
         for b in m.bounds:
-            if b.get("kind") != "wall_flow" or b.get("along") != w or b.get("decided") is not True or \
+            if b.get("kind") != "wall_flow" or b.get("along") != w or not crossing_decided(b) or \
                     not all(isinstance(b.get(q), float) and b[q] > 0 for q in ("Gamma", "drive_velocity",
                                                                              "amplitude_over_d")):
                 continue
@@ -482,6 +476,51 @@ def _indicator(study: Study) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity")
+    if all(has_error_model(m) for m in maps):
+        return _indicator_alpha(maps)
+    v = _indicator_rms(maps)
+    return Verdict("(a map without the error model's columns: the earlier RMS rule) " + v.value, v.verdict,
+                   v.sources)
+
+
+def _indicator_alpha(maps: Sequence[MapReading]) -> Verdict:
+    """docs/REGISTERED.md rule 3: the common α of A* ∝ f^−α over the γ_n groups, with the χ² of a common value."""
+    groups = boundary_groups(maps)
+    sources = tuple(str(m.root) for m in maps)
+    pts = [(key, p["frequency_Hz"], p["amplitude_cm"], p["value_se"]) for key, ps in groups.items() for p in ps
+           if isinstance(p.get("value_se"), float) and isinstance(p.get("amplitude_cm"), float)]
+    fit = alpha_fit(pts)
+    freqs = sorted({p[1] for p in pts})
+    head = (f"{len(pts)} decided boundary points with an SE in {len({repr(p[0]) for p in pts})} group(s), f = "
+            + ", ".join(f"{f:g}" for f in freqs) + " Hz")
+    if fit is None:
+        return Verdict(head + "; too few to fit α (need ≥ 3 points at ≥ 2 frequencies)", INCONCLUSIVE, sources)
+    chis = []
+    for q in ("Gamma", "drive_velocity", "amplitude_over_d"):
+        by: dict[object, list[tuple[float, float]]] = {}
+        for key, ps in groups.items():
+            for p in ps:
+                if isinstance(p.get("value_se"), float) and isinstance(p.get(q), float) and p[q] > 0:
+                    by.setdefault(key, []).append((math.log(p[q]), p["value_se"]))
+        chi2, dof = common_value_chi2(by)
+        pv = chi_p(chi2, dof)
+        chis.append(f"{ {'Gamma': 'Γ', 'drive_velocity': 'Aω/√(gL)', 'amplitude_over_d': 'A/d̄'}[q]} χ² "
+                    f"{chi2:.3g}/{dof}" + (f" (P = {pv:.2g})" if pv is not None else ""))
+    verdict = alpha_verdict(fit["alpha"], fit["sigma"])
+    text = (head + f"; A* ∝ f^−α with α = {fit['alpha']:.3f} ± {fit['sigma']:.3f} (χ² {fit['chi2']:.3g} on "
+            f"ν = {fit['dof']}; Aω/√(gL): α = 1, Γ: 2, A: 0); common value per group: " + ", ".join(chis)
+            + "; L is not varied by the maps: this judges Aω against Aω², not the √(gL)")
+    return Verdict(text, verdict, sources)
+
+
+def chi_p(chi2: float, dof: int) -> float | None:
+    """P(χ²_ν ≥ chi2) (``None`` for ν = 0)."""
+    from shakerdeck.analysis.scatter import chi2_sf
+
+    return chi2_sf(chi2, dof)
+
+
+def _indicator_rms(maps: Sequence[MapReading]) -> Verdict:
     groups = boundary_groups(maps)
     sources = tuple(str(m.root) for m in maps)
     if not groups:
@@ -506,8 +545,14 @@ def _indicator(study: Study) -> Verdict:
 
 
 INDICATOR_RULE = (
-    "from the decided boundary points (wall-band u_y = 0 along the drive axis, seeds' mean; decided: decided points "
-    "(|u_y| ≥ 2 SE) of both signs enclose the crossing with no other sign change between them) of every "
+    "docs/REGISTERED.md rule 3: from the decided crossings along the drive (decided_z, each with the SE of ln A*, "
+    "value_se) of maps at ≥ 2 frequencies, grouped by γ_n (and the maps' non-drive --at values): a weighted fit "
+    "ln A* = c_group − α ln f, σ_α scaled by √(χ²/ν) when χ²/ν > 1; Aω/√(gL) sets the boundary ⇔ α = 1, Γ ⇔ 2, "
+    "A ⇔ 0; agrees if |α − 1| ≤ 2σ_α while |α − 2| and |α| exceed 2σ_α, disagrees if |α − 1| > 2σ_α and "
+    "α ≥ 1.5, inconclusive otherwise or with fewer than 3 such points; the χ² of a common ln Γ, ln Aω/√(gL), "
+    "ln A/d̄ per group is reported beside it. Maps without the error model's columns are judged by the earlier "
+    "rule: from the decided boundary points (wall-band u_y = 0 along the drive axis, seeds' mean; decided: "
+    "decided points (|u_y| ≥ 2 SE) of both signs enclose the crossing with no other sign change between them) of every "
     "regime map, grouped by the other knob's value (and the maps' non-drive --at values), groups with ≥ 2 "
     "frequencies: the RMS spread of ln Γ and of "
     "ln Aω/√(gL) (and of ln A/d̄) within the groups; agrees if the spread in Aω/√(gL) is at most half that in Γ "
@@ -515,6 +560,37 @@ INDICATOR_RULE = (
     "is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the points' own uncertainty (the "
     "largest half log-spread of a point's seeds, or the RMS half log-width of the points' ± 2 SE), or without "
     "such points")
+
+
+def _averaging(study: Study) -> Verdict:
+    maps = _finished(study)
+    if not maps:
+        return _no_map("")
+    return judge_maps(maps, averaging_map)
+
+
+AVERAGING_RULE = (
+    "docs/REGISTERED.md rule 4: per map, the headline (phase-uniform) and the paper's 2-snapshot value (phases 0, "
+    "π; map.csv paper_uy_both) of the same runs, each with the error model (seeds' mean, SE, the map's z); "
+    "disagrees if at some position both are decided with opposite signs, or if a decided crossing of the headline "
+    "and the paper's crossing in the same bracket differ by more than 2 √(σ_H² + σ_P²) in ln x; agrees if neither "
+    "and ≥ 1 position is decided alike in both; inconclusive otherwise or without the columns")
+
+
+def _restitution_boundary(study: Study) -> Verdict:
+    maps = [m for m in _finished(study) if m.axis_of("damping") and m.axis_of("drive")]
+    if not maps:
+        return _no_map("over a drive quantity × γ_n")
+    verdict, text = restitution_verdict([p for m in maps for p in restitution_points(m)])
+    return Verdict(text, verdict, tuple(str(m.root) for m in maps))
+
+
+RESTITUTION_BOUNDARY_RULE = (
+    "docs/REGISTERED.md rule 5: the theory's ε depends on γ_n and the impact speed v only through γ_n v^{1/5}, so "
+    "an iso-restitution line is q = ln γ_n + ⅕ ln v = const; every decided wall-flow crossing of the maps over a "
+    "drive quantity × γ_n (along the drive: v = A*ω, σ_q = ⅕ σ(ln A*); along γ_n: σ_q = σ(ln γ_n*)); agrees if "
+    "≥ 3 crossings span a factor ≥ 10 in γ_n and the χ² of a common q has P ≥ 0.05, disagrees if they span a "
+    "factor ≥ 10 and P < 0.05, inconclusive otherwise")
 
 
 CLAIMS: tuple[Claim, ...] = (
@@ -541,6 +617,11 @@ CLAIMS: tuple[Claim, ...] = (
           "shaking velocity (after eq. 5)", AMPLITUDE_RULE, _amplitude_dependence),
     Claim("velocity_indicator", "a much better indicator of the convective state is the dimensionless velocity "
           "A2πf/√(Lg) rather than the acceleration Γ = Aω²/g", INDICATOR_RULE, _indicator),
+    Claim("averaging_invariance", "the upward and downward motion at the walls cannot be altered by this particular "
+          "averaging procedure (two snapshots per cycle, phases 0 and π)", AVERAGING_RULE, _averaging),
+    Claim("restitution_boundary", "the change of the pattern is set by the restitution at the impact speed "
+          "v₀ ≈ A·2πf (η ≈ 50 % at γ_n = 1e4, 5 % at 1e3): the boundary follows a line of constant ε",
+          RESTITUTION_BOUNDARY_RULE, _restitution_boundary),
 )
 
 

@@ -69,17 +69,27 @@ def test_lower_acceleration_claim():
 
 
 def test_amplitude_dependence_claim():
+    # docs/REGISTERED.md rule 2: one transition interval per line of fixed A, separated by a factor ≥ 2 or not
     same = amplitude_map(lambda a, g: 2.0 if g < 3e4 else -2.0)  # every A: the sign changes between 1e4 and 1e5
     v = _judge("amplitude_dependence", [same])
-    assert v.verdict == AGREES and "γ_n ≈ 3.16e+04" in v.value
-    moving = amplitude_map(lambda a, g: 2.0 if g < 10 ** (2.5 + a / 2) else -2.0)  # A = 1: 1e3 … A = 4: >1e4
+    assert v.verdict == AGREES and "1: 1e+04 … 1e+05" in v.value and "factor 1" in v.value
+    moving = amplitude_map(lambda a, g: 2.0 if g < 10 ** (2.5 + a / 2) else -2.0)  # A = 1: 1e2 … 1e3; A = 4: 1e4 …
     assert _judge("amplitude_dependence", [moving]).verdict == DISAGREES
-    gone = amplitude_map(lambda a, g: 2.0 if (g < 3e4 or a > 3) else -2.0)  # A = 4 never changes in the range
+    # A = 4 never changes; the others between 1e4 and 1e5: its interval [1e5, ∞) touches theirs → undecidable
+    gone = amplitude_map(lambda a, g: 2.0 if (g < 3e4 or a > 3) else -2.0)
     out = _judge("amplitude_dependence", [gone])
-    assert out.verdict == DISAGREES and "fixed γ_n = 100000" in out.value
+    assert out.verdict == INCONCLUSIVE and "4: above 1e+05" in out.value
+    # the others change between 1e2 and 1e3: [1e5, ∞) lies a factor 100 above → disagrees (the amendment)
+    far = amplitude_map(lambda a, g: 2.0 if (g < 3e2 or a > 3) else -2.0)
+    assert _judge("amplitude_dependence", [far]).verdict == DISAGREES
+    # surface rolls from 1e2 … 1e3 (A < 3) and 1e3 … 1e4 (A = 4): neighbouring brackets may hold one γ_n → not
+    # decided; from 1e4 … 1e5 at A = 4 a factor 10 above → disagrees
     near = amplitude_map(lambda a, g: 2.0 if g < 3e4 else -2.0,
                          pattern=lambda a, g: "coexisting" if g < (3e2 if a < 3 else 2e3) else "bulk")
-    assert _judge("amplitude_dependence", [near]).verdict == DISAGREES  # surface-roll onset moves ×10
+    assert _judge("amplitude_dependence", [near]).verdict == INCONCLUSIVE
+    apart = amplitude_map(lambda a, g: 2.0 if g < 3e4 else -2.0,
+                          pattern=lambda a, g: "coexisting" if g < (3e2 if a < 3 else 3e4) else "bulk")
+    assert _judge("amplitude_dependence", [apart]).verdict == DISAGREES
     assert _judge("amplitude_dependence", [amplitude_map(lambda a, g: 0.1)]).verdict == INCONCLUSIVE  # undecided
     assert _judge("amplitude_dependence", []).verdict == INCONCLUSIVE
 

@@ -238,8 +238,10 @@ def _bottom_layer(study: Study) -> Verdict:
     k = sum(present)
     rows = sorted(int(f.bottom.get("rows", 0)) for f in runs)
     speeds = [f.bottom["layer"].mean for f in runs if f.bottom.get("rows")]
-    text = (f"present in {k} of {len(runs)} runs; thickness {rows[0]}–{rows[-1]} rows (median "
-            f"{rows[len(rows) // 2]}) of {_g(runs[0].bottom.get('cell_cm'))} cm")
+    k_any = sum(bool(f.bottom.get("different")) for f in runs)
+    text = (f"present ({BOTTOM_ROWS[0]}–{BOTTOM_ROWS[1]} rows moving differently) in {k} of {len(runs)} runs; a "
+            f"differently moving bottom layer of any thickness in {k_any} of {len(runs)}; thickness {rows[0]}–"
+            f"{rows[-1]} rows (median {rows[len(rows) // 2]}) of {_g(runs[0].bottom.get('cell_cm'))} cm")
     if speeds:
         text += f"; its u_x at x = 0.3 L {min(speeds):+.1f} … {max(speeds):+.1f} cm/s"
     verdict = AGREES if k == len(runs) else DISAGREES if k <= len(runs) / 2 else INCONCLUSIVE

@@ -113,6 +113,15 @@ def test_bottom_layer_thickness_and_difference() -> None:
     assert claims.bottom_layer_run(frames_of(three_rows))
 
 
+def test_bottom_layer_text_counts_the_rule_and_any_thickness() -> None:
+    # 3 rows (the rule's 1–5) and 7 rows (too thick for the rule), both moving differently, at two γ_n
+    thin = frame(1e4, pattern(), field(ux=_steps([(6, -20.0), (60, 5.0)])), tag="a")
+    thick = frame(2e3, pattern(), field(ux=_steps([(14, -20.0), (60, 5.0)])), tag="b")
+    assert thick.bottom["rows"] == 7 and thick.bottom["different"]
+    v = next(c for c in claims.CLAIMS if c.name == "bottom_layer").judge(study({"fig3": [thin, thick]}))
+    assert "in 1 of 2 runs" in v.value and "any thickness in 2 of 2" in v.value and v.verdict == DISAGREES
+
+
 def frames_of(bottom: dict) -> Frame:
     f = frame(1e4, pattern())
     f.bottom = bottom

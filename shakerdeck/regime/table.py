@@ -151,7 +151,7 @@ def _g(v: object) -> str:
 
 def error_model_lines(plan: MapPlan, rows: Sequence[dict]) -> list[str]:
     """The ``map.md`` section on the error model and the decided rule (:mod:`shakerdeck.analysis.scatter`)."""
-    from shakerdeck.analysis.scatter import EXPECTED_FALSE, chi2_sf, expected_false_decisions
+    from shakerdeck.analysis.scatter import EXPECTED_FALSE, Z_MIN, chi2_sf, expected_false_decisions, false_rate
 
     stats, k, tot, dof = point_stats(plan, rows)
     z, n = plan.z, plan.n_tests
@@ -169,8 +169,10 @@ def error_model_lines(plan: MapPlan, rows: Sequence[dict]) -> list[str]:
             "is its blocked SE × √k. k = max(1, Σχ²/Σν) of the seeds about their weighted mean with their blocked "
             "SEs (column `seeds_chi2`, `seeds_dof` per point).", "", chi, "",
             f"*Decided* (column `decided`): |u_y| ≥ z SE with z = {z:.3f}, Bonferroni on the N = {n} grid "
-            f"points: α = {EXPECTED_FALSE:g}/N = {EXPECTED_FALSE / n:.3g} per point, so that with u_y = 0 at "
-            f"every grid point the expected number of false decisions is {expected_false_decisions(n, z):.2g}; "
+            f"points: α = {EXPECTED_FALSE:g}/N = {EXPECTED_FALSE / n:.3g} per point"
+            + ("" if z > Z_MIN else f" (z never below {Z_MIN:g}: α = {false_rate(z):.3g})")
+            + f", so that with u_y = 0 at every grid point the expected number of false decisions is "
+            f"{expected_false_decisions(n, z):.2g}; "
             f"over the table's {len(stats)} positions (refinement included) it is "
             f"{expected_false_decisions(len(stats), z):.2g}. {decided} of {len(stats)} positions are decided. "
             "The column `undecided` is the old rule (the row's own |u_y| < 2 blocked SE).", ""]

@@ -112,6 +112,9 @@ def test_map_md_states_the_rule_and_its_expected_false_decisions():
     assert "false decisions is 0.5;" in text
     assert f"{sc.expected_false_decisions(2, sc.decided_z(50)):.2g}" in text
     assert "excess k = 8" in text and "1 of 2 positions are decided" in text
+    small = plan_map(TINY, "amplitude=1,2", "gamma_n=1e3,1e4")  # N = 4: z = 2, α = 0.0455, E = 0.18
+    text = "\n".join(error_model_lines(small, rows))
+    assert "z never below 2: α = 0.0455" in text and "false decisions is 0.18;" in text
 
 
 def test_boundary_decided_z_needs_z_se_with_the_inflated_errors():

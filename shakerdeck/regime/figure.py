@@ -1,7 +1,8 @@
 """``map.png`` and ``collapse.png``.
 
 ``map.png``: the grid's wall-band u_y (both walls, cm/s; seeds averaged) as coloured cells (diverging map, zero
-white, symmetric about zero), cells with |u_y| < 2 SE hatched (undecided), the pattern class as a marker at each
+white, symmetric about zero), undecided cells hatched (the error model's rule, ``regime/table.py: decided``;
+older tables: |u_y| < 2 SE), the pattern class as a marker at each
 point (bulk ●, coexisting ■, surface ▲, none ✕), grid points whose run failed (e.g. lost atoms: a bed turned gas)
 as grey cells with a red ✱ (:func:`failed_cells`), the refinement and seed points as small dots coloured alike, the
 interpolated zero line (:func:`shakerdeck.regime.boundary.zero_line`) in black and the refined crossings of each
@@ -49,7 +50,8 @@ def _num(v: object) -> float | None:
 
 def grid_field(plan: MapPlan, rows: Sequence[dict]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(u, sem, undecided) on the grid, shape (len(y), len(x)): the seeds' mean u_y both walls at each grid point
-    (NaN where none)."""
+    (NaN where none); rows with the error model's columns (``seeds_se``, ``decided``: ``regime/table.py``) give
+    its SE and decided rule, older rows the blocked SEs combined and 2 SE."""
     nx, ny = len(plan.x.values), len(plan.y.values)
     u, sem = np.full((ny, nx), np.nan), np.full((ny, nx), np.nan)
     xi = {repr(v): i for i, v in enumerate(plan.x.values)}
@@ -66,6 +68,12 @@ def grid_field(plan: MapPlan, rows: Sequence[dict]) -> tuple[np.ndarray, np.ndar
         sems = [s for _, s in vals if s is not None]
         sem[j, i] = math.sqrt(sum(s * s for s in sems)) / len(vals) if len(sems) == len(vals) else np.nan
     undecided = ~(np.abs(u) >= 2.0 * sem)
+    for r in rows:
+        i, j = xi.get(repr(r[plan.x.name])), yi.get(repr(r[plan.y.name]))
+        if i is not None and j is not None and isinstance(r.get("decided"), bool):
+            se = _num(r.get("seeds_se"))
+            sem[j, i] = np.nan if se is None else se
+            undecided[j, i] = not r["decided"]
     return u, sem, undecided & np.isfinite(u)
 
 

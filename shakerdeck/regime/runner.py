@@ -279,7 +279,8 @@ def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: i
                                                   command=map_command(spec_path, plan, outdir, phases),
                                                   phases=phases, np=np, notes=notes))
     p["png"] = map_png(plan, outcome.rows, outcome.bounds, root / PNG_FILE,
-                       title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < 2 SE)")
+                       title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < {plan.z:.2f} SE, "
+                             "error model)")
     if not record:
         return
     info = read_map(root)  # the tables are written: say whether they hold every stage (the claims read it)

@@ -155,3 +155,17 @@ def test_the_refinement_bisects_only_what_the_z_rule_encloses():
     # k = 16 from the 3-seed point: every run's planning SE is ×4
     assert _planning_sems(plan, pts, rows) == {"p0000": pytest.approx(2.0), "p0001": pytest.approx(2.0),
                                                "p0002": pytest.approx(2.0), "p0003": pytest.approx(0.4)}
+
+
+def test_the_map_figure_hatches_by_the_error_models_rule():
+    from shakerdeck.regime.figure import grid_field
+
+    plan = _big_plan()
+    rows = with_point_stats(plan, _rows(plan, [(1, 1e3, 1, GRID, -2.0, 0.5), (1, 1e3, 2, "seeds", 0.0, 0.5),
+                                               (1, 1e3, 3, "seeds", 2.0, 0.5), (2, 1e3, 1, GRID, 0.23, 0.1)]))
+    u, sem, undecided = grid_field(plan, rows)
+    # (2, 1e3): 2.3 blocked SE, but ×√16 inflated: undecided, its SE the model's 0.4
+    assert sem[1, 2] == pytest.approx(0.4) and undecided[1, 2]  # γ_n = 1e3 the second row, A = 2 the third x
+    assert sem[1, 0] == pytest.approx(rows[0]["seeds_se"]) and u[1, 0] == pytest.approx(0.0)
+    old = [{k: v for k, v in r.items() if k not in ("decided", "seeds_se")} for r in rows]
+    assert not grid_field(plan, old)[2][1, 2]  # the old rule: 2.3 SE is decided

@@ -86,7 +86,8 @@ def run(args: argparse.Namespace) -> int:
     for b in wall:
         where = f"{b['value']:.4g}" if b["value"] is not None else "–"
         print(f"u_y changes sign at {b['fixed_name']} = {short_value(b['fixed_value'])}: {b['name']} ≈ {where} "
-              f"(between {short_value(b['lo'])} and {short_value(b['hi'])}{'' if b['decided'] else '; undecided'})")
+              f"(between {short_value(b['lo'])} and {short_value(b['hi'])}"
+              f"{'' if b.get('decided_z', b['decided']) else '; undecided'})")
     for key in ("csv", "boundary", "md", "png"):
         print(f"{out.paths[key].name + ':':14s}{out.paths[key]}")
     return 1 if out.failed else 0

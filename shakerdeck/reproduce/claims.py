@@ -350,14 +350,17 @@ def _lower_acceleration(study: Study) -> Verdict:
                     f"{max(g for g, _ in decided):.3g}, pattern {'/'.join(classes)}")
             (changing if len(classes) > 1 else steady).append(text)
     sources = tuple(dict.fromkeys(str(m.root) for m, *_ in lines))
+    classes = [r.get("wall_class_both") for _, _, _, rows in lines for r in rows if r.get("wall_class_both")]
+    layered = (f" (depth-resolved class, not used by the rule: layered at {classes.count('layered')} of "
+               f"{len(classes)} grid points)") if classes else ""
     if flips:
-        return Verdict("the wall flow reverses as Γ changes: " + "; ".join(flips), DISAGREES, sources)
+        return Verdict("the wall flow reverses as Γ changes: " + "; ".join(flips) + layered, DISAGREES, sources)
     if not steady and not changing:
         return Verdict("no line along the drive has 2 decided points", INCONCLUSIVE, sources)
     if changing:
-        return Verdict("same sense of the wall flow, but the pattern class changes: " + "; ".join(changing),
-                       INCONCLUSIVE, sources)
-    return Verdict("; ".join(steady), AGREES, sources)
+        return Verdict("same sense of the wall flow, but the pattern class changes: " + "; ".join(changing)
+                       + layered, INCONCLUSIVE, sources)
+    return Verdict("; ".join(steady) + layered, AGREES, sources)
 
 
 LOWER_ACCELERATION_RULE = (

@@ -44,7 +44,8 @@ def map_folder(root: Path, cells, *, paper=None, amps=AMPS) -> MapReading:
         for k, (u, s) in enumerate(runs):
             row = {"amplitude": a, "gamma_n": g, "seed": 1 + k, "stage": "grid" if k == 0 else "seeds",
                    "state": "done", "wall_band_uy_both": u, "wall_band_uy_both_sem": s, "undecided": abs(u) < 2 * s,
-                   "pattern": "bulk", "n_surface_rolls": 0, "Gamma": 4.0 * a, "v_drive_cm_s": 62.8 * a}
+                   "pattern": "bulk", "n_surface_rolls": 0, "Gamma": 4.0 * a, "v_drive_cm_s": 62.8 * a,
+                   "wall_class_both": "none"}
             if pap is not None:
                 row["paper_uy_both"], row["paper_uy_both_sem"] = pap[k]
             rows.append(row)
@@ -68,7 +69,8 @@ def test_the_drive_claim_uses_the_error_models_decided_points(tmp_path):
     assert _judge("lower_acceleration", [m]).verdict == INCONCLUSIVE
     loud = map_folder(tmp_path / "b", {(a, g): ((-1.0 if a < 3 else 1.0), 0.1) for a in amps for g in GAMMAS},
                       amps=amps)
-    assert _judge("lower_acceleration", [loud]).verdict == DISAGREES
+    v = _judge("lower_acceleration", [loud])
+    assert v.verdict == DISAGREES and "layered at 0 of 24 grid points" in v.value  # the synthetic rows: "none"
     # 3 seeds whose spread is large: the seeds' mean ± its spread SE decides, not the rows' blocked SEs
     noisy = {(a, g): [(u, 0.1), (u + 3.0, 0.1), (u - 3.0, 0.1)] for a in amps for g in GAMMAS
              for u in [(-1.0 if a < 3 else 1.0)]}

@@ -20,6 +20,7 @@ from shakerdeck.reproduce.mapclaims import (
     averaging_map,
     common_value_chi2,
     crossing_decided,
+    crossing_epsilons,
     has_error_model,
     intervals_verdict,
     judge_maps,
@@ -587,6 +588,10 @@ def _restitution_boundary(study: Study) -> Verdict:
     if not maps:
         return _no_map("over a drive quantity × γ_n")
     verdict, text = restitution_verdict([p for m in maps for p in restitution_points(m)])
+    eps = [e for m in maps for e in crossing_epsilons(m)]
+    if eps:
+        text += (f"; ε (theory, Padé, grain–wall, mean radius) at the crossings {min(eps):.3f} … {max(eps):.3f} "
+                 f"(η {1 - max(eps) ** 2:.1%} … {1 - min(eps) ** 2:.1%})")
     return Verdict(text, verdict, tuple(str(m.root) for m in maps))
 
 

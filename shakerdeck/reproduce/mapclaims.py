@@ -253,6 +253,24 @@ def restitution_points(m: MapReading) -> list[tuple[float, float, float, str]]:
     return out
 
 
+def crossing_epsilons(m: MapReading) -> list[float]:
+    """ε (Schwager–Pöschel, Padé) of a grain of the mean radius hitting a wall particle of its radius at each of the
+    map's :func:`restitution_points` (γ_n, v), with the map's spec (``map.json: spec_path``; none if unreadable)."""
+    from shakerdeck.errors import UserError
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.validate.two_body import Collision
+
+    try:
+        spec = load_spec(str(m.identity.get("spec_path")))
+    except (UserError, OSError, TypeError, ValueError):
+        return []
+    s, mat = spec.system, spec.material
+    r = 0.5 * (s.radius_min + s.radius_max)
+    return [Collision(gamma_n=g, v_n=v, radii=(r, r), shape=s.mass_model, limit_damping=mat.limit_damping,
+                      y_reduced=mat.y_reduced, density=s.density, wall=True, wall_mass=mat.wall_mass).theory()["pade"]
+            for g, v, _, _ in restitution_points(m)]
+
+
 def restitution_verdict(points: Sequence[tuple[float, float, float, str]]) -> tuple[str, str]:
     """Rule 5: the χ² of a common q = ln γ_n + ⅕ ln v about its weighted mean."""
     pts = [p for p in points if p[2] > 0]

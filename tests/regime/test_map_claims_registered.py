@@ -147,7 +147,19 @@ def test_the_restitution_claim_tests_a_common_gamma_v_to_the_fifth(tmp_path):
     assert v.verdict == AGREES and "P = 1" in v.value and "slope -5.00" in v.value
     # the measured kind of boundary, A* ∝ γ_n^0.2 at one f: q spans 2 ln 100 · (1 + 0.04) ≫ its SE → disagrees
     v = _judge("restitution_boundary", [_crossing_map(10.0, 1.0, 0.05)])
-    assert v.verdict == DISAGREES and "slope +0.20" in v.value
+    assert v.verdict == DISAGREES and "slope +0.20" in v.value and "ε (theory" not in v.value  # no spec file
+    # with the map's spec: ε at each crossing from the theory (examples/paper.toml: γ_n = 1e4 at A*ω)
+    spec = Path(__file__).resolve().parents[2] / "examples" / "paper.toml"
+    m = _crossing_map(10.0, 1.0, 0.05)
+    m.identity["spec_path"] = str(spec)
+    eps = mapclaims.crossing_epsilons(m)
+    from shakerdeck.model.particles import particle_mass
+    from shakerdeck.model.restitution import epsilon_pade
+
+    b = m.bounds[1]
+    want = float(epsilon_pade(b["gamma_n"] / 1e8, b["v_drive_cm_s"], 0.5, particle_mass(1.0, 2.0, "sphere"), 1e8))
+    assert len(eps) == 3 and eps[1] == pytest.approx(want, rel=1e-9) and eps[0] > eps[1] > eps[2]
+    assert f"{min(eps):.3f} … {max(eps):.3f}" in _judge("restitution_boundary", [m]).value
     narrow = _crossing_map(10.0, 1.0, 0.05)
     narrow.bounds = [dict(b, gamma_n=g) for b, g in zip(narrow.bounds, (1e4, 2e4, 5e4), strict=True)]
     assert _judge("restitution_boundary", [narrow]).verdict == INCONCLUSIVE  # γ_n spans a factor 5 only

@@ -24,7 +24,7 @@ from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import now_iso, write_json_atomic
-from shakerdeck.study.folder import generate_points, read_points_file
+from shakerdeck.study.folder import adopt_new_schema, generate_points, read_points_file
 from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, points_table, staging_folder
 
 MAP_FILE = "map.json"
@@ -49,7 +49,8 @@ def _normal(data: object) -> object:
 
 def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
     new = _normal(plan.identity())
-    if old.get("spec_hash") != new["spec_hash"]:
+    if old.get("spec_hash") != new["spec_hash"] and not adopt_new_schema(
+            root, old, plan.study_plan(map_points(old)[:1]), MAP_FILE):
         raise UserError(f"{root} holds a map of another spec ({old.get('spec_path', '?')}): choose a new -o folder")
     for key, flag in (("x", "--x"), ("y", "--y"), ("at", "--at"), ("hold", "--hold"), ("engine", "--engine"),
                       ("seeds", "--seeds"), ("refine", "--refine")):

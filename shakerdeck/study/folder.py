@@ -62,15 +62,18 @@ def read_study(root: Path) -> dict:
     return read_points_file(root / STUDY_FILE, "study")
 
 
-def _adopt_new_schema(root: Path, old: dict, plan: StudyPlan) -> bool:
-    """Whether a study written before the schema gained fields is this one: its first point's recorded spec,
-    read with today's schema, is that point's spec now (:func:`shakerdeck.sweep.plan.same_resolved_spec`).
-    If so, the stored spec hashes are updated."""
+def adopt_new_schema(root: Path, old: dict, plan: StudyPlan, record_file: str = STUDY_FILE) -> bool:
+    """Whether a campaign folder (study, map) written before the schema gained fields is this one: the first of
+    ``plan``'s points' recorded spec, read with today's schema, is that point's spec now
+    (:func:`shakerdeck.sweep.plan.same_resolved_spec`). If so, the spec hashes stored in ``record_file`` (``old``
+    is its content) and ``sweep.json`` are updated."""
+    if not plan.points:
+        return False
     first = plan.points[0]
     if not same_resolved_spec(root / first.id / MANIFEST_FILE, plan.point_spec(first)):
         return False
     digest = plan.identity()["spec_hash"]
-    write_json_atomic(root / STUDY_FILE, {**old, "spec_hash": digest}, durable=False)
+    write_json_atomic(root / record_file, {**old, "spec_hash": digest}, durable=False)
     sweep = load_sweep(root)
     sweep.spec_hash = digest
     write_json_atomic(root / SWEEP_FILE, sweep.to_json(), durable=False)
@@ -80,7 +83,7 @@ def _adopt_new_schema(root: Path, old: dict, plan: StudyPlan) -> bool:
 
 def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
     new = _normal(plan.identity())
-    if old.get("spec_hash") != new["spec_hash"] and not _adopt_new_schema(root, old, plan):
+    if old.get("spec_hash") != new["spec_hash"] and not adopt_new_schema(root, old, plan):
         raise UserError(f"{root} holds a study of another spec ({old.get('spec_path', '?')}): choose a new -o "
                         "folder")
     for key, flag in (("engine", "--engine"), ("vary", "--vary"), ("at", "--at")):

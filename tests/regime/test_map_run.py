@@ -162,3 +162,29 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     assert [(r["mu"], r["average_cycles"], r["state"]) for r in rows] == [
         ("0.3", "2", "done"), ("0.5", "2", "done"), ("0.3", "100", "done"), ("0.5", "100", "done")]
     assert float(rows[2]["cycles_averaged"]) > 90  # the whole run, not the part before the interruption
+
+
+def test_a_map_of_an_older_schema_is_adopted_only_by_the_spec_it_ran(tmp_path):
+    """A map folder written before ``[run] integrator`` existed (its points ran the stock fixes) is resumed by a
+    spec that says ``integrator = "stock"``, and refused by today's default (fused): never mislabelled."""
+    from shakerdeck.regime.folder import read_map
+
+    stock = tmp_path / "stock.toml"
+    stock.write_text(TINY.read_text().replace("[run]", '[run]\nintegrator = "stock"', 1))
+    out = tmp_path / "map"
+    args = ["--x", "mu=0.3,0.5", "--y", "average_cycles=2,3", "-o", str(out), "--max-parallel", "1",
+            "--no-progress"]
+    assert cli("map", str(stock), *args).returncode == 0
+    # make it look older: no integrator in the points' recorded specs, another schema's hash
+    for manifest in out.glob("p*/manifest.json"):
+        m = json.loads(manifest.read_text())
+        del m["spec"]["run"]["integrator"]
+        manifest.write_text(json.dumps(m))
+    record = json.loads((out / "map.json").read_text())
+    (out / "map.json").write_text(json.dumps({**record, "spec_hash": "an-older-schema"}))
+
+    fused = cli("map", str(TINY), *args)
+    assert fused.returncode == 2 and "holds a map of another spec" in fused.stderr, fused.stderr
+    again = cli("map", str(stock), *args)
+    assert again.returncode == 0, again.stderr
+    assert read_map(out)["spec_hash"] == record["spec_hash"]       # adopted: today's hash of the stock spec

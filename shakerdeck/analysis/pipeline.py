@@ -28,11 +28,11 @@ from shakerdeck.analysis.patterns import find_pattern
 from shakerdeck.analysis.phases import PhaseAccumulator, check_phases, frames_per_period
 from shakerdeck.analysis.provenance import RECORD_KEY, is_current, make_record
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import now_iso, replaced_atomically, write_json_atomic
 from shakerdeck.rundir import liveness
 from shakerdeck.rundir.consistency import check_deck, dump_mismatch
 from shakerdeck.rundir.liveness import STALE
 from shakerdeck.rundir.manifest import read_manifest
-from shakerdeck.rundir.status import now_iso, write_json_atomic
 
 PHASE_OUTPUTS = ("phases.nc", "phases.json", "phases.png")
 """The files of a phase-resolved analysis."""
@@ -227,21 +227,16 @@ def _write_netcdf(ds, path: Path) -> None:
     netCDF4/HDF5 report a full disk as ``RuntimeError: NetCDF: HDF error``: that becomes an ``OSError`` (the
     caller's one-line error), with the free space of the folder when it is (nearly) none.
     """
-    tmp = path.with_name(path.name + ".tmp")
     try:
-        ds.to_netcdf(tmp, engine="netcdf4")
-        os.replace(tmp, path)
+        with replaced_atomically(path) as tmp:
+            ds.to_netcdf(tmp, engine="netcdf4")
     except RuntimeError as exc:
-        tmp.unlink(missing_ok=True)
         why = f"the NetCDF library failed ({exc})"
         with contextlib.suppress(OSError):
             st = os.statvfs(path.parent)
             if st.f_bavail * st.f_frsize < 1 << 20:
                 why = f"No space left on device ({exc})"
         raise OSError(errno.ENOSPC if why.startswith("No space") else errno.EIO, why, str(path)) from exc
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def _write_phases(pds, result: dict, outdir: Path, title: str, made_from: dict | None = None) -> dict:

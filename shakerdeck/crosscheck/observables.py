@@ -16,8 +16,8 @@ import numpy as np
 
 from shakerdeck.analysis.dump import iter_frames
 from shakerdeck.analysis.provenance import RECORD_KEY, run_inputs
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.rundir.manifest import read_manifest
-from shakerdeck.rundir.status import write_json_atomic
 from shakerdeck.study.results import ANALYSIS_DIR, PointResult
 
 CACHE_FILE = "crosscheck.json"

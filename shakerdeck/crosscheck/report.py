@@ -20,7 +20,7 @@ from shakerdeck.crosscheck.observables import (
 )
 from shakerdeck.crosscheck.paired import ALPHA, field_comparison, paired_difference
 from shakerdeck.crosscheck.plan import CrosscheckPlan
-from shakerdeck.rundir.status import write_json_atomic
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.study.plan import short_value
 from shakerdeck.study.results import PointResult
 

@@ -13,7 +13,6 @@ import hashlib
 import json
 import os
 import shutil
-import tempfile
 import warnings
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from shakerdeck.deck import geometry
 from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
 from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
 from shakerdeck.errors import UserError, refuse_dangling_link
+from shakerdeck.fileio import staging_folder
 from shakerdeck.lockfile import is_locked, run_lock
 from shakerdeck.resources import templates_dir
 from shakerdeck.spec import sizes
@@ -423,7 +423,7 @@ def _staging_folder(target: Path) -> Path:
             break
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        return Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+        return staging_folder(target, "tmp")
     except OSError as exc:
         raise UserError(f"cannot create {target} ({exc.strerror or exc}: {exc.filename or target.parent}); "
                         "choose a writable -o", exit_code=1) from exc

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import io
 import math
 import os
 import zipfile
@@ -31,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import write_bytes_atomic
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
 from shakerdeck.rundir.manifest import read_manifest
@@ -248,15 +250,10 @@ def _save_checkpoint(root: Path, sim: Simulation, done: int, step: int, dump_byt
     """Write :data:`CHECKPOINT` (temporary file, renamed): the state after ``done`` deck steps."""
     path = root / CHECKPOINT
     path.parent.mkdir(exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **sim.state(), position=np.array([done, step, -1 if dump_bytes is None else dump_bytes]),
-                     fingerprint=np.array(fingerprint))
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    buf = io.BytesIO()
+    np.savez(buf, **sim.state(), position=np.array([done, step, -1 if dump_bytes is None else dump_bytes]),
+             fingerprint=np.array(fingerprint))
+    write_bytes_atomic(path, buf.getvalue(), durable=False)
 
 
 def _load_checkpoint(root: Path, fingerprint: str) -> dict[str, np.ndarray] | None:

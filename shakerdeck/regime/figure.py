@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from shakerdeck.analysis.plots import new_figure
+from shakerdeck.fileio import replaced_atomically
 from shakerdeck.regime.boundary import plot_coords, zero_line
 from shakerdeck.regime.plan import GRID, MapPlan
 
@@ -37,9 +38,8 @@ def _edges(c: np.ndarray) -> np.ndarray:
 
 
 def _save(fig, path: Path) -> Path:
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    with replaced_atomically(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     return path
 
 

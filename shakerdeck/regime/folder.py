@@ -21,11 +21,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from shakerdeck.errors import UserError, refuse_dangling_link
+from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.rundir.manifest import MANIFEST_FILE
-from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.study.folder import generate_points, read_points_file
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, points_table, staging_folder
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, points_table
 
 MAP_FILE = "map.json"
 
@@ -73,8 +73,7 @@ def _write_records(plan: MapPlan, where: Path, root: Path, record: dict, points:
     sweep = _sweep(plan, root, points, {k: record[k] for k in ("shakerdeck_version", "created", "spec_path")}
                    | {"map": MAP_FILE})
     write_json_atomic(where / SWEEP_FILE, sweep.to_json(), durable=False)
-    (where / f".{TABLE_FILE}.tmp").write_text(points_table(sweep))
-    (where / f".{TABLE_FILE}.tmp").replace(where / TABLE_FILE)
+    write_text_atomic(where / TABLE_FILE, points_table(sweep), durable=False)
     write_json_atomic(where / MAP_FILE, {**record, "points": [p.to_json() for p in points]}, durable=False)
 
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import now_iso, write_json_atomic
 from shakerdeck.regime import boundary as bnd
 from shakerdeck.regime.axes import (
     DERIVED_KEYS,
@@ -48,7 +49,6 @@ from shakerdeck.regime.plan import (
     seed_extension,
     seed_points,
 )
-from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.spec.schema import Spec, load_spec
 from shakerdeck.study.plan import format_value
 from shakerdeck.study.results import PointResult, analyse_points

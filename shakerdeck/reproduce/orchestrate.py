@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import now_iso
 from shakerdeck.reproduce.analyses import analyze
 from shakerdeck.reproduce.modes import Mode
 from shakerdeck.reproduce.readings import SWEEPS
@@ -35,7 +36,6 @@ from shakerdeck.reproduce.restitution import ensure_restitution
 from shakerdeck.reproduce.reuse import link_identical, own_points
 from shakerdeck.reproduce.specfile import write_spec
 from shakerdeck.resources import examples_dir, templates_dir
-from shakerdeck.rundir.status import now_iso
 from shakerdeck.spec.schema import Spec, load_spec
 from shakerdeck.sweep.plan import SWEEP_FILE, Sweep, create_sweep, load_sweep, spec_hash
 

@@ -16,7 +16,7 @@ from typing import Any
 
 from shakerdeck import __version__
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.status import now_iso, write_json_atomic
+from shakerdeck.fileio import now_iso, write_json_atomic
 
 RECORD_FILE = "reproduction.json"
 

@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.rundir.status import write_json_atomic
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.spec.schema import Spec
 
 RESTITUTION_FILE = "restitution.json"

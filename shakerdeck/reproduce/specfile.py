@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.rundir.status import write_text_atomic
+from shakerdeck.fileio import write_text_atomic
 from shakerdeck.spec.schema import Spec, load_spec
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from shakerdeck.deck.parse import Command, Variables, resolved_words
+from shakerdeck.fileio import write_bytes_atomic
 from shakerdeck.rundir.restarts import RestartPoint
 
 FINAL_DUMP = "final.dump"
@@ -119,9 +120,7 @@ def dedupe_dump(path: Path) -> int:
         steps.append(step)
     removed = len(frames) - len(keep)
     if removed:
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_bytes(data[:frames[0][1]] + b"".join(keep))
-        os.replace(tmp, path)
+        write_bytes_atomic(path, data[:frames[0][1]] + b"".join(keep), durable=False)
     return removed
 
 

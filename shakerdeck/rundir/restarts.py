@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.status import write_json_atomic
+from shakerdeck.fileio import write_json_atomic
 
 RESTART_DIR = "restart"
 

@@ -6,54 +6,20 @@ leaves ``running`` behind; :func:`is_locked` tells such a stale state from a run
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import socket
-from collections.abc import Callable
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import now_iso, write_json_atomic
 from shakerdeck.lockfile import LOCK_FILE, is_locked, run_lock
 
-__all__ = ["LOCK_FILE", "STATES", "STATUS_FILE", "is_locked", "now_iso", "read_status", "run_lock",
-           "write_json_atomic", "write_status", "write_text_atomic"]
+__all__ = ["LOCK_FILE", "STATES", "STATUS_FILE", "is_locked", "read_status", "run_lock", "write_status"]
 
 STATES = ("generated", "running", "done", "failed", "cancelled")
 STATUS_FILE = "status.json"
-
-
-def now_iso() -> str:
-    """Current UTC time, ISO-8601 with seconds."""
-    return datetime.now(UTC).isoformat(timespec="seconds")
-
-
-def write_text_atomic(path: Path, text: str, *, durable: bool = True) -> None:
-    """Write ``text`` to ``path`` through a temporary sibling and ``os.replace`` (``fsync`` if durable).
-
-    A failed write (a full disk, say) leaves ``path`` as it was and no temporary file behind."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            if durable:
-                os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
-
-
-def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True,
-                      default: Callable[[Any], Any] | None = None) -> None:
-    """Write ``data`` as JSON (indent 2, a final newline) to ``path`` atomically (:func:`write_text_atomic`).
-
-    ``default`` converts objects JSON cannot hold (as in :func:`json.dump`)."""
-    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False, default=default) + "\n", durable=durable)
 
 
 def read_status(rundir: str | Path) -> dict[str, Any]:

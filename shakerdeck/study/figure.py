@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from shakerdeck.analysis.plots import draw_field, new_figure
+from shakerdeck.fileio import replaced_atomically
 from shakerdeck.study.results import PointResult
 
 MAX_COLUMNS = 6
@@ -69,7 +70,6 @@ def study_png(results: Sequence[PointResult], path: Path, title: str = "") -> Pa
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    with replaced_atomically(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     return path

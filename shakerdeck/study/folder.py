@@ -22,8 +22,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from shakerdeck.errors import UserError, refuse_dangling_link
+from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic
 from shakerdeck.rundir.manifest import MANIFEST_FILE
-from shakerdeck.rundir.status import now_iso, write_json_atomic
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
 from shakerdeck.sweep.plan import (
     SWEEP_FILE,
@@ -34,7 +34,6 @@ from shakerdeck.sweep.plan import (
     points_table,
     same_resolved_spec,
     spec_hash,
-    staging_folder,
 )
 
 STUDY_FILE = "study.json"

@@ -19,6 +19,7 @@ import shlex
 from collections.abc import Sequence
 from pathlib import Path
 
+from shakerdeck.fileio import write_text_atomic
 from shakerdeck.study.plan import BASELINE, StudyPoint, format_value, short_value
 from shakerdeck.study.results import PointResult
 from shakerdeck.sweep.plan import GENERATE_KEYS
@@ -159,8 +160,6 @@ def markdown(results: Sequence[PointResult], at_names: Sequence[str], *, spec: s
 
 
 def write_text(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    """Write ``text`` to ``path`` through a temporary file (:func:`~shakerdeck.fileio.write_text_atomic`)."""
+    write_text_atomic(path, text, durable=False)
     return path

@@ -19,14 +19,13 @@ import math
 import os
 import re
 import shutil
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError, refuse_dangling_link
-from shakerdeck.rundir.status import now_iso, write_json_atomic, write_text_atomic
+from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
 from shakerdeck.spec.schema import Spec, load_spec, recorded_spec, with_overrides
 
 SWEEP_FILE = "sweep.json"
@@ -337,15 +336,6 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise UserError(f"{root} exists and is not a sweep folder: choose a new or empty -o folder")
     return None
-
-
-def staging_folder(target: Path, tag: str, *, inside: bool = False) -> Path:
-    """A hidden empty folder ``.<name>.<tag>-*`` beside ``target`` (inside it if ``inside`` and it exists), in the
-    nearest existing ancestor: the same file system, so finished run folders can be renamed into place."""
-    anchor = target if inside else target.parent
-    while not anchor.exists():
-        anchor = anchor.parent
-    return Path(tempfile.mkdtemp(prefix=f".{target.name}.{tag}-", dir=anchor))
 
 
 def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec], *, new: bool,

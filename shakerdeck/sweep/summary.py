@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.sweep.plan import GENERATE_KEYS, SWEEP_FILE, load_sweep
 
 COLUMNS = [
@@ -203,9 +204,7 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
         warnings.simplefilter("ignore", RuntimeWarning)
         fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
              surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
-    tmp = trans_path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(trans, indent=2) + "\n")
-    tmp.replace(trans_path)
+    write_json_atomic(trans_path, trans, durable=False)
     return paths
 
 

@@ -14,7 +14,8 @@ from helpers.fault_harness import assert_identical, assert_no_traceback, cli, co
 KILLER = r"""
 import os, random, signal, sys, threading, time
 from pathlib import Path
-from shakerdeck.rundir import restarts, status
+from shakerdeck import fileio
+from shakerdeck.rundir import restarts
 from shakerdeck.run import progress
 from shakerdeck.run.engine import run_rundir
 
@@ -45,7 +46,7 @@ elif hook == "replace":                  # a JSON file's temporary written, not 
         def replace(self, src, dst):
             kill_at_nth()
             os.replace(src, dst)
-    status.os = Os()
+    fileio.os = Os()
 elif hook == "timer":                    # a random moment after the first chunk, mostly inside LAMMPS
     orig_chunk = progress.Progress.chunk
     def chunk(self, *a, **k):

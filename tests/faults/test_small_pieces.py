@@ -9,9 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.rundir import status as status_module
 from shakerdeck.rundir.liveness import resume_hint
-from shakerdeck.rundir.status import write_json_atomic, write_status
+from shakerdeck.rundir.status import write_status
 from shakerdeck.sweep.batch.status import PointStatus, run_flag
 from shakerdeck.sweep.plan import Point
 

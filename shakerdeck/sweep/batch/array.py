@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import now_iso
 from shakerdeck.resources import templates_dir
-from shakerdeck.rundir.status import now_iso
 from shakerdeck.sweep.batch.records import batch_dir, next_number, record
 from shakerdeck.sweep.batch.scheduler import Scheduler, Submission, SubmitOptions, default_runner
 from shakerdeck.sweep.plan import Point, Sweep

@@ -21,8 +21,9 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import now_iso
 from shakerdeck.run.external import die_with_parent
-from shakerdeck.rundir.status import is_locked, now_iso
+from shakerdeck.rundir.status import is_locked
 from shakerdeck.sweep.batch.records import batch_dir, next_number, read_run_status, record, sweep_lock
 from shakerdeck.sweep.batch.scheduler import (
     Scheduler,

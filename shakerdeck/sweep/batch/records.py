@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.status import write_json_atomic
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.sweep.plan import Sweep
 
 BATCH_DIR = "batch"

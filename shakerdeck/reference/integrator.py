@@ -391,8 +391,3 @@ class Simulation:
         energy = contact.elastic_energy(float(self.params[P_Y_REDUCED]),
                                         contact.effective_radius(r_i[touching], r_j[touching]), xi[touching])
         return float(np.sum(energy))
-
-    def potential_energy(self) -> float:
-        """Gravitational potential energy of the grains, −Σ m g·x (erg)."""
-        g = ~self.is_wall
-        return float(-np.sum(self.mass[g] * (self._R[:, 0][g] @ self.gravity)))

@@ -25,7 +25,7 @@ from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.study.folder import generate_points, read_points_file
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, load_sweep, points_table
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, points_table
 
 MAP_FILE = "map.json"
 
@@ -147,8 +147,3 @@ def add_points(plan: MapPlan, root: Path, points: list[MapPoint], new: Sequence[
     _write_records(plan, root, root, read_map(root), everything)
     _generate_missing(plan, root, added, progress)
     return everything
-
-
-def sweep_of(root: Path) -> Sweep:
-    """The map's sweep as ``sweep.json`` records it."""
-    return load_sweep(root)

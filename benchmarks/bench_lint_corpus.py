@@ -8,12 +8,16 @@ Run: ``python -m benchmarks lint_corpus``.
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
-from shakerdeck.lint.corpus import score
+TESTS = Path(__file__).resolve().parent.parent / "tests"
+CORPUS = TESTS / "lint" / "corpus"
+if str(TESTS) not in sys.path:  # the corpus harness lives with the tests (helpers/lint_corpus.py)
+    sys.path.insert(0, str(TESTS))
 
-CORPUS = Path(__file__).resolve().parent.parent / "tests" / "lint" / "corpus"
+from helpers.lint_corpus import score  # noqa: E402
 
 
 def main() -> None:

@@ -10,9 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
-from shakerdeck.lint import Severity, lint_deck
-from shakerdeck.lint.corpus import (
+from helpers.lint_corpus import (
     PLANTS,
     Deck,
     Plant,
@@ -23,6 +21,8 @@ from shakerdeck.lint.corpus import (
     plant_result,
     read_expected,
 )
+
+from shakerdeck.lint import Severity, lint_deck
 
 CORPUS = Path(__file__).parent / "corpus"
 DECKS = load_decks(CORPUS)

@@ -1,5 +1,6 @@
 """Hold ``lint`` to a corpus of real decks: per-deck expected findings reviewed by hand, planted mistakes, and
-inputs that must not crash it (the corpus itself is ``tests/lint/corpus/``; see its README).
+inputs that must not crash it (the corpus itself is ``tests/lint/corpus/``; see its README). The harness of
+``tests/lint/test_lint_corpus.py`` and ``python -m benchmarks lint_corpus``; not part of the package.
 
 The corpus folder holds ``decks.json`` (each deck: path, engine, whether the engine accepts it and how that is
 known, ``-var`` values), one ``expected/<deck>.txt`` per deck and ``sources.json`` (where each file came from).
@@ -93,13 +94,6 @@ def lint_corpus_deck(deck: Deck) -> list[Finding]:
 def key(f: Finding) -> tuple[int, str, str]:
     """``(line, severity, rule)`` of a finding."""
     return (f.line, str(f.severity), f.rule)
-
-
-def format_expected(deck: Deck, findings: list[Finding]) -> str:
-    """A first draft of an expected file (every finding marked ``right``, reason to be written by hand)."""
-    lines = [f"# {deck.rel}: findings of `shakerdeck lint`, reviewed by hand"]
-    lines += [f"{f.line} {f.severity} {f.rule} right | TODO: {f.message}" for f in findings]
-    return "\n".join(lines) + "\n"
 
 
 # ------------------------------------------------------------------------------------------------------------

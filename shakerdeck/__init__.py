@@ -23,9 +23,27 @@ from __future__ import annotations
 import importlib
 import sys
 import types
+from importlib import metadata as _metadata
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+
+def _version() -> str:
+    """The installed distribution's version: ``pyproject.toml``'s ``[project] version`` is its one source. A source
+    tree that was never installed reads it from the ``pyproject.toml`` beside the package, if there is one."""
+    try:
+        return _metadata.version("shakerdeck")
+    except _metadata.PackageNotFoundError:
+        import tomllib
+        from pathlib import Path
+
+        pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
+        try:
+            return str(tomllib.loads(pyproject.read_text())["project"]["version"])
+        except (OSError, KeyError, tomllib.TOMLDecodeError):
+            return "0+unknown"
+
+
+__version__ = _version()
 
 __all__ = [
     "Analysis",

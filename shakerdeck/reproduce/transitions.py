@@ -1,37 +1,20 @@
 """The two transitions of the paper's Fig. 3, read from transitions.json and from the sections, and judged.
 
-A transition is located as in :mod:`shakerdeck.sweep.summary`: between the two neighbouring points (by decreasing
-γ_n) where a property first changes, at their geometric mean; it agrees with the paper's value when its bracket
-overlaps [value / :data:`TRANSITION_FACTOR`, value × :data:`TRANSITION_FACTOR`].
+A transition is located by :func:`shakerdeck.sweep.transition.first_change`, the rule of transitions.json: between
+the two neighbouring points (by decreasing γ_n) where a property first changes, at their geometric mean; it agrees
+with the paper's value when its bracket overlaps [value / :data:`TRANSITION_FACTOR`, value × :data:`TRANSITION_FACTOR`].
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from shakerdeck.reproduce.readings import Frame, Study
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
+from shakerdeck.sweep.transition import first_change
 
 TRANSITION_FACTOR = 2.0
-
-
-def first_change(gammas: Sequence[float], flags: Sequence[bool], becomes: bool) -> dict:
-    """Where ``flags`` (ordered by decreasing ``gammas``) first turn to ``becomes``; as in transitions.json.
-
-    ``gamma_n`` is the geometric mean of the bracketing points; ``status`` is ``found``,
-    ``already_at_highest_gamma_n``, ``not_found`` or ``no_data``.
-    """
-    if not gammas:
-        return {"status": "no_data", "gamma_n": None, "between": None}
-    if flags[0] == becomes:
-        return {"status": "already_at_highest_gamma_n", "gamma_n": None, "between": None}
-    for i in range(1, len(flags)):
-        if flags[i] == becomes and flags[i - 1] != becomes:
-            hi, lo = float(gammas[i - 1]), float(gammas[i])
-            return {"status": "found", "gamma_n": math.sqrt(hi * lo), "between": [hi, lo]}
-    return {"status": "not_found", "gamma_n": None, "between": None}
 
 
 def transition_verdict(t: dict | None, paper: float, sampled: Sequence[float]) -> str:

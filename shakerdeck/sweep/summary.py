@@ -32,6 +32,7 @@ import pandas as pd
 from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_json_atomic
 from shakerdeck.sweep.plan import GENERATE_KEYS, SWEEP_FILE, load_sweep
+from shakerdeck.sweep.transition import first_change
 
 COLUMNS = [
     "rundir", "gamma_n", "state", "pattern", "n_bulk_rolls", "n_surface_rolls", "wall_flow_left",
@@ -142,19 +143,11 @@ def _transition(gammas: np.ndarray, flags: np.ndarray, becomes: bool, what: str)
         if flags[i] != flags[i - 1]:
             lo, hi = float(gammas[i]), float(gammas[i - 1])
             changes.append({"to": bool(flags[i]), "between": [hi, lo], "gamma_n": math.sqrt(hi * lo)})
-    out: dict = {"property": what, "changes": changes}
-    if len(flags) == 0:
-        out.update(status="no_data", gamma_n=None, between=None)
-    elif flags[0] == becomes:
-        out.update(status="already_at_highest_gamma_n", gamma_n=None, between=None,
-                   note=f"holds at the highest gamma_n of the sweep ({gammas[0]:g})")
-    else:
-        first = next((c for c in changes if c["to"] == becomes), None)
-        if first is None:
-            out.update(status="not_found", gamma_n=None, between=None,
-                       note=f"does not happen down to the lowest gamma_n of the sweep ({gammas[-1]:g})")
-        else:
-            out.update(status="found", gamma_n=first["gamma_n"], between=first["between"])
+    out: dict = {"property": what, "changes": changes, **first_change(gammas, flags, becomes)}
+    if out["status"] == "already_at_highest_gamma_n":
+        out["note"] = f"holds at the highest gamma_n of the sweep ({gammas[0]:g})"
+    elif out["status"] == "not_found":
+        out["note"] = f"does not happen down to the lowest gamma_n of the sweep ({gammas[-1]:g})"
     out["non_monotonic"] = len(changes) > 1
     return out
 

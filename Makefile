@@ -9,7 +9,7 @@ SOURCES := pyproject.toml setup.py $(wildcard custom_pair/*.cpp custom_pair/*.h)
 PYTEST_ARGS ?=
 DEMO_ARGS ?=
 
-.PHONY: demo test bench dev sysdeps lint docs clean
+.PHONY: demo test check bench dev sysdeps lint docs clean
 
 # venv + editable install; the install step compiles the plugin (custom_pair/) against the lammps wheel
 $(STAMP): $(SOURCES)
@@ -40,6 +40,13 @@ test: sysdeps $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs/reference docs/_build/html
 	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
+
+# before each commit: ruff and the fast test folders without the `integration` tests (seconds; see CONTRIBUTING.md)
+FAST_TESTS := tests/architecture tests/model tests/spec tests/lint tests/deck tests/reference tests/movie \
+              tests/crosscheck tests/regime
+check: $(STAMP)
+	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/python -m pytest -q -m "not integration" $(FAST_TESTS) $(PYTEST_ARGS)
 
 # the API reference from the docstrings (Sphinx autodoc + napoleon), offline: docs/_build/html/index.html
 docs: $(STAMP)

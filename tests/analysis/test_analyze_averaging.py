@@ -48,6 +48,7 @@ def _column_means(ds, col: int) -> tuple[float, float, int]:
 
 
 @pytest.mark.parametrize("phase0", [0.0, 0.7])  # 0.7 rad: the container is displaced at the sampled phases
+@pytest.mark.integration
 def test_period_and_half_period_give_the_predicted_fields(tmp_path, phase0):
     p_period, period = _analyse(tmp_path, "period", phase0)
     p_half, half = _analyse(tmp_path, "half-period", phase0)

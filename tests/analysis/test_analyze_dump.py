@@ -27,6 +27,7 @@ def _run(argv, capsys):
     return rc, cap.out, cap.err
 
 
+@pytest.mark.integration
 def test_foreign_dump_via_cli_flags(tmp_path, capsys):
     dump = tmp_path / "mydump.lammpstrj"
     write_synthetic(dump, "two", per_cycle=4, **SMALL)  # four snapshots per cycle
@@ -41,6 +42,7 @@ def test_foreign_dump_via_cli_flags(tmp_path, capsys):
     assert pattern["source"]["cycles_averaged"] == pytest.approx(39.0)
 
 
+@pytest.mark.integration
 def test_liggghts_style_dump_with_other_columns_and_bounds(tmp_path, capsys):
     dump = tmp_path / "dump.liggghts"
     write_synthetic(dump, "four", columns=LIGGGHTS_COLUMNS, bounds_flags="ff ff pp", **SMALL)
@@ -94,6 +96,7 @@ def test_truncated_last_frame_is_dropped_with_a_warning(tmp_path):
         assert [f.step for f in frames] == list(full.steps[:-1])
 
 
+@pytest.mark.integration
 def test_truncated_file_via_cli_warns_and_analyses(tmp_path, capsys):
     dump = tmp_path / "d.txt"
     write_synthetic(dump, "two", **SMALL)
@@ -191,6 +194,7 @@ def test_fast_reader_gives_mdanalysis_frames(tmp_path, columns, flags):
     assert np.all(np.diff(fast[0].ids) > 0)  # sorted by id although the file is not
 
 
+@pytest.mark.integration
 def test_both_readers_give_the_same_analysis(tmp_path):
     dump = tmp_path / "d.txt"
     write_synthetic(dump, "four", n_grains=300, cycles=10)

@@ -16,6 +16,8 @@ from shakerdeck.deck.render import generate
 from shakerdeck.resources import examples_dir
 from shakerdeck.spec.schema import load_spec, with_overrides
 
+pytestmark = pytest.mark.integration  # real runs
+
 
 def _read_text_dump(path):
     """Plain parser: list of (step, array sorted by id) with the dump's own columns."""

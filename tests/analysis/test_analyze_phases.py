@@ -47,6 +47,7 @@ def _analyse(dump, out, k, capsys=None):
 
 
 @pytest.mark.parametrize("k", [8, 4])
+@pytest.mark.integration
 def test_prescribed_phase_dependent_wall_flow_is_recovered(flow_dump, tmp_path, k, capsys):
     summary = _analyse(flow_dump, tmp_path / "out", k)
     out = capsys.readouterr().out
@@ -74,6 +75,7 @@ def test_prescribed_phase_dependent_wall_flow_is_recovered(flow_dump, tmp_path, 
         assert pattern["wall_band_uy"][side]["mean"] == pytest.approx((UP - DOWN) / 2, abs=0.2)
 
 
+@pytest.mark.integration
 def test_phases_outputs_have_dims_units_and_provenance(flow_dump, tmp_path):
     _analyse(flow_dump, tmp_path / "out", 8)
     with xr.open_dataset(tmp_path / "out" / "phases.nc") as ds:

@@ -75,6 +75,7 @@ def _correlated_run(seed: int, cycles: int = 200, n_grains: int = 40, rho: float
     return wall_band_uy(acc.dataset(), surface=1e9)
 
 
+@pytest.mark.integration
 def test_blocked_sem_matches_the_scatter_over_realisations_and_the_naive_one_does_not():
     runs = [_correlated_run(seed) for seed in range(40)]
     means = np.array([r["both"]["mean"] for r in runs])

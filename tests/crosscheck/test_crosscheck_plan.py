@@ -72,6 +72,7 @@ def test_bad_seeds_and_duplicates():
         plan_crosscheck(load_spec(TINY), parse_variants([]), [1, 2, 3], ["seed=1,2"])
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize(("args", "needles"), [
     (["--variant", "engine=lammps", "--variant", "engine=gear"], ("--variant engine=gear", "engine must be")),
     (["--seeds", "1"], ("--seeds 1", "at least 3")),

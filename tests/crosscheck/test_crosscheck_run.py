@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
+
+pytestmark = pytest.mark.integration
 
 
 def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):

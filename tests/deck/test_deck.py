@@ -255,6 +255,7 @@ def test_liggghts_deck_runs(tmp_path):
     assert re.search(r"^\s+450\s+333\s", log, flags=re.MULTILINE)  # step 450, all 333 atoms kept
 
 
+@pytest.mark.integration
 def test_cli_generate(tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "shakerdeck", "generate", str(examples_dir() / "tiny.toml"), "-o", str(out),

@@ -87,6 +87,7 @@ def test_movie_every_is_checked():
         with_overrides(TINY, {"movie_every": -0.01})
 
 
+@pytest.mark.integration
 def test_gif_and_mp4_frame_counts_and_sizes(runs, tmp_path, capsys):
     _, movie = runs
     steps = [s for s, _ in _frames(movie / "dumps/dump.movie.txt")]

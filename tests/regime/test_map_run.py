@@ -15,6 +15,8 @@ from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
 
 from shakerdeck.regime.plan import enclosing, midpoint
 
+pytestmark = pytest.mark.integration
+
 
 def _csv(path):
     with open(path, newline="") as fh:

@@ -10,6 +10,8 @@ import pytest
 from shakerdeck.cli import main
 from shakerdeck.reproduce.demo import SHORT
 
+pytestmark = pytest.mark.integration
+
 TINY = Path(__file__).resolve().parents[2] / "examples" / "tiny.toml"
 
 

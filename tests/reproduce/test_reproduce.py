@@ -26,6 +26,8 @@ from shakerdeck.reproduce.report import write_report
 from shakerdeck.sweep.batch.records import load_jobs
 from shakerdeck.sweep.plan import load_sweep
 
+pytestmark = pytest.mark.integration  # every test here reads the real reproduction of the `repro` fixture
+
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 SHAKERDECK = Path(sys.executable).parent / "shakerdeck"

@@ -14,6 +14,8 @@ import pytest
 
 from shakerdeck.cli import main
 
+pytestmark = pytest.mark.integration
+
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 

@@ -30,19 +30,25 @@ def now_iso() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
-def _write_atomic(path: Path, data: str | bytes, *, durable: bool) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+@contextlib.contextmanager
+def _replacing(path: Path, tmp: Path) -> Iterator[Path]:
+    """Yield ``tmp``; ``os.replace`` it onto ``path`` when the block succeeds, remove it when the block raises."""
     try:
-        with open(tmp, "wb" if isinstance(data, bytes) else "w") as fh:
-            fh.write(data)
-            fh.flush()
-            if durable:
-                os.fsync(fh.fileno())
+        yield tmp
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
         raise
+
+
+def _write_atomic(path: Path, data: str | bytes, *, durable: bool) -> None:
+    with _replacing(path, path.with_name(f".{path.name}.{os.getpid()}.tmp")) as tmp, \
+            open(tmp, "wb" if isinstance(data, bytes) else "w") as fh:
+        fh.write(data)
+        fh.flush()
+        if durable:
+            os.fsync(fh.fileno())
 
 
 def write_text_atomic(path: Path, text: str, *, durable: bool = True) -> None:
@@ -65,20 +71,12 @@ def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True,
     write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False, default=default) + "\n", durable=durable)
 
 
-@contextlib.contextmanager
-def replaced_atomically(path: Path) -> Iterator[Path]:
+def replaced_atomically(path: Path) -> contextlib.AbstractContextManager[Path]:
     """A temporary sibling ``.<stem>.tmp<suffix>`` of ``path`` to write to; it replaces ``path`` when the block
     ends without an exception, and is removed when it raises (the exception goes on; ``path`` is untouched).
 
     Not ``fsync``-ed: for figures and tables that a rerun writes again."""
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
+    return _replacing(path, path.with_name(f".{path.stem}.tmp{path.suffix}"))
 
 
 def staging_folder(target: Path, tag: str, *, inside: bool = False) -> Path:

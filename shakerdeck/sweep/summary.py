@@ -30,7 +30,9 @@ import numpy as np
 import pandas as pd
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import write_json_atomic
 from shakerdeck.sweep.plan import GENERATE_KEYS, SWEEP_FILE, load_sweep
+from shakerdeck.sweep.transition import first_change
 
 COLUMNS = [
     "rundir", "gamma_n", "state", "pattern", "n_bulk_rolls", "n_surface_rolls", "wall_flow_left",
@@ -141,19 +143,11 @@ def _transition(gammas: np.ndarray, flags: np.ndarray, becomes: bool, what: str)
         if flags[i] != flags[i - 1]:
             lo, hi = float(gammas[i]), float(gammas[i - 1])
             changes.append({"to": bool(flags[i]), "between": [hi, lo], "gamma_n": math.sqrt(hi * lo)})
-    out: dict = {"property": what, "changes": changes}
-    if len(flags) == 0:
-        out.update(status="no_data", gamma_n=None, between=None)
-    elif flags[0] == becomes:
-        out.update(status="already_at_highest_gamma_n", gamma_n=None, between=None,
-                   note=f"holds at the highest gamma_n of the sweep ({gammas[0]:g})")
-    else:
-        first = next((c for c in changes if c["to"] == becomes), None)
-        if first is None:
-            out.update(status="not_found", gamma_n=None, between=None,
-                       note=f"does not happen down to the lowest gamma_n of the sweep ({gammas[-1]:g})")
-        else:
-            out.update(status="found", gamma_n=first["gamma_n"], between=first["between"])
+    out: dict = {"property": what, "changes": changes, **first_change(gammas, flags, becomes)}
+    if out["status"] == "already_at_highest_gamma_n":
+        out["note"] = f"holds at the highest gamma_n of the sweep ({gammas[0]:g})"
+    elif out["status"] == "not_found":
+        out["note"] = f"does not happen down to the lowest gamma_n of the sweep ({gammas[-1]:g})"
     out["non_monotonic"] = len(changes) > 1
     return out
 
@@ -203,9 +197,7 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
         warnings.simplefilter("ignore", RuntimeWarning)
         fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
              surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
-    tmp = trans_path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(trans, indent=2) + "\n")
-    tmp.replace(trans_path)
+    write_json_atomic(trans_path, trans, durable=False)
     return paths
 
 

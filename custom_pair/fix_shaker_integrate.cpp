@@ -11,6 +11,7 @@
                            the wall keywords of fix wall/hertz/viscoelastic:
        xplane lo hi        side walls at x = lo and x = hi (either may be NULL)
        yplane lo hi        floor / lid at y = lo / y = hi (either may be NULL)
+       zplane lo hi        front / back plates at z = lo / z = hi (either may be NULL; 3d only; at every height)
        ymin Y              the xplane walls act only on grains whose centre is above y = Y
        limit_damping       clamp the total normal force of a wall contact at >= 0
      wiggle GROUP dim A T  the atoms of GROUP (the wall particles; none of them in the fix group) move
@@ -67,7 +68,7 @@ FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), dtfm_cache(nullptr),
     dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
-  int have_plane[2] = {0, 0};
+  int have_plane[3] = {0, 0, 0};
   int iarg = 3;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "inertia") == 0) {
@@ -116,16 +117,16 @@ FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
       if (used == 0)
         error->all(FLERR,
                    "Fix shaker/integrate: unknown keyword '{}' (expected inertia, spin, gravity, flat, "
-                   "xplane, yplane, ymin, limit_damping, wiggle)",
+                   "xplane, yplane, zplane, ymin, limit_damping, wiggle)",
                    arg[iarg]);
       iarg += used;
     }
   }
 
   if (walls.nplanes > 0 && !wall_flag)
-    error->all(FLERR, "Fix shaker/integrate: xplane/yplane need the walls' material: add flat Y nu B gamma_s mu");
+    error->all(FLERR, "Fix shaker/integrate: xplane/yplane/zplane need the walls' material: add flat Y nu B gamma_s mu");
   if (wall_flag && walls.nplanes == 0)
-    error->all(FLERR, "Fix shaker/integrate: flat needs a wall: add xplane lo hi and/or yplane lo hi");
+    error->all(FLERR, "Fix shaker/integrate: flat needs a wall: add xplane lo hi, yplane lo hi and/or zplane lo hi");
   if ((walls.ymin_flag || walls.limit_damping) && !wall_flag)
     error->all(FLERR, "Fix shaker/integrate: ymin and limit_damping need flat walls: add flat Y nu B gamma_s mu");
   if (walls.ymin_flag && !have_plane[0])

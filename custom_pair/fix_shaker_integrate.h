@@ -79,7 +79,7 @@ class FixShakerIntegrate : public Fix {
     double position[HertzViscoelastic::FlatWalls::MAXPLANES];
     double ymin_now;
     double vwall[3];
-    double clear_lo[2], clear_hi[2];    // grains centred inside touch no flat wall
+    double clear_lo[3], clear_hi[3];    // grains centred inside touch no flat wall
   };
   void wall_state(WallState &) const;
   inline void grain_forces(int, const WallState &);

@@ -6,6 +6,7 @@
      Y nu B gamma_s mu   as in pair_coeff of gran/hertz/viscoelastic (dyn/cm^2, -, s, 1/s, -)
      xplane lo hi        side walls at x = lo and x = hi (either may be NULL); grains live between them
      yplane lo hi        floor / lid at y = lo / y = hi (either may be NULL)
+     zplane lo hi        front / back plates at z = lo / z = hi (either may be NULL; 3d only; at every height)
      ymin Y              the xplane walls act only on grains whose centre is above y = Y
                          (below it a rough particle wall holds them)
      wiggle dim A T      the container moves along dim (x or y) as A sin(2 pi (t - t0)/T), velocity
@@ -56,12 +57,12 @@ FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char *
 {
   if (narg < 9)
     error->all(FLERR, "Fix wall/hertz/viscoelastic needs Y nu B gamma_s mu and at least one of xplane, "
-                      "yplane (got {} args after the style)", narg - 3);
+                      "yplane, zplane (got {} args after the style)", narg - 3);
 
   const std::string style = "Fix wall/hertz/viscoelastic";
   HertzViscoelastic::parse_flat_material(lmp, style, arg + 3, walls);
 
-  int have_plane[2] = {0, 0};
+  int have_plane[3] = {0, 0, 0};
   int iarg = 8;
   while (iarg < narg) {
     const int used = HertzViscoelastic::parse_flat_keyword(lmp, style, narg, arg, iarg, walls, have_plane);
@@ -83,14 +84,14 @@ FixWallHertzViscoelastic::FixWallHertzViscoelastic(LAMMPS *lmp, int narg, char *
       iarg += 4;
     } else {
       error->all(FLERR,
-                 "Fix wall/hertz/viscoelastic: unknown keyword '{}' (expected xplane, yplane, ymin, "
+                 "Fix wall/hertz/viscoelastic: unknown keyword '{}' (expected xplane, yplane, zplane, ymin, "
                  "wiggle, limit_damping)",
                  arg[iarg]);
     }
   }
 
   if (walls.nplanes == 0)
-    error->all(FLERR, "Fix wall/hertz/viscoelastic: no wall given: add xplane lo hi and/or yplane lo hi");
+    error->all(FLERR, "Fix wall/hertz/viscoelastic: no wall given: add xplane lo hi, yplane lo hi and/or zplane lo hi");
   if (walls.ymin_flag && !have_plane[0])
     error->all(FLERR, "Fix wall/hertz/viscoelastic: ymin needs xplane walls to act on");
 

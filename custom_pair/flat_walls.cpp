@@ -6,6 +6,7 @@
 #include "flat_walls.h"
 #include "flat_walls_parse.h"
 
+#include "domain.h"
 #include "error.h"
 #include "lammps.h"
 #include "utils.h"
@@ -39,7 +40,7 @@ void parse_flat_material(LAMMPS *lmp, const std::string &style, char **arg, Flat
 }
 
 /* ----------------------------------------------------------------------
-   one of xplane lo hi, yplane lo hi, ymin Y, limit_damping at arg[iarg]: the number of words it takes,
+   one of xplane lo hi, yplane lo hi, zplane lo hi (3d only), ymin Y, limit_damping at arg[iarg]: the number of words it takes,
    0 if arg[iarg] is none of them; have_plane[axis] records which axes got planes
 ------------------------------------------------------------------------- */
 
@@ -48,10 +49,11 @@ int parse_flat_keyword(LAMMPS *lmp, const std::string &style, int narg, char **a
 {
   Error *error = lmp->error;
   const std::string command = utils::lowercase(style.substr(0, 1)) + style.substr(1);
-  if (strcmp(arg[iarg], "xplane") == 0 || strcmp(arg[iarg], "yplane") == 0) {
+  if (strcmp(arg[iarg], "xplane") == 0 || strcmp(arg[iarg], "yplane") == 0 || strcmp(arg[iarg], "zplane") == 0) {
     if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, command + " " + arg[iarg], error);
-    const int axis = arg[iarg][0] == 'x' ? 0 : 1;
+    const int axis = arg[iarg][0] - 'x';
     const char *name = arg[iarg];
+    if (axis == 2 && lmp->domain->dimension != 3) error->all(FLERR, "{}: zplane requires a 3d simulation", style);
     if (have_plane[axis]) error->all(FLERR, "{}: {} given twice", style, name);
     have_plane[axis] = 1;
     const char *lo = arg[iarg + 1];

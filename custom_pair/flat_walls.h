@@ -19,20 +19,20 @@
 namespace HertzViscoelastic {
 
 struct FlatWalls {
-  // one plane: coordinate `axis` (0 = x, 1 = y) at `position` (box units, before the drive);
+  // one plane: coordinate `axis` (0 = x, 1 = y, 2 = z) at `position` (box units, before the drive);
   // `side` = +1 for a lo wall (normal +axis, into the box), -1 for a hi wall
   struct Plane {
     int axis;
     double side;
     double position;
   };
-  static constexpr int MAXPLANES = 4;
+  static constexpr int MAXPLANES = 6;
   Plane planes[MAXPLANES];
   int nplanes = 0;
 
   double y_reduced = 0.0, bdamp = 0.0, gamma_s = 0.0, mu = 0.0;    // Y/(1-nu^2), B, gamma_s, mu
   int limit_damping = 0;                                            // 1: clamp the normal force at >= 0
-  int ymin_flag = 0;    // 1: x walls act only on centres above y = ymin (moved by a y drive)
+  int ymin_flag = 0;    // 1: x walls act only on centres above y = ymin (moved by a y drive); z walls always act
   double ymin = 0.0;
 
   // plane positions and ymin displaced by `displacement` along `dim` (-1: walls at rest)
@@ -48,8 +48,8 @@ struct FlatWalls {
   void clear_box(double rmax, const double *position, double *lo, double *hi) const
   {
     const double reach = rmax * (1.0 + 1e-9);
-    lo[0] = lo[1] = -HUGE_VAL;
-    hi[0] = hi[1] = HUGE_VAL;
+    lo[0] = lo[1] = lo[2] = -HUGE_VAL;
+    hi[0] = hi[1] = hi[2] = HUGE_VAL;
     for (int k = 0; k < nplanes; k++) {
       const int axis = planes[k].axis;
       if (planes[k].side > 0.0)
@@ -63,6 +63,7 @@ struct FlatWalls {
   bool clear_of(const double *x, const double *lo, const double *hi, double ymin_now) const
   {
     if (x[1] <= lo[1] || x[1] >= hi[1]) return false;
+    if (x[2] <= lo[2] || x[2] >= hi[2]) return false;
     if (ymin_flag && x[1] <= ymin_now) return true;
     return x[0] > lo[0] && x[0] < hi[0];
   }

@@ -534,7 +534,7 @@ GOOD = "1e8 0 1e-4 1e3 0.5"
     ("args", "message"),
     [
         ("1e8 0 1e-4 1e3", "needs Y nu B gamma_s mu and at least one of xplane, yplane"),
-        (f"{GOOD} limit_damping", "no wall given: add xplane lo hi and/or yplane lo hi"),
+        (f"{GOOD} limit_damping", "no wall given: add xplane lo hi, yplane lo hi and/or zplane lo hi"),
         ("0 0 1e-4 1e3 0.5 xplane 0 10", "Young modulus Y must be > 0"),
         ("1e8 0.5 1e-4 1e3 0.5 xplane 0 10", "Poisson ratio nu must be in (-1, 0.5)"),
         ("1e8 0 -1e-4 1e3 0.5 xplane 0 10", "damping constant B must be >= 0"),

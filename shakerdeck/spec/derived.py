@@ -49,6 +49,8 @@
   and the wall bands' u_y came out ~70 % above LAMMPS's (``docs/CROSSCHECK.md``).
   ``reference_substeps`` = how many Gear steps the reference engine takes per deck step to stay below
   0.07/λ_ref (8 for the paper's γ_s = 1e3 at t_c/25), or the spec's ``[run] reference_substeps``.
+* 3D only: ``depth`` (cm, the slab's resolved depth) and ``n_grains_slab`` (the grains placed,
+  :func:`shakerdeck.spec.sizes.grain_count`).
 * ``neighbor``: the neighbour-list settings of the fused deck (``[run] integrator = "fused"``), from
   :func:`neighbor_settings`, with the measurement behind them; the stock-fix deck keeps ``skin`` (0.5 r_max).
 * ``epsilon_v0``, ``eta_v0``: Padé restitution coefficient and η = 1 - ε² of two grains of the mean radius at
@@ -219,7 +221,7 @@ def derived(spec: Spec) -> dict[str, Any]:
     settle_cycles = math.ceil(r.settle_time / period - 1e-9)
     settle_steps = settle_cycles * steps_per_cycle
     H = sizes.wall_height(spec)
-    return {
+    out: dict[str, Any] = {
         "B": B,
         "omega": omega,
         "period": period,
@@ -266,3 +268,7 @@ def derived(spec: Spec) -> dict[str, Any]:
         "skin": SKIN_FACTOR * s.radius_max,
         "neighbor": neighbor_settings(spec),
     }
+    if s.dimension == 3:  # a 2D manifest keeps exactly its keys
+        out["depth"] = sizes.depth(spec)
+        out["n_grains_slab"] = sizes.grain_count(spec)
+    return out

@@ -22,6 +22,7 @@ import warnings
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.spec import sizes
 from shakerdeck.spec.derived import GAMMA_ABSURD, MIN_STEPS_PER_CYCLE
 from shakerdeck.spec.schema import Spec
 
@@ -54,9 +55,14 @@ def physical_memory() -> float | None:
 
 
 def atoms_estimate(spec: Spec, wall_height: float) -> float:
-    """Grains plus an upper bound on the wall particles (both side walls and floor and lid, smallest radius)."""
+    """Grains plus an upper bound on the wall particles (both side walls and floor and lid, smallest radius; in
+    3D rows of them across the depth, and both plates)."""
     s = spec.system
-    return float(s.n_grains) + (2.0 * wall_height + 2.0 * s.width) / (2.0 * s.radius_min)
+    walls = (2.0 * wall_height + 2.0 * s.width) / (2.0 * s.radius_min)
+    if s.dimension == 3:
+        D = sizes.depth(spec)
+        walls = walls * (D / (2.0 * s.radius_min) + 2.0) + 2.0 * wall_height * s.width / s.radius_min**2
+    return float(sizes.grain_count(spec)) + walls
 
 
 def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> None:
@@ -80,8 +86,8 @@ def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> 
     memory = physical_memory() if memory is None else memory
     height = float(d["wall_height"])
     need = atoms_estimate(spec, height) * BYTES_PER_ATOM
-    walls = atoms_estimate(spec, height) - spec.system.n_grains
-    if memory is not None and not need <= memory and not walls <= WALL_SHARE_BLAMED * spec.system.n_grains:
+    walls = atoms_estimate(spec, height) - sizes.grain_count(spec)
+    if memory is not None and not need <= memory and not walls <= WALL_SHARE_BLAMED * sizes.grain_count(spec):
         s = spec.system
         raise UserError(f"{src}: the walls ([system] width = {s.width:g} cm, wall height {height:.4g} cm, lined "
                         f"with particles down to radius_min = {s.radius_min:g} cm) need about {walls:.3g} wall "

@@ -4,11 +4,17 @@ Sections and fields (unit, default). Defaults are the paper's values (Salueña &
 one; unknown sections or keys are errors.
 
 ``[system]``
-    ``n_grains`` (–, 1000), ``dimension`` (–, 2; only 2 is supported), ``width`` L (cm, 100),
+    ``n_grains`` (–, 1000), ``dimension`` (–, 2 or 3: a slab between front and back plates, see below),
+    ``width`` L (cm, 100),
     ``radius_min`` / ``radius_max`` (cm, 0.6 / 1.4; radii uniform in between), ``density`` (g/cm³, 2),
     ``mass_model`` ("sphere": m = 4/3 π r³ ρ, or "disc": m = π r² ρ), ``gravity`` (cm/s², 981),
     ``wall_height`` ("auto" or cm: height H of the container, closed by a lid at y = H; "auto" = 25 × the
     estimated settled bed height, the paper's "infinite height").
+    3D only (refused in 2D; each 2D-only value is refused in 3D): ``depth`` D (cm, "auto" = 3 mean grain
+    diameters, 6 r̄; the inner distance of the front and back plates, or the period along z), ``n_grains_per``
+    ("slab": ``n_grains`` is the slab's grain count; "cross_section": ``n_grains`` counts the grains of the
+    2D cross-section, and the slab holds as many as give the same settled bed height,
+    :func:`shakerdeck.spec.sizes.slab_grains`: N₃ = N₂ · (φ₃/φ₂) · D · π⟨r²⟩ / (4/3 π⟨r³⟩)).
 ``[material]``
     ``y_reduced`` Y/(1-ν²) (dyn/cm², 1e8), ``gamma_n`` γ_n = B·Y/(1-ν²) (dyn·s/cm², 1e4) *or* ``B`` (s) — not
     both —, ``gamma_s`` (1/s, 1e3), ``mu`` (–, 0.5), ``limit_damping`` (bool, false: eq. (1) literal, the
@@ -34,6 +40,9 @@ one; unknown sections or keys are errors.
     ``seed`` ("run" or an integer ≥ 1: the random seed of the wall and floor particles' radii, so that the
     floor's quenched disorder and the grains' trajectory can be varied apart; "run" = the run's seed, which
     draws exactly the walls every run folder had before this field existed).
+    3D only: ``front`` ("rough": attached particles of the side walls' radii on the front and back plates
+    z = 0 and z = D; "smooth": flat plates of the same contact law, ``zplane`` of the plugin's flat walls;
+    "periodic": no plates, z periodic with period D).
 ``[drive]``
     ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.
 ``[run]``
@@ -99,7 +108,8 @@ class SystemSpec:
 
     n_grains: int = field(default=1000, metadata=_meta("", "number of grains", _at_least_one))
     dimension: int = field(default=2, metadata=_meta(
-        "", "spatial dimension (only 2 is supported)", lambda v: None if v == 2 else "must be 2"))
+        "", "spatial dimension: 2, or 3 (a slab of depth D between front and back plates)",
+        lambda v: None if v in (2, 3) else "must be 2 or 3"))
     width: float = field(default=100.0, metadata=_meta("cm", "inner width L of the container", _positive))
     radius_min: float = field(default=0.6, metadata=_meta("cm", "smallest grain radius", _positive))
     radius_max: float = field(default=1.4, metadata=_meta("cm", "largest grain radius", _positive))
@@ -109,6 +119,19 @@ class SystemSpec:
     gravity: float = field(default=981.0, metadata=_meta("cm/s^2", "gravitational acceleration", _positive))
     wall_height: float | str = field(default=AUTO, metadata=_meta(
         "cm", "container height H (lid at y = H); 'auto' = 25 settled bed heights", _positive, auto=True))
+    depth: float | str | None = field(default=None, metadata=_meta(
+        "cm", "3D only: inner depth D of the slab (front to back plate, or the z period); 'auto' = 3 mean "
+        "grain diameters", _positive, auto=True))
+    n_grains_per: str | None = field(default=None, metadata=_meta(
+        "", "3D only: n_grains counts the grains of the slab, or of the 2D cross-section (the slab then holds "
+        "as many as keep the 2D settled bed height)", choices=("slab", "cross_section")))
+
+
+THREE_D_ONLY: dict[str, tuple[str, Any]] = {
+    "system.depth": ("depth", AUTO), "system.n_grains_per": ("n_grains_per", "slab"), "walls.front": ("front", "rough")}
+"""The fields a 2D spec must not give: dotted path -> (field, the value a 3D spec without it takes). They default
+to None, are dropped from a 2D spec's :meth:`Spec.to_dict` (so every 2D manifest and spec hash is as before) and
+are filled in 3D."""
 
 
 @dataclass(frozen=True)
@@ -135,6 +158,9 @@ class WallsSpec:
         "", "random seed of the wall and floor particles ('run' = the run's seed: the walls of every earlier "
         "run folder); overrides name it walls.seed (a bare seed is the run's)", _at_least_one, auto=RUN_SEED,
         bare=False))
+    front: str | None = field(default=None, metadata=_meta(
+        "", "3D only: front and back plates z = 0, D: rough (attached particles), smooth (flat plates of the "
+        "same contact law) or periodic (no plates, z periodic)", choices=("rough", "smooth", "periodic")))
 
 
 @dataclass(frozen=True)
@@ -216,8 +242,14 @@ class Spec:
     source: str = field(default="<defaults>", compare=False)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
-        """Resolved spec as nested plain dicts (every field filled; damping as ``gamma_n``)."""
-        return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+        """Resolved spec as nested plain dicts (every field filled; damping as ``gamma_n``; a 2D spec without
+        the 3D-only fields of :data:`THREE_D_ONLY`)."""
+        out = {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+        if self.system.dimension == 2:
+            for path in THREE_D_ONLY:
+                sec, _, leaf = path.partition(".")
+                out[sec].pop(leaf, None)
+        return out
 
     @property
     def B(self) -> float:  # noqa: N802 (the paper's symbol)
@@ -317,9 +349,28 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
                 raise UserError(f"{source}: unknown key [{name}] {key}; allowed: {', '.join(fields)}{extra}")
             values[key] = _coerce(f"{source}: [{name}] {key}", fields[key], value)
         sections[name] = cls(**values)
-    spec = Spec(**sections, source=source)
+    spec = _resolve_dimension(Spec(**sections, source=source))
     _check_consistency(spec)
     return spec
+
+
+def _resolve_dimension(spec: Spec) -> Spec:
+    """Refuse a 3D-only field in 2D (and a 2D-only value in 3D); fill the 3D-only fields a 3D spec left out."""
+    s, src = spec.system, spec.source
+    if s.dimension == 2:
+        for path, (leaf, _) in THREE_D_ONLY.items():
+            sec = path.partition(".")[0]
+            if getattr(getattr(spec, sec), leaf) is not None:
+                raise UserError(f"{src}: [{sec}] {leaf} is a 3D field: remove it or set [system] dimension = 3")
+        return spec
+    if s.mass_model == "disc":
+        raise UserError(f'{src}: [system] mass_model = "disc" is 2D only (discs in a slab are not spheres): '
+                        'use mass_model = "sphere" or dimension = 2')
+    new = {sec: {leaf: default for path, (leaf, default) in THREE_D_ONLY.items()
+                 if path.startswith(sec + ".") and getattr(getattr(spec, sec), leaf) is None}
+           for sec in ("system", "walls")}
+    return dataclasses.replace(spec, system=dataclasses.replace(s, **new["system"]),
+                               walls=dataclasses.replace(spec.walls, **new["walls"]))
 
 
 def _check_consistency(spec: Spec) -> None:

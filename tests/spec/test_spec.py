@@ -86,7 +86,7 @@ def test_b_instead_of_gamma_n(tmp_path):
     ("[system]\nwidth = \"wide\"\n", "[system] width: must be a number in cm"),
     ("[system]\nwall_height = \"infinite\"\n", "[system] wall_height: must be \"auto\" or a number"),
     ("[system]\nmass_model = \"cube\"\n", "[system] mass_model: must be one of sphere, disc"),
-    ("[system]\ndimension = 3\n", "[system] dimension: must be 2"),
+    ("[system]\ndimension = 4\n", "[system] dimension: must be 2 or 3"),
     ("[system]\nradius_min = 1.5\nradius_max = 1.0\n", "radius_min (1.5) must not exceed radius_max"),
     ("[system]\nwidth = 4.0\n", "[system] width (4.0 cm) must be at least 4 radius_max"),
     ("[material]\nlimit_damping = 1\n", "[material] limit_damping: must be true or false"),

@@ -71,13 +71,20 @@ def box_bounds(spec: Spec, H: float) -> dict[str, float]:
     """Simulation box (cm): the container with its wall particles, swept by the drive, plus a margin."""
     s, A = spec.system, spec.drive.amplitude
     pad = 3.0 * s.radius_max
-    return {"xlo": -A - pad, "xhi": s.width + A + pad, "ylo": -pad, "yhi": H + pad}
+    box = {"xlo": -A - pad, "xhi": s.width + A + pad, "ylo": -pad, "yhi": H + pad}
+    if s.dimension == 3:  # plates z = 0 and z = D (their particles outside), or the period D
+        D = sizes.depth(spec)
+        box.update({"zlo": 0.0, "zhi": D} if spec.walls.front == "periodic" else {"zlo": -pad, "zhi": D + pad})
+    return box
 
 
 def interior_bounds(spec: Spec, H: float) -> dict[str, float]:
     """Container interior at rest (cm) widened by r_max; a grain centre outside it has left the container."""
     r = spec.system.radius_max
-    return {"xlo": -r, "xhi": spec.system.width + r, "ylo": -r, "yhi": H + r}
+    out = {"xlo": -r, "xhi": spec.system.width + r, "ylo": -r, "yhi": H + r}
+    if spec.system.dimension == 3 and spec.walls.front != "periodic":  # between the plates
+        out.update({"zlo": -r, "zhi": sizes.depth(spec) + r})
+    return out
 
 
 def _versions(engine: str, model: str) -> dict[str, str]:
@@ -120,7 +127,10 @@ def flat_planes(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | No
     ``xplane`` [lo, hi]: the side walls, at the inner faces with ``walls.side = "smooth"``, else (with
     ``walls.upper = "smooth"``) just outside the rough walls' deepest cusp, acting above ``ymin`` = the topmost
     side-wall particle's centre (null: at every height); ``yplane`` [lo, hi]: the floor (``walls.bottom =
-    "smooth"``) and the lid (``walls.upper = "smooth"``), null for a missing one.
+    "smooth"``) and the lid (``walls.upper = "smooth"``), null for a missing one; 3D only: ``zplane`` [lo, hi]:
+    the front and back plates (``walls.front = "smooth"``: z = 0 and D; ``"rough"`` with ``upper = "smooth"``: just
+    outside the rough plates' deepest hole, at every height, so that they continue the plates above the rough
+    height and no grain in a hole ever touches them), null with ``"periodic"``.
     """
     w, L = spec.walls, spec.system.width
     xplane, ymin = None, None
@@ -132,8 +142,16 @@ def flat_planes(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | No
     ylo = 0.0 if w.bottom == "smooth" else None
     yhi = conf.wall_height if w.upper == "smooth" else None
     yplane = None if ylo is None and yhi is None else [ylo, yhi]
-    if xplane is None and yplane is None:
+    zplane = None
+    if spec.system.dimension == 3 and w.front == "smooth":
+        zplane = [0.0, conf.depth]
+    elif spec.system.dimension == 3 and w.front == "rough" and w.upper == "smooth":
+        off = max(geometry.plate_cusp_depth(spec), 0.0) + 0.05 * spec.system.radius_min
+        zplane = [-off, conf.depth + off]
+    if xplane is None and yplane is None and zplane is None:
         return None
+    if spec.system.dimension == 3:  # a 2D manifest keeps exactly its keys
+        return {"xplane": xplane, "ymin": ymin, "yplane": yplane, "zplane": zplane}
     return {"xplane": xplane, "ymin": ymin, "yplane": yplane}
 
 
@@ -189,6 +207,39 @@ def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
             "why": _walls_why(spec)}
 
 
+def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
+    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D."""
+    if spec.system.dimension == 2:
+        return None
+    front = spec.walls.front
+    n_plates = int(np.count_nonzero(np.isin(conf.side, ("front", "back"))))
+    why = {"rough": "attached particles of the side walls' radii on square lattices tangent to z = 0 and z = D, "
+                    "moved with the side walls (fix move wiggle, z held), continued above by flat plates",
+           "smooth": "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
+                     "the drive",
+           "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[front]
+    s = spec.system
+    n_2d = sizes.grain_count(dataclasses.replace(spec, system=dataclasses.replace(
+        s, dimension=2, depth=None, n_grains_per=None)))
+    n_walls_2d = len(geometry._walls_2d(spec, np.random.default_rng(0), conf.wall_height)[0])
+    return {"depth": conf.depth, "depth_diameters": conf.depth / (s.radius_min + s.radius_max), "front": front,
+            "rows": len(geometry.wall_rows(spec)), "n_plates": n_plates, "n_side": conf.n_walls - n_plates,
+            "why": why, "n_grains_per": s.n_grains_per,
+            "cost_ratio": conf.n / max(1, n_2d + n_walls_2d)}
+
+
+def _three_d_supported(spec: Spec, engine: str, model: str) -> None:
+    """A 3D slab has the exact LAMMPS deck only (one-line errors for the others)."""
+    if spec.system.dimension == 2:
+        return
+    if engine == "liggghts":
+        raise UserError(f"{spec.source}: [system] dimension = 3 has no LIGGGHTS deck yet (its slab plates and 3D "
+                        "walls are not written); use --engine lammps --model exact")
+    if model == "stock":
+        raise UserError(f"{spec.source}: [system] dimension = 3 has no stock-model deck yet (its radius classes "
+                        "are not checked in 3D); use --model exact")
+
+
 def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
     """Stock and LIGGGHTS decks have no plugin fix for flat walls: they keep particle walls up to the lid, and
     cannot express a smooth side or bottom, nor the paper's torques (one-line errors)."""
@@ -228,6 +279,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     H = conf.wall_height
     ctx = {
         "walls": walls_block(spec, conf),
+        "slab": slab_block(spec, conf),
         "version": __version__,
         # every string a user controls passes deck_text (control characters escaped): the spec's values, and
         # the spec file's name, which the header keeps readable
@@ -294,6 +346,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     target = Path(rundir).resolve()
     _check_target(target, force)
 
+    _three_d_supported(spec, engine, model)
     spec = _particle_walls_only(spec, engine, model)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)   # an overflow is refused by check_limits, by name
@@ -324,8 +377,11 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         "container": {"width": spec.system.width, "wall_height": conf.wall_height,
                       "n_grains": conf.n_grains, "n_wall_particles": conf.n_walls,
                       "inner_faces": {"left": 0.0, "right": spec.system.width, "bottom": 0.0,
-                                      "lid": conf.wall_height}},
+                                      "lid": conf.wall_height,
+                                      **({"front": 0.0, "back": conf.depth} if spec.system.dimension == 3
+                                         and spec.walls.front != "periodic" else {})}},
         "walls": walls_block(spec, conf),
+        **({"slab": slab_block(spec, conf)} if spec.system.dimension == 3 else {}),
         "timestep": d["timestep"],
         "phases": {"settle_steps": d["settle_steps"], "transient_cycles": spec.run.transient_cycles,
                    "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],

@@ -182,6 +182,9 @@ def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
     ph = plan["physics"]
     is_wall = np.isin(data["types"], plan["wall_types"])
     m, inertia = mass_and_inertia(data["radius"], float(ph["density"]), str(ph["mass_model"]))
+    if int(ph["dimension"]) == 3:  # until the reference integrates spheres in 3D (vector spins, zplane walls)
+        raise UserError("the reference engine does not integrate 3D slabs yet ([system] dimension = 3): use "
+                        "--engine lammps")
     if int(ph["dimension"]) == 2 and np.any(data["x"][:, 2] != 0.0):
         raise UserError("initial.data has z != 0 in a 2D run: regenerate the run directory")
     params = param_vector(float(ph["y_reduced"]), float(ph["B"]), float(ph["gamma_s"]), float(ph["mu"]),

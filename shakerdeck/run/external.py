@@ -145,7 +145,8 @@ def run_external(job: Job, command: Command) -> None:
         cols = read_final_dump(final)
         if "type" in cols:
             prog.escaped = count_escaped(cols["type"].astype(int), cols["x"], cols["y"], job.settings.grain_types,
-                                         job.settings.wall_types, job.settings.ceiling)
+                                         job.settings.wall_types, job.settings.ceiling, cols.get("z"),
+                                         job.settings.plates)
 
 
 def stop(proc: subprocess.Popen[str]) -> None:

@@ -68,7 +68,7 @@ class LammpsSession:
             x = np.array(self.lmp.numpy.extract_atom("x"))[:nlocal]
             types = np.array(self.lmp.numpy.extract_atom("type"))[:nlocal]
         return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types,
-                             settings.ceiling)
+                             settings.ceiling, x[:, 2], settings.plates)
 
     def fastest_grain(self, settings: Settings) -> float | None:
         """The largest grain speed now (cm/s); ``None`` without grain types or a usable instance."""

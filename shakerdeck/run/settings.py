@@ -37,6 +37,7 @@ class Settings:
     grain_types: tuple[int, ...] = ()
     wall_types: tuple[int, ...] = ()
     ceiling: float | None = None     # the lid's inner face (cm): grains above it have left the container
+    plates: tuple[float, float] | None = None  # 3D slab: the plates' inner faces (front, back) in z (cm)
     v_pass_wall: float | None = None  # cm/s: a grain this fast passes through a wall (derived.v_pass_wall)
     manifest: dict[str, Any] = field(default_factory=dict)
 
@@ -62,6 +63,9 @@ class Settings:
         s.wall_types = tuple(int(t) for t in types.get("wall", ()))
         lid = ((manifest.get("container") or {}).get("inner_faces") or {}).get("lid")
         s.ceiling = float(lid) if isinstance(lid, int | float) else None
+        faces = (manifest.get("container") or {}).get("inner_faces") or {}
+        if isinstance(faces.get("front"), int | float) and isinstance(faces.get("back"), int | float):
+            s.plates = (float(faces["front"]), float(faces["back"]))
         v_pass = _find_key(manifest.get("derived", {}), "v_pass_wall")
         s.v_pass_wall = float(v_pass) if isinstance(v_pass, int | float) else None
         return s

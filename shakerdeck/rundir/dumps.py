@@ -154,9 +154,11 @@ def finish_dumps(rundir: Path, commands: list[Command]) -> None:
 
 
 def count_escaped(types: np.ndarray, x: np.ndarray, y: np.ndarray, grain_types: tuple[int, ...],
-                  wall_types: tuple[int, ...], ceiling: float | None = None) -> int | None:
+                  wall_types: tuple[int, ...], ceiling: float | None = None, z: np.ndarray | None = None,
+                  plates: tuple[float, float] | None = None) -> int | None:
     """Grains outside the container: x beyond the outermost wall particles, or y above ``ceiling`` (the lid's
-    inner face; default: the highest wall particle, for containers walled with particles all the way up).
+    inner face; default: the highest wall particle, for containers walled with particles all the way up), or in
+    a 3D slab with plates (``plates`` = the inner faces (front, back), with ``z``) a centre beyond a plate.
     ``None`` without wall types. Positions in cm."""
     if not wall_types:
         return None
@@ -167,6 +169,8 @@ def count_escaped(types: np.ndarray, x: np.ndarray, y: np.ndarray, grain_types: 
     xlo, xhi = x[walls].min(), x[walls].max()
     yhi = y[walls].max() if ceiling is None else ceiling
     out = grains & ((x < xlo) | (x > xhi) | (y > yhi))
+    if plates is not None and z is not None:
+        out |= grains & ((z < plates[0]) | (z > plates[1]))
     return int(out.sum())
 
 

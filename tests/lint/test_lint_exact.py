@@ -230,6 +230,8 @@ def test_style_missing_from_the_build_is_a_build_limitation(capsys: pytest.Captu
 def test_generated_decks_lint_clean_with_strict(tmp_path: Path, toml: str) -> None:
     spec = load_spec(examples_dir() / toml)
     for engine, model in (("lammps", "exact"), ("lammps", "stock"), ("liggghts", "stock")):
+        if spec.system.dimension == 3 and model == "stock":
+            continue  # a 3D slab has the exact LAMMPS deck only (the others refuse it: tests/threed)
         rundir = render.generate(spec, tmp_path / f"{engine}-{model}", engine=engine, model=model)
         found = lint(rundir)
         assert not fails(found, strict=True), [str(f) for f in found]

@@ -19,7 +19,7 @@ from shakerdeck.deck.render import generate
 from shakerdeck.model import contact
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.rundir.dumps import read_final_dump
+from shakerdeck.rundir.dumps import count_escaped, read_final_dump
 from shakerdeck.spec import sizes
 
 VARIANTS = {  # name: spec overrides
@@ -176,3 +176,20 @@ def test_depth_average_of_one_layer_is_the_2d_analysis(tmp_path: Path) -> None:
     assert float(np.nanmax(np.abs(two_d["uy"].values))) > 0.0  # a real field
     xr.testing.assert_identical(one_layer, two_d)
     xr.testing.assert_identical(spread, two_d)  # the depth average counts every grain of a column, any z
+
+
+def test_escaped_counts_a_grain_beyond_a_plate() -> None:
+    types = np.array([1, 1, 1, 2, 2])
+    x, y = np.array([5.0, 5.0, 5.0, -1.0, 21.0]), np.array([3.0, 3.0, 3.0, 0.0, 0.0])
+    z = np.array([3.0, -0.2, 6.3, -1.0, 7.0])
+    assert count_escaped(types, x, y, (1,), (2,), 50.0) == 0  # 2D: z not looked at
+    assert count_escaped(types, x, y, (1,), (2,), 50.0, z, (0.0, 6.0)) == 2
+
+
+def test_two_ranks_run_the_slab(tmp_path: Path) -> None:
+    rundir = generate(slab_spec(), tmp_path / "R")
+    outcome = run_rundir(rundir, np=2, progress=False)
+    assert outcome.state == "done" and outcome.escaped_grains == 0
+    start, end = read_data_file(rundir / "initial.data"), read_final_dump(rundir / "final.dump")
+    w = start["type"] == 2
+    assert end["id"].size == start["id"].size and np.array_equal(end["z"][w], start["z"][w])

@@ -140,6 +140,24 @@ def check_move_integrated(f: DeckFacts) -> Iterator[Hit]:
                                      "atoms out")
 
 
+def check_move_null(f: DeckFacts) -> Iterator[Hit]:
+    """``fix move wiggle|linear`` with ``NULL`` for an axis the grains push along (x, y; z too in 3D): fix move
+    integrates a NULL component from the force (as fix nve), it does not hold it."""
+    if not f.granular:
+        return
+    axes = "xyz" if f.dimension == 3 else "xy"
+    for fix in f.fixes:
+        words = fix.stmt.words
+        if fix.style != "move" or len(words) < 8 or words[4] not in ("wiggle", "linear"):
+            continue
+        null = [axis for axis, w in zip(axes, words[5:8], strict=False) if w == "NULL"]
+        if null:
+            hold = " ".join("0.0" if w == "NULL" and a in axes else w for a, w in zip("xyz", words[5:8], strict=True))
+            yield fix.stmt, (f"fix {fix.fid} move {words[4]} leaves {', '.join(null)} NULL: fix move integrates a NULL "
+                             f"component from the force, so the grains push group {fix.group_name} off along "
+                             f"{', '.join(null)}; hold it with 0.0 (`{words[4]} {hold}`)")
+
+
 def check_double_integration(f: DeckFacts) -> Iterator[Hit]:
     """Each integrator against the integrators in effect (LAMMPS only warns; every step moves the atoms twice)."""
     for fix in f.fixes:
@@ -422,6 +440,12 @@ LAMMPS_DOC = "https://docs.lammps.org/"
 LIGGGHTS_DOC = "https://www.cfdem.com/media/DEM/docu/"
 
 RULES: dict[str, Rule] = {r.name: r for r in (
+    Rule("move-null", WARNING, "granular decks: `fix move wiggle|linear` with NULL for x or y (or z in 3D)",
+         check_move_null,
+         "a NULL component of fix move is time-integrated from the force, not held: grains push the moved wall "
+         "particles off along it (a 3D slab with rough plates lost ~40 wall particles in 1500 steps with a NULL "
+         "z); in 2D a NULL z is harmless",
+         f"{LAMMPS_DOC}fix_move.html (NULL components are time-integrated, like fix nve)"),
     Rule("double-integration", ERROR, "the same atoms time-integrated by two fixes at once (nve/sphere on `all` "
          "twice, or integrators on overlapping groups)", check_double_integration,
          "each integrator advances positions every step, so doubly integrated atoms move twice as far",

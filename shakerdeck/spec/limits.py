@@ -59,9 +59,13 @@ def atoms_estimate(spec: Spec, wall_height: float) -> float:
     3D rows of them across the depth, and both plates)."""
     s = spec.system
     walls = (2.0 * wall_height + 2.0 * s.width) / (2.0 * s.radius_min)
-    if s.dimension == 3:
-        D = sizes.depth(spec)
-        walls = walls * (D / (2.0 * s.radius_min) + 2.0) + 2.0 * wall_height * s.width / s.radius_min**2
+    if s.dimension == 3:  # rows across the depth; rough plates (spacing >= 0.9 sqrt(2) 2 r_min) up to their top
+        walls *= sizes.depth(spec) / (2.0 * s.radius_min) + 2.0
+        if spec.walls.front == "rough":
+            top = wall_height if spec.walls.upper == "particles" else min(wall_height, max(
+                sizes.rough_wall_height(spec), sizes.AUTO_ROUGH_FACTOR * sizes.bed_height_estimate(spec),
+                sizes.fill_height(spec) + 10 * s.radius_max))
+            walls += 2.0 * (top / (1.62 * s.radius_min) + 1.0) * (s.width / (1.62 * s.radius_min) + 1.0)
     return float(sizes.grain_count(spec)) + walls
 
 

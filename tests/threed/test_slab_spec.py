@@ -86,3 +86,16 @@ def test_unknown_front_is_refused() -> None:
 
 def test_depth_in_cm_is_kept() -> None:
     assert math.isclose(sizes.depth(slab_spec(system__depth=7.5)), 7.5)
+
+
+@pytest.mark.parametrize("front", ["rough", "smooth", "periodic"])
+def test_atom_estimate_bounds_the_slab(front: str) -> None:
+    from shakerdeck.deck import geometry
+    from shakerdeck.spec.limits import atoms_estimate
+
+    spec = slab_spec(walls__front=front)
+    n = geometry.build(spec).n
+    estimate = atoms_estimate(spec, sizes.wall_height(spec))
+    assert n <= estimate  # an upper bound (as in 2D: the side walls counted up to the lid)
+    if front == "rough":  # the plates, which dominate, counted up to their top only
+        assert estimate <= 4 * n

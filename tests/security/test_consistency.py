@@ -32,14 +32,6 @@ DUMP = "dumps/dump.avg.txt"
 REGENERATE = "generate SPEC -o"
 
 
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A tiny run folder, run to the end."""
-    rundir = generate(load_spec(TINY), tmp_path_factory.mktemp("finished") / "run")
-    assert run_rundir(rundir, progress=False).state == "done"
-    return rundir
-
-
 def _copy(src: Path, dst: Path) -> Path:
     shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".run.lock", "analysis"))
     return dst

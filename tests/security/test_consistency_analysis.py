@@ -15,7 +15,6 @@ import pytest
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
-from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import run_lock
 from shakerdeck.spec.schema import load_spec
@@ -23,13 +22,6 @@ from shakerdeck.spec.schema import load_spec
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 DUMP = "dumps/dump.avg.txt"
-
-
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    rundir = generate(load_spec(TINY), tmp_path_factory.mktemp("finished") / "run")
-    assert run_rundir(rundir, progress=False).state == "done"
-    return rundir
 
 
 def _copy(src: Path, dst: Path) -> Path:

@@ -67,6 +67,18 @@ def strip_comment(line: str) -> str:
     return line
 
 
+def closing_paren(text: str, start: int) -> int:
+    """The index of the ``)`` that closes the ``(`` at ``text[start]`` (``len(text)`` if it is never closed),
+    as in a deck's immediate variable ``$(...)``."""
+    depth, j = 0, start
+    while j < len(text):
+        depth += {"(": 1, ")": -1}.get(text[j], 0)
+        if depth == 0:
+            return j
+        j += 1
+    return j
+
+
 def split_words(text: str) -> tuple[str, ...]:
     """Split like LAMMPS: whitespace separated, quoted words kept together (quotes removed)."""
     try:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words
+from shakerdeck.deck.parse import Command, Variables, closing_paren, read_commands, resolved_words
 from shakerdeck.errors import UserError
 from shakerdeck.lint import insertion
 from shakerdeck.lint.groups import Group, Groups, type_list
@@ -108,12 +108,7 @@ def parse_time_names(text: str) -> list[str]:
                     names.append(text[i + 2:j])
                     i = j
             elif nxt == "(":
-                depth, j = 0, i + 1
-                while j < len(text):
-                    depth += {"(": 1, ")": -1}.get(text[j], 0)
-                    if depth == 0:
-                        break
-                    j += 1
+                j = closing_paren(text, i + 1)
                 names += re.findall(r"\bv_(\w+)", text[i + 2:j])
                 i = j
             elif not nxt.isspace():

@@ -24,7 +24,7 @@ import shutil
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from shakerdeck.deck.parse import split_words, strip_comment
+from shakerdeck.deck.parse import closing_paren, split_words, strip_comment
 from shakerdeck.lint.side_effects import (
     INPUT_COMMANDS,
     carried_commands,
@@ -175,12 +175,7 @@ class Stager:
                 continue
             nxt = text[i + 1]
             if nxt == "(":
-                depth, j = 0, i + 1
-                while j < len(text):
-                    depth += {"(": 1, ")": -1}.get(text[j], 0)
-                    if depth == 0:
-                        break
-                    j += 1
+                j = closing_paren(text, i + 1)
                 out.append("0")
                 placeholder, i = True, j + 1
                 continue

@@ -64,10 +64,11 @@ In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gam
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import os
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -329,7 +330,8 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
     sections: dict[str, Any] = {}
     for name in data:
         if name not in SECTIONS:
-            raise UserError(f"{source}: unknown section [{name}]; allowed: {', '.join(SECTIONS)}")
+            hint = _did_you_mean(str(name), SECTIONS, "[{}]")
+            raise UserError(f"{source}: unknown section [{name}]{hint}; allowed: {', '.join(SECTIONS)}")
     for name, cls in SECTIONS.items():
         if not isinstance(data.get(name, {}), Mapping):
             raise UserError(f"{source}: [{name}] must be a table")
@@ -346,7 +348,8 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
         for key, value in raw.items():
             if key not in fields:
                 extra = ", B" if name == "material" else ""
-                raise UserError(f"{source}: unknown key [{name}] {key}; allowed: {', '.join(fields)}{extra}")
+                hint = _did_you_mean(str(key), [*fields, *(["B"] if extra else [])])
+                raise UserError(f"{source}: unknown key [{name}] {key}{hint}; allowed: {', '.join(fields)}{extra}")
             values[key] = _coerce(f"{source}: [{name}] {key}", fields[key], value)
         sections[name] = cls(**values)
     spec = _resolve_dimension(Spec(**sections, source=source))
@@ -443,6 +446,12 @@ def exclusive_message(where: str, pair: tuple[str, str], values: tuple[Any, Any]
     return f"{where}: [{sec}] give {b} or {a}, not both{got}; {why}: drop one of them"
 
 
+def _did_you_mean(word: str, candidates: Iterable[str], form: str = "{}") -> str:
+    """`` (did you mean X?)`` for the candidate closest to a misspelt ``word`` (difflib), else ``""``."""
+    close = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.8)
+    return f" (did you mean {form.format(close[0])}?)" if close else ""
+
+
 def _leaf_index(bare_only: bool = False) -> dict[str, list[str]]:
     index: dict[str, list[str]] = {}
     for sec, cls in SECTIONS.items():
@@ -463,11 +472,12 @@ def override_path(key: str) -> tuple[str, str]:
     if "." in key:
         sec, _, leaf = key.partition(".")
         if sec not in SECTIONS or leaf not in index or sec not in index[leaf]:
-            raise UserError(f"unknown spec field {key!r} in override")
+            dotted = [f"{s}.{name}" for name, secs in index.items() for s in secs]
+            raise UserError(f"unknown spec field {key!r} in override{_did_you_mean(key, dotted)}")
         return sec, leaf
     secs = _leaf_index(bare_only=True).get(key)
     if not secs:
-        raise UserError(f"unknown spec field {key!r} in override")
+        raise UserError(f"unknown spec field {key!r} in override{_did_you_mean(key, _leaf_index(bare_only=True))}")
     if len(secs) > 1:
         raise UserError(f"ambiguous spec field {key!r}: use one of " + ", ".join(f"{s}.{key}" for s in secs))
     return secs[0], key

@@ -8,8 +8,10 @@ import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from shakerdeck.api import grains
+from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import Analysis, analyze_run
 from shakerdeck.api.spec import PathLike, Spec, as_spec
@@ -17,6 +19,12 @@ from shakerdeck.errors import UserError
 from shakerdeck.lint.finding import Finding
 from shakerdeck.run.outcome import RunOutcome
 from shakerdeck.rundir.manifest import MANIFEST_FILE, read_manifest
+
+if TYPE_CHECKING:
+    import MDAnalysis
+    import pandas as pd
+else:  # imported on first use; the annotations still resolve (typing.get_type_hints)
+    MDAnalysis, pd = LazyModule("MDAnalysis"), LazyModule("pandas")
 
 
 class RunError(UserError):
@@ -239,6 +247,66 @@ class RunFolder(os.PathLike[str]):
                              if options.get(k) not in (None, "period"))
             raise UserError(f"{reason}: not served; redo it with run.analyze({args})")
         return Analysis(folder)
+
+    @api_call
+    def universe(self, *, dump: str = "analysis", reader: str = "fast") -> MDAnalysis.Universe:
+        """The run's dump as an MDAnalysis ``Universe``, with ``grains`` and ``walls`` AtomGroups.
+
+        Parameters
+        ----------
+        dump : {"analysis", "movie"}
+            ``analysis``: the dump the analysis reads (grains only, ``[run] snapshots_per_cycle`` frames per
+            cycle of the averaged phase), so ``walls`` is empty; ``movie``: the movie dump, all atoms, wall
+            particles included (only with ``[run] movie_every`` > 0).
+        reader : {"fast", "mdanalysis"}
+            MDAnalysis's ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or its stock parser.
+
+        Returns
+        -------
+        MDAnalysis.Universe
+            Atoms sorted by id, positions in the dump's own coordinates (cm; MDAnalysis's shift to the box origin
+            is undone, so the container's inner faces are where the manifest says), the dump's other columns
+            (``radius``, ``mass``, ``omegaz``, ...) in ``ts.data``. ``ts.time`` is step × timestep (s);
+            ``ts.data`` also holds ``step``, ``drive_time`` (s since the drive started), ``drive_phase``
+            (fraction of the period), ``wall_x`` (cm) and ``phase`` (``settle``, ``transient``, ``average``), as
+            :meth:`frame_times` lists them for all frames. ``u.grains`` and ``u.walls`` are the atoms of the
+            manifest's grain and wall types.
+
+        Raises
+        ------
+        UserError
+            No manifest, no such dump yet, an incomplete last frame (the run is still writing), a corrupt dump.
+
+        Examples
+        --------
+        >>> u = run.universe()                                      # doctest: +SKIP
+        >>> for ts in u.trajectory:                                 # doctest: +SKIP
+        ...     print(ts.time, ts.data["drive_phase"], u.grains.positions[:, 1].mean())
+        """
+        return grains.open_universe(self.path, dump=dump, reader=reader)
+
+    @api_call
+    def frame_times(self, *, dump: str = "analysis") -> pd.DataFrame:
+        """One row per frame of the run's dump (see :meth:`universe`): ``step``, ``time`` (step × timestep, s),
+        ``drive_time`` (s since the drive started), ``drive_phase`` (fraction of the period, [0, 1)), ``wall_x``
+        (the container's displacement, cm), ``phase`` (``settle``, ``transient``, ``average``)."""
+        return grains.frame_times(self.path, dump=dump)
+
+    @property
+    def thermo(self) -> pd.DataFrame:
+        """The thermo output of the run's log (``log.lammps``, or ``log.liggghts``) as a DataFrame.
+
+        Every run section of the log in one table, one row per step (a section's first row repeats its previous
+        one's last; after a resume the rows done again replace the old ones), with the columns LAMMPS prints
+        (``Step``, ``Time`` in s, ``c_ke_grains`` in erg, ``v_wall_x`` in cm, ...) and ``phase`` (``settle``,
+        ``transient``, ``average``, from the steps the manifest records for the deck's phase markers).
+
+        Raises
+        ------
+        UserError
+            No log yet, or one without thermo output; a run by the reference engine (it writes no log).
+        """
+        return grains.read_thermo(self.path)
 
     @api_call
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,

@@ -71,9 +71,11 @@ def frame_times(rundir: Path, dump: str = "analysis") -> pd.DataFrame:
     ``drive_time`` (s since the drive started), ``drive_phase`` (fraction of the period, [0, 1)), ``wall_x`` (the
     container's displacement, cm) and ``phase`` (``settle``, ``transient``, ``average``)."""
     manifest = read_manifest(rundir, missing="give a run folder made by generate")
-    info = _dump_info(rundir, manifest, dump)
+    return _frame_table(manifest, _dump_info(rundir, manifest, dump).steps)
+
+
+def _frame_table(manifest: dict[str, Any], steps: np.ndarray) -> pd.DataFrame:
     drive = _drive(manifest)
-    steps = info.steps
     drive_time = np.array([drive.time(int(s)) for s in steps])
     return pd.DataFrame({
         "step": steps,
@@ -130,7 +132,7 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
     if u.trajectory.n_frames != info.n_frames:
         raise UserError(f"{info.path}: MDAnalysis sees {u.trajectory.n_frames} frames, the file holds "
                         f"{info.n_frames}; the dump is corrupt")
-    u.trajectory.add_transformations(_frame_data_class()(info.lo, frame_times(rundir, dump)))
+    u.trajectory.add_transformations(_frame_data_class()(info.lo, _frame_table(manifest, info.steps)))
     types = u.atoms.types.astype(int)
     u.grains = u.atoms[np.isin(types, manifest["types"]["grain"])]
     u.walls = u.atoms[np.isin(types, manifest["types"]["wall"])]

@@ -112,3 +112,32 @@ def test_thermo_and_universe_say_what_is_missing(tmp_path):
     (run.path / "log.lammps").write_text("an older LAMMPS run's log\n")
     with pytest.raises(sd.UserError, match="reference engine writes no thermo log"):
         _ = run.thermo
+
+
+def test_an_analysisbase_subclass_runs_on_the_universe(done_run):
+    """One's own per-frame analysis, the MDAnalysis way: the frames carry the dump's heights and their drive."""
+    from MDAnalysis.analysis.base import AnalysisBase
+
+    class BedHeight(AnalysisBase):
+        def __init__(self, grains):
+            super().__init__(grains.universe.trajectory)
+            self.grains = grains
+
+        def _prepare(self):
+            self.results.height, self.results.drive_phase = [], []
+
+        def _single_frame(self):
+            self.results.height.append(float(self.grains.positions[:, 1].max()))
+            self.results.drive_phase.append(self._ts.data["drive_phase"])
+
+    u = done_run.universe()
+    heights = BedHeight(u.grains).run().results
+    expected = [f.positions[:, 1].max() for f in _frames(done_run)]
+    assert heights.height == pytest.approx(expected, abs=1e-4)
+    assert heights.drive_phase == pytest.approx(list(done_run.frame_times()["drive_phase"]))
+
+
+def _frames(run: sd.RunFolder):
+    from shakerdeck.analysis.dump import iter_frames
+
+    return list(iter_frames(run.path / run.manifest["dump"]["file"]))

@@ -1,0 +1,14 @@
+"""The map claims (docs/REGISTERED.md) judged on finished map folders: `python docs/regimes/map_claims.py MAPDIR ...`."""
+import sys
+from pathlib import Path
+from shakerdeck.reproduce.claims import CLAIMS
+from shakerdeck.reproduce.maps import read_map_folder
+from shakerdeck.reproduce.readings import Study
+
+maps = [read_map_folder(p) for p in sys.argv[1:]]
+study = Study(outdir=Path("/tmp"), record={}, frames={}, states={}, transitions={}, restitution=None, maps=maps)
+for c in CLAIMS:
+    if c.name in ("lower_acceleration", "amplitude_dependence", "velocity_indicator", "averaging_invariance",
+                 "restitution_boundary"):
+        v = c.judge(study)
+        print(f"## {c.name}: {v.verdict}\n{v.value}\n")

@@ -303,7 +303,11 @@ KILLER = textwrap.dedent("""
     def killer():
         # kill -9 ourselves in the middle of the averaging phase, once a restart of it exists
         while True:
-            for side in (rundir / "restart").glob("*.json"):
+            try:     # the run makes restart/ when it starts: the thread may look before that on a loaded machine
+                sides = list((rundir / "restart").glob("*.json"))
+            except OSError:
+                sides = []
+            for side in sides:
                 try:
                     info = json.loads(side.read_text())
                 except (OSError, ValueError):

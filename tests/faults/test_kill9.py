@@ -55,10 +55,12 @@ elif hook == "timer":                    # a random moment after the first chunk
             calls["n"] = 1
             threading.Timer(delay, lambda: os.kill(os.getpid(), signal.SIGKILL)).start()
     progress.Progress.chunk = chunk
+    from shakerdeck.run import engine
+    def finish_dumps(*a, **k):           # a machine fast enough to finish first: the kill lands here, before "done"
+        time.sleep(10)
+    engine.finish_dumps = finish_dumps
 run_rundir(rundir, progress=False)
 print("FINISHED")
-if hook == "timer":   # a machine fast enough to finish first: the kill then lands on a done run
-    time.sleep(5)
 """
 
 HOOKS = ("chunk", "restart", "replace", "timer")
@@ -72,8 +74,9 @@ def _seeded(seed: int) -> tuple[str, int, float]:
     return HOOKS[seed % len(HOOKS)], n, delay
 
 
-#: seeded points, plus the first write of all (status.json's temporary, before any restart exists)
-CASES = [_seeded(seed) for seed in SEEDS] + [("replace", 1, 0.0)]
+#: seeded points, the first write of all (status.json's temporary, before any restart exists), and a timer that
+#: outlasts the run (what a fast machine sees: the kill lands after the last chunk, before "done")
+CASES = [_seeded(seed) for seed in SEEDS] + [("replace", 1, 0.0), ("timer", 1, 2.0)]
 
 
 @pytest.mark.parametrize(("hook", "n", "delay"), CASES)

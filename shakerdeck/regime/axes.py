@@ -124,8 +124,8 @@ def parse_axis(text: str, flag: str) -> Axis:
             raise UserError(f"{where}: {name} is no map axis; {AXIS_KEYS_REFUSED[name]}")
         knob = parse_knob(text, flag)
         key, vals = knob.key, list(knob.values)
-    if len(vals) < 2:
-        raise UserError(f"{where}: an axis needs at least two values")
+    if len(vals) < 2 and flag == "--x":   # a crossing needs two x values; one y value is a one-row map
+        raise UserError(f"{where}: the x axis needs at least two values")
     declared = values.strip().startswith("log:")
     return Axis(key, name, tuple(vals), where, log_spaced(vals, declared))
 

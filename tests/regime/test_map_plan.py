@@ -335,7 +335,7 @@ def _error(capsys, args, *needles):
     (["--x", "frobnicate=1,2", "--y", "gamma_n=1e3,1e4"], ["--x frobnicate=1,2", "unknown spec field"]),
     (["--x", "amplitude=1,-2", "--y", "gamma_n=1e3,1e4"], ["amplitude", "must be > 0"]),
     (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,glass"], ["gamma_n = glass", "must be a number"]),
-    (["--x", "amplitude=1", "--y", "gamma_n=1e3,1e4"], ["--x amplitude=1", "at least two values"]),
+    (["--x", "amplitude=1", "--y", "gamma_n=1e3,1e4"], ["--x amplitude=1", "the x axis needs at least two values"]),
     (["--x", "amplitude=1,2", "--y", "amplitude=3,4"], ["--y amplitude=3,4", "same key"]),
     (["--x", "gamma=4,-1", "--y", "gamma_n=1e3,1e4"], ["--x gamma=4,-1", "must be a number > 0"]),
     (["--x", "gamma=4,8", "--y", "gamma_n=1e3,1e4", "--hold", "gamma"], ["--hold gamma", "it is the axis"]),

@@ -190,3 +190,18 @@ def test_a_map_of_an_older_schema_is_adopted_only_by_the_spec_it_ran(tmp_path):
     again = cli("map", str(stock), *args)
     assert again.returncode == 0, again.stderr
     assert read_map(out)["spec_hash"] == record["spec_hash"]       # adopted: today's hash of the stock spec
+
+
+def test_a_one_row_map_runs_and_finds_its_crossing(tmp_path):
+    """One --y value is a one-row map (the L scan's maps): planned, run and tabulated like any other."""
+    out = tmp_path / "row"
+    r = cli("map", str(TINY), "--x", "amplitude=1,2,4", "--y", "gamma_n=1e4", "-o", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    rows = _csv(out / "map.csv")
+    assert sorted(float(row["amplitude"]) for row in rows) == [1.0, 2.0, 4.0]
+    assert {float(row["gamma_n"]) for row in rows} == {1e4}
+    u = sorted((float(row["amplitude"]), _num(row["wall_band_uy_both"])) for row in rows)
+    changes = sum(1 for (_, a), (_, b) in itertools.pairwise(u) if a * b < 0)
+    bounds = [b for b in _csv(out / "boundary.csv") if b["kind"] == "wall_flow" and b["along"] == "x"]
+    assert len(bounds) == changes
+    assert (out / "map.png").is_file()

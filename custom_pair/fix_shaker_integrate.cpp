@@ -269,6 +269,25 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   double *const ww = nlocal ? atom->omega[0] : nullptr;
   const double *const tt = nlocal ? atom->torque[0] : nullptr;
 
+  if (planar && merged) {
+    // 2D with no other fix between the pair forces and final_integrate: v_z, f_z, omega_x,y and torque_x,y
+    // of every grain are exactly 0 here (zeroed after the last forces, and 0 + dt/2m 0 stays 0), so the z
+    // and x, y spin updates of the 3D loop below change no bit: leave them out
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      const double dtfm = dtfm_cache[i];
+      const double v0 = vv[k] + dtfm * ff[k];
+      const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+      const double x0 = xx[k] + dtv_ * v0;
+      const double x1 = xx[k + 1] + dtv_ * v1;
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      xx[k] = x0;
+      xx[k + 1] = x1;
+      if (spin) ww[k + 2] += dtirotate_cache[i] * tt[k + 2];
+    }
+  } else {
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const int k = 3 * i;
@@ -286,6 +305,7 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
     xx[k + 1] = x1;
     xx[k + 2] = x2;
     if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+  }
   }
 
   if (!wiggle_flag) return;
@@ -335,26 +355,47 @@ void FixShakerIntegrate::wall_state(WallState &w) const
    walls (fix wall/hertz/viscoelastic), in this order
 ------------------------------------------------------------------------- */
 
-void FixShakerIntegrate::grain_forces(int i, const WallState &w)
+FixShakerIntegrate::GrainArrays FixShakerIntegrate::grain_arrays() const
+{
+  GrainArrays a{};
+  if (atom->nmax > 0) {
+    a.x = atom->x[0];
+    a.v = atom->v[0];
+    a.f = atom->f[0];
+    a.omega = atom->omega[0];
+    a.torque = atom->torque[0];
+  }
+  a.radius = atom->radius;
+  a.rmass = atom->rmass;
+  return a;
+}
+
+void FixShakerIntegrate::grain_forces(int i, const WallState &w, const GrainArrays &a)
 {
   const int k = 3 * i;
-  double *fi = atom->f[0] + k;
-  if (gravity_flag) fi[1] += atom->rmass[i] * yacc;
+  double *fi = a.f + k;
+  if (gravity_flag) fi[1] += a.rmass[i] * yacc;
   if (planar) {
-    double *vi = atom->v[0] + k;
-    double *wi = atom->omega[0] + k;
-    double *ti = atom->torque[0] + k;
-    vi[2] = 0.0;
+    a.v[k + 2] = 0.0;
     fi[2] = 0.0;
-    wi[0] = 0.0;
-    wi[1] = 0.0;
-    ti[0] = 0.0;
-    ti[1] = 0.0;
+    a.omega[k] = 0.0;
+    a.omega[k + 1] = 0.0;
+    a.torque[k] = 0.0;
+    a.torque[k + 1] = 0.0;
   }
-  const double *xi = atom->x[0] + k;
-  if (wall_flag && !walls.clear_of(xi, w.clear_lo, w.clear_hi, w.ymin_now))
-    walls.apply(xi, atom->v[0] + k, atom->omega[0] + k, atom->radius[i], atom->rmass[i], fi, atom->torque[0] + k,
-                w.position, w.ymin_now, w.vwall, energy_local);
+  if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) wall_contacts(i, w, a);
+}
+
+/* ----------------------------------------------------------------------
+   the flat walls on grain i (out of line: most grains are clear of every wall, and the per-grain loop
+   stays small enough to keep its pointers in registers)
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::wall_contacts(int i, const WallState &w, const GrainArrays &a)
+{
+  const int k = 3 * i;
+  walls.apply(a.x + k, a.v + k, a.omega + k, a.radius[i], a.rmass[i], a.f + k, a.torque + k, w.position, w.ymin_now,
+              w.vwall, energy_local);
 }
 
 /* ----------------------------------------------------------------------
@@ -372,8 +413,9 @@ void FixShakerIntegrate::post_force(int /*vflag*/)
   wall_state(w);
   energy_local = 0.0;
   energy_summed = 0;
+  const GrainArrays a = grain_arrays();
   for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) grain_forces(i, w);
+    if (mask[i] & groupbit) grain_forces(i, w, a);
 }
 
 /* ----------------------------------------------------------------------
@@ -394,23 +436,42 @@ void FixShakerIntegrate::final_integrate()
     energy_summed = 0;
   }
 
-  double *const vv = nlocal ? atom->v[0] : nullptr;
-  const double *const ff = nlocal ? atom->f[0] : nullptr;
-  double *const ww = nlocal ? atom->omega[0] : nullptr;
-  const double *const tt = nlocal ? atom->torque[0] : nullptr;
+  const GrainArrays a = grain_arrays();
+  double *const vv = a.v;
+  const double *const ff = a.f;
+  double *const ww = a.omega;
+  const double *const tt = a.torque;
+  const double *const dtfm_ = dtfm_cache;
+  const double *const dtirotate_ = dtirotate_cache;
+
+  if (merged && planar) {
+    // 2D: grain_forces zeroes v_z, f_z, omega_x,y and torque_x,y, so their updates below would change no bit
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      grain_forces(i, w, a);
+      const int k = 3 * i;
+      const double dtfm = dtfm_[i];
+      const double v0 = vv[k] + dtfm * ff[k];
+      const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      if (spin) ww[k + 2] += dtirotate_[i] * tt[k + 2];
+    }
+    return;
+  }
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (merged) grain_forces(i, w);
+    if (merged) grain_forces(i, w, a);
     const int k = 3 * i;
-    const double dtfm = dtfm_cache[i];
+    const double dtfm = dtfm_[i];
     const double v0 = vv[k] + dtfm * ff[k];
     const double v1 = vv[k + 1] + dtfm * ff[k + 1];
     const double v2 = vv[k + 2] + dtfm * ff[k + 2];
     vv[k] = v0;
     vv[k + 1] = v1;
     vv[k + 2] = v2;
-    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_[i]);
   }
 }
 

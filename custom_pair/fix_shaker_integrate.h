@@ -82,7 +82,15 @@ class FixShakerIntegrate : public Fix {
     double clear_lo[3], clear_hi[3];    // grains centred inside touch no flat wall
   };
   void wall_state(WallState &) const;
-  inline void grain_forces(int, const WallState &);
+
+  // the per-atom arrays, flat (nmax x 3 contiguous), fetched once per loop
+  struct GrainArrays {
+    double *x, *v, *f, *omega, *torque;
+    const double *radius, *rmass;
+  };
+  GrainArrays grain_arrays() const;
+  inline void grain_forces(int, const WallState &, const GrainArrays &);
+  void wall_contacts(int, const WallState &, const GrainArrays &);
 
   // omega += dt/2 torque / I (fix nve/sphere), loads before stores
   static inline void kick_spin(double *omegai, const double *torquei, double dtirotate)

@@ -1,4 +1,7 @@
-"""LAMMPS / LIGGGHTS ``dump custom`` text files: validation, streaming frames through MDAnalysis, writing.
+"""LAMMPS / LIGGGHTS ``dump custom`` files: validation, streaming frames through MDAnalysis, writing.
+
+Text dumps are read here; LAMMPS's binary ``dump custom`` files (``*.bin``, told apart by their first bytes) by
+:mod:`shakerdeck.analysis.dumpbin`, behind the same :func:`scan_dump` and :func:`open_reader`.
 
 A dump is first scanned (:func:`scan_dump`: one pass over the file that checks every frame header, the columns,
 the atom count and a truncated last frame), then its complete frames are streamed one at a time through
@@ -16,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shakerdeck.analysis import dumpbin
 from shakerdeck.errors import UserError
 
 REQUIRED_COLUMNS = ("id", "type", "x", "y", "z")
@@ -38,6 +42,10 @@ class DumpInfo:
         Lower box bounds of every complete frame (MDAnalysis shifts positions by these; they are added back).
     truncated : bool
         True if an incomplete last frame was found (and is left out).
+    binary : bool
+        A LAMMPS binary dump (read by :mod:`shakerdeck.analysis.dumpbin`).
+    offsets : ndarray of int or None
+        Byte offset of every complete frame (binary dumps).
     """
 
     path: Path
@@ -47,6 +55,8 @@ class DumpInfo:
     lo: np.ndarray
     truncated: bool = False
     box: dict[str, float] = field(default_factory=dict)
+    binary: bool = False
+    offsets: np.ndarray | None = None
 
     @property
     def n_frames(self) -> int:
@@ -83,6 +93,8 @@ def scan_dump(path: str | Path) -> DumpInfo:
     path = Path(path)
     if not path.is_file():
         raise UserError(f"{path}: no such dump file; give the path of a LAMMPS/LIGGGHTS `dump custom` text file")
+    if dumpbin.is_binary_dump(path):
+        return DumpInfo(**dumpbin.scan_binary(path, REQUIRED_COLUMNS))
     steps: list[int] = []
     los: list[tuple[float, float, float]] = []
     columns: tuple[str, ...] | None = None
@@ -251,12 +263,16 @@ def open_reader(info: DumpInfo, columns: Sequence[str], timestep: float = 1.0, r
 
     ``reader``: ``"mdanalysis"`` is MDAnalysis's stock ``DumpReader``; ``"fast"`` (default) the same reader
     with the atom lines parsed by numpy (:func:`_fast_reader_class`; identical frames, tested). Only the first
-    ``info.n_frames`` frames are complete; read no further.
+    ``info.n_frames`` frames are complete; read no further. A binary dump (``info.binary``) is read by
+    :class:`shakerdeck.analysis.dumpbin.BinaryDumpReader` whatever ``reader`` says (MDAnalysis reads no LAMMPS
+    binary dumps).
     """
     from MDAnalysis.coordinates.LAMMPS import DumpReader
 
     if reader not in READERS:
         raise UserError(f"reader must be one of {', '.join(READERS)} (got {reader!r})")
+    if info.binary:
+        return dumpbin.binary_reader_class()(info, additional_columns=list(columns), dt=timestep)
     cls = _fast_reader_class() if reader == "fast" else DumpReader
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -446,23 +446,72 @@ void FixShakerIntegrate::final_integrate()
 
   if (merged && planar) {
     // 2D: grain_forces zeroes v_z, f_z, omega_x,y and torque_x,y, so their updates below would change no bit
+    // (grain_forces inlined by hand, the force kept in registers: a load of f[k], f[k+1] right after the
+    // store of f[k+1] would wait on that store; the same operations in the same order)
+    double *const fw = a.f;
+    double *const tw = a.torque;
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      grain_forces(i, w, a);
       const int k = 3 * i;
+      double f0 = fw[k];
+      double f1 = fw[k + 1];
+      if (gravity_flag) {
+        f1 += a.rmass[i] * yacc;
+        fw[k + 1] = f1;
+      }
+      vv[k + 2] = 0.0;
+      fw[k + 2] = 0.0;
+      ww[k] = 0.0;
+      ww[k + 1] = 0.0;
+      tw[k] = 0.0;
+      tw[k + 1] = 0.0;
+      if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+        wall_contacts(i, w, a);
+        f0 = fw[k];
+        f1 = fw[k + 1];
+      }
       const double dtfm = dtfm_[i];
-      const double v0 = vv[k] + dtfm * ff[k];
-      const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+      vv[k] = vv[k] + dtfm * f0;
+      vv[k + 1] = vv[k + 1] + dtfm * f1;
+      if (spin) ww[k + 2] += dtirotate_[i] * tw[k + 2];
+    }
+    return;
+  }
+
+  if (merged) {
+    // 3D: gravity and the flat walls (grain_forces without the 2D constraint), the force kept in registers
+    // as in the 2D loop above
+    double *const fw = a.f;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      double f0 = fw[k];
+      double f1 = fw[k + 1];
+      double f2 = fw[k + 2];
+      if (gravity_flag) {
+        f1 += a.rmass[i] * yacc;
+        fw[k + 1] = f1;
+      }
+      if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+        wall_contacts(i, w, a);
+        f0 = fw[k];
+        f1 = fw[k + 1];
+        f2 = fw[k + 2];
+      }
+      const double dtfm = dtfm_[i];
+      const double v0 = vv[k] + dtfm * f0;
+      const double v1 = vv[k + 1] + dtfm * f1;
+      const double v2 = vv[k + 2] + dtfm * f2;
       vv[k] = v0;
       vv[k + 1] = v1;
-      if (spin) ww[k + 2] += dtirotate_[i] * tt[k + 2];
+      vv[k + 2] = v2;
+      if (spin) kick_spin(ww + k, tt + k, dtirotate_[i]);
     }
     return;
   }
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (merged) grain_forces(i, w, a);
     const int k = 3 * i;
     const double dtfm = dtfm_[i];
     const double v0 = vv[k] + dtfm * ff[k];

@@ -140,3 +140,21 @@ def test_fused_deck_carries_the_knobs(tmp_path: Path, overrides: dict[str, objec
     assert "wiggle" not in settle and shaken.endswith(" wiggle walls x 4.0 0.1")
     assert "integrator = fused: the plugin's fix shaker/integrate replaces fix nve/sphere" in text
     assert json.loads((rundir / "manifest.json").read_text())["spec"]["run"]["integrator"] == "fused"
+
+
+@pytest.mark.parametrize("front", ["rough", "smooth"])
+def test_fused_slab_follows_the_stock_fix_trajectory(tmp_path: Path, front: str) -> None:
+    """The 3D slab (tests/helpers/slab.py; rough plates of wall particles, or flat zplane walls): the fused
+    fix's 3D loop (gravity, flat walls, no 2D constraint) against fix nve/sphere, gravity, wall/hertz/viscoelastic
+    and move, bit for bit."""
+    from helpers.slab import slab_spec
+
+    decks = {name: generate(slab_spec(integrator=name, walls__front=front), tmp_path / name)
+             for name in ("stock", "fused")}
+    stock, fused = decks["stock"], decks["fused"]
+    assert _fix_styles(fused) == {"shaker/integrate"}
+    assert {"gravity", "move"} <= _fix_styles(stock) and "enforce2d" not in _fix_styles(stock)
+    _same_neighbor_lists(stock, fused)
+    for rundir in (stock, fused):
+        assert run_rundir(rundir, progress=False).state == "done"
+    _assert_same_state(stock, fused)

@@ -12,11 +12,19 @@ process's CPU time: on a shared machine the CPU time is the steadier one), LAMMP
 (1 s settle + 220 cycles per point, as many points at once as this machine has cores) from the median
 per-step CPU time (what an idle core would take) and from the loop time (at the present load).
 
-With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), a third row, ``stock@base``,
-runs the stock-fix deck with that plugin in a subprocess of its own each round (only the named plugin loaded): today's
-deck with today's plugin, as the issue compares; without it ``stock`` runs with this checkout's plugin. Loop times are
-LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute numbers move with the load; the ratios,
-measured side by side, are the robust part.
+Two more rows run the fused deck with the averaging dump the study's points write (the spec's
+``snapshots_per_cycle`` frames per cycle, the deck's columns, sorted by id): ``fused+txt`` as the deck writes it
+(text, ``%.10g``) and ``fused+bin`` in LAMMPS's binary format (a ``*.bin`` name; read by
+``shakerdeck/analysis/dumpbin.py``). The study's projection is then given with each: settle and transient at the
+dump-free deck's cost, the averaged cycles at the dumping deck's.
+
+With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), two more rows run in a
+subprocess of their own each round (only the named plugin loaded): ``stock@base``, the stock-fix deck with that
+plugin (today's deck with today's plugin, as the issue compares), and ``fused@sub``, the fused deck with this
+checkout's plugin, so that the ratio of the two compares processes alike (an in-process row shares its process
+with the other decks' LAMMPS instances: a few per cent apart). Without it ``stock`` runs with this checkout's plugin
+and is the baseline. Loop times are LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute
+numbers move with the load; the ratios, measured side by side, are the robust part.
 """
 
 from __future__ import annotations
@@ -193,21 +201,29 @@ def _baseline_child(plugin: str, rundir: Path, data: Path, log: Path) -> None:
 def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS,
             extra: dict[str, tuple[str, ...]] | None = None, baseline: str | None = None) -> dict[str, Timing]:
     """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name; ``baseline``:
-    a plugin to run the ``stock`` deck with as well, in a subprocess per round); the timings of each."""
+    a plugin to run the ``stock`` deck with as well, and the ``fused`` deck with this checkout's, each in a
+    subprocess per round: rows ``stock@base`` and ``fused@sub``); the timings of each."""
     here = Path.cwd()
     extra = extra or {}
     live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ()))
             for name, rundir in decks.items()}
-    base = Timing()
+    subs: dict[str, tuple[str, Path, Timing]] = {}
+    if baseline:
+        from shakerdeck.plugins import plugin_path
+
+        # the same deck in a fresh process per round, each with only its plugin loaded: today's stock-fix deck
+        # with the older build, and the fused deck with this checkout's (processes alike, so their ratio is fair)
+        subs = {"stock@base": (baseline, decks["stock"], Timing()),
+                "fused@sub": (str(plugin_path()), decks["fused"], Timing())}
     try:
         for _ in range(rounds):
-            if baseline:
-                loop, cpu, steps, sections = baseline_cycle(baseline, decks["stock"], data, root / "log.base")
-                base.loops.append(loop)
-                base.cpu.append(cpu)
-                base.steps, base.natoms = steps, live["stock"].timing.natoms or 0
+            for name, (plugin, rundir, t) in subs.items():
+                loop, cpu, steps, sections = baseline_cycle(plugin, rundir, data, root / f"log.{name}")
+                t.loops.append(loop)
+                t.cpu.append(cpu)
+                t.steps = steps
                 for k in SECTIONS:
-                    base.sections[k] += sections.get(k, 0.0)
+                    t.sections[k] += sections.get(k, 0.0)
             for deck in live.values():
                 deck.cycle()
     finally:
@@ -215,20 +231,35 @@ def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS
             deck.close()
         os.chdir(here)
     out = {name: deck.timing for name, deck in live.items()}
-    if baseline:
-        base.natoms = out["stock"].natoms
-        out = {"stock@base": base, **out}
-    return out
+    for _plugin, _rundir, t in subs.values():
+        t.natoms = out["stock"].natoms
+    return {**{name: t for name, (_p, _r, t) in subs.items()}, **out}
 
 
-def study_seconds(spec: Spec, per_step: float, cores: int) -> tuple[int, float]:
-    """Steps of one full paper point and the wall seconds of the 30-point study at ``per_step`` s/step."""
+def study_seconds(spec: Spec, per_step: float, cores: int, per_step_average: float | None = None
+                  ) -> tuple[int, float]:
+    """Steps of one full paper point and the wall seconds of the 30-point study at ``per_step`` s/step
+    (``per_step_average``: the averaged cycles' cost, with their dump; default ``per_step``)."""
     from shakerdeck.spec.derived import derived
 
     d = derived(spec)
-    steps = int(d["settle_steps"] + d["transient_steps"] + d["average_steps"])
+    shaken = int(d["settle_steps"] + d["transient_steps"])
+    average = int(d["average_steps"])
+    avg = per_step if per_step_average is None else per_step_average
     waves = -(-STUDY_POINTS // max(cores, 1))
-    return steps, waves * (steps * per_step + ANALYSIS_S)
+    return shaken + average, waves * (shaken * per_step + average * avg + ANALYSIS_S)
+
+
+def dump_commands(rundir: Path, root: Path) -> dict[str, tuple[str, ...]]:
+    """The deck's averaging dump (its ``dump``/``dump_modify`` lines) as text, and the same in binary."""
+    cmds = [c for c in read_commands(rundir / "in.lammps") if c.name in ("dump", "dump_modify")]
+    dump = next(c for c in cmds if c.name == "dump")
+    modify = next(c for c in cmds if c.name == "dump_modify" and c.words[1] == dump.words[1])
+    words = list(dump.words)
+    text = [*words[:5], str(root / "dump.avg.txt"), *words[6:]]
+    binary = [*words[:5], str(root / "dump.avg.bin"), *words[6:]]
+    keep = [w for w in modify.words if w not in ("format", "float") and not w.startswith("%")]
+    return {"txt": (" ".join(text), " ".join(modify.words)), "bin": (" ".join(binary), " ".join(keep))}
 
 
 def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
@@ -237,28 +268,42 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
     base_name = "stock@base" if "stock@base" in timings else "stock"
     print(f"{base.natoms} atoms, {ROUNDS} interleaved rounds of {base.steps} steps (one drive cycle) per deck, "
           f"dt = {dt:.6g} s; {cores} cores (shared machine: absolute times move with the load)")
-    print(f"  {'deck':8s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
+    print(f"  {'deck':10s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
           f"{'CPU ns/atom-step':>17s}   " + " ".join(f"{k:>6s}" for k in SECTIONS))
     for name, t in timings.items():
         ps = statistics.median(t.per_step())
         cps = statistics.median(t.cpu_per_step())
         split = t.split()
-        print(f"  {name:8s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
+        print(f"  {name:10s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
               f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS))
     for name, t in timings.items():
-        if name == base_name:
+        if name == base_name or "+" in name:
             continue
         for what, a_, b_ in (("loop time", base.loops, t.loops), ("CPU time", base.cpu, t.cpu)):
             ratios = sorted(a / b for a, b in zip(a_, b_, strict=True))
             print(f"  speed-up {name} / {base_name} per simulated second ({what}): {statistics.median(ratios):.2f} "
                   f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
     for name, t in timings.items():
+        if "+" in name:
+            continue
         steps, secs = study_seconds(spec, statistics.median(t.per_step()), cores)
         _, cpu_secs = study_seconds(spec, statistics.median(t.cpu_per_step()), cores)
         print(f"  30-point study, {name}: {steps} steps per point, {cpu_secs / 60:.1f} min on {cores} idle cores "
               f"(CPU time per step), {secs / 60:.1f} min at this load (loop time); "
               f"{-(-STUDY_POINTS // cores)} waves of {min(cores, STUDY_POINTS)} points, analysis {ANALYSIS_S} s "
-              "per point included")
+              "per point included, no dump")
+    if "fused" in timings:
+        plain = statistics.median(timings["fused"].cpu_per_step())
+        for name, t in timings.items():
+            if not name.startswith("fused+"):
+                continue
+            cps = statistics.median(t.cpu_per_step())
+            ratios = sorted(b / a for a, b in zip(timings["fused"].cpu, t.cpu, strict=True))
+            _, cpu_secs = study_seconds(spec, plain, cores, cps)
+            print(f"  30-point study, {name} (the averaging dump, {spec.run.snapshots_per_cycle} frames per cycle, "
+                  f"{name.split('+')[1]}): {cpu_secs / 60:.1f} min on {cores} idle cores; the dump costs "
+                  f"{100 * (statistics.median(ratios) - 1):+.1f} % per averaged step (CPU time, median of rounds, "
+                  f"range {100 * (ratios[0] - 1):+.1f} .. {100 * (ratios[-1] - 1):+.1f} %)")
 
 
 def main() -> None:
@@ -272,8 +317,11 @@ def main() -> None:
         finally:
             os.chdir(here)
         decks = {name: generate(paper_spec(name), root / name) for name in ("stock", "fused")}
+        dumps = dump_commands(decks["fused"], root)
+        decks.update({f"fused+{kind}": decks["fused"] for kind in dumps})
+        extra = {f"fused+{kind}": cmds for kind, cmds in dumps.items()}
         (root / "no-plugins").mkdir()
-        timings = compare(decks, data, root, baseline=os.environ.get(BASELINE_ENV) or None)
+        timings = compare(decks, data, root, extra=extra, baseline=os.environ.get(BASELINE_ENV) or None)
         spec = paper_spec("fused")
         report(timings, float(derived(spec)["timestep"]), spec)
 

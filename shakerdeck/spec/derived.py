@@ -155,7 +155,9 @@ def neighbor_settings(spec: Spec) -> dict[str, Any]:
     a bin size of 2 cm or no atom sorting 1 % (within the noise), sorting every 100 steps nothing. The pair
     style's list is sized per pair (radius sum + skin), so a wider skin adds few pairs (2.2 per atom) while
     builds become rarer. Chosen: skin 0.75 r_max, check every step (``every 1 delay 0 check yes``, never a
-    missed contact), LAMMPS's default bins and sorting.
+    missed contact), LAMMPS's default bins and sorting. Re-measured after the fused fix's second round (6
+    alternating subprocess rounds, CPU time): 0.6 r_max 2.0 % slower (1.6 .. 3.3 %), 0.9 r_max 0.6 % faster
+    (0.2 .. 2.5 %, noise): the choice stands.
     """
     skin = FUSED_SKIN_FACTOR * spec.system.radius_max
     return {

@@ -99,9 +99,10 @@ def deck_commands(rundir: Path, data: Path) -> list[str]:
     return out
 
 
-def shaken_state(root: Path) -> Path:
-    """The stock deck's state after its settle phase and two drive cycles (phase 0), as a data file."""
-    rundir = generate(paper_spec("stock"), root / "prepare")
+def shaken_state(root: Path, spec: Spec | None = None) -> Path:
+    """The stock deck's state after its settle phase and two drive cycles (phase 0), as a data file (``spec``:
+    the stock-fix spec to prepare, default the paper's)."""
+    rundir = generate(spec or paper_spec("stock"), root / "prepare")
     plan = read_commands(rundir / "in.lammps")
     runs = [c for c in plan if c.name == "run"]
     data = root / "shaken.data"

@@ -317,17 +317,27 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   const double cosine = std::cos(arg);
   double amp[3] = {0.0, 0.0, 0.0};
   amp[wiggle_dim] = amplitude;
+  // the per-step constants of fix move's expressions (A omega cos, A sin: evaluated left to right there too)
+  const double vel[3] = {amp[0] * omega_drive * cosine, amp[1] * omega_drive * cosine, amp[2] * omega_drive * cosine};
+  const double dx[3] = {amp[0] * sine, amp[1] * sine, amp[2] * sine};
+  const int *periodic = domain->periodicity;
+  const bool any_periodic = periodic[0] || periodic[1] || periodic[2];
+  const double *const x0 = nlocal ? xoriginal[0] : nullptr;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & wiggle_groupbit)) continue;
-    double xold[3] = {x[i][0], x[i][1], x[i][2]};
-    bool moved_periodic = false;
-    for (int k = 0; k < 3; k++) {
-      v[i][k] = amp[k] * omega_drive * cosine;
-      x[i][k] = xoriginal[i][k] + amp[k] * sine;
-      if (domain->periodicity[k] && x[i][k] != xold[k]) moved_periodic = true;
-    }
+    const int k = 3 * i;
+    double xold[3] = {xx[k], xx[k + 1], xx[k + 2]};
+    vv[k] = vel[0];
+    vv[k + 1] = vel[1];
+    vv[k + 2] = vel[2];
+    xx[k] = x0[k] + dx[0];
+    xx[k + 1] = x0[k + 1] + dx[1];
+    xx[k + 2] = x0[k + 2] + dx[2];
     // as fix move (remap_near changes nothing along a coordinate that did not move or is not periodic)
-    if (moved_periodic) domain->remap_near(x[i], xold);
+    if (any_periodic &&
+        ((periodic[0] && xx[k] != xold[0]) || (periodic[1] && xx[k + 1] != xold[1]) ||
+         (periodic[2] && xx[k + 2] != xold[2])))
+      domain->remap_near(x[i], xold);
   }
 }
 

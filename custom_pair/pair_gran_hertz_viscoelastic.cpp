@@ -36,7 +36,7 @@ using namespace LAMMPS_NS;
 PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
     Pair(lmp), limit_damping(0), wall_mass_infinite(1), torque_paper(0), wall_groupbit(0), youngs(nullptr),
     poisson(nullptr), bdamp(nullptr), gamma_s(nullptr), mu(nullptr), y_reduced(nullptr),
-    maxrad(nullptr)
+    maxrad(nullptr), pair_ij(nullptr), npairs(-1), maxpairs(0)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -49,6 +49,7 @@ PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
 
 PairGranHertzViscoelastic::~PairGranHertzViscoelastic()
 {
+  memory->destroy(pair_ij);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -220,10 +221,7 @@ void PairGranHertzViscoelastic::compute_2d(int eflag)
   const int newton_pair = force->newton_pair;
   const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
 
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  if (neighbor->ago == 0 || npairs < 0) flatten_list();
 
   const bool any = atom->nmax > 0;
   const double *const xx = any ? atom->x[0] : nullptr;
@@ -232,82 +230,104 @@ void PairGranHertzViscoelastic::compute_2d(int eflag)
   double *const ff = any ? atom->f[0] : nullptr;
   double *const tt = any ? atom->torque[0] : nullptr;
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double xtmp = xx[3 * i], ytmp = xx[3 * i + 1];
-    const double vix = vv[3 * i], viy = vv[3 * i + 1];
+  // one loop over the flat pairs (i, j) in the list's order; the sums on i are kept in registers and added
+  // when the next contact has another i, so every force and torque gets the same additions in the same order
+  // as in the two nested loops over ilist and each i's neighbours (bit for bit), without the inner loop's
+  // exit (a few neighbours per atom: mispredicted more often than not)
+  int cur = -1;
+  double fxi = 0.0, fyi = 0.0, tzi = 0.0;
+  for (int p = 0; p < npairs; p++) {
+    const int i = pair_ij[2 * p];
+    const int j = pair_ij[2 * p + 1];
+    const int i3 = 3 * i, j3 = 3 * j;
+    const double delx = xx[i3] - xx[j3];
+    const double dely = xx[i3 + 1] - xx[j3 + 1];
+    const double rsq = delx * delx + dely * dely;
     const double radi = radius[i];
-    const double wi = radi * ww[3 * i + 2];
-    const double massi = rmass[i];
-    const int itype = type[i];
-    const bool iwall = (mask[i] & wallbit) != 0;
-    const double *yred_i = y_reduced[itype];
-    const double *bdamp_i = bdamp[itype];
-    const double *gamma_s_i = gamma_s[itype];
-    const double *mu_i = mu[itype];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, tzi = 0.0;
-
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const int j3 = 3 * j;
-
-      // reject pairs out of contact before any square root or division
-      const double delx = xtmp - xx[j3];
-      const double dely = ytmp - xx[j3 + 1];
-      const double rsq = delx * delx + dely * dely;
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      if (rsq >= radsum * radsum) continue;
-
-      const int jtype = type[j];
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-      const double n0 = -delx * rinv, n1 = -dely * rinv;
-
-      // compression and its rate: dxi/dt = (v_i - v_j) . n
-      const double xi = radsum - r;
-      const double vr0 = vix - vv[j3], vr1 = viy - vv[j3 + 1];
-      const double vnn = vr0 * n0 + vr1 * n1;
-
-      // eq. (1)
-      const double reff = HertzViscoelastic::effective_radius(radi, radj);
-      const double a = HertzViscoelastic::contact_radius(reff, xi);
-      double fn = HertzViscoelastic::normal_force(yred_i[jtype], a, xi, vnn, bdamp_i[jtype]);
-      if (limit_damping && fn < 0.0) fn = 0.0;
-
-      // eqs. (4) and (3)
-      double vt0, vt1;
-      const double vt_sq =
-          HertzViscoelastic::sliding_velocity_2d(vr0, vr1, wi + radj * ww[j3 + 2], n0, n1, vt0, vt1);
-      const double meff =
-          HertzViscoelastic::effective_mass(massi, rmass[j], iwall, (mask[j] & wallbit) != 0);
-      const double s = HertzViscoelastic::shear_factor(gamma_s_i[jtype], meff, vt_sq, mu_i[jtype], fn);
-      const double fs0 = s * vt0, fs1 = s * vt1;
-
-      const double fx = -fn * n0 + fs0;
-      const double fy = -fn * n1 + fs1;
-      const double t = HertzViscoelastic::contact_torque_2d(n0, n1, fs0, fs1);
-
-      fxi += fx;
-      fyi += fy;
-      tzi += radi * t;
-      if (newton_pair || j < nlocal) {
-        ff[j3] -= fx;
-        ff[j3 + 1] -= fy;
-        tt[j3 + 2] += radj * t;
+    const double radj = radius[j];
+    const double radsum = radi + radj;
+    if (rsq >= radsum * radsum) continue;
+    if (i != cur) {
+      if (cur >= 0) {
+        ff[3 * cur] += fxi;
+        ff[3 * cur + 1] += fyi;
+        tt[3 * cur + 2] += tzi;
       }
-
-      if (evflag) {
-        const double evdwl = eflag ? HertzViscoelastic::elastic_energy(yred_i[jtype], a, xi) : 0.0;
-        ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, 0.0, delx, dely, 0.0);
-      }
+      cur = i;
+      fxi = fyi = tzi = 0.0;
     }
 
-    ff[3 * i] += fxi;
-    ff[3 * i + 1] += fyi;
-    tt[3 * i + 2] += tzi;
+    const int itype = type[i];
+    const int jtype = type[j];
+    const double r = std::sqrt(rsq);
+    const double rinv = 1.0 / r;
+    const double n0 = -delx * rinv, n1 = -dely * rinv;
+    const double xi = radsum - r;
+    const double vr0 = vv[i3] - vv[j3], vr1 = vv[i3 + 1] - vv[j3 + 1];
+    const double vnn = vr0 * n0 + vr1 * n1;
+    const double reff = HertzViscoelastic::effective_radius(radi, radj);
+    const double a = HertzViscoelastic::contact_radius(reff, xi);
+    double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], a, xi, vnn, bdamp[itype][jtype]);
+    if (limit_damping && fn < 0.0) fn = 0.0;
+    double vt0, vt1;
+    const double vt_sq = HertzViscoelastic::sliding_velocity_2d(vr0, vr1, radi * ww[i3 + 2] + radj * ww[j3 + 2],
+                                                                n0, n1, vt0, vt1);
+    const double meff = HertzViscoelastic::effective_mass(rmass[i], rmass[j], (mask[i] & wallbit) != 0,
+                                                          (mask[j] & wallbit) != 0);
+    const double s = HertzViscoelastic::shear_factor(gamma_s[itype][jtype], meff, vt_sq, mu[itype][jtype], fn);
+    const double fs0 = s * vt0, fs1 = s * vt1;
+    const double fx = -fn * n0 + fs0;
+    const double fy = -fn * n1 + fs1;
+    const double t = HertzViscoelastic::contact_torque_2d(n0, n1, fs0, fs1);
+    fxi += fx;
+    fyi += fy;
+    tzi += radi * t;
+    if (newton_pair || j < nlocal) {
+      ff[j3] -= fx;
+      ff[j3 + 1] -= fy;
+      tt[j3 + 2] += radj * t;
+    }
+    if (evflag) {
+      const double evdwl = eflag ? HertzViscoelastic::elastic_energy(y_reduced[itype][jtype], a, xi) : 0.0;
+      ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, 0.0, delx, dely, 0.0);
+    }
+  }
+  if (cur >= 0) {
+    ff[3 * cur] += fxi;
+    ff[3 * cur + 1] += fyi;
+    tt[3 * cur + 2] += tzi;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the half neighbour list as flat pairs (i, j), in its own order (ilist, then each i's neighbours); rebuilt
+   whenever the list was (neighbor->ago == 0: this step's build, in setup as in the run)
+------------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::flatten_list()
+{
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  bigint n = 0;
+  for (int ii = 0; ii < inum; ii++) n += numneigh[ilist[ii]];
+  if (n > MAXSMALLINT / 2) error->one(FLERR, "Pair gran/hertz/viscoelastic: too many neighbour pairs ({})", n);
+  if (n > maxpairs) {
+    maxpairs = static_cast<int>(n);
+    memory->destroy(pair_ij);
+    memory->create(pair_ij, 2 * maxpairs, "pair:pair_ij");
+  }
+  npairs = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      pair_ij[2 * npairs] = i;
+      pair_ij[2 * npairs + 1] = jlist[jj] & NEIGHMASK;
+      npairs++;
+    }
   }
 }
 
@@ -565,5 +585,5 @@ void PairGranHertzViscoelastic::read_restart_settings(FILE *fp)
 double PairGranHertzViscoelastic::memory_usage()
 {
   const double n = atom->ntypes + 1;
-  return 8.0 * n * n * sizeof(double) + n * sizeof(double);
+  return 8.0 * n * n * sizeof(double) + n * sizeof(double) + 2.0 * maxpairs * sizeof(int);
 }

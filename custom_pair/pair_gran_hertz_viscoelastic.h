@@ -42,9 +42,12 @@ class PairGranHertzViscoelastic : public Pair {
   double **youngs, **poisson, **bdamp, **gamma_s, **mu;    // pair_coeff values
   double **y_reduced;                                      // Y / (1 - nu^2)
   double *maxrad;                                          // largest radius per type
+  int *pair_ij;                                            // the neighbour list as flat pairs (i, j)
+  int npairs, maxpairs;                                    // its length (-1: not built yet), its capacity
 
   void allocate();
   void compute_2d(int eflag);    // dimension 2, torque physical: the loop without its zero z terms
+  void flatten_list();           // pair_ij from the neighbour list
 };
 
 }    // namespace LAMMPS_NS

@@ -87,13 +87,11 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   const int newton_pair = force->newton_pair;
   const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
 
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  if (neighbor->ago == 0 || npairs < 0) flatten_list();
 
-  // the per-atom arrays are contiguous (nmax x 3): indexed flat, without row pointers; the forces and torques
-  // on i are summed in registers over its neighbours and added once
+  // the per-atom arrays are contiguous (nmax x 3): indexed flat, without row pointers; one loop over the flat
+  // pairs, the forces and torques on i summed in registers and added when the next contact has another i (the
+  // same additions in the same order as nested loops over ilist and the neighbours; see compute_2d)
   const bool any = atom->nmax > 0;
   const double *const xx = any ? x[0] : nullptr;
   const double *const vv = any ? v[0] : nullptr;
@@ -101,106 +99,105 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   double *const ff = any ? f[0] : nullptr;
   double *const tt = any ? torque[0] : nullptr;
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double xtmp = xx[3 * i], ytmp = xx[3 * i + 1], ztmp = xx[3 * i + 2];
-    const double vi[3] = {vv[3 * i], vv[3 * i + 1], vv[3 * i + 2]};
-    const double *omegai = ww + 3 * i;
+  int cur = -1;
+  double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+  for (int p = 0; p < npairs; p++) {
+    const int i = pair_ij[2 * p];
+    const int j = pair_ij[2 * p + 1];
+    const int i3 = 3 * i, j3 = 3 * j;
+
+    // reject pairs out of contact before any square root or division
+    const double delx = xx[i3] - xx[j3];
+    const double dely = xx[i3 + 1] - xx[j3 + 1];
+    const double delz = xx[i3 + 2] - xx[j3 + 2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
     const double radi = radius[i];
-    const double massi = rmass[i];
-    const int itype = type[i];
-    const bool iwall = (mask[i] & wallbit) != 0;
-    const double *yred_i = y_reduced[itype];
-    const double *bdamp_i = bdamp[itype];
-    const double *gamma_s_i = gamma_s[itype];
-    const double *mu_i = mu[itype];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const int j3 = 3 * j;
-
-      // reject pairs out of contact before any square root or division
-      const double delx = xtmp - xx[j3];
-      const double dely = ytmp - xx[j3 + 1];
-      const double delz = ztmp - xx[j3 + 2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      if (rsq >= radsum * radsum) continue;
-
-      const int jtype = type[j];
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-
-      // unit normal n pointing from i to j
-      const double n[3] = {-delx * rinv, -dely * rinv, -delz * rinv};
-
-      // compression and its rate: dxi/dt = (v_i - v_j) . n
-      const double xi = radsum - r;
-      const double vr[3] = {vi[0] - vv[j3], vi[1] - vv[j3 + 1], vi[2] - vv[j3 + 2]};
-      const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
-
-      // eq. (1)
-      const double reff = HertzViscoelastic::effective_radius(radi, radj);
-      const double a = HertzViscoelastic::contact_radius(reff, xi);
-      double fn = HertzViscoelastic::normal_force(yred_i[jtype], a, xi, vnn, bdamp_i[jtype]);
-      if (limit_damping && fn < 0.0) fn = 0.0;
-
-      // eqs. (4) and (3): shear force on i, opposing the sliding velocity of the contact point
-      double vt[3];
-      const double vt_sq = HertzViscoelastic::sliding_velocity(vr, omegai, ww + j3, radi, radj, n, vt);
-      const double meff =
-          HertzViscoelastic::effective_mass(massi, rmass[j], iwall, (mask[j] & wallbit) != 0);
-      const double s = HertzViscoelastic::shear_factor(gamma_s_i[jtype], meff, vt_sq, mu_i[jtype], fn);
-      const double fs[3] = {s * vt[0], s * vt[1], s * vt[2]};
-
-      // total force on i: normal part along -n (repulsion), plus shear; torques of the shear force
-      const double fx = -fn * n[0] + fs[0];
-      const double fy = -fn * n[1] + fs[1];
-      const double fz = -fn * n[2] + fs[2];
-      double tori[3], torj[3];
-      if (!torque_paper)
-        HertzViscoelastic::contact_torques(radi, radj, n, fs, tori, torj);
-      else if (tag[i] < tag[j])    // diagnostic: i is the paper's first sphere
-        HertzViscoelastic::paper_torques(radi, radj, n, fs, tori, torj);
-      else {    // j is first: its normal to i is -n and it feels -fs
-        const double nj[3] = {-n[0], -n[1], -n[2]};
-        const double fsj[3] = {-fs[0], -fs[1], -fs[2]};
-        HertzViscoelastic::paper_torques(radj, radi, nj, fsj, torj, tori);
+    const double radj = radius[j];
+    const double radsum = radi + radj;
+    if (rsq >= radsum * radsum) continue;
+    if (i != cur) {
+      if (cur >= 0) {
+        ff[3 * cur] += fxi;
+        ff[3 * cur + 1] += fyi;
+        ff[3 * cur + 2] += fzi;
+        tt[3 * cur] += txi;
+        tt[3 * cur + 1] += tyi;
+        tt[3 * cur + 2] += tzi;
       }
-
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-      txi += tori[0];
-      tyi += tori[1];
-      tzi += tori[2];
-
-      if (newton_pair || j < nlocal) {
-        ff[j3] -= fx;
-        ff[j3 + 1] -= fy;
-        ff[j3 + 2] -= fz;
-        tt[j3] += torj[0];
-        tt[j3 + 1] += torj[1];
-        tt[j3 + 2] += torj[2];
-      }
-
-      if (evflag) {
-        const double evdwl =
-            eflag ? HertzViscoelastic::elastic_energy(yred_i[jtype], a, xi) : 0.0;
-        ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
-      }
+      cur = i;
+      fxi = fyi = fzi = txi = tyi = tzi = 0.0;
     }
 
-    ff[3 * i] += fxi;
-    ff[3 * i + 1] += fyi;
-    ff[3 * i + 2] += fzi;
-    tt[3 * i] += txi;
-    tt[3 * i + 1] += tyi;
-    tt[3 * i + 2] += tzi;
+    const int itype = type[i];
+    const int jtype = type[j];
+    const double r = std::sqrt(rsq);
+    const double rinv = 1.0 / r;
+
+    // unit normal n pointing from i to j
+    const double n[3] = {-delx * rinv, -dely * rinv, -delz * rinv};
+
+    // compression and its rate: dxi/dt = (v_i - v_j) . n
+    const double xi = radsum - r;
+    const double vr[3] = {vv[i3] - vv[j3], vv[i3 + 1] - vv[j3 + 1], vv[i3 + 2] - vv[j3 + 2]};
+    const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+
+    // eq. (1)
+    const double reff = HertzViscoelastic::effective_radius(radi, radj);
+    const double a = HertzViscoelastic::contact_radius(reff, xi);
+    double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], a, xi, vnn, bdamp[itype][jtype]);
+    if (limit_damping && fn < 0.0) fn = 0.0;
+
+    // eqs. (4) and (3): shear force on i, opposing the sliding velocity of the contact point
+    double vt[3];
+    const double vt_sq = HertzViscoelastic::sliding_velocity(vr, ww + i3, ww + j3, radi, radj, n, vt);
+    const double meff = HertzViscoelastic::effective_mass(rmass[i], rmass[j], (mask[i] & wallbit) != 0,
+                                                          (mask[j] & wallbit) != 0);
+    const double s = HertzViscoelastic::shear_factor(gamma_s[itype][jtype], meff, vt_sq, mu[itype][jtype], fn);
+    const double fs[3] = {s * vt[0], s * vt[1], s * vt[2]};
+
+    // total force on i: normal part along -n (repulsion), plus shear; torques of the shear force
+    const double fx = -fn * n[0] + fs[0];
+    const double fy = -fn * n[1] + fs[1];
+    const double fz = -fn * n[2] + fs[2];
+    double tori[3], torj[3];
+    if (!torque_paper)
+      HertzViscoelastic::contact_torques(radi, radj, n, fs, tori, torj);
+    else if (tag[i] < tag[j])    // diagnostic: i is the paper's first sphere
+      HertzViscoelastic::paper_torques(radi, radj, n, fs, tori, torj);
+    else {    // j is first: its normal to i is -n and it feels -fs
+      const double nj[3] = {-n[0], -n[1], -n[2]};
+      const double fsj[3] = {-fs[0], -fs[1], -fs[2]};
+      HertzViscoelastic::paper_torques(radj, radi, nj, fsj, torj, tori);
+    }
+
+    fxi += fx;
+    fyi += fy;
+    fzi += fz;
+    txi += tori[0];
+    tyi += tori[1];
+    tzi += tori[2];
+
+    if (newton_pair || j < nlocal) {
+      ff[j3] -= fx;
+      ff[j3 + 1] -= fy;
+      ff[j3 + 2] -= fz;
+      tt[j3] += torj[0];
+      tt[j3 + 1] += torj[1];
+      tt[j3 + 2] += torj[2];
+    }
+
+    if (evflag) {
+      const double evdwl = eflag ? HertzViscoelastic::elastic_energy(y_reduced[itype][jtype], a, xi) : 0.0;
+      ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
+    }
+  }
+  if (cur >= 0) {
+    ff[3 * cur] += fxi;
+    ff[3 * cur + 1] += fyi;
+    ff[3 * cur + 2] += fzi;
+    tt[3 * cur] += txi;
+    tt[3 * cur + 1] += tyi;
+    tt[3 * cur + 2] += tzi;
   }
 }
 

@@ -288,24 +288,24 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
       if (spin) ww[k + 2] += dtirotate_cache[i] * tt[k + 2];
     }
   } else {
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const int k = 3 * i;
-    const double dtfm = dtfm_cache[i];
-    const double v0 = vv[k] + dtfm * ff[k];
-    const double v1 = vv[k + 1] + dtfm * ff[k + 1];
-    const double v2 = vv[k + 2] + dtfm * ff[k + 2];
-    const double x0 = xx[k] + dtv_ * v0;
-    const double x1 = xx[k + 1] + dtv_ * v1;
-    const double x2 = xx[k + 2] + dtv_ * v2;
-    vv[k] = v0;
-    vv[k + 1] = v1;
-    vv[k + 2] = v2;
-    xx[k] = x0;
-    xx[k + 1] = x1;
-    xx[k + 2] = x2;
-    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
-  }
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      const double dtfm = dtfm_cache[i];
+      const double v0 = vv[k] + dtfm * ff[k];
+      const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+      const double v2 = vv[k + 2] + dtfm * ff[k + 2];
+      const double x0 = xx[k] + dtv_ * v0;
+      const double x1 = xx[k + 1] + dtv_ * v1;
+      const double x2 = xx[k + 2] + dtv_ * v2;
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      vv[k + 2] = v2;
+      xx[k] = x0;
+      xx[k + 1] = x1;
+      xx[k + 2] = x2;
+      if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+    }
   }
 
   if (!wiggle_flag) return;
@@ -318,7 +318,8 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   double amp[3] = {0.0, 0.0, 0.0};
   amp[wiggle_dim] = amplitude;
   // the per-step constants of fix move's expressions (A omega cos, A sin: evaluated left to right there too)
-  const double vel[3] = {amp[0] * omega_drive * cosine, amp[1] * omega_drive * cosine, amp[2] * omega_drive * cosine};
+  const double vel[3] = {amp[0] * omega_drive * cosine, amp[1] * omega_drive * cosine,
+                         amp[2] * omega_drive * cosine};
   const double dx[3] = {amp[0] * sine, amp[1] * sine, amp[2] * sine};
   const int *periodic = domain->periodicity;
   const bool any_periodic = periodic[0] || periodic[1] || periodic[2];
@@ -404,8 +405,8 @@ void FixShakerIntegrate::grain_forces(int i, const WallState &w, const GrainArra
 void FixShakerIntegrate::wall_contacts(int i, const WallState &w, const GrainArrays &a)
 {
   const int k = 3 * i;
-  walls.apply(a.x + k, a.v + k, a.omega + k, a.radius[i], a.rmass[i], a.f + k, a.torque + k, w.position, w.ymin_now,
-              w.vwall, energy_local);
+  walls.apply(a.x + k, a.v + k, a.omega + k, a.radius[i], a.rmass[i], a.f + k, a.torque + k, w.position,
+              w.ymin_now, w.vwall, energy_local);
 }
 
 /* ----------------------------------------------------------------------

@@ -157,7 +157,9 @@ def neighbor_settings(spec: Spec) -> dict[str, Any]:
     builds become rarer. Chosen: skin 0.75 r_max, check every step (``every 1 delay 0 check yes``, never a
     missed contact), LAMMPS's default bins and sorting. Re-measured after the fused fix's second round (6
     alternating subprocess rounds, CPU time): 0.6 r_max 2.0 % slower (1.6 .. 3.3 %), 0.9 r_max 0.6 % faster
-    (0.2 .. 2.5 %, noise): the choice stands.
+    (0.2 .. 2.5 %, noise); on the 3D slab
+    (depth 3 mean diameters, rough plates, 31 983 atoms, 3 rounds) 0.6 r_max 3.3 %, 1.0 r_max 3.8 %, 1.3 r_max
+    6.0 % slower than 0.75 r_max: the choice stands for both.
     """
     skin = FUSED_SKIN_FACTOR * spec.system.radius_max
     return {

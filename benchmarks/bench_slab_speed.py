@@ -1,4 +1,4 @@
-"""One 3D slab point of the paper's system (depth 3 mean diameters): stock-fix against fused deck, projected time.
+"""The paper-sized 3D slab (depth 3 mean diameters): stock-fix against fused deck, side by side; minutes per point.
 
 ``examples/paper.toml`` given ``dimension = 3`` (N grains per cross-section: the slab holds ~3 × 1000 grains at
 the 2D bed's height; rough front and back plates of wall particles, ~29 000 of them, or flat plates with

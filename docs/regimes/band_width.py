@@ -78,7 +78,8 @@ def rows_of(mapdir: Path) -> list[dict]:
     log = bool(info["x"]["log"])
     out = []
     for b in _csv(mapdir / "boundary.csv"):
-        if b["kind"] != "wall_flow" or b["along"] != "x" or b["decided"] != "true" or not b["value_se"]:
+        decided = b.get("decided_z") or b["decided"]   # the z rule where the table has it (mapclaims)
+        if b["kind"] != "wall_flow" or b["along"] != "x" or decided != "true" or not b["value_se"]:
             continue
         a_star, se = float(b["value"]), float(b["value_se"])
         lines = line_values(mapdir, b["fixed_name"], float(b["fixed_value"]), b["name"])

@@ -7,7 +7,8 @@ Usage (from the repository root, with the package installed)::
 reads every analysed point of the map folder ``MAPDIR`` (``pattern.json`` → ``wall_flow_observable.convergence``,
 written by ``shakerdeck analyze``) and writes ``OUTSTEM.csv`` (one row per point: the drive, γ_n, the headline
 with its SE, the paper's (0, π) value, and for each K the spread max − min of the both-walls value over the K-phase
-subsets that the dump holds) and ``OUTSTEM.png`` (the spreads against K, up to the largest K below the dump's frames per cycle). Units: cm/s.
+subsets that the dump holds) and ``OUTSTEM.png`` (the spreads against K, up to the largest K below the dump's
+frames per cycle). Units: cm/s.
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ def crossings(boundary: Path) -> list[dict]:
             out.append({"source": str(boundary.parent), "L": width, "frequency_Hz": float(b["frequency_Hz"]),
                         "A_star": float(b["value"]), "lo": float(b["lo"]), "hi": float(b["hi"]),
                         "se_ln": float(b["value_se"]) if b["value_se"] else None,
-                        "decided": b["decided"] == "true", "n_seeds": b["n_seeds"]})
+                        "decided": (b.get("decided_z") or b["decided"]) == "true", "n_seeds": b["n_seeds"]})
     return out
 
 

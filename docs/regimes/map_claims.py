@@ -1,6 +1,8 @@
-"""The map claims (docs/REGISTERED.md) judged on finished map folders: `python docs/regimes/map_claims.py MAPDIR ...`."""
+"""The map claims (docs/REGISTERED.md) judged on finished map folders:
+`python docs/regimes/map_claims.py MAPDIR ...`."""
 import sys
 from pathlib import Path
+
 from shakerdeck.reproduce.claims import CLAIMS
 from shakerdeck.reproduce.maps import read_map_folder
 from shakerdeck.reproduce.readings import Study

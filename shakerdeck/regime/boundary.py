@@ -19,6 +19,10 @@ appear, located from the points' rows of ``map.csv`` (:mod:`shakerdeck.regime.ta
   SE), ``decided_z`` / ``ends_decided_z`` / ``outer_lo_z`` … ``outer_hi_z`` as above with |u| ≥ z SE (``z``:
   Bonferroni on the grid's points), ``value_se`` (the crossing's SE from those SEs, in ln x on a log axis) and
   ``value_1se_lo`` … ``value_1se_hi`` (the crossing ∓ 1 SE). The older columns keep their meaning.
+  The band width (``map.csv``'s ``wall_band_uy_both_narrow`` / ``_wide``): ``value_narrow`` and ``value_wide``
+  are the crossings of the seeds' mean of those values nearest the headline's (:func:`width_crossing`),
+  ``width_sys`` half the range of the three crossings (in ln x on a log axis, as ``value_se``) and
+  ``value_se_total`` = √(value_se² + width_sys²). The registered rules use ``value_se``; the total is reported.
 * **wall_flow** along y (each column of grid x, spec seed): the same, one seed.
 * **surface_rolls** along x and along y: between neighbours of which one has ``n_surface_rolls > 0`` and the
   other not; the value is the bracket's midpoint (geometric on a log axis), as ``sweep`` locates transitions.
@@ -59,7 +63,7 @@ COLUMNS = ["kind", "along", "fixed_key", "fixed_name", "fixed_value", "key", "na
            "ends_decided", "outer_lo", "outer_hi", "value_2se_lo", "value_2se_hi",
            *(f"{q}_{end}" for q in SPREAD for end in ("2se_lo", "2se_hi")),
            "z", "excess", "ends_decided_z", "decided_z", "outer_lo_z", "outer_hi_z", "value_se", "value_1se_lo",
-           "value_1se_hi"]
+           "value_1se_hi", "value_narrow", "value_wide", "width_sys", "value_se_total"]
 
 
 def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
@@ -87,6 +91,25 @@ def crossing_2se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: floa
     ends = [math.exp(math.log(c) + k * se) for k in (-sigmas, sigmas)] if log \
         else [c + k * se for k in (-sigmas, sigmas)]
     return min(ends), max(ends)
+
+
+def width_crossing(profile: Sequence[tuple[float, float | None]], near: float, log: bool) -> float | None:
+    """The zero crossing of the line ``profile`` ((x, seeds' mean u) in axis order) nearest ``near`` (in ln x
+    when ``log``); ``None`` where u never changes sign."""
+    found = [crossing(x0, u0, x1, u1, log) for (x0, u0), (x1, u1) in itertools.pairwise(profile)
+             if u0 is not None and u1 is not None and u0 * u1 < 0]
+    if not found:
+        return None
+    return min(found, key=lambda c: abs(math.log(c / near)) if log else abs(c - near))
+
+
+def width_systematic(value: float, narrow: float | None, wide: float | None, log: bool) -> float | None:
+    """Half the range of the crossings with the three band widths (in ln x when ``log``); ``None`` unless all
+    three exist."""
+    if narrow is None or wide is None:
+        return None
+    vals = [math.log(v) for v in (value, narrow, wide)] if log else [value, narrow, wide]
+    return 0.5 * (max(vals) - min(vals))
 
 
 def _num(v: Any) -> float | None:
@@ -122,6 +145,12 @@ def _mean_sem(rows: Sequence[dict]) -> tuple[float | None, float | None]:
     return mean, (None if blocked is None else max(blocked, scatter))
 
 
+def _plain_mean(rows: Sequence[dict], key: str) -> float | None:
+    """The seeds' plain mean of ``key`` at one point (``None`` unless every seed has it)."""
+    vals = [r[key] for r in rows]
+    return None if not vals or any(v is None for v in vals) else statistics.fmean(vals)
+
+
 def _samples(rows: Sequence[dict], plan: MapPlan) -> list[dict]:
     """The rows as samples: x, y, seed (``None``: the spec's), u, sem, surface (bool or None), stage."""
     out = []
@@ -131,6 +160,8 @@ def _samples(rows: Sequence[dict], plan: MapPlan) -> list[dict]:
         out.append({"x": r[plan.x.name], "y": r[plan.y.name], "seed": None if seed in (None, plan.base_seed) else seed,
                     "stage": r.get("stage"),
                     "u": _num(r.get("wall_band_uy_both")), "sem": _num(r.get("wall_band_uy_both_sem")),
+                    "u_narrow": _num(r.get("wall_band_uy_both_narrow")),
+                    "u_wide": _num(r.get("wall_band_uy_both_wide")),
                     "surface": None if r.get("pattern") in (None, "") else bool(n_surf and n_surf > 0)})
     return out
 
@@ -203,6 +234,8 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
                    for i, (a, b) in enumerate(itertools.pairwise(profile))
                    if a[1] is not None and b[1] is not None and a[1] * b[1] < 0}
         crossings = [c for c in changes.values() if c is not None]
+        alt = {key: [(float(x), _plain_mean(rows, key)) for x, rows in groups] if ax.numeric else []
+               for key in ("u_narrow", "u_wide")}
         for i, value in changes.items():
             (xa, ma, sa), (xb, mb, sb) = profile[i], profile[i + 1]
             seeds = {s["seed"] for s in groups[i][1]} & {s["seed"] for s in groups[i + 1][1]}
@@ -231,6 +264,12 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
                        decided_z=outer_z is not None, outer_lo_z=outer_z[0] if outer_z else None,
                        outer_hi_z=outer_z[1] if outer_z else None, value_se=se_z, value_1se_lo=one_se[0],
                        value_1se_hi=one_se[1])
+            if value is not None:
+                narrow, wide = (width_crossing(alt[key], value, ax.log) for key in ("u_narrow", "u_wide"))
+                sys_w = width_systematic(value, narrow, wide, ax.log)
+                rec.update(value_narrow=narrow, value_wide=wide, width_sys=sys_w,
+                           value_se_total=math.hypot(se_z, sys_w) if se_z is not None and sys_w is not None
+                           else None)
             for end in ENDS:
                 v = rec[f"value_{end}"]
                 if v is not None and ax.is_drive:

@@ -17,6 +17,11 @@ at least the blocked SEs inflated by the map's excess; one seed: the inflated bl
 (spread / inflated / blocked), ``seeds_chi2`` and ``seeds_dof`` (the seeds about their weighted mean with their
 blocked SEs; empty with one seed), ``excess`` (the map's k = max(1, Σχ²/Σν)), ``z`` (the map's Bonferroni z) and
 ``decided`` (|seeds_mean| ≥ z·seeds_se). ``undecided`` keeps its old meaning (the row's own |u_y| < 2 blocked SE).
+
+The band width's columns: ``wall_band_uy_both_narrow`` and ``wall_band_uy_both_wide`` (the same run's headline with
+the narrowest and the widest band of ``wall_flow_observable.band_widths``: 2 and 4 cell columns against the
+headline's 3, i.e. 4 and 8 cm against 6 cm on the default grid), from which ``boundary.csv`` gives each crossing's
+band-width systematic.
 """
 
 from __future__ import annotations
@@ -46,10 +51,12 @@ blocked SE, its paired difference from the headline, and the depth-resolved clas
 POINT = ["point_n_seeds", "seeds_mean", "seeds_se", "seeds_se_source", "seeds_chi2", "seeds_dof", "excess", "z",
          "decided"]
 """The error model's columns, after the old ones (a committed table's columns keep their places)."""
+WIDTH = ["wall_band_uy_both_narrow", "wall_band_uy_both_wide"]
+"""The headline of the same run with the narrowest and the widest band (``band_widths``), after the error model's."""
 
 
 def columns(plan: MapPlan) -> list[str]:
-    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL, *PAPER, *POINT]
+    return [plan.x.name, plan.y.name, "seed", "stage", *TAIL, *PAPER, *POINT, *WIDTH]
 
 
 def _paper(pattern: dict | None) -> dict[str, object]:
@@ -63,6 +70,15 @@ def _paper(pattern: dict | None) -> dict[str, object]:
                paper_minus_headline=diff.get("mean"), paper_minus_headline_sem=diff.get("sem"),
                wall_class_both=(pat.get("wall_class") or {}).get("both"))
     return out
+
+
+def _widths(pattern: dict | None) -> dict[str, object]:
+    """The :data:`WIDTH` columns from a ``pattern.json`` (``None`` where absent: an older analysis)."""
+    widths = ((pattern or {}).get("wall_flow_observable") or {}).get("band_widths") or {}
+    if len(widths) < 2:
+        return dict.fromkeys(WIDTH)
+    cols = sorted(widths, key=int)
+    return {WIDTH[0]: widths[cols[0]]["both"]["mean"], WIDTH[1]: widths[cols[-1]]["both"]["mean"]}
 
 
 def _position(plan: MapPlan, row: dict) -> tuple[str, str]:
@@ -125,6 +141,7 @@ def map_row(plan: MapPlan, p: MapPoint, res: PointResult) -> dict[str, object]:
     row["undecided"] = None if mean is None else not is_decided(mean, sem)  # type: ignore[arg-type]
     row["rundir"] = p.id
     row.update(_paper(res.pattern))
+    row.update(_widths(res.pattern))
     return row
 
 

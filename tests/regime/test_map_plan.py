@@ -402,3 +402,33 @@ def test_failed_grid_points_are_marked_in_the_figure(tmp_path):
     with Image.open(map_png(plan, rows, [], tmp_path / "ok.png")) as img:
         pixels = np.asarray(img.convert("RGB")).reshape(-1, 3)
     assert grey > 1000 and grey > 10 * np.all(np.abs(pixels.astype(int) - 204) <= 1, axis=1).sum()
+
+
+def test_the_band_width_systematic_of_a_crossing():
+    """``map.csv``'s narrow and wide band values give each crossing's ``value_narrow`` / ``value_wide`` (the seeds'
+    mean crossing nearest the headline's), ``width_sys`` = half their range in ln A and the total SE."""
+    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=2)
+    y = 1e3
+    data = [(1, y, 7, GRID, -3.0, 0.3, 0), (2, y, 7, GRID, -1.0, 0.3, 0), (4, y, 7, GRID, 1.0, 0.3, 0),
+            (8, y, 7, GRID, 3.0, 0.3, 0), (2, y, 8, "seeds", -1.0, 0.3, 0), (4, y, 8, "seeds", 1.0, 0.3, 0)]
+    rows = _rows(plan, data)
+    # narrow band: crosses between 4 and 8 (−0.5 at 4 averaged over both seeds, +1 at 8); wide: between 1 and 2
+    narrow = {(1, 7): -4.0, (2, 7): -2.0, (4, 7): -0.2, (8, 7): 1.0, (2, 8): -2.0, (4, 8): -0.8}
+    wide = {(1, 7): -0.5, (2, 7): 0.5, (4, 7): 2.0, (8, 7): 4.0, (2, 8): 0.5, (4, 8): 2.0}
+    for r in rows:
+        r["wall_band_uy_both_narrow"] = narrow[(r["amplitude"], r["seed"])]
+        r["wall_band_uy_both_wide"] = wide[(r["amplitude"], r["seed"])]
+    b = next(b for b in bnd.boundaries(plan, rows) if b["kind"] == "wall_flow" and b["along"] == "x"
+             and b["fixed_value"] == y)
+    assert b["value"] == pytest.approx(2 ** 1.5)                                # −1 at 2, +1 at 4
+    assert b["value_narrow"] == pytest.approx(bnd.crossing(4, -0.5, 8, 1.0, log=True))
+    assert b["value_wide"] == pytest.approx(bnd.crossing(1, -0.5, 2, 0.5, log=True))
+    logs = [math.log(v) for v in (b["value"], b["value_narrow"], b["value_wide"])]
+    assert b["width_sys"] == pytest.approx(0.5 * (max(logs) - min(logs)))
+    assert b["value_se_total"] == pytest.approx(math.hypot(b["value_se"], b["width_sys"]))
+    # a row without the band-width columns (an older table) has none of them
+    for r in rows:
+        del r["wall_band_uy_both_narrow"], r["wall_band_uy_both_wide"]
+    b = next(b for b in bnd.boundaries(plan, rows) if b["kind"] == "wall_flow" and b["along"] == "x"
+             and b["fixed_value"] == y)
+    assert b["value_narrow"] is None and b["width_sys"] is None and b["value_se_total"] is None

@@ -205,3 +205,11 @@ def test_a_one_row_map_runs_and_finds_its_crossing(tmp_path):
     bounds = [b for b in _csv(out / "boundary.csv") if b["kind"] == "wall_flow" and b["along"] == "x"]
     assert len(bounds) == changes
     assert (out / "map.png").is_file()
+    # the band-width columns are the run's own narrowest and widest band (pattern.json)
+    for row in rows:
+        widths = json.loads((out / row["rundir"] / "analysis" / "pattern.json").read_text())[
+            "wall_flow_observable"]["band_widths"]
+        cols = sorted(widths, key=int)
+        assert float(row["wall_band_uy_both_narrow"]) == pytest.approx(widths[cols[0]]["both"]["mean"])
+        assert float(row["wall_band_uy_both_wide"]) == pytest.approx(widths[cols[-1]]["both"]["mean"])
+        assert cols[0] < "3" < cols[-1]

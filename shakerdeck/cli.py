@@ -13,7 +13,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from shakerdeck import __version__, commands
-from shakerdeck.errors import Terminated, UserError, path_error
+from shakerdeck.errors import Terminated, UserError, cli_wording, path_error
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        with sigterm_interrupts():
+        with sigterm_interrupts(), cli_wording():
             return int(args.func(args) or 0)
     except UserError as exc:
         print(f"shakerdeck: error: {exc}", file=sys.stderr)

@@ -1,8 +1,11 @@
 """Errors a user can cause: one line, naming the field and the fix; and the signal that stops a command."""
 
+import contextlib
 import errno
 import os
 import re
+from collections.abc import Iterator
+from contextvars import ContextVar
 
 #: the longest name one path component may have (bytes; Linux's NAME_MAX)
 NAME_MAX = 255
@@ -32,6 +35,21 @@ class UserError(Exception):
     def __init__(self, message: str, exit_code: int = 2) -> None:
         super().__init__(escape_controls(str(message)))
         self.exit_code = exit_code
+
+
+#: "cli" while the command line runs a command: the API then leaves its messages in the CLI's words (``--force``)
+WORDING: ContextVar[str] = ContextVar("shakerdeck_wording", default="python")
+
+
+@contextlib.contextmanager
+def cli_wording() -> Iterator[None]:
+    """Within: errors keep naming the CLI's flags (``--force``); outside, the API names its arguments
+    (``force=True``)."""
+    token = WORDING.set("cli")
+    try:
+        yield
+    finally:
+        WORDING.reset(token)
 
 
 class Terminated(KeyboardInterrupt):

@@ -15,12 +15,20 @@ import inspect
 import os
 import warnings
 from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from typing import ParamSpec, TypeVar
+
+from shakerdeck.api._wording import pythonic
+from shakerdeck.errors import WORDING, UserError
 
 P = ParamSpec("P")
 R = TypeVar("R")
 
 _PROGRESS = {"on": True}
+_DEPTH: ContextVar[int] = ContextVar("shakerdeck_api_depth", default=0)
+
+#: the parameter that the CLI's ``-o`` is, in the order looked for in a function's signature
+OUTPUT_NAMES = ("output", "outdir", "folder", "rundir")
 
 
 def set_progress(enabled: bool) -> None:
@@ -65,14 +73,25 @@ def kept_process_state() -> Iterator[None]:
 
 def api_call(func: Callable[P, R]) -> Callable[P, R]:
     """Run ``func`` in :func:`kept_process_state`, its ``progress`` argument (if any) ANDed with
-    :func:`progress_enabled`."""
-    takes_progress = "progress" in inspect.signature(func).parameters
+    :func:`progress_enabled`; a :class:`UserError` leaving the outermost call of a Python caller names the
+    arguments, not the CLI's flags (:func:`shakerdeck.api._wording.pythonic`)."""
+    params = inspect.signature(func).parameters
+    takes_progress = "progress" in params
+    output = next((n for n in OUTPUT_NAMES if n in params), "output")
 
     @functools.wraps(func)
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         if takes_progress and not progress_enabled():
             kwargs["progress"] = False
-        with kept_process_state():
-            return func(*args, **kwargs)
+        token = _DEPTH.set(_DEPTH.get() + 1)
+        try:
+            with kept_process_state():
+                return func(*args, **kwargs)
+        except UserError as exc:
+            if _DEPTH.get() == 1 and WORDING.get() != "cli" and exc.args:
+                exc.args = (pythonic(str(exc.args[0]), output), *exc.args[1:])
+            raise
+        finally:
+            _DEPTH.reset(token)
 
     return wrapper

@@ -95,6 +95,7 @@ class RunFolder(os.PathLike[str]):
     A ``RunFolder`` is a path (``os.fspath(run)``), so it can be given wherever a run folder's path is expected.
     """
 
+    @api_call
     def __init__(self, path: PathLike) -> None:
         from shakerdeck.run.engine import require_folder
 
@@ -354,6 +355,7 @@ def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None
     return RunFolder(render_run_folder(as_spec(spec), rundir, seed=seed, engine=engine, model=model, force=force))
 
 
+@api_call
 def open_run(rundir: PathLike) -> RunFolder:
     """The run folder ``rundir`` (made by :func:`generate` or ``shakerdeck generate``); same as ``RunFolder``."""
     return RunFolder(rundir)

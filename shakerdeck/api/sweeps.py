@@ -64,6 +64,7 @@ class Sweep(os.PathLike[str]):
         ``path`` is not a sweep folder (no ``sweep.json``) or its ``sweep.json`` is damaged.
     """
 
+    @api_call
     def __init__(self, path: PathLike) -> None:
         from shakerdeck.sweep.plan import load_sweep
 
@@ -212,6 +213,7 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     return Sweep(made.path)
 
 
+@api_call
 def open_sweep(folder: PathLike) -> Sweep:
     """The sweep folder ``folder`` (made by :func:`sweep` or ``shakerdeck sweep``); same as ``Sweep``."""
     return Sweep(folder)

@@ -46,7 +46,7 @@ def _one_line(exc: pytest.ExceptionInfo) -> str:
     (lambda tmp: sd.load_spec(tmp / "missing.toml"), "spec file not found"),
     (lambda tmp: sd.load_spec(TINY).with_overrides(gamma_n=-1.0), "gamma_n"),
     (lambda tmp: sd.load_spec(TINY).with_overrides(nonsense=1), "unknown spec field 'nonsense'"),
-    (lambda tmp: sd.generate(TINY, tmp, seed=0), "--seed must be a positive integer"),
+    (lambda tmp: sd.generate(TINY, tmp, seed=0), "seed= must be a positive integer"),
     (lambda tmp: sd.open_run(tmp / "none"), "does not exist"),
     (lambda tmp: sd.open_run(tmp).manifest, "manifest.json not found"),
     (lambda tmp: sd.open_sweep(tmp), "is not a sweep folder"),

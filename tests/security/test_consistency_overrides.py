@@ -133,7 +133,7 @@ def test_a_device_or_fifo_as_spec_is_not_called_missing(tmp_path: Path) -> None:
 def test_run_np_of_no_integer_is_a_user_error(tmp_path: Path) -> None:
     folder = sd.generate(TINY, tmp_path / "r")
     for bad in ("2", 2.0, True):
-        with pytest.raises(sd.UserError, match="--np must be a whole number"):
+        with pytest.raises(sd.UserError, match=r"^np= must be a whole number"):
             folder.run(np=bad, progress=False)  # type: ignore[arg-type]
     assert not (tmp_path / "r" / "status.json").exists()
 

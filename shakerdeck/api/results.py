@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
+from shakerdeck.api import _html
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike
@@ -61,6 +62,24 @@ class Analysis:
         except (OSError, ValueError, AttributeError, TypeError):
             text = ""
         return f"Analysis({str(self.folder)!r}{text})"
+
+    def _repr_html_(self) -> str:
+        """The analysis as a short HTML table (Jupyter): pattern, rolls, wall flow, wall-band u_y, surface, figures."""
+        rows: list[tuple[str, Any]] = [("folder", self.folder)]
+        try:
+            pat = self.pattern
+        except (OSError, ValueError):
+            return _html.table("Analysis", [*rows, ("pattern.json", "unreadable")])
+        both = (pat.get("wall_band_uy") or {}).get("both") or {}
+        band = None
+        if isinstance(both.get("mean"), int | float):
+            sem = both.get("sem")
+            band = f"{both['mean']:+.3g}" + (f" ± {sem:.2g}" if isinstance(sem, int | float) else "")
+        rows += [("pattern", pat.get("pattern")), ("bulk rolls", pat.get("n_bulk_rolls")),
+                 ("surface rolls", pat.get("n_surface_rolls")), ("wall flow", pat.get("wall_flow")),
+                 ("wall-band u_y (cm/s)", band), ("surface height (cm)", pat.get("surface_height")),
+                 ("figures", list(self.figures))]
+        return _html.table("Analysis", [(k, v) for k, v in rows if v is not None])
 
     @property
     def made_from(self) -> dict[str, Any] | None:
@@ -176,6 +195,23 @@ class SweepAnalysis:
         except (OSError, ValueError):
             rows = ""
         return f"SweepAnalysis({str(self.folder)!r}{rows})"
+
+    def _repr_html_(self) -> str:
+        """The sweep analysis as a short HTML table (Jupyter): runs, columns, transitions, files."""
+        rows: list[tuple[str, Any]] = [("folder", self.folder)]
+        try:
+            table = self.table
+            rows += [("runs", len(table)), ("columns", list(table.columns))]
+        except (OSError, ValueError):
+            rows.append(("sweep.csv", "unreadable"))
+        try:
+            for name, found in self.transitions.items():
+                value = found.get("gamma_n") if isinstance(found, dict) else found
+                rows.append((f"{name} (γ_n)", "not found" if value is None else value))
+        except (OSError, ValueError, AttributeError):
+            rows.append(("transitions.json", "unreadable"))
+        rows.append(("files", {k: p.name for k, p in self.files.items()}))
+        return _html.table("SweepAnalysis", rows)
 
     @functools.cached_property
     def table(self) -> pd.DataFrame:

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from shakerdeck.api import grains
+from shakerdeck.api import _html, grains
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import Analysis, analyze_run
@@ -75,6 +75,10 @@ class RunStatus:
     hint: str | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
+    def _repr_html_(self) -> str:
+        """The state as a short HTML table (Jupyter)."""
+        return _html.dataclass_html(self)
+
 
 class RunFolder(os.PathLike[str]):
     """A run folder written by :func:`generate` (deck, data file, ``manifest.json``; later dumps, status, analysis).
@@ -114,6 +118,33 @@ class RunFolder(os.PathLike[str]):
         except (UserError, OSError):
             state = ""
         return f"RunFolder({str(self.path)!r}{state})"
+
+    def _repr_html_(self) -> str:
+        """The run folder as a short HTML table (Jupyter): path, state, cycles, engine, drive, its analysis."""
+        rows: list[tuple[str, Any]] = [("path", self.path)]
+        try:
+            st = self.status
+            rows += [("state", st.state), ("cycles done", st.cycles_done), ("engine", st.engine or "not run yet")]
+            rows += [(name, value) for name, value in (("reason", st.reason), ("escaped grains", st.escaped_grains))
+                     if value is not None]
+        except (UserError, OSError):
+            rows.append(("state", "unreadable"))
+        try:
+            physics = self.manifest.get("physics") or {}
+            container = self.manifest.get("container") or {}
+            rows += [("grains", container.get("n_grains")), ("width (cm)", container.get("width")),
+                     ("γ_n (dyn·s/cm²)", physics.get("gamma_n")), ("amplitude (cm)", physics.get("amplitude")),
+                     ("frequency (Hz)", physics.get("frequency"))]
+        except (UserError, OSError, AttributeError):
+            rows.append(("manifest", "none"))
+        try:
+            pat = self.analysis.pattern
+            both = ((pat.get("wall_band_uy") or {}).get("both") or {}).get("mean")
+            uy = "" if not isinstance(both, int | float) else f", wall-band u_y {both:+.3g} cm/s"
+            rows.append(("analysis", f"pattern {pat.get('pattern')}{uy}"))
+        except (UserError, OSError, ValueError, AttributeError):
+            rows.append(("analysis", "none or stale: run.analyze()"))
+        return _html.table(f"RunFolder {self.path.name}", [(k, v) for k, v in rows if v is not None])
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, RunFolder) and other.path == self.path

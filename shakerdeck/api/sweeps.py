@@ -9,6 +9,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, cast
 
+from shakerdeck.api import _html
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import SweepAnalysis, analyze
 from shakerdeck.api.runs import RunFolder
@@ -79,6 +80,16 @@ class Sweep(os.PathLike[str]):
 
     def __repr__(self) -> str:
         return f"Sweep({str(self.path)!r}, {len(self.points)} points)"
+
+    def _repr_html_(self) -> str:
+        """The sweep as a short HTML table (Jupyter): path, the swept parameters, the points' states."""
+        rows: list[tuple[str, Any]] = [("path", self.path), ("points", len(self.points))]
+        rows += [(f"param {name}", values) for name, values in self.params.items()]
+        try:
+            rows.append(("states", self.summary))
+        except (UserError, OSError):
+            rows.append(("states", "unreadable"))
+        return _html.table(f"Sweep {self.path.name}", rows)
 
     @property
     def params(self) -> dict[str, list[Any]]:

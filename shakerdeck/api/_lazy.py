@@ -16,7 +16,11 @@ class LazyModule(types.ModuleType):
         self.__dict__["_target"] = name
 
     def __getattr__(self, attr: str) -> Any:
-        return getattr(importlib.import_module(self.__dict__["_target"]), attr)
+        module = importlib.import_module(self.__dict__["_target"])
+        try:
+            return getattr(module, attr)
+        except AttributeError:  # a submodule not imported yet (``matplotlib.axes``)
+            return importlib.import_module(f"{module.__name__}.{attr}")
 
     def __repr__(self) -> str:
         return f"<lazy module {self.__dict__['_target']!r}>"

@@ -17,10 +17,11 @@ from shakerdeck.api.spec import PathLike
 from shakerdeck.errors import UserError
 
 if TYPE_CHECKING:
+    import matplotlib.axes
     import pandas as pd
     import xarray as xr
 else:  # imported on first use; the annotations still resolve (typing.get_type_hints)
-    pd, xr = LazyModule("pandas"), LazyModule("xarray")
+    matplotlib, pd, xr = LazyModule("matplotlib"), LazyModule("pandas"), LazyModule("xarray")
 
 FIGURES = ("fig2", "sections", "phases")
 DUMP_DRIVE = frozenset({"frequency", "amplitude", "width", "timestep", "grain_types", "shake_start_step", "x_origin",
@@ -131,6 +132,42 @@ class Analysis:
         df.index.name = "band"
         return df
 
+    @api_call
+    def plot_field(self, *, ax: matplotlib.axes.Axes | None = None, background: str | None = "packing",
+                   min_count: int | None = None) -> matplotlib.axes.Axes:
+        """Draw the cycle-averaged velocity: arrows (cells of few samples left out, scaled to the 90th-percentile
+        speed below the surface, the key in cm/s), the container, the surface and the rolls' centres, over
+        ``background`` in grey.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Draw onto these axes (and nothing else); default: a new figure's.
+        background : str or None
+            A variable of :attr:`fields` (``packing``, ``count``, ...), or None.
+        min_count : int, optional
+            Cells with fewer samples are left out (default a quarter of the filled cells' median count).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
+        from shakerdeck.api import plots
+
+        return plots.field(self.fields, self.pattern, ax, background=background, min_count=min_count)
+
+    @api_call
+    def plot_profile(self, var: str = "uy", *, x: float | None = None, ax: matplotlib.axes.Axes | None = None,
+                     min_count: int | None = None) -> matplotlib.axes.Axes:
+        """Draw ``var`` (cm/s for ``ux``, ``uy``) against height y (cm) in the column of cells that holds ``x``
+        (cm, container frame; default the paper's Fig. 3 sections, 0.1 L for ``uy`` and 0.3 L otherwise), its
+        standard error as a band, cells of fewer than ``min_count`` samples left out (as :meth:`plot_field`);
+        onto ``ax`` if given, else a new figure. Returns the axes."""
+        from shakerdeck.api import plots
+
+        return plots.profile(self.fields, self.pattern, var, x, ax, min_count=min_count)
+
     @property
     def phases(self) -> xr.Dataset | None:
         """``phases.nc`` (dims ``(phase, y, x)``) of a phase-resolved analysis, None without one."""
@@ -226,6 +263,16 @@ class SweepAnalysis:
         """The γ_n where surface rolls appear and the downward wall flow vanishes, and how each was found
         (``transitions.json``)."""
         return cast(dict[str, Any], json.loads((self.folder / "transitions.json").read_text()))
+
+    @api_call
+    def plot(self, y: str = "wall_band_uy", *, x: str | None = None,
+             ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+        """Draw ``y`` against the swept knob ``x`` (default: the first knob that varies, else γ_n; log axis for
+        γ_n): ``wall_band_uy`` (each run's wall-band u_y, cm/s, with its standard error) or a numeric column of
+        :attr:`table`; onto ``ax`` if given, else a new figure. Returns the axes."""
+        from shakerdeck.api import plots
+
+        return plots.sweep(self.table, self.folder, y, x, ax)
 
     @property
     def fig3(self) -> Path:

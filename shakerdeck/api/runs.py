@@ -21,10 +21,11 @@ from shakerdeck.run.outcome import RunOutcome
 from shakerdeck.rundir.manifest import MANIFEST_FILE, read_manifest
 
 if TYPE_CHECKING:
+    import matplotlib.axes
     import MDAnalysis
     import pandas as pd
 else:  # imported on first use; the annotations still resolve (typing.get_type_hints)
-    MDAnalysis, pd = LazyModule("MDAnalysis"), LazyModule("pandas")
+    MDAnalysis, pd, matplotlib = LazyModule("MDAnalysis"), LazyModule("pandas"), LazyModule("matplotlib")
 
 
 class RunError(UserError):
@@ -339,6 +340,15 @@ class RunFolder(os.PathLike[str]):
             No log yet, or one without thermo output; a run by the reference engine (it writes no log).
         """
         return grains.read_thermo(self.path)
+
+    @api_call
+    def plot_thermo(self, column: str = "c_ke_grains", *,
+                    ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+        """Draw a column of :attr:`thermo` (default the grains' kinetic energy, erg) against time (s), the averaged
+        cycles shaded; onto ``ax`` if given, else a new figure. Returns the axes."""
+        from shakerdeck.api import plots
+
+        return plots.thermo(self.thermo, column, ax)
 
     @api_call
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,

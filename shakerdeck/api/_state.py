@@ -13,6 +13,7 @@ import contextlib
 import functools
 import inspect
 import os
+import sys
 import warnings
 from collections.abc import Callable, Iterator
 from contextvars import ContextVar
@@ -46,6 +47,17 @@ def set_progress(enabled: bool) -> None:
 def progress_enabled() -> bool:
     """Whether :func:`set_progress` leaves progress bars on."""
     return _PROGRESS["on"]
+
+
+def quiet_notebook_bars() -> None:
+    """In a Jupyter kernel without ipywidgets, ``tqdm.auto`` warns on import ("IProgress not found", a
+    ``TqdmWarning``) and falls back to text bars: import it once with that warning silenced, so that the bars fall
+    back quietly. ``pip install "shakerdeck[notebook]"`` (ipywidgets) gives widget bars instead."""
+    if "tqdm.auto" in sys.modules or "ipykernel.zmqshell" not in sys.modules:
+        return
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="IProgress not found")
+        import tqdm.auto  # noqa: F401  (imported for its choice of bar, made once per process)
 
 
 def _restore_environ(saved: dict[str, str]) -> None:
@@ -83,6 +95,7 @@ def api_call(func: Callable[P, R]) -> Callable[P, R]:
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         if takes_progress and not progress_enabled():
             kwargs["progress"] = False
+        quiet_notebook_bars()
         token = _DEPTH.set(_DEPTH.get() + 1)
         try:
             with kept_process_state():

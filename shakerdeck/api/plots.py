@@ -108,7 +108,7 @@ def field(ds: xr.Dataset, pattern: dict[str, Any] | None, ax: Axes | None = None
     X, Y = np.meshgrid(x, y)
     q = ax.quiver(X, Y, ux, uy, angles="xy", scale_units="xy", scale=ref / (0.9 * h), color="tab:red",
                   width=0.005)
-    ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} cm/s", labelpos="E", coordinates="axes")
+    ax.quiverkey(q, 0.9, 0.96, ref, f"{ref:.2g} cm/s", labelpos="W", coordinates="axes", fontproperties={"size": 8})
     surface = (pattern or {}).get("surface_height")
     filled_top = float(y[keep.any(axis=1)].max()) + h if keep.any() else float(y[-1]) if len(y) else 1.0
     ytop = filled_top

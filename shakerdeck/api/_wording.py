@@ -98,6 +98,8 @@ def _flags(text: str, output: str) -> str:
         if flag == "-o" and not (value and _is_value("-o", value)):
             return output + ("" if m.group(2) is None or (m.group(2) == "folder" and output == "folder")
                              else " " + _flags(m.group(2), output))
+        if value is None and m.string[m.end():m.end() + 1] == ":":
+            return _name(flag, output)  # "--select: unknown rule" -> "select: unknown rule"
         spelled, took = _flag_text(flag, value or None, output)
         if took:
             return spelled + trail

@@ -40,6 +40,18 @@ def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = Fa
     ------
     UserError
         A missing deck, an unknown rule or engine.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import shakerdeck as sd
+    >>> run = sd.generate(sd.examples_dir() / "tiny.toml", pathlib.Path(tempfile.mkdtemp()) / "run")
+    >>> sd.lint(run)                                  # our own deck: nothing to report
+    []
+    >>> sd.lint(run, select="no-such-rule")
+    Traceback (most recent call last):
+    ...
+    shakerdeck.errors.UserError: select: unknown rule 'no-such-rule'; ...
     """
     from shakerdeck.lint.runner import lint as lint_target
 

@@ -255,6 +255,19 @@ class RunFolder(os.PathLike[str]):
         UserError
             No dump yet, bad ``phases`` or ``averaging``, a corrupt dump. A run not yet done is analysed as
             far as it got, with a warning.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> import shakerdeck as sd
+        >>> run = sd.generate(sd.examples_dir() / "tiny.toml", pathlib.Path(tempfile.mkdtemp()) / "run")
+        >>> run.run(progress=False).state                            # LAMMPS in-process: about a second
+        'done'
+        >>> result = run.analyze(progress=False)
+        >>> sorted(result.figures), result.fields["uy"].dims, result.fields["uy"].attrs.get("units")
+        (['fig2', 'sections'], ('y', 'x'), 'cm/s')
+        >>> run.analysis.folder == result.folder                     # served again while the run is unchanged
+        True
         """
         return analyze_run(self.path, outdir=outdir, phases=phases, averaging=averaging, reader=reader,
                            progress=progress)
@@ -390,6 +403,19 @@ def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None
     ------
     UserError
         A bad spec or option, or an existing ``rundir`` without ``force`` (nothing is written).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import shakerdeck as sd
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
+    >>> run = sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
+    >>> run.status.state, run.manifest["container"]["n_grains"]
+    ('generated', 50)
+    >>> sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
+    Traceback (most recent call last):
+    ...
+    shakerdeck.errors.UserError: run directory ... exists; choose another rundir or pass force=True to replace it
     """
     from shakerdeck.deck.render import generate as render_run_folder
 

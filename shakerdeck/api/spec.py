@@ -57,6 +57,17 @@ class Spec(schema.Spec):
         ------
         UserError
             An unknown or ambiguous field, or a value its check refuses (one line naming it).
+
+        Examples
+        --------
+        >>> import shakerdeck as sd
+        >>> spec = sd.load_spec(sd.examples_dir() / "tiny.toml")
+        >>> spec.with_overrides(gamma_n=2000, average_cycles=20).material.gamma_n
+        2000.0
+        >>> spec.with_overrides(gama_n=2000)
+        Traceback (most recent call last):
+        ...
+        shakerdeck.errors.UserError: unknown spec field 'gama_n' in override (did you mean gamma_n?)
         """
         changes = {**(overrides or {}), **fields}
         return Spec.of(schema.with_overrides(self, changes))
@@ -91,6 +102,13 @@ def load_spec(path: PathLike) -> Spec:
     ------
     UserError
         A missing file, invalid TOML, an unknown section or key, or a value out of range (one line).
+
+    Examples
+    --------
+    >>> import shakerdeck as sd
+    >>> spec = sd.load_spec(sd.examples_dir() / "tiny.toml")
+    >>> spec.system.n_grains, spec.system.width, spec.material.gamma_n     # grains, cm, dyn·s/cm²
+    (50, 20.0, 10000.0)
     """
     return Spec.of(schema.load_spec(path if not isinstance(path, str | os.PathLike) else Path(path)))
 

@@ -215,6 +215,17 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     UserError
         A bad parameter or point (every point is checked before anything is written), or a folder that holds
         something else.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import shakerdeck as sd
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "sweep"
+    >>> sweep = sd.sweep(sd.examples_dir() / "tiny.toml", {"gamma_n": [1e3, 1e4]}, folder, progress=False)
+    >>> [p.label() for p in sweep.points]
+    ['gamma_n=1000', 'gamma_n=10000']
+    >>> sweep.summary
+    '2 points: 0 done, 0 running, 2 pending, 0 failed, 0 cancelled'
     """
     from shakerdeck.sweep.plan import create_sweep, parse_params
 

@@ -280,7 +280,14 @@ def restitution(gamma_n: float, velocity: float, *, radius: float | None = None,
 
 def plugin_path() -> Path:
     """Absolute path of the compiled LAMMPS plugin (``plugin load`` it in a hand-written deck); a
-    :class:`UserError` if it is not built (``$SHAKERDECK_PLUGIN`` overrides the installed one)."""
+    :class:`UserError` if it is not built (``$SHAKERDECK_PLUGIN`` overrides the installed one).
+
+    Examples
+    --------
+    >>> import shakerdeck as sd
+    >>> sd.plugin_path().name
+    'gran_hertz_viscoelasticplugin.so'
+    """
     from shakerdeck.plugins import plugin_path as installed
 
     return installed()

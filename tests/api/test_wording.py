@@ -73,6 +73,7 @@ def test_a_command_line_becomes_the_call(tmp_path):
     ("use --quick or --full", "use mode='quick' or mode='full'"),
     ("use --engine lammps --model exact", "use engine='lammps' model='exact'"),
     ("--no-progress", "progress=False"),
+    ("--select: unknown rule 'x'", "select: unknown rule 'x'"),
     ("see `shakerdeck lint --list-rules`", "see `shakerdeck lint --list-rules`"),   # no API spelling: the shell's
     ("pass --max-points 40 to go past it", "pass --max-points 40 to go past it"),
 ])

@@ -24,7 +24,7 @@ RENAMED = {"time": "time_limit", "param": "params", "variant": "variants", "map"
            "case": "cases", "var": "variables"}
 
 #: the CLI's flags that no API function takes (what they do is the CLI's: its output, its exit status)
-CLI_ONLY = {"format", "help", "json", "list-rules", "strict", "collapse", "max-points"}
+CLI_ONLY = {"format", "help", "json", "list-rules", "strict", "collapse"}
 
 #: flags whose value is KEY=VALUES (a mapping in Python), one list entry (a list), or a list given as a text
 MAPPINGS = {"at", "vary", "param"}

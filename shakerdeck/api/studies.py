@@ -7,10 +7,11 @@ from pathlib import Path
 
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike, Spec, spec_file
-from shakerdeck.api.sweeps import Values, param_texts
+from shakerdeck.api.sweeps import Values, param_texts, point_limit
 from shakerdeck.errors import UserError
 from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
 from shakerdeck.study.runner import StudyOutcome
+from shakerdeck.sweep.plan import MAX_POINTS
 
 
 @api_call
@@ -18,7 +19,7 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
           at: Mapping[str, Values] | None = None, engine: str = "lammps", phases: int | None = None,
           scheduler: str = "local", np: int = 1, max_parallel: int | None = None, partition: str | None = None,
           time_limit: str | None = None, account: str | None = None, resubmit_failed: bool = False,
-          progress: bool = True) -> StudyOutcome:
+          progress: bool = True, max_points: int | None = MAX_POINTS) -> StudyOutcome:
     """One knob at a time: run, analyse and tabulate what each knob does to the flow.
 
     Parameters
@@ -39,6 +40,8 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
         Also the phase-resolved analysis in ``phases`` bins (adds the wall bands' transport to the table).
     scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
         How the points run, as for :meth:`Sweep.submit`.
+    max_points : int or None
+        Refuse more points than this before planning any (default 2000; None: no limit).
 
     Returns
     -------
@@ -57,7 +60,8 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
     with spec_file(spec, Path(folder)) as path:
         return run_study(str(path), vary_texts, at_texts, outdir=folder, engine=engine, scheduler=scheduler,
                          np=np, max_parallel=max_parallel, partition=partition, time_limit=time_limit,
-                         account=account, resubmit_failed=resubmit_failed, phases=phases, progress=progress)
+                         account=account, resubmit_failed=resubmit_failed, phases=phases, progress=progress,
+                         max_points=point_limit(max_points))
 
 
 def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:

@@ -16,7 +16,7 @@ from shakerdeck.api.runs import RunFolder
 from shakerdeck.api.spec import PathLike, Spec, spec_file
 from shakerdeck.errors import UserError
 from shakerdeck.sweep.batch import PointStatus, Submission
-from shakerdeck.sweep.plan import Point
+from shakerdeck.sweep.plan import MAX_POINTS, Point
 
 Values = str | Iterable[Any]
 """A parameter's values: a text as on the command line (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``,
@@ -42,6 +42,15 @@ def values_text(name: str, values: Values) -> str:
     except TypeError:
         raise UserError(f"{name}: give its values as a text (e.g. 'log:50:10000:30') or a list") from None
     return f"{name}={','.join(_scalar_text(v) for v in items)}"
+
+
+def point_limit(max_points: int | None) -> int | None:
+    """``max_points`` checked: a whole number of at least 1, or None (no limit)."""
+    if max_points is None:
+        return None
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
+        raise UserError(f"max_points= must be a whole number of at least 1, or None (got {max_points!r})")
+    return max_points
 
 
 def param_texts(params: Mapping[str, Values]) -> list[str]:
@@ -186,7 +195,8 @@ class Sweep(os.PathLike[str]):
 
 @api_call
 def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike, *,
-          seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True) -> Sweep:
+          seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True,
+          max_points: int | None = MAX_POINTS) -> Sweep:
     """Write a sweep: one generated run folder per point of the cartesian product of ``params``.
 
     Parameters
@@ -205,6 +215,8 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
         As for :func:`generate`.
     progress : bool
         Show a progress bar.
+    max_points : int or None
+        Refuse more points than this before writing any (default 2000; None: no limit).
 
     Returns
     -------
@@ -229,9 +241,11 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     """
     from shakerdeck.sweep.plan import create_sweep, parse_params
 
-    parsed = parse_params(param_texts(params))
+    limit = point_limit(max_points)
+    parsed = parse_params(param_texts(params), limit)
     with spec_file(spec, Path(folder)) as path:
-        made = create_sweep(path, parsed, folder, seed=seed, engine=engine, model=model, progress=progress)
+        made = create_sweep(path, parsed, folder, seed=seed, engine=engine, model=model, progress=progress,
+                            max_points=limit)
     return Sweep(made.path)
 
 

@@ -13,11 +13,12 @@ from typing import TYPE_CHECKING, Any
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike, Spec, spec_file
-from shakerdeck.api.sweeps import Values, param_texts, values_text
+from shakerdeck.api.sweeps import Values, param_texts, point_limit, values_text
 from shakerdeck.crosscheck.runner import CrosscheckOutcome
 from shakerdeck.errors import UserError
 from shakerdeck.movie.encode import Written
 from shakerdeck.regime.runner import MapOutcome
+from shakerdeck.sweep.plan import MAX_POINTS
 
 if TYPE_CHECKING:
     from shakerdeck.validate import suite
@@ -95,7 +96,8 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         hold: str | None = None, seeds: int = 1, refine: int = 0, phases: int | None = None,
         engine: str = "lammps", report_only: bool = False, scheduler: str = "local", np: int = 1,
         max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-        account: str | None = None, resubmit_failed: bool = False, progress: bool = True) -> MapOutcome:
+        account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
+        max_points: int | None = MAX_POINTS) -> MapOutcome:
     """A regime map over two knobs: run the grid, analyse it and locate where the wall-band u_y changes sign.
 
     Parameters
@@ -124,6 +126,8 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         Run and plan nothing: the tables from the finished points of the existing map folder.
     scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
         How the points run, as for :meth:`Sweep.submit`.
+    max_points : int or None
+        Refuse a grid of more points than this before planning any (default 2000; None: no limit).
 
     Returns
     -------
@@ -139,7 +143,8 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         return run_map(str(path), xt, yt, outdir=folder, hold=hold, seeds=seeds, refine=refine, phases=phases,
                        engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                        time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
-                       progress=progress, at=at_texts, report_only=report_only)
+                       progress=progress, at=at_texts, report_only=report_only,
+                       max_points=point_limit(max_points))
 
 
 def _variant_text(variant: str | Mapping[str, Any]) -> str:
@@ -155,7 +160,8 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
                seeds: int | Sequence[int] = 8, at: Mapping[str, Values] | None = None, report_only: bool = False,
                scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
                partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-               resubmit_failed: bool = False, progress: bool = True) -> CrosscheckOutcome:
+               resubmit_failed: bool = False, progress: bool = True,
+               max_points: int | None = MAX_POINTS) -> CrosscheckOutcome:
     """Engines and time steps compared as paired ensembles of seeds (``crosscheck.json``, ``.md``, ``.png``).
 
     Parameters
@@ -176,6 +182,8 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
         Run nothing: compare the runs that have finished.
     scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
         How the points run, as for :meth:`Sweep.submit`.
+    max_points : int or None
+        Refuse more points than this before planning any (default 2000; None: no limit).
 
     Returns
     -------
@@ -192,7 +200,8 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
         return run_crosscheck(str(path), [_variant_text(v) for v in variants], seeds_text, param_texts(at or {}),
                               outdir=folder, scheduler=scheduler, np=np, max_parallel=max_parallel,
                               partition=partition, time_limit=time_limit, account=account,
-                              resubmit_failed=resubmit_failed, progress=progress, report_only=report_only)
+                              resubmit_failed=resubmit_failed, progress=progress, report_only=report_only,
+                              max_points=point_limit(max_points))
 
 
 @api_call

@@ -75,7 +75,7 @@ def test_a_command_line_becomes_the_call(tmp_path):
     ("--no-progress", "progress=False"),
     ("--select: unknown rule 'x'", "select: unknown rule 'x'"),
     ("see `shakerdeck lint --list-rules`", "see `shakerdeck lint --list-rules`"),   # no API spelling: the shell's
-    ("pass --max-points 40 to go past it", "pass --max-points 40 to go past it"),
+    ("pass --max-points 40 to go past it", "pass max_points=40 to go past it"),
 ])
 def test_pythonic(cli_text, python_text):
     assert pythonic(cli_text) == python_text
@@ -116,3 +116,16 @@ def test_every_cli_flag_is_spelled_as_an_api_argument():
                 if spelled.startswith("--") or spelled.split("=")[0] not in params:
                     wrong.append(f"{flag} -> {spelled}")
     assert not wrong, wrong
+
+
+def test_max_points_is_an_argument_too(tmp_path):
+    """The point limit's message names ``max_points=``, which every campaign function of the API takes."""
+    with pytest.raises(sd.UserError) as err:
+        sd.sweep(TINY, {"seed": "1..5"}, tmp_path / "s", max_points=3)
+    assert str(err.value).endswith("or pass max_points=5 to go past it"), err.value
+    assert not (tmp_path / "s").exists()
+    with pytest.raises(sd.UserError, match=r"^the study would have \d+ points, more than the limit of 1"):
+        sd.study(TINY, {"mu": [0, 1]}, tmp_path / "st", max_points=1)
+    with pytest.raises(sd.UserError, match=r"^max_points= must be a whole number of at least 1, or None"):
+        sd.sweep(TINY, {"seed": "1..2"}, tmp_path / "s", max_points=0)
+    assert len(sd.sweep(TINY, {"seed": "1..3"}, tmp_path / "s", max_points=None, progress=False).points) == 3

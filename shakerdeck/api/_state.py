@@ -83,10 +83,34 @@ def kept_process_state() -> Iterator[None]:
                 os.chdir(saved_cwd)
 
 
+@contextlib.contextmanager
+def _recorded(caught: list[warnings.WarningMessage]) -> Iterator[None]:
+    """The warnings issued within (as the filters let them through), appended to ``caught``."""
+    with warnings.catch_warnings(record=True) as got:
+        try:
+            yield
+        finally:
+            caught.extend(got)
+
+
+def _warn_again(caught: list[warnings.WarningMessage], output: str) -> None:
+    """Issue the recorded warnings again, from where they came, in Python's words (:func:`pythonic`)."""
+    for w in caught:
+        text = str(w.message)
+        spoken = pythonic(text, output)
+        message: Warning | str = w.message
+        if spoken != text:
+            try:
+                message = w.category(spoken)
+            except TypeError:  # a warning class with another constructor: its own words
+                message = w.message
+        warnings.warn_explicit(message, w.category, w.filename, w.lineno, source=w.source)
+
+
 def api_call(func: Callable[P, R]) -> Callable[P, R]:
     """Run ``func`` in :func:`kept_process_state`, its ``progress`` argument (if any) ANDed with
-    :func:`progress_enabled`; a :class:`UserError` leaving the outermost call of a Python caller names the
-    arguments, not the CLI's flags (:func:`shakerdeck.api._wording.pythonic`)."""
+    :func:`progress_enabled`; a :class:`UserError` or a warning leaving the outermost call of a Python caller
+    names the arguments, not the CLI's flags (:func:`shakerdeck.api._wording.pythonic`)."""
     params = inspect.signature(func).parameters
     takes_progress = "progress" in params
     output = next((n for n in OUTPUT_NAMES if n in params), "output")
@@ -96,15 +120,18 @@ def api_call(func: Callable[P, R]) -> Callable[P, R]:
         if takes_progress and not progress_enabled():
             kwargs["progress"] = False
         quiet_notebook_bars()
+        python = _DEPTH.get() == 0 and WORDING.get() != "cli"  # the outermost call, from Python
         token = _DEPTH.set(_DEPTH.get() + 1)
+        caught: list[warnings.WarningMessage] = []
         try:
-            with kept_process_state():
+            with kept_process_state(), _recorded(caught) if python else contextlib.nullcontext():
                 return func(*args, **kwargs)
         except UserError as exc:
-            if _DEPTH.get() == 1 and WORDING.get() != "cli" and exc.args:
+            if python and exc.args:
                 exc.args = (pythonic(str(exc.args[0]), output), *exc.args[1:])
             raise
         finally:
             _DEPTH.reset(token)
+            _warn_again(caught, output)
 
     return wrapper

@@ -129,3 +129,14 @@ def test_max_points_is_an_argument_too(tmp_path):
     with pytest.raises(sd.UserError, match=r"^max_points= must be a whole number of at least 1, or None"):
         sd.sweep(TINY, {"seed": "1..2"}, tmp_path / "s", max_points=0)
     assert len(sd.sweep(TINY, {"seed": "1..3"}, tmp_path / "s", max_points=None, progress=False).points) == 3
+
+
+def test_a_warning_speaks_python_too(generated, capsys):
+    (generated.path / "notes.txt").write_text("mine")
+    with pytest.warns(UserWarning, match=r"force=True kept notes\.txt") as caught:
+        sd.generate(TINY, generated.path, force=True)
+    assert not any("--force" in str(w.message) for w in caught)
+    assert Path(caught[0].filename).name != "_state.py"        # still shown where it was issued
+    assert cli.main(["generate", str(TINY), "-o", str(generated.path), "--force"]) == 0
+    err = capsys.readouterr().err
+    assert "--force kept notes.txt" in err and "force=True" not in err, err

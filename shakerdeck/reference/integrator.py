@@ -20,7 +20,7 @@ from shakerdeck.model import contact
 from shakerdeck.model.particles import particle_mass
 from shakerdeck.reference.contact import P_Y_REDUCED, pair_contact, wall_contact
 from shakerdeck.reference.gear import GEAR1, GEAR2, correct, predict
-from shakerdeck.reference.neighbors import build_pairs
+from shakerdeck.reference.neighbors import build_pairs_z
 
 # LLVM fast-math flags without reassociation or approximate functions: fused multiply-add, reciprocal
 # multiplication, signless zeros (results change in the last bits only)
@@ -28,10 +28,11 @@ FASTMATH = {"nsz", "arcp", "contract"}
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, planes, ppos, ymin, vwall):
+def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, inv_dt, planes, ppos, ymin, vwall):
     """Contact forces and torques of all listed pairs and flat walls at the state held in R, W (scaled
-    derivatives). ``planes`` (k, 2) holds each flat wall's axis and side, ``ppos`` its present position;
-    walls along x act only on grain centres above ``ymin``; ``vwall`` is the walls' velocity."""
+    derivatives). Pair k is atom ``pi[k]`` against atom ``pj[k]`` displaced by ``pz[k]`` along z (its periodic
+    image; 0 otherwise). ``planes`` (k, 2) holds each flat wall's axis (0 x, 1 y, 2 z) and side, ``ppos`` its
+    present position; walls along x act only on grain centres above ``ymin``; ``vwall`` is the walls' velocity."""
     n = R.shape[0]
     for i in range(n):
         for d in range(3):
@@ -41,7 +42,7 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, plane
         i = pi[k]
         j = pj[k]
         hit, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz = pair_contact(
-            R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[j, 0, 0], R[j, 0, 1], R[j, 0, 2],
+            R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[j, 0, 0], R[j, 0, 1], R[j, 0, 2] + pz[k],
             R[i, 1, 0] * inv_dt, R[i, 1, 1] * inv_dt, R[i, 1, 2] * inv_dt,
             R[j, 1, 0] * inv_dt, R[j, 1, 1] * inv_dt, R[j, 1, 2] * inv_dt,
             W[i, 0, 0], W[i, 0, 1], W[i, 0, 2], W[j, 0, 0], W[j, 0, 1], W[j, 0, 2],
@@ -83,14 +84,18 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, inv_dt, plane
 
 @njit(cache=True, fastmath=FASTMATH, nogil=True)   # without the GIL: the signal watchdog's thread can run
 def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
-             step0, origin_step, nsteps, dt, skin, pi, pj, xbuild, wbuild, two_d, planes, ymin, rotation):
-    """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list and the number of builds.
+             step0, origin_step, nsteps, dt, skin, pi, pj, pz, xbuild, wbuild, two_d, planes, ymin, rotation,
+             period):
+    """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list (pairs and z shifts) and the
+    number of builds.
 
     ``planes`` (k, 3): axis, side and rest position of each flat wall; ``ymin`` the rest height above which
     the walls along x act (both follow the drive as the wall particles do). Without ``rotation`` the spins
     are neither predicted nor corrected (they keep their value, 0 for the grains of a run directory).
 
-    In 2D (``two_d``) only x, y of the translation and z of the rotation are integrated (the others stay 0).
+    In 2D (``two_d``) only x, y of the translation and z of the rotation are integrated (the others stay 0); in
+    3D all three components of both, ω as a vector (spheres: I ω̇ = τ). ``period`` > 0 makes z periodic with that
+    period (cm): positions stay unwrapped, pairs meet through images (:func:`build_pairs_z`).
     The pair list is checked in the frame of the walls: the walls move rigidly, so a grain's displacement since
     the last build minus the walls' (``wbuild`` holds the wall displacement then) bounds the change of every
     grain–grain and grain–wall distance; the list is rebuilt when it exceeds skin/2.
@@ -142,7 +147,7 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
                 maxd = dd
         # neighbour list
         if maxd > half_skin_sq:
-            pi, pj = build_pairs(R[:, 0, :], radius, is_wall, skin)
+            pi, pj, pz = build_pairs_z(R[:, 0, :], radius, is_wall, skin, period)
             for i in range(n):
                 for d in range(3):
                     xbuild[i, d] = R[i, 0, d]
@@ -154,8 +159,8 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
         vwall[axis] = wvel
         ymin_now = ymin + (wdisp if axis == 1 else 0.0)
         # forces at the predicted state
-        _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, 1.0 / dt, planes[:, :2], ppos, ymin_now,
-                    vwall)
+        _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, 1.0 / dt, planes[:, :2], ppos,
+                    ymin_now, vwall)
         # corrector
         for i in range(n):
             if is_wall[i]:
@@ -167,7 +172,7 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
                 correct(R, i, d, hdt2 * a - R[i, 2, d], GEAR2)
             for d in range(r_lo, 3):
                 correct(W, i, d, dt * T[i, d] * ii - W[i, 1, d], GEAR1)
-    return pi, pj, nbuild
+    return pi, pj, pz, nbuild
 
 
 def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model: str
@@ -193,8 +198,10 @@ class FlatWalls:
     """Flat walls of the plugin's ``fix wall/hertz/viscoelastic`` at rest (cm); ``None``: no such wall.
 
     Side walls at x = ``xlo`` and x = ``xhi`` act only on grain centres above y = ``ymin`` (``None``: at
-    every height); the floor is y = ``ylo``, the lid y = ``yhi``. Each acts by eqs. (1)-(4) with R_eff = R_i,
-    m_eff = m_i, wall spin 0 (:func:`shakerdeck.reference.contact.wall_contact`).
+    every height); the floor is y = ``ylo``, the lid y = ``yhi``; the front and back plates of a 3D slab are
+    z = ``zlo`` and z = ``zhi`` (at every height). Each acts by eqs. (1)-(4) with R_eff = R_i, m_eff = m_i,
+    wall spin 0 (:func:`shakerdeck.reference.contact.wall_contact`); every plane has the drive's velocity, and
+    the planes perpendicular to the drive axis are displaced by it.
     """
 
     xlo: float | None = None
@@ -202,11 +209,14 @@ class FlatWalls:
     ylo: float | None = None
     yhi: float | None = None
     ymin: float | None = None
+    zlo: float | None = None
+    zhi: float | None = None
 
     def planes(self) -> np.ndarray:
-        """(k, 3) rows of axis (0 = x, 1 = y), side (+1 lower wall, −1 upper wall), position (cm)."""
+        """(k, 3) rows of axis (0 = x, 1 = y, 2 = z), side (+1 lower wall, −1 upper wall), position (cm)."""
         rows = [(axis, side, float(pos)) for axis, side, pos in
-                ((0, 1.0, self.xlo), (0, -1.0, self.xhi), (1, 1.0, self.ylo), (1, -1.0, self.yhi))
+                ((0, 1.0, self.xlo), (0, -1.0, self.xhi), (1, 1.0, self.ylo), (1, -1.0, self.yhi),
+                 (2, 1.0, self.zlo), (2, -1.0, self.zhi))
                 if pos is not None]
         return np.array(rows, dtype=float).reshape(-1, 3)
 
@@ -243,6 +253,9 @@ class Simulation:
         Flat walls (:class:`FlatWalls`), moved by the drive like the wall particles; ``None``: none.
     rotation
         Integrate the spins (False: ω keeps its initial value, the torques are ignored).
+    period_z
+        z period (cm) of a periodic slab (0: z not periodic). Positions are kept unwrapped (:attr:`positions`;
+        :attr:`wrapped_positions` folds z into [0, period_z)).
     """
 
     x: np.ndarray
@@ -262,6 +275,7 @@ class Simulation:
     builds: int = 0
     walls: FlatWalls | None = None
     rotation: bool = True
+    period_z: float = 0.0
 
     def __post_init__(self) -> None:
         n = len(self.radius)
@@ -284,18 +298,25 @@ class Simulation:
         self._wbuild = np.zeros(1)
         self._pi = np.zeros(0, dtype=np.int64)
         self._pj = np.zeros(0, dtype=np.int64)
+        self._pz = np.zeros(0)
+        self.period_z = float(self.period_z)
+        if not (math.isfinite(self.period_z) and self.period_z >= 0.0):
+            raise ValueError(f"period_z must be a non-negative length in cm, not {self.period_z!r}")
+        if self.period_z > 0.0 and self.period_z <= 2.0 * float(np.max(self.radius)) + self.skin:
+            raise ValueError(f"period_z = {self.period_z:g} cm must exceed 2 r_max + skin (the largest cut-off)")
         self._planes = NO_PLANES if self.walls is None else self.walls.planes()
         self._ymin = -math.inf if self.walls is None else self.walls.ymin_value
         # start the Gear history from the accelerations at t = 0 (higher derivatives zero)
         self._init_accelerations()
 
     def _init_accelerations(self) -> None:
-        self._pi, self._pj = build_pairs(self._R[:, 0], self.radius, self.is_wall, self.skin)
+        self._pi, self._pj, self._pz = build_pairs_z(np.ascontiguousarray(self._R[:, 0]), self.radius,
+                                                     self.is_wall, self.skin, self.period_z)
         self._xbuild[:] = self._R[:, 0]
         self._wbuild[0] = 0.0
         # the walls rest at t = 0
         _accumulate(self._R, self._W, self._F, self._T, self.radius, self.mass, self.is_wall, self.params,
-                    self._pi, self._pj, 1.0 / self.dt, self._planes[:, :2], self._planes[:, 2].copy(),
+                    self._pi, self._pj, self._pz, 1.0 / self.dt, self._planes[:, :2], self._planes[:, 2].copy(),
                     self._ymin, np.zeros(3))
         grains = ~self.is_wall
         a = self._F / self.mass[:, None] + self.gravity
@@ -318,17 +339,17 @@ class Simulation:
         d = self.drive
         drive = np.array([d.amplitude, 2.0 * np.pi * d.frequency, float(d.axis)]) if d else np.zeros(3)
         origin = d.origin_step if d else 0
-        self._pi, self._pj, nb = _advance(
+        self._pi, self._pj, self._pz, nb = _advance(
             self._R, self._W, self._F, self._T, self.is_wall, self.radius, self.mass, self.inertia,
             self._wall_x0, self.params, self.gravity, drive, bool(self.shaking and d is not None),
             int(self.step), int(origin), int(nsteps), float(self.dt), float(self.skin),
-            self._pi, self._pj, self._xbuild, self._wbuild, self.two_d, self._planes, self._ymin,
-            bool(self.rotation))
+            self._pi, self._pj, self._pz, self._xbuild, self._wbuild, self.two_d, self._planes, self._ymin,
+            bool(self.rotation), self.period_z)
         self.builds += int(nb)
         self.step += int(nsteps)
 
     #: the arrays and counters that make up the state between two calls of :meth:`run`
-    _STATE = ("_R", "_W", "_F", "_T", "_wall_x0", "_xbuild", "_wbuild", "_pi", "_pj")
+    _STATE = ("_R", "_W", "_F", "_T", "_wall_x0", "_xbuild", "_wbuild", "_pi", "_pj", "_pz")
 
     def state(self) -> dict[str, np.ndarray]:
         """Everything :meth:`run` reads and writes (Gear history, forces, pair list, wall origins, step, drive):
@@ -345,7 +366,7 @@ class Simulation:
         """Continue from a :meth:`state` of a simulation built from the same initial data."""
         for name in self._STATE:
             value = np.asarray(state[name.lstrip("_")])
-            if value.shape != getattr(self, name).shape and name not in ("_pi", "_pj"):
+            if value.shape != getattr(self, name).shape and name not in ("_pi", "_pj", "_pz"):
                 raise ValueError(f"state {name} has shape {value.shape}, not {getattr(self, name).shape}")
             setattr(self, name, np.ascontiguousarray(value, dtype=getattr(self, name).dtype))
         self.step, self.builds, shaking = (int(v) for v in state["counters"])
@@ -357,6 +378,14 @@ class Simulation:
     def positions(self) -> np.ndarray:
         """(n, 3) positions (cm)."""
         return self._R[:, 0].copy()
+
+    @property
+    def wrapped_positions(self) -> np.ndarray:
+        """(n, 3) positions (cm) with z folded into [0, period_z) in a periodic slab (as LAMMPS's box holds them)."""
+        x = self.positions
+        if self.period_z > 0.0:
+            x[:, 2] = np.mod(x[:, 2], self.period_z)
+        return x
 
     @property
     def velocities(self) -> np.ndarray:
@@ -382,12 +411,31 @@ class Simulation:
                      + 0.5 * np.sum(self.inertia[sel] * np.sum(w * w, axis=1)))
 
     def elastic_energy(self) -> float:
-        """Elastic energy stored in the particle contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg); flat walls excluded."""
+        """Elastic energy stored in the particle contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg); flat walls excluded
+        (:meth:`wall_elastic_energy`). Periodic images count."""
         x = np.ascontiguousarray(self._R[:, 0])
-        pi, pj = build_pairs(x, self.radius, self.is_wall, 0.0)
+        pi, pj, pz = build_pairs_z(x, self.radius, self.is_wall, 0.0, self.period_z)
         r_i, r_j = self.radius[pi], self.radius[pj]
-        xi = r_i + r_j - np.linalg.norm(x[pj] - x[pi], axis=1)
+        xj = x[pj].copy()
+        xj[:, 2] += pz
+        xi = r_i + r_j - np.linalg.norm(xj - x[pi], axis=1)
         touching = xi > 0.0
         energy = contact.elastic_energy(float(self.params[P_Y_REDUCED]),
                                         contact.effective_radius(r_i[touching], r_j[touching]), xi[touching])
         return float(np.sum(energy))
+
+    def wall_elastic_energy(self) -> float:
+        """Elastic energy (erg) of the grains' contacts with the flat walls at rest (R_eff = R_i): Σ 4/15 Y* √R_i
+        ξ^{5/2}, ξ = R_i − distance, over contacts with 0 < ξ < 2 R_i (the walls' rest positions; a shaken
+        container's displacement is not applied)."""
+        grains = ~self.is_wall
+        x = self._R[grains, 0]
+        r = self.radius[grains]
+        total = 0.0
+        for axis, side, pos in self._planes:
+            xi = r - side * (x[:, int(axis)] - pos)
+            if int(axis) == 0:
+                xi = np.where(x[:, 1] > self._ymin, xi, 0.0)
+            hit = (xi > 0.0) & (xi < 2.0 * r)
+            total += float(np.sum(contact.elastic_energy(float(self.params[P_Y_REDUCED]), r[hit], xi[hit])))
+        return total

@@ -131,3 +131,79 @@ def _fill(x, radius, is_wall, skin, cidx, nc, start, order, pi, pj):
                             pj[npair] = j
                             npair += 1
     return npair
+
+
+@njit(cache=True)
+def build_pairs_z(x, radius, is_wall, skin, period):
+    """Pairs as :func:`build_pairs` with z periodic of ``period`` (cm; 0: not periodic), and each pair's z shift.
+
+    Returns ``(pi, pj, pz)``: the contact of a listed pair is between atom i and atom j moved by ``pz[k]`` (cm)
+    along z, an image of j (0 without periodicity). Positions may be unwrapped (any z): each atom is wrapped
+    into [0, period) for the search, atoms within the largest cut-off 2 r_max + skin of either face get an
+    image beyond the other, and the shift is expressed for the unwrapped positions, so it stays valid while
+    the atoms move between builds. A pair of grains is listed once (i < j, through whichever image touches);
+    an atom and its own image are never a pair (the period is larger than any cut-off: checked).
+    """
+    n = x.shape[0]
+    if period <= 0.0:
+        pi, pj = build_pairs(x, radius, is_wall, skin)
+        return pi, pj, np.zeros(pi.shape[0])
+    rmax = 0.0
+    for i in range(n):
+        if radius[i] > rmax:
+            rmax = radius[i]
+    margin = 2.0 * rmax + skin
+    if period <= margin:
+        raise ValueError("the z period must exceed the largest cut-off 2 r_max + skin")
+    k_img = np.empty(n)
+    zw = np.empty(n)
+    nghost = 0
+    for i in range(n):
+        k_img[i] = math.floor(x[i, 2] / period)
+        zw[i] = x[i, 2] - k_img[i] * period
+        if zw[i] < margin:
+            nghost += 1
+        if zw[i] > period - margin:
+            nghost += 1
+    m = n + nghost
+    xa = np.empty((m, 3))
+    ra = np.empty(m)
+    wa = np.empty(m, dtype=np.bool_)
+    orig = np.empty(m, dtype=np.int64)
+    img = np.zeros(m)
+    for i in range(n):
+        xa[i, 0] = x[i, 0]
+        xa[i, 1] = x[i, 1]
+        xa[i, 2] = zw[i]
+        ra[i] = radius[i]
+        wa[i] = is_wall[i]
+        orig[i] = i
+    g = n
+    for i in range(n):
+        for s in (1.0, -1.0):
+            if (s > 0.0 and zw[i] < margin) or (s < 0.0 and zw[i] > period - margin):
+                xa[g, 0] = x[i, 0]
+                xa[g, 1] = x[i, 1]
+                xa[g, 2] = zw[i] + s * period
+                ra[g] = radius[i]
+                wa[g] = True  # images never search for partners: the grains of the box do
+                orig[g] = i
+                img[g] = s
+                g += 1
+    qi, qj = build_pairs(xa, ra, wa, skin)
+    keep = 0
+    pi = np.empty(qi.shape[0], dtype=np.int64)
+    pj = np.empty(qi.shape[0], dtype=np.int64)
+    pz = np.empty(qi.shape[0])
+    for k in range(qi.shape[0]):
+        i = qi[k]
+        jj = qj[k]
+        j = orig[jj]
+        # an image: drop an atom's own, and keep a grain pair from its lower index only
+        if jj >= n and (j == i or (not is_wall[j] and j < i)):
+            continue
+        pi[keep] = i
+        pj[keep] = j
+        pz[keep] = (img[jj] - k_img[j] + k_img[i]) * period
+        keep += 1
+    return pi[:keep].copy(), pj[:keep].copy(), pz[:keep].copy()

@@ -112,8 +112,9 @@ def flat_walls(manifest: dict[str, Any]) -> FlatWalls | None:
     """The flat walls of a run directory's deck, from ``manifest["walls"]`` (cm); ``None`` without any.
 
     ``walls.flat`` lists the planes of the deck's ``fix wall/hertz/viscoelastic``: ``xplane`` [lo, hi] and
-    ``ymin`` (side walls acting above it; null: at every height), ``yplane`` [lo, hi] (floor, lid); null for
-    a missing plane. Manifests written before that block have ``upper = "smooth"`` with ``flat_xlo``,
+    ``ymin`` (side walls acting above it; null: at every height), ``yplane`` [lo, hi] (floor, lid), ``zplane``
+    [lo, hi] (a 3D slab's front and back plates); null for a missing plane. Manifests written before that
+    block have ``upper = "smooth"`` with ``flat_xlo``,
     ``flat_xhi``, ``flat_ymin`` and the lid at ``height``.
     """
     walls = manifest.get("walls")
@@ -128,7 +129,8 @@ def flat_walls(manifest: dict[str, Any]) -> FlatWalls | None:
     try:
         xlo, xhi = flat.get("xplane") or (None, None)
         ylo, yhi = flat.get("yplane") or (None, None)
-        out = FlatWalls(xlo=xlo, xhi=xhi, ylo=ylo, yhi=yhi, ymin=flat.get("ymin"))
+        zlo, zhi = flat.get("zplane") or (None, None)
+        out = FlatWalls(xlo=xlo, xhi=xhi, ylo=ylo, yhi=yhi, ymin=flat.get("ymin"), zlo=zlo, zhi=zhi)
         n_planes = len(out.planes())
         out.ymin_value  # noqa: B018 (checks the type)
     except (TypeError, ValueError, AttributeError):
@@ -176,17 +178,30 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
     return plan
 
 
+def z_period(data: dict[str, Any], dimension: int) -> float:
+    """The z period (cm) of a 3D run's box whose z boundary is periodic (``bounds_flags`` "pp": a slab with
+    ``walls.front = "periodic"``), else 0."""
+    flags = str(data.get("bounds_flags", "ff ff pp")).split()
+    if dimension != 3 or len(flags) < 3 or flags[2] != "pp":
+        return 0.0
+    lo, hi = data["box"][2]
+    return float(hi) - float(lo)
+
+
 def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
     """The reference :class:`Simulation` of a run directory's initial state.
 
     Its time step is the deck's divided by ``plan["substeps"]``, and its step counter counts those Gear steps.
+    In 3D (``physics.dimension`` 3) every component of position and spin is integrated, the front and back
+    plates are the flat walls' ``zplane`` (rough plates: their particles, in the data file, and the flat
+    plates behind them), and a periodic z boundary (``data["bounds_flags"]``) makes z periodic with the box's
+    z length.
     """
     ph = plan["physics"]
     is_wall = np.isin(data["types"], plan["wall_types"])
     m, inertia = mass_and_inertia(data["radius"], float(ph["density"]), str(ph["mass_model"]))
-    if int(ph["dimension"]) == 3:  # until the reference integrates spheres in 3D (vector spins, zplane walls)
-        raise UserError("the reference engine does not integrate 3D slabs yet ([system] dimension = 3): use "
-                        "--engine lammps")
+    if int(ph["dimension"]) not in (2, 3):
+        raise UserError(f"manifest physics.dimension must be 2 or 3 (got {ph['dimension']!r}): regenerate the run")
     if int(ph["dimension"]) == 2 and np.any(data["x"][:, 2] != 0.0):
         raise UserError("initial.data has z != 0 in a 2D run: regenerate the run directory")
     params = param_vector(float(ph["y_reduced"]), float(ph["B"]), float(ph["gamma_s"]), float(ph["mu"]),
@@ -200,11 +215,14 @@ def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
                       inertia=inertia, is_wall=is_wall, params=params, dt=plan["dt"] / k,
                       gravity=np.array([0.0, -float(ph["gravity"]), 0.0]), skin=skin,
                       step=(plan["shake_start_step"] - plan["settle_steps"]) * k, walls=plan.get("flat_walls"),
-                      rotation=rotation)
+                      rotation=rotation, period_z=z_period(data, int(ph["dimension"])))
 
 
 def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh) -> None:
     x = sim.positions[sel]
+    if sim.period_z > 0.0:  # folded into the box, as LAMMPS's periodic z holds the atoms
+        zlo = float(data["box"][2][0])
+        x[:, 2] = zlo + np.mod(x[:, 2] - zlo, sim.period_z)
     v = sim.velocities[sel]
     w = sim.angular_velocities[sel]
     f = sim.forces[sel]

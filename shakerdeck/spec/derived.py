@@ -41,8 +41,9 @@
   scheme relaxes ω̇ = −λω only for λ dt < 0.0877 (beyond, a period-2 mode grows: spin chatter, held to a finite
   amplitude by the Coulomb cap); the second-order scheme damps ẍ = −λẋ for λ dt < 0.163. ``λ_ref`` is the
   largest rate in a *bed*, not in one contact: ``damping_rate_spin_bed`` = z γ_s m R²/I with z = 6 contacts
-  (the dense 2D packing; a grain held by z contacts of infinitely heavy partners, or the mode of a network of
-  equal grains whose contact points all move alike, relaxes its spin at that rate: 15 γ_s for spheres), so
+  (the dense 2D packing; 3D: 8, the (2/3) 12 of a close packing for a vector spin; a grain held by z
+  contacts of infinitely heavy partners, or the mode of a network of equal grains whose contact points all
+  move alike, relaxes its spin at that rate: 15 γ_s for spheres), so
   λ_ref = max(λ_n, λ_t, λ_spin_bed). The old rule sized the step by one contact (λ_t = 3.5 γ_s) and gave
   2 Gear steps per deck step for the paper: a grain with z ≥ 3 contacts then sat beyond the rotation's limit,
   its spin chattered (a quarter of the grain-steps of a dense bed flipped the sign of ω three times in a row)
@@ -79,6 +80,13 @@ FUSED_SKIN_FACTOR = 0.75  # the fused deck's skin, see neighbor_settings()
 VERLET_DAMPING_LIMIT = 2.0  # LAMMPS: timestep <= 2/λ (see the module docstring)
 GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ_ref (80 % of the rotation's limit 0.0877)
 BED_CONTACTS = 6            # contacts per grain in a dense 2D bed: sizes the spin-relaxation rate of the bed
+BED_CONTACTS_3D = 8         # 3D: a close packing's 12 contacts, each relaxing the spin's part across its normal:
+#                             (2/3) 12 = 8 (validate/threed.py: held_grain_3d measures it)
+
+
+def bed_contacts(dimension: int) -> int:
+    """Effective contacts z of a grain in a dense bed of ``dimension`` (2 or 3) for the spin relaxation z γ_s m R²/I."""
+    return BED_CONTACTS_3D if dimension == 3 else BED_CONTACTS
 MIN_STEPS_PER_CYCLE = int(MAX_DIVISOR)  # a drive period is sampled at least as finely as the shortest contact
 GAMMA_ABSURD = 1000.0       # Gamma = A omega^2 / g above this is warned about at generate (a unit slip, likely)
 
@@ -124,12 +132,14 @@ def spin_relaxation_rate(gamma_s: float, mass_model: str, rotation: bool = True,
     return contacts * gamma_s * spin_ratio(mass_model, rotation)
 
 
-def gear_substeps(dt: float, gamma_s: float, mass_model: str, rotation: bool = True, rate_other: float = 0.0
-                  ) -> int:
+def gear_substeps(dt: float, gamma_s: float, mass_model: str, rotation: bool = True, rate_other: float = 0.0,
+                  dimension: int = 2) -> int:
     """Gear steps per step ``dt`` (s) that keep the reference engine below ``GEAR_DAMPING_LIMIT``/λ_ref, with
-    λ_ref the larger of the bed's spin relaxation, one contact's sliding relaxation and ``rate_other``."""
+    λ_ref the larger of the bed's spin relaxation (:func:`bed_contacts` of ``dimension``), one contact's sliding
+    relaxation and ``rate_other``."""
     ratio = spin_ratio(mass_model, rotation)
-    rate = max(spin_relaxation_rate(gamma_s, mass_model, rotation), gamma_s * (1.0 + ratio), rate_other)
+    rate = max(spin_relaxation_rate(gamma_s, mass_model, rotation, bed_contacts(dimension)), gamma_s * (1.0 + ratio),
+               rate_other)
     return max(1, math.ceil(dt * rate / GEAR_DAMPING_LIMIT - 1e-9))
 
 
@@ -187,7 +197,7 @@ def derived(spec: Spec) -> dict[str, Any]:
 
     rate_n, rate_t = damping_rates(spec, v_max)
     rate = max(rate_n, rate_t)
-    rate_spin_bed = spin_relaxation_rate(m.gamma_s, s.mass_model, m.rotation)
+    rate_spin_bed = spin_relaxation_rate(m.gamma_s, s.mass_model, m.rotation, bed_contacts(s.dimension))
     rate_ref = max(rate, rate_spin_bed)
     dt_damping = VERLET_DAMPING_LIMIT / rate if rate > 0 else math.inf
     if r.timestep == AUTO:
@@ -243,7 +253,7 @@ def derived(spec: Spec) -> dict[str, Any]:
         "damping_rate_spin_bed": rate_spin_bed,
         "damping_rate_reference": rate_ref,
         "timestep_limit_gear": GEAR_DAMPING_LIMIT / rate_ref if rate_ref > 0 else math.inf,
-        "reference_substeps": (gear_substeps(timestep, m.gamma_s, s.mass_model, m.rotation, rate)
+        "reference_substeps": (gear_substeps(timestep, m.gamma_s, s.mass_model, m.rotation, rate, s.dimension)
                                if r.reference_substeps == AUTO else int(r.reference_substeps)),
         "reference_substeps_rule": "auto" if r.reference_substeps == AUTO else "explicit",
         "steps_per_cycle": steps_per_cycle,

@@ -16,7 +16,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from shakerdeck.reference.contact import param_vector
-from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia
+from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
 from shakerdeck.spec.derived import gear_substeps
 
 ENGINES = ("reference", "lammps")
@@ -28,7 +28,10 @@ class SmallSystem:
     """Particles, contact parameters and drive of a small test system (cgs).
 
     ``x``, ``v``, ``omega`` are (n, 3); ``radius`` and ``is_wall`` (n,). Wall particles (LAMMPS type 2) are
-    held fixed, or driven by ``drive`` from step 0 on.
+    held fixed, or driven by ``drive`` from step 0 on. ``walls``: flat walls of the same law (the plugin's
+    ``fix wall/hertz/viscoelastic``: side walls, floor, lid and, in 3D, the front and back plates ``zplane``),
+    moved by the drive with the wall particles; ``period_z`` > 0 (3D): z periodic with that period (cm), the
+    box's z from 0 to ``period_z``.
     """
 
     x: np.ndarray
@@ -50,6 +53,8 @@ class SmallSystem:
     drive: Drive | None = None
     skin: float = 0.2
     reference_substeps: int | None = None
+    walls: FlatWalls | None = None
+    period_z: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -59,6 +64,11 @@ class SmallSystem:
         self.omega = np.zeros((n, 3)) if self.omega is None else np.array(self.omega, float).reshape(n, 3)
         self.radius = np.array(self.radius, dtype=float).reshape(n)
         self.is_wall = np.array(self.is_wall, dtype=bool).reshape(n)
+        if self.dimension not in (2, 3):
+            raise ValueError(f"dimension must be 2 or 3, not {self.dimension!r}")
+        if self.dimension == 2 and (self.period_z or (self.walls is not None and
+                                                      (self.walls.zlo, self.walls.zhi) != (None, None))):
+            raise ValueError("period_z and the walls' zlo/zhi need dimension = 3")
 
     @property
     def n(self) -> int:
@@ -67,11 +77,11 @@ class SmallSystem:
 
     def gear_substeps(self) -> int:
         """Gear steps the reference engine takes per step ``dt``: ``reference_substeps``, or the run folders'
-        rule (:func:`shakerdeck.spec.derived.gear_substeps`: a bed of six-contact grains inside the Gear
-        scheme's stability limit)."""
+        rule (:func:`shakerdeck.spec.derived.gear_substeps`: a bed of six-contact grains, in 3D eight effective
+        ones, inside the Gear scheme's stability limit)."""
         if self.reference_substeps is not None:
             return int(self.reference_substeps)
-        return gear_substeps(self.dt, self.gamma_s, self.mass_model, rotation=True)
+        return gear_substeps(self.dt, self.gamma_s, self.mass_model, rotation=True, dimension=self.dimension)
 
     def masses(self) -> tuple[np.ndarray, np.ndarray]:
         """Masses (g) and moments of inertia (g·cm²) from ``mass_model``."""
@@ -121,7 +131,8 @@ class ReferenceRunner:
             is_wall=system.is_wall,
             params=param_vector(system.y_reduced, system.B, system.gamma_s, system.mu, system.limit_damping,
                                 system.wall_mass),
-            dt=system.dt / self.substeps, gravity=np.array([0.0, -system.gravity, 0.0]), skin=system.skin)
+            dt=system.dt / self.substeps, gravity=np.array([0.0, -system.gravity, 0.0]), skin=system.skin,
+            walls=system.walls, period_z=system.period_z)
         if system.drive is not None:
             self.sim.start_shaking(system.drive)
 
@@ -177,11 +188,11 @@ class LammpsRunner:
         lo = s.x.min(axis=0) - 20.0
         hi = s.x.max(axis=0) + 20.0
         two_d = s.dimension == 2
-        zlo, zhi = (-0.5, 0.5) if two_d else (lo[2], hi[2])
+        zlo, zhi = (-0.5, 0.5) if two_d else (0.0, s.period_z) if s.period_z else (lo[2], hi[2])
         m, _ = s.masses()
         cmds = [
             "units cgs", f"dimension {s.dimension}", "atom_style sphere", "atom_modify map array",
-            f"boundary m m {'p' if two_d else 'm'}",
+            f"boundary m m {'p' if two_d or s.period_z else 'm'}",
             f"region box block {lo[0]} {hi[0]} {lo[1]} {hi[1]} {zlo} {zhi} units box",
             "create_box 2 box",
         ]
@@ -214,6 +225,14 @@ class LammpsRunner:
             cmds.append(f"fix grav grains gravity {s.gravity!r} vector 0 -1 0")
         if two_d:
             cmds.append("fix flat all enforce2d")
+        if s.walls is not None and len(s.walls.planes()):
+            wiggle = ""
+            if s.drive is not None:
+                if s.drive.origin_step != 0 or s.drive.axis != 0:
+                    raise ValueError("the LAMMPS runner drives walls along x from step 0 only")
+                wiggle = f" wiggle x {s.drive.amplitude!r} {1.0 / s.drive.frequency!r}"
+            cmds.append(f"fix planes grains wall/hertz/viscoelastic {s.y_reduced!r} 0.0 {s.B!r} {s.gamma_s!r} "
+                        f"{s.mu!r}{limit}{_plane_keywords(s.walls)}{wiggle}")
         if s.drive is not None and s.is_wall.any():
             if s.drive.origin_step != 0 or s.drive.axis != 0:
                 raise ValueError("the LAMMPS runner drives walls along x from step 0 only")
@@ -275,6 +294,21 @@ class LammpsRunner:
     def close(self) -> None:
         """Release the LAMMPS instance."""
         self.lmp.close()
+
+
+def _plane_keywords(walls: FlatWalls) -> str:
+    """The ``xplane``/``yplane``/``zplane``/``ymin`` keywords of ``fix wall/hertz/viscoelastic`` for ``walls``."""
+    def num(v: float | None) -> str:
+        return "NULL" if v is None else repr(float(v))
+
+    out = ""
+    for key, lo, hi in (("xplane", walls.xlo, walls.xhi), ("yplane", walls.ylo, walls.yhi),
+                        ("zplane", walls.zlo, walls.zhi)):
+        if (lo, hi) != (None, None):
+            out += f" {key} {num(lo)} {num(hi)}"
+    if walls.ymin is not None:
+        out += f" ymin {num(walls.ymin)}"
+    return out
 
 
 def open_engine(system: SmallSystem, engine: str, fault: dict[str, float] | None = None) -> Runner:

@@ -15,7 +15,13 @@ Cases (``shakerdeck validate``):
 6. spin relaxation (:mod:`shakerdeck.validate.spin`): a grain held by z = 1…6 fixed contacts relaxes its slip at
    the paper's automatic step in both engines (the reference with its automatic sub-steps), to the theory's rate
    in the reference;
-7. spin chatter: a settled 50-grain bed watched step by step in both engines shows no period-2 oscillation of ω.
+7. spin chatter: a settled 50-grain bed watched step by step in both engines shows no period-2 oscillation of ω;
+8. 3D (:mod:`shakerdeck.validate.threed`): a head-on collision along a skew normal (ε against the Padé form), an
+   oblique one with spins about all three axes and a grain thrown at the front plate (velocities and spin vectors
+   after, engine against engine; ε against the theory), a grain held by 12 contacts relaxing its tilted spin
+   (the rate (2/3) z γ_s m R²/I), a few grains thrown between smooth or periodic plates (50 ms), and the 3D slab
+   of a spec (``spec``; default the tiny spec with rough plates) shaken from rest for 10 ms at the deck step and
+   at half of it: trajectories agree and their difference shrinks with dt.
 
 Every row carries the LAMMPS, reference and theory values it compares, the measured relative difference (the
 largest over the pairs it has) and its tolerance. ``faults`` multiplies physical parameters seen by one engine
@@ -362,6 +368,74 @@ def case_chatter(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
                 bool(worst <= TOL_CHATTER), "each engine's own steps (the reference's Gear sub-steps)")]
 
 
+TOL_3D_ENGINES = 1e-3   # 3D collisions: engine against engine, relative to the largest component (measured 1e-5)
+TOL_3D_FEW = 1e-3       # cm: few grains after 50 ms (measured 2-3e-4)
+TOL_3D_SLAB = 0.01      # cm: the spec's slab after 10 ms from rest at the deck step (tiny slab: 1.9e-3)
+
+
+def case_3d(faults: Faults, quick: bool, seed_start: int = 1, spec=None) -> list[Row]:
+    """Case 8: 3D collisions, the front plate, the held grain with a vector spin, a slab from ``spec``."""
+    from shakerdeck.validate import threed
+
+    def ratio_row(label: str, lmp: np.ndarray, ref: np.ndarray, note: str) -> Row:
+        scale = float(np.abs(ref).max())
+        d = float(np.abs(lmp - ref).max() / scale) if scale > 0 else math.inf
+        return Row(8, label, float(np.abs(lmp).max()), scale, None, d, TOL_3D_ENGINES,
+                   bool(math.isfinite(d) and d <= TOL_3D_ENGINES), note)
+
+    rows = []
+    for g, v in ((1e3, 10.0), (1e4, 251.3)):
+        res = {e: threed.collision_3d(e, g, v, v_t=0.0, spins=((0, 0, 0), (0, 0, 0)), fault=faults.get(e))
+               for e in ("lammps", "reference")}
+        rows.append(_row(8, f"3D head-on eps g_n={g:g} v={v:g} R=1,1.3 along (2,-1,2)/3", res["lammps"].epsilon,
+                         res["reference"].epsilon, threed.collision_theory(g, v), TOL_EPS, "Padé"))
+    res = {e: threed.collision_3d(e, fault=faults.get(e)) for e in ("lammps", "reference")}
+    rows.append(ratio_row("3D oblique g_n=1e4 v_n=50 v_t=10, spins on 3 axes: velocities after (cm/s)",
+                          res["lammps"].v_after, res["reference"].v_after, "engines only; max |diff| / max |v|"))
+    rows.append(ratio_row("3D oblique: spin vectors after (rad/s)", res["lammps"].omega_after,
+                          res["reference"].omega_after, "engines only; max |diff| / max |omega|"))
+    res = {e: threed.plate_collision(e, fault=faults.get(e)) for e in ("lammps", "reference")}
+    rows.append(_row(8, "front plate z=0: eps g_n=1e4 v_n=50 (sliding, spinning grain R=1)", res["lammps"].epsilon,
+                     res["reference"].epsilon, threed.collision_theory(1e4, 50.0, (1.0, 1.0), plate=True),
+                     TOL_EPS, "Padé, R_eff = R, m_eff = m"))
+    rows.append(ratio_row("front plate: velocity and spin after", np.concatenate(
+        [res["lammps"].v_after.ravel(), res["lammps"].omega_after.ravel()]), np.concatenate(
+        [res["reference"].v_after.ravel(), res["reference"].omega_after.ravel()]), "engines only"))
+    held = {e: threed.held_grain_3d(e, PAPER_DT, fault=faults.get(e)) for e in ("lammps", "reference")}
+    worst = max(h["ratio"] for h in held.values())
+    rows.append(Row(8, f"held by 12 (icosahedron), spin about (1,2,2)/3: |omega| after 12/lambda over start "
+                    f"(dt = {PAPER_DT:.4g} s)", held["lammps"]["ratio"], held["reference"]["ratio"],
+                    math.exp(-12.0), worst, TOL_SPIN_RATIO, bool(math.isfinite(worst) and worst <= TOL_SPIN_RATIO),
+                    "pass: both below the tolerance"))
+    rows.append(_row(8, "held by 12: reference relaxation rate (1/s)", None, held["reference"]["rate"],
+                     held["reference"]["rate_theory"], TOL_SPIN_RATE, "theory: (2/3) z gamma_s m R^2/I"))
+    for front in ("smooth", "periodic"):
+        pos = {e: threed.few_grains(e, front, 0.05, fault=faults.get(e))["x"] for e in ("lammps", "reference")}
+        d = pos["lammps"] - pos["reference"]
+        if front == "periodic":
+            d[:, 2] -= 6.0 * np.round(d[:, 2] / 6.0)
+        worst = float(np.abs(d).max())
+        rows.append(Row(8, f"6 grains thrown between {front} plates: max |x_L - x_R| after 50 ms", None, None, None,
+                        worst, TOL_3D_FEW, bool(math.isfinite(worst) and worst <= TOL_3D_FEW), "cm (absolute)"))
+    diffs = []
+    for factor in (1.0, 0.5):
+        pos = {e: threed.slab_positions(e, spec, 0.01, fault=faults.get(e), dt_factor=factor)
+               for e in ("lammps", "reference")}
+        d = pos["lammps"] - pos["reference"]
+        period = threed.slab_system(spec, drive=False).period_z
+        if period:
+            d[:, 2] -= period * np.round(d[:, 2] / period)
+        diffs.append(float(np.abs(d).max()))
+    name = "tiny slab" if spec is None else "the spec's slab"
+    rows.append(Row(8, f"{name} shaken from rest: max |x_L - x_R| after 10 ms at the deck step", None, None, None,
+                    diffs[0], TOL_3D_SLAB, bool(math.isfinite(diffs[0]) and diffs[0] <= TOL_3D_SLAB),
+                    "cm (absolute)"))
+    rows.append(Row(8, f"{name}: the same at half the step over at the deck step (first order: 0.5)", None, None,
+                    0.5, diffs[1] / diffs[0] if diffs[0] > 0 else math.inf, 0.75,
+                    bool(diffs[0] > 0 and diffs[1] / diffs[0] <= 0.75), "pass: the difference shrinks with dt"))
+    return rows
+
+
 CASES: dict[int, tuple[str, Callable[[Faults, bool, int], list[Row]]]] = {
     1: ("head-on restitution", case_head_on),
     2: ("oblique collisions", case_oblique),
@@ -370,6 +444,7 @@ CASES: dict[int, tuple[str, Callable[[Faults, bool, int], list[Row]]]] = {
     5: ("paper's claims", case_paper),
     6: ("spin relaxation of a held grain", case_spin),
     7: ("spin chatter in a settled bed", case_chatter),
+    8: ("3D: collisions, plates, vector spins, a slab", case_3d),
 }
 
 
@@ -426,7 +501,7 @@ class Report:
 
 
 def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Faults | None = None,
-              progress: Callable[[str], None] | None = None, seed_start: int = 1) -> Report:
+              progress: Callable[[str], None] | None = None, seed_start: int = 1, spec=None) -> Report:
     """Run the cross-check cases (all by default) and return the report.
 
     Parameters
@@ -434,7 +509,7 @@ def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Fa
     quick
         Keep the suite under a minute (shorter averages, no paper-sized system).
     cases
-        Case numbers to run (1-7).
+        Case numbers to run (1-8).
     faults
         ``{"reference"|"lammps": {"B"|"gamma_s"|"mu"|"y_reduced"|"gravity": factor}}`` multiplies those
         parameters for that engine only (the plugin rejects negative B, gamma_s, mu).
@@ -443,6 +518,9 @@ def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Fa
     seed_start
         First seed of the ensembles of chaotic systems (cases 4, 7): another start runs every statistical check
         on other initial data.
+    spec
+        A 3D :class:`~shakerdeck.spec.schema.Spec` whose slab case 8 shakes in both engines (default: the tiny
+        spec as a slab).
     """
     faults = faults or {}
     bad = set(faults) - {"reference", "lammps"}
@@ -459,7 +537,7 @@ def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Fa
         if progress:
             progress(f"case {c}: {title}")
         try:
-            rows += fn(faults, quick, seed_start)
+            rows += fn(faults, quick, seed_start, spec) if c == 8 else fn(faults, quick, seed_start)
         except (RuntimeError, FloatingPointError) as exc:
             rows.append(Row(c, f"{title}: run failed", None, None, None, math.inf, 0.0, False, str(exc)[:200]))
     return Report(rows=rows, quick=quick, seconds=time.perf_counter() - t0, faults=faults)

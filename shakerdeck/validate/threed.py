@@ -234,3 +234,63 @@ def few_grains(engine: str, front: str = "smooth", t_end: float = 0.1, seed: int
     if s.period_z:
         x[:, 2] = np.mod(x[:, 2], s.period_z)
     return {"x": x, "v": v, "omega": w}
+
+
+def tiny_slab_spec():
+    """``examples/tiny.toml`` as a 3D slab (depth "auto" = 3 mean diameters, rough plates, the grains that keep the
+    2D bed's height): the default system of :func:`slab_system`."""
+    from shakerdeck.resources import examples_dir
+    from shakerdeck.spec.schema import load_spec, with_overrides
+
+    return with_overrides(load_spec(examples_dir() / "tiny.toml"),
+                          {"system.dimension": 3, "system.n_grains_per": "cross_section"})
+
+
+def slab_system(spec=None, seed: int | None = None, drive: bool = True, dt_factor: float = 1.0) -> SmallSystem:
+    """The initial configuration a 3D ``spec`` generates (grains, side-wall, floor and plate particles, the deck's
+    flat walls: ``deck.render.flat_planes``), with the spec's material, gravity and automatic deck step, as a
+    :class:`SmallSystem`; with ``drive`` the container is shaken by the spec's drive from step 0 (wall particles
+    and flat walls alike, the phase origin at step 0). ``spec`` defaults to :func:`tiny_slab_spec`; the deck step is
+    multiplied by ``dt_factor`` (the reference keeps its Gear sub-step per deck step)."""
+    from shakerdeck.deck import geometry
+    from shakerdeck.deck.render import flat_planes
+    from shakerdeck.errors import UserError
+    from shakerdeck.reference.integrator import Drive
+    from shakerdeck.spec.derived import derived
+
+    spec = tiny_slab_spec() if spec is None else spec
+    if spec.system.dimension != 3:
+        raise UserError("the 3D slab check needs a spec with [system] dimension = 3")
+    conf = geometry.build(spec, seed=seed)
+    flat = flat_planes(spec, conf) or {}
+    xlo, xhi = flat.get("xplane") or (None, None)
+    ylo, yhi = flat.get("yplane") or (None, None)
+    zlo, zhi = flat.get("zplane") or (None, None)
+    walls = FlatWalls(xlo=xlo, xhi=xhi, ylo=ylo, yhi=yhi, ymin=flat.get("ymin"), zlo=zlo, zhi=zhi)
+    d = derived(spec)
+    m, s = spec.material, spec.system
+    periodic = spec.walls.front == "periodic"
+    return SmallSystem(
+        x=np.column_stack([conf.x, conf.y, conf.z]), v=np.zeros((len(conf.x), 3)), radius=conf.radius,
+        is_wall=conf.is_wall, dt=float(d["timestep"]) * dt_factor, y_reduced=m.y_reduced, B=spec.B,
+        gamma_s=m.gamma_s, mu=m.mu,
+        limit_damping=m.limit_damping, wall_mass=m.wall_mass, density=s.density, mass_model=s.mass_model,
+        gravity=s.gravity, dimension=3, skin=0.15 * s.radius_max, reference_substeps=int(d["reference_substeps"]),
+        walls=walls if len(walls.planes()) else None, period_z=conf.depth if periodic else 0.0,
+        drive=Drive(spec.drive.amplitude, spec.drive.frequency) if drive else None)
+
+
+def slab_positions(engine: str, spec=None, t_end: float = 0.01, seed: int | None = None,
+                   fault: dict[str, float] | None = None, dt_factor: float = 1.0) -> np.ndarray:
+    """Grain positions (cm; z folded into a periodic slab's period) after ``t_end`` s of :func:`slab_system`,
+    shaken from rest."""
+    s = slab_system(spec, seed, dt_factor=dt_factor)
+    runner = open_engine(s, engine, fault)
+    try:
+        run_checked(runner, round(t_end / s.dt))
+        x = runner.positions[~s.is_wall]
+    finally:
+        runner.close()
+    if s.period_z:
+        x[:, 2] = np.mod(x[:, 2], s.period_z)
+    return x

@@ -18,7 +18,7 @@ def quick_report():
 def test_every_quick_case_passes(quick_report):
     failed = [(r.case, r.quantity, r.rel_diff, r.tolerance) for r in quick_report.rows if not r.passed]
     assert not failed
-    assert {r.case for r in quick_report.rows} == {1, 2, 3, 4, 5, 6, 7}
+    assert {r.case for r in quick_report.rows} == {1, 2, 3, 4, 5, 6, 7, 8}
     # the statistical rows say where their tolerance comes from (speed: benchmarks/bench_validate.py)
     assert all("false failure <=" in r.note for r in quick_report.rows if "seeds:" in r.quantity)
     # case 1 covers the whole grid with and without limit_damping, Padé where it applies

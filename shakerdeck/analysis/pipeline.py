@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck import __version__
+from shakerdeck.analysis.depth import DEPTH_OUTPUTS, DepthAccumulator, write_depth
 from shakerdeck.analysis.dump import DumpInfo, Frame, extra_columns, open_reader, scan_dump
 from shakerdeck.analysis.fields import CycleAccumulator, CycleAverage, Drive, averaging_of
 from shakerdeck.analysis.observable import WallFlowAccumulator
@@ -59,6 +60,9 @@ def analyze_dumps(
     snapshots_per_cycle: int | None = None,
     made_from: dict | None = None,
     check_frames: Callable[[Sequence[DumpInfo]], None] | None = None,
+    depth: float | None = None,
+    periodic_z: bool = False,
+    depth_layers: int | None = None,
 ) -> dict:
     """Analyse dump file(s) of one run (read in the given order as one trajectory).
 
@@ -93,6 +97,10 @@ def analyze_dumps(
     check_frames : callable, optional
         Called with the scanned dump files (their steps) before any frame is read; raises to refuse them
         (:func:`analyze_rundir` compares them with the manifest).
+    depth : float, optional
+        A 3D slab's inner depth D (cm): also write the depth-resolved analysis (:mod:`shakerdeck.analysis.depth`:
+        ``depth.nc``, ``depth.json``, ``depth.png``, and ``depth_resolved`` in ``pattern.json``); ``periodic_z``:
+        z is periodic with period D; ``depth_layers``: that many equal z bins instead of front / middle / back.
 
     Returns
     -------
@@ -132,6 +140,12 @@ def analyze_dumps(
     wall_acc = WallFlowAccumulator(drive, float(width), grain_types, per_period, x_origin=x_origin,
                                    y_origin=y_origin, cell=cell)
     feed = _Feed([acc, wall_acc] if phase_acc is None else [acc, wall_acc, phase_acc])
+    depth_acc = None
+    if depth is not None:
+        depth_acc = DepthAccumulator(drive, float(width), grain_types, per_period, depth=float(depth),
+                                     periodic=periodic_z, layers=depth_layers, x_origin=x_origin, y_origin=y_origin,
+                                     cell=cell)
+        feed.accumulators.append(depth_acc)
     for info in infos:
         traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
         fields = _FieldCode(feed)
@@ -187,12 +201,24 @@ def analyze_dumps(
         if pds is None:
             for name in PHASE_OUTPUTS:  # an earlier phase-resolved analysis's files must not be served as this one's
                 (outdir / name).unlink(missing_ok=True)
+        if depth_acc is None:
+            for name in DEPTH_OUTPUTS:
+                (outdir / name).unlink(missing_ok=True)
         _write_netcdf(ds, out["fields"])
         plots.fig2(ds, result, out["fig2"], title=title)
         plots.sections(ds, result, out["sections"], title=title)
         extra: dict[str, Any] = {}
         if pds is not None:
             extra = _write_phases(pds, result, outdir, title, made_from)
+        if depth_acc is not None:
+            depth_paths, depth_summary = write_depth(depth_acc, result.get("surface_height"), outdir, attrs, title)
+            extra.update(depth_paths)
+            result["depth_resolved"] = {k: depth_summary[k] for k in ("names", "depth_cm", "periodic_z")}
+            result["depth_resolved"]["wall_band_uy"] = {name: depth_summary["layers"][name]["both"]
+                                                        for name in depth_summary["names"]}
+            if "plate_drag" in depth_summary:
+                drag = depth_summary["plate_drag"]
+                result["depth_resolved"]["plate_drag"] = {"difference": drag["difference"], "sem": drag["sem"]}
         if made_from is not None:
             written = sorted(p.name for p in (*out.values(), *extra.values()) if isinstance(p, Path))
             result[RECORD_KEY] = {**made_from, "outputs": written}
@@ -422,7 +448,21 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         reader=reader, averaging=averaging, phases=phases, snapshots_per_cycle=p["snapshots_per_cycle"],
         made_from=made_from,
         check_frames=functools.partial(_check_frames, rundir, manifest, state),
+        **_slab_depth(manifest),
     )
+
+
+def _slab_depth(manifest: dict) -> dict[str, Any]:
+    """``depth`` and ``periodic_z`` of a 3D run's manifest (``slab``: depth, front) for :func:`analyze_dumps`;
+    nothing for a 2D run."""
+    slab = manifest.get("slab")
+    if int((manifest.get("physics") or {}).get("dimension", 2)) != 3 or not isinstance(slab, dict):
+        return {}
+    try:
+        return {"depth": float(slab["depth"]), "periodic_z": slab.get("front") == "periodic"}
+    except (KeyError, TypeError, ValueError):
+        raise UserError("manifest.json slab.depth is missing or not a number: regenerate the run directory with "
+                        "`shakerdeck generate`") from None
 
 
 def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[DumpInfo]) -> None:

@@ -46,6 +46,9 @@ class Scene:
     data_types: np.ndarray
     data_radius: np.ndarray
     data_xy: np.ndarray             # (n, 2) positions at rest
+    depth: float = 0.0              # a 3D slab's inner depth D (plates at z = 0 and D); 0 in 2D
+    periodic_z: bool = False        # a 3D slab with z periodic (walls.front = "periodic")
+    data_z: np.ndarray | None = None  # (n,) z at rest (3D)
 
     @property
     def walls_in_dump(self) -> bool:
@@ -73,6 +76,7 @@ class MovieFrame:
     xy: np.ndarray
     radius: np.ndarray
     velocity: np.ndarray | None
+    z: np.ndarray | None = None      # 3D: the atoms' z (cm); None in 2D
 
 
 def _need(m: dict[str, Any], *keys: str) -> Any:
@@ -129,6 +133,15 @@ def load_scene(rundir: str | Path) -> Scene:
                   timestep=float(_need(m, "timestep")), shake_start_step=int(_need(m, "drive", "phase_origin_step")))
     data = read_data(root / str((m.get("files") or {}).get("data", "initial.data")))
     types = m.get("types") or {}
+    slab = m.get("slab") if int((m.get("physics") or {}).get("dimension", 2)) == 3 else None
+    three_d = {}
+    if isinstance(slab, dict):
+        try:
+            three_d = {"depth": float(slab["depth"]), "periodic_z": slab.get("front") == "periodic",
+                       "data_z": data["x"][:, 2].copy()}
+        except (KeyError, TypeError, ValueError):
+            raise UserError("manifest.json slab.depth is missing or not a number: regenerate the run folder with "
+                            "`shakerdeck generate`") from None
     return Scene(
         rundir=root, dump=info, source=source, drive=drive,
         width=float(_need(m, "container", "width")), height=float(_need(m, "container", "wall_height")),
@@ -137,6 +150,7 @@ def load_scene(rundir: str | Path) -> Scene:
         wall_types=tuple(int(t) for t in types.get("wall", [2])),
         flat=flat_walls(m), r_max=float(data["radius"].max()),
         data_ids=data["ids"], data_types=data["types"], data_radius=data["radius"], data_xy=data["x"][:, :2],
+        **three_d,
     )
 
 
@@ -161,8 +175,11 @@ def read_frames(scene: Scene, indices: Sequence[int]) -> Iterator[MovieFrame]:
                     radius = scene.data_radius[np.searchsorted(scene.data_ids, f.ids)]
                 velocity = np.asarray(ts.velocities[:, :2], float) if ts.has_velocities else None
                 ids, types, xy = f.ids, f.types, f.positions[:, :2]
+                z = np.asarray(f.positions[:, 2], float) if scene.depth > 0 else None
                 if not scene.walls_in_dump and walls.any() and not np.isin(types, scene.wall_types).any():
                     wxy = scene.data_xy[walls] + np.array([scene.drive.wall_x(t), 0.0])
+                    if z is not None and scene.data_z is not None:
+                        z = np.concatenate([z, scene.data_z[walls]])
                     ids = np.concatenate([ids, scene.data_ids[walls]])
                     types = np.concatenate([types, scene.data_types[walls]])
                     xy = np.concatenate([xy, wxy])
@@ -171,6 +188,6 @@ def read_frames(scene: Scene, indices: Sequence[int]) -> Iterator[MovieFrame]:
                         vwall = np.tile([scene.drive.wall_velocity(t), 0.0], (int(walls.sum()), 1))
                         velocity = np.concatenate([velocity, vwall])
                 yield MovieFrame(index=int(i), step=f.step, time=t, ids=ids, types=types, xy=xy, radius=radius,
-                                 velocity=velocity)
+                                 velocity=velocity, z=z)
     finally:
         reader.close()

@@ -188,3 +188,25 @@ def test_momenta_of_an_isolated_cluster_are_conserved_with_every_force_on() -> N
     exchanged = float(np.sum(inertia[:, None] * np.abs(sim.angular_velocities - w)))
     change = np.linalg.norm(_angular_momentum(sim.positions, sim.velocities, sim.angular_velocities, m, inertia) - l0)
     assert exchanged > 100.0 and change <= 0.01 * exchanged
+
+
+def test_a_periodic_slab_resumes_bit_identically() -> None:
+    s = threed.few_grains_system("periodic")
+    m, inertia = mass_and_inertia(s.radius, 2.0, "sphere")
+
+    def make() -> Simulation:
+        return Simulation(x=s.x, v=s.v, omega=s.omega, radius=s.radius, mass=m, inertia=inertia, is_wall=s.is_wall,
+                          params=param_vector(1e8, s.B, s.gamma_s, s.mu, False), dt=s.dt / 10,
+                          gravity=np.array([0.0, -981.0, 0.0]), skin=s.skin, walls=s.walls, period_z=s.period_z)
+
+    whole = make()
+    whole.run(20000)
+    first = make()
+    first.run(7000)
+    rest = make()
+    rest.restore(first.state())
+    rest.run(13000)
+    assert np.array_equal(rest.positions, whole.positions) and np.array_equal(rest.angular_velocities,
+                                                                               whole.angular_velocities)
+    z = whole.positions[:, 2]
+    assert whole.builds > 1 and np.any((z < 0.0) | (z >= 6.0))   # grains crossed the periodic boundary

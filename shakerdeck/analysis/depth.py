@@ -244,8 +244,11 @@ def depth_figure(ds, summary: dict[str, Any], path: Path, title: str = "") -> No
     for ax, name in zip(axes[0][:-1], names, strict=True):
         layer = ds.sel(layer=name)
         im = ax.pcolormesh(x, y[keep], layer["uy"].values[keep], cmap="RdBu_r", vmin=-lim, vmax=lim, shading="nearest")
-        ax.quiver(x, y[keep], np.nan_to_num(layer["ux"].values[keep]), np.nan_to_num(layer["uy"].values[keep]),
-                  scale_units="xy", angles="xy", width=0.004)
+        ux, uy_l = np.nan_to_num(layer["ux"].values[keep]), np.nan_to_num(layer["uy"].values[keep])
+        speed = float(np.max(np.hypot(ux, uy_l))) if ux.size else 0.0
+        if speed > 0:   # the fastest cell's arrow 0.9 cells long
+            ax.quiver(x, y[keep], ux, uy_l, scale=speed / (0.9 * float(ds.attrs["cell_cm"])), scale_units="xy",
+                      angles="xy", width=0.004)
         z_lo, z_hi = float(layer["z_lo"]), float(layer["z_hi"])
         band = summary["layers"][name]["both"]
         ax.set_title(f"{name}: z {z_lo:.3g}-{z_hi:.3g} cm\nwall bands u_y {band['mean']:+.2f} ± {band['sem']:.2g}")

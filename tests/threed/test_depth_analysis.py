@@ -82,6 +82,7 @@ def _analyse(tmp_path: Path, periodic: bool = False, layers: int | None = None) 
     return res, out
 
 
+@pytest.mark.integration
 def test_plate_layers_carry_the_known_flow(tmp_path: Path) -> None:
     res, out = _analyse(tmp_path)
     assert {"depth_nc", "depth_json", "depth_png"} <= set(res)
@@ -116,6 +117,7 @@ def test_plate_layers_carry_the_known_flow(tmp_path: Path) -> None:
     assert (out / "depth.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.integration
 def test_periodic_slab_layers_fold_z(tmp_path: Path) -> None:
     _, out = _analyse(tmp_path, periodic=True)
     summary = json.loads((out / "depth.json").read_text())

@@ -192,6 +192,8 @@ class DeckFacts:
     commands: list[Command] = field(default_factory=list)            # every command read, includes inlined
     missing_includes: list[tuple[Stmt, Path, str]] = field(default_factory=list)   # stmt, path, why
     undefined: list[tuple[Stmt, str]] = field(default_factory=list)  # stmt, variable name
+    # used after an include that could not be read (which may define it): stmt, variable name, the include
+    unknown: list[tuple[Stmt, str, Stmt]] = field(default_factory=list)
 
     def named(self, *names: str) -> list[Stmt]:
         """The commands called one of ``names``, in deck order."""
@@ -553,7 +555,11 @@ def _walk(facts: DeckFacts, cmds: list[Command], depth: int) -> None:
             continue
         for name in parse_time_names(cmd.text):
             if name not in facts.variables.values:
-                facts.undefined.append((Stmt(len(facts.stmts), cmd, cmd.words), name))
+                use = Stmt(len(facts.stmts), cmd, cmd.words)
+                if facts.missing_includes:
+                    facts.unknown.append((use, name, facts.missing_includes[-1][0]))
+                else:
+                    facts.undefined.append((use, name))
         stmt = Stmt(len(facts.stmts), cmd, resolved_words(cmd, facts.variables) or cmd.words)
         facts.stmts.append(stmt)
         if stmt.name == "include":

@@ -71,10 +71,11 @@ def _is_default_lattice(words: tuple[str, ...]) -> bool:
 
 
 def _has_distances(words: tuple[str, ...]) -> bool:
-    """Whether a region's arguments hold a distance the lattice would scale (not union/intersect, not all INF)."""
+    """Whether a region's arguments hold a distance the lattice would scale (not union/intersect, not all INF);
+    an immediate expression (``$(xlo+0.5)``, box coordinates) is one."""
     if len(words) < 3 or words[2] in NO_DISTANCE_REGIONS:
         return False
-    return any(number(w) is not None for w in words[3:])
+    return any(number(w) is not None or w.startswith("$(") for w in words[3:])
 
 
 def _box_unit_sizes(f: DeckFacts) -> bool:
@@ -270,8 +271,15 @@ def check_include(f: DeckFacts) -> Iterator[Hit]:
 
 
 def check_undefined_variable(f: DeckFacts) -> Iterator[Hit]:
-    """Every ``$x``/``${x}`` (and ``v_x`` inside ``$(...)``) is defined before the line that uses it."""
+    """Every ``$x``/``${x}`` (and ``v_x`` inside ``$(...)``) is defined before the line that uses it; after an
+    ``include`` that could not be read a variable is unknown rather than undefined (a warning naming it)."""
     seen: set[str] = set()
+    for stmt, name, inc in f.unknown:
+        if name in seen:
+            continue
+        seen.add(name)
+        yield stmt, (f"variable {name} is not defined before this line unless `include {inc.words[1]}` (line "
+                     f"{inc.cmd.lineno}, not read) defines it: check that include first"), Severity.WARNING
     for stmt, name in f.undefined:
         if name in seen:
             continue

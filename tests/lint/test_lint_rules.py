@@ -68,6 +68,15 @@ def test_region_without_units_box_after_a_lattice_is_a_warning(deckdir: Path) ->
     assert f"line {line_of(text, 'lattice')}" in p.message
 
 
+def test_region_in_box_coordinates_without_units_box_after_a_lattice_is_a_warning(deckdir: Path) -> None:
+    # every distance an immediate expression of the box bounds (issue 27): still lattice units
+    problems, text = planted(deckdir, "region          top block 0 20 0 50 INF INF &\n                units box",
+                             "region          top block $(xlo+0.5) $(xhi-0.5) $(ylo) $(yhi) INF INF",
+                             base=GOOD_LAMMPS_WITH_LATTICE)
+    p = only(problems, "units-box")
+    assert p.line == line_of(text, "region") and p.severity is Severity.WARNING
+
+
 def test_fix_move_without_units_box_after_a_lattice_is_a_warning(deckdir: Path) -> None:
     problems, text = planted(deckdir, "0.1 units box", "0.1", base=GOOD_LAMMPS_WITH_LATTICE)
     p = only(problems, "units-box")
@@ -216,6 +225,18 @@ def test_included_file_problems_carry_its_name_and_line(deckdir: Path) -> None:
                           "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n", "include         material.in\n")
     p = only(problems, "comm-vel")
     assert (p.file.name, p.line) == ("material.in", 2)
+
+
+def test_variable_after_a_missing_include_is_unknown_not_undefined(deckdir: Path) -> None:
+    problems, text = planted(deckdir, "variable        dt equal 2.0e-5", "include         settings.in")
+    assert [(p.rule, p.severity) for p in problems] == [("include", Severity.WARNING),
+                                                        ("undefined-variable", Severity.WARNING)]
+    p = problems[1]
+    assert p.line == line_of(text, "timestep") and "include settings.in" in p.message
+    assert f"line {line_of(text, 'include')}" in p.message
+    # without the include the same use is an error
+    problems, _ = planted(deckdir, "variable        dt equal 2.0e-5", "")
+    assert only(problems, "undefined-variable").severity is Severity.ERROR
 
 
 # ------------------------------------------------------------------------------------------------------------

@@ -1,8 +1,10 @@
 """The ``engine`` rule: let LAMMPS (``-skiprun``) or LIGGGHTS (every ``run`` made ``run 0``) parse a deck in a
 scratch copy of its folder, and report the engine's own error on the deck line that caused it.
 
-A style the installed build lacks (e.g. ``compute continuum/chunk`` in a wheel built without its package) is a
-limitation of that build, not a mistake in the deck: it is reported as ``info``.
+A style the installed build lacks (e.g. ``compute continuum/chunk`` in a wheel built without its package, a
+LIGGGHTS contact model, primitive wall or mesh module of another version) is a limitation of that build, not a
+mistake in the deck: it is reported as ``info``. LIGGGHTS runs with unbuffered output (``stdbuf``), so that its
+``ERROR`` line survives the ``MPI_Abort`` of an error on one rank.
 """
 
 from __future__ import annotations
@@ -22,13 +24,25 @@ from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.rules import RULES
 
 # engine messages about a style the binary does not have (LAMMPS: "Unrecognized fix style 'x'", "... is part of
-# the X package which is not enabled"; LIGGGHTS: "Invalid fix style")
-UNKNOWN_STYLE = re.compile(r"(?:Unrecognized|Unknown|Invalid) (\w+) style(?: '?([\w/.-]+)'?)?")
+# the X package which is not enabled"; LIGGGHTS: "Invalid fix style: "x"", "Invalid atom_style command")
+UNKNOWN_STYLE = re.compile(r"(?:Unrecognized|Unknown|Invalid|unknown) (\w+?)(?: |_)style(?: command)?"
+                           r"(?::? ['\"]?([\w/.-]+)['\"]?)?")
+# LIGGGHTS wordings that name no style: (pattern, kind, how to find the name in the command)
+LIGGGHTS_UNKNOWN = (
+    (re.compile(r"Invalid model specified"), "model", "models"),
+    (re.compile(r"unknown primitive wall style"), "primitive wall", "primitive"),
+    (re.compile(r"unknown keyword in style definition: (\S+)"), "mesh module", "message"),
+)
+# the keywords of `pair_style gran` / `fix wall/gran` that name a contact model, and the `-h` section of each
+MODEL_KEYWORDS = {"model": "normal", "tangential": "tangential", "cohesion": "cohesion",
+                  "rolling_friction": "rolling", "surface": "surface"}
+# LIGGGHTS 3.8's primitive walls (fix wall/gran ... primitive type N STYLE; `-h` does not list them)
+PRIMITIVE_WALLS = ("xplane", "yplane", "zplane", "xcylinder", "ycylinder", "zcylinder")
 # where a command names its style: the word after the command (pair_style, atom_style...) or after ID GROUP
 STYLE_WORD = {"pair_style": 1, "atom_style": 1, "bond_style": 1, "angle_style": 1, "run_style": 1,
               "region": 2, "fix": 3, "compute": 3, "dump": 3}
 NOT_ENABLED = re.compile(r"is part of the \w+ package which is not enabled")
-STYLE_SECTION = re.compile(r"^\* (\w+) styles", re.IGNORECASE)
+STYLE_SECTION = re.compile(r"^\* (\w+) (?:styles|models for pair gran)", re.IGNORECASE)
 
 
 @functools.cache
@@ -58,14 +72,48 @@ def installed_styles(binary: str) -> dict[str, frozenset[str]]:
     return {k: frozenset(v) for k, v in styles.items()}
 
 
+def _lacks(kind: str, name: str, known: frozenset[str] | tuple[str, ...] | None) -> str | None:
+    """Why ``name`` is missing from the build, ``None`` where a known name is close (a typo of it)."""
+    if known and difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.8):
+        return None
+    return f"this build has no {kind} {name} (one of another version or of an optional package)"
+
+
+def _liggghts_limitation(message: str, binary: str, where: Command | None) -> str | None:
+    """:func:`build_limitation` for LIGGGHTS's wordings that do not name the style (:data:`LIGGGHTS_UNKNOWN`)."""
+    for pattern, kind, find in LIGGGHTS_UNKNOWN:
+        m = pattern.search(message)
+        if m is None:
+            continue
+        words = where.words if where is not None else ()
+        if find == "message":
+            return _lacks(kind, m.group(1), None)
+        if find == "primitive":
+            k = next((i for i, w in enumerate(words) if w == "primitive"), None)
+            name = words[k + 3] if k is not None and len(words) > k + 3 else None
+            return _lacks(kind, name, PRIMITIVE_WALLS) if name else None
+        styles = installed_styles(binary)
+        missing = [(MODEL_KEYWORDS[w], words[i + 1]) for i, w in enumerate(words[:-1]) if w in MODEL_KEYWORDS]
+        missing = [(k, n) for k, n in missing if n not in styles.get(k, frozenset())]
+        if not missing:
+            return None
+        why = [_lacks(f"{k} model", n, styles.get(k)) for k, n in missing]
+        return None if None in why else "; ".join(w for w in why if w)
+    return None
+
+
 def build_limitation(message: str, binary: str, where: Command | None = None) -> str | None:
     """Why ``message`` is a style this build lacks rather than a typo (``None``: a deck error).
 
-    A style LAMMPS names as part of a package not enabled is one; so is an unknown style with no installed
-    style of that kind close to its name (a typo such as ``gravityy`` has one: ``gravity``).
+    A style LAMMPS names as part of a package not enabled is one; so is an unknown or invalid style (LIGGGHTS: a
+    contact model, a primitive wall, a mesh module) with no installed name of that kind close to it (a typo such
+    as ``gravityy`` has one: ``gravity``).
     """
     if NOT_ENABLED.search(message):
         return "its package is not enabled in this build"
+    found = _liggghts_limitation(message, binary, where)
+    if found is not None or any(p.search(message) for p, _, _ in LIGGGHTS_UNKNOWN):
+        return found
     m = UNKNOWN_STYLE.search(message)
     if m is None:
         return None
@@ -73,13 +121,9 @@ def build_limitation(message: str, binary: str, where: Command | None = None) ->
     if name is None and where is not None:
         k = STYLE_WORD.get(where.name)
         name = where.words[k] if k is not None and len(where.words) > k else None
-    known = installed_styles(binary).get(kind)
-    if not known or not name:
+    if not name:
         return None
-    close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.8)
-    if close:
-        return None
-    return f"this build has no {kind} style {name} (a style of another version or of an optional package)"
+    return _lacks(f"{kind} style", name, installed_styles(binary).get(kind))
 
 
 def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = None,
@@ -96,7 +140,7 @@ def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = N
 
     plugin = plugin_path() if plugin_built() else None
     stager = Stager(deck, dest, variables=variables, plugin=plugin, max_bytes=max_bytes)
-    staged = stager.stage()
+    staged = stager.stage()   # under dest, as deep as the deck's `..` paths climb
     base = (shown or deck).parent
 
     def named(file: Path) -> Path:
@@ -148,13 +192,31 @@ def _argv_env(engine: str, staged: Path, variables: dict[str, str] | None = None
     """Command line and environment of a dry parse of ``staged`` (rewritten in place for LIGGGHTS)."""
     if engine == "liggghts":
         exe = engine_binary(engine)
-        lines = [re.sub(r"^(\s*run\s+)\S+", r"\g<1>0", ln) for ln in staged.read_text().splitlines()]
-        staged.write_text("\n".join(lines) + "\n")
-        return [exe, "-echo", "screen", "-log", "none", *_var_args(variables), "-in", staged.name], dict(os.environ)
+        # Latin-1 maps every byte to one character and back: the deck's own bytes stay as they are
+        lines = [re.sub(r"^(\s*run\s+)\S+", r"\g<1>0", ln)
+                 for ln in staged.read_text(encoding="latin-1").splitlines()]
+        staged.write_text("\n".join(lines) + "\n", encoding="latin-1")
+        unbuffered = [stdbuf, "-o0", "-e0"] if (stdbuf := shutil.which("stdbuf")) else []
+        return [*unbuffered, exe, "-echo", "screen", "-log", "none", *_var_args(variables), "-in", staged.name], \
+            dict(os.environ)
     from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 
     return [*lmp_argv(1), "-skiprun", "-nocite", "-echo", "screen", "-log", "none", *_var_args(variables), "-in",
             staged.name], lmp_env()
+
+
+def _silent_failure(engine: str, status: int, out: list[str], cmds: list[Command],
+                    moved: dict[str, tuple[Path, int]], deck: Path) -> Finding:
+    """The finding of an engine that stopped without an ``ERROR`` line: on the last command it echoed, never on
+    an MPI launcher's message."""
+    for ln in reversed([ln for ln in out if ln.strip() and split_words(ln)]):
+        at = moved.get(" ".join(ln.split()))
+        where = Command(*at, ln, ()) if at else _line_of(cmds, ln)
+        if where is not None:
+            return _finding(where.file, where.lineno, f"{engine} stopped (exit status {status}) without an error "
+                            "message after this line")
+    return _finding(deck, 1, f"{engine} stopped (exit status {status}) without an error message before its first "
+                    "command")
 
 
 def _finding(file: Path, line: int, message: str, severity: Severity | None = None) -> Finding:
@@ -181,19 +243,19 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
         commands = gather(deck, engine=engine, env={}, variables=variables).commands
     cmds = [c for c in commands if c.words]
     with tempfile.TemporaryDirectory(prefix="shakerdeck-lint-") as tmp:
-        staged, notes, moved, names = staging_copy(deck, Path(tmp) / "deck", variables=variables, shown=shown)
+        staged, notes, moved, names = staging_copy(deck, Path(tmp), variables=variables, shown=shown)
         argv, env = _argv_env(engine, staged, variables)
         try:
             proc = subprocess.run(argv, cwd=staged.parent, env=env, capture_output=True, text=True,
                                   errors="replace", timeout=timeout, stdin=subprocess.DEVNULL)
         except subprocess.TimeoutExpired:
             return [*notes, _finding(deck, 1, f"{engine} did not finish parsing within {timeout:g} s")]
-    lines = ((proc.stdout or "") + "\n" + (proc.stderr or "")).splitlines()
+    out = (proc.stdout or "").splitlines()
+    lines = [*out, "", *(proc.stderr or "").splitlines()]
     err_idx = next((k for k, ln in enumerate(lines) if ln.lstrip().startswith("ERROR")), None)
     if err_idx is None:
         if proc.returncode != 0:
-            tail = next((ln for ln in reversed(lines) if ln.strip()), f"exit status {proc.returncode}")
-            return [*notes, _finding(deck, 1, f"{engine} failed: {tail.strip()}")]
+            return [*notes, _silent_failure(engine, proc.returncode, out, cmds, moved, deck)]
         return notes
     where: Command | None = None
     for ln in lines[err_idx + 1:err_idx + 4]:
@@ -212,10 +274,11 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
     for scratch, outside in sorted(names.items(), key=lambda kv: -len(kv[0])):   # name what the deck names
         message = message.replace(scratch, outside)
     file, line = (where.file, where.lineno) if where else (deck, 1)
-    limit = build_limitation(message, argv[0], where)
+    binary = engine_binary(engine) if engine == "liggghts" else argv[0]
+    limit = build_limitation(message, binary, where)
     if limit is not None:
         return [*notes, _finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
-                         f"({argv[0]}), not a mistake in the deck; the engine check stopped at this line",
+                         f"({binary}), not a mistake in the deck; the engine check stopped at this line",
                          Severity.INFO)]
     if not engine_given and engine == "liggghts":
         message += " (the deck was taken for LIGGGHTS from its commands; give --engine lammps if it is not)"

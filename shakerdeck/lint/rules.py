@@ -498,16 +498,21 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "the engine stops at that line; what the file holds cannot be checked",
          f"{LAMMPS_DOC}include.html"),
     Rule("undefined-variable", ERROR, "`$x`/`${x}` (or `v_x` in `$(...)`) used before any `variable`, loop or "
-         "`-var NAME VALUE` defines it", check_undefined_variable,
+         "`-var NAME VALUE` defines it (a warning after an `include` that could not be read, which may define it)",
+         check_undefined_variable,
          "the engine substitutes variables as it reads each line and stops on an unknown one; quoted text is "
          "substituted later and not checked",
          f"{LAMMPS_DOC}Commands_parse.html, {LAMMPS_DOC}variable.html, {LAMMPS_DOC}Run_options.html (-var)"),
     Rule("engine", ERROR, "the engine's own parse (LAMMPS `-skiprun`, LIGGGHTS `run 0`) failed; only with "
          "`--engine-check`, which runs a scratch copy that cannot run code or write outside it (`shell`, `python`, "
-         "foreign plugins commented out, outside paths redirected into the scratch folder: info findings)", None,
-         "the engine is the final word on syntax; a style missing from the installed build is reported as a "
-         "build limitation. `-skiprun` still executes every command but run/minimize, so the copy is made "
-         "harmless first: a linter is the tool one points at a deck one does not trust",
+         "foreign plugins commented out, outside paths redirected into the scratch folder, a `processors` grid "
+         "run on one rank: info findings)", None,
+         "the engine is the final word on syntax; a style missing from the installed build (LIGGGHTS: also a "
+         "contact model, primitive wall or mesh module) is reported as a build limitation, a near miss of an "
+         "installed one as an error. `-skiprun` still executes every command but run/minimize, so the copy is made "
+         "harmless first: a linter is the tool one points at a deck one does not trust. The copy of the deck's "
+         "folder sits as deep in the scratch folder as its `..` paths climb, so they keep working; LIGGGHTS runs "
+         "unbuffered, so its ERROR line survives an abort on one rank",
          f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
     Rule("units-box", WARNING, "granular decks: region or `fix move` without `units box` after a `lattice` "
          "command set a spacing (lattice units scale it, grain sizes are in box units)", check_units_box,

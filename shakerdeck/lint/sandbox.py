@@ -7,8 +7,14 @@ the files it ``include``s or ``jump``s to) is rewritten before the engine sees i
   ``plugin load`` of anything but shakerdeck's own plugin, MDI/i-PI) are commented out (``shell mkdir`` of
   folders inside the copy makes them there instead); so are ``if`` and ``run ... every`` when a command they
   carry would be;
-* every word that names a path outside the deck's folder (absolute, ``~``, ``..``) is replaced by a file in the
-  scratch folder (a copy of it where it is a readable file), so reads still work and writes stay inside;
+* a relative path that leaves the deck's folder (``../DEM/log.liggghts``, ``read_data ../x``) is kept: the copy of
+  the deck's folder sits as deep in the scratch folder as the deck's ``..`` paths reach, so such a path lands in
+  the scratch folder at the same relative place (with a copy of the file it names where that is readable);
+* every other word that names a path outside the deck's folder (absolute, ``~``, more ``..`` than
+  :data:`MAX_UP`) is replaced by a file in the scratch folder (a copy where it is a readable file; one file per
+  path), so reads still work and writes stay inside;
+* ``processors Px Py Pz`` asking for more than one rank becomes ``processors * * *``: the check runs on one rank;
+* a file that is not UTF-8 is read as Latin-1 and written back byte for byte;
 * a command whose words depend on a variable this module cannot pin down (defined twice, changed by ``next``,
   ``getenv``/``python``/``file`` styles, ...) is commented out unless it is one that never writes or runs code
   (:data:`NO_SIDE_EFFECTS`; ``run`` becomes ``run 0``): its substitution could produce a path or a command.
@@ -19,12 +25,15 @@ change is reported as an ``info`` finding on the original line.
 
 from __future__ import annotations
 
+import math
+import posixpath
 import re
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from shakerdeck.deck.parse import closing_paren, split_words, strip_comment
+from shakerdeck.lint.material import number
 from shakerdeck.lint.side_effects import (
     INPUT_COMMANDS,
     carried_commands,
@@ -52,6 +61,34 @@ NO_SIDE_EFFECTS = frozenset({
 NUMERIC_STYLES = frozenset({"equal", "loop", "uloop", "internal", "timer"})   # substituted as a number
 TEXT_STYLES = frozenset({"string", "index", "universe", "world"})                # text, known if one value
 MAX_DEPTH = 20
+MAX_UP = 6    # the most `..` levels a relative path may climb and still be mirrored into the scratch folder
+
+
+def decode(data: bytes) -> tuple[str, str]:
+    """``(text, encoding)`` of a deck file's bytes: UTF-8, else Latin-1 (which reads any bytes and writes them
+    back unchanged)."""
+    try:
+        return data.decode("utf-8"), "utf-8"
+    except UnicodeDecodeError:
+        return data.decode("latin-1"), "latin-1"
+
+
+def first_bad_line(data: bytes) -> int:
+    """The 1-based line of the first byte that is not UTF-8."""
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        return data[:e.start].count(b"\n") + 1
+    return 1
+
+
+def up_levels(word: str) -> int | None:
+    """How many folders a relative path climbs above its start (``../a/../../b``: 2); ``None`` for an absolute or
+    ``~`` path."""
+    if word.startswith(("/", "~")):
+        return None
+    parts = PurePosixPath(posixpath.normpath(word)).parts
+    return next((k for k, part in enumerate(parts) if part != ".."), len(parts))
 
 
 @dataclass(frozen=True)
@@ -126,10 +163,22 @@ class Stager:
     names: dict[str, str] = field(default_factory=dict)   # a scratch file -> the outside path it stands for
     _seen: dict[Path, Path] = field(default_factory=dict)
     _outside: int = 0
+    _scratch_names: dict[str, str] = field(default_factory=dict)   # outside path -> its scratch file
+    encodings: dict[Path, str] = field(default_factory=dict)   # the deck files read as Latin-1
 
     def __post_init__(self) -> None:
         self.root = self.deck.parent
         self._trusted_variables()
+        # the copy of the deck's folder sits as deep as its `..` paths climb: dest/<last folders>/<deck folder>
+        self.scratch = self.dest
+        self.up = max(0, min(self.up, MAX_UP, len(self.root.parts) - 2))   # never up to `/` itself
+        self.dest = (self.scratch / Path(*self.root.parts[len(self.root.parts) - self.up - 1:]) if self.up
+                     else self.scratch / "deck")
+
+    def mirrored(self, word: str) -> bool:
+        """Whether ``word`` is a relative path leaving the deck's folder that the scratch copy keeps as it is."""
+        lvl = up_levels(word) if is_outside(word) else None
+        return lvl is not None and 0 < lvl <= self.up
 
     # -- variables -----------------------------------------------------------------------------------------
 
@@ -142,7 +191,8 @@ class Stager:
         defs: list[tuple[str, ...]] = []
         styles: dict[str, set[str]] = {}
         stepped: set[str] = set()
-        for words in self._all_words(self.deck, 0, set()):
+        every = self._all_words(self.deck, 0, set())
+        for words in every:
             if words[0] == "variable" and len(words) >= 3:
                 defs.append(words)
                 styles.setdefault(words[1], set()).add(words[2] if words[2] != "delete" else "string")
@@ -160,6 +210,14 @@ class Stager:
             if any(x is None or x[1] for x in values) or (style != "string" and len(values) != 1):
                 continue
             self.known[name] = " ".join(x[0] for x in values if x is not None)
+        levels = []
+        for words in every:
+            for w in words[1:]:
+                sub = self._substitute(w) if "$" in w else (w, False)
+                lvl = up_levels(sub[0]) if sub is not None and not sub[1] and is_outside(sub[0]) else None
+                if lvl is not None and lvl <= MAX_UP:   # a deeper climb gets a scratch file instead
+                    levels.append(lvl)
+        self.up = max(levels, default=0)
 
     def _substitute(self, text: str) -> tuple[str, bool] | None:
         """``text`` with ``$x``, ``${x}`` and ``$(expr)`` replaced: a known variable by its text, a number (a
@@ -200,7 +258,7 @@ class Stager:
             return []
         seen.add(file)
         try:
-            lines = file.read_text(errors="replace").splitlines()
+            lines = decode(file.read_bytes())[0].splitlines()
         except OSError:
             return []
         out: list[tuple[str, ...]] = []
@@ -237,7 +295,10 @@ class Stager:
             return None
 
     def _scratch_file(self, word: str) -> str:
-        """A relative name in the scratch copy standing for the outside path ``word`` (a copy if readable)."""
+        """A relative name in the scratch copy standing for the outside path ``word`` (a copy if readable; the
+        same name for every use of the same path, so that what one command writes the next can read)."""
+        if word in self._scratch_names:
+            return self._scratch_names[word]
         self._outside += 1
         name = PurePosixPath(word).name or "file"
         rel = f"{OUTSIDE_DIR}/{self._outside}-{name}"
@@ -249,19 +310,22 @@ class Stager:
                 shutil.copyfile(src, self.dest / rel)
         except OSError:
             pass
+        self._scratch_names[word] = rel
         return rel
 
     def _copy_read(self, word: str) -> None:
-        """Copy an existing file of the deck's folder named by ``word`` (a data file, a mesh) into the copy."""
-        if "*" in word or not word or "\x00" in word:
+        """Copy an existing file named by ``word`` relative to the deck's folder (a data file, a mesh; also one a
+        mirrored ``..`` path names) into the copy; make the folder an output path names where it exists."""
+        if not word or "\x00" in word:
             return
-        src = self.root / word
+        src, dst = self.root / word, Path(posixpath.normpath(self.dest / word))
         try:
-            if (is_file(src) and src.stat().st_size <= self.max_bytes and src.resolve() not in self._seen
-                    and not (self.dest / word).exists()):
-                (self.dest / word).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(src, self.dest / word)
-        except (OSError, RuntimeError):
+            if src.parent.is_dir() and dst.parent != self.dest:
+                dst.parent.mkdir(parents=True, exist_ok=True)
+            if ("*" not in word and is_file(src) and src.stat().st_size <= self.max_bytes
+                    and src.resolve() not in self._seen and not dst.exists()):
+                shutil.copy2(src, dst)
+        except (OSError, RuntimeError, ValueError):
             pass
 
     def stage(self) -> Path:
@@ -275,21 +339,28 @@ class Stager:
 
     def _copy_input(self, word: str, depth: int) -> str:
         """Stage an included file named ``word``; returns the name the copy is read by."""
+        outside = is_outside(word) and not self.mirrored(word)
         src = self._resolved(word)
         if src is None or not is_file(src):
-            return self._scratch_file(word) if is_outside(word) else word   # the engine reports it missing
+            return self._scratch_file(word) if outside else word   # the engine reports it missing
         if src in self._seen:
             return str(self._seen[src])
-        rel = self._scratch_file(word) if is_outside(word) else word
+        rel = self._scratch_file(word) if outside else word
         self._seen[src] = Path(rel)
         self._stage_file(src, rel, depth + 1)
         return rel
 
     def _stage_file(self, src: Path, rel: str, depth: int) -> None:
         try:
-            lines = src.read_text(errors="replace").splitlines()
+            data = src.read_bytes()
         except OSError:
             return
+        text, encoding = decode(data)
+        lines = text.splitlines()
+        if encoding != "utf-8":
+            self.encodings[src] = encoding
+            self.changes.append(Change(src, first_bad_line(data), "engine check: the file is not UTF-8; read as "
+                                       "Latin-1 (the engine gets its bytes unchanged)"))
         self._seen.setdefault(src.resolve(), Path(rel))
         out = list(lines)
         for b in blocks(lines):
@@ -301,9 +372,9 @@ class Stager:
                 self.rewritten[" ".join(new.split())] = (src, b.first + 1)
                 for k in range(b.first + 1, b.last + 1):
                     out[k] = ""
-        target = self.dest / rel
+        target = Path(posixpath.normpath(self.dest / rel))
         target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text("\n".join(out) + "\n")
+        target.write_bytes(("\n".join(out) + "\n").encode(encoding))
 
     # -- commands ------------------------------------------------------------------------------------------
 
@@ -339,8 +410,14 @@ class Stager:
                                        f"{', '.join(made)} in the scratch copy instead")
                     return f"{COMMENT} {b.text}".rstrip("&").rstrip()
             return self._comment(src, b, why)
+        if name == "processors" and len(words) >= 4 and words[1:4] != ("*", "*", "*"):
+            grid = [number(w) for w in words[1:4]]
+            if None in grid or math.prod(grid) != 1:   # type: ignore[arg-type]
+                self._note(src, b, f"`processors {' '.join(words[1:4])}` asks for more than one MPI rank; the "
+                                   "engine check runs on one rank, with `processors * * *`")
+                return _join(["processors", "*", "*", "*", *words[4:]])
         new = list(words)
-        changed = []
+        changed, kept = [], []
         for k, w in enumerate(words[1:], start=1):
             if name == "jump" and k == 1 and w == "SELF":
                 continue
@@ -349,12 +426,21 @@ class Stager:
                 if rel != w:
                     new[k] = rel
                     changed.append(w)
+                elif self.mirrored(w):
+                    kept.append(w)
                 continue
-            if is_outside(w) and not (name == "plugin" and self._our_plugin(words)):
+            if self.mirrored(w) and not (name == "plugin" and self._our_plugin(words)):
+                self._copy_read(w)
+                kept.append(w)
+            elif is_outside(w) and not (name == "plugin" and self._our_plugin(words)):
                 new[k] = self._scratch_file(w)
                 changed.append(w)
             elif not is_outside(w):
                 self._copy_read(w)
+        if kept:
+            self._note(src, b, f"{', '.join(kept)} outside the deck's folder: kept, the scratch copy holds the same "
+                               "relative place (with a copy where it is a readable file), so nothing outside is "
+                               "written")
         if not changed:
             return None
         sub = self._substitute(b.text) if "$" in unquoted(b.text) else None

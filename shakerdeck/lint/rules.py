@@ -437,7 +437,7 @@ def check_side_effects(f: DeckFacts) -> Iterator[Hit]:
             if why:
                 yield s, (f"`{name}` {why}: the deck does more than simulate; read what it runs before running "
                           "it (--engine-check never runs it)")
-            paths = outside_writes(words)
+            paths = outside_writes(words, f.deck.resolve().parent)
             if paths:
                 yield s, (f"`{name}` writes {', '.join(paths)}, outside the deck's folder: a deck that writes "
                           "elsewhere can overwrite any file its user may write")

@@ -411,7 +411,7 @@ class Stager:
                     return f"{COMMENT} {b.text}".rstrip("&").rstrip()
             return self._comment(src, b, why)
         if name == "processors" and len(words) >= 4 and words[1:4] != ("*", "*", "*"):
-            grid = [number(w) for w in words[1:4]]
+            grid = [1.0 if w == "*" else number(w) for w in words[1:4]]
             if None in grid or math.prod(grid) != 1:   # type: ignore[arg-type]
                 self._note(src, b, f"`processors {' '.join(words[1:4])}` asks for more than one MPI rank; the "
                                    "engine check runs on one rank, with `processors * * *`")

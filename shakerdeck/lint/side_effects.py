@@ -8,6 +8,7 @@ program (``mdi``, ``fix ipi``). It *writes* the files named at the positions :fu
 
 from __future__ import annotations
 
+import posixpath
 from pathlib import Path, PurePosixPath
 
 from shakerdeck.plugins import PLUGIN_FILE
@@ -89,9 +90,17 @@ def is_file(path: Path | None) -> bool:
         return False
 
 
-def is_outside(word: str) -> bool:
-    """Whether ``word``, taken as a path, leaves the deck's folder: absolute, ``~``, or with a ``..`` part."""
-    return word.startswith(("/", "~")) or ".." in PurePosixPath(word).parts
+def is_outside(word: str, folder: Path | None = None) -> bool:
+    """Whether ``word``, taken as a path, leaves the deck's folder: absolute, ``~``, or with a ``..`` part (given
+    the deck's ``folder``: a ``..`` path that comes back into it, ``../DEM/x`` from ``DEM``, stays inside)."""
+    if word.startswith(("/", "~")):
+        return True
+    if ".." not in PurePosixPath(word).parts:
+        return False
+    if folder is None:
+        return True
+    inside = PurePosixPath(posixpath.normpath(PurePosixPath(folder.as_posix()) / word))
+    return not inside.is_relative_to(PurePosixPath(folder.as_posix()))
 
 
 def runs_code(words: tuple[str, ...] | list[str]) -> str | None:
@@ -140,6 +149,6 @@ def written_words(words: tuple[str, ...] | list[str]) -> list[int]:
     return []
 
 
-def outside_writes(words: tuple[str, ...] | list[str]) -> list[str]:
-    """The files the command writes outside the deck's folder (:func:`is_outside`)."""
-    return [words[k] for k in written_words(words) if is_outside(words[k])]
+def outside_writes(words: tuple[str, ...] | list[str], folder: Path | None = None) -> list[str]:
+    """The files the command writes outside the deck's ``folder`` (:func:`is_outside`)."""
+    return [words[k] for k in written_words(words) if is_outside(words[k], folder)]

@@ -56,6 +56,11 @@ class Deck:
         root = self.path.parents[len(Path(self.rel).parts) - 1]
         return root / "expected" / (self.rel.replace("/", "__") + ".txt")
 
+    @property
+    def engine_expected_file(self) -> Path:
+        """``expected/<deck>.engine.txt``: the reviewed findings of ``--engine-check`` (rule ``engine``)."""
+        return self.expected_file.with_suffix(".engine.txt")
+
 
 def load_decks(root: Path) -> list[Deck]:
     """The decks ``root/decks.json`` lists."""
@@ -89,6 +94,14 @@ def read_expected(path: Path) -> list[Expected]:
 def lint_corpus_deck(deck: Deck) -> list[Finding]:
     """Lint one corpus deck as its engine would read it (its ``-var`` values), without the engine."""
     return lint_deck(deck.path, engine=deck.engine, env={}, variables=deck.variables)
+
+
+def engine_corpus_deck(deck: Deck) -> list[Finding]:
+    """The ``engine`` findings of ``--engine-check`` on one corpus deck, by line and severity."""
+    from shakerdeck.lint.engine_check import engine_parse
+
+    found = engine_parse(deck.path, engine=deck.engine, variables=deck.variables or None)
+    return sorted(found, key=lambda f: (f.line, str(f.severity)))
 
 
 def key(f: Finding) -> tuple[int, str, str]:

@@ -15,6 +15,7 @@ from helpers.lint_corpus import (
     Deck,
     Plant,
     crash_free,
+    engine_corpus_deck,
     key,
     lint_corpus_deck,
     load_decks,
@@ -25,6 +26,8 @@ from helpers.lint_corpus import (
 from shakerdeck.lint import Severity, lint_deck
 
 CORPUS = Path(__file__).parent / "corpus"
+LICENCES = {"lammps/lammps": "GPL-2.0", "CFDEMproject/LIGGGHTS-PUBLIC": "GPL-2.0",
+            "CFDEMproject/CFDEMcoupling-PUBLIC": "GPL-3.0-or-later"}
 DECKS = load_decks(CORPUS)
 BY_REL = {d.rel: d for d in DECKS}
 
@@ -38,8 +41,7 @@ def test_every_deck_in_the_corpus_is_listed_with_its_source() -> None:
     assert on_disk - listed == {"liggghts/ParScale/fluidizedBedTempParScale/in.DEM"}  # an include file
     for rel in listed:
         src = sources[rel]
-        assert src["licence"] == "GPL-2.0" and len(src["commit"]) == 40 and src["repo"] in (
-            "lammps/lammps", "CFDEMproject/LIGGGHTS-PUBLIC")
+        assert len(src["commit"]) == 40 and src["licence"] == LICENCES[src["repo"]]
     size = sum(p.stat().st_size for p in CORPUS.rglob("*") if p.is_file())
     assert size < 2_000_000
 
@@ -49,6 +51,24 @@ def test_findings_match_the_reviewed_expectation(deck: Deck) -> None:
     expected = read_expected(deck.expected_file)
     found = lint_corpus_deck(deck)
     assert [key(f) for f in found] == [e.key for e in expected], [str(f) for f in found]
+
+
+LIGGGHTS_DECKS = [d for d in DECKS if d.engine == "liggghts"]
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize("deck", LIGGGHTS_DECKS, ids=[d.rel for d in LIGGGHTS_DECKS])
+def test_liggghts_engine_check_matches_the_reviewed_expectation(deck: Deck) -> None:
+    # every LIGGGHTS deck engine-checked (issue 27): LIGGGHTS's own ERROR lines, build limitations as info,
+    # `processors` and `..` paths handled in the scratch copy; an engine error on an accepted deck is an
+    # artefact of `run 0` or of checking one deck of a pair alone (reviewed as `false`)
+    import shutil
+
+    assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"
+    expected = read_expected(deck.engine_expected_file)
+    found = engine_corpus_deck(deck)
+    assert [key(f) for f in found] == [e.key for e in expected], [str(f) for f in found]
+    assert not any(w in f.message for f in found for w in ("failed: ", "MPI_ABORT", "ORTE"))   # no launcher banner
 
 
 def test_no_error_on_decks_the_engines_accept_and_few_false_warnings() -> None:

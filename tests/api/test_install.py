@@ -5,18 +5,12 @@ Python and from the command."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-
-REPO = Path(__file__).resolve().parents[2]
-# what a source tree holds besides its sources: build outputs, environments, caches, run folders
-LEFT_OUT = (".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".ruff_cache", "*.so",
-            "runs", "demo-output", ".bench", "_build")
+from helpers.clean_venv import REPO, clean_env, copy_source, make_venv
 
 SCRIPT = """
 import os, sys
@@ -34,27 +28,13 @@ print("thermo", list(run.thermo["phase"].unique()))
 """
 
 
-def _clean_env() -> dict[str, str]:
-    """The environment a user's shell would have: no trace of this checkout's virtualenv or plugin."""
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONPATH", "VIRTUAL_ENV", "LAMMPS_PLUGIN_PATH", "SHAKERDECK_PLUGIN", "PYTHONHOME",
-                         "PYTHONSTARTUP")}
-    env["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep)
-                                  if not p.startswith(str(REPO / ".venv")))
-    return env
-
-
 @pytest.mark.integration
 @pytest.mark.slow
 def test_pip_install_into_a_clean_venv_runs_the_tiny_box(tmp_path):
-    src = tmp_path / "src"
-    shutil.copytree(REPO, src, ignore=shutil.ignore_patterns(*LEFT_OUT))
+    src = copy_source(tmp_path / "src")
     venv = tmp_path / "venv"
-    env = _clean_env()
-    base = getattr(sys, "_base_executable", sys.executable)
-    subprocess.run([base, "-m", "venv", str(venv)], check=True, env=env, timeout=120)
-    assert "include-system-site-packages = false" in (venv / "pyvenv.cfg").read_text()
-    python = venv / "bin" / "python"
+    env = clean_env()
+    python = make_venv(venv, env)
     pip = subprocess.run([str(python), "-m", "pip", "install", "-q", str(src)], env=env, capture_output=True,
                          text=True, timeout=900)
     assert pip.returncode == 0, pip.stderr[-3000:]

@@ -1,5 +1,6 @@
-"""Sphinx configuration of the API reference (``make docs`` → ``docs/_build/html``); offline, no extensions beyond
-Sphinx's own autodoc (the docstrings) and napoleon (their numpy style)."""
+"""Sphinx configuration of the reference (``make docs`` → ``docs/_build/html``); offline, no extensions beyond
+Sphinx's own autodoc (the docstrings) and napoleon (their numpy style), and the local ``_ext/shakerdeck_docs``
+(the CLI and spec pages, generated from the argparse table and the spec schema)."""
 
 from __future__ import annotations
 
@@ -8,12 +9,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))  # document this checkout's shakerdeck, installed or not
+sys.path.insert(0, str(Path(__file__).resolve().parent / "_ext"))  # the CLI and spec pages' generators
 
 import shakerdeck  # noqa: E402
 
 project = "shakerdeck"
 release = version = shakerdeck.__version__
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon"]
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "shakerdeck_docs"]
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
 napoleon_use_rtype = False
@@ -21,6 +23,7 @@ autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": True}
 exclude_patterns = ["_build"]
+smartquotes = False   # `--force` stays two hyphens in the command reference
 html_theme = "alabaster"
-html_title = f"shakerdeck {release}: the Python API"
+html_title = f"shakerdeck {release}"
 html_static_path: list[str] = []

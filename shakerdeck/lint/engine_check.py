@@ -72,15 +72,20 @@ def installed_styles(binary: str) -> dict[str, frozenset[str]]:
     return {k: frozenset(v) for k, v in styles.items()}
 
 
-def _lacks(kind: str, name: str, known: frozenset[str] | tuple[str, ...] | None) -> str | None:
-    """Why ``name`` is missing from the build, ``None`` where a known name is close (a typo of it)."""
-    if known and difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.8):
-        return None
-    return f"this build has no {kind} {name} (one of another version or of an optional package)"
+Verdict = tuple[str | None, str | None]   # (why the build lacks it, else None; "did you mean" of a near miss)
 
 
-def _liggghts_limitation(message: str, binary: str, where: Command | None) -> str | None:
-    """:func:`build_limitation` for LIGGGHTS's wordings that do not name the style (:data:`LIGGGHTS_UNKNOWN`)."""
+def _lacks(kind: str, name: str, known: frozenset[str] | tuple[str, ...] | None) -> Verdict:
+    """Why ``name`` is missing from the build, or (a known name is close: a typo of it) which name was meant."""
+    close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.8) if known else []
+    if close:
+        return None, f"did you mean {kind} {close[0]}?"
+    return f"this build has no {kind} {name} (one of another version or of an optional package)", None
+
+
+def _liggghts_verdict(message: str, binary: str, where: Command | None) -> Verdict | None:
+    """:func:`classify` for LIGGGHTS's wordings that do not name the style (:data:`LIGGGHTS_UNKNOWN`); ``None``
+    for another message."""
     for pattern, kind, find in LIGGGHTS_UNKNOWN:
         m = pattern.search(message)
         if m is None:
@@ -91,38 +96,39 @@ def _liggghts_limitation(message: str, binary: str, where: Command | None) -> st
         if find == "primitive":
             k = next((i for i, w in enumerate(words) if w == "primitive"), None)
             name = words[k + 3] if k is not None and len(words) > k + 3 else None
-            return _lacks(kind, name, PRIMITIVE_WALLS) if name else None
+            return _lacks(kind, name, PRIMITIVE_WALLS) if name else (None, None)
         styles = installed_styles(binary)
-        missing = [(MODEL_KEYWORDS[w], words[i + 1]) for i, w in enumerate(words[:-1]) if w in MODEL_KEYWORDS]
-        missing = [(k, n) for k, n in missing if n not in styles.get(k, frozenset())]
-        if not missing:
-            return None
-        why = [_lacks(f"{k} model", n, styles.get(k)) for k, n in missing]
-        return None if None in why else "; ".join(w for w in why if w)
+        named = [(MODEL_KEYWORDS[w], words[i + 1]) for i, w in enumerate(words[:-1]) if w in MODEL_KEYWORDS]
+        verdicts = [_lacks(f"{k} model", n, styles.get(k)) for k, n in named if n not in styles.get(k, ())]
+        hints = [h for _, h in verdicts if h]
+        if not verdicts or hints:
+            return None, "; ".join(hints) or None
+        return "; ".join(w for w, _ in verdicts if w), None
     return None
 
 
-def build_limitation(message: str, binary: str, where: Command | None = None) -> str | None:
-    """Why ``message`` is a style this build lacks rather than a typo (``None``: a deck error).
+def classify(message: str, binary: str, where: Command | None = None) -> Verdict:
+    """Whether ``message`` is about a style this build lacks (the first item says why) or a near miss of an
+    installed one (the second: which was meant); ``(None, None)`` for any other engine error.
 
-    A style LAMMPS names as part of a package not enabled is one; so is an unknown or invalid style (LIGGGHTS: a
-    contact model, a primitive wall, a mesh module) with no installed name of that kind close to it (a typo such
-    as ``gravityy`` has one: ``gravity``).
+    A style LAMMPS names as part of a package not enabled is a build limitation; so is an unknown or invalid
+    style (LIGGGHTS: a contact model, a primitive wall, a mesh module) with no installed name of that kind close
+    to it; a typo such as ``gravityy`` has one (``gravity``).
     """
     if NOT_ENABLED.search(message):
-        return "its package is not enabled in this build"
-    found = _liggghts_limitation(message, binary, where)
-    if found is not None or any(p.search(message) for p, _, _ in LIGGGHTS_UNKNOWN):
+        return "its package is not enabled in this build", None
+    found = _liggghts_verdict(message, binary, where)
+    if found is not None:
         return found
     m = UNKNOWN_STYLE.search(message)
     if m is None:
-        return None
+        return None, None
     kind, name = m.group(1).lower(), m.group(2)
     if name is None and where is not None:
         k = STYLE_WORD.get(where.name)
         name = where.words[k] if k is not None and len(where.words) > k else None
     if not name:
-        return None
+        return None, None
     return _lacks(f"{kind} style", name, installed_styles(binary).get(kind))
 
 
@@ -275,7 +281,9 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
         message = message.replace(scratch, outside)
     file, line = (where.file, where.lineno) if where else (deck, 1)
     binary = engine_binary(engine) if engine == "liggghts" else argv[0]
-    limit = build_limitation(message, binary, where)
+    limit, meant = classify(message, binary, where)
+    if meant is not None:
+        message += f" ({meant})"
     if limit is not None:
         return [*notes, _finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
                          f"({binary}), not a mistake in the deck; the engine check stopped at this line",

@@ -101,27 +101,29 @@ def test_a_processors_grid_is_checked_on_one_rank_and_said_so(deckdir: Path, dec
     assert "one rank" in found[0].message and "* * *" in found[0].message
 
 
-@pytest.mark.parametrize(("line", "limit"), [
-    ("fix             w all wall/gran model hertz tangential history primitive type 1 zcone 0", True),
-    ("fix             w all wall/gran model hertz tangential history primitive type 1 zplanex 0", False),
-    (TAIL.replace("history", "history rolling_friction viscous9"), True),
-    (TAIL.replace("history", "history rolling_friction cdt2"), False),
-    (TAIL.replace("hertz", "hertz/lubricated"), True),
-    (TAIL.replace("hertz", "hertzz"), False),
-    ("fix             x all nve/spherex", False),
-    ("compute         c all stress/cauchy", True),
+@pytest.mark.parametrize(("line", "meant"), [
+    ("fix             w all wall/gran model hertz tangential history primitive type 1 zcone 0", None),
+    ("fix             w all wall/gran model hertz tangential history primitive type 1 zplanex 0",
+     "primitive wall zplane"),
+    (TAIL.replace("history", "history rolling_friction viscous9"), None),
+    (TAIL.replace("history", "history rolling_friction cdt2"), "rolling model cdt"),
+    (TAIL.replace("hertz", "hertz/lubricated"), None),
+    (TAIL.replace("hertz", "hertzz"), "normal model hertz"),
+    ("fix             x all nve/spherex", "fix style nve/sphere"),
+    ("compute         c all stress/cauchy", None),
 ], ids=["primitive-zcone", "primitive-typo", "rolling-model", "rolling-typo", "normal-model", "normal-typo",
         "fix-typo", "compute-style"])
 def test_a_style_the_build_lacks_is_a_build_limitation_and_a_typo_an_error(deckdir: Path, line: str,
-                                                                           limit: bool) -> None:
+                                                                           meant: str | None) -> None:
     text = HEAD + TAIL + line + "\n"
     found, _ = check(deckdir, text)
     (f,) = engine(found)
     assert f.line == text.splitlines().index(line.splitlines()[0]) + 1
-    if limit:
+    if meant is None:
         assert f.severity is Severity.INFO and "limitation of the installed liggghts build" in f.message
     else:
         assert f.severity is Severity.ERROR and "limitation" not in f.message
+        assert f"(did you mean {meant}?)" in f.message
 
 
 def test_an_atom_style_the_build_lacks_is_a_build_limitation(deckdir: Path) -> None:
@@ -144,3 +146,19 @@ def test_a_deck_not_in_utf8_is_read_as_latin1_without_a_traceback(deckdir: Path)
                            str(deck)], capture_output=True, text=True, errors="replace", env=env, timeout=120)
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
     assert "in.liggghts:1: info: engine check: the file is not UTF-8" in proc.stdout
+
+
+def test_an_engine_that_stops_without_a_message_is_reported_on_its_last_command(
+        deckdir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # a liggghts that echoes two commands and dies with only an MPI launcher's banner on stderr: the finding
+    # names the last echoed command's line, never the banner
+    fake = tmp_path / "bin" / "liggghts"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\necho 'units           cgs'\necho 'dimension       2'\n"
+                    "echo '--------------------------------------------------' >&2\nexit 134\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
+    found, text = check(deckdir, HEAD)
+    (f,) = engine(found, Severity.ERROR)
+    assert f.line == line_of(text, "dimension") and "exit status 134" in f.message
+    assert "without an error message" in f.message and "---" not in f.message

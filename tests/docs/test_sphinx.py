@@ -75,11 +75,25 @@ def test_every_spec_section_and_field_has_its_place_on_the_spec_page(site: Path)
                 assert f"{f.name} {f.metadata['unit']} " in text, (name, f.name)
 
 
+def test_the_manual_plugin_and_results_pages_hold_what_the_readme_held(site: Path) -> None:
+    def text(page: str) -> str:
+        return " ".join(html.unescape(re.sub(r"<[^>]+>", " ", (site / page).read_text())).split())
+
+    guide, plugin, results = text("guide.html"), text("plugin.html"), text("results.html")
+    for needle in ("shakerdeck generate examples/paper.toml", "shakerdeck submit", "3D slab"):
+        assert needle in guide, needle
+    assert "pair_coeff I J Y nu B gamma_s mu" in plugin and "fix shaker/integrate" in plugin
+    for doc in ("FINDINGS", "CROSSCHECK", "REGIMES", "VARIANCE"):   # each included as its first heading
+        first = (DOCS.parent / f"{doc}.md").read_text().splitlines()[0].lstrip("# ").strip()
+        assert " ".join(first.split()) in results, doc
+    assert list((site / "_images").glob("*.png"))   # their figures come along
+
+
 def test_the_model_page_and_the_index_links(site: Path) -> None:
     model = " ".join(html.unescape(re.sub(r"<[^>]+>", " ", (site / "model.html").read_text())).split())
     for needle in ("Normal force (eq. 1)", "Haff & Werner", "gran/hertz/viscoelastic", "Coefficient of restitution"):
         assert needle in model, needle
     index = (site / "index.html").read_text()
-    for page in ("api.html", "cli.html", "spec.html", "model.html"):
+    for page in ("guide.html", "cli.html", "spec.html", "model.html", "plugin.html", "results.html", "api.html"):
         assert f'href="{page}"' in index, page
     assert 'href="cli.html#cli-plugin"' in (site / "model.html").read_text()   # :ref: to a generated section

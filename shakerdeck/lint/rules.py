@@ -270,6 +270,23 @@ def check_include(f: DeckFacts) -> Iterator[Hit]:
                      "(LAMMPS reads include paths from its working directory, the deck's folder here)")
 
 
+def check_encoding(f: DeckFacts) -> Iterator[Hit]:
+    """Deck files (the deck and what it includes) that are not UTF-8: read as Latin-1, on the first such line."""
+    from shakerdeck.deck.parse import Command
+    from shakerdeck.lint.sandbox import first_bad_line
+
+    for file in dict.fromkeys(c.file for c in f.commands):
+        try:
+            data = file.read_bytes()
+            data.decode("utf-8")
+        except UnicodeDecodeError:
+            line = first_bad_line(data)
+            yield Stmt(0, Command(file, line, "", ()), ()), ("the file is not UTF-8 (a byte on this line is not); "
+                                                             "read as Latin-1")
+        except OSError:
+            continue
+
+
 def check_undefined_variable(f: DeckFacts) -> Iterator[Hit]:
     """Every ``$x``/``${x}`` (and ``v_x`` inside ``$(...)``) is defined before the line that uses it; after an
     ``include`` that could not be read a variable is unknown rather than undefined (a warning naming it)."""
@@ -497,6 +514,10 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "linted)", check_include,
          "the engine stops at that line; what the file holds cannot be checked",
          f"{LAMMPS_DOC}include.html"),
+    Rule("encoding", INFO, "a deck file (or a file it includes) that is not UTF-8: read as Latin-1", check_encoding,
+         "LAMMPS reads bytes and only compares ASCII words, so a Latin-1 comment is harmless to it; the linter reads "
+         "such a file as Latin-1 instead of failing on it",
+         f"{LAMMPS_DOC}Commands_parse.html"),
     Rule("undefined-variable", ERROR, "`$x`/`${x}` (or `v_x` in `$(...)`) used before any `variable`, loop or "
          "`-var NAME VALUE` defines it (a warning after an `include` that could not be read, which may define it)",
          check_undefined_variable,

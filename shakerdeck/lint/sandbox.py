@@ -357,10 +357,8 @@ class Stager:
             return
         text, encoding = decode(data)
         lines = text.splitlines()
-        if encoding != "utf-8":
+        if encoding != "utf-8":   # the static rule `encoding` says so; the engine gets the file's own bytes
             self.encodings[src] = encoding
-            self.changes.append(Change(src, first_bad_line(data), "engine check: the file is not UTF-8; read as "
-                                       "Latin-1 (the engine gets its bytes unchanged)"))
         self._seen.setdefault(src.resolve(), Path(rel))
         out = list(lines)
         for b in blocks(lines):

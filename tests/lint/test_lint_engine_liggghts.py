@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from helpers.lint_decks import GOOD_LAMMPS, GOOD_LIGGGHTS, line_of, make_deckdir, write_data, write_deck
 
-from shakerdeck.lint import Finding, Severity, engine_parse
+from shakerdeck.lint import Finding, Severity, engine_parse, lint_deck
 from shakerdeck.lint.engine_check import staging_copy
 
 pytestmark = pytest.mark.liggghts
@@ -138,14 +138,17 @@ def test_a_deck_not_in_utf8_is_read_as_latin1_without_a_traceback(deckdir: Path)
     deck = deckdir / "in.liggghts"
     deck.write_bytes(raw)
     staged, notes, _, _ = staging_copy(deck, deckdir / "scratch")
-    assert b"caf\xe9" in staged.read_bytes()            # the engine gets the deck's own bytes
-    assert [(n.line, n.severity) for n in notes] == [(1, Severity.INFO)] and "Latin-1" in notes[0].message
+    assert b"caf\xe9" in staged.read_bytes() and notes == []   # the engine gets the deck's own bytes
+    (f,) = lint_deck(deck, engine="liggghts", env={}, select=["encoding"])
+    assert (f.line, f.severity) == (1, Severity.INFO) and "Latin-1" in f.message
     # an ASCII locale (no UTF-8 mode): the CLI still reports, one line per finding, no traceback
     env = {**os.environ, "LC_ALL": "C", "LANG": "C", "PYTHONUTF8": "0"}
-    proc = subprocess.run([sys.executable, "-m", "shakerdeck", "lint", "--engine-check", "--select", "engine",
-                           str(deck)], capture_output=True, text=True, errors="replace", env=env, timeout=120)
+    proc = subprocess.run([sys.executable, "-m", "shakerdeck", "lint", "--engine-check", "--select",
+                           "engine,encoding", str(deck)], capture_output=True, text=True, errors="replace", env=env,
+                          timeout=120)
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
-    assert "in.liggghts:1: info: engine check: the file is not UTF-8" in proc.stdout
+    assert proc.stdout.splitlines()[0].startswith(f"{deck}:1: info: the file is not UTF-8")
+    assert "[encoding]" in proc.stdout and "error" not in proc.stdout
 
 
 def test_an_engine_that_stops_without_a_message_is_reported_on_its_last_command(

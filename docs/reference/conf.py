@@ -1,7 +1,6 @@
 """Sphinx configuration of the reference (``make docs`` → ``docs/_build/html``); offline, no extensions beyond
 Sphinx's own autodoc (the docstrings) and napoleon (their numpy style), MyST (the Markdown manual pages), and the
-local ``_ext/shakerdeck_docs``
-(the CLI and spec pages, generated from the argparse table and the spec schema)."""
+local ``_ext/shakerdeck_docs`` (the CLI and spec pages, generated from the argparse table and the spec schema)."""
 
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from shakerdeck.api import grains
+from shakerdeck.api import _html, grains
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import Analysis, analyze_run
@@ -21,10 +21,11 @@ from shakerdeck.run.outcome import RunOutcome
 from shakerdeck.rundir.manifest import MANIFEST_FILE, read_manifest
 
 if TYPE_CHECKING:
+    import matplotlib.axes
     import MDAnalysis
     import pandas as pd
 else:  # imported on first use; the annotations still resolve (typing.get_type_hints)
-    MDAnalysis, pd = LazyModule("MDAnalysis"), LazyModule("pandas")
+    MDAnalysis, pd, matplotlib = LazyModule("MDAnalysis"), LazyModule("pandas"), LazyModule("matplotlib")
 
 
 class RunError(UserError):
@@ -75,6 +76,10 @@ class RunStatus:
     hint: str | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
+    def _repr_html_(self) -> str:
+        """The state as a short HTML table (Jupyter)."""
+        return _html.dataclass_html(self)
+
 
 class RunFolder(os.PathLike[str]):
     """A run folder written by :func:`generate` (deck, data file, ``manifest.json``; later dumps, status, analysis).
@@ -95,6 +100,7 @@ class RunFolder(os.PathLike[str]):
     A ``RunFolder`` is a path (``os.fspath(run)``), so it can be given wherever a run folder's path is expected.
     """
 
+    @api_call
     def __init__(self, path: PathLike) -> None:
         from shakerdeck.run.engine import require_folder
 
@@ -113,6 +119,33 @@ class RunFolder(os.PathLike[str]):
         except (UserError, OSError):
             state = ""
         return f"RunFolder({str(self.path)!r}{state})"
+
+    def _repr_html_(self) -> str:
+        """The run folder as a short HTML table (Jupyter): path, state, cycles, engine, drive, its analysis."""
+        rows: list[tuple[str, Any]] = [("path", self.path)]
+        try:
+            st = self.status
+            rows += [("state", st.state), ("cycles done", st.cycles_done), ("engine", st.engine or "not run yet")]
+            rows += [(name, value) for name, value in (("reason", st.reason), ("escaped grains", st.escaped_grains))
+                     if value is not None]
+        except (UserError, OSError):
+            rows.append(("state", "unreadable"))
+        try:
+            physics = self.manifest.get("physics") or {}
+            container = self.manifest.get("container") or {}
+            rows += [("grains", container.get("n_grains")), ("width (cm)", container.get("width")),
+                     ("γ_n (dyn·s/cm²)", physics.get("gamma_n")), ("amplitude (cm)", physics.get("amplitude")),
+                     ("frequency (Hz)", physics.get("frequency"))]
+        except (UserError, OSError, AttributeError):
+            rows.append(("manifest", "none"))
+        try:
+            pat = self.analysis.pattern
+            both = ((pat.get("wall_band_uy") or {}).get("both") or {}).get("mean")
+            uy = "" if not isinstance(both, int | float) else f", wall-band u_y {both:+.3g} cm/s"
+            rows.append(("analysis", f"pattern {pat.get('pattern')}{uy}"))
+        except (UserError, OSError, ValueError, AttributeError):
+            rows.append(("analysis", "none or stale: run.analyze()"))
+        return _html.table(f"RunFolder {self.path.name}", [(k, v) for k, v in rows if v is not None])
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, RunFolder) and other.path == self.path
@@ -222,6 +255,19 @@ class RunFolder(os.PathLike[str]):
         UserError
             No dump yet, bad ``phases`` or ``averaging``, a corrupt dump. A run not yet done is analysed as
             far as it got, with a warning.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> import shakerdeck as sd
+        >>> run = sd.generate(sd.examples_dir() / "tiny.toml", pathlib.Path(tempfile.mkdtemp()) / "run")
+        >>> run.run(progress=False).state                            # LAMMPS in-process: about a second
+        'done'
+        >>> result = run.analyze(progress=False)
+        >>> sorted(result.figures), result.fields["uy"].dims, result.fields["uy"].attrs.get("units")
+        (['fig2', 'sections'], ('y', 'x'), 'cm/s')
+        >>> run.analysis.folder == result.folder                     # served again while the run is unchanged
+        True
         """
         return analyze_run(self.path, outdir=outdir, phases=phases, averaging=averaging, reader=reader,
                            progress=progress)
@@ -309,6 +355,15 @@ class RunFolder(os.PathLike[str]):
         return grains.read_thermo(self.path)
 
     @api_call
+    def plot_thermo(self, column: str = "c_ke_grains", *,
+                    ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+        """Draw a column of :attr:`thermo` (default the grains' kinetic energy, erg) against time (s), the averaged
+        cycles shaded; onto ``ax`` if given, else a new figure. Returns the axes."""
+        from shakerdeck.api import plots
+
+        return plots.thermo(self.thermo, column, ax)
+
+    @api_call
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
              ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
         """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.lint`)."""
@@ -348,12 +403,26 @@ def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None
     ------
     UserError
         A bad spec or option, or an existing ``rundir`` without ``force`` (nothing is written).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import shakerdeck as sd
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
+    >>> run = sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
+    >>> run.status.state, run.manifest["container"]["n_grains"]
+    ('generated', 50)
+    >>> sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
+    Traceback (most recent call last):
+    ...
+    shakerdeck.errors.UserError: run directory ... exists; choose another rundir or pass force=True to replace it
     """
     from shakerdeck.deck.render import generate as render_run_folder
 
     return RunFolder(render_run_folder(as_spec(spec), rundir, seed=seed, engine=engine, model=model, force=force))
 
 
+@api_call
 def open_run(rundir: PathLike) -> RunFolder:
     """The run folder ``rundir`` (made by :func:`generate` or ``shakerdeck generate``); same as ``RunFolder``."""
     return RunFolder(rundir)

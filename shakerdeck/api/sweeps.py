@@ -9,13 +9,14 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, cast
 
+from shakerdeck.api import _html
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import SweepAnalysis, analyze
 from shakerdeck.api.runs import RunFolder
 from shakerdeck.api.spec import PathLike, Spec, spec_file
 from shakerdeck.errors import UserError
 from shakerdeck.sweep.batch import PointStatus, Submission
-from shakerdeck.sweep.plan import Point
+from shakerdeck.sweep.plan import MAX_POINTS, Point
 
 Values = str | Iterable[Any]
 """A parameter's values: a text as on the command line (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``,
@@ -43,6 +44,15 @@ def values_text(name: str, values: Values) -> str:
     return f"{name}={','.join(_scalar_text(v) for v in items)}"
 
 
+def point_limit(max_points: int | None) -> int | None:
+    """``max_points`` checked: a whole number of at least 1, or None (no limit)."""
+    if max_points is None:
+        return None
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
+        raise UserError(f"max_points= must be a whole number of at least 1, or None (got {max_points!r})")
+    return max_points
+
+
 def param_texts(params: Mapping[str, Values]) -> list[str]:
     """The ``NAME=VALUES`` texts of a parameter mapping (a :class:`UserError` if it is not one)."""
     if not isinstance(params, Mapping):
@@ -64,6 +74,7 @@ class Sweep(os.PathLike[str]):
         ``path`` is not a sweep folder (no ``sweep.json``) or its ``sweep.json`` is damaged.
     """
 
+    @api_call
     def __init__(self, path: PathLike) -> None:
         from shakerdeck.sweep.plan import load_sweep
 
@@ -78,6 +89,16 @@ class Sweep(os.PathLike[str]):
 
     def __repr__(self) -> str:
         return f"Sweep({str(self.path)!r}, {len(self.points)} points)"
+
+    def _repr_html_(self) -> str:
+        """The sweep as a short HTML table (Jupyter): path, the swept parameters, the points' states."""
+        rows: list[tuple[str, Any]] = [("path", self.path), ("points", len(self.points))]
+        rows += [(f"param {name}", values) for name, values in self.params.items()]
+        try:
+            rows.append(("states", self.summary))
+        except (UserError, OSError):
+            rows.append(("states", "unreadable"))
+        return _html.table(f"Sweep {self.path.name}", rows)
 
     @property
     def params(self) -> dict[str, list[Any]]:
@@ -174,7 +195,8 @@ class Sweep(os.PathLike[str]):
 
 @api_call
 def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike, *,
-          seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True) -> Sweep:
+          seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True,
+          max_points: int | None = MAX_POINTS) -> Sweep:
     """Write a sweep: one generated run folder per point of the cartesian product of ``params``.
 
     Parameters
@@ -193,6 +215,8 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
         As for :func:`generate`.
     progress : bool
         Show a progress bar.
+    max_points : int or None
+        Refuse more points than this before writing any (default 2000; None: no limit).
 
     Returns
     -------
@@ -203,15 +227,29 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     UserError
         A bad parameter or point (every point is checked before anything is written), or a folder that holds
         something else.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import shakerdeck as sd
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "sweep"
+    >>> sweep = sd.sweep(sd.examples_dir() / "tiny.toml", {"gamma_n": [1e3, 1e4]}, folder, progress=False)
+    >>> [p.label() for p in sweep.points]
+    ['gamma_n=1000', 'gamma_n=10000']
+    >>> sweep.summary
+    '2 points: 0 done, 0 running, 2 pending, 0 failed, 0 cancelled'
     """
     from shakerdeck.sweep.plan import create_sweep, parse_params
 
-    parsed = parse_params(param_texts(params))
+    limit = point_limit(max_points)
+    parsed = parse_params(param_texts(params), limit)
     with spec_file(spec, Path(folder)) as path:
-        made = create_sweep(path, parsed, folder, seed=seed, engine=engine, model=model, progress=progress)
+        made = create_sweep(path, parsed, folder, seed=seed, engine=engine, model=model, progress=progress,
+                            max_points=limit)
     return Sweep(made.path)
 
 
+@api_call
 def open_sweep(folder: PathLike) -> Sweep:
     """The sweep folder ``folder`` (made by :func:`sweep` or ``shakerdeck sweep``); same as ``Sweep``."""
     return Sweep(folder)

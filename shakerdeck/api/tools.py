@@ -5,6 +5,7 @@ checks (a :class:`UserError` naming the Python argument)."""
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -206,7 +207,7 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
 
 @api_call
 def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_start: int = 1,
-             progress: bool = True) -> suite.Report:
+             spec: str | os.PathLike[str] | None = None, progress: bool = True) -> suite.Report:
     """Cross-check LAMMPS against the reference integrator and restitution theory (``shakerdeck validate``).
 
     Parameters
@@ -215,10 +216,14 @@ def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_st
         Short averages, no paper-sized system (under a minute).
     cases : sequence of int, optional
         Only these cases (1 head-on restitution, 2 oblique collisions, 3 grain on a driven wall particle, 4 small
-        shaken system, 5 the paper's η claims, 6 spin relaxation, 7 spin chatter in a settled bed).
+        shaken system, 5 the paper's η claims, 6 spin relaxation, 7 spin chatter in a settled bed, 8 the 3D slab:
+        collisions with the plates, both engines shaken from rest).
     seed_start : int
         First seed of the ensembles of chaotic systems (another start repeats the statistical checks on other
         initial data).
+    spec : path, optional
+        A 3D spec file (``[system] dimension = 3``) whose slab case 8 shakes from rest in both engines (default:
+        ``examples/tiny.toml`` as a slab); needs case 8 among ``cases`` when ``cases`` is given.
     progress : bool
         Print each case's title on stderr before it runs.
 
@@ -233,9 +238,18 @@ def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_st
             raise UserError(f"cases= must hold numbers of {sorted(known)} (got {c!r})")
     if isinstance(seed_start, bool) or not isinstance(seed_start, int) or seed_start < 1:
         raise UserError(f"seed_start= must be an integer of at least 1 (got {seed_start!r})")
+    slab = None
+    if spec is not None:
+        from shakerdeck.spec.schema import load_spec
+
+        slab = load_spec(spec)
+        if slab.system.dimension != 3:
+            raise UserError(f"spec={os.fspath(spec)!r}: case 8 needs a 3D spec ([system] dimension = 3)")
+        if cases is not None and 8 not in cases:
+            raise UserError("spec= is used by case 8 only: add 8 to cases=")
     say = (lambda msg: print(msg, file=sys.stderr, flush=True)) if progress else None
     return suite.run_suite(quick=quick, cases=list(cases) if cases is not None else None, progress=say,
-                           seed_start=seed_start)
+                           seed_start=seed_start, spec=slab)
 
 
 @api_call

@@ -48,3 +48,21 @@ def test_spec_option_runs_the_slab_of_a_3d_spec(tmp_path: Path) -> None:
     assert_one_line_error(two_d, "--spec", "dimension = 3")
     other = cli("validate", "--case", "1", "--spec", str(spec))
     assert_one_line_error(other, "--case 8")
+
+
+def test_sd_validate_takes_the_same_spec(tmp_path: Path) -> None:
+    """``sd.validate(spec=...)`` is the CLI's ``--spec``: the slab row of the given spec, and its two refusals in
+    Python's words."""
+    import shakerdeck as sd
+    from shakerdeck.errors import UserError
+
+    spec = tmp_path / "periodic.toml"
+    spec.write_text((REPO / "examples" / "tiny.toml").read_text().replace(
+        "[system]", '[system]\ndimension = 3\nn_grains_per = "cross_section"', 1) + '\n[walls]\nfront = "periodic"\n')
+    report = sd.validate(cases=[8], spec=spec, progress=False)
+    assert report.passed
+    assert any(r.quantity.startswith("the spec's slab shaken from rest") for r in report.rows)
+    with pytest.raises(UserError, match="dimension = 3"):
+        sd.validate(cases=[8], spec=REPO / "examples" / "tiny.toml", progress=False)
+    with pytest.raises(UserError, match="add 8 to cases="):
+        sd.validate(cases=[1], spec=spec, progress=False)

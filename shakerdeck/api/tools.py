@@ -5,6 +5,7 @@ checks (a :class:`UserError` naming the Python argument)."""
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -13,11 +14,12 @@ from typing import TYPE_CHECKING, Any
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike, Spec, spec_file
-from shakerdeck.api.sweeps import Values, param_texts, values_text
+from shakerdeck.api.sweeps import Values, param_texts, point_limit, values_text
 from shakerdeck.crosscheck.runner import CrosscheckOutcome
 from shakerdeck.errors import UserError
 from shakerdeck.movie.encode import Written
 from shakerdeck.regime.runner import MapOutcome
+from shakerdeck.sweep.plan import MAX_POINTS
 
 if TYPE_CHECKING:
     from shakerdeck.validate import suite
@@ -95,7 +97,8 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         hold: str | None = None, seeds: int = 1, refine: int = 0, phases: int | None = None,
         engine: str = "lammps", report_only: bool = False, scheduler: str = "local", np: int = 1,
         max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-        account: str | None = None, resubmit_failed: bool = False, progress: bool = True) -> MapOutcome:
+        account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
+        max_points: int | None = MAX_POINTS) -> MapOutcome:
     """A regime map over two knobs: run the grid, analyse it and locate where the wall-band u_y changes sign.
 
     Parameters
@@ -124,6 +127,8 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         Run and plan nothing: the tables from the finished points of the existing map folder.
     scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
         How the points run, as for :meth:`Sweep.submit`.
+    max_points : int or None
+        Refuse a grid of more points than this before planning any (default 2000; None: no limit).
 
     Returns
     -------
@@ -139,7 +144,8 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         return run_map(str(path), xt, yt, outdir=folder, hold=hold, seeds=seeds, refine=refine, phases=phases,
                        engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                        time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
-                       progress=progress, at=at_texts, report_only=report_only)
+                       progress=progress, at=at_texts, report_only=report_only,
+                       max_points=point_limit(max_points))
 
 
 def _variant_text(variant: str | Mapping[str, Any]) -> str:
@@ -155,7 +161,8 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
                seeds: int | Sequence[int] = 8, at: Mapping[str, Values] | None = None, report_only: bool = False,
                scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
                partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-               resubmit_failed: bool = False, progress: bool = True) -> CrosscheckOutcome:
+               resubmit_failed: bool = False, progress: bool = True,
+               max_points: int | None = MAX_POINTS) -> CrosscheckOutcome:
     """Engines and time steps compared as paired ensembles of seeds (``crosscheck.json``, ``.md``, ``.png``).
 
     Parameters
@@ -176,6 +183,8 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
         Run nothing: compare the runs that have finished.
     scheduler, np, max_parallel, partition, time_limit, account, resubmit_failed, progress
         How the points run, as for :meth:`Sweep.submit`.
+    max_points : int or None
+        Refuse more points than this before planning any (default 2000; None: no limit).
 
     Returns
     -------
@@ -192,12 +201,13 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
         return run_crosscheck(str(path), [_variant_text(v) for v in variants], seeds_text, param_texts(at or {}),
                               outdir=folder, scheduler=scheduler, np=np, max_parallel=max_parallel,
                               partition=partition, time_limit=time_limit, account=account,
-                              resubmit_failed=resubmit_failed, progress=progress, report_only=report_only)
+                              resubmit_failed=resubmit_failed, progress=progress, report_only=report_only,
+                              max_points=point_limit(max_points))
 
 
 @api_call
 def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_start: int = 1,
-             progress: bool = True) -> suite.Report:
+             spec: str | os.PathLike[str] | None = None, progress: bool = True) -> suite.Report:
     """Cross-check LAMMPS against the reference integrator and restitution theory (``shakerdeck validate``).
 
     Parameters
@@ -206,10 +216,14 @@ def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_st
         Short averages, no paper-sized system (under a minute).
     cases : sequence of int, optional
         Only these cases (1 head-on restitution, 2 oblique collisions, 3 grain on a driven wall particle, 4 small
-        shaken system, 5 the paper's η claims, 6 spin relaxation, 7 spin chatter in a settled bed).
+        shaken system, 5 the paper's η claims, 6 spin relaxation, 7 spin chatter in a settled bed, 8 the 3D slab:
+        collisions with the plates, both engines shaken from rest).
     seed_start : int
         First seed of the ensembles of chaotic systems (another start repeats the statistical checks on other
         initial data).
+    spec : path, optional
+        A 3D spec file (``[system] dimension = 3``) whose slab case 8 shakes from rest in both engines (default:
+        ``examples/tiny.toml`` as a slab); needs case 8 among ``cases`` when ``cases`` is given.
     progress : bool
         Print each case's title on stderr before it runs.
 
@@ -224,9 +238,18 @@ def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_st
             raise UserError(f"cases= must hold numbers of {sorted(known)} (got {c!r})")
     if isinstance(seed_start, bool) or not isinstance(seed_start, int) or seed_start < 1:
         raise UserError(f"seed_start= must be an integer of at least 1 (got {seed_start!r})")
+    slab = None
+    if spec is not None:
+        from shakerdeck.spec.schema import load_spec
+
+        slab = load_spec(spec)
+        if slab.system.dimension != 3:
+            raise UserError(f"spec={os.fspath(spec)!r}: case 8 needs a 3D spec ([system] dimension = 3)")
+        if cases is not None and 8 not in cases:
+            raise UserError("spec= is used by case 8 only: add 8 to cases=")
     say = (lambda msg: print(msg, file=sys.stderr, flush=True)) if progress else None
     return suite.run_suite(quick=quick, cases=list(cases) if cases is not None else None, progress=say,
-                           seed_start=seed_start)
+                           seed_start=seed_start, spec=slab)
 
 
 @api_call
@@ -280,7 +303,14 @@ def restitution(gamma_n: float, velocity: float, *, radius: float | None = None,
 
 def plugin_path() -> Path:
     """Absolute path of the compiled LAMMPS plugin (``plugin load`` it in a hand-written deck); a
-    :class:`UserError` if it is not built (``$SHAKERDECK_PLUGIN`` overrides the installed one)."""
+    :class:`UserError` if it is not built (``$SHAKERDECK_PLUGIN`` overrides the installed one).
+
+    Examples
+    --------
+    >>> import shakerdeck as sd
+    >>> sd.plugin_path().name
+    'gran_hertz_viscoelasticplugin.so'
+    """
     from shakerdeck.plugins import plugin_path as installed
 
     return installed()

@@ -71,10 +71,11 @@ def _is_default_lattice(words: tuple[str, ...]) -> bool:
 
 
 def _has_distances(words: tuple[str, ...]) -> bool:
-    """Whether a region's arguments hold a distance the lattice would scale (not union/intersect, not all INF)."""
+    """Whether a region's arguments hold a distance the lattice would scale (not union/intersect, not all INF);
+    an immediate expression (``$(xlo+0.5)``, box coordinates) is one."""
     if len(words) < 3 or words[2] in NO_DISTANCE_REGIONS:
         return False
-    return any(number(w) is not None for w in words[3:])
+    return any(number(w) is not None or w.startswith("$(") for w in words[3:])
 
 
 def _box_unit_sizes(f: DeckFacts) -> bool:
@@ -269,9 +270,33 @@ def check_include(f: DeckFacts) -> Iterator[Hit]:
                      "(LAMMPS reads include paths from its working directory, the deck's folder here)")
 
 
+def check_encoding(f: DeckFacts) -> Iterator[Hit]:
+    """Deck files (the deck and what it includes) that are not UTF-8: read as Latin-1, on the first such line."""
+    from shakerdeck.deck.parse import Command
+    from shakerdeck.lint.sandbox import first_bad_line
+
+    for file in dict.fromkeys(c.file for c in f.commands):
+        try:
+            data = file.read_bytes()
+            data.decode("utf-8")
+        except UnicodeDecodeError:
+            line = first_bad_line(data)
+            yield Stmt(0, Command(file, line, "", ()), ()), ("the file is not UTF-8 (a byte on this line is not); "
+                                                             "read as Latin-1")
+        except OSError:
+            continue
+
+
 def check_undefined_variable(f: DeckFacts) -> Iterator[Hit]:
-    """Every ``$x``/``${x}`` (and ``v_x`` inside ``$(...)``) is defined before the line that uses it."""
+    """Every ``$x``/``${x}`` (and ``v_x`` inside ``$(...)``) is defined before the line that uses it; after an
+    ``include`` that could not be read a variable is unknown rather than undefined (a warning naming it)."""
     seen: set[str] = set()
+    for stmt, name, inc in f.unknown:
+        if name in seen:
+            continue
+        seen.add(name)
+        yield stmt, (f"variable {name} is not defined before this line unless `include {inc.words[1]}` (line "
+                     f"{inc.cmd.lineno}, not read) defines it: check that include first"), Severity.WARNING
     for stmt, name in f.undefined:
         if name in seen:
             continue
@@ -429,7 +454,7 @@ def check_side_effects(f: DeckFacts) -> Iterator[Hit]:
             if why:
                 yield s, (f"`{name}` {why}: the deck does more than simulate; read what it runs before running "
                           "it (--engine-check never runs it)")
-            paths = outside_writes(words)
+            paths = outside_writes(words, f.deck.resolve().parent)
             if paths:
                 yield s, (f"`{name}` writes {', '.join(paths)}, outside the deck's folder: a deck that writes "
                           "elsewhere can overwrite any file its user may write")
@@ -489,17 +514,26 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "linted)", check_include,
          "the engine stops at that line; what the file holds cannot be checked",
          f"{LAMMPS_DOC}include.html"),
+    Rule("encoding", INFO, "a deck file (or a file it includes) that is not UTF-8: read as Latin-1", check_encoding,
+         "LAMMPS reads bytes and only compares ASCII words, so a Latin-1 comment is harmless to it; the linter reads "
+         "such a file as Latin-1 instead of failing on it",
+         f"{LAMMPS_DOC}Commands_parse.html"),
     Rule("undefined-variable", ERROR, "`$x`/`${x}` (or `v_x` in `$(...)`) used before any `variable`, loop or "
-         "`-var NAME VALUE` defines it", check_undefined_variable,
+         "`-var NAME VALUE` defines it (a warning after an `include` that could not be read, which may define it)",
+         check_undefined_variable,
          "the engine substitutes variables as it reads each line and stops on an unknown one; quoted text is "
          "substituted later and not checked",
          f"{LAMMPS_DOC}Commands_parse.html, {LAMMPS_DOC}variable.html, {LAMMPS_DOC}Run_options.html (-var)"),
     Rule("engine", ERROR, "the engine's own parse (LAMMPS `-skiprun`, LIGGGHTS `run 0`) failed; only with "
          "`--engine-check`, which runs a scratch copy that cannot run code or write outside it (`shell`, `python`, "
-         "foreign plugins commented out, outside paths redirected into the scratch folder: info findings)", None,
-         "the engine is the final word on syntax; a style missing from the installed build is reported as a "
-         "build limitation. `-skiprun` still executes every command but run/minimize, so the copy is made "
-         "harmless first: a linter is the tool one points at a deck one does not trust",
+         "foreign plugins commented out, outside paths redirected into the scratch folder, a `processors` grid "
+         "run on one rank: info findings)", None,
+         "the engine is the final word on syntax; a style missing from the installed build (LIGGGHTS: also a "
+         "contact model, primitive wall or mesh module) is reported as a build limitation, a near miss of an "
+         "installed one as an error. `-skiprun` still executes every command but run/minimize, so the copy is made "
+         "harmless first: a linter is the tool one points at a deck one does not trust. The copy of the deck's "
+         "folder sits as deep in the scratch folder as its `..` paths climb, so they keep working; LIGGGHTS runs "
+         "unbuffered, so its ERROR line survives an abort on one rank",
          f"{LAMMPS_DOC}Run_options.html (-skiprun)"),
     Rule("units-box", WARNING, "granular decks: region or `fix move` without `units box` after a `lattice` "
          "command set a spacing (lattice units scale it, grain sizes are in box units)", check_units_box,

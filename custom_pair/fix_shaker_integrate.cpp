@@ -269,23 +269,43 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   double *const ww = nlocal ? atom->omega[0] : nullptr;
   const double *const tt = nlocal ? atom->torque[0] : nullptr;
 
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const int k = 3 * i;
-    const double dtfm = dtfm_cache[i];
-    const double v0 = vv[k] + dtfm * ff[k];
-    const double v1 = vv[k + 1] + dtfm * ff[k + 1];
-    const double v2 = vv[k + 2] + dtfm * ff[k + 2];
-    const double x0 = xx[k] + dtv_ * v0;
-    const double x1 = xx[k + 1] + dtv_ * v1;
-    const double x2 = xx[k + 2] + dtv_ * v2;
-    vv[k] = v0;
-    vv[k + 1] = v1;
-    vv[k + 2] = v2;
-    xx[k] = x0;
-    xx[k + 1] = x1;
-    xx[k + 2] = x2;
-    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+  if (planar && merged) {
+    // 2D with no other fix between the pair forces and final_integrate: v_z, f_z, omega_x,y and torque_x,y
+    // of every grain are exactly 0 here (zeroed after the last forces, and 0 + dt/2m 0 stays 0), so the z
+    // and x, y spin updates of the 3D loop below change no bit: leave them out
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      const double dtfm = dtfm_cache[i];
+      const double v0 = vv[k] + dtfm * ff[k];
+      const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+      const double x0 = xx[k] + dtv_ * v0;
+      const double x1 = xx[k + 1] + dtv_ * v1;
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      xx[k] = x0;
+      xx[k + 1] = x1;
+      if (spin) ww[k + 2] += dtirotate_cache[i] * tt[k + 2];
+    }
+  } else {
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      const double dtfm = dtfm_cache[i];
+      const double v0 = vv[k] + dtfm * ff[k];
+      const double v1 = vv[k + 1] + dtfm * ff[k + 1];
+      const double v2 = vv[k + 2] + dtfm * ff[k + 2];
+      const double x0 = xx[k] + dtv_ * v0;
+      const double x1 = xx[k + 1] + dtv_ * v1;
+      const double x2 = xx[k + 2] + dtv_ * v2;
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      vv[k + 2] = v2;
+      xx[k] = x0;
+      xx[k + 1] = x1;
+      xx[k + 2] = x2;
+      if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+    }
   }
 
   if (!wiggle_flag) return;
@@ -297,17 +317,28 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   const double cosine = std::cos(arg);
   double amp[3] = {0.0, 0.0, 0.0};
   amp[wiggle_dim] = amplitude;
+  // the per-step constants of fix move's expressions (A omega cos, A sin: evaluated left to right there too)
+  const double vel[3] = {amp[0] * omega_drive * cosine, amp[1] * omega_drive * cosine,
+                         amp[2] * omega_drive * cosine};
+  const double dx[3] = {amp[0] * sine, amp[1] * sine, amp[2] * sine};
+  const int *periodic = domain->periodicity;
+  const bool any_periodic = periodic[0] || periodic[1] || periodic[2];
+  const double *const x0 = nlocal ? xoriginal[0] : nullptr;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & wiggle_groupbit)) continue;
-    double xold[3] = {x[i][0], x[i][1], x[i][2]};
-    bool moved_periodic = false;
-    for (int k = 0; k < 3; k++) {
-      v[i][k] = amp[k] * omega_drive * cosine;
-      x[i][k] = xoriginal[i][k] + amp[k] * sine;
-      if (domain->periodicity[k] && x[i][k] != xold[k]) moved_periodic = true;
-    }
+    const int k = 3 * i;
+    double xold[3] = {xx[k], xx[k + 1], xx[k + 2]};
+    vv[k] = vel[0];
+    vv[k + 1] = vel[1];
+    vv[k + 2] = vel[2];
+    xx[k] = x0[k] + dx[0];
+    xx[k + 1] = x0[k + 1] + dx[1];
+    xx[k + 2] = x0[k + 2] + dx[2];
     // as fix move (remap_near changes nothing along a coordinate that did not move or is not periodic)
-    if (moved_periodic) domain->remap_near(x[i], xold);
+    if (any_periodic &&
+        ((periodic[0] && xx[k] != xold[0]) || (periodic[1] && xx[k + 1] != xold[1]) ||
+         (periodic[2] && xx[k + 2] != xold[2])))
+      domain->remap_near(x[i], xold);
   }
 }
 
@@ -335,26 +366,47 @@ void FixShakerIntegrate::wall_state(WallState &w) const
    walls (fix wall/hertz/viscoelastic), in this order
 ------------------------------------------------------------------------- */
 
-void FixShakerIntegrate::grain_forces(int i, const WallState &w)
+FixShakerIntegrate::GrainArrays FixShakerIntegrate::grain_arrays() const
+{
+  GrainArrays a{};
+  if (atom->nmax > 0) {
+    a.x = atom->x[0];
+    a.v = atom->v[0];
+    a.f = atom->f[0];
+    a.omega = atom->omega[0];
+    a.torque = atom->torque[0];
+  }
+  a.radius = atom->radius;
+  a.rmass = atom->rmass;
+  return a;
+}
+
+void FixShakerIntegrate::grain_forces(int i, const WallState &w, const GrainArrays &a)
 {
   const int k = 3 * i;
-  double *fi = atom->f[0] + k;
-  if (gravity_flag) fi[1] += atom->rmass[i] * yacc;
+  double *fi = a.f + k;
+  if (gravity_flag) fi[1] += a.rmass[i] * yacc;
   if (planar) {
-    double *vi = atom->v[0] + k;
-    double *wi = atom->omega[0] + k;
-    double *ti = atom->torque[0] + k;
-    vi[2] = 0.0;
+    a.v[k + 2] = 0.0;
     fi[2] = 0.0;
-    wi[0] = 0.0;
-    wi[1] = 0.0;
-    ti[0] = 0.0;
-    ti[1] = 0.0;
+    a.omega[k] = 0.0;
+    a.omega[k + 1] = 0.0;
+    a.torque[k] = 0.0;
+    a.torque[k + 1] = 0.0;
   }
-  const double *xi = atom->x[0] + k;
-  if (wall_flag && !walls.clear_of(xi, w.clear_lo, w.clear_hi, w.ymin_now))
-    walls.apply(xi, atom->v[0] + k, atom->omega[0] + k, atom->radius[i], atom->rmass[i], fi, atom->torque[0] + k,
-                w.position, w.ymin_now, w.vwall, energy_local);
+  if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) wall_contacts(i, w, a);
+}
+
+/* ----------------------------------------------------------------------
+   the flat walls on grain i (out of line: most grains are clear of every wall, and the per-grain loop
+   stays small enough to keep its pointers in registers)
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::wall_contacts(int i, const WallState &w, const GrainArrays &a)
+{
+  const int k = 3 * i;
+  walls.apply(a.x + k, a.v + k, a.omega + k, a.radius[i], a.rmass[i], a.f + k, a.torque + k, w.position,
+              w.ymin_now, w.vwall, energy_local);
 }
 
 /* ----------------------------------------------------------------------
@@ -372,8 +424,9 @@ void FixShakerIntegrate::post_force(int /*vflag*/)
   wall_state(w);
   energy_local = 0.0;
   energy_summed = 0;
+  const GrainArrays a = grain_arrays();
   for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) grain_forces(i, w);
+    if (mask[i] & groupbit) grain_forces(i, w, a);
 }
 
 /* ----------------------------------------------------------------------
@@ -394,23 +447,91 @@ void FixShakerIntegrate::final_integrate()
     energy_summed = 0;
   }
 
-  double *const vv = nlocal ? atom->v[0] : nullptr;
-  const double *const ff = nlocal ? atom->f[0] : nullptr;
-  double *const ww = nlocal ? atom->omega[0] : nullptr;
-  const double *const tt = nlocal ? atom->torque[0] : nullptr;
+  const GrainArrays a = grain_arrays();
+  double *const vv = a.v;
+  const double *const ff = a.f;
+  double *const ww = a.omega;
+  const double *const tt = a.torque;
+  const double *const dtfm_ = dtfm_cache;
+  const double *const dtirotate_ = dtirotate_cache;
+
+  if (merged && planar) {
+    // 2D: grain_forces zeroes v_z, f_z, omega_x,y and torque_x,y, so their updates below would change no bit
+    // (grain_forces inlined by hand, the force kept in registers: a load of f[k], f[k+1] right after the
+    // store of f[k+1] would wait on that store; the same operations in the same order)
+    double *const fw = a.f;
+    double *const tw = a.torque;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      double f0 = fw[k];
+      double f1 = fw[k + 1];
+      if (gravity_flag) {
+        f1 += a.rmass[i] * yacc;
+        fw[k + 1] = f1;
+      }
+      vv[k + 2] = 0.0;
+      fw[k + 2] = 0.0;
+      ww[k] = 0.0;
+      ww[k + 1] = 0.0;
+      tw[k] = 0.0;
+      tw[k + 1] = 0.0;
+      if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+        wall_contacts(i, w, a);
+        f0 = fw[k];
+        f1 = fw[k + 1];
+      }
+      const double dtfm = dtfm_[i];
+      vv[k] = vv[k] + dtfm * f0;
+      vv[k + 1] = vv[k + 1] + dtfm * f1;
+      if (spin) ww[k + 2] += dtirotate_[i] * tw[k + 2];
+    }
+    return;
+  }
+
+  if (merged) {
+    // 3D: gravity and the flat walls (grain_forces without the 2D constraint), the force kept in registers
+    // as in the 2D loop above
+    double *const fw = a.f;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const int k = 3 * i;
+      double f0 = fw[k];
+      double f1 = fw[k + 1];
+      double f2 = fw[k + 2];
+      if (gravity_flag) {
+        f1 += a.rmass[i] * yacc;
+        fw[k + 1] = f1;
+      }
+      if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+        wall_contacts(i, w, a);
+        f0 = fw[k];
+        f1 = fw[k + 1];
+        f2 = fw[k + 2];
+      }
+      const double dtfm = dtfm_[i];
+      const double v0 = vv[k] + dtfm * f0;
+      const double v1 = vv[k + 1] + dtfm * f1;
+      const double v2 = vv[k + 2] + dtfm * f2;
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      vv[k + 2] = v2;
+      if (spin) kick_spin(ww + k, tt + k, dtirotate_[i]);
+    }
+    return;
+  }
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (merged) grain_forces(i, w);
     const int k = 3 * i;
-    const double dtfm = dtfm_cache[i];
+    const double dtfm = dtfm_[i];
     const double v0 = vv[k] + dtfm * ff[k];
     const double v1 = vv[k + 1] + dtfm * ff[k + 1];
     const double v2 = vv[k + 2] + dtfm * ff[k + 2];
     vv[k] = v0;
     vv[k + 1] = v1;
     vv[k + 2] = v2;
-    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_[i]);
   }
 }
 

@@ -22,6 +22,8 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from shakerdeck.reproduce.mapclaims import alpha_fit
 
 GAMMA_N = 1e4
@@ -71,9 +73,20 @@ def fit(rows: list[dict]) -> dict:
         out.update(beta=beta, sigma=sigma, chi2=res["chi2"], dof=res["dof"], verdict=verdict)
     out["per_frequency"] = {}
     for f, ps in per_f.items():
-        r = alpha_fit([(0, p[1], p[2], p[3]) for p in ps]) if len({p[1] for p in ps}) >= 2 else None
-        out["per_frequency"][f"{f:g}"] = None if r is None else {"beta": r["alpha"], "sigma": r["sigma"]}
+        out["per_frequency"][f"{f:g}"] = slope(ps) if len({p[1] for p in ps}) >= 2 else None
     return out
+
+
+def slope(pts: list[tuple[float, float, float, float]]) -> dict[str, float]:
+    """β of one frequency alone: the weighted least-squares slope of −ln A* against ln L (weights 1/σ²), its SE
+    from the points' σ (exact for two points: β = −Δln A*/Δln L, σ = √(σ₁² + σ₂²)/Δln L)."""
+    x = np.array([math.log(p[1]) for p in pts])
+    y = np.array([-math.log(p[2]) for p in pts])
+    w = np.array([1.0 / p[3] ** 2 for p in pts])
+    xm, ym = np.sum(w * x) / np.sum(w), np.sum(w * y) / np.sum(w)
+    sxx = float(np.sum(w * (x - xm) ** 2))
+    return {"beta": float(np.sum(w * (x - xm) * (y - ym)) / sxx), "sigma": float(1.0 / math.sqrt(sxx)),
+            "n": len(pts)}
 
 
 def main(argv: list[str]) -> int:

@@ -74,7 +74,8 @@ def path_error(exc: BaseException) -> UserError | None:
     """The one-line :class:`UserError` for a path the operating system cannot use, else ``None``.
 
     A component longer than 255 bytes (``ENAMETOOLONG``) or a symlink loop (``ELOOP``; Python 3.11's
-    ``Path.resolve`` raises ``RuntimeError("Symlink loop from ...")`` for it) is the user's path, never a bug.
+    ``Path.resolve`` raises ``RuntimeError("Symlink loop from ...")`` for it) is the user's path, never a bug; a
+    full disk (``ENOSPC``, ``EDQUOT``) or a read-only file system (``EROFS``) is the machine's.
     """
     if isinstance(exc, OSError) and exc.errno == errno.ENAMETOOLONG:
         name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a path"
@@ -83,6 +84,14 @@ def path_error(exc: BaseException) -> UserError | None:
     if isinstance(exc, OSError) and exc.errno == errno.ELOOP:
         name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a path"
         return UserError(f"{name}: too many levels of symbolic links (a symlink loop); fix or remove the link")
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a file"
+        what = "the disk is full" if exc.errno == errno.ENOSPC else "the disk quota is used up"
+        return UserError(f"{name}: {what} (no space left to write); free space, then rerun the same command: what "
+                         "was finished is kept, and a campaign resumes where it stopped", 1)
+    if isinstance(exc, OSError) and exc.errno == errno.EROFS:
+        name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a file"
+        return UserError(f"{name}: the file system is read-only; choose a folder on a writable one", 1)
     if isinstance(exc, RuntimeError) and str(exc).startswith("Symlink loop from "):
         name = str(exc).removeprefix("Symlink loop from ").strip("'\"")
         return UserError(f"{_short(name)}: too many levels of symbolic links (a symlink loop); fix or remove the "

@@ -178,3 +178,27 @@ def test_generate_into_a_read_only_or_full_folder(tmp_path: Path) -> None:
             r = cli("generate", "examples/tiny.toml", "-o", str(tmp_path / "fs" / "run"))
             assert_one_line_failure(r, 1, "No space left on device", "nothing was written")
             assert sorted(p.name for p in (tmp_path / "fs").iterdir()) == ["filler"]
+
+
+def test_a_campaign_that_fills_the_disk_says_so_in_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """Outside a run (the batch layer's records of a submission, a study's or a map's tables) a full disk is a
+    one-line error naming the file, exit 1, no traceback; the same command resumes once there is space."""
+    from helpers.batch_helpers import TINY
+
+    from shakerdeck.sweep.batch import records
+
+    sweep = tmp_path / "sw"
+    assert main(["sweep", str(TINY), "-p", "amplitude=1", "-o", str(sweep), "--no-progress"]) == 0
+    capsys.readouterr()
+
+    def full(path, data, **kw):   # type: ignore[no-untyped-def]
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(records, "write_json_atomic", full)
+    assert main(["submit", str(sweep), "--no-progress"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert "the disk is full" in err and "jobs.json" in err and "rerun the same command" in err, err
+    monkeypatch.undo()
+    assert main(["submit", str(sweep), "--no-progress"]) == 0

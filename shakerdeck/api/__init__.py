@@ -11,6 +11,7 @@ as it found them. Names and
 signatures listed in ``__all__`` are the contract (``tests/api/api_signatures.txt``).
 """
 
+from shakerdeck.api._frames import furnish
 from shakerdeck.api._html import dress
 from shakerdeck.api._state import set_progress
 from shakerdeck.api.checks import lint
@@ -31,9 +32,11 @@ from shakerdeck.run.outcome import RunOutcome
 from shakerdeck.study.runner import StudyOutcome
 from shakerdeck.sweep.batch import PointStatus, Submission
 
-# the stages' outcomes, as the API hands them back, shown as a table in a notebook
+# the stages' outcomes, as the API hands them back, shown as a table in a notebook; the campaigns' tables as
+# DataFrames
 dress([RunOutcome, Submission, PointStatus, Written, StudyOutcome, CrosscheckOutcome, MapOutcome,
        ReproductionOutcome])
+furnish([StudyOutcome, CrosscheckOutcome, MapOutcome, ReproductionOutcome])
 
 __all__ = [
     "Analysis",

@@ -118,6 +118,14 @@ class Analysis:
             return cast(dict[str, Any], self._written["result"])
         return cast(dict[str, Any], json.loads((self.folder / "pattern.json").read_text()))
 
+    def to_dataframe(self) -> pd.DataFrame:
+        """The pattern (``pattern.json``) as one row: its scalars with nested keys joined by ``_``
+        (``wall_band_uy_both_mean``, ``wall_band_uy_both_sem`` in cm/s, ``n_bulk_rolls``, ``surface_height`` in cm,
+        ``wall_flow_observable_paper_averaging_both_mean``, …); lists left out. Index: the run folder."""
+        from shakerdeck.api._frames import pattern_frame
+
+        return pattern_frame(self.pattern, str(self.folder.parent))
+
     @property
     def wall_bands(self) -> pd.DataFrame:
         """The wall bands' mean u_y (cm/s) as a table: one row per band (``left``, ``right``, ``both``), columns
@@ -257,6 +265,10 @@ class SweepAnalysis:
         import pandas as pd
 
         return pd.read_csv(self.folder / "sweep.csv")
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The sweep's table (``sweep.csv``, one row per run) as a DataFrame: :attr:`table`."""
+        return self.table.copy()
 
     @functools.cached_property
     def transitions(self) -> dict[str, Any]:

@@ -56,7 +56,7 @@ def row(label: str, rundir: Path) -> dict:
 
 def main(argv: list[str]) -> int:
     out = Path(argv[0])
-    rows = [row(*a.split("=", 1)[0:1], Path(a.split("=", 1)[1])) for a in argv[1:]]
+    rows = [row(a.rsplit("=", 1)[0], Path(a.rsplit("=", 1)[1])) for a in argv[1:]]   # LABEL may hold "="
     with open(out, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()

@@ -32,7 +32,7 @@ from shakerdeck.fileio import now_iso, replaced_atomically, write_json_atomic
 from shakerdeck.rundir import liveness
 from shakerdeck.rundir.consistency import check_deck, dump_mismatch
 from shakerdeck.rundir.liveness import STALE
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 
 PHASE_OUTPUTS = ("phases.nc", "phases.json", "phases.png")
 """The files of a phase-resolved analysis."""
@@ -320,9 +320,9 @@ def order_dumps(infos: Sequence[DumpInfo]) -> list[DumpInfo]:
     return ordered
 
 
-def run_manifest(rundir: str | Path) -> dict:
+def run_manifest(rundir: str | Path) -> Manifest:
     """The run's ``manifest.json`` (UserError if missing or unreadable)."""
-    return read_manifest(rundir, missing="give a run directory made by `shakerdeck generate`, "
+    return Manifest.read(rundir, missing="give a run directory made by `shakerdeck generate`, "
                                          "or dump files with --frequency --amplitude --width --timestep")
 
 
@@ -335,25 +335,21 @@ def run_state(rundir: str | Path) -> str:
         return "unknown"
 
 
-def _gamma_n(manifest: dict) -> float | None:
-    value = (manifest.get("physics") or {}).get("gamma_n")
-    if value is None:
-        value = ((manifest.get("spec") or {}).get("material") or {}).get("gamma_n")
-    return float(value) if value is not None else None
+def _gamma_n(manifest: Manifest) -> float | None:
+    return manifest.gamma_n
 
 
-def _run_parameters(rundir: Path, manifest: dict) -> dict:
+def _run_parameters(rundir: Path, manifest: Manifest) -> dict:
     def need(*keys):
-        node = manifest
+        node: Any = manifest.raw
         for k in keys:
             if not isinstance(node, dict) or k not in node:
                 raise UserError(f"{rundir}/manifest.json lacks {'.'.join(keys)}; regenerate the run directory")
             node = node[k]
         return node
 
-    container = manifest.get("container") or {}
-    faces = container.get("inner_faces") or {}
-    width = container.get("width", ((manifest.get("spec") or {}).get("system") or {}).get("width"))
+    faces = manifest.container.inner_faces if manifest.container is not None else {}
+    width = manifest.width
     if width is None:
         raise UserError(f"{rundir}/manifest.json lacks container.width and spec.system.width; regenerate it")
     return {
@@ -370,13 +366,13 @@ def _run_parameters(rundir: Path, manifest: dict) -> dict:
     }
 
 
-def _snapshots_per_cycle(manifest: dict) -> int | None:
+def _snapshots_per_cycle(manifest: Manifest) -> int | None:
     """``[run] snapshots_per_cycle`` of the run's spec (or steps per cycle / dump interval), None if unknown."""
-    value = (((manifest.get("spec") or {}).get("run")) or {}).get("snapshots_per_cycle")
+    value = manifest.spec_value("run", "snapshots_per_cycle")
     if value is not None:
         return int(value)
-    steps = (manifest.get("phases") or {}).get("steps_per_cycle")
-    every = (manifest.get("dump") or {}).get("every_steps")
+    steps = manifest.phases.steps_per_cycle if manifest.phases is not None else None
+    every = manifest.dump.every_steps if manifest.dump is not None else None
     return int(steps) // int(every) if steps and every else None
 
 
@@ -425,7 +421,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
     )
 
 
-def _check_frames(rundir: Path, manifest: dict, state: str, infos: Sequence[DumpInfo]) -> None:
+def _check_frames(rundir: Path, manifest: Manifest, state: str, infos: Sequence[DumpInfo]) -> None:
     """The run's dump against its manifest's average phase (:func:`shakerdeck.rundir.consistency.dump_mismatch`)."""
     steps = [int(s) for info in infos for s in info.steps]
     problem = dump_mismatch(steps, manifest, done=state == "done")

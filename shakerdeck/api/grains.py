@@ -11,13 +11,13 @@ from __future__ import annotations
 import contextlib
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 
 if TYPE_CHECKING:
     import MDAnalysis
@@ -30,33 +30,36 @@ PHASES = ("settle", "transient", "average")
 LOGS = {"lammps": "log.lammps", "liggghts": "log.liggghts"}
 
 
-def run_phase(manifest: dict[str, Any], steps: np.ndarray) -> np.ndarray:
+def run_phase(manifest: Manifest, steps: np.ndarray) -> np.ndarray:
     """``settle``, ``transient`` or ``average`` for each of ``steps`` (the phase that starts at or before it)."""
-    p = manifest["phases"]
+    p = manifest.phases
+    if p is None or p.shake_start_step is None or p.average_start_step is None:
+        raise KeyError("phases")
     steps = np.asarray(steps)
-    index = (steps >= p["shake_start_step"]).astype(int) + (steps >= p["average_start_step"]).astype(int)
+    index = (steps >= p.shake_start_step).astype(int) + (steps >= p.average_start_step).astype(int)
     return np.asarray(PHASES, dtype=object)[index]
 
 
-def _drive(manifest: dict[str, Any]):
+def _drive(manifest: Manifest):
     from shakerdeck.analysis.drive import Drive
 
-    d = manifest["drive"]
-    return Drive(frequency=d["frequency"], amplitude=d["amplitude"], timestep=manifest["timestep"],
-                 shake_start_step=d["phase_origin_step"])
+    return Drive(frequency=manifest.need("drive.frequency"), amplitude=manifest.need("drive.amplitude"),
+                 timestep=manifest.need("timestep"), shake_start_step=manifest.need("drive.phase_origin_step"))
 
 
-def _dump_info(rundir: Path, manifest: dict[str, Any], dump: str):
+def _dump_info(rundir: Path, manifest: Manifest, dump: str):
     from shakerdeck.analysis.dump import scan_dump
 
     if dump not in DUMPS:
         raise UserError(f"dump must be one of {', '.join(DUMPS)} (got {dump!r})")
-    entry = manifest.get("dump") if dump == "analysis" else manifest.get("movie_dump")
-    if not entry:
+    entry = manifest.dump if dump == "analysis" else manifest.movie_dump
+    if entry is None:
         raise UserError(f"{rundir} has no movie dump: generate it with [run] movie_every > 0 (s)")
-    path = rundir / entry["file"]
+    if entry.file is None:
+        raise KeyError("file")
+    path = rundir / entry.file
     if not path.is_file():
-        raise UserError(f"{rundir} has no {dump} dump yet ({entry['file']} is missing): run it first (run.run())")
+        raise UserError(f"{rundir} has no {dump} dump yet ({entry.file} is missing): run it first (run.run())")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         info = scan_dump(path)
@@ -70,16 +73,16 @@ def frame_times(rundir: Path, dump: str = "analysis") -> pd.DataFrame:
     """One row per complete frame of a run folder's dump: ``step``, ``time`` (step × timestep, s),
     ``drive_time`` (s since the drive started), ``drive_phase`` (fraction of the period, [0, 1)), ``wall_x`` (the
     container's displacement, cm) and ``phase`` (``settle``, ``transient``, ``average``)."""
-    manifest = read_manifest(rundir, missing="give a run folder made by generate")
+    manifest = Manifest.read(rundir, missing="give a run folder made by generate")
     return _frame_table(manifest, _dump_info(rundir, manifest, dump).steps)
 
 
-def _frame_table(manifest: dict[str, Any], steps: np.ndarray) -> pd.DataFrame:
+def _frame_table(manifest: Manifest, steps: np.ndarray) -> pd.DataFrame:
     drive = _drive(manifest)
     drive_time = np.array([drive.time(int(s)) for s in steps])
     return pd.DataFrame({
         "step": steps,
-        "time": steps * manifest["timestep"],
+        "time": steps * manifest.need("timestep"),
         "drive_time": drive_time,
         "drive_phase": [drive.phase(t) for t in drive_time],
         "wall_x": [drive.wall_x(t) for t in drive_time],
@@ -118,15 +121,15 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
 
     if reader not in READERS:
         raise UserError(f"reader must be one of {', '.join(READERS)} (got {reader!r})")
-    manifest = read_manifest(rundir, missing="give a run folder made by generate")
+    manifest = Manifest.read(rundir, missing="give a run folder made by generate")
     info = _dump_info(rundir, manifest, dump)
     extra = [c for c in info.columns if c not in ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")]
     cls = _fast_reader_class() if reader == "fast" else DumpReader
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            u = MDAnalysis.Universe(str(info.path), topology_format="LAMMPSDUMP", format=cls, dt=manifest["timestep"],
-                             additional_columns=extra)
+            u = MDAnalysis.Universe(str(info.path), topology_format="LAMMPSDUMP", format=cls,
+                                    dt=manifest.need("timestep"), additional_columns=extra)
         except (ValueError, IndexError, OSError) as exc:
             raise UserError(f"{info.path}: MDAnalysis cannot read this dump ({exc})") from exc
     if u.trajectory.n_frames != info.n_frames:
@@ -134,8 +137,8 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
                         f"{info.n_frames}; the dump is corrupt")
     u.trajectory.add_transformations(_frame_data_class()(info.lo, _frame_table(manifest, info.steps)))
     types = u.atoms.types.astype(int)
-    u.grains = u.atoms[np.isin(types, manifest["types"]["grain"])]
-    u.walls = u.atoms[np.isin(types, manifest["types"]["wall"])]
+    u.grains = u.atoms[np.isin(types, manifest.need("types.grain"))]
+    u.walls = u.atoms[np.isin(types, manifest.need("types.wall"))]
     return u
 
 
@@ -182,5 +185,5 @@ def read_thermo(rundir: Path) -> pd.DataFrame:
     table = table.drop_duplicates("Step", keep="last").sort_values("Step", kind="stable").reset_index(drop=True)
     table["Step"] = table["Step"].astype(np.int64)
     with contextlib.suppress(UserError, KeyError):  # a folder without a manifest: no phases
-        table["phase"] = run_phase(read_manifest(rundir, missing=""), table["Step"].to_numpy())
+        table["phase"] = run_phase(Manifest.read(rundir, missing=""), table["Step"].to_numpy())
     return table

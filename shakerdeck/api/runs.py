@@ -18,7 +18,7 @@ from shakerdeck.api.spec import PathLike, Spec, as_spec
 from shakerdeck.errors import UserError
 from shakerdeck.lint.finding import Finding
 from shakerdeck.run.outcome import RunOutcome
-from shakerdeck.rundir.manifest import MANIFEST_FILE, read_manifest
+from shakerdeck.rundir.manifest import MANIFEST_FILE, Manifest
 
 if TYPE_CHECKING:
     import MDAnalysis
@@ -123,17 +123,18 @@ class RunFolder(os.PathLike[str]):
     @property
     def manifest(self) -> dict[str, Any]:
         """The run's ``manifest.json`` (resolved spec, derived quantities in cgs, versions, hashes)."""
-        return read_manifest(self.path, missing="give a run folder made by generate (shakerdeck generate)")
+        return self._manifest().to_json()
+
+    def _manifest(self) -> Manifest:
+        return Manifest.read(self.path, missing="give a run folder made by generate (shakerdeck generate)")
 
     @property
     def spec(self) -> Spec:
         """The resolved spec the run folder was generated from (as its manifest records it)."""
-        from shakerdeck.spec.schema import recorded_spec
-
-        manifest = self.manifest
-        if "spec" not in manifest:
+        manifest = self._manifest()
+        if manifest.spec is None:
             raise UserError(f"{self.path / MANIFEST_FILE} holds no spec; regenerate the run folder")
-        return Spec.of(recorded_spec(manifest["spec"], source=str(self.path / MANIFEST_FILE)))
+        return Spec.of(manifest.recorded_spec())
 
     @property
     def status(self) -> RunStatus:

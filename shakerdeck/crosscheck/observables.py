@@ -17,7 +17,7 @@ import numpy as np
 from shakerdeck.analysis.dump import iter_frames
 from shakerdeck.analysis.provenance import RECORD_KEY, run_inputs
 from shakerdeck.fileio import write_json_atomic
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.study.results import ANALYSIS_DIR, PointResult
 
 CACHE_FILE = "crosscheck.json"
@@ -35,8 +35,8 @@ OBSERVABLES: dict[str, str] = {
 
 
 def _dump_path(rundir: Path) -> Path:
-    manifest = read_manifest(rundir)
-    return rundir / str((manifest.get("dump") or {}).get("file", "dumps/dump.avg.txt"))
+    dump = Manifest.read(rundir).dump
+    return rundir / (dump.file if dump is not None and dump.file else "dumps/dump.avg.txt")
 
 
 def dump_statistics(dump: Path) -> dict[str, float]:

@@ -314,7 +314,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
 
 
 def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
-             model: str = "exact", force: bool = False) -> Path:
+             model: str = "exact", force: bool = False, run_engine: str | None = None) -> Path:
     """Write a complete run directory for ``spec``; returns its path.
 
     Parameters
@@ -329,6 +329,10 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         Seed of the initial configuration (default ``spec.run.seed``).
     engine, model
         ``lammps`` with ``exact`` (plugin) or ``stock`` (``pair granular``); ``liggghts`` (stock only).
+    run_engine
+        The engine ``shakerdeck run RUNDIR`` runs, recorded as the manifest's ``engine`` (default: the deck's
+        ``engine``; a study's reference points have a LAMMPS deck and ``reference`` here). The manifest is
+        written once, here, and nothing else rewrites it.
     """
     if engine not in ENGINES:
         raise UserError(f"--engine must be one of {', '.join(ENGINES)} (got {engine!r})")
@@ -364,7 +368,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "seed": seed,
         "walls_seed": geometry.walls_seed(spec, seed),
-        "engine": engine,
+        "engine": engine if run_engine is None else run_engine,
         "model": model,
         "spec": spec.to_dict(),
         "derived": d,

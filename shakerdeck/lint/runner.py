@@ -6,7 +6,6 @@ A deck line silences findings on itself with ``# shakerdeck: ignore[rule]`` or `
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -18,18 +17,19 @@ from shakerdeck.lint.engine_check import engine_parse
 from shakerdeck.lint.facts import DeckFacts, engine_reason, flat_commands, gather
 from shakerdeck.lint.finding import Finding, Severity
 from shakerdeck.lint.rules import RULES
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 
 IGNORE_COMMENT = re.compile(r"shakerdeck:\s*ignore\[([^\]]*)\]")
 LIST_HINT = "`shakerdeck lint --list-rules` lists them"
 
 
-def resolve_target(target: str | Path) -> tuple[Path, dict[str, Any]]:
-    """The deck of ``target`` (a deck file or a run directory) and the run directory's manifest (or ``{}``)."""
+def resolve_target(target: str | Path) -> tuple[Path, Manifest]:
+    """The deck of ``target`` (a deck file or a run directory) and the run directory's manifest (empty if none,
+    or if the manifest beside a deck file names another deck)."""
     target = Path(target)
     if target.is_dir():
-        manifest = read_manifest(target)
-        name = (manifest.get("files") or {}).get("deck")
+        manifest = Manifest.read(target)
+        name = manifest.deck_file
         for cand in ([name] if name else []) + ["in.lammps", "in.liggghts"]:
             if cand and (target / cand).is_file():
                 return target / cand, manifest
@@ -39,16 +39,11 @@ def resolve_target(target: str | Path) -> tuple[Path, dict[str, Any]]:
                         "directory")
     if not target.is_file():
         raise UserError(f"{target} does not exist; give a LAMMPS deck or a run directory")
-    manifest = {}
-    mpath = target.parent / "manifest.json"
-    if mpath.is_file():
-        try:
-            m = json.loads(mpath.read_text())
-            if (m.get("files") or {}).get("deck") == target.name:
-                manifest = m
-        except json.JSONDecodeError:
-            pass
-    return target, manifest
+    try:
+        beside = Manifest.read(target.parent)
+    except UserError:   # an unreadable manifest beside a deck file: lint the deck alone
+        beside = Manifest(present=False)
+    return target, beside if beside.deck_file == target.name else Manifest(present=False)
 
 
 def selected_rules(select: Iterable[str] | None = None, ignore: Iterable[str] | None = None) -> set[str]:

@@ -21,7 +21,7 @@ import numpy as np
 from shakerdeck.analysis.drive import Drive
 from shakerdeck.analysis.dump import DumpInfo, extra_columns, frame_from_ts, open_reader, scan_dump
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest, Types
 
 if TYPE_CHECKING:
     from shakerdeck.reference.integrator import FlatWalls
@@ -75,23 +75,17 @@ class MovieFrame:
     velocity: np.ndarray | None
 
 
-def _need(m: dict[str, Any], *keys: str) -> Any:
-    cur: Any = m
-    for k in keys:
-        if not isinstance(cur, dict) or k not in cur:
-            raise UserError(f"manifest.json has no `{'.'.join(keys)}`: regenerate the run folder with "
-                            "`shakerdeck generate`")
-        cur = cur[k]
-    return cur
+def _need(m: Manifest, *keys: str) -> Any:
+    return m.need(".".join(keys), what="the run folder")
 
 
-def _pick_dump(rundir: Path, manifest: dict[str, Any]) -> tuple[DumpInfo, str]:
-    movie = manifest.get("movie_dump") or {}
-    if movie.get("file") and (rundir / movie["file"]).is_file():
+def _pick_dump(rundir: Path, manifest: Manifest) -> tuple[DumpInfo, str]:
+    movie = manifest.movie_dump
+    if movie is not None and movie.file and (rundir / movie.file).is_file():
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                return scan_dump(rundir / movie["file"]), "movie"
+                return scan_dump(rundir / movie.file), "movie"
         except UserError:
             pass  # no complete frame yet: fall back to the analysis dump
     path = rundir / str(_need(manifest, "dump", "file"))
@@ -123,18 +117,18 @@ def load_scene(rundir: str | Path) -> Scene:
     from shakerdeck.reference.rundir import flat_walls, read_data
 
     root = check_rundir(rundir)
-    m = read_manifest(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")
+    m = Manifest.read(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")
     info, source = _pick_dump(root, m)
     drive = Drive(frequency=float(_need(m, "drive", "frequency")), amplitude=float(_need(m, "drive", "amplitude")),
                   timestep=float(_need(m, "timestep")), shake_start_step=int(_need(m, "drive", "phase_origin_step")))
-    data = read_data(root / str((m.get("files") or {}).get("data", "initial.data")))
-    types = m.get("types") or {}
+    data = read_data(root / m.data_file)
+    types = m.types or Types()
     return Scene(
         rundir=root, dump=info, source=source, drive=drive,
         width=float(_need(m, "container", "width")), height=float(_need(m, "container", "wall_height")),
-        bed_height=float((m.get("walls") or {}).get("bed_height") or 0.0),
-        grain_types=tuple(int(t) for t in types.get("grain", [1])),
-        wall_types=tuple(int(t) for t in types.get("wall", [2])),
+        bed_height=float((m.walls or {}).get("bed_height") or 0.0),
+        grain_types=types.grain if types.grain is not None else (1,),
+        wall_types=types.wall if types.wall is not None else (2,),
         flat=flat_walls(m), r_max=float(data["radius"].max()),
         data_ids=data["ids"], data_types=data["types"], data_radius=data["radius"], data_xy=data["x"][:, :2],
     )

@@ -35,7 +35,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_bytes_atomic
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 
 Progress = Callable[[int, int], None]
 COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "diameter", "mass",
@@ -98,17 +98,11 @@ def read_data(path: str | os.PathLike[str]) -> dict[str, Any]:
     return out
 
 
-def _get(d: dict[str, Any], path: str) -> Any:
-    cur: Any = d
-    for k in path.split("."):
-        if not isinstance(cur, dict) or k not in cur:
-            raise UserError(f"manifest.json has no `{path}`: regenerate the run directory with "
-                            "`shakerdeck generate`")
-        cur = cur[k]
-    return cur
+def _get(m: Manifest, path: str) -> Any:
+    return m.need(path, what="the run directory")
 
 
-def flat_walls(manifest: dict[str, Any]) -> FlatWalls | None:
+def flat_walls(manifest: Manifest) -> FlatWalls | None:
     """The flat walls of a run directory's deck, from ``manifest["walls"]`` (cm); ``None`` without any.
 
     ``walls.flat`` lists the planes of the deck's ``fix wall/hertz/viscoelastic``: ``xplane`` [lo, hi] and
@@ -116,8 +110,8 @@ def flat_walls(manifest: dict[str, Any]) -> FlatWalls | None:
     a missing plane. Manifests written before that block have ``upper = "smooth"`` with ``flat_xlo``,
     ``flat_xhi``, ``flat_ymin`` and the lid at ``height``.
     """
-    walls = manifest.get("walls")
-    if not isinstance(walls, dict):
+    walls = manifest.walls
+    if walls is None:
         return None
     flat = walls.get("flat")
     if flat is None and walls.get("upper") == "smooth":
@@ -139,7 +133,7 @@ def flat_walls(manifest: dict[str, Any]) -> FlatWalls | None:
 
 def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
     """The parts of ``manifest.json`` the reference engine needs, checked."""
-    m = read_manifest(rundir, missing=f"is {rundir} a run directory written by `shakerdeck generate`?")
+    m = Manifest.read(rundir, missing=f"is {rundir} a run directory written by `shakerdeck generate`?")
     phys = _get(m, "physics")
     plan = {
         "physics": phys,
@@ -151,13 +145,14 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
         "dump_every": int(_get(m, "dump.every_steps")),
         "dump_file": str(_get(m, "dump.file")),
         "columns": list(_get(m, "dump.columns")),
-        "dump_group": m.get("dump", {}).get("group", "all"),
+        "dump_group": (m.dump.group if m.dump is not None else None) or "all",
         "wall_types": [int(t) for t in _get(m, "types.wall")],
-        "data": m.get("files", {}).get("data", "initial.data"),
-        "axis": m.get("drive", {}).get("axis", "x"),
-        "origin_step": int(m.get("drive", {}).get("phase_origin_step", _get(m, "phases.shake_start_step"))),
+        "data": m.data_file,
+        "axis": (m.drive.axis if m.drive is not None else None) or "x",
+        "origin_step": int(m.drive.phase_origin_step if m.drive is not None and m.drive.phase_origin_step
+                           is not None else _get(m, "phases.shake_start_step")),
         "flat_walls": flat_walls(m),
-        "substeps": int(m.get("derived", {}).get("reference_substeps", 1)),
+        "substeps": int(1 if m.derived_value("reference_substeps") is None else m.derived_value("reference_substeps")),
     }
     for key in ("y_reduced", "B", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model", "density",
                 "gravity", "dimension", "amplitude", "frequency"):

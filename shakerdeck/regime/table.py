@@ -101,16 +101,15 @@ def with_point_stats(plan: MapPlan, rows: Sequence[dict]) -> list[dict]:
 
 def _drive(rundir: Path) -> dict[str, object]:
     """The drive of a run folder from its manifest (spec and derived quantities)."""
-    from shakerdeck.rundir.manifest import read_manifest
+    from shakerdeck.rundir.manifest import Manifest
 
-    m = read_manifest(rundir)
-    spec, der = m.get("spec") or {}, m.get("derived") or {}
-    drive, system = spec.get("drive") or {}, spec.get("system") or {}
-    a, f = drive.get("amplitude"), drive.get("frequency")
-    d_mean = (system.get("radius_min") or 0.0) + (system.get("radius_max") or 0.0)
-    return {"amplitude_cm": a, "frequency_Hz": f, "Gamma": der.get("Gamma"), "drive_velocity": der.get("froude_like"),
-            "amplitude_over_d": a / d_mean if a is not None and d_mean else None, "v_drive_cm_s": der.get("v_drive"),
-            "gamma_n": (spec.get("material") or {}).get("gamma_n")}
+    m = Manifest.read(rundir)
+    a, f = m.spec_value("drive", "amplitude"), m.spec_value("drive", "frequency")
+    d_mean = (m.spec_value("system", "radius_min") or 0.0) + (m.spec_value("system", "radius_max") or 0.0)
+    return {"amplitude_cm": a, "frequency_Hz": f, "Gamma": m.derived_value("Gamma"),
+            "drive_velocity": m.derived_value("froude_like"),
+            "amplitude_over_d": a / d_mean if a is not None and d_mean else None,
+            "v_drive_cm_s": m.derived_value("v_drive"), "gamma_n": m.spec_value("material", "gamma_n")}
 
 
 def map_row(plan: MapPlan, p: MapPoint, res: PointResult) -> dict[str, object]:

@@ -11,6 +11,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+from shakerdeck.errors import UserError
+from shakerdeck.rundir.manifest import Manifest
+
 _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs")
 
 
@@ -52,12 +55,18 @@ def _json(path: Path) -> dict:
         return {}
 
 
+def _steps_per_cycle(rundir: Path) -> int:
+    try:
+        return Manifest.read(rundir).steps_per_cycle or 0
+    except UserError:
+        return 0
+
+
 def run_cost(rundir: Path) -> RunCost:
     """The cost of one run folder."""
     wall, cpu = loop_times(rundir / "log.lammps")
     status = _json(rundir / "status.json")
-    manifest = _json(rundir / "manifest.json")
-    per = (manifest.get("phases") or {}).get("steps_per_cycle") or 0
+    per = _steps_per_cycle(rundir)
     steps = status.get("steps_done") or 0
     return RunCost(rundir, wall, cpu, steps / per if per else 0.0, status.get("atoms_initial"))
 

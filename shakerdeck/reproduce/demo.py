@@ -11,7 +11,7 @@ from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.resources import examples_dir
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.rundir.status import read_status
 from shakerdeck.spec.schema import load_spec, with_overrides
 
@@ -39,7 +39,7 @@ def run_demo(outdir: str | Path = "demo-output", *, spec_file: str | Path | None
     spec = with_overrides(load_spec(spec_file or examples_dir() / "paper.toml"), overrides)
     rundir = (Path(outdir) / "run").resolve()
     # reuse an earlier demo run of the same spec (resuming it if it was interrupted), else start afresh
-    if read_manifest(rundir).get("spec") == json.loads(json.dumps(spec.to_dict())):
+    if Manifest.read(rundir).spec == json.loads(json.dumps(spec.to_dict())):
         state = read_status(rundir)["state"]
     else:
         generate(spec, rundir, force=rundir.exists())

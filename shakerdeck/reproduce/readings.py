@@ -20,6 +20,7 @@ from shakerdeck.reproduce import sections
 from shakerdeck.reproduce.maps import MapReading, map_folders, read_map_folder
 from shakerdeck.reproduce.record import read_record
 from shakerdeck.reproduce.restitution import RESTITUTION_FILE
+from shakerdeck.rundir.manifest import Manifest
 
 SWEEPS = ("fig2", "fig3", "seeds")
 HALF_PERIOD_DIR = "analysis-half-period"
@@ -112,9 +113,11 @@ def read_frame(rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: in
 
 
 def _manifest_gamma_seed(rundir: Path) -> tuple[float | None, int | None]:
-    m = _read_json(rundir / "manifest.json") or {}
-    g = (m.get("physics") or {}).get("gamma_n")
-    return (float(g) if g is not None else None), m.get("seed")
+    try:
+        m = Manifest.read(rundir)
+    except UserError:
+        return None, None
+    return m.gamma_n, m.seed
 
 
 def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any]]]:

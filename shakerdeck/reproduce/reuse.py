@@ -15,17 +15,17 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.rundir.status import read_status
 from shakerdeck.sweep.plan import Sweep, spec_hash
 
 
 def run_identity(rundir: Path) -> tuple[str, object, object, object, object] | None:
     """What makes two run folders the same run (``None`` if ``rundir`` has no manifest)."""
-    m = read_manifest(rundir)
+    m = Manifest.read(rundir)
     if not m:
         return None
-    return (spec_hash(m.get("spec") or {}), m.get("seed"), m.get("engine"), m.get("model"), m.get("template_hash"))
+    return (spec_hash(m.spec or {}), m.seed, m.engine, m.model, m.template_hash)
 
 
 def _untouched(rundir: Path) -> bool:

@@ -4,23 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
-from shakerdeck.rundir.manifest import read_manifest
+from shakerdeck.rundir.manifest import Manifest
 
 DEFAULT_CHUNK_STEPS = 1000
-
-
-def _find_key(data: Any, key: str) -> Any:
-    """First value of ``key`` anywhere in nested dicts (depth first), ``None`` if absent."""
-    if isinstance(data, dict):
-        if key in data:
-            return data[key]
-        for v in data.values():
-            found = _find_key(v, key)
-            if found is not None:
-                return found
-    return None
 
 
 @dataclass
@@ -39,34 +26,31 @@ class Settings:
     ceiling: float | None = None     # the lid's inner face (cm): grains above it have left the container
     plates: tuple[float, float] | None = None  # 3D slab: the plates' inner faces (front, back) in z (cm)
     v_pass_wall: float | None = None  # cm/s: a grain this fast passes through a wall (derived.v_pass_wall)
-    manifest: dict[str, Any] = field(default_factory=dict)
+    manifest: Manifest = field(default_factory=lambda: Manifest(present=False))
 
     @classmethod
     def from_rundir(cls, rundir: Path) -> Settings:
         """Read ``rundir/manifest.json`` (all keys optional)."""
-        manifest = read_manifest(rundir)
-        s = cls(manifest=manifest)
-        s.engine = str(manifest.get("engine", "lammps"))
-        s.deck = (manifest.get("files") or {}).get("deck")
-        spc = _find_key(manifest.get("derived", {}), "steps_per_cycle")
-        s.steps_per_cycle = int(spc) if spc else None
-        s.shake_start_step = int((manifest.get("phases") or {}).get("shake_start_step", 0) or 0)
-        dt = manifest.get("timestep", _find_key(manifest.get("derived", {}), "timestep"))
-        s.timestep = float(dt) if isinstance(dt, int | float) else None
+        m = Manifest.read(rundir)
+        s = cls(manifest=m)
+        s.engine = m.engine or "lammps"
+        s.deck = m.deck_file
+        s.steps_per_cycle = m.steps_per_cycle
+        s.shake_start_step = (m.phases.shake_start_step if m.phases is not None else None) or 0
+        s.timestep = m.timestep
         if s.steps_per_cycle:
             s.chunk_steps = s.steps_per_cycle
-        every = _find_key(manifest.get("spec", {}), "restart_every_cycles")
+        every = m.spec_value("run", "restart_every_cycles")
         if isinstance(every, int | float) and every >= 1:
             s.restart_every_chunks = int(every)
-        types = manifest.get("types") or {}
-        s.grain_types = tuple(int(t) for t in types.get("grain", ()))
-        s.wall_types = tuple(int(t) for t in types.get("wall", ()))
-        lid = ((manifest.get("container") or {}).get("inner_faces") or {}).get("lid")
-        s.ceiling = float(lid) if isinstance(lid, int | float) else None
-        faces = (manifest.get("container") or {}).get("inner_faces") or {}
-        if isinstance(faces.get("front"), int | float) and isinstance(faces.get("back"), int | float):
-            s.plates = (float(faces["front"]), float(faces["back"]))
-        v_pass = _find_key(manifest.get("derived", {}), "v_pass_wall")
+        if m.types is not None:
+            s.grain_types = m.types.grain or ()
+            s.wall_types = m.types.wall or ()
+        faces = m.container.inner_faces if m.container is not None else {}
+        s.ceiling = faces.get("lid")
+        if "front" in faces and "back" in faces:
+            s.plates = (faces["front"], faces["back"])
+        v_pass = m.derived_value("v_pass_wall")
         s.v_pass_wall = float(v_pass) if isinstance(v_pass, int | float) else None
         return s
 

@@ -24,7 +24,7 @@ A mismatch is a :class:`UserError` of one line naming the field, both values and
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -85,13 +85,13 @@ def _show(value: Any) -> str:
 _MISSING = object()
 
 
-def _lookup(manifest: dict[str, Any], path: str) -> Any:
+def _lookup(manifest: Mapping[str, Any], path: str) -> Any:
     """The manifest's value at dotted ``path`` (list items by index); ``_MISSING`` where it has none."""
     node: Any = manifest
     for key in path.split("."):
         if isinstance(node, list) and key.isdigit() and int(key) < len(node):
             node = node[int(key)]
-        elif isinstance(node, dict) and key in node:
+        elif isinstance(node, Mapping) and key in node:
             node = node[key]
         else:
             return _MISSING
@@ -142,7 +142,7 @@ def _keyword_values(words: Sequence[str], start: int,
     return out
 
 
-def deck_quantities(commands: Iterable[Command], manifest: dict[str, Any]) -> list[tuple[str, Any, Command]]:
+def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) -> list[tuple[str, Any, Command]]:
     """``(quantity, value, command)`` for everything the deck says that the manifest holds too (see the module
     docstring); the exact model's contact coefficients only where the deck uses the plugin."""
     exact = manifest.get("model", "exact") == "exact"
@@ -225,7 +225,7 @@ def _flat_walls(opts: dict[str, list[str]], variables: Variables, cmd: Command,
     return out
 
 
-def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> list[Mismatch]:
+def deck_mismatches(commands: Iterable[Command], manifest: Mapping[str, Any]) -> list[Mismatch]:
     """Every value of the manifest that the deck contradicts (empty for a deck without a manifest)."""
     if not manifest:
         return []
@@ -242,14 +242,14 @@ def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> li
     return found
 
 
-def deck_of(rundir: Path, manifest: dict[str, Any]) -> Path | None:
+def deck_of(rundir: Path, manifest: Mapping[str, Any]) -> Path | None:
     """The deck the manifest names (``files.deck``), if it is there."""
     name = (manifest.get("files") or {}).get("deck")
     path = Path(rundir) / name if isinstance(name, str) else None
     return path if path is not None and path.is_file() else None
 
 
-def check_deck(rundir: str | Path, manifest: dict[str, Any], deck: Path | None = None) -> None:
+def check_deck(rundir: str | Path, manifest: Mapping[str, Any], deck: Path | None = None) -> None:
     """Raise a one-line :class:`UserError` if the run folder's deck contradicts its manifest.
 
     Parameters
@@ -273,7 +273,7 @@ def check_deck(rundir: str | Path, manifest: dict[str, Any], deck: Path | None =
                         f"regenerate the folder with `shakerdeck generate SPEC -o {rundir} --force`")
 
 
-def dump_mismatch(steps: Sequence[int], manifest: dict[str, Any], done: bool) -> str | None:
+def dump_mismatch(steps: Sequence[int], manifest: Mapping[str, Any], done: bool) -> str | None:
     """What is wrong with a dump of ``steps`` for this manifest (``None``: nothing, or nothing to compare).
 
     Every step must be one of the average phase's dump steps; with ``done`` every one of them must be there.

@@ -114,14 +114,11 @@ def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, p
     for p in tqdm(points, desc="generate", unit="point", disable=not progress or not points):
         where = p.label() + (f" at {p.at_label()}" if p.at else "")
         try:
-            generate(plan.point_spec(p), into / p.id, seed=p.seed, engine=p.deck_engine, model=p.model)
+            # `shakerdeck run RUNDIR` runs the manifest's engine: chosen here, at generate time
+            generate(plan.point_spec(p), into / p.id, seed=p.seed, engine=p.deck_engine, model=p.model,
+                     run_engine=p.run_engine)
         except UserError as exc:
             raise UserError(f"point {p.id} ({where}): {exc}", exc.exit_code) from None
-        if p.run_engine != p.deck_engine:
-            manifest_path = into / p.id / MANIFEST_FILE
-            manifest = json.loads(manifest_path.read_text())
-            manifest["engine"] = p.run_engine  # `shakerdeck run RUNDIR` runs the manifest's engine
-            write_json_atomic(manifest_path, manifest, durable=False)
 
 
 def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None:

@@ -26,7 +26,8 @@ from typing import Any
 
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
-from shakerdeck.spec.schema import Spec, load_spec, recorded_spec, with_overrides
+from shakerdeck.rundir.manifest import Manifest
+from shakerdeck.spec.schema import Spec, load_spec, with_overrides
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -304,8 +305,7 @@ def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
     the same sweep, and never as one it was not (a stock-fix run is not today's fused default).
     """
     try:
-        recorded = json.loads(manifest_path.read_text())["spec"]
-        return recorded_spec(recorded, source=str(manifest_path)).to_dict() == spec.to_dict()
+        return Manifest.read(manifest_path.parent, missing="").recorded_spec().to_dict() == spec.to_dict()
     except (OSError, ValueError, KeyError, UserError):
         return False
 

@@ -75,15 +75,15 @@ def _from_sweeps(dirs: Sequence[Path]) -> dict[str, dict[str, Any]] | None:
 
 def _from_manifests(dirs: Sequence[Path]) -> dict[str, dict[str, Any]]:
     """The spec fields (and ``seed``, ``engine``, ``model``) whose values differ between the run folders."""
-    from shakerdeck.rundir.manifest import read_manifest
+    from shakerdeck.rundir.manifest import Manifest
 
     flat = {}
     for d in dirs:
         try:
-            manifest = read_manifest(d)
+            manifest = Manifest.read(d)
         except UserError:
-            manifest = {}
-        flat[str(d)] = {**_flat(manifest.get("spec") or {}), **{k: manifest.get(k) for k in GENERATE_KEYS}}
+            manifest = Manifest(present=False)
+        flat[str(d)] = {**_flat(manifest.spec or {}), **{k: getattr(manifest, k) for k in GENERATE_KEYS}}
     keys = sorted({k for f in flat.values() for k in f})
     varying = [k for k in keys if len({json.dumps(f.get(k), default=str) for f in flat.values()}) > 1]
     leaves = [k.rpartition(".")[2] for k in keys]

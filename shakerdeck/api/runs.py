@@ -134,7 +134,7 @@ class RunFolder(os.PathLike[str]):
         manifest = self._manifest()
         if manifest.spec is None:
             raise UserError(f"{self.path / MANIFEST_FILE} holds no spec; regenerate the run folder")
-        return Spec.of(manifest.recorded_spec())
+        return manifest.recorded_spec()
 
     @property
     def status(self) -> RunStatus:

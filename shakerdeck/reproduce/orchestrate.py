@@ -34,9 +34,8 @@ from shakerdeck.reproduce.record import (
 )
 from shakerdeck.reproduce.restitution import ensure_restitution
 from shakerdeck.reproduce.reuse import link_identical, own_points
-from shakerdeck.reproduce.specfile import write_spec
 from shakerdeck.resources import examples_dir, templates_dir
-from shakerdeck.spec.schema import Spec, load_spec
+from shakerdeck.spec.schema import Spec, load_spec, write_spec
 from shakerdeck.sweep.plan import SWEEP_FILE, Sweep, create_sweep, load_sweep, spec_hash
 
 SPEC_FILE = "spec.toml"

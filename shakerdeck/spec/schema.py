@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import json
 import math
 import os
 import tomllib
@@ -74,6 +75,7 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import write_text_atomic
 
 AUTO = "auto"
 GRAINS = "grains"  # walls.side_radius / bottom_radius: the grains' radius distribution
@@ -233,7 +235,13 @@ SECTIONS: dict[str, type] = {
 
 @dataclass(frozen=True)
 class Spec:
-    """A validated, fully resolved spec."""
+    """A validated, fully resolved spec of a shaken box (cgs units).
+
+    Sections ``system``, ``material``, ``walls``, ``drive`` and ``run`` hold every field with its unit, default
+    and check (see :mod:`shakerdeck.spec.schema` and ``examples/paper.toml``); ``source`` names where the spec
+    came from (two specs that differ only there are equal). A spec is immutable: :meth:`with_overrides` returns a
+    new one. Every function of the API that takes a spec also takes the path of a TOML spec file.
+    """
 
     system: SystemSpec = field(default_factory=SystemSpec)
     material: MaterialSpec = field(default_factory=MaterialSpec)
@@ -256,6 +264,37 @@ class Spec:
     def B(self) -> float:  # noqa: N802 (the paper's symbol)
         """Dissipative constant B = γ_n / (Y/(1-ν²)) (s)."""
         return self.material.gamma_n / self.material.y_reduced
+
+    def with_overrides(self, overrides: Mapping[str, Any] | None = None, /, **fields: Any) -> Spec:
+        """A new spec with some fields replaced, everything checked again.
+
+        Parameters
+        ----------
+        overrides : mapping, optional
+            ``{field: value}``; a field is a unique leaf name (``"gamma_n"``) or a dotted path
+            (``"drive.amplitude"``). Values in the field's unit (cgs).
+        **fields
+            More leaf names and values, e.g. ``gamma_n=2000`` (dyn·s/cm²), ``average_cycles=20``.
+
+        Returns
+        -------
+        Spec
+            The new spec; its ``source`` says it was overridden.
+
+        Raises
+        ------
+        UserError
+            An unknown or ambiguous field, or a value its check refuses (one line naming it).
+        """
+        return with_overrides(self, {**(overrides or {}), **fields})
+
+    def to_toml(self) -> str:
+        """The spec as TOML text (every field of every section), which :func:`load_spec` reads back."""
+        return spec_toml(self)
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the spec to ``path`` as TOML (atomically, checked to read back the same); returns the path."""
+        return write_spec(self, Path(path))
 
 
 def _fail(where: str, msg: str) -> UserError:
@@ -542,3 +581,39 @@ def describe_fields() -> list[dict[str, Any]]:
     """Every field: section, name, unit, default, description (for docs and ``--help`` texts)."""
     return [{"section": sec, "name": f.name, "unit": f.metadata["unit"], "default": f.default,
              "doc": f.metadata["doc"]} for sec, cls in SECTIONS.items() for f in dataclasses.fields(cls)]
+
+
+# -- the TOML writer: a resolved spec back as a spec file (a campaign's own spec.toml) ----------------------
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ValueError(f"a spec value must be finite, got {v}")
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string: JSON escapes are valid TOML escapes
+    raise TypeError(f"cannot write {type(v).__name__} {v!r} into a spec")
+
+
+def spec_toml(spec: Spec, header: str = "") -> str:
+    """TOML text of ``spec`` (every field of every section; ``header`` becomes leading comment lines)."""
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    for section, values in spec.to_dict().items():
+        lines += ["", f"[{section}]"]
+        lines += [f"{key} = {_toml_value(v)}" for key, v in values.items()]
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def write_spec(spec: Spec, path: Path, header: str = "") -> Path:
+    """Write ``spec`` to ``path`` as TOML (atomically; unchanged text is not rewritten), checking it reads back."""
+    text = spec_toml(spec, header)
+    if not (path.is_file() and path.read_text() == text):
+        write_text_atomic(path, text, durable=False)
+    back = load_spec(path)
+    if back.to_dict() != spec.to_dict():
+        raise AssertionError(f"{path} does not read back as the spec it was written from")
+    return path

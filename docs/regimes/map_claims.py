@@ -1,8 +1,9 @@
 """The map claims (docs/REGISTERED.md) judged on finished map folders: `python docs/regimes/map_claims.py MAPDIR ...`."""
 import sys
 from pathlib import Path
+
+from shakerdeck.regime.reading import read_map_folder
 from shakerdeck.reproduce.claims import CLAIMS
-from shakerdeck.reproduce.maps import read_map_folder
 from shakerdeck.reproduce.readings import Study
 
 maps = [read_map_folder(p) for p in sys.argv[1:]]

@@ -14,18 +14,16 @@ run folders, which the next call generates. A folder of another spec, axes, ``--
 
 from __future__ import annotations
 
-import json
 import os
-import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
 from shakerdeck.errors import UserError, refuse_dangling_link
-from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
+from shakerdeck.fileio import now_iso, write_json_atomic, write_text_atomic
 from shakerdeck.regime.plan import MapPlan, MapPoint
-from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.study.folder import adopt_new_schema, generate_points, read_points_file
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Point, Sweep, points_table
+from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Sweep, points_table
 
 MAP_FILE = "map.json"
 
@@ -43,30 +41,16 @@ def map_points(data: dict) -> list[MapPoint]:
         raise UserError(f"{MAP_FILE} is damaged ({exc}): start the map in a new -o folder") from None
 
 
-def _normal(data: object) -> object:
-    return json.loads(json.dumps(data))
-
-
 def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
-    new = _normal(plan.identity())
-    if old.get("spec_hash") != new["spec_hash"] and not adopt_new_schema(
-            root, old, plan.study_plan(map_points(old)[:1]), MAP_FILE):
-        raise UserError(f"{root} holds a map of another spec ({old.get('spec_path', '?')}): choose a new -o folder")
-    for key, flag in (("x", "--x"), ("y", "--y"), ("at", "--at"), ("hold", "--hold"), ("engine", "--engine"),
-                      ("seeds", "--seeds"), ("refine", "--refine")):
-        if old.get(key) != new[key]:
-            raise UserError(f"{root} holds a map of this spec with other {flag} values: repeat its command to "
-                            "resume it, or choose a new -o folder")
+    check_same(root, old, plan.identity(),
+               lambda: adopt_new_schema(root, old, plan.study_plan(map_points(old)[:1]), MAP_FILE), what="map",
+               flags=(("x", "--x"), ("y", "--y"), ("at", "--at"), ("hold", "--hold"), ("engine", "--engine"),
+                      ("seeds", "--seeds"), ("refine", "--refine")))
 
 
 def _sweep(plan: MapPlan, root: Path, points: Sequence[MapPoint], meta: dict) -> Sweep:
-    params: dict[str, list] = {}
-    for p in points:
-        for k, v in p.params.items():
-            if v not in params.setdefault(k, []):
-                params[k].append(v)
-    return Sweep(root, plan.identity()["spec_hash"], params, [Point(p.index, p.id, p.params) for p in points],
-                 engine="lammps", meta=meta)
+    return campaign_sweep(root, plan.identity()["spec_hash"], ((p.index, p.id, p.params) for p in points),
+                          engine="lammps", meta=meta)
 
 
 def _write_records(plan: MapPlan, where: Path, root: Path, record: dict, points: Sequence[MapPoint]) -> None:
@@ -79,21 +63,13 @@ def _write_records(plan: MapPlan, where: Path, root: Path, record: dict, points:
 
 
 def _generate_missing(plan: MapPlan, root: Path, points: Sequence[MapPoint], progress: bool) -> None:
-    todo = [p for p in points if not (root / p.id / MANIFEST_FILE).is_file()]
-    blocked = [p.id for p in todo if (root / p.id).exists()]
-    if blocked:
-        raise UserError(f"{root / blocked[0]} exists without manifest.json (damaged): remove it and rerun the same "
-                        "command")
-    if not todo:
-        return
-    staging = staging_folder(root / "points", "map-new")
-    try:
-        sp = plan.study_plan(todo)
+    by_id = {p.id: p for p in points}
+
+    def into(todo: Sequence[str], staging: Path) -> None:
+        sp = plan.study_plan([by_id[i] for i in todo])
         generate_points(sp, sp.points, staging, progress)
-        for p in todo:
-            (staging / p.id).rename(root / p.id)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+
+    generate_missing(root, [p.id for p in points], "map-new", into)
 
 
 def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
@@ -116,17 +92,13 @@ def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
     points = plan.grid()
     record = {**plan.identity(), "shakerdeck_version": __version__, "created": now_iso(),
               "spec_path": str(Path(spec_arg).resolve()), "spec_arg": spec_arg}
-    staging = staging_folder(root, "map-new")
-    try:
+
+    def fill(staging: Path) -> None:
         sp = plan.study_plan(points)
         generate_points(sp, sp.points, staging, progress)
         _write_records(plan, staging, root, record, points)
-        root.parent.mkdir(parents=True, exist_ok=True)
-        if root.is_dir():
-            root.rmdir()  # empty: checked above
-        os.rename(staging, root)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+
+    build_folder(root, "map-new", fill)
     return root, points
 
 

@@ -348,8 +348,7 @@ def collapse_spreads(dirs: Sequence[str | os.PathLike[str]]) -> dict[str, float]
     """The RMS spread of ln Γ, ln Aω/√(gL), ln A/d̄ of the maps' decided boundary points within groups of the same
     other knob holding ≥ 2 frequencies (the measure of the claims table's ``velocity_indicator``); NaN without
     such groups."""
-    from shakerdeck.reproduce.claims import boundary_groups, collapse_spread
-    from shakerdeck.reproduce.maps import read_map_folder
+    from shakerdeck.regime.reading import boundary_groups, collapse_spread, read_map_folder
 
     groups = boundary_groups([read_map_folder(d) for d in dirs])
     return {q: collapse_spread(groups, q) for q in bnd.SPREAD}

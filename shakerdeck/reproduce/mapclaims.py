@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.analysis.scatter import chi2_sf, map_stats
-from shakerdeck.reproduce.maps import MapReading
+from shakerdeck.regime.reading import MapReading, crossing_decided
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE, Verdict
 
 SEPARATION = 2.0
@@ -49,11 +49,6 @@ def point_sign(row: dict) -> int | None:
     if u is None or row.get("undecided") is not False or u == 0:
         return None
     return 1 if u > 0 else -1
-
-
-def crossing_decided(b: dict) -> bool:
-    """A boundary record's sign change is decided (``decided_z``; an older table: ``decided``)."""
-    return (b.get("decided") if b.get("decided_z") is None else b.get("decided_z")) is True
 
 
 # ------------------------------------------------------------------------- rule 2: transition intervals

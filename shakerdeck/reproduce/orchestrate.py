@@ -197,7 +197,7 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
     after submitting; the report job writes the report. ``maps``: regime map folders (``shakerdeck map``) for the
     map claims, checked first and recorded in ``reproduction.json``, so later reports (and report jobs) use them.
     """
-    from shakerdeck.reproduce.maps import read_map_folder
+    from shakerdeck.regime.reading import read_map_folder
     from shakerdeck.reproduce.report import write_report
 
     map_dirs = [str(read_map_folder(m).root) for m in maps]  # a bad folder is an error before anything is written

@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.regime.reading import MapReading, map_folders, read_map_folder
 from shakerdeck.reproduce import sections
-from shakerdeck.reproduce.maps import MapReading, map_folders, read_map_folder
 from shakerdeck.reproduce.record import read_record
 from shakerdeck.reproduce.restitution import RESTITUTION_FILE
 from shakerdeck.rundir.manifest import Manifest

@@ -19,10 +19,10 @@ from shakerdeck.reproduce import claims as claims_mod
 from shakerdeck.reproduce import cost, figures, transitions
 from shakerdeck.reproduce.document import Block, Bullets, Code, Heading, Image, Para, Table, to_html, to_markdown
 from shakerdeck.reproduce.modes import get_mode
-from shakerdeck.reproduce.paths import relative_text, shown
 from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, Frame, Study, read_study, seed_analysis_dir
 from shakerdeck.reproduce.sections import RULES as SECTION_RULES
 from shakerdeck.reproduce.verdicts import DISAGREES, INCONCLUSIVE, Verdict
+from shakerdeck.sweep.paths import relative_text, shown
 
 REPORT_MD, REPORT_HTML, FIGURES_DIR, VERDICTS_FILE = "report.md", "report.html", "figures", "verdicts.json"
 

@@ -17,18 +17,17 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
 from shakerdeck.errors import UserError, refuse_dangling_link
-from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic
+from shakerdeck.fileio import now_iso, write_json_atomic
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
+from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing, normal
 from shakerdeck.sweep.plan import (
     SWEEP_FILE,
     TABLE_FILE,
-    Point,
     Sweep,
     load_sweep,
     points_table,
@@ -37,11 +36,6 @@ from shakerdeck.sweep.plan import (
 )
 
 STUDY_FILE = "study.json"
-
-
-def _normal(data: object) -> object:
-    """``data`` as it reads back from JSON (tuples become lists)."""
-    return json.loads(json.dumps(data))
 
 
 def read_points_file(path: Path, what: str) -> dict:
@@ -81,28 +75,17 @@ def adopt_new_schema(root: Path, old: dict, plan: StudyPlan, record_file: str = 
 
 
 def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
-    new = _normal(plan.identity())
-    if old.get("spec_hash") != new["spec_hash"] and not adopt_new_schema(root, old, plan):
-        raise UserError(f"{root} holds a study of another spec ({old.get('spec_path', '?')}): choose a new -o "
-                        "folder")
-    for key, flag in (("engine", "--engine"), ("vary", "--vary"), ("at", "--at")):
-        if old.get(key) != new[key]:
-            raise UserError(f"{root} holds a study of this spec with other {flag} values: repeat its command "
-                            "to resume it, or choose a new -o folder")
+    check_same(root, old, plan.identity(), lambda: adopt_new_schema(root, old, plan), what="study",
+               flags=(("engine", "--engine"), ("vary", "--vary"), ("at", "--at")))
 
 
 def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> Sweep:
     from shakerdeck import __version__
 
-    params: dict[str, list] = {}
-    for p in plan.points:
-        for k, v in p.params.items():
-            if v not in params.setdefault(k, []):
-                params[k].append(v)
-    points = [Point(p.index, p.id, p.params) for p in plan.points]
     meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": str(Path(spec_path).resolve()),
             "study": STUDY_FILE}
-    return Sweep(root, spec_hash(plan.spec.to_dict()), params, points, engine=SWEEP_ENGINE, meta=meta)
+    return campaign_sweep(root, spec_hash(plan.spec.to_dict()), ((p.index, p.id, p.params) for p in plan.points),
+                          engine=SWEEP_ENGINE, meta=meta)
 
 
 def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
@@ -123,8 +106,7 @@ def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, p
 
 def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None:
     """Build the whole study in a staging folder, then move it to ``root`` (absent or empty)."""
-    staging = staging_folder(root, "study-new")
-    try:
+    def fill(staging: Path) -> None:
         generate_points(plan, plan.points, staging, progress)
         sweep = _sweep(plan, root, spec_path)
         write_json_atomic(staging / SWEEP_FILE, sweep.to_json(), durable=False)
@@ -133,33 +115,19 @@ def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None
                  "created": sweep.meta["created"], "notes": plan.notes,
                  "points": [p.to_json() for p in plan.points]}
         write_json_atomic(staging / STUDY_FILE, study, durable=False)
-        root.parent.mkdir(parents=True, exist_ok=True)
-        if root.is_dir():
-            root.rmdir()  # empty: checked by the caller
-        os.rename(staging, root)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+
+    build_folder(root, "study-new", fill)
 
 
 def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
     """The study's sweep, with run folders that have gone missing generated again."""
     sweep = load_sweep(root)
-    if _normal([[p.id, p.params] for p in sweep.points]) != _normal([[p.id, p.params] for p in plan.points]):
+    if normal([[p.id, p.params] for p in sweep.points]) != normal([[p.id, p.params] for p in plan.points]):
         raise UserError(f"{root / SWEEP_FILE} does not list this study's points: start the study in a new -o "
                         "folder")
-    todo = [p for p in plan.points if not (root / p.id / MANIFEST_FILE).is_file()]
-    blocked = [p.id for p in todo if (root / p.id).exists()]
-    if blocked:
-        raise UserError(f"{root / blocked[0]} exists without manifest.json (damaged): remove it and rerun the "
-                        "same command")
-    if todo:
-        staging = staging_folder(root / "points", "study-new")
-        try:
-            generate_points(plan, todo, staging, progress)
-            for p in todo:
-                (staging / p.id).rename(root / p.id)
-        finally:
-            shutil.rmtree(staging, ignore_errors=True)
+    by_id = {p.id: p for p in plan.points}
+    generate_missing(root, [p.id for p in plan.points], "study-new",
+                     lambda todo, staging: generate_points(plan, [by_id[i] for i in todo], staging, progress))
     return sweep
 
 

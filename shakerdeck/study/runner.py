@@ -110,9 +110,9 @@ def restart_interrupted_reference_runs(sweep: Sweep, plan: StudyPlan) -> list[st
 def write_outputs(outcome: StudyOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
     """``study.csv``, ``study.md``, ``study.png`` into the study folder; their paths go to ``outcome.paths``.
     ``study.md`` names the spec relative to the study folder; its commands run from that folder."""
-    from shakerdeck.reproduce.paths import shown
     from shakerdeck.study.figure import study_png
     from shakerdeck.study.table import csv_text, markdown, write_text
+    from shakerdeck.sweep.paths import shown
 
     root, plan = outcome.root, outcome.plan
     at_names = [a.name for a in plan.ats]

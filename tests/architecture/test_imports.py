@@ -17,7 +17,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "shakerdeck"
 
 # which stage may import which (transitively closed by the DAG check below); top-level modules count as stages
 LAYERS = ["errors", "resources", "fileio", "lockfile", "model", "plugins", "spec", "deck", "rundir", "reference", "run",
-          "lint", "analysis", "movie", "sweep", "validate", "reproduce", "study", "crosscheck", "regime", "api",
+          "lint", "analysis", "movie", "sweep", "validate", "study", "crosscheck", "regime", "reproduce", "api",
           "commands", "cli", "__main__"]
 ROOT = "shakerdeck"  # the package itself: __version__ for every stage, and the API's names, imported lazily
 

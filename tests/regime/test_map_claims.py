@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from shakerdeck.errors import UserError
+from shakerdeck.regime.reading import MapReading, read_map_folder
 from shakerdeck.reproduce import claims
-from shakerdeck.reproduce.maps import MapReading, read_map_folder
 from shakerdeck.reproduce.readings import Study
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 

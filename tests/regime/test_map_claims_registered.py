@@ -16,10 +16,10 @@ from helpers.batch_helpers import TINY
 
 from shakerdeck.analysis.scatter import decided_z
 from shakerdeck.regime import boundary as bnd
+from shakerdeck.regime.reading import MapReading, read_map_folder
 from shakerdeck.regime.runner import plan_map
 from shakerdeck.regime.table import csv_text, with_point_stats
 from shakerdeck.reproduce import claims, mapclaims
-from shakerdeck.reproduce.maps import MapReading, read_map_folder
 from shakerdeck.reproduce.readings import Study
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import csv
 import json
+import math
+import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -89,3 +91,51 @@ def map_folders(outdir: Path, given: Sequence[str | Path] = ()) -> list[Path]:
     if (outdir / MAPS_DIR).is_dir():
         found += sorted(p.resolve() for p in (outdir / MAPS_DIR).iterdir() if (p / MAP_FILE).is_file())
     return list(dict.fromkeys(found))
+
+
+# -- the boundaries of several maps: the decided crossings grouped for the collapse (the map claims and
+# `shakerdeck map --collapse` share them) --------------------------------------------------------------------
+
+
+def crossing_decided(b: dict) -> bool:
+    """A boundary record's sign change is decided (``decided_z``; an older table: ``decided``)."""
+    return (b.get("decided") if b.get("decided_z") is None else b.get("decided_z")) is True
+
+
+def collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
+    """Pooled RMS deviation of ln(``key``) from each group's mean (groups of ≥ 2 frequencies only)."""
+    devs = []
+    for pts in groups.values():
+        logs = [math.log(p[key]) for p in pts]
+        mean = statistics.fmean(logs)
+        devs += [(v - mean) ** 2 for v in logs]
+    return math.sqrt(statistics.fmean(devs)) if devs else math.nan
+
+
+def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
+    """The decided wall-flow crossings along the drive axis of every map, grouped by where they lie on the other
+    axis (its key and value; γ_n when the other axis is a drive quantity too) and by the maps' ``--at`` values
+    other than the drive's; groups of ≥ 2 frequencies only. Maps of different specs should not be given
+    together."""
+    groups: dict[tuple, list[dict]] = {}
+    for m in maps:
+        w = m.axis_of("drive")
+        if w is None:
+            continue
+        for b in m.bounds:
+            if b.get("kind") != "wall_flow" or b.get("along") != w or not crossing_decided(b) or \
+                    not all(isinstance(b.get(q), float) and b[q] > 0 for q in ("Gamma", "drive_velocity",
+                                                                             "amplitude_over_d")):
+                continue
+            other = m.axis("y" if w == "x" else "x")
+            key = (("material.gamma_n", round(b["gamma_n"], 6)) if other.get("role") == "drive" else
+                   (b.get("fixed_key"), b.get("fixed_value"))) + (_fixed_non_drive(m),)
+            groups.setdefault(key, []).append({**b, "map": m.label})
+    return {k: v for k, v in groups.items() if len({round(p["frequency_Hz"], 6) for p in v}) >= 2}
+
+
+def _fixed_non_drive(m: MapReading) -> tuple:
+    """The map's ``--at`` values that are no drive quantity (e.g. a smooth floor): maps differing in them are never
+    grouped together."""
+    at, roles = m.identity.get("at") or {}, m.identity.get("at_roles") or {}
+    return tuple(sorted((k, repr(v)) for k, v in at.items() if roles.get(k) != "drive"))

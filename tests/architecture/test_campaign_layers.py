@@ -1,0 +1,66 @@
+"""The layer rules of issue 25, read statically (ast) from ``shakerdeck/``: the manifest is read through
+``rundir.manifest.Manifest`` only, the campaigns share the campaign core instead of copies of it, and the map
+logic lives in ``regime`` (below ``reproduce``: ``tests/architecture/test_imports.py: LAYERS``)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[2] / "shakerdeck"
+
+
+def _module(path: Path) -> str:
+    return ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
+
+
+TREES = {_module(p): ast.parse(p.read_text(encoding="utf-8")) for p in PACKAGE.rglob("*.py")}
+
+
+def _imported_names(tree: ast.AST) -> set[tuple[str, str]]:
+    return {(node.module or "", alias.name) for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+            for alias in node.names}
+
+
+def _defined(tree: ast.AST) -> set[str]:
+    return {node.name for node in ast.walk(tree) if isinstance(node, ast.FunctionDef | ast.ClassDef)}
+
+
+def test_the_manifest_is_read_through_the_typed_manifest_only():
+    raw = sorted(m for m, tree in TREES.items() if m != "shakerdeck.rundir.manifest"
+                 and ("shakerdeck.rundir.manifest", "read_manifest") in _imported_names(tree))
+    assert raw == [], f"read_manifest (the raw dict, for tools that edit a manifest) imported by {raw}: use Manifest"
+    # nothing searches a manifest for a key anywhere in its nesting any more
+    assert not [m for m, tree in TREES.items() if "_find_key" in _defined(tree)]
+
+
+@pytest.mark.parametrize("name", ["_normal", "_generate_missing", "sweep_of", "_adopt_new_schema"])
+def test_the_folder_life_cycle_is_written_once(name):
+    """The copies of the campaign core (``sweep/campaign.py``) in the campaigns are gone."""
+    owners = sorted(m for m, tree in TREES.items() if name in _defined(tree))
+    allowed = {"_generate_missing": ["shakerdeck.regime.folder"]}   # the map's planner step, on the core
+    assert owners == allowed.get(name, [])
+
+
+def test_study_and_map_open_their_folders_through_the_campaign_core():
+    for module in ("shakerdeck.study.folder", "shakerdeck.regime.folder"):
+        names = {n for mod, n in _imported_names(TREES[module]) if mod == "shakerdeck.sweep.campaign"}
+        assert {"check_same", "build_folder", "generate_missing", "campaign_sweep"} <= names, module
+
+
+def test_the_map_logic_lives_in_regime():
+    regime = sorted(m for m, tree in TREES.items() if m.startswith("shakerdeck.regime")
+                    and any(mod.startswith("shakerdeck.reproduce") for mod, _ in _imported_names(tree)))
+    assert regime == [], f"regime sits below reproduce but {regime} import it"
+    for name in ("read_map_folder", "boundary_groups", "collapse_spread", "crossing_decided"):
+        owners = sorted(m for m, tree in TREES.items() if name in _defined(tree))
+        assert owners == ["shakerdeck.regime.reading"], (name, owners)
+
+
+def test_one_spec_class():
+    owners = sorted(m for m, tree in TREES.items() if "Spec" in {n.name for n in ast.walk(tree)
+                                                                if isinstance(n, ast.ClassDef)})
+    assert owners == ["shakerdeck.spec.schema"]
+    assert not [m for m, tree in TREES.items() if "spec_toml" in _defined(tree) and m != "shakerdeck.spec.schema"]

@@ -4,10 +4,10 @@ from pathlib import Path
 
 from shakerdeck.regime.reading import read_map_folder
 from shakerdeck.reproduce.claims import CLAIMS
-from shakerdeck.reproduce.readings import Study
+from shakerdeck.reproduce.readings import Reproduction
 
 maps = [read_map_folder(p) for p in sys.argv[1:]]
-study = Study(outdir=Path("/tmp"), record={}, frames={}, states={}, transitions={}, restitution=None, maps=maps)
+study = Reproduction(outdir=Path("/tmp"), record={}, frames={}, states={}, transitions={}, restitution=None, maps=maps)
 for c in CLAIMS:
     if c.name in ("lower_acceleration", "amplitude_dependence", "velocity_indicator", "averaging_invariance",
                  "restitution_boundary"):

@@ -1,7 +1,7 @@
 """The paper's claims, each with the rule that turns this study's measurements into a verdict.
 
 :data:`CLAIMS` is the one table: a claim's name, the paper's statement, the rule (in words, shown in the report
-next to the verdict) and the function that applies it to a :class:`~shakerdeck.reproduce.readings.Study`. A
+next to the verdict) and the function that applies it to a :class:`~shakerdeck.reproduce.readings.Reproduction`. A
 verdict is ``agrees``, ``disagrees`` or ``inconclusive``; every function also returns the measured value as text
 and the files behind it. Nothing here knows what the data "should" show: the rules were written from the
 paper's text, and a claim the data contradict is reported as disagreeing.
@@ -29,7 +29,7 @@ from shakerdeck.reproduce.mapclaims import (
     restitution_points,
     restitution_verdict,
 )
-from shakerdeck.reproduce.readings import Frame, Study, seed_analysis_dir
+from shakerdeck.reproduce.readings import Frame, Reproduction, seed_analysis_dir
 from shakerdeck.reproduce.transitions import (
     TRANSITIONS,
     transition_readings,
@@ -51,7 +51,7 @@ class Claim:
     name: str
     paper: str
     rule: str
-    judge: Callable[[Study], Verdict] = field(repr=False)
+    judge: Callable[[Reproduction], Verdict] = field(repr=False)
 
 
 def _majority(per_run: Sequence[str]) -> str:
@@ -72,7 +72,7 @@ def _g(v: float | None) -> str:
 # ---------------------------------------------------------------------------------------------- restitution
 
 
-def _eta(study: Study, gamma_n: float) -> Verdict:
+def _eta(study: Reproduction, gamma_n: float) -> Verdict:
     res = study.restitution or {}
     rows = [r for r in res.get("rows", []) if math.isclose(r["gamma_n"], gamma_n)]
     wall = sorted((r for r in rows if r["contact"] == "grain-wall"), key=lambda r: r["radius"])
@@ -130,7 +130,7 @@ def high_damping_run(f: Frame) -> str:
     return INCONCLUSIVE
 
 
-def _high_damping(study: Study) -> Verdict:
+def _high_damping(study: Reproduction) -> Verdict:
     runs = study.at(1.0e4)
     if not runs:
         return Verdict("no analysed run at γ_n = 1e4", INCONCLUSIVE)
@@ -145,8 +145,8 @@ HIGH_DAMPING_RULE = ("per run at γ_n = 1e4 (every seed): agrees if pattern.json
                      "inconclusive")
 
 
-def _transition_claim(key: str) -> Callable[[Study], Verdict]:
-    def judge(study: Study) -> Verdict:
+def _transition_claim(key: str) -> Callable[[Reproduction], Verdict]:
+    def judge(study: Reproduction) -> Verdict:
         paper = TRANSITIONS[key].paper
         readings = transition_readings(study, key)
         verdicts = [transition_verdict(t, paper, g) for _, t, g in readings]
@@ -181,7 +181,7 @@ def coexisting_run(f: Frame) -> str:
     return DISAGREES
 
 
-def _coexistence(study: Study) -> Verdict:
+def _coexistence(study: Reproduction) -> Verdict:
     runs = [f for f in study.distinct() if 200.0 < f.gamma_n < 2000.0]
     if not runs:
         return Verdict("no analysed run with 200 < γ_n < 2000", INCONCLUSIVE)
@@ -205,7 +205,7 @@ def low_damping_run(f: Frame) -> str:
     return DISAGREES if nb > 0 else INCONCLUSIVE
 
 
-def _low_damping(study: Study) -> Verdict:
+def _low_damping(study: Reproduction) -> Verdict:
     frames = study.distinct()
     if not frames:
         return Verdict("no analysed run", INCONCLUSIVE)
@@ -230,7 +230,7 @@ def bottom_layer_run(f: Frame) -> bool:
     return bool(b.get("different")) and BOTTOM_ROWS[0] <= int(b.get("rows", 0)) <= BOTTOM_ROWS[1]
 
 
-def _bottom_layer(study: Study) -> Verdict:
+def _bottom_layer(study: Reproduction) -> Verdict:
     runs = study.distinct()
     if not runs:
         return Verdict("no analysed run", INCONCLUSIVE)
@@ -254,7 +254,7 @@ BOTTOM_RULE = (f"per run (all sweeps): at x = 0.3 L the lowest rows whose u_x ke
                "else inconclusive")
 
 
-def _surface(study: Study) -> Verdict:
+def _surface(study: Reproduction) -> Verdict:
     runs = study.distinct()
     heights = [f.pattern.get("surface_height") for f in runs]
     heights = [h for h in heights if h is not None]
@@ -318,7 +318,7 @@ def _lines(m: MapReading, role: str) -> list[tuple[str, object, list[dict]]]:
             for v, rs in groups.values()]
 
 
-def _finished(study: Study) -> list[MapReading]:
+def _finished(study: Reproduction) -> list[MapReading]:
     """The maps whose every stage has finished (``map.json``'s ``complete``); a map still running is left out."""
     return [m for m in study.maps if m.identity.get("complete") is True]
 
@@ -328,7 +328,7 @@ def _no_map(what: str) -> Verdict:
                    "DIR/maps/)", INCONCLUSIVE)
 
 
-def _lower_acceleration(study: Study) -> Verdict:
+def _lower_acceleration(study: Reproduction) -> Verdict:
     lines = [(m, *ln) for m in _finished(study) for ln in _lines(m, "drive")]
     lines = [ln for ln in lines if len({round(r.get("Gamma") or 0.0, 9) for r in ln[3]}) > 1]
     if not lines:
@@ -384,7 +384,7 @@ def _property_transitions(m: MapReading, prop: Callable[[dict], object]) -> tupl
     return verdict, text + f" ({len(ivs)} lines)"
 
 
-def _amplitude_dependence(study: Study) -> Verdict:
+def _amplitude_dependence(study: Reproduction) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("damping") and m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity × γ_n")
@@ -438,7 +438,7 @@ def _location_noise(groups: dict[tuple, list[dict]], key: str) -> float:
     return math.sqrt(statistics.fmean(h * h for h in halves)) if halves else 0.0
 
 
-def _indicator(study: Study) -> Verdict:
+def _indicator(study: Reproduction) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity")
@@ -528,7 +528,7 @@ INDICATOR_RULE = (
     "such points")
 
 
-def _averaging(study: Study) -> Verdict:
+def _averaging(study: Reproduction) -> Verdict:
     maps = _finished(study)
     if not maps:
         return _no_map("")
@@ -543,7 +543,7 @@ AVERAGING_RULE = (
     "and ≥ 1 position is decided alike in both; inconclusive otherwise or without the columns")
 
 
-def _restitution_boundary(study: Study) -> Verdict:
+def _restitution_boundary(study: Reproduction) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("damping") and m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity × γ_n")
@@ -595,6 +595,6 @@ CLAIMS: tuple[Claim, ...] = (
 )
 
 
-def judge_all(study: Study) -> list[tuple[Claim, Verdict]]:
+def judge_all(study: Reproduction) -> list[tuple[Claim, Verdict]]:
     """Every claim of :data:`CLAIMS` with its verdict on ``study``."""
     return [(c, c.judge(study)) for c in CLAIMS]

@@ -54,7 +54,7 @@ class Frame:
 
 
 @dataclass
-class Study:
+class Reproduction:
     """What the report is made of; ``frames[sweep]`` hold the analysed runs, ``states[sweep]`` every point's state."""
 
     outdir: Path
@@ -143,7 +143,7 @@ def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any
     return frames, states
 
 
-def read_study(outdir: str | Path) -> Study:
+def read_reproduction(outdir: str | Path) -> Reproduction:
     """Read a reproduction folder written by :func:`shakerdeck.reproduce.orchestrate.reproduce` (with the map
     folders its record lists under ``maps`` and those in ``DIR/maps/``)."""
     outdir = Path(outdir).resolve()
@@ -169,5 +169,5 @@ def read_study(outdir: str | Path) -> Study:
         half = read_frame(top.rundir, sweep="fig2", point=top.point, gamma_n=top.gamma_n, seed=top.seed,
                           linked=top.linked, analysis=HALF_PERIOD_DIR)
     maps = [read_map_folder(p) for p in map_folders(outdir, record.get("maps") or [])]
-    return Study(outdir, record, frames, states, transitions, _read_json(outdir / RESTITUTION_FILE), half,
+    return Reproduction(outdir, record, frames, states, transitions, _read_json(outdir / RESTITUTION_FILE), half,
                  reductions=record.get("reductions") or {}, maps=maps)

@@ -19,7 +19,14 @@ from shakerdeck.reproduce import claims as claims_mod
 from shakerdeck.reproduce import cost, figures, transitions
 from shakerdeck.reproduce.document import Block, Bullets, Code, Heading, Image, Para, Table, to_html, to_markdown
 from shakerdeck.reproduce.modes import get_mode
-from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, Frame, Study, read_study, seed_analysis_dir
+from shakerdeck.reproduce.readings import (
+    HALF_PERIOD_DIR,
+    SWEEPS,
+    Frame,
+    Reproduction,
+    read_reproduction,
+    seed_analysis_dir,
+)
 from shakerdeck.reproduce.sections import RULES as SECTION_RULES
 from shakerdeck.reproduce.verdicts import DISAGREES, INCONCLUSIVE, Verdict
 from shakerdeck.sweep.paths import relative_text, shown
@@ -43,7 +50,7 @@ def _walls(f: Frame) -> str:
     return f"{wf.get('left')}/{wf.get('right')}"
 
 
-def _header(study: Study) -> list[Block]:
+def _header(study: Reproduction) -> list[Block]:
     rec = study.record
     mode = get_mode(rec["mode"])
     blocks: list[Block] = [Heading(1, f"Salueña & Pöschel (1999) reproduced — {mode.name} reproduction")]
@@ -78,7 +85,7 @@ def _header(study: Study) -> list[Block]:
     return blocks
 
 
-def _claims(study: Study, judged: list) -> list[Block]:
+def _claims(study: Reproduction, judged: list) -> list[Block]:
     rows = tuple((c.name, c.paper, v.value, v.verdict, c.rule) for c, v in judged)
     blocks: list[Block] = [Heading(2, "Claims"),
                            Table(("claim", "the paper", "measured here", "verdict", "rule"), rows)]
@@ -117,7 +124,7 @@ def _fields(frames: list[Frame]) -> dict:
     return out
 
 
-def _figures(study: Study, figdir: Path) -> list[Block]:
+def _figures(study: Reproduction, figdir: Path) -> list[Block]:
     figdir.mkdir(parents=True, exist_ok=True)
     fig2, fig3 = study.frames.get("fig2", []), study.frames.get("fig3", [])
     fields = _fields(fig2 + fig3)
@@ -171,7 +178,7 @@ def _figures(study: Study, figdir: Path) -> list[Block]:
     return blocks
 
 
-def _transitions(study: Study) -> list[Block]:
+def _transitions(study: Reproduction) -> list[Block]:
     rows = []
     for key, tr in transitions.TRANSITIONS.items():
         for where, t, sampled in transitions.transition_readings(study, key):
@@ -190,7 +197,7 @@ def _transitions(study: Study) -> list[Block]:
             Table(("transition", "paper γ_n", "where", "detected", "verdict"), tuple(rows))]
 
 
-def _restitution(study: Study) -> list[Block]:
+def _restitution(study: Reproduction) -> list[Block]:
     res = study.restitution
     if not res:
         return [Heading(2, "Restitution"), Para("restitution.json is missing.")]
@@ -206,7 +213,7 @@ def _restitution(study: Study) -> list[Block]:
                    "paper", "contact time (ms, LAMMPS)"), rows)]
 
 
-def _seeds(study: Study) -> list[Block]:
+def _seeds(study: Reproduction) -> list[Block]:
     frames = study.frames.get("seeds", [])
     blocks: list[Block] = [Heading(2, "Seeds")]
     if not frames:
@@ -225,7 +232,7 @@ def _seeds(study: Study) -> list[Block]:
     return blocks
 
 
-def _surfaces(study: Study) -> list[Block]:
+def _surfaces(study: Reproduction) -> list[Block]:
     values: dict[str, list[float]] = {}
     for f in study.distinct():
         hs = dict(f.pattern.get("surface_heights") or {})
@@ -241,7 +248,7 @@ def _surfaces(study: Study) -> list[Block]:
             Table(("definition", "min (cm)", "median (cm)", "max (cm)", "runs"), rows)]
 
 
-def _cost(study: Study) -> list[Block]:
+def _cost(study: Reproduction) -> list[Block]:
     rows = []
     everything = {}
     for name in SWEEPS:
@@ -271,7 +278,7 @@ def _cost(study: Study) -> list[Block]:
 _PLUGIN_DIR = re.compile(r"\((?:/[^/()]+)+/(?=[^/()]+\.so\))")
 
 
-def _provenance(study: Study) -> list[Block]:
+def _provenance(study: Reproduction) -> list[Block]:
     versions: dict[str, set[str]] = {}
     seeds = set()
     for f in study.distinct():
@@ -317,7 +324,7 @@ def _provenance(study: Study) -> list[Block]:
             Table(("sweep", "point", "γ_n", "seed", "state", "run folder", "reason"), tuple(rows))]
 
 
-def build(study: Study) -> tuple[list[Block], list[tuple[claims_mod.Claim, Verdict]]]:
+def build(study: Reproduction) -> tuple[list[Block], list[tuple[claims_mod.Claim, Verdict]]]:
     """The report's blocks (figures written to ``DIR/figures``) and the judged claims."""
     judged = claims_mod.judge_all(study)
     blocks = _header(study) + _claims(study, judged) + _figures(study, study.outdir / FIGURES_DIR)
@@ -328,7 +335,7 @@ def build(study: Study) -> tuple[list[Block], list[tuple[claims_mod.Claim, Verdi
 
 def write_report(outdir: str | Path) -> dict[str, Path]:
     """Read the reproduction in ``outdir`` and write ``report.md``, ``report.html``, ``verdicts.json``."""
-    study = read_study(outdir)
+    study = read_reproduction(outdir)
     blocks, judged = build(study)
     d = study.outdir
     paths = {"md": d / REPORT_MD, "html": d / REPORT_HTML, "verdicts": d / VERDICTS_FILE}

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from shakerdeck.reproduce.readings import Frame, Study
+from shakerdeck.reproduce.readings import Frame, Reproduction
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 from shakerdeck.sweep.transition import first_change
 
@@ -71,7 +71,7 @@ TRANSITIONS = {
 """Section key (``surface``: Fig. 3 left, ``wall``: Fig. 3 right) → :class:`Transition`."""
 
 
-def transition_readings(study: Study, key: str) -> list[tuple[str, dict | None, list[float]]]:
+def transition_readings(study: Reproduction, key: str) -> list[tuple[str, dict | None, list[float]]]:
     """``(where, transition, sampled γ_n)`` for Fig. 3 (pattern.json and sections) and each seed."""
     prop = TRANSITIONS[key].prop
     fig3 = study.frames.get("fig3", [])

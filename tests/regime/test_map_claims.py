@@ -11,7 +11,7 @@ import pytest
 from shakerdeck.errors import UserError
 from shakerdeck.regime.reading import MapReading, read_map_folder
 from shakerdeck.reproduce import claims
-from shakerdeck.reproduce.readings import Study
+from shakerdeck.reproduce.readings import Reproduction
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
 G, L = 981.0, 100.0
@@ -40,8 +40,8 @@ def amplitude_map(u, *, f: float = 10.0, sem: float = 0.5, pattern=lambda a, g: 
     return MapReading(Path(f"/synthetic/{name}"), identity, rows, [])
 
 
-def study(maps) -> Study:
-    return Study(Path("/synthetic"), {"mode": "quick", "seeds": 1}, {}, {}, {}, None, maps=list(maps))
+def study(maps) -> Reproduction:
+    return Reproduction(Path("/synthetic"), {"mode": "quick", "seeds": 1}, {}, {}, {}, None, maps=list(maps))
 
 
 def _judge(name: str, maps):

@@ -20,14 +20,14 @@ from shakerdeck.regime.reading import MapReading, read_map_folder
 from shakerdeck.regime.runner import plan_map
 from shakerdeck.regime.table import csv_text, with_point_stats
 from shakerdeck.reproduce import claims, mapclaims
-from shakerdeck.reproduce.readings import Study
+from shakerdeck.reproduce.readings import Reproduction
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
 AMPS, GAMMAS = (1.0, 2.0, 4.0, 8.0), (1e3, 1e4, 1e5)
 
 
 def _judge(name: str, maps):
-    study = Study(Path("/synthetic"), {"mode": "quick", "seeds": 1}, {}, {}, {}, None, maps=list(maps))
+    study = Reproduction(Path("/synthetic"), {"mode": "quick", "seeds": 1}, {}, {}, {}, None, maps=list(maps))
     return next(c for c in claims.CLAIMS if c.name == name).judge(study)
 
 

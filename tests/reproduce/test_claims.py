@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from shakerdeck.reproduce import claims
-from shakerdeck.reproduce.readings import Frame, Study, frame_from
+from shakerdeck.reproduce.readings import Frame, Reproduction, frame_from
 from shakerdeck.reproduce.transitions import first_change, transition_verdict
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
@@ -61,10 +61,11 @@ def frame(gamma_n: float, pat: dict, ds=None, *, sweep: str = "fig3", seed: int 
 
 
 def study(frames: dict[str, list[Frame]], transitions: dict | None = None, restitution: dict | None = None,
-          outdir: Path = Path("/synthetic")) -> Study:
-    """A :class:`Study` of the given frames and files' contents."""
+          outdir: Path = Path("/synthetic")) -> Reproduction:
+    """A :class:`Reproduction` of the given frames and files' contents."""
     full = {"fig2": [], "fig3": [], "seeds": [], **frames}
-    return Study(outdir, {"mode": "quick", "seeds": 1}, full, {k: [] for k in full}, transitions or {}, restitution)
+    return Reproduction(outdir, {"mode": "quick", "seeds": 1}, full, {k: [] for k in full}, transitions or {},
+                        restitution)
 
 
 # --------------------------------------------------------------------------------------------- the sections
@@ -191,7 +192,7 @@ SURFACE_ROLLS = _steps([(48, 2.0), (54, -5.0), (60, 5.0)])
 BULK_ONLY = _steps([(30, 5.0), (60, -5.0)])
 
 
-def _fig3_study(surface_from: float, json_between: list[float] | None) -> Study:
+def _fig3_study(surface_from: float, json_between: list[float] | None) -> Reproduction:
     frames = [frame(g, pattern(), field(ux=SURFACE_ROLLS if g <= surface_from else BULK_ONLY)) for g in GAMMAS]
     trans = None
     if json_between is not None:

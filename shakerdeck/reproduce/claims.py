@@ -29,7 +29,7 @@ from shakerdeck.reproduce.mapclaims import (
     restitution_points,
     restitution_verdict,
 )
-from shakerdeck.reproduce.readings import Frame, Reproduction, seed_analysis_dir
+from shakerdeck.reproduce.readings import Reproduction, RunReading, seed_analysis_dir
 from shakerdeck.reproduce.transitions import (
     TRANSITIONS,
     transition_readings,
@@ -61,7 +61,7 @@ def _majority(per_run: Sequence[str]) -> str:
     return combine(per_run) if per_run[0] in (AGREES, DISAGREES) else INCONCLUSIVE
 
 
-def _sources(frames: Sequence[Frame]) -> tuple[str, ...]:
+def _sources(frames: Sequence[RunReading]) -> tuple[str, ...]:
     return tuple(str(f.rundir) for f in frames)
 
 
@@ -104,21 +104,21 @@ ETA_RULE = ("agrees if the paper's η lies within the range of LAMMPS's grain–
 # -------------------------------------------------------------------------------------- the pattern at 1e4
 
 
-def _wall_band_text(f: Frame) -> str:
+def _wall_band_text(f: RunReading) -> str:
     band = f.pattern.get("wall_band_uy") or {}
     parts = [f"{side} {band[side]['mean']:+.1f} ± {band[side]['sem']:.1f}" for side in ("left", "right")
              if isinstance(band.get(side), dict) and band[side].get("mean") is not None]
     return f"wall-band u_y {', '.join(parts)} cm/s" if parts else "wall-band u_y not in pattern.json"
 
 
-def _pattern_text(f: Frame) -> str:
+def _pattern_text(f: RunReading) -> str:
     wf = f.pattern.get("wall_flow") or {}
     return (f"seed {f.seed}: {f.pattern.get('pattern')} ({f.pattern.get('n_bulk_rolls')} bulk, "
             f"{f.pattern.get('n_surface_rolls')} surface rolls), wall flow {wf.get('left')}/{wf.get('right')}, "
             + _wall_band_text(f))
 
 
-def high_damping_run(f: Frame) -> str:
+def high_damping_run(f: RunReading) -> str:
     """One run at the highest γ_n: two bulk rolls, no surface roll, downward flow at both walls?"""
     p = f.pattern
     wf = p.get("wall_flow") or {}
@@ -170,7 +170,7 @@ WALL_RULE = ("as the row above, for 'downward flow at either wall' turning false
 # ------------------------------------------------------------------------------------- roll arrangements
 
 
-def coexisting_run(f: Frame) -> str:
+def coexisting_run(f: RunReading) -> str:
     """Surface and bulk rolls together, a surface roll above a bulk roll on the same side?"""
     rolls = f.pattern.get("rolls") or []
     for side in ("left", "right"):
@@ -197,7 +197,7 @@ COEXISTENCE_RULE = ("runs with 200 < γ_n < 2000 (all sweeps and seeds): a run a
                     "if at least 2/3 of the runs do, disagrees if at most 1/3 do, else inconclusive")
 
 
-def low_damping_run(f: Frame) -> str:
+def low_damping_run(f: RunReading) -> str:
     """No bulk roll left, surface rolls present?"""
     nb, ns = f.pattern.get("n_bulk_rolls") or 0, f.pattern.get("n_surface_rolls") or 0
     if nb == 0 and ns > 0:
@@ -224,7 +224,7 @@ LOW_DAMPING_RULE = ("per run at the lowest γ_n of the study (every seed): agree
 # -------------------------------------------------------------------------------------- bottom and surface
 
 
-def bottom_layer_run(f: Frame) -> bool:
+def bottom_layer_run(f: RunReading) -> bool:
     """A bottom layer of about 3 rows at x = 0.3 L that moves differently from the rows above it?"""
     b = f.bottom
     return bool(b.get("different")) and BOTTOM_ROWS[0] <= int(b.get("rows", 0)) <= BOTTOM_ROWS[1]

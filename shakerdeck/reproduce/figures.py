@@ -30,13 +30,13 @@ from shakerdeck.analysis.plots import (
     section,
     section_x,
 )
-from shakerdeck.reproduce.readings import Frame
+from shakerdeck.reproduce.readings import RunReading
 
 DPI = 110
 TITLE_PX = 22  # title font size of the pasted panels (pixels)
 
 
-def frame_title(f: Frame) -> str:
+def frame_title(f: RunReading) -> str:
     """``γ_n = …: pattern (b bulk, s surface rolls), wall flow L/R``."""
     p = f.pattern
     wf = p.get("wall_flow") or {}
@@ -72,13 +72,13 @@ def panels(images: Sequence[tuple[Path, str]], path: Path, ncols: int = 2) -> Pa
     return path
 
 
-def fig2_panels(frames: Sequence[Frame], path: Path) -> Path | None:
+def fig2_panels(frames: Sequence[RunReading], path: Path) -> Path | None:
     """The Fig. 2 runs' ``analysis/fig2.png`` in the paper's order, titled with their pattern labels."""
     ordered = sorted(frames, key=lambda f: -f.gamma_n)
     return panels([(f.rundir / "analysis" / "fig2.png", frame_title(f)) for f in ordered], path)
 
 
-def averaging_panels(period: Frame, half: Frame | None, path: Path, half_dir: str) -> Path | None:
+def averaging_panels(period: RunReading, half: RunReading | None, path: Path, half_dir: str) -> Path | None:
     """Fig. 2 of one run averaged over periods and over half periods (when that analysis exists)."""
     images = [(period.rundir / "analysis" / "fig2.png", "period averaging: " + frame_title(period))]
     if half is not None:
@@ -86,7 +86,7 @@ def averaging_panels(period: Frame, half: Frame | None, path: Path, half_dir: st
     return panels(images, path)
 
 
-def fig3_map(frames: Sequence[Frame], fields: dict, path: Path, lines: dict[str, list[tuple[float, str]]],
+def fig3_map(frames: Sequence[RunReading], fields: dict, path: Path, lines: dict[str, list[tuple[float, str]]],
              paper: dict[str, float]) -> Path | None:
     """The grey-scale maps of Fig. 3 over ``frames`` (their fields in ``fields``, by run folder): the sweep's own
     drawing, :func:`shakerdeck.analysis.plots.fig3`.
@@ -100,7 +100,7 @@ def fig3_map(frames: Sequence[Frame], fields: dict, path: Path, lines: dict[str,
                 surfaces=[f.pattern.get("surface_height") for f in frames], lines=lines, paper=paper, dpi=DPI)
 
 
-def sections_overlay(frames: Sequence[Frame], fields: dict, path: Path) -> Path | None:
+def sections_overlay(frames: Sequence[RunReading], fields: dict, path: Path) -> Path | None:
     """u_x at x = 0.3 L and u_y at x = 0.1 L versus height for each of ``frames`` (one line per γ_n)."""
     fs = sorted(frames, key=lambda f: -f.gamma_n)
     if not fs:

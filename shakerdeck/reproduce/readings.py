@@ -33,7 +33,7 @@ def seed_analysis_dir(outdir: Path, seed: int) -> Path:
 
 
 @dataclass
-class Frame:
+class RunReading:
     """One analysed run: where it lies, its γ_n (dyn·s/cm²) and seed, ``pattern.json``, section readings."""
 
     sweep: str
@@ -59,33 +59,33 @@ class Reproduction:
 
     outdir: Path
     record: dict[str, Any]
-    frames: dict[str, list[Frame]]
+    frames: dict[str, list[RunReading]]
     states: dict[str, list[dict[str, Any]]]
     transitions: dict[str, dict[str, Any]]
     restitution: dict[str, Any] | None
-    half_period: Frame | None = None
+    half_period: RunReading | None = None
     reductions: dict[str, Any] = field(default_factory=dict)
     maps: list[MapReading] = field(default_factory=list)
     """Regime maps for the map claims (``reproduce --map DIR``, ``DIR/maps/*``; :mod:`.maps`)."""
 
-    def distinct(self, sweeps: Sequence[str] = SWEEPS) -> list[Frame]:
+    def distinct(self, sweeps: Sequence[str] = SWEEPS) -> list[RunReading]:
         """The analysed runs of ``sweeps``, each run folder once (a linked point is the run it links to)."""
-        seen: dict[Path, Frame] = {}
+        seen: dict[Path, RunReading] = {}
         for name in sweeps:
             for f in self.frames.get(name, []):
                 seen.setdefault(f.rundir, f)
         return list(seen.values())
 
-    def at(self, gamma_n: float, sweeps: Sequence[str] = SWEEPS) -> list[Frame]:
+    def at(self, gamma_n: float, sweeps: Sequence[str] = SWEEPS) -> list[RunReading]:
         """Distinct runs at ``gamma_n`` (to 1 part in 1e6)."""
         return [f for f in self.distinct(sweeps) if math.isclose(f.gamma_n, gamma_n, rel_tol=1e-6)]
 
 
 def frame_from(ds, pattern: dict[str, Any], *, sweep: str, point: str, gamma_n: float, seed: int | None,
-               rundir: Path, linked: bool = False) -> Frame:
-    """A :class:`Frame` of a field ``ds`` (as in ``fields.nc``) and its ``pattern.json`` dict."""
+               rundir: Path, linked: bool = False) -> RunReading:
+    """A :class:`RunReading` of a field ``ds`` (as in ``fields.nc``) and its ``pattern.json`` dict."""
     surf = pattern.get("surface_height")
-    return Frame(sweep, point, float(gamma_n), seed, rundir, pattern,
+    return RunReading(sweep, point, float(gamma_n), seed, rundir, pattern,
                  shades=sections.surface_shades(ds, surf), wall=sections.wall_shade(ds, surf),
                  bottom=sections.bottom_layer(ds, surf), attrs=dict(ds.attrs), linked=linked)
 
@@ -98,7 +98,7 @@ def _read_json(path: Path) -> dict[str, Any] | None:
 
 
 def read_frame(rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: int | None, linked: bool,
-               analysis: str = "analysis") -> Frame | None:
+               analysis: str = "analysis") -> RunReading | None:
     """The analysed run in ``rundir`` (``None`` without a complete analysis: pattern.json and fields.nc)."""
     import xarray as xr
 
@@ -120,7 +120,7 @@ def _manifest_gamma_seed(rundir: Path) -> tuple[float | None, int | None]:
     return m.gamma_n, m.seed
 
 
-def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any]]]:
+def read_sweep(outdir: Path, name: str) -> tuple[list[RunReading], list[dict[str, Any]]]:
     """The analysed runs of sweep ``name`` (done points only) and every point's state."""
     from shakerdeck.sweep.batch import sweep_status
     from shakerdeck.sweep.plan import SWEEP_FILE, load_sweep
@@ -150,7 +150,7 @@ def read_reproduction(outdir: str | Path) -> Reproduction:
     record = read_record(outdir)
     if record is None:
         raise UserError(f"{outdir} is not a reproduction folder (no reproduction.json): run shakerdeck reproduce")
-    frames: dict[str, list[Frame]] = {}
+    frames: dict[str, list[RunReading]] = {}
     states: dict[str, list[dict[str, Any]]] = {}
     for name in SWEEPS:
         frames[name], states[name] = read_sweep(outdir, name)

@@ -22,8 +22,8 @@ from shakerdeck.reproduce.modes import get_mode
 from shakerdeck.reproduce.readings import (
     HALF_PERIOD_DIR,
     SWEEPS,
-    Frame,
     Reproduction,
+    RunReading,
     read_reproduction,
     seed_analysis_dir,
 )
@@ -40,12 +40,12 @@ def _f(v: Any, fmt: str = ".3g") -> str:
     return format(v, fmt) if isinstance(v, int | float) else str(v)
 
 
-def _band(f: Frame, side: str) -> str:
+def _band(f: RunReading, side: str) -> str:
     b = (f.pattern.get("wall_band_uy") or {}).get(side)
     return f"{b['mean']:+.2f} ± {b['sem']:.2f}" if isinstance(b, dict) and b.get("mean") is not None else "–"
 
 
-def _walls(f: Frame) -> str:
+def _walls(f: RunReading) -> str:
     wf = f.pattern.get("wall_flow") or {}
     return f"{wf.get('left')}/{wf.get('right')}"
 
@@ -102,7 +102,7 @@ def _claims(study: Reproduction, judged: list) -> list[Block]:
     return blocks
 
 
-def _frame_rows(frames: list[Frame]) -> tuple[tuple[str, ...], ...]:
+def _frame_rows(frames: list[RunReading]) -> tuple[tuple[str, ...], ...]:
     return tuple((f"{f.gamma_n:g}", str(f.seed), f.pattern.get("pattern") or "–", _f(f.pattern.get("n_bulk_rolls")),
                   _f(f.pattern.get("n_surface_rolls")), _walls(f), _band(f, "left"), _band(f, "right"),
                   _f(f.pattern.get("surface_height"), ".1f"), _f(f.attrs.get("cycles_averaged"), "g"),
@@ -113,7 +113,7 @@ FRAME_HEADER = ("γ_n", "seed", "pattern", "bulk rolls", "surface rolls", "wall 
                 "right (cm/s)", "surface (cm)", "cycles averaged", "run folder")
 
 
-def _fields(frames: list[Frame]) -> dict:
+def _fields(frames: list[RunReading]) -> dict:
     import xarray as xr
 
     out = {}

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from shakerdeck.reproduce.readings import Frame, Reproduction
+from shakerdeck.reproduce.readings import Reproduction, RunReading
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 from shakerdeck.sweep.transition import first_change
 
@@ -46,7 +46,7 @@ def transition_text(t: dict | None, key: str) -> str:
     return "no data" if status == "no_data" else str(status)
 
 
-def section_transition(frames: Sequence[Frame], key: str) -> dict:
+def section_transition(frames: Sequence[RunReading], key: str) -> dict:
     """The transition read from the sections (``surface`` / ``wall``) of ``frames``, ordered by decreasing γ_n."""
     fs = sorted(frames, key=lambda f: -f.gamma_n)
     if key == "surface":

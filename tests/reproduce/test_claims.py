@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from shakerdeck.reproduce import claims
-from shakerdeck.reproduce.readings import Frame, Reproduction, frame_from
+from shakerdeck.reproduce.readings import Reproduction, RunReading, frame_from
 from shakerdeck.reproduce.transitions import first_change, transition_verdict
 from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
@@ -53,14 +53,14 @@ def pattern(n_bulk: int = 0, n_surface: int = 0, left: str = "none", right: str 
             "wall_flow": {"left": left, "right": right}, "surface_height": surface, "rolls": rolls or [], **extra}
 
 
-def frame(gamma_n: float, pat: dict, ds=None, *, sweep: str = "fig3", seed: int = 1, tag: str = "") -> Frame:
-    """A :class:`Frame` of a synthetic field ``ds`` (default: no flow) and pattern ``pat``."""
+def frame(gamma_n: float, pat: dict, ds=None, *, sweep: str = "fig3", seed: int = 1, tag: str = "") -> RunReading:
+    """A :class:`RunReading` of a synthetic field ``ds`` (default: no flow) and pattern ``pat``."""
     ds = ds if ds is not None else field(surface=pat.get("surface_height") or 60.0)
     rundir = Path(f"/synthetic/{sweep}/{gamma_n:g}-{seed}{tag}")
     return frame_from(ds, pat, sweep=sweep, point=f"{gamma_n:g}", gamma_n=gamma_n, seed=seed, rundir=rundir)
 
 
-def study(frames: dict[str, list[Frame]], transitions: dict | None = None, restitution: dict | None = None,
+def study(frames: dict[str, list[RunReading]], transitions: dict | None = None, restitution: dict | None = None,
           outdir: Path = Path("/synthetic")) -> Reproduction:
     """A :class:`Reproduction` of the given frames and files' contents."""
     full = {"fig2": [], "fig3": [], "seeds": [], **frames}
@@ -123,7 +123,7 @@ def test_bottom_layer_text_counts_the_rule_and_any_thickness() -> None:
     assert "in 1 of 2 runs" in v.value and "any thickness in 2 of 2" in v.value and v.verdict == DISAGREES
 
 
-def frames_of(bottom: dict) -> Frame:
+def frames_of(bottom: dict) -> RunReading:
     f = frame(1e4, pattern())
     f.bottom = bottom
     return f

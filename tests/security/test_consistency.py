@@ -139,7 +139,7 @@ def test_fresh_folders_have_no_mismatch(engine: str, model: str, overrides: dict
     manifest = read_manifest(rundir)
     deck = rundir / manifest["files"]["deck"]
     assert deck_mismatches(read_commands(deck), manifest) == []
-    manifest["engine"] = "reference"                 # what study/folder.py writes after generate
+    manifest["engine"] = "reference"                 # what generate(run_engine="reference") writes for a study
     assert deck_mismatches(read_commands(deck), manifest) == []
 
 

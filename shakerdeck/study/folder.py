@@ -22,8 +22,8 @@ from pathlib import Path
 
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, write_json_atomic
-from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
+from shakerdeck.sweep.campaign import adopt_new_schema as campaign_adopt
 from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing, normal
 from shakerdeck.sweep.plan import (
     SWEEP_FILE,
@@ -31,7 +31,6 @@ from shakerdeck.sweep.plan import (
     Sweep,
     load_sweep,
     points_table,
-    same_resolved_spec,
     spec_hash,
 )
 
@@ -56,22 +55,12 @@ def read_study(root: Path) -> dict:
 
 
 def adopt_new_schema(root: Path, old: dict, plan: StudyPlan, record_file: str = STUDY_FILE) -> bool:
-    """Whether a campaign folder (study, map) written before the schema gained fields is this one: the first of
-    ``plan``'s points' recorded spec, read with today's schema, is that point's spec now
-    (:func:`shakerdeck.sweep.plan.same_resolved_spec`). If so, the spec hashes stored in ``record_file`` (``old``
-    is its content) and ``sweep.json`` are updated."""
+    """Whether a campaign folder (study, map) written before the schema gained fields is this one (the first of
+    ``plan``'s points decides: :func:`shakerdeck.sweep.campaign.adopt_new_schema`)."""
     if not plan.points:
         return False
     first = plan.points[0]
-    if not same_resolved_spec(root / first.id / MANIFEST_FILE, plan.point_spec(first)):
-        return False
-    digest = plan.identity()["spec_hash"]
-    write_json_atomic(root / record_file, {**old, "spec_hash": digest}, durable=False)
-    sweep = load_sweep(root)
-    sweep.spec_hash = digest
-    write_json_atomic(root / SWEEP_FILE, sweep.to_json(), durable=False)
-    (root / TABLE_FILE).write_text(points_table(sweep))
-    return True
+    return campaign_adopt(root, record_file, old, first.id, plan.point_spec(first), plan.identity()["spec_hash"])
 
 
 def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:

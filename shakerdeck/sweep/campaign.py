@@ -6,7 +6,7 @@ identity and every point. What every campaign does with its folder is here:
 
 * :func:`check_same` — a folder of another spec or other options is refused in the campaign's words; a folder
   written before the schema gained fields is adopted when its first point's recorded spec is that point's spec
-  now (the ``adopt`` hook: :func:`shakerdeck.study.folder.adopt_new_schema`);
+  now (the ``adopt`` hook, usually :func:`adopt_new_schema`);
 * :func:`build_folder` — a new folder is built whole in a hidden staging folder beside it and renamed into place,
   so a bad point leaves nothing behind;
 * :func:`generate_missing` — the points whose run folders are missing (an interrupted rerun, points added by a
@@ -24,12 +24,15 @@ import os
 import shutil
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from shakerdeck.errors import UserError
-from shakerdeck.fileio import staging_folder
+from shakerdeck.fileio import staging_folder, write_json_atomic
 from shakerdeck.rundir.manifest import MANIFEST_FILE
-from shakerdeck.sweep.plan import Point, Sweep
+from shakerdeck.sweep.plan import Point, Sweep, adopt_spec_hash, load_sweep, same_resolved_spec
+
+if TYPE_CHECKING:
+    from shakerdeck.spec.schema import Spec
 
 
 def normal(data: object) -> Any:
@@ -53,6 +56,19 @@ def check_same(root: Path, old: Mapping[str, Any], identity: Mapping[str, Any], 
         if old.get(key) != new[key]:
             raise UserError(f"{root} holds a {what} of this spec with other {flag} values: repeat its command "
                             "to resume it, or choose a new -o folder")
+
+
+def adopt_new_schema(root: Path, record_file: str, old: Mapping[str, Any], first_id: str, first_spec: Spec,
+                     digest: str) -> bool:
+    """Whether a campaign folder written before the schema gained fields is this one: its first point's recorded
+    spec, read with today's schema, is that point's spec now (``first_spec``;
+    :func:`shakerdeck.sweep.plan.same_resolved_spec`). If so, the spec hash ``digest`` is stored in
+    ``record_file`` (``old`` is its content) and in the sweep."""
+    if not same_resolved_spec(root / first_id / MANIFEST_FILE, first_spec):
+        return False
+    write_json_atomic(root / record_file, {**old, "spec_hash": digest}, durable=False)
+    adopt_spec_hash(load_sweep(root), digest)
+    return True
 
 
 def campaign_sweep(root: Path, digest: str, points: Iterable[tuple[int, str, Mapping[str, Any]]], *, engine: str,

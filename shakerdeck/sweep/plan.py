@@ -297,6 +297,14 @@ def _point_spec(spec: Spec, point: Point) -> Spec:
         raise UserError(f"point {point.id} ({point.label()}): {exc}", exc.exit_code) from None
 
 
+def adopt_spec_hash(sweep: Sweep, digest: str) -> None:
+    """Store ``digest`` as the sweep's spec hash (``sweep.json``, ``sweep.csv``): a sweep written under an older
+    schema that :func:`same_resolved_spec` recognised as this one."""
+    sweep.spec_hash = digest
+    write_json_atomic(sweep.path / SWEEP_FILE, sweep.to_json(), durable=False)
+    write_text_atomic(sweep.path / TABLE_FILE, points_table(sweep), durable=False)
+
+
 def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
     """Whether the resolved spec a run folder's manifest records is ``spec`` under today's schema.
 
@@ -323,9 +331,7 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
             first = old.points[0]
             manifest = old.rundir(first) / "manifest.json"
             if first.index in point_specs and same_resolved_spec(manifest, point_specs[first.index]):
-                old.spec_hash = digest
-                write_json_atomic(root / SWEEP_FILE, old.to_json(), durable=False)
-                write_text_atomic(root / TABLE_FILE, points_table(old), durable=False)
+                adopt_spec_hash(old, digest)
         if old.spec_hash != digest:
             raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
                             "choose a new -o folder")

@@ -53,15 +53,14 @@ def prepare(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[st
 
 def _check_same_crosscheck(plan: CrosscheckPlan, root: Path) -> None:
     """A folder of another cross-check (other variants, seeds or ``--at``) is refused in the cross-check's words."""
-    import json
-
     from shakerdeck.errors import UserError
     from shakerdeck.study.folder import STUDY_FILE, read_study
+    from shakerdeck.sweep.campaign import normal
 
     if not (root / STUDY_FILE).is_file():
         return
     old = read_study(root)
-    new = json.loads(json.dumps(plan.identity()))
+    new = normal(plan.identity())
     vary = old.get("vary")
     if not (isinstance(vary, list) and len(vary) == 1 and isinstance(vary[0], dict)
             and vary[0].get("key") == VARIANT_KEY):

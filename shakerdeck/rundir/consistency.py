@@ -31,6 +31,7 @@ from typing import Any
 
 from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words, to_float
 from shakerdeck.errors import UserError
+from shakerdeck.rundir.manifest import Manifest
 
 RTOL = 1e-8      # the decks print numbers with 10 significant digits
 PLUGIN_PAIR = "gran/hertz/viscoelastic"
@@ -83,6 +84,11 @@ def _show(value: Any) -> str:
 
 
 _MISSING = object()
+
+
+def _typed(manifest: Mapping[str, Any]) -> Manifest:
+    """``manifest`` as a :class:`Manifest` (lint hands on the file's object as a dict)."""
+    return manifest if isinstance(manifest, Manifest) else Manifest.from_json(dict(manifest))
 
 
 def _lookup(manifest: Mapping[str, Any], path: str) -> Any:
@@ -145,8 +151,9 @@ def _keyword_values(words: Sequence[str], start: int,
 def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) -> list[tuple[str, Any, Command]]:
     """``(quantity, value, command)`` for everything the deck says that the manifest holds too (see the module
     docstring); the exact model's contact coefficients only where the deck uses the plugin."""
-    exact = manifest.get("model", "exact") == "exact"
-    grain_types = {str(t) for t in (manifest.get("types") or {}).get("grain", [])}
+    m = _typed(manifest)
+    exact = (m.model or "exact") == "exact"
+    grain_types = {str(t) for t in (m.types.grain if m.types is not None and m.types.grain else ())}
     variables = Variables()
     out: list[tuple[str, Any, Command]] = []
     phase: str | None = None
@@ -244,8 +251,8 @@ def deck_mismatches(commands: Iterable[Command], manifest: Mapping[str, Any]) ->
 
 def deck_of(rundir: Path, manifest: Mapping[str, Any]) -> Path | None:
     """The deck the manifest names (``files.deck``), if it is there."""
-    name = (manifest.get("files") or {}).get("deck")
-    path = Path(rundir) / name if isinstance(name, str) else None
+    name = _typed(manifest).deck_file
+    path = Path(rundir) / name if name is not None else None
     return path if path is not None and path.is_file() else None
 
 
@@ -278,12 +285,11 @@ def dump_mismatch(steps: Sequence[int], manifest: Mapping[str, Any], done: bool)
 
     Every step must be one of the average phase's dump steps; with ``done`` every one of them must be there.
     """
-    phases, dump = manifest.get("phases") or {}, manifest.get("dump") or {}
-    try:
-        start, length = int(phases["average_start_step"]), int(phases["average_steps"])
-        every = int(dump["every_steps"])
-    except (KeyError, TypeError, ValueError):
+    m = _typed(manifest)
+    if m.phases is None or m.dump is None or None in (m.phases.average_start_step, m.phases.average_steps,
+                                                       m.dump.every_steps):
         return None
+    start, length, every = int(m.phases.average_start_step), int(m.phases.average_steps), int(m.dump.every_steps)
     if every <= 0 or not steps:
         return None
     end = start + length

@@ -163,6 +163,16 @@ def _crosscheck(root: Path, log: list[dict[str, Any]]) -> None:
     _cli(root, log, *args, "--report-only")
 
 
+@_campaign
+def _study_reference(root: Path, log: list[dict[str, Any]]) -> None:
+    """A study whose points run the reference engine on a LAMMPS deck (the manifest records the run engine)."""
+    spec = root / "tiny-particles.toml"
+    spec.write_text(TINY.read_text() + '\n[walls]\nupper = "particles"\n')
+    out = str(root / "study_reference")
+    _cli(root, log, "study", str(spec), "--engine", "reference", "--vary", "amplitude=2", "-o", out,
+         "--no-progress", "--max-parallel", "1")
+
+
 def snapshot(root: Path, names: list[str] | None = None) -> dict[str, Any]:
     """Run the campaigns (all, or ``names``) in ``root``; their cleaned outputs."""
     result: dict[str, Any] = {}

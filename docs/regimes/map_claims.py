@@ -1,4 +1,5 @@
-"""The map claims (docs/REGISTERED.md) judged on finished map folders: `python docs/regimes/map_claims.py MAPDIR ...`."""
+"""The map claims (docs/REGISTERED.md) judged on finished map folders:
+`python docs/regimes/map_claims.py MAPDIR ...`."""
 import sys
 from pathlib import Path
 

@@ -32,6 +32,13 @@ def load_spec(path: PathLike) -> Spec:
     ------
     UserError
         A missing file, invalid TOML, an unknown section or key, or a value out of range (one line).
+
+    Examples
+    --------
+    >>> import shakerdeck as sd
+    >>> spec = sd.load_spec(sd.examples_dir() / "tiny.toml")
+    >>> spec.system.n_grains, spec.system.width, spec.material.gamma_n     # grains, cm, dyn·s/cm²
+    (50, 20.0, 10000.0)
     """
     return schema.load_spec(path if not isinstance(path, str | os.PathLike) else Path(path))
 

@@ -187,6 +187,7 @@ class Manifest(Mapping[str, Any]):
     derived: dict[str, Any] | None = None
     physics: dict[str, Any] | None = None
     walls: dict[str, Any] | None = None
+    slab: dict[str, Any] | None = None
     versions: dict[str, Any] | None = None
     drive: DriveBlock | None = None
     phases: Phases | None = None
@@ -239,6 +240,7 @@ class Manifest(Mapping[str, Any]):
             model=_str(data, "model", s), dimension=_int(data, "dimension", s), template=_str(data, "template", s),
             template_hash=_str(data, "template_hash", s), spec=_block(data, "spec", s),
             derived=_block(data, "derived", s), physics=_block(data, "physics", s), walls=_block(data, "walls", s),
+            slab=_block(data, "slab", s),
             versions=_block(data, "versions", s), drive=drive, phases=phases,
             dump=_dump_block(data, "dump", s), movie_dump=_dump_block(data, "movie_dump", s), types=types,
             container=container, files=Files(deck=_str(data, "files.deck", s), data=_str(data, "files.data", s)),

@@ -285,6 +285,17 @@ class Spec:
         ------
         UserError
             An unknown or ambiguous field, or a value its check refuses (one line naming it).
+
+        Examples
+        --------
+        >>> import shakerdeck as sd
+        >>> spec = sd.load_spec(sd.examples_dir() / "tiny.toml")
+        >>> spec.with_overrides(gamma_n=2000, average_cycles=20).material.gamma_n
+        2000.0
+        >>> spec.with_overrides(gama_n=2000)
+        Traceback (most recent call last):
+        ...
+        shakerdeck.errors.UserError: unknown spec field 'gama_n' in override (did you mean gamma_n?)
         """
         return with_overrides(self, {**(overrides or {}), **fields})
 

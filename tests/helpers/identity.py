@@ -66,6 +66,7 @@ def _version() -> str:
 def _clean_text(text: str, root: Path) -> str:
     text = text.replace(str(root.resolve()), "<ROOT>").replace(str(root), "<ROOT>")
     text = re.sub(r"(\.\./)*\.\.<REPO>", "<REPO>", text.replace(str(REPO), "<REPO>"))  # relative to the tmp folder
+    text = re.sub(r"(?:\.\./)+[^\s`'\"]*?examples/tiny\.toml", "<REPO>/examples/tiny.toml", text)  # the same, elsewhere
     text = ISO.sub("<TIME>", text)
     v = _version()
     return text.replace(f"shakerdeck {v}", "shakerdeck <VERSION>").replace(f'"{v}"', '"<VERSION>"')

@@ -364,12 +364,6 @@ class Manifest(Mapping[str, Any]):
             cur = cur[key]
         return cur
 
-    def identity(self) -> tuple[Any, ...]:
-        """What makes two run folders the same run: the resolved spec, seed, engine, model and template."""
-        from shakerdeck.spec.schema import spec_hash
-
-        return (spec_hash(self.spec or {}), self.seed, self.engine, self.model, self.template_hash)
-
 
 def read_manifest(rundir: str | Path, *, missing: str | None = None) -> dict[str, Any]:
     """The file's JSON object as a new dict (checked by :meth:`Manifest.read`; ``{}`` without a manifest and

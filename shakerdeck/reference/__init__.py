@@ -1,6 +1,6 @@
 """In-house reference integrator: the paper's model (eqs. 1–4) with a Gear 6-value predictor-corrector.
 
-Independent of LAMMPS (nothing here imports it). :func:`run_rundir` runs a generated run directory and writes
+Independent of LAMMPS (nothing here imports it). :func:`run_reference` runs a generated run directory and writes
 the same dump file as the LAMMPS deck; :class:`Simulation` integrates any set of spheres.
 """
 
@@ -10,7 +10,7 @@ _cache.refresh()
 
 from shakerdeck.reference.contact import contact_force, param_vector  # noqa: E402
 from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia  # noqa: E402
-from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_rundir  # noqa: E402
+from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_reference  # noqa: E402
 
 __all__ = ["Drive", "ReferenceRunError", "Simulation", "contact_force", "mass_and_inertia", "param_vector",
-           "read_data", "run_rundir"]
+           "read_data", "run_reference"]

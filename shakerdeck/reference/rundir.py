@@ -287,7 +287,7 @@ def _load_checkpoint(root: Path, fingerprint: str) -> dict[str, np.ndarray] | No
     return state
 
 
-def run_rundir(rundir: str | os.PathLike[str], progress: Progress | None = None, chunk_steps: int = 2000,
+def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = None, chunk_steps: int = 2000,
                *, resume: bool = False, between: Callable[[], None] | None = None) -> Path:
     """Run a run directory with the reference engine; returns the dump file's path.
 

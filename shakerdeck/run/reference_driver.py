@@ -21,7 +21,7 @@ from shakerdeck.rundir.status import write_status
 
 
 def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOutcome:
-    """Run ``rundir`` with :func:`shakerdeck.reference.run_rundir`.
+    """Run ``rundir`` with :func:`shakerdeck.reference.run_reference`.
 
     Its own failures (lost grains, a non-finite state) and OSError make a failed run with a one-line reason;
     any other exception is a bug: the status is set to ``failed`` and the exception propagates.
@@ -30,7 +30,7 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
         raise UserError("the reference engine runs serially; drop --np")
     # numba compiles on first use: import lazily
     from shakerdeck.reference import ReferenceRunError
-    from shakerdeck.reference import run_rundir as reference_run
+    from shakerdeck.reference import run_reference as reference_run
     from shakerdeck.reference.rundir import CHECKPOINT
 
     if resume and not (rundir / CHECKPOINT).is_file():   # killed, not interrupted: nothing to continue from

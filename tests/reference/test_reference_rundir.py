@@ -1,4 +1,4 @@
-"""``run_rundir``: the reference engine runs a generated run directory and writes LAMMPS-format dumps."""
+"""``run_reference``: the reference engine runs a generated run directory and writes LAMMPS-format dumps."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from shakerdeck.analysis.dump import scan_dump
 from shakerdeck.deck import render as deck
 from shakerdeck.errors import UserError
-from shakerdeck.reference import read_data, run_rundir
+from shakerdeck.reference import read_data, run_reference
 from shakerdeck.spec.schema import spec_from_dict
 
 
@@ -23,7 +23,7 @@ def rundir(tmp_path_factory):
 
 def test_dump_frames_at_the_lammps_steps(rundir):
     calls = []
-    out = run_rundir(rundir, progress=lambda done, total: calls.append((done, total)))
+    out = run_reference(rundir, progress=lambda done, total: calls.append((done, total)))
     m = json.loads((rundir / "manifest.json").read_text())
     ph, every = m["phases"], m["dump"]["every_steps"]
     start, end = ph["average_start_step"], ph["average_start_step"] + ph["average_steps"]
@@ -46,7 +46,7 @@ def test_dump_frames_at_the_lammps_steps(rundir):
 
 def test_missing_manifest_is_a_user_error(tmp_path):
     with pytest.raises(UserError, match=r"manifest\.json"):
-        run_rundir(tmp_path)
+        run_reference(tmp_path)
 
 
 def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
@@ -55,7 +55,7 @@ def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
                            "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3}})
     rd = deck.generate(spec, tmp_path / "run")
     walls = json.loads((rd / "manifest.json").read_text())["walls"]
-    text = run_rundir(rd).read_text()
+    text = run_reference(rd).read_text()
     frames = [np.loadtxt(b.splitlines()[8:]) for b in text.split("ITEM: TIMESTEP\n")[1:]]
     x = np.concatenate([f[:, 2] for f in frames])
     y = np.concatenate([f[:, 3] for f in frames])

@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from shakerdeck.deck import render as deck
     from shakerdeck.plugins.lammps_runtime import new_lammps
-    from shakerdeck.reference.integrator import Drive
+    from shakerdeck.reference.integrator import WallDrive
     from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
     from shakerdeck.spec.schema import load_spec
 
@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
 
             sim = build_simulation(plan, data)
             sim.step = 0
-            sim.start_shaking(Drive(ph["amplitude"], ph["frequency"], 0, 0))
+            sim.start_shaking(WallDrive(ph["amplitude"], ph["frequency"], 0, 0))
             sim.run(100)  # JIT compile / load from cache, first neighbour list
             t0 = time.perf_counter()
             sim.run(args.steps)

@@ -9,8 +9,8 @@ from shakerdeck.reference import _cache
 _cache.refresh()
 
 from shakerdeck.reference.contact import contact_force, param_vector  # noqa: E402
-from shakerdeck.reference.integrator import Drive, Simulation, mass_and_inertia  # noqa: E402
+from shakerdeck.reference.integrator import Simulation, WallDrive, mass_and_inertia  # noqa: E402
 from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_reference  # noqa: E402
 
-__all__ = ["Drive", "ReferenceRunError", "Simulation", "contact_force", "mass_and_inertia", "param_vector",
+__all__ = ["ReferenceRunError", "Simulation", "WallDrive", "contact_force", "mass_and_inertia", "param_vector",
            "read_data", "run_reference"]

@@ -184,7 +184,7 @@ def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model
 
 
 @dataclass
-class Drive:
+class WallDrive:
     """Prescribed wall motion x0 + A sin(2π f (step − origin_step) dt) along ``axis`` (0 = x)."""
 
     amplitude: float
@@ -270,7 +270,7 @@ class Simulation:
     gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     skin: float = 0.2
     step: int = 0
-    drive: Drive | None = None
+    drive: WallDrive | None = None
     shaking: bool = False
     builds: int = 0
     walls: FlatWalls | None = None
@@ -324,7 +324,7 @@ class Simulation:
         if self.rotation:
             self._W[grains, 1] = self.dt * self._T[grains] / self.inertia[grains, None]
 
-    def start_shaking(self, drive: Drive) -> None:
+    def start_shaking(self, drive: WallDrive) -> None:
         """Drive the walls from now on about their present positions; phase origin ``drive.origin_step``."""
         self._wall_x0 = self._R[:, 0].copy()
         self._xbuild[:] = np.inf  # rebuild at the first shaken step
@@ -372,7 +372,7 @@ class Simulation:
         self.step, self.builds, shaking = (int(v) for v in state["counters"])
         self.shaking = bool(shaking)
         d = np.asarray(state["drive"], dtype=float)
-        self.drive = Drive(float(d[0]), float(d[1]), int(d[2]), int(d[3])) if d.size else None
+        self.drive = WallDrive(float(d[0]), float(d[1]), int(d[2]), int(d[3])) if d.size else None
 
     @property
     def positions(self) -> np.ndarray:

@@ -34,7 +34,7 @@ import numpy as np
 from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_bytes_atomic
 from shakerdeck.reference.contact import param_vector
-from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
+from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
 from shakerdeck.rundir.manifest import Manifest
 
 Progress = Callable[[int, int], None]
@@ -364,7 +364,7 @@ def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = No
         advance(max(0, settle - done))
         if not sim.shaking:
             ph = plan["physics"]
-            sim.start_shaking(Drive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
+            sim.start_shaking(WallDrive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
                                     axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"] * sub))
         advance(max(0, settle + transient - done))
         out.parent.mkdir(parents=True, exist_ok=True)

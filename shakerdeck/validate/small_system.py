@@ -16,7 +16,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from shakerdeck.reference.contact import param_vector
-from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
+from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
 from shakerdeck.spec.derived import gear_substeps
 
 ENGINES = ("reference", "lammps")
@@ -50,7 +50,7 @@ class SmallSystem:
     mass_model: str = "sphere"
     gravity: float = 0.0
     dimension: int = 2
-    drive: Drive | None = None
+    drive: WallDrive | None = None
     skin: float = 0.2
     reference_substeps: int | None = None
     walls: FlatWalls | None = None
@@ -166,7 +166,7 @@ class ReferenceRunner:
 
     def start_drive(self, amplitude: float, frequency: float) -> None:
         """Drive the wall particles along x from now on, phase 0 at the present step."""
-        self.sim.start_shaking(Drive(amplitude, frequency, 0, self.sim.step))
+        self.sim.start_shaking(WallDrive(amplitude, frequency, 0, self.sim.step))
 
     def close(self) -> None:
         """Nothing to release."""

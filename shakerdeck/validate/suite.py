@@ -40,7 +40,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from shakerdeck.reference.integrator import Drive, mass_and_inertia
+from shakerdeck.reference.integrator import WallDrive, mass_and_inertia
 from shakerdeck.validate.small_system import SmallSystem, open_engine, run_checked, small_box
 from shakerdeck.validate.two_body import Collision, collide, sliding_theory
 
@@ -163,7 +163,7 @@ def case_wall(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
 
 def _shaken(x, radius, is_wall, dt, amplitude, gamma_n=1e4) -> SmallSystem:
     return SmallSystem(x=x, v=np.zeros_like(x), radius=radius, is_wall=is_wall, dt=dt, gravity=981.0,
-                       B=gamma_n / 1e8, drive=Drive(amplitude, 10.0))
+                       B=gamma_n / 1e8, drive=WallDrive(amplitude, 10.0))
 
 
 def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cycles: int,

@@ -255,7 +255,7 @@ def slab_system(spec=None, seed: int | None = None, drive: bool = True, dt_facto
     from shakerdeck.deck import geometry
     from shakerdeck.deck.render import flat_planes
     from shakerdeck.errors import UserError
-    from shakerdeck.reference.integrator import Drive
+    from shakerdeck.reference.integrator import WallDrive
     from shakerdeck.spec.derived import derived
 
     spec = tiny_slab_spec() if spec is None else spec
@@ -277,7 +277,7 @@ def slab_system(spec=None, seed: int | None = None, drive: bool = True, dt_facto
         limit_damping=m.limit_damping, wall_mass=m.wall_mass, density=s.density, mass_model=s.mass_model,
         gravity=s.gravity, dimension=3, skin=0.15 * s.radius_max, reference_substeps=int(d["reference_substeps"]),
         walls=walls if len(walls.planes()) else None, period_z=conf.depth if periodic else 0.0,
-        drive=Drive(spec.drive.amplitude, spec.drive.frequency) if drive else None)
+        drive=WallDrive(spec.drive.amplitude, spec.drive.frequency) if drive else None)
 
 
 def slab_positions(engine: str, spec=None, t_end: float = 0.01, seed: int | None = None,

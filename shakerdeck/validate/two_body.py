@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from shakerdeck.model import contact, restitution
-from shakerdeck.reference.integrator import Drive, mass_and_inertia
+from shakerdeck.reference.integrator import WallDrive, mass_and_inertia
 from shakerdeck.validate.small_system import SmallSystem, open_engine
 
 GAP = 1e-7  # initial surface gap (cm)
@@ -90,7 +90,7 @@ class Collision:
         if self.wall:
             v = np.array([[self.v_n, 0.0, 0.0], [0.0, -self.v_t, 0.0]])
             f = self.drive_frequency
-            drive = Drive(amplitude=self.v_n / (2.0 * math.pi * f), frequency=f)
+            drive = WallDrive(amplitude=self.v_n / (2.0 * math.pi * f), frequency=f)
         else:
             mt = m[0] + m[1]
             v = np.array([[self.v_n * m[1] / mt, self.v_t * m[1] / mt, 0.0],

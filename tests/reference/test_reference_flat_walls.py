@@ -12,7 +12,7 @@ import pytest
 from shakerdeck.model import contact as model_contact
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.reference.contact import flat_wall_force, param_vector
-from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
+from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
 
 Y = 1e8
 DENSITY = 2.0
@@ -104,7 +104,7 @@ def _reference(dt: float, steps: int, limit: bool, walls: FlatWalls, drive: bool
                      params=param_vector(Y, B, GAMMA_S, MU, limit), dt=dt, gravity=np.array([0.0, -981.0, 0.0]),
                      walls=walls)
     if drive:
-        sim.start_shaking(Drive(A, 1.0 / PERIOD, 0, 0))
+        sim.start_shaking(WallDrive(A, 1.0 / PERIOD, 0, 0))
     sim.run(steps)
     return np.hstack([sim.positions, sim.velocities, sim.angular_velocities])
 

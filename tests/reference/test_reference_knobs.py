@@ -15,7 +15,7 @@ from shakerdeck.deck import render as deck
 from shakerdeck.deck.geometry import build
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.reference.contact import contact_force, param_vector
-from shakerdeck.reference.integrator import Drive, FlatWalls, Simulation, mass_and_inertia
+from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
 from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
 from shakerdeck.resources import examples_dir
 from shakerdeck.spec.schema import load_spec, with_overrides
@@ -165,7 +165,7 @@ def _difference(tmp_path, monkeypatch, spec, name: str) -> tuple[float, float, n
     lmp = _lammps_state(rd, steps, monkeypatch)
     plan = load_plan(rd)
     sim = build_simulation(plan, read_data(rd / "initial.data"))
-    sim.start_shaking(Drive(spec.drive.amplitude, spec.drive.frequency, 0, sim.step))
+    sim.start_shaking(WallDrive(spec.drive.amplitude, spec.drive.frequency, 0, sim.step))
     sim.run(steps * plan["substeps"])
     ref = np.hstack([sim.positions, sim.velocities, sim.angular_velocities])
     g = ~sim.is_wall

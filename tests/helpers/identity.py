@@ -6,8 +6,9 @@ tables, decks, ``spec.toml``), with what legitimately differs between two runs t
 durations, the package version, the temporary folder's name); binary files (dumps, restarts, pictures, NetCDF)
 are left out, the initial data file enters as its sha256.
 
-The golden snapshot ``tests/identity/golden.json`` was written by the code before the refactor; regenerate it
-(only for an intended change of behaviour, and say so in the commit) with
+The golden snapshot ``tests/identity/golden.json`` was written by the code before the refactor (main at d809d7c,
+which the refactor's branch merged; this file copied into a checkout of it and run there). Regenerate it (only
+for an intended change of behaviour, and say so in the commit) with
 
     .venv/bin/python tests/helpers/identity.py --write
 

@@ -1,7 +1,7 @@
 """The paper's claims, each with the rule that turns this study's measurements into a verdict.
 
 :data:`CLAIMS` is the one table: a claim's name, the paper's statement, the rule (in words, shown in the report
-next to the verdict) and the function that applies it to a :class:`~shakerdeck.reproduce.readings.Study`. A
+next to the verdict) and the function that applies it to a :class:`~shakerdeck.reproduce.readings.Reproduction`. A
 verdict is ``agrees``, ``disagrees`` or ``inconclusive``; every function also returns the measured value as text
 and the files behind it. Nothing here knows what the data "should" show: the rules were written from the
 paper's text, and a claim the data contradict is reported as disagreeing.
@@ -14,12 +14,12 @@ import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from shakerdeck.regime.reading import MapReading, boundary_groups, collapse_spread
 from shakerdeck.reproduce.mapclaims import (
     alpha_fit,
     alpha_verdict,
     averaging_map,
     common_value_chi2,
-    crossing_decided,
     crossing_epsilons,
     has_error_model,
     intervals_verdict,
@@ -29,8 +29,7 @@ from shakerdeck.reproduce.mapclaims import (
     restitution_points,
     restitution_verdict,
 )
-from shakerdeck.reproduce.maps import MapReading
-from shakerdeck.reproduce.readings import Frame, Study, seed_analysis_dir
+from shakerdeck.reproduce.readings import Reproduction, RunReading, seed_analysis_dir
 from shakerdeck.reproduce.transitions import (
     TRANSITIONS,
     transition_readings,
@@ -52,7 +51,7 @@ class Claim:
     name: str
     paper: str
     rule: str
-    judge: Callable[[Study], Verdict] = field(repr=False)
+    judge: Callable[[Reproduction], Verdict] = field(repr=False)
 
 
 def _majority(per_run: Sequence[str]) -> str:
@@ -62,7 +61,7 @@ def _majority(per_run: Sequence[str]) -> str:
     return combine(per_run) if per_run[0] in (AGREES, DISAGREES) else INCONCLUSIVE
 
 
-def _sources(frames: Sequence[Frame]) -> tuple[str, ...]:
+def _sources(frames: Sequence[RunReading]) -> tuple[str, ...]:
     return tuple(str(f.rundir) for f in frames)
 
 
@@ -73,7 +72,7 @@ def _g(v: float | None) -> str:
 # ---------------------------------------------------------------------------------------------- restitution
 
 
-def _eta(study: Study, gamma_n: float) -> Verdict:
+def _eta(study: Reproduction, gamma_n: float) -> Verdict:
     res = study.restitution or {}
     rows = [r for r in res.get("rows", []) if math.isclose(r["gamma_n"], gamma_n)]
     wall = sorted((r for r in rows if r["contact"] == "grain-wall"), key=lambda r: r["radius"])
@@ -105,21 +104,21 @@ ETA_RULE = ("agrees if the paper's η lies within the range of LAMMPS's grain–
 # -------------------------------------------------------------------------------------- the pattern at 1e4
 
 
-def _wall_band_text(f: Frame) -> str:
+def _wall_band_text(f: RunReading) -> str:
     band = f.pattern.get("wall_band_uy") or {}
     parts = [f"{side} {band[side]['mean']:+.1f} ± {band[side]['sem']:.1f}" for side in ("left", "right")
              if isinstance(band.get(side), dict) and band[side].get("mean") is not None]
     return f"wall-band u_y {', '.join(parts)} cm/s" if parts else "wall-band u_y not in pattern.json"
 
 
-def _pattern_text(f: Frame) -> str:
+def _pattern_text(f: RunReading) -> str:
     wf = f.pattern.get("wall_flow") or {}
     return (f"seed {f.seed}: {f.pattern.get('pattern')} ({f.pattern.get('n_bulk_rolls')} bulk, "
             f"{f.pattern.get('n_surface_rolls')} surface rolls), wall flow {wf.get('left')}/{wf.get('right')}, "
             + _wall_band_text(f))
 
 
-def high_damping_run(f: Frame) -> str:
+def high_damping_run(f: RunReading) -> str:
     """One run at the highest γ_n: two bulk rolls, no surface roll, downward flow at both walls?"""
     p = f.pattern
     wf = p.get("wall_flow") or {}
@@ -131,7 +130,7 @@ def high_damping_run(f: Frame) -> str:
     return INCONCLUSIVE
 
 
-def _high_damping(study: Study) -> Verdict:
+def _high_damping(study: Reproduction) -> Verdict:
     runs = study.at(1.0e4)
     if not runs:
         return Verdict("no analysed run at γ_n = 1e4", INCONCLUSIVE)
@@ -146,8 +145,8 @@ HIGH_DAMPING_RULE = ("per run at γ_n = 1e4 (every seed): agrees if pattern.json
                      "inconclusive")
 
 
-def _transition_claim(key: str) -> Callable[[Study], Verdict]:
-    def judge(study: Study) -> Verdict:
+def _transition_claim(key: str) -> Callable[[Reproduction], Verdict]:
+    def judge(study: Reproduction) -> Verdict:
         paper = TRANSITIONS[key].paper
         readings = transition_readings(study, key)
         verdicts = [transition_verdict(t, paper, g) for _, t, g in readings]
@@ -171,7 +170,7 @@ WALL_RULE = ("as the row above, for 'downward flow at either wall' turning false
 # ------------------------------------------------------------------------------------- roll arrangements
 
 
-def coexisting_run(f: Frame) -> str:
+def coexisting_run(f: RunReading) -> str:
     """Surface and bulk rolls together, a surface roll above a bulk roll on the same side?"""
     rolls = f.pattern.get("rolls") or []
     for side in ("left", "right"):
@@ -182,7 +181,7 @@ def coexisting_run(f: Frame) -> str:
     return DISAGREES
 
 
-def _coexistence(study: Study) -> Verdict:
+def _coexistence(study: Reproduction) -> Verdict:
     runs = [f for f in study.distinct() if 200.0 < f.gamma_n < 2000.0]
     if not runs:
         return Verdict("no analysed run with 200 < γ_n < 2000", INCONCLUSIVE)
@@ -198,7 +197,7 @@ COEXISTENCE_RULE = ("runs with 200 < γ_n < 2000 (all sweeps and seeds): a run a
                     "if at least 2/3 of the runs do, disagrees if at most 1/3 do, else inconclusive")
 
 
-def low_damping_run(f: Frame) -> str:
+def low_damping_run(f: RunReading) -> str:
     """No bulk roll left, surface rolls present?"""
     nb, ns = f.pattern.get("n_bulk_rolls") or 0, f.pattern.get("n_surface_rolls") or 0
     if nb == 0 and ns > 0:
@@ -206,7 +205,7 @@ def low_damping_run(f: Frame) -> str:
     return DISAGREES if nb > 0 else INCONCLUSIVE
 
 
-def _low_damping(study: Study) -> Verdict:
+def _low_damping(study: Reproduction) -> Verdict:
     frames = study.distinct()
     if not frames:
         return Verdict("no analysed run", INCONCLUSIVE)
@@ -225,13 +224,13 @@ LOW_DAMPING_RULE = ("per run at the lowest γ_n of the study (every seed): agree
 # -------------------------------------------------------------------------------------- bottom and surface
 
 
-def bottom_layer_run(f: Frame) -> bool:
+def bottom_layer_run(f: RunReading) -> bool:
     """A bottom layer of about 3 rows at x = 0.3 L that moves differently from the rows above it?"""
     b = f.bottom
     return bool(b.get("different")) and BOTTOM_ROWS[0] <= int(b.get("rows", 0)) <= BOTTOM_ROWS[1]
 
 
-def _bottom_layer(study: Study) -> Verdict:
+def _bottom_layer(study: Reproduction) -> Verdict:
     runs = study.distinct()
     if not runs:
         return Verdict("no analysed run", INCONCLUSIVE)
@@ -255,7 +254,7 @@ BOTTOM_RULE = (f"per run (all sweeps): at x = 0.3 L the lowest rows whose u_x ke
                "else inconclusive")
 
 
-def _surface(study: Study) -> Verdict:
+def _surface(study: Reproduction) -> Verdict:
     runs = study.distinct()
     heights = [f.pattern.get("surface_height") for f in runs]
     heights = [h for h in heights if h is not None]
@@ -319,7 +318,7 @@ def _lines(m: MapReading, role: str) -> list[tuple[str, object, list[dict]]]:
             for v, rs in groups.values()]
 
 
-def _finished(study: Study) -> list[MapReading]:
+def _finished(study: Reproduction) -> list[MapReading]:
     """The maps whose every stage has finished (``map.json``'s ``complete``); a map still running is left out."""
     return [m for m in study.maps if m.identity.get("complete") is True]
 
@@ -329,7 +328,7 @@ def _no_map(what: str) -> Verdict:
                    "DIR/maps/)", INCONCLUSIVE)
 
 
-def _lower_acceleration(study: Study) -> Verdict:
+def _lower_acceleration(study: Reproduction) -> Verdict:
     lines = [(m, *ln) for m in _finished(study) for ln in _lines(m, "drive")]
     lines = [ln for ln in lines if len({round(r.get("Gamma") or 0.0, 9) for r in ln[3]}) > 1]
     if not lines:
@@ -385,7 +384,7 @@ def _property_transitions(m: MapReading, prop: Callable[[dict], object]) -> tupl
     return verdict, text + f" ({len(ivs)} lines)"
 
 
-def _amplitude_dependence(study: Study) -> Verdict:
+def _amplitude_dependence(study: Reproduction) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("damping") and m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity × γ_n")
@@ -417,45 +416,6 @@ AMPLITUDE_RULE = (
     "inconclusive otherwise or without such a map")
 
 
-def collapse_spread(groups: dict[tuple, list[dict]], key: str) -> float:
-    """Pooled RMS deviation of ln(``key``) from each group's mean (groups of ≥ 2 frequencies only)."""
-    devs = []
-    for pts in groups.values():
-        logs = [math.log(p[key]) for p in pts]
-        mean = statistics.fmean(logs)
-        devs += [(v - mean) ** 2 for v in logs]
-    return math.sqrt(statistics.fmean(devs)) if devs else math.nan
-
-
-def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
-    """The decided wall-flow crossings along the drive axis of every map, grouped by where they lie on the other
-    axis (its key and value; γ_n when the other axis is a drive quantity too) and by the maps' ``--at`` values
-    other than the drive's; groups of ≥ 2 frequencies only. Maps of different specs should not be given
-    together."""
-    groups: dict[tuple, list[dict]] = {}
-    for m in maps:
-        w = m.axis_of("drive")
-        if w is None:
-            continue
-        for b in m.bounds:
-            if b.get("kind") != "wall_flow" or b.get("along") != w or not crossing_decided(b) or \
-                    not all(isinstance(b.get(q), float) and b[q] > 0 for q in ("Gamma", "drive_velocity",
-                                                                             "amplitude_over_d")):
-                continue
-            other = m.axis("y" if w == "x" else "x")
-            key = (("material.gamma_n", round(b["gamma_n"], 6)) if other.get("role") == "drive" else
-                   (b.get("fixed_key"), b.get("fixed_value"))) + (_fixed_non_drive(m),)
-            groups.setdefault(key, []).append({**b, "map": m.label})
-    return {k: v for k, v in groups.items() if len({round(p["frequency_Hz"], 6) for p in v}) >= 2}
-
-
-def _fixed_non_drive(m: MapReading) -> tuple:
-    """The map's ``--at`` values that are no drive quantity (e.g. a smooth floor): maps differing in them are never
-    grouped together."""
-    at, roles = m.identity.get("at") or {}, m.identity.get("at_roles") or {}
-    return tuple(sorted((k, repr(v)) for k, v in at.items() if roles.get(k) != "drive"))
-
-
 def _seed_noise(groups: dict[tuple, list[dict]], key: str) -> float:
     """Largest half log-spread of one boundary point over its seeds (0 with one seed)."""
     out = 0.0
@@ -478,7 +438,7 @@ def _location_noise(groups: dict[tuple, list[dict]], key: str) -> float:
     return math.sqrt(statistics.fmean(h * h for h in halves)) if halves else 0.0
 
 
-def _indicator(study: Study) -> Verdict:
+def _indicator(study: Reproduction) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity")
@@ -568,7 +528,7 @@ INDICATOR_RULE = (
     "such points")
 
 
-def _averaging(study: Study) -> Verdict:
+def _averaging(study: Reproduction) -> Verdict:
     maps = _finished(study)
     if not maps:
         return _no_map("")
@@ -583,7 +543,7 @@ AVERAGING_RULE = (
     "and ≥ 1 position is decided alike in both; inconclusive otherwise or without the columns")
 
 
-def _restitution_boundary(study: Study) -> Verdict:
+def _restitution_boundary(study: Reproduction) -> Verdict:
     maps = [m for m in _finished(study) if m.axis_of("damping") and m.axis_of("drive")]
     if not maps:
         return _no_map("over a drive quantity × γ_n")
@@ -635,6 +595,6 @@ CLAIMS: tuple[Claim, ...] = (
 )
 
 
-def judge_all(study: Study) -> list[tuple[Claim, Verdict]]:
+def judge_all(study: Reproduction) -> list[tuple[Claim, Verdict]]:
     """Every claim of :data:`CLAIMS` with its verdict on ``study``."""
     return [(c, c.judge(study)) for c in CLAIMS]

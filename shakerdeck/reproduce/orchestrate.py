@@ -34,9 +34,8 @@ from shakerdeck.reproduce.record import (
 )
 from shakerdeck.reproduce.restitution import ensure_restitution
 from shakerdeck.reproduce.reuse import link_identical, own_points
-from shakerdeck.reproduce.specfile import write_spec
 from shakerdeck.resources import examples_dir, templates_dir
-from shakerdeck.spec.schema import Spec, load_spec
+from shakerdeck.spec.schema import Spec, load_spec, write_spec
 from shakerdeck.sweep.plan import SWEEP_FILE, Sweep, create_sweep, load_sweep, spec_hash
 
 SPEC_FILE = "spec.toml"
@@ -198,7 +197,7 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
     after submitting; the report job writes the report. ``maps``: regime map folders (``shakerdeck map``) for the
     map claims, checked first and recorded in ``reproduction.json``, so later reports (and report jobs) use them.
     """
-    from shakerdeck.reproduce.maps import read_map_folder
+    from shakerdeck.regime.reading import read_map_folder
     from shakerdeck.reproduce.report import write_report
 
     map_dirs = [str(read_map_folder(m).root) for m in maps]  # a bad folder is an error before anything is written

@@ -16,10 +16,11 @@ from pathlib import Path
 from typing import Any
 
 from shakerdeck.errors import UserError
+from shakerdeck.regime.reading import MapReading, map_folders, read_map_folder
 from shakerdeck.reproduce import sections
-from shakerdeck.reproduce.maps import MapReading, map_folders, read_map_folder
 from shakerdeck.reproduce.record import read_record
 from shakerdeck.reproduce.restitution import RESTITUTION_FILE
+from shakerdeck.rundir.manifest import Manifest
 
 SWEEPS = ("fig2", "fig3", "seeds")
 HALF_PERIOD_DIR = "analysis-half-period"
@@ -32,7 +33,7 @@ def seed_analysis_dir(outdir: Path, seed: int) -> Path:
 
 
 @dataclass
-class Frame:
+class RunReading:
     """One analysed run: where it lies, its γ_n (dyn·s/cm²) and seed, ``pattern.json``, section readings."""
 
     sweep: str
@@ -53,38 +54,38 @@ class Frame:
 
 
 @dataclass
-class Study:
+class Reproduction:
     """What the report is made of; ``frames[sweep]`` hold the analysed runs, ``states[sweep]`` every point's state."""
 
     outdir: Path
     record: dict[str, Any]
-    frames: dict[str, list[Frame]]
+    frames: dict[str, list[RunReading]]
     states: dict[str, list[dict[str, Any]]]
     transitions: dict[str, dict[str, Any]]
     restitution: dict[str, Any] | None
-    half_period: Frame | None = None
+    half_period: RunReading | None = None
     reductions: dict[str, Any] = field(default_factory=dict)
     maps: list[MapReading] = field(default_factory=list)
     """Regime maps for the map claims (``reproduce --map DIR``, ``DIR/maps/*``; :mod:`.maps`)."""
 
-    def distinct(self, sweeps: Sequence[str] = SWEEPS) -> list[Frame]:
+    def distinct(self, sweeps: Sequence[str] = SWEEPS) -> list[RunReading]:
         """The analysed runs of ``sweeps``, each run folder once (a linked point is the run it links to)."""
-        seen: dict[Path, Frame] = {}
+        seen: dict[Path, RunReading] = {}
         for name in sweeps:
             for f in self.frames.get(name, []):
                 seen.setdefault(f.rundir, f)
         return list(seen.values())
 
-    def at(self, gamma_n: float, sweeps: Sequence[str] = SWEEPS) -> list[Frame]:
+    def at(self, gamma_n: float, sweeps: Sequence[str] = SWEEPS) -> list[RunReading]:
         """Distinct runs at ``gamma_n`` (to 1 part in 1e6)."""
         return [f for f in self.distinct(sweeps) if math.isclose(f.gamma_n, gamma_n, rel_tol=1e-6)]
 
 
 def frame_from(ds, pattern: dict[str, Any], *, sweep: str, point: str, gamma_n: float, seed: int | None,
-               rundir: Path, linked: bool = False) -> Frame:
-    """A :class:`Frame` of a field ``ds`` (as in ``fields.nc``) and its ``pattern.json`` dict."""
+               rundir: Path, linked: bool = False) -> RunReading:
+    """A :class:`RunReading` of a field ``ds`` (as in ``fields.nc``) and its ``pattern.json`` dict."""
     surf = pattern.get("surface_height")
-    return Frame(sweep, point, float(gamma_n), seed, rundir, pattern,
+    return RunReading(sweep, point, float(gamma_n), seed, rundir, pattern,
                  shades=sections.surface_shades(ds, surf), wall=sections.wall_shade(ds, surf),
                  bottom=sections.bottom_layer(ds, surf), attrs=dict(ds.attrs), linked=linked)
 
@@ -97,7 +98,7 @@ def _read_json(path: Path) -> dict[str, Any] | None:
 
 
 def read_frame(rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: int | None, linked: bool,
-               analysis: str = "analysis") -> Frame | None:
+               analysis: str = "analysis") -> RunReading | None:
     """The analysed run in ``rundir`` (``None`` without a complete analysis: pattern.json and fields.nc)."""
     import xarray as xr
 
@@ -112,12 +113,14 @@ def read_frame(rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: in
 
 
 def _manifest_gamma_seed(rundir: Path) -> tuple[float | None, int | None]:
-    m = _read_json(rundir / "manifest.json") or {}
-    g = (m.get("physics") or {}).get("gamma_n")
-    return (float(g) if g is not None else None), m.get("seed")
+    try:
+        m = Manifest.read(rundir)
+    except UserError:
+        return None, None
+    return m.gamma_n, m.seed
 
 
-def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any]]]:
+def read_sweep(outdir: Path, name: str) -> tuple[list[RunReading], list[dict[str, Any]]]:
     """The analysed runs of sweep ``name`` (done points only) and every point's state."""
     from shakerdeck.sweep.batch import sweep_status
     from shakerdeck.sweep.plan import SWEEP_FILE, load_sweep
@@ -140,14 +143,14 @@ def read_sweep(outdir: Path, name: str) -> tuple[list[Frame], list[dict[str, Any
     return frames, states
 
 
-def read_study(outdir: str | Path) -> Study:
+def read_reproduction(outdir: str | Path) -> Reproduction:
     """Read a reproduction folder written by :func:`shakerdeck.reproduce.orchestrate.reproduce` (with the map
     folders its record lists under ``maps`` and those in ``DIR/maps/``)."""
     outdir = Path(outdir).resolve()
     record = read_record(outdir)
     if record is None:
         raise UserError(f"{outdir} is not a reproduction folder (no reproduction.json): run shakerdeck reproduce")
-    frames: dict[str, list[Frame]] = {}
+    frames: dict[str, list[RunReading]] = {}
     states: dict[str, list[dict[str, Any]]] = {}
     for name in SWEEPS:
         frames[name], states[name] = read_sweep(outdir, name)
@@ -166,5 +169,5 @@ def read_study(outdir: str | Path) -> Study:
         half = read_frame(top.rundir, sweep="fig2", point=top.point, gamma_n=top.gamma_n, seed=top.seed,
                           linked=top.linked, analysis=HALF_PERIOD_DIR)
     maps = [read_map_folder(p) for p in map_folders(outdir, record.get("maps") or [])]
-    return Study(outdir, record, frames, states, transitions, _read_json(outdir / RESTITUTION_FILE), half,
+    return Reproduction(outdir, record, frames, states, transitions, _read_json(outdir / RESTITUTION_FILE), half,
                  reductions=record.get("reductions") or {}, maps=maps)

@@ -24,13 +24,14 @@ A mismatch is a :class:`UserError` of one line naming the field, both values and
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_words, to_float
 from shakerdeck.errors import UserError
+from shakerdeck.rundir.manifest import Manifest
 
 RTOL = 1e-8      # the decks print numbers with 10 significant digits
 PLUGIN_PAIR = "gran/hertz/viscoelastic"
@@ -85,13 +86,18 @@ def _show(value: Any) -> str:
 _MISSING = object()
 
 
-def _lookup(manifest: dict[str, Any], path: str) -> Any:
+def _typed(manifest: Mapping[str, Any]) -> Manifest:
+    """``manifest`` as a :class:`Manifest` (lint hands on the file's object as a dict)."""
+    return manifest if isinstance(manifest, Manifest) else Manifest.from_json(dict(manifest))
+
+
+def _lookup(manifest: Mapping[str, Any], path: str) -> Any:
     """The manifest's value at dotted ``path`` (list items by index); ``_MISSING`` where it has none."""
     node: Any = manifest
     for key in path.split("."):
         if isinstance(node, list) and key.isdigit() and int(key) < len(node):
             node = node[int(key)]
-        elif isinstance(node, dict) and key in node:
+        elif isinstance(node, Mapping) and key in node:
             node = node[key]
         else:
             return _MISSING
@@ -142,11 +148,12 @@ def _keyword_values(words: Sequence[str], start: int,
     return out
 
 
-def deck_quantities(commands: Iterable[Command], manifest: dict[str, Any]) -> list[tuple[str, Any, Command]]:
+def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) -> list[tuple[str, Any, Command]]:
     """``(quantity, value, command)`` for everything the deck says that the manifest holds too (see the module
     docstring); the exact model's contact coefficients only where the deck uses the plugin."""
-    exact = manifest.get("model", "exact") == "exact"
-    grain_types = {str(t) for t in (manifest.get("types") or {}).get("grain", [])}
+    m = _typed(manifest)
+    exact = (m.model or "exact") == "exact"
+    grain_types = {str(t) for t in (m.types.grain if m.types is not None and m.types.grain else ())}
     variables = Variables()
     out: list[tuple[str, Any, Command]] = []
     phase: str | None = None
@@ -225,7 +232,7 @@ def _flat_walls(opts: dict[str, list[str]], variables: Variables, cmd: Command,
     return out
 
 
-def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> list[Mismatch]:
+def deck_mismatches(commands: Iterable[Command], manifest: Mapping[str, Any]) -> list[Mismatch]:
     """Every value of the manifest that the deck contradicts (empty for a deck without a manifest)."""
     if not manifest:
         return []
@@ -242,14 +249,14 @@ def deck_mismatches(commands: Iterable[Command], manifest: dict[str, Any]) -> li
     return found
 
 
-def deck_of(rundir: Path, manifest: dict[str, Any]) -> Path | None:
+def deck_of(rundir: Path, manifest: Mapping[str, Any]) -> Path | None:
     """The deck the manifest names (``files.deck``), if it is there."""
-    name = (manifest.get("files") or {}).get("deck")
-    path = Path(rundir) / name if isinstance(name, str) else None
+    name = _typed(manifest).deck_file
+    path = Path(rundir) / name if name is not None else None
     return path if path is not None and path.is_file() else None
 
 
-def check_deck(rundir: str | Path, manifest: dict[str, Any], deck: Path | None = None) -> None:
+def check_deck(rundir: str | Path, manifest: Mapping[str, Any], deck: Path | None = None) -> None:
     """Raise a one-line :class:`UserError` if the run folder's deck contradicts its manifest.
 
     Parameters
@@ -273,17 +280,16 @@ def check_deck(rundir: str | Path, manifest: dict[str, Any], deck: Path | None =
                         f"regenerate the folder with `shakerdeck generate SPEC -o {rundir} --force`")
 
 
-def dump_mismatch(steps: Sequence[int], manifest: dict[str, Any], done: bool) -> str | None:
+def dump_mismatch(steps: Sequence[int], manifest: Mapping[str, Any], done: bool) -> str | None:
     """What is wrong with a dump of ``steps`` for this manifest (``None``: nothing, or nothing to compare).
 
     Every step must be one of the average phase's dump steps; with ``done`` every one of them must be there.
     """
-    phases, dump = manifest.get("phases") or {}, manifest.get("dump") or {}
-    try:
-        start, length = int(phases["average_start_step"]), int(phases["average_steps"])
-        every = int(dump["every_steps"])
-    except (KeyError, TypeError, ValueError):
+    m = _typed(manifest)
+    if m.phases is None or m.dump is None or None in (m.phases.average_start_step, m.phases.average_steps,
+                                                       m.dump.every_steps):
         return None
+    start, length, every = int(m.phases.average_start_step), int(m.phases.average_steps), int(m.dump.every_steps)
     if every <= 0 or not steps:
         return None
     end = start + length

@@ -26,7 +26,8 @@ from typing import Any
 
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
-from shakerdeck.spec.schema import Spec, load_spec, recorded_spec, with_overrides
+from shakerdeck.rundir.manifest import Manifest
+from shakerdeck.spec.schema import Spec, load_spec, with_overrides
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -296,6 +297,14 @@ def _point_spec(spec: Spec, point: Point) -> Spec:
         raise UserError(f"point {point.id} ({point.label()}): {exc}", exc.exit_code) from None
 
 
+def adopt_spec_hash(sweep: Sweep, digest: str) -> None:
+    """Store ``digest`` as the sweep's spec hash (``sweep.json``, ``sweep.csv``): a sweep written under an older
+    schema that :func:`same_resolved_spec` recognised as this one."""
+    sweep.spec_hash = digest
+    write_json_atomic(sweep.path / SWEEP_FILE, sweep.to_json(), durable=False)
+    write_text_atomic(sweep.path / TABLE_FILE, points_table(sweep), durable=False)
+
+
 def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
     """Whether the resolved spec a run folder's manifest records is ``spec`` under today's schema.
 
@@ -304,8 +313,7 @@ def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
     the same sweep, and never as one it was not (a stock-fix run is not today's fused default).
     """
     try:
-        recorded = json.loads(manifest_path.read_text())["spec"]
-        return recorded_spec(recorded, source=str(manifest_path)).to_dict() == spec.to_dict()
+        return Manifest.read(manifest_path.parent, missing="").recorded_spec().to_dict() == spec.to_dict()
     except (OSError, ValueError, KeyError, UserError):
         return False
 
@@ -323,9 +331,7 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
             first = old.points[0]
             manifest = old.rundir(first) / "manifest.json"
             if first.index in point_specs and same_resolved_spec(manifest, point_specs[first.index]):
-                old.spec_hash = digest
-                write_json_atomic(root / SWEEP_FILE, old.to_json(), durable=False)
-                write_text_atomic(root / TABLE_FILE, points_table(old), durable=False)
+                adopt_spec_hash(old, digest)
         if old.spec_hash != digest:
             raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
                             "choose a new -o folder")

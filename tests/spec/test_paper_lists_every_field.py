@@ -15,7 +15,7 @@ PAPER = Path(__file__).resolve().parents[2] / "examples" / "paper.toml"
 
 def _sections(text: str) -> dict[str, str]:
     """The text of each ``[section]`` of a TOML file."""
-    parts = re.split(r"^\[(\w+)\]\s*$", text, flags=re.M)
+    parts = re.split(r"^\[(\w+)\]\s*$", text, flags=re.MULTILINE)
     return {parts[i]: parts[i + 1] for i in range(1, len(parts) - 1, 2)}
 
 
@@ -27,7 +27,7 @@ def test_every_schema_field_is_in_the_paper_spec():
         for f in dataclasses.fields(getattr(spec, section)):
             if f.name in data.get(section, {}):
                 continue
-            commented = re.search(rf"^# {f.name} = ", sections.get(section, ""), flags=re.M)
+            commented = re.search(rf"^# {f.name} = ", sections.get(section, ""), flags=re.MULTILINE)
             if not (commented and "3D only" in str(f.metadata.get("help", f.metadata))):
                 missing.append(f"{section}.{f.name}")
     assert not missing, f"examples/paper.toml lacks {missing}"

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import doctest
-import functools
 import inspect
 
 import pytest
+from helpers.public_api import public_members
 
-import shakerdeck as sd
 from shakerdeck.api import _wording
 
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
@@ -17,23 +16,7 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 def _documented() -> list[tuple[str, object]]:
     """Every public name, and every public method and property of the public classes, unwrapped (``api_call``
     wraps them, and doctest's finder would take a wrapper for another module's function)."""
-    found: list[tuple[str, object]] = [("_wording.pythonic", _wording.pythonic)]
-    for name in sd.__all__:
-        obj = getattr(sd, name)
-        found.append((name, obj))
-        if isinstance(obj, type):
-            for member, value in vars(obj).items():
-                if member.startswith("_"):
-                    continue
-                if isinstance(value, property):
-                    value = value.fget
-                elif isinstance(value, functools.cached_property):
-                    value = value.func
-                elif isinstance(value, classmethod | staticmethod):
-                    value = value.__func__
-                if callable(value):
-                    found.append((f"{name}.{member}", value))
-    return found
+    return [("_wording.pythonic", _wording.pythonic), *public_members()]
 
 
 def _tests() -> list[doctest.DocTest]:

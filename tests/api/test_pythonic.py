@@ -3,12 +3,12 @@ have one off switch, the wall bands are a DataFrame."""
 
 from __future__ import annotations
 
-import functools
 import os
 import typing
 from pathlib import Path
 
 import pytest
+from helpers.public_api import public_members
 
 import shakerdeck as sd
 
@@ -18,23 +18,7 @@ TINY = REPO / "examples" / "tiny.toml"
 
 def _annotated() -> list[tuple[str, object]]:
     """Every public name, and every public method and property of the public classes."""
-    found = []
-    for name in sd.__all__:
-        obj = getattr(sd, name)
-        found.append((name, obj))
-        if isinstance(obj, type):
-            for member, value in vars(obj).items():
-                if member.startswith("_") and member != "__init__":
-                    continue
-                if isinstance(value, property):
-                    value = value.fget
-                elif isinstance(value, functools.cached_property):
-                    value = value.func
-                elif isinstance(value, classmethod | staticmethod):
-                    value = value.__func__
-                if callable(value):
-                    found.append((f"{name}.{member}", value))
-    return found
+    return public_members(with_init=True)
 
 
 @pytest.mark.parametrize(("name", "obj"), _annotated(), ids=[n for n, _ in _annotated()])

@@ -86,7 +86,9 @@ def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int,
     killed = python(KILLER, str(rundir), hook, str(n), str(delay))
     assert killed.returncode == -signal.SIGKILL, (hook, n, delay, killed.stdout, killed.stderr)
     assert status(rundir).get("state", "generated") in ("running", "generated")   # what kill -9 leaves
-    assert not list(rundir.glob(".*.tmp")) or hook == "replace"
+    # a JSON file's temporary is left where the kill lands between its write and its rename: the replace hook
+    # by construction, the timer by chance (the resume below must remove it)
+    assert not list(rundir.glob(".*.tmp")) or hook in ("replace", "timer")
 
     r = cli("run", str(rundir), "--resume", "--no-progress")
     assert_no_traceback(r)

@@ -128,7 +128,9 @@ def test_bad_deck_fails_then_resubmit_failed_reruns_only_it(slurm, tmp_path):
 
 
 def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
-    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3], "average_cycles": [50]})
+    # long enough (400 averaged cycles of the tiny box) that no run can finish between the check below and the
+    # scancel: with 50 a fast build finished a point in that window
+    sweep = tiny_sweep(tmp_path / "s", {"seed": [1, 2, 3], "average_cycles": [400]})
     sub = submit(sweep, scheduler="slurm", max_parallel=2)
 
     def two_running_with_restarts() -> bool:

@@ -129,7 +129,7 @@ def test_interrupt_then_resume_skips_finished_points(tmp_path):
 
 
 def test_cli_local_sweep_of_tiny_runs_interrupted_and_resumed(tmp_path):
-    sweep = tiny_sweep(tmp_path / "s", {"average_cycles": [2, 40, 41]})
+    sweep = tiny_sweep(tmp_path / "s", {"average_cycles": [2, 200, 201]})   # p0001 long enough to be caught
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--max-parallel", "1",
                              "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

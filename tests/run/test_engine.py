@@ -313,7 +313,7 @@ KILLER = textwrap.dedent("""
                 except (OSError, ValueError):
                     continue
                 if info["run_index"] == 2 and info["offset"] >= 2 * int(sys.argv[2]):
-                    time.sleep(0.05)
+                    time.sleep(0.002)   # a moment past the restart; a fast build must not finish meanwhile
                     os.kill(os.getpid(), signal.SIGKILL)
             time.sleep(0.005)
     threading.Thread(target=killer, daemon=True).start()
@@ -323,7 +323,8 @@ KILLER = textwrap.dedent("""
 
 
 def test_resume_after_kill9_is_bit_identical(tmp_path: Path) -> None:
-    ref = tiny(tmp_path, "ref", average_cycles=12)   # the kill lands after 2 of them: ample margin
+    ref = tiny(tmp_path, "ref", average_cycles=40)   # the kill lands after 2 of them: ample margin, also on a
+                                                     # fast build (12 finished within the killer's old 50 ms)
     killed = tmp_path / "killed"
     shutil.copytree(ref, killed)
     assert run_rundir(ref, progress=False).state == "done"

@@ -366,26 +366,24 @@ def _gamma_n(manifest: Manifest) -> float | None:
 
 
 def _run_parameters(rundir: Path, manifest: Manifest) -> dict:
-    def need(*keys):
-        node: Any = manifest.raw
-        for k in keys:
-            if not isinstance(node, dict) or k not in node:
-                raise UserError(f"{rundir}/manifest.json lacks {'.'.join(keys)}; regenerate the run directory")
-            node = node[k]
-        return node
+    def need(value: Any, what: str) -> Any:
+        if value is None:
+            raise UserError(f"{rundir}/manifest.json lacks {what}; regenerate the run directory")
+        return value
 
+    drive, phases, dump = manifest.drive, manifest.phases, manifest.dump
     faces = manifest.container.inner_faces if manifest.container is not None else {}
     width = manifest.width
     if width is None:
         raise UserError(f"{rundir}/manifest.json lacks container.width and spec.system.width; regenerate it")
     return {
-        "frequency": float(need("drive", "frequency")),
-        "amplitude": float(need("drive", "amplitude")),
-        "timestep": float(need("timestep")),
-        "shake_start_step": int(need("phases", "shake_start_step")),
-        "grain_types": [int(t) for t in need("types", "grain")],
+        "frequency": float(need(drive.frequency if drive else None, "drive.frequency")),
+        "amplitude": float(need(drive.amplitude if drive else None, "drive.amplitude")),
+        "timestep": float(need(manifest.timestep, "timestep")),
+        "shake_start_step": int(need(phases.shake_start_step if phases else None, "phases.shake_start_step")),
+        "grain_types": [int(t) for t in need(manifest.types.grain if manifest.types else None, "types.grain")],
         "width": float(width),
-        "dump": rundir / need("dump", "file"),
+        "dump": rundir / need(dump.file if dump else None, "dump.file"),
         "x_origin": float(faces.get("left", 0.0)),
         "y_origin": float(faces.get("bottom", 0.0)),
         "snapshots_per_cycle": _snapshots_per_cycle(manifest),
@@ -432,8 +430,7 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
         "rundir": str(rundir.resolve()),
         "run_state": state,
         "gamma_n": gamma_n if gamma_n is not None else "unknown",
-        "manifest": {k: manifest.get(k) for k in ("shakerdeck_version", "created", "seed", "engine", "model",
-                                                   "versions", "template_hash", "physics", "phases", "drive")},
+        "manifest": manifest.provenance(),
     }
     title = f"{rundir.name}  γ_n = {gamma_n:g}" if gamma_n is not None else rundir.name
     made_from = make_record(rundir, [p["dump"]], averaging=averaging, phases=phases, reader=reader)
@@ -451,14 +448,12 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
 def _slab_depth(manifest: Manifest) -> dict[str, Any]:
     """``depth`` and ``periodic_z`` of a 3D run's manifest (``slab``: depth, front) for :func:`analyze_dumps`;
     nothing for a 2D run."""
-    slab = manifest.slab
-    if int((manifest.physics or {}).get("dimension", 2)) != 3 or slab is None:
+    if manifest.dimension != 3 or manifest.slab is None:
         return {}
-    try:
-        return {"depth": float(slab["depth"]), "periodic_z": slab.get("front") == "periodic"}
-    except (KeyError, TypeError, ValueError):
+    if manifest.depth is None:
         raise UserError("manifest.json slab.depth is missing or not a number: regenerate the run directory with "
-                        "`shakerdeck generate`") from None
+                        "`shakerdeck generate`")
+    return {"depth": manifest.depth, "periodic_z": manifest.slab_front == "periodic"}
 
 
 def _check_frames(rundir: Path, manifest: Manifest, state: str, infos: Sequence[DumpInfo]) -> None:
@@ -520,7 +515,7 @@ def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str 
         p = _run_parameters(d, manifest)
         rec = {"rundir": str(d), "gamma_n": _gamma_n(manifest), "state": run_state(d)}
         if rec["gamma_n"] is None:
-            raise UserError(f"{d}/manifest.json has no physics.gamma_n; a sweep is ordered by gamma_n")
+            raise UserError(f"{d}/manifest.json records no gamma_n; a sweep is ordered by gamma_n")
         adir = d / "analysis"
         if is_current(d, adir, averaging=averaging):
             rec["pattern"] = json.loads((adir / "pattern.json").read_text())

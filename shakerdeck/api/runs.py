@@ -18,7 +18,7 @@ from shakerdeck.api.spec import PathLike, Spec, as_spec
 from shakerdeck.errors import UserError
 from shakerdeck.lint.finding import Finding
 from shakerdeck.run.outcome import RunOutcome
-from shakerdeck.rundir.manifest import MANIFEST_FILE, Manifest
+from shakerdeck.rundir.manifest import MANIFEST_FILE, DriveBlock, Manifest
 
 if TYPE_CHECKING:
     import matplotlib.axes
@@ -131,11 +131,11 @@ class RunFolder(os.PathLike[str]):
         except (UserError, OSError):
             rows.append(("state", "unreadable"))
         try:
-            physics = self.manifest.get("physics") or {}
-            container = self.manifest.get("container") or {}
-            rows += [("grains", container.get("n_grains")), ("width (cm)", container.get("width")),
-                     ("γ_n (dyn·s/cm²)", physics.get("gamma_n")), ("amplitude (cm)", physics.get("amplitude")),
-                     ("frequency (Hz)", physics.get("frequency"))]
+            m = self._manifest()
+            drive = m.drive or DriveBlock()
+            rows += [("grains", m.container.n_grains if m.container else None), ("width (cm)", m.width),
+                     ("γ_n (dyn·s/cm²)", m.gamma_n), ("amplitude (cm)", drive.amplitude),
+                     ("frequency (Hz)", drive.frequency)]
         except (UserError, OSError, AttributeError):
             rows.append(("manifest", "none"))
         try:

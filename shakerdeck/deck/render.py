@@ -22,6 +22,7 @@ import numpy as np
 
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
+from shakerdeck.deck.manifest_layout import MANIFEST_FILE, MANIFEST_SCHEMA
 from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
 from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
 from shakerdeck.errors import UserError, refuse_dangling_link
@@ -40,7 +41,6 @@ DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass",
 MOVIE_FILE = "dumps/dump.movie.txt"
 MOVIE_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]
 DATA_NAME = "initial.data"
-MANIFEST_FILE = "manifest.json"   # rundir.manifest reads it
 WALL_DENSITY_FACTOR = 1.0e9  # stock models: wall particles ~infinitely heavy, so m_eff -> grain mass
 
 
@@ -110,15 +110,6 @@ PAPER_TORQUE_WARNING = ("DIAGNOSTIC ONLY, NOT THE PHYSICAL MODEL: material.torqu
                         "the paper prints them, M_i = F R_i, M_j = -F R_j (the sphere of the higher atom id gets "
                         "the opposite of its physical torque, which anti-damps its spin and depends on pair "
                         "order); a flat wall contact has one sphere, whose torque stays the physical one")
-
-
-def physics_block(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
-    """The flat ``physics`` block of the manifest (what any engine needs)."""
-    s, m, dr = spec.system, spec.material, spec.drive
-    return {"y_reduced": m.y_reduced, "B": d["B"], "gamma_n": m.gamma_n, "gamma_s": m.gamma_s, "mu": m.mu,
-            "limit_damping": m.limit_damping, "wall_mass": m.wall_mass, "mass_model": s.mass_model,
-            "density": s.density, "gravity": s.gravity, "dimension": s.dimension,
-            "amplitude": dr.amplitude, "frequency": dr.frequency, "rotation": m.rotation, "torque": m.torque}
 
 
 def flat_planes(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
@@ -205,6 +196,13 @@ def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
             "flat": flat_planes(spec, conf),
             "bed_height": bed, "rough_factor": conf.rough_height / bed, "height_factor": conf.wall_height / bed,
             "why": _walls_why(spec)}
+
+
+#: the keys of :func:`walls_block` and :func:`slab_block` (which the deck header prints) whose values the manifest
+#: holds elsewhere: the spec's ``[walls]`` and ``[system]`` inputs, ``derived.wall_height``,
+#: ``derived.bed_height_estimate`` and ``derived.depth`` (:mod:`shakerdeck.deck.manifest_layout`)
+WALLS_ELSEWHERE = ("side", "bottom", "side_radius", "bottom_radius", "upper", "height", "bed_height")
+SLAB_ELSEWHERE = ("depth", "front", "n_grains_per")
 
 
 def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
@@ -363,8 +361,11 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     box = box_bounds(spec, conf.wall_height)
 
     grain_types = [c["type"] for c in stock["classes"]] if stock is not None else [1]
+    # schema 2 (docs/CONTRACTS.md): each fact once, the inputs in `spec`, the derived quantities in `derived`
+    walls = {k: v for k, v in walls_block(spec, conf).items() if k not in WALLS_ELSEWHERE}
+    slab = slab_block(spec, conf)
     manifest: dict[str, Any] = {
-        "shakerdeck_version": __version__,
+        "manifest_schema": MANIFEST_SCHEMA,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "seed": seed,
         "walls_seed": geometry.walls_seed(spec, seed),
@@ -372,29 +373,15 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         "model": model,
         "spec": spec.to_dict(),
         "derived": d,
-        "physics": physics_block(spec, d),
-        "drive": {"amplitude": spec.drive.amplitude, "frequency": spec.drive.frequency,
-                  "period": d["period"], "axis": "x", "phase_origin_step": d["shake_start_step"]},
+        "drive": {"axis": "x"},
         "types": {"grain": grain_types, "wall": [2]},
-        "dimension": spec.system.dimension,
         "box": box,
-        "container": {"width": spec.system.width, "wall_height": conf.wall_height,
-                      "n_grains": conf.n_grains, "n_wall_particles": conf.n_walls,
-                      "inner_faces": {"left": 0.0, "right": spec.system.width, "bottom": 0.0,
-                                      "lid": conf.wall_height,
-                                      **({"front": 0.0, "back": conf.depth} if spec.system.dimension == 3
-                                         and spec.walls.front != "periodic" else {})}},
-        "walls": walls_block(spec, conf),
-        **({"slab": slab_block(spec, conf)} if spec.system.dimension == 3 else {}),
-        "timestep": d["timestep"],
-        "phases": {"settle_steps": d["settle_steps"], "transient_cycles": spec.run.transient_cycles,
-                   "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],
-                   "transient_steps": d["transient_steps"], "average_steps": d["average_steps"],
-                   "average_start_step": d["average_start_step"], "steps_per_cycle": d["steps_per_cycle"]},
-        "dump": {"file": DUMP_FILE, "every_steps": d["dump_every_steps"], "columns": DUMP_COLUMNS,
-                 "group": "grains", "frames": d["n_dump_frames"]},
+        "container": {"n_wall_particles": conf.n_walls},
+        "walls": walls,
+        **({"slab": {k: v for k, v in slab.items() if k not in SLAB_ELSEWHERE}} if slab is not None else {}),
+        "dump": {"file": DUMP_FILE, "columns": DUMP_COLUMNS, "group": "grains"},
         "movie_dump": movie_dump(spec, d),
-        "restart": {"dir": "restart", "every_steps": d["restart_every_steps"]},
+        "restart": {"dir": "restart"},
         "versions": _versions(engine, model),
         "template": template_name(engine, model),
         "template_hash": template_hash,

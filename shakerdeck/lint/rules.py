@@ -26,6 +26,7 @@ from shakerdeck.lint.side_effects import (
     runs_code,
 )
 from shakerdeck.rundir.consistency import deck_mismatches
+from shakerdeck.rundir.manifest import DumpBlock, Manifest
 
 Hit = tuple[Stmt | None, str] | tuple[Stmt | None, str, Severity]
 Check = Callable[[DeckFacts], Iterator[Hit]]
@@ -327,9 +328,9 @@ def check_dump_atom(f: DeckFacts) -> Iterator[Hit]:
 
 def check_dump_columns(f: DeckFacts) -> Iterator[Hit]:
     """Columns of every ``dump custom`` (``xu`` counts as ``x``); the manifest's dump file must be written."""
-    dump = f.manifest.get("dump") or {}
-    ours_file = dump.get("file")
-    ours_cols = tuple(dump.get("columns") or OUR_COLUMNS)
+    dump = Manifest.from_json(dict(f.manifest)).dump or DumpBlock()
+    ours_file = dump.file
+    ours_cols = tuple(dump.columns or OUR_COLUMNS)
     seen_ours = False
     for s in _dumps(f, "custom"):
         cols = set(s.words[6:])

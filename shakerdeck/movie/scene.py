@@ -21,7 +21,7 @@ import numpy as np
 from shakerdeck.analysis.drive import Drive
 from shakerdeck.analysis.dump import DumpInfo, extra_columns, frame_from_ts, open_reader, scan_dump
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.manifest import Manifest, Types
+from shakerdeck.rundir.manifest import Container, DriveBlock, Manifest, Types
 
 if TYPE_CHECKING:
     from shakerdeck.reference.integrator import FlatWalls
@@ -79,8 +79,11 @@ class MovieFrame:
     z: np.ndarray | None = None      # 3D: the atoms' z (cm); None in 2D
 
 
-def _need(m: Manifest, *keys: str) -> Any:
-    return m.need(".".join(keys), what="the run folder")
+def _need(value: Any, path: str) -> Any:
+    """``value`` (read through :class:`Manifest`), or the one-line error that the manifest lacks ``path``."""
+    if value is None:
+        raise UserError(f"manifest.json has no `{path}`: regenerate the run folder with `shakerdeck generate`")
+    return value
 
 
 def _pick_dump(rundir: Path, manifest: Manifest) -> tuple[DumpInfo, str]:
@@ -92,7 +95,7 @@ def _pick_dump(rundir: Path, manifest: Manifest) -> tuple[DumpInfo, str]:
                 return scan_dump(rundir / movie.file), "movie"
         except UserError:
             pass  # no complete frame yet: fall back to the analysis dump
-    path = rundir / str(_need(manifest, "dump", "file"))
+    path = rundir / str(_need(manifest.dump.file if manifest.dump else None, "dump.file"))
     if not path.is_file():
         raise UserError(f"{rundir} has no dumps yet ({path.relative_to(rundir)} is missing): run "
                         f"`shakerdeck run {rundir}` first")
@@ -123,23 +126,23 @@ def load_scene(rundir: str | Path) -> Scene:
     root = check_rundir(rundir)
     m = Manifest.read(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")
     info, source = _pick_dump(root, m)
-    drive = Drive(frequency=float(_need(m, "drive", "frequency")), amplitude=float(_need(m, "drive", "amplitude")),
-                  timestep=float(_need(m, "timestep")), shake_start_step=int(_need(m, "drive", "phase_origin_step")))
+    d, box = m.drive or DriveBlock(), m.container or Container()
+    drive = Drive(frequency=float(_need(d.frequency, "drive.frequency")),
+                  amplitude=float(_need(d.amplitude, "drive.amplitude")),
+                  timestep=float(_need(m.timestep, "timestep")),
+                  shake_start_step=int(_need(d.phase_origin_step, "drive.phase_origin_step")))
     data = read_data(root / m.data_file)
     types = m.types or Types()
-    slab = m.slab if int((m.physics or {}).get("dimension", 2)) == 3 else None
     three_d = {}
-    if slab is not None:
-        try:
-            three_d = {"depth": float(slab["depth"]), "periodic_z": slab.get("front") == "periodic",
-                       "data_z": data["x"][:, 2].copy()}
-        except (KeyError, TypeError, ValueError):
+    if m.dimension == 3 and m.slab is not None:
+        if m.depth is None:
             raise UserError("manifest.json slab.depth is missing or not a number: regenerate the run folder with "
-                            "`shakerdeck generate`") from None
+                            "`shakerdeck generate`")
+        three_d = {"depth": m.depth, "periodic_z": m.slab_front == "periodic", "data_z": data["x"][:, 2].copy()}
     return Scene(
         rundir=root, dump=info, source=source, drive=drive,
-        width=float(_need(m, "container", "width")), height=float(_need(m, "container", "wall_height")),
-        bed_height=float((m.walls or {}).get("bed_height") or 0.0),
+        width=float(_need(box.width, "container.width")), height=float(_need(box.wall_height, "container.wall_height")),
+        bed_height=m.bed_height or 0.0,
         grain_types=types.grain if types.grain is not None else (1,),
         wall_types=types.wall if types.wall is not None else (2,),
         flat=flat_walls(m), r_max=float(data["radius"].max()),

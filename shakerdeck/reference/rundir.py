@@ -1,6 +1,7 @@
 """Run a generated run directory with the reference integrator (``shakerdeck run RUNDIR --engine reference``).
 
-Reads ``manifest.json`` (``physics``, ``phases``, ``drive``, ``timestep``, ``dump``, ``types``) and
+Reads ``manifest.json`` through :class:`~shakerdeck.rundir.manifest.Manifest` (its ``physics``, ``phases``,
+``drive``, ``timestep``, ``dump`` and ``types`` sections, the same for every layout) and
 ``initial.data`` and writes the same ``dump custom`` text file, at the same steps, as the LAMMPS deck does:
 settle with the walls at rest, then shake them as x0 + A sin(2π f (step − shake_start_step) dt), and during
 the average phase write a frame at every step that is a multiple of ``dump.every_steps`` (as LAMMPS's ``dump``
@@ -35,7 +36,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_bytes_atomic
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
-from shakerdeck.rundir.manifest import Manifest
+from shakerdeck.rundir.manifest import DriveBlock, DumpBlock, Manifest, Phases
 
 Progress = Callable[[int, int], None]
 COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "diameter", "mass",
@@ -98,8 +99,9 @@ def read_data(path: str | os.PathLike[str]) -> dict[str, Any]:
     return out
 
 
-def _get(m: Manifest, path: str) -> Any:
-    return m.need(path, what="the run directory")
+def _get(m: Manifest, value: Any, path: str) -> Any:
+    """``value`` (read through ``m``), or the one-line error that the manifest lacks ``path``."""
+    return m.need(path, what="the run directory") if value is None else value
 
 
 def flat_walls(manifest: Manifest) -> FlatWalls | None:
@@ -136,29 +138,29 @@ def flat_walls(manifest: Manifest) -> FlatWalls | None:
 def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
     """The parts of ``manifest.json`` the reference engine needs, checked."""
     m = Manifest.read(rundir, missing=f"is {rundir} a run directory written by `shakerdeck generate`?")
-    phys = _get(m, "physics")
+    phases, dump, drive = m.phases or Phases(), m.dump or DumpBlock(), m.drive or DriveBlock()
     plan = {
-        "physics": phys,
-        "dt": float(_get(m, "timestep")),
-        "settle_steps": int(_get(m, "phases.settle_steps")),
-        "shake_start_step": int(_get(m, "phases.shake_start_step")),
-        "transient_steps": int(_get(m, "phases.transient_steps")),
-        "average_steps": int(_get(m, "phases.average_steps")),
-        "dump_every": int(_get(m, "dump.every_steps")),
-        "dump_file": str(_get(m, "dump.file")),
-        "columns": list(_get(m, "dump.columns")),
-        "dump_group": (m.dump.group if m.dump is not None else None) or "all",
-        "wall_types": [int(t) for t in _get(m, "types.wall")],
+        "physics": _get(m, m.physics, "physics"),
+        "dt": float(_get(m, m.timestep, "timestep")),
+        "settle_steps": int(_get(m, phases.settle_steps, "phases.settle_steps")),
+        "shake_start_step": int(_get(m, phases.shake_start_step, "phases.shake_start_step")),
+        "transient_steps": int(_get(m, phases.transient_steps, "phases.transient_steps")),
+        "average_steps": int(_get(m, phases.average_steps, "phases.average_steps")),
+        "dump_every": int(_get(m, dump.every_steps, "dump.every_steps")),
+        "dump_file": str(_get(m, dump.file, "dump.file")),
+        "columns": list(_get(m, dump.columns, "dump.columns")),
+        "dump_group": dump.group or "all",
+        "wall_types": [int(t) for t in _get(m, m.types.wall if m.types else None, "types.wall")],
         "data": m.data_file,
-        "axis": (m.drive.axis if m.drive is not None else None) or "x",
-        "origin_step": int(m.drive.phase_origin_step if m.drive is not None and m.drive.phase_origin_step
-                           is not None else _get(m, "phases.shake_start_step")),
+        "axis": drive.axis or "x",
+        "origin_step": int(drive.phase_origin_step if drive.phase_origin_step is not None
+                           else _get(m, phases.shake_start_step, "phases.shake_start_step")),
         "flat_walls": flat_walls(m),
         "substeps": int(1 if m.derived_value("reference_substeps") is None else m.derived_value("reference_substeps")),
     }
     for key in ("y_reduced", "B", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model", "density",
                 "gravity", "dimension", "amplitude", "frequency"):
-        _get(m, f"physics.{key}")
+        _get(m, plan["physics"].get(key), f"physics.{key}")
     bad = [c for c in plan["columns"] if c not in COLUMNS]
     if bad:
         raise UserError(f"manifest dump.columns {bad} are not supported by the reference engine "

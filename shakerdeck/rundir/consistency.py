@@ -37,7 +37,9 @@ RTOL = 1e-8      # the decks print numbers with 10 significant digits
 PLUGIN_PAIR = "gran/hertz/viscoelastic"
 PLUGIN_WALL = "wall/hertz/viscoelastic"
 
-#: deck quantity -> the manifest paths that hold the same value
+#: deck quantity -> the manifest paths that hold the same value: its one home in a schema-2 manifest (the spec
+#: or ``derived``) and the copies a schema-1 manifest also held (``physics``, ``drive``, ``timestep``, ``phases``,
+#: ``dump.every_steps``), each compared where the file has it
 MANIFEST_PATHS: dict[str, tuple[str, ...]] = {
     "y_reduced": ("physics.y_reduced", "spec.material.y_reduced"),
     "B": ("physics.B", "derived.B"),
@@ -56,10 +58,10 @@ MANIFEST_PATHS: dict[str, tuple[str, ...]] = {
     "xplane_lo": ("walls.flat.xplane.0",), "xplane_hi": ("walls.flat.xplane.1",),
     "yplane_lo": ("walls.flat.yplane.0",), "yplane_hi": ("walls.flat.yplane.1",),
     "ymin": ("walls.flat.ymin",),
-    "settle_steps": ("phases.settle_steps",),
-    "transient_steps": ("phases.transient_steps",),
-    "average_steps": ("phases.average_steps",),
-    "dump_every_steps": ("dump.every_steps",),
+    "settle_steps": ("phases.settle_steps", "derived.settle_steps"),
+    "transient_steps": ("phases.transient_steps", "derived.transient_steps"),
+    "average_steps": ("phases.average_steps", "derived.average_steps"),
+    "dump_every_steps": ("dump.every_steps", "derived.dump_every_steps"),
     "dump_file": ("dump.file",),
 }
 

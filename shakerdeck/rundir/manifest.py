@@ -2,16 +2,23 @@
 
 Every reader of a manifest goes through :meth:`Manifest.read` (or :meth:`Manifest.from_json`): the blocks the
 stages use are typed sections (:class:`Phases`, :class:`DriveBlock`, :class:`DumpBlock`, :class:`Types`,
-:class:`Container`, :class:`Files`) and the facts stored in more than one place have one accessor each, with the
-older layouts that committed folders use as fallbacks (:attr:`Manifest.gamma_n`, :attr:`Manifest.timestep`,
-:attr:`Manifest.steps_per_cycle`, :meth:`Manifest.recorded_spec`). A field of the wrong type is a one-line
+:class:`Container`, :class:`Files`) and each fact has one accessor (:attr:`Manifest.gamma_n`,
+:attr:`Manifest.timestep`, :attr:`Manifest.steps_per_cycle`, :attr:`Manifest.dimension`,
+:meth:`Manifest.recorded_spec`, ...). A field of the wrong type is a one-line
 :class:`~shakerdeck.errors.UserError` naming it; a missing one is ``None`` (stand-alone decks, stand-in runs and
 older folders lack some), and :meth:`Manifest.need` turns a missing one into a one-line error where a stage
 cannot go on without it.
 
+Layouts (:mod:`shakerdeck.deck.manifest_layout`): schema 2 (``"manifest_schema": 2``, what ``generate`` writes)
+stores each fact once, the inputs in ``spec`` and the derived quantities in ``derived``; schema 1 (every file
+without ``manifest_schema``) also held copies of them in ``physics``, ``drive``, ``timestep``, ``phases``,
+``dimension``, ``container``, ``walls``, ``slab``, ``dump`` and ``restart``. The sections are read from one
+object in schema 1's shape: the file itself for schema 1, and for schema 2 the file with those blocks rebuilt
+from their one home (:func:`layout1`), so both layouts give the same accessor values for the same spec.
+
 The file's text is kept as read: :meth:`Manifest.to_json` gives back exactly the object that was read (unknown
 keys included), so reading and writing a manifest never changes it. A manifest is also a read-only mapping of
-its top-level keys, for the code (lint's facts, the consistency checks) that hands the whole object on.
+the file's top-level keys, for the code (lint's facts, the consistency checks) that hands the whole object on.
 """
 
 from __future__ import annotations
@@ -22,15 +29,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from shakerdeck.deck.manifest_layout import MANIFEST_FILE, MANIFEST_SCHEMA
 from shakerdeck.errors import UserError
 
 if TYPE_CHECKING:
     from shakerdeck.spec.schema import Spec
 
-MANIFEST_FILE = "manifest.json"
-SCHEMA_VERSION = 1
-"""The manifest layout this code reads and ``generate`` writes. Files without ``manifest_schema`` are layout 1
-(every manifest written so far, with the older keys read as fallbacks); a newer one is refused."""
+SCHEMA_VERSION = MANIFEST_SCHEMA
+"""The newest manifest layout this code reads (the one ``generate`` writes). Files without ``manifest_schema``
+are layout 1; a newer one is refused."""
 
 _NUMBER = (int, float)
 
@@ -162,15 +169,114 @@ def _dump_block(data: Mapping[str, Any], key: str, source: str) -> DumpBlock | N
                      group=_str(data, f"{key}.group", source), frames=_int(data, f"{key}.frames", source))
 
 
+def _section(block: Any, key: str) -> dict[str, Any]:
+    value = block.get(key) if isinstance(block, Mapping) else None
+    return value if isinstance(value, dict) else {}
+
+
+def _present(*parts: Mapping[str, Any]) -> dict[str, Any]:
+    """``parts`` merged in order (the first value of a key wins), without ``None`` values (a key the file
+    lacks stays absent)."""
+    out: dict[str, Any] = {}
+    for part in parts:
+        for k, v in part.items():
+            if v is not None and k not in out:
+                out[k] = v
+    return out
+
+
+#: schema 1's ``physics`` block, key by key, and where schema 2 holds each value (the spec's section, or derived)
+PHYSICS_HOMES = (("y_reduced", "material"), ("B", "derived"), ("gamma_n", "material"), ("gamma_s", "material"),
+                 ("mu", "material"), ("limit_damping", "material"), ("wall_mass", "material"),
+                 ("mass_model", "system"), ("density", "system"), ("gravity", "system"), ("dimension", "system"),
+                 ("amplitude", "drive"), ("frequency", "drive"), ("rotation", "material"), ("torque", "material"))
+
+
+#: the numbers of a schema-2 file that the typed sections read (through :func:`layout1`), checked at their home
+_HOME_NUMBERS = ("derived.timestep", "derived.period", "derived.wall_height", "derived.bed_height_estimate",
+                 "derived.depth", "derived.B", "spec.drive.amplitude", "spec.drive.frequency", "spec.system.width",
+                 "spec.material.gamma_n")
+_HOME_INTEGERS = ("derived.settle_steps", "derived.shake_start_step", "derived.transient_steps",
+                  "derived.average_steps", "derived.average_start_step", "derived.steps_per_cycle",
+                  "derived.dump_every_steps", "derived.n_dump_frames", "derived.restart_every_steps",
+                  "derived.n_grains_slab", "spec.run.transient_cycles", "spec.run.average_cycles",
+                  "spec.system.dimension", "spec.system.n_grains")
+
+
+def layout1(data: Mapping[str, Any]) -> dict[str, Any]:
+    """A schema-2 manifest object in schema 1's shape: the file's keys, plus the blocks schema 1 also held,
+    rebuilt (in schema 1's key order) from the one home of each value, the resolved spec or ``derived``.
+
+    Schema 1 wrote ``physics`` = the spec's material, system and drive inputs with ``derived.B``; ``drive``
+    = the spec's amplitude and frequency, ``derived.period`` and the phase origin ``derived.shake_start_step``;
+    ``timestep`` = ``derived.timestep``; ``phases`` = the phase steps of ``derived`` with the spec's cycle
+    counts; ``dimension``; ``container`` width, wall height, grain count and inner faces; ``walls`` and ``slab``
+    with the spec's ``[walls]`` keys, ``derived.wall_height``, ``derived.bed_height_estimate`` and
+    ``derived.depth``; the intervals of ``dump`` and ``restart``; ``shakerdeck_version``.
+    """
+    out = {k: v for k, v in data.items() if k != "manifest_schema"}
+    spec, d = _section(data, "spec"), _section(data, "derived")
+    system, material = _section(spec, "system"), _section(spec, "material")
+    drive, run, walls = _section(spec, "drive"), _section(spec, "run"), _section(spec, "walls")
+    versions = _section(data, "versions")
+    if "shakerdeck" in versions:
+        out["shakerdeck_version"] = versions["shakerdeck"]
+    homes = {"material": material, "system": system, "drive": drive, "derived": d}
+    out["physics"] = _present({key: homes[home].get(key) for key, home in PHYSICS_HOMES})
+    out["drive"] = _present({"amplitude": drive.get("amplitude"), "frequency": drive.get("frequency"),
+                                 "period": d.get("period")}, _section(data, "drive"),
+                            {"phase_origin_step": d.get("shake_start_step")})
+    if "dimension" in system:
+        out["dimension"] = system["dimension"]
+    if "timestep" in d:
+        out["timestep"] = d["timestep"]
+    out["phases"] = _present({
+        "settle_steps": d.get("settle_steps"), "transient_cycles": run.get("transient_cycles"),
+        "average_cycles": run.get("average_cycles"), "shake_start_step": d.get("shake_start_step"),
+        "transient_steps": d.get("transient_steps"), "average_steps": d.get("average_steps"),
+        "average_start_step": d.get("average_start_step"), "steps_per_cycle": d.get("steps_per_cycle")})
+    width, height, depth = system.get("width"), d.get("wall_height"), d.get("depth")
+    faces = _present({"left": 0.0, "right": width, "bottom": 0.0, "lid": height})
+    if system.get("dimension") == 3 and walls.get("front") != "periodic" and depth is not None:
+        faces.update(front=0.0, back=depth)
+    out["container"] = _present({"width": width, "wall_height": height,
+                                     "n_grains": d.get("n_grains_slab", system.get("n_grains"))},
+                                _section(data, "container"), {"inner_faces": faces})
+    if isinstance(data.get("walls"), dict):
+        w = data["walls"]
+        out["walls"] = _present({"side": walls.get("side"), "bottom": walls.get("bottom"),
+                                 "side_radius": walls.get("side_radius"), "bottom_radius": walls.get("bottom_radius"),
+                                 "side_radius_range": w.get("side_radius_range"),
+                                 "bottom_radius_range": w.get("bottom_radius_range"), "upper": walls.get("upper"),
+                                 "height": height, "rough_height": w.get("rough_height")},
+                                {"flat": w["flat"]} if "flat" in w else {},
+                                {"bed_height": d.get("bed_height_estimate")}, w)
+    if isinstance(data.get("slab"), dict):
+        sl = data["slab"]
+        out["slab"] = _present({"depth": depth, "depth_diameters": sl.get("depth_diameters"),
+                                    "front": walls.get("front")}, {k: v for k, v in sl.items() if k != "cost_ratio"},
+                               {"n_grains_per": system.get("n_grains_per")}, sl)
+    if isinstance(data.get("dump"), dict):
+        dump = data["dump"]
+        out["dump"] = _present({"file": dump.get("file"), "every_steps": d.get("dump_every_steps")}, dump,
+                               {"frames": d.get("n_dump_frames")})
+    if isinstance(data.get("restart"), dict):
+        out["restart"] = _present(data["restart"], {"every_steps": d.get("restart_every_steps")})
+    return out
+
+
 @dataclass(frozen=True)
 class Manifest(Mapping[str, Any]):
     """A run folder's manifest: typed sections, one accessor per fact, the file's object kept as read.
 
     ``path`` is the file it was read from (``None`` for one built in memory or for a folder without one:
-    then :attr:`present` is false and every field is ``None``).
+    then :attr:`present` is false and every field is ``None``). ``raw`` is the file's object, ``view`` the
+    same in schema 1's shape (:func:`layout1`; ``raw`` itself for a schema-1 file), which the sections are
+    read from. ``schema`` is the file's layout (1 without ``manifest_schema``).
     """
 
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    view: Mapping[str, Any] = field(default_factory=dict, repr=False)
     path: Path | None = None
     present: bool = True
     schema: int = SCHEMA_VERSION
@@ -180,7 +286,6 @@ class Manifest(Mapping[str, Any]):
     walls_seed: int | None = None
     engine: str | None = None
     model: str | None = None
-    dimension: int | None = None
     template: str | None = None
     template_hash: str | None = None
     spec: dict[str, Any] | None = None
@@ -198,6 +303,10 @@ class Manifest(Mapping[str, Any]):
     files: Files = field(default_factory=Files)
     recorded_timestep: float | None = None
 
+    def __post_init__(self) -> None:
+        if not self.view and self.raw:   # built in memory from a schema-1 object
+            object.__setattr__(self, "view", self.raw)
+
     # -- reading and writing -------------------------------------------------------------------------------
 
     @classmethod
@@ -206,10 +315,18 @@ class Manifest(Mapping[str, Any]):
         field of the wrong type or a newer layout."""
         if not isinstance(data, dict):
             raise UserError(f"{source} is not a JSON object; regenerate the run directory")
-        schema = _int(data, "manifest_schema", source) or SCHEMA_VERSION
+        schema = _int(data, "manifest_schema", source) or 1
         if schema > SCHEMA_VERSION:
             raise UserError(f"{source} has manifest_schema {schema}, newer than this shakerdeck reads "
                             f"({SCHEMA_VERSION}): update shakerdeck")
+        for block in ("spec", "derived", "drive", "container", "walls", "slab", "dump", "restart", "versions"):
+            _block(data, block, source)   # the blocks layout1() rebuilds from: objects, or a one-line error
+        if schema >= 2:   # the homes layout1() copies from: checked where the file holds them, by their path
+            for key in _HOME_NUMBERS:
+                _float(data, key, source)
+            for key in _HOME_INTEGERS:
+                _int(data, key, source)
+        raw, data = data, (layout1(data) if schema >= 2 else data)
         s = source
         phases = None
         if _block(data, "phases", s) is not None:
@@ -233,11 +350,12 @@ class Manifest(Mapping[str, Any]):
                                   inner_faces={k: float(_float(data, f"container.inner_faces.{k}", s) or 0.0)
                                                for k, v in faces.items() if v is not None})
         _block(data, "files", s)
+        _int(data, "dimension", s)
         return cls(
-            raw=data, path=path, schema=schema,
+            raw=raw, view=data, path=path, schema=schema,
             shakerdeck_version=_str(data, "shakerdeck_version", s), created=_str(data, "created", s),
             seed=_int(data, "seed", s), walls_seed=_int(data, "walls_seed", s), engine=_str(data, "engine", s),
-            model=_str(data, "model", s), dimension=_int(data, "dimension", s), template=_str(data, "template", s),
+            model=_str(data, "model", s), template=_str(data, "template", s),
             template_hash=_str(data, "template_hash", s), spec=_block(data, "spec", s),
             derived=_block(data, "derived", s), physics=_block(data, "physics", s), walls=_block(data, "walls", s),
             slab=_block(data, "slab", s),
@@ -280,6 +398,11 @@ class Manifest(Mapping[str, Any]):
         """The JSON object, exactly as read (or as ``generate`` wrote it)."""
         return json.loads(json.dumps(self.raw))
 
+    def as_layout1(self) -> dict[str, Any]:
+        """A copy of the manifest in schema 1's shape (:func:`layout1`), for tools and tests that compare
+        layouts."""
+        return json.loads(json.dumps(self.view))
+
     # -- the mapping of the top-level keys (read only) -------------------------------------------------------
 
     def __getitem__(self, key: str) -> Any:
@@ -301,7 +424,8 @@ class Manifest(Mapping[str, Any]):
 
     @property
     def gamma_n(self) -> float | None:
-        """γ_n (g/(cm s √cm)): ``physics.gamma_n``, else the recorded spec's ``material.gamma_n``."""
+        """γ_n (g/(cm s √cm)): the recorded spec's ``material.gamma_n`` (schema 1: ``physics.gamma_n``, else
+        the spec's)."""
         value = (self.physics or {}).get("gamma_n")
         if value is None:
             value = self._spec_value("material", "gamma_n")
@@ -309,8 +433,46 @@ class Manifest(Mapping[str, Any]):
 
     @property
     def timestep(self) -> float | None:
-        """The deck's time step (s): ``timestep``, else (older layouts) ``derived.timestep``."""
+        """The deck's time step (s): ``derived.timestep`` (schema 1: ``timestep``, else ``derived.timestep``)."""
         return self.recorded_timestep
+
+    @property
+    def dimension(self) -> int | None:
+        """2 or 3: the recorded spec's ``system.dimension`` (schema 1: ``physics.dimension``, else
+        ``dimension``, else the spec's)."""
+        for value in ((self.physics or {}).get("dimension"), self.view.get("dimension"),
+                      self._spec_value("system", "dimension")):
+            if isinstance(value, _NUMBER) and not isinstance(value, bool):
+                return int(value)
+        return None
+
+    @property
+    def bed_height(self) -> float | None:
+        """The estimated settled bed height (cm): ``derived.bed_height_estimate`` (schema 1 also
+        ``walls.bed_height``)."""
+        value = (self.walls or {}).get("bed_height")
+        if value is None:
+            value = self.derived_value("bed_height_estimate")
+        return float(value) if isinstance(value, _NUMBER) else None
+
+    @property
+    def depth(self) -> float | None:
+        """A 3D slab's depth D (cm): ``derived.depth`` (schema 1: ``slab.depth``); ``None`` in 2D."""
+        value = (self.slab or {}).get("depth") if self.dimension == 3 else None
+        return float(value) if isinstance(value, _NUMBER) and not isinstance(value, bool) else None
+
+    @property
+    def slab_front(self) -> str | None:
+        """A 3D slab's ``walls.front`` (``rough``, ``smooth``, ``periodic``); ``None`` in 2D."""
+        value = (self.slab or {}).get("front") if self.dimension == 3 else None
+        return str(value) if value is not None else None
+
+    def provenance(self) -> dict[str, Any]:
+        """The run's identity as the analysis records it (``pattern.json``, ``fields.nc``): version, creation,
+        seed, engine, model, versions, template hash and the ``physics``, ``phases`` and ``drive`` blocks, in
+        schema 1's shape whatever the file's layout (so an analysis output does not depend on it)."""
+        return {k: self.view.get(k) for k in ("shakerdeck_version", "created", "seed", "engine", "model",
+                                              "versions", "template_hash", "physics", "phases", "drive")}
 
     @property
     def steps_per_cycle(self) -> int | None:
@@ -356,8 +518,9 @@ class Manifest(Mapping[str, Any]):
         return recorded_spec(self.spec, source=str(self.path or MANIFEST_FILE))
 
     def need(self, path: str, *, what: str = "the run folder") -> Any:
-        """The value at the dotted ``path`` of the file's object; a one-line UserError if it is missing."""
-        cur: Any = self.raw
+        """The value at the dotted ``path`` of the manifest in schema 1's shape (:attr:`view`: every path of
+        either layout); a one-line UserError if it is missing."""
+        cur: Any = self.view
         for key in path.split("."):
             if not isinstance(cur, Mapping) or key not in cur:
                 raise UserError(f"manifest.json has no `{path}`: regenerate {what} with `shakerdeck generate`")

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
@@ -47,7 +48,7 @@ def analysed_run(tmp_path_factory):
 
 def test_real_run_end_to_end(analysed_run):
     rundir = analysed_run
-    manifest = json.loads((rundir / "manifest.json").read_text())
+    manifest = manifest_view(rundir)
     pattern = json.loads((rundir / "analysis" / "pattern.json").read_text())
     for key in ("rolls", "n_bulk_rolls", "n_surface_rolls", "wall_flow", "surface_height", "pattern"):
         assert key in pattern
@@ -95,7 +96,7 @@ def test_real_run_half_period_averaging_and_phases(analysed_run, tmp_path):
     out = tmp_path / "half"
     assert main(["analyze", str(rundir), "--averaging", "half-period", "--phases", "2", "--no-progress",
                  "-o", str(out)]) == 0
-    manifest = json.loads((rundir / "manifest.json").read_text())
+    manifest = manifest_view(rundir)
     pattern = json.loads((out / "pattern.json").read_text())
     assert pattern["averaging"] == "half-period" and pattern["source"]["averaging"] == "half-period"
     assert set(pattern["wall_band_uy"]) == {"left", "right", "both"}

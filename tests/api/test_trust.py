@@ -14,6 +14,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from helpers.manifests import manifest_view
 
 import shakerdeck as sd
 
@@ -143,7 +144,7 @@ def test_a_sweep_over_amplitude_has_an_amplitude_column(tmp_path):
     assert sorted(table["amplitude"]) == [2, 4]
     assert list(table.columns[:3]) == ["rundir", "gamma_n", "amplitude"]
     for _, row in table.iterrows():  # each row's amplitude is its run's own
-        manifest = json.loads((sw.path / "analysis" / row["rundir"] / "manifest.json").read_text())
+        manifest = manifest_view(sw.path / "analysis" / row["rundir"])
         assert manifest["spec"]["drive"]["amplitude"] == row["amplitude"]
 
 

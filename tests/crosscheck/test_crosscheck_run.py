@@ -6,6 +6,7 @@ import json
 
 import pytest
 from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
+from helpers.manifests import manifest_view
 
 pytestmark = pytest.mark.integration
 
@@ -54,7 +55,7 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     assert paired["n"] == 3
     assert abs(paired["mean"] - sum(x - y for x, y in values) / 3) < 1e-9
     assert paired["verdict"] in ("agree", "differ")
-    assert json.loads((out / "p0001" / "manifest.json").read_text())["derived"]["reference_substeps"] == 2
+    assert manifest_view(out / "p0001")["derived"]["reference_substeps"] == 2
     md = (out / "crosscheck.md").read_text()
     assert "| 3 |" in md and "Rerun (resumes): `shakerdeck crosscheck" in md
     assert (out / "crosscheck.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

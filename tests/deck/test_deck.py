@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.deck import geometry
 from shakerdeck.deck import render as deck
@@ -56,7 +57,7 @@ def test_generate_exact_rundir(tmp_path):
     rd = deck.generate(TINY, tmp_path / "run")
     assert sorted(p.name for p in rd.iterdir()) == ["dumps", "in.lammps", "initial.data", "manifest.json",
                                                     "restart"]
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     assert set(man) >= MANIFEST_KEYS
     assert set(man["physics"]) == PHYSICS_KEYS
     d = derived(TINY)
@@ -81,7 +82,7 @@ def test_generate_exact_rundir(tmp_path):
 def test_deck_markers_and_commands(tmp_path):
     rd = deck.generate(with_overrides(TINY, {"integrator": "stock"}), tmp_path / "run")   # the stock-fix deck
     text = (rd / "in.lammps").read_text()
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     lines = text.splitlines()
     assert lines.count("# shakerdeck:system-begin") == 1 and lines.count("# shakerdeck:system-end") == 1
     begin, end = lines.index("# shakerdeck:system-begin"), lines.index("# shakerdeck:system-end")
@@ -116,7 +117,7 @@ def test_seed_reproduces_identical_files(tmp_path):
     c = deck.generate(TINY, tmp_path / "c", seed=12)
     for name in ("in.lammps", "initial.data"):
         assert (a / name).read_bytes() == (b / name).read_bytes()
-    ma, mb = (json.loads((p / "manifest.json").read_text()) for p in (a, b))
+    ma, mb = (manifest_view(p) for p in (a, b))
     ma.pop("created"), mb.pop("created")
     assert ma == mb and ma["seed"] == 11
     assert (a / "initial.data").read_bytes() != (c / "initial.data").read_bytes()
@@ -160,7 +161,7 @@ def test_bad_engine_model_seed(tmp_path):
 
 def test_stock_coefficients_and_deviation(tmp_path):
     rd = deck.generate(TINY, tmp_path / "run", model="stock")
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     text = (rd / "in.lammps").read_text()
     K = TINY.material.radius_classes
     classes = man["approximation"]["radius_classes"]
@@ -195,7 +196,7 @@ def test_stock_coefficients_and_deviation(tmp_path):
 @pytest.mark.parametrize(("engine", "model"), [("lammps", "exact"), ("lammps", "stock"), ("liggghts", "stock")])
 def test_paper_spec_renders_for_all_variants(tmp_path, engine, model):
     rd = deck.generate(PAPER, tmp_path / "run", engine=engine, model=model)
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     text = (rd / man["files"]["deck"]).read_text()
     assert [p for p, _ in _phases(text)] == ["settle", "transient", "average"]
     assert all(len(runs) == 1 for _, runs in _phases(text))
@@ -211,8 +212,8 @@ def test_generated_lammps_deck_runs(tmp_path, monkeypatch, model):
     lmp = _run_short(rd, 150, monkeypatch)  # 3 phases x 150 steps
     try:
         assert lmp.get_thermo("step") == 450
-        assert lmp.get_natoms() == json.loads((rd / "manifest.json").read_text())["container"]["n_grains"] + \
-            json.loads((rd / "manifest.json").read_text())["container"]["n_wall_particles"]
+        assert lmp.get_natoms() == manifest_view(rd)["container"]["n_grains"] + \
+            manifest_view(rd)["container"]["n_wall_particles"]
         assert lmp.extract_variable("n_lost") == 0
     finally:
         lmp.close()
@@ -220,7 +221,7 @@ def test_generated_lammps_deck_runs(tmp_path, monkeypatch, model):
 
 def test_tiny_deck_full_run_dumps_phases_0_and_pi(tmp_path, monkeypatch):
     rd = deck.generate(TINY, tmp_path / "run")
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     monkeypatch.chdir(rd)
     lmp = new_lammps(load_plugin=False)
     try:
@@ -262,7 +263,7 @@ def test_cli_generate(tmp_path):
            "--model", "stock", "--seed", "3"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    man = json.loads((out / "manifest.json").read_text())
+    man = manifest_view(out)
     assert (man["model"], man["seed"]) == ("stock", 3)
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert again.returncode == 2 and "Traceback" not in again.stderr

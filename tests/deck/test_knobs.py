@@ -3,12 +3,12 @@ engines that cannot express a knob refuse it in one line; the damping terms boun
 
 from __future__ import annotations
 
-import json
 import math
 import re
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.deck import geometry
 from shakerdeck.deck import render as deck
@@ -26,7 +26,7 @@ PAPER = load_spec(examples_dir() / "paper.toml")
 
 def _gen(tmp_path, overrides: dict, name: str = "run", **kw) -> tuple[str, dict]:
     rd = deck.generate(with_overrides(TINY, overrides) if overrides else TINY, tmp_path / name, **kw)
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     return (rd / man["files"]["deck"]).read_text(), man
 
 
@@ -76,7 +76,7 @@ def test_smooth_bottom_is_a_flat_floor(tmp_path):
 def test_all_smooth_container_has_no_wall_particles_and_holds_the_grains(tmp_path, monkeypatch):
     spec = with_overrides(TINY, {"side": "smooth", "bottom": "smooth"})
     rd = deck.generate(spec, tmp_path / "run")
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     assert man["container"]["n_wall_particles"] == 0
     text = (rd / "in.lammps").read_text()
     monkeypatch.chdir(rd)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.deck import geometry
 from shakerdeck.deck.render import generate
@@ -72,9 +73,8 @@ def test_data_files_differ_only_in_the_wall_lines(tmp_path):
     start = la.index("Atoms # sphere") + 2
     assert la[start:start + n] == lb[start:start + n]          # the grains' lines, byte for byte
     assert la[start + n:] != lb[start + n:]
-    import json
-    assert json.loads((other / "manifest.json").read_text())["walls_seed"] == 5
-    assert json.loads((base / "manifest.json").read_text())["walls_seed"] == TINY.run.seed
+    assert manifest_view(other)["walls_seed"] == 5
+    assert manifest_view(base)["walls_seed"] == TINY.run.seed
 
 
 def test_walls_seed_is_checked_and_the_bare_seed_stays_the_runs():

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from helpers.fault_harness import DUMP
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 
@@ -45,7 +46,7 @@ def _step(frame: bytes) -> int:
 
 
 def _args(reference: Path) -> list[str]:
-    m = json.loads((reference / "manifest.json").read_text())
+    m = manifest_view(reference)
     return ["--frequency", str(m["drive"]["frequency"]), "--amplitude", str(m["drive"]["amplitude"]),
             "--width", str(m["container"]["width"]), "--timestep", repr(m["timestep"]),
             "--shake-start-step", str(m["phases"]["shake_start_step"]), "--no-progress"]

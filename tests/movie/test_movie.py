@@ -11,6 +11,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 from PIL import Image
 
 from shakerdeck.cli import main
@@ -58,7 +59,7 @@ def runs(tmp_path_factory):
 
 
 def _manifest(rd):
-    return json.loads((rd / "manifest.json").read_text())
+    return manifest_view(rd)
 
 
 def test_generate_adds_a_movie_dump_and_leaves_the_analysis_dump(runs):

@@ -14,12 +14,12 @@ build that contracts ``a*b + c`` on one side only would differ by round-off from
 from __future__ import annotations
 
 import functools
-import json
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.deck.parse import read_commands
 from shakerdeck.deck.render import generate
@@ -102,7 +102,7 @@ def test_fused_run_resumed_from_a_restart_equals_the_uninterrupted_run(tmp_path:
     ref = _rundir(tmp_path, "ref", "fused", side="rough", transient_cycles=3, average_cycles=1)
     assert run_rundir(ref, progress=False).state == "done"
     points = list_restarts(ref)
-    spc = json.loads((ref / "manifest.json").read_text())["derived"]["steps_per_cycle"]
+    spc = manifest_view(ref)["derived"]["steps_per_cycle"]
     if where == "mid-transient":
         keep = next(p for p in points if p.run_index == 1 and 0 < p.offset < 3 * spc)
     else:
@@ -139,7 +139,7 @@ def test_fused_deck_carries_the_knobs(tmp_path: Path, overrides: dict[str, objec
         assert word in settle and word in shaken, word
     assert "wiggle" not in settle and shaken.endswith(" wiggle walls x 4.0 0.1")
     assert "integrator = fused: the plugin's fix shaker/integrate replaces fix nve/sphere" in text
-    assert json.loads((rundir / "manifest.json").read_text())["spec"]["run"]["integrator"] == "fused"
+    assert manifest_view(rundir)["spec"]["run"]["integrator"] == "fused"
 
 
 @pytest.mark.parametrize("front", ["rough", "smooth"])

@@ -4,12 +4,12 @@ reference agrees with LAMMPS on run directories generated with the knobs."""
 
 from __future__ import annotations
 
-import json
 import math
 import re
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.deck import render as deck
 from shakerdeck.deck.geometry import build
@@ -160,7 +160,7 @@ def _lammps_state(rundir, steps: int, monkeypatch) -> np.ndarray:
 def _difference(tmp_path, monkeypatch, spec, name: str) -> tuple[float, float, np.ndarray]:
     """Largest |v_ref - v_lmp| and R |w_ref - w_lmp| (cm/s) of the grains after T_END, and the reference state."""
     rd = deck.generate(spec, tmp_path / name)
-    man = json.loads((rd / "manifest.json").read_text())
+    man = manifest_view(rd)
     steps = round(T_END / man["timestep"])
     lmp = _lammps_state(rd, steps, monkeypatch)
     plan = load_plan(rd)
@@ -182,7 +182,7 @@ def test_reference_agrees_with_lammps_on_knob_rundirs(tmp_path, monkeypatch, kno
     """Both engines from the same run directory: their difference is the integrators' (LAMMPS's velocity
     Verlet is first order with damping), so it shrinks with dt; a knob one engine ignored would not."""
     spec = with_overrides(TINY, {"n_grains": 30, "width": 15.0, **knobs})
-    t_c = json.loads((deck.generate(spec, tmp_path / "probe") / "manifest.json").read_text())["derived"][
+    t_c = manifest_view(deck.generate(spec, tmp_path / "probe"))["derived"][
         "t_contact_min"]
     out = {}
     for div in (50, 200):

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.analysis.dump import scan_dump
 from shakerdeck.deck import render as deck
@@ -24,7 +23,7 @@ def rundir(tmp_path_factory):
 def test_dump_frames_at_the_lammps_steps(rundir):
     calls = []
     out = run_reference(rundir, progress=lambda done, total: calls.append((done, total)))
-    m = json.loads((rundir / "manifest.json").read_text())
+    m = manifest_view(rundir)
     ph, every = m["phases"], m["dump"]["every_steps"]
     start, end = ph["average_start_step"], ph["average_start_step"] + ph["average_steps"]
     expected = [s for s in range(start, end + 1) if s % every == 0]
@@ -54,7 +53,7 @@ def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
     spec = spec_from_dict({"system": {"n_grains": 30, "width": 15.0}, "material": {"gamma_n": 1e2},
                            "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3}})
     rd = deck.generate(spec, tmp_path / "run")
-    walls = json.loads((rd / "manifest.json").read_text())["walls"]
+    walls = manifest_view(rd)["walls"]
     text = run_reference(rd).read_text()
     frames = [np.loadtxt(b.splitlines()[8:]) for b in text.split("ITEM: TIMESTEP\n")[1:]]
     x = np.concatenate([f[:, 2] for f in frames])

@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 from helpers.batch_helpers import TINY
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.regime import boundary as bnd
@@ -74,7 +75,7 @@ def test_any_two_drive_quantities_give_the_drive(pair):
 
 
 def _manifests(root, points):
-    return [json.loads((root / p.id / "manifest.json").read_text()) for p in points]
+    return [manifest_view(root / p.id) for p in points]
 
 
 def test_derived_axes_write_both_drive_fields_to_the_manifest(tmp_path):

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.reproduce.demo import SHORT
@@ -22,7 +23,7 @@ def test_demo_end_to_end_then_reused(tmp_path: Path, capsys: pytest.CaptureFixtu
     run = out / "run"
     for name in ("analysis/fig2.png", "analysis/pattern.json"):
         assert str((run / name).resolve()) in printed
-    manifest = json.loads((run / "manifest.json").read_text())
+    manifest = manifest_view(run)
     assert manifest["spec"]["run"]["average_cycles"] == SHORT["average_cycles"]
     status = json.loads((run / "status.json").read_text())
     assert status["state"] == "done" and status["escaped_grains"] == 0
@@ -37,4 +38,4 @@ def test_demo_end_to_end_then_reused(tmp_path: Path, capsys: pytest.CaptureFixtu
 
     # another damping is another spec: the run is regenerated
     assert main(["demo", "-o", str(out), "--spec", str(TINY), "--gamma-n", "500"]) == 0
-    assert json.loads((run / "manifest.json").read_text())["physics"]["gamma_n"] == 500.0
+    assert manifest_view(run)["physics"]["gamma_n"] == 500.0

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
@@ -37,7 +38,7 @@ def tiny(tmp_path: Path, name: str = "run", engine: str = "lammps", **overrides:
 
 
 def manifest(rundir: Path) -> dict:
-    return json.loads((rundir / "manifest.json").read_text())
+    return manifest_view(rundir)
 
 
 def dump_steps(path: Path) -> list[int]:

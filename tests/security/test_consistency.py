@@ -15,6 +15,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.deck.parse import read_commands
@@ -57,9 +58,14 @@ def _one_error(capsys: pytest.CaptureFixture[str], code: int, argv: list[str]) -
 
 
 def _gamma_n_edited(rundir: Path) -> None:
-    """γ_n 1e4 → 100 in the manifest (everywhere it is written), the deck left with B = 1e-4."""
-    _edit_manifest(rundir, physics__gamma_n=100.0, physics__B=1e-6, spec__material__gamma_n=100.0,
-                   derived__B=1e-6)
+    """γ_n 1e4 → 100 in the manifest (where schema 2 stores it, and B = γ_n/Y with it), the deck left with
+    B = 1e-4."""
+    _edit_manifest(rundir, spec__material__gamma_n=100.0, derived__B=1e-6)
+
+
+def _as_layout1(rundir: Path) -> None:
+    """Rewrite the folder's manifest in schema 1 (the layout of the folders written before schema 2)."""
+    (rundir / "manifest.json").write_text(json.dumps(manifest_view(rundir), indent=1))
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -72,30 +78,54 @@ def test_run_refuses_a_manifest_edited_after_generate(engine: str, tmp_path: Pat
     rundir = generate(load_spec(TINY), tmp_path / "run")
     _gamma_n_edited(rundir)
     line = _one_error(capsys, 2, ["run", str(rundir), "--engine", engine, "--no-progress"])
-    assert "physics.B = 1e-06" in line and "0.0001" in line and "pair_coeff" in line
-    assert "physics.gamma_n" in line and f"{REGENERATE} {rundir} --force" in line
+    assert "derived.B = 1e-06" in line and "0.0001" in line and "pair_coeff" in line
+    assert "spec.material.gamma_n" in line and f"{REGENERATE} {rundir} --force" in line
     assert not (rundir / "status.json").exists() and not (rundir / DUMP).exists()
 
 
-@pytest.mark.parametrize(("edit", "field", "manifest_value", "deck_value"), [
-    ({"drive__amplitude": 2.0}, "drive.amplitude", "2", "4"),
-    ({"drive__frequency": 5.0, "drive__period": 0.2}, "drive.period", "0.2", "0.1"),
-    ({"physics__frequency": 5.0}, "physics.frequency", "5", "10"),
-    ({"timestep": 2e-5}, "timestep", "2e-05", "3.367003367e-05"),
-    ({"physics__mu": 0.3}, "physics.mu", "0.3", "0.5"),
-    ({"physics__gamma_s": 10.0}, "physics.gamma_s", "10", "1000"),
-    ({"physics__y_reduced": 1e7}, "physics.y_reduced", "10000000", "100000000"),
-    ({"physics__limit_damping": True}, "physics.limit_damping", "True", "False"),
-    ({"physics__gravity": 100.0}, "physics.gravity", "100", "981"),
-    ({"phases__average_steps": 2970}, "phases.average_steps", "2970", "5940"),
-    ({"walls__flat__ymin": 30.0}, "walls.flat.ymin", "30", "40.34493735"),
-    ({"dump__every_steps": 990}, "dump.every_steps", "990", "1485"),
+def test_an_edited_schema_1_manifest_is_refused_too(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A folder in the older layout (its copies of γ_n in ``physics``) is compared at every copy."""
+    rundir = generate(load_spec(TINY), tmp_path / "run")
+    _as_layout1(rundir)
+    assert deck_mismatches(read_commands(rundir / "in.lammps"), read_manifest(rundir)) == []
+    _edit_manifest(rundir, physics__gamma_n=100.0, physics__B=1e-6)
+    line = _one_error(capsys, 2, ["run", str(rundir), "--no-progress"])
+    assert "physics.B = 1e-06" in line and "physics.gamma_n" in line and "pair_coeff" in line
+
+
+@pytest.mark.parametrize(("layout", "edit", "field", "manifest_value", "deck_value"), [
+    (2, {"spec__drive__amplitude": 2.0}, "spec.drive.amplitude", "2", "4"),
+    (2, {"derived__period": 0.2}, "derived.period", "0.2", "0.1"),
+    (2, {"spec__drive__frequency": 5.0}, "spec.drive.frequency", "5", "10"),
+    (2, {"derived__timestep": 2e-5}, "derived.timestep", "2e-05", "3.367003367e-05"),
+    (2, {"spec__material__mu": 0.3}, "spec.material.mu", "0.3", "0.5"),
+    (2, {"spec__material__gamma_s": 10.0}, "spec.material.gamma_s", "10", "1000"),
+    (2, {"spec__material__y_reduced": 1e7}, "spec.material.y_reduced", "10000000", "100000000"),
+    (2, {"spec__material__limit_damping": True}, "spec.material.limit_damping", "True", "False"),
+    (2, {"spec__system__gravity": 100.0}, "spec.system.gravity", "100", "981"),
+    (2, {"derived__average_steps": 2970}, "derived.average_steps", "2970", "5940"),
+    (2, {"walls__flat__ymin": 30.0}, "walls.flat.ymin", "30", "40.34493735"),
+    (2, {"derived__dump_every_steps": 990}, "derived.dump_every_steps", "990", "1485"),
+    (1, {"drive__amplitude": 2.0}, "drive.amplitude", "2", "4"),
+    (1, {"drive__frequency": 5.0, "drive__period": 0.2}, "drive.period", "0.2", "0.1"),
+    (1, {"physics__frequency": 5.0}, "physics.frequency", "5", "10"),
+    (1, {"timestep": 2e-5}, "timestep", "2e-05", "3.367003367e-05"),
+    (1, {"physics__mu": 0.3}, "physics.mu", "0.3", "0.5"),
+    (1, {"physics__gamma_s": 10.0}, "physics.gamma_s", "10", "1000"),
+    (1, {"physics__y_reduced": 1e7}, "physics.y_reduced", "10000000", "100000000"),
+    (1, {"physics__limit_damping": True}, "physics.limit_damping", "True", "False"),
+    (1, {"physics__gravity": 100.0}, "physics.gravity", "100", "981"),
+    (1, {"phases__average_steps": 2970}, "phases.average_steps", "2970", "5940"),
+    (1, {"dump__every_steps": 990}, "dump.every_steps", "990", "1485"),
 ])
 @pytest.mark.parametrize("integrator", ["fused", "stock"])
-def test_each_physical_field_is_compared(edit: dict, field: str, manifest_value: str, deck_value: str,
-                                        integrator: str, tmp_path: Path) -> None:
-    """Both per-step decks: the fused fix's keywords and the five stock fixes say the same quantities."""
+def test_each_physical_field_is_compared(layout: int, edit: dict, field: str, manifest_value: str,
+                                        deck_value: str, integrator: str, tmp_path: Path) -> None:
+    """Both per-step decks: the fused fix's keywords and the five stock fixes say the same quantities, in
+    either manifest layout (schema 2: the value's one home; schema 1: each copy)."""
     rundir = generate(with_overrides(load_spec(TINY), {"integrator": integrator}), tmp_path / "run")
+    if layout == 1:
+        _as_layout1(rundir)
     _edit_manifest(rundir, **edit)
     found = deck_mismatches(read_commands(rundir / "in.lammps"), read_manifest(rundir))
     hit = next((m for m in found if m.field == field), None)
@@ -108,7 +138,7 @@ def test_analyze_refuses_a_manifest_edited_after_the_run(finished: Path, tmp_pat
     rundir = _copy(finished, tmp_path / "run")
     _gamma_n_edited(rundir)
     line = _one_error(capsys, 2, ["analyze", str(rundir), "--no-progress"])
-    assert "physics.B = 1e-06" in line and "physics.gamma_n" in line and "--force" in line
+    assert "derived.B = 1e-06" in line and "spec.material.gamma_n" in line and "--force" in line
     assert not (rundir / "analysis").exists()          # nothing labelled gamma_n = 100
 
 
@@ -119,7 +149,7 @@ def test_lint_of_the_run_folder_reports_the_edited_manifest(tmp_path: Path,
     _gamma_n_edited(rundir)
     found = [f for f in lint(rundir) if f.rule == "manifest"]
     assert found and all(f.severity == "error" for f in found)
-    assert any("physics.gamma_n = 100" in f.message and "10000" in f.message for f in found)
+    assert any("spec.material.gamma_n = 100" in f.message and "10000" in f.message for f in found)
     assert main(["lint", str(rundir)]) == 1
     assert "[manifest]" in capsys.readouterr().out
 
@@ -169,7 +199,7 @@ def test_a_dump_of_another_run_folder_is_refused(finished: Path, tmp_path: Path,
     rundir = _copy(finished, tmp_path / "run")
     shutil.copy(other / DUMP, rundir / DUMP)
     line = _one_error(capsys, 2, ["analyze", str(rundir), "--no-progress"])
-    m = read_manifest(rundir)
+    m = manifest_view(rundir)
     start = m["phases"]["average_start_step"]
     assert "belongs to another run" in line and DUMP in line
     assert f"average phase is steps {start}..{start + m['phases']['average_steps']}" in line
@@ -181,7 +211,7 @@ def test_a_done_runs_dump_cut_short_is_refused(finished: Path, tmp_path: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:
     rundir = _copy(finished, tmp_path / "run")
     frames = _frames(rundir / DUMP)
-    total = read_manifest(rundir)["dump"]["frames"]
+    total = manifest_view(rundir)["dump"]["frames"]
     assert len(frames) == total
     (rundir / DUMP).write_text("".join(frames[:3]))
     line = _one_error(capsys, 2, ["analyze", str(rundir), "--no-progress"])
@@ -267,5 +297,5 @@ def test_a_sweep_points_manifest_swapped_with_anothers_is_refused(tmp_path: Path
     capsys.readouterr()
     shutil.copy(sweepdir / "p0001" / "manifest.json", sweepdir / "p0000" / "manifest.json")
     line = _one_error(capsys, 2, ["run", str(sweepdir / "p0000"), "--no-progress"])
-    assert "physics.B = 3e-05" in line and "1e-05" in line and "--force" in line
+    assert "derived.B = 3e-05" in line and "1e-05" in line and "--force" in line
     assert not (sweepdir / "p0000" / "status.json").exists()

@@ -12,10 +12,10 @@ import socket
 from pathlib import Path
 
 import pytest
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
-from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import run_lock
 from shakerdeck.spec.schema import load_spec
 
@@ -47,7 +47,7 @@ def _set_x(frame: list[str], row: int, value: str) -> None:
 
 
 def _drive_flags(rundir: Path) -> list[str]:
-    m = read_manifest(rundir)
+    m = manifest_view(rundir)
     return ["--frequency", str(m["drive"]["frequency"]), "--amplitude", str(m["drive"]["amplitude"]),
             "--width", str(m["container"]["width"]), "--timestep", repr(m["timestep"]),
             "--shake-start-step", str(m["phases"]["shake_start_step"])]

@@ -15,7 +15,6 @@ never after a fixed sleep.
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import signal
@@ -27,6 +26,7 @@ from pathlib import Path
 
 import pytest
 from helpers.fault_harness import REPO, TINY, assert_no_traceback, cli, copy_run, status
+from helpers.manifests import manifest_view
 
 from shakerdeck.deck.render import generate
 from shakerdeck.reference.rundir import CHECKPOINT
@@ -81,7 +81,7 @@ def uninterrupted(template: Path, tmp_path_factory: pytest.TempPathFactory) -> P
 
 def _averaging_from(rundir: Path) -> int:
     """Deck steps done when the averaging (the dump) starts: settling + transient."""
-    phases = json.loads((rundir / "manifest.json").read_text())["phases"]
+    phases = manifest_view(rundir)["phases"]
     return int(phases["settle_steps"]) + int(phases["transient_steps"])
 
 

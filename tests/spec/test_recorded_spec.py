@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from helpers.manifests import manifest_view
+
 from shakerdeck.deck.render import generate
 from shakerdeck.resources import examples_dir
 from shakerdeck.spec.schema import load_spec, recorded_spec, with_overrides
@@ -25,7 +27,7 @@ def test_a_manifest_from_before_the_fused_fix_reads_as_stock(tmp_path: Path) -> 
     assert spec.run.integrator == "fused"          # today's default
     rundir = generate(with_overrides(spec, {"integrator": "stock"}), tmp_path / "r")
     _strip_integrator(rundir / "manifest.json")
-    recorded = json.loads((rundir / "manifest.json").read_text())["spec"]
+    recorded = manifest_view(rundir)["spec"]
     assert recorded_spec(recorded).run.integrator == "stock"
     # the old sweep is the stock-fix sweep, never today's fused default
     assert same_resolved_spec(rundir / "manifest.json", with_overrides(spec, {"integrator": "stock"}))
@@ -34,7 +36,7 @@ def test_a_manifest_from_before_the_fused_fix_reads_as_stock(tmp_path: Path) -> 
 
 def test_a_recorded_field_wins_over_its_legacy_value(tmp_path: Path) -> None:
     rundir = generate(load_spec(TINY), tmp_path / "r")
-    recorded = json.loads((rundir / "manifest.json").read_text())["spec"]
+    recorded = manifest_view(rundir)["spec"]
     assert recorded["run"]["integrator"] == "fused"
     assert recorded_spec(recorded).run.integrator == "fused"
     assert same_resolved_spec(rundir / "manifest.json", load_spec(TINY))

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.manifests import manifest_view
 
 from shakerdeck.study.runner import run_study
 
@@ -80,7 +81,7 @@ def test_rows_are_their_run_folders_pattern_json(study):
         ("engine", "reference", "10000.0", "reference"), ("engine", "reference", "100.0", "reference")]
     for row, point in zip(rows, sweep["points"], strict=True):
         assert row["state"] == "done" and row["note"] == ""
-        manifest = json.loads((study.root / row["rundir"] / "manifest.json").read_text())
+        manifest = manifest_view(study.root / row["rundir"])
         assert manifest["physics"]["gamma_n"] == float(row["gamma_n"]) == point["params"]["material.gamma_n"]
         if row["knob"] == "mu":
             assert manifest["spec"]["material"]["mu"] == 0.2
@@ -90,7 +91,7 @@ def test_rows_are_their_run_folders_pattern_json(study):
 def test_reference_points_ran_with_the_reference_engine(study):
     for p in study.plan.points:
         status = json.loads((study.root / p.id / "status.json").read_text())
-        manifest = json.loads((study.root / p.id / "manifest.json").read_text())
+        manifest = manifest_view(study.root / p.id)
         assert status["engine"] == manifest["engine"] == p.run_engine, p.id
         assert (study.root / p.id / "in.lammps").is_file()  # the same deck and initial data either way
     ref = [p for p in study.plan.points if p.run_engine == "reference"]

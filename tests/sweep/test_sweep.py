@@ -10,6 +10,7 @@ import shutil
 import numpy as np
 import pytest
 from helpers.batch_helpers import TINY, assert_one_line_error, cli
+from helpers.manifests import manifest_view
 
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import load_spec
@@ -98,7 +99,7 @@ def test_sweep_folder_points_and_identity(tmp_path):
         (p.id, p.params["gamma_n"], p.params["seed"]) for p in sweep.points]
     assert {r["spec_hash"] for r in rows} == {data["spec_hash"]}
     for p in sweep.points:  # each run folder is the point: overridden spec, its seed
-        manifest = json.loads((out / p.id / "manifest.json").read_text())
+        manifest = manifest_view(out / p.id)
         assert manifest["spec"]["material"]["gamma_n"] == pytest.approx(p.params["gamma_n"])
         assert manifest["seed"] == p.params["seed"]
         assert (out / p.id / "in.lammps").is_file()

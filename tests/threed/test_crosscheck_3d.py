@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 from helpers.batch_helpers import cli
+from helpers.manifests import manifest_view
 
 from shakerdeck.validate.suite import STAT_FLOOR, ensemble_row
 
@@ -39,7 +40,7 @@ def test_a_3d_crosscheck_pairs_the_engines_over_seeds(tmp_path: Path) -> None:
     block = report["combos"][0]
     assert block["pairing_ok"] and report["n_done"] == 12
     base, ref = block["variants"]
-    assert json.loads((out / "p0001" / "manifest.json").read_text())["physics"]["dimension"] == 3
+    assert manifest_view(out / "p0001")["physics"]["dimension"] == 3
     rows = []
     for key in OBSERVABLES:
         lmp = [s["observables"][key] for s in base["seeds"]]

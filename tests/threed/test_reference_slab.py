@@ -4,11 +4,11 @@ every grain stays between the plates, the grains explore the depth, and the dump
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 from helpers.slab import read_data_file, slab_spec
 
 from shakerdeck.deck.render import generate
@@ -59,7 +59,7 @@ def test_slab_runs_in_the_reference_engine(front: str, tmp_path: Path) -> None:
         assert np.all((z >= 0.0) & (z < D))
     else:
         assert np.all((z > 0.0) & (z < D))     # between the plates (their particles stand outside 0 ... D)
-    height = float(json.loads((rundir / "manifest.json").read_text())["walls"]["height"])
+    height = float(manifest_view(rundir)["walls"]["height"])
     assert np.all(end["y"] > 0.0) and np.all(end["y"] < height)  # none escaped over the lid
     # the grains explore the depth: each z moved, by a good part of a radius on average
     dz = np.abs(z - start["z"][g])

@@ -5,13 +5,13 @@ in one z layer gives the 2D analysis of the same x, y positions."""
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.manifests import manifest_view
 from helpers.slab import read_data_file, slab_spec
 
 from shakerdeck.analysis.pipeline import analyze_dumps, analyze_rundir
@@ -168,7 +168,7 @@ def test_depth_average_of_one_layer_is_the_2d_analysis(tmp_path: Path) -> None:
     flat = tmp_path / "dump2d.txt"
     _rewrite_z(dump, flat, 0.0)
     spec = slab_spec()
-    m = json.loads((rundir / "manifest.json").read_text())
+    m = manifest_view(rundir)
     analyze_dumps([flat], spec.drive.frequency, spec.drive.amplitude, spec.system.width, m["timestep"], [1],
                   tmp_path / "a2d", m["phases"]["shake_start_step"], progress=False,
                   snapshots_per_cycle=spec.run.snapshots_per_cycle)

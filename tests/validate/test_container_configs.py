@@ -14,6 +14,7 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.manifests import manifest_view
 
 from shakerdeck.analysis.pipeline import analyze_rundir
 from shakerdeck.deck.render import generate
@@ -70,7 +71,7 @@ def runs(tmp_path_factory):
 
 
 def test_no_grain_leaves_and_the_flat_walls_are_reached(runs):
-    today = json.loads((runs["today"] / "manifest.json").read_text())
+    today = manifest_view(runs["today"])
     for rundir in runs.values():
         status = json.loads((rundir / "status.json").read_text())
         assert status.get("escaped_grains", 0) == 0 and status.get("lost_atoms", 0) == 0

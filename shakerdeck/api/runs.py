@@ -154,9 +154,11 @@ class RunFolder(os.PathLike[str]):
         return hash(self.path)
 
     @property
-    def manifest(self) -> dict[str, Any]:
-        """The run's ``manifest.json`` (resolved spec, derived quantities in cgs, versions, hashes)."""
-        return self._manifest().to_json()
+    def manifest(self) -> Manifest:
+        """The run's ``manifest.json`` as a typed :class:`~shakerdeck.rundir.manifest.Manifest` (resolved spec,
+        derived quantities in cgs, versions, hashes; one accessor per fact, e.g. ``.gamma_n``, ``.timestep``,
+        ``.phases``), also a read-only mapping of the file's keys (``run.manifest["derived"]``)."""
+        return self._manifest()
 
     def _manifest(self) -> Manifest:
         return Manifest.read(self.path, missing="give a run folder made by generate (shakerdeck generate)")
@@ -411,7 +413,7 @@ def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None
     >>> import shakerdeck as sd
     >>> tmp = pathlib.Path(tempfile.mkdtemp())
     >>> run = sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
-    >>> run.status.state, run.manifest["container"]["n_grains"]
+    >>> run.status.state, run.manifest.container.n_grains
     ('generated', 50)
     >>> sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
     Traceback (most recent call last):

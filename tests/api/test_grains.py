@@ -26,7 +26,7 @@ def done_run(tmp_path_factory) -> sd.RunFolder:
 
 
 def test_universe_groups_are_the_manifests(done_run):
-    m = done_run.manifest
+    m = done_run.manifest.as_layout1()
     u = done_run.universe()
     assert len(u.grains) == m["container"]["n_grains"] == len(u.atoms)
     assert len(u.walls) == 0  # the analysis dump holds the grains only
@@ -38,7 +38,7 @@ def test_universe_groups_are_the_manifests(done_run):
 
 @pytest.mark.parametrize("dump", ["analysis", "movie"])
 def test_frames_carry_time_and_drive_phase(done_run, dump):
-    m = done_run.manifest
+    m = done_run.manifest.as_layout1()
     entry = m["dump"] if dump == "analysis" else m["movie_dump"]
     info = scan_dump(done_run.path / entry["file"])
     u = done_run.universe(dump=dump)
@@ -74,9 +74,9 @@ def test_thermo_is_every_run_section(done_run):
     assert {"Step", "Time", "c_ke_grains", "v_wall_x", "phase"} <= set(thermo.columns)
     steps = thermo["Step"].to_numpy()
     assert (np.diff(steps) > 0).all()
-    p = done_run.manifest["phases"]
+    p = done_run.manifest.as_layout1()["phases"]
     assert steps[0] == 0 and steps[-1] == p["average_start_step"] + p["average_steps"]
-    assert thermo["Time"].to_numpy() == pytest.approx(steps * done_run.manifest["timestep"], rel=1e-6, abs=1e-12)
+    assert thermo["Time"].to_numpy() == pytest.approx(steps * done_run.manifest.timestep, rel=1e-6, abs=1e-12)
     assert list(dict.fromkeys(thermo["phase"])) == ["settle", "transient", "average"]
     assert (thermo.loc[thermo["phase"] == "settle", "Step"] < p["shake_start_step"]).all()
 

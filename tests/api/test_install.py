@@ -23,7 +23,7 @@ print("module", sd.__file__)
 print("plugin", sd.plugin_path())
 print("state", run.status.state, outcome.state)
 print("fields", dict(result.fields.sizes))
-print("grains", len(run.universe().grains), run.manifest["container"]["n_grains"])
+print("grains", len(run.universe().grains), run.manifest.container.n_grains)
 print("thermo", list(run.thermo["phase"].unique()))
 """
 

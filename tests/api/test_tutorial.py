@@ -116,7 +116,7 @@ def test_its_per_frame_analysis_is_the_dumps_centre_of_mass(executed):
         mass, xy = table[grains, columns.index("mass")], table[grains][:, [columns.index("x"), columns.index("y")]]
         expected.append(mass @ xy / mass.sum())
         i += 9 + n
-    assert len(expected) == com.n_frames == m["dump"]["frames"] > 1
+    assert len(expected) == com.n_frames == m.dump.frames > 1
     np.testing.assert_allclose(com.results.com, np.array(expected), atol=1e-4)
     times = run.frame_times()
     np.testing.assert_allclose(com.results.phase, times["drive_phase"])

@@ -36,6 +36,40 @@ def test_the_manifest_is_read_through_the_typed_manifest_only():
     assert not [m for m, tree in TREES.items() if "_find_key" in _defined(tree)]
 
 
+#: the blocks only schema 1 of the manifest has (copies of the spec and of ``derived``); from schema 2 on they
+#: exist only in :class:`Manifest`'s own view of a file (``rundir/manifest.py``)
+SCHEMA_1_BLOCKS = ("physics", "phases", "timestep", "dimension", "shakerdeck_version")
+
+
+def _manifest_like(node: ast.AST) -> bool:
+    """An expression naming a manifest (``manifest``, ``man``, ``m.raw``, ``self.manifest``, ...)."""
+    text = ast.unparse(node)
+    return "manifest" in text.lower() or text in ("m", "man", "m.raw", "m.view")
+
+
+def test_no_module_reads_a_manifest_by_hand():
+    """Nothing but ``rundir/manifest.py`` parses ``manifest.json``, and nothing picks schema-1 keys out of a
+    manifest: every fact is read through one accessor of :class:`Manifest`, in either layout."""
+    parsed, picked = [], []
+    for module, tree in TREES.items():
+        if module == "shakerdeck.rundir.manifest":
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and ast.unparse(node.func) in ("json.loads", "json.load") and \
+                    ("manifest" in ast.unparse(node).lower() or "MANIFEST_FILE" in ast.unparse(node)):
+                parsed.append(f"{module}: {ast.unparse(node)}")
+            key = None
+            if isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Constant):
+                key, owner = node.slice.value, node.value
+            elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "get" \
+                    and node.args and isinstance(node.args[0], ast.Constant):
+                key, owner = node.args[0].value, node.func.value
+            if key in SCHEMA_1_BLOCKS and _manifest_like(owner):
+                picked.append(f"{module}: {ast.unparse(node)}")
+    assert parsed == [], parsed
+    assert picked == [], picked
+
+
 @pytest.mark.parametrize("name", ["_normal", "_generate_missing", "sweep_of", "_adopt_new_schema"])
 def test_the_folder_life_cycle_is_written_once(name):
     """The copies of the campaign core (``sweep/campaign.py``) in the campaigns are gone."""

@@ -174,13 +174,13 @@ def _section(block: Any, key: str) -> dict[str, Any]:
     return value if isinstance(value, dict) else {}
 
 
-def _present(*parts: Mapping[str, Any]) -> dict[str, Any]:
+def _present(*parts: Mapping[str, Any], nullable: tuple[str, ...] = ()) -> dict[str, Any]:
     """``parts`` merged in order (the first value of a key wins), without ``None`` values (a key the file
-    lacks stays absent)."""
+    lacks stays absent) except for the ``nullable`` keys, whose ``null`` is a value (``walls.flat``)."""
     out: dict[str, Any] = {}
     for part in parts:
         for k, v in part.items():
-            if v is not None and k not in out:
+            if (v is not None or k in nullable) and k not in out:
                 out[k] = v
     return out
 
@@ -250,7 +250,7 @@ def layout1(data: Mapping[str, Any]) -> dict[str, Any]:
                                  "bottom_radius_range": w.get("bottom_radius_range"), "upper": walls.get("upper"),
                                  "height": height, "rough_height": w.get("rough_height")},
                                 {"flat": w["flat"]} if "flat" in w else {},
-                                {"bed_height": d.get("bed_height_estimate")}, w)
+                                {"bed_height": d.get("bed_height_estimate")}, w, nullable=("flat",))
     if isinstance(data.get("slab"), dict):
         sl = data["slab"]
         out["slab"] = _present({"depth": depth, "depth_diameters": sl.get("depth_diameters"),

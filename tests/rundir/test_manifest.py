@@ -18,7 +18,7 @@ from helpers.batch_helpers import TINY
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import SCHEMA_VERSION, Manifest, read_manifest
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.spec.schema import load_spec, with_overrides
 
 
 @pytest.fixture(scope="module")
@@ -41,6 +41,7 @@ def test_a_generated_manifest_round_trips_and_its_facts_are_typed(rundir):
     assert m.types is not None and m.types.grain == (1,) and m.types.wall == (2,)
     assert m.container is not None and m.container.inner_faces["lid"] == raw["derived"]["wall_height"]
     assert m.container.n_grains == raw["spec"]["system"]["n_grains"] and m.dimension == 2
+    assert m.walls is not None and m.walls["flat"] is not None and m.bed_height == raw["derived"]["bed_height_estimate"]
     assert m.width == 20.0 and m.deck_file == "in.lammps" and m.data_file == "initial.data"
     assert m.recorded_spec().to_dict() == load_spec(TINY).to_dict()
     assert dict(m) == raw and m["seed"] == 7           # a read-only mapping of the file's object
@@ -57,10 +58,22 @@ EXAMPLES = Path(__file__).parents[2] / "examples"
 VOLATILE = ("created", "versions", "shakerdeck_version", "manifest_schema")
 
 
-@pytest.fixture(scope="module", params=["paper", "slab"])
+def _spec(name: str):
+    if name == "tiny-particles":   # no flat walls: schema 1's ``walls.flat`` is null
+        return with_overrides(load_spec(TINY), {"walls.upper": "particles"})
+    return load_spec(EXAMPLES / f"{name}.toml")
+
+
+@pytest.fixture(scope="module", params=["paper", "slab", "tiny-particles"])
 def example(request, tmp_path_factory) -> tuple[str, Path]:
     name = request.param
-    return name, generate(load_spec(EXAMPLES / f"{name}.toml"), tmp_path_factory.mktemp(name) / "run")
+    return name, generate(_spec(name), tmp_path_factory.mktemp(name) / "run")
+
+
+@pytest.fixture(scope="module", params=["paper", "slab"])
+def old_writer_example(request, tmp_path_factory) -> tuple[str, Path]:
+    name = request.param
+    return name, generate(_spec(name), tmp_path_factory.mktemp(name) / "run")
 
 
 def _leaves(obj, path=""):
@@ -167,10 +180,10 @@ def test_the_older_layout_of_the_same_spec_gives_the_same_values(example):
     assert old.recorded_spec().to_dict() == new.recorded_spec().to_dict()
 
 
-def test_the_old_writers_files_have_the_shape_the_reader_rebuilds(example):
+def test_the_old_writers_files_have_the_shape_the_reader_rebuilds(old_writer_example):
     """A real schema-1 file of the same spec (written by the code before schema 2) has exactly the blocks
     and keys that :func:`layout1` rebuilds from today's schema-2 file, and reads with its own values."""
-    name, rundir = example
+    name, rundir = old_writer_example
     fixture = json.loads((FIXTURES / f"layout1-{name}.json").read_text())
     rebuilt = Manifest.read(rundir).as_layout1()
     assert set(rebuilt) == set(fixture)

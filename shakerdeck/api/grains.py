@@ -17,7 +17,7 @@ import numpy as np
 
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.manifest import Manifest
+from shakerdeck.rundir.manifest import DriveBlock, Manifest, Types
 
 if TYPE_CHECKING:
     import MDAnalysis
@@ -40,11 +40,20 @@ def run_phase(manifest: Manifest, steps: np.ndarray) -> np.ndarray:
     return np.asarray(PHASES, dtype=object)[index]
 
 
+def _need(value, path: str):
+    """``value`` (read through :class:`Manifest`), or the one-line error that the manifest lacks ``path``."""
+    if value is None:
+        raise UserError(f"manifest.json has no `{path}`: regenerate the run folder with `shakerdeck generate`")
+    return value
+
+
 def _drive(manifest: Manifest):
     from shakerdeck.analysis.drive import Drive
 
-    return Drive(frequency=manifest.need("drive.frequency"), amplitude=manifest.need("drive.amplitude"),
-                 timestep=manifest.need("timestep"), shake_start_step=manifest.need("drive.phase_origin_step"))
+    d = manifest.drive or DriveBlock()
+    return Drive(frequency=_need(d.frequency, "drive.frequency"), amplitude=_need(d.amplitude, "drive.amplitude"),
+                 timestep=_need(manifest.timestep, "timestep"),
+                 shake_start_step=_need(d.phase_origin_step, "drive.phase_origin_step"))
 
 
 def _dump_info(rundir: Path, manifest: Manifest, dump: str):
@@ -82,7 +91,7 @@ def _frame_table(manifest: Manifest, steps: np.ndarray) -> pd.DataFrame:
     drive_time = np.array([drive.time(int(s)) for s in steps])
     return pd.DataFrame({
         "step": steps,
-        "time": steps * manifest.need("timestep"),
+        "time": steps * _need(manifest.timestep, "timestep"),
         "drive_time": drive_time,
         "drive_phase": [drive.phase(t) for t in drive_time],
         "wall_x": [drive.wall_x(t) for t in drive_time],
@@ -129,7 +138,7 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
         warnings.simplefilter("ignore")
         try:
             u = MDAnalysis.Universe(str(info.path), topology_format="LAMMPSDUMP", format=cls,
-                                    dt=manifest.need("timestep"), additional_columns=extra)
+                                    dt=_need(manifest.timestep, "timestep"), additional_columns=extra)
         except (ValueError, IndexError, OSError) as exc:
             raise UserError(f"{info.path}: MDAnalysis cannot read this dump ({exc})") from exc
     if u.trajectory.n_frames != info.n_frames:
@@ -137,8 +146,9 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
                         f"{info.n_frames}; the dump is corrupt")
     u.trajectory.add_transformations(_frame_data_class()(info.lo, _frame_table(manifest, info.steps)))
     types = u.atoms.types.astype(int)
-    u.grains = u.atoms[np.isin(types, manifest.need("types.grain"))]
-    u.walls = u.atoms[np.isin(types, manifest.need("types.wall"))]
+    kinds = manifest.types or Types()
+    u.grains = u.atoms[np.isin(types, _need(kinds.grain, "types.grain"))]
+    u.walls = u.atoms[np.isin(types, _need(kinds.wall, "types.wall"))]
     return u
 
 

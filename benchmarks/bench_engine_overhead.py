@@ -17,7 +17,6 @@ paper's full run (1 s settle, 20 + 200 cycles) is projected.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import resource
 import shutil
@@ -31,6 +30,7 @@ from pathlib import Path
 from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 from shakerdeck.run.engine import run_rundir
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.spec.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> None:
     with tempfile.TemporaryDirectory(prefix="bench-overhead-") as tmp:
         root = Path(tmp)
         base = generate(with_overrides(load_spec(REPO / "examples" / "paper.toml"), OVERRIDES), root / "base")
-        m = json.loads((base / "manifest.json").read_text())
+        m = Manifest.read(base).as_layout1()
         d = m["derived"]
         spc = d["steps_per_cycle"]
         total_steps = d["settle_steps"] + d["transient_steps"] + d["average_steps"]

@@ -11,13 +11,14 @@ per simulated second is that ratio times the reference's sub-steps (8 for the pa
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from shakerdeck.rundir.manifest import Manifest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
 
     with tempfile.TemporaryDirectory() as tmp:
         rundir = deck.generate(load_spec(ROOT / "examples" / "paper.toml"), Path(tmp) / "paper")
-        m = json.loads((rundir / "manifest.json").read_text())
+        m = Manifest.read(rundir).as_layout1()
         settled = Path(tmp) / "settled.data"
         lmp = new_lammps()
         for c in _lammps_commands(m, rundir / "initial.data"):

@@ -12,7 +12,6 @@ loaded machine the ranks wait for each other.
 from __future__ import annotations
 
 import contextlib
-import json
 import re
 import shutil
 import statistics
@@ -23,6 +22,7 @@ from pathlib import Path
 from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.spec.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
@@ -75,7 +75,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench-run-") as tmp:
         root = Path(tmp)
         serial = _rundir(root, "serial")
-        m = json.loads((serial / "manifest.json").read_text())
+        m = Manifest.read(serial).as_layout1()
         d = m["derived"]
         spc = d["steps_per_cycle"]
         settle_chunks = -(-d["settle_steps"] // spc)

@@ -299,14 +299,14 @@ def iter_frames(path: str | Path, columns: Sequence[str] = ("radius", "diameter"
                 reader: str = "fast") -> Iterator[Frame]:
     """Stream the complete frames of a dump one at a time (atoms sorted by id)."""
     info = scan_dump(path)
-    reader = open_reader(info, extra_columns(info, columns), reader=reader)
+    frames = open_reader(info, extra_columns(info, columns), reader=reader)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            for i, ts in enumerate(reader[: info.n_frames]):
+            for i, ts in enumerate(frames[: info.n_frames]):
                 yield frame_from_ts(info, ts, i)
     finally:
-        reader.close()
+        frames.close()
 
 
 def write_dump(

@@ -60,6 +60,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -194,7 +195,7 @@ class _Blocks:
         return block
 
     def _merge(self) -> None:
-        merged = []
+        merged: list[dict[str, Any]] = []   # sum() of arrays: an array (its start 0 only types as an int)
         for i in range(0, len(self.blocks), 2):
             pair = self.blocks[i:i + 2]
             ny = max(a.shape[-1] for b in pair for a in b.values())
@@ -422,7 +423,7 @@ class WallFlowAccumulator:
         convergence = []
         for K in [k for k in range(2, S + 1) if S % k == 0]:
             step = S // K
-            rows_k = []
+            rows_k: list[dict[str, Any]] = []
             for off in range(step):
                 starts = list(range(off, S, step))
                 v = value(main, starts)
@@ -467,18 +468,19 @@ class WallFlowAccumulator:
         classes: dict = {"rule": f"a cut is significant when |flux| > {CUT_SIG:g} blocked SE; up: some cut "
                          "significantly up and none down; down: the reverse; layered: both; else none"}
         for name, sides in (("left", [0]), ("right", [1]), ("both", [0, 1])):
-            flux, sem = [], []
+            flux: list[float] = []
+            flux_sem: list[float] = []
             for m in cuts["boundary"]:
                 if 0 < m < ny:
                     net = cross[:, sides, m].sum(axis=1)
                     r = _ratio(pairs, net, bc, 1)
                     flux.append(r["mean"])
-                    sem.append(r["sem"])
+                    flux_sem.append(r["sem"])
                 else:
                     flux.append(float("nan"))
-                    sem.append(float("nan"))
-            cuts[name] = {"flux": flux, "sem": sem}
-            classes[name] = flow_class(flux, sem)
+                    flux_sem.append(float("nan"))
+            cuts[name] = {"flux": flux, "sem": flux_sem}
+            classes[name] = flow_class(flux, flux_sem)
         cuts["units"] = "net grains per cycle crossing the cut upward within the band"
 
         # decomposition

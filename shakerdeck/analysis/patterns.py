@@ -35,6 +35,7 @@ Method (documented thresholds are the module constants; every one is also writte
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -103,7 +104,7 @@ def stream_function(ux, uy, packing, h, solver: PoissonSolver | None = None) -> 
     """ψ of the mass flux ``packing × u`` (cm²/s; NaN velocities count as zero flux)."""
     qx = np.nan_to_num(packing * ux)
     qy = np.nan_to_num(packing * uy)
-    solver = solver or PoissonSolver(*qx.shape, h)
+    solver = solver or PoissonSolver(qx.shape[0], qx.shape[1], h)
     return solver.solve(-curl(qx, qy, h))
 
 
@@ -186,7 +187,7 @@ def find_pattern(ds, seed: int = 0) -> dict:
     theta = max(NOISE_FACTOR * psi_noise, REL_THRESHOLD * psi_max)
 
     omega = curl(np.nan_to_num(ux), np.nan_to_num(uy), h)
-    rolls = []
+    rolls: list[dict[str, Any]] = []
     if theta > 0:
         for sign in (+1, -1):
             labels, nlab = _label(bed & (sign * psi > theta))

@@ -61,9 +61,9 @@ def check_phases(n_phases: int, frames_per_period: float, *, from_spec: bool) ->
     return s
 
 
-def frames_per_period(steps: np.ndarray, drive: Drive) -> float:
+def frames_per_period(steps: Sequence[int] | np.ndarray, drive: Drive) -> float:
     """Frames per drive period of a dump, from the median step difference of its frames."""
-    diffs = np.diff(np.asarray(steps, dtype=np.int64))
+    diffs: np.ndarray = np.diff(np.asarray(steps, dtype=np.int64))
     diffs = diffs[diffs > 0]
     if len(diffs) == 0:
         raise UserError("--phases needs at least two frames with increasing steps in the dump")
@@ -228,7 +228,7 @@ class PhaseAccumulator:
         def var(values, units, long_name):
             return (("phase", "y", "x"), values, {"units": units, "long_name": long_name})
 
-        comp = np.array([[compression_fraction(k, K, side) for k in ks] for side in SIDES])
+        comp = np.array([[compression_fraction(k, K, side) for k in range(K)] for side in SIDES])
         ds = xr.Dataset(
             {
                 "ux": var(ux, "cm/s", "phase-resolved horizontal velocity (container frame)"),

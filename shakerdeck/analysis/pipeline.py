@@ -305,7 +305,7 @@ class _Feed:
 class _FieldCode:
     """The accumulator, noting whether an exception came from it (a bug) rather than from the dump reader."""
 
-    def __init__(self, accumulator: CycleAccumulator) -> None:
+    def __init__(self, accumulator: CycleAccumulator | _Feed) -> None:
         self.accumulator = accumulator
         self.raised = False
 
@@ -518,7 +518,7 @@ def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str 
         d = Path(d)
         manifest = run_manifest(d)
         p = _run_parameters(d, manifest)
-        rec = {"rundir": str(d), "gamma_n": _gamma_n(manifest), "state": run_state(d)}
+        rec: dict[str, Any] = {"rundir": str(d), "gamma_n": _gamma_n(manifest), "state": run_state(d)}
         if rec["gamma_n"] is None:
             raise UserError(f"{d}/manifest.json has no physics.gamma_n; a sweep is ordered by gamma_n")
         adir = d / "analysis"

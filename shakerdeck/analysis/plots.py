@@ -237,7 +237,7 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
         ax.plot(g, surf, "c.-", lw=0.8, label="surface (half bulk packing)")
         for gamma, style in (lines or {}).get(var, []):
             ax.axvline(gamma, color="tab:red", ls=style, lw=1.4)
-        if var in (paper or {}):
+        if paper and var in paper:
             ax.axvline(paper[var], color="tab:orange", ls="-", lw=0.8, alpha=0.8)
         xs = section_x(sets[0], frac)
         ax.set_title(f"{lab} displacement per cycle at x = {xs:g} cm", fontsize=10)

@@ -94,7 +94,8 @@ def raw_stats(us: Sequence[float], sems: Sequence[float | None]) -> PointStats:
     """The point's seeds before the excess is known (``se``: the blocked SEs combined)."""
     n = len(us)
     mean = statistics.fmean(us)
-    blocked = math.sqrt(sum(s * s for s in sems)) / n if all(s is not None for s in sems) else None  # type: ignore[operator]
+    known = [s for s in sems if s is not None]
+    blocked = math.sqrt(sum(s * s for s in known)) / n if len(known) == len(sems) else None
     spread = statistics.stdev(us) / math.sqrt(n) if n > 1 else None
     chi2, dof = seeds_chi2(us, sems)
     return PointStats(n, mean, blocked, "blocked", chi2, dof, spread, blocked)

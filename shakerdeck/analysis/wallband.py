@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -128,7 +129,7 @@ def _stats(n: np.ndarray, s: np.ndarray, var: np.ndarray, n_rows: int, blocks) -
     total = float(n.sum())
     mean = float(s.sum() / total) if total > 0 else float("nan")
     sem_ind = float(math.sqrt(var.sum()) / total) if total > 0 else float("nan")
-    out = {"mean": mean, "sem": sem_ind, "n_rows": int(n_rows), "n_samples": int(total),
+    out: dict[str, Any] = {"mean": mean, "sem": sem_ind, "n_rows": int(n_rows), "n_samples": int(total),
            "sem_independent": sem_ind}
     if blocks is not None:
         bn, bs, block_cycles = blocks
@@ -174,9 +175,10 @@ def wall_band_uy(ds, surface: float) -> dict[str, dict]:
     cn = np.concatenate([parts[s][0] for s in SIDES], axis=1)
     cs = np.concatenate([parts[s][1] for s in SIDES], axis=1)
     cv = np.concatenate([parts[s][2] for s in SIDES], axis=1)
-    blocks = None
+    both_blocks = None
     if has_blocks:
-        blocks = (parts["left"][3][0] + parts["right"][3][0], parts["left"][3][1] + parts["right"][3][1],
-                  block_cycles)
-    out["both"] = _stats(cn, cs, cv, int(np.sum(cn.sum(axis=1) > 0)), blocks)
+        left, right = parts["left"][3], parts["right"][3]
+        assert left is not None and right is not None  # has_blocks: every side has its block sums
+        both_blocks = (left[0] + right[0], left[1] + right[1], block_cycles)
+    out["both"] = _stats(cn, cs, cv, int(np.sum(cn.sum(axis=1) > 0)), both_blocks)
     return out

@@ -71,8 +71,9 @@ class Variant:
 
 
 def _timestep(text: str, where: str) -> str:
-    if text == AUTO or _TC.match(text):
-        if _TC.match(text) and float(_TC.match(text).group(1)) <= 0:
+    m = _TC.match(text)
+    if text == AUTO or m:
+        if m and float(m.group(1)) <= 0:
             raise UserError(f"{where}: t_c/N needs N > 0")
         return text
     try:

@@ -292,11 +292,11 @@ def _walls_3d(spec: Spec, rng: np.random.Generator, H: float
         nx, ny = math.ceil(L / sp) + 1, math.ceil(top / sp) + 1
         gx, gy = np.meshgrid(np.linspace(0.0, L, nx), np.linspace(0.0, top, ny), indexing="ij")
         for name, z0, sign in (("front", 0.0, -1.0), ("back", D, 1.0)):
-            r = rng.uniform(s_lo, s_hi, gx.size)
+            radii = rng.uniform(s_lo, s_hi, gx.size)
             wx += [float(v) for v in gx.ravel()]
             wy += [float(v) for v in gy.ravel()]
-            wz += [float(z0 + sign * a) for a in r]
-            wr += [float(a) for a in r]
+            wz += [float(z0 + sign * a) for a in radii]
+            wr += [float(a) for a in radii]
             side += [name] * gx.size
     return wx, wy, wz, wr, side, rough_top
 

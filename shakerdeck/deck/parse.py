@@ -12,6 +12,7 @@ import math
 import operator
 import re
 import shlex
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -143,9 +144,10 @@ def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int
 
 _BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
            ast.Pow: operator.pow, ast.Mod: operator.mod}
-_FUNCS = {"sqrt": math.sqrt, "exp": math.exp, "ln": math.log, "log": math.log10, "sin": math.sin,
-          "cos": math.cos, "tan": math.tan, "asin": math.asin, "acos": math.acos, "atan": math.atan,
-          "abs": abs, "floor": math.floor, "ceil": math.ceil, "round": round, "atan2": math.atan2}
+_FUNCS: dict[str, Callable[..., float]] = {
+    "sqrt": math.sqrt, "exp": math.exp, "ln": math.log, "log": math.log10, "sin": math.sin, "cos": math.cos,
+    "tan": math.tan, "asin": math.asin, "acos": math.acos, "atan": math.atan, "abs": abs, "floor": math.floor,
+    "ceil": math.ceil, "round": round, "atan2": math.atan2}
 _CONSTS = {"PI": math.pi, "E": math.e}
 
 

@@ -66,15 +66,15 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     for a_idx, ci in enumerate(classes):
         partners = [(cj, False) for cj in classes[a_idx:]] + [(None, True)]
         for cj, is_wall in partners:
-            tj = wall_type if is_wall else cj["type"]
-            rj_rep = r_wall_rep if is_wall else cj["r_rep"]
+            tj = wall_type if cj is None else cj["type"]
+            rj_rep = r_wall_rep if cj is None else cj["r_rep"]
             r_rep, m_rep = pair_effective(spec, ci["r_rep"], rj_rep, wall=is_wall)
             shear_ratio = shear_mass(spec, ci["r_rep"], rj_rep, wall=is_wall) / m_rep  # ≠ 1: wall_mass own
             eta0 = m.gamma_n / m_rep
             delta = float(contact.hertz_max_compression(v0, r_rep, m_rep, m.y_reduced))
             a_ref = math.sqrt(r_rep * delta)
             ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
-            rj = (np.linspace(w_lo, w_hi, grid) if is_wall else np.linspace(cj["r_lo"], cj["r_hi"], grid))
+            rj = (np.linspace(w_lo, w_hi, grid) if cj is None else np.linspace(cj["r_lo"], cj["r_hi"], grid))
             RI, RJ = np.meshgrid(ri, rj)
             r_eff, m_eff = pair_effective(spec, RI, RJ, wall=is_wall)
             eps_exact = restitution.epsilon_pade(d["B"], v0, r_eff, m_eff, m.y_reduced)

@@ -30,9 +30,11 @@ def number(word: str, variables: Variables | None = None) -> float | None:
     return value if value is not None and math.isfinite(value) else None
 
 
-def valid_modulus(youngs: float | None, poisson: float | None) -> bool:
-    """Whether Y* = Y/(1-ν²) is a finite positive number (Y > 0, |ν| < 1)."""
-    return youngs is not None and poisson is not None and youngs > 0 and abs(poisson) < 1
+def valid_reduced_modulus(youngs: float | None, poisson: float | None) -> float | None:
+    """Y* = Y/(1-ν²) (dyn/cm²) where it is a finite positive number (Y > 0, |ν| < 1), else ``None``."""
+    if youngs is None or poisson is None or not (youngs > 0 and abs(poisson) < 1):
+        return None
+    return float(reduced_modulus(youngs, poisson))
 
 
 def y_reduced_from_kn(kn: float) -> float:
@@ -191,12 +193,13 @@ class Material:
         rest = words[3:]
         if style == PLUGIN_STYLE and len(rest) >= 2:
             y, nu = number(rest[0], variables), number(rest[1], variables)
-            if valid_modulus(y, nu):
-                self._put(self.hertz, keys, float(reduced_modulus(y, nu)))
+            if (y_reduced := valid_reduced_modulus(y, nu)) is not None:
+                self._put(self.hertz, keys, y_reduced)
         elif style == "granular" and rest:
             model, vals = rest[0], [number(w, variables) for w in rest[1:4]]
-            if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and valid_modulus(vals[0], vals[2]):
-                self._put(self.hertz, keys, float(reduced_modulus(vals[0], vals[2])))
+            if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and \
+                    (y_reduced := valid_reduced_modulus(vals[0], vals[2])) is not None:
+                self._put(self.hertz, keys, y_reduced)
             elif model == "hertz" and vals and vals[0] is not None and vals[0] > 0:
                 self._put(self.hertz, keys, y_reduced_from_kn(vals[0]))
             elif model == "hooke" and vals and vals[0] is not None and vals[0] > 0:
@@ -235,10 +238,9 @@ class Material:
         if self.young and self.poisson and n and len(self.young) >= max(i, j):
             nu_i = self.poisson[i - 1] if len(self.poisson) >= i else 0.0
             nu_j = self.poisson[j - 1] if len(self.poisson) >= j else 0.0
-            if not (valid_modulus(self.young[i - 1], nu_i) and valid_modulus(self.young[j - 1], nu_j)):
+            y_i, y_j = valid_reduced_modulus(self.young[i - 1], nu_i), valid_reduced_modulus(self.young[j - 1], nu_j)
+            if y_i is None or y_j is None:
                 return None
-            y_i = float(reduced_modulus(self.young[i - 1], nu_i))
-            y_j = float(reduced_modulus(self.young[j - 1], nu_j))
             y = 2.0 / (1.0 / y_i + 1.0 / y_j)
             return y if math.isfinite(y) else None
         if self.kn_matrix and n and len(self.kn_matrix) >= n * n:

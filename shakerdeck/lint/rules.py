@@ -118,7 +118,7 @@ def _overlapping(fix: FixFact, f: DeckFacts, wanted: Callable[[FixFact], bool]) 
 
 def _moves_over(fix: FixFact, f: DeckFacts, other: FixFact) -> bool:
     """Whether ``fix`` moves atoms that ``other`` integrates (``fix move``, or shaker/integrate's wiggle group)."""
-    return fix.moved is not None and is_integrator(other.style) and f.groups.overlap(fix.moved, other.group)
+    return fix.moved is not None and is_integrator(other.style) and bool(f.groups.overlap(fix.moved, other.group))
 
 
 def check_move_integrated(f: DeckFacts) -> Iterator[Hit]:
@@ -417,9 +417,9 @@ def check_liggghts_refusals(f: DeckFacts) -> Iterator[Hit]:
         vals = [number(w, f.variables) for w in s.words[6:]]
         nums = [v for v in vals if v is not None]
         if s.words[4] == "poissonsRatio":
-            bad = [v for v in nums if v < 0 or v > 0.5]
-            if bad:
-                yield s, f"LIGGGHTS refuses poissonsRatio {bad[0]:g} (\"0 <= poissonsRatio <= 0.5 required\")"
+            out_of_range = [v for v in nums if v < 0 or v > 0.5]
+            if out_of_range:
+                yield s, f"LIGGGHTS refuses poissonsRatio {out_of_range[0]:g} (\"0 <= poissonsRatio <= 0.5 required\")"
             continue
         lo, hi = LIGGGHTS_Y_MIN.get(f.units), LIGGGHTS_Y_MAX.get(f.units)
         if lo is not None and not f.soft_particles and any(v < lo for v in nums):

@@ -102,7 +102,7 @@ def run_rules(facts: DeckFacts, names: set[str]) -> list[Finding]:
             continue
         for hit in rule.check(facts):
             stmt, message = hit[0], hit[1]
-            severity = hit[2] if len(hit) > 2 else rule.severity  # type: ignore[misc]
+            severity = hit[2] if len(hit) > 2 else rule.severity
             file, line = (stmt.cmd.file, stmt.cmd.lineno) if stmt else (facts.deck, 1)
             out.append(Finding(file, line, rule.name, severity, message))
     return out
@@ -150,7 +150,8 @@ def lint_deck(deck: str | Path, *, engine: str | None = None, manifest: Mapping[
                    variables=variables)
     findings = run_rules(facts, names)
     if engine_check and "engine" in names:
-        findings += engine_parse(deck, engine=facts.engine, timeout=timeout, variables=variables,
+        findings += engine_parse(deck, engine=facts.engine, timeout=timeout,
+                                 variables=None if variables is None else dict(variables),
                                  commands=facts.commands, engine_given=engine is not None or
                                  manifest_engine(manifest) is not None)
     return _kept(findings, facts.commands, names)

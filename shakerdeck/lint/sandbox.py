@@ -165,6 +165,7 @@ class Stager:
     _outside: int = 0
     _scratch_names: dict[str, str] = field(default_factory=dict)   # outside path -> its scratch file
     encodings: dict[Path, str] = field(default_factory=dict)   # the deck files read as Latin-1
+    up: int = field(default=0, init=False)   # how many folders the deck's `..` paths climb (set on reading it)
 
     def __post_init__(self) -> None:
         self.root = self.deck.parent

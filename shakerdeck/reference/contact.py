@@ -200,7 +200,8 @@ def contact_force(xi, xj, vi, vj, wi, wj, ri: float, rj: float, mi: float, mj: f
     lower atom id (matters for the paper's torques only).
     """
     as3 = [np.ascontiguousarray(a, dtype=np.float64) for a in (xi, xj, vi, vj, wi, wj)]
-    res = _pair_contact_arrays(*as3, float(ri), float(rj), float(mi), float(mj), bool(iwall), bool(jwall),
-                               params, bool(i_first))
+    # numba's Dispatcher.__call__ is typed from its C base, which mypy reads as taking fewer arguments
+    res = _pair_contact_arrays(*as3, float(ri), float(rj), float(mi), float(mj), bool(iwall),  # type: ignore[call-arg]
+                               bool(jwall), params, bool(i_first))
     out = np.array(res[1:], dtype=float)
     return out[0:3], out[3:6], out[6:9]

@@ -268,7 +268,7 @@ def _save_checkpoint(root: Path, sim: Simulation, done: int, step: int, dump_byt
     path.parent.mkdir(exist_ok=True)
     buf = io.BytesIO()
     np.savez(buf, **sim.state(), position=np.array([done, step, -1 if dump_bytes is None else dump_bytes]),
-             fingerprint=np.array(fingerprint))
+             fingerprint=np.array(fingerprint), allow_pickle=False)
     write_bytes_atomic(path, buf.getvalue(), durable=False)
 
 

@@ -111,17 +111,17 @@ def read_plan(deck: Path) -> Plan:
             raise UserError(f"{cmd.where}: `{cmd.name}` is not supported by shakerdeck run (it chunks every run); "
                             "unroll the loop or run the deck with lmp directly")
         elif cmd.name == "run":
-            words = resolved_words(cmd, variables)
-            if words is None or len(words) < 2:
+            resolved = resolved_words(cmd, variables)
+            if resolved is None or len(resolved) < 2:
                 raise UserError(f"{cmd.where}: cannot work out the length of `{cmd.text}`; "
                                 "use a number or a variable defined earlier in the deck")
-            if len(words) > 2:
-                raise UserError(f"{cmd.where}: `run` with keywords ({' '.join(words[2:])}) is not supported by "
+            if len(resolved) > 2:
+                raise UserError(f"{cmd.where}: `run` with keywords ({' '.join(resolved[2:])}) is not supported by "
                                 "shakerdeck run; use a plain `run N`")
             try:
-                nsteps = int(float(words[1]))
+                nsteps = int(float(resolved[1]))
             except ValueError:
-                raise UserError(f"{cmd.where}: run length {words[1]!r} is not a number") from None
+                raise UserError(f"{cmd.where}: run length {resolved[1]!r} is not a number") from None
             if nsteps < 0:
                 raise UserError(f"{cmd.where}: run length {nsteps} is negative")
             runs.append(RunCmd(len(runs), pos, nsteps, phase))

@@ -120,10 +120,11 @@ def _num(words: Sequence[str], i: int, variables: Variables) -> float | None:
 
 def _coefficients(words: Sequence[str], start: int, variables: Variables) -> dict[str, float]:
     """Y nu B gamma_s mu at ``words[start:]`` as the manifest's quantities (none if any is not a number)."""
-    vals = [_num(words, start + k, variables) for k in range(5)]
-    if any(v is None for v in vals) or vals[1] is None or abs(vals[1]) >= 1:  # type: ignore[operator]
+    found = [_num(words, start + k, variables) for k in range(5)]
+    vals = [v for v in found if v is not None]
+    if len(vals) < 5 or abs(vals[1]) >= 1:
         return {}
-    y, nu, b, gs, mu = (float(v) for v in vals)  # type: ignore[arg-type]
+    y, nu, b, gs, mu = (float(v) for v in vals)
     yr = y / (1.0 - nu * nu)
     return {"y_reduced": yr, "B": b, "gamma_n": b * yr, "gamma_s": gs, "mu": mu}
 
@@ -200,12 +201,12 @@ def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) ->
                 if period:
                     out.append(("frequency", 1.0 / period, cmd))
             elif style == FUSED_FIX:   # the fused fix: gravity, the flat walls and the drive in one command
-                opts = _keyword_values(words, 4, _FUSED_KEYS)
-                if opts.get("gravity"):
-                    out.append(("gravity", to_float(opts["gravity"][0], variables), cmd))
-                if exact and len(opts.get("flat", [])) >= 5:
-                    out.extend((k, v, cmd) for k, v in _coefficients(["flat", *opts["flat"]], 1, variables).items())
-                out.extend(_flat_walls(opts, variables, cmd, wiggle_at=2))
+                fused = _keyword_values(words, 4, _FUSED_KEYS)
+                if fused.get("gravity"):
+                    out.append(("gravity", to_float(fused["gravity"][0], variables), cmd))
+                if exact and len(fused.get("flat", [])) >= 5:
+                    out.extend((k, v, cmd) for k, v in _coefficients(["flat", *fused["flat"]], 1, variables).items())
+                out.extend(_flat_walls(fused, variables, cmd, wiggle_at=2))
             elif style == PLUGIN_WALL and exact:
                 out.extend((k, v, cmd) for k, v in _coefficients(words, 4, variables).items())
                 out.extend(_flat_walls(_keyword_values(words, 9), variables, cmd, wiggle_at=1))
@@ -286,10 +287,12 @@ def dump_mismatch(steps: Sequence[int], manifest: Mapping[str, Any], done: bool)
     Every step must be one of the average phase's dump steps; with ``done`` every one of them must be there.
     """
     m = _typed(manifest)
-    if m.phases is None or m.dump is None or None in (m.phases.average_start_step, m.phases.average_steps,
-                                                       m.dump.every_steps):
+    if m.phases is None or m.dump is None:
         return None
-    start, length, every = int(m.phases.average_start_step), int(m.phases.average_steps), int(m.dump.every_steps)
+    first, steps_of, dump_every = m.phases.average_start_step, m.phases.average_steps, m.dump.every_steps
+    if first is None or steps_of is None or dump_every is None:
+        return None
+    start, length, every = int(first), int(steps_of), int(dump_every)
     if every <= 0 or not steps:
         return None
     end = start + length

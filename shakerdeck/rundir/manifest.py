@@ -17,6 +17,7 @@ its top-level keys, for the code (lint's facts, the consistency checks) that han
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -248,7 +249,7 @@ class Manifest(Mapping[str, Any]):
             else _float(data, "derived.timestep", s))
 
     @classmethod
-    def read(cls, rundir: str | Path, *, missing: str | None = None) -> Manifest:
+    def read(cls, rundir: str | os.PathLike[str], *, missing: str | None = None) -> Manifest:
         """The manifest of ``rundir``.
 
         Parameters
@@ -365,7 +366,7 @@ class Manifest(Mapping[str, Any]):
         return cur
 
 
-def read_manifest(rundir: str | Path, *, missing: str | None = None) -> dict[str, Any]:
+def read_manifest(rundir: str | os.PathLike[str], *, missing: str | None = None) -> dict[str, Any]:
     """The file's JSON object as a new dict (checked by :meth:`Manifest.read`; ``{}`` without a manifest and
     without ``missing``), for tools that edit a manifest. The stages read :class:`Manifest` instead."""
     return Manifest.read(rundir, missing=missing).to_json()

@@ -454,7 +454,7 @@ def _kind_of(p: Path) -> str:
     return "not a regular file"
 
 
-def load_spec(path: str | Path) -> Spec:
+def load_spec(path: str | os.PathLike[str]) -> Spec:
     """Read and validate a TOML spec file."""
     if not isinstance(path, str | os.PathLike):
         raise UserError(f"a spec file must be given as a path (got {type(path).__name__} {path!r}); "

@@ -53,7 +53,7 @@ def depth(spec: Spec) -> float:
     s = spec.system
     if s.dimension == 2:
         return 0.0
-    if s.depth == AUTO:
+    if s.depth is None or isinstance(s.depth, str):  # AUTO (the schema's 3D default for an unset depth)
         return AUTO_DEPTH_DIAMETERS * (s.radius_min + s.radius_max)
     return float(s.depth)
 

@@ -100,7 +100,8 @@ class SmallSystem:
 class Runner(Protocol):
     """What both engines offer."""
 
-    step: int
+    @property
+    def step(self) -> int: ...
 
     def run(self, nsteps: int) -> None: ...
 
@@ -126,6 +127,7 @@ class ReferenceRunner:
     def __init__(self, system: SmallSystem) -> None:
         m, inertia = system.masses()
         self.substeps = system.gear_substeps()
+        assert system.omega is not None  # filled in by SmallSystem.__post_init__
         self.sim = Simulation(
             x=system.x, v=system.v, omega=system.omega, radius=system.radius, mass=m, inertia=inertia,
             is_wall=system.is_wall,

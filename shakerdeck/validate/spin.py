@@ -90,12 +90,12 @@ def held_grain(contacts: int, engine: str, dt: float, reference_substeps: int | 
             runner.run(1)
     finally:
         runner.close()
-    q = np.array(q)
-    flips = longest_flip_run(q)
-    t = np.arange(len(q)) * dt
-    use = (t > 2.0 / rate) & (t < 8.0 / rate) & (np.abs(q) > 0)
-    fitted = -float(np.polyfit(t[use], np.log(np.abs(q[use])), 1)[0]) if use.sum() >= 3 else math.nan
-    return Relaxation(contacts, engine, rate, float(q[0]), float(q[-1]), flips, fitted)
+    slip = np.array(q)
+    flips = longest_flip_run(slip)
+    t = np.arange(len(slip)) * dt
+    use = (t > 2.0 / rate) & (t < 8.0 / rate) & (np.abs(slip) > 0)
+    fitted = -float(np.polyfit(t[use], np.log(np.abs(slip[use])), 1)[0]) if use.sum() >= 3 else math.nan
+    return Relaxation(contacts, engine, rate, float(slip[0]), float(slip[-1]), flips, fitted)
 
 
 def longest_flip_run(q: np.ndarray) -> int:

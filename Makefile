@@ -41,11 +41,13 @@ test: sysdeps $(STAMP)
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs/reference docs/_build/html
 	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
 
-# before each commit: ruff and the fast test folders without the `integration` tests (seconds; see CONTRIBUTING.md)
+# before each commit: ruff, mypy on the package (its configuration: pyproject.toml [tool.mypy]) and the fast
+# test folders without the `integration` tests (seconds; see CONTRIBUTING.md)
 FAST_TESTS := tests/architecture tests/model tests/spec tests/lint tests/deck tests/reference tests/movie \
               tests/crosscheck tests/regime
 check: $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -q -m "not integration" $(FAST_TESTS) $(PYTEST_ARGS)
 
 # the API reference from the docstrings (Sphinx autodoc + napoleon), offline: docs/_build/html/index.html

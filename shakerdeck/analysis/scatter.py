@@ -22,8 +22,11 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
+
+Key = TypeVar("Key", bound=Hashable)  # what names a map's point (its position)
 
 EXPECTED_FALSE = 0.5
 """E: the expected number of false decisions over the N points of a map under u_y = 0 everywhere."""
@@ -111,8 +114,8 @@ def with_excess(s: PointStats, k: float, measured: bool) -> PointStats:
                       s.blocked_se)
 
 
-def map_stats(points: dict[object, tuple[Sequence[float], Sequence[float | None]]]) \
-        -> tuple[dict[object, PointStats], float, float, int]:
+def map_stats(points: Mapping[Key, tuple[Sequence[float], Sequence[float | None]]]) \
+        -> tuple[dict[Key, PointStats], float, float, int]:
     """Every point's :class:`PointStats` (key → (the seeds' u, their blocked SEs)), the excess k, Σχ², Σν."""
     raw = {key: raw_stats(us, sems) for key, (us, sems) in points.items() if us}
     k, tot, dof = excess(list(raw.values()))

@@ -88,7 +88,7 @@ def field(ds: xr.Dataset, pattern: dict[str, Any] | None, ax: Axes | None = None
     free surface and the rolls' centres, over ``background`` (a variable of ``ds`` in grey, e.g. ``packing`` or
     ``count``; None: none)."""
     if background is not None and background not in ds.data_vars:
-        raise UserError(f"background= must be a variable of the fields ({', '.join(ds.data_vars)}) or None "
+        raise UserError(f"background= must be a variable of the fields ({', '.join(map(str, ds.data_vars))}) or None "
                         f"(got {background!r})")
     count = ds["count"].values
     keep = drawn(ds, pattern, min_count)
@@ -135,7 +135,7 @@ def profile(ds: xr.Dataset, pattern: dict[str, Any] | None, var: str = "uy", x: 
     from shakerdeck.analysis.plots import SECTION_UX_FRACTION, SECTION_UY_FRACTION, section, section_x
 
     if var not in ds.data_vars:
-        raise UserError(f"var= must be a variable of the fields ({', '.join(ds.data_vars)}) (got {var!r})")
+        raise UserError(f"var= must be a variable of the fields ({', '.join(map(str, ds.data_vars))}) (got {var!r})")
     if x is None:
         x = section_x(ds, SECTION_UY_FRACTION if var == "uy" else SECTION_UX_FRACTION)
     elif isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
@@ -199,8 +199,8 @@ def thermo(table: pd.DataFrame, column: str = "c_ke_grains", ax: Axes | None = N
         raise UserError(f"column= must be a numeric thermo column ({', '.join(numeric)}) (got {column!r})")
     ax = axes(ax)
     ax.plot(table["Time"], table[column])
-    averaged = table.loc[table["phase"] == "average", "Time"] if "phase" in table.columns else []
-    if len(averaged):
+    averaged = table.loc[table["phase"] == "average", "Time"] if "phase" in table.columns else None
+    if averaged is not None and len(averaged):
         ax.axvspan(float(averaged.min()), float(averaged.max()), color="0.9", zorder=0, label="averaged")
     ax.set_xlabel(LABELS["Time"])
     ax.set_ylabel(LABELS.get(column, column))

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +47,7 @@ def _stack(fields: Sequence[tuple[np.ndarray, np.ndarray]], which: int, shape: t
 
 
 def _combo_block(plan: CrosscheckPlan, combo: dict, by_id: dict[str, PointResult]) -> dict:
-    per_variant = []
+    per_variant: list[dict[str, Any]] = []
     for i, variant in enumerate(plan.variants):
         points = plan.points_of(combo, i)
         rows = []

@@ -95,6 +95,7 @@ def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = 
                        partition=partition, time_limit=time_limit, account=account,
                        resubmit_failed=resubmit_failed, phases=None, progress=progress, runner=runner,
                        outcome_type=CrosscheckOutcome, report_only=report_only)
+    assert isinstance(outcome, CrosscheckOutcome)  # run_plan builds an `outcome_type`
     report = compare(plan, outcome.results, progress=progress)
     report["command"] = crosscheck_command(spec_arg, [v.label_option() for v in plan.variants], seeds, at, out_arg)
     outcome.report = report

@@ -217,7 +217,7 @@ def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | Non
                     "moved with the side walls (fix move wiggle, z held), continued above by flat plates",
            "smooth": "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
                      "the drive",
-           "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[front]
+           "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[str(front)]
     s = spec.system
     n_2d = sizes.grain_count(dataclasses.replace(spec, system=dataclasses.replace(
         s, dimension=2, depth=None, n_grains_per=None)))

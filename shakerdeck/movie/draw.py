@@ -66,7 +66,7 @@ class Painter:
                  highlight: Sequence[int] = ()) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.collections import EllipseCollection
-        from matplotlib.colors import BoundaryNorm, ListedColormap, Normalize
+        from matplotlib.colors import BoundaryNorm, Colormap, ListedColormap, Normalize
 
         from shakerdeck.analysis.plots import new_figure
 
@@ -109,6 +109,8 @@ class Painter:
         ax.set_xlabel("x (cm, lab frame)")
         ax.set_ylabel("y (cm)")
         vmax = A * 2.0 * math.pi * scene.drive.frequency
+        cmap: Colormap | str
+        norm: Normalize
         if self.color == "type":
             grain_types = sorted(scene.grain_types)
             import matplotlib

@@ -19,6 +19,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -75,7 +76,8 @@ class _Gif:
     """GIF frames as palette images (Pillow), saved at the end."""
 
     def __init__(self, path: Path, fps: float, size: tuple[int, int]) -> None:
-        self.path, self.duration, self.frames = path, max(20, round(1000.0 / fps / 10) * 10), []
+        self.path, self.duration = path, max(20, round(1000.0 / fps / 10) * 10)
+        self.frames: list[Any] = []   # PIL images, imported when the first frame comes
 
     def add(self, rgb: np.ndarray) -> None:
         from PIL import Image
@@ -103,17 +105,19 @@ class _Mp4:
                "-r", f"{fps:g}", "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4",
                str(path)]
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+        assert self.proc.stdin is not None and self.proc.stderr is not None  # both are pipes
+        self.stdin, self.stderr = self.proc.stdin, self.proc.stderr
 
     def add(self, rgb: np.ndarray) -> None:
         try:
-            self.proc.stdin.write(np.ascontiguousarray(rgb).tobytes())
+            self.stdin.write(np.ascontiguousarray(rgb).tobytes())
         except BrokenPipeError:
             self.close()
 
     def close(self) -> None:
         with contextlib.suppress(BrokenPipeError):
-            self.proc.stdin.close()
-        err = self.proc.stderr.read().decode(errors="replace").strip().splitlines()
+            self.stdin.close()
+        err = self.stderr.read().decode(errors="replace").strip().splitlines()
         if self.proc.wait() != 0:
             raise UserError(f"ffmpeg failed: {err[-1] if err else 'exit ' + str(self.proc.returncode)}")
 

@@ -10,6 +10,7 @@ drawn where the drive puts them: their positions in ``initial.data`` shifted by 
 
 from __future__ import annotations
 
+import os
 import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -99,7 +100,7 @@ def _pick_dump(rundir: Path, manifest: Manifest) -> tuple[DumpInfo, str]:
     return scan_dump(path), "analysis"
 
 
-def check_rundir(rundir: str | Path) -> Path:
+def check_rundir(rundir: str | os.PathLike[str]) -> Path:
     """``rundir`` as a Path if it is a folder (one-line error otherwise)."""
     root = Path(rundir)
     if root.exists() and not root.is_dir():
@@ -148,7 +149,7 @@ def load_scene(rundir: str | Path) -> Scene:
     )
 
 
-def read_frames(scene: Scene, indices: Sequence[int]) -> Iterator[MovieFrame]:
+def read_frames(scene: Scene, indices: Sequence[int] | np.ndarray) -> Iterator[MovieFrame]:
     """Stream the frames ``indices`` (of the complete frames) of the scene's dump, with the wall particles
     added from ``initial.data`` and the drive when the dump lacks them."""
     info = scene.dump

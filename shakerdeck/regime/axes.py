@@ -207,12 +207,12 @@ def resolve(spec: Spec, values: Mapping[str, Value], hold: str | None) -> dict[s
     both written as ``drive.amplitude`` / ``drive.frequency``.
     """
     plain = {k: v for k, v in values.items() if k not in DERIVED_KEYS}
-    drive = {k: float(v) for k, v in values.items() if k in DRIVE_KEYS}  # type: ignore[arg-type]
+    drive = {k: float(v) for k, v in values.items() if k in DRIVE_KEYS}
     if hold is None and len(drive) < 2 and not any(k in DERIVED_KEYS for k in values):
         return plain
     s = spec.system
-    gravity = float(plain.get("system.gravity", s.gravity))  # type: ignore[arg-type]
-    width = float(plain.get("system.width", s.width))  # type: ignore[arg-type]
+    gravity = float(plain.get("system.gravity", s.gravity))
+    width = float(plain.get("system.width", s.width))
     if hold is not None:
         held = drive_quantities(spec.drive.amplitude, spec.drive.frequency, gravity, width)[hold]
         drive[hold] = held

@@ -213,7 +213,7 @@ def _excess(samples: Sequence[dict]) -> tuple[float, bool]:
             us, ss = groups.setdefault((repr(s["x"]), repr(s["y"])), ([], []))
             us.append(s["u"])
             ss.append(s["sem"])
-    _, k, _, dof = sc.map_stats(groups)  # type: ignore[arg-type]
+    _, k, _, dof = sc.map_stats(groups)
     return k, dof > 0
 
 
@@ -238,6 +238,7 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
                for key in ("u_narrow", "u_wide")}
         for i, value in changes.items():
             (xa, ma, sa), (xb, mb, sb) = profile[i], profile[i + 1]
+            assert ma is not None and mb is not None  # `changes` holds the pairs with both means only
             seeds = {s["seed"] for s in groups[i][1]} & {s["seed"] for s in groups[i + 1][1]}
             per_seed = [c for sd in {s["seed"] for s in line}
                         if (c := _own_crossing(line, sd, along, ax, value, crossings)) is not None] \
@@ -245,11 +246,12 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
             rec = _record(plan, "wall_flow", along, fv, xa, xb, f"{_sign(ma)}{_sign(mb)}", value)
             outer = enclosing(profile, i, i + 1) \
                 if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
-            two_se = crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log) \
+            two_se: tuple[float | None, float | None] = crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log) \
                 if value is not None and sa is not None and sb is not None else (None, None)
             sa_z, sb_z = model[i][2], model[i + 1][2]
             outer_z = enclosing(model, i, i + 1, z) \
                 if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
+            one_se: tuple[float | None, float | None]
             if value is not None and sa_z is not None and sb_z is not None:
                 se_z = crossing_se(float(xa), ma, sa_z, float(xb), mb, sb_z, ax.log)
                 one_se = crossing_2se(float(xa), ma, sa_z, float(xb), mb, sb_z, ax.log, sigmas=1.0)

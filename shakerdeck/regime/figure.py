@@ -133,7 +133,8 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
                    c=[r["wall_band_uy_both"] for r in extra], cmap="RdBu_r", norm=norm, s=14, edgecolors="0.3",
                    linewidths=0.5, label="refinement / seeds")
     if xa.numeric and ya.numeric:
-        for k, seg in enumerate(zero_line(xa.values, ya.values, u, log_x=xa.log, log_y=ya.log)):
+        xv, yv = [float(v) for v in xa.values], [float(v) for v in ya.values]  # numeric axes
+        for k, seg in enumerate(zero_line(xv, yv, u, log_x=xa.log, log_y=ya.log)):
             sx = np.log10(seg[:, 0]) if xa.log else seg[:, 0]
             sy = np.log10(seg[:, 1]) if ya.log else seg[:, 1]
             ax.plot(sx, sy, color="k", lw=1.4, label="u_y = 0 (grid, interpolated)" if k == 0 else None)
@@ -196,9 +197,9 @@ def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -
         ax.set_xlabel(label)
         if log_y:
             ax.set_yscale("log")
-        ys = {float(p["fixed_value"]) for _, pts, _ in maps for p in pts if _num(p.get("fixed_value")) is not None}
-        if len(ys) == 1:  # one row: give the axis some extent
-            (v,) = ys
+        rows_at = {float(p["fixed_value"]) for _, pts, _ in maps for p in pts if _num(p.get("fixed_value")) is not None}
+        if len(rows_at) == 1:  # one row: give the axis some extent
+            (v,) = rows_at
             ax.set_ylim(*((v / 2, v * 2) if log_y and v > 0 else (v - 1, v + 1)))
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels of a short log span overlap

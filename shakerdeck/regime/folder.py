@@ -109,7 +109,7 @@ def add_points(plan: MapPlan, root: Path, points: list[MapPoint], new: Sequence[
     have = {p.key() for p in points}
     added: list[MapPoint] = []
     for item in new:
-        x, y, seed = (*item, None)[:3]
+        x, y, seed = item[0], item[1], (item[2] if len(item) > 2 else None)
         p = plan.point(len(points) + len(added), x, y, seed, stage)
         if p.key() not in have:
             have.add(p.key())

@@ -123,7 +123,7 @@ def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j
         return None
     below = next((k for k in range(i, -1, -1) if is_decided(row[k][1], row[k][2], z)), None)
     above = next((k for k in range(j, len(row)) if is_decided(row[k][1], row[k][2], z)), None)
-    if below is None or above is None or row[below][1] * u_lo <= 0 or row[above][1] * u_hi <= 0:
+    if below is None or above is None or (row[below][1] or 0.0) * u_lo <= 0 or (row[above][1] or 0.0) * u_hi <= 0:
         return None
     us = [r[1] for r in row[below:above + 1] if r[1] is not None and r[1] != 0]
     if sum(1 for a, b in itertools.pairwise(us) if a * b < 0) != 1:

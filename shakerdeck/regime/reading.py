@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -68,7 +69,7 @@ class MapReading:
         return self.root.name
 
 
-def read_map_folder(path: str | Path) -> MapReading:
+def read_map_folder(path: str | os.PathLike[str]) -> MapReading:
     """The map in ``path`` (a :class:`UserError` if it is not a finished map folder)."""
     root = Path(path).resolve()
     if not (root / MAP_FILE).is_file():

@@ -119,7 +119,7 @@ def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | N
     for axis in (xa, ya):
         check_axis_values(plan, axis)
     plan.grid()
-    xs = sorted(float(v) for v in xa.values) if refine else []  # type: ignore[arg-type]
+    xs = sorted(float(v) for v in xa.values) if refine else []
     for x0, x1 in itertools.pairwise(xs):  # the finest point the refinement can ask for in each interval
         finest = math.exp(math.log(x0) + math.log(x1 / x0) / 2**refine) if xa.log else x0 + (x1 - x0) / 2**refine
         try:
@@ -165,7 +165,7 @@ def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None =
 def _u_values(points: Sequence[MapPoint], rows: Sequence[dict], key: str = "wall_band_uy_both") \
         -> dict[str, float | None]:
     """Point id → wall-band u_y both walls (``key``: or its ``_sem``; ``None`` without an analysis)."""
-    return {p.id: r.get(key) for p, r in zip(points, rows, strict=True)}  # type: ignore[misc]
+    return {p.id: r.get(key) for p, r in zip(points, rows, strict=True)}
 
 
 def _planning_sems(plan: MapPlan, points: Sequence[MapPoint], rows: Sequence[dict]) -> dict[str, float | None]:
@@ -258,7 +258,7 @@ def _not_in_map(plan: MapPlan, points: Sequence[MapPoint], new: Sequence[tuple],
     have = {p.key() for p in points}
     out = []
     for item in new:
-        x, y, seed = (*item, None)[:3]
+        x, y, seed = item[0], item[1], (item[2] if len(item) > 2 else None)
         if plan.point(0, x, y, seed, stage).key() not in have:
             out.append(f"{format_value(x)}, {format_value(y)}, seed {seed if seed is not None else plan.base_seed}")
     return out

@@ -96,7 +96,7 @@ def point_stats(plan: MapPlan, rows: Sequence[dict]) -> tuple[dict[tuple[str, st
             s = r.get("wall_band_uy_both_sem")
             us.append(float(u))
             ss.append(float(s) if isinstance(s, int | float) and not isinstance(s, bool) else None)
-    return map_stats(groups)  # type: ignore[arg-type]
+    return map_stats(groups)
 
 
 def with_point_stats(plan: MapPlan, rows: Sequence[dict]) -> list[dict]:

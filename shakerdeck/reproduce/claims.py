@@ -256,8 +256,7 @@ BOTTOM_RULE = (f"per run (all sweeps): at x = 0.3 L the lowest rows whose u_x ke
 
 def _surface(study: Reproduction) -> Verdict:
     runs = study.distinct()
-    heights = [f.pattern.get("surface_height") for f in runs]
-    heights = [h for h in heights if h is not None]
+    heights = [h for f in runs if (h := f.pattern.get("surface_height")) is not None]
     if not heights:
         return Verdict("no surface height in pattern.json", INCONCLUSIVE)
     inside = [abs(h - 60.0) <= SURFACE_TOLERANCE * 60.0 for h in heights]
@@ -314,8 +313,11 @@ def _lines(m: MapReading, role: str) -> list[tuple[str, object, list[dict]]]:
     groups: dict[str, tuple[object, list[dict]]] = {}
     for r in m.base_seed_rows:
         groups.setdefault(repr(r.get(other)), (r.get(other), []))[1].append(r)
-    return [(other, v, sorted(rs, key=lambda r: r.get(along) if isinstance(r.get(along), float) else 0.0))
-            for v, rs in groups.values()]
+    def position(r: dict) -> float:
+        v = r.get(along)
+        return v if isinstance(v, float) else 0.0
+
+    return [(other, v, sorted(rs, key=position)) for v, rs in groups.values()]
 
 
 def _finished(study: Reproduction) -> list[MapReading]:
@@ -333,9 +335,11 @@ def _lower_acceleration(study: Reproduction) -> Verdict:
     lines = [ln for ln in lines if len({round(r.get("Gamma") or 0.0, 9) for r in ln[3]}) > 1]
     if not lines:
         return _no_map("along a drive quantity that changes Γ")
-    flips, steady, changing = [], [], []
+    flips: list[str] = []
+    steady: list[str] = []
+    changing: list[str] = []
     for m, name, value, rows in lines:
-        decided = [(r["Gamma"], _sign(r)) for r in rows if _sign(r) is not None]
+        decided = [(r["Gamma"], s) for r in rows if (s := _sign(r)) is not None]
         where = f"{m.label}: {name} = {_g(value) if isinstance(value, float) else value}"
         classes = sorted({str(r["pattern"]) for r in rows if r.get("pattern") is not None})
         if {s for _, s in decided} == {1, -1}:
@@ -350,9 +354,9 @@ def _lower_acceleration(study: Reproduction) -> Verdict:
                     f"{max(g for g, _ in decided):.3g}, pattern {'/'.join(classes)}")
             (changing if len(classes) > 1 else steady).append(text)
     sources = tuple(dict.fromkeys(str(m.root) for m, *_ in lines))
-    classes = [r.get("wall_class_both") for _, _, _, rows in lines for r in rows if r.get("wall_class_both")]
-    layered = (f" (depth-resolved class, not used by the rule: layered at {classes.count('layered')} of "
-               f"{len(classes)} grid points)") if classes else ""
+    wall_classes = [r.get("wall_class_both") for _, _, _, rows in lines for r in rows if r.get("wall_class_both")]
+    layered = (f" (depth-resolved class, not used by the rule: layered at {wall_classes.count('layered')} of "
+               f"{len(wall_classes)} grid points)") if wall_classes else ""
     if flips:
         return Verdict("the wall flow reverses as Γ changes: " + "; ".join(flips) + layered, DISAGREES, sources)
     if not steady and not changing:

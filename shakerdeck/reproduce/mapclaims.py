@@ -185,8 +185,8 @@ def averaging_map(m: MapReading) -> tuple[str, str]:
     """Rule 4 on one map: (verdict, text)."""
     if not m.rows or "paper_uy_both" not in m.rows[0] or not has_error_model(m):
         return INCONCLUSIVE, f"{m.label}: no paper_uy_both / error-model columns in map.csv"
-    head, _, _, _ = map_stats(_positions(m, "wall_band_uy_both"))  # type: ignore[arg-type]
-    paper, kp, _, _ = map_stats(_positions(m, "paper_uy_both"))  # type: ignore[arg-type]
+    head, _, _, _ = map_stats(_positions(m, "wall_band_uy_both"))
+    paper, kp, _, _ = map_stats(_positions(m, "paper_uy_both"))
     z = next((_num(r.get("z")) for r in m.rows if _num(r.get("z")) is not None), None)
     if z is None or not paper:
         return INCONCLUSIVE, f"{m.label}: no paper's value or no z"

@@ -132,10 +132,17 @@ def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> st
     import jinja2
 
     from shakerdeck.sweep.batch import SCHEDULERS
-    from shakerdeck.sweep.batch.array import check_directive_options, directive_path, job_name, parse_time
+    from shakerdeck.sweep.batch.array import (
+        ArrayScheduler,
+        check_directive_options,
+        directive_path,
+        job_name,
+        parse_time,
+    )
     from shakerdeck.sweep.batch.scheduler import default_runner
 
     sched = SCHEDULERS[opts.scheduler]
+    assert isinstance(sched, ArrayScheduler)  # a report job follows the arrays of slurm or pbs only
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates_dir() / "report"), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
     env.filters["shq"] = lambda v: shlex.quote(str(v))
@@ -210,7 +217,9 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
         n_seeds = int(old.get("seeds", n_seeds))  # a rerun without --seeds continues with the folder's seeds
     started, t0 = now_iso(), time.perf_counter()
     cpu0 = _cpu_seconds()
+    links: dict[Path, Path]
     if report_only:
+        assert old is not None  # refused above
         check_mode(old, mode.name, root)
         sweeps, links, record = existing_sweeps(root), {}, old
     else:

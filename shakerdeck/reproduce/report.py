@@ -222,8 +222,8 @@ def _seeds(study: Reproduction) -> list[Block]:
     items = []
     for g in sorted({f.gamma_n for f in frames}, reverse=True):
         fs = [f for f in frames if math.isclose(f.gamma_n, g)]
-        both = [((f.pattern.get("wall_band_uy") or {}).get("both") or {}).get("mean") for f in fs]
-        both = [b for b in both if b is not None]
+        both = [b for f in fs
+                if (b := ((f.pattern.get("wall_band_uy") or {}).get("both") or {}).get("mean")) is not None]
         pats = ", ".join(sorted({str(f.pattern.get("pattern")) for f in fs}))
         spread = (f"; both wall bands u_y mean {statistics.fmean(both):+.2f} cm/s, spread over seeds "
                   f"{min(both):+.2f} … {max(both):+.2f}") if both else ""

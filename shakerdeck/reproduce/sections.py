@@ -121,7 +121,7 @@ def bottom_layer(ds, surface: float | None) -> dict:
                 "above": Band(math.nan, math.nan, 0), "different": False, "cell_cm": h}
     first = c.bed[0]
     sign = c.band(np.array([first])).sign
-    rows = []
+    rows: list[int] = []
     if sign != 0:
         for i in c.bed:
             if i != first + len(rows) or c.band(np.array([i])).sign != sign:

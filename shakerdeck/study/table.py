@@ -64,8 +64,7 @@ def study_row(res: PointResult) -> dict[str, object]:
         mean, sem = _band(pat, side)
         row[f"wall_band_uy_{side}"], row[f"wall_band_uy_{side}_sem"] = mean, sem
         if side != "both":
-            ok = mean is not None and sem is not None and sem > 0
-            row[f"significance_{side}"] = mean / sem if ok else None
+            row[f"significance_{side}"] = mean / sem if mean is not None and sem is not None and sem > 0 else None
     for key in ("n_bulk_rolls", "n_surface_rolls", "psi_max", "surface_height"):
         row[key] = pat.get(key)
     row["cycles_averaged"] = (pat.get("source") or {}).get("cycles_averaged")
@@ -144,8 +143,8 @@ def markdown(results: Sequence[PointResult], at_names: Sequence[str], *, spec: s
         flows = f"{r['wall_flow_left']} / {r['wall_flow_right']}" if r["pattern"] is not None else ""
         rolls = f"{r['n_bulk_rolls']} / {r['n_surface_rolls']}" if r["pattern"] is not None else ""
         psi, surf = r["psi_max"], r["surface_height"]
-        state = r["state"] if not r["note"] else f"{r['state']}: {r['note']}"
-        cells = [str(r["knob"]), short_value(res.point.value) if res.point.knob else "",
+        state = str(r["state"]) if not r["note"] else f"{r['state']}: {r['note']}"
+        cells: list[str] = [str(r["knob"]), short_value(res.point.value) if res.point.knob else "",
                  *(short_value(res.point.at[n]) for n in at_names), str(r["engine"]), str(r["pattern"] or ""),
                  flows, _pm(r["wall_band_uy_left"], r["wall_band_uy_left_sem"], r["significance_left"]),
                  _pm(r["wall_band_uy_right"], r["wall_band_uy_right_sem"], r["significance_right"]),

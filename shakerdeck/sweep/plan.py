@@ -140,7 +140,7 @@ def parse_values(spec: str, param: str = "") -> list[Value]:
         if n == 1:
             return [a]
         la, lb = math.log(a), math.log(b)
-        values = [math.exp(la + (lb - la) * k / (n - 1)) for k in range(n)]
+        values: list[Value] = [math.exp(la + (lb - la) * k / (n - 1)) for k in range(n)]
         values[0], values[-1] = a, b
         return values
     m = _RANGE.fullmatch(s)
@@ -363,7 +363,7 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
     staging = staging_folder(sweep.path, "new", inside=True)
     try:
         for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
-            kw = {k: p.params.get(k, default) for k, default in
+            kw: dict[str, Any] = {k: p.params.get(k, default) for k, default in
                   (("seed", sweep.seed), ("engine", sweep.engine), ("model", sweep.model))}
             try:
                 generate(specs[p.index], staging / p.id, **kw)

@@ -6,9 +6,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
-def first_change(gammas: Sequence[float], flags: Sequence[bool], becomes: bool) -> dict:
+def first_change(gammas: Sequence[float] | np.ndarray, flags: Sequence[bool] | np.ndarray, becomes: bool) -> dict:
     """Where ``flags`` (ordered by decreasing ``gammas``) first turn to ``becomes``; as in transitions.json.
 
     ``gamma_n`` is the geometric mean of the bracketing points, ``between`` the two points ``[higher, lower]``;

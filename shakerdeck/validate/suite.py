@@ -436,7 +436,7 @@ def case_3d(faults: Faults, quick: bool, seed_start: int = 1, spec=None) -> list
     return rows
 
 
-CASES: dict[int, tuple[str, Callable[[Faults, bool, int], list[Row]]]] = {
+CASES: dict[int, tuple[str, Callable[..., list[Row]]]] = {   # (faults, quick, seed_start); case 8 also the spec
     1: ("head-on restitution", case_head_on),
     2: ("oblique collisions", case_oblique),
     3: ("grain on driven wall particle", case_wall),

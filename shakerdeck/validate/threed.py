@@ -120,8 +120,9 @@ def plate_system(gamma_n: float, v_n: float, v_t: tuple[float, float] = (20.0, -
     """A grain a hair above the front plate z = 0 moving towards it at ``v_n`` with tangential (v_x, v_y)."""
     m, _ = _sphere(radius)
     t_c = float(contact.hertz_contact_time(v_n, radius, m, 1e8))
-    return SmallSystem(x=[[0.0, 0.0, radius + GAP]], v=[[v_t[0], v_t[1], -v_n]], omega=[spin],
-                       radius=[radius], is_wall=[False], dt=t_c / STEPS_PER_CONTACT, B=gamma_n / 1e8,
+    return SmallSystem(x=np.array([[0.0, 0.0, radius + GAP]]), v=np.array([[v_t[0], v_t[1], -v_n]]),
+                       omega=np.array([spin]), radius=np.array([radius]), is_wall=np.array([False]),
+                       dt=t_c / STEPS_PER_CONTACT, B=gamma_n / 1e8,
                        limit_damping=True, dimension=3, walls=FlatWalls(zlo=0.0), skin=0.1 * radius)
 
 
@@ -184,10 +185,10 @@ def held_grain_3d(engine: str, dt: float, omega0: float = 0.1, fault: dict[str, 
             runner.run(1)
     finally:
         runner.close()
-    w = np.array(w)
-    size = np.linalg.norm(w, axis=1)
-    cosang = np.clip((w @ HELD_AXIS)[size > 0] / size[size > 0], -1.0, 1.0)
-    t = np.arange(len(w)) * dt
+    spins = np.array(w)
+    size = np.linalg.norm(spins, axis=1)
+    cosang = np.clip((spins @ HELD_AXIS)[size > 0] / size[size > 0], -1.0, 1.0)
+    t = np.arange(len(spins)) * dt
     use = (t > 2.0 / rate) & (t < 8.0 / rate) & (size > 0)
     fitted = -float(np.polyfit(t[use], np.log(size[use]), 1)[0]) if use.sum() >= 3 else math.nan
     return {"ratio": float(size[-1] / size[0]), "angle": float(np.max(np.arccos(cosang))), "rate": fitted,
@@ -270,6 +271,7 @@ def slab_system(spec=None, seed: int | None = None, drive: bool = True, dt_facto
     d = derived(spec)
     m, s = spec.material, spec.system
     periodic = spec.walls.front == "periodic"
+    assert conf.z is not None  # a 3D configuration
     return SmallSystem(
         x=np.column_stack([conf.x, conf.y, conf.z]), v=np.zeros((len(conf.x), 3)), radius=conf.radius,
         is_wall=conf.is_wall, dt=float(d["timestep"]) * dt_factor, y_reduced=m.y_reduced, B=spec.B,

@@ -104,20 +104,21 @@ def _combine(sweep: Sweep, point: Point, run: dict[str, Any] | None, sub: dict[s
 def sweep_status(sweep: Sweep) -> list[PointStatus]:
     """State of every point (queries the scheduler of each point's latest submission)."""
     latest: dict[int, tuple[dict[str, Any], int]] = {}
-    for sub in load_jobs(sweep):
-        for t, idx in enumerate(sub["tasks"]):
-            latest[int(idx)] = (sub, t)
+    for job in load_jobs(sweep):
+        for t, idx in enumerate(job["tasks"]):
+            latest[int(idx)] = (job, t)
     cache: dict[int, dict[int, TaskState]] = {}
     out = []
     for p in sweep.points:
         run = read_run_status(sweep.rundir(p))
-        sub, task = latest.get(p.index, (None, None))
+        entry = latest.get(p.index)
+        sub, task = (None, None) if entry is None else entry
         ts = None
-        if sub is not None and not (run and run.get("state") == "done"):
-            n = int(sub["number"])
+        if entry is not None and not (run and run.get("state") == "done"):
+            n = int(entry[0]["number"])
             if n not in cache:
-                cache[n] = SCHEDULERS[sub["scheduler"]].ask(sub)
-            ts = cache[n].get(task)
+                cache[n] = SCHEDULERS[entry[0]["scheduler"]].ask(entry[0])
+            ts = cache[n].get(entry[1])
         out.append(_combine(sweep, p, run, sub, task, ts))
     return out
 

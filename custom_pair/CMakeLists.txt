@@ -26,7 +26,7 @@ set_target_properties(lammps_shared PROPERTIES
 
 add_library(gran_hertz_viscoelasticplugin MODULE
   plugin.cpp pair_gran_hertz_viscoelastic.cpp fix_wall_hertz_viscoelastic.cpp fix_shaker_integrate.cpp
-  flat_walls.cpp)
+  flat_walls.cpp contact_coefficients.cpp)
 target_compile_definitions(gran_hertz_viscoelasticplugin PRIVATE LAMMPS_VERSION="${LAMMPS_VERSION}")
 target_compile_options(gran_hertz_viscoelasticplugin PRIVATE -O3 -fno-math-errno)
 target_link_libraries(gran_hertz_viscoelasticplugin PRIVATE lammps_shared)

@@ -4,6 +4,7 @@
 ------------------------------------------------------------------------- */
 
 #include "flat_walls.h"
+#include "contact_coefficients.h"
 #include "flat_walls_parse.h"
 
 #include "domain.h"
@@ -24,19 +25,11 @@ namespace HertzViscoelastic {
 
 void parse_flat_material(LAMMPS *lmp, const std::string &style, char **arg, FlatWalls &walls)
 {
-  Error *error = lmp->error;
-  const double y = utils::numeric(FLERR, arg[0], false, lmp);
-  const double nu = utils::numeric(FLERR, arg[1], false, lmp);
-  walls.bdamp = utils::numeric(FLERR, arg[2], false, lmp);
-  walls.gamma_s = utils::numeric(FLERR, arg[3], false, lmp);
-  walls.mu = utils::numeric(FLERR, arg[4], false, lmp);
-  if (y <= 0.0) error->all(FLERR, "{}: Young modulus Y must be > 0, got {}", style, y);
-  if (nu <= -1.0 || nu >= 0.5) error->all(FLERR, "{}: Poisson ratio nu must be in (-1, 0.5), got {}", style, nu);
-  if (walls.bdamp < 0.0) error->all(FLERR, "{}: damping constant B must be >= 0, got {}", style, walls.bdamp);
-  if (walls.gamma_s < 0.0)
-    error->all(FLERR, "{}: shear damping gamma_s must be >= 0, got {}", style, walls.gamma_s);
-  if (walls.mu < 0.0) error->all(FLERR, "{}: friction mu must be >= 0, got {}", style, walls.mu);
-  walls.y_reduced = y / (1.0 - nu * nu);
+  const ContactCoefficients c = read_contact_coefficients(lmp, style, arg);
+  walls.bdamp = c.bdamp;
+  walls.gamma_s = c.gamma_s;
+  walls.mu = c.mu;
+  walls.y_reduced = c.y_reduced();
 }
 
 /* ----------------------------------------------------------------------

@@ -13,6 +13,7 @@
 
 #include "pair_gran_hertz_viscoelastic.h"
 
+#include "contact_coefficients.h"
 #include "hertz_viscoelastic_kernel.h"
 
 #include "atom.h"
@@ -409,29 +410,18 @@ void PairGranHertzViscoelastic::coeff(int narg, char **arg)
   utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
 
-  const double y = utils::numeric(FLERR, arg[2], false, lmp);
-  const double nu = utils::numeric(FLERR, arg[3], false, lmp);
-  const double b = utils::numeric(FLERR, arg[4], false, lmp);
-  const double gs = utils::numeric(FLERR, arg[5], false, lmp);
-  const double m = utils::numeric(FLERR, arg[6], false, lmp);
-
-  if (y <= 0.0) error->all(FLERR, "Pair gran/hertz/viscoelastic: Young modulus Y must be > 0, got {}", y);
-  if (nu <= -1.0 || nu >= 0.5)
-    error->all(FLERR, "Pair gran/hertz/viscoelastic: Poisson ratio nu must be in (-1, 0.5), got {}", nu);
-  if (b < 0.0) error->all(FLERR, "Pair gran/hertz/viscoelastic: damping constant B must be >= 0, got {}", b);
-  if (gs < 0.0)
-    error->all(FLERR, "Pair gran/hertz/viscoelastic: shear damping gamma_s must be >= 0, got {}", gs);
-  if (m < 0.0) error->all(FLERR, "Pair gran/hertz/viscoelastic: friction mu must be >= 0, got {}", m);
+  const HertzViscoelastic::ContactCoefficients c =
+      HertzViscoelastic::read_contact_coefficients(lmp, "Pair gran/hertz/viscoelastic", arg + 2);
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     for (int j = MAX(jlo, i); j <= jhi; j++) {
-      youngs[i][j] = y;
-      poisson[i][j] = nu;
-      bdamp[i][j] = b;
-      gamma_s[i][j] = gs;
-      mu[i][j] = m;
-      y_reduced[i][j] = y / (1.0 - nu * nu);
+      youngs[i][j] = c.youngs;
+      poisson[i][j] = c.poisson;
+      bdamp[i][j] = c.bdamp;
+      gamma_s[i][j] = c.gamma_s;
+      mu[i][j] = c.mu;
+      y_reduced[i][j] = c.y_reduced();
       setflag[i][j] = 1;
       count++;
     }

@@ -1,7 +1,9 @@
 """The contact law of Salueña & Pöschel (1999), eqs. (1)-(4), as numba kernels (cgs units).
 
-This module is the reference integrator's jitted copy of the force law of :mod:`shakerdeck.model.contact`
-(tests/reference compare the two on random contacts); it never calls LAMMPS.
+This module is the package's one Python force law (the plugin's ``custom_pair/hertz_viscoelastic_kernel.h`` is
+its C++ twin; tests/reference compare it with an independent evaluation of the paper's formulas,
+``tests/helpers/paper_model.py``); the derived quantities (Y*, R_eff, the Hertz scales) are in
+:mod:`shakerdeck.model.contact`. It never calls LAMMPS.
 Conventions (the same as the plugin's, see docs/CONTRACTS.md): the unit normal ``n`` points from i to j,
 ξ = R_i + R_j − |r_ij|, dξ/dt = (v_i − v_j)·n, and
 

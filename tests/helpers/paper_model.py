@@ -1,6 +1,14 @@
 """Independent evaluation of the paper's contact law (Salueña & Pöschel 1999, eqs. 1-4) for the tests.
 
-Written directly from the paper, pair by pair, in plain Python floats; cgs units.
+Written directly from the paper, pair by pair, in plain Python floats (cgs units), importing nothing of the
+package: the oracle that the reference engine's kernels (``shakerdeck/reference/contact.py``) and the LAMMPS
+plugin are checked against.
+
+* eq. (1): F_N = Y/(1 − ν²) √R_eff (2/3 ξ^{3/2} + B √ξ dξ/dt), repulsive when positive;
+* eq. (2): R_eff = R_i R_j / (R_i + R_j) (a flat wall: R_j → ∞, R_eff = R_i);
+* eq. (3): F_S = −min(γ_s m_eff |v_rel|, μ |F_N|) along the sliding direction, m_eff = m_i m_j / (m_i + m_j)
+  (an infinitely heavy body: the other one's mass);
+* eq. (4): v_rel, the sliding velocity of the contact points.
 """
 
 from __future__ import annotations
@@ -102,3 +110,25 @@ def forces_3d(si: Sphere, sj: Sphere, mat: Material, limit_damping: bool):
     ti = _cross(_scale(si.radius, n), ft)
     tj = _cross(_scale(-sj.radius, n), _scale(-1.0, ft))
     return fi, fj, ti, tj, viscous > coulomb
+
+
+def wall_forces_3d(grain: Sphere, n: tuple[float, float, float], xi: float, v_wall: tuple[float, float, float],
+                   mat: Material, limit_damping: bool):
+    """Force and torque on ``grain`` pressed ``xi`` (cm) into a flat wall, and whether the contact slides.
+
+    The wall is a body of infinite radius and mass that moves at ``v_wall`` and does not spin: eq. (2) gives
+    R_eff = R_i, eq. (3) m_eff = m_i; ``n`` is the unit normal from the grain into the wall, dξ/dt = (v_i − v_w)·n,
+    and the grain's contact point r_i + R_i n slides at v_i + ω_i × R_i n − v_w."""
+    xidot = _dot(_sub(grain.v, v_wall), n)
+    fn = mat.y / (1 - mat.nu**2) * math.sqrt(grain.radius) * (2 / 3 * xi**1.5 + mat.b * math.sqrt(xi) * xidot)
+    if limit_damping:
+        fn = max(fn, 0.0)
+    vc = _sub(tuple(a + b for a, b in zip(grain.v, _cross(grain.omega, _scale(grain.radius, n)), strict=True)),
+              v_wall)
+    vt = _sub(vc, _scale(_dot(vc, n), n))
+    speed = math.sqrt(_dot(vt, vt))
+    viscous = mat.gamma_s * grain.mass * speed
+    coulomb = mat.mu * abs(fn)
+    ft = _scale(-min(viscous, coulomb) / speed, vt) if speed > 0 else (0.0, 0.0, 0.0)
+    f = tuple(-fn * n[k] + ft[k] for k in range(3))
+    return f, _cross(_scale(grain.radius, n), ft), viscous > coulomb

@@ -1,4 +1,5 @@
-"""The reference integrator's contact law (eqs. 1-4) against hand formulas, energy and restitution theory."""
+"""The reference integrator's contact law (eqs. 1-4), the package's one Python force law, against hand formulas, the
+independent paper model (tests/helpers/paper_model.py), energy and restitution theory."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import paper_model as pm
 
 from shakerdeck.model import contact as model_contact
 from shakerdeck.model import restitution
@@ -118,12 +120,9 @@ def test_reference_agrees_with_lammps_in_3d():
     assert np.allclose(w_ref, w_lmp, rtol=0, atol=2e-3 * np.abs(w_ref).max())
 
 
-@pytest.mark.parametrize("wall_mass", ["infinite", "own"])
-def test_kernel_agrees_with_model_contact_on_random_contacts(wall_mass):
-    """The jitted twin against shakerdeck.model.contact: both regimes of eq. (3), walls on either side."""
-    rng = np.random.default_rng(7)
-    coulomb_seen = set()
-    for k in range(60):
+def _random_contacts(seed: int, count: int):
+    rng = np.random.default_rng(seed)
+    for k in range(count):
         r_i, r_j = rng.uniform(0.3, 1.5, 2)
         n = rng.normal(size=3)
         n /= np.linalg.norm(n)
@@ -132,26 +131,61 @@ def test_kernel_agrees_with_model_contact_on_random_contacts(wall_mass):
         scale = 1e-3 if k % 2 == 0 else 30.0  # slow: viscous shear; fast: Coulomb limit
         v_i, v_j, w_i, w_j = (scale * rng.normal(size=3) for _ in range(4))
         m_i, m_j = rng.uniform(0.5, 10.0, 2)
+        yield x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, k
+
+
+@pytest.mark.parametrize("wall_mass", ["infinite", "own"])
+def test_kernel_agrees_with_the_paper_model_on_random_contacts(wall_mass):
+    """The kernel against the independent evaluation of eqs. (1)-(4): both regimes of eq. (3), walls on either
+    side, Y* from Y and ν, with and without the clamp of the normal force."""
+    mat = pm.Material(y=1.3e8, nu=0.25, b=2e-4, gamma_s=1e3, mu=0.4)
+    y_red = mat.y / (1 - mat.nu**2)
+    coulomb_seen = set()
+    for x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, k in _random_contacts(7, 60):
         i_wall, j_wall = k % 4 == 1, k % 4 == 3
         limit = k % 3 == 0
-        B, gamma_s, mu = 2e-4, 1e3, 0.4
         f, t_i, t_j = contact_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j,
-                                    param_vector(Y, B, gamma_s, mu, limit, wall_mass), iwall=i_wall, jwall=j_wall)
-        kw = {"y_reduced": Y, "B": B, "gamma_s": gamma_s, "mu": mu, "limit_damping": limit, "i_wall": i_wall,
-              "j_wall": j_wall, "wall_mass": wall_mass}
-        f_m, t_i_m, t_j_m = model_contact.pair_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, **kw)
-        big = np.abs(f_m).max()
-        assert np.allclose(f, f_m, rtol=0, atol=1e-12 * big)
-        assert np.allclose(t_i, t_i_m, rtol=0, atol=1e-12 * big * r_i)
-        assert np.allclose(t_j, t_j_m, rtol=0, atol=1e-12 * big * r_j)
-        # which branch of eq. (3) this contact took
-        dist = np.linalg.norm(x_j - x_i)
-        fn = model_contact.normal_force(Y, model_contact.effective_radius(r_i, r_j), r_i + r_j - dist,
-                                        np.dot(v_i - v_j, n), B, limit_damping=limit)
-        vt = model_contact.sliding_velocity(v_i, v_j, w_i, w_j, r_i, r_j, n)
-        meff = model_contact.effective_mass(m_i, m_j, i_wall=i_wall, j_wall=j_wall, wall_mass=wall_mass)
-        coulomb_seen.add(bool(model_contact.shear_is_coulomb(gamma_s, meff, vt, mu, fn)))
+                                    param_vector(y_red, mat.b, mat.gamma_s, mat.mu, limit, wall_mass),
+                                    iwall=i_wall, jwall=j_wall)
+        heavy = wall_mass == "infinite"
+        si = pm.Sphere(tuple(x_i), tuple(v_i), tuple(w_i), r_i, m_i, infinite_mass=heavy and i_wall)
+        sj = pm.Sphere(tuple(x_j), tuple(v_j), tuple(w_j), r_j, m_j, infinite_mass=heavy and j_wall)
+        f_p, fj_p, t_i_p, t_j_p, slides = pm.forces_3d(si, sj, mat, limit)
+        big = np.abs(f_p).max()
+        assert np.allclose(f, f_p, rtol=0, atol=1e-12 * big)
+        assert np.allclose(-f, fj_p, rtol=0, atol=1e-12 * big)
+        assert np.allclose(t_i, t_i_p, rtol=0, atol=1e-12 * big * r_i)
+        assert np.allclose(t_j, t_j_p, rtol=0, atol=1e-12 * big * r_j)
+        coulomb_seen.add(slides)
     assert coulomb_seen == {True, False}
+
+
+def test_kernel_agrees_with_the_paper_model_in_2d():
+    """The paper's 2D form of eqs. (3)-(4) (n^S = ẑ × n, scalar spins) is the kernel's 3D law in the plane."""
+    rng = np.random.default_rng(5)
+    mat = pm.Material(y=1e8, nu=0.0, b=1e-4, gamma_s=1e3, mu=0.5)
+    regimes = set()
+    for k in range(30):
+        r_i, r_j = rng.uniform(0.5, 1.4, 2)
+        phi = rng.uniform(0.0, 2 * math.pi)
+        n = np.array([math.cos(phi), math.sin(phi), 0.0])
+        x_i = np.array([rng.normal(), rng.normal(), 0.0])
+        x_j = x_i + (r_i + r_j - rng.uniform(1e-4, 2e-2)) * n
+        scale = 1e-3 if k % 2 == 0 else 30.0
+        v_i, v_j = (scale * np.append(rng.normal(size=2), 0.0) for _ in range(2))
+        w_i, w_j = (np.array([0.0, 0.0, scale * rng.normal()]) for _ in range(2))
+        m_i, m_j = rng.uniform(0.5, 10.0, 2)
+        si = pm.Sphere(tuple(x_i), tuple(v_i), tuple(w_i), r_i, m_i)
+        sj = pm.Sphere(tuple(x_j), tuple(v_j), tuple(w_j), r_j, m_j)
+        fi, _, tzi, tzj, slides = pm.forces_2d(si, sj, mat, False)
+        f, t_i, t_j = contact_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j,
+                                    param_vector(mat.y, mat.b, mat.gamma_s, mat.mu, False))
+        big = np.abs(fi).max()
+        assert np.allclose(f, fi, rtol=0, atol=1e-12 * big)
+        assert np.allclose(t_i, [0.0, 0.0, tzi], rtol=0, atol=1e-12 * big * r_i)
+        assert np.allclose(t_j, [0.0, 0.0, tzj], rtol=0, atol=1e-12 * big * r_j)
+        regimes.add(slides)
+    assert regimes == {True, False}
 
 
 def test_elastic_energy_of_the_simulation_uses_model_contact():

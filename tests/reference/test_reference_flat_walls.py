@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import paper_model as pm
 
 from shakerdeck.model import contact as model_contact
 from shakerdeck.plugins.lammps_runtime import new_lammps
@@ -19,18 +20,17 @@ DENSITY = 2.0
 
 
 def _plane_law(x, v, w, r, m, axis, side, pos, vw, B, gamma_s, mu, limit):
-    """Eqs. (1)-(4) for a flat, infinitely heavy, non-spinning wall, written out with shakerdeck.model.contact."""
+    """Eqs. (1)-(4) for a flat, infinitely heavy, non-spinning wall (the independent paper model): force, torque
+    and whether the contact slides."""
     xi = r - side * (x[axis] - pos)
     if xi <= 0 or xi >= 2 * r:
-        return np.zeros(3), np.zeros(3)
-    n = np.zeros(3)
+        return np.zeros(3), np.zeros(3), False
+    n = [0.0, 0.0, 0.0]
     n[axis] = -side
-    vr = np.asarray(v) - np.asarray(vw)
-    fn = model_contact.normal_force(Y, r, xi, np.dot(vr, n), B, limit_damping=limit)
-    vt = model_contact.sliding_velocity(vr, np.zeros(3), w, np.zeros(3), r, 0.0, n)
-    fs = model_contact.shear_force(gamma_s, m, vt, mu, fn)
-    ti, _ = model_contact.contact_torques(r, 0.0, n, fs)
-    return -fn * n + fs, ti
+    grain = pm.Sphere(tuple(x), tuple(v), tuple(w), r, m)
+    f, t, slides = pm.wall_forces_3d(grain, tuple(n), xi, tuple(vw), pm.Material(y=Y, nu=0.0, b=B, gamma_s=gamma_s,
+                                                                                   mu=mu), limit)
+    return np.array(f), np.array(t), slides
 
 
 def test_wall_kernel_matches_the_plane_law():
@@ -48,17 +48,12 @@ def test_wall_kernel_matches_the_plane_law():
         limit = k % 4 == 0
         p = param_vector(Y, 2e-4, 1e3, 0.4, limit)
         f, t = flat_wall_force(x, v, w, r, m, axis, side, pos, p, vw)
-        f_m, t_m = _plane_law(x, v, w, r, m, axis, side, pos, vw, 2e-4, 1e3, 0.4, limit)
+        f_m, t_m, slides = _plane_law(x, v, w, r, m, axis, side, pos, vw, 2e-4, 1e3, 0.4, limit)
         xi = r - side * (x[axis] - pos)
-        big = float(model_contact.normal_force(Y, r, xi, 0.0, 0.0))  # the elastic force sets the scale
+        big = Y * math.sqrt(r) * 2 / 3 * xi**1.5  # the elastic force of eq. (1) sets the scale
         assert np.allclose(f, f_m, rtol=0, atol=1e-12 * big)
         assert np.allclose(t, t_m, rtol=0, atol=1e-12 * big * r)
-        n = np.zeros(3)
-        n[axis] = -side
-        vt = model_contact.sliding_velocity(v - vw, np.zeros(3), w, np.zeros(3), r, 0.0, n)
-        fn = model_contact.normal_force(Y, r, r - side * (x[axis] - pos), np.dot(v - vw, n), 2e-4,
-                                        limit_damping=limit)
-        regimes.add(bool(model_contact.shear_is_coulomb(1e3, m, vt, 0.4, fn)))
+        regimes.add(slides)
     assert regimes == {True, False}  # both branches of eq. (3)
 
 

@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from helpers import paper_model as pm
 from helpers.slab import read_data_file, slab_spec
 
 from shakerdeck.analysis.pipeline import analyze_dumps, analyze_rundir
 from shakerdeck.deck.render import generate
-from shakerdeck.model import contact
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import count_escaped, read_final_dump
@@ -90,7 +90,8 @@ def test_grains_explore_the_depth(slab_run) -> None:
 
 def test_rough_plate_contact_is_the_contact_law(tmp_path: Path) -> None:
     """A grain pressed into one particle of a generated rough plate, with the deck's own pair style and
-    coefficients, feels eqs. (1)-(4) of model/contact.py (the wall particle infinitely heavy, at rest)."""
+    coefficients, feels eqs. (1)-(4) of the independent paper model (the wall particle at rest, infinitely heavy
+    with the spec's ``wall_mass = "infinite"``)."""
     rundir = generate(slab_spec(), tmp_path / "R")
     deck = (rundir / "in.lammps").read_text().splitlines()
     pair = [ln for ln in deck if ln.startswith(("pair_style", "pair_coeff"))]
@@ -121,10 +122,13 @@ def test_rough_plate_contact_is_the_contact_law(tmp_path: Path) -> None:
     finally:
         lmp.close()
     mw = 4.0 / 3.0 * np.pi * rw**3 * spec.system.density
-    f_exp, t_exp, _ = contact.pair_force(np.array(xg), xw, vg, np.zeros(3), wg, np.zeros(3), rg, rw, mg, mw,
-                                         y_reduced=spec.material.y_reduced, B=spec.B,
-                                         gamma_s=spec.material.gamma_s, mu=spec.material.mu, j_wall=True,
-                                         wall_mass=spec.material.wall_mass)
+    grain = pm.Sphere(tuple(xg), tuple(float(c) for c in vg), tuple(float(c) for c in wg), rg, mg)
+    plate = pm.Sphere(tuple(float(c) for c in xw), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), rw, mw,
+                      infinite_mass=spec.material.wall_mass == "infinite")
+    law = pm.Material(y=spec.material.y_reduced, nu=0.0, b=spec.B, gamma_s=spec.material.gamma_s,
+                      mu=spec.material.mu)
+    f_p, _, t_p, _, _ = pm.forces_3d(grain, plate, law, False)
+    f_exp, t_exp = np.array(f_p), np.array(t_p)
     assert np.linalg.norm(f_exp) > 1e3 and f_exp @ n > 0  # pushed out of the plate
     np.testing.assert_allclose(f, f_exp, rtol=1e-12, atol=1e-12 * np.linalg.norm(f_exp))
     np.testing.assert_allclose(t, t_exp, rtol=1e-12, atol=1e-12 * np.linalg.norm(f_exp) * rg)

@@ -1,6 +1,6 @@
 """The flat walls' ``zplane lo hi`` (front and back plates of a 3D slab): the force and torque on a grain pressed
-into a plate are eqs. (1)-(4) of ``model/contact.py`` (R_eff = R_i, m_eff = m_i), in fix wall/hertz/viscoelastic
-and in fix shaker/integrate alike; 2D decks refuse it."""
+into a plate are eqs. (1)-(4) of the independent paper model (R_eff = R_i, m_eff = m_i), in fix
+wall/hertz/viscoelastic and in fix shaker/integrate alike; 2D decks refuse it."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import math
 
 import numpy as np
 import pytest
+from helpers import paper_model as pm
 from helpers.plugin_cases import lammps_error
 
-from shakerdeck.model import contact
 from shakerdeck.plugins.lammps_runtime import new_lammps
 
 Y_RED, B, GAMMA_S, MU, DENSITY = 1e8, 1e-4, 1e3, 0.5, 2.0
@@ -33,15 +33,14 @@ def _setup(dim: int, x: tuple[float, float, float], v: tuple[float, float, float
 
 
 def _expected(z: float, v: np.ndarray, w: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
-    """Force and torque of the plate on the grain from model/contact.py: the plate is a body of infinite radius
+    """Force and torque of the plate on the grain from the paper model: the plate is a body of infinite radius
     and mass at rest; n points from the grain to the plate."""
-    n = np.array([0.0, 0.0, -1.0 if side == "lo" else 1.0])
+    n = (0.0, 0.0, -1.0 if side == "lo" else 1.0)
     xi = R - (z - PLATES[0] if side == "lo" else PLATES[1] - z)
-    f_n = contact.normal_force(Y_RED, R, xi, float(v @ n), B)
-    v_rel = contact.sliding_velocity(v, np.zeros(3), w, np.zeros(3), R, 0.0, n)
-    f_s = contact.shear_force(GAMMA_S, MASS, v_rel, MU, f_n)
-    t_i, _ = contact.contact_torques(R, 0.0, n, f_s)
-    return -f_n * n + f_s, t_i
+    grain = pm.Sphere((0.0, 0.0, z), tuple(float(c) for c in v), tuple(float(c) for c in w), R, MASS)
+    f, t, _ = pm.wall_forces_3d(grain, n, xi, (0.0, 0.0, 0.0), pm.Material(y=Y_RED, nu=0.0, b=B, gamma_s=GAMMA_S,
+                                                                         mu=MU), False)
+    return np.array(f), np.array(t)
 
 
 CASES = {  # z, velocity, spin: viscous shear (slow sliding) and Coulomb (fast), into and out of each plate

@@ -43,7 +43,7 @@ test: sysdeps $(STAMP)
 
 # before each commit: ruff, mypy on the package (its configuration: pyproject.toml [tool.mypy]) and the fast
 # test folders without the `integration` tests (seconds; see CONTRIBUTING.md)
-FAST_TESTS := tests/architecture tests/model tests/spec tests/lint tests/deck tests/reference tests/movie \
+FAST_TESTS := tests/architecture tests/fileio tests/model tests/spec tests/lint tests/deck tests/reference tests/movie \
               tests/crosscheck tests/regime
 check: $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py

@@ -1,6 +1,6 @@
 """Writing the pictures: a GIF (Pillow, always available), an MP4 (frames piped to ffmpeg, when it is
-installed) or one PNG. Every file is written under a hidden ``.NAME.part.EXT`` next to the target and renamed
-when complete, so an interrupted movie never looks finished.
+installed) or one PNG. Every file is written under a hidden ``.NAME.tmp.EXT`` next to the target and renamed
+when complete (:func:`shakerdeck.fileio.replaced_atomically`), so an interrupted movie never looks finished.
 
 How many frames a smooth movie needs: the container moves by A ω Δt between frames Δt apart; at the paper's
 drive (A = 4 cm, f = 10 Hz) and 20 frames per cycle that is ≈ 1.3 cm, about one grain radius, and the drive's
@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
+from shakerdeck.fileio import replaced_atomically
 from shakerdeck.movie.draw import Painter, check_color
 from shakerdeck.movie.scene import Scene, check_rundir, load_scene, read_frames
 from shakerdeck.movie.selection import nearest_frame, select_frames
@@ -60,10 +61,6 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str]) -> Path:
     if not os.access(parent, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
         raise UserError(f"-o {out}: cannot write there (permission denied); choose another -o")
     return out
-
-
-def _part(path: Path) -> Path:
-    return path.with_name(f".{path.stem}.part{path.suffix}")
 
 
 def _check_fps(fps: float) -> float:
@@ -174,25 +171,22 @@ def make_movie(rundir: str | os.PathLike[str], output: str | os.PathLike[str] | 
         raise UserError(f"{len(indices)} frames are too many for a GIF (at most {MAX_GIF_FRAMES}); choose fewer "
                         "with --cycles A:B or --every K, or write an .mp4")
     painter = Painter(scene, color, ymax=ymax, highlight=highlight)
-    part = _part(out)
-    writer = (_Gif if out.suffix.lower() == ".gif" else _Mp4)(part, fps, painter.size)
     times = scene.times()
     try:
-        with _bar(len(indices), progress, f"movie {out.name}") as bar:
-            for frame in read_frames(scene, indices):
-                writer.add(painter.draw(frame))
-                bar.update(1)
-        writer.close()
-        os.replace(part, out)
+        with replaced_atomically(out) as part:
+            writer = (_Gif if out.suffix.lower() == ".gif" else _Mp4)(part, fps, painter.size)
+            try:
+                with _bar(len(indices), progress, f"movie {out.name}") as bar:
+                    for frame in read_frames(scene, indices):
+                        writer.add(painter.draw(frame))
+                        bar.update(1)
+                writer.close()
+            except BaseException:
+                writer.abort()
+                raise
     except OSError as exc:
-        writer.abort()
-        part.unlink(missing_ok=True)
         raise UserError(f"-o {out}: cannot write the movie ({exc.strerror or exc}); choose another -o",
                         exit_code=1) from exc
-    except BaseException:
-        writer.abort()
-        part.unlink(missing_ok=True)
-        raise
     return Written(path=out, frames=len(indices), size=painter.size, dump=scene.dump.path, source=scene.source,
                    first_time=float(times[indices[0]]), last_time=float(times[indices[-1]]))
 
@@ -220,17 +214,12 @@ def make_still(rundir: str | os.PathLike[str], time: float, output: str | os.Pat
     out = check_output(root / f"frame-{time:.4f}.png" if output is None else output, STILL_SUFFIXES)
     scene = load_scene(root)
     rgb, painter, index = still(scene, time, color=color, ymax=ymax, highlight=highlight)
-    part = _part(out)
     try:
-        Image.fromarray(rgb, "RGB").save(part, format="PNG")
-        os.replace(part, out)
+        with replaced_atomically(out) as part:
+            Image.fromarray(rgb, "RGB").save(part, format="PNG")
     except OSError as exc:
-        part.unlink(missing_ok=True)
         raise UserError(f"-o {out}: cannot write the picture ({exc.strerror or exc}); choose another -o",
                         exit_code=1) from exc
-    except BaseException:
-        part.unlink(missing_ok=True)
-        raise
     t = float(scene.times()[index])
     return Written(path=out, frames=1, size=painter.size, dump=scene.dump.path, source=scene.source,
                    first_time=t, last_time=t)

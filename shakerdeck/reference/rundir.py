@@ -267,8 +267,10 @@ def _save_checkpoint(root: Path, sim: Simulation, done: int, step: int, dump_byt
     path = root / CHECKPOINT
     path.parent.mkdir(exist_ok=True)
     buf = io.BytesIO()
-    np.savez(buf, **sim.state(), position=np.array([done, step, -1 if dump_bytes is None else dump_bytes]),
-             fingerprint=np.array(fingerprint), allow_pickle=False)
+    # the arrays by name (typed Any: numpy's stubs would take a name for savez's keyword allow_pickle)
+    arrays: dict[str, Any] = {**sim.state(), "position": np.array([done, step, -1 if dump_bytes is None else
+                                                                   dump_bytes]), "fingerprint": np.array(fingerprint)}
+    np.savez(buf, **arrays)
     write_bytes_atomic(path, buf.getvalue(), durable=False)
 
 

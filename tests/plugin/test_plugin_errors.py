@@ -48,6 +48,36 @@ def test_bad_coefficients(coeff: str, message: str) -> None:
     assert first.startswith("ERROR: Pair gran/hertz/viscoelastic") and message in first
 
 
+@pytest.mark.parametrize(
+    ("coeffs", "message"),
+    [
+        ("0 0 1e-4 1e3 0.5", "Young modulus Y must be > 0, got 0"),
+        ("1e8 -1 1e-4 1e3 0.5", "Poisson ratio nu must be in (-1, 0.5), got -1"),
+        ("1e8 0 -0.001 1e3 0.5", "damping constant B must be >= 0, got -0.001"),
+        ("1e8 0 1e-4 -5 0.5", "shear damping gamma_s must be >= 0, got -5"),
+        ("1e8 0 1e-4 1e3 -2", "friction mu must be >= 0, got -2"),
+    ],
+)
+def test_the_pair_and_the_flat_walls_check_the_coefficients_alike(coeffs: str, message: str) -> None:
+    """pair_coeff, fix wall/hertz/viscoelastic and shaker/integrate's flat walls read Y nu B gamma_s mu with
+    one function (custom_pair/contact_coefficients.cpp): the same limits, the same message after the command's
+    name, raised at the same source line."""
+    pair = [*BASE, "pair_style gran/hertz/viscoelastic"]
+    errors = {
+        "Pair gran/hertz/viscoelastic": lammps_error([*pair, f"pair_coeff * * {coeffs}"]),
+        "Fix wall/hertz/viscoelastic": lammps_error([*pair, *GOOD_COEFFS,
+                                                     f"fix w all wall/hertz/viscoelastic {coeffs} xplane 0 10"]),
+        "Fix shaker/integrate": lammps_error([*pair, *GOOD_COEFFS,
+                                              f"fix i all shaker/integrate flat {coeffs} xplane 0 10"]),
+    }
+    rests = set()
+    for style, err in errors.items():
+        first = err.strip().splitlines()[0]
+        assert first.startswith(f"ERROR: {style}: {message}"), first
+        rests.add(first.removeprefix(f"ERROR: {style}: "))
+    assert len(rests) == 1, rests
+
+
 def test_missing_cross_coefficient() -> None:
     err = lammps_error([*BASE, "pair_style gran/hertz/viscoelastic", GOOD_COEFFS[0], GOOD_COEFFS[2], "run 0"])
     assert "no pair_coeff for types 1 2" in err

@@ -9,7 +9,9 @@ A new map is built in a hidden staging folder beside ``DIR`` and moved into plac
 generated, so a bad point leaves nothing behind. Added points are written to ``map.json`` and ``sweep.json`` first
 and generated after (into a staging folder inside ``DIR``, then renamed), so an interruption leaves points without
 run folders, which the next call generates. A folder of another spec, axes, ``--at``, ``--hold``, ``--engine``,
-``--seeds`` or ``--refine`` is refused.
+``--seeds`` or ``--refine`` is refused, with one exception: a one-seed map may be rerun with ``--seeds K``
+(its grid and refinement points are reused, the boundary points get their seeds; ``map.json`` records K from
+then on, so the one-seed command no longer resumes it).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, write_json_atomic, write_text_atomic
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.study.folder import adopt_new_schema, generate_points, read_points_file
-from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing
+from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing, normal
 from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Sweep, points_table
 
 MAP_FILE = "map.json"
@@ -46,6 +48,18 @@ def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
                lambda: adopt_new_schema(root, old, plan.study_plan(map_points(old)[:1]), MAP_FILE), what="map",
                flags=(("x", "--x"), ("y", "--y"), ("at", "--at"), ("hold", "--hold"), ("engine", "--engine"),
                       ("seeds", "--seeds"), ("refine", "--refine")))
+
+
+def _more_seeds(root: Path, old: dict, plan: MapPlan) -> dict:
+    """``old`` with ``seeds`` raised to the plan's where a one-seed map is rerun with ``--seeds K`` and differs in
+    nothing else (the record is rewritten); else ``old`` unchanged, for :func:`_check_same` to judge."""
+    same = {k: v for k, v in plan.identity().items() if k != "seeds"}
+    if (old.get("seeds") != 1 or plan.seeds <= 1 or any(old.get(k) != v for k, v in normal(same).items())
+            or any(p.seed not in (None, plan.base_seed) for p in map_points(old))):
+        return old
+    grown = {**old, "seeds": plan.seeds}
+    write_json_atomic(root / MAP_FILE, grown, durable=True)
+    return grown
 
 
 def _sweep(plan: MapPlan, root: Path, points: Sequence[MapPoint], meta: dict) -> Sweep:
@@ -81,7 +95,7 @@ def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
     refuse_dangling_link(outdir)
     root = Path(outdir).resolve()
     if (root / MAP_FILE).is_file():
-        old = read_map(root)
+        old = _more_seeds(root, read_map(root), plan)
         _check_same(root, old, plan)
         points = map_points(old)
         if generate:

@@ -14,6 +14,7 @@ import pytest
 from helpers.batch_helpers import TINY
 
 from shakerdeck.cli import main
+from shakerdeck.errors import UserError
 from shakerdeck.regime import boundary as bnd
 from shakerdeck.regime.axes import (
     AMPLITUDE,
@@ -432,3 +433,20 @@ def test_the_band_width_systematic_of_a_crossing():
     b = next(b for b in bnd.boundaries(plan, rows) if b["kind"] == "wall_flow" and b["along"] == "x"
              and b["fixed_value"] == y)
     assert b["value_narrow"] is None and b["width_sys"] is None and b["value_se_total"] is None
+
+
+def test_a_one_seed_map_grows_seeds_but_nothing_else(tmp_path):
+    """Rerun with --seeds K, a one-seed map keeps its grid and records K; any other change is still refused, and
+    a map whose seeds already grew is refused with its old (one-seed) command."""
+    root, grid = open_map(plan_map(TINY, "amplitude=1,2", "gamma_n=1e3"), str(TINY), tmp_path / "m", progress=False)
+    before = {p.id: (root / p.id / "manifest.json").read_bytes() for p in grid}
+    with pytest.raises(UserError, match=r"other --(seeds|refine)"):
+        open_map(plan_map(TINY, "amplitude=1,2", "gamma_n=1e3", seeds=3, refine=1), str(TINY), root, progress=False)
+    assert json.loads((root / "map.json").read_text())["seeds"] == 1  # a refused call writes nothing
+    again, points = open_map(plan_map(TINY, "amplitude=1,2", "gamma_n=1e3", seeds=3), str(TINY), root,
+                             progress=False)
+    assert again == root and [p.id for p in points] == [p.id for p in grid]
+    assert json.loads((root / "map.json").read_text())["seeds"] == 3
+    assert {p.id: (root / p.id / "manifest.json").read_bytes() for p in grid} == before
+    with pytest.raises(UserError, match="other --seeds"):
+        open_map(plan_map(TINY, "amplitude=1,2", "gamma_n=1e3"), str(TINY), root, progress=False)

@@ -213,8 +213,10 @@ def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | Non
         return None
     front = spec.walls.front
     n_plates = int(np.count_nonzero(np.isin(conf.side, ("front", "back"))))
+    above = (", continued above by flat plates" if spec.walls.upper == "smooth" else
+             " up to the lid (walls.upper = particles)")
     why = {"rough": "attached particles of the side walls' radii on square lattices tangent to z = 0 and z = D, "
-                    "moved with the side walls (fix move wiggle, z held), continued above by flat plates",
+                    f"moved with the side walls (fix move wiggle, z held){above}",
            "smooth": "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
                      "the drive",
            "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[front]
@@ -229,15 +231,16 @@ def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | Non
 
 
 def _three_d_supported(spec: Spec, engine: str, model: str) -> None:
-    """A 3D slab has the exact LAMMPS deck only (one-line errors for the others)."""
-    if spec.system.dimension == 2:
+    """A 3D slab has every deck but one: smooth plates need a flat wall that moves with the drive, which only
+    the exact LAMMPS deck (the plugin's zplane) has (one-line errors for the stock and LIGGGHTS decks)."""
+    if spec.system.dimension == 2 or spec.walls.front != "smooth" or (engine == "lammps" and model == "exact"):
         return
-    if engine == "liggghts":
-        raise UserError(f"{spec.source}: [system] dimension = 3 has no LIGGGHTS deck yet (its slab plates and 3D "
-                        "walls are not written); use --engine lammps --model exact")
-    if model == "stock":
-        raise UserError(f"{spec.source}: [system] dimension = 3 has no stock-model deck yet (its radius classes "
-                        "are not checked in 3D); use --model exact")
+    why = {"liggghts": "the LIGGGHTS deck (its flat walls, fix wall/gran primitive zplane, cannot move with the "
+                       "drive: LIGGGHTS moves only mesh walls, which this deck has no files for)",
+           "lammps": "the stock LAMMPS deck (its flat walls, fix wall/gran zplane ... wiggle, move a quarter "
+                     "period out of phase with the container's fix move wiggle)"}[engine]
+    raise UserError(f'{spec.source}: [walls] front = "smooth" cannot be expressed by {why}; use front = "rough" '
+                    'or "periodic", or --engine lammps --model exact')
 
 
 def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:

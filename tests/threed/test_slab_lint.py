@@ -1,14 +1,17 @@
-"""Lint on 3D decks: the generated slab decks are clean (no enforce2d finding), and a NULL component of
-``fix move`` that the grains push along (z in 3D; x or y in 2D) is a warning, a NULL z in 2D is not."""
+"""Lint on 3D decks: the generated slab decks (exact, stock LAMMPS, LIGGGHTS) are clean (no enforce2d finding,
+dimension 3 read from the deck, their engine parses them), and a NULL component of ``fix move`` that the grains
+push along (z in 3D; x or y in 2D) is a warning, a NULL z in 2D is not."""
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
 from helpers.slab import slab_spec, tiny_2d
 
 from shakerdeck.deck.render import generate
+from shakerdeck.lint.facts import gather
 from shakerdeck.lint.runner import lint, lint_deck
 from shakerdeck.spec.schema import with_overrides
 
@@ -17,6 +20,41 @@ from shakerdeck.spec.schema import with_overrides
 def test_generated_slab_decks_are_clean(tmp_path: Path, integrator: str) -> None:
     rundir = generate(slab_spec(integrator=integrator), tmp_path / "R")
     assert [str(f) for f in lint(rundir)] == []
+
+
+# engine, model, walls.front, run.integrator (only the exact deck has the fused fix)
+DECKS = [("lammps", "exact", "rough", "fused"), ("lammps", "exact", "smooth", "fused"),
+         ("lammps", "exact", "periodic", "fused"), ("lammps", "exact", "rough", "stock"),
+         ("lammps", "stock", "rough", "stock"), ("lammps", "stock", "periodic", "stock"),
+         ("liggghts", "stock", "rough", "stock"), ("liggghts", "stock", "periodic", "stock")]
+
+
+@pytest.mark.parametrize("engine, model, front, integrator", DECKS)
+def test_every_3d_deck_is_clean_and_read_as_3d(tmp_path: Path, engine: str, model: str, front: str,
+                                               integrator: str) -> None:
+    rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine,
+                      model=model)
+    assert [str(f) for f in lint(rundir)] == []
+    deck = rundir / ("in.liggghts" if engine == "liggghts" else "in.lammps")
+    facts = gather(deck)
+    assert facts.dimension == 3 and facts.dimension_stmt is not None and facts.engine == engine
+    # the same deck declared 2D is flagged: the clean result above is the deck's dimension, not a blind rule
+    # (the fused fix shaker/integrate keeps a 2D deck's grains in the plane itself: no finding then)
+    text = deck.read_text()
+    assert text.count("\ndimension       3\n") == 1
+    deck.write_text(text.replace("\ndimension       3\n", "\ndimension       2\n"))
+    found = [f.rule for f in lint_deck(deck, select=["enforce2d"])]
+    assert found == ([] if integrator == "fused" else ["enforce2d"])
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("engine, model, front, integrator", [d for d in DECKS if d[2] == "rough"])
+def test_engine_parses_every_3d_deck(tmp_path: Path, engine: str, model: str, front: str, integrator: str) -> None:
+    if engine == "liggghts":
+        assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"
+    rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine,
+                      model=model)
+    assert [str(f) for f in lint(rundir, engine_check=True)] == []
 
 
 @pytest.mark.parametrize("spec, old, new, flagged", [

@@ -22,7 +22,7 @@ import numpy as np
 
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
-from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
+from shakerdeck.deck.stock import class_ids, flat_plate_coefficients, liggghts_matrices, stock_coefficients
 from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import staging_folder
@@ -231,16 +231,22 @@ def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | Non
 
 
 def _three_d_supported(spec: Spec, engine: str, model: str) -> None:
-    """A 3D slab has every deck but one: smooth plates need a flat wall that moves with the drive, which only
-    the exact LAMMPS deck (the plugin's zplane) has (one-line errors for the stock and LIGGGHTS decks)."""
-    if spec.system.dimension == 2 or spec.walls.front != "smooth" or (engine == "lammps" and model == "exact"):
-        return
-    why = {"liggghts": "the LIGGGHTS deck (its flat walls, fix wall/gran primitive zplane, cannot move with the "
-                       "drive: LIGGGHTS moves only mesh walls, which this deck has no files for)",
-           "lammps": "the stock LAMMPS deck (its flat walls, fix wall/gran zplane ... wiggle, move a quarter "
-                     "period out of phase with the container's fix move wiggle)"}[engine]
-    raise UserError(f'{spec.source}: [walls] front = "smooth" cannot be expressed by {why}; use front = "rough" '
-                    'or "periodic", or --engine lammps --model exact')
+    """A 3D slab has every deck but one: smooth plates need a flat wall that moves with the drive, which the
+    LIGGGHTS deck does not have (one-line error); the stock LAMMPS deck has it (a moving region's walls)."""
+    if spec.system.dimension == 3 and spec.walls.front == "smooth" and engine == "liggghts":
+        raise UserError(f'{spec.source}: [walls] front = "smooth" cannot be expressed by the LIGGGHTS deck (its '
+                        'flat walls, fix wall/gran primitive zplane, cannot move with the drive: LIGGGHTS moves only '
+                        'mesh walls, which this deck has no files for); use front = "rough" or "periodic", '
+                        '--model stock or --engine lammps --model exact')
+
+
+def stock_plates(spec: Spec, d: dict[str, Any], model: str) -> dict[str, Any] | None:
+    """The stock LAMMPS deck's smooth front and back plates (3D, ``walls.front = "smooth"``): the faces z = 0 and
+    z = D (cm) of a region that moves with the drive, and each radius class's coefficients against it
+    (:func:`shakerdeck.deck.stock.flat_plate_coefficients`); ``None`` otherwise."""
+    if model != "stock" or spec.system.dimension == 2 or spec.walls.front != "smooth":
+        return None
+    return {"zplane": [0.0, sizes.depth(spec)], **flat_plate_coefficients(spec, d)}
 
 
 def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
@@ -280,8 +286,13 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
 
         plugin_path = deck_word(_pp(), "the plugin file (or $SHAKERDECK_PLUGIN)")
     H = conf.wall_height
+    walls = walls_block(spec, conf)
+    plates = stock_plates(spec, d, model)
+    if stock is not None:   # the stock decks have no plugin flat walls: their plates are a region's walls
+        walls = {**walls, "flat": None}
     ctx = {
-        "walls": walls_block(spec, conf),
+        "walls": walls,
+        "plates": plates,
         "slab": slab_block(spec, conf),
         "version": __version__,
         # every string a user controls passes deck_text (control characters escaped): the spec's values, and
@@ -406,6 +417,9 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if stock is not None:
         manifest["approximation"] = {"radius_classes": stock["classes"], "pairs": stock["pairs"],
                                      "deviation": stock["deviation"]}
+        plates = stock_plates(spec, d, model)
+        if plates is not None:
+            manifest["approximation"]["flat_plates"] = plates
     if spec.material.torque == "paper":
         manifest["diagnostic"] = PAPER_TORQUE_WARNING
 

@@ -16,7 +16,7 @@ import numpy as np
 from shakerdeck.deck import geometry
 from shakerdeck.model import contact, restitution
 from shakerdeck.spec import sizes
-from shakerdeck.spec.derived import pair_effective, shear_mass
+from shakerdeck.spec.derived import grain_mass, pair_effective, shear_mass
 from shakerdeck.spec.schema import Spec
 
 
@@ -107,6 +107,37 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             ],
         },
     }
+
+
+def flat_plate_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
+    """Per-radius-class coefficients of stock ``fix wall/gran/region granular`` plates (cgs) and their ε(v₀) error.
+
+    A flat, infinitely heavy wall has R_eff = R_i and m_eff = m_i (eqs. (1)-(4) as the plugin's flat walls):
+    η₀ = γ_n / m_rep makes the normal damping exact for the class representative r_rep (other radii: B' = B m_i /
+    m_rep), x_γ = γ_s / (η₀ a_ref) the tangential damping γ_s m_i at the contact radius a_ref = √(r_rep ξ_max) of
+    an impact at v₀ = A ω. One entry per class: the deck gives each class its own fix.
+    """
+    m = spec.material
+    v0 = d["v_drive"]
+    out, dev_max, eps_all, eps_exact_all = [], 0.0, [], []
+    for c in radius_classes(spec):
+        r_rep = c["r_rep"]
+        m_rep = float(grain_mass(spec, r_rep))
+        eta0 = m.gamma_n / m_rep
+        a_ref = math.sqrt(r_rep * float(contact.hertz_max_compression(v0, r_rep, m_rep, m.y_reduced)))
+        r = np.linspace(c["r_lo"], c["r_hi"], 9)
+        mi = np.asarray(grain_mass(spec, r))
+        eps_exact = restitution.epsilon_pade(d["B"], v0, r, mi, m.y_reduced)
+        eps_stock = restitution.epsilon_pade(d["B"] * mi / m_rep, v0, r, mi, m.y_reduced)
+        dev = float(np.max(np.abs(eps_stock - eps_exact)))
+        dev_max = max(dev_max, dev)
+        eps_all += list(eps_stock)
+        eps_exact_all += list(eps_exact)
+        out.append({"type": c["type"], "kn": float(contact.hertz_stiffness(m.y_reduced, 1.0)), "eta_n0": eta0,
+                    "x_gamma_t": m.gamma_s / (eta0 * a_ref), "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
+    return {"classes": out, "epsilon_v0_max_abs_error": dev_max,
+            "epsilon_v0_range_model": [float(min(eps_all)), float(max(eps_all))],
+            "epsilon_v0_range_exact": [float(min(eps_exact_all)), float(max(eps_exact_all))]}
 
 
 def class_ids(conf: geometry.Configuration, stock: dict[str, Any]) -> dict[int, list[int]]:

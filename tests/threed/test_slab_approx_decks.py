@@ -2,8 +2,9 @@
 from the tiny slab spec. Both are 3D (no enforce2d), move the rough plates' particles with the side walls (fix
 move wiggle, z held 0.0), run in their engine with no grain lost or escaped, every grain between the plates,
 grains exploring the depth and the wall particles keeping their z; their settled bed height is the exact deck's;
-their header states N, D, the wall particles and the expected cost as the exact deck's; smooth plates, which they
-cannot move with the drive, are refused with one line."""
+their header states N, D, the wall particles and the expected cost as the exact deck's. Smooth plates: the stock
+deck's are the z faces of a region moving with the drive (the contact law checked against eqs. (1) and (3)); the
+LIGGGHTS deck, which cannot move a flat wall with the drive, refuses them with one line."""
 
 from __future__ import annotations
 
@@ -27,6 +28,7 @@ from shakerdeck.spec import sizes
 
 ENGINES = ["liggghts", "lammps"]   # both with model = "stock" (LIGGGHTS has no other)
 FRONTS = ["rough", "periodic"]
+VARIANTS = [(e, f) for e in ENGINES for f in FRONTS] + [("lammps", "smooth")]   # engine, walls.front
 DECK = {"liggghts": "in.liggghts", "lammps": "in.lammps"}
 
 
@@ -47,8 +49,7 @@ def _liggghts_present(engine: str) -> None:
         assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"
 
 
-@pytest.mark.parametrize("front", FRONTS)
-@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("engine, front", VARIANTS)
 def test_approx_deck_is_3d(tmp_path: Path, engine: str, front: str) -> None:
     rundir = _generate(tmp_path / "R", engine, walls__front=front)
     cmds = _commands((rundir / DECK[engine]).read_text())
@@ -72,7 +73,10 @@ def test_approx_deck_is_3d(tmp_path: Path, engine: str, front: str) -> None:
     plates = w & ((data["z"] < 0.0) | (data["z"] > sizes.depth(slab_spec())))
     # rough plates as high as the walls of particles go (walls.upper = particles, as the 2D approximate decks)
     m = _manifest(rundir)
-    assert m["walls"]["upper"] == "particles" and m["walls"]["flat"] is None
+    assert m["walls"]["upper"] == "particles"
+    assert m["walls"]["flat"] == ({"xplane": None, "ymin": None, "yplane": None, "zplane": [0.0, 6.0]}
+                                  if front == "smooth" else None)
+    assert any(" wall/gran/region " in c for c in cmds) == (front == "smooth")
     if front == "rough":
         assert data["y"][plates].max() == pytest.approx(m["container"]["wall_height"])
     else:
@@ -112,15 +116,13 @@ def test_header_states_n_depth_walls_and_cost(tmp_path: Path, front: str) -> Non
         _slab_header((exact / "in.lammps").read_text())
 
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_smooth_plates_are_refused_with_one_line(tmp_path: Path, engine: str) -> None:
-    with pytest.raises(UserError, match=r'\[walls\] front = "smooth" cannot be expressed by the') as exc:
-        _generate(tmp_path / "R", engine, walls__front="smooth")
+def test_liggghts_smooth_plates_are_refused_with_one_line(tmp_path: Path) -> None:
+    with pytest.raises(UserError, match=r'\[walls\] front = "smooth" cannot be expressed by the LIGGGHTS') as exc:
+        _generate(tmp_path / "R", "liggghts", walls__front="smooth")
     assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
-    generate(slab_spec(walls__front="smooth"), tmp_path / "exact")   # the exact deck has them
 
 
-@pytest.fixture(scope="module", params=[(e, f) for e in ENGINES for f in FRONTS], ids=lambda p: "-".join(p))
+@pytest.fixture(scope="module", params=VARIANTS, ids=lambda p: "-".join(p))
 def slab_run(request, tmp_path_factory) -> tuple[str, str, Path]:
     engine, front = request.param
     _liggghts_present(engine)
@@ -245,3 +247,46 @@ def test_liggghts_wall_particles_keep_their_z_to_the_last_digit(tmp_path: Path) 
     w = start["type"] == 2
     assert np.array_equal(end["id"], start["id"][w])
     assert np.array_equal(end["z"], start["z"][w]) and np.array_equal(end["y"], start["y"][w])
+
+
+@pytest.mark.integration
+def test_stock_smooth_plate_is_the_law_against_a_plate_moving_with_the_drive(tmp_path: Path) -> None:
+    """A grain of the first class's representative radius pressed into the front plate of the stock deck (its
+    own region, variable and fix lines) by the Hertz compression of an impact at v0 = A omega, sliding 5 cm/s
+    faster than the plate: the elastic normal force of eq. (1) and the viscous shear force of eq. (3),
+    gamma_s m v_rel, against the plate's velocity at that step (one-step difference of A sin(2 pi f t)); a
+    plate at rest would give 30 times that, one a quarter period out of phase (fix wall/gran's wiggle) 10."""
+    rundir = _generate(tmp_path / "R", "lammps", walls__front="smooth")
+    m = _manifest(rundir)
+    cmds = [ln for ln in (rundir / "in.lammps").read_text().splitlines() if not ln.startswith("#")]
+    lines = [ln for ln in cmds if ln.startswith(("variable        plate_x", "region          plates"))]
+    fixes = [ln for ln in cmds if " wall/gran/region " in ln]
+    classes = m["approximation"]["radius_classes"]
+    assert len(lines) == 2 and len(fixes) == len(classes) and m["walls"]["flat"]["zplane"] == [0.0, 6.0]
+    spec, d = slab_spec(walls__front="smooth"), m["derived"]
+    r = classes[0]["r_rep"]
+    mass = 4.0 / 3.0 * np.pi * r**3 * spec.system.density
+    from shakerdeck.model import contact
+
+    xi = float(contact.hertz_max_compression(d["v_drive"], r, mass, spec.material.y_reduced))
+    dt, n0, A, f = d["timestep"], d["shake_start_step"], spec.drive.amplitude, spec.drive.frequency
+    step = n0 + 437                       # some phase of the drive
+    x_w = [A * float(np.sin(2 * np.pi * f * (n - n0) * dt)) for n in (step - 1, step)]
+    v_w = (x_w[1] - x_w[0]) / dt
+    v_g = v_w + 5.0
+    lmp = new_lammps(load_plugin=False)
+    try:
+        lmp.commands_list([
+            "units cgs", "dimension 3", "atom_style sphere", "atom_modify map array", "boundary f f f",
+            "region box block -10 10 -10 10 -10 10 units box", f"create_box {len(classes) + 1} box",
+            f"create_atoms 1 single 0.0 5.0 {r - xi!r} units box", f"set atom 1 diameter {2 * r!r}",
+            f"set type 1 density {spec.system.density!r}", f"set atom 1 vx {v_g!r}",
+            "pair_style zero 1.0", "pair_coeff * *", "neighbor 0.5 bin", *lines, "group plate1 type 1",
+            fixes[0], f"timestep {dt!r}", f"reset_timestep {step - 1}", "run 1"])
+        force = np.array(lmp.numpy.extract_atom("f")[0])
+    finally:
+        lmp.close()
+    f_n = 2.0 / 3.0 * spec.material.y_reduced * np.sqrt(r) * xi**1.5
+    f_t = -spec.material.gamma_s * mass * (v_g - v_w)
+    assert abs(f_t) < spec.material.mu * f_n and abs(v_w) > 100.0   # the viscous branch, a fast plate
+    np.testing.assert_allclose(force, [f_t, 0.0, f_n], rtol=1e-9, atol=1e-9 * f_n)

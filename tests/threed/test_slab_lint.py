@@ -26,6 +26,7 @@ def test_generated_slab_decks_are_clean(tmp_path: Path, integrator: str) -> None
 DECKS = [("lammps", "exact", "rough", "fused"), ("lammps", "exact", "smooth", "fused"),
          ("lammps", "exact", "periodic", "fused"), ("lammps", "exact", "rough", "stock"),
          ("lammps", "stock", "rough", "stock"), ("lammps", "stock", "periodic", "stock"),
+         ("lammps", "stock", "smooth", "stock"),
          ("liggghts", "stock", "rough", "stock"), ("liggghts", "stock", "periodic", "stock")]
 
 
@@ -48,7 +49,8 @@ def test_every_3d_deck_is_clean_and_read_as_3d(tmp_path: Path, engine: str, mode
 
 
 @pytest.mark.integration
-@pytest.mark.parametrize("engine, model, front, integrator", [d for d in DECKS if d[2] == "rough"])
+@pytest.mark.parametrize("engine, model, front, integrator", [d for d in DECKS if d[2] == "rough" or d[:3] ==
+                                                             ("lammps", "stock", "smooth")])
 def test_engine_parses_every_3d_deck(tmp_path: Path, engine: str, model: str, front: str, integrator: str) -> None:
     if engine == "liggghts":
         assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"

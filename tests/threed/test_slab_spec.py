@@ -72,13 +72,13 @@ def test_too_thin_a_slab_is_refused(tmp_path) -> None:
     assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
 
 
-@pytest.mark.parametrize("engine, model, word", [("liggghts", "stock", "LIGGGHTS"), ("lammps", "stock", "stock")])
-def test_3d_smooth_plates_have_the_exact_lammps_deck_only(tmp_path, engine: str, model: str, word: str) -> None:
-    with pytest.raises(UserError, match=rf'front = "smooth" cannot be expressed by the {word}') as exc:
-        generate(slab_spec(walls__front="smooth"), tmp_path / "R", engine=engine, model=model)
+def test_3d_smooth_plates_have_no_liggghts_deck(tmp_path) -> None:
+    with pytest.raises(UserError, match=r'front = "smooth" cannot be expressed by the LIGGGHTS deck') as exc:
+        generate(slab_spec(walls__front="smooth"), tmp_path / "R", engine="liggghts")
     assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
-    for front in ("rough", "periodic"):   # the plates of particles, or none, they have
-        generate(slab_spec(walls__front=front), tmp_path / front, engine=engine, model=model)
+    for engine, model, front in (("liggghts", "stock", "rough"), ("liggghts", "stock", "periodic"),
+                                 ("lammps", "stock", "smooth"), ("lammps", "exact", "smooth")):
+        generate(slab_spec(walls__front=front), tmp_path / f"{engine}-{model}-{front}", engine=engine, model=model)
 
 
 def test_unknown_front_is_refused() -> None:

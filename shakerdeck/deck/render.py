@@ -207,8 +207,9 @@ def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
             "why": _walls_why(spec)}
 
 
-def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
-    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D."""
+def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -> dict[str, Any] | None:
+    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D. ``model``: the deck's
+    (the stock decks' smooth plates are another fix)."""
     if spec.system.dimension == 2:
         return None
     front = spec.walls.front
@@ -217,8 +218,9 @@ def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | Non
              " up to the lid (walls.upper = particles)")
     why = {"rough": "attached particles of the side walls' radii on square lattices tangent to z = 0 and z = D, "
                     f"moved with the side walls (fix move wiggle, z held){above}",
-           "smooth": "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
-                     "the drive",
+           "smooth": ("flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
+                      "the drive" if model == "exact" else "flat plates z = 0 and z = D, the z faces of a region "
+                      "moving with the drive (fix wall/gran/region: the stock law, see the deviation below)"),
            "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[front]
     s = spec.system
     n_2d = sizes.grain_count(dataclasses.replace(spec, system=dataclasses.replace(
@@ -293,7 +295,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     ctx = {
         "walls": walls,
         "plates": plates,
-        "slab": slab_block(spec, conf),
+        "slab": slab_block(spec, conf, model),
         "version": __version__,
         # every string a user controls passes deck_text (control characters escaped): the spec's values, and
         # the spec file's name, which the header keeps readable
@@ -399,7 +401,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
                                       **({"front": 0.0, "back": conf.depth} if spec.system.dimension == 3
                                          and spec.walls.front != "periodic" else {})}},
         "walls": walls_block(spec, conf),
-        **({"slab": slab_block(spec, conf)} if spec.system.dimension == 3 else {}),
+        **({"slab": slab_block(spec, conf, model)} if spec.system.dimension == 3 else {}),
         "timestep": d["timestep"],
         "phases": {"settle_steps": d["settle_steps"], "transient_cycles": spec.run.transient_cycles,
                    "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],

@@ -22,7 +22,7 @@ import numpy as np
 
 from shakerdeck import __version__
 from shakerdeck.deck import geometry
-from shakerdeck.deck.stock import class_ids, liggghts_matrices, stock_coefficients
+from shakerdeck.deck.stock import class_ids, flat_plate_coefficients, liggghts_matrices, stock_coefficients
 from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import staging_folder
@@ -207,16 +207,20 @@ def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
             "why": _walls_why(spec)}
 
 
-def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
-    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D."""
+def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -> dict[str, Any] | None:
+    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D. ``model``: the deck's
+    (the stock decks' smooth plates are another fix)."""
     if spec.system.dimension == 2:
         return None
     front = spec.walls.front
     n_plates = int(np.count_nonzero(np.isin(conf.side, ("front", "back"))))
+    above = (", continued above by flat plates" if spec.walls.upper == "smooth" else
+             " up to the lid (walls.upper = particles)")
     why = {"rough": "attached particles of the side walls' radii on square lattices tangent to z = 0 and z = D, "
-                    "moved with the side walls (fix move wiggle, z held), continued above by flat plates",
-           "smooth": "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
-                     "the drive",
+                    f"moved with the side walls (fix move wiggle, z held){above}",
+           "smooth": ("flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
+                      "the drive" if model == "exact" else "flat plates z = 0 and z = D, the z faces of a region "
+                      "moving with the drive (fix wall/gran/region: the stock law, see the deviation below)"),
            "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[front]
     s = spec.system
     n_2d = sizes.grain_count(dataclasses.replace(spec, system=dataclasses.replace(
@@ -229,15 +233,22 @@ def slab_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | Non
 
 
 def _three_d_supported(spec: Spec, engine: str, model: str) -> None:
-    """A 3D slab has the exact LAMMPS deck only (one-line errors for the others)."""
-    if spec.system.dimension == 2:
-        return
-    if engine == "liggghts":
-        raise UserError(f"{spec.source}: [system] dimension = 3 has no LIGGGHTS deck yet (its slab plates and 3D "
-                        "walls are not written); use --engine lammps --model exact")
-    if model == "stock":
-        raise UserError(f"{spec.source}: [system] dimension = 3 has no stock-model deck yet (its radius classes "
-                        "are not checked in 3D); use --model exact")
+    """A 3D slab has every deck but one: smooth plates need a flat wall that moves with the drive, which the
+    LIGGGHTS deck does not have (one-line error); the stock LAMMPS deck has it (a moving region's walls)."""
+    if spec.system.dimension == 3 and spec.walls.front == "smooth" and engine == "liggghts":
+        raise UserError(f'{spec.source}: [walls] front = "smooth" cannot be expressed by the LIGGGHTS deck (its '
+                        'flat walls, fix wall/gran primitive zplane, cannot move with the drive: LIGGGHTS moves only '
+                        'mesh walls, which this deck has no files for); use front = "rough" or "periodic", '
+                        '--model stock or --engine lammps --model exact')
+
+
+def stock_plates(spec: Spec, d: dict[str, Any], model: str) -> dict[str, Any] | None:
+    """The stock LAMMPS deck's smooth front and back plates (3D, ``walls.front = "smooth"``): the faces z = 0 and
+    z = D (cm) of a region that moves with the drive, and each radius class's coefficients against it
+    (:func:`shakerdeck.deck.stock.flat_plate_coefficients`); ``None`` otherwise."""
+    if model != "stock" or spec.system.dimension == 2 or spec.walls.front != "smooth":
+        return None
+    return {"zplane": [0.0, sizes.depth(spec)], **flat_plate_coefficients(spec, d)}
 
 
 def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
@@ -277,9 +288,14 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
 
         plugin_path = deck_word(_pp(), "the plugin file (or $SHAKERDECK_PLUGIN)")
     H = conf.wall_height
+    walls = walls_block(spec, conf)
+    plates = stock_plates(spec, d, model)
+    if stock is not None:   # the stock decks have no plugin flat walls: their plates are a region's walls
+        walls = {**walls, "flat": None}
     ctx = {
-        "walls": walls_block(spec, conf),
-        "slab": slab_block(spec, conf),
+        "walls": walls,
+        "plates": plates,
+        "slab": slab_block(spec, conf, model),
         "version": __version__,
         # every string a user controls passes deck_text (control characters escaped): the spec's values, and
         # the spec file's name, which the header keeps readable
@@ -385,7 +401,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
                                       **({"front": 0.0, "back": conf.depth} if spec.system.dimension == 3
                                          and spec.walls.front != "periodic" else {})}},
         "walls": walls_block(spec, conf),
-        **({"slab": slab_block(spec, conf)} if spec.system.dimension == 3 else {}),
+        **({"slab": slab_block(spec, conf, model)} if spec.system.dimension == 3 else {}),
         "timestep": d["timestep"],
         "phases": {"settle_steps": d["settle_steps"], "transient_cycles": spec.run.transient_cycles,
                    "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],
@@ -403,6 +419,9 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if stock is not None:
         manifest["approximation"] = {"radius_classes": stock["classes"], "pairs": stock["pairs"],
                                      "deviation": stock["deviation"]}
+        plates = stock_plates(spec, d, model)
+        if plates is not None:
+            manifest["approximation"]["flat_plates"] = plates
     if spec.material.torque == "paper":
         manifest["diagnostic"] = PAPER_TORQUE_WARNING
 

@@ -221,7 +221,7 @@ def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -
            "smooth": ("flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
                       "the drive" if model == "exact" else "flat plates z = 0 and z = D, the z faces of a region "
                       "moving with the drive (fix wall/gran/region: the stock law, see the deviation below)"),
-           "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[front]
+           "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[str(front)]
     s = spec.system
     n_2d = sizes.grain_count(dataclasses.replace(spec, system=dataclasses.replace(
         s, dimension=2, depth=None, n_grains_per=None)))

@@ -8,7 +8,6 @@ LIGGGHTS deck, which cannot move a flat wall with the drive, refuses them with o
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import shutil
@@ -17,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.manifests import manifest_view
 from helpers.slab import read_data_file, slab_spec, tiny_2d
 
 from shakerdeck.deck.render import generate
@@ -41,7 +41,7 @@ def _commands(deck: str) -> list[str]:
 
 
 def _manifest(rundir: Path) -> dict:
-    return json.loads((rundir / "manifest.json").read_text())
+    return manifest_view(rundir)
 
 
 def _liggghts_present(engine: str) -> None:

@@ -23,7 +23,7 @@ from shakerdeck.fileio import now_iso, write_json_atomic, write_text_atomic
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.study.folder import adopt_new_schema, generate_points, read_points_file
 from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, Sweep, points_table
+from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, SweepRecord, points_table
 
 MAP_FILE = "map.json"
 
@@ -48,7 +48,7 @@ def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
                       ("seeds", "--seeds"), ("refine", "--refine")))
 
 
-def _sweep(plan: MapPlan, root: Path, points: Sequence[MapPoint], meta: dict) -> Sweep:
+def _sweep(plan: MapPlan, root: Path, points: Sequence[MapPoint], meta: dict) -> SweepRecord:
     return campaign_sweep(root, plan.identity()["spec_hash"], ((p.index, p.id, p.params) for p in points),
                           engine="lammps", meta=meta)
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from shakerdeck.analysis.provenance import is_current
 from shakerdeck.reproduce.readings import HALF_PERIOD_DIR, SWEEPS, seed_analysis_dir
-from shakerdeck.sweep.plan import Sweep
+from shakerdeck.sweep.plan import SweepRecord
 
 
 def _analyze_one(rundir: str, outdir: str, averaging: str) -> str:
@@ -44,7 +44,7 @@ def analyze_points(jobs: list[tuple[Path, Path, str]], *, progress: bool = True)
             fut.result()
 
 
-def analyze(outdir: Path, sweeps: dict[str, Sweep], *, progress: bool = True) -> None:
+def analyze(outdir: Path, sweeps: dict[str, SweepRecord], *, progress: bool = True) -> None:
     """Analyse the finished points, each sweep and each seed, and the half-period field (see the module text)."""
     from shakerdeck.sweep.batch import sweep_status
     from shakerdeck.sweep.summary import analyze_sweep

@@ -36,7 +36,7 @@ from shakerdeck.reproduce.restitution import ensure_restitution
 from shakerdeck.reproduce.reuse import link_identical, own_points
 from shakerdeck.resources import examples_dir, templates_dir
 from shakerdeck.spec.schema import Spec, load_spec, write_spec
-from shakerdeck.sweep.plan import SWEEP_FILE, Sweep, create_sweep, load_sweep, spec_hash
+from shakerdeck.sweep.plan import SWEEP_FILE, SweepRecord, create_sweep, load_sweep, spec_hash
 
 SPEC_FILE = "spec.toml"
 
@@ -61,7 +61,7 @@ class Outcome:
     """What a call did: the folder, the sweeps, the linked points, the report (if written), job ids, notes."""
 
     outdir: Path
-    sweeps: dict[str, Sweep]
+    sweeps: dict[str, SweepRecord]
     links: dict[Path, Path]
     report: dict[str, Path] | None = None
     jobs: list[str] = field(default_factory=list)
@@ -76,7 +76,7 @@ def _params(mode: Mode, seeds: int, base_seed: int) -> dict[str, dict[str, list]
 
 
 def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, *,
-            progress: bool = True) -> tuple[dict[str, Sweep], dict[Path, Path], dict[str, Any]]:
+            progress: bool = True) -> tuple[dict[str, SweepRecord], dict[Path, Path], dict[str, Any]]:
     """Write (or check and complete) the reproduction folder: record, spec, sweeps, links, restitution."""
     if seeds < 1:
         raise UserError(f"--seeds must be at least 1 (got {seeds})")
@@ -112,7 +112,7 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
     return sweeps, links, record
 
 
-def existing_sweeps(outdir: Path) -> dict[str, Sweep]:
+def existing_sweeps(outdir: Path) -> dict[str, SweepRecord]:
     """The sweeps already in ``outdir`` (by name), as their ``sweep.json`` records them."""
     return {name: load_sweep(outdir / name) for name in SWEEPS if (outdir / name / SWEEP_FILE).is_file()}
 
@@ -160,7 +160,7 @@ def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> st
     return out[-1].split(";")[0].strip() if out else ""
 
 
-def run_points(outdir: Path, mode: Mode, sweeps: dict[str, Sweep], links: dict[Path, Path],
+def run_points(outdir: Path, mode: Mode, sweeps: dict[str, SweepRecord], links: dict[Path, Path],
                opts: Options) -> Outcome:
     """Submit each sweep's own unfinished points (linked points run in the sweep they link to)."""
     from shakerdeck.sweep.batch import submit, sweep_status

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.rundir.status import read_status
-from shakerdeck.sweep.plan import Sweep, spec_hash
+from shakerdeck.sweep.plan import SweepRecord, spec_hash
 
 
 def run_identity(rundir: Path) -> tuple[str, object, object, object, object] | None:
@@ -41,7 +41,7 @@ def _link(point_dir: Path, target: Path) -> None:
     shutil.rmtree(trash)
 
 
-def link_identical(sweeps: Sequence[Sweep]) -> dict[Path, Path]:
+def link_identical(sweeps: Sequence[SweepRecord]) -> dict[Path, Path]:
     """Link every not-yet-run point of a later sweep to an identical point of an earlier one.
 
     Returns ``{point folder: the folder it shares}`` for every linked point, earlier links included.
@@ -65,6 +65,6 @@ def link_identical(sweeps: Sequence[Sweep]) -> dict[Path, Path]:
     return links
 
 
-def own_points(sweep: Sweep, links: dict[Path, Path]) -> Sweep:
+def own_points(sweep: SweepRecord, links: dict[Path, Path]) -> SweepRecord:
     """``sweep`` with only the points it runs itself (a linked point is run by the sweep it links to)."""
     return dataclasses.replace(sweep, points=[p for p in sweep.points if sweep.rundir(p) not in links])

@@ -28,7 +28,7 @@ from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, 
 from shakerdeck.sweep.plan import (
     SWEEP_FILE,
     TABLE_FILE,
-    Sweep,
+    SweepRecord,
     load_sweep,
     points_table,
     spec_hash,
@@ -68,7 +68,7 @@ def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
                flags=(("engine", "--engine"), ("vary", "--vary"), ("at", "--at")))
 
 
-def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> Sweep:
+def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> SweepRecord:
     from shakerdeck import __version__
 
     meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": str(Path(spec_path).resolve()),
@@ -108,7 +108,7 @@ def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None
     build_folder(root, "study-new", fill)
 
 
-def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
+def _complete(plan: StudyPlan, root: Path, progress: bool) -> SweepRecord:
     """The study's sweep, with run folders that have gone missing generated again."""
     sweep = load_sweep(root)
     if normal([[p.id, p.params] for p in sweep.points]) != normal([[p.id, p.params] for p in plan.points]):
@@ -121,7 +121,7 @@ def _complete(plan: StudyPlan, root: Path, progress: bool) -> Sweep:
 
 
 def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str], outdir: str | os.PathLike[str], *,
-               progress: bool = True) -> Sweep:
+               progress: bool = True) -> SweepRecord:
     """Create the study folder (or reuse the one of this very study); returns its sweep."""
     refuse_dangling_link(outdir)
     root = Path(outdir).resolve()

@@ -26,7 +26,7 @@ from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.plan import StudyPlan, plan_study
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
-from shakerdeck.sweep.plan import MAX_POINTS, Sweep
+from shakerdeck.sweep.plan import MAX_POINTS, SweepRecord
 
 CSV_FILE, MD_FILE, PNG_FILE = "study.csv", "study.md", "study.png"
 
@@ -90,7 +90,7 @@ def check_options(plan: StudyPlan, *, scheduler: str, np: int, max_parallel: int
                                                          time_limit=time_limit, account=account))
 
 
-def restart_interrupted_reference_runs(sweep: Sweep, plan: StudyPlan) -> list[str]:
+def restart_interrupted_reference_runs(sweep: SweepRecord, plan: StudyPlan) -> list[str]:
     """Mark interrupted points of the reference engine that left no checkpoint (killed, not interrupted) to
     start over; returns a note per point. A point interrupted by Ctrl-C or SIGTERM holds
     ``restart/reference.npz`` and stays ``cancelled``: the batch layer continues it with ``--resume``."""

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 from shakerdeck.errors import UserError
 from shakerdeck.fileio import staging_folder, write_json_atomic
 from shakerdeck.rundir.manifest import MANIFEST_FILE
-from shakerdeck.sweep.plan import Point, Sweep, adopt_spec_hash, load_sweep, same_resolved_spec
+from shakerdeck.sweep.plan import Point, SweepRecord, adopt_spec_hash, load_sweep, same_resolved_spec
 
 if TYPE_CHECKING:
     from shakerdeck.spec.schema import Spec
@@ -72,7 +72,7 @@ def adopt_new_schema(root: Path, record_file: str, old: Mapping[str, Any], first
 
 
 def campaign_sweep(root: Path, digest: str, points: Iterable[tuple[int, str, Mapping[str, Any]]], *, engine: str,
-                   meta: dict[str, Any]) -> Sweep:
+                   meta: dict[str, Any]) -> SweepRecord:
     """The sweep of a campaign's points (``(index, id, params)``): its parameters are the union of theirs, in
     the order they first appear."""
     params: dict[str, list[Any]] = {}
@@ -82,7 +82,7 @@ def campaign_sweep(root: Path, digest: str, points: Iterable[tuple[int, str, Map
             if v not in params.setdefault(k, []):
                 params[k].append(v)
         out.append(Point(index, pid, dict(point_params)))
-    return Sweep(root, digest, params, out, engine=engine, meta=meta)
+    return SweepRecord(root, digest, params, out, engine=engine, meta=meta)
 
 
 def build_folder(root: Path, tag: str, fill: Callable[[Path], None]) -> None:

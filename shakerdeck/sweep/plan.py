@@ -228,7 +228,7 @@ def spec_hash(spec_dict: dict[str, Any]) -> str:
 
 
 @dataclass
-class Sweep:
+class SweepRecord:
     """A sweep folder as recorded in its ``sweep.json``."""
 
     path: Path
@@ -261,7 +261,7 @@ class Sweep:
         }
 
 
-def points_table(sweep: Sweep) -> str:
+def points_table(sweep: SweepRecord) -> str:
     """``sweep.csv``: one row per point (blank where a point does not set a parameter)."""
     buf = io.StringIO()
     names = list(sweep.params)
@@ -272,7 +272,7 @@ def points_table(sweep: Sweep) -> str:
     return buf.getvalue()
 
 
-def load_sweep(sweepdir: str | os.PathLike[str]) -> Sweep:
+def load_sweep(sweepdir: str | os.PathLike[str]) -> SweepRecord:
     """Read ``SWEEPDIR/sweep.json``; a missing or unreadable one is a :class:`UserError`."""
     path = Path(sweepdir).resolve()
     f = path / SWEEP_FILE
@@ -282,7 +282,7 @@ def load_sweep(sweepdir: str | os.PathLike[str]) -> Sweep:
         data = json.loads(f.read_text())
         points = [Point(int(p["index"]), str(p["id"]), dict(p["params"])) for p in data["points"]]
         known = {"spec_hash", "engine", "model", "seed", "params", "points"}
-        return Sweep(path, str(data["spec_hash"]), {k: list(v) for k, v in data["params"].items()}, points,
+        return SweepRecord(path, str(data["spec_hash"]), {k: list(v) for k, v in data["params"].items()}, points,
                      engine=data.get("engine", "lammps"), model=data.get("model", "exact"),
                      seed=data.get("seed"), meta={k: v for k, v in data.items() if k not in known})
     except (ValueError, KeyError, TypeError) as exc:
@@ -297,7 +297,7 @@ def _point_spec(spec: Spec, point: Point) -> Spec:
         raise UserError(f"point {point.id} ({point.label()}): {exc}", exc.exit_code) from None
 
 
-def adopt_spec_hash(sweep: Sweep, digest: str) -> None:
+def adopt_spec_hash(sweep: SweepRecord, digest: str) -> None:
     """Store ``digest`` as the sweep's spec hash (``sweep.json``, ``sweep.csv``): a sweep written under an older
     schema that :func:`same_resolved_spec` recognised as this one."""
     sweep.spec_hash = digest
@@ -319,7 +319,7 @@ def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
 
 
 def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], engine: str, model: str,
-                    seed: int | None, point_specs: dict[int, Spec] | None = None) -> Sweep | None:
+                    seed: int | None, point_specs: dict[int, Spec] | None = None) -> SweepRecord | None:
     """The sweep already in ``root`` if it is this one, ``None`` if ``root`` is free; otherwise a UserError.
 
     A stored spec hash from an older schema is accepted when the first point's recorded spec, read with
@@ -344,7 +344,7 @@ def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], eng
     return None
 
 
-def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec], *, new: bool,
+def _generate_points(sweep: SweepRecord, todo: Sequence[Point], specs: dict[int, Spec], *, new: bool,
                      progress: bool) -> None:
     """Generate the ``todo`` points, all of them, before the sweep folder is touched.
 
@@ -381,7 +381,7 @@ def _generate_points(sweep: Sweep, todo: Sequence[Point], specs: dict[int, Spec]
 
 def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value]],
                  sweepdir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
-                 model: str = "exact", progress: bool = True, max_points: int | None = MAX_POINTS) -> Sweep:
+                 model: str = "exact", progress: bool = True, max_points: int | None = MAX_POINTS) -> SweepRecord:
     """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point.
 
     More than ``max_points`` points (``None``: no limit) are refused before anything is planned.
@@ -401,7 +401,7 @@ def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value
     root = Path(sweepdir).resolve()
     point_specs = {p.index: _point_spec(spec, p) for p in points}
     old = _existing_sweep(root, digest, params, engine, model, seed, point_specs)
-    sweep = old or Sweep(root, digest, params, points, engine=engine, model=model, seed=seed,
+    sweep = old or SweepRecord(root, digest, params, points, engine=engine, model=model, seed=seed,
                          meta={"shakerdeck_version": __version__, "created": now_iso(),
                                "spec_path": str(Path(spec_path).resolve())})
     todo = [p for p in sweep.points if not sweep.is_generated(p)]

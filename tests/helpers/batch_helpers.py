@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from shakerdeck.sweep.plan import Sweep, create_sweep, plan_points
+from shakerdeck.sweep.plan import SweepRecord, create_sweep, plan_points
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
@@ -64,10 +64,10 @@ def standin_runner(tmp: Path) -> list[str]:
     return [sys.executable, str(script)]
 
 
-def standin_sweep(root: Path, n: int, *, seconds: float = 0.5, spec_hash: str = "sha256:standin") -> Sweep:
+def standin_sweep(root: Path, n: int, *, seconds: float = 0.5, spec_hash: str = "sha256:standin") -> SweepRecord:
     """A sweep folder of ``n`` stand-in points (``gamma_n`` = 100, 200, …) laid out as by ``create_sweep``."""
     params = {"gamma_n": [100.0 * (i + 1) for i in range(n)]}
-    sweep = Sweep(root.resolve(), spec_hash, params, plan_points(params))
+    sweep = SweepRecord(root.resolve(), spec_hash, params, plan_points(params))
     root.mkdir(parents=True)
     (root / "sweep.json").write_text(json.dumps(sweep.to_json()))
     for p in sweep.points:
@@ -79,7 +79,7 @@ def standin_sweep(root: Path, n: int, *, seconds: float = 0.5, spec_hash: str = 
     return sweep
 
 
-def tiny_sweep(root: Path, params: dict[str, list]) -> Sweep:
+def tiny_sweep(root: Path, params: dict[str, list]) -> SweepRecord:
     """A real sweep of ``examples/tiny.toml`` (no progress bar)."""
     return create_sweep(TINY, params, root, progress=False)
 
@@ -114,7 +114,7 @@ def corrupt_deck(rundir: Path) -> str:
     return text
 
 
-def dump_mtimes(sweep: Sweep, points) -> dict[str, int]:
+def dump_mtimes(sweep: SweepRecord, points) -> dict[str, int]:
     """``st_mtime_ns`` of every file under each point's ``dumps/`` (and its ``status.json``)."""
     out = {}
     for p in points:

@@ -20,7 +20,7 @@ from shakerdeck.fileio import now_iso
 from shakerdeck.resources import templates_dir
 from shakerdeck.sweep.batch.records import batch_dir, next_number, record
 from shakerdeck.sweep.batch.scheduler import Scheduler, Submission, SubmitOptions, default_runner
-from shakerdeck.sweep.plan import Point, Sweep
+from shakerdeck.sweep.plan import Point, SweepRecord
 
 
 def parse_time(text: str | None) -> tuple[str, str] | tuple[None, None]:
@@ -115,7 +115,7 @@ def job_name(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
 
 
-def _job_name(sweep: Sweep) -> str:
+def _job_name(sweep: SweepRecord) -> str:
     return "sd-" + job_name(sweep.path.name)[:40]
 
 
@@ -161,7 +161,7 @@ class ArrayScheduler(Scheduler):
             raise UserError(f"{self.submit_tool} not found on PATH: submit from a {self.name.upper()} login node, "
                             "use --dry-run to only write the scripts, or --scheduler local")
 
-    def enqueue(self, sweep: Sweep, points: Sequence[Point], opts: SubmitOptions,
+    def enqueue(self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions,
                 flags: dict[int, str | None]) -> Submission:
         """Render the array (and analysis) scripts for ``points`` and submit them (unless ``dry_run``)."""
         directive_path(sweep.path, "the sweep folder")

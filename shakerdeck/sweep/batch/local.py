@@ -33,7 +33,7 @@ from shakerdeck.sweep.batch.scheduler import (
     default_runner,
     point_command,
 )
-from shakerdeck.sweep.plan import Point, Sweep
+from shakerdeck.sweep.plan import Point, SweepRecord
 
 STOP_GRACE = 30.0  # s between SIGINT and SIGKILL for the running points of an interrupted sweep
 
@@ -66,7 +66,7 @@ def local_task_states(sub: dict[str, Any]) -> dict[int, TaskState]:
     return {i: TaskState("queued", job, "LOCAL") for i in range(len(sub["tasks"])) if i not in finished}
 
 
-def record_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1,
+def record_local(sweep: SweepRecord, points: Sequence[Point], *, np: int = 1,
                  max_parallel: int | None = None) -> dict[str, Any]:
     """Record a local submission of ``points`` by this process (call with :func:`sweep_lock` held)."""
     k = max_parallel or max(1, available_cores() // np)
@@ -87,7 +87,7 @@ def _point_child() -> None:
     die_with_parent()
 
 
-def run_local(sweep: Sweep, points: Sequence[Point], *, np: int = 1, max_parallel: int | None = None,
+def run_local(sweep: SweepRecord, points: Sequence[Point], *, np: int = 1, max_parallel: int | None = None,
               progress: bool = True, runner: Sequence[str] | None = None,
               entry: dict[str, Any] | None = None, flags: dict[int, str | None] | None = None) -> Submission:
     """Run ``points`` as ``shakerdeck run RUNDIR`` processes, at most ``max_parallel`` at a time.
@@ -162,7 +162,7 @@ def running_points(running: dict[int, tuple[subprocess.Popen[bytes], Point, Any]
     return {p.index for _proc, p, _log in running.values()}
 
 
-def _running_elsewhere(sweep: Sweep, mine: set[int]) -> int:
+def _running_elsewhere(sweep: SweepRecord, mine: set[int]) -> int:
     """Points of ``sweep`` that another process runs now (their run lock is held)."""
     busy = 0
     for p in sweep.points:
@@ -200,7 +200,7 @@ class Local(Scheduler):
             raise UserError("--then-analyze is for --scheduler slurm or pbs; run shakerdeck analyze SWEEPDIR "
                             "after the local run")
 
-    def enqueue(self, sweep: Sweep, points: Sequence[Point], opts: SubmitOptions,
+    def enqueue(self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions,
                 flags: dict[int, str | None]) -> Submission:
         """Record the submission (a second submit meanwhile sees these points queued and skips them)."""
         if opts.dry_run:
@@ -210,7 +210,7 @@ class Local(Scheduler):
         entry = record_local(sweep, points, np=opts.np, max_parallel=opts.max_parallel)
         return Submission(self.name, list(points), [], [], job_id=entry["job_id"], record=entry)
 
-    def execute(self, sweep: Sweep, sub: Submission, opts: SubmitOptions,
+    def execute(self, sweep: SweepRecord, sub: Submission, opts: SubmitOptions,
                 flags: dict[int, str | None]) -> Submission:
         """Run the recorded points to their end (see :func:`run_local`)."""
         if sub.dry_run:

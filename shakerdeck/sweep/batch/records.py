@@ -16,27 +16,27 @@ from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_json_atomic
-from shakerdeck.sweep.plan import Sweep
+from shakerdeck.sweep.plan import SweepRecord
 
 BATCH_DIR = "batch"
 JOBS_FILE = "jobs.json"
 LOGS_DIR = "logs"
 
 
-def batch_dir(sweep: Sweep) -> Path:
+def batch_dir(sweep: SweepRecord) -> Path:
     """``SWEEPDIR/batch`` (created, with its ``logs`` folder)."""
     d = sweep.path / BATCH_DIR
     (d / LOGS_DIR).mkdir(parents=True, exist_ok=True)
     return d
 
 
-def logs_dir(sweep: Sweep) -> Path:
+def logs_dir(sweep: SweepRecord) -> Path:
     """``SWEEPDIR/batch/logs`` (not created)."""
     return sweep.path / BATCH_DIR / LOGS_DIR
 
 
 @contextlib.contextmanager
-def sweep_lock(sweep: Sweep) -> Iterator[None]:
+def sweep_lock(sweep: SweepRecord) -> Iterator[None]:
     """Exclusive lock of the sweep's batch records (two ``submit`` calls never pick the same points)."""
     with open(batch_dir(sweep) / ".lock", "w") as fh:
         fcntl.flock(fh, fcntl.LOCK_EX)
@@ -46,7 +46,7 @@ def sweep_lock(sweep: Sweep) -> Iterator[None]:
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
-def load_jobs(sweep: Sweep) -> list[dict[str, Any]]:
+def load_jobs(sweep: SweepRecord) -> list[dict[str, Any]]:
     """The recorded submissions, oldest first."""
     f = sweep.path / BATCH_DIR / JOBS_FILE
     if not f.is_file():
@@ -57,13 +57,13 @@ def load_jobs(sweep: Sweep) -> list[dict[str, Any]]:
         raise UserError(f"{f} is damaged ({exc}): remove it only if no job of this sweep is queued") from None
 
 
-def record(sweep: Sweep, entry: dict[str, Any]) -> None:
+def record(sweep: SweepRecord, entry: dict[str, Any]) -> None:
     """Add submission ``entry`` to ``jobs.json``, or replace the one of the same number (hold :func:`sweep_lock`)."""
     subs = [s for s in load_jobs(sweep) if s["number"] != entry["number"]] + [entry]
     write_json_atomic(batch_dir(sweep) / JOBS_FILE, {"submissions": subs})
 
 
-def next_number(sweep: Sweep) -> int:
+def next_number(sweep: SweepRecord) -> int:
     """Number of the next submission (1 for the first)."""
     return max((int(s["number"]) for s in load_jobs(sweep)), default=0) + 1
 

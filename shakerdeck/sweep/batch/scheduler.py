@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
-from shakerdeck.sweep.plan import Point, Sweep
+from shakerdeck.sweep.plan import Point, SweepRecord
 
 
 @dataclass(frozen=True)
@@ -107,12 +107,12 @@ class Scheduler:
     def check_options(self, opts: SubmitOptions) -> None:
         """Refuse options this scheduler cannot honour (:class:`~shakerdeck.errors.UserError`)."""
 
-    def enqueue(self, sweep: Sweep, points: Sequence[Point], opts: SubmitOptions,
+    def enqueue(self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions,
                 flags: dict[int, str | None]) -> Submission:
         """Submit ``points`` (called with the sweep lock held); ``flags``: point index → ``run`` flag."""
         raise NotImplementedError
 
-    def execute(self, sweep: Sweep, sub: Submission, opts: SubmitOptions,
+    def execute(self, sweep: SweepRecord, sub: Submission, opts: SubmitOptions,
                 flags: dict[int, str | None]) -> Submission:
         """Work left after the sweep lock is released (a scheduler that only queues has none)."""
         return sub

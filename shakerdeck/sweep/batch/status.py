@@ -18,7 +18,7 @@ from shakerdeck.rundir.liveness import process_alive
 from shakerdeck.sweep.batch.records import load_jobs, log_tail, logs_dir, read_run_status
 from shakerdeck.sweep.batch.scheduler import TaskState
 from shakerdeck.sweep.batch.table import SCHEDULERS
-from shakerdeck.sweep.plan import Point, Sweep
+from shakerdeck.sweep.plan import Point, SweepRecord
 
 STATES = ("pending", "running", "done", "failed", "cancelled")
 MISSING_RUNDIR = "run folder missing: rerun shakerdeck sweep with the same arguments"
@@ -40,7 +40,7 @@ class PointStatus:
         return f"{text}  ({self.reason})" if self.reason else text
 
 
-def task_log(sweep: Sweep, sub: dict[str, Any], task: int) -> Path:
+def task_log(sweep: SweepRecord, sub: dict[str, Any], task: int) -> Path:
     """Log file of array task ``task`` of submission ``sub``."""
     return logs_dir(sweep) / SCHEDULERS[sub["scheduler"]].log_name(sub, task)
 
@@ -49,7 +49,7 @@ def _detail(ts: TaskState) -> str:
     return ts.detail if ts.detail and ts.detail != "None" else ""
 
 
-def _job_message(sweep: Sweep, sub: dict[str, Any], task: int, ts: TaskState) -> str:
+def _job_message(sweep: SweepRecord, sub: dict[str, Any], task: int, ts: TaskState) -> str:
     """``job J STATE (detail); log batch/logs/…: last line``."""
     msg = f"job {ts.job} {ts.raw}" + (f" ({_detail(ts)})" if _detail(ts) else "")
     log = task_log(sweep, sub, task)
@@ -57,7 +57,7 @@ def _job_message(sweep: Sweep, sub: dict[str, Any], task: int, ts: TaskState) ->
     return f"{msg}; log {log.relative_to(sweep.path)}: {tail}" if tail else msg
 
 
-def _combine(sweep: Sweep, point: Point, run: dict[str, Any] | None, sub: dict[str, Any] | None,
+def _combine(sweep: SweepRecord, point: Point, run: dict[str, Any] | None, sub: dict[str, Any] | None,
              task: int | None, ts: TaskState | None) -> PointStatus:
     state = str(run.get("state")) if run else None
     if state == "done":
@@ -101,7 +101,7 @@ def _combine(sweep: Sweep, point: Point, run: dict[str, Any] | None, sub: dict[s
     return PointStatus(point, "failed", job_msg, ts.job)
 
 
-def sweep_status(sweep: Sweep) -> list[PointStatus]:
+def sweep_status(sweep: SweepRecord) -> list[PointStatus]:
     """State of every point (queries the scheduler of each point's latest submission)."""
     latest: dict[int, tuple[dict[str, Any], int]] = {}
     for sub in load_jobs(sweep):

@@ -9,7 +9,7 @@ from shakerdeck.sweep.batch.records import read_run_status, sweep_lock
 from shakerdeck.sweep.batch.scheduler import Submission, SubmitOptions
 from shakerdeck.sweep.batch.status import MISSING_RUNDIR, PointStatus, run_flag, sweep_status
 from shakerdeck.sweep.batch.table import scheduler as get_scheduler
-from shakerdeck.sweep.plan import Point, Sweep
+from shakerdeck.sweep.plan import Point, SweepRecord
 
 
 def select_points(statuses: Sequence[PointStatus], *, resubmit_failed: bool) -> tuple[list[Point], list[str]]:
@@ -39,7 +39,7 @@ def select_points(statuses: Sequence[PointStatus], *, resubmit_failed: bool) -> 
     return todo, notes
 
 
-def submit(sweep: Sweep, *, scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
+def submit(sweep: SweepRecord, *, scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
            partition: str | None = None, time_limit: str | None = None, account: str | None = None,
            dry_run: bool = False, then_analyze: bool = False, resubmit_failed: bool = False,
            progress: bool = True, runner: Sequence[str] | None = None) -> Submission:

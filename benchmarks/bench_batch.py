@@ -15,8 +15,9 @@ import time
 from pathlib import Path
 
 from shakerdeck.resources import examples_dir
+from shakerdeck.spec.schema import load_spec
 from shakerdeck.sweep.batch import submit, sweep_status
-from shakerdeck.sweep.plan import create_sweep
+from shakerdeck.sweep.campaign import create_sweep
 
 POINTS = 4
 PARAMS = {"seed": list(range(1, POINTS + 1)), "average_cycles": [40]}
@@ -24,7 +25,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _sweep(root: Path):
-    return create_sweep(examples_dir() / "tiny.toml", PARAMS, root, progress=False)
+    spec = examples_dir() / "tiny.toml"
+    return create_sweep(load_spec(spec), PARAMS, root, spec_path=spec, progress=False)
 
 
 def _local(root: Path, k: int) -> float:

@@ -3,9 +3,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
-from collections.abc import Iterator
 from pathlib import Path
 
 from shakerdeck.errors import UserError
@@ -52,39 +50,20 @@ def as_spec(spec: Spec | PathLike) -> Spec:
     raise UserError(f"a spec must be a Spec or the path of a TOML spec file (got {type(spec).__name__})")
 
 
-@contextlib.contextmanager
-def spec_file(spec: Spec | PathLike, folder: Path) -> Iterator[Path]:
-    """A spec file that reads back as ``spec``, for the library functions that take a file.
+def spec_and_path(spec: Spec | PathLike) -> tuple[Spec, str | None]:
+    """The spec of ``spec`` and the file that holds it, which a campaign's records name.
 
-    A path is given as it is, and so is the file a spec was loaded from while it still reads back the same.
-    Any other spec (overridden, or built in code) is written beside ``folder`` as ``FOLDER.spec.toml`` (never
-    over such a file of another spec while ``folder`` exists: its sweep or study was made from that file); a
-    file written here is removed again if the block fails.
+    A path is read and named as given (as the CLI names it); a spec loaded from a file that still reads back as
+    it names that file; any other spec (overridden, or built in code) has no file (``None``): the campaign folder
+    then keeps it as its own ``spec.toml``.
     """
     if not isinstance(spec, Spec):
-        as_spec(spec)  # the type check
-        yield Path(spec)
-        return
+        return as_spec(spec), os.fspath(spec)
     source = Path(spec.source)
     if source.is_file():
         try:
-            same = schema.load_spec(source).to_dict() == spec.to_dict()
+            if schema.load_spec(source).to_dict() == spec.to_dict():
+                return spec, spec.source
         except UserError:
-            same = False
-        if same:
-            yield source
-            return
-    folder = Path(folder).resolve()
-    target = folder.with_name(folder.name + ".spec.toml")
-    text = spec.to_toml()
-    existed = target.is_file()
-    if existed and target.read_text() != text and folder.exists():
-        raise UserError(f"{folder} was made from {target}, another spec: choose a new folder")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    spec.save(target)
-    try:
-        yield target
-    except BaseException:
-        if not existed:
-            target.unlink(missing_ok=True)
-        raise
+            pass
+    return spec, None

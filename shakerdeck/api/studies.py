@@ -6,8 +6,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from shakerdeck.api._state import api_call
-from shakerdeck.api.spec import PathLike, Spec, spec_file
-from shakerdeck.api.sweeps import Values, param_texts, point_limit
+from shakerdeck.api.spec import PathLike, Spec, spec_and_path
+from shakerdeck.api.sweeps import Values, params_of, point_limit
 from shakerdeck.errors import UserError
 from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
 from shakerdeck.study.runner import StudyOutcome
@@ -25,7 +25,7 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
     Parameters
     ----------
     spec : Spec or str or path
-        The baseline, or its TOML file (another spec is written beside the folder as ``FOLDER.spec.toml``).
+        The baseline, or its TOML file (a spec that no file holds is kept in the folder as ``FOLDER/spec.toml``).
     vary : mapping
         ``{key: values}``: each key is varied alone, each of its values that differs from the spec giving a
         point. A key is a spec field (leaf name or ``section.field``), ``engine`` (``reference``: the Gear
@@ -54,14 +54,15 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
     UserError
         A bad key, value, ``at``, ``phases`` or scheduler option (before anything is written).
     """
+    from shakerdeck.study.knobs import knobs_of
     from shakerdeck.study.runner import run_study
 
-    vary_texts, at_texts = param_texts(vary), param_texts(at or {})
-    with spec_file(spec, Path(folder)) as path:
-        return run_study(str(path), vary_texts, at_texts, outdir=folder, engine=engine, scheduler=scheduler,
-                         np=np, max_parallel=max_parallel, partition=partition, time_limit=time_limit,
-                         account=account, resubmit_failed=resubmit_failed, phases=phases, progress=progress,
-                         max_points=point_limit(max_points))
+    vary_values, at_values = params_of(vary, "--vary"), params_of(at or {}, "--at")
+    base, spec_path = spec_and_path(spec)
+    return run_study(base, knobs_of(vary_values, "--vary"), knobs_of(at_values, "--at"), outdir=folder,
+                     spec_path=spec_path, engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel,
+                     partition=partition, time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
+                     phases=phases, progress=progress, max_points=point_limit(max_points))
 
 
 def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
@@ -98,7 +99,8 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
         ``quick``: 5 γ_n values, 2 seeds, short runs (minutes on 2 cores); ``full``: the paper's study. Default:
         the folder's own mode, else ``quick``.
     spec : Spec or str or path, optional
-        The spec (default ``examples/paper.toml``, or the folder's own).
+        The spec (default ``examples/paper.toml``, or the folder's own). A spec that no file holds is kept in
+        the folder as ``FOLDER/source.toml``.
     seeds : int, optional
         Seeds per repeated point (default: the mode's, or the folder's own).
     report_only : bool
@@ -123,9 +125,6 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
     opts = Options(scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                    time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress)
     root = Path(folder) if folder is not None else None
-    if spec is None:
-        return run_reproduction(root, chosen, spec_file=None, seeds=seeds, opts=opts, report_only=report_only,
-                                maps=[Path(m) for m in maps])
-    with spec_file(spec, root or Path(chosen.outdir)) as path:
-        return run_reproduction(root, chosen, spec_file=path, seeds=seeds, opts=opts, report_only=report_only,
-                                maps=[Path(m) for m in maps])
+    base, spec_path = spec_and_path(spec) if spec is not None else (None, None)
+    return run_reproduction(root, chosen, spec=base, spec_path=spec_path, seeds=seeds, opts=opts,
+                            report_only=report_only, maps=[Path(m) for m in maps])

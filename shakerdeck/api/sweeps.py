@@ -3,6 +3,7 @@ follows and analyses its points."""
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 from collections.abc import Iterable, Mapping
@@ -13,35 +14,38 @@ from shakerdeck.api import _html
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import SweepAnalysis, analyze
 from shakerdeck.api.runs import RunFolder
-from shakerdeck.api.spec import PathLike, Spec, spec_file
+from shakerdeck.api.spec import PathLike, Spec, spec_and_path
 from shakerdeck.errors import UserError
 from shakerdeck.sweep.batch import PointStatus, Submission
-from shakerdeck.sweep.plan import MAX_POINTS, Point
+from shakerdeck.sweep.plan import MAX_POINTS, Point, Value, count_values, parse_values
 
 Values = str | Iterable[Any]
-"""A parameter's values: a text as on the command line (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``,
-``"lin:1:4:4"``) or the values themselves (``[2000.0, 1e4]``)."""
+"""A parameter's values: the values themselves (``[2000.0, 1e4]``), or a text read as the command line reads
+one (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``, ``"lin:1:4:4"``)."""
 
 
-def _scalar_text(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
-def values_text(name: str, values: Values) -> str:
-    """``NAME=VALUES`` as the CLI writes it (``--param``, ``--vary``, ``--at``) for ``values``."""
+def values_of(name: str, values: Values, where: str = "--param") -> list[Value]:
+    """The values of parameter ``name``: a text read once by :func:`shakerdeck.sweep.plan.parse_values` (its
+    messages name ``where NAME=TEXT``), a single number or word, or the values themselves (a list)."""
     if isinstance(values, str):
-        return f"{name}={values}"
+        try:
+            return parse_values(values, f"{name}={values}")
+        except UserError as exc:
+            raise UserError(str(exc).replace("--param ", f"{where} ", 1), exc.exit_code) from None
     if isinstance(values, bool | int | float):
-        return f"{name}={_scalar_text(values)}"
+        return [values]
     try:
-        items = list(values)
+        return list(values)
     except TypeError:
         raise UserError(f"{name}: give its values as a text (e.g. 'log:50:10000:30') or a list") from None
-    return f"{name}={','.join(_scalar_text(v) for v in items)}"
+
+
+def params_of(params: Mapping[str, Values], where: str = "--param") -> dict[str, list[Value]]:
+    """``{name: values}`` with each parameter's values as :func:`values_of` reads them (a :class:`UserError` if
+    ``params`` is not a mapping)."""
+    if not isinstance(params, Mapping):
+        raise UserError(f"parameters must be a mapping {{name: values}} (got {type(params).__name__})")
+    return {str(k): values_of(str(k), v, where) for k, v in params.items()}
 
 
 def point_limit(max_points: int | None) -> int | None:
@@ -51,13 +55,6 @@ def point_limit(max_points: int | None) -> int | None:
     if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
         raise UserError(f"max_points= must be a whole number of at least 1, or None (got {max_points!r})")
     return max_points
-
-
-def param_texts(params: Mapping[str, Values]) -> list[str]:
-    """The ``NAME=VALUES`` texts of a parameter mapping (a :class:`UserError` if it is not one)."""
-    if not isinstance(params, Mapping):
-        raise UserError(f"parameters must be a mapping {{name: values}} (got {type(params).__name__})")
-    return [values_text(str(k), v) for k, v in params.items()]
 
 
 class Sweep(os.PathLike[str]):
@@ -203,7 +200,7 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     ----------
     spec : Spec or str or path
         The base spec, or its TOML file. A spec that is not its file's (overridden, or built in code) is
-        written beside the folder as ``FOLDER.spec.toml``.
+        kept in the folder as ``FOLDER/spec.toml``.
     params : mapping
         ``{name: values}``; a name is a spec field (leaf name or dotted path) or ``seed``, ``engine``,
         ``model``; values as in :data:`Values` (cgs). The first parameter varies slowest.
@@ -239,13 +236,16 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     >>> sweep.summary
     '2 points: 0 done, 0 running, 2 pending, 0 failed, 0 cancelled'
     """
-    from shakerdeck.sweep.plan import create_sweep, parse_params
+    from shakerdeck.sweep.campaign import create_sweep
+    from shakerdeck.sweep.plan import check_point_count
 
     limit = point_limit(max_points)
-    parsed = parse_params(param_texts(params), limit)
-    with spec_file(spec, Path(folder)) as path:
-        made = create_sweep(path, parsed, folder, seed=seed, engine=engine, model=model, progress=progress,
-                            max_points=limit)
+    if isinstance(params, Mapping):  # the points counted from the texts before any value is built
+        check_point_count(math.prod(count_values(v) if isinstance(v, str) else 1 for v in params.values()), limit)
+    typed = params_of(params)
+    base, spec_path = spec_and_path(spec)
+    made = create_sweep(base, typed, folder, spec_path=spec_path, seed=seed, engine=engine, model=model,
+                        progress=progress, max_points=limit)
     return Sweep(made.path)
 
 

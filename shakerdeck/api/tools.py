@@ -13,13 +13,15 @@ from typing import TYPE_CHECKING, Any
 
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
-from shakerdeck.api.spec import PathLike, Spec, spec_file
-from shakerdeck.api.sweeps import Values, param_texts, point_limit, values_text
+from shakerdeck.api.spec import PathLike, Spec, spec_and_path
+from shakerdeck.api.sweeps import Values, params_of, point_limit, values_of
 from shakerdeck.crosscheck.runner import CrosscheckOutcome
+from shakerdeck.crosscheck.variants import Variant
 from shakerdeck.errors import UserError
 from shakerdeck.movie.encode import Written
+from shakerdeck.regime.axes import Axis as MapAxis
 from shakerdeck.regime.runner import MapOutcome
-from shakerdeck.sweep.plan import MAX_POINTS
+from shakerdeck.sweep.plan import MAX_POINTS, check_value
 
 if TYPE_CHECKING:
     from shakerdeck.validate import suite
@@ -30,12 +32,17 @@ Axis = str | Mapping[str, Values]
 """A map axis: ``"KEY=VALUES"`` as on the command line, or ``{key: values}`` with one key."""
 
 
-def _axis_text(name: str, axis: Axis) -> str:
+def _axis(flag: str, axis: Axis) -> MapAxis:
+    """A map axis from ``"KEY=VALUES"`` (read as the command line reads it) or ``{key: values}``."""
+    from shakerdeck.regime.axes import axis_of, parse_axis
+
     if isinstance(axis, str):
-        return axis
+        return parse_axis(axis, flag)
     if isinstance(axis, Mapping) and len(axis) == 1:
-        return param_texts(axis)[0]
-    raise UserError(f"{name}: give one knob, as {{key: values}} with one key or 'KEY=VALUES' "
+        (name, values), = axis.items()
+        declared = isinstance(values, str) and values.strip().startswith("log:")
+        return axis_of(str(name), values_of(str(name), values, flag), flag, declared_log=declared)
+    raise UserError(f"{flag.removeprefix('--')}: give one knob, as {{key: values}} with one key or 'KEY=VALUES' "
                     f"(got {axis!r})")
 
 
@@ -137,22 +144,24 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         ``statuses``, ``waiting``, ``failed``, ``notes``.
     """
     from shakerdeck.regime.runner import run_map
+    from shakerdeck.study.knobs import knob_of
 
-    xt, yt = _axis_text("x", x), _axis_text("y", y)
-    at_texts = [values_text(str(k), v) for k, v in (at or {}).items()]
-    with spec_file(spec, Path(folder)) as path:
-        return run_map(str(path), xt, yt, outdir=folder, hold=hold, seeds=seeds, refine=refine, phases=phases,
-                       engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                       time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
-                       progress=progress, at=at_texts, report_only=report_only,
-                       max_points=point_limit(max_points))
+    xa, ya = _axis("--x", x), _axis("--y", y)
+    base, spec_path = spec_and_path(spec)
+    fixed = [knob_of(name, values, "--at") for name, values in params_of(at or {}, "--at").items()]
+    return run_map(base, xa, ya, outdir=folder, spec_path=spec_path, hold=hold, seeds=seeds, refine=refine,
+                   phases=phases, engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel,
+                   partition=partition, time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
+                   progress=progress, at=fixed, report_only=report_only, max_points=point_limit(max_points))
 
 
-def _variant_text(variant: str | Mapping[str, Any]) -> str:
+def _variant(variant: str | Mapping[str, Any]) -> Variant:
+    from shakerdeck.crosscheck.variants import parse_variant, variant_of
+
     if isinstance(variant, str):
-        return variant
+        return parse_variant(variant)
     if isinstance(variant, Mapping) and variant:
-        return ",".join(values_text(str(k), [v]) for k, v in variant.items())
+        return variant_of(variant)
     raise UserError(f"variants: each is {{key: value}} or 'KEY=VALUE[,KEY=VALUE]' (got {variant!r})")
 
 
@@ -192,17 +201,23 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
         A study's outcome (``root``, ``results``, ``paths``: ``json``, ``md``, ``png``; ``waiting``, ``failed``,
         ``notes``) with the comparison, ``report``.
     """
+    from shakerdeck.crosscheck.plan import check_seeds
     from shakerdeck.crosscheck.runner import run_crosscheck
+    from shakerdeck.crosscheck.variants import check_variants
+    from shakerdeck.study.knobs import knobs_of
 
     if isinstance(seeds, bool) or not isinstance(seeds, int | Sequence) or isinstance(seeds, str):
         raise UserError(f"seeds= is a count K or a list of seeds (got {seeds!r})")
-    seeds_text = str(seeds) if isinstance(seeds, int) else ",".join(str(int(s)) for s in seeds)
-    with spec_file(spec, Path(folder)) as path:
-        return run_crosscheck(str(path), [_variant_text(v) for v in variants], seeds_text, param_texts(at or {}),
-                              outdir=folder, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                              partition=partition, time_limit=time_limit, account=account,
-                              resubmit_failed=resubmit_failed, progress=progress, report_only=report_only,
-                              max_points=point_limit(max_points))
+    chosen = check_seeds(list(range(1, seeds + 1)) if isinstance(seeds, int) else
+                         [check_value(s, "seeds=") for s in seeds],
+                         f"--seeds {seeds}" if isinstance(seeds, int) else None)
+    base, spec_path = spec_and_path(spec)
+    ways = check_variants([_variant(v) for v in variants])
+    return run_crosscheck(base, ways, chosen, knobs_of(params_of(at or {}, "--at"), "--at"), outdir=folder,
+                          spec_path=spec_path, scheduler=scheduler, np=np, max_parallel=max_parallel,
+                          partition=partition, time_limit=time_limit, account=account,
+                          resubmit_failed=resubmit_failed, progress=progress, report_only=report_only,
+                          max_points=point_limit(max_points))
 
 
 @api_call

@@ -37,10 +37,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shakerdeck.crosscheck.plan import parse_seeds
     from shakerdeck.crosscheck.runner import run_crosscheck
+    from shakerdeck.crosscheck.variants import parse_variants
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.study.knobs import parse_knobs
 
     with one_line_warnings():
-        out = run_crosscheck(args.spec, args.variant, args.seeds, args.at, outdir=args.output,
+        spec = load_spec(args.spec)
+        variants, seeds, at = parse_variants(args.variant), parse_seeds(args.seeds), parse_knobs(args.at, "--at")
+        out = run_crosscheck(spec, variants, seeds, at, outdir=args.output, spec_path=args.spec,
                              scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
                              partition=args.partition, time_limit=args.time, account=args.account,
                              resubmit_failed=args.resubmit_failed, progress=not args.no_progress,

@@ -66,7 +66,10 @@ def _collapse(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shakerdeck.regime.axes import parse_axis
     from shakerdeck.regime.runner import run_map
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.study.knobs import parse_knob
 
     if args.collapse:
         if args.report_only:
@@ -75,11 +78,14 @@ def run(args: argparse.Namespace) -> int:
     if not args.spec or not args.x or not args.y:
         raise UserError("shakerdeck map needs SPEC, --x KEY=VALUES and --y KEY=VALUES (or --collapse DIR ...)")
     with one_line_warnings():
-        out = run_map(args.spec, args.x, args.y, outdir=args.output, hold=args.hold, seeds=args.seeds,
+        x, y = parse_axis(args.x, "--x"), parse_axis(args.y, "--y")
+        spec = load_spec(args.spec)
+        at = [parse_knob(text, "--at") for text in args.at]   # one value each: run_map checks them together
+        out = run_map(spec, x, y, outdir=args.output, spec_path=args.spec, hold=args.hold, seeds=args.seeds,
                       refine=args.refine, phases=args.phases, engine=args.engine, scheduler=args.scheduler,
                       np=args.np, max_parallel=args.max_parallel, partition=args.partition, time_limit=args.time,
                       account=args.account, resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
-                      at=args.at, report_only=args.report_only, max_points=args.max_points)
+                      at=at, report_only=args.report_only, max_points=args.max_points)
     for note in out.notes:
         print(f"note: {note}")
     analysed = sum(1 for r in out.results if r.pattern is not None)

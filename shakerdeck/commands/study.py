@@ -36,10 +36,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.study.knobs import parse_knobs
     from shakerdeck.study.runner import run_study
 
     with one_line_warnings():
-        out = run_study(args.spec, args.vary, args.at, outdir=args.output, engine=args.engine,
+        spec = load_spec(args.spec)
+        vary, at = parse_knobs(args.vary, "--vary"), parse_knobs(args.at, "--at")
+        out = run_study(spec, vary, at, outdir=args.output, spec_path=args.spec, engine=args.engine,
                         scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
                         partition=args.partition, time_limit=args.time, account=args.account,
                         resubmit_failed=args.resubmit_failed, phases=args.phases, progress=not args.no_progress,

@@ -6,7 +6,9 @@ import argparse
 
 from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
-from shakerdeck.sweep.plan import create_sweep, parse_params
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.sweep.campaign import create_sweep
+from shakerdeck.sweep.plan import parse_params
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -30,8 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     params = parse_params(args.param, args.max_points)
     with one_line_warnings():  # an absurd drive acceleration at a point
-        sweep = create_sweep(args.spec, params, args.output, seed=args.seed, engine=args.engine,
-                             model=args.model, progress=not args.no_progress, max_points=args.max_points)
+        sweep = create_sweep(load_spec(args.spec), params, args.output, spec_path=args.spec, seed=args.seed,
+                             engine=args.engine, model=args.model, progress=not args.no_progress,
+                             max_points=args.max_points)
     names = ", ".join(f"{k} ({len(v)})" for k, v in sweep.params.items())
     print(f"sweep {sweep.path}: {len(sweep.points)} points over {names}; submit with "
           f"shakerdeck submit {sweep.path}")

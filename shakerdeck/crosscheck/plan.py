@@ -12,12 +12,13 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from shakerdeck.crosscheck.variants import Variant
 from shakerdeck.errors import UserError
 from shakerdeck.spec.derived import derived
 from shakerdeck.spec.schema import AUTO, Spec, with_overrides
-from shakerdeck.study.knobs import Knob, parse_knobs
+from shakerdeck.study.knobs import Knob
 from shakerdeck.study.plan import StudyPlan, StudyPoint, format_value
 from shakerdeck.sweep.plan import GENERATE_KEYS, MAX_POINTS, Value, check_point_count, parse_values, point_id
 
@@ -25,24 +26,35 @@ VARIANT_KEY = "variant"
 MIN_SEEDS = 3
 
 
+def check_seeds(seeds: Sequence[Any], where: str | None = None) -> list[int]:
+    """The seeds of a cross-check: integers >= 1, none twice, at least :data:`MIN_SEEDS`; ``where`` names them
+    in messages (default ``--seeds S1,S2,...``)."""
+    where = where or "--seeds " + ",".join(str(s) for s in seeds)
+    if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in seeds):
+        raise UserError(f"{where}: seeds are integers >= 1")
+    out = [int(v) for v in seeds]
+    if len(set(out)) != len(out):
+        raise UserError(f"{where}: a seed is given twice")
+    if len(out) < MIN_SEEDS:
+        raise UserError(f"{where}: a paired ensemble needs at least {MIN_SEEDS} seeds for a standard error")
+    return out
+
+
+def seeds_text(seeds: Sequence[int]) -> str:
+    """The ``--seeds`` text of ``seeds``: ``K`` for 1..K, else the list."""
+    return str(len(seeds)) if list(seeds) == list(range(1, len(seeds) + 1)) else ",".join(map(str, seeds))
+
+
 def parse_seeds(text: str) -> list[int]:
     """``K`` (seeds 1..K) or a list/range of seeds (``3,4,5``, ``1..8``)."""
     where = f"--seeds {text}"
     if text.strip().isdigit():
-        seeds = list(range(1, int(text) + 1))
-    else:
-        try:
-            values = parse_values(text, "seeds")
-        except UserError as exc:
-            raise UserError(f"{where}: {exc}") from None
-        if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in values):
-            raise UserError(f"{where}: seeds are integers >= 1")
-        seeds = [int(v) for v in values]
-    if len(set(seeds)) != len(seeds):
-        raise UserError(f"{where}: a seed is given twice")
-    if len(seeds) < MIN_SEEDS:
-        raise UserError(f"{where}: a paired ensemble needs at least {MIN_SEEDS} seeds for a standard error")
-    return seeds
+        return check_seeds(list(range(1, int(text) + 1)), where)
+    try:
+        values = parse_values(text, "seeds")
+    except UserError as exc:
+        raise UserError(f"{where}: {exc}") from None
+    return check_seeds(values, where)
 
 
 @dataclass
@@ -83,11 +95,11 @@ def _variant_params(spec: Spec, variant: Variant, where: str) -> dict[str, Value
     return {f"run.{k}": v for k, v in params.items()}
 
 
-def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[str] = (),
+def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[Knob] = (),
                     max_points: int | None = MAX_POINTS) -> CrosscheckPlan:
-    """Every ``--at`` combination × seed × variant (a bad key or value is a :class:`UserError` here, and so are
-    more than ``max_points`` points, counted before any is built)."""
-    ats = parse_knobs(at, "--at")
+    """Every ``--at`` combination × seed × variant (``at``: the ``--at`` knobs; a bad key or value is a
+    :class:`UserError` here, and so are more than ``max_points`` points, counted before any is built)."""
+    ats = list(at)
     check_point_count(math.prod(len(a.values) for a in ats) * len(seeds) * len(variants), max_points,
                       "the cross-check")
     for a in ats:

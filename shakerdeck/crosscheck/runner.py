@@ -15,9 +15,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shakerdeck.crosscheck.plan import VARIANT_KEY, CrosscheckPlan, parse_seeds, plan_crosscheck
-from shakerdeck.crosscheck.variants import parse_variants
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.crosscheck.plan import VARIANT_KEY, CrosscheckPlan, check_seeds, plan_crosscheck, seeds_text
+from shakerdeck.crosscheck.variants import Variant, check_variants
+from shakerdeck.spec.schema import Spec
+from shakerdeck.study.knobs import Knob
 from shakerdeck.study.runner import StudyOutcome, check_options, run_plan
 from shakerdeck.sweep.plan import MAX_POINTS
 
@@ -30,73 +31,73 @@ class CrosscheckOutcome(StudyOutcome):
     report: dict = field(default_factory=dict)
 
 
-def crosscheck_command(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[str], outdir: str) -> str:
+def crosscheck_command(spec_path: str, plan: CrosscheckPlan, outdir: str) -> str:
     """The ``shakerdeck crosscheck`` command line that reruns (resumes) this cross-check."""
-    parts = ["shakerdeck", "crosscheck", spec_path, "--seeds", seeds]
-    for v in variants:
-        parts += ["--variant", v]
-    for a in at:
-        parts += ["--at", a]
+    parts = ["shakerdeck", "crosscheck", spec_path, "--seeds", seeds_text(plan.seeds)]
+    for v in plan.variants:
+        parts += ["--variant", v.label_option()]
+    for a in plan.at_keys:
+        parts += ["--at", a.text.removeprefix("--at ")]
     return shlex.join([*parts, "-o", outdir])
 
 
-def prepare(spec_path: str, variants: Sequence[str], seeds: str, at: Sequence[str], *, scheduler: str = "local",
-            np: int = 1, max_parallel: int | None = None, partition: str | None = None,
+def prepare(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[Knob], *,
+            scheduler: str = "local", np: int = 1, max_parallel: int | None = None, partition: str | None = None,
             time_limit: str | None = None, account: str | None = None,
             max_points: int | None = MAX_POINTS) -> CrosscheckPlan:
     """The plan, with every option checked (nothing written)."""
-    plan = plan_crosscheck(load_spec(spec_path), parse_variants(variants), parse_seeds(seeds), at, max_points)
+    plan = plan_crosscheck(spec, check_variants(variants), check_seeds(seeds), at, max_points)
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=None, partition=partition,
                   time_limit=time_limit, account=account)
     return plan
 
 
 def _check_same_crosscheck(plan: CrosscheckPlan, root: Path) -> None:
-    """A folder of another cross-check (other variants, seeds or ``--at``) is refused in the cross-check's words."""
+    """A folder of another cross-check (another spec, other variants, seeds or ``--at``) is refused in the
+    cross-check's words (:func:`shakerdeck.sweep.campaign.check_same`); a study's folder too."""
     from shakerdeck.errors import UserError
-    from shakerdeck.study.folder import STUDY_FILE, read_study
-    from shakerdeck.sweep.campaign import normal
+    from shakerdeck.study.folder import STUDY_FILE, adopt_new_schema, read_study
+    from shakerdeck.sweep.campaign import check_same
 
     if not (root / STUDY_FILE).is_file():
         return
     old = read_study(root)
-    new = normal(plan.identity())
     vary = old.get("vary")
     if not (isinstance(vary, list) and len(vary) == 1 and isinstance(vary[0], dict)
             and vary[0].get("key") == VARIANT_KEY):
         raise UserError(f"{root} holds a study ({STUDY_FILE}), not a cross-check: choose a new -o folder")
-    record = root / "crosscheck.md"
-    see = f" (see {record})" if record.is_file() else ""
-    for key, what in (("vary", "--variant"), ("at", "--seeds or --at")):
-        if old.get(key) != new[key]:
-            raise UserError(f"{root} holds a cross-check with other {what} values: repeat its command{see} to "
-                            "resume it, or choose a new -o folder")
+    check_same(root, old, plan.identity(), lambda: adopt_new_schema(root, old, plan), what="cross-check",
+               flags=(("vary", "--variant"), ("at", "--seeds or --at")), see=root / "crosscheck.md")
 
 
-def run_crosscheck(spec_path: str | os.PathLike[str], variants: Sequence[str] = (), seeds: str = "8",
-                   at: Sequence[str] = (), *, outdir: str | os.PathLike[str], scheduler: str = "local", np: int = 1,
+def run_crosscheck(spec: Spec, variants: Sequence[Variant] = (), seeds: Sequence[int] = tuple(range(1, 9)),
+                   at: Sequence[Knob] = (), *, outdir: str | os.PathLike[str],
+                   spec_path: str | os.PathLike[str] | None = None, scheduler: str = "local", np: int = 1,
                    max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
                    account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
                    runner: Sequence[str] | None = None, report_only: bool = False,
                    max_points: int | None = MAX_POINTS) -> CrosscheckOutcome:
-    """Run the paired cross-check of ``spec_path`` into ``outdir`` (see the module docstring); ``report_only``:
-    run nothing, compare the seeds whose runs have finished (e.g. while the others are queued on a cluster).
+    """Run the paired cross-check of ``spec`` into ``outdir`` (see the module docstring); ``report_only``: run
+    nothing, compare the seeds whose runs have finished (e.g. while the others are queued on a cluster).
 
-    ``variants``: ``--variant`` texts (default: LAMMPS and the reference engine, both automatic); ``seeds``:
-    ``K`` or a list of seeds; ``at``: ``--at KEY=VALUES`` texts; the scheduler options as for ``submit``.
+    ``variants``: the variants (default: LAMMPS and the reference engine, both automatic;
+    :func:`~shakerdeck.crosscheck.variants.parse_variants` reads ``--variant`` texts,
+    :func:`~shakerdeck.crosscheck.variants.variant_of` the API's mappings); ``seeds``: the seeds (default 1..8);
+    ``at``: the ``--at`` knobs; ``spec_path``: the file ``spec`` was read from, which the records name (``None``:
+    the folder's own ``spec.toml``); the scheduler options as for ``submit``.
     """
     from shakerdeck.crosscheck.report import compare, write_outputs
 
-    spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = prepare(spec_arg, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
+    out_arg = str(outdir)
+    plan = prepare(spec, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
                    partition=partition, time_limit=time_limit, account=account, max_points=max_points)
-    _check_same_crosscheck(plan, Path(out_arg))
-    outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
+    _check_same_crosscheck(plan, Path(out_arg).resolve())
+    outcome = run_plan(plan, spec_path, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
                        partition=partition, time_limit=time_limit, account=account,
                        resubmit_failed=resubmit_failed, phases=None, progress=progress, runner=runner,
                        outcome_type=CrosscheckOutcome, report_only=report_only)
     report = compare(plan, outcome.results, progress=progress)
-    report["command"] = crosscheck_command(spec_arg, [v.label_option() for v in plan.variants], seeds, at, out_arg)
+    report["command"] = crosscheck_command(outcome.spec, plan, out_arg)
     outcome.report = report
     outcome.paths = write_outputs(outcome.root, report)
     return outcome

@@ -10,9 +10,11 @@ is paired with.
 
 from __future__ import annotations
 
+import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import AUTO
@@ -70,26 +72,60 @@ class Variant:
         return out
 
 
-def _timestep(text: str, where: str) -> str:
+def _timestep(value: Any, where: str) -> str:
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        if not (math.isfinite(value) and value > 0):
+            raise UserError(f"{where}: timestep must be > 0 (got {value})")
+        return repr(float(value))
+    text = str(value)
     if text == AUTO or _TC.match(text):
         if _TC.match(text) and float(_TC.match(text).group(1)) <= 0:
             raise UserError(f"{where}: t_c/N needs N > 0")
         return text
     try:
-        value = float(text)
+        number = float(text)
     except ValueError:
         raise UserError(f"{where}: timestep must be auto, a number of seconds or t_c/N (got {text!r})") from None
-    if not value > 0:
+    if not number > 0:
         raise UserError(f"{where}: timestep must be > 0 (got {text})")
-    return repr(value)
+    return repr(number)
 
 
-def _substeps(text: str, where: str) -> str:
+def _substeps(value: Any, where: str) -> str:
+    text = str(value) if not isinstance(value, bool) else ""
     if text == AUTO:
         return text
     if not text.isdigit() or int(text) < 1:
-        raise UserError(f"{where}: reference_substeps must be auto or an integer >= 1 (got {text!r})")
+        raise UserError(f"{where}: reference_substeps must be auto or an integer >= 1 (got {value!r})")
     return str(int(text))
+
+
+def _text(value: Any) -> str:
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def variant_of(fields: Mapping[str, Any], where: str | None = None) -> Variant:
+    """A variant from its fields (``{"engine": "reference", "reference_substeps": 2}``, ``{"timestep": 1e-5}``;
+    objects, as the API passes them); ``where`` names it in messages (default ``--variant KEY=VALUE,...``)."""
+    if where is None:
+        where = "--variant " + ",".join(f"{k}={_text(v)}" for k, v in fields.items())
+    if not isinstance(fields, Mapping) or not fields:
+        raise UserError(f"{where}: expected KEY=VALUE[,KEY=VALUE...] with keys {', '.join(KEYS)}")
+    for key in fields:
+        if key not in KEYS:
+            raise UserError(f"{where}: unknown key {key!r}; a variant sets {', '.join(KEYS)}")
+    engine = fields.get("engine", "lammps")
+    if engine not in ENGINES:
+        raise UserError(f"{where}: engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    substeps = _substeps(fields.get("reference_substeps", AUTO), where)
+    if engine != "reference" and substeps != AUTO:
+        raise UserError(f"{where}: reference_substeps applies to engine=reference only")
+    integrator = fields.get("integrator", AUTO)
+    if integrator not in (AUTO, *INTEGRATORS):
+        raise UserError(f"{where}: integrator must be auto, {' or '.join(INTEGRATORS)} (got {integrator!r})")
+    if engine != "lammps" and integrator != AUTO:
+        raise UserError(f"{where}: integrator applies to engine=lammps only")
+    return Variant(str(engine), _timestep(fields.get("timestep", AUTO), where), substeps, str(integrator))
 
 
 def parse_variant(text: str) -> Variant:
@@ -106,28 +142,24 @@ def parse_variant(text: str) -> Variant:
         if key in fields:
             raise UserError(f"{where}: {key} given twice")
         fields[key] = value
-    engine = fields.get("engine", "lammps")
-    if engine not in ENGINES:
-        raise UserError(f"{where}: engine must be one of {', '.join(ENGINES)} (got {engine!r})")
-    substeps = _substeps(fields.get("reference_substeps", AUTO), where)
-    if engine != "reference" and substeps != AUTO:
-        raise UserError(f"{where}: reference_substeps applies to engine=reference only")
-    integrator = fields.get("integrator", AUTO)
-    if integrator not in (AUTO, *INTEGRATORS):
-        raise UserError(f"{where}: integrator must be auto, {' or '.join(INTEGRATORS)} (got {integrator!r})")
-    if engine != "lammps" and integrator != AUTO:
-        raise UserError(f"{where}: integrator applies to engine=lammps only")
-    return Variant(engine, _timestep(fields.get("timestep", AUTO), where), substeps, integrator)
+    return variant_of(fields, where)
 
 
-def parse_variants(texts: Sequence[str]) -> list[Variant]:
-    """The ``--variant`` options (the defaults without any); at least two, no two alike."""
-    variants = [parse_variant(t) for t in (texts or DEFAULT_VARIANTS)]
+def check_variants(variants: Sequence[Variant], names: Sequence[str] = ()) -> list[Variant]:
+    """``variants`` (the defaults without any): at least two, no two alike; ``names``: how each was given, for
+    messages (default its ``--variant`` text)."""
+    variants = list(variants) or [parse_variant(t) for t in DEFAULT_VARIANTS]
     if len(variants) < 2:
         raise UserError("a cross-check compares at least two variants: give --variant twice or more")
     seen: dict[Variant, int] = {}
     for i, v in enumerate(variants):
         if v in seen:
-            raise UserError(f"--variant {texts[i]}: the same as variant {seen[v] + 1} ({v.label})")
+            name = names[i] if i < len(names) else v.label_option()
+            raise UserError(f"--variant {name}: the same as variant {seen[v] + 1} ({v.label})")
         seen[v] = i
     return variants
+
+
+def parse_variants(texts: Sequence[str]) -> list[Variant]:
+    """The ``--variant`` options (the defaults without any); at least two, no two alike."""
+    return check_variants([parse_variant(t) for t in texts], texts)

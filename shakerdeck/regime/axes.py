@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import Spec
-from shakerdeck.study.knobs import parse_knob
-from shakerdeck.sweep.plan import Value, parse_values
+from shakerdeck.study.knobs import knob_of, parse_knob
+from shakerdeck.sweep.plan import Value, check_value, format_value, parse_values
 
 AMPLITUDE, FREQUENCY, GAMMA, DRIVE_VELOCITY = "drive.amplitude", "drive.frequency", "gamma", "drive_velocity"
 DERIVED_KEYS = (GAMMA, DRIVE_VELOCITY)
@@ -99,20 +99,17 @@ def log_spaced(values: Sequence[Value], declared: bool = False) -> bool:
     return cv(log) < cv(lin)
 
 
-def parse_axis(text: str, flag: str) -> Axis:
-    """``KEY=VALUES`` of ``--x`` or ``--y`` → :class:`Axis` (a :class:`UserError` names the option)."""
-    where = f"{flag} {text}"
-    name, sep, values = text.partition("=")
-    name = name.strip()
-    if not sep or not name or not values.strip():
-        raise UserError(f"{where}: write {flag} KEY=VALUES, e.g. {flag} amplitude=1,2,4 or {flag} "
-                        "gamma_n=log:1e2:1e5:4")
+def axis_of(name: str, values: Sequence[Value], flag: str, text: str | None = None,
+            declared_log: bool = False) -> Axis:
+    """The axis of ``flag`` (``--x`` or ``--y``) from its key and values (objects in the spec's units, as the API
+    passes them); ``text`` names it in messages (default ``FLAG NAME=VALUES``); ``declared_log``: the values were
+    given as ``log:`` (log-spaced whatever their number)."""
+    where = text or f"{flag} {name}={','.join(format_value(v) for v in values)}"
     leaf = name.removeprefix("drive.")
     if leaf in DERIVED_KEYS:
-        try:
-            vals = parse_values(values, where)
-        except UserError as exc:
-            raise UserError(str(exc).removeprefix("--param "), exc.exit_code) from None
+        if isinstance(values, str) or not isinstance(values, Sequence) or not values:
+            raise UserError(f"{where}: give the values as a list of at least one")
+        vals = [check_value(v, where) for v in values]
         bad = [v for v in vals if isinstance(v, bool) or not isinstance(v, int | float) or v <= 0]
         if bad:
             raise UserError(f"{where}: {leaf} must be a number > 0 (got {bad[0]!r})")
@@ -122,12 +119,32 @@ def parse_axis(text: str, flag: str) -> Axis:
     else:
         if name in AXIS_KEYS_REFUSED:
             raise UserError(f"{where}: {name} is no map axis; {AXIS_KEYS_REFUSED[name]}")
-        knob = parse_knob(text, flag)
+        knob = knob_of(name, values, flag, where)
         key, vals = knob.key, list(knob.values)
     if len(vals) < 2 and flag == "--x":   # a crossing needs two x values; one y value is a one-row map
         raise UserError(f"{where}: the x axis needs at least two values")
-    declared = values.strip().startswith("log:")
-    return Axis(key, name, tuple(vals), where, log_spaced(vals, declared))
+    return Axis(key, name, tuple(vals), where, log_spaced(vals, declared_log))
+
+
+def parse_axis(text: str, flag: str) -> Axis:
+    """``KEY=VALUES`` of ``--x`` or ``--y`` (the command line's text) → :class:`Axis` (a :class:`UserError`
+    names the option)."""
+    where = f"{flag} {text}"
+    name, sep, values = text.partition("=")
+    name = name.strip()
+    if not sep or not name or not values.strip():
+        raise UserError(f"{where}: write {flag} KEY=VALUES, e.g. {flag} amplitude=1,2,4 or {flag} "
+                        "gamma_n=log:1e2:1e5:4")
+    if name.removeprefix("drive.") in DERIVED_KEYS:
+        try:
+            vals = parse_values(values, where)
+        except UserError as exc:
+            raise UserError(str(exc).removeprefix("--param "), exc.exit_code) from None
+    else:
+        if name in AXIS_KEYS_REFUSED:
+            raise UserError(f"{where}: {name} is no map axis; {AXIS_KEYS_REFUSED[name]}")
+        vals = list(parse_knob(text, flag).values)
+    return axis_of(name, vals, flag, where, values.strip().startswith("log:"))
 
 
 def parse_hold(text: str | None) -> str | None:

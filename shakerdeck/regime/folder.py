@@ -22,7 +22,14 @@ from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, write_json_atomic, write_text_atomic
 from shakerdeck.regime.plan import MapPlan, MapPoint
 from shakerdeck.study.folder import adopt_new_schema, generate_points, read_points_file
-from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing
+from shakerdeck.sweep.campaign import (
+    build_folder,
+    campaign_sweep,
+    check_same,
+    generate_missing,
+    spec_source,
+    write_own_spec,
+)
 from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, SweepRecord, points_table
 
 MAP_FILE = "map.json"
@@ -72,10 +79,12 @@ def _generate_missing(plan: MapPlan, root: Path, points: Sequence[MapPoint], pro
     generate_missing(root, [p.id for p in points], "map-new", into)
 
 
-def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
+def open_map(plan: MapPlan, spec_path: str | os.PathLike[str] | None, outdir: str | os.PathLike[str], *,
              progress: bool = True, generate: bool = True) -> tuple[Path, list[MapPoint]]:
     """Create the map folder with its grid (or reuse the one of this very map); returns it and its points.
-    ``generate``: write the run folders a reused map lacks (off: read only, for a map another process runs)."""
+    ``spec_path``: the file the plan's spec was read from, which ``map.json`` names (``None``: the folder's own
+    ``spec.toml``, written from the plan's spec). ``generate``: write the run folders a reused map lacks (off:
+    read only, for a map another process runs)."""
     from shakerdeck import __version__
 
     refuse_dangling_link(outdir)
@@ -90,12 +99,14 @@ def open_map(plan: MapPlan, spec_arg: str, outdir: str | os.PathLike[str], *,
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise UserError(f"{root} exists and is not a map folder: choose a new or empty -o folder")
     points = plan.grid()
-    record = {**plan.identity(), "shakerdeck_version": __version__, "created": now_iso(),
-              "spec_path": str(Path(spec_arg).resolve()), "spec_arg": spec_arg}
+    spec_arg, resolved = spec_source(spec_path, root)
+    record = {**plan.identity(), "shakerdeck_version": __version__, "created": now_iso(), "spec_path": resolved,
+              "spec_arg": spec_arg}
 
     def fill(staging: Path) -> None:
         sp = plan.study_plan(points)
         generate_points(sp, sp.points, staging, progress)
+        write_own_spec(plan.given or plan.spec, spec_path, staging)
         _write_records(plan, staging, root, record, points)
 
     build_folder(root, "map-new", fill)

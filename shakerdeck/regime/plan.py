@@ -166,6 +166,8 @@ class MapPlan:
     fixed: dict[str, Value] = field(default_factory=dict)
     """``--at`` overrides (canonical key → value), already applied to ``spec``; every point's params hold them."""
     fixed_texts: tuple[str, ...] = ()
+    given: Spec | None = None
+    """The spec as given, before the ``--at`` overrides (``None``: ``spec``): a map folder's own ``spec.toml``."""
 
     def identity(self) -> dict:
         """What makes two maps the same (``map.json``)."""

@@ -31,7 +31,6 @@ from shakerdeck.regime.axes import (
     FREQUENCY,
     Axis,
     check_axes,
-    parse_axis,
     parse_hold,
     resolve,
 )
@@ -49,10 +48,11 @@ from shakerdeck.regime.plan import (
     seed_extension,
     seed_points,
 )
-from shakerdeck.spec.schema import Spec, load_spec
+from shakerdeck.spec.schema import Spec
+from shakerdeck.study.knobs import Knob
 from shakerdeck.study.plan import format_value
 from shakerdeck.study.results import PointResult, analyse_points
-from shakerdeck.study.runner import check_options, restart_interrupted_reference_runs
+from shakerdeck.study.runner import check_options, interrupted_reference_runs
 from shakerdeck.sweep.batch import PointStatus, submit, sweep_status
 from shakerdeck.sweep.plan import MAX_POINTS, Value, check_point_count, load_sweep
 
@@ -82,14 +82,12 @@ class MapOutcome:
         return [r.point.id for r in self.results if r.state in ("failed", "cancelled")]
 
 
-def fixed_overrides(spec: Spec, at: Sequence[str], axes: Sequence[Axis]) -> tuple[Spec, dict[str, Value]]:
-    """``--at KEY=VALUE`` options (one value each, spec fields only) applied to ``spec``."""
+def fixed_overrides(spec: Spec, at: Sequence[Knob], axes: Sequence[Axis]) -> tuple[Spec, dict[str, Value]]:
+    """``--at KEY=VALUE`` knobs (one value each, spec fields only) applied to ``spec``."""
     from shakerdeck.spec.schema import with_overrides
-    from shakerdeck.study.knobs import parse_knob
 
     fixed: dict[str, Value] = {}
-    for text in at:
-        knob = parse_knob(text, "--at")
+    for knob in at:
         if knob.key in ("seed", "engine", "model") or len(knob.values) != 1:
             raise UserError(f"{knob.text}: --at takes one value of a spec field (e.g. --at frequency=5); vary "
                             "more on an axis")
@@ -101,31 +99,36 @@ def fixed_overrides(spec: Spec, at: Sequence[str], axes: Sequence[Axis]) -> tupl
     try:
         return (with_overrides(spec, fixed) if fixed else spec), fixed
     except UserError as exc:
-        raise UserError(f"--at {' '.join(at)}: {exc}", exc.exit_code) from None
+        raise UserError(f"--at {' '.join(_at_texts(at))}: {exc}", exc.exit_code) from None
 
 
-def plan_map(spec_path: str | os.PathLike[str], x: str, y: str, *, hold: str | None = None, seeds: int = 1,
-             refine: int = 0, engine: str = "lammps", at: Sequence[str] = (),
-             max_points: int | None = MAX_POINTS) -> MapPlan:
-    """The map's plan from the option texts; its grid is validated point by point (UserError otherwise), and
-    a grid of more than ``max_points`` points is refused before any is built (``None``: no limit)."""
-    xa, ya = parse_axis(x, "--x"), parse_axis(y, "--y")
-    check_point_count(len(xa.values) * len(ya.values), max_points, "the map's grid")
-    held = check_axes(xa, ya, parse_hold(hold))
-    spec, fixed = fixed_overrides(load_spec(spec_path), at, (xa, ya))
-    plan = MapPlan(spec, xa, ya, held, engine=engine, seeds=seeds, refine=refine, fixed=fixed,
-                   fixed_texts=tuple(at))
+def _at_texts(at: Sequence[Knob]) -> tuple[str, ...]:
+    """The ``KEY=VALUE`` texts of the ``--at`` knobs (as written on the command line)."""
+    return tuple(k.text.removeprefix("--at ") for k in at)
+
+
+def plan_map(spec: Spec, x: Axis, y: Axis, *, hold: str | None = None, seeds: int = 1, refine: int = 0,
+             engine: str = "lammps", at: Sequence[Knob] = (), max_points: int | None = MAX_POINTS) -> MapPlan:
+    """The map's plan from its axes (:func:`~shakerdeck.regime.axes.parse_axis` reads the command line's,
+    :func:`~shakerdeck.regime.axes.axis_of` the API's) and ``--at`` knobs; its grid is validated point by point
+    (UserError otherwise), and a grid of more than ``max_points`` points is refused before any is built
+    (``None``: no limit)."""
+    check_point_count(len(x.values) * len(y.values), max_points, "the map's grid")
+    held = check_axes(x, y, parse_hold(hold))
+    fixed_spec, fixed = fixed_overrides(spec, at, (x, y))
+    plan = MapPlan(fixed_spec, x, y, held, engine=engine, seeds=seeds, refine=refine, fixed=fixed,
+                   fixed_texts=_at_texts(at), given=spec)
     check_plan(plan)
-    for axis in (xa, ya):
+    for axis in (x, y):
         check_axis_values(plan, axis)
     plan.grid()
-    xs = sorted(float(v) for v in xa.values) if refine else []  # type: ignore[arg-type]
+    xs = sorted(float(v) for v in x.values) if refine else []  # type: ignore[arg-type]
     for x0, x1 in itertools.pairwise(xs):  # the finest point the refinement can ask for in each interval
-        finest = math.exp(math.log(x0) + math.log(x1 / x0) / 2**refine) if xa.log else x0 + (x1 - x0) / 2**refine
+        finest = math.exp(math.log(x0) + math.log(x1 / x0) / 2**refine) if x.log else x0 + (x1 - x0) / 2**refine
         try:
-            plan.params(finest, ya.values[0], None)
+            plan.params(finest, y.values[0], None)
         except UserError as exc:
-            raise UserError(f"--refine {refine}: {xa.text} cannot be bisected {refine} times (a point it would ask "
+            raise UserError(f"--refine {refine}: {x.text} cannot be bisected {refine} times (a point it would ask "
                             f"for is refused: {exc})", exc.exit_code) from None
     return plan
 
@@ -183,29 +186,31 @@ def _stages(plan: MapPlan) -> list[str]:
     return [GRID, *(refine_stage(r) for r in range(1, plan.refine + 1)), *seeds]
 
 
-def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | os.PathLike[str],
-            hold: str | None = None, seeds: int = 1, refine: int = 0, phases: int | None = None,
-            engine: str = "lammps", scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
-            partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-            resubmit_failed: bool = False, progress: bool = True, at: Sequence[str] = (),
-            runner: Sequence[str] | None = None, report_only: bool = False,
-            max_points: int | None = MAX_POINTS) -> MapOutcome:
-    """Run (or continue) the map of ``spec_path`` over ``x`` × ``y`` (``KEY=VALUES`` texts) into ``outdir``
-    (see the module docstring); ``at``: ``KEY=VALUE`` overrides of the whole map (``--at``); the scheduler options
+def run_map(spec: Spec, x: Axis, y: Axis, *, outdir: str | os.PathLike[str],
+            spec_path: str | os.PathLike[str] | None = None, hold: str | None = None, seeds: int = 1,
+            refine: int = 0, phases: int | None = None, engine: str = "lammps", scheduler: str = "local",
+            np: int = 1, max_parallel: int | None = None, partition: str | None = None,
+            time_limit: str | None = None, account: str | None = None, resubmit_failed: bool = False,
+            progress: bool = True, at: Sequence[Knob] = (), runner: Sequence[str] | None = None,
+            report_only: bool = False, max_points: int | None = MAX_POINTS) -> MapOutcome:
+    """Run (or continue) the map of ``spec`` over the axes ``x`` × ``y`` into ``outdir`` (see the module
+    docstring); ``spec_path``: the file ``spec`` was read from, which ``map.json`` names (``None``: the folder's own
+    ``spec.toml``); ``at``: ``--at`` knobs of one value each, overrides of the whole map; the scheduler options
     as for ``shakerdeck submit``. ``report_only``: run and plan nothing — the tables from the points of the
     existing folder that have finished, as far as the stages they complete reach (``map.json`` is left alone, so
     a map still running elsewhere keeps its record)."""
     from shakerdeck.regime.table import map_row, with_point_stats
 
-    spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = plan_map(spec_arg, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at,
+    out_arg = str(outdir)
+    plan = plan_map(spec, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at,
                     max_points=max_points)
     check_options(plan.study_plan(plan.grid()), scheduler=scheduler, np=np, max_parallel=max_parallel,
                   phases=phases, partition=partition, time_limit=time_limit, account=account)
     if report_only and not (Path(out_arg) / MAP_FILE).is_file():
         raise UserError(f"--report-only: {Path(out_arg).resolve()} is not a map folder (no {MAP_FILE}); run the "
                         "map first")
-    root, points = open_map(plan, spec_arg, out_arg, progress=progress, generate=not report_only)
+    root, points = open_map(plan, spec_path, out_arg, progress=progress, generate=not report_only)
+    spec_arg = str(spec_path) if spec_path is not None else str(read_map(root).get("spec_arg", ""))
     rows: list[dict] = []
     notes: list[str] = []
     stage = GRID
@@ -230,7 +235,7 @@ def run_map(spec_path: str | os.PathLike[str], x: str, y: str, *, outdir: str | 
         sweep = load_sweep(root)
         sp = plan.study_plan(points)
         if not report_only:
-            notes += restart_interrupted_reference_runs(sweep, sp)
+            notes += interrupted_reference_runs(sweep, sp)
             sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                          time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
                          progress=progress, runner=runner)

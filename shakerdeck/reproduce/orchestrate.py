@@ -36,9 +36,12 @@ from shakerdeck.reproduce.restitution import ensure_restitution
 from shakerdeck.reproduce.reuse import link_identical, own_points
 from shakerdeck.resources import examples_dir, templates_dir
 from shakerdeck.spec.schema import Spec, load_spec, write_spec
-from shakerdeck.sweep.plan import SWEEP_FILE, SweepRecord, create_sweep, load_sweep, spec_hash
+from shakerdeck.sweep.campaign import create_sweep
+from shakerdeck.sweep.plan import SWEEP_FILE, SweepRecord, load_sweep, spec_hash
 
 SPEC_FILE = "spec.toml"
+SOURCE_FILE = "source.toml"
+"""The spec a reproduction was given from Python when no file holds it (before the mode's caps)."""
 
 
 @dataclass(frozen=True)
@@ -75,21 +78,26 @@ def _params(mode: Mode, seeds: int, base_seed: int) -> dict[str, dict[str, list]
             "seeds": {"gamma_n": list(mode.seed_gammas), "seed": list(range(base_seed, base_seed + seeds))}}
 
 
-def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, *,
+def prepare(outdir: Path, mode: Mode, given: Spec | None, spec_path: str | Path | None, seeds: int, *,
             progress: bool = True) -> tuple[dict[str, SweepRecord], dict[Path, Path], dict[str, Any]]:
-    """Write (or check and complete) the reproduction folder: record, spec, sweeps, links, restitution."""
+    """Write (or check and complete) the reproduction folder: record, spec, sweeps, links, restitution.
+
+    ``given``: the spec (``None``: the folder's own, else ``examples/paper.toml``); ``spec_path``: the file it was
+    read from, which the record names (``None`` with a spec: the folder's ``source.toml``, written from it)."""
     if seeds < 1:
         raise UserError(f"--seeds must be at least 1 (got {seeds})")
     old = read_record(outdir)
     if old is not None:
         check_mode(old, mode.name, outdir)
-    if spec_file:
-        source = Path(spec_file)
-    elif old is not None and old.get("spec_source"):
-        source = Path(old["spec_source"])  # a rerun without --spec continues with the folder's spec
+    if given is not None:
+        source, base = (Path(spec_path) if spec_path is not None else outdir / SOURCE_FILE), given
     else:
-        source = examples_dir() / "paper.toml"
-    spec, reductions = mode.reduced_spec(load_spec(source))
+        if old is not None and old.get("spec_source"):
+            source = Path(old["spec_source"])  # a rerun without --spec continues with the folder's spec
+        else:
+            source = examples_dir() / "paper.toml"
+        base = load_spec(source)
+    spec, reductions = mode.reduced_spec(base)
     digest = spec_hash(spec.to_dict())
     if old is not None:
         if old.get("spec_hash") != digest and _same_as_folder_spec(outdir, spec):
@@ -102,10 +110,12 @@ def prepare(outdir: Path, mode: Mode, spec_file: str | Path | None, seeds: int, 
             raise UserError(f"{outdir} exists and is not a reproduction folder: choose a new or empty -o folder")
         record = new_record(mode.name, str(source.resolve()), digest, seeds, reductions)
         write_record(outdir, record)
+    if given is not None and spec_path is None and record.get("spec_source") == str(source.resolve()):
+        write_spec(base, source, "The spec given to shakerdeck.reproduce from Python (before the mode's caps)")
     header = (f"The spec of a --{mode.name} reproduction (shakerdeck reproduce), from {source.resolve()}"
               + "".join(f"\nrun.{k}: {v['spec']} -> {v['used']}" for k, v in reductions.items()))
-    spec_path = write_spec(spec, outdir / SPEC_FILE, header)
-    sweeps = {name: create_sweep(spec_path, params, outdir / name, progress=progress)
+    own = write_spec(spec, outdir / SPEC_FILE, header)
+    sweeps = {name: create_sweep(spec, params, outdir / name, spec_path=own, progress=progress)
               for name, params in _params(mode, seeds, spec.run.seed).items()}
     links = link_identical([sweeps[n] for n in SWEEPS])
     ensure_restitution(spec, outdir)
@@ -187,10 +197,13 @@ def run_points(outdir: Path, mode: Mode, sweeps: dict[str, SweepRecord], links: 
     return out
 
 
-def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | None = None,
-              seeds: int | None = None, opts: Options = Options(), report_only: bool = False,
-              maps: Sequence[str | Path] = ()) -> Outcome:
+def reproduce(outdir: str | Path | None, mode: Mode, *, spec: Spec | None = None,
+              spec_path: str | Path | None = None, seeds: int | None = None, opts: Options = Options(),
+              report_only: bool = False, maps: Sequence[str | Path] = ()) -> Outcome:
     """Run (or continue) a reproduction in ``outdir`` (default: the mode's folder) and write its report.
+
+    ``spec``: the spec (default: the folder's own, else ``examples/paper.toml``); ``spec_path``: the file it was
+    read from, which ``reproduction.json`` names (``None``: the folder's ``source.toml``, written from ``spec``).
 
     ``report_only``: analyse what has finished and write the report from the folder's files alone (its sweeps
     as they are; no spec is read, nothing generated or submitted). With a job-array scheduler the call returns
@@ -214,7 +227,7 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec_file: str | Path | 
         check_mode(old, mode.name, root)
         sweeps, links, record = existing_sweeps(root), {}, old
     else:
-        sweeps, links, record = prepare(root, mode, spec_file, n_seeds, progress=opts.progress)
+        sweeps, links, record = prepare(root, mode, spec, spec_path, n_seeds, progress=opts.progress)
     out = Outcome(root, sweeps, links)
     outcome = "interrupted"
     try:

@@ -24,7 +24,15 @@ from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, write_json_atomic
 from shakerdeck.study.plan import SWEEP_ENGINE, StudyPlan, StudyPoint
 from shakerdeck.sweep.campaign import adopt_new_schema as campaign_adopt
-from shakerdeck.sweep.campaign import build_folder, campaign_sweep, check_same, generate_missing, normal
+from shakerdeck.sweep.campaign import (
+    build_folder,
+    campaign_sweep,
+    check_same,
+    generate_missing,
+    normal,
+    spec_source,
+    write_own_spec,
+)
 from shakerdeck.sweep.plan import (
     SWEEP_FILE,
     TABLE_FILE,
@@ -71,8 +79,7 @@ def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
 def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> SweepRecord:
     from shakerdeck import __version__
 
-    meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": str(Path(spec_path).resolve()),
-            "study": STUDY_FILE}
+    meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": spec_path, "study": STUDY_FILE}
     return campaign_sweep(root, spec_hash(plan.spec.to_dict()), ((p.index, p.id, p.params) for p in plan.points),
                           engine=SWEEP_ENGINE, meta=meta)
 
@@ -93,14 +100,17 @@ def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, p
             raise UserError(f"point {p.id} ({where}): {exc}", exc.exit_code) from None
 
 
-def _create(plan: StudyPlan, spec_path: str, root: Path, progress: bool) -> None:
+def _create(plan: StudyPlan, spec_path: str | os.PathLike[str] | None, root: Path, progress: bool) -> None:
     """Build the whole study in a staging folder, then move it to ``root`` (absent or empty)."""
+    spec_arg, resolved = spec_source(spec_path, root)
+
     def fill(staging: Path) -> None:
         generate_points(plan, plan.points, staging, progress)
-        sweep = _sweep(plan, root, spec_path)
+        write_own_spec(plan.spec, spec_path, staging)
+        sweep = _sweep(plan, root, resolved)
         write_json_atomic(staging / SWEEP_FILE, sweep.to_json(), durable=False)
         (staging / TABLE_FILE).write_text(points_table(sweep))
-        study = {**plan.identity(), "spec_path": str(Path(spec_path).resolve()), "spec_arg": spec_path,
+        study = {**plan.identity(), "spec_path": resolved, "spec_arg": spec_arg,
                  "created": sweep.meta["created"], "notes": plan.notes,
                  "points": [p.to_json() for p in plan.points]}
         write_json_atomic(staging / STUDY_FILE, study, durable=False)
@@ -120,9 +130,11 @@ def _complete(plan: StudyPlan, root: Path, progress: bool) -> SweepRecord:
     return sweep
 
 
-def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str], outdir: str | os.PathLike[str], *,
+def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str] | None, outdir: str | os.PathLike[str], *,
                progress: bool = True) -> SweepRecord:
-    """Create the study folder (or reuse the one of this very study); returns its sweep."""
+    """Create the study folder (or reuse the one of this very study); returns its sweep. ``spec_path``: the file
+    the plan's spec was read from, which the records name (``None``: the folder's own ``spec.toml``, written from
+    the plan's spec)."""
     refuse_dangling_link(outdir)
     root = Path(outdir).resolve()
     if (root / STUDY_FILE).is_file():
@@ -130,5 +142,5 @@ def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str], outdir: str |
         return _complete(plan, root, progress)
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise UserError(f"{root} exists and is not a study folder: choose a new or empty -o folder")
-    _create(plan, str(spec_path), root, progress)
+    _create(plan, spec_path, root, progress)
     return load_sweep(root)

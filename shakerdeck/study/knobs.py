@@ -5,18 +5,19 @@ A key is any spec field, as a unique leaf name (``mu``) or a dotted path (``mate
 ``reference``: the engine the point runs with), ``model`` (``exact``, ``stock``) and ``seed`` (the initial
 configuration's seed). Nothing here knows any particular field: whatever the schema holds can be varied. Values
 are read as :func:`shakerdeck.sweep.plan.parse_values` reads them (numbers, ``true``/``false``, words, ``lin:``,
-``log:``, ``I..J``) in the spec's units (cgs); whether a value suits its field is checked when the points are
-built (:mod:`shakerdeck.study.plan`).
+``log:``, ``I..J``) in the spec's units (cgs); from Python they are given as objects (:func:`knobs_of`), and
+both become the same :class:`Knob`. Whether a value suits its field is checked when the points are built
+(:mod:`shakerdeck.study.plan`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import describe_fields
-from shakerdeck.sweep.plan import GENERATE_KEYS, Value, parse_values
+from shakerdeck.sweep.plan import GENERATE_KEYS, Value, check_value, format_value, parse_values
 
 AT_KEYS_REFUSED = ("engine",)
 """Keys that are no ``--at`` key (vary the engine with ``--vary engine=...``)."""
@@ -90,17 +91,16 @@ def _check_choice(knob: Knob) -> None:
             raise UserError(f"{knob.text}: seeds must be positive integers (got {bad[0]!r}), e.g. seed=2,3")
 
 
-def parse_knob(text: str, flag: str) -> Knob:
-    """``KEY=VALUES`` of option ``flag`` (``--vary`` or ``--at``) → :class:`Knob`."""
-    where = f"{flag} {text}"
-    name, sep, values = text.partition("=")
-    name = name.strip()
-    if not sep or not name:
-        raise UserError(f"{where}: write {flag} KEY=VALUES, e.g. {flag} mu=0,1 or {flag} gamma_n=1e4,1e2")
+def knob_of(name: str, values: Sequence[Value], flag: str, text: str | None = None) -> Knob:
+    """A knob of option ``flag`` (``--vary`` or ``--at``) from its name and values (objects in the spec's units,
+    as the API passes them); ``text`` names it in messages (default ``FLAG NAME=VALUES``)."""
+    where = text or f"{flag} {name}={','.join(format_value(v) for v in values)}"
     key = canonical_key(name, where)
     if flag == "--at" and key in AT_KEYS_REFUSED:
         raise UserError(f"{where}: the engine is no --at key; vary it with --vary engine=reference")
-    vals = _values(values, where)
+    if isinstance(values, str) or not isinstance(values, Sequence) or not values:
+        raise UserError(f"{where}: give the values as a list of at least one")
+    vals = [check_value(v, where) for v in values]
     if len({repr(v) for v in vals}) != len(vals):
         raise UserError(f"{where}: values repeat; give each value once")
     knob = Knob(key, name, tuple(vals), where)
@@ -108,14 +108,38 @@ def parse_knob(text: str, flag: str) -> Knob:
     return knob
 
 
-def parse_knobs(texts: Sequence[str], flag: str) -> list[Knob]:
-    """Several options of ``flag``; each key once (``mu`` and ``material.mu`` are the same key)."""
-    knobs: list[Knob] = []
-    for text in texts:
-        knob = parse_knob(text, flag)
-        twin = next((k for k in knobs if k.key == knob.key), None)
+def parse_knob(text: str, flag: str) -> Knob:
+    """``KEY=VALUES`` of option ``flag`` (``--vary`` or ``--at``) → :class:`Knob`."""
+    where = f"{flag} {text}"
+    name, sep, values = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise UserError(f"{where}: write {flag} KEY=VALUES, e.g. {flag} mu=0,1 or {flag} gamma_n=1e4,1e2")
+    if flag == "--at" and canonical_key(name, where) in AT_KEYS_REFUSED:  # the key's mistake before the values'
+        raise UserError(f"{where}: the engine is no --at key; vary it with --vary engine=reference")
+    return knob_of(name, _values(values, where), flag, where)
+
+
+def _unique(knobs: Iterable[Knob], flag: str) -> list[Knob]:
+    """``knobs`` in order unless one key is given twice (``mu`` and ``material.mu`` are the same key): the first
+    twin is refused before a later knob is read."""
+    out: list[Knob] = []
+    for knob in knobs:
+        twin = next((k for k in out if k.key == knob.key), None)
         if twin is not None:
             raise UserError(f"{flag} {knob.name} is given twice ({twin.text!r}, {knob.text!r}); give all its "
                             "values in one option")
-        knobs.append(knob)
-    return knobs
+        out.append(knob)
+    return out
+
+
+def parse_knobs(texts: Sequence[str], flag: str) -> list[Knob]:
+    """Several options of ``flag`` (the command line's texts); each key once."""
+    return _unique((parse_knob(t, flag) for t in texts), flag)
+
+
+def knobs_of(values: Mapping[str, Sequence[Value]], flag: str) -> list[Knob]:
+    """Several knobs of ``flag`` from ``{name: values}`` (objects, as the API passes them); each key once."""
+    if not isinstance(values, Mapping):
+        raise UserError(f"{flag}: give a mapping {{key: values}} (got {type(values).__name__})")
+    return _unique((knob_of(str(k), v, flag) for k, v in values.items()), flag)

@@ -27,21 +27,20 @@ from dataclasses import dataclass, field
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import Spec, with_overrides
 from shakerdeck.study.knobs import Knob
-from shakerdeck.sweep.plan import GENERATE_KEYS, MAX_POINTS, Value, check_point_count, point_id, spec_hash
+from shakerdeck.sweep.plan import (
+    GENERATE_KEYS,
+    MAX_POINTS,
+    Value,
+    check_point_count,
+    format_value,
+    point_id,
+    spec_hash,
+)
 
 BASELINE = "baseline"
 STUDY_ENGINES = ("lammps", "reference")
 SWEEP_ENGINE = "lammps"
 """The sweep's default engine: a point's ``params`` name its engine only where it differs."""
-
-
-def format_value(v: Value | None) -> str:
-    """A value as the options take it: ``true``/``false``, integers and words as they are, floats in full."""
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    return repr(v) if isinstance(v, float) else str(v)
 
 
 def short_value(v: Value | None) -> str:

@@ -19,10 +19,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shakerdeck.errors import UserError
-from shakerdeck.rundir.status import write_status
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.study.folder import STUDY_FILE, open_study
-from shakerdeck.study.knobs import parse_knobs
+from shakerdeck.spec.schema import Spec
+from shakerdeck.study.folder import STUDY_FILE, open_study, read_study
+from shakerdeck.study.knobs import Knob
 from shakerdeck.study.plan import StudyPlan, plan_study
 from shakerdeck.study.results import PointResult, analyse_points
 from shakerdeck.sweep.batch import PointStatus, Submission, submit, sweep_status
@@ -44,6 +43,8 @@ class StudyOutcome:
     statuses: list[PointStatus] = field(default_factory=list)
     waiting: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    spec: str = ""
+    """The spec file the folder's records name, as given (``spec_arg`` of ``study.json``)."""
 
     @property
     def failed(self) -> list[str]:
@@ -90,10 +91,11 @@ def check_options(plan: StudyPlan, *, scheduler: str, np: int, max_parallel: int
                                                          time_limit=time_limit, account=account))
 
 
-def restart_interrupted_reference_runs(sweep: SweepRecord, plan: StudyPlan) -> list[str]:
-    """Mark interrupted points of the reference engine that left no checkpoint (killed, not interrupted) to
-    start over; returns a note per point. A point interrupted by Ctrl-C or SIGTERM holds
-    ``restart/reference.npz`` and stays ``cancelled``: the batch layer continues it with ``--resume``."""
+def interrupted_reference_runs(sweep: SweepRecord, plan: StudyPlan) -> list[str]:
+    """A note per interrupted point of the reference engine that left no checkpoint (killed, not interrupted):
+    the batch layer resumes it, and the run stage then starts it over itself
+    (:mod:`shakerdeck.run.reference_driver`). A point interrupted by Ctrl-C or SIGTERM holds
+    ``restart/reference.npz``, from which ``--resume`` continues. Nothing is written here."""
     from shakerdeck.reference.rundir import CHECKPOINT
 
     notes = []
@@ -101,20 +103,19 @@ def restart_interrupted_reference_runs(sweep: SweepRecord, plan: StudyPlan) -> l
         point = plan.points[st.point.index]
         if point.run_engine == "reference" and st.state == "cancelled" \
                 and not (sweep.rundir(st.point) / CHECKPOINT).is_file():
-            write_status(sweep.rundir(st.point), "generated", engine="reference",
-                         reason=f"interrupted ({st.reason}); the reference engine starts over")
             notes.append(f"{point.id} ({point.label()}) was interrupted: the reference engine starts it over")
     return notes
 
 
-def write_outputs(outcome: StudyOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int) -> None:
+def write_outputs(outcome: StudyOutcome, *, phases: int | None, np: int) -> None:
     """``study.csv``, ``study.md``, ``study.png`` into the study folder; their paths go to ``outcome.paths``.
-    ``study.md`` names the spec relative to the study folder; its commands run from that folder."""
+    ``study.md`` names the spec (``outcome.spec``) relative to the study folder; its commands run from that
+    folder."""
     from shakerdeck.study.figure import study_png
     from shakerdeck.study.table import csv_text, markdown, write_text
     from shakerdeck.sweep.paths import shown
 
-    root, plan = outcome.root, outcome.plan
+    root, plan, spec_path = outcome.root, outcome.plan, outcome.spec
     at_names = [a.name for a in plan.ats]
     spec = shown(spec_path, root)  # study.md names its paths relative to the study folder and runs from there
     command = study_command(spec, plan, ".", phases)
@@ -126,47 +127,48 @@ def write_outputs(outcome: StudyOutcome, spec_path: str, outdir: str, *, phases:
                                      "one knob at a time")
 
 
-def run_study(spec_path: str | os.PathLike[str], vary: Sequence[str], at: Sequence[str] = (), *,
-              outdir: str | os.PathLike[str], engine: str = "lammps", scheduler: str = "local", np: int = 1,
-              max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-              account: str | None = None, resubmit_failed: bool = False, phases: int | None = None,
-              progress: bool = True, runner: Sequence[str] | None = None,
+def run_study(spec: Spec, vary: Sequence[Knob], at: Sequence[Knob] = (), *, outdir: str | os.PathLike[str],
+              spec_path: str | os.PathLike[str] | None = None, engine: str = "lammps", scheduler: str = "local",
+              np: int = 1, max_parallel: int | None = None, partition: str | None = None,
+              time_limit: str | None = None, account: str | None = None, resubmit_failed: bool = False,
+              phases: int | None = None, progress: bool = True, runner: Sequence[str] | None = None,
               max_points: int | None = MAX_POINTS) -> StudyOutcome:
-    """Run a one-knob-at-a-time study of ``spec_path`` into ``outdir`` (see the module docstring).
+    """Run a one-knob-at-a-time study of ``spec`` into ``outdir`` (see the module docstring).
 
-    ``vary`` / ``at``: the ``KEY=VALUES`` texts of ``--vary`` / ``--at``; ``engine``: the baseline's engine
-    (``lammps`` or ``reference``); the scheduler options as for ``shakerdeck submit``; ``phases``: also the
-    phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for each point;
-    ``max_points``: more points are refused before any is planned (``None``: no limit).
+    ``vary`` / ``at``: the knobs of ``--vary`` / ``--at`` (:func:`shakerdeck.study.knobs.parse_knobs` reads the
+    command line's, :func:`~shakerdeck.study.knobs.knobs_of` the API's); ``spec_path``: the file ``spec`` was
+    read from, which the folder's records name (``None``: the folder's own ``spec.toml``); ``engine``: the
+    baseline's engine (``lammps`` or ``reference``); the scheduler options as for ``shakerdeck submit``;
+    ``phases``: also the phase-resolved analysis in K bins; ``runner``: the command that starts ``shakerdeck`` for
+    each point; ``max_points``: more points are refused before any is planned (``None``: no limit).
     """
-    spec_arg, out_arg = str(spec_path), str(outdir)
-    plan = plan_study(load_spec(spec_arg), parse_knobs(vary, "--vary"), parse_knobs(at, "--at"), engine,
-                      max_points)
+    plan = plan_study(spec, vary, at, engine, max_points)
     check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=phases,
                   partition=partition, time_limit=time_limit, account=account)
-    outcome = run_plan(plan, spec_arg, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
+    outcome = run_plan(plan, spec_path, str(outdir), scheduler=scheduler, np=np, max_parallel=max_parallel,
                        partition=partition, time_limit=time_limit, account=account,
                        resubmit_failed=resubmit_failed, phases=phases, progress=progress, runner=runner)
-    write_outputs(outcome, spec_arg, out_arg, phases=phases, np=np)
+    write_outputs(outcome, phases=phases, np=np)
     return outcome
 
 
-def run_plan(plan: StudyPlan, spec_arg: str, out_arg: str, *, scheduler: str, np: int, max_parallel: int | None,
-             partition: str | None, time_limit: str | None, account: str | None, resubmit_failed: bool,
-             phases: int | None, progress: bool, runner: Sequence[str] | None,
+def run_plan(plan: StudyPlan, spec_path: str | os.PathLike[str] | None, out_arg: str, *, scheduler: str, np: int,
+             max_parallel: int | None, partition: str | None, time_limit: str | None, account: str | None,
+             resubmit_failed: bool, phases: int | None, progress: bool, runner: Sequence[str] | None,
              outcome_type: type[StudyOutcome] = StudyOutcome, report_only: bool = False) -> StudyOutcome:
     """Open (or reuse) the plan's study folder, run its unfinished points through the batch layer and analyse
     the finished ones; an ``outcome_type`` (a :class:`StudyOutcome`) without the tables (the caller writes
-    them). ``report_only``: run nothing, analyse what has finished in an existing folder (the tables then hold
-    the finished points only, and ``waiting`` lists the others)."""
+    them). ``spec_path`` as for :func:`run_study`. ``report_only``: run nothing, analyse what has finished in an
+    existing folder (the tables then hold the finished points only, and ``waiting`` lists the others)."""
     if report_only and not (Path(out_arg) / STUDY_FILE).is_file():
         raise UserError(f"{Path(out_arg).resolve()} holds no {STUDY_FILE}: nothing to report; run the same "
                         "command without --report-only first")
-    sweep = open_study(plan, spec_arg, out_arg, progress=progress)
+    sweep = open_study(plan, spec_path, out_arg, progress=progress)
+    spec_arg = str(spec_path) if spec_path is not None else str(read_study(sweep.path).get("spec_arg", ""))
     sub: Submission | None = None
     notes: list[str] = []
     if not report_only:
-        notes += restart_interrupted_reference_runs(sweep, plan)
+        notes += interrupted_reference_runs(sweep, plan)
         sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                      time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress,
                      runner=runner)
@@ -181,4 +183,4 @@ def run_plan(plan: StudyPlan, spec_arg: str, out_arg: str, *, scheduler: str, np
     else:
         waiting = [s.point.id for s in statuses if s.state in ("pending", "running")]
     return outcome_type(sweep.path, plan, results, {}, sub, statuses, waiting=waiting,
-                        notes=[*plan.notes, *notes])
+                        notes=[*plan.notes, *notes], spec=spec_arg)

@@ -1,4 +1,6 @@
-"""Parameter sweeps: ``--param`` parsing, the cartesian product of points, and the sweep folder.
+"""Parameter sweeps: ``--param`` parsing (and the same checks of parameters given as objects), the cartesian
+product of points, and the sweep folder's record (:class:`SweepRecord`, ``sweep.json``, ``sweep.csv``); the
+folder is written by the campaign core, :func:`shakerdeck.sweep.campaign.create_sweep`.
 
 A sweep folder holds one run folder per point (``SWEEPDIR/p0000``, ``p0001``, …, each written by
 :func:`shakerdeck.deck.render.generate` from the base spec with that point's overrides), ``sweep.json`` (the sweep's
@@ -18,16 +20,15 @@ import json
 import math
 import os
 import re
-import shutil
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.errors import UserError, refuse_dangling_link
-from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
+from shakerdeck.errors import UserError
+from shakerdeck.fileio import write_json_atomic, write_text_atomic
 from shakerdeck.rundir.manifest import Manifest
-from shakerdeck.spec.schema import Spec, load_spec, with_overrides
+from shakerdeck.spec.schema import Spec, with_overrides
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -156,6 +157,61 @@ def parse_values(spec: str, param: str = "") -> list[Value]:
     return [_scalar(t, param) for t in s.split(",")]
 
 
+def format_value(v: Value | None) -> str:
+    """A value as the options take it: ``true``/``false``, integers and words as they are, floats in full."""
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(v) if isinstance(v, float) else str(v)
+
+
+def check_value(value: Any, where: str) -> Value:
+    """One parameter value given as an object (int, float, bool or word; numpy scalars as the numbers they
+    hold): the value itself, or a :class:`UserError` naming ``where``."""
+    item = getattr(value, "item", None)
+    if item is not None and type(value).__module__ == "numpy" and getattr(value, "shape", None) == ():
+        value = item()
+    if isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise UserError(f"{where}: {value!r} is not a finite number")
+        return value
+    raise UserError(f"{where}: {value!r} is not a number, true/false or a word")
+
+
+def check_param(name: str, values: Sequence[Any], where: str | None = None) -> tuple[str, list[Value]]:
+    """A parameter given as a name and its values (objects, in the spec's units): the checks of ``--param``
+    (a field name, values that do not repeat, integer seeds); ``where`` names it in messages (default its
+    ``--param`` text)."""
+    if where is None:
+        where = f"--param {name}={','.join(format_value(v) for v in values)!r}"
+    if not _NAME.fullmatch(name):
+        raise UserError(f"{where}: {name!r} is not a spec field name (a leaf name or dotted path)")
+    if isinstance(values, str) or not isinstance(values, Sequence):
+        raise UserError(f"{where}: give the values as a list")
+    vals = [check_value(v, where) for v in values]
+    if not vals:
+        raise UserError(f"{where}: no values; give at least one")
+    if len(set(map(repr, vals))) != len(vals):
+        raise UserError(f"{where}: values repeat; each point must be distinct")
+    if name == "seed" and not all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
+        raise UserError(f"{where}: seeds must be integers, e.g. seed=1..5")
+    return name, vals
+
+
+def check_params(params: Mapping[str, Sequence[Any]], max_points: int | None = MAX_POINTS) \
+        -> dict[str, list[Value]]:
+    """A sweep's parameters given as objects (``{name: values}``, the first varying slowest), checked as
+    :func:`parse_params` checks the ``--param`` texts; more than ``max_points`` points are refused."""
+    if not isinstance(params, Mapping):
+        raise UserError(f"parameters must be a mapping {{name: values}} (got {type(params).__name__})")
+    out = dict(check_param(str(k), v) for k, v in params.items())
+    check_point_count(math.prod(len(v) for v in out.values()), max_points)
+    return out
+
+
 def parse_param(text: str) -> tuple[str, list[Value]]:
     """``name=values`` → ``(name, values)``; see :func:`parse_values` for the value forms."""
     name, sep, values = text.partition("=")
@@ -164,12 +220,7 @@ def parse_param(text: str) -> tuple[str, list[Value]]:
         raise UserError(f"--param {text!r}: write NAME=VALUES, e.g. gamma_n=log:50:10000:30")
     if not _NAME.fullmatch(name):
         raise UserError(f"--param {text!r}: {name!r} is not a spec field name (a leaf name or dotted path)")
-    vals = parse_values(values, text)
-    if len(set(map(repr, vals))) != len(vals):
-        raise UserError(f"--param {text!r}: values repeat; each point must be distinct")
-    if name == "seed" and not all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
-        raise UserError(f"--param {text!r}: seeds must be integers, e.g. seed=1..5")
-    return name, vals
+    return check_param(name, parse_values(values, text), f"--param {text!r}")
 
 
 def parse_params(texts: Sequence[str], max_points: int | None = MAX_POINTS) -> dict[str, list[Value]]:
@@ -289,7 +340,7 @@ def load_sweep(sweepdir: str | os.PathLike[str]) -> SweepRecord:
         raise UserError(f"{f} is damaged ({exc}): recreate the sweep in a new folder") from None
 
 
-def _point_spec(spec: Spec, point: Point) -> Spec:
+def point_spec(spec: Spec, point: Point) -> Spec:
     """The base spec with ``point``'s overrides, re-validated (a :class:`UserError` names the point)."""
     try:
         return with_overrides(spec, point.overrides) if point.overrides else spec
@@ -316,95 +367,3 @@ def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
         return Manifest.read(manifest_path.parent, missing="").recorded_spec().to_dict() == spec.to_dict()
     except (OSError, ValueError, KeyError, UserError):
         return False
-
-
-def _existing_sweep(root: Path, digest: str, params: dict[str, list[Value]], engine: str, model: str,
-                    seed: int | None, point_specs: dict[int, Spec] | None = None) -> SweepRecord | None:
-    """The sweep already in ``root`` if it is this one, ``None`` if ``root`` is free; otherwise a UserError.
-
-    A stored spec hash from an older schema is accepted when the first point's recorded spec, read with
-    today's schema, is the point's spec now (see :func:`same_resolved_spec`); the hash is then updated.
-    """
-    if (root / SWEEP_FILE).is_file():
-        old = load_sweep(root)
-        if old.spec_hash != digest and point_specs and old.points:
-            first = old.points[0]
-            manifest = old.rundir(first) / "manifest.json"
-            if first.index in point_specs and same_resolved_spec(manifest, point_specs[first.index]):
-                adopt_spec_hash(old, digest)
-        if old.spec_hash != digest:
-            raise UserError(f"{root} holds a sweep of another spec ({old.meta.get('spec_path', '?')}): "
-                            "choose a new -o folder")
-        if (old.params, old.engine, old.model, old.seed) != (params, engine, model, seed):
-            raise UserError(f"{root} holds a sweep of this spec with other --param/--seed/--engine/--model "
-                            "values: choose a new -o folder")
-        return old
-    if root.exists() and (not root.is_dir() or any(root.iterdir())):
-        raise UserError(f"{root} exists and is not a sweep folder: choose a new or empty -o folder")
-    return None
-
-
-def _generate_points(sweep: SweepRecord, todo: Sequence[Point], specs: dict[int, Spec], *, new: bool,
-                     progress: bool) -> None:
-    """Generate the ``todo`` points, all of them, before the sweep folder is touched.
-
-    Each point is generated (every check ``generate`` makes) into a hidden staging folder beside or inside
-    the sweep folder; only when all succeeded are ``sweep.json`` / ``sweep.csv`` written (for a ``new``
-    sweep) and the run folders moved in. A point that fails leaves nothing behind and names itself.
-    """
-    from tqdm.auto import tqdm
-
-    from shakerdeck.deck.render import generate
-
-    for p in todo:
-        if sweep.rundir(p).exists():
-            raise UserError(f"point {p.id}: {sweep.rundir(p)} exists without manifest.json (not written by "
-                            "shakerdeck sweep, or damaged): remove it and rerun the same command")
-    staging = staging_folder(sweep.path, "new", inside=True)
-    try:
-        for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
-            kw = {k: p.params.get(k, default) for k, default in
-                  (("seed", sweep.seed), ("engine", sweep.engine), ("model", sweep.model))}
-            try:
-                generate(specs[p.index], staging / p.id, **kw)
-            except UserError as exc:
-                raise UserError(f"point {p.id} ({p.label()}): {exc}", exc.exit_code) from None
-        sweep.path.mkdir(parents=True, exist_ok=True)
-        if new:  # the identity first: a sweep killed while moving points in is completed by a rerun
-            write_json_atomic(sweep.path / SWEEP_FILE, sweep.to_json(), durable=False)
-            write_text_atomic(sweep.path / TABLE_FILE, points_table(sweep), durable=False)
-        for p in todo:
-            (staging / p.id).rename(sweep.rundir(p))
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-
-
-def create_sweep(spec_path: str | os.PathLike[str], params: dict[str, list[Value]],
-                 sweepdir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
-                 model: str = "exact", progress: bool = True, max_points: int | None = MAX_POINTS) -> SweepRecord:
-    """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point.
-
-    More than ``max_points`` points (``None``: no limit) are refused before anything is planned.
-
-    Every point is checked in full (its overridden spec, derived quantities, geometry, deck: all that
-    ``generate`` checks) before anything is written; a bad point is a :class:`UserError` naming it and its
-    field, and leaves no sweep folder behind. Re-running with the same spec and parameters generates only the
-    points still missing; a folder made from another spec or other parameters is refused.
-    """
-    from shakerdeck import __version__
-
-    check_point_count(math.prod(len(v) for v in params.values()), max_points)
-    spec = load_spec(spec_path)
-    digest = spec_hash(spec.to_dict())
-    points = plan_points(params)
-    refuse_dangling_link(sweepdir)
-    root = Path(sweepdir).resolve()
-    point_specs = {p.index: _point_spec(spec, p) for p in points}
-    old = _existing_sweep(root, digest, params, engine, model, seed, point_specs)
-    sweep = old or SweepRecord(root, digest, params, points, engine=engine, model=model, seed=seed,
-                         meta={"shakerdeck_version": __version__, "created": now_iso(),
-                               "spec_path": str(Path(spec_path).resolve())})
-    todo = [p for p in sweep.points if not sweep.is_generated(p)]
-    if todo:
-        _generate_points(sweep, todo, point_specs, new=old is None, progress=progress)
-    return sweep

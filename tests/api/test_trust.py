@@ -149,10 +149,13 @@ def test_a_sweep_over_amplitude_has_an_amplitude_column(tmp_path):
 
 def test_a_gamma_n_sweep_table_keeps_its_columns(tmp_path):
     """A sweep over γ_n alone gets no further column: committed γ_n tables regenerate identically."""
-    from shakerdeck.sweep.plan import create_sweep, parse_params
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.sweep.campaign import create_sweep
+    from shakerdeck.sweep.plan import parse_params
     from shakerdeck.sweep.summary import COLUMNS, sweep_table, swept_knobs
 
-    made = create_sweep(TINY, parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", progress=False)
+    made = create_sweep(load_spec(TINY), parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", spec_path=TINY,
+                        progress=False)
     dirs = [made.rundir(p) for p in made.points]
     knobs = swept_knobs(dirs)
     assert knobs == {str(d): {} for d in dirs}

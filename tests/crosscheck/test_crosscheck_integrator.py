@@ -10,6 +10,7 @@ from shakerdeck.crosscheck.plan import plan_crosscheck
 from shakerdeck.crosscheck.variants import parse_variant, parse_variants
 from shakerdeck.errors import UserError
 from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.knobs import parse_knobs
 
 TINY = Path(__file__).resolve().parents[2] / "examples" / "tiny.toml"
 
@@ -40,4 +41,4 @@ def test_bad_integrator_variants(text: str, needle: str) -> None:
 
 def test_integrator_is_not_an_at_key() -> None:
     with pytest.raises(UserError, match="set by --seeds / --variant"):
-        plan_crosscheck(load_spec(TINY), parse_variants([]), [1], ["integrator=fused,stock"])
+        plan_crosscheck(load_spec(TINY), parse_variants([]), [1], parse_knobs(["integrator=fused,stock"], "--at"))

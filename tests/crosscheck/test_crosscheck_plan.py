@@ -10,13 +10,14 @@ from shakerdeck.crosscheck.variants import parse_variant, parse_variants
 from shakerdeck.errors import UserError
 from shakerdeck.spec.derived import derived
 from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.study.knobs import parse_knobs
 
 
 def test_points_are_at_combinations_times_seeds_times_variants_in_order():
     spec = load_spec(TINY)
     variants = parse_variants(["engine=lammps", "engine=lammps,timestep=t_c/50",
                                "engine=reference,reference_substeps=2"])
-    plan = plan_crosscheck(spec, variants, parse_seeds("3"), ["gamma_n=1e4,1e2"])
+    plan = plan_crosscheck(spec, variants, parse_seeds("3"), parse_knobs(["gamma_n=1e4,1e2"], "--at"))
     assert len(plan.points) == 2 * 3 * 3
     assert [p.id for p in plan.points][:2] == ["p0000", "p0001"]
     first = [p.params for p in plan.points[:3]]
@@ -69,7 +70,7 @@ def test_bad_seeds_and_duplicates():
     with pytest.raises(UserError, match="the same as variant 1"):
         parse_variants(["engine=lammps", "engine=lammps,timestep=auto"])
     with pytest.raises(UserError, match="set by --seeds"):
-        plan_crosscheck(load_spec(TINY), parse_variants([]), [1, 2, 3], ["seed=1,2"])
+        plan_crosscheck(load_spec(TINY), parse_variants([]), [1, 2, 3], parse_knobs(["seed=1,2"], "--at"))
 
 
 @pytest.mark.integration

@@ -14,10 +14,13 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
-from shakerdeck.sweep.plan import SweepRecord, create_sweep, plan_points
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.sweep.campaign import create_sweep
+from shakerdeck.sweep.plan import SweepRecord, plan_points
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
@@ -81,7 +84,7 @@ def standin_sweep(root: Path, n: int, *, seconds: float = 0.5, spec_hash: str = 
 
 def tiny_sweep(root: Path, params: dict[str, list]) -> SweepRecord:
     """A real sweep of ``examples/tiny.toml`` (no progress bar)."""
-    return create_sweep(TINY, params, root, progress=False)
+    return create_sweep(load_spec(TINY), params, root, spec_path=TINY, progress=False)
 
 
 def cli(*args: str, env: dict[str, str] | None = None,
@@ -154,3 +157,13 @@ def interrupt_when(args: list[str], ready: Callable[[], bool], what: str, timeou
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+def map_plan(spec: str | Path, x: str, y: str, *, at: Sequence[str] = (), **kw: Any):
+    """``regime.runner.plan_map`` of the spec file and the option texts, read as ``shakerdeck map`` reads them."""
+    from shakerdeck.regime.axes import parse_axis
+    from shakerdeck.regime.runner import plan_map
+    from shakerdeck.study.knobs import parse_knob
+
+    return plan_map(load_spec(spec), parse_axis(x, "--x"), parse_axis(y, "--y"),
+                    at=[parse_knob(t, "--at") for t in at], **kw)

@@ -12,12 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers.batch_helpers import TINY
+from helpers.batch_helpers import TINY, map_plan
 
 from shakerdeck.analysis.scatter import decided_z
 from shakerdeck.regime import boundary as bnd
 from shakerdeck.regime.reading import MapReading, read_map_folder
-from shakerdeck.regime.runner import plan_map
 from shakerdeck.regime.table import csv_text, with_point_stats
 from shakerdeck.reproduce import claims, mapclaims
 from shakerdeck.reproduce.readings import Reproduction
@@ -34,7 +33,7 @@ def _judge(name: str, maps):
 def map_folder(root: Path, cells, *, paper=None, amps=AMPS) -> MapReading:
     """A map over A × γ_n (TINY's spec) whose runs have u_y ``cells[(A, γ_n)]`` = (u, sem) — a list of them for
     several seeds — and the paper's 2-snapshot value ``paper[(A, γ_n)]`` (same shape); written and read back."""
-    plan = plan_map(TINY, "amplitude=" + ",".join(f"{a:g}" for a in amps),
+    plan = map_plan(TINY, "amplitude=" + ",".join(f"{a:g}" for a in amps),
                     "gamma_n=" + ",".join(f"{g:g}" for g in GAMMAS), seeds=3)
     rows = []
     for (a, g), runs in cells.items():

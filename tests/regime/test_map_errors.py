@@ -11,12 +11,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers.batch_helpers import TINY
+from helpers.batch_helpers import TINY, map_plan
 
 from shakerdeck.analysis import scatter as sc
 from shakerdeck.regime import boundary as bnd
 from shakerdeck.regime.plan import GRID, MapPoint, bisect_round
-from shakerdeck.regime.runner import _planning_sems, plan_map
+from shakerdeck.regime.runner import _planning_sems
 from shakerdeck.regime.table import columns, error_model_lines, point_stats, with_point_stats
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "regimes"
@@ -75,12 +75,12 @@ def test_the_bonferroni_z_expects_half_a_false_decision_over_n_points(n):
 
 def test_small_maps_keep_at_least_the_old_two_se():
     assert sc.decided_z(4) == 2.0 and sc.expected_false_decisions(4, 2.0) < sc.EXPECTED_FALSE
-    plan = plan_map(TINY, "amplitude=0.5,1,1.5,2,3,4,6", "gamma_n=1e2,3e2,1e3,3e3,1e4,3e4,1e5,3e5")
+    plan = map_plan(TINY, "amplitude=0.5,1,1.5,2,3,4,6", "gamma_n=1e2,3e2,1e3,3e3,1e4,3e4,1e5,3e5")
     assert plan.n_tests == 56 and plan.z == pytest.approx(sc.decided_z(56)) and 2.6 < plan.z < 2.63
 
 
 def _big_plan():
-    return plan_map(TINY, "amplitude=1,1.5,2,3,4,6,8,12,16,24", "gamma_n=1e2,1e3,1e4,1e5,1e6", seeds=3)
+    return map_plan(TINY, "amplitude=1,1.5,2,3,4,6,8,12,16,24", "gamma_n=1e2,1e3,1e4,1e5,1e6", seeds=3)
 
 
 def test_map_rows_carry_the_point_columns_and_the_committed_columns_keep_their_places():
@@ -112,7 +112,7 @@ def test_map_md_states_the_rule_and_its_expected_false_decisions():
     assert "false decisions is 0.5;" in text
     assert f"{sc.expected_false_decisions(2, sc.decided_z(50)):.2g}" in text
     assert "excess k = 8" in text and "1 of 2 positions are decided" in text
-    small = plan_map(TINY, "amplitude=1,2", "gamma_n=1e3,1e4")  # N = 4: z = 2, α = 0.0455, E = 0.18
+    small = map_plan(TINY, "amplitude=1,2", "gamma_n=1e3,1e4")  # N = 4: z = 2, α = 0.0455, E = 0.18
     text = "\n".join(error_model_lines(small, rows))
     assert "z never below 2: α = 0.0455" in text and "false decisions is 0.18;" in text
 
@@ -137,7 +137,7 @@ def test_boundary_decided_z_needs_z_se_with_the_inflated_errors():
     assert math.log(b["value_1se_hi"] / b["value_1se_lo"]) == pytest.approx(2 * b["value_se"])
     # one more decided point of each sign at ±0.6 (3 SE): decided, enclosed by 0.75 … 4
     data += [(0.75, y, 1, GRID, -0.6, 0.1), (4, y, 1, GRID, 0.6, 0.1)]
-    plan2 = plan_map(TINY, "amplitude=0.75,1,1.5,2,3,4,6,8,12,24", "gamma_n=1e2,1e3,1e4,1e5,1e6", seeds=3)
+    plan2 = map_plan(TINY, "amplitude=0.75,1,1.5,2,3,4,6,8,12,24", "gamma_n=1e2,1e3,1e4,1e5,1e6", seeds=3)
     b2 = next(b for b in bnd.boundaries(plan2, _rows(plan2, data))
               if b["kind"] == "wall_flow" and b["along"] == "x" and b["fixed_value"] == y)
     assert b2["decided_z"] is True and (b2["outer_lo_z"], b2["outer_hi_z"]) == (0.75, 4)

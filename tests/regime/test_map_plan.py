@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers.batch_helpers import TINY
+from helpers.batch_helpers import TINY, map_plan
 
 from shakerdeck.cli import main
 from shakerdeck.regime import boundary as bnd
@@ -35,13 +35,12 @@ from shakerdeck.regime.plan import (
     seed_extension,
     seed_points,
 )
-from shakerdeck.regime.runner import plan_map
 
 G, L = 981.0, 20.0  # tiny.toml: gravity (default), width
 
 
 def test_the_grid_is_every_x_in_each_row_y_slowest():
-    plan = plan_map(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4")
+    plan = map_plan(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4")
     got = [(p.id, p.x, p.y, p.seed, p.stage, p.params) for p in plan.grid()]
     assert got == [
         ("p0000", 1, 1e3, None, GRID, {AMPLITUDE: 1, "material.gamma_n": 1e3}),
@@ -52,7 +51,7 @@ def test_the_grid_is_every_x_in_each_row_y_slowest():
         ("p0005", 4, 1e4, None, GRID, {AMPLITUDE: 4, "material.gamma_n": 1e4}),
     ]
     assert plan.x.log and plan.y.log  # ratios even, differences not
-    assert not plan_map(TINY, "mu=0.1,0.3,0.5,0.7", "walls.bottom=rough,smooth").x.log
+    assert not map_plan(TINY, "mu=0.1,0.3,0.5,0.7", "walls.bottom=rough,smooth").x.log
 
 
 @pytest.mark.parametrize("values, declared, log", [
@@ -79,7 +78,7 @@ def _manifests(root, points):
 
 def test_derived_axes_write_both_drive_fields_to_the_manifest(tmp_path):
     # Γ at the spec's frequency (10 Hz): A = Γ g / ω²
-    plan = plan_map(TINY, "gamma=4,16", "gamma_n=1e3,1e4")
+    plan = map_plan(TINY, "gamma=4,16", "gamma_n=1e3,1e4")
     assert plan.hold == FREQUENCY
     root, points = open_map(plan, str(TINY), tmp_path / "gamma", progress=False)
     w = 2 * math.pi * 10.0
@@ -89,7 +88,7 @@ def test_derived_axes_write_both_drive_fields_to_the_manifest(tmp_path):
         assert m["derived"]["Gamma"] == pytest.approx(p.x, rel=1e-12)
         assert m["spec"]["material"]["gamma_n"] == p.y
     # Γ at a frequency fixed by --at (5 Hz): the points' params carry it (their rerun commands too)
-    plan = plan_map(TINY, "gamma=4,16", "gamma_n=1e3,1e4", at=["frequency=5", "walls.bottom=smooth"])
+    plan = map_plan(TINY, "gamma=4,16", "gamma_n=1e3,1e4", at=["frequency=5", "walls.bottom=smooth"])
     root, points = open_map(plan, str(TINY), tmp_path / "gamma-f5", progress=False)
     w5 = 2 * math.pi * 5.0
     for p, m in zip(points, _manifests(root, points), strict=True):
@@ -97,14 +96,14 @@ def test_derived_axes_write_both_drive_fields_to_the_manifest(tmp_path):
         assert m["spec"]["drive"]["amplitude"] == pytest.approx(p.x * G / w5**2, rel=1e-12)
         assert p.params[FREQUENCY] == 5.0 and p.params["walls.bottom"] == "smooth"
     # Aω/√(gL) at the spec's amplitude (4 cm): f = v √(gL) / (2π A)
-    plan = plan_map(TINY, "drive_velocity=0.5,1", "mu=0.3,0.5", hold="amplitude")
+    plan = map_plan(TINY, "drive_velocity=0.5,1", "mu=0.3,0.5", hold="amplitude")
     root, points = open_map(plan, str(TINY), tmp_path / "velocity", progress=False)
     for p, m in zip(points, _manifests(root, points), strict=True):
         assert m["spec"]["drive"]["amplitude"] == 4.0
         assert m["spec"]["drive"]["frequency"] == pytest.approx(p.x * math.sqrt(G * L) / (2 * math.pi * 4.0))
         assert m["derived"]["froude_like"] == pytest.approx(p.x, rel=1e-12)
     # over f at the spec's Aω/√(gL) (A = 4, f = 10): A = v √(gL) / ω
-    plan = plan_map(TINY, "frequency=5,20", "mu=0.3,0.5", hold="drive_velocity")
+    plan = map_plan(TINY, "frequency=5,20", "mu=0.3,0.5", hold="drive_velocity")
     root, points = open_map(plan, str(TINY), tmp_path / "f-at-v", progress=False)
     for p, m in zip(points, _manifests(root, points), strict=True):
         assert m["spec"]["drive"]["frequency"] == p.x
@@ -125,7 +124,7 @@ def _run_rounds(plan, u):
 def test_refinement_point_list_and_tolerance():
     # u_y = ln x − ln x0(y): sign change at x0 = 3 (row 1e3) and 5.5 (row 1e4); none in row 1e5 (all positive)
     x0 = {1e3: 3.0, 1e4: 5.5, 1e5: 0.5}
-    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4,1e5", refine=3, seeds=3)
+    plan = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4,1e5", refine=3, seeds=3)
 
     def u(x, y):
         return math.log(x) - math.log(x0[y])
@@ -151,7 +150,7 @@ def test_refinement_point_list_and_tolerance():
 
 
 def test_with_ses_only_sign_changes_that_decided_points_enclose_are_refined_and_seeded():
-    plan = plan_map(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", refine=1, seeds=2)
+    plan = map_plan(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", refine=1, seeds=2)
     u = {1e3: [-2.0, -0.1, 0.1, -0.1, 3.0],  # noise about zero between decided −2 and +3: three sign changes
          1e4: [-2.0, -1.0, 0.2, 3.0, 5.0]}   # one, between 2 (decided) and 4 (not): enclosed by 2 … 8
     grid = plan.grid()
@@ -166,7 +165,7 @@ def test_with_ses_only_sign_changes_that_decided_points_enclose_are_refined_and_
 
 
 def test_refinement_on_a_linear_axis_and_a_point_without_value():
-    plan = plan_map(TINY, "mu=0.1,0.3,0.5,0.7", "gamma_n=1e3,1e4", refine=2)
+    plan = map_plan(TINY, "mu=0.1,0.3,0.5,0.7", "gamma_n=1e3,1e4", refine=2)
     values = {p.id: (p.x - 0.42 if p.y == 1e3 else None if p.x == 0.5 else p.x - 0.42) for p in plan.grid()}
     got = next_refinement(plan, plan.grid(), values, 1)
     assert got == [(pytest.approx(0.4), 1e3)]  # the row with a failed point next to the change is not bisected
@@ -180,7 +179,7 @@ def _rows(plan, data):
 
 
 def test_boundary_records_with_seeds_spread_and_drive():
-    plan = plan_map(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4", seeds=2)
+    plan = map_plan(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4", seeds=2)
     rows = _rows(plan, [
         (1, 1e3, 7, GRID, -4.0, 0.5, 0), (2, 1e3, 7, GRID, 4.0, 0.5, 0), (4, 1e3, 7, GRID, 8.0, 0.5, 1),
         (1, 1e4, 7, GRID, -2.0, 0.5, 0), (2, 1e4, 7, GRID, -1.0, 0.5, 0), (4, 1e4, 7, GRID, 1.0, 0.8, 0),
@@ -213,7 +212,7 @@ def _with_seeds(plan, base: dict, extra: dict):
 
 
 def test_seed_extension_follows_the_seeds_mean_beyond_the_bracket():
-    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)  # spec seed 7, extra seeds 8, 9
+    plan = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)  # spec seed 7, extra seeds 8, 9
     y = 1e3
     base = {1: -3.0, 2: -1.0, 4: 0.5, 8: 5.0}  # the spec's seed crosses between 2 and 4
     # seeds 8, 9 sink at 4 as well: the mean (−0.5) keeps lo's sign → its zero is above 4 → seeds at 8
@@ -229,13 +228,13 @@ def test_seed_extension_follows_the_seeds_mean_beyond_the_bracket():
     # the mean changes sign across the bracket: nothing; one seed: nothing
     points, values = _with_seeds(plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): 1.0, (4, 9): 1.0})
     assert seed_extension(plan, points, values) == []
-    one = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4")
+    one = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4")
     assert seed_extension(one, *_with_seeds(one, base, {})) == []
     assert extend_stage(1) == "seeds-2"
 
 
 def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
-    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)
+    plan = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)
     y = 1e3
     data = [(1, y, 7, GRID, -3.0, 0.3, 0), (2, y, 7, GRID, -0.4, 0.3, 0), (4, y, 7, GRID, 0.3, 0.3, 0),
             (8, y, 7, GRID, 5.0, 0.3, 0),
@@ -266,7 +265,7 @@ def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
 
 
 def test_a_seeds_own_crossing_counts_for_the_mean_crossing_nearest_it():
-    plan = plan_map(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", seeds=2)
+    plan = map_plan(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", seeds=2)
     y = 1e3
     data = [(1, y, 7, GRID, 1.0, 0.3, 0), (2, y, 7, GRID, -1.0, 0.3, 0), (4, y, 7, GRID, -1.0, 0.3, 0),
             (8, y, 7, GRID, 1.0, 0.3, 0), (16, y, 7, GRID, 2.0, 0.3, 0),
@@ -288,7 +287,7 @@ def test_crossing_2se_against_sampling():
 
 
 def test_a_sign_change_among_undecided_points_is_not_decided():
-    plan = plan_map(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4")
+    plan = map_plan(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4")
     y = 1e3
     # decided −2 at 1, then noise −0.1, +0.1, −0.1 and a decided +3 at 16: three sign changes between them
     data = [(1, y, 7, GRID, -2.0, 0.3, 0), (2, y, 7, GRID, -0.1, 0.3, 0), (4, y, 7, GRID, 0.1, 0.3, 0),
@@ -361,7 +360,7 @@ def test_bad_options_are_one_line_errors_before_anything_is_written(tmp_path, ca
 
 
 def test_a_folder_of_another_map_is_refused(tmp_path, capsys):
-    plan = plan_map(TINY, "amplitude=1,2", "gamma_n=1e3,1e4")
+    plan = map_plan(TINY, "amplitude=1,2", "gamma_n=1e3,1e4")
     open_map(plan, str(TINY), tmp_path / "m", progress=False)
     before = sorted(p.name for p in (tmp_path / "m").iterdir())
     _error(capsys, [str(TINY), "--x", "amplitude=1,3", "--y", "gamma_n=1e3,1e4", "-o", str(tmp_path / "m")],
@@ -383,7 +382,7 @@ def test_failed_grid_points_are_marked_in_the_figure(tmp_path):
 
     from shakerdeck.regime.figure import failed_cells, map_png
 
-    plan = plan_map(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4")
+    plan = map_plan(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4")
     xn, yn, seed = plan.x.name, plan.y.name, plan.base_seed
     rows = []
     for j, g in enumerate(plan.y.values):
@@ -407,7 +406,7 @@ def test_failed_grid_points_are_marked_in_the_figure(tmp_path):
 def test_the_band_width_systematic_of_a_crossing():
     """``map.csv``'s narrow and wide band values give each crossing's ``value_narrow`` / ``value_wide`` (the seeds'
     mean crossing nearest the headline's), ``width_sys`` = half their range in ln A and the total SE."""
-    plan = plan_map(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=2)
+    plan = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=2)
     y = 1e3
     data = [(1, y, 7, GRID, -3.0, 0.3, 0), (2, y, 7, GRID, -1.0, 0.3, 0), (4, y, 7, GRID, 1.0, 0.3, 0),
             (8, y, 7, GRID, 3.0, 0.3, 0), (2, y, 8, "seeds", -1.0, 0.3, 0), (4, y, 8, "seeds", 1.0, 0.3, 0)]

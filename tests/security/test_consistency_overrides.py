@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.batch_helpers import map_plan
 
 import shakerdeck as sd
 from shakerdeck.cli import main
-from shakerdeck.regime.runner import plan_map
 from shakerdeck.spec.derived import derived
 from shakerdeck.spec.limits import check_limits
 from shakerdeck.spec.schema import EXCLUSIVE, load_spec, spec_from_dict, with_overrides
@@ -99,7 +99,7 @@ def test_map_at_a_drive_field_its_derived_axis_sets_is_refused(tmp_path: Path,
                                   "amplitude=3", "-o", str(out)])
     assert "--at drive.amplitude=3" in line and "the axes set drive.amplitude" in line and "--hold amplitude" in line
     assert not out.exists()
-    held = plan_map(TINY, "gamma=4,8", "gamma_n=1e3,3e3", at=["amplitude=3"], hold="amplitude")
+    held = map_plan(TINY, "gamma=4,8", "gamma_n=1e3,3e3", at=["amplitude=3"], hold="amplitude")
     assert {p.params["drive.amplitude"] for p in held.grid()} == {3.0}     # held: the --at value is used
 
 

@@ -16,7 +16,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.lint import lint
 from shakerdeck.plugins import plugin_path
 from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.plan import create_sweep
+from shakerdeck.sweep.campaign import create_sweep
 
 INJECTED = "y\nshell touch PWNED\n#.toml"
 #: names with a newline, a carriage return, an escape, a vertical tab and a Unicode line separator
@@ -71,7 +71,7 @@ def test_generate_then_run_executes_nothing_of_the_name(tmp_path: Path) -> None:
 
 def test_every_point_of_a_sweep_of_the_injected_spec_is_clean(tmp_path: Path) -> None:
     spec = hostile_spec(tmp_path / "specs")
-    sweep = create_sweep(spec, {"gamma_n": [1e3, 1e4]}, tmp_path / "sw", progress=False)
+    sweep = create_sweep(load_spec(spec), {"gamma_n": [1e3, 1e4]}, tmp_path / "sw", spec_path=spec, progress=False)
     assert len(sweep.points) == 2
     for point in sweep.points:
         assert_clean_deck(sweep.rundir(point) / "in.lammps", spec)

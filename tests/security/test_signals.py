@@ -235,9 +235,10 @@ def test_sigterm_during_generate_leaves_no_staging_folder(tmp_path: Path) -> Non
 def test_a_backgrounded_submit_stops_its_points_at_once(tmp_path: Path) -> None:
     """A submit started with SIGINT ignored (a background job of a shell) stops its points with SIGINT when it
     gets SIGTERM: they hear it (end ``cancelled`` at once), instead of ignoring it until the SIGKILL 30 s later."""
-    from shakerdeck.sweep.plan import create_sweep
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.sweep.campaign import create_sweep
 
-    sweep = create_sweep(TINY, {"average_cycles": [40]}, tmp_path / "sw", progress=False)
+    sweep = create_sweep(load_spec(TINY), {"average_cycles": [40]}, tmp_path / "sw", spec_path=TINY, progress=False)
     point = sweep.rundir(sweep.points[0])
     proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--no-progress"],
                             cwd=REPO, text=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,

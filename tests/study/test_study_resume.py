@@ -50,7 +50,8 @@ def test_an_interrupted_reference_point_starts_over(particle_spec, tmp_path):
     plan = plan_study(load_spec(particle_spec), parse_knobs(["engine=reference"], "--vary"))
     open_study(plan, particle_spec, out, progress=False)
     write_status(out / "p0001", "cancelled", engine="reference", reason="interrupted (SIGINT)", cycles_done=1)
-    res = run_study(particle_spec, ["engine=reference"], outdir=out, progress=False)
+    res = run_study(load_spec(particle_spec), parse_knobs(["engine=reference"], "--vary"), outdir=out,
+                    spec_path=particle_spec, progress=False)
     assert [r.state for r in res.results] == ["done", "done"]
     assert any("p0001" in n and "starts it over" in n for n in res.notes), res.notes
     assert json.loads((out / "p0001" / "status.json").read_text())["engine"] == "reference"

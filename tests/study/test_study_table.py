@@ -17,6 +17,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.runner import run_study
 
 VARY, AT = ["mu=0.2", "engine=reference"], ["gamma_n=1e4,1e2"]
@@ -24,7 +26,8 @@ PHASES = 2
 
 
 def _run(spec: Path, out: Path):
-    return run_study(spec, VARY, AT, outdir=out, phases=PHASES, progress=False)
+    return run_study(load_spec(spec), parse_knobs(VARY, "--vary"), parse_knobs(AT, "--at"), outdir=out, spec_path=spec,
+                     phases=PHASES, progress=False)
 
 
 @pytest.fixture(scope="module")

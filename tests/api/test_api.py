@@ -102,7 +102,7 @@ def test_a_sweep_of_a_spec_file_names_that_file(tmp_path):
     a = sd.sweep(spec, {"gamma_n": [2000.0, 1e4], "seed": "1..2"}, tmp_path / "a", progress=False)
     assert a.params == {"gamma_n": [2000.0, 1e4], "seed": [1, 2]} and len(a.points) == 4
     assert json.loads((a.path / "sweep.json").read_text())["spec_path"] == str(TINY)
-    assert not (tmp_path / "a.spec.toml").exists()
+    assert not (a.path / "spec.toml").exists()  # the file is named, not copied
     again = sd.sweep(TINY, {"gamma_n": "2000,10000", "seed": "1..2"}, tmp_path / "a", progress=False)
     assert again.path == a.path and again.points == a.points
     assert [s.state for s in a.status] == ["pending"] * 4
@@ -111,7 +111,7 @@ def test_a_sweep_of_a_spec_file_names_that_file(tmp_path):
 def test_a_sweep_of_another_spec_is_refused_and_its_spec_file_kept(tmp_path):
     first = sd.load_spec(TINY).with_overrides(mu=0.3)
     s = sd.sweep(first, {"gamma_n": [1e4]}, tmp_path / "s", progress=False)
-    spec_file = tmp_path / "s.spec.toml"
+    spec_file = s.path / "spec.toml"  # no file holds it: the folder keeps its own
     assert json.loads((s.path / "sweep.json").read_text())["spec_path"] == str(spec_file)
     assert sd.load_spec(spec_file) == first
     text = spec_file.read_text()
@@ -124,7 +124,7 @@ def test_a_sweep_of_another_spec_is_refused_and_its_spec_file_kept(tmp_path):
 def test_study_of_an_overridden_spec(tmp_path):
     spec = sd.load_spec(TINY).with_overrides({"walls.upper": "particles"}, average_cycles=1)
     out = sd.study(spec, {"mu": [0.0]}, tmp_path / "st", progress=False)
-    spec_file = tmp_path / "st.spec.toml"
+    spec_file = out.root / "spec.toml"
     assert sd.load_spec(spec_file) == spec
     assert len(out.results) == 2 and not out.failed and not out.waiting
     assert [(r.point.key, r.point.value) for r in out.results] == [(None, None), ("material.mu", 0.0)]

@@ -55,7 +55,7 @@ def test_the_readme_example_runs(tmp_path, monkeypatch):
 
     assert sweep.params == {"gamma_n": [50.0, 10000.0]}
     assert [s.state for s in sweep.status] == ["done", "done"]
-    spec_file = tmp_path / "sweeps" / "fig3.spec.toml"  # the overridden spec, as the sweep's points were made of
+    spec_file = tmp_path / "sweeps" / "fig3" / "spec.toml"  # the overridden spec, as the sweep's points were made of
     assert sd.load_spec(spec_file) == ns["spec"]
     assert [r.manifest["spec"]["material"]["gamma_n"] for r in sweep.runs] == [50.0, 10000.0]
     table = sweep.analysis.table

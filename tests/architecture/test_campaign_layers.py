@@ -64,3 +64,54 @@ def test_one_spec_class():
                                                                 if isinstance(n, ast.ClassDef)})
     assert owners == ["shakerdeck.spec.schema"]
     assert not [m for m, tree in TREES.items() if "spec_toml" in _defined(tree) and m != "shakerdeck.spec.schema"]
+
+
+@pytest.mark.parametrize("name", ["spec_file", "values_text", "param_texts", "_axis_text", "_variant_text",
+                                  "_existing_sweep", "_generate_points", "restart_interrupted_reference_runs"])
+def test_no_python_path_goes_through_cli_text(name):
+    """The API passes a Spec and typed values to the campaigns: the helpers that wrote a spec to a file for them
+    to re-read, or values as CLI text for them to parse again, and the sweep's own copies of the campaign core,
+    are gone (neither defined nor imported anywhere)."""
+    users = sorted(m for m, tree in TREES.items() if name in _defined(tree)
+                   or name in {n for _, n in _imported_names(tree)})
+    assert users == []
+
+
+def test_the_api_parses_only_a_users_own_text():
+    """The API builds typed entries; it imports no parser of whole option lists (``parse_params``,
+    ``parse_knobs``, ``parse_seeds``, ``parse_variants``), only the readers of one text a user gave."""
+    cli_only = {"parse_param", "parse_params", "parse_knob", "parse_knobs", "parse_seeds", "parse_variants"}
+    for module, tree in TREES.items():
+        if module.startswith("shakerdeck.api"):
+            assert not {n for _, n in _imported_names(tree)} & cli_only, module
+
+
+def test_one_sweep_class():
+    owners = sorted(m for m, tree in TREES.items() if "Sweep" in {n.name for n in ast.walk(tree)
+                                                                 if isinstance(n, ast.ClassDef)})
+    assert owners == ["shakerdeck.api.sweeps"]
+
+
+WRITERS = {"write_json_atomic", "write_text_atomic", "write_bytes_atomic", "write_text", "write_bytes"}
+
+
+def _writes(tree: ast.AST, needles: tuple[str, ...], own_writer: str = "") -> bool:
+    """Whether ``tree`` calls a file writer on a path that names one of ``needles``, or ``own_writer`` (the
+    function that writes that file)."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            func = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+            target = ast.unparse(node.func.value if isinstance(node.func, ast.Attribute) and func == "write_text"
+                                 else node.args[0]) if (node.args or func == "write_text") else ""
+            if (own_writer and func == own_writer) or (func in WRITERS and any(n in target for n in needles)):
+                return True
+    return False
+
+
+def test_only_generate_writes_a_manifest_and_only_the_run_stage_a_status():
+    """``manifest.json`` is written by ``generate`` (``deck.render``) once, ``status.json`` by the run stage
+    (``run/``, through ``rundir.status``): no campaign patches either."""
+    manifests = sorted(m for m, tree in TREES.items() if _writes(tree, ("MANIFEST_FILE", "manifest.json")))
+    assert manifests == ["shakerdeck.deck.render"]
+    statuses = sorted(m for m, tree in TREES.items() if _writes(tree, ("STATUS_FILE", "status.json"), "write_status"))
+    assert all(m.startswith(("shakerdeck.run.", "shakerdeck.rundir.")) for m in statuses), statuses

@@ -22,7 +22,6 @@ from shakerdeck.spec.schema import AUTO
 ENGINES = ("lammps", "reference")
 KEYS = ("engine", "timestep", "reference_substeps", "integrator")
 INTEGRATORS = ("fused", "stock")
-DEFAULT_VARIANTS = ("engine=lammps", "engine=reference")
 _TC = re.compile(r"^t_c/(\d+(?:\.\d*)?)$")
 
 
@@ -70,6 +69,10 @@ class Variant:
         if self.integrator != AUTO:
             out["integrator"] = self.integrator
         return out
+
+
+DEFAULT_VARIANTS = (Variant("lammps"), Variant("reference"))
+"""LAMMPS and the reference engine, both automatic: the variants of a cross-check that names none."""
 
 
 def _timestep(value: Any, where: str) -> str:
@@ -148,7 +151,7 @@ def parse_variant(text: str) -> Variant:
 def check_variants(variants: Sequence[Variant], names: Sequence[str] = ()) -> list[Variant]:
     """``variants`` (the defaults without any): at least two, no two alike; ``names``: how each was given, for
     messages (default its ``--variant`` text)."""
-    variants = list(variants) or [parse_variant(t) for t in DEFAULT_VARIANTS]
+    variants = list(variants) or list(DEFAULT_VARIANTS)
     if len(variants) < 2:
         raise UserError("a cross-check compares at least two variants: give --variant twice or more")
     seen: dict[Variant, int] = {}

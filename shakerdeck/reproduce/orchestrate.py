@@ -103,7 +103,8 @@ def prepare(outdir: Path, mode: Mode, given: Spec | None, spec_path: str | Path 
         if old.get("spec_hash") != digest and _same_as_folder_spec(outdir, spec):
             old["spec_hash"] = digest  # made before new spec fields existed: their defaults keep its behaviour
             write_record(outdir, old)
-        check_compatible(old, mode.name, digest, seeds, outdir, str(source.resolve()))
+        given_as = str(source.resolve()) if given is None or spec_path is not None else f"<{given.source}>"
+        check_compatible(old, mode.name, digest, seeds, outdir, given_as)  # an object is no file that changed
         record = old
     else:
         if outdir.exists() and (not outdir.is_dir() or any(outdir.iterdir())):

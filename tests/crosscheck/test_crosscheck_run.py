@@ -64,4 +64,5 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     assert json.loads((out / "crosscheck.json").read_text())["combos"] == report["combos"]
 
     other_variants = cli("crosscheck", str(TINY), "--seeds", "3", "-o", str(out), "--no-progress")
-    assert other_variants.returncode == 2 and "a cross-check with other --variant values" in other_variants.stderr
+    assert other_variants.returncode == 2 and "a cross-check of this spec with other --variant values" in \
+        other_variants.stderr

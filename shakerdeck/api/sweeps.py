@@ -32,7 +32,7 @@ def values_of(name: str, values: Values, where: str = "--param") -> list[Value]:
             return parse_values(values, f"{name}={values}")
         except UserError as exc:
             raise UserError(str(exc).replace("--param ", f"{where} ", 1), exc.exit_code) from None
-    if isinstance(values, bool | int | float):
+    if isinstance(values, bool | int | float) or getattr(values, "shape", None) == ():  # one value (numpy's too)
         return [values]
     try:
         return list(values)

@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from helpers.batch_helpers import TINY
 from helpers.identity import folder_snapshot
@@ -70,6 +71,9 @@ def _same_folders(a: Path, b: Path) -> None:
 def test_a_sweep_from_python_parses_no_cli_text(tmp_path, no_cli_parsing):
     sw = sd.sweep(TINY, {"gamma_n": [1000.0, 10000.0], "seed": [1, 2]}, tmp_path / "sw", progress=False)
     assert [p.params for p in sw.points][1] == {"gamma_n": 1000.0, "seed": 2}
+    same = sd.sweep(TINY, {"gamma_n": np.array([1e3, 1e4]), "seed": np.arange(1, 3)}, sw.path, progress=False)
+    assert same.points == sw.points   # numpy values are the numbers they hold: the same sweep, resumed
+    assert {type(v) for p in same.points for v in p.params.values()} == {float, int}
     with pytest.raises(sd.UserError, match="values repeat"):
         sd.sweep(TINY, {"gamma_n": [1000.0, 1000.0]}, tmp_path / "bad", progress=False)
     with pytest.raises(sd.UserError, match="seeds must be integers"):

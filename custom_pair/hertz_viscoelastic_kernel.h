@@ -54,12 +54,17 @@ inline double elastic_energy(double y_reduced, double a, double xi)
 
 // eq. (3) as a factor s with F_S = s v_t (v_t: sliding velocity vector, |v_t|^2 = vt_sq):
 // s = -gamma_s m_eff while gamma_s m_eff |v_t| <= mu |F_N| (viscous), else -mu |F_N| / |v_t| (Coulomb)
-inline double shear_factor(double gamma_s, double meff, double vt_sq, double mu, double fn)
+// (shear_factor_viscous: the same from viscous = gamma_s m_eff, for a loop that has it at hand)
+inline double shear_factor_viscous(double viscous, double vt_sq, double mu, double fn)
 {
-  const double viscous = gamma_s * meff;
   const double coulomb = mu * std::fabs(fn);
   if (viscous * viscous * vt_sq <= coulomb * coulomb) return -viscous;
   return -coulomb / std::sqrt(vt_sq);
+}
+
+inline double shear_factor(double gamma_s, double meff, double vt_sq, double mu, double fn)
+{
+  return shear_factor_viscous(gamma_s * meff, vt_sq, mu, fn);
 }
 
 // c = a x b

@@ -22,6 +22,7 @@
 #include "force.h"
 #include "group.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "utils.h"
@@ -36,7 +37,7 @@ using namespace LAMMPS_NS;
 PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
     Pair(lmp), limit_damping(0), wall_mass_infinite(1), torque_paper(0), wall_groupbit(0), youngs(nullptr),
     poisson(nullptr), bdamp(nullptr), gamma_s(nullptr), mu(nullptr), y_reduced(nullptr),
-    maxrad(nullptr), pair_ij(nullptr), npairs(-1), maxpairs(0)
+    maxrad(nullptr), pairs(nullptr), npairs(-1), maxpairs(0), uniform(0), static_atoms(1)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -49,7 +50,7 @@ PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
 
 PairGranHertzViscoelastic::~PairGranHertzViscoelastic()
 {
-  memory->destroy(pair_ij);
+  memory->sfree(pairs);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -79,15 +80,15 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   double **omega = atom->omega;
   double **torque = atom->torque;
   const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
   const int *type = atom->type;
-  const int *mask = atom->mask;
   const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
-  const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
 
-  if (neighbor->ago == 0 || npairs < 0) flatten_list();
+  if (neighbor->ago == 0 || npairs < 0)
+    flatten_list();
+  else if (!static_atoms)
+    pair_factors();
 
   // the per-atom arrays are contiguous (nmax x 3): indexed flat, without row pointers; one loop over the flat
   // pairs, the forces and torques on i summed in registers and added when the next contact has another i (the
@@ -102,8 +103,8 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   int cur = -1;
   double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
   for (int p = 0; p < npairs; p++) {
-    const int i = pair_ij[2 * p];
-    const int j = pair_ij[2 * p + 1];
+    const int i = pairs[p].i;
+    const int j = pairs[p].j;
     const int i3 = 3 * i, j3 = 3 * j;
 
     // reject pairs out of contact before any square root or division
@@ -141,18 +142,15 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
     const double vr[3] = {vv[i3] - vv[j3], vv[i3 + 1] - vv[j3 + 1], vv[i3 + 2] - vv[j3 + 2]};
     const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
 
-    // eq. (1)
-    const double reff = HertzViscoelastic::effective_radius(radi, radj);
-    const double a = HertzViscoelastic::contact_radius(reff, xi);
+    // eq. (1), R_eff of eq. (2) computed at the list build
+    const double a = HertzViscoelastic::contact_radius(pairs[p].reff, xi);
     double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], a, xi, vnn, bdamp[itype][jtype]);
     if (limit_damping && fn < 0.0) fn = 0.0;
 
     // eqs. (4) and (3): shear force on i, opposing the sliding velocity of the contact point
     double vt[3];
     const double vt_sq = HertzViscoelastic::sliding_velocity(vr, ww + i3, ww + j3, radi, radj, n, vt);
-    const double meff = HertzViscoelastic::effective_mass(rmass[i], rmass[j], (mask[i] & wallbit) != 0,
-                                                          (mask[j] & wallbit) != 0);
-    const double s = HertzViscoelastic::shear_factor(gamma_s[itype][jtype], meff, vt_sq, mu[itype][jtype], fn);
+    const double s = HertzViscoelastic::shear_factor_viscous(pairs[p].viscous, vt_sq, mu[itype][jtype], fn);
     const double fs[3] = {s * vt[0], s * vt[1], s * vt[2]};
 
     // total force on i: normal part along -n (repulsion), plus shear; torques of the shear force
@@ -210,15 +208,26 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
 
 void PairGranHertzViscoelastic::compute_2d(int eflag)
 {
+  if (neighbor->ago == 0 || npairs < 0)
+    flatten_list();
+  else if (!static_atoms)
+    pair_factors();
+  if (uniform)
+    loop_2d<1>(eflag);
+  else
+    loop_2d<0>(eflag);
+}
+
+/* ----------------------------------------------------------------------
+   the 2d loop; UNIFORM = 1: the coefficients of type pair 1 1 hold for every pair (loaded once)
+------------------------------------------------------------------------- */
+
+template <int UNIFORM> void PairGranHertzViscoelastic::loop_2d(int eflag)
+{
   const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
   const int *type = atom->type;
-  const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
-  const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
-
-  if (neighbor->ago == 0 || npairs < 0) flatten_list();
 
   const bool any = atom->nmax > 0;
   const double *const xx = any ? atom->x[0] : nullptr;
@@ -226,6 +235,8 @@ void PairGranHertzViscoelastic::compute_2d(int eflag)
   const double *const ww = any ? atom->omega[0] : nullptr;
   double *const ff = any ? atom->f[0] : nullptr;
   double *const tt = any ? atom->torque[0] : nullptr;
+  const FlatPair *const list_ = pairs;
+  const double y_reduced11 = y_reduced[1][1], bdamp11 = bdamp[1][1], mu11 = mu[1][1];
 
   // one loop over the flat pairs (i, j) in the list's order; the sums on i are kept in registers and added
   // when the next contact has another i, so every force and torque gets the same additions in the same order
@@ -234,8 +245,8 @@ void PairGranHertzViscoelastic::compute_2d(int eflag)
   int cur = -1;
   double fxi = 0.0, fyi = 0.0, tzi = 0.0;
   for (int p = 0; p < npairs; p++) {
-    const int i = pair_ij[2 * p];
-    const int j = pair_ij[2 * p + 1];
+    const int i = list_[p].i;
+    const int j = list_[p].j;
     const int i3 = 3 * i, j3 = 3 * j;
     const double delx = xx[i3] - xx[j3];
     const double dely = xx[i3 + 1] - xx[j3 + 1];
@@ -254,24 +265,23 @@ void PairGranHertzViscoelastic::compute_2d(int eflag)
       fxi = fyi = tzi = 0.0;
     }
 
-    const int itype = type[i];
-    const int jtype = type[j];
+    const int itype = UNIFORM ? 1 : type[i];
+    const int jtype = UNIFORM ? 1 : type[j];
+    const double yred = UNIFORM ? y_reduced11 : y_reduced[itype][jtype];
     const double r = std::sqrt(rsq);
     const double rinv = 1.0 / r;
     const double n0 = -delx * rinv, n1 = -dely * rinv;
     const double xi = radsum - r;
     const double vr0 = vv[i3] - vv[j3], vr1 = vv[i3 + 1] - vv[j3 + 1];
     const double vnn = vr0 * n0 + vr1 * n1;
-    const double reff = HertzViscoelastic::effective_radius(radi, radj);
-    const double a = HertzViscoelastic::contact_radius(reff, xi);
-    double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], a, xi, vnn, bdamp[itype][jtype]);
+    const double a = HertzViscoelastic::contact_radius(list_[p].reff, xi);
+    double fn = HertzViscoelastic::normal_force(yred, a, xi, vnn, UNIFORM ? bdamp11 : bdamp[itype][jtype]);
     if (limit_damping && fn < 0.0) fn = 0.0;
     double vt0, vt1;
     const double vt_sq = HertzViscoelastic::sliding_velocity_2d(vr0, vr1, radi * ww[i3 + 2] + radj * ww[j3 + 2],
                                                                 n0, n1, vt0, vt1);
-    const double meff = HertzViscoelastic::effective_mass(rmass[i], rmass[j], (mask[i] & wallbit) != 0,
-                                                          (mask[j] & wallbit) != 0);
-    const double s = HertzViscoelastic::shear_factor(gamma_s[itype][jtype], meff, vt_sq, mu[itype][jtype], fn);
+    const double s = HertzViscoelastic::shear_factor_viscous(list_[p].viscous, vt_sq,
+                                                             UNIFORM ? mu11 : mu[itype][jtype], fn);
     const double fs0 = s * vt0, fs1 = s * vt1;
     const double fx = -fn * n0 + fs0;
     const double fy = -fn * n1 + fs1;
@@ -285,7 +295,7 @@ void PairGranHertzViscoelastic::compute_2d(int eflag)
       tt[j3 + 2] += radj * t;
     }
     if (evflag) {
-      const double evdwl = eflag ? HertzViscoelastic::elastic_energy(y_reduced[itype][jtype], a, xi) : 0.0;
+      const double evdwl = eflag ? HertzViscoelastic::elastic_energy(yred, a, xi) : 0.0;
       ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, 0.0, delx, dely, 0.0);
     }
   }
@@ -312,8 +322,8 @@ void PairGranHertzViscoelastic::flatten_list()
   if (n > MAXSMALLINT / 2) error->one(FLERR, "Pair gran/hertz/viscoelastic: too many neighbour pairs ({})", n);
   if (n > maxpairs) {
     maxpairs = static_cast<int>(n);
-    memory->destroy(pair_ij);
-    memory->create(pair_ij, 2 * maxpairs, "pair:pair_ij");
+    memory->sfree(pairs);
+    pairs = static_cast<FlatPair *>(memory->smalloc(maxpairs * sizeof(FlatPair), "pair:pairs"));
   }
   npairs = 0;
   for (int ii = 0; ii < inum; ii++) {
@@ -321,10 +331,34 @@ void PairGranHertzViscoelastic::flatten_list()
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
-      pair_ij[2 * npairs] = i;
-      pair_ij[2 * npairs + 1] = jlist[jj] & NEIGHMASK;
+      pairs[npairs].i = i;
+      pairs[npairs].j = jlist[jj] & NEIGHMASK;
       npairs++;
     }
+  }
+  pair_factors();
+}
+
+/* ----------------------------------------------------------------------
+   R_eff (eq. 2) and gamma_s m_eff (eq. 3) of every flat pair, as the loop would compute them per contact;
+   redone at each list build (ghost radii and masses are sent only then), or each step where a fix adapt
+   may change radii or masses in between
+------------------------------------------------------------------------- */
+
+void PairGranHertzViscoelastic::pair_factors()
+{
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const int wallbit = wall_mass_infinite ? wall_groupbit : 0;
+  for (int p = 0; p < npairs; p++) {
+    const int i = pairs[p].i;
+    const int j = pairs[p].j;
+    const double meff =
+        HertzViscoelastic::effective_mass(rmass[i], rmass[j], (mask[i] & wallbit) != 0, (mask[j] & wallbit) != 0);
+    pairs[p].reff = HertzViscoelastic::effective_radius(radius[i], radius[j]);
+    pairs[p].viscous = gamma_s[type[i]][type[j]] * meff;
   }
 }
 
@@ -461,6 +495,18 @@ void PairGranHertzViscoelastic::init_style()
 
   neighbor->add_request(this, NeighConst::REQ_SIZE);
 
+  // the loop loads the coefficients once if every type pair has the same (e.g. pair_coeff * *)
+  uniform = 1;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (!setflag[i][j] || y_reduced[i][j] != y_reduced[1][1] || bdamp[i][j] != bdamp[1][1] ||
+          gamma_s[i][j] != gamma_s[1][1] || mu[i][j] != mu[1][1])
+        uniform = 0;
+
+  // the per-pair factors are kept from one list build to the next unless radii or masses may change in between
+  static_atoms = modify->get_fix_by_style("^adapt").empty() ? 1 : 0;
+  npairs = -1;
+
   // largest radius of each type, for the force cutoff (radius sum) of each type pair
   const int ntypes = atom->ntypes;
   auto *onerad = new double[ntypes + 1];
@@ -582,5 +628,5 @@ void PairGranHertzViscoelastic::read_restart_settings(FILE *fp)
 double PairGranHertzViscoelastic::memory_usage()
 {
   const double n = atom->ntypes + 1;
-  return 8.0 * n * n * sizeof(double) + n * sizeof(double) + 2.0 * maxpairs * sizeof(int);
+  return 8.0 * n * n * sizeof(double) + n * sizeof(double) + static_cast<double>(maxpairs) * sizeof(FlatPair);
 }

@@ -42,12 +42,25 @@ class PairGranHertzViscoelastic : public Pair {
   double **youngs, **poisson, **bdamp, **gamma_s, **mu;    // pair_coeff values
   double **y_reduced;                                      // Y / (1 - nu^2)
   double *maxrad;                                          // largest radius per type
-  int *pair_ij;                                            // the neighbour list as flat pairs (i, j)
-  int npairs, maxpairs;                                    // its length (-1: not built yet), its capacity
+
+  // one pair (i, j) of the neighbour list with the factors of eqs. (1) and (3) that depend only on the two
+  // atoms' radii, masses, types and groups: R_eff and gamma_s m_eff (the same expressions the loop would
+  // evaluate for each contact, computed once per list build)
+  struct FlatPair {
+    int i, j;
+    double reff;       // eq. (2)
+    double viscous;    // gamma_s m_eff of eq. (3)
+  };
+  FlatPair *pairs;            // the neighbour list as flat pairs, in its own order
+  int npairs, maxpairs;       // its length (-1: not built yet), its capacity
+  int uniform;                // 1: every type pair has the same coefficients (hoisted out of the loop)
+  int static_atoms;           // 1: radii and masses change only between list builds (no fix adapt)
 
   void allocate();
   void compute_2d(int eflag);    // dimension 2, torque physical: the loop without its zero z terms
-  void flatten_list();           // pair_ij from the neighbour list
+  template <int UNIFORM> void loop_2d(int eflag);
+  void flatten_list();           // pairs from the neighbour list
+  void pair_factors();           // reff, viscous of every flat pair from the atoms' current values
 };
 
 }    // namespace LAMMPS_NS

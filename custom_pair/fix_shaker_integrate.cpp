@@ -48,6 +48,8 @@
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
+#include "output.h"
+#include "timer.h"
 #include "update.h"
 #include "utils.h"
 
@@ -65,8 +67,9 @@ static const char STYLE[] = "Fix shaker/integrate";
 FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), inertia(0.4), spin(1), gravity_flag(0), yacc(0.0), planar(0),
     wall_flag(0), wiggle_flag(0), wiggle_groupbit(0), wiggle_dim(0), amplitude(0.0), period(0.0),
-    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), dtfm_cache(nullptr),
-    dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
+    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), grain_index(nullptr), driven_index(nullptr), ngrain(0),
+    ndriven(0), dtfm_cache(nullptr), dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0),
+    ahead(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
   int have_plane[3] = {0, 0, 0};
   int iarg = 3;
@@ -171,6 +174,8 @@ FixShakerIntegrate::~FixShakerIntegrate()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(xoriginal);
+  memory->destroy(grain_index);
+  memory->destroy(driven_index);
   memory->destroy(dtfm_cache);
   memory->destroy(dtirotate_cache);
 }
@@ -217,8 +222,24 @@ void FixShakerIntegrate::setup(int vflag)
 {
   ncache = -1;    // masses, radii or dt may have changed since the last run
   merged = 0;
+  ahead = 0;
   post_force(vflag);
   merged = (modify->n_post_force_any == 1 && modify->n_final_integrate == 1) ? 1 : 0;
+}
+
+/* ----------------------------------------------------------------------
+   whether final_integrate may do the next step's first half-step of the grains now: between the two, Verlet
+   runs only output (when due), end_of_step fixes and a timeout check; the next step's first half-step uses
+   the forces of this one (unchanged until the next force evaluation) and the same per-grain factors (atoms
+   are reordered only after it). So it may where this step is not the run's last, writes no output, no
+   end_of_step fix runs, no timeout can end the run, and no other fix acts in the first half-step.
+------------------------------------------------------------------------- */
+
+int FixShakerIntegrate::ahead_allowed() const
+{
+  return merged && update->ntimestep < update->laststep && update->ntimestep != output->next &&
+      modify->n_end_of_step == 0 && modify->n_initial_integrate == 1 && modify->n_post_integrate == 0 &&
+      !timer->has_timeout();
 }
 
 /* ----------------------------------------------------------------------
@@ -230,8 +251,12 @@ void FixShakerIntegrate::cache_factors()
   const int nlocal = atom->nlocal;
   if (nlocal > maxcache) {
     maxcache = atom->nmax;
+    memory->destroy(grain_index);
+    memory->destroy(driven_index);
     memory->destroy(dtfm_cache);
     memory->destroy(dtirotate_cache);
+    memory->create(grain_index, maxcache, "shaker/integrate:grain_index");
+    memory->create(driven_index, maxcache, "shaker/integrate:driven_index");
     memory->create(dtfm_cache, maxcache, "shaker/integrate:dtfm");
     memory->create(dtirotate_cache, maxcache, "shaker/integrate:dtirotate");
   }
@@ -240,10 +265,14 @@ void FixShakerIntegrate::cache_factors()
   const int *mask = atom->mask;
   const double dtfrotate = dtf / inertia;
   rmax_local = 0.0;
+  ngrain = ndriven = 0;
   for (int i = 0; i < nlocal; i++) {
+    if (wiggle_flag && (mask[i] & wiggle_groupbit)) driven_index[ndriven++] = i;
     if (!(mask[i] & groupbit)) continue;
-    dtfm_cache[i] = dtf / rmass[i];
-    dtirotate_cache[i] = dtfrotate / (radius[i] * radius[i] * rmass[i]);
+    grain_index[ngrain] = i;
+    dtfm_cache[ngrain] = dtf / rmass[i];
+    dtirotate_cache[ngrain] = dtfrotate / (radius[i] * radius[i] * rmass[i]);
+    ngrain++;
     rmax_local = MAX(rmax_local, radius[i]);
   }
   ncache = nlocal;
@@ -256,27 +285,28 @@ void FixShakerIntegrate::cache_factors()
 void FixShakerIntegrate::initial_integrate(int /*vflag*/)
 {
   double **x = atom->x;
-  double **v = atom->v;
-  const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double dtv_ = dtv;
+  const int *const gindex = grain_index;
 
   // the per-atom arrays are contiguous (nmax x 3): index them flat, no row pointers; every value of an atom
   // is loaded before its first store (so that no load waits on a store it might alias)
   double *const xx = nlocal ? x[0] : nullptr;
-  double *const vv = nlocal ? v[0] : nullptr;
+  double *const vv = nlocal ? atom->v[0] : nullptr;
   const double *const ff = nlocal ? atom->f[0] : nullptr;
   double *const ww = nlocal ? atom->omega[0] : nullptr;
   const double *const tt = nlocal ? atom->torque[0] : nullptr;
 
-  if (planar && merged) {
+  if (ahead) {
+    // done by the last final_integrate
+    ahead = 0;
+  } else if (planar && merged) {
     // 2D with no other fix between the pair forces and final_integrate: v_z, f_z, omega_x,y and torque_x,y
     // of every grain are exactly 0 here (zeroed after the last forces, and 0 + dt/2m 0 stays 0), so the z
     // and x, y spin updates of the 3D loop below change no bit: leave them out
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
-      const int k = 3 * i;
-      const double dtfm = dtfm_cache[i];
+    for (int g = 0; g < ngrain; g++) {
+      const int k = 3 * gindex[g];
+      const double dtfm = dtfm_cache[g];
       const double v0 = vv[k] + dtfm * ff[k];
       const double v1 = vv[k + 1] + dtfm * ff[k + 1];
       const double x0 = xx[k] + dtv_ * v0;
@@ -285,13 +315,12 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
       vv[k + 1] = v1;
       xx[k] = x0;
       xx[k + 1] = x1;
-      if (spin) ww[k + 2] += dtirotate_cache[i] * tt[k + 2];
+      if (spin) ww[k + 2] += dtirotate_cache[g] * tt[k + 2];
     }
   } else {
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
-      const int k = 3 * i;
-      const double dtfm = dtfm_cache[i];
+    for (int g = 0; g < ngrain; g++) {
+      const int k = 3 * gindex[g];
+      const double dtfm = dtfm_cache[g];
       const double v0 = vv[k] + dtfm * ff[k];
       const double v1 = vv[k + 1] + dtfm * ff[k + 1];
       const double v2 = vv[k + 2] + dtfm * ff[k + 2];
@@ -304,7 +333,7 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
       xx[k] = x0;
       xx[k + 1] = x1;
       xx[k + 2] = x2;
-      if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[i]);
+      if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[g]);
     }
   }
 
@@ -324,8 +353,8 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   const int *periodic = domain->periodicity;
   const bool any_periodic = periodic[0] || periodic[1] || periodic[2];
   const double *const x0 = nlocal ? xoriginal[0] : nullptr;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & wiggle_groupbit)) continue;
+  for (int d = 0; d < ndriven; d++) {
+    const int i = driven_index[d];
     const int k = 3 * i;
     double xold[3] = {xx[k], xx[k + 1], xx[k + 2]};
     vv[k] = vel[0];
@@ -417,16 +446,13 @@ void FixShakerIntegrate::wall_contacts(int i, const WallState &w, const GrainArr
 void FixShakerIntegrate::post_force(int /*vflag*/)
 {
   if (merged) return;
-  const int nlocal = atom->nlocal;
-  const int *mask = atom->mask;
-  if (neighbor->ago == 0 || ncache != nlocal) cache_factors();
+  if (neighbor->ago == 0 || ncache != atom->nlocal) cache_factors();
   WallState w;
   wall_state(w);
   energy_local = 0.0;
   energy_summed = 0;
   const GrainArrays a = grain_arrays();
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) grain_forces(i, w, a);
+  for (int g = 0; g < ngrain; g++) grain_forces(grain_index[g], w, a);
 }
 
 /* ----------------------------------------------------------------------
@@ -435,103 +461,173 @@ void FixShakerIntegrate::post_force(int /*vflag*/)
 
 void FixShakerIntegrate::final_integrate()
 {
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
-
   // atoms were reordered or exchanged only if the lists were rebuilt this step
-  if (neighbor->ago == 0 || ncache != nlocal) cache_factors();
-  WallState w;
+  if (neighbor->ago == 0 || ncache != atom->nlocal) cache_factors();
+  const GrainArrays a = grain_arrays();
+
   if (merged) {
+    WallState w;
     wall_state(w);
     energy_local = 0.0;
     energy_summed = 0;
+    ahead = ahead_allowed();
+    if (planar) {
+      if (ahead)
+        final_merged_2d<1>(w, a);
+      else
+        final_merged_2d<0>(w, a);
+    } else {
+      if (ahead)
+        final_merged_3d<1>(w, a);
+      else
+        final_merged_3d<0>(w, a);
+    }
+    return;
   }
 
-  const GrainArrays a = grain_arrays();
   double *const vv = a.v;
   const double *const ff = a.f;
   double *const ww = a.omega;
   const double *const tt = a.torque;
-  const double *const dtfm_ = dtfm_cache;
-  const double *const dtirotate_ = dtirotate_cache;
-
-  if (merged && planar) {
-    // 2D: grain_forces zeroes v_z, f_z, omega_x,y and torque_x,y, so their updates below would change no bit
-    // (grain_forces inlined by hand, the force kept in registers: a load of f[k], f[k+1] right after the
-    // store of f[k+1] would wait on that store; the same operations in the same order)
-    double *const fw = a.f;
-    double *const tw = a.torque;
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
-      const int k = 3 * i;
-      double f0 = fw[k];
-      double f1 = fw[k + 1];
-      if (gravity_flag) {
-        f1 += a.rmass[i] * yacc;
-        fw[k + 1] = f1;
-      }
-      vv[k + 2] = 0.0;
-      fw[k + 2] = 0.0;
-      ww[k] = 0.0;
-      ww[k + 1] = 0.0;
-      tw[k] = 0.0;
-      tw[k + 1] = 0.0;
-      if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
-        wall_contacts(i, w, a);
-        f0 = fw[k];
-        f1 = fw[k + 1];
-      }
-      const double dtfm = dtfm_[i];
-      vv[k] = vv[k] + dtfm * f0;
-      vv[k + 1] = vv[k + 1] + dtfm * f1;
-      if (spin) ww[k + 2] += dtirotate_[i] * tw[k + 2];
-    }
-    return;
-  }
-
-  if (merged) {
-    // 3D: gravity and the flat walls (grain_forces without the 2D constraint), the force kept in registers
-    // as in the 2D loop above
-    double *const fw = a.f;
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
-      const int k = 3 * i;
-      double f0 = fw[k];
-      double f1 = fw[k + 1];
-      double f2 = fw[k + 2];
-      if (gravity_flag) {
-        f1 += a.rmass[i] * yacc;
-        fw[k + 1] = f1;
-      }
-      if (wall_flag && !walls.clear_of(a.x + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
-        wall_contacts(i, w, a);
-        f0 = fw[k];
-        f1 = fw[k + 1];
-        f2 = fw[k + 2];
-      }
-      const double dtfm = dtfm_[i];
-      const double v0 = vv[k] + dtfm * f0;
-      const double v1 = vv[k + 1] + dtfm * f1;
-      const double v2 = vv[k + 2] + dtfm * f2;
-      vv[k] = v0;
-      vv[k + 1] = v1;
-      vv[k + 2] = v2;
-      if (spin) kick_spin(ww + k, tt + k, dtirotate_[i]);
-    }
-    return;
-  }
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const int k = 3 * i;
-    const double dtfm = dtfm_[i];
+  for (int g = 0; g < ngrain; g++) {
+    const int k = 3 * grain_index[g];
+    const double dtfm = dtfm_cache[g];
     const double v0 = vv[k] + dtfm * ff[k];
     const double v1 = vv[k + 1] + dtfm * ff[k + 1];
     const double v2 = vv[k + 2] + dtfm * ff[k + 2];
     vv[k] = v0;
     vv[k + 1] = v1;
     vv[k + 2] = v2;
-    if (spin) kick_spin(ww + k, tt + k, dtirotate_[i]);
+    if (spin) kick_spin(ww + k, tt + k, dtirotate_cache[g]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   2D, no other fix between the pair forces and this one: the per-grain forces (grain_forces inlined by
+   hand, the force kept in registers: a load of f[k], f[k+1] right after the store of f[k+1] would wait on
+   that store; the same operations in the same order), then the second half-step; v_z, f_z, omega_x,y and
+   torque_x,y are zeroed there, so their updates would change no bit and are left out. AHEAD = 1: then the
+   next step's first half-step as initial_integrate does it (velocity, position, spin), on the same forces
+------------------------------------------------------------------------- */
+
+template <int AHEAD> void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &a)
+{
+  double *const xx = a.x;
+  double *const vv = a.v;
+  double *const fw = a.f;
+  double *const ww = a.omega;
+  double *const tw = a.torque;
+  const double *const rmass = a.rmass;
+  const double *const dtfm_ = dtfm_cache;
+  const double *const dtirotate_ = dtirotate_cache;
+  const int *const gindex = grain_index;
+  const double dtv_ = dtv;
+  for (int g = 0; g < ngrain; g++) {
+    const int i = gindex[g];
+    const int k = 3 * i;
+    double f0 = fw[k];
+    double f1 = fw[k + 1];
+    if (gravity_flag) {
+      f1 += rmass[i] * yacc;
+      fw[k + 1] = f1;
+    }
+    vv[k + 2] = 0.0;
+    fw[k + 2] = 0.0;
+    ww[k] = 0.0;
+    ww[k + 1] = 0.0;
+    tw[k] = 0.0;
+    tw[k + 1] = 0.0;
+    if (wall_flag && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+      wall_contacts(i, w, a);
+      f0 = fw[k];
+      f1 = fw[k + 1];
+    }
+    const double dtfm = dtfm_[g];
+    const double v0 = vv[k] + dtfm * f0;
+    const double v1 = vv[k + 1] + dtfm * f1;
+    if (AHEAD) {
+      const double u0 = v0 + dtfm * f0;
+      const double u1 = v1 + dtfm * f1;
+      const double x0 = xx[k] + dtv_ * u0;
+      const double x1 = xx[k + 1] + dtv_ * u1;
+      vv[k] = u0;
+      vv[k + 1] = u1;
+      xx[k] = x0;
+      xx[k + 1] = x1;
+      if (spin) {
+        const double t2 = tw[k + 2];
+        const double w2 = ww[k + 2] + dtirotate_[g] * t2;
+        ww[k + 2] = w2 + dtirotate_[g] * t2;
+      }
+    } else {
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      if (spin) ww[k + 2] += dtirotate_[g] * tw[k + 2];
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   3D, no other fix between the pair forces and this one: gravity and the flat walls (grain_forces without
+   the 2D constraint), the force kept in registers as in final_merged_2d, then the second half-step; AHEAD = 1:
+   then the next step's first half-step as initial_integrate does it, on the same forces
+------------------------------------------------------------------------- */
+
+template <int AHEAD> void FixShakerIntegrate::final_merged_3d(const WallState &w, const GrainArrays &a)
+{
+  double *const xx = a.x;
+  double *const vv = a.v;
+  double *const fw = a.f;
+  double *const ww = a.omega;
+  const double *const tt = a.torque;
+  const double *const rmass = a.rmass;
+  const double *const dtfm_ = dtfm_cache;
+  const double *const dtirotate_ = dtirotate_cache;
+  const int *const gindex = grain_index;
+  const double dtv_ = dtv;
+  for (int g = 0; g < ngrain; g++) {
+    const int i = gindex[g];
+    const int k = 3 * i;
+    double f0 = fw[k];
+    double f1 = fw[k + 1];
+    double f2 = fw[k + 2];
+    if (gravity_flag) {
+      f1 += rmass[i] * yacc;
+      fw[k + 1] = f1;
+    }
+    if (wall_flag && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+      wall_contacts(i, w, a);
+      f0 = fw[k];
+      f1 = fw[k + 1];
+      f2 = fw[k + 2];
+    }
+    const double dtfm = dtfm_[g];
+    const double v0 = vv[k] + dtfm * f0;
+    const double v1 = vv[k + 1] + dtfm * f1;
+    const double v2 = vv[k + 2] + dtfm * f2;
+    if (AHEAD) {
+      const double u0 = v0 + dtfm * f0;
+      const double u1 = v1 + dtfm * f1;
+      const double u2 = v2 + dtfm * f2;
+      const double x0 = xx[k] + dtv_ * u0;
+      const double x1 = xx[k + 1] + dtv_ * u1;
+      const double x2 = xx[k + 2] + dtv_ * u2;
+      vv[k] = u0;
+      vv[k + 1] = u1;
+      vv[k + 2] = u2;
+      xx[k] = x0;
+      xx[k + 1] = x1;
+      xx[k + 2] = x2;
+      if (spin) {
+        kick_spin(ww + k, tt + k, dtirotate_[g]);
+        kick_spin(ww + k, tt + k, dtirotate_[g]);
+      }
+    } else {
+      vv[k] = v0;
+      vv[k + 1] = v1;
+      vv[k + 2] = v2;
+      if (spin) kick_spin(ww + k, tt + k, dtirotate_[g]);
+    }
   }
 }
 

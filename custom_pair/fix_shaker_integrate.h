@@ -64,8 +64,11 @@ class FixShakerIntegrate : public Fix {
 
   double **xoriginal;    // unwrapped positions of the driven atoms when this fix was defined
 
-  // dt/2 / m and dt/2 / (inertia r^2 m) of each local atom: the same divisions fix nve/sphere performs each
-  // step, done once per neighbour-list build (atoms are reordered and migrate only then)
+  // the local grains and driven atoms in the order of the atom arrays, and dt/2 / m and dt/2 / (inertia r^2 m)
+  // of each grain (by its place in grain_index): the same divisions fix nve/sphere performs each step, done
+  // once per neighbour-list build (atoms are reordered and migrate only then); no mask test in the loops
+  int *grain_index, *driven_index;
+  int ngrain, ndriven;
   double *dtfm_cache, *dtirotate_cache;
   int ncache, maxcache;
   double rmax_local;    // largest radius of the local grains (at the last cache_factors)
@@ -74,6 +77,11 @@ class FixShakerIntegrate : public Fix {
   // 1: no other fix acts between the pair forces and the second half-step, so final_integrate applies
   // the per-grain forces itself in its loop (the same operations in the same order, one pass fewer)
   int merged;
+
+  // 1: the last final_integrate also did this step's first half-step of the grains, in the same loop (the
+  // same operations on the same forces; allowed where nothing reads or changes the atoms in between)
+  int ahead;
+  int ahead_allowed() const;
 
   struct WallState {
     double position[HertzViscoelastic::FlatWalls::MAXPLANES];
@@ -91,6 +99,8 @@ class FixShakerIntegrate : public Fix {
   GrainArrays grain_arrays() const;
   inline void grain_forces(int, const WallState &, const GrainArrays &);
   void wall_contacts(int, const WallState &, const GrainArrays &);
+  template <int AHEAD> void final_merged_2d(const WallState &, const GrainArrays &);
+  template <int AHEAD> void final_merged_3d(const WallState &, const GrainArrays &);
 
   // omega += dt/2 torque / I (fix nve/sphere), loads before stores
   static inline void kick_spin(double *omegai, const double *torquei, double dtirotate)

@@ -44,6 +44,7 @@
 #include "domain.h"
 #include "error.h"
 #include "force.h"
+#include "pair.h"
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
@@ -69,7 +70,7 @@ FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     wall_flag(0), wiggle_flag(0), wiggle_groupbit(0), wiggle_dim(0), amplitude(0.0), period(0.0),
     omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), grain_index(nullptr), driven_index(nullptr), ngrain(0),
     ndriven(0), dtfm_cache(nullptr), dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0),
-    ahead(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
+    ahead(0), planar_quiet(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
   int have_plane[3] = {0, 0, 0};
   int iarg = 3;
@@ -225,6 +226,22 @@ void FixShakerIntegrate::setup(int vflag)
   ahead = 0;
   post_force(vflag);
   merged = (modify->n_post_force_any == 1 && modify->n_final_integrate == 1) ? 1 : 0;
+
+  // the post_force above zeroed v_z, f_z, omega_x,y and torque_x,y of every grain. They stay +0.0 during the
+  // run where nothing else writes them: no other fix acts at any stage of a step, the forces come from a
+  // pair style that writes only x, y forces and z torques (gran/hertz/viscoelastic in 2D, torque physical),
+  // with no kspace or bonded terms, so force clearing leaves them +0.0, and the flat walls add only zeros of
+  // either sign to them (+0.0 + -0.0 = +0.0); this fix's 2D loops never write v_z or omega_x,y
+  planar_quiet = 0;
+  if (planar && merged && modify->n_initial_integrate == 1 && modify->n_post_integrate == 0 &&
+      modify->n_pre_exchange == 0 && modify->n_pre_neighbor == 0 && modify->n_post_neighbor == 0 &&
+      modify->n_pre_force == 0 && modify->n_pre_reverse == 0 && modify->n_end_of_step == 0 &&
+      force->kspace == nullptr && atom->molecular == Atom::ATOMIC &&
+      force->pair != nullptr && force->pair_match("gran/hertz/viscoelastic", 1) == force->pair) {
+    int dim = 0;
+    const auto *only = static_cast<const int *>(force->pair->extract("planar_only", dim));
+    if (only && *only) planar_quiet = 1;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -472,10 +489,14 @@ void FixShakerIntegrate::final_integrate()
     energy_summed = 0;
     ahead = ahead_allowed();
     if (planar) {
-      if (ahead)
-        final_merged_2d<1>(w, a);
+      if (ahead && planar_quiet)
+        final_merged_2d<1, 0>(w, a);
+      else if (ahead)
+        final_merged_2d<1, 1>(w, a);
+      else if (planar_quiet)
+        final_merged_2d<0, 0>(w, a);
       else
-        final_merged_2d<0>(w, a);
+        final_merged_2d<0, 1>(w, a);
     } else {
       if (ahead)
         final_merged_3d<1>(w, a);
@@ -507,10 +528,11 @@ void FixShakerIntegrate::final_integrate()
    hand, the force kept in registers: a load of f[k], f[k+1] right after the store of f[k+1] would wait on
    that store; the same operations in the same order), then the second half-step; v_z, f_z, omega_x,y and
    torque_x,y are zeroed there, so their updates would change no bit and are left out. AHEAD = 1: then the
-   next step's first half-step as initial_integrate does it (velocity, position, spin), on the same forces
+   next step's first half-step as initial_integrate does it (velocity, position, spin), on the same forces.
+   CONSTRAIN = 0 (planar_quiet): the zeroing is left out too, it would store the zeros that are there
 ------------------------------------------------------------------------- */
 
-template <int AHEAD> void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &a)
+template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &a)
 {
   double *const xx = a.x;
   double *const vv = a.v;
@@ -531,12 +553,14 @@ template <int AHEAD> void FixShakerIntegrate::final_merged_2d(const WallState &w
       f1 += rmass[i] * yacc;
       fw[k + 1] = f1;
     }
-    vv[k + 2] = 0.0;
-    fw[k + 2] = 0.0;
-    ww[k] = 0.0;
-    ww[k + 1] = 0.0;
-    tw[k] = 0.0;
-    tw[k + 1] = 0.0;
+    if (CONSTRAIN) {
+      vv[k + 2] = 0.0;
+      fw[k + 2] = 0.0;
+      ww[k] = 0.0;
+      ww[k + 1] = 0.0;
+      tw[k] = 0.0;
+      tw[k + 1] = 0.0;
+    }
     if (wall_flag && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
       wall_contacts(i, w, a);
       f0 = fw[k];

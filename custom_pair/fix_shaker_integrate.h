@@ -83,6 +83,10 @@ class FixShakerIntegrate : public Fix {
   int ahead;
   int ahead_allowed() const;
 
+  // 1 (2D, merged): v_z, f_z, omega_x,y and torque_x,y of every grain are zero (+0.0) at each post_force
+  // without the 2D constraint's stores (see setup), which are then left out
+  int planar_quiet;
+
   struct WallState {
     double position[HertzViscoelastic::FlatWalls::MAXPLANES];
     double ymin_now;
@@ -99,7 +103,7 @@ class FixShakerIntegrate : public Fix {
   GrainArrays grain_arrays() const;
   inline void grain_forces(int, const WallState &, const GrainArrays &);
   void wall_contacts(int, const WallState &, const GrainArrays &);
-  template <int AHEAD> void final_merged_2d(const WallState &, const GrainArrays &);
+  template <int AHEAD, int CONSTRAIN> void final_merged_2d(const WallState &, const GrainArrays &);
   template <int AHEAD> void final_merged_3d(const WallState &, const GrainArrays &);
 
   // omega += dt/2 torque / I (fix nve/sphere), loads before stores

@@ -37,7 +37,7 @@ using namespace LAMMPS_NS;
 PairGranHertzViscoelastic::PairGranHertzViscoelastic(LAMMPS *lmp) :
     Pair(lmp), limit_damping(0), wall_mass_infinite(1), torque_paper(0), wall_groupbit(0), youngs(nullptr),
     poisson(nullptr), bdamp(nullptr), gamma_s(nullptr), mu(nullptr), y_reduced(nullptr),
-    maxrad(nullptr), pairs(nullptr), npairs(-1), maxpairs(0), uniform(0), static_atoms(1)
+    maxrad(nullptr), pairs(nullptr), npairs(-1), maxpairs(0), uniform(0), static_atoms(1), planar_only(0)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -506,6 +506,7 @@ void PairGranHertzViscoelastic::init_style()
   // the per-pair factors are kept from one list build to the next unless radii or masses may change in between
   static_atoms = modify->get_fix_by_style("^adapt").empty() ? 1 : 0;
   npairs = -1;
+  planar_only = (domain->dimension == 2 && !torque_paper) ? 1 : 0;
 
   // largest radius of each type, for the force cutoff (radius sum) of each type pair
   const int ntypes = atom->ntypes;
@@ -621,6 +622,18 @@ void PairGranHertzViscoelastic::read_restart_settings(FILE *fp)
     MPI_Bcast(name.data(), n, MPI_CHAR, 0, world);
   }
   wall_group = name;
+}
+
+/* ----------------------------------------------------------------------
+   planar_only (dim 0): 1 where compute() writes only the x, y forces and the z torques (dimension 2, torque
+   physical: the z forces and x, y torques keep the zeros of the force clearing), valid after init
+------------------------------------------------------------------------- */
+
+void *PairGranHertzViscoelastic::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "planar_only") == 0) return static_cast<void *>(&planar_only);
+  return nullptr;
 }
 
 /* ---------------------------------------------------------------------- */

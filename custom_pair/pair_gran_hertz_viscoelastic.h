@@ -31,6 +31,7 @@ class PairGranHertzViscoelastic : public Pair {
   void write_restart_settings(FILE *) override;
   void read_restart_settings(FILE *) override;
   double memory_usage() override;
+  void *extract(const char *, int &) override;
 
  protected:
   int limit_damping;        // 1: clamp the total normal force at >= 0
@@ -55,6 +56,7 @@ class PairGranHertzViscoelastic : public Pair {
   int npairs, maxpairs;       // its length (-1: not built yet), its capacity
   int uniform;                // 1: every type pair has the same coefficients (hoisted out of the loop)
   int static_atoms;           // 1: radii and masses change only between list builds (no fix adapt)
+  int planar_only;            // 1: forces only along x, y and torques only along z are written (compute_2d)
 
   void allocate();
   void compute_2d(int eflag);    // dimension 2, torque physical: the loop without its zero z terms

@@ -169,7 +169,10 @@ def neighbor_settings(spec: Spec) -> dict[str, Any]:
     alternating subprocess rounds, CPU time): 0.6 r_max 2.0 % slower (1.6 .. 3.3 %), 0.9 r_max 0.6 % faster
     (0.2 .. 2.5 %, noise); on the paper-sized 3D slab (depth 3 mean diameters, rough plates, 31 983 atoms,
     3 rounds) 0.6 r_max 3.3 %, 1.0 r_max 3.8 %, 1.3 r_max 6.0 % slower than 0.75 r_max: the choice stands for
-    both.
+    both. Re-measured after the third round (per-pair factors cached in the pair style, the look-ahead
+    half-step in the fix; 6 alternating subprocess rounds, perf CPU samples of the loop), speed against
+    0.75 r_max: 0.6 r_max 0.98 (rounds 0.96 .. 1.05), 0.9 r_max 1.005 (0.99 .. 1.08), ``exclude type 2 2``
+    instead of the group exclusion 1.005 (0.99 .. 1.07): within the noise, the choice stands.
     """
     skin = FUSED_SKIN_FACTOR * spec.system.radius_max
     return {

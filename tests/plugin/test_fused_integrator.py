@@ -42,6 +42,8 @@ CASES = {
     "smooth": {"side": "smooth", "bottom": "smooth"},
     "disc": {"mass_model": "disc", "side": "smooth"},
     "no-spin": {"rotation": False, "limit_damping": True},
+    # the pair style's 3D loop (DIAGNOSTIC torques): the fix keeps the 2D constraint's stores in its loop
+    "paper-torque": {"torque": "paper"},
 }
 
 
@@ -89,6 +91,24 @@ def test_fused_deck_follows_the_stock_fix_trajectory(tmp_path: Path, case: str) 
     _assert_same_state(stock, fused)
     dump = "dumps/dump.avg.txt"
     assert (stock / dump).read_bytes() == (fused / dump).read_bytes()
+
+
+def test_an_end_of_step_fix_sees_the_same_atoms_in_both_decks(tmp_path: Path) -> None:
+    """Between two steps the fused fix may do the next step's first half-step early, but not where something
+    reads the atoms in between: an end_of_step fix (fix ave/time of the highest grain, every 7 steps, all
+    digits) records the same values with the fused deck as with the stock one, and the trajectories agree."""
+    probe = "fix             probe grains ave/time 7 1 7 v_y_max file probe.txt format %.17g\n"
+    decks = {name: _rundir(tmp_path, name, name, transient_cycles=1, average_cycles=1) for name in ("stock", "fused")}
+    _same_neighbor_lists(decks["stock"], decks["fused"])
+    for rundir in decks.values():
+        lines = (rundir / "in.lammps").read_text().splitlines(keepends=True)
+        at = next(k for k, ln in enumerate(lines) if ln.startswith("# shakerdeck:phase settle"))
+        (rundir / "in.lammps").write_text("".join([*lines[:at], probe, *lines[at:]]))
+        assert run_rundir(rundir, progress=False).state == "done"
+    _assert_same_state(decks["stock"], decks["fused"])
+    recorded = [(rundir / "probe.txt").read_text() for rundir in decks.values()]
+    assert recorded[0] == recorded[1]
+    assert len(recorded[0].splitlines()) > 1000
 
 
 @pytest.mark.parametrize("where", ["mid-transient", "end-of-settle"])

@@ -544,13 +544,18 @@ template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(con
   const double *const dtirotate_ = dtirotate_cache;
   const int *const gindex = grain_index;
   const double dtv_ = dtv;
+  // the flags and the walls' clear box in registers (the out-of-line wall_contacts would make the compiler
+  // reload members after it); in 2D no plane acts along z, so clear_of's z test always passes
+  const int gravity_ = gravity_flag, wall_ = wall_flag, spin_ = spin, ymin_ = walls.ymin_flag;
+  const double yacc_ = yacc, ymin_now = w.ymin_now;
+  const double lo0 = w.clear_lo[0], hi0 = w.clear_hi[0], lo1 = w.clear_lo[1], hi1 = w.clear_hi[1];
   for (int g = 0; g < ngrain; g++) {
     const int i = gindex[g];
     const int k = 3 * i;
     double f0 = fw[k];
     double f1 = fw[k + 1];
-    if (gravity_flag) {
-      f1 += rmass[i] * yacc;
+    if (gravity_) {
+      f1 += rmass[i] * yacc_;
       fw[k + 1] = f1;
     }
     if (CONSTRAIN) {
@@ -561,7 +566,9 @@ template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(con
       tw[k] = 0.0;
       tw[k + 1] = 0.0;
     }
-    if (wall_flag && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+    const double x0 = xx[k], x1 = xx[k + 1];
+    const bool clear = x1 > lo1 && x1 < hi1 && ((ymin_ && x1 <= ymin_now) || (x0 > lo0 && x0 < hi0));
+    if (wall_ && !clear) {
       wall_contacts(i, w, a);
       f0 = fw[k];
       f1 = fw[k + 1];
@@ -572,13 +579,13 @@ template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(con
     if (AHEAD) {
       const double u0 = v0 + dtfm * f0;
       const double u1 = v1 + dtfm * f1;
-      const double x0 = xx[k] + dtv_ * u0;
-      const double x1 = xx[k + 1] + dtv_ * u1;
+      const double xnew0 = x0 + dtv_ * u0;
+      const double xnew1 = x1 + dtv_ * u1;
       vv[k] = u0;
       vv[k + 1] = u1;
-      xx[k] = x0;
-      xx[k + 1] = x1;
-      if (spin) {
+      xx[k] = xnew0;
+      xx[k + 1] = xnew1;
+      if (spin_) {
         const double t2 = tw[k + 2];
         const double w2 = ww[k + 2] + dtirotate_[g] * t2;
         ww[k + 2] = w2 + dtirotate_[g] * t2;
@@ -586,7 +593,7 @@ template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(con
     } else {
       vv[k] = v0;
       vv[k + 1] = v1;
-      if (spin) ww[k + 2] += dtirotate_[g] * tw[k + 2];
+      if (spin_) ww[k + 2] += dtirotate_[g] * tw[k + 2];
     }
   }
 }
@@ -609,17 +616,20 @@ template <int AHEAD> void FixShakerIntegrate::final_merged_3d(const WallState &w
   const double *const dtirotate_ = dtirotate_cache;
   const int *const gindex = grain_index;
   const double dtv_ = dtv;
+  // the flags in registers (the out-of-line wall_contacts would make the compiler reload members after it)
+  const int gravity_ = gravity_flag, wall_ = wall_flag, spin_ = spin;
+  const double yacc_ = yacc;
   for (int g = 0; g < ngrain; g++) {
     const int i = gindex[g];
     const int k = 3 * i;
     double f0 = fw[k];
     double f1 = fw[k + 1];
     double f2 = fw[k + 2];
-    if (gravity_flag) {
-      f1 += rmass[i] * yacc;
+    if (gravity_) {
+      f1 += rmass[i] * yacc_;
       fw[k + 1] = f1;
     }
-    if (wall_flag && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
+    if (wall_ && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
       wall_contacts(i, w, a);
       f0 = fw[k];
       f1 = fw[k + 1];
@@ -642,7 +652,7 @@ template <int AHEAD> void FixShakerIntegrate::final_merged_3d(const WallState &w
       xx[k] = x0;
       xx[k + 1] = x1;
       xx[k + 2] = x2;
-      if (spin) {
+      if (spin_) {
         kick_spin(ww + k, tt + k, dtirotate_[g]);
         kick_spin(ww + k, tt + k, dtirotate_[g]);
       }
@@ -650,7 +660,7 @@ template <int AHEAD> void FixShakerIntegrate::final_merged_3d(const WallState &w
       vv[k] = v0;
       vv[k + 1] = v1;
       vv[k + 2] = v2;
-      if (spin) kick_spin(ww + k, tt + k, dtirotate_[g]);
+      if (spin_) kick_spin(ww + k, tt + k, dtirotate_[g]);
     }
   }
 }

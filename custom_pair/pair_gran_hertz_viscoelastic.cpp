@@ -100,9 +100,11 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
   double *const ff = any ? f[0] : nullptr;
   double *const tt = any ? torque[0] : nullptr;
 
+  // members in registers (ev_tally_xyz, a call, would make the compiler reload them after it)
+  const int npairs_ = npairs, limit = limit_damping, paper = torque_paper, tally = evflag;
   int cur = -1;
   double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-  for (int p = 0; p < npairs; p++) {
+  for (int p = 0; p < npairs_; p++) {
     const int i = pairs[p].i;
     const int j = pairs[p].j;
     const int i3 = 3 * i, j3 = 3 * j;
@@ -145,7 +147,7 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
     // eq. (1), R_eff of eq. (2) computed at the list build
     const double a = HertzViscoelastic::contact_radius(pairs[p].reff, xi);
     double fn = HertzViscoelastic::normal_force(y_reduced[itype][jtype], a, xi, vnn, bdamp[itype][jtype]);
-    if (limit_damping && fn < 0.0) fn = 0.0;
+    if (limit && fn < 0.0) fn = 0.0;
 
     // eqs. (4) and (3): shear force on i, opposing the sliding velocity of the contact point
     double vt[3];
@@ -158,7 +160,7 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
     const double fy = -fn * n[1] + fs[1];
     const double fz = -fn * n[2] + fs[2];
     double tori[3], torj[3];
-    if (!torque_paper)
+    if (!paper)
       HertzViscoelastic::contact_torques(radi, radj, n, fs, tori, torj);
     else if (tag[i] < tag[j])    // diagnostic: i is the paper's first sphere
       HertzViscoelastic::paper_torques(radi, radj, n, fs, tori, torj);
@@ -184,7 +186,7 @@ void PairGranHertzViscoelastic::compute(int eflag, int vflag)
       tt[j3 + 2] += torj[2];
     }
 
-    if (evflag) {
+    if (tally) {
       const double evdwl = eflag ? HertzViscoelastic::elastic_energy(y_reduced[itype][jtype], a, xi) : 0.0;
       ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
     }
@@ -237,6 +239,8 @@ template <int UNIFORM> void PairGranHertzViscoelastic::loop_2d(int eflag)
   double *const tt = any ? atom->torque[0] : nullptr;
   const FlatPair *const list_ = pairs;
   const double y_reduced11 = y_reduced[1][1], bdamp11 = bdamp[1][1], mu11 = mu[1][1];
+  // members in registers (ev_tally_xyz, a call, would make the compiler reload them after it)
+  const int npairs_ = npairs, limit = limit_damping, tally = evflag;
 
   // one loop over the flat pairs (i, j) in the list's order; the sums on i are kept in registers and added
   // when the next contact has another i, so every force and torque gets the same additions in the same order
@@ -244,7 +248,7 @@ template <int UNIFORM> void PairGranHertzViscoelastic::loop_2d(int eflag)
   // exit (a few neighbours per atom: mispredicted more often than not)
   int cur = -1;
   double fxi = 0.0, fyi = 0.0, tzi = 0.0;
-  for (int p = 0; p < npairs; p++) {
+  for (int p = 0; p < npairs_; p++) {
     const int i = list_[p].i;
     const int j = list_[p].j;
     const int i3 = 3 * i, j3 = 3 * j;
@@ -276,7 +280,7 @@ template <int UNIFORM> void PairGranHertzViscoelastic::loop_2d(int eflag)
     const double vnn = vr0 * n0 + vr1 * n1;
     const double a = HertzViscoelastic::contact_radius(list_[p].reff, xi);
     double fn = HertzViscoelastic::normal_force(yred, a, xi, vnn, UNIFORM ? bdamp11 : bdamp[itype][jtype]);
-    if (limit_damping && fn < 0.0) fn = 0.0;
+    if (limit && fn < 0.0) fn = 0.0;
     double vt0, vt1;
     const double vt_sq = HertzViscoelastic::sliding_velocity_2d(vr0, vr1, radi * ww[i3 + 2] + radj * ww[j3 + 2],
                                                                 n0, n1, vt0, vt1);
@@ -294,7 +298,7 @@ template <int UNIFORM> void PairGranHertzViscoelastic::loop_2d(int eflag)
       ff[j3 + 1] -= fy;
       tt[j3 + 2] += radj * t;
     }
-    if (evflag) {
+    if (tally) {
       const double evdwl = eflag ? HertzViscoelastic::elastic_energy(yred, a, xi) : 0.0;
       ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, 0.0, delx, dely, 0.0);
     }

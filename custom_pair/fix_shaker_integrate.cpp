@@ -370,8 +370,10 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   const int *periodic = domain->periodicity;
   const bool any_periodic = periodic[0] || periodic[1] || periodic[2];
   const double *const x0 = nlocal ? xoriginal[0] : nullptr;
-  for (int d = 0; d < ndriven; d++) {
-    const int i = driven_index[d];
+  const int ndriven_ = ndriven;
+  const int *const dindex = driven_index;
+  for (int d = 0; d < ndriven_; d++) {
+    const int i = dindex[d];
     const int k = 3 * i;
     double xold[3] = {xx[k], xx[k + 1], xx[k + 2]};
     vv[k] = vel[0];

@@ -1,21 +1,8 @@
 """LAMMPS ``dump custom`` binary files (a dump file name ending in ``.bin``): scan and read, with numpy.
 
-The layout (LAMMPS ``DumpCustom::header_binary`` / ``write_binary``, format revision 2, as LAMMPS 22 Jul 2025
-writes it; checked byte by byte against the text dump of the same run in ``tests/analysis/test_dumpbin.py``), per
-frame, native byte order::
-
-    int64   -len(magic)                    (a negative "timestep": the marker of the new format)
-    char    magic[10] = "DUMPCUSTOM"
-    int32   endian = 1, int32 revision = 2
-    int64   timestep, int64 natoms
-    int32   triclinic, int32 boundary[3][2]
-    double  xlo xhi ylo yhi zlo zhi         (triclinic: then xy xz yz)
-    int32   nfield
-    int32   len, char unit_style[len]      (len > 0 only in the first frame of ``dump_modify units yes``)
-    char    time_flag; if 1: double time
-    int32   len, char columns[len]         (the column names, space separated)
-    int32   nchunk                         (one per writing process)
-    nchunk times: int32 n, double values[n] (n = atoms of the chunk × nfield, row by row)
+The layout is described (and read frame header by frame header) in :mod:`shakerdeck.rundir.binary_dump`, the
+one module that knows it (the resume's trimming and the reference engine's writer use it too); it was checked
+byte by byte against the text dump of the same run in ``tests/analysis/test_dumpbin.py``.
 
 Every value is a double (ids and types too). :func:`scan_binary` checks every frame's header and chunk sizes
 without reading the values and gives the same :class:`~shakerdeck.analysis.dump.DumpInfo` as the text scan (with
@@ -41,67 +28,13 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.errors import UserError
+from shakerdeck.rundir import binary_dump as layout
 
-MAGIC = b"DUMPCUSTOM"
-MARKER = struct.pack("<q", -len(MAGIC))  # little-endian; the native order of every machine LAMMPS runs on here
-ENDIAN = 1
-REVISION = 2
-_HEAD = struct.Struct("<qii qq i 6i 6d i")  # magic length ... nfield, after the marker's magic string
-_INT = struct.Struct("<i")
-_DOUBLE = struct.Struct("<d")
-
-
-def is_binary_dump(path: str | Path) -> bool:
-    """Whether ``path`` starts as a LAMMPS binary ``dump custom`` file (the marker and ``DUMPCUSTOM``)."""
-    try:
-        with open(path, "rb") as fh:
-            return fh.read(len(MARKER) + len(MAGIC)) == MARKER + MAGIC
-    except OSError:
-        return False
-
-
-class _TruncatedError(Exception):
-    pass
-
-
-def _read(fh, n: int) -> bytes:
-    b = fh.read(n)
-    if len(b) < n:
-        raise _TruncatedError
-    return b
-
-
-def _header(fh) -> dict:
-    """One frame's header from the marker on (the file positioned at a frame start), the chunk table included."""
-    marker = _read(fh, 8)
-    if marker != MARKER:
-        raise ValueError("no DUMPCUSTOM frame marker")
-    magic = _read(fh, len(MAGIC))
-    if magic != MAGIC:
-        raise ValueError("no DUMPCUSTOM frame marker")
-    endian, revision = struct.unpack("<ii", _read(fh, 8))
-    if endian != ENDIAN:
-        raise ValueError(f"byte order flag {endian:#x}, not {ENDIAN:#x} (written on a machine of the other byte order)")
-    if revision != REVISION:
-        raise ValueError(f"format revision {revision}, this reader knows {REVISION} (LAMMPS 2020 and later)")
-    step, natoms = struct.unpack("<qq", _read(fh, 16))
-    triclinic = _INT.unpack(_read(fh, 4))[0]
-    _read(fh, 24)  # boundary flags
-    bounds = struct.unpack("<6d", _read(fh, 48))
-    if triclinic:
-        raise ValueError("triclinic box: only orthogonal boxes are read (as by the text path)")
-    nfield = _INT.unpack(_read(fh, 4))[0]
-    unit_len = _INT.unpack(_read(fh, 4))[0]
-    if unit_len:
-        _read(fh, unit_len)
-    time_flag = _read(fh, 1)[0]
-    if time_flag:
-        _read(fh, 8)
-    col_len = _INT.unpack(_read(fh, 4))[0]
-    columns = tuple(_read(fh, col_len).decode("ascii").split())
-    nchunk = _INT.unpack(_read(fh, 4))[0]
-    return {"step": step, "natoms": natoms, "bounds": bounds, "nfield": nfield, "columns": columns,
-            "nchunk": nchunk}
+# the layout's names, re-exported for the readers of this module
+MAGIC, MARKER, is_binary_dump = layout.MAGIC, layout.MARKER, layout.is_binary_dump
+_TruncatedError = layout.TruncatedError
+_read = layout.read_exact
+_header = layout.read_header
 
 
 def scan_binary(path: Path, required: Sequence[str] = ("id", "type", "x", "y", "z")) -> dict[str, Any]:
@@ -133,15 +66,7 @@ def scan_binary(path: Path, required: Sequence[str] = ("id", "type", "x", "y", "
             where = f"frame {frame}" + (f" (after step {steps[-1]})" if steps else "")
             try:
                 h = _header(fh)
-                values = 0
-                for _ in range(h["nchunk"]):
-                    n = _INT.unpack(_read(fh, 4))[0]
-                    if n < 0:
-                        raise ValueError(f"chunk of {n} values")
-                    values += n
-                    fh.seek(8 * n, 1)
-                if fh.tell() > size:
-                    raise _TruncatedError
+                values = layout.skip_chunks(fh, h["nchunk"], size)
             except _TruncatedError:
                 raise UserError(f"{path}: binary dump truncated in {where} at byte {size} (the run was cut off or "
                                 "the copy is incomplete); rerun or restore the file") from None
@@ -188,7 +113,7 @@ def read_table(fh, offset: int) -> tuple[dict, np.ndarray]:
     h = _header(fh)
     parts = []
     for _ in range(h["nchunk"]):
-        n = _INT.unpack(_read(fh, 4))[0]
+        n = struct.unpack("<i", _read(fh, 4))[0]
         parts.append(np.frombuffer(_read(fh, 8 * n), dtype="<f8"))
     table = parts[0] if len(parts) == 1 else np.concatenate(parts)
     return h, table.reshape(h["natoms"], h["nfield"])
@@ -207,11 +132,15 @@ def binary_reader_class():
     class BinaryDumpReader(base.ReaderBase):
         """MDAnalysis reader of a scanned LAMMPS binary dump (see the module docstring).
 
-        ``BinaryDumpReader(info, additional_columns=[...], dt=...)``: ``info`` the dump's ``DumpInfo``; the
+        ``BinaryDumpReader(info, additional_columns=[...], dt=...)``: ``info`` the dump's ``DumpInfo`` (or the
+        dump's path, then scanned here, as ``MDAnalysis.Universe(..., format=BinaryDumpReader)`` passes it); the
         frames are ``info``'s complete frames. Not registered as an MDAnalysis format (no ``format`` attribute).
         """
 
         def __init__(self, info, additional_columns: Sequence[str] = (), **kwargs) -> None:
+            if isinstance(info, str | Path):
+                info = _Scanned(**scan_binary(Path(info)))
+            kwargs.pop("n_atoms", None)   # a Universe passes its topology's; the file's own is used (checked there)
             self._info = info
             self._columns = list(additional_columns)
             super().__init__(str(info.path), **kwargs)
@@ -268,3 +197,54 @@ def binary_reader_class():
 
     _READER = BinaryDumpReader
     return _READER
+
+
+class _Scanned:
+    """The parts of a ``DumpInfo`` the reader uses, from :func:`scan_binary`'s fields."""
+
+    def __init__(self, **fields: Any) -> None:
+        self.path, self.n_atoms, self.offsets = fields["path"], fields["n_atoms"], fields["offsets"]
+        self.n_frames = len(fields["steps"])
+
+
+_PARSER = None
+
+
+def binary_topology_class():
+    """:class:`BinaryDumpParser`, an MDAnalysis topology reader of a binary dump, defined on first use.
+
+    ``MDAnalysis.Universe(path, topology_format=BinaryDumpParser, format=BinaryDumpReader, ...)`` reads a binary
+    dump as MDAnalysis reads a text one with ``topology_format="LAMMPSDUMP"``: the first frame's atoms sorted by
+    id, with ``ids``, ``types`` (as strings, as the text parser gives them), ``masses`` (the ``mass`` column, g;
+    1.0 without one), one residue and the segment ``SYSTEM``. MDAnalysis has no parser of LAMMPS binary dumps.
+    """
+    global _PARSER
+    if _PARSER is not None:
+        return _PARSER
+    from MDAnalysis.core.topology import Topology
+    from MDAnalysis.core.topologyattrs import Atomids, Atomtypes, Masses, Resids, Resnums, Segids
+    from MDAnalysis.topology.base import TopologyReaderBase
+
+    class BinaryDumpParser(TopologyReaderBase):
+        """The topology of a LAMMPS binary ``dump custom`` file's first frame (see :func:`binary_topology_class`)."""
+
+        def parse(self, **kwargs: Any):
+            try:
+                with open(self.filename, "rb") as fh:
+                    h, table = read_table(fh, 0)
+            except (_TruncatedError, ValueError, OSError) as exc:
+                raise ValueError(f"not a readable binary dump ({exc or 'truncated'})") from None
+            col = {name: i for i, name in enumerate(h["columns"])}
+            if "id" not in col:
+                raise ValueError("No id column found in dump file")
+            table = table[np.argsort(table[:, col["id"]], kind="stable")]
+            n = len(table)
+            types = (table[:, col["type"]].astype(np.int64).astype(str).astype(object) if "type" in col
+                     else np.full(n, "1", dtype=object))
+            masses = table[:, col["mass"]].copy() if "mass" in col else np.ones(n)
+            attrs = [Atomids(table[:, col["id"]].astype(np.int32)), Atomtypes(types), Masses(masses),
+                     Resids(np.array([1])), Resnums(np.array([1])), Segids(np.array(["SYSTEM"], dtype=object))]
+            return Topology(n, 1, 1, attrs=attrs, atom_resindex=np.zeros(n, dtype=int))
+
+    _PARSER = BinaryDumpParser
+    return _PARSER

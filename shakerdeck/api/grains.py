@@ -1,6 +1,13 @@
 """Into the grains from Python: a run folder's dump as an MDAnalysis ``Universe`` (:func:`open_universe`), its frames'
 times and drive phases (:func:`frame_times`), and the thermo output of its log as a DataFrame (:func:`read_thermo`).
 
+A text dump is read by MDAnalysis's own ``LAMMPSDUMP`` parser and reader; a binary one (``[run] dump_format =
+"binary"``, the default), which MDAnalysis cannot read, by the parser and reader classes of
+:mod:`shakerdeck.analysis.dumpbin`, given to the ``Universe`` as ``topology_format=`` and ``format=``. They
+stream the frames from the file, as the text reader does: an ``MDAnalysis`` ``MemoryReader`` would hold every
+frame in memory (a 16-frame, 200-cycle run of the paper bed is ~300 MB of float64) and drop the per-frame
+``ts.data`` columns (``step``, ``radius``, ``mass``, ``omegaz``) that the text reader gives.
+
 The run's phases (``settle``, ``transient``, ``average``: the deck's ``# shakerdeck:phase`` markers) are told from
 the steps the manifest records for them: a step belongs to the phase that starts at or before it (the last step
 of the run to ``average``).
@@ -117,6 +124,7 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
     :meth:`shakerdeck.RunFolder.universe`)."""
     from MDAnalysis.coordinates.LAMMPS import DumpReader
 
+    from shakerdeck.analysis import dumpbin
     from shakerdeck.analysis.dump import READERS, _fast_reader_class
 
     if reader not in READERS:
@@ -124,11 +132,14 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
     manifest = Manifest.read(rundir, missing="give a run folder made by generate")
     info = _dump_info(rundir, manifest, dump)
     extra = [c for c in info.columns if c not in ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")]
-    cls = _fast_reader_class() if reader == "fast" else DumpReader
+    if info.binary:   # MDAnalysis reads no LAMMPS binary dump: our parser and streaming reader (dumpbin)
+        topology, cls = dumpbin.binary_topology_class(), dumpbin.binary_reader_class()
+    else:
+        topology, cls = "LAMMPSDUMP", _fast_reader_class() if reader == "fast" else DumpReader
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            u = MDAnalysis.Universe(str(info.path), topology_format="LAMMPSDUMP", format=cls,
+            u = MDAnalysis.Universe(str(info.path), topology_format=topology, format=cls,
                                     dt=manifest.need("timestep"), additional_columns=extra)
         except (ValueError, IndexError, OSError) as exc:
             raise UserError(f"{info.path}: MDAnalysis cannot read this dump ({exc})") from exc

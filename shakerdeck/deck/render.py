@@ -35,13 +35,25 @@ from shakerdeck.spec.schema import Spec
 
 ENGINES = ("lammps", "liggghts")
 MODELS = ("exact", "stock")
-DUMP_FILE = "dumps/dump.avg.txt"
+#: the averaging dump's file per ``[run] dump_format`` (LAMMPS writes a dump whose name ends in .bin as binary)
+DUMP_FILES = {"binary": "dumps/dump.avg.bin", "text": "dumps/dump.avg.txt"}
 DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "omegaz"]
 MOVIE_FILE = "dumps/dump.movie.txt"
 MOVIE_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]
 DATA_NAME = "initial.data"
 MANIFEST_FILE = "manifest.json"   # rundir.manifest reads it
 WALL_DENSITY_FACTOR = 1.0e9  # stock models: wall particles ~infinitely heavy, so m_eff -> grain mass
+
+
+def dump_format(spec: Spec, engine: str) -> str:
+    """The averaging dump's format: ``[run] dump_format``, text for LIGGGHTS (whose binary layout, that of
+    LAMMPS before 2020, has no column names and is not read here)."""
+    return "text" if engine == "liggghts" else spec.run.dump_format
+
+
+def dump_file(spec: Spec, engine: str) -> str:
+    """The averaging dump's file, relative to the run folder."""
+    return DUMP_FILES[dump_format(spec, engine)]
 
 
 def template_name(engine: str, model: str) -> str:
@@ -298,7 +310,8 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
         "wall_density": spec.system.density * WALL_DENSITY_FACTOR,
         "interior": {k: f"{v:.10g}" for k, v in interior_bounds(spec, H).items()},
         "paper_torque_warning": PAPER_TORQUE_WARNING,
-        "dump_file": DUMP_FILE,
+        "dump_file": dump_file(spec, engine),
+        "dump_binary": dump_format(spec, engine) == "binary",
         "dump_columns": DUMP_COLUMNS,
         "movie": movie_dump(spec, d),
         "stock": stock,
@@ -391,7 +404,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
                    "average_cycles": spec.run.average_cycles, "shake_start_step": d["shake_start_step"],
                    "transient_steps": d["transient_steps"], "average_steps": d["average_steps"],
                    "average_start_step": d["average_start_step"], "steps_per_cycle": d["steps_per_cycle"]},
-        "dump": {"file": DUMP_FILE, "every_steps": d["dump_every_steps"], "columns": DUMP_COLUMNS,
+        "dump": {"file": dump_file(spec, engine), "every_steps": d["dump_every_steps"], "columns": DUMP_COLUMNS,
                  "group": "grains", "frames": d["n_dump_frames"]},
         "movie_dump": movie_dump(spec, d),
         "restart": {"dir": "restart", "every_steps": d["restart_every_steps"]},

@@ -1,7 +1,8 @@
 """Run a generated run directory with the reference integrator (``shakerdeck run RUNDIR --engine reference``).
 
 Reads ``manifest.json`` (``physics``, ``phases``, ``drive``, ``timestep``, ``dump``, ``types``) and
-``initial.data`` and writes the same ``dump custom`` text file, at the same steps, as the LAMMPS deck does:
+``initial.data`` and writes the same ``dump custom`` file, at the same steps, as the LAMMPS deck does (text, or
+LAMMPS's binary layout where the manifest's ``dump.file`` ends in ``.bin``, as LAMMPS decides it):
 settle with the walls at rest, then shake them as x0 + A sin(2π f (step − shake_start_step) dt), and during
 the average phase write a frame at every step that is a multiple of ``dump.every_steps`` (as LAMMPS's ``dump``
 does, the first one at the start of the phase). The dump is written to ``<file>.part`` and renamed when the
@@ -35,6 +36,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_bytes_atomic
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
+from shakerdeck.rundir import binary_dump
 from shakerdeck.rundir.manifest import Manifest
 
 Progress = Callable[[int, int], None]
@@ -213,7 +215,11 @@ def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
                       rotation=rotation, period_z=z_period(data, int(ph["dimension"])))
 
 
-def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh) -> None:
+def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh,
+           binary: bool = False) -> None:
+    """Append the frame of deck step ``step`` to ``fh``: text (values as ``%.10g``, as the LAMMPS deck's
+    ``dump_modify format float %.10g``) or, with ``binary`` (``fh`` opened in binary mode), LAMMPS's binary
+    ``dump custom`` frame, every value a double (:func:`shakerdeck.rundir.binary_dump.frame_bytes`)."""
     x = sim.positions[sel]
     if sim.period_z > 0.0:  # folded into the box, as LAMMPS's periodic z holds the atoms
         zlo = float(data["box"][2][0])
@@ -225,6 +231,10 @@ def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, co
             "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "radius": sim.radius[sel],
             "diameter": 2.0 * sim.radius[sel], "mass": sim.mass[sel], "omegax": w[:, 0], "omegay": w[:, 1],
             "omegaz": w[:, 2], "fx": f[:, 0], "fy": f[:, 1], "fz": f[:, 2]}
+    if binary:
+        table = np.column_stack([np.asarray(cols[c], dtype=np.float64) for c in columns])
+        fh.write(binary_dump.frame_bytes(step, columns, table, data["box"], data["bounds_flags"]))
+        return
     fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{int(sel.sum())}\n"
              f"ITEM: BOX BOUNDS {data['bounds_flags']}\n")
     for lo, hi in data["box"]:
@@ -373,10 +383,11 @@ def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = No
         if dump_bytes is not None:
             with open(part, "r+b") as cut:
                 cut.truncate(dump_bytes)
-        with open(part, "w" if dump_bytes is None else "a") as fh:
+        binary = binary_dump.is_binary_name(out)
+        with open(part, ("w" if dump_bytes is None else "a") + ("b" if binary else "")) as fh:
             while True:
                 if step % every == 0:
-                    _frame(sim, step, data, sel, plan["columns"], fh)
+                    _frame(sim, step, data, sel, plan["columns"], fh, binary)
                 if step >= end:
                     break
                 nxt = min(end, (step // every + 1) * every)

@@ -18,7 +18,7 @@ from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_wo
 from shakerdeck.errors import UserError
 from shakerdeck.plugins import STYLE as PLUGIN_STYLE
 from shakerdeck.run.settings import Settings
-from shakerdeck.rundir.dumps import FINAL_DUMP
+from shakerdeck.rundir.dumps import FINAL_DUMP, continuation_name, continued_binary, deck_dumps
 from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint
 
 #: commands that change the atoms' state or write files about it; on resume those before the restart point
@@ -169,6 +169,8 @@ def build_actions(plan: Plan, settings: Settings, resume: RestartPoint | None) -
         flush = resume.offset >= run.nsteps
         past_end = run.position + (1 if flush else 0)
     runs_at = {r.position: r for r in plan.runs}
+    # a resumed binary dump is written to its continuation file, joined to the dump by rundir.dumps
+    continued = {d.position: d for d in deck_dumps(plan.commands) if continued_binary(d)} if resume else {}
     for pos, cmd in enumerate(plan.commands):
         if plan.system and plan.system[0] <= pos <= plan.system[1]:
             if resume is not None:
@@ -204,6 +206,11 @@ def build_actions(plan: Plan, settings: Settings, resume: RestartPoint | None) -
                 actions.append(Chunk(run.index, n, end, due, run.phase))
             continue
         if resume is not None and pos < past_end and cmd.name in STATE_COMMANDS:
+            continue
+        if resume is not None and pos in continued:   # LAMMPS cannot append to a binary dump
+            words = list(cmd.words)
+            words[5] = continuation_name(continued[pos].file)
+            actions.append(" ".join(words))
             continue
         actions.append(cmd.text)
         if resume is not None and cmd.name == "dump" and len(cmd.words) > 1:

@@ -1,5 +1,9 @@
 """The dump files of a run directory (trimmed past the restart step on resume, repeated frames dropped
-afterwards), the final-state dump ``final.dump`` and the count of grains that left the container."""
+afterwards), the final-state dump ``final.dump`` and the count of grains that left the container.
+
+Text dumps and LAMMPS binary dumps (a file name ending in ``.bin``, :mod:`shakerdeck.rundir.binary_dump`) are
+trimmed and deduplicated alike: the same frames are kept, so a resumed run's dump equals an uninterrupted run's.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +17,7 @@ import numpy as np
 
 from shakerdeck.deck.parse import Command, Variables, resolved_words
 from shakerdeck.fileio import write_bytes_atomic
+from shakerdeck.rundir import binary_dump
 from shakerdeck.rundir.restarts import RestartPoint
 
 FINAL_DUMP = "final.dump"
@@ -69,7 +74,10 @@ def _frames(path: Path) -> Iterator[tuple[int, int, int]]:
 
 
 def trim_dump(path: Path, after_step: int) -> int:
-    """Cut a text dump at its first frame with step > ``after_step``; returns the frames removed."""
+    """Cut a dump at its first frame with step > ``after_step`` (a binary dump also at its first frame that is
+    cut off or unreadable); returns the frames removed."""
+    if binary_dump.is_binary_name(path):
+        return _trim_binary(path, after_step)
     frames = list(_frames(path))
     removed = 0
     for k, (step, start, _) in enumerate(frames):
@@ -84,6 +92,40 @@ def trim_dump(path: Path, after_step: int) -> int:
             fh.seek(-1, os.SEEK_END)
             if fh.read(1) != b"\n":
                 fh.write(b"\n")
+    return removed
+
+
+def _trim_binary(path: Path, after_step: int) -> int:
+    spans = binary_dump.frame_spans(path)
+    for k, span in enumerate(spans):
+        if span.step > after_step or not span.complete:
+            with open(path, "r+b") as fh:
+                fh.truncate(span.start)
+            return len(spans) - k
+    return 0
+
+
+def _dedupe_binary(path: Path) -> int:
+    """:func:`dedupe_dump` of a binary dump, copied frame by frame (the file is not read into memory)."""
+    spans = binary_dump.frame_spans(path)
+    keep: list[binary_dump.Span] = []
+    for span in spans:
+        if keep and keep[-1].step == span.step:
+            if not keep[-1].complete and span.complete:
+                keep[-1] = span
+            continue
+        keep.append(span)
+    removed = len(spans) - len(keep)
+    if removed:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        try:
+            with open(path, "rb") as src, open(tmp, "wb") as dst:
+                for span in keep:
+                    src.seek(span.start)
+                    _copy(src, dst, span.end - span.start)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
     return removed
 
 
@@ -104,6 +146,8 @@ def dedupe_dump(path: Path) -> int:
 
     The first complete copy is kept: it is the one an uninterrupted run writes (same atom order).
     """
+    if binary_dump.is_binary_name(path):
+        return _dedupe_binary(path)
     frames = list(_frames(path))
     if len(frames) < 2:
         return 0
@@ -124,9 +168,71 @@ def dedupe_dump(path: Path) -> int:
     return removed
 
 
+def continued_binary(d: DumpDef) -> bool:
+    """Whether a resumed run writes this dump to its continuation file (:func:`continuation_name`): a single
+    binary file, which LAMMPS cannot append to (``dump_modify append yes`` is ignored for binary dumps: the file
+    is opened anew, checked with LAMMPS 22 Jul 2025)."""
+    return binary_dump.is_binary_name(d.file) and not any(c in d.file for c in "*%")
+
+
+def continuation_name(file: str) -> str:
+    """The file a resumed run writes a binary dump ``file`` to (``dumps/dump.avg.bin`` ->
+    ``dumps/.dump.avg.resume.bin``); its frames are moved onto ``file`` when the run ends or resumes again."""
+    path = Path(file)
+    return str(path.with_name(f".{path.name.removesuffix(binary_dump.SUFFIX)}.resume{binary_dump.SUFFIX}"))
+
+
+def _cut_incomplete(path: Path) -> list[binary_dump.Span]:
+    """Cut a binary dump at its first frame that is cut off or unreadable; its complete frames."""
+    spans = binary_dump.frame_spans(path)
+    if spans and not spans[-1].complete:
+        with open(path, "r+b") as fh:
+            fh.truncate(spans[-1].start)
+        spans.pop()
+    return spans
+
+
+def merge_continuation(path: Path, continuation: Path) -> int:
+    """Append the complete frames of ``continuation`` whose step is past the last frame of ``path`` to ``path``
+    (cut first at its own first incomplete frame), then delete ``continuation``; returns the frames appended.
+
+    Safe to repeat after a kill at any point: a frame already moved is not moved again, and the continuation
+    goes only once its frames are in ``path``."""
+    if not continuation.is_file():
+        return 0
+    if not path.exists():
+        path.touch()
+    last = max((s.step for s in _cut_incomplete(path)), default=None)
+    moved = [s for s in binary_dump.frame_spans(continuation) if s.complete and (last is None or s.step > last)]
+    if moved:
+        with open(continuation, "rb") as src, open(path, "ab") as dst:
+            src.seek(moved[0].start)
+            _copy(src, dst, moved[-1].end - moved[0].start)
+            dst.flush()
+            os.fsync(dst.fileno())
+    continuation.unlink()
+    return len(moved)
+
+
+def _copy(src, dst, n: int) -> None:
+    while n > 0:
+        block = src.read(min(n, 1 << 24))
+        if not block:
+            break
+        dst.write(block)
+        n -= len(block)
+
+
 def prepare_dumps(rundir: Path, commands: list[Command], resume: RestartPoint | None) -> None:
-    """Fresh start: delete old dump files. Resume: trim frames past the restart step."""
+    """Fresh start: delete old dump files (and binary continuations). Resume: trim frames past the restart step
+    (a binary dump first takes back the frames of an earlier resume's continuation file)."""
     for d in deck_dumps(commands):
+        continued = rundir / continuation_name(d.file) if continued_binary(d) else None
+        if continued is not None:
+            if resume is None:
+                continued.unlink(missing_ok=True)
+            else:
+                merge_continuation(rundir / d.file, continued)
         for path in _dump_paths(rundir, d.file):
             if resume is None:
                 path.unlink()
@@ -141,8 +247,11 @@ def prepare_dumps(rundir: Path, commands: list[Command], resume: RestartPoint | 
 
 
 def finish_dumps(rundir: Path, commands: list[Command]) -> None:
-    """Remove repeated frames from the deck's dump files (after a resume)."""
+    """After a run: move a resumed binary dump's continuation onto it, and remove repeated frames from the
+    deck's dump files (a resumed run writes its restart step's frame again)."""
     for d in deck_dumps(commands):
+        if continued_binary(d):
+            merge_continuation(rundir / d.file, rundir / continuation_name(d.file))
         if "*" not in d.file:
             for path in _dump_paths(rundir, d.file):
                 dedupe_dump(path)

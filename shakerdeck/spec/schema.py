@@ -56,7 +56,11 @@ one; unknown sections or keys are errors.
     ``snapshots_per_cycle`` (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed``
     (–, 1), ``movie_every`` (s, 0: none; else an extra dump of all atoms, grains and wall particles, every
     that many seconds, rounded to whole steps, during the averaged cycles, for ``shakerdeck movie``; about
-    a twentieth of the drive period gives a smooth movie; the analysis dump is not touched).
+    a twentieth of the drive period gives a smooth movie; the analysis dump is not touched), ``integrator``
+    ("fused" or "stock": the exact deck's per-step fixes), ``dump_format`` ("binary": the averaging dump is
+    LAMMPS's binary ``dump custom``, ``dumps/dump.avg.bin``, every value a double; or "text":
+    ``dumps/dump.avg.txt``, values as ``%.10g``; LIGGGHTS decks always write text, its binary layout predating
+    the one shakerdeck reads; run folders generated before the field existed hold text).
 
 In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gamma_n``; ``B`` is derived.
 """
@@ -227,6 +231,10 @@ class RunSpec:
         "gravity, 2D, flat walls and the wall particles' drive in one fix) or stock (fix nve/sphere, gravity, "
         "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)", choices=("fused", "stock"),
         legacy="stock"))
+    dump_format: str = field(default="binary", metadata=_meta(
+        "", "format of the averaging dump: binary (LAMMPS's binary dump custom, dumps/dump.avg.bin: full "
+        "precision, a fraction of the text dump's cost) or text (dumps/dump.avg.txt, %.10g, readable by any "
+        "tool); LIGGGHTS decks always write text", choices=("binary", "text"), legacy="text"))
 
 
 SECTIONS: dict[str, type] = {

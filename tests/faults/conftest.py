@@ -22,3 +22,17 @@ def reference(template: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     ref = copy_run(template, tmp_path_factory.mktemp("faults-reference") / "run")
     assert run_rundir(ref, progress=False).state == "done"
     return ref
+
+
+@pytest.fixture(scope="session")
+def template_text(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``template`` with the text averaging dump (``[run] dump_format = "text"``)."""
+    return make_run(tmp_path_factory.mktemp("faults-template-text"), dump_format="text")
+
+
+@pytest.fixture(scope="session")
+def reference_text(template_text: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``template_text`` run once without a fault."""
+    ref = copy_run(template_text, tmp_path_factory.mktemp("faults-reference-text") / "run")
+    assert run_rundir(ref, progress=False).state == "done"
+    return ref

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from helpers.fault_harness import (
     DUMP,
+    TEXT_DUMP,
     assert_identical,
     assert_no_traceback,
     assert_one_line_failure,
@@ -87,11 +88,15 @@ def test_unreadable_side_file_falls_back_to_the_older_restart(template: Path, re
     assert_identical(rundir, reference)
 
 
-def test_dump_cut_inside_a_frame_is_trimmed_on_resume(template: Path, reference: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("dump_format", ["binary", "text"])
+def test_dump_cut_inside_a_frame_is_trimmed_on_resume(dump_format: str, request: pytest.FixtureRequest,
+                                                      tmp_path: Path) -> None:
+    suffix = "" if dump_format == "binary" else "_text"
+    template, reference = (request.getfixturevalue(f + suffix) for f in ("template", "reference"))
     rundir = interrupted(template, tmp_path / "run", 6)
-    dump = rundir / DUMP
+    dump = rundir / (DUMP if dump_format == "binary" else TEXT_DUMP)
     data = dump.read_bytes()
-    last = data.rfind(b"ITEM: TIMESTEP")
+    last = data.rfind(b"DUMPCUSTOM" if dump_format == "binary" else b"ITEM: TIMESTEP")
     dump.write_bytes(data[: last + (len(data) - last) // 2])    # killed while LAMMPS wrote the last frame
     r = cli("run", str(rundir), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr

@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 import pytest
-from helpers.fault_harness import DUMP
+from helpers.fault_harness import TEXT_DUMP as DUMP
 
 from shakerdeck.cli import main
 
@@ -55,6 +55,12 @@ def _pattern(outdir: Path) -> dict:
     data = json.loads((outdir / "pattern.json").read_text())
     data.pop("source", None)
     return data
+
+
+@pytest.fixture(scope="module")
+def reference(reference_text: Path) -> Path:
+    """The text dump's reference run: these cases splice text frames."""
+    return reference_text
 
 
 @pytest.fixture(scope="module")

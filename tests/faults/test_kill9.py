@@ -20,6 +20,7 @@ from shakerdeck.run import progress
 from shakerdeck.run.engine import run_rundir
 
 rundir, hook, n, delay = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
+resume = sys.argv[5:] == ["resume"]
 calls = {"n": 0}
 
 def kill_at_nth():
@@ -59,7 +60,7 @@ elif hook == "timer":                    # a random moment after the first chunk
     def finish_dumps(*a, **k):           # a machine fast enough to finish first: the kill lands here, before "done"
         time.sleep(10)
     engine.finish_dumps = finish_dumps
-run_rundir(rundir, progress=False)
+run_rundir(rundir, progress=False, resume=resume)
 print("FINISHED")
 """
 
@@ -79,9 +80,18 @@ def _seeded(seed: int) -> tuple[str, int, float]:
 CASES = [_seeded(seed) for seed in SEEDS] + [("replace", 1, 0.0), ("timer", 1, 2.0)]
 
 
+def _runs(request: pytest.FixtureRequest, dump_format: str) -> tuple[Path, Path]:
+    """The template and reference runs of a dump format."""
+    suffix = "" if dump_format == "binary" else "_text"
+    return request.getfixturevalue("template" + suffix), request.getfixturevalue("reference" + suffix)
+
+
+@pytest.mark.parametrize("dump_format", ["binary", "text"])
 @pytest.mark.parametrize(("hook", "n", "delay"), CASES)
-def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int, delay: float, template: Path,
-                                                              reference: Path, tmp_path: Path) -> None:
+def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int, delay: float, dump_format: str,
+                                                              request: pytest.FixtureRequest,
+                                                              tmp_path: Path) -> None:
+    template, reference = _runs(request, dump_format)
     rundir = copy_run(template, tmp_path / "run")
     killed = python(KILLER, str(rundir), hook, str(n), str(delay))
     assert killed.returncode == -signal.SIGKILL, (hook, n, delay, killed.stdout, killed.stderr)
@@ -95,3 +105,23 @@ def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int,
     assert r.returncode == 0, r.stderr
     assert_identical(rundir, reference)
     assert not list(rundir.rglob(".*.tmp")), "a temporary file left over"
+
+
+@pytest.mark.parametrize("dump_format", ["binary", "text"])
+@pytest.mark.parametrize(("first", "second"), [(5, 1), (4, 2), (6, 1)])
+def test_kill9_of_the_resumed_run_then_resume_is_bit_identical(first: int, second: int, dump_format: str,
+                                                               request: pytest.FixtureRequest,
+                                                               tmp_path: Path) -> None:
+    """Killed in the averaging phase, killed again while the resumed run writes (a binary dump's frames then lie
+    in its continuation file), resumed: the dump is byte for byte the uninterrupted run's."""
+    template, reference = _runs(request, dump_format)
+    rundir = copy_run(template, tmp_path / "run")
+    assert python(KILLER, str(rundir), "chunk", str(first), "0").returncode == -signal.SIGKILL
+    killed = python(KILLER, str(rundir), "chunk", str(second), "0", "resume")
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    continuation = rundir / "dumps" / ".dump.avg.resume.bin"
+    assert continuation.is_file() == (dump_format == "binary")   # the resumed run wrote its frames there
+    r = cli("run", str(rundir), "--resume", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert_identical(rundir, reference)
+    assert not continuation.exists()

@@ -21,13 +21,14 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
-from shakerdeck.deck.render import generate
+from shakerdeck.deck.render import DUMP_FILES, generate
 from shakerdeck.rundir.dumps import FINAL_DUMP
 from shakerdeck.spec.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
-DUMP = "dumps/dump.avg.txt"
+DUMP = DUMP_FILES["binary"]       # the default averaging dump ([run] dump_format = "binary")
+TEXT_DUMP = DUMP_FILES["text"]    # the template_text / reference_text fixtures' dump
 #: the tiny spec with a few more averaging cycles, so that faults land in every phase (about 0.5 s of LAMMPS)
 CYCLES = {"average_cycles": 4}
 
@@ -59,9 +60,13 @@ def status(rundir: Path) -> dict:
 
 
 def assert_identical(rundir: Path, reference: Path) -> None:
-    """The run is done and its dump and final state are byte for byte the uninterrupted run's."""
+    """The run is done and its dump (the manifest's, text or binary) and final state are byte for byte the
+    uninterrupted run's, and no continuation of a resumed binary dump is left over."""
     assert status(rundir)["state"] == "done", status(rundir)
-    assert (rundir / DUMP).read_bytes() == (reference / DUMP).read_bytes()
+    dump = json.loads((rundir / "manifest.json").read_text())["dump"]["file"]
+    assert (rundir / dump).read_bytes() == (reference / dump).read_bytes()
+    names = [sorted(p.name for p in (run / "dumps").iterdir()) for run in (rundir, reference)]
+    assert names[0] == names[1]
     assert (rundir / FINAL_DUMP).read_bytes() == (reference / FINAL_DUMP).read_bytes()
 
 

@@ -14,12 +14,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.dumpfiles import binary_frames, dump_steps
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.run.plan import build_actions, read_plan
 from shakerdeck.run.settings import Settings
+from shakerdeck.rundir.binary_dump import frame_bytes
 from shakerdeck.rundir.dumps import FINAL_DUMP, count_escaped, dedupe_dump, read_final_dump, trim_dump
 from shakerdeck.rundir.restarts import RestartPoint, list_restarts
 from shakerdeck.rundir.status import read_status
@@ -38,11 +40,6 @@ def tiny(tmp_path: Path, name: str = "run", engine: str = "lammps", **overrides:
 
 def manifest(rundir: Path) -> dict:
     return json.loads((rundir / "manifest.json").read_text())
-
-
-def dump_steps(path: Path) -> list[int]:
-    lines = path.read_text().splitlines()
-    return [int(lines[k + 1]) for k, ln in enumerate(lines) if ln.startswith("ITEM: TIMESTEP")]
 
 
 def expected_dump_steps(m: dict) -> list[int]:
@@ -322,9 +319,11 @@ KILLER = textwrap.dedent("""
 """)
 
 
-def test_resume_after_kill9_is_bit_identical(tmp_path: Path) -> None:
-    ref = tiny(tmp_path, "ref", average_cycles=40)   # the kill lands after 2 of them: ample margin, also on a
-                                                     # fast build (12 finished within the killer's old 50 ms)
+@pytest.mark.parametrize("dump_format", ["binary", "text"])
+def test_resume_after_kill9_is_bit_identical(tmp_path: Path, dump_format: str) -> None:
+    ref = tiny(tmp_path, "ref", average_cycles=40,   # the kill lands after 2 of them: ample margin, also on a
+               dump_format=dump_format)              # fast build (12 finished within the killer's old 50 ms)
+    assert manifest(ref)["dump"]["file"].endswith({"binary": ".bin", "text": ".txt"}[dump_format])
     killed = tmp_path / "killed"
     shutil.copytree(ref, killed)
     assert run_rundir(ref, progress=False).state == "done"
@@ -402,6 +401,31 @@ def test_trim_and_dedupe_dump(tmp_path: Path) -> None:
     assert trim_dump(path, 0) == 0 and path.read_text().endswith("\n")
     path.write_text(path.read_text() + _frame(0, [2, 1]))
     assert dedupe_dump(path) == 1 and path.read_text() == _frame(0, [2, 1])
+
+
+def _bin_frame(step: int, ids: list[int]) -> bytes:
+    table = np.array([[i, 1, float(i), 0.0, 0.0] for i in ids])
+    return frame_bytes(step, ["id", "type", "x", "y", "z"], table, [(0, 1), (0, 1), (0, 1)], "ff ff pp")
+
+
+def test_trim_and_dedupe_binary_dump(tmp_path: Path) -> None:
+    """The binary twin of the text case above, checked with the tests' own parse of the layout."""
+    path = tmp_path / "d.bin"
+    full = [_bin_frame(0, [1, 2]), _bin_frame(10, [1, 2]), _bin_frame(20, [1, 2])]
+    for cut in (3, 40, len(_bin_frame(30, [1])) - 1):   # the kill landed in the marker, the header, the values
+        path.write_bytes(b"".join(full) + _bin_frame(30, [1])[:cut])
+        assert trim_dump(path, 10) == 2
+        assert path.read_bytes() == b"".join(full[:2]) and dump_steps(path) == [0, 10]
+    # a resumed run writes its restart frame again (other atom order): the first complete copy stays
+    path.write_bytes(path.read_bytes() + _bin_frame(10, [2, 1]) + _bin_frame(20, [1, 2]))
+    assert dedupe_dump(path) == 1
+    assert path.read_bytes() == b"".join(full)
+    assert [t[:, 0].tolist() for _, _, t in binary_frames(path)] == [[1, 2]] * 3
+    assert dedupe_dump(path) == 0 and trim_dump(path, 20) == 0 and path.read_bytes() == b"".join(full)
+    # a frame cut off before the restart step is cut too (LAMMPS rewrites the restart step's frame)
+    path.write_bytes(full[0] + full[1][:-8])
+    assert trim_dump(path, 10) == 1 and path.read_bytes() == full[0]
+    assert not list(tmp_path.glob(".*.tmp"))
 
 
 def test_count_escaped() -> None:

@@ -252,7 +252,8 @@ def study_seconds(spec: Spec, per_step: float, cores: int, per_step_average: flo
 
 
 def dump_commands(rundir: Path, root: Path) -> dict[str, tuple[str, ...]]:
-    """The deck's averaging dump (its ``dump``/``dump_modify`` lines) as text, and the same in binary."""
+    """The deck's averaging dump (its ``dump``/``dump_modify`` lines) as text (``%.10g``, as ``[run] dump_format =
+    "text"`` writes it) and in binary (the default)."""
     cmds = [c for c in read_commands(rundir / "in.lammps") if c.name in ("dump", "dump_modify")]
     dump = next(c for c in cmds if c.name == "dump")
     modify = next(c for c in cmds if c.name == "dump_modify" and c.words[1] == dump.words[1])
@@ -260,7 +261,9 @@ def dump_commands(rundir: Path, root: Path) -> dict[str, tuple[str, ...]]:
     text = [*words[:5], str(root / "dump.avg.txt"), *words[6:]]
     binary = [*words[:5], str(root / "dump.avg.bin"), *words[6:]]
     keep = [w for w in modify.words if w not in ("format", "float") and not w.startswith("%")]
-    return {"txt": (" ".join(text), " ".join(modify.words)), "bin": (" ".join(binary), " ".join(keep))}
+    # the text variant as a deck of [run] dump_format = "text" writes it (%.10g), whichever the spec's format
+    return {"txt": (" ".join(text), " ".join([*keep, "format", "float", "%.10g"])),
+            "bin": (" ".join(binary), " ".join(keep))}
 
 
 def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:

@@ -126,16 +126,13 @@ def concurrency_slowdown(root: Path, cores: int) -> float:
     return together / alone
 
 
-def _frames(path: Path):
-    with path.open() as fh:
-        n = 0
-        while line := fh.readline():
-            if line.startswith("ITEM: NUMBER OF ATOMS"):
-                n = int(fh.readline())
-            elif line.startswith("ITEM: ATOMS"):
-                cols = line.split()[2:]
-                data = np.loadtxt([fh.readline() for _ in range(n)], ndmin=2)
-                yield dict(zip(cols, data.T, strict=True))
+def _frames(rundir: Path):
+    """The averaging dump's frames (the manifest's file, text or binary) as column arrays, atoms sorted by id."""
+    from shakerdeck.analysis.dump import iter_frames
+
+    dump = json.loads((rundir / "manifest.json").read_text())["dump"]["file"]
+    for fr in iter_frames(rundir / dump, ("mass", "vx", "vy")):
+        yield {"y": fr.positions[:, 1], **fr.data}
 
 
 def _block_se(values: np.ndarray, blocks: int = 10) -> float:
@@ -149,7 +146,7 @@ def bed_statistics(rundir: Path) -> dict[str, tuple[float, float]]:
     from shakerdeck.analysis.pipeline import analyze_rundir
 
     heights, kinetic = [], []
-    for fr in _frames(rundir / "dumps" / "dump.avg.txt"):
+    for fr in _frames(rundir):
         heights.append(fr["y"].mean())
         kinetic.append((0.5 * fr["mass"] * (fr["vx"] ** 2 + fr["vy"] ** 2)).mean())
     with warnings.catch_warnings():  # run by plain lmp: status.json still says "generated"

@@ -61,11 +61,11 @@ def test_a_changed_dump_or_manifest_makes_the_analysis_stale(run):
     from shakerdeck.analysis import provenance
 
     assert provenance.stale_reason(run.path) is None
-    dump = run.path / "dumps" / "dump.avg.txt"
+    dump = run.path / "dumps" / "dump.avg.bin"
     st = dump.stat()
     os.utime(dump, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000))
-    assert "dump.avg.txt changed" in provenance.stale_reason(run.path)
-    with pytest.raises(sd.UserError, match=r"dump.avg.txt changed.*run.analyze\(phases=2\)"):
+    assert "dump.avg.bin changed" in provenance.stale_reason(run.path)
+    with pytest.raises(sd.UserError, match=r"dump.avg.bin changed.*run.analyze\(phases=2\)"):
         run.analysis  # noqa: B018
     os.utime(dump, ns=(st.st_atime_ns, st.st_mtime_ns))
     assert provenance.is_current(run.path)

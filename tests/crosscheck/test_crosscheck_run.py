@@ -18,7 +18,7 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     interrupt_when(args, lambda: run_state(out / "p0000").get("state") == "done"
                    and run_state(out / "p0001").get("state") == "running", "cross-check")
     assert not (out / "crosscheck.json").exists()   # nothing half-done looks complete
-    dump = out / "p0000" / "dumps" / "dump.avg.txt"
+    dump = out / "p0000" / "dumps" / "dump.avg.bin"
     done_mtime = dump.stat().st_mtime_ns
 
     # --report-only runs nothing and compares what has finished (one run: no pair yet); exit 1 while a run

@@ -147,10 +147,10 @@ def test_read_only_dumps_on_resume(template: Path, reference: Path, tmp_path: Pa
     with read_only(rundir / "dumps") as ro:
         if ro:
             r = cli("run", str(rundir), "--resume", "--no-progress")
-            line = assert_one_line_failure(r, 1, "Read-only file system", "dump.avg.txt", "--resume")
+            line = assert_one_line_failure(r, 1, "Read-only file system", "dump.avg.bin", "--resume")
         else:
             def erofs(*a, **k):   # type: ignore[no-untyped-def]
-                raise OSError(errno.EROFS, "Read-only file system", str(rundir / "dumps" / "dump.avg.txt"))
+                raise OSError(errno.EROFS, "Read-only file system", str(rundir / "dumps" / "dump.avg.bin"))
 
             monkeypatch.setattr("shakerdeck.rundir.dumps.trim_dump", erofs)
             assert main(["run", str(rundir), "--resume", "--no-progress"]) == 1

@@ -65,7 +65,7 @@ def test_analyze_words_for_a_done_run_without_dump_and_a_killed_run(reference: P
                                                                      capsys: pytest.CaptureFixture[str]) -> None:
     """(``analyze`` in this process: its imports are paid once per session.)"""
     gone = copy_run(reference, tmp_path / "gone")
-    (gone / "dumps" / "dump.avg.txt").unlink()
+    (gone / "dumps" / "dump.avg.bin").unlink()
     assert main(["analyze", str(gone), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is gone" in err[0] and f"shakerdeck run {gone} --force" in err[0], err

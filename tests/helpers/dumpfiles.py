@@ -25,6 +25,11 @@ def is_binary(path: Path) -> bool:
 
 def binary_frames(path: Path) -> list[tuple[int, tuple[str, ...], np.ndarray]]:
     """``(step, columns, table)`` of every frame of a binary dump (the last one complete, else AssertionError)."""
+    return [f[:3] for f in binary_frames_with_box(path)]
+
+
+def binary_frames_with_box(path: Path) -> list[tuple[int, tuple[str, ...], np.ndarray, tuple[float, ...]]]:
+    """:func:`binary_frames` with each frame's box bounds ``(xlo, xhi, ylo, yhi, zlo, zhi)``."""
     data = path.read_bytes()
     out = []
     pos = 0
@@ -33,6 +38,7 @@ def binary_frames(path: Path) -> list[tuple[int, tuple[str, ...], np.ndarray]]:
         pos += 18
         endian, revision, step, natoms, triclinic = struct.unpack_from("<iiqqi", data, pos)
         assert (endian, revision, triclinic) == (1, 2, 0)
+        bounds = struct.unpack_from("<6d", data, pos + 28 + 24)
         pos += 28 + 24 + 48
         nfield, unit_len = struct.unpack_from("<ii", data, pos)
         pos += 8 + unit_len
@@ -49,7 +55,7 @@ def binary_frames(path: Path) -> list[tuple[int, tuple[str, ...], np.ndarray]]:
             values.append(np.frombuffer(data, "<f8", n, pos + 4))
             pos += 4 + 8 * n
         table = np.concatenate(values).reshape(natoms, nfield)
-        out.append((step, columns, table))
+        out.append((step, columns, table, bounds))
     return out
 
 

@@ -87,7 +87,7 @@ def test_fused_deck_follows_the_stock_fix_trajectory(tmp_path: Path, case: str) 
     for rundir in (stock, fused):
         assert run_rundir(rundir, progress=False).state == "done"
     _assert_same_state(stock, fused)
-    dump = "dumps/dump.avg.txt"
+    dump = "dumps/dump.avg.bin"
     assert (stock / dump).read_bytes() == (fused / dump).read_bytes()
 
 

@@ -3,22 +3,35 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pytest
+from helpers.dumpfiles import binary_frames, text_frames
 
-from shakerdeck.analysis.dump import scan_dump
+from shakerdeck.analysis.dump import iter_frames, scan_dump
 from shakerdeck.deck import render as deck
 from shakerdeck.errors import UserError
 from shakerdeck.reference import read_data, run_reference
 from shakerdeck.spec.schema import spec_from_dict
 
+SMALL = {"system": {"n_grains": 30, "width": 15.0},
+         "run": {"settle_time": 0.05, "transient_cycles": 1, "average_cycles": 1, "seed": 3}}
+
+
+def _small(path, dump_format):
+    spec = spec_from_dict({**SMALL, "run": {**SMALL["run"], "dump_format": dump_format}})
+    return deck.generate(spec, path)
+
 
 @pytest.fixture(scope="module")
 def rundir(tmp_path_factory):
-    spec = spec_from_dict({"system": {"n_grains": 30, "width": 15.0},
-                           "run": {"settle_time": 0.05, "transient_cycles": 1, "average_cycles": 1, "seed": 3}})
-    return deck.generate(spec, tmp_path_factory.mktemp("ref") / "run")
+    return _small(tmp_path_factory.mktemp("ref") / "run", "text")
+
+
+@pytest.fixture(scope="module")
+def binary_rundir(tmp_path_factory):
+    return _small(tmp_path_factory.mktemp("ref-bin") / "run", "binary")
 
 
 def test_dump_frames_at_the_lammps_steps(rundir):
@@ -52,7 +65,8 @@ def test_missing_manifest_is_a_user_error(tmp_path):
 def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
     """γ_n = 1e2 throws grains far above the rough side walls: the manifest's flat walls and lid contain them."""
     spec = spec_from_dict({"system": {"n_grains": 30, "width": 15.0}, "material": {"gamma_n": 1e2},
-                           "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3}})
+                           "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3,
+                                   "dump_format": "text"}})
     rd = deck.generate(spec, tmp_path / "run")
     walls = json.loads((rd / "manifest.json").read_text())["walls"]
     text = run_reference(rd).read_text()
@@ -64,3 +78,49 @@ def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
     amp = spec.drive.amplitude
     xlo, xhi = walls["flat"]["xplane"]
     assert xlo - amp < x.min() and x.max() < xhi + amp
+
+
+def test_binary_dump_holds_the_text_dumps_frames_at_full_precision(rundir, binary_rundir):
+    """The same run written as text (%.10g) and as LAMMPS's binary layout: the same frames, columns and atoms,
+    read alike by the package's reader, every binary value rounding to the text's."""
+    text_out = rundir / json.loads((rundir / "manifest.json").read_text())["dump"]["file"]
+    if not text_out.is_file():
+        run_reference(rundir)
+    out = run_reference(binary_rundir)
+    assert out.name == "dump.avg.bin" and text_out.name == "dump.avg.txt"
+    assert not (binary_rundir / "dumps" / "dump.avg.bin.part").exists()
+    text, binary = text_frames(text_out), binary_frames(out)       # the tests' own parse of each layout
+    assert [(s, c) for s, c, _ in binary] == [(s, c) for s, c, _ in text] and len(binary) >= 2
+    for (_, cols, tb), (_, _, tt) in zip(binary, text, strict=True):
+        assert tb.shape == tt.shape
+        rounded = np.vectorize(lambda v: float(f"{v:.10g}"))(tb)
+        assert np.array_equal(rounded, tt), cols               # the text is the binary value as %.10g
+        assert not np.array_equal(tb[:, 2:], tt[:, 2:])         # and the binary holds more digits
+    a, b = scan_dump(text_out), scan_dump(out)
+    assert b.binary and b.columns == a.columns and np.array_equal(b.steps, a.steps) and b.n_atoms == a.n_atoms
+    for ft, fb in zip(iter_frames(text_out, ("radius", "mass")), iter_frames(out, ("radius", "mass")), strict=True):
+        assert ft.step == fb.step and np.array_equal(ft.ids, fb.ids) and np.array_equal(ft.types, fb.types)
+        assert np.allclose(fb.positions, ft.positions, rtol=0, atol=1e-5)        # float32 positions
+        assert np.allclose(fb.data["radius"], ft.data["radius"], rtol=1e-9, atol=0)
+
+
+def test_binary_frame_headers_are_the_bytes_lammps_writes(binary_rundir, tmp_path):
+    """LAMMPS runs the same run folder: each frame's header (everything but the values) is byte for byte the
+    reference engine's."""
+    lmp = shutil.copytree(binary_rundir, tmp_path / "lammps")
+    for stale in ("dumps/dump.avg.bin", "status.json"):
+        (lmp / stale).unlink(missing_ok=True)
+    from shakerdeck.run.engine import run_rundir
+
+    assert run_rundir(lmp, progress=False).state == "done"
+    ref = binary_rundir / "dumps" / "dump.avg.bin"
+    if not ref.is_file():
+        run_reference(binary_rundir)
+    mine, theirs = ref.read_bytes(), (lmp / "dumps" / "dump.avg.bin").read_bytes()
+    assert len(mine) == len(theirs)
+    frames = binary_frames(ref)
+    size = len(mine) // len(frames)
+    values = frames[0][2].size * 8
+    for k in range(len(frames)):
+        start = k * size
+        assert mine[start:start + size - values] == theirs[start:start + size - values], f"frame {k}"

@@ -100,10 +100,10 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     with Image.open(out / "map.png") as img:
         assert img.size[0] > 400 and img.size[1] > 300
     # a rerun of the same command reruns nothing and writes the same table
-    dumps = {p["id"]: (out / p["id"] / "dumps" / "dump.avg.txt").stat().st_mtime_ns for p in points}
+    dumps = {p["id"]: (out / p["id"] / "dumps" / "dump.avg.bin").stat().st_mtime_ns for p in points}
     r2 = cli(*args)
     assert r2.returncode == 0, r2.stderr
-    assert {p: (out / p / "dumps" / "dump.avg.txt").stat().st_mtime_ns for p in dumps} == dumps
+    assert {p: (out / p / "dumps" / "dump.avg.bin").stat().st_mtime_ns for p in dumps} == dumps
     assert _csv(out / "map.csv") == rows
     # the collapse plot of this map
     r3 = cli("map", "--collapse", str(out), "-o", str(tmp_path / "collapse"))
@@ -138,7 +138,7 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     assert [run_state(out / p).get("state") for p in ("p0000", "p0001", "p0002")] == ["done", "done", "cancelled"]
     assert not (out / "map.csv").exists()  # interrupted before the tables: nothing looks complete
     assert "complete" not in json.loads((out / "map.json").read_text())
-    done_mtime = (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns
+    done_mtime = (out / "p0000" / "dumps" / "dump.avg.bin").stat().st_mtime_ns
 
     # --report-only: the tables from what has finished, nothing run, map.json untouched
     record = (out / "map.json").read_text()
@@ -158,7 +158,7 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     r = cli(*args)
     assert r.returncode == 0, r.stderr
     assert "4 points: 4 done" in r.stdout
-    assert (out / "p0000" / "dumps" / "dump.avg.txt").stat().st_mtime_ns == done_mtime  # not rerun
+    assert (out / "p0000" / "dumps" / "dump.avg.bin").stat().st_mtime_ns == done_mtime  # not rerun
     assert "read_restart" in (out / "p0002" / "log.lammps").read_text()  # continued from its restart
     rows = _csv(out / "map.csv")
     assert [(r["mu"], r["average_cycles"], r["state"]) for r in rows] == [

@@ -29,6 +29,17 @@ from shakerdeck.spec.schema import load_spec, spec_from_dict, with_overrides
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 DUMP = "dumps/dump.avg.txt"
+
+
+def _text_spec():
+    """The tiny spec with the text averaging dump: these cases read and splice its frames as text."""
+    return with_overrides(load_spec(TINY), {"dump_format": "text"})
+
+
+@pytest.fixture(scope="module")
+def finished(finished_text: Path) -> Path:
+    """The text-dump variant of the shared finished run (see ``_text_spec``)."""
+    return finished_text
 REGENERATE = "generate SPEC -o"
 
 
@@ -69,7 +80,7 @@ def _gamma_n_edited(rundir: Path) -> None:
 @pytest.mark.parametrize("engine", ["lammps", "reference"])
 def test_run_refuses_a_manifest_edited_after_generate(engine: str, tmp_path: Path,
                                                        capsys: pytest.CaptureFixture[str]) -> None:
-    rundir = generate(load_spec(TINY), tmp_path / "run")
+    rundir = generate(_text_spec(), tmp_path / "run")
     _gamma_n_edited(rundir)
     line = _one_error(capsys, 2, ["run", str(rundir), "--engine", engine, "--no-progress"])
     assert "physics.B = 1e-06" in line and "0.0001" in line and "pair_coeff" in line
@@ -164,7 +175,7 @@ def _frames(dump: Path) -> list[str]:
 def test_a_dump_of_another_run_folder_is_refused(finished: Path, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
     """The other run settles 0.1 s instead of 0.3 s: its frames lie before this run's average phase."""
-    other = generate(with_overrides(load_spec(TINY), {"settle_time": 0.1}), tmp_path / "other")
+    other = generate(with_overrides(_text_spec(), {"settle_time": 0.1}), tmp_path / "other")
     assert run_rundir(other, progress=False).state == "done"
     rundir = _copy(finished, tmp_path / "run")
     shutil.copy(other / DUMP, rundir / DUMP)

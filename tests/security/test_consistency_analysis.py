@@ -17,11 +17,22 @@ from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.rundir.manifest import read_manifest
 from shakerdeck.rundir.status import run_lock
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.spec.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 DUMP = "dumps/dump.avg.txt"
+
+
+def _text_spec():
+    """The tiny spec with the text averaging dump: these cases read and splice its frames as text."""
+    return with_overrides(load_spec(TINY), {"dump_format": "text"})
+
+
+@pytest.fixture(scope="module")
+def finished(finished_text: Path) -> Path:
+    """The text-dump variant of the shared finished run (see ``_text_spec``)."""
+    return finished_text
 
 
 def _copy(src: Path, dst: Path) -> Path:
@@ -124,7 +135,7 @@ def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(finished: Pat
 def test_a_missing_dump_is_explained_by_the_runs_state(state: str, words: list[str], tmp_path: Path,
                                                        capsys: pytest.CaptureFixture[str]) -> None:
     """(``running``: this process holds the run lock and is the pid and host the status names.)"""
-    rundir = generate(load_spec(TINY), tmp_path / "run")
+    rundir = generate(_text_spec(), tmp_path / "run")
     if state == "running":
         with run_lock(rundir):
             (rundir / "status.json").write_text(json.dumps({"state": state, "host": socket.gethostname(),

@@ -19,7 +19,7 @@ from shakerdeck.spec.schema import load_spec
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
-DUMP = "dumps/dump.avg.txt"
+DUMP = "dumps/dump.avg.bin"
 
 
 def _copy(src: Path, dst: Path) -> Path:

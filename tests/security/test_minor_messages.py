@@ -55,12 +55,12 @@ def test_a_dangling_output_link_is_not_followed(args: list[str], tmp_path: Path)
 
 def test_a_compressed_dump_is_called_compressed(done_run: Path, tmp_path: Path) -> None:
     rundir = copy_run(done_run, tmp_path / "run")
-    dump = rundir / "dumps" / "dump.avg.txt"
+    dump = rundir / "dumps" / "dump.avg.bin"
     with gzip.open(dump.with_name(dump.name + ".gz"), "wb") as fh:
         fh.write(dump.read_bytes())
     dump.unlink()
     r = cli("analyze", str(rundir), "--no-progress")
-    line = assert_one_line_failure(r, 2, "is compressed (dump.avg.txt.gz)", "gunzip")
+    line = assert_one_line_failure(r, 2, "is compressed (dump.avg.bin.gz)", "gunzip")
     assert "gone" not in line and "--force" not in line
 
 
@@ -73,7 +73,7 @@ def _running_elsewhere(rundir: Path) -> None:
 
 def test_analyze_while_the_run_settles_says_it_is_still_going(done_run: Path, tmp_path: Path) -> None:
     rundir = copy_run(done_run, tmp_path / "run")
-    (rundir / "dumps" / "dump.avg.txt").unlink()
+    (rundir / "dumps" / "dump.avg.bin").unlink()
     _running_elsewhere(rundir)
     r = cli("analyze", str(rundir), "--no-progress")
     line = assert_one_line_failure(r, 2, "still going", "settling or in the transient")

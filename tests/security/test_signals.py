@@ -33,7 +33,7 @@ from shakerdeck.reference.rundir import CHECKPOINT
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.spec.schema import load_spec, with_overrides
 
-DUMP = "dumps/dump.avg.txt"
+DUMP = "dumps/dump.avg.bin"
 #: the tiny spec averaged long enough (about 70 chunks of the reference engine) that a signal finds it running
 LONG = {"average_cycles": 12}
 

@@ -19,7 +19,7 @@ def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
                    and run_state(out / "p0001").get("cycles_done", 0) >= 5, "study", timeout=90)
     assert [run_state(out / p).get("state") for p in ("p0000", "p0001")] == ["done", "cancelled"]
     assert not (out / "study.csv").exists()  # interrupted before the tables
-    dump = out / "p0000" / "dumps" / "dump.avg.txt"
+    dump = out / "p0000" / "dumps" / "dump.avg.bin"
     done_mtime = dump.stat().st_mtime_ns
 
     r = cli(*args)

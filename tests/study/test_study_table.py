@@ -141,7 +141,7 @@ def test_a_changed_pattern_json_changes_its_row_and_nothing_is_rerun(study, part
     pattern["wall_flow"]["left"] = "down"
     pattern["wall_band_uy"]["both"].update(mean=-12.5, sem=0.25)
     target.write_text(json.dumps(pattern))
-    watched = [root / p.id / f for p in study.plan.points for f in ("status.json", "dumps/dump.avg.txt",
+    watched = [root / p.id / f for p in study.plan.points for f in ("status.json", "dumps/dump.avg.bin",
                                                                       "analysis/pattern.json")]
     mtimes = [f.stat().st_mtime_ns for f in watched]
     before = _rows(root)

@@ -82,7 +82,7 @@ def test_array_of_three_tiny_runs_completes_then_analysis(slurm, tmp_path):
     tasks = [f"{sub.job_id}_{t}" for t in range(3)]  # status.json says done just before the job ends
     wait_for(lambda: all(scontrol(t)["JobState"] == "COMPLETED" for t in tasks), 30, "the array to end")
     for t, p in enumerate(sweep.points):  # each point ran in its own array task, inside SLURM
-        assert (sweep.rundir(p) / "dumps" / "dump.avg.txt").stat().st_size > 0
+        assert (sweep.rundir(p) / "dumps" / "dump.avg.bin").stat().st_size > 0
         log = (sweep.path / "batch" / "logs" / f"slurm-{sub.job_id}_{t}.out").read_text()
         assert f"array task {t} -> {sweep.rundir(p)}" in log
     r = cli("status", str(sweep.path))
@@ -124,7 +124,7 @@ def test_bad_deck_fails_then_resubmit_failed_reruns_only_it(slurm, tmp_path):
     assert tasks == f"{sweep.rundir(bad)} --force\n"
     wait_for(lambda: states(sweep) == ["done"] * 3, 120, "the fixed point")
     assert before == dump_mtimes(sweep, good)  # the others' outputs untouched
-    assert (sweep.rundir(bad) / "dumps" / "dump.avg.txt").stat().st_size > 0
+    assert (sweep.rundir(bad) / "dumps" / "dump.avg.bin").stat().st_size > 0
 
 
 def test_scancel_then_submit_completes_the_points(slurm, tmp_path):

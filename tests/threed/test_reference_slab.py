@@ -34,7 +34,7 @@ def _last_frame(path: Path) -> dict[str, np.ndarray]:
 
 @pytest.mark.parametrize("front", ["rough", "smooth", "periodic"])
 def test_slab_runs_in_the_reference_engine(front: str, tmp_path: Path) -> None:
-    spec = slab_spec(walls__front=front, **SHORT)
+    spec = slab_spec(walls__front=front, run__dump_format="text", **SHORT)   # its text header is checked
     rundir = generate(spec, tmp_path / "R")
     plan = load_plan(rundir)
     data = read_data(rundir / "initial.data")

@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.dumpfiles import avg_dump
+from helpers.dumpfiles import frames as dump_frames
 from helpers.slab import read_data_file, slab_spec
 
 from shakerdeck.analysis.pipeline import analyze_dumps, analyze_rundir
@@ -41,16 +43,12 @@ def slab_run(request, tmp_path_factory) -> tuple[str, Path]:
 
 
 def _frames(path: Path) -> list[dict[str, np.ndarray]]:
-    """Every frame of a text dump: columns by name, rows by id."""
-    frames, lines, k = [], path.read_text().splitlines(), 0
-    while k < len(lines):
-        n = int(lines[k + 3])
-        cols = lines[k + 8].split()[2:]
-        a = np.array([ln.split() for ln in lines[k + 9:k + 9 + n]], float)
+    """Every frame of a dump (text or binary): columns by name, rows by id."""
+    out = []
+    for _, cols, a in dump_frames(path):
         a = a[np.argsort(a[:, cols.index("id")])]
-        frames.append({c: a[:, i] for i, c in enumerate(cols)})
-        k += 9 + n
-    return frames
+        out.append({c: a[:, i] for i, c in enumerate(cols)})
+    return out
 
 
 def test_grains_stay_between_the_plates(slab_run) -> None:
@@ -77,7 +75,7 @@ def test_wall_particles_keep_their_z(slab_run) -> None:
 def test_grains_explore_the_depth(slab_run) -> None:
     _, rundir = slab_run
     start = read_data_file(rundir / "initial.data")
-    frames = _frames(rundir / "dumps" / "dump.avg.txt")
+    frames = _frames(avg_dump(rundir))
     g = start["type"] == 1
     # from z offsets within one lattice layer at rest: every grain's z has moved, by a good part of a radius
     # on average (with a 2D constraint or z held it would stay exactly where it started)
@@ -152,7 +150,7 @@ def _fields(path: Path) -> xr.Dataset:
 
 
 def test_depth_average_of_one_layer_is_the_2d_analysis(tmp_path: Path) -> None:
-    rundir = generate(slab_spec(), tmp_path / "R3")
+    rundir = generate(slab_spec(run__dump_format="text"), tmp_path / "R3")   # its z is rewritten as text
     assert run_rundir(rundir, progress=False).state == "done"
     dump = rundir / "dumps" / "dump.avg.txt"
     analyze_rundir(rundir, progress=False)

@@ -14,6 +14,8 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.dumpfiles import avg_dump
+from helpers.dumpfiles import frames as dump_frames
 
 from shakerdeck.analysis.pipeline import analyze_rundir
 from shakerdeck.deck.render import generate
@@ -27,20 +29,8 @@ REDUCED = {"n_grains": 150, "width": 30.0, "gamma_n": 1e2, "settle_time": 0.3, "
 
 
 def _frame_heights(dump) -> list[np.ndarray]:
-    """Grain heights (cm) of every dump frame."""
-    frames, cols, cur = [], None, []
-    with open(dump) as fh:
-        for line in fh:
-            if line.startswith("ITEM:"):
-                if cur:
-                    frames.append(np.asarray(cur))
-                    cur = []
-                cols = line.split()[2:] if line.startswith("ITEM: ATOMS") else None
-            elif cols:
-                cur.append(float(line.split()[cols.index("y")]))
-    if cur:
-        frames.append(np.asarray(cur))
-    return frames
+    """Grain heights (cm) of every dump frame (text or binary)."""
+    return [table[:, cols.index("y")] for _, cols, table in dump_frames(dump)]
 
 
 def _mean_and_se(values: np.ndarray, blocks: int = 8) -> tuple[float, float]:
@@ -74,7 +64,7 @@ def test_no_grain_leaves_and_the_flat_walls_are_reached(runs):
     for rundir in runs.values():
         status = json.loads((rundir / "status.json").read_text())
         assert status.get("escaped_grains", 0) == 0 and status.get("lost_atoms", 0) == 0
-    top = max(float(h.max()) for h in _frame_heights(runs["today"] / "dumps" / "dump.avg.txt"))
+    top = max(float(h.max()) for h in _frame_heights(avg_dump(runs["today"])))
     assert top > today["walls"]["flat"]["ymin"], "no grain went above the rough walls: the test would test nothing"
     assert today["walls"]["upper"] == "smooth"
     assert today["container"]["n_wall_particles"] < 0.5 * json.loads(
@@ -104,6 +94,6 @@ def test_velocity_fields_agree_within_their_errors(runs):
 
 def test_bed_height_agrees_within_its_error(runs):
     """The mean grain height is the bed's most precise statistic (blocked standard error over frames)."""
-    (ma, sa), (mb, sb) = (_mean_and_se(np.asarray([h.mean() for h in _frame_heights(r / "dumps" / "dump.avg.txt")]))
+    (ma, sa), (mb, sb) = (_mean_and_se(np.asarray([h.mean() for h in _frame_heights(avg_dump(r))]))
                           for r in (runs["first_round"], runs["today"]))
     assert abs(ma - mb) < 4.0 * np.hypot(sa, sb), (ma, sa, mb, sb)

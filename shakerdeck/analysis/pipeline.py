@@ -79,7 +79,8 @@ def analyze_dumps(
     cell : float, optional
         Cell size, cm (default: mean grain diameter).
     reader : {"fast", "mdanalysis"}
-        MDAnalysis ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or MDAnalysis's stock one.
+        MDAnalysis ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or MDAnalysis's stock one (text
+        dumps; a binary dump is read by :mod:`shakerdeck.analysis.dumpbin` either way).
     x_origin, y_origin : float
         Container frame origin: the left inner wall at drive phase 0 and the floor (cm; shakerdeck's geometry
         puts both at 0).

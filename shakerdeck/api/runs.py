@@ -242,7 +242,9 @@ class RunFolder(os.PathLike[str]):
         outdir : str or path, optional
             Where the outputs go (default ``RUNDIR/analysis``).
         reader : {"fast", "mdanalysis"}
-            MDAnalysis's ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or its stock parser.
+            A text dump: MDAnalysis's ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or its stock
+            parser. A binary dump (``[run] dump_format = "binary"``, the default) is read by shakerdeck's own
+            reader either way (``shakerdeck.analysis.dumpbin``; MDAnalysis has none).
         progress : bool
             Show a progress bar.
 
@@ -306,7 +308,9 @@ class RunFolder(os.PathLike[str]):
             cycle of the averaged phase), so ``walls`` is empty; ``movie``: the movie dump, all atoms, wall
             particles included (only with ``[run] movie_every`` > 0).
         reader : {"fast", "mdanalysis"}
-            MDAnalysis's ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or its stock parser.
+            A text dump: MDAnalysis's ``LAMMPSDUMP`` reader with numpy-parsed atom lines (default), or its stock
+            parser. A binary dump (``[run] dump_format = "binary"``, the default) is read by shakerdeck's own
+            reader either way (``shakerdeck.analysis.dumpbin``; MDAnalysis has none).
 
         Returns
         -------

@@ -39,7 +39,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--cell", type=float, help="dump files: cell size (cm; default mean grain diameter)")
     p.add_argument("--reader", choices=["fast", "mdanalysis"], default="fast",
                    help="MDAnalysis LAMMPSDUMP reader with numpy-parsed atom lines (fast, default) or MDAnalysis's "
-                   "stock line-by-line parser (same frames, ≈ 3× slower)")
+                   "stock line-by-line parser (same frames, ≈ 3× slower); text dumps only: a binary dump is read by "
+                   "shakerdeck's numpy reader")
     p.add_argument("--averaging", choices=["period", "half-period"], default="period",
                    help="period (default): displacement over one drive period, binned at the midpoint; "
                    "half-period: displacement between frames half a period apart, binned at the earlier position "

@@ -237,6 +237,20 @@ class RunSpec:
         "tool); LIGGGHTS decks always write text", choices=("binary", "text"), legacy="text"))
 
 
+#: fields that choose how a run writes its output, not what it computes: a campaign folder whose points recorded
+#: another value (a folder written before ``dump_format`` existed holds text dumps) is still the same campaign
+OUTPUT_ONLY = frozenset({("run", "dump_format")})
+
+
+def without_output_only(resolved: Mapping[str, Any]) -> dict[str, Any]:
+    """A resolved spec (:meth:`Spec.to_dict`) without the :data:`OUTPUT_ONLY` fields."""
+    out = {sec: dict(fields) if isinstance(fields, Mapping) else fields for sec, fields in resolved.items()}
+    for sec, key in OUTPUT_ONLY:
+        if isinstance(out.get(sec), dict):
+            out[sec].pop(key, None)
+    return out
+
+
 SECTIONS: dict[str, type] = {
     "system": SystemSpec, "material": MaterialSpec, "walls": WallsSpec, "drive": DriveSpec, "run": RunSpec}
 

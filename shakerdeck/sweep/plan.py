@@ -27,7 +27,7 @@ from typing import Any
 from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import now_iso, staging_folder, write_json_atomic, write_text_atomic
 from shakerdeck.rundir.manifest import Manifest
-from shakerdeck.spec.schema import Spec, load_spec, with_overrides
+from shakerdeck.spec.schema import Spec, load_spec, with_overrides, without_output_only
 
 SWEEP_FILE = "sweep.json"
 TABLE_FILE = "sweep.csv"
@@ -310,10 +310,13 @@ def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
 
     Fields added to the schema since the run was generated take their legacy values or defaults
     (:func:`shakerdeck.spec.schema.recorded_spec`), so a sweep made by an earlier shakerdeck is still recognised as
-    the same sweep, and never as one it was not (a stock-fix run is not today's fused default).
+    the same sweep, and never as one it was not (a stock-fix run is not today's fused default). Fields that only
+    choose the output's form (:data:`shakerdeck.spec.schema.OUTPUT_ONLY`: the dump format) are not compared: a
+    sweep of text dumps is resumed, its new points writing the spec's format.
     """
     try:
-        return Manifest.read(manifest_path.parent, missing="").recorded_spec().to_dict() == spec.to_dict()
+        recorded = Manifest.read(manifest_path.parent, missing="").recorded_spec().to_dict()
+        return without_output_only(recorded) == without_output_only(spec.to_dict())
     except (OSError, ValueError, KeyError, UserError):
         return False
 

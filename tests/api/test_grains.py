@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.dumpfiles import frames as dump_frames
 
 import shakerdeck as sd
 from shakerdeck.analysis.dump import scan_dump
@@ -59,10 +60,9 @@ def test_frames_carry_time_and_drive_phase(done_run, dump):
 def test_positions_are_the_dumps_own(done_run):
     """MDAnalysis shifts positions to the box origin; the universe gives the dump's coordinates (cm) back."""
     path = done_run.path / done_run.manifest["dump"]["file"]
-    lines = path.read_text().splitlines()
-    n = int(lines[3])
-    table = np.loadtxt(lines[9:9 + n])
-    first = table[np.argsort(table[:, 0])][:, 2:5]
+    _, columns, table = dump_frames(path)[0]          # the dump (binary by default) parsed on its own
+    n = len(table)
+    first = table[np.argsort(table[:, 0])][:, [columns.index(c) for c in "xyz"]]
     u = done_run.universe()
     u.trajectory[0]
     assert u.atoms.positions == pytest.approx(first, abs=1e-4)
@@ -141,3 +141,30 @@ def _frames(run: sd.RunFolder):
     from shakerdeck.analysis.dump import iter_frames
 
     return list(iter_frames(run.path / run.manifest["dump"]["file"]))
+
+
+def test_binary_and_text_universes_of_one_run_agree(done_run, tmp_path):
+    """The same spec with ``dump_format = "text"`` (MDAnalysis's own LAMMPSDUMP parser and reader) and the
+    default binary dump (dumpbin's parser and reader): the same topology and frames, to the text's %.10g."""
+    assert done_run.manifest["dump"]["file"].endswith(".bin")
+    spec = sd.load_spec(TINY).with_overrides(movie_every=0.05, dump_format="text")
+    text_run = sd.generate(spec, tmp_path / "text")
+    text_run.run(progress=False)
+    ub, ut = done_run.universe(), text_run.universe()
+    assert type(ub.trajectory).__name__ == "BinaryDumpReader" and type(ut.trajectory).__name__ != "BinaryDumpReader"
+    assert np.array_equal(ub.atoms.ids, ut.atoms.ids) and list(ub.atoms.types) == list(ut.atoms.types)
+    assert ub.atoms.masses == pytest.approx(ut.atoms.masses, rel=1e-9)     # the mass column (g)
+    assert len(ub.atoms.residues) == len(ut.atoms.residues) == 1 and list(ub.atoms.segids) == list(ut.atoms.segids)
+    assert ub.trajectory.n_frames == ut.trajectory.n_frames == done_run.manifest["dump"]["frames"]
+    for tb, tt in zip(ub.trajectory, ut.trajectory, strict=True):
+        assert tb.data["step"] == tt.data["step"] and tb.time == pytest.approx(tt.time)
+        assert tb.dimensions == pytest.approx(tt.dimensions)
+        assert ub.atoms.positions == pytest.approx(ut.atoms.positions, abs=1e-5)   # float32, as MDAnalysis
+        assert ub.atoms.velocities == pytest.approx(ut.atoms.velocities, rel=1e-6, abs=1e-4)   # float32 too
+        for key in ("radius", "omegaz", "drive_phase", "wall_x", "phase"):
+            assert tb.data[key] == pytest.approx(tt.data[key], rel=1e-9, abs=1e-12) if key != "phase" \
+                else tb.data[key] == tt.data[key]
+    # random access and a second pass read the same frames
+    ub.trajectory[2]
+    step = ub.trajectory.ts.data["step"]
+    assert [ts.data["step"] for ts in ub.trajectory][2] == step

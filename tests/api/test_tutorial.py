@@ -12,6 +12,7 @@ import matplotlib
 import nbformat
 import numpy as np
 import pytest
+from helpers.dumpfiles import frames as dump_frames
 from nbclient import NotebookClient
 from PIL import Image
 
@@ -104,18 +105,12 @@ def test_its_per_frame_analysis_is_the_dumps_centre_of_mass(executed):
     """The tutorial's ``AnalysisBase`` subclass against a numpy reading of the dump file itself."""
     run, com = executed["run"], executed["com"]
     m = run.manifest
-    text = (run.path / m["dump"]["file"]).read_text().splitlines()
     grain_types = set(m["types"]["grain"])
-    expected, i = [], 0
-    while i < len(text):
-        assert text[i] == "ITEM: TIMESTEP"
-        n = int(text[i + 3])
-        columns = text[i + 8].split()[2:]
-        table = np.loadtxt(text[i + 9:i + 9 + n], ndmin=2)
+    expected = []
+    for _, columns, table in dump_frames(run.path / m["dump"]["file"]):   # text or binary, parsed on its own
         grains = np.isin(table[:, columns.index("type")], list(grain_types))
         mass, xy = table[grains, columns.index("mass")], table[grains][:, [columns.index("x"), columns.index("y")]]
         expected.append(mass @ xy / mass.sum())
-        i += 9 + n
     assert len(expected) == com.n_frames == m["dump"]["frames"] > 1
     np.testing.assert_allclose(com.results.com, np.array(expected), atol=1e-4)
     times = run.frame_times()

@@ -11,6 +11,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from helpers.dumpfiles import frames as dump_frames
 from PIL import Image
 
 from shakerdeck.cli import main
@@ -28,20 +29,13 @@ MOVIE_EVERY = 0.005  # s: T/20 at 10 Hz
 
 
 def _frames(path) -> list[tuple[int, dict[int, tuple[float, ...]]]]:
-    """(step, {id: (type, x, y, radius)}) of every frame of a dump, parsed here on its own."""
-    lines = path.read_text().splitlines()
+    """(step, {id: (type, x, y, radius)}) of every frame of a dump (text or binary), parsed here on its own."""
     out = []
-    k = 0
-    while k < len(lines):
-        assert lines[k] == "ITEM: TIMESTEP"
-        step, n = int(lines[k + 1]), int(lines[k + 3])
-        cols = lines[k + 8].split()[2:]
-        atoms = {}
-        for line in lines[k + 9:k + 9 + n]:
-            row = dict(zip(cols, line.split(), strict=True))
-            atoms[int(row["id"])] = (int(row["type"]), float(row["x"]), float(row["y"]), float(row["radius"]))
+    for step, cols, table in dump_frames(path):
+        c = {name: cols.index(name) for name in ("id", "type", "x", "y", "radius")}
+        atoms = {int(r[c["id"]]): (int(r[c["type"]]), float(r[c["x"]]), float(r[c["y"]]), float(r[c["radius"]]))
+                 for r in table}
         out.append((step, atoms))
-        k += 9 + n
     return out
 
 
@@ -76,7 +70,7 @@ def test_generate_adds_a_movie_dump_and_leaves_the_analysis_dump(runs):
     assert f"dump            movie all custom {md['every_steps']} dumps/dump.movie.txt" in deck_m
     assert "movie" not in deck_p.replace("wt-movie", "")
     # the analysis dumps of both runs are the same trajectory, frame for frame
-    assert (plain / mp["dump"]["file"]).read_text() == (movie / mm["dump"]["file"]).read_text()
+    assert (plain / mp["dump"]["file"]).read_bytes() == (movie / mm["dump"]["file"]).read_bytes()
     frames = _frames(movie / md["file"])
     assert len(frames) == md["frames"]
     assert len(frames[0][1]) == mm["container"]["n_grains"] + mm["container"]["n_wall_particles"]

@@ -191,6 +191,28 @@ def test_a_sweep_from_an_older_schema_is_still_the_same_sweep(tmp_path):
     assert json.loads((out / "sweep.json").read_text())["spec_hash"] == spec_hash(load_spec(TINY).to_dict())
 
 
+def test_a_sweep_of_text_dumps_from_before_dump_format_is_resumed_and_grows_binary_points(tmp_path):
+    """A sweep generated before ``[run] dump_format`` existed (its points write text dumps) is the same sweep: the
+    dump format is no part of its identity; its old points keep their text decks, a regenerated one writes binary."""
+    out = tmp_path / "s"
+    args = ("sweep", str(TINY), "--no-progress", "-p", "gamma_n=100,1000", "-o", str(out))
+    assert cli(*args).returncode == 0
+    for p in ("p0000", "p0001"):   # what the older shakerdeck generated: text dumps
+        for name in ("manifest.json", "in.lammps"):
+            path = out / p / name
+            path.write_text(path.read_text().replace("dumps/dump.avg.bin", "dumps/dump.avg.txt"))
+    _age(out, drop=("run", "dump_format"))
+    shutil.rmtree(out / "p0001")    # a point never generated: the resumed sweep generates it
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((out / "sweep.json").read_text())["spec_hash"] == spec_hash(load_spec(TINY).to_dict())
+    files = [json.loads((out / p / "manifest.json").read_text())["dump"]["file"] for p in ("p0000", "p0001")]
+    assert files == ["dumps/dump.avg.txt", "dumps/dump.avg.bin"]
+    # another value of a field that changes the run is still another sweep
+    _age(out, drop=("material", "rotation"), change={("run", "integrator"): "stock"})
+    assert_one_line_error(cli(*args), "holds a sweep of another spec")
+
+
 def test_an_older_sweep_of_another_spec_is_still_refused(tmp_path):
     out = tmp_path / "s"
     args = ("sweep", str(TINY), "--no-progress", "-p", "gamma_n=100,1000", "-o", str(out))

@@ -1,5 +1,5 @@
 """A short real run (`shakerdeck.deck.render.generate` + `shakerdeck run`, the plugin pair style) analysed end to end,
-checked against an independent plain-numpy reading of its dump text."""
+checked against an independent plain-numpy reading of its dump file."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
+from helpers.dumpfiles import frames as dump_frames
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
@@ -20,19 +21,12 @@ pytestmark = pytest.mark.integration  # real runs
 
 
 def _read_text_dump(path):
-    """Plain parser: list of (step, array sorted by id) with the dump's own columns."""
+    """Plain parser: list of (step, array sorted by id) with the dump's own columns (text, or binary: the default
+    averaging dump; ``tests/helpers/dumpfiles.py`` parses either on its own)."""
     frames = []
-    with open(path) as fh:
-        lines = fh.read().splitlines()
-    i = 0
-    while i < len(lines):
-        step = int(lines[i + 1])
-        n = int(lines[i + 3])
-        cols = lines[i + 8].split()[2:]
-        table = np.array([[float(v) for v in ln.split()] for ln in lines[i + 9 : i + 9 + n]])
+    for step, cols, table in dump_frames(path):
         table = table[np.argsort(table[:, cols.index("id")])]
         frames.append((step, {c: table[:, k] for k, c in enumerate(cols)}))
-        i += 9 + n
     return frames
 
 

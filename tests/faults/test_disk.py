@@ -147,7 +147,8 @@ def test_read_only_dumps_on_resume(template: Path, reference: Path, tmp_path: Pa
     with read_only(rundir / "dumps") as ro:
         if ro:
             r = cli("run", str(rundir), "--resume", "--no-progress")
-            line = assert_one_line_failure(r, 1, "Read-only file system", "dump.avg.bin", "--resume")
+            # the binary dump needs no cut here: LAMMPS fails to open its continuation (.dump.avg.resume.bin)
+            line = assert_one_line_failure(r, 1, "Read-only file system", "dumps/", "dump.avg", "--resume")
         else:
             def erofs(*a, **k):   # type: ignore[no-untyped-def]
                 raise OSError(errno.EROFS, "Read-only file system", str(rundir / "dumps" / "dump.avg.bin"))

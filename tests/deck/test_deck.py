@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.dumpfiles import frames as dump_frames
 
 from shakerdeck.deck import geometry
 from shakerdeck.deck import render as deck
@@ -229,15 +230,14 @@ def test_tiny_deck_full_run_dumps_phases_0_and_pi(tmp_path, monkeypatch):
         assert lmp.extract_variable("y_max") < man["container"]["wall_height"]
     finally:
         lmp.close()
-    text = (rd / man["dump"]["file"]).read_text().splitlines()
-    steps = [int(text[i + 1]) for i, ln in enumerate(text) if ln.startswith("ITEM: TIMESTEP")]
+    frames = dump_frames(rd / man["dump"]["file"])   # the binary default, parsed by the tests on their own
+    steps = [step for step, _, _ in frames]
     ph, every = man["phases"], man["dump"]["every_steps"]
     assert steps == [ph["average_start_step"] + k * every for k in range(man["dump"]["frames"])]
     # phase of each frame: 0 or pi of the drive
     t = (np.array(steps) - ph["shake_start_step"]) * man["timestep"]
     assert np.allclose(np.sin(2 * np.pi * man["drive"]["frequency"] * t), 0.0, atol=1e-9)
-    header = next(ln for ln in text if ln.startswith("ITEM: ATOMS")).split()[2:]
-    assert header == man["dump"]["columns"]
+    assert all(list(cols) == man["dump"]["columns"] for _, cols, _ in frames)
 
 
 @pytest.mark.liggghts

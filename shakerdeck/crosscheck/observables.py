@@ -35,6 +35,7 @@ OBSERVABLES: dict[str, str] = {
 
 
 def _dump_path(rundir: Path) -> Path:
+    """The manifest's averaging dump (text or binary); a manifest without ``dump.file`` predates binary dumps."""
     dump = Manifest.read(rundir).dump
     return rundir / (dump.file if dump is not None and dump.file else "dumps/dump.avg.txt")
 

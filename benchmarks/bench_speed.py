@@ -13,10 +13,10 @@ process's CPU time: on a shared machine the CPU time is the steadier one), LAMMP
 per-step CPU time (what an idle core would take) and from the loop time (at the present load).
 
 Two more rows run the fused deck with the averaging dump the study's points write (the spec's
-``snapshots_per_cycle`` frames per cycle, the deck's columns, sorted by id): ``fused+txt`` as the deck writes it
-(text, ``%.10g``) and ``fused+bin`` in LAMMPS's binary format (a ``*.bin`` name; read by
-``shakerdeck/analysis/dumpbin.py``). The study's projection is then given with each: settle and transient at the
-dump-free deck's cost, the averaged cycles at the dumping deck's.
+``snapshots_per_cycle`` frames per cycle, the deck's columns, sorted by id): ``fused+txt`` as a deck of ``[run]
+dump_format = "text"`` writes it (text, ``%.10g``) and ``fused+bin`` as the default deck does, in LAMMPS's binary
+format (a ``*.bin`` name; read by ``shakerdeck/analysis/dumpbin.py``). The study's projection is then given with
+each: settle and transient at the dump-free deck's cost, the averaged cycles at the dumping deck's.
 
 With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), two more rows run in a
 subprocess of their own each round (only the named plugin loaded): ``stock@base``, the stock-fix deck with that

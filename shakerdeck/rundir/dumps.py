@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from shakerdeck.deck.parse import Command, Variables, resolved_words
-from shakerdeck.fileio import write_bytes_atomic
+from shakerdeck.fileio import replaced_atomically, write_bytes_atomic
 from shakerdeck.rundir import binary_dump
 from shakerdeck.rundir.restarts import RestartPoint
 
@@ -117,15 +117,10 @@ def _dedupe_binary(path: Path) -> int:
         keep.append(span)
     removed = len(spans) - len(keep)
     if removed:
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            with open(path, "rb") as src, open(tmp, "wb") as dst:
-                for span in keep:
-                    src.seek(span.start)
-                    _copy(src, dst, span.end - span.start)
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
+        with replaced_atomically(path) as tmp, open(path, "rb") as src, open(tmp, "wb") as dst:
+            for span in keep:
+                src.seek(span.start)
+                _copy(src, dst, span.end - span.start)
     return removed
 
 

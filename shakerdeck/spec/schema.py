@@ -57,7 +57,11 @@ one; unknown sections or keys are errors.
     ``snapshots_per_cycle`` (–, 2: phases 0 and π; must be even), ``restart_every_cycles`` (–, 10), ``seed``
     (–, 1), ``movie_every`` (s, 0: none; else an extra dump of all atoms, grains and wall particles, every
     that many seconds, rounded to whole steps, during the averaged cycles, for ``shakerdeck movie``; about
-    a twentieth of the drive period gives a smooth movie; the analysis dump is not touched).
+    a twentieth of the drive period gives a smooth movie; the analysis dump is not touched), ``integrator``
+    ("fused" or "stock": the exact deck's per-step fixes), ``dump_format`` ("binary": the averaging dump is
+    LAMMPS's binary ``dump custom``, ``dumps/dump.avg.bin``, every value a double; or "text":
+    ``dumps/dump.avg.txt``, values as ``%.10g``; LIGGGHTS decks always write text, its binary layout predating
+    the one shakerdeck reads; run folders generated before the field existed hold text).
 
 In the resolved spec (:meth:`Spec.to_dict`) the damping is always given as ``gamma_n``; ``B`` is derived.
 """
@@ -228,6 +232,24 @@ class RunSpec:
         "gravity, 2D, flat walls and the wall particles' drive in one fix) or stock (fix nve/sphere, gravity, "
         "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)", choices=("fused", "stock"),
         legacy="stock"))
+    dump_format: str = field(default="binary", metadata=_meta(
+        "", "format of the averaging dump: binary (LAMMPS's binary dump custom, dumps/dump.avg.bin: full "
+        "precision, a fraction of the text dump's cost) or text (dumps/dump.avg.txt, %.10g, readable by any "
+        "tool); LIGGGHTS decks always write text", choices=("binary", "text"), legacy="text"))
+
+
+#: fields that choose how a run writes its output, not what it computes: a campaign folder whose points recorded
+#: another value (a folder written before ``dump_format`` existed holds text dumps) is still the same campaign
+OUTPUT_ONLY = frozenset({("run", "dump_format")})
+
+
+def without_output_only(resolved: Mapping[str, Any]) -> dict[str, Any]:
+    """A resolved spec (:meth:`Spec.to_dict`) without the :data:`OUTPUT_ONLY` fields."""
+    out = {sec: dict(fields) if isinstance(fields, Mapping) else fields for sec, fields in resolved.items()}
+    for sec, key in OUTPUT_ONLY:
+        if isinstance(out.get(sec), dict):
+            out[sec].pop(key, None)
+    return out
 
 
 SECTIONS: dict[str, type] = {

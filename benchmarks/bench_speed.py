@@ -13,10 +13,10 @@ process's CPU time: on a shared machine the CPU time is the steadier one), LAMMP
 per-step CPU time (what an idle core would take) and from the loop time (at the present load).
 
 Two more rows run the fused deck with the averaging dump the study's points write (the spec's
-``snapshots_per_cycle`` frames per cycle, the deck's columns, sorted by id): ``fused+txt`` as the deck writes it
-(text, ``%.10g``) and ``fused+bin`` in LAMMPS's binary format (a ``*.bin`` name; read by
-``shakerdeck/analysis/dumpbin.py``). The study's projection is then given with each: settle and transient at the
-dump-free deck's cost, the averaged cycles at the dumping deck's.
+``snapshots_per_cycle`` frames per cycle, the deck's columns, sorted by id): ``fused+txt`` as a deck of ``[run]
+dump_format = "text"`` writes it (text, ``%.10g``) and ``fused+bin`` as the default deck does, in LAMMPS's binary
+format (a ``*.bin`` name; read by ``shakerdeck/analysis/dumpbin.py``). The study's projection is then given with
+each: settle and transient at the dump-free deck's cost, the averaged cycles at the dumping deck's.
 
 With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), two more rows run in a
 subprocess of their own each round (only the named plugin loaded): ``stock@base``, the stock-fix deck with that
@@ -252,7 +252,8 @@ def study_seconds(spec: Spec, per_step: float, cores: int, per_step_average: flo
 
 
 def dump_commands(rundir: Path, root: Path) -> dict[str, tuple[str, ...]]:
-    """The deck's averaging dump (its ``dump``/``dump_modify`` lines) as text, and the same in binary."""
+    """The deck's averaging dump (its ``dump``/``dump_modify`` lines) as text (``%.10g``, as ``[run] dump_format =
+    "text"`` writes it) and in binary (the default)."""
     cmds = [c for c in read_commands(rundir / "in.lammps") if c.name in ("dump", "dump_modify")]
     dump = next(c for c in cmds if c.name == "dump")
     modify = next(c for c in cmds if c.name == "dump_modify" and c.words[1] == dump.words[1])
@@ -260,7 +261,9 @@ def dump_commands(rundir: Path, root: Path) -> dict[str, tuple[str, ...]]:
     text = [*words[:5], str(root / "dump.avg.txt"), *words[6:]]
     binary = [*words[:5], str(root / "dump.avg.bin"), *words[6:]]
     keep = [w for w in modify.words if w not in ("format", "float") and not w.startswith("%")]
-    return {"txt": (" ".join(text), " ".join(modify.words)), "bin": (" ".join(binary), " ".join(keep))}
+    # the text variant as a deck of [run] dump_format = "text" writes it (%.10g), whichever the spec's format
+    return {"txt": (" ".join(text), " ".join([*keep, "format", "float", "%.10g"])),
+            "bin": (" ".join(binary), " ".join(keep))}
 
 
 def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:

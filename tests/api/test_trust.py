@@ -62,11 +62,11 @@ def test_a_changed_dump_or_manifest_makes_the_analysis_stale(run):
     from shakerdeck.analysis import provenance
 
     assert provenance.stale_reason(run.path) is None
-    dump = run.path / "dumps" / "dump.avg.txt"
+    dump = run.path / "dumps" / "dump.avg.bin"
     st = dump.stat()
     os.utime(dump, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000))
-    assert "dump.avg.txt changed" in provenance.stale_reason(run.path)
-    with pytest.raises(sd.UserError, match=r"dump.avg.txt changed.*run.analyze\(phases=2\)"):
+    assert "dump.avg.bin changed" in provenance.stale_reason(run.path)
+    with pytest.raises(sd.UserError, match=r"dump.avg.bin changed.*run.analyze\(phases=2\)"):
         run.analysis  # noqa: B018
     os.utime(dump, ns=(st.st_atime_ns, st.st_mtime_ns))
     assert provenance.is_current(run.path)
@@ -150,10 +150,13 @@ def test_a_sweep_over_amplitude_has_an_amplitude_column(tmp_path):
 
 def test_a_gamma_n_sweep_table_keeps_its_columns(tmp_path):
     """A sweep over γ_n alone gets no further column: committed γ_n tables regenerate identically."""
-    from shakerdeck.sweep.plan import create_sweep, parse_params
+    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.sweep.campaign import create_sweep
+    from shakerdeck.sweep.plan import parse_params
     from shakerdeck.sweep.summary import COLUMNS, sweep_table, swept_knobs
 
-    made = create_sweep(TINY, parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", progress=False)
+    made = create_sweep(load_spec(TINY), parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", spec_path=TINY,
+                        progress=False)
     dirs = [made.rundir(p) for p in made.points]
     knobs = swept_knobs(dirs)
     assert knobs == {str(d): {} for d in dirs}

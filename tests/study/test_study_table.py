@@ -18,6 +18,8 @@ import pytest
 import xarray as xr
 from helpers.manifests import manifest_view
 
+from shakerdeck.spec.schema import load_spec
+from shakerdeck.study.knobs import parse_knobs
 from shakerdeck.study.runner import run_study
 
 VARY, AT = ["mu=0.2", "engine=reference"], ["gamma_n=1e4,1e2"]
@@ -25,7 +27,8 @@ PHASES = 2
 
 
 def _run(spec: Path, out: Path):
-    return run_study(spec, VARY, AT, outdir=out, phases=PHASES, progress=False)
+    return run_study(load_spec(spec), parse_knobs(VARY, "--vary"), parse_knobs(AT, "--at"), outdir=out, spec_path=spec,
+                     phases=PHASES, progress=False)
 
 
 @pytest.fixture(scope="module")
@@ -142,7 +145,7 @@ def test_a_changed_pattern_json_changes_its_row_and_nothing_is_rerun(study, part
     pattern["wall_flow"]["left"] = "down"
     pattern["wall_band_uy"]["both"].update(mean=-12.5, sem=0.25)
     target.write_text(json.dumps(pattern))
-    watched = [root / p.id / f for p in study.plan.points for f in ("status.json", "dumps/dump.avg.txt",
+    watched = [root / p.id / f for p in study.plan.points for f in ("status.json", "dumps/dump.avg.bin",
                                                                       "analysis/pattern.json")]
     mtimes = [f.stat().st_mtime_ns for f in watched]
     before = _rows(root)

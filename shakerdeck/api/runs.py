@@ -18,7 +18,7 @@ from shakerdeck.api.spec import PathLike, Spec, as_spec
 from shakerdeck.errors import UserError
 from shakerdeck.lint.finding import Finding
 from shakerdeck.run.outcome import RunOutcome
-from shakerdeck.rundir.manifest import MANIFEST_FILE, Manifest
+from shakerdeck.rundir.manifest import MANIFEST_FILE, DriveBlock, Manifest
 
 if TYPE_CHECKING:
     import matplotlib.axes
@@ -131,11 +131,11 @@ class RunFolder(os.PathLike[str]):
         except (UserError, OSError):
             rows.append(("state", "unreadable"))
         try:
-            physics = self.manifest.get("physics") or {}
-            container = self.manifest.get("container") or {}
-            rows += [("grains", container.get("n_grains")), ("width (cm)", container.get("width")),
-                     ("γ_n (dyn·s/cm²)", physics.get("gamma_n")), ("amplitude (cm)", physics.get("amplitude")),
-                     ("frequency (Hz)", physics.get("frequency"))]
+            m = self._manifest()
+            drive = m.drive or DriveBlock()
+            rows += [("grains", m.container.n_grains if m.container else None), ("width (cm)", m.width),
+                     ("γ_n (dyn·s/cm²)", m.gamma_n), ("amplitude (cm)", drive.amplitude),
+                     ("frequency (Hz)", drive.frequency)]
         except (UserError, OSError, AttributeError):
             rows.append(("manifest", "none"))
         try:
@@ -154,9 +154,11 @@ class RunFolder(os.PathLike[str]):
         return hash(self.path)
 
     @property
-    def manifest(self) -> dict[str, Any]:
-        """The run's ``manifest.json`` (resolved spec, derived quantities in cgs, versions, hashes)."""
-        return self._manifest().to_json()
+    def manifest(self) -> Manifest:
+        """The run's ``manifest.json`` as a typed :class:`~shakerdeck.rundir.manifest.Manifest` (resolved spec,
+        derived quantities in cgs, versions, hashes; one accessor per fact, e.g. ``.gamma_n``, ``.timestep``,
+        ``.phases``), also a read-only mapping of the file's keys (``run.manifest["derived"]``)."""
+        return self._manifest()
 
     def _manifest(self) -> Manifest:
         return Manifest.read(self.path, missing="give a run folder made by generate (shakerdeck generate)")
@@ -415,7 +417,7 @@ def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None
     >>> import shakerdeck as sd
     >>> tmp = pathlib.Path(tempfile.mkdtemp())
     >>> run = sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
-    >>> run.status.state, run.manifest["container"]["n_grains"]
+    >>> run.status.state, run.manifest.container.n_grains
     ('generated', 50)
     >>> sd.generate(sd.examples_dir() / "tiny.toml", tmp / "run")
     Traceback (most recent call last):

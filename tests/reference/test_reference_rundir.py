@@ -8,6 +8,7 @@ import shutil
 import numpy as np
 import pytest
 from helpers.dumpfiles import binary_frames, text_frames
+from helpers.manifests import manifest_view
 
 from shakerdeck.analysis.dump import iter_frames, scan_dump
 from shakerdeck.deck import render as deck
@@ -37,7 +38,7 @@ def binary_rundir(tmp_path_factory):
 def test_dump_frames_at_the_lammps_steps(rundir):
     calls = []
     out = run_reference(rundir, progress=lambda done, total: calls.append((done, total)))
-    m = json.loads((rundir / "manifest.json").read_text())
+    m = manifest_view(rundir)
     ph, every = m["phases"], m["dump"]["every_steps"]
     start, end = ph["average_start_step"], ph["average_start_step"] + ph["average_steps"]
     expected = [s for s in range(start, end + 1) if s % every == 0]
@@ -68,7 +69,7 @@ def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
                            "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3,
                                    "dump_format": "text"}})
     rd = deck.generate(spec, tmp_path / "run")
-    walls = json.loads((rd / "manifest.json").read_text())["walls"]
+    walls = manifest_view(rd)["walls"]
     text = run_reference(rd).read_text()
     frames = [np.loadtxt(b.splitlines()[8:]) for b in text.split("ITEM: TIMESTEP\n")[1:]]
     x = np.concatenate([f[:, 2] for f in frames])

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers.dumpfiles import binary_frames, dump_steps
+from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
@@ -39,7 +40,7 @@ def tiny(tmp_path: Path, name: str = "run", engine: str = "lammps", **overrides:
 
 
 def manifest(rundir: Path) -> dict:
-    return json.loads((rundir / "manifest.json").read_text())
+    return manifest_view(rundir)
 
 
 def expected_dump_steps(m: dict) -> list[int]:

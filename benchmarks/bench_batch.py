@@ -14,10 +14,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from shakerdeck.campaigns.batch import submit, sweep_status
+from shakerdeck.campaigns.campaign import create_sweep
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.batch import submit, sweep_status
-from shakerdeck.sweep.campaign import create_sweep
+from shakerdeck.specification.schema import load_spec
 
 POINTS = 4
 PARAMS = {"seed": list(range(1, POINTS + 1)), "average_cycles": [40]}

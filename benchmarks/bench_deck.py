@@ -14,7 +14,7 @@ from pathlib import Path
 from shakerdeck.deck import render as deck
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 CYCLES = 3
 

@@ -31,7 +31,7 @@ from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.manifest import Manifest
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 OVERRIDES = {"settle_time": 0.3, "transient_cycles": 4, "average_cycles": 1}

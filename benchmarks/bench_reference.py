@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     from shakerdeck.plugins.lammps_runtime import new_lammps
     from shakerdeck.reference.integrator import WallDrive
     from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
-    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.specification.schema import load_spec
 
     with tempfile.TemporaryDirectory() as tmp:
         rundir = deck.generate(load_spec(ROOT / "examples" / "paper.toml"), Path(tmp) / "paper")

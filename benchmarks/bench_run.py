@@ -23,7 +23,7 @@ from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.manifest import Manifest
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 OVERRIDES = {"settle_time": 1.0, "transient_cycles": 5, "average_cycles": 1}

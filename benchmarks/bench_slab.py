@@ -21,7 +21,7 @@ from pathlib import Path
 
 from shakerdeck.deck.render import generate
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec.schema import Spec, load_spec, spec_from_dict, with_overrides
+from shakerdeck.specification.schema import Spec, load_spec, spec_from_dict, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 RUN = {"run.settle_time": 0.2, "run.transient_cycles": 2, "run.average_cycles": 1}

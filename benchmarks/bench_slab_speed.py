@@ -21,7 +21,7 @@ from pathlib import Path
 
 from benchmarks.bench_speed import SECTIONS, compare, paper_spec, shaken_state
 from shakerdeck.deck.render import generate
-from shakerdeck.spec.derived import derived
+from shakerdeck.specification.derived import derived
 
 ROUNDS = 3
 FRONTS = ("rough", "smooth")

@@ -1,7 +1,7 @@
 """Today's deck (stock fixes) against the fused one on the paper's system, shaken phase, serial, in one run.
 
 Both decks are generated from ``examples/paper.toml`` (``[run] integrator = "stock"`` and ``"fused"``; the fused
-deck also carries its own neighbour settings, see :func:`shakerdeck.spec.derived.neighbor_settings`). A shaken
+deck also carries its own neighbour settings, see :func:`shakerdeck.specification.derived.neighbor_settings`). A shaken
 state is made once: the stock deck's settle phase (1 s) and two drive cycles, written at phase 0. Each deck then
 reads that state in its own LAMMPS instance, runs its commands up to the shaken phase (the settle ``run`` left
 out) and one warm-up cycle; then the decks alternate, one drive cycle each, for ``ROUNDS`` rounds (the machine's
@@ -44,7 +44,7 @@ from typing import Any
 from shakerdeck.deck.parse import read_commands
 from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import new_lammps
-from shakerdeck.spec.schema import Spec, load_spec, with_overrides
+from shakerdeck.specification.schema import Spec, load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "examples" / "paper.toml"
@@ -241,7 +241,7 @@ def study_seconds(spec: Spec, per_step: float, cores: int, per_step_average: flo
                   ) -> tuple[int, float]:
     """Steps of one full paper point and the wall seconds of the 30-point study at ``per_step`` s/step
     (``per_step_average``: the averaged cycles' cost, with their dump; default ``per_step``)."""
-    from shakerdeck.spec.derived import derived
+    from shakerdeck.specification.derived import derived
 
     d = derived(spec)
     shaken = int(d["settle_steps"] + d["transient_steps"])
@@ -311,7 +311,7 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
 
 
 def main() -> None:
-    from shakerdeck.spec.derived import derived
+    from shakerdeck.specification.derived import derived
 
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)

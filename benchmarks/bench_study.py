@@ -39,8 +39,8 @@ import numpy as np
 
 from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "examples" / "paper.toml"

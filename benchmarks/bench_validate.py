@@ -10,7 +10,7 @@ TARGET_S = 60.0
 
 def main() -> int:
     """Print each case's seconds and the total against the target."""
-    from shakerdeck.validate.suite import CASES, run_suite
+    from shakerdeck.validation.suite import CASES, run_suite
 
     run_suite(quick=True, cases=[1])  # numba compile / cache load, not timed
     total = 0.0

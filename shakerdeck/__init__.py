@@ -11,18 +11,16 @@ From Python::
 The names of ``__all__`` are the public API (:mod:`shakerdeck.api`); they are imported on first use, so that
 ``import shakerdeck`` (and the CLI's start) stays cheap.
 
-Seven API functions share their names with subpackages: ``crosscheck``, ``lint``, ``movie``, ``reproduce``,
-``study``, ``sweep``, ``validate``. The
-package keeps the functions under those names: importing such a subpackage (``from shakerdeck.sweep.plan import
-...``, ``importlib.import_module("shakerdeck.sweep")``) works as ever, but does not rebind ``shakerdeck.sweep`` to
-it, so write ``from shakerdeck.sweep import plan`` rather than ``import shakerdeck.sweep.plan as plan``.
+No subpackage shares its name with an API function (``shakerdeck.campaigns`` holds the sweeps and the campaign
+core, ``shakerdeck.studies``, ``shakerdeck.comparison`` the cross-check, ``shakerdeck.deckcheck`` the lint,
+``shakerdeck.animation`` the movie, ``shakerdeck.reproduction``, ``shakerdeck.validation``; the spec schema is
+``shakerdeck.specification``), so ``import shakerdeck.campaigns.plan as plan`` and ``sd.sweep(...)`` both mean
+what they say.
 """
 
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 from importlib import metadata as _metadata
 from typing import TYPE_CHECKING, Any
 
@@ -115,10 +113,6 @@ if TYPE_CHECKING:
     )
 
 
-_SUBPACKAGE_NAMES = frozenset({"crosscheck", "lint", "movie", "reproduce", "study", "sweep", "validate"})
-"""API functions named like a subpackage: the import system must not rebind them to the subpackage."""
-
-
 def __getattr__(name: str) -> Any:
     if name in __all__:
         value = getattr(importlib.import_module("shakerdeck.api"), name)
@@ -129,15 +123,3 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted({*globals(), *__all__})
-
-
-class _Package(types.ModuleType):
-    """The package's module type: binding a subpackage to its parent leaves an API function of that name."""
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        if name in _SUBPACKAGE_NAMES and isinstance(value, types.ModuleType):
-            return  # the subpackage stays in sys.modules; the name stays the API function's
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

@@ -147,10 +147,10 @@ def main(argv: list[str]) -> int:
 
 
 def alpha_by_width(rows: list[dict]) -> dict[str, dict | None]:
-    """Rule 3's fit ln A* = c_g − α ln f (:func:`shakerdeck.reproduce.mapclaims.alpha_fit`; groups: the line's
+    """Rule 3's fit ln A* = c_g − α ln f (:func:`shakerdeck.reproduction.mapclaims.alpha_fit`; groups: the line's
     fixed value and the map's non-drive ``--at``) with each band width's crossings, and with the headline's
     crossings and the combined SE."""
-    from shakerdeck.reproduce.mapclaims import alpha_fit
+    from shakerdeck.reproduction.mapclaims import alpha_fit
 
     fits: dict[str, dict | None] = {}
     for wcm in (4, 6, 8):

@@ -8,7 +8,7 @@ Usage (from the repository root, with the package installed)::
 reads the decided wall-flow crossings along the drive at γ_n = 1e4 of each map's ``boundary.csv`` (its
 ``map.json`` beside it, when present, gives L from ``--at system.width``; else L = 100 cm, the committed maps);
 rows with a crossing that is not decided are listed but not fitted. The fit is rule 3's
-(:func:`shakerdeck.reproduce.mapclaims.alpha_fit` with L in place of f: one intercept per frequency, a common β, σ_β
+(:func:`shakerdeck.reproduction.mapclaims.alpha_fit` with L in place of f: one intercept per frequency, a common β, σ_β
 scaled by √(χ²/ν) when χ²/ν > 1) and the registered verdict: Aω/√(gL) predicts β = −½ (A* ∝ √L), Γ predicts β = 0.
 Writes ``OUTSTEM.csv``, ``OUTSTEM.json`` and ``OUTSTEM.png`` (A* against L, log–log, with the two predictions
 through each frequency's L = 100 point). A* in cm, L in cm.
@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shakerdeck.reproduce.mapclaims import alpha_fit
+from shakerdeck.reproduction.mapclaims import alpha_fit
 
 GAMMA_N = 1e4
 L_DEFAULT = 100.0

@@ -4,8 +4,8 @@ import sys
 from pathlib import Path
 
 from shakerdeck.regime.reading import read_map_folder
-from shakerdeck.reproduce.claims import CLAIMS
-from shakerdeck.reproduce.readings import Reproduction
+from shakerdeck.reproduction.claims import CLAIMS
+from shakerdeck.reproduction.readings import Reproduction
 
 maps = [read_map_folder(p) for p in sys.argv[1:]]
 study = Reproduction(outdir=Path("/tmp"), record={}, frames={}, states={}, transitions={}, restitution=None, maps=maps)

@@ -502,7 +502,7 @@ def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str 
     its records and their fields.
 
     A record holds ``rundir``, ``gamma_n``, ``state`` and, when analysed, ``pattern`` and ``attrs``; the fields
-    are those of the analysed records, in order (see :func:`shakerdeck.sweep.summary.write_sweep`).
+    are those of the analysed records, in order (see :func:`shakerdeck.campaigns.summary.write_sweep`).
     """
     import xarray as xr
 

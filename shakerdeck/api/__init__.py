@@ -11,6 +11,7 @@ as it found them. Names and
 signatures listed in ``__all__`` are the contract (``tests/api/api_signatures.txt``).
 """
 
+from shakerdeck.animation.encode import Written
 from shakerdeck.api._frames import furnish
 from shakerdeck.api._html import dress
 from shakerdeck.api._state import set_progress
@@ -21,16 +22,15 @@ from shakerdeck.api.spec import Spec, load_spec
 from shakerdeck.api.studies import reproduce, study
 from shakerdeck.api.sweeps import Sweep, open_sweep, sweep
 from shakerdeck.api.tools import crosscheck, map, movie, plugin_path, restitution, validate
-from shakerdeck.crosscheck.runner import CrosscheckOutcome
+from shakerdeck.campaigns.batch import PointStatus, Submission
+from shakerdeck.comparison.runner import CrosscheckOutcome
+from shakerdeck.deckcheck.finding import Finding, Severity
 from shakerdeck.errors import UserError
-from shakerdeck.lint.finding import Finding, Severity
-from shakerdeck.movie.encode import Written
 from shakerdeck.regime.runner import MapOutcome
-from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
+from shakerdeck.reproduction.orchestrate import Outcome as ReproductionOutcome
 from shakerdeck.resources import examples_dir
 from shakerdeck.run.outcome import RunOutcome
-from shakerdeck.study.runner import StudyOutcome
-from shakerdeck.sweep.batch import PointStatus, Submission
+from shakerdeck.studies.runner import StudyOutcome
 
 # the stages' outcomes, as the API hands them back, shown as a table in a notebook; the campaigns' tables as
 # DataFrames

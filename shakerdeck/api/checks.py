@@ -7,7 +7,7 @@ from pathlib import Path
 
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike
-from shakerdeck.lint.finding import Finding
+from shakerdeck.deckcheck.finding import Finding
 
 
 @api_call
@@ -53,7 +53,7 @@ def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = Fa
     ...
     shakerdeck.errors.UserError: select: unknown rule 'no-such-rule'; ...
     """
-    from shakerdeck.lint.runner import lint as lint_target
+    from shakerdeck.deckcheck.runner import lint as lint_target
 
     select = select.split(",") if isinstance(select, str) else select
     ignore = ignore.split(",") if isinstance(ignore, str) else ignore

@@ -468,7 +468,7 @@ def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str 
     SweepAnalysis
         Runs that cannot be analysed yet are left out with a warning.
     """
-    from shakerdeck.sweep.summary import analyze_sweep as analyse
+    from shakerdeck.campaigns.summary import analyze_sweep as analyse
 
     res = analyse([Path(d) for d in rundirs], Path(outdir), progress=progress, reader=reader)
     result = SweepAnalysis(Path(res["transitions"]).parent)

@@ -15,8 +15,8 @@ from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.results import Analysis, analyze_run
 from shakerdeck.api.spec import PathLike, Spec, as_spec
+from shakerdeck.deckcheck.finding import Finding
 from shakerdeck.errors import UserError
-from shakerdeck.lint.finding import Finding
 from shakerdeck.run.outcome import RunOutcome
 from shakerdeck.rundir.manifest import MANIFEST_FILE, DriveBlock, Manifest
 
@@ -373,7 +373,7 @@ class RunFolder(os.PathLike[str]):
     @api_call
     def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
              ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
-        """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.lint`)."""
+        """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.deckcheck`)."""
         from shakerdeck.api.checks import lint
 
         return lint(self.path, engine_check=engine_check, select=select, ignore=ignore, variables=variables)

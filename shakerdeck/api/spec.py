@@ -1,4 +1,4 @@
-"""Specs from Python: :class:`Spec` (the one spec class, :class:`shakerdeck.spec.schema.Spec`, with
+"""Specs from Python: :class:`Spec` (the one spec class, :class:`shakerdeck.specification.schema.Spec`, with
 :meth:`Spec.with_overrides`, :meth:`Spec.to_toml`, :meth:`Spec.save`) and :func:`load_spec`."""
 
 from __future__ import annotations
@@ -7,8 +7,8 @@ import os
 from pathlib import Path
 
 from shakerdeck.errors import UserError
-from shakerdeck.spec import schema
-from shakerdeck.spec.schema import Spec
+from shakerdeck.specification import schema
+from shakerdeck.specification.schema import Spec
 
 PathLike = str | os.PathLike[str]
 

@@ -8,10 +8,10 @@ from pathlib import Path
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike, Spec, spec_and_path
 from shakerdeck.api.sweeps import Values, params_of, point_limit
+from shakerdeck.campaigns.plan import MAX_POINTS
 from shakerdeck.errors import UserError
-from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
-from shakerdeck.study.runner import StudyOutcome
-from shakerdeck.sweep.plan import MAX_POINTS
+from shakerdeck.reproduction.orchestrate import Outcome as ReproductionOutcome
+from shakerdeck.studies.runner import StudyOutcome
 
 
 @api_call
@@ -54,8 +54,8 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
     UserError
         A bad key, value, ``at``, ``phases`` or scheduler option (before anything is written).
     """
-    from shakerdeck.study.knobs import knobs_of
-    from shakerdeck.study.runner import run_study
+    from shakerdeck.studies.knobs import knobs_of
+    from shakerdeck.studies.runner import run_study
 
     vary_values, at_values = params_of(vary, "--vary"), params_of(at or {}, "--at")
     base, spec_path = spec_and_path(spec)
@@ -67,8 +67,8 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
 
 def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
     """The mode of a reproduction: ``mode`` if given, else the folder's own, else ``quick``."""
-    from shakerdeck.reproduce.modes import MODES, QUICK
-    from shakerdeck.reproduce.record import read_record
+    from shakerdeck.reproduction.modes import MODES, QUICK
+    from shakerdeck.reproduction.record import read_record
 
     if mode is not None:
         if mode not in MODES:
@@ -117,9 +117,9 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
         ``outdir``, ``sweeps``, ``report`` (paths of ``md``, ``html``, ``verdicts``; None until written),
         ``jobs``, ``report_job``, ``notes``, ``failed``.
     """
-    from shakerdeck.reproduce.modes import MODES
-    from shakerdeck.reproduce.orchestrate import Options
-    from shakerdeck.reproduce.orchestrate import reproduce as run_reproduction
+    from shakerdeck.reproduction.modes import MODES
+    from shakerdeck.reproduction.orchestrate import Options
+    from shakerdeck.reproduction.orchestrate import reproduce as run_reproduction
 
     chosen = MODES[reproduction_mode(folder, mode)]
     opts = Options(scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,

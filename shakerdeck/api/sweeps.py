@@ -15,9 +15,9 @@ from shakerdeck.api._state import api_call
 from shakerdeck.api.results import SweepAnalysis, analyze
 from shakerdeck.api.runs import RunFolder
 from shakerdeck.api.spec import PathLike, Spec, spec_and_path
+from shakerdeck.campaigns.batch import PointStatus, Submission
+from shakerdeck.campaigns.plan import MAX_POINTS, Point, Value, count_values, parse_values
 from shakerdeck.errors import UserError
-from shakerdeck.sweep.batch import PointStatus, Submission
-from shakerdeck.sweep.plan import MAX_POINTS, Point, Value, count_values, parse_values
 
 Values = str | Iterable[Any]
 """A parameter's values: the values themselves (``[2000.0, 1e4]``), or a text read as the command line reads
@@ -25,7 +25,7 @@ one (``"log:50:10000:30"``, ``"2,4,6"``, ``"1..5"``, ``"lin:1:4:4"``)."""
 
 
 def values_of(name: str, values: Values, where: str = "--param") -> list[Value]:
-    """The values of parameter ``name``: a text read once by :func:`shakerdeck.sweep.plan.parse_values` (its
+    """The values of parameter ``name``: a text read once by :func:`shakerdeck.campaigns.plan.parse_values` (its
     messages name ``where NAME=TEXT``), a single number or word, or the values themselves (a list)."""
     if isinstance(values, str):
         try:
@@ -73,7 +73,7 @@ class Sweep(os.PathLike[str]):
 
     @api_call
     def __init__(self, path: PathLike) -> None:
-        from shakerdeck.sweep.plan import load_sweep
+        from shakerdeck.campaigns.plan import load_sweep
 
         self._sweep = load_sweep(path)
         self.path: Path = self._sweep.path
@@ -115,14 +115,14 @@ class Sweep(os.PathLike[str]):
     @property
     def status(self) -> list[PointStatus]:
         """Each point's state (pending, running, done, failed, cancelled) with reason and job, read afresh."""
-        from shakerdeck.sweep.batch import sweep_status
+        from shakerdeck.campaigns.batch import sweep_status
 
         return sweep_status(self._sweep)
 
     @property
     def summary(self) -> str:
         """How many points are in each state, in one line."""
-        from shakerdeck.sweep.batch import summary_line
+        from shakerdeck.campaigns.batch import summary_line
 
         return summary_line(self.status)
 
@@ -165,7 +165,7 @@ class Sweep(os.PathLike[str]):
         UserError
             An unknown scheduler or a bad option (before anything is submitted).
         """
-        from shakerdeck.sweep.batch import submit
+        from shakerdeck.campaigns.batch import submit
 
         sub = submit(self._sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
                      time_limit=time_limit, account=account, dry_run=dry_run, then_analyze=then_analyze,
@@ -236,8 +236,8 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
     >>> sweep.summary
     '2 points: 0 done, 0 running, 2 pending, 0 failed, 0 cancelled'
     """
-    from shakerdeck.sweep.campaign import create_sweep
-    from shakerdeck.sweep.plan import check_point_count
+    from shakerdeck.campaigns.campaign import create_sweep
+    from shakerdeck.campaigns.plan import check_point_count
 
     limit = point_limit(max_points)
     if isinstance(params, Mapping):  # the points counted from the texts before any value is built

@@ -11,22 +11,22 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from shakerdeck.animation.encode import Written
 from shakerdeck.api._lazy import LazyModule
 from shakerdeck.api._state import api_call
 from shakerdeck.api.spec import PathLike, Spec, spec_and_path
 from shakerdeck.api.sweeps import Values, params_of, point_limit, values_of
-from shakerdeck.crosscheck.runner import CrosscheckOutcome
-from shakerdeck.crosscheck.variants import Variant
+from shakerdeck.campaigns.plan import MAX_POINTS, check_value
+from shakerdeck.comparison.runner import CrosscheckOutcome
+from shakerdeck.comparison.variants import Variant
 from shakerdeck.errors import UserError
-from shakerdeck.movie.encode import Written
 from shakerdeck.regime.axes import Axis as MapAxis
 from shakerdeck.regime.runner import MapOutcome
-from shakerdeck.sweep.plan import MAX_POINTS, check_value
 
 if TYPE_CHECKING:
-    from shakerdeck.validate import suite
+    from shakerdeck.validation import suite
 else:  # numba and the reference integrator: imported by the first validate() only
-    suite = LazyModule("shakerdeck.validate.suite")
+    suite = LazyModule("shakerdeck.validation.suite")
 
 Axis = str | Mapping[str, Values]
 """A map axis: ``"KEY=VALUES"`` as on the command line, or ``{key: values}`` with one key."""
@@ -84,7 +84,7 @@ def movie(rundir: PathLike, output: PathLike | None = None, *, cycles: str | tup
         ``path``, ``frames``, ``size`` (px), ``dump``, ``source`` (``movie`` or ``analysis``), ``first_time``,
         ``last_time`` (s).
     """
-    from shakerdeck.movie import make_movie, make_still
+    from shakerdeck.animation import make_movie, make_still
 
     ids = [int(i) for i in highlight]
     if frame is not None:
@@ -144,7 +144,7 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
         ``statuses``, ``waiting``, ``failed``, ``notes``.
     """
     from shakerdeck.regime.runner import run_map
-    from shakerdeck.study.knobs import knob_of
+    from shakerdeck.studies.knobs import knob_of
 
     xa, ya = _axis("--x", x), _axis("--y", y)
     base, spec_path = spec_and_path(spec)
@@ -156,7 +156,7 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
 
 
 def _variant(variant: str | Mapping[str, Any]) -> Variant:
-    from shakerdeck.crosscheck.variants import parse_variant, variant_of
+    from shakerdeck.comparison.variants import parse_variant, variant_of
 
     if isinstance(variant, str):
         return parse_variant(variant)
@@ -201,10 +201,10 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
         A study's outcome (``root``, ``results``, ``paths``: ``json``, ``md``, ``png``; ``waiting``, ``failed``,
         ``notes``) with the comparison, ``report``.
     """
-    from shakerdeck.crosscheck.plan import check_seeds
-    from shakerdeck.crosscheck.runner import run_crosscheck
-    from shakerdeck.crosscheck.variants import check_variants
-    from shakerdeck.study.knobs import knobs_of
+    from shakerdeck.comparison.plan import check_seeds
+    from shakerdeck.comparison.runner import run_crosscheck
+    from shakerdeck.comparison.variants import check_variants
+    from shakerdeck.studies.knobs import knobs_of
 
     if isinstance(seeds, bool) or not isinstance(seeds, int | Sequence) or isinstance(seeds, str):
         raise UserError(f"seeds= is a count K or a list of seeds (got {seeds!r})")
@@ -255,7 +255,7 @@ def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_st
         raise UserError(f"seed_start= must be an integer of at least 1 (got {seed_start!r})")
     slab = None
     if spec is not None:
-        from shakerdeck.spec.schema import load_spec
+        from shakerdeck.specification.schema import load_spec
 
         slab = load_spec(spec)
         if slab.system.dimension != 3:
@@ -298,7 +298,7 @@ def restitution(gamma_n: float, velocity: float, *, radius: float | None = None,
         ``theory_series``, ``theory_pade``, ``reference``, ``lammps`` (ε), ``eta`` (1 − ε², LAMMPS),
         ``v_star``, ``B``, ``r_eff``, ``m_eff``, ``contact_time``, ``contact_time_hertz`` and the inputs.
     """
-    from shakerdeck.validate.two_body import restitution_report
+    from shakerdeck.validation.two_body import restitution_report
 
     if radius is not None and radii is not None:
         raise UserError("give radius= or radii=, not both")

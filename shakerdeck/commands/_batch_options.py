@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.sweep.batch import SCHEDULERS
+from shakerdeck.campaigns.batch import SCHEDULERS
 
 
 def add_batch_options(p: argparse.ArgumentParser, *, time_per: str = "point") -> None:

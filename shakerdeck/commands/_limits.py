@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from shakerdeck.sweep.plan import MAX_POINTS
+from shakerdeck.campaigns.plan import MAX_POINTS
 
 
 def _count(text: str) -> int:

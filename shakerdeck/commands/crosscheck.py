@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import argparse
 
+from shakerdeck.campaigns.batch import summary_line
 from shakerdeck.commands._batch_options import add_batch_options
 from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
-from shakerdeck.sweep.batch import summary_line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -37,11 +37,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.crosscheck.plan import parse_seeds
-    from shakerdeck.crosscheck.runner import run_crosscheck
-    from shakerdeck.crosscheck.variants import parse_variants
-    from shakerdeck.spec.schema import load_spec
-    from shakerdeck.study.knobs import parse_knobs
+    from shakerdeck.comparison.plan import parse_seeds
+    from shakerdeck.comparison.runner import run_crosscheck
+    from shakerdeck.comparison.variants import parse_variants
+    from shakerdeck.specification.schema import load_spec
+    from shakerdeck.studies.knobs import parse_knobs
 
     with one_line_warnings():
         spec = load_spec(args.spec)

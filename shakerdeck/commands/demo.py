@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from shakerdeck.reproduce.demo import SHORT, run_demo
+from shakerdeck.reproduction.demo import SHORT, run_demo
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

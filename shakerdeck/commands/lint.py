@@ -9,12 +9,12 @@ import sys
 from typing import Any
 
 from shakerdeck.api import lint
+from shakerdeck.deckcheck import fails
+from shakerdeck.deckcheck.engine_check import engine_choice
+from shakerdeck.deckcheck.finding import Finding, Severity
+from shakerdeck.deckcheck.ruledoc import rules_json, rules_text
+from shakerdeck.deckcheck.runner import engine_explained
 from shakerdeck.errors import UserError, escape_controls
-from shakerdeck.lint import fails
-from shakerdeck.lint.engine_check import engine_choice
-from shakerdeck.lint.finding import Finding, Severity
-from shakerdeck.lint.ruledoc import rules_json, rules_text
-from shakerdeck.lint.runner import engine_explained
 
 
 def _names(text: str) -> list[str]:

@@ -7,12 +7,12 @@ from __future__ import annotations
 import argparse
 import math
 
+from shakerdeck.campaigns.batch import summary_line
 from shakerdeck.commands._batch_options import add_batch_options
 from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
 from shakerdeck.errors import UserError
-from shakerdeck.study.plan import short_value
-from shakerdeck.sweep.batch import summary_line
+from shakerdeck.studies.plan import short_value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -68,8 +68,8 @@ def _collapse(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     from shakerdeck.regime.axes import parse_axis
     from shakerdeck.regime.runner import run_map
-    from shakerdeck.spec.schema import load_spec
-    from shakerdeck.study.knobs import parse_knob
+    from shakerdeck.specification.schema import load_spec
+    from shakerdeck.studies.knobs import parse_knob
 
     if args.collapse:
         if args.report_only:

@@ -44,7 +44,7 @@ def _ids(text: str) -> list[int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.movie import make_movie, make_still
+    from shakerdeck.animation import make_movie, make_still
 
     highlight = _ids(args.highlight)
     with one_line_warnings():

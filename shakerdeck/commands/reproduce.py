@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 
 from shakerdeck.commands._batch_options import add_batch_options
-from shakerdeck.reproduce.modes import FULL, QUICK
+from shakerdeck.reproduction.modes import FULL, QUICK
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -35,7 +35,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.validate.two_body import restitution_report
+    from shakerdeck.validation.two_body import restitution_report
 
     if args.radii is not None:
         radii = (args.radii[0], args.radii[1])

@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shakerdeck.campaigns.batch import summary_line, sweep_status
+from shakerdeck.campaigns.plan import SWEEP_FILE, load_sweep
 from shakerdeck.errors import UserError, path_error
 from shakerdeck.run.engine import ENGINE_TABLE
 from shakerdeck.rundir.liveness import RunState, run_state
 from shakerdeck.rundir.manifest import MANIFEST_FILE
 from shakerdeck.rundir.status import STATUS_FILE
-from shakerdeck.sweep.batch import summary_line, sweep_status
-from shakerdeck.sweep.plan import SWEEP_FILE, load_sweep
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

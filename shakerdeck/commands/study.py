@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from shakerdeck.campaigns.batch import summary_line
 from shakerdeck.commands._batch_options import add_batch_options
 from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
-from shakerdeck.sweep.batch import summary_line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -36,9 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.spec.schema import load_spec
-    from shakerdeck.study.knobs import parse_knobs
-    from shakerdeck.study.runner import run_study
+    from shakerdeck.specification.schema import load_spec
+    from shakerdeck.studies.knobs import parse_knobs
+    from shakerdeck.studies.runner import run_study
 
     with one_line_warnings():
         spec = load_spec(args.spec)

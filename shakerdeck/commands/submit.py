@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import shlex
 
+from shakerdeck.campaigns.batch import submit, summary_line, sweep_status
+from shakerdeck.campaigns.plan import load_sweep
 from shakerdeck.commands._batch_options import add_batch_options
-from shakerdeck.sweep.batch import submit, summary_line, sweep_status
-from shakerdeck.sweep.plan import load_sweep
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 
+from shakerdeck.campaigns.campaign import create_sweep
+from shakerdeck.campaigns.plan import parse_params
 from shakerdeck.commands._limits import add_max_points
 from shakerdeck.commands._warnings import one_line_warnings
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.campaign import create_sweep
-from shakerdeck.sweep.plan import parse_params
+from shakerdeck.specification.schema import load_spec
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

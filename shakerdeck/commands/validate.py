@@ -32,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shakerdeck.validate.suite import CASES, run_suite
+    from shakerdeck.validation.suite import CASES, run_suite
 
     for c in args.cases or []:
         if c not in CASES:
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--seed-start must be at least 1 (got {args.seed_start})")
     spec = None
     if args.spec is not None:
-        from shakerdeck.spec.schema import load_spec
+        from shakerdeck.specification.schema import load_spec
 
         spec = load_spec(args.spec)
         if spec.system.dimension != 3:

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shakerdeck.spec.schema import RUN_SEED, Spec
-from shakerdeck.spec.sizes import (
+from shakerdeck.specification.schema import RUN_SEED, Spec
+from shakerdeck.specification.sizes import (
     AUTO_ROUGH_FACTOR,
     bed_height_estimate,
     depth,

@@ -29,10 +29,10 @@ from shakerdeck.errors import UserError, refuse_dangling_link
 from shakerdeck.fileio import staging_folder
 from shakerdeck.lockfile import is_locked, run_lock
 from shakerdeck.resources import templates_dir
-from shakerdeck.spec import sizes
-from shakerdeck.spec.derived import derived as compute_derived
-from shakerdeck.spec.limits import check_limits
-from shakerdeck.spec.schema import Spec
+from shakerdeck.specification import sizes
+from shakerdeck.specification.derived import derived as compute_derived
+from shakerdeck.specification.limits import check_limits
+from shakerdeck.specification.schema import Spec
 
 ENGINES = ("lammps", "liggghts")
 MODELS = ("exact", "stock")

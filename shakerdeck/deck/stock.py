@@ -15,9 +15,9 @@ import numpy as np
 
 from shakerdeck.deck import geometry
 from shakerdeck.model import contact, restitution
-from shakerdeck.spec import sizes
-from shakerdeck.spec.derived import grain_mass, pair_effective, shear_mass
-from shakerdeck.spec.schema import Spec
+from shakerdeck.specification import sizes
+from shakerdeck.specification.derived import grain_mass, pair_effective, shear_mass
+from shakerdeck.specification.schema import Spec
 
 
 def radius_classes(spec: Spec) -> list[dict[str, float | int]]:

@@ -10,7 +10,7 @@ does, the first one at the start of the phase). The dump is written to ``<file>.
 last frame is out, so an interrupted run never leaves a dump that looks complete. The flat walls of the
 deck's ``fix wall/hertz/viscoelastic`` come from the manifest's ``walls.flat`` block (:func:`flat_walls`).
 Each deck step is ``derived.reference_substeps`` Gear steps, which keeps the Gear integrator inside its far
-smaller stability region for the damping terms (see :mod:`shakerdeck.spec.derived`); steps in the dump,
+smaller stability region for the damping terms (see :mod:`shakerdeck.specification.derived`); steps in the dump,
 progress and errors are deck steps. ``physics.rotation`` false keeps ω = 0, ``physics.torque`` "paper" gives
 the paper's printed torques (a diagnostic).
 

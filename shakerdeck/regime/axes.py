@@ -1,7 +1,7 @@
 """The two axes of a map (``--x KEY=VALUES``, ``--y KEY=VALUES``), the held drive quantity (``--hold``) and the
 drive of a point.
 
-A key is any key ``shakerdeck study`` accepts (:mod:`shakerdeck.study.knobs`: a spec field as a leaf name or
+A key is any key ``shakerdeck study`` accepts (:mod:`shakerdeck.studies.knobs`: a spec field as a leaf name or
 ``section.field``, or ``model``), except ``seed`` (use ``--seeds``) and ``engine`` (use ``--engine``), or one of the
 two **derived drive keys**:
 
@@ -27,10 +27,10 @@ import statistics
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from shakerdeck.campaigns.plan import Value, check_value, format_value, parse_values
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import Spec
-from shakerdeck.study.knobs import knob_of, parse_knob
-from shakerdeck.sweep.plan import Value, check_value, format_value, parse_values
+from shakerdeck.specification.schema import Spec
+from shakerdeck.studies.knobs import knob_of, parse_knob
 
 AMPLITUDE, FREQUENCY, GAMMA, DRIVE_VELOCITY = "drive.amplitude", "drive.frequency", "gamma", "drive_velocity"
 DERIVED_KEYS = (GAMMA, DRIVE_VELOCITY)

@@ -50,7 +50,7 @@ from shakerdeck.analysis import scatter as sc
 from shakerdeck.errors import UserError
 from shakerdeck.regime.axes import AMPLITUDE, DRIVE_VELOCITY, FREQUENCY, GAMMA, Axis, drive_quantities, resolve
 from shakerdeck.regime.plan import MapPlan, enclosing, is_decided, midpoint
-from shakerdeck.spec.schema import with_overrides
+from shakerdeck.specification.schema import with_overrides
 
 SPREAD = ("Gamma", "drive_velocity", "amplitude_over_d")
 """Drive quantities also given at the ends of the seeds' spread (``Gamma_min`` … ``amplitude_over_d_max``) and
@@ -338,7 +338,7 @@ def boundaries(plan: MapPlan, rows: Sequence[dict]) -> list[dict]:
 
 def csv_text(records: Sequence[dict]) -> str:
     """``boundary.csv``."""
-    from shakerdeck.study.plan import format_value
+    from shakerdeck.studies.plan import format_value
 
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")

@@ -1,5 +1,5 @@
 """The map folder ``DIR``: one ordinary sweep folder (``sweep.json``, ``sweep.csv``, run folders ``p0000`` …,
-``batch/``; :mod:`shakerdeck.sweep.plan`) whose points are the map's, plus ``map.json`` (the map's identity and
+``batch/``; :mod:`shakerdeck.campaigns.plan`) whose points are the map's, plus ``map.json`` (the map's identity and
 every point with its axis values, seed and stage). ``shakerdeck submit DIR`` and ``shakerdeck status DIR`` work on
 it as on any sweep.
 
@@ -20,11 +20,7 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from shakerdeck.errors import UserError, refuse_dangling_link
-from shakerdeck.fileio import now_iso, write_json_atomic, write_text_atomic
-from shakerdeck.regime.plan import MapPlan, MapPoint
-from shakerdeck.study.folder import adopt_new_schema, generate_points, read_points_file
-from shakerdeck.sweep.campaign import (
+from shakerdeck.campaigns.campaign import (
     build_folder,
     campaign_sweep,
     check_same,
@@ -33,7 +29,11 @@ from shakerdeck.sweep.campaign import (
     spec_source,
     write_own_spec,
 )
-from shakerdeck.sweep.plan import SWEEP_FILE, TABLE_FILE, SweepRecord, points_table
+from shakerdeck.campaigns.plan import SWEEP_FILE, TABLE_FILE, SweepRecord, points_table
+from shakerdeck.errors import UserError, refuse_dangling_link
+from shakerdeck.fileio import now_iso, write_json_atomic, write_text_atomic
+from shakerdeck.regime.plan import MapPlan, MapPoint
+from shakerdeck.studies.folder import adopt_new_schema, generate_points, read_points_file
 
 MAP_FILE = "map.json"
 

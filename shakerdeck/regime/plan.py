@@ -19,7 +19,7 @@ old 2 SE.
 
 Each point's ``params`` are its sweep parameters: the spec overrides from :func:`shakerdeck.regime.axes.resolve`
 (derived drive axes become ``drive.amplitude`` and ``drive.frequency``) and ``seed`` where it is not the spec's.
-Every point's spec is validated when it is planned (:func:`shakerdeck.spec.schema.with_overrides`), so a bad value
+Every point's spec is validated when it is planned (:func:`shakerdeck.specification.schema.with_overrides`), so a bad value
 is a one-line error before anything is written.
 """
 
@@ -30,11 +30,11 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from shakerdeck.campaigns.plan import Value, spec_hash
 from shakerdeck.errors import UserError
 from shakerdeck.regime.axes import Axis, resolve, role_of
-from shakerdeck.spec.schema import Spec
-from shakerdeck.study.plan import STUDY_ENGINES, StudyPlan, StudyPoint, format_value
-from shakerdeck.sweep.plan import Value, spec_hash
+from shakerdeck.specification.schema import Spec
+from shakerdeck.studies.plan import STUDY_ENGINES, StudyPlan, StudyPoint, format_value
 
 GRID, SEEDS = "grid", "seeds"
 EXTEND_ROUNDS = 2
@@ -230,7 +230,7 @@ class MapPlan:
 
 
 def _validate(plan: MapPlan, params: dict[str, Value], where: str) -> None:
-    from shakerdeck.spec.schema import with_overrides
+    from shakerdeck.specification.schema import with_overrides
 
     overrides = {k: v for k, v in params.items() if k not in ("seed", "engine", "model")}
     try:

@@ -22,6 +22,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from shakerdeck.campaigns.batch import PointStatus, submit, sweep_status
+from shakerdeck.campaigns.plan import MAX_POINTS, Value, check_point_count, load_sweep
 from shakerdeck.errors import UserError
 from shakerdeck.fileio import now_iso, write_json_atomic
 from shakerdeck.regime import boundary as bnd
@@ -48,13 +50,11 @@ from shakerdeck.regime.plan import (
     seed_extension,
     seed_points,
 )
-from shakerdeck.spec.schema import Spec
-from shakerdeck.study.knobs import Knob
-from shakerdeck.study.plan import format_value
-from shakerdeck.study.results import PointResult, analyse_points
-from shakerdeck.study.runner import check_options, interrupted_reference_runs
-from shakerdeck.sweep.batch import PointStatus, submit, sweep_status
-from shakerdeck.sweep.plan import MAX_POINTS, Value, check_point_count, load_sweep
+from shakerdeck.specification.schema import Spec
+from shakerdeck.studies.knobs import Knob
+from shakerdeck.studies.plan import format_value
+from shakerdeck.studies.results import PointResult, analyse_points
+from shakerdeck.studies.runner import check_options, interrupted_reference_runs
 
 CSV_FILE, MD_FILE, PNG_FILE, BOUNDARY_FILE = "map.csv", "map.md", "map.png", "boundary.csv"
 COLLAPSE_PNG, COLLAPSE_CSV = "collapse.png", "collapse.csv"
@@ -84,7 +84,7 @@ class MapOutcome:
 
 def fixed_overrides(spec: Spec, at: Sequence[Knob], axes: Sequence[Axis]) -> tuple[Spec, dict[str, Value]]:
     """``--at KEY=VALUE`` knobs (one value each, spec fields only) applied to ``spec``."""
-    from shakerdeck.spec.schema import with_overrides
+    from shakerdeck.specification.schema import with_overrides
 
     fixed: dict[str, Value] = {}
     for knob in at:
@@ -135,7 +135,7 @@ def plan_map(spec: Spec, x: Axis, y: Axis, *, hold: str | None = None, seeds: in
 
 def check_axis_values(plan: MapPlan, axis: Axis) -> None:
     """Each value of ``axis`` alone (the other knob at the spec's value): a bad one is a UserError naming it."""
-    from shakerdeck.spec.schema import with_overrides
+    from shakerdeck.specification.schema import with_overrides
 
     hold = None if not axis.is_drive else plan.hold or (FREQUENCY if axis.key in DERIVED_KEYS else None)
     for v in axis.values:
@@ -275,7 +275,7 @@ def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: i
     ``record``: also say in ``map.json`` whether the tables hold every stage."""
     from shakerdeck.regime.figure import map_png
     from shakerdeck.regime.table import csv_text, markdown
-    from shakerdeck.study.table import write_text
+    from shakerdeck.studies.table import write_text
 
     root, plan = outcome.root, outcome.plan
     notes = list(outcome.notes)
@@ -308,7 +308,7 @@ def collapse(dirs: Sequence[str | os.PathLike[str]], outdir: str | os.PathLike[s
     """``collapse.png`` and ``collapse.csv`` in ``outdir`` from the wall-flow crossings along the drive axis of
     each map folder in ``dirs`` (read from ``map.json`` and ``boundary.csv``)."""
     from shakerdeck.regime.figure import collapse_png
-    from shakerdeck.study.table import write_text
+    from shakerdeck.studies.table import write_text
 
     if not dirs:
         raise UserError("--collapse needs at least one map folder")

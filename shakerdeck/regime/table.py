@@ -34,9 +34,9 @@ from pathlib import Path
 
 from shakerdeck.analysis.scatter import PointStats, is_decided_z, map_stats
 from shakerdeck.regime.plan import MapPlan, MapPoint, is_decided
-from shakerdeck.study.plan import short_value
-from shakerdeck.study.results import PointResult
-from shakerdeck.study.table import HALVES, SIDES, cell_text, reproduce_command, study_row
+from shakerdeck.studies.plan import short_value
+from shakerdeck.studies.results import PointResult
+from shakerdeck.studies.table import HALVES, SIDES, cell_text, reproduce_command, study_row
 
 DRIVE = ["amplitude_cm", "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n"]
 TAIL = ["engine", "state", *DRIVE, "pattern", "wall_flow_left", "wall_flow_right",

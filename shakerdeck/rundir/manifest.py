@@ -34,7 +34,7 @@ from shakerdeck.deck.manifest_layout import MANIFEST_FILE, MANIFEST_SCHEMA
 from shakerdeck.errors import UserError
 
 if TYPE_CHECKING:
-    from shakerdeck.spec.schema import Spec
+    from shakerdeck.specification.schema import Spec
 
 SCHEMA_VERSION = MANIFEST_SCHEMA
 """The newest manifest layout this code reads (the one ``generate`` writes). Files without ``manifest_schema``
@@ -511,8 +511,8 @@ class Manifest(Mapping[str, Any]):
 
     def recorded_spec(self) -> Spec:
         """The resolved spec the manifest records, read with today's schema (legacy values for fields added
-        since: :func:`shakerdeck.spec.schema.recorded_spec`)."""
-        from shakerdeck.spec.schema import recorded_spec
+        since: :func:`shakerdeck.specification.schema.recorded_spec`)."""
+        from shakerdeck.specification.schema import recorded_spec
 
         if self.spec is None:
             raise UserError(f"{self.path or MANIFEST_FILE} records no spec (not written by shakerdeck generate)")

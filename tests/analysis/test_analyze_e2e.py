@@ -16,7 +16,7 @@ from helpers.manifests import manifest_view
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 pytestmark = pytest.mark.integration  # real runs
 

@@ -134,7 +134,7 @@ def test_phases_must_divide_the_frames_per_period_of_a_dump(flow_dump, tmp_path,
 def test_phases_must_divide_the_specs_snapshots_per_cycle(tmp_path, capsys):
     from shakerdeck.deck.render import generate
     from shakerdeck.resources import examples_dir
-    from shakerdeck.spec.schema import load_spec, with_overrides
+    from shakerdeck.specification.schema import load_spec, with_overrides
 
     two = generate(load_spec(examples_dir() / "tiny.toml"), tmp_path / "two")  # snapshots_per_cycle = 2
     rc = main(["analyze", str(two), "--phases", "4", "--no-progress"])

@@ -20,7 +20,7 @@ from helpers.dumpfiles import binary_frames, binary_frames_with_box, text_frames
 from shakerdeck.analysis.pipeline import analyze_rundir
 from shakerdeck.deck.render import generate
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 pytestmark = pytest.mark.integration
 

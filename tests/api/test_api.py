@@ -11,8 +11,8 @@ import pytest
 from helpers.batch_helpers import BAD_LINE, corrupt_deck
 
 import shakerdeck as sd
-from shakerdeck.lint.runner import lint as library_lint
-from shakerdeck.spec import schema
+from shakerdeck.deckcheck.runner import lint as library_lint
+from shakerdeck.specification import schema
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

@@ -11,7 +11,7 @@ import pytest
 
 import shakerdeck as sd
 from shakerdeck.api._frames import flatten, outcome_frame
-from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
+from shakerdeck.reproduction.orchestrate import Outcome as ReproductionOutcome
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

@@ -9,13 +9,13 @@ from pathlib import Path
 import pytest
 
 import shakerdeck as sd
+from shakerdeck.animation.encode import Written
 from shakerdeck.api._html import dataclass_html
-from shakerdeck.crosscheck.runner import CrosscheckOutcome
-from shakerdeck.movie.encode import Written
+from shakerdeck.comparison.runner import CrosscheckOutcome
 from shakerdeck.regime.runner import MapOutcome
-from shakerdeck.reproduce.orchestrate import Outcome as ReproductionOutcome
+from shakerdeck.reproduction.orchestrate import Outcome as ReproductionOutcome
 from shakerdeck.run.outcome import RunOutcome
-from shakerdeck.study.runner import StudyOutcome
+from shakerdeck.studies.runner import StudyOutcome
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

@@ -5,7 +5,6 @@ one (``tests/api/api_signatures.txt``; after an intended change regenerate it wi
 from __future__ import annotations
 
 import difflib
-import importlib
 import subprocess
 import sys
 import tomllib
@@ -48,17 +47,21 @@ def test_the_check_sees_a_changed_signature():
     assert describe("generate", shakerdeck.generate) == committed
 
 
-def test_api_names_like_subpackages_stay_functions():
-    """``lint``, ``reproduce``, ``study``, ``sweep`` are functions even after their subpackages were imported."""
-    code = ("import importlib, shakerdeck.sweep.plan, shakerdeck.lint.runner; import shakerdeck as sd; "
-            "[importlib.import_module(f'shakerdeck.{n}') for n in ('lint', 'reproduce', 'study', 'sweep')]; "
-            "import shakerdeck.study.runner, shakerdeck.reproduce.modes; "
-            "print(sorted(n for n in ('lint', 'reproduce', 'study', 'sweep') if callable(getattr(sd, n))))")
+def test_no_subpackage_is_named_like_an_api_name():
+    """Every subpackage and top-level module has a name of its own: importing all of them (``import
+    shakerdeck.campaigns.plan as plan`` binds ``shakerdeck.campaigns``) leaves every API name what it was."""
+    package = REPO / "shakerdeck"
+    modules = sorted({p.parent.name for p in package.glob("*/__init__.py")} | {p.stem for p in package.glob("*.py")}
+                     - {"__init__", "__main__"})
+    assert not set(modules) & set(shakerdeck.__all__)
+    code = ("import importlib, shakerdeck as sd; before = {n: getattr(sd, n) for n in sd.__all__}; "
+            f"[importlib.import_module('shakerdeck.' + m) for m in {modules!r}]; "
+            "import shakerdeck.campaigns.plan as plan, shakerdeck.deckcheck.runner; "
+            "print(sorted(n for n in sd.__all__ if getattr(sd, n) is not before[n]))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=REPO)
-    assert out.stdout.strip() == "['lint', 'reproduce', 'study', 'sweep']"
-    for name in ("lint", "reproduce", "study", "sweep"):
-        assert importlib.import_module(f"shakerdeck.{name}").__name__ == f"shakerdeck.{name}"
-        assert getattr(shakerdeck, name) is getattr(shakerdeck.api, name)
+    assert out.stdout.strip() == "[]"
+    for name in ("lint", "reproduce", "study", "sweep", "crosscheck", "movie", "validate"):
+        assert callable(getattr(shakerdeck, name)) and getattr(shakerdeck, name) is getattr(shakerdeck.api, name)
 
 
 def test_import_shakerdeck_stays_cheap():

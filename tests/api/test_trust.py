@@ -94,7 +94,7 @@ def test_an_analysis_that_records_nothing_is_stale_and_redone(run):
     with pytest.raises(sd.UserError, match="does not record what it was made from"):
         run.analysis  # noqa: B018
     # the sweep summary does not reuse it either: the run folder's analysis is redone
-    from shakerdeck.sweep.summary import analyze_sweep
+    from shakerdeck.campaigns.summary import analyze_sweep
 
     analyze_sweep([run.path], run.path.parent / "summary", progress=False)
     assert provenance.is_current(run.path)
@@ -114,8 +114,8 @@ def test_reanalysis_removes_the_phase_files_it_no_longer_writes(run):
 def test_one_check_for_the_whole_package():
     """The study, the reproduction and the sweep summary ask the one check (no copies of their own left)."""
     from shakerdeck.analysis import pipeline, provenance
-    from shakerdeck.reproduce import analyses as repro
-    from shakerdeck.study import results
+    from shakerdeck.reproduction import analyses as repro
+    from shakerdeck.studies import results
 
     assert repro.is_current is provenance.is_current
     assert results.is_current is provenance.is_current
@@ -125,8 +125,8 @@ def test_one_check_for_the_whole_package():
 
 def test_the_study_redoes_a_stale_point(run):
     """study.results reads a point's analysis only when it is current (here: after the run was redone)."""
-    from shakerdeck.study.plan import StudyPoint
-    from shakerdeck.study.results import analyse_points
+    from shakerdeck.studies.plan import StudyPoint
+    from shakerdeck.studies.results import analyse_points
 
     run.run(engine="reference", force=True, progress=False)
     point = StudyPoint(0, run.path.name, None, None, None, {}, {}, "reference")
@@ -150,10 +150,10 @@ def test_a_sweep_over_amplitude_has_an_amplitude_column(tmp_path):
 
 def test_a_gamma_n_sweep_table_keeps_its_columns(tmp_path):
     """A sweep over γ_n alone gets no further column: committed γ_n tables regenerate identically."""
-    from shakerdeck.spec.schema import load_spec
-    from shakerdeck.sweep.campaign import create_sweep
-    from shakerdeck.sweep.plan import parse_params
-    from shakerdeck.sweep.summary import COLUMNS, sweep_table, swept_knobs
+    from shakerdeck.campaigns.campaign import create_sweep
+    from shakerdeck.campaigns.plan import parse_params
+    from shakerdeck.campaigns.summary import COLUMNS, sweep_table, swept_knobs
+    from shakerdeck.specification.schema import load_spec
 
     made = create_sweep(load_spec(TINY), parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", spec_path=TINY,
                         progress=False)
@@ -166,7 +166,7 @@ def test_a_gamma_n_sweep_table_keeps_its_columns(tmp_path):
 
 
 def test_run_folders_of_no_sweep_get_the_fields_that_differ(tmp_path):
-    from shakerdeck.sweep.summary import swept_knobs
+    from shakerdeck.campaigns.summary import swept_knobs
 
     a = sd.generate(TINY, tmp_path / "a")
     b = sd.generate(sd.load_spec(TINY).with_overrides(mu=0.3, gamma_n=500.0), tmp_path / "b", seed=3)

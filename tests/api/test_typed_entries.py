@@ -20,12 +20,12 @@ from helpers.identity import folder_snapshot
 
 import shakerdeck as sd
 from shakerdeck.cli import main
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.specification.schema import load_spec
 
 # the parsers of the command line's option texts: a Python caller's values never go through them
-CLI_PARSERS = [("shakerdeck.sweep.plan", "parse_param"), ("shakerdeck.sweep.plan", "parse_params"),
-               ("shakerdeck.study.knobs", "parse_knob"), ("shakerdeck.crosscheck.plan", "parse_seeds"),
-               ("shakerdeck.crosscheck.variants", "parse_variant"), ("shakerdeck.regime.axes", "parse_axis")]
+CLI_PARSERS = [("shakerdeck.campaigns.plan", "parse_param"), ("shakerdeck.campaigns.plan", "parse_params"),
+               ("shakerdeck.studies.knobs", "parse_knob"), ("shakerdeck.comparison.plan", "parse_seeds"),
+               ("shakerdeck.comparison.variants", "parse_variant"), ("shakerdeck.regime.axes", "parse_axis")]
 
 
 @pytest.fixture
@@ -38,7 +38,7 @@ def no_cli_parsing(monkeypatch):
         raise AssertionError(f"a Python call went through a parser of CLI text: {args!r}")
 
     for module in ("shakerdeck.api", "shakerdeck.commands.map", "shakerdeck.regime.runner",
-                   "shakerdeck.crosscheck.runner", "shakerdeck.study.runner", *(m for m, _ in CLI_PARSERS)):
+                   "shakerdeck.comparison.runner", "shakerdeck.studies.runner", *(m for m, _ in CLI_PARSERS)):
         importlib.import_module(module)
     parsers = {id(getattr(sys.modules[m], n)) for m, n in CLI_PARSERS}
     for name, module in list(sys.modules.items()):
@@ -56,7 +56,7 @@ def no_runs(monkeypatch):
 
     import importlib
 
-    for module in ("shakerdeck.study.runner", "shakerdeck.regime.runner"):   # sd.study is a function: no dotted name
+    for module in ("shakerdeck.studies.runner", "shakerdeck.regime.runner"):   # sd.study is a function: no dotted name
         monkeypatch.setattr(importlib.import_module(module), "submit", submit)
 
 

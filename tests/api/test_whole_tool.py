@@ -97,11 +97,3 @@ def test_movie_and_still_of_a_run(tmp_path):
 def test_map_report_only_of_a_missing_map_is_a_user_error(tmp_path):
     with pytest.raises(sd.UserError):
         sd.map(TINY, "amplitude=2,3", "gamma_n=1e4,1e3", tmp_path / "none", report_only=True)
-
-
-@pytest.mark.parametrize("name", ["crosscheck", "lint", "movie", "reproduce", "study", "sweep", "validate"])
-def test_api_functions_named_like_subpackages_stay_functions(name):
-    import importlib
-
-    importlib.import_module(f"shakerdeck.{name}")
-    assert callable(getattr(sd, name)) and getattr(sd, name).__module__.startswith("shakerdeck.api")

@@ -79,14 +79,14 @@ def test_the_folder_life_cycle_is_written_once(name):
 
 
 def test_study_and_map_open_their_folders_through_the_campaign_core():
-    for module in ("shakerdeck.study.folder", "shakerdeck.regime.folder"):
-        names = {n for mod, n in _imported_names(TREES[module]) if mod == "shakerdeck.sweep.campaign"}
+    for module in ("shakerdeck.studies.folder", "shakerdeck.regime.folder"):
+        names = {n for mod, n in _imported_names(TREES[module]) if mod == "shakerdeck.campaigns.campaign"}
         assert {"check_same", "build_folder", "generate_missing", "campaign_sweep"} <= names, module
 
 
 def test_the_map_logic_lives_in_regime():
     regime = sorted(m for m, tree in TREES.items() if m.startswith("shakerdeck.regime")
-                    and any(mod.startswith("shakerdeck.reproduce") for mod, _ in _imported_names(tree)))
+                    and any(mod.startswith("shakerdeck.reproduction") for mod, _ in _imported_names(tree)))
     assert regime == [], f"regime sits below reproduce but {regime} import it"
     for name in ("read_map_folder", "boundary_groups", "collapse_spread", "crossing_decided"):
         owners = sorted(m for m, tree in TREES.items() if name in _defined(tree))
@@ -96,8 +96,8 @@ def test_the_map_logic_lives_in_regime():
 def test_one_spec_class():
     owners = sorted(m for m, tree in TREES.items() if "Spec" in {n.name for n in ast.walk(tree)
                                                                 if isinstance(n, ast.ClassDef)})
-    assert owners == ["shakerdeck.spec.schema"]
-    assert not [m for m, tree in TREES.items() if "spec_toml" in _defined(tree) and m != "shakerdeck.spec.schema"]
+    assert owners == ["shakerdeck.specification.schema"]
+    assert not [m for m, tree in TREES.items() if "spec_toml" in _defined(tree) and m != "shakerdeck.specification.schema"]
 
 
 @pytest.mark.parametrize("name", ["spec_file", "values_text", "param_texts", "_axis_text", "_variant_text",

@@ -16,8 +16,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[2] / "shakerdeck"
 
 # which stage may import which (transitively closed by the DAG check below); top-level modules count as stages
-LAYERS = ["errors", "resources", "fileio", "lockfile", "model", "plugins", "spec", "deck", "rundir", "reference", "run",
-          "lint", "analysis", "movie", "sweep", "validate", "study", "crosscheck", "regime", "reproduce", "api",
+LAYERS = ["errors", "resources", "fileio", "lockfile", "model", "plugins", "specification", "deck", "rundir", "reference", "run",
+          "deckcheck", "analysis", "animation", "campaigns", "validation", "studies", "comparison", "regime", "reproduction", "api",
           "commands", "cli", "__main__"]
 ROOT = "shakerdeck"  # the package itself: __version__ for every stage, and the API's names, imported lazily
 
@@ -150,14 +150,14 @@ def test_the_rules_can_fail():
 
 # commands that are thin callers of the API, and the stage functions the API wraps for them (one code path)
 THIN_COMMANDS = {
-    "shakerdeck.commands.generate": {"shakerdeck.deck.render.generate", "shakerdeck.spec.schema.load_spec"},
+    "shakerdeck.commands.generate": {"shakerdeck.deck.render.generate", "shakerdeck.specification.schema.load_spec"},
     "shakerdeck.commands.run": {"shakerdeck.run.engine.run_rundir"},
     "shakerdeck.commands.analyze": {"shakerdeck.analysis.pipeline.analyze_rundir",
                                     "shakerdeck.analysis.pipeline.analyze_dumps",
-                                    "shakerdeck.sweep.summary.analyze_sweep"},
-    "shakerdeck.commands.lint": {"shakerdeck.lint.lint", "shakerdeck.lint.runner.lint"},
-    "shakerdeck.commands.reproduce": {"shakerdeck.reproduce.orchestrate.reproduce",
-                                      "shakerdeck.reproduce.record.read_record"},
+                                    "shakerdeck.campaigns.summary.analyze_sweep"},
+    "shakerdeck.commands.lint": {"shakerdeck.deckcheck.lint", "shakerdeck.deckcheck.runner.lint"},
+    "shakerdeck.commands.reproduce": {"shakerdeck.reproduction.orchestrate.reproduce",
+                                      "shakerdeck.reproduction.record.read_record"},
 }
 
 

@@ -29,7 +29,7 @@ def test_mypy_passes_on_the_package() -> None:
 
 def test_the_configuration_finds_a_type_error(tmp_path: Path) -> None:
     bad = tmp_path / "bad.py"
-    bad.write_text("from shakerdeck.spec.schema import load_spec\n\n\ndef f() -> int:\n"
+    bad.write_text("from shakerdeck.specification.schema import load_spec\n\n\ndef f() -> int:\n"
                    "    return load_spec(3)\n")
     r = _mypy(str(bad))
     assert r.returncode == 1, r.stdout + r.stderr

@@ -48,10 +48,10 @@ def test_the_python_force_law_is_the_reference_kernels() -> None:
 
 
 def test_the_transition_rule_is_written_once() -> None:
-    assert _owners("first_change") == ["shakerdeck.sweep.transition"]
-    for user in ("shakerdeck.sweep.summary", "shakerdeck.reproduce.transitions"):
+    assert _owners("first_change") == ["shakerdeck.campaigns.transition"]
+    for user in ("shakerdeck.campaigns.summary", "shakerdeck.reproduction.transitions"):
         imports = {(n.module, a.name) for n in ast.walk(TREES[user]) if isinstance(n, ast.ImportFrom) for a in n.names}
-        assert ("shakerdeck.sweep.transition", "first_change") in imports, user
+        assert ("shakerdeck.campaigns.transition", "first_change") in imports, user
 
 
 def test_the_dead_code_of_the_issue_is_gone() -> None:

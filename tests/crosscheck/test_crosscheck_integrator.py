@@ -6,11 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from shakerdeck.crosscheck.plan import plan_crosscheck
-from shakerdeck.crosscheck.variants import parse_variant, parse_variants
+from shakerdeck.comparison.plan import plan_crosscheck
+from shakerdeck.comparison.variants import parse_variant, parse_variants
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.study.knobs import parse_knobs
+from shakerdeck.specification.schema import load_spec
+from shakerdeck.studies.knobs import parse_knobs
 
 TINY = Path(__file__).resolve().parents[2] / "examples" / "tiny.toml"
 

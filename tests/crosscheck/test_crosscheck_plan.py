@@ -5,12 +5,12 @@ from __future__ import annotations
 import pytest
 from helpers.batch_helpers import TINY, assert_one_line_error, cli
 
-from shakerdeck.crosscheck.plan import parse_seeds, plan_crosscheck
-from shakerdeck.crosscheck.variants import parse_variant, parse_variants
+from shakerdeck.comparison.plan import parse_seeds, plan_crosscheck
+from shakerdeck.comparison.variants import parse_variant, parse_variants
 from shakerdeck.errors import UserError
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import load_spec, with_overrides
-from shakerdeck.study.knobs import parse_knobs
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.schema import load_spec, with_overrides
+from shakerdeck.studies.knobs import parse_knobs
 
 
 def test_points_are_at_combinations_times_seeds_times_variants_in_order():

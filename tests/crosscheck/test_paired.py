@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from shakerdeck.crosscheck.paired import ALPHA, field_comparison, paired_difference
+from shakerdeck.comparison.paired import ALPHA, field_comparison, paired_difference
 
 
 def _ensemble(rng, k, shift, noise=1.0, seed_spread=5.0):

@@ -20,8 +20,8 @@ from shakerdeck.deck import render as deck
 from shakerdeck.errors import UserError
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.resources import examples_dir, templates_dir
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 TINY = load_spec(examples_dir() / "tiny.toml")
 PAPER = load_spec(examples_dir() / "paper.toml")
@@ -153,7 +153,7 @@ def test_bad_engine_model_seed(tmp_path):
         deck.generate(TINY, tmp_path / "r", model="approx")
     with pytest.raises(UserError, match="--seed"):
         deck.generate(TINY, tmp_path / "r", seed=0)
-    from shakerdeck.spec.schema import with_overrides
+    from shakerdeck.specification.schema import with_overrides
 
     with pytest.raises(UserError, match="mass_model"):
         deck.generate(with_overrides(TINY, {"mass_model": "disc"}), tmp_path / "r", engine="liggghts")
@@ -187,7 +187,7 @@ def test_stock_coefficients_and_deviation(tmp_path):
     assert "DEVIATION FROM EQS. (1)-(4)" in text and f"{dev['epsilon_v0_max_abs_error']:.4f}" in text
     assert "plugin load" not in text
     # more classes, smaller deviation
-    from shakerdeck.spec.schema import with_overrides
+    from shakerdeck.specification.schema import with_overrides
 
     fine = json.loads((deck.generate(with_overrides(TINY, {"radius_classes": 16}), tmp_path / "fine",
                                      model="stock") / "manifest.json").read_text())

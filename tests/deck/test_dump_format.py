@@ -12,7 +12,7 @@ from shakerdeck.deck.parse import read_commands
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec, spec_from_dict, with_overrides
+from shakerdeck.specification.schema import load_spec, spec_from_dict, with_overrides
 
 TINY = examples_dir() / "tiny.toml"
 

@@ -10,8 +10,8 @@ import pytest
 from shakerdeck.deck import geometry
 from shakerdeck.errors import UserError
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec import sizes
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification import sizes
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 PAPER = load_spec(examples_dir() / "paper.toml")
 TINY = load_spec(examples_dir() / "tiny.toml")

@@ -16,9 +16,9 @@ from shakerdeck.errors import UserError
 from shakerdeck.model import contact
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec import sizes
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import load_spec, spec_from_dict, with_overrides
+from shakerdeck.specification import sizes
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.schema import load_spec, spec_from_dict, with_overrides
 
 TINY = load_spec(examples_dir() / "tiny.toml")
 PAPER = load_spec(examples_dir() / "paper.toml")
@@ -239,7 +239,7 @@ def test_system_and_run_fields_reach_the_deck(tmp_path):
 # the time step and the damping terms
 
 def _rates(spec) -> tuple[float, float]:
-    """λ_n, λ_t written out again from the docstring of shakerdeck.spec.derived."""
+    """λ_n, λ_t written out again from the docstring of shakerdeck.specification.derived."""
     s, m = spec.system, spec.material
     r = s.radius_min
     mass = (4 / 3 if s.mass_model == "sphere" else 1.0) * math.pi * r ** (3 if s.mass_model == "sphere" else 2) \

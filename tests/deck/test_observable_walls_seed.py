@@ -12,7 +12,7 @@ from shakerdeck.deck import geometry
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 TINY = load_spec(examples_dir() / "tiny.toml")
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from shakerdeck.cli import build_parser
-from shakerdeck.spec.schema import SECTIONS
+from shakerdeck.specification.schema import SECTIONS
 
 pytestmark = pytest.mark.integration
 

@@ -187,7 +187,7 @@ def test_a_campaign_that_fills_the_disk_says_so_in_one_line(tmp_path: Path, monk
     one-line error naming the file, exit 1, no traceback; the same command resumes once there is space."""
     from helpers.batch_helpers import TINY
 
-    from shakerdeck.sweep.batch import records
+    from shakerdeck.campaigns.batch import records
 
     sweep = tmp_path / "sw"
     assert main(["sweep", str(TINY), "-p", "amplitude=1", "-o", str(sweep), "--no-progress"]) == 0

@@ -9,12 +9,12 @@ from pathlib import Path
 
 import pytest
 
+from shakerdeck.campaigns.batch.status import PointStatus, run_flag
+from shakerdeck.campaigns.plan import Point
 from shakerdeck.fileio import write_json_atomic
 from shakerdeck.rundir import status as status_module
 from shakerdeck.rundir.liveness import resume_hint
 from shakerdeck.rundir.status import write_status
-from shakerdeck.sweep.batch.status import PointStatus, run_flag
-from shakerdeck.sweep.plan import Point
 
 
 def test_a_failed_atomic_write_keeps_the_old_file_and_no_temporary(tmp_path: Path,

@@ -15,15 +15,15 @@ from pathlib import Path
 
 from helpers.batch_helpers import REPO, standin_runner, standin_sweep
 
+from shakerdeck.campaigns.batch.records import read_run_status
+from shakerdeck.campaigns.batch.submit import submit
+from shakerdeck.campaigns.plan import load_sweep
 from shakerdeck.rundir.status import run_lock
-from shakerdeck.sweep.batch.records import read_run_status
-from shakerdeck.sweep.batch.submit import submit
-from shakerdeck.sweep.plan import load_sweep
 
 SUBMIT = """
 import sys
-from shakerdeck.sweep.batch.submit import submit
-from shakerdeck.sweep.plan import load_sweep
+from shakerdeck.campaigns.batch.submit import submit
+from shakerdeck.campaigns.plan import load_sweep
 submit(load_sweep(sys.argv[1]), max_parallel=1, progress=False, runner=sys.argv[2:])
 """
 

@@ -18,9 +18,9 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.campaign import create_sweep
-from shakerdeck.sweep.plan import SweepRecord, plan_points
+from shakerdeck.campaigns.campaign import create_sweep
+from shakerdeck.campaigns.plan import SweepRecord, plan_points
+from shakerdeck.specification.schema import load_spec
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
@@ -163,7 +163,7 @@ def map_plan(spec: str | Path, x: str, y: str, *, at: Sequence[str] = (), **kw: 
     """``regime.runner.plan_map`` of the spec file and the option texts, read as ``shakerdeck map`` reads them."""
     from shakerdeck.regime.axes import parse_axis
     from shakerdeck.regime.runner import plan_map
-    from shakerdeck.study.knobs import parse_knob
+    from shakerdeck.studies.knobs import parse_knob
 
     return plan_map(load_spec(spec), parse_axis(x, "--x"), parse_axis(y, "--y"),
                     at=[parse_knob(t, "--at") for t in at], **kw)

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from shakerdeck.deck.render import DUMP_FILES, generate
 from shakerdeck.rundir.dumps import FINAL_DUMP
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

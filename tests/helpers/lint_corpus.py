@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from shakerdeck.deckcheck.finding import Finding, Severity
+from shakerdeck.deckcheck.runner import lint_deck
 from shakerdeck.errors import UserError
-from shakerdeck.lint.finding import Finding, Severity
-from shakerdeck.lint.runner import lint_deck
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,7 @@ def lint_corpus_deck(deck: Deck) -> list[Finding]:
 
 def engine_corpus_deck(deck: Deck) -> list[Finding]:
     """The ``engine`` findings of ``--engine-check`` on one corpus deck, by line and severity."""
-    from shakerdeck.lint.engine_check import engine_parse
+    from shakerdeck.deckcheck.engine_check import engine_parse
 
     found = engine_parse(deck.path, engine=deck.engine, variables=deck.variables or None)
     return sorted(found, key=lambda f: (f.line, str(f.severity)))
@@ -281,9 +281,9 @@ class Score:
 
 def score(root: Path, progress: Callable[[str], None] | None = None) -> Score:
     """Lint the whole corpus at ``root`` and compute :class:`Score`."""
-    from shakerdeck.lint.contact_time import shortest
-    from shakerdeck.lint.facts import gather
-    from shakerdeck.lint.rules import _impact_speed
+    from shakerdeck.deckcheck.contact_time import shortest
+    from shakerdeck.deckcheck.facts import gather
+    from shakerdeck.deckcheck.rules import _impact_speed
 
     decks = load_decks(root)
     sc = Score(mismatched=[], crashes=[])

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shakerdeck.lint import Finding, lint_deck
+from shakerdeck.deckcheck import Finding, lint_deck
 from shakerdeck.plugins import plugin_path
 
 R_MIN, R_MAX = 0.6, 0.9

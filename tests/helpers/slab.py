@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import Spec, load_spec, with_overrides
+from shakerdeck.specification.schema import Spec, load_spec, with_overrides
 
 
 def slab_spec(**overrides: Any) -> Spec:

@@ -10,9 +10,9 @@ import pytest
 from helpers.lint_decks import GOOD_LAMMPS, line_of, make_deckdir, planted, write_deck
 
 from shakerdeck.cli import main
+from shakerdeck.deckcheck import RULES, Finding, Severity, fails, lint, lint_deck
+from shakerdeck.deckcheck.ruledoc import rules_markdown
 from shakerdeck.errors import UserError
-from shakerdeck.lint import RULES, Finding, Severity, fails, lint, lint_deck
-from shakerdeck.lint.ruledoc import rules_markdown
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "LINT_RULES.md"
 NO_COMM = ("comm_modify     vel yes\n", "")                                  # error: comm-vel
@@ -146,7 +146,7 @@ def test_list_rules(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixtu
 def test_docs_page_is_rendered_from_the_table() -> None:
     text = rules_markdown()
     assert all(f"| `{name}` | {rule.severity} |" in text for name, rule in RULES.items())
-    assert DOCS.read_text() == text, "regenerate: python -m shakerdeck.lint.ruledoc > docs/LINT_RULES.md"
+    assert DOCS.read_text() == text, "regenerate: python -m shakerdeck.deckcheck.ruledoc > docs/LINT_RULES.md"
 
 
 def test_run_directory_target_and_bad_target(deckdir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

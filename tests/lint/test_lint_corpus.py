@@ -23,7 +23,7 @@ from helpers.lint_corpus import (
     read_expected,
 )
 
-from shakerdeck.lint import Severity, lint_deck
+from shakerdeck.deckcheck import Severity, lint_deck
 
 CORPUS = Path(__file__).parent / "corpus"
 LICENCES = {"lammps/lammps": "GPL-2.0", "CFDEMproject/LIGGGHTS-PUBLIC": "GPL-2.0",

@@ -9,7 +9,7 @@ import pytest
 from helpers.lint_decks import GOOD_LAMMPS, GOOD_LIGGGHTS, line_of, make_deckdir, only, planted, write_deck
 
 from shakerdeck.cli import main
-from shakerdeck.lint import Severity, engine_parse, lint, lint_deck
+from shakerdeck.deckcheck import Severity, engine_parse, lint, lint_deck
 
 
 @pytest.fixture

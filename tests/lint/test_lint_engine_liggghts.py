@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from helpers.lint_decks import GOOD_LAMMPS, GOOD_LIGGGHTS, line_of, make_deckdir, write_data, write_deck
 
-from shakerdeck.lint import Finding, Severity, engine_parse, lint_deck
-from shakerdeck.lint.engine_check import staging_copy
+from shakerdeck.deckcheck import Finding, Severity, engine_parse, lint_deck
+from shakerdeck.deckcheck.engine_check import staging_copy
 
 pytestmark = pytest.mark.liggghts
 

@@ -12,10 +12,10 @@ import pytest
 
 from shakerdeck.cli import main
 from shakerdeck.deck import render
-from shakerdeck.lint import Severity, engine_parse, fails, lint, lint_deck
-from shakerdeck.lint.facts import gather
+from shakerdeck.deckcheck import Severity, engine_parse, fails, lint, lint_deck
+from shakerdeck.deckcheck.facts import gather
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.specification.schema import load_spec
 
 CORPUS = Path(__file__).parent / "corpus"
 LJ_HOOKE = """\

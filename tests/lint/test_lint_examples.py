@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from helpers.lint_decks import line_of, write_deck
 
-from shakerdeck.lint import Severity, engine_parse, lint_deck
+from shakerdeck.deckcheck import Severity, engine_parse, lint_deck
 
 # lj units, 3D, `create_box` on a region in default (lattice = box) units, `fix wall/gran`, `fix pour`, `dump atom`
 POUR_LJ = """\

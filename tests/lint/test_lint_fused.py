@@ -9,9 +9,9 @@ import pytest
 from helpers.lint_decks import GOOD_LAMMPS, line_of, make_deckdir, only, planted
 
 from shakerdeck.deck.render import generate
-from shakerdeck.lint import lint_deck
-from shakerdeck.lint.facts import gather
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.deckcheck import lint_deck
+from shakerdeck.deckcheck.facts import gather
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 ROOT = Path(__file__).resolve().parents[2]
 FUSED = "fix             int grains shaker/integrate gravity 981"

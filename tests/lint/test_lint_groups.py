@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from shakerdeck.lint.groups import Groups, type_list
+from shakerdeck.deckcheck.groups import Groups, type_list
 
 
 @pytest.mark.parametrize(("words", "ntypes", "expect"), [

@@ -20,9 +20,9 @@ from helpers.lint_decks import (
     write_deck,
 )
 
-from shakerdeck.lint import RULES, Severity, lint_deck
-from shakerdeck.lint.contact_time import shortest_contact
-from shakerdeck.lint.facts import gather
+from shakerdeck.deckcheck import RULES, Severity, lint_deck
+from shakerdeck.deckcheck.contact_time import shortest_contact
+from shakerdeck.deckcheck.facts import gather
 from shakerdeck.plugins import plugin_path
 
 UNITS_BOX = "INF INF &\n                units box"

@@ -6,8 +6,8 @@ import pytest
 
 from shakerdeck.deck.stock import stock_coefficients
 from shakerdeck.model import contact, restitution
-from shakerdeck.spec.derived import derived, grain_mass, pair_effective, shear_mass
-from shakerdeck.spec.schema import spec_from_dict
+from shakerdeck.specification.derived import derived, grain_mass, pair_effective, shear_mass
+from shakerdeck.specification.schema import spec_from_dict
 
 
 def _spec(wall_mass: str, classes: int = 2):

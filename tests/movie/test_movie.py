@@ -15,15 +15,15 @@ from helpers.dumpfiles import frames as dump_frames
 from helpers.manifests import manifest_view
 from PIL import Image
 
+from shakerdeck.animation.draw import HIGHLIGHT, WALL_FACE
+from shakerdeck.animation.encode import still
+from shakerdeck.animation.scene import load_scene
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
-from shakerdeck.movie.draw import HIGHLIGHT, WALL_FACE
-from shakerdeck.movie.encode import still
-from shakerdeck.movie.scene import load_scene
 from shakerdeck.resources import examples_dir
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 TINY = load_spec(examples_dir() / "tiny.toml")
 MOVIE_EVERY = 0.005  # s: T/20 at 10 Hz
@@ -228,7 +228,7 @@ def test_mp4_without_ffmpeg_is_one_line(runs, tmp_path, capsys, monkeypatch):
 def test_movie_dump_interval_rule():
     """T/movie_every frames per period when a divisor of the steps per period is that close, else rounded."""
     from shakerdeck.deck.render import movie_dump
-    from shakerdeck.spec.derived import derived
+    from shakerdeck.specification.derived import derived
 
     d = derived(TINY)
     assert d["steps_per_cycle"] == 2970
@@ -245,7 +245,7 @@ def test_movie_dump_interval_rule():
 
 def test_flat_walls_are_lines_moving_with_the_drive(runs):
     """The manifest's flat side walls (above the rough ones) are drawn at x_plane + A sin(2π f t)."""
-    from shakerdeck.movie.draw import FLAT_WALL
+    from shakerdeck.animation.draw import FLAT_WALL
 
     plain, _ = runs
     flat = _manifest(plain)["walls"]["flat"]

@@ -29,7 +29,7 @@ from shakerdeck.rundir import restarts
 from shakerdeck.rundir.dumps import FINAL_DUMP, read_final_dump
 from shakerdeck.rundir.restarts import list_restarts
 from shakerdeck.rundir.status import write_status
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "examples" / "tiny.toml"

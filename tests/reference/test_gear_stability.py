@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from shakerdeck.reference.gear import GEAR1, GEAR2, solve_first_order, solve_second_order
-from shakerdeck.spec.derived import GEAR_DAMPING_LIMIT
+from shakerdeck.specification.derived import GEAR_DAMPING_LIMIT
 
 PASCAL = np.array([[comb(j, i) if j >= i else 0 for j in range(6)] for i in range(6)], float)
 

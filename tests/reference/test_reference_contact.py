@@ -13,7 +13,7 @@ from shakerdeck.model import contact as model_contact
 from shakerdeck.model import restitution
 from shakerdeck.reference.contact import contact_force, param_vector
 from shakerdeck.reference.integrator import Simulation, mass_and_inertia
-from shakerdeck.validate.two_body import Collision, collide
+from shakerdeck.validation.two_body import Collision, collide
 
 Y = 1e8
 
@@ -98,7 +98,7 @@ def test_literal_model_has_lower_epsilon_and_matches_series_at_small_v_star():
 
 def test_reference_agrees_with_lammps_in_3d():
     """An oblique 3D collision with spins: velocities and angular velocities after contact, both engines."""
-    from shakerdeck.validate.small_system import SmallSystem, open_engine
+    from shakerdeck.validation.small_system import SmallSystem, open_engine
 
     n = np.array([1.2, 0.9, 1.1]) / np.linalg.norm([1.2, 0.9, 1.1])
     s = SmallSystem(x=[[0.0, 0.0, 0.0], 1.95 * n], v=[[40.0, 30.0, 20.0], [-10.0, 0.0, 5.0]],

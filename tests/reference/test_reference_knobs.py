@@ -18,7 +18,7 @@ from shakerdeck.reference.contact import contact_force, param_vector
 from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
 from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 Y = 1e8
 TINY = load_spec(examples_dir() / "tiny.toml")

@@ -14,7 +14,7 @@ from shakerdeck.analysis.dump import iter_frames, scan_dump
 from shakerdeck.deck import render as deck
 from shakerdeck.errors import UserError
 from shakerdeck.reference import read_data, run_reference
-from shakerdeck.spec.schema import spec_from_dict
+from shakerdeck.specification.schema import spec_from_dict
 
 SMALL = {"system": {"n_grains": 30, "width": 15.0},
          "run": {"settle_time": 0.05, "transient_cycles": 1, "average_cycles": 1, "seed": 3}}

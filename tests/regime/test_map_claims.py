@@ -10,9 +10,9 @@ import pytest
 
 from shakerdeck.errors import UserError
 from shakerdeck.regime.reading import MapReading, read_map_folder
-from shakerdeck.reproduce import claims
-from shakerdeck.reproduce.readings import Reproduction
-from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
+from shakerdeck.reproduction import claims
+from shakerdeck.reproduction.readings import Reproduction
+from shakerdeck.reproduction.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
 G, L = 981.0, 100.0
 AMPLITUDES, GAMMAS = (1.0, 2.0, 4.0), (1e2, 1e3, 1e4, 1e5)
@@ -147,8 +147,8 @@ def test_velocity_indicator_claim():
 
 
 def test_reproduce_map_refuses_a_folder_that_is_not_a_map_before_writing(tmp_path):
-    from shakerdeck.reproduce.modes import MODES
-    from shakerdeck.reproduce.orchestrate import reproduce
+    from shakerdeck.reproduction.modes import MODES
+    from shakerdeck.reproduction.orchestrate import reproduce
 
     (tmp_path / "notmap").mkdir()
     with pytest.raises(UserError, match="not a map folder"):

@@ -18,9 +18,9 @@ from shakerdeck.analysis.scatter import decided_z
 from shakerdeck.regime import boundary as bnd
 from shakerdeck.regime.reading import MapReading, read_map_folder
 from shakerdeck.regime.table import csv_text, with_point_stats
-from shakerdeck.reproduce import claims, mapclaims
-from shakerdeck.reproduce.readings import Reproduction
-from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
+from shakerdeck.reproduction import claims, mapclaims
+from shakerdeck.reproduction.readings import Reproduction
+from shakerdeck.reproduction.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
 AMPS, GAMMAS = (1.0, 2.0, 4.0, 8.0), (1e3, 1e4, 1e5)
 

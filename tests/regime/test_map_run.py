@@ -112,8 +112,8 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     lines = (tmp_path / "collapse" / "collapse.csv").read_text().splitlines()
     assert len(lines) == 1 + sum(1 for b in bounds if b["value"])
     # reproduce --map: the map is recorded in the reproduction and its claims' rows read it
-    from shakerdeck.reproduce.modes import MODES
-    from shakerdeck.reproduce.orchestrate import reproduce
+    from shakerdeck.reproduction.modes import MODES
+    from shakerdeck.reproduction.orchestrate import reproduce
 
     repro = tmp_path / "repro"
     repro.mkdir()

@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shakerdeck.reproduce import claims
-from shakerdeck.reproduce.readings import Reproduction, RunReading, frame_from
-from shakerdeck.reproduce.transitions import first_change, transition_verdict
-from shakerdeck.reproduce.verdicts import AGREES, DISAGREES, INCONCLUSIVE
+from shakerdeck.reproduction import claims
+from shakerdeck.reproduction.readings import Reproduction, RunReading, frame_from
+from shakerdeck.reproduction.transitions import first_change, transition_verdict
+from shakerdeck.reproduction.verdicts import AGREES, DISAGREES, INCONCLUSIVE
 
 WIDTH, CELL, HEIGHT = 100.0, 2.0, 120.0
 COUNT, SEM = 50, 0.5

@@ -9,7 +9,7 @@ import pytest
 from helpers.manifests import manifest_view
 
 from shakerdeck.cli import main
-from shakerdeck.reproduce.demo import SHORT
+from shakerdeck.reproduction.demo import SHORT
 
 pytestmark = pytest.mark.integration
 

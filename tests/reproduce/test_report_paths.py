@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from shakerdeck.sweep.paths import relative_text, shown
+from shakerdeck.campaigns.paths import relative_text, shown
 
 
 def test_relative_text_rewrites_the_folder_and_what_lies_below_it(tmp_path):

@@ -21,10 +21,10 @@ from pathlib import Path
 
 import pytest
 
+from shakerdeck.campaigns.batch.records import load_jobs
+from shakerdeck.campaigns.plan import load_sweep
 from shakerdeck.cli import main
-from shakerdeck.reproduce.report import write_report
-from shakerdeck.sweep.batch.records import load_jobs
-from shakerdeck.sweep.plan import load_sweep
+from shakerdeck.reproduction.report import write_report
 
 pytestmark = pytest.mark.integration  # every test here reads the real reproduction of the `repro` fixture
 

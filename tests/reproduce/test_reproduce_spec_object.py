@@ -12,9 +12,9 @@ from helpers.batch_helpers import TINY
 from helpers.identity import folder_snapshot
 
 from shakerdeck.errors import UserError
-from shakerdeck.reproduce.modes import QUICK
-from shakerdeck.reproduce.orchestrate import SOURCE_FILE, SPEC_FILE, prepare
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.reproduction.modes import QUICK
+from shakerdeck.reproduction.orchestrate import SOURCE_FILE, SPEC_FILE, prepare
+from shakerdeck.specification.schema import load_spec
 
 
 def test_a_spec_of_a_file_prepares_the_folder_its_path_prepares(tmp_path: Path) -> None:

@@ -26,7 +26,7 @@ from shakerdeck.rundir.binary_dump import frame_bytes
 from shakerdeck.rundir.dumps import FINAL_DUMP, count_escaped, dedupe_dump, read_final_dump, trim_dump
 from shakerdeck.rundir.restarts import RestartPoint, list_restarts
 from shakerdeck.rundir.status import read_status
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "examples" / "tiny.toml"

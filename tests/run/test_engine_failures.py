@@ -16,7 +16,7 @@ from shakerdeck.run import external, inprocess
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import FINAL_DUMP
 from shakerdeck.rundir.status import read_status
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "examples" / "tiny.toml"

@@ -18,7 +18,7 @@ from helpers.batch_helpers import TINY
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import SCHEMA_VERSION, Manifest, read_manifest
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 
 @pytest.fixture(scope="module")

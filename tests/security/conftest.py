@@ -8,7 +8,7 @@ import pytest
 
 from shakerdeck.deck.render import generate
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

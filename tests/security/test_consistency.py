@@ -20,12 +20,12 @@ from helpers.manifests import manifest_view
 from shakerdeck.cli import main
 from shakerdeck.deck.parse import read_commands
 from shakerdeck.deck.render import generate
-from shakerdeck.lint import lint
+from shakerdeck.deckcheck import lint
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.consistency import deck_mismatches, dump_mismatch
 from shakerdeck.rundir.manifest import read_manifest
-from shakerdeck.spec.derived import MIN_STEPS_PER_CYCLE, derived
-from shakerdeck.spec.schema import load_spec, spec_from_dict, with_overrides
+from shakerdeck.specification.derived import MIN_STEPS_PER_CYCLE, derived
+from shakerdeck.specification.schema import load_spec, spec_from_dict, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

@@ -17,7 +17,7 @@ from helpers.manifests import manifest_view
 from shakerdeck.cli import main
 from shakerdeck.deck.render import generate
 from shakerdeck.rundir.status import run_lock
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

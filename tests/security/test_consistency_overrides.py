@@ -13,9 +13,9 @@ from helpers.batch_helpers import map_plan
 
 import shakerdeck as sd
 from shakerdeck.cli import main
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.limits import check_limits
-from shakerdeck.spec.schema import EXCLUSIVE, load_spec, spec_from_dict, with_overrides
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.limits import check_limits
+from shakerdeck.specification.schema import EXCLUSIVE, load_spec, spec_from_dict, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

@@ -15,7 +15,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import FINAL_DUMP
 from shakerdeck.rundir.status import read_status
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.specification.schema import load_spec
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"

@@ -9,14 +9,14 @@ from pathlib import Path
 import pytest
 from helpers.fault_harness import TINY, cli
 
+from shakerdeck.campaigns.campaign import create_sweep
 from shakerdeck.deck.parse import read_commands
 from shakerdeck.deck.render import generate
 from shakerdeck.deck.strings import CONTROL, deck_text, deck_word
+from shakerdeck.deckcheck import lint
 from shakerdeck.errors import UserError
-from shakerdeck.lint import lint
 from shakerdeck.plugins import plugin_path
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.campaign import create_sweep
+from shakerdeck.specification.schema import load_spec
 
 INJECTED = "y\nshell touch PWNED\n#.toml"
 #: names with a newline, a carriage return, an escape, a vertical tab and a Unicode line separator

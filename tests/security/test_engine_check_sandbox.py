@@ -12,7 +12,7 @@ import pytest
 from helpers.fault_harness import cli
 from helpers.lint_decks import GOOD_LAMMPS, GOOD_LIGGGHTS, line_of, make_deckdir, write_deck
 
-from shakerdeck.lint import Severity, lint
+from shakerdeck.deckcheck import Severity, lint
 
 HOSTILE = '''\
 shell touch {out}/shell_abs

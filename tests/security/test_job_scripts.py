@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 from helpers.batch_helpers import assert_one_line_error, cli, standin_sweep
 
+from shakerdeck.campaigns.batch import submit
 from shakerdeck.errors import UserError
-from shakerdeck.reproduce.modes import QUICK
-from shakerdeck.reproduce.orchestrate import Options, _report_job
-from shakerdeck.sweep.batch import submit
+from shakerdeck.reproduction.modes import QUICK
+from shakerdeck.reproduction.orchestrate import Options, _report_job
 
 SUBSTITUTION = "sw$(touch${IFS}PWNED)`touch${IFS}PWNED2`"
 TASK_VAR = {"slurm": "SLURM_ARRAY_TASK_ID", "pbs": "PBS_ARRAY_INDEX"}

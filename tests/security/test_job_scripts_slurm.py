@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from helpers.batch_helpers import REPO, tiny_sweep
 
-from shakerdeck.sweep.batch import submit, sweep_status
+from shakerdeck.campaigns.batch import submit, sweep_status
 
 pytestmark = pytest.mark.slurm
 SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")

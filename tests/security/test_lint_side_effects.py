@@ -9,9 +9,9 @@ import pytest
 from helpers.fault_harness import TINY, cli
 
 from shakerdeck.deck.render import generate
-from shakerdeck.lint import lint
-from shakerdeck.lint.rules import RULES
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.deckcheck import lint
+from shakerdeck.deckcheck.rules import RULES
+from shakerdeck.specification.schema import load_spec
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "LINT_RULES.md"
 

@@ -31,7 +31,7 @@ from helpers.manifests import manifest_view
 from shakerdeck.deck.render import generate
 from shakerdeck.reference.rundir import CHECKPOINT
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 DUMP = "dumps/dump.avg.bin"
 #: the tiny spec averaged long enough (about 70 chunks of the reference engine) that a signal finds it running
@@ -235,8 +235,8 @@ def test_sigterm_during_generate_leaves_no_staging_folder(tmp_path: Path) -> Non
 def test_a_backgrounded_submit_stops_its_points_at_once(tmp_path: Path) -> None:
     """A submit started with SIGINT ignored (a background job of a shell) stops its points with SIGINT when it
     gets SIGTERM: they hear it (end ``cancelled`` at once), instead of ignoring it until the SIGKILL 30 s later."""
-    from shakerdeck.spec.schema import load_spec
-    from shakerdeck.sweep.campaign import create_sweep
+    from shakerdeck.campaigns.campaign import create_sweep
+    from shakerdeck.specification.schema import load_spec
 
     sweep = create_sweep(load_spec(TINY), {"average_cycles": [40]}, tmp_path / "sw", spec_path=TINY, progress=False)
     point = sweep.rundir(sweep.points[0])

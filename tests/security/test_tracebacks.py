@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from helpers.fault_harness import TINY, assert_one_line_failure, cli, copy_run, fill, make_run, small_tmpfs
 
+from shakerdeck.campaigns.plan import MAX_POINTS
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.sweep.plan import MAX_POINTS
 
 LONG_NAME = "n" * 300
 

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 TINY = Path(__file__).resolve().parents[2] / "examples" / "tiny.toml"
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from shakerdeck.errors import UserError
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.limits import BYTES_PER_ATOM, MAX_RUN_STEPS, atoms_estimate, check_limits
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.limits import BYTES_PER_ATOM, MAX_RUN_STEPS, atoms_estimate, check_limits
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 TINY = Path(__file__).resolve().parents[2] / "examples" / "tiny.toml"
 

@@ -8,7 +8,7 @@ import re
 import tomllib
 from pathlib import Path
 
-from shakerdeck.spec.schema import load_spec
+from shakerdeck.specification.schema import load_spec
 
 PAPER = Path(__file__).resolve().parents[2] / "examples" / "paper.toml"
 

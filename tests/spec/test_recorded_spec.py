@@ -7,10 +7,10 @@ from pathlib import Path
 
 from helpers.manifests import manifest_view
 
+from shakerdeck.campaigns.plan import same_resolved_spec
 from shakerdeck.deck.render import generate
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.schema import load_spec, recorded_spec, with_overrides
-from shakerdeck.sweep.plan import same_resolved_spec
+from shakerdeck.specification.schema import load_spec, recorded_spec, with_overrides
 
 TINY = examples_dir() / "tiny.toml"
 

@@ -11,8 +11,8 @@ import pytest
 
 from shakerdeck.errors import UserError
 from shakerdeck.resources import examples_dir
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import Spec, load_spec, spec_from_dict, with_overrides
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.schema import Spec, load_spec, spec_from_dict, with_overrides
 
 PAPER = examples_dir() / "paper.toml"
 TINY = examples_dir() / "tiny.toml"

@@ -8,13 +8,13 @@ import json
 import pytest
 from helpers.batch_helpers import TINY
 
+from shakerdeck.campaigns.plan import load_sweep
 from shakerdeck.cli import main
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.study.folder import open_study
-from shakerdeck.study.knobs import parse_knobs
-from shakerdeck.study.plan import plan_study
-from shakerdeck.sweep.plan import load_sweep
+from shakerdeck.specification.schema import load_spec
+from shakerdeck.studies.folder import open_study
+from shakerdeck.studies.knobs import parse_knobs
+from shakerdeck.studies.plan import plan_study
 
 
 def _error(capsys, args, *needles):

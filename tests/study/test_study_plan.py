@@ -6,12 +6,12 @@ from __future__ import annotations
 import pytest
 from helpers.batch_helpers import TINY
 
+from shakerdeck.campaigns.plan import GENERATE_KEYS
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import describe_fields, load_spec, with_overrides
-from shakerdeck.study.knobs import canonical_key, parse_knob, parse_knobs
-from shakerdeck.study.plan import plan_study
-from shakerdeck.study.table import reproduce_command
-from shakerdeck.sweep.plan import GENERATE_KEYS
+from shakerdeck.specification.schema import describe_fields, load_spec, with_overrides
+from shakerdeck.studies.knobs import canonical_key, parse_knob, parse_knobs
+from shakerdeck.studies.plan import plan_study
+from shakerdeck.studies.table import reproduce_command
 
 
 def _plan(vary, at=(), engine="lammps", spec=TINY):

@@ -40,11 +40,11 @@ def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
 def test_an_interrupted_reference_point_starts_over(particle_spec, tmp_path):
     # the reference engine has no restart files and refuses --resume: the study starts such a point over
     from shakerdeck.rundir.status import write_status
-    from shakerdeck.spec.schema import load_spec
-    from shakerdeck.study.folder import open_study
-    from shakerdeck.study.knobs import parse_knobs
-    from shakerdeck.study.plan import plan_study
-    from shakerdeck.study.runner import run_study
+    from shakerdeck.specification.schema import load_spec
+    from shakerdeck.studies.folder import open_study
+    from shakerdeck.studies.knobs import parse_knobs
+    from shakerdeck.studies.plan import plan_study
+    from shakerdeck.studies.runner import run_study
 
     out = tmp_path / "study"
     plan = plan_study(load_spec(particle_spec), parse_knobs(["engine=reference"], "--vary"))

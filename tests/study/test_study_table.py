@@ -18,9 +18,9 @@ import pytest
 import xarray as xr
 from helpers.manifests import manifest_view
 
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.study.knobs import parse_knobs
-from shakerdeck.study.runner import run_study
+from shakerdeck.specification.schema import load_spec
+from shakerdeck.studies.knobs import parse_knobs
+from shakerdeck.studies.runner import run_study
 
 VARY, AT = ["mu=0.2", "engine=reference"], ["gamma_n=1e4,1e2"]
 PHASES = 2

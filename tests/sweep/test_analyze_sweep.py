@@ -14,8 +14,8 @@ import pytest
 from helpers.analyze_synth import write_synthetic
 
 from shakerdeck.analysis.pipeline import analyze_rundir
+from shakerdeck.campaigns.summary import analyze_sweep
 from shakerdeck.cli import main
-from shakerdeck.sweep.summary import analyze_sweep
 
 GAMMAS = [8000.0, 4000.0, 2000.0, 1000.0, 500.0, 250.0, 125.0]
 
@@ -132,7 +132,7 @@ def test_sweep_reuses_fresh_analyses_and_accepts_a_list(sweepdir, tmp_path):
 
 
 def test_transition_statuses_without_a_change():
-    from shakerdeck.sweep.summary import sweep_table, transitions
+    from shakerdeck.campaigns.summary import sweep_table, transitions
 
     recs = [{"rundir": f"r{g}", "gamma_n": g, "state": "done",
              "pattern": {"pattern": "coexisting", "n_bulk_rolls": 2, "n_surface_rolls": 2,

@@ -21,11 +21,11 @@ from helpers.batch_helpers import (
     tiny_sweep,
 )
 
+from shakerdeck.campaigns.batch import select_points, submit, summary_line, sweep_status
+from shakerdeck.campaigns.batch.local import available_cores, record_local
+from shakerdeck.campaigns.batch.records import load_jobs, read_run_status, sweep_lock
+from shakerdeck.campaigns.plan import load_sweep
 from shakerdeck.errors import UserError
-from shakerdeck.sweep.batch import select_points, submit, summary_line, sweep_status
-from shakerdeck.sweep.batch.local import available_cores, record_local
-from shakerdeck.sweep.batch.records import load_jobs, read_run_status, sweep_lock
-from shakerdeck.sweep.plan import load_sweep
 
 
 def _status(sweep, p):
@@ -78,8 +78,8 @@ def test_default_parallelism_is_cores_over_np(tmp_path):
 DRIVER = """
 import sys
 sys.path[:0] = [{repo!r}, {tests!r}]
-from shakerdeck.sweep.batch import submit
-from shakerdeck.sweep.plan import load_sweep
+from shakerdeck.campaigns.batch import submit
+from shakerdeck.campaigns.plan import load_sweep
 try:
     submit(load_sweep({sweep!r}), max_parallel=1, progress=False, runner={runner!r})
 except KeyboardInterrupt:

@@ -24,11 +24,11 @@ from helpers.batch_helpers import (
     tiny_sweep,
 )
 
+from shakerdeck.campaigns.batch import submit, sweep_status
+from shakerdeck.campaigns.batch.array import parse_time
+from shakerdeck.campaigns.batch.pbs import pbs_task_states
+from shakerdeck.campaigns.batch.records import load_jobs
 from shakerdeck.errors import UserError
-from shakerdeck.sweep.batch import submit, sweep_status
-from shakerdeck.sweep.batch.array import parse_time
-from shakerdeck.sweep.batch.pbs import pbs_task_states
-from shakerdeck.sweep.batch.records import load_jobs
 
 QSUB = r"""#!/usr/bin/env python3
 import json, os, re, subprocess, sys

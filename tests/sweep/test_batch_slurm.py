@@ -22,9 +22,9 @@ from helpers.batch_helpers import (
     tiny_sweep,
 )
 
-from shakerdeck.sweep.batch import select_points, submit, sweep_status
-from shakerdeck.sweep.batch.records import load_jobs, read_run_status
-from shakerdeck.sweep.batch.scheduler import default_runner
+from shakerdeck.campaigns.batch import select_points, submit, sweep_status
+from shakerdeck.campaigns.batch.records import load_jobs, read_run_status
+from shakerdeck.campaigns.batch.scheduler import default_runner
 
 pytestmark = pytest.mark.slurm
 SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")

@@ -13,11 +13,11 @@ from pathlib import Path
 
 from helpers.batch_helpers import REPO, TINY, cli, standin_runner, standin_sweep
 
+from shakerdeck.campaigns.batch import submit, sweep_status
+from shakerdeck.campaigns.batch.records import read_run_status
 from shakerdeck.deck.render import generate
 from shakerdeck.rundir.liveness import STALE, run_state
-from shakerdeck.spec.schema import load_spec, with_overrides
-from shakerdeck.sweep.batch import submit, sweep_status
-from shakerdeck.sweep.batch.records import read_run_status
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 HOLDER = """
 import sys, time
@@ -120,8 +120,8 @@ def test_real_tiny_run_killed_with_sigkill_is_stale(tmp_path):
 DRIVER = """
 import sys
 sys.path[:0] = [{repo!r}]
-from shakerdeck.sweep.batch import submit
-from shakerdeck.sweep.plan import load_sweep
+from shakerdeck.campaigns.batch import submit
+from shakerdeck.campaigns.plan import load_sweep
 sub = submit(load_sweep({sweep!r}), max_parallel=2, progress=False, runner={runner!r})
 sys.exit(3 if sub.failed else 0)
 """

@@ -12,9 +12,9 @@ import pytest
 from helpers.batch_helpers import TINY, assert_one_line_error, cli
 from helpers.manifests import manifest_view
 
+from shakerdeck.campaigns.plan import load_sweep, parse_param, parse_params, parse_values, plan_points, spec_hash
 from shakerdeck.errors import UserError
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.sweep.plan import load_sweep, parse_param, parse_params, parse_values, plan_points, spec_hash
+from shakerdeck.specification.schema import load_spec
 
 
 def test_lin_and_log_ranges_match_numpy():
@@ -91,7 +91,7 @@ def test_sweep_folder_points_and_identity(tmp_path):
     expected = [{"gamma_n": g, "seed": s} for g in (100, 1000) for s in (3, 4)]
     assert [p.params for p in sweep.points] == expected
     data = json.loads((out / "sweep.json").read_text())
-    from shakerdeck.spec.schema import load_spec
+    from shakerdeck.specification.schema import load_spec
 
     assert data["spec_hash"] == spec_hash(load_spec(TINY).to_dict())
     rows = list(csv.DictReader((out / "sweep.csv").open()))

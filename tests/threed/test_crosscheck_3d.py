@@ -17,7 +17,7 @@ import pytest
 from helpers.batch_helpers import cli
 from helpers.manifests import manifest_view
 
-from shakerdeck.validate.suite import STAT_FLOOR, ensemble_row
+from shakerdeck.validation.suite import STAT_FLOOR, ensemble_row
 
 pytestmark = pytest.mark.integration
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from helpers.slab import slab_spec
 
+from shakerdeck.animation.draw import DEPTH_SHADE, HIGHLIGHT, Painter
+from shakerdeck.animation.encode import still
+from shakerdeck.animation.scene import load_scene, read_frames
 from shakerdeck.deck.render import generate
-from shakerdeck.movie.draw import DEPTH_SHADE, HIGHLIGHT, Painter
-from shakerdeck.movie.encode import still
-from shakerdeck.movie.scene import load_scene, read_frames
 from shakerdeck.run.engine import run_rundir
 
 pytestmark = pytest.mark.integration

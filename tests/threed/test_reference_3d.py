@@ -15,8 +15,8 @@ import pytest
 from shakerdeck.reference.contact import param_vector
 from shakerdeck.reference.integrator import FlatWalls, Simulation, mass_and_inertia
 from shakerdeck.reference.neighbors import build_pairs, build_pairs_z
-from shakerdeck.spec.derived import gear_substeps
-from shakerdeck.validate import threed
+from shakerdeck.specification.derived import gear_substeps
+from shakerdeck.validation import threed
 
 pytestmark = pytest.mark.integration
 

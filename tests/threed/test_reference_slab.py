@@ -14,7 +14,7 @@ from helpers.slab import read_data_file, slab_spec
 from shakerdeck.deck.render import generate
 from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec import sizes
+from shakerdeck.specification import sizes
 
 pytestmark = pytest.mark.integration
 

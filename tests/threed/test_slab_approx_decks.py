@@ -24,7 +24,7 @@ from shakerdeck.errors import UserError
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import read_final_dump
-from shakerdeck.spec import sizes
+from shakerdeck.specification import sizes
 
 ENGINES = ["liggghts", "lammps"]   # both with model = "stock" (LIGGGHTS has no other)
 FRONTS = ["rough", "periodic"]

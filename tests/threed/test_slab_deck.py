@@ -12,8 +12,8 @@ from helpers.slab import read_data_file, slab_spec
 
 from shakerdeck.deck import geometry
 from shakerdeck.deck.render import generate
-from shakerdeck.lint.runner import lint
-from shakerdeck.spec import sizes
+from shakerdeck.deckcheck.runner import lint
+from shakerdeck.specification import sizes
 
 
 def _deck(tmp_path: Path, **overrides) -> tuple[str, Path]:

@@ -11,9 +11,9 @@ import pytest
 from helpers.slab import slab_spec, tiny_2d
 
 from shakerdeck.deck.render import generate
-from shakerdeck.lint.facts import gather
-from shakerdeck.lint.runner import lint, lint_deck
-from shakerdeck.spec.schema import with_overrides
+from shakerdeck.deckcheck.facts import gather
+from shakerdeck.deckcheck.runner import lint, lint_deck
+from shakerdeck.specification.schema import with_overrides
 
 
 @pytest.mark.parametrize("integrator", ["fused", "stock"])

@@ -22,7 +22,7 @@ from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import count_escaped, read_final_dump
-from shakerdeck.spec import sizes
+from shakerdeck.specification import sizes
 
 VARIANTS = {  # name: spec overrides
     "rough": {},

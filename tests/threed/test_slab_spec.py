@@ -11,8 +11,8 @@ from helpers.slab import slab_spec, tiny_2d
 
 from shakerdeck.deck.render import generate
 from shakerdeck.errors import UserError
-from shakerdeck.spec import sizes
-from shakerdeck.spec.schema import spec_from_dict, with_overrides
+from shakerdeck.specification import sizes
+from shakerdeck.specification.schema import spec_from_dict, with_overrides
 
 
 @pytest.mark.parametrize("key, value, section", [
@@ -93,7 +93,7 @@ def test_depth_in_cm_is_kept() -> None:
 @pytest.mark.parametrize("front", ["rough", "smooth", "periodic"])
 def test_atom_estimate_bounds_the_slab(front: str) -> None:
     from shakerdeck.deck import geometry
-    from shakerdeck.spec.limits import atoms_estimate
+    from shakerdeck.specification.limits import atoms_estimate
 
     spec = slab_spec(walls__front=front)
     n = geometry.build(spec).n

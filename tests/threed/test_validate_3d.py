@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from helpers.batch_helpers import assert_one_line_error, cli
 
-from shakerdeck.validate.suite import run_suite
+from shakerdeck.validation.suite import run_suite
 
 pytestmark = pytest.mark.integration
 

@@ -22,8 +22,8 @@ from shakerdeck.analysis.pipeline import analyze_rundir
 from shakerdeck.deck.render import generate
 from shakerdeck.resources import examples_dir
 from shakerdeck.run.engine import run_rundir
-from shakerdeck.spec.derived import derived
-from shakerdeck.spec.schema import load_spec, with_overrides
+from shakerdeck.specification.derived import derived
+from shakerdeck.specification.schema import load_spec, with_overrides
 
 REDUCED = {"n_grains": 150, "width": 30.0, "gamma_n": 1e2, "settle_time": 0.3, "transient_cycles": 3,
            "average_cycles": 40, "restart_every_cycles": 50}

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from helpers.batch_helpers import REPO
 
-from shakerdeck.spec.derived import derived, gear_substeps
-from shakerdeck.spec.schema import load_spec
-from shakerdeck.validate.spin import bed_chatter, chatter_fraction, held_grain, held_rate, longest_flip_run
-from shakerdeck.validate.suite import PAPER_DT
+from shakerdeck.specification.derived import derived, gear_substeps
+from shakerdeck.specification.schema import load_spec
+from shakerdeck.validation.spin import bed_chatter, chatter_fraction, held_grain, held_rate, longest_flip_run
+from shakerdeck.validation.suite import PAPER_DT
 
 OLD_SUBSTEPS = 2   # the one-contact rule's choice for the paper (3.5 gamma_s dt / 2 < 0.07)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from shakerdeck.model import contact, restitution
-from shakerdeck.validate.two_body import Collision, collide
+from shakerdeck.validation.two_body import Collision, collide
 
 
 def _wall(wall_mass: str, **kw) -> Collision:

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from shakerdeck.cli import main
-from shakerdeck.validate.suite import run_suite
+from shakerdeck.validation.suite import run_suite
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@
     :func:`shakerdeck.cli.build_parser`: its summary, usage, description and every option with its help,
     default and choices;
 ``.. shakerdeck-spec::``
-    one section per spec section (``[system]``, ``[material]``, ...) of :data:`shakerdeck.spec.schema.SECTIONS`:
+    one section per spec section (``[system]``, ``[material]``, ...) of :data:`shakerdeck.specification.schema.SECTIONS`:
     a table of its fields with unit, default, allowed values and meaning, from the dataclass fields' metadata.
 
 Section ids are ``cli-<command>`` (``cli-<command>-<sub>``) and ``spec-<section>``; text goes into docutils
@@ -127,7 +127,7 @@ class SpecReference(Directive):
     COLUMNS = ("field", "unit", "default", "allowed words", "meaning")
 
     def run(self) -> list[nodes.Node]:
-        from shakerdeck.spec.schema import SECTIONS
+        from shakerdeck.specification.schema import SECTIONS
 
         out: list[nodes.Node] = []
         for name, cls in SECTIONS.items():

@@ -38,6 +38,7 @@ demo: $(STAMP)
 
 test: sysdeps $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/ruff format --check shakerdeck tests benchmarks setup.py
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs/reference docs/_build/html
 	$(BIN)/python -m pytest -q $(PYTEST_ARGS)
 
@@ -47,6 +48,7 @@ FAST_TESTS := tests/architecture tests/fileio tests/model tests/spec tests/lint 
               tests/crosscheck tests/regime
 check: $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/ruff format --check shakerdeck tests benchmarks setup.py
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q -m "not integration" $(FAST_TESTS) $(PYTEST_ARGS)
 
@@ -59,6 +61,7 @@ bench: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
+	$(BIN)/ruff format --check shakerdeck tests benchmarks setup.py
 
 clean:
 	rm -rf build dist *.egg-info shakerdeck/plugins/*.so shakerdeck/plugins/*.json

@@ -55,14 +55,25 @@ class BuildPlugin(build_ext):
         out.parent.mkdir(parents=True, exist_ok=True)
         lmp = lammps_dir()
         cmd = [
-            mpicxx(), "-std=c++17", "-O3", "-fno-math-errno", "-fPIC", "-shared", "-Wall", "-Wextra",
-            "-DLAMMPS_SMALLBIG", f'-DLAMMPS_VERSION="{lammps_version_string()}"',
-            f"-I{lmp / 'include' / 'lammps'}", f"-I{ROOT / 'custom_pair'}",
+            mpicxx(),
+            "-std=c++17",
+            "-O3",
+            "-fno-math-errno",
+            "-fPIC",
+            "-shared",
+            "-Wall",
+            "-Wextra",
+            "-DLAMMPS_SMALLBIG",
+            f'-DLAMMPS_VERSION="{lammps_version_string()}"',
+            f"-I{lmp / 'include' / 'lammps'}",
+            f"-I{ROOT / 'custom_pair'}",
             *[str(ROOT / s) for s in ext.sources],
-            "-o", str(out),
+            "-o",
+            str(out),
             str(lmp / "liblammps.so.0"),
             # plugin in site-packages/shakerdeck/plugins/, liblammps in site-packages/lammps/
-            "-Wl,-rpath,$ORIGIN/../../lammps", f"-Wl,-rpath,{lmp}",
+            "-Wl,-rpath,$ORIGIN/../../lammps",
+            f"-Wl,-rpath,{lmp}",
         ]
         self.announce(" ".join(cmd), level=2)
         subprocess.run(cmd, check=True)

@@ -38,12 +38,19 @@ def write_bench_dump(path: Path, frames: int, seed: int = 0) -> None:
         for k in range(frames):
             step = k * EVERY
             t = step * DT
-            x = np.clip(x + 0.3 * np.sin(2 * math.pi * x / 100) * np.cos(math.pi * y / 60) + rng.normal(0, .2, N_ATOMS),
-                        0, 100)
+            x = np.clip(
+                x + 0.3 * np.sin(2 * math.pi * x / 100) * np.cos(math.pi * y / 60) + rng.normal(0, 0.2, N_ATOMS), 0, 100
+            )
             y = np.clip(y + rng.normal(0, 0.2, N_ATOMS), 0, 60)
             pos = np.column_stack([x + A * math.sin(2 * math.pi * F * t), y, np.zeros(N_ATOMS)])
-            extra = {"vx": rng.normal(0, 50, N_ATOMS), "vy": rng.normal(0, 50, N_ATOMS), "vz": np.zeros(N_ATOMS),
-                     "radius": radius, "mass": 2 * math.pi * radius**2, "omegaz": rng.normal(0, 10, N_ATOMS)}
+            extra = {
+                "vx": rng.normal(0, 50, N_ATOMS),
+                "vy": rng.normal(0, 50, N_ATOMS),
+                "vz": np.zeros(N_ATOMS),
+                "radius": radius,
+                "mass": 2 * math.pi * radius**2,
+                "omegaz": rng.normal(0, 10, N_ATOMS),
+            }
             write_dump(fh, step, ids, types, pos, box, extra=extra, bounds_flags="ff ff pp")
 
 
@@ -83,8 +90,13 @@ def peak_memory(warmup: Path, path: Path) -> tuple[float, float]:
     """``(baseline, growth)`` in MiB: resident memory of a warmed-up process, and how far :func:`frame_loop` over
     ``path`` raises its peak above it (Linux ``VmHWM`` after resetting it through ``/proc/self/clear_refs``)."""
     root = Path(__file__).resolve().parent.parent
-    out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(warmup), str(path)], capture_output=True,
-                         text=True, check=True, cwd=root).stdout.split()
+    out = subprocess.run(
+        [sys.executable, "-c", _MEMORY_PROBE, str(warmup), str(path)],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=root,
+    ).stdout.split()
     base, peak = (float(v) for v in out[-2:])
     return base, peak - base
 
@@ -99,21 +111,29 @@ def main() -> None:
         secs = {}
         for reader in ("fast", "mdanalysis"):
             secs[reader], n = min(frame_loop(small, reader) for _ in range(2))
-            print(f"frame loop (scan + read + accumulate), {N_ATOMS} atoms, reader {reader}: {n} frames in "
-                  f"{secs[reader]:.2f} s = {n / secs[reader]:.0f} frames/s")
+            print(
+                f"frame loop (scan + read + accumulate), {N_ATOMS} atoms, reader {reader}: {n} frames in "
+                f"{secs[reader]:.2f} s = {n / secs[reader]:.0f} frames/s"
+            )
         print(f"fast reader speed-up over MDAnalysis's line parser: {secs['mdanalysis'] / secs['fast']:.1f}x")
         t0 = time.perf_counter()
         analyze_dumps([small], F, A, 100.0, DT, [1], tmp / "out", progress=False)
         total = time.perf_counter() - t0
-        print(f"whole analysis of 400 frames, fast reader (fields + patterns + NetCDF + 2 PNGs): {total:.2f} s "
-              f"(target ≤ {TARGET_S:g} s: {'met' if total <= TARGET_S else 'NOT met'})")
+        print(
+            f"whole analysis of 400 frames, fast reader (fields + patterns + NetCDF + 2 PNGs): {total:.2f} s "
+            f"(target ≤ {TARGET_S:g} s: {'met' if total <= TARGET_S else 'NOT met'})"
+        )
         secs_l, n_l = frame_loop(large)
-        print(f"frame loop, {n_l} frames: {secs_l:.2f} s = {n_l / secs_l:.0f} frames/s "
-              f"(time ratio 1600/400: {secs_l / secs['fast']:.2f}, ideal 4)")
+        print(
+            f"frame loop, {n_l} frames: {secs_l:.2f} s = {n_l / secs_l:.0f} frames/s "
+            f"(time ratio 1600/400: {secs_l / secs['fast']:.2f}, ideal 4)"
+        )
         (base, m_small), (_, m_large) = peak_memory(small, small), peak_memory(small, large)
-        print(f"peak memory added by the frame loop (VmHWM over a {base:.0f} MiB warmed-up process): "
-              f"400 frames {m_small:.1f} MiB, 1600 frames {m_large:.1f} MiB (difference "
-              f"{m_large - m_small:+.1f} MiB; flat ≈ 0)")
+        print(
+            f"peak memory added by the frame loop (VmHWM over a {base:.0f} MiB warmed-up process): "
+            f"400 frames {m_small:.1f} MiB, 1600 frames {m_large:.1f} MiB (difference "
+            f"{m_large - m_small:+.1f} MiB; flat ≈ 0)"
+        )
 
 
 if __name__ == "__main__":

@@ -48,8 +48,9 @@ def _slurm(root: Path) -> float | None:
     sub = submit(sweep, scheduler="slurm")
     tasks = [f"{sub.job_id}_{t}" for t in range(POINTS)]
     while True:
-        out = subprocess.run(["squeue", "-h", "-r", "-j", str(sub.job_id), "-o", "%i"], capture_output=True,
-                             text=True, check=False).stdout.split()
+        out = subprocess.run(
+            ["squeue", "-h", "-r", "-j", str(sub.job_id), "-o", "%i"], capture_output=True, text=True, check=False
+        ).stdout.split()
         if not any(t in out for t in tasks) and all(s.state in ("done", "failed") for s in sweep_status(sweep)):
             break
         if time.perf_counter() - t0 > 600:
@@ -75,8 +76,9 @@ def main() -> None:
         started = False
         env = {**os.environ, "SLURM_LOCAL_DIR": os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")}
         if os.geteuid() == 0 and (REPO / "tools/slurm/start-slurm.sh").is_file():
-            r = subprocess.run([str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True,
-                               text=True, check=False)
+            r = subprocess.run(
+                [str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True, check=False
+            )
             started = r.returncode == 0 and "already running" not in r.stdout
             if r.returncode != 0:
                 print(f"SLURM: could not start the test cluster: {r.stderr.strip().splitlines()[-1:]}")
@@ -84,8 +86,7 @@ def main() -> None:
             t_slurm = _slurm(base / "slurm")
         finally:
             if started:
-                subprocess.run([str(REPO / "tools/slurm/stop-slurm.sh")], env=env, capture_output=True,
-                               check=False)
+                subprocess.run([str(REPO / "tools/slurm/stop-slurm.sh")], env=env, capture_output=True, check=False)
         if t_slurm is not None:
             print(f"SLURM array of the same {POINTS} points, submit to done: {t_slurm:7.2f} s")
             print(f"  overhead vs local K=2:     {(t_slurm - parallel) / POINTS:7.2f} s per point")

@@ -24,15 +24,19 @@ ROUNDS = 5
 READS = 5
 
 
-LABELS = {"none": "no dump", "text8": "text, 8/cycle", "text16": "text, 16/cycle", "bin16": "binary, 16/cycle",
-          "gz16": "gzip text, 16/cycle"}
+LABELS = {
+    "none": "no dump",
+    "text8": "text, 8/cycle",
+    "text16": "text, 16/cycle",
+    "bin16": "binary, 16/cycle",
+    "gz16": "gzip text, 16/cycle",
+}
 
 
 def variants(root: Path, spc: int) -> dict[str, tuple[str, ...]]:
     cols = " ".join(DUMP_COLUMNS)
     out: dict[str, tuple[str, ...]] = {"none": ()}
-    for name, frames, fmt in (("text8", 8, "txt"), ("text16", 16, "txt"), ("bin16", 16, "bin"),
-                              ("gz16", 16, "gz")):
+    for name, frames, fmt in (("text8", 8, "txt"), ("text16", 16, "txt"), ("bin16", 16, "bin"), ("gz16", 16, "gz")):
         style = "custom/gz" if fmt == "gz" else "custom"
         path = root / f"dump.{frames}.{fmt}" if fmt != "gz" else root / f"dump.{frames}.txt.gz"
         modify = "dump_modify d sort id" + ("" if fmt == "bin" else " format float %.10g")
@@ -55,8 +59,9 @@ def main() -> None:
         print(f"fused paper deck, {timings['none'].natoms} atoms, {ROUNDS} interleaved rounds of one cycle")
         for name, t in timings.items():
             cps = statistics.median(t.cpu_per_step())
-            print(f"  {LABELS[name]:22s} {cps * 1e6:7.1f} CPU us/step  {100 * (cps / base - 1):+6.1f} % against "
-                  "no dump")
+            print(
+                f"  {LABELS[name]:22s} {cps * 1e6:7.1f} CPU us/step  {100 * (cps / base - 1):+6.1f} % against no dump"
+            )
         read_cost(root / "dump.16.txt", root / "dump.16.bin")
 
 
@@ -73,10 +78,12 @@ def read_cost(text: Path, binary: Path) -> None:
             frames = sum(1 for _ in iter_frames(path, columns))
             times[name].append((time.process_time() - t0) / frames)
     ratios = sorted(a / b for a, b in zip(times["text"], times["binary"], strict=True))
-    print(f"  reading {frames} frames ({text.stat().st_size / 1e6:.1f} MB text, {binary.stat().st_size / 1e6:.1f} MB "
-          f"binary) through iter_frames: text {1e3 * statistics.median(times['text']):.2f} ms/frame, binary "
-          f"{1e3 * statistics.median(times['binary']):.2f} ms/frame; binary {statistics.median(ratios):.1f}x faster "
-          f"(median of {READS}, range {ratios[0]:.1f} .. {ratios[-1]:.1f})")
+    print(
+        f"  reading {frames} frames ({text.stat().st_size / 1e6:.1f} MB text, {binary.stat().st_size / 1e6:.1f} MB "
+        f"binary) through iter_frames: text {1e3 * statistics.median(times['text']):.2f} ms/frame, binary "
+        f"{1e3 * statistics.median(times['binary']):.2f} ms/frame; binary {statistics.median(ratios):.1f}x faster "
+        f"(median of {READS}, range {ratios[0]:.1f} .. {ratios[-1]:.1f})"
+    )
 
 
 if __name__ == "__main__":

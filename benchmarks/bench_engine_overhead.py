@@ -35,7 +35,7 @@ from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 OVERRIDES = {"settle_time": 0.3, "transient_cycles": 4, "average_cycles": 1}
-FULL = {"settle_time": 1.0, "cycles": 220}   # the paper spec's run
+FULL = {"settle_time": 1.0, "cycles": 220}  # the paper spec's run
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps")
 TARGET = 1.05
 
@@ -87,10 +87,12 @@ def main(argv: list[str] | None = None) -> None:
         spc = d["steps_per_cycle"]
         total_steps = d["settle_steps"] + d["transient_steps"] + d["average_steps"]
         chunks = sum(-(-n // spc) for n in (d["settle_steps"], d["transient_steps"], d["average_steps"]))
-        print(f"paper system: {m['container']['n_grains']} grains + {m['container']['n_wall_particles']} wall "
-              f"particles, {spc} steps/cycle; settle {OVERRIDES['settle_time']} s + "
-              f"{OVERRIDES['transient_cycles'] + OVERRIDES['average_cycles']} cycles = {total_steps} steps "
-              f"({chunks} engine chunks); {args.rounds} interleaved rounds")
+        print(
+            f"paper system: {m['container']['n_grains']} grains + {m['container']['n_wall_particles']} wall "
+            f"particles, {spc} steps/cycle; settle {OVERRIDES['settle_time']} s + "
+            f"{OVERRIDES['transient_cycles'] + OVERRIDES['average_cycles']} cycles = {total_steps} steps "
+            f"({chunks} engine chunks); {args.rounds} interleaved rounds"
+        )
         plain_dir, engine_dir = root / "plain", root / "engine"
         for target in (plain_dir, engine_dir):
             shutil.copytree(base, target)
@@ -106,7 +108,7 @@ def main(argv: list[str] | None = None) -> None:
         fine = {"chunk_steps": max(1, spc // 10), "restart_every_chunks": 10 * _restart_every(m)}
         runs = [n for n in (d["settle_steps"], d["transient_steps"], d["average_steps"]) if n]
         fine_chunks = sum(-(-n // fine["chunk_steps"]) for n in runs)
-        _timed(plain_cmd, plain_dir, env)      # warm-up: page cache, .pyc files
+        _timed(plain_cmd, plain_dir, env)  # warm-up: page cache, .pyc files
         _timed(engine_cmd, engine_dir)
         for k in range(args.rounds):
             order = ("plain", "engine") if k % 2 == 0 else ("engine", "plain")
@@ -123,20 +125,28 @@ def main(argv: list[str] | None = None) -> None:
                     rows["el"].append(_loops(engine_dir / "log.lammps"))
             rows["fine"].append(_outside_loops(fine_dir, **fine))
             rows["whole"].append(_outside_loops(fine_dir, chunk_steps=10**12))
-            print(f"round {k + 1}: lmp -in {rows['pw'][-1]:.2f} s ({rows['pc'][-1]:.2f} s CPU), shakerdeck run "
-                  f"{rows['ew'][-1]:.2f} s ({rows['ec'][-1]:.2f} s CPU)", flush=True)
+            print(
+                f"round {k + 1}: lmp -in {rows['pw'][-1]:.2f} s ({rows['pc'][-1]:.2f} s CPU), shakerdeck run "
+                f"{rows['ew'][-1]:.2f} s ({rows['ec'][-1]:.2f} s CPU)",
+                flush=True,
+            )
 
     wall = _ratios(rows["ew"], rows["pw"])
     cpu = _ratios(rows["ec"], rows["pc"])
-    print(f"shakerdeck run / lmp -in, this deck: wall {wall[0]:.3f} (range {wall[1]:.3f} .. {wall[2]:.3f}), "
-          f"CPU {cpu[0]:.3f} (range {cpu[1]:.3f} .. {cpu[2]:.3f})")
-    excess = min((ew - el) - (pw - pl) for ew, el, pw, pl in zip(rows["ew"], rows["el"], rows["pw"], rows["pl"],
-                                                                  strict=True))
+    print(
+        f"shakerdeck run / lmp -in, this deck: wall {wall[0]:.3f} (range {wall[1]:.3f} .. {wall[2]:.3f}), "
+        f"CPU {cpu[0]:.3f} (range {cpu[1]:.3f} .. {cpu[2]:.3f})"
+    )
+    excess = min(
+        (ew - el) - (pw - pl) for ew, el, pw, pl in zip(rows["ew"], rows["el"], rows["pw"], rows["pl"], strict=True)
+    )
     per_chunk = max(0.0, (min(rows["fine"]) - min(rows["whole"])) / (fine_chunks - len(runs)))
     fixed = max(0.0, excess - per_chunk * chunks)
-    print(f"engine's excess outside the integration loops: {excess:.3f} s per run (minimum over rounds): "
-          f"{fixed:.3f} s once (CLI start-up, planning, final dump) + {per_chunk * 1e3:.2f} ms per chunk "
-          f"(run set-up, status, escaped-grain check; from {fine_chunks} against {len(runs)} chunks)")
+    print(
+        f"engine's excess outside the integration loops: {excess:.3f} s per run (minimum over rounds): "
+        f"{fixed:.3f} s once (CLI start-up, planning, final dump) + {per_chunk * 1e3:.2f} ms per chunk "
+        f"(run set-up, status, escaped-grain check; from {fine_chunks} against {len(runs)} chunks)"
+    )
 
     # the paper's full run: plain time scaled by steps, plus the engine's excess for that many chunks
     settle = round(FULL["settle_time"] / m["timestep"])
@@ -146,9 +156,11 @@ def main(argv: list[str] | None = None) -> None:
     plain_full = pl * full_steps / total_steps + (pw - pl)
     projected = (plain_full + fixed + per_chunk * full_chunks) / plain_full
     verdict = "OK" if projected <= TARGET else "ABOVE TARGET"
-    print(f"projected for the paper's run ({FULL['settle_time']} s settle + {FULL['cycles']} cycles, "
-          f"{full_steps} steps, {full_chunks} chunks; lmp -in ≈ {plain_full:.0f} s here): "
-          f"shakerdeck run / lmp -in = {projected:.3f} (target ≤ {TARGET}): {verdict}")
+    print(
+        f"projected for the paper's run ({FULL['settle_time']} s settle + {FULL['cycles']} cycles, "
+        f"{full_steps} steps, {full_chunks} chunks; lmp -in ≈ {plain_full:.0f} s here): "
+        f"shakerdeck run / lmp -in = {projected:.3f} (target ≤ {TARGET}): {verdict}"
+    )
 
 
 def _restart_every(manifest: dict) -> int:

@@ -29,11 +29,15 @@ def main() -> None:
     crashes = sc.crashes or []
     print(f"corpus: {sc.decks} decks ({sc.accepted} accepted by their engine), {CORPUS}")
     print(f"errors on accepted decks:        {sc.errors_on_accepted:6d}   (target 0)")
-    print(f"false warnings / all warnings:   {sc.false_warnings:3d}/{sc.warnings:<3d} = {100 * share:5.1f} %   "
-          "(target <= 10 %)")
+    print(
+        f"false warnings / all warnings:   {sc.false_warnings:3d}/{sc.warnings:<3d} = {100 * share:5.1f} %   "
+        "(target <= 10 %)"
+    )
     print(f"inputs that crash lint:          {len(crashes):6d}   (target 0)")
-    print(f"planted mistakes found:          {sc.planted_found:3d}/{sc.planted:<3d} = {100 * recall:5.1f} %   "
-          "(target 100 %)")
+    print(
+        f"planted mistakes found:          {sc.planted_found:3d}/{sc.planted:<3d} = {100 * recall:5.1f} %   "
+        "(target 100 %)"
+    )
     print(f"decks differing from expected:   {len(sc.mismatched or []):6d}   {' '.join(sc.mismatched or [])}")
     print(f"granular decks with a t_c check: {sc.timestep_checked:3d}/{sc.granular}")
     print(f"lint of the whole corpus:        {elapsed:8.2f} s")

@@ -33,6 +33,8 @@ COMMON = [
     "boundary f f p",
     "comm_modify vel yes",
 ]
+
+
 def hooke_pair(xi_mean: float) -> list[str]:
     """gran/hooke with Kn = the Hertz secant stiffness 2/3 Y sqrt(R_eff xi) at the bed's mean overlap (R_eff = 0.5),
     so that the same load gives the same overlaps and about as many contacts; Kt = 2/7 Kn."""
@@ -76,8 +78,10 @@ def bed_commands(rng: np.random.Generator) -> list[str]:
     for x, y in walls:
         cmds.append(f"create_atoms 2 single {x:.6f} {y:.6f} 0 units box")
     per_row = int((WIDTH - 4) // 3.0)
-    cmds.extend(f"create_atoms 1 single {3.0 + (k % per_row) * 3.0:.6f} {4.0 + (k // per_row) * 3.0:.6f} 0 "
-                "units box" for k in range(N_GRAINS))
+    cmds.extend(
+        f"create_atoms 1 single {3.0 + (k % per_row) * 3.0:.6f} {4.0 + (k // per_row) * 3.0:.6f} 0 units box"
+        for k in range(N_GRAINS)
+    )
     cmds += ["set type 2 diameter 2.0"]
     n_walls = len(walls)
     for k in range(N_GRAINS):
@@ -87,8 +91,11 @@ def bed_commands(rng: np.random.Generator) -> list[str]:
 
 
 def dynamics(shaking: bool) -> list[str]:
-    wiggle = "fix wig walls move wiggle 4.0 0.0 NULL 0.1 units box" if shaking else \
-        "fix wig walls move linear 0.0 0.0 NULL units box"
+    wiggle = (
+        "fix wig walls move wiggle 4.0 0.0 NULL 0.1 units box"
+        if shaking
+        else "fix wig walls move linear 0.0 0.0 NULL units box"
+    )
     return [
         "neighbor 0.3 bin",
         "neigh_modify exclude type 2 2",
@@ -104,8 +111,15 @@ def dynamics(shaking: bool) -> list[str]:
 def settled_bed(path: Path) -> None:
     lmp = new_lammps()
     try:
-        lmp.commands_list([*bed_commands(np.random.default_rng(1)), *PAIRS["plugin gran/hertz/viscoelastic"],
-                           *dynamics(shaking=False), "run 100000", f"write_data {path}"])
+        lmp.commands_list(
+            [
+                *bed_commands(np.random.default_rng(1)),
+                *PAIRS["plugin gran/hertz/viscoelastic"],
+                *dynamics(shaking=False),
+                "run 100000",
+                f"write_data {path}",
+            ]
+        )
     finally:
         lmp.close()
 
@@ -117,8 +131,9 @@ def main() -> None:
         settled_bed(data)
         print(f"settled the bed in {time.perf_counter() - t0:.1f} s")
         probe = new_lammps()
-        probe.commands_list([*COMMON, f"read_data {data}", "group walls type 2",
-                             *PAIRS["plugin gran/hertz/viscoelastic"], "run 0"])
+        probe.commands_list(
+            [*COMMON, f"read_data {data}", "group walls type 2", *PAIRS["plugin gran/hertz/viscoelastic"], "run 0"]
+        )
         n_contacts, xi_mean = contacts(probe)
         probe.close()
         PAIRS["gran/hooke"] = hooke_pair(xi_mean)
@@ -126,8 +141,17 @@ def main() -> None:
         instances = {}
         for name, pair in PAIRS.items():
             lmp = new_lammps()
-            lmp.commands_list([*COMMON, f"read_data {data}", "group grains type 1", "group walls type 2",
-                               *pair, *dynamics(shaking=True), "run 500"])
+            lmp.commands_list(
+                [
+                    *COMMON,
+                    f"read_data {data}",
+                    "group grains type 1",
+                    "group walls type 2",
+                    *pair,
+                    *dynamics(shaking=True),
+                    "run 500",
+                ]
+            )
             instances[name] = lmp
         first = next(iter(instances.values()))
         natoms = first.get_natoms()
@@ -150,8 +174,10 @@ def main() -> None:
     plugin = rates["plugin gran/hertz/viscoelastic"]
     for other, target in (("pair granular", 1.2), ("gran/hooke", 0.95)):
         ratios = sorted(p / o for p, o in zip(plugin, rates[other], strict=True))
-        print(f"  plugin / {other:14s} = {statistics.median(ratios):.2f} (median of rounds, range "
-              f"{ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= {target})")
+        print(
+            f"  plugin / {other:14s} = {statistics.median(ratios):.2f} (median of rounds, range "
+            f"{ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= {target})"
+        )
 
 
 if __name__ == "__main__":

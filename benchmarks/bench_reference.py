@@ -28,16 +28,25 @@ def _lammps_commands(m: dict, data: Path) -> list[str]:
     dens = "density/disc" if ph["mass_model"] == "disc" else "density"
     limit = " limit_damping" if ph["limit_damping"] else ""
     return [
-        "units cgs", "dimension 2", "atom_style sphere", "boundary f f p", f"read_data {data}",
-        f"set type 1 {dens} {ph['density']}", f"set type 2 {dens} {ph['density']}",
-        "group grains type 1", "group walls type 2",
+        "units cgs",
+        "dimension 2",
+        "atom_style sphere",
+        "boundary f f p",
+        f"read_data {data}",
+        f"set type 1 {dens} {ph['density']}",
+        f"set type 2 {dens} {ph['density']}",
+        "group grains type 1",
+        "group walls type 2",
         f"pair_style gran/hertz/viscoelastic{limit} wall walls wall_mass {ph['wall_mass']}",
         f"pair_coeff * * {ph['y_reduced']} 0.0 {ph['B']} {ph['gamma_s']} {ph['mu']}",
-        "comm_modify vel yes", f"neighbor {d['skin']} bin",
+        "comm_modify vel yes",
+        f"neighbor {d['skin']} bin",
         "neigh_modify delay 0 every 1 check yes exclude group walls walls",
         f"fix integrate grains nve/sphere{' disc' if ph['mass_model'] == 'disc' else ''}",
-        f"fix gravity grains gravity {ph['gravity']} vector 0 -1 0", "fix planar all enforce2d",
-        f"timestep {m['timestep']}", "thermo 0",
+        f"fix gravity grains gravity {ph['gravity']} vector 0 -1 0",
+        "fix planar all enforce2d",
+        f"timestep {m['timestep']}",
+        "thermo 0",
     ]
 
 
@@ -98,15 +107,19 @@ def main(argv: list[str] | None = None) -> int:
     t_lmp, t_ref = t_lmp_best, t_ref_best
     r_lmp = natoms * args.steps / t_lmp
     r_ref = natoms * args.steps / t_ref
-    print(f"system: {natoms} atoms ({m['container']['n_grains']} grains), {args.steps} shaking steps, "
-          f"dt = {m['timestep']:.4g} s, after {args.settle_steps} settling steps")
+    print(
+        f"system: {natoms} atoms ({m['container']['n_grains']} grains), {args.steps} shaking steps, "
+        f"dt = {m['timestep']:.4g} s, after {args.settle_steps} settling steps"
+    )
     print(f"best of {args.repeat}:")
     print(f"LAMMPS plugin (in-process, 1 core): {t_lmp:8.3f} s  {r_lmp:10.3e} atom-steps/s")
     print(f"reference (numba, 1 core):          {t_ref:8.3f} s  {r_ref:10.3e} atom-steps/s")
     print(f"ratio plugin/reference: {r_lmp / r_ref:.2f} (target <= 3: {'met' if r_lmp / r_ref <= 3 else 'NOT met'})")
     k = int(plan["substeps"])
-    print(f"per simulated second the reference takes {k} Gear steps per deck step "
-          f"(derived.reference_substeps): LAMMPS is {k * r_lmp / r_ref:.1f}x faster")
+    print(
+        f"per simulated second the reference takes {k} Gear steps per deck step "
+        f"(derived.reference_substeps): LAMMPS is {k * r_lmp / r_ref:.1f}x faster"
+    )
     return 0
 
 

@@ -80,9 +80,11 @@ def main() -> None:
         spc = d["steps_per_cycle"]
         settle_chunks = -(-d["settle_steps"] // spc)
         n_atoms = m["container"]["n_grains"] + m["container"]["n_wall_particles"]
-        print(f"paper system: {m['container']['n_grains']} grains + {m['container']['n_wall_particles']} wall "
-              f"particles, dt = {d['timestep']:.4g} s, {spc} steps/cycle; settle {d['settle_steps']} steps, "
-              f"{OVERRIDES['transient_cycles'] + OVERRIDES['average_cycles']} shaken cycles")
+        print(
+            f"paper system: {m['container']['n_grains']} grains + {m['container']['n_wall_particles']} wall "
+            f"particles, dt = {d['timestep']:.4g} s, {spc} steps/cycle; settle {d['settle_steps']} steps, "
+            f"{OVERRIDES['transient_cycles'] + OVERRIDES['average_cycles']} shaken cycles"
+        )
 
         plain_dir = root / "plain"
         shutil.copytree(serial, plain_dir)
@@ -96,8 +98,10 @@ def main() -> None:
                 plain_times.append(_plain(plain_dir))
         per_cycle = _shaken_cycle_seconds(serial, settle_chunks)
         s1 = statistics.median(per_cycle)
-        print(f"serial (in-process): {s1:.3f} s per shaken cycle "
-              f"({n_atoms * spc / s1:.3g} atom-steps/s; cycles {', '.join(f'{t:.3f}' for t in per_cycle)})")
+        print(
+            f"serial (in-process): {s1:.3f} s per shaken cycle "
+            f"({n_atoms * spc / s1:.3g} atom-steps/s; cycles {', '.join(f'{t:.3f}' for t in per_cycle)})"
+        )
 
         mpi = root / "mpi"
         shutil.copytree(serial, mpi)
@@ -110,20 +114,25 @@ def main() -> None:
             ratios = sorted((e[k] - p[k]) / p[k] * 100.0 for e, p in zip(engine_times, plain_times, strict=True))
             e_med = statistics.median(t[k] for t in engine_times)
             p_med = statistics.median(t[k] for t in plain_times)
-            print(f"whole deck in-process, {what}: chunked engine {e_med:.2f} s,"
-                  f" plain lmp.file {p_med:.2f} s (medians of {REPEATS});"
-                  f" difference {statistics.median(ratios):+.1f} % (median of pairs, range {ratios[0]:+.1f} .. "
-                  f"{ratios[-1]:+.1f} %)")
+            print(
+                f"whole deck in-process, {what}: chunked engine {e_med:.2f} s,"
+                f" plain lmp.file {p_med:.2f} s (medians of {REPEATS});"
+                f" difference {statistics.median(ratios):+.1f} % (median of pairs, range {ratios[0]:+.1f} .. "
+                f"{ratios[-1]:+.1f} %)"
+            )
         # The VM's speed drifts by 10-20 % from one run to the next, which swamps a 2 % effect in the totals.
         # What the engine adds is what happens outside LAMMPS's integration loops (run set-up per chunk,
         # restart files, status updates, dump bookkeeping): measure that directly.
-        outside = sorted(((e[0] - e[2]) - (p[0] - p[2])) / p[2] * 100.0
-                         for e, p in zip(engine_times, plain_times, strict=True))
+        outside = sorted(
+            ((e[0] - e[2]) - (p[0] - p[2])) / p[2] * 100.0 for e, p in zip(engine_times, plain_times, strict=True)
+        )
         overhead = statistics.median(outside)
         verdict = "OK" if overhead <= 2.0 else "ABOVE TARGET"
-        print(f"chunking overhead (wall time outside the integration loops, engine minus plain, relative to the "
-              f"plain loop time): {overhead:+.2f} % (range {outside[0]:+.2f} .. {outside[-1]:+.2f} %; "
-              f"target <= 2 %): {verdict}")
+        print(
+            f"chunking overhead (wall time outside the integration loops, engine minus plain, relative to the "
+            f"plain loop time): {overhead:+.2f} % (range {outside[0]:+.2f} .. {outside[-1]:+.2f} %; "
+            f"target <= 2 %): {verdict}"
+        )
 
 
 if __name__ == "__main__":

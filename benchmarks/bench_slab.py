@@ -69,15 +69,19 @@ def main() -> None:
     c2, c3 = m2["container"], m3["container"]
     spc = m3["derived"]["steps_per_cycle"]
     settle_cycles = STUDY_SETTLE_S * slab.drive.frequency
-    print(f"2D: {c2['n_grains']} grains + {c2['n_wall_particles']} wall particles; 3D slab (depth "
-          f"{m3['slab']['depth']:g} cm, front {m3['slab']['front']}): {c3['n_grains']} grains + "
-          f"{c3['n_wall_particles']} wall particles; {spc} steps per cycle")
+    print(
+        f"2D: {c2['n_grains']} grains + {c2['n_wall_particles']} wall particles; 3D slab (depth "
+        f"{m3['slab']['depth']:g} cm, front {m3['slab']['front']}): {c3['n_grains']} grains + "
+        f"{c3['n_wall_particles']} wall particles; {spc} steps per cycle"
+    )
     print(f"seconds per shaken cycle: 2D {s2d:.3f}, 3D {s3d:.3f} (1 core), 3D {s3d2:.3f} (--np 2)")
     print(f"ratio 3D / 2D (1 core): {s3d / s2d:.1f}x (the deck header's estimate: {m3['slab']['cost_ratio']:.1f}x)")
     print(f"speed-up of --np 2 on the slab: {s3d / s3d2:.2f}x")
     for what, s in (("2D", s2d), ("3D, 1 core", s3d), ("3D, --np 2", s3d2)):
-        print(f"a study point ({STUDY_SETTLE_S:g} s settle + {STUDY_CYCLES} cycles) at this size, {what}: "
-              f"~{(settle_cycles + STUDY_CYCLES) * s / 60.0:.1f} min")
+        print(
+            f"a study point ({STUDY_SETTLE_S:g} s settle + {STUDY_CYCLES} cycles) at this size, {what}: "
+            f"~{(settle_cycles + STUDY_CYCLES) * s / 60.0:.1f} min"
+        )
 
 
 if __name__ == "__main__":

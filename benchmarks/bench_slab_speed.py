@@ -28,8 +28,9 @@ FRONTS = ("rough", "smooth")
 
 
 def slab_spec(integrator: str, front: str):
-    return paper_spec(integrator, **{"system.dimension": 3, "system.n_grains_per": "cross_section",
-                                     "walls.front": front})
+    return paper_spec(
+        integrator, **{"system.dimension": 3, "system.n_grains_per": "cross_section", "walls.front": front}
+    )
 
 
 def main() -> None:
@@ -46,17 +47,23 @@ def main() -> None:
             d = derived(slab_spec("fused", front))
             steps = int(d["settle_steps"] + d["transient_steps"] + d["average_steps"])
             t0 = timings["stock"]
-            print(f"3D slab, walls.front = {front}: {t0.natoms} atoms, depth {d.get('depth', float('nan')):.3g} cm, "
-                  f"{ROUNDS} interleaved rounds of {t0.steps} steps")
+            print(
+                f"3D slab, walls.front = {front}: {t0.natoms} atoms, depth {d.get('depth', float('nan')):.3g} cm, "
+                f"{ROUNDS} interleaved rounds of {t0.steps} steps"
+            )
             for name, t in timings.items():
                 cps = statistics.median(t.cpu_per_step())
                 split = t.split()
-                print(f"  {name:6s} {cps * 1e6:8.1f} CPU us/step {cps / t.natoms * 1e9:6.1f} CPU ns/atom-step   "
-                      + " ".join(f"{k} {100 * split.get(k, 0.0):4.1f}%" for k in SECTIONS)
-                      + f"   one point ({steps} steps): {steps * cps / 60:.1f} min on one idle core")
+                print(
+                    f"  {name:6s} {cps * 1e6:8.1f} CPU us/step {cps / t.natoms * 1e9:6.1f} CPU ns/atom-step   "
+                    + " ".join(f"{k} {100 * split.get(k, 0.0):4.1f}%" for k in SECTIONS)
+                    + f"   one point ({steps} steps): {steps * cps / 60:.1f} min on one idle core"
+                )
             ratios = sorted(a / b for a, b in zip(t0.cpu, timings["fused"].cpu, strict=True))
-            print(f"  speed-up fused / stock (CPU time): {statistics.median(ratios):.2f} (range {ratios[0]:.2f} .. "
-                  f"{ratios[-1]:.2f}); target: one point <= 10 min on 2 cores")
+            print(
+                f"  speed-up fused / stock (CPU time): {statistics.median(ratios):.2f} (range {ratios[0]:.2f} .. "
+                f"{ratios[-1]:.2f}); target: one point <= 10 min on 2 cores"
+            )
 
 
 if __name__ == "__main__":

@@ -50,11 +50,14 @@ REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "examples" / "paper.toml"
 ROUNDS = 7
 STUDY_POINTS = 30
-ANALYSIS_S = 1.1   # s per point, from docs (shakerdeck analyze of a full paper point); not measured here
+ANALYSIS_S = 1.1  # s per point, from docs (shakerdeck analyze of a full paper point); not measured here
 SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
-SECTION = re.compile(r"^(Pair|Bond|Kspace|Neigh|Comm|Output|Modify|Other)\s*\|\s*([0-9.eE+-]*)\s*\|"
-                     r"\s*([0-9.eE+-]+)\s*\|", re.MULTILINE)   # min (empty for Other), avg
+SECTION = re.compile(
+    r"^(Pair|Bond|Kspace|Neigh|Comm|Output|Modify|Other)\s*\|\s*([0-9.eE+-]*)\s*\|"
+    r"\s*([0-9.eE+-]+)\s*\|",
+    re.MULTILINE,
+)  # min (empty for Other), avg
 #: commands of the deck that the benchmark leaves out (restart files and dumps are not what is compared)
 DROPPED = frozenset({"restart", "dump", "dump_modify", "undump", "run"})
 
@@ -64,7 +67,7 @@ class Timing:
     """Loop seconds and steps of the timed rounds, and LAMMPS's section seconds summed over them."""
 
     loops: list[float] = field(default_factory=list)
-    cpu: list[float] = field(default_factory=list)   # CPU seconds of this process over each round
+    cpu: list[float] = field(default_factory=list)  # CPU seconds of this process over each round
     steps: int = 0
     natoms: int = 0
     sections: dict[str, float] = field(default_factory=lambda: dict.fromkeys(SECTIONS, 0.0))
@@ -114,7 +117,7 @@ def shaken_state(root: Path, spec: Spec | None = None) -> Path:
                 break
             if not cmd.text or cmd.name in ("restart", "dump", "dump_modify", "undump"):
                 continue
-            if cmd is runs[1]:   # the transient run: two cycles, ending at phase 0
+            if cmd is runs[1]:  # the transient run: two cycles, ending at phase 0
                 lmp.command(f"run {2 * _steps_per_cycle(rundir)}")
                 continue
             lmp.command(cmd.text)
@@ -133,7 +136,7 @@ def _steps_per_cycle(rundir: Path) -> int:
 def parse_last_run(log: str) -> tuple[float, int, int, dict[str, float]]:
     """Loop seconds, steps, atoms and section seconds of the last run in a LAMMPS log."""
     m = list(LOOP.finditer(log))[-1]
-    tail = log[m.end():]
+    tail = log[m.end() :]
     sections = {name: float(avg) for name, _mn, avg in SECTION.findall(tail.split("Nlocal")[0])}
     return float(m.group(1)), int(m.group(3)), int(m.group(4)), sections
 
@@ -147,7 +150,7 @@ class Deck:
         self.lmp = new_lammps(log=log)
         os.chdir(rundir)
         self.lmp.commands_list([*deck_commands(rundir, data), *extra])
-        self.lmp.command(f"run {self.spc}")   # warm-up: neighbour lists, caches, first rebuilds
+        self.lmp.command(f"run {self.spc}")  # warm-up: neighbour lists, caches, first rebuilds
         self.timing = Timing()
 
     def cycle(self) -> float:
@@ -173,8 +176,13 @@ BASELINE_ENV = "SHAKERDECK_BENCH_BASELINE_PLUGIN"
 def baseline_cycle(plugin: str, rundir: Path, data: Path, log: Path) -> tuple[float, float, int, dict[str, float]]:
     """One timed drive cycle of ``rundir``'s deck with only ``plugin`` loaded, in a fresh process: loop seconds,
     CPU seconds, steps and section seconds (after a warm-up cycle)."""
-    proc = subprocess.run([sys.executable, "-m", "benchmarks.bench_speed", "--baseline", plugin, str(rundir),
-                           str(data), str(log)], capture_output=True, text=True, check=False, cwd=REPO)
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks.bench_speed", "--baseline", plugin, str(rundir), str(data), str(log)],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=REPO,
+    )
     if proc.returncode:
         raise RuntimeError(f"baseline run failed: {proc.stderr[-1000:]}")
     out = json.loads(proc.stdout.strip().splitlines()[-1])
@@ -199,23 +207,30 @@ def _baseline_child(plugin: str, rundir: Path, data: Path, log: Path) -> None:
     print(json.dumps({"loop": loop, "cpu": cpu, "steps": steps, "sections": sections}))
 
 
-def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS,
-            extra: dict[str, tuple[str, ...]] | None = None, baseline: str | None = None) -> dict[str, Timing]:
+def compare(
+    decks: dict[str, Path],
+    data: Path,
+    root: Path,
+    rounds: int = ROUNDS,
+    extra: dict[str, tuple[str, ...]] | None = None,
+    baseline: str | None = None,
+) -> dict[str, Timing]:
     """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name; ``baseline``:
     a plugin to run the ``stock`` deck with as well, and the ``fused`` deck with this checkout's, each in a
     subprocess per round: rows ``stock@base`` and ``fused@sub``); the timings of each."""
     here = Path.cwd()
     extra = extra or {}
-    live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ()))
-            for name, rundir in decks.items()}
+    live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ())) for name, rundir in decks.items()}
     subs: dict[str, tuple[str, Path, Timing]] = {}
     if baseline:
         from shakerdeck.plugins import plugin_path
 
         # the same deck in a fresh process per round, each with only its plugin loaded: today's stock-fix deck
         # with the older build, and the fused deck with this checkout's (processes alike, so their ratio is fair)
-        subs = {"stock@base": (baseline, decks["stock"], Timing()),
-                "fused@sub": (str(plugin_path()), decks["fused"], Timing())}
+        subs = {
+            "stock@base": (baseline, decks["stock"], Timing()),
+            "fused@sub": (str(plugin_path()), decks["fused"], Timing()),
+        }
     try:
         for _ in range(rounds):
             for name, (plugin, rundir, t) in subs.items():
@@ -237,8 +252,7 @@ def compare(decks: dict[str, Path], data: Path, root: Path, rounds: int = ROUNDS
     return {**{name: t for name, (_p, _r, t) in subs.items()}, **out}
 
 
-def study_seconds(spec: Spec, per_step: float, cores: int, per_step_average: float | None = None
-                  ) -> tuple[int, float]:
+def study_seconds(spec: Spec, per_step: float, cores: int, per_step_average: float | None = None) -> tuple[int, float]:
     """Steps of one full paper point and the wall seconds of the 30-point study at ``per_step`` s/step
     (``per_step_average``: the averaged cycles' cost, with their dump; default ``per_step``)."""
     from shakerdeck.specification.derived import derived
@@ -262,40 +276,52 @@ def dump_commands(rundir: Path, root: Path) -> dict[str, tuple[str, ...]]:
     binary = [*words[:5], str(root / "dump.avg.bin"), *words[6:]]
     keep = [w for w in modify.words if w not in ("format", "float") and not w.startswith("%")]
     # the text variant as a deck of [run] dump_format = "text" writes it (%.10g), whichever the spec's format
-    return {"txt": (" ".join(text), " ".join([*keep, "format", "float", "%.10g"])),
-            "bin": (" ".join(binary), " ".join(keep))}
+    return {
+        "txt": (" ".join(text), " ".join([*keep, "format", "float", "%.10g"])),
+        "bin": (" ".join(binary), " ".join(keep)),
+    }
 
 
 def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
     cores = os.cpu_count() or 1
     base = timings.get("stock@base", timings["stock"])
     base_name = "stock@base" if "stock@base" in timings else "stock"
-    print(f"{base.natoms} atoms, {ROUNDS} interleaved rounds of {base.steps} steps (one drive cycle) per deck, "
-          f"dt = {dt:.6g} s; {cores} cores (shared machine: absolute times move with the load)")
-    print(f"  {'deck':10s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
-          f"{'CPU ns/atom-step':>17s}   " + " ".join(f"{k:>6s}" for k in SECTIONS))
+    print(
+        f"{base.natoms} atoms, {ROUNDS} interleaved rounds of {base.steps} steps (one drive cycle) per deck, "
+        f"dt = {dt:.6g} s; {cores} cores (shared machine: absolute times move with the load)"
+    )
+    print(
+        f"  {'deck':10s} {'s per sim. s':>13s} {'ns/atom-step':>13s} {'us/step':>9s} {'CPU us/step':>12s} "
+        f"{'CPU ns/atom-step':>17s}   " + " ".join(f"{k:>6s}" for k in SECTIONS)
+    )
     for name, t in timings.items():
         ps = statistics.median(t.per_step())
         cps = statistics.median(t.cpu_per_step())
         split = t.split()
-        print(f"  {name:10s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
-              f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS))
+        print(
+            f"  {name:10s} {ps / dt:13.1f} {ps / t.natoms * 1e9:13.1f} {ps * 1e6:9.1f} {cps * 1e6:12.1f} "
+            f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS)
+        )
     for name, t in timings.items():
         if name == base_name or "+" in name:
             continue
         for what, a_, b_ in (("loop time", base.loops, t.loops), ("CPU time", base.cpu, t.cpu)):
             ratios = sorted(a / b for a, b in zip(a_, b_, strict=True))
-            print(f"  speed-up {name} / {base_name} per simulated second ({what}): {statistics.median(ratios):.2f} "
-                  f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)")
+            print(
+                f"  speed-up {name} / {base_name} per simulated second ({what}): {statistics.median(ratios):.2f} "
+                f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)"
+            )
     for name, t in timings.items():
         if "+" in name:
             continue
         steps, secs = study_seconds(spec, statistics.median(t.per_step()), cores)
         _, cpu_secs = study_seconds(spec, statistics.median(t.cpu_per_step()), cores)
-        print(f"  30-point study, {name}: {steps} steps per point, {cpu_secs / 60:.1f} min on {cores} idle cores "
-              f"(CPU time per step), {secs / 60:.1f} min at this load (loop time); "
-              f"{-(-STUDY_POINTS // cores)} waves of {min(cores, STUDY_POINTS)} points, analysis {ANALYSIS_S} s "
-              "per point included, no dump")
+        print(
+            f"  30-point study, {name}: {steps} steps per point, {cpu_secs / 60:.1f} min on {cores} idle cores "
+            f"(CPU time per step), {secs / 60:.1f} min at this load (loop time); "
+            f"{-(-STUDY_POINTS // cores)} waves of {min(cores, STUDY_POINTS)} points, analysis {ANALYSIS_S} s "
+            "per point included, no dump"
+        )
     if "fused" in timings:
         plain = statistics.median(timings["fused"].cpu_per_step())
         for name, t in timings.items():
@@ -304,10 +330,12 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
             cps = statistics.median(t.cpu_per_step())
             ratios = sorted(b / a for a, b in zip(timings["fused"].cpu, t.cpu, strict=True))
             _, cpu_secs = study_seconds(spec, plain, cores, cps)
-            print(f"  30-point study, {name} (the averaging dump, {spec.run.snapshots_per_cycle} frames per cycle, "
-                  f"{name.split('+')[1]}): {cpu_secs / 60:.1f} min on {cores} idle cores; the dump costs "
-                  f"{100 * (statistics.median(ratios) - 1):+.1f} % per averaged step (CPU time, median of rounds, "
-                  f"range {100 * (ratios[0] - 1):+.1f} .. {100 * (ratios[-1] - 1):+.1f} %)")
+            print(
+                f"  30-point study, {name} (the averaging dump, {spec.run.snapshots_per_cycle} frames per cycle, "
+                f"{name.split('+')[1]}): {cpu_secs / 60:.1f} min on {cores} idle cores; the dump costs "
+                f"{100 * (statistics.median(ratios) - 1):+.1f} % per averaged step (CPU time, median of rounds, "
+                f"range {100 * (ratios[0] - 1):+.1f} .. {100 * (ratios[-1] - 1):+.1f} %)"
+            )
 
 
 def main() -> None:

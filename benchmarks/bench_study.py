@@ -77,8 +77,9 @@ def _lmp() -> tuple[list[str], dict[str, str]]:
 def _run_lmp(rundir: Path) -> tuple[float, list[tuple[float, int]]]:
     argv, env = _lmp()
     t0 = time.perf_counter()
-    subprocess.run([*argv, "-in", "in.lammps", "-log", "log.lammps", "-screen", "none"], cwd=rundir, env=env,
-                   check=True)
+    subprocess.run(
+        [*argv, "-in", "in.lammps", "-log", "log.lammps", "-screen", "none"], cwd=rundir, env=env, check=True
+    )
     wall = time.perf_counter() - t0
     loops = [(float(m.group(1)), int(m.group(3))) for m in LOOP.finditer((rundir / "log.lammps").read_text())]
     return wall, loops
@@ -95,8 +96,7 @@ def _make(root: Path, name: str, overrides: dict[str, object], **run: object) ->
 def cost_per_cycle(root: Path) -> dict[str, list[float]]:
     """Seconds per shaken cycle of each configuration, interleaved over ROUNDS rounds."""
     run = {"settle_time": 0.3, "transient_cycles": COST_CYCLES, "average_cycles": 1}
-    decks = {name: _make(root, name, over, **run) for name, over in (("first_round", FIRST_ROUND),
-                                                                     ("today", TODAY))}
+    decks = {name: _make(root, name, over, **run) for name, over in (("first_round", FIRST_ROUND), ("today", TODAY))}
     out: dict[str, list[float]] = {name: [] for name in decks}
     for _ in range(ROUNDS):
         for name, (rundir, man) in decks.items():
@@ -118,8 +118,10 @@ def concurrency_slowdown(root: Path, cores: int) -> float:
 
     _run_lmp(dirs[0])
     alone = loop_total(dirs[0])
-    procs = [subprocess.Popen([*argv, "-in", "in.lammps", "-log", "log.lammps", "-screen", "none"], cwd=d, env=env)
-             for d in dirs]
+    procs = [
+        subprocess.Popen([*argv, "-in", "in.lammps", "-log", "log.lammps", "-screen", "none"], cwd=d, env=env)
+        for d in dirs
+    ]
     for p in procs:
         p.wait()
     together = statistics.mean(loop_total(d) for d in dirs)
@@ -194,8 +196,10 @@ def main() -> None:
         for name, vals in cost.items():
             med = statistics.median(vals)
             print(f"  {name:12s} " + "  ".join(f"{v:.3f}" for v in vals) + f"  s/cycle (median {med:.3f})")
-        print(f"  speed-up today / first round: median {statistics.median(ratios):.2f}x "
-              f"(rounds {min(ratios):.2f}..{max(ratios):.2f})")
+        print(
+            f"  speed-up today / first round: median {statistics.median(ratios):.2f}x "
+            f"(rounds {min(ratios):.2f}..{max(ratios):.2f})"
+        )
 
         slow = concurrency_slowdown(root, cores) if cores > 1 else 1.0
         man = json.loads((root / "today" / "manifest.json").read_text())
@@ -203,10 +207,12 @@ def main() -> None:
         per_point = (settle_cycles + STUDY_CYCLES) * statistics.median(cost["today"]) * slow
         waves = math.ceil(STUDY_POINTS / cores)
         print(f"running {cores} points at once costs {slow:.2f}x per cycle")
-        print(f"projected full study ({STUDY_POINTS} points x {STUDY_CYCLES:.0f} cycles + settle, {cores} cores, "
-              f"dt = {man['derived']['timestep']:.4g} s): {waves} waves x {per_point:.0f} s = "
-              f"{waves * per_point / 60:.1f} min of LAMMPS loop time (plus the engine's overhead, "
-              "benchmarks/bench_engine_overhead.py)")
+        print(
+            f"projected full study ({STUDY_POINTS} points x {STUDY_CYCLES:.0f} cycles + settle, {cores} cores, "
+            f"dt = {man['derived']['timestep']:.4g} s): {waves} waves x {per_point:.0f} s = "
+            f"{waves * per_point / 60:.1f} min of LAMMPS loop time (plus the engine's overhead, "
+            "benchmarks/bench_engine_overhead.py)"
+        )
 
         cycles = 30 if quick else 100
         dts, stats = accuracy(root, cycles)

@@ -19,8 +19,7 @@ def main() -> int:
         report = run_suite(quick=True, cases=[case])
         dt = time.perf_counter() - t0
         total += dt
-        print(f"case {case} ({title}): {dt:6.1f} s, {len(report.rows)} checks, "
-              f"{'PASS' if report.passed else 'FAIL'}")
+        print(f"case {case} ({title}): {dt:6.1f} s, {len(report.rows)} checks, {'PASS' if report.passed else 'FAIL'}")
     print(f"validate --quick: {total:.1f} s (target <= {TARGET_S:g} s: {'met' if total <= TARGET_S else 'NOT met'})")
     return 0
 

@@ -41,8 +41,10 @@ def sigterm_interrupts() -> Iterator[None]:
     in their own way (``run``: ``cancelled``; a local ``submit``: its points are stopped) install their own handler
     inside and restore this one. An ignored SIGTERM stays ignored; outside the main thread nothing changes.
     """
-    if threading.current_thread() is not threading.main_thread() \
-            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
+    ):
         yield
         return
 
@@ -74,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
-    except (OSError, RuntimeError) as exc:   # a path the system cannot use (too long, a symlink loop): one line
+    except (OSError, RuntimeError) as exc:  # a path the system cannot use (too long, a symlink loop): one line
         error = path_error(exc)
         if error is None:
             raise

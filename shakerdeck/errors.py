@@ -79,23 +79,27 @@ def path_error(exc: BaseException) -> UserError | None:
     """
     if isinstance(exc, OSError) and exc.errno == errno.ENAMETOOLONG:
         name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a path"
-        return UserError(f"{name}: a file or folder name in it is longer than {NAME_MAX} bytes (or the whole path "
-                         "too long); choose a shorter name")
+        return UserError(
+            f"{name}: a file or folder name in it is longer than {NAME_MAX} bytes (or the whole path "
+            "too long); choose a shorter name"
+        )
     if isinstance(exc, OSError) and exc.errno == errno.ELOOP:
         name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a path"
         return UserError(f"{name}: too many levels of symbolic links (a symlink loop); fix or remove the link")
     if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
         name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a file"
         what = "the disk is full" if exc.errno == errno.ENOSPC else "the disk quota is used up"
-        return UserError(f"{name}: {what} (no space left to write); free space, then rerun the same command: what "
-                         "was finished is kept, and a campaign resumes where it stopped", 1)
+        return UserError(
+            f"{name}: {what} (no space left to write); free space, then rerun the same command: what "
+            "was finished is kept, and a campaign resumes where it stopped",
+            1,
+        )
     if isinstance(exc, OSError) and exc.errno == errno.EROFS:
         name = _short(os.fsdecode(exc.filename)) if exc.filename is not None else "a file"
         return UserError(f"{name}: the file system is read-only; choose a folder on a writable one", 1)
     if isinstance(exc, RuntimeError) and str(exc).startswith("Symlink loop from "):
         name = str(exc).removeprefix("Symlink loop from ").strip("'\"")
-        return UserError(f"{_short(name)}: too many levels of symbolic links (a symlink loop); fix or remove the "
-                         "link")
+        return UserError(f"{_short(name)}: too many levels of symbolic links (a symlink loop); fix or remove the link")
     return None
 
 
@@ -110,8 +114,10 @@ def refuse_dangling_link(path: str | os.PathLike[str], flag: str = "-o") -> None
         return
     except OSError as exc:
         loop = path_error(exc)
-        if loop is not None:   # a loop, not a missing target
+        if loop is not None:  # a loop, not a missing target
             raise loop from None
     if not os.path.exists(p):
-        raise UserError(f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist; remove the link "
-                        f"or choose another {flag} (a dangling link is not followed)")
+        raise UserError(
+            f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist; remove the link "
+            f"or choose another {flag} (a dangling link is not followed)"
+        )

@@ -21,8 +21,14 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-__all__ = ["now_iso", "replaced_atomically", "staging_folder", "write_bytes_atomic", "write_json_atomic",
-           "write_text_atomic"]
+__all__ = [
+    "now_iso",
+    "replaced_atomically",
+    "staging_folder",
+    "write_bytes_atomic",
+    "write_json_atomic",
+    "write_text_atomic",
+]
 
 
 def now_iso() -> str:
@@ -43,8 +49,10 @@ def _replacing(path: Path, tmp: Path) -> Iterator[Path]:
 
 
 def _write_atomic(path: Path, data: str | bytes, *, durable: bool) -> None:
-    with _replacing(path, path.with_name(f".{path.name}.{os.getpid()}.tmp")) as tmp, \
-            open(tmp, "wb" if isinstance(data, bytes) else "w") as fh:
+    with (
+        _replacing(path, path.with_name(f".{path.name}.{os.getpid()}.tmp")) as tmp,
+        open(tmp, "wb" if isinstance(data, bytes) else "w") as fh,
+    ):
         fh.write(data)
         fh.flush()
         if durable:
@@ -63,8 +71,9 @@ def write_bytes_atomic(path: Path, data: bytes, *, durable: bool = True) -> None
     _write_atomic(path, data, durable=durable)
 
 
-def write_json_atomic(path: Path, data: dict[str, Any], *, durable: bool = True,
-                      default: Callable[[Any], Any] | None = None) -> None:
+def write_json_atomic(
+    path: Path, data: dict[str, Any], *, durable: bool = True, default: Callable[[Any], Any] | None = None
+) -> None:
     """Write ``data`` as JSON (indent 2, a final newline) to ``path`` atomically (:func:`write_text_atomic`).
 
     ``default`` converts objects JSON cannot hold (as in :func:`json.dump`)."""

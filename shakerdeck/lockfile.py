@@ -28,16 +28,18 @@ def run_lock(rundir: str | Path) -> Iterator[None]:
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
-        raise UserError(f"cannot write {path} ({exc.strerror}): a run writes its lock, status, restarts and dumps "
-                        f"in {rundir}; make it writable, then run it again (status.json unchanged)",
-                        exit_code=1) from exc
+        raise UserError(
+            f"cannot write {path} ({exc.strerror}): a run writes its lock, status, restarts and dumps "
+            f"in {rundir}; make it writable, then run it again (status.json unchanged)",
+            exit_code=1,
+        ) from exc
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
             raise UserError(f"{rundir} is being run right now (pid {holder}); wait for it or stop it") from None
-        with contextlib.suppress(OSError):   # the pid is for the message above only (a full disk may refuse it)
+        with contextlib.suppress(OSError):  # the pid is for the message above only (a full disk may refuse it)
             os.ftruncate(fd, 0)
             os.pwrite(fd, str(os.getpid()).encode(), 0)
         yield

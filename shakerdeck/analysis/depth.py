@@ -67,9 +67,20 @@ class DepthAccumulator:
         ``None``: front / middle / back; an int: that many equal z bins.
     """
 
-    def __init__(self, drive: Drive, width: float, grain_types: Sequence[int], frames_per_period: int, *,
-                 depth: float, periodic: bool = False, layers: int | None = None, x_origin: float = 0.0,
-                 y_origin: float = 0.0, cell: float | None = None) -> None:
+    def __init__(
+        self,
+        drive: Drive,
+        width: float,
+        grain_types: Sequence[int],
+        frames_per_period: int,
+        *,
+        depth: float,
+        periodic: bool = False,
+        layers: int | None = None,
+        x_origin: float = 0.0,
+        y_origin: float = 0.0,
+        cell: float | None = None,
+    ) -> None:
         self.drive = drive
         self.grid = CellGrid(width, x_origin=x_origin, y_origin=y_origin, cell=cell)
         self.grain_types = grain_types_array(grain_types)
@@ -86,7 +97,7 @@ class DepthAccumulator:
         self.edges = np.zeros(0)
         self.names: list[str] = []
         self._buffer: deque[dict] = deque(maxlen=self.S + 1)
-        self._cycles: dict[int, np.ndarray] = {}   # cycle -> (2 n/s, layers, 2 sides, ny) wall-band row sums
+        self._cycles: dict[int, np.ndarray] = {}  # cycle -> (2 n/s, layers, 2 sides, ny) wall-band row sums
 
     def _setup(self, radii: np.ndarray | None) -> None:
         self.grid.setup(radii)
@@ -108,8 +119,10 @@ class DepthAccumulator:
         self._buffer.append(cur)
         if first is not None:
             if not np.array_equal(first["ids"], cur["ids"]):
-                raise UserError("the grain ids change between frames; the depth analysis needs the same grains in "
-                                "every frame (dump a fixed group)")
+                raise UserError(
+                    "the grain ids change between frames; the depth analysis needs the same grains in "
+                    "every frame (dump a fixed group)"
+                )
             self._pair(first, cur)
 
     def _layer(self, z: np.ndarray) -> np.ndarray:
@@ -133,8 +146,13 @@ class DepthAccumulator:
         cells = g.ny * g.nx
         index = layer[ok] * cells + flat[ok]
         size = len(self.names) * cells
-        for key, w in (("n", None), ("sx", vel[ok, 0]), ("sy", vel[ok, 1]), ("qx", vel[ok, 0] ** 2),
-                       ("qy", vel[ok, 1] ** 2)):
+        for key, w in (
+            ("n", None),
+            ("sx", vel[ok, 0]),
+            ("sy", vel[ok, 1]),
+            ("qx", vel[ok, 0] ** 2),
+            ("qy", vel[ok, 1] ** 2),
+        ):
             g.arrays[key] += np.bincount(index, weights=w, minlength=size).reshape(g.arrays[key].shape)
         # wall-band rows per layer and side, for the blocks over cycles
         cycle = math.floor(b["t"] / self.drive.period + 1e-6)
@@ -146,8 +164,9 @@ class DepthAccumulator:
             m = ok & (ix >= c.start) & (ix < c.stop) & (iy >= 0) & (iy < g.ny)
             key = layer[m] * g.ny + iy[m]
             sums[0, :, side_i] += np.bincount(key, minlength=len(self.names) * g.ny).reshape(-1, g.ny)
-            sums[1, :, side_i] += np.bincount(key, weights=vel[m, 1],
-                                              minlength=len(self.names) * g.ny).reshape(-1, g.ny)
+            sums[1, :, side_i] += np.bincount(key, weights=vel[m, 1], minlength=len(self.names) * g.ny).reshape(
+                -1, g.ny
+            )
         old = self._cycles.get(cycle)
         if old is not None and old.shape[-1] < g.ny:
             old = np.concatenate([old, np.zeros((*old.shape[:-1], g.ny - old.shape[-1]))], axis=-1)
@@ -160,8 +179,9 @@ class DepthAccumulator:
         import xarray as xr
 
         if self.n_pairs == 0:
-            raise UserError("no two frames one drive period apart: the depth analysis needs at least a period of "
-                            "frames")
+            raise UserError(
+                "no two frames one drive period apart: the depth analysis needs at least a period of frames"
+            )
         g = self.grid
         n = g.arrays["n"]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -174,10 +194,23 @@ class DepthAccumulator:
         dims = ("layer", "y", "x")
         ds = xr.Dataset(
             {**{k: (dims, v) for k, v in out.items()}, "count": (dims, n)},
-            coords={"layer": self.names, "x": g.x_centres(), "y": g.y_centres(),
-                    "z_lo": ("layer", self.edges[:-1]), "z_hi": ("layer", self.edges[1:])})
-        ds.attrs.update({"depth_cm": self.depth, "periodic_z": int(self.periodic), "cell_cm": g.h,
-                         "n_pairs": self.n_pairs, "method": "one-period chords binned at their midpoints by layer"})
+            coords={
+                "layer": self.names,
+                "x": g.x_centres(),
+                "y": g.y_centres(),
+                "z_lo": ("layer", self.edges[:-1]),
+                "z_hi": ("layer", self.edges[1:]),
+            },
+        )
+        ds.attrs.update(
+            {
+                "depth_cm": self.depth,
+                "periodic_z": int(self.periodic),
+                "cell_cm": g.h,
+                "n_pairs": self.n_pairs,
+                "method": "one-period chords binned at their midpoints by layer",
+            }
+        )
         ds.attrs.update({k: v for k, v in (attrs or {}).items() if isinstance(v, str | int | float)})
         return ds
 
@@ -201,19 +234,29 @@ class DepthAccumulator:
                     bn, bs = blocks[:, 0, li, side_i], blocks[:, 1, li, side_i]
                 entry[side] = _band(bn, bs)
             layers[name] = entry
-        out: dict[str, Any] = {"layers": layers, "names": self.names, "depth_cm": self.depth,
-                               "periodic_z": self.periodic, "surface_height": surface, "band_rows": len(rows),
-                               "cycles": len(cycles)}
+        out: dict[str, Any] = {
+            "layers": layers,
+            "names": self.names,
+            "depth_cm": self.depth,
+            "periodic_z": self.periodic,
+            "surface_height": surface,
+            "band_rows": len(rows),
+            "cycles": len(cycles),
+        }
         if self.names == ["front", "middle", "back"]:
             bn = blocks[:, 0, [0, 2]].sum(axis=(1, 2))
             bs = blocks[:, 1, [0, 2]].sum(axis=(1, 2))
             plates = _band(bn, bs)
             middle = layers["middle"]["both"]
             diff = plates["mean"] - middle["mean"]
-            out["plate_drag"] = {"plates": plates, "middle": middle, "difference": diff,
-                                 "sem": math.hypot(plates["sem"], middle["sem"]),
-                                 "what": "wall-band u_y of the two plate layers minus the middle layer's (cm/s); "
-                                         "errors combined as independent"}
+            out["plate_drag"] = {
+                "plates": plates,
+                "middle": middle,
+                "difference": diff,
+                "sem": math.hypot(plates["sem"], middle["sem"]),
+                "what": "wall-band u_y of the two plate layers minus the middle layer's (cm/s); "
+                "errors combined as independent",
+            }
         return out
 
 
@@ -246,9 +289,17 @@ def depth_figure(ds, summary: dict[str, Any], path: Path, title: str = "") -> No
         im = ax.pcolormesh(x, y[keep], layer["uy"].values[keep], cmap="RdBu_r", vmin=-lim, vmax=lim, shading="nearest")
         ux, uy_l = np.nan_to_num(layer["ux"].values[keep]), np.nan_to_num(layer["uy"].values[keep])
         speed = float(np.max(np.hypot(ux, uy_l))) if ux.size else 0.0
-        if speed > 0:   # the fastest cell's arrow 0.9 cells long
-            ax.quiver(x, y[keep], ux, uy_l, scale=speed / (0.9 * float(ds.attrs["cell_cm"])), scale_units="xy",
-                      angles="xy", width=0.004)
+        if speed > 0:  # the fastest cell's arrow 0.9 cells long
+            ax.quiver(
+                x,
+                y[keep],
+                ux,
+                uy_l,
+                scale=speed / (0.9 * float(ds.attrs["cell_cm"])),
+                scale_units="xy",
+                angles="xy",
+                width=0.004,
+            )
         z_lo, z_hi = float(layer["z_lo"]), float(layer["z_hi"])
         band = summary["layers"][name]["both"]
         ax.set_title(f"{name}: z {z_lo:.3g}-{z_hi:.3g} cm\nwall bands u_y {band['mean']:+.2f} ± {band['sem']:.2g}")
@@ -279,8 +330,9 @@ def depth_figure(ds, summary: dict[str, Any], path: Path, title: str = "") -> No
     plt.close(fig)
 
 
-def write_depth(acc: DepthAccumulator, surface: float | None, outdir: Path, attrs: dict[str, Any] | None = None,
-                title: str = "") -> tuple[dict[str, Path], dict[str, Any]]:
+def write_depth(
+    acc: DepthAccumulator, surface: float | None, outdir: Path, attrs: dict[str, Any] | None = None, title: str = ""
+) -> tuple[dict[str, Path], dict[str, Any]]:
     """Write ``depth.nc``, ``depth.json``, ``depth.png`` into ``outdir``; returns their paths and the summary."""
     from shakerdeck.fileio import replaced_atomically, write_json_atomic
 

@@ -120,9 +120,12 @@ def scan_dump(path: str | Path) -> DumpInfo:
                 text = [h.decode("ascii").strip() for h in head]
             except UnicodeDecodeError as exc:
                 raise _bad(path, f"frame {frame} is not dump text; give a `dump custom` text file") from exc
-            if text[0] != "ITEM: TIMESTEP" or text[2] != "ITEM: NUMBER OF ATOMS" or not text[4].startswith(
-                "ITEM: BOX BOUNDS"
-            ) or not text[8].startswith("ITEM: ATOMS"):
+            if (
+                text[0] != "ITEM: TIMESTEP"
+                or text[2] != "ITEM: NUMBER OF ATOMS"
+                or not text[4].startswith("ITEM: BOX BOUNDS")
+                or not text[8].startswith("ITEM: ATOMS")
+            ):
                 if frame == 0:
                     raise _bad(path, "not a LAMMPS `dump custom` text file (no ITEM: TIMESTEP/ATOMS header)")
                 raise _bad(path, f"frame {frame} has a broken header; the file is corrupt after step {steps[-1]}")
@@ -145,8 +148,11 @@ def scan_dump(path: str | Path) -> DumpInfo:
                 n_atoms = n
                 box = {"xlo": bounds[0][0], "xhi": bounds[0][1], "ylo": bounds[1][0], "yhi": bounds[1][1]}
             elif cols != columns:
-                raise _bad(path, f"frame {frame} (step {step}) has columns {' '.join(cols)}, the first frame "
-                           f"{' '.join(columns)}; dump one fixed column list")
+                raise _bad(
+                    path,
+                    f"frame {frame} (step {step}) has columns {' '.join(cols)}, the first frame "
+                    f"{' '.join(columns)}; dump one fixed column list",
+                )
             if n != n_atoms:
                 raise _bad(
                     path,
@@ -160,8 +166,11 @@ def scan_dump(path: str | Path) -> DumpInfo:
                     truncated = True
                     break
             if steps and step < steps[-1]:
-                raise _bad(path, f"frame {frame} has step {step} after step {steps[-1]}: the frames go backwards "
-                           "in this file (reordered or spliced by hand?); frames must come in step order")
+                raise _bad(
+                    path,
+                    f"frame {frame} has step {step} after step {steps[-1]}: the frames go backwards "
+                    "in this file (reordered or spliced by hand?); frames must come in step order",
+                )
             steps.append(step)
             los.append((bounds[0][0], bounds[1][0], bounds[2][0]))
             frame += 1
@@ -295,8 +304,9 @@ def frame_from_ts(info: DumpInfo, ts, index: int) -> Frame:
     )
 
 
-def iter_frames(path: str | Path, columns: Sequence[str] = ("radius", "diameter"),
-                reader: str = "fast") -> Iterator[Frame]:
+def iter_frames(
+    path: str | Path, columns: Sequence[str] = ("radius", "diameter"), reader: str = "fast"
+) -> Iterator[Frame]:
     """Stream the complete frames of a dump one at a time (atoms sorted by id)."""
     info = scan_dump(path)
     frames = open_reader(info, extra_columns(info, columns), reader=reader)

@@ -68,8 +68,10 @@ def scan_binary(path: Path, required: Sequence[str] = ("id", "type", "x", "y", "
                 h = _header(fh)
                 values = layout.skip_chunks(fh, h["nchunk"], size)
             except _TruncatedError:
-                raise UserError(f"{path}: binary dump truncated in {where} at byte {size} (the run was cut off or "
-                                "the copy is incomplete); rerun or restore the file") from None
+                raise UserError(
+                    f"{path}: binary dump truncated in {where} at byte {size} (the run was cut off or "
+                    "the copy is incomplete); rerun or restore the file"
+                ) from None
             except (ValueError, UnicodeDecodeError) as exc:
                 raise UserError(f"{path}: not a readable LAMMPS binary dump at {where}: {exc}") from None
             cols = h["columns"]
@@ -77,23 +79,33 @@ def scan_binary(path: Path, required: Sequence[str] = ("id", "type", "x", "y", "
                 columns = cols
                 missing = [c for c in required if c not in cols]
                 if missing:
-                    raise UserError(f"{path}: dump lacks column(s) {' '.join(missing)}; write it with "
-                                    "`dump ID all custom N FILE.bin id type x y z ...` (z even in 2D)")
+                    raise UserError(
+                        f"{path}: dump lacks column(s) {' '.join(missing)}; write it with "
+                        "`dump ID all custom N FILE.bin id type x y z ...` (z even in 2D)"
+                    )
                 n_atoms = int(h["natoms"])
                 b = h["bounds"]
                 box = {"xlo": b[0], "xhi": b[1], "ylo": b[2], "yhi": b[3]}
             elif cols != columns:
-                raise UserError(f"{path}: frame {frame} (step {h['step']}) has columns {' '.join(cols)}, the first "
-                                f"frame {' '.join(columns)}; dump one fixed column list")
+                raise UserError(
+                    f"{path}: frame {frame} (step {h['step']}) has columns {' '.join(cols)}, the first "
+                    f"frame {' '.join(columns)}; dump one fixed column list"
+                )
             if h["natoms"] != n_atoms:
-                raise UserError(f"{path}: frame {frame} (step {h['step']}) has {h['natoms']} atoms, the first frame "
-                                f"{n_atoms}: the analysis needs a constant atom count")
+                raise UserError(
+                    f"{path}: frame {frame} (step {h['step']}) has {h['natoms']} atoms, the first frame "
+                    f"{n_atoms}: the analysis needs a constant atom count"
+                )
             if len(cols) != h["nfield"] or values != h["natoms"] * h["nfield"]:
-                raise UserError(f"{path}: frame {frame} (step {h['step']}) holds {values} values, not {h['natoms']} "
-                                f"atoms × {h['nfield']} columns; the file is corrupt")
+                raise UserError(
+                    f"{path}: frame {frame} (step {h['step']}) holds {values} values, not {h['natoms']} "
+                    f"atoms × {h['nfield']} columns; the file is corrupt"
+                )
             if steps and h["step"] < steps[-1]:
-                raise UserError(f"{path}: frame {frame} has step {h['step']} after step {steps[-1]}: the frames go "
-                                "backwards in this file; frames must come in step order")
+                raise UserError(
+                    f"{path}: frame {frame} has step {h['step']} after step {steps[-1]}: the frames go "
+                    "backwards in this file; frames must come in step order"
+                )
             steps.append(int(h["step"]))
             b = h["bounds"]
             los.append((b[0], b[2], b[4]))
@@ -102,9 +114,16 @@ def scan_binary(path: Path, required: Sequence[str] = ("id", "type", "x", "y", "
         raise UserError(f"{path}: holds no complete frame; the run wrote no dump yet or the file is empty")
     if n_atoms == 0:
         raise UserError(f"{path}: frames hold no atoms")
-    return {"path": path, "columns": columns, "n_atoms": n_atoms, "steps": np.asarray(steps, dtype=np.int64),
-            "lo": np.asarray(los, dtype=np.float64), "box": box, "binary": True,
-            "offsets": np.asarray(offsets, dtype=np.int64)}
+    return {
+        "path": path,
+        "columns": columns,
+        "n_atoms": n_atoms,
+        "steps": np.asarray(steps, dtype=np.int64),
+        "lo": np.asarray(los, dtype=np.float64),
+        "box": box,
+        "binary": True,
+        "offsets": np.asarray(offsets, dtype=np.int64),
+    }
 
 
 def read_table(fh, offset: int) -> tuple[dict, np.ndarray]:
@@ -140,7 +159,7 @@ def binary_reader_class():
         def __init__(self, info, additional_columns: Sequence[str] = (), **kwargs) -> None:
             if isinstance(info, str | Path):
                 info = _Scanned(**scan_binary(Path(info)))
-            kwargs.pop("n_atoms", None)   # a Universe passes its topology's; the file's own is used (checked there)
+            kwargs.pop("n_atoms", None)  # a Universe passes its topology's; the file's own is used (checked there)
             self._info = info
             self._columns = list(additional_columns)
             super().__init__(str(info.path), **kwargs)
@@ -177,8 +196,9 @@ def binary_reader_class():
             try:
                 h, table = read_table(self._file, int(self._info.offsets[ts.frame]))
             except (_TruncatedError, ValueError) as exc:
-                raise UserError(f"{self._info.path}: frame {ts.frame} changed since the scan ({exc or 'truncated'})"
-                                ) from None
+                raise UserError(
+                    f"{self._info.path}: frame {ts.frame} changed since the scan ({exc or 'truncated'})"
+                ) from None
             col = {name: i for i, name in enumerate(h["columns"])}
             table = table[np.argsort(table[:, col["id"]], kind="stable")]
             b = np.asarray(h["bounds"]).reshape(3, 2)
@@ -239,11 +259,20 @@ def binary_topology_class():
                 raise ValueError("No id column found in dump file")
             table = table[np.argsort(table[:, col["id"]], kind="stable")]
             n = len(table)
-            types = (table[:, col["type"]].astype(np.int64).astype(str).astype(object) if "type" in col
-                     else np.full(n, "1", dtype=object))
+            types = (
+                table[:, col["type"]].astype(np.int64).astype(str).astype(object)
+                if "type" in col
+                else np.full(n, "1", dtype=object)
+            )
             masses = table[:, col["mass"]].copy() if "mass" in col else np.ones(n)
-            attrs = [Atomids(table[:, col["id"]].astype(np.int32)), Atomtypes(types), Masses(masses),
-                     Resids(np.array([1])), Resnums(np.array([1])), Segids(np.array(["SYSTEM"], dtype=object))]
+            attrs = [
+                Atomids(table[:, col["id"]].astype(np.int32)),
+                Atomtypes(types),
+                Masses(masses),
+                Resids(np.array([1])),
+                Resnums(np.array([1])),
+                Segids(np.array(["SYSTEM"], dtype=object)),
+            ]
             return Topology(n, 1, 1, attrs=attrs, atom_resindex=np.zeros(n, dtype=int))
 
     _PARSER = BinaryDumpParser

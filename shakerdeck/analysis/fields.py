@@ -47,8 +47,19 @@ from shakerdeck.analysis.grid import DEFAULT_CELL, MAX_ROWS, CellGrid, grain_rad
 from shakerdeck.analysis.wallband import SIDES, BandBlocks, band_columns
 from shakerdeck.errors import UserError
 
-__all__ = ["AVERAGINGS", "DEFAULT_CELL", "MAX_ROWS", "PAIR_TOLERANCE", "Averaging", "CycleAccumulator",
-           "CycleAverage", "Drive", "averaging_of", "grain_types_array", "select_grains"]
+__all__ = [
+    "AVERAGINGS",
+    "DEFAULT_CELL",
+    "MAX_ROWS",
+    "PAIR_TOLERANCE",
+    "Averaging",
+    "CycleAccumulator",
+    "CycleAverage",
+    "Drive",
+    "averaging_of",
+    "grain_types_array",
+    "select_grains",
+]
 
 PAIR_TOLERANCE = 0.02  # a frame pair counts as one lag apart if |lag - L| <= PAIR_TOLERANCE * L
 
@@ -77,12 +88,22 @@ class Averaging:
 AVERAGINGS = {
     a.name: a
     for a in (
-        Averaging("period", 1.0, 0.5, "one-period container-frame displacement of every grain between frame "
-                  "pairs one drive period apart, divided by the lag, binned at the midpoint; packing from disc "
-                  "areas by centre"),
-        Averaging("half-period", 0.5, 0.0, "half-period container-frame displacement of every grain between "
-                  "frame pairs half a drive period apart, divided by the lag, binned at the earlier position; "
-                  "packing from disc areas by centre"),
+        Averaging(
+            "period",
+            1.0,
+            0.5,
+            "one-period container-frame displacement of every grain between frame "
+            "pairs one drive period apart, divided by the lag, binned at the midpoint; packing from disc "
+            "areas by centre",
+        ),
+        Averaging(
+            "half-period",
+            0.5,
+            0.0,
+            "half-period container-frame displacement of every grain between "
+            "frame pairs half a drive period apart, divided by the lag, binned at the earlier position; "
+            "packing from disc areas by centre",
+        ),
     )
 }
 
@@ -131,12 +152,14 @@ def container_frame(acc, frame: Frame) -> tuple[np.ndarray, np.ndarray, float, n
     acc.last_positions = frame.positions
     grains = select_grains(frame, acc.grain_types)
     pos = frame.positions[grains, :2]
-    bad = ~(np.abs(pos) <= MAX_COORDINATE).all(axis=1)   # NaN fails the comparison too
+    bad = ~(np.abs(pos) <= MAX_COORDINATE).all(axis=1)  # NaN fails the comparison too
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise UserError(f"step {frame.step}: grain id {int(frame.ids[grains][i])} is at x = {pos[i, 0]:g}, "
-                        f"y = {pos[i, 1]:g} cm ({int(bad.sum())} grain(s) not finite or beyond "
-                        f"{MAX_COORDINATE:g} cm): the dump is corrupt or its run blew up; analyse an intact dump")
+        raise UserError(
+            f"step {frame.step}: grain id {int(frame.ids[grains][i])} is at x = {pos[i, 0]:g}, "
+            f"y = {pos[i, 1]:g} cm ({int(bad.sum())} grain(s) not finite or beyond "
+            f"{MAX_COORDINATE:g} cm): the dump is corrupt or its run blew up; analyse an intact dump"
+        )
     radii = grain_radii(frame, grains)
     if not acc.grid.ready:
         acc._setup(radii)
@@ -151,7 +174,7 @@ def container_frame(acc, frame: Frame) -> tuple[np.ndarray, np.ndarray, float, n
     return grains, radii, t, xy
 
 
-MAX_COORDINATE = 1.0e12   # cm: a grain coordinate beyond this (or NaN) is a corrupt dump, refused by name
+MAX_COORDINATE = 1.0e12  # cm: a grain coordinate beyond this (or NaN) is a corrupt dump, refused by name
 
 
 class CycleAccumulator:
@@ -254,11 +277,14 @@ class CycleAccumulator:
             self._pair(t, t - best[0], best[1], best[2], ids, xy, frame.step)
         self._buffer.append((t, ids, xy))
 
-    def _pair(self, t: float, lag: float, ids0: np.ndarray, xy0: np.ndarray, ids1: np.ndarray, xy1: np.ndarray,
-              step: int) -> None:
+    def _pair(
+        self, t: float, lag: float, ids0: np.ndarray, xy0: np.ndarray, ids1: np.ndarray, xy1: np.ndarray, step: int
+    ) -> None:
         if not np.array_equal(ids0, ids1):
-            raise UserError(f"the grain ids change before step {step}; the analysis needs the same grains in "
-                            "every frame (dump a fixed group)")
+            raise UserError(
+                f"the grain ids change before step {step}; the analysis needs the same grains in "
+                "every frame (dump a fixed group)"
+            )
         cycle = math.floor(t / self.drive.period + 1e-6)
         self._blocks.before_pair(cycle, self._band_sums)
         disp = xy1 - xy0
@@ -293,8 +319,12 @@ class CycleAccumulator:
             )
         if self.n_samples == 0 or self.n_outside > 0.5 * (self.n_samples + self.n_outside):
             top = self.y_origin + MAX_ROWS * self.h
-            rows = (f"; or --cell {self.grid.cell_request:g}: the grid's {MAX_ROWS} rows of {self.h:.3g} cm reach "
-                    f"only y = {top:.3g} cm" if self.cell_source == "given" else "")
+            rows = (
+                f"; or --cell {self.grid.cell_request:g}: the grid's {MAX_ROWS} rows of {self.h:.3g} cm reach "
+                f"only y = {top:.3g} cm"
+                if self.cell_source == "given"
+                else ""
+            )
             raise UserError(
                 f"most grains lie outside {self.x_origin:g} ≤ x ≤ {self.x_origin + self.width:g} in the container "
                 f"frame (or above the grid); {self.outside_hint}{rows}"
@@ -333,17 +363,26 @@ class CycleAccumulator:
                 "uy_sem": var(semy, "cm/s", "standard error of uy (samples taken as independent)"),
                 "count": var(n.astype(np.int64), "1", f"number of {kind} displacement samples"),
                 "packing": var(packing, "1", "time-averaged area fraction of grains"),
-                "band_count": (("wall", "block", "y"), band_n.astype(np.int64),
-                               {"units": "1", "long_name": "samples in the wall band per block of cycles and row"}),
-                "band_uy": (("wall", "block", "y"), band_uy,
-                            {"units": "cm/s", "long_name": "mean u_y in the wall band per block of cycles and row"}),
+                "band_count": (
+                    ("wall", "block", "y"),
+                    band_n.astype(np.int64),
+                    {"units": "1", "long_name": "samples in the wall band per block of cycles and row"},
+                ),
+                "band_uy": (
+                    ("wall", "block", "y"),
+                    band_uy,
+                    {"units": "cm/s", "long_name": "mean u_y in the wall band per block of cycles and row"},
+                ),
             },
             coords={
                 "x": ("x", self.grid.x_centres(), {"units": "cm", "long_name": "cell centre x, container frame"}),
                 "y": ("y", self.grid.y_centres(), {"units": "cm", "long_name": "cell centre y"}),
                 "wall": ("wall", list(SIDES), {"long_name": "wall band"}),
-                "block": ("block", np.arange(band_n.shape[1]) * self._blocks.block_cycles,
-                          {"units": "drive cycles", "long_name": "first cycle of the block, from the first pair's"}),
+                "block": (
+                    "block",
+                    np.arange(band_n.shape[1]) * self._blocks.block_cycles,
+                    {"units": "drive cycles", "long_name": "first cycle of the block, from the first pair's"},
+                ),
             },
         )
         ds.attrs.update(

@@ -31,16 +31,19 @@ class CellGrid:
     shape ``(*lead, ny, nx)`` and grow in ``ny`` together.
     """
 
-    def __init__(self, width: float, *, x_origin: float = 0.0, y_origin: float = 0.0,
-                 cell: float | None = None) -> None:
+    def __init__(
+        self, width: float, *, x_origin: float = 0.0, y_origin: float = 0.0, cell: float | None = None
+    ) -> None:
         if not (math.isfinite(width) and width > 0):
             raise UserError(f"width must be a positive length in cm (got {width!r}); pass --width")
         if cell is not None and not (math.isfinite(cell) and 0 < cell <= width):
             raise UserError(f"cell must be a positive length below the width (got {cell!r}); pass --cell")
         if cell is not None and width / cell > MAX_ROWS:
-            raise UserError(f"--cell {cell:g} cm: the grid's {MAX_ROWS} rows of it reach only {MAX_ROWS * cell:.3g} "
-                            f"cm high, less than the {width:g} cm width; raise --cell (the default is the mean grain "
-                            "diameter)")
+            raise UserError(
+                f"--cell {cell:g} cm: the grid's {MAX_ROWS} rows of it reach only {MAX_ROWS * cell:.3g} "
+                f"cm high, less than the {width:g} cm width; raise --cell (the default is the mean grain "
+                "diameter)"
+            )
         self.width = float(width)
         self.x_origin = float(x_origin)
         self.y_origin = float(y_origin)

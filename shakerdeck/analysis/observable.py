@@ -79,8 +79,15 @@ from shakerdeck.analysis.wallband import (
     band_rows,
 )
 
-__all__ = ["BAND_WIDTHS", "CUT_FRACTIONS", "CUT_SIG", "PHASE_UNIFORM_MIN", "WallFlowAccumulator", "difference_sem",
-           "flow_class"]
+__all__ = [
+    "BAND_WIDTHS",
+    "CUT_FRACTIONS",
+    "CUT_SIG",
+    "PHASE_UNIFORM_MIN",
+    "WallFlowAccumulator",
+    "difference_sem",
+    "flow_class",
+]
 
 BAND_WIDTHS = (2, 3, 4)  # columns: the headline's (WALL_BAND) and its neighbours, for the width sensitivity
 CUT_FRACTIONS = (0.25, 0.5, 0.75)  # of the bed depth (floor to surface)
@@ -131,19 +138,27 @@ def _independent_sem(n: np.ndarray, s: np.ndarray, q: np.ndarray) -> float:
     return float(math.sqrt(cell.sum()) / N)
 
 
-def _ratio(n: np.ndarray, s: np.ndarray, block_cycles: int, n_rows: int,
-           independent: float = float("nan")) -> dict:
+def _ratio(n: np.ndarray, s: np.ndarray, block_cycles: int, n_rows: int, independent: float = float("nan")) -> dict:
     """``{mean, sem, n_samples, ...}`` of ``Σs/Σn`` from per-block sums (blocked SE as ``wall_band_uy``; with too
     few cycles for blocking the ``independent`` SE, as there)."""
     total = float(n.sum())
-    out: dict = {"mean": float(s.sum() / total) if total > 0 else float("nan"), "n_rows": int(n_rows),
-                 "n_samples": round(total), "sem_independent": independent}
+    out: dict = {
+        "mean": float(s.sum() / total) if total > 0 else float("nan"),
+        "n_rows": int(n_rows),
+        "n_samples": round(total),
+        "sem_independent": independent,
+    }
     sem, method, levels = _blocked(n, s, block_cycles)
     if not math.isfinite(sem):
         sem = independent
         method += "; independent-samples SE, rows as cells (an underestimate when cycles are correlated)"
-    out.update(sem=sem, sem_method=method, n_blocks=int((n > 0).sum()), block_cycles=int(block_cycles),
-               sem_by_block_cycles=levels)
+    out.update(
+        sem=sem,
+        sem_method=method,
+        n_blocks=int((n > 0).sum()),
+        block_cycles=int(block_cycles),
+        sem_by_block_cycles=levels,
+    )
     return out
 
 
@@ -195,9 +210,9 @@ class _Blocks:
         return block
 
     def _merge(self) -> None:
-        merged: list[dict[str, Any]] = []   # sum() of arrays: an array (its start 0 only types as an int)
+        merged: list[dict[str, Any]] = []  # sum() of arrays: an array (its start 0 only types as an int)
         for i in range(0, len(self.blocks), 2):
-            pair = self.blocks[i:i + 2]
+            pair = self.blocks[i : i + 2]
             ny = max(a.shape[-1] for b in pair for a in b.values())
             merged.append({k: sum(_pad(b[k], ny) for b in pair) for k in self.shapes})
         self.blocks = merged
@@ -205,8 +220,9 @@ class _Blocks:
 
     def stacked(self, key: str, ny: int) -> np.ndarray:
         """``(n_blocks, *shape, ny)`` of ``key``."""
-        return np.stack([_pad(b[key], ny) for b in self.blocks]) if self.blocks else \
-            np.zeros((0, *self.shapes[key], ny))
+        return (
+            np.stack([_pad(b[key], ny) for b in self.blocks]) if self.blocks else np.zeros((0, *self.shapes[key], ny))
+        )
 
 
 class WallFlowAccumulator:
@@ -226,9 +242,19 @@ class WallFlowAccumulator:
         Band widths in columns (must hold ``WALL_BAND``).
     """
 
-    def __init__(self, drive: Drive, width: float, grain_types: Sequence[int], frames_per_period: int, *,
-                 x_origin: float = 0.0, y_origin: float = 0.0, cell: float | None = None,
-                 radius: float | None = None, band_widths: Sequence[int] = BAND_WIDTHS) -> None:
+    def __init__(
+        self,
+        drive: Drive,
+        width: float,
+        grain_types: Sequence[int],
+        frames_per_period: int,
+        *,
+        x_origin: float = 0.0,
+        y_origin: float = 0.0,
+        cell: float | None = None,
+        radius: float | None = None,
+        band_widths: Sequence[int] = BAND_WIDTHS,
+    ) -> None:
         self.drive = drive
         self.grid = CellGrid(width, x_origin=x_origin, y_origin=y_origin, cell=cell)
         self.grain_types = grain_types_array(grain_types)
@@ -244,11 +270,17 @@ class WallFlowAccumulator:
         self.n_pairs_without_path = 0
         self._buffer: deque[dict] = deque(maxlen=self.S + 1)
         S, nw = self.S, len(self.widths)
-        self._blocks = _Blocks({"n": (nw, 2, S), "s": (nw, 2, S), "q": (nw, 2, S), "when": (2, S), "cross": (2,),
-                                "pairs": ()})
+        self._blocks = _Blocks(
+            {"n": (nw, 2, S), "s": (nw, 2, S), "q": (nw, 2, S), "when": (2, S), "cross": (2,), "pairs": ()}
+        )
         # mass budget (no blocks): per wall and frame interval p
-        self._budget = {"bottom": np.zeros((2, S)), "top": np.zeros((2, S, 0)), "side": np.zeros((2, S, 0)),
-                        "change": np.zeros((2, S, 0)), "pairs": np.zeros(S)}
+        self._budget = {
+            "bottom": np.zeros((2, S)),
+            "top": np.zeros((2, S, 0)),
+            "side": np.zeros((2, S, 0)),
+            "change": np.zeros((2, S, 0)),
+            "pairs": np.zeros(S),
+        }
 
     def _setup(self, radii: np.ndarray | None) -> None:
         self.grid.setup(radii)
@@ -287,8 +319,10 @@ class WallFlowAccumulator:
         from shakerdeck.errors import UserError
 
         if not np.array_equal(a["ids"], b["ids"]):
-            raise UserError(f"the grain ids change before step {b['step']}; the analysis needs the same grains in "
-                            "every frame (dump a fixed group)")
+            raise UserError(
+                f"the grain ids change before step {b['step']}; the analysis needs the same grains in "
+                "every frame (dump a fixed group)"
+            )
 
     def _cols(self, x: np.ndarray) -> np.ndarray:
         return np.floor((x - self.grid.x_origin) / self.grid.h).astype(np.int64)
@@ -323,9 +357,9 @@ class WallFlowAccumulator:
             hi = np.clip(np.maximum(ia[m], ib[m]) + 1, 0, ny)
             sign = np.sign(ib[m] - ia[m]).astype(float)
             diff = np.bincount(lo, weights=sign, minlength=ny + 1) - np.bincount(hi, weights=sign, minlength=ny + 1)
-            block["cross"][side_i] += np.cumsum(diff)[:ny]   # index m: the boundary y0 + m h
+            block["cross"][side_i] += np.cumsum(diff)[:ny]  # index m: the boundary y0 + m h
         # when the displacement happens: the S consecutive-frame increments of the band's samples
-        path = list(self._buffer)[-(self.S + 1):]
+        path = list(self._buffer)[-(self.S + 1) :]
         if len(path) == self.S + 1 and path[0] is a:
             for side_i, m in members.items():
                 for q in range(self.S):
@@ -352,8 +386,9 @@ class WallFlowAccumulator:
         for side_i, (c_lo, c_hi) in enumerate(faces):
             in_a = (ca >= c_lo) & (ca < c_hi) & (ra >= 0) & (ra <= ny)
             in_b = (cb >= c_lo) & (cb < c_hi) & (rb >= 0) & (rb <= ny)
-            bud["change"][side_i, p] += np.bincount(rb[in_b], minlength=ny + 1)[:ny + 1] - \
-                np.bincount(ra[in_a], minlength=ny + 1)[:ny + 1]
+            bud["change"][side_i, p] += (
+                np.bincount(rb[in_b], minlength=ny + 1)[: ny + 1] - np.bincount(ra[in_a], minlength=ny + 1)[: ny + 1]
+            )
             # crossings of row boundaries m (y = y0 + m h) with the crossing's column inside the band
             lo, hi = np.minimum(ra, rb), np.maximum(ra, rb)
             sign = np.sign(rb - ra)
@@ -364,7 +399,7 @@ class WallFlowAccumulator:
                 frac = (yb_m - ya[sel]) / (yb[sel] - ya[sel])
                 col = self._cols(xa[sel] + frac * (xb[sel] - xa[sel]))
                 hit = (col >= c_lo) & (col < c_hi) & (m >= 0) & (m <= ny)
-                bud["top"][side_i, p] += np.bincount(m[hit], weights=sign[sel][hit], minlength=ny + 1)[:ny + 1]
+                bud["top"][side_i, p] += np.bincount(m[hit], weights=sign[sel][hit], minlength=ny + 1)[: ny + 1]
                 bottom = hit & (m == BOTTOM_SKIP)
                 bud["bottom"][side_i, p] += float(np.sum(sign[sel][bottom]))
             # crossings of the band's two vertical edges, by the row of the crossing, counted into the band
@@ -376,7 +411,7 @@ class WallFlowAccumulator:
                 row = g.rows(ya[sel] + frac * (yb[sel] - ya[sel]))
                 sgn = into * np.sign(cb[sel] - ca[sel])
                 ok = (row >= 0) & (row <= ny)
-                bud["side"][side_i, p] += np.bincount(row[ok], weights=sgn[ok], minlength=ny + 1)[:ny + 1]
+                bud["side"][side_i, p] += np.bincount(row[ok], weights=sgn[ok], minlength=ny + 1)[: ny + 1]
 
     # -- results --------------------------------------------------------------------------------------------
     def y_centres(self) -> np.ndarray:
@@ -390,7 +425,7 @@ class WallFlowAccumulator:
         y = g.y_centres()
         rows = band_rows(y, surface) if math.isfinite(surface) else np.arange(0)
         bc = self._blocks.block_cycles
-        n = self._blocks.stacked("n", ny)   # (B, nw, 2, S, ny)
+        n = self._blocks.stacked("n", ny)  # (B, nw, 2, S, ny)
         s = self._blocks.stacked("s", ny)
         q = self._blocks.stacked("q", ny)
         main = self.widths.index(WALL_BAND)
@@ -408,13 +443,13 @@ class WallFlowAccumulator:
         def independent(w_i: int, sides: Sequence[int], starts: Sequence[int]) -> float:
             def per_row(a: np.ndarray) -> np.ndarray:
                 return a[:, w_i][:, list(sides)][:, :, list(starts)][..., rows].sum(axis=(0, 2)).ravel()
+
             return _independent_sem(per_row(n), per_row(s), per_row(q))
 
         def value(w_i: int, starts: Sequence[int]) -> dict:
             out = {}
             for name, sides in (("left", [0]), ("right", [1]), ("both", [0, 1])):
-                out[name] = _ratio(*band(w_i, sides, starts), bc, n_rows(w_i, sides),
-                                   independent(w_i, sides, starts))
+                out[name] = _ratio(*band(w_i, sides, starts), bc, n_rows(w_i, sides), independent(w_i, sides, starts))
                 out[name]["n_phases"] = len(starts)
             return out
 
@@ -427,11 +462,21 @@ class WallFlowAccumulator:
             for off in range(step):
                 starts = list(range(off, S, step))
                 v = value(main, starts)
-                rows_k.append({"phases": [phases[j] for j in starts],
-                               **{side: {"mean": v[side]["mean"], "sem": v[side]["sem"]} for side in v}})
+                rows_k.append(
+                    {
+                        "phases": [phases[j] for j in starts],
+                        **{side: {"mean": v[side]["mean"], "sem": v[side]["sem"]} for side in v},
+                    }
+                )
             means = [r["both"]["mean"] for r in rows_k]
-            convergence.append({"K": K, "offsets": rows_k, "both_mean_over_offsets": float(np.mean(means)),
-                                "both_spread": float(np.max(means) - np.min(means))})
+            convergence.append(
+                {
+                    "K": K,
+                    "offsets": rows_k,
+                    "both_mean_over_offsets": float(np.mean(means)),
+                    "both_spread": float(np.max(means) - np.min(means)),
+                }
+            )
         paper_starts = [0, S // 2] if S % 2 == 0 else [0]
         paper = value(main, paper_starts)
         diff = {}
@@ -443,21 +488,27 @@ class WallFlowAccumulator:
         widths = {}
         for w_i, w in enumerate(self.widths):
             v = value(w_i, all_j)
-            widths[str(w)] = {"columns": w, "width_cm": w * g.h,
-                              **{side: {"mean": v[side]["mean"], "sem": v[side]["sem"]} for side in v}}
+            widths[str(w)] = {
+                "columns": w,
+                "width_cm": w * g.h,
+                **{side: {"mean": v[side]["mean"], "sem": v[side]["sem"]} for side in v},
+            }
 
         # depth profile (all rows below the surface, the skipped bottom rows flagged)
         below = np.nonzero(y < surface)[0] if math.isfinite(surface) else np.arange(0)
         profile: dict = {"y": [float(y[r]) for r in below], "in_band_rows": [bool(r >= BOTTOM_SKIP) for r in below]}
         for name, sides in (("left", [0]), ("right", [1]), ("both", [0, 1])):
-            nn = n[:, main][:, sides].sum(axis=(1, 2))   # (B, ny)
+            nn = n[:, main][:, sides].sum(axis=(1, 2))  # (B, ny)
             ss = s[:, main][:, sides].sum(axis=(1, 2))
             prof = [_ratio(nn[:, r], ss[:, r], bc, 1) for r in below]
-            profile[name] = {"uy": [p["mean"] for p in prof], "sem": [p["sem"] for p in prof],
-                             "n_samples": [p["n_samples"] for p in prof]}
+            profile[name] = {
+                "uy": [p["mean"] for p in prof],
+                "sem": [p["sem"] for p in prof],
+                "n_samples": [p["n_samples"] for p in prof],
+            }
 
         # cuts at fractions of the bed depth
-        cross = self._blocks.stacked("cross", ny)     # (B, 2, ny)
+        cross = self._blocks.stacked("cross", ny)  # (B, 2, ny)
         pairs = self._blocks.stacked("pairs", ny)[:, 0]  # (B,)
         cuts: dict = {"fractions": list(CUT_FRACTIONS), "y": [], "boundary": []}
         depth = surface - g.y_origin if math.isfinite(surface) else float("nan")
@@ -465,8 +516,10 @@ class WallFlowAccumulator:
             m = round(f * depth / g.h) if math.isfinite(depth) else -1
             cuts["boundary"].append(m)
             cuts["y"].append(g.y_origin + m * g.h if m >= 0 else None)
-        classes: dict = {"rule": f"a cut is significant when |flux| > {CUT_SIG:g} blocked SE; up: some cut "
-                         "significantly up and none down; down: the reverse; layered: both; else none"}
+        classes: dict = {
+            "rule": f"a cut is significant when |flux| > {CUT_SIG:g} blocked SE; up: some cut "
+            "significantly up and none down; down: the reverse; layered: both; else none"
+        }
         for name, sides in (("left", [0]), ("right", [1]), ("both", [0, 1])):
             flux: list[float] = []
             flux_sem: list[float] = []
@@ -485,7 +538,7 @@ class WallFlowAccumulator:
 
         # decomposition
         when = self._blocks.stacked("when", ny)[..., rows].sum(axis=(0, -1))  # (2, S)
-        ntot = n[:, main][..., rows].sum(axis=(0, 3))                          # (2, S): N_j per side
+        ntot = n[:, main][..., rows].sum(axis=(0, 3))  # (2, S): N_j per side
         stot = s[:, main][..., rows].sum(axis=(0, 3))
         decomposition: dict = {"phases": phases, "units": "cm/s (contributions to the headline)"}
         for name, sides in (("left", [0]), ("right", [1]), ("both", [0, 1])):
@@ -495,11 +548,15 @@ class WallFlowAccumulator:
                 by_interval = when[sides].sum(axis=0) / N
                 share = ntot[sides].sum(axis=0) / N
                 uy_start = stot[sides].sum(axis=0) / ntot[sides].sum(axis=0)
-            entry = {"by_start_phase": [float(v) for v in by_start], "share": [float(v) for v in share],
-                     "uy_at_start_phase": [float(v) for v in uy_start],
-                     "by_interval": [float(v) for v in by_interval],
-                     "sum_by_start_phase": float(np.sum(by_start)), "sum_by_interval": float(np.sum(by_interval)),
-                     "sum_minus_headline": float(np.sum(by_interval) - headline[name]["mean"])}
+            entry = {
+                "by_start_phase": [float(v) for v in by_start],
+                "share": [float(v) for v in share],
+                "uy_at_start_phase": [float(v) for v in uy_start],
+                "by_interval": [float(v) for v in by_interval],
+                "sum_by_start_phase": float(np.sum(by_start)),
+                "sum_by_interval": float(np.sum(by_interval)),
+                "sum_minus_headline": float(np.sum(by_interval) - headline[name]["mean"]),
+            }
             if name != "both":
                 comp = np.array([compression_fraction(p, S, name) for p in range(S)])
                 period = self.drive.period
@@ -522,17 +579,22 @@ class WallFlowAccumulator:
                 out_top = bud["top"][side_i, :, top_m] * per
                 in_side = bud["side"][side_i][:, BOTTOM_SKIP:top_m].sum(axis=1) * per
                 change = bud["change"][side_i][:, BOTTOM_SKIP:top_m].sum(axis=1) * per
-            budget[name] = {"in_bottom": [float(v) for v in in_bottom], "in_side": [float(v) for v in in_side],
-                            "out_top": [float(v) for v in out_top], "change": [float(v) for v in change],
-                            "closure": float(np.nanmax(np.abs(change - (in_bottom + in_side - out_top))))
-                            if np.isfinite(change).any() else None}
+            budget[name] = {
+                "in_bottom": [float(v) for v in in_bottom],
+                "in_side": [float(v) for v in in_side],
+                "out_top": [float(v) for v in out_top],
+                "change": [float(v) for v in change],
+                "closure": float(np.nanmax(np.abs(change - (in_bottom + in_side - out_top))))
+                if np.isfinite(change).any()
+                else None,
+            }
         budget["top_boundary_y"] = g.y_origin + top_m * g.h if top_m is not None else None
         budget["bottom_boundary_y"] = g.y_origin + BOTTOM_SKIP * g.h
 
         return {
             "headline": headline,
             "definition": "one-period container-frame displacement / T of every grain, binned at the midpoint, "
-                          f"count-weighted over all {S} start phases of the dump, in the wall bands",
+            f"count-weighted over all {S} start phases of the dump, in the wall bands",
             "n_phases": S,
             "phase_uniform": S >= PHASE_UNIFORM_MIN,
             "frame_phase_offset": float(self.phase_offset),

@@ -84,9 +84,11 @@ class PoissonSolver:
         try:
             self.lu = spla.splu((lap / (h * h)).tocsc())
         except (RuntimeError, MemoryError) as exc:  # SuperLU out of memory: a grid of far too many cells
-            raise UserError(f"the grid of {ny} x {nx} cells of {h:.3g} cm is too large for the stream function's "
-                            f"solver ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); raise "
-                            "--cell (the default is the mean grain diameter)") from exc
+            raise UserError(
+                f"the grid of {ny} x {nx} cells of {h:.3g} cm is too large for the stream function's "
+                f"solver ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); raise "
+                "--cell (the default is the mean grain diameter)"
+            ) from exc
 
     def solve(self, f: np.ndarray) -> np.ndarray:
         """ψ for the right-hand side ``f`` (shape (ny, nx))."""
@@ -249,9 +251,9 @@ def find_pattern(ds, seed: int = 0) -> dict:
             "stream_function": "psi of the mass flux packing*u, Laplace(psi) = -curl, psi = 0 on the grid edge",
             "roll_kind": "bulk = flow down along the nearer wall, surface = flow up along it",
             "wall_band_uy": "count-weighted mean u_y in the wall_flow bands and rows; sem from blocking over "
-                            "cycles (see sem_method)",
+            "cycles (see sem_method)",
             "surface_heights": "half_bulk_packing (= surface_height), tenth_bulk_packing, area_99 (99 % of the "
-                               "grain area below), dense_equivalent (all grains at the bulk packing)",
+            "grain area below), dense_equivalent (all grains at the bulk packing)",
             "averaging": str(ds.attrs.get("method", "")),
             "thresholds": THRESHOLDS,
         },

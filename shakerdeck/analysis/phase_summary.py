@@ -45,8 +45,7 @@ def phase_summary(ds, surface: float) -> dict:
         "phase_centre": [float(v) for v in ds["phase_centre"].values],
         "wall_x_cm": [float(v) for v in ds["wall_x"].values],
         "wall_velocity_cm_s": [float(v) for v in ds["wall_velocity"].values],
-        "units": {"uy": "cm/s", "packing": "1", "gap": "cm", "transport": "cm per cycle",
-                  "transport_velocity": "cm/s"},
+        "units": {"uy": "cm/s", "packing": "1", "gap": "cm", "transport": "cm per cycle", "transport_velocity": "cm/s"},
     }
     for side in SIDES:
         c = cols[side]

@@ -48,16 +48,22 @@ def check_phases(n_phases: int, frames_per_period: float, *, from_spec: bool) ->
     s = round(frames_per_period)
     if from_spec:
         if s < n_phases or s % n_phases:
-            raise UserError(f"--phases {n_phases} needs {FIELD} >= {n_phases} and a multiple of {n_phases} (this "
-                            f"run has {s}); regenerate the run with snapshots_per_cycle = "
-                            f"{n_phases * (2 // math.gcd(n_phases, 2))} (it must be even) or a multiple")
+            raise UserError(
+                f"--phases {n_phases} needs {FIELD} >= {n_phases} and a multiple of {n_phases} (this "
+                f"run has {s}); regenerate the run with snapshots_per_cycle = "
+                f"{n_phases * (2 // math.gcd(n_phases, 2))} (it must be even) or a multiple"
+            )
         return s
     if s < 1 or abs(frames_per_period - s) > PAIR_TOLERANCE * s:
-        raise UserError(f"--phases {n_phases}: the dump holds {frames_per_period:.3g} frames per drive period, not "
-                        "a whole number; check --frequency and --timestep, or dump every T/K")
+        raise UserError(
+            f"--phases {n_phases}: the dump holds {frames_per_period:.3g} frames per drive period, not "
+            "a whole number; check --frequency and --timestep, or dump every T/K"
+        )
     if s < n_phases or s % n_phases:
-        raise UserError(f"--phases {n_phases} needs a multiple of {n_phases} frames per drive period (the dump "
-                        f"holds {s}); dump {n_phases} or a multiple of {n_phases} frames per period")
+        raise UserError(
+            f"--phases {n_phases} needs a multiple of {n_phases} frames per drive period (the dump "
+            f"holds {s}); dump {n_phases} or a multiple of {n_phases} frames per period"
+        )
     return s
 
 
@@ -102,9 +108,19 @@ class PhaseAccumulator:
         As for :class:`~shakerdeck.analysis.fields.CycleAccumulator` (cm).
     """
 
-    def __init__(self, drive: Drive, width: float, grain_types: Sequence[int], n_phases: int,
-                 frames_per_period: int, *, x_origin: float = 0.0, y_origin: float = 0.0,
-                 cell: float | None = None, radius: float | None = None) -> None:
+    def __init__(
+        self,
+        drive: Drive,
+        width: float,
+        grain_types: Sequence[int],
+        n_phases: int,
+        frames_per_period: int,
+        *,
+        x_origin: float = 0.0,
+        y_origin: float = 0.0,
+        cell: float | None = None,
+        radius: float | None = None,
+    ) -> None:
         if frames_per_period % n_phases:
             raise UserError(f"--phases {n_phases} must divide the frames per period ({frames_per_period})")
         self.drive = drive
@@ -157,8 +173,16 @@ class PhaseAccumulator:
         grains, radii, t, xy = sample
         flat, ok = self.grid.cells(xy)
         gap, has = self._gaps(xy, radii)
-        cur = {"t": t, "ids": frame.ids[grains], "xy": xy, "flat": flat[ok], "area": np.pi * radii[ok] ** 2,
-               "gap": gap, "has": has, "step": frame.step}
+        cur = {
+            "t": t,
+            "ids": frame.ids[grains],
+            "xy": xy,
+            "flat": flat[ok],
+            "area": np.pi * radii[ok] ** 2,
+            "gap": gap,
+            "has": has,
+            "step": frame.step,
+        }
         self.n_frames += 1
         prev, self._prev = self._prev, cur
         if prev is None or prev["t"] < 0:
@@ -170,8 +194,10 @@ class PhaseAccumulator:
 
     def _pair(self, a: dict, b: dict) -> None:
         if not np.array_equal(a["ids"], b["ids"]):
-            raise UserError(f"the grain ids change before step {b['step']}; the analysis needs the same grains in "
-                            "every frame (dump a fixed group)")
+            raise UserError(
+                f"the grain ids change before step {b['step']}; the analysis needs the same grains in "
+                "every frame (dump a fixed group)"
+            )
         k = min(self.n_phases - 1, int(self.drive.phase(0.5 * (a["t"] + b["t"])) * self.n_phases))
         lag = b["t"] - a["t"]
         mid = 0.5 * (a["xy"] + b["xy"])
@@ -204,8 +230,10 @@ class PhaseAccumulator:
         if self.n_frames == 0:
             raise UserError("no frame was read; the dump is empty")
         if self.pairs.sum() == 0:
-            raise UserError(f"--phases: no two consecutive frames are {self.drive.period / self.frames_per_period:g} s "
-                            "apart (a drive period over the frames per period); check --frequency and --timestep")
+            raise UserError(
+                f"--phases: no two consecutive frames are {self.drive.period / self.frames_per_period:g} s "
+                "apart (a drive period over the frames per period); check --frequency and --timestep"
+            )
         s = self.grid.arrays
         n = s["n"]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -237,52 +265,72 @@ class PhaseAccumulator:
                 "uy_sem": var(semy, "cm/s", "standard error of uy (samples taken as independent)"),
                 "count": var(n.astype(np.int64), "1", "number of consecutive-frame displacement samples"),
                 "packing": var(packing, "1", "area fraction of grains in the phase bin"),
-                "gap": (("phase", "wall", "y"), gap, {"units": "cm", "long_name": "distance from the wall's inner "
-                                                      "face to the nearest grain's edge in the row"}),
-                "gap_frames": (("phase", "wall", "y"), gn, {"units": "1", "long_name": "frames (halves per pair) "
-                                                            "in which the row holds grains"}),
-                "compression": (("wall", "phase"), comp, {"units": "1", "long_name": "fraction of the bin with "
-                                                          "the wall moving towards the bed"}),
+                "gap": (
+                    ("phase", "wall", "y"),
+                    gap,
+                    {
+                        "units": "cm",
+                        "long_name": "distance from the wall's inner face to the nearest grain's edge in the row",
+                    },
+                ),
+                "gap_frames": (
+                    ("phase", "wall", "y"),
+                    gn,
+                    {"units": "1", "long_name": "frames (halves per pair) in which the row holds grains"},
+                ),
+                "compression": (
+                    ("wall", "phase"),
+                    comp,
+                    {"units": "1", "long_name": "fraction of the bin with the wall moving towards the bed"},
+                ),
                 "pairs": (("phase",), self.pairs.copy(), {"units": "1", "long_name": "frame pairs in the bin"}),
             },
             coords={
                 "phase": ("phase", ks, {"long_name": "phase bin k: drive phase in [k/K, (k+1)/K)"}),
                 "phase_centre": ("phase", (ks + 0.5) / K, {"units": "periods", "long_name": "bin centre phase"}),
-                "wall_x": ("phase", self.drive.amplitude * np.sin(2 * np.pi * (ks + 0.5) / K),
-                           {"units": "cm", "long_name": "wall displacement A sin(2π φ) at the bin centre"}),
-                "wall_velocity": ("phase", [mean_wall_velocity(self.drive, int(k), K) for k in ks],
-                                  {"units": "cm/s", "long_name": "mean wall velocity over the bin"}),
+                "wall_x": (
+                    "phase",
+                    self.drive.amplitude * np.sin(2 * np.pi * (ks + 0.5) / K),
+                    {"units": "cm", "long_name": "wall displacement A sin(2π φ) at the bin centre"},
+                ),
+                "wall_velocity": (
+                    "phase",
+                    [mean_wall_velocity(self.drive, int(k), K) for k in ks],
+                    {"units": "cm/s", "long_name": "mean wall velocity over the bin"},
+                ),
                 "x": ("x", self.grid.x_centres(), {"units": "cm", "long_name": "cell centre x, container frame"}),
                 "y": ("y", self.grid.y_centres(), {"units": "cm", "long_name": "cell centre y"}),
                 "wall": ("wall", list(SIDES), {"long_name": "wall"}),
             },
         )
-        ds.attrs.update({
-            "title": "shakerdeck phase-resolved velocity field",
-            "units": "cgs (cm, s)",
-            "method": "container-frame displacement between consecutive frames divided by the lag, binned at the "
-                      "midpoint in the phase bin of the pair's mid-time; packing and gaps from both frames",
-            "n_phases": K,
-            "frames_per_period": self.frames_per_period,
-            "frequency_Hz": self.drive.frequency,
-            "amplitude_cm": self.drive.amplitude,
-            "period_s": self.drive.period,
-            "timestep_s": self.drive.timestep,
-            "shake_start_step": int(self.drive.shake_start_step),
-            "width_cm": self.grid.width,
-            "x_origin_cm": self.grid.x_origin,
-            "y_origin_cm": self.grid.y_origin,
-            "cell_cm": self.grid.h,
-            "cell_source": self.grid.cell_source,
-            "packing_radius_source": self.radius_source,
-            "grain_types": json.dumps([int(t) for t in self.grain_types]),
-            "n_frames": int(self.n_frames),
-            "n_frame_pairs": int(self.pairs.sum()),
-            "n_samples_outside_grid": int(self.n_outside),
-            "cycles_averaged": float(self.pairs.sum() / self.frames_per_period),
-            "first_step": int(self.steps_range[0]),
-            "last_step": int(self.steps_range[1]),
-        })
+        ds.attrs.update(
+            {
+                "title": "shakerdeck phase-resolved velocity field",
+                "units": "cgs (cm, s)",
+                "method": "container-frame displacement between consecutive frames divided by the lag, binned at the "
+                "midpoint in the phase bin of the pair's mid-time; packing and gaps from both frames",
+                "n_phases": K,
+                "frames_per_period": self.frames_per_period,
+                "frequency_Hz": self.drive.frequency,
+                "amplitude_cm": self.drive.amplitude,
+                "period_s": self.drive.period,
+                "timestep_s": self.drive.timestep,
+                "shake_start_step": int(self.drive.shake_start_step),
+                "width_cm": self.grid.width,
+                "x_origin_cm": self.grid.x_origin,
+                "y_origin_cm": self.grid.y_origin,
+                "cell_cm": self.grid.h,
+                "cell_source": self.grid.cell_source,
+                "packing_radius_source": self.radius_source,
+                "grain_types": json.dumps([int(t) for t in self.grain_types]),
+                "n_frames": int(self.n_frames),
+                "n_frame_pairs": int(self.pairs.sum()),
+                "n_samples_outside_grid": int(self.n_outside),
+                "cycles_averaged": float(self.pairs.sum() / self.frames_per_period),
+                "first_step": int(self.steps_range[0]),
+                "last_step": int(self.steps_range[1]),
+            }
+        )
         for key, value in (attrs or {}).items():
             ds.attrs[key] = value if isinstance(value, str | int | float) else json.dumps(value, default=str)
         return ds

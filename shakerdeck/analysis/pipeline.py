@@ -38,6 +38,7 @@ from shakerdeck.rundir.manifest import Manifest
 PHASE_OUTPUTS = ("phases.nc", "phases.json", "phases.png")
 """The files of a phase-resolved analysis."""
 
+
 def analyze_dumps(
     paths: Sequence[str | Path],
     frequency: float,
@@ -119,11 +120,14 @@ def analyze_dumps(
     infos = order_dumps([scan_dump(p) for p in paths])
     if check_frames is not None:
         check_frames(infos)
-    acc = CycleAccumulator(drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell,
-                           averaging=averaging)
+    acc = CycleAccumulator(
+        drive, float(width), grain_types, x_origin=x_origin, y_origin=y_origin, cell=cell, averaging=averaging
+    )
     if (provenance or {}).get("rundir"):
-        acc.outside_hint = ("the dump does not fit the run folder's container (manifest.json: container.width, "
-                            "inner_faces): check that it is this run's dump, its x and y columns in order")
+        acc.outside_hint = (
+            "the dump does not fit the run folder's container (manifest.json: container.width, "
+            "inner_faces): check that it is this run's dump, its x and y columns in order"
+        )
     phase_acc = None
     if phases is not None:
         if snapshots_per_cycle is not None:
@@ -131,21 +135,35 @@ def analyze_dumps(
         else:
             steps = [s for i in infos for s in i.steps]
             per = check_phases(phases, frames_per_period(steps, drive), from_spec=False)
-        phase_acc = PhaseAccumulator(drive, float(width), grain_types, phases, per, x_origin=x_origin,
-                                     y_origin=y_origin, cell=cell)
+        phase_acc = PhaseAccumulator(
+            drive, float(width), grain_types, phases, per, x_origin=x_origin, y_origin=y_origin, cell=cell
+        )
     if snapshots_per_cycle is not None:
         per_period = int(snapshots_per_cycle)
     else:
-        per_period = max(1, round(frames_per_period([s for i in infos for s in i.steps], drive))) \
-            if sum(len(i.steps) for i in infos) >= 2 else 1
-    wall_acc = WallFlowAccumulator(drive, float(width), grain_types, per_period, x_origin=x_origin,
-                                   y_origin=y_origin, cell=cell)
+        per_period = (
+            max(1, round(frames_per_period([s for i in infos for s in i.steps], drive)))
+            if sum(len(i.steps) for i in infos) >= 2
+            else 1
+        )
+    wall_acc = WallFlowAccumulator(
+        drive, float(width), grain_types, per_period, x_origin=x_origin, y_origin=y_origin, cell=cell
+    )
     feed = _Feed([acc, wall_acc] if phase_acc is None else [acc, wall_acc, phase_acc])
     depth_acc = None
     if depth is not None:
-        depth_acc = DepthAccumulator(drive, float(width), grain_types, per_period, depth=float(depth),
-                                     periodic=periodic_z, layers=depth_layers, x_origin=x_origin, y_origin=y_origin,
-                                     cell=cell)
+        depth_acc = DepthAccumulator(
+            drive,
+            float(width),
+            grain_types,
+            per_period,
+            depth=float(depth),
+            periodic=periodic_z,
+            layers=depth_layers,
+            x_origin=x_origin,
+            y_origin=y_origin,
+            cell=cell,
+        )
         feed.accumulators.append(depth_acc)
     for info in infos:
         traj = open_reader(info, extra_columns(info), timestep=drive.timestep, reader=reader)
@@ -154,19 +172,23 @@ def analyze_dumps(
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 CycleAverage(traj, info, fields).run(
-                    stop=info.n_frames, verbose=progress,
+                    stop=info.n_frames,
+                    verbose=progress,
                     progressbar_kwargs={"desc": f"analyse {info.path.name}", "unit": "frame"},
                 )
         except (ValueError, IndexError, OSError) as exc:
             if fields.raised:
-                raise   # a bug in the field code, not a bad file: keep its traceback
+                raise  # a bug in the field code, not a bad file: keep its traceback
             raise UserError(f"{info.path}: unreadable atom lines ({exc}); the file is corrupt") from exc
         finally:
             traj.close()
     differing = getattr(acc, "repeats_differing", [])
     if differing:
-        warnings.warn(f"{len(differing)} repeated step(s) (first {differing[0]}) hold other positions than their "
-                      "first copy, which is the one kept: are dumps of two runs mixed?", stacklevel=2)
+        warnings.warn(
+            f"{len(differing)} repeated step(s) (first {differing[0]}) hold other positions than their "
+            "first copy, which is the one kept: are dumps of two runs mixed?",
+            stacklevel=2,
+        )
     attrs = {
         "source_files": [str(i.path) for i in infos],
         "truncated_files": [str(i.path) for i in infos if i.truncated],
@@ -215,8 +237,9 @@ def analyze_dumps(
             depth_paths, depth_summary = write_depth(depth_acc, result.get("surface_height"), outdir, attrs, title)
             extra.update(depth_paths)
             result["depth_resolved"] = {k: depth_summary[k] for k in ("names", "depth_cm", "periodic_z")}
-            result["depth_resolved"]["wall_band_uy"] = {name: depth_summary["layers"][name]["both"]
-                                                        for name in depth_summary["names"]}
+            result["depth_resolved"]["wall_band_uy"] = {
+                name: depth_summary["layers"][name]["both"] for name in depth_summary["names"]
+            }
             if "plate_drag" in depth_summary:
                 drag = depth_summary["plate_drag"]
                 result["depth_resolved"]["plate_drag"] = {"difference": drag["difference"], "sem": drag["sem"]}
@@ -224,9 +247,11 @@ def analyze_dumps(
             written = sorted(p.name for p in (*out.values(), *extra.values()) if isinstance(p, Path))
             result[RECORD_KEY] = {**made_from, "outputs": written}
         write_json_atomic(out["pattern"], result, durable=False, default=str)
-    except OSError as exc:   # a read-only run folder, a full disk: nothing computed is claimed as written
-        raise UserError(f"cannot write the analysis to {outdir} ({exc.strerror or exc}); give a writable "
-                        "folder with -o OUTDIR", exit_code=1) from exc
+    except OSError as exc:  # a read-only run folder, a full disk: nothing computed is claimed as written
+        raise UserError(
+            f"cannot write the analysis to {outdir} ({exc.strerror or exc}); give a writable folder with -o OUTDIR",
+            exit_code=1,
+        ) from exc
     return {**out, **extra, "result": result, "dataset": ds}
 
 
@@ -243,9 +268,11 @@ def add_observable(result: dict, wall_acc: WallFlowAccumulator) -> None:
     result["wall_band_uy"] = obs.pop("headline")
     result["wall_class"] = {side: obs["wall_class"][side]["class"] for side in ("left", "right", "both")}
     result["wall_flow_observable"] = obs
-    result["method"]["wall_band_uy"] = ("one-period displacement per period, binned at the midpoint, "
-                                        "count-weighted over all start phases of the dump in the wall bands "
-                                        "(analysis/observable.py); sem from blocking over cycles")
+    result["method"]["wall_band_uy"] = (
+        "one-period displacement per period, binned at the midpoint, "
+        "count-weighted over all start phases of the dump in the wall bands "
+        "(analysis/observable.py); sem from blocking over cycles"
+    )
 
 
 def _write_netcdf(ds, path: Path) -> None:
@@ -276,8 +303,11 @@ def _write_phases(pds, result: dict, outdir: Path, title: str, made_from: dict |
     summary["source"] = {**result["source"], "surface_from": "pattern.json surface_height (half bulk packing)"}
     if made_from is not None:
         summary[RECORD_KEY] = made_from
-    paths = {"phases_nc": outdir / "phases.nc", "phases_json": outdir / "phases.json",
-             "phases_png": outdir / "phases.png"}
+    paths = {
+        "phases_nc": outdir / "phases.nc",
+        "phases_json": outdir / "phases.json",
+        "phases_png": outdir / "phases.png",
+    }
     if paths["phases_json"].exists():
         paths["phases_json"].unlink()
     _write_netcdf(pds, paths["phases_nc"])
@@ -332,16 +362,20 @@ def order_dumps(infos: Sequence[DumpInfo]) -> list[DumpInfo]:
     """
     ordered = sorted(infos, key=lambda i: int(i.steps[0]))
     if [i.path for i in ordered] != [i.path for i in infos]:
-        warnings.warn("dump files read in step order (sorted by their first step): "
-                      + " ".join(i.path.name for i in ordered), stacklevel=3)
+        warnings.warn(
+            "dump files read in step order (sorted by their first step): " + " ".join(i.path.name for i in ordered),
+            stacklevel=3,
+        )
     seen: set[int] = set()
     last: int | None = None
     for info in ordered:
         for step in (int(s) for s in info.steps):
             if last is not None and step < last and step not in seen:
-                raise UserError(f"{info.path}: step {step} lies before step {last} of the files read so far and "
-                                "is no repeat of a frame already read: the files overlap without matching (dumps "
-                                "of different runs or intervals?); give the dump files of one run")
+                raise UserError(
+                    f"{info.path}: step {step} lies before step {last} of the files read so far and "
+                    "is no repeat of a frame already read: the files overlap without matching (dumps "
+                    "of different runs or intervals?); give the dump files of one run"
+                )
             seen.add(step)
             last = step if last is None else max(last, step)
     return ordered
@@ -349,8 +383,11 @@ def order_dumps(infos: Sequence[DumpInfo]) -> list[DumpInfo]:
 
 def run_manifest(rundir: str | Path) -> Manifest:
     """The run's ``manifest.json`` (UserError if missing or unreadable)."""
-    return Manifest.read(rundir, missing="give a run directory made by `shakerdeck generate`, "
-                                         "or dump files with --frequency --amplitude --width --timestep")
+    return Manifest.read(
+        rundir,
+        missing="give a run directory made by `shakerdeck generate`, "
+        "or dump files with --frequency --amplitude --width --timestep",
+    )
 
 
 def run_state(rundir: str | Path) -> str:
@@ -401,8 +438,14 @@ def _snapshots_per_cycle(manifest: Manifest) -> int | None:
     return int(steps) // int(every) if steps and every else None
 
 
-def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progress: bool = True,
-                   reader: str = "fast", averaging: str = "period", phases: int | None = None) -> dict:
+def analyze_rundir(
+    rundir: str | Path,
+    outdir: str | Path | None = None,
+    progress: bool = True,
+    reader: str = "fast",
+    averaging: str = "period",
+    phases: int | None = None,
+) -> dict:
     """Analyse a run directory (drive, types and dump file from its manifest); outputs in ``RUNDIR/analysis``.
 
     ``averaging`` and ``phases`` as for :func:`analyze_dumps`; ``phases`` is checked against the spec's
@@ -414,17 +457,21 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
     averaging_of(averaging)
     if phases is not None:
         if p["snapshots_per_cycle"] is None:
-            raise UserError(f"{rundir}/manifest.json lacks spec.run.snapshots_per_cycle; regenerate the run "
-                            "directory to use --phases")
+            raise UserError(
+                f"{rundir}/manifest.json lacks spec.run.snapshots_per_cycle; regenerate the run "
+                "directory to use --phases"
+            )
         check_phases(phases, p["snapshots_per_cycle"], from_spec=True)
     state = run_state(rundir)
     if not p["dump"].is_file():
         raise UserError(_no_dump(rundir, p["dump"], state))
     if state != "done":
-        how = ("'stale' (status.json says running but its process is gone: killed or crashed)" if state == STALE
-               else f"'{state}'")
-        warnings.warn(f"{rundir}: run state is {how}, not 'done'; analysing the frames written so far",
-                      stacklevel=2)
+        how = (
+            "'stale' (status.json says running but its process is gone: killed or crashed)"
+            if state == STALE
+            else f"'{state}'"
+        )
+        warnings.warn(f"{rundir}: run state is {how}, not 'done'; analysing the frames written so far", stacklevel=2)
     check_deck(rundir, manifest)
     gamma_n = _gamma_n(manifest)
     provenance = {
@@ -436,10 +483,23 @@ def analyze_rundir(rundir: str | Path, outdir: str | Path | None = None, progres
     title = f"{rundir.name}  γ_n = {gamma_n:g}" if gamma_n is not None else rundir.name
     made_from = make_record(rundir, [p["dump"]], averaging=averaging, phases=phases, reader=reader)
     return analyze_dumps(
-        [p["dump"]], p["frequency"], p["amplitude"], p["width"], p["timestep"], p["grain_types"],
-        outdir if outdir is not None else rundir / "analysis", p["shake_start_step"],
-        x_origin=p["x_origin"], y_origin=p["y_origin"], progress=progress, provenance=provenance, title=title,
-        reader=reader, averaging=averaging, phases=phases, snapshots_per_cycle=p["snapshots_per_cycle"],
+        [p["dump"]],
+        p["frequency"],
+        p["amplitude"],
+        p["width"],
+        p["timestep"],
+        p["grain_types"],
+        outdir if outdir is not None else rundir / "analysis",
+        p["shake_start_step"],
+        x_origin=p["x_origin"],
+        y_origin=p["y_origin"],
+        progress=progress,
+        provenance=provenance,
+        title=title,
+        reader=reader,
+        averaging=averaging,
+        phases=phases,
+        snapshots_per_cycle=p["snapshots_per_cycle"],
         made_from=made_from,
         check_frames=functools.partial(_check_frames, rundir, manifest, state),
         **_slab_depth(manifest),
@@ -452,8 +512,10 @@ def _slab_depth(manifest: Manifest) -> dict[str, Any]:
     if manifest.dimension != 3 or manifest.slab is None:
         return {}
     if manifest.depth is None:
-        raise UserError("manifest.json slab.depth is missing or not a number: regenerate the run directory with "
-                        "`shakerdeck generate`")
+        raise UserError(
+            "manifest.json slab.depth is missing or not a number: regenerate the run directory with "
+            "`shakerdeck generate`"
+        )
     return {"depth": manifest.depth, "periodic_z": manifest.slab_front == "periodic"}
 
 
@@ -463,16 +525,19 @@ def _check_frames(rundir: Path, manifest: Manifest, state: str, infos: Sequence[
     problem = dump_mismatch(steps, manifest, done=state == "done")
     if problem:
         name = infos[0].path.relative_to(rundir) if infos[0].path.is_relative_to(rundir) else infos[0].path
-        raise UserError(f"{rundir}: {name} {problem}; run it again with `shakerdeck run {rundir} --force` (or "
-                        "analyse the dump file alone with its drive flags)")
+        raise UserError(
+            f"{rundir}: {name} {problem}; run it again with `shakerdeck run {rundir} --force` (or "
+            "analyse the dump file alone with its drive flags)"
+        )
 
 
 #: what the run's state says about a missing dump: (what happened, the command that gives one)
 _NO_DUMP = {
     "done": ("its run is done but the dump file {name} is gone (deleted?)", "run it again with `{run} --force`"),
-    "running": ("its run is still going (settling or in the transient) and writes {name} only in the average "
-                "phase",
-                "wait for it (`shakerdeck status {rundir}`)"),
+    "running": (
+        "its run is still going (settling or in the transient) and writes {name} only in the average phase",
+        "wait for it (`shakerdeck status {rundir}`)",
+    ),
     STALE: ("its run was killed before it wrote {name}", "continue it with `{run} --resume`"),
     "cancelled": ("its run was interrupted before it wrote {name}", "continue it with `{run} --resume`"),
     "failed": ("its run failed before it wrote {name}", "start it over with `{run} --force`"),
@@ -483,8 +548,10 @@ def _no_dump(rundir: Path, dump: Path, state: str) -> str:
     """The one line for a run folder without its dump file (a compressed copy is named)."""
     packed = [q.name for q in sorted(dump.parent.glob(dump.name + ".*")) if q.suffix in (".gz", ".bz2", ".xz", ".zst")]
     if packed:
-        return (f"{rundir}: the dump file {dump.name} is compressed ({packed[0]}): decompress it in place "
-                f"(e.g. gunzip {dump.parent / packed[0]}) and analyse again")
+        return (
+            f"{rundir}: the dump file {dump.name} is compressed ({packed[0]}): decompress it in place "
+            f"(e.g. gunzip {dump.parent / packed[0]}) and analyse again"
+        )
     what, fix = _NO_DUMP.get(state, ("no dump file {name} yet", "run it with `{run}`"))
     words = {"name": dump.name, "rundir": rundir, "run": f"shakerdeck run {rundir}"}
     return f"{rundir}: {what.format(**words)}; {fix.format(**words)}"
@@ -496,8 +563,9 @@ def sweep_members(path: str | Path) -> list[Path]:
     return sorted(d for d in path.iterdir() if d.is_dir() and (d / "manifest.json").is_file())
 
 
-def analyze_runs(dirs: Sequence[str | Path], progress: bool = True, reader: str = "fast",
-                 averaging: str = "period") -> tuple[list, list]:
+def analyze_runs(
+    dirs: Sequence[str | Path], progress: bool = True, reader: str = "fast", averaging: str = "period"
+) -> tuple[list, list]:
     """Analyse every run directory of a sweep (reusing up-to-date analyses made with the same ``averaging``):
     its records and their fields.
 

@@ -64,7 +64,7 @@ def _rolls(ax, pattern: dict | None, ms: float, annotate: bool) -> None:
         cx, cy = roll["centre"]
         ax.plot(cx, cy, marker="o", color="tab:red" if roll.get("kind") == "surface" else "tab:blue", ms=ms)
         if annotate:
-            ax.annotate(f'{roll["sense"]}', (cx, cy), textcoords="offset points", xytext=(4, 4), fontsize=8)
+            ax.annotate(f"{roll['sense']}", (cx, cy), textcoords="offset points", xytext=(4, 4), fontsize=8)
 
 
 def draw_field(ax, ds, pattern: dict | None, max_arrows_across: int = PANEL_ARROWS_ACROSS) -> float:
@@ -152,8 +152,10 @@ def sections(ds, pattern: dict | None, path: Path, title: str = "") -> Path:
     fig = new_figure((8, 5))
     axes = fig.subplots(1, 2, sharey=True)
     ytop = _ylim(ds, pattern)
-    for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "u_x"),
-                               (axes[1], "uy", SECTION_UY_FRACTION, "u_y")):
+    for ax, var, frac, lab in (
+        (axes[0], "ux", SECTION_UX_FRACTION, "u_x"),
+        (axes[1], "uy", SECTION_UY_FRACTION, "u_y"),
+    ):
         xs = section_x(ds, frac)
         y, v = section(ds, var, xs)
         _, e = section(ds, var + "_sem", xs)
@@ -197,9 +199,15 @@ def _map_grid(sets: Sequence, var: str, frac: float, yc: np.ndarray) -> np.ndarr
     return grid
 
 
-def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequence[float | None] = (),
-         lines: dict[str, list[tuple[float, str]]] | None = None, paper: dict[str, float] | None = None,
-         dpi: int = 120) -> Path:
+def fig3(
+    gammas: Sequence[float],
+    datasets: Sequence,
+    path: Path,
+    surfaces: Sequence[float | None] = (),
+    lines: dict[str, list[tuple[float, str]]] | None = None,
+    paper: dict[str, float] | None = None,
+    dpi: int = 120,
+) -> Path:
     """The paper's Fig. 3 over a sweep: grey-scale maps of the horizontal displacement per cycle at x = 0.3 L
     (left) and the vertical at x = 0.1 L (right; the paper's x = 30 and 10 for L = 100) versus height, γ_n
     decreasing on a log axis; white = positive (right, up), black = negative.
@@ -218,12 +226,17 @@ def fig3(gammas: Sequence[float], datasets: Sequence, path: Path, surfaces: Sequ
     yedges = np.arange(0.0, ymax + h, h)
     yc = 0.5 * (yedges[1:] + yedges[:-1])
     gedges = _log_edges(g)
-    surf = np.asarray([np.nan if v is None else v for v in surfaces], dtype=float)[order] if len(surfaces) \
+    surf = (
+        np.asarray([np.nan if v is None else v for v in surfaces], dtype=float)[order]
+        if len(surfaces)
         else np.full(len(g), np.nan)
+    )
     fig = new_figure((11, 5))
     axes = fig.subplots(1, 2, sharey=True)
-    for ax, var, frac, lab in ((axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
-                               (axes[1], "uy", SECTION_UY_FRACTION, "vertical")):
+    for ax, var, frac, lab in (
+        (axes[0], "ux", SECTION_UX_FRACTION, "horizontal"),
+        (axes[1], "uy", SECTION_UY_FRACTION, "vertical"),
+    ):
         grid = _map_grid(sets, var, frac, yc)
         bed = grid[yc < float(np.nanmax(surf)), :] if np.isfinite(surf).any() else grid
         vals = np.abs(bed[np.isfinite(bed)])

@@ -68,11 +68,15 @@ def run_inputs(rundir: str | Path, dumps: Sequence[str | Path]) -> dict[str, Any
     }
 
 
-def make_record(rundir: str | Path, dumps: Sequence[str | Path], *, averaging: str, phases: int | None,
-                reader: str) -> dict[str, Any]:
+def make_record(
+    rundir: str | Path, dumps: Sequence[str | Path], *, averaging: str, phases: int | None, reader: str
+) -> dict[str, Any]:
     """The record an analysis of ``rundir``'s ``dumps`` writes (taken before the dumps are read)."""
-    return {**run_inputs(rundir, dumps), "analysis_version": ANALYSIS_VERSION,
-            "options": {"averaging": averaging, "phases": phases, "reader": reader}}
+    return {
+        **run_inputs(rundir, dumps),
+        "analysis_version": ANALYSIS_VERSION,
+        "options": {"averaging": averaging, "phases": phases, "reader": reader},
+    }
 
 
 def read_record(outdir: str | Path) -> dict[str, Any] | None:
@@ -89,8 +93,9 @@ def _describe(inputs: dict[str, Any]) -> str:
     return f"a {inputs.get('run_state')} {inputs.get('engine') or 'unknown-engine'} run"
 
 
-def stale_reason(rundir: str | Path, outdir: str | Path | None = None, *, averaging: Any = ANY,
-                 phases: Any = ANY) -> str | None:
+def stale_reason(
+    rundir: str | Path, outdir: str | Path | None = None, *, averaging: Any = ANY, phases: Any = ANY
+) -> str | None:
     """Why the analysis in ``outdir`` (default ``RUNDIR/analysis``) is not one of ``rundir`` as it is now.
 
     Parameters
@@ -114,8 +119,10 @@ def stale_reason(rundir: str | Path, outdir: str | Path | None = None, *, averag
     if record is None:
         return f"{outdir} does not record what it was made from (made by an older shakerdeck)"
     if record.get("analysis_version") != ANALYSIS_VERSION:
-        return (f"{outdir} was made by analysis version {record.get('analysis_version')}, "
-                f"not {ANALYSIS_VERSION} (its numbers mean something else now)")
+        return (
+            f"{outdir} was made by analysis version {record.get('analysis_version')}, "
+            f"not {ANALYSIS_VERSION} (its numbers mean something else now)"
+        )
     dumps = [rundir / str(d.get("file")) for d in record.get("dumps") or []]
     now = run_inputs(rundir, dumps)
     if not dumps:
@@ -135,7 +142,8 @@ def stale_reason(rundir: str | Path, outdir: str | Path | None = None, *, averag
     return None
 
 
-def is_current(rundir: str | Path, outdir: str | Path | None = None, *, averaging: Any = ANY,
-               phases: Any = ANY) -> bool:
+def is_current(
+    rundir: str | Path, outdir: str | Path | None = None, *, averaging: Any = ANY, phases: Any = ANY
+) -> bool:
     """Whether the analysis in ``outdir`` still stands for ``rundir`` (:func:`stale_reason` is None)."""
     return stale_reason(rundir, outdir, averaging=averaging, phases=phases) is None

@@ -110,12 +110,14 @@ def with_excess(s: PointStats, k: float, measured: bool) -> PointStats:
     inflated = None if s.blocked_se is None else math.sqrt(k) * s.blocked_se
     if s.spread_se is not None and (inflated is None or s.spread_se >= inflated):
         return PointStats(s.n, s.mean, s.spread_se, "spread", s.chi2, s.dof, s.spread_se, s.blocked_se)
-    return PointStats(s.n, s.mean, inflated, "inflated" if measured else "blocked", s.chi2, s.dof, s.spread_se,
-                      s.blocked_se)
+    return PointStats(
+        s.n, s.mean, inflated, "inflated" if measured else "blocked", s.chi2, s.dof, s.spread_se, s.blocked_se
+    )
 
 
-def map_stats(points: Mapping[Key, tuple[Sequence[float], Sequence[float | None]]]) \
-        -> tuple[dict[Key, PointStats], float, float, int]:
+def map_stats(
+    points: Mapping[Key, tuple[Sequence[float], Sequence[float | None]]],
+) -> tuple[dict[Key, PointStats], float, float, int]:
     """Every point's :class:`PointStats` (key → (the seeds' u, their blocked SEs)), the excess k, Σχ², Σν."""
     raw = {key: raw_stats(us, sems) for key, (us, sems) in points.items() if us}
     k, tot, dof = excess(list(raw.values()))

@@ -115,12 +115,20 @@ def _blocked(n: np.ndarray, s: np.ndarray, block_cycles: int) -> tuple[float, st
         cycles *= 2
     if levels:
         best = max(levels, key=lambda k: levels[k])
-        return levels[best], f"blocking over cycles: largest SE over blocks of {', '.join(levels)} cycles " \
-                             f"(at least {MIN_BLOCKS} blocks), taken at {best}", levels
+        return (
+            levels[best],
+            f"blocking over cycles: largest SE over blocks of {', '.join(levels)} cycles "
+            f"(at least {MIN_BLOCKS} blocks), taken at {best}",
+            levels,
+        )
     se, b = finest if finest is not None else (float("nan"), 0)
     if b >= FALLBACK_MIN_BLOCKS and math.isfinite(se):
-        return se, f"blocking over cycles: only {b} blocks of {block_cycles} cycles (fewer than {MIN_BLOCKS}; " \
-                   "a rough estimate)", {str(block_cycles): se}
+        return (
+            se,
+            f"blocking over cycles: only {b} blocks of {block_cycles} cycles (fewer than {MIN_BLOCKS}; "
+            "a rough estimate)",
+            {str(block_cycles): se},
+        )
     return float("nan"), "too few cycles for blocking", {}
 
 
@@ -129,8 +137,13 @@ def _stats(n: np.ndarray, s: np.ndarray, var: np.ndarray, n_rows: int, blocks) -
     total = float(n.sum())
     mean = float(s.sum() / total) if total > 0 else float("nan")
     sem_ind = float(math.sqrt(var.sum()) / total) if total > 0 else float("nan")
-    out: dict[str, Any] = {"mean": mean, "sem": sem_ind, "n_rows": int(n_rows), "n_samples": int(total),
-           "sem_independent": sem_ind}
+    out: dict[str, Any] = {
+        "mean": mean,
+        "sem": sem_ind,
+        "n_rows": int(n_rows),
+        "n_samples": int(total),
+        "sem_independent": sem_ind,
+    }
     if blocks is not None:
         bn, bs, block_cycles = blocks
         sem, method, levels = _blocked(bn, bs, block_cycles)
@@ -138,11 +151,13 @@ def _stats(n: np.ndarray, s: np.ndarray, var: np.ndarray, n_rows: int, blocks) -
             out["sem"] = sem
         else:
             method += "; independent-samples SE (an underestimate when cycles are correlated)"
-        out.update(sem_method=method, n_blocks=int((bn > 0).sum()), block_cycles=int(block_cycles),
-                   sem_by_block_cycles=levels)
+        out.update(
+            sem_method=method, n_blocks=int((bn > 0).sum()), block_cycles=int(block_cycles), sem_by_block_cycles=levels
+        )
     else:
-        out["sem_method"] = "independent samples (the field has no block sums; an underestimate when cycles " \
-                            "are correlated)"
+        out["sem_method"] = (
+            "independent samples (the field has no block sums; an underestimate when cycles are correlated)"
+        )
     return out
 
 

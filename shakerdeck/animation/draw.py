@@ -25,13 +25,13 @@ from shakerdeck.animation.scene import MovieFrame, Scene
 from shakerdeck.errors import UserError
 
 COLORS = ("speed", "ux", "uy", "type")
-HIGHLIGHT = (1.0, 0.0, 1.0)      # magenta: grains passed as ``highlight`` (tracers); in no colour map used here
+HIGHLIGHT = (1.0, 0.0, 1.0)  # magenta: grains passed as ``highlight`` (tracers); in no colour map used here
 WALL_FACE, WALL_EDGE, FLAT_WALL = "0.65", "0.45", "0.25"
 WIDTH_PX, DPI = 800, 100
 MAX_AXES_HEIGHT_IN = 9.0
 MARGIN_IN = {"left": 0.75, "right": 1.25, "bottom": 0.55, "top": 0.2}
-DEPTH_SHADE = 0.55               # 3D front view: a grain at z = D blended this far towards white
-TOP_GAP_IN = 0.8                 # 3D: between the front view and the top view below it
+DEPTH_SHADE = 0.55  # 3D front view: a grain at z = D blended this far towards white
+TOP_GAP_IN = 0.8  # 3D: between the front view and the top view below it
 
 
 def check_color(color: str) -> str:
@@ -62,8 +62,9 @@ class Painter:
         Atom ids drawn in magenta on top (tracers).
     """
 
-    def __init__(self, scene: Scene, color: str = "speed", ymax: float | None = None,
-                 highlight: Sequence[int] = ()) -> None:
+    def __init__(
+        self, scene: Scene, color: str = "speed", ymax: float | None = None, highlight: Sequence[int] = ()
+    ) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.collections import EllipseCollection
         from matplotlib.colors import BoundaryNorm, Colormap, ListedColormap, Normalize
@@ -75,8 +76,10 @@ class Painter:
         grain_ids = scene.data_ids[np.isin(scene.data_types, scene.grain_types)]
         missing = self.highlight[~np.isin(self.highlight, grain_ids)]
         if missing.size:
-            raise UserError(f"--highlight: no grain has atom id {', '.join(str(i) for i in missing[:5])} "
-                            f"(the grains' ids are {int(grain_ids.min())} … {int(grain_ids.max())})")
+            raise UserError(
+                f"--highlight: no grain has atom id {', '.join(str(i) for i in missing[:5])} "
+                f"(the grains' ids are {int(grain_ids.min())} … {int(grain_ids.max())})"
+            )
         if ymax is not None and not (math.isfinite(ymax) and ymax > 0):
             raise UserError(f"--ymax must be a positive height in cm (got {ymax!r})")
         A, r = scene.drive.amplitude, scene.r_max
@@ -128,8 +131,15 @@ class Painter:
             label = "u_x = v_x − v_wall (cm/s)" if self.color == "ux" else "u_y (cm/s)"
 
         def discs(**kw):
-            coll = EllipseCollection(widths=[], heights=[], angles=[], units="xy", offsets=np.zeros((0, 2)),
-                                     offset_transform=ax.transData, **kw)
+            coll = EllipseCollection(
+                widths=[],
+                heights=[],
+                angles=[],
+                units="xy",
+                offsets=np.zeros((0, 2)),
+                offset_transform=ax.transData,
+                **kw,
+            )
             ax.add_collection(coll)
             return coll
 
@@ -138,7 +148,7 @@ class Painter:
         self.tracers = discs(facecolors=[HIGHLIGHT], edgecolors="none", linewidths=0.0)
         self.grains.set_array(np.zeros(0))
         mappable = self.grains
-        if self.three_d:   # colours set per grain (shaded by depth): the colour bar gets its own mappable
+        if self.three_d:  # colours set per grain (shaded by depth): the colour bar gets its own mappable
             from matplotlib.cm import ScalarMappable
 
             self.grains.set_array(None)
@@ -152,8 +162,17 @@ class Painter:
         (self.side_hi,) = ax.plot([], [], color=FLAT_WALL, lw=2.0, solid_capstyle="butt")
         (self.floor,) = ax.plot([], [], color=FLAT_WALL, lw=2.0, solid_capstyle="butt")
         (self.lid,) = ax.plot([], [], color=FLAT_WALL, lw=2.0, solid_capstyle="butt")
-        self.label = ax.text(0.015, 0.985, "", transform=ax.transAxes, va="top", ha="left", family="monospace",
-                             fontsize=9, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"})
+        self.label = ax.text(
+            0.015,
+            0.985,
+            "",
+            transform=ax.transAxes,
+            va="top",
+            ha="left",
+            family="monospace",
+            fontsize=9,
+            bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
+        )
 
     def _top_view(self, left: float, bottom: float, width: float, height: float) -> None:
         """The x–z axes under the front view (3D), with its own disc collections and plate lines."""
@@ -169,8 +188,15 @@ class Painter:
         ax.set_title("top view (looking down; higher grains on top)", fontsize=9)
 
         def discs(**kw):
-            coll = EllipseCollection(widths=[], heights=[], angles=[], units="xy", offsets=np.zeros((0, 2)),
-                                     offset_transform=ax.transData, **kw)
+            coll = EllipseCollection(
+                widths=[],
+                heights=[],
+                angles=[],
+                units="xy",
+                offsets=np.zeros((0, 2)),
+                offset_transform=ax.transData,
+                **kw,
+            )
             ax.add_collection(coll)
             return coll
 
@@ -276,8 +302,10 @@ class Painter:
         drive = self.scene.drive
         phase = drive.phase(frame.time)
         above = int(np.count_nonzero(frame.xy[grains, 1] - frame.radius[grains] > self.ylim[1]))
-        text = (f"t = {frame.time:8.4f} s   cycle {math.floor(frame.time * drive.frequency + 1e-9)}\n"
-                f"drive phase {360.0 * phase:5.1f}°   x_wall = {round(drive.wall_x(frame.time), 2) + 0.0:+6.2f} cm")
+        text = (
+            f"t = {frame.time:8.4f} s   cycle {math.floor(frame.time * drive.frequency + 1e-9)}\n"
+            f"drive phase {360.0 * phase:5.1f}°   x_wall = {round(drive.wall_x(frame.time), 2) + 0.0:+6.2f} cm"
+        )
         if above:
             text += f"\n{above} grain{'s' if above > 1 else ''} above the view"
         self.label.set_text(text)

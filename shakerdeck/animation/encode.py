@@ -74,7 +74,7 @@ class _Gif:
 
     def __init__(self, path: Path, fps: float, size: tuple[int, int]) -> None:
         self.path, self.duration = path, max(20, round(1000.0 / fps / 10) * 10)
-        self.frames: list[Any] = []   # PIL images, imported when the first frame comes
+        self.frames: list[Any] = []  # PIL images, imported when the first frame comes
 
     def add(self, rgb: np.ndarray) -> None:
         from PIL import Image
@@ -95,12 +95,35 @@ class _Mp4:
     def __init__(self, path: Path, fps: float, size: tuple[int, int]) -> None:
         exe = shutil.which("ffmpeg")
         if exe is None:
-            raise UserError("writing an .mp4 needs ffmpeg, which is not on PATH: install it (Debian: "
-                            "apt-get install ffmpeg) or write a .gif")
+            raise UserError(
+                "writing an .mp4 needs ffmpeg, which is not on PATH: install it (Debian: "
+                "apt-get install ffmpeg) or write a .gif"
+            )
         w, h = size
-        cmd = [exe, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
-               "-r", f"{fps:g}", "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4",
-               str(path)]
+        cmd = [
+            exe,
+            "-y",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-s",
+            f"{w}x{h}",
+            "-r",
+            f"{fps:g}",
+            "-i",
+            "-",
+            "-an",
+            "-vcodec",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+            "-f",
+            "mp4",
+            str(path),
+        ]
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
         assert self.proc.stdin is not None and self.proc.stderr is not None  # both are pipes
         self.stdin, self.stderr = self.proc.stdin, self.proc.stderr
@@ -126,13 +149,23 @@ class _Mp4:
 def _bar(total: int, show: bool, desc: str):
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, desc=desc, unit="frame", disable=not show, file=sys.stderr, dynamic_ncols=True,
-                mininterval=0.5)
+    return tqdm(
+        total=total, desc=desc, unit="frame", disable=not show, file=sys.stderr, dynamic_ncols=True, mininterval=0.5
+    )
 
 
-def make_movie(rundir: str | os.PathLike[str], output: str | os.PathLike[str] | None = None, *,
-               cycles: str | None = None, every: int = 1, color: str = "speed", fps: float = DEFAULT_FPS,
-               ymax: float | None = None, highlight: Sequence[int] = (), progress: bool = True) -> Written:
+def make_movie(
+    rundir: str | os.PathLike[str],
+    output: str | os.PathLike[str] | None = None,
+    *,
+    cycles: str | None = None,
+    every: int = 1,
+    color: str = "speed",
+    fps: float = DEFAULT_FPS,
+    ymax: float | None = None,
+    highlight: Sequence[int] = (),
+    progress: bool = True,
+) -> Written:
     """Render a run folder's dump frames into a GIF or an MP4 (by the suffix of ``output``).
 
     Parameters
@@ -168,8 +201,10 @@ def make_movie(rundir: str | os.PathLike[str], output: str | os.PathLike[str] | 
     scene = load_scene(root)
     indices = select_frames(scene.cycles(), cycles, every)
     if out.suffix.lower() == ".gif" and len(indices) > MAX_GIF_FRAMES:
-        raise UserError(f"{len(indices)} frames are too many for a GIF (at most {MAX_GIF_FRAMES}); choose fewer "
-                        "with --cycles A:B or --every K, or write an .mp4")
+        raise UserError(
+            f"{len(indices)} frames are too many for a GIF (at most {MAX_GIF_FRAMES}); choose fewer "
+            "with --cycles A:B or --every K, or write an .mp4"
+        )
     painter = Painter(scene, color, ymax=ymax, highlight=highlight)
     times = scene.times()
     try:
@@ -185,14 +220,23 @@ def make_movie(rundir: str | os.PathLike[str], output: str | os.PathLike[str] | 
                 writer.abort()
                 raise
     except OSError as exc:
-        raise UserError(f"-o {out}: cannot write the movie ({exc.strerror or exc}); choose another -o",
-                        exit_code=1) from exc
-    return Written(path=out, frames=len(indices), size=painter.size, dump=scene.dump.path, source=scene.source,
-                   first_time=float(times[indices[0]]), last_time=float(times[indices[-1]]))
+        raise UserError(
+            f"-o {out}: cannot write the movie ({exc.strerror or exc}); choose another -o", exit_code=1
+        ) from exc
+    return Written(
+        path=out,
+        frames=len(indices),
+        size=painter.size,
+        dump=scene.dump.path,
+        source=scene.source,
+        first_time=float(times[indices[0]]),
+        last_time=float(times[indices[-1]]),
+    )
 
 
-def still(scene: Scene, time: float, *, color: str = "speed", ymax: float | None = None,
-          highlight: Sequence[int] = ()) -> tuple[np.ndarray, Painter, int]:
+def still(
+    scene: Scene, time: float, *, color: str = "speed", ymax: float | None = None, highlight: Sequence[int] = ()
+) -> tuple[np.ndarray, Painter, int]:
     """The picture of the frame nearest to ``time`` (s since the shake start): RGB pixels, the painter that
     drew them (its :meth:`Painter.to_pixel` maps cm to pixels) and the frame's index."""
     index = nearest_frame(scene.times(), time)
@@ -201,8 +245,15 @@ def still(scene: Scene, time: float, *, color: str = "speed", ymax: float | None
     return painter.draw(frame), painter, index
 
 
-def make_still(rundir: str | os.PathLike[str], time: float, output: str | os.PathLike[str] | None = None, *,
-               color: str = "speed", ymax: float | None = None, highlight: Sequence[int] = ()) -> Written:
+def make_still(
+    rundir: str | os.PathLike[str],
+    time: float,
+    output: str | os.PathLike[str] | None = None,
+    *,
+    color: str = "speed",
+    ymax: float | None = None,
+    highlight: Sequence[int] = (),
+) -> Written:
     """Write one PNG of the frame nearest to ``time`` (s since the shake start); default
     ``RUNDIR/frame-T.png``. Parameters as :func:`make_movie`."""
     from PIL import Image
@@ -218,8 +269,10 @@ def make_still(rundir: str | os.PathLike[str], time: float, output: str | os.Pat
         with replaced_atomically(out) as part:
             Image.fromarray(rgb, "RGB").save(part, format="PNG")
     except OSError as exc:
-        raise UserError(f"-o {out}: cannot write the picture ({exc.strerror or exc}); choose another -o",
-                        exit_code=1) from exc
+        raise UserError(
+            f"-o {out}: cannot write the picture ({exc.strerror or exc}); choose another -o", exit_code=1
+        ) from exc
     t = float(scene.times()[index])
-    return Written(path=out, frames=1, size=painter.size, dump=scene.dump.path, source=scene.source,
-                   first_time=t, last_time=t)
+    return Written(
+        path=out, frames=1, size=painter.size, dump=scene.dump.path, source=scene.source, first_time=t, last_time=t
+    )

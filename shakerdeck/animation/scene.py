@@ -34,21 +34,21 @@ class Scene:
 
     rundir: Path
     dump: DumpInfo
-    source: str                     # "movie" (every atom) or "analysis" (grains only)
+    source: str  # "movie" (every atom) or "analysis" (grains only)
     drive: Drive
-    width: float                    # L, inner faces x = 0 and x = L at rest
-    height: float                   # H, the lid's inner face
-    bed_height: float               # estimated settled bed height
+    width: float  # L, inner faces x = 0 and x = L at rest
+    height: float  # H, the lid's inner face
+    bed_height: float  # estimated settled bed height
     grain_types: tuple[int, ...]
     wall_types: tuple[int, ...]
-    flat: FlatWalls | None          # the deck's flat walls at rest (None: none)
+    flat: FlatWalls | None  # the deck's flat walls at rest (None: none)
     r_max: float
-    data_ids: np.ndarray            # every atom of initial.data, by id
+    data_ids: np.ndarray  # every atom of initial.data, by id
     data_types: np.ndarray
     data_radius: np.ndarray
-    data_xy: np.ndarray             # (n, 2) positions at rest
-    depth: float = 0.0              # a 3D slab's inner depth D (plates at z = 0 and D); 0 in 2D
-    periodic_z: bool = False        # a 3D slab with z periodic (walls.front = "periodic")
+    data_xy: np.ndarray  # (n, 2) positions at rest
+    depth: float = 0.0  # a 3D slab's inner depth D (plates at z = 0 and D); 0 in 2D
+    periodic_z: bool = False  # a 3D slab with z periodic (walls.front = "periodic")
     data_z: np.ndarray | None = None  # (n,) z at rest (3D)
 
     @property
@@ -77,7 +77,7 @@ class MovieFrame:
     xy: np.ndarray
     radius: np.ndarray
     velocity: np.ndarray | None
-    z: np.ndarray | None = None      # 3D: the atoms' z (cm); None in 2D
+    z: np.ndarray | None = None  # 3D: the atoms' z (cm); None in 2D
 
 
 def _need(value: Any, path: str) -> Any:
@@ -98,8 +98,9 @@ def _pick_dump(rundir: Path, manifest: Manifest) -> tuple[DumpInfo, str]:
             pass  # no complete frame yet: fall back to the analysis dump
     path = rundir / str(_need(manifest.dump.file if manifest.dump else None, "dump.file"))
     if not path.is_file():
-        raise UserError(f"{rundir} has no dumps yet ({path.relative_to(rundir)} is missing): run "
-                        f"`shakerdeck run {rundir}` first")
+        raise UserError(
+            f"{rundir} has no dumps yet ({path.relative_to(rundir)} is missing): run `shakerdeck run {rundir}` first"
+        )
     return scan_dump(path), "analysis"
 
 
@@ -107,8 +108,10 @@ def check_rundir(rundir: str | os.PathLike[str]) -> Path:
     """``rundir`` as a Path if it is a folder (one-line error otherwise)."""
     root = Path(rundir)
     if root.exists() and not root.is_dir():
-        raise UserError(f"{root} is a file, not a run folder; give the folder `shakerdeck generate` wrote "
-                        "(write the movie elsewhere with -o FILE)")
+        raise UserError(
+            f"{root} is a file, not a run folder; give the folder `shakerdeck generate` wrote "
+            "(write the movie elsewhere with -o FILE)"
+        )
     if not root.is_dir():
         raise UserError(f"{root}: no such run folder; give a folder written by `shakerdeck generate`")
     return root
@@ -128,26 +131,38 @@ def load_scene(rundir: str | Path) -> Scene:
     m = Manifest.read(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")
     info, source = _pick_dump(root, m)
     d, box = m.drive or DriveBlock(), m.container or Container()
-    drive = Drive(frequency=float(_need(d.frequency, "drive.frequency")),
-                  amplitude=float(_need(d.amplitude, "drive.amplitude")),
-                  timestep=float(_need(m.timestep, "timestep")),
-                  shake_start_step=int(_need(d.phase_origin_step, "drive.phase_origin_step")))
+    drive = Drive(
+        frequency=float(_need(d.frequency, "drive.frequency")),
+        amplitude=float(_need(d.amplitude, "drive.amplitude")),
+        timestep=float(_need(m.timestep, "timestep")),
+        shake_start_step=int(_need(d.phase_origin_step, "drive.phase_origin_step")),
+    )
     data = read_data(root / m.data_file)
     types = m.types or Types()
     three_d = {}
     if m.dimension == 3 and m.slab is not None:
         if m.depth is None:
-            raise UserError("manifest.json slab.depth is missing or not a number: regenerate the run folder with "
-                            "`shakerdeck generate`")
+            raise UserError(
+                "manifest.json slab.depth is missing or not a number: regenerate the run folder with "
+                "`shakerdeck generate`"
+            )
         three_d = {"depth": m.depth, "periodic_z": m.slab_front == "periodic", "data_z": data["x"][:, 2].copy()}
     return Scene(
-        rundir=root, dump=info, source=source, drive=drive,
-        width=float(_need(box.width, "container.width")), height=float(_need(box.wall_height, "container.wall_height")),
+        rundir=root,
+        dump=info,
+        source=source,
+        drive=drive,
+        width=float(_need(box.width, "container.width")),
+        height=float(_need(box.wall_height, "container.wall_height")),
         bed_height=m.bed_height or 0.0,
         grain_types=types.grain if types.grain is not None else (1,),
         wall_types=types.wall if types.wall is not None else (2,),
-        flat=flat_walls(m), r_max=float(data["radius"].max()),
-        data_ids=data["ids"], data_types=data["types"], data_radius=data["radius"], data_xy=data["x"][:, :2],
+        flat=flat_walls(m),
+        r_max=float(data["radius"].max()),
+        data_ids=data["ids"],
+        data_types=data["types"],
+        data_radius=data["radius"],
+        data_xy=data["x"][:, :2],
         **three_d,
     )
 
@@ -185,7 +200,16 @@ def read_frames(scene: Scene, indices: Sequence[int] | np.ndarray) -> Iterator[M
                     if velocity is not None:
                         vwall = np.tile([scene.drive.wall_velocity(t), 0.0], (int(walls.sum()), 1))
                         velocity = np.concatenate([velocity, vwall])
-                yield MovieFrame(index=int(i), step=f.step, time=t, ids=ids, types=types, xy=xy, radius=radius,
-                                 velocity=velocity, z=z)
+                yield MovieFrame(
+                    index=int(i),
+                    step=f.step,
+                    time=t,
+                    ids=ids,
+                    types=types,
+                    xy=xy,
+                    radius=radius,
+                    velocity=velocity,
+                    z=z,
+                )
     finally:
         reader.close()

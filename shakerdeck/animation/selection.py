@@ -47,8 +47,10 @@ def select_frames(cycles_of_frames: np.ndarray, cycles: str | None = None, every
     c = np.asarray(cycles_of_frames, dtype=float)
     picked = np.flatnonzero((c >= lo - 1e-9) & (c < hi - 1e-9))
     if picked.size == 0:
-        raise UserError(f"--cycles {cycles}: no frame there; the dump holds cycles {c.min():.4g} to {c.max():.4g} "
-                        "since the shake start")
+        raise UserError(
+            f"--cycles {cycles}: no frame there; the dump holds cycles {c.min():.4g} to {c.max():.4g} "
+            "since the shake start"
+        )
     return picked[::every]
 
 
@@ -65,6 +67,8 @@ def nearest_frame(times: np.ndarray, t: float) -> int:
         raise UserError(f"--frame must be a time in s since the shake start (got {t!r})")
     gap = float(np.min(np.diff(times))) if len(times) > 1 else 0.0
     if t < times[0] - gap or t > times[-1] + gap:
-        raise UserError(f"--frame {t:g}: no frame near that time; the dump holds t = {times[0]:.6g} to "
-                        f"{times[-1]:.6g} s since the shake start")
+        raise UserError(
+            f"--frame {t:g}: no frame near that time; the dump holds t = {times[0]:.6g} to "
+            f"{times[-1]:.6g} s since the shake start"
+        )
     return int(np.argmin(np.abs(times - t)))

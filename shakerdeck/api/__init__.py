@@ -34,8 +34,7 @@ from shakerdeck.studies.runner import StudyOutcome
 
 # the stages' outcomes, as the API hands them back, shown as a table in a notebook; the campaigns' tables as
 # DataFrames
-dress([RunOutcome, Submission, PointStatus, Written, StudyOutcome, CrosscheckOutcome, MapOutcome,
-       ReproductionOutcome])
+dress([RunOutcome, Submission, PointStatus, Written, StudyOutcome, CrosscheckOutcome, MapOutcome, ReproductionOutcome])
 furnish([StudyOutcome, CrosscheckOutcome, MapOutcome, ReproductionOutcome])
 
 __all__ = [

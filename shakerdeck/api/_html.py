@@ -22,7 +22,7 @@ MAX_ITEMS = 4
 
 
 def _cut(text: str) -> str:
-    return text if len(text) <= MAX_CELL else text[:MAX_CELL - 1] + "…"
+    return text if len(text) <= MAX_CELL else text[: MAX_CELL - 1] + "…"
 
 
 def short(value: Any) -> str:
@@ -52,18 +52,23 @@ def short(value: Any) -> str:
 
 def table(title: str, rows: Iterable[tuple[str, Any]]) -> str:
     """An HTML table of ``(name, value)`` rows under ``title``; names and values escaped."""
-    body = "".join(f"<tr><th style=\"text-align:left\">{html.escape(str(name))}</th>"
-                   f"<td style=\"text-align:left\">{html.escape(short(value))}</td></tr>"
-                   for name, value in rows)
-    return (f"<table class=\"shakerdeck\"><caption style=\"text-align:left\"><b>{html.escape(title)}</b></caption>"
-            f"{body}</table>")
+    body = "".join(
+        f'<tr><th style="text-align:left">{html.escape(str(name))}</th>'
+        f'<td style="text-align:left">{html.escape(short(value))}</td></tr>'
+        for name, value in rows
+    )
+    return (
+        f'<table class="shakerdeck"><caption style="text-align:left"><b>{html.escape(title)}</b></caption>'
+        f"{body}</table>"
+    )
 
 
 def dataclass_html(obj: Any) -> str:
     """The table of a dataclass: one row per field that is not None (a method: ``cls._repr_html_ =
     dataclass_html``)."""
-    rows = [(f.name, getattr(obj, f.name)) for f in dataclasses.fields(obj)
-            if f.repr and getattr(obj, f.name) is not None]
+    rows = [
+        (f.name, getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.repr and getattr(obj, f.name) is not None
+    ]
     return table(type(obj).__name__, rows)
 
 

@@ -13,15 +13,29 @@ import re
 
 #: flags that take no value: their Python spelling
 SWITCHES = {
-    "force": "force=True", "resume": "resume=True", "report-only": "report_only=True",
-    "then-analyze": "then_analyze=True", "resubmit-failed": "resubmit_failed=True", "dry-run": "dry_run=True",
-    "engine-check": "engine_check=True", "limit-damping": "limit_damping=True", "quick": "mode='quick'",
-    "full": "mode='full'", "no-progress": "progress=False",
+    "force": "force=True",
+    "resume": "resume=True",
+    "report-only": "report_only=True",
+    "then-analyze": "then_analyze=True",
+    "resubmit-failed": "resubmit_failed=True",
+    "dry-run": "dry_run=True",
+    "engine-check": "engine_check=True",
+    "limit-damping": "limit_damping=True",
+    "quick": "mode='quick'",
+    "full": "mode='full'",
+    "no-progress": "progress=False",
 }
 
 #: flags whose Python argument has another name
-RENAMED = {"time": "time_limit", "param": "params", "variant": "variants", "map": "maps", "gamma-n": "gamma_n",
-           "case": "cases", "var": "variables"}
+RENAMED = {
+    "time": "time_limit",
+    "param": "params",
+    "variant": "variants",
+    "map": "maps",
+    "gamma-n": "gamma_n",
+    "case": "cases",
+    "var": "variables",
+}
 
 #: the CLI's flags that no API function takes (what they do is the CLI's: its output, its exit status)
 CLI_ONLY = {"format", "help", "json", "list-rules", "strict", "collapse"}
@@ -32,17 +46,40 @@ LISTS = {"variant", "map"}
 SPLIT_LISTS = {"select", "ignore", "highlight", "seeds", "grain-types", "case"}
 
 #: lowercase words that are a flag's value (not the message's next word)
-CHOICES = {"lammps", "liggghts", "reference", "exact", "stock", "period", "half-period", "local", "slurm", "pbs",
-           "speed", "ux", "uy", "type", "sphere", "disc", "frequency", "amplitude", "gamma", "drive_velocity",
-           "json", "text"}
+CHOICES = {
+    "lammps",
+    "liggghts",
+    "reference",
+    "exact",
+    "stock",
+    "period",
+    "half-period",
+    "local",
+    "slurm",
+    "pbs",
+    "speed",
+    "ux",
+    "uy",
+    "type",
+    "sphere",
+    "disc",
+    "frequency",
+    "amplitude",
+    "gamma",
+    "drive_velocity",
+    "json",
+    "text",
+}
 
 _PLACEHOLDER = re.compile(r"[A-Z][A-Z_]*(?::[A-Z][A-Z_]*)?")
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 _NUMBERS = re.compile(r"[-+\d.eE]+(,[-+\d.eE]+)+")
 _TRAIL = ":,;)."
 _FLAG = re.compile(r"(?<![\w`-])(--[a-z][a-z-]*|-o)(?![\w-])(?: (\S+))?")
-_COMMAND = re.compile(r"(`?)shakerdeck (run|generate|analyze|status|plugin|reproduce)\b"
-                      r"((?: +(?:-[-\w]+|[^\s`]+))*)(`?)")
+_COMMAND = re.compile(
+    r"(`?)shakerdeck (run|generate|analyze|status|plugin|reproduce)\b"
+    r"((?: +(?:-[-\w]+|[^\s`]+))*)(`?)"
+)
 
 
 def _is_value(flag: str, token: str) -> bool:
@@ -50,9 +87,15 @@ def _is_value(flag: str, token: str) -> bool:
         return False
     if flag in ("-o", "map"):
         return token[:1] in "/.~'\"" or bool(_PLACEHOLDER.fullmatch(token)) or "/" in token
-    return (token in CHOICES or token[:1] in "'\"/." or "=" in token or bool(_NUMBER.fullmatch(token))
-            or bool(_PLACEHOLDER.fullmatch(token)) or bool(re.fullmatch(r"[\d.]*:[\d.]*", token))
-            or bool(_NUMBERS.fullmatch(token)))
+    return (
+        token in CHOICES
+        or token[:1] in "'\"/."
+        or "=" in token
+        or bool(_NUMBER.fullmatch(token))
+        or bool(_PLACEHOLDER.fullmatch(token))
+        or bool(re.fullmatch(r"[\d.]*:[\d.]*", token))
+        or bool(_NUMBERS.fullmatch(token))
+    )
 
 
 def _literal(text: str) -> str:
@@ -94,11 +137,14 @@ def _flags(text: str, output: str) -> str:
         trail = ""
         if value is not None:
             stripped = value.rstrip(_TRAIL)
-            trail, value = value[len(stripped):], stripped
+            trail, value = value[len(stripped) :], stripped
         if flag == "-o" and not (value and _is_value("-o", value)):
-            return output + ("" if m.group(2) is None or (m.group(2) == "folder" and output == "folder")
-                             else " " + _flags(m.group(2), output))
-        if value is None and m.string[m.end():m.end() + 1] == ":":
+            return output + (
+                ""
+                if m.group(2) is None or (m.group(2) == "folder" and output == "folder")
+                else " " + _flags(m.group(2), output)
+            )
+        if value is None and m.string[m.end() : m.end() + 1] == ":":
             return _name(flag, output)  # "--select: unknown rule" -> "select: unknown rule"
         spelled, took = _flag_text(flag, value or None, output)
         if took:
@@ -115,7 +161,7 @@ def _command(m: re.Match[str]) -> str:
     trail = ""
     if tokens and not tick:
         stripped = tokens[-1].rstrip(_TRAIL)
-        trail, tokens[-1] = tokens[-1][len(stripped):], stripped
+        trail, tokens[-1] = tokens[-1][len(stripped) :], stripped
     positional: list[str] = []
     keywords: list[str] = []
     i = 0

@@ -11,9 +11,15 @@ from shakerdeck.deckcheck.finding import Finding
 
 
 @api_call
-def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = False,
-         select: Iterable[str] | None = None, ignore: Iterable[str] | None = None,
-         variables: Mapping[str, str] | None = None) -> list[Finding]:
+def lint(
+    target: PathLike,
+    *,
+    engine: str | None = None,
+    engine_check: bool = False,
+    select: Iterable[str] | None = None,
+    ignore: Iterable[str] | None = None,
+    variables: Mapping[str, str] | None = None,
+) -> list[Finding]:
     """Every finding of a LAMMPS/LIGGGHTS deck (ours or hand-written) or of a run folder's deck.
 
     Parameters
@@ -57,5 +63,6 @@ def lint(target: PathLike, *, engine: str | None = None, engine_check: bool = Fa
 
     select = select.split(",") if isinstance(select, str) else select
     ignore = ignore.split(",") if isinstance(ignore, str) else ignore
-    return lint_target(Path(target), engine=engine, engine_check=engine_check, select=select, ignore=ignore,
-                       variables=variables)
+    return lint_target(
+        Path(target), engine=engine, engine_check=engine_check, select=select, ignore=ignore, variables=variables
+    )

@@ -58,9 +58,12 @@ def _drive(manifest: Manifest):
     from shakerdeck.analysis.drive import Drive
 
     d = manifest.drive or DriveBlock()
-    return Drive(frequency=_need(d.frequency, "drive.frequency"), amplitude=_need(d.amplitude, "drive.amplitude"),
-                 timestep=_need(manifest.timestep, "timestep"),
-                 shake_start_step=_need(d.phase_origin_step, "drive.phase_origin_step"))
+    return Drive(
+        frequency=_need(d.frequency, "drive.frequency"),
+        amplitude=_need(d.amplitude, "drive.amplitude"),
+        timestep=_need(manifest.timestep, "timestep"),
+        shake_start_step=_need(d.phase_origin_step, "drive.phase_origin_step"),
+    )
 
 
 def _dump_info(rundir: Path, manifest: Manifest, dump: str):
@@ -80,8 +83,10 @@ def _dump_info(rundir: Path, manifest: Manifest, dump: str):
         warnings.simplefilter("ignore")
         info = scan_dump(path)
     if info.truncated:
-        raise UserError(f"{path}: the last frame is incomplete (the run is still writing it?); "
-                        "read the universe when the run is done")
+        raise UserError(
+            f"{path}: the last frame is incomplete (the run is still writing it?); "
+            "read the universe when the run is done"
+        )
     return info
 
 
@@ -96,14 +101,16 @@ def frame_times(rundir: Path, dump: str = "analysis") -> pd.DataFrame:
 def _frame_table(manifest: Manifest, steps: np.ndarray) -> pd.DataFrame:
     drive = _drive(manifest)
     drive_time = np.array([drive.time(int(s)) for s in steps])
-    return pd.DataFrame({
-        "step": steps,
-        "time": steps * _need(manifest.timestep, "timestep"),
-        "drive_time": drive_time,
-        "drive_phase": [drive.phase(t) for t in drive_time],
-        "wall_x": [drive.wall_x(t) for t in drive_time],
-        "phase": run_phase(manifest, steps),
-    })
+    return pd.DataFrame(
+        {
+            "step": steps,
+            "time": steps * _need(manifest.timestep, "timestep"),
+            "drive_time": drive_time,
+            "drive_phase": [drive.phase(t) for t in drive_time],
+            "wall_x": [drive.wall_x(t) for t in drive_time],
+            "phase": run_phase(manifest, steps),
+        }
+    )
 
 
 def _frame_data_class():
@@ -141,20 +148,27 @@ def open_universe(rundir: Path, dump: str = "analysis", reader: str = "fast") ->
     manifest = Manifest.read(rundir, missing="give a run folder made by generate")
     info = _dump_info(rundir, manifest, dump)
     extra = [c for c in info.columns if c not in ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")]
-    if info.binary:   # MDAnalysis reads no LAMMPS binary dump: our parser and streaming reader (dumpbin)
+    if info.binary:  # MDAnalysis reads no LAMMPS binary dump: our parser and streaming reader (dumpbin)
         topology, cls = dumpbin.binary_topology_class(), dumpbin.binary_reader_class()
     else:
         topology, cls = "LAMMPSDUMP", _fast_reader_class() if reader == "fast" else DumpReader
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            u = MDAnalysis.Universe(str(info.path), topology_format=topology, format=cls,
-                                    dt=_need(manifest.timestep, "timestep"), additional_columns=extra)
+            u = MDAnalysis.Universe(
+                str(info.path),
+                topology_format=topology,
+                format=cls,
+                dt=_need(manifest.timestep, "timestep"),
+                additional_columns=extra,
+            )
         except (ValueError, IndexError, OSError) as exc:
             raise UserError(f"{info.path}: MDAnalysis cannot read this dump ({exc})") from exc
     if u.trajectory.n_frames != info.n_frames:
-        raise UserError(f"{info.path}: MDAnalysis sees {u.trajectory.n_frames} frames, the file holds "
-                        f"{info.n_frames}; the dump is corrupt")
+        raise UserError(
+            f"{info.path}: MDAnalysis sees {u.trajectory.n_frames} frames, the file holds "
+            f"{info.n_frames}; the dump is corrupt"
+        )
     u.trajectory.add_transformations(_frame_data_class()(info.lo, _frame_table(manifest, info.steps)))
     types = u.atoms.types.astype(int)
     kinds = manifest.types or Types()
@@ -172,7 +186,7 @@ def read_thermo(rundir: Path) -> pd.DataFrame:
     except (UserError, OSError, ValueError):
         engine = None
     if engine == "reference":
-        raise UserError(f"{rundir}: the reference engine writes no thermo log; run it with engine=\"lammps\"")
+        raise UserError(f'{rundir}: the reference engine writes no thermo log; run it with engine="lammps"')
     path = rundir / LOGS.get(str(engine), "log.lammps")
     if not path.is_file():
         raise UserError(f"{rundir} has no {path.name} yet: run it first (run.run())")

@@ -19,12 +19,25 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
 #: axis labels (with units) of the quantities the helpers plot
-LABELS = {"gamma_n": "γ_n (dyn·s/cm²)", "B": "B (s)", "amplitude": "A (cm)", "frequency": "f (Hz)",
-          "mu": "μ", "gamma_s": "γ_s (1/s)", "surface_height": "surface height (cm)",
-          "wall_band_uy": "wall-band u_y (cm/s)", "n_bulk_rolls": "bulk rolls", "n_surface_rolls": "surface rolls",
-          "ux": "u_x (cm/s)", "uy": "u_y (cm/s)", "packing": "packing (area fraction)", "Time": "t (s)",
-          "c_ke_grains": "kinetic energy of the grains (erg)", "v_wall_x": "wall x (cm)",
-          "v_y_max": "highest grain y (cm)"}
+LABELS = {
+    "gamma_n": "γ_n (dyn·s/cm²)",
+    "B": "B (s)",
+    "amplitude": "A (cm)",
+    "frequency": "f (Hz)",
+    "mu": "μ",
+    "gamma_s": "γ_s (1/s)",
+    "surface_height": "surface height (cm)",
+    "wall_band_uy": "wall-band u_y (cm/s)",
+    "n_bulk_rolls": "bulk rolls",
+    "n_surface_rolls": "surface rolls",
+    "ux": "u_x (cm/s)",
+    "uy": "u_y (cm/s)",
+    "packing": "packing (area fraction)",
+    "Time": "t (s)",
+    "c_ke_grains": "kinetic energy of the grains (erg)",
+    "v_wall_x": "wall x (cm)",
+    "v_y_max": "highest grain y (cm)",
+}
 #: knobs plotted on a log axis
 LOG_KNOBS = {"gamma_n", "B", "gamma_s"}
 
@@ -81,15 +94,23 @@ def drawn(ds: xr.Dataset, pattern: dict[str, Any] | None, min_count: int | None 
     return keep
 
 
-def field(ds: xr.Dataset, pattern: dict[str, Any] | None, ax: Axes | None = None, *,
-          background: str | None = "packing", min_count: int | None = None) -> Axes:
+def field(
+    ds: xr.Dataset,
+    pattern: dict[str, Any] | None,
+    ax: Axes | None = None,
+    *,
+    background: str | None = "packing",
+    min_count: int | None = None,
+) -> Axes:
     """The cycle-averaged velocity as arrows (in the cells :func:`drawn` keeps, arrows
     scaled to the 90th-percentile speed of the bed's cells, :func:`bulk`; the key in cm/s), the container, the
     free surface and the rolls' centres, over ``background`` (a variable of ``ds`` in grey, e.g. ``packing`` or
     ``count``; None: none)."""
     if background is not None and background not in ds.data_vars:
-        raise UserError(f"background= must be a variable of the fields ({', '.join(map(str, ds.data_vars))}) or None "
-                        f"(got {background!r})")
+        raise UserError(
+            f"background= must be a variable of the fields ({', '.join(map(str, ds.data_vars))}) or None "
+            f"(got {background!r})"
+        )
     count = ds["count"].values
     keep = drawn(ds, pattern, min_count)
     ax = axes(ax)
@@ -106,8 +127,7 @@ def field(ds: xr.Dataset, pattern: dict[str, Any] | None, ax: Axes | None = None
     ref = float(np.nanpercentile(speed, 90)) if np.isfinite(speed).any() else 0.0
     ref = ref if ref > 0 else 1.0
     X, Y = np.meshgrid(x, y)
-    q = ax.quiver(X, Y, ux, uy, angles="xy", scale_units="xy", scale=ref / (0.9 * h), color="tab:red",
-                  width=0.005)
+    q = ax.quiver(X, Y, ux, uy, angles="xy", scale_units="xy", scale=ref / (0.9 * h), color="tab:red", width=0.005)
     ax.quiverkey(q, 0.9, 0.96, ref, f"{ref:.2g} cm/s", labelpos="W", coordinates="axes", fontproperties={"size": 8})
     surface = (pattern or {}).get("surface_height")
     filled_top = float(y[keep.any(axis=1)].max()) + h if keep.any() else float(y[-1]) if len(y) else 1.0
@@ -127,8 +147,15 @@ def field(ds: xr.Dataset, pattern: dict[str, Any] | None, ax: Axes | None = None
     return ax
 
 
-def profile(ds: xr.Dataset, pattern: dict[str, Any] | None, var: str = "uy", x: float | None = None,
-            ax: Axes | None = None, *, min_count: int | None = None) -> Axes:
+def profile(
+    ds: xr.Dataset,
+    pattern: dict[str, Any] | None,
+    var: str = "uy",
+    x: float | None = None,
+    ax: Axes | None = None,
+    *,
+    min_count: int | None = None,
+) -> Axes:
     """``var`` against height in the column of cells that holds ``x`` (cm, container frame; default the paper's
     sections: x = 0.1 L for ``uy``, 0.3 L otherwise), with its standard error as a band where the fields have one;
     only the cells :func:`drawn` keeps."""
@@ -164,19 +191,21 @@ def _wall_band_uy(folder: Path, rundir: str) -> tuple[float, float]:
         return math.nan, math.nan
 
 
-def sweep(table: pd.DataFrame, folder: Path, y: str = "wall_band_uy", x: str | None = None,
-          ax: Axes | None = None) -> Axes:
+def sweep(
+    table: pd.DataFrame, folder: Path, y: str = "wall_band_uy", x: str | None = None, ax: Axes | None = None
+) -> Axes:
     """A column of a sweep table against the swept knob (default: the first knob that varies, else γ_n);
     ``y = "wall_band_uy"`` reads each run's wall-band u_y and draws its standard error as error bars."""
-    knobs = list(table.columns[1:list(table.columns).index("state")]) if "state" in table.columns else ["gamma_n"]
+    knobs = list(table.columns[1 : list(table.columns).index("state")]) if "state" in table.columns else ["gamma_n"]
     if x is None:
         x = next((k for k in knobs if table[k].nunique() > 1), knobs[0])
     numeric = _numeric(table)
     if x not in table.columns:
         raise UserError(f"x= must be a column of sweep.csv ({', '.join(numeric)}) (got {x!r})")
     if y != "wall_band_uy" and y not in numeric:
-        raise UserError(f"y= must be 'wall_band_uy' or a numeric column of sweep.csv ({', '.join(numeric)}) "
-                        f"(got {y!r})")
+        raise UserError(
+            f"y= must be 'wall_band_uy' or a numeric column of sweep.csv ({', '.join(numeric)}) (got {y!r})"
+        )
     ax = axes(ax)
     order = table.sort_values(x)
     if y == "wall_band_uy":

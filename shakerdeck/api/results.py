@@ -24,8 +24,9 @@ else:  # imported on first use; the annotations still resolve (typing.get_type_h
     matplotlib, pd, xr = LazyModule("matplotlib"), LazyModule("pandas"), LazyModule("xarray")
 
 FIGURES = ("fig2", "sections", "phases")
-DUMP_DRIVE = frozenset({"frequency", "amplitude", "width", "timestep", "grain_types", "shake_start_step", "x_origin",
-                        "y_origin", "cell"})
+DUMP_DRIVE = frozenset(
+    {"frequency", "amplitude", "width", "timestep", "grain_types", "shake_start_step", "x_origin", "y_origin", "cell"}
+)
 
 
 class Analysis:
@@ -76,10 +77,15 @@ class Analysis:
         if isinstance(both.get("mean"), int | float):
             sem = both.get("sem")
             band = f"{both['mean']:+.3g}" + (f" ± {sem:.2g}" if isinstance(sem, int | float) else "")
-        rows += [("pattern", pat.get("pattern")), ("bulk rolls", pat.get("n_bulk_rolls")),
-                 ("surface rolls", pat.get("n_surface_rolls")), ("wall flow", pat.get("wall_flow")),
-                 ("wall-band u_y (cm/s)", band), ("surface height (cm)", pat.get("surface_height")),
-                 ("figures", list(self.figures))]
+        rows += [
+            ("pattern", pat.get("pattern")),
+            ("bulk rolls", pat.get("n_bulk_rolls")),
+            ("surface rolls", pat.get("n_surface_rolls")),
+            ("wall flow", pat.get("wall_flow")),
+            ("wall-band u_y (cm/s)", band),
+            ("surface height (cm)", pat.get("surface_height")),
+            ("figures", list(self.figures)),
+        ]
         return _html.table("Analysis", [(k, v) for k, v in rows if v is not None])
 
     @property
@@ -134,15 +140,21 @@ class Analysis:
         import pandas as pd
 
         bands = self.pattern.get("wall_band_uy") or {}
-        rows = {side: {k: v for k, v in (band or {}).items() if not isinstance(v, dict)}
-                for side, band in bands.items()}
+        rows = {
+            side: {k: v for k, v in (band or {}).items() if not isinstance(v, dict)} for side, band in bands.items()
+        }
         df = pd.DataFrame.from_dict(rows, orient="index")
         df.index.name = "band"
         return df
 
     @api_call
-    def plot_field(self, *, ax: matplotlib.axes.Axes | None = None, background: str | None = "packing",
-                   min_count: int | None = None) -> matplotlib.axes.Axes:
+    def plot_field(
+        self,
+        *,
+        ax: matplotlib.axes.Axes | None = None,
+        background: str | None = "packing",
+        min_count: int | None = None,
+    ) -> matplotlib.axes.Axes:
         """Draw the cycle-averaged velocity: arrows (cells of few samples left out, scaled to the 90th-percentile
         speed below the surface, the key in cm/s), the container, the surface and the rolls' centres, over
         ``background`` in grey.
@@ -166,8 +178,14 @@ class Analysis:
         return plots.field(self.fields, self.pattern, ax, background=background, min_count=min_count)
 
     @api_call
-    def plot_profile(self, var: str = "uy", *, x: float | None = None, ax: matplotlib.axes.Axes | None = None,
-                     min_count: int | None = None) -> matplotlib.axes.Axes:
+    def plot_profile(
+        self,
+        var: str = "uy",
+        *,
+        x: float | None = None,
+        ax: matplotlib.axes.Axes | None = None,
+        min_count: int | None = None,
+    ) -> matplotlib.axes.Axes:
         """Draw ``var`` (cm/s for ``ux``, ``uy``) against height y (cm) in the column of cells that holds ``x``
         (cm, container frame; default the paper's Fig. 3 sections, 0.1 L for ``uy`` and 0.3 L otherwise), its
         standard error as a band, cells of fewer than ``min_count`` samples left out (as :meth:`plot_field`);
@@ -199,8 +217,15 @@ class Analysis:
         ``phases_nc``, ``phases_json``, ``phases_png``), as the call that wrote them named them."""
         if self._written:
             return {k: v for k, v in self._written.items() if isinstance(v, Path)}
-        names = {"fields": "fields.nc", "pattern": "pattern.json", "fig2": "fig2.png", "sections": "sections.png",
-                 "phases_nc": "phases.nc", "phases_json": "phases.json", "phases_png": "phases.png"}
+        names = {
+            "fields": "fields.nc",
+            "pattern": "pattern.json",
+            "fig2": "fig2.png",
+            "sections": "sections.png",
+            "phases_nc": "phases.nc",
+            "phases_json": "phases.json",
+            "phases_png": "phases.png",
+        }
         return {k: self.folder / n for k, n in names.items() if self._on_disk(n)}
 
     @property
@@ -231,8 +256,11 @@ class SweepAnalysis:
     @property
     def files(self) -> dict[str, Path]:
         """The files by name (``csv``, ``transitions``, ``fig3``), as the call that wrote them named them."""
-        return self._written or {"csv": self.folder / "sweep.csv", "transitions": self.folder / "transitions.json",
-                                 "fig3": self.folder / "fig3.png"}
+        return self._written or {
+            "csv": self.folder / "sweep.csv",
+            "transitions": self.folder / "transitions.json",
+            "fig3": self.folder / "fig3.png",
+        }
 
     def __repr__(self) -> str:
         try:
@@ -277,8 +305,9 @@ class SweepAnalysis:
         return cast(dict[str, Any], json.loads((self.folder / "transitions.json").read_text()))
 
     @api_call
-    def plot(self, y: str = "wall_band_uy", *, x: str | None = None,
-             ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+    def plot(
+        self, y: str = "wall_band_uy", *, x: str | None = None, ax: matplotlib.axes.Axes | None = None
+    ) -> matplotlib.axes.Axes:
         """Draw ``y`` against the swept knob ``x`` (default: the first knob that varies, else γ_n; log axis for
         γ_n): ``wall_band_uy`` (each run's wall-band u_y, cm/s, with its standard error) or a numeric column of
         :attr:`table`; onto ``ax`` if given, else a new figure. Returns the axes."""
@@ -300,11 +329,24 @@ def _load_netcdf(path: Path) -> xr.Dataset:
 
 
 @api_call
-def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: float, width: float,
-                  timestep: float, grain_types: Sequence[int] = (1,), outdir: PathLike | None = None,
-                  shake_start_step: int = 0, x_origin: float = 0.0, y_origin: float = 0.0,
-                  cell: float | None = None, phases: int | None = None, averaging: str = "period",
-                  reader: str = "fast", progress: bool = True) -> Analysis:
+def analyze_dumps(
+    paths: Sequence[PathLike],
+    *,
+    frequency: float,
+    amplitude: float,
+    width: float,
+    timestep: float,
+    grain_types: Sequence[int] = (1,),
+    outdir: PathLike | None = None,
+    shake_start_step: int = 0,
+    x_origin: float = 0.0,
+    y_origin: float = 0.0,
+    cell: float | None = None,
+    phases: int | None = None,
+    averaging: str = "period",
+    reader: str = "fast",
+    progress: bool = True,
+) -> Analysis:
     """Analyse LAMMPS/LIGGGHTS ``dump custom`` files (``id type x y z``) of one run, read in order.
 
     Parameters
@@ -340,16 +382,37 @@ def analyze_dumps(paths: Sequence[PathLike], *, frequency: float, amplitude: flo
     if not files:
         raise UserError("no dump file given; pass RUNDIR or DUMP files")
     out = Path(outdir) if outdir is not None else files[0].parent / "analysis"
-    written = analyse(files, frequency, amplitude, width, timestep, list(grain_types), out, shake_start_step,
-                      cell=cell, x_origin=x_origin, y_origin=y_origin, progress=progress, reader=reader,
-                      averaging=averaging, phases=phases)
+    written = analyse(
+        files,
+        frequency,
+        amplitude,
+        width,
+        timestep,
+        list(grain_types),
+        out,
+        shake_start_step,
+        cell=cell,
+        x_origin=x_origin,
+        y_origin=y_origin,
+        progress=progress,
+        reader=reader,
+        averaging=averaging,
+        phases=phases,
+    )
     return Analysis._of_call(out, written)
 
 
 @api_call
-def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = None, phases: int | None = None,
-            averaging: str = "period", reader: str = "fast", progress: bool = True,
-            **dump_drive: Any) -> Analysis | SweepAnalysis:
+def analyze(
+    paths: PathLike | Sequence[PathLike],
+    *,
+    outdir: PathLike | None = None,
+    phases: int | None = None,
+    averaging: str = "period",
+    reader: str = "fast",
+    progress: bool = True,
+    **dump_drive: Any,
+) -> Analysis | SweepAnalysis:
     """Analyse what ``paths`` names, as ``shakerdeck analyze`` does.
 
     Parameters
@@ -395,8 +458,10 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
         if not p.exists():
             raise UserError(f"{p}: no such file or folder; give a run folder, a sweep folder or dump files")
         if not (p.is_dir() or p.is_file()):
-            raise UserError(f"{p} is not a regular file or folder (a device, FIFO or socket); give a run folder, "
-                            "a sweep folder or dump files")
+            raise UserError(
+                f"{p} is not a regular file or folder (a device, FIFO or socket); give a run folder, "
+                "a sweep folder or dump files"
+            )
     seen: dict[Path, Path] = {}
     for p in items:
         twin = seen.setdefault(p.resolve(), p)
@@ -408,25 +473,29 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
     if not dirs:
         need = [n for n in ("frequency", "amplitude", "width", "timestep") if dump_drive.get(n) is None]
         if need:
-            raise UserError(f"dump files need the drive: pass {' '.join('--' + n for n in need)} (or give a "
-                            "run folder)")
-        return analyze_dumps(items, outdir=outdir, phases=phases, averaging=averaging, reader=reader,
-                             progress=progress, **dump_drive)
+            raise UserError(
+                f"dump files need the drive: pass {' '.join('--' + n for n in need)} (or give a run folder)"
+            )
+        return analyze_dumps(
+            items, outdir=outdir, phases=phases, averaging=averaging, reader=reader, progress=progress, **dump_drive
+        )
     if dump_drive:
-        raise UserError(f"{', '.join(sorted(dump_drive))}: only for dump files; a run folder's manifest gives "
-                        "the drive")
+        raise UserError(
+            f"{', '.join(sorted(dump_drive))}: only for dump files; a run folder's manifest gives the drive"
+        )
     if len(dirs) == 1 and (dirs[0] / "manifest.json").is_file():
-        return analyze_run(dirs[0], outdir=outdir, phases=phases, averaging=averaging, reader=reader,
-                           progress=progress)
+        return analyze_run(dirs[0], outdir=outdir, phases=phases, averaging=averaging, reader=reader, progress=progress)
     for flag, value, default in (("--phases", phases, None), ("--averaging", averaging, "period")):
         if value != default:
-            raise UserError(f"{flag} works on one run folder or on dump files, not on a sweep; analyse the "
-                            "run folder alone")
+            raise UserError(
+                f"{flag} works on one run folder or on dump files, not on a sweep; analyse the run folder alone"
+            )
     if len(dirs) == 1:
         members = sweep_members(dirs[0])
         if not members:
-            raise UserError(f"{dirs[0]}: neither a run folder (manifest.json) nor a sweep folder "
-                            "(subfolders with manifest.json)")
+            raise UserError(
+                f"{dirs[0]}: neither a run folder (manifest.json) nor a sweep folder (subfolders with manifest.json)"
+            )
         target = Path(outdir) if outdir is not None else dirs[0] / "analysis"
     else:
         missing = [str(d) for d in dirs if not (d / "manifest.json").is_file()]
@@ -439,8 +508,15 @@ def analyze(paths: PathLike | Sequence[PathLike], *, outdir: PathLike | None = N
 
 
 @api_call
-def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int | None = None,
-                averaging: str = "period", reader: str = "fast", progress: bool = True) -> Analysis:
+def analyze_run(
+    rundir: PathLike,
+    *,
+    outdir: PathLike | None = None,
+    phases: int | None = None,
+    averaging: str = "period",
+    reader: str = "fast",
+    progress: bool = True,
+) -> Analysis:
     """Analyse one run folder (see :meth:`RunFolder.analyze`)."""
     from shakerdeck.analysis.pipeline import analyze_rundir
 
@@ -450,8 +526,9 @@ def analyze_run(rundir: PathLike, *, outdir: PathLike | None = None, phases: int
 
 
 @api_call
-def analyze_sweep(rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str = "fast",
-                  progress: bool = True) -> SweepAnalysis:
+def analyze_sweep(
+    rundirs: Sequence[PathLike], outdir: PathLike, *, reader: str = "fast", progress: bool = True
+) -> SweepAnalysis:
     """Analyse every run folder of a sweep (reusing up-to-date analyses) and write the sweep's files.
 
     Parameters

@@ -126,16 +126,23 @@ class RunFolder(os.PathLike[str]):
         try:
             st = self.status
             rows += [("state", st.state), ("cycles done", st.cycles_done), ("engine", st.engine or "not run yet")]
-            rows += [(name, value) for name, value in (("reason", st.reason), ("escaped grains", st.escaped_grains))
-                     if value is not None]
+            rows += [
+                (name, value)
+                for name, value in (("reason", st.reason), ("escaped grains", st.escaped_grains))
+                if value is not None
+            ]
         except (UserError, OSError):
             rows.append(("state", "unreadable"))
         try:
             m = self._manifest()
             drive = m.drive or DriveBlock()
-            rows += [("grains", m.container.n_grains if m.container else None), ("width (cm)", m.width),
-                     ("γ_n (dyn·s/cm²)", m.gamma_n), ("amplitude (cm)", drive.amplitude),
-                     ("frequency (Hz)", drive.frequency)]
+            rows += [
+                ("grains", m.container.n_grains if m.container else None),
+                ("width (cm)", m.width),
+                ("γ_n (dyn·s/cm²)", m.gamma_n),
+                ("amplitude (cm)", drive.amplitude),
+                ("frequency (Hz)", drive.frequency),
+            ]
         except (UserError, OSError, AttributeError):
             rows.append(("manifest", "none"))
         try:
@@ -179,12 +186,29 @@ class RunFolder(os.PathLike[str]):
         rs = run_state(self.path)
         s = rs.status
         escaped = s.get("escaped_grains")
-        return RunStatus(rs.rundir, rs.state, int(s.get("cycles_done") or 0), s.get("engine"), s.get("reason"),
-                         None if escaped is None else int(escaped), rs.note, rs.hint, dict(s))
+        return RunStatus(
+            rs.rundir,
+            rs.state,
+            int(s.get("cycles_done") or 0),
+            s.get("engine"),
+            s.get("reason"),
+            None if escaped is None else int(escaped),
+            rs.note,
+            rs.hint,
+            dict(s),
+        )
 
     @api_call
-    def run(self, *, np: int = 1, engine: str | None = None, resume: bool = False, force: bool = False,
-            progress: bool = True, check: bool = True) -> RunOutcome:
+    def run(
+        self,
+        *,
+        np: int = 1,
+        engine: str | None = None,
+        resume: bool = False,
+        force: bool = False,
+        progress: bool = True,
+        check: bool = True,
+    ) -> RunOutcome:
         """Run the folder to its end (LAMMPS in-process or with MPI, LIGGGHTS, or the reference integrator).
 
         Parameters
@@ -230,8 +254,15 @@ class RunFolder(os.PathLike[str]):
         return out
 
     @api_call
-    def analyze(self, *, phases: int | None = None, averaging: str = "period", outdir: PathLike | None = None,
-                reader: str = "fast", progress: bool = True) -> Analysis:
+    def analyze(
+        self,
+        *,
+        phases: int | None = None,
+        averaging: str = "period",
+        outdir: PathLike | None = None,
+        reader: str = "fast",
+        progress: bool = True,
+    ) -> Analysis:
         """Cycle-averaged velocity field, rolls and pictures of the run's dumps (``RUNDIR/analysis``).
 
         Parameters
@@ -274,8 +305,9 @@ class RunFolder(os.PathLike[str]):
         >>> run.analysis.folder == result.folder                     # served again while the run is unchanged
         True
         """
-        return analyze_run(self.path, outdir=outdir, phases=phases, averaging=averaging, reader=reader,
-                           progress=progress)
+        return analyze_run(
+            self.path, outdir=outdir, phases=phases, averaging=averaging, reader=reader, progress=progress
+        )
 
     @property
     def analysis(self) -> Analysis:
@@ -294,8 +326,9 @@ class RunFolder(os.PathLike[str]):
         reason = stale_reason(self.path, folder)
         if reason is not None:
             options = (read_record(folder) or {}).get("options") or {}
-            args = ", ".join(f"{k}={options[k]!r}" for k in ("phases", "averaging")
-                             if options.get(k) not in (None, "period"))
+            args = ", ".join(
+                f"{k}={options[k]!r}" for k in ("phases", "averaging") if options.get(k) not in (None, "period")
+            )
             raise UserError(f"{reason}: not served; redo it with run.analyze({args})")
         return Analysis(folder)
 
@@ -362,8 +395,9 @@ class RunFolder(os.PathLike[str]):
         return grains.read_thermo(self.path)
 
     @api_call
-    def plot_thermo(self, column: str = "c_ke_grains", *,
-                    ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+    def plot_thermo(
+        self, column: str = "c_ke_grains", *, ax: matplotlib.axes.Axes | None = None
+    ) -> matplotlib.axes.Axes:
         """Draw a column of :attr:`thermo` (default the grains' kinetic energy, erg) against time (s), the averaged
         cycles shaded; onto ``ax`` if given, else a new figure. Returns the axes."""
         from shakerdeck.api import plots
@@ -371,8 +405,14 @@ class RunFolder(os.PathLike[str]):
         return plots.thermo(self.thermo, column, ax)
 
     @api_call
-    def lint(self, *, engine_check: bool = False, select: Iterable[str] | None = None,
-             ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
+    def lint(
+        self,
+        *,
+        engine_check: bool = False,
+        select: Iterable[str] | None = None,
+        ignore: Iterable[str] | None = None,
+        variables: Mapping[str, str] | None = None,
+    ) -> list[Finding]:
         """Every lint finding of the run's deck, checked with its manifest (see :func:`shakerdeck.deckcheck`)."""
         from shakerdeck.api.checks import lint
 
@@ -380,8 +420,15 @@ class RunFolder(os.PathLike[str]):
 
 
 @api_call
-def generate(spec: Spec | PathLike, rundir: PathLike, *, seed: int | None = None, engine: str = "lammps",
-             model: str = "exact", force: bool = False) -> RunFolder:
+def generate(
+    spec: Spec | PathLike,
+    rundir: PathLike,
+    *,
+    seed: int | None = None,
+    engine: str = "lammps",
+    model: str = "exact",
+    force: bool = False,
+) -> RunFolder:
     """Write a complete run folder for ``spec``: deck, initial data file, ``manifest.json``.
 
     Parameters

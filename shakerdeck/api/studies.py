@@ -15,11 +15,24 @@ from shakerdeck.studies.runner import StudyOutcome
 
 
 @api_call
-def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *,
-          at: Mapping[str, Values] | None = None, engine: str = "lammps", phases: int | None = None,
-          scheduler: str = "local", np: int = 1, max_parallel: int | None = None, partition: str | None = None,
-          time_limit: str | None = None, account: str | None = None, resubmit_failed: bool = False,
-          progress: bool = True, max_points: int | None = MAX_POINTS) -> StudyOutcome:
+def study(
+    spec: Spec | PathLike,
+    vary: Mapping[str, Values],
+    folder: PathLike,
+    *,
+    at: Mapping[str, Values] | None = None,
+    engine: str = "lammps",
+    phases: int | None = None,
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+    max_points: int | None = MAX_POINTS,
+) -> StudyOutcome:
     """One knob at a time: run, analyse and tabulate what each knob does to the flow.
 
     Parameters
@@ -59,10 +72,24 @@ def study(spec: Spec | PathLike, vary: Mapping[str, Values], folder: PathLike, *
 
     vary_values, at_values = params_of(vary, "--vary"), params_of(at or {}, "--at")
     base, spec_path = spec_and_path(spec)
-    return run_study(base, knobs_of(vary_values, "--vary"), knobs_of(at_values, "--at"), outdir=folder,
-                     spec_path=spec_path, engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                     partition=partition, time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
-                     phases=phases, progress=progress, max_points=point_limit(max_points))
+    return run_study(
+        base,
+        knobs_of(vary_values, "--vary"),
+        knobs_of(at_values, "--at"),
+        outdir=folder,
+        spec_path=spec_path,
+        engine=engine,
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        resubmit_failed=resubmit_failed,
+        phases=phases,
+        progress=progress,
+        max_points=point_limit(max_points),
+    )
 
 
 def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
@@ -82,12 +109,23 @@ def reproduction_mode(folder: PathLike | None, mode: str | None) -> str:
 
 
 @api_call
-def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: Spec | PathLike | None = None,
-              seeds: int | None = None, report_only: bool = False, maps: Sequence[PathLike] = (),
-              scheduler: str = "local", np: int = 1,
-              max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-              account: str | None = None, resubmit_failed: bool = False,
-              progress: bool = True) -> ReproductionOutcome:
+def reproduce(
+    folder: PathLike | None = None,
+    *,
+    mode: str | None = None,
+    spec: Spec | PathLike | None = None,
+    seeds: int | None = None,
+    report_only: bool = False,
+    maps: Sequence[PathLike] = (),
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+) -> ReproductionOutcome:
     """The paper's study end to end: three sweeps, restitution, their analyses and a report checking each claim.
 
     Parameters
@@ -122,9 +160,25 @@ def reproduce(folder: PathLike | None = None, *, mode: str | None = None, spec: 
     from shakerdeck.reproduction.orchestrate import reproduce as run_reproduction
 
     chosen = MODES[reproduction_mode(folder, mode)]
-    opts = Options(scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                   time_limit=time_limit, account=account, resubmit_failed=resubmit_failed, progress=progress)
+    opts = Options(
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        resubmit_failed=resubmit_failed,
+        progress=progress,
+    )
     root = Path(folder) if folder is not None else None
     base, spec_path = spec_and_path(spec) if spec is not None else (None, None)
-    return run_reproduction(root, chosen, spec=base, spec_path=spec_path, seeds=seeds, opts=opts,
-                            report_only=report_only, maps=[Path(m) for m in maps])
+    return run_reproduction(
+        root,
+        chosen,
+        spec=base,
+        spec_path=spec_path,
+        seeds=seeds,
+        opts=opts,
+        report_only=report_only,
+        maps=[Path(m) for m in maps],
+    )

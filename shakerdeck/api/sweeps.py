@@ -127,10 +127,20 @@ class Sweep(os.PathLike[str]):
         return summary_line(self.status)
 
     @api_call
-    def submit(self, *, scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
-               partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-               dry_run: bool = False, then_analyze: bool = False, resubmit_failed: bool = False,
-               progress: bool = True) -> Submission:
+    def submit(
+        self,
+        *,
+        scheduler: str = "local",
+        np: int = 1,
+        max_parallel: int | None = None,
+        partition: str | None = None,
+        time_limit: str | None = None,
+        account: str | None = None,
+        dry_run: bool = False,
+        then_analyze: bool = False,
+        resubmit_failed: bool = False,
+        progress: bool = True,
+    ) -> Submission:
         """Run every point that is not done and not already queued or running.
 
         Parameters
@@ -167,16 +177,25 @@ class Sweep(os.PathLike[str]):
         """
         from shakerdeck.campaigns.batch import submit
 
-        sub = submit(self._sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                     time_limit=time_limit, account=account, dry_run=dry_run, then_analyze=then_analyze,
-                     resubmit_failed=resubmit_failed, progress=progress)
+        sub = submit(
+            self._sweep,
+            scheduler=scheduler,
+            np=np,
+            max_parallel=max_parallel,
+            partition=partition,
+            time_limit=time_limit,
+            account=account,
+            dry_run=dry_run,
+            then_analyze=then_analyze,
+            resubmit_failed=resubmit_failed,
+            progress=progress,
+        )
         if sub.ran and sub.failed:
             warnings.warn(f"{self.path}: {sub.failed} point(s) did not finish: {self.summary}", stacklevel=2)
         return sub
 
     @api_call
-    def analyze(self, *, outdir: PathLike | None = None, reader: str = "fast",
-                progress: bool = True) -> SweepAnalysis:
+    def analyze(self, *, outdir: PathLike | None = None, reader: str = "fast", progress: bool = True) -> SweepAnalysis:
         """Analyse every finished point (reusing up-to-date analyses) and write ``sweep.csv``,
         ``transitions.json`` and ``fig3.png`` into ``outdir`` (default ``SWEEPDIR/analysis``).
 
@@ -191,9 +210,17 @@ class Sweep(os.PathLike[str]):
 
 
 @api_call
-def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike, *,
-          seed: int | None = None, engine: str = "lammps", model: str = "exact", progress: bool = True,
-          max_points: int | None = MAX_POINTS) -> Sweep:
+def sweep(
+    spec: Spec | PathLike,
+    params: Mapping[str, Values],
+    folder: PathLike,
+    *,
+    seed: int | None = None,
+    engine: str = "lammps",
+    model: str = "exact",
+    progress: bool = True,
+    max_points: int | None = MAX_POINTS,
+) -> Sweep:
     """Write a sweep: one generated run folder per point of the cartesian product of ``params``.
 
     Parameters
@@ -244,8 +271,17 @@ def sweep(spec: Spec | PathLike, params: Mapping[str, Values], folder: PathLike,
         check_point_count(math.prod(count_values(v) if isinstance(v, str) else 1 for v in params.values()), limit)
     typed = params_of(params)
     base, spec_path = spec_and_path(spec)
-    made = create_sweep(base, typed, folder, spec_path=spec_path, seed=seed, engine=engine, model=model,
-                        progress=progress, max_points=limit)
+    made = create_sweep(
+        base,
+        typed,
+        folder,
+        spec_path=spec_path,
+        seed=seed,
+        engine=engine,
+        model=model,
+        progress=progress,
+        max_points=limit,
+    )
     return Sweep(made.path)
 
 

@@ -39,17 +39,28 @@ def _axis(flag: str, axis: Axis) -> MapAxis:
     if isinstance(axis, str):
         return parse_axis(axis, flag)
     if isinstance(axis, Mapping) and len(axis) == 1:
-        (name, values), = axis.items()
+        ((name, values),) = axis.items()
         declared = isinstance(values, str) and values.strip().startswith("log:")
         return axis_of(str(name), values_of(str(name), values, flag), flag, declared_log=declared)
-    raise UserError(f"{flag.removeprefix('--')}: give one knob, as {{key: values}} with one key or 'KEY=VALUES' "
-                    f"(got {axis!r})")
+    raise UserError(
+        f"{flag.removeprefix('--')}: give one knob, as {{key: values}} with one key or 'KEY=VALUES' (got {axis!r})"
+    )
 
 
 @api_call
-def movie(rundir: PathLike, output: PathLike | None = None, *, cycles: str | tuple[float | None, float | None]
-          | None = None, every: int = 1, frame: float | None = None, color: str = "speed", fps: float = 20.0,
-          ymax: float | None = None, highlight: Sequence[int] = (), progress: bool = True) -> Written:
+def movie(
+    rundir: PathLike,
+    output: PathLike | None = None,
+    *,
+    cycles: str | tuple[float | None, float | None] | None = None,
+    every: int = 1,
+    frame: float | None = None,
+    color: str = "speed",
+    fps: float = 20.0,
+    ymax: float | None = None,
+    highlight: Sequence[int] = (),
+    progress: bool = True,
+) -> Written:
     """Draw a run folder's dump frames (grains as discs of their true radii) into a GIF, an MP4 or one PNG.
 
     Parameters
@@ -95,17 +106,35 @@ def movie(rundir: PathLike, output: PathLike | None = None, *, cycles: str | tup
         if len(cycles) != 2:
             raise UserError(f"cycles= takes (A, B), A <= cycles < B (got {cycles!r})")
         cycles = ":".join("" if v is None else repr(float(v)) for v in cycles)
-    return make_movie(rundir, output, cycles=cycles, every=every, color=color, fps=fps, ymax=ymax, highlight=ids,
-                      progress=progress)
+    return make_movie(
+        rundir, output, cycles=cycles, every=every, color=color, fps=fps, ymax=ymax, highlight=ids, progress=progress
+    )
 
 
 @api_call
-def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mapping[str, Any] | None = None,
-        hold: str | None = None, seeds: int = 1, refine: int = 0, phases: int | None = None,
-        engine: str = "lammps", report_only: bool = False, scheduler: str = "local", np: int = 1,
-        max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-        account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
-        max_points: int | None = MAX_POINTS) -> MapOutcome:
+def map(
+    spec: Spec | PathLike,
+    x: Axis,
+    y: Axis,
+    folder: PathLike,
+    *,
+    at: Mapping[str, Any] | None = None,
+    hold: str | None = None,
+    seeds: int = 1,
+    refine: int = 0,
+    phases: int | None = None,
+    engine: str = "lammps",
+    report_only: bool = False,
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+    max_points: int | None = MAX_POINTS,
+) -> MapOutcome:
     """A regime map over two knobs: run the grid, analyse it and locate where the wall-band u_y changes sign.
 
     Parameters
@@ -149,10 +178,29 @@ def map(spec: Spec | PathLike, x: Axis, y: Axis, folder: PathLike, *, at: Mappin
     xa, ya = _axis("--x", x), _axis("--y", y)
     base, spec_path = spec_and_path(spec)
     fixed = [knob_of(name, values, "--at") for name, values in params_of(at or {}, "--at").items()]
-    return run_map(base, xa, ya, outdir=folder, spec_path=spec_path, hold=hold, seeds=seeds, refine=refine,
-                   phases=phases, engine=engine, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                   partition=partition, time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
-                   progress=progress, at=fixed, report_only=report_only, max_points=point_limit(max_points))
+    return run_map(
+        base,
+        xa,
+        ya,
+        outdir=folder,
+        spec_path=spec_path,
+        hold=hold,
+        seeds=seeds,
+        refine=refine,
+        phases=phases,
+        engine=engine,
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        resubmit_failed=resubmit_failed,
+        progress=progress,
+        at=fixed,
+        report_only=report_only,
+        max_points=point_limit(max_points),
+    )
 
 
 def _variant(variant: str | Mapping[str, Any]) -> Variant:
@@ -166,12 +214,24 @@ def _variant(variant: str | Mapping[str, Any]) -> Variant:
 
 
 @api_call
-def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[str | Mapping[str, Any]] = (),
-               seeds: int | Sequence[int] = 8, at: Mapping[str, Values] | None = None, report_only: bool = False,
-               scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
-               partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-               resubmit_failed: bool = False, progress: bool = True,
-               max_points: int | None = MAX_POINTS) -> CrosscheckOutcome:
+def crosscheck(
+    spec: Spec | PathLike,
+    folder: PathLike,
+    *,
+    variants: Sequence[str | Mapping[str, Any]] = (),
+    seeds: int | Sequence[int] = 8,
+    at: Mapping[str, Values] | None = None,
+    report_only: bool = False,
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+    max_points: int | None = MAX_POINTS,
+) -> CrosscheckOutcome:
     """Engines and time steps compared as paired ensembles of seeds (``crosscheck.json``, ``.md``, ``.png``).
 
     Parameters
@@ -208,21 +268,41 @@ def crosscheck(spec: Spec | PathLike, folder: PathLike, *, variants: Sequence[st
 
     if isinstance(seeds, bool) or not isinstance(seeds, int | Sequence) or isinstance(seeds, str):
         raise UserError(f"seeds= is a count K or a list of seeds (got {seeds!r})")
-    chosen = check_seeds(list(range(1, seeds + 1)) if isinstance(seeds, int) else
-                         [check_value(s, "seeds=") for s in seeds],
-                         f"--seeds {seeds}" if isinstance(seeds, int) else None)
+    chosen = check_seeds(
+        list(range(1, seeds + 1)) if isinstance(seeds, int) else [check_value(s, "seeds=") for s in seeds],
+        f"--seeds {seeds}" if isinstance(seeds, int) else None,
+    )
     base, spec_path = spec_and_path(spec)
     ways = check_variants([_variant(v) for v in variants])
-    return run_crosscheck(base, ways, chosen, knobs_of(params_of(at or {}, "--at"), "--at"), outdir=folder,
-                          spec_path=spec_path, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                          partition=partition, time_limit=time_limit, account=account,
-                          resubmit_failed=resubmit_failed, progress=progress, report_only=report_only,
-                          max_points=point_limit(max_points))
+    return run_crosscheck(
+        base,
+        ways,
+        chosen,
+        knobs_of(params_of(at or {}, "--at"), "--at"),
+        outdir=folder,
+        spec_path=spec_path,
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        resubmit_failed=resubmit_failed,
+        progress=progress,
+        report_only=report_only,
+        max_points=point_limit(max_points),
+    )
 
 
 @api_call
-def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_start: int = 1,
-             spec: str | os.PathLike[str] | None = None, progress: bool = True) -> suite.Report:
+def validate(
+    *,
+    quick: bool = False,
+    cases: Sequence[int] | None = None,
+    seed_start: int = 1,
+    spec: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+) -> suite.Report:
     """Cross-check LAMMPS against the reference integrator and restitution theory (``shakerdeck validate``).
 
     Parameters
@@ -263,14 +343,24 @@ def validate(*, quick: bool = False, cases: Sequence[int] | None = None, seed_st
         if cases is not None and 8 not in cases:
             raise UserError("spec= is used by case 8 only: add 8 to cases=")
     say = (lambda msg: print(msg, file=sys.stderr, flush=True)) if progress else None
-    return suite.run_suite(quick=quick, cases=list(cases) if cases is not None else None, progress=say,
-                           seed_start=seed_start, spec=slab)
+    return suite.run_suite(
+        quick=quick, cases=list(cases) if cases is not None else None, progress=say, seed_start=seed_start, spec=slab
+    )
 
 
 @api_call
-def restitution(gamma_n: float, velocity: float, *, radius: float | None = None,
-                radii: tuple[float, float] | None = None, shape: str = "sphere", limit_damping: bool = False,
-                y_reduced: float = 1e8, density: float = 2.0, steps_per_contact: int = 2000) -> dict[str, Any]:
+def restitution(
+    gamma_n: float,
+    velocity: float,
+    *,
+    radius: float | None = None,
+    radii: tuple[float, float] | None = None,
+    shape: str = "sphere",
+    limit_damping: bool = False,
+    y_reduced: float = 1e8,
+    density: float = 2.0,
+    steps_per_contact: int = 2000,
+) -> dict[str, Any]:
     """ε of a head-on collision from theory (series, Padé), the reference integrator and LAMMPS with the plugin.
 
     Parameters
@@ -312,8 +402,9 @@ def restitution(gamma_n: float, velocity: float, *, radius: float | None = None,
     else:
         r = 1.0 if radius is None else float(radius)
         pair = (r, r)
-    return restitution_report(float(gamma_n), float(velocity), pair, shape, limit_damping, y_reduced, density,
-                              steps_per_contact)
+    return restitution_report(
+        float(gamma_n), float(velocity), pair, shape, limit_damping, y_reduced, density, steps_per_contact
+    )
 
 
 def plugin_path() -> Path:

@@ -61,8 +61,16 @@ def normal(data: object) -> Any:
     return json.loads(json.dumps(data))
 
 
-def check_same(root: Path, old: Mapping[str, Any], identity: Mapping[str, Any], adopt: Callable[[], bool], *,
-               what: str, flags: Iterable[tuple[str, str]], see: Path | None = None) -> None:
+def check_same(
+    root: Path,
+    old: Mapping[str, Any],
+    identity: Mapping[str, Any],
+    adopt: Callable[[], bool],
+    *,
+    what: str,
+    flags: Iterable[tuple[str, str]],
+    see: Path | None = None,
+) -> None:
     """Refuse ``root`` (whose record is ``old``) unless it holds this very campaign (``identity``).
 
     ``adopt`` is called only when the spec hashes differ: true if the folder, written under an older schema,
@@ -72,17 +80,19 @@ def check_same(root: Path, old: Mapping[str, Any], identity: Mapping[str, Any], 
     """
     new = normal(identity)
     if old.get("spec_hash") != new["spec_hash"] and not adopt():
-        raise UserError(f"{root} holds a {what} of another spec ({old.get('spec_path', '?')}): choose a new -o "
-                        "folder")
+        raise UserError(f"{root} holds a {what} of another spec ({old.get('spec_path', '?')}): choose a new -o folder")
     where = f" (see {see})" if see is not None and see.is_file() else ""
     for key, flag in flags:
         if old.get(key) != new[key]:
-            raise UserError(f"{root} holds a {what} of this spec with other {flag} values: repeat its command"
-                            f"{where} to resume it, or choose a new -o folder")
+            raise UserError(
+                f"{root} holds a {what} of this spec with other {flag} values: repeat its command"
+                f"{where} to resume it, or choose a new -o folder"
+            )
 
 
-def adopt_new_schema(root: Path, record_file: str | None, old: Mapping[str, Any], first_id: str, first_spec: Spec,
-                     digest: str) -> bool:
+def adopt_new_schema(
+    root: Path, record_file: str | None, old: Mapping[str, Any], first_id: str, first_spec: Spec, digest: str
+) -> bool:
     """Whether a campaign folder written before the schema gained fields is this one: its first point's recorded
     spec, read with today's schema, is that point's spec now (``first_spec``;
     :func:`shakerdeck.campaigns.plan.same_resolved_spec`). If so, the spec hash ``digest`` is stored in
@@ -95,8 +105,9 @@ def adopt_new_schema(root: Path, record_file: str | None, old: Mapping[str, Any]
     return True
 
 
-def campaign_sweep(root: Path, digest: str, points: Iterable[tuple[int, str, Mapping[str, Any]]], *, engine: str,
-                   meta: dict[str, Any]) -> SweepRecord:
+def campaign_sweep(
+    root: Path, digest: str, points: Iterable[tuple[int, str, Mapping[str, Any]]], *, engine: str, meta: dict[str, Any]
+) -> SweepRecord:
     """The sweep of a campaign's points (``(index, id, params)``): its parameters are the union of theirs, in
     the order they first appear."""
     params: dict[str, list[Any]] = {}
@@ -128,13 +139,16 @@ def missing_points(root: Path, ids: Sequence[str]) -> list[str]:
     todo = [i for i in ids if not (root / i / MANIFEST_FILE).is_file()]
     blocked = [i for i in todo if (root / i).exists()]
     if blocked:
-        raise UserError(f"point {blocked[0]}: {root / blocked[0]} exists without manifest.json (damaged): remove it "
-                        "and rerun the same command")
+        raise UserError(
+            f"point {blocked[0]}: {root / blocked[0]} exists without manifest.json (damaged): remove it "
+            "and rerun the same command"
+        )
     return todo
 
 
-def generate_missing(root: Path, ids: Sequence[str], tag: str,
-                     generate_into: Callable[[Sequence[str], Path], None]) -> list[str]:
+def generate_missing(
+    root: Path, ids: Sequence[str], tag: str, generate_into: Callable[[Sequence[str], Path], None]
+) -> list[str]:
     """Generate the run folders of ``ids`` that ``root`` lacks (:func:`missing_points`):
     ``generate_into(todo, staging)`` writes them into a staging folder inside ``root``, then each is renamed
     in. Returns the ids generated."""
@@ -166,9 +180,18 @@ def write_own_spec(spec: Spec, spec_path: str | os.PathLike[str] | None, where: 
         spec.save(where / SPEC_FILE)
 
 
-def create_sweep(spec: Spec, params: Mapping[str, Sequence[Value]], sweepdir: str | os.PathLike[str], *,
-                 spec_path: str | os.PathLike[str] | None = None, seed: int | None = None, engine: str = "lammps",
-                 model: str = "exact", progress: bool = True, max_points: int | None = MAX_POINTS) -> SweepRecord:
+def create_sweep(
+    spec: Spec,
+    params: Mapping[str, Sequence[Value]],
+    sweepdir: str | os.PathLike[str],
+    *,
+    spec_path: str | os.PathLike[str] | None = None,
+    seed: int | None = None,
+    engine: str = "lammps",
+    model: str = "exact",
+    progress: bool = True,
+    max_points: int | None = MAX_POINTS,
+) -> SweepRecord:
     """Write a sweep folder: ``sweep.json``, ``sweep.csv`` and one generated run folder per point of the cartesian
     product of ``params`` (``{name: values}``, values in the spec's units, the first varying slowest).
 
@@ -195,8 +218,9 @@ def create_sweep(spec: Spec, params: Mapping[str, Sequence[Value]], sweepdir: st
         from shakerdeck.deck.render import generate
 
         for p in tqdm(todo, desc="generate", unit="point", disable=not progress or not todo):
-            kw: dict[str, Any] = {k: p.params.get(k, default)
-                                  for k, default in (("seed", seed), ("engine", engine), ("model", model))}
+            kw: dict[str, Any] = {
+                k: p.params.get(k, default) for k, default in (("seed", seed), ("engine", engine), ("model", model))
+            }
             try:
                 generate(specs[p.id], staging / p.id, **kw)
             except UserError as exc:
@@ -206,18 +230,30 @@ def create_sweep(spec: Spec, params: Mapping[str, Sequence[Value]], sweepdir: st
     if (root / SWEEP_FILE).is_file():
         old = load_sweep(root).to_json()
         first = points[0]
-        check_same(root, old, identity, lambda: adopt_new_schema(root, None, old, first.id, specs[first.id], digest),
-                   what="sweep", flags=(("params", "--param"), ("seed", "--seed"), ("engine", "--engine"),
-                                        ("model", "--model")))
+        check_same(
+            root,
+            old,
+            identity,
+            lambda: adopt_new_schema(root, None, old, first.id, specs[first.id], digest),
+            what="sweep",
+            flags=(("params", "--param"), ("seed", "--seed"), ("engine", "--engine"), ("model", "--model")),
+        )
         sweep = load_sweep(root)
         by_id = {p.id: p for p in sweep.points}
         generate_missing(root, list(by_id), "new", lambda todo, staging: into([by_id[i] for i in todo], staging))
         return sweep
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise UserError(f"{root} exists and is not a sweep folder: choose a new or empty -o folder")
-    sweep = SweepRecord(root, digest, params, points, engine=engine, model=model, seed=seed,
-                        meta={"shakerdeck_version": __version__, "created": now_iso(),
-                              "spec_path": spec_source(spec_path, root)[1]})
+    sweep = SweepRecord(
+        root,
+        digest,
+        params,
+        points,
+        engine=engine,
+        model=model,
+        seed=seed,
+        meta={"shakerdeck_version": __version__, "created": now_iso(), "spec_path": spec_source(spec_path, root)[1]},
+    )
 
     def fill(staging: Path) -> None:
         into(points, staging)

@@ -105,8 +105,10 @@ def check_point_count(n: int, max_points: int | None = MAX_POINTS, what: str = "
     its points before it builds any of them.
     """
     if max_points is not None and n > max_points:
-        raise UserError(f"{what} would have {n} points, more than the limit of {max_points}: check the value "
-                        f"counts (lin:/log: take START:STOP:COUNT), or pass --max-points {n} to go past it")
+        raise UserError(
+            f"{what} would have {n} points, more than the limit of {max_points}: check the value "
+            f"counts (lin:/log: take START:STOP:COUNT), or pass --max-points {n} to go past it"
+        )
 
 
 def parse_values(spec: str, param: str = "") -> list[Value]:
@@ -201,8 +203,7 @@ def check_param(name: str, values: Sequence[Any], where: str | None = None) -> t
     return name, vals
 
 
-def check_params(params: Mapping[str, Sequence[Any]], max_points: int | None = MAX_POINTS) \
-        -> dict[str, list[Value]]:
+def check_params(params: Mapping[str, Sequence[Any]], max_points: int | None = MAX_POINTS) -> dict[str, list[Value]]:
     """A sweep's parameters given as objects (``{name: values}``, the first varying slowest), checked as
     :func:`parse_params` checks the ``--param`` texts; more than ``max_points`` points are refused."""
     if not isinstance(params, Mapping):
@@ -307,8 +308,7 @@ class SweepRecord:
             "model": self.model,
             "seed": self.seed,
             "params": self.params,
-            "points": [{"index": p.index, "id": p.id, "rundir": p.id, "params": p.params}
-                       for p in self.points],
+            "points": [{"index": p.index, "id": p.id, "rundir": p.id, "params": p.params} for p in self.points],
         }
 
 
@@ -333,9 +333,16 @@ def load_sweep(sweepdir: str | os.PathLike[str]) -> SweepRecord:
         data = json.loads(f.read_text())
         points = [Point(int(p["index"]), str(p["id"]), dict(p["params"])) for p in data["points"]]
         known = {"spec_hash", "engine", "model", "seed", "params", "points"}
-        return SweepRecord(path, str(data["spec_hash"]), {k: list(v) for k, v in data["params"].items()}, points,
-                     engine=data.get("engine", "lammps"), model=data.get("model", "exact"),
-                     seed=data.get("seed"), meta={k: v for k, v in data.items() if k not in known})
+        return SweepRecord(
+            path,
+            str(data["spec_hash"]),
+            {k: list(v) for k, v in data["params"].items()},
+            points,
+            engine=data.get("engine", "lammps"),
+            model=data.get("model", "exact"),
+            seed=data.get("seed"),
+            meta={k: v for k, v in data.items() if k not in known},
+        )
     except (ValueError, KeyError, TypeError) as exc:
         raise UserError(f"{f} is damaged ({exc}): recreate the sweep in a new folder") from None
 
@@ -360,10 +367,10 @@ def same_resolved_spec(manifest_path: Path, spec: Spec) -> bool:
     """Whether the resolved spec a run folder's manifest records is ``spec`` under today's schema.
 
     Fields added to the schema since the run was generated take their legacy values or defaults
-    (:func:`shakerdeck.specification.schema.recorded_spec`), so a sweep made by an earlier shakerdeck is still recognised as
-    the same sweep, and never as one it was not (a stock-fix run is not today's fused default). Fields that only
-    choose the output's form (:data:`shakerdeck.specification.schema.OUTPUT_ONLY`: the dump format) are not compared: a
-    sweep of text dumps is resumed, its new points writing the spec's format.
+    (:func:`shakerdeck.specification.schema.recorded_spec`), so a sweep made by an earlier shakerdeck is still
+    recognised as the same sweep, and never as one it was not (a stock-fix run is not today's fused default).
+    Fields that only choose the output's form (:data:`shakerdeck.specification.schema.OUTPUT_ONLY`: the dump
+    format) are not compared: a sweep of text dumps is resumed, its new points writing the spec's format.
     """
     try:
         recorded = Manifest.read(manifest_path.parent, missing="").recorded_spec().to_dict()

@@ -35,8 +35,17 @@ from shakerdeck.errors import UserError
 from shakerdeck.fileio import write_json_atomic
 
 COLUMNS = [
-    "rundir", "gamma_n", "state", "pattern", "n_bulk_rolls", "n_surface_rolls", "wall_flow_left",
-    "wall_flow_right", "surface_height", "cycles_averaged", "n_frames",
+    "rundir",
+    "gamma_n",
+    "state",
+    "pattern",
+    "n_bulk_rolls",
+    "n_surface_rolls",
+    "wall_flow_left",
+    "wall_flow_right",
+    "surface_height",
+    "cycles_averaged",
+    "n_frames",
 ]
 
 
@@ -97,8 +106,10 @@ def swept_knobs(dirs: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
     knobs = _from_sweeps(paths) if paths else {}
     if knobs is None:
         knobs = _from_manifests(paths)
-    return {str(Path(d)): {k: v for k, v in knobs[str(p)].items() if not _is_gamma_n(k)}
-            for d, p in zip(dirs, paths, strict=True)}
+    return {
+        str(Path(d)): {k: v for k, v in knobs[str(p)].items() if not _is_gamma_n(k)}
+        for d, p in zip(dirs, paths, strict=True)
+    }
 
 
 def sweep_table(records: Sequence[dict]) -> pd.DataFrame:
@@ -156,7 +167,7 @@ def transitions(df: pd.DataFrame) -> dict:
     """The two transitions of the paper's Fig. 3, from the analysed rows of a :func:`sweep_table`."""
     ok = df[df["pattern"].notna() & df["gamma_n"].notna()].sort_values("gamma_n", ascending=False)
     g = ok["gamma_n"].to_numpy(dtype=float)
-    surface = (ok["n_surface_rolls"].fillna(0).to_numpy(dtype=float) > 0)
+    surface = ok["n_surface_rolls"].fillna(0).to_numpy(dtype=float) > 0
     downward = ["down", "layered"]  # a layered wall holds a significant downward run too
     down = (ok["wall_flow_left"].isin(downward) | ok["wall_flow_right"].isin(downward)).to_numpy()
     return {
@@ -189,20 +200,26 @@ def write_sweep(records: Sequence[dict], datasets: Sequence, outdir: Path) -> di
     if trans_path.exists():
         trans_path.unlink()
     df.to_csv(paths["csv"], index=False)
-    found = {panel: [(t["gamma_n"], "--")] for panel, t in (("ux", trans["surface_rolls_appear"]),
-                                                             ("uy", trans["downward_wall_flow_vanishes"]))
-             if t.get("status") == "found"}
+    found = {
+        panel: [(t["gamma_n"], "--")]
+        for panel, t in (("ux", trans["surface_rolls_appear"]), ("uy", trans["downward_wall_flow_vanishes"]))
+        if t.get("status") == "found"
+    }
     with warnings.catch_warnings():  # matplotlib's about a sweep at one γ_n (a γ_n axis of zero extent)
         warnings.simplefilter("ignore", UserWarning)
         warnings.simplefilter("ignore", RuntimeWarning)
-        fig3([float(r["gamma_n"]) for r in analysed], datasets, paths["fig3"],
-             surfaces=[r["pattern"].get("surface_height") for r in analysed], lines=found)
+        fig3(
+            [float(r["gamma_n"]) for r in analysed],
+            datasets,
+            paths["fig3"],
+            surfaces=[r["pattern"].get("surface_height") for r in analysed],
+            lines=found,
+        )
     write_json_atomic(trans_path, trans, durable=False)
     return paths
 
 
-def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True,
-                  reader: str = "fast") -> dict:
+def analyze_sweep(dirs: Sequence[str | Path], outdir: str | Path, progress: bool = True, reader: str = "fast") -> dict:
     """Analyse every run directory of a sweep (reusing up-to-date analyses) and write the sweep outputs.
 
     Returns the paths of :func:`write_sweep` and the ``records``.

@@ -11,8 +11,13 @@ def add_batch_options(p: argparse.ArgumentParser, *, time_per: str = "point") ->
     """--scheduler, --np, --max-parallel, --partition, --time, --account, --resubmit-failed, --no-progress."""
     p.add_argument("--scheduler", default="local", help=f"one of {', '.join(SCHEDULERS)} (default local)")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per point (default 1)")
-    p.add_argument("--max-parallel", type=int, default=None, metavar="K",
-                   help="points at a time (local: default cores/np; slurm: array throttle %%K)")
+    p.add_argument(
+        "--max-parallel",
+        type=int,
+        default=None,
+        metavar="K",
+        help="points at a time (local: default cores/np; slurm: array throttle %%K)",
+    )
     p.add_argument("--partition", default=None, help="partition (SLURM) or queue (PBS)")
     p.add_argument("--time", default=None, help=f"time limit per {time_per}: minutes, HH:MM:SS or D-HH:MM:SS")
     p.add_argument("--account", default=None, help="account to charge")

@@ -19,5 +19,10 @@ def _count(text: str) -> int:
 
 def add_max_points(p: argparse.ArgumentParser) -> None:
     """Add ``--max-points N`` to ``p`` (``args.max_points``)."""
-    p.add_argument("--max-points", type=_count, default=MAX_POINTS, metavar="N",
-                   help=f"refuse more than N points before planning any of them (default {MAX_POINTS})")
+    p.add_argument(
+        "--max-points",
+        type=_count,
+        default=MAX_POINTS,
+        metavar="N",
+        help=f"refuse more than N points before planning any of them (default {MAX_POINTS})",
+    )

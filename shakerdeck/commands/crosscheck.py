@@ -13,25 +13,43 @@ from shakerdeck.commands._warnings import one_line_warnings
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "crosscheck", help="engines and time steps compared as paired ensembles of seeds (crosscheck.json, "
-        ".md, .png)",
+        "crosscheck",
+        help="engines and time steps compared as paired ensembles of seeds (crosscheck.json, .md, .png)",
         description="Runs every seed with every variant on the same initial data, then compares each variant "
         "with the first one seed by seed: wall-band u_y (left, right, both), psi_max, surface height, mean "
         "height, kinetic energy, rms spin, and the whole field cell by cell; mean paired difference, its "
         "standard error over seeds, a t test and a verdict. A variant: engine=lammps|reference, "
         "timestep=auto|SECONDS|t_c/N, reference_substeps=auto|N, integrator=auto|fused|stock (default: "
-        "engine=lammps and engine=reference). Rerunning the same command resumes.")
+        "engine=lammps and engine=reference). Rerunning the same command resumes.",
+    )
     p.add_argument("spec", help="base spec file (TOML)")
-    p.add_argument("--seeds", default="8", metavar="K|LIST",
-                   help="K independent initial conditions (seeds 1..K), or a list such as 3,4,5 (default 8)")
-    p.add_argument("--variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]",
-                   help="one way to run each seed; repeat (the first is the one every other is paired with)")
-    p.add_argument("--at", action="append", default=[], metavar="KEY=VALUES",
-                   help="the whole cross-check at each of these values (e.g. gamma_n=1e4,1e2); repeat for a grid")
+    p.add_argument(
+        "--seeds",
+        default="8",
+        metavar="K|LIST",
+        help="K independent initial conditions (seeds 1..K), or a list such as 3,4,5 (default 8)",
+    )
+    p.add_argument(
+        "--variant",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE[,KEY=VALUE]",
+        help="one way to run each seed; repeat (the first is the one every other is paired with)",
+    )
+    p.add_argument(
+        "--at",
+        action="append",
+        default=[],
+        metavar="KEY=VALUES",
+        help="the whole cross-check at each of these values (e.g. gamma_n=1e4,1e2); repeat for a grid",
+    )
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="cross-check folder")
     add_batch_options(p)
-    p.add_argument("--report-only", action="store_true",
-                   help="run nothing: compare the runs that have finished and write the tables")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="run nothing: compare the runs that have finished and write the tables",
+    )
     add_max_points(p)
     p.set_defaults(func=run)
 
@@ -46,11 +64,24 @@ def run(args: argparse.Namespace) -> int:
     with one_line_warnings():
         spec = load_spec(args.spec)
         variants, seeds, at = parse_variants(args.variant), parse_seeds(args.seeds), parse_knobs(args.at, "--at")
-        out = run_crosscheck(spec, variants, seeds, at, outdir=args.output, spec_path=args.spec,
-                             scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
-                             partition=args.partition, time_limit=args.time, account=args.account,
-                             resubmit_failed=args.resubmit_failed, progress=not args.no_progress,
-                             report_only=args.report_only, max_points=args.max_points)
+        out = run_crosscheck(
+            spec,
+            variants,
+            seeds,
+            at,
+            outdir=args.output,
+            spec_path=args.spec,
+            scheduler=args.scheduler,
+            np=args.np,
+            max_parallel=args.max_parallel,
+            partition=args.partition,
+            time_limit=args.time,
+            account=args.account,
+            resubmit_failed=args.resubmit_failed,
+            progress=not args.no_progress,
+            report_only=args.report_only,
+            max_points=args.max_points,
+        )
     for note in out.notes:
         print(f"note: {note}")
     print(f"crosscheck {out.root}: {summary_line(out.statuses)}")

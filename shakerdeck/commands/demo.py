@@ -31,7 +31,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"run folder:   {result.rundir.resolve()}  (manifest.json, in.lammps, dumps/, log.lammps)")
     print(f"velocity map: {(result.analysis / 'fig2.png').resolve()}")
     print(f"pattern:      {(result.analysis / 'pattern.json').resolve()}")
-    print(f"              pattern = {pattern.get('pattern')}, bulk rolls = {pattern.get('n_bulk_rolls')}, "
-          f"surface rolls = {pattern.get('n_surface_rolls')}, wall flow = {pattern.get('wall_flow')}")
+    print(
+        f"              pattern = {pattern.get('pattern')}, bulk rolls = {pattern.get('n_bulk_rolls')}, "
+        f"surface rolls = {pattern.get('n_surface_rolls')}, wall flow = {pattern.get('wall_flow')}"
+    )
     print(f"done in {result.seconds:.0f} s (a short run: the paper averages over 200 cycles)")
     return 0

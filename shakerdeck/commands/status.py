@@ -15,12 +15,15 @@ from shakerdeck.rundir.status import STATUS_FILE
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("status", help="state of a sweep's points or of one run folder",
-                              description="For a sweep folder: one line per point (pending, running, done, "
-                                          "failed or cancelled, with the reason) from the run folders and the "
-                                          "scheduler, and a summary. For a run folder: its state, cycles done, "
-                                          "engine, reason and escaped grains; a running state whose process is "
-                                          "gone (kill -9, crashed node) shows as stale.")
+    p = subparsers.add_parser(
+        "status",
+        help="state of a sweep's points or of one run folder",
+        description="For a sweep folder: one line per point (pending, running, done, "
+        "failed or cancelled, with the reason) from the run folders and the "
+        "scheduler, and a summary. For a run folder: its state, cycles done, "
+        "engine, reason and escaped grains; a running state whose process is "
+        "gone (kill -9, crashed node) shows as stale.",
+    )
     p.add_argument("sweepdir", metavar="DIR", help="sweep folder (shakerdeck sweep) or run folder (generate)")
     p.set_defaults(func=run)
 
@@ -33,11 +36,13 @@ def run_lines(rs: RunState) -> list[str]:
     if s.get("steps_done") is not None and s.get("total_steps"):
         cycles += f" (step {s['steps_done']} of {s['total_steps']})"
     escaped = s.get("escaped_grains")
-    lines = [f"{rs.rundir}: {state}",
-             f"  cycles done:    {cycles}",
-             f"  engine:         {s.get('engine') or '-'}",
-             f"  reason:         {s.get('reason') or '-'}",
-             f"  escaped grains: {'-' if escaped is None else escaped}"]
+    lines = [
+        f"{rs.rundir}: {state}",
+        f"  cycles done:    {cycles}",
+        f"  engine:         {s.get('engine') or '-'}",
+        f"  reason:         {s.get('reason') or '-'}",
+        f"  escaped grains: {'-' if escaped is None else escaped}",
+    ]
     if s.get("updated"):
         lines.append(f"  updated:        {s['updated']}" + (f" on {s['host']}" if s.get("host") else ""))
     if rs.hint:
@@ -53,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     if not folder.is_dir():
         try:
             folder.stat()
-        except OSError as exc:      # a symlink loop or an over-long name is said as such, not as "missing"
+        except OSError as exc:  # a symlink loop or an over-long name is said as such, not as "missing"
             if (unusable := path_error(exc)) is not None:
                 raise unusable from None
         what = "is a file, not a folder" if folder.exists() else "does not exist"
@@ -63,13 +68,16 @@ def run(args: argparse.Namespace) -> int:
         for s in statuses:
             print(s.line())
         print(summary_line(statuses))
-    elif any((folder / name).is_file() for name in _RUN_FILES):   # what `run` accepts as a run folder
+    elif any((folder / name).is_file() for name in _RUN_FILES):  # what `run` accepts as a run folder
         for line in run_lines(run_state(folder)):
             print(line)
     elif not folder.exists():
-        raise UserError(f"{folder.resolve()} does not exist: give a folder written by shakerdeck sweep or "
-                        "shakerdeck generate")
+        raise UserError(
+            f"{folder.resolve()} does not exist: give a folder written by shakerdeck sweep or shakerdeck generate"
+        )
     else:
-        raise UserError(f"{folder.resolve()} is not a sweep folder (no {SWEEP_FILE}) nor a run folder (no "
-                        f"{MANIFEST_FILE}): give a folder written by shakerdeck sweep or shakerdeck generate")
+        raise UserError(
+            f"{folder.resolve()} is not a sweep folder (no {SWEEP_FILE}) nor a run folder (no "
+            f"{MANIFEST_FILE}): give a folder written by shakerdeck sweep or shakerdeck generate"
+        )
     return 0

@@ -12,24 +12,38 @@ from shakerdeck.commands._batch_options import add_batch_options
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "submit", help="run a sweep locally or submit it as a SLURM/PBS job array",
+        "submit",
+        help="run a sweep locally or submit it as a SLURM/PBS job array",
         description="Run every point that is not done and not already queued or running: in local "
-                    "processes (default) or as a SLURM/PBS job array. Failed points are rerun only with "
-                    "--resubmit-failed.")
+        "processes (default) or as a SLURM/PBS job array. Failed points are rerun only with "
+        "--resubmit-failed.",
+    )
     p.add_argument("sweepdir", help="sweep folder written by shakerdeck sweep")
     add_batch_options(p)
     p.add_argument("--dry-run", action="store_true", help="write the scripts, print the submit command only")
-    p.add_argument("--then-analyze", action="store_true",
-                   help="also submit `shakerdeck analyze SWEEPDIR` to run after the array succeeds (afterok)")
+    p.add_argument(
+        "--then-analyze",
+        action="store_true",
+        help="also submit `shakerdeck analyze SWEEPDIR` to run after the array succeeds (afterok)",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.sweepdir)
-    sub = submit(sweep, scheduler=args.scheduler, np=args.np, max_parallel=args.max_parallel,
-                 partition=args.partition, time_limit=args.time, account=args.account, dry_run=args.dry_run,
-                 then_analyze=args.then_analyze, resubmit_failed=args.resubmit_failed,
-                 progress=not args.no_progress)
+    sub = submit(
+        sweep,
+        scheduler=args.scheduler,
+        np=args.np,
+        max_parallel=args.max_parallel,
+        partition=args.partition,
+        time_limit=args.time,
+        account=args.account,
+        dry_run=args.dry_run,
+        then_analyze=args.then_analyze,
+        resubmit_failed=args.resubmit_failed,
+        progress=not args.no_progress,
+    )
     for note in sub.notes:
         print(f"note: {note}")
     if not sub.points:

@@ -20,14 +20,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "from rest). Prints a table; exit 1 if any check fails.",
     )
     p.add_argument("--quick", action="store_true", help="short averages, no paper-sized system (< 1 min)")
-    p.add_argument("--case", type=int, action="append", dest="cases", metavar="N",
-                   help="run only case N (repeatable; 1-8)")
-    p.add_argument("--spec", metavar="SPEC", help="a 3D spec (TOML, [system] dimension = 3) whose slab case 8 "
-                   "shakes from rest in both engines (default: examples/tiny.toml as a slab)")
+    p.add_argument(
+        "--case", type=int, action="append", dest="cases", metavar="N", help="run only case N (repeatable; 1-8)"
+    )
+    p.add_argument(
+        "--spec",
+        metavar="SPEC",
+        help="a 3D spec (TOML, [system] dimension = 3) whose slab case 8 "
+        "shakes from rest in both engines (default: examples/tiny.toml as a slab)",
+    )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--seed-start", type=int, default=1, metavar="N",
-                   help="first seed of the ensembles of chaotic systems (default 1): another start repeats the "
-                   "statistical checks on other initial data")
+    p.add_argument(
+        "--seed-start",
+        type=int,
+        default=1,
+        metavar="N",
+        help="first seed of the ensembles of chaotic systems (default 1): another start repeats the "
+        "statistical checks on other initial data",
+    )
     p.set_defaults(func=run)
 
 

@@ -49,8 +49,11 @@ def dump_statistics(dump: Path) -> dict[str, float]:
         v2 = frame.data["vx"] ** 2 + frame.data["vy"] ** 2
         energies.append(float(np.mean(0.5 * frame.data["mass"] * v2)))
         spins.append(float(np.sqrt(np.mean(frame.data["omegaz"] ** 2))))
-    return {"mean_height": float(np.mean(heights)), "kinetic_energy": float(np.mean(energies)),
-            "spin_rms": float(np.mean(spins))}
+    return {
+        "mean_height": float(np.mean(heights)),
+        "kinetic_energy": float(np.mean(energies)),
+        "spin_rms": float(np.mean(spins)),
+    }
 
 
 def _cached_dump_statistics(rundir: Path) -> dict[str, float]:
@@ -81,9 +84,13 @@ def point_observables(result: PointResult) -> dict[str, float] | None:
         value = (band.get(side) or {}).get("mean")
         return float("nan") if value is None else float(value)
 
-    out = {"wall_uy_left": mean("left"), "wall_uy_right": mean("right"), "wall_uy_both": mean("both"),
-           "psi_max": float(pattern.get("psi_max", float("nan"))),
-           "surface_height": float(pattern.get("surface_height", float("nan")))}
+    out = {
+        "wall_uy_left": mean("left"),
+        "wall_uy_right": mean("right"),
+        "wall_uy_both": mean("both"),
+        "psi_max": float(pattern.get("psi_max", float("nan"))),
+        "surface_height": float(pattern.get("surface_height", float("nan"))),
+    }
     out.update(_cached_dump_statistics(result.rundir))
     return out
 

@@ -24,11 +24,21 @@ def paired_difference(a: np.ndarray, b: np.ndarray, alpha: float = ALPHA) -> dic
     ok = np.isfinite(a) & np.isfinite(b)
     d = b[ok] - a[ok]
     k = int(d.size)
-    out: dict = {"n": k, "mean_a": float(np.mean(a[ok])) if k else math.nan,
-                 "mean_b": float(np.mean(b[ok])) if k else math.nan}
+    out: dict = {
+        "n": k,
+        "mean_a": float(np.mean(a[ok])) if k else math.nan,
+        "mean_b": float(np.mean(b[ok])) if k else math.nan,
+    }
     if k < 2:
-        return {**out, "mean": float(d.mean()) if k else math.nan, "se": math.nan, "t": math.nan, "p": math.nan,
-                "verdict": "undecided", "text": f"undecided ({k} paired seed{'s' if k != 1 else ''})"}
+        return {
+            **out,
+            "mean": float(d.mean()) if k else math.nan,
+            "se": math.nan,
+            "t": math.nan,
+            "p": math.nan,
+            "verdict": "undecided",
+            "text": f"undecided ({k} paired seed{'s' if k != 1 else ''})",
+        }
     mean = float(d.mean())
     se = float(d.std(ddof=1) / math.sqrt(k))
     crit = float(stats.t.ppf(1.0 - alpha / 2.0, k - 1))
@@ -42,8 +52,17 @@ def paired_difference(a: np.ndarray, b: np.ndarray, alpha: float = ALPHA) -> dic
         verdict, text = "differ", f"differ by {mean:+.3g} ± {se:.2g} ({rel:+.0%})"
     else:
         verdict, text = "agree", f"agree within {abs(mean) + crit * se:.3g}"
-    return {**out, "mean": mean, "se": se, "t": t, "p": p, "t_crit": crit, "relative": rel, "verdict": verdict,
-            "text": text}
+    return {
+        **out,
+        "mean": mean,
+        "se": se,
+        "t": t,
+        "p": p,
+        "t_crit": crit,
+        "relative": rel,
+        "verdict": verdict,
+        "text": text,
+    }
 
 
 def field_comparison(a: np.ndarray, b: np.ndarray) -> dict:
@@ -62,6 +81,11 @@ def field_comparison(a: np.ndarray, b: np.ndarray) -> dict:
     z = np.mean(d[:, use], axis=0) / (sd[use] / math.sqrt(k)) if k > 1 else np.array([])
     expect_z2 = (k - 1) / (k - 3) if k > 3 else math.nan
     expect_frac = float(2.0 * stats.t.sf(3.0, k - 1)) if k > 1 else math.nan
-    return {"n_seeds": k, "n_cells": int(use.sum()), "mean_z2": float(np.mean(z**2)) if z.size else math.nan,
-            "mean_z2_expected": expect_z2, "frac_abs_z_gt_3": float(np.mean(np.abs(z) > 3)) if z.size else math.nan,
-            "frac_abs_z_gt_3_expected": expect_frac}
+    return {
+        "n_seeds": k,
+        "n_cells": int(use.sum()),
+        "mean_z2": float(np.mean(z**2)) if z.size else math.nan,
+        "mean_z2_expected": expect_z2,
+        "frac_abs_z_gt_3": float(np.mean(np.abs(z) > 3)) if z.size else math.nan,
+        "frac_abs_z_gt_3_expected": expect_frac,
+    }

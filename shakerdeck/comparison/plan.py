@@ -72,8 +72,7 @@ class CrosscheckPlan(StudyPlan):
     def points_of(self, combo: dict[str, Value], variant_index: int) -> list[StudyPoint]:
         """The points of one ``--at`` combination and variant, in seed order."""
         label = self.variants[variant_index].label
-        return [p for p in self.points
-                if p.value == label and all(p.params.get(k) == v for k, v in combo.items())]
+        return [p for p in self.points if p.value == label and all(p.params.get(k) == v for k, v in combo.items())]
 
 
 def _combos(ats: Sequence[Knob]) -> list[dict[str, Value]]:
@@ -95,19 +94,24 @@ def _variant_params(spec: Spec, variant: Variant, where: str) -> dict[str, Value
     return {f"run.{k}": v for k, v in params.items()}
 
 
-def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[Knob] = (),
-                    max_points: int | None = MAX_POINTS) -> CrosscheckPlan:
+def plan_crosscheck(
+    spec: Spec,
+    variants: Sequence[Variant],
+    seeds: Sequence[int],
+    at: Sequence[Knob] = (),
+    max_points: int | None = MAX_POINTS,
+) -> CrosscheckPlan:
     """Every ``--at`` combination × seed × variant (``at``: the ``--at`` knobs; a bad key or value is a
     :class:`UserError` here, and so are more than ``max_points`` points, counted before any is built)."""
     ats = list(at)
-    check_point_count(math.prod(len(a.values) for a in ats) * len(seeds) * len(variants), max_points,
-                      "the cross-check")
+    check_point_count(math.prod(len(a.values) for a in ats) * len(seeds) * len(variants), max_points, "the cross-check")
     for a in ats:
         if a.key in ("seed", *[f"run.{k}" for k in ("timestep", "reference_substeps", "integrator")]):
             raise UserError(f"{a.text}: {a.name} is set by --seeds / --variant, not --at")
     seed_knob = Knob("seed", "seed", tuple(seeds), "--seeds " + ",".join(map(str, seeds)))
-    variant_knob = Knob(VARIANT_KEY, VARIANT_KEY, tuple(v.label for v in variants),
-                        " ".join(f"--variant {v.label}" for v in variants))
+    variant_knob = Knob(
+        VARIANT_KEY, VARIANT_KEY, tuple(v.label for v in variants), " ".join(f"--variant {v.label}" for v in variants)
+    )
     raw: list[tuple[dict, str, str]] = []
     for combo in _combos(ats):
         overrides = {k: v for k, v in combo.items() if k not in GENERATE_KEYS}
@@ -125,8 +129,12 @@ def plan_crosscheck(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int
                 raw.append((params, v.label, v.engine))
     n = len(raw)
     all_ats = [*ats, seed_knob]
-    points = [StudyPoint(i, point_id(i, n), VARIANT_KEY, VARIANT_KEY, label,
-                         {a.name: params[a.key] for a in all_ats}, params, engine)
-              for i, (params, label, engine) in enumerate(raw)]
-    return CrosscheckPlan(spec, "lammps", [variant_knob], all_ats, points, [], variants=list(variants),
-                          seeds=list(seeds), at_keys=ats)
+    points = [
+        StudyPoint(
+            i, point_id(i, n), VARIANT_KEY, VARIANT_KEY, label, {a.name: params[a.key] for a in all_ats}, params, engine
+        )
+        for i, (params, label, engine) in enumerate(raw)
+    ]
+    return CrosscheckPlan(
+        spec, "lammps", [variant_knob], all_ats, points, [], variants=list(variants), seeds=list(seeds), at_keys=ats
+    )

@@ -41,14 +41,32 @@ def crosscheck_command(spec_path: str, plan: CrosscheckPlan, outdir: str) -> str
     return shlex.join([*parts, "-o", outdir])
 
 
-def prepare(spec: Spec, variants: Sequence[Variant], seeds: Sequence[int], at: Sequence[Knob], *,
-            scheduler: str = "local", np: int = 1, max_parallel: int | None = None, partition: str | None = None,
-            time_limit: str | None = None, account: str | None = None,
-            max_points: int | None = MAX_POINTS) -> CrosscheckPlan:
+def prepare(
+    spec: Spec,
+    variants: Sequence[Variant],
+    seeds: Sequence[int],
+    at: Sequence[Knob],
+    *,
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    max_points: int | None = MAX_POINTS,
+) -> CrosscheckPlan:
     """The plan, with every option checked (nothing written)."""
     plan = plan_crosscheck(spec, check_variants(variants), check_seeds(seeds), at, max_points)
-    check_options(plan, scheduler=scheduler, np=np, max_parallel=max_parallel, phases=None, partition=partition,
-                  time_limit=time_limit, account=account)
+    check_options(
+        plan,
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        phases=None,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+    )
     return plan
 
 
@@ -63,20 +81,41 @@ def _check_same_crosscheck(plan: CrosscheckPlan, root: Path) -> None:
         return
     old = read_study(root)
     vary = old.get("vary")
-    if not (isinstance(vary, list) and len(vary) == 1 and isinstance(vary[0], dict)
-            and vary[0].get("key") == VARIANT_KEY):
+    if not (
+        isinstance(vary, list) and len(vary) == 1 and isinstance(vary[0], dict) and vary[0].get("key") == VARIANT_KEY
+    ):
         raise UserError(f"{root} holds a study ({STUDY_FILE}), not a cross-check: choose a new -o folder")
-    check_same(root, old, plan.identity(), lambda: adopt_new_schema(root, old, plan), what="cross-check",
-               flags=(("vary", "--variant"), ("at", "--seeds or --at")), see=root / "crosscheck.md")
+    check_same(
+        root,
+        old,
+        plan.identity(),
+        lambda: adopt_new_schema(root, old, plan),
+        what="cross-check",
+        flags=(("vary", "--variant"), ("at", "--seeds or --at")),
+        see=root / "crosscheck.md",
+    )
 
 
-def run_crosscheck(spec: Spec, variants: Sequence[Variant] = (), seeds: Sequence[int] = tuple(range(1, 9)),
-                   at: Sequence[Knob] = (), *, outdir: str | os.PathLike[str],
-                   spec_path: str | os.PathLike[str] | None = None, scheduler: str = "local", np: int = 1,
-                   max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-                   account: str | None = None, resubmit_failed: bool = False, progress: bool = True,
-                   runner: Sequence[str] | None = None, report_only: bool = False,
-                   max_points: int | None = MAX_POINTS) -> CrosscheckOutcome:
+def run_crosscheck(
+    spec: Spec,
+    variants: Sequence[Variant] = (),
+    seeds: Sequence[int] = tuple(range(1, 9)),
+    at: Sequence[Knob] = (),
+    *,
+    outdir: str | os.PathLike[str],
+    spec_path: str | os.PathLike[str] | None = None,
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+    runner: Sequence[str] | None = None,
+    report_only: bool = False,
+    max_points: int | None = MAX_POINTS,
+) -> CrosscheckOutcome:
     """Run the paired cross-check of ``spec`` into ``outdir`` (see the module docstring); ``report_only``: run
     nothing, compare the seeds whose runs have finished (e.g. while the others are queued on a cluster).
 
@@ -89,13 +128,37 @@ def run_crosscheck(spec: Spec, variants: Sequence[Variant] = (), seeds: Sequence
     from shakerdeck.comparison.report import compare, write_outputs
 
     out_arg = str(outdir)
-    plan = prepare(spec, variants, seeds, at, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                   partition=partition, time_limit=time_limit, account=account, max_points=max_points)
+    plan = prepare(
+        spec,
+        variants,
+        seeds,
+        at,
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        max_points=max_points,
+    )
     _check_same_crosscheck(plan, Path(out_arg).resolve())
-    outcome = run_plan(plan, spec_path, out_arg, scheduler=scheduler, np=np, max_parallel=max_parallel,
-                       partition=partition, time_limit=time_limit, account=account,
-                       resubmit_failed=resubmit_failed, phases=None, progress=progress, runner=runner,
-                       outcome_type=CrosscheckOutcome, report_only=report_only)
+    outcome = run_plan(
+        plan,
+        spec_path,
+        out_arg,
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        resubmit_failed=resubmit_failed,
+        phases=None,
+        progress=progress,
+        runner=runner,
+        outcome_type=CrosscheckOutcome,
+        report_only=report_only,
+    )
     assert isinstance(outcome, CrosscheckOutcome)  # run_plan builds an `outcome_type`
     report = compare(plan, outcome.results, progress=progress)
     report["command"] = crosscheck_command(outcome.spec, plan, out_arg)

@@ -44,11 +44,11 @@ class Configuration:
     is_wall: np.ndarray
     wall_height: float
     rough_height: float  # design top of the rough particle side walls (cm); = wall_height for a closed box
-    rough_top: float     # centre height of the lower of the two topmost side-wall particles (cm; 0: none)
+    rough_top: float  # centre height of the lower of the two topmost side-wall particles (cm; 0: none)
     width: float
     side: np.ndarray  # per particle: "" grain, "corner", "bottom", "lid", "left", "right"; 3D: "front", "back"
     z: np.ndarray | None = None  # 3D only (None: every particle at z = 0)
-    depth: float = 0.0           # 3D: the slab's inner depth D (cm; plates at z = 0 and z = D); 0 in 2D
+    depth: float = 0.0  # 3D: the slab's inner depth D (cm; plates at z = 0 and z = D); 0 in 2D
 
     @property
     def zs(self) -> np.ndarray:
@@ -68,8 +68,9 @@ class Configuration:
         return int(np.count_nonzero(self.is_wall))
 
 
-def _chain(rng: np.random.Generator, r_lo: float, r_hi: float, s0: float, r0: float,
-           s1: float, r1: float) -> tuple[list[float], list[float]]:
+def _chain(
+    rng: np.random.Generator, r_lo: float, r_hi: float, s0: float, r0: float, s1: float, r1: float
+) -> tuple[list[float], list[float]]:
     """Interior particles of a chain tangent to one line, from a particle (s0, r0) to one at (s1, r1).
 
     Neighbours touch: two spheres tangent to the same line with radii a, b touch at an along-line distance
@@ -113,8 +114,7 @@ def walls_seed(spec: Spec, seed: int | None = None) -> int:
     return run_seed if spec.walls.seed == RUN_SEED else int(spec.walls.seed)
 
 
-def _grain_draws(rng: np.random.Generator, n: int, lo: float, hi: float, dimension: int = 2
-                 ) -> tuple[np.ndarray, ...]:
+def _grain_draws(rng: np.random.Generator, n: int, lo: float, hi: float, dimension: int = 2) -> tuple[np.ndarray, ...]:
     """The grains' random numbers, in the order they are drawn: radii, x and y offsets (in [-1, 1)), and in 3D
     z offsets (drawn last, so that a 2D configuration is the one it always was)."""
     r_g = rng.uniform(lo, hi, n)
@@ -177,8 +177,9 @@ def build(spec: Spec, seed: int | None = None) -> Configuration:
     )
 
 
-def _walls_2d(spec: Spec, rng: np.random.Generator, H: float
-              ) -> tuple[list[float], list[float], list[float], list[str], float]:
+def _walls_2d(
+    spec: Spec, rng: np.random.Generator, H: float
+) -> tuple[list[float], list[float], list[float], list[str], float]:
     """The wall particles of one cross-section (x, y, radius, side, ``rough_top``), drawn from ``rng``."""
     L = spec.system.width
     # walls: corner particles, then chains bottom, lid, left, right. With walls.upper = "particles" the side
@@ -211,7 +212,7 @@ def _walls_2d(spec: Spec, rng: np.random.Generator, H: float
     wr += r
     if closed:  # side chains end on the top corners
         top_l, top_r = (H + rc[2], rc[2]), (H + rc[3], rc[3])
-    else:       # side chains end below the rough height
+    else:  # side chains end below the rough height
         top_l = top_r = (H_rough, s_lo)
     p, r = _chain(rng, s_lo, s_hi, -rc[0], rc[0], *top_l) if side_rough else ([], [])  # left, along y
     left_y = p or [-rc[0]]
@@ -260,8 +261,9 @@ def plate_cusp_depth(spec: Spec) -> float:
     return a + r - math.sqrt((r + a) ** 2 - h * h)
 
 
-def _walls_3d(spec: Spec, rng: np.random.Generator, H: float
-              ) -> tuple[list[float], list[float], list[float], list[float], list[str], float]:
+def _walls_3d(
+    spec: Spec, rng: np.random.Generator, H: float
+) -> tuple[list[float], list[float], list[float], list[float], list[str], float]:
     """A 3D slab's wall particles (x, y, z, radius, side, ``rough_top``): the cross-section's walls in every
     row of :func:`wall_rows` (each row drawn anew), then with ``walls.front = "rough"`` the two plates: square
     lattices of :func:`plate_spacing` tangent to z = 0 (outside, at z = -a) and z = D (at z = D + a), covering
@@ -287,8 +289,9 @@ def _walls_3d(spec: Spec, rng: np.random.Generator, H: float
         elif spec.walls.side == "rough":
             top = rough_top
         else:  # no rough side walls: as high as the rough height "auto" would be
-            top = min(H, max(AUTO_ROUGH_FACTOR * bed_height_estimate(spec),
-                             fill_height(spec) + 10 * spec.system.radius_max))
+            top = min(
+                H, max(AUTO_ROUGH_FACTOR * bed_height_estimate(spec), fill_height(spec) + 10 * spec.system.radius_max)
+            )
         nx, ny = math.ceil(L / sp) + 1, math.ceil(top / sp) + 1
         gx, gy = np.meshgrid(np.linspace(0.0, L, nx), np.linspace(0.0, top, ny), indexing="ij")
         for name, z0, sign in (("front", 0.0, -1.0), ("back", D, 1.0)):
@@ -301,9 +304,16 @@ def _walls_3d(spec: Spec, rng: np.random.Generator, H: float
     return wx, wy, wz, wr, side, rough_top
 
 
-def write_data(conf: Configuration, path, *, box: dict[str, float], density: float,
-               wall_density: float | None = None, n_types: int = 2,
-               title: str = "shakerdeck initial configuration") -> None:
+def write_data(
+    conf: Configuration,
+    path,
+    *,
+    box: dict[str, float],
+    density: float,
+    wall_density: float | None = None,
+    n_types: int = 2,
+    title: str = "shakerdeck initial configuration",
+) -> None:
     """Write a LAMMPS data file, ``atom_style sphere`` (``id type diameter density x y z``), 2D (z = 0, the box
     -0.5 ... 0.5 in z) or 3D (``conf.z``, the box's ``zlo`` ... ``zhi``).
 
@@ -328,8 +338,7 @@ def write_data(conf: Configuration, path, *, box: dict[str, float], density: flo
     for i in range(conf.n):
         t = 2 if conf.is_wall[i] else 1
         rho = wd if conf.is_wall[i] else density
-        lines.append(f"{i + 1} {t} {2.0 * conf.radius[i]:.12g} {rho:.10g} "
-                     f"{conf.x[i]:.12g} {conf.y[i]:.12g} {zs[i]}")
+        lines.append(f"{i + 1} {t} {2.0 * conf.radius[i]:.12g} {rho:.10g} {conf.x[i]:.12g} {conf.y[i]:.12g} {zs[i]}")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 

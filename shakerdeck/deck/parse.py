@@ -88,8 +88,9 @@ def split_words(text: str) -> tuple[str, ...]:
         return tuple(text.split())
 
 
-def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int = 0,
-                  _root: Path | None = None) -> list[Command]:
+def read_commands(
+    path: str | Path, *, follow_includes: bool = True, _depth: int = 0, _root: Path | None = None
+) -> list[Command]:
     """Logical commands of the deck at ``path``.
 
     ``include FILE`` (paths relative to the top deck's folder, LAMMPS's working directory) is replaced by the
@@ -124,7 +125,7 @@ def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int
         if stripped.startswith("#"):
             body = stripped.lstrip("#").strip()
             if body.startswith(MARKER_PREFIX):
-                marker = " ".join(body[len(MARKER_PREFIX):].split())
+                marker = " ".join(body[len(MARKER_PREFIX) :].split())
         text = strip_comment(raw).strip()
         words = split_words(text) if text else ()
         cmd = Command(path, start + 1, text, words, marker)
@@ -142,12 +143,31 @@ def read_commands(path: str | Path, *, follow_includes: bool = True, _depth: int
 # ------------------------------------------------------------------------------------------------------------
 # rough variable handling
 
-_BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-           ast.Pow: operator.pow, ast.Mod: operator.mod}
+_BINOPS = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+    ast.Mod: operator.mod,
+}
 _FUNCS: dict[str, Callable[..., float]] = {
-    "sqrt": math.sqrt, "exp": math.exp, "ln": math.log, "log": math.log10, "sin": math.sin, "cos": math.cos,
-    "tan": math.tan, "asin": math.asin, "acos": math.acos, "atan": math.atan, "abs": abs, "floor": math.floor,
-    "ceil": math.ceil, "round": round, "atan2": math.atan2}
+    "sqrt": math.sqrt,
+    "exp": math.exp,
+    "ln": math.log,
+    "log": math.log10,
+    "sin": math.sin,
+    "cos": math.cos,
+    "tan": math.tan,
+    "asin": math.asin,
+    "acos": math.acos,
+    "atan": math.atan,
+    "abs": abs,
+    "floor": math.floor,
+    "ceil": math.ceil,
+    "round": round,
+    "atan2": math.atan2,
+}
 _CONSTS = {"PI": math.pi, "E": math.e}
 
 
@@ -163,8 +183,7 @@ def _eval_node(node: ast.AST) -> float:
         return -v if isinstance(node.op, ast.USub) else v
     if isinstance(node, ast.Name) and node.id in _CONSTS:
         return _CONSTS[node.id]
-    if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in _FUNCS
-            and not node.keywords):
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in _FUNCS and not node.keywords:
         return float(_FUNCS[node.func.id](*[_eval_node(a) for a in node.args]))
     raise ValueError("unsupported expression")
 
@@ -250,7 +269,7 @@ class Variables:
                 j = text.find("}", i + 2)
                 if j < 0:
                     return None
-                name = text[i + 2:j]
+                name = text[i + 2 : j]
                 if name not in self.values:
                     return None
                 style = self.styles.get(name, "")
@@ -272,7 +291,7 @@ class Variables:
                         if depth == 0:
                             break
                     j += 1
-                inner = text[i + 2:j]
+                inner = text[i + 2 : j]
                 fmt = None
                 if ":" in inner:
                     inner, fmt = inner.rsplit(":", 1)
@@ -285,8 +304,7 @@ class Variables:
                 name = nxt
                 if name not in self.values:
                     return None
-                out.append(self.values[name] if self.styles.get(name) != "equal"
-                           else _fmt(self.number(name) or 0.0))
+                out.append(self.values[name] if self.styles.get(name) != "equal" else _fmt(self.number(name) or 0.0))
                 i += 2
         return "".join(out)
 

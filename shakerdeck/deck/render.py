@@ -118,10 +118,12 @@ def _versions(engine: str, model: str) -> dict[str, str]:
     return versions
 
 
-PAPER_TORQUE_WARNING = ("DIAGNOSTIC ONLY, NOT THE PHYSICAL MODEL: material.torque = \"paper\" gives the torques as "
-                        "the paper prints them, M_i = F R_i, M_j = -F R_j (the sphere of the higher atom id gets "
-                        "the opposite of its physical torque, which anti-damps its spin and depends on pair "
-                        "order); a flat wall contact has one sphere, whose torque stays the physical one")
+PAPER_TORQUE_WARNING = (
+    'DIAGNOSTIC ONLY, NOT THE PHYSICAL MODEL: material.torque = "paper" gives the torques as '
+    "the paper prints them, M_i = F R_i, M_j = -F R_j (the sphere of the higher atom id gets "
+    "the opposite of its physical torque, which anti-damps its spin and depends on pair "
+    "order); a flat wall contact has one sphere, whose torque stays the physical one"
+)
 
 
 def flat_planes(spec: Spec, conf: geometry.Configuration) -> dict[str, Any] | None:
@@ -164,14 +166,19 @@ def _walls_why(spec: Spec) -> str:
     if w.side == "smooth":
         parts.append("flat side walls at the inner faces x = 0 and x = L at every height (walls.side = smooth)")
     elif w.upper == "smooth":
-        parts.append("rough particle side walls up to rough_height (clear of the settled bed, which therefore "
-                     "only touches rough walls); flat walls with the same contact law above them, which cost "
-                     "nothing while no grain is there")
+        parts.append(
+            "rough particle side walls up to rough_height (clear of the settled bed, which therefore "
+            "only touches rough walls); flat walls with the same contact law above them, which cost "
+            "nothing while no grain is there"
+        )
     else:
         parts.append("attached particles all the way up to the lid (walls.upper = particles)")
     parts.append("a flat lid moving with the drive" if w.upper == "smooth" else "a lid of attached particles")
-    parts.append("a flat floor at y = 0 (walls.bottom = smooth)" if w.bottom == "smooth" else
-                 "a rough bottom of attached particles")
+    parts.append(
+        "a flat floor at y = 0 (walls.bottom = smooth)"
+        if w.bottom == "smooth"
+        else "a rough bottom of attached particles"
+    )
     return "; ".join(parts)
 
 
@@ -191,23 +198,38 @@ def movie_dump(spec: Spec, d: dict[str, Any]) -> dict[str, Any] | None:
         divisors = [n for n in range(1, spc + 1) if spc % n == 0]
         n = min(divisors, key=lambda k: (abs(k - target), -k))
         every = spc // n if abs(n - target) <= 0.1 * target else max(1, round(every_s / d["timestep"]))
-    return {"file": MOVIE_FILE, "every_steps": every, "every_s": every * d["timestep"],
-            "frames_per_cycle": spc / every, "columns": MOVIE_COLUMNS, "group": "all",
-            "frames": d["average_steps"] // every + 1}
+    return {
+        "file": MOVIE_FILE,
+        "every_steps": every,
+        "every_s": every * d["timestep"],
+        "frames_per_cycle": spc / every,
+        "columns": MOVIE_COLUMNS,
+        "group": "all",
+        "frames": d["average_steps"] // every + 1,
+    }
 
 
 def walls_block(spec: Spec, conf: geometry.Configuration) -> dict[str, Any]:
     """The container's walls as the deck and the manifest describe them (cm)."""
     bed = sizes.bed_height_estimate(spec)
     w = spec.walls
-    return {"side": w.side, "bottom": w.bottom, "side_radius": w.side_radius, "bottom_radius": w.bottom_radius,
-            "side_radius_range": list(sizes.wall_radius_range(spec, "side")),
-            "bottom_radius_range": list(sizes.wall_radius_range(spec, "bottom")),
-            "upper": w.upper, "height": conf.wall_height, "rough_height": conf.rough_height,
-            # the flat walls, stored once: the planes of the deck's fix wall/hertz/viscoelastic
-            "flat": flat_planes(spec, conf),
-            "bed_height": bed, "rough_factor": conf.rough_height / bed, "height_factor": conf.wall_height / bed,
-            "why": _walls_why(spec)}
+    return {
+        "side": w.side,
+        "bottom": w.bottom,
+        "side_radius": w.side_radius,
+        "bottom_radius": w.bottom_radius,
+        "side_radius_range": list(sizes.wall_radius_range(spec, "side")),
+        "bottom_radius_range": list(sizes.wall_radius_range(spec, "bottom")),
+        "upper": w.upper,
+        "height": conf.wall_height,
+        "rough_height": conf.rough_height,
+        # the flat walls, stored once: the planes of the deck's fix wall/hertz/viscoelastic
+        "flat": flat_planes(spec, conf),
+        "bed_height": bed,
+        "rough_factor": conf.rough_height / bed,
+        "height_factor": conf.wall_height / bed,
+        "why": _walls_why(spec),
+    }
 
 
 #: the keys of :func:`walls_block` and :func:`slab_block` (which the deck header prints) whose values the manifest
@@ -224,32 +246,50 @@ def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -
         return None
     front = spec.walls.front
     n_plates = int(np.count_nonzero(np.isin(conf.side, ("front", "back"))))
-    above = (", continued above by flat plates" if spec.walls.upper == "smooth" else
-             " up to the lid (walls.upper = particles)")
-    why = {"rough": "attached particles of the side walls' radii on square lattices tangent to z = 0 and z = D, "
-                    f"moved with the side walls (fix move wiggle, z held){above}",
-           "smooth": ("flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with "
-                      "the drive" if model == "exact" else "flat plates z = 0 and z = D, the z faces of a region "
-                      "moving with the drive (fix wall/gran/region: the stock law, see the deviation below)"),
-           "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)"}[str(front)]
+    above = (
+        ", continued above by flat plates"
+        if spec.walls.upper == "smooth"
+        else " up to the lid (walls.upper = particles)"
+    )
+    why = {
+        "rough": "attached particles of the side walls' radii on square lattices tangent to z = 0 and z = D, "
+        f"moved with the side walls (fix move wiggle, z held){above}",
+        "smooth": (
+            "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with the drive"
+            if model == "exact"
+            else "flat plates z = 0 and z = D, the z faces of a region "
+            "moving with the drive (fix wall/gran/region: the stock law, see the deviation below)"
+        ),
+        "periodic": "no plates: z is periodic with period D (the limit of an infinitely deep box)",
+    }[str(front)]
     s = spec.system
-    n_2d = sizes.grain_count(dataclasses.replace(spec, system=dataclasses.replace(
-        s, dimension=2, depth=None, n_grains_per=None)))
+    n_2d = sizes.grain_count(
+        dataclasses.replace(spec, system=dataclasses.replace(s, dimension=2, depth=None, n_grains_per=None))
+    )
     n_walls_2d = len(geometry._walls_2d(spec, np.random.default_rng(0), conf.wall_height)[0])
-    return {"depth": conf.depth, "depth_diameters": conf.depth / (s.radius_min + s.radius_max), "front": front,
-            "rows": len(geometry.wall_rows(spec)), "n_plates": n_plates, "n_side": conf.n_walls - n_plates,
-            "why": why, "n_grains_per": s.n_grains_per,
-            "cost_ratio": conf.n / max(1, n_2d + n_walls_2d)}
+    return {
+        "depth": conf.depth,
+        "depth_diameters": conf.depth / (s.radius_min + s.radius_max),
+        "front": front,
+        "rows": len(geometry.wall_rows(spec)),
+        "n_plates": n_plates,
+        "n_side": conf.n_walls - n_plates,
+        "why": why,
+        "n_grains_per": s.n_grains_per,
+        "cost_ratio": conf.n / max(1, n_2d + n_walls_2d),
+    }
 
 
 def _three_d_supported(spec: Spec, engine: str, model: str) -> None:
     """A 3D slab has every deck but one: smooth plates need a flat wall that moves with the drive, which the
     LIGGGHTS deck does not have (one-line error); the stock LAMMPS deck has it (a moving region's walls)."""
     if spec.system.dimension == 3 and spec.walls.front == "smooth" and engine == "liggghts":
-        raise UserError(f'{spec.source}: [walls] front = "smooth" cannot be expressed by the LIGGGHTS deck (its '
-                        'flat walls, fix wall/gran primitive zplane, cannot move with the drive: LIGGGHTS moves only '
-                        'mesh walls, which this deck has no files for); use front = "rough" or "periodic", '
-                        '--model stock or --engine lammps --model exact')
+        raise UserError(
+            f'{spec.source}: [walls] front = "smooth" cannot be expressed by the LIGGGHTS deck (its '
+            "flat walls, fix wall/gran primitive zplane, cannot move with the drive: LIGGGHTS moves only "
+            'mesh walls, which this deck has no files for); use front = "rough" or "periodic", '
+            "--model stock or --engine lammps --model exact"
+        )
 
 
 def stock_plates(spec: Spec, d: dict[str, Any], model: str) -> dict[str, Any] | None:
@@ -270,11 +310,15 @@ def _particle_walls_only(spec: Spec, engine: str, model: str) -> Spec:
     w, src = spec.walls, spec.source
     for key in ("side", "bottom"):
         if getattr(w, key) == "smooth":
-            raise UserError(f'{src}: [walls] {key} = "smooth" cannot be expressed by {deck} (no flat wall with '
-                            'the paper\'s contact law); use --engine lammps --model exact or rough walls')
+            raise UserError(
+                f'{src}: [walls] {key} = "smooth" cannot be expressed by {deck} (no flat wall with '
+                "the paper's contact law); use --engine lammps --model exact or rough walls"
+            )
     if spec.material.torque == "paper":
-        raise UserError(f'{src}: [material] torque = "paper" cannot be expressed by {deck} (its pair style has '
-                        'no such torque); use --engine lammps --model exact or torque = "physical"')
+        raise UserError(
+            f'{src}: [material] torque = "paper" cannot be expressed by {deck} (its pair style has '
+            'no such torque); use --engine lammps --model exact or torque = "physical"'
+        )
     if w.upper == "smooth":
         return dataclasses.replace(spec, walls=dataclasses.replace(w, upper="particles"))
     return spec
@@ -286,8 +330,16 @@ def fused_integrator(spec: Spec, engine: str, model: str) -> bool:
     return spec.run.integrator == "fused" and engine == "lammps" and model == "exact"
 
 
-def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed: int, engine: str,
-           model: str, stock: dict[str, Any] | None) -> tuple[str, str]:
+def render(
+    spec: Spec,
+    d: dict[str, Any],
+    conf: geometry.Configuration,
+    *,
+    seed: int,
+    engine: str,
+    model: str,
+    stock: dict[str, Any] | None,
+) -> tuple[str, str]:
     """Rendered deck text and the template's sha256."""
     name = template_name(engine, model)
     env = _environment()
@@ -300,7 +352,7 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     H = conf.wall_height
     walls = walls_block(spec, conf)
     plates = stock_plates(spec, d, model)
-    if stock is not None:   # the stock decks have no plugin flat walls: their plates are a region's walls
+    if stock is not None:  # the stock decks have no plugin flat walls: their plates are a region's walls
         walls = {**walls, "flat": None}
     ctx = {
         "walls": walls,
@@ -340,8 +392,16 @@ def render(spec: Spec, d: dict[str, Any], conf: geometry.Configuration, *, seed:
     return text, f"sha256:{digest}"
 
 
-def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = None, engine: str = "lammps",
-             model: str = "exact", force: bool = False, run_engine: str | None = None) -> Path:
+def generate(
+    spec: Spec,
+    rundir: str | os.PathLike[str],
+    *,
+    seed: int | None = None,
+    engine: str = "lammps",
+    model: str = "exact",
+    force: bool = False,
+    run_engine: str | None = None,
+) -> Path:
     """Write a complete run directory for ``spec``; returns its path.
 
     Parameters
@@ -368,8 +428,10 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     if engine == "liggghts" and model == "exact":
         model = "stock"  # LIGGGHTS has no run-time plugins: its deck is always an approximation
     if engine == "liggghts" and spec.system.mass_model != "sphere":
-        raise UserError(f"{spec.source}: [system] mass_model = \"{spec.system.mass_model}\" is not available "
-                        "for LIGGGHTS decks (sphere masses only); use --engine lammps or mass_model = sphere")
+        raise UserError(
+            f'{spec.source}: [system] mass_model = "{spec.system.mass_model}" is not available '
+            "for LIGGGHTS decks (sphere masses only); use --engine lammps or mass_model = sphere"
+        )
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 1):
         raise UserError(f"--seed must be a positive integer (got {seed!r})")
     seed = spec.run.seed if seed is None else seed
@@ -380,7 +442,7 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     _three_d_supported(spec, engine, model)
     spec = _particle_walls_only(spec, engine, model)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
-        warnings.simplefilter("ignore", RuntimeWarning)   # an overflow is refused by check_limits, by name
+        warnings.simplefilter("ignore", RuntimeWarning)  # an overflow is refused by check_limits, by name
         d = compute_derived(spec)
     check_limits(spec, d)
     conf = geometry.build(spec, seed=seed)
@@ -417,8 +479,11 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
         "files": {"deck": deck_name, "data": DATA_NAME},
     }
     if stock is not None:
-        manifest["approximation"] = {"radius_classes": stock["classes"], "pairs": stock["pairs"],
-                                     "deviation": stock["deviation"]}
+        manifest["approximation"] = {
+            "radius_classes": stock["classes"],
+            "pairs": stock["pairs"],
+            "deviation": stock["deviation"],
+        }
         plates = stock_plates(spec, d, model)
         if plates is not None:
             manifest["approximation"]["flat_plates"] = plates
@@ -428,10 +493,15 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
     tmp = _staging_folder(target)
     try:
         wall_density = spec.system.density * (WALL_DENSITY_FACTOR if stock is not None else 1.0)
-        geometry.write_data(conf, tmp / DATA_NAME, box=box, density=spec.system.density,
-                            wall_density=wall_density,
-                            n_types=stock["n_types"] if engine == "liggghts" and stock else 2,
-                            title=f"shakerdeck {__version__} initial configuration, seed {seed}")
+        geometry.write_data(
+            conf,
+            tmp / DATA_NAME,
+            box=box,
+            density=spec.system.density,
+            wall_density=wall_density,
+            n_types=stock["n_types"] if engine == "liggghts" and stock else 2,
+            title=f"shakerdeck {__version__} initial configuration, seed {seed}",
+        )
         (tmp / deck_name).write_text(text)
         (tmp / "dumps").mkdir()
         (tmp / "restart").mkdir()
@@ -441,21 +511,24 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
             _check_target(target, force)
             old = target.with_name(f".{target.name}.old-{os.getpid()}")
             kept = user_entries(target, {p.name for p in tmp.iterdir()})
-            with run_lock(target):   # no run can start in the old folder while it is swapped out
+            with run_lock(target):  # no run can start in the old folder while it is swapped out
                 target.rename(old)
                 tmp.rename(target)
-                for name in kept:     # the user's own files stay (moved in before the old folder goes)
+                for name in kept:  # the user's own files stay (moved in before the old folder goes)
                     (old / name).rename(target / name)
             shutil.rmtree(old, ignore_errors=True)
             if kept:
-                warnings.warn(f"{target}: --force kept {', '.join(kept)} (not written by shakerdeck) in the new "
-                              "run folder", stacklevel=2)
+                warnings.warn(
+                    f"{target}: --force kept {', '.join(kept)} (not written by shakerdeck) in the new run folder",
+                    stacklevel=2,
+                )
         else:
             tmp.rename(target)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise UserError(f"cannot write the run directory {target} ({exc.strerror or exc}); nothing was written",
-                        exit_code=1) from exc
+        raise UserError(
+            f"cannot write the run directory {target} ({exc.strerror or exc}); nothing was written", exit_code=1
+        ) from exc
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -464,8 +537,21 @@ def generate(spec: Spec, rundir: str | os.PathLike[str], *, seed: int | None = N
 
 #: what a run, an analysis or a movie writes into a run folder (``generate --force`` replaces these with the
 #: rest of the old folder; anything else is the user's and is kept)
-RUN_OUTPUTS = ("status.json", ".run.lock", "log.lammps", "log.liggghts", "engine.in", "final.dump", "analysis*",
-               "movie.gif", "movie.mp4", "frame-*.png", "*.part", ".*.tmp", "*.tmp")
+RUN_OUTPUTS = (
+    "status.json",
+    ".run.lock",
+    "log.lammps",
+    "log.liggghts",
+    "engine.in",
+    "final.dump",
+    "analysis*",
+    "movie.gif",
+    "movie.mp4",
+    "frame-*.png",
+    "*.part",
+    ".*.tmp",
+    "*.tmp",
+)
 
 
 def user_entries(rundir: Path, generated: set[str]) -> list[str]:
@@ -473,8 +559,11 @@ def user_entries(rundir: Path, generated: set[str]) -> list[str]:
     (:data:`RUN_OUTPUTS`) writes: the user's own files, sorted."""
     import fnmatch
 
-    return sorted(p.name for p in rundir.iterdir() if p.name not in generated
-                  and not any(fnmatch.fnmatch(p.name, pat) for pat in RUN_OUTPUTS))
+    return sorted(
+        p.name
+        for p in rundir.iterdir()
+        if p.name not in generated and not any(fnmatch.fnmatch(p.name, pat) for pat in RUN_OUTPUTS)
+    )
 
 
 def _check_target(target: Path, force: bool) -> None:
@@ -486,11 +575,15 @@ def _check_target(target: Path, force: bool) -> None:
     if not target.is_dir():
         raise UserError(f"{target} is a file, not a run directory; --force replaces run directories only")
     if not (target / MANIFEST_FILE).is_file():
-        raise UserError(f"{target} is not a run directory (no {MANIFEST_FILE}); --force replaces only folders "
-                        "made by `shakerdeck generate`, so nothing in it was touched: choose another -o")
+        raise UserError(
+            f"{target} is not a run directory (no {MANIFEST_FILE}); --force replaces only folders "
+            "made by `shakerdeck generate`, so nothing in it was touched: choose another -o"
+        )
     if is_locked(target):
-        raise UserError(f"{target} is being run right now; --force would delete it under the running process: "
-                        "wait for the run or stop it first")
+        raise UserError(
+            f"{target} is being run right now; --force would delete it under the running process: "
+            "wait for the run or stop it first"
+        )
 
 
 def _staging_folder(target: Path) -> Path:
@@ -504,5 +597,7 @@ def _staging_folder(target: Path) -> Path:
         target.parent.mkdir(parents=True, exist_ok=True)
         return staging_folder(target, "tmp")
     except OSError as exc:
-        raise UserError(f"cannot create {target} ({exc.strerror or exc}: {exc.filename or target.parent}); "
-                        "choose a writable -o", exit_code=1) from exc
+        raise UserError(
+            f"cannot create {target} ({exc.strerror or exc}: {exc.filename or target.parent}); choose a writable -o",
+            exit_code=1,
+        ) from exc

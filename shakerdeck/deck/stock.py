@@ -28,8 +28,15 @@ def radius_classes(spec: Spec) -> list[dict[str, float | int]]:
     s = spec.system
     K = spec.material.radius_classes
     edges = np.linspace(s.radius_min, s.radius_max, K + 1)
-    return [{"type": 1 if k == 0 else k + 2, "r_lo": float(edges[k]), "r_hi": float(edges[k + 1]),
-             "r_rep": float(0.5 * (edges[k] + edges[k + 1]))} for k in range(K)]
+    return [
+        {
+            "type": 1 if k == 0 else k + 2,
+            "r_lo": float(edges[k]),
+            "r_hi": float(edges[k + 1]),
+            "r_rep": float(0.5 * (edges[k] + edges[k + 1])),
+        }
+        for k in range(K)
+    ]
 
 
 def wall_radius_span(spec: Spec) -> tuple[float, float]:
@@ -74,7 +81,7 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             delta = float(contact.hertz_max_compression(v0, r_rep, m_rep, m.y_reduced))
             a_ref = math.sqrt(r_rep * delta)
             ri = np.linspace(ci["r_lo"], ci["r_hi"], grid)
-            rj = (np.linspace(w_lo, w_hi, grid) if cj is None else np.linspace(cj["r_lo"], cj["r_hi"], grid))
+            rj = np.linspace(w_lo, w_hi, grid) if cj is None else np.linspace(cj["r_lo"], cj["r_hi"], grid)
             RI, RJ = np.meshgrid(ri, rj)
             r_eff, m_eff = pair_effective(spec, RI, RJ, wall=is_wall)
             eps_exact = restitution.epsilon_pade(d["B"], v0, r_eff, m_eff, m.y_reduced)
@@ -83,10 +90,19 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             dev_max = max(dev_max, dev)
             eps_all += list(np.ravel(eps_stock))
             eps_exact_all += list(np.ravel(eps_exact))
-            pairs.append({"i": min(ci["type"], tj), "j": max(ci["type"], tj), "kn": kn, "eta_n0": eta0,
-                          "x_gamma_t": m.gamma_s * shear_ratio / (eta0 * a_ref),
-                          "gamma_t": m.gamma_s * shear_ratio / a_ref,
-                          "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
+            pairs.append(
+                {
+                    "i": min(ci["type"], tj),
+                    "j": max(ci["type"], tj),
+                    "kn": kn,
+                    "eta_n0": eta0,
+                    "x_gamma_t": m.gamma_s * shear_ratio / (eta0 * a_ref),
+                    "gamma_t": m.gamma_s * shear_ratio / a_ref,
+                    "a_ref": a_ref,
+                    "mu": m.mu,
+                    "eps_dev_max": dev,
+                }
+            )
     return {
         "classes": classes,
         "pairs": pairs,
@@ -97,10 +113,8 @@ def stock_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
             "epsilon_v0_range_model": [float(min(eps_all)), float(max(eps_all))],
             "epsilon_v0_range_exact": [float(min(eps_exact_all)), float(max(eps_exact_all))],
             "notes": [
-                "normal damping exact only for the class-representative radii "
-                "(effective B' = B m_eff/m_eff,rep)",
-                "tangential damping proportional to the contact radius a, "
-                "equal to gamma_s m_eff at a = a_ref",
+                "normal damping exact only for the class-representative radii (effective B' = B m_eff/m_eff,rep)",
+                "tangential damping proportional to the contact radius a, equal to gamma_s m_eff at a = a_ref",
                 "Coulomb limit uses the elastic normal force, not |F_N| of eq. (3)",
                 "wall particles have 1e9 times the grain density instead of infinite mass",
                 "one grain-wall coefficient set for all wall particle radii (representative: their middle)",
@@ -133,11 +147,23 @@ def flat_plate_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
         dev_max = max(dev_max, dev)
         eps_all += list(eps_stock)
         eps_exact_all += list(eps_exact)
-        out.append({"type": c["type"], "kn": float(contact.hertz_stiffness(m.y_reduced, 1.0)), "eta_n0": eta0,
-                    "x_gamma_t": m.gamma_s / (eta0 * a_ref), "a_ref": a_ref, "mu": m.mu, "eps_dev_max": dev})
-    return {"classes": out, "epsilon_v0_max_abs_error": dev_max,
-            "epsilon_v0_range_model": [float(min(eps_all)), float(max(eps_all))],
-            "epsilon_v0_range_exact": [float(min(eps_exact_all)), float(max(eps_exact_all))]}
+        out.append(
+            {
+                "type": c["type"],
+                "kn": float(contact.hertz_stiffness(m.y_reduced, 1.0)),
+                "eta_n0": eta0,
+                "x_gamma_t": m.gamma_s / (eta0 * a_ref),
+                "a_ref": a_ref,
+                "mu": m.mu,
+                "eps_dev_max": dev,
+            }
+        )
+    return {
+        "classes": out,
+        "epsilon_v0_max_abs_error": dev_max,
+        "epsilon_v0_range_model": [float(min(eps_all)), float(max(eps_all))],
+        "epsilon_v0_range_exact": [float(min(eps_exact_all)), float(max(eps_exact_all))],
+    }
 
 
 def class_ids(conf: geometry.Configuration, stock: dict[str, Any]) -> dict[int, list[int]]:

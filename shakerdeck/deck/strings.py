@@ -45,15 +45,16 @@ def deck_word(value: Any, field: str) -> str:
     """
     text = str(value)
     if has_control(text):
-        raise UserError(f"{field} {deck_text(text)!r} holds a control character (newline, carriage return, "
-                        "tab, ...), which would break the deck's lines: rename or move it")
+        raise UserError(
+            f"{field} {deck_text(text)!r} holds a control character (newline, carriage return, "
+            "tab, ...), which would break the deck's lines: rename or move it"
+        )
     if not _NEEDS_QUOTES.search(text):
         return text
     for quote in ('"', "'", '"""'):
         if quote not in text and not text.endswith(quote[0]):
             return f"{quote}{text}{quote}"
-    raise UserError(f"{field} {text!r} holds both kinds of quotes, which no deck argument can carry: rename or "
-                    "move it")
+    raise UserError(f"{field} {text!r} holds both kinds of quotes, which no deck argument can carry: rename or move it")
 
 
 def escaped_strings(data: Any) -> Any:

@@ -9,5 +9,15 @@ from shakerdeck.deckcheck.finding import Finding, Severity
 from shakerdeck.deckcheck.rules import RULES, Rule
 from shakerdeck.deckcheck.runner import fails, lint, lint_deck, resolve_target, selected_rules
 
-__all__ = ["RULES", "Finding", "Rule", "Severity", "engine_parse", "fails", "lint", "lint_deck", "resolve_target",
-           "selected_rules"]
+__all__ = [
+    "RULES",
+    "Finding",
+    "Rule",
+    "Severity",
+    "engine_parse",
+    "fails",
+    "lint",
+    "lint_deck",
+    "resolve_target",
+    "selected_rules",
+]

@@ -45,8 +45,9 @@ def _can_meet(parts: Particles, a: int, b: int, heavy: frozenset[int]) -> bool:
     return parts.count.get(a, 0) >= 1 and parts.count.get(b, 0) >= 1
 
 
-def contacts(parts: Particles, material: Material, speed: float | None,
-             heavy: frozenset[int] = frozenset()) -> list[Contact]:
+def contacts(
+    parts: Particles, material: Material, speed: float | None, heavy: frozenset[int] = frozenset()
+) -> list[Contact]:
     """The contact of every type pair that can meet and whose radii, densities and stiffness are known (values
     so extreme that the formulas overflow give none)."""
     with np.errstate(all="ignore"):
@@ -56,8 +57,7 @@ def contacts(parts: Particles, material: Material, speed: float | None,
             return []
 
 
-def _contacts(parts: Particles, material: Material, speed: float | None,
-              heavy: frozenset[int]) -> list[Contact]:
+def _contacts(parts: Particles, material: Material, speed: float | None, heavy: frozenset[int]) -> list[Contact]:
     out: list[Contact] = []
     types = sorted(t for t in parts.rmin if parts.count.get(t, 0) > 0 or not parts.count)
     for a in types:
@@ -84,15 +84,17 @@ def _contacts(parts: Particles, material: Material, speed: float | None,
     return out
 
 
-def shortest(parts: Particles, material: Material, speed: float | None,
-             heavy: frozenset[int] = frozenset()) -> Contact | None:
+def shortest(
+    parts: Particles, material: Material, speed: float | None, heavy: frozenset[int] = frozenset()
+) -> Contact | None:
     """The shortest of :func:`contacts`, ``None`` if none is known."""
     found = contacts(parts, material, speed, heavy)
     return min(found, key=lambda c: c.tc) if found else None
 
 
-def shortest_contact(parts: Particles, material: Material, speed: float | None,
-                     heavy: frozenset[int] = frozenset()) -> tuple[float, str] | None:
+def shortest_contact(
+    parts: Particles, material: Material, speed: float | None, heavy: frozenset[int] = frozenset()
+) -> tuple[float, str] | None:
     """(t_c, ``types a-b, radii ...``) of :func:`shortest`."""
     c = shortest(parts, material, speed, heavy)
     return (c.tc, c.where) if c else None

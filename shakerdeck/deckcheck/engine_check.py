@@ -25,8 +25,10 @@ from shakerdeck.errors import UserError
 
 # engine messages about a style the binary does not have (LAMMPS: "Unrecognized fix style 'x'", "... is part of
 # the X package which is not enabled"; LIGGGHTS: "Invalid fix style: "x"", "Invalid atom_style command")
-UNKNOWN_STYLE = re.compile(r"(?:Unrecognized|Unknown|Invalid|unknown) (\w+?)(?: |_)style(?: command)?"
-                           r"(?::? ['\"]?([\w/.-]+)['\"]?)?")
+UNKNOWN_STYLE = re.compile(
+    r"(?:Unrecognized|Unknown|Invalid|unknown) (\w+?)(?: |_)style(?: command)?"
+    r"(?::? ['\"]?([\w/.-]+)['\"]?)?"
+)
 # LIGGGHTS wordings that name no style: (pattern, kind, how to find the name in the command)
 LIGGGHTS_UNKNOWN = (
     (re.compile(r"Invalid model specified"), "model", "models"),
@@ -34,13 +36,27 @@ LIGGGHTS_UNKNOWN = (
     (re.compile(r"unknown keyword in style definition: (\S+)"), "mesh module", "message"),
 )
 # the keywords of `pair_style gran` / `fix wall/gran` that name a contact model, and the `-h` section of each
-MODEL_KEYWORDS = {"model": "normal", "tangential": "tangential", "cohesion": "cohesion",
-                  "rolling_friction": "rolling", "surface": "surface"}
+MODEL_KEYWORDS = {
+    "model": "normal",
+    "tangential": "tangential",
+    "cohesion": "cohesion",
+    "rolling_friction": "rolling",
+    "surface": "surface",
+}
 # LIGGGHTS 3.8's primitive walls (fix wall/gran ... primitive type N STYLE; `-h` does not list them)
 PRIMITIVE_WALLS = ("xplane", "yplane", "zplane", "xcylinder", "ycylinder", "zcylinder")
 # where a command names its style: the word after the command (pair_style, atom_style...) or after ID GROUP
-STYLE_WORD = {"pair_style": 1, "atom_style": 1, "bond_style": 1, "angle_style": 1, "run_style": 1,
-              "region": 2, "fix": 3, "compute": 3, "dump": 3}
+STYLE_WORD = {
+    "pair_style": 1,
+    "atom_style": 1,
+    "bond_style": 1,
+    "angle_style": 1,
+    "run_style": 1,
+    "region": 2,
+    "fix": 3,
+    "compute": 3,
+    "dump": 3,
+}
 NOT_ENABLED = re.compile(r"is part of the \w+ package which is not enabled")
 STYLE_SECTION = re.compile(r"^\* (\w+) (?:styles|models for pair gran)", re.IGNORECASE)
 
@@ -54,8 +70,15 @@ def installed_styles(binary: str) -> dict[str, frozenset[str]]:
 
         env = lmp_env()
     try:
-        out = subprocess.run([binary, "-h"], capture_output=True, text=True, errors="replace", timeout=60,
-                             stdin=subprocess.DEVNULL, env=env).stdout
+        out = subprocess.run(
+            [binary, "-h"],
+            capture_output=True,
+            text=True,
+            errors="replace",
+            timeout=60,
+            stdin=subprocess.DEVNULL,
+            env=env,
+        ).stdout
     except (OSError, subprocess.TimeoutExpired):
         return {}
     styles: dict[str, set[str]] = {}
@@ -72,7 +95,7 @@ def installed_styles(binary: str) -> dict[str, frozenset[str]]:
     return {k: frozenset(v) for k, v in styles.items()}
 
 
-Verdict = tuple[str | None, str | None]   # (why the build lacks it, else None; "did you mean" of a near miss)
+Verdict = tuple[str | None, str | None]  # (why the build lacks it, else None; "did you mean" of a near miss)
 
 
 def _lacks(kind: str, name: str, known: frozenset[str] | tuple[str, ...] | None) -> Verdict:
@@ -132,9 +155,14 @@ def classify(message: str, binary: str, where: Command | None = None) -> Verdict
     return _lacks(f"{kind} style", name, installed_styles(binary).get(kind))
 
 
-def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = None,
-                 max_bytes: int = 200_000_000, shown: Path | None = None
-                 ) -> tuple[Path, list[Finding], dict[str, tuple[Path, int]], dict[str, str]]:
+def staging_copy(
+    deck: Path,
+    dest: Path,
+    *,
+    variables: dict[str, str] | None = None,
+    max_bytes: int = 200_000_000,
+    shown: Path | None = None,
+) -> tuple[Path, list[Finding], dict[str, tuple[Path, int]], dict[str, str]]:
     """Write the neutralised copy of ``deck`` into ``dest`` (:mod:`shakerdeck.deckcheck.sandbox`): the deck, the deck
     files it includes or jumps to, every existing file a command names by a relative path, the deck folder's
     sub-folders (empty, for output paths); returns the staged deck, one ``info`` finding per change (files
@@ -146,7 +174,7 @@ def staging_copy(deck: Path, dest: Path, *, variables: dict[str, str] | None = N
 
     plugin = plugin_path() if plugin_built() else None
     stager = Stager(deck, dest, variables=variables, plugin=plugin, max_bytes=max_bytes)
-    staged = stager.stage()   # under dest, as deep as the deck's `..` paths climb
+    staged = stager.stage()  # under dest, as deep as the deck's `..` paths climb
     base = (shown or deck).parent
 
     def named(file: Path) -> Path:
@@ -193,36 +221,50 @@ def engine_choice(engine: str, why: str) -> str:
     return f"engine check: ran {engine_binary(engine)} ({name}, {why})"
 
 
-def _argv_env(engine: str, staged: Path, variables: dict[str, str] | None = None
-              ) -> tuple[list[str], dict[str, str]]:
+def _argv_env(engine: str, staged: Path, variables: dict[str, str] | None = None) -> tuple[list[str], dict[str, str]]:
     """Command line and environment of a dry parse of ``staged`` (rewritten in place for LIGGGHTS)."""
     if engine == "liggghts":
         exe = engine_binary(engine)
         # Latin-1 maps every byte to one character and back: the deck's own bytes stay as they are
-        lines = [re.sub(r"^(\s*run\s+)\S+", r"\g<1>0", ln)
-                 for ln in staged.read_text(encoding="latin-1").splitlines()]
+        lines = [re.sub(r"^(\s*run\s+)\S+", r"\g<1>0", ln) for ln in staged.read_text(encoding="latin-1").splitlines()]
         staged.write_text("\n".join(lines) + "\n", encoding="latin-1")
         unbuffered = [stdbuf, "-o0", "-e0"] if (stdbuf := shutil.which("stdbuf")) else []
-        return [*unbuffered, exe, "-echo", "screen", "-log", "none", *_var_args(variables), "-in", staged.name], \
-            dict(os.environ)
+        return [*unbuffered, exe, "-echo", "screen", "-log", "none", *_var_args(variables), "-in", staged.name], dict(
+            os.environ
+        )
     from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
 
-    return [*lmp_argv(1), "-skiprun", "-nocite", "-echo", "screen", "-log", "none", *_var_args(variables), "-in",
-            staged.name], lmp_env()
+    return [
+        *lmp_argv(1),
+        "-skiprun",
+        "-nocite",
+        "-echo",
+        "screen",
+        "-log",
+        "none",
+        *_var_args(variables),
+        "-in",
+        staged.name,
+    ], lmp_env()
 
 
-def _silent_failure(engine: str, status: int, out: list[str], cmds: list[Command],
-                    moved: dict[str, tuple[Path, int]], deck: Path) -> Finding:
+def _silent_failure(
+    engine: str, status: int, out: list[str], cmds: list[Command], moved: dict[str, tuple[Path, int]], deck: Path
+) -> Finding:
     """The finding of an engine that stopped without an ``ERROR`` line: on the last command it echoed, never on
     an MPI launcher's message."""
     for ln in reversed([ln for ln in out if ln.strip() and split_words(ln)]):
         at = moved.get(" ".join(ln.split()))
         where = Command(*at, ln, ()) if at else _line_of(cmds, ln)
         if where is not None:
-            return _finding(where.file, where.lineno, f"{engine} stopped (exit status {status}) without an error "
-                            "message after this line")
-    return _finding(deck, 1, f"{engine} stopped (exit status {status}) without an error message before its first "
-                    "command")
+            return _finding(
+                where.file,
+                where.lineno,
+                f"{engine} stopped (exit status {status}) without an error message after this line",
+            )
+    return _finding(
+        deck, 1, f"{engine} stopped (exit status {status}) without an error message before its first command"
+    )
 
 
 def _finding(file: Path, line: int, message: str, severity: Severity | None = None) -> Finding:
@@ -230,9 +272,15 @@ def _finding(file: Path, line: int, message: str, severity: Severity | None = No
     return Finding(file, line, rule.name, severity or rule.severity, message)
 
 
-def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 120.0,
-                 variables: dict[str, str] | None = None, commands: list[Command] | None = None,
-                 engine_given: bool = True) -> list[Finding]:
+def engine_parse(
+    deck: str | Path,
+    *,
+    engine: str = "lammps",
+    timeout: float = 120.0,
+    variables: dict[str, str] | None = None,
+    commands: list[Command] | None = None,
+    engine_given: bool = True,
+) -> list[Finding]:
     """The engine's own complaint about ``deck`` as ``engine`` findings (``[]`` if it parses).
 
     Runs in a temporary copy of the deck's folder, so nothing there is overwritten; ``timeout`` in seconds;
@@ -252,8 +300,16 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
         staged, notes, moved, names = staging_copy(deck, Path(tmp), variables=variables, shown=shown)
         argv, env = _argv_env(engine, staged, variables)
         try:
-            proc = subprocess.run(argv, cwd=staged.parent, env=env, capture_output=True, text=True,
-                                  errors="replace", timeout=timeout, stdin=subprocess.DEVNULL)
+            proc = subprocess.run(
+                argv,
+                cwd=staged.parent,
+                env=env,
+                capture_output=True,
+                text=True,
+                errors="replace",
+                timeout=timeout,
+                stdin=subprocess.DEVNULL,
+            )
         except subprocess.TimeoutExpired:
             return [*notes, _finding(deck, 1, f"{engine} did not finish parsing within {timeout:g} s")]
     out = (proc.stdout or "").splitlines()
@@ -264,10 +320,10 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
             return [*notes, _silent_failure(engine, proc.returncode, out, cmds, moved, deck)]
         return notes
     where: Command | None = None
-    for ln in lines[err_idx + 1:err_idx + 4]:
+    for ln in lines[err_idx + 1 : err_idx + 4]:
         m = re.match(r"\s*Last (?:command|input line):\s*(.*)", ln)
         if m:
-            at = moved.get(" ".join(m.group(1).split()))   # a line the scratch copy rewrote
+            at = moved.get(" ".join(m.group(1).split()))  # a line the scratch copy rewrote
             where = Command(*at, m.group(1), ()) if at else _line_of(cmds, m.group(1))
             break
     if where is None:
@@ -277,7 +333,7 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
             if where is not None:
                 break
     message = lammps_message(lines[err_idx])
-    for scratch, outside in sorted(names.items(), key=lambda kv: -len(kv[0])):   # name what the deck names
+    for scratch, outside in sorted(names.items(), key=lambda kv: -len(kv[0])):  # name what the deck names
         message = message.replace(scratch, outside)
     file, line = (where.file, where.lineno) if where else (deck, 1)
     binary = engine_binary(engine) if engine == "liggghts" else argv[0]
@@ -285,9 +341,16 @@ def engine_parse(deck: str | Path, *, engine: str = "lammps", timeout: float = 1
     if meant is not None:
         message += f" ({meant})"
     if limit is not None:
-        return [*notes, _finding(file, line, f"{message} - {limit}: a limitation of the installed {engine} build "
-                         f"({binary}), not a mistake in the deck; the engine check stopped at this line",
-                         Severity.INFO)]
+        return [
+            *notes,
+            _finding(
+                file,
+                line,
+                f"{message} - {limit}: a limitation of the installed {engine} build "
+                f"({binary}), not a mistake in the deck; the engine check stopped at this line",
+                Severity.INFO,
+            ),
+        ]
     if not engine_given and engine == "liggghts":
         message += " (the deck was taken for LIGGGHTS from its commands; give --engine lammps if it is not)"
     return [*notes, _finding(file, line, message)]

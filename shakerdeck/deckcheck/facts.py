@@ -25,13 +25,29 @@ from shakerdeck.errors import UserError
 
 PLUGIN_FILE = "gran_hertz_viscoelasticplugin.so"
 MAX_INCLUDE_DEPTH = 20
-MAX_TYPES = 1000          # more atom types than this: treated as unknown (the group cells would not fit)
+MAX_TYPES = 1000  # more atom types than this: treated as unknown (the group cells would not fit)
 # LAMMPS's default neighbour skin per `units` style (in that style's length unit)
-DEFAULT_SKIN = {"lj": 0.3, "real": 2.0, "metal": 2.0, "si": 0.001, "cgs": 0.1, "electron": 2.0, "micro": 0.1,
-                "nano": 0.1}
+DEFAULT_SKIN = {
+    "lj": 0.3,
+    "real": 2.0,
+    "metal": 2.0,
+    "si": 0.001,
+    "cgs": 0.1,
+    "electron": 2.0,
+    "micro": 0.1,
+    "nano": 0.1,
+}
 # (time, length) unit names per `units` style, for messages
-UNIT_NAMES = {"lj": ("tau", "sigma"), "real": ("fs", "Å"), "metal": ("ps", "Å"), "si": ("s", "m"),
-              "cgs": ("s", "cm"), "electron": ("fs", "bohr"), "micro": ("µs", "µm"), "nano": ("ns", "nm")}
+UNIT_NAMES = {
+    "lj": ("tau", "sigma"),
+    "real": ("fs", "Å"),
+    "metal": ("ps", "Å"),
+    "si": ("s", "m"),
+    "cgs": ("s", "cm"),
+    "electron": ("fs", "bohr"),
+    "micro": ("µs", "µm"),
+    "nano": ("ns", "nm"),
+}
 # atom styles whose atoms are finite-size spheres (radius, density)
 SPHERE_STYLES = ("sphere", "granular", "bpm/sphere")
 
@@ -54,8 +70,7 @@ def is_integrator(style: str) -> bool:
     """Whether fix style ``style`` time-integrates its atoms (nve/nvt/npt/nph families, rigid bodies, brownian,
     the plugin's shaker/integrate)."""
     base = style.split("/")[0]
-    return base in ("nve", "nvt", "npt", "nph", "nvk", "brownian") or style.startswith("rigid") \
-        or style == FUSED_STYLE
+    return base in ("nve", "nvt", "npt", "nph", "nvk", "brownian") or style.startswith("rigid") or style == FUSED_STYLE
 
 
 def enforces_2d(style: str) -> bool:
@@ -105,11 +120,11 @@ def parse_time_names(text: str) -> list[str]:
             if nxt == "{":
                 j = text.find("}", i + 2)
                 if j > 0:
-                    names.append(text[i + 2:j])
+                    names.append(text[i + 2 : j])
                     i = j
             elif nxt == "(":
                 j = closing_paren(text, i + 1)
-                names += re.findall(r"\bv_(\w+)", text[i + 2:j])
+                names += re.findall(r"\bv_(\w+)", text[i + 2 : j])
                 i = j
             elif not nxt.isspace():
                 names.append(nxt)
@@ -142,7 +157,7 @@ class FixFact:
     style: str
     group: Group
     active_before: tuple[FixFact, ...]
-    moved_name: str | None = None    # the group it moves (fix move: its own; shaker/integrate: its wiggle group)
+    moved_name: str | None = None  # the group it moves (fix move: its own; shaker/integrate: its wiggle group)
     moved: Group | None = None
 
 
@@ -176,9 +191,9 @@ class DeckFacts:
     timestep: tuple[float, Stmt] | None = None
     skin: tuple[float, Stmt] | None = None
     neigh_check: NeighCheck | None = None
-    drive_speed: float = 0.0          # largest velocity amplitude of a `fix move` (wiggle: 2π A/T)
-    speeds: list[Speed] = field(default_factory=list)    # insertion and `velocity set` speeds
-    gravity: float = 0.0              # largest `fix gravity` magnitude
+    drive_speed: float = 0.0  # largest velocity amplitude of a `fix move` (wiggle: 2π A/T)
+    speeds: list[Speed] = field(default_factory=list)  # insertion and `velocity set` speeds
+    gravity: float = 0.0  # largest `fix gravity` magnitude
     box: Box = field(default_factory=Box)
     regions: dict[str, tuple[str, ...]] = field(default_factory=dict)
     templates: dict[str, Template] = field(default_factory=dict)
@@ -189,8 +204,8 @@ class DeckFacts:
     variables: Variables = field(default_factory=Variables)
     active_fixes: dict[str, FixFact] = field(default_factory=dict)
     current_pair_style: str = ""
-    commands: list[Command] = field(default_factory=list)            # every command read, includes inlined
-    missing_includes: list[tuple[Stmt, Path, str]] = field(default_factory=list)   # stmt, path, why
+    commands: list[Command] = field(default_factory=list)  # every command read, includes inlined
+    missing_includes: list[tuple[Stmt, Path, str]] = field(default_factory=list)  # stmt, path, why
     undefined: list[tuple[Stmt, str]] = field(default_factory=list)  # stmt, variable name
     # used after an include that could not be read (which may define it): stmt, variable name, the include
     unknown: list[tuple[Stmt, str, Stmt]] = field(default_factory=list)
@@ -252,8 +267,9 @@ class DeckFacts:
         cands: list[Speed] = []
         if self.drive_speed > 0:
             cands.append(Speed(2.0 * self.drive_speed, "twice the `fix move` speed"))
-        cands += [Speed(math.hypot(sp.value, fall), f"{sp.source}{' and free fall' if fall else ''}")
-                  for sp in self.speeds]
+        cands += [
+            Speed(math.hypot(sp.value, fall), f"{sp.source}{' and free fall' if fall else ''}") for sp in self.speeds
+        ]
         if fall:
             cands.append(Speed(fall, f"free fall through the box ({height:g} high)"))
         return max(cands, key=lambda c: c.value) if cands else None
@@ -390,7 +406,7 @@ def _fix(f: DeckFacts, s: Stmt) -> None:
     if len(s.words) < 4:
         return
     fid, gname, style = s.words[1], s.words[2], s.words[3]
-    f.active_fixes.pop(fid, None)    # a fix of the same ID replaces the old one
+    f.active_fixes.pop(fid, None)  # a fix of the same ID replaces the old one
     group = f.groups.get(gname) or f.groups.unknown()
     moved_name: str | None = gname if style == "move" else None
     wiggle = fused_wiggle(s.words)
@@ -461,11 +477,27 @@ def _unfix(f: DeckFacts, s: Stmt) -> None:
 
 
 GATHER: dict[str, Callable[[DeckFacts, Stmt], None]] = {
-    "variable": _variable, "units": _units, "dimension": _dimension, "newton": _newton, "read_data": _read_data,
-    "create_box": _create_box, "set": _set, "group": _group, "pair_style": _pair_style, "pair_coeff": _pair_coeff,
-    "neighbor": _neighbor, "neigh_modify": _neigh_modify, "timestep": _timestep, "fix": _fix, "unfix": _unfix,
-    "atom_style": _atom_style, "create_atoms": _create_atoms, "region": _region, "velocity": _velocity,
-    "soft_particles": _particle_flags, "hard_particles": _particle_flags,
+    "variable": _variable,
+    "units": _units,
+    "dimension": _dimension,
+    "newton": _newton,
+    "read_data": _read_data,
+    "create_box": _create_box,
+    "set": _set,
+    "group": _group,
+    "pair_style": _pair_style,
+    "pair_coeff": _pair_coeff,
+    "neighbor": _neighbor,
+    "neigh_modify": _neigh_modify,
+    "timestep": _timestep,
+    "fix": _fix,
+    "unfix": _unfix,
+    "atom_style": _atom_style,
+    "create_atoms": _create_atoms,
+    "region": _region,
+    "velocity": _velocity,
+    "soft_particles": _particle_flags,
+    "hard_particles": _particle_flags,
 }
 
 
@@ -474,9 +506,19 @@ GATHER: dict[str, Callable[[DeckFacts, Stmt], None]] = {
 
 # commands and styles only LIGGGHTS has (a LAMMPS deck cannot contain them)
 LIGGGHTS_COMMANDS = ("soft_particles", "hard_particles", "modify_timing")
-LIGGGHTS_FIX_PREFIXES = ("property/global", "property/atom/", "mesh/surface", "insert/", "particletemplate/",
-                         "particledistribution/", "move/mesh", "wall/region/sph", "check/timestep/gran",
-                         "multisphere", "couple/cfd")
+LIGGGHTS_FIX_PREFIXES = (
+    "property/global",
+    "property/atom/",
+    "mesh/surface",
+    "insert/",
+    "particletemplate/",
+    "particledistribution/",
+    "move/mesh",
+    "wall/region/sph",
+    "check/timestep/gran",
+    "multisphere",
+    "couple/cfd",
+)
 
 
 def liggghts_signature(c: Command) -> bool:
@@ -521,8 +563,9 @@ def guess_engine(deck: Path, cmds: list[Command], manifest: Mapping[str, Any]) -
 
 def plugin_on_path(env: Mapping[str, str]) -> bool:
     """Whether ``LAMMPS_PLUGIN_PATH`` in ``env`` names a folder holding the built plugin."""
-    return any(folder and (Path(folder) / PLUGIN_FILE).is_file()
-               for folder in env.get("LAMMPS_PLUGIN_PATH", "").split(":"))
+    return any(
+        folder and (Path(folder) / PLUGIN_FILE).is_file() for folder in env.get("LAMMPS_PLUGIN_PATH", "").split(":")
+    )
 
 
 def _include(facts: DeckFacts, stmt: Stmt, depth: int) -> None:
@@ -570,9 +613,15 @@ def _walk(facts: DeckFacts, cmds: list[Command], depth: int) -> None:
             handler(facts, stmt)
 
 
-def gather(deck: Path, *, engine: str | None = None, manifest: Mapping[str, Any] | None = None,
-           env: Mapping[str, str] | None = None, cmds: list[Command] | None = None,
-           variables: Mapping[str, str] | None = None) -> DeckFacts:
+def gather(
+    deck: Path,
+    *,
+    engine: str | None = None,
+    manifest: Mapping[str, Any] | None = None,
+    env: Mapping[str, str] | None = None,
+    cmds: list[Command] | None = None,
+    variables: Mapping[str, str] | None = None,
+) -> DeckFacts:
     """The facts of ``deck``.
 
     ``cmds``: its top-level commands if already read (``include`` lines not expanded); ``env`` defaults to
@@ -581,8 +630,9 @@ def gather(deck: Path, *, engine: str | None = None, manifest: Mapping[str, Any]
     cmds = read_commands(deck, follow_includes=False) if cmds is None else cmds
     manifest = dict(manifest or {})
     flat = flat_commands(deck, cmds)
-    facts = DeckFacts(deck, engine or guess_engine(deck, flat, manifest), manifest,
-                      plugin_on_path(os.environ if env is None else env))
+    facts = DeckFacts(
+        deck, engine or guess_engine(deck, flat, manifest), manifest, plugin_on_path(os.environ if env is None else env)
+    )
     for name, value in (variables or {}).items():
         facts.variables.define(("variable", name, "index", value))
     facts.groups.region_bits = sum(1 for c in flat if c.name == "group" and c.words[2:3] == ("region",))

@@ -38,5 +38,10 @@ class Finding:
 
     def as_json(self) -> dict[str, Any]:
         """The finding as a JSON object: file, line, rule, severity, message."""
-        return {"file": str(self.file), "line": self.line, "rule": self.rule, "severity": str(self.severity),
-                "message": self.message}
+        return {
+            "file": str(self.file),
+            "line": self.line,
+            "rule": self.rule,
+            "severity": str(self.severity),
+            "message": self.message,
+        }

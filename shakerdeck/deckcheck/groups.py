@@ -15,10 +15,16 @@ import re
 from dataclasses import dataclass, field
 
 MAX_REGION_BITS = 10
-MAX_RANGE = 1000          # a type range wider than this is left undecided
-_COMPARISONS = {"<": lambda t, v: t < v[0], "<=": lambda t, v: t <= v[0], ">": lambda t, v: t > v[0],
-                ">=": lambda t, v: t >= v[0], "==": lambda t, v: t == v[0], "!=": lambda t, v: t != v[0],
-                "<>": lambda t, v: v[0] <= t <= v[-1]}
+MAX_RANGE = 1000  # a type range wider than this is left undecided
+_COMPARISONS = {
+    "<": lambda t, v: t < v[0],
+    "<=": lambda t, v: t <= v[0],
+    ">": lambda t, v: t > v[0],
+    ">=": lambda t, v: t >= v[0],
+    "==": lambda t, v: t == v[0],
+    "!=": lambda t, v: t != v[0],
+    "<>": lambda t, v: v[0] <= t <= v[-1],
+}
 
 
 def type_list(words: tuple[str, ...], ntypes: int | None) -> frozenset[int] | None:
@@ -130,8 +136,9 @@ class Groups:
         """A new group version whose atoms the deck does not tell."""
         return self._new(None)
 
-    def _new(self, mask: int | None, within: frozenset[int] = frozenset(),
-             outside: frozenset[int] = frozenset()) -> Group:
+    def _new(
+        self, mask: int | None, within: frozenset[int] = frozenset(), outside: frozenset[int] = frozenset()
+    ) -> Group:
         token = next(self._tokens)
         return Group(token, mask, within | {token, 0}, outside)
 
@@ -174,14 +181,18 @@ class Groups:
     def _union(self, parts: list[Group]) -> Group:
         masks = [p.mask for p in parts]
         mask = None if None in masks else sum_or(masks)
-        return self._new(mask, frozenset.intersection(*(p.within for p in parts)),
-                         frozenset.intersection(*(p.outside for p in parts)))
+        return self._new(
+            mask,
+            frozenset.intersection(*(p.within for p in parts)),
+            frozenset.intersection(*(p.outside for p in parts)),
+        )
 
     def _intersect(self, parts: list[Group]) -> Group:
         masks = [p.mask for p in parts]
         mask = None if None in masks else and_all(masks, self._full())
-        return self._new(mask, frozenset().union(*(p.within for p in parts)),
-                         frozenset().union(*(p.outside for p in parts)))
+        return self._new(
+            mask, frozenset().union(*(p.within for p in parts)), frozenset().union(*(p.outside for p in parts))
+        )
 
     def _subtract(self, parts: list[Group]) -> Group:
         first, rest = parts[0], parts[1:]

@@ -40,7 +40,7 @@ def _after(words: tuple[str, ...], key: str, n: int, variables: Variables) -> li
     if not idx:
         return None
     k = idx[-1]
-    return [number(w, variables) for w in words[k + 1:k + 1 + n]] + [None] * max(0, k + 1 + n - len(words))
+    return [number(w, variables) for w in words[k + 1 : k + 1 + n]] + [None] * max(0, k + 1 + n - len(words))
 
 
 def pour(words: tuple[str, ...], parts: Particles, variables: Variables, dimension: int) -> Speed | None:
@@ -56,16 +56,16 @@ def pour(words: tuple[str, ...], parts: Particles, variables: Variables, dimensi
     if "diam" in rest:
         k = rest.index("diam")
         kind = rest[k + 1] if k + 1 < len(rest) else ""
-        vals = [number(w, variables) for w in rest[k + 2:k + 4]]
+        vals = [number(w, variables) for w in rest[k + 2 : k + 4]]
         if kind == "one" and vals and vals[0] is not None:
             dlo = dhi = vals[0]
         elif kind == "range" and len(vals) == 2 and None not in vals:
             dlo, dhi = float(vals[0] or 0.0), float(vals[1] or 0.0)
         elif number(kind, variables) is not None and vals and vals[0] is not None:
-            dlo, dhi = float(number(kind, variables) or 0.0), float(vals[0])   # old syntax: diam lo hi
+            dlo, dhi = float(number(kind, variables) or 0.0), float(vals[0])  # old syntax: diam lo hi
         elif kind == "poly":
             n = int(number(rest[k + 2], variables) or 0) if k + 2 < len(rest) else 0
-            ds = [number(w, variables) for w in rest[k + 3:k + 3 + 2 * n:2]]
+            ds = [number(w, variables) for w in rest[k + 3 : k + 3 + 2 * n : 2]]
             known = [d for d in ds if d is not None]
             if not known:
                 return None
@@ -111,7 +111,7 @@ def particle_template(words: tuple[str, ...], variables: Variables) -> Template 
     values = {}
     for key in ("density", "radius"):
         k = words.index(key) if key in words else -1
-        ok = k >= 0 and words[k + 1:k + 2] == ("constant",) and k + 2 < len(words)
+        ok = k >= 0 and words[k + 1 : k + 2] == ("constant",) and k + 2 < len(words)
         values[key] = number(words[k + 2], variables) if ok else None
     r = values["radius"]
     return Template(int(at[0]), r, r, values["density"])
@@ -139,9 +139,9 @@ def insertion_speed(words: tuple[str, ...], variables: Variables) -> Speed | Non
     if "vel" not in words:
         return None
     k = words.index("vel")
-    if words[k + 1:k + 2] != ("constant",):
+    if words[k + 1 : k + 2] != ("constant",):
         return None
-    vals = [number(w, variables) for w in words[k + 2:k + 5]]
+    vals = [number(w, variables) for w in words[k + 2 : k + 5]]
     if len(vals) < 3 or None in vals:
         return None
     speed = math.hypot(*(float(v or 0.0) for v in vals))

@@ -21,7 +21,7 @@ from shakerdeck.model.contact import hertz_stiffness, reduced_modulus
 from shakerdeck.model.particles import particle_mass
 
 PLUGIN_STYLE = "gran/hertz/viscoelastic"
-PairKey = tuple[int, int] | None   # None: every pair
+PairKey = tuple[int, int] | None  # None: every pair
 
 
 def number(word: str, variables: Variables | None = None) -> float | None:
@@ -157,7 +157,7 @@ class Material:
 
     hertz: dict[PairKey, float] = field(default_factory=dict)
     hooke: dict[PairKey, float] = field(default_factory=dict)
-    young: list[float] = field(default_factory=list)      # LIGGGHTS per-type properties
+    young: list[float] = field(default_factory=list)  # LIGGGHTS per-type properties
     poisson: list[float] = field(default_factory=list)
     kn_matrix: list[float] = field(default_factory=list)  # LIGGGHTS hertz/stiffness kn peratomtypepair
 
@@ -197,8 +197,11 @@ class Material:
                 self._put(self.hertz, keys, y_reduced)
         elif style == "granular" and rest:
             model, vals = rest[0], [number(w, variables) for w in rest[1:4]]
-            if model in ("hertz/material", "dmt", "jkr") and len(vals) == 3 and \
-                    (y_reduced := valid_reduced_modulus(vals[0], vals[2])) is not None:
+            if (
+                model in ("hertz/material", "dmt", "jkr")
+                and len(vals) == 3
+                and (y_reduced := valid_reduced_modulus(vals[0], vals[2])) is not None
+            ):
                 self._put(self.hertz, keys, y_reduced)
             elif model == "hertz" and vals and vals[0] is not None and vals[0] > 0:
                 self._put(self.hertz, keys, y_reduced_from_kn(vals[0]))

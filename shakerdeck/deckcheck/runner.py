@@ -35,13 +35,14 @@ def resolve_target(target: str | Path) -> tuple[Path, Manifest]:
                 return target / cand, manifest
         raise UserError(f"{target} holds no deck (in.lammps or in.liggghts); give a deck file or a run directory")
     if target.exists() and not target.is_file():
-        raise UserError(f"{target} is not a regular file (a device, FIFO or socket); give a LAMMPS deck or a run "
-                        "directory")
+        raise UserError(
+            f"{target} is not a regular file (a device, FIFO or socket); give a LAMMPS deck or a run directory"
+        )
     if not target.is_file():
         raise UserError(f"{target} does not exist; give a LAMMPS deck or a run directory")
     try:
         beside = Manifest.read(target.parent)
-    except UserError:   # an unreadable manifest beside a deck file: lint the deck alone
+    except UserError:  # an unreadable manifest beside a deck file: lint the deck alone
         beside = Manifest(present=False)
     return target, beside if beside.deck_file == target.name else Manifest(present=False)
 
@@ -88,7 +89,7 @@ def inline_ignores(cmds: list[Command]) -> dict[tuple[Path, int], set[str]]:
             last = begin[k + 1] - 1 if k + 1 < len(begin) else len(text)
             for n in range(first, last + 1):
                 raw = text[n - 1] if n <= len(text) else ""
-                for m in IGNORE_COMMENT.finditer(raw[len(strip_comment(raw)):]):
+                for m in IGNORE_COMMENT.finditer(raw[len(strip_comment(raw)) :]):
                     names = _known(m.group(1).split(","), f"{file}:{n}: `# shakerdeck: ignore[...]`")
                     out.setdefault((file, first), set()).update(names)
     return out
@@ -114,15 +115,22 @@ def _kept(findings: list[Finding], cmds: list[Command], names: set[str]) -> list
     rank: dict[Path, int] = {}
     for c in cmds:
         rank.setdefault(c.file.resolve(), len(rank))
-    kept = [f for f in findings
-            if f.rule in names and f.rule not in silenced.get((f.file.resolve(), f.line), ())]
+    kept = [f for f in findings if f.rule in names and f.rule not in silenced.get((f.file.resolve(), f.line), ())]
     return sorted(kept, key=lambda f: (rank.get(f.file.resolve(), 0), f.line))
 
 
-def lint_deck(deck: str | Path, *, engine: str | None = None, manifest: Mapping[str, Any] | None = None,
-              env: Mapping[str, str] | None = None, select: Iterable[str] | None = None,
-              ignore: Iterable[str] | None = None, engine_check: bool = False, timeout: float = 120.0,
-              variables: Mapping[str, str] | None = None) -> list[Finding]:
+def lint_deck(
+    deck: str | Path,
+    *,
+    engine: str | None = None,
+    manifest: Mapping[str, Any] | None = None,
+    env: Mapping[str, str] | None = None,
+    select: Iterable[str] | None = None,
+    ignore: Iterable[str] | None = None,
+    engine_check: bool = False,
+    timeout: float = 120.0,
+    variables: Mapping[str, str] | None = None,
+) -> list[Finding]:
     """Every finding of ``deck``.
 
     Parameters
@@ -146,14 +154,24 @@ def lint_deck(deck: str | Path, *, engine: str | None = None, manifest: Mapping[
         raise UserError(f"--engine must be lammps or liggghts (got {engine!r})")
     names = selected_rules(select, ignore)
     deck = Path(deck)
-    facts = gather(deck, engine=engine, manifest=manifest, env=env, cmds=read_commands(deck, follow_includes=False),
-                   variables=variables)
+    facts = gather(
+        deck,
+        engine=engine,
+        manifest=manifest,
+        env=env,
+        cmds=read_commands(deck, follow_includes=False),
+        variables=variables,
+    )
     findings = run_rules(facts, names)
     if engine_check and "engine" in names:
-        findings += engine_parse(deck, engine=facts.engine, timeout=timeout,
-                                 variables=None if variables is None else dict(variables),
-                                 commands=facts.commands, engine_given=engine is not None or
-                                 manifest_engine(manifest) is not None)
+        findings += engine_parse(
+            deck,
+            engine=facts.engine,
+            timeout=timeout,
+            variables=None if variables is None else dict(variables),
+            commands=facts.commands,
+            engine_given=engine is not None or manifest_engine(manifest) is not None,
+        )
     return _kept(findings, facts.commands, names)
 
 
@@ -163,13 +181,30 @@ def manifest_engine(manifest: Mapping[str, Any] | None) -> str | None:
     return str(value) if value in ("lammps", "liggghts") else None
 
 
-def lint(target: str | Path, *, engine: str | None = None, engine_check: bool = False,
-         env: Mapping[str, str] | None = None, timeout: float = 120.0, select: Iterable[str] | None = None,
-         ignore: Iterable[str] | None = None, variables: Mapping[str, str] | None = None) -> list[Finding]:
+def lint(
+    target: str | Path,
+    *,
+    engine: str | None = None,
+    engine_check: bool = False,
+    env: Mapping[str, str] | None = None,
+    timeout: float = 120.0,
+    select: Iterable[str] | None = None,
+    ignore: Iterable[str] | None = None,
+    variables: Mapping[str, str] | None = None,
+) -> list[Finding]:
     """Lint a deck file or run directory (its deck, with its manifest); arguments as :func:`lint_deck`."""
     deck, manifest = resolve_target(target)
-    return lint_deck(deck, engine=engine, manifest=manifest, env=env, select=select, ignore=ignore,
-                     engine_check=engine_check, timeout=timeout, variables=variables)
+    return lint_deck(
+        deck,
+        engine=engine,
+        manifest=manifest,
+        env=env,
+        select=select,
+        ignore=ignore,
+        engine_check=engine_check,
+        timeout=timeout,
+        variables=variables,
+    )
 
 
 def engine_explained(target: str | Path, engine: str | None = None) -> tuple[str, str]:

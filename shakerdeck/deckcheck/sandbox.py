@@ -43,25 +43,82 @@ from shakerdeck.deckcheck.side_effects import (
     runs_code,
 )
 
-OUTSIDE_DIR = "_outside"          # where the copy's replacements of outside paths live
+OUTSIDE_DIR = "_outside"  # where the copy's replacements of outside paths live
 COMMENT = "# shakerdeck engine check, not run:"
 # commands that neither write files nor run code whatever their words: kept with a variable this check cannot
 # pin down (any other such command is commented out; `run` becomes `run 0`)
-NO_SIDE_EFFECTS = frozenset({
-    "angle_coeff", "angle_style", "atom_modify", "atom_style", "bond_coeff", "bond_style", "boundary",
-    "change_box", "comm_modify", "comm_style", "communicate", "compute_modify", "create_atoms", "create_box",
-    "delete_atoms", "delete_bonds", "dielectric", "dihedral_coeff", "dihedral_style", "dimension",
-    "displace_atoms", "dump_modify", "fix_modify", "group", "improper_coeff", "improper_style", "kspace_modify",
-    "kspace_style", "label", "lattice", "mass", "min_modify", "min_style", "minimize", "molecule", "neigh_modify",
-    "neighbor", "newton", "next", "pair_coeff", "pair_modify", "processors", "read_data", "read_dump",
-    "read_restart", "region", "replicate", "reset_timestep", "run_style", "set", "special_bonds", "thermo",
-    "thermo_modify", "thermo_style", "timestep", "uncompute", "undump", "unfix", "units", "variable", "velocity",
-    "compute", "create_bonds", "reset_atoms",
-})
-NUMERIC_STYLES = frozenset({"equal", "loop", "uloop", "internal", "timer"})   # substituted as a number
-TEXT_STYLES = frozenset({"string", "index", "universe", "world"})                # text, known if one value
+NO_SIDE_EFFECTS = frozenset(
+    {
+        "angle_coeff",
+        "angle_style",
+        "atom_modify",
+        "atom_style",
+        "bond_coeff",
+        "bond_style",
+        "boundary",
+        "change_box",
+        "comm_modify",
+        "comm_style",
+        "communicate",
+        "compute_modify",
+        "create_atoms",
+        "create_box",
+        "delete_atoms",
+        "delete_bonds",
+        "dielectric",
+        "dihedral_coeff",
+        "dihedral_style",
+        "dimension",
+        "displace_atoms",
+        "dump_modify",
+        "fix_modify",
+        "group",
+        "improper_coeff",
+        "improper_style",
+        "kspace_modify",
+        "kspace_style",
+        "label",
+        "lattice",
+        "mass",
+        "min_modify",
+        "min_style",
+        "minimize",
+        "molecule",
+        "neigh_modify",
+        "neighbor",
+        "newton",
+        "next",
+        "pair_coeff",
+        "pair_modify",
+        "processors",
+        "read_data",
+        "read_dump",
+        "read_restart",
+        "region",
+        "replicate",
+        "reset_timestep",
+        "run_style",
+        "set",
+        "special_bonds",
+        "thermo",
+        "thermo_modify",
+        "thermo_style",
+        "timestep",
+        "uncompute",
+        "undump",
+        "unfix",
+        "units",
+        "variable",
+        "velocity",
+        "compute",
+        "create_bonds",
+        "reset_atoms",
+    }
+)
+NUMERIC_STYLES = frozenset({"equal", "loop", "uloop", "internal", "timer"})  # substituted as a number
+TEXT_STYLES = frozenset({"string", "index", "universe", "world"})  # text, known if one value
 MAX_DEPTH = 20
-MAX_UP = 6    # the most `..` levels a relative path may climb and still be mirrored into the scratch folder
+MAX_UP = 6  # the most `..` levels a relative path may climb and still be mirrored into the scratch folder
 
 
 def decode(data: bytes) -> tuple[str, str]:
@@ -78,7 +135,7 @@ def first_bad_line(data: bytes) -> int:
     try:
         data.decode("utf-8")
     except UnicodeDecodeError as e:
-        return data[:e.start].count(b"\n") + 1
+        return data[: e.start].count(b"\n") + 1
     return 1
 
 
@@ -159,22 +216,25 @@ class Stager:
     plugin: Path | None = None
     max_bytes: int = 200_000_000
     changes: list[Change] = field(default_factory=list)
-    rewritten: dict[str, tuple[Path, int]] = field(default_factory=dict)   # staged line -> original file, line
-    names: dict[str, str] = field(default_factory=dict)   # a scratch file -> the outside path it stands for
+    rewritten: dict[str, tuple[Path, int]] = field(default_factory=dict)  # staged line -> original file, line
+    names: dict[str, str] = field(default_factory=dict)  # a scratch file -> the outside path it stands for
     _seen: dict[Path, Path] = field(default_factory=dict)
     _outside: int = 0
-    _scratch_names: dict[str, str] = field(default_factory=dict)   # outside path -> its scratch file
-    encodings: dict[Path, str] = field(default_factory=dict)   # the deck files read as Latin-1
-    up: int = field(default=0, init=False)   # how many folders the deck's `..` paths climb (set on reading it)
+    _scratch_names: dict[str, str] = field(default_factory=dict)  # outside path -> its scratch file
+    encodings: dict[Path, str] = field(default_factory=dict)  # the deck files read as Latin-1
+    up: int = field(default=0, init=False)  # how many folders the deck's `..` paths climb (set on reading it)
 
     def __post_init__(self) -> None:
         self.root = self.deck.parent
         self._trusted_variables()
         # the copy of the deck's folder sits as deep as its `..` paths climb: dest/<last folders>/<deck folder>
         self.scratch = self.dest
-        self.up = max(0, min(self.up, MAX_UP, len(self.root.parts) - 2))   # never up to `/` itself
-        self.dest = (self.scratch / Path(*self.root.parts[len(self.root.parts) - self.up - 1:]) if self.up
-                     else self.scratch / "deck")
+        self.up = max(0, min(self.up, MAX_UP, len(self.root.parts) - 2))  # never up to `/` itself
+        self.dest = (
+            self.scratch / Path(*self.root.parts[len(self.root.parts) - self.up - 1 :])
+            if self.up
+            else self.scratch / "deck"
+        )
 
     def mirrored(self, word: str) -> bool:
         """Whether ``word`` is a relative path leaving the deck's folder that the scratch copy keeps as it is."""
@@ -206,7 +266,7 @@ class Stager:
         for words in defs:
             name, style = words[1], words[2]
             if name in given or count[name] != 1 or name in stepped or style not in TEXT_STYLES:
-                continue   # an index variable's redefinition is ignored by LAMMPS: -var wins
+                continue  # an index variable's redefinition is ignored by LAMMPS: -var wins
             values = [self._substitute(w) for w in words[3:]]
             if any(x is None or x[1] for x in values) or (style != "string" and len(values) != 1):
                 continue
@@ -216,7 +276,7 @@ class Stager:
             for w in words[1:]:
                 sub = self._substitute(w) if "$" in w else (w, False)
                 lvl = up_levels(sub[0]) if sub is not None and not sub[1] and is_outside(sub[0]) else None
-                if lvl is not None and lvl <= MAX_UP:   # a deeper climb gets a scratch file instead
+                if lvl is not None and lvl <= MAX_UP:  # a deeper climb gets a scratch file instead
                     levels.append(lvl)
         self.up = max(levels, default=0)
 
@@ -242,7 +302,7 @@ class Stager:
                 j = text.find("}", i + 2)
                 if j < 0:
                     return None
-                name, i = text[i + 2:j], j + 1
+                name, i = text[i + 2 : j], j + 1
             else:
                 name, i = nxt, i + 2
             if name in self.known:
@@ -323,8 +383,13 @@ class Stager:
         try:
             if src.parent.is_dir() and dst.parent != self.dest:
                 dst.parent.mkdir(parents=True, exist_ok=True)
-            if ("*" not in word and is_file(src) and src.stat().st_size <= self.max_bytes
-                    and src.resolve() not in self._seen and not dst.exists()):
+            if (
+                "*" not in word
+                and is_file(src)
+                and src.stat().st_size <= self.max_bytes
+                and src.resolve() not in self._seen
+                and not dst.exists()
+            ):
                 shutil.copy2(src, dst)
         except (OSError, RuntimeError, ValueError):
             pass
@@ -343,7 +408,7 @@ class Stager:
         outside = is_outside(word) and not self.mirrored(word)
         src = self._resolved(word)
         if src is None or not is_file(src):
-            return self._scratch_file(word) if outside else word   # the engine reports it missing
+            return self._scratch_file(word) if outside else word  # the engine reports it missing
         if src in self._seen:
             return str(self._seen[src])
         rel = self._scratch_file(word) if outside else word
@@ -358,7 +423,7 @@ class Stager:
             return
         text, encoding = decode(data)
         lines = text.splitlines()
-        if encoding != "utf-8":   # the static rule `encoding` says so; the engine gets the file's own bytes
+        if encoding != "utf-8":  # the static rule `encoding` says so; the engine gets the file's own bytes
             self.encodings[src] = encoding
         self._seen.setdefault(src.resolve(), Path(rel))
         out = list(lines)
@@ -394,8 +459,12 @@ class Stager:
                 if name == "run":
                     self._note(src, b, "`run` with a variable this check cannot pin down became `run 0`")
                     return "run 0"
-                return self._comment(src, b, f"`{name}` uses a variable whose value this check cannot pin down, "
-                                             "so it could write a file or run a command")
+                return self._comment(
+                    src,
+                    b,
+                    f"`{name}` uses a variable whose value this check cannot pin down, "
+                    "so it could write a file or run a command",
+                )
             return None
         if not words:
             return None
@@ -405,15 +474,23 @@ class Stager:
             if name == "shell":
                 made = self._mkdir(words)
                 if made:
-                    self._note(src, b, f"`shell {' '.join(words[1:])}` not run; made the folder(s) "
-                                       f"{', '.join(made)} in the scratch copy instead")
+                    self._note(
+                        src,
+                        b,
+                        f"`shell {' '.join(words[1:])}` not run; made the folder(s) "
+                        f"{', '.join(made)} in the scratch copy instead",
+                    )
                     return f"{COMMENT} {b.text}".rstrip("&").rstrip()
             return self._comment(src, b, why)
         if name == "processors" and len(words) >= 4 and words[1:4] != ("*", "*", "*"):
             grid = [1.0 if w == "*" else number(w) for w in words[1:4]]
-            if None in grid or math.prod(grid) != 1:   # type: ignore[arg-type]
-                self._note(src, b, f"`processors {' '.join(words[1:4])}` asks for more than one MPI rank; the "
-                                   "engine check runs on one rank, with `processors * * *`")
+            if None in grid or math.prod(grid) != 1:  # type: ignore[arg-type]
+                self._note(
+                    src,
+                    b,
+                    f"`processors {' '.join(words[1:4])}` asks for more than one MPI rank; the "
+                    "engine check runs on one rank, with `processors * * *`",
+                )
                 return _join(["processors", "*", "*", "*", *words[4:]])
         new = list(words)
         changed, kept = [], []
@@ -437,17 +514,28 @@ class Stager:
             elif not is_outside(w):
                 self._copy_read(w)
         if kept:
-            self._note(src, b, f"{', '.join(kept)} outside the deck's folder: kept, the scratch copy holds the same "
-                               "relative place (with a copy where it is a readable file), so nothing outside is "
-                               "written")
+            self._note(
+                src,
+                b,
+                f"{', '.join(kept)} outside the deck's folder: kept, the scratch copy holds the same "
+                "relative place (with a copy where it is a readable file), so nothing outside is "
+                "written",
+            )
         if not changed:
             return None
         sub = self._substitute(b.text) if "$" in unquoted(b.text) else None
-        if sub is not None and sub[1]:   # the rewritten line would carry the placeholder numbers
-            return self._comment(src, b, f"`{name}` names {', '.join(changed)} outside the deck's folder in a "
-                                         "line with numeric variables")
-        self._note(src, b, f"{', '.join(changed)} outside the deck's folder: replaced by a file in the "
-                           "scratch folder (a copy where it is a readable file), so nothing outside is written")
+        if sub is not None and sub[1]:  # the rewritten line would carry the placeholder numbers
+            return self._comment(
+                src,
+                b,
+                f"`{name}` names {', '.join(changed)} outside the deck's folder in a line with numeric variables",
+            )
+        self._note(
+            src,
+            b,
+            f"{', '.join(changed)} outside the deck's folder: replaced by a file in the "
+            "scratch folder (a copy where it is a readable file), so nothing outside is written",
+        )
         return _join(new)
 
     def _danger(self, words: tuple[str, ...]) -> str | None:
@@ -458,14 +546,17 @@ class Stager:
         if why is not None:
             return f"`{words[0]}` {why}"
         for c in carried_commands(words):
-            sub = self._substitute(c)   # the carrier substitutes its commands when it runs them
+            sub = self._substitute(c)  # the carrier substitutes its commands when it runs them
             inner = split_words(sub[0]) if sub is not None else None
             if inner is None:
                 return f"`{words[0]}` carries a command with a variable this check cannot pin down ({c})"
             if not inner:
                 continue
-            if runs_code(inner) or any(is_outside(w) for w in inner[1:]) or (
-                    inner[0] in INPUT_COMMANDS and inner[1:2] != ("SELF",)):
+            if (
+                runs_code(inner)
+                or any(is_outside(w) for w in inner[1:])
+                or (inner[0] in INPUT_COMMANDS and inner[1:2] != ("SELF",))
+            ):
                 return f"`{words[0]}` carries `{c}`, which could write outside the scratch copy or run code"
         return None
 

@@ -67,7 +67,7 @@ def carried_commands(words: tuple[str, ...] | list[str]) -> list[str]:
     if words[0] == "run" and "every" in words:
         k = words.index("every") + 2
         return [w for w in words[k:] if w != "NULL"]
-    if words[0] == "partition" and len(words) > 3:   # partition yes|no N COMMAND...
+    if words[0] == "partition" and len(words) > 3:  # partition yes|no N COMMAND...
         return [" ".join(words[3:])]
     return []
 
@@ -134,17 +134,17 @@ def written_words(words: tuple[str, ...] | list[str]) -> list[int]:
         return [1] if len(words) > 1 else []
     if name in ("write_data", "write_restart", "write_coeff"):
         return [1] if len(words) > 1 else []
-    if name == "write_dump":          # write_dump GROUP STYLE FILE ...
+    if name == "write_dump":  # write_dump GROUP STYLE FILE ...
         return [3] if len(words) > 3 else []
-    if name == "dump":                # dump ID GROUP STYLE N FILE ...
+    if name == "dump":  # dump ID GROUP STYLE N FILE ...
         return [5] if len(words) > 5 else []
-    if name == "restart":             # restart N FILE [FILE2]
+    if name == "restart":  # restart N FILE [FILE2]
         return [k for k in (2, 3) if len(words) > k and words[k] not in ("fileper", "nfile")]
-    if name in ("print", "fix"):      # print ... file|append F, fix print|ave/* ... file F, fix balance ... out F
+    if name in ("print", "fix"):  # print ... file|append F, fix print|ave/* ... file F, fix balance ... out F
         return [k + 1 for k, w in enumerate(words[:-1]) if k > 0 and w in WRITE_KEYWORDS]
-    if name == "info":                # info ... out append|overwrite FILE
+    if name == "info":  # info ... out append|overwrite FILE
         return [k + 1 for k, w in enumerate(words[:-1]) if k > 0 and w in ("append", "overwrite")]
-    if name == "balance":             # balance ... out FILE
+    if name == "balance":  # balance ... out FILE
         return [k + 1 for k, w in enumerate(words[:-1]) if k > 0 and w == "out"]
     return []
 

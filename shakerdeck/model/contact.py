@@ -38,8 +38,9 @@ def effective_radius(r_i: ArrayLike, r_j: ArrayLike) -> np.ndarray:
     return r_i * r_j / (r_i + r_j)
 
 
-def effective_mass(m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False, j_wall: ArrayLike = False,
-                   wall_mass: str = "infinite") -> np.ndarray:
+def effective_mass(
+    m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False, j_wall: ArrayLike = False, wall_mass: str = "infinite"
+) -> np.ndarray:
     """m_eff (g) of eq. (3), with the wall treatment of ``wall_mass``.
 
     ``"infinite"``: a wall particle (``i_wall``/``j_wall``) counts as infinitely heavy, so a grain–wall contact
@@ -56,8 +57,9 @@ def effective_mass(m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False,
     return np.where(j_wall & ~i_wall, m_i, np.where(i_wall & ~j_wall, m_j, both))
 
 
-def normal_motion_mass(m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False,
-                       j_wall: ArrayLike = False) -> np.ndarray:
+def normal_motion_mass(
+    m_i: ArrayLike, m_j: ArrayLike, *, i_wall: ArrayLike = False, j_wall: ArrayLike = False
+) -> np.ndarray:
     """Reduced mass (g) of the normal relative motion, for the Hertz time and the restitution theory.
 
     Wall particles follow a prescribed motion (``fix move``), so against one the relative motion has the

@@ -42,14 +42,12 @@ def beta(B: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike)
     return 1.5 * np.asarray(B, float) * (rho / np.asarray(m_eff, float)) ** 0.4
 
 
-def v_star(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike,
-           y_reduced: ArrayLike) -> np.ndarray:
+def v_star(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:
     """Dimensionless impact velocity v* = β^{1/2} v^{1/10}."""
     return np.sqrt(beta(B, r_eff, m_eff, y_reduced)) * np.asarray(v, float) ** 0.1
 
 
-def epsilon_series(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike,
-                   y_reduced: ArrayLike) -> np.ndarray:
+def epsilon_series(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:
     """Coefficient of normal restitution to second order: ε = 1 - C₁ β v^{1/5} + C₂ β² v^{2/5}.
 
     Valid for small v* only (B in s, v in cm/s, r_eff in cm, m_eff in g, y_reduced in dyn/cm²).
@@ -58,8 +56,7 @@ def epsilon_series(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLik
     return 1.0 - C1 * x + C2 * x**2
 
 
-def epsilon_pade(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike,
-                 y_reduced: ArrayLike) -> np.ndarray:
+def epsilon_pade(B: ArrayLike, v: ArrayLike, r_eff: ArrayLike, m_eff: ArrayLike, y_reduced: ArrayLike) -> np.ndarray:
     """Coefficient of normal restitution from the [3/6] Padé approximant in v* (all v*).
 
     For contacts that end when the total normal force vanishes (no attraction, ``limit_damping``).

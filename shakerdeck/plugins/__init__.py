@@ -39,9 +39,7 @@ def plugin_path() -> Path:
     if not path.is_file():
         override = os.environ.get(PLUGIN_ENV)
         where = f"${PLUGIN_ENV}={override}" if override else str(path)
-        raise UserError(
-            f"LAMMPS plugin not found at {where}; rebuild it with `make dev` (or `pip install .`)"
-        )
+        raise UserError(f"LAMMPS plugin not found at {where}; rebuild it with `make dev` (or `pip install .`)")
     return path.resolve()
 
 

@@ -62,8 +62,13 @@ def lammps_module() -> Any:
     return lammps
 
 
-def new_lammps(cmdargs: Sequence[str] = (), *, load_plugin: bool = True, screen: bool = False,
-               log: str | os.PathLike[str] | None = None) -> Any:
+def new_lammps(
+    cmdargs: Sequence[str] = (),
+    *,
+    load_plugin: bool = True,
+    screen: bool = False,
+    log: str | os.PathLike[str] | None = None,
+) -> Any:
     """A ``lammps.lammps`` instance with MPICH preloaded and (by default) the plugin loaded.
 
     Parameters

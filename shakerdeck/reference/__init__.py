@@ -12,5 +12,13 @@ from shakerdeck.reference.contact import contact_force, param_vector  # noqa: E4
 from shakerdeck.reference.integrator import Simulation, WallDrive, mass_and_inertia  # noqa: E402
 from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_reference  # noqa: E402
 
-__all__ = ["ReferenceRunError", "Simulation", "WallDrive", "contact_force", "mass_and_inertia", "param_vector",
-           "read_data", "run_reference"]
+__all__ = [
+    "ReferenceRunError",
+    "Simulation",
+    "WallDrive",
+    "contact_force",
+    "mass_and_inertia",
+    "param_vector",
+    "read_data",
+    "run_reference",
+]

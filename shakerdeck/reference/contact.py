@@ -38,8 +38,15 @@ P_Y_REDUCED, P_B, P_GAMMA_S, P_MU, P_LIMIT, P_WALL_INFINITE, P_TORQUE_PAPER = ra
 TORQUE_MODES = ("physical", "paper")
 
 
-def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_damping: bool,
-                 wall_mass: str = "infinite", torque: str = "physical") -> np.ndarray:
+def param_vector(
+    y_reduced: float,
+    B: float,
+    gamma_s: float,
+    mu: float,
+    limit_damping: bool,
+    wall_mass: str = "infinite",
+    torque: str = "physical",
+) -> np.ndarray:
     """Pack the contact parameters for the kernels.
 
     Parameters
@@ -63,8 +70,17 @@ def param_vector(y_reduced: float, B: float, gamma_s: float, mu: float, limit_da
         raise ValueError(f"wall_mass must be one of {', '.join(WALL_MASS_MODES)}, not {wall_mass!r}")
     if torque not in TORQUE_MODES:
         raise ValueError(f"torque must be one of {', '.join(TORQUE_MODES)}, not {torque!r}")
-    return np.array([y_reduced, B, gamma_s, mu, 1.0 if limit_damping else 0.0,
-                     1.0 if wall_mass == "infinite" else 0.0, 1.0 if torque == "paper" else 0.0])
+    return np.array(
+        [
+            y_reduced,
+            B,
+            gamma_s,
+            mu,
+            1.0 if limit_damping else 0.0,
+            1.0 if wall_mass == "infinite" else 0.0,
+            1.0 if torque == "paper" else 0.0,
+        ]
+    )
 
 
 @njit(cache=True, inline="always")
@@ -96,8 +112,34 @@ def _law(vr0, vr1, vr2, a0, a1, a2, nx, ny, nz, reff, xi, meff, p):
 
 
 @njit(cache=True, inline="always")
-def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0, wi1, wi2, wj0, wj1, wj2,
-                 ri, rj, mi, mj, iwall, jwall, p, ifirst):
+def pair_contact(
+    xi0,
+    xi1,
+    xi2,
+    xj0,
+    xj1,
+    xj2,
+    vi0,
+    vi1,
+    vi2,
+    vj0,
+    vj1,
+    vj2,
+    wi0,
+    wi1,
+    wi2,
+    wj0,
+    wj1,
+    wj2,
+    ri,
+    rj,
+    mi,
+    mj,
+    iwall,
+    jwall,
+    p,
+    ifirst,
+):
     """Force on i and torques on i and j of one contact (all scalars, cgs).
 
     Returns ``(touching, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz)``; F_j = −F_i; zeros when apart.
@@ -125,8 +167,9 @@ def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0
         meff = mj
     else:
         meff = mi * mj / (mi + mj)
-    fn, ft0, ft1, ft2 = _law(vr0, vr1, vr2, ri * wi0 + rj * wj0, ri * wi1 + rj * wj1, ri * wi2 + rj * wj2,
-                             nx, ny, nz, reff, xi, meff, p)
+    fn, ft0, ft1, ft2 = _law(
+        vr0, vr1, vr2, ri * wi0 + rj * wj0, ri * wi1 + rj * wj1, ri * wi2 + rj * wj2, nx, ny, nz, reff, xi, meff, p
+    )
     # torques R n x F_t on both (physical); the paper's: the second sphere's negated
     tx = ny * ft2 - nz * ft1
     ty = nz * ft0 - nx * ft2
@@ -138,8 +181,18 @@ def pair_contact(xi0, xi1, xi2, xj0, xj1, xj2, vi0, vi1, vi2, vj0, vj1, vj2, wi0
             sj = -1.0
         else:
             si = -1.0
-    return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, si * ri * tx, si * ri * ty, si * ri * tz,
-            sj * rj * tx, sj * rj * ty, sj * rj * tz)
+    return (
+        True,
+        -fn * nx + ft0,
+        -fn * ny + ft1,
+        -fn * nz + ft2,
+        si * ri * tx,
+        si * ri * ty,
+        si * ri * tz,
+        sj * rj * tx,
+        sj * rj * ty,
+        sj * rj * tz,
+    )
 
 
 @njit(cache=True, inline="always")
@@ -163,39 +216,97 @@ def wall_contact(x0, x1, x2, v0, v1, v2, w0, w1, w2, ri, mi, axis, side, pos, vw
     vr2 = v2 - vw2
     # eqs. (1), (4), (3) with R_eff = R_i, m_eff = m_i (an infinitely heavy wall) and no wall spin
     fn, ft0, ft1, ft2 = _law(vr0, vr1, vr2, ri * w0, ri * w1, ri * w2, nx, ny, nz, ri, xi, mi, p)
-    return (True, -fn * nx + ft0, -fn * ny + ft1, -fn * nz + ft2, ri * (ny * ft2 - nz * ft1),
-            ri * (nz * ft0 - nx * ft2), ri * (nx * ft1 - ny * ft0))
+    return (
+        True,
+        -fn * nx + ft0,
+        -fn * ny + ft1,
+        -fn * nz + ft2,
+        ri * (ny * ft2 - nz * ft1),
+        ri * (nz * ft0 - nx * ft2),
+        ri * (nx * ft1 - ny * ft0),
+    )
 
 
 @njit(cache=True)
 def _wall_contact_arrays(x, v, w, ri, mi, axis, side, pos, vw, p):
-    return wall_contact(x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], ri, mi, axis, side, pos,
-                        vw[0], vw[1], vw[2], p)
+    return wall_contact(
+        x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], ri, mi, axis, side, pos, vw[0], vw[1], vw[2], p
+    )
 
 
-def flat_wall_force(x, v, w, ri: float, mi: float, axis: int, side: float, position: float, params: np.ndarray,
-                    wall_velocity=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+def flat_wall_force(
+    x,
+    v,
+    w,
+    ri: float,
+    mi: float,
+    axis: int,
+    side: float,
+    position: float,
+    params: np.ndarray,
+    wall_velocity=(0.0, 0.0, 0.0),
+) -> tuple[np.ndarray, np.ndarray]:
     """Python access to :func:`wall_contact`: (force, torque) on the grain in dyn and dyn·cm.
 
     ``x``, ``v``, ``w`` are the grain's position (cm), velocity (cm/s) and spin (rad/s); the wall is the plane
     ``x[axis] = position`` (cm) with ``side`` +1 (lower wall) or −1 (upper wall), moving at ``wall_velocity``.
     """
     as3 = [np.ascontiguousarray(a, dtype=np.float64) for a in (x, v, w, wall_velocity)]
-    res = _wall_contact_arrays(as3[0], as3[1], as3[2], float(ri), float(mi), int(axis), float(side),
-                               float(position), as3[3], params)
+    res = _wall_contact_arrays(
+        as3[0], as3[1], as3[2], float(ri), float(mi), int(axis), float(side), float(position), as3[3], params
+    )
     out = np.array(res[1:], dtype=float)
     return out[0:3], out[3:6]
 
 
 @njit(cache=True)
 def _pair_contact_arrays(xi, xj, vi, vj, wi, wj, ri, rj, mi, mj, iwall, jwall, p, ifirst):
-    return pair_contact(xi[0], xi[1], xi[2], xj[0], xj[1], xj[2], vi[0], vi[1], vi[2], vj[0], vj[1], vj[2],
-                        wi[0], wi[1], wi[2], wj[0], wj[1], wj[2], ri, rj, mi, mj, iwall, jwall, p, ifirst)
+    return pair_contact(
+        xi[0],
+        xi[1],
+        xi[2],
+        xj[0],
+        xj[1],
+        xj[2],
+        vi[0],
+        vi[1],
+        vi[2],
+        vj[0],
+        vj[1],
+        vj[2],
+        wi[0],
+        wi[1],
+        wi[2],
+        wj[0],
+        wj[1],
+        wj[2],
+        ri,
+        rj,
+        mi,
+        mj,
+        iwall,
+        jwall,
+        p,
+        ifirst,
+    )
 
 
-def contact_force(xi, xj, vi, vj, wi, wj, ri: float, rj: float, mi: float, mj: float,
-                  params: np.ndarray, iwall: bool = False, jwall: bool = False, i_first: bool = True
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def contact_force(
+    xi,
+    xj,
+    vi,
+    vj,
+    wi,
+    wj,
+    ri: float,
+    rj: float,
+    mi: float,
+    mj: float,
+    params: np.ndarray,
+    iwall: bool = False,
+    jwall: bool = False,
+    i_first: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Python access to the kernel: (force on i, torque on i, torque on j) in dyn and dyn·cm.
 
     Vectors are 3-vectors (cm, cm/s, rad/s); zero arrays if the spheres do not touch. ``i_first``: i has the
@@ -203,7 +314,16 @@ def contact_force(xi, xj, vi, vj, wi, wj, ri: float, rj: float, mi: float, mj: f
     """
     as3 = [np.ascontiguousarray(a, dtype=np.float64) for a in (xi, xj, vi, vj, wi, wj)]
     # numba's Dispatcher.__call__ is typed from its C base, which mypy reads as taking fewer arguments
-    res = _pair_contact_arrays(*as3, float(ri), float(rj), float(mi), float(mj), bool(iwall),  # type: ignore[call-arg]
-                               bool(jwall), params, bool(i_first))
+    res = _pair_contact_arrays(
+        *as3,
+        float(ri),
+        float(rj),
+        float(mi),
+        float(mj),
+        bool(iwall),  # type: ignore[call-arg]
+        bool(jwall),
+        params,
+        bool(i_first),
+    )
     out = np.array(res[1:], dtype=float)
     return out[0:3], out[3:6], out[6:9]

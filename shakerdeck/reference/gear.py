@@ -57,8 +57,9 @@ def scaled_state(derivatives: np.ndarray, dt: float) -> np.ndarray:
     return derivatives * scale.reshape((6,) + (1,) * (derivatives.ndim - 1))
 
 
-def solve_second_order(accel: Callable[[float, float, float], float], derivatives: np.ndarray, dt: float,
-                       nsteps: int) -> np.ndarray:
+def solve_second_order(
+    accel: Callable[[float, float, float], float], derivatives: np.ndarray, dt: float, nsteps: int
+) -> np.ndarray:
     """Integrate one scalar x'' = accel(t, x, v) with the Gear kernels; returns x at every step (incl. 0).
 
     ``derivatives`` are x, x', …, x⁽⁵⁾ at t = 0 (higher ones may be zero). Used by the tests to measure the
@@ -76,8 +77,9 @@ def solve_second_order(accel: Callable[[float, float, float], float], derivative
     return out
 
 
-def solve_first_order(rate: Callable[[float, float], float], derivatives: np.ndarray, dt: float,
-                      nsteps: int) -> np.ndarray:
+def solve_first_order(
+    rate: Callable[[float, float], float], derivatives: np.ndarray, dt: float, nsteps: int
+) -> np.ndarray:
     """Integrate one scalar w' = rate(t, w) with the first-order Gear kernels; returns w at every step."""
     r = np.zeros((1, 6, 3))
     r[0, :, 0] = scaled_state(np.asarray(derivatives, dtype=float), dt)

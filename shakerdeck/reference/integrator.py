@@ -42,11 +42,33 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, inv_dt, p
         i = pi[k]
         j = pj[k]
         hit, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz = pair_contact(
-            R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[j, 0, 0], R[j, 0, 1], R[j, 0, 2] + pz[k],
-            R[i, 1, 0] * inv_dt, R[i, 1, 1] * inv_dt, R[i, 1, 2] * inv_dt,
-            R[j, 1, 0] * inv_dt, R[j, 1, 1] * inv_dt, R[j, 1, 2] * inv_dt,
-            W[i, 0, 0], W[i, 0, 1], W[i, 0, 2], W[j, 0, 0], W[j, 0, 1], W[j, 0, 2],
-            radius[i], radius[j], mass[i], mass[j], is_wall[i], is_wall[j], params, i < j)
+            R[i, 0, 0],
+            R[i, 0, 1],
+            R[i, 0, 2],
+            R[j, 0, 0],
+            R[j, 0, 1],
+            R[j, 0, 2] + pz[k],
+            R[i, 1, 0] * inv_dt,
+            R[i, 1, 1] * inv_dt,
+            R[i, 1, 2] * inv_dt,
+            R[j, 1, 0] * inv_dt,
+            R[j, 1, 1] * inv_dt,
+            R[j, 1, 2] * inv_dt,
+            W[i, 0, 0],
+            W[i, 0, 1],
+            W[i, 0, 2],
+            W[j, 0, 0],
+            W[j, 0, 1],
+            W[j, 0, 2],
+            radius[i],
+            radius[j],
+            mass[i],
+            mass[j],
+            is_wall[i],
+            is_wall[j],
+            params,
+            i < j,
+        )
         if hit:
             F[i, 0] += fx
             F[i, 1] += fy
@@ -70,9 +92,25 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, inv_dt, p
             if axis == 0 and R[i, 0, 1] <= ymin:
                 continue
             hit, fx, fy, fz, tx, ty, tz = wall_contact(
-                R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[i, 1, 0] * inv_dt, R[i, 1, 1] * inv_dt,
-                R[i, 1, 2] * inv_dt, W[i, 0, 0], W[i, 0, 1], W[i, 0, 2], radius[i], mass[i], axis,
-                planes[k, 1], ppos[k], vwall[0], vwall[1], vwall[2], params)
+                R[i, 0, 0],
+                R[i, 0, 1],
+                R[i, 0, 2],
+                R[i, 1, 0] * inv_dt,
+                R[i, 1, 1] * inv_dt,
+                R[i, 1, 2] * inv_dt,
+                W[i, 0, 0],
+                W[i, 0, 1],
+                W[i, 0, 2],
+                radius[i],
+                mass[i],
+                axis,
+                planes[k, 1],
+                ppos[k],
+                vwall[0],
+                vwall[1],
+                vwall[2],
+                params,
+            )
             if hit:
                 F[i, 0] += fx
                 F[i, 1] += fy
@@ -82,10 +120,37 @@ def _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, inv_dt, p
                 T[i, 2] += tz
 
 
-@njit(cache=True, fastmath=FASTMATH, nogil=True)   # without the GIL: the signal watchdog's thread can run
-def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravity, drive, shaking,
-             step0, origin_step, nsteps, dt, skin, pi, pj, pz, xbuild, wbuild, two_d, planes, ymin, rotation,
-             period):
+@njit(cache=True, fastmath=FASTMATH, nogil=True)  # without the GIL: the signal watchdog's thread can run
+def _advance(
+    R,
+    W,
+    F,
+    T,
+    is_wall,
+    radius,
+    mass,
+    inertia,
+    wall_x0,
+    params,
+    gravity,
+    drive,
+    shaking,
+    step0,
+    origin_step,
+    nsteps,
+    dt,
+    skin,
+    pi,
+    pj,
+    pz,
+    xbuild,
+    wbuild,
+    two_d,
+    planes,
+    ymin,
+    rotation,
+    period,
+):
     """Advance ``nsteps`` steps in place; returns the (maybe rebuilt) pair list (pairs and z shifts) and the
     number of builds.
 
@@ -159,8 +224,9 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
         vwall[axis] = wvel
         ymin_now = ymin + (wdisp if axis == 1 else 0.0)
         # forces at the predicted state
-        _accumulate(R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, 1.0 / dt, planes[:, :2], ppos,
-                    ymin_now, vwall)
+        _accumulate(
+            R, W, F, T, radius, mass, is_wall, params, pi, pj, pz, 1.0 / dt, planes[:, :2], ppos, ymin_now, vwall
+        )
         # corrector
         for i in range(n):
             if is_wall[i]:
@@ -175,8 +241,7 @@ def _advance(R, W, F, T, is_wall, radius, mass, inertia, wall_x0, params, gravit
     return pi, pj, pz, nbuild
 
 
-def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model: str
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def mass_and_inertia(radius: np.ndarray, density: float | np.ndarray, mass_model: str) -> tuple[np.ndarray, np.ndarray]:
     """Masses (g) and moments of inertia (g·cm²): sphere 4/3 π r³ ρ, 2/5 m r²; disc π r² ρ, 1/2 m r²."""
     r = np.asarray(radius, dtype=float)
     m = np.asarray(particle_mass(r, density, mass_model))
@@ -214,10 +279,18 @@ class FlatWalls:
 
     def planes(self) -> np.ndarray:
         """(k, 3) rows of axis (0 = x, 1 = y, 2 = z), side (+1 lower wall, −1 upper wall), position (cm)."""
-        rows = [(axis, side, float(pos)) for axis, side, pos in
-                ((0, 1.0, self.xlo), (0, -1.0, self.xhi), (1, 1.0, self.ylo), (1, -1.0, self.yhi),
-                 (2, 1.0, self.zlo), (2, -1.0, self.zhi))
-                if pos is not None]
+        rows = [
+            (axis, side, float(pos))
+            for axis, side, pos in (
+                (0, 1.0, self.xlo),
+                (0, -1.0, self.xhi),
+                (1, 1.0, self.ylo),
+                (1, -1.0, self.yhi),
+                (2, 1.0, self.zlo),
+                (2, -1.0, self.zhi),
+            )
+            if pos is not None
+        ]
         return np.array(rows, dtype=float).reshape(-1, 3)
 
     @property
@@ -289,8 +362,12 @@ class Simulation:
         self._R[:, 0] = self.x
         self._R[:, 1] = np.asarray(self.v, dtype=float) * self.dt
         self._W[:, 0] = self.omega
-        self.two_d = bool(np.all(self._R[:, 0, 2] == 0.0) and np.all(self._R[:, 1, 2] == 0.0)
-                          and np.all(self._W[:, 0, :2] == 0.0) and self.gravity[2] == 0.0)
+        self.two_d = bool(
+            np.all(self._R[:, 0, 2] == 0.0)
+            and np.all(self._R[:, 1, 2] == 0.0)
+            and np.all(self._W[:, 0, :2] == 0.0)
+            and self.gravity[2] == 0.0
+        )
         self._F = np.zeros((n, 3))
         self._T = np.zeros((n, 3))
         self._wall_x0 = np.array(self.x, dtype=float, copy=True)
@@ -310,14 +387,30 @@ class Simulation:
         self._init_accelerations()
 
     def _init_accelerations(self) -> None:
-        self._pi, self._pj, self._pz = build_pairs_z(np.ascontiguousarray(self._R[:, 0]), self.radius,
-                                                     self.is_wall, self.skin, self.period_z)
+        self._pi, self._pj, self._pz = build_pairs_z(
+            np.ascontiguousarray(self._R[:, 0]), self.radius, self.is_wall, self.skin, self.period_z
+        )
         self._xbuild[:] = self._R[:, 0]
         self._wbuild[0] = 0.0
         # the walls rest at t = 0
-        _accumulate(self._R, self._W, self._F, self._T, self.radius, self.mass, self.is_wall, self.params,
-                    self._pi, self._pj, self._pz, 1.0 / self.dt, self._planes[:, :2], self._planes[:, 2].copy(),
-                    self._ymin, np.zeros(3))
+        _accumulate(
+            self._R,
+            self._W,
+            self._F,
+            self._T,
+            self.radius,
+            self.mass,
+            self.is_wall,
+            self.params,
+            self._pi,
+            self._pj,
+            self._pz,
+            1.0 / self.dt,
+            self._planes[:, :2],
+            self._planes[:, 2].copy(),
+            self._ymin,
+            np.zeros(3),
+        )
         grains = ~self.is_wall
         a = self._F / self.mass[:, None] + self.gravity
         self._R[grains, 2] = 0.5 * self.dt**2 * a[grains]
@@ -340,11 +433,35 @@ class Simulation:
         drive = np.array([d.amplitude, 2.0 * np.pi * d.frequency, float(d.axis)]) if d else np.zeros(3)
         origin = d.origin_step if d else 0
         self._pi, self._pj, self._pz, nb = _advance(
-            self._R, self._W, self._F, self._T, self.is_wall, self.radius, self.mass, self.inertia,
-            self._wall_x0, self.params, self.gravity, drive, bool(self.shaking and d is not None),
-            int(self.step), int(origin), int(nsteps), float(self.dt), float(self.skin),
-            self._pi, self._pj, self._pz, self._xbuild, self._wbuild, self.two_d, self._planes, self._ymin,
-            bool(self.rotation), self.period_z)
+            self._R,
+            self._W,
+            self._F,
+            self._T,
+            self.is_wall,
+            self.radius,
+            self.mass,
+            self.inertia,
+            self._wall_x0,
+            self.params,
+            self.gravity,
+            drive,
+            bool(self.shaking and d is not None),
+            int(self.step),
+            int(origin),
+            int(nsteps),
+            float(self.dt),
+            float(self.skin),
+            self._pi,
+            self._pj,
+            self._pz,
+            self._xbuild,
+            self._wbuild,
+            self.two_d,
+            self._planes,
+            self._ymin,
+            bool(self.rotation),
+            self.period_z,
+        )
         self.builds += int(nb)
         self.step += int(nsteps)
 
@@ -358,8 +475,7 @@ class Simulation:
         d = self.drive
         out = {name.lstrip("_"): np.array(getattr(self, name), copy=True) for name in self._STATE}
         out["counters"] = np.array([self.step, self.builds, int(self.shaking)], dtype=np.int64)
-        out["drive"] = (np.array([d.amplitude, d.frequency, d.axis, d.origin_step], dtype=float) if d
-                        else np.zeros(0))
+        out["drive"] = np.array([d.amplitude, d.frequency, d.axis, d.origin_step], dtype=float) if d else np.zeros(0)
         return out
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
@@ -407,8 +523,10 @@ class Simulation:
         sel = ~self.is_wall if grains_only else np.ones(len(self.radius), bool)
         v = self.velocities[sel]
         w = self._W[:, 0][sel]
-        return float(0.5 * np.sum(self.mass[sel] * np.sum(v * v, axis=1))
-                     + 0.5 * np.sum(self.inertia[sel] * np.sum(w * w, axis=1)))
+        return float(
+            0.5 * np.sum(self.mass[sel] * np.sum(v * v, axis=1))
+            + 0.5 * np.sum(self.inertia[sel] * np.sum(w * w, axis=1))
+        )
 
     def elastic_energy(self) -> float:
         """Elastic energy stored in the particle contacts, Σ 4/15 Y* √R_eff ξ^{5/2} (erg); flat walls excluded
@@ -420,8 +538,9 @@ class Simulation:
         xj[:, 2] += pz
         xi = r_i + r_j - np.linalg.norm(xj - x[pi], axis=1)
         touching = xi > 0.0
-        energy = contact.elastic_energy(float(self.params[P_Y_REDUCED]),
-                                        contact.effective_radius(r_i[touching], r_j[touching]), xi[touching])
+        energy = contact.elastic_energy(
+            float(self.params[P_Y_REDUCED]), contact.effective_radius(r_i[touching], r_j[touching]), xi[touching]
+        )
         return float(np.sum(energy))
 
     def wall_elastic_energy(self) -> float:

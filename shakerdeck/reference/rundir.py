@@ -41,8 +41,25 @@ from shakerdeck.rundir import binary_dump
 from shakerdeck.rundir.manifest import DriveBlock, DumpBlock, Manifest, Phases
 
 Progress = Callable[[int, int], None]
-COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "diameter", "mass",
-           "omegax", "omegay", "omegaz", "fx", "fy", "fz")
+COLUMNS = (
+    "id",
+    "type",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "radius",
+    "diameter",
+    "mass",
+    "omegax",
+    "omegay",
+    "omegaz",
+    "fx",
+    "fy",
+    "fz",
+)
 
 
 class ReferenceRunError(RuntimeError):
@@ -83,13 +100,21 @@ def read_data(path: str | os.PathLike[str]) -> dict[str, Any]:
             continue
         i += 1
     if natoms is None or "Atoms" not in sections or len(sections["Atoms"]) != natoms:
-        raise UserError(f"{p} is not a complete LAMMPS data file with an `Atoms # sphere` section of the "
-                        "declared atom count: regenerate it with `shakerdeck generate`")
+        raise UserError(
+            f"{p} is not a complete LAMMPS data file with an `Atoms # sphere` section of the "
+            "declared atom count: regenerate it with `shakerdeck generate`"
+        )
     a = np.array([[float(w) for w in ln.split("#")[0].split()[:7]] for ln in sections["Atoms"]])
     order = np.argsort(a[:, 0])
     a = a[order]
-    out: dict[str, Any] = {"ids": a[:, 0].astype(np.int64), "types": a[:, 1].astype(np.int64),
-                           "radius": 0.5 * a[:, 2], "density": a[:, 3], "x": a[:, 4:7].copy(), "box": box}
+    out: dict[str, Any] = {
+        "ids": a[:, 0].astype(np.int64),
+        "types": a[:, 1].astype(np.int64),
+        "radius": 0.5 * a[:, 2],
+        "density": a[:, 3],
+        "x": a[:, 4:7].copy(),
+        "box": box,
+    }
     v = np.zeros((natoms, 3))
     w = np.zeros((natoms, 3))
     if "Velocities" in sections:
@@ -120,8 +145,11 @@ def flat_walls(manifest: Manifest) -> FlatWalls | None:
         return None
     flat = walls.get("flat")
     if flat is None and walls.get("upper") == "smooth":
-        flat = {"xplane": [walls["flat_xlo"], walls["flat_xhi"]], "ymin": walls["flat_ymin"],
-                "yplane": [None, walls["height"]]}
+        flat = {
+            "xplane": [walls["flat_xlo"], walls["flat_xhi"]],
+            "ymin": walls["flat_ymin"],
+            "yplane": [None, walls["height"]],
+        }
     if not flat:
         return None
     try:
@@ -132,8 +160,9 @@ def flat_walls(manifest: Manifest) -> FlatWalls | None:
         n_planes = len(out.planes())
         out.ymin_value  # noqa: B018 (checks the type)
     except (TypeError, ValueError, AttributeError):
-        raise UserError("manifest.json walls.flat is malformed: regenerate the run directory with "
-                        "`shakerdeck generate`") from None
+        raise UserError(
+            "manifest.json walls.flat is malformed: regenerate the run directory with `shakerdeck generate`"
+        ) from None
     return out if n_planes else None
 
 
@@ -155,21 +184,38 @@ def load_plan(rundir: str | os.PathLike[str]) -> dict[str, Any]:
         "wall_types": [int(t) for t in _get(m, m.types.wall if m.types else None, "types.wall")],
         "data": m.data_file,
         "axis": drive.axis or "x",
-        "origin_step": int(drive.phase_origin_step if drive.phase_origin_step is not None
-                           else _get(m, phases.shake_start_step, "phases.shake_start_step")),
+        "origin_step": int(
+            drive.phase_origin_step
+            if drive.phase_origin_step is not None
+            else _get(m, phases.shake_start_step, "phases.shake_start_step")
+        ),
         "flat_walls": flat_walls(m),
         "substeps": int(1 if m.derived_value("reference_substeps") is None else m.derived_value("reference_substeps")),
     }
-    for key in ("y_reduced", "B", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model", "density",
-                "gravity", "dimension", "amplitude", "frequency"):
+    for key in (
+        "y_reduced",
+        "B",
+        "gamma_s",
+        "mu",
+        "limit_damping",
+        "wall_mass",
+        "mass_model",
+        "density",
+        "gravity",
+        "dimension",
+        "amplitude",
+        "frequency",
+    ):
         _get(m, plan["physics"].get(key), f"physics.{key}")
     bad = [c for c in plan["columns"] if c not in COLUMNS]
     if bad:
-        raise UserError(f"manifest dump.columns {bad} are not supported by the reference engine "
-                        f"(supported: {', '.join(COLUMNS)})")
+        raise UserError(
+            f"manifest dump.columns {bad} are not supported by the reference engine (supported: {', '.join(COLUMNS)})"
+        )
     if plan["dt"] <= 0 or plan["dump_every"] <= 0 or plan["substeps"] < 1:
-        raise UserError("manifest timestep, dump.every_steps and derived.reference_substeps must be positive: "
-                        "regenerate the run")
+        raise UserError(
+            "manifest timestep, dump.every_steps and derived.reference_substeps must be positive: regenerate the run"
+        )
     if plan["axis"] not in ("x", "y", "z"):
         raise UserError(f"manifest drive.axis must be x, y or z (got {plan['axis']!r})")
     if plan["dump_group"] not in ("all", "grains"):
@@ -203,22 +249,41 @@ def build_simulation(plan: dict[str, Any], data: dict[str, Any]) -> Simulation:
         raise UserError(f"manifest physics.dimension must be 2 or 3 (got {ph['dimension']!r}): regenerate the run")
     if int(ph["dimension"]) == 2 and np.any(data["x"][:, 2] != 0.0):
         raise UserError("initial.data has z != 0 in a 2D run: regenerate the run directory")
-    params = param_vector(float(ph["y_reduced"]), float(ph["B"]), float(ph["gamma_s"]), float(ph["mu"]),
-                          bool(ph["limit_damping"]), str(ph["wall_mass"]), str(ph.get("torque", "physical")))
+    params = param_vector(
+        float(ph["y_reduced"]),
+        float(ph["B"]),
+        float(ph["gamma_s"]),
+        float(ph["mu"]),
+        bool(ph["limit_damping"]),
+        str(ph["wall_mass"]),
+        str(ph.get("torque", "physical")),
+    )
     rotation = bool(ph.get("rotation", True))
     skin = 0.15 * float(np.max(data["radius"]))
     k = int(plan.get("substeps", 1))
     spins = rotation & ~is_wall[:, None]
-    return Simulation(x=data["x"], v=np.where(is_wall[:, None], 0.0, data["v"]),
-                      omega=np.where(spins, data["omega"], 0.0), radius=data["radius"], mass=m,
-                      inertia=inertia, is_wall=is_wall, params=params, dt=plan["dt"] / k,
-                      gravity=np.array([0.0, -float(ph["gravity"]), 0.0]), skin=skin,
-                      step=(plan["shake_start_step"] - plan["settle_steps"]) * k, walls=plan.get("flat_walls"),
-                      rotation=rotation, period_z=z_period(data, int(ph["dimension"])))
+    return Simulation(
+        x=data["x"],
+        v=np.where(is_wall[:, None], 0.0, data["v"]),
+        omega=np.where(spins, data["omega"], 0.0),
+        radius=data["radius"],
+        mass=m,
+        inertia=inertia,
+        is_wall=is_wall,
+        params=params,
+        dt=plan["dt"] / k,
+        gravity=np.array([0.0, -float(ph["gravity"]), 0.0]),
+        skin=skin,
+        step=(plan["shake_start_step"] - plan["settle_steps"]) * k,
+        walls=plan.get("flat_walls"),
+        rotation=rotation,
+        period_z=z_period(data, int(ph["dimension"])),
+    )
 
 
-def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh,
-           binary: bool = False) -> None:
+def _frame(
+    sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, columns: list[str], fh, binary: bool = False
+) -> None:
     """Append the frame of deck step ``step`` to ``fh``: text (values as ``%.10g``, as the LAMMPS deck's
     ``dump_modify format float %.10g``) or, with ``binary`` (``fh`` opened in binary mode), LAMMPS's binary
     ``dump custom`` frame, every value a double (:func:`shakerdeck.rundir.binary_dump.frame_bytes`)."""
@@ -229,16 +294,32 @@ def _frame(sim: Simulation, step: int, data: dict[str, Any], sel: np.ndarray, co
     v = sim.velocities[sel]
     w = sim.angular_velocities[sel]
     f = sim.forces[sel]
-    cols = {"id": data["ids"][sel], "type": data["types"][sel], "x": x[:, 0], "y": x[:, 1], "z": x[:, 2],
-            "vx": v[:, 0], "vy": v[:, 1], "vz": v[:, 2], "radius": sim.radius[sel],
-            "diameter": 2.0 * sim.radius[sel], "mass": sim.mass[sel], "omegax": w[:, 0], "omegay": w[:, 1],
-            "omegaz": w[:, 2], "fx": f[:, 0], "fy": f[:, 1], "fz": f[:, 2]}
+    cols = {
+        "id": data["ids"][sel],
+        "type": data["types"][sel],
+        "x": x[:, 0],
+        "y": x[:, 1],
+        "z": x[:, 2],
+        "vx": v[:, 0],
+        "vy": v[:, 1],
+        "vz": v[:, 2],
+        "radius": sim.radius[sel],
+        "diameter": 2.0 * sim.radius[sel],
+        "mass": sim.mass[sel],
+        "omegax": w[:, 0],
+        "omegay": w[:, 1],
+        "omegaz": w[:, 2],
+        "fx": f[:, 0],
+        "fy": f[:, 1],
+        "fz": f[:, 2],
+    }
     if binary:
         table = np.column_stack([np.asarray(cols[c], dtype=np.float64) for c in columns])
         fh.write(binary_dump.frame_bytes(step, columns, table, data["box"], data["bounds_flags"]))
         return
-    fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{int(sel.sum())}\n"
-             f"ITEM: BOX BOUNDS {data['bounds_flags']}\n")
+    fh.write(
+        f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{int(sel.sum())}\nITEM: BOX BOUNDS {data['bounds_flags']}\n"
+    )
     for lo, hi in data["box"]:
         fh.write(f"{lo:.10g} {hi:.10g}\n")
     fh.write("ITEM: ATOMS " + " ".join(columns) + "\n")
@@ -258,8 +339,10 @@ def _check(sim: Simulation, step: int, data: dict[str, Any], two_d: bool) -> Non
             continue
         lost = max(lost, int(np.sum(grains & ((x[:, d] < lo) | (x[:, d] > hi)))))
     if lost:
-        raise ReferenceRunError(f"{lost} grain(s) left the box at step {step} (LAMMPS would stop with "
-                                "'Lost atoms'): raise system.wall_height")
+        raise ReferenceRunError(
+            f"{lost} grain(s) left the box at step {step} (LAMMPS would stop with "
+            "'Lost atoms'): raise system.wall_height"
+        )
 
 
 CHECKPOINT = "restart/reference.npz"
@@ -273,15 +356,19 @@ def _fingerprint(root: Path, plan: dict[str, Any]) -> str:
     return h.hexdigest()
 
 
-def _save_checkpoint(root: Path, sim: Simulation, done: int, step: int, dump_bytes: int | None,
-                     fingerprint: str) -> None:
+def _save_checkpoint(
+    root: Path, sim: Simulation, done: int, step: int, dump_bytes: int | None, fingerprint: str
+) -> None:
     """Write :data:`CHECKPOINT` (temporary file, renamed): the state after ``done`` deck steps."""
     path = root / CHECKPOINT
     path.parent.mkdir(exist_ok=True)
     buf = io.BytesIO()
     # the arrays by name (typed Any: numpy's stubs would take a name for savez's keyword allow_pickle)
-    arrays: dict[str, Any] = {**sim.state(), "position": np.array([done, step, -1 if dump_bytes is None else
-                                                                   dump_bytes]), "fingerprint": np.array(fingerprint)}
+    arrays: dict[str, Any] = {
+        **sim.state(),
+        "position": np.array([done, step, -1 if dump_bytes is None else dump_bytes]),
+        "fingerprint": np.array(fingerprint),
+    }
     np.savez(buf, **arrays)
     write_bytes_atomic(path, buf.getvalue(), durable=False)
 
@@ -301,8 +388,14 @@ def _load_checkpoint(root: Path, fingerprint: str) -> dict[str, np.ndarray] | No
     return state
 
 
-def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = None, chunk_steps: int = 2000,
-               *, resume: bool = False, between: Callable[[], None] | None = None) -> Path:
+def run_reference(
+    rundir: str | os.PathLike[str],
+    progress: Progress | None = None,
+    chunk_steps: int = 2000,
+    *,
+    resume: bool = False,
+    between: Callable[[], None] | None = None,
+) -> Path:
     """Run a run directory with the reference engine; returns the dump file's path.
 
     Parameters
@@ -337,19 +430,19 @@ def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = No
     part = out.with_name(out.name + ".part")
     done = 0
     step = plan["shake_start_step"] - settle  # deck steps; the simulation counts sub times more
-    dump_bytes: int | None = None   # bytes of the dump written so far (None: not started)
+    dump_bytes: int | None = None  # bytes of the dump written so far (None: not started)
     saved = _load_checkpoint(root, fingerprint) if resume else None
     if saved is not None:
         done, step, nbytes = (int(v) for v in saved["position"])
         sim.restore(saved)
         if nbytes >= 0:
             if not part.is_file() or part.stat().st_size < nbytes:
-                saved = None     # the dump it continues is gone: start over
+                saved = None  # the dump it continues is gone: start over
                 sim = build_simulation(plan, data)
                 done, step = 0, plan["shake_start_step"] - settle
             else:
                 dump_bytes = nbytes
-    if saved is None:   # a fresh start: an older checkpoint must not be continued later
+    if saved is None:  # a fresh start: an older checkpoint must not be continued later
         (root / CHECKPOINT).unlink(missing_ok=True)
     fh = None
 
@@ -368,7 +461,7 @@ def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = No
                 try:
                     between()
                 except BaseException:
-                    with contextlib.suppress(OSError):   # no room for it: the interruption still stands
+                    with contextlib.suppress(OSError):  # no room for it: the interruption still stands
                         if fh is not None:
                             fh.flush()
                         _save_checkpoint(root, sim, done, step, None if fh is None else fh.tell(), fingerprint)
@@ -378,8 +471,14 @@ def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = No
         advance(max(0, settle - done))
         if not sim.shaking:
             ph = plan["physics"]
-            sim.start_shaking(WallDrive(amplitude=float(ph["amplitude"]), frequency=float(ph["frequency"]),
-                                    axis="xyz".index(plan["axis"]), origin_step=plan["origin_step"] * sub))
+            sim.start_shaking(
+                WallDrive(
+                    amplitude=float(ph["amplitude"]),
+                    frequency=float(ph["frequency"]),
+                    axis="xyz".index(plan["axis"]),
+                    origin_step=plan["origin_step"] * sub,
+                )
+            )
         advance(max(0, settle + transient - done))
         out.parent.mkdir(parents=True, exist_ok=True)
         every = plan["dump_every"]
@@ -400,7 +499,7 @@ def run_reference(rundir: str | os.PathLike[str], progress: Progress | None = No
         os.replace(part, out)
         (root / CHECKPOINT).unlink(missing_ok=True)
     except BaseException:
-        if not (root / CHECKPOINT).is_file():   # nothing to continue from: no partial dump either
+        if not (root / CHECKPOINT).is_file():  # nothing to continue from: no partial dump either
             part.unlink(missing_ok=True)
         raise
     return out

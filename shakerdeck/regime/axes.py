@@ -36,8 +36,14 @@ AMPLITUDE, FREQUENCY, GAMMA, DRIVE_VELOCITY = "drive.amplitude", "drive.frequenc
 DERIVED_KEYS = (GAMMA, DRIVE_VELOCITY)
 DRIVE_KEYS = (AMPLITUDE, FREQUENCY, GAMMA, DRIVE_VELOCITY)
 """The four drive quantities (canonical keys); any two fix the drive."""
-HOLD_NAMES = {"amplitude": AMPLITUDE, "frequency": FREQUENCY, "gamma": GAMMA, "drive_velocity": DRIVE_VELOCITY,
-              AMPLITUDE: AMPLITUDE, FREQUENCY: FREQUENCY}
+HOLD_NAMES = {
+    "amplitude": AMPLITUDE,
+    "frequency": FREQUENCY,
+    "gamma": GAMMA,
+    "drive_velocity": DRIVE_VELOCITY,
+    AMPLITUDE: AMPLITUDE,
+    FREQUENCY: FREQUENCY,
+}
 DAMPING_KEYS = ("material.gamma_n", "material.B")
 AXIS_KEYS_REFUSED = {"seed": "give seeds with --seeds K", "engine": "give the engine with --engine"}
 
@@ -99,8 +105,7 @@ def log_spaced(values: Sequence[Value], declared: bool = False) -> bool:
     return cv(log) < cv(lin)
 
 
-def axis_of(name: str, values: Sequence[Value], flag: str, text: str | None = None,
-            declared_log: bool = False) -> Axis:
+def axis_of(name: str, values: Sequence[Value], flag: str, text: str | None = None, declared_log: bool = False) -> Axis:
     """The axis of ``flag`` (``--x`` or ``--y``) from its key and values (objects in the spec's units, as the API
     passes them); ``text`` names it in messages (default ``FLAG NAME=VALUES``); ``declared_log``: the values were
     given as ``log:`` (log-spaced whatever their number)."""
@@ -121,7 +126,7 @@ def axis_of(name: str, values: Sequence[Value], flag: str, text: str | None = No
             raise UserError(f"{where}: {name} is no map axis; {AXIS_KEYS_REFUSED[name]}")
         knob = knob_of(name, values, flag, where)
         key, vals = knob.key, list(knob.values)
-    if len(vals) < 2 and flag == "--x":   # a crossing needs two x values; one y value is a one-row map
+    if len(vals) < 2 and flag == "--x":  # a crossing needs two x values; one y value is a one-row map
         raise UserError(f"{where}: the x axis needs at least two values")
     return Axis(key, name, tuple(vals), where, log_spaced(vals, declared_log))
 
@@ -133,8 +138,9 @@ def parse_axis(text: str, flag: str) -> Axis:
     name, sep, values = text.partition("=")
     name = name.strip()
     if not sep or not name or not values.strip():
-        raise UserError(f"{where}: write {flag} KEY=VALUES, e.g. {flag} amplitude=1,2,4 or {flag} "
-                        "gamma_n=log:1e2:1e5:4")
+        raise UserError(
+            f"{where}: write {flag} KEY=VALUES, e.g. {flag} amplitude=1,2,4 or {flag} gamma_n=log:1e2:1e5:4"
+        )
     if name.removeprefix("drive.") in DERIVED_KEYS:
         try:
             vals = parse_values(values, where)
@@ -165,15 +171,20 @@ def check_axes(x: Axis, y: Axis, hold: str | None) -> str | None:
     derived = [a for a in drive if a.key in DERIVED_KEYS]
     if hold is not None:
         if not drive:
-            raise UserError(f"--hold {hold.removeprefix('drive.')}: neither axis is a drive quantity (amplitude, "
-                            "frequency, gamma, drive_velocity); drop --hold")
+            raise UserError(
+                f"--hold {hold.removeprefix('drive.')}: neither axis is a drive quantity (amplitude, "
+                "frequency, gamma, drive_velocity); drop --hold"
+            )
         same = next((a for a in drive if a.key == hold), None)
         if same is not None:
-            raise UserError(f"--hold {hold.removeprefix('drive.')}: it is the axis {same.text}; hold another "
-                            "drive quantity")
+            raise UserError(
+                f"--hold {hold.removeprefix('drive.')}: it is the axis {same.text}; hold another drive quantity"
+            )
         if len(drive) == 2:
-            raise UserError(f"--hold {hold.removeprefix('drive.')}: both axes are drive quantities, which fix the "
-                            "drive already; drop --hold")
+            raise UserError(
+                f"--hold {hold.removeprefix('drive.')}: both axes are drive quantities, which fix the "
+                "drive already; drop --hold"
+            )
         return hold
     if derived and len(drive) == 1:
         return FREQUENCY
@@ -188,8 +199,12 @@ def omega_of(frequency: float) -> float:
 def drive_quantities(amplitude: float, frequency: float, gravity: float, width: float) -> dict[str, float]:
     """The four drive quantities of a drive (A cm, f Hz) in a container of width L (cm) under gravity g (cm/s²)."""
     w = omega_of(frequency)
-    return {AMPLITUDE: amplitude, FREQUENCY: frequency, GAMMA: amplitude * w * w / gravity,
-            DRIVE_VELOCITY: amplitude * w / math.sqrt(gravity * width)}
+    return {
+        AMPLITUDE: amplitude,
+        FREQUENCY: frequency,
+        GAMMA: amplitude * w * w / gravity,
+        DRIVE_VELOCITY: amplitude * w / math.sqrt(gravity * width),
+    }
 
 
 def drive_from(given: Mapping[str, float], gravity: float, width: float) -> tuple[float, float]:

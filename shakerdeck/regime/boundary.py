@@ -56,14 +56,51 @@ SPREAD = ("Gamma", "drive_velocity", "amplitude_over_d")
 """Drive quantities also given at the ends of the seeds' spread (``Gamma_min`` … ``amplitude_over_d_max``) and
 of the crossing's ± 2 SE (``Gamma_2se_lo`` … ``amplitude_over_d_2se_hi``)."""
 ENDS = ("min", "max", "2se_lo", "2se_hi")
-COLUMNS = ["kind", "along", "fixed_key", "fixed_name", "fixed_value", "key", "name", "lo", "hi", "direction",
-           "value", "value_min", "value_max", "n_seeds", "n_seeds_crossing", "decided", "amplitude_cm",
-           "frequency_Hz", "Gamma", "drive_velocity", "amplitude_over_d", "v_drive_cm_s", "gamma_n",
-           *(f"{q}_{end}" for q in SPREAD for end in ("min", "max")),
-           "ends_decided", "outer_lo", "outer_hi", "value_2se_lo", "value_2se_hi",
-           *(f"{q}_{end}" for q in SPREAD for end in ("2se_lo", "2se_hi")),
-           "z", "excess", "ends_decided_z", "decided_z", "outer_lo_z", "outer_hi_z", "value_se", "value_1se_lo",
-           "value_1se_hi", "value_narrow", "value_wide", "width_sys", "value_se_total"]
+COLUMNS = [
+    "kind",
+    "along",
+    "fixed_key",
+    "fixed_name",
+    "fixed_value",
+    "key",
+    "name",
+    "lo",
+    "hi",
+    "direction",
+    "value",
+    "value_min",
+    "value_max",
+    "n_seeds",
+    "n_seeds_crossing",
+    "decided",
+    "amplitude_cm",
+    "frequency_Hz",
+    "Gamma",
+    "drive_velocity",
+    "amplitude_over_d",
+    "v_drive_cm_s",
+    "gamma_n",
+    *(f"{q}_{end}" for q in SPREAD for end in ("min", "max")),
+    "ends_decided",
+    "outer_lo",
+    "outer_hi",
+    "value_2se_lo",
+    "value_2se_hi",
+    *(f"{q}_{end}" for q in SPREAD for end in ("2se_lo", "2se_hi")),
+    "z",
+    "excess",
+    "ends_decided_z",
+    "decided_z",
+    "outer_lo_z",
+    "outer_hi_z",
+    "value_se",
+    "value_1se_lo",
+    "value_1se_hi",
+    "value_narrow",
+    "value_wide",
+    "width_sys",
+    "value_se_total",
+]
 
 
 def crossing(x0: float, u0: float, x1: float, u1: float, log: bool) -> float:
@@ -83,21 +120,26 @@ def crossing_se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: float
     return st * (abs(math.log(x1) - math.log(x0)) if log else abs(x1 - x0))
 
 
-def crossing_2se(x0: float, u0: float, s0: float, x1: float, u1: float, s1: float,
-                 log: bool, sigmas: float = 2.0) -> tuple[float, float]:
+def crossing_2se(
+    x0: float, u0: float, s0: float, x1: float, u1: float, s1: float, log: bool, sigmas: float = 2.0
+) -> tuple[float, float]:
     """The zero of :func:`crossing` ± ``sigmas`` SE (:func:`crossing_se`; in log x when ``log``)."""
     c = crossing(x0, u0, x1, u1, log)
     se = crossing_se(x0, u0, s0, x1, u1, s1, log)
-    ends = [math.exp(math.log(c) + k * se) for k in (-sigmas, sigmas)] if log \
-        else [c + k * se for k in (-sigmas, sigmas)]
+    ends = (
+        [math.exp(math.log(c) + k * se) for k in (-sigmas, sigmas)] if log else [c + k * se for k in (-sigmas, sigmas)]
+    )
     return min(ends), max(ends)
 
 
 def width_crossing(profile: Sequence[tuple[float, float | None]], near: float, log: bool) -> float | None:
     """The zero crossing of the line ``profile`` ((x, seeds' mean u) in axis order) nearest ``near`` (in ln x
     when ``log``); ``None`` where u never changes sign."""
-    found = [crossing(x0, u0, x1, u1, log) for (x0, u0), (x1, u1) in itertools.pairwise(profile)
-             if u0 is not None and u1 is not None and u0 * u1 < 0]
+    found = [
+        crossing(x0, u0, x1, u1, log)
+        for (x0, u0), (x1, u1) in itertools.pairwise(profile)
+        if u0 is not None and u1 is not None and u0 * u1 < 0
+    ]
     if not found:
         return None
     return min(found, key=lambda c: abs(math.log(c / near)) if log else abs(c - near))
@@ -128,9 +170,15 @@ def drive_at(plan: MapPlan, values: dict[str, Any]) -> dict[str, float]:
     spec = with_overrides(plan.spec, {k: v for k, v in params.items() if k not in ("seed", "engine", "model")})
     q = drive_quantities(spec.drive.amplitude, spec.drive.frequency, spec.system.gravity, spec.system.width)
     d_mean = spec.system.radius_min + spec.system.radius_max
-    return {"amplitude_cm": q[AMPLITUDE], "frequency_Hz": q[FREQUENCY], "Gamma": q[GAMMA],
-            "drive_velocity": q[DRIVE_VELOCITY], "amplitude_over_d": q[AMPLITUDE] / d_mean,
-            "v_drive_cm_s": q[AMPLITUDE] * 2.0 * math.pi * q[FREQUENCY], "gamma_n": spec.material.gamma_n}
+    return {
+        "amplitude_cm": q[AMPLITUDE],
+        "frequency_Hz": q[FREQUENCY],
+        "Gamma": q[GAMMA],
+        "drive_velocity": q[DRIVE_VELOCITY],
+        "amplitude_over_d": q[AMPLITUDE] / d_mean,
+        "v_drive_cm_s": q[AMPLITUDE] * 2.0 * math.pi * q[FREQUENCY],
+        "gamma_n": spec.material.gamma_n,
+    }
 
 
 def _mean_sem(rows: Sequence[dict]) -> tuple[float | None, float | None]:
@@ -157,28 +205,60 @@ def _samples(rows: Sequence[dict], plan: MapPlan) -> list[dict]:
     for r in rows:
         n_surf = _num(r.get("n_surface_rolls"))
         seed = r.get("seed")
-        out.append({"x": r[plan.x.name], "y": r[plan.y.name], "seed": None if seed in (None, plan.base_seed) else seed,
-                    "stage": r.get("stage"),
-                    "u": _num(r.get("wall_band_uy_both")), "sem": _num(r.get("wall_band_uy_both_sem")),
-                    "u_narrow": _num(r.get("wall_band_uy_both_narrow")),
-                    "u_wide": _num(r.get("wall_band_uy_both_wide")),
-                    "surface": None if r.get("pattern") in (None, "") else bool(n_surf and n_surf > 0)})
+        out.append(
+            {
+                "x": r[plan.x.name],
+                "y": r[plan.y.name],
+                "seed": None if seed in (None, plan.base_seed) else seed,
+                "stage": r.get("stage"),
+                "u": _num(r.get("wall_band_uy_both")),
+                "sem": _num(r.get("wall_band_uy_both_sem")),
+                "u_narrow": _num(r.get("wall_band_uy_both_narrow")),
+                "u_wide": _num(r.get("wall_band_uy_both_wide")),
+                "surface": None if r.get("pattern") in (None, "") else bool(n_surf and n_surf > 0),
+            }
+        )
     return out
 
 
-def _record(plan: MapPlan, kind: str, along: str, fixed: Any, lo: Any, hi: Any, direction: str,
-            value: float | None, **extra: Any) -> dict:
+def _record(
+    plan: MapPlan,
+    kind: str,
+    along: str,
+    fixed: Any,
+    lo: Any,
+    hi: Any,
+    direction: str,
+    value: float | None,
+    **extra: Any,
+) -> dict:
     ax, other = (plan.x, plan.y) if along == "x" else (plan.y, plan.x)
-    rec = {"kind": kind, "along": along, "fixed_key": other.key, "fixed_name": other.name, "fixed_value": fixed,
-           "key": ax.key, "name": ax.name, "lo": lo, "hi": hi, "direction": direction, "value": value,
-           "value_min": None, "value_max": None, "n_seeds": None, "n_seeds_crossing": None, "decided": None,
-           **extra}
+    rec = {
+        "kind": kind,
+        "along": along,
+        "fixed_key": other.key,
+        "fixed_name": other.name,
+        "fixed_value": fixed,
+        "key": ax.key,
+        "name": ax.name,
+        "lo": lo,
+        "hi": hi,
+        "direction": direction,
+        "value": value,
+        "value_min": None,
+        "value_max": None,
+        "n_seeds": None,
+        "n_seeds_crossing": None,
+        "decided": None,
+        **extra,
+    }
     rec.update(_drive_of_record(plan, ax, other, fixed, lo, hi, value))
     return rec
 
 
-def _drive_of_record(plan: MapPlan, ax: Axis, other: Axis, fixed: Any, lo: Any, hi: Any,
-                     value: float | None) -> dict[str, float]:
+def _drive_of_record(
+    plan: MapPlan, ax: Axis, other: Axis, fixed: Any, lo: Any, hi: Any, value: float | None
+) -> dict[str, float]:
     """The drive at a record: at its value along a drive axis (the bracket's midpoint without one); along
     another axis at the bracket's lower point (a real point; Γ and Aω/√(gL) change along g or L only), with
     γ_n = the value where the axis is γ_n. Empty where the spec refuses the point."""
@@ -224,54 +304,84 @@ def _wall_flow(plan: MapPlan, samples: list[dict], along: str) -> list[dict]:
     pos = {repr(v): i for i, v in enumerate(ax.values)}
     out = []
     for fv in other.values:
-        line = [s for s in samples if _same(s["y" if along == "x" else "x"], fv)
-                and (along == "x" or (s["seed"] is None and s["stage"] == "grid"))]
+        line = [
+            s
+            for s in samples
+            if _same(s["y" if along == "x" else "x"], fv)
+            and (along == "x" or (s["seed"] is None and s["stage"] == "grid"))
+        ]
         groups = _groups(line, along, ax, pos)
         profile = [(x, *_mean_sem(rows)) for x, rows in groups]
         model = [(x, *_model_mean_se(rows, k, measured)) for x, rows in groups]
         n_all = max((len(rows) for _, rows in groups), default=0)
-        changes = {i: crossing(float(a[0]), a[1], float(b[0]), b[1], ax.log) if ax.numeric else None
-                   for i, (a, b) in enumerate(itertools.pairwise(profile))
-                   if a[1] is not None and b[1] is not None and a[1] * b[1] < 0}
+        changes = {
+            i: crossing(float(a[0]), a[1], float(b[0]), b[1], ax.log) if ax.numeric else None
+            for i, (a, b) in enumerate(itertools.pairwise(profile))
+            if a[1] is not None and b[1] is not None and a[1] * b[1] < 0
+        }
         crossings = [c for c in changes.values() if c is not None]
-        alt = {key: [(float(x), _plain_mean(rows, key)) for x, rows in groups] if ax.numeric else []
-               for key in ("u_narrow", "u_wide")}
+        alt = {
+            key: [(float(x), _plain_mean(rows, key)) for x, rows in groups] if ax.numeric else []
+            for key in ("u_narrow", "u_wide")
+        }
         for i, value in changes.items():
             (xa, ma, sa), (xb, mb, sb) = profile[i], profile[i + 1]
             assert ma is not None and mb is not None  # `changes` holds the pairs with both means only
             seeds = {s["seed"] for s in groups[i][1]} & {s["seed"] for s in groups[i + 1][1]}
-            per_seed = [c for sd in {s["seed"] for s in line}
-                        if (c := _own_crossing(line, sd, along, ax, value, crossings)) is not None] \
-                if value is not None else []
+            per_seed = (
+                [
+                    c
+                    for sd in {s["seed"] for s in line}
+                    if (c := _own_crossing(line, sd, along, ax, value, crossings)) is not None
+                ]
+                if value is not None
+                else []
+            )
             rec = _record(plan, "wall_flow", along, fv, xa, xb, f"{_sign(ma)}{_sign(mb)}", value)
-            outer = enclosing(profile, i, i + 1) \
-                if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
-            two_se: tuple[float | None, float | None] = crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log) \
-                if value is not None and sa is not None and sb is not None else (None, None)
+            outer = enclosing(profile, i, i + 1) if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
+            two_se: tuple[float | None, float | None] = (
+                crossing_2se(float(xa), ma, sa, float(xb), mb, sb, ax.log)
+                if value is not None and sa is not None and sb is not None
+                else (None, None)
+            )
             sa_z, sb_z = model[i][2], model[i + 1][2]
-            outer_z = enclosing(model, i, i + 1, z) \
-                if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
+            outer_z = enclosing(model, i, i + 1, z) if len(groups[i][1]) == len(groups[i + 1][1]) == n_all else None
             one_se: tuple[float | None, float | None]
             if value is not None and sa_z is not None and sb_z is not None:
                 se_z = crossing_se(float(xa), ma, sa_z, float(xb), mb, sb_z, ax.log)
                 one_se = crossing_2se(float(xa), ma, sa_z, float(xb), mb, sb_z, ax.log, sigmas=1.0)
             else:
                 se_z, one_se = None, (None, None)
-            rec.update(value_min=min(per_seed) if per_seed else None, value_max=max(per_seed) if per_seed else None,
-                       n_seeds=len(seeds), n_seeds_crossing=len(per_seed),
-                       ends_decided=is_decided(ma, sa) and is_decided(mb, sb), decided=outer is not None,
-                       outer_lo=outer[0] if outer else None, outer_hi=outer[1] if outer else None,
-                       value_2se_lo=two_se[0], value_2se_hi=two_se[1], z=z, excess=k,
-                       ends_decided_z=is_decided(ma, sa_z, z) and is_decided(mb, sb_z, z),
-                       decided_z=outer_z is not None, outer_lo_z=outer_z[0] if outer_z else None,
-                       outer_hi_z=outer_z[1] if outer_z else None, value_se=se_z, value_1se_lo=one_se[0],
-                       value_1se_hi=one_se[1])
+            rec.update(
+                value_min=min(per_seed) if per_seed else None,
+                value_max=max(per_seed) if per_seed else None,
+                n_seeds=len(seeds),
+                n_seeds_crossing=len(per_seed),
+                ends_decided=is_decided(ma, sa) and is_decided(mb, sb),
+                decided=outer is not None,
+                outer_lo=outer[0] if outer else None,
+                outer_hi=outer[1] if outer else None,
+                value_2se_lo=two_se[0],
+                value_2se_hi=two_se[1],
+                z=z,
+                excess=k,
+                ends_decided_z=is_decided(ma, sa_z, z) and is_decided(mb, sb_z, z),
+                decided_z=outer_z is not None,
+                outer_lo_z=outer_z[0] if outer_z else None,
+                outer_hi_z=outer_z[1] if outer_z else None,
+                value_se=se_z,
+                value_1se_lo=one_se[0],
+                value_1se_hi=one_se[1],
+            )
             if value is not None:
                 narrow, wide = (width_crossing(alt[key], value, ax.log) for key in ("u_narrow", "u_wide"))
                 sys_w = width_systematic(value, narrow, wide, ax.log)
-                rec.update(value_narrow=narrow, value_wide=wide, width_sys=sys_w,
-                           value_se_total=math.hypot(se_z, sys_w) if se_z is not None and sys_w is not None
-                           else None)
+                rec.update(
+                    value_narrow=narrow,
+                    value_wide=wide,
+                    width_sys=sys_w,
+                    value_se_total=math.hypot(se_z, sys_w) if se_z is not None and sys_w is not None else None,
+                )
             for end in ENDS:
                 v = rec[f"value_{end}"]
                 if v is not None and ax.is_drive:
@@ -294,8 +404,9 @@ def _groups(samples: Sequence[dict], along: str, ax: Axis, pos: dict[str, int]) 
     return groups
 
 
-def _own_crossing(line: Sequence[dict], seed: Any, along: str, ax: Axis, near: float,
-                  means: Sequence[float]) -> float | None:
+def _own_crossing(
+    line: Sequence[dict], seed: Any, along: str, ax: Axis, near: float, means: Sequence[float]
+) -> float | None:
     """One seed's own zero crossing of u_y along the line (its points alone) that belongs to the mean's crossing
     ``near``: the nearest to it (in log x on a log axis) of the seed's crossings that lie nearer to ``near`` than to
     any other of the line's mean crossings ``means``; ``None`` where there is none."""
@@ -314,8 +425,13 @@ def _surface_rolls(plan: MapPlan, samples: list[dict], along: str) -> list[dict]
     out = []
     pos = {repr(v): i for i, v in enumerate(ax.values)}
     for fv in other.values:
-        line = [s for s in samples if s["seed"] is None and _same(s["y" if along == "x" else "x"], fv)
-                and (along == "x" or s["stage"] == "grid")]
+        line = [
+            s
+            for s in samples
+            if s["seed"] is None
+            and _same(s["y" if along == "x" else "x"], fv)
+            and (along == "x" or s["stage"] == "grid")
+        ]
         line.sort(key=lambda s: float(s[along]) if ax.numeric else pos.get(repr(s[along]), 0))
         for a, b in itertools.pairwise(line):
             if a["surface"] is None or b["surface"] is None or a["surface"] == b["surface"]:
@@ -344,8 +460,16 @@ def csv_text(records: Sequence[dict]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(COLUMNS)
     for r in records:
-        w.writerow(["" if r.get(c) is None else format_value(r[c]) if isinstance(r[c], bool | int | float | str)
-                    else str(r[c]) for c in COLUMNS])
+        w.writerow(
+            [
+                ""
+                if r.get(c) is None
+                else format_value(r[c])
+                if isinstance(r[c], bool | int | float | str)
+                else str(r[c])
+                for c in COLUMNS
+            ]
+        )
     return buf.getvalue()
 
 
@@ -358,8 +482,9 @@ def plot_coords(values: Sequence[Any], log: bool, numeric: bool) -> np.ndarray:
     return np.log10(v) if log else v
 
 
-def zero_line(xs: Sequence[float], ys: Sequence[float], u: np.ndarray, *, log_x: bool = False,
-              log_y: bool = False) -> list[np.ndarray]:
+def zero_line(
+    xs: Sequence[float], ys: Sequence[float], u: np.ndarray, *, log_x: bool = False, log_y: bool = False
+) -> list[np.ndarray]:
     """The u = 0 contour of a grid field ``u`` (shape (len(ys), len(xs)), NaN where missing) as polylines of
     (x, y) in data coordinates, interpolated linearly in the plotted coordinates (log10 on log axes)."""
     import contourpy

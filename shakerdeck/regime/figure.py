@@ -81,9 +81,15 @@ def failed_cells(plan: MapPlan, rows: Sequence[dict]) -> list[tuple[int, int]]:
     """(row j, column i) of the grid points (spec seed) whose run failed or was cancelled, in the grid's order."""
     xi = {repr(v): i for i, v in enumerate(plan.x.values)}
     yi = {repr(v): j for j, v in enumerate(plan.y.values)}
-    cells = [(yi[repr(r[plan.y.name])], xi[repr(r[plan.x.name])]) for r in rows
-             if r.get("stage") == GRID and r.get("seed") == plan.base_seed and r.get("state") in ("failed", "cancelled")
-             and repr(r.get(plan.x.name)) in xi and repr(r.get(plan.y.name)) in yi]
+    cells = [
+        (yi[repr(r[plan.y.name])], xi[repr(r[plan.x.name])])
+        for r in rows
+        if r.get("stage") == GRID
+        and r.get("seed") == plan.base_seed
+        and r.get("state") in ("failed", "cancelled")
+        and repr(r.get(plan.x.name)) in xi
+        and repr(r.get(plan.y.name)) in yi
+    ]
     return sorted(set(cells))
 
 
@@ -98,20 +104,37 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
     fig = new_figure((7.5, 5.6))
     ax = fig.subplots()
     finite = u[np.isfinite(u)]
-    norm = CenteredNorm(vcenter=0.0, halfrange=float(np.max(np.abs(finite))) if finite.size and
-                        np.max(np.abs(finite)) > 0 else 1.0)
+    norm = CenteredNorm(
+        vcenter=0.0, halfrange=float(np.max(np.abs(finite))) if finite.size and np.max(np.abs(finite)) > 0 else 1.0
+    )
     xe, ye = _edges(xc), _edges(yc)
     mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(u), cmap="RdBu_r", norm=norm, shading="flat")
     fig.colorbar(mesh, ax=ax, label="wall-band u_y, both walls (cm/s)")
     for j in range(len(yc)):
         for i in range(len(xc)):
             if undecided[j, i]:
-                ax.add_patch(Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j], fill=False,
-                                       hatch="///", edgecolor="0.45", lw=0))
+                ax.add_patch(
+                    Rectangle(
+                        (xe[i], ye[j]),
+                        xe[i + 1] - xe[i],
+                        ye[j + 1] - ye[j],
+                        fill=False,
+                        hatch="///",
+                        edgecolor="0.45",
+                        lw=0,
+                    )
+                )
     for k, (j, i) in enumerate(failed_cells(plan, rows)):
         ax.add_patch(Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j], color="0.8", lw=0))
-        ax.scatter([xc[i]], [yc[j]], marker="*", s=70, c="tab:red", zorder=3,
-                   label="run failed (see map.md)" if k == 0 else None)
+        ax.scatter(
+            [xc[i]],
+            [yc[j]],
+            marker="*",
+            s=70,
+            c="tab:red",
+            zorder=3,
+            label="run failed (see map.md)" if k == 0 else None,
+        )
     xi = {repr(v): i for i, v in enumerate(xa.values)}
     yi = {repr(v): j for j, v in enumerate(ya.values)}
 
@@ -121,17 +144,28 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
         return math.log10(float(v)) if axis.log else float(v)  # type: ignore[arg-type]
 
     for kind, marker in MARKERS.items():
-        pts = [(coord(r[xa.name], xa, xi), coord(r[ya.name], ya, yi)) for r in rows
-               if r.get("pattern") == kind and r.get("stage") == GRID and r.get("seed") == plan.base_seed]
+        pts = [
+            (coord(r[xa.name], xa, xi), coord(r[ya.name], ya, yi))
+            for r in rows
+            if r.get("pattern") == kind and r.get("stage") == GRID and r.get("seed") == plan.base_seed
+        ]
         if pts:
             px, py = zip(*pts, strict=True)
             style = {"c": "k"} if marker == "x" else {"facecolors": "none", "edgecolors": "k"}
             ax.scatter(px, py, marker=marker, s=36, linewidths=0.9, label=kind, **style)
     extra = [r for r in rows if r.get("stage") != GRID and _num(r.get("wall_band_uy_both")) is not None]
     if extra:
-        ax.scatter([coord(r[xa.name], xa, xi) for r in extra], [coord(r[ya.name], ya, yi) for r in extra],
-                   c=[r["wall_band_uy_both"] for r in extra], cmap="RdBu_r", norm=norm, s=14, edgecolors="0.3",
-                   linewidths=0.5, label="refinement / seeds")
+        ax.scatter(
+            [coord(r[xa.name], xa, xi) for r in extra],
+            [coord(r[ya.name], ya, yi) for r in extra],
+            c=[r["wall_band_uy_both"] for r in extra],
+            cmap="RdBu_r",
+            norm=norm,
+            s=14,
+            edgecolors="0.3",
+            linewidths=0.5,
+            label="refinement / seeds",
+        )
     if xa.numeric and ya.numeric:
         xv, yv = [float(v) for v in xa.values], [float(v) for v in ya.values]  # numeric axes
         for k, seg in enumerate(zero_line(xv, yv, u, log_x=xa.log, log_y=ya.log)):
@@ -142,17 +176,31 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
     labelled: set[bool] = set()
     for b in rows_x:
         bx, by = coord(b["value"], xa, xi), coord(b["fixed_value"], ya, yi)
-        ends = [coord(b[k], xa, xi) for k in ("value_min", "value_max", "value_2se_lo", "value_2se_hi")
-                if b.get(k) is not None]
+        ends = [
+            coord(b[k], xa, xi)
+            for k in ("value_min", "value_max", "value_2se_lo", "value_2se_hi")
+            if b.get(k) is not None
+        ]
         lo, hi = min([bx, *ends]), max([bx, *ends])
         dec = bool(b.get("decided"))
-        ax.errorbar([bx], [by], xerr=[[bx - lo], [hi - bx]], fmt="D", color="tab:red", ms=5, capsize=3,
-                    mfc="tab:red" if dec else "white",
-                    label=None if dec in labelled else "crossing of the seeds' mean (± 2 SE, seeds' own)"
-                    + ("" if dec else ", undecided"))
+        ax.errorbar(
+            [bx],
+            [by],
+            xerr=[[bx - lo], [hi - bx]],
+            fmt="D",
+            color="tab:red",
+            ms=5,
+            capsize=3,
+            mfc="tab:red" if dec else "white",
+            label=None
+            if dec in labelled
+            else "crossing of the seeds' mean (± 2 SE, seeds' own)" + ("" if dec else ", undecided"),
+        )
         labelled.add(dec)
-    for axis, centres, setter, ticks in ((xa, xc, ax.set_xlabel, ax.set_xticks), (ya, yc, ax.set_ylabel,
-                                                                                 ax.set_yticks)):
+    for axis, centres, setter, ticks in (
+        (xa, xc, ax.set_xlabel, ax.set_xticks),
+        (ya, yc, ax.set_ylabel, ax.set_yticks),
+    ):
         label = axis.name + (" (log)" if axis.log else "")
         setter(label)
         ticks(centres, [f"{v:g}" if isinstance(v, float) else str(v) for v in axis.values])
@@ -188,9 +236,15 @@ def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -
             lo = np.array([p.get(f"{key}_lo", p[key]) for p in pts], float)
             hi = np.array([p.get(f"{key}_hi", p[key]) for p in pts], float)
             order = np.argsort(ys)
-            ax.errorbar(xs[order], ys[order], xerr=[xs[order] - np.minimum(lo, xs)[order],
-                                                    np.maximum(hi, xs)[order] - xs[order]],
-                        fmt="-", capsize=2, color=f"C{k}", label=name)
+            ax.errorbar(
+                xs[order],
+                ys[order],
+                xerr=[xs[order] - np.minimum(lo, xs)[order], np.maximum(hi, xs)[order] - xs[order]],
+                fmt="-",
+                capsize=2,
+                color=f"C{k}",
+                label=name,
+            )
             dec = np.array([bool(p.get("decided", True)) for p in pts])
             ax.plot(xs[dec], ys[dec], "o", ms=4, color=f"C{k}")
             ax.plot(xs[~dec], ys[~dec], "o", ms=4, mfc="white", color=f"C{k}")
@@ -205,7 +259,10 @@ def collapse_png(maps: Sequence[tuple[str, Sequence[dict], dict]], path: Path) -
         ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels of a short log span overlap
     axes[0].set_ylabel(", ".join(fixed_names) + " at the boundary row")
     axes[0].legend(fontsize=6)
-    fig.suptitle("wall-flow boundaries (u_y = 0 along the drive) of several maps; open: undecided; bars: seeds' "
-                 "spread and ± 2 SE", fontsize=9)
+    fig.suptitle(
+        "wall-flow boundaries (u_y = 0 along the drive) of several maps; open: undecided; bars: seeds' "
+        "spread and ± 2 SE",
+        fontsize=9,
+    )
     fig.tight_layout()
     return _save(fig, path)

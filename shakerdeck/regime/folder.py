@@ -52,18 +52,34 @@ def map_points(data: dict) -> list[MapPoint]:
 
 
 def _check_same(root: Path, old: dict, plan: MapPlan) -> None:
-    check_same(root, old, plan.identity(),
-               lambda: adopt_new_schema(root, old, plan.study_plan(map_points(old)[:1]), MAP_FILE), what="map",
-               flags=(("x", "--x"), ("y", "--y"), ("at", "--at"), ("hold", "--hold"), ("engine", "--engine"),
-                      ("seeds", "--seeds"), ("refine", "--refine")))
+    check_same(
+        root,
+        old,
+        plan.identity(),
+        lambda: adopt_new_schema(root, old, plan.study_plan(map_points(old)[:1]), MAP_FILE),
+        what="map",
+        flags=(
+            ("x", "--x"),
+            ("y", "--y"),
+            ("at", "--at"),
+            ("hold", "--hold"),
+            ("engine", "--engine"),
+            ("seeds", "--seeds"),
+            ("refine", "--refine"),
+        ),
+    )
 
 
 def _more_seeds(root: Path, old: dict, plan: MapPlan) -> dict:
     """``old`` with ``seeds`` raised to the plan's where a one-seed map is rerun with ``--seeds K`` and differs in
     nothing else (the record is rewritten); else ``old`` unchanged, for :func:`_check_same` to judge."""
     same = {k: v for k, v in plan.identity().items() if k != "seeds"}
-    if (old.get("seeds") != 1 or plan.seeds <= 1 or any(old.get(k) != v for k, v in normal(same).items())
-            or any(p.seed not in (None, plan.base_seed) for p in map_points(old))):
+    if (
+        old.get("seeds") != 1
+        or plan.seeds <= 1
+        or any(old.get(k) != v for k, v in normal(same).items())
+        or any(p.seed not in (None, plan.base_seed) for p in map_points(old))
+    ):
         return old
     grown = {**old, "seeds": plan.seeds}
     write_json_atomic(root / MAP_FILE, grown, durable=True)
@@ -71,14 +87,16 @@ def _more_seeds(root: Path, old: dict, plan: MapPlan) -> dict:
 
 
 def _sweep(plan: MapPlan, root: Path, points: Sequence[MapPoint], meta: dict) -> SweepRecord:
-    return campaign_sweep(root, plan.identity()["spec_hash"], ((p.index, p.id, p.params) for p in points),
-                          engine="lammps", meta=meta)
+    return campaign_sweep(
+        root, plan.identity()["spec_hash"], ((p.index, p.id, p.params) for p in points), engine="lammps", meta=meta
+    )
 
 
 def _write_records(plan: MapPlan, where: Path, root: Path, record: dict, points: Sequence[MapPoint]) -> None:
     """``map.json``, ``sweep.json`` and ``sweep.csv`` of ``points`` into ``where`` (the folder or its staging)."""
-    sweep = _sweep(plan, root, points, {k: record[k] for k in ("shakerdeck_version", "created", "spec_path")}
-                   | {"map": MAP_FILE})
+    sweep = _sweep(
+        plan, root, points, {k: record[k] for k in ("shakerdeck_version", "created", "spec_path")} | {"map": MAP_FILE}
+    )
     write_json_atomic(where / SWEEP_FILE, sweep.to_json(), durable=False)
     write_text_atomic(where / TABLE_FILE, points_table(sweep), durable=False)
     write_json_atomic(where / MAP_FILE, {**record, "points": [p.to_json() for p in points]}, durable=False)
@@ -94,8 +112,14 @@ def _generate_missing(plan: MapPlan, root: Path, points: Sequence[MapPoint], pro
     generate_missing(root, [p.id for p in points], "map-new", into)
 
 
-def open_map(plan: MapPlan, spec_path: str | os.PathLike[str] | None, outdir: str | os.PathLike[str], *,
-             progress: bool = True, generate: bool = True) -> tuple[Path, list[MapPoint]]:
+def open_map(
+    plan: MapPlan,
+    spec_path: str | os.PathLike[str] | None,
+    outdir: str | os.PathLike[str],
+    *,
+    progress: bool = True,
+    generate: bool = True,
+) -> tuple[Path, list[MapPoint]]:
     """Create the map folder with its grid (or reuse the one of this very map); returns it and its points.
     ``spec_path``: the file the plan's spec was read from, which ``map.json`` names (``None``: the folder's own
     ``spec.toml``, written from the plan's spec). ``generate``: write the run folders a reused map lacks (off:
@@ -115,8 +139,13 @@ def open_map(plan: MapPlan, spec_path: str | os.PathLike[str] | None, outdir: st
         raise UserError(f"{root} exists and is not a map folder: choose a new or empty -o folder")
     points = plan.grid()
     spec_arg, resolved = spec_source(spec_path, root)
-    record = {**plan.identity(), "shakerdeck_version": __version__, "created": now_iso(), "spec_path": resolved,
-              "spec_arg": spec_arg}
+    record = {
+        **plan.identity(),
+        "shakerdeck_version": __version__,
+        "created": now_iso(),
+        "spec_path": resolved,
+        "spec_arg": spec_arg,
+    }
 
     def fill(staging: Path) -> None:
         sp = plan.study_plan(points)
@@ -128,8 +157,9 @@ def open_map(plan: MapPlan, spec_path: str | os.PathLike[str] | None, outdir: st
     return root, points
 
 
-def add_points(plan: MapPlan, root: Path, points: list[MapPoint], new: Sequence[tuple], stage: str, *,
-               progress: bool = True) -> list[MapPoint]:
+def add_points(
+    plan: MapPlan, root: Path, points: list[MapPoint], new: Sequence[tuple], stage: str, *, progress: bool = True
+) -> list[MapPoint]:
     """Append the points ``new`` (``(x, y)`` or ``(x, y, seed)``) of ``stage`` that the map lacks; returns all
     points. Each is validated before anything is written."""
     have = {p.key() for p in points}

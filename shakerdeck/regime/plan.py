@@ -19,8 +19,8 @@ old 2 SE.
 
 Each point's ``params`` are its sweep parameters: the spec overrides from :func:`shakerdeck.regime.axes.resolve`
 (derived drive axes become ``drive.amplitude`` and ``drive.frequency``) and ``seed`` where it is not the spec's.
-Every point's spec is validated when it is planned (:func:`shakerdeck.specification.schema.with_overrides`), so a bad value
-is a one-line error before anything is written.
+Every point's spec is validated when it is planned (:func:`shakerdeck.specification.schema.with_overrides`), so
+a bad value is a one-line error before anything is written.
 """
 
 from __future__ import annotations
@@ -69,13 +69,19 @@ class MapPoint:
     params: dict[str, Value]
 
     def to_json(self) -> dict:
-        return {"index": self.index, "id": self.id, "x": self.x, "y": self.y, "seed": self.seed,
-                "stage": self.stage, "params": self.params}
+        return {
+            "index": self.index,
+            "id": self.id,
+            "x": self.x,
+            "y": self.y,
+            "seed": self.seed,
+            "stage": self.stage,
+            "params": self.params,
+        }
 
     @classmethod
     def from_json(cls, d: Mapping) -> MapPoint:
-        return cls(int(d["index"]), str(d["id"]), d["x"], d["y"], d.get("seed"), str(d["stage"]),
-                   dict(d["params"]))
+        return cls(int(d["index"]), str(d["id"]), d["x"], d["y"], d.get("seed"), str(d["stage"]), dict(d["params"]))
 
     def key(self) -> tuple:
         """What makes two points the same point: axis values and seed."""
@@ -112,8 +118,9 @@ def is_decided(mean: float | None, sem: float | None, z: float = DECIDED_SIGMAS)
     return mean is not None and sem is not None and abs(mean) >= z * sem
 
 
-def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j: int,
-              z: float = DECIDED_SIGMAS) -> tuple[Value, Value] | None:
+def enclosing(
+    row: Sequence[tuple[Value, float | None, float | None]], i: int, j: int, z: float = DECIDED_SIGMAS
+) -> tuple[Value, Value] | None:
     """For neighbours i < j of ``row`` (``(x, u, SE)`` in axis order) whose u have opposite signs: the x of the
     nearest decided points at or below i and at or above j when they have the signs of u_i and u_j and u changes
     sign only once between them (the sign change is real, not noise about zero); else ``None``. Decided:
@@ -125,7 +132,7 @@ def enclosing(row: Sequence[tuple[Value, float | None, float | None]], i: int, j
     above = next((k for k in range(j, len(row)) if is_decided(row[k][1], row[k][2], z)), None)
     if below is None or above is None or (row[below][1] or 0.0) * u_lo <= 0 or (row[above][1] or 0.0) * u_hi <= 0:
         return None
-    us = [r[1] for r in row[below:above + 1] if r[1] is not None and r[1] != 0]
+    us = [r[1] for r in row[below : above + 1] if r[1] is not None and r[1] != 0]
     if sum(1 for a, b in itertools.pairwise(us) if a * b < 0) != 1:
         return None
     return row[below][0], row[above][0]
@@ -171,9 +178,17 @@ class MapPlan:
 
     def identity(self) -> dict:
         """What makes two maps the same (``map.json``)."""
-        return {"spec_hash": spec_hash(self.spec.to_dict()), "engine": self.engine, "x": self.x.to_json(),
-                "y": self.y.to_json(), "hold": self.hold, "seeds": self.seeds, "refine": self.refine,
-                "at": dict(self.fixed), "at_roles": {k: role_of(k) for k in self.fixed}}
+        return {
+            "spec_hash": spec_hash(self.spec.to_dict()),
+            "engine": self.engine,
+            "x": self.x.to_json(),
+            "y": self.y.to_json(),
+            "hold": self.hold,
+            "seeds": self.seeds,
+            "refine": self.refine,
+            "at": dict(self.fixed),
+            "at_roles": {k: role_of(k) for k in self.fixed},
+        }
 
     @property
     def base_seed(self) -> int:
@@ -196,10 +211,12 @@ class MapPlan:
         where = f"{self.x.name}={format_value(x)}, {self.y.name}={format_value(y)}"
         axes = resolve(self.spec, {self.x.key: x, self.y.key: y}, self.hold)
         clash = next((k for k, v in axes.items() if k in self.fixed and self.fixed[k] != v), None)
-        if clash is not None:   # a derived axis (gamma, drive_velocity) sets this drive field at every point
-            raise UserError(f"--at {clash}={format_value(self.fixed[clash])}: the axes set {clash} themselves "
-                            f"({format_value(axes[clash])} at {where}); drop that --at, or keep the field with "
-                            f"--hold {clash.rpartition('.')[2]}")
+        if clash is not None:  # a derived axis (gamma, drive_velocity) sets this drive field at every point
+            raise UserError(
+                f"--at {clash}={format_value(self.fixed[clash])}: the axes set {clash} themselves "
+                f"({format_value(axes[clash])} at {where}); drop that --at, or keep the field with "
+                f"--hold {clash.rpartition('.')[2]}"
+            )
         params = {**self.fixed, **axes}
         if seed is not None and seed != self.base_seed:
             params["seed"] = seed
@@ -251,17 +268,30 @@ def check_plan(plan: MapPlan) -> None:
         raise UserError(f"--refine {plan.refine}: {plan.x.text} is not numeric; refinement bisects a numeric x axis")
 
 
-def row_values(points: Sequence[MapPoint], values: Mapping[str, float | None], y: Value,
-               stages: Sequence[str], sems: Mapping[str, float | None] | None = None) -> list[tuple]:
+def row_values(
+    points: Sequence[MapPoint],
+    values: Mapping[str, float | None],
+    y: Value,
+    stages: Sequence[str],
+    sems: Mapping[str, float | None] | None = None,
+) -> list[tuple]:
     """``(x, u)`` of the spec-seed points of row ``y`` in ``stages`` (``(x, u, SE)`` with ``sems``); ``values``,
     ``sems``: point id → u, its SE (``None``: none)."""
-    return [(p.x, values.get(p.id), *(() if sems is None else (sems.get(p.id),))) for p in points
-            if p.seed is None and p.stage in stages and repr(p.y) == repr(y)]
+    return [
+        (p.x, values.get(p.id), *(() if sems is None else (sems.get(p.id),)))
+        for p in points
+        if p.seed is None and p.stage in stages and repr(p.y) == repr(y)
+    ]
 
 
-def next_refinement(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                    r: int, sems: Mapping[str, float | None] | None = None,
-                    z: float = DECIDED_SIGMAS) -> list[tuple[float, Value]]:
+def next_refinement(
+    plan: MapPlan,
+    points: Sequence[MapPoint],
+    values: Mapping[str, float | None],
+    r: int,
+    sems: Mapping[str, float | None] | None = None,
+    z: float = DECIDED_SIGMAS,
+) -> list[tuple[float, Value]]:
     """(x, y) of round ``r``'s points from the points of the grid and rounds < r and their u (by point id); with
     ``sems`` (their SEs) only sign changes that decided points enclose are bisected."""
     stages = [GRID, *(refine_stage(k) for k in range(1, r))]
@@ -271,9 +301,13 @@ def next_refinement(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[s
     return out
 
 
-def seed_points(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                sems: Mapping[str, float | None] | None = None,
-                z: float = DECIDED_SIGMAS) -> list[tuple[Value, Value, int]]:
+def seed_points(
+    plan: MapPlan,
+    points: Sequence[MapPoint],
+    values: Mapping[str, float | None],
+    sems: Mapping[str, float | None] | None = None,
+    z: float = DECIDED_SIGMAS,
+) -> list[tuple[Value, Value, int]]:
     """(x, y, seed) of the extra seeds of every boundary point (both ends of every bracket left; with ``sems``,
     of those decided points enclose)."""
     if plan.seeds < 2:
@@ -294,9 +328,13 @@ def _mean(us: Sequence[float | None]) -> float | None:
     return sum(vals) / len(vals) if vals and len(vals) == len(us) else None
 
 
-def seed_extension(plan: MapPlan, points: Sequence[MapPoint], values: Mapping[str, float | None],
-                   sems: Mapping[str, float | None] | None = None,
-                   z: float = DECIDED_SIGMAS) -> list[tuple[Value, Value, int]]:
+def seed_extension(
+    plan: MapPlan,
+    points: Sequence[MapPoint],
+    values: Mapping[str, float | None],
+    sems: Mapping[str, float | None] | None = None,
+    z: float = DECIDED_SIGMAS,
+) -> list[tuple[Value, Value, int]]:
     """(x, y, seed) of the next seed-extension round: for every bracket of the spec's seed (grid and refinement
     points) whose ends have every seed but whose seeds' mean u_y has one sign at both ends, the K − 1 extra seeds
     at the first point beyond it, on the side where the mean's zero lies, that lacks them — unless a point

@@ -124,13 +124,21 @@ def boundary_groups(maps: Sequence[MapReading]) -> dict[tuple, list[dict]]:
         if w is None:
             continue
         for b in m.bounds:
-            if b.get("kind") != "wall_flow" or b.get("along") != w or not crossing_decided(b) or \
-                    not all(isinstance(b.get(q), float) and b[q] > 0 for q in ("Gamma", "drive_velocity",
-                                                                             "amplitude_over_d")):
+            if (
+                b.get("kind") != "wall_flow"
+                or b.get("along") != w
+                or not crossing_decided(b)
+                or not all(
+                    isinstance(b.get(q), float) and b[q] > 0 for q in ("Gamma", "drive_velocity", "amplitude_over_d")
+                )
+            ):
                 continue
             other = m.axis("y" if w == "x" else "x")
-            key = (("material.gamma_n", round(b["gamma_n"], 6)) if other.get("role") == "drive" else
-                   (b.get("fixed_key"), b.get("fixed_value"))) + (_fixed_non_drive(m),)
+            key = (
+                ("material.gamma_n", round(b["gamma_n"], 6))
+                if other.get("role") == "drive"
+                else (b.get("fixed_key"), b.get("fixed_value"))
+            ) + (_fixed_non_drive(m),)
             groups.setdefault(key, []).append({**b, "map": m.label})
     return {k: v for k, v in groups.items() if len({round(p["frequency_Hz"], 6) for p in v}) >= 2}
 

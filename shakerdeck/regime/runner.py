@@ -89,12 +89,14 @@ def fixed_overrides(spec: Spec, at: Sequence[Knob], axes: Sequence[Axis]) -> tup
     fixed: dict[str, Value] = {}
     for knob in at:
         if knob.key in ("seed", "engine", "model") or len(knob.values) != 1:
-            raise UserError(f"{knob.text}: --at takes one value of a spec field (e.g. --at frequency=5); vary "
-                            "more on an axis")
+            raise UserError(
+                f"{knob.text}: --at takes one value of a spec field (e.g. --at frequency=5); vary more on an axis"
+            )
         twin = next((a for a in axes if a.key == knob.key), None)
         if twin is not None or knob.key in fixed:
-            raise UserError(f"{knob.text}: {knob.name} is already " + (f"the axis {twin.text}" if twin else
-                                                                         "given by another --at"))
+            raise UserError(
+                f"{knob.text}: {knob.name} is already " + (f"the axis {twin.text}" if twin else "given by another --at")
+            )
         fixed[knob.key] = knob.values[0]
     try:
         return (with_overrides(spec, fixed) if fixed else spec), fixed
@@ -107,8 +109,18 @@ def _at_texts(at: Sequence[Knob]) -> tuple[str, ...]:
     return tuple(k.text.removeprefix("--at ") for k in at)
 
 
-def plan_map(spec: Spec, x: Axis, y: Axis, *, hold: str | None = None, seeds: int = 1, refine: int = 0,
-             engine: str = "lammps", at: Sequence[Knob] = (), max_points: int | None = MAX_POINTS) -> MapPlan:
+def plan_map(
+    spec: Spec,
+    x: Axis,
+    y: Axis,
+    *,
+    hold: str | None = None,
+    seeds: int = 1,
+    refine: int = 0,
+    engine: str = "lammps",
+    at: Sequence[Knob] = (),
+    max_points: int | None = MAX_POINTS,
+) -> MapPlan:
     """The map's plan from its axes (:func:`~shakerdeck.regime.axes.parse_axis` reads the command line's,
     :func:`~shakerdeck.regime.axes.axis_of` the API's) and ``--at`` knobs; its grid is validated point by point
     (UserError otherwise), and a grid of more than ``max_points`` points is refused before any is built
@@ -116,8 +128,18 @@ def plan_map(spec: Spec, x: Axis, y: Axis, *, hold: str | None = None, seeds: in
     check_point_count(len(x.values) * len(y.values), max_points, "the map's grid")
     held = check_axes(x, y, parse_hold(hold))
     fixed_spec, fixed = fixed_overrides(spec, at, (x, y))
-    plan = MapPlan(fixed_spec, x, y, held, engine=engine, seeds=seeds, refine=refine, fixed=fixed,
-                   fixed_texts=_at_texts(at), given=spec)
+    plan = MapPlan(
+        fixed_spec,
+        x,
+        y,
+        held,
+        engine=engine,
+        seeds=seeds,
+        refine=refine,
+        fixed=fixed,
+        fixed_texts=_at_texts(at),
+        given=spec,
+    )
     check_plan(plan)
     for axis in (x, y):
         check_axis_values(plan, axis)
@@ -128,8 +150,11 @@ def plan_map(spec: Spec, x: Axis, y: Axis, *, hold: str | None = None, seeds: in
         try:
             plan.params(finest, y.values[0], None)
         except UserError as exc:
-            raise UserError(f"--refine {refine}: {x.text} cannot be bisected {refine} times (a point it would ask "
-                            f"for is refused: {exc})", exc.exit_code) from None
+            raise UserError(
+                f"--refine {refine}: {x.text} cannot be bisected {refine} times (a point it would ask "
+                f"for is refused: {exc})",
+                exc.exit_code,
+            ) from None
     return plan
 
 
@@ -148,8 +173,7 @@ def check_axis_values(plan: MapPlan, axis: Axis) -> None:
 
 def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None = None) -> str:
     """The ``shakerdeck map`` command line of this map."""
-    parts = ["shakerdeck", "map", spec_path, "--x", plan.x.text.partition(" ")[2], "--y",
-             plan.y.text.partition(" ")[2]]
+    parts = ["shakerdeck", "map", spec_path, "--x", plan.x.text.partition(" ")[2], "--y", plan.y.text.partition(" ")[2]]
     for text in plan.fixed_texts:
         parts += ["--at", text]
     if plan.hold:
@@ -165,8 +189,9 @@ def map_command(spec_path: str, plan: MapPlan, outdir: str, phases: int | None =
     return shlex.join([*parts, "-o", outdir])
 
 
-def _u_values(points: Sequence[MapPoint], rows: Sequence[dict], key: str = "wall_band_uy_both") \
-        -> dict[str, float | None]:
+def _u_values(
+    points: Sequence[MapPoint], rows: Sequence[dict], key: str = "wall_band_uy_both"
+) -> dict[str, float | None]:
     """Point id → wall-band u_y both walls (``key``: or its ``_sem``; ``None`` without an analysis)."""
     return {p.id: r.get(key) for p, r in zip(points, rows, strict=True)}
 
@@ -177,8 +202,10 @@ def _planning_sems(plan: MapPlan, points: Sequence[MapPoint], rows: Sequence[dic
     from shakerdeck.regime.table import point_stats
 
     k = point_stats(plan, rows)[1]
-    return {p.id: (None if (s := r.get("wall_band_uy_both_sem")) is None else math.sqrt(k) * s)
-            for p, r in zip(points, rows, strict=True)}
+    return {
+        p.id: (None if (s := r.get("wall_band_uy_both_sem")) is None else math.sqrt(k) * s)
+        for p, r in zip(points, rows, strict=True)
+    }
 
 
 def _stages(plan: MapPlan) -> list[str]:
@@ -186,13 +213,31 @@ def _stages(plan: MapPlan) -> list[str]:
     return [GRID, *(refine_stage(r) for r in range(1, plan.refine + 1)), *seeds]
 
 
-def run_map(spec: Spec, x: Axis, y: Axis, *, outdir: str | os.PathLike[str],
-            spec_path: str | os.PathLike[str] | None = None, hold: str | None = None, seeds: int = 1,
-            refine: int = 0, phases: int | None = None, engine: str = "lammps", scheduler: str = "local",
-            np: int = 1, max_parallel: int | None = None, partition: str | None = None,
-            time_limit: str | None = None, account: str | None = None, resubmit_failed: bool = False,
-            progress: bool = True, at: Sequence[Knob] = (), runner: Sequence[str] | None = None,
-            report_only: bool = False, max_points: int | None = MAX_POINTS) -> MapOutcome:
+def run_map(
+    spec: Spec,
+    x: Axis,
+    y: Axis,
+    *,
+    outdir: str | os.PathLike[str],
+    spec_path: str | os.PathLike[str] | None = None,
+    hold: str | None = None,
+    seeds: int = 1,
+    refine: int = 0,
+    phases: int | None = None,
+    engine: str = "lammps",
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+    at: Sequence[Knob] = (),
+    runner: Sequence[str] | None = None,
+    report_only: bool = False,
+    max_points: int | None = MAX_POINTS,
+) -> MapOutcome:
     """Run (or continue) the map of ``spec`` over the axes ``x`` × ``y`` into ``outdir`` (see the module
     docstring); ``spec_path``: the file ``spec`` was read from, which ``map.json`` names (``None``: the folder's own
     ``spec.toml``); ``at``: ``--at`` knobs of one value each, overrides of the whole map; the scheduler options
@@ -202,13 +247,21 @@ def run_map(spec: Spec, x: Axis, y: Axis, *, outdir: str | os.PathLike[str],
     from shakerdeck.regime.table import map_row, with_point_stats
 
     out_arg = str(outdir)
-    plan = plan_map(spec, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at,
-                    max_points=max_points)
-    check_options(plan.study_plan(plan.grid()), scheduler=scheduler, np=np, max_parallel=max_parallel,
-                  phases=phases, partition=partition, time_limit=time_limit, account=account)
+    plan = plan_map(spec, x, y, hold=hold, seeds=seeds, refine=refine, engine=engine, at=at, max_points=max_points)
+    check_options(
+        plan.study_plan(plan.grid()),
+        scheduler=scheduler,
+        np=np,
+        max_parallel=max_parallel,
+        phases=phases,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+    )
     if report_only and not (Path(out_arg) / MAP_FILE).is_file():
-        raise UserError(f"--report-only: {Path(out_arg).resolve()} is not a map folder (no {MAP_FILE}); run the "
-                        "map first")
+        raise UserError(
+            f"--report-only: {Path(out_arg).resolve()} is not a map folder (no {MAP_FILE}); run the map first"
+        )
     root, points = open_map(plan, spec_path, out_arg, progress=progress, generate=not report_only)
     spec_arg = str(spec_path) if spec_path is not None else str(read_map(root).get("spec_arg", ""))
     rows: list[dict] = []
@@ -226,8 +279,10 @@ def run_map(spec: Spec, x: Axis, y: Axis, *, outdir: str | os.PathLike[str],
             if report_only:
                 unplanned = _not_in_map(plan, points, new, stage)
                 if unplanned:
-                    notes.append(f"report-only: stage {stage} has {len(unplanned)} point(s) not in the map yet; "
-                                 "the tables end at the stage before it")
+                    notes.append(
+                        f"report-only: stage {stage} has {len(unplanned)} point(s) not in the map yet; "
+                        "the tables end at the stage before it"
+                    )
                     waiting = unplanned
                     break
             else:
@@ -236,21 +291,35 @@ def run_map(spec: Spec, x: Axis, y: Axis, *, outdir: str | os.PathLike[str],
         sp = plan.study_plan(points)
         if not report_only:
             notes += interrupted_reference_runs(sweep, sp)
-            sub = submit(sweep, scheduler=scheduler, np=np, max_parallel=max_parallel, partition=partition,
-                         time_limit=time_limit, account=account, resubmit_failed=resubmit_failed,
-                         progress=progress, runner=runner)
+            sub = submit(
+                sweep,
+                scheduler=scheduler,
+                np=np,
+                max_parallel=max_parallel,
+                partition=partition,
+                time_limit=time_limit,
+                account=account,
+                resubmit_failed=resubmit_failed,
+                progress=progress,
+                runner=runner,
+            )
             notes += [n for n in sub.notes if n not in notes]
         statuses = sweep_status(sweep)
         states = {s.point.id: (s.state, s.reason) for s in statuses}
         results = analyse_points(sp.points, root, states, phases=phases, progress=progress)
         rows = with_point_stats(plan, [map_row(plan, p, r) for p, r in zip(points, results, strict=True)])
         # with --report-only a cancelled point (an interrupted map) is one not run yet: a rerun resumes it
-        waiting = [s.point.id for s in statuses
-                   if s.state in ("pending", "running") or (report_only and s.state == "cancelled")]
+        waiting = [
+            s.point.id
+            for s in statuses
+            if s.state in ("pending", "running") or (report_only and s.state == "cancelled")
+        ]
         if waiting:
-            notes.append(f"stage {stage}: {len(waiting)} point(s) queued, running or interrupted; rerun the same "
-                         "command (without --report-only) to finish them, plan the next stage and complete the "
-                         "tables")
+            notes.append(
+                f"stage {stage}: {len(waiting)} point(s) queued, running or interrupted; rerun the same "
+                "command (without --report-only) to finish them, plan the next stage and complete the "
+                "tables"
+            )
             break
     bounds = bnd.boundaries(plan, rows)
     outcome = MapOutcome(root, plan, points, results, rows, bounds, {}, statuses, waiting, stage, notes)
@@ -269,8 +338,9 @@ def _not_in_map(plan: MapPlan, points: Sequence[MapPoint], new: Sequence[tuple],
     return out
 
 
-def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int,
-                  record: bool = True) -> None:
+def write_outputs(
+    outcome: MapOutcome, spec_path: str, outdir: str, *, phases: int | None, np: int, record: bool = True
+) -> None:
     """``map.csv``, ``boundary.csv``, ``map.md``, ``map.png`` into the map folder (paths in ``outcome.paths``);
     ``record``: also say in ``map.json`` whether the tables hold every stage."""
     from shakerdeck.regime.figure import map_png
@@ -284,19 +354,35 @@ def write_outputs(outcome: MapOutcome, spec_path: str, outdir: str, *, phases: i
     p = outcome.paths
     p["csv"] = write_text(root / CSV_FILE, csv_text(plan, outcome.rows))
     p["boundary"] = write_text(root / BOUNDARY_FILE, bnd.csv_text(outcome.bounds))
-    p["md"] = write_text(root / MD_FILE, markdown(plan, outcome.points, outcome.results, outcome.rows,
-                                                  outcome.bounds, spec=spec_path,
-                                                  command=map_command(spec_path, plan, outdir, phases),
-                                                  phases=phases, np=np, notes=notes))
-    p["png"] = map_png(plan, outcome.rows, outcome.bounds, root / PNG_FILE,
-                       title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < {plan.z:.2f} SE, "
-                             "error model)")
+    p["md"] = write_text(
+        root / MD_FILE,
+        markdown(
+            plan,
+            outcome.points,
+            outcome.results,
+            outcome.rows,
+            outcome.bounds,
+            spec=spec_path,
+            command=map_command(spec_path, plan, outdir, phases),
+            phases=phases,
+            np=np,
+            notes=notes,
+        ),
+    )
+    p["png"] = map_png(
+        plan,
+        outcome.rows,
+        outcome.bounds,
+        root / PNG_FILE,
+        title=f"{Path(spec_path).name}: wall-band u_y; hatched = undecided (|u_y| < {plan.z:.2f} SE, error model)",
+    )
     if not record:
         return
     info = read_map(root)  # the tables are written: say whether they hold every stage (the claims read it)
     done = not outcome.waiting and outcome.stage == _stages(plan)[-1]
-    write_json_atomic(root / MAP_FILE, {**info, "complete": done, "stage": outcome.stage, "tables": now_iso()},
-                      durable=False)
+    write_json_atomic(
+        root / MAP_FILE, {**info, "complete": done, "stage": outcome.stage, "tables": now_iso()}, durable=False
+    )
 
 
 def _read_csv(path: Path) -> list[dict[str, str]]:
@@ -326,27 +412,43 @@ def collapse(dirs: Sequence[str | os.PathLike[str]], outdir: str | os.PathLike[s
         x, y = info["x"], info["y"]
         along = "x" if x["key"] in DRIVE_KEYS else "y" if y["key"] in DRIVE_KEYS else None
         if along is None:
-            raise UserError(f"{root}: neither axis is a drive quantity (amplitude, frequency, gamma, "
-                            "drive_velocity): its boundary has no drive to collapse")
+            raise UserError(
+                f"{root}: neither axis is a drive quantity (amplitude, frequency, gamma, "
+                "drive_velocity): its boundary has no drive to collapse"
+            )
         fixed = y if along == "x" else x
         pts = []
         for r in _read_csv(root / BOUNDARY_FILE):
             if r["kind"] != "wall_flow" or r["along"] != along or not r["value"] or not r["Gamma"]:
                 continue
-            p: dict = {"fixed_value": float(r["fixed_value"]) if _is_float(r["fixed_value"]) else None,
-                       "decided": r.get("decided") == "true"}
+            p: dict = {
+                "fixed_value": float(r["fixed_value"]) if _is_float(r["fixed_value"]) else None,
+                "decided": r.get("decided") == "true",
+            }
             for q in bnd.SPREAD:  # the error bar: the seeds' own crossings and the crossing's ± 2 SE together
                 p[q] = float(r[q])
                 ends = [float(v) for e in ("min", "max", "2se_lo", "2se_hi") if (v := r.get(f"{q}_{e}"))]
                 p[f"{q}_lo"], p[f"{q}_hi"] = min([p[q], *ends]), max([p[q], *ends])
             pts.append(p)
-            lines.append(",".join([root.name, fixed["name"], r["fixed_value"], r.get("decided", ""),
-                                   *(r[q] for q in bnd.SPREAD), *(r.get(c, "") for c in extra)]))
+            lines.append(
+                ",".join(
+                    [
+                        root.name,
+                        fixed["name"],
+                        r["fixed_value"],
+                        r.get("decided", ""),
+                        *(r[q] for q in bnd.SPREAD),
+                        *(r.get(c, "") for c in extra),
+                    ]
+                )
+            )
         maps.append((root.name, pts, {"fixed_name": fixed["name"], "fixed_log": bool(fixed.get("log"))}))
     out = Path(outdir).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    return {"png": collapse_png(maps, out / COLLAPSE_PNG),
-            "csv": write_text(out / COLLAPSE_CSV, "\n".join(lines) + "\n")}
+    return {
+        "png": collapse_png(maps, out / COLLAPSE_PNG),
+        "csv": write_text(out / COLLAPSE_CSV, "\n".join(lines) + "\n"),
+    }
 
 
 def collapse_spreads(dirs: Sequence[str | os.PathLike[str]]) -> dict[str, float]:

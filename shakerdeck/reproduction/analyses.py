@@ -52,8 +52,9 @@ def analyze(outdir: Path, sweeps: dict[str, SweepRecord], *, progress: bool = Tr
     done = {name: [st.point for st in sweep_status(s) if st.state == "done"] for name, s in sweeps.items()}
     done = {name: done.get(name, []) for name in SWEEPS}
     runs = {sweeps[name].rundir(p).resolve() for name in sweeps for p in done[name]}
-    jobs = [(d, d / "analysis", "period") for d in sorted(runs)
-            if not is_current(d, d / "analysis", averaging="period")]
+    jobs = [
+        (d, d / "analysis", "period") for d in sorted(runs) if not is_current(d, d / "analysis", averaging="period")
+    ]
     if done["fig2"]:
         top = sweeps["fig2"].rundir(max(done["fig2"], key=lambda p: float(p.params["gamma_n"]))).resolve()
         if not is_current(top, top / HALF_PERIOD_DIR, averaging="half-period"):
@@ -63,8 +64,9 @@ def analyze(outdir: Path, sweeps: dict[str, SweepRecord], *, progress: bool = Tr
         warnings.simplefilter("ignore")  # the analysis warns about each point it leaves out; the report lists them
         for name in ("fig2", "fig3"):
             if done[name]:
-                analyze_sweep([sweeps[name].rundir(p) for p in done[name]], outdir / name / "analysis",
-                              progress=progress)
+                analyze_sweep(
+                    [sweeps[name].rundir(p) for p in done[name]], outdir / name / "analysis", progress=progress
+                )
         for seed in sorted({int(p.params["seed"]) for p in done["seeds"]}):
             dirs = [sweeps["seeds"].rundir(p) for p in done["seeds"] if p.params["seed"] == seed]
             analyze_sweep(dirs, seed_analysis_dir(outdir, seed), progress=progress)

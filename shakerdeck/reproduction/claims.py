@@ -83,9 +83,12 @@ def _eta(study: Reproduction, gamma_n: float) -> Verdict:
     spread = max(abs(r["eta"]["lammps"] - r["eta"]["reference"]) / max(r["eta"]["reference"], 1e-12) for r in rows)
     mid = wall[len(wall) // 2]
     grain = [r for r in rows if r["contact"] == "grain-grain" and math.isclose(r["radius"], mid["radius"])]
-    text = (f"grain–wall η (LAMMPS) {min(lmp):.1%} … {max(lmp):.1%} over radii "
-            + ", ".join(f"{r['radius']:g}" for r in wall) + f" cm; {mid['eta']['lammps']:.1%} at r = "
-            f"{mid['radius']:g} (reference {mid['eta']['reference']:.1%}, theory {mid['eta']['theory_pade']:.1%})")
+    text = (
+        f"grain–wall η (LAMMPS) {min(lmp):.1%} … {max(lmp):.1%} over radii "
+        + ", ".join(f"{r['radius']:g}" for r in wall)
+        + f" cm; {mid['eta']['lammps']:.1%} at r = "
+        f"{mid['radius']:g} (reference {mid['eta']['reference']:.1%}, theory {mid['eta']['theory_pade']:.1%})"
+    )
     if grain:
         text += f"; grain–grain {grain[0]['eta']['lammps']:.1%}"
     src = (str(study.outdir / "restitution.json"),)
@@ -95,10 +98,12 @@ def _eta(study: Reproduction, gamma_n: float) -> Verdict:
     return Verdict(text, verdict, src)
 
 
-ETA_RULE = ("agrees if the paper's η lies within the range of LAMMPS's grain–wall η over the grain sizes of the box "
-            "(smallest, mean, largest radius against a wall particle of that radius, v₀ = A·2πf); disagrees "
-            "otherwise; inconclusive if LAMMPS and the reference integrator differ by more than 2 % on any row or "
-            "restitution.json lacks the rows")
+ETA_RULE = (
+    "agrees if the paper's η lies within the range of LAMMPS's grain–wall η over the grain sizes of the box "
+    "(smallest, mean, largest radius against a wall particle of that radius, v₀ = A·2πf); disagrees "
+    "otherwise; inconclusive if LAMMPS and the reference integrator differ by more than 2 % on any row or "
+    "restitution.json lacks the rows"
+)
 
 
 # -------------------------------------------------------------------------------------- the pattern at 1e4
@@ -106,16 +111,21 @@ ETA_RULE = ("agrees if the paper's η lies within the range of LAMMPS's grain–
 
 def _wall_band_text(f: RunReading) -> str:
     band = f.pattern.get("wall_band_uy") or {}
-    parts = [f"{side} {band[side]['mean']:+.1f} ± {band[side]['sem']:.1f}" for side in ("left", "right")
-             if isinstance(band.get(side), dict) and band[side].get("mean") is not None]
+    parts = [
+        f"{side} {band[side]['mean']:+.1f} ± {band[side]['sem']:.1f}"
+        for side in ("left", "right")
+        if isinstance(band.get(side), dict) and band[side].get("mean") is not None
+    ]
     return f"wall-band u_y {', '.join(parts)} cm/s" if parts else "wall-band u_y not in pattern.json"
 
 
 def _pattern_text(f: RunReading) -> str:
     wf = f.pattern.get("wall_flow") or {}
-    return (f"seed {f.seed}: {f.pattern.get('pattern')} ({f.pattern.get('n_bulk_rolls')} bulk, "
-            f"{f.pattern.get('n_surface_rolls')} surface rolls), wall flow {wf.get('left')}/{wf.get('right')}, "
-            + _wall_band_text(f))
+    return (
+        f"seed {f.seed}: {f.pattern.get('pattern')} ({f.pattern.get('n_bulk_rolls')} bulk, "
+        f"{f.pattern.get('n_surface_rolls')} surface rolls), wall flow {wf.get('left')}/{wf.get('right')}, "
+        + _wall_band_text(f)
+    )
 
 
 def high_damping_run(f: RunReading) -> str:
@@ -139,10 +149,12 @@ def _high_damping(study: Reproduction) -> Verdict:
     return Verdict(text, _majority(per_run), _sources(runs))
 
 
-HIGH_DAMPING_RULE = ("per run at γ_n = 1e4 (every seed): agrees if pattern.json finds 2 bulk rolls, 0 surface rolls "
-                     "and wall flow 'down' at both walls; disagrees if neither wall flows down and one flows up, or "
-                     "there are surface rolls and no bulk roll; the verdict is the runs' common one, else "
-                     "inconclusive")
+HIGH_DAMPING_RULE = (
+    "per run at γ_n = 1e4 (every seed): agrees if pattern.json finds 2 bulk rolls, 0 surface rolls "
+    "and wall flow 'down' at both walls; disagrees if neither wall flows down and one flows up, or "
+    "there are surface rolls and no bulk roll; the verdict is the runs' common one, else "
+    "inconclusive"
+)
 
 
 def _transition_claim(key: str) -> Callable[[Reproduction], Verdict]:
@@ -152,19 +164,27 @@ def _transition_claim(key: str) -> Callable[[Reproduction], Verdict]:
         verdicts = [transition_verdict(t, paper, g) for _, t, g in readings]
         text = "; ".join(f"{where}: {transition_text(t, key)}" for where, t, _ in readings)
         srcs = [str(study.outdir / "fig3" / "analysis" / "transitions.json")]
-        srcs += [str(seed_analysis_dir(study.outdir, int(w.split()[1])) / "transitions.json")
-                 for w, _, _ in readings if w.startswith("seed")]
+        srcs += [
+            str(seed_analysis_dir(study.outdir, int(w.split()[1])) / "transitions.json")
+            for w, _, _ in readings
+            if w.startswith("seed")
+        ]
         return Verdict(text, combine(verdicts) if readings[0][1] else INCONCLUSIVE, tuple(srcs))
+
     return judge
 
 
-SURFACE_RULE = ("agrees if the transition found in Fig. 3 (from pattern.json: n_surface_rolls > 0 first; and from "
-                "the x = 0.3 L section: white surface rows over black subsurface rows first), and in every seed's "
-                "sweep (from pattern.json), is bracketed by points overlapping [1000, 4000]; disagrees if all of "
-                "these place it outside (or never, or already at the highest γ_n while the sweep spans the "
-                "paper's value); inconclusive when they differ")
-WALL_RULE = ("as the row above, for 'downward flow at either wall' turning false (pattern.json) and the x = 0.1 L "
-             "section's mean u_y turning from significantly negative to not, against [100, 400]")
+SURFACE_RULE = (
+    "agrees if the transition found in Fig. 3 (from pattern.json: n_surface_rolls > 0 first; and from "
+    "the x = 0.3 L section: white surface rows over black subsurface rows first), and in every seed's "
+    "sweep (from pattern.json), is bracketed by points overlapping [1000, 4000]; disagrees if all of "
+    "these place it outside (or never, or already at the highest γ_n while the sweep spans the "
+    "paper's value); inconclusive when they differ"
+)
+WALL_RULE = (
+    "as the row above, for 'downward flow at either wall' turning false (pattern.json) and the x = 0.1 L "
+    "section's mean u_y turning from significantly negative to not, against [100, 400]"
+)
 
 
 # ------------------------------------------------------------------------------------- roll arrangements
@@ -192,9 +212,11 @@ def _coexistence(study: Reproduction) -> Verdict:
     return Verdict(f"{k} of {len(runs)} runs with a surface roll above a bulk roll; {pats}", verdict, _sources(runs))
 
 
-COEXISTENCE_RULE = ("runs with 200 < γ_n < 2000 (all sweeps and seeds): a run agrees if on one side a surface roll's "
-                    "centre lies above a bulk roll's (the two kinds turn in opposite senses by definition); agrees "
-                    "if at least 2/3 of the runs do, disagrees if at most 1/3 do, else inconclusive")
+COEXISTENCE_RULE = (
+    "runs with 200 < γ_n < 2000 (all sweeps and seeds): a run agrees if on one side a surface roll's "
+    "centre lies above a bulk roll's (the two kinds turn in opposite senses by definition); agrees "
+    "if at least 2/3 of the runs do, disagrees if at most 1/3 do, else inconclusive"
+)
 
 
 def low_damping_run(f: RunReading) -> str:
@@ -216,9 +238,11 @@ def _low_damping(study: Reproduction) -> Verdict:
     return Verdict(text, _majority(per_run), _sources(runs))
 
 
-LOW_DAMPING_RULE = ("per run at the lowest γ_n of the study (every seed): agrees if pattern.json finds no bulk roll "
-                    "and at least one surface roll, disagrees if it finds a bulk roll; the runs' common verdict, "
-                    "else inconclusive")
+LOW_DAMPING_RULE = (
+    "per run at the lowest γ_n of the study (every seed): agrees if pattern.json finds no bulk roll "
+    "and at least one surface roll, disagrees if it finds a bulk roll; the runs' common verdict, "
+    "else inconclusive"
+)
 
 
 # -------------------------------------------------------------------------------------- bottom and surface
@@ -239,19 +263,23 @@ def _bottom_layer(study: Reproduction) -> Verdict:
     rows = sorted(int(f.bottom.get("rows", 0)) for f in runs)
     speeds = [f.bottom["layer"].mean for f in runs if f.bottom.get("rows")]
     k_any = sum(bool(f.bottom.get("different")) for f in runs)
-    text = (f"present ({BOTTOM_ROWS[0]}–{BOTTOM_ROWS[1]} rows moving differently) in {k} of {len(runs)} runs; a "
-            f"differently moving bottom layer of any thickness in {k_any} of {len(runs)}; thickness {rows[0]}–"
-            f"{rows[-1]} rows (median {rows[len(rows) // 2]}) of {_g(runs[0].bottom.get('cell_cm'))} cm")
+    text = (
+        f"present ({BOTTOM_ROWS[0]}–{BOTTOM_ROWS[1]} rows moving differently) in {k} of {len(runs)} runs; a "
+        f"differently moving bottom layer of any thickness in {k_any} of {len(runs)}; thickness {rows[0]}–"
+        f"{rows[-1]} rows (median {rows[len(rows) // 2]}) of {_g(runs[0].bottom.get('cell_cm'))} cm"
+    )
     if speeds:
         text += f"; its u_x at x = 0.3 L {min(speeds):+.1f} … {max(speeds):+.1f} cm/s"
     verdict = AGREES if k == len(runs) else DISAGREES if k <= len(runs) / 2 else INCONCLUSIVE
     return Verdict(text, verdict, _sources(runs))
 
 
-BOTTOM_RULE = (f"per run (all sweeps): at x = 0.3 L the lowest rows whose u_x keeps the sign of the lowest row "
-               f"(each significant) form a layer of {BOTTOM_ROWS[0]}–{BOTTOM_ROWS[1]} rows, and the 3 rows above it "
-               "are of the other sign or not significant; agrees if every run has it, disagrees if at most half do, "
-               "else inconclusive")
+BOTTOM_RULE = (
+    f"per run (all sweeps): at x = 0.3 L the lowest rows whose u_x keeps the sign of the lowest row "
+    f"(each significant) form a layer of {BOTTOM_ROWS[0]}–{BOTTOM_ROWS[1]} rows, and the 3 rows above it "
+    "are of the other sign or not significant; agrees if every run has it, disagrees if at most half do, "
+    "else inconclusive"
+)
 
 
 def _surface(study: Reproduction) -> Verdict:
@@ -273,10 +301,12 @@ def _surface(study: Reproduction) -> Verdict:
     return Verdict(text, verdict, _sources(runs))
 
 
-SURFACE_HEIGHT_RULE = ("surface_height of pattern.json (packing at half its bulk value) of every run: agrees if "
-                       "all lie within 10 % of 60 cm, disagrees if none does, else inconclusive; the other "
-                       "definitions of pattern.json's surface_heights are shown, marked (≈ 60) where all their "
-                       "values are within 10 %")
+SURFACE_HEIGHT_RULE = (
+    "surface_height of pattern.json (packing at half its bulk value) of every run: agrees if "
+    "all lie within 10 % of 60 cm, disagrees if none does, else inconclusive; the other "
+    "definitions of pattern.json's surface_heights are shown, marked (≈ 60) where all their "
+    "values are within 10 %"
+)
 
 
 # ------------------------------------------------------------------------------------------ regime maps
@@ -313,6 +343,7 @@ def _lines(m: MapReading, role: str) -> list[tuple[str, object, list[dict]]]:
     groups: dict[str, tuple[object, list[dict]]] = {}
     for r in m.base_seed_rows:
         groups.setdefault(repr(r.get(other)), (r.get(other), []))[1].append(r)
+
     def position(r: dict) -> float:
         v = r.get(along)
         return v if isinstance(v, float) else 0.0
@@ -326,8 +357,10 @@ def _finished(study: Reproduction) -> list[MapReading]:
 
 
 def _no_map(what: str) -> Verdict:
-    return Verdict(f"no finished regime map {what} (give reproduce --map DIR, or put shakerdeck map folders in "
-                   "DIR/maps/)", INCONCLUSIVE)
+    return Verdict(
+        f"no finished regime map {what} (give reproduce --map DIR, or put shakerdeck map folders in DIR/maps/)",
+        INCONCLUSIVE,
+    )
 
 
 def _lower_acceleration(study: Reproduction) -> Verdict:
@@ -345,25 +378,38 @@ def _lower_acceleration(study: Reproduction) -> Verdict:
         if {s for _, s in decided} == {1, -1}:
             ups = [g for g, s in decided if s > 0]
             downs = [g for g, s in decided if s < 0]
-            flips.append(f"{where}: u_y up at Γ = {', '.join(f'{g:.3g}' for g in ups)}, down at "
-                         f"Γ = {', '.join(f'{g:.3g}' for g in downs)}")
+            flips.append(
+                f"{where}: u_y up at Γ = {', '.join(f'{g:.3g}' for g in ups)}, down at "
+                f"Γ = {', '.join(f'{g:.3g}' for g in downs)}"
+            )
         elif len(decided) >= 2:
             us = [abs(_u(r)) for r in rows if _sign(r) is not None]
-            text = (f"{where}: {'up' if decided[0][1] > 0 else 'down'} at all {len(decided)} decided points, "
-                    f"|u_y| {min(us):.2g} … {max(us):.2g} cm/s over Γ {min(g for g, _ in decided):.3g} … "
-                    f"{max(g for g, _ in decided):.3g}, pattern {'/'.join(classes)}")
+            text = (
+                f"{where}: {'up' if decided[0][1] > 0 else 'down'} at all {len(decided)} decided points, "
+                f"|u_y| {min(us):.2g} … {max(us):.2g} cm/s over Γ {min(g for g, _ in decided):.3g} … "
+                f"{max(g for g, _ in decided):.3g}, pattern {'/'.join(classes)}"
+            )
             (changing if len(classes) > 1 else steady).append(text)
     sources = tuple(dict.fromkeys(str(m.root) for m, *_ in lines))
     wall_classes = [r.get("wall_class_both") for _, _, _, rows in lines for r in rows if r.get("wall_class_both")]
-    layered = (f" (depth-resolved class, not used by the rule: layered at {wall_classes.count('layered')} of "
-               f"{len(wall_classes)} grid points)") if wall_classes else ""
+    layered = (
+        (
+            f" (depth-resolved class, not used by the rule: layered at {wall_classes.count('layered')} of "
+            f"{len(wall_classes)} grid points)"
+        )
+        if wall_classes
+        else ""
+    )
     if flips:
         return Verdict("the wall flow reverses as Γ changes: " + "; ".join(flips) + layered, DISAGREES, sources)
     if not steady and not changing:
         return Verdict("no line along the drive has 2 decided points", INCONCLUSIVE, sources)
     if changing:
-        return Verdict("same sense of the wall flow, but the pattern class changes: " + "; ".join(changing)
-                       + layered, INCONCLUSIVE, sources)
+        return Verdict(
+            "same sense of the wall flow, but the pattern class changes: " + "; ".join(changing) + layered,
+            INCONCLUSIVE,
+            sources,
+        )
     return Verdict("; ".join(steady) + layered, AGREES, sources)
 
 
@@ -373,7 +419,8 @@ LOWER_ACCELERATION_RULE = (
     "walls, |u_y| ≥ z SE of the map's error model, docs/REGISTERED.md; a table without it: the row's |u_y| ≥ 2 "
     "SE) have opposite signs (the wall flow reverses); agrees if every line with at least 2 decided points "
     "keeps one sign and one pattern class; inconclusive otherwise (the class changes without a reversal, or no line "
-    "has 2 decided points, or there is no such map)")
+    "has 2 decided points, or there is no such map)"
+)
 
 
 def _property_transitions(m: MapReading, prop: Callable[[dict], object]) -> tuple[str, str]:
@@ -398,8 +445,10 @@ def _amplitude_dependence(study: Reproduction) -> Verdict:
         for what, prop in (("wall flow (sign of u_y)", _sign), ("surface rolls", _has_surface_rolls)):
             v, text = _property_transitions(m, prop)
             verdicts.append(v)
-            parts.append(f"{m.label}, {what} over Aω = {min(aw):.3g} … {max(aw):.3g} cm/s, transition intervals "
-                         f"in γ_n: {text} → {v}")
+            parts.append(
+                f"{m.label}, {what} over Aω = {min(aw):.3g} … {max(aw):.3g} cm/s, transition intervals "
+                f"in γ_n: {text} → {v}"
+            )
     if DISAGREES in verdicts:
         verdict = DISAGREES
     elif AGREES in verdicts and all(v in (AGREES, "untested") for v in verdicts):
@@ -417,7 +466,8 @@ AMPLITUDE_RULE = (
     "high-γ_n value of the lines that change, else [its highest γ_n, ∞); disagrees if one interval's lower end is "
     "≥ 2 × another's upper end; agrees if every such line has a finite interval, ≥ 2 do, all overlap pairwise "
     "and their geometric midpoints span less than a factor 2 (a property without any change is not judged); "
-    "inconclusive otherwise or without such a map")
+    "inconclusive otherwise or without such a map"
+)
 
 
 def _seed_noise(groups: dict[tuple, list[dict]], key: str) -> float:
@@ -449,20 +499,26 @@ def _indicator(study: Reproduction) -> Verdict:
     if all(has_error_model(m) for m in maps):
         return _indicator_alpha(maps)
     v = _indicator_rms(maps)
-    return Verdict("(a map without the error model's columns: the earlier RMS rule) " + v.value, v.verdict,
-                   v.sources)
+    return Verdict("(a map without the error model's columns: the earlier RMS rule) " + v.value, v.verdict, v.sources)
 
 
 def _indicator_alpha(maps: Sequence[MapReading]) -> Verdict:
     """docs/REGISTERED.md rule 3: the common α of A* ∝ f^−α over the γ_n groups, with the χ² of a common value."""
     groups = boundary_groups(maps)
     sources = tuple(str(m.root) for m in maps)
-    pts = [(key, p["frequency_Hz"], p["amplitude_cm"], p["value_se"]) for key, ps in groups.items() for p in ps
-           if isinstance(p.get("value_se"), float) and isinstance(p.get("amplitude_cm"), float)]
+    pts = [
+        (key, p["frequency_Hz"], p["amplitude_cm"], p["value_se"])
+        for key, ps in groups.items()
+        for p in ps
+        if isinstance(p.get("value_se"), float) and isinstance(p.get("amplitude_cm"), float)
+    ]
     fit = alpha_fit(pts)
     freqs = sorted({p[1] for p in pts})
-    head = (f"{len(pts)} decided boundary points with an SE in {len({repr(p[0]) for p in pts})} group(s), f = "
-            + ", ".join(f"{f:g}" for f in freqs) + " Hz")
+    head = (
+        f"{len(pts)} decided boundary points with an SE in {len({repr(p[0]) for p in pts})} group(s), f = "
+        + ", ".join(f"{f:g}" for f in freqs)
+        + " Hz"
+    )
     if fit is None:
         return Verdict(head + "; too few to fit α (need ≥ 3 points at ≥ 2 frequencies)", INCONCLUSIVE, sources)
     chis = []
@@ -474,12 +530,17 @@ def _indicator_alpha(maps: Sequence[MapReading]) -> Verdict:
                     by.setdefault(key, []).append((math.log(p[q]), p["value_se"]))
         chi2, dof = common_value_chi2(by)
         pv = chi_p(chi2, dof)
-        chis.append(f"{ {'Gamma': 'Γ', 'drive_velocity': 'Aω/√(gL)', 'amplitude_over_d': 'A/d̄'}[q]} χ² "
-                    f"{chi2:.3g}/{dof}" + (f" (P = {pv:.2g})" if pv is not None else ""))
+        chis.append(
+            f"{ {'Gamma': 'Γ', 'drive_velocity': 'Aω/√(gL)', 'amplitude_over_d': 'A/d̄'}[q] } χ² "
+            f"{chi2:.3g}/{dof}" + (f" (P = {pv:.2g})" if pv is not None else "")
+        )
     verdict = alpha_verdict(fit["alpha"], fit["sigma"])
-    text = (head + f"; A* ∝ f^−α with α = {fit['alpha']:.3f} ± {fit['sigma']:.3f} (χ² {fit['chi2']:.3g} on "
-            f"ν = {fit['dof']}; Aω/√(gL): α = 1, Γ: 2, A: 0); common value per group: " + ", ".join(chis)
-            + "; L is not varied by the maps: this judges Aω against Aω², not the √(gL)")
+    text = (
+        head + f"; A* ∝ f^−α with α = {fit['alpha']:.3f} ± {fit['sigma']:.3f} (χ² {fit['chi2']:.3g} on "
+        f"ν = {fit['dof']}; Aω/√(gL): α = 1, Γ: 2, A: 0); common value per group: "
+        + ", ".join(chis)
+        + "; L is not varied by the maps: this judges Aω against Aω², not the √(gL)"
+    )
     return Verdict(text, verdict, sources)
 
 
@@ -494,15 +555,21 @@ def _indicator_rms(maps: Sequence[MapReading]) -> Verdict:
     groups = boundary_groups(maps)
     sources = tuple(str(m.root) for m in maps)
     if not groups:
-        return Verdict("no decided boundary point (u_y = 0 along the drive) at two or more frequencies for the same "
-                       "other knob", INCONCLUSIVE, sources)
+        return Verdict(
+            "no decided boundary point (u_y = 0 along the drive) at two or more frequencies for the same other knob",
+            INCONCLUSIVE,
+            sources,
+        )
     spread = {q: collapse_spread(groups, q) for q in ("Gamma", "drive_velocity", "amplitude_over_d")}
     noise = max(max(_seed_noise(groups, q), _location_noise(groups, q)) for q in ("Gamma", "drive_velocity"))
     freqs = sorted({p["frequency_Hz"] for pts in groups.values() for p in pts})
-    text = (f"{sum(len(v) for v in groups.values())} boundary points in {len(groups)} group(s), f = "
-            + ", ".join(f"{f:g}" for f in freqs) + " Hz; RMS spread of ln(value) within the groups: Γ "
-            f"{spread['Gamma']:.3f}, Aω/√(gL) {spread['drive_velocity']:.3f}, A/d̄ {spread['amplitude_over_d']:.3f}"
-            + (f"; the points' own uncertainty (seeds' spread, ± 2 SE) {noise:.3f}" if noise else ""))
+    text = (
+        f"{sum(len(v) for v in groups.values())} boundary points in {len(groups)} group(s), f = "
+        + ", ".join(f"{f:g}" for f in freqs)
+        + " Hz; RMS spread of ln(value) within the groups: Γ "
+        f"{spread['Gamma']:.3f}, Aω/√(gL) {spread['drive_velocity']:.3f}, A/d̄ {spread['amplitude_over_d']:.3f}"
+        + (f"; the points' own uncertainty (seeds' spread, ± 2 SE) {noise:.3f}" if noise else "")
+    )
     if max(spread["Gamma"], spread["drive_velocity"]) <= noise:
         return Verdict(text + "; both within the points' own uncertainty", INCONCLUSIVE, sources)
     if spread["drive_velocity"] * INDICATOR_FACTOR <= spread["Gamma"]:
@@ -529,7 +596,8 @@ INDICATOR_RULE = (
     "(and A/d̄'s is not at most half of Aω/√(gL)'s: then A, not Aω, sets the boundary), disagrees if the spread in Γ "
     "is at most that in Aω/√(gL), inconclusive otherwise, when both lie within the points' own uncertainty (the "
     "largest half log-spread of a point's seeds, or the RMS half log-width of the points' ± 2 SE), or without "
-    "such points")
+    "such points"
+)
 
 
 def _averaging(study: Reproduction) -> Verdict:
@@ -544,7 +612,8 @@ AVERAGING_RULE = (
     "π; map.csv paper_uy_both) of the same runs, each with the error model (seeds' mean, SE, the map's z); "
     "disagrees if at some position both are decided with opposite signs, or if a decided crossing of the headline "
     "and the paper's crossing in the same bracket differ by more than 2 √(σ_H² + σ_P²) in ln x; agrees if neither "
-    "and ≥ 1 position is decided alike in both; inconclusive otherwise or without the columns")
+    "and ≥ 1 position is decided alike in both; inconclusive otherwise or without the columns"
+)
 
 
 def _restitution_boundary(study: Reproduction) -> Verdict:
@@ -554,8 +623,10 @@ def _restitution_boundary(study: Reproduction) -> Verdict:
     verdict, text = restitution_verdict([p for m in maps for p in restitution_points(m)])
     eps = [e for m in maps for e in crossing_epsilons(m)]
     if eps:
-        text += (f"; ε (theory, Padé, grain–wall, mean radius) at the crossings {min(eps):.3f} … {max(eps):.3f} "
-                 f"(η {1 - max(eps) ** 2:.1%} … {1 - min(eps) ** 2:.1%})")
+        text += (
+            f"; ε (theory, Padé, grain–wall, mean radius) at the crossings {min(eps):.3f} … {max(eps):.3f} "
+            f"(η {1 - max(eps) ** 2:.1%} … {1 - min(eps) ** 2:.1%})"
+        )
     return Verdict(text, verdict, tuple(str(m.root) for m in maps))
 
 
@@ -564,38 +635,90 @@ RESTITUTION_BOUNDARY_RULE = (
     "an iso-restitution line is q = ln γ_n + ⅕ ln v = const; every decided wall-flow crossing of the maps over a "
     "drive quantity × γ_n (along the drive: v = A*ω, σ_q = ⅕ σ(ln A*); along γ_n: σ_q = σ(ln γ_n*)); agrees if "
     "≥ 3 crossings span a factor ≥ 10 in γ_n and the χ² of a common q has P ≥ 0.05, disagrees if they span a "
-    "factor ≥ 10 and P < 0.05, inconclusive otherwise")
+    "factor ≥ 10 and P < 0.05, inconclusive otherwise"
+)
 
 
 CLAIMS: tuple[Claim, ...] = (
-    Claim("eta_1e4", "η = 1 − ε² is typically 50 % at γ_n = 1e4 for v₀ ≈ A·2πf (collisions with the incoming wall)",
-          ETA_RULE, lambda s: _eta(s, 1.0e4)),
+    Claim(
+        "eta_1e4",
+        "η = 1 − ε² is typically 50 % at γ_n = 1e4 for v₀ ≈ A·2πf (collisions with the incoming wall)",
+        ETA_RULE,
+        lambda s: _eta(s, 1.0e4),
+    ),
     Claim("eta_1e3", "η is reduced to 5 % at γ_n = 1e3 (same v₀)", ETA_RULE, lambda s: _eta(s, 1.0e3)),
-    Claim("high_damping", "γ_n = 1e4: only two rolls, grains slide down the walls, no surface rolls (Fig. 2, first "
-          "frame)", HIGH_DAMPING_RULE, _high_damping),
-    Claim("surface_rolls", "surface rolls appear below γ_n ≈ 2000: white surface shades over black subsurface ones at "
-          "x = 30 (Fig. 3 left)", SURFACE_RULE, _transition_claim("surface")),
-    Claim("wall_flow", "the downward flow along the wall (black area at x = 10, Fig. 3 right) vanishes at γ_n ≈ 200",
-          WALL_RULE, _transition_claim("wall")),
-    Claim("coexistence", "for 200 ≲ γ_n ≲ 2000 surface and inner rolls coexist, rotating in opposite directions",
-          COEXISTENCE_RULE, _coexistence),
-    Claim("low_damping", "at the lowest γ_n the original (bulk) rolls have vanished and surface rolls fill a large "
-          "part of the system", LOW_DAMPING_RULE, _low_damping),
-    Claim("bottom_layer", "a thin layer of about 3 particle rows at the bottom moves differently, in every frame",
-          BOTTOM_RULE, _bottom_layer),
+    Claim(
+        "high_damping",
+        "γ_n = 1e4: only two rolls, grains slide down the walls, no surface rolls (Fig. 2, first frame)",
+        HIGH_DAMPING_RULE,
+        _high_damping,
+    ),
+    Claim(
+        "surface_rolls",
+        "surface rolls appear below γ_n ≈ 2000: white surface shades over black subsurface ones at "
+        "x = 30 (Fig. 3 left)",
+        SURFACE_RULE,
+        _transition_claim("surface"),
+    ),
+    Claim(
+        "wall_flow",
+        "the downward flow along the wall (black area at x = 10, Fig. 3 right) vanishes at γ_n ≈ 200",
+        WALL_RULE,
+        _transition_claim("wall"),
+    ),
+    Claim(
+        "coexistence",
+        "for 200 ≲ γ_n ≲ 2000 surface and inner rolls coexist, rotating in opposite directions",
+        COEXISTENCE_RULE,
+        _coexistence,
+    ),
+    Claim(
+        "low_damping",
+        "at the lowest γ_n the original (bulk) rolls have vanished and surface rolls fill a large part of the system",
+        LOW_DAMPING_RULE,
+        _low_damping,
+    ),
+    Claim(
+        "bottom_layer",
+        "a thin layer of about 3 particle rows at the bottom moves differently, in every frame",
+        BOTTOM_RULE,
+        _bottom_layer,
+    ),
     Claim("free_surface", "the free surface lies at y ≈ 60 (Fig. 3's vertical axis)", SURFACE_HEIGHT_RULE, _surface),
-    Claim("lower_acceleration", "lower accelerations affect the intensity of the convection but do not change the "
-          "basic features of the convection pattern (set-up paragraph)", LOWER_ACCELERATION_RULE,
-          _lower_acceleration),
-    Claim("amplitude_dependence", "the transitions shown in Fig. 3 depend also weakly on the amplitude of the "
-          "shaking velocity (after eq. 5)", AMPLITUDE_RULE, _amplitude_dependence),
-    Claim("velocity_indicator", "a much better indicator of the convective state is the dimensionless velocity "
-          "A2πf/√(Lg) rather than the acceleration Γ = Aω²/g", INDICATOR_RULE, _indicator),
-    Claim("averaging_invariance", "the upward and downward motion at the walls cannot be altered by this particular "
-          "averaging procedure (two snapshots per cycle, phases 0 and π)", AVERAGING_RULE, _averaging),
-    Claim("restitution_boundary", "the change of the pattern is set by the restitution at the impact speed "
-          "v₀ ≈ A·2πf (η ≈ 50 % at γ_n = 1e4, 5 % at 1e3): the boundary follows a line of constant ε",
-          RESTITUTION_BOUNDARY_RULE, _restitution_boundary),
+    Claim(
+        "lower_acceleration",
+        "lower accelerations affect the intensity of the convection but do not change the "
+        "basic features of the convection pattern (set-up paragraph)",
+        LOWER_ACCELERATION_RULE,
+        _lower_acceleration,
+    ),
+    Claim(
+        "amplitude_dependence",
+        "the transitions shown in Fig. 3 depend also weakly on the amplitude of the shaking velocity (after eq. 5)",
+        AMPLITUDE_RULE,
+        _amplitude_dependence,
+    ),
+    Claim(
+        "velocity_indicator",
+        "a much better indicator of the convective state is the dimensionless velocity "
+        "A2πf/√(Lg) rather than the acceleration Γ = Aω²/g",
+        INDICATOR_RULE,
+        _indicator,
+    ),
+    Claim(
+        "averaging_invariance",
+        "the upward and downward motion at the walls cannot be altered by this particular "
+        "averaging procedure (two snapshots per cycle, phases 0 and π)",
+        AVERAGING_RULE,
+        _averaging,
+    ),
+    Claim(
+        "restitution_boundary",
+        "the change of the pattern is set by the restitution at the impact speed "
+        "v₀ ≈ A·2πf (η ≈ 50 % at γ_n = 1e4, 5 % at 1e3): the boundary follows a line of constant ε",
+        RESTITUTION_BOUNDARY_RULE,
+        _restitution_boundary,
+    ),
 )
 
 

@@ -76,5 +76,10 @@ def total(costs: Iterable[RunCost]) -> dict[str, float]:
     cs = list(costs)
     wall = sum(c.wall_s for c in cs)
     periods = sum(c.periods for c in cs)
-    return {"runs": len(cs), "wall_s": wall, "cpu_s": sum(c.cpu_s for c in cs), "periods": periods,
-            "periods_per_s": periods / wall if wall > 0 else float("nan")}
+    return {
+        "runs": len(cs),
+        "wall_s": wall,
+        "cpu_s": sum(c.cpu_s for c in cs),
+        "periods": periods,
+        "periods_per_s": periods / wall if wall > 0 else float("nan"),
+    }

@@ -26,8 +26,14 @@ class DemoResult:
     seconds: float
 
 
-def run_demo(outdir: str | Path = "demo-output", *, spec_file: str | Path | None = None,
-             gamma_n: float | None = None, np: int = 1, progress: bool = True) -> DemoResult:
+def run_demo(
+    outdir: str | Path = "demo-output",
+    *,
+    spec_file: str | Path | None = None,
+    gamma_n: float | None = None,
+    np: int = 1,
+    progress: bool = True,
+) -> DemoResult:
     """Generate, run and analyse a short version of ``spec_file`` (default ``examples/paper.toml``) in ``outdir/run``.
 
     An earlier demo run of the same spec is reused (resumed if it was interrupted); its analysis is redone.
@@ -45,8 +51,9 @@ def run_demo(outdir: str | Path = "demo-output", *, spec_file: str | Path | None
         generate(spec, rundir, force=rundir.exists())
         state = "generated"
     if state != "done":
-        outcome = run_rundir(rundir, np=np, resume=state in ("running", "cancelled"), force=state == "failed",
-                             progress=progress)
+        outcome = run_rundir(
+            rundir, np=np, resume=state in ("running", "cancelled"), force=state == "failed", progress=progress
+        )
         if outcome.exit_code != 0:
             raise UserError(f"demo run {rundir} ended '{outcome.state}': {outcome.reason}", exit_code=1)
     from shakerdeck.analysis.pipeline import analyze_rundir  # MDAnalysis: 0.7 s to import, not on every CLI start

@@ -63,8 +63,10 @@ def to_markdown(blocks: Sequence[Block], base: Path) -> str:
         elif isinstance(b, Bullets):
             out.append("\n".join(f"- {item}" for item in b.items))
         elif isinstance(b, Table):
-            lines = ["| " + " | ".join(_md_cell(h) for h in b.header) + " |",
-                     "|" + "|".join("---" for _ in b.header) + "|"]
+            lines = [
+                "| " + " | ".join(_md_cell(h) for h in b.header) + " |",
+                "|" + "|".join("---" for _ in b.header) + "|",
+            ]
             lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in b.rows]
             out.append("\n".join(lines))
         elif isinstance(b, Image):
@@ -94,8 +96,12 @@ def _img_uri(path: Path) -> str:
 def to_html(blocks: Sequence[Block], title: str) -> str:
     """One HTML page of ``blocks`` with every image embedded."""
     esc = html.escape
-    out = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">", f"<title>{esc(title)}</title>",
-           f"<style>{STYLE}</style></head><body>"]
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{esc(title)}</title>",
+        f"<style>{STYLE}</style></head><body>",
+    ]
     for b in blocks:
         if isinstance(b, Heading):
             out.append(f"<h{b.level}>{esc(b.text)}</h{b.level}>")
@@ -110,12 +116,14 @@ def to_html(blocks: Sequence[Block], title: str) -> str:
                 cells = []
                 for c in row:
                     cls = VERDICT_CLASSES.get(str(c))
-                    cells.append(f"<td class=\"{cls}\">{esc(str(c))}</td>" if cls else f"<td>{esc(str(c))}</td>")
+                    cells.append(f'<td class="{cls}">{esc(str(c))}</td>' if cls else f"<td>{esc(str(c))}</td>")
                 rows.append("<tr>" + "".join(cells) + "</tr>")
             out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>")
         elif isinstance(b, Image):
-            out.append(f"<figure><img src=\"{_img_uri(b.path)}\" alt=\"{esc(b.alt)}\">"
-                       f"<figcaption>{esc(b.alt)}</figcaption></figure>")
+            out.append(
+                f'<figure><img src="{_img_uri(b.path)}" alt="{esc(b.alt)}">'
+                f"<figcaption>{esc(b.alt)}</figcaption></figure>"
+            )
         elif isinstance(b, Code):
             out.append(f"<pre><code>{esc(b.text.rstrip())}</code></pre>")
     out.append("</body></html>")

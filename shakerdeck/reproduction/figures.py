@@ -40,8 +40,10 @@ def frame_title(f: RunReading) -> str:
     """``γ_n = …: pattern (b bulk, s surface rolls), wall flow L/R``."""
     p = f.pattern
     wf = p.get("wall_flow") or {}
-    return (f"γ_n = {f.gamma_n:g}: {p.get('pattern')} ({p.get('n_bulk_rolls')} bulk, {p.get('n_surface_rolls')} "
-            f"surface), walls {wf.get('left')}/{wf.get('right')}")
+    return (
+        f"γ_n = {f.gamma_n:g}: {p.get('pattern')} ({p.get('n_bulk_rolls')} bulk, {p.get('n_surface_rolls')} "
+        f"surface), walls {wf.get('left')}/{wf.get('right')}"
+    )
 
 
 def panels(images: Sequence[tuple[Path, str]], path: Path, ncols: int = 2) -> Path | None:
@@ -86,8 +88,13 @@ def averaging_panels(period: RunReading, half: RunReading | None, path: Path, ha
     return panels(images, path)
 
 
-def fig3_map(frames: Sequence[RunReading], fields: dict, path: Path, lines: dict[str, list[tuple[float, str]]],
-             paper: dict[str, float]) -> Path | None:
+def fig3_map(
+    frames: Sequence[RunReading],
+    fields: dict,
+    path: Path,
+    lines: dict[str, list[tuple[float, str]]],
+    paper: dict[str, float],
+) -> Path | None:
     """The grey-scale maps of Fig. 3 over ``frames`` (their fields in ``fields``, by run folder): the sweep's own
     drawing, :func:`shakerdeck.analysis.plots.fig3`.
 
@@ -96,8 +103,15 @@ def fig3_map(frames: Sequence[RunReading], fields: dict, path: Path, lines: dict
     """
     if not frames:
         return None
-    return fig3([f.gamma_n for f in frames], [fields[f.rundir] for f in frames], path,
-                surfaces=[f.pattern.get("surface_height") for f in frames], lines=lines, paper=paper, dpi=DPI)
+    return fig3(
+        [f.gamma_n for f in frames],
+        [fields[f.rundir] for f in frames],
+        path,
+        surfaces=[f.pattern.get("surface_height") for f in frames],
+        lines=lines,
+        paper=paper,
+        dpi=DPI,
+    )
 
 
 def sections_overlay(frames: Sequence[RunReading], fields: dict, path: Path) -> Path | None:

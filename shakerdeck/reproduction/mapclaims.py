@@ -35,8 +35,9 @@ def _num(v: Any) -> float | None:
 def has_error_model(m: MapReading) -> bool:
     """The map's tables carry the error model's values (``map.csv: decided``, every wall-flow record's
     ``boundary.csv: decided_z``; empty cells of a table written before it do not count)."""
-    return any(r.get("decided") is not None for r in m.rows) and \
-        all(b.get("decided_z") is not None for b in m.bounds if b.get("kind") == "wall_flow")
+    return any(r.get("decided") is not None for r in m.rows) and all(
+        b.get("decided_z") is not None for b in m.bounds if b.get("kind") == "wall_flow"
+    )
 
 
 def point_sign(row: dict) -> int | None:
@@ -64,8 +65,7 @@ def transition_interval(pts: Sequence[tuple[float, object]]) -> tuple[float, flo
     return None
 
 
-def line_intervals(lines: Sequence[tuple[str, Sequence[tuple[float, object]]]]) \
-        -> list[tuple[str, float, float, bool]]:
+def line_intervals(lines: Sequence[tuple[str, Sequence[tuple[float, object]]]]) -> list[tuple[str, float, float, bool]]:
     """(label, lo, hi, finite) per line with ≥ 2 points: the transition interval, or for a line without a change
     the half-open one of the amendment (0, lowest γ] when its value is the high-γ value of the lines that change,
     else [highest γ, ∞). Lines without a change are left out when no line changes."""
@@ -87,9 +87,15 @@ def line_intervals(lines: Sequence[tuple[str, Sequence[tuple[float, object]]]]) 
 def intervals_verdict(ivs: Sequence[tuple[str, float, float, bool]]) -> tuple[str, str]:
     """Rule 2 on one property's intervals: (verdict or ``untested``, text)."""
     finite = [iv for iv in ivs if iv[3]]
-    text = ", ".join(f"{lab}: {lo:.3g} … {hi:.3g}" if fin else
-                     (f"{lab}: below {hi:.3g}" if lo == 0 else f"{lab}: above {lo:.3g}")
-                     for lab, lo, hi, fin in ivs) or "no transition"
+    text = (
+        ", ".join(
+            f"{lab}: {lo:.3g} … {hi:.3g}"
+            if fin
+            else (f"{lab}: below {hi:.3g}" if lo == 0 else f"{lab}: above {lo:.3g}")
+            for lab, lo, hi, fin in ivs
+        )
+        or "no transition"
+    )
     if not finite:
         return "untested", text
     for a in ivs:
@@ -129,8 +135,14 @@ def alpha_fit(points: Sequence[tuple[object, float, float, float]]) -> dict[str,
     chi2 = float(np.sum((yw - aw @ sol) ** 2))
     dof = len(pts) - len(groups) - 1
     scale = math.sqrt(chi2 / dof) if dof >= 1 and chi2 > dof else 1.0
-    return {"alpha": float(sol[-1]), "sigma": float(math.sqrt(cov[-1, -1])) * scale, "chi2": chi2, "dof": dof,
-            "n": len(pts), "groups": len(groups)}
+    return {
+        "alpha": float(sol[-1]),
+        "sigma": float(math.sqrt(cov[-1, -1])) * scale,
+        "chi2": chi2,
+        "dof": dof,
+        "n": len(pts),
+        "groups": len(groups),
+    }
 
 
 def alpha_verdict(alpha: float, sigma: float, *, target: float = 1.0, rival: float = 2.0, null: float = 0.0) -> str:
@@ -198,8 +210,10 @@ def averaging_map(m: MapReading) -> tuple[str, str]:
     for pos, h in head.items():
         sh, sp = sign(h), sign(paper.get(pos))
         if sh and sp and sh != sp:
-            opposite.append(f"({pos[0]}, {pos[1]}): headline {h.mean:+.2f} ± {h.se:.2f}, paper "
-                            f"{paper[pos].mean:+.2f} ± {paper[pos].se:.2f}")
+            opposite.append(
+                f"({pos[0]}, {pos[1]}): headline {h.mean:+.2f} ± {h.se:.2f}, paper "
+                f"{paper[pos].mean:+.2f} ± {paper[pos].se:.2f}"
+            )
         same += bool(sh and sp and sh == sp)
     moved, compared = [], 0
     for b in m.bounds:
@@ -219,10 +233,14 @@ def averaging_map(m: MapReading) -> tuple[str, str]:
         shift = abs(math.log(cp / float(b["value"])))
         limit = 2.0 * math.hypot(float(b["value_se"]), sp_)
         if shift > limit:
-            moved.append(f"{other} = {b['fixed_value']:g}: {along}* {b['value']:.3g} (headline) vs {cp:.3g} "
-                         f"(paper), |Δ ln| {shift:.2f} > {limit:.2f}")
-    text = (f"{m.label}: {same} positions decided alike, {len(opposite)} opposite; {compared} decided crossings "
-            f"compared, {len(moved)} moved beyond 2 SE (paper's excess k = {kp:.3g}, z = {z:.3g})")
+            moved.append(
+                f"{other} = {b['fixed_value']:g}: {along}* {b['value']:.3g} (headline) vs {cp:.3g} "
+                f"(paper), |Δ ln| {shift:.2f} > {limit:.2f}"
+            )
+    text = (
+        f"{m.label}: {same} positions decided alike, {len(opposite)} opposite; {compared} decided crossings "
+        f"compared, {len(moved)} moved beyond 2 SE (paper's excess k = {kp:.3g}, z = {z:.3g})"
+    )
     if opposite or moved:
         return DISAGREES, text + ": " + "; ".join(opposite + moved)
     return (AGREES if same else INCONCLUSIVE), text
@@ -237,8 +255,15 @@ def restitution_points(m: MapReading) -> list[tuple[float, float, float, str]]:
     out = []
     for b in m.bounds:
         se, g, v = _num(b.get("value_se")), _num(b.get("gamma_n")), _num(b.get("v_drive_cm_s"))
-        if b.get("kind") != "wall_flow" or not crossing_decided(b) or se is None or g is None or v is None \
-                or g <= 0 or v <= 0:
+        if (
+            b.get("kind") != "wall_flow"
+            or not crossing_decided(b)
+            or se is None
+            or g is None
+            or v is None
+            or g <= 0
+            or v <= 0
+        ):
             continue
         role = m.axis(b["along"]).get("role")
         if role not in ("drive", "damping"):
@@ -261,9 +286,20 @@ def crossing_epsilons(m: MapReading) -> list[float]:
         return []
     s, mat = spec.system, spec.material
     r = 0.5 * (s.radius_min + s.radius_max)
-    return [Collision(gamma_n=g, v_n=v, radii=(r, r), shape=s.mass_model, limit_damping=mat.limit_damping,
-                      y_reduced=mat.y_reduced, density=s.density, wall=True, wall_mass=mat.wall_mass).theory()["pade"]
-            for g, v, _, _ in restitution_points(m)]
+    return [
+        Collision(
+            gamma_n=g,
+            v_n=v,
+            radii=(r, r),
+            shape=s.mass_model,
+            limit_damping=mat.limit_damping,
+            y_reduced=mat.y_reduced,
+            density=s.density,
+            wall=True,
+            wall_mass=mat.wall_mass,
+        ).theory()["pade"]
+        for g, v, _, _ in restitution_points(m)
+    ]
 
 
 def restitution_verdict(points: Sequence[tuple[float, float, float, str]]) -> tuple[str, str]:
@@ -280,10 +316,12 @@ def restitution_verdict(points: Sequence[tuple[float, float, float, str]]) -> tu
     gs = [g for g, *_ in pts]
     span = max(gs) / min(gs)
     n_drive = sum(p[3] == "drive" for p in pts)
-    text = (f"{len(pts)} decided crossings ({n_drive} along the drive) over γ_n {min(gs):.3g} … {max(gs):.3g} "
-            f"(a factor {span:.3g}): "
-            f"q = ln γ_n + ⅕ ln v spans {min(q):.2f} … {max(q):.2f}; χ² of a common q {chi2:.4g} on ν = {dof}, "
-            f"P = {p:.2g}")
+    text = (
+        f"{len(pts)} decided crossings ({n_drive} along the drive) over γ_n {min(gs):.3g} … {max(gs):.3g} "
+        f"(a factor {span:.3g}): "
+        f"q = ln γ_n + ⅕ ln v spans {min(q):.2f} … {max(q):.2f}; χ² of a common q {chi2:.4g} on ν = {dof}, "
+        f"P = {p:.2g}"
+    )
     drive = [(g, v) for g, v, _, role in pts if role == "drive"]
     if len({round(g, 6) for g, _ in drive}) >= 2:
         slope = float(np.polyfit(np.log([g for g, _ in drive]), np.log([v for _, v in drive]), 1)[0])

@@ -74,12 +74,16 @@ class Outcome:
 
 
 def _params(mode: Mode, seeds: int, base_seed: int) -> dict[str, dict[str, list]]:
-    return {"fig2": {"gamma_n": list(mode.fig2)}, "fig3": {"gamma_n": list(mode.fig3)},
-            "seeds": {"gamma_n": list(mode.seed_gammas), "seed": list(range(base_seed, base_seed + seeds))}}
+    return {
+        "fig2": {"gamma_n": list(mode.fig2)},
+        "fig3": {"gamma_n": list(mode.fig3)},
+        "seeds": {"gamma_n": list(mode.seed_gammas), "seed": list(range(base_seed, base_seed + seeds))},
+    }
 
 
-def prepare(outdir: Path, mode: Mode, given: Spec | None, spec_path: str | Path | None, seeds: int, *,
-            progress: bool = True) -> tuple[dict[str, SweepRecord], dict[Path, Path], dict[str, Any]]:
+def prepare(
+    outdir: Path, mode: Mode, given: Spec | None, spec_path: str | Path | None, seeds: int, *, progress: bool = True
+) -> tuple[dict[str, SweepRecord], dict[Path, Path], dict[str, Any]]:
     """Write (or check and complete) the reproduction folder: record, spec, sweeps, links, restitution.
 
     ``given``: the spec (``None``: the folder's own, else ``examples/paper.toml``); ``spec_path``: the file it was
@@ -113,11 +117,14 @@ def prepare(outdir: Path, mode: Mode, given: Spec | None, spec_path: str | Path 
         write_record(outdir, record)
     if given is not None and spec_path is None and record.get("spec_source") == str(source.resolve()):
         write_spec(base, source, "The spec given to shakerdeck.reproduction from Python (before the mode's caps)")
-    header = (f"The spec of a --{mode.name} reproduction (shakerdeck reproduce), from {source.resolve()}"
-              + "".join(f"\nrun.{k}: {v['spec']} -> {v['used']}" for k, v in reductions.items()))
+    header = f"The spec of a --{mode.name} reproduction (shakerdeck reproduce), from {source.resolve()}" + "".join(
+        f"\nrun.{k}: {v['spec']} -> {v['used']}" for k, v in reductions.items()
+    )
     own = write_spec(spec, outdir / SPEC_FILE, header)
-    sweeps = {name: create_sweep(spec, params, outdir / name, spec_path=own, progress=progress)
-              for name, params in _params(mode, seeds, spec.run.seed).items()}
+    sweeps = {
+        name: create_sweep(spec, params, outdir / name, spec_path=own, progress=progress)
+        for name, params in _params(mode, seeds, spec.run.seed).items()
+    }
     links = link_identical([sweeps[n] for n in SWEEPS])
     ensure_restitution(spec, outdir)
     return sweeps, links, record
@@ -154,8 +161,13 @@ def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> st
 
     sched = SCHEDULERS[opts.scheduler]
     assert isinstance(sched, ArrayScheduler)  # a report job follows the arrays of slurm or pbs only
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates_dir() / "report"), trim_blocks=True,
-                             lstrip_blocks=True, keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(templates_dir() / "report"),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+    )
     env.filters["shq"] = lambda v: shlex.quote(str(v))
     slurm_time, pbs_time = parse_time(opts.time_limit)
     check_directive_options(partition=opts.partition, account=opts.account)
@@ -164,50 +176,82 @@ def _report_job(outdir: Path, mode: Mode, opts: Options, after: list[str]) -> st
     logs.mkdir(exist_ok=True)
     number = len(list(logs.glob("report-*.sh"))) + 1
     script = logs / f"report-{number:03d}.sh"
-    script.write_text(env.get_template(f"{opts.scheduler}-report.sh.j2").render(
-        outdir=str(outdir), mode=mode.name, log_dir=str(logs), partition=opts.partition, account=opts.account,
-        time=slurm_time if opts.scheduler == "slurm" else pbs_time, job_name=job_name(f"sd-report-{outdir.name}")[:40],
-        runner=shlex.join(list(opts.runner) if opts.runner else default_runner()), after=", ".join(after)))
+    script.write_text(
+        env.get_template(f"{opts.scheduler}-report.sh.j2").render(
+            outdir=str(outdir),
+            mode=mode.name,
+            log_dir=str(logs),
+            partition=opts.partition,
+            account=opts.account,
+            time=slurm_time if opts.scheduler == "slurm" else pbs_time,
+            job_name=job_name(f"sd-report-{outdir.name}")[:40],
+            runner=shlex.join(list(opts.runner) if opts.runner else default_runner()),
+            after=", ".join(after),
+        )
+    )
     script.chmod(0o755)
     r = subprocess.run(sched.after_command(script, ":".join(after)), capture_output=True, text=True, check=False)
     if r.returncode != 0:
         msg = (r.stderr.strip() or r.stdout.strip() or str(r.returncode)).splitlines()[-1]
-        raise UserError(f"the arrays were submitted ({', '.join(after)}), but the report job was refused: {msg}; "
-                        f"rerun with --report-only once they have finished", exit_code=1)
+        raise UserError(
+            f"the arrays were submitted ({', '.join(after)}), but the report job was refused: {msg}; "
+            f"rerun with --report-only once they have finished",
+            exit_code=1,
+        )
     out = r.stdout.strip().splitlines()
     return out[-1].split(";")[0].strip() if out else ""
 
 
-def run_points(outdir: Path, mode: Mode, sweeps: dict[str, SweepRecord], links: dict[Path, Path],
-               opts: Options) -> Outcome:
+def run_points(
+    outdir: Path, mode: Mode, sweeps: dict[str, SweepRecord], links: dict[Path, Path], opts: Options
+) -> Outcome:
     """Submit each sweep's own unfinished points (linked points run in the sweep they link to)."""
     from shakerdeck.campaigns.batch import submit, sweep_status
 
     out = Outcome(outdir, sweeps, links)
     for name in SWEEPS:
-        sub = submit(own_points(sweeps[name], links), scheduler=opts.scheduler, np=opts.np,
-                     max_parallel=opts.max_parallel, partition=opts.partition, time_limit=opts.time_limit,
-                     account=opts.account, resubmit_failed=opts.resubmit_failed, progress=opts.progress,
-                     runner=opts.runner)
+        sub = submit(
+            own_points(sweeps[name], links),
+            scheduler=opts.scheduler,
+            np=opts.np,
+            max_parallel=opts.max_parallel,
+            partition=opts.partition,
+            time_limit=opts.time_limit,
+            account=opts.account,
+            resubmit_failed=opts.resubmit_failed,
+            progress=opts.progress,
+            runner=opts.runner,
+        )
         out.notes += [f"{name}: {n}" for n in sub.notes]
         out.failed += sub.failed
         if sub.job_id and not sub.ran:
             out.jobs.append(sub.job_id)
-            out.notes.append(f"{name}: {len(sub.points)} point(s) submitted as {opts.scheduler.upper()} job "
-                             f"{sub.job_id}")
+            out.notes.append(
+                f"{name}: {len(sub.points)} point(s) submitted as {opts.scheduler.upper()} job {sub.job_id}"
+            )
     if opts.scheduler != "local":
         active = [st for name in SWEEPS for st in sweep_status(sweeps[name]) if st.active]
         if out.jobs:
             out.report_job = _report_job(outdir, mode, opts, out.jobs)
         elif active:
-            out.notes.append(f"{len(active)} point(s) still queued or running in earlier jobs; the report job "
-                             "submitted with them writes the report")
+            out.notes.append(
+                f"{len(active)} point(s) still queued or running in earlier jobs; the report job "
+                "submitted with them writes the report"
+            )
     return out
 
 
-def reproduce(outdir: str | Path | None, mode: Mode, *, spec: Spec | None = None,
-              spec_path: str | Path | None = None, seeds: int | None = None, opts: Options = Options(),
-              report_only: bool = False, maps: Sequence[str | Path] = ()) -> Outcome:
+def reproduce(
+    outdir: str | Path | None,
+    mode: Mode,
+    *,
+    spec: Spec | None = None,
+    spec_path: str | Path | None = None,
+    seeds: int | None = None,
+    opts: Options = Options(),
+    report_only: bool = False,
+    maps: Sequence[str | Path] = (),
+) -> Outcome:
     """Run (or continue) a reproduction in ``outdir`` (default: the mode's folder) and write its report.
 
     ``spec``: the spec (default: the folder's own, else ``examples/paper.toml``); ``spec_path``: the file it was
@@ -250,14 +294,21 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec: Spec | None = None
             outcome = "submitted"
     finally:
         record = read_record(root) or record
-        entry = session_entry(started, time.perf_counter() - t0, _cpu_seconds() - cpu0, opts.scheduler, opts.np,
-                              outcome if not report_only else f"report-only ({outcome})")
+        entry = session_entry(
+            started,
+            time.perf_counter() - t0,
+            _cpu_seconds() - cpu0,
+            opts.scheduler,
+            opts.np,
+            outcome if not report_only else f"report-only ({outcome})",
+        )
         record.setdefault("sessions", []).append(entry)
         if map_dirs:
             record["maps"] = list(dict.fromkeys([*record.get("maps", []), *map_dirs]))
         if out.report_job:
-            record.setdefault("report_jobs", []).append({"job_id": out.report_job, "after": out.jobs,
-                                                          "submitted": now_iso()})
+            record.setdefault("report_jobs", []).append(
+                {"job_id": out.report_job, "after": out.jobs, "submitted": now_iso()}
+            )
         write_record(root, record)
     if outcome == "report":
         out.report = write_report(root)
@@ -266,5 +317,7 @@ def reproduce(outdir: str | Path | None, mode: Mode, *, spec: Spec | None = None
 
 def _cpu_seconds() -> float:
     """CPU seconds (user + system) of this process and of its finished child processes (the local runs)."""
-    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
-                                                 resource.getrusage(resource.RUSAGE_CHILDREN)))
+    return sum(
+        r.ru_utime + r.ru_stime
+        for r in (resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN))
+    )

@@ -81,13 +81,32 @@ class Reproduction:
         return [f for f in self.distinct(sweeps) if math.isclose(f.gamma_n, gamma_n, rel_tol=1e-6)]
 
 
-def frame_from(ds, pattern: dict[str, Any], *, sweep: str, point: str, gamma_n: float, seed: int | None,
-               rundir: Path, linked: bool = False) -> RunReading:
+def frame_from(
+    ds,
+    pattern: dict[str, Any],
+    *,
+    sweep: str,
+    point: str,
+    gamma_n: float,
+    seed: int | None,
+    rundir: Path,
+    linked: bool = False,
+) -> RunReading:
     """A :class:`RunReading` of a field ``ds`` (as in ``fields.nc``) and its ``pattern.json`` dict."""
     surf = pattern.get("surface_height")
-    return RunReading(sweep, point, float(gamma_n), seed, rundir, pattern,
-                 shades=sections.surface_shades(ds, surf), wall=sections.wall_shade(ds, surf),
-                 bottom=sections.bottom_layer(ds, surf), attrs=dict(ds.attrs), linked=linked)
+    return RunReading(
+        sweep,
+        point,
+        float(gamma_n),
+        seed,
+        rundir,
+        pattern,
+        shades=sections.surface_shades(ds, surf),
+        wall=sections.wall_shade(ds, surf),
+        bottom=sections.bottom_layer(ds, surf),
+        attrs=dict(ds.attrs),
+        linked=linked,
+    )
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:
@@ -97,8 +116,9 @@ def _read_json(path: Path) -> dict[str, Any] | None:
         return None  # a damaged file reads as missing; the report names what it lacks
 
 
-def read_frame(rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: int | None, linked: bool,
-               analysis: str = "analysis") -> RunReading | None:
+def read_frame(
+    rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: int | None, linked: bool, analysis: str = "analysis"
+) -> RunReading | None:
     """The analysed run in ``rundir`` (``None`` without a complete analysis: pattern.json and fields.nc)."""
     import xarray as xr
 
@@ -108,8 +128,9 @@ def read_frame(rundir: Path, *, sweep: str, point: str, gamma_n: float, seed: in
         return None
     with xr.open_dataset(adir / "fields.nc") as ds:
         ds.load()
-    return frame_from(ds, pattern, sweep=sweep, point=point, gamma_n=gamma_n, seed=seed,
-                      rundir=rundir.resolve(), linked=linked)
+    return frame_from(
+        ds, pattern, sweep=sweep, point=point, gamma_n=gamma_n, seed=seed, rundir=rundir.resolve(), linked=linked
+    )
 
 
 def _manifest_gamma_seed(rundir: Path) -> tuple[float | None, int | None]:
@@ -132,8 +153,17 @@ def read_sweep(outdir: Path, name: str) -> tuple[list[RunReading], list[dict[str
     for st in sweep_status(sweep):
         d = sweep.rundir(st.point)
         gamma, seed = _manifest_gamma_seed(d)
-        states.append({"point": st.point.id, "state": st.state, "reason": st.reason, "gamma_n": gamma,
-                       "seed": seed, "rundir": str(d.resolve()), "linked": d.is_symlink()})
+        states.append(
+            {
+                "point": st.point.id,
+                "state": st.state,
+                "reason": st.reason,
+                "gamma_n": gamma,
+                "seed": seed,
+                "rundir": str(d.resolve()),
+                "linked": d.is_symlink(),
+            }
+        )
         if st.state != "done" or gamma is None:
             continue
         f = read_frame(d, sweep=name, point=st.point.id, gamma_n=gamma, seed=seed, linked=d.is_symlink())
@@ -166,8 +196,24 @@ def read_reproduction(outdir: str | Path) -> Reproduction:
     half = None
     if frames["fig2"]:
         top = frames["fig2"][0]
-        half = read_frame(top.rundir, sweep="fig2", point=top.point, gamma_n=top.gamma_n, seed=top.seed,
-                          linked=top.linked, analysis=HALF_PERIOD_DIR)
+        half = read_frame(
+            top.rundir,
+            sweep="fig2",
+            point=top.point,
+            gamma_n=top.gamma_n,
+            seed=top.seed,
+            linked=top.linked,
+            analysis=HALF_PERIOD_DIR,
+        )
     maps = [read_map_folder(p) for p in map_folders(outdir, record.get("maps") or [])]
-    return Reproduction(outdir, record, frames, states, transitions, _read_json(outdir / RESTITUTION_FILE), half,
-                 reductions=record.get("reductions") or {}, maps=maps)
+    return Reproduction(
+        outdir,
+        record,
+        frames,
+        states,
+        transitions,
+        _read_json(outdir / RESTITUTION_FILE),
+        half,
+        reductions=record.get("reductions") or {},
+        maps=maps,
+    )

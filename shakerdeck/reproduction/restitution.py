@@ -27,19 +27,42 @@ def restitution_inputs(spec: Spec) -> dict[str, Any]:
     """The inputs of the restitution rows taken from ``spec``."""
     s, m, d = spec.system, spec.material, spec.drive
     radii = [s.radius_min, 0.5 * (s.radius_min + s.radius_max), s.radius_max]
-    return {"v0": 2.0 * math.pi * d.frequency * d.amplitude, "radii": sorted(set(radii)),
-            "density": s.density, "shape": s.mass_model, "y_reduced": m.y_reduced, "gamma_s": m.gamma_s,
-            "mu": m.mu, "limit_damping": m.limit_damping, "wall_mass": m.wall_mass,
-            "drive_frequency": d.frequency, "gammas": sorted(PAPER_ETA, reverse=True)}
+    return {
+        "v0": 2.0 * math.pi * d.frequency * d.amplitude,
+        "radii": sorted(set(radii)),
+        "density": s.density,
+        "shape": s.mass_model,
+        "y_reduced": m.y_reduced,
+        "gamma_s": m.gamma_s,
+        "mu": m.mu,
+        "limit_damping": m.limit_damping,
+        "wall_mass": m.wall_mass,
+        "drive_frequency": d.frequency,
+        "gammas": sorted(PAPER_ETA, reverse=True),
+    }
 
 
-def _row(gamma_n: float, contact: str, radius: float, theory: dict[str, float], ref_eps: float, lmp_eps: float,
-         contact_time: float) -> dict[str, Any]:
-    eps = {"theory_pade": theory["pade"], "theory_series": theory["series"], "reference": ref_eps,
-           "lammps": lmp_eps}
-    return {"gamma_n": gamma_n, "contact": contact, "radius": radius, "epsilon": eps,
-            "eta": {k: 1.0 - v * v for k, v in eps.items()}, "v_star": theory["v_star"],
-            "contact_time_s": contact_time, "hertz_time_s": theory["hertz_time"], "paper_eta": PAPER_ETA[gamma_n]}
+def _row(
+    gamma_n: float,
+    contact: str,
+    radius: float,
+    theory: dict[str, float],
+    ref_eps: float,
+    lmp_eps: float,
+    contact_time: float,
+) -> dict[str, Any]:
+    eps = {"theory_pade": theory["pade"], "theory_series": theory["series"], "reference": ref_eps, "lammps": lmp_eps}
+    return {
+        "gamma_n": gamma_n,
+        "contact": contact,
+        "radius": radius,
+        "epsilon": eps,
+        "eta": {k: 1.0 - v * v for k, v in eps.items()},
+        "v_star": theory["v_star"],
+        "contact_time_s": contact_time,
+        "hertz_time_s": theory["hertz_time"],
+        "paper_eta": PAPER_ETA[gamma_n],
+    }
 
 
 def compute_restitution(spec: Spec) -> dict[str, Any]:
@@ -49,18 +72,36 @@ def compute_restitution(spec: Spec) -> dict[str, Any]:
     p = restitution_inputs(spec)
     rows = []
     for g, r in ((g, r) for g in p["gammas"] for r in p["radii"]):
-        wall = Collision(gamma_n=g, v_n=p["v0"], radii=(r, r), shape=p["shape"], limit_damping=p["limit_damping"],
-                         y_reduced=p["y_reduced"], density=p["density"], gamma_s=p["gamma_s"], mu=p["mu"],
-                         wall=True, wall_mass=p["wall_mass"], drive_frequency=p["drive_frequency"])
+        wall = Collision(
+            gamma_n=g,
+            v_n=p["v0"],
+            radii=(r, r),
+            shape=p["shape"],
+            limit_damping=p["limit_damping"],
+            y_reduced=p["y_reduced"],
+            density=p["density"],
+            gamma_s=p["gamma_s"],
+            mu=p["mu"],
+            wall=True,
+            wall_mass=p["wall_mass"],
+            drive_frequency=p["drive_frequency"],
+        )
         ref, lmp = collide(wall, "reference"), collide(wall, "lammps")
         rows.append(_row(g, "grain-wall", r, wall.theory(), ref.epsilon, lmp.epsilon, lmp.contact_time))
         rep = restitution_report(g, p["v0"], (r, r), p["shape"], p["limit_damping"], p["y_reduced"], p["density"])
-        theory = {"pade": rep["theory_pade"], "series": rep["theory_series"], "v_star": rep["v_star"],
-                  "hertz_time": rep["contact_time_hertz"]}
+        theory = {
+            "pade": rep["theory_pade"],
+            "series": rep["theory_series"],
+            "v_star": rep["v_star"],
+            "hertz_time": rep["contact_time_hertz"],
+        }
         rows.append(_row(g, "grain-grain", r, theory, rep["reference"], rep["lammps"], rep["contact_time"]))
-    return {"inputs": p, "rows": rows,
-            "method": "head-on collisions in both engines (shakerdeck.validation.two_body); the wall particle is "
-                      "driven at the spec's frequency and decelerates during the contact, the theory is two-body"}
+    return {
+        "inputs": p,
+        "rows": rows,
+        "method": "head-on collisions in both engines (shakerdeck.validation.two_body); the wall particle is "
+        "driven at the spec's frequency and decelerates during the contact, the theory is two-body",
+    }
 
 
 def ensure_restitution(spec: Spec, outdir: Path) -> Path:

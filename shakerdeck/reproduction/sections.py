@@ -31,8 +31,13 @@ from shakerdeck.analysis.plots import MIN_SAMPLES, SECTION_UX_FRACTION, SECTION_
 SURFACE_ROWS = 3
 BOTTOM_SKIP = 3
 
-RULES = {"SURFACE_ROWS": SURFACE_ROWS, "BOTTOM_SKIP": BOTTOM_SKIP, "SIG_FACTOR": SIG_FACTOR,
-         "SEM_INFLATION": SEM_INFLATION, "MIN_SAMPLES": MIN_SAMPLES}
+RULES = {
+    "SURFACE_ROWS": SURFACE_ROWS,
+    "BOTTOM_SKIP": BOTTOM_SKIP,
+    "SIG_FACTOR": SIG_FACTOR,
+    "SEM_INFLATION": SEM_INFLATION,
+    "MIN_SAMPLES": MIN_SAMPLES,
+}
 
 
 @dataclass(frozen=True)
@@ -100,9 +105,13 @@ def surface_shades(ds, surface: float | None) -> dict:
     """Fig. 3 left: the top bed rows at x = 0.3 L and the rows beneath them; ``white_over_black``."""
     c = column(ds, "ux", SECTION_UX_FRACTION, surface)
     top = c.band(c.bed[-SURFACE_ROWS:])
-    below = c.band(c.bed[-2 * SURFACE_ROWS:-SURFACE_ROWS])
-    return {"x": c.x, "surface_band": top, "subsurface_band": below,
-            "white_over_black": top.sign > 0 and below.sign < 0}
+    below = c.band(c.bed[-2 * SURFACE_ROWS : -SURFACE_ROWS])
+    return {
+        "x": c.x,
+        "surface_band": top,
+        "subsurface_band": below,
+        "white_over_black": top.sign > 0 and below.sign < 0,
+    }
 
 
 def wall_shade(ds, surface: float | None) -> dict:
@@ -117,8 +126,15 @@ def bottom_layer(ds, surface: float | None) -> dict:
     c = column(ds, "ux", SECTION_UX_FRACTION, surface)
     h = float(ds.attrs.get("cell_cm", 1.0))
     if len(c.bed) == 0:
-        return {"x": c.x, "rows": 0, "thickness_cm": 0.0, "layer": Band(math.nan, math.nan, 0),
-                "above": Band(math.nan, math.nan, 0), "different": False, "cell_cm": h}
+        return {
+            "x": c.x,
+            "rows": 0,
+            "thickness_cm": 0.0,
+            "layer": Band(math.nan, math.nan, 0),
+            "above": Band(math.nan, math.nan, 0),
+            "different": False,
+            "cell_cm": h,
+        }
     first = c.bed[0]
     sign = c.band(np.array([first])).sign
     rows: list[int] = []
@@ -130,5 +146,12 @@ def bottom_layer(ds, surface: float | None) -> dict:
     rows_arr = np.array(rows, dtype=int)
     above = c.bed[c.bed > (rows_arr[-1] if len(rows) else first)][:SURFACE_ROWS]
     layer, over = c.band(rows_arr), c.band(above)
-    return {"x": c.x, "rows": len(rows), "thickness_cm": len(rows) * h, "layer": layer, "above": over,
-            "different": bool(rows) and over.sign != sign, "cell_cm": h}
+    return {
+        "x": c.x,
+        "rows": len(rows),
+        "thickness_cm": len(rows) * h,
+        "layer": layer,
+        "above": over,
+        "different": bool(rows) and over.sign != sign,
+        "cell_cm": h,
+    }

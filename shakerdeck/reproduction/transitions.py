@@ -76,13 +76,14 @@ def transition_readings(study: Reproduction, key: str) -> list[tuple[str, dict |
     prop = TRANSITIONS[key].prop
     fig3 = study.frames.get("fig3", [])
     sampled = [f.gamma_n for f in fig3]
-    out = [("fig3 pattern.json", (study.transitions.get("fig3") or {}).get(prop), sampled),
-           ("fig3 sections", section_transition(fig3, key) if fig3 else None, sampled)]
+    out = [
+        ("fig3 pattern.json", (study.transitions.get("fig3") or {}).get(prop), sampled),
+        ("fig3 sections", section_transition(fig3, key) if fig3 else None, sampled),
+    ]
     seeds = sorted({f.seed for f in study.frames.get("seeds", []) if f.seed is not None})
     for s in seeds:
         runs = [f for f in study.frames["seeds"] if f.seed == s]
-        out.append((f"seed {s} pattern.json", (study.transitions.get(f"seed-{s}") or {}).get(prop),
-                    [f.gamma_n for f in runs]))
+        out.append(
+            (f"seed {s} pattern.json", (study.transitions.get(f"seed-{s}") or {}).get(prop), [f.gamma_n for f in runs])
+        )
     return out
-
-

@@ -81,8 +81,10 @@ def find_deck(rundir: Path, settings: Settings, engine: str) -> Path:
             if name in others:
                 break
             return rundir / name
-    raise UserError(f"{rundir} has no {want} for engine {engine}; regenerate it with "
-                    f"`shakerdeck generate SPEC -o {rundir} --engine {engine}` or pick the engine it was made for")
+    raise UserError(
+        f"{rundir} has no {want} for engine {engine}; regenerate it with "
+        f"`shakerdeck generate SPEC -o {rundir} --engine {engine}` or pick the engine it was made for"
+    )
 
 
 def _deck_if_any(rundir: Path, settings: Settings, engine: str) -> Path | None:
@@ -101,9 +103,17 @@ def require_folder(rundir: Path) -> None:
         raise UserError(f"{rundir} is a file, not a run directory; give the folder `shakerdeck generate` made")
 
 
-def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine: str | None = None,
-               force: bool = False, progress: bool = True, chunk_steps: int | None = None,
-               restart_every_chunks: int | None = None) -> RunOutcome:
+def run_rundir(
+    rundir: str | Path,
+    *,
+    np: int = 1,
+    resume: bool = False,
+    engine: str | None = None,
+    force: bool = False,
+    progress: bool = True,
+    chunk_steps: int | None = None,
+    restart_every_chunks: int | None = None,
+) -> RunOutcome:
     """Run (or resume) the run directory ``rundir``.
 
     Parameters
@@ -139,8 +149,10 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
     require_folder(rundir)
     decks = [e.deck for e in ENGINE_TABLE.values() if e.deck]
     if not (rundir / MANIFEST_FILE).is_file() and not any((rundir / d).is_file() for d in decks):
-        raise UserError(f"{rundir} is not a run directory (no {MANIFEST_FILE}, no {' or '.join(decks)}); create "
-                        "one with `shakerdeck generate SPEC -o DIR`")
+        raise UserError(
+            f"{rundir} is not a run directory (no {MANIFEST_FILE}, no {' or '.join(decks)}); create "
+            "one with `shakerdeck generate SPEC -o DIR`"
+        )
     if isinstance(np, bool) or not isinstance(np, int):
         raise UserError(f"--np must be a whole number of MPI ranks (got {type(np).__name__} {np!r})")
     if np < 1:
@@ -168,10 +180,10 @@ def run_rundir(rundir: str | Path, *, np: int = 1, resume: bool = False, engine:
                 return RunOutcome("done", "already done; nothing to resume", 0, rundir)
             raise UserError(f"{rundir} is already done; use --force to run it again from the start")
         if state in ("running", "cancelled") and not (resume or force):
-            raise UserError(f"{rundir} was interrupted (state {state}); continue it with --resume "
-                            "or start over with --force")
-        check_deck(rundir, settings.manifest,
-                   None if kind.deck is None else _deck_if_any(rundir, settings, engine))
+            raise UserError(
+                f"{rundir} was interrupted (state {state}); continue it with --resume or start over with --force"
+            )
+        check_deck(rundir, settings.manifest, None if kind.deck is None else _deck_if_any(rundir, settings, engine))
         _warn_other_host(rundir, resume)
         if kind.whole is not None:
             return kind.whole(rundir, np, resume, progress)
@@ -201,9 +213,11 @@ def _refuse_unrecorded_work(rundir: Path) -> None:
     """A plain run of a folder without ``status.json`` that holds a run's outputs would delete them: refuse."""
     found = unrecorded_work(rundir)
     if found:
-        raise UserError(f"{rundir} has no {STATUS_FILE} but holds a run's outputs ({', '.join(found)}), which a "
-                        "fresh run would delete: continue from the newest restart with --resume, or start over "
-                        "with --force (deleting them)")
+        raise UserError(
+            f"{rundir} has no {STATUS_FILE} but holds a run's outputs ({', '.join(found)}), which a "
+            "fresh run would delete: continue from the newest restart with --resume, or start over "
+            "with --force (deleting them)"
+        )
 
 
 def _interrupted_engine(rundir: Path, resume: bool) -> str | None:
@@ -222,8 +236,11 @@ def _warn_other_host(rundir: Path, resume: bool) -> None:
     st = read_status(rundir)
     host = st.get("host")
     if resume and st.get("state") == "running" and host and host != socket.gethostname():
-        print(f"shakerdeck: warning: {rundir}: status.json says a run of it is going on host {host} (pid "
-              f"{st.get('pid')}); if it still is, both now write this folder: stop one of them", file=sys.stderr)
+        print(
+            f"shakerdeck: warning: {rundir}: status.json says a run of it is going on host {host} (pid "
+            f"{st.get('pid')}); if it still is, both now write this folder: stop one of them",
+            file=sys.stderr,
+        )
 
 
 def _os_reason(exc: OSError) -> str:
@@ -254,17 +271,20 @@ def _plan_job(rundir: Path, settings: Settings, engine: str, np_: int, resume: b
     deck = find_deck(rundir, settings, engine)
     plan = read_plan(deck)
     for stray in [*rundir.glob(".status.json.*.tmp"), *(rundir / RESTART_DIR).glob(".restart.*.json.*.tmp")]:
-        stray.unlink()   # left by a writer killed between its temporary file and the rename (we hold the lock)
+        stray.unlink()  # left by a writer killed between its temporary file and the rename (we hold the lock)
     point: RestartPoint | None = None
     if resume:
         point = newest_intact(rundir)
         if point is not None:
             if point.deck_sha256 != plan.sha256:
-                raise UserError(f"{deck.name} changed since restart {point.file.name} was written; "
-                                "start over with --force")
+                raise UserError(
+                    f"{deck.name} changed since restart {point.file.name} was written; start over with --force"
+                )
             if plan.system is None:
-                raise UserError(f"{deck} has no `# shakerdeck:system-begin/-end` markers, so it cannot be "
-                                "resumed; start over with --force")
+                raise UserError(
+                    f"{deck} has no `# shakerdeck:system-begin/-end` markers, so it cannot be "
+                    "resumed; start over with --force"
+                )
     else:
         shutil.rmtree(rundir / RESTART_DIR, ignore_errors=True)
         with contextlib.suppress(FileNotFoundError):
@@ -273,8 +293,7 @@ def _plan_job(rundir: Path, settings: Settings, engine: str, np_: int, resume: b
     prepare_dumps(rundir, plan.commands, point)
     actions = build_actions(plan, settings, point)
     start_steps = plan.steps_before(point.run_index) + point.offset if point else 0
-    prog = Progress(rundir, settings, plan, engine, np_, start_steps, progress,
-                    point.atoms_initial if point else None)
+    prog = Progress(rundir, settings, plan, engine, np_, start_steps, progress, point.atoms_initial if point else None)
     if point is not None:
         prog.step = point.step
     return Job(rundir, plan, settings, actions, point, prog, engine, np_)
@@ -305,7 +324,7 @@ def _execute(job: Job, driver: Driver) -> RunOutcome:
         prog.close()
         prog.status("failed", "could not start the engine")
         raise
-    except Exception as exc:   # a shakerdeck bug: mark the run failed so nothing looks complete, then propagate
+    except Exception as exc:  # a shakerdeck bug: mark the run failed so nothing looks complete, then propagate
         prog.close()
         prog.status("failed", f"internal error ({type(exc).__name__}: {exc}); see the traceback".splitlines()[0])
         raise
@@ -315,18 +334,34 @@ def _execute(job: Job, driver: Driver) -> RunOutcome:
     outcome.lost_atoms, outcome.escaped_grains = prog.lost_atoms, prog.escaped
     outcome.wall_seconds = time.monotonic() - t0
     if outcome.state == "done" and prog.lost_atoms:
-        outcome = RunOutcome("failed", f"{prog.lost_atoms} atoms were lost", 1, rundir, prog.steps_done,
-                             prog.lost_atoms, prog.escaped, outcome.wall_seconds)
+        outcome = RunOutcome(
+            "failed",
+            f"{prog.lost_atoms} atoms were lost",
+            1,
+            rundir,
+            prog.steps_done,
+            prog.lost_atoms,
+            prog.escaped,
+            outcome.wall_seconds,
+        )
     if outcome.state == "done":
         prog.steps_done = job.plan.total_steps
     try:
         prog.status(outcome.state, outcome.reason)
     except OSError as exc:
         outcome.status_note = _unwritten_note(rundir, exc)
-        if outcome.state == "done":   # nothing half-done may look complete
-            outcome = RunOutcome("failed", f"finished, but {outcome.status_note}", 1, rundir, outcome.steps_done,
-                                 outcome.lost_atoms, outcome.escaped_grains, outcome.wall_seconds,
-                                 outcome.status_note)
+        if outcome.state == "done":  # nothing half-done may look complete
+            outcome = RunOutcome(
+                "failed",
+                f"finished, but {outcome.status_note}",
+                1,
+                rundir,
+                outcome.steps_done,
+                outcome.lost_atoms,
+                outcome.escaped_grains,
+                outcome.wall_seconds,
+                outcome.status_note,
+            )
     return outcome
 
 
@@ -334,6 +369,9 @@ def _stuck(prog: Progress, signum: int) -> None:
     """Called from the signal watchdog when the engine holds the main thread: record the cancellation."""
     prog.close()
     reason = f"terminated by signal {signum} while the engine was busy (stopped by the watchdog)"
-    print(f"shakerdeck: {prog.rundir}: cancelled ({reason}); continue with "
-          f"`shakerdeck run {prog.rundir} --resume`", file=sys.stderr, flush=True)
+    print(
+        f"shakerdeck: {prog.rundir}: cancelled ({reason}); continue with `shakerdeck run {prog.rundir} --resume`",
+        file=sys.stderr,
+        flush=True,
+    )
     prog.status("cancelled", reason)

@@ -37,10 +37,10 @@ class LammpsSession:
         try:
             yield
         except self._abort as exc:
-            self.usable = False   # after an MPI_Abort-class error the instance must not be touched again
+            self.usable = False  # after an MPI_Abort-class error the instance must not be touched again
             raise EngineError(lammps_message(exc.message)) from exc
         except Exception as exc:
-            if type(exc) is not Exception:   # the wheel raises exactly Exception for LAMMPS's ERROR
+            if type(exc) is not Exception:  # the wheel raises exactly Exception for LAMMPS's ERROR
                 raise
             raise EngineError(lammps_message(str(exc))) from exc
 
@@ -67,8 +67,16 @@ class LammpsSession:
             nlocal = int(self.lmp.extract_global("nlocal"))
             x = np.array(self.lmp.numpy.extract_atom("x"))[:nlocal]
             types = np.array(self.lmp.numpy.extract_atom("type"))[:nlocal]
-        return count_escaped(types, x[:, 0], x[:, 1], settings.grain_types, settings.wall_types,
-                             settings.ceiling, x[:, 2], settings.plates)
+        return count_escaped(
+            types,
+            x[:, 0],
+            x[:, 1],
+            settings.grain_types,
+            settings.wall_types,
+            settings.ceiling,
+            x[:, 2],
+            settings.plates,
+        )
 
     def fastest_grain(self, settings: Settings) -> float | None:
         """The largest grain speed now (cm/s); ``None`` without grain types or a usable instance."""
@@ -99,10 +107,12 @@ def lost_atoms_hint(fastest: float | None, v_pass: float | None) -> str:
         return ""
     text = f"; the fastest grain left moves at {fastest:.3g} cm/s"
     if v_pass is not None and fastest >= 0.5 * v_pass:
-        text += (f" ({fastest / v_pass:.2g} v_pass): from v_pass = {v_pass:.3g} cm/s on, a head-on impact compresses "
-                 f"a grain by more than its radius, and from {FLAT_WALL_PASS * v_pass:.3g} cm/s it passes through a "
-                 "flat wall: the bed has become a gas that the contact law cannot contain (raise gamma_n or "
-                 "lower the drive)")
+        text += (
+            f" ({fastest / v_pass:.2g} v_pass): from v_pass = {v_pass:.3g} cm/s on, a head-on impact compresses "
+            f"a grain by more than its radius, and from {FLAT_WALL_PASS * v_pass:.3g} cm/s it passes through a "
+            "flat wall: the bed has become a gas that the contact law cannot contain (raise gamma_n or "
+            "lower the drive)"
+        )
     return text
 
 
@@ -139,8 +149,7 @@ def run_in_process(job: Job) -> None:
                 step = session.step()
                 if act.restart:
                     session.command(f"write_restart {RESTART_DIR}/restart.{step}")
-                    record_restart(job.rundir, step, act.run_index, act.offset_end, prog.atoms_initial,
-                                   plan.sha256)
+                    record_restart(job.rundir, step, act.run_index, act.offset_end, prog.atoms_initial, plan.sha256)
                 prog.escaped = session.escaped(job.settings)
                 prog.chunk(act, step, session.natoms())
             session.command(final_dump_command(plan, "lammps"))

@@ -26,7 +26,7 @@ from typing import Any
 class RunOutcome:
     """How a run ended."""
 
-    state: str                  # done | failed | cancelled
+    state: str  # done | failed | cancelled
     reason: str | None
     exit_code: int
     rundir: Path
@@ -34,7 +34,7 @@ class RunOutcome:
     lost_atoms: int | None = None
     escaped_grains: int | None = None
     wall_seconds: float = 0.0
-    status_note: str | None = None    # set when status.json could not be written: what it still says
+    status_note: str | None = None  # set when status.json could not be written: what it still says
 
 
 class EngineError(Exception):
@@ -52,7 +52,7 @@ def lammps_message(text: str) -> str:
     return re.sub(r"\s*\([\w./-]*\.(?:cpp|h|c):\d+\)\s*$", "", pick)
 
 
-STUCK_GRACE = 2.0   # s a signal may wait for the main thread before the watchdog exits the process (a chunk
+STUCK_GRACE = 2.0  # s a signal may wait for the main thread before the watchdog exits the process (a chunk
 #                     cut off loses nothing a handled signal would keep: its restart comes after it)
 
 
@@ -79,7 +79,7 @@ class _Watchdog:
             if not signums:
                 continue
             if self.handled.wait(self.grace) or self._stop.is_set():
-                self.handled.clear()   # set by the handler (before or after this thread saw the signal)
+                self.handled.clear()  # set by the handler (before or after this thread saw the signal)
                 continue
             with contextlib.suppress(Exception):
                 self.on_stuck(signums[-1])
@@ -120,7 +120,7 @@ def sigterm_cancels(on_stuck: Callable[[int], None] | None = None, grace: float 
         return
     old_int = signal.getsignal(signal.SIGINT)
     if on_stuck is not None:
-        if old_int is signal.default_int_handler:   # leave an ignored SIGINT (background job) ignored
+        if old_int is signal.default_int_handler:  # leave an ignored SIGINT (background job) ignored
             signal.signal(signal.SIGINT, on_int)
         watchdog = _Watchdog(on_stuck, grace)
     try:
@@ -133,8 +133,9 @@ def sigterm_cancels(on_stuck: Callable[[int], None] | None = None, grace: float 
 
 
 @contextlib.contextmanager
-def deferred_signals(on_stuck: Callable[[int], None] | None = None,
-                     grace: float = STUCK_GRACE) -> Iterator[Callable[[], None]]:
+def deferred_signals(
+    on_stuck: Callable[[int], None] | None = None, grace: float = STUCK_GRACE
+) -> Iterator[Callable[[], None]]:
     """Note SIGINT and SIGTERM while compiled code runs; yields ``check()``, which raises the first one noted.
 
     For engines whose inner loop is compiled (the reference engine's numba kernels): a Python handler that
@@ -154,7 +155,7 @@ def deferred_signals(on_stuck: Callable[[int], None] | None = None,
 
     def check() -> None:
         if pending:
-            if watchdog is not None:   # acted on: the watchdog waits for this, not for the note
+            if watchdog is not None:  # acted on: the watchdog waits for this, not for the note
                 watchdog.handled.set()
             signum = pending[0]
             if signum == signal.SIGINT:

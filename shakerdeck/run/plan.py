@@ -23,17 +23,45 @@ from shakerdeck.rundir.restarts import RESTART_DIR, RestartPoint
 
 #: commands that change the atoms' state or write files about it; on resume those before the restart point
 #: already took effect (their result is in the restart file) and are not repeated
-STATE_COMMANDS = frozenset({
-    "velocity", "set", "displace_atoms", "create_atoms", "delete_atoms", "change_box", "reset_timestep",
-    "read_data", "read_dump", "create_box", "write_data", "write_restart", "write_dump", "write_coeff",
-    "minimize", "replicate", "read_restart", "create_particles",
-})
+STATE_COMMANDS = frozenset(
+    {
+        "velocity",
+        "set",
+        "displace_atoms",
+        "create_atoms",
+        "delete_atoms",
+        "change_box",
+        "reset_timestep",
+        "read_data",
+        "read_dump",
+        "create_box",
+        "write_data",
+        "write_restart",
+        "write_dump",
+        "write_coeff",
+        "minimize",
+        "replicate",
+        "read_restart",
+        "create_particles",
+    }
+)
 #: settings inside the system block that restart files do not (reliably) carry; on resume they are issued
 #: again, before ``read_restart``
-SYSTEM_SETTINGS = frozenset({
-    "comm_modify", "communicate", "comm_style", "newton", "atom_modify", "processors", "package", "suffix",
-    "plugin", "neighbor", "neigh_modify",
-})
+SYSTEM_SETTINGS = frozenset(
+    {
+        "comm_modify",
+        "communicate",
+        "comm_style",
+        "newton",
+        "atom_modify",
+        "processors",
+        "package",
+        "suffix",
+        "plugin",
+        "neighbor",
+        "neigh_modify",
+    }
+)
 UNSUPPORTED = frozenset({"label", "jump", "next", "clear", "rerun", "loop"})
 
 
@@ -41,8 +69,8 @@ UNSUPPORTED = frozenset({"label", "jump", "next", "clear", "rerun", "loop"})
 class RunCmd:
     """One ``run N`` of the deck."""
 
-    index: int          # position among the deck's runs
-    position: int       # index into Plan.commands
+    index: int  # position among the deck's runs
+    position: int  # index into Plan.commands
     nsteps: int
     phase: str | None
 
@@ -54,7 +82,7 @@ class Plan:
     deck: Path
     commands: list[Command]
     runs: list[RunCmd]
-    system: tuple[int, int] | None   # indices of the begin and end markers
+    system: tuple[int, int] | None  # indices of the begin and end markers
     sha256: str
     atom_style: str = "atomic"
     dimension: int = 3
@@ -108,16 +136,22 @@ def read_plan(deck: Path) -> Plan:
         elif cmd.name == "dimension" and len(cmd.words) > 1 and cmd.words[1] in ("2", "3"):
             dimension = int(cmd.words[1])
         elif cmd.name in UNSUPPORTED:
-            raise UserError(f"{cmd.where}: `{cmd.name}` is not supported by shakerdeck run (it chunks every run); "
-                            "unroll the loop or run the deck with lmp directly")
+            raise UserError(
+                f"{cmd.where}: `{cmd.name}` is not supported by shakerdeck run (it chunks every run); "
+                "unroll the loop or run the deck with lmp directly"
+            )
         elif cmd.name == "run":
             resolved = resolved_words(cmd, variables)
             if resolved is None or len(resolved) < 2:
-                raise UserError(f"{cmd.where}: cannot work out the length of `{cmd.text}`; "
-                                "use a number or a variable defined earlier in the deck")
+                raise UserError(
+                    f"{cmd.where}: cannot work out the length of `{cmd.text}`; "
+                    "use a number or a variable defined earlier in the deck"
+                )
             if len(resolved) > 2:
-                raise UserError(f"{cmd.where}: `run` with keywords ({' '.join(resolved[2:])}) is not supported by "
-                                "shakerdeck run; use a plain `run N`")
+                raise UserError(
+                    f"{cmd.where}: `run` with keywords ({' '.join(resolved[2:])}) is not supported by "
+                    "shakerdeck run; use a plain `run N`"
+                )
             try:
                 nsteps = int(float(resolved[1]))
             except ValueError:
@@ -129,11 +163,12 @@ def read_plan(deck: Path) -> Plan:
     if begin is not None and end is not None and begin < end:
         system = (begin, end)
     elif begin is not None or end is not None:
-        raise UserError(f"{deck}: the `# shakerdeck:system-begin` and `# shakerdeck:system-end` markers must "
-                        "come as a pair, begin before end")
+        raise UserError(
+            f"{deck}: the `# shakerdeck:system-begin` and `# shakerdeck:system-end` markers must "
+            "come as a pair, begin before end"
+        )
     sha = hashlib.sha256(b"".join(c.text.encode() + b"\n" for c in commands)).hexdigest()
     return Plan(deck, commands, runs, system, sha, atom_style, dimension)
-
 
 
 @dataclass(frozen=True)
@@ -147,7 +182,7 @@ class Chunk:
     phase: str | None
 
 
-Action = str | Chunk   # a command line or a chunk
+Action = str | Chunk  # a command line or a chunk
 
 
 def chunk_sizes(nsteps: int, chunk: int, start: int = 0) -> Iterator[tuple[int, int]]:
@@ -162,8 +197,8 @@ def chunk_sizes(nsteps: int, chunk: int, start: int = 0) -> Iterator[tuple[int, 
 def build_actions(plan: Plan, settings: Settings, resume: RestartPoint | None) -> list[Action]:
     """The command lines and chunks to execute (fresh or from ``resume``)."""
     actions: list[Action] = []
-    past_end = -1   # commands at positions < past_end already took effect before the restart
-    flush = False   # a restart at the end of a run: flush its fix state before the next phase's commands
+    past_end = -1  # commands at positions < past_end already took effect before the restart
+    flush = False  # a restart at the end of a run: flush its fix state before the next phase's commands
     if resume is not None:
         run = plan.runs[resume.run_index]
         flush = resume.offset >= run.nsteps
@@ -207,7 +242,7 @@ def build_actions(plan: Plan, settings: Settings, resume: RestartPoint | None) -
             continue
         if resume is not None and pos < past_end and cmd.name in STATE_COMMANDS:
             continue
-        if resume is not None and pos in continued:   # LAMMPS cannot append to a binary dump
+        if resume is not None and pos in continued:  # LAMMPS cannot append to a binary dump
             words = list(cmd.words)
             words[5] = continuation_name(continued[pos].file)
             actions.append(" ".join(words))

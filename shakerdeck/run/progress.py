@@ -15,8 +15,17 @@ from shakerdeck.rundir.status import write_status
 class Progress:
     """tqdm bar in drive cycles (or steps) with simulated seconds per wall second, plus status updates."""
 
-    def __init__(self, rundir: Path, settings: Settings, plan: Plan, engine: str, np_: int, start_steps: int,
-                 show: bool, atoms_initial: int | None) -> None:
+    def __init__(
+        self,
+        rundir: Path,
+        settings: Settings,
+        plan: Plan,
+        engine: str,
+        np_: int,
+        start_steps: int,
+        show: bool,
+        atoms_initial: int | None,
+    ) -> None:
         self.rundir, self.settings, self.plan, self.engine, self.np = rundir, settings, plan, engine, np_
         self.start_steps = start_steps
         self.steps_done = start_steps
@@ -31,20 +40,40 @@ class Progress:
         self.unit = "cycles" if spc else "steps"
         if show:
             from tqdm.auto import tqdm
+
             total = plan.total_steps / self.scale
-            fmt = ("{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} " + self.unit
-                   + " [{elapsed}<{remaining}, {rate_fmt}{postfix}]")
-            self._bar = tqdm(total=total, initial=start_steps / self.scale, desc=f"run {rundir.name}",
-                             unit=self.unit[:-1], bar_format=fmt, file=sys.stderr, dynamic_ncols=True,
-                             mininterval=0.5)
+            fmt = (
+                "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} "
+                + self.unit
+                + " [{elapsed}<{remaining}, {rate_fmt}{postfix}]"
+            )
+            self._bar = tqdm(
+                total=total,
+                initial=start_steps / self.scale,
+                desc=f"run {rundir.name}",
+                unit=self.unit[:-1],
+                bar_format=fmt,
+                file=sys.stderr,
+                dynamic_ncols=True,
+                mininterval=0.5,
+            )
 
     def status(self, state: str, reason: str | None = None) -> None:
         """Write ``status.json`` with the progress so far."""
-        write_status(self.rundir, state, engine=self.engine, reason=reason,
-                     cycles_done=self.settings.cycles(self.step), step=self.step,
-                     steps_done=self.steps_done, total_steps=self.plan.total_steps, np=self.np,
-                     atoms_initial=self.atoms_initial, lost_atoms=self.lost_atoms,
-                     escaped_grains=self.escaped)
+        write_status(
+            self.rundir,
+            state,
+            engine=self.engine,
+            reason=reason,
+            cycles_done=self.settings.cycles(self.step),
+            step=self.step,
+            steps_done=self.steps_done,
+            total_steps=self.plan.total_steps,
+            np=self.np,
+            atoms_initial=self.atoms_initial,
+            lost_atoms=self.lost_atoms,
+            escaped_grains=self.escaped,
+        )
 
     def chunk(self, chunk: Chunk, step: int, atoms: int | None) -> None:
         """Record a finished chunk."""

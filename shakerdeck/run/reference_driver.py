@@ -33,20 +33,32 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     from shakerdeck.reference import run_reference as reference_run
     from shakerdeck.reference.rundir import CHECKPOINT
 
-    if resume and not (rundir / CHECKPOINT).is_file():   # killed, not interrupted: nothing to continue from
-        print(f"shakerdeck: {rundir}: no reference checkpoint ({CHECKPOINT}) to continue from; --resume starts "
-              "it over", file=sys.stderr)
+    if resume and not (rundir / CHECKPOINT).is_file():  # killed, not interrupted: nothing to continue from
+        print(
+            f"shakerdeck: {rundir}: no reference checkpoint ({CHECKPOINT}) to continue from; --resume starts it over",
+            file=sys.stderr,
+        )
 
     settings = Settings.from_rundir(rundir)
     bar = None
     if progress:
         from tqdm.auto import tqdm
+
         bar = tqdm(desc=f"reference {rundir.name}", unit="step", file=sys.stderr, mininterval=0.5)
     last: dict[str, Any] = {"done": 0, "total": None, "written": -float("inf")}
 
     def status(state: str, reason: str | None = None) -> None:
-        write_status(rundir, state, engine="reference", reason=reason, cycles_done=settings.cycles(last["done"]),
-                     step=last["done"], steps_done=last["done"], total_steps=last["total"], np=1)
+        write_status(
+            rundir,
+            state,
+            engine="reference",
+            reason=reason,
+            cycles_done=settings.cycles(last["done"]),
+            step=last["done"],
+            steps_done=last["done"],
+            total_steps=last["total"],
+            np=1,
+        )
 
     def report(done: int, total: int | None = None, *_: Any, **__: Any) -> None:
         if bar is not None:
@@ -55,22 +67,24 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
             bar.update(done - bar.n)
         last["done"], last["total"] = int(done), total
         now = time.monotonic()
-        if now - last["written"] >= STATUS_SECONDS:   # chunks are short: progress in status.json twice a second
+        if now - last["written"] >= STATUS_SECONDS:  # chunks are short: progress in status.json twice a second
             last["written"] = now
             status("running")
 
-    def stuck(signum: int) -> None:   # from the watchdog: one chunk holds the main thread
+    def stuck(signum: int) -> None:  # from the watchdog: one chunk holds the main thread
         reason = f"terminated by signal {signum} while the engine was busy (stopped by the watchdog)"
-        print(f"shakerdeck: {rundir}: cancelled ({reason}); `shakerdeck run {rundir} --resume` starts it over",
-              file=sys.stderr, flush=True)
+        print(
+            f"shakerdeck: {rundir}: cancelled ({reason}); `shakerdeck run {rundir} --resume` starts it over",
+            file=sys.stderr,
+            flush=True,
+        )
         status("cancelled", reason)
 
     status("running")
     t0 = time.monotonic()
     try:
         with deferred_signals(on_stuck=stuck, grace=REFERENCE_GRACE) as pending:
-            reference_run(rundir, progress=report, resume=resume, between=pending,
-                          chunk_steps=chunk_steps(rundir))
+            reference_run(rundir, progress=report, resume=resume, between=pending, chunk_steps=chunk_steps(rundir))
         out = RunOutcome("done", None, 0, rundir)
     except (KeyboardInterrupt, CancelledError) as exc:
         out = RunOutcome("cancelled", str(exc) or "interrupted (SIGINT)", 130, rundir)
@@ -79,7 +93,7 @@ def run_reference(rundir: Path, np_: int, resume: bool, progress: bool) -> RunOu
     except UserError:
         status("failed", "bad input")
         raise
-    except Exception as exc:   # a shakerdeck bug: nothing half-done may look complete, then the traceback
+    except Exception as exc:  # a shakerdeck bug: nothing half-done may look complete, then the traceback
         status("failed", f"internal error ({type(exc).__name__}); see the traceback")
         raise
     finally:

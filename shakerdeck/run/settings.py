@@ -23,7 +23,7 @@ class Settings:
     restart_every_chunks: int = 1
     grain_types: tuple[int, ...] = ()
     wall_types: tuple[int, ...] = ()
-    ceiling: float | None = None     # the lid's inner face (cm): grains above it have left the container
+    ceiling: float | None = None  # the lid's inner face (cm): grains above it have left the container
     plates: tuple[float, float] | None = None  # 3D slab: the plates' inner faces (front, back) in z (cm)
     v_pass_wall: float | None = None  # cm/s: a grain this fast passes through a wall (derived.v_pass_wall)
     manifest: Manifest = field(default_factory=lambda: Manifest(present=False))
@@ -59,4 +59,3 @@ class Settings:
         if not self.steps_per_cycle:
             return 0
         return max(0, (int(step) - self.shake_start_step) // self.steps_per_cycle)
-

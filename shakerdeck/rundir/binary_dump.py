@@ -91,13 +91,12 @@ def read_header(fh: BinaryIO) -> dict[str, Any]:
     unit_len = _INT.unpack(read_exact(fh, 4))[0]
     if unit_len:
         read_exact(fh, unit_len)
-    if read_exact(fh, 1)[0]:   # time flag, then the time
+    if read_exact(fh, 1)[0]:  # time flag, then the time
         read_exact(fh, 8)
     col_len = _INT.unpack(read_exact(fh, 4))[0]
     columns = tuple(read_exact(fh, col_len).decode("ascii").split())
     nchunk = _INT.unpack(read_exact(fh, 4))[0]
-    return {"step": step, "natoms": natoms, "bounds": bounds, "nfield": nfield, "columns": columns,
-            "nchunk": nchunk}
+    return {"step": step, "natoms": natoms, "bounds": bounds, "nfield": nfield, "columns": columns, "nchunk": nchunk}
 
 
 def skip_chunks(fh: BinaryIO, nchunk: int, size: int) -> int:
@@ -148,8 +147,13 @@ def frame_spans(path: str | os.PathLike[str]) -> list[Span]:
     return out
 
 
-def frame_bytes(step: int, columns: Sequence[str], table: np.ndarray, box: Sequence[tuple[float, float]],
-                bounds_flags: str = "pp ff pp") -> bytes:
+def frame_bytes(
+    step: int,
+    columns: Sequence[str],
+    table: np.ndarray,
+    box: Sequence[tuple[float, float]],
+    bounds_flags: str = "pp ff pp",
+) -> bytes:
     """One frame as LAMMPS writes it from one process, without units or time in its header.
 
     ``table``: natoms × len(columns) values (written as doubles, row by row); ``box``: (lo, hi) of x, y, z (cm);

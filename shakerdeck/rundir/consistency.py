@@ -33,7 +33,7 @@ from shakerdeck.deck.parse import Command, Variables, read_commands, resolved_wo
 from shakerdeck.errors import UserError
 from shakerdeck.rundir.manifest import Manifest
 
-RTOL = 1e-8      # the decks print numbers with 10 significant digits
+RTOL = 1e-8  # the decks print numbers with 10 significant digits
 PLUGIN_PAIR = "gran/hertz/viscoelastic"
 PLUGIN_WALL = "wall/hertz/viscoelastic"
 
@@ -55,8 +55,10 @@ MANIFEST_PATHS: dict[str, tuple[str, ...]] = {
     "period": ("drive.period", "derived.period"),
     "frequency": ("drive.frequency", "physics.frequency", "spec.drive.frequency"),
     "timestep": ("timestep", "derived.timestep"),
-    "xplane_lo": ("walls.flat.xplane.0",), "xplane_hi": ("walls.flat.xplane.1",),
-    "yplane_lo": ("walls.flat.yplane.0",), "yplane_hi": ("walls.flat.yplane.1",),
+    "xplane_lo": ("walls.flat.xplane.0",),
+    "xplane_hi": ("walls.flat.xplane.1",),
+    "yplane_lo": ("walls.flat.yplane.0",),
+    "yplane_hi": ("walls.flat.yplane.1",),
     "ymin": ("walls.flat.ymin",),
     "settle_steps": ("phases.settle_steps", "derived.settle_steps"),
     "transient_steps": ("phases.transient_steps", "derived.transient_steps"),
@@ -137,8 +139,7 @@ _FUSED_KEYS = (*_WALL_KEYS, "flat", "gravity", "spin", "inertia")
 FUSED_FIX = "shaker/integrate"
 
 
-def _keyword_values(words: Sequence[str], start: int,
-                    keys: Sequence[str] = _WALL_KEYS) -> dict[str, list[str]]:
+def _keyword_values(words: Sequence[str], start: int, keys: Sequence[str] = _WALL_KEYS) -> dict[str, list[str]]:
     """``keyword v1 v2 ...`` options after ``start`` (the words up to the next keyword of ``keys``)."""
     out: dict[str, list[str]] = {}
     key = None
@@ -189,8 +190,14 @@ def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) ->
                 out.append((key, opts[opts.index(key) + 1] if key in opts[:-1] else default, cmd))
         elif name == "pair_coeff" and exact and len(words) >= 8:
             out.extend((k, v, cmd) for k, v in _coefficients(words, 3, variables).items())
-        elif name == "set" and exact and len(words) >= 5 and words[1] == "type" and words[2] in grain_types \
-                and words[3] in ("density", "density/disc"):
+        elif (
+            name == "set"
+            and exact
+            and len(words) >= 5
+            and words[1] == "type"
+            and words[2] in grain_types
+            and words[3] in ("density", "density/disc")
+        ):
             out.append(("density", _num(words, 4, variables), cmd))
         elif name == "fix" and len(words) > 4:
             style = words[3]
@@ -202,7 +209,7 @@ def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) ->
                 out.append(("period", period, cmd))
                 if period:
                     out.append(("frequency", 1.0 / period, cmd))
-            elif style == FUSED_FIX:   # the fused fix: gravity, the flat walls and the drive in one command
+            elif style == FUSED_FIX:  # the fused fix: gravity, the flat walls and the drive in one command
                 fused = _keyword_values(words, 4, _FUSED_KEYS)
                 if fused.get("gravity"):
                     out.append(("gravity", to_float(fused["gravity"][0], variables), cmd))
@@ -215,8 +222,9 @@ def deck_quantities(commands: Iterable[Command], manifest: Mapping[str, Any]) ->
     return [(k, v, c) for k, v, c in out if v is not None or k.startswith(("xplane", "yplane"))]  # NULL planes
 
 
-def _flat_walls(opts: dict[str, list[str]], variables: Variables, cmd: Command,
-                wiggle_at: int) -> list[tuple[str, Any, Command]]:
+def _flat_walls(
+    opts: dict[str, list[str]], variables: Variables, cmd: Command, wiggle_at: int
+) -> list[tuple[str, Any, Command]]:
     """The planes, ``ymin`` and the drive (``wiggle [GROUP] dim A T``: A at ``wiggle_at``) of a wall keyword list."""
     out: list[tuple[str, Any, Command]] = []
     for plane in ("xplane", "yplane"):
@@ -279,8 +287,10 @@ def check_deck(rundir: str | Path, manifest: Mapping[str, Any], deck: Path | Non
     if found:
         others = list(dict.fromkeys(m.field for m in found[1:] if m.field != found[0].field))
         more = f" (also {', '.join(others[:3])}{', ...' if len(others) > 3 else ''})" if others else ""
-        raise UserError(f"{rundir}: {found[0].text()}{more}: the two files disagree (edited after generate?); "
-                        f"regenerate the folder with `shakerdeck generate SPEC -o {rundir} --force`")
+        raise UserError(
+            f"{rundir}: {found[0].text()}{more}: the two files disagree (edited after generate?); "
+            f"regenerate the folder with `shakerdeck generate SPEC -o {rundir} --force`"
+        )
 
 
 def dump_mismatch(steps: Sequence[int], manifest: Mapping[str, Any], done: bool) -> str | None:
@@ -303,10 +313,14 @@ def dump_mismatch(steps: Sequence[int], manifest: Mapping[str, Any], done: bool)
     foreign = [s for s in unique if s < start or s > end or (s - start) % every]
     where = f"the manifest's average phase is steps {start}..{end} every {every} ({expected} frames)"
     if foreign:
-        return (f"holds steps {unique[0]}..{unique[-1]} ({len(unique)} frames, {len(foreign)} of them off its "
-                f"steps, first {foreign[0]}) but {where}: the dump belongs to another run")
+        return (
+            f"holds steps {unique[0]}..{unique[-1]} ({len(unique)} frames, {len(foreign)} of them off its "
+            f"steps, first {foreign[0]}) but {where}: the dump belongs to another run"
+        )
     if done and len(unique) != expected:
         missing = sorted(set(range(start, end + 1, every)) - set(unique))
-        return (f"holds {len(unique)} of the {expected} frames (steps {unique[0]}..{unique[-1]}, first missing "
-                f"{missing[0]}) although the run is done ({where}): the dump was cut or replaced")
+        return (
+            f"holds {len(unique)} of the {expected} frames (steps {unique[0]}..{unique[-1]}, first missing "
+            f"{missing[0]}) although the run is done ({where}): the dump was cut or replaced"
+        )
     return None

@@ -86,7 +86,7 @@ def trim_dump(path: Path, after_step: int) -> int:
                 fh.truncate(start)
             removed = len(frames) - k
             break
-    with open(path, "r+b") as fh:   # a cut-off last line must not swallow the next frame's header
+    with open(path, "r+b") as fh:  # a cut-off last line must not swallow the next frame's header
         fh.seek(0, os.SEEK_END)
         if fh.tell() > 0:
             fh.seek(-1, os.SEEK_END)
@@ -159,7 +159,7 @@ def dedupe_dump(path: Path) -> int:
         steps.append(step)
     removed = len(frames) - len(keep)
     if removed:
-        write_bytes_atomic(path, data[:frames[0][1]] + b"".join(keep), durable=False)
+        write_bytes_atomic(path, data[: frames[0][1]] + b"".join(keep), durable=False)
     return removed
 
 
@@ -256,9 +256,16 @@ def finish_dumps(rundir: Path, commands: list[Command]) -> None:
 # final state
 
 
-def count_escaped(types: np.ndarray, x: np.ndarray, y: np.ndarray, grain_types: tuple[int, ...],
-                  wall_types: tuple[int, ...], ceiling: float | None = None, z: np.ndarray | None = None,
-                  plates: tuple[float, float] | None = None) -> int | None:
+def count_escaped(
+    types: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    grain_types: tuple[int, ...],
+    wall_types: tuple[int, ...],
+    ceiling: float | None = None,
+    z: np.ndarray | None = None,
+    plates: tuple[float, float] | None = None,
+) -> int | None:
     """Grains outside the container: x beyond the outermost wall particles, or y above ``ceiling`` (the lid's
     inner face; default: the highest wall particle, for containers walled with particles all the way up), or in
     a 3D slab with plates (``plates`` = the inner faces (front, back), with ``z``) a centre beyond a plate.
@@ -282,7 +289,7 @@ def read_final_dump(path: Path) -> dict[str, np.ndarray]:
     lines = path.read_text().splitlines()
     k = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
     cols = lines[k].split()[2:]
-    data = np.array([ln.split() for ln in lines[k + 1:] if ln.strip()], dtype=float).reshape(-1, len(cols))
+    data = np.array([ln.split() for ln in lines[k + 1 :] if ln.strip()], dtype=float).reshape(-1, len(cols))
     out = {c: data[:, i] for i, c in enumerate(cols)}
     order = np.argsort(out["id"]) if "id" in out else slice(None)
     return {c: v[order] for c, v in out.items()}

@@ -43,9 +43,11 @@ def resume_hint(rundir: Path, state: str) -> str | None:
         if list_restarts(rundir):
             return f"fix the cause, then shakerdeck run {rundir} --resume (or --force to start over)"
         return f"fix the cause, then shakerdeck run {rundir} --force"
-    return {"generated": f"shakerdeck run {rundir}",
-            STALE: f"shakerdeck run {rundir} --resume",
-            "cancelled": f"shakerdeck run {rundir} --resume"}.get(state)
+    return {
+        "generated": f"shakerdeck run {rundir}",
+        STALE: f"shakerdeck run {rundir} --resume",
+        "cancelled": f"shakerdeck run {rundir} --resume",
+    }.get(state)
 
 
 @dataclass(frozen=True)
@@ -72,9 +74,18 @@ def run_state(rundir: str | Path) -> RunState:
         return RunState(path, state, status)
     alive = process_alive(path, status)
     if alive is False:
-        return RunState(path, STALE, status, f"status.json says running for pid {status.get('pid', '?')}, but no "
-                                             "process holds the run lock: it was killed or its node crashed")
+        return RunState(
+            path,
+            STALE,
+            status,
+            f"status.json says running for pid {status.get('pid', '?')}, but no "
+            "process holds the run lock: it was killed or its node crashed",
+        )
     if alive is None:
-        return RunState(path, state, status, f"on host {status.get('host')}: cannot check from "
-                                             f"{socket.gethostname()} whether it still runs")
+        return RunState(
+            path,
+            state,
+            status,
+            f"on host {status.get('host')}: cannot check from {socket.gethostname()} whether it still runs",
+        )
     return RunState(path, state, status)

@@ -61,16 +61,18 @@ def _typed(data: Mapping[str, Any], path: str, kind: type | tuple[type, ...], so
     else:
         ok = isinstance(cur, kind)
     if not ok:
-        raise UserError(f"{_where(source, path)} is {cur!r}, not {what}: regenerate the run folder with "
-                        "`shakerdeck generate`")
+        raise UserError(
+            f"{_where(source, path)} is {cur!r}, not {what}: regenerate the run folder with `shakerdeck generate`"
+        )
     return cur
 
 
 def _int(data: Mapping[str, Any], path: str, source: str) -> int | None:
     value = _typed(data, path, _NUMBER, source, "an integer")
     if value is not None and value != int(value):
-        raise UserError(f"{_where(source, path)} is {value!r}, not an integer: regenerate the run folder with "
-                        "`shakerdeck generate`")
+        raise UserError(
+            f"{_where(source, path)} is {value!r}, not an integer: regenerate the run folder with `shakerdeck generate`"
+        )
     return None if value is None else int(value)
 
 
@@ -92,8 +94,10 @@ def _ints(data: Mapping[str, Any], path: str, source: str) -> tuple[int, ...] | 
     if value is None:
         return None
     if not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
-        raise UserError(f"{_where(source, path)} is {value!r}, not a list of integers: regenerate the run folder "
-                        "with `shakerdeck generate`")
+        raise UserError(
+            f"{_where(source, path)} is {value!r}, not a list of integers: regenerate the run folder "
+            "with `shakerdeck generate`"
+        )
     return tuple(value)
 
 
@@ -165,9 +169,13 @@ def _dump_block(data: Mapping[str, Any], key: str, source: str) -> DumpBlock | N
     if _block(data, key, source) is None:
         return None
     columns = _typed(data, f"{key}.columns", list, source, "a list of column names")
-    return DumpBlock(file=_str(data, f"{key}.file", source), every_steps=_int(data, f"{key}.every_steps", source),
-                     columns=tuple(str(c) for c in columns) if columns is not None else None,
-                     group=_str(data, f"{key}.group", source), frames=_int(data, f"{key}.frames", source))
+    return DumpBlock(
+        file=_str(data, f"{key}.file", source),
+        every_steps=_int(data, f"{key}.every_steps", source),
+        columns=tuple(str(c) for c in columns) if columns is not None else None,
+        group=_str(data, f"{key}.group", source),
+        frames=_int(data, f"{key}.frames", source),
+    )
 
 
 def _section(block: Any, key: str) -> dict[str, Any]:
@@ -187,21 +195,54 @@ def _present(*parts: Mapping[str, Any], nullable: tuple[str, ...] = ()) -> dict[
 
 
 #: schema 1's ``physics`` block, key by key, and where schema 2 holds each value (the spec's section, or derived)
-PHYSICS_HOMES = (("y_reduced", "material"), ("B", "derived"), ("gamma_n", "material"), ("gamma_s", "material"),
-                 ("mu", "material"), ("limit_damping", "material"), ("wall_mass", "material"),
-                 ("mass_model", "system"), ("density", "system"), ("gravity", "system"), ("dimension", "system"),
-                 ("amplitude", "drive"), ("frequency", "drive"), ("rotation", "material"), ("torque", "material"))
+PHYSICS_HOMES = (
+    ("y_reduced", "material"),
+    ("B", "derived"),
+    ("gamma_n", "material"),
+    ("gamma_s", "material"),
+    ("mu", "material"),
+    ("limit_damping", "material"),
+    ("wall_mass", "material"),
+    ("mass_model", "system"),
+    ("density", "system"),
+    ("gravity", "system"),
+    ("dimension", "system"),
+    ("amplitude", "drive"),
+    ("frequency", "drive"),
+    ("rotation", "material"),
+    ("torque", "material"),
+)
 
 
 #: the numbers of a schema-2 file that the typed sections read (through :func:`layout1`), checked at their home
-_HOME_NUMBERS = ("derived.timestep", "derived.period", "derived.wall_height", "derived.bed_height_estimate",
-                 "derived.depth", "derived.B", "spec.drive.amplitude", "spec.drive.frequency", "spec.system.width",
-                 "spec.material.gamma_n")
-_HOME_INTEGERS = ("derived.settle_steps", "derived.shake_start_step", "derived.transient_steps",
-                  "derived.average_steps", "derived.average_start_step", "derived.steps_per_cycle",
-                  "derived.dump_every_steps", "derived.n_dump_frames", "derived.restart_every_steps",
-                  "derived.n_grains_slab", "spec.run.transient_cycles", "spec.run.average_cycles",
-                  "spec.system.dimension", "spec.system.n_grains")
+_HOME_NUMBERS = (
+    "derived.timestep",
+    "derived.period",
+    "derived.wall_height",
+    "derived.bed_height_estimate",
+    "derived.depth",
+    "derived.B",
+    "spec.drive.amplitude",
+    "spec.drive.frequency",
+    "spec.system.width",
+    "spec.material.gamma_n",
+)
+_HOME_INTEGERS = (
+    "derived.settle_steps",
+    "derived.shake_start_step",
+    "derived.transient_steps",
+    "derived.average_steps",
+    "derived.average_start_step",
+    "derived.steps_per_cycle",
+    "derived.dump_every_steps",
+    "derived.n_dump_frames",
+    "derived.restart_every_steps",
+    "derived.n_grains_slab",
+    "spec.run.transient_cycles",
+    "spec.run.average_cycles",
+    "spec.system.dimension",
+    "spec.system.n_grains",
+)
 
 
 def layout1(data: Mapping[str, Any]) -> dict[str, Any]:
@@ -224,43 +265,70 @@ def layout1(data: Mapping[str, Any]) -> dict[str, Any]:
         out["shakerdeck_version"] = versions["shakerdeck"]
     homes = {"material": material, "system": system, "drive": drive, "derived": d}
     out["physics"] = _present({key: homes[home].get(key) for key, home in PHYSICS_HOMES})
-    out["drive"] = _present({"amplitude": drive.get("amplitude"), "frequency": drive.get("frequency"),
-                                 "period": d.get("period")}, _section(data, "drive"),
-                            {"phase_origin_step": d.get("shake_start_step")})
+    out["drive"] = _present(
+        {"amplitude": drive.get("amplitude"), "frequency": drive.get("frequency"), "period": d.get("period")},
+        _section(data, "drive"),
+        {"phase_origin_step": d.get("shake_start_step")},
+    )
     if "dimension" in system:
         out["dimension"] = system["dimension"]
     if "timestep" in d:
         out["timestep"] = d["timestep"]
-    out["phases"] = _present({
-        "settle_steps": d.get("settle_steps"), "transient_cycles": run.get("transient_cycles"),
-        "average_cycles": run.get("average_cycles"), "shake_start_step": d.get("shake_start_step"),
-        "transient_steps": d.get("transient_steps"), "average_steps": d.get("average_steps"),
-        "average_start_step": d.get("average_start_step"), "steps_per_cycle": d.get("steps_per_cycle")})
+    out["phases"] = _present(
+        {
+            "settle_steps": d.get("settle_steps"),
+            "transient_cycles": run.get("transient_cycles"),
+            "average_cycles": run.get("average_cycles"),
+            "shake_start_step": d.get("shake_start_step"),
+            "transient_steps": d.get("transient_steps"),
+            "average_steps": d.get("average_steps"),
+            "average_start_step": d.get("average_start_step"),
+            "steps_per_cycle": d.get("steps_per_cycle"),
+        }
+    )
     width, height, depth = system.get("width"), d.get("wall_height"), d.get("depth")
     faces = _present({"left": 0.0, "right": width, "bottom": 0.0, "lid": height})
     if system.get("dimension") == 3 and walls.get("front") != "periodic" and depth is not None:
         faces.update(front=0.0, back=depth)
-    out["container"] = _present({"width": width, "wall_height": height,
-                                     "n_grains": d.get("n_grains_slab", system.get("n_grains"))},
-                                _section(data, "container"), {"inner_faces": faces})
+    out["container"] = _present(
+        {"width": width, "wall_height": height, "n_grains": d.get("n_grains_slab", system.get("n_grains"))},
+        _section(data, "container"),
+        {"inner_faces": faces},
+    )
     if isinstance(data.get("walls"), dict):
         w = data["walls"]
-        out["walls"] = _present({"side": walls.get("side"), "bottom": walls.get("bottom"),
-                                 "side_radius": walls.get("side_radius"), "bottom_radius": walls.get("bottom_radius"),
-                                 "side_radius_range": w.get("side_radius_range"),
-                                 "bottom_radius_range": w.get("bottom_radius_range"), "upper": walls.get("upper"),
-                                 "height": height, "rough_height": w.get("rough_height")},
-                                {"flat": w["flat"]} if "flat" in w else {},
-                                {"bed_height": d.get("bed_height_estimate")}, w, nullable=("flat",))
+        out["walls"] = _present(
+            {
+                "side": walls.get("side"),
+                "bottom": walls.get("bottom"),
+                "side_radius": walls.get("side_radius"),
+                "bottom_radius": walls.get("bottom_radius"),
+                "side_radius_range": w.get("side_radius_range"),
+                "bottom_radius_range": w.get("bottom_radius_range"),
+                "upper": walls.get("upper"),
+                "height": height,
+                "rough_height": w.get("rough_height"),
+            },
+            {"flat": w["flat"]} if "flat" in w else {},
+            {"bed_height": d.get("bed_height_estimate")},
+            w,
+            nullable=("flat",),
+        )
     if isinstance(data.get("slab"), dict):
         sl = data["slab"]
-        out["slab"] = _present({"depth": depth, "depth_diameters": sl.get("depth_diameters"),
-                                    "front": walls.get("front")}, {k: v for k, v in sl.items() if k != "cost_ratio"},
-                               {"n_grains_per": system.get("n_grains_per")}, sl)
+        out["slab"] = _present(
+            {"depth": depth, "depth_diameters": sl.get("depth_diameters"), "front": walls.get("front")},
+            {k: v for k, v in sl.items() if k != "cost_ratio"},
+            {"n_grains_per": system.get("n_grains_per")},
+            sl,
+        )
     if isinstance(data.get("dump"), dict):
         dump = data["dump"]
-        out["dump"] = _present({"file": dump.get("file"), "every_steps": d.get("dump_every_steps")}, dump,
-                               {"frames": d.get("n_dump_frames")})
+        out["dump"] = _present(
+            {"file": dump.get("file"), "every_steps": d.get("dump_every_steps")},
+            dump,
+            {"frames": d.get("n_dump_frames")},
+        )
     if isinstance(data.get("restart"), dict):
         out["restart"] = _present(data["restart"], {"every_steps": d.get("restart_every_steps")})
     return out
@@ -305,7 +373,7 @@ class Manifest(Mapping[str, Any]):
     recorded_timestep: float | None = None
 
     def __post_init__(self) -> None:
-        if not self.view and self.raw:   # built in memory from a schema-1 object
+        if not self.view and self.raw:  # built in memory from a schema-1 object
             object.__setattr__(self, "view", self.raw)
 
     # -- reading and writing -------------------------------------------------------------------------------
@@ -318,11 +386,13 @@ class Manifest(Mapping[str, Any]):
             raise UserError(f"{source} is not a JSON object; regenerate the run directory")
         schema = _int(data, "manifest_schema", source) or 1
         if schema > SCHEMA_VERSION:
-            raise UserError(f"{source} has manifest_schema {schema}, newer than this shakerdeck reads "
-                            f"({SCHEMA_VERSION}): update shakerdeck")
+            raise UserError(
+                f"{source} has manifest_schema {schema}, newer than this shakerdeck reads "
+                f"({SCHEMA_VERSION}): update shakerdeck"
+            )
         for block in ("spec", "derived", "drive", "container", "walls", "slab", "dump", "restart", "versions"):
-            _block(data, block, source)   # the blocks layout1() rebuilds from: objects, or a one-line error
-        if schema >= 2:   # the homes layout1() copies from: checked where the file holds them, by their path
+            _block(data, block, source)  # the blocks layout1() rebuilds from: objects, or a one-line error
+        if schema >= 2:  # the homes layout1() copies from: checked where the file holds them, by their path
             for key in _HOME_NUMBERS:
                 _float(data, key, source)
             for key in _HOME_INTEGERS:
@@ -334,37 +404,62 @@ class Manifest(Mapping[str, Any]):
             phases = Phases(**{k: _int(data, f"phases.{k}", s) for k in Phases.__dataclass_fields__})
         drive = None
         if _block(data, "drive", s) is not None:
-            drive = DriveBlock(amplitude=_float(data, "drive.amplitude", s),
-                               frequency=_float(data, "drive.frequency", s),
-                               period=_float(data, "drive.period", s), axis=_str(data, "drive.axis", s),
-                               phase_origin_step=_int(data, "drive.phase_origin_step", s))
+            drive = DriveBlock(
+                amplitude=_float(data, "drive.amplitude", s),
+                frequency=_float(data, "drive.frequency", s),
+                period=_float(data, "drive.period", s),
+                axis=_str(data, "drive.axis", s),
+                phase_origin_step=_int(data, "drive.phase_origin_step", s),
+            )
         types = None
         if _block(data, "types", s) is not None:
             types = Types(grain=_ints(data, "types.grain", s), wall=_ints(data, "types.wall", s))
         container = None
         if _block(data, "container", s) is not None:
             faces = _block(data, "container.inner_faces", s) or {}
-            container = Container(width=_float(data, "container.width", s),
-                                  wall_height=_float(data, "container.wall_height", s),
-                                  n_grains=_int(data, "container.n_grains", s),
-                                  n_wall_particles=_int(data, "container.n_wall_particles", s),
-                                  inner_faces={k: float(_float(data, f"container.inner_faces.{k}", s) or 0.0)
-                                               for k, v in faces.items() if v is not None})
+            container = Container(
+                width=_float(data, "container.width", s),
+                wall_height=_float(data, "container.wall_height", s),
+                n_grains=_int(data, "container.n_grains", s),
+                n_wall_particles=_int(data, "container.n_wall_particles", s),
+                inner_faces={
+                    k: float(_float(data, f"container.inner_faces.{k}", s) or 0.0)
+                    for k, v in faces.items()
+                    if v is not None
+                },
+            )
         _block(data, "files", s)
         _int(data, "dimension", s)
         return cls(
-            raw=raw, view=data, path=path, schema=schema,
-            shakerdeck_version=_str(data, "shakerdeck_version", s), created=_str(data, "created", s),
-            seed=_int(data, "seed", s), walls_seed=_int(data, "walls_seed", s), engine=_str(data, "engine", s),
-            model=_str(data, "model", s), template=_str(data, "template", s),
-            template_hash=_str(data, "template_hash", s), spec=_block(data, "spec", s),
-            derived=_block(data, "derived", s), physics=_block(data, "physics", s), walls=_block(data, "walls", s),
+            raw=raw,
+            view=data,
+            path=path,
+            schema=schema,
+            shakerdeck_version=_str(data, "shakerdeck_version", s),
+            created=_str(data, "created", s),
+            seed=_int(data, "seed", s),
+            walls_seed=_int(data, "walls_seed", s),
+            engine=_str(data, "engine", s),
+            model=_str(data, "model", s),
+            template=_str(data, "template", s),
+            template_hash=_str(data, "template_hash", s),
+            spec=_block(data, "spec", s),
+            derived=_block(data, "derived", s),
+            physics=_block(data, "physics", s),
+            walls=_block(data, "walls", s),
             slab=_block(data, "slab", s),
-            versions=_block(data, "versions", s), drive=drive, phases=phases,
-            dump=_dump_block(data, "dump", s), movie_dump=_dump_block(data, "movie_dump", s), types=types,
-            container=container, files=Files(deck=_str(data, "files.deck", s), data=_str(data, "files.data", s)),
-            recorded_timestep=_float(data, "timestep", s) if "timestep" in data
-            else _float(data, "derived.timestep", s))
+            versions=_block(data, "versions", s),
+            drive=drive,
+            phases=phases,
+            dump=_dump_block(data, "dump", s),
+            movie_dump=_dump_block(data, "movie_dump", s),
+            types=types,
+            container=container,
+            files=Files(deck=_str(data, "files.deck", s), data=_str(data, "files.data", s)),
+            recorded_timestep=_float(data, "timestep", s)
+            if "timestep" in data
+            else _float(data, "derived.timestep", s),
+        )
 
     @classmethod
     def read(cls, rundir: str | os.PathLike[str], *, missing: str | None = None) -> Manifest:
@@ -441,8 +536,11 @@ class Manifest(Mapping[str, Any]):
     def dimension(self) -> int | None:
         """2 or 3: the recorded spec's ``system.dimension`` (schema 1: ``physics.dimension``, else
         ``dimension``, else the spec's)."""
-        for value in ((self.physics or {}).get("dimension"), self.view.get("dimension"),
-                      self._spec_value("system", "dimension")):
+        for value in (
+            (self.physics or {}).get("dimension"),
+            self.view.get("dimension"),
+            self._spec_value("system", "dimension"),
+        ):
             if isinstance(value, _NUMBER) and not isinstance(value, bool):
                 return int(value)
         return None
@@ -472,8 +570,21 @@ class Manifest(Mapping[str, Any]):
         """The run's identity as the analysis records it (``pattern.json``, ``fields.nc``): version, creation,
         seed, engine, model, versions, template hash and the ``physics``, ``phases`` and ``drive`` blocks, in
         schema 1's shape whatever the file's layout (so an analysis output does not depend on it)."""
-        return {k: self.view.get(k) for k in ("shakerdeck_version", "created", "seed", "engine", "model",
-                                              "versions", "template_hash", "physics", "phases", "drive")}
+        return {
+            k: self.view.get(k)
+            for k in (
+                "shakerdeck_version",
+                "created",
+                "seed",
+                "engine",
+                "model",
+                "versions",
+                "template_hash",
+                "physics",
+                "phases",
+                "drive",
+            )
+        }
 
     @property
     def steps_per_cycle(self) -> int | None:

@@ -28,10 +28,10 @@ class RestartPoint:
     file: Path
     step: int
     run_index: int
-    offset: int          # steps of run ``run_index`` done
+    offset: int  # steps of run ``run_index`` done
     atoms_initial: int | None
     deck_sha256: str
-    size: int | None = None          # bytes when written (None: side file of an older shakerdeck)
+    size: int | None = None  # bytes when written (None: side file of an older shakerdeck)
     sha256: str | None = None
 
 
@@ -67,9 +67,16 @@ def list_restarts(rundir: Path) -> list[RestartPoint]:
     for side in (rundir / RESTART_DIR).glob("restart.*.json"):
         try:
             info = json.loads(side.read_text())
-            point = RestartPoint(rundir / RESTART_DIR / info["file"], int(info["step"]), int(info["run_index"]),
-                                 int(info["offset"]), info.get("atoms_initial"), str(info["deck_sha256"]),
-                                 None if info.get("size") is None else int(info["size"]), info.get("sha256"))
+            point = RestartPoint(
+                rundir / RESTART_DIR / info["file"],
+                int(info["step"]),
+                int(info["run_index"]),
+                int(info["offset"]),
+                info.get("atoms_initial"),
+                str(info["deck_sha256"]),
+                None if info.get("size") is None else int(info["size"]),
+                info.get("sha256"),
+            )
         except (OSError, json.JSONDecodeError, KeyError, ValueError, TypeError):
             continue
         if point.file.is_file() and point.file.stat().st_size > 0:
@@ -93,26 +100,37 @@ def newest_intact(rundir: Path) -> RestartPoint | None:
         problem = damage(point)
         if problem is None:
             for note in damaged:
-                warnings.warn(f"{note}; skipped: resuming from the older {RESTART_DIR}/{point.file.name}",
-                              stacklevel=2)
+                warnings.warn(f"{note}; skipped: resuming from the older {RESTART_DIR}/{point.file.name}", stacklevel=2)
             return point
         damaged.append(f"{RESTART_DIR}/{point.file.name} is damaged ({problem})")
     if damaged:
-        raise UserError(f"{rundir}: no intact restart file to resume from ({'; '.join(damaged)}); start over "
-                        f"with `shakerdeck run {rundir} --force`")
+        raise UserError(
+            f"{rundir}: no intact restart file to resume from ({'; '.join(damaged)}); start over "
+            f"with `shakerdeck run {rundir} --force`"
+        )
     return None
 
 
-def record_restart(rundir: Path, step: int, run_index: int, offset: int, atoms_initial: int | None,
-                    sha: str, keep: int = 2) -> None:
+def record_restart(
+    rundir: Path, step: int, run_index: int, offset: int, atoms_initial: int | None, sha: str, keep: int = 2
+) -> None:
     """Write the side file of ``restart/restart.<step>`` (with the file's size and sha256) and prune all but the
     last ``keep`` restarts."""
     name = f"restart.{step}"
     restart = rundir / RESTART_DIR / name
-    write_json_atomic(rundir / RESTART_DIR / f"{name}.json",
-                      {"file": name, "step": step, "run_index": run_index, "offset": offset,
-                       "atoms_initial": atoms_initial, "deck_sha256": sha, "size": restart.stat().st_size,
-                       "sha256": file_sha256(restart)})
+    write_json_atomic(
+        rundir / RESTART_DIR / f"{name}.json",
+        {
+            "file": name,
+            "step": step,
+            "run_index": run_index,
+            "offset": offset,
+            "atoms_initial": atoms_initial,
+            "deck_sha256": sha,
+            "size": restart.stat().st_size,
+            "sha256": file_sha256(restart),
+        },
+    )
     points = list_restarts(rundir)
     for old in points[:-keep]:
         for f in (old.file, _sidecar(old.file)):

@@ -30,25 +30,34 @@ def read_status(rundir: str | Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
-        raise UserError(f"{path} is unreadable ({exc}); the run's state is lost with it: delete it, then "
-                        f"`shakerdeck run {path.parent} --resume` continues from the newest restart (keeping the "
-                        "dumps) and `--force` starts over, deleting the dumps, final.dump and restarts") from exc
+        raise UserError(
+            f"{path} is unreadable ({exc}); the run's state is lost with it: delete it, then "
+            f"`shakerdeck run {path.parent} --resume` continues from the newest restart (keeping the "
+            "dumps) and `--force` starts over, deleting the dumps, final.dump and restarts"
+        ) from exc
     if data.get("state") not in STATES:
         raise UserError(f"{path}: unknown state {data.get('state')!r}; expected one of {', '.join(STATES)}")
     return data
 
 
-def write_status(rundir: str | Path, state: str, *, engine: str | None, reason: str | None = None,
-                 cycles_done: int = 0, **extra: Any) -> dict[str, Any]:
+def write_status(
+    rundir: str | Path, state: str, *, engine: str | None, reason: str | None = None, cycles_done: int = 0, **extra: Any
+) -> dict[str, Any]:
     """Write ``status.json`` atomically; returns what was written.
 
     Extra keys (``step``, ``total_steps``, ``lost_atoms``, ``escaped_grains``, ``np``, ...) are kept as given.
     """
     if state not in STATES:
         raise ValueError(f"unknown run state {state!r}")
-    data: dict[str, Any] = {"state": state, "reason": reason, "updated": now_iso(),
-                            "cycles_done": int(cycles_done), "engine": engine,
-                            "host": socket.gethostname(), "pid": os.getpid()}
+    data: dict[str, Any] = {
+        "state": state,
+        "reason": reason,
+        "updated": now_iso(),
+        "cycles_done": int(cycles_done),
+        "engine": engine,
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+    }
     data.update(extra)
     path = Path(rundir) / STATUS_FILE
     try:

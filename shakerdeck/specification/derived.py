@@ -18,8 +18,8 @@
   Either is then lowered to T/n with n (``steps_per_cycle``) a multiple of 2 and of ``snapshots_per_cycle``,
   so that the phases 0 and π (and every snapshot) fall on exact steps.
 * A drive period needs at least ``MIN_STEPS_PER_CYCLE`` = 20 steps (refused at ``generate``,
-  :mod:`shakerdeck.specification.limits`): the time-step rule never samples the shortest contact's force pulse with fewer
-  than 20 steps (t_c/20 is the largest step it accepts), and the drive's sinusoid, which moves the walls that
+  :mod:`shakerdeck.specification.limits`): the time-step rule never samples the shortest contact's force pulse with
+  fewer than 20 steps (t_c/20 is the largest step it accepts), and the drive's sinusoid, which moves the walls that
   start those contacts, gets the same minimum. With ``auto`` (t_c/25) fewer than 20 steps per period means a
   period shorter than 0.8 t_c: the wall turns back before one collision ends, and a dump at 2 frames per cycle
   samples the drive only at sin = 0 (``frequency = 1e5``, a unit slip, gave 2 steps per cycle). Γ above
@@ -73,22 +73,24 @@ from shakerdeck.model.particles import particle_mass
 from shakerdeck.specification import sizes
 from shakerdeck.specification.schema import AUTO, Spec
 
-AUTO_DIVISOR = 25.0      # timestep = "auto": t_c / 25 (see the module docstring)
-MAX_DIVISOR = 20.0       # an explicit timestep above t_c / 20 is refused unless forced
-SKIN_FACTOR = 0.5        # neighbour skin = 0.5 r_max: at t_c/25 half the rebuilds of 0.3 r_max, ~8 % less CPU
+AUTO_DIVISOR = 25.0  # timestep = "auto": t_c / 25 (see the module docstring)
+MAX_DIVISOR = 20.0  # an explicit timestep above t_c / 20 is refused unless forced
+SKIN_FACTOR = 0.5  # neighbour skin = 0.5 r_max: at t_c/25 half the rebuilds of 0.3 r_max, ~8 % less CPU
 FUSED_SKIN_FACTOR = 0.75  # the fused deck's skin, see neighbor_settings()
 VERLET_DAMPING_LIMIT = 2.0  # LAMMPS: timestep <= 2/λ (see the module docstring)
-GEAR_DAMPING_LIMIT = 0.07   # reference engine: Gear steps <= 0.07/λ_ref (80 % of the rotation's limit 0.0877)
-BED_CONTACTS = 6            # contacts per grain in a dense 2D bed: sizes the spin-relaxation rate of the bed
-BED_CONTACTS_3D = 8         # 3D: a close packing's 12 contacts, each relaxing the spin's part across its normal:
+GEAR_DAMPING_LIMIT = 0.07  # reference engine: Gear steps <= 0.07/λ_ref (80 % of the rotation's limit 0.0877)
+BED_CONTACTS = 6  # contacts per grain in a dense 2D bed: sizes the spin-relaxation rate of the bed
+BED_CONTACTS_3D = 8  # 3D: a close packing's 12 contacts, each relaxing the spin's part across its normal:
 #                             (2/3) 12 = 8 (validate/threed.py: held_grain_3d measures it)
 
 
 def bed_contacts(dimension: int) -> int:
     """Effective contacts z of a grain in a dense bed of ``dimension`` (2 or 3) for the spin relaxation z γ_s m R²/I."""
     return BED_CONTACTS_3D if dimension == 3 else BED_CONTACTS
+
+
 MIN_STEPS_PER_CYCLE = int(MAX_DIVISOR)  # a drive period is sampled at least as finely as the shortest contact
-GAMMA_ABSURD = 1000.0       # Gamma = A omega^2 / g above this is warned about at generate (a unit slip, likely)
+GAMMA_ABSURD = 1000.0  # Gamma = A omega^2 / g above this is warned about at generate (a unit slip, likely)
 
 
 def grain_mass(spec: Spec, r: float | np.ndarray) -> float | np.ndarray:
@@ -100,8 +102,9 @@ def _scalar_or_array(a: np.ndarray) -> float | np.ndarray:
     return float(a) if np.ndim(a) == 0 else a
 
 
-def pair_effective(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wall: bool = False
-                   ) -> tuple[float | np.ndarray, float | np.ndarray]:
+def pair_effective(
+    spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wall: bool = False
+) -> tuple[float | np.ndarray, float | np.ndarray]:
     """(R_eff, m_eff of the normal motion) of a grain r1 (cm) touching a grain (or wall particle if ``wall``) r2.
 
     Wall particles move by prescription, so against one m_eff is the grain's mass whatever ``wall_mass`` says:
@@ -111,11 +114,13 @@ def pair_effective(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *
     return _scalar_or_array(contact.effective_radius(r1, r2)), _scalar_or_array(m_eff)
 
 
-def shear_mass(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wall: bool = False
-               ) -> float | np.ndarray:
+def shear_mass(spec: Spec, r1: float | np.ndarray, r2: float | np.ndarray, *, wall: bool = False) -> float | np.ndarray:
     """m_eff (g) of the shear force, eq. (3), with the spec's ``wall_mass`` (arguments as pair_effective)."""
-    return _scalar_or_array(contact.effective_mass(grain_mass(spec, r1), grain_mass(spec, r2), j_wall=wall,
-                                                   wall_mass=spec.material.wall_mass))
+    return _scalar_or_array(
+        contact.effective_mass(
+            grain_mass(spec, r1), grain_mass(spec, r2), j_wall=wall, wall_mass=spec.material.wall_mass
+        )
+    )
 
 
 def spin_ratio(mass_model: str, rotation: bool = True) -> float:
@@ -125,21 +130,24 @@ def spin_ratio(mass_model: str, rotation: bool = True) -> float:
     return 2.5 if mass_model == "sphere" else 2.0
 
 
-def spin_relaxation_rate(gamma_s: float, mass_model: str, rotation: bool = True,
-                         contacts: int = BED_CONTACTS) -> float:
+def spin_relaxation_rate(gamma_s: float, mass_model: str, rotation: bool = True, contacts: int = BED_CONTACTS) -> float:
     """Rate (1/s) at which eq. (3)'s viscous branch relaxes the spin of a grain held by ``contacts`` contacts
     with infinitely heavy partners: z γ_s m R²/I (the torque of each is −R γ_s m R ω)."""
     return contacts * gamma_s * spin_ratio(mass_model, rotation)
 
 
-def gear_substeps(dt: float, gamma_s: float, mass_model: str, rotation: bool = True, rate_other: float = 0.0,
-                  dimension: int = 2) -> int:
+def gear_substeps(
+    dt: float, gamma_s: float, mass_model: str, rotation: bool = True, rate_other: float = 0.0, dimension: int = 2
+) -> int:
     """Gear steps per step ``dt`` (s) that keep the reference engine below ``GEAR_DAMPING_LIMIT``/λ_ref, with
     λ_ref the larger of the bed's spin relaxation (:func:`bed_contacts` of ``dimension``), one contact's sliding
     relaxation and ``rate_other``."""
     ratio = spin_ratio(mass_model, rotation)
-    rate = max(spin_relaxation_rate(gamma_s, mass_model, rotation, bed_contacts(dimension)), gamma_s * (1.0 + ratio),
-               rate_other)
+    rate = max(
+        spin_relaxation_rate(gamma_s, mass_model, rotation, bed_contacts(dimension)),
+        gamma_s * (1.0 + ratio),
+        rate_other,
+    )
     return max(1, math.ceil(dt * rate / GEAR_DAMPING_LIMIT - 1e-9))
 
 
@@ -147,8 +155,10 @@ def damping_rates(spec: Spec, v_max: float) -> tuple[float, float]:
     """(λ_n, λ_t) in 1/s: the largest relaxation rates of eq. (1)'s damping and eq. (3)'s viscous shear."""
     s, m = spec.system, spec.material
     rates = []
-    for r_eff, m_eff in (pair_effective(spec, s.radius_min, s.radius_min),
-                         (s.radius_min, grain_mass(spec, s.radius_min))):  # grain pair, grain on a flat wall
+    for r_eff, m_eff in (
+        pair_effective(spec, s.radius_min, s.radius_min),
+        (s.radius_min, grain_mass(spec, s.radius_min)),
+    ):  # grain pair, grain on a flat wall
         xi = float(contact.hertz_max_compression(v_max, r_eff, m_eff, m.y_reduced))
         rates.append(m.gamma_n * math.sqrt(r_eff * xi) / m_eff)
     return max(rates), m.gamma_s * (1.0 + spin_ratio(s.mass_model, m.rotation))
@@ -180,9 +190,11 @@ def neighbor_settings(spec: Spec) -> dict[str, Any]:
         "every": 1,
         "delay": 0,
         "check": "yes",
-        "reason": (f"skin = {FUSED_SKIN_FACTOR} r_max = {skin:.4g} cm, every 1 delay 0 check yes: measured on the "
-                   "paper bed, shaken: 0.7-0.86 r_max ~3 % faster than the stock-fix deck's 0.5 r_max, every 2, "
-                   "bin size and atom sorting within 1-2 % (noise); see spec/derived.py: neighbor_settings"),
+        "reason": (
+            f"skin = {FUSED_SKIN_FACTOR} r_max = {skin:.4g} cm, every 1 delay 0 check yes: measured on the "
+            "paper bed, shaken: 0.7-0.86 r_max ~3 % faster than the stock-fix deck's 0.5 r_max, every 2, "
+            "bin size and atom sorting within 1-2 % (noise); see spec/derived.py: neighbor_settings"
+        ),
     }
 
 
@@ -216,12 +228,14 @@ def derived(spec: Spec) -> dict[str, Any]:
         if requested > t_c / MAX_DIVISOR and not r.force_timestep:
             raise UserError(
                 f"{spec.source}: [run] timestep {requested:.3g} s exceeds t_c/20 = {t_c / MAX_DIVISOR:.3g} s "
-                f"(shortest contact t_c = {t_c:.3g} s); lower it, use \"auto\", or set force_timestep = true")
+                f'(shortest contact t_c = {t_c:.3g} s); lower it, use "auto", or set force_timestep = true'
+            )
         if requested > dt_damping and not r.force_timestep:
             raise UserError(
                 f"{spec.source}: [run] timestep {requested:.3g} s exceeds the damping's stability limit "
                 f"2/lambda = {dt_damping:.3g} s (gamma_n = {m.gamma_n:g}, gamma_s = {m.gamma_s:g}); lower it, "
-                "use \"auto\", or set force_timestep = true")
+                'use "auto", or set force_timestep = true'
+            )
         dt_target = requested
         rule = "explicit"
     multiple = lcm(2, r.snapshots_per_cycle)
@@ -247,8 +261,9 @@ def derived(spec: Spec) -> dict[str, Any]:
         "froude_like": v_drive / math.sqrt(s.gravity * s.width),
         "v_max": v_max,
         "t_contact_min": t_c,
-        "v_pass_wall": min(float(contact.wall_pass_speed(r, grain_mass(spec, r), m.y_reduced))
-                           for r in (s.radius_min, s.radius_max)),
+        "v_pass_wall": min(
+            float(contact.wall_pass_speed(r, grain_mass(spec, r), m.y_reduced)) for r in (s.radius_min, s.radius_max)
+        ),
         "timestep": timestep,
         "timestep_requested": requested,
         "dt_over_tc": timestep / t_c,
@@ -260,8 +275,11 @@ def derived(spec: Spec) -> dict[str, Any]:
         "damping_rate_spin_bed": rate_spin_bed,
         "damping_rate_reference": rate_ref,
         "timestep_limit_gear": GEAR_DAMPING_LIMIT / rate_ref if rate_ref > 0 else math.inf,
-        "reference_substeps": (gear_substeps(timestep, m.gamma_s, s.mass_model, m.rotation, rate, s.dimension)
-                               if r.reference_substeps == AUTO else int(r.reference_substeps)),
+        "reference_substeps": (
+            gear_substeps(timestep, m.gamma_s, s.mass_model, m.rotation, rate, s.dimension)
+            if r.reference_substeps == AUTO
+            else int(r.reference_substeps)
+        ),
         "reference_substeps_rule": "auto" if r.reference_substeps == AUTO else "explicit",
         "steps_per_cycle": steps_per_cycle,
         "dump_every_steps": steps_per_cycle // r.snapshots_per_cycle,

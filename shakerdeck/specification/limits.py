@@ -11,7 +11,8 @@ with the field that caused it named (not at ``run``, by LAMMPS, after the alloca
 * A settling time that rounds to zero drive periods, and derived values that overflow (not finite), are
   refused too.
 * A drive period of fewer than :data:`~shakerdeck.specification.derived.MIN_STEPS_PER_CYCLE` steps is refused (why:
-  :mod:`shakerdeck.specification.derived`); Γ = Aω²/g above :data:`~shakerdeck.specification.derived.GAMMA_ABSURD` is a warning.
+  :mod:`shakerdeck.specification.derived`); Γ = Aω²/g above
+  :data:`~shakerdeck.specification.derived.GAMMA_ABSURD` is a warning.
 """
 
 from __future__ import annotations
@@ -26,11 +27,11 @@ from shakerdeck.specification import sizes
 from shakerdeck.specification.derived import GAMMA_ABSURD, MIN_STEPS_PER_CYCLE
 from shakerdeck.specification.schema import Spec
 
-MAX_RUN_STEPS = 2**31 - 1     # LAMMPS: `run N`, dump/restart/thermo intervals (int)
-MAX_TOTAL_STEPS = 2**63 - 1   # LAMMPS: the time step counter (bigint)
-BYTES_PER_ATOM = 2048         # an upper estimate for granular atoms (arrays, neighbour lists, contact history)
+MAX_RUN_STEPS = 2**31 - 1  # LAMMPS: `run N`, dump/restart/thermo intervals (int)
+MAX_TOTAL_STEPS = 2**63 - 1  # LAMMPS: the time step counter (bigint)
+BYTES_PER_ATOM = 2048  # an upper estimate for granular atoms (arrays, neighbour lists, contact history)
 GIB = 2.0**30
-WALL_SHARE_BLAMED = 10.0      # memory: the walls are named (not n_grains) when they hold 10x more particles
+WALL_SHARE_BLAMED = 10.0  # memory: the walls are named (not n_grains) when they hold 10x more particles
 
 #: derived step count -> (spec field that sets it, in the spec's words)
 _PHASE_FIELDS = {
@@ -62,9 +63,18 @@ def atoms_estimate(spec: Spec, wall_height: float) -> float:
     if s.dimension == 3:  # rows across the depth; rough plates (spacing >= 0.9 sqrt(2) 2 r_min) up to their top
         walls *= sizes.depth(spec) / (2.0 * s.radius_min) + 2.0
         if spec.walls.front == "rough":
-            top = wall_height if spec.walls.upper == "particles" else min(wall_height, max(
-                sizes.rough_wall_height(spec), sizes.AUTO_ROUGH_FACTOR * sizes.bed_height_estimate(spec),
-                sizes.fill_height(spec) + 10 * s.radius_max))
+            top = (
+                wall_height
+                if spec.walls.upper == "particles"
+                else min(
+                    wall_height,
+                    max(
+                        sizes.rough_wall_height(spec),
+                        sizes.AUTO_ROUGH_FACTOR * sizes.bed_height_estimate(spec),
+                        sizes.fill_height(spec) + 10 * s.radius_max,
+                    ),
+                )
+            )
             walls += 2.0 * (top / (1.62 * s.radius_min) + 1.0) * (s.width / (1.62 * s.radius_min) + 1.0)
     return float(sizes.grain_count(spec)) + walls
 
@@ -93,48 +103,69 @@ def check_limits(spec: Spec, d: dict[str, Any], memory: float | None = None) -> 
     walls = atoms_estimate(spec, height) - sizes.grain_count(spec)
     if memory is not None and not need <= memory and not walls <= WALL_SHARE_BLAMED * sizes.grain_count(spec):
         s = spec.system
-        raise UserError(f"{src}: the walls ([system] width = {s.width:g} cm, wall height {height:.4g} cm, lined "
-                        f"with particles down to radius_min = {s.radius_min:g} cm) need about {walls:.3g} wall "
-                        f"particles, {need / GIB:.3g} GiB of memory, more than this machine's {memory / GIB:.3g} "
-                        "GiB; lower width or wall_height, or raise radius_min")
+        raise UserError(
+            f"{src}: the walls ([system] width = {s.width:g} cm, wall height {height:.4g} cm, lined "
+            f"with particles down to radius_min = {s.radius_min:g} cm) need about {walls:.3g} wall "
+            f"particles, {need / GIB:.3g} GiB of memory, more than this machine's {memory / GIB:.3g} "
+            "GiB; lower width or wall_height, or raise radius_min"
+        )
     if memory is not None and not need <= memory:
-        raise UserError(f"{src}: [system] n_grains = {spec.system.n_grains:g} needs about {need / GIB:.3g} GiB of "
-                        f"memory (grains and wall particles), more than this machine's {memory / GIB:.3g} GiB; "
-                        "lower n_grains (or the width or wall_height)")
+        raise UserError(
+            f"{src}: [system] n_grains = {spec.system.n_grains:g} needs about {need / GIB:.3g} GiB of "
+            f"memory (grains and wall particles), more than this machine's {memory / GIB:.3g} GiB; "
+            "lower n_grains (or the width or wall_height)"
+        )
     period = float(d["period"])
     dt = float(d["timestep"])
     cause = _RULE_FIELDS.get(str(d["timestep_rule"]), "the time step rule")
     spc = d["steps_per_cycle"]
     if not (math.isfinite(dt) and dt > 0 and spc <= MAX_RUN_STEPS):
-        raise UserError(f"{src}: one drive period ([drive] frequency = {spec.drive.frequency:g} Hz) at the time "
-                        f"step {dt:.3g} s set by {cause} is {float(spc):.3g} steps, beyond LAMMPS's limit of "
-                        f"{MAX_RUN_STEPS} steps in one run; raise the frequency or the time step (or lower "
-                        "gamma_n)")
+        raise UserError(
+            f"{src}: one drive period ([drive] frequency = {spec.drive.frequency:g} Hz) at the time "
+            f"step {dt:.3g} s set by {cause} is {float(spc):.3g} steps, beyond LAMMPS's limit of "
+            f"{MAX_RUN_STEPS} steps in one run; raise the frequency or the time step (or lower "
+            "gamma_n)"
+        )
     if spc < MIN_STEPS_PER_CYCLE:
-        raise UserError(f"{src}: one drive period ([drive] frequency = {spec.drive.frequency:g} Hz, period "
-                        f"{period:.3g} s) is only {spc} steps of {dt:.3g} s (set by {cause}), fewer than the "
-                        f"{MIN_STEPS_PER_CYCLE} the time-step rule needs to sample it; check the unit of the "
-                        "frequency (Hz) or lower the time step")
+        raise UserError(
+            f"{src}: one drive period ([drive] frequency = {spec.drive.frequency:g} Hz, period "
+            f"{period:.3g} s) is only {spc} steps of {dt:.3g} s (set by {cause}), fewer than the "
+            f"{MIN_STEPS_PER_CYCLE} the time-step rule needs to sample it; check the unit of the "
+            "frequency (Hz) or lower the time step"
+        )
     gamma = float(d["Gamma"])
     if gamma > GAMMA_ABSURD:
-        warnings.warn(f"{src}: the drive accelerates the walls at Gamma = A omega^2/g = {gamma:.3g} g "
-                      f"([drive] amplitude = {spec.drive.amplitude:g} cm, frequency = {spec.drive.frequency:g} "
-                      f"Hz), more than {GAMMA_ABSURD:g} g: check their units (cm, Hz)", UserWarning, stacklevel=2)
+        warnings.warn(
+            f"{src}: the drive accelerates the walls at Gamma = A omega^2/g = {gamma:.3g} g "
+            f"([drive] amplitude = {spec.drive.amplitude:g} cm, frequency = {spec.drive.frequency:g} "
+            f"Hz), more than {GAMMA_ABSURD:g} g: check their units (cm, Hz)",
+            UserWarning,
+            stacklevel=2,
+        )
     for key, field in _PHASE_FIELDS.items():
         if d[key] > MAX_RUN_STEPS:
-            raise UserError(f"{src}: {field} makes {d[key]:.3g} steps ({key}; {spc} steps per drive period at "
-                            f"the time step {dt:.3g} s set by {cause}), beyond LAMMPS's limit of {MAX_RUN_STEPS} "
-                            "steps in one run; lower it or raise the time step")
+            raise UserError(
+                f"{src}: {field} makes {d[key]:.3g} steps ({key}; {spc} steps per drive period at "
+                f"the time step {dt:.3g} s set by {cause}), beyond LAMMPS's limit of {MAX_RUN_STEPS} "
+                "steps in one run; lower it or raise the time step"
+            )
     total = d["settle_steps"] + d["transient_steps"] + d["average_steps"]
     if total > MAX_TOTAL_STEPS:
-        raise UserError(f"{src}: the run is {total:.3g} steps in all, beyond LAMMPS's step counter "
-                        f"({MAX_TOTAL_STEPS}); lower [run] average_cycles")
+        raise UserError(
+            f"{src}: the run is {total:.3g} steps in all, beyond LAMMPS's step counter "
+            f"({MAX_TOTAL_STEPS}); lower [run] average_cycles"
+        )
     if spec.run.settle_time > 0 and d["settle_steps"] == 0:
-        raise UserError(f"{src}: [run] settle_time = {spec.run.settle_time:g} s rounds to 0 drive periods "
-                        f"(period {period:.3g} s): settling lasts whole periods; raise settle_time or set it to 0")
-    bad = sorted(k for k, v in d.items() if isinstance(v, float) and not math.isfinite(v)
-                 and not k.startswith("timestep_limit"))
+        raise UserError(
+            f"{src}: [run] settle_time = {spec.run.settle_time:g} s rounds to 0 drive periods "
+            f"(period {period:.3g} s): settling lasts whole periods; raise settle_time or set it to 0"
+        )
+    bad = sorted(
+        k for k, v in d.items() if isinstance(v, float) and not math.isfinite(v) and not k.startswith("timestep_limit")
+    )
     if bad:
-        raise UserError(f"{src}: derived {', '.join(bad)} overflow (not finite): a value of the spec is out of "
-                        f"range ([material] gamma_n = {spec.material.gamma_n:g}, y_reduced = "
-                        f"{spec.material.y_reduced:g}); use physical values")
+        raise UserError(
+            f"{src}: derived {', '.join(bad)} overflow (not finite): a value of the spec is out of "
+            f"range ([material] gamma_n = {spec.material.gamma_n:g}, y_reduced = "
+            f"{spec.material.y_reduced:g}); use physical values"
+        )

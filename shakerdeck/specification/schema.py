@@ -87,15 +87,28 @@ GRAINS = "grains"  # walls.side_radius / bottom_radius: the grains' radius distr
 RUN_SEED = "run"  # walls.seed: the run's seed (spec.run.seed, or generate's --seed)
 
 
-def _meta(unit: str, doc: str, check: Callable[[Any], str | None] | None = None,
-          choices: tuple[str, ...] | None = None, auto: bool | str = False, bare: bool = True,
-          legacy: Any = None) -> dict[str, Any]:
+def _meta(
+    unit: str,
+    doc: str,
+    check: Callable[[Any], str | None] | None = None,
+    choices: tuple[str, ...] | None = None,
+    auto: bool | str = False,
+    bare: bool = True,
+    legacy: Any = None,
+) -> dict[str, Any]:
     """Field metadata; ``auto`` = True lets the field be "auto", a string lets it be that word instead;
     ``bare`` = False: an override names it by its dotted path only (its leaf name belongs to another field);
     ``legacy``: the value a run folder recorded before the field existed ran with, where the default is another
     (:func:`recorded_spec`)."""
-    return {"unit": unit, "doc": doc, "check": check, "choices": choices,
-            "auto": AUTO if auto is True else (auto or None), "bare": bare, "legacy": legacy}
+    return {
+        "unit": unit,
+        "doc": doc,
+        "check": check,
+        "choices": choices,
+        "auto": AUTO if auto is True else (auto or None),
+        "bare": bare,
+        "legacy": legacy,
+    }
 
 
 def _positive(v: Any) -> str | None:
@@ -115,28 +128,55 @@ class SystemSpec:
     """Container and grains."""
 
     n_grains: int = field(default=1000, metadata=_meta("", "number of grains", _at_least_one))
-    dimension: int = field(default=2, metadata=_meta(
-        "", "spatial dimension: 2, or 3 (a slab of depth D between front and back plates)",
-        lambda v: None if v in (2, 3) else "must be 2 or 3"))
+    dimension: int = field(
+        default=2,
+        metadata=_meta(
+            "",
+            "spatial dimension: 2, or 3 (a slab of depth D between front and back plates)",
+            lambda v: None if v in (2, 3) else "must be 2 or 3",
+        ),
+    )
     width: float = field(default=100.0, metadata=_meta("cm", "inner width L of the container", _positive))
     radius_min: float = field(default=0.6, metadata=_meta("cm", "smallest grain radius", _positive))
     radius_max: float = field(default=1.4, metadata=_meta("cm", "largest grain radius", _positive))
     density: float = field(default=2.0, metadata=_meta("g/cm^3", "material density", _positive))
-    mass_model: str = field(default="sphere", metadata=_meta(
-        "", "grain mass: sphere 4/3 pi r^3 rho or disc pi r^2 rho", choices=("sphere", "disc")))
+    mass_model: str = field(
+        default="sphere",
+        metadata=_meta("", "grain mass: sphere 4/3 pi r^3 rho or disc pi r^2 rho", choices=("sphere", "disc")),
+    )
     gravity: float = field(default=981.0, metadata=_meta("cm/s^2", "gravitational acceleration", _positive))
-    wall_height: float | str = field(default=AUTO, metadata=_meta(
-        "cm", "container height H (lid at y = H); 'auto' = 25 settled bed heights", _positive, auto=True))
-    depth: float | str | None = field(default=None, metadata=_meta(
-        "cm", "3D only: inner depth D of the slab (front to back plate, or the z period); 'auto' = 3 mean "
-        "grain diameters", _positive, auto=True))
-    n_grains_per: str | None = field(default=None, metadata=_meta(
-        "", "3D only: n_grains counts the grains of the slab, or of the 2D cross-section (the slab then holds "
-        "as many as keep the 2D settled bed height)", choices=("slab", "cross_section")))
+    wall_height: float | str = field(
+        default=AUTO,
+        metadata=_meta(
+            "cm", "container height H (lid at y = H); 'auto' = 25 settled bed heights", _positive, auto=True
+        ),
+    )
+    depth: float | str | None = field(
+        default=None,
+        metadata=_meta(
+            "cm",
+            "3D only: inner depth D of the slab (front to back plate, or the z period); 'auto' = 3 mean "
+            "grain diameters",
+            _positive,
+            auto=True,
+        ),
+    )
+    n_grains_per: str | None = field(
+        default=None,
+        metadata=_meta(
+            "",
+            "3D only: n_grains counts the grains of the slab, or of the 2D cross-section (the slab then holds "
+            "as many as keep the 2D settled bed height)",
+            choices=("slab", "cross_section"),
+        ),
+    )
 
 
 THREE_D_ONLY: dict[str, tuple[str, Any]] = {
-    "system.depth": ("depth", AUTO), "system.n_grains_per": ("n_grains_per", "slab"), "walls.front": ("front", "rough")}
+    "system.depth": ("depth", AUTO),
+    "system.n_grains_per": ("n_grains_per", "slab"),
+    "walls.front": ("front", "rough"),
+}
 """The fields a 2D spec must not give: dotted path -> (field, the value a 3D spec without it takes). They default
 to None, are dropped from a 2D spec's :meth:`Spec.to_dict` (so every 2D manifest and spec hash is as before) and
 are filled in 3D."""
@@ -146,29 +186,72 @@ are filled in 3D."""
 class WallsSpec:
     """Container walls: rough walls of attached particles, and what continues them above ``rough_height``."""
 
-    side: str = field(default="rough", metadata=_meta(
-        "", "side walls: rough (attached particles) or smooth (flat walls at x = 0 and x = L, every height)",
-        choices=("rough", "smooth")))
-    bottom: str = field(default="rough", metadata=_meta(
-        "", "bottom: rough (attached particles) or smooth (a flat floor at y = 0)", choices=("rough", "smooth")))
-    side_radius: float | str = field(default=GRAINS, metadata=_meta(
-        "cm", "radius of the side wall (and lid) particles: 'grains' = uniform in [radius_min, radius_max]",
-        _positive, auto=GRAINS))
-    bottom_radius: float | str = field(default=GRAINS, metadata=_meta(
-        "cm", "radius of the bottom wall particles: 'grains' = uniform in [radius_min, radius_max]", _positive,
-        auto=GRAINS))
-    upper: str = field(default="smooth", metadata=_meta(
-        "", "above rough_height and as lid: smooth (flat, same contact law) or particles",
-        choices=("smooth", "particles")))
-    rough_height: float | str = field(default=AUTO, metadata=_meta(
-        "cm", "top of the rough particle side walls ('auto' = 3.5 settled bed heights)", _positive, auto=True))
-    seed: int | str = field(default=RUN_SEED, metadata=_meta(
-        "", "random seed of the wall and floor particles ('run' = the run's seed: the walls of every earlier "
-        "run folder); overrides name it walls.seed (a bare seed is the run's)", _at_least_one, auto=RUN_SEED,
-        bare=False))
-    front: str | None = field(default=None, metadata=_meta(
-        "", "3D only: front and back plates z = 0, D: rough (attached particles), smooth (flat plates of the "
-        "same contact law) or periodic (no plates, z periodic)", choices=("rough", "smooth", "periodic")))
+    side: str = field(
+        default="rough",
+        metadata=_meta(
+            "",
+            "side walls: rough (attached particles) or smooth (flat walls at x = 0 and x = L, every height)",
+            choices=("rough", "smooth"),
+        ),
+    )
+    bottom: str = field(
+        default="rough",
+        metadata=_meta(
+            "", "bottom: rough (attached particles) or smooth (a flat floor at y = 0)", choices=("rough", "smooth")
+        ),
+    )
+    side_radius: float | str = field(
+        default=GRAINS,
+        metadata=_meta(
+            "cm",
+            "radius of the side wall (and lid) particles: 'grains' = uniform in [radius_min, radius_max]",
+            _positive,
+            auto=GRAINS,
+        ),
+    )
+    bottom_radius: float | str = field(
+        default=GRAINS,
+        metadata=_meta(
+            "cm",
+            "radius of the bottom wall particles: 'grains' = uniform in [radius_min, radius_max]",
+            _positive,
+            auto=GRAINS,
+        ),
+    )
+    upper: str = field(
+        default="smooth",
+        metadata=_meta(
+            "",
+            "above rough_height and as lid: smooth (flat, same contact law) or particles",
+            choices=("smooth", "particles"),
+        ),
+    )
+    rough_height: float | str = field(
+        default=AUTO,
+        metadata=_meta(
+            "cm", "top of the rough particle side walls ('auto' = 3.5 settled bed heights)", _positive, auto=True
+        ),
+    )
+    seed: int | str = field(
+        default=RUN_SEED,
+        metadata=_meta(
+            "",
+            "random seed of the wall and floor particles ('run' = the run's seed: the walls of every earlier "
+            "run folder); overrides name it walls.seed (a bare seed is the run's)",
+            _at_least_one,
+            auto=RUN_SEED,
+            bare=False,
+        ),
+    )
+    front: str | None = field(
+        default=None,
+        metadata=_meta(
+            "",
+            "3D only: front and back plates z = 0, D: rough (attached particles), smooth (flat plates of the "
+            "same contact law) or periodic (no plates, z periodic)",
+            choices=("rough", "smooth", "periodic"),
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -176,21 +259,35 @@ class MaterialSpec:
     """Contact law of eqs. (1)-(4)."""
 
     y_reduced: float = field(default=1.0e8, metadata=_meta("dyn/cm^2", "Y/(1-nu^2)", _positive))
-    gamma_n: float = field(default=1.0e4, metadata=_meta(
-        "dyn s/cm^2", "normal damping gamma_n = B Y/(1-nu^2) (give gamma_n or B)", _positive))
+    gamma_n: float = field(
+        default=1.0e4,
+        metadata=_meta("dyn s/cm^2", "normal damping gamma_n = B Y/(1-nu^2) (give gamma_n or B)", _positive),
+    )
     gamma_s: float = field(default=1.0e3, metadata=_meta("1/s", "shear damping (Haff-Werner)", _non_negative))
     mu: float = field(default=0.5, metadata=_meta("", "Coulomb friction coefficient", _non_negative))
-    limit_damping: bool = field(default=False, metadata=_meta(
-        "", "clamp the total normal force at >= 0 (false: eq. 1 literal)"))
-    wall_mass: str = field(default="infinite", metadata=_meta(
-        "", "m_eff of grain-wall contacts: infinite (grain mass) or own", choices=("infinite", "own")))
-    radius_classes: int = field(default=8, metadata=_meta(
-        "", "radius classes of the stock/LIGGGHTS per-type-pair approximation", _at_least_one))
-    rotation: bool = field(default=True, metadata=_meta(
-        "", "grains rotate under the contact torques (false: omega stays 0, torques ignored)"))
-    torque: str = field(default="physical", metadata=_meta(
-        "", "contact torques: physical (same sign on both spheres) or paper (DIAGNOSTIC: M_i = F R_i, "
-        "M_j = -F R_j as printed in the paper)", choices=("physical", "paper")))
+    limit_damping: bool = field(
+        default=False, metadata=_meta("", "clamp the total normal force at >= 0 (false: eq. 1 literal)")
+    )
+    wall_mass: str = field(
+        default="infinite",
+        metadata=_meta("", "m_eff of grain-wall contacts: infinite (grain mass) or own", choices=("infinite", "own")),
+    )
+    radius_classes: int = field(
+        default=8, metadata=_meta("", "radius classes of the stock/LIGGGHTS per-type-pair approximation", _at_least_one)
+    )
+    rotation: bool = field(
+        default=True,
+        metadata=_meta("", "grains rotate under the contact torques (false: omega stays 0, torques ignored)"),
+    )
+    torque: str = field(
+        default="physical",
+        metadata=_meta(
+            "",
+            "contact torques: physical (same sign on both spheres) or paper (DIAGNOSTIC: M_i = F R_i, "
+            "M_j = -F R_j as printed in the paper)",
+            choices=("physical", "paper"),
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -205,37 +302,66 @@ class DriveSpec:
 class RunSpec:
     """Time step, phases and output."""
 
-    timestep: float | str = field(default=AUTO, metadata=_meta(
-        "s", "time step ('auto' = t_c/25, adjusted to divide the period evenly)", _positive, auto=True))
-    force_timestep: bool = field(default=False, metadata=_meta(
-        "", "accept an explicit timestep larger than t_c/20"))
-    reference_substeps: int | str = field(default=AUTO, metadata=_meta(
-        "", "Gear steps of the reference engine per deck step ('auto' = the contact network's stability rule)",
-        _at_least_one, auto=True))
-    settle_time: float = field(default=1.0, metadata=_meta(
-        "s", "settling under gravity with the walls at rest", _non_negative))
-    transient_cycles: int = field(default=20, metadata=_meta(
-        "", "shaken cycles before averaging", _non_negative))
+    timestep: float | str = field(
+        default=AUTO,
+        metadata=_meta("s", "time step ('auto' = t_c/25, adjusted to divide the period evenly)", _positive, auto=True),
+    )
+    force_timestep: bool = field(default=False, metadata=_meta("", "accept an explicit timestep larger than t_c/20"))
+    reference_substeps: int | str = field(
+        default=AUTO,
+        metadata=_meta(
+            "",
+            "Gear steps of the reference engine per deck step ('auto' = the contact network's stability rule)",
+            _at_least_one,
+            auto=True,
+        ),
+    )
+    settle_time: float = field(
+        default=1.0, metadata=_meta("s", "settling under gravity with the walls at rest", _non_negative)
+    )
+    transient_cycles: int = field(default=20, metadata=_meta("", "shaken cycles before averaging", _non_negative))
     average_cycles: int = field(default=200, metadata=_meta("", "shaken cycles with dumps", _at_least_one))
-    snapshots_per_cycle: int = field(default=2, metadata=_meta(
-        "", "dump frames per cycle (even; 2 = phases 0 and pi)",
-        lambda v: None if v >= 2 and v % 2 == 0 else "must be an even number >= 2"))
-    restart_every_cycles: int = field(default=10, metadata=_meta(
-        "", "restart file interval in cycles", _at_least_one))
-    seed: int = field(default=1, metadata=_meta(
-        "", "random seed of the initial configuration", _at_least_one))
-    movie_every: float = field(default=0.0, metadata=_meta(
-        "s", "interval of an extra dump of all atoms for `shakerdeck movie` during the averaged cycles "
-        "(0 = none; smooth movies need about period/20)", _non_negative))
-    integrator: str = field(default="fused", metadata=_meta(
-        "", "per-step fixes of the exact LAMMPS deck: fused (the plugin's fix shaker/integrate: integration, "
-        "gravity, 2D, flat walls and the wall particles' drive in one fix) or stock (fix nve/sphere, gravity, "
-        "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)", choices=("fused", "stock"),
-        legacy="stock"))
-    dump_format: str = field(default="binary", metadata=_meta(
-        "", "format of the averaging dump: binary (LAMMPS's binary dump custom, dumps/dump.avg.bin: full "
-        "precision, a fraction of the text dump's cost) or text (dumps/dump.avg.txt, %.10g, readable by any "
-        "tool); LIGGGHTS decks always write text", choices=("binary", "text"), legacy="text"))
+    snapshots_per_cycle: int = field(
+        default=2,
+        metadata=_meta(
+            "",
+            "dump frames per cycle (even; 2 = phases 0 and pi)",
+            lambda v: None if v >= 2 and v % 2 == 0 else "must be an even number >= 2",
+        ),
+    )
+    restart_every_cycles: int = field(default=10, metadata=_meta("", "restart file interval in cycles", _at_least_one))
+    seed: int = field(default=1, metadata=_meta("", "random seed of the initial configuration", _at_least_one))
+    movie_every: float = field(
+        default=0.0,
+        metadata=_meta(
+            "s",
+            "interval of an extra dump of all atoms for `shakerdeck movie` during the averaged cycles "
+            "(0 = none; smooth movies need about period/20)",
+            _non_negative,
+        ),
+    )
+    integrator: str = field(
+        default="fused",
+        metadata=_meta(
+            "",
+            "per-step fixes of the exact LAMMPS deck: fused (the plugin's fix shaker/integrate: integration, "
+            "gravity, 2D, flat walls and the wall particles' drive in one fix) or stock (fix nve/sphere, gravity, "
+            "enforce2d, wall/hertz/viscoelastic, move: the same trajectory, slower)",
+            choices=("fused", "stock"),
+            legacy="stock",
+        ),
+    )
+    dump_format: str = field(
+        default="binary",
+        metadata=_meta(
+            "",
+            "format of the averaging dump: binary (LAMMPS's binary dump custom, dumps/dump.avg.bin: full "
+            "precision, a fraction of the text dump's cost) or text (dumps/dump.avg.txt, %.10g, readable by any "
+            "tool); LIGGGHTS decks always write text",
+            choices=("binary", "text"),
+            legacy="text",
+        ),
+    )
 
 
 #: fields that choose how a run writes its output, not what it computes: a campaign folder whose points recorded
@@ -253,7 +379,12 @@ def without_output_only(resolved: Mapping[str, Any]) -> dict[str, Any]:
 
 
 SECTIONS: dict[str, type] = {
-    "system": SystemSpec, "material": MaterialSpec, "walls": WallsSpec, "drive": DriveSpec, "run": RunSpec}
+    "system": SystemSpec,
+    "material": MaterialSpec,
+    "walls": WallsSpec,
+    "drive": DriveSpec,
+    "run": RunSpec,
+}
 
 
 @dataclass(frozen=True)
@@ -415,8 +546,11 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Spec:
             if "gamma_n" in raw:
                 raise UserError(exclusive_message(source, ("material.B", "material.gamma_n")))
             b = _coerce(f"{source}: [material] B", fields["gamma_n"], raw.pop("B"))
-            y = _coerce(f"{source}: [material] y_reduced", fields["y_reduced"],
-                        raw.get("y_reduced", fields["y_reduced"].default))
+            y = _coerce(
+                f"{source}: [material] y_reduced",
+                fields["y_reduced"],
+                raw.get("y_reduced", fields["y_reduced"].default),
+            )
             raw["gamma_n"] = b * y
         for key, value in raw.items():
             if key not in fields:
@@ -440,30 +574,40 @@ def _resolve_dimension(spec: Spec) -> Spec:
                 raise UserError(f"{src}: [{sec}] {leaf} is a 3D field: remove it or set [system] dimension = 3")
         return spec
     if s.mass_model == "disc":
-        raise UserError(f'{src}: [system] mass_model = "disc" is 2D only (discs in a slab are not spheres): '
-                        'use mass_model = "sphere" or dimension = 2')
-    new = {sec: {leaf: default for path, (leaf, default) in THREE_D_ONLY.items()
-                 if path.startswith(sec + ".") and getattr(getattr(spec, sec), leaf) is None}
-           for sec in ("system", "walls")}
-    return dataclasses.replace(spec, system=dataclasses.replace(s, **new["system"]),
-                               walls=dataclasses.replace(spec.walls, **new["walls"]))
+        raise UserError(
+            f'{src}: [system] mass_model = "disc" is 2D only (discs in a slab are not spheres): '
+            'use mass_model = "sphere" or dimension = 2'
+        )
+    new = {
+        sec: {
+            leaf: default
+            for path, (leaf, default) in THREE_D_ONLY.items()
+            if path.startswith(sec + ".") and getattr(getattr(spec, sec), leaf) is None
+        }
+        for sec in ("system", "walls")
+    }
+    return dataclasses.replace(
+        spec, system=dataclasses.replace(s, **new["system"]), walls=dataclasses.replace(spec.walls, **new["walls"])
+    )
 
 
 def _check_consistency(spec: Spec) -> None:
     s, src = spec.system, spec.source
     if s.radius_min > s.radius_max:
-        raise UserError(f"{src}: [system] radius_min ({s.radius_min}) must not exceed "
-                        f"radius_max ({s.radius_max})")
+        raise UserError(f"{src}: [system] radius_min ({s.radius_min}) must not exceed radius_max ({s.radius_max})")
     if s.width < 4 * s.radius_max:
-        raise UserError(f"{src}: [system] width ({s.width} cm) must be at least 4 radius_max "
-                        f"({4 * s.radius_max} cm)")
+        raise UserError(f"{src}: [system] width ({s.width} cm) must be at least 4 radius_max ({4 * s.radius_max} cm)")
     w = spec.walls
     if w.side == "smooth" and w.upper == "particles":
-        raise UserError(f'{src}: [walls] side = "smooth" has flat side walls up to the lid, which needs '
-                        'upper = "smooth" (not "particles")')
+        raise UserError(
+            f'{src}: [walls] side = "smooth" has flat side walls up to the lid, which needs '
+            'upper = "smooth" (not "particles")'
+        )
     if w.side == "smooth" and w.rough_height != AUTO:
-        raise UserError(f'{src}: [walls] rough_height has no rough side walls to end with side = "smooth": '
-                        'remove it or use side = "rough"')
+        raise UserError(
+            f'{src}: [walls] rough_height has no rough side walls to end with side = "smooth": '
+            'remove it or use side = "rough"'
+        )
 
 
 def _kind_of(p: Path) -> str:
@@ -480,8 +624,9 @@ def _kind_of(p: Path) -> str:
 def load_spec(path: str | os.PathLike[str]) -> Spec:
     """Read and validate a TOML spec file."""
     if not isinstance(path, str | os.PathLike):
-        raise UserError(f"a spec file must be given as a path (got {type(path).__name__} {path!r}); "
-                        "e.g. examples/paper.toml")
+        raise UserError(
+            f"a spec file must be given as a path (got {type(path).__name__} {path!r}); e.g. examples/paper.toml"
+        )
     p = Path(path)
     if p.is_dir():
         raise UserError(f"{p} is a directory, not a spec file; give a TOML file such as examples/paper.toml")
@@ -498,8 +643,10 @@ def load_spec(path: str | os.PathLike[str]) -> Spec:
     except OSError as exc:
         raise UserError(f"{p}: cannot read the spec file ({exc.strerror or exc})") from None
     if not data:
-        raise UserError(f"{p} is empty: it would silently be the full paper system; give at least one section "
-                        "(e.g. [system] n_grains = ...), or copy examples/paper.toml for the paper's values")
+        raise UserError(
+            f"{p} is empty: it would silently be the full paper system; give at least one section "
+            "(e.g. [system] n_grains = ...), or copy examples/paper.toml for the paper's values"
+        )
     return spec_from_dict(data, source=str(p))
 
 
@@ -613,11 +760,15 @@ def with_overrides(spec: Spec, overrides: Mapping[str, Any]) -> Spec:
 
 def describe_fields() -> list[dict[str, Any]]:
     """Every field: section, name, unit, default, description (for docs and ``--help`` texts)."""
-    return [{"section": sec, "name": f.name, "unit": f.metadata["unit"], "default": f.default,
-             "doc": f.metadata["doc"]} for sec, cls in SECTIONS.items() for f in dataclasses.fields(cls)]
+    return [
+        {"section": sec, "name": f.name, "unit": f.metadata["unit"], "default": f.default, "doc": f.metadata["doc"]}
+        for sec, cls in SECTIONS.items()
+        for f in dataclasses.fields(cls)
+    ]
 
 
 # -- the TOML writer: a resolved spec back as a spec file (a campaign's own spec.toml) ----------------------
+
 
 def _toml_value(v: Any) -> str:
     if isinstance(v, bool):

@@ -18,7 +18,7 @@ import math
 from shakerdeck.errors import UserError
 from shakerdeck.specification.schema import AUTO, GRAINS, Spec
 
-CELL_FACTOR = 2.2        # lattice cell side in units of r_max
+CELL_FACTOR = 2.2  # lattice cell side in units of r_max
 PACKING_ESTIMATE = 0.82  # 2D area fraction of a settled polydisperse bed (for the bed-height estimate)
 PACKING_ESTIMATE_3D = 0.60  # 3D volume fraction of a settled polydisperse sphere bed
 AUTO_DEPTH_DIAMETERS = 3.0  # [system] depth = "auto": this many mean grain diameters
@@ -95,8 +95,10 @@ def depth_cells(spec: Spec) -> tuple[float, int]:
         return 1.0, 1
     cell, slab = CELL_FACTOR * s.radius_max, depth(spec)
     if slab < cell:
-        raise UserError(f"{spec.source}: [system] depth ({slab:g} cm) must be at least 2.2 radius_max "
-                        f"({cell:g} cm) to hold a grain; raise it or use \"auto\" (3 mean diameters)")
+        raise UserError(
+            f"{spec.source}: [system] depth ({slab:g} cm) must be at least 2.2 radius_max "
+            f'({cell:g} cm) to hold a grain; raise it or use "auto" (3 mean diameters)'
+        )
     nz = int(slab // cell)
     return slab / nz, nz
 
@@ -124,8 +126,10 @@ def wall_height(spec: Spec) -> float:
         return float(math.ceil(max(AUTO_WALL_FACTOR * bed_height_estimate(spec), top + 10 * s.radius_max)))
     h = float(s.wall_height)
     if h < top + s.radius_max:
-        raise UserError(f"{spec.source}: [system] wall_height ({h} cm) must exceed the initial fill height "
-                        f"({top + s.radius_max:.1f} cm) for {grain_count(spec)} grains; raise it or use \"auto\"")
+        raise UserError(
+            f"{spec.source}: [system] wall_height ({h} cm) must exceed the initial fill height "
+            f'({top + s.radius_max:.1f} cm) for {grain_count(spec)} grains; raise it or use "auto"'
+        )
     return h
 
 
@@ -149,10 +153,14 @@ def rough_wall_height(spec: Spec) -> float:
     h = float(w.rough_height)
     low = bed_height_estimate(spec) + 2 * s.radius_max
     if h < low:
-        raise UserError(f"{spec.source}: [walls] rough_height ({h} cm) must clear the settled bed "
-                        f"(estimated top {bed_height_estimate(spec):.1f} cm + 2 radius_max = {low:.1f} cm); "
-                        "raise it or use \"auto\"")
+        raise UserError(
+            f"{spec.source}: [walls] rough_height ({h} cm) must clear the settled bed "
+            f"(estimated top {bed_height_estimate(spec):.1f} cm + 2 radius_max = {low:.1f} cm); "
+            'raise it or use "auto"'
+        )
     if h > H:
-        raise UserError(f"{spec.source}: [walls] rough_height ({h} cm) exceeds the container height "
-                        f"[system] wall_height ({H} cm); lower it or raise wall_height")
+        raise UserError(
+            f"{spec.source}: [walls] rough_height ({h} cm) exceeds the container height "
+            f"[system] wall_height ({H} cm); lower it or raise wall_height"
+        )
     return h

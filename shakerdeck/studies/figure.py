@@ -34,8 +34,9 @@ def _message(ax, text: str) -> None:
 def _title(res: PointResult) -> str:
     pat = res.pattern or {}
     walls = pat.get("wall_flow") or {}
-    first = res.point.label() + (f" [{res.point.run_engine}]" if res.point.knob != "engine" and
-                                 res.point.run_engine != "lammps" else "")
+    first = res.point.label() + (
+        f" [{res.point.run_engine}]" if res.point.knob != "engine" and res.point.run_engine != "lammps" else ""
+    )
     if not pat:
         return first
     return f"{first}\n{pat.get('pattern')}; walls {walls.get('left')}/{walls.get('right')}"
@@ -47,8 +48,7 @@ def study_png(results: Sequence[PointResult], path: Path, title: str = "") -> Pa
 
     groups = _groups(results)
     ncol = max(1, min(MAX_COLUMNS, max(len(g) for _, g in groups)))
-    layout = [(label, chunk) for label, g in groups
-              for chunk in (g[i:i + ncol] for i in range(0, len(g), ncol))]
+    layout = [(label, chunk) for label, g in groups for chunk in (g[i : i + ncol] for i in range(0, len(g), ncol))]
     fig = new_figure((PANEL[0] * ncol + 0.6, PANEL[1] * len(layout) + 0.6))
     axes = np.atleast_2d(fig.subplots(len(layout), ncol, squeeze=False))
     for r, (label, chunk) in enumerate(layout):

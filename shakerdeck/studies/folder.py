@@ -72,16 +72,27 @@ def adopt_new_schema(root: Path, old: dict, plan: StudyPlan, record_file: str = 
 
 
 def _check_same(root: Path, old: dict, plan: StudyPlan) -> None:
-    check_same(root, old, plan.identity(), lambda: adopt_new_schema(root, old, plan), what="study",
-               flags=(("engine", "--engine"), ("vary", "--vary"), ("at", "--at")))
+    check_same(
+        root,
+        old,
+        plan.identity(),
+        lambda: adopt_new_schema(root, old, plan),
+        what="study",
+        flags=(("engine", "--engine"), ("vary", "--vary"), ("at", "--at")),
+    )
 
 
 def _sweep(plan: StudyPlan, root: Path, spec_path: str) -> SweepRecord:
     from shakerdeck import __version__
 
     meta = {"shakerdeck_version": __version__, "created": now_iso(), "spec_path": spec_path, "study": STUDY_FILE}
-    return campaign_sweep(root, spec_hash(plan.spec.to_dict()), ((p.index, p.id, p.params) for p in plan.points),
-                          engine=SWEEP_ENGINE, meta=meta)
+    return campaign_sweep(
+        root,
+        spec_hash(plan.spec.to_dict()),
+        ((p.index, p.id, p.params) for p in plan.points),
+        engine=SWEEP_ENGINE,
+        meta=meta,
+    )
 
 
 def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, progress: bool) -> None:
@@ -94,8 +105,14 @@ def generate_points(plan: StudyPlan, points: Sequence[StudyPoint], into: Path, p
         where = p.label() + (f" at {p.at_label()}" if p.at else "")
         try:
             # `shakerdeck run RUNDIR` runs the manifest's engine: chosen here, at generate time
-            generate(plan.point_spec(p), into / p.id, seed=p.seed, engine=p.deck_engine, model=p.model,
-                     run_engine=p.run_engine)
+            generate(
+                plan.point_spec(p),
+                into / p.id,
+                seed=p.seed,
+                engine=p.deck_engine,
+                model=p.model,
+                run_engine=p.run_engine,
+            )
         except UserError as exc:
             raise UserError(f"point {p.id} ({where}): {exc}", exc.exit_code) from None
 
@@ -110,9 +127,14 @@ def _create(plan: StudyPlan, spec_path: str | os.PathLike[str] | None, root: Pat
         sweep = _sweep(plan, root, resolved)
         write_json_atomic(staging / SWEEP_FILE, sweep.to_json(), durable=False)
         (staging / TABLE_FILE).write_text(points_table(sweep))
-        study = {**plan.identity(), "spec_path": resolved, "spec_arg": spec_arg,
-                 "created": sweep.meta["created"], "notes": plan.notes,
-                 "points": [p.to_json() for p in plan.points]}
+        study = {
+            **plan.identity(),
+            "spec_path": resolved,
+            "spec_arg": spec_arg,
+            "created": sweep.meta["created"],
+            "notes": plan.notes,
+            "points": [p.to_json() for p in plan.points],
+        }
         write_json_atomic(staging / STUDY_FILE, study, durable=False)
 
     build_folder(root, "study-new", fill)
@@ -122,16 +144,20 @@ def _complete(plan: StudyPlan, root: Path, progress: bool) -> SweepRecord:
     """The study's sweep, with run folders that have gone missing generated again."""
     sweep = load_sweep(root)
     if normal([[p.id, p.params] for p in sweep.points]) != normal([[p.id, p.params] for p in plan.points]):
-        raise UserError(f"{root / SWEEP_FILE} does not list this study's points: start the study in a new -o "
-                        "folder")
+        raise UserError(f"{root / SWEEP_FILE} does not list this study's points: start the study in a new -o folder")
     by_id = {p.id: p for p in plan.points}
-    generate_missing(root, [p.id for p in plan.points], "study-new",
-                     lambda todo, staging: generate_points(plan, [by_id[i] for i in todo], staging, progress))
+    generate_missing(
+        root,
+        [p.id for p in plan.points],
+        "study-new",
+        lambda todo, staging: generate_points(plan, [by_id[i] for i in todo], staging, progress),
+    )
     return sweep
 
 
-def open_study(plan: StudyPlan, spec_path: str | os.PathLike[str] | None, outdir: str | os.PathLike[str], *,
-               progress: bool = True) -> SweepRecord:
+def open_study(
+    plan: StudyPlan, spec_path: str | os.PathLike[str] | None, outdir: str | os.PathLike[str], *, progress: bool = True
+) -> SweepRecord:
     """Create the study folder (or reuse the one of this very study); returns its sweep. ``spec_path``: the file
     the plan's spec was read from, which the records name (``None``: the folder's own ``spec.toml``, written from
     the plan's spec)."""

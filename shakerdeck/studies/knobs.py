@@ -127,8 +127,9 @@ def _unique(knobs: Iterable[Knob], flag: str) -> list[Knob]:
     for knob in knobs:
         twin = next((k for k in out if k.key == knob.key), None)
         if twin is not None:
-            raise UserError(f"{flag} {knob.name} is given twice ({twin.text!r}, {knob.text!r}); give all its "
-                            "values in one option")
+            raise UserError(
+                f"{flag} {knob.name} is given twice ({twin.text!r}, {knob.text!r}); give all its values in one option"
+            )
         out.append(knob)
     return out
 

@@ -98,8 +98,16 @@ class StudyPoint:
         return ", ".join(f"{k}={short_value(v)}" for k, v in self.at.items())
 
     def to_json(self) -> dict:
-        return {"index": self.index, "id": self.id, "knob": self.knob, "key": self.key, "value": self.value,
-                "at": self.at, "params": self.params, "run_engine": self.run_engine}
+        return {
+            "index": self.index,
+            "id": self.id,
+            "knob": self.knob,
+            "key": self.key,
+            "value": self.value,
+            "at": self.at,
+            "params": self.params,
+            "run_engine": self.run_engine,
+        }
 
 
 @dataclass
@@ -115,8 +123,12 @@ class StudyPlan:
 
     def identity(self) -> dict:
         """What makes two studies the same (``study.json``): spec, engine, ``--vary`` and ``--at``."""
-        return {"spec_hash": spec_hash(self.spec.to_dict()), "engine": self.engine,
-                "vary": [k.to_json() for k in self.knobs], "at": [k.to_json() for k in self.ats]}
+        return {
+            "spec_hash": spec_hash(self.spec.to_dict()),
+            "engine": self.engine,
+            "vary": [k.to_json() for k in self.knobs],
+            "at": [k.to_json() for k in self.ats],
+        }
 
     def point_spec(self, point: StudyPoint) -> Spec:
         """The base spec with the point's overrides (validated)."""
@@ -134,8 +146,13 @@ def _spec_of(spec: Spec, params: dict[str, Value], where: str) -> Spec:
 def _identity(spec: Spec, params: dict[str, Value], run_engine: str, where: str) -> tuple:
     """What a point's run folder and run depend on: resolved spec, seed, model, deck engine, run engine."""
     s = _spec_of(spec, params, where)
-    return (spec_hash(s.to_dict()), params.get("seed", s.run.seed), params.get("model", "exact"),
-            deck_engine(run_engine), run_engine)
+    return (
+        spec_hash(s.to_dict()),
+        params.get("seed", s.run.seed),
+        params.get("model", "exact"),
+        deck_engine(run_engine),
+        run_engine,
+    )
 
 
 def _combos(params: dict[str, list[Value]]) -> list[dict[str, Value]]:
@@ -165,18 +182,36 @@ class _Builder:
 
     def add(self, knob: Knob | None, value: Value | None, params: dict[str, Value], run_engine: str) -> None:
         at = {a.name: params[a.key] for a in self.ats}
-        self.points.append(StudyPoint(len(self.points), "", None if knob is None else knob.name,
-                                      None if knob is None else knob.key, value, at,
-                                      {**params, **_engine_param(run_engine)}, run_engine))
+        self.points.append(
+            StudyPoint(
+                len(self.points),
+                "",
+                None if knob is None else knob.name,
+                None if knob is None else knob.key,
+                value,
+                at,
+                {**params, **_engine_param(run_engine)},
+                run_engine,
+            )
+        )
 
     def numbered(self) -> list[StudyPoint]:
         n = len(self.points)
-        return [StudyPoint(p.index, point_id(p.index, n), p.knob, p.key, p.value, p.at, p.params, p.run_engine)
-                for p in self.points]
+        return [
+            StudyPoint(p.index, point_id(p.index, n), p.knob, p.key, p.value, p.at, p.params, p.run_engine)
+            for p in self.points
+        ]
 
 
-def _knob_points(spec: Spec, knob: Knob, at: dict[str, list[Value]], engine: str, baseline: set[tuple],
-                 build: _Builder, notes: list[str]) -> int:
+def _knob_points(
+    spec: Spec,
+    knob: Knob,
+    at: dict[str, list[Value]],
+    engine: str,
+    baseline: set[tuple],
+    build: _Builder,
+    notes: list[str],
+) -> int:
     """Add the points of one spec (or seed/model) knob; returns how many."""
     others = {k: v for k, v in at.items() if k != knob.key}
     added = 0
@@ -196,21 +231,30 @@ def _check_models(points: Sequence[StudyPoint], knobs: Sequence[Knob]) -> None:
     for p in points:
         if p.run_engine == "reference" and p.model == "stock":
             text = next((k.text for k in knobs if k.key == "model"), "model=stock")
-            raise UserError(f"{text}: the reference engine integrates the exact model only; vary the model "
-                            "with --engine lammps")
+            raise UserError(
+                f"{text}: the reference engine integrates the exact model only; vary the model with --engine lammps"
+            )
 
 
-def plan_study(spec: Spec, knobs: Sequence[Knob], ats: Sequence[Knob] = (), engine: str = "lammps",
-               max_points: int | None = MAX_POINTS) -> StudyPlan:
+def plan_study(
+    spec: Spec,
+    knobs: Sequence[Knob],
+    ats: Sequence[Knob] = (),
+    engine: str = "lammps",
+    max_points: int | None = MAX_POINTS,
+) -> StudyPlan:
     """The study's points (see the module docstring); a bad key or value is a :class:`UserError`, and so are
     more than ``max_points`` points (counted before any is built; ``None``: no limit)."""
     if engine not in STUDY_ENGINES:
-        raise UserError(f"--engine must be one of {', '.join(STUDY_ENGINES)} (got {engine!r}); other engines "
-                        "are a knob: --vary engine=liggghts")
+        raise UserError(
+            f"--engine must be one of {', '.join(STUDY_ENGINES)} (got {engine!r}); other engines "
+            "are a knob: --vary engine=liggghts"
+        )
     if not knobs:
         raise UserError("a study needs at least one --vary KEY=VALUES, e.g. --vary mu=0,1")
-    check_point_count(math.prod(len(a.values) for a in ats) * (1 + sum(len(k.values) for k in knobs)),
-                      max_points, "the study")
+    check_point_count(
+        math.prod(len(a.values) for a in ats) * (1 + sum(len(k.values) for k in knobs)), max_points, "the study"
+    )
     at = _at_params(spec, ats)
     build = _Builder(ats)
     baseline = set()

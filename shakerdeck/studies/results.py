@@ -61,8 +61,14 @@ def read_result(point: StudyPoint, rundir: Path, state: str, reason: str | None 
     return res
 
 
-def analyse_points(points: Sequence[StudyPoint], root: Path, states: dict[str, tuple[str, str | None]], *,
-                   phases: int | None = None, progress: bool = True) -> list[PointResult]:
+def analyse_points(
+    points: Sequence[StudyPoint],
+    root: Path,
+    states: dict[str, tuple[str, str | None]],
+    *,
+    phases: int | None = None,
+    progress: bool = True,
+) -> list[PointResult]:
     """Analyse every done point whose analysis is not up to date, then read all results.
 
     ``states``: point id → (state, reason) from the batch layer. A run whose analysis fails for a reason the

@@ -28,11 +28,27 @@ SIDES = ("left", "right")
 HALVES = ("compression", "expansion")
 HEAD = ["knob", "value"]
 TAIL = [
-    "engine", "state", "pattern", "wall_flow_left", "wall_flow_right",
-    "wall_band_uy_left", "wall_band_uy_left_sem", "significance_left",
-    "wall_band_uy_right", "wall_band_uy_right_sem", "significance_right",
-    "wall_band_uy_both", "wall_band_uy_both_sem", "n_bulk_rolls", "n_surface_rolls", "psi_max", "surface_height",
-    "cycles_averaged", *(f"transport_{s}_{h}" for s in SIDES for h in HALVES), "note", "rundir",
+    "engine",
+    "state",
+    "pattern",
+    "wall_flow_left",
+    "wall_flow_right",
+    "wall_band_uy_left",
+    "wall_band_uy_left_sem",
+    "significance_left",
+    "wall_band_uy_right",
+    "wall_band_uy_right_sem",
+    "significance_right",
+    "wall_band_uy_both",
+    "wall_band_uy_both_sem",
+    "n_bulk_rolls",
+    "n_surface_rolls",
+    "psi_max",
+    "surface_height",
+    "cycles_averaged",
+    *(f"transport_{s}_{h}" for s in SIDES for h in HALVES),
+    "note",
+    "rundir",
 ]
 
 
@@ -56,8 +72,14 @@ def study_row(res: PointResult) -> dict[str, object]:
     """One row (see the module docstring); values as the analysis wrote them, ``None`` where absent."""
     p, pat, ph = res.point, res.pattern or {}, res.phases or {}
     walls = pat.get("wall_flow") or {}
-    row: dict[str, object] = {"knob": p.knob or BASELINE, "value": p.value, **p.at, "engine": p.run_engine,
-                              "state": res.state, "pattern": pat.get("pattern")}
+    row: dict[str, object] = {
+        "knob": p.knob or BASELINE,
+        "value": p.value,
+        **p.at,
+        "engine": p.run_engine,
+        "state": res.state,
+        "pattern": pat.get("pattern"),
+    }
     for side in SIDES:
         row[f"wall_flow_{side}"] = walls.get(side)
     for side in (*SIDES, "both"):
@@ -104,13 +126,15 @@ def reproduce_command(spec: str, point: StudyPoint, *, phases: int | None = None
     analyze = f" --phases {phases}" if phases else ""
     gen_flags = [f"--engine {point.deck_engine}"] if point.deck_engine != "lammps" else []
     if point.overrides:
-        params = [f"-p {shlex.quote(f'{k}={format_value(v)}')}" for k, v in point.params.items()
-                  if k != "engine"]
+        params = [f"-p {shlex.quote(f'{k}={format_value(v)}')}" for k, v in point.params.items() if k != "engine"]
         make = f"shakerdeck sweep {shlex.quote(spec)} {' '.join([*params, *gen_flags])} -o {out}"
         rundir = f"{out}/p0000"
     else:
-        gen_flags += [f"--{k} {shlex.quote(format_value(point.params[k]))}" for k in GENERATE_KEYS
-                      if k != "engine" and k in point.params]
+        gen_flags += [
+            f"--{k} {shlex.quote(format_value(point.params[k]))}"
+            for k in GENERATE_KEYS
+            if k != "engine" and k in point.params
+        ]
         make = " ".join(["shakerdeck generate", shlex.quote(spec), *gen_flags, "-o", out])
         rundir = out
     return f"{make} && shakerdeck run {rundir}{run} && shakerdeck analyze {rundir}{analyze}"
@@ -123,20 +147,47 @@ def _pm(mean: object, sem: object, sig: object = None) -> str:
     return text + (f" ({sig:+.1f}σ)" if sig is not None else "")
 
 
-def markdown(results: Sequence[PointResult], at_names: Sequence[str], *, spec: str, command: str,
-             phases: int | None = None, np: int = 1, notes: Sequence[str] = ()) -> str:
+def markdown(
+    results: Sequence[PointResult],
+    at_names: Sequence[str],
+    *,
+    spec: str,
+    command: str,
+    phases: int | None = None,
+    np: int = 1,
+    notes: Sequence[str] = (),
+) -> str:
     """``study.md``: the table, how the study was made, and per row the commands that reproduce it."""
-    head = ["knob", "value", *at_names, "engine", "pattern", "wall flow L / R", "u_y left (cm/s)",
-            "u_y right (cm/s)", "u_y both walls (cm/s)", "rolls bulk / surface", "ψ_max (cm²/s)", "surface (cm)",
-            "state", "run folder", "reproduce"]
+    head = [
+        "knob",
+        "value",
+        *at_names,
+        "engine",
+        "pattern",
+        "wall flow L / R",
+        "u_y left (cm/s)",
+        "u_y right (cm/s)",
+        "u_y both walls (cm/s)",
+        "rolls bulk / surface",
+        "ψ_max (cm²/s)",
+        "surface (cm)",
+        "state",
+        "run folder",
+        "reproduce",
+    ]
     lines = [
-        "# Study: one knob at a time", "",
-        f"Spec `{spec}`. Made by (paths relative to this folder; run the commands from it):", "",
-        f"    {command}", "",
+        "# Study: one knob at a time",
+        "",
+        f"Spec `{spec}`. Made by (paths relative to this folder; run the commands from it):",
+        "",
+        f"    {command}",
+        "",
         "u_y: count-weighted mean vertical velocity in the wall bands (3 cell columns next to each wall, rows from "
         "3 above the floor to the surface) ± its standard error from blocking over cycles; (nσ) = mean / sem. "
-        "Each row's *reproduce* makes, runs and analyses that point alone.", "",
-        "| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+        "Each row's *reproduce* makes, runs and analyses that point alone.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
     ]
     for res in results:
         r = study_row(res)
@@ -144,14 +195,23 @@ def markdown(results: Sequence[PointResult], at_names: Sequence[str], *, spec: s
         rolls = f"{r['n_bulk_rolls']} / {r['n_surface_rolls']}" if r["pattern"] is not None else ""
         psi, surf = r["psi_max"], r["surface_height"]
         state = str(r["state"]) if not r["note"] else f"{r['state']}: {r['note']}"
-        cells: list[str] = [str(r["knob"]), short_value(res.point.value) if res.point.knob else "",
-                 *(short_value(res.point.at[n]) for n in at_names), str(r["engine"]), str(r["pattern"] or ""),
-                 flows, _pm(r["wall_band_uy_left"], r["wall_band_uy_left_sem"], r["significance_left"]),
-                 _pm(r["wall_band_uy_right"], r["wall_band_uy_right_sem"], r["significance_right"]),
-                 _pm(r["wall_band_uy_both"], r["wall_band_uy_both_sem"]), rolls,
-                 f"{psi:.3g}" if isinstance(psi, int | float) else "",
-                 f"{surf:.3g}" if isinstance(surf, int | float) else "", state, f"`{r['rundir']}`",
-                 f"`{reproduce_command(spec, res.point, phases=phases, np=np)}`"]
+        cells: list[str] = [
+            str(r["knob"]),
+            short_value(res.point.value) if res.point.knob else "",
+            *(short_value(res.point.at[n]) for n in at_names),
+            str(r["engine"]),
+            str(r["pattern"] or ""),
+            flows,
+            _pm(r["wall_band_uy_left"], r["wall_band_uy_left_sem"], r["significance_left"]),
+            _pm(r["wall_band_uy_right"], r["wall_band_uy_right_sem"], r["significance_right"]),
+            _pm(r["wall_band_uy_both"], r["wall_band_uy_both_sem"]),
+            rolls,
+            f"{psi:.3g}" if isinstance(psi, int | float) else "",
+            f"{surf:.3g}" if isinstance(surf, int | float) else "",
+            state,
+            f"`{r['rundir']}`",
+            f"`{reproduce_command(spec, res.point, phases=phases, np=np)}`",
+        ]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     if notes:
         lines += ["", "Notes:", "", *(f"- {n}" for n in notes)]

@@ -66,8 +66,9 @@ class SmallSystem:
         self.is_wall = np.array(self.is_wall, dtype=bool).reshape(n)
         if self.dimension not in (2, 3):
             raise ValueError(f"dimension must be 2 or 3, not {self.dimension!r}")
-        if self.dimension == 2 and (self.period_z or (self.walls is not None and
-                                                      (self.walls.zlo, self.walls.zhi) != (None, None))):
+        if self.dimension == 2 and (
+            self.period_z or (self.walls is not None and (self.walls.zlo, self.walls.zhi) != (None, None))
+        ):
             raise ValueError("period_z and the walls' zlo/zhi need dimension = 3")
 
     @property
@@ -129,12 +130,22 @@ class ReferenceRunner:
         self.substeps = system.gear_substeps()
         assert system.omega is not None  # filled in by SmallSystem.__post_init__
         self.sim = Simulation(
-            x=system.x, v=system.v, omega=system.omega, radius=system.radius, mass=m, inertia=inertia,
+            x=system.x,
+            v=system.v,
+            omega=system.omega,
+            radius=system.radius,
+            mass=m,
+            inertia=inertia,
             is_wall=system.is_wall,
-            params=param_vector(system.y_reduced, system.B, system.gamma_s, system.mu, system.limit_damping,
-                                system.wall_mass),
-            dt=system.dt / self.substeps, gravity=np.array([0.0, -system.gravity, 0.0]), skin=system.skin,
-            walls=system.walls, period_z=system.period_z)
+            params=param_vector(
+                system.y_reduced, system.B, system.gamma_s, system.mu, system.limit_damping, system.wall_mass
+            ),
+            dt=system.dt / self.substeps,
+            gravity=np.array([0.0, -system.gravity, 0.0]),
+            skin=system.skin,
+            walls=system.walls,
+            period_z=system.period_z,
+        )
         if system.drive is not None:
             self.sim.start_shaking(system.drive)
 
@@ -182,8 +193,7 @@ class LammpsRunner:
 
         s = system
         if s.B < 0 or s.gamma_s < 0 or s.mu < 0:
-            raise ValueError("the plugin rejects negative B, gamma_s or mu: inject such faults in the "
-                             "reference")
+            raise ValueError("the plugin rejects negative B, gamma_s or mu: inject such faults in the reference")
         self.lmp = new_lammps()
         self.step = 0
         self._n = s.n
@@ -193,7 +203,10 @@ class LammpsRunner:
         zlo, zhi = (-0.5, 0.5) if two_d else (0.0, s.period_z) if s.period_z else (lo[2], hi[2])
         m, _ = s.masses()
         cmds = [
-            "units cgs", f"dimension {s.dimension}", "atom_style sphere", "atom_modify map array",
+            "units cgs",
+            f"dimension {s.dimension}",
+            "atom_style sphere",
+            "atom_modify map array",
             f"boundary m m {'p' if two_d or s.period_z else 'm'}",
             f"region box block {lo[0]} {hi[0]} {lo[1]} {hi[1]} {zlo} {zhi} units box",
             "create_box 2 box",
@@ -213,11 +226,13 @@ class LammpsRunner:
         wall = " wall walls" if s.is_wall.any() else ""
         gmax = 2.0 * float(s.radius.max())
         cmds = [
-            "group grains type 1", "group walls type 2",
+            "group grains type 1",
+            "group walls type 2",
             f"pair_style gran/hertz/viscoelastic{limit}{wall} wall_mass {s.wall_mass}",
             f"pair_coeff * * {s.y_reduced!r} 0.0 {s.B!r} {s.gamma_s!r} {s.mu!r}",
             "comm_modify vel yes",
-            f"neighbor {s.skin} bin", "neigh_modify delay 0 every 1 check yes exclude type 2 2",
+            f"neighbor {s.skin} bin",
+            "neigh_modify delay 0 every 1 check yes exclude type 2 2",
             f"fix integrate grains nve/sphere{' disc' if s.mass_model == 'disc' else ''}",
             f"timestep {s.dt!r}",
         ]
@@ -233,14 +248,17 @@ class LammpsRunner:
                 if s.drive.origin_step != 0 or s.drive.axis != 0:
                     raise ValueError("the LAMMPS runner drives walls along x from step 0 only")
                 wiggle = f" wiggle x {s.drive.amplitude!r} {1.0 / s.drive.frequency!r}"
-            cmds.append(f"fix planes grains wall/hertz/viscoelastic {s.y_reduced!r} 0.0 {s.B!r} {s.gamma_s!r} "
-                        f"{s.mu!r}{limit}{_plane_keywords(s.walls)}{wiggle}")
+            cmds.append(
+                f"fix planes grains wall/hertz/viscoelastic {s.y_reduced!r} 0.0 {s.B!r} {s.gamma_s!r} "
+                f"{s.mu!r}{limit}{_plane_keywords(s.walls)}{wiggle}"
+            )
         if s.drive is not None and s.is_wall.any():
             if s.drive.origin_step != 0 or s.drive.axis != 0:
                 raise ValueError("the LAMMPS runner drives walls along x from step 0 only")
             az = "NULL" if two_d else "0.0"
-            cmds.append(f"fix drive walls move wiggle {s.drive.amplitude!r} 0.0 {az} "
-                        f"{1.0 / s.drive.frequency!r} units box")
+            cmds.append(
+                f"fix drive walls move wiggle {s.drive.amplitude!r} 0.0 {az} {1.0 / s.drive.frequency!r} units box"
+            )
         elif s.is_wall.any():
             cmds.append("velocity walls set 0.0 0.0 0.0 units box")
         for c in cmds:
@@ -300,12 +318,16 @@ class LammpsRunner:
 
 def _plane_keywords(walls: FlatWalls) -> str:
     """The ``xplane``/``yplane``/``zplane``/``ymin`` keywords of ``fix wall/hertz/viscoelastic`` for ``walls``."""
+
     def num(v: float | None) -> str:
         return "NULL" if v is None else repr(float(v))
 
     out = ""
-    for key, lo, hi in (("xplane", walls.xlo, walls.xhi), ("yplane", walls.ylo, walls.yhi),
-                        ("zplane", walls.zlo, walls.zhi)):
+    for key, lo, hi in (
+        ("xplane", walls.xlo, walls.xhi),
+        ("yplane", walls.ylo, walls.yhi),
+        ("zplane", walls.zlo, walls.zhi),
+    ):
         if (lo, hi) != (None, None):
             out += f" {key} {num(lo)} {num(hi)}"
     if walls.ymin is not None:
@@ -346,5 +368,6 @@ def run_checked(runner, nsteps: int, chunk: int = 500) -> None:
         done += k
         v = runner.velocities
         if not np.all(np.isfinite(v)) or float(np.max(np.abs(v))) > V_RUNAWAY:
-            raise RuntimeError(f"{type(runner).__name__}: grains ran away (|v| > {V_RUNAWAY:g} cm/s) "
-                               f"at step {runner.step}")
+            raise RuntimeError(
+                f"{type(runner).__name__}: grains ran away (|v| > {V_RUNAWAY:g} cm/s) at step {runner.step}"
+            )

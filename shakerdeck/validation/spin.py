@@ -22,9 +22,9 @@ import numpy as np
 from shakerdeck.validation.small_system import SmallSystem, open_engine, run_checked, small_box
 
 RADIUS = 1.0
-OVERLAP = 0.01       # cm: the held grain's overlap with each partner (z >= 2)
+OVERLAP = 0.01  # cm: the held grain's overlap with each partner (z >= 2)
 GRAVITY = 981.0
-RELAX_TIMES = 12.0   # run for 12/λ: the exact decay is e^-12 = 6e-6
+RELAX_TIMES = 12.0  # run for 12/λ: the exact decay is e^-12 = 6e-6
 
 
 @dataclass
@@ -51,8 +51,7 @@ def held_rate(contacts: int, gamma_s: float = 1e3, spin_ratio: float = 2.5) -> f
     return gamma_s * (1.0 + spin_ratio) if contacts == 1 else contacts * gamma_s * spin_ratio
 
 
-def held_system(contacts: int, dt: float, omega0: float = 0.1, reference_substeps: int | None = None
-                ) -> SmallSystem:
+def held_system(contacts: int, dt: float, omega0: float = 0.1, reference_substeps: int | None = None) -> SmallSystem:
     """The grain (atom 0) and its ``contacts`` fixed partners (see the module docstring)."""
     d = 2.0 * RADIUS
     if contacts == 1:
@@ -69,12 +68,21 @@ def held_system(contacts: int, dt: float, omega0: float = 0.1, reference_substep
     n = len(x)
     omega = np.zeros((n, 3))
     omega[0, 2] = omega0
-    return SmallSystem(x=x, v=np.zeros((n, 3)), omega=omega, radius=np.full(n, RADIUS),
-                       is_wall=np.arange(n) > 0, dt=dt, gravity=gravity, reference_substeps=reference_substeps)
+    return SmallSystem(
+        x=x,
+        v=np.zeros((n, 3)),
+        omega=omega,
+        radius=np.full(n, RADIUS),
+        is_wall=np.arange(n) > 0,
+        dt=dt,
+        gravity=gravity,
+        reference_substeps=reference_substeps,
+    )
 
 
-def held_grain(contacts: int, engine: str, dt: float, reference_substeps: int | None = None,
-               fault: dict[str, float] | None = None) -> Relaxation:
+def held_grain(
+    contacts: int, engine: str, dt: float, reference_substeps: int | None = None, fault: dict[str, float] | None = None
+) -> Relaxation:
     """Relax the held grain's slip for 12/λ in ``engine`` at step ``dt`` (s) (``fault`` as in
     :func:`shakerdeck.validation.small_system.open_engine`)."""
     rate = held_rate(contacts)
@@ -112,26 +120,42 @@ def chatter_fraction(omega: np.ndarray) -> float:
     """Fraction of grain-steps at which ω_z (array (steps, grains)) has changed sign at each of the last three
     steps (a period-2 oscillation), among grains that spin at all."""
     s = np.sign(omega)
-    flip = s[1:] * s[:-1] < 0                       # (steps-1, grains)
-    three = flip[2:] & flip[1:-1] & flip[:-2]       # three flips in a row
+    flip = s[1:] * s[:-1] < 0  # (steps-1, grains)
+    three = flip[2:] & flip[1:-1] & flip[:-2]  # three flips in a row
     return float(three.mean()) if three.size else 0.0
 
 
-def bed_chatter(engine: str, dt: float, *, n_grains: int = 50, width: float = 20.0, seed: int = 7,
-                settle_time: float = 0.3, watch_steps: int = 200, reference_substeps: int | None = None,
-                fault: dict[str, float] | None = None) -> float:
+def bed_chatter(
+    engine: str,
+    dt: float,
+    *,
+    n_grains: int = 50,
+    width: float = 20.0,
+    seed: int = 7,
+    settle_time: float = 0.3,
+    watch_steps: int = 200,
+    reference_substeps: int | None = None,
+    fault: dict[str, float] | None = None,
+) -> float:
     """Settle a small bed (walls at rest) for ``settle_time`` s at step ``dt``, then watch ``watch_steps``
     steps: the :func:`chatter_fraction` of its grains' spins."""
     x, radius, is_wall = small_box(n_grains, width, seed)
-    system = SmallSystem(x=x, v=np.zeros_like(x), radius=radius, is_wall=is_wall, dt=dt, gravity=GRAVITY,
-                         reference_substeps=reference_substeps)
+    system = SmallSystem(
+        x=x,
+        v=np.zeros_like(x),
+        radius=radius,
+        is_wall=is_wall,
+        dt=dt,
+        gravity=GRAVITY,
+        reference_substeps=reference_substeps,
+    )
     runner = open_engine(system, engine, fault)
     grains = ~is_wall
     try:
         run_checked(runner, round(settle_time / dt))
         spins = []
         for _ in range(watch_steps):
-            runner.run_own_steps(1)   # the reference's Gear steps: a period-2 mode hides at even sub-steps
+            runner.run_own_steps(1)  # the reference's Gear steps: a period-2 mode hides at even sub-steps
             spins.append(runner.angular_velocities[grains, 2])
     finally:
         runner.close()

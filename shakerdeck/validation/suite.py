@@ -47,10 +47,10 @@ from shakerdeck.validation.two_body import Collision, collide, sliding_theory
 GAMMAS = (1e2, 2e2, 1e3, 2e3, 1e4)
 VELOCITIES = (1.0, 10.0, 251.3)
 RADII = ((1.0, 1.0), (0.6, 1.4))
-TOL_EPS = 2e-4          # ε, LAMMPS vs reference vs Padé at t_c/2000 (both engines reach ~2e-5)
-SERIES_V_STAR = 0.3     # the two-term series is compared only up to this v*
+TOL_EPS = 2e-4  # ε, LAMMPS vs reference vs Padé at t_c/2000 (both engines reach ~2e-5)
+SERIES_V_STAR = 0.3  # the two-term series is compared only up to this v*
 TOL_OBLIQUE = 2e-3
-TOL_PAPER = 0.25        # the paper's η values carry one significant figure
+TOL_PAPER = 0.25  # the paper's η values carry one significant figure
 Faults = dict[str, dict[str, float]]
 
 
@@ -80,8 +80,16 @@ def rel_diff(values: Sequence[float | None], floor: float = 0.0) -> float:
     return worst
 
 
-def _row(case: int, quantity: str, lmp: float | None, ref: float | None, th: float | None, tol: float,
-         note: str = "", floor: float = 0.0) -> Row:
+def _row(
+    case: int,
+    quantity: str,
+    lmp: float | None,
+    ref: float | None,
+    th: float | None,
+    tol: float,
+    note: str = "",
+    floor: float = 0.0,
+) -> Row:
     d = rel_diff([lmp, ref, th], floor)
     ok = bool(d <= tol and all(v is None or math.isfinite(v) for v in (lmp, ref, th)))
     return Row(case, quantity, lmp, ref, th, d, tol, ok, note)
@@ -106,8 +114,7 @@ def case_head_on(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
             tol = max(TOL_EPS, 2.0 * th["v_star"] ** 6)
         else:
             theory, tol, note = None, TOL_EPS, "no theory (v* > 0.3, attraction)"
-        q = (f"eps g_n={g:g} v={v:g} R={radii[0]:g},{radii[1]:g} "
-             f"{'limit' if limit else 'literal'}")
+        q = f"eps g_n={g:g} v={v:g} R={radii[0]:g},{radii[1]:g} {'limit' if limit else 'literal'}"
         rows.append(_row(1, q, lmp.epsilon, ref.epsilon, theory, tol, f"{note}; v*={th['v_star']:.3f}"))
     return rows
 
@@ -123,23 +130,49 @@ def case_oblique(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
         lmp, ref = _both(c, faults)
         th = sliding_theory(c, c.theory()["pade"])
         vy0 = float(c.system().v[0, 1])
-        values = {"dv_t0": (lmp.v_after[0][1] - vy0, ref.v_after[0][1] - vy0),
-                  "omega0": (lmp.omega_after[0][2], ref.omega_after[0][2]),
-                  "omega1": (lmp.omega_after[1][2], ref.omega_after[1][2])}
-        for key, label in (("dv_t0", "dv_t grain 0"), ("omega0", "omega_z grain 0"),
-                           ("omega1", "omega_z grain 1")):
-            rows.append(_row(2, f"sliding g_n={g:g} v_n={v_n:g} v_t={v_t:g}: {label}", *values[key], th[key],
-                             TOL_OBLIQUE, "theory: shear impulse = mu x normal impulse"))
+        values = {
+            "dv_t0": (lmp.v_after[0][1] - vy0, ref.v_after[0][1] - vy0),
+            "omega0": (lmp.omega_after[0][2], ref.omega_after[0][2]),
+            "omega1": (lmp.omega_after[1][2], ref.omega_after[1][2]),
+        }
+        for key, label in (("dv_t0", "dv_t grain 0"), ("omega0", "omega_z grain 0"), ("omega1", "omega_z grain 1")):
+            rows.append(
+                _row(
+                    2,
+                    f"sliding g_n={g:g} v_n={v_n:g} v_t={v_t:g}: {label}",
+                    *values[key],
+                    th[key],
+                    TOL_OBLIQUE,
+                    "theory: shear impulse = mu x normal impulse",
+                )
+            )
     # sticking: small tangential speed, viscous shear stops the contact point
     for g in (1e3, 1e4):
         c = Collision(gamma_n=g, v_n=100.0, v_t=5.0, limit_damping=False)
         lmp, ref = _both(c, faults)
         v0 = c.system().v
-        rows.append(_row(2, f"sticking g_n={g:g} v_n=100 v_t=5: dv_t grain 0",
-                         lmp.v_after[0][1] - v0[0, 1], ref.v_after[0][1] - v0[0, 1], None, TOL_OBLIQUE,
-                         "engines only"))
-        rows.append(_row(2, f"sticking g_n={g:g} v_n=100 v_t=5: omega_z grain 0", lmp.omega_after[0][2],
-                         ref.omega_after[0][2], None, TOL_OBLIQUE, "engines only"))
+        rows.append(
+            _row(
+                2,
+                f"sticking g_n={g:g} v_n=100 v_t=5: dv_t grain 0",
+                lmp.v_after[0][1] - v0[0, 1],
+                ref.v_after[0][1] - v0[0, 1],
+                None,
+                TOL_OBLIQUE,
+                "engines only",
+            )
+        )
+        rows.append(
+            _row(
+                2,
+                f"sticking g_n={g:g} v_n=100 v_t=5: omega_z grain 0",
+                lmp.omega_after[0][2],
+                ref.omega_after[0][2],
+                None,
+                TOL_OBLIQUE,
+                "engines only",
+            )
+        )
     return rows
 
 
@@ -149,25 +182,67 @@ def case_wall(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     for g in (1e3, 1e4):
         c = Collision(gamma_n=g, v_n=251.3, wall=True, limit_damping=True, drive_frequency=0.1)
         lmp, ref = _both(c, faults)
-        rows.append(_row(3, f"wall eps g_n={g:g} v=251.3 (slow drive)", lmp.epsilon, ref.epsilon,
-                         c.theory()["pade"], 1e-3, "Padé, m_eff = m_grain"))
+        rows.append(
+            _row(
+                3,
+                f"wall eps g_n={g:g} v=251.3 (slow drive)",
+                lmp.epsilon,
+                ref.epsilon,
+                c.theory()["pade"],
+                1e-3,
+                "Padé, m_eff = m_grain",
+            )
+        )
     for wm in ("infinite", "own"):
         c = Collision(gamma_n=1e4, v_n=251.3, v_t=50.0, wall=True, wall_mass=wm, drive_frequency=10.0)
         lmp, ref = _both(c, faults)
-        rows.append(_row(3, f"wall A=4 f=10, v_t=50, wall_mass {wm}: grain v_x after",
-                         lmp.v_after[1][0], ref.v_after[1][0], None, 1e-3, "engines only"))
-        rows.append(_row(3, f"wall A=4 f=10, v_t=50, wall_mass {wm}: grain omega_z after",
-                         lmp.omega_after[1][2], ref.omega_after[1][2], None, 1e-3, "engines only"))
+        rows.append(
+            _row(
+                3,
+                f"wall A=4 f=10, v_t=50, wall_mass {wm}: grain v_x after",
+                lmp.v_after[1][0],
+                ref.v_after[1][0],
+                None,
+                1e-3,
+                "engines only",
+            )
+        )
+        rows.append(
+            _row(
+                3,
+                f"wall A=4 f=10, v_t=50, wall_mass {wm}: grain omega_z after",
+                lmp.omega_after[1][2],
+                ref.omega_after[1][2],
+                None,
+                1e-3,
+                "engines only",
+            )
+        )
     return rows
 
 
 def _shaken(x, radius, is_wall, dt, amplitude, gamma_n=1e4) -> SmallSystem:
-    return SmallSystem(x=x, v=np.zeros_like(x), radius=radius, is_wall=is_wall, dt=dt, gravity=981.0,
-                       B=gamma_n / 1e8, drive=WallDrive(amplitude, 10.0))
+    return SmallSystem(
+        x=x,
+        v=np.zeros_like(x),
+        radius=radius,
+        is_wall=is_wall,
+        dt=dt,
+        gravity=981.0,
+        B=gamma_n / 1e8,
+        drive=WallDrive(amplitude, 10.0),
+    )
 
 
-def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cycles: int,
-                samples_per_cycle: int = 20, drive: tuple[float, float] | None = None) -> dict[str, float]:
+def _statistics(
+    system: SmallSystem,
+    engine: str,
+    fault,
+    settle_cycles: int,
+    cycles: int,
+    samples_per_cycle: int = 20,
+    drive: tuple[float, float] | None = None,
+) -> dict[str, float]:
     """Mean grain kinetic energy (erg) and mean grain height (cm), with standard errors from 5 blocks.
 
     With ``drive`` = (A, f) the walls rest during the settling cycles and are shaken afterwards (the mean
@@ -200,14 +275,15 @@ def _statistics(system: SmallSystem, engine: str, fault, settle_cycles: int, cyc
     return out
 
 
-STAT_ALPHA = 1e-4    # false-failure probability of one ensemble check (two in --quick: 2e-4 per CI run)
+STAT_ALPHA = 1e-4  # false-failure probability of one ensemble check (two in --quick: 2e-4 per CI run)
 STAT_SEEDS_QUICK, STAT_SEEDS_FULL = 8, 12
-STAT_FLOOR = 0.02    # relative difference always accepted: the engines' own dt bias (measured, 8 paired seeds:
+STAT_FLOOR = 0.02  # relative difference always accepted: the engines' own dt bias (measured, 8 paired seeds:
 #                     heights +0.3 +- 0.6 % at dt0/2, +1.2 +- 0.9 % at dt0 = t_c/50; KE -2 +- 4 %, +4 +- 6 %)
 
 
-def ensemble_row(case: int, label: str, lammps: Sequence[float], reference: Sequence[float], floor: float,
-                 alpha: float = STAT_ALPHA) -> Row:
+def ensemble_row(
+    case: int, label: str, lammps: Sequence[float], reference: Sequence[float], floor: float, alpha: float = STAT_ALPHA
+) -> Row:
     """A paired-ensemble check: the relative mean difference of LAMMPS from the reference over seeds (each seed's
     two runs start from the same configuration) against max(``floor``, t_crit · SE), t_crit Student's for
     two-sided ``alpha`` and K − 1 degrees of freedom. When the engines agree within ``floor`` the row fails by
@@ -221,14 +297,32 @@ def ensemble_row(case: int, label: str, lammps: Sequence[float], reference: Sequ
     crit = float(stats.t.ppf(1.0 - alpha / 2.0, k - 1))
     tol = max(floor, crit * se)
     ok = bool(math.isfinite(mean) and abs(mean) <= tol)
-    return Row(case, label, float(lv.mean()), float(rv.mean()), None, abs(mean), tol, ok,
-               f"{k} paired seeds: mean rel. difference {mean:+.3%} +- {se:.3%} (SE over seeds); tolerance "
-               f"max({floor:.0%}, t({1 - alpha / 2:g}, {k - 1}) = {crit:.2f} x SE): false failure <= {alpha:g}")
+    return Row(
+        case,
+        label,
+        float(lv.mean()),
+        float(rv.mean()),
+        None,
+        abs(mean),
+        tol,
+        ok,
+        f"{k} paired seeds: mean rel. difference {mean:+.3%} +- {se:.3%} (SE over seeds); tolerance "
+        f"max({floor:.0%}, t({1 - alpha / 2:g}, {k - 1}) = {crit:.2f} x SE): false failure <= {alpha:g}",
+    )
 
 
-def _ensemble_statistics(x: np.ndarray, radius: np.ndarray, is_wall: np.ndarray, dt: float, amplitude: float,
-                         faults: Faults, seeds: Sequence[int], settle_cycles: int, cycles: int,
-                         make=None) -> dict[str, dict[str, list[float]]]:
+def _ensemble_statistics(
+    x: np.ndarray,
+    radius: np.ndarray,
+    is_wall: np.ndarray,
+    dt: float,
+    amplitude: float,
+    faults: Faults,
+    seeds: Sequence[int],
+    settle_cycles: int,
+    cycles: int,
+    make=None,
+) -> dict[str, dict[str, list[float]]]:
     """Per engine and observable (``ke``, ``height``), the values of the seeds' runs (see :func:`_statistics`)."""
     out: dict[str, dict[str, list[float]]] = {e: {"ke": [], "height": []} for e in ("lammps", "reference")}
     for seed in seeds:
@@ -242,8 +336,10 @@ def _ensemble_statistics(x: np.ndarray, radius: np.ndarray, is_wall: np.ndarray,
 
 
 def _stat_rows(stats: dict, label: str, floor: float) -> list[Row]:
-    return [ensemble_row(4, f"{label}: {what}", stats["lammps"][key], stats["reference"][key], floor)
-            for key, what in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)"))]
+    return [
+        ensemble_row(4, f"{label}: {what}", stats["lammps"][key], stats["reference"][key], floor)
+        for key, what in (("ke", "mean grain kinetic energy (erg)"), ("height", "mean grain height (cm)"))
+    ]
 
 
 def case_shaken(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
@@ -269,22 +365,46 @@ def case_shaken(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
         d = float(np.max(np.linalg.norm(pos["lammps"] - pos["reference"], axis=1)))
         diffs.append(d)
         dts.append(dt)
-        rows.append(Row(4, f"50 grains, A=4 f=10: max |x_L - x_R| at t={t_end} s, dt={dt:.4g} s", None, None,
-                        None, d, 0.5, bool(math.isfinite(d) and d <= 0.5), "cm (absolute); from rest"))
+        rows.append(
+            Row(
+                4,
+                f"50 grains, A=4 f=10: max |x_L - x_R| at t={t_end} s, dt={dt:.4g} s",
+                None,
+                None,
+                None,
+                d,
+                0.5,
+                bool(math.isfinite(d) and d <= 0.5),
+                "cm (absolute); from rest",
+            )
+        )
     order = float(np.polyfit(np.log(dts), np.log(np.maximum(diffs, 1e-300)), 1)[0])
     ok = bool(math.isfinite(order) and order >= 0.7 and all(b < a for a, b in itertools.pairwise(diffs)))
-    rows.append(Row(4, "trajectory difference vs dt: fitted order (expect 1: LAMMPS's velocity Verlet with "
-                    "velocity-dependent forces)", None, None, 1.0, order, 0.7, ok,
-                    "pass: differences shrink monotonically and order >= 0.7"))
+    rows.append(
+        Row(
+            4,
+            "trajectory difference vs dt: fitted order (expect 1: LAMMPS's velocity Verlet with "
+            "velocity-dependent forces)",
+            None,
+            None,
+            1.0,
+            order,
+            0.7,
+            ok,
+            "pass: differences shrink monotonically and order >= 0.7",
+        )
+    )
     # statistics of a chaotic bed: an ensemble of initial configurations (seeds of the container), each run by
     # both engines; LAMMPS's velocity Verlet (damping from half-step velocities, first order) lifts the 50-grain
     # bed by +1.2 +- 0.9 % at t_c/50 (+0.3 % at dt0/2), so the comparison runs at dt0/2
     k, cycles = (STAT_SEEDS_QUICK, 10) if quick else (STAT_SEEDS_FULL, 40)
     seeds = range(seed_start, seed_start + k)
-    stats = _ensemble_statistics(x, radius, is_wall, dt0 / 2, 1.0, faults, list(seeds), 2, cycles,
-                                 make=lambda seed: small_box(seed=seed))
-    rows += _stat_rows(stats, f"50 grains, A=1 f=10, dt={dt0 / 2:.3g}, {cycles} cycles x {len(seeds)} seeds",
-                       STAT_FLOOR)
+    stats = _ensemble_statistics(
+        x, radius, is_wall, dt0 / 2, 1.0, faults, list(seeds), 2, cycles, make=lambda seed: small_box(seed=seed)
+    )
+    rows += _stat_rows(
+        stats, f"50 grains, A=1 f=10, dt={dt0 / 2:.3g}, {cycles} cycles x {len(seeds)} seeds", STAT_FLOOR
+    )
     if not quick:
         rows += _paper_system(faults, seed_start)
     return rows
@@ -305,8 +425,15 @@ def _paper_system(faults: Faults, seed_start: int = 1) -> list[Row]:
             settled[e].append(st["settled_height"])
             stats[e]["ke"].append(st["ke"])
             stats[e]["height"].append(st["height"])
-    rows = [ensemble_row(4, "1000 grains settled 0.5 s (walls at rest): mean grain height (cm)",
-                         settled["lammps"], settled["reference"], 0.02)]
+    rows = [
+        ensemble_row(
+            4,
+            "1000 grains settled 0.5 s (walls at rest): mean grain height (cm)",
+            settled["lammps"],
+            settled["reference"],
+            0.02,
+        )
+    ]
     rows += _stat_rows(stats, "1000 grains, then A=4 f=10, 5 cycles from the start of shaking", 0.10)
     return rows
 
@@ -321,17 +448,24 @@ def case_paper(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
         m, _ = mass_and_inertia(np.array([1.0]), 2.0, "sphere")
         ell = (m[0] / 3.0 / (math.sqrt(c.r_eff) * c.B * g)) ** 2
         eq5 = 1.78 * (1.5 * c.B * v0 / ell) ** 0.2
-        rows.append(_row(5, f"eta g_n={g:g} v0=A*omega={v0:.1f}, grain R=1 vs wall particle R=1", lmp.eta,
-                         ref.eta, claim, TOL_PAPER,
-                         f"theory = paper's claim; its eq. (5) gives {eq5:.3f}; literal eq. (1), "
-                         "sphere mass, m_eff = m_grain"))
+        rows.append(
+            _row(
+                5,
+                f"eta g_n={g:g} v0=A*omega={v0:.1f}, grain R=1 vs wall particle R=1",
+                lmp.eta,
+                ref.eta,
+                claim,
+                TOL_PAPER,
+                f"theory = paper's claim; its eq. (5) gives {eq5:.3f}; literal eq. (1), sphere mass, m_eff = m_grain",
+            )
+        )
     return rows
 
 
 PAPER_DT = 3.3670033670033675e-05  # the paper spec's automatic deck step (t_c/25, a whole number per period)
 TOL_SPIN_RATIO = 1e-3  # the held grain's slip after 12/λ, relative to its start (exact: 6e-6; z = 1 rolls: 1e-4)
-TOL_SPIN_RATE = 0.02   # the reference's fitted relaxation rate against z γ_s m R²/I (Gear: exact to 1e-4)
-TOL_CHATTER = 0.005    # fraction of grain-steps with three sign flips of ω in a row (the old step: 0.10)
+TOL_SPIN_RATE = 0.02  # the reference's fitted relaxation rate against z γ_s m R²/I (Gear: exact to 1e-4)
+TOL_CHATTER = 0.005  # fraction of grain-steps with three sign flips of ω in a row (the old step: 0.10)
 
 
 def case_spin(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
@@ -344,15 +478,33 @@ def case_spin(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
         worst = max(r.ratio for r in res.values())
         chatter = max(r.sign_flips for r in res.values())
         ok = bool(math.isfinite(worst) and worst <= TOL_SPIN_RATIO and chatter < 3)
-        rows.append(Row(6, f"held by z={z}: slip after 12/lambda over slip at start (lambda = "
-                        f"{res['reference'].rate_theory:.4g} 1/s, dt = {PAPER_DT:.4g} s)", res["lammps"].ratio,
-                        res["reference"].ratio, math.exp(-12.0), worst, TOL_SPIN_RATIO, ok,
-                        f"pass: both below {TOL_SPIN_RATIO:g}, fewer than 3 sign flips in a row (longest: "
-                        f"{chatter})"))
+        rows.append(
+            Row(
+                6,
+                f"held by z={z}: slip after 12/lambda over slip at start (lambda = "
+                f"{res['reference'].rate_theory:.4g} 1/s, dt = {PAPER_DT:.4g} s)",
+                res["lammps"].ratio,
+                res["reference"].ratio,
+                math.exp(-12.0),
+                worst,
+                TOL_SPIN_RATIO,
+                ok,
+                f"pass: both below {TOL_SPIN_RATIO:g}, fewer than 3 sign flips in a row (longest: {chatter})",
+            )
+        )
         if z >= 2:
             ref = res["reference"]
-            rows.append(_row(6, f"held by z={z}: reference relaxation rate (1/s)", None, ref.rate_fitted,
-                             ref.rate_theory, TOL_SPIN_RATE, "theory: z gamma_s m R^2/I"))
+            rows.append(
+                _row(
+                    6,
+                    f"held by z={z}: reference relaxation rate (1/s)",
+                    None,
+                    ref.rate_fitted,
+                    ref.rate_theory,
+                    TOL_SPIN_RATE,
+                    "theory: z gamma_s m R^2/I",
+                )
+            )
     return rows
 
 
@@ -360,17 +512,28 @@ def case_chatter(faults: Faults, quick: bool, seed_start: int = 1) -> list[Row]:
     """Case 7: no period-2 oscillation of the spins in a settled small bed, either engine."""
     from shakerdeck.validation.spin import bed_chatter
 
-    seed = 6 + seed_start   # the container of seed 7 by default
+    seed = 6 + seed_start  # the container of seed 7 by default
     values = {e: bed_chatter(e, PAPER_DT, seed=seed, fault=faults.get(e)) for e in ("lammps", "reference")}
     worst = max(values.values())
-    return [Row(7, f"50-grain bed settled 0.3 s at dt = {PAPER_DT:.4g} s: fraction of grain-steps with three "
-                "sign flips of omega in a row", values["lammps"], values["reference"], 0.0, worst, TOL_CHATTER,
-                bool(worst <= TOL_CHATTER), "each engine's own steps (the reference's Gear sub-steps)")]
+    return [
+        Row(
+            7,
+            f"50-grain bed settled 0.3 s at dt = {PAPER_DT:.4g} s: fraction of grain-steps with three "
+            "sign flips of omega in a row",
+            values["lammps"],
+            values["reference"],
+            0.0,
+            worst,
+            TOL_CHATTER,
+            bool(worst <= TOL_CHATTER),
+            "each engine's own steps (the reference's Gear sub-steps)",
+        )
+    ]
 
 
-TOL_3D_ENGINES = 1e-3   # 3D collisions: engine against engine, relative to the largest component (measured 1e-5)
-TOL_3D_FEW = 1e-3       # cm: few grains after 50 ms (measured 2-3e-4)
-TOL_3D_SLAB = 0.01      # cm: the spec's slab after 10 ms from rest at the deck step (tiny slab: 1.9e-3)
+TOL_3D_ENGINES = 1e-3  # 3D collisions: engine against engine, relative to the largest component (measured 1e-5)
+TOL_3D_FEW = 1e-3  # cm: few grains after 50 ms (measured 2-3e-4)
+TOL_3D_SLAB = 0.01  # cm: the spec's slab after 10 ms from rest at the deck step (tiny slab: 1.9e-3)
 
 
 def case_3d(faults: Faults, quick: bool, seed_start: int = 1, spec=None) -> list[Row]:
@@ -380,63 +543,160 @@ def case_3d(faults: Faults, quick: bool, seed_start: int = 1, spec=None) -> list
     def ratio_row(label: str, lmp: np.ndarray, ref: np.ndarray, note: str) -> Row:
         scale = float(np.abs(ref).max())
         d = float(np.abs(lmp - ref).max() / scale) if scale > 0 else math.inf
-        return Row(8, label, float(np.abs(lmp).max()), scale, None, d, TOL_3D_ENGINES,
-                   bool(math.isfinite(d) and d <= TOL_3D_ENGINES), note)
+        return Row(
+            8,
+            label,
+            float(np.abs(lmp).max()),
+            scale,
+            None,
+            d,
+            TOL_3D_ENGINES,
+            bool(math.isfinite(d) and d <= TOL_3D_ENGINES),
+            note,
+        )
 
     rows = []
     for g, v in ((1e3, 10.0), (1e4, 251.3)):
-        res = {e: threed.collision_3d(e, g, v, v_t=0.0, spins=((0, 0, 0), (0, 0, 0)), fault=faults.get(e))
-               for e in ("lammps", "reference")}
-        rows.append(_row(8, f"3D head-on eps g_n={g:g} v={v:g} R=1,1.3 along (2,-1,2)/3", res["lammps"].epsilon,
-                         res["reference"].epsilon, threed.collision_theory(g, v), TOL_EPS, "Padé"))
+        res = {
+            e: threed.collision_3d(e, g, v, v_t=0.0, spins=((0, 0, 0), (0, 0, 0)), fault=faults.get(e))
+            for e in ("lammps", "reference")
+        }
+        rows.append(
+            _row(
+                8,
+                f"3D head-on eps g_n={g:g} v={v:g} R=1,1.3 along (2,-1,2)/3",
+                res["lammps"].epsilon,
+                res["reference"].epsilon,
+                threed.collision_theory(g, v),
+                TOL_EPS,
+                "Padé",
+            )
+        )
     res = {e: threed.collision_3d(e, fault=faults.get(e)) for e in ("lammps", "reference")}
-    rows.append(ratio_row("3D oblique g_n=1e4 v_n=50 v_t=10, spins on 3 axes: velocities after (cm/s)",
-                          res["lammps"].v_after, res["reference"].v_after, "engines only; max |diff| / max |v|"))
-    rows.append(ratio_row("3D oblique: spin vectors after (rad/s)", res["lammps"].omega_after,
-                          res["reference"].omega_after, "engines only; max |diff| / max |omega|"))
+    rows.append(
+        ratio_row(
+            "3D oblique g_n=1e4 v_n=50 v_t=10, spins on 3 axes: velocities after (cm/s)",
+            res["lammps"].v_after,
+            res["reference"].v_after,
+            "engines only; max |diff| / max |v|",
+        )
+    )
+    rows.append(
+        ratio_row(
+            "3D oblique: spin vectors after (rad/s)",
+            res["lammps"].omega_after,
+            res["reference"].omega_after,
+            "engines only; max |diff| / max |omega|",
+        )
+    )
     res = {e: threed.plate_collision(e, fault=faults.get(e)) for e in ("lammps", "reference")}
-    rows.append(_row(8, "front plate z=0: eps g_n=1e4 v_n=50 (sliding, spinning grain R=1)", res["lammps"].epsilon,
-                     res["reference"].epsilon, threed.collision_theory(1e4, 50.0, (1.0, 1.0), plate=True),
-                     TOL_EPS, "Padé, R_eff = R, m_eff = m"))
-    rows.append(ratio_row("front plate: velocity and spin after", np.concatenate(
-        [res["lammps"].v_after.ravel(), res["lammps"].omega_after.ravel()]), np.concatenate(
-        [res["reference"].v_after.ravel(), res["reference"].omega_after.ravel()]), "engines only"))
+    rows.append(
+        _row(
+            8,
+            "front plate z=0: eps g_n=1e4 v_n=50 (sliding, spinning grain R=1)",
+            res["lammps"].epsilon,
+            res["reference"].epsilon,
+            threed.collision_theory(1e4, 50.0, (1.0, 1.0), plate=True),
+            TOL_EPS,
+            "Padé, R_eff = R, m_eff = m",
+        )
+    )
+    rows.append(
+        ratio_row(
+            "front plate: velocity and spin after",
+            np.concatenate([res["lammps"].v_after.ravel(), res["lammps"].omega_after.ravel()]),
+            np.concatenate([res["reference"].v_after.ravel(), res["reference"].omega_after.ravel()]),
+            "engines only",
+        )
+    )
     held = {e: threed.held_grain_3d(e, PAPER_DT, fault=faults.get(e)) for e in ("lammps", "reference")}
     worst = max(h["ratio"] for h in held.values())
-    rows.append(Row(8, f"held by 12 (icosahedron), spin about (1,2,2)/3: |omega| after 12/lambda over start "
-                    f"(dt = {PAPER_DT:.4g} s)", held["lammps"]["ratio"], held["reference"]["ratio"],
-                    math.exp(-12.0), worst, TOL_SPIN_RATIO, bool(math.isfinite(worst) and worst <= TOL_SPIN_RATIO),
-                    "pass: both below the tolerance"))
-    rows.append(_row(8, "held by 12: reference relaxation rate (1/s)", None, held["reference"]["rate"],
-                     held["reference"]["rate_theory"], TOL_SPIN_RATE, "theory: (2/3) z gamma_s m R^2/I"))
+    rows.append(
+        Row(
+            8,
+            f"held by 12 (icosahedron), spin about (1,2,2)/3: |omega| after 12/lambda over start "
+            f"(dt = {PAPER_DT:.4g} s)",
+            held["lammps"]["ratio"],
+            held["reference"]["ratio"],
+            math.exp(-12.0),
+            worst,
+            TOL_SPIN_RATIO,
+            bool(math.isfinite(worst) and worst <= TOL_SPIN_RATIO),
+            "pass: both below the tolerance",
+        )
+    )
+    rows.append(
+        _row(
+            8,
+            "held by 12: reference relaxation rate (1/s)",
+            None,
+            held["reference"]["rate"],
+            held["reference"]["rate_theory"],
+            TOL_SPIN_RATE,
+            "theory: (2/3) z gamma_s m R^2/I",
+        )
+    )
     for front in ("smooth", "periodic"):
         pos = {e: threed.few_grains(e, front, 0.05, fault=faults.get(e))["x"] for e in ("lammps", "reference")}
         d = pos["lammps"] - pos["reference"]
         if front == "periodic":
             d[:, 2] -= 6.0 * np.round(d[:, 2] / 6.0)
         worst = float(np.abs(d).max())
-        rows.append(Row(8, f"6 grains thrown between {front} plates: max |x_L - x_R| after 50 ms", None, None, None,
-                        worst, TOL_3D_FEW, bool(math.isfinite(worst) and worst <= TOL_3D_FEW), "cm (absolute)"))
+        rows.append(
+            Row(
+                8,
+                f"6 grains thrown between {front} plates: max |x_L - x_R| after 50 ms",
+                None,
+                None,
+                None,
+                worst,
+                TOL_3D_FEW,
+                bool(math.isfinite(worst) and worst <= TOL_3D_FEW),
+                "cm (absolute)",
+            )
+        )
     diffs = []
     for factor in (1.0, 0.5):
-        pos = {e: threed.slab_positions(e, spec, 0.01, fault=faults.get(e), dt_factor=factor)
-               for e in ("lammps", "reference")}
+        pos = {
+            e: threed.slab_positions(e, spec, 0.01, fault=faults.get(e), dt_factor=factor)
+            for e in ("lammps", "reference")
+        }
         d = pos["lammps"] - pos["reference"]
         period = threed.slab_system(spec, drive=False).period_z
         if period:
             d[:, 2] -= period * np.round(d[:, 2] / period)
         diffs.append(float(np.abs(d).max()))
     name = "tiny slab" if spec is None else "the spec's slab"
-    rows.append(Row(8, f"{name} shaken from rest: max |x_L - x_R| after 10 ms at the deck step", None, None, None,
-                    diffs[0], TOL_3D_SLAB, bool(math.isfinite(diffs[0]) and diffs[0] <= TOL_3D_SLAB),
-                    "cm (absolute)"))
-    rows.append(Row(8, f"{name}: the same at half the step over at the deck step (first order: 0.5)", None, None,
-                    0.5, diffs[1] / diffs[0] if diffs[0] > 0 else math.inf, 0.75,
-                    bool(diffs[0] > 0 and diffs[1] / diffs[0] <= 0.75), "pass: the difference shrinks with dt"))
+    rows.append(
+        Row(
+            8,
+            f"{name} shaken from rest: max |x_L - x_R| after 10 ms at the deck step",
+            None,
+            None,
+            None,
+            diffs[0],
+            TOL_3D_SLAB,
+            bool(math.isfinite(diffs[0]) and diffs[0] <= TOL_3D_SLAB),
+            "cm (absolute)",
+        )
+    )
+    rows.append(
+        Row(
+            8,
+            f"{name}: the same at half the step over at the deck step (first order: 0.5)",
+            None,
+            None,
+            0.5,
+            diffs[1] / diffs[0] if diffs[0] > 0 else math.inf,
+            0.75,
+            bool(diffs[0] > 0 and diffs[1] / diffs[0] <= 0.75),
+            "pass: the difference shrinks with dt",
+        )
+    )
     return rows
 
 
-CASES: dict[int, tuple[str, Callable[..., list[Row]]]] = {   # (faults, quick, seed_start); case 8 also the spec
+CASES: dict[int, tuple[str, Callable[..., list[Row]]]] = {  # (faults, quick, seed_start); case 8 also the spec
     1: ("head-on restitution", case_head_on),
     2: ("oblique collisions", case_oblique),
     3: ("grain on driven wall particle", case_wall),
@@ -468,11 +728,18 @@ class Report:
 
     def as_dict(self) -> dict:
         """JSON-ready dict."""
-        return {"passed": self.passed, "quick": self.quick, "seconds": self.seconds, "faults": self.faults,
-                "failed_cases": sorted(self.failed_cases()), "rows": [asdict(r) for r in self.rows]}
+        return {
+            "passed": self.passed,
+            "quick": self.quick,
+            "seconds": self.seconds,
+            "faults": self.faults,
+            "failed_cases": sorted(self.failed_cases()),
+            "rows": [asdict(r) for r in self.rows],
+        }
 
     def to_json(self) -> str:
         """JSON text (non-finite numbers as null)."""
+
         def clean(o):
             if isinstance(o, float) and not math.isfinite(o):
                 return None
@@ -481,27 +748,49 @@ class Report:
             if isinstance(o, list):
                 return [clean(v) for v in o]
             return o
+
         return json.dumps(clean(self.as_dict()), indent=1)
 
     def table(self) -> str:
         """Plain-text table."""
+
         def f(v: float | None) -> str:
             return "-" if v is None else f"{v:.6g}"
+
         head = ("case", "quantity", "LAMMPS", "reference", "theory", "rel. diff", "tolerance", "result")
-        body = [(str(r.case), r.quantity, f(r.lammps), f(r.reference), f(r.theory), f"{r.rel_diff:.2e}",
-                 f"{r.tolerance:.2e}", "PASS" if r.passed else "FAIL") for r in self.rows]
+        body = [
+            (
+                str(r.case),
+                r.quantity,
+                f(r.lammps),
+                f(r.reference),
+                f(r.theory),
+                f"{r.rel_diff:.2e}",
+                f"{r.tolerance:.2e}",
+                "PASS" if r.passed else "FAIL",
+            )
+            for r in self.rows
+        ]
         widths = [max(len(x[i]) for x in [head, *body]) for i in range(len(head))]
         lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
         lines.append("  ".join("-" * w for w in widths))
         lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)) for b in body]
         n_fail = sum(not r.passed for r in self.rows)
-        lines.append(f"{len(self.rows)} checks, {n_fail} FAIL, {self.seconds:.1f} s"
-                     + (f", faults injected: {self.faults}" if self.faults else ""))
+        lines.append(
+            f"{len(self.rows)} checks, {n_fail} FAIL, {self.seconds:.1f} s"
+            + (f", faults injected: {self.faults}" if self.faults else "")
+        )
         return "\n".join(lines)
 
 
-def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Faults | None = None,
-              progress: Callable[[str], None] | None = None, seed_start: int = 1, spec=None) -> Report:
+def run_suite(
+    quick: bool = True,
+    cases: Sequence[int] | None = None,
+    faults: Faults | None = None,
+    progress: Callable[[str], None] | None = None,
+    seed_start: int = 1,
+    spec=None,
+) -> Report:
     """Run the cross-check cases (all by default) and return the report.
 
     Parameters
@@ -541,4 +830,3 @@ def run_suite(quick: bool = True, cases: Sequence[int] | None = None, faults: Fa
         except (RuntimeError, FloatingPointError) as exc:
             rows.append(Row(c, f"{title}: run failed", None, None, None, math.inf, 0.0, False, str(exc)[:200]))
     return Report(rows=rows, quick=quick, seconds=time.perf_counter() - t0, faults=faults)
-

@@ -93,20 +93,36 @@ class Collision:
             drive = WallDrive(amplitude=self.v_n / (2.0 * math.pi * f), frequency=f)
         else:
             mt = m[0] + m[1]
-            v = np.array([[self.v_n * m[1] / mt, self.v_t * m[1] / mt, 0.0],
-                          [-self.v_n * m[0] / mt, -self.v_t * m[0] / mt, 0.0]])
-        return SmallSystem(x=x, v=v, radius=np.array([r1, r2]), is_wall=np.array([self.wall, False]),
-                           dt=self.timestep(), y_reduced=self.y_reduced, B=self.B, gamma_s=self.gamma_s,
-                           mu=self.mu, limit_damping=self.limit_damping, wall_mass=self.wall_mass,
-                           density=self.density, mass_model=self.shape, drive=drive, skin=0.1 * min(r1, r2))
+            v = np.array(
+                [[self.v_n * m[1] / mt, self.v_t * m[1] / mt, 0.0], [-self.v_n * m[0] / mt, -self.v_t * m[0] / mt, 0.0]]
+            )
+        return SmallSystem(
+            x=x,
+            v=v,
+            radius=np.array([r1, r2]),
+            is_wall=np.array([self.wall, False]),
+            dt=self.timestep(),
+            y_reduced=self.y_reduced,
+            B=self.B,
+            gamma_s=self.gamma_s,
+            mu=self.mu,
+            limit_damping=self.limit_damping,
+            wall_mass=self.wall_mass,
+            density=self.density,
+            mass_model=self.shape,
+            drive=drive,
+            skin=0.1 * min(r1, r2),
+        )
 
     def theory(self) -> dict[str, float]:
         """ε from the Schwager–Pöschel series and from the Padé form, η of each, the Hertz time."""
         args = (self.B, self.v_n, self.r_eff, self.m_normal, self.y_reduced)
-        return {"series": float(restitution.epsilon_series(*args)),
-                "pade": float(restitution.epsilon_pade(*args)),
-                "v_star": float(restitution.v_star(*args)),
-                "hertz_time": self.hertz_time()}
+        return {
+            "series": float(restitution.epsilon_series(*args)),
+            "pade": float(restitution.epsilon_pade(*args)),
+            "v_star": float(restitution.v_star(*args)),
+            "hertz_time": self.hertz_time(),
+        }
 
 
 @dataclass
@@ -130,8 +146,9 @@ class CollisionResult:
         return asdict(self)
 
 
-def collide(c: Collision, engine: str, fault: dict[str, float] | None = None,
-            max_contact_times: float = 20.0) -> CollisionResult:
+def collide(
+    c: Collision, engine: str, fault: dict[str, float] | None = None, max_contact_times: float = 20.0
+) -> CollisionResult:
     """Run collision ``c`` in ``engine`` ("reference" or "lammps") until the spheres have separated."""
     system = c.system()
     rsum = sum(c.radii)
@@ -152,8 +169,9 @@ def collide(c: Collision, engine: str, fault: dict[str, float] | None = None,
             elif touched:
                 break
             if runner.step > max_steps:
-                raise RuntimeError(f"{engine}: the spheres did not separate within {max_contact_times} "
-                                   f"contact times ({c})")
+                raise RuntimeError(
+                    f"{engine}: the spheres did not separate within {max_contact_times} contact times ({c})"
+                )
         v = runner.velocities
         w = runner.angular_velocities
         x = runner.positions
@@ -169,9 +187,14 @@ def collide(c: Collision, engine: str, fault: dict[str, float] | None = None,
             omega = 2.0 * math.pi * c.drive_frequency
             amp = c.v_n / omega
             vrel1 = amp * omega * math.cos(omega * t_sep) - v[1, 0]
-        return CollisionResult(engine=engine, epsilon=float(-vrel1 / vrel0),
-                               contact_time=float(t_sep - t_start),
-                               v_after=v.tolist(), omega_after=w.tolist(), steps=int(runner.step))
+        return CollisionResult(
+            engine=engine,
+            epsilon=float(-vrel1 / vrel0),
+            contact_time=float(t_sep - t_start),
+            v_after=v.tolist(),
+            omega_after=w.tolist(),
+            steps=int(runner.step),
+        )
     finally:
         runner.close()
 
@@ -189,9 +212,16 @@ def sliding_theory(c: Collision, epsilon: float) -> dict[str, float]:
     return {"dv_t0": -jt / m[0], "omega0": -r0 * jt / inertia[0], "omega1": -r1 * jt / inertia[1]}
 
 
-def restitution_report(gamma_n: float, velocity: float, radii: tuple[float, float] = (1.0, 1.0),
-                       shape: str = "sphere", limit_damping: bool = False, y_reduced: float = 1e8,
-                       density: float = 2.0, steps_per_contact: int = 2000) -> dict:
+def restitution_report(
+    gamma_n: float,
+    velocity: float,
+    radii: tuple[float, float] = (1.0, 1.0),
+    shape: str = "sphere",
+    limit_damping: bool = False,
+    y_reduced: float = 1e8,
+    density: float = 2.0,
+    steps_per_contact: int = 2000,
+) -> dict:
     """ε of a head-on collision from theory, the reference integrator and LAMMPS (``shakerdeck restitution``).
 
     Keys: the inputs, ``B``, ``r_eff``, ``m_eff``, ``v_star``, ``theory_series``, ``theory_pade``,
@@ -212,18 +242,37 @@ def restitution_report(gamma_n: float, velocity: float, radii: tuple[float, floa
         raise UserError(f"--shape must be sphere or disc (got {shape!r})")
     if steps_per_contact < 50:
         raise UserError(f"--steps-per-contact must be at least 50 (got {steps_per_contact})")
-    c = Collision(gamma_n=float(gamma_n), v_n=float(velocity), radii=(float(radii[0]), float(radii[1])),
-                  shape=shape, limit_damping=bool(limit_damping), y_reduced=float(y_reduced),
-                  density=float(density), steps_per_contact=int(steps_per_contact))
+    c = Collision(
+        gamma_n=float(gamma_n),
+        v_n=float(velocity),
+        radii=(float(radii[0]), float(radii[1])),
+        shape=shape,
+        limit_damping=bool(limit_damping),
+        y_reduced=float(y_reduced),
+        density=float(density),
+        steps_per_contact=int(steps_per_contact),
+    )
     th = c.theory()
     ref = collide(c, "reference")
     lmp = collide(c, "lammps")
     return {
-        "gamma_n": c.gamma_n, "velocity": c.v_n, "radii": list(c.radii), "shape": shape,
-        "limit_damping": c.limit_damping, "y_reduced": c.y_reduced, "density": c.density,
-        "B": c.B, "r_eff": c.r_eff, "m_eff": c.m_eff, "v_star": th["v_star"],
-        "theory_series": th["series"], "theory_pade": th["pade"],
-        "reference": ref.epsilon, "lammps": lmp.epsilon, "eta": lmp.eta,
-        "contact_time": lmp.contact_time, "contact_time_hertz": th["hertz_time"],
+        "gamma_n": c.gamma_n,
+        "velocity": c.v_n,
+        "radii": list(c.radii),
+        "shape": shape,
+        "limit_damping": c.limit_damping,
+        "y_reduced": c.y_reduced,
+        "density": c.density,
+        "B": c.B,
+        "r_eff": c.r_eff,
+        "m_eff": c.m_eff,
+        "v_star": th["v_star"],
+        "theory_series": th["series"],
+        "theory_pade": th["pade"],
+        "reference": ref.epsilon,
+        "lammps": lmp.epsilon,
+        "eta": lmp.eta,
+        "contact_time": lmp.contact_time,
+        "contact_time_hertz": th["hertz_time"],
         "timestep": c.timestep(),
     }

@@ -25,8 +25,19 @@ from shakerdeck.cli import main
 V = 4.0  # cm/s
 T = 1.0 / DRIVE["frequency"]
 CYCLES = 20
-FLAGS = ["--frequency", "10", "--amplitude", "4", "--width", "100", "--timestep", "1e-5", "--shake-start-step",
-         "5000", "--no-progress"]
+FLAGS = [
+    "--frequency",
+    "10",
+    "--amplitude",
+    "4",
+    "--width",
+    "100",
+    "--timestep",
+    "1e-5",
+    "--shake-start-step",
+    "5000",
+    "--no-progress",
+]
 
 
 def _analyse(tmp_path, averaging: str, phase0: float) -> tuple[dict, xr.Dataset]:

@@ -13,12 +13,41 @@ from shakerdeck.analysis.dump import iter_frames, scan_dump, write_dump
 from shakerdeck.cli import main
 from shakerdeck.errors import UserError
 
-DRIVE = ["--frequency", "10", "--amplitude", "4", "--width", "100", "--timestep", "1e-5",
-         "--shake-start-step", "5000", "--no-progress"]
+DRIVE = [
+    "--frequency",
+    "10",
+    "--amplitude",
+    "4",
+    "--width",
+    "100",
+    "--timestep",
+    "1e-5",
+    "--shake-start-step",
+    "5000",
+    "--no-progress",
+]
 SMALL = {"n_grains": 800, "cycles": 40}
 
-LIGGGHTS_COLUMNS = ("id", "type", "x", "y", "z", "ix", "iy", "iz", "vx", "vy", "vz", "fx", "fy", "fz",
-                    "omegax", "omegay", "omegaz", "radius")
+LIGGGHTS_COLUMNS = (
+    "id",
+    "type",
+    "x",
+    "y",
+    "z",
+    "ix",
+    "iy",
+    "iz",
+    "vx",
+    "vy",
+    "vz",
+    "fx",
+    "fy",
+    "fz",
+    "omegax",
+    "omegay",
+    "omegaz",
+    "radius",
+)
 
 
 def _run(argv, capsys):
@@ -114,8 +143,16 @@ def _tiny(path, frames, columns=("id", "type", "x", "y", "z")):
         for step, n in frames:
             pos = np.column_stack([np.linspace(10, 90, n), np.full(n, 5.0), np.zeros(n)])
             extra = {c: np.ones(n) for c in columns if c not in ("id", "type", "x", "y", "z")}
-            write_dump(fh, step, np.arange(1, n + 1), np.ones(n, int), pos, [(0, 100), (0, 100), (-1, 1)],
-                       extra=extra, order=columns)
+            write_dump(
+                fh,
+                step,
+                np.arange(1, n + 1),
+                np.ones(n, int),
+                pos,
+                [(0, 100), (0, 100), (-1, 1)],
+                extra=extra,
+                order=columns,
+            )
 
 
 def test_missing_column(tmp_path, capsys):
@@ -140,16 +177,20 @@ def test_changing_columns(tmp_path):
     dump = tmp_path / "d.txt"
     _tiny(dump, [(0, 5)])
     with open(dump, "a") as fh:
-        write_dump(fh, 5000, np.arange(1, 6), np.ones(5, int), np.zeros((5, 3)), [(0, 1)] * 3,
-                   extra={"radius": np.ones(5)})
+        write_dump(
+            fh, 5000, np.arange(1, 6), np.ones(5, int), np.zeros((5, 3)), [(0, 1)] * 3, extra={"radius": np.ones(5)}
+        )
     with pytest.raises(UserError, match="columns"):
         scan_dump(dump)
 
 
 @pytest.mark.parametrize(
     ("content", "message"),
-    [(b"\x00\x01\x02binary" * 50, "not a LAMMPS|not dump text"), (b"", "no complete frame"),
-     (b"hello\nworld\n" * 10, "not a LAMMPS")],
+    [
+        (b"\x00\x01\x02binary" * 50, "not a LAMMPS|not dump text"),
+        (b"", "no complete frame"),
+        (b"hello\nworld\n" * 10, "not a LAMMPS"),
+    ],
 )
 def test_unreadable_files(tmp_path, capsys, content, message):
     dump = tmp_path / "d.txt"
@@ -173,8 +214,11 @@ def test_missing_file_and_wrong_types(tmp_path, capsys):
 
 @pytest.mark.parametrize(
     ("columns", "flags"),
-    [(("id", "type", "x", "y", "z", "radius", "vx", "c_extra"), "pp ff pp"), (LIGGGHTS_COLUMNS, "ff ff pp"),
-     (("x", "y", "z", "type", "id"), "ff ff ff")],
+    [
+        (("id", "type", "x", "y", "z", "radius", "vx", "c_extra"), "pp ff pp"),
+        (LIGGGHTS_COLUMNS, "ff ff pp"),
+        (("x", "y", "z", "type", "id"), "ff ff ff"),
+    ],
 )
 def test_fast_reader_gives_mdanalysis_frames(tmp_path, columns, flags):
     """The numpy-parsing reader returns exactly what MDAnalysis's stock DumpReader returns."""
@@ -227,11 +271,10 @@ def test_several_dump_files_are_one_trajectory(tmp_path, capsys):
     per_frame = 9 + 300 + 2 * len(range(1, 80, 2))  # grains + wall particles of analyze_synth
     assert len(lines) == 20 * per_frame
     cut = 7 * per_frame  # an odd number of frames: the pairs across the cut must still be found
-    (tmp_path / "a.txt").write_text("".join(lines[:cut + per_frame]))  # one frame overlaps (restart)
+    (tmp_path / "a.txt").write_text("".join(lines[: cut + per_frame]))  # one frame overlaps (restart)
     (tmp_path / "b.txt").write_text("".join(lines[cut:]))
     assert main(["analyze", str(whole), *DRIVE, "-o", str(tmp_path / "one")]) == 0
-    assert main(["analyze", str(tmp_path / "a.txt"), str(tmp_path / "b.txt"), *DRIVE,
-                 "-o", str(tmp_path / "two")]) == 0
+    assert main(["analyze", str(tmp_path / "a.txt"), str(tmp_path / "b.txt"), *DRIVE, "-o", str(tmp_path / "two")]) == 0
     import xarray as xr
 
     with xr.open_dataset(tmp_path / "one" / "fields.nc") as one, xr.open_dataset(tmp_path / "two" / "fields.nc") as two:

@@ -88,8 +88,10 @@ def test_real_run_half_period_averaging_and_phases(analysed_run, tmp_path):
     """The same run with --averaging half-period --phases 2, checked against the plain-numpy reading."""
     rundir = analysed_run
     out = tmp_path / "half"
-    assert main(["analyze", str(rundir), "--averaging", "half-period", "--phases", "2", "--no-progress",
-                 "-o", str(out)]) == 0
+    assert (
+        main(["analyze", str(rundir), "--averaging", "half-period", "--phases", "2", "--no-progress", "-o", str(out)])
+        == 0
+    )
     manifest = manifest_view(rundir)
     pattern = json.loads((out / "pattern.json").read_text())
     assert pattern["averaging"] == "half-period" and pattern["source"]["averaging"] == "half-period"

@@ -8,8 +8,19 @@ from helpers.analyze_synth import write_synthetic
 from shakerdeck.analysis.fields import CycleAccumulator
 from shakerdeck.cli import main
 
-DRIVE = ["--frequency", "10", "--amplitude", "4", "--width", "100", "--timestep", "1e-5",
-         "--shake-start-step", "5000", "--no-progress"]
+DRIVE = [
+    "--frequency",
+    "10",
+    "--amplitude",
+    "4",
+    "--width",
+    "100",
+    "--timestep",
+    "1e-5",
+    "--shake-start-step",
+    "5000",
+    "--no-progress",
+]
 
 
 def _corrupt(path, frame: int) -> None:

@@ -28,8 +28,17 @@ def analysed(tmp_path_factory):
     for kind in ("two", "four", "none"):
         d = tmp_path_factory.mktemp(kind)
         drive = write_synthetic(d / "dump.txt", kind, cycles=CYCLES, seed={"two": 1, "four": 2, "none": 3}[kind])
-        res = analyze_dumps([d / "dump.txt"], drive["frequency"], drive["amplitude"], drive["width"],
-                            drive["timestep"], [1], d / "analysis", drive["shake_start_step"], progress=False)
+        res = analyze_dumps(
+            [d / "dump.txt"],
+            drive["frequency"],
+            drive["amplitude"],
+            drive["width"],
+            drive["timestep"],
+            [1],
+            d / "analysis",
+            drive["shake_start_step"],
+            progress=False,
+        )
         out[kind] = res
     return out
 

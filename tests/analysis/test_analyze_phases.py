@@ -29,8 +29,19 @@ from shakerdeck.cli import main
 UP, DOWN = 10.0, 6.0
 T = 1.0 / DRIVE["frequency"]
 CYCLES = 30
-FLAGS = ["--frequency", "10", "--amplitude", "4", "--width", "100", "--timestep", "1e-5", "--shake-start-step",
-         "5000", "--no-progress"]
+FLAGS = [
+    "--frequency",
+    "10",
+    "--amplitude",
+    "4",
+    "--width",
+    "100",
+    "--timestep",
+    "1e-5",
+    "--shake-start-step",
+    "5000",
+    "--no-progress",
+]
 
 
 @pytest.fixture(scope="module")
@@ -64,8 +75,7 @@ def test_prescribed_phase_dependent_wall_flow_is_recovered(flow_dump, tmp_path, 
         assert np.all(sem < 1.0)
         assert np.all(np.abs(uy - expected) < 4 * sem + 0.05), (side, uy, expected)
         tr = s["transport"]
-        for half, value in (("compression", UP * T / 2), ("expansion", -DOWN * T / 2),
-                            ("total", (UP - DOWN) * T / 2)):
+        for half, value in (("compression", UP * T / 2), ("expansion", -DOWN * T / 2), ("total", (UP - DOWN) * T / 2)):
             assert tr[half] == pytest.approx(value, abs=4 * tr[half + "_sem"] + 0.005), (side, half, tr)
         assert tr["velocity_total"] == pytest.approx((UP - DOWN) / 2, abs=0.2)
         assert tr["bins_without_samples"] == 0
@@ -117,8 +127,11 @@ def test_wall_gaps_and_packing_per_phase(tmp_path):
 
 
 def test_phases_must_divide_the_frames_per_period_of_a_dump(flow_dump, tmp_path, capsys):
-    for k, message in ((3, "multiple of 3 frames per drive period (the dump holds 8)"),
-                       (16, "multiple of 16 frames per drive period"), (1, "--phases must be an integer >= 2")):
+    for k, message in (
+        (3, "multiple of 3 frames per drive period (the dump holds 8)"),
+        (16, "multiple of 16 frames per drive period"),
+        (1, "--phases must be an integer >= 2"),
+    ):
         rc = main(["analyze", str(flow_dump), *FLAGS, "--phases", str(k), "-o", str(tmp_path / f"o{k}")])
         err = capsys.readouterr().err
         assert rc == 2 and message in err and "Traceback" not in err, err
@@ -141,8 +154,9 @@ def test_phases_must_divide_the_specs_snapshots_per_cycle(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "[run] snapshots_per_cycle >= 4" in err and "this run has 2" in err
     assert len(err.strip().splitlines()) == 1
-    eight = generate(with_overrides(load_spec(examples_dir() / "tiny.toml"), {"snapshots_per_cycle": 8}),
-                     tmp_path / "eight")
+    eight = generate(
+        with_overrides(load_spec(examples_dir() / "tiny.toml"), {"snapshots_per_cycle": 8}), tmp_path / "eight"
+    )
     rc = main(["analyze", str(eight), "--phases", "3", "--no-progress"])
     err = capsys.readouterr().err
     assert rc == 2 and "a multiple of 3" in err and "this run has 8" in err

@@ -108,8 +108,10 @@ def test_wall_band_uy_is_count_weighted_over_the_band_cells():
     count = rng.integers(1, 50, (ny, nx))
     uy = rng.normal(0, 3, (ny, nx))
     y = (np.arange(ny) + 0.5) * h
-    ds = xr.Dataset({"uy": (("y", "x"), uy), "count": (("y", "x"), count),
-                     "uy_sem": (("y", "x"), np.full((ny, nx), 0.1))}, coords={"y": y, "x": (np.arange(nx) + 0.5) * h})
+    ds = xr.Dataset(
+        {"uy": (("y", "x"), uy), "count": (("y", "x"), count), "uy_sem": (("y", "x"), np.full((ny, nx), 0.1))},
+        coords={"y": y, "x": (np.arange(nx) + 0.5) * h},
+    )
     surface = 25.0  # rows 3 … 11 (centres 7 … 23)
     res = wall_band_uy(ds, surface)
     rows = slice(3, 12)

@@ -35,8 +35,11 @@ def _lossless_text(binary: Path, out: Path) -> None:
             fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(table)}\nITEM: BOX BOUNDS {BOX_FLAGS}\n")
             fh.writelines(f"{lo!r} {hi!r}\n" for lo, hi in zip(b[::2], b[1::2], strict=True))
             fh.write("ITEM: ATOMS " + " ".join(cols) + "\n")
-            fh.writelines(" ".join(str(int(v)) if c in ("id", "type") else repr(float(v))
-                                  for c, v in zip(cols, row, strict=True)) + "\n" for row in table)
+            fh.writelines(
+                " ".join(str(int(v)) if c in ("id", "type") else repr(float(v)) for c, v in zip(cols, row, strict=True))
+                + "\n"
+                for row in table
+            )
 
 
 def _as_text_folder(src: Path, dst: Path, write) -> Path:
@@ -53,7 +56,7 @@ def _as_text_folder(src: Path, dst: Path, write) -> Path:
 
 def _tables(rundir: Path) -> tuple[dict, xr.Dataset]:
     pattern = json.loads((rundir / "analysis" / "pattern.json").read_text())
-    for key in ("source", "made_from"):   # the file's name and size: not a result
+    for key in ("source", "made_from"):  # the file's name and size: not a result
         pattern.pop(key)
     return pattern, xr.load_dataset(rundir / "analysis" / "fields.nc")
 
@@ -75,7 +78,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
 def test_the_binary_dumps_analysis_is_the_lossless_texts_bit_for_bit(runs: dict[str, Path]) -> None:
     (pb, fb), (pl, fl) = _tables(runs["binary"]), _tables(runs["lossless"])
-    assert json.dumps(pb, sort_keys=True) == json.dumps(pl, sort_keys=True)   # every number, NaN included
+    assert json.dumps(pb, sort_keys=True) == json.dumps(pl, sort_keys=True)  # every number, NaN included
     assert set(fb.data_vars) == set(fl.data_vars) and fb.data_vars
     for name in fb.data_vars:
         assert np.array_equal(fb[name].values, fl[name].values, equal_nan=True), name

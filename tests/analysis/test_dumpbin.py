@@ -27,19 +27,34 @@ def _tiny_run(folder: Path) -> dict[str, Path]:
     paths = {"text": folder / "dump.txt", "bin": folder / "dump.bin", "bin_time": folder / "dump.time.bin"}
     lmp = new_lammps(load_plugin=False)
     try:
-        lmp.commands_list([
-            "units cgs", "dimension 2", "atom_style sphere", "boundary f f p",
-            "region box block 0 10 0 10 -0.5 0.5", "create_box 2 box",
-            "create_atoms 1 random 14 4711 NULL", "create_atoms 2 random 6 4712 NULL",
-            "set type 1 diameter 1.0", "set type 2 diameter 0.7", "set group all density 2.0",
-            "velocity all create 1.0 4928 loop geom", "set group all omega 0.0 0.0 3.0",
-            "pair_style zero 1.0", "pair_coeff * *", "fix 1 all nve/sphere", "fix 2 all enforce2d",
-            f"dump t all custom 5 {paths['text']} {cols}", "dump_modify t sort id format float %.17g",
-            f"dump b all custom 5 {paths['bin']} {cols}", "dump_modify b sort id",
-            f"dump c all custom 5 {paths['bin_time']} omegaz mass id type z y x",
-            "dump_modify c time yes units yes",
-            "run 20",
-        ])
+        lmp.commands_list(
+            [
+                "units cgs",
+                "dimension 2",
+                "atom_style sphere",
+                "boundary f f p",
+                "region box block 0 10 0 10 -0.5 0.5",
+                "create_box 2 box",
+                "create_atoms 1 random 14 4711 NULL",
+                "create_atoms 2 random 6 4712 NULL",
+                "set type 1 diameter 1.0",
+                "set type 2 diameter 0.7",
+                "set group all density 2.0",
+                "velocity all create 1.0 4928 loop geom",
+                "set group all omega 0.0 0.0 3.0",
+                "pair_style zero 1.0",
+                "pair_coeff * *",
+                "fix 1 all nve/sphere",
+                "fix 2 all enforce2d",
+                f"dump t all custom 5 {paths['text']} {cols}",
+                "dump_modify t sort id format float %.17g",
+                f"dump b all custom 5 {paths['bin']} {cols}",
+                "dump_modify b sort id",
+                f"dump c all custom 5 {paths['bin_time']} omegaz mass id type z y x",
+                "dump_modify c time yes units yes",
+                "run 20",
+            ]
+        )
     finally:
         lmp.close()
     return paths
@@ -56,7 +71,7 @@ def _text_tables(path: Path) -> list[tuple[int, np.ndarray]]:
     i = 0
     while i < len(lines):
         step, n = int(lines[i + 1]), int(lines[i + 3])
-        out.append((step, np.array([[float(v) for v in row.split()] for row in lines[i + 9:i + 9 + n]])))
+        out.append((step, np.array([[float(v) for v in row.split()] for row in lines[i + 9 : i + 9 + n]])))
         i += 9 + n
     return out
 
@@ -70,7 +85,7 @@ def test_binary_values_equal_the_text_dump_of_the_same_run(dumps: dict[str, Path
         for offset, (step, table) in zip(info.offsets, text, strict=True):
             head, values = dumpbin.read_table(fh, int(offset))
             assert head["step"] == step
-            assert np.array_equal(values, table)   # every value, bit for bit
+            assert np.array_equal(values, table)  # every value, bit for bit
     assert info.box == scan_dump(dumps["text"]).box
     assert np.array_equal(info.lo, scan_dump(dumps["text"]).lo)
 
@@ -113,8 +128,11 @@ def _frame_bytes(step: int, chunks: list[np.ndarray], columns: str = "id type x 
     """One binary frame as LAMMPS writes it with one chunk per process."""
     nfield = len(columns.split())
     natoms = sum(len(c) for c in chunks)
-    out = struct.pack("<q", -10) + b"DUMPCUSTOM" + struct.pack("<iiqqi6i6di", 1, 2, step, natoms, 0,
-                                                               1, 1, 1, 1, 0, 0, 0, 10, 0, 10, -0.5, 0.5, nfield)
+    out = (
+        struct.pack("<q", -10)
+        + b"DUMPCUSTOM"
+        + struct.pack("<iiqqi6i6di", 1, 2, step, natoms, 0, 1, 1, 1, 1, 0, 0, 0, 10, 0, 10, -0.5, 0.5, nfield)
+    )
     out += struct.pack("<i", 0) + b"\x00" + struct.pack("<i", len(columns)) + columns.encode()
     out += struct.pack("<i", len(chunks))
     for c in chunks:
@@ -150,7 +168,7 @@ def test_a_truncated_binary_dump_is_one_line_error(dumps: dict[str, Path], tmp_p
 def test_a_binary_dump_that_is_not_one_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "bad.bin"
     frame = bytearray(_frame_bytes(0, [np.array([[1, 1, 0.0, 0.0, 0.0]])]))
-    frame[18:22] = struct.pack("<i", 0x01000000)   # byte order flag of a big-endian machine
+    frame[18:22] = struct.pack("<i", 0x01000000)  # byte order flag of a big-endian machine
     path.write_bytes(bytes(frame))
     with pytest.raises(UserError, match="byte order flag"):
         scan_dump(path)

@@ -14,14 +14,17 @@ from shakerdeck.analysis.patterns import wall_flow
 from shakerdeck.analysis.pipeline import analyze_dumps
 
 
-@pytest.mark.parametrize(("flux", "cls", "layering"), [
-    ([-3.0, -2.5, -1.0], "down", None),
-    ([2.0, 3.0, 1.5], "up", None),
-    ([-3.0, 0.1, 3.0], "layered", "down below, up above"),
-    ([3.0, 0.1, -3.0], "layered", "up below, down above"),
-    ([3.0, -3.0, -3.0], "layered", "up below, down above"),
-    ([0.5, -0.5, 0.2], "none", None),
-])
+@pytest.mark.parametrize(
+    ("flux", "cls", "layering"),
+    [
+        ([-3.0, -2.5, -1.0], "down", None),
+        ([2.0, 3.0, 1.5], "up", None),
+        ([-3.0, 0.1, 3.0], "layered", "down below, up above"),
+        ([3.0, 0.1, -3.0], "layered", "up below, down above"),
+        ([3.0, -3.0, -3.0], "layered", "up below, down above"),
+        ([0.5, -0.5, 0.2], "none", None),
+    ],
+)
 def test_flow_class_on_cut_fluxes(flux, cls, layering):
     out = flow_class(flux, [0.5, 0.5, 0.5])
     assert (out["class"], out["layering"]) == (cls, layering)
@@ -41,6 +44,7 @@ def test_flow_class_significance_rule_and_its_false_positive_rate():
     trials = 4000
     none = sum(flow_class(list(rng.normal(0, 1, 3)), [1.0] * 3)["class"] == "none" for _ in range(trials))
     from math import erf, sqrt
+
     p = erf(CUT_SIG / sqrt(2)) ** 3
     assert abs(none / trials - p) < 5 * sqrt(p * (1 - p) / trials)
 
@@ -50,18 +54,30 @@ def _field(profile: np.ndarray, sem: float = 0.5, count: float = 400.0, ny: int 
     uy = np.zeros((ny, nx))
     uy[:, :3] = profile[:, None]
     uy[:, -3:] = profile[:, None]
-    return xr.Dataset({"uy": (("y", "x"), uy), "uy_sem": (("y", "x"), np.full((ny, nx), sem)),
-                       "count": (("y", "x"), np.full((ny, nx), count))},
-                      coords={"y": np.arange(ny) * 2.0 + 1.0, "x": np.arange(nx) * 2.0 + 1.0})
+    return xr.Dataset(
+        {
+            "uy": (("y", "x"), uy),
+            "uy_sem": (("y", "x"), np.full((ny, nx), sem)),
+            "count": (("y", "x"), np.full((ny, nx), count)),
+        },
+        coords={"y": np.arange(ny) * 2.0 + 1.0, "x": np.arange(nx) * 2.0 + 1.0},
+    )
 
 
-@pytest.mark.parametrize(("kind", "expected"), [("up", "up"), ("down", "down"), ("layered", "layered"),
-                                                ("reverse", "layered"), ("noise", "none")])
+@pytest.mark.parametrize(
+    ("kind", "expected"),
+    [("up", "up"), ("down", "down"), ("layered", "layered"), ("reverse", "layered"), ("noise", "none")],
+)
 def test_wall_flow_is_symmetric(kind, expected):
     y = np.arange(30) * 2.0 + 1.0
     rng = np.random.default_rng(1)
-    profile = {"up": np.full(30, 4.0), "down": np.full(30, -4.0), "layered": np.where(y < 30, -4.0, 4.0),
-               "reverse": np.where(y < 30, 4.0, -4.0), "noise": rng.normal(0.0, 0.5 / np.sqrt(3), 30)}[kind]
+    profile = {
+        "up": np.full(30, 4.0),
+        "down": np.full(30, -4.0),
+        "layered": np.where(y < 30, -4.0, 4.0),
+        "reverse": np.where(y < 30, 4.0, -4.0),
+        "noise": rng.normal(0.0, 0.5 / np.sqrt(3), 30),
+    }[kind]
     assert wall_flow(_field(profile), surface=60.0) == {"left": expected, "right": expected}
 
 
@@ -78,8 +94,17 @@ def flows(tmp_path_factory):
     for kind in ("two", "surface"):
         d = tmp_path_factory.mktemp(kind)
         drive = write_synthetic(d / "dump.txt", kind, cycles=60, n_grains=900, seed=7)
-        res = analyze_dumps([d / "dump.txt"], drive["frequency"], drive["amplitude"], drive["width"],
-                            drive["timestep"], [1], d / "analysis", drive["shake_start_step"], progress=False)
+        res = analyze_dumps(
+            [d / "dump.txt"],
+            drive["frequency"],
+            drive["amplitude"],
+            drive["width"],
+            drive["timestep"],
+            [1],
+            d / "analysis",
+            drive["shake_start_step"],
+            progress=False,
+        )
         out[kind] = res["result"]
     return out
 
@@ -110,6 +135,7 @@ def test_difference_sem_of_a_constant_offset_is_zero_and_of_independent_series_a
     s2 = n * rng.normal(1.0, 0.2, 64)
     se, _ = difference_sem(n, s1, n, s2)
     from shakerdeck.analysis.wallband import ratio_sem
+
     se1, se2 = ratio_sem(n, s1)[0], ratio_sem(n, s2)[0]
     assert se >= np.sqrt(se1**2 + se2**2) * 0.8  # independent series: the variances add (blocking takes the max)
     assert np.isnan(difference_sem(n[:4], s1[:4], n[:4], s2[:4])[0])  # too few blocks

@@ -23,8 +23,7 @@ S = 8
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    spec = with_overrides(load_spec(examples_dir() / "tiny.toml"),
-                          {"average_cycles": 6, "snapshots_per_cycle": S})
+    spec = with_overrides(load_spec(examples_dir() / "tiny.toml"), {"average_cycles": 6, "snapshots_per_cycle": S})
     rundir = generate(spec, tmp_path_factory.mktemp("observable") / "run")
     assert main(["run", str(rundir), "--no-progress"]) == 0
     return rundir
@@ -57,8 +56,9 @@ def test_both_decompositions_sum_to_the_headline(pattern):
         assert halves == pytest.approx(pattern["wall_band_uy"][side]["mean"] * period, abs=1e-12 * scale)
     # the by-start-phase pieces are the per-phase values weighted by the band's population at that phase
     both = dec["both"]
-    np.testing.assert_allclose(np.array(both["share"]) * np.array(both["uy_at_start_phase"]),
-                               both["by_start_phase"], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(
+        np.array(both["share"]) * np.array(both["uy_at_start_phase"]), both["by_start_phase"], rtol=1e-12, atol=1e-14
+    )
 
 
 def test_the_band_budget_closes_exactly(pattern):
@@ -102,8 +102,11 @@ def test_analyze_prints_the_headline_the_paper_diagnostic_and_the_class(run, pat
     assert "note:" not in out  # 8 phases: phase-uniform
     pairs = pattern["wall_flow_observable"]["convergence"][0]
     assert pairs["K"] == 2 and len(pairs["offsets"]) == S // 2
-    assert "phase pairs (φ, φ + 1/2), both walls: " + ", ".join(
-        f"{r['phases'][0]:.4g}: {r['both']['mean']:+.3g}" for r in pairs["offsets"]) in out
+    assert (
+        "phase pairs (φ, φ + 1/2), both walls: "
+        + ", ".join(f"{r['phases'][0]:.4g}: {r['both']['mean']:+.3g}" for r in pairs["offsets"])
+        in out
+    )
     dec = pattern["wall_flow_observable"]["decomposition"]["left"]
     assert f"left compression {dec['compression_cm_per_cycle']:+.3g}, expansion" in out
     cls = pattern["wall_class"]

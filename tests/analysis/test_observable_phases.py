@@ -31,7 +31,7 @@ EXPECTED = (N_D * V_D + 0.5 * N_U * V_U) / (N_D + 0.5 * N_U)
 def _frames(seed: int = 3) -> tuple[list[np.ndarray], np.ndarray]:
     rng = np.random.default_rng(seed)
     n_band = 2 * (N_D + N_U)
-    side = np.arange(n_band) % 2                      # 0 = left, 1 = right
+    side = np.arange(n_band) % 2  # 0 = left, 1 = right
     rising = np.arange(n_band) // 2 >= N_D
     y0 = rng.uniform(12.0, 24.0, n_band)
     v = np.where(rising, V_U, V_D)
@@ -51,8 +51,17 @@ def _frames(seed: int = 3) -> tuple[list[np.ndarray], np.ndarray]:
 def pattern(tmp_path_factory):
     d = tmp_path_factory.mktemp("phase_population")
     drive = write_frames(d / "dump.txt", *_frames(), per_cycle=S)
-    res = analyze_dumps([d / "dump.txt"], drive["frequency"], drive["amplitude"], drive["width"],
-                        drive["timestep"], [1], d / "analysis", drive["shake_start_step"], progress=False)
+    res = analyze_dumps(
+        [d / "dump.txt"],
+        drive["frequency"],
+        drive["amplitude"],
+        drive["width"],
+        drive["timestep"],
+        [1],
+        d / "analysis",
+        drive["shake_start_step"],
+        progress=False,
+    )
     return res["result"]
 
 

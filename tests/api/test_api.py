@@ -42,24 +42,27 @@ def _one_line(exc: pytest.ExceptionInfo) -> str:
     return text
 
 
-@pytest.mark.parametrize(("call", "needle"), [
-    (lambda tmp: sd.load_spec(tmp / "missing.toml"), "spec file not found"),
-    (lambda tmp: sd.load_spec(TINY).with_overrides(gamma_n=-1.0), "gamma_n"),
-    (lambda tmp: sd.load_spec(TINY).with_overrides(nonsense=1), "unknown spec field 'nonsense'"),
-    (lambda tmp: sd.generate(TINY, tmp, seed=0), "seed= must be a positive integer"),
-    (lambda tmp: sd.open_run(tmp / "none"), "does not exist"),
-    (lambda tmp: sd.open_run(tmp).manifest, "manifest.json not found"),
-    (lambda tmp: sd.open_sweep(tmp), "is not a sweep folder"),
-    (lambda tmp: sd.sweep(TINY, {"gamma_n": "log:1:2"}, tmp / "s"), "log:START:STOP:COUNT"),
-    (lambda tmp: sd.sweep(TINY, ["gamma_n=1,2"], tmp / "s"), "must be a mapping"),
-    (lambda tmp: sd.sweep(sd.load_spec(TINY).with_overrides(gamma_n=5.0), {"mu": "-1,1"}, tmp / "s"), "mu"),
-    (lambda tmp: sd.analyze(tmp / "nothing"), "no such file or folder"),
-    (lambda tmp: sd.analyze([TINY]), "dump files need the drive"),
-    (lambda tmp: sd.lint(TINY.with_name("none.lammps")), "none.lammps"),
-    (lambda tmp: sd.reproduce(tmp, report_only=True), "holds no reproduction"),
-    (lambda tmp: sd.reproduce(tmp, mode="medium"), "mode must be one of"),
-    (lambda tmp: sd.study(TINY, {"no_such_knob": [1]}, tmp / "st"), "no_such_knob"),
-])
+@pytest.mark.parametrize(
+    ("call", "needle"),
+    [
+        (lambda tmp: sd.load_spec(tmp / "missing.toml"), "spec file not found"),
+        (lambda tmp: sd.load_spec(TINY).with_overrides(gamma_n=-1.0), "gamma_n"),
+        (lambda tmp: sd.load_spec(TINY).with_overrides(nonsense=1), "unknown spec field 'nonsense'"),
+        (lambda tmp: sd.generate(TINY, tmp, seed=0), "seed= must be a positive integer"),
+        (lambda tmp: sd.open_run(tmp / "none"), "does not exist"),
+        (lambda tmp: sd.open_run(tmp).manifest, "manifest.json not found"),
+        (lambda tmp: sd.open_sweep(tmp), "is not a sweep folder"),
+        (lambda tmp: sd.sweep(TINY, {"gamma_n": "log:1:2"}, tmp / "s"), "log:START:STOP:COUNT"),
+        (lambda tmp: sd.sweep(TINY, ["gamma_n=1,2"], tmp / "s"), "must be a mapping"),
+        (lambda tmp: sd.sweep(sd.load_spec(TINY).with_overrides(gamma_n=5.0), {"mu": "-1,1"}, tmp / "s"), "mu"),
+        (lambda tmp: sd.analyze(tmp / "nothing"), "no such file or folder"),
+        (lambda tmp: sd.analyze([TINY]), "dump files need the drive"),
+        (lambda tmp: sd.lint(TINY.with_name("none.lammps")), "none.lammps"),
+        (lambda tmp: sd.reproduce(tmp, report_only=True), "holds no reproduction"),
+        (lambda tmp: sd.reproduce(tmp, mode="medium"), "mode must be one of"),
+        (lambda tmp: sd.study(TINY, {"no_such_knob": [1]}, tmp / "st"), "no_such_knob"),
+    ],
+)
 def test_bad_input_is_one_line_user_error(tmp_path, call, needle):
     with pytest.raises(sd.UserError) as exc:
         call(tmp_path)
@@ -88,8 +91,12 @@ def test_a_done_run_is_not_rerun(done_run):
 
 def test_lint_is_the_librarys(done_run, tmp_path):
     deck = tmp_path / "in.lammps"
-    deck.write_text("\n".join(ln for ln in (done_run.path / "in.lammps").read_text().splitlines()
-                              if not ln.startswith("comm_modify")) + "\n")
+    deck.write_text(
+        "\n".join(
+            ln for ln in (done_run.path / "in.lammps").read_text().splitlines() if not ln.startswith("comm_modify")
+        )
+        + "\n"
+    )
     (tmp_path / "initial.data").symlink_to(done_run.path / "initial.data")
     findings = sd.lint(deck)
     assert findings == library_lint(deck) and "comm-vel" in {f.rule for f in findings}

@@ -32,8 +32,13 @@ def dist(tmp_path_factory: pytest.TempPathFactory) -> Path:
     src = copy_source(tmp / "src")
     out = tmp / "dist"
     # both at once: build makes the sdist, then the wheel from the unpacked sdist (so an incomplete sdist fails)
-    proc = subprocess.run([sys.executable, "-m", "build", "--sdist", "--wheel", "--outdir", str(out), str(src)],
-                          env=clean_env(), capture_output=True, text=True, timeout=900)
+    proc = subprocess.run(
+        [sys.executable, "-m", "build", "--sdist", "--wheel", "--outdir", str(out), str(src)],
+        env=clean_env(),
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
     return out
 
@@ -42,10 +47,15 @@ def test_the_sdist_holds_the_plugin_sources_templates_and_examples(dist: Path) -
     (sdist,) = dist.glob("shakerdeck-*.tar.gz")
     with tarfile.open(sdist) as tar:
         names = {n.split("/", 1)[1] for n in tar.getnames() if "/" in n}
-    wanted = (_tracked("custom_pair", "*.cpp") | _tracked("custom_pair", "*.h") | _tracked("templates", "*.j2")
-              | _tracked("examples", "*.toml") | {"LICENSE", "CITATION.cff", "README.md", "setup.py"})
+    wanted = (
+        _tracked("custom_pair", "*.cpp")
+        | _tracked("custom_pair", "*.h")
+        | _tracked("templates", "*.j2")
+        | _tracked("examples", "*.toml")
+        | {"LICENSE", "CITATION.cff", "README.md", "setup.py"}
+    )
     assert wanted - names == set()
-    assert not [n for n in names if n.endswith((".so", ".pyc"))]   # sources only
+    assert not [n for n in names if n.endswith((".so", ".pyc"))]  # sources only
 
 
 def test_the_wheel_carries_the_compiled_plugin_templates_and_examples(dist: Path) -> None:
@@ -65,8 +75,9 @@ def test_the_wheel_in_a_clean_venv_generates_and_runs_the_tiny_box(dist: Path, t
     (wheel,) = dist.glob("shakerdeck-*.whl")
     env = clean_env()
     python = make_venv(tmp_path / "venv", env)
-    pip = subprocess.run([str(python), "-m", "pip", "install", "-q", str(wheel)], env=env, capture_output=True,
-                         text=True, timeout=900)
+    pip = subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", str(wheel)], env=env, capture_output=True, text=True, timeout=900
+    )
     assert pip.returncode == 0, pip.stderr[-3000:]
     work = tmp_path / "work"
     work.mkdir()
@@ -77,7 +88,13 @@ def test_the_wheel_in_a_clean_venv_generates_and_runs_the_tiny_box(dist: Path, t
         assert cli.returncode == 0, (cli.stdout + cli.stderr)[-3000:]
     status = json.loads((work / "runs" / "tiny" / "status.json").read_text())
     assert status["state"] == "done"
-    where = subprocess.run([str(python), "-c", "import shakerdeck as sd; print(sd.plugin_path())"], cwd=work,
-                           env=env, capture_output=True, text=True, timeout=120)
+    where = subprocess.run(
+        [str(python), "-c", "import shakerdeck as sd; print(sd.plugin_path())"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     plugin = Path(where.stdout.strip())
-    assert plugin.is_relative_to(tmp_path / "venv" / "lib") and plugin.is_file()   # the wheel's, not this one's
+    assert plugin.is_relative_to(tmp_path / "venv" / "lib") and plugin.is_file()  # the wheel's, not this one's

@@ -24,7 +24,7 @@ def _tests() -> list[doctest.DocTest]:
     tests = []
     for name, obj in _documented():
         target = inspect.unwrap(obj) if callable(obj) else obj
-        globs = dict(getattr(target, "__globals__", {}))   # its module's names (examples import shakerdeck themselves)
+        globs = dict(getattr(target, "__globals__", {}))  # its module's names (examples import shakerdeck themselves)
         tests += [t for t in finder.find(target, name, module=False, globs=globs) if t.examples]
     return tests
 
@@ -34,8 +34,15 @@ TESTS = _tests()
 
 def test_the_main_api_has_examples():
     names = {t.name for t in TESTS}
-    assert {"load_spec", "Spec.with_overrides", "generate", "RunFolder.analyze", "sweep", "lint",
-            "plugin_path"} <= names, names
+    assert {
+        "load_spec",
+        "Spec.with_overrides",
+        "generate",
+        "RunFolder.analyze",
+        "sweep",
+        "lint",
+        "plugin_path",
+    } <= names, names
 
 
 @pytest.mark.parametrize("test", TESTS, ids=[t.name for t in TESTS])

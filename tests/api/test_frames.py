@@ -54,16 +54,17 @@ def test_a_sweep_analysis_gives_its_table(tmp_path):
     sweep.submit(progress=False)
     analysis = sweep.analyze(progress=False)
     df = analysis.to_dataframe()
-    pd.testing.assert_frame_equal(df, pd.read_csv(analysis.folder / "sweep.csv"))   # the analysed table
+    pd.testing.assert_frame_equal(df, pd.read_csv(analysis.folder / "sweep.csv"))  # the analysed table
     assert "wall_band_uy" in " ".join(df.columns) or "pattern" in df.columns
-    df.loc[0, "gamma_n"] = -1.0                       # a copy: the cached table is not changed through it
+    df.loc[0, "gamma_n"] = -1.0  # a copy: the cached table is not changed through it
     assert analysis.table.loc[0, "gamma_n"] != -1.0
 
 
 def test_a_reproduction_gives_its_claims_and_nothing_written_is_an_error(tmp_path):
-    claims = [{"name": "lower_acceleration", "verdict": "disagrees", "reading": "r", "rule": "x", "sources": []},
-              {"name": "velocity_indicator", "verdict": "inconclusive", "reading": "s", "rule": "y",
-               "sources": []}]
+    claims = [
+        {"name": "lower_acceleration", "verdict": "disagrees", "reading": "r", "rule": "x", "sources": []},
+        {"name": "velocity_indicator", "verdict": "inconclusive", "reading": "s", "rule": "y", "sources": []},
+    ]
     (tmp_path / "verdicts.json").write_text(json.dumps({"claims": claims}))
     out = ReproductionOutcome(outdir=tmp_path, sweeps={}, links={})
     df = out.to_dataframe()

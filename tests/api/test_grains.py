@@ -60,7 +60,7 @@ def test_frames_carry_time_and_drive_phase(done_run, dump):
 def test_positions_are_the_dumps_own(done_run):
     """MDAnalysis shifts positions to the box origin; the universe gives the dump's coordinates (cm) back."""
     path = done_run.path / done_run.manifest["dump"]["file"]
-    _, columns, table = dump_frames(path)[0]          # the dump (binary by default) parsed on its own
+    _, columns, table = dump_frames(path)[0]  # the dump (binary by default) parsed on its own
     n = len(table)
     first = table[np.argsort(table[:, 0])][:, [columns.index(c) for c in "xyz"]]
     u = done_run.universe()
@@ -88,8 +88,10 @@ def test_thermo_after_a_resume_keeps_the_redone_rows(done_run, tmp_path):
     for name in ("manifest.json", "status.json"):
         (copy / name).write_text((done_run.path / name).read_text())
     log = (done_run.path / "log.lammps").read_text()
-    redo = ("   Step          Time       c_ke_grains\n      2970   0.1   5\n      5940   0.2   6\n"
-            "Loop time of 0.1 on 1 procs for 2970 steps with 106 atoms\n")
+    redo = (
+        "   Step          Time       c_ke_grains\n      2970   0.1   5\n      5940   0.2   6\n"
+        "Loop time of 0.1 on 1 procs for 2970 steps with 106 atoms\n"
+    )
     (copy / "log.lammps").write_text(log + redo)
     thermo = sd.open_run(copy).thermo
     assert (np.diff(thermo["Step"]) > 0).all()
@@ -153,17 +155,20 @@ def test_binary_and_text_universes_of_one_run_agree(done_run, tmp_path):
     ub, ut = done_run.universe(), text_run.universe()
     assert type(ub.trajectory).__name__ == "BinaryDumpReader" and type(ut.trajectory).__name__ != "BinaryDumpReader"
     assert np.array_equal(ub.atoms.ids, ut.atoms.ids) and list(ub.atoms.types) == list(ut.atoms.types)
-    assert ub.atoms.masses == pytest.approx(ut.atoms.masses, rel=1e-9)     # the mass column (g)
+    assert ub.atoms.masses == pytest.approx(ut.atoms.masses, rel=1e-9)  # the mass column (g)
     assert len(ub.atoms.residues) == len(ut.atoms.residues) == 1 and list(ub.atoms.segids) == list(ut.atoms.segids)
     assert ub.trajectory.n_frames == ut.trajectory.n_frames == done_run.manifest["dump"]["frames"]
     for tb, tt in zip(ub.trajectory, ut.trajectory, strict=True):
         assert tb.data["step"] == tt.data["step"] and tb.time == pytest.approx(tt.time)
         assert tb.dimensions == pytest.approx(tt.dimensions)
-        assert ub.atoms.positions == pytest.approx(ut.atoms.positions, abs=1e-5)   # float32, as MDAnalysis
-        assert ub.atoms.velocities == pytest.approx(ut.atoms.velocities, rel=1e-6, abs=1e-4)   # float32 too
+        assert ub.atoms.positions == pytest.approx(ut.atoms.positions, abs=1e-5)  # float32, as MDAnalysis
+        assert ub.atoms.velocities == pytest.approx(ut.atoms.velocities, rel=1e-6, abs=1e-4)  # float32 too
         for key in ("radius", "omegaz", "drive_phase", "wall_x", "phase"):
-            assert tb.data[key] == pytest.approx(tt.data[key], rel=1e-9, abs=1e-12) if key != "phase" \
+            assert (
+                tb.data[key] == pytest.approx(tt.data[key], rel=1e-9, abs=1e-12)
+                if key != "phase"
                 else tb.data[key] == tt.data[key]
+            )
     # random access and a second pass read the same frames
     ub.trajectory[2]
     step = ub.trajectory.ts.data["step"]

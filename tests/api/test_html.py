@@ -50,7 +50,7 @@ class _Rows(html.parser.HTMLParser):
 def _rows(text: str) -> dict[str, str]:
     parser = _Rows()
     parser.feed(text)
-    assert set(parser.tags) <= {"table", "caption", "b", "tr", "th", "td"}, parser.tags   # no injected markup
+    assert set(parser.tags) <= {"table", "caption", "b", "tr", "th", "td"}, parser.tags  # no injected markup
     return parser.rows
 
 
@@ -107,13 +107,34 @@ def test_a_sweep_and_its_analysis(tmp_path):
 
 
 def test_the_outcomes_are_tables():
-    for cls in (RunOutcome, StudyOutcome, CrosscheckOutcome, MapOutcome, ReproductionOutcome, Written,
-                sd.Submission, sd.PointStatus, sd.RunStatus):
+    for cls in (
+        RunOutcome,
+        StudyOutcome,
+        CrosscheckOutcome,
+        MapOutcome,
+        ReproductionOutcome,
+        Written,
+        sd.Submission,
+        sd.PointStatus,
+        sd.RunStatus,
+    ):
         assert cls._repr_html_ is dataclass_html or cls._repr_html_.__qualname__.startswith(cls.__name__), cls
-    out = RunOutcome(state="failed", reason=HOSTILE, exit_code=1, rundir=Path("/runs") / HOSTILE.replace("/", ""),
-                     steps_done=1234, wall_seconds=0.123456)
+    out = RunOutcome(
+        state="failed",
+        reason=HOSTILE,
+        exit_code=1,
+        rundir=Path("/runs") / HOSTILE.replace("/", ""),
+        steps_done=1234,
+        wall_seconds=0.123456,
+    )
     text = out._repr_html_()
     assert "<img" not in text
     rows = _rows(text)
-    assert rows == {"state": "failed", "reason": HOSTILE, "exit_code": "1", "rundir": str(out.rundir),
-                    "steps_done": "1234", "wall_seconds": "0.1235"}      # None fields left out
+    assert rows == {
+        "state": "failed",
+        "reason": HOSTILE,
+        "exit_code": "1",
+        "rundir": str(out.rundir),
+        "steps_done": "1234",
+        "wall_seconds": "0.1235",
+    }  # None fields left out

@@ -35,25 +35,31 @@ def test_pip_install_into_a_clean_venv_runs_the_tiny_box(tmp_path):
     venv = tmp_path / "venv"
     env = clean_env()
     python = make_venv(venv, env)
-    pip = subprocess.run([str(python), "-m", "pip", "install", "-q", str(src)], env=env, capture_output=True,
-                         text=True, timeout=900)
+    pip = subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", str(src)], env=env, capture_output=True, text=True, timeout=900
+    )
     assert pip.returncode == 0, pip.stderr[-3000:]
 
     work = tmp_path / "work"
     work.mkdir()
     shutil.copy(REPO / "examples" / "tiny.toml", work / "tiny.toml")
-    out = subprocess.run([str(python), "-c", SCRIPT], cwd=work, env=env, capture_output=True, text=True,
-                         timeout=300)
+    out = subprocess.run([str(python), "-c", SCRIPT], cwd=work, env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
     lines = dict(line.split(" ", 1) for line in out.stdout.splitlines() if " " in line)
     site = venv / "lib"
-    assert Path(lines["module"]).is_relative_to(site)          # the installed package, not this checkout
+    assert Path(lines["module"]).is_relative_to(site)  # the installed package, not this checkout
     assert Path(lines["plugin"]).is_relative_to(site) and Path(lines["plugin"]).is_file()
     assert lines["state"] == "done done"
     assert "'x'" in lines["fields"] and "'y'" in lines["fields"]
-    assert lines["grains"] == "50 50"                           # MDAnalysis and pandas came with the install
+    assert lines["grains"] == "50 50"  # MDAnalysis and pandas came with the install
     assert lines["thermo"] == "['settle', 'transient', 'average']"
 
-    cli = subprocess.run([str(venv / "bin" / "shakerdeck"), "status", "runs/tiny"], cwd=work, env=env,
-                         capture_output=True, text=True, timeout=120)
+    cli = subprocess.run(
+        [str(venv / "bin" / "shakerdeck"), "status", "runs/tiny"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert cli.returncode == 0 and "done" in cli.stdout, cli.stderr[-2000:]

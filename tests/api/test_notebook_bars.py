@@ -23,8 +23,9 @@ KERNEL = textwrap.dedent("""
 
 
 def _in_kernel(code: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-c", KERNEL + textwrap.dedent(code)], capture_output=True, text=True,
-                          timeout=120, cwd=REPO)
+    return subprocess.run(
+        [sys.executable, "-c", KERNEL + textwrap.dedent(code)], capture_output=True, text=True, timeout=120, cwd=REPO
+    )
 
 
 def test_the_fake_kernel_is_one_that_tqdm_warns_in():
@@ -42,7 +43,7 @@ def test_bars_fall_back_to_text_without_a_warning(tmp_path):
         assert not issubclass(tqdm.auto.tqdm, tqdm.notebook.tqdm)    # text bars, not widgets
     """)
     assert done.returncode == 0, done.stderr
-    assert "generate" in done.stderr and "2/2" in done.stderr      # the text bar
+    assert "generate" in done.stderr and "2/2" in done.stderr  # the text bar
     assert "Warning" not in done.stderr and "IProgress" not in done.stderr, done.stderr
 
 

@@ -59,7 +59,7 @@ def test_it_draws_onto_the_given_axes_and_nothing_else(run, name):
     assert CALLS[name](run, ax) is ax
     assert _artists(ax) > before
     assert _artists(other_ax) == 0 and len(other.axes) == 1 and len(fig.axes) == 1
-    assert plt.get_fignums() == []          # no pyplot figure was made
+    assert plt.get_fignums() == []  # no pyplot figure was made
 
 
 @pytest.mark.parametrize("name", CALLS)
@@ -81,7 +81,7 @@ def test_the_field_arrows_are_the_fields(run):
     u, v = (np.asarray(a).reshape(keep.shape) for a in (quiver.U, quiver.V))
     shown = ~np.broadcast_to(np.asarray(quiver.Umask, bool), u.size).reshape(keep.shape)  # the arrows drawn
     assert 0 < keep.sum() < keep.size
-    np.testing.assert_array_equal(shown, keep)          # an arrow in each drawn cell, and nowhere else
+    np.testing.assert_array_equal(shown, keep)  # an arrow in each drawn cell, and nowhere else
     np.testing.assert_allclose(u[keep], ds["ux"].values[keep])
     np.testing.assert_allclose(v[keep], ds["uy"].values[keep])
     assert ax.get_xlabel() == "x (cm, container frame)"
@@ -111,22 +111,26 @@ def test_the_thermo_line_is_the_log(run):
 
 def test_the_sweep_plot_is_each_runs_wall_band(sweep):
     ax = sweep.analysis.plot(ax=Figure().add_subplot())
-    by_amplitude = sorted((r.spec.drive.amplitude, r.analysis.pattern["wall_band_uy"]["both"]["mean"])
-                          for r in sweep.runs)
+    by_amplitude = sorted(
+        (r.spec.drive.amplitude, r.analysis.pattern["wall_band_uy"]["both"]["mean"]) for r in sweep.runs
+    )
     line = ax.lines[0]
     np.testing.assert_allclose(np.asarray(line.get_xdata(), float), [a for a, _ in by_amplitude])
     np.testing.assert_allclose(np.asarray(line.get_ydata(), float), [u for _, u in by_amplitude])
     assert ax.get_xlabel() == "A (cm)" and ax.get_ylabel() == "wall-band u_y (cm/s)"
 
 
-@pytest.mark.parametrize(("call", "needle"), [
-    (lambda run: run.analysis.plot_field(ax="left"), "ax= must be a matplotlib Axes"),
-    (lambda run: run.analysis.plot_field(background="nope", ax=Figure().add_subplot()), "background= must be"),
-    (lambda run: run.analysis.plot_field(min_count=0, ax=Figure().add_subplot()), "min_count= must be"),
-    (lambda run: run.analysis.plot_profile("nope", ax=Figure().add_subplot()), "var= must be"),
-    (lambda run: run.plot_thermo("phase", ax=Figure().add_subplot()), "column= must be a numeric thermo column"),
-    (lambda run: sd.open_sweep(run.path.parent).analysis.plot("nope"), "y= must be 'wall_band_uy' or"),
-])
+@pytest.mark.parametrize(
+    ("call", "needle"),
+    [
+        (lambda run: run.analysis.plot_field(ax="left"), "ax= must be a matplotlib Axes"),
+        (lambda run: run.analysis.plot_field(background="nope", ax=Figure().add_subplot()), "background= must be"),
+        (lambda run: run.analysis.plot_field(min_count=0, ax=Figure().add_subplot()), "min_count= must be"),
+        (lambda run: run.analysis.plot_profile("nope", ax=Figure().add_subplot()), "var= must be"),
+        (lambda run: run.plot_thermo("phase", ax=Figure().add_subplot()), "column= must be a numeric thermo column"),
+        (lambda run: sd.open_sweep(run.path.parent).analysis.plot("nope"), "y= must be 'wall_band_uy' or"),
+    ],
+)
 def test_bad_arguments_are_one_line_errors(run, call, needle):
     with pytest.raises(sd.UserError, match=needle) as err:
         call(run)

@@ -21,8 +21,10 @@ REPO = Path(__file__).resolve().parents[2]
 def test_signatures_are_the_committed_ones():
     now, committed = signatures(), SIGNATURES.read_text()
     diff = "".join(difflib.unified_diff(committed.splitlines(True), now.splitlines(True), "committed", "now"))
-    assert now == committed, ("the public API changed; if intended, run `python tests/helpers/api_signatures.py` "
-                              f"and say why in the commit:\n{diff}")
+    assert now == committed, (
+        "the public API changed; if intended, run `python tests/helpers/api_signatures.py` "
+        f"and say why in the commit:\n{diff}"
+    )
 
 
 def test_every_public_name_imports_from_the_package():
@@ -38,6 +40,7 @@ def test_every_public_name_imports_from_the_package():
 def test_the_check_sees_a_changed_signature():
     """A keyword-only argument turned positional, or a changed default, changes the line (a green run means
     something)."""
+
     def generate(spec, rundir, seed=None, engine="lammps", model="exact", force=False):  # positional now
         """A stand-in."""
 
@@ -51,13 +54,17 @@ def test_no_subpackage_is_named_like_an_api_name():
     """Every subpackage and top-level module has a name of its own: importing all of them (``import
     shakerdeck.campaigns.plan as plan`` binds ``shakerdeck.campaigns``) leaves every API name what it was."""
     package = REPO / "shakerdeck"
-    modules = sorted({p.parent.name for p in package.glob("*/__init__.py")} | {p.stem for p in package.glob("*.py")}
-                     - {"__init__", "__main__"})
+    modules = sorted(
+        {p.parent.name for p in package.glob("*/__init__.py")}
+        | {p.stem for p in package.glob("*.py")} - {"__init__", "__main__"}
+    )
     assert not set(modules) & set(shakerdeck.__all__)
-    code = ("import importlib, shakerdeck as sd; before = {n: getattr(sd, n) for n in sd.__all__}; "
-            f"[importlib.import_module('shakerdeck.' + m) for m in {modules!r}]; "
-            "import shakerdeck.campaigns.plan as plan, shakerdeck.deckcheck.runner; "
-            "print(sorted(n for n in sd.__all__ if getattr(sd, n) is not before[n]))")
+    code = (
+        "import importlib, shakerdeck as sd; before = {n: getattr(sd, n) for n in sd.__all__}; "
+        f"[importlib.import_module('shakerdeck.' + m) for m in {modules!r}]; "
+        "import shakerdeck.campaigns.plan as plan, shakerdeck.deckcheck.runner; "
+        "print(sorted(n for n in sd.__all__ if getattr(sd, n) is not before[n]))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=REPO)
     assert out.stdout.strip() == "[]"
     for name in ("lint", "reproduce", "study", "sweep", "crosscheck", "movie", "validate"):

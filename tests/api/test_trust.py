@@ -44,6 +44,7 @@ def _uy(analysis: sd.Analysis) -> float:
 
 # --- no stale analysis ------------------------------------------------------------------------------------------
 
+
 def test_a_rerun_with_another_engine_makes_the_analysis_stale(run):
     lammps = run.analysis
     assert lammps.made_from["engine"] == "lammps" and lammps.made_from["run_state"] == "done"
@@ -136,6 +137,7 @@ def test_the_study_redoes_a_stale_point(run):
 
 # --- every swept knob is a column -------------------------------------------------------------------------------
 
+
 def test_a_sweep_over_amplitude_has_an_amplitude_column(tmp_path):
     sw = sd.sweep(TINY, {"amplitude": [2, 4]}, tmp_path / "amp", progress=False)
     sw.submit(progress=False)
@@ -155,13 +157,16 @@ def test_a_gamma_n_sweep_table_keeps_its_columns(tmp_path):
     from shakerdeck.campaigns.summary import COLUMNS, sweep_table, swept_knobs
     from shakerdeck.specification.schema import load_spec
 
-    made = create_sweep(load_spec(TINY), parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", spec_path=TINY,
-                        progress=False)
+    made = create_sweep(
+        load_spec(TINY), parse_params(["gamma_n=1e4,1e3"]), tmp_path / "g", spec_path=TINY, progress=False
+    )
     dirs = [made.rundir(p) for p in made.points]
     knobs = swept_knobs(dirs)
     assert knobs == {str(d): {} for d in dirs}
-    records = [{"rundir": str(d), "gamma_n": g, "state": "done", "knobs": knobs[str(d)]}
-               for d, g in zip(dirs, (1e4, 1e3), strict=True)]
+    records = [
+        {"rundir": str(d), "gamma_n": g, "state": "done", "knobs": knobs[str(d)]}
+        for d, g in zip(dirs, (1e4, 1e3), strict=True)
+    ]
     assert list(sweep_table(records).columns) == COLUMNS
 
 
@@ -203,8 +208,15 @@ def test_lint_finds_the_same_before_and_after_an_in_process_run(tmp_path):
     import sys
 
     env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
-    out = subprocess.run([sys.executable, "-c", LEAK_SCRIPT, str(TINY), str(tmp_path)], capture_output=True,
-                         text=True, env=env, cwd=tmp_path, timeout=300, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", LEAK_SCRIPT, str(TINY), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=300,
+        check=True,
+    )
     seen = json.loads(out.stdout.strip().splitlines()[-1])
     assert "plugin" in seen["before"]
     assert seen["after"] == seen["before"]
@@ -215,9 +227,11 @@ def test_the_lammps_module_is_imported_without_touching_the_environment():
     import subprocess
     import sys
 
-    code = ("import os, json; before = dict(os.environ); "
-            "from shakerdeck.plugins.lammps_runtime import lammps_module; lammps_module(); "
-            "print(json.dumps(sorted(k for k in {*before, *os.environ} if before.get(k) != os.environ.get(k))))")
+    code = (
+        "import os, json; before = dict(os.environ); "
+        "from shakerdeck.plugins.lammps_runtime import lammps_module; lammps_module(); "
+        "print(json.dumps(sorted(k for k in {*before, *os.environ} if before.get(k) != os.environ.get(k))))"
+    )
     env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert json.loads(out.stdout) == []

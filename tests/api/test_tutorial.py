@@ -107,7 +107,7 @@ def test_its_per_frame_analysis_is_the_dumps_centre_of_mass(executed):
     m = run.manifest
     grain_types = set(m["types"]["grain"])
     expected = []
-    for _, columns, table in dump_frames(run.path / m["dump"]["file"]):   # text or binary, parsed on its own
+    for _, columns, table in dump_frames(run.path / m["dump"]["file"]):  # text or binary, parsed on its own
         grains = np.isin(table[:, columns.index("type")], list(grain_types))
         mass, xy = table[grains, columns.index("mass")], table[grains][:, [columns.index("x"), columns.index("y")]]
         expected.append(mass @ xy / mass.sum())

@@ -58,17 +58,22 @@ def test_plugin_path_is_the_clis(capsys):
     assert sd.plugin_path().is_file()
 
 
-@pytest.mark.parametrize(("call", "needle"), [
-    (lambda tmp: sd.restitution(1e4, 10.0, radius=1.0, radii=(1.0, 2.0)), "radius= or radii="),
-    (lambda tmp: sd.restitution(1e4, 10.0, shape="cube"), "shape="),
-    (lambda tmp: sd.restitution(float("nan"), 10.0), "gamma_n="),
-    (lambda tmp: sd.validate(cases=[99]), "cases="),
-    (lambda tmp: sd.validate(seed_start=0), "seed_start="),
-    (lambda tmp: sd.movie(tmp, frame=0.1, every=2), "frame= writes one picture"),
-    (lambda tmp: sd.map(TINY, {"amplitude": [2, 3], "frequency": [5]}, {"gamma_n": [1e4]}, tmp / "m"),
-     "x: give one knob"),
-    (lambda tmp: sd.crosscheck(TINY, tmp / "c", seeds="many"), "seeds= is a count"),
-])
+@pytest.mark.parametrize(
+    ("call", "needle"),
+    [
+        (lambda tmp: sd.restitution(1e4, 10.0, radius=1.0, radii=(1.0, 2.0)), "radius= or radii="),
+        (lambda tmp: sd.restitution(1e4, 10.0, shape="cube"), "shape="),
+        (lambda tmp: sd.restitution(float("nan"), 10.0), "gamma_n="),
+        (lambda tmp: sd.validate(cases=[99]), "cases="),
+        (lambda tmp: sd.validate(seed_start=0), "seed_start="),
+        (lambda tmp: sd.movie(tmp, frame=0.1, every=2), "frame= writes one picture"),
+        (
+            lambda tmp: sd.map(TINY, {"amplitude": [2, 3], "frequency": [5]}, {"gamma_n": [1e4]}, tmp / "m"),
+            "x: give one knob",
+        ),
+        (lambda tmp: sd.crosscheck(TINY, tmp / "c", seeds="many"), "seeds= is a count"),
+    ],
+)
 def test_the_wrappers_check_their_arguments(tmp_path, call, needle):
     with pytest.raises(sd.UserError) as exc:
         call(tmp_path)

@@ -55,28 +55,37 @@ def test_a_command_line_becomes_the_call(tmp_path):
     assert "`sd.generate(SPEC, DIR)`" in str(err.value), err.value
 
 
-@pytest.mark.parametrize(("cli_text", "python_text"), [
-    ("use --force to run it again", "use force=True to run it again"),
-    ("--phases 7 needs snapshots_per_cycle >= 7", "phases=7 needs snapshots_per_cycle >= 7"),
-    ("continue it with --resume or start over with --force", "continue it with resume=True or start over with "
-     "force=True"),
-    ("with `shakerdeck run /r/x --resume`", "with `sd.open_run('/r/x').run(resume=True)`"),
-    ("then shakerdeck run /r --resume (or --force to start over)",
-     "then sd.open_run('/r').run(resume=True) (or force=True to start over)"),
-    ("regenerate with `shakerdeck generate SPEC -o /r --engine liggghts`",
-     "regenerate with `sd.generate(SPEC, '/r', engine='liggghts')`"),
-    ("--at frequency=5: takes one value", "at={'frequency': 5}: takes one value"),
-    ("--param amplitude=2,,4: empty value", "params={'amplitude': '2,,4'}: empty value"),
-    ("pass --frequency --amplitude (or a run folder)", "pass frequency= amplitude= (or a run folder)"),
-    ("--seeds 1,2,3: repeated", "seeds=[1, 2, 3]: repeated"),
-    ("--time '5x': write minutes", "time_limit='5x': write minutes"),
-    ("use --quick or --full", "use mode='quick' or mode='full'"),
-    ("use --engine lammps --model exact", "use engine='lammps' model='exact'"),
-    ("--no-progress", "progress=False"),
-    ("--select: unknown rule 'x'", "select: unknown rule 'x'"),
-    ("see `shakerdeck lint --list-rules`", "see `shakerdeck lint --list-rules`"),   # no API spelling: the shell's
-    ("pass --max-points 40 to go past it", "pass max_points=40 to go past it"),
-])
+@pytest.mark.parametrize(
+    ("cli_text", "python_text"),
+    [
+        ("use --force to run it again", "use force=True to run it again"),
+        ("--phases 7 needs snapshots_per_cycle >= 7", "phases=7 needs snapshots_per_cycle >= 7"),
+        (
+            "continue it with --resume or start over with --force",
+            "continue it with resume=True or start over with force=True",
+        ),
+        ("with `shakerdeck run /r/x --resume`", "with `sd.open_run('/r/x').run(resume=True)`"),
+        (
+            "then shakerdeck run /r --resume (or --force to start over)",
+            "then sd.open_run('/r').run(resume=True) (or force=True to start over)",
+        ),
+        (
+            "regenerate with `shakerdeck generate SPEC -o /r --engine liggghts`",
+            "regenerate with `sd.generate(SPEC, '/r', engine='liggghts')`",
+        ),
+        ("--at frequency=5: takes one value", "at={'frequency': 5}: takes one value"),
+        ("--param amplitude=2,,4: empty value", "params={'amplitude': '2,,4'}: empty value"),
+        ("pass --frequency --amplitude (or a run folder)", "pass frequency= amplitude= (or a run folder)"),
+        ("--seeds 1,2,3: repeated", "seeds=[1, 2, 3]: repeated"),
+        ("--time '5x': write minutes", "time_limit='5x': write minutes"),
+        ("use --quick or --full", "use mode='quick' or mode='full'"),
+        ("use --engine lammps --model exact", "use engine='lammps' model='exact'"),
+        ("--no-progress", "progress=False"),
+        ("--select: unknown rule 'x'", "select: unknown rule 'x'"),
+        ("see `shakerdeck lint --list-rules`", "see `shakerdeck lint --list-rules`"),  # no API spelling: the shell's
+        ("pass --max-points 40 to go past it", "pass max_points=40 to go past it"),
+    ],
+)
 def test_pythonic(cli_text, python_text):
     assert pythonic(cli_text) == python_text
 
@@ -136,7 +145,7 @@ def test_a_warning_speaks_python_too(generated, capsys):
     with pytest.warns(UserWarning, match=r"force=True kept notes\.txt") as caught:
         sd.generate(TINY, generated.path, force=True)
     assert not any("--force" in str(w.message) for w in caught)
-    assert Path(caught[0].filename).name != "_state.py"        # still shown where it was issued
+    assert Path(caught[0].filename).name != "_state.py"  # still shown where it was issued
     assert cli.main(["generate", str(TINY), "-o", str(generated.path), "--force"]) == 0
     err = capsys.readouterr().err
     assert "--force kept notes.txt" in err and "force=True" not in err, err

@@ -20,8 +20,12 @@ TREES = {_module(p): ast.parse(p.read_text(encoding="utf-8")) for p in PACKAGE.r
 
 
 def _imported_names(tree: ast.AST) -> set[tuple[str, str]]:
-    return {(node.module or "", alias.name) for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
-            for alias in node.names}
+    return {
+        (node.module or "", alias.name)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom)
+        for alias in node.names
+    }
 
 
 def _defined(tree: ast.AST) -> set[str]:
@@ -29,8 +33,12 @@ def _defined(tree: ast.AST) -> set[str]:
 
 
 def test_the_manifest_is_read_through_the_typed_manifest_only():
-    raw = sorted(m for m, tree in TREES.items() if m != "shakerdeck.rundir.manifest"
-                 and ("shakerdeck.rundir.manifest", "read_manifest") in _imported_names(tree))
+    raw = sorted(
+        m
+        for m, tree in TREES.items()
+        if m != "shakerdeck.rundir.manifest"
+        and ("shakerdeck.rundir.manifest", "read_manifest") in _imported_names(tree)
+    )
     assert raw == [], f"read_manifest (the raw dict, for tools that edit a manifest) imported by {raw}: use Manifest"
     # nothing searches a manifest for a key anywhere in its nesting any more
     assert not [m for m, tree in TREES.items() if "_find_key" in _defined(tree)]
@@ -55,14 +63,22 @@ def test_no_module_reads_a_manifest_by_hand():
         if module == "shakerdeck.rundir.manifest":
             continue
         for node in ast.walk(tree):
-            if isinstance(node, ast.Call) and ast.unparse(node.func) in ("json.loads", "json.load") and \
-                    ("manifest" in ast.unparse(node).lower() or "MANIFEST_FILE" in ast.unparse(node)):
+            if (
+                isinstance(node, ast.Call)
+                and ast.unparse(node.func) in ("json.loads", "json.load")
+                and ("manifest" in ast.unparse(node).lower() or "MANIFEST_FILE" in ast.unparse(node))
+            ):
                 parsed.append(f"{module}: {ast.unparse(node)}")
             key = None
             if isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Constant):
                 key, owner = node.slice.value, node.value
-            elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "get" \
-                    and node.args and isinstance(node.args[0], ast.Constant):
+            elif (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr == "get"
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+            ):
                 key, owner = node.args[0].value, node.func.value
             if key in SCHEMA_1_BLOCKS and _manifest_like(owner):
                 picked.append(f"{module}: {ast.unparse(node)}")
@@ -74,7 +90,7 @@ def test_no_module_reads_a_manifest_by_hand():
 def test_the_folder_life_cycle_is_written_once(name):
     """The copies of the campaign core (``sweep/campaign.py``) in the campaigns are gone."""
     owners = sorted(m for m, tree in TREES.items() if name in _defined(tree))
-    allowed = {"_generate_missing": ["shakerdeck.regime.folder"]}   # the map's planner step, on the core
+    allowed = {"_generate_missing": ["shakerdeck.regime.folder"]}  # the map's planner step, on the core
     assert owners == allowed.get(name, [])
 
 
@@ -85,8 +101,12 @@ def test_study_and_map_open_their_folders_through_the_campaign_core():
 
 
 def test_the_map_logic_lives_in_regime():
-    regime = sorted(m for m, tree in TREES.items() if m.startswith("shakerdeck.regime")
-                    and any(mod.startswith("shakerdeck.reproduction") for mod, _ in _imported_names(tree)))
+    regime = sorted(
+        m
+        for m, tree in TREES.items()
+        if m.startswith("shakerdeck.regime")
+        and any(mod.startswith("shakerdeck.reproduction") for mod, _ in _imported_names(tree))
+    )
     assert regime == [], f"regime sits below reproduce but {regime} import it"
     for name in ("read_map_folder", "boundary_groups", "collapse_spread", "crossing_decided"):
         owners = sorted(m for m, tree in TREES.items() if name in _defined(tree))
@@ -94,20 +114,35 @@ def test_the_map_logic_lives_in_regime():
 
 
 def test_one_spec_class():
-    owners = sorted(m for m, tree in TREES.items() if "Spec" in {n.name for n in ast.walk(tree)
-                                                                if isinstance(n, ast.ClassDef)})
+    owners = sorted(
+        m for m, tree in TREES.items() if "Spec" in {n.name for n in ast.walk(tree) if isinstance(n, ast.ClassDef)}
+    )
     assert owners == ["shakerdeck.specification.schema"]
-    assert not [m for m, tree in TREES.items() if "spec_toml" in _defined(tree) and m != "shakerdeck.specification.schema"]
+    assert not [
+        m for m, tree in TREES.items() if "spec_toml" in _defined(tree) and m != "shakerdeck.specification.schema"
+    ]
 
 
-@pytest.mark.parametrize("name", ["spec_file", "values_text", "param_texts", "_axis_text", "_variant_text",
-                                  "_existing_sweep", "_generate_points", "restart_interrupted_reference_runs"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "spec_file",
+        "values_text",
+        "param_texts",
+        "_axis_text",
+        "_variant_text",
+        "_existing_sweep",
+        "_generate_points",
+        "restart_interrupted_reference_runs",
+    ],
+)
 def test_no_python_path_goes_through_cli_text(name):
     """The API passes a Spec and typed values to the campaigns: the helpers that wrote a spec to a file for them
     to re-read, or values as CLI text for them to parse again, and the sweep's own copies of the campaign core,
     are gone (neither defined nor imported anywhere)."""
-    users = sorted(m for m, tree in TREES.items() if name in _defined(tree)
-                   or name in {n for _, n in _imported_names(tree)})
+    users = sorted(
+        m for m, tree in TREES.items() if name in _defined(tree) or name in {n for _, n in _imported_names(tree)}
+    )
     assert users == []
 
 
@@ -121,8 +156,9 @@ def test_the_api_parses_only_a_users_own_text():
 
 
 def test_one_sweep_class():
-    owners = sorted(m for m, tree in TREES.items() if "Sweep" in {n.name for n in ast.walk(tree)
-                                                                 if isinstance(n, ast.ClassDef)})
+    owners = sorted(
+        m for m, tree in TREES.items() if "Sweep" in {n.name for n in ast.walk(tree) if isinstance(n, ast.ClassDef)}
+    )
     assert owners == ["shakerdeck.api.sweeps"]
 
 
@@ -135,8 +171,13 @@ def _writes(tree: ast.AST, needles: tuple[str, ...], own_writer: str = "") -> bo
     for node in ast.walk(tree):
         if isinstance(node, ast.Call):
             func = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
-            target = ast.unparse(node.func.value if isinstance(node.func, ast.Attribute) and func == "write_text"
-                                 else node.args[0]) if (node.args or func == "write_text") else ""
+            target = (
+                ast.unparse(
+                    node.func.value if isinstance(node.func, ast.Attribute) and func == "write_text" else node.args[0]
+                )
+                if (node.args or func == "write_text")
+                else ""
+            )
             if (own_writer and func == own_writer) or (func in WRITERS and any(n in target for n in needles)):
                 return True
     return False

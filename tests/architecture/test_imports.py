@@ -16,9 +16,32 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[2] / "shakerdeck"
 
 # which stage may import which (transitively closed by the DAG check below); top-level modules count as stages
-LAYERS = ["errors", "resources", "fileio", "lockfile", "model", "plugins", "specification", "deck", "rundir", "reference", "run",
-          "deckcheck", "analysis", "animation", "campaigns", "validation", "studies", "comparison", "regime", "reproduction", "api",
-          "commands", "cli", "__main__"]
+LAYERS = [
+    "errors",
+    "resources",
+    "fileio",
+    "lockfile",
+    "model",
+    "plugins",
+    "specification",
+    "deck",
+    "rundir",
+    "reference",
+    "run",
+    "deckcheck",
+    "analysis",
+    "animation",
+    "campaigns",
+    "validation",
+    "studies",
+    "comparison",
+    "regime",
+    "reproduction",
+    "api",
+    "commands",
+    "cli",
+    "__main__",
+]
 ROOT = "shakerdeck"  # the package itself: __version__ for every stage, and the API's names, imported lazily
 
 
@@ -109,8 +132,9 @@ def test_named_rules():
         if stage == "analysis":
             assert not any(_within(n, "shakerdeck.run") for n in names), f"{module} imports run/"
         if stage == "reference":
-            assert not any(_within(n, "lammps") or _within(n, "shakerdeck.run") for n in names), \
+            assert not any(_within(n, "lammps") or _within(n, "shakerdeck.run") for n in names), (
                 f"{module} imports LAMMPS"
+            )
 
 
 def _runtime_imports(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
@@ -118,8 +142,9 @@ def _runtime_imports(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
     lazy = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
     found = []
     for node in tree.body:
-        if isinstance(node, lazy) or (isinstance(node, ast.If) and isinstance(node.test, ast.Name)
-                                      and node.test.id == "TYPE_CHECKING"):
+        if isinstance(node, lazy) or (
+            isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING"
+        ):
             continue
         found += [n for n in ast.walk(node) if isinstance(n, ast.Import | ast.ImportFrom)]
     return found
@@ -152,12 +177,16 @@ def test_the_rules_can_fail():
 THIN_COMMANDS = {
     "shakerdeck.commands.generate": {"shakerdeck.deck.render.generate", "shakerdeck.specification.schema.load_spec"},
     "shakerdeck.commands.run": {"shakerdeck.run.engine.run_rundir"},
-    "shakerdeck.commands.analyze": {"shakerdeck.analysis.pipeline.analyze_rundir",
-                                    "shakerdeck.analysis.pipeline.analyze_dumps",
-                                    "shakerdeck.campaigns.summary.analyze_sweep"},
+    "shakerdeck.commands.analyze": {
+        "shakerdeck.analysis.pipeline.analyze_rundir",
+        "shakerdeck.analysis.pipeline.analyze_dumps",
+        "shakerdeck.campaigns.summary.analyze_sweep",
+    },
     "shakerdeck.commands.lint": {"shakerdeck.deckcheck.lint", "shakerdeck.deckcheck.runner.lint"},
-    "shakerdeck.commands.reproduce": {"shakerdeck.reproduction.orchestrate.reproduce",
-                                      "shakerdeck.reproduction.record.read_record"},
+    "shakerdeck.commands.reproduce": {
+        "shakerdeck.reproduction.orchestrate.reproduce",
+        "shakerdeck.reproduction.record.read_record",
+    },
 }
 
 

@@ -17,20 +17,27 @@ pytestmark = pytest.mark.integration  # mypy takes seconds (its cache: .mypy_cac
 
 
 def _mypy(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "mypy", "--config-file", str(REPO / "pyproject.toml"), *args],
-                          cwd=REPO, capture_output=True, text=True, check=False, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "mypy", "--config-file", str(REPO / "pyproject.toml"), *args],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=600,
+    )
 
 
 def test_mypy_passes_on_the_package() -> None:
-    r = _mypy()   # the files of [tool.mypy]: the package
+    r = _mypy()  # the files of [tool.mypy]: the package
     assert r.returncode == 0, r.stdout + r.stderr
     assert "Success: no issues found" in r.stdout
 
 
 def test_the_configuration_finds_a_type_error(tmp_path: Path) -> None:
     bad = tmp_path / "bad.py"
-    bad.write_text("from shakerdeck.specification.schema import load_spec\n\n\ndef f() -> int:\n"
-                   "    return load_spec(3)\n")
+    bad.write_text(
+        "from shakerdeck.specification.schema import load_spec\n\n\ndef f() -> int:\n    return load_spec(3)\n"
+    )
     r = _mypy(str(bad))
     assert r.returncode == 1, r.stdout + r.stderr
     assert "[arg-type]" in r.stdout and "[return-value]" in r.stdout, r.stdout

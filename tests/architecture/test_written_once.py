@@ -23,8 +23,14 @@ def _defined(tree: ast.AST) -> set[str]:
 
 def _calls(tree: ast.AST, owner: str, attr: str) -> int:
     """How many calls ``owner.attr(...)`` the module makes."""
-    return sum(isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute) and n.func.attr == attr
-               and isinstance(n.func.value, ast.Name) and n.func.value.id == owner for n in ast.walk(tree))
+    return sum(
+        isinstance(n, ast.Call)
+        and isinstance(n.func, ast.Attribute)
+        and n.func.attr == attr
+        and isinstance(n.func.value, ast.Name)
+        and n.func.value.id == owner
+        for n in ast.walk(tree)
+    )
 
 
 def _owners(name: str) -> list[str]:
@@ -40,8 +46,14 @@ def test_atomic_writes_and_staging_folders_go_through_fileio() -> None:
 
 
 def test_the_python_force_law_is_the_reference_kernels() -> None:
-    for name in ("normal_force", "shear_force", "sliding_velocity", "contact_torques", "pair_force",
-                 "shear_is_coulomb"):
+    for name in (
+        "normal_force",
+        "shear_force",
+        "sliding_velocity",
+        "contact_torques",
+        "pair_force",
+        "shear_is_coulomb",
+    ):
         assert _owners(name) == [], (name, _owners(name))
     for name in ("pair_contact", "wall_contact", "_law"):
         assert _owners(name) == ["shakerdeck.reference.contact"], (name, _owners(name))

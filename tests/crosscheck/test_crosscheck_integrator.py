@@ -26,14 +26,20 @@ def test_integrator_variants_are_paired_by_seed() -> None:
         ("lammps integrator=stock", {"seed": 2, "run.integrator": "stock"}),
         ("lammps integrator=fused", {"seed": 2, "run.integrator": "fused"}),
     ]
-    assert parse_variant("engine=lammps").to_json() == {"engine": "lammps", "timestep": "auto",
-                                                        "reference_substeps": "auto"}
+    assert parse_variant("engine=lammps").to_json() == {
+        "engine": "lammps",
+        "timestep": "auto",
+        "reference_substeps": "auto",
+    }
 
 
-@pytest.mark.parametrize(("text", "needle"), [
-    ("integrator=gear", "integrator must be auto, fused or stock"),
-    ("engine=reference,integrator=fused", "integrator applies to engine=lammps only"),
-])
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("integrator=gear", "integrator must be auto, fused or stock"),
+        ("engine=reference,integrator=fused", "integrator applies to engine=lammps only"),
+    ],
+)
 def test_bad_integrator_variants(text: str, needle: str) -> None:
     with pytest.raises(UserError, match=needle):
         parse_variant(text)

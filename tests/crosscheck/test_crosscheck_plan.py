@@ -15,16 +15,19 @@ from shakerdeck.studies.knobs import parse_knobs
 
 def test_points_are_at_combinations_times_seeds_times_variants_in_order():
     spec = load_spec(TINY)
-    variants = parse_variants(["engine=lammps", "engine=lammps,timestep=t_c/50",
-                               "engine=reference,reference_substeps=2"])
+    variants = parse_variants(
+        ["engine=lammps", "engine=lammps,timestep=t_c/50", "engine=reference,reference_substeps=2"]
+    )
     plan = plan_crosscheck(spec, variants, parse_seeds("3"), parse_knobs(["gamma_n=1e4,1e2"], "--at"))
     assert len(plan.points) == 2 * 3 * 3
     assert [p.id for p in plan.points][:2] == ["p0000", "p0001"]
     first = [p.params for p in plan.points[:3]]
     t_c = derived(with_overrides(spec, {"material.gamma_n": 1e4}))["t_contact_min"]
-    assert first == [{"material.gamma_n": 1e4, "seed": 1},
-                     {"material.gamma_n": 1e4, "seed": 1, "run.timestep": t_c / 50},
-                     {"material.gamma_n": 1e4, "seed": 1, "run.reference_substeps": 2, "engine": "reference"}]
+    assert first == [
+        {"material.gamma_n": 1e4, "seed": 1},
+        {"material.gamma_n": 1e4, "seed": 1, "run.timestep": t_c / 50},
+        {"material.gamma_n": 1e4, "seed": 1, "run.reference_substeps": 2, "engine": "reference"},
+    ]
     assert [p.run_engine for p in plan.points[:3]] == ["lammps", "lammps", "reference"]
     assert [p.params["seed"] for p in plan.points[:9]] == [1, 1, 1, 2, 2, 2, 3, 3, 3]
     assert plan.points[9].params["material.gamma_n"] == 100.0
@@ -48,15 +51,18 @@ def test_seed_lists():
     assert parse_seeds("2..5") == [2, 3, 4, 5]
 
 
-@pytest.mark.parametrize(("text", "needle"), [
-    ("engine=liggghts", "engine must be one of"),
-    ("gamma_n=1e3", "unknown key 'gamma_n'"),
-    ("engine=lammps,reference_substeps=2", "engine=reference only"),
-    ("engine=reference,reference_substeps=0", "integer >= 1"),
-    ("timestep=fast", "t_c/N"),
-    ("timestep=-1", "must be > 0"),
-    ("engine", "KEY=VALUE"),
-])
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("engine=liggghts", "engine must be one of"),
+        ("gamma_n=1e3", "unknown key 'gamma_n'"),
+        ("engine=lammps,reference_substeps=2", "engine=reference only"),
+        ("engine=reference,reference_substeps=0", "integer >= 1"),
+        ("timestep=fast", "t_c/N"),
+        ("timestep=-1", "must be > 0"),
+        ("engine", "KEY=VALUE"),
+    ],
+)
 def test_bad_variants(text, needle):
     with pytest.raises(UserError, match=needle):
         parse_variant(text)
@@ -74,13 +80,16 @@ def test_bad_seeds_and_duplicates():
 
 
 @pytest.mark.integration
-@pytest.mark.parametrize(("args", "needles"), [
-    (["--variant", "engine=lammps", "--variant", "engine=gear"], ("--variant engine=gear", "engine must be")),
-    (["--seeds", "1"], ("--seeds 1", "at least 3")),
-    (["--at", "nonsense=1"], ("unknown spec field",)),
-    (["--at", "gamma_n=-5"], ("gamma_n",)),
-    (["--variant", "engine=lammps,timestep=1", "--variant", "engine=reference"], ("timestep",)),
-])
+@pytest.mark.parametrize(
+    ("args", "needles"),
+    [
+        (["--variant", "engine=lammps", "--variant", "engine=gear"], ("--variant engine=gear", "engine must be")),
+        (["--seeds", "1"], ("--seeds 1", "at least 3")),
+        (["--at", "nonsense=1"], ("unknown spec field",)),
+        (["--at", "gamma_n=-5"], ("gamma_n",)),
+        (["--variant", "engine=lammps,timestep=1", "--variant", "engine=reference"], ("timestep",)),
+    ],
+)
 def test_cli_errors_are_one_line_and_write_nothing(tmp_path, args, needles):
     out = tmp_path / "cc"
     r = cli("crosscheck", str(TINY), *args, "-o", str(out), "--no-progress")

@@ -13,12 +13,27 @@ pytestmark = pytest.mark.integration
 
 def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     out = tmp_path / "cc"
-    args = ["crosscheck", str(TINY), "--seeds", "3", "--variant", "engine=lammps",
-            "--variant", "engine=reference,reference_substeps=2", "-o", str(out), "--max-parallel", "1",
-            "--no-progress"]
-    interrupt_when(args, lambda: run_state(out / "p0000").get("state") == "done"
-                   and run_state(out / "p0001").get("state") == "running", "cross-check")
-    assert not (out / "crosscheck.json").exists()   # nothing half-done looks complete
+    args = [
+        "crosscheck",
+        str(TINY),
+        "--seeds",
+        "3",
+        "--variant",
+        "engine=lammps",
+        "--variant",
+        "engine=reference,reference_substeps=2",
+        "-o",
+        str(out),
+        "--max-parallel",
+        "1",
+        "--no-progress",
+    ]
+    interrupt_when(
+        args,
+        lambda: run_state(out / "p0000").get("state") == "done" and run_state(out / "p0001").get("state") == "running",
+        "cross-check",
+    )
+    assert not (out / "crosscheck.json").exists()  # nothing half-done looks complete
     dump = out / "p0000" / "dumps" / "dump.avg.bin"
     done_mtime = dump.stat().st_mtime_ns
 
@@ -40,7 +55,7 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "6 points: 6 done" in r.stdout
     assert "reference substeps=2 - lammps: wall band u_y" in r.stdout
-    assert dump.stat().st_mtime_ns == done_mtime      # the finished point was not rerun
+    assert dump.stat().st_mtime_ns == done_mtime  # the finished point was not rerun
     report = json.loads((out / "crosscheck.json").read_text())
     block = report["combos"][0]
     assert block["pairing_ok"]
@@ -50,8 +65,10 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     assert [s["initial_data_sha256"] for s in base["seeds"]] == [s["initial_data_sha256"] for s in other["seeds"]]
     assert len({s["initial_data_sha256"] for s in base["seeds"]}) == 3
     paired = other["paired"]["wall_uy_both"]
-    values = [(o["observables"]["wall_uy_both"], b["observables"]["wall_uy_both"])
-              for o, b in zip(other["seeds"], base["seeds"], strict=True)]
+    values = [
+        (o["observables"]["wall_uy_both"], b["observables"]["wall_uy_both"])
+        for o, b in zip(other["seeds"], base["seeds"], strict=True)
+    ]
     assert paired["n"] == 3
     assert abs(paired["mean"] - sum(x - y for x, y in values) / 3) < 1e-9
     assert paired["verdict"] in ("agree", "differ")
@@ -60,10 +77,12 @@ def test_an_interrupted_crosscheck_resumes_and_pairs_seeds(tmp_path):
     assert "| 3 |" in md and "Rerun (resumes): `shakerdeck crosscheck" in md
     assert (out / "crosscheck.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
-    again = cli(*args)   # a done cross-check: nothing runs, the same numbers
+    again = cli(*args)  # a done cross-check: nothing runs, the same numbers
     assert again.returncode == 0 and dump.stat().st_mtime_ns == done_mtime
     assert json.loads((out / "crosscheck.json").read_text())["combos"] == report["combos"]
 
     other_variants = cli("crosscheck", str(TINY), "--seeds", "3", "-o", str(out), "--no-progress")
-    assert other_variants.returncode == 2 and "a cross-check of this spec with other --variant values" in \
-        other_variants.stderr
+    assert (
+        other_variants.returncode == 2
+        and "a cross-check of this spec with other --variant values" in other_variants.stderr
+    )

@@ -67,9 +67,9 @@ def test_field_comparison_finds_a_shifted_region_and_not_noise():
     a[:, 0, 0] = np.nan  # an empty cell in one seed drops that cell
     null = field_comparison(a, b)
     assert null["n_cells"] == ny * nx - 1
-    assert null["mean_z2"] == pytest.approx(null["mean_z2_expected"], rel=0.15)   # (K-1)/(K-3) = 9/7
+    assert null["mean_z2"] == pytest.approx(null["mean_z2_expected"], rel=0.15)  # (K-1)/(K-3) = 9/7
     assert null["frac_abs_z_gt_3"] == pytest.approx(null["frac_abs_z_gt_3_expected"], abs=0.01)
-    b[:, :5, :] += 3.0   # a quarter of the cells flow differently
+    b[:, :5, :] += 3.0  # a quarter of the cells flow differently
     shifted = field_comparison(a, b)
     assert shifted["mean_z2"] > 10 * null["mean_z2"]
     assert shifted["frac_abs_z_gt_3"] > 0.2

@@ -25,10 +25,43 @@ from shakerdeck.specification.schema import load_spec, with_overrides
 
 TINY = load_spec(examples_dir() / "tiny.toml")
 PAPER = load_spec(examples_dir() / "paper.toml")
-MANIFEST_KEYS = {"shakerdeck_version", "created", "seed", "engine", "model", "spec", "derived", "drive", "types",
-                 "dimension", "box", "timestep", "phases", "dump", "versions", "template_hash", "files", "physics"}
-PHYSICS_KEYS = {"y_reduced", "B", "gamma_n", "gamma_s", "mu", "limit_damping", "wall_mass", "mass_model",
-                "density", "gravity", "dimension", "amplitude", "frequency", "rotation", "torque"}
+MANIFEST_KEYS = {
+    "shakerdeck_version",
+    "created",
+    "seed",
+    "engine",
+    "model",
+    "spec",
+    "derived",
+    "drive",
+    "types",
+    "dimension",
+    "box",
+    "timestep",
+    "phases",
+    "dump",
+    "versions",
+    "template_hash",
+    "files",
+    "physics",
+}
+PHYSICS_KEYS = {
+    "y_reduced",
+    "B",
+    "gamma_n",
+    "gamma_s",
+    "mu",
+    "limit_damping",
+    "wall_mass",
+    "mass_model",
+    "density",
+    "gravity",
+    "dimension",
+    "amplitude",
+    "frequency",
+    "rotation",
+    "torque",
+}
 
 
 def _phases(text: str) -> list[tuple[str, list[int]]]:
@@ -56,8 +89,7 @@ def _run_short(rundir: Path, steps: int, monkeypatch) -> object:
 
 def test_generate_exact_rundir(tmp_path):
     rd = deck.generate(TINY, tmp_path / "run")
-    assert sorted(p.name for p in rd.iterdir()) == ["dumps", "in.lammps", "initial.data", "manifest.json",
-                                                    "restart"]
+    assert sorted(p.name for p in rd.iterdir()) == ["dumps", "in.lammps", "initial.data", "manifest.json", "restart"]
     man = manifest_view(rd)
     assert set(man) >= MANIFEST_KEYS
     assert set(man["physics"]) == PHYSICS_KEYS
@@ -81,7 +113,7 @@ def test_generate_exact_rundir(tmp_path):
 
 
 def test_deck_markers_and_commands(tmp_path):
-    rd = deck.generate(with_overrides(TINY, {"integrator": "stock"}), tmp_path / "run")   # the stock-fix deck
+    rd = deck.generate(with_overrides(TINY, {"integrator": "stock"}), tmp_path / "run")  # the stock-fix deck
     text = (rd / "in.lammps").read_text()
     man = manifest_view(rd)
     lines = text.splitlines()
@@ -92,13 +124,23 @@ def test_deck_markers_and_commands(tmp_path):
     phases = _phases(text)
     ph = man["phases"]
     spc = man["derived"]["steps_per_cycle"]
-    assert phases == [("settle", [ph["settle_steps"]]), ("transient", [ph["transient_cycles"] * spc]),
-                      ("average", [ph["average_cycles"] * spc])]
-    for needle in ("comm_modify     vel yes", "fix             planar grains enforce2d", "atom_style      sphere",
-                   "dimension       2", "pair_style      gran/hertz/viscoelastic wall walls wall_mass infinite",
-                   "pair_coeff      * * 100000000.0 0.0 0.0001 1000.0 0.5", "exclude group walls walls",
-                   "fix             integrate grains nve/sphere\n", "move wiggle 4.0 0.0 NULL 0.1 units box",
-                   "dump            avg grains custom"):
+    assert phases == [
+        ("settle", [ph["settle_steps"]]),
+        ("transient", [ph["transient_cycles"] * spc]),
+        ("average", [ph["average_cycles"] * spc]),
+    ]
+    for needle in (
+        "comm_modify     vel yes",
+        "fix             planar grains enforce2d",
+        "atom_style      sphere",
+        "dimension       2",
+        "pair_style      gran/hertz/viscoelastic wall walls wall_mass infinite",
+        "pair_coeff      * * 100000000.0 0.0 0.0001 1000.0 0.5",
+        "exclude group walls walls",
+        "fix             integrate grains nve/sphere\n",
+        "move wiggle 4.0 0.0 NULL 0.1 units box",
+        "dump            avg grains custom",
+    ):
         assert needle in text, needle
     shake = text.index("move wiggle")
     assert text.index("# shakerdeck:phase settle") < shake < text.index("# shakerdeck:phase average")
@@ -129,7 +171,7 @@ def test_existing_rundir_and_force(tmp_path):
     (rd / "marker").write_text("old")
     with pytest.raises(UserError, match="exists"):
         deck.generate(TINY, rd)
-    with pytest.warns(UserWarning, match="kept marker"):   # the user's file stays, named (issue 24)
+    with pytest.warns(UserWarning, match="kept marker"):  # the user's file stays, named (issue 24)
         deck.generate(TINY, rd, force=True)
     assert (rd / "marker").read_text() == "old" and (rd / "manifest.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
@@ -140,7 +182,7 @@ def test_failure_leaves_no_rundir(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(geometry, "write_data", broken)
-    with pytest.raises(UserError, match="disk full") as err:   # one line, exit 1 (not a traceback)
+    with pytest.raises(UserError, match="disk full") as err:  # one line, exit 1 (not a traceback)
         deck.generate(TINY, tmp_path / "run")
     assert err.value.exit_code == 1
     assert list(tmp_path.iterdir()) == []
@@ -179,8 +221,10 @@ def test_stock_coefficients_and_deviation(tmp_path):
             mi, mj = (4 / 3 * np.pi * rep[t] ** 3 * 2.0 for t in (p["i"], p["j"]))
             m_eff = mi * mj / (mi + mj)
         assert p["eta_n0"] * m_eff == pytest.approx(1e4)  # damping exact for the representatives
-        line = (f"pair_coeff      {p['i']} {p['j']} hertz {p['kn']:.10g} {p['eta_n0']:.10g} damping viscoelastic "
-                f"tangential linear_nohistory {p['x_gamma_t']:.10g} 0.5")
+        line = (
+            f"pair_coeff      {p['i']} {p['j']} hertz {p['kn']:.10g} {p['eta_n0']:.10g} damping viscoelastic "
+            f"tangential linear_nohistory {p['x_gamma_t']:.10g} 0.5"
+        )
         assert line in text
     dev = man["approximation"]["deviation"]
     assert 0 < dev["epsilon_v0_max_abs_error"] < 0.2
@@ -189,8 +233,12 @@ def test_stock_coefficients_and_deviation(tmp_path):
     # more classes, smaller deviation
     from shakerdeck.specification.schema import with_overrides
 
-    fine = json.loads((deck.generate(with_overrides(TINY, {"radius_classes": 16}), tmp_path / "fine",
-                                     model="stock") / "manifest.json").read_text())
+    fine = json.loads(
+        (
+            deck.generate(with_overrides(TINY, {"radius_classes": 16}), tmp_path / "fine", model="stock")
+            / "manifest.json"
+        ).read_text()
+    )
     assert fine["approximation"]["deviation"]["epsilon_v0_max_abs_error"] < dev["epsilon_v0_max_abs_error"]
 
 
@@ -213,8 +261,10 @@ def test_generated_lammps_deck_runs(tmp_path, monkeypatch, model):
     lmp = _run_short(rd, 150, monkeypatch)  # 3 phases x 150 steps
     try:
         assert lmp.get_thermo("step") == 450
-        assert lmp.get_natoms() == manifest_view(rd)["container"]["n_grains"] + \
-            manifest_view(rd)["container"]["n_wall_particles"]
+        assert (
+            lmp.get_natoms()
+            == manifest_view(rd)["container"]["n_grains"] + manifest_view(rd)["container"]["n_wall_particles"]
+        )
         assert lmp.extract_variable("n_lost") == 0
     finally:
         lmp.close()
@@ -231,7 +281,7 @@ def test_tiny_deck_full_run_dumps_phases_0_and_pi(tmp_path, monkeypatch):
         assert lmp.extract_variable("y_max") < man["container"]["wall_height"]
     finally:
         lmp.close()
-    frames = dump_frames(rd / man["dump"]["file"])   # the binary default, parsed by the tests on their own
+    frames = dump_frames(rd / man["dump"]["file"])  # the binary default, parsed by the tests on their own
     steps = [step for step, _, _ in frames]
     ph, every = man["phases"], man["dump"]["every_steps"]
     assert steps == [ph["average_start_step"] + k * every for k in range(man["dump"]["frames"])]
@@ -248,8 +298,13 @@ def test_liggghts_deck_runs(tmp_path):
     rd = deck.generate(TINY, tmp_path / "run", engine="liggghts")
     text = (rd / "in.liggghts").read_text()
     (rd / "in.short").write_text(re.sub(r"^run\s+\d+", "run 150", text, flags=re.MULTILINE))
-    proc = subprocess.run([exe, "-in", "in.short", "-log", "log.short", "-screen", "/dev/null"], cwd=rd,
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [exe, "-in", "in.short", "-log", "log.short", "-screen", "/dev/null"],
+        cwd=rd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     log = (rd / "log.short").read_text()
     assert proc.returncode == 0, log[-2000:]
     assert "ERROR" not in log
@@ -259,8 +314,19 @@ def test_liggghts_deck_runs(tmp_path):
 @pytest.mark.integration
 def test_cli_generate(tmp_path):
     out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "shakerdeck", "generate", str(examples_dir() / "tiny.toml"), "-o", str(out),
-           "--model", "stock", "--seed", "3"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "shakerdeck",
+        "generate",
+        str(examples_dir() / "tiny.toml"),
+        "-o",
+        str(out),
+        "--model",
+        "stock",
+        "--seed",
+        "3",
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     man = manifest_view(out)

@@ -24,13 +24,17 @@ def _avg(rundir: Path, deck: str = "in.lammps") -> tuple[list[str], list[str]]:
     return list(dump.words), list(modify.words)
 
 
-@pytest.mark.parametrize(("fmt", "file", "modify"), [
-    (None, "dumps/dump.avg.bin", ["dump_modify", "avg", "sort", "id"]),
-    ("binary", "dumps/dump.avg.bin", ["dump_modify", "avg", "sort", "id"]),
-    ("text", "dumps/dump.avg.txt", ["dump_modify", "avg", "sort", "id", "format", "float", "%.10g"]),
-])
-def test_the_deck_and_the_manifest_name_the_formats_file(tmp_path: Path, fmt: str | None, file: str,
-                                                         modify: list[str]) -> None:
+@pytest.mark.parametrize(
+    ("fmt", "file", "modify"),
+    [
+        (None, "dumps/dump.avg.bin", ["dump_modify", "avg", "sort", "id"]),
+        ("binary", "dumps/dump.avg.bin", ["dump_modify", "avg", "sort", "id"]),
+        ("text", "dumps/dump.avg.txt", ["dump_modify", "avg", "sort", "id", "format", "float", "%.10g"]),
+    ],
+)
+def test_the_deck_and_the_manifest_name_the_formats_file(
+    tmp_path: Path, fmt: str | None, file: str, modify: list[str]
+) -> None:
     spec = load_spec(TINY) if fmt is None else with_overrides(load_spec(TINY), {"dump_format": fmt})
     assert spec.run.dump_format == (fmt or "binary")
     rundir = generate(spec, tmp_path / "run")

@@ -67,7 +67,10 @@ def test_walls_are_closed_chains_tangent_to_the_inner_faces(closed_conf):
     corners = np.flatnonzero(c.side == "corner")
     assert len(corners) == 4
     lines = {  # side: (along-line coordinate, distance from the inner face, tolerance check)
-        "bottom": (x, -y), "lid": (x, y - H), "left": (y, -x), "right": (y, x - L),
+        "bottom": (x, -y),
+        "lid": (x, y - H),
+        "left": (y, -x),
+        "right": (y, x - L),
     }
     for side, (along, depth) in lines.items():
         idx = np.flatnonzero(c.side == side)
@@ -96,9 +99,9 @@ def test_open_top_rough_walls_end_at_the_rough_height(paper_conf, closed_conf):
         idx = idx[np.argsort(along[idx])]
         np.testing.assert_allclose(depth[idx], r[idx], rtol=0, atol=1e-9)
         dist = np.hypot(np.diff(x[idx]), np.diff(y[idx]))
-        assert np.all(dist <= r[idx][1:] + r[idx][:-1] + 1e-9)          # no gap from floor to top
+        assert np.all(dist <= r[idx][1:] + r[idx][:-1] + 1e-9)  # no gap from floor to top
         top = along[idx].max()
-        assert c.rough_height - 2 * 1.4 <= top <= c.rough_height         # ends just below the rough height
+        assert c.rough_height - 2 * 1.4 <= top <= c.rough_height  # ends just below the rough height
     # the grains do not depend on the wall mode (the walls draw their random numbers after the grains)
     g, gc = ~c.is_wall, ~closed_conf.is_wall
     np.testing.assert_array_equal(c.x[g], closed_conf.x[gc])
@@ -145,7 +148,7 @@ def test_data_file(tmp_path):
     lines = path.read_text().splitlines()
     assert f"{c.n} atoms" in lines and "2 atom types" in lines
     start = lines.index("Atoms # sphere") + 2
-    rows = np.array([[float(v) for v in ln.split()] for ln in lines[start:start + c.n]])
+    rows = np.array([[float(v) for v in ln.split()] for ln in lines[start : start + c.n]])
     np.testing.assert_array_equal(rows[:, 0], np.arange(1, c.n + 1))
     np.testing.assert_array_equal(rows[:, 1], np.where(c.is_wall, 2, 1))
     np.testing.assert_allclose(rows[:, 2], 2 * c.radius, rtol=1e-11)

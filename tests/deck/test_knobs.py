@@ -43,19 +43,20 @@ def _chain_gaps(c: geometry.Configuration, sel: np.ndarray, along: np.ndarray) -
 # ------------------------------------------------------------------------------------------------------------
 # walls: side, bottom, side_radius, bottom_radius
 
+
 def test_smooth_side_walls_are_flat_planes_at_the_inner_faces(tmp_path):
-    text, man = _gen(tmp_path, {"side": "smooth", "integrator": "stock"})   # the stock-fix deck's flat fix
+    text, man = _gen(tmp_path, {"side": "smooth", "integrator": "stock"})  # the stock-fix deck's flat fix
     c = geometry.build(with_overrides(TINY, {"side": "smooth"}))
     L = TINY.system.width
     assert not np.any(np.isin(c.side, ["left", "right"]))  # no side wall particles ...
-    assert np.count_nonzero(c.side == "bottom") > 0        # ... the rough bottom stays
+    assert np.count_nonzero(c.side == "bottom") > 0  # ... the rough bottom stays
     assert man["walls"]["flat"] == {"xplane": [0.0, L], "ymin": None, "yplane": [None, man["walls"]["height"]]}
     settle, shake = _flat_fixes(text)
     for line in (settle, shake):  # at every height: no ymin; the lid stays
         assert f" xplane 0 {L:.10g} " in line and " ymin " not in line
         assert f" yplane NULL {man['walls']['height']:.10g}" in line
     assert "wiggle" not in settle and shake.endswith(f" wiggle x {TINY.drive.amplitude} {1 / TINY.drive.frequency}")
-    assert "walls.side = \"smooth\"" in text and "side = smooth" in text
+    assert 'walls.side = "smooth"' in text and "side = smooth" in text
     assert man["container"]["n_wall_particles"] == c.n_walls
 
 
@@ -102,8 +103,11 @@ def test_fixed_wall_radii_give_chains_of_that_radius():
     np.testing.assert_array_equal(np.sort(c.radius[corner]), [0.3, 0.3, 2.0, 2.0])  # top corners: side radius
     # chains still closed and tangent to the faces
     for side, along in (("left", c.y), ("bottom", c.x)):
-        gaps = _chain_gaps(c, (c.side == side) | (c.side == "corner") & (np.abs(
-            (c.x if side == "left" else c.y) + c.radius) < 1e-9), along)
+        gaps = _chain_gaps(
+            c,
+            (c.side == side) | (c.side == "corner") & (np.abs((c.x if side == "left" else c.y) + c.radius) < 1e-9),
+            along,
+        )
         assert np.all(gaps <= 1e-9)
     # the grains are the same as with the paper's walls; the default draws wall radii from the grains'
     g = ~c.is_wall
@@ -112,7 +116,8 @@ def test_fixed_wall_radii_give_chains_of_that_radius():
     assert np.ptp(d.radius[d.is_wall]) > 0.5 and d.radius[d.is_wall].min() >= 0.6
     # smaller side particles: a shallower cusp, so the flat upper walls come closer
     assert geometry.flat_wall_offset(with_overrides(TINY, {"side_radius": 0.3})) == pytest.approx(
-        geometry.cusp_depth(0.6, 0.3) + 0.03)
+        geometry.cusp_depth(0.6, 0.3) + 0.03
+    )
     assert geometry.flat_wall_offset(TINY) == pytest.approx(geometry.cusp_depth(0.6, 1.4) + 0.03)
 
 
@@ -132,9 +137,14 @@ def test_wall_radius_and_wall_field_errors():
 
 
 @pytest.mark.parametrize(("engine", "model"), [("liggghts", "stock"), ("lammps", "stock")])
-@pytest.mark.parametrize(("knob", "value", "field"), [("side", "smooth", "[walls] side"),
-                                                      ("bottom", "smooth", "[walls] bottom"),
-                                                      ("torque", "paper", "[material] torque")])
+@pytest.mark.parametrize(
+    ("knob", "value", "field"),
+    [
+        ("side", "smooth", "[walls] side"),
+        ("bottom", "smooth", "[walls] bottom"),
+        ("torque", "paper", "[material] torque"),
+    ],
+)
 def test_stock_decks_refuse_what_they_cannot_express(tmp_path, engine, model, knob, value, field):
     with pytest.raises(UserError) as info:
         deck.generate(with_overrides(TINY, {knob: value}), tmp_path / "r", engine=engine, model=model)
@@ -156,8 +166,9 @@ def test_fixed_wall_radius_reaches_the_stock_coefficients(tmp_path):
 # ------------------------------------------------------------------------------------------------------------
 # material: rotation, torque, and the existing contact fields
 
+
 def test_rotation_off_integrates_translation_only(tmp_path):
-    text, man = _gen(tmp_path, {"rotation": False, "integrator": "stock"})   # the stock-fix deck
+    text, man = _gen(tmp_path, {"rotation": False, "integrator": "stock"})  # the stock-fix deck
     assert re.search(r"^fix\s+integrate grains nve$", text, flags=re.MULTILINE)
     assert "nve/sphere" not in text.split("# shakerdeck:system-end")[1]
     assert man["physics"]["rotation"] is False
@@ -184,8 +195,9 @@ def test_rotation_off_keeps_omega_zero_in_the_lammps_deck(tmp_path, monkeypatch)
 
 def test_paper_torque_is_a_loud_diagnostic(tmp_path):
     text, man = _gen(tmp_path, {"torque": "paper"})
-    assert re.search(r"^pair_style\s+gran/hertz/viscoelastic wall walls wall_mass infinite torque paper$", text,
-                     flags=re.MULTILINE)
+    assert re.search(
+        r"^pair_style\s+gran/hertz/viscoelastic wall walls wall_mass infinite torque paper$", text, flags=re.MULTILINE
+    )
     assert "DIAGNOSTIC ONLY, NOT THE PHYSICAL MODEL" in text and "DIAGNOSTIC" in man["diagnostic"]
     assert man["physics"]["torque"] == "paper"
     default, dman = _gen(tmp_path, {}, "default")
@@ -194,15 +206,22 @@ def test_paper_torque_is_a_loud_diagnostic(tmp_path):
     assert all("torque" not in ln for ln in _flat_fixes(text))
 
 
-@pytest.mark.parametrize(("overrides", "needles"), [
-    ({"wall_mass": "own"}, ["wall walls wall_mass own"]),
-    ({"limit_damping": True}, ["gran/hertz/viscoelastic limit_damping wall walls", " 0.5 limit_damping xplane"]),
-    ({"mass_model": "disc"}, ["set             type 1 density/disc 2.0", "nve/sphere disc"]),
-    ({"mu": 0.2, "gamma_s": 50.0, "gamma_n": 3e4, "integrator": "stock"},
-     ["pair_coeff      * * 100000000.0 0.0 0.0003 50.0 0.2",
-      "wall/hertz/viscoelastic 100000000.0 0.0 0.0003 50.0 0.2 "]),
-    ({"amplitude": 2.5}, ["move wiggle 2.5 0.0 NULL 0.1 units box", " wiggle x 2.5 0.1"]),
-])
+@pytest.mark.parametrize(
+    ("overrides", "needles"),
+    [
+        ({"wall_mass": "own"}, ["wall walls wall_mass own"]),
+        ({"limit_damping": True}, ["gran/hertz/viscoelastic limit_damping wall walls", " 0.5 limit_damping xplane"]),
+        ({"mass_model": "disc"}, ["set             type 1 density/disc 2.0", "nve/sphere disc"]),
+        (
+            {"mu": 0.2, "gamma_s": 50.0, "gamma_n": 3e4, "integrator": "stock"},
+            [
+                "pair_coeff      * * 100000000.0 0.0 0.0003 50.0 0.2",
+                "wall/hertz/viscoelastic 100000000.0 0.0 0.0003 50.0 0.2 ",
+            ],
+        ),
+        ({"amplitude": 2.5}, ["move wiggle 2.5 0.0 NULL 0.1 units box", " wiggle x 2.5 0.1"]),
+    ],
+)
 def test_contact_and_drive_fields_reach_the_lammps_deck(tmp_path, overrides, needles):
     text, man = _gen(tmp_path, overrides)
     for needle in needles:
@@ -217,13 +236,15 @@ def test_contact_fields_reach_the_liggghts_deck(tmp_path):
     mu = re.search(r"coefficientFriction peratomtypepair \d+ (.*)$", text, flags=re.MULTILINE).group(1).split()
     assert set(mu) == {"0.2", "0"}
     p = man["approximation"]["pairs"][0]
-    assert p["eta_n0"] * (4 / 3 * math.pi * man["approximation"]["radius_classes"][0]["r_rep"] ** 3 * 2.0) / 2 \
-        == pytest.approx(3e4)
+    assert p["eta_n0"] * (
+        4 / 3 * math.pi * man["approximation"]["radius_classes"][0]["r_rep"] ** 3 * 2.0
+    ) / 2 == pytest.approx(3e4)
 
 
 def test_system_and_run_fields_reach_the_deck(tmp_path):
-    text, man = _gen(tmp_path, {"n_grains": 37, "width": 24.0, "transient_cycles": 3, "average_cycles": 5,
-                                "timestep": 2e-5})
+    text, man = _gen(
+        tmp_path, {"n_grains": 37, "width": 24.0, "transient_cycles": 3, "average_cycles": 5, "timestep": 2e-5}
+    )
     data = (tmp_path / "run" / "initial.data").read_text()
     assert f"{37 + man['container']['n_wall_particles']} atoms" in data
     assert man["container"]["n_grains"] == 37
@@ -238,14 +259,18 @@ def test_system_and_run_fields_reach_the_deck(tmp_path):
 # ------------------------------------------------------------------------------------------------------------
 # the time step and the damping terms
 
+
 def _rates(spec) -> tuple[float, float]:
     """λ_n, λ_t written out again from the docstring of shakerdeck.specification.derived."""
     s, m = spec.system, spec.material
     r = s.radius_min
-    mass = (4 / 3 if s.mass_model == "sphere" else 1.0) * math.pi * r ** (3 if s.mass_model == "sphere" else 2) \
-        * s.density
-    v = max(2 * spec.drive.amplitude * 2 * math.pi * spec.drive.frequency, math.sqrt(2 * s.gravity *
-                                                                                   sizes.fill_height(spec)))
+    mass = (
+        (4 / 3 if s.mass_model == "sphere" else 1.0) * math.pi * r ** (3 if s.mass_model == "sphere" else 2) * s.density
+    )
+    v = max(
+        2 * spec.drive.amplitude * 2 * math.pi * spec.drive.frequency,
+        math.sqrt(2 * s.gravity * sizes.fill_height(spec)),
+    )
     lam = 0.0
     for r_eff, m_eff in ((r / 2, mass / 2), (r, mass)):
         xi = (15 * m_eff * v**2 / (8 * m.y_reduced * math.sqrt(r_eff))) ** 0.4
@@ -254,8 +279,9 @@ def _rates(spec) -> tuple[float, float]:
     return lam, m.gamma_s * (1 + spin)
 
 
-@pytest.mark.parametrize("overrides", [{}, {"gamma_n": 1e6}, {"rotation": False, "gamma_s": 1e4},
-                                       {"mass_model": "disc"}])
+@pytest.mark.parametrize(
+    "overrides", [{}, {"gamma_n": 1e6}, {"rotation": False, "gamma_s": 1e4}, {"mass_model": "disc"}]
+)
 def test_damping_rates_and_limits(overrides):
     spec = with_overrides(PAPER, overrides)
     d = derived(spec)

@@ -31,7 +31,7 @@ def test_a_walls_seed_changes_the_wall_particles_and_nothing_of_the_grains():
     base = geometry.build(TINY)
     other = geometry.build(with_overrides(TINY, {"walls.seed": TINY.run.seed + 4}))
     np.testing.assert_array_equal(_grains(other), _grains(base))  # the same grains, bit for bit
-    assert not np.array_equal(other.radius[other.is_wall][:base.n_walls], base.radius[base.is_wall][:other.n_walls])
+    assert not np.array_equal(other.radius[other.is_wall][: base.n_walls], base.radius[base.is_wall][: other.n_walls])
     for conf in (base, other):  # both floors are complete, gap-free containers of the grains' radii
         r = conf.radius[conf.is_wall]
         assert r.min() >= TINY.system.radius_min and r.max() <= TINY.system.radius_max
@@ -40,7 +40,7 @@ def test_a_walls_seed_changes_the_wall_particles_and_nothing_of_the_grains():
 
 
 def test_the_default_walls_seed_is_the_runs_seed():
-    """"run" draws the walls of the run's seed: what one generator gave for grains and walls before the field."""
+    """ "run" draws the walls of the run's seed: what one generator gave for grains and walls before the field."""
     spec3 = with_overrides(TINY, {"seed": 3})
     explicit = geometry.build(with_overrides(TINY, {"walls.seed": TINY.run.seed}))
     default = geometry.build(TINY)
@@ -71,8 +71,8 @@ def test_data_files_differ_only_in_the_wall_lines(tmp_path):
     la = (base / "initial.data").read_text().splitlines()
     lb = (other / "initial.data").read_text().splitlines()
     start = la.index("Atoms # sphere") + 2
-    assert la[start:start + n] == lb[start:start + n]          # the grains' lines, byte for byte
-    assert la[start + n:] != lb[start + n:]
+    assert la[start : start + n] == lb[start : start + n]  # the grains' lines, byte for byte
+    assert la[start + n :] != lb[start + n :]
     assert manifest_view(other)["walls_seed"] == 5
     assert manifest_view(base)["walls_seed"] == TINY.run.seed
 

@@ -40,8 +40,9 @@ def test_the_quick_start_commands_run_as_written(work: Path) -> None:
     commands, _ = quick_start()
     assert [c[:2] for c in commands] == [[".venv/bin/shakerdeck", verb] for verb in ("generate", "run", "analyze")]
     for argv in commands:
-        proc = subprocess.run([sys.executable, "-m", "shakerdeck", *argv[1:]], cwd=work, capture_output=True,
-                              text=True, timeout=300)
+        proc = subprocess.run(
+            [sys.executable, "-m", "shakerdeck", *argv[1:]], cwd=work, capture_output=True, text=True, timeout=300
+        )
         assert proc.returncode == 0, (argv, proc.stderr[-2000:])
     out = work / "runs" / "tiny" / "analysis"
     assert (out / "fig2.png").stat().st_size > 0

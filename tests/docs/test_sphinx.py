@@ -26,8 +26,25 @@ DOCS = Path(__file__).resolve().parents[2] / "docs" / "reference"
 def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("html")
     doctrees = tmp_path_factory.mktemp("doctrees")
-    proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html", "-d",
-                           str(doctrees), str(DOCS), str(out)], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-W",
+            "--keep-going",
+            "-q",
+            "-b",
+            "html",
+            "-d",
+            str(doctrees),
+            str(DOCS),
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
     return out
 
@@ -45,8 +62,10 @@ def _commands(parser: argparse.ArgumentParser, ident: str) -> list[tuple[str, ar
 def _sections(page: str) -> dict[str, str]:
     """The text of each ``<section id=...>`` of a built page (up to the next section), tags stripped."""
     parts = re.split(r'<section id="([\w-]+)">', page)
-    return {ident: html.unescape(re.sub(r"<[^>]+>", " ", body)) for ident, body in zip(parts[1::2], parts[2::2],
-                                                                                         strict=True)}
+    return {
+        ident: html.unescape(re.sub(r"<[^>]+>", " ", body))
+        for ident, body in zip(parts[1::2], parts[2::2], strict=True)
+    }
 
 
 def test_every_command_and_option_has_its_place_on_the_cli_page(site: Path) -> None:
@@ -83,10 +102,10 @@ def test_the_manual_plugin_and_results_pages_hold_what_the_readme_held(site: Pat
     for needle in ("shakerdeck generate examples/paper.toml", "shakerdeck submit", "3D slab"):
         assert needle in guide, needle
     assert "pair_coeff I J Y nu B gamma_s mu" in plugin and "fix shaker/integrate" in plugin
-    for doc in ("FINDINGS", "CROSSCHECK", "REGIMES", "VARIANCE"):   # each included as its first heading
+    for doc in ("FINDINGS", "CROSSCHECK", "REGIMES", "VARIANCE"):  # each included as its first heading
         first = (DOCS.parent / f"{doc}.md").read_text().splitlines()[0].lstrip("# ").strip()
         assert " ".join(first.split()) in results, doc
-    assert list((site / "_images").glob("*.png"))   # their figures come along
+    assert list((site / "_images").glob("*.png"))  # their figures come along
 
 
 def test_the_model_page_and_the_index_links(site: Path) -> None:
@@ -96,4 +115,4 @@ def test_the_model_page_and_the_index_links(site: Path) -> None:
     index = (site / "index.html").read_text()
     for page in ("guide.html", "cli.html", "spec.html", "model.html", "plugin.html", "results.html", "api.html"):
         assert f'href="{page}"' in index, page
-    assert 'href="cli.html#cli-plugin"' in (site / "model.html").read_text()   # :ref: to a generated section
+    assert 'href="cli.html#cli-plugin"' in (site / "model.html").read_text()  # :ref: to a generated section

@@ -53,20 +53,26 @@ sys.exit(main(["run", sys.argv[1], "--no-progress"]))
 
 
 def _start(rundir: Path, mode: str, *extra: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-c", SLOW, str(rundir), mode, *extra], cwd=REPO, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"})
+    return subprocess.Popen(
+        [sys.executable, "-c", SLOW, str(rundir), mode, *extra],
+        cwd=REPO,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"},
+    )
 
 
-def _wait(cond, timeout: float = 60.0) -> None:   # type: ignore[no-untyped-def]
+def _wait(cond, timeout: float = 60.0) -> None:  # type: ignore[no-untyped-def]
     end = time.monotonic() + timeout
     while not cond():
         assert time.monotonic() < end, "condition not reached in time"
         time.sleep(0.02)
 
 
-def test_second_run_and_generate_force_are_refused_while_a_run_is_going(template: Path, reference: Path,
-                                                                        tmp_path: Path) -> None:
+def test_second_run_and_generate_force_are_refused_while_a_run_is_going(
+    template: Path, reference: Path, tmp_path: Path
+) -> None:
     rundir = copy_run(template, tmp_path / "run")
     hold = tmp_path / "hold"
     hold.write_text("")
@@ -85,7 +91,7 @@ def test_second_run_and_generate_force_are_refused_while_a_run_is_going(template
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
-    assert_identical(rundir, reference)        # the refused commands changed nothing
+    assert_identical(rundir, reference)  # the refused commands changed nothing
 
 
 def test_generate_force_replaces_only_run_folders(reference: Path, tmp_path: Path) -> None:
@@ -104,7 +110,7 @@ def test_generate_force_replaces_only_run_folders(reference: Path, tmp_path: Pat
     assert_one_line_failure(r, 2, "is a file, not a run directory")
     afile.unlink()
     assert tree(tmp_path) == before
-    done = copy_run(reference, tmp_path / "done")            # a run folder no run holds: replaced
+    done = copy_run(reference, tmp_path / "done")  # a run folder no run holds: replaced
     r = cli("generate", "examples/tiny.toml", "-o", str(done), "--force")
     assert r.returncode == 0, r.stderr
     assert not (done / "status.json").exists() and (done / "manifest.json").is_file()
@@ -112,8 +118,9 @@ def test_generate_force_replaces_only_run_folders(reference: Path, tmp_path: Pat
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
-def test_a_signal_the_engine_holds_up_still_cancels(sig: signal.Signals, template: Path, reference: Path,
-                                                    tmp_path: Path) -> None:
+def test_a_signal_the_engine_holds_up_still_cancels(
+    sig: signal.Signals, template: Path, reference: Path, tmp_path: Path
+) -> None:
     rundir = copy_run(template, tmp_path / "run")
     proc = _start(rundir, "stuck")
     try:
@@ -128,7 +135,7 @@ def test_a_signal_the_engine_holds_up_still_cancels(sig: signal.Signals, templat
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 130, err
-    assert waited >= STUCK_GRACE * 0.9        # LAMMPS did hold the signal up: the watchdog, not the handler
+    assert waited >= STUCK_GRACE * 0.9  # LAMMPS did hold the signal up: the watchdog, not the handler
     assert "Traceback" not in err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "--resume" in lines[0] and f"signal {int(sig)}" in lines[0], err

@@ -28,8 +28,9 @@ def _restarts(rundir: Path) -> list[Path]:
 
 
 @pytest.mark.parametrize("after_chunks", range(1, 8))
-def test_resume_from_every_chunk_boundary_is_bit_identical(after_chunks: int, template: Path, reference: Path,
-                                                          tmp_path: Path) -> None:
+def test_resume_from_every_chunk_boundary_is_bit_identical(
+    after_chunks: int, template: Path, reference: Path, tmp_path: Path
+) -> None:
     """Chunks 3 and 4 end the settling and the transient: a resume there crosses a phase start."""
     rundir = interrupted(template, tmp_path / "run", after_chunks)
     r = cli("run", str(rundir), "--resume", "--no-progress")
@@ -41,7 +42,7 @@ def _damage(path: Path, how: str, seed: int) -> None:
     data = bytearray(path.read_bytes())
     if how == "truncated":
         path.write_bytes(data[: len(data) // 2])
-    else:   # 64 flipped bytes at seeded places: same size, so only the checksum can tell
+    else:  # 64 flipped bytes at seeded places: same size, so only the checksum can tell
         rng = random.Random(seed)
         for k in rng.sample(range(len(data)), 64):
             data[k] ^= 0xFF
@@ -49,13 +50,14 @@ def _damage(path: Path, how: str, seed: int) -> None:
 
 
 @pytest.mark.parametrize(("how", "seed"), [("truncated", 0), ("flipped", 1), ("flipped", 2)])
-def test_damaged_newest_restart_is_skipped_with_a_warning(how: str, seed: int, template: Path, reference: Path,
-                                                          tmp_path: Path) -> None:
+def test_damaged_newest_restart_is_skipped_with_a_warning(
+    how: str, seed: int, template: Path, reference: Path, tmp_path: Path
+) -> None:
     rundir = interrupted(template, tmp_path / "run", 6)
     older, newest = _restarts(rundir)[-2:]
     _damage(newest, how, seed)
     assert damage(list_restarts(rundir)[-1]) is not None
-    r = cli("run", str(rundir), "--resume", "--no-progress", timeout=60)   # LAMMPS never sees the bad file
+    r = cli("run", str(rundir), "--resume", "--no-progress", timeout=60)  # LAMMPS never sees the bad file
     assert_no_traceback(r)
     assert r.returncode == 0, r.stderr
     lines = r.stderr.strip().splitlines()
@@ -78,26 +80,26 @@ def test_every_restart_damaged_is_one_line_and_changes_nothing(template: Path, t
     assert status(rundir) == before and (rundir / DUMP).read_bytes() == dump
 
 
-def test_unreadable_side_file_falls_back_to_the_older_restart(template: Path, reference: Path,
-                                                             tmp_path: Path) -> None:
+def test_unreadable_side_file_falls_back_to_the_older_restart(template: Path, reference: Path, tmp_path: Path) -> None:
     rundir = interrupted(template, tmp_path / "run", 6)
     newest = _restarts(rundir)[-1]
-    newest.with_name(newest.name + ".json").write_text('{"file": "restart.')   # cut while written
+    newest.with_name(newest.name + ".json").write_text('{"file": "restart.')  # cut while written
     r = cli("run", str(rundir), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr
     assert_identical(rundir, reference)
 
 
 @pytest.mark.parametrize("dump_format", ["binary", "text"])
-def test_dump_cut_inside_a_frame_is_trimmed_on_resume(dump_format: str, request: pytest.FixtureRequest,
-                                                      tmp_path: Path) -> None:
+def test_dump_cut_inside_a_frame_is_trimmed_on_resume(
+    dump_format: str, request: pytest.FixtureRequest, tmp_path: Path
+) -> None:
     suffix = "" if dump_format == "binary" else "_text"
     template, reference = (request.getfixturevalue(f + suffix) for f in ("template", "reference"))
     rundir = interrupted(template, tmp_path / "run", 6)
     dump = rundir / (DUMP if dump_format == "binary" else TEXT_DUMP)
     data = dump.read_bytes()
     last = data.rfind(b"DUMPCUSTOM" if dump_format == "binary" else b"ITEM: TIMESTEP")
-    dump.write_bytes(data[: last + (len(data) - last) // 2])    # killed while LAMMPS wrote the last frame
+    dump.write_bytes(data[: last + (len(data) - last) // 2])  # killed while LAMMPS wrote the last frame
     r = cli("run", str(rundir), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr
     assert_identical(rundir, reference)
@@ -105,6 +107,7 @@ def test_dump_cut_inside_a_frame_is_trimmed_on_resume(dump_format: str, request:
 
 def test_side_file_records_size_and_checksum(reference: Path) -> None:
     import hashlib
+
     for point in list_restarts(reference):
         info = json.loads(point.file.with_name(point.file.name + ".json").read_text())
         assert info["size"] == point.file.stat().st_size

@@ -70,7 +70,7 @@ SEEDS = range(8)
 
 def _seeded(seed: int) -> tuple[str, int, float]:
     rng = random.Random(seed)
-    n = rng.randint(1, 7)            # the tiny run has 8 chunks (3 settle, 1 transient, 4 averaging cycles)
+    n = rng.randint(1, 7)  # the tiny run has 8 chunks (3 settle, 1 transient, 4 averaging cycles)
     delay = rng.uniform(0.005, 0.06)  # the 7 chunks after the first take about 0.2 s here
     return HOOKS[seed % len(HOOKS)], n, delay
 
@@ -88,14 +88,14 @@ def _runs(request: pytest.FixtureRequest, dump_format: str) -> tuple[Path, Path]
 
 @pytest.mark.parametrize("dump_format", ["binary", "text"])
 @pytest.mark.parametrize(("hook", "n", "delay"), CASES)
-def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int, delay: float, dump_format: str,
-                                                              request: pytest.FixtureRequest,
-                                                              tmp_path: Path) -> None:
+def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(
+    hook: str, n: int, delay: float, dump_format: str, request: pytest.FixtureRequest, tmp_path: Path
+) -> None:
     template, reference = _runs(request, dump_format)
     rundir = copy_run(template, tmp_path / "run")
     killed = python(KILLER, str(rundir), hook, str(n), str(delay))
     assert killed.returncode == -signal.SIGKILL, (hook, n, delay, killed.stdout, killed.stderr)
-    assert status(rundir).get("state", "generated") in ("running", "generated")   # what kill -9 leaves
+    assert status(rundir).get("state", "generated") in ("running", "generated")  # what kill -9 leaves
     # a JSON file's temporary is left where the kill lands between its write and its rename: the replace hook
     # by construction, the timer by chance (the resume below must remove it)
     assert not list(rundir.glob(".*.tmp")) or hook in ("replace", "timer")
@@ -109,9 +109,9 @@ def test_kill9_at_a_seeded_point_then_resume_is_bit_identical(hook: str, n: int,
 
 @pytest.mark.parametrize("dump_format", ["binary", "text"])
 @pytest.mark.parametrize(("first", "second"), [(5, 1), (4, 2), (6, 1)])
-def test_kill9_of_the_resumed_run_then_resume_is_bit_identical(first: int, second: int, dump_format: str,
-                                                               request: pytest.FixtureRequest,
-                                                               tmp_path: Path) -> None:
+def test_kill9_of_the_resumed_run_then_resume_is_bit_identical(
+    first: int, second: int, dump_format: str, request: pytest.FixtureRequest, tmp_path: Path
+) -> None:
     """Killed in the averaging phase, killed again while the resumed run writes (a binary dump's frames then lie
     in its continuation file), resumed: the dump is byte for byte the uninterrupted run's."""
     template, reference = _runs(request, dump_format)
@@ -120,7 +120,7 @@ def test_kill9_of_the_resumed_run_then_resume_is_bit_identical(first: int, secon
     killed = python(KILLER, str(rundir), "chunk", str(second), "0", "resume")
     assert killed.returncode == -signal.SIGKILL, killed.stderr
     continuation = rundir / "dumps" / ".dump.avg.resume.bin"
-    assert continuation.is_file() == (dump_format == "binary")   # the resumed run wrote its frames there
+    assert continuation.is_file() == (dump_format == "binary")  # the resumed run wrote its frames there
     r = cli("run", str(rundir), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr
     assert_identical(rundir, reference)

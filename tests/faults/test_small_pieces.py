@@ -17,13 +17,14 @@ from shakerdeck.rundir.liveness import resume_hint
 from shakerdeck.rundir.status import write_status
 
 
-def test_a_failed_atomic_write_keeps_the_old_file_and_no_temporary(tmp_path: Path,
-                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_failed_atomic_write_keeps_the_old_file_and_no_temporary(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     path = tmp_path / "status.json"
     write_json_atomic(path, {"state": "running"})
     old = path.read_text()
 
-    def no_space(*_a, **_k):   # type: ignore[no-untyped-def]
+    def no_space(*_a, **_k):  # type: ignore[no-untyped-def]
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(status_module.os, "fsync", no_space)
@@ -35,11 +36,11 @@ def test_a_failed_atomic_write_keeps_the_old_file_and_no_temporary(tmp_path: Pat
 def test_a_final_state_goes_in_place_when_no_new_file_fits(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     write_status(tmp_path, "running", engine="lammps")
 
-    def no_space(*_a, **_k):   # type: ignore[no-untyped-def]
+    def no_space(*_a, **_k):  # type: ignore[no-untyped-def]
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(status_module, "write_json_atomic", no_space)
-    with pytest.raises(OSError):                       # a progress update may fail: the run then fails
+    with pytest.raises(OSError):  # a progress update may fail: the run then fails
         write_status(tmp_path, "running", engine="lammps")
     write_status(tmp_path, "failed", engine="lammps", reason="disk full")
     data = json.loads((tmp_path / "status.json").read_text())
@@ -51,13 +52,21 @@ def test_failed_hint_says_resume_where_a_restart_exists(tmp_path: Path) -> None:
     restart = tmp_path / "restart"
     restart.mkdir()
     (restart / "restart.10").write_bytes(b"x")
-    (restart / "restart.10.json").write_text(json.dumps({"file": "restart.10", "step": 10, "run_index": 0,
-                                                         "offset": 10, "deck_sha256": "0"}))
+    (restart / "restart.10.json").write_text(
+        json.dumps({"file": "restart.10", "step": 10, "run_index": 0, "offset": 10, "deck_sha256": "0"})
+    )
     assert f"shakerdeck run {tmp_path} --resume" in resume_hint(tmp_path, "failed")
 
 
-@pytest.mark.parametrize(("run", "flag"), [(None, None), ({"state": "generated"}, None),
-                                           ({"state": "running"}, "--resume"), ({"state": "cancelled"}, "--resume")])
+@pytest.mark.parametrize(
+    ("run", "flag"),
+    [
+        (None, None),
+        ({"state": "generated"}, None),
+        ({"state": "running"}, "--resume"),
+        ({"state": "cancelled"}, "--resume"),
+    ],
+)
 def test_a_cancelled_point_is_resumed_only_if_it_started(run: dict | None, flag: str | None) -> None:
     st = PointStatus(Point(0, "p0000", {}), "cancelled", "local run (pid 1) ended before this point")
     assert run_flag(st, run) == flag

@@ -40,8 +40,9 @@ def test_a_write_replaces_the_file_whole(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("interruption", [KeyboardInterrupt, OSError])
-def test_an_interrupted_write_keeps_the_old_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                 interruption: type[BaseException]) -> None:
+def test_an_interrupted_write_keeps_the_old_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, interruption: type[BaseException]
+) -> None:
     """Ctrl-C (or a full disk) after the new content was written to the temporary file, before the rename."""
     path = tmp_path / "status.json"
     write_json_atomic(path, {"state": "running"})

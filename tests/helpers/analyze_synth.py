@@ -102,8 +102,9 @@ def write_synthetic(
                 extra["radius"] = radii[perm]
             if "vx" in extra:
                 extra["vx"] = rng.normal(0, 1, len(ids))
-            write_dump(fh, step, ids[perm], types[perm], pos[perm], box, extra=extra,
-                       bounds_flags=bounds_flags, order=columns)
+            write_dump(
+                fh, step, ids[perm], types[perm], pos[perm], box, extra=extra, bounds_flags=bounds_flags, order=columns
+            )
             for _ in range(substeps):  # RK4 advection to the next frame
                 k1 = vel(x, y)
                 k2 = vel(x + 0.5 * h * k1[0], y + 0.5 * h * k1[1])
@@ -114,8 +115,13 @@ def write_synthetic(
             if diffusion > 0:
                 x = _reflect(x + rng.normal(0, diffusion, n_grains), 0.0, L)
                 y = _reflect(y + rng.normal(0, diffusion, n_grains), 0.0, H)
-    return {"frequency": frequency, "amplitude": amplitude, "timestep": timestep,
-            "shake_start_step": shake_start_step, "width": L}
+    return {
+        "frequency": frequency,
+        "amplitude": amplitude,
+        "timestep": timestep,
+        "shake_start_step": shake_start_step,
+        "width": L,
+    }
 
 
 A_BOX = 10.0
@@ -130,8 +136,9 @@ def _reflect(v: np.ndarray, lo: float, hi: float) -> np.ndarray:
 DRIVE = {"frequency": 10.0, "amplitude": 4.0, "timestep": 1e-5, "shake_start_step": 5000, "width": L}
 
 
-def write_frames(path: Path, positions, radii: np.ndarray, *, per_cycle: int, phase0: float = 0.0,
-                 drive: dict = DRIVE) -> dict:
+def write_frames(
+    path: Path, positions, radii: np.ndarray, *, per_cycle: int, phase0: float = 0.0, drive: dict = DRIVE
+) -> dict:
     """Write container-frame positions (an iterable over frames k of (n, 2) arrays, cm) as a dump in the lab
     frame (x + A sin 2πft); frame k is at drive phase ``phase0`` (rad) + 2πk/per_cycle. Returns the drive."""
     period = 1.0 / drive["frequency"]
@@ -150,8 +157,9 @@ def write_frames(path: Path, positions, radii: np.ndarray, *, per_cycle: int, ph
     return dict(drive)
 
 
-def breathing_wall_positions(cycles: int, v: float, *, a: float = 1.0, b: float = 3.0, n_wall: int = 60,
-                             n_bulk: int = 600, seed: int = 4) -> tuple[list[np.ndarray], np.ndarray]:
+def breathing_wall_positions(
+    cycles: int, v: float, *, a: float = 1.0, b: float = 3.0, n_wall: int = 60, n_bulk: int = 600, seed: int = 4
+) -> tuple[list[np.ndarray], np.ndarray]:
     """Two frames per cycle. Grains near each wall sit at ``a`` cm from it in even frames and at ``b`` in odd
     ones (an oscillation with no net horizontal motion) and move up by ``v T/2`` from an even to the next odd
     frame and down by ``(v/2) T/2`` from an odd to the next even one; the bulk is at rest. Container frame, cm."""
@@ -176,8 +184,17 @@ def left_compresses(phase: float) -> bool:
     return math.cos(2 * math.pi * phase) > 0
 
 
-def phase_flow_positions(cycles: int, per_cycle: int, up: float, down: float, *, n_band: int = 120,
-                         n_bulk: int = 600, jitter: float = 0.1, seed: int = 5) -> tuple[list[np.ndarray], np.ndarray]:
+def phase_flow_positions(
+    cycles: int,
+    per_cycle: int,
+    up: float,
+    down: float,
+    *,
+    n_band: int = 120,
+    n_bulk: int = 600,
+    jitter: float = 0.1,
+    seed: int = 5,
+) -> tuple[list[np.ndarray], np.ndarray]:
     """Grains in the wall bands (1.5–4.5 cm from each wall) rise at ``up`` cm/s while their wall compresses and
     sink at ``down`` cm/s while it expands (the left wall compresses for cos 2πφ > 0, the right one for
     cos 2πφ < 0), frames at phases k/per_cycle from phase 0; the bulk (8 ≤ x ≤ 92, y ≤ 50) is at rest. Gaussian
@@ -208,8 +225,9 @@ def gap_width(phase: float, side: str) -> float:
     return 1.0 + 0.5 * c if side == "left" else 1.0 - 0.5 * c
 
 
-def breathing_bed_positions(cycles: int, per_cycle: int, *, rows: int = 25, per_row: int = 30,
-                            radius: float = 1.0) -> tuple[list[np.ndarray], np.ndarray]:
+def breathing_bed_positions(
+    cycles: int, per_cycle: int, *, rows: int = 25, per_row: int = 30, radius: float = 1.0
+) -> tuple[list[np.ndarray], np.ndarray]:
     """A bed of ``rows`` rows (one per 2 cm, y ≤ 50) squeezed horizontally between gaps
     :func:`gap_width` at each wall: grain i of a row sits at ``r + G_L + s_i (L − 2r − G_L − G_R)``,
     ``s_i`` evenly spaced in [0, 1], so every row's nearest grain edges are exactly ``G_L`` and ``G_R`` from

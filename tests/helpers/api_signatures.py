@@ -38,8 +38,9 @@ def describe(name: str, obj: object) -> list[str]:
     if isinstance(obj, type) and issubclass(obj, enum.Enum):
         return [f"enum {name}: " + ", ".join(f"{m.name}={m.value!r}" for m in obj)]
     if isinstance(obj, type):
-        bases = ", ".join(b.__qualname__ if b.__module__ == "builtins" else f"{b.__module__}.{b.__qualname__}"
-                          for b in obj.__bases__)
+        bases = ", ".join(
+            b.__qualname__ if b.__module__ == "builtins" else f"{b.__module__}.{b.__qualname__}" for b in obj.__bases__
+        )
         return [f"class {name}({bases}){inspect.signature(obj)}", *_members(obj)]
     if callable(obj):
         return [f"function {name}{inspect.signature(obj)}"]

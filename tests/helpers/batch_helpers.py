@@ -25,7 +25,7 @@ from shakerdeck.specification.schema import load_spec
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 
-STANDIN = r'''
+STANDIN = r"""
 import json, os, signal, socket, sys, time
 from datetime import UTC, datetime
 
@@ -57,7 +57,7 @@ time.sleep(json.load(open(os.path.join(rundir, "standin.json")))["seconds"])
 with open(os.path.join(rundir, "result.txt"), "w") as fh:
     fh.write("finished\n")
 write(rundir, "done", started=started, finished=time.time())
-'''
+"""
 
 
 def standin_runner(tmp: Path) -> list[str]:
@@ -87,13 +87,19 @@ def tiny_sweep(root: Path, params: dict[str, list]) -> SweepRecord:
     return create_sweep(load_spec(TINY), params, root, spec_path=TINY, progress=False)
 
 
-def cli(*args: str, env: dict[str, str] | None = None,
-        timeout: float = 120) -> subprocess.CompletedProcess[str]:
+def cli(*args: str, env: dict[str, str] | None = None, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     """``python -m shakerdeck ARGS`` from the repository root."""
     e = dict(os.environ if env is None else env)
     e["PYTHONPATH"] = str(REPO) + (":" + e["PYTHONPATH"] if e.get("PYTHONPATH") else "")
-    return subprocess.run([sys.executable, "-m", "shakerdeck", *args], capture_output=True, text=True,
-                          cwd=REPO, env=e, timeout=timeout, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "shakerdeck", *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=e,
+        timeout=timeout,
+        check=False,
+    )
 
 
 def assert_one_line_error(r: subprocess.CompletedProcess[str], *needles: str) -> None:
@@ -135,13 +141,15 @@ def run_state(rundir: Path) -> dict:
         return {}
 
 
-def interrupt_when(args: list[str], ready: Callable[[], bool], what: str, timeout: float = 120,
-                   poll: float = 0.05) -> str:
+def interrupt_when(
+    args: list[str], ready: Callable[[], bool], what: str, timeout: float = 120, poll: float = 0.05
+) -> str:
     """Start ``python -m shakerdeck ARGS``, wait until ``ready()`` holds, Ctrl-C it (SIGINT), assert it exits
     with 130, and return its stderr; ``what`` names the command in the failure message if it never got ready."""
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shakerdeck", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
@@ -165,5 +173,6 @@ def map_plan(spec: str | Path, x: str, y: str, *, at: Sequence[str] = (), **kw: 
     from shakerdeck.regime.runner import plan_map
     from shakerdeck.studies.knobs import parse_knob
 
-    return plan_map(load_spec(spec), parse_axis(x, "--x"), parse_axis(y, "--y"),
-                    at=[parse_knob(t, "--at") for t in at], **kw)
+    return plan_map(
+        load_spec(spec), parse_axis(x, "--x"), parse_axis(y, "--y"), at=[parse_knob(t, "--at") for t in at], **kw
+    )

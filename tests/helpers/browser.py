@@ -29,8 +29,16 @@ def chromium() -> str:
 
 
 def _run(args: list[str], profile: Path) -> str:
-    cmd = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--hide-scrollbars",
-           f"--user-data-dir={profile}", *args]
+    cmd = [
+        chromium(),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--hide-scrollbars",
+        f"--user-data-dir={profile}",
+        *args,
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return proc.stdout
@@ -38,8 +46,10 @@ def _run(args: list[str], profile: Path) -> str:
 
 def screenshot(page: Path, out: Path, size: tuple[int, int] = (1280, 3000)) -> Path:
     """PNG of the top ``size`` (px) of ``page`` as Chromium renders it."""
-    _run([f"--window-size={size[0]},{size[1]}", f"--screenshot={out}", page.resolve().as_uri()],
-         out.parent / "chromium-profile")
+    _run(
+        [f"--window-size={size[0]},{size[1]}", f"--screenshot={out}", page.resolve().as_uri()],
+        out.parent / "chromium-profile",
+    )
     assert out.is_file()
     return out
 

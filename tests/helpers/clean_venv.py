@@ -12,17 +12,34 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 # what a source tree holds besides its sources: build outputs, environments, caches, run folders
-LEFT_OUT = (".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".ruff_cache", "*.so",
-            "runs", "demo-output", ".bench", "_build")
+LEFT_OUT = (
+    ".git",
+    ".venv",
+    "build",
+    "dist",
+    "*.egg-info",
+    "__pycache__",
+    ".pytest_cache",
+    ".ruff_cache",
+    "*.so",
+    "runs",
+    "demo-output",
+    ".bench",
+    "_build",
+)
 
 
 def clean_env() -> dict[str, str]:
     """The environment a user's shell would have: no trace of this checkout's virtualenv or plugin."""
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONPATH", "VIRTUAL_ENV", "LAMMPS_PLUGIN_PATH", "SHAKERDECK_PLUGIN", "PYTHONHOME",
-                         "PYTHONSTARTUP")}
-    env["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep)
-                                  if not p.startswith(str(REPO / ".venv")))
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k
+        not in ("PYTHONPATH", "VIRTUAL_ENV", "LAMMPS_PLUGIN_PATH", "SHAKERDECK_PLUGIN", "PYTHONHOME", "PYTHONSTARTUP")
+    }
+    env["PATH"] = os.pathsep.join(
+        p for p in env.get("PATH", "").split(os.pathsep) if not p.startswith(str(REPO / ".venv"))
+    )
     return env
 
 

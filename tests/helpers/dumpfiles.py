@@ -34,7 +34,7 @@ def binary_frames_with_box(path: Path) -> list[tuple[int, tuple[str, ...], np.nd
     out = []
     pos = 0
     while pos < len(data):
-        assert data[pos:pos + 18] == struct.pack("<q", -10) + b"DUMPCUSTOM", f"no frame marker at byte {pos}"
+        assert data[pos : pos + 18] == struct.pack("<q", -10) + b"DUMPCUSTOM", f"no frame marker at byte {pos}"
         pos += 18
         endian, revision, step, natoms, triclinic = struct.unpack_from("<iiqqi", data, pos)
         assert (endian, revision, triclinic) == (1, 2, 0)
@@ -44,7 +44,7 @@ def binary_frames_with_box(path: Path) -> list[tuple[int, tuple[str, ...], np.nd
         pos += 8 + unit_len
         pos += 1 + (8 if data[pos] else 0)
         (col_len,) = struct.unpack_from("<i", data, pos)
-        columns = tuple(data[pos + 4:pos + 4 + col_len].decode().split())
+        columns = tuple(data[pos + 4 : pos + 4 + col_len].decode().split())
         pos += 4 + col_len
         (nchunk,) = struct.unpack_from("<i", data, pos)
         pos += 4
@@ -67,7 +67,7 @@ def text_frames(path: Path) -> list[tuple[int, tuple[str, ...], np.ndarray]]:
     while i < len(lines):
         step, n = int(lines[i + 1]), int(lines[i + 3])
         columns = tuple(lines[i + 8].split()[2:])
-        table = np.array([[float(v) for v in row.split()] for row in lines[i + 9:i + 9 + n]]).reshape(n, len(columns))
+        table = np.array([[float(v) for v in row.split()] for row in lines[i + 9 : i + 9 + n]]).reshape(n, len(columns))
         out.append((step, columns, table))
         i += 9 + n
     return out

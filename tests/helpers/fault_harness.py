@@ -27,8 +27,8 @@ from shakerdeck.specification.schema import load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
-DUMP = DUMP_FILES["binary"]       # the default averaging dump ([run] dump_format = "binary")
-TEXT_DUMP = DUMP_FILES["text"]    # the template_text / reference_text fixtures' dump
+DUMP = DUMP_FILES["binary"]  # the default averaging dump ([run] dump_format = "binary")
+TEXT_DUMP = DUMP_FILES["text"]  # the template_text / reference_text fixtures' dump
 #: the tiny spec with a few more averaging cycles, so that faults land in every phase (about 0.5 s of LAMMPS)
 CYCLES = {"average_cycles": 4}
 
@@ -42,15 +42,29 @@ def make_run(parent: Path, name: str = "run", **overrides: object) -> Path:
 def cli(*args: str, timeout: float = 120, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
     """``python -m shakerdeck ARGS`` in ``cwd`` (the repository root by default)."""
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    return subprocess.run([sys.executable, "-m", "shakerdeck", *args], capture_output=True, text=True, cwd=cwd,
-                          env=env, timeout=timeout, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "shakerdeck", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=env,
+        timeout=timeout,
+        check=False,
+    )
 
 
 def python(script: str, *args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     """Run a Python script (the faults that need hooks inside the process) with the repository on the path."""
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    return subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, cwd=REPO, env=env,
-                          timeout=timeout, check=False)
+    return subprocess.run(
+        [sys.executable, "-c", script, *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=env,
+        timeout=timeout,
+        check=False,
+    )
 
 
 def status(rundir: Path) -> dict:
@@ -123,8 +137,7 @@ def _umount(path: Path) -> None:
 def small_tmpfs(path: Path, size_kib: int = 1024) -> Iterator[bool]:
     """Mount a ``size_kib`` tmpfs on ``path`` if this machine lets the test (True), else a plain folder (False)."""
     path.mkdir(parents=True, exist_ok=True)
-    mounted = _mount("-t", "tmpfs", "-o", f"size={size_kib}k", f"shakerdeck-faults-{uuid.uuid4().hex[:8]}",
-                     str(path))
+    mounted = _mount("-t", "tmpfs", "-o", f"size={size_kib}k", f"shakerdeck-faults-{uuid.uuid4().hex[:8]}", str(path))
     try:
         yield mounted
     finally:
@@ -169,16 +182,16 @@ def interrupted(template: Path, dst: Path, after_chunks: int) -> Path:
     original = progress_module.Progress.chunk
     count = {"n": 0}
 
-    def chunk(self, *args, **kwargs):   # type: ignore[no-untyped-def]
+    def chunk(self, *args, **kwargs):  # type: ignore[no-untyped-def]
         original(self, *args, **kwargs)
         count["n"] += 1
         if count["n"] >= after_chunks:
             raise KeyboardInterrupt
 
-    progress_module.Progress.chunk = chunk   # type: ignore[method-assign]
+    progress_module.Progress.chunk = chunk  # type: ignore[method-assign]
     try:
         out = run_rundir(rundir, progress=False)
     finally:
-        progress_module.Progress.chunk = original   # type: ignore[method-assign]
+        progress_module.Progress.chunk = original  # type: ignore[method-assign]
     assert out.state == "cancelled", out
     return rundir

@@ -36,13 +36,51 @@ TINY = REPO / "examples" / "tiny.toml"
 GOLDEN = REPO / "tests" / "identity" / "golden.json"
 
 # keys whose values differ between two identical runs (wall-clock time, machine, process, software version)
-VOLATILE_KEYS = frozenset({
-    "created", "updated", "started", "finished", "host", "hostname", "pid", "elapsed", "elapsed_s", "wall_s",
-    "wall_seconds", "seconds", "generated", "version", "versions", "shakerdeck_version", "analysed", "analyzed",
-    "submitted", "time", "timestamp", "date", "python", "lammps_version", "job_id", "jobs", "mtime",
-    "created_at", "updated_at", "seconds_per_cycle", "duration_s", "lock", "finished_at", "started_at",
-    "analysis_seconds", "run_seconds", "runtime_s", "when", "pid_start", "mtime_ns", "manifest_sha256",
-})
+VOLATILE_KEYS = frozenset(
+    {
+        "created",
+        "updated",
+        "started",
+        "finished",
+        "host",
+        "hostname",
+        "pid",
+        "elapsed",
+        "elapsed_s",
+        "wall_s",
+        "wall_seconds",
+        "seconds",
+        "generated",
+        "version",
+        "versions",
+        "shakerdeck_version",
+        "analysed",
+        "analyzed",
+        "submitted",
+        "time",
+        "timestamp",
+        "date",
+        "python",
+        "lammps_version",
+        "job_id",
+        "jobs",
+        "mtime",
+        "created_at",
+        "updated_at",
+        "seconds_per_cycle",
+        "duration_s",
+        "lock",
+        "finished_at",
+        "started_at",
+        "analysis_seconds",
+        "run_seconds",
+        "runtime_s",
+        "when",
+        "pid_start",
+        "mtime_ns",
+        "manifest_sha256",
+    }
+)
 TEXT_SUFFIXES = (".json", ".csv", ".md", ".toml", ".lammps", ".liggghts")
 SKIP_PARTS = ("dumps", "restart", "logs")
 SKIP_NAMES = ("log.lammps", "log.liggghts")
@@ -85,8 +123,10 @@ def _clean_json(value: Any, root: Path) -> Any:
 
 def _clean_csv(text: str, root: Path) -> list[dict[str, str]]:
     rows = list(csv.DictReader(io.StringIO(text)))
-    return [{k: ("<VOLATILE>" if k and CSV_VOLATILE.search(k) else _clean_text(v or "", root))
-             for k, v in row.items()} for row in rows]
+    return [
+        {k: ("<VOLATILE>" if k and CSV_VOLATILE.search(k) else _clean_text(v or "", root)) for k, v in row.items()}
+        for row in rows
+    ]
 
 
 def folder_snapshot(folder: Path, root: Path) -> dict[str, Any]:
@@ -94,8 +134,11 @@ def folder_snapshot(folder: Path, root: Path) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for path in sorted(folder.rglob("*")):
         rel = path.relative_to(folder)
-        if not path.is_file() or path.name in SKIP_NAMES or any(
-                part in SKIP_PARTS or part.startswith(".") for part in rel.parts):
+        if (
+            not path.is_file()
+            or path.name in SKIP_NAMES
+            or any(part in SKIP_PARTS or part.startswith(".") for part in rel.parts)
+        ):
             continue
         key = rel.as_posix()
         if path.name == "initial.data":
@@ -104,7 +147,7 @@ def folder_snapshot(folder: Path, root: Path) -> dict[str, Any]:
             out[key] = _clean_json(json.loads(path.read_text()), root)
         elif path.suffix == ".csv":
             out[key] = _clean_csv(path.read_text(), root)
-        elif path.name.startswith("in."):   # a deck: long, and rendered from the manifest's facts
+        elif path.name.startswith("in."):  # a deck: long, and rendered from the manifest's facts
             out[key] = "sha256:" + hashlib.sha256(_clean_text(path.read_text(), root).encode()).hexdigest()
         elif path.suffix in TEXT_SUFFIXES:
             out[key] = _clean_text(path.read_text(), root).splitlines()
@@ -112,12 +155,24 @@ def folder_snapshot(folder: Path, root: Path) -> dict[str, Any]:
 
 
 def _cli(root: Path, log: list[dict[str, Any]], *args: str) -> None:
-    r = subprocess.run([sys.executable, "-m", "shakerdeck", *args], capture_output=True, text=True, cwd=REPO,
-                       env=_env(), timeout=600, check=False)
+    r = subprocess.run(
+        [sys.executable, "-m", "shakerdeck", *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        env=_env(),
+        timeout=600,
+        check=False,
+    )
     stdout = PROGRESS.sub("", _clean_text(r.stdout, root))
-    log.append({"args": [_clean_text(a, root) for a in args], "rc": r.returncode,
-                "stdout": [line for line in stdout.splitlines() if line.strip()],
-                "stderr": _clean_text(r.stderr, root).strip().splitlines()[-1:] if r.returncode else []})
+    log.append(
+        {
+            "args": [_clean_text(a, root) for a in args],
+            "rc": r.returncode,
+            "stdout": [line for line in stdout.splitlines() if line.strip()],
+            "stderr": _clean_text(r.stderr, root).strip().splitlines()[-1:] if r.returncode else [],
+        }
+    )
 
 
 CAMPAIGNS: dict[str, Callable[[Path, list[dict[str, Any]]], None]] = {}
@@ -141,17 +196,39 @@ def _sweep(root: Path, log: list[dict[str, Any]]) -> None:
 @_campaign
 def _study(root: Path, log: list[dict[str, Any]]) -> None:
     out = str(root / "study")
-    args = ["study", str(TINY), "--vary", "amplitude=2", "--at", "gamma_n=1e3,1e4", "-o", out, "--no-progress",
-            "--max-parallel", "1"]
+    args = [
+        "study",
+        str(TINY),
+        "--vary",
+        "amplitude=2",
+        "--at",
+        "gamma_n=1e3,1e4",
+        "-o",
+        out,
+        "--no-progress",
+        "--max-parallel",
+        "1",
+    ]
     _cli(root, log, *args)
-    _cli(root, log, *args)   # a rerun resumes and reruns nothing
+    _cli(root, log, *args)  # a rerun resumes and reruns nothing
 
 
 @_campaign
 def _map(root: Path, log: list[dict[str, Any]]) -> None:
     out = str(root / "map")
-    args = ["map", str(TINY), "--x", "amplitude=1,4", "--y", "gamma_n=1e4", "-o", out, "--no-progress",
-            "--max-parallel", "1"]
+    args = [
+        "map",
+        str(TINY),
+        "--x",
+        "amplitude=1,4",
+        "--y",
+        "gamma_n=1e4",
+        "-o",
+        out,
+        "--no-progress",
+        "--max-parallel",
+        "1",
+    ]
     _cli(root, log, *args)
     _cli(root, log, *args, "--report-only")
 
@@ -159,8 +236,21 @@ def _map(root: Path, log: list[dict[str, Any]]) -> None:
 @_campaign
 def _crosscheck(root: Path, log: list[dict[str, Any]]) -> None:
     out = str(root / "crosscheck")
-    args = ["crosscheck", str(TINY), "--seeds", "3", "--variant", "engine=lammps", "--variant",
-            "integrator=stock", "-o", out, "--max-parallel", "1", "--no-progress"]
+    args = [
+        "crosscheck",
+        str(TINY),
+        "--seeds",
+        "3",
+        "--variant",
+        "engine=lammps",
+        "--variant",
+        "integrator=stock",
+        "-o",
+        out,
+        "--max-parallel",
+        "1",
+        "--no-progress",
+    ]
     _cli(root, log, *args)
     _cli(root, log, *args, "--report-only")
 
@@ -171,8 +261,21 @@ def _study_reference(root: Path, log: list[dict[str, Any]]) -> None:
     spec = root / "tiny-particles.toml"
     spec.write_text(TINY.read_text() + '\n[walls]\nupper = "particles"\n')
     out = str(root / "study_reference")
-    _cli(root, log, "study", str(spec), "--engine", "reference", "--vary", "amplitude=2", "-o", out,
-         "--no-progress", "--max-parallel", "1")
+    _cli(
+        root,
+        log,
+        "study",
+        str(spec),
+        "--engine",
+        "reference",
+        "--vary",
+        "amplitude=2",
+        "-o",
+        out,
+        "--no-progress",
+        "--max-parallel",
+        "1",
+    )
 
 
 def snapshot(root: Path, names: list[str] | None = None) -> dict[str, Any]:

@@ -65,8 +65,10 @@ class Deck:
 def load_decks(root: Path) -> list[Deck]:
     """The decks ``root/decks.json`` lists."""
     data = json.loads((root / "decks.json").read_text())
-    return [Deck(root / d["deck"], d["deck"], d["engine"], bool(d["accepted"]), d["evidence"],
-                 dict(d.get("vars", {}))) for d in data["decks"]]
+    return [
+        Deck(root / d["deck"], d["deck"], d["engine"], bool(d["accepted"]), d["evidence"], dict(d.get("vars", {})))
+        for d in data["decks"]
+    ]
 
 
 def read_expected(path: Path) -> list[Expected]:
@@ -84,8 +86,13 @@ def read_expected(path: Path) -> list[Expected]:
             continue
         head, sep, reason = line.partition("|")
         words = head.split()
-        if not sep or len(words) != 4 or not words[0].isdigit() or words[3] not in ("right", "false") \
-                or not reason.strip():
+        if (
+            not sep
+            or len(words) != 4
+            or not words[0].isdigit()
+            or words[3] not in ("right", "false")
+            or not reason.strip()
+        ):
             raise UserError(f"{path}:{n}: expected `LINE SEVERITY RULE right|false | reason`, got {raw!r}")
         out.append(Expected(int(words[0]), words[1], words[2], words[3] == "right", reason.strip()))
     return out
@@ -128,35 +135,105 @@ class Plant:
 
 
 PLANTS: tuple[Plant, ...] = (
-    Plant("no ghost velocities with a granular pair style", "lammps/pour/in.pour.2d", "comm_modify\tvel yes\n", "",
-          "comm-vel", "pair_style", "error"),
-    Plant("double integration", "lammps/granular/in.pour.flatwall", "fix             1 all nve/sphere\n",
-          "fix             1 all nve/sphere\nfix             1b all nve/sphere\n", "double-integration",
-          "fix             1b", "error"),
-    Plant("moved and integrated", "lammps/granular/in.sync_verlet", "fix             1 fine nve/sphere\n",
-          "fix             1 fine nve/sphere\nfix             lift fine move linear 0 0 0.01 units box\n",
-          "move-integrated", "fix             lift", "error"),
-    Plant("2D without enforce2d", "lammps/pour/in.pour.2d", "fix             3 all enforce2d\n", "", "enforce2d",
-          "dimension", "warning"),
-    Plant("units box missing after a lattice that sets a spacing", "lammps/pour/in.pour.2d",
-          "region          slab block 1.0 99.0 30 34.5 -0.5 0.5 units box",
-          "lattice         sq 0.5\nregion          slab block 1.0 99.0 30 34.5 -0.5 0.5", "units-box",
-          "region          slab", "warning"),
-    Plant("time step far too large, radii from fix pour (defaults)", "lammps/pour/in.pour", "timestep\t0.001",
-          "timestep\t0.01", "timestep", "timestep", "error"),
-    Plant("time step far too large, radii from create_atoms + set", "lammps/granular/in.chute",
-          "timestep            0.05", "timestep            1.0", "timestep", "timestep", "error"),
-    Plant("time step far too large, radii from a LIGGGHTS particletemplate", "liggghts/packing/in.packing",
-          "timestep\t0.00001", "timestep\t0.0005", "timestep", "timestep", "error"),
-    Plant("LIGGGHTS granular deck without communicate vel yes", "liggghts/cohesion/in.cohesion",
-          "communicate\t\tsingle vel yes\n", "", "liggghts-comm", "pair_style", "error"),
-    Plant("a variable used before it is defined", "lammps/granular/in.pour.flatwall",
-          "variable        boxx equal 20\n", "", "undefined-variable", "variable        xc1", "error"),
+    Plant(
+        "no ghost velocities with a granular pair style",
+        "lammps/pour/in.pour.2d",
+        "comm_modify\tvel yes\n",
+        "",
+        "comm-vel",
+        "pair_style",
+        "error",
+    ),
+    Plant(
+        "double integration",
+        "lammps/granular/in.pour.flatwall",
+        "fix             1 all nve/sphere\n",
+        "fix             1 all nve/sphere\nfix             1b all nve/sphere\n",
+        "double-integration",
+        "fix             1b",
+        "error",
+    ),
+    Plant(
+        "moved and integrated",
+        "lammps/granular/in.sync_verlet",
+        "fix             1 fine nve/sphere\n",
+        "fix             1 fine nve/sphere\nfix             lift fine move linear 0 0 0.01 units box\n",
+        "move-integrated",
+        "fix             lift",
+        "error",
+    ),
+    Plant(
+        "2D without enforce2d",
+        "lammps/pour/in.pour.2d",
+        "fix             3 all enforce2d\n",
+        "",
+        "enforce2d",
+        "dimension",
+        "warning",
+    ),
+    Plant(
+        "units box missing after a lattice that sets a spacing",
+        "lammps/pour/in.pour.2d",
+        "region          slab block 1.0 99.0 30 34.5 -0.5 0.5 units box",
+        "lattice         sq 0.5\nregion          slab block 1.0 99.0 30 34.5 -0.5 0.5",
+        "units-box",
+        "region          slab",
+        "warning",
+    ),
+    Plant(
+        "time step far too large, radii from fix pour (defaults)",
+        "lammps/pour/in.pour",
+        "timestep\t0.001",
+        "timestep\t0.01",
+        "timestep",
+        "timestep",
+        "error",
+    ),
+    Plant(
+        "time step far too large, radii from create_atoms + set",
+        "lammps/granular/in.chute",
+        "timestep            0.05",
+        "timestep            1.0",
+        "timestep",
+        "timestep",
+        "error",
+    ),
+    Plant(
+        "time step far too large, radii from a LIGGGHTS particletemplate",
+        "liggghts/packing/in.packing",
+        "timestep\t0.00001",
+        "timestep\t0.0005",
+        "timestep",
+        "timestep",
+        "error",
+    ),
+    Plant(
+        "LIGGGHTS granular deck without communicate vel yes",
+        "liggghts/cohesion/in.cohesion",
+        "communicate\t\tsingle vel yes\n",
+        "",
+        "liggghts-comm",
+        "pair_style",
+        "error",
+    ),
+    Plant(
+        "a variable used before it is defined",
+        "lammps/granular/in.pour.flatwall",
+        "variable        boxx equal 20\n",
+        "",
+        "undefined-variable",
+        "variable        xc1",
+        "error",
+    ),
 )
 # in.chute sets its diameters from a random per-atom variable, which no static check can know: its planted copy
 # sets them to the distribution's mean first, as a deck using `create_atoms` + `set diameter` does
-BASE_EDITS = {"lammps/granular/in.chute": ("set                 group all diameter v_diameters",
-                                           "set                 group all diameter 0.5")}
+BASE_EDITS = {
+    "lammps/granular/in.chute": (
+        "set                 group all diameter v_diameters",
+        "set                 group all diameter 0.5",
+    )
+}
 
 
 def planted_text(root: Path, plant: Plant) -> tuple[str, str]:
@@ -178,8 +255,7 @@ def _lint_text(root: Path, rel: str, text: str, deck: Deck | None) -> list[Findi
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write(text)
-        return lint_deck(path, engine=deck.engine if deck else None, env={},
-                         variables=deck.variables if deck else None)
+        return lint_deck(path, engine=deck.engine if deck else None, env={}, variables=deck.variables if deck else None)
     finally:
         path.unlink(missing_ok=True)
 
@@ -203,24 +279,42 @@ def plant_result(root: Path, plant: Plant, decks: dict[str, Deck]) -> tuple[bool
 
 def hostile_inputs() -> Iterator[tuple[str, bytes]]:
     """(name, content) of decks with physically meaningless values, binary and empty files."""
-    pour = ("units lj\natom_style sphere\nregion b block 0 10 0 10 0 10\ncreate_box 1 b\ncomm_modify vel yes\n"
-            "pair_style granular\npair_coeff * * hertz/material {y} 0.5 {nu} tangential linear_history 1 1 0.5\n"
-            "fix p all pour 100 1 1 region b diam one {d}\nfix g all gravity 1 vector 0 0 -1\ntimestep 0.001\n")
-    for y, nu, d in ((1e5, 1.0, 1.0), (1e5, -1.0, 1.0), (0.0, 0.3, 1.0), (1e5, 0.3, -1.0), (-1e5, 0.3, 0.0),
-                     (1e300, 0.3, 1e300), (float("inf"), 0.3, float("nan"))):
+    pour = (
+        "units lj\natom_style sphere\nregion b block 0 10 0 10 0 10\ncreate_box 1 b\ncomm_modify vel yes\n"
+        "pair_style granular\npair_coeff * * hertz/material {y} 0.5 {nu} tangential linear_history 1 1 0.5\n"
+        "fix p all pour 100 1 1 region b diam one {d}\nfix g all gravity 1 vector 0 0 -1\ntimestep 0.001\n"
+    )
+    for y, nu, d in (
+        (1e5, 1.0, 1.0),
+        (1e5, -1.0, 1.0),
+        (0.0, 0.3, 1.0),
+        (1e5, 0.3, -1.0),
+        (-1e5, 0.3, 0.0),
+        (1e300, 0.3, 1e300),
+        (float("inf"), 0.3, float("nan")),
+    ):
         yield f"lammps hertz/material Y={y:g} nu={nu:g} diam={d:g}", pour.format(y=y, nu=nu, d=d).encode()
-    ligg = ("units si\natom_style granular\nnewton off\ncommunicate single vel yes\nregion b block 0 1 0 1 0 1 "
-            "units box\ncreate_box 2 b\nfix m1 all property/global youngsModulus peratomtype {y} {y}\n"
-            "fix m2 all property/global poissonsRatio peratomtype {nu} {nu}\npair_style gran model hertz "
-            "tangential history\npair_coeff * *\nfix t all particletemplate/sphere 1 atom_type 1 density constant "
-            "{rho} radius constant {r}\nfix d all particledistribution/discrete 1 1 t 1.0\nfix i all insert/pack "
-            "seed 1 distributiontemplate d insert_every once overlapcheck yes particles_in_region 10 region b\n"
-            "timestep 1e-5\n")
-    for y, nu, r, rho in ((5e6, 1.0, 0.01, 2500), (5e6, -1.0, 0.01, 2500), (0.0, 0.3, 0.01, 2500),
-                          (5e6, 0.3, -0.01, 2500), (5e6, 0.3, 0.01, 0.0)):
+    ligg = (
+        "units si\natom_style granular\nnewton off\ncommunicate single vel yes\nregion b block 0 1 0 1 0 1 "
+        "units box\ncreate_box 2 b\nfix m1 all property/global youngsModulus peratomtype {y} {y}\n"
+        "fix m2 all property/global poissonsRatio peratomtype {nu} {nu}\npair_style gran model hertz "
+        "tangential history\npair_coeff * *\nfix t all particletemplate/sphere 1 atom_type 1 density constant "
+        "{rho} radius constant {r}\nfix d all particledistribution/discrete 1 1 t 1.0\nfix i all insert/pack "
+        "seed 1 distributiontemplate d insert_every once overlapcheck yes particles_in_region 10 region b\n"
+        "timestep 1e-5\n"
+    )
+    for y, nu, r, rho in (
+        (5e6, 1.0, 0.01, 2500),
+        (5e6, -1.0, 0.01, 2500),
+        (0.0, 0.3, 0.01, 2500),
+        (5e6, 0.3, -0.01, 2500),
+        (5e6, 0.3, 0.01, 0.0),
+    ):
         yield f"liggghts Y={y:g} nu={nu:g} r={r:g} rho={rho:g}", ligg.format(y=y, nu=nu, r=r, rho=rho).encode()
-    data = ("test\n\n2 atoms\n1 atom types\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms # sphere\n\n"
-            "1 1 -0.1 2500 0.5 0.5 0.5\n2 1 0.0 -3 0.2 0.2 0.2\n")
+    data = (
+        "test\n\n2 atoms\n1 atom types\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms # sphere\n\n"
+        "1 1 -0.1 2500 0.5 0.5 0.5\n2 1 0.0 -3 0.2 0.2 0.2\n"
+    )
     yield "data file with negative and zero radii", data.encode()
     yield "empty file", b""
     yield "binary file", bytes(range(256)) * 16
@@ -240,9 +334,11 @@ def crash_free(root: Path | None = None) -> list[str]:
             deck = folder / "in.deck"
             if name.startswith("data file"):
                 (folder / "bad.data").write_bytes(content)
-                deck.write_text("units si\natom_style sphere\ncomm_modify vel yes\nread_data bad.data\n"
-                                "pair_style granular\npair_coeff * * hooke 1e4 0.5 tangential linear_history 1 1 0.5\n"
-                                "timestep 1e-5\n")
+                deck.write_text(
+                    "units si\natom_style sphere\ncomm_modify vel yes\nread_data bad.data\n"
+                    "pair_style granular\npair_coeff * * hooke 1e4 0.5 tangential linear_history 1 1 0.5\n"
+                    "timestep 1e-5\n"
+                )
             else:
                 deck.write_bytes(content)
             try:

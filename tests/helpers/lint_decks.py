@@ -10,8 +10,8 @@ from shakerdeck.plugins import plugin_path
 
 R_MIN, R_MAX = 0.6, 0.9
 DENSITY = 2.0
-Y_REDUCED = 1e8       # dyn/cm², the pair_coeff of GOOD_LAMMPS (nu = 0)
-WIGGLE = (4.0, 0.1)   # amplitude (cm) and period (s) of GOOD_LAMMPS's fix move
+Y_REDUCED = 1e8  # dyn/cm², the pair_coeff of GOOD_LAMMPS (nu = 0)
+WIGGLE = (4.0, 0.1)  # amplitude (cm) and period (s) of GOOD_LAMMPS's fix move
 
 
 def write_data(path: Path) -> None:
@@ -32,8 +32,19 @@ def write_data(path: Path) -> None:
         for col in range(8):
             add(1, radii[n % 4], 2.0 + 2.0 * col, 2.0 + 2.0 * row)
             n += 1
-    lines = ["hand-written test box", "", f"{len(atoms)} atoms", "2 atom types", "",
-             "-5 25 xlo xhi", "-5 60 ylo yhi", "-0.5 0.5 zlo zhi", "", "Atoms # sphere", ""]
+    lines = [
+        "hand-written test box",
+        "",
+        f"{len(atoms)} atoms",
+        "2 atom types",
+        "",
+        "-5 25 xlo xhi",
+        "-5 60 ylo yhi",
+        "-0.5 0.5 zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
     lines += [" ".join(f"{v:g}" for v in a) for a in atoms]
     path.write_text("\n".join(lines) + "\n")
 
@@ -119,8 +130,9 @@ def line_of(text: str, needle: str) -> int:
     return next(k for k, ln in enumerate(text.splitlines(), 1) if needle in ln)
 
 
-def planted(deckdir: Path, old: str, new: str, *, base: str = GOOD_LAMMPS, name: str = "in.lammps",
-            **kw: object) -> tuple[list[Finding], str]:
+def planted(
+    deckdir: Path, old: str, new: str, *, base: str = GOOD_LAMMPS, name: str = "in.lammps", **kw: object
+) -> tuple[list[Finding], str]:
     """Lint ``base`` with its first ``old`` replaced by ``new``: the findings and the deck text."""
     assert old in base, old
     text = base.replace(old, new, 1)

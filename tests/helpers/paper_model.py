@@ -112,8 +112,14 @@ def forces_3d(si: Sphere, sj: Sphere, mat: Material, limit_damping: bool):
     return fi, fj, ti, tj, viscous > coulomb
 
 
-def wall_forces_3d(grain: Sphere, n: tuple[float, float, float], xi: float, v_wall: tuple[float, float, float],
-                   mat: Material, limit_damping: bool):
+def wall_forces_3d(
+    grain: Sphere,
+    n: tuple[float, float, float],
+    xi: float,
+    v_wall: tuple[float, float, float],
+    mat: Material,
+    limit_damping: bool,
+):
     """Force and torque on ``grain`` pressed ``xi`` (cm) into a flat wall, and whether the contact slides.
 
     The wall is a body of infinite radius and mass that moves at ``v_wall`` and does not spin: eq. (2) gives
@@ -123,8 +129,7 @@ def wall_forces_3d(grain: Sphere, n: tuple[float, float, float], xi: float, v_wa
     fn = mat.y / (1 - mat.nu**2) * math.sqrt(grain.radius) * (2 / 3 * xi**1.5 + mat.b * math.sqrt(xi) * xidot)
     if limit_damping:
         fn = max(fn, 0.0)
-    vc = _sub(tuple(a + b for a, b in zip(grain.v, _cross(grain.omega, _scale(grain.radius, n)), strict=True)),
-              v_wall)
+    vc = _sub(tuple(a + b for a, b in zip(grain.v, _cross(grain.omega, _scale(grain.radius, n)), strict=True)), v_wall)
     vt = _sub(vc, _scale(_dot(vc, n), n))
     speed = math.sqrt(_dot(vt, vt))
     viscous = mat.gamma_s * grain.mass * speed

@@ -29,5 +29,11 @@ def read_data_file(path: Path) -> dict[str, np.ndarray]:
     body = path.read_text().split("Atoms # sphere")[1].split()
     a = np.array(body, float).reshape(-1, 7)
     a = a[np.argsort(a[:, 0])]
-    return {"id": a[:, 0].astype(int), "type": a[:, 1].astype(int), "radius": a[:, 2] / 2, "x": a[:, 4],
-            "y": a[:, 5], "z": a[:, 6]}
+    return {
+        "id": a[:, 0].astype(int),
+        "type": a[:, 1].astype(int),
+        "radius": a[:, 2] / 2,
+        "x": a[:, 4],
+        "y": a[:, 5],
+        "z": a[:, 6],
+    }

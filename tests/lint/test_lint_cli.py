@@ -15,8 +15,8 @@ from shakerdeck.deckcheck.ruledoc import rules_markdown
 from shakerdeck.errors import UserError
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "LINT_RULES.md"
-NO_COMM = ("comm_modify     vel yes\n", "")                                  # error: comm-vel
-NO_E2D = ("fix             e2d all enforce2d\n", "")                         # warning: enforce2d
+NO_COMM = ("comm_modify     vel yes\n", "")  # error: comm-vel
+NO_E2D = ("fix             e2d all enforce2d\n", "")  # warning: enforce2d
 DUMP_ATOM = ("custom 100 dumps/dump.avg.txt id type x y z vx vy vz radius", "atom 100 dumps/dump.atom")  # info
 
 
@@ -38,19 +38,20 @@ def lint_cli(*argv: str, monkeypatch: pytest.MonkeyPatch) -> int:
     return main(["lint", *argv])
 
 
-def test_exit_status_follows_severity(deckdir: Path, monkeypatch: pytest.MonkeyPatch,
-                                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_exit_status_follows_severity(
+    deckdir: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     path = str(deckdir / "in.lammps")
     deck_with(deckdir)
     assert lint_cli(path, monkeypatch=monkeypatch) == 0
     assert "no problems found" in capsys.readouterr().out
-    deck_with(deckdir, DUMP_ATOM)                       # info never fails
+    deck_with(deckdir, DUMP_ATOM)  # info never fails
     assert lint_cli(path, monkeypatch=monkeypatch) == 0
     assert lint_cli(path, "--strict", monkeypatch=monkeypatch) == 0
-    deck_with(deckdir, NO_E2D)                          # a warning fails only with --strict
+    deck_with(deckdir, NO_E2D)  # a warning fails only with --strict
     assert lint_cli(path, monkeypatch=monkeypatch) == 0
     assert lint_cli(path, "--strict", monkeypatch=monkeypatch) == 1
-    deck_with(deckdir, NO_COMM)                         # an error always fails
+    deck_with(deckdir, NO_COMM)  # an error always fails
     assert lint_cli(path, monkeypatch=monkeypatch) == 1
     capsys.readouterr()
     deck_with(deckdir, NO_COMM, NO_E2D, DUMP_ATOM)
@@ -84,8 +85,9 @@ def test_select_and_ignore(deckdir: Path, monkeypatch: pytest.MonkeyPatch) -> No
     assert lint_cli(str(path), "--select", "dump-atom", "--strict", monkeypatch=monkeypatch) == 0
 
 
-def test_unknown_rule_name_is_a_one_line_error(deckdir: Path, monkeypatch: pytest.MonkeyPatch,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_unknown_rule_name_is_a_one_line_error(
+    deckdir: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     path = deck_with(deckdir)
     with pytest.raises(UserError, match="unknown rule 'comm_vel'"):
         lint_deck(path, env={}, ignore=["comm_vel"])
@@ -101,18 +103,21 @@ def test_inline_ignore(deckdir: Path) -> None:
     # on the finding's line: silenced; naming another rule, or on another line: not
     assert planted(deckdir, pair, pair + "  # shakerdeck: ignore[comm-vel]", base=text)[0] == []
     assert planted(deckdir, pair, pair + "  # shakerdeck: ignore[skin, comm-vel]", base=text)[0] == []
-    assert [p.rule for p in planted(deckdir, pair, pair + " # shakerdeck: ignore[skin]", base=text)[0]] == \
-        ["comm-vel"]
-    assert [p.rule for p in planted(deckdir, "neighbor        0.3 bin",
-                                    "neighbor        0.3 bin # shakerdeck: ignore[comm-vel]", base=text)[0]] == \
-        ["comm-vel"]
+    assert [p.rule for p in planted(deckdir, pair, pair + " # shakerdeck: ignore[skin]", base=text)[0]] == ["comm-vel"]
+    assert [
+        p.rule
+        for p in planted(
+            deckdir, "neighbor        0.3 bin", "neighbor        0.3 bin # shakerdeck: ignore[comm-vel]", base=text
+        )[0]
+    ] == ["comm-vel"]
     # a continued command: a comment on its last physical line counts for the command (reported on its first)
     lattice = GOOD_LAMMPS.replace("timestep ", "lattice         sq 1.0\ntimestep ", 1)
     continued = "&\n                INF INF"
     problems, text = planted(deckdir, "INF INF &\n                units box", continued, base=lattice)
     assert [(p.rule, p.line) for p in problems] == [("units-box", line_of(text, "region"))]
-    problems, _ = planted(deckdir, "INF INF &\n                units box",
-                          continued + "  # shakerdeck: ignore[units-box]", base=lattice)
+    problems, _ = planted(
+        deckdir, "INF INF &\n                units box", continued + "  # shakerdeck: ignore[units-box]", base=lattice
+    )
     assert problems == []
 
 
@@ -125,8 +130,10 @@ def test_json_output(deckdir: Path, monkeypatch: pytest.MonkeyPatch, capsys: pyt
     path = deck_with(deckdir, NO_COMM, NO_E2D, DUMP_ATOM)
     assert lint_cli(str(path), "--format", "json", monkeypatch=monkeypatch) == 1
     got = json.loads(capsys.readouterr().out)
-    expect = [{"file": str(p.file), "line": p.line, "rule": p.rule, "severity": str(p.severity),
-               "message": p.message} for p in lint_deck(path, env={})]
+    expect = [
+        {"file": str(p.file), "line": p.line, "rule": p.rule, "severity": str(p.severity), "message": p.message}
+        for p in lint_deck(path, env={})
+    ]
     assert got == expect and len(got) == 3
     assert {o["severity"] for o in got} == {"error", "warning", "info"}
     deck_with(deckdir)
@@ -140,7 +147,7 @@ def test_list_rules(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixtu
     assert [ln.split()[:2] for ln in lines] == [[r.name, str(r.severity)] for r in RULES.values()]
     assert lint_cli("--list-rules", "--format", "json", monkeypatch=monkeypatch) == 0
     assert [o["name"] for o in json.loads(capsys.readouterr().out)] == list(RULES)
-    assert lint_cli(monkeypatch=monkeypatch) == 2     # no target and no --list-rules
+    assert lint_cli(monkeypatch=monkeypatch) == 2  # no target and no --list-rules
 
 
 def test_docs_page_is_rendered_from_the_table() -> None:

@@ -26,8 +26,11 @@ from helpers.lint_corpus import (
 from shakerdeck.deckcheck import Severity, lint_deck
 
 CORPUS = Path(__file__).parent / "corpus"
-LICENCES = {"lammps/lammps": "GPL-2.0", "CFDEMproject/LIGGGHTS-PUBLIC": "GPL-2.0",
-            "CFDEMproject/CFDEMcoupling-PUBLIC": "GPL-3.0-or-later"}
+LICENCES = {
+    "lammps/lammps": "GPL-2.0",
+    "CFDEMproject/LIGGGHTS-PUBLIC": "GPL-2.0",
+    "CFDEMproject/CFDEMcoupling-PUBLIC": "GPL-3.0-or-later",
+}
 DECKS = load_decks(CORPUS)
 BY_REL = {d.rel: d for d in DECKS}
 
@@ -68,7 +71,7 @@ def test_liggghts_engine_check_matches_the_reviewed_expectation(deck: Deck) -> N
     expected = read_expected(deck.engine_expected_file)
     found = engine_corpus_deck(deck)
     assert [key(f) for f in found] == [e.key for e in expected], [str(f) for f in found]
-    assert not any(w in f.message for f in found for w in ("failed: ", "MPI_ABORT", "ORTE"))   # no launcher banner
+    assert not any(w in f.message for f in found for w in ("failed: ", "MPI_ABORT", "ORTE"))  # no launcher banner
 
 
 def test_no_error_on_decks_the_engines_accept_and_few_false_warnings() -> None:

@@ -26,7 +26,7 @@ def test_correct_deck_passes_including_engine_check(deckdir: Path) -> None:
 
 def test_engine_check_reports_lammps_error_line(deckdir: Path) -> None:
     problems, text = planted(deckdir, "gravity 981", "gravityy 981")
-    assert problems == []   # statically fine
+    assert problems == []  # statically fine
     p = only(engine_parse(deckdir / "in.lammps"), "engine")
     assert p.line == line_of(text, "gravityy") and p.severity is Severity.ERROR
     assert p.message.startswith("ERROR") and "gravityy" in p.message
@@ -50,10 +50,15 @@ def test_engine_check_leaves_outputs_alone(deckdir: Path) -> None:
 
 
 def test_included_file_is_staged_for_the_engine_and_linted_in_place(deckdir: Path) -> None:
-    (deckdir / "material.in").write_text("# material\npair_style      gran/hertz/viscoelastic wall walls\n"
-                                         "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n")
-    problems, _ = planted(deckdir, "comm_modify     vel yes\npair_style      gran/hertz/viscoelastic wall walls\n"
-                          "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n", "include         material.in\n")
+    (deckdir / "material.in").write_text(
+        "# material\npair_style      gran/hertz/viscoelastic wall walls\npair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n"
+    )
+    problems, _ = planted(
+        deckdir,
+        "comm_modify     vel yes\npair_style      gran/hertz/viscoelastic wall walls\n"
+        "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n",
+        "include         material.in\n",
+    )
     # LAMMPS -skiprun reads the included file (staged with the deck) without complaint: the ghost-velocity
     # check comes at `run` init, which -skiprun skips; the static rule finds it on the included line
     assert engine_parse(deckdir / "in.lammps") == []

@@ -95,12 +95,22 @@ run             2000
 """
 
 
-@pytest.mark.parametrize(("text", "expect"), [
-    (POUR_LJ, [("dump-atom", "dump ")]),
-    (BED_2D_LATTICE, [("units-box", "region          box"), ("units-box", "region          bed"),
-                      ("units-box", "region          bottom")]),
-    (SETTLE_SI, []),
-], ids=["pour-lj", "bed-2d-lattice", "settle-si"])
+@pytest.mark.parametrize(
+    ("text", "expect"),
+    [
+        (POUR_LJ, [("dump-atom", "dump ")]),
+        (
+            BED_2D_LATTICE,
+            [
+                ("units-box", "region          box"),
+                ("units-box", "region          bed"),
+                ("units-box", "region          bottom"),
+            ],
+        ),
+        (SETTLE_SI, []),
+    ],
+    ids=["pour-lj", "bed-2d-lattice", "settle-si"],
+)
 def test_example_style_decks_have_no_errors(tmp_path: Path, text: str, expect: list[tuple[str, str]]) -> None:
     path = write_deck(tmp_path, text)
     found = lint_deck(path, env={})
@@ -112,10 +122,12 @@ def test_example_style_decks_have_no_errors(tmp_path: Path, text: str, expect: l
 def test_example_style_checks_still_bite(tmp_path: Path) -> None:
     """The same decks with one real mistake each: the error is found."""
     double = POUR_LJ.replace("fix             down", "fix             again all nve/sphere\nfix             down")
-    assert [p.rule for p in lint_deck(write_deck(tmp_path, double), env={}) if p.severity is Severity.ERROR] == \
-        ["double-integration"]
+    assert [p.rule for p in lint_deck(write_deck(tmp_path, double), env={}) if p.severity is Severity.ERROR] == [
+        "double-integration"
+    ]
     coarse = BED_2D_LATTICE.replace("timestep        0.001", "timestep        0.01")
-    assert [p.rule for p in lint_deck(write_deck(tmp_path, coarse), env={}) if p.severity is Severity.ERROR] == \
-        ["timestep"]
+    assert [p.rule for p in lint_deck(write_deck(tmp_path, coarse), env={}) if p.severity is Severity.ERROR] == [
+        "timestep"
+    ]
     no_comm = SETTLE_SI.replace("comm_modify     vel yes\n", "")
     assert [p.rule for p in lint_deck(write_deck(tmp_path, no_comm), env={})] == ["comm-vel"]

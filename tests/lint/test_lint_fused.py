@@ -17,9 +17,12 @@ ROOT = Path(__file__).resolve().parents[2]
 FUSED = "fix             int grains shaker/integrate gravity 981"
 GOOD_FUSED = GOOD_LAMMPS.replace(
     "fix             grav grains gravity 981 vector 0 -1 0\nfix             int grains nve/sphere\n"
-    "fix             e2d all enforce2d\n", FUSED + "\n").replace(
+    "fix             e2d all enforce2d\n",
+    FUSED + "\n",
+).replace(
     "fix             shake walls move wiggle 4.0 0.0 NULL 0.1 units box",
-    f"unfix           int\n{FUSED} wiggle walls x 4.0 0.1")
+    f"unfix           int\n{FUSED} wiggle walls x 4.0 0.1",
+)
 
 
 @pytest.fixture
@@ -42,23 +45,31 @@ def test_fused_deck_tells_gravity_drive_and_heavy_walls(deckdir: Path) -> None:
 
 
 def test_fused_fix_and_nve_sphere_integrate_twice(deckdir: Path) -> None:
-    problems, text = planted(deckdir, FUSED + "\n", FUSED + "\nfix             int2 grains nve/sphere\n",
-                             base=GOOD_FUSED)
+    problems, text = planted(
+        deckdir, FUSED + "\n", FUSED + "\nfix             int2 grains nve/sphere\n", base=GOOD_FUSED
+    )
     # int2 stays in effect when int is redefined with its drive: both definitions overlap it
-    assert [(p.rule, p.line) for p in problems] == [("double-integration", line_of(text, "int2")),
-                                                   ("double-integration", line_of(text, "wiggle walls"))]
+    assert [(p.rule, p.line) for p in problems] == [
+        ("double-integration", line_of(text, "int2")),
+        ("double-integration", line_of(text, "wiggle walls")),
+    ]
 
 
 def test_wiggle_group_integrated_by_another_fix(deckdir: Path) -> None:
-    problems, text = planted(deckdir, FUSED + "\n", FUSED + "\nfix             wint walls nve/sphere\n",
-                             base=GOOD_FUSED)
+    problems, text = planted(
+        deckdir, FUSED + "\n", FUSED + "\nfix             wint walls nve/sphere\n", base=GOOD_FUSED
+    )
     p = only(problems, "move-integrated")
     assert p.line == line_of(text, "wiggle walls") and "wint" in p.message
 
 
 def test_wiggle_group_inside_the_fix_group(deckdir: Path) -> None:
-    problems, text = planted(deckdir, f"{FUSED} wiggle walls", "fix             int all shaker/integrate "
-                             "gravity 981 wiggle walls", base=GOOD_FUSED)
+    problems, text = planted(
+        deckdir,
+        f"{FUSED} wiggle walls",
+        "fix             int all shaker/integrate gravity 981 wiggle walls",
+        base=GOOD_FUSED,
+    )
     p = only(problems, "move-integrated")
     assert p.line == line_of(text, "wiggle walls")
 

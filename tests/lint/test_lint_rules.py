@@ -41,9 +41,18 @@ def hertz_tc(m1: float, m2: float, r1: float, r2: float, y_reduced: float, v: fl
 
 
 def test_severities_follow_the_issue() -> None:
-    expect = {"double-integration": "error", "move-integrated": "error", "timestep": "error", "plugin": "error",
-              "comm-vel": "error", "engine": "error", "units-box": "warning", "skin": "warning",
-              "dump-atom": "info", "dump-columns": "info"}
+    expect = {
+        "double-integration": "error",
+        "move-integrated": "error",
+        "timestep": "error",
+        "plugin": "error",
+        "comm-vel": "error",
+        "engine": "error",
+        "units-box": "warning",
+        "skin": "warning",
+        "dump-atom": "info",
+        "dump-columns": "info",
+    }
     assert {name: str(RULES[name].severity) for name in expect} == expect
     assert all(rule.doc and "\n" not in rule.doc for rule in RULES.values())
 
@@ -70,9 +79,12 @@ def test_region_without_units_box_after_a_lattice_is_a_warning(deckdir: Path) ->
 
 def test_region_in_box_coordinates_without_units_box_after_a_lattice_is_a_warning(deckdir: Path) -> None:
     # every distance an immediate expression of the box bounds (issue 27): still lattice units
-    problems, text = planted(deckdir, "region          top block 0 20 0 50 INF INF &\n                units box",
-                             "region          top block $(xlo+0.5) $(xhi-0.5) $(ylo) $(yhi) INF INF",
-                             base=GOOD_LAMMPS_WITH_LATTICE)
+    problems, text = planted(
+        deckdir,
+        "region          top block 0 20 0 50 INF INF &\n                units box",
+        "region          top block $(xlo+0.5) $(xhi-0.5) $(ylo) $(yhi) INF INF",
+        base=GOOD_LAMMPS_WITH_LATTICE,
+    )
     p = only(problems, "units-box")
     assert p.line == line_of(text, "region") and p.severity is Severity.WARNING
 
@@ -106,8 +118,11 @@ def test_moved_group_also_integrated(deckdir: Path) -> None:
 
 
 def test_moved_group_excluded_by_subtract_is_fine(deckdir: Path) -> None:
-    problems, _ = planted(deckdir, "fix             int grains nve/sphere",
-                          "group           free subtract all walls\nfix             int free nve/sphere")
+    problems, _ = planted(
+        deckdir,
+        "fix             int grains nve/sphere",
+        "group           free subtract all walls\nfix             int free nve/sphere",
+    )
     assert problems == []
 
 
@@ -120,18 +135,21 @@ def test_same_group_integrated_twice(deckdir: Path) -> None:
 
 def test_overlapping_type_groups_integrated_twice(deckdir: Path) -> None:
     # `mixed` holds the grains (integrated by `int`) and the walls (moved by `shake`)
-    problems, text = planted(deckdir, "fix             e2d",
-                             "group           mixed type 1 2\nfix             int2 mixed nve\nfix   e2d")
+    problems, text = planted(
+        deckdir, "fix             e2d", "group           mixed type 1 2\nfix             int2 mixed nve\nfix   e2d"
+    )
     assert sorted((p.rule, p.line) for p in problems) == sorted(
-        [("double-integration", line_of(text, "int2")), ("move-integrated", line_of(text, "fix             shake"))])
+        [("double-integration", line_of(text, "int2")), ("move-integrated", line_of(text, "fix             shake"))]
+    )
 
 
 def test_replaced_or_unfixed_integrator_is_not_double(deckdir: Path) -> None:
     # a fix with the same ID replaces the old one
     problems, _ = planted(deckdir, "fix             e2d", "fix             int grains nve/sphere\nfix   e2d")
     assert problems == []
-    problems, _ = planted(deckdir, "fix             e2d",
-                          "unfix           int\nfix             int2 grains nve/sphere\nfix   e2d")
+    problems, _ = planted(
+        deckdir, "fix             e2d", "unfix           int\nfix             int2 grains nve/sphere\nfix   e2d"
+    )
     assert problems == []
 
 
@@ -154,26 +172,30 @@ run             10
 """
 
 
-@pytest.mark.parametrize(("groups", "a", "b", "double"), [
-    ("", "all", "all", True),                                                   # the issue's example
-    ("group one type 1", "one", "all", True),
-    ("group one type 1\ngroup two type 2", "one", "two", False),
-    ("group one type 1\ngroup both type 1 2", "both", "one", True),
-    ("group one type 1\ngroup some type 1*2\ngroup x intersect some one", "x", "one", True),
-    ("group one type 1\ngroup two type 2\ngroup u union one two", "u", "two", True),
-    ("group one type 1\ngroup rest subtract all one", "rest", "one", False),
-    ("group low region low", "low", "all", True),
-    ("group low region low\ngroup rest subtract all low", "rest", "low", False),
-    ("group low region low\ngroup sub intersect low all", "sub", "low", True),
-    ("group low region low\ngroup high region high", "low", "high", None),     # cannot be decided
-    ("group low region low\ngroup one type 1", "low", "one", None),
-    ("group ids id 1:10\ngroup one type 1", "ids", "one", None),
-    ("group ids id 1:10\ngroup rest subtract all ids", "rest", "ids", False),
-    ("group one type 1\ngroup one type 2\ngroup two type 2", "one", "two", True),  # `group` adds atoms
-    ("group e empty", "e", "all", False),
-])
-def test_double_integration_from_group_overlap(tmp_path: Path, groups: str, a: str, b: str,
-                                               double: bool | None) -> None:
+@pytest.mark.parametrize(
+    ("groups", "a", "b", "double"),
+    [
+        ("", "all", "all", True),  # the issue's example
+        ("group one type 1", "one", "all", True),
+        ("group one type 1\ngroup two type 2", "one", "two", False),
+        ("group one type 1\ngroup both type 1 2", "both", "one", True),
+        ("group one type 1\ngroup some type 1*2\ngroup x intersect some one", "x", "one", True),
+        ("group one type 1\ngroup two type 2\ngroup u union one two", "u", "two", True),
+        ("group one type 1\ngroup rest subtract all one", "rest", "one", False),
+        ("group low region low", "low", "all", True),
+        ("group low region low\ngroup rest subtract all low", "rest", "low", False),
+        ("group low region low\ngroup sub intersect low all", "sub", "low", True),
+        ("group low region low\ngroup high region high", "low", "high", None),  # cannot be decided
+        ("group low region low\ngroup one type 1", "low", "one", None),
+        ("group ids id 1:10\ngroup one type 1", "ids", "one", None),
+        ("group ids id 1:10\ngroup rest subtract all ids", "rest", "ids", False),
+        ("group one type 1\ngroup one type 2\ngroup two type 2", "one", "two", True),  # `group` adds atoms
+        ("group e empty", "e", "all", False),
+    ],
+)
+def test_double_integration_from_group_overlap(
+    tmp_path: Path, groups: str, a: str, b: str, double: bool | None
+) -> None:
     path = write_deck(tmp_path, TWO_TYPES.format(groups=groups, a=a, b=b))
     rules = [p.rule for p in lint_deck(path, env={})]
     # undecidable overlaps say nothing, like disjoint ones
@@ -181,9 +203,10 @@ def test_double_integration_from_group_overlap(tmp_path: Path, groups: str, a: s
 
 
 def test_moved_group_and_integrators_need_both_active(deckdir: Path) -> None:
-    problems, _ = planted(deckdir, "fix             shake walls move",
-                          "unfix           int\nfix             shake walls move")
-    assert problems == []   # `int` (grains) is gone before walls move; grains and walls are disjoint anyway
+    problems, _ = planted(
+        deckdir, "fix             shake walls move", "unfix           int\nfix             shake walls move"
+    )
+    assert problems == []  # `int` (grains) is gone before walls move; grains and walls are disjoint anyway
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -214,23 +237,32 @@ def test_plugin_loaded_after_the_pair_style_or_missing_file(deckdir: Path) -> No
     path = write_deck(deckdir, text)
     assert only(lint_deck(path, env={}), "plugin").line == line_of(text, "pair_style")
     problems, text = planted(deckdir, "plugin load {plugin}", "plugin load nowhere/none.so")
-    assert sorted((p.rule, p.line) for p in problems) == [("plugin", line_of(text, "plugin load")),
-                                                          ("plugin", line_of(text, "pair_style"))]
+    assert sorted((p.rule, p.line) for p in problems) == [
+        ("plugin", line_of(text, "plugin load")),
+        ("plugin", line_of(text, "pair_style")),
+    ]
 
 
 def test_included_file_problems_carry_its_name_and_line(deckdir: Path) -> None:
-    (deckdir / "material.in").write_text("# material\npair_style      gran/hertz/viscoelastic wall walls\n"
-                                         "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n")
-    problems, _ = planted(deckdir, "comm_modify     vel yes\npair_style      gran/hertz/viscoelastic wall walls\n"
-                          "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n", "include         material.in\n")
+    (deckdir / "material.in").write_text(
+        "# material\npair_style      gran/hertz/viscoelastic wall walls\npair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n"
+    )
+    problems, _ = planted(
+        deckdir,
+        "comm_modify     vel yes\npair_style      gran/hertz/viscoelastic wall walls\n"
+        "pair_coeff      * * 1e8 0.0 1e-4 1e3 0.5\n",
+        "include         material.in\n",
+    )
     p = only(problems, "comm-vel")
     assert (p.file.name, p.line) == ("material.in", 2)
 
 
 def test_variable_after_a_missing_include_is_unknown_not_undefined(deckdir: Path) -> None:
     problems, text = planted(deckdir, "variable        dt equal 2.0e-5", "include         settings.in")
-    assert [(p.rule, p.severity) for p in problems] == [("include", Severity.WARNING),
-                                                        ("undefined-variable", Severity.WARNING)]
+    assert [(p.rule, p.severity) for p in problems] == [
+        ("include", Severity.WARNING),
+        ("undefined-variable", Severity.WARNING),
+    ]
     p = problems[1]
     assert p.line == line_of(text, "timestep") and "include settings.in" in p.message
     assert f"line {line_of(text, 'include')}" in p.message
@@ -263,8 +295,10 @@ def test_contact_time_estimate_matches_formula(deckdir: Path) -> None:
 
 def test_hooke_contact_time_is_half_a_period(tmp_path: Path) -> None:
     kn = 2000.0
-    text = (f"units lj\natom_style sphere\nregion b block 0 5 0 5 0 5\ncreate_box 1 b\nset type 1 diameter 1.0\n"
-            f"set type 1 density 1.0\npair_style gran/hooke/history {kn} NULL 50.0 NULL 0.5 0\npair_coeff * *\n")
+    text = (
+        f"units lj\natom_style sphere\nregion b block 0 5 0 5 0 5\ncreate_box 1 b\nset type 1 diameter 1.0\n"
+        f"set type 1 density 1.0\npair_style gran/hooke/history {kn} NULL 50.0 NULL 0.5 0\npair_coeff * *\n"
+    )
     facts = gather(write_deck(tmp_path, text), env={})
     m = math.pi / 6
     tc, _ = shortest_contact(facts.particles, facts.material, 1.0)
@@ -279,8 +313,11 @@ def test_small_skin_with_checks_every_step_is_fine(deckdir: Path) -> None:
 
 def test_skin_too_small_for_the_checks_every_ten_steps(deckdir: Path) -> None:
     # 10 steps of 2e-5 s at twice the wall's 251 cm/s: 0.1 cm, more than half of 0.05 cm
-    problems, text = planted(deckdir, "neighbor        0.3 bin\nneigh_modify    delay 0 every 1 check yes",
-                             "neighbor        0.05 bin\nneigh_modify    delay 0 every 10 check yes")
+    problems, text = planted(
+        deckdir,
+        "neighbor        0.3 bin\nneigh_modify    delay 0 every 1 check yes",
+        "neighbor        0.05 bin\nneigh_modify    delay 0 every 10 check yes",
+    )
     p = only(problems, "skin")
     assert p.line == line_of(text, "neigh_modify") and p.severity is Severity.WARNING
     assert "0.101 cm" in p.message and "twice the `fix move` speed" in p.message
@@ -302,23 +339,28 @@ def test_dump_lacks_analysis_columns(deckdir: Path) -> None:
 
 
 def test_manifest_dump_needs_radius(deckdir: Path) -> None:
-    manifest = {"dump": {"file": "dumps/dump.avg.txt",
-                         "columns": ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]}}
+    manifest = {
+        "dump": {"file": "dumps/dump.avg.txt", "columns": ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]}
+    }
     problems, text = planted(deckdir, "vz radius", "vz", manifest=manifest)
     p = only(problems, "dump-columns")
     assert "radius" in p.message and p.line == line_of(text, "dump ")
 
 
 def test_dump_atom_is_info(deckdir: Path) -> None:
-    problems, text = planted(deckdir, "custom 100 dumps/dump.avg.txt id type x y z vx vy vz radius",
-                             "atom 100 dumps/dump.atom")
+    problems, text = planted(
+        deckdir, "custom 100 dumps/dump.avg.txt id type x y z vx vy vz radius", "atom 100 dumps/dump.atom"
+    )
     p = only(problems, "dump-atom")
     assert p.line == line_of(text, "dump ") and p.severity is Severity.INFO
 
 
 def test_every_problem_reported_at_once_in_deck_order(deckdir: Path) -> None:
-    text = GOOD_LAMMPS_WITH_LATTICE.replace("comm_modify     vel yes\n", "").replace(
-        "fix             e2d all enforce2d\n", "").replace("0.1 units box", "0.1")
+    text = (
+        GOOD_LAMMPS_WITH_LATTICE.replace("comm_modify     vel yes\n", "")
+        .replace("fix             e2d all enforce2d\n", "")
+        .replace("0.1 units box", "0.1")
+    )
     problems = lint_deck(write_deck(deckdir, text), env={})
     assert [p.rule for p in problems] == ["enforce2d", "comm-vel", "units-box"]
     assert [p.line for p in problems] == sorted(p.line for p in problems)
@@ -333,14 +375,14 @@ def test_liggghts_deck_passes(deckdir: Path) -> None:
 
 
 def test_liggghts_needs_communicate_vel(deckdir: Path) -> None:
-    problems, text = planted(deckdir, "communicate     single vel yes\n", "", base=GOOD_LIGGGHTS,
-                             name="in.liggghts")
+    problems, text = planted(deckdir, "communicate     single vel yes\n", "", base=GOOD_LIGGGHTS, name="in.liggghts")
     assert only(problems, "liggghts-comm").line == line_of(text, "pair_style")
 
 
 def test_liggghts_rejects_comm_modify(deckdir: Path) -> None:
-    problems, text = planted(deckdir, "communicate     single vel yes", "comm_modify     vel yes",
-                             base=GOOD_LIGGGHTS, name="in.liggghts")
+    problems, text = planted(
+        deckdir, "communicate     single vel yes", "comm_modify     vel yes", base=GOOD_LIGGGHTS, name="in.liggghts"
+    )
     assert only(problems, "liggghts-comm").line == line_of(text, "comm_modify")
 
 
@@ -348,25 +390,33 @@ def test_liggghts_history_needs_newton_off(deckdir: Path) -> None:
     problems, text = planted(deckdir, "newton          off\n", "", base=GOOD_LIGGGHTS, name="in.liggghts")
     assert only(problems, "liggghts-newton").line == line_of(text, "pair_style")
     # without shear history, newton may stay on
-    problems, _ = planted(deckdir, "newton          off\n", "",
-                          base=GOOD_LIGGGHTS.replace("tangential history", "tangential no_history"),
-                          name="in.liggghts")
+    problems, _ = planted(
+        deckdir,
+        "newton          off\n",
+        "",
+        base=GOOD_LIGGGHTS.replace("tangential history", "tangential no_history"),
+        name="in.liggghts",
+    )
     assert problems == []
 
 
 def test_liggghts_insertion_refuses_2d(deckdir: Path) -> None:
-    problems, text = planted(deckdir, "run             100",
-                             "fix             ins grains insert/pack seed 123 distributiontemplate pdd\n"
-                             "run             100", base=GOOD_LIGGGHTS, name="in.liggghts")
+    problems, text = planted(
+        deckdir,
+        "run             100",
+        "fix             ins grains insert/pack seed 123 distributiontemplate pdd\nrun             100",
+        base=GOOD_LIGGGHTS,
+        name="in.liggghts",
+    )
     assert only(problems, "liggghts-2d").line == line_of(text, "insert/pack")
 
 
 def test_liggghts_timestep_uses_per_type_moduli(deckdir: Path) -> None:
-    problems, text = planted(deckdir, "timestep        2e-5", "timestep        2e-4", base=GOOD_LIGGGHTS,
-                             name="in.liggghts")
+    problems, text = planted(
+        deckdir, "timestep        2e-5", "timestep        2e-4", base=GOOD_LIGGGHTS, name="in.liggghts"
+    )
     p = only(problems, "timestep")
     assert p.line == line_of(text, "timestep")
     m = 4 / 3 * math.pi * R_MIN**3 * DENSITY
     v = 2 * 2 * math.pi * WIGGLE[0] / WIGGLE[1]
     assert f"{hertz_tc(m, m, R_MIN, R_MIN, 1e8, v):.3g}" in p.message
-

@@ -25,7 +25,11 @@ def test_effective_mass_wall_treatment():
     m_i, m_j = 2.0, 3.0
     both = m_i * m_j / (m_i + m_j)
     cases = [  # (i_wall, j_wall, infinite, own)
-        (False, False, both, both), (True, False, m_j, both), (False, True, m_i, both), (True, True, both, both)]
+        (False, False, both, both),
+        (True, False, m_j, both),
+        (False, True, m_i, both),
+        (True, True, both, both),
+    ]
     for i_wall, j_wall, infinite, own in cases:
         got_inf = contact.effective_mass(m_i, m_j, i_wall=i_wall, j_wall=j_wall, wall_mass="infinite")
         got_own = contact.effective_mass(m_i, m_j, i_wall=i_wall, j_wall=j_wall, wall_mass="own")
@@ -46,7 +50,8 @@ def test_elastic_energy_is_the_potential_of_the_elastic_force():
     assert float(de) == pytest.approx(elastic_force, rel=1e-8)
     assert float(contact.hertz_stiffness(Y, r_eff)) * xi**1.5 == pytest.approx(elastic_force, rel=1e-14)
     assert float(contact.elastic_energy(Y, r_eff, xi)) == pytest.approx(
-        4 / 15 * Y * math.sqrt(r_eff) * xi**2.5, rel=1e-14)
+        4 / 15 * Y * math.sqrt(r_eff) * xi**2.5, rel=1e-14
+    )
 
 
 def test_hertz_max_compression_stores_the_kinetic_energy():

@@ -17,7 +17,7 @@ def _mass(r: float) -> float:
     return 4.0 / 3.0 * math.pi * r**3 * 2.0
 
 
-R_EFF = 0.5                       # two grains of radius 1
+R_EFF = 0.5  # two grains of radius 1
 M_EFF = _mass(1.0) / 2.0
 
 
@@ -39,8 +39,16 @@ def _collide(B: float, v: float, r_eff: float, m_eff: float, *, damping: bool = 
     force_zero.terminal = True
     force_zero.direction = -1
     t_scale = 3.0 * float(restitution.hertz_contact_time(v, r_eff, m_eff, Y))
-    sol = solve_ivp(rhs, (0.0, t_scale), [0.0, v], events=force_zero, rtol=1e-10, atol=1e-14,
-                    max_step=t_scale / 4000.0, first_step=t_scale / 1e6)
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_scale),
+        [0.0, v],
+        events=force_zero,
+        rtol=1e-10,
+        atol=1e-14,
+        max_step=t_scale / 4000.0,
+        first_step=t_scale / 1e6,
+    )
     assert sol.t_events[0].size, "the contact did not end"
     return -sol.y_events[0][0][1] / v, float(sol.t_events[0][0])
 
@@ -99,5 +107,5 @@ def test_vectorised_and_eta():
     eps = restitution.epsilon_pade(B, v, R_EFF, M_EFF, Y)
     assert eps.shape == (2, 3)
     assert np.all(np.diff(eps, axis=1) < 0)  # more dissipation at higher speed
-    assert np.all(eps[1] < eps[0])           # and at larger B
+    assert np.all(eps[1] < eps[0])  # and at larger B
     assert np.allclose(restitution.eta_from_epsilon(eps), 1.0 - eps**2)

@@ -34,8 +34,10 @@ def _frames(path) -> list[tuple[int, dict[int, tuple[float, ...]]]]:
     out = []
     for step, cols, table in dump_frames(path):
         c = {name: cols.index(name) for name in ("id", "type", "x", "y", "radius")}
-        atoms = {int(r[c["id"]]): (int(r[c["type"]]), float(r[c["x"]]), float(r[c["y"]]), float(r[c["radius"]]))
-                 for r in table}
+        atoms = {
+            int(r[c["id"]]): (int(r[c["type"]]), float(r[c["x"]]), float(r[c["y"]]), float(r[c["radius"]]))
+            for r in table
+        }
         out.append((step, atoms))
     return out
 
@@ -66,8 +68,9 @@ def test_generate_adds_a_movie_dump_and_leaves_the_analysis_dump(runs):
     assert md["frames_per_cycle"] == spc / md["every_steps"]
     assert abs(md["every_s"] - MOVIE_EVERY) <= 0.1 * MOVIE_EVERY
     deck_p, deck_m = (plain / "in.lammps").read_text(), (movie / "in.lammps").read_text()
-    assert [ln for ln in deck_m.splitlines() if " avg " in ln or ln.startswith("undump          avg")] == \
-        [ln for ln in deck_p.splitlines() if " avg " in ln or ln.startswith("undump          avg")]
+    assert [ln for ln in deck_m.splitlines() if " avg " in ln or ln.startswith("undump          avg")] == [
+        ln for ln in deck_p.splitlines() if " avg " in ln or ln.startswith("undump          avg")
+    ]
     assert f"dump            movie all custom {md['every_steps']} dumps/dump.movie.txt" in deck_m
     assert "movie" not in deck_p.replace("wt-movie", "")
     # the analysis dumps of both runs are the same trajectory, frame for frame
@@ -105,9 +108,24 @@ def test_gif_and_mp4_frame_counts_and_sizes(runs, tmp_path, capsys):
             im.seek(k)
             durations.add(im.info["duration"])
         assert durations == {50}  # 20 fps
-    probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
-                            "stream=nb_read_frames,width,height,codec_name", "-of", "json", str(mp4)],
-                           capture_output=True, text=True, check=True)
+    probe = subprocess.run(
+        [
+            "ffprobe",
+            "-v",
+            "error",
+            "-count_frames",
+            "-select_streams",
+            "v:0",
+            "-show_entries",
+            "stream=nb_read_frames,width,height,codec_name",
+            "-of",
+            "json",
+            str(mp4),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     stream = json.loads(probe.stdout)["streams"][0]
     assert stream["codec_name"] == "h264"
     assert (stream["width"], stream["height"]) == size and int(stream["nb_read_frames"]) == len(want)
@@ -205,8 +223,10 @@ def test_one_line_errors(runs, tmp_path, capsys):
         (["movie", str(movie), "--frame", "0.2", "-o", str(tmp_path / "f.gif")], "must end in .png"),
         (["movie", str(movie), "--highlight", "x"], "--highlight must be atom ids"),
         (["movie", str(movie), "--highlight", "9999"], "--highlight: no grain has atom id 9999"),
-        (["movie", str(movie), "--frame", "0.2", "--highlight", "9999", "-o", str(tmp_path / "f.png")],
-         "--highlight: no grain has atom id 9999"),
+        (
+            ["movie", str(movie), "--frame", "0.2", "--highlight", "9999", "-o", str(tmp_path / "f.png")],
+            "--highlight: no grain has atom id 9999",
+        ),
     ]
     for argv, msg in cases:
         assert main([*argv, "--no-progress"] if "--frame" not in argv else argv) == 2, argv

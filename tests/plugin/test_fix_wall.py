@@ -126,8 +126,19 @@ def run_states(lmp, cmds: list[str], steps: int, every: int, n_grains: int = 1) 
     return np.array(out)
 
 
-def wall_trajectory(dim: int, grain: Grain, wall: Wall, law: Law, dt: float, steps: int, every: int, *,
-                    use_particle: bool, drive: Drive | None = None, t_touch: float = 0.0) -> np.ndarray:
+def wall_trajectory(
+    dim: int,
+    grain: Grain,
+    wall: Wall,
+    law: Law,
+    dt: float,
+    steps: int,
+    every: int,
+    *,
+    use_particle: bool,
+    drive: Drive | None = None,
+    t_touch: float = 0.0,
+) -> np.ndarray:
     """The grain's states against ``wall``: a flat fix wall, or (``use_particle``) a particle of radius R_WALL.
 
     The wall particle's centre lies R_WALL behind the plane, under the point where the grain (and, for a
@@ -148,9 +159,16 @@ def wall_trajectory(dim: int, grain: Grain, wall: Wall, law: Law, dt: float, ste
     style = "pair_style gran/hertz/viscoelastic wall walls wall_mass infinite"
     if law.limit:
         style += " limit_damping"
-    cmds += ["group grain id 1", "group walls type 2", style, f"pair_coeff * * {law.coeffs()}",
-             "neighbor 1.0 nsq", "neigh_modify delay 0 every 1 check yes",
-             "fix integrate grain nve/sphere", f"timestep {dt!r}"]
+    cmds += [
+        "group grain id 1",
+        "group walls type 2",
+        style,
+        f"pair_coeff * * {law.coeffs()}",
+        "neighbor 1.0 nsq",
+        "neigh_modify delay 0 every 1 check yes",
+        "fix integrate grain nve/sphere",
+        f"timestep {dt!r}",
+    ]
     if dim == 2:
         cmds.append("fix plane grain enforce2d")
     if use_particle and drive is not None:
@@ -220,14 +238,16 @@ def collision_time(grain: Grain, wall: Wall) -> float:
     return gap / abs(grain.v[wall.axis])
 
 
-def collide(grain: Grain, wall: Wall, dim: int, law: Law, *, use_particle: bool,
-            drive: Drive | None = None) -> np.ndarray:
+def collide(
+    grain: Grain, wall: Wall, dim: int, law: Law, *, use_particle: bool, drive: Drive | None = None
+) -> np.ndarray:
     v_normal = abs(grain.v[wall.axis])
     dt = contact_dt(grain, v_normal)
     t_touch = collision_time(grain, wall)
     steps = int((t_touch + 3 * hertz_contact_time(v_normal, grain.radius, grain.mass, Y_RED)) / dt)
-    return wall_trajectory(dim, grain, wall, law, dt, steps, 20, use_particle=use_particle, drive=drive,
-                           t_touch=t_touch)
+    return wall_trajectory(
+        dim, grain, wall, law, dt, steps, 20, use_particle=use_particle, drive=drive, t_touch=t_touch
+    )
 
 
 def test_head_on_equals_wall_particle() -> None:
@@ -319,8 +339,9 @@ def _deepest_and_final(factor: float, v_pass: float) -> tuple[float, float]:
     grain = Grain((1.5, 0.0, 0.0), (-speed, 0.0, 0.0))
     dt = contact_dt(grain, speed)
     steps = int((0.5 / speed + 3 * 100 * dt) / dt)
-    traj = wall_trajectory(2, grain, Wall(0, "lo", 0.0), Law(b=0.0, gamma_s=0.0, mu=0.0), dt, steps, 10,
-                           use_particle=False)
+    traj = wall_trajectory(
+        2, grain, Wall(0, "lo", 0.0), Law(b=0.0, gamma_s=0.0, mu=0.0), dt, steps, 10, use_particle=False
+    )
     return float(traj[:, 0].min()), float(traj[-1, 0])
 
 
@@ -337,7 +358,7 @@ def test_wall_pass_speed() -> None:
     assert v_pass == pytest.approx(math.sqrt(2 * Y_RED / (5 * math.pi * DENSITY)), rel=1e-12)
     below, _ = _deepest_and_final(0.99, v_pass)
     above, _ = _deepest_and_final(1.01, v_pass)
-    assert 0.0 < below < 0.02 and -0.02 < above < 0.0   # ξ_max ∝ v^{4/5}: ±0.8 % of R at ±1 % of v
+    assert 0.0 < below < 0.02 and -0.02 < above < 0.0  # ξ_max ∝ v^{4/5}: ±0.8 % of R at ±1 % of v
     _, back = _deepest_and_final(0.97 * FLAT_WALL_PASS, v_pass)
     _, through = _deepest_and_final(1.03 * FLAT_WALL_PASS, v_pass)
     assert back > 1.0 and through < -1.0
@@ -347,19 +368,32 @@ def test_elastic_walls_conserve_energy() -> None:
     """B = 0, gamma_s = 0: grains bouncing between four planes and off each other keep their total energy."""
     rng = np.random.default_rng(3)
     side, n = 16.0, 8
-    grains = [Grain((float(2 + 4 * (k % 4)), float(4 + 8 * (k // 4)), 0.0),
-                    (*(float(c) for c in rng.normal(0, 60, 2)), 0.0),
-                    (0.0, 0.0, float(rng.normal(0, 10))), float(rng.uniform(0.6, 1.4))) for k in range(n)]
+    grains = [
+        Grain(
+            (float(2 + 4 * (k % 4)), float(4 + 8 * (k // 4)), 0.0),
+            (*(float(c) for c in rng.normal(0, 60, 2)), 0.0),
+            (0.0, 0.0, float(rng.normal(0, 10))),
+            float(rng.uniform(0.6, 1.4)),
+        )
+        for k in range(n)
+    ]
     m_min = Grain((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), radius=0.6).mass
     dt = float(hertz_contact_time(250.0, 0.3, m_min / 2, Y_RED)) / 100  # shortest grain-grain contact
     law = Law(b=0.0, gamma_s=0.0)
     cmds = box_commands(2, (-1.0, -1.0, 0.0), (side + 1, side + 1, 0.0))
     for k, g in enumerate(grains):
         cmds += grain_commands(k + 1, g)
-    cmds += ["pair_style gran/hertz/viscoelastic", f"pair_coeff * * {law.coeffs()}", "neighbor 0.3 bin",
-             "fix integrate all nve/sphere", "fix plane all enforce2d",
-             f"fix flat all wall/hertz/viscoelastic {law.coeffs()} xplane 0.0 {side!r} yplane 0.0 {side!r}",
-             "fix_modify flat energy yes", f"timestep {dt!r}", "thermo_style custom step pe f_flat"]
+    cmds += [
+        "pair_style gran/hertz/viscoelastic",
+        f"pair_coeff * * {law.coeffs()}",
+        "neighbor 0.3 bin",
+        "fix integrate all nve/sphere",
+        "fix plane all enforce2d",
+        f"fix flat all wall/hertz/viscoelastic {law.coeffs()} xplane 0.0 {side!r} yplane 0.0 {side!r}",
+        "fix_modify flat energy yes",
+        f"timestep {dt!r}",
+        "thermo_style custom step pe f_flat",
+    ]
     lmp = new_lammps()
     try:
         energies, wall_energies = [], []
@@ -379,8 +413,9 @@ def test_elastic_walls_conserve_energy() -> None:
             n_local = lmp.extract_setting("nlocal")
             ids = np.array(lmp.numpy.extract_atom("id")[:n_local])
             order = np.argsort(ids)
-            states = np.concatenate([np.array(lmp.numpy.extract_atom(a)[:n_local])[order]
-                                     for a in ("x", "v", "omega")], axis=1)
+            states = np.concatenate(
+                [np.array(lmp.numpy.extract_atom(a)[:n_local])[order] for a in ("x", "v", "omega")], axis=1
+            )
             assert np.all(np.abs(states[:, :2] - side / 2) < side / 2), f"a grain left the box at sample {k}"
             sample(states)
     finally:
@@ -402,8 +437,12 @@ def side_wall_run(grains: list[Grain], fix_args: str, dt: float, steps: int) -> 
     cmds = box_commands(2, (-20.0, -20.0, 0.0), (40.0, 40.0, 0.0))
     for k, g in enumerate(grains):
         cmds += grain_commands(k + 1, g)
-    cmds += ["fix integrate all nve/sphere", "fix plane all enforce2d", f"timestep {dt!r}",
-             f"fix flat all wall/hertz/viscoelastic {Law().coeffs()} xplane 0.0 20.0 {fix_args}"]
+    cmds += [
+        "fix integrate all nve/sphere",
+        "fix plane all enforce2d",
+        f"timestep {dt!r}",
+        f"fix flat all wall/hertz/viscoelastic {Law().coeffs()} xplane 0.0 20.0 {fix_args}",
+    ]
     lmp = new_lammps()
     try:
         return run_states(lmp, cmds, steps, steps, len(grains))[-1]
@@ -414,10 +453,12 @@ def side_wall_run(grains: list[Grain], fix_args: str, dt: float, steps: int) -> 
 def test_ymin_lets_low_grains_pass() -> None:
     """Below ymin the side walls do not act (a rough particle wall stands there); above it they do."""
     speed = 30.0
-    grains = [Grain((3.0, 2.0, 0.0), (-speed, 0.0, 0.0)),   # low, flies into the lo wall's half-space
-              Grain((3.0, 9.0, 0.0), (-speed, 0.0, 0.0)),   # high: bounces off the lo wall
-              Grain((17.0, 4.9, 0.0), (speed, 0.0, 0.0)),   # low, at the hi wall
-              Grain((17.0, 5.1, 0.0), (speed, 0.0, 0.0))]   # just above ymin: bounces off the hi wall
+    grains = [
+        Grain((3.0, 2.0, 0.0), (-speed, 0.0, 0.0)),  # low, flies into the lo wall's half-space
+        Grain((3.0, 9.0, 0.0), (-speed, 0.0, 0.0)),  # high: bounces off the lo wall
+        Grain((17.0, 4.9, 0.0), (speed, 0.0, 0.0)),  # low, at the hi wall
+        Grain((17.0, 5.1, 0.0), (speed, 0.0, 0.0)),
+    ]  # just above ymin: bounces off the hi wall
     dt = contact_dt(grains[0], speed)
     steps = int(0.2 / dt)
     final = side_wall_run(grains, "ymin 5.0", dt, steps)
@@ -432,8 +473,10 @@ def test_ymin_moves_with_a_vertical_drive() -> None:
     """With wiggle y the cut height is a container coordinate: at its highest (5 + 2) a grain at y = 6 passes."""
     speed, period = 60.0, 0.4
     # both reach the lo wall (contact from x = 1) a quarter period after the start; crossing takes T/12
-    grains = [Grain((1.0 + speed * period / 4, 6.0, 0.0), (-speed, 0.0, 0.0)),
-              Grain((1.0 + speed * period / 4, 8.0, 0.0), (-speed, 0.0, 0.0))]
+    grains = [
+        Grain((1.0 + speed * period / 4, 6.0, 0.0), (-speed, 0.0, 0.0)),
+        Grain((1.0 + speed * period / 4, 8.0, 0.0), (-speed, 0.0, 0.0)),
+    ]
     dt = contact_dt(grains[0], speed)
     final = side_wall_run(grains, f"ymin 5.0 wiggle y 2.0 {period!r}", dt, int(0.3 / dt))
     assert np.array_equal(final[0, 3:], np.array(grains[0].v + grains[0].omega))
@@ -449,10 +492,20 @@ def test_restart_keeps_the_drive_phase(tmp_path: Path) -> None:
     spectator = Grain((30.0, 30.0, 0.0), (0.0, 0.0, 0.0))  # a second atom: a restarted 1-atom 2D run has dof < 0
     fix = f"fix flat all wall/hertz/viscoelastic {Law().coeffs()} yplane 0.0 NULL wiggle x 0.5 0.05"
     dt = contact_dt(grain, 10.0)
-    after = ["group grain id 1", "fix integrate all nve/sphere", "fix plane all enforce2d",
-             "fix fall grain gravity 981.0 vector 0 -1 0", f"timestep {dt!r}", fix]
-    setup = box_commands(2, (-20.0, -20.0, 0.0), (40.0, 40.0, 0.0)) + grain_commands(1, grain) + grain_commands(
-        2, spectator) + ["pair_style gran/hertz/viscoelastic", f"pair_coeff * * {Law().coeffs()}", *after]
+    after = [
+        "group grain id 1",
+        "fix integrate all nve/sphere",
+        "fix plane all enforce2d",
+        "fix fall grain gravity 981.0 vector 0 -1 0",
+        f"timestep {dt!r}",
+        fix,
+    ]
+    setup = (
+        box_commands(2, (-20.0, -20.0, 0.0), (40.0, 40.0, 0.0))
+        + grain_commands(1, grain)
+        + grain_commands(2, spectator)
+        + ["pair_style gran/hertz/viscoelastic", f"pair_coeff * * {Law().coeffs()}", *after]
+    )
     half = int(0.035 / dt)  # not a multiple of the period
 
     lmp = new_lammps()
@@ -496,17 +549,31 @@ def test_two_ranks_equal_serial(tmp_path: Path) -> None:
         x[axis] = r * 0.98 if side == 0 else 20.0 - r * 0.98
         v = (*(float(c) for c in rng.normal(0, 30, 2)), 0.0)
         lines += grain_commands(k + 1, Grain(tuple(x), v, (0.0, 0.0, float(rng.normal(0, 20))), r))
-    lines += [f"fix flat all wall/hertz/viscoelastic {Law().coeffs()} xplane 0.0 20.0 yplane 0.0 20.0 "
-              "ymin 3.0 wiggle x 1.0 0.1 limit_damping", "timestep 1e-5", "run 7",
-              'print "WALL_ENERGY $(f_flat:%.17g)"']
+    lines += [
+        f"fix flat all wall/hertz/viscoelastic {Law().coeffs()} xplane 0.0 20.0 yplane 0.0 20.0 "
+        "ymin 3.0 wiggle x 1.0 0.1 limit_damping",
+        "timestep 1e-5",
+        "run 7",
+        'print "WALL_ENERGY $(f_flat:%.17g)"',
+    ]
 
     def run(ranks: int) -> tuple[np.ndarray, float]:
         out = tmp_path / f"forces.{ranks}.txt"
         deck = tmp_path / f"in.{ranks}"
-        deck.write_text("\n".join([*lines, f"write_dump all custom {out} id fx fy fz tqx tqy tqz modify sort id "
-                                            "format float %.17g"]) + "\n")
-        proc = subprocess.run([*lmp_argv(ranks), "-in", str(deck), "-log", "none", "-nocite"], env=lmp_env(),
-                              cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        deck.write_text(
+            "\n".join(
+                [*lines, f"write_dump all custom {out} id fx fy fz tqx tqy tqz modify sort id format float %.17g"]
+            )
+            + "\n"
+        )
+        proc = subprocess.run(
+            [*lmp_argv(ranks), "-in", str(deck), "-log", "none", "-nocite"],
+            env=lmp_env(),
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
         assert f"on {ranks} procs" in proc.stdout
         energy = float(proc.stdout.split("WALL_ENERGY ")[1].split()[0])
@@ -523,11 +590,12 @@ def test_two_ranks_equal_serial(tmp_path: Path) -> None:
 
 # ---------------------------------------------------------------- errors
 
-ERROR_BASE = [*box_commands(2, (0.0, 0.0, 0.0), (10.0, 10.0, 0.0)), *grain_commands(1, Grain((5.0, 5.0, 0.0),
-                                                                                             (0.0, 0.0, 0.0)))]
+ERROR_BASE = [
+    *box_commands(2, (0.0, 0.0, 0.0), (10.0, 10.0, 0.0)),
+    *grain_commands(1, Grain((5.0, 5.0, 0.0), (0.0, 0.0, 0.0))),
+]
 STYLE = "fix flat all wall/hertz/viscoelastic"
 GOOD = "1e8 0 1e-4 1e3 0.5"
-
 
 
 @pytest.mark.parametrize(
@@ -565,8 +633,9 @@ def test_needs_atom_style_sphere() -> None:
 def test_lmp_exits_nonzero_with_one_error_line(tmp_path: Path) -> None:
     deck = tmp_path / "in.bad"
     deck.write_text("\n".join([f"plugin load {plugin_path()}", *ERROR_BASE, f"{STYLE} {GOOD} xplane 8 2"]) + "\n")
-    proc = subprocess.run([*lmp_argv(1), "-in", str(deck), "-log", "none"], env=lmp_env(), capture_output=True,
-                          text=True, timeout=60)
+    proc = subprocess.run(
+        [*lmp_argv(1), "-in", str(deck), "-log", "none"], env=lmp_env(), capture_output=True, text=True, timeout=60
+    )
     assert proc.returncode != 0
     errors = [line for line in (proc.stdout + proc.stderr).splitlines() if line.startswith("ERROR")]
     assert len(errors) == 1 and "xplane lo must be below hi, got 8 >= 2" in errors[0]

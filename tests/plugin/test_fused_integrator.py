@@ -112,8 +112,9 @@ def test_an_end_of_step_fix_sees_the_same_atoms_in_both_decks(tmp_path: Path) ->
 
 
 @pytest.mark.parametrize("where", ["mid-transient", "end-of-settle"])
-def test_fused_run_resumed_from_a_restart_equals_the_uninterrupted_run(tmp_path: Path, where: str,
-                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+def test_fused_run_resumed_from_a_restart_equals_the_uninterrupted_run(
+    tmp_path: Path, where: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """The drive's phase origin and the wall particles' original positions survive write_restart/read_restart:
     mid-transient the wall particles are displaced (x0 must come from the restart file, not from x), at the
     end of the settle phase the fix is redefined with its drive right after the restart point."""
@@ -141,12 +142,15 @@ def test_fused_run_resumed_from_a_restart_equals_the_uninterrupted_run(tmp_path:
     assert (ref / FINAL_DUMP).read_bytes() == (resumed / FINAL_DUMP).read_bytes()
 
 
-@pytest.mark.parametrize(("overrides", "words"), [
-    ({}, ["gravity 981.0", "flat 100000000.0 0.0 0.0001 1000.0 0.5", "yplane NULL"]),
-    ({"mass_model": "disc", "limit_damping": True}, ["inertia disc", "0.5 limit_damping xplane"]),
-    ({"rotation": False}, ["spin no"]),
-    ({"side": "smooth", "bottom": "smooth"}, ["xplane 0 20", "yplane 0 "]),
-])
+@pytest.mark.parametrize(
+    ("overrides", "words"),
+    [
+        ({}, ["gravity 981.0", "flat 100000000.0 0.0 0.0001 1000.0 0.5", "yplane NULL"]),
+        ({"mass_model": "disc", "limit_damping": True}, ["inertia disc", "0.5 limit_damping xplane"]),
+        ({"rotation": False}, ["spin no"]),
+        ({"side": "smooth", "bottom": "smooth"}, ["xplane 0 20", "yplane 0 "]),
+    ],
+)
 def test_fused_deck_carries_the_knobs(tmp_path: Path, overrides: dict[str, object], words: list[str]) -> None:
     """The default deck is the fused one; its fix carries the knobs the stock fixes carry, the drive from the
     transient phase on (same amplitude and period as fix move), and its header says what it replaces."""
@@ -169,8 +173,9 @@ def test_fused_slab_follows_the_stock_fix_trajectory(tmp_path: Path, front: str)
     and move, bit for bit."""
     from helpers.slab import slab_spec
 
-    decks = {name: generate(slab_spec(integrator=name, walls__front=front), tmp_path / name)
-             for name in ("stock", "fused")}
+    decks = {
+        name: generate(slab_spec(integrator=name, walls__front=front), tmp_path / name) for name in ("stock", "fused")
+    }
     stock, fused = decks["stock"], decks["fused"]
     assert _fix_styles(fused) == {"shaker/integrate"}
     assert {"gravity", "move"} <= _fix_styles(stock) and "enforce2d" not in _fix_styles(stock)

@@ -37,11 +37,17 @@ print "VX1 $(vx[1])"
 
 def test_wheel_in_fresh_venv(tmp_path: Path) -> None:
     src = tmp_path / "src"
-    shutil.copytree(REPO, src, ignore=shutil.ignore_patterns(
-        ".venv", ".git", "build", "dist", "*.egg-info", "*.so", "__pycache__", ".pytest_cache", "runs"))
+    shutil.copytree(
+        REPO,
+        src,
+        ignore=shutil.ignore_patterns(
+            ".venv", ".git", "build", "dist", "*.egg-info", "*.so", "__pycache__", ".pytest_cache", "runs"
+        ),
+    )
     wheels = tmp_path / "wheels"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheels), str(src)],
-                   check=True, timeout=900)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheels), str(src)], check=True, timeout=900
+    )
     (wheel,) = wheels.glob("shakerdeck-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "shakerdeck/plugins/gran_hertz_viscoelasticplugin.so" in names
@@ -49,19 +55,24 @@ def test_wheel_in_fresh_venv(tmp_path: Path) -> None:
 
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-    subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", str(wheel)],
-                   check=True, timeout=900)
+    subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", str(wheel)], check=True, timeout=900)
 
-    out = subprocess.run([str(venv / "bin" / "shakerdeck"), "plugin", "--path"], capture_output=True,
-                         text=True, check=True, cwd=tmp_path)
+    out = subprocess.run(
+        [str(venv / "bin" / "shakerdeck"), "plugin", "--path"], capture_output=True, text=True, check=True, cwd=tmp_path
+    )
     plugin = Path(out.stdout.strip())
     assert plugin.is_absolute() and plugin.is_file()
     assert venv in plugin.parents, f"{plugin} is not the installed copy"
 
     deck = tmp_path / "in.check"
     deck.write_text(DECK.format(plugin=plugin))
-    run = subprocess.run([str(venv / "bin" / "lmp"), "-in", str(deck), "-log", "none"], capture_output=True,
-                         text=True, cwd=tmp_path, timeout=120)
+    run = subprocess.run(
+        [str(venv / "bin" / "lmp"), "-in", str(deck), "-log", "none"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
     assert run.returncode == 0, run.stdout[-2000:]
     # the spheres collided: sphere 1 (started at rest) was pushed to -x
     (vx1,) = [float(line.split()[1]) for line in run.stdout.splitlines() if line.startswith("VX1 ")]
@@ -69,7 +80,12 @@ def test_wheel_in_fresh_venv(tmp_path: Path) -> None:
 
     # the wheel's lmp finds the plugin through the lammps.plugins entry point, without `plugin load`
     deck.write_text(DECK.format(plugin=plugin).replace(f"plugin load {plugin}\n", ""))
-    auto = subprocess.run([str(venv / "bin" / "lmp"), "-in", str(deck), "-log", "none"], capture_output=True,
-                          text=True, cwd=tmp_path, timeout=120)
+    auto = subprocess.run(
+        [str(venv / "bin" / "lmp"), "-in", str(deck), "-log", "none"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
     assert auto.returncode == 0, auto.stdout[-2000:]
     assert f"Loaded 1 plugins from {plugin.parent}" in auto.stdout

@@ -90,16 +90,29 @@ def test_pair_energy_is_model_elastic_energy() -> None:
     r_i, r_j, dist, y, nu = 0.7, 1.1, 1.77, 2e8, 0.3
     lmp = new_lammps()
     try:
-        lmp.commands_list([
-            "units cgs", "dimension 3", "atom_style sphere", "comm_modify vel yes",
-            "region box block -5 5 -5 5 -5 5 units box", "create_box 1 box",
-            "create_atoms 1 single 0 0 0 units box", f"create_atoms 1 single {dist} 0 0 units box",
-            f"set atom 1 diameter {2 * r_i}", f"set atom 2 diameter {2 * r_j}", "set group all density 2.0",
-            "pair_style gran/hertz/viscoelastic", f"pair_coeff * * {y} {nu} 1e-4 1e3 0.5",
-            "thermo_style custom step pe", "run 0"])
+        lmp.commands_list(
+            [
+                "units cgs",
+                "dimension 3",
+                "atom_style sphere",
+                "comm_modify vel yes",
+                "region box block -5 5 -5 5 -5 5 units box",
+                "create_box 1 box",
+                "create_atoms 1 single 0 0 0 units box",
+                f"create_atoms 1 single {dist} 0 0 units box",
+                f"set atom 1 diameter {2 * r_i}",
+                f"set atom 2 diameter {2 * r_j}",
+                "set group all density 2.0",
+                "pair_style gran/hertz/viscoelastic",
+                f"pair_coeff * * {y} {nu} 1e-4 1e3 0.5",
+                "thermo_style custom step pe",
+                "run 0",
+            ]
+        )
         pe = lmp.get_thermo("pe")
     finally:
         lmp.close()
-    expected = float(contact.elastic_energy(contact.reduced_modulus(y, nu), contact.effective_radius(r_i, r_j),
-                                            r_i + r_j - dist))
+    expected = float(
+        contact.elastic_energy(contact.reduced_modulus(y, nu), contact.effective_radius(r_i, r_j), r_i + r_j - dist)
+    )
     assert pe == pytest.approx(expected, rel=1e-12)

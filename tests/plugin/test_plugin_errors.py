@@ -24,9 +24,11 @@ BASE = [
     "create_atoms 2 single 5.8 5 0 units box",
     "set group all density 2.0",
 ]
-GOOD_COEFFS = ["pair_coeff 1 1 1e8 0 1e-4 1e3 0.5", "pair_coeff 1 2 1e8 0 1e-4 1e3 0.5",
-               "pair_coeff 2 2 1e8 0 1e-4 1e3 0.5"]
-
+GOOD_COEFFS = [
+    "pair_coeff 1 1 1e8 0 1e-4 1e3 0.5",
+    "pair_coeff 1 2 1e8 0 1e-4 1e3 0.5",
+    "pair_coeff 2 2 1e8 0 1e-4 1e3 0.5",
+]
 
 
 @pytest.mark.parametrize(
@@ -65,10 +67,12 @@ def test_the_pair_and_the_flat_walls_check_the_coefficients_alike(coeffs: str, m
     pair = [*BASE, "pair_style gran/hertz/viscoelastic"]
     errors = {
         "Pair gran/hertz/viscoelastic": lammps_error([*pair, f"pair_coeff * * {coeffs}"]),
-        "Fix wall/hertz/viscoelastic": lammps_error([*pair, *GOOD_COEFFS,
-                                                     f"fix w all wall/hertz/viscoelastic {coeffs} xplane 0 10"]),
-        "Fix shaker/integrate": lammps_error([*pair, *GOOD_COEFFS,
-                                              f"fix i all shaker/integrate flat {coeffs} xplane 0 10"]),
+        "Fix wall/hertz/viscoelastic": lammps_error(
+            [*pair, *GOOD_COEFFS, f"fix w all wall/hertz/viscoelastic {coeffs} xplane 0 10"]
+        ),
+        "Fix shaker/integrate": lammps_error(
+            [*pair, *GOOD_COEFFS, f"fix i all shaker/integrate flat {coeffs} xplane 0 10"]
+        ),
     }
     rests = set()
     for style, err in errors.items():
@@ -109,10 +113,20 @@ def test_unknown_keyword_and_wall_group() -> None:
 
 def test_lmp_exits_nonzero_with_one_error_line(tmp_path: Path) -> None:
     deck = tmp_path / "in.bad"
-    deck.write_text("\n".join([f"plugin load {plugin_path()}", *BASE, "pair_style gran/hertz/viscoelastic",
-                               "pair_coeff * * 1e8 0 -1 1e3 0.5"]) + "\n")
-    proc = subprocess.run([*lmp_argv(1), "-in", str(deck), "-log", "none"], env=lmp_env(),
-                          capture_output=True, text=True, timeout=60)
+    deck.write_text(
+        "\n".join(
+            [
+                f"plugin load {plugin_path()}",
+                *BASE,
+                "pair_style gran/hertz/viscoelastic",
+                "pair_coeff * * 1e8 0 -1 1e3 0.5",
+            ]
+        )
+        + "\n"
+    )
+    proc = subprocess.run(
+        [*lmp_argv(1), "-in", str(deck), "-log", "none"], env=lmp_env(), capture_output=True, text=True, timeout=60
+    )
     assert proc.returncode != 0
     errors = [line for line in (proc.stdout + proc.stderr).splitlines() if line.startswith("ERROR")]
     assert len(errors) == 1 and "damping constant B must be >= 0" in errors[0]
@@ -123,8 +137,12 @@ def test_missing_plugin_is_one_line_error(monkeypatch: pytest.MonkeyPatch, tmp_p
     monkeypatch.setenv("SHAKERDECK_PLUGIN", str(tmp_path / "nothing.so"))
     with pytest.raises(UserError, match="plugin not found"):
         new_lammps()
-    proc = subprocess.run([sys.executable, "-m", "shakerdeck", "plugin", "--path"], capture_output=True,
-                          text=True, env={**env, "SHAKERDECK_PLUGIN": str(tmp_path / "nothing.so")})
+    proc = subprocess.run(
+        [sys.executable, "-m", "shakerdeck", "plugin", "--path"],
+        capture_output=True,
+        text=True,
+        env={**env, "SHAKERDECK_PLUGIN": str(tmp_path / "nothing.so")},
+    )
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "plugin not found" in proc.stderr
@@ -132,15 +150,25 @@ def test_missing_plugin_is_one_line_error(monkeypatch: pytest.MonkeyPatch, tmp_p
 
 def test_centroid_stress_is_refused_but_stress_atom_works() -> None:
     """The plugin sets centroidstressflag = CENTROID_NOTAVAIL, as LAMMPS's granular pair styles do."""
-    err = lammps_error([*BASE, "pair_style gran/hertz/viscoelastic", *GOOD_COEFFS,
-                        "compute cs all centroid/stress/atom NULL", "run 0"])
+    err = lammps_error(
+        [*BASE, "pair_style gran/hertz/viscoelastic", *GOOD_COEFFS, "compute cs all centroid/stress/atom NULL", "run 0"]
+    )
     first = err.strip().splitlines()[0]
     assert first.startswith("ERROR: Pair style does not support compute centroid/stress/atom"), err
     lmp = new_lammps()
     try:
-        lmp.commands_list([*BASE, "set group all diameter 2.0", "pair_style gran/hertz/viscoelastic",
-                           *GOOD_COEFFS, "compute s all stress/atom NULL", "compute sxx all reduce sum c_s[1]",
-                           "thermo_style custom step c_sxx", "run 0"])
+        lmp.commands_list(
+            [
+                *BASE,
+                "set group all diameter 2.0",
+                "pair_style gran/hertz/viscoelastic",
+                *GOOD_COEFFS,
+                "compute s all stress/atom NULL",
+                "compute sxx all reduce sum c_s[1]",
+                "thermo_style custom step c_sxx",
+                "run 0",
+            ]
+        )
         # stress/atom is minus the virial; the repulsive pair along x has Σ x_ij F_ij > 0
         assert lmp.extract_compute("sxx", 0, 0) < 0.0
     finally:

@@ -20,14 +20,21 @@ def run_deck(tmp: Path, cmds: list[str], np_ranks: int) -> np.ndarray:
     deck = tmp / f"in.{np_ranks}.lammps"
     deck.write_text(
         "\n".join(
-            [f"plugin load {plugin_path()}", *cmds,
-             f"write_dump all custom {out} id fx fy fz tqx tqy tqz modify sort id format float %.17g"]
+            [
+                f"plugin load {plugin_path()}",
+                *cmds,
+                f"write_dump all custom {out} id fx fy fz tqx tqy tqz modify sort id format float %.17g",
+            ]
         )
         + "\n"
     )
     proc = subprocess.run(
         [*lmp_argv(np_ranks), "-in", str(deck), "-log", "none", "-nocite"],
-        env=lmp_env(), cwd=tmp, capture_output=True, text=True, timeout=120,
+        env=lmp_env(),
+        cwd=tmp,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert f"on {np_ranks} procs" in proc.stdout or (np_ranks == 1 and "on 1 procs" in proc.stdout)

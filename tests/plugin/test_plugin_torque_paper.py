@@ -19,8 +19,7 @@ def _run(cmds: list[str], after: list[str] | None = None) -> tuple[np.ndarray, n
         lmp.commands_list(cmds + (after or []))
         n = lmp.get_natoms()
         order = np.argsort(np.array(lmp.numpy.extract_atom("id")[:n]))
-        return (np.array(lmp.numpy.extract_atom("f")[:n])[order],
-                np.array(lmp.numpy.extract_atom("torque")[:n])[order])
+        return (np.array(lmp.numpy.extract_atom("f")[:n])[order], np.array(lmp.numpy.extract_atom("torque")[:n])[order])
     finally:
         lmp.close()
 
@@ -57,8 +56,15 @@ def test_torque_setting_survives_a_restart(tmp_path) -> None:
     cmds = build_commands(cases, 2, "on", "wall walls torque paper")
     restart = tmp_path / "state.restart"
     _, before = _run(cmds, [f"write_restart {restart}"])
-    reread = ["units cgs", "atom_style sphere", "atom_modify map array", f"read_restart {restart}",
-              "comm_modify vel yes", "neighbor 0.5 bin", "run 0"]
+    reread = [
+        "units cgs",
+        "atom_style sphere",
+        "atom_modify map array",
+        f"read_restart {restart}",
+        "comm_modify vel yes",
+        "neighbor 0.5 bin",
+        "run 0",
+    ]
     _, after = _run(reread)
     assert np.allclose(after, before, rtol=1e-12, atol=0)
     # and a physical pair style reads back as physical
@@ -73,8 +79,15 @@ def test_bad_torque_keyword_is_one_line_error() -> None:
     lmp = new_lammps()
     try:
         with pytest.raises(Exception) as info:
-            lmp.commands_list(["units cgs", "atom_style sphere", "region b block 0 1 0 1 0 1", "create_box 1 b",
-                               "pair_style gran/hertz/viscoelastic torque sideways"])
+            lmp.commands_list(
+                [
+                    "units cgs",
+                    "atom_style sphere",
+                    "region b block 0 1 0 1 0 1",
+                    "create_box 1 b",
+                    "pair_style gran/hertz/viscoelastic torque sideways",
+                ]
+            )
     finally:
         lmp.close()
     first = str(info.value).strip().splitlines()[0]

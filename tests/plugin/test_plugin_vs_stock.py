@@ -67,9 +67,7 @@ def test_head_on_matches_pair_granular(gamma_n: float, v0: float, limit: bool) -
     b = gamma_n / Y
     eta_n0 = gamma_n / M_EFF
     flag = " limit_damping" if limit else ""
-    ours = trajectory(
-        [f"pair_style gran/hertz/viscoelastic{flag}", f"pair_coeff * * {Y} 0.0 {b!r} 0.0 0.0"], v0
-    )
+    ours = trajectory([f"pair_style gran/hertz/viscoelastic{flag}", f"pair_coeff * * {Y} 0.0 {b!r} 0.0 0.0"], v0)
     stock = trajectory(
         [
             "pair_style granular",

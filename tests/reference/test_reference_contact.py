@@ -39,8 +39,9 @@ def test_contact_force_matches_formulas_in_3d():
     assert np.allclose(ti, ri * np.cross(n, ft), rtol=1e-12, atol=1e-300)
     assert np.allclose(tj, rj * np.cross(n, ft), rtol=1e-12, atol=1e-300)
     # no contact, no force
-    f0, _, _ = contact_force(x_i, x_i + (ri + rj + 1e-9) * n, v_i, v_j, w_i, w_j, ri, rj, mi, mj,
-                             param_vector(Y, B, gs, mu, False))
+    f0, _, _ = contact_force(
+        x_i, x_i + (ri + rj + 1e-9) * n, v_i, v_j, w_i, w_j, ri, rj, mi, mj, param_vector(Y, B, gs, mu, False)
+    )
     assert not f0.any()
 
 
@@ -55,8 +56,9 @@ def test_limit_damping_clamps_and_wall_mass_sets_meff():
     # slow sliding: viscous branch, γ_s m_eff v_t with m_eff = m_grain against an infinite-mass wall particle
     v_i = np.array([0.0, 1e-3, 0.0])
     for wall_mass, meff in (("infinite", 2.0), ("own", 2.0 * 3.0 / 5.0)):
-        f, _, _ = contact_force(x_i, x_j, v_i, v_j, z, z, 1.0, 1.0, 2.0, 3.0,
-                                param_vector(Y, 0.0, 1e3, 0.5, False, wall_mass), jwall=True)
+        f, _, _ = contact_force(
+            x_i, x_j, v_i, v_j, z, z, 1.0, 1.0, 2.0, 3.0, param_vector(Y, 0.0, 1e3, 0.5, False, wall_mass), jwall=True
+        )
         assert f[1] == pytest.approx(-1e3 * meff * 1e-3, rel=1e-12)
 
 
@@ -65,9 +67,17 @@ def test_elastic_collision_conserves_energy_and_gives_eps_one():
     r = np.array([1.0, 0.8])
     m, inertia = mass_and_inertia(r, 2.0, "sphere")
     v = np.array([[30.0, 5.0, 0.0], [-30.0 * m[0] / m[1], -5.0 * m[0] / m[1], 0.0]])
-    sim = Simulation(x=np.array([[0.0, 0.0, 0.0], [1.8 + 1e-6, 0.3, 0.0]]), v=v, omega=np.zeros((2, 3)),
-                     radius=r, mass=m, inertia=inertia, is_wall=np.zeros(2, bool),
-                     params=param_vector(Y, 0.0, 0.0, 0.5, False), dt=2e-7)
+    sim = Simulation(
+        x=np.array([[0.0, 0.0, 0.0], [1.8 + 1e-6, 0.3, 0.0]]),
+        v=v,
+        omega=np.zeros((2, 3)),
+        radius=r,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(2, bool),
+        params=param_vector(Y, 0.0, 0.0, 0.5, False),
+        dt=2e-7,
+    )
     e0 = sim.kinetic_energy()
     energies = []
     for _ in range(150):
@@ -101,9 +111,16 @@ def test_reference_agrees_with_lammps_in_3d():
     from shakerdeck.validation.small_system import SmallSystem, open_engine
 
     n = np.array([1.2, 0.9, 1.1]) / np.linalg.norm([1.2, 0.9, 1.1])
-    s = SmallSystem(x=[[0.0, 0.0, 0.0], 1.95 * n], v=[[40.0, 30.0, 20.0], [-10.0, 0.0, 5.0]],
-                    omega=[[3.0, -2.0, 1.0], [0.0, 4.0, -1.0]], radius=[1.0, 0.9], is_wall=[False, False],
-                    dt=2e-6, B=2e-5, dimension=3)
+    s = SmallSystem(
+        x=[[0.0, 0.0, 0.0], 1.95 * n],
+        v=[[40.0, 30.0, 20.0], [-10.0, 0.0, 5.0]],
+        omega=[[3.0, -2.0, 1.0], [0.0, 4.0, -1.0]],
+        radius=[1.0, 0.9],
+        is_wall=[False, False],
+        dt=2e-6,
+        B=2e-5,
+        dimension=3,
+    )
     out = {}
     for engine in ("reference", "lammps"):
         r = open_engine(s, engine)
@@ -144,9 +161,21 @@ def test_kernel_agrees_with_the_paper_model_on_random_contacts(wall_mass):
     for x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, k in _random_contacts(7, 60):
         i_wall, j_wall = k % 4 == 1, k % 4 == 3
         limit = k % 3 == 0
-        f, t_i, t_j = contact_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j,
-                                    param_vector(y_red, mat.b, mat.gamma_s, mat.mu, limit, wall_mass),
-                                    iwall=i_wall, jwall=j_wall)
+        f, t_i, t_j = contact_force(
+            x_i,
+            x_j,
+            v_i,
+            v_j,
+            w_i,
+            w_j,
+            r_i,
+            r_j,
+            m_i,
+            m_j,
+            param_vector(y_red, mat.b, mat.gamma_s, mat.mu, limit, wall_mass),
+            iwall=i_wall,
+            jwall=j_wall,
+        )
         heavy = wall_mass == "infinite"
         si = pm.Sphere(tuple(x_i), tuple(v_i), tuple(w_i), r_i, m_i, infinite_mass=heavy and i_wall)
         sj = pm.Sphere(tuple(x_j), tuple(v_j), tuple(w_j), r_j, m_j, infinite_mass=heavy and j_wall)
@@ -178,8 +207,9 @@ def test_kernel_agrees_with_the_paper_model_in_2d():
         si = pm.Sphere(tuple(x_i), tuple(v_i), tuple(w_i), r_i, m_i)
         sj = pm.Sphere(tuple(x_j), tuple(v_j), tuple(w_j), r_j, m_j)
         fi, _, tzi, tzj, slides = pm.forces_2d(si, sj, mat, False)
-        f, t_i, t_j = contact_force(x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j,
-                                    param_vector(mat.y, mat.b, mat.gamma_s, mat.mu, False))
+        f, t_i, t_j = contact_force(
+            x_i, x_j, v_i, v_j, w_i, w_j, r_i, r_j, m_i, m_j, param_vector(mat.y, mat.b, mat.gamma_s, mat.mu, False)
+        )
         big = np.abs(fi).max()
         assert np.allclose(f, fi, rtol=0, atol=1e-12 * big)
         assert np.allclose(t_i, [0.0, 0.0, tzi], rtol=0, atol=1e-12 * big * r_i)
@@ -192,11 +222,26 @@ def test_elastic_energy_of_the_simulation_uses_model_contact():
     r = np.array([1.0, 0.8, 0.6])
     x = np.array([[0.0, 0.0, 0.0], [1.79, 0.0, 0.0], [0.0, 1.58, 0.0]])
     m, inertia = mass_and_inertia(r, 2.0, "sphere")
-    sim = Simulation(x=x, v=np.zeros((3, 3)), omega=np.zeros((3, 3)), radius=r, mass=m, inertia=inertia,
-                     is_wall=np.zeros(3, bool), params=param_vector(Y, 0.0, 0.0, 0.5, False), dt=1e-7)
-    expected = sum(float(model_contact.elastic_energy(Y, model_contact.effective_radius(r[0], r[k]),
-                                                      r[0] + r[k] - np.linalg.norm(x[k])))
-                   for k in (1, 2))
+    sim = Simulation(
+        x=x,
+        v=np.zeros((3, 3)),
+        omega=np.zeros((3, 3)),
+        radius=r,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(3, bool),
+        params=param_vector(Y, 0.0, 0.0, 0.5, False),
+        dt=1e-7,
+    )
+    expected = sum(
+        float(
+            model_contact.elastic_energy(
+                Y, model_contact.effective_radius(r[0], r[k]), r[0] + r[k] - np.linalg.norm(x[k])
+            )
+        )
+        for k in (1, 2)
+    )
     assert sim.elastic_energy() == pytest.approx(expected, rel=1e-12)
-    assert sim.elastic_energy() == pytest.approx(4 / 15 * Y * (math.sqrt(0.8 / 1.8) * 0.01**2.5
-                                                               + math.sqrt(0.6 / 1.6) * 0.02**2.5), rel=1e-9)
+    assert sim.elastic_energy() == pytest.approx(
+        4 / 15 * Y * (math.sqrt(0.8 / 1.8) * 0.01**2.5 + math.sqrt(0.6 / 1.6) * 0.02**2.5), rel=1e-9
+    )

@@ -28,8 +28,9 @@ def _plane_law(x, v, w, r, m, axis, side, pos, vw, B, gamma_s, mu, limit):
     n = [0.0, 0.0, 0.0]
     n[axis] = -side
     grain = pm.Sphere(tuple(x), tuple(v), tuple(w), r, m)
-    f, t, slides = pm.wall_forces_3d(grain, tuple(n), xi, tuple(vw), pm.Material(y=Y, nu=0.0, b=B, gamma_s=gamma_s,
-                                                                                   mu=mu), limit)
+    f, t, slides = pm.wall_forces_3d(
+        grain, tuple(n), xi, tuple(vw), pm.Material(y=Y, nu=0.0, b=B, gamma_s=gamma_s, mu=mu), limit
+    )
     return np.array(f), np.array(t), slides
 
 
@@ -74,14 +75,16 @@ def test_wall_kernel_contact_range_and_wall_mass():
 # ------------------------------------------------------------------------------------------------------------
 # against LAMMPS
 
-A, PERIOD = 2.0, 0.1                 # drive x = A sin(2 pi t / T) from step 0
+A, PERIOD = 2.0, 0.1  # drive x = A sin(2 pi t / T) from step 0
 XLO, XHI, YMIN, YLO, YHI = -0.5, 20.5, 5.0, 0.0, 30.0
 B, GAMMA_S, MU = 1e-4, 1e3, 0.5
 #          x      y      vx      vy     omega_z radius
-GRAINS = [(3.0, 10.0, -150.0, 20.0, 0.0, 1.0),    # into the moving left wall, above ymin
-          (10.0, 27.0, 40.0, 150.0, 30.0, 0.8),   # into the lid, sliding and spinning
-          (19.5, 3.0, 150.0, 0.0, 0.0, 0.7),      # through the right plane below ymin: no wall there
-          (6.0, 2.0, 30.0, -120.0, -20.0, 1.2)]   # onto the floor (moving along x)
+GRAINS = [
+    (3.0, 10.0, -150.0, 20.0, 0.0, 1.0),  # into the moving left wall, above ymin
+    (10.0, 27.0, 40.0, 150.0, 30.0, 0.8),  # into the lid, sliding and spinning
+    (19.5, 3.0, 150.0, 0.0, 0.0, 0.7),  # through the right plane below ymin: no wall there
+    (6.0, 2.0, 30.0, -120.0, -20.0, 1.2),
+]  # onto the floor (moving along x)
 
 
 def _flat_system():
@@ -95,9 +98,19 @@ def _flat_system():
 def _reference(dt: float, steps: int, limit: bool, walls: FlatWalls, drive: bool = True) -> np.ndarray:
     x, v, w, r = _flat_system()
     m, inertia = mass_and_inertia(r, DENSITY, "sphere")
-    sim = Simulation(x=x, v=v, omega=w, radius=r, mass=m, inertia=inertia, is_wall=np.zeros(len(r), bool),
-                     params=param_vector(Y, B, GAMMA_S, MU, limit), dt=dt, gravity=np.array([0.0, -981.0, 0.0]),
-                     walls=walls)
+    sim = Simulation(
+        x=x,
+        v=v,
+        omega=w,
+        radius=r,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(len(r), bool),
+        params=param_vector(Y, B, GAMMA_S, MU, limit),
+        dt=dt,
+        gravity=np.array([0.0, -981.0, 0.0]),
+        walls=walls,
+    )
     if drive:
         sim.start_shaking(WallDrive(A, 1.0 / PERIOD, 0, 0))
     sim.run(steps)
@@ -108,27 +121,43 @@ def _lammps(dt: float, steps: int, limit: bool) -> np.ndarray:
     x, v, w, r = (a.tolist() for a in _flat_system())
     lmp = new_lammps()
     try:
-        cmds = ["units cgs", "dimension 2", "atom_style sphere", "atom_modify map array sort 0 0.0",
-                "boundary f f p", "comm_modify vel yes", "region box block -40 60 -40 60 -0.5 0.5 units box",
-                "create_box 2 box"]
+        cmds = [
+            "units cgs",
+            "dimension 2",
+            "atom_style sphere",
+            "atom_modify map array sort 0 0.0",
+            "boundary f f p",
+            "comm_modify vel yes",
+            "region box block -40 60 -40 60 -0.5 0.5 units box",
+            "create_box 2 box",
+        ]
         for k in range(len(r)):
-            cmds += [f"create_atoms 1 single {x[k][0]!r} {x[k][1]!r} 0.0 units box",
-                     f"set atom {k + 1} diameter {2 * r[k]!r}", f"set atom {k + 1} density {DENSITY!r}",
-                     f"set atom {k + 1} vx {v[k][0]!r} vy {v[k][1]!r} vz 0.0",
-                     f"set atom {k + 1} omega 0.0 0.0 {w[k][2]!r}"]
+            cmds += [
+                f"create_atoms 1 single {x[k][0]!r} {x[k][1]!r} 0.0 units box",
+                f"set atom {k + 1} diameter {2 * r[k]!r}",
+                f"set atom {k + 1} density {DENSITY!r}",
+                f"set atom {k + 1} vx {v[k][0]!r} vy {v[k][1]!r} vz 0.0",
+                f"set atom {k + 1} omega 0.0 0.0 {w[k][2]!r}",
+            ]
         lim = " limit_damping" if limit else ""
-        cmds += ["group grains type 1", f"pair_style gran/hertz/viscoelastic{lim}",
-                 f"pair_coeff * * {Y!r} 0.0 {B!r} {GAMMA_S!r} {MU!r}", "neighbor 0.5 bin",
-                 "fix integrate grains nve/sphere", "fix gravity grains gravity 981.0 vector 0 -1 0",
-                 "fix planar grains enforce2d", f"timestep {dt!r}",
-                 f"fix flat grains wall/hertz/viscoelastic {Y!r} 0.0 {B!r} {GAMMA_S!r} {MU!r}{lim} "
-                 f"xplane {XLO!r} {XHI!r} ymin {YMIN!r} yplane {YLO!r} {YHI!r} wiggle x {A!r} {PERIOD!r}",
-                 f"run {steps}"]
+        cmds += [
+            "group grains type 1",
+            f"pair_style gran/hertz/viscoelastic{lim}",
+            f"pair_coeff * * {Y!r} 0.0 {B!r} {GAMMA_S!r} {MU!r}",
+            "neighbor 0.5 bin",
+            "fix integrate grains nve/sphere",
+            "fix gravity grains gravity 981.0 vector 0 -1 0",
+            "fix planar grains enforce2d",
+            f"timestep {dt!r}",
+            f"fix flat grains wall/hertz/viscoelastic {Y!r} 0.0 {B!r} {GAMMA_S!r} {MU!r}{lim} "
+            f"xplane {XLO!r} {XHI!r} ymin {YMIN!r} yplane {YLO!r} {YHI!r} wiggle x {A!r} {PERIOD!r}",
+            f"run {steps}",
+        ]
         lmp.commands_list(cmds)
         ids = np.asarray(lmp.numpy.extract_atom("id")[: len(r)]) - 1
         out = np.empty((len(r), 9))
         for c, name in enumerate(("x", "v", "omega")):
-            out[ids, 3 * c: 3 * c + 3] = np.asarray(lmp.numpy.extract_atom(name)[: len(r)])
+            out[ids, 3 * c : 3 * c + 3] = np.asarray(lmp.numpy.extract_atom(name)[: len(r)])
         return out
     finally:
         lmp.close()
@@ -148,7 +177,7 @@ def test_trajectories_agree_with_lammps_fix(limit):
     # every contact happened as designed: the left wall, lid and floor turned their grains around ...
     assert ref[0, 3] > 0 and ref[1, 4] < 0 and ref[3, 4] > 0
     assert abs(ref[1, 8] - w0[1, 2]) > 5 and abs(ref[3, 8] - w0[3, 2]) > 5  # ... with shear and spin
-    assert ref[2, 0] > XHI + A + r[2] and ref[2, 3] == pytest.approx(150.0)   # under ymin: no wall at all
+    assert ref[2, 0] > XHI + A + r[2] and ref[2, 3] == pytest.approx(150.0)  # under ymin: no wall at all
     dx = np.abs(ref[:, :3] - lmp[:, :3]).max()
     dv = np.abs(ref[:, 3:6] - lmp[:, 3:6]).max()
     dw = np.abs((ref[:, 6:] - lmp[:, 6:]) * r[:, None]).max()

@@ -79,10 +79,18 @@ def test_first_order_gear_converges_on_exponential_decay():
 def test_free_fall_in_particle_integrator_is_exact():
     """Gear reproduces a polynomial trajectory exactly: one grain under gravity, thrown sideways."""
     dt = 1e-4
-    sim = Simulation(x=np.array([[0.0, 10.0, 0.0]]), v=np.array([[3.0, 2.0, 0.0]]), omega=np.zeros((1, 3)),
-                     radius=np.array([1.0]), mass=np.array([1.0]), inertia=np.array([0.4]),
-                     is_wall=np.array([False]), params=param_vector(1e8, 1e-4, 1e3, 0.5, False), dt=dt,
-                     gravity=np.array([0.0, -981.0, 0.0]))
+    sim = Simulation(
+        x=np.array([[0.0, 10.0, 0.0]]),
+        v=np.array([[3.0, 2.0, 0.0]]),
+        omega=np.zeros((1, 3)),
+        radius=np.array([1.0]),
+        mass=np.array([1.0]),
+        inertia=np.array([0.4]),
+        is_wall=np.array([False]),
+        params=param_vector(1e8, 1e-4, 1e3, 0.5, False),
+        dt=dt,
+        gravity=np.array([0.0, -981.0, 0.0]),
+    )
     sim.run(1000)
     t = 1000 * dt
     assert np.allclose(sim.positions[0], [3.0 * t, 10.0 + 2.0 * t - 0.5 * 981.0 * t * t, 0.0], rtol=0, atol=1e-10)

@@ -28,9 +28,18 @@ def _oblique(params: np.ndarray, rotation: bool = True) -> Simulation:
     """Two spheres meeting off-centre in 2D (sliding contact), gravity off."""
     r = np.array([1.0, 0.8])
     m, inertia = mass_and_inertia(r, 2.0, "sphere")
-    return Simulation(x=np.array([[0.0, 0.0, 0.0], [1.9, 1.0, 0.0]]), v=np.array([[30.0, 0.0, 0.0], [-20.0, 0.0, 0.0]]),
-                      omega=np.zeros((2, 3)), radius=r, mass=m, inertia=inertia, is_wall=np.zeros(2, bool),
-                      params=params, dt=1e-6, rotation=rotation)
+    return Simulation(
+        x=np.array([[0.0, 0.0, 0.0], [1.9, 1.0, 0.0]]),
+        v=np.array([[30.0, 0.0, 0.0], [-20.0, 0.0, 0.0]]),
+        omega=np.zeros((2, 3)),
+        radius=r,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(2, bool),
+        params=params,
+        dt=1e-6,
+        rotation=rotation,
+    )
 
 
 def test_rotation_off_keeps_omega_zero_and_changes_the_rebound():
@@ -54,11 +63,11 @@ def test_paper_torques_have_opposite_signs():
     f, ti, tj = contact_force(xi, xj, vi, vj, wi, wj, 1.0, 0.8, 8.4, 4.3, phys)
     fp, tip, tjp = contact_force(xi, xj, vi, vj, wi, wj, 1.0, 0.8, 8.4, 4.3, paper)
     assert np.array_equal(f, fp) and np.abs(tj).max() > 0
-    np.testing.assert_array_equal(tip, ti)           # M_i = F R_i: the first sphere's physical torque
-    np.testing.assert_array_equal(tjp, -tj)          # M_j = -F R_j
-    np.testing.assert_allclose(ti / 1.0, tj / 0.8)   # physically both have the same sign
+    np.testing.assert_array_equal(tip, ti)  # M_i = F R_i: the first sphere's physical torque
+    np.testing.assert_array_equal(tjp, -tj)  # M_j = -F R_j
+    np.testing.assert_allclose(ti / 1.0, tj / 0.8)  # physically both have the same sign
     _, tis, tjs = contact_force(xi, xj, vi, vj, wi, wj, 1.0, 0.8, 8.4, 4.3, paper, i_first=False)
-    np.testing.assert_array_equal(tis, -ti)          # j is first: i's torque flips
+    np.testing.assert_array_equal(tis, -ti)  # j is first: i's torque flips
     np.testing.assert_array_equal(tjs, tj)
     # in a collision the two spins end up opposite (physical: the same sign)
     sims = {k: _oblique(p) for k, p in (("physical", phys), ("paper", paper))}
@@ -81,9 +90,20 @@ def _slider(walls: FlatWalls | None, floor: tuple[np.ndarray, np.ndarray] | None
         wall = wall + [True] * len(fx)
         x[0][1] = 1.0 + 0.05  # dropped just above the particle floor
     mm, ii = mass_and_inertia(np.array(rad), 2.0, "sphere")
-    sim = Simulation(x=np.array(x), v=np.array(v), omega=np.zeros((len(rad), 3)), radius=np.array(rad), mass=mm,
-                     inertia=ii, is_wall=np.array(wall), params=param_vector(Y, 1e-4, 1e3, 0.5, False), dt=1e-5,
-                     gravity=np.array([0.0, -981.0, 0.0]), walls=walls, rotation=False)
+    sim = Simulation(
+        x=np.array(x),
+        v=np.array(v),
+        omega=np.zeros((len(rad), 3)),
+        radius=np.array(rad),
+        mass=mm,
+        inertia=ii,
+        is_wall=np.array(wall),
+        params=param_vector(Y, 1e-4, 1e3, 0.5, False),
+        dt=1e-5,
+        gravity=np.array([0.0, -981.0, 0.0]),
+        walls=walls,
+        rotation=False,
+    )
     out = []
     for _ in range(steps // 100):
         sim.run(100)
@@ -97,12 +117,12 @@ def test_smooth_floor_slides_at_mu_g_rough_floor_does_not():
     moving = vx > 1.0
     slope = np.polyfit(t[moving], vx[moving], 1)[0]
     assert slope == pytest.approx(-0.5 * 981, rel=1e-3)  # Coulomb sliding, rotation off: dv/dt = -mu g
-    assert np.ptp(y) < 1e-6                              # flat: the grain never leaves the floor
+    assert np.ptp(y) < 1e-6  # flat: the grain never leaves the floor
     # a floor of small touching wall particles (radius 0.3): the grain rides over the bumps
     a = 0.3
     fx = np.arange(-5.0, 40.0, 2 * a)
     rough = _slider(None, (fx, np.full(fx.size, a)), 6000)
-    assert np.ptp(rough[len(rough) // 4:, 2]) > 1e-3
+    assert np.ptp(rough[len(rough) // 4 :, 2]) > 1e-3
     assert rough[-1, 1] < smooth[-1, 1] - 0.2  # and loses more of its speed
 
 
@@ -112,10 +132,19 @@ def _rolling_slip(dt: float, gamma_s: float) -> float:
     r = np.array([0.6])
     m, inertia = mass_and_inertia(r, 2.0, "sphere")
     xi0 = (m[0] * 981 / (2 / 3 * Y * math.sqrt(0.6))) ** (2 / 3)
-    sim = Simulation(x=np.array([[0.0, 0.6 - xi0, 0.0]]), v=np.array([[0.3, 0.0, 0.0]]), omega=np.zeros((1, 3)),
-                     radius=r, mass=m, inertia=inertia, is_wall=np.zeros(1, bool),
-                     params=param_vector(Y, 1e-4, gamma_s, 0.5, False), dt=dt, gravity=np.array([0.0, -981.0, 0.0]),
-                     walls=FlatWalls(ylo=0.0))
+    sim = Simulation(
+        x=np.array([[0.0, 0.6 - xi0, 0.0]]),
+        v=np.array([[0.3, 0.0, 0.0]]),
+        omega=np.zeros((1, 3)),
+        radius=r,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(1, bool),
+        params=param_vector(Y, 1e-4, gamma_s, 0.5, False),
+        dt=dt,
+        gravity=np.array([0.0, -981.0, 0.0]),
+        walls=FlatWalls(ylo=0.0),
+    )
     slip = []
     for _ in range(200):
         sim.run(max(1, round(1e-4 / dt)))
@@ -125,8 +154,8 @@ def _rolling_slip(dt: float, gamma_s: float) -> float:
 
 def test_gear_steps_inside_the_damping_limit_relax_the_shear():
     lam = 3.5 * 1e3  # eq. (3)'s viscous rate for a rolling sphere, 3.5 gamma_s
-    assert _rolling_slip(0.07 / lam, 1e3) < 1e-10   # the reference engine's limit: clean
-    assert _rolling_slip(0.12 / lam, 1e3) > 1e-3    # above it: chatter (why reference_substeps exists)
+    assert _rolling_slip(0.07 / lam, 1e3) < 1e-10  # the reference engine's limit: clean
+    assert _rolling_slip(0.12 / lam, 1e3) > 1e-3  # above it: chatter (why reference_substeps exists)
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -135,8 +164,14 @@ def test_gear_steps_inside_the_damping_limit_relax_the_shear():
 KNOB_SETS = [
     {"side": "smooth", "bottom": "smooth", "rotation": False},
     {"torque": "paper", "side_radius": 0.5, "bottom_radius": 1.8},
-    {"walls.upper": "particles", "bottom": "smooth", "wall_mass": "own", "limit_damping": True, "mu": 0.3,
-     "gamma_s": 300.0},
+    {
+        "walls.upper": "particles",
+        "bottom": "smooth",
+        "wall_mass": "own",
+        "limit_damping": True,
+        "mu": 0.3,
+        "gamma_s": 300.0,
+    },
     {"mass_model": "disc", "side": "smooth", "amplitude": 3.0},
 ]
 T_END = 0.02  # s: the walls hit the lattice's outer grains a few times; later, chaos amplifies any difference
@@ -182,8 +217,7 @@ def test_reference_agrees_with_lammps_on_knob_rundirs(tmp_path, monkeypatch, kno
     """Both engines from the same run directory: their difference is the integrators' (LAMMPS's velocity
     Verlet is first order with damping), so it shrinks with dt; a knob one engine ignored would not."""
     spec = with_overrides(TINY, {"n_grains": 30, "width": 15.0, **knobs})
-    t_c = manifest_view(deck.generate(spec, tmp_path / "probe"))["derived"][
-        "t_contact_min"]
+    t_c = manifest_view(deck.generate(spec, tmp_path / "probe"))["derived"]["t_contact_min"]
     out = {}
     for div in (50, 200):
         out[div] = _difference(tmp_path, monkeypatch, with_overrides(spec, {"timestep": t_c / div}), f"dt{div}")

@@ -16,8 +16,10 @@ from shakerdeck.errors import UserError
 from shakerdeck.reference import read_data, run_reference
 from shakerdeck.specification.schema import spec_from_dict
 
-SMALL = {"system": {"n_grains": 30, "width": 15.0},
-         "run": {"settle_time": 0.05, "transient_cycles": 1, "average_cycles": 1, "seed": 3}}
+SMALL = {
+    "system": {"n_grains": 30, "width": 15.0},
+    "run": {"settle_time": 0.05, "transient_cycles": 1, "average_cycles": 1, "seed": 3},
+}
 
 
 def _small(path, dump_format):
@@ -65,9 +67,13 @@ def test_missing_manifest_is_a_user_error(tmp_path):
 
 def test_flat_walls_hold_the_grains_thrown_above_the_rough_walls(tmp_path):
     """γ_n = 1e2 throws grains far above the rough side walls: the manifest's flat walls and lid contain them."""
-    spec = spec_from_dict({"system": {"n_grains": 30, "width": 15.0}, "material": {"gamma_n": 1e2},
-                           "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3,
-                                   "dump_format": "text"}})
+    spec = spec_from_dict(
+        {
+            "system": {"n_grains": 30, "width": 15.0},
+            "material": {"gamma_n": 1e2},
+            "run": {"settle_time": 0.05, "transient_cycles": 10, "average_cycles": 1, "seed": 3, "dump_format": "text"},
+        }
+    )
     rd = deck.generate(spec, tmp_path / "run")
     walls = manifest_view(rd)["walls"]
     text = run_reference(rd).read_text()
@@ -90,18 +96,18 @@ def test_binary_dump_holds_the_text_dumps_frames_at_full_precision(rundir, binar
     out = run_reference(binary_rundir)
     assert out.name == "dump.avg.bin" and text_out.name == "dump.avg.txt"
     assert not (binary_rundir / "dumps" / "dump.avg.bin.part").exists()
-    text, binary = text_frames(text_out), binary_frames(out)       # the tests' own parse of each layout
+    text, binary = text_frames(text_out), binary_frames(out)  # the tests' own parse of each layout
     assert [(s, c) for s, c, _ in binary] == [(s, c) for s, c, _ in text] and len(binary) >= 2
     for (_, cols, tb), (_, _, tt) in zip(binary, text, strict=True):
         assert tb.shape == tt.shape
         rounded = np.vectorize(lambda v: float(f"{v:.10g}"))(tb)
-        assert np.array_equal(rounded, tt), cols               # the text is the binary value as %.10g
-        assert not np.array_equal(tb[:, 2:], tt[:, 2:])         # and the binary holds more digits
+        assert np.array_equal(rounded, tt), cols  # the text is the binary value as %.10g
+        assert not np.array_equal(tb[:, 2:], tt[:, 2:])  # and the binary holds more digits
     a, b = scan_dump(text_out), scan_dump(out)
     assert b.binary and b.columns == a.columns and np.array_equal(b.steps, a.steps) and b.n_atoms == a.n_atoms
     for ft, fb in zip(iter_frames(text_out, ("radius", "mass")), iter_frames(out, ("radius", "mass")), strict=True):
         assert ft.step == fb.step and np.array_equal(ft.ids, fb.ids) and np.array_equal(ft.types, fb.types)
-        assert np.allclose(fb.positions, ft.positions, rtol=0, atol=1e-5)        # float32 positions
+        assert np.allclose(fb.positions, ft.positions, rtol=0, atol=1e-5)  # float32 positions
         assert np.allclose(fb.data["radius"], ft.data["radius"], rtol=1e-9, atol=0)
 
 
@@ -124,4 +130,4 @@ def test_binary_frame_headers_are_the_bytes_lammps_writes(binary_rundir, tmp_pat
     values = frames[0][2].size * 8
     for k in range(len(frames)):
         start = k * size
-        assert mine[start:start + size - values] == theirs[start:start + size - values], f"frame {k}"
+        assert mine[start : start + size - values] == theirs[start : start + size - values], f"frame {k}"

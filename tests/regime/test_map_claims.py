@@ -22,8 +22,7 @@ def _axis(key: str, name: str, values, role: str) -> dict:
     return {"key": key, "name": name, "values": list(values), "log": True, "role": role}
 
 
-def amplitude_map(u, *, f: float = 10.0, sem: float = 0.5, pattern=lambda a, g: "bulk", name: str = "m") \
-        -> MapReading:
+def amplitude_map(u, *, f: float = 10.0, sem: float = 0.5, pattern=lambda a, g: "bulk", name: str = "m") -> MapReading:
     """A map over A × γ_n at frequency ``f`` whose wall-band u_y is ``u(A, γ_n)`` (± ``sem``)."""
     w = 2 * math.pi * f
     rows = []
@@ -31,12 +30,26 @@ def amplitude_map(u, *, f: float = 10.0, sem: float = 0.5, pattern=lambda a, g: 
         for a in AMPLITUDES:
             uy = u(a, g)
             pat = pattern(a, g)
-            rows.append({"amplitude": a, "gamma_n": g, "seed": 1.0, "stage": "grid", "Gamma": a * w * w / G,
-                         "v_drive_cm_s": a * w, "wall_band_uy_both": uy, "wall_band_uy_both_sem": sem,
-                         "undecided": abs(uy) < 2 * sem, "pattern": pat,
-                         "n_surface_rolls": 2.0 if pat in ("surface", "coexisting") else 0.0})
-    identity = {"x": _axis("drive.amplitude", "amplitude", AMPLITUDES, "drive"),
-                "y": _axis("material.gamma_n", "gamma_n", GAMMAS, "damping"), "complete": True}
+            rows.append(
+                {
+                    "amplitude": a,
+                    "gamma_n": g,
+                    "seed": 1.0,
+                    "stage": "grid",
+                    "Gamma": a * w * w / G,
+                    "v_drive_cm_s": a * w,
+                    "wall_band_uy_both": uy,
+                    "wall_band_uy_both_sem": sem,
+                    "undecided": abs(uy) < 2 * sem,
+                    "pattern": pat,
+                    "n_surface_rolls": 2.0 if pat in ("surface", "coexisting") else 0.0,
+                }
+            )
+    identity = {
+        "x": _axis("drive.amplitude", "amplitude", AMPLITUDES, "drive"),
+        "y": _axis("material.gamma_n", "gamma_n", GAMMAS, "damping"),
+        "complete": True,
+    }
     return MapReading(Path(f"/synthetic/{name}"), identity, rows, [])
 
 
@@ -84,11 +97,15 @@ def test_amplitude_dependence_claim():
     assert _judge("amplitude_dependence", [far]).verdict == DISAGREES
     # surface rolls from 1e2 … 1e3 (A < 3) and 1e3 … 1e4 (A = 4): neighbouring brackets may hold one γ_n → not
     # decided; from 1e4 … 1e5 at A = 4 a factor 10 above → disagrees
-    near = amplitude_map(lambda a, g: 2.0 if g < 3e4 else -2.0,
-                         pattern=lambda a, g: "coexisting" if g < (3e2 if a < 3 else 2e3) else "bulk")
+    near = amplitude_map(
+        lambda a, g: 2.0 if g < 3e4 else -2.0,
+        pattern=lambda a, g: "coexisting" if g < (3e2 if a < 3 else 2e3) else "bulk",
+    )
     assert _judge("amplitude_dependence", [near]).verdict == INCONCLUSIVE
-    apart = amplitude_map(lambda a, g: 2.0 if g < 3e4 else -2.0,
-                          pattern=lambda a, g: "coexisting" if g < (3e2 if a < 3 else 3e4) else "bulk")
+    apart = amplitude_map(
+        lambda a, g: 2.0 if g < 3e4 else -2.0,
+        pattern=lambda a, g: "coexisting" if g < (3e2 if a < 3 else 3e4) else "bulk",
+    )
     assert _judge("amplitude_dependence", [apart]).verdict == DISAGREES
     assert _judge("amplitude_dependence", [amplitude_map(lambda a, g: 0.1)]).verdict == INCONCLUSIVE  # undecided
     assert _judge("amplitude_dependence", []).verdict == INCONCLUSIVE
@@ -104,10 +121,20 @@ def boundary_map(f: float, boundary, *, name: str, decided: bool = True, two_se:
     m = amplitude_map(lambda a, g: 1.0, f=f, name=name)
     for g in GAMMAS:
         a = boundary(g, f)
-        rec = {"kind": "wall_flow", "along": "x", "fixed_key": "material.gamma_n", "fixed_value": g,
-               "decided": decided, "value": a, "amplitude_cm": a, "frequency_Hz": f,
-               "Gamma": a * w * w / G, "drive_velocity": a * w / math.sqrt(G * L),
-               "amplitude_over_d": a / 2.0, "gamma_n": g}
+        rec = {
+            "kind": "wall_flow",
+            "along": "x",
+            "fixed_key": "material.gamma_n",
+            "fixed_value": g,
+            "decided": decided,
+            "value": a,
+            "amplitude_cm": a,
+            "frequency_Hz": f,
+            "Gamma": a * w * w / G,
+            "drive_velocity": a * w / math.sqrt(G * L),
+            "amplitude_over_d": a / 2.0,
+            "gamma_n": g,
+        }
         if two_se is not None:  # Γ, Aω/√(gL), A/d̄ ∝ A at fixed f: the same factor
             for q in ("Gamma", "drive_velocity", "amplitude_over_d"):
                 rec[f"{q}_2se_lo"], rec[f"{q}_2se_hi"] = rec[q] / two_se, rec[q] * two_se

@@ -33,18 +33,30 @@ def _judge(name: str, maps):
 def map_folder(root: Path, cells, *, paper=None, amps=AMPS) -> MapReading:
     """A map over A × γ_n (TINY's spec) whose runs have u_y ``cells[(A, γ_n)]`` = (u, sem) — a list of them for
     several seeds — and the paper's 2-snapshot value ``paper[(A, γ_n)]`` (same shape); written and read back."""
-    plan = map_plan(TINY, "amplitude=" + ",".join(f"{a:g}" for a in amps),
-                    "gamma_n=" + ",".join(f"{g:g}" for g in GAMMAS), seeds=3)
+    plan = map_plan(
+        TINY, "amplitude=" + ",".join(f"{a:g}" for a in amps), "gamma_n=" + ",".join(f"{g:g}" for g in GAMMAS), seeds=3
+    )
     rows = []
     for (a, g), runs in cells.items():
         runs = runs if isinstance(runs, list) else [runs]
         pap = (paper or {}).get((a, g))
         pap = pap if isinstance(pap, list) or pap is None else [pap]
         for k, (u, s) in enumerate(runs):
-            row = {"amplitude": a, "gamma_n": g, "seed": 1 + k, "stage": "grid" if k == 0 else "seeds",
-                   "state": "done", "wall_band_uy_both": u, "wall_band_uy_both_sem": s, "undecided": abs(u) < 2 * s,
-                   "pattern": "bulk", "n_surface_rolls": 0, "Gamma": 4.0 * a, "v_drive_cm_s": 62.8 * a,
-                   "wall_class_both": "none"}
+            row = {
+                "amplitude": a,
+                "gamma_n": g,
+                "seed": 1 + k,
+                "stage": "grid" if k == 0 else "seeds",
+                "state": "done",
+                "wall_band_uy_both": u,
+                "wall_band_uy_both_sem": s,
+                "undecided": abs(u) < 2 * s,
+                "pattern": "bulk",
+                "n_surface_rolls": 0,
+                "Gamma": 4.0 * a,
+                "v_drive_cm_s": 62.8 * a,
+                "wall_class_both": "none",
+            }
             if pap is not None:
                 row["paper_uy_both"], row["paper_uy_both_sem"] = pap[k]
             rows.append(row)
@@ -66,42 +78,55 @@ def test_the_drive_claim_uses_the_error_models_decided_points(tmp_path):
     assert m.rows[0]["z"] == pytest.approx(decided_z(24)) and 2.2 < decided_z(24) < 2.4
     assert all(r["undecided"] is False for r in m.rows) and all(r["decided"] is False for r in m.rows)
     assert _judge("lower_acceleration", [m]).verdict == INCONCLUSIVE
-    loud = map_folder(tmp_path / "b", {(a, g): ((-1.0 if a < 3 else 1.0), 0.1) for a in amps for g in GAMMAS},
-                      amps=amps)
+    loud = map_folder(
+        tmp_path / "b", {(a, g): ((-1.0 if a < 3 else 1.0), 0.1) for a in amps for g in GAMMAS}, amps=amps
+    )
     v = _judge("lower_acceleration", [loud])
     assert v.verdict == DISAGREES and "layered at 0 of 24 grid points" in v.value  # the synthetic rows: "none"
     # 3 seeds whose spread is large: the seeds' mean ± its spread SE decides, not the rows' blocked SEs
-    noisy = {(a, g): [(u, 0.1), (u + 3.0, 0.1), (u - 3.0, 0.1)] for a in amps for g in GAMMAS
-             for u in [(-1.0 if a < 3 else 1.0)]}
+    noisy = {
+        (a, g): [(u, 0.1), (u + 3.0, 0.1), (u - 3.0, 0.1)]
+        for a in amps
+        for g in GAMMAS
+        for u in [(-1.0 if a < 3 else 1.0)]
+    }
     assert _judge("lower_acceleration", [map_folder(tmp_path / "c", noisy, amps=amps)]).verdict == INCONCLUSIVE
 
 
 def test_alpha_fit_is_exact_on_exact_data_with_the_closed_form_error():
     fs = [5.0, 10.0, 20.0]
-    pts = [("g", f, 3.0 * f ** -1.3, 0.05) for f in fs]
+    pts = [("g", f, 3.0 * f**-1.3, 0.05) for f in fs]
     fit = mapclaims.alpha_fit(pts)
     lf = np.log(fs)
     assert fit["alpha"] == pytest.approx(1.3, abs=1e-12) and fit["chi2"] == pytest.approx(0.0, abs=1e-20)
     assert fit["sigma"] == pytest.approx(0.05 / math.sqrt(np.sum((lf - lf.mean()) ** 2)))
     # two groups with their own intercepts, one α
-    two = pts + [("h", f, 7.0 * f ** -1.3, 0.05) for f in fs]
+    two = pts + [("h", f, 7.0 * f**-1.3, 0.05) for f in fs]
     assert mapclaims.alpha_fit(two)["alpha"] == pytest.approx(1.3, abs=1e-12)
     # scatter beyond the SEs inflates σ_α by √(χ²/ν): against ordinary least squares in closed form
     f4 = np.array([*fs, 40.0])
-    y = np.log(3.0 * f4 ** -1.3) + np.array([0.1, -0.1, 0.1, -0.1])
+    y = np.log(3.0 * f4**-1.3) + np.array([0.1, -0.1, 0.1, -0.1])
     b = mapclaims.alpha_fit([("g", f, math.exp(v), 0.01) for f, v in zip(f4, y, strict=True)])
     x = -np.log(f4)
     sxx = np.sum((x - x.mean()) ** 2)
     slope = np.sum((x - x.mean()) * (y - y.mean())) / sxx
-    chi2 = np.sum((y - y.mean() - slope * (x - x.mean())) ** 2) / 0.01 ** 2
+    chi2 = np.sum((y - y.mean() - slope * (x - x.mean())) ** 2) / 0.01**2
     assert b["alpha"] == pytest.approx(slope) and b["chi2"] == pytest.approx(chi2) and b["dof"] == 2
     assert b["sigma"] == pytest.approx(0.01 / math.sqrt(sxx) * math.sqrt(chi2 / 2))
     assert mapclaims.alpha_fit(pts[:2]) is None  # fewer than 3 points
 
 
-@pytest.mark.parametrize("alpha, sigma, verdict", [(1.0, 0.1, AGREES), (2.0, 0.1, DISAGREES), (1.6, 0.1, DISAGREES),
-                                                   (1.3, 0.05, INCONCLUSIVE), (1.0, 0.6, INCONCLUSIVE),
-                                                   (0.0, 0.1, INCONCLUSIVE)])
+@pytest.mark.parametrize(
+    "alpha, sigma, verdict",
+    [
+        (1.0, 0.1, AGREES),
+        (2.0, 0.1, DISAGREES),
+        (1.6, 0.1, DISAGREES),
+        (1.3, 0.05, INCONCLUSIVE),
+        (1.0, 0.6, INCONCLUSIVE),
+        (0.0, 0.1, INCONCLUSIVE),
+    ],
+)
 def test_alpha_verdicts(alpha, sigma, verdict):
     assert mapclaims.alpha_verdict(alpha, sigma) == verdict
 
@@ -109,19 +134,48 @@ def test_alpha_verdicts(alpha, sigma, verdict):
 def _crossing_map(f: float, alpha: float, se: float) -> MapReading:
     g_, length = 981.0, 100.0
     w = 2 * math.pi * f
-    rows = [{"amplitude": 1.0, "gamma_n": 1e4, "seed": 1.0, "stage": "grid", "decided": True, "seeds_mean": 1.0,
-             "wall_band_uy_both": 1.0}]
+    rows = [
+        {
+            "amplitude": 1.0,
+            "gamma_n": 1e4,
+            "seed": 1.0,
+            "stage": "grid",
+            "decided": True,
+            "seeds_mean": 1.0,
+            "wall_band_uy_both": 1.0,
+        }
+    ]
     bounds = []
     for g in GAMMAS:
-        a = 40.0 * (g / 1e4) ** 0.2 * f ** -alpha
-        bounds.append({"kind": "wall_flow", "along": "x", "fixed_key": "material.gamma_n", "fixed_value": g,
-                       "decided": True, "decided_z": True, "value": a, "value_se": se, "amplitude_cm": a,
-                       "frequency_Hz": f, "Gamma": a * w * w / g_, "drive_velocity": a * w / math.sqrt(g_ * length),
-                       "amplitude_over_d": a / 2.0, "gamma_n": g, "v_drive_cm_s": a * w, "name": "amplitude",
-                       "fixed_name": "gamma_n", "lo": a / 1.2, "hi": a * 1.2})
-    identity = {"x": {"key": "drive.amplitude", "name": "amplitude", "values": [1.0], "log": True, "role": "drive"},
-                "y": {"key": "material.gamma_n", "name": "gamma_n", "values": list(GAMMAS), "log": True,
-                      "role": "damping"}, "complete": True}
+        a = 40.0 * (g / 1e4) ** 0.2 * f**-alpha
+        bounds.append(
+            {
+                "kind": "wall_flow",
+                "along": "x",
+                "fixed_key": "material.gamma_n",
+                "fixed_value": g,
+                "decided": True,
+                "decided_z": True,
+                "value": a,
+                "value_se": se,
+                "amplitude_cm": a,
+                "frequency_Hz": f,
+                "Gamma": a * w * w / g_,
+                "drive_velocity": a * w / math.sqrt(g_ * length),
+                "amplitude_over_d": a / 2.0,
+                "gamma_n": g,
+                "v_drive_cm_s": a * w,
+                "name": "amplitude",
+                "fixed_name": "gamma_n",
+                "lo": a / 1.2,
+                "hi": a * 1.2,
+            }
+        )
+    identity = {
+        "x": {"key": "drive.amplitude", "name": "amplitude", "values": [1.0], "log": True, "role": "drive"},
+        "y": {"key": "material.gamma_n", "name": "gamma_n", "values": list(GAMMAS), "log": True, "role": "damping"},
+        "complete": True,
+    }
     return MapReading(Path(f"/synthetic/f{f:g}"), identity, rows, bounds)
 
 

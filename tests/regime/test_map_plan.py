@@ -56,16 +56,34 @@ def test_the_grid_is_every_x_in_each_row_y_slowest():
     assert not map_plan(TINY, "mu=0.1,0.3,0.5,0.7", "walls.bottom=rough,smooth").x.log
 
 
-@pytest.mark.parametrize("values, declared, log", [
-    ([1e2, 3e2, 1e3, 3e3, 1e4], False, True), ([0.5, 1, 1.5, 2, 3, 4, 6], False, True),
-    ([1, 2, 3, 4, 5], False, False), ([0.1, 0.5], False, False), ([1, 10], False, True), ([1, 2], True, True),
-    ([0.0, 1.0, 2.0], False, False), (["rough", "smooth"], False, False)])
+@pytest.mark.parametrize(
+    "values, declared, log",
+    [
+        ([1e2, 3e2, 1e3, 3e3, 1e4], False, True),
+        ([0.5, 1, 1.5, 2, 3, 4, 6], False, True),
+        ([1, 2, 3, 4, 5], False, False),
+        ([0.1, 0.5], False, False),
+        ([1, 10], False, True),
+        ([1, 2], True, True),
+        ([0.0, 1.0, 2.0], False, False),
+        (["rough", "smooth"], False, False),
+    ],
+)
 def test_log_spacing(values, declared, log):
     assert log_spaced(values, declared) is log
 
 
-@pytest.mark.parametrize("pair", [(AMPLITUDE, FREQUENCY), (AMPLITUDE, GAMMA), (AMPLITUDE, DRIVE_VELOCITY),
-                                  (FREQUENCY, GAMMA), (FREQUENCY, DRIVE_VELOCITY), (GAMMA, DRIVE_VELOCITY)])
+@pytest.mark.parametrize(
+    "pair",
+    [
+        (AMPLITUDE, FREQUENCY),
+        (AMPLITUDE, GAMMA),
+        (AMPLITUDE, DRIVE_VELOCITY),
+        (FREQUENCY, GAMMA),
+        (FREQUENCY, DRIVE_VELOCITY),
+        (GAMMA, DRIVE_VELOCITY),
+    ],
+)
 def test_any_two_drive_quantities_give_the_drive(pair):
     a, f = 1.7, 13.0
     w = 2 * math.pi * f
@@ -133,9 +151,14 @@ def test_refinement_point_list_and_tolerance():
 
     points, values = _run_rounds(plan, u)
     s2 = math.sqrt(2)
-    expect = [(2 * s2, 1e3, "refine-1"), (s2 * 4, 1e4, "refine-1"),  # √(2·4), √(4·8)
-              (2 * 2 ** 0.75, 1e3, "refine-2"), (4 * 2 ** 0.25, 1e4, "refine-2"),
-              (2 * 2 ** 0.625, 1e3, "refine-3"), (4 * 2 ** 0.375, 1e4, "refine-3")]
+    expect = [
+        (2 * s2, 1e3, "refine-1"),
+        (s2 * 4, 1e4, "refine-1"),  # √(2·4), √(4·8)
+        (2 * 2**0.75, 1e3, "refine-2"),
+        (4 * 2**0.25, 1e4, "refine-2"),
+        (2 * 2**0.625, 1e3, "refine-3"),
+        (4 * 2**0.375, 1e4, "refine-3"),
+    ]
     got = [(p.x, p.y, p.stage) for p in points[12:]]
     assert [(pytest.approx(x, rel=1e-12), y, s) for x, y, s in expect] == got
     # after N rounds the zero lies in a bracket of 2^-N of the (log) grid step, and the crossing is near it
@@ -146,24 +169,27 @@ def test_refinement_point_list_and_tolerance():
         assert bnd.crossing(xa, ua, xb, ub, log=True) == pytest.approx(x0[y], rel=1e-12)  # u linear in ln x
     # the seeds: both ends of each final bracket, seeds 8 and 9 (the spec's is 7)
     extra = seed_points(plan, points, values)
-    ends = {1e3: (2 * 2 ** 0.5, 2 * 2 ** 0.625), 1e4: (4 * 2 ** 0.375, 4 * 2 ** 0.5)}
+    ends = {1e3: (2 * 2**0.5, 2 * 2**0.625), 1e4: (4 * 2**0.375, 4 * 2**0.5)}
     assert [(pytest.approx(x), y, s) for x, y, s in extra] == [
-        (e, y, s) for y in (1e3, 1e4) for e in ends[y] for s in (8, 9)]
+        (e, y, s) for y in (1e3, 1e4) for e in ends[y] for s in (8, 9)
+    ]
 
 
 def test_with_ses_only_sign_changes_that_decided_points_enclose_are_refined_and_seeded():
     plan = map_plan(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", refine=1, seeds=2)
-    u = {1e3: [-2.0, -0.1, 0.1, -0.1, 3.0],  # noise about zero between decided −2 and +3: three sign changes
-         1e4: [-2.0, -1.0, 0.2, 3.0, 5.0]}   # one, between 2 (decided) and 4 (not): enclosed by 2 … 8
+    u = {
+        1e3: [-2.0, -0.1, 0.1, -0.1, 3.0],  # noise about zero between decided −2 and +3: three sign changes
+        1e4: [-2.0, -1.0, 0.2, 3.0, 5.0],
+    }  # one, between 2 (decided) and 4 (not): enclosed by 2 … 8
     grid = plan.grid()
     values = {p.id: u[p.y][[1, 2, 4, 8, 16].index(p.x)] for p in grid}
     sems = {p.id: 0.3 for p in grid}
-    assert next_refinement(plan, grid, values, 1, sems) == [(pytest.approx(2 * 2 ** 0.5), 1e4)]
+    assert next_refinement(plan, grid, values, 1, sems) == [(pytest.approx(2 * 2**0.5), 1e4)]
     assert len(next_refinement(plan, grid, values, 1)) == 4  # without SEs: every sign change
     assert seed_points(plan, grid, values, sems) == [(2, 1e4, 8), (4, 1e4, 8)]
     # a decided point of the wrong sign beyond an undecided end does not enclose it
     values2 = {**values, **{p.id: (-1.0 if p.x == 8 else values[p.id]) for p in grid if p.y == 1e4}}
-    assert next_refinement(plan, grid, values2, 1, sems) == [(pytest.approx(8 * 2 ** 0.5), 1e4)]
+    assert next_refinement(plan, grid, values2, 1, sems) == [(pytest.approx(8 * 2**0.5), 1e4)]
 
 
 def test_refinement_on_a_linear_axis_and_a_point_without_value():
@@ -175,33 +201,52 @@ def test_refinement_on_a_linear_axis_and_a_point_without_value():
 
 def _rows(plan, data):
     """``map.csv``-like rows of ``(x, y, seed, stage, u, sem, n_surface)``."""
-    return [{plan.x.name: x, plan.y.name: y, "seed": seed, "stage": stage, "wall_band_uy_both": u,
-             "wall_band_uy_both_sem": sem, "pattern": "bulk", "n_surface_rolls": ns}
-            for x, y, seed, stage, u, sem, ns in data]
+    return [
+        {
+            plan.x.name: x,
+            plan.y.name: y,
+            "seed": seed,
+            "stage": stage,
+            "wall_band_uy_both": u,
+            "wall_band_uy_both_sem": sem,
+            "pattern": "bulk",
+            "n_surface_rolls": ns,
+        }
+        for x, y, seed, stage, u, sem, ns in data
+    ]
 
 
 def test_boundary_records_with_seeds_spread_and_drive():
     plan = map_plan(TINY, "amplitude=1,2,4", "gamma_n=1e3,1e4", seeds=2)
-    rows = _rows(plan, [
-        (1, 1e3, 7, GRID, -4.0, 0.5, 0), (2, 1e3, 7, GRID, 4.0, 0.5, 0), (4, 1e3, 7, GRID, 8.0, 0.5, 1),
-        (1, 1e4, 7, GRID, -2.0, 0.5, 0), (2, 1e4, 7, GRID, -1.0, 0.5, 0), (4, 1e4, 7, GRID, 1.0, 0.8, 0),
-        (1, 1e3, 8, "seeds", -2.0, 0.5, 0), (2, 1e3, 8, "seeds", 6.0, 0.5, 0)])
+    rows = _rows(
+        plan,
+        [
+            (1, 1e3, 7, GRID, -4.0, 0.5, 0),
+            (2, 1e3, 7, GRID, 4.0, 0.5, 0),
+            (4, 1e3, 7, GRID, 8.0, 0.5, 1),
+            (1, 1e4, 7, GRID, -2.0, 0.5, 0),
+            (2, 1e4, 7, GRID, -1.0, 0.5, 0),
+            (4, 1e4, 7, GRID, 1.0, 0.8, 0),
+            (1, 1e3, 8, "seeds", -2.0, 0.5, 0),
+            (2, 1e3, 8, "seeds", 6.0, 0.5, 0),
+        ],
+    )
     bounds = bnd.boundaries(plan, rows)
     row_1e3 = next(b for b in bounds if b["kind"] == "wall_flow" and b["along"] == "x" and b["fixed_value"] == 1e3)
     # seeds' mean: −3 at A = 1, +5 at A = 2 → ln A* = 3/8 ln 2; seed 7 alone: ½ ln 2, seed 8: ¼ ln 2
-    assert row_1e3["value"] == pytest.approx(2 ** 0.375)
-    assert (row_1e3["value_min"], row_1e3["value_max"]) == (pytest.approx(2 ** 0.25), pytest.approx(2 ** 0.5))
+    assert row_1e3["value"] == pytest.approx(2**0.375)
+    assert (row_1e3["value_min"], row_1e3["value_max"]) == (pytest.approx(2**0.25), pytest.approx(2**0.5))
     assert row_1e3["decided"] is True and row_1e3["n_seeds"] == 2 and row_1e3["n_seeds_crossing"] == 2
     w = 2 * math.pi * 10.0
-    assert row_1e3["Gamma"] == pytest.approx(2 ** 0.375 * w * w / G)
-    assert row_1e3["amplitude_over_d"] == pytest.approx(2 ** 0.375 / 2.0)  # tiny: radii 0.6 … 1.4, d̄ = 2
+    assert row_1e3["Gamma"] == pytest.approx(2**0.375 * w * w / G)
+    assert row_1e3["amplitude_over_d"] == pytest.approx(2**0.375 / 2.0)  # tiny: radii 0.6 … 1.4, d̄ = 2
     row_1e4 = next(b for b in bounds if b["kind"] == "wall_flow" and b["along"] == "x" and b["fixed_value"] == 1e4)
-    assert row_1e4["value"] == pytest.approx(2 * 2 ** 0.5) and row_1e4["decided"] is False  # 1.0 < 2 × 0.8
+    assert row_1e4["value"] == pytest.approx(2 * 2**0.5) and row_1e4["decided"] is False  # 1.0 < 2 × 0.8
     column = [b for b in bounds if b["kind"] == "wall_flow" and b["along"] == "y"]
     assert [(b["fixed_value"], b["direction"]) for b in column] == [(2, "+-")]
     assert column[0]["value"] == pytest.approx(10 ** (3 + 4 / 5))  # +4 at 1e3, −1 at 1e4, in log γ_n
     surf = [(b["along"], b["fixed_value"], b["value"]) for b in bounds if b["kind"] == "surface_rolls"]
-    assert surf == [("x", 1e3, pytest.approx(2 * 2 ** 0.5)), ("y", 4, pytest.approx(10 ** 3.5))]
+    assert surf == [("x", 1e3, pytest.approx(2 * 2**0.5)), ("y", 4, pytest.approx(10**3.5))]
 
 
 def _with_seeds(plan, base: dict, extra: dict):
@@ -221,8 +266,9 @@ def test_seed_extension_follows_the_seeds_mean_beyond_the_bracket():
     points, values = _with_seeds(plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): -1.0, (4, 9): -1.0})
     assert seed_extension(plan, points, values) == [(8, y, 8), (8, y, 9)]
     # with those run and the mean positive at 8, the mean's sign change is enclosed: nothing more
-    points, values = _with_seeds(plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): -1.0, (4, 9): -1.0,
-                                              (8, 8): 4.0, (8, 9): 6.0})
+    points, values = _with_seeds(
+        plan, base, {(2, 8): -2.0, (2, 9): -1.5, (4, 8): -1.0, (4, 9): -1.0, (8, 8): 4.0, (8, 9): 6.0}
+    )
     assert seed_extension(plan, points, values) == []
     # the mean keeps hi's sign (seeds 8, 9 rise at 2): its zero is below 2 → seeds at 1
     points, values = _with_seeds(plan, base, {(2, 8): 1.0, (2, 9): 1.0, (4, 8): 1.0, (4, 9): 1.0})
@@ -238,11 +284,18 @@ def test_seed_extension_follows_the_seeds_mean_beyond_the_bracket():
 def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
     plan = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=3)
     y = 1e3
-    data = [(1, y, 7, GRID, -3.0, 0.3, 0), (2, y, 7, GRID, -0.4, 0.3, 0), (4, y, 7, GRID, 0.3, 0.3, 0),
-            (8, y, 7, GRID, 5.0, 0.3, 0),
-            (2, y, 8, "seeds", -0.5, 0.3, 0), (2, y, 9, "seeds", -0.3, 0.3, 0),
-            (4, y, 8, "seeds", -0.6, 0.3, 0), (4, y, 9, "seeds", 0.0, 0.3, 0),
-            (8, y, 8, "seeds-2", 4.0, 0.3, 0), (8, y, 9, "seeds-2", 6.0, 0.3, 0)]
+    data = [
+        (1, y, 7, GRID, -3.0, 0.3, 0),
+        (2, y, 7, GRID, -0.4, 0.3, 0),
+        (4, y, 7, GRID, 0.3, 0.3, 0),
+        (8, y, 7, GRID, 5.0, 0.3, 0),
+        (2, y, 8, "seeds", -0.5, 0.3, 0),
+        (2, y, 9, "seeds", -0.3, 0.3, 0),
+        (4, y, 8, "seeds", -0.6, 0.3, 0),
+        (4, y, 9, "seeds", 0.0, 0.3, 0),
+        (8, y, 8, "seeds-2", 4.0, 0.3, 0),
+        (8, y, 9, "seeds-2", 6.0, 0.3, 0),
+    ]
     rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
     # the seeds' mean: −3 (1), −0.4 ± 0.17 (2), −0.1 (4), +5 (8): one sign change, between 4 and 8 (not the spec
     # seed's 2 … 4); its end 4 is undecided, but 2 is: decided, enclosed by the decided points 2 … 8
@@ -261,7 +314,7 @@ def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
     # the ± 2 SE of the crossing: σ_t² = (u1² s0² + u0² s1²)/(u0 − u1)⁴ in log x
     m4, s4 = -0.1, max(0.3 * math.sqrt(3) / 3, np.std([0.3, -0.6, 0.0], ddof=1) / math.sqrt(3))
     m8, s8 = 5.0, max(0.3 * math.sqrt(3) / 3, np.std([5.0, 4.0, 6.0], ddof=1) / math.sqrt(3))
-    st = math.sqrt(m8 ** 2 * s4 ** 2 + m4 ** 2 * s8 ** 2) / (m4 - m8) ** 2
+    st = math.sqrt(m8**2 * s4**2 + m4**2 * s8**2) / (m4 - m8) ** 2
     assert math.log(hi / lo) == pytest.approx(4 * st * math.log(2))
     assert b["Gamma_2se_lo"] == pytest.approx(lo * (20 * math.pi) ** 2 / G)
 
@@ -269,13 +322,19 @@ def test_boundary_follows_the_seeds_mean_and_is_decided_by_enclosing_points():
 def test_a_seeds_own_crossing_counts_for_the_mean_crossing_nearest_it():
     plan = map_plan(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4", seeds=2)
     y = 1e3
-    data = [(1, y, 7, GRID, 1.0, 0.3, 0), (2, y, 7, GRID, -1.0, 0.3, 0), (4, y, 7, GRID, -1.0, 0.3, 0),
-            (8, y, 7, GRID, 1.0, 0.3, 0), (16, y, 7, GRID, 2.0, 0.3, 0),
-            (4, y, 8, "seeds", -1.0, 0.3, 0), (8, y, 8, "seeds", 1.0, 0.3, 0)]
+    data = [
+        (1, y, 7, GRID, 1.0, 0.3, 0),
+        (2, y, 7, GRID, -1.0, 0.3, 0),
+        (4, y, 7, GRID, -1.0, 0.3, 0),
+        (8, y, 7, GRID, 1.0, 0.3, 0),
+        (16, y, 7, GRID, 2.0, 0.3, 0),
+        (4, y, 8, "seeds", -1.0, 0.3, 0),
+        (8, y, 8, "seeds", 1.0, 0.3, 0),
+    ]
     rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
     # the mean crosses between 1 and 2 and between 4 and 8; seed 8's only crossing (4 … 8) belongs to the second
     assert [(b["lo"], b["hi"], b["n_seeds_crossing"]) for b in rec] == [(1, 2, 1), (4, 8, 2)]
-    assert rec[0]["value_min"] == rec[0]["value_max"] == pytest.approx(2 ** 0.5)
+    assert rec[0]["value_min"] == rec[0]["value_max"] == pytest.approx(2**0.5)
 
 
 def test_crossing_2se_against_sampling():
@@ -292,8 +351,13 @@ def test_a_sign_change_among_undecided_points_is_not_decided():
     plan = map_plan(TINY, "amplitude=1,2,4,8,16", "gamma_n=1e3,1e4")
     y = 1e3
     # decided −2 at 1, then noise −0.1, +0.1, −0.1 and a decided +3 at 16: three sign changes between them
-    data = [(1, y, 7, GRID, -2.0, 0.3, 0), (2, y, 7, GRID, -0.1, 0.3, 0), (4, y, 7, GRID, 0.1, 0.3, 0),
-            (8, y, 7, GRID, -0.1, 0.3, 0), (16, y, 7, GRID, 3.0, 0.3, 0)]
+    data = [
+        (1, y, 7, GRID, -2.0, 0.3, 0),
+        (2, y, 7, GRID, -0.1, 0.3, 0),
+        (4, y, 7, GRID, 0.1, 0.3, 0),
+        (8, y, 7, GRID, -0.1, 0.3, 0),
+        (16, y, 7, GRID, 3.0, 0.3, 0),
+    ]
     rec = [b for b in bnd.boundaries(plan, _rows(plan, data)) if b["kind"] == "wall_flow" and b["along"] == "x"]
     assert [(b["lo"], b["decided"]) for b in rec] == [(2, False), (4, False), (8, False)]
     data[3] = (8, y, 7, GRID, 0.2, 0.3, 0)  # one sign change left (2 … 4), enclosed by the decided 1 and 16
@@ -332,30 +396,35 @@ def _error(capsys, args, *needles):
         assert needle in lines[0], (needle, lines[0])
 
 
-@pytest.mark.parametrize("args, needles", [
-    (["--x", "frobnicate=1,2", "--y", "gamma_n=1e3,1e4"], ["--x frobnicate=1,2", "unknown spec field"]),
-    (["--x", "amplitude=1,-2", "--y", "gamma_n=1e3,1e4"], ["amplitude", "must be > 0"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,glass"], ["gamma_n = glass", "must be a number"]),
-    (["--x", "amplitude=1", "--y", "gamma_n=1e3,1e4"], ["--x amplitude=1", "the x axis needs at least two values"]),
-    (["--x", "amplitude=1,2", "--y", "amplitude=3,4"], ["--y amplitude=3,4", "same key"]),
-    (["--x", "gamma=4,-1", "--y", "gamma_n=1e3,1e4"], ["--x gamma=4,-1", "must be a number > 0"]),
-    (["--x", "gamma=4,8", "--y", "gamma_n=1e3,1e4", "--hold", "gamma"], ["--hold gamma", "it is the axis"]),
-    (["--x", "gamma=4,8", "--y", "frequency=5,10", "--hold", "amplitude"], ["--hold amplitude", "both axes"]),
-    (["--x", "mu=0.1,0.2", "--y", "gamma_n=1e3,1e4", "--hold", "frequency"], ["--hold frequency", "drop --hold"]),
-    (["--x", "gamma=4,8", "--y", "gamma_n=1e3,1e4", "--hold", "mass"], ["--hold mass", "amplitude, frequency"]),
-    (["--x", "seed=1,2", "--y", "gamma_n=1e3,1e4"], ["--x seed=1,2", "--seeds"]),
-    (["--x", "walls.bottom=rough,smooth", "--y", "gamma_n=1e3,1e4", "--refine", "1"], ["--refine 1", "numeric"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--seeds", "0"], ["--seeds 0", "at least 1"]),
-    (["--x", "average_cycles=2,4", "--y", "gamma_n=1e3,1e4", "--refine", "2"], ["--refine 2", "cannot be bisected",
-                                                                              "integer"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--phases", "4"], ["--phases 4", "snapshots_per_cycle"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--scheduler", "condor"], ["condor", "local"]),
-    (["--x", "amplitude=1,2"], ["needs SPEC, --x KEY=VALUES and --y"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "mu=0.1,0.2"], ["--at mu=0.1,0.2", "one value"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "amplitude=3"], ["--at amplitude=3", "the axis"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "mu=-1"], ["--at mu=-1", "must be >= 0"]),
-    (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--refine", "-1"], ["--refine -1", "≥ 0"]),
-])
+@pytest.mark.parametrize(
+    "args, needles",
+    [
+        (["--x", "frobnicate=1,2", "--y", "gamma_n=1e3,1e4"], ["--x frobnicate=1,2", "unknown spec field"]),
+        (["--x", "amplitude=1,-2", "--y", "gamma_n=1e3,1e4"], ["amplitude", "must be > 0"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,glass"], ["gamma_n = glass", "must be a number"]),
+        (["--x", "amplitude=1", "--y", "gamma_n=1e3,1e4"], ["--x amplitude=1", "the x axis needs at least two values"]),
+        (["--x", "amplitude=1,2", "--y", "amplitude=3,4"], ["--y amplitude=3,4", "same key"]),
+        (["--x", "gamma=4,-1", "--y", "gamma_n=1e3,1e4"], ["--x gamma=4,-1", "must be a number > 0"]),
+        (["--x", "gamma=4,8", "--y", "gamma_n=1e3,1e4", "--hold", "gamma"], ["--hold gamma", "it is the axis"]),
+        (["--x", "gamma=4,8", "--y", "frequency=5,10", "--hold", "amplitude"], ["--hold amplitude", "both axes"]),
+        (["--x", "mu=0.1,0.2", "--y", "gamma_n=1e3,1e4", "--hold", "frequency"], ["--hold frequency", "drop --hold"]),
+        (["--x", "gamma=4,8", "--y", "gamma_n=1e3,1e4", "--hold", "mass"], ["--hold mass", "amplitude, frequency"]),
+        (["--x", "seed=1,2", "--y", "gamma_n=1e3,1e4"], ["--x seed=1,2", "--seeds"]),
+        (["--x", "walls.bottom=rough,smooth", "--y", "gamma_n=1e3,1e4", "--refine", "1"], ["--refine 1", "numeric"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--seeds", "0"], ["--seeds 0", "at least 1"]),
+        (
+            ["--x", "average_cycles=2,4", "--y", "gamma_n=1e3,1e4", "--refine", "2"],
+            ["--refine 2", "cannot be bisected", "integer"],
+        ),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--phases", "4"], ["--phases 4", "snapshots_per_cycle"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--scheduler", "condor"], ["condor", "local"]),
+        (["--x", "amplitude=1,2"], ["needs SPEC, --x KEY=VALUES and --y"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "mu=0.1,0.2"], ["--at mu=0.1,0.2", "one value"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "amplitude=3"], ["--at amplitude=3", "the axis"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--at", "mu=-1"], ["--at mu=-1", "must be >= 0"]),
+        (["--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--refine", "-1"], ["--refine -1", "≥ 0"]),
+    ],
+)
 def test_bad_options_are_one_line_errors_before_anything_is_written(tmp_path, capsys, args, needles):
     _error(capsys, [str(TINY), *args, "-o", str(tmp_path / "map")], *needles)
     assert list(tmp_path.iterdir()) == []
@@ -365,14 +434,23 @@ def test_a_folder_of_another_map_is_refused(tmp_path, capsys):
     plan = map_plan(TINY, "amplitude=1,2", "gamma_n=1e3,1e4")
     open_map(plan, str(TINY), tmp_path / "m", progress=False)
     before = sorted(p.name for p in (tmp_path / "m").iterdir())
-    _error(capsys, [str(TINY), "--x", "amplitude=1,3", "--y", "gamma_n=1e3,1e4", "-o", str(tmp_path / "m")],
-           "other --x values")
-    _error(capsys, [str(TINY), "--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--refine", "1", "-o",
-                    str(tmp_path / "m")], "other --refine values")
+    _error(
+        capsys,
+        [str(TINY), "--x", "amplitude=1,3", "--y", "gamma_n=1e3,1e4", "-o", str(tmp_path / "m")],
+        "other --x values",
+    )
+    _error(
+        capsys,
+        [str(TINY), "--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "--refine", "1", "-o", str(tmp_path / "m")],
+        "other --refine values",
+    )
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine\n")
-    _error(capsys, [str(TINY), "--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "-o", str(tmp_path / "other")],
-           "is not a map folder")
+    _error(
+        capsys,
+        [str(TINY), "--x", "amplitude=1,2", "--y", "gamma_n=1e3,1e4", "-o", str(tmp_path / "other")],
+        "is not a map folder",
+    )
     _error(capsys, ["--collapse", str(tmp_path / "other"), "-o", str(tmp_path / "c")], "not a map folder")
     assert sorted(p.name for p in (tmp_path / "m").iterdir()) == before
     assert MapPoint.from_json(json.loads((tmp_path / "m" / "map.json").read_text())["points"][0]).id == "p0000"
@@ -390,15 +468,24 @@ def test_failed_grid_points_are_marked_in_the_figure(tmp_path):
     for j, g in enumerate(plan.y.values):
         for i, a in enumerate(plan.x.values):
             failed = (j, i) in ((0, 2), (1, 2))
-            rows.append({xn: a, yn: g, "stage": GRID, "seed": seed, "state": "failed" if failed else "done",
-                         "wall_band_uy_both": None if failed else a - 2.0 + j, "wall_band_uy_both_sem": 0.1,
-                         "pattern": None if failed else "bulk"})
+            rows.append(
+                {
+                    xn: a,
+                    yn: g,
+                    "stage": GRID,
+                    "seed": seed,
+                    "state": "failed" if failed else "done",
+                    "wall_band_uy_both": None if failed else a - 2.0 + j,
+                    "wall_band_uy_both_sem": 0.1,
+                    "pattern": None if failed else "bulk",
+                }
+            )
     rows.append({xn: 4.0, yn: 1e3, "stage": "seeds", "seed": seed + 1, "state": "failed"})  # not a grid cell
     assert failed_cells(plan, rows) == [(0, 2), (1, 2)]
     path = map_png(plan, rows, [], tmp_path / "map.png")
     with Image.open(path) as img:
         pixels = np.asarray(img.convert("RGB")).reshape(-1, 3)
-    grey = np.all(np.abs(pixels.astype(int) - 204) <= 1, axis=1).sum()   # colour "0.8"
+    grey = np.all(np.abs(pixels.astype(int) - 204) <= 1, axis=1).sum()  # colour "0.8"
     rows = [r for r in rows if r["state"] == "done"]
     with Image.open(map_png(plan, rows, [], tmp_path / "ok.png")) as img:
         pixels = np.asarray(img.convert("RGB")).reshape(-1, 3)
@@ -410,8 +497,14 @@ def test_the_band_width_systematic_of_a_crossing():
     mean crossing nearest the headline's), ``width_sys`` = half their range in ln A and the total SE."""
     plan = map_plan(TINY, "amplitude=1,2,4,8", "gamma_n=1e3,1e4", seeds=2)
     y = 1e3
-    data = [(1, y, 7, GRID, -3.0, 0.3, 0), (2, y, 7, GRID, -1.0, 0.3, 0), (4, y, 7, GRID, 1.0, 0.3, 0),
-            (8, y, 7, GRID, 3.0, 0.3, 0), (2, y, 8, "seeds", -1.0, 0.3, 0), (4, y, 8, "seeds", 1.0, 0.3, 0)]
+    data = [
+        (1, y, 7, GRID, -3.0, 0.3, 0),
+        (2, y, 7, GRID, -1.0, 0.3, 0),
+        (4, y, 7, GRID, 1.0, 0.3, 0),
+        (8, y, 7, GRID, 3.0, 0.3, 0),
+        (2, y, 8, "seeds", -1.0, 0.3, 0),
+        (4, y, 8, "seeds", 1.0, 0.3, 0),
+    ]
     rows = _rows(plan, data)
     # narrow band: crosses between 4 and 8 (−0.5 at 4 averaged over both seeds, +1 at 8); wide: between 1 and 2
     narrow = {(1, 7): -4.0, (2, 7): -2.0, (4, 7): -0.2, (8, 7): 1.0, (2, 8): -2.0, (4, 8): -0.8}
@@ -419,9 +512,12 @@ def test_the_band_width_systematic_of_a_crossing():
     for r in rows:
         r["wall_band_uy_both_narrow"] = narrow[(r["amplitude"], r["seed"])]
         r["wall_band_uy_both_wide"] = wide[(r["amplitude"], r["seed"])]
-    b = next(b for b in bnd.boundaries(plan, rows) if b["kind"] == "wall_flow" and b["along"] == "x"
-             and b["fixed_value"] == y)
-    assert b["value"] == pytest.approx(2 ** 1.5)                                # −1 at 2, +1 at 4
+    b = next(
+        b
+        for b in bnd.boundaries(plan, rows)
+        if b["kind"] == "wall_flow" and b["along"] == "x" and b["fixed_value"] == y
+    )
+    assert b["value"] == pytest.approx(2**1.5)  # −1 at 2, +1 at 4
     assert b["value_narrow"] == pytest.approx(bnd.crossing(4, -0.5, 8, 1.0, log=True))
     assert b["value_wide"] == pytest.approx(bnd.crossing(1, -0.5, 2, 0.5, log=True))
     logs = [math.log(v) for v in (b["value"], b["value_narrow"], b["value_wide"])]
@@ -430,8 +526,11 @@ def test_the_band_width_systematic_of_a_crossing():
     # a row without the band-width columns (an older table) has none of them
     for r in rows:
         del r["wall_band_uy_both_narrow"], r["wall_band_uy_both_wide"]
-    b = next(b for b in bnd.boundaries(plan, rows) if b["kind"] == "wall_flow" and b["along"] == "x"
-             and b["fixed_value"] == y)
+    b = next(
+        b
+        for b in bnd.boundaries(plan, rows)
+        if b["kind"] == "wall_flow" and b["along"] == "x" and b["fixed_value"] == y
+    )
     assert b["value_narrow"] is None and b["width_sys"] is None and b["value_se_total"] is None
 
 
@@ -443,8 +542,7 @@ def test_a_one_seed_map_grows_seeds_but_nothing_else(tmp_path):
     with pytest.raises(UserError, match=r"other --(seeds|refine)"):
         open_map(map_plan(TINY, "amplitude=1,2", "gamma_n=1e3", seeds=3, refine=1), str(TINY), root, progress=False)
     assert json.loads((root / "map.json").read_text())["seeds"] == 1  # a refused call writes nothing
-    again, points = open_map(map_plan(TINY, "amplitude=1,2", "gamma_n=1e3", seeds=3), str(TINY), root,
-                             progress=False)
+    again, points = open_map(map_plan(TINY, "amplitude=1,2", "gamma_n=1e3", seeds=3), str(TINY), root, progress=False)
     assert again == root and [p.id for p in points] == [p.id for p in grid]
     assert json.loads((root / "map.json").read_text())["seeds"] == 3
     assert {p.id: (root / p.id / "manifest.json").read_bytes() for p in grid} == before

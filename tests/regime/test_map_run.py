@@ -29,8 +29,21 @@ def _num(text):
 
 def test_a_small_map_with_refinement_and_seeds(tmp_path):
     out = tmp_path / "map"
-    args = ["map", str(TINY), "--x", "amplitude=1,2,4", "--y", "gamma_n=1e3,1e4", "--refine", "1", "--seeds", "2",
-            "-o", str(out), "--no-progress"]
+    args = [
+        "map",
+        str(TINY),
+        "--x",
+        "amplitude=1,2,4",
+        "--y",
+        "gamma_n=1e3,1e4",
+        "--refine",
+        "1",
+        "--seeds",
+        "2",
+        "-o",
+        str(out),
+        "--no-progress",
+    ]
     r = cli(*args)
     assert r.returncode == 0, r.stderr
     info = json.loads((out / "map.json").read_text())
@@ -52,8 +65,11 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
     want = []
     for g in (1e3, 1e4):
         row = [p for p in grid if p["y"] == g]
-        want += [(midpoint(a["x"], b["x"], True), g) for i, (a, b) in enumerate(itertools.pairwise(row))
-                 if u[a["id"]] * u[b["id"]] < 0 and enclosed(row, i)]
+        want += [
+            (midpoint(a["x"], b["x"], True), g)
+            for i, (a, b) in enumerate(itertools.pairwise(row))
+            if u[a["id"]] * u[b["id"]] < 0 and enclosed(row, i)
+        ]
     refined = [(p["x"], p["y"]) for p in points if p["stage"] == "refine-1"]
     assert refined == want  # may be empty on another CPU: the rule itself is tested in test_map_plan.py
     # the seeds: both ends of every enclosed bracket left (grid and round 1, the spec's seed 7) with seed 8
@@ -130,11 +146,29 @@ def test_a_small_map_with_refinement_and_seeds(tmp_path):
 
 def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     out = tmp_path / "map"
-    args = ["map", str(TINY), "--x", "mu=0.3,0.5", "--y", "average_cycles=2,100", "-o", str(out),
-            "--max-parallel", "1", "--no-progress"]
-    interrupt_when(args, lambda: run_state(out / "p0001").get("state") == "done"
-                   and run_state(out / "p0002").get("state") == "running"
-                   and run_state(out / "p0002").get("cycles_done", 0) >= 5, "map", timeout=90)
+    args = [
+        "map",
+        str(TINY),
+        "--x",
+        "mu=0.3,0.5",
+        "--y",
+        "average_cycles=2,100",
+        "-o",
+        str(out),
+        "--max-parallel",
+        "1",
+        "--no-progress",
+    ]
+    interrupt_when(
+        args,
+        lambda: (
+            run_state(out / "p0001").get("state") == "done"
+            and run_state(out / "p0002").get("state") == "running"
+            and run_state(out / "p0002").get("cycles_done", 0) >= 5
+        ),
+        "map",
+        timeout=90,
+    )
     assert [run_state(out / p).get("state") for p in ("p0000", "p0001", "p0002")] == ["done", "done", "cancelled"]
     assert not (out / "map.csv").exists()  # interrupted before the tables: nothing looks complete
     assert "complete" not in json.loads((out / "map.json").read_text())
@@ -149,10 +183,23 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     assert (out / "map.json").read_text() == record
     rows = _csv(out / "map.csv")
     assert [(r["state"], bool(r["wall_band_uy_both"])) for r in rows] == [
-        ("done", True), ("done", True), ("cancelled", False), ("cancelled", False)]
+        ("done", True),
+        ("done", True),
+        ("cancelled", False),
+        ("cancelled", False),
+    ]
     assert "INCOMPLETE" in (out / "map.md").read_text()
-    missing = cli("map", str(TINY), "--x", "mu=0.3,0.5", "--y", "average_cycles=2,100", "-o",
-                  str(tmp_path / "none"), "--report-only")
+    missing = cli(
+        "map",
+        str(TINY),
+        "--x",
+        "mu=0.3,0.5",
+        "--y",
+        "average_cycles=2,100",
+        "-o",
+        str(tmp_path / "none"),
+        "--report-only",
+    )
     assert missing.returncode == 2 and "not a map folder" in missing.stderr and not (tmp_path / "none").exists()
 
     r = cli(*args)
@@ -162,7 +209,11 @@ def test_an_interrupted_map_is_resumed_by_the_same_command(tmp_path):
     assert "read_restart" in (out / "p0002" / "log.lammps").read_text()  # continued from its restart
     rows = _csv(out / "map.csv")
     assert [(r["mu"], r["average_cycles"], r["state"]) for r in rows] == [
-        ("0.3", "2", "done"), ("0.5", "2", "done"), ("0.3", "100", "done"), ("0.5", "100", "done")]
+        ("0.3", "2", "done"),
+        ("0.5", "2", "done"),
+        ("0.3", "100", "done"),
+        ("0.5", "100", "done"),
+    ]
     assert float(rows[2]["cycles_averaged"]) > 90  # the whole run, not the part before the interruption
 
 
@@ -174,8 +225,7 @@ def test_a_map_of_an_older_schema_is_adopted_only_by_the_spec_it_ran(tmp_path):
     stock = tmp_path / "stock.toml"
     stock.write_text(TINY.read_text().replace("[run]", '[run]\nintegrator = "stock"', 1))
     out = tmp_path / "map"
-    args = ["--x", "mu=0.3,0.5", "--y", "average_cycles=2,3", "-o", str(out), "--max-parallel", "1",
-            "--no-progress"]
+    args = ["--x", "mu=0.3,0.5", "--y", "average_cycles=2,3", "-o", str(out), "--max-parallel", "1", "--no-progress"]
     assert cli("map", str(stock), *args).returncode == 0
     # make it look older: no integrator in the points' recorded specs, another schema's hash
     for manifest in out.glob("p*/manifest.json"):
@@ -189,7 +239,7 @@ def test_a_map_of_an_older_schema_is_adopted_only_by_the_spec_it_ran(tmp_path):
     assert fused.returncode == 2 and "holds a map of another spec" in fused.stderr, fused.stderr
     again = cli("map", str(stock), *args)
     assert again.returncode == 0, again.stderr
-    assert read_map(out)["spec_hash"] == record["spec_hash"]       # adopted: today's hash of the stock spec
+    assert read_map(out)["spec_hash"] == record["spec_hash"]  # adopted: today's hash of the stock spec
 
 
 def test_a_one_row_map_runs_and_finds_its_crossing(tmp_path):
@@ -207,8 +257,9 @@ def test_a_one_row_map_runs_and_finds_its_crossing(tmp_path):
     assert (out / "map.png").is_file()
     # the band-width columns are the run's own narrowest and widest band (pattern.json)
     for row in rows:
-        widths = json.loads((out / row["rundir"] / "analysis" / "pattern.json").read_text())[
-            "wall_flow_observable"]["band_widths"]
+        widths = json.loads((out / row["rundir"] / "analysis" / "pattern.json").read_text())["wall_flow_observable"][
+            "band_widths"
+        ]
         cols = sorted(widths, key=int)
         assert float(row["wall_band_uy_both_narrow"]) == pytest.approx(widths[cols[0]]["both"]["mean"])
         assert float(row["wall_band_uy_both_wide"]) == pytest.approx(widths[cols[-1]]["both"]["mean"])

@@ -38,19 +38,41 @@ def field(ux: Field = zero, uy: Field = zero, surface: float = 60.0):
     bed = surface > Y
     count = np.where(bed, COUNT, 0)
     nan = np.where(bed, 1.0, np.nan)
-    data = {"ux": ux(X, Y) * nan, "uy": uy(X, Y) * nan, "ux_sem": SEM * nan, "uy_sem": SEM * nan,
-            "count": count, "packing": np.where(bed, 0.8, 0.0)}
-    return xr.Dataset({k: (("y", "x"), v) for k, v in data.items()}, coords={"x": x, "y": y},
-                      attrs={"cell_cm": CELL, "width_cm": WIDTH, "x_origin_cm": 0.0, "period_s": 0.1,
-                             "cycles_averaged": 200.0})
+    data = {
+        "ux": ux(X, Y) * nan,
+        "uy": uy(X, Y) * nan,
+        "ux_sem": SEM * nan,
+        "uy_sem": SEM * nan,
+        "count": count,
+        "packing": np.where(bed, 0.8, 0.0),
+    }
+    return xr.Dataset(
+        {k: (("y", "x"), v) for k, v in data.items()},
+        coords={"x": x, "y": y},
+        attrs={"cell_cm": CELL, "width_cm": WIDTH, "x_origin_cm": 0.0, "period_s": 0.1, "cycles_averaged": 200.0},
+    )
 
 
-def pattern(n_bulk: int = 0, n_surface: int = 0, left: str = "none", right: str = "none", surface: float = 60.0,
-            rolls: list | None = None, **extra) -> dict:
+def pattern(
+    n_bulk: int = 0,
+    n_surface: int = 0,
+    left: str = "none",
+    right: str = "none",
+    surface: float = 60.0,
+    rolls: list | None = None,
+    **extra,
+) -> dict:
     """A ``pattern.json`` dict with the keys the claims read."""
-    kind = ("coexisting" if n_bulk and n_surface else "bulk" if n_bulk else "surface" if n_surface else "none")
-    return {"pattern": kind, "n_bulk_rolls": n_bulk, "n_surface_rolls": n_surface,
-            "wall_flow": {"left": left, "right": right}, "surface_height": surface, "rolls": rolls or [], **extra}
+    kind = "coexisting" if n_bulk and n_surface else "bulk" if n_bulk else "surface" if n_surface else "none"
+    return {
+        "pattern": kind,
+        "n_bulk_rolls": n_bulk,
+        "n_surface_rolls": n_surface,
+        "wall_flow": {"left": left, "right": right},
+        "surface_height": surface,
+        "rolls": rolls or [],
+        **extra,
+    }
 
 
 def frame(gamma_n: float, pat: dict, ds=None, *, sweep: str = "fig3", seed: int = 1, tag: str = "") -> RunReading:
@@ -60,12 +82,17 @@ def frame(gamma_n: float, pat: dict, ds=None, *, sweep: str = "fig3", seed: int 
     return frame_from(ds, pat, sweep=sweep, point=f"{gamma_n:g}", gamma_n=gamma_n, seed=seed, rundir=rundir)
 
 
-def study(frames: dict[str, list[RunReading]], transitions: dict | None = None, restitution: dict | None = None,
-          outdir: Path = Path("/synthetic")) -> Reproduction:
+def study(
+    frames: dict[str, list[RunReading]],
+    transitions: dict | None = None,
+    restitution: dict | None = None,
+    outdir: Path = Path("/synthetic"),
+) -> Reproduction:
     """A :class:`Reproduction` of the given frames and files' contents."""
     full = {"fig2": [], "fig3": [], "seeds": [], **frames}
-    return Reproduction(outdir, {"mode": "quick", "seeds": 1}, full, {k: [] for k in full}, transitions or {},
-                        restitution)
+    return Reproduction(
+        outdir, {"mode": "quick", "seeds": 1}, full, {k: [] for k in full}, transitions or {}, restitution
+    )
 
 
 # --------------------------------------------------------------------------------------------- the sections
@@ -73,11 +100,13 @@ def study(frames: dict[str, list[RunReading]], transitions: dict | None = None, 
 
 def _steps(levels: list[tuple[float, float]]) -> Field:
     """u(y) piecewise constant: ``(y_top, value)`` pairs from the floor up (the last one holds above)."""
+
     def u(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         out = np.full_like(y, levels[-1][1])
         for top, value in reversed(levels):
             out = np.where(y < top, value, out)
         return out
+
     return u
 
 
@@ -132,20 +161,27 @@ def frames_of(bottom: dict) -> RunReading:
 # ----------------------------------------------------------------------------------------- per-run rules
 
 
-@pytest.mark.parametrize(("pat", "expected"), [
-    (pattern(2, 0, "down", "down"), AGREES),
-    (pattern(0, 2, "up", "up"), DISAGREES),      # the rolls measured here: rising at both walls
-    (pattern(2, 0, "up", "none"), DISAGREES),
-    (pattern(2, 0, "down", "none"), INCONCLUSIVE),
-    (pattern(2, 2, "down", "down"), INCONCLUSIVE),
-])
+@pytest.mark.parametrize(
+    ("pat", "expected"),
+    [
+        (pattern(2, 0, "down", "down"), AGREES),
+        (pattern(0, 2, "up", "up"), DISAGREES),  # the rolls measured here: rising at both walls
+        (pattern(2, 0, "up", "none"), DISAGREES),
+        (pattern(2, 0, "down", "none"), INCONCLUSIVE),
+        (pattern(2, 2, "down", "down"), INCONCLUSIVE),
+    ],
+)
 def test_high_damping_run(pat: dict, expected: str) -> None:
     assert claims.high_damping_run(frame(1e4, pat)) == expected
 
 
 def _roll(kind: str, side: str, y: float) -> dict:
-    return {"kind": kind, "side": side, "centre": [25.0 if side == "left" else 75.0, y],
-            "sense": "ccw" if (kind == "bulk") == (side == "left") else "cw"}
+    return {
+        "kind": kind,
+        "side": side,
+        "centre": [25.0 if side == "left" else 75.0, y],
+        "sense": "ccw" if (kind == "bulk") == (side == "left") else "cw",
+    }
 
 
 def test_coexisting_and_low_damping_runs() -> None:
@@ -180,8 +216,9 @@ def test_transition_verdicts() -> None:
     # a wide bracket reaching into [1000, 4000] agrees
     assert transition_verdict({**found, "between": [1e4, 900.0]}, 2000.0, sampled) == AGREES
     assert transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, sampled) == DISAGREES
-    assert transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, [3000.0, 50.0]) == \
-        INCONCLUSIVE  # the sweep does not reach twice the paper's value
+    assert (
+        transition_verdict({"status": "already_at_highest_gamma_n"}, 2000.0, [3000.0, 50.0]) == INCONCLUSIVE
+    )  # the sweep does not reach twice the paper's value
     assert transition_verdict({"status": "not_found"}, 200.0, sampled) == DISAGREES
     assert transition_verdict({"status": "not_found"}, 200.0, [1e4, 500.0]) == INCONCLUSIVE
     assert transition_verdict(None, 200.0, sampled) == INCONCLUSIVE
@@ -196,8 +233,13 @@ def _fig3_study(surface_from: float, json_between: list[float] | None) -> Reprod
     frames = [frame(g, pattern(), field(ux=SURFACE_ROLLS if g <= surface_from else BULK_ONLY)) for g in GAMMAS]
     trans = None
     if json_between is not None:
-        trans = {"surface_rolls_appear": {"status": "found", "between": json_between,
-                                          "gamma_n": float(np.sqrt(json_between[0] * json_between[1]))}}
+        trans = {
+            "surface_rolls_appear": {
+                "status": "found",
+                "between": json_between,
+                "gamma_n": float(np.sqrt(json_between[0] * json_between[1])),
+            }
+        }
     return study({"fig3": frames}, transitions={"fig3": trans} if trans else {})
 
 
@@ -220,8 +262,15 @@ def test_wall_flow_claim_from_transitions_and_sections() -> None:
         return np.where(x < 20, -3.0, 1.0)
 
     frames = [frame(g, pattern(), field(uy=down if g >= 300 else zero)) for g in GAMMAS]
-    trans = {"fig3": {"downward_wall_flow_vanishes": {"status": "found", "between": [300.0, 100.0],
-                                                      "gamma_n": float(np.sqrt(3e4))}}}
+    trans = {
+        "fig3": {
+            "downward_wall_flow_vanishes": {
+                "status": "found",
+                "between": [300.0, 100.0],
+                "gamma_n": float(np.sqrt(3e4)),
+            }
+        }
+    }
     assert _claim("wall_flow").judge(study({"fig3": frames}, trans)).verdict == AGREES
     rising = [frame(g, pattern(), field(uy=lambda x, y: 2.0 + 0 * x)) for g in GAMMAS]
     trans = {"fig3": {"downward_wall_flow_vanishes": {"status": "already_at_highest_gamma_n"}}}
@@ -232,11 +281,11 @@ def test_wall_flow_claim_from_transitions_and_sections() -> None:
 def test_seeds_that_differ_make_a_transition_inconclusive() -> None:
     s = _fig3_study(1000.0, [3000.0, 1000.0])
     s.frames["seeds"] = [frame(g, pattern(), sweep="seeds", seed=2) for g in (1e4, 2000.0, 200.0, 50.0)]
-    s.transitions["seed-2"] = {"surface_rolls_appear": {"status": "found", "between": [1e4, 2000.0],
-                                                        "gamma_n": float(np.sqrt(2e7))}}
+    s.transitions["seed-2"] = {
+        "surface_rolls_appear": {"status": "found", "between": [1e4, 2000.0], "gamma_n": float(np.sqrt(2e7))}
+    }
     assert _claim("surface_rolls").judge(s).verdict == AGREES
-    s.transitions["seed-2"]["surface_rolls_appear"] = {"status": "found", "between": [200.0, 50.0],
-                                                       "gamma_n": 100.0}
+    s.transitions["seed-2"]["surface_rolls_appear"] = {"status": "found", "between": [200.0, 50.0], "gamma_n": 100.0}
     assert _claim("surface_rolls").judge(s).verdict == INCONCLUSIVE
 
 
@@ -292,12 +341,15 @@ def test_coexistence_low_damping_bottom_and_surface_claims() -> None:
     assert _claim("bottom_layer").judge(study({"fig3": runs[:1]})).verdict == DISAGREES
 
     surf = _claim("free_surface").judge
-    assert surf(study({"fig3": [frame(1e4, pattern(surface=58.0)), frame(50.0, pattern(surface=63.0))]})).verdict \
-        == AGREES
+    assert (
+        surf(study({"fig3": [frame(1e4, pattern(surface=58.0)), frame(50.0, pattern(surface=63.0))]})).verdict == AGREES
+    )
     v = surf(study({"fig3": [frame(1e4, pattern(surface=44.0, surface_heights={"tenth_bulk_packing": 59.0}))]}))
     assert v.verdict == DISAGREES and "tenth bulk packing: 59.0 … 59.0 (≈ 60)" in v.value
-    assert surf(study({"fig3": [frame(1e4, pattern(surface=44.0)), frame(50, pattern(surface=60.0))]})).verdict \
+    assert (
+        surf(study({"fig3": [frame(1e4, pattern(surface=44.0)), frame(50, pattern(surface=60.0))]})).verdict
         == INCONCLUSIVE
+    )
 
 
 def test_every_claim_has_a_rule_and_a_unique_name() -> None:

@@ -106,7 +106,7 @@ def test_report_files_and_html_images_decode(repro: dict) -> None:
         assert img.size[0] > 100 and img.size[1] > 100
     for rel in linked:
         assert (root / rel).is_file()
-    assert "<img src=\"figures/" not in html and "http" not in "".join(re.findall(r'src="([^"]{0,20})', html))
+    assert '<img src="figures/' not in html and "http" not in "".join(re.findall(r'src="([^"]{0,20})', html))
     verdicts = json.loads((root / "verdicts.json").read_text())
     assert {c["verdict"] for c in verdicts["claims"]} <= {"agrees", "disagrees", "inconclusive"}
     assert len(verdicts["claims"]) >= 9
@@ -123,8 +123,13 @@ def test_report_numbers_follow_pattern_json_and_transitions_json(repro: dict) ->
     saved = pattern_file.read_text(), trans_file.read_text()
     try:
         pat = json.loads(saved[0])
-        pat.update(n_bulk_rolls=2, n_surface_rolls=0, pattern="bulk", wall_flow={"left": "down", "right": "down"},
-                   surface_height=61.5)
+        pat.update(
+            n_bulk_rolls=2,
+            n_surface_rolls=0,
+            pattern="bulk",
+            wall_flow={"left": "down", "right": "down"},
+            surface_height=61.5,
+        )
         pattern_file.write_text(json.dumps(pat))
         trans = json.loads(saved[1])
         trans["surface_rolls_appear"] = {"status": "found", "gamma_n": 1581.14, "between": [2500.0, 1000.0]}
@@ -184,9 +189,20 @@ def test_quick_and_full_never_mix(repro: dict, tmp_path: Path, capsys: pytest.Ca
 def test_make_demo_runs_reproduce_quick_on_the_tiny_spec(repro: dict) -> None:
     """``make demo``'s command is the fixture's; on the finished folder it only rewrites the report."""
     root = repro["root"]
-    dry = subprocess.run(["make", "--no-print-directory", "-n", "demo", f"BIN={SHAKERDECK.parent}",
-                          f"DEMO_ARGS=--spec {TINY} -o {root} --no-progress"],
-                         cwd=REPO, capture_output=True, text=True, check=True)
+    dry = subprocess.run(
+        [
+            "make",
+            "--no-print-directory",
+            "-n",
+            "demo",
+            f"BIN={SHAKERDECK.parent}",
+            f"DEMO_ARGS=--spec {TINY} -o {root} --no-progress",
+        ],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     command = dry.stdout.strip().splitlines()[-1]
     assert command.startswith(f"{SHAKERDECK} reproduce --quick ")
     before = _dump_mtimes(root)
@@ -205,7 +221,7 @@ def test_a_folder_made_before_new_spec_fields_continues(repro: dict) -> None:
     record["spec_hash"] = "sha256:" + "0" * 64
     (root / "reproduction.json").write_text(json.dumps(record))
     spec_toml = root / "spec.toml"
-    spec_toml.write_text(re.sub(r'(?m)^upper = .*\n', "", spec_toml.read_text()))
+    spec_toml.write_text(re.sub(r"(?m)^upper = .*\n", "", spec_toml.read_text()))
     for sweep in ("fig2", "fig3", "seeds"):
         data = json.loads((root / sweep / "sweep.json").read_text())
         data["spec_hash"] = "sha256:" + "1" * 64
@@ -243,8 +259,13 @@ def test_report_html_in_a_real_browser(repro: dict, tmp_path: Path) -> None:
 def test_reports_name_paths_relative_to_their_folder(repro: dict) -> None:
     """No absolute path of the machine in the report, the verdicts or the sweep's map files."""
     root = repro["root"]
-    for name in ("report.md", "report.html", "verdicts.json", "fig3/analysis/sweep.csv",
-                 "fig3/analysis/transitions.json"):
+    for name in (
+        "report.md",
+        "report.html",
+        "verdicts.json",
+        "fig3/analysis/sweep.csv",
+        "fig3/analysis/transitions.json",
+    ):
         text = (root / name).read_text()
         for absolute in (root.parent, REPO):  # as an absolute path, not inside a relative one (../../work/...)
             assert not re.search(rf"(?<![\w.]){re.escape(str(absolute))}", text), (name, absolute)

@@ -19,14 +19,14 @@ pytestmark = pytest.mark.integration
 REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "examples" / "tiny.toml"
 
-SBATCH = r'''#!{python}
+SBATCH = r"""#!{python}
 import json, pathlib, sys
 log = pathlib.Path({log!r})
 calls = json.loads(log.read_text()) if log.exists() else []
 calls.append(sys.argv[1:])
 log.write_text(json.dumps(calls))
 print(1000 + len(calls))
-'''
+"""
 QUIET = "#!/bin/sh\nexit 0\n"  # squeue, sacct, scontrol: the jobs are unknown to them
 
 
@@ -44,11 +44,27 @@ def fake_slurm(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return log
 
 
-def test_arrays_then_one_report_job_afterok(fake_slurm: Path, tmp_path: Path,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_arrays_then_one_report_job_afterok(
+    fake_slurm: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     root = tmp_path / "repro"
-    args = ["reproduce", "--quick", "--spec", str(TINY), "--seeds", "1", "-o", str(root), "--scheduler", "slurm",
-            "--partition", "short", "--time", "30", "--no-progress"]
+    args = [
+        "reproduce",
+        "--quick",
+        "--spec",
+        str(TINY),
+        "--seeds",
+        "1",
+        "-o",
+        str(root),
+        "--scheduler",
+        "slurm",
+        "--partition",
+        "short",
+        "--time",
+        "30",
+        "--no-progress",
+    ]
     assert main(args) == 0
     printed = capsys.readouterr().out
     calls = json.loads(fake_slurm.read_text())

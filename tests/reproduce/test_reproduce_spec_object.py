@@ -31,11 +31,12 @@ def test_a_spec_no_file_holds_is_the_folders_source_toml(tmp_path: Path) -> None
     spec = load_spec(TINY).with_overrides(mu=0.3, average_cycles=50)
     sweeps, _, record = prepare(root, QUICK, spec, None, 1, progress=False)
     assert record["spec_source"] == str(root / SOURCE_FILE)
-    assert load_spec(root / SOURCE_FILE) == spec   # as given, before the quick mode's caps
+    assert load_spec(root / SOURCE_FILE) == spec  # as given, before the quick mode's caps
     as_run = load_spec(root / SPEC_FILE)
     assert as_run.run.average_cycles == min(50, QUICK.caps["average_cycles"]) and as_run.material.mu == 0.3
-    assert {json.loads((s.path / "sweep.json").read_text())["spec_path"] for s in sweeps.values()} == \
-        {str(root / SPEC_FILE)}
+    assert {json.loads((s.path / "sweep.json").read_text())["spec_path"] for s in sweeps.values()} == {
+        str(root / SPEC_FILE)
+    }
     # a rerun without a spec continues with the folder's own; another spec is refused
     again, _, _ = prepare(root, QUICK, None, None, 1, progress=False)
     assert {n: s.points for n, s in again.items()} == {n: s.points for n, s in sweeps.items()}

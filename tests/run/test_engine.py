@@ -73,8 +73,11 @@ def test_generated_deck_runs_serial_and_no_grain_leaves(tmp_path: Path) -> None:
     assert (out.state, out.exit_code) == ("done", 0)
     status = read_status(rundir)
     assert status["state"] == "done" and status["reason"] is None
-    assert status["steps_done"] == status["total_steps"] == (
-        m["derived"]["settle_steps"] + m["derived"]["transient_steps"] + m["derived"]["average_steps"])
+    assert (
+        status["steps_done"]
+        == status["total_steps"]
+        == (m["derived"]["settle_steps"] + m["derived"]["transient_steps"] + m["derived"]["average_steps"])
+    )
     assert status["cycles_done"] == m["spec"]["run"]["transient_cycles"] + m["spec"]["run"]["average_cycles"]
     # shaken at the paper's amplitude (A = 4, f = 10): nothing escapes, nothing is lost
     assert m["drive"]["amplitude"] == 4.0 and m["drive"]["frequency"] == 10.0
@@ -111,7 +114,7 @@ def test_done_run_refuses_plain_rerun_unless_forced(tmp_path: Path, capsys: pyte
     assert run_rundir(rundir, progress=False).state == "done"
     assert main(["run", str(rundir), "--no-progress"]) == 2
     assert "--force" in capsys.readouterr().err
-    assert main(["run", str(rundir), "--no-progress", "--resume"]) == 0   # nothing to resume
+    assert main(["run", str(rundir), "--no-progress", "--resume"]) == 0  # nothing to resume
     assert main(["run", str(rundir), "--no-progress", "--force"]) == 0
     assert read_status(rundir)["state"] == "done"
 
@@ -190,8 +193,12 @@ def test_grain_through_the_lid_is_explained(tmp_path: Path) -> None:
     text = (rundir / "initial.data").read_text().split("Atoms # sphere")[1].split("\n\n")[1]
     grains = sorted((float(c[5]), int(c[0])) for c in (ln.split() for ln in text.splitlines()) if c[1] == "1")
     (_, top), (_, second) = grains[-1], grains[-2]
-    _break_deck(rundir, "group           grains type 1", f"group           grains type 1\n"
-                f"set             atom {top} vy {4.8 * v_pass!r}\nset             atom {second} vy {1.2 * v_pass!r}")
+    _break_deck(
+        rundir,
+        "group           grains type 1",
+        f"group           grains type 1\n"
+        f"set             atom {top} vy {4.8 * v_pass!r}\nset             atom {second} vy {1.2 * v_pass!r}",
+    )
     assert main(["run", str(rundir), "--no-progress"]) == 1
     reason = read_status(rundir)["reason"]
     n_atoms = m["container"]["n_grains"] + m["container"]["n_wall_particles"]
@@ -229,8 +236,13 @@ def test_bad_command_fails_with_lammps_message(tmp_path: Path, np_: int) -> None
 
 
 def _start_cli(*args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-m", "shakerdeck", "run", *args, "--no-progress"], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "shakerdeck", "run", *args, "--no-progress"],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _wait_for(cond, timeout: float = 60.0) -> None:
@@ -251,7 +263,7 @@ def test_sigint_cancels_cleanly_and_resume_finishes(tmp_path: Path) -> None:
     status = read_status(rundir)
     assert status["state"] == "cancelled" and "SIGINT" in status["reason"]
     assert "--resume" in err
-    assert main(["run", str(rundir), "--no-progress"]) == 2          # refuses: interrupted, not done
+    assert main(["run", str(rundir), "--no-progress"]) == 2  # refuses: interrupted, not done
     assert main(["run", str(rundir), "--no-progress", "--resume"]) == 0
     m = manifest(rundir)
     assert dump_steps(rundir / m["dump"]["file"]) == expected_dump_steps(m)
@@ -266,7 +278,7 @@ def test_sigterm_stops_mpi_ranks_and_cancels(tmp_path: Path) -> None:
     assert proc.returncode == 130, err
     assert read_status(rundir)["state"] == "cancelled"
 
-    _wait_for(lambda: not _engine_processes(rundir), timeout=20)   # no orphaned rank keeps running
+    _wait_for(lambda: not _engine_processes(rundir), timeout=20)  # no orphaned rank keeps running
 
 
 def _engine_processes(rundir: Path) -> list[int]:
@@ -285,10 +297,15 @@ def _engine_processes(rundir: Path) -> list[int]:
 
 def test_concurrent_run_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from shakerdeck.rundir.status import run_lock
+
     rundir = tiny(tmp_path)
     with run_lock(rundir):
-        code = subprocess.run([sys.executable, "-m", "shakerdeck", "run", str(rundir), "--no-progress"],
-                              cwd=ROOT, capture_output=True, text=True)
+        code = subprocess.run(
+            [sys.executable, "-m", "shakerdeck", "run", str(rundir), "--no-progress"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+        )
     assert code.returncode == 2 and "being run right now" in code.stderr
     assert read_status(rundir)["state"] == "generated"
 
@@ -322,22 +339,27 @@ KILLER = textwrap.dedent("""
 
 @pytest.mark.parametrize("dump_format", ["binary", "text"])
 def test_resume_after_kill9_is_bit_identical(tmp_path: Path, dump_format: str) -> None:
-    ref = tiny(tmp_path, "ref", average_cycles=40,   # the kill lands after 2 of them: ample margin, also on a
-               dump_format=dump_format)              # fast build (12 finished within the killer's old 50 ms)
+    ref = tiny(
+        tmp_path,
+        "ref",
+        average_cycles=40,  # the kill lands after 2 of them: ample margin, also on a
+        dump_format=dump_format,
+    )  # fast build (12 finished within the killer's old 50 ms)
     assert manifest(ref)["dump"]["file"].endswith({"binary": ".bin", "text": ".txt"}[dump_format])
     killed = tmp_path / "killed"
     shutil.copytree(ref, killed)
     assert run_rundir(ref, progress=False).state == "done"
 
     spc = manifest(ref)["derived"]["steps_per_cycle"]
-    proc = subprocess.run([sys.executable, "-c", KILLER, str(killed), str(spc)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", KILLER, str(killed), str(spc)], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == -signal.SIGKILL, proc.stdout + proc.stderr
     status = read_status(killed)
-    assert status["state"] == "running"                 # what kill -9 leaves behind
+    assert status["state"] == "running"  # what kill -9 leaves behind
     point = list_restarts(killed)[-1]
     assert point.run_index == 2 and point.offset < manifest(ref)["derived"]["average_steps"]
-    assert main(["run", str(killed), "--no-progress"]) == 2   # stale "running": resume or force
+    assert main(["run", str(killed), "--no-progress"]) == 2  # stale "running": resume or force
 
     assert main(["run", str(killed), "--no-progress", "--resume"]) == 0
     assert read_status(killed)["state"] == "done"
@@ -363,14 +385,15 @@ def test_resume_actions_skip_finished_work(tmp_path: Path) -> None:
     assert texts.count(f"read_restart restart/{point.file.name}") == 1
     assert not any(t.startswith(("read_data", "set ", "velocity")) for t in texts)
     chunks = [a for a in acts if not isinstance(a, str)]
-    assert {c.run_index for c in chunks} == {1, 2}          # the settle run is skipped
+    assert {c.run_index for c in chunks} == {1, 2}  # the settle run is skipped
     assert sum(c.nsteps for c in chunks) == plan.runs[1].nsteps + plan.runs[2].nsteps
 
 
 def test_plan_inlines_includes_and_resolves_variables(tmp_path: Path) -> None:
     (tmp_path / "phase.in").write_text("variable n equal 2*${half}\nrun ${n}\n")
-    (tmp_path / "in.lammps").write_text("variable half equal 150\n# shakerdeck:phase settle\n"
-                                        "include phase.in\nrun &\n  50 # fifty\n")
+    (tmp_path / "in.lammps").write_text(
+        "variable half equal 150\n# shakerdeck:phase settle\ninclude phase.in\nrun &\n  50 # fifty\n"
+    )
     plan = read_plan(tmp_path / "in.lammps")
     assert [(r.nsteps, r.phase) for r in plan.runs] == [(300, "settle"), (50, "settle")]
     acts = build_actions(plan, Settings(chunk_steps=100), None)
@@ -384,8 +407,10 @@ def test_plan_inlines_includes_and_resolves_variables(tmp_path: Path) -> None:
 
 def _frame(step: int, ids: list[int]) -> str:
     rows = "".join(f"{i} 1 {i}.0 0 0\n" for i in ids)
-    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(ids)}\nITEM: BOX BOUNDS ff ff pp\n"
-            f"0 1\n0 1\n0 1\nITEM: ATOMS id type x y z\n{rows}")
+    return (
+        f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(ids)}\nITEM: BOX BOUNDS ff ff pp\n"
+        f"0 1\n0 1\n0 1\nITEM: ATOMS id type x y z\n{rows}"
+    )
 
 
 def test_trim_and_dedupe_dump(tmp_path: Path) -> None:
@@ -413,7 +438,7 @@ def test_trim_and_dedupe_binary_dump(tmp_path: Path) -> None:
     """The binary twin of the text case above, checked with the tests' own parse of the layout."""
     path = tmp_path / "d.bin"
     full = [_bin_frame(0, [1, 2]), _bin_frame(10, [1, 2]), _bin_frame(20, [1, 2])]
-    for cut in (3, 40, len(_bin_frame(30, [1])) - 1):   # the kill landed in the marker, the header, the values
+    for cut in (3, 40, len(_bin_frame(30, [1])) - 1):  # the kill landed in the marker, the header, the values
         path.write_bytes(b"".join(full) + _bin_frame(30, [1])[:cut])
         assert trim_dump(path, 10) == 2
         assert path.read_bytes() == b"".join(full[:2]) and dump_steps(path) == [0, 10]

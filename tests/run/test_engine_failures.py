@@ -33,8 +33,9 @@ def _bug(*_: object, **__: object) -> None:
 
 
 @pytest.mark.parametrize("np_", [1, 2])
-def test_shakerdeck_bug_propagates_and_marks_run_failed(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                        np_: int) -> None:
+def test_shakerdeck_bug_propagates_and_marks_run_failed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, np_: int
+) -> None:
     rundir = tiny(tmp_path)
     monkeypatch.setattr(DRIVER_MODULES[np_], "record_restart", _bug)
     with pytest.raises(TypeError, match="injected bug"):
@@ -57,8 +58,9 @@ def test_bug_in_progress_reporting_propagates(tmp_path: Path, monkeypatch: pytes
     assert read_status(rundir)["state"] == "failed"
 
 
-def test_os_error_is_a_failed_run_with_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                capsys: pytest.CaptureFixture[str]) -> None:
+def test_os_error_is_a_failed_run_with_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     rundir = tiny(tmp_path)
 
     def disk_full(*_: object, **__: object) -> None:
@@ -78,7 +80,7 @@ def test_lammps_error_type_is_what_the_wheel_raises(tmp_path: Path) -> None:
     try:
         with pytest.raises(inprocess.EngineError, match=r"^ERROR: Unknown command: bogus_command"):
             session.command("bogus_command 1 2")
-        with pytest.raises(KeyError), session.guard():   # not LAMMPS's: left alone
+        with pytest.raises(KeyError), session.guard():  # not LAMMPS's: left alone
             raise KeyError("x")
     finally:
         session.close()
@@ -110,15 +112,15 @@ def test_stock_deck_runs_without_the_plugin(tmp_path: Path, monkeypatch: pytest.
 
 
 @pytest.mark.parametrize("np_", [1, 2])
-def test_plugin_deck_without_the_plugin_is_a_user_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                        capsys: pytest.CaptureFixture[str], np_: int) -> None:
+def test_plugin_deck_without_the_plugin_is_a_user_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], np_: int
+) -> None:
     rundir = tiny(tmp_path)
     deck = rundir / "in.lammps"
     lines = deck.read_text().splitlines(keepends=True)
-    deck.write_text("".join(ln for ln in lines if not ln.startswith("plugin load")))   # relies on the path
+    deck.write_text("".join(ln for ln in lines if not ln.startswith("plugin load")))  # relies on the path
     monkeypatch.setenv(PLUGIN_ENV, str(tmp_path / "missing.so"))
     assert main(["run", str(rundir), "--np", str(np_), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "plugin not found" in err[0] and "make dev" in err[0]
     assert read_status(rundir)["state"] == "failed"
-

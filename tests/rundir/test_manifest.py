@@ -44,8 +44,8 @@ def test_a_generated_manifest_round_trips_and_its_facts_are_typed(rundir):
     assert m.walls is not None and m.walls["flat"] is not None and m.bed_height == raw["derived"]["bed_height_estimate"]
     assert m.width == 20.0 and m.deck_file == "in.lammps" and m.data_file == "initial.data"
     assert m.recorded_spec().to_dict() == load_spec(TINY).to_dict()
-    assert dict(m) == raw and m["seed"] == 7           # a read-only mapping of the file's object
-    assert read_manifest(rundir) == raw                 # the raw object, for tools that edit it
+    assert dict(m) == raw and m["seed"] == 7  # a read-only mapping of the file's object
+    assert read_manifest(rundir) == raw  # the raw object, for tools that edit it
 
 
 def test_a_study_reference_point_has_its_engine_from_generate(tmp_path):
@@ -59,7 +59,7 @@ VOLATILE = ("created", "versions", "shakerdeck_version", "manifest_schema")
 
 
 def _spec(name: str):
-    if name == "tiny-particles":   # no flat walls: schema 1's ``walls.flat`` is null
+    if name == "tiny-particles":  # no flat walls: schema 1's ``walls.flat`` is null
         return with_overrides(load_spec(TINY), {"walls.upper": "particles"})
     return load_spec(EXAMPLES / f"{name}.toml")
 
@@ -87,8 +87,10 @@ def _leaves(obj, path=""):
 #: what schema 1 stored more than once (γ_n and B, the time step, the phase steps, the drive, the container's
 #: sizes, the walls' and the slab's spec keys, the dump's interval): name -> the leaves that held it
 CONSOLIDATED = {
-    "gamma_n": ("spec.material.gamma_n", "physics.gamma_n"), "B": ("derived.B", "physics.B"),
-    "timestep": ("derived.timestep", "timestep"), "dimension": ("spec.system.dimension", "dimension"),
+    "gamma_n": ("spec.material.gamma_n", "physics.gamma_n"),
+    "B": ("derived.B", "physics.B"),
+    "timestep": ("derived.timestep", "timestep"),
+    "dimension": ("spec.system.dimension", "dimension"),
     "steps_per_cycle": ("derived.steps_per_cycle", "phases.steps_per_cycle"),
     "settle_steps": ("derived.settle_steps", "phases.settle_steps"),
     "average_steps": ("derived.average_steps", "phases.average_steps"),
@@ -100,9 +102,11 @@ CONSOLIDATED = {
     "wall_height": ("derived.wall_height", "container.wall_height", "walls.height", "container.inner_faces.lid"),
     "width": ("spec.system.width", "container.width", "container.inner_faces.right"),
     "bed_height": ("derived.bed_height_estimate", "walls.bed_height"),
-    "dump_every": ("derived.dump_every_steps", "dump.every_steps"), "frames": ("derived.n_dump_frames", "dump.frames"),
+    "dump_every": ("derived.dump_every_steps", "dump.every_steps"),
+    "frames": ("derived.n_dump_frames", "dump.frames"),
     "restart_every": ("derived.restart_every_steps", "restart.every_steps"),
-    "walls_side": ("spec.walls.side", "walls.side"), "mu": ("spec.material.mu", "physics.mu"),
+    "walls_side": ("spec.walls.side", "walls.side"),
+    "mu": ("spec.material.mu", "physics.mu"),
     "version": ("versions.shakerdeck", "shakerdeck_version"),
 }
 
@@ -116,10 +120,23 @@ def test_a_fresh_manifest_stores_each_consolidated_fact_once(example):
         assert home in leaves, (name, fact, home)
         assert not [c for c in copies if c in leaves], (name, fact)
     # by value: no leaf outside its home holds γ_n, B, the time step, the steps per cycle or the phase steps
-    for key in ("spec.material.gamma_n", "derived.B", "derived.timestep", "derived.steps_per_cycle",
-                "derived.average_steps", "derived.average_start_step", "derived.n_dump_frames"):
-        same = [p for p, v in leaves.items() if p != key and not isinstance(v, bool) and isinstance(v, float | int)
-                and math.isclose(v, leaves[key], rel_tol=1e-12)]
+    for key in (
+        "spec.material.gamma_n",
+        "derived.B",
+        "derived.timestep",
+        "derived.steps_per_cycle",
+        "derived.average_steps",
+        "derived.average_start_step",
+        "derived.n_dump_frames",
+    ):
+        same = [
+            p
+            for p, v in leaves.items()
+            if p != key
+            and not isinstance(v, bool)
+            and isinstance(v, float | int)
+            and math.isclose(v, leaves[key], rel_tol=1e-12)
+        ]
         assert not [p for p in same if not p.startswith(("spec.", "derived."))], (name, key, same)
     # the blocks schema 1 held only as copies are gone
     assert not {"physics", "timestep", "phases", "dimension", "shakerdeck_version"} & set(raw)
@@ -134,38 +151,95 @@ def _layout1_of(raw: dict) -> dict:
     s, m, dr, r, w = spec["system"], spec["material"], spec["drive"], spec["run"], spec["walls"]
     old = {k: v for k, v in raw.items() if k != "manifest_schema"}
     old["shakerdeck_version"] = raw["versions"]["shakerdeck"]
-    old["physics"] = {"y_reduced": m["y_reduced"], "B": d["B"], "gamma_n": m["gamma_n"], "gamma_s": m["gamma_s"],
-                      "mu": m["mu"], "limit_damping": m["limit_damping"], "wall_mass": m["wall_mass"],
-                      "mass_model": s["mass_model"], "density": s["density"], "gravity": s["gravity"],
-                      "dimension": s["dimension"], "amplitude": dr["amplitude"], "frequency": dr["frequency"],
-                      "rotation": m["rotation"], "torque": m["torque"]}
-    old["drive"] = {"amplitude": dr["amplitude"], "frequency": dr["frequency"], "period": d["period"],
-                    "axis": raw["drive"]["axis"], "phase_origin_step": d["shake_start_step"]}
+    old["physics"] = {
+        "y_reduced": m["y_reduced"],
+        "B": d["B"],
+        "gamma_n": m["gamma_n"],
+        "gamma_s": m["gamma_s"],
+        "mu": m["mu"],
+        "limit_damping": m["limit_damping"],
+        "wall_mass": m["wall_mass"],
+        "mass_model": s["mass_model"],
+        "density": s["density"],
+        "gravity": s["gravity"],
+        "dimension": s["dimension"],
+        "amplitude": dr["amplitude"],
+        "frequency": dr["frequency"],
+        "rotation": m["rotation"],
+        "torque": m["torque"],
+    }
+    old["drive"] = {
+        "amplitude": dr["amplitude"],
+        "frequency": dr["frequency"],
+        "period": d["period"],
+        "axis": raw["drive"]["axis"],
+        "phase_origin_step": d["shake_start_step"],
+    }
     old["dimension"] = s["dimension"]
     faces = {"left": 0.0, "right": s["width"], "bottom": 0.0, "lid": d["wall_height"]}
     if s["dimension"] == 3 and w["front"] != "periodic":
         faces.update(front=0.0, back=d["depth"])
-    old["container"] = {"width": s["width"], "wall_height": d["wall_height"],
-                        "n_grains": d.get("n_grains_slab", s["n_grains"]),
-                        "n_wall_particles": raw["container"]["n_wall_particles"], "inner_faces": faces}
-    old["walls"] = {**{k: w[k] for k in ("side", "bottom", "side_radius", "bottom_radius", "upper")},
-                    **raw["walls"], "height": d["wall_height"], "bed_height": d["bed_height_estimate"]}
+    old["container"] = {
+        "width": s["width"],
+        "wall_height": d["wall_height"],
+        "n_grains": d.get("n_grains_slab", s["n_grains"]),
+        "n_wall_particles": raw["container"]["n_wall_particles"],
+        "inner_faces": faces,
+    }
+    old["walls"] = {
+        **{k: w[k] for k in ("side", "bottom", "side_radius", "bottom_radius", "upper")},
+        **raw["walls"],
+        "height": d["wall_height"],
+        "bed_height": d["bed_height_estimate"],
+    }
     if "slab" in raw:
         old["slab"] = {**raw["slab"], "depth": d["depth"], "front": w["front"], "n_grains_per": s["n_grains_per"]}
     old["timestep"] = d["timestep"]
-    old["phases"] = {"settle_steps": d["settle_steps"], "transient_cycles": r["transient_cycles"],
-                     "average_cycles": r["average_cycles"], "shake_start_step": d["shake_start_step"],
-                     "transient_steps": d["transient_steps"], "average_steps": d["average_steps"],
-                     "average_start_step": d["average_start_step"], "steps_per_cycle": d["steps_per_cycle"]}
+    old["phases"] = {
+        "settle_steps": d["settle_steps"],
+        "transient_cycles": r["transient_cycles"],
+        "average_cycles": r["average_cycles"],
+        "shake_start_step": d["shake_start_step"],
+        "transient_steps": d["transient_steps"],
+        "average_steps": d["average_steps"],
+        "average_start_step": d["average_start_step"],
+        "steps_per_cycle": d["steps_per_cycle"],
+    }
     old["dump"] = {**raw["dump"], "every_steps": d["dump_every_steps"], "frames": d["n_dump_frames"]}
     old["restart"] = {**raw["restart"], "every_steps": d["restart_every_steps"]}
     return old
 
 
-ACCESSORS = ("gamma_n", "timestep", "steps_per_cycle", "width", "dimension", "bed_height", "depth", "slab_front",
-             "deck_file", "data_file", "seed", "walls_seed", "engine", "model", "template_hash", "phases", "drive",
-             "dump", "movie_dump", "types", "container", "files", "physics", "walls", "slab", "spec", "derived",
-             "shakerdeck_version")
+ACCESSORS = (
+    "gamma_n",
+    "timestep",
+    "steps_per_cycle",
+    "width",
+    "dimension",
+    "bed_height",
+    "depth",
+    "slab_front",
+    "deck_file",
+    "data_file",
+    "seed",
+    "walls_seed",
+    "engine",
+    "model",
+    "template_hash",
+    "phases",
+    "drive",
+    "dump",
+    "movie_dump",
+    "types",
+    "container",
+    "files",
+    "physics",
+    "walls",
+    "slab",
+    "spec",
+    "derived",
+    "shakerdeck_version",
+)
 
 
 def test_the_older_layout_of_the_same_spec_gives_the_same_values(example):
@@ -175,7 +249,7 @@ def test_the_older_layout_of_the_same_spec_gives_the_same_values(example):
     assert new.schema == 2 and old.schema == 1
     for accessor in ACCESSORS:
         assert getattr(old, accessor) == getattr(new, accessor), (name, accessor)
-    assert old.provenance() == new.provenance()   # what the analysis records: the same for both layouts
+    assert old.provenance() == new.provenance()  # what the analysis records: the same for both layouts
     assert new.as_layout1() == old.to_json()
     assert old.recorded_spec().to_dict() == new.recorded_spec().to_dict()
 
@@ -205,8 +279,12 @@ def test_the_old_writers_files_have_the_shape_the_reader_rebuilds(old_writer_exa
 
 
 def test_an_older_layout_reads_through_the_fallbacks():
-    legacy = {"seed": 3, "spec": {"material": {"gamma_n": 500.0}, "system": {"width": 30.0}},
-              "derived": {"timestep": 2e-5, "steps_per_cycle": 5000}, "phases": {"shake_start_step": 10}}
+    legacy = {
+        "seed": 3,
+        "spec": {"material": {"gamma_n": 500.0}, "system": {"width": 30.0}},
+        "derived": {"timestep": 2e-5, "steps_per_cycle": 5000},
+        "phases": {"shake_start_step": 10},
+    }
     m = Manifest.from_json(legacy)
     assert m.gamma_n == 500.0 and m.timestep == 2e-5 and m.steps_per_cycle == 5000 and m.width == 30.0
     assert m.dump is None and m.types is None and m.files.deck is None and m.to_json() == legacy
@@ -214,16 +292,19 @@ def test_an_older_layout_reads_through_the_fallbacks():
     assert not empty.present and not empty and empty.to_json() == {}
 
 
-@pytest.mark.parametrize(("data", "needle"), [
-    ({"timestep": "fast"}, "`timestep` is 'fast', not a number"),
-    ({"seed": True}, "`seed` is True, not an integer"),
-    ({"phases": {"settle_steps": 1.5}}, "`phases.settle_steps` is 1.5, not an integer"),
-    ({"types": {"grain": ["1"]}}, "`types.grain` is ['1'], not a list of integers"),
-    ({"physics": [1, 2]}, "`physics` is [1, 2], not an object"),
-    ({"manifest_schema": 2, "derived": {"timestep": "fast"}}, "`derived.timestep` is 'fast', not a number"),
-    ({"manifest_schema": 2, "spec": [1]}, "`spec` is [1], not an object"),
-    ({"manifest_schema": SCHEMA_VERSION + 1}, "newer than this shakerdeck reads"),
-])
+@pytest.mark.parametrize(
+    ("data", "needle"),
+    [
+        ({"timestep": "fast"}, "`timestep` is 'fast', not a number"),
+        ({"seed": True}, "`seed` is True, not an integer"),
+        ({"phases": {"settle_steps": 1.5}}, "`phases.settle_steps` is 1.5, not an integer"),
+        ({"types": {"grain": ["1"]}}, "`types.grain` is ['1'], not a list of integers"),
+        ({"physics": [1, 2]}, "`physics` is [1, 2], not an object"),
+        ({"manifest_schema": 2, "derived": {"timestep": "fast"}}, "`derived.timestep` is 'fast', not a number"),
+        ({"manifest_schema": 2, "spec": [1]}, "`spec` is [1], not an object"),
+        ({"manifest_schema": SCHEMA_VERSION + 1}, "newer than this shakerdeck reads"),
+    ],
+)
 def test_a_wrong_field_is_one_line_naming_it(data, needle, tmp_path):
     (tmp_path / "manifest.json").write_text(json.dumps(data))
     with pytest.raises(UserError) as exc:

@@ -43,7 +43,7 @@ def _copy(src: Path, dst: Path) -> Path:
 def _frames(dump: Path) -> list[list[str]]:
     lines = dump.read_text().splitlines(keepends=True)
     n = int(lines[3]) + 9
-    return [lines[i:i + n] for i in range(0, len(lines), n)]
+    return [lines[i : i + n] for i in range(0, len(lines), n)]
 
 
 def _write(dump: Path, frames: list[list[str]]) -> None:
@@ -59,14 +59,24 @@ def _set_x(frame: list[str], row: int, value: str) -> None:
 
 def _drive_flags(rundir: Path) -> list[str]:
     m = manifest_view(rundir)
-    return ["--frequency", str(m["drive"]["frequency"]), "--amplitude", str(m["drive"]["amplitude"]),
-            "--width", str(m["container"]["width"]), "--timestep", repr(m["timestep"]),
-            "--shake-start-step", str(m["phases"]["shake_start_step"])]
+    return [
+        "--frequency",
+        str(m["drive"]["frequency"]),
+        "--amplitude",
+        str(m["drive"]["amplitude"]),
+        "--width",
+        str(m["container"]["width"]),
+        "--timestep",
+        repr(m["timestep"]),
+        "--shake-start-step",
+        str(m["phases"]["shake_start_step"]),
+    ]
 
 
 @pytest.mark.parametrize("value", ["nan", "1e300", "-inf"])
-def test_a_corrupt_coordinate_is_an_error_naming_step_and_grain(value: str, finished: Path, tmp_path: Path,
-                                                                capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_corrupt_coordinate_is_an_error_naming_step_and_grain(
+    value: str, finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     rundir = _copy(finished, tmp_path / "run")
     frames = _frames(rundir / DUMP)
     _set_x(frames[2], 4, value)
@@ -79,8 +89,9 @@ def test_a_corrupt_coordinate_is_an_error_naming_step_and_grain(value: str, fini
     assert not (rundir / "analysis" / "pattern.json").exists()
 
 
-def test_a_repeated_step_with_other_data_is_warned_about(finished: Path, tmp_path: Path,
-                                                         capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_repeated_step_with_other_data_is_warned_about(
+    finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     rundir = _copy(finished, tmp_path / "run")
     frames = _frames(rundir / DUMP)
     twin = list(frames[2])
@@ -89,13 +100,14 @@ def test_a_repeated_step_with_other_data_is_warned_about(finished: Path, tmp_pat
     assert main(["analyze", str(rundir), "--no-progress"]) == 0
     err = capsys.readouterr().err
     assert "1 repeated step(s) (first " + frames[2][1].strip() + ")" in err and "other positions" in err
-    _write(rundir / DUMP, [*frames[:3], frames[2], *frames[3:]])      # a true repeat (a resumed run's): silent
+    _write(rundir / DUMP, [*frames[:3], frames[2], *frames[3:]])  # a true repeat (a resumed run's): silent
     assert main(["analyze", str(rundir), "--no-progress"]) == 0
     assert "repeated" not in capsys.readouterr().err
 
 
-def test_the_same_run_folder_twice_is_no_sweep(finished: Path, tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_the_same_run_folder_twice_is_no_sweep(
+    finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     rundir = _copy(finished, tmp_path / "run")
     assert main(["analyze", str(rundir), str(rundir) + "/", "-o", str(tmp_path / "sw"), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -103,16 +115,31 @@ def test_the_same_run_folder_twice_is_no_sweep(finished: Path, tmp_path: Path,
     assert not (tmp_path / "sw").exists()
 
 
-def test_a_cell_too_fine_for_the_grid_names_cell(finished: Path, tmp_path: Path,
-                                                 capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["analyze", str(finished / DUMP), *_drive_flags(finished), "--cell", "0.001", "-o",
-                 str(tmp_path / "out"), "--no-progress"]) == 2
+def test_a_cell_too_fine_for_the_grid_names_cell(
+    finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert (
+        main(
+            [
+                "analyze",
+                str(finished / DUMP),
+                *_drive_flags(finished),
+                "--cell",
+                "0.001",
+                "-o",
+                str(tmp_path / "out"),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--cell 0.001" in err[0] and "--width" not in err[0], err
 
 
-def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(finished: Path, tmp_path: Path,
-                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(
+    finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """A run folder has no --width to pass: the hint names the manifest and the dump's columns instead."""
     rundir = _copy(finished, tmp_path / "run")
     frames = _frames(rundir / DUMP)
@@ -126,20 +153,25 @@ def test_a_dump_that_does_not_fit_its_run_folder_gets_no_flag_hint(finished: Pat
     assert "--width" not in err[0] and "manifest.json" in err[0] and "x and y columns" in err[0]
 
 
-@pytest.mark.parametrize(("state", "words"), [
-    ("running", ["its run is still going", "wait for it", "shakerdeck status"]),
-    ("cancelled", ["interrupted before it wrote dump.avg.txt", "--resume"]),
-    ("failed", ["failed before it wrote", "--force"]),
-    ("generated", ["no dump file dump.avg.txt yet", "shakerdeck run"]),
-])
-def test_a_missing_dump_is_explained_by_the_runs_state(state: str, words: list[str], tmp_path: Path,
-                                                       capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    ("state", "words"),
+    [
+        ("running", ["its run is still going", "wait for it", "shakerdeck status"]),
+        ("cancelled", ["interrupted before it wrote dump.avg.txt", "--resume"]),
+        ("failed", ["failed before it wrote", "--force"]),
+        ("generated", ["no dump file dump.avg.txt yet", "shakerdeck run"]),
+    ],
+)
+def test_a_missing_dump_is_explained_by_the_runs_state(
+    state: str, words: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """(``running``: this process holds the run lock and is the pid and host the status names.)"""
     rundir = generate(_text_spec(), tmp_path / "run")
     if state == "running":
         with run_lock(rundir):
-            (rundir / "status.json").write_text(json.dumps({"state": state, "host": socket.gethostname(),
-                                                            "pid": os.getpid()}))
+            (rundir / "status.json").write_text(
+                json.dumps({"state": state, "host": socket.gethostname(), "pid": os.getpid()})
+            )
             assert main(["analyze", str(rundir), "--no-progress"]) == 2
     else:
         if state != "generated":
@@ -162,8 +194,10 @@ def test_a_compressed_dump_is_named(finished: Path, tmp_path: Path, capsys: pyte
 
 
 def test_a_device_is_no_dump_file(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["analyze", "/dev/zero", "--frequency", "10", "--amplitude", "4", "--width", "20",
-                 "--timestep", "1e-5"]) == 2
+    assert (
+        main(["analyze", "/dev/zero", "--frequency", "10", "--amplitude", "4", "--width", "20", "--timestep", "1e-5"])
+        == 2
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is not a regular file or folder" in err[0], err
 

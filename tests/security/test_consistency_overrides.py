@@ -29,19 +29,22 @@ def _one_error(capsys: pytest.CaptureFixture[str], code: int, argv: list[str]) -
     return err[0]
 
 
-@pytest.mark.parametrize("overrides", [
-    {"B": 1e-4, "gamma_n": 1e3},
-    {"material.B": 1e-4, "gamma_n": 1e3},
-    {"gamma_n": 1e3, "material.B": 2e-5},
-])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {"B": 1e-4, "gamma_n": 1e3},
+        {"material.B": 1e-4, "gamma_n": 1e3},
+        {"gamma_n": 1e3, "material.B": 2e-5},
+    ],
+)
 def test_api_refuses_b_with_gamma_n(overrides: dict) -> None:
     spec = sd.load_spec(TINY)
     with pytest.raises(sd.UserError) as exc:
         spec.with_overrides(overrides)
     msg = str(exc.value)
     assert NOT_BOTH in msg and "\n" not in msg
-    assert "B = " in msg and "gamma_n = " in msg        # both values, so the user sees which one they meant
-    with pytest.raises(sd.UserError, match=NOT_BOTH):   # the keyword form too
+    assert "B = " in msg and "gamma_n = " in msg  # both values, so the user sees which one they meant
+    with pytest.raises(sd.UserError, match=NOT_BOTH):  # the keyword form too
         spec.with_overrides(**{k.rpartition(".")[2]: v for k, v in overrides.items()})
 
 
@@ -52,8 +55,10 @@ def test_the_spec_file_and_the_overrides_refuse_the_same_pairs(tmp_path: Path) -
         spec_from_dict({"material": {"B": 1e-4, "gamma_n": 1e3}}, source="s.toml")
     with pytest.raises(sd.UserError, match=NOT_BOTH) as from_overrides:
         with_overrides(load_spec(TINY), {"B": 1e-4, "gamma_n": 1e3})
-    assert str(from_file.value).split(NOT_BOTH)[1].split(";")[-1] == \
-        str(from_overrides.value).split(NOT_BOTH)[1].split(";")[-1]
+    assert (
+        str(from_file.value).split(NOT_BOTH)[1].split(";")[-1]
+        == str(from_overrides.value).split(NOT_BOTH)[1].split(";")[-1]
+    )
 
 
 def test_one_field_under_two_spellings_is_refused() -> None:
@@ -68,39 +73,49 @@ def test_b_alone_and_gamma_n_alone_still_work() -> None:
 
 
 def test_sweep_p_b_with_gamma_n_is_refused_before_anything_is_written(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "swB"
-    line = _one_error(capsys, 2, ["sweep", str(TINY), "-p", "B=1e-4", "-p", "gamma_n=1e3,3e3", "-o", str(out),
-                                  "--no-progress"])
+    line = _one_error(
+        capsys, 2, ["sweep", str(TINY), "-p", "B=1e-4", "-p", "gamma_n=1e3,3e3", "-o", str(out), "--no-progress"]
+    )
     assert NOT_BOTH in line
     assert not out.exists()
 
 
-@pytest.mark.parametrize("argv", [
-    ["study", str(TINY), "--vary", "gamma_n=1e3,3e3", "--at", "B=1e-4"],
-    ["study", str(TINY), "--vary", "B=1e-5,2e-5", "--at", "gamma_n=1e3"],
-    ["map", str(TINY), "--x", "amplitude=2,4", "--y", "gamma_n=1e3,3e3", "--at", "B=1e-4"],
-    ["map", str(TINY), "--x", "B=1e-5,2e-5", "--y", "gamma_n=1e3,3e3"],
-    ["crosscheck", str(TINY), "--seeds", "3", "--at", "B=1e-4", "--at", "gamma_n=1e3"],
-])
-def test_study_map_crosscheck_refuse_b_with_gamma_n(argv: list[str], tmp_path: Path,
-                                                    capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["study", str(TINY), "--vary", "gamma_n=1e3,3e3", "--at", "B=1e-4"],
+        ["study", str(TINY), "--vary", "B=1e-5,2e-5", "--at", "gamma_n=1e3"],
+        ["map", str(TINY), "--x", "amplitude=2,4", "--y", "gamma_n=1e3,3e3", "--at", "B=1e-4"],
+        ["map", str(TINY), "--x", "B=1e-5,2e-5", "--y", "gamma_n=1e3,3e3"],
+        ["crosscheck", str(TINY), "--seeds", "3", "--at", "B=1e-4", "--at", "gamma_n=1e3"],
+    ],
+)
+def test_study_map_crosscheck_refuse_b_with_gamma_n(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "out"
     line = _one_error(capsys, 2, [*argv, "-o", str(out)])
     assert NOT_BOTH in line
     assert not out.exists()
 
 
-def test_map_at_a_drive_field_its_derived_axis_sets_is_refused(tmp_path: Path,
-                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+def test_map_at_a_drive_field_its_derived_axis_sets_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """``--x gamma=...`` (frequency held) sets the amplitude at each point: ``--at amplitude=3`` was dropped."""
     out = tmp_path / "out"
-    line = _one_error(capsys, 2, ["map", str(TINY), "--x", "gamma=4,8", "--y", "gamma_n=1e3,3e3", "--at",
-                                  "amplitude=3", "-o", str(out)])
+    line = _one_error(
+        capsys,
+        2,
+        ["map", str(TINY), "--x", "gamma=4,8", "--y", "gamma_n=1e3,3e3", "--at", "amplitude=3", "-o", str(out)],
+    )
     assert "--at drive.amplitude=3" in line and "the axes set drive.amplitude" in line and "--hold amplitude" in line
     assert not out.exists()
     held = map_plan(TINY, "gamma=4,8", "gamma_n=1e3,3e3", at=["amplitude=3"], hold="amplitude")
-    assert {p.params["drive.amplitude"] for p in held.grid()} == {3.0}     # held: the --at value is used
+    assert {p.params["drive.amplitude"] for p in held.grid()} == {3.0}  # held: the --at value is used
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -138,12 +153,16 @@ def test_run_np_of_no_integer_is_a_user_error(tmp_path: Path) -> None:
     assert not (tmp_path / "r" / "status.json").exists()
 
 
-@pytest.mark.parametrize(("section", "field", "value", "named"), [
-    ("system", "width", 1e308, "width = 1e+308 cm"),
-    ("system", "radius_min", 1e-9, "radius_min = 1e-09 cm"),
-])
-def test_memory_of_the_walls_names_their_fields_not_n_grains(section: str, field: str, value: float, named: str
-                                                              ) -> None:
+@pytest.mark.parametrize(
+    ("section", "field", "value", "named"),
+    [
+        ("system", "width", 1e308, "width = 1e+308 cm"),
+        ("system", "radius_min", 1e-9, "radius_min = 1e-09 cm"),
+    ],
+)
+def test_memory_of_the_walls_names_their_fields_not_n_grains(
+    section: str, field: str, value: float, named: str
+) -> None:
     spec = spec_from_dict({"system": {"n_grains": 50}, section: {field: value}}, source="s.toml")
     with pytest.raises(sd.UserError) as exc:
         check_limits(spec, derived(spec), memory=2.0**34)

@@ -28,10 +28,11 @@ def _copy(src: Path, dst: Path) -> Path:
 
 
 @pytest.mark.parametrize("keep", ["all", "dump only", "final.dump only", "restarts only"])
-def test_plain_run_without_status_refuses_a_folder_with_outputs(finished: Path, tmp_path: Path, keep: str,
-                                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_plain_run_without_status_refuses_a_folder_with_outputs(
+    finished: Path, tmp_path: Path, keep: str, capsys: pytest.CaptureFixture[str]
+) -> None:
     rundir = _copy(finished, tmp_path / "run")
-    (rundir / "status.json").unlink()                  # lost by an rsync filter, or deleted on the tool's hint
+    (rundir / "status.json").unlink()  # lost by an rsync filter, or deleted on the tool's hint
     if keep == "dump only":
         (rundir / FINAL_DUMP).unlink()
         shutil.rmtree(rundir / "restart")
@@ -47,7 +48,7 @@ def test_plain_run_without_status_refuses_a_folder_with_outputs(finished: Path, 
     assert len(err) == 1 and "no status.json" in err[0], err
     assert "--resume" in err[0] and "--force" in err[0]
     after = {p: p.read_bytes() for p in sorted(rundir.rglob("*")) if p.is_file() and p.name != ".run.lock"}
-    assert after == before                             # nothing deleted, nothing written
+    assert after == before  # nothing deleted, nothing written
 
 
 def test_the_suggested_resume_keeps_the_outputs_and_force_starts_over(finished: Path, tmp_path: Path) -> None:
@@ -78,8 +79,9 @@ def test_garbled_status_hint_says_what_deleting_it_costs(finished: Path, tmp_pat
     assert "--force" in msg and "deleting the dumps, final.dump and restarts" in msg
 
 
-def test_status_reads_a_folder_without_manifest_that_run_runs(tmp_path: Path,
-                                                              capsys: pytest.CaptureFixture[str]) -> None:
+def test_status_reads_a_folder_without_manifest_that_run_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     folder = tmp_path / "deck-only"
     folder.mkdir()
     (folder / "in.lammps").write_text("units lj\n")
@@ -94,8 +96,9 @@ def test_status_of_a_missing_folder_says_so(tmp_path: Path, capsys: pytest.Captu
     assert "does not exist" in err and "not a sweep folder" not in err
 
 
-def test_generate_force_keeps_and_names_the_users_files(finished: Path, tmp_path: Path,
-                                                       capsys: pytest.CaptureFixture[str]) -> None:
+def test_generate_force_keeps_and_names_the_users_files(
+    finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     rundir = _copy(finished, tmp_path / "run")
     (rundir / "notes.txt").write_text("what I saw\n")
     (rundir / "analysis").mkdir()
@@ -103,4 +106,4 @@ def test_generate_force_keeps_and_names_the_users_files(finished: Path, tmp_path
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "kept notes.txt" in err[0], err
     assert (rundir / "notes.txt").read_text() == "what I saw\n"
-    assert not (rundir / "analysis").exists()      # an analysis is shakerdeck's own: replaced, not kept
+    assert not (rundir / "analysis").exists()  # an analysis is shakerdeck's own: replaced, not kept

@@ -20,8 +20,12 @@ from shakerdeck.specification.schema import load_spec
 
 INJECTED = "y\nshell touch PWNED\n#.toml"
 #: names with a newline, a carriage return, an escape, a vertical tab and a Unicode line separator
-HOSTILE_NAMES = [INJECTED, "y\rshell touch PWNED\r#.toml", "y\x1b[2Jz\x0bshell touch PWNED.toml",
-                 "y\u2028shell touch PWNED.toml"]
+HOSTILE_NAMES = [
+    INJECTED,
+    "y\rshell touch PWNED\r#.toml",
+    "y\x1b[2Jz\x0bshell touch PWNED.toml",
+    "y\u2028shell touch PWNED.toml",
+]
 
 
 def hostile_spec(folder: Path, name: str = INJECTED) -> Path:
@@ -41,8 +45,8 @@ def assert_clean_deck(deck: Path, spec: Path) -> None:
     assert "shell" not in names
     header = [ln for ln in lines if ln.startswith("# spec: ")]
     assert len(header) == 1
-    assert header[0].startswith(f"# spec: {deck_text(spec)}")    # a sweep's point adds " (overridden)"
-    assert "PWNED" in header[0]          # still named, readably
+    assert header[0].startswith(f"# spec: {deck_text(spec)}")  # a sweep's point adds " (overridden)"
+    assert "PWNED" in header[0]  # still named, readably
 
 
 @pytest.mark.parametrize("name", HOSTILE_NAMES, ids=["newline", "cr", "escape", "u2028"])

@@ -51,16 +51,25 @@ JUMPED = 'shell touch {out}/jump_shell\nprint "x" file {out}/jump_print\n'
 def snapshot(root: Path) -> dict[str, tuple[int, int]]:
     """Every path under ``root``, files with their size and mtime (a folder's mtime changes when the scratch
     folder comes and goes: its contents are compared instead)."""
-    return {str(p.relative_to(root)): (0, 0) if p.is_dir() and not p.is_symlink() else
-            (p.lstat().st_size, p.lstat().st_mtime_ns) for p in root.rglob("*")}
+    return {
+        str(p.relative_to(root)): (0, 0)
+        if p.is_dir() and not p.is_symlink()
+        else (p.lstat().st_size, p.lstat().st_mtime_ns)
+        for p in root.rglob("*")
+    }
 
 
 @pytest.fixture
 def world(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> dict[str, Path]:
     """A deck folder deep inside ``tmp_path``, the scratch folders' parent, ``$HOME`` and the targets' folder
     all under ``tmp_path`` (so that a ``..`` path of the deck or of the scratch copy lands there too)."""
-    paths = {"root": tmp_path, "deck": tmp_path / "a" / "b" / "deck", "scratch": tmp_path / "tmp",
-             "home": tmp_path / "home", "out": tmp_path / "outside"}
+    paths = {
+        "root": tmp_path,
+        "deck": tmp_path / "a" / "b" / "deck",
+        "scratch": tmp_path / "tmp",
+        "home": tmp_path / "home",
+        "out": tmp_path / "outside",
+    }
     for key in ("deck", "scratch", "home", "out"):
         paths[key].mkdir(parents=True)
     make_deckdir(paths["deck"])
@@ -74,8 +83,13 @@ def hostile_lammps(world: dict[str, Path], tail: str = "") -> tuple[Path, str]:
     out = world["out"]
     (world["deck"] / "inc.in").write_text(INCLUDED.format(out=out))
     (world["deck"] / "other.in").write_text(JUMPED.format(out=out))
-    text = GOOD_LAMMPS.replace("group           walls type 2\n", "group           walls type 2\n"
-                               + HOSTILE.format(out=out), 1) + tail + "jump other.in\n"
+    text = (
+        GOOD_LAMMPS.replace(
+            "group           walls type 2\n", "group           walls type 2\n" + HOSTILE.format(out=out), 1
+        )
+        + tail
+        + "jump other.in\n"
+    )
     return write_deck(world["deck"], text), text
 
 
@@ -83,14 +97,33 @@ def test_hostile_deck_leaves_no_trace_and_still_parses(world: dict[str, Path]) -
     deck, text = hostile_lammps(world)
     before = snapshot(world["root"])
     findings = lint(deck, engine="lammps", engine_check=True, env={})
-    assert snapshot(world["root"]) == before     # no target, nothing in the deck's folder, no scratch left
+    assert snapshot(world["root"]) == before  # no target, nothing in the deck's folder, no scratch left
     assert list(world["out"].iterdir()) == [] and list(world["scratch"].iterdir()) == []
     engine = [f for f in findings if f.rule == "engine"]
     assert not [f for f in engine if f.severity is not Severity.INFO], [str(f) for f in engine]
     noted = {(f.file.name, f.line) for f in engine}
-    for needle in ("shell touch", "shell mkdir", "print_abs", "up_print", "up3_print", "${f}", "${h}", "${c}",
-                   "if_shell", "log_abs", "data_abs", "up_restart", "wdump_abs", "dump_abs", "fixprint_abs",
-                   "restart_abs", "info_abs", "info_env", "partition_shell", "python pyf"):
+    for needle in (
+        "shell touch",
+        "shell mkdir",
+        "print_abs",
+        "up_print",
+        "up3_print",
+        "${f}",
+        "${h}",
+        "${c}",
+        "if_shell",
+        "log_abs",
+        "data_abs",
+        "up_restart",
+        "wdump_abs",
+        "dump_abs",
+        "fixprint_abs",
+        "restart_abs",
+        "info_abs",
+        "info_env",
+        "partition_shell",
+        "python pyf",
+    ):
         assert ("in.lammps", line_of(text, needle)) in noted, needle
     assert {("inc.in", 1), ("inc.in", 2), ("inc.in", 3), ("other.in", 1), ("other.in", 2)} <= noted
     side = {f.line for f in findings if f.rule == "side-effects"}
@@ -121,8 +154,10 @@ def test_a_foreign_plugin_is_not_loaded(world: dict[str, Path]) -> None:
 def test_liggghts_hostile_deck_leaves_no_trace(world: dict[str, Path]) -> None:
     assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"
     out = world["out"]
-    evil = (f"shell touch {out}/l_shell\nlog {out}/l_log\nwrite_restart {out}/l_restart\n"
-            f"dump evil all custom 10 {out}/l_dump id x y z\nwrite_restart ../../l_up\n")
+    evil = (
+        f"shell touch {out}/l_shell\nlog {out}/l_log\nwrite_restart {out}/l_restart\n"
+        f"dump evil all custom 10 {out}/l_dump id x y z\nwrite_restart ../../l_up\n"
+    )
     text = GOOD_LIGGGHTS.replace("group           walls type 2\n", "group           walls type 2\n" + evil, 1)
     deck = write_deck(world["deck"], text, "in.liggghts")
     before = snapshot(world["root"])
@@ -144,9 +179,11 @@ def test_odd_paths_give_findings_not_tracebacks(world: dict[str, Path]) -> None:
     deck_dir = world["deck"]
     (deck_dir / "loop").symlink_to("loop")
     long = "n" * 300
-    text = ("units lj\nprint \"x\" file ~nosuchuser/y\nplugin load ~nosuchuser/p.so\n"
-            "print \"x\" file /tmp/" + long + "\njump ~nosuchuser/j\ninclude ~nosuchuser/x\nread_data loop/x\n"
-            "print \"x\" file " + long + "/z\n")   # every line is staged, whatever the engine reaches
+    text = (
+        'units lj\nprint "x" file ~nosuchuser/y\nplugin load ~nosuchuser/p.so\n'
+        'print "x" file /tmp/' + long + "\njump ~nosuchuser/j\ninclude ~nosuchuser/x\nread_data loop/x\n"
+        'print "x" file ' + long + "/z\n"
+    )  # every line is staged, whatever the engine reaches
     deck = write_deck(deck_dir, text, "in.odd")
     before = snapshot(world["root"])
     findings = lint(deck, engine="lammps", engine_check=True, env={})

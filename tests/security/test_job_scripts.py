@@ -35,15 +35,27 @@ def test_command_substitution_in_the_sweep_folder_never_runs(tmp_path: Path, sch
     cwd.mkdir()
     # an array task with no line in the tasks file takes the branch that echoes the tasks file's name
     array = sweep.path / "batch" / f"{scheduler}-001.sh"
-    r = subprocess.run(["bash", str(array)], cwd=cwd, capture_output=True, text=True, check=False,
-                       env={**os.environ, TASK_VAR[scheduler]: "99"})
+    r = subprocess.run(
+        ["bash", str(array)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        check=False,
+        env={**os.environ, TASK_VAR[scheduler]: "99"},
+    )
     assert r.returncode == 2, r.stderr
     log = "".join(p.read_text() for p in (sweep.path / "batch" / "logs").glob("*"))
     tasks = str(sweep.path / "batch" / f"{scheduler}-001.tasks")
     assert f"in {tasks}" in r.stderr + log
     # a task that exists: the runner gets the run folder's name verbatim
-    r = subprocess.run(["bash", str(array)], cwd=cwd, capture_output=True, text=True, check=False,
-                       env={**os.environ, TASK_VAR[scheduler]: "1"})
+    r = subprocess.run(
+        ["bash", str(array)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        check=False,
+        env={**os.environ, TASK_VAR[scheduler]: "1"},
+    )
     assert r.returncode == 0, r.stderr
     out = r.stdout + "".join(p.read_text() for p in (sweep.path / "batch" / "logs").glob("*"))
     assert f"RUNNER run {sweep.rundir(sweep.points[1])} --no-progress" in out
@@ -54,8 +66,11 @@ def test_command_substitution_in_the_sweep_folder_never_runs(tmp_path: Path, sch
 
 
 @pytest.mark.parametrize("scheduler", ["slurm", "pbs"])
-@pytest.mark.parametrize("name", ["sw'q", 'sw"q', "sw\\q", "sw#q", "sw\nq", "sw\rq", "sw q"],
-                         ids=["single-quote", "double-quote", "backslash", "hash", "newline", "cr", "space"])
+@pytest.mark.parametrize(
+    "name",
+    ["sw'q", 'sw"q', "sw\\q", "sw#q", "sw\nq", "sw\rq", "sw q"],
+    ids=["single-quote", "double-quote", "backslash", "hash", "newline", "cr", "space"],
+)
 def test_a_sweep_folder_a_directive_cannot_hold_is_refused(tmp_path: Path, scheduler: str, name: str) -> None:
     sweep = standin_sweep(tmp_path / name, 2)
     r = cli("submit", str(sweep.path), "--scheduler", scheduler, "--dry-run")
@@ -124,10 +139,14 @@ def test_report_job_quotes_the_folder_and_sanitises_its_name(tmp_path: Path, mon
     assert list(tmp_path.rglob("PWNED*")) == []
 
 
-@pytest.mark.parametrize("bad", [{"outdir": "rep\ntouch${IFS}PWNED"}, {"partition": "p\ntouch X"},
-                                 {"account": "a;touch X"}], ids=["folder", "partition", "account"])
-def test_report_job_refuses_what_a_directive_cannot_hold(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                         bad: dict[str, str]) -> None:
+@pytest.mark.parametrize(
+    "bad",
+    [{"outdir": "rep\ntouch${IFS}PWNED"}, {"partition": "p\ntouch X"}, {"account": "a;touch X"}],
+    ids=["folder", "partition", "account"],
+)
+def test_report_job_refuses_what_a_directive_cannot_hold(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, bad: dict[str, str]
+) -> None:
     stub_sbatch(tmp_path, monkeypatch)
     outdir = tmp_path / bad.get("outdir", "rep")
     outdir.mkdir()

@@ -22,8 +22,9 @@ SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")
 def slurm() -> Iterator[None]:
     """A running single-node SLURM; stopped afterwards (by pid) if this fixture started it."""
     env = {**os.environ, "SLURM_LOCAL_DIR": SLURM_DIR}
-    r = subprocess.run([str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True,
-                       timeout=300, check=False)
+    r = subprocess.run(
+        [str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True, timeout=300, check=False
+    )
     if r.returncode != 0:
         subprocess.run([str(REPO / "tools/slurm/stop-slurm.sh")], env=env, timeout=120, check=False)
     assert r.returncode == 0, r.stderr + r.stdout

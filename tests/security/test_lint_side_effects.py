@@ -23,8 +23,8 @@ CASES = {
     "variable pv python f": True,
     "pair_style python 2.5": True,
     'if "1 > 0" then "shell touch PWNED"': True,
-    "run 10 every 5 \"shell touch PWNED\"": True,
-    "${c} touch PWNED": True,          # c is defined as `shell` below
+    'run 10 every 5 "shell touch PWNED"': True,
+    "${c} touch PWNED": True,  # c is defined as `shell` below
     'print "x" file /tmp/elsewhere.txt': True,
     'print "x" append ../up.txt': True,
     "log ~/log.txt": True,
@@ -39,7 +39,7 @@ CASES = {
     'print "x" file inside.txt': False,
     "dump d all custom 10 dumps/dump.txt id x y z": False,
     "write_restart restart/r.1": False,
-    "read_data /abs/initial.data": False,        # a read is no side effect
+    "read_data /abs/initial.data": False,  # a read is no side effect
     'print "step done"': False,
     'if "1 > 0" then "print hi"': False,
 }

@@ -27,7 +27,7 @@ def test_a_device_or_a_fifo_as_the_spec_says_what_it_is(tmp_path: Path) -> None:
     assert_one_line_failure(r, 2, f"{os.devnull} is a device, not a spec file")
     fifo = tmp_path / "spec.toml"
     os.mkfifo(fifo)
-    r = cli("generate", str(fifo), "-o", str(tmp_path / "r"), timeout=30)   # never opened: it would block
+    r = cli("generate", str(fifo), "-o", str(tmp_path / "r"), timeout=30)  # never opened: it would block
     assert_one_line_failure(r, 2, "is a named pipe (FIFO), not a spec file")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.toml"]
 
@@ -42,9 +42,15 @@ def test_movie_of_a_file_says_it_is_a_file(tmp_path: Path) -> None:
     assert_one_line_failure(r, 2, "is a file, not a run folder")
 
 
-@pytest.mark.parametrize("args", [["generate", str(TINY)], ["sweep", str(TINY), "-p", "gamma_n=1e3"],
-                                  ["study", str(TINY), "--vary", "mu=0.3", "--no-progress"],
-                                  ["map", str(TINY), "--x", "gamma_n=1e3,1e4", "--y", "amplitude=3,4"]])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["generate", str(TINY)],
+        ["sweep", str(TINY), "-p", "gamma_n=1e3"],
+        ["study", str(TINY), "--vary", "mu=0.3", "--no-progress"],
+        ["map", str(TINY), "--x", "gamma_n=1e3,1e4", "--y", "amplitude=3,4"],
+    ],
+)
 def test_a_dangling_output_link_is_not_followed(args: list[str], tmp_path: Path) -> None:
     link = tmp_path / "out"
     link.symlink_to(tmp_path / "elsewhere" / "run")
@@ -66,8 +72,16 @@ def test_a_compressed_dump_is_called_compressed(done_run: Path, tmp_path: Path) 
 
 def _running_elsewhere(rundir: Path) -> None:
     status = json.loads((rundir / "status.json").read_text()) if (rundir / "status.json").exists() else {}
-    status.update({"state": "running", "host": f"not-{socket.gethostname()}", "pid": 4242, "engine": "lammps",
-                   "steps_done": 10, "cycles_done": 0})
+    status.update(
+        {
+            "state": "running",
+            "host": f"not-{socket.gethostname()}",
+            "pid": 4242,
+            "engine": "lammps",
+            "steps_done": 10,
+            "cycles_done": 0,
+        }
+    )
     (rundir / "status.json").write_text(json.dumps(status))
 
 
@@ -103,7 +117,7 @@ def test_crosscheck_into_a_study_folder_says_it_is_a_study(tmp_path: Path) -> No
     (folder / "study.json").write_text(json.dumps(record))
     r = cli("crosscheck", str(TINY), "--seeds", "3", "-o", str(folder), "--no-progress")
     line = assert_one_line_failure(r, 2, "holds a study (study.json), not a cross-check")
-    assert "crosscheck.md" not in line            # it names no file that is not there
+    assert "crosscheck.md" not in line  # it names no file that is not there
     assert sorted(p.name for p in folder.iterdir()) == ["study.json"]
 
 

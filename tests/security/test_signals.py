@@ -47,9 +47,14 @@ def _wait(cond: Callable[[], bool], what: str, timeout: float = 120.0) -> None:
 
 def _start(*args: str) -> subprocess.Popen[str]:
     """``python -m shakerdeck ARGS`` in the background (SIGINT at its default: see tests/conftest.py)."""
-    return subprocess.Popen([sys.executable, "-m", "shakerdeck", *args], cwd=REPO, text=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env={**os.environ, "PYTHONPATH": str(REPO)})
+    return subprocess.Popen(
+        [sys.executable, "-m", "shakerdeck", *args],
+        cwd=REPO,
+        text=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    )
 
 
 def _stop(proc: subprocess.Popen[str], sig: signal.Signals) -> str:
@@ -85,11 +90,12 @@ def _averaging_from(rundir: Path) -> int:
     return int(phases["settle_steps"]) + int(phases["transient_steps"])
 
 
-@pytest.mark.parametrize(("sig", "phase"), [(signal.SIGINT, "average"), (signal.SIGTERM, "settle"),
-                                            (signal.SIGTERM, "average")])
-def test_a_signal_cancels_the_reference_engine_and_resume_continues_it(sig: signal.Signals, phase: str,
-                                                                      template: Path, uninterrupted: Path,
-                                                                      tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("sig", "phase"), [(signal.SIGINT, "average"), (signal.SIGTERM, "settle"), (signal.SIGTERM, "average")]
+)
+def test_a_signal_cancels_the_reference_engine_and_resume_continues_it(
+    sig: signal.Signals, phase: str, template: Path, uninterrupted: Path, tmp_path: Path
+) -> None:
     rundir = copy_run(template, tmp_path / "run")
     after = _averaging_from(rundir) if phase == "average" else 0
     proc = _start("run", str(rundir), "--engine", "reference", "--no-progress")
@@ -110,7 +116,7 @@ def test_a_signal_cancels_the_reference_engine_and_resume_continues_it(sig: sign
 
     r = cli("run", str(rundir), "--resume", "--no-progress")
     assert r.returncode == 0, r.stderr
-    assert "starts it over" not in r.stderr, r.stderr          # continued from the checkpoint
+    assert "starts it over" not in r.stderr, r.stderr  # continued from the checkpoint
     assert status(rundir)["state"] == "done"
     assert (rundir / DUMP).read_bytes() == (uninterrupted / DUMP).read_bytes()
     assert not (rundir / CHECKPOINT).exists() and not (rundir / (DUMP + ".part")).exists()
@@ -120,8 +126,19 @@ def test_an_interrupted_reference_point_of_a_study_is_rerun_not_skipped(tmp_path
     """SIGTERM of a study while its reference point runs (its points get SIGINT inside the numba kernel); the same
     command then completes that point, and its dump is the one an uninterrupted run of it gives."""
     out = tmp_path / "study"
-    args = ["study", str(TINY), "--vary", "engine=reference", "--at", "average_cycles=12", "-o", str(out),
-            "--max-parallel", "1", "--no-progress"]
+    args = [
+        "study",
+        str(TINY),
+        "--vary",
+        "engine=reference",
+        "--at",
+        "average_cycles=12",
+        "-o",
+        str(out),
+        "--max-parallel",
+        "1",
+        "--no-progress",
+    ]
     point = out / "p0001"
     proc = _start(*args)
     _wait(lambda: status(point).get("steps_done", 0) > 0 or proc.poll() is not None, "the reference point going")
@@ -178,16 +195,22 @@ sys.exit(main(["run", sys.argv[1], "--engine", "reference", "--no-progress"]))
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
-def test_a_chunk_that_holds_the_signal_up_is_stopped_by_the_watchdog(sig: signal.Signals, template: Path,
-                                                                    uninterrupted: Path, tmp_path: Path) -> None:
+def test_a_chunk_that_holds_the_signal_up_is_stopped_by_the_watchdog(
+    sig: signal.Signals, template: Path, uninterrupted: Path, tmp_path: Path
+) -> None:
     """A signal the main thread cannot note for REFERENCE_GRACE s (one chunk inside numba): the watchdog records
     ``cancelled`` and exits 130; no checkpoint is left, so ``--resume`` starts the run over, to the same dump."""
     from shakerdeck.run.reference_driver import REFERENCE_GRACE as STUCK_GRACE
 
     rundir = copy_run(template, tmp_path / "run")
-    proc = subprocess.Popen([sys.executable, "-c", STUCK, str(rundir)], cwd=REPO, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env={**os.environ, "PYTHONPATH": str(REPO)})
+    proc = subprocess.Popen(
+        [sys.executable, "-c", STUCK, str(rundir)],
+        cwd=REPO,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    )
     try:
         assert proc.stdout is not None and proc.stdout.readline().strip() == "STUCK"
         t0 = time.monotonic()
@@ -224,9 +247,15 @@ sys.exit(main(["generate", sys.argv[1], "-o", sys.argv[2]]))
 
 
 def test_sigterm_during_generate_leaves_no_staging_folder(tmp_path: Path) -> None:
-    r = subprocess.run([sys.executable, "-c", GENERATE_TERMINATED, str(TINY), str(tmp_path / "run")], cwd=REPO,
-                       capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO)}, timeout=120,
-                       check=False)
+    r = subprocess.run(
+        [sys.executable, "-c", GENERATE_TERMINATED, str(TINY), str(tmp_path / "run")],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        timeout=120,
+        check=False,
+    )
     assert r.returncode == 130, r.stderr
     assert r.stderr.strip() == "shakerdeck: terminated by signal 15", r.stderr
     assert list(tmp_path.iterdir()) == []
@@ -240,10 +269,15 @@ def test_a_backgrounded_submit_stops_its_points_at_once(tmp_path: Path) -> None:
 
     sweep = create_sweep(load_spec(TINY), {"average_cycles": [40]}, tmp_path / "sw", spec_path=TINY, progress=False)
     point = sweep.rundir(sweep.points[0])
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--no-progress"],
-                            cwd=REPO, text=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env={**os.environ, "PYTHONPATH": str(REPO)},
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--no-progress"],
+        cwd=REPO,
+        text=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
     _wait(lambda: status(point).get("steps_done", 0) > 0 or proc.poll() is not None, "the point going")
     assert proc.poll() is None, "the submit ended before the signal"
     t0 = time.monotonic()

@@ -10,11 +10,14 @@ from shakerdeck.specification.schema import load_spec, with_overrides
 TINY = Path(__file__).resolve().parents[2] / "examples" / "tiny.toml"
 
 
-@pytest.mark.parametrize(("text", "expect"), [
-    ("[material]\ngama_n = 1e3\n", "unknown key [material] gama_n (did you mean gamma_n?); allowed:"),
-    ("[system]\nn_grain = 10\n", "unknown key [system] n_grain (did you mean n_grains?)"),
-    ("[sytem]\nn_grains = 10\n", "unknown section [sytem] (did you mean [system]?)"),
-])
+@pytest.mark.parametrize(
+    ("text", "expect"),
+    [
+        ("[material]\ngama_n = 1e3\n", "unknown key [material] gama_n (did you mean gamma_n?); allowed:"),
+        ("[system]\nn_grain = 10\n", "unknown key [system] n_grain (did you mean n_grains?)"),
+        ("[sytem]\nn_grains = 10\n", "unknown section [sytem] (did you mean [system]?)"),
+    ],
+)
 def test_spec_file_suggests(tmp_path, text, expect):
     path = tmp_path / "s.toml"
     path.write_text(text)
@@ -24,10 +27,13 @@ def test_spec_file_suggests(tmp_path, text, expect):
     assert "\n" not in str(err.value)
 
 
-@pytest.mark.parametrize(("key", "expect"), [
-    ("gama_n", "unknown spec field 'gama_n' in override (did you mean gamma_n?)"),
-    ("material.gama_n", "unknown spec field 'material.gama_n' in override (did you mean material.gamma_n?)"),
-])
+@pytest.mark.parametrize(
+    ("key", "expect"),
+    [
+        ("gama_n", "unknown spec field 'gama_n' in override (did you mean gamma_n?)"),
+        ("material.gama_n", "unknown spec field 'material.gama_n' in override (did you mean material.gamma_n?)"),
+    ],
+)
 def test_override_suggests(key, expect):
     spec = load_spec(TINY)
     with pytest.raises(UserError) as err:

@@ -22,7 +22,7 @@ def test_max_run_steps_is_lammps_int() -> None:
 def test_a_phase_of_exactly_the_limit_passes_one_more_step_fails() -> None:
     spec = load_spec(TINY)
     d = derived(spec)
-    check_limits(spec, d)                                     # the tiny spec is fine
+    check_limits(spec, d)  # the tiny spec is fine
     at = {**d, "average_steps": MAX_RUN_STEPS}
     check_limits(spec, at)
     with pytest.raises(UserError, match=r"\[run\] average_cycles makes 2.15e\+09 steps"):
@@ -48,7 +48,7 @@ def test_memory_estimate_and_its_limit() -> None:
     n = atoms_estimate(spec, d["wall_height"])
     s = spec.system
     assert math.isclose(n, s.n_grains + (2 * d["wall_height"] + 2 * s.width) / (2 * s.radius_min))
-    check_limits(spec, d, memory=n * BYTES_PER_ATOM)           # exactly fits
+    check_limits(spec, d, memory=n * BYTES_PER_ATOM)  # exactly fits
     with pytest.raises(UserError, match=r"\[system\] n_grains = 50 needs about"):
         check_limits(spec, d, memory=n * BYTES_PER_ATOM * 0.999)
 

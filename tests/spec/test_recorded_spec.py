@@ -24,7 +24,7 @@ def _strip_integrator(manifest: Path) -> None:
 
 def test_a_manifest_from_before_the_fused_fix_reads_as_stock(tmp_path: Path) -> None:
     spec = load_spec(TINY)
-    assert spec.run.integrator == "fused"          # today's default
+    assert spec.run.integrator == "fused"  # today's default
     rundir = generate(with_overrides(spec, {"integrator": "stock"}), tmp_path / "r")
     _strip_integrator(rundir / "manifest.json")
     recorded = manifest_view(rundir)["spec"]

@@ -51,7 +51,7 @@ def test_defaults_are_the_paper_but_an_empty_spec_file_is_refused(tmp_path):
     # every default is the paper's value, its 2 snapshots per cycle included; examples/paper.toml dumps 10
     paper = load_spec(PAPER)
     assert spec_from_dict({}).to_dict() == with_overrides(paper, {"snapshots_per_cycle": 2}).to_dict()
-    for text in ("", "# only a comment\n"):   # a file that says nothing is a mistake, not the paper system
+    for text in ("", "# only a comment\n"):  # a file that says nothing is a mistake, not the paper system
         with pytest.raises(UserError, match="is empty: it would silently be the full paper system"):
             load_spec(_write(tmp_path, text))
 
@@ -76,29 +76,32 @@ def test_b_instead_of_gamma_n(tmp_path):
     assert derived(s)["B"] == pytest.approx(2e-4)
 
 
-@pytest.mark.parametrize(("text", "expect"), [
-    ("[material]\nB = 1e-4\ngamma_n = 1e4\n", "gamma_n or B, not both"),
-    ("[system]\nn_grain = 10\n", "unknown key [system] n_grain"),
-    ("[sytem]\nn_grains = 10\n", "unknown section [sytem]"),
-    ("[system]\nn_grains = 10.5\n", "[system] n_grains: must be an integer"),
-    ("[system]\nn_grains = 0\n", "[system] n_grains: must be >= 1"),
-    ("[system]\nwidth = -5\n", "[system] width: must be > 0"),
-    ("[system]\nwidth = \"wide\"\n", "[system] width: must be a number in cm"),
-    ("[system]\nwall_height = \"infinite\"\n", "[system] wall_height: must be \"auto\" or a number"),
-    ("[system]\nmass_model = \"cube\"\n", "[system] mass_model: must be one of sphere, disc"),
-    ("[system]\ndimension = 4\n", "[system] dimension: must be 2 or 3"),
-    ("[system]\nradius_min = 1.5\nradius_max = 1.0\n", "radius_min (1.5) must not exceed radius_max"),
-    ("[system]\nwidth = 4.0\n", "[system] width (4.0 cm) must be at least 4 radius_max"),
-    ("[material]\nlimit_damping = 1\n", "[material] limit_damping: must be true or false"),
-    ("[material]\nmu = -0.1\n", "[material] mu: must be >= 0"),
-    ("[material]\nwall_mass = \"heavy\"\n", "[material] wall_mass: must be one of infinite, own"),
-    ("[drive]\nfrequency = 0\n", "[drive] frequency: must be > 0"),
-    ("[run]\nsnapshots_per_cycle = 3\n", "[run] snapshots_per_cycle: must be an even number"),
-    ("[run]\ntimestep = \"fast\"\n", "[run] timestep: must be \"auto\""),
-    ("[run]\naverage_cycles = 0\n", "[run] average_cycles: must be >= 1"),
-    ("system = 3\n", "[system] must be a table"),
-    ("[system\n", "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    ("text", "expect"),
+    [
+        ("[material]\nB = 1e-4\ngamma_n = 1e4\n", "gamma_n or B, not both"),
+        ("[system]\nn_grain = 10\n", "unknown key [system] n_grain"),
+        ("[sytem]\nn_grains = 10\n", "unknown section [sytem]"),
+        ("[system]\nn_grains = 10.5\n", "[system] n_grains: must be an integer"),
+        ("[system]\nn_grains = 0\n", "[system] n_grains: must be >= 1"),
+        ("[system]\nwidth = -5\n", "[system] width: must be > 0"),
+        ('[system]\nwidth = "wide"\n', "[system] width: must be a number in cm"),
+        ('[system]\nwall_height = "infinite"\n', '[system] wall_height: must be "auto" or a number'),
+        ('[system]\nmass_model = "cube"\n', "[system] mass_model: must be one of sphere, disc"),
+        ("[system]\ndimension = 4\n", "[system] dimension: must be 2 or 3"),
+        ("[system]\nradius_min = 1.5\nradius_max = 1.0\n", "radius_min (1.5) must not exceed radius_max"),
+        ("[system]\nwidth = 4.0\n", "[system] width (4.0 cm) must be at least 4 radius_max"),
+        ("[material]\nlimit_damping = 1\n", "[material] limit_damping: must be true or false"),
+        ("[material]\nmu = -0.1\n", "[material] mu: must be >= 0"),
+        ('[material]\nwall_mass = "heavy"\n', "[material] wall_mass: must be one of infinite, own"),
+        ("[drive]\nfrequency = 0\n", "[drive] frequency: must be > 0"),
+        ("[run]\nsnapshots_per_cycle = 3\n", "[run] snapshots_per_cycle: must be an even number"),
+        ('[run]\ntimestep = "fast"\n', '[run] timestep: must be "auto"'),
+        ("[run]\naverage_cycles = 0\n", "[run] average_cycles: must be >= 1"),
+        ("system = 3\n", "[system] must be a table"),
+        ("[system\n", "not valid TOML"),
+    ],
+)
 def test_bad_specs_give_one_line_errors(tmp_path, text, expect):
     assert expect in _error(tmp_path, text)
 
@@ -189,8 +192,12 @@ def test_disc_mass_model_changes_masses(tmp_path):
 
 def test_cli_bad_spec_exits_2_with_one_line(tmp_path):
     bad = _write(tmp_path, "[material]\ngamma_n = -3\n")
-    proc = subprocess.run([sys.executable, "-m", "shakerdeck", "generate", str(bad), "-o", str(tmp_path / "r")],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "shakerdeck", "generate", str(bad), "-o", str(tmp_path / "r")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()

@@ -28,31 +28,34 @@ def _error(capsys, args, *needles):
     return lines[0]
 
 
-@pytest.mark.parametrize("args, needles", [
-    (["--vary", "frobnicate=1,2"], ["--vary frobnicate=1,2", "unknown spec field 'frobnicate'", "material.mu"]),
-    (["--vary", "material.width=50"], ["material.width", "unknown spec field"]),
-    (["--vary", "mu=0.2,-1"], ["--vary mu=0.2,-1", "mu = -1", "must be >= 0"]),
-    (["--vary", "mu=rough"], ["mu = rough", "must be a number"]),
-    (["--vary", "walls.upper=glass"], ["walls.upper = glass", "must be one of smooth, particles"]),
-    (["--vary", "limit_damping=2"], ["limit_damping = 2", "true or false"]),
-    (["--vary", "mu"], ["--vary mu", "KEY=VALUES"]),
-    (["--vary", "mu=0,,1"], ["--vary mu=0,,1", "empty value"]),
-    (["--vary", "mu=0,0"], ["--vary mu=0,0", "repeat"]),
-    (["--vary", "mu=0", "--vary", "material.mu=1"], ["--vary mu", "twice"]),
-    (["--vary", "mu=0.5"], ["--vary mu=0.5", "every value is the baseline's"]),
-    (["--vary", "engine=gear"], ["--vary engine=gear", "lammps, liggghts, reference"]),
-    (["--vary", "seed=0"], ["--vary seed=0", "positive integers"]),
-    (["--vary", "mu=0", "--at", "gamma_n=-5"], ["--at gamma_n=-5", "gamma_n = -5", "must be > 0"]),
-    (["--vary", "mu=0", "--at", "gamma=1e4"], ["--at gamma=1e4", "unknown spec field 'gamma'"]),
-    (["--vary", "mu=0", "--at", "engine=reference"], ["--at engine=reference", "--vary engine=reference"]),
-    (["--vary", "mu=0", "--at", "radius_min=1.6"], ["--at radius_min=1.6", "radius_max"]),
-    (["--vary", "model=stock", "--engine", "reference"], ["--vary model=stock", "exact model only"]),
-    (["--vary", "mu=0", "--phases", "4"], ["--phases 4", "snapshots_per_cycle"]),
-    (["--vary", "engine=reference", "--np", "2"], ["--np 2", "reference engine runs serially"]),
-    (["--vary", "mu=0", "--scheduler", "condor"], ["--scheduler", "condor", "local"]),
-    (["--vary", "mu=0", "--time", "1:00:00"], ["--time", "slurm or pbs"]),
-    ([], ["--vary KEY=VALUES"]),
-])
+@pytest.mark.parametrize(
+    "args, needles",
+    [
+        (["--vary", "frobnicate=1,2"], ["--vary frobnicate=1,2", "unknown spec field 'frobnicate'", "material.mu"]),
+        (["--vary", "material.width=50"], ["material.width", "unknown spec field"]),
+        (["--vary", "mu=0.2,-1"], ["--vary mu=0.2,-1", "mu = -1", "must be >= 0"]),
+        (["--vary", "mu=rough"], ["mu = rough", "must be a number"]),
+        (["--vary", "walls.upper=glass"], ["walls.upper = glass", "must be one of smooth, particles"]),
+        (["--vary", "limit_damping=2"], ["limit_damping = 2", "true or false"]),
+        (["--vary", "mu"], ["--vary mu", "KEY=VALUES"]),
+        (["--vary", "mu=0,,1"], ["--vary mu=0,,1", "empty value"]),
+        (["--vary", "mu=0,0"], ["--vary mu=0,0", "repeat"]),
+        (["--vary", "mu=0", "--vary", "material.mu=1"], ["--vary mu", "twice"]),
+        (["--vary", "mu=0.5"], ["--vary mu=0.5", "every value is the baseline's"]),
+        (["--vary", "engine=gear"], ["--vary engine=gear", "lammps, liggghts, reference"]),
+        (["--vary", "seed=0"], ["--vary seed=0", "positive integers"]),
+        (["--vary", "mu=0", "--at", "gamma_n=-5"], ["--at gamma_n=-5", "gamma_n = -5", "must be > 0"]),
+        (["--vary", "mu=0", "--at", "gamma=1e4"], ["--at gamma=1e4", "unknown spec field 'gamma'"]),
+        (["--vary", "mu=0", "--at", "engine=reference"], ["--at engine=reference", "--vary engine=reference"]),
+        (["--vary", "mu=0", "--at", "radius_min=1.6"], ["--at radius_min=1.6", "radius_max"]),
+        (["--vary", "model=stock", "--engine", "reference"], ["--vary model=stock", "exact model only"]),
+        (["--vary", "mu=0", "--phases", "4"], ["--phases 4", "snapshots_per_cycle"]),
+        (["--vary", "engine=reference", "--np", "2"], ["--np 2", "reference engine runs serially"]),
+        (["--vary", "mu=0", "--scheduler", "condor"], ["--scheduler", "condor", "local"]),
+        (["--vary", "mu=0", "--time", "1:00:00"], ["--time", "slurm or pbs"]),
+        ([], ["--vary KEY=VALUES"]),
+    ],
+)
 def test_bad_options_are_one_line_errors_before_anything_is_written(tmp_path, capsys, args, needles):
     out = tmp_path / "study"
     _error(capsys, [str(TINY), *args, "-o", str(out)], *needles)
@@ -65,8 +68,7 @@ def test_a_point_only_generate_can_refuse_leaves_nothing_behind(tmp_path, capsys
     spec.parent.mkdir()
     spec.write_text(TINY.read_text().replace("[system]", '[system]\nmass_model = "disc"'))
     out = tmp_path / "runs" / "study"
-    _error(capsys, [str(spec), "--vary", "engine=liggghts", "-o", str(out)], "p0001", "engine=liggghts",
-           "mass_model")
+    _error(capsys, [str(spec), "--vary", "engine=liggghts", "-o", str(out)], "p0001", "engine=liggghts", "mass_model")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["spec"]  # no study folder, no parent, no staging
 
 
@@ -78,11 +80,11 @@ def test_a_folder_holding_something_else_or_another_study_is_refused(tmp_path, c
     plan = plan_study(load_spec(TINY), parse_knobs(["mu=0"], "--vary"))
     open_study(plan, TINY, tmp_path / "s", progress=False)  # generated, not run
     before = sorted(p.name for p in (tmp_path / "s").iterdir())
-    _error(capsys, [str(TINY), "--vary", "mu=0,1", "-o", str(tmp_path / "s")], "other --vary values",
-           "repeat its command")
-    _error(capsys, [str(TINY), "--vary", "mu=0", "--at", "gamma_n=1e2", "-o", str(tmp_path / "s")],
-           "other --at values")
-    changed = make_spec(tmp_path, "[walls]\nupper = \"particles\"\n")
+    _error(
+        capsys, [str(TINY), "--vary", "mu=0,1", "-o", str(tmp_path / "s")], "other --vary values", "repeat its command"
+    )
+    _error(capsys, [str(TINY), "--vary", "mu=0", "--at", "gamma_n=1e2", "-o", str(tmp_path / "s")], "other --at values")
+    changed = make_spec(tmp_path, '[walls]\nupper = "particles"\n')
     _error(capsys, [str(changed), "--vary", "mu=0", "-o", str(tmp_path / "s")], "another spec")
     assert sorted(p.name for p in (tmp_path / "s").iterdir()) == before
 

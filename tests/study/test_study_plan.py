@@ -67,20 +67,26 @@ def test_a_knob_that_is_an_at_key_takes_its_place_and_drops_the_baseline_values(
 def test_at_options_make_a_grid_and_without_at_the_baseline_is_the_spec():
     plan = _plan(["mu=0"], ["gamma_n=1e4,1e2", "drive.amplitude=2,4"])
     assert [p.at for p in plan.points] == [
-        {"gamma_n": g, "drive.amplitude": a} for _ in range(2) for g in (1e4, 1e2) for a in (2, 4)]
+        {"gamma_n": g, "drive.amplitude": a} for _ in range(2) for g in (1e4, 1e2) for a in (2, 4)
+    ]
     assert [p.knob for p in plan.points] == [None] * 4 + ["mu"] * 4
     plain = _plan(["mu=0", "model=stock"])
-    assert _rows(plain) == [("p0000", None, None, {}, {}, "lammps"),
-                            ("p0001", "mu", 0, {}, {"material.mu": 0}, "lammps"),
-                            ("p0002", "model", "stock", {}, {"model": "stock"}, "lammps")]
+    assert _rows(plain) == [
+        ("p0000", None, None, {}, {}, "lammps"),
+        ("p0001", "mu", 0, {}, {"material.mu": 0}, "lammps"),
+        ("p0002", "model", "stock", {}, {"model": "stock"}, "lammps"),
+    ]
     assert plain.points[2].model == "stock" and plain.points[2].overrides == {}
 
 
 def test_a_reference_study_runs_every_point_with_it_but_the_engine_knob_values():
     plan = _plan(["mu=0", "engine=lammps,liggghts"], engine="reference")
     assert [(p.knob, p.run_engine, p.deck_engine, p.params.get("engine")) for p in plan.points] == [
-        (None, "reference", "lammps", "reference"), ("mu", "reference", "lammps", "reference"),
-        ("engine", "lammps", "lammps", None), ("engine", "liggghts", "liggghts", "liggghts")]
+        (None, "reference", "lammps", "reference"),
+        ("mu", "reference", "lammps", "reference"),
+        ("engine", "lammps", "lammps", None),
+        ("engine", "liggghts", "liggghts", "liggghts"),
+    ]
 
 
 def test_a_value_the_baseline_has_in_another_spelling_is_the_baseline():
@@ -127,4 +133,5 @@ def test_each_row_is_reproduced_by_one_point_sweep_or_a_generate():
     plain = _plan(["seed=2"])
     assert reproduce_command("s.toml", plain.points[1]) == (
         "shakerdeck generate s.toml --seed 2 -o repro-p0001 && shakerdeck run repro-p0001 && "
-        "shakerdeck analyze repro-p0001")
+        "shakerdeck analyze repro-p0001"
+    )

@@ -12,11 +12,29 @@ from helpers.batch_helpers import TINY, cli, interrupt_when, run_state
 
 def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
     out = tmp_path / "study"
-    args = ["study", str(TINY), "--vary", "average_cycles=150", "--vary", "mu=0.3", "-o", str(out),
-            "--max-parallel", "1", "--no-progress"]
-    interrupt_when(args, lambda: run_state(out / "p0000").get("state") == "done"
-                   and run_state(out / "p0001").get("state") == "running"
-                   and run_state(out / "p0001").get("cycles_done", 0) >= 5, "study", timeout=90)
+    args = [
+        "study",
+        str(TINY),
+        "--vary",
+        "average_cycles=150",
+        "--vary",
+        "mu=0.3",
+        "-o",
+        str(out),
+        "--max-parallel",
+        "1",
+        "--no-progress",
+    ]
+    interrupt_when(
+        args,
+        lambda: (
+            run_state(out / "p0000").get("state") == "done"
+            and run_state(out / "p0001").get("state") == "running"
+            and run_state(out / "p0001").get("cycles_done", 0) >= 5
+        ),
+        "study",
+        timeout=90,
+    )
     assert [run_state(out / p).get("state") for p in ("p0000", "p0001")] == ["done", "cancelled"]
     assert not (out / "study.csv").exists()  # interrupted before the tables
     dump = out / "p0000" / "dumps" / "dump.avg.bin"
@@ -30,7 +48,10 @@ def test_an_interrupted_study_is_resumed_by_the_same_command(tmp_path):
     with open(out / "study.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert [(r["knob"], r["value"], r["state"]) for r in rows] == [
-        ("baseline", "", "done"), ("average_cycles", "150", "done"), ("mu", "0.3", "done")]
+        ("baseline", "", "done"),
+        ("average_cycles", "150", "done"),
+        ("mu", "0.3", "done"),
+    ]
     assert all(r["pattern"] for r in rows)
     pattern = json.loads((out / "p0001" / "analysis" / "pattern.json").read_text())
     assert rows[1]["cycles_averaged"] == str(pattern["source"]["cycles_averaged"])
@@ -50,8 +71,13 @@ def test_an_interrupted_reference_point_starts_over(particle_spec, tmp_path):
     plan = plan_study(load_spec(particle_spec), parse_knobs(["engine=reference"], "--vary"))
     open_study(plan, particle_spec, out, progress=False)
     write_status(out / "p0001", "cancelled", engine="reference", reason="interrupted (SIGINT)", cycles_done=1)
-    res = run_study(load_spec(particle_spec), parse_knobs(["engine=reference"], "--vary"), outdir=out,
-                    spec_path=particle_spec, progress=False)
+    res = run_study(
+        load_spec(particle_spec),
+        parse_knobs(["engine=reference"], "--vary"),
+        outdir=out,
+        spec_path=particle_spec,
+        progress=False,
+    )
     assert [r.state for r in res.results] == ["done", "done"]
     assert any("p0001" in n and "starts it over" in n for n in res.notes), res.notes
     assert json.loads((out / "p0001" / "status.json").read_text())["engine"] == "reference"

@@ -27,8 +27,15 @@ PHASES = 2
 
 
 def _run(spec: Path, out: Path):
-    return run_study(load_spec(spec), parse_knobs(VARY, "--vary"), parse_knobs(AT, "--at"), outdir=out, spec_path=spec,
-                     phases=PHASES, progress=False)
+    return run_study(
+        load_spec(spec),
+        parse_knobs(VARY, "--vary"),
+        parse_knobs(AT, "--at"),
+        outdir=out,
+        spec_path=spec,
+        phases=PHASES,
+        progress=False,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -48,8 +55,11 @@ def _num(cell: str) -> float | None:
 
 def _expected(pattern: dict, phases: dict) -> dict[str, object]:
     """A row's analysis columns computed here from the two JSON files."""
-    out: dict[str, object] = {"pattern": pattern["pattern"], "wall_flow_left": pattern["wall_flow"]["left"],
-                              "wall_flow_right": pattern["wall_flow"]["right"]}
+    out: dict[str, object] = {
+        "pattern": pattern["pattern"],
+        "wall_flow_left": pattern["wall_flow"]["left"],
+        "wall_flow_right": pattern["wall_flow"]["right"],
+    }
     for side in ("left", "right", "both"):
         band = pattern["wall_band_uy"][side]
         out[f"wall_band_uy_{side}"], out[f"wall_band_uy_{side}_sem"] = band["mean"], band["sem"]
@@ -79,9 +89,13 @@ def test_rows_are_their_run_folders_pattern_json(study):
     sweep = json.loads((study.root / "sweep.json").read_text())
     assert [r["rundir"] for r in rows] == [p["id"] for p in sweep["points"]] == [f"p{i:04d}" for i in range(6)]
     assert [(r["knob"], r["value"], r["gamma_n"], r["engine"]) for r in rows] == [
-        ("baseline", "", "10000.0", "lammps"), ("baseline", "", "100.0", "lammps"),
-        ("mu", "0.2", "10000.0", "lammps"), ("mu", "0.2", "100.0", "lammps"),
-        ("engine", "reference", "10000.0", "reference"), ("engine", "reference", "100.0", "reference")]
+        ("baseline", "", "10000.0", "lammps"),
+        ("baseline", "", "100.0", "lammps"),
+        ("mu", "0.2", "10000.0", "lammps"),
+        ("mu", "0.2", "100.0", "lammps"),
+        ("engine", "reference", "10000.0", "reference"),
+        ("engine", "reference", "100.0", "reference"),
+    ]
     for row, point in zip(rows, sweep["points"], strict=True):
         assert row["state"] == "done" and row["note"] == ""
         manifest = manifest_view(study.root / row["rundir"])
@@ -120,20 +134,24 @@ def test_a_rows_command_reproduces_its_point(study, tmp_path):
     assert str(study.root.parent) not in md  # the spec and the folders are named relative to the study folder
     command = command.replace("repro-p0002", str(tmp_path / "repro-p0002"))  # out of the study folder
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    r = subprocess.run(["bash", "-c", command], cwd=study.root, env=env, capture_output=True, text=True,
-                       timeout=180, check=False)
+    r = subprocess.run(
+        ["bash", "-c", command], cwd=study.root, env=env, capture_output=True, text=True, timeout=180, check=False
+    )
     assert r.returncode == 0, r.stderr
     for name in ("in.lammps", "initial.data"):  # the same run folder (but for the spec's path as given) …
-        mine, its = ((d / name).read_text().splitlines() for d in (tmp_path / "repro-p0002" / "p0000",
-                                                                   study.root / "p0002"))
+        mine, its = (
+            (d / name).read_text().splitlines() for d in (tmp_path / "repro-p0002" / "p0000", study.root / "p0002")
+        )
         same = [[ln for ln in lines if not ln.startswith("# spec: ")] for lines in (mine, its)]
         assert same[0] == same[1]
     again = tmp_path / "repro-p0002" / "p0000" / "analysis"  # … and the same run
     with xr.open_dataset(again / "fields.nc") as a, xr.open_dataset(study.root / "p0002/analysis/fields.nc") as b:
         for var in ("ux", "uy", "count", "packing"):
             assert np.array_equal(a[var].values, b[var].values, equal_nan=True), var
-    assert json.loads((again / "pattern.json").read_text())["wall_band_uy"] == \
-        json.loads((study.root / "p0002/analysis/pattern.json").read_text())["wall_band_uy"]
+    assert (
+        json.loads((again / "pattern.json").read_text())["wall_band_uy"]
+        == json.loads((study.root / "p0002/analysis/pattern.json").read_text())["wall_band_uy"]
+    )
 
 
 def test_a_changed_pattern_json_changes_its_row_and_nothing_is_rerun(study, particle_spec, tmp_path):
@@ -145,8 +163,11 @@ def test_a_changed_pattern_json_changes_its_row_and_nothing_is_rerun(study, part
     pattern["wall_flow"]["left"] = "down"
     pattern["wall_band_uy"]["both"].update(mean=-12.5, sem=0.25)
     target.write_text(json.dumps(pattern))
-    watched = [root / p.id / f for p in study.plan.points for f in ("status.json", "dumps/dump.avg.bin",
-                                                                      "analysis/pattern.json")]
+    watched = [
+        root / p.id / f
+        for p in study.plan.points
+        for f in ("status.json", "dumps/dump.avg.bin", "analysis/pattern.json")
+    ]
     mtimes = [f.stat().st_mtime_ns for f in watched]
     before = _rows(root)
     out = _run(particle_spec, root)

@@ -31,18 +31,19 @@ def make_rundir(path, gamma_n, kind, state="done", dump=True, seed=0, **synth):
     if dump:
         write_synthetic(path / "dumps" / "dump.avg.txt", kind, seed=seed, **drive, **synth)
     manifest = {
-        "shakerdeck_version": "0.1.0", "created": "2026-01-01T00:00:00", "seed": seed, "engine": "lammps",
+        "shakerdeck_version": "0.1.0",
+        "created": "2026-01-01T00:00:00",
+        "seed": seed,
+        "engine": "lammps",
         "model": "exact",
-        "spec": {"system": {"width": 100.0, "n_grains": synth.get("n_grains", 1250)},
-                 "material": {"gamma_n": gamma_n}},
+        "spec": {"system": {"width": 100.0, "n_grains": synth.get("n_grains", 1250)}, "material": {"gamma_n": gamma_n}},
         "drive": {"amplitude": 4.0, "frequency": 10.0, "period": 0.1, "axis": "x", "phase_origin_step": 5000},
         "types": {"grain": [1], "wall": [2]},
         "dimension": 2,
         "box": {"xlo": -10.0, "xhi": 110.0, "ylo": -2.0, "yhi": 500.0},
         "timestep": 1e-5,
         "phases": {"settle_steps": 5000, "transient_cycles": 0, "average_cycles": 40, "shake_start_step": 5000},
-        "dump": {"file": "dumps/dump.avg.txt", "every_steps": 5000,
-                 "columns": ["id", "type", "x", "y", "z", "radius"]},
+        "dump": {"file": "dumps/dump.avg.txt", "every_steps": 5000, "columns": ["id", "type", "x", "y", "z", "radius"]},
         "physics": {"gamma_n": gamma_n, "amplitude": 4.0, "frequency": 10.0},
     }
     (path / "manifest.json").write_text(json.dumps(manifest))
@@ -134,9 +135,20 @@ def test_sweep_reuses_fresh_analyses_and_accepts_a_list(sweepdir, tmp_path):
 def test_transition_statuses_without_a_change():
     from shakerdeck.campaigns.summary import sweep_table, transitions
 
-    recs = [{"rundir": f"r{g}", "gamma_n": g, "state": "done",
-             "pattern": {"pattern": "coexisting", "n_bulk_rolls": 2, "n_surface_rolls": 2,
-                         "wall_flow": {"left": "down", "right": "down"}}} for g in (1e4, 1e3, 1e2)]
+    recs = [
+        {
+            "rundir": f"r{g}",
+            "gamma_n": g,
+            "state": "done",
+            "pattern": {
+                "pattern": "coexisting",
+                "n_bulk_rolls": 2,
+                "n_surface_rolls": 2,
+                "wall_flow": {"left": "down", "right": "down"},
+            },
+        }
+        for g in (1e4, 1e3, 1e2)
+    ]
     t = transitions(sweep_table(recs))
     assert t["surface_rolls_appear"]["status"] == "already_at_highest_gamma_n"
     assert t["surface_rolls_appear"]["gamma_n"] is None

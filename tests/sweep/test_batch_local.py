@@ -93,8 +93,7 @@ def test_interrupt_then_resume_skips_finished_points(tmp_path):
     (sweep.rundir(first) / "standin.json").write_text(json.dumps({"seconds": 0.2}))
     runner = standin_runner(tmp_path)
     driver = tmp_path / "driver.py"
-    driver.write_text(DRIVER.format(repo=str(REPO), tests=str(REPO / "tests"), sweep=str(sweep.path),
-                                    runner=runner))
+    driver.write_text(DRIVER.format(repo=str(REPO), tests=str(REPO / "tests"), sweep=str(sweep.path), runner=runner))
     proc = subprocess.Popen([sys.executable, str(driver)])
     try:
         deadline = time.monotonic() + 60
@@ -129,10 +128,15 @@ def test_interrupt_then_resume_skips_finished_points(tmp_path):
 
 
 def test_cli_local_sweep_of_tiny_runs_interrupted_and_resumed(tmp_path):
-    sweep = tiny_sweep(tmp_path / "s", {"average_cycles": [2, 200, 201]})   # p0001 long enough to be caught
+    sweep = tiny_sweep(tmp_path / "s", {"average_cycles": [2, 200, 201]})  # p0001 long enough to be caught
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--max-parallel", "1",
-                             "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shakerdeck", "submit", str(sweep.path), "--max-parallel", "1", "--no-progress"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     runs = lambda: [read_run_status(sweep.rundir(p)) or {} for p in sweep.points]  # noqa: E731
     try:
         deadline = time.monotonic() + 90
@@ -179,29 +183,32 @@ def test_failed_point_is_rerun_only_with_resubmit_failed(tmp_path):
     sub = submit(sweep, progress=False, runner=runner, resubmit_failed=True)
     assert [p.id for p in sub.points] == [bad.id] and sub.failed == 0
     assert [s.state for s in sweep_status(sweep)] == ["done"] * 3
-    assert mtimes == {p.id: (sweep.rundir(p) / "result.txt").stat().st_mtime_ns
-                      for p in sweep.points if p is not bad}
+    assert mtimes == {p.id: (sweep.rundir(p) / "result.txt").stat().st_mtime_ns for p in sweep.points if p is not bad}
     assert [_starts(sweep, p) for p in sweep.points] == [1, 2, 1]
 
 
 def test_stale_running_state_without_a_process_counts_as_cancelled(tmp_path):
     sweep = standin_sweep(tmp_path / "s", 1)
     p = sweep.points[0]
-    (sweep.rundir(p) / "status.json").write_text(json.dumps(
-        {"state": "running", "reason": None, "host": os.uname().nodename, "pid": 1}))
+    (sweep.rundir(p) / "status.json").write_text(
+        json.dumps({"state": "running", "reason": None, "host": os.uname().nodename, "pid": 1})
+    )
     s = sweep_status(sweep)[0]
     assert s.state == "cancelled" and "stale" in s.reason
     assert [q.id for q in select_points([s], resubmit_failed=False)[0]] == [p.id]
 
 
-@pytest.mark.parametrize("args, needles", [
-    (["--scheduler", "condor"], ["--scheduler", "condor", "local"]),
-    (["--np", "0"], ["--np"]),
-    (["--max-parallel", "0"], ["--max-parallel"]),
-    (["--time", "01:00:00"], ["--time", "slurm"]),
-    (["--scheduler", "slurm", "--time", "1:2:3:4", "--dry-run"], ["--time"]),
-    (["--then-analyze"], ["--then-analyze"]),
-])
+@pytest.mark.parametrize(
+    "args, needles",
+    [
+        (["--scheduler", "condor"], ["--scheduler", "condor", "local"]),
+        (["--np", "0"], ["--np"]),
+        (["--max-parallel", "0"], ["--max-parallel"]),
+        (["--time", "01:00:00"], ["--time", "slurm"]),
+        (["--scheduler", "slurm", "--time", "1:2:3:4", "--dry-run"], ["--time"]),
+        (["--then-analyze"], ["--then-analyze"]),
+    ],
+)
 def test_bad_submit_flags_are_one_line_errors(tmp_path, args, needles):
     sweep = standin_sweep(tmp_path / "s", 2)
     r = cli("submit", str(sweep.path), *args)

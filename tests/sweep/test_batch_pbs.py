@@ -90,16 +90,38 @@ def pbs_path(tmp_path):
 
 def test_dry_run_script_carries_resources_and_array_range(tmp_path):
     sweep = standin_sweep(tmp_path / "s", 5)
-    r = cli("submit", str(sweep.path), "--scheduler", "pbs", "--dry-run", "--np", "4", "--partition", "short",
-            "--time", "1-02:03:04", "--account", "proj42", "--then-analyze")
+    r = cli(
+        "submit",
+        str(sweep.path),
+        "--scheduler",
+        "pbs",
+        "--dry-run",
+        "--np",
+        "4",
+        "--partition",
+        "short",
+        "--time",
+        "1-02:03:04",
+        "--account",
+        "proj42",
+        "--then-analyze",
+    )
     assert r.returncode == 0, r.stderr
     script = sweep.path / "batch" / "pbs-001.sh"
     directives = [ln for ln in script.read_text().splitlines() if ln.startswith("#PBS")]
-    for d in ("-J 0-4", "-l select=1:ncpus=4:mpiprocs=4", "-l walltime=26:03:04", "-q short", "-A proj42",
-              "-j oe", f"-o {sweep.path}/batch/logs/"):
+    for d in (
+        "-J 0-4",
+        "-l select=1:ncpus=4:mpiprocs=4",
+        "-l walltime=26:03:04",
+        "-q short",
+        "-A proj42",
+        "-j oe",
+        f"-o {sweep.path}/batch/logs/",
+    ):
         assert f"#PBS {d}" in directives, (d, directives)
-    assert re.search(r'^exec .* run "\$rundir" \$\{flag:\+"\$flag"\} --no-progress --np 4$', script.read_text(),
-                     re.MULTILINE)
+    assert re.search(
+        r'^exec .* run "\$rundir" \$\{flag:\+"\$flag"\} --no-progress --np 4$', script.read_text(), re.MULTILINE
+    )
     assert f"would run: qsub {script}" in r.stdout
     assert "would run: qsub -W depend=afterok:ARRAY_JOB_ID" in r.stdout
     assert load_jobs(sweep) == []

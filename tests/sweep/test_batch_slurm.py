@@ -34,9 +34,10 @@ SLURM_DIR = os.environ.get("SLURM_LOCAL_DIR", "/tmp/shakerdeck-slurm")
 def slurm() -> Iterator[None]:
     """A running single-node SLURM; stopped afterwards (by pid) if this fixture started it."""
     env = {**os.environ, "SLURM_LOCAL_DIR": SLURM_DIR}
-    r = subprocess.run([str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True,
-                       timeout=300, check=False)
-    if r.returncode != 0:   # a half-started SLURM must not outlive the failed fixture
+    r = subprocess.run(
+        [str(REPO / "tools/slurm/start-slurm.sh")], env=env, capture_output=True, text=True, timeout=300, check=False
+    )
+    if r.returncode != 0:  # a half-started SLURM must not outlive the failed fixture
         subprocess.run([str(REPO / "tools/slurm/stop-slurm.sh")], env=env, timeout=120, check=False)
     assert r.returncode == 0, r.stderr + r.stdout
     started_here = "already running" not in r.stdout
@@ -63,8 +64,9 @@ def settled(sweep) -> bool:
 
 
 def scontrol(job: str) -> dict[str, str]:
-    out = subprocess.run(["scontrol", "show", "job", "-o", job], capture_output=True, text=True,
-                         check=True).stdout.splitlines()[0]
+    out = subprocess.run(
+        ["scontrol", "show", "job", "-o", job], capture_output=True, text=True, check=True
+    ).stdout.splitlines()[0]
     return dict(kv.split("=", 1) for kv in out.split() if "=" in kv)
 
 
@@ -136,7 +138,8 @@ def test_scancel_then_submit_completes_the_points(slurm, tmp_path):
     def two_running_with_restarts() -> bool:
         runs = [read_run_status(sweep.rundir(p)) or {} for p in sweep.points]
         return [r.get("state") for r in runs] == ["running", "running", None] and all(
-            r.get("cycles_done", 0) >= 1 for r in runs[:2])
+            r.get("cycles_done", 0) >= 1 for r in runs[:2]
+        )
 
     wait_for(two_running_with_restarts, 90, "two runs past their first restart")
     st = sweep_status(sweep)
@@ -170,15 +173,36 @@ def test_point_with_two_mpi_ranks_inside_its_allocation(slurm, tmp_path):
 
 def test_dry_run_script_carries_resources_and_array_range(tmp_path):
     sweep = standin_sweep(tmp_path / "s", 5)
-    r = cli("submit", str(sweep.path), "--scheduler", "slurm", "--dry-run", "--np", "2",
-            "--max-parallel", "3", "--partition", "debug", "--time", "90", "--account", "proj42",
-            "--then-analyze")
+    r = cli(
+        "submit",
+        str(sweep.path),
+        "--scheduler",
+        "slurm",
+        "--dry-run",
+        "--np",
+        "2",
+        "--max-parallel",
+        "3",
+        "--partition",
+        "debug",
+        "--time",
+        "90",
+        "--account",
+        "proj42",
+        "--then-analyze",
+    )
     assert r.returncode == 0, r.stderr
     script = sweep.path / "batch" / "slurm-001.sh"
     text = script.read_text()
     directives = [ln for ln in text.splitlines() if ln.startswith("#SBATCH")]
-    for d in ("--array=0-4%3", "--ntasks=2", "--partition=debug", "--time=01:30:00", "--account=proj42",
-              f"--chdir={sweep.path}"):
+    for d in (
+        "--array=0-4%3",
+        "--ntasks=2",
+        "--partition=debug",
+        "--time=01:30:00",
+        "--account=proj42",
+        f"--chdir={sweep.path}",
+    ):
         assert f"#SBATCH {d}" in directives, (d, directives)
     runner = shlex.join(default_runner())
     assert f'exec {runner} run "$rundir" ${{flag:+"$flag"}} --no-progress --np 2' in text
@@ -203,15 +227,19 @@ def test_missing_sbatch_is_one_line_error(tmp_path):
     assert load_jobs(sweep) == []
 
 
-@pytest.mark.parametrize("answer, active", [
-    ("slurm_load_jobs error: Unable to contact slurm controller (connect failure)", True),
-    ("slurm_load_jobs error: Invalid job id specified", False),
-])
+@pytest.mark.parametrize(
+    "answer, active",
+    [
+        ("slurm_load_jobs error: Unable to contact slurm controller (connect failure)", True),
+        ("slurm_load_jobs error: Invalid job id specified", False),
+    ],
+)
 def test_controller_down_is_unknown_and_a_purged_job_is_gone(tmp_path, monkeypatch, answer, active):
     sweep = standin_sweep(tmp_path / "s", 2)
     (sweep.path / "batch").mkdir()
     (sweep.path / "batch" / "jobs.json").write_text(
-        '{"submissions": [{"number": 1, "scheduler": "slurm", "job_id": "77", "tasks": [0, 1]}]}')
+        '{"submissions": [{"number": 1, "scheduler": "slurm", "job_id": "77", "tasks": [0, 1]}]}'
+    )
     fake = tmp_path / "fakebin"
     fake.mkdir()
     for tool in ("squeue", "sacct", "scontrol"):

@@ -63,8 +63,9 @@ def test_status_of_a_fresh_run_folder(tmp_path):
 
 def test_running_state_is_stale_once_the_lock_holder_is_killed(tmp_path):
     rundir = _rundir(tmp_path)
-    holder = subprocess.Popen([sys.executable, "-c", HOLDER.format(repo=str(REPO), rundir=str(rundir))],
-                              stdout=subprocess.PIPE, text=True)
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLDER.format(repo=str(REPO), rundir=str(rundir))], stdout=subprocess.PIPE, text=True
+    )
     try:
         assert holder.stdout.readline().strip() == "locked"
         f = _fields(cli("status", str(rundir)).stdout)
@@ -86,22 +87,44 @@ def test_running_state_is_stale_once_the_lock_holder_is_killed(tmp_path):
 
 def test_running_state_on_another_host_is_not_called_stale(tmp_path):
     rundir = _rundir(tmp_path)
-    (rundir / "status.json").write_text(json.dumps(
-        {"state": "running", "reason": None, "cycles_done": 1, "engine": "lammps", "host": "node-that-is-not-this",
-         "pid": 4242}))
+    (rundir / "status.json").write_text(
+        json.dumps(
+            {
+                "state": "running",
+                "reason": None,
+                "cycles_done": 1,
+                "engine": "lammps",
+                "host": "node-that-is-not-this",
+                "pid": 4242,
+            }
+        )
+    )
     rs = run_state(rundir)
     assert rs.state == "running" and "node-that-is-not-this" in rs.note and rs.hint is None
-    (rundir / "status.json").write_text(json.dumps(
-        {"state": "running", "reason": None, "cycles_done": 1, "engine": "lammps", "host": socket.gethostname(),
-         "pid": 4242}))
+    (rundir / "status.json").write_text(
+        json.dumps(
+            {
+                "state": "running",
+                "reason": None,
+                "cycles_done": 1,
+                "engine": "lammps",
+                "host": socket.gethostname(),
+                "pid": 4242,
+            }
+        )
+    )
     assert run_state(rundir).state == STALE
 
 
 def test_real_tiny_run_killed_with_sigkill_is_stale(tmp_path):
     rundir = _rundir(tmp_path, average_cycles=400)
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen([sys.executable, "-m", "shakerdeck", "run", str(rundir), "--no-progress"], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shakerdeck", "run", str(rundir), "--no-progress"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         _wait(lambda: (read_run_status(rundir) or {}).get("cycles_done", 0) >= 1, 120, "the run to get going")
         assert run_state(rundir).state == "running"
@@ -131,8 +154,9 @@ def test_locally_run_point_killed_with_sigkill_is_stale_and_resumed(tmp_path):
     sweep = standin_sweep(tmp_path / "s", 2, seconds=60.0)
     (sweep.rundir(sweep.points[0]) / "standin.json").write_text(json.dumps({"seconds": 0.1}))
     runner = standin_runner(tmp_path)
-    driver = subprocess.Popen([sys.executable, "-c", DRIVER.format(repo=str(REPO), sweep=str(sweep.path),
-                                                                   runner=runner)])
+    driver = subprocess.Popen(
+        [sys.executable, "-c", DRIVER.format(repo=str(REPO), sweep=str(sweep.path), runner=runner)]
+    )
     victim = sweep.points[1]
     try:
         _wait(lambda: (read_run_status(sweep.rundir(victim)) or {}).get("state") == "running", 60, "p0001 to run")

@@ -36,11 +36,29 @@ def test_lists_and_integer_ranges():
     assert parse_param(" seed = 3..4") == ("seed", [3, 4])
 
 
-@pytest.mark.parametrize("text", [
-    "gamma_n", "=1,2", "gamma_n=", "gamma_n=log:0:100:3", "gamma_n=log:50:100", "gamma_n=lin:1:2:0",
-    "gamma_n=lin:1:2:2.5", "gamma_n=lin:a:2:3", "seed=5..1", "seed=1..x", "gamma_n=1,,2", "gamma_n=1,1",
-    "seed=1.5,2", "gamma n=1", "gamma_n=nan", "gamma_n=1e400", "gamma_n=log:1:10:3:4", "x=@",
-])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "gamma_n",
+        "=1,2",
+        "gamma_n=",
+        "gamma_n=log:0:100:3",
+        "gamma_n=log:50:100",
+        "gamma_n=lin:1:2:0",
+        "gamma_n=lin:1:2:2.5",
+        "gamma_n=lin:a:2:3",
+        "seed=5..1",
+        "seed=1..x",
+        "gamma_n=1,,2",
+        "gamma_n=1,1",
+        "seed=1.5,2",
+        "gamma n=1",
+        "gamma_n=nan",
+        "gamma_n=1e400",
+        "gamma_n=log:1:10:3:4",
+        "x=@",
+    ],
+)
 def test_malformed_params_are_user_errors(text):
     with pytest.raises(UserError) as exc:
         parse_param(text)
@@ -96,7 +114,8 @@ def test_sweep_folder_points_and_identity(tmp_path):
     assert data["spec_hash"] == spec_hash(load_spec(TINY).to_dict())
     rows = list(csv.DictReader((out / "sweep.csv").open()))
     assert [(r["id"], float(r["gamma_n"]), int(r["seed"])) for r in rows] == [
-        (p.id, p.params["gamma_n"], p.params["seed"]) for p in sweep.points]
+        (p.id, p.params["gamma_n"], p.params["seed"]) for p in sweep.points
+    ]
     assert {r["spec_hash"] for r in rows} == {data["spec_hash"]}
     for p in sweep.points:  # each run folder is the point: overridden spec, its seed
         manifest = manifest_view(out / p.id)
@@ -125,14 +144,17 @@ def test_existing_sweepdir_of_another_spec_is_refused(tmp_path):
     assert_one_line_error(r, "not a sweep folder")
 
 
-@pytest.mark.parametrize("bad, good, needles", [
-    # t_c/20 is about 4.2e-5 s for tiny.toml: 1e-3 s is refused by the derived quantities
-    ("timestep=1e-5,1e-3", "timestep=1e-5,2e-5", ["p0001", "timestep=0.001", "[run] timestep", "t_c/20"]),
-    # the initial lattice of 50 grains is ~28 cm high: a 20 cm container is refused by the geometry sizes
-    ("wall_height=200,20", "wall_height=200,60", ["p0001", "wall_height=20", "[system] wall_height"]),
-    # a seed of 0 is refused by generate itself
-    ("seed=0..1", "seed=1..2", ["p0000", "seed=0", "--seed"]),
-])
+@pytest.mark.parametrize(
+    "bad, good, needles",
+    [
+        # t_c/20 is about 4.2e-5 s for tiny.toml: 1e-3 s is refused by the derived quantities
+        ("timestep=1e-5,1e-3", "timestep=1e-5,2e-5", ["p0001", "timestep=0.001", "[run] timestep", "t_c/20"]),
+        # the initial lattice of 50 grains is ~28 cm high: a 20 cm container is refused by the geometry sizes
+        ("wall_height=200,20", "wall_height=200,60", ["p0001", "wall_height=20", "[system] wall_height"]),
+        # a seed of 0 is refused by generate itself
+        ("seed=0..1", "seed=1..2", ["p0000", "seed=0", "--seed"]),
+    ],
+)
 def test_sweep_with_one_bad_point_writes_nothing_then_the_fixed_sweep_works(tmp_path, bad, good, needles):
     out = tmp_path / "s"
     r = cli("sweep", str(TINY), "--no-progress", "-p", bad, "-o", str(out))
@@ -198,12 +220,12 @@ def test_a_sweep_of_text_dumps_from_before_dump_format_is_resumed_and_grows_bina
     out = tmp_path / "s"
     args = ("sweep", str(TINY), "--no-progress", "-p", "gamma_n=100,1000", "-o", str(out))
     assert cli(*args).returncode == 0
-    for p in ("p0000", "p0001"):   # what the older shakerdeck generated: text dumps
+    for p in ("p0000", "p0001"):  # what the older shakerdeck generated: text dumps
         for name in ("manifest.json", "in.lammps"):
             path = out / p / name
             path.write_text(path.read_text().replace("dumps/dump.avg.bin", "dumps/dump.avg.txt"))
     _age(out, drop=("run", "dump_format"))
-    shutil.rmtree(out / "p0001")    # a point never generated: the resumed sweep generates it
+    shutil.rmtree(out / "p0001")  # a point never generated: the resumed sweep generates it
     r = cli(*args)
     assert r.returncode == 0, r.stderr
     assert json.loads((out / "sweep.json").read_text())["spec_hash"] == spec_hash(load_spec(TINY).to_dict())

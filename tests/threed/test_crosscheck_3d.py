@@ -33,8 +33,9 @@ def test_a_3d_crosscheck_pairs_the_engines_over_seeds(tmp_path: Path) -> None:
     text = text.replace("settle_time = 0.3", "settle_time = 0.1").replace("average_cycles = 2", "average_cycles = 1")
     spec.write_text(text + '\n[walls]\nfront = "smooth"\n')
     out = tmp_path / "cc"
-    r = cli("crosscheck", str(spec), "--seeds", "6", "-o", str(out), "--max-parallel", "1", "--no-progress",
-            timeout=600)
+    r = cli(
+        "crosscheck", str(spec), "--seeds", "6", "-o", str(out), "--max-parallel", "1", "--no-progress", timeout=600
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     report = json.loads((out / "crosscheck.json").read_text())
     block = report["combos"][0]
@@ -45,6 +46,6 @@ def test_a_3d_crosscheck_pairs_the_engines_over_seeds(tmp_path: Path) -> None:
     for key in OBSERVABLES:
         lmp = [s["observables"][key] for s in base["seeds"]]
         rv = [s["observables"][key] for s in ref["seeds"]]
-        assert len(lmp) == len(rv) == 6 and len(set(lmp)) == 6   # six different beds
+        assert len(lmp) == len(rv) == 6 and len(set(lmp)) == 6  # six different beds
         rows.append(ensemble_row(8, key, lmp, rv, STAT_FLOOR, alpha=ALPHA))
     assert all(row.passed for row in rows), [(row.quantity, row.note) for row in rows]

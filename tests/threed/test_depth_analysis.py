@@ -25,7 +25,7 @@ from shakerdeck.analysis.wallband import BOTTOM_SKIP
 from shakerdeck.errors import UserError
 
 L, H, D = 20.0, 30.0, 6.0
-S = 6.0            # cm²/s: peak v_y = π S / D ≈ 3.1 cm/s
+S = 6.0  # cm²/s: peak v_y = π S / D ≈ 3.1 cm/s
 F, A, DT = 10.0, 4.0, 1e-4
 PER_CYCLE, CYCLES, N = 2, 40, 3600
 
@@ -51,11 +51,18 @@ def _write(path: Path, depth: float = D, periodic: bool = False, seed: int = 2) 
         for k in range(CYCLES * PER_CYCLE + 1):
             step = shake_start + 300 + k * steps
             t = (step - shake_start) * DT
-            zz = np.mod(z + 1.5, depth) if periodic else z   # periodic: the roll shifted across the boundary
+            zz = np.mod(z + 1.5, depth) if periodic else z  # periodic: the roll shifted across the boundary
             pos = np.column_stack([x + A * math.sin(2 * math.pi * F * t), y, zz])
-            write_dump(fh, step, np.arange(1, N + 1), np.ones(N, int), pos,
-                       [(-10.0, 30.0), (-5.0, 60.0), (0.0, depth)], {"radius": np.ones(N)},
-                       bounds_flags="ff ff " + ("pp" if periodic else "ff"))
+            write_dump(
+                fh,
+                step,
+                np.arange(1, N + 1),
+                np.ones(N, int),
+                pos,
+                [(-10.0, 30.0), (-5.0, 60.0), (0.0, depth)],
+                {"radius": np.ones(N)},
+                bounds_flags="ff ff " + ("pp" if periodic else "ff"),
+            )
             for _ in range(sub):  # RK4 in the y-z plane
                 k1 = _velocity(y, z, depth)
                 k2 = _velocity(y + 0.5 * h * k1[0], z + 0.5 * h * k1[1], depth)
@@ -67,8 +74,10 @@ def _write(path: Path, depth: float = D, periodic: bool = False, seed: int = 2) 
 
 def _expected(z_lo: float, z_hi: float, y_lo: float, y_hi: float, shift: float = 0.0) -> float:
     """The mean of v_y over z_lo < z < z_hi, y_lo < y < y_hi (uniform density)."""
+
     def f(y: float, z: float) -> float:
         return float(_velocity(np.array(y), np.array((z - shift) % D), D)[0])
+
     val, _ = integrate.dblquad(f, z_lo, z_hi, y_lo, y_hi)
     return val / ((z_hi - z_lo) * (y_hi - y_lo))
 
@@ -77,8 +86,21 @@ def _analyse(tmp_path: Path, periodic: bool = False, layers: int | None = None) 
     dump = tmp_path / "dump.txt"
     _write(dump, periodic=periodic)
     out = tmp_path / "a"
-    res = analyze_dumps([dump], F, A, L, DT, [1], out, 1000, progress=False, snapshots_per_cycle=PER_CYCLE,
-                        depth=D, periodic_z=periodic, depth_layers=layers)
+    res = analyze_dumps(
+        [dump],
+        F,
+        A,
+        L,
+        DT,
+        [1],
+        out,
+        1000,
+        progress=False,
+        snapshots_per_cycle=PER_CYCLE,
+        depth=D,
+        periodic_z=periodic,
+        depth_layers=layers,
+    )
     return res, out
 
 
@@ -92,24 +114,24 @@ def test_plate_layers_carry_the_known_flow(tmp_path: Path) -> None:
     with xr.open_dataset(out / "depth.nc") as ds:
         ds = ds.load()
     h = float(ds.attrs["cell_cm"])
-    top = BOTTOM_SKIP * h + summary["band_rows"] * h   # the band rows: from BOTTOM_SKIP rows up to the surface
+    top = BOTTOM_SKIP * h + summary["band_rows"] * h  # the band rows: from BOTTOM_SKIP rows up to the surface
     assert summary["band_rows"] >= 6
     for name, (z_lo, z_hi) in zip(summary["names"], ((0, 2), (2, 4), (4, 6)), strict=True):
         band = summary["layers"][name]["both"]
         expect = _expected(z_lo, z_hi, BOTTOM_SKIP * h, top)
-        assert band["mean"] == pytest.approx(expect, abs=0.03), (name, band, expect)   # measured within 0.01
+        assert band["mean"] == pytest.approx(expect, abs=0.03), (name, band, expect)  # measured within 0.01
         assert math.isfinite(band["sem"]) and 0 < band["sem"] < 0.2 and "blocking" in band["sem_method"]
     front, middle, back = (summary["layers"][n]["both"]["mean"] for n in ("front", "middle", "back"))
     assert front > 1.5 and back < -1.5 and abs(middle) < 0.03
     drag = summary["plate_drag"]
-    assert abs(drag["difference"]) < 0.05 and drag["sem"] > 0   # up at the front, down at the back: they cancel
+    assert abs(drag["difference"]) < 0.05 and drag["sem"] > 0  # up at the front, down at the back: they cancel
     # the field of each layer: the count-weighted u_y over all its cells is the flow's mean over the layer
     for name, (z_lo, z_hi) in zip(summary["names"], ((0, 2), (2, 4), (4, 6)), strict=True):
         layer = ds.sel(layer=name)
         n = layer["count"].values
         mean = float(np.nansum(layer["uy"].values * n) / n.sum())
         assert mean == pytest.approx(_expected(z_lo, z_hi, 0.0, H), abs=0.03)
-        assert float(np.nanmax(np.abs(layer["ux"].values))) < 1e-3   # no flow along x (the drive is removed)
+        assert float(np.nanmax(np.abs(layer["ux"].values))) < 1e-3  # no flow along x (the drive is removed)
     # the depth-averaged headline sees none of it, and pattern.json names the layers' values
     pattern = json.loads((out / "pattern.json").read_text())
     assert abs(pattern["wall_band_uy"]["both"]["mean"]) < 0.05
@@ -134,7 +156,7 @@ def test_periodic_slab_layers_fold_z(tmp_path: Path) -> None:
 def test_layers_and_their_errors() -> None:
     edges, names = layer_edges(6.0, 2.0, False)
     assert names == ["front", "middle", "back"] and edges.tolist() == [0, 2, 4, 6]
-    assert layer_edges(5.0, 2.0, False)[1] == ["z0", "z1", "z2"]        # too thin for plate layers of d̄
+    assert layer_edges(5.0, 2.0, False)[1] == ["z0", "z1", "z2"]  # too thin for plate layers of d̄
     assert layer_edges(6.0, 2.0, False, 6)[0].tolist() == [0, 1, 2, 3, 4, 5, 6]
     with pytest.raises(UserError, match="depth layers must be at least 1"):
         layer_edges(6.0, 2.0, False, 0)

@@ -22,8 +22,10 @@ pytestmark = pytest.mark.integration
 
 @pytest.fixture(scope="module")
 def slab(tmp_path_factory) -> Path:
-    rundir = generate(slab_spec(run__settle_time=0.1, run__average_cycles=1),   # rough plates
-                      tmp_path_factory.mktemp("slab") / "R")
+    rundir = generate(
+        slab_spec(run__settle_time=0.1, run__average_cycles=1),  # rough plates
+        tmp_path_factory.mktemp("slab") / "R",
+    )
     assert run_rundir(rundir, engine="reference", progress=False).state == "done"
     return rundir
 
@@ -46,13 +48,13 @@ def test_a_grain_is_drawn_in_both_views(slab: Path) -> None:
     px = _blob(rgb, HIGHLIGHT)
     col, row = painter.to_pixel(x, y)
     tcol, trow = painter.to_pixel_top(x, z)
-    assert trow > row + 20                       # the top view lies under the front view
+    assert trow > row + 20  # the top view lies under the front view
     front, top = px[px[:, 0] < 0.5 * (row + trow)], px[px[:, 0] >= 0.5 * (row + trow)]
     scale = painter.to_pixel(x + 1.0, y)[0] - col
     for blob, (c, w) in ((front, (col, row)), (top, (tcol, trow))):
         assert abs(blob[:, 1].mean() - c) < 0.7 and abs(blob[:, 0].mean() - w) < 0.7
         area = math.pi * (r * scale) ** 2
-        assert abs(len(blob) - area) < 0.06 * area   # true radius in both views (same scale)
+        assert abs(len(blob) - area) < 0.06 * area  # true radius in both views (same scale)
 
 
 def test_depth_shades_the_front_view_and_the_plates_are_not_in_front(slab: Path) -> None:
@@ -68,10 +70,10 @@ def test_depth_shades_the_front_view_and_the_plates_are_not_in_front(slab: Path)
     drawn = painter.grains.get_facecolors()[:, :3]
     f = DEPTH_SHADE * np.clip(frame.z[grains][order] / scene.depth, 0.0, 1.0)
     np.testing.assert_allclose(drawn, plain + f[:, None] * (1.0 - plain), atol=1e-12)
-    assert f[0] > f[-1]                        # the farthest first: the nearer are drawn over it
+    assert f[0] > f[-1]  # the farthest first: the nearer are drawn over it
     # the front view's wall particles are those between the plates; the top view has every wall particle
     walls = ~grains
     inside = walls & (frame.z >= 0.0) & (frame.z <= scene.depth)
-    assert 0 < int(inside.sum()) < int(walls.sum()) - 1000     # the rough plates' particles are left out
+    assert 0 < int(inside.sum()) < int(walls.sum()) - 1000  # the rough plates' particles are left out
     assert len(painter.walls.get_offsets()) == int(inside.sum())
     assert len(painter.top_walls.get_offsets()) == int(walls.sum())

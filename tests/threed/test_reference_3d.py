@@ -20,14 +20,15 @@ from shakerdeck.validation import threed
 
 pytestmark = pytest.mark.integration
 
-TOL_EPS = 2e-4      # ε at t_c/2000: both engines within ~1e-5 of the Padé form (suite.TOL_EPS)
+TOL_EPS = 2e-4  # ε at t_c/2000: both engines within ~1e-5 of the Padé form (suite.TOL_EPS)
 
 
 @pytest.mark.parametrize("gamma_n,v_n", [(1e3, 10.0), (1e4, 10.0), (1e4, 251.3)])
 def test_head_on_3d_is_the_restitution_theory(gamma_n: float, v_n: float) -> None:
     theory = threed.collision_theory(gamma_n, v_n)
-    res = {e: threed.collision_3d(e, gamma_n, v_n, v_t=0.0, spins=((0, 0, 0), (0, 0, 0)))
-           for e in ("reference", "lammps")}
+    res = {
+        e: threed.collision_3d(e, gamma_n, v_n, v_t=0.0, spins=((0, 0, 0), (0, 0, 0))) for e in ("reference", "lammps")
+    }
     for b in res.values():
         assert abs(b.epsilon - theory) <= TOL_EPS * theory, (b.engine, b.epsilon, theory)
         # a head-on contact along a skew normal: the velocities stay on that line, no spin appears
@@ -37,8 +38,7 @@ def test_head_on_3d_is_the_restitution_theory(gamma_n: float, v_n: float) -> Non
     assert abs(res["reference"].epsilon - res["lammps"].epsilon) <= TOL_EPS * theory
 
 
-def _angular_momentum(x: np.ndarray, v: np.ndarray, w: np.ndarray, m: np.ndarray, inertia: np.ndarray
-                      ) -> np.ndarray:
+def _angular_momentum(x: np.ndarray, v: np.ndarray, w: np.ndarray, m: np.ndarray, inertia: np.ndarray) -> np.ndarray:
     return np.sum(m[:, None] * np.cross(x, v), axis=0) + np.sum(inertia[:, None] * w, axis=0)
 
 
@@ -57,8 +57,18 @@ def test_oblique_3d_spins_agree_with_lammps_and_conserve_angular_momentum() -> N
     # printed torques, or a wrong sign, make it O(1)
     s = threed.collision_system(1e4, 50.0, 10.0, spins=spins)
     m, inertia = mass_and_inertia(s.radius, 2.0, "sphere")
-    sim = Simulation(x=s.x, v=s.v, omega=s.omega, radius=s.radius, mass=m, inertia=inertia, is_wall=s.is_wall,
-                     params=param_vector(1e8, s.B, s.gamma_s, s.mu, True), dt=s.dt, skin=s.skin)
+    sim = Simulation(
+        x=s.x,
+        v=s.v,
+        omega=s.omega,
+        radius=s.radius,
+        mass=m,
+        inertia=inertia,
+        is_wall=s.is_wall,
+        params=param_vector(1e8, s.B, s.gamma_s, s.mu, True),
+        dt=s.dt,
+        skin=s.skin,
+    )
     before = _angular_momentum(sim.positions, sim.velocities, sim.angular_velocities, m, inertia)
     p0 = np.sum(m[:, None] * sim.velocities, axis=0)
     sim.run(3 * threed.STEPS_PER_CONTACT)
@@ -74,7 +84,7 @@ def test_grain_on_the_front_plate() -> None:
     for b in (ref, lmp):
         assert abs(b.epsilon - theory) <= TOL_EPS * theory, (b.engine, b.epsilon, theory)
         assert b.omega_after[0, 2] == 5.0 * 0 + 8.0  # the plate's normal is z: nothing turns ω_z
-        assert b.v_after[0, 2] > 0.0                 # bounced back into the slab
+        assert b.v_after[0, 2] > 0.0  # bounced back into the slab
     # friction with the plate slowed the sliding and turned the spin about x and y
     assert np.all(np.abs(ref.omega_after[0, :2] - np.array([5.0, -3.0])) > 1.0)
     np.testing.assert_allclose(lmp.v_after, ref.v_after, rtol=0, atol=1e-4 * np.abs(ref.v_after).max())
@@ -155,28 +165,50 @@ def test_energy_is_conserved_without_damping_in_a_periodic_slab() -> None:
     x, radius, v, w = _random_cluster(27, 2, 9.0)
     m, inertia = mass_and_inertia(radius, 2.0, "sphere")
     walls = FlatWalls(xlo=0.0, xhi=9.0, ylo=0.0, yhi=9.0)
-    sim = Simulation(x=x, v=v, omega=w, radius=radius, mass=m, inertia=inertia, is_wall=np.zeros(len(m), bool),
-                     params=param_vector(1e8, 0.0, 0.0, 0.5, False), dt=2e-6, skin=0.2, walls=walls, period_z=9.0)
+    sim = Simulation(
+        x=x,
+        v=v,
+        omega=w,
+        radius=radius,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(len(m), bool),
+        params=param_vector(1e8, 0.0, 0.0, 0.5, False),
+        dt=2e-6,
+        skin=0.2,
+        walls=walls,
+        period_z=9.0,
+    )
 
     def energy() -> float:
         return sim.kinetic_energy() + sim.elastic_energy() + sim.wall_elastic_energy()
 
     e0, pz0 = energy(), float(np.sum(m * sim.velocities[:, 2]))
-    sim.run(25_000)   # 50 ms: every grain has met others, the walls and the images across z
+    sim.run(25_000)  # 50 ms: every grain has met others, the walls and the images across z
     z = sim.positions[:, 2]
-    assert np.any(z < 0.0) or np.any(z > 9.0)       # some crossed the periodic boundary
+    assert np.any(z < 0.0) or np.any(z > 9.0)  # some crossed the periodic boundary
     assert abs(energy() - e0) <= 1e-5 * e0
     # no force along z but the grains' own (the walls' normals are x and y, no shear): P_z kept to round-off
     assert abs(float(np.sum(m * sim.velocities[:, 2])) - pz0) <= 1e-10 * float(np.sum(m[:, None] * np.abs(v)))
-    assert np.all(sim.angular_velocities == w)       # nothing exerts a torque without shear
+    assert np.all(sim.angular_velocities == w)  # nothing exerts a torque without shear
 
 
 def test_momenta_of_an_isolated_cluster_are_conserved_with_every_force_on() -> None:
     x, radius, v, w = _random_cluster(20, 3, 6.0)
     v -= v.mean(axis=0)
     m, inertia = mass_and_inertia(radius, 2.0, "sphere")
-    sim = Simulation(x=x, v=v, omega=w, radius=radius, mass=m, inertia=inertia, is_wall=np.zeros(len(m), bool),
-                     params=param_vector(1e8, 1e-4, 1e3, 0.5, False), dt=2e-6, skin=0.2)
+    sim = Simulation(
+        x=x,
+        v=v,
+        omega=w,
+        radius=radius,
+        mass=m,
+        inertia=inertia,
+        is_wall=np.zeros(len(m), bool),
+        params=param_vector(1e8, 1e-4, 1e3, 0.5, False),
+        dt=2e-6,
+        skin=0.2,
+    )
     p0 = np.sum(m[:, None] * sim.velocities, axis=0)
     l0 = _angular_momentum(sim.positions, sim.velocities, sim.angular_velocities, m, inertia)
     e0 = sim.kinetic_energy()
@@ -195,9 +227,21 @@ def test_a_periodic_slab_resumes_bit_identically() -> None:
     m, inertia = mass_and_inertia(s.radius, 2.0, "sphere")
 
     def make() -> Simulation:
-        return Simulation(x=s.x, v=s.v, omega=s.omega, radius=s.radius, mass=m, inertia=inertia, is_wall=s.is_wall,
-                          params=param_vector(1e8, s.B, s.gamma_s, s.mu, False), dt=s.dt / 10,
-                          gravity=np.array([0.0, -981.0, 0.0]), skin=s.skin, walls=s.walls, period_z=s.period_z)
+        return Simulation(
+            x=s.x,
+            v=s.v,
+            omega=s.omega,
+            radius=s.radius,
+            mass=m,
+            inertia=inertia,
+            is_wall=s.is_wall,
+            params=param_vector(1e8, s.B, s.gamma_s, s.mu, False),
+            dt=s.dt / 10,
+            gravity=np.array([0.0, -981.0, 0.0]),
+            skin=s.skin,
+            walls=s.walls,
+            period_z=s.period_z,
+        )
 
     whole = make()
     whole.run(20000)
@@ -206,7 +250,8 @@ def test_a_periodic_slab_resumes_bit_identically() -> None:
     rest = make()
     rest.restore(first.state())
     rest.run(13000)
-    assert np.array_equal(rest.positions, whole.positions) and np.array_equal(rest.angular_velocities,
-                                                                               whole.angular_velocities)
+    assert np.array_equal(rest.positions, whole.positions) and np.array_equal(
+        rest.angular_velocities, whole.angular_velocities
+    )
     z = whole.positions[:, 2]
-    assert whole.builds > 1 and np.any((z < 0.0) | (z >= 6.0))   # grains crossed the periodic boundary
+    assert whole.builds > 1 and np.any((z < 0.0) | (z >= 6.0))  # grains crossed the periodic boundary

@@ -27,21 +27,21 @@ def _last_frame(path: Path) -> dict[str, np.ndarray]:
     k = starts[-1]
     n = int(lines[k + 3])
     cols = lines[k + 8].split()[2:]
-    a = np.array([ln.split() for ln in lines[k + 9:k + 9 + n]], float)
+    a = np.array([ln.split() for ln in lines[k + 9 : k + 9 + n]], float)
     a = a[np.argsort(a[:, cols.index("id")])]
     return {c: a[:, i] for i, c in enumerate(cols)}
 
 
 @pytest.mark.parametrize("front", ["rough", "smooth", "periodic"])
 def test_slab_runs_in_the_reference_engine(front: str, tmp_path: Path) -> None:
-    spec = slab_spec(walls__front=front, run__dump_format="text", **SHORT)   # its text header is checked
+    spec = slab_spec(walls__front=front, run__dump_format="text", **SHORT)  # its text header is checked
     rundir = generate(spec, tmp_path / "R")
     plan = load_plan(rundir)
     data = read_data(rundir / "initial.data")
     data["bounds_flags"] = "ff ff pp" if front == "periodic" else "ff ff ff"
     sim = build_simulation(plan, data)
     D = sizes.depth(spec)
-    assert not sim.two_d and plan["substeps"] == 10        # every component integrated; the 3D sub-step rule
+    assert not sim.two_d and plan["substeps"] == 10  # every component integrated; the 3D sub-step rule
     assert sim.period_z == (D if front == "periodic" else 0.0)
     planes = {tuple(p[:2]) for p in sim._planes}
     assert ((2.0, 1.0) in planes and (2.0, -1.0) in planes) == (front != "periodic")
@@ -58,7 +58,7 @@ def test_slab_runs_in_the_reference_engine(front: str, tmp_path: Path) -> None:
     if front == "periodic":
         assert np.all((z >= 0.0) & (z < D))
     else:
-        assert np.all((z > 0.0) & (z < D))     # between the plates (their particles stand outside 0 ... D)
+        assert np.all((z > 0.0) & (z < D))  # between the plates (their particles stand outside 0 ... D)
     height = float(manifest_view(rundir)["walls"]["height"])
     assert np.all(end["y"] > 0.0) and np.all(end["y"] < height)  # none escaped over the lid
     # the grains explore the depth: each z moved, by a good part of a radius on average

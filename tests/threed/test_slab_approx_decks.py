@@ -26,9 +26,9 @@ from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import read_final_dump
 from shakerdeck.specification import sizes
 
-ENGINES = ["liggghts", "lammps"]   # both with model = "stock" (LIGGGHTS has no other)
+ENGINES = ["liggghts", "lammps"]  # both with model = "stock" (LIGGGHTS has no other)
 FRONTS = ["rough", "periodic"]
-VARIANTS = [(e, f) for e in ENGINES for f in FRONTS] + [("lammps", "smooth")]   # engine, walls.front
+VARIANTS = [(e, f) for e in ENGINES for f in FRONTS] + [("lammps", "smooth")]  # engine, walls.front
 DECK = {"liggghts": "in.liggghts", "lammps": "in.lammps"}
 
 
@@ -56,7 +56,7 @@ def test_approx_deck_is_3d(tmp_path: Path, engine: str, front: str) -> None:
     assert "dimension 3" in cmds
     assert ("boundary f f p" if front == "periodic" else "boundary f f f") in cmds
     assert not any("enforce2d" in c for c in cmds)
-    assert "fix shake walls move wiggle 4.0 0.0 0.0 0.1 units box" in cmds   # z held: not integrated from forces
+    assert "fix shake walls move wiggle 4.0 0.0 0.0 0.1 units box" in cmds  # z held: not integrated from forces
     assert not any(c.startswith("plugin") or "hertz/viscoelastic" in c for c in cmds)
     (region,) = [c.split() for c in cmds if c.startswith("region interior block")]
     if front == "periodic":
@@ -74,8 +74,9 @@ def test_approx_deck_is_3d(tmp_path: Path, engine: str, front: str) -> None:
     # rough plates as high as the walls of particles go (walls.upper = particles, as the 2D approximate decks)
     m = _manifest(rundir)
     assert m["walls"]["upper"] == "particles"
-    assert m["walls"]["flat"] == ({"xplane": None, "ymin": None, "yplane": None, "zplane": [0.0, 6.0]}
-                                  if front == "smooth" else None)
+    assert m["walls"]["flat"] == (
+        {"xplane": None, "ymin": None, "yplane": None, "zplane": [0.0, 6.0]} if front == "smooth" else None
+    )
     assert any(" wall/gran/region " in c for c in cmds) == (front == "smooth")
     if front == "rough":
         assert data["y"][plates].max() == pytest.approx(m["container"]["wall_height"])
@@ -87,7 +88,7 @@ def _slab_header(deck: str) -> list[str]:
     lines = deck.splitlines()
     k = next(i for i, ln in enumerate(lines) if ln.startswith("# 3D slab:"))
     end = next(i for i in range(k, len(lines)) if "28993 wall particles on one core" in lines[i])
-    return lines[k:end + 1]
+    return lines[k : end + 1]
 
 
 @pytest.mark.parametrize("front", FRONTS)
@@ -112,8 +113,11 @@ def test_header_states_n_depth_walls_and_cost(tmp_path: Path, front: str) -> Non
         assert "# Horizontally shaken 3D slab" in deck
     # one text for all decks: the exact deck of the same walls (particles up to the lid) writes the same lines
     exact = generate(slab_spec(walls__front=front, walls__upper="particles"), tmp_path / "exact")
-    assert _slab_header(decks["liggghts"]) == _slab_header(decks["lammps"]) == \
-        _slab_header((exact / "in.lammps").read_text())
+    assert (
+        _slab_header(decks["liggghts"])
+        == _slab_header(decks["lammps"])
+        == _slab_header((exact / "in.lammps").read_text())
+    )
 
 
 def test_liggghts_smooth_plates_are_refused_with_one_line(tmp_path: Path) -> None:
@@ -176,17 +180,23 @@ def test_grains_explore_the_depth(slab_run) -> None:
 def _settled(rundir: Path, engine: str) -> dict[str, np.ndarray]:
     """The grains at the end of the deck's settle phase: the deck up to its transient phase, then a dump."""
     text = (rundir / DECK[engine]).read_text().split("# shakerdeck:phase transient")[0]
-    (rundir / "in.settle").write_text(text + "write_dump grains custom settled.dump id type x y z vx vy vz radius "
-                                      "modify sort id\n")
+    (rundir / "in.settle").write_text(
+        text + "write_dump grains custom settled.dump id type x y z vx vy vz radius modify sort id\n"
+    )
     if engine == "liggghts":
-        proc = subprocess.run(["liggghts", "-in", "in.settle", "-log", "log.settle", "-screen", "/dev/null"],
-                              cwd=rundir, capture_output=True, text=True, timeout=300)
+        proc = subprocess.run(
+            ["liggghts", "-in", "in.settle", "-log", "log.settle", "-screen", "/dev/null"],
+            cwd=rundir,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         assert proc.returncode == 0, (rundir / "log.settle").read_text()[-2000:]
     else:
         here = Path.cwd()
         os.chdir(rundir)
         try:
-            lmp = new_lammps(load_plugin=False)   # the exact deck loads the plugin itself
+            lmp = new_lammps(load_plugin=False)  # the exact deck loads the plugin itself
             lmp.file("in.settle")
             lmp.close()
         finally:
@@ -208,12 +218,13 @@ def test_settled_bed_height_is_the_exact_decks(tmp_path: Path, seed: int) -> Non
     over = {"settle_time": 1.0}
     exact = _settled(generate(slab_spec(**over), tmp_path / "exact", seed=seed), "lammps")
     h_exact = exact["y"].mean()
-    assert np.abs(np.sqrt(exact["vx"] ** 2 + exact["vy"] ** 2 + exact["vz"] ** 2)).mean() < 5.0   # at rest
+    assert np.abs(np.sqrt(exact["vx"] ** 2 + exact["vy"] ** 2 + exact["vz"] ** 2)).mean() < 5.0  # at rest
     assert 3.0 < h_exact < 8.0
     for engine in ENGINES:
         _liggghts_present(engine)
-        approx = _settled(generate(slab_spec(**over), tmp_path / engine, seed=seed, engine=engine, model="stock"),
-                          engine)
+        approx = _settled(
+            generate(slab_spec(**over), tmp_path / engine, seed=seed, engine=engine, model="stock"), engine
+        )
         assert approx["id"].size == exact["id"].size
         assert abs(approx["y"].mean() - h_exact) < 0.1 * h_exact, (engine, approx["y"].mean(), h_exact)
         assert np.all((approx["z"] > 0.0) & (approx["z"] < 6.0)) and approx["z"].std() > 0.8 * exact["z"].std()
@@ -238,10 +249,16 @@ def test_liggghts_wall_particles_keep_their_z_to_the_last_digit(tmp_path: Path) 
     _liggghts_present("liggghts")
     rundir = _generate(tmp_path / "R", "liggghts")
     text = (rundir / "in.liggghts").read_text().split("# shakerdeck:phase average")[0]
-    (rundir / "in.walls").write_text(text + 'write_dump walls custom walls.dump id y z modify sort id format '
-                                     '"%d %.17g %.17g"\n')
-    proc = subprocess.run(["liggghts", "-in", "in.walls", "-log", "log.walls", "-screen", "/dev/null"],
-                          cwd=rundir, capture_output=True, text=True, timeout=300)
+    (rundir / "in.walls").write_text(
+        text + 'write_dump walls custom walls.dump id y z modify sort id format "%d %.17g %.17g"\n'
+    )
+    proc = subprocess.run(
+        ["liggghts", "-in", "in.walls", "-log", "log.walls", "-screen", "/dev/null"],
+        cwd=rundir,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, (rundir / "log.walls").read_text()[-2000:]
     start, end = read_data_file(rundir / "initial.data"), read_final_dump(rundir / "walls.dump")
     w = start["type"] == 2
@@ -270,23 +287,40 @@ def test_stock_smooth_plate_is_the_law_against_a_plate_moving_with_the_drive(tmp
 
     xi = float(contact.hertz_max_compression(d["v_drive"], r, mass, spec.material.y_reduced))
     dt, n0, A, f = d["timestep"], d["shake_start_step"], spec.drive.amplitude, spec.drive.frequency
-    step = n0 + 437                       # some phase of the drive
+    step = n0 + 437  # some phase of the drive
     x_w = [A * float(np.sin(2 * np.pi * f * (n - n0) * dt)) for n in (step - 1, step)]
     v_w = (x_w[1] - x_w[0]) / dt
     v_g = v_w + 5.0
     lmp = new_lammps(load_plugin=False)
     try:
-        lmp.commands_list([
-            "units cgs", "dimension 3", "atom_style sphere", "atom_modify map array", "boundary f f f",
-            "region box block -10 10 -10 10 -10 10 units box", f"create_box {len(classes) + 1} box",
-            f"create_atoms 1 single 0.0 5.0 {r - xi!r} units box", f"set atom 1 diameter {2 * r!r}",
-            f"set type 1 density {spec.system.density!r}", f"set atom 1 vx {v_g!r}",
-            "pair_style zero 1.0", "pair_coeff * *", "neighbor 0.5 bin", *lines, "group plate1 type 1",
-            fixes[0], f"timestep {dt!r}", f"reset_timestep {step - 1}", "run 1"])
+        lmp.commands_list(
+            [
+                "units cgs",
+                "dimension 3",
+                "atom_style sphere",
+                "atom_modify map array",
+                "boundary f f f",
+                "region box block -10 10 -10 10 -10 10 units box",
+                f"create_box {len(classes) + 1} box",
+                f"create_atoms 1 single 0.0 5.0 {r - xi!r} units box",
+                f"set atom 1 diameter {2 * r!r}",
+                f"set type 1 density {spec.system.density!r}",
+                f"set atom 1 vx {v_g!r}",
+                "pair_style zero 1.0",
+                "pair_coeff * *",
+                "neighbor 0.5 bin",
+                *lines,
+                "group plate1 type 1",
+                fixes[0],
+                f"timestep {dt!r}",
+                f"reset_timestep {step - 1}",
+                "run 1",
+            ]
+        )
         force = np.array(lmp.numpy.extract_atom("f")[0])
     finally:
         lmp.close()
     f_n = 2.0 / 3.0 * spec.material.y_reduced * np.sqrt(r) * xi**1.5
     f_t = -spec.material.gamma_s * mass * (v_g - v_w)
-    assert abs(f_t) < spec.material.mu * f_n and abs(v_w) > 100.0   # the viscous branch, a fast plate
+    assert abs(f_t) < spec.material.mu * f_n and abs(v_w) > 100.0  # the viscous branch, a fast plate
     np.testing.assert_allclose(force, [f_t, 0.0, f_n], rtol=1e-9, atol=1e-9 * f_n)

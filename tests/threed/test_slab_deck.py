@@ -79,10 +79,10 @@ def test_geometry_spreads_grains_over_the_depth(front: str) -> None:
     z, r = conf.zs[g], conf.radius[g]
     D = sizes.depth(spec)
     assert np.all(z - r > 0.0) and np.all(z + r < D)  # inside the plates
-    assert geometry.min_gap(conf) > 0.0                # no overlaps, grains or walls, in 3D
+    assert geometry.min_gap(conf) > 0.0  # no overlaps, grains or walls, in 3D
     # random z offsets: no two grains share a z (a layer of equal z would stay one)
     assert len(np.unique(np.round(z, 9))) == z.size
-    assert sizes.depth_cells(spec)[1] == 2              # two lattice rows across 9 cm
+    assert sizes.depth_cells(spec)[1] == 2  # two lattice rows across 9 cm
     sides = set(conf.side[conf.is_wall])
     assert ({"front", "back"} <= sides) == (front == "rough")
 

@@ -23,18 +23,24 @@ def test_generated_slab_decks_are_clean(tmp_path: Path, integrator: str) -> None
 
 
 # engine, model, walls.front, run.integrator (only the exact deck has the fused fix)
-DECKS = [("lammps", "exact", "rough", "fused"), ("lammps", "exact", "smooth", "fused"),
-         ("lammps", "exact", "periodic", "fused"), ("lammps", "exact", "rough", "stock"),
-         ("lammps", "stock", "rough", "stock"), ("lammps", "stock", "periodic", "stock"),
-         ("lammps", "stock", "smooth", "stock"),
-         ("liggghts", "stock", "rough", "stock"), ("liggghts", "stock", "periodic", "stock")]
+DECKS = [
+    ("lammps", "exact", "rough", "fused"),
+    ("lammps", "exact", "smooth", "fused"),
+    ("lammps", "exact", "periodic", "fused"),
+    ("lammps", "exact", "rough", "stock"),
+    ("lammps", "stock", "rough", "stock"),
+    ("lammps", "stock", "periodic", "stock"),
+    ("lammps", "stock", "smooth", "stock"),
+    ("liggghts", "stock", "rough", "stock"),
+    ("liggghts", "stock", "periodic", "stock"),
+]
 
 
 @pytest.mark.parametrize("engine, model, front, integrator", DECKS)
-def test_every_3d_deck_is_clean_and_read_as_3d(tmp_path: Path, engine: str, model: str, front: str,
-                                               integrator: str) -> None:
-    rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine,
-                      model=model)
+def test_every_3d_deck_is_clean_and_read_as_3d(
+    tmp_path: Path, engine: str, model: str, front: str, integrator: str
+) -> None:
+    rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine, model=model)
     assert [str(f) for f in lint(rundir)] == []
     deck = rundir / ("in.liggghts" if engine == "liggghts" else "in.lammps")
     facts = gather(deck)
@@ -49,22 +55,25 @@ def test_every_3d_deck_is_clean_and_read_as_3d(tmp_path: Path, engine: str, mode
 
 
 @pytest.mark.integration
-@pytest.mark.parametrize("engine, model, front, integrator", [d for d in DECKS if d[2] == "rough" or d[:3] ==
-                                                             ("lammps", "stock", "smooth")])
+@pytest.mark.parametrize(
+    "engine, model, front, integrator", [d for d in DECKS if d[2] == "rough" or d[:3] == ("lammps", "stock", "smooth")]
+)
 def test_engine_parses_every_3d_deck(tmp_path: Path, engine: str, model: str, front: str, integrator: str) -> None:
     if engine == "liggghts":
         assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"
-    rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine,
-                      model=model)
+    rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine, model=model)
     assert [str(f) for f in lint(rundir, engine_check=True)] == []
 
 
-@pytest.mark.parametrize("spec, old, new, flagged", [
-    ("3d", "wiggle 4.0 0.0 0.0 0.1", "wiggle 4.0 0.0 NULL 0.1", "z"),
-    ("3d", "wiggle 4.0 0.0 0.0 0.1", "wiggle 4.0 NULL 0.0 0.1", "y"),
-    ("2d", "wiggle 4.0 0.0 NULL 0.1", "wiggle 4.0 NULL NULL 0.1", "y"),
-    ("2d", "wiggle 4.0 0.0 NULL 0.1", "wiggle 4.0 0.0 NULL 0.1", None),
-])
+@pytest.mark.parametrize(
+    "spec, old, new, flagged",
+    [
+        ("3d", "wiggle 4.0 0.0 0.0 0.1", "wiggle 4.0 0.0 NULL 0.1", "z"),
+        ("3d", "wiggle 4.0 0.0 0.0 0.1", "wiggle 4.0 NULL 0.0 0.1", "y"),
+        ("2d", "wiggle 4.0 0.0 NULL 0.1", "wiggle 4.0 NULL NULL 0.1", "y"),
+        ("2d", "wiggle 4.0 0.0 NULL 0.1", "wiggle 4.0 0.0 NULL 0.1", None),
+    ],
+)
 def test_move_null(tmp_path: Path, spec: str, old: str, new: str, flagged: str | None) -> None:
     s = slab_spec(integrator="stock") if spec == "3d" else with_overrides(tiny_2d(), {"integrator": "stock"})
     rundir = generate(s, tmp_path / "R")

@@ -105,15 +105,31 @@ def test_rough_plate_contact_is_the_contact_law(tmp_path: Path) -> None:
     mg = 4.0 / 3.0 * np.pi * rg**3 * spec.system.density
     lmp = new_lammps()
     try:
-        lmp.commands_list([
-            "units cgs", "dimension 3", "atom_style sphere", "atom_modify map array", "boundary f f f",
-            "comm_modify vel yes", "region box block -10 30 -10 30 -10 10 units box", "create_box 2 box",
-            f"create_atoms 1 single {xg[0]!r} {xg[1]!r} {xg[2]!r} units box",
-            "create_atoms 2 single {} {} {} units box".format(*(repr(float(c)) for c in xw)),
-            f"set atom 1 diameter {2 * rg!r}", f"set atom 2 diameter {2 * rw!r}",
-            f"set type 1 density {spec.system.density!r}", f"set type 2 density {spec.system.density!r}",
-            "set atom 1 vx {} vy {} vz {}".format(*vg.tolist()), "set atom 1 omega {} {} {}".format(*wg.tolist()),
-            "group grains type 1", "group walls type 2", *pair, "neighbor 0.5 bin", "run 0"])
+        lmp.commands_list(
+            [
+                "units cgs",
+                "dimension 3",
+                "atom_style sphere",
+                "atom_modify map array",
+                "boundary f f f",
+                "comm_modify vel yes",
+                "region box block -10 30 -10 30 -10 10 units box",
+                "create_box 2 box",
+                f"create_atoms 1 single {xg[0]!r} {xg[1]!r} {xg[2]!r} units box",
+                "create_atoms 2 single {} {} {} units box".format(*(repr(float(c)) for c in xw)),
+                f"set atom 1 diameter {2 * rg!r}",
+                f"set atom 2 diameter {2 * rw!r}",
+                f"set type 1 density {spec.system.density!r}",
+                f"set type 2 density {spec.system.density!r}",
+                "set atom 1 vx {} vy {} vz {}".format(*vg.tolist()),
+                "set atom 1 omega {} {} {}".format(*wg.tolist()),
+                "group grains type 1",
+                "group walls type 2",
+                *pair,
+                "neighbor 0.5 bin",
+                "run 0",
+            ]
+        )
         grain = int(np.flatnonzero(np.array(lmp.numpy.extract_atom("id")[:2]) == 1)[0])
         f = np.array(lmp.numpy.extract_atom("f")[grain])
         t = np.array(lmp.numpy.extract_atom("torque")[grain])
@@ -121,10 +137,15 @@ def test_rough_plate_contact_is_the_contact_law(tmp_path: Path) -> None:
         lmp.close()
     mw = 4.0 / 3.0 * np.pi * rw**3 * spec.system.density
     grain = pm.Sphere(tuple(xg), tuple(float(c) for c in vg), tuple(float(c) for c in wg), rg, mg)
-    plate = pm.Sphere(tuple(float(c) for c in xw), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), rw, mw,
-                      infinite_mass=spec.material.wall_mass == "infinite")
-    law = pm.Material(y=spec.material.y_reduced, nu=0.0, b=spec.B, gamma_s=spec.material.gamma_s,
-                      mu=spec.material.mu)
+    plate = pm.Sphere(
+        tuple(float(c) for c in xw),
+        (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0),
+        rw,
+        mw,
+        infinite_mass=spec.material.wall_mass == "infinite",
+    )
+    law = pm.Material(y=spec.material.y_reduced, nu=0.0, b=spec.B, gamma_s=spec.material.gamma_s, mu=spec.material.mu)
     f_p, _, t_p, _, _ = pm.forces_3d(grain, plate, law, False)
     f_exp, t_exp = np.array(f_p), np.array(t_p)
     assert np.linalg.norm(f_exp) > 1e3 and f_exp @ n > 0  # pushed out of the plate
@@ -139,8 +160,8 @@ def _rewrite_z(src: Path, dst: Path, z: float) -> None:
         n = int(lines[k + 3])
         cols = lines[k + 8].split()[2:]
         iz = cols.index("z")
-        out += lines[k:k + 9]
-        for ln in lines[k + 9:k + 9 + n]:
+        out += lines[k : k + 9]
+        for ln in lines[k + 9 : k + 9 + n]:
             w = ln.split()
             w[iz] = repr(z)
             out.append(" ".join(w))
@@ -154,7 +175,7 @@ def _fields(path: Path) -> xr.Dataset:
 
 
 def test_depth_average_of_one_layer_is_the_2d_analysis(tmp_path: Path) -> None:
-    rundir = generate(slab_spec(run__dump_format="text"), tmp_path / "R3")   # its z is rewritten as text
+    rundir = generate(slab_spec(run__dump_format="text"), tmp_path / "R3")  # its z is rewritten as text
     assert run_rundir(rundir, progress=False).state == "done"
     dump = rundir / "dumps" / "dump.avg.txt"
     analyze_rundir(rundir, progress=False)
@@ -171,9 +192,18 @@ def test_depth_average_of_one_layer_is_the_2d_analysis(tmp_path: Path) -> None:
     _rewrite_z(dump, flat, 0.0)
     spec = slab_spec()
     m = manifest_view(rundir)
-    analyze_dumps([flat], spec.drive.frequency, spec.drive.amplitude, spec.system.width, m["timestep"], [1],
-                  tmp_path / "a2d", m["phases"]["shake_start_step"], progress=False,
-                  snapshots_per_cycle=spec.run.snapshots_per_cycle)
+    analyze_dumps(
+        [flat],
+        spec.drive.frequency,
+        spec.drive.amplitude,
+        spec.system.width,
+        m["timestep"],
+        [1],
+        tmp_path / "a2d",
+        m["phases"]["shake_start_step"],
+        progress=False,
+        snapshots_per_cycle=spec.run.snapshots_per_cycle,
+    )
     two_d = _fields(tmp_path / "a2d" / "fields.nc")
     assert float(np.nanmax(np.abs(two_d["uy"].values))) > 0.0  # a real field
     xr.testing.assert_identical(one_layer, two_d)

@@ -15,10 +15,15 @@ from shakerdeck.specification import sizes
 from shakerdeck.specification.schema import spec_from_dict, with_overrides
 
 
-@pytest.mark.parametrize("key, value, section", [
-    ("system.depth", 6.0, "system"), ("system.depth", "auto", "system"),
-    ("system.n_grains_per", "cross_section", "system"), ("walls.front", "smooth", "walls"),
-])
+@pytest.mark.parametrize(
+    "key, value, section",
+    [
+        ("system.depth", 6.0, "system"),
+        ("system.depth", "auto", "system"),
+        ("system.n_grains_per", "cross_section", "system"),
+        ("walls.front", "smooth", "walls"),
+    ],
+)
 def test_3d_fields_are_refused_in_2d(key: str, value: object, section: str) -> None:
     with pytest.raises(UserError) as exc:
         with_overrides(tiny_2d(), {key: value})
@@ -58,7 +63,8 @@ def test_cross_section_keeps_the_2d_bed_height() -> None:
         assert abs(sizes.bed_height_estimate(spec) - sizes.bed_height_estimate(two)) <= one_grain
     # N scales with the depth
     assert sizes.grain_count(slab_spec(system__depth=12.0)) == pytest.approx(
-        2 * sizes.grain_count(slab_spec(system__depth=6.0)), abs=1)
+        2 * sizes.grain_count(slab_spec(system__depth=6.0)), abs=1
+    )
 
 
 def test_slab_count_is_n_grains() -> None:
@@ -76,8 +82,12 @@ def test_3d_smooth_plates_have_no_liggghts_deck(tmp_path) -> None:
     with pytest.raises(UserError, match=r'front = "smooth" cannot be expressed by the LIGGGHTS deck') as exc:
         generate(slab_spec(walls__front="smooth"), tmp_path / "R", engine="liggghts")
     assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
-    for engine, model, front in (("liggghts", "stock", "rough"), ("liggghts", "stock", "periodic"),
-                                 ("lammps", "stock", "smooth"), ("lammps", "exact", "smooth")):
+    for engine, model, front in (
+        ("liggghts", "stock", "rough"),
+        ("liggghts", "stock", "periodic"),
+        ("lammps", "stock", "smooth"),
+        ("lammps", "exact", "smooth"),
+    ):
         generate(slab_spec(walls__front=front), tmp_path / f"{engine}-{model}-{front}", engine=engine, model=model)
 
 

@@ -24,11 +24,14 @@ def test_case_8_passes() -> None:
     assert any("periodic plates" in n for n in names) and any("tiny slab" in n for n in names)
 
 
-@pytest.mark.parametrize("fault,failing", [
-    ({"mu": 0.5}, ("thrown between smooth", "thrown between periodic", "tiny slab shaken")),  # Coulomb halved
-    ({"gamma_s": 0.8}, ("held by 12: reference relaxation rate", "thrown between smooth")),    # viscous shear
-    ({"B": 1.05}, ("3D head-on", "3D oblique", "front plate z=0", "front plate: velocity")),  # damping 5 % high
-])
+@pytest.mark.parametrize(
+    "fault,failing",
+    [
+        ({"mu": 0.5}, ("thrown between smooth", "thrown between periodic", "tiny slab shaken")),  # Coulomb halved
+        ({"gamma_s": 0.8}, ("held by 12: reference relaxation rate", "thrown between smooth")),  # viscous shear
+        ({"B": 1.05}, ("3D head-on", "3D oblique", "front plate z=0", "front plate: velocity")),  # damping 5 % high
+    ],
+)
 def test_case_8_fails_when_the_reference_is_wrong(fault: dict[str, float], failing: tuple[str, ...]) -> None:
     report = run_suite(cases=[8], faults={"reference": fault})
     bad = [r.quantity for r in report.rows if not r.passed]
@@ -38,8 +41,12 @@ def test_case_8_fails_when_the_reference_is_wrong(fault: dict[str, float], faili
 
 def test_spec_option_runs_the_slab_of_a_3d_spec(tmp_path: Path) -> None:
     spec = tmp_path / "periodic.toml"
-    spec.write_text((REPO / "examples" / "tiny.toml").read_text().replace(
-        "[system]", '[system]\ndimension = 3\nn_grains_per = "cross_section"', 1) + '\n[walls]\nfront = "periodic"\n')
+    spec.write_text(
+        (REPO / "examples" / "tiny.toml")
+        .read_text()
+        .replace("[system]", '[system]\ndimension = 3\nn_grains_per = "cross_section"', 1)
+        + '\n[walls]\nfront = "periodic"\n'
+    )
     r = cli("validate", "--case", "8", "--spec", str(spec), "--json")
     assert r.returncode == 0, r.stdout + r.stderr
     rows = json.loads(r.stdout)["rows"]
@@ -57,8 +64,12 @@ def test_sd_validate_takes_the_same_spec(tmp_path: Path) -> None:
     from shakerdeck.errors import UserError
 
     spec = tmp_path / "periodic.toml"
-    spec.write_text((REPO / "examples" / "tiny.toml").read_text().replace(
-        "[system]", '[system]\ndimension = 3\nn_grains_per = "cross_section"', 1) + '\n[walls]\nfront = "periodic"\n')
+    spec.write_text(
+        (REPO / "examples" / "tiny.toml")
+        .read_text()
+        .replace("[system]", '[system]\ndimension = 3\nn_grains_per = "cross_section"', 1)
+        + '\n[walls]\nfront = "periodic"\n'
+    )
     report = sd.validate(cases=[8], spec=spec, progress=False)
     assert report.passed
     assert any(r.quantity.startswith("the spec's slab shaken from rest") for r in report.rows)

@@ -20,16 +20,28 @@ MASS = 4.0 / 3.0 * math.pi * R**3 * DENSITY
 PLATES = (0.0, 6.0)  # z of the front and back plates (cm)
 
 
-def _setup(dim: int, x: tuple[float, float, float], v: tuple[float, float, float],
-           w: tuple[float, float, float]) -> list[str]:
+def _setup(
+    dim: int, x: tuple[float, float, float], v: tuple[float, float, float], w: tuple[float, float, float]
+) -> list[str]:
     zlo, zhi = (-0.5, 0.5) if dim == 2 else (-5.0, 11.0)
-    return ["units cgs", f"dimension {dim}", "atom_style sphere", "atom_modify map array",
-            "boundary f f f" if dim == 3 else "boundary f f p", "comm_modify vel yes",
-            f"region box block -10 20 -10 20 {zlo} {zhi} units box", "create_box 1 box",
-            f"create_atoms 1 single {x[0]!r} {x[1]!r} {x[2]!r} units box", f"set atom 1 diameter {2 * R!r}",
-            f"set atom 1 density {DENSITY!r}", f"set atom 1 vx {v[0]!r} vy {v[1]!r} vz {v[2]!r}",
-            f"set atom 1 omega {w[0]!r} {w[1]!r} {w[2]!r}", "pair_style zero 3.0", "pair_coeff * *",
-            "timestep 1e-6"]
+    return [
+        "units cgs",
+        f"dimension {dim}",
+        "atom_style sphere",
+        "atom_modify map array",
+        "boundary f f f" if dim == 3 else "boundary f f p",
+        "comm_modify vel yes",
+        f"region box block -10 20 -10 20 {zlo} {zhi} units box",
+        "create_box 1 box",
+        f"create_atoms 1 single {x[0]!r} {x[1]!r} {x[2]!r} units box",
+        f"set atom 1 diameter {2 * R!r}",
+        f"set atom 1 density {DENSITY!r}",
+        f"set atom 1 vx {v[0]!r} vy {v[1]!r} vz {v[2]!r}",
+        f"set atom 1 omega {w[0]!r} {w[1]!r} {w[2]!r}",
+        "pair_style zero 3.0",
+        "pair_coeff * *",
+        "timestep 1e-6",
+    ]
 
 
 def _expected(z: float, v: np.ndarray, w: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
@@ -38,8 +50,9 @@ def _expected(z: float, v: np.ndarray, w: np.ndarray, side: str) -> tuple[np.nda
     n = (0.0, 0.0, -1.0 if side == "lo" else 1.0)
     xi = R - (z - PLATES[0] if side == "lo" else PLATES[1] - z)
     grain = pm.Sphere((0.0, 0.0, z), tuple(float(c) for c in v), tuple(float(c) for c in w), R, MASS)
-    f, t, _ = pm.wall_forces_3d(grain, n, xi, (0.0, 0.0, 0.0), pm.Material(y=Y_RED, nu=0.0, b=B, gamma_s=GAMMA_S,
-                                                                         mu=MU), False)
+    f, t, _ = pm.wall_forces_3d(
+        grain, n, xi, (0.0, 0.0, 0.0), pm.Material(y=Y_RED, nu=0.0, b=B, gamma_s=GAMMA_S, mu=MU), False
+    )
     return np.array(f), np.array(t)
 
 
@@ -77,9 +90,14 @@ def test_plate_force_is_the_contact_law(case: str, fix: str) -> None:
 def test_grain_between_the_plates_feels_nothing() -> None:
     lmp = new_lammps()
     try:
-        lmp.commands_list([*_setup(3, (5.0, 5.0, 3.0), (1.0, 2.0, 3.0), (0.0, 0.0, 0.0)),
-                           "fix integrate all nve/sphere",
-                           f"fix flat all wall/hertz/viscoelastic {LAW} zplane {PLATES[0]!r} {PLATES[1]!r}", "run 0"])
+        lmp.commands_list(
+            [
+                *_setup(3, (5.0, 5.0, 3.0), (1.0, 2.0, 3.0), (0.0, 0.0, 0.0)),
+                "fix integrate all nve/sphere",
+                f"fix flat all wall/hertz/viscoelastic {LAW} zplane {PLATES[0]!r} {PLATES[1]!r}",
+                "run 0",
+            ]
+        )
         assert np.all(np.array(lmp.numpy.extract_atom("f")[0]) == 0.0)
     finally:
         lmp.close()

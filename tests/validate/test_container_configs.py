@@ -25,8 +25,15 @@ from shakerdeck.run.engine import run_rundir
 from shakerdeck.specification.derived import derived
 from shakerdeck.specification.schema import load_spec, with_overrides
 
-REDUCED = {"n_grains": 150, "width": 30.0, "gamma_n": 1e2, "settle_time": 0.3, "transient_cycles": 3,
-           "average_cycles": 40, "restart_every_cycles": 50}
+REDUCED = {
+    "n_grains": 150,
+    "width": 30.0,
+    "gamma_n": 1e2,
+    "settle_time": 0.3,
+    "transient_cycles": 3,
+    "average_cycles": 40,
+    "restart_every_cycles": 50,
+}
 
 
 def _frame_heights(dump) -> list[np.ndarray]:
@@ -45,8 +52,7 @@ def runs(tmp_path_factory):
     base = with_overrides(load_spec(examples_dir() / "paper.toml"), REDUCED)
     t_c = derived(base)["t_contact_min"]
     specs = {
-        "first_round": with_overrides(base, {"walls.upper": "particles", "timestep": t_c / 50,
-                                             "force_timestep": True}),
+        "first_round": with_overrides(base, {"walls.upper": "particles", "timestep": t_c / 50, "force_timestep": True}),
         "today": base,
     }
     out = {}
@@ -68,8 +74,10 @@ def test_no_grain_leaves_and_the_flat_walls_are_reached(runs):
     top = max(float(h.max()) for h in _frame_heights(avg_dump(runs["today"])))
     assert top > today["walls"]["flat"]["ymin"], "no grain went above the rough walls: the test would test nothing"
     assert today["walls"]["upper"] == "smooth"
-    assert today["container"]["n_wall_particles"] < 0.5 * json.loads(
-        (runs["first_round"] / "manifest.json").read_text())["container"]["n_wall_particles"]
+    assert (
+        today["container"]["n_wall_particles"]
+        < 0.5 * json.loads((runs["first_round"] / "manifest.json").read_text())["container"]["n_wall_particles"]
+    )
 
 
 def test_velocity_fields_agree_within_their_errors(runs):
@@ -95,6 +103,8 @@ def test_velocity_fields_agree_within_their_errors(runs):
 
 def test_bed_height_agrees_within_its_error(runs):
     """The mean grain height is the bed's most precise statistic (blocked standard error over frames)."""
-    (ma, sa), (mb, sb) = (_mean_and_se(np.asarray([h.mean() for h in _frame_heights(avg_dump(r))]))
-                          for r in (runs["first_round"], runs["today"]))
+    (ma, sa), (mb, sb) = (
+        _mean_and_se(np.asarray([h.mean() for h in _frame_heights(avg_dump(r))]))
+        for r in (runs["first_round"], runs["today"])
+    )
     assert abs(ma - mb) < 4.0 * np.hypot(sa, sb), (ma, sa, mb, sb)

@@ -12,7 +12,7 @@ from shakerdeck.specification.schema import load_spec
 from shakerdeck.validation.spin import bed_chatter, chatter_fraction, held_grain, held_rate, longest_flip_run
 from shakerdeck.validation.suite import PAPER_DT
 
-OLD_SUBSTEPS = 2   # the one-contact rule's choice for the paper (3.5 gamma_s dt / 2 < 0.07)
+OLD_SUBSTEPS = 2  # the one-contact rule's choice for the paper (3.5 gamma_s dt / 2 < 0.07)
 
 
 def test_paper_step_and_rule():
@@ -47,7 +47,7 @@ def test_lammps_relaxes_a_held_grain_at_its_own_step():
 def test_chatter_fraction_counts_three_flips_in_a_row():
     steady = np.ones((10, 3))
     assert chatter_fraction(steady) == 0.0
-    alternating = np.array([[(-1.0) ** k, 1.0] for k in range(10)])   # grain 0 flips every step, grain 1 never
+    alternating = np.array([[(-1.0) ** k, 1.0] for k in range(10)])  # grain 0 flips every step, grain 1 never
     # 9 flips of grain 0 give 7 windows of three in a row, out of 7 x 2 grain-windows
     assert chatter_fraction(alternating) == pytest.approx(0.5)
     assert longest_flip_run(np.array([1.0, -1.0, 1.0, 1.0, -1.0])) == 2

@@ -9,8 +9,17 @@ from shakerdeck.validation.two_body import Collision, collide
 
 
 def _wall(wall_mass: str, **kw) -> Collision:
-    return Collision(gamma_n=1e4, v_n=100.0, radii=(0.8, 1.2), wall=True, wall_mass=wall_mass,
-                     drive_frequency=0.1, limit_damping=True, steps_per_contact=500, **kw)
+    return Collision(
+        gamma_n=1e4,
+        v_n=100.0,
+        radii=(0.8, 1.2),
+        wall=True,
+        wall_mass=wall_mass,
+        drive_frequency=0.1,
+        limit_damping=True,
+        steps_per_contact=500,
+        **kw,
+    )
 
 
 def test_m_eff_follows_wall_mass_like_the_plugin():

@@ -33,15 +33,18 @@ def test_table_lists_every_row(quick_report):
     assert len(text.splitlines()) == len(quick_report.rows) + 3
 
 
-@pytest.mark.parametrize(("fault", "case"), [
-    ({"reference": {"B": -1.0}}, 1),        # sign flip of the damping term of eq. (1)
-    ({"reference": {"mu": -1.0}}, 2),       # Coulomb shear force pointing the wrong way
-    ({"reference": {"gamma_s": -1.0}}, 2),  # viscous shear force pointing the wrong way
-    ({"lammps": {"B": 1.5}}, 1),            # wrong damping constant passed to the plugin
-    ({"lammps": {"gamma_s": 0.5}}, 3),      # wrong shear damping on the LAMMPS side
-    ({"reference": {"gamma_s": 0.5}}, 6),   # half the shear damping: the spin relaxes at half the rate
-    ({"lammps": {"gravity": 0.7}}, 4),      # a weaker gravity lifts the shaken bed: the ensemble sees it
-])
+@pytest.mark.parametrize(
+    ("fault", "case"),
+    [
+        ({"reference": {"B": -1.0}}, 1),  # sign flip of the damping term of eq. (1)
+        ({"reference": {"mu": -1.0}}, 2),  # Coulomb shear force pointing the wrong way
+        ({"reference": {"gamma_s": -1.0}}, 2),  # viscous shear force pointing the wrong way
+        ({"lammps": {"B": 1.5}}, 1),  # wrong damping constant passed to the plugin
+        ({"lammps": {"gamma_s": 0.5}}, 3),  # wrong shear damping on the LAMMPS side
+        ({"reference": {"gamma_s": 0.5}}, 6),  # half the shear damping: the spin relaxes at half the rate
+        ({"lammps": {"gravity": 0.7}}, 4),  # a weaker gravity lifts the shaken bed: the ensemble sees it
+    ],
+)
 def test_broken_force_fails_its_case(fault, case):
     report = run_suite(quick=True, cases=[case], faults=fault)
     assert not report.passed
@@ -53,5 +56,6 @@ def test_cli_json_and_exit_codes(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["passed"] and data["failed_cases"] == []
     assert {"case", "quantity", "lammps", "reference", "theory", "rel_diff", "tolerance", "passed"} <= set(
-        data["rows"][0])
+        data["rows"][0]
+    )
     assert main(["validate", "--case", "9"]) == 2

@@ -10,5 +10,13 @@ from shakerdeck.campaigns.batch.status import STATES, PointStatus, summary_line,
 from shakerdeck.campaigns.batch.submit import select_points, submit
 from shakerdeck.campaigns.batch.table import SCHEDULERS
 
-__all__ = ["SCHEDULERS", "STATES", "PointStatus", "Submission", "select_points", "submit", "summary_line",
-           "sweep_status"]
+__all__ = [
+    "SCHEDULERS",
+    "STATES",
+    "PointStatus",
+    "Submission",
+    "select_points",
+    "submit",
+    "summary_line",
+    "sweep_status",
+]

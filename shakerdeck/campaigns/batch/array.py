@@ -60,9 +60,11 @@ def directive_path(path: str | Path, what: str) -> str:
     if m:
         from shakerdeck.deck.strings import deck_text
 
-        raise UserError(f"{what} {deck_text(text)} contains {deck_text(m.group(0))!r} (whitespace, a control "
-                        "character, a quote, a backslash or #), which a #SBATCH/#PBS line cannot hold: move it "
-                        "to a path without such characters")
+        raise UserError(
+            f"{what} {deck_text(text)} contains {deck_text(m.group(0))!r} (whitespace, a control "
+            "character, a quote, a backslash or #), which a #SBATCH/#PBS line cannot hold: move it "
+            "to a path without such characters"
+        )
     return text
 
 
@@ -74,8 +76,10 @@ def check_option_name(flag: str, value: str | None) -> str | None:
     if not isinstance(value, str) or not OPTION_NAME.fullmatch(value):
         from shakerdeck.deck.strings import deck_text
 
-        raise UserError(f"{flag} {deck_text(value)!r}: a name holds only letters, digits and _ . , @ : + - (no "
-                        "spaces, quotes, semicolons or control characters)")
+        raise UserError(
+            f"{flag} {deck_text(value)!r}: a name holds only letters, digits and _ . , @ : + - (no "
+            "spaces, quotes, semicolons or control characters)"
+        )
     return value
 
 
@@ -98,9 +102,14 @@ def render(name: str, **context: Any) -> str:
     """Render ``templates/batch/<name>``."""
     import jinja2
 
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(template_dir()), trim_blocks=True,
-                             lstrip_blocks=True, keep_trailing_newline=True, undefined=jinja2.StrictUndefined,
-                             autoescape=False)
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(template_dir()),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+    )
     env.filters["shq"] = lambda v: shlex.quote(str(v))
     return env.get_template(name).render(**context)
 
@@ -158,11 +167,14 @@ class ArrayScheduler(Scheduler):
 
     def _check_tool(self) -> None:
         if shutil.which(self.submit_tool) is None:
-            raise UserError(f"{self.submit_tool} not found on PATH: submit from a {self.name.upper()} login node, "
-                            "use --dry-run to only write the scripts, or --scheduler local")
+            raise UserError(
+                f"{self.submit_tool} not found on PATH: submit from a {self.name.upper()} login node, "
+                "use --dry-run to only write the scripts, or --scheduler local"
+            )
 
-    def enqueue(self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions,
-                flags: dict[int, str | None]) -> Submission:
+    def enqueue(
+        self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions, flags: dict[int, str | None]
+    ) -> Submission:
         """Render the array (and analysis) scripts for ``points`` and submit them (unless ``dry_run``)."""
         directive_path(sweep.path, "the sweep folder")
         check_directive_options(partition=opts.partition, account=opts.account)
@@ -172,16 +184,25 @@ class ArrayScheduler(Scheduler):
         number = next_number(sweep)
         stem = f"{self.name}-{number:03d}"
         tasks_file = bdir / f"{stem}.tasks"
-        tasks_file.write_text("".join(f"{sweep.rundir(p)} {flags.get(p.index) or ''}".rstrip() + "\n"
-                                      for p in points))
+        tasks_file.write_text("".join(f"{sweep.rundir(p)} {flags.get(p.index) or ''}".rstrip() + "\n" for p in points))
         k = opts.max_parallel
-        ctx = {"sweep_name": sweep.path.name, "number": number, "ntasks": len(points), "np": opts.np,
-               "max_parallel": k, "partition": opts.partition, "account": opts.account,
-               "time": self.wall_time(opts.time_limit), "sweepdir": str(sweep.path),
-               "log_dir": str(bdir / "logs"), "tasks_file": str(tasks_file),
-               "runner": shlex.join(list(opts.runner) if opts.runner else default_runner()),
-               "job_name": _job_name(sweep), "np_flag": f" --np {opts.np}" if opts.np > 1 else "",
-               "array": f"0-{len(points) - 1}" + (f"%{k}" if k and self.throttle else "")}
+        ctx = {
+            "sweep_name": sweep.path.name,
+            "number": number,
+            "ntasks": len(points),
+            "np": opts.np,
+            "max_parallel": k,
+            "partition": opts.partition,
+            "account": opts.account,
+            "time": self.wall_time(opts.time_limit),
+            "sweepdir": str(sweep.path),
+            "log_dir": str(bdir / "logs"),
+            "tasks_file": str(tasks_file),
+            "runner": shlex.join(list(opts.runner) if opts.runner else default_runner()),
+            "job_name": _job_name(sweep),
+            "np_flag": f" --np {opts.np}" if opts.np > 1 else "",
+            "array": f"0-{len(points) - 1}" + (f"%{k}" if k and self.throttle else ""),
+        }
         script = bdir / f"{stem}.sh"
         _write_script(script, render(f"{self.name}.sh.j2", **ctx))
         cmd = self.submit_command(script)
@@ -202,10 +223,17 @@ class ArrayScheduler(Scheduler):
         if not job_id:
             raise UserError(f"{self.submit_tool} printed no job id for {script}", exit_code=1)
         sub.job_id = job_id
-        entry = {"number": number, "scheduler": self.name, "job_id": job_id,
-                 "tasks": [p.index for p in points], "script": str(script.relative_to(sweep.path)),
-                 "tasks_file": str(tasks_file.relative_to(sweep.path)), "submitted": now_iso(), "np": opts.np,
-                 "analyze_job_id": None}
+        entry = {
+            "number": number,
+            "scheduler": self.name,
+            "job_id": job_id,
+            "tasks": [p.index for p in points],
+            "script": str(script.relative_to(sweep.path)),
+            "tasks_file": str(tasks_file.relative_to(sweep.path)),
+            "submitted": now_iso(),
+            "np": opts.np,
+            "analyze_job_id": None,
+        }
         record(sweep, entry)
         sub.record = entry
         if analyze_script is not None:
@@ -213,8 +241,11 @@ class ArrayScheduler(Scheduler):
             sub.commands.append(acmd)
             r = subprocess.run(acmd, capture_output=True, text=True, check=False)
             if r.returncode != 0:
-                raise UserError(f"the array was submitted as job {job_id}, but {self.submit_tool} refused the "
-                                f"analysis job: {_refusal(r)}", exit_code=1)
+                raise UserError(
+                    f"the array was submitted as job {job_id}, but {self.submit_tool} refused the "
+                    f"analysis job: {_refusal(r)}",
+                    exit_code=1,
+                )
             sub.analyze_job_id = entry["analyze_job_id"] = _job_id(r)
             record(sweep, entry)
         return sub

@@ -66,15 +66,25 @@ def local_task_states(sub: dict[str, Any]) -> dict[int, TaskState]:
     return {i: TaskState("queued", job, "LOCAL") for i in range(len(sub["tasks"])) if i not in finished}
 
 
-def record_local(sweep: SweepRecord, points: Sequence[Point], *, np: int = 1,
-                 max_parallel: int | None = None) -> dict[str, Any]:
+def record_local(
+    sweep: SweepRecord, points: Sequence[Point], *, np: int = 1, max_parallel: int | None = None
+) -> dict[str, Any]:
     """Record a local submission of ``points`` by this process (call with :func:`sweep_lock` held)."""
     k = max_parallel or max(1, available_cores() // np)
     number = next_number(sweep)
-    entry = {"number": number, "scheduler": "local", "job_id": f"local-{number:03d}", "pid": os.getpid(),
-             "pid_start": _pid_start(os.getpid()), "host": socket.gethostname(),
-             "tasks": [p.index for p in points], "finished": [], "submitted": now_iso(), "np": np,
-             "max_parallel": k}
+    entry = {
+        "number": number,
+        "scheduler": "local",
+        "job_id": f"local-{number:03d}",
+        "pid": os.getpid(),
+        "pid_start": _pid_start(os.getpid()),
+        "host": socket.gethostname(),
+        "tasks": [p.index for p in points],
+        "finished": [],
+        "submitted": now_iso(),
+        "np": np,
+        "max_parallel": k,
+    }
     record(sweep, entry)
     return entry
 
@@ -87,9 +97,17 @@ def _point_child() -> None:
     die_with_parent()
 
 
-def run_local(sweep: SweepRecord, points: Sequence[Point], *, np: int = 1, max_parallel: int | None = None,
-              progress: bool = True, runner: Sequence[str] | None = None,
-              entry: dict[str, Any] | None = None, flags: dict[int, str | None] | None = None) -> Submission:
+def run_local(
+    sweep: SweepRecord,
+    points: Sequence[Point],
+    *,
+    np: int = 1,
+    max_parallel: int | None = None,
+    progress: bool = True,
+    runner: Sequence[str] | None = None,
+    entry: dict[str, Any] | None = None,
+    flags: dict[int, str | None] | None = None,
+) -> Submission:
     """Run ``points`` as ``shakerdeck run RUNDIR`` processes, at most ``max_parallel`` at a time.
 
     ``max_parallel`` defaults to cores // np. One progress bar for the sweep. On interruption (Ctrl-C or
@@ -123,8 +141,15 @@ def run_local(sweep: SweepRecord, points: Sequence[Point], *, np: int = 1, max_p
                 cmd = point_command(base, sweep.rundir(p), np, (flags or {}).get(p.index))
                 sub.commands.append(cmd)
                 log = open(logs / f"local-{number:03d}-{t}.out", "wb")  # noqa: SIM115 (closed when the point ends)
-                proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                        cwd=sweep.path, start_new_session=True, preexec_fn=_point_child)
+                proc = subprocess.Popen(
+                    cmd,
+                    stdout=log,
+                    stderr=subprocess.STDOUT,
+                    stdin=subprocess.DEVNULL,
+                    cwd=sweep.path,
+                    start_new_session=True,
+                    preexec_fn=_point_child,
+                )
                 running[t] = (proc, p, log)
             time.sleep(0.1)
             for t in list(running):
@@ -197,11 +222,13 @@ class Local(Scheduler):
         if opts.partition or opts.time_limit or opts.account:
             raise UserError("--partition, --time and --account are for --scheduler slurm or pbs")
         if opts.then_analyze:
-            raise UserError("--then-analyze is for --scheduler slurm or pbs; run shakerdeck analyze SWEEPDIR "
-                            "after the local run")
+            raise UserError(
+                "--then-analyze is for --scheduler slurm or pbs; run shakerdeck analyze SWEEPDIR after the local run"
+            )
 
-    def enqueue(self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions,
-                flags: dict[int, str | None]) -> Submission:
+    def enqueue(
+        self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions, flags: dict[int, str | None]
+    ) -> Submission:
         """Record the submission (a second submit meanwhile sees these points queued and skips them)."""
         if opts.dry_run:
             base = list(opts.runner) if opts.runner else default_runner()
@@ -210,13 +237,15 @@ class Local(Scheduler):
         entry = record_local(sweep, points, np=opts.np, max_parallel=opts.max_parallel)
         return Submission(self.name, list(points), [], [], job_id=entry["job_id"], record=entry)
 
-    def execute(self, sweep: SweepRecord, sub: Submission, opts: SubmitOptions,
-                flags: dict[int, str | None]) -> Submission:
+    def execute(
+        self, sweep: SweepRecord, sub: Submission, opts: SubmitOptions, flags: dict[int, str | None]
+    ) -> Submission:
         """Run the recorded points to their end (see :func:`run_local`)."""
         if sub.dry_run:
             return sub
-        return run_local(sweep, sub.points, np=opts.np, progress=opts.progress, runner=opts.runner,
-                         entry=sub.record, flags=flags)
+        return run_local(
+            sweep, sub.points, np=opts.np, progress=opts.progress, runner=opts.runner, entry=sub.record, flags=flags
+        )
 
     def task_states(self, sub: dict[str, Any]) -> dict[int, TaskState] | None:
         return local_task_states(sub)

@@ -81,8 +81,14 @@ def default_runner() -> list[str]:
 
 def point_command(base: Sequence[str], rundir: Path, np: int, flag: str | None) -> list[str]:
     """``shakerdeck run RUNDIR [FLAG] --no-progress [--np N]`` (the sweep shows progress, not each run)."""
-    return [*base, "run", str(rundir), *([flag] if flag else []), "--no-progress",
-            *(["--np", str(np)] if np > 1 else [])]
+    return [
+        *base,
+        "run",
+        str(rundir),
+        *([flag] if flag else []),
+        "--no-progress",
+        *(["--np", str(np)] if np > 1 else []),
+    ]
 
 
 def run_tool(cmd: list[str], timeout: float = 30.0) -> subprocess.CompletedProcess[str] | None:
@@ -107,13 +113,15 @@ class Scheduler:
     def check_options(self, opts: SubmitOptions) -> None:
         """Refuse options this scheduler cannot honour (:class:`~shakerdeck.errors.UserError`)."""
 
-    def enqueue(self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions,
-                flags: dict[int, str | None]) -> Submission:
+    def enqueue(
+        self, sweep: SweepRecord, points: Sequence[Point], opts: SubmitOptions, flags: dict[int, str | None]
+    ) -> Submission:
         """Submit ``points`` (called with the sweep lock held); ``flags``: point index → ``run`` flag."""
         raise NotImplementedError
 
-    def execute(self, sweep: SweepRecord, sub: Submission, opts: SubmitOptions,
-                flags: dict[int, str | None]) -> Submission:
+    def execute(
+        self, sweep: SweepRecord, sub: Submission, opts: SubmitOptions, flags: dict[int, str | None]
+    ) -> Submission:
         """Work left after the sweep lock is released (a scheduler that only queues has none)."""
         return sub
 

@@ -10,13 +10,29 @@ from shakerdeck.campaigns.batch.array import ArrayScheduler, parse_time
 from shakerdeck.campaigns.batch.scheduler import TaskState, run_tool
 
 KINDS = {
-    "PENDING": "queued", "REQUEUED": "queued", "REQUEUE_HOLD": "queued", "REQUEUE_FED": "queued",
-    "RESV_DEL_HOLD": "queued", "SPECIAL_EXIT": "queued",
-    "RUNNING": "running", "CONFIGURING": "running", "COMPLETING": "running", "SUSPENDED": "running",
-    "STOPPED": "running", "SIGNALING": "running", "STAGE_OUT": "running", "RESIZING": "running",
+    "PENDING": "queued",
+    "REQUEUED": "queued",
+    "REQUEUE_HOLD": "queued",
+    "REQUEUE_FED": "queued",
+    "RESV_DEL_HOLD": "queued",
+    "SPECIAL_EXIT": "queued",
+    "RUNNING": "running",
+    "CONFIGURING": "running",
+    "COMPLETING": "running",
+    "SUSPENDED": "running",
+    "STOPPED": "running",
+    "SIGNALING": "running",
+    "STAGE_OUT": "running",
+    "RESIZING": "running",
     "COMPLETED": "completed",
-    "FAILED": "failed", "NODE_FAIL": "failed", "OUT_OF_MEMORY": "failed", "BOOT_FAIL": "failed",
-    "CANCELLED": "cancelled", "TIMEOUT": "cancelled", "PREEMPTED": "cancelled", "DEADLINE": "cancelled",
+    "FAILED": "failed",
+    "NODE_FAIL": "failed",
+    "OUT_OF_MEMORY": "failed",
+    "BOOT_FAIL": "failed",
+    "CANCELLED": "cancelled",
+    "TIMEOUT": "cancelled",
+    "PREEMPTED": "cancelled",
+    "DEADLINE": "cancelled",
     "REVOKED": "cancelled",
 }
 """SLURM job state → task kind (a state not listed counts as running: never submitted twice)."""
@@ -60,8 +76,7 @@ def slurm_task_states(job_id: str, ntasks: int) -> dict[int, TaskState] | None:
             task = f.get("ArrayTaskId", "")
             if f.get("ArrayJobId") == job_id and task.isdigit() and int(task) not in states:
                 raw = f.get("JobState", "UNKNOWN")
-                states[int(task)] = TaskState(_kind(raw), f"{job_id}_{task}", raw,
-                                              f"ExitCode={f.get('ExitCode', '?')}")
+                states[int(task)] = TaskState(_kind(raw), f"{job_id}_{task}", raw, f"ExitCode={f.get('ExitCode', '?')}")
     return states
 
 

@@ -57,14 +57,25 @@ def _job_message(sweep: SweepRecord, sub: dict[str, Any], task: int, ts: TaskSta
     return f"{msg}; log {log.relative_to(sweep.path)}: {tail}" if tail else msg
 
 
-def _combine(sweep: SweepRecord, point: Point, run: dict[str, Any] | None, sub: dict[str, Any] | None,
-             task: int | None, ts: TaskState | None) -> PointStatus:
+def _combine(
+    sweep: SweepRecord,
+    point: Point,
+    run: dict[str, Any] | None,
+    sub: dict[str, Any] | None,
+    task: int | None,
+    ts: TaskState | None,
+) -> PointStatus:
     state = str(run.get("state")) if run else None
     if state == "done":
         return PointStatus(point, "done", job=ts.job if ts else None)
     if ts is not None and ts.kind == "unknown":
-        return PointStatus(point, "pending" if state != "running" else "running",
-                           f"submitted as job {ts.job}; its state is unknown ({ts.detail})", ts.job, True)
+        return PointStatus(
+            point,
+            "pending" if state != "running" else "running",
+            f"submitted as job {ts.job}; its state is unknown ({ts.detail})",
+            ts.job,
+            True,
+        )
     if ts is not None and ts.active:
         if state == "running" or ts.kind == "running":
             return PointStatus(point, "running", f"job {ts.job}", ts.job, True)
@@ -83,8 +94,11 @@ def _combine(sweep: SweepRecord, point: Point, run: dict[str, Any] | None, sub: 
             if alive is False:
                 return PointStatus(point, "cancelled", STALE_REASON)
         if sub is None:
-            return PointStatus(point, "running" if state == "running" else "pending",
-                               "per its status.json" if state == "running" else "not submitted")
+            return PointStatus(
+                point,
+                "running" if state == "running" else "pending",
+                "per its status.json" if state == "running" else "not submitted",
+            )
         verdict = SCHEDULERS[sub["scheduler"]].orphan(sub, started=state == "running")
         if verdict is not None:
             return PointStatus(point, *verdict)

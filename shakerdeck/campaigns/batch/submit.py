@@ -27,22 +27,35 @@ def select_points(statuses: Sequence[PointStatus], *, resubmit_failed: bool) -> 
         if s.state == "failed" and not resubmit_failed:
             continue
         if s.state == "pending" and s.reason == MISSING_RUNDIR:
-            raise UserError(f"point {s.point.id} has no run folder: rerun shakerdeck sweep with the same "
-                            "arguments, then submit")
+            raise UserError(
+                f"point {s.point.id} has no run folder: rerun shakerdeck sweep with the same arguments, then submit"
+            )
         todo.append(s.point)
     if skipped_failed and not resubmit_failed:
         ids = ", ".join(s.point.id for s in skipped_failed)
-        notes.append(f"{len(skipped_failed)} failed point(s) skipped ({ids}): fix them and submit with "
-                     "--resubmit-failed")
+        notes.append(
+            f"{len(skipped_failed)} failed point(s) skipped ({ids}): fix them and submit with --resubmit-failed"
+        )
     if unknown_running:
         notes.append(f"{len(unknown_running)} point(s) marked running outside any known job skipped")
     return todo, notes
 
 
-def submit(sweep: SweepRecord, *, scheduler: str = "local", np: int = 1, max_parallel: int | None = None,
-           partition: str | None = None, time_limit: str | None = None, account: str | None = None,
-           dry_run: bool = False, then_analyze: bool = False, resubmit_failed: bool = False,
-           progress: bool = True, runner: Sequence[str] | None = None) -> Submission:
+def submit(
+    sweep: SweepRecord,
+    *,
+    scheduler: str = "local",
+    np: int = 1,
+    max_parallel: int | None = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
+    account: str | None = None,
+    dry_run: bool = False,
+    then_analyze: bool = False,
+    resubmit_failed: bool = False,
+    progress: bool = True,
+    runner: Sequence[str] | None = None,
+) -> Submission:
     """Submit the sweep's unfinished points (see :func:`select_points`) to ``scheduler``.
 
     ``np``: MPI ranks per point; ``max_parallel``: points at a time (local) or the array throttle (SLURM);
@@ -53,9 +66,17 @@ def submit(sweep: SweepRecord, *, scheduler: str = "local", np: int = 1, max_par
         raise UserError(f"--np must be at least 1 (got {np})")
     if max_parallel is not None and max_parallel < 1:
         raise UserError(f"--max-parallel must be at least 1 (got {max_parallel})")
-    opts = SubmitOptions(np=np, max_parallel=max_parallel, partition=partition, time_limit=time_limit,
-                         account=account, then_analyze=then_analyze, dry_run=dry_run, progress=progress,
-                         runner=runner)
+    opts = SubmitOptions(
+        np=np,
+        max_parallel=max_parallel,
+        partition=partition,
+        time_limit=time_limit,
+        account=account,
+        then_analyze=then_analyze,
+        dry_run=dry_run,
+        progress=progress,
+        runner=runner,
+    )
     sched.check_options(opts)
     with sweep_lock(sweep):
         statuses = sweep_status(sweep)

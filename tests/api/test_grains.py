@@ -157,7 +157,7 @@ def test_binary_and_text_universes_of_one_run_agree(done_run, tmp_path):
     assert np.array_equal(ub.atoms.ids, ut.atoms.ids) and list(ub.atoms.types) == list(ut.atoms.types)
     assert ub.atoms.masses == pytest.approx(ut.atoms.masses, rel=1e-9)  # the mass column (g)
     assert len(ub.atoms.residues) == len(ut.atoms.residues) == 1 and list(ub.atoms.segids) == list(ut.atoms.segids)
-    assert ub.trajectory.n_frames == ut.trajectory.n_frames == done_run.manifest["dump"]["frames"]
+    assert ub.trajectory.n_frames == ut.trajectory.n_frames == done_run.manifest.dump.frames
     for tb, tt in zip(ub.trajectory, ut.trajectory, strict=True):
         assert tb.data["step"] == tt.data["step"] and tb.time == pytest.approx(tt.time)
         assert tb.dimensions == pytest.approx(tt.dimensions)

@@ -61,7 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     from shakerdeck.deck import render as deck
     from shakerdeck.plugins.lammps_runtime import new_lammps
     from shakerdeck.reference.integrator import WallDrive
-    from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
+    from shakerdeck.reference.rundir import build_simulation, load_plan
+    from shakerdeck.rundir.datafile import read_data
     from shakerdeck.specification.schema import load_spec
 
     with tempfile.TemporaryDirectory() as tmp:

@@ -125,7 +125,8 @@ def load_scene(rundir: str | Path) -> Scene:
     UserError
         Not a run folder, no dump yet, or a dump without complete frames.
     """
-    from shakerdeck.reference.rundir import flat_walls, read_data
+    from shakerdeck.reference.rundir import flat_walls
+    from shakerdeck.rundir.datafile import read_data
 
     root = check_rundir(rundir)
     m = Manifest.read(root, missing=f"is {root} a run folder written by `shakerdeck generate`?")

@@ -10,7 +10,8 @@ _cache.refresh()
 
 from shakerdeck.reference.contact import contact_force, param_vector  # noqa: E402
 from shakerdeck.reference.integrator import Simulation, WallDrive, mass_and_inertia  # noqa: E402
-from shakerdeck.reference.rundir import ReferenceRunError, read_data, run_reference  # noqa: E402
+from shakerdeck.reference.rundir import ReferenceRunError, run_reference  # noqa: E402
+from shakerdeck.rundir.datafile import read_data  # noqa: E402
 
 __all__ = [
     "ReferenceRunError",

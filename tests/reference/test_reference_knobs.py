@@ -16,8 +16,9 @@ from shakerdeck.deck.geometry import build
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.reference.contact import contact_force, param_vector
 from shakerdeck.reference.integrator import FlatWalls, Simulation, WallDrive, mass_and_inertia
-from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
+from shakerdeck.reference.rundir import build_simulation, load_plan
 from shakerdeck.resources import examples_dir
+from shakerdeck.rundir.datafile import read_data
 from shakerdeck.specification.schema import load_spec, with_overrides
 
 Y = 1e8

@@ -13,7 +13,8 @@ from helpers.manifests import manifest_view
 from shakerdeck.analysis.dump import iter_frames, scan_dump
 from shakerdeck.deck import render as deck
 from shakerdeck.errors import UserError
-from shakerdeck.reference import read_data, run_reference
+from shakerdeck.reference import run_reference
+from shakerdeck.rundir.datafile import read_data
 from shakerdeck.specification.schema import spec_from_dict
 
 SMALL = {

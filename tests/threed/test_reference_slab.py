@@ -12,8 +12,9 @@ from helpers.manifests import manifest_view
 from helpers.slab import read_data_file, slab_spec
 
 from shakerdeck.deck.render import generate
-from shakerdeck.reference.rundir import build_simulation, load_plan, read_data
+from shakerdeck.reference.rundir import build_simulation, load_plan
 from shakerdeck.run.engine import run_rundir
+from shakerdeck.rundir.datafile import read_data
 from shakerdeck.specification import sizes
 
 pytestmark = pytest.mark.integration

@@ -44,8 +44,8 @@ test: sysdeps $(STAMP)
 
 # before each commit: ruff, mypy on the package (its configuration: pyproject.toml [tool.mypy]) and the fast
 # test folders without the `integration` tests (seconds; see CONTRIBUTING.md)
-FAST_TESTS := tests/architecture tests/fileio tests/model tests/spec tests/lint tests/deck tests/reference tests/movie \
-              tests/crosscheck tests/regime
+FAST_TESTS := tests/architecture tests/fileio tests/model tests/specification tests/deckcheck tests/deck tests/reference tests/animation \
+              tests/comparison tests/regime
 check: $(STAMP)
 	$(BIN)/ruff check shakerdeck tests benchmarks setup.py
 	$(BIN)/ruff format --check shakerdeck tests benchmarks setup.py

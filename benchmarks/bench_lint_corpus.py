@@ -1,4 +1,4 @@
-"""`shakerdeck lint` on the corpus of real decks (tests/lint/corpus/): the targets of issue 16.
+"""`shakerdeck lint` on the corpus of real decks (tests/deckcheck/corpus/): the targets of issue 16.
 
 Prints: errors on decks the engines accept (target 0), false warnings as a share of all warnings (target
 ≤ 10 %), inputs that crash lint (target 0), recall on planted mistakes (target 100 %), decks whose findings

@@ -49,8 +49,8 @@ which binary it ran and why (`--engine` overrides the guess, which rests on LIGG
 `communicate` alone); a style missing from the installed build is reported as `info`, a limitation of the
 build rather than of the deck.
 
-The rules are held to real decks: `tests/lint/corpus/` holds LAMMPS's and LIGGGHTS-PUBLIC's own examples with
-a hand-reviewed expected-findings file each (`tests/lint/test_lint_corpus.py`); `python -m benchmarks
+The rules are held to real decks: `tests/deckcheck/corpus/` holds LAMMPS's and LIGGGHTS-PUBLIC's own examples with
+a hand-reviewed expected-findings file each (`tests/deckcheck/test_lint_corpus.py`); `python -m benchmarks
 lint_corpus` prints the targets (errors on accepted decks, share of false warnings, crashes, recall on planted
 mistakes).
 

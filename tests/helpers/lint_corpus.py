@@ -1,6 +1,6 @@
 """Hold ``lint`` to a corpus of real decks: per-deck expected findings reviewed by hand, planted mistakes, and
-inputs that must not crash it (the corpus itself is ``tests/lint/corpus/``; see its README). The harness of
-``tests/lint/test_lint_corpus.py`` and ``python -m benchmarks lint_corpus``; not part of the package.
+inputs that must not crash it (the corpus itself is ``tests/deckcheck/corpus/``; see its README). The harness of
+``tests/deckcheck/test_lint_corpus.py`` and ``python -m benchmarks lint_corpus``; not part of the package.
 
 The corpus folder holds ``decks.json`` (each deck: path, engine, whether the engine accepts it and how that is
 known, ``-var`` values), one ``expected/<deck>.txt`` per deck and ``sources.json`` (where each file came from).

@@ -1,4 +1,4 @@
-"""`shakerdeck lint` held to real decks: LAMMPS's and LIGGGHTS-PUBLIC's own examples in tests/lint/corpus/.
+"""`shakerdeck lint` held to real decks: LAMMPS's and LIGGGHTS-PUBLIC's own examples in tests/deckcheck/corpus/.
 
 Each deck's findings must equal its hand-reviewed expected file (line, severity, rule): a changed finding fails
 here until the expectation is updated on purpose. The targets are checked on the same corpus; the planted

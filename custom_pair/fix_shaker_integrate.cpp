@@ -68,8 +68,10 @@ static const char STYLE[] = "Fix shaker/integrate";
 FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), inertia(0.4), spin(1), gravity_flag(0), yacc(0.0), planar(0),
     wall_flag(0), wiggle_flag(0), wiggle_groupbit(0), wiggle_dim(0), amplitude(0.0), period(0.0),
-    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), grain_index(nullptr), driven_index(nullptr), ngrain(0),
-    ndriven(0), dtfm_cache(nullptr), dtirotate_cache(nullptr), ncache(-1), maxcache(0), rmax_local(0.0), merged(0),
+    omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), grain_index(nullptr),
+    driven_index(nullptr), deferred_index(nullptr), ngrain(0), ndriven(0), dtfm_cache(nullptr),
+    dtirotate_cache(nullptr), gforce_cache(nullptr), rmass_seen(nullptr), radius_seen(nullptr), ncache(-1),
+    maxcache(0), rmax_local(0.0), merged(0),
     ahead(0), planar_quiet(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
   int have_plane[3] = {0, 0, 0};
@@ -177,8 +179,12 @@ FixShakerIntegrate::~FixShakerIntegrate()
   memory->destroy(xoriginal);
   memory->destroy(grain_index);
   memory->destroy(driven_index);
+  memory->destroy(deferred_index);
   memory->destroy(dtfm_cache);
   memory->destroy(dtirotate_cache);
+  memory->destroy(gforce_cache);
+  memory->destroy(rmass_seen);
+  memory->destroy(radius_seen);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -266,32 +272,53 @@ int FixShakerIntegrate::ahead_allowed() const
 void FixShakerIntegrate::cache_factors()
 {
   const int nlocal = atom->nlocal;
+  // the factors of a slot are kept where its grain has the same mass and radius as when they were computed
+  // (the same divisions of the same numbers: the same bits); ncache < 0 (a new run): all computed afresh
+  int nkeep = ncache < 0 ? 0 : ngrain;
   if (nlocal > maxcache) {
     maxcache = atom->nmax;
+    nkeep = 0;
     memory->destroy(grain_index);
     memory->destroy(driven_index);
+    memory->destroy(deferred_index);
     memory->destroy(dtfm_cache);
     memory->destroy(dtirotate_cache);
+    memory->destroy(gforce_cache);
+    memory->destroy(rmass_seen);
+    memory->destroy(radius_seen);
     memory->create(grain_index, maxcache, "shaker/integrate:grain_index");
     memory->create(driven_index, maxcache, "shaker/integrate:driven_index");
+    memory->create(deferred_index, maxcache, "shaker/integrate:deferred_index");
     memory->create(dtfm_cache, maxcache, "shaker/integrate:dtfm");
     memory->create(dtirotate_cache, maxcache, "shaker/integrate:dtirotate");
+    memory->create(gforce_cache, maxcache, "shaker/integrate:gforce");
+    memory->create(rmass_seen, maxcache, "shaker/integrate:rmass_seen");
+    memory->create(radius_seen, maxcache, "shaker/integrate:radius_seen");
   }
   const double *radius = atom->radius;
   const double *rmass = atom->rmass;
   const int *mask = atom->mask;
   const double dtfrotate = dtf / inertia;
-  rmax_local = 0.0;
-  ngrain = ndriven = 0;
+  double rmax = 0.0;
+  int n = 0, nd = 0;
   for (int i = 0; i < nlocal; i++) {
-    if (wiggle_flag && (mask[i] & wiggle_groupbit)) driven_index[ndriven++] = i;
+    if (wiggle_flag && (mask[i] & wiggle_groupbit)) driven_index[nd++] = i;
     if (!(mask[i] & groupbit)) continue;
-    grain_index[ngrain] = i;
-    dtfm_cache[ngrain] = dtf / rmass[i];
-    dtirotate_cache[ngrain] = dtfrotate / (radius[i] * radius[i] * rmass[i]);
-    ngrain++;
-    rmax_local = MAX(rmax_local, radius[i]);
+    grain_index[n] = i;
+    const double m = rmass[i], r = radius[i];
+    if (!(n < nkeep && m == rmass_seen[n] && r == radius_seen[n])) {
+      rmass_seen[n] = m;
+      radius_seen[n] = r;
+      dtfm_cache[n] = dtf / m;
+      dtirotate_cache[n] = dtfrotate / (r * r * m);
+      gforce_cache[n] = gravity_flag ? m * yacc : -0.0;    // what fix gravity adds to f_y (-0.0: none)
+    }
+    n++;
+    rmax = MAX(rmax, r);
   }
+  ngrain = n;
+  ndriven = nd;
+  rmax_local = rmax;
   ncache = nlocal;
 }
 
@@ -367,27 +394,36 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   const double vel[3] = {amp[0] * omega_drive * cosine, amp[1] * omega_drive * cosine,
                          amp[2] * omega_drive * cosine};
   const double dx[3] = {amp[0] * sine, amp[1] * sine, amp[2] * sine};
-  const int *periodic = domain->periodicity;
-  const bool any_periodic = periodic[0] || periodic[1] || periodic[2];
+  // the periodic flags and constants in registers, the test for remap_near without branches (the stores of
+  // the loop could alias domain's flags for the compiler)
+  const int p0 = domain->periodicity[0], p1 = domain->periodicity[1], p2 = domain->periodicity[2];
+  const double vel0 = vel[0], vel1 = vel[1], vel2 = vel[2], dx0 = dx[0], dx1 = dx[1], dx2 = dx[2];
   const double *const x0 = nlocal ? xoriginal[0] : nullptr;
   const int ndriven_ = ndriven;
   const int *const dindex = driven_index;
   for (int d = 0; d < ndriven_; d++) {
-    const int i = dindex[d];
-    const int k = 3 * i;
-    double xold[3] = {xx[k], xx[k + 1], xx[k + 2]};
-    vv[k] = vel[0];
-    vv[k + 1] = vel[1];
-    vv[k + 2] = vel[2];
-    xx[k] = x0[k] + dx[0];
-    xx[k + 1] = x0[k + 1] + dx[1];
-    xx[k + 2] = x0[k + 2] + dx[2];
+    const int k = 3 * dindex[d];
+    const double old0 = xx[k], old1 = xx[k + 1], old2 = xx[k + 2];
+    const double new0 = x0[k] + dx0, new1 = x0[k + 1] + dx1, new2 = x0[k + 2] + dx2;
+    vv[k] = vel0;
+    vv[k + 1] = vel1;
+    vv[k + 2] = vel2;
+    xx[k] = new0;
+    xx[k + 1] = new1;
+    xx[k + 2] = new2;
     // as fix move (remap_near changes nothing along a coordinate that did not move or is not periodic)
-    if (any_periodic &&
-        ((periodic[0] && xx[k] != xold[0]) || (periodic[1] && xx[k + 1] != xold[1]) ||
-         (periodic[2] && xx[k + 2] != xold[2])))
-      domain->remap_near(x[i], xold);
+    if ((p0 & (new0 != old0)) | (p1 & (new1 != old1)) | (p2 & (new2 != old2))) remap_driven(k, old0, old1, old2);
   }
+}
+
+/* ----------------------------------------------------------------------
+   a driven atom (at 3 * its index) back near its old position across a periodic boundary, as fix move
+------------------------------------------------------------------------- */
+
+void FixShakerIntegrate::remap_driven(int k, double old0, double old1, double old2)
+{
+  double xold[3] = {old0, old1, old2};
+  domain->remap_near(atom->x[k / 3], xold);
 }
 
 /* ----------------------------------------------------------------------
@@ -491,14 +527,13 @@ void FixShakerIntegrate::final_integrate()
     energy_summed = 0;
     ahead = ahead_allowed();
     if (planar) {
-      if (ahead && planar_quiet)
-        final_merged_2d<1, 0>(w, a);
-      else if (ahead)
-        final_merged_2d<1, 1>(w, a);
-      else if (planar_quiet)
-        final_merged_2d<0, 0>(w, a);
-      else
-        final_merged_2d<0, 1>(w, a);
+      // AHEAD, CONSTRAIN (not planar_quiet), SPIN
+      static constexpr void (FixShakerIntegrate::*loops[8])(const WallState &, const GrainArrays &) = {
+          &FixShakerIntegrate::final_merged_2d<0, 0, 0>, &FixShakerIntegrate::final_merged_2d<0, 0, 1>,
+          &FixShakerIntegrate::final_merged_2d<0, 1, 0>, &FixShakerIntegrate::final_merged_2d<0, 1, 1>,
+          &FixShakerIntegrate::final_merged_2d<1, 0, 0>, &FixShakerIntegrate::final_merged_2d<1, 0, 1>,
+          &FixShakerIntegrate::final_merged_2d<1, 1, 0>, &FixShakerIntegrate::final_merged_2d<1, 1, 1>};
+      (this->*loops[4 * (ahead ? 1 : 0) + 2 * (planar_quiet ? 0 : 1) + (spin ? 1 : 0)])(w, a);
     } else {
       if (ahead)
         final_merged_3d<1>(w, a);
@@ -527,39 +562,50 @@ void FixShakerIntegrate::final_integrate()
 
 /* ----------------------------------------------------------------------
    2D, no other fix between the pair forces and this one: the per-grain forces (grain_forces inlined by
-   hand, the force kept in registers: a load of f[k], f[k+1] right after the store of f[k+1] would wait on
-   that store; the same operations in the same order), then the second half-step; v_z, f_z, omega_x,y and
+   hand: gravity, [the 2D constraint], the walls), then the second half-step; v_z, f_z, omega_x,y and
    torque_x,y are zeroed there, so their updates would change no bit and are left out. AHEAD = 1: then the
    next step's first half-step as initial_integrate does it (velocity, position, spin), on the same forces.
-   CONSTRAIN = 0 (planar_quiet): the zeroing is left out too, it would store the zeros that are there
+   CONSTRAIN = 0 (planar_quiet): the zeroing is left out too, it would store the zeros that are there.
+
+   The grains clear of every wall (nearly all) go through one loop without calls, so that the pointers and
+   constants stay in registers; a grain that may touch a wall is noted and done afterwards by wall_grains_2d.
+   Each grain's update reads and writes only its own values, so the order of the grains changes no bit; the
+   wall grains keep their order among themselves, and so does the sum of their energies. The x and y parts of
+   a grain's update are the same operations on the two halves of a Pair (one SIMD instruction for two scalar
+   ones: the same IEEE operation on each half, so the same bits); gravity adds the grain's cached force m g to
+   the y half and -0.0 to the x half (x + -0.0 is x for every x, signed zeros included)
 ------------------------------------------------------------------------- */
 
-template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &a)
+template <int AHEAD, int CONSTRAIN, int SPIN>
+void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &a)
 {
   double *const xx = a.x;
   double *const vv = a.v;
   double *const fw = a.f;
   double *const ww = a.omega;
   double *const tw = a.torque;
-  const double *const rmass = a.rmass;
   const double *const dtfm_ = dtfm_cache;
   const double *const dtirotate_ = dtirotate_cache;
+  const double *const gforce_ = gforce_cache;
   const int *const gindex = grain_index;
-  const double dtv_ = dtv;
-  // the flags and the walls' clear box in registers (the out-of-line wall_contacts would make the compiler
-  // reload members after it); in 2D no plane acts along z, so clear_of's z test always passes
-  const int gravity_ = gravity_flag, wall_ = wall_flag, spin_ = spin, ymin_ = walls.ymin_flag;
-  const double yacc_ = yacc, ymin_now = w.ymin_now;
-  const double lo0 = w.clear_lo[0], hi0 = w.clear_hi[0], lo1 = w.clear_lo[1], hi1 = w.clear_hi[1];
-  for (int g = 0; g < ngrain; g++) {
-    const int i = gindex[g];
-    const int k = 3 * i;
-    double f0 = fw[k];
-    double f1 = fw[k + 1];
-    if (gravity_) {
-      f1 += rmass[i] * yacc_;
-      fw[k + 1] = f1;
-    }
+  int *const deferred = deferred_index;
+  const int n = ngrain;
+  const Pair2 dtv2 = {dtv, dtv};
+
+  // the clear box (without walls: everything finite is clear; a NaN centre never is, as in clear_of); with
+  // ymin, a centre at or below ymin_now is clear of the side walls (else no finite y is)
+  double lo0 = -HUGE_VAL, hi0 = HUGE_VAL, lo1 = -HUGE_VAL, hi1 = HUGE_VAL, ybelow = -HUGE_VAL;
+  if (wall_flag) {
+    lo0 = w.clear_lo[0];
+    hi0 = w.clear_hi[0];
+    lo1 = w.clear_lo[1];
+    hi1 = w.clear_hi[1];
+    if (walls.ymin_flag) ybelow = w.ymin_now;
+  }
+
+  int ndeferred = 0;
+  for (int g = 0; g < n; g++) {
+    const int k = 3 * gindex[g];
     if (CONSTRAIN) {
       vv[k + 2] = 0.0;
       fw[k + 2] = 0.0;
@@ -569,34 +615,35 @@ template <int AHEAD, int CONSTRAIN> void FixShakerIntegrate::final_merged_2d(con
       tw[k + 1] = 0.0;
     }
     const double x0 = xx[k], x1 = xx[k + 1];
-    const bool clear = x1 > lo1 && x1 < hi1 && ((ymin_ && x1 <= ymin_now) || (x0 > lo0 && x0 < hi0));
-    if (wall_ && !clear) {
-      wall_contacts(i, w, a);
-      f0 = fw[k];
-      f1 = fw[k + 1];
+    // clear_of's test without branches (a -HUGE_VAL ybelow: x1 <= -inf only for x1 = -inf, never inside lo1)
+    const bool clear = (x1 > lo1) & (x1 < hi1) & ((x1 <= ybelow) | ((x0 > lo0) & (x0 < hi0)));
+    if (!clear) {
+      deferred[ndeferred++] = g;
+      continue;
     }
-    const double dtfm = dtfm_[g];
-    const double v0 = vv[k] + dtfm * f0;
-    const double v1 = vv[k + 1] + dtfm * f1;
-    if (AHEAD) {
-      const double u0 = v0 + dtfm * f0;
-      const double u1 = v1 + dtfm * f1;
-      const double xnew0 = x0 + dtv_ * u0;
-      const double xnew1 = x1 + dtv_ * u1;
-      vv[k] = u0;
-      vv[k + 1] = u1;
-      xx[k] = xnew0;
-      xx[k + 1] = xnew1;
-      if (spin_) {
-        const double t2 = tw[k + 2];
-        const double w2 = ww[k + 2] + dtirotate_[g] * t2;
-        ww[k + 2] = w2 + dtirotate_[g] * t2;
-      }
-    } else {
-      vv[k] = v0;
-      vv[k + 1] = v1;
-      if (spin_) ww[k + 2] += dtirotate_[g] * tw[k + 2];
-    }
+    const Pair2 f = load2(fw + k) + Pair2{-0.0, gforce_[g]};
+    store2(fw + k, f);
+    verlet_2d<AHEAD, SPIN>(xx + k, vv + k, ww + k, tw + k, f, dtfm_[g], dtirotate_[g], dtv2);
+  }
+  if (ndeferred) wall_grains_2d<AHEAD, SPIN>(ndeferred, w, a);
+}
+
+/* ----------------------------------------------------------------------
+   the grains of final_merged_2d that may touch a wall (deferred_index): gravity, the walls, the update
+------------------------------------------------------------------------- */
+
+template <int AHEAD, int SPIN>
+void FixShakerIntegrate::wall_grains_2d(int ndeferred, const WallState &w, const GrainArrays &a)
+{
+  const Pair2 dtv2 = {dtv, dtv};
+  for (int d = 0; d < ndeferred; d++) {
+    const int g = deferred_index[d];
+    const int i = grain_index[g];
+    const int k = 3 * i;
+    a.f[k + 1] += gforce_cache[g];
+    if (wall_flag) wall_contacts(i, w, a);
+    verlet_2d<AHEAD, SPIN>(a.x + k, a.v + k, a.omega + k, a.torque + k, load2(a.f + k), dtfm_cache[g],
+                           dtirotate_cache[g], dtv2);
   }
 }
 

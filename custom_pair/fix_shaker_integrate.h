@@ -14,6 +14,7 @@
 #include "fix.h"
 #include "flat_walls.h"
 
+#include <cstring>
 #include <string>
 
 namespace LAMMPS_NS {
@@ -68,11 +69,15 @@ class FixShakerIntegrate : public Fix {
   // of each grain (by its place in grain_index): the same divisions fix nve/sphere performs each step, done
   // once per neighbour-list build (atoms are reordered and migrate only then); no mask test in the loops
   int *grain_index, *driven_index;
+  int *deferred_index;    // scratch: the grains near a wall, in final_merged_2d / _3d
   int ngrain, ndriven;
   double *dtfm_cache, *dtirotate_cache;
+  double *gforce_cache;    // the force fix gravity adds to f_y of each grain (m g_y; -0.0 without gravity)
+  double *rmass_seen, *radius_seen;    // the mass and radius the factors of each slot were computed from
   int ncache, maxcache;
   double rmax_local;    // largest radius of the local grains (at the last cache_factors)
   void cache_factors();
+  void remap_driven(int, double, double, double);
 
   // 1: no other fix acts between the pair forces and the second half-step, so final_integrate applies
   // the per-grain forces itself in its loop (the same operations in the same order, one pass fewer)
@@ -103,8 +108,44 @@ class FixShakerIntegrate : public Fix {
   GrainArrays grain_arrays() const;
   inline void grain_forces(int, const WallState &, const GrainArrays &);
   void wall_contacts(int, const WallState &, const GrainArrays &);
-  template <int AHEAD, int CONSTRAIN> void final_merged_2d(const WallState &, const GrainArrays &);
+  template <int AHEAD, int CONSTRAIN, int SPIN> void final_merged_2d(const WallState &, const GrainArrays &);
+  template <int AHEAD, int SPIN> void wall_grains_2d(int, const WallState &, const GrainArrays &);
   template <int AHEAD> void final_merged_3d(const WallState &, const GrainArrays &);
+
+  // two doubles as one SIMD value (GCC/Clang vector extension: SSE2 on x86-64, NEON on aarch64); each
+  // arithmetic operation acts on both halves as the scalar operation does
+  typedef double Pair2 __attribute__((vector_size(16)));
+  static inline Pair2 load2(const double *p)
+  {
+    Pair2 r;
+    std::memcpy(&r, p, sizeof(r));
+    return r;
+  }
+  static inline void store2(double *p, Pair2 r) { std::memcpy(p, &r, sizeof(r)); }
+
+  // the second half-step of one 2D grain (x, y of its velocity from the force f), in final_merged_2d; AHEAD = 1:
+  // then the next step's first half-step too (velocity, position, spin), on the same forces; dtv2 = {dt, dt}
+  template <int AHEAD, int SPIN>
+  static inline void verlet_2d(double *xi, double *vi, double *omegai, const double *torquei, Pair2 f,
+                               double dtfm, double dtirotate, Pair2 dtv2)
+  {
+    const Pair2 kick = dtfm * f;
+    const Pair2 v = load2(vi) + kick;
+    if (AHEAD) {
+      const Pair2 u = v + kick;
+      const Pair2 x = load2(xi) + dtv2 * u;
+      store2(vi, u);
+      store2(xi, x);
+      if (SPIN) {
+        const double t2 = torquei[2];
+        const double w2 = omegai[2] + dtirotate * t2;
+        omegai[2] = w2 + dtirotate * t2;
+      }
+    } else {
+      store2(vi, v);
+      if (SPIN) omegai[2] += dtirotate * torquei[2];
+    }
+  }
 
   // omega += dt/2 torque / I (fix nve/sphere), loads before stores
   static inline void kick_spin(double *omegai, const double *torquei, double dtirotate)

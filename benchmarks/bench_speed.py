@@ -8,9 +8,11 @@ out) and one warm-up cycle; then the decks alternate, one drive cycle each, for 
 speed drifts; ratios are taken round by round). Printed: seconds per simulated second and ns per atom-step
 (medians of LAMMPS's loop times), the speed-up (median of the rounds' ratios, of loop time and of this
 process's CPU time: on a shared machine the CPU time is the steadier one), LAMMPS's own split of the loop
-(Pair, Neigh, Comm, Modify, Output, Other; summed over the rounds) and the projected wall time of a 30-point study
-(1 s settle + 220 cycles per point, as many points at once as this machine has cores) from the median
-per-step CPU time (what an idle core would take) and from the loop time (at the present load).
+(Pair, Neigh, Comm, Modify, Output, Other; summed over the rounds), the Modify share round by round (median and
+range: a round in which the process was preempted inside one section moves that section's share) and the
+projected wall time of a 30-point study (1 s settle + 220 cycles per point, as many points at once as this
+machine has cores) from the median per-step CPU time (what an idle core would take) and from the loop time (at
+the present load).
 
 Two more rows run the fused deck with the averaging dump the study's points write (the spec's
 ``snapshots_per_cycle`` frames per cycle, the deck's columns, sorted by id): ``fused+txt`` as a deck of ``[run]
@@ -18,13 +20,15 @@ dump_format = "text"`` writes it (text, ``%.10g``) and ``fused+bin`` as the defa
 format (a ``*.bin`` name; read by ``shakerdeck/analysis/dumpbin.py``). The study's projection is then given with
 each: settle and transient at the dump-free deck's cost, the averaged cycles at the dumping deck's.
 
-With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), two more rows run in a
-subprocess of their own each round (only the named plugin loaded): ``stock@base``, the stock-fix deck with that
-plugin (today's deck with today's plugin, as the issue compares), and ``fused@sub``, the fused deck with this
-checkout's plugin, so that the ratio of the two compares processes alike (an in-process row shares its process
-with the other decks' LAMMPS instances: a few per cent apart). Without it ``stock`` runs with this checkout's plugin
-and is the baseline. Loop times are LAMMPS's "Loop time" lines (no set-up). On a shared machine the absolute
-numbers move with the load; the ratios, measured side by side, are the robust part.
+With ``SHAKERDECK_BENCH_BASELINE_PLUGIN=PATH`` (an older build of the plugin, e.g. main's), three more rows run in
+a subprocess of their own each round (only the named plugin loaded): ``stock@base``, the stock-fix deck with that
+plugin (today's deck with today's plugin, as the issue compares), ``fused@base``, the fused deck with that plugin
+(the fused fix before this checkout's changes: its Modify share is the "before" of the same run), and
+``fused@sub``, the fused deck with this checkout's plugin, so that the ratios compare processes alike (an
+in-process row shares its process with the other decks' LAMMPS instances: a few per cent apart). Without it
+``stock`` runs with this checkout's plugin and is the baseline. Loop times are LAMMPS's "Loop time" lines (no
+set-up). On a shared machine the absolute numbers move with the load; the ratios, measured side by side, are the
+robust part.
 """
 
 from __future__ import annotations
@@ -71,6 +75,12 @@ class Timing:
     steps: int = 0
     natoms: int = 0
     sections: dict[str, float] = field(default_factory=lambda: dict.fromkeys(SECTIONS, 0.0))
+    rounds: list[dict[str, float]] = field(default_factory=list)  # each round's section seconds
+
+    def add_sections(self, sections: dict[str, float]) -> None:
+        for k in SECTIONS:
+            self.sections[k] += sections.get(k, 0.0)
+        self.rounds.append({k: sections.get(k, 0.0) for k in SECTIONS})
 
     def per_step(self) -> list[float]:
         return [t / self.steps for t in self.loops]
@@ -81,6 +91,10 @@ class Timing:
     def split(self) -> dict[str, float]:
         total = sum(self.sections.values())
         return {k: v / total for k, v in self.sections.items()} if total else {}
+
+    def round_shares(self, section: str) -> list[float]:
+        """``section``'s share of the loop in each round, sorted."""
+        return sorted(r[section] / sum(r.values()) for r in self.rounds if sum(r.values()) > 0)
 
 
 def paper_spec(integrator: str, **overrides: Any) -> Spec:
@@ -162,8 +176,7 @@ class Deck:
         t.loops.append(loop)
         t.cpu.append(cpu)
         t.steps, t.natoms = steps, natoms
-        for k in SECTIONS:
-            t.sections[k] += sections.get(k, 0.0)
+        t.add_sections(sections)
         return loop
 
     def close(self) -> None:
@@ -216,8 +229,8 @@ def compare(
     baseline: str | None = None,
 ) -> dict[str, Timing]:
     """Interleaved rounds of one drive cycle per deck (``extra``: commands added to a deck, by name; ``baseline``:
-    a plugin to run the ``stock`` deck with as well, and the ``fused`` deck with this checkout's, each in a
-    subprocess per round: rows ``stock@base`` and ``fused@sub``); the timings of each."""
+    a plugin to run the ``stock`` and ``fused`` decks with as well, and the ``fused`` deck with this checkout's,
+    each in a subprocess per round: rows ``stock@base``, ``fused@base`` and ``fused@sub``); the timings of each."""
     here = Path.cwd()
     extra = extra or {}
     live = {name: Deck(name, rundir, data, root / f"log.{name}", extra.get(name, ())) for name, rundir in decks.items()}
@@ -226,9 +239,11 @@ def compare(
         from shakerdeck.plugins import plugin_path
 
         # the same deck in a fresh process per round, each with only its plugin loaded: today's stock-fix deck
-        # with the older build, and the fused deck with this checkout's (processes alike, so their ratio is fair)
+        # and the fused deck with the older build, and the fused deck with this checkout's (processes alike, so
+        # their ratios are fair)
         subs = {
             "stock@base": (baseline, decks["stock"], Timing()),
+            "fused@base": (baseline, decks["fused"], Timing()),
             "fused@sub": (str(plugin_path()), decks["fused"], Timing()),
         }
     try:
@@ -238,8 +253,7 @@ def compare(
                 t.loops.append(loop)
                 t.cpu.append(cpu)
                 t.steps = steps
-                for k in SECTIONS:
-                    t.sections[k] += sections.get(k, 0.0)
+                t.add_sections(sections)
             for deck in live.values():
                 deck.cycle()
     finally:
@@ -303,6 +317,13 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
             f"{cps / t.natoms * 1e9:17.1f}   " + " ".join(f"{100 * split.get(k, 0.0):5.1f}%" for k in SECTIONS)
         )
     for name, t in timings.items():
+        shares = t.round_shares("Modify")
+        if shares:
+            print(
+                f"  Modify share of the loop, {name}: {100 * statistics.median(shares):.1f} % (median of rounds, "
+                f"range {100 * shares[0]:.1f} .. {100 * shares[-1]:.1f} %; target <= 12 %)"
+            )
+    for name, t in timings.items():
         if name == base_name or "+" in name:
             continue
         for what, a_, b_ in (("loop time", base.loops, t.loops), ("CPU time", base.cpu, t.cpu)):
@@ -311,6 +332,12 @@ def report(timings: dict[str, Timing], dt: float, spec: Spec) -> None:
                 f"  speed-up {name} / {base_name} per simulated second ({what}): {statistics.median(ratios):.2f} "
                 f"(median of rounds, range {ratios[0]:.2f} .. {ratios[-1]:.2f}; target >= 1.6, moonshot 2)"
             )
+    if "fused@base" in timings and "fused@sub" in timings:
+        ratios = sorted(a / b for a, b in zip(timings["fused@base"].cpu, timings["fused@sub"].cpu, strict=True))
+        print(
+            f"  speed-up fused@sub / fused@base (this checkout's plugin against the baseline's, the fused deck, CPU "
+            f"time): {statistics.median(ratios):.3f} (median of rounds, range {ratios[0]:.3f} .. {ratios[-1]:.3f})"
+        )
     for name, t in timings.items():
         if "+" in name:
             continue

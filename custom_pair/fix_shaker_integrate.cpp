@@ -70,7 +70,8 @@ FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     wall_flag(0), wiggle_flag(0), wiggle_groupbit(0), wiggle_dim(0), amplitude(0.0), period(0.0),
     omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), grain_index(nullptr),
     driven_index(nullptr), deferred_index(nullptr), ngrain(0), ndriven(0), dtfm_cache(nullptr),
-    dtirotate_cache(nullptr), gforce_cache(nullptr), rmass_seen(nullptr), radius_seen(nullptr), ncache(-1),
+    dtirotate_cache(nullptr), gforce_cache(nullptr), rmass_seen(nullptr), radius_seen(nullptr), run_atom(nullptr),
+    run_grain(nullptr), nrun_(0), ncache(-1),
     maxcache(0), rmax_local(0.0), merged(0),
     ahead(0), planar_quiet(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
@@ -185,6 +186,8 @@ FixShakerIntegrate::~FixShakerIntegrate()
   memory->destroy(gforce_cache);
   memory->destroy(rmass_seen);
   memory->destroy(radius_seen);
+  memory->destroy(run_atom);
+  memory->destroy(run_grain);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -275,8 +278,8 @@ void FixShakerIntegrate::cache_factors()
   // the factors of a slot are kept where its grain has the same mass and radius as when they were computed
   // (the same divisions of the same numbers: the same bits); ncache < 0 (a new run): all computed afresh
   int nkeep = ncache < 0 ? 0 : ngrain;
-  if (nlocal > maxcache) {
-    maxcache = atom->nmax;
+  if (nlocal > maxcache || maxcache == 0) {
+    maxcache = MAX(atom->nmax, 1);    // at least one slot: run_grain always holds its end marker
     nkeep = 0;
     memory->destroy(grain_index);
     memory->destroy(driven_index);
@@ -286,6 +289,8 @@ void FixShakerIntegrate::cache_factors()
     memory->destroy(gforce_cache);
     memory->destroy(rmass_seen);
     memory->destroy(radius_seen);
+    memory->destroy(run_atom);
+    memory->destroy(run_grain);
     memory->create(grain_index, maxcache, "shaker/integrate:grain_index");
     memory->create(driven_index, maxcache, "shaker/integrate:driven_index");
     memory->create(deferred_index, maxcache, "shaker/integrate:deferred_index");
@@ -294,16 +299,22 @@ void FixShakerIntegrate::cache_factors()
     memory->create(gforce_cache, maxcache, "shaker/integrate:gforce");
     memory->create(rmass_seen, maxcache, "shaker/integrate:rmass_seen");
     memory->create(radius_seen, maxcache, "shaker/integrate:radius_seen");
+    memory->create(run_atom, maxcache, "shaker/integrate:run_atom");
+    memory->create(run_grain, maxcache + 1, "shaker/integrate:run_grain");
   }
   const double *radius = atom->radius;
   const double *rmass = atom->rmass;
   const int *mask = atom->mask;
   const double dtfrotate = dtf / inertia;
   double rmax = 0.0;
-  int n = 0, nd = 0;
+  int n = 0, nd = 0, nr = 0;
   for (int i = 0; i < nlocal; i++) {
     if (wiggle_flag && (mask[i] & wiggle_groupbit)) driven_index[nd++] = i;
     if (!(mask[i] & groupbit)) continue;
+    if (n == 0 || grain_index[n - 1] != i - 1) {
+      run_atom[nr] = i;
+      run_grain[nr++] = n;
+    }
     grain_index[n] = i;
     const double m = rmass[i], r = radius[i];
     if (!(n < nkeep && m == rmass_seen[n] && r == radius_seen[n])) {
@@ -318,6 +329,8 @@ void FixShakerIntegrate::cache_factors()
   }
   ngrain = n;
   ndriven = nd;
+  nrun_ = nr;
+  run_grain[nr] = n;
   rmax_local = rmax;
   ncache = nlocal;
 }
@@ -394,9 +407,10 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
   const double vel[3] = {amp[0] * omega_drive * cosine, amp[1] * omega_drive * cosine,
                          amp[2] * omega_drive * cosine};
   const double dx[3] = {amp[0] * sine, amp[1] * sine, amp[2] * sine};
-  // the periodic flags and constants in registers, the test for remap_near without branches (the stores of
-  // the loop could alias domain's flags for the compiler)
+  // the periodic flags and constants in registers (the stores of the loop could alias domain's flags for the
+  // compiler)
   const int p0 = domain->periodicity[0], p1 = domain->periodicity[1], p2 = domain->periodicity[2];
+  const bool any_periodic = p0 || p1 || p2;
   const double vel0 = vel[0], vel1 = vel[1], vel2 = vel[2], dx0 = dx[0], dx1 = dx[1], dx2 = dx[2];
   const double *const x0 = nlocal ? xoriginal[0] : nullptr;
   const int ndriven_ = ndriven;
@@ -412,7 +426,8 @@ void FixShakerIntegrate::initial_integrate(int /*vflag*/)
     xx[k + 1] = new1;
     xx[k + 2] = new2;
     // as fix move (remap_near changes nothing along a coordinate that did not move or is not periodic)
-    if ((p0 & (new0 != old0)) | (p1 & (new1 != old1)) | (p2 & (new2 != old2))) remap_driven(k, old0, old1, old2);
+    if (any_periodic && ((p0 && new0 != old0) || (p1 && new1 != old1) || (p2 && new2 != old2)))
+      remap_driven(k, old0, old1, old2);
   }
 }
 
@@ -587,9 +602,8 @@ void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &
   const double *const dtfm_ = dtfm_cache;
   const double *const dtirotate_ = dtirotate_cache;
   const double *const gforce_ = gforce_cache;
-  const int *const gindex = grain_index;
   int *const deferred = deferred_index;
-  const int n = ngrain;
+  const int nrun = nrun_;
   const Pair2 dtv2 = {dtv, dtv};
 
   // the clear box (without walls: everything finite is clear; a NaN centre never is, as in clear_of); with
@@ -603,27 +617,41 @@ void FixShakerIntegrate::final_merged_2d(const WallState &w, const GrainArrays &
     if (walls.ymin_flag) ybelow = w.ymin_now;
   }
 
+  // run by run (grains at consecutive atom indices: after the spatial sort most grains lie in runs of ten or
+  // more between wall particles), so that the atom index needs no load and the arrays are walked in step
   int ndeferred = 0;
-  for (int g = 0; g < n; g++) {
-    const int k = 3 * gindex[g];
-    if (CONSTRAIN) {
-      vv[k + 2] = 0.0;
-      fw[k + 2] = 0.0;
-      ww[k] = 0.0;
-      ww[k + 1] = 0.0;
-      tw[k] = 0.0;
-      tw[k + 1] = 0.0;
+  for (int r = 0; r < nrun; r++) {
+    const int g0 = run_grain[r], len = run_grain[r + 1] - g0;
+    const int k0 = 3 * run_atom[r];
+    double *const xr = xx + k0;
+    double *const vr = vv + k0;
+    double *const fr = fw + k0;
+    double *const wr = ww + k0;
+    double *const tr = tw + k0;
+    const double *const dtfm_r = dtfm_ + g0;
+    const double *const dtirotate_r = dtirotate_ + g0;
+    const double *const gforce_r = gforce_ + g0;
+    for (int j = 0; j < len; j++) {
+      const int k = 3 * j;
+      if (CONSTRAIN) {
+        vr[k + 2] = 0.0;
+        fr[k + 2] = 0.0;
+        wr[k] = 0.0;
+        wr[k + 1] = 0.0;
+        tr[k] = 0.0;
+        tr[k + 1] = 0.0;
+      }
+      const double x0 = xr[k], x1 = xr[k + 1];
+      // clear_of's test without branches (a -HUGE_VAL ybelow: x1 <= -inf only for x1 = -inf, never inside lo1)
+      const bool clear = (x1 > lo1) & (x1 < hi1) & ((x1 <= ybelow) | ((x0 > lo0) & (x0 < hi0)));
+      if (!clear) {
+        deferred[ndeferred++] = g0 + j;
+        continue;
+      }
+      const Pair2 f = load2(fr + k) + Pair2{-0.0, gforce_r[j]};
+      store2(fr + k, f);
+      verlet_2d<AHEAD, SPIN>(xr + k, vr + k, wr + k, tr + k, f, dtfm_r[j], dtirotate_r[j], dtv2);
     }
-    const double x0 = xx[k], x1 = xx[k + 1];
-    // clear_of's test without branches (a -HUGE_VAL ybelow: x1 <= -inf only for x1 = -inf, never inside lo1)
-    const bool clear = (x1 > lo1) & (x1 < hi1) & ((x1 <= ybelow) | ((x0 > lo0) & (x0 < hi0)));
-    if (!clear) {
-      deferred[ndeferred++] = g;
-      continue;
-    }
-    const Pair2 f = load2(fw + k) + Pair2{-0.0, gforce_[g]};
-    store2(fw + k, f);
-    verlet_2d<AHEAD, SPIN>(xx + k, vv + k, ww + k, tw + k, f, dtfm_[g], dtirotate_[g], dtv2);
   }
   if (ndeferred) wall_grains_2d<AHEAD, SPIN>(ndeferred, w, a);
 }

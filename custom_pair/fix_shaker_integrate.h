@@ -74,6 +74,10 @@ class FixShakerIntegrate : public Fix {
   double *dtfm_cache, *dtirotate_cache;
   double *gforce_cache;    // the force fix gravity adds to f_y of each grain (m g_y; -0.0 without gravity)
   double *rmass_seen, *radius_seen;    // the mass and radius the factors of each slot were computed from
+  // the grains as runs of consecutive atom indices: run r starts at atom run_atom[r], grain slot run_grain[r],
+  // and ends before slot run_grain[r + 1]
+  int *run_atom, *run_grain;
+  int nrun_;
   int ncache, maxcache;
   double rmax_local;    // largest radius of the local grains (at the last cache_factors)
   void cache_factors();

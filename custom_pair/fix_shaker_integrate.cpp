@@ -551,9 +551,9 @@ void FixShakerIntegrate::final_integrate()
       (this->*loops[4 * (ahead ? 1 : 0) + 2 * (planar_quiet ? 0 : 1) + (spin ? 1 : 0)])(w, a);
     } else {
       if (ahead)
-        final_merged_3d<1>(w, a);
+        spin ? final_merged_3d<1, 1>(w, a) : final_merged_3d<1, 0>(w, a);
       else
-        final_merged_3d<0>(w, a);
+        spin ? final_merged_3d<0, 1>(w, a) : final_merged_3d<0, 0>(w, a);
     }
     return;
   }
@@ -677,68 +677,81 @@ void FixShakerIntegrate::wall_grains_2d(int ndeferred, const WallState &w, const
 
 /* ----------------------------------------------------------------------
    3D, no other fix between the pair forces and this one: gravity and the flat walls (grain_forces without
-   the 2D constraint), the force kept in registers as in final_merged_2d, then the second half-step; AHEAD = 1:
-   then the next step's first half-step as initial_integrate does it, on the same forces
+   the 2D constraint), then the second half-step; AHEAD = 1: then the next step's first half-step as
+   initial_integrate does it, on the same forces. As final_merged_2d: the grains clear of every wall run by
+   run in a loop without calls, x and y as a Pair, the others afterwards (wall_grains_3d)
 ------------------------------------------------------------------------- */
 
-template <int AHEAD> void FixShakerIntegrate::final_merged_3d(const WallState &w, const GrainArrays &a)
+template <int AHEAD, int SPIN> void FixShakerIntegrate::final_merged_3d(const WallState &w, const GrainArrays &a)
 {
   double *const xx = a.x;
   double *const vv = a.v;
   double *const fw = a.f;
   double *const ww = a.omega;
-  const double *const tt = a.torque;
-  const double *const rmass = a.rmass;
-  const double *const dtfm_ = dtfm_cache;
-  const double *const dtirotate_ = dtirotate_cache;
-  const int *const gindex = grain_index;
+  double *const tw = a.torque;
+  int *const deferred = deferred_index;
+  const int nrun = nrun_;
   const double dtv_ = dtv;
-  // the flags in registers (the out-of-line wall_contacts would make the compiler reload members after it)
-  const int gravity_ = gravity_flag, wall_ = wall_flag, spin_ = spin;
-  const double yacc_ = yacc;
-  for (int g = 0; g < ngrain; g++) {
-    const int i = gindex[g];
-    const int k = 3 * i;
-    double f0 = fw[k];
-    double f1 = fw[k + 1];
-    double f2 = fw[k + 2];
-    if (gravity_) {
-      f1 += rmass[i] * yacc_;
-      fw[k + 1] = f1;
-    }
-    if (wall_ && !walls.clear_of(xx + k, w.clear_lo, w.clear_hi, w.ymin_now)) {
-      wall_contacts(i, w, a);
-      f0 = fw[k];
-      f1 = fw[k + 1];
-      f2 = fw[k + 2];
-    }
-    const double dtfm = dtfm_[g];
-    const double v0 = vv[k] + dtfm * f0;
-    const double v1 = vv[k + 1] + dtfm * f1;
-    const double v2 = vv[k + 2] + dtfm * f2;
-    if (AHEAD) {
-      const double u0 = v0 + dtfm * f0;
-      const double u1 = v1 + dtfm * f1;
-      const double u2 = v2 + dtfm * f2;
-      const double x0 = xx[k] + dtv_ * u0;
-      const double x1 = xx[k + 1] + dtv_ * u1;
-      const double x2 = xx[k + 2] + dtv_ * u2;
-      vv[k] = u0;
-      vv[k + 1] = u1;
-      vv[k + 2] = u2;
-      xx[k] = x0;
-      xx[k + 1] = x1;
-      xx[k + 2] = x2;
-      if (spin_) {
-        kick_spin(ww + k, tt + k, dtirotate_[g]);
-        kick_spin(ww + k, tt + k, dtirotate_[g]);
+
+  // clear_of's box (without walls: every grain is clear; a NaN centre goes to wall_grains_3d, which then
+  // does the same operations)
+  double lo0 = -HUGE_VAL, hi0 = HUGE_VAL, lo1 = -HUGE_VAL, hi1 = HUGE_VAL, lo2 = -HUGE_VAL, hi2 = HUGE_VAL;
+  double ybelow = -HUGE_VAL;
+  if (wall_flag) {
+    lo0 = w.clear_lo[0];
+    hi0 = w.clear_hi[0];
+    lo1 = w.clear_lo[1];
+    hi1 = w.clear_hi[1];
+    lo2 = w.clear_lo[2];
+    hi2 = w.clear_hi[2];
+    if (walls.ymin_flag) ybelow = w.ymin_now;
+  }
+
+  int ndeferred = 0;
+  for (int r = 0; r < nrun; r++) {
+    const int g0 = run_grain[r], len = run_grain[r + 1] - g0;
+    const int k0 = 3 * run_atom[r];
+    double *const xr = xx + k0;
+    double *const vr = vv + k0;
+    double *const fr = fw + k0;
+    double *const wr = ww + k0;
+    double *const tr = tw + k0;
+    const double *const dtfm_r = dtfm_cache + g0;
+    const double *const dtirotate_r = dtirotate_cache + g0;
+    const double *const gforce_r = gforce_cache + g0;
+    for (int j = 0; j < len; j++) {
+      const int k = 3 * j;
+      const double x0 = xr[k], x1 = xr[k + 1], x2 = xr[k + 2];
+      // clear_of without branches, NaN coordinates included (a -HUGE_VAL ybelow: as ymin off)
+      const bool clear = !(x1 <= lo1) & !(x1 >= hi1) & !(x2 <= lo2) & !(x2 >= hi2) &
+          ((x1 <= ybelow) | ((x0 > lo0) & (x0 < hi0)));
+      if (!clear) {
+        deferred[ndeferred++] = g0 + j;
+        continue;
       }
-    } else {
-      vv[k] = v0;
-      vv[k + 1] = v1;
-      vv[k + 2] = v2;
-      if (spin_) kick_spin(ww + k, tt + k, dtirotate_[g]);
+      const Pair2 f01 = load2(fr + k) + Pair2{-0.0, gforce_r[j]};
+      store2(fr + k, f01);
+      verlet_3d<AHEAD, SPIN>(xr + k, vr + k, wr + k, tr + k, f01, fr[k + 2], dtfm_r[j], dtirotate_r[j], dtv_);
     }
+  }
+  if (ndeferred) wall_grains_3d<AHEAD, SPIN>(ndeferred, w, a);
+}
+
+/* ----------------------------------------------------------------------
+   the grains of final_merged_3d that may touch a wall (deferred_index): gravity, the walls, the update
+------------------------------------------------------------------------- */
+
+template <int AHEAD, int SPIN>
+void FixShakerIntegrate::wall_grains_3d(int ndeferred, const WallState &w, const GrainArrays &a)
+{
+  for (int d = 0; d < ndeferred; d++) {
+    const int g = deferred_index[d];
+    const int i = grain_index[g];
+    const int k = 3 * i;
+    a.f[k + 1] += gforce_cache[g];
+    if (wall_flag) wall_contacts(i, w, a);
+    verlet_3d<AHEAD, SPIN>(a.x + k, a.v + k, a.omega + k, a.torque + k, load2(a.f + k), a.f[k + 2], dtfm_cache[g],
+                           dtirotate_cache[g], dtv);
   }
 }
 

@@ -114,7 +114,8 @@ class FixShakerIntegrate : public Fix {
   void wall_contacts(int, const WallState &, const GrainArrays &);
   template <int AHEAD, int CONSTRAIN, int SPIN> void final_merged_2d(const WallState &, const GrainArrays &);
   template <int AHEAD, int SPIN> void wall_grains_2d(int, const WallState &, const GrainArrays &);
-  template <int AHEAD> void final_merged_3d(const WallState &, const GrainArrays &);
+  template <int AHEAD, int SPIN> void final_merged_3d(const WallState &, const GrainArrays &);
+  template <int AHEAD, int SPIN> void wall_grains_3d(int, const WallState &, const GrainArrays &);
 
   // two doubles as one SIMD value (GCC/Clang vector extension: SSE2 on x86-64, NEON on aarch64); each
   // arithmetic operation acts on both halves as the scalar operation does
@@ -148,6 +149,35 @@ class FixShakerIntegrate : public Fix {
     } else {
       store2(vi, v);
       if (SPIN) omegai[2] += dtirotate * torquei[2];
+    }
+  }
+
+  // the same for a 3D grain: x and y as a Pair (f01), z (f2) alone; dtv = dt
+  template <int AHEAD, int SPIN>
+  static inline void verlet_3d(double *xi, double *vi, double *omegai, const double *torquei, Pair2 f01, double f2,
+                               double dtfm, double dtirotate, double dtv)
+  {
+    const Pair2 kick01 = dtfm * f01;
+    const double kick2 = dtfm * f2;
+    const Pair2 v01 = load2(vi) + kick01;
+    const double v2 = vi[2] + kick2;
+    if (AHEAD) {
+      const Pair2 u01 = v01 + kick01;
+      const double u2 = v2 + kick2;
+      const Pair2 x01 = load2(xi) + dtv * u01;
+      const double x2 = xi[2] + dtv * u2;
+      store2(vi, u01);
+      vi[2] = u2;
+      store2(xi, x01);
+      xi[2] = x2;
+      if (SPIN) {
+        kick_spin(omegai, torquei, dtirotate);
+        kick_spin(omegai, torquei, dtirotate);
+      }
+    } else {
+      store2(vi, v01);
+      vi[2] = v2;
+      if (SPIN) kick_spin(omegai, torquei, dtirotate);
     }
   }
 

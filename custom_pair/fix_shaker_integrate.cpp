@@ -71,9 +71,8 @@ FixShakerIntegrate::FixShakerIntegrate(LAMMPS *lmp, int narg, char **arg) :
     omega_drive(0.0), time_origin(update->ntimestep), xoriginal(nullptr), grain_index(nullptr),
     driven_index(nullptr), deferred_index(nullptr), ngrain(0), ndriven(0), dtfm_cache(nullptr),
     dtirotate_cache(nullptr), gforce_cache(nullptr), rmass_seen(nullptr), radius_seen(nullptr), run_atom(nullptr),
-    run_grain(nullptr), nrun_(0), ncache(-1),
-    maxcache(0), rmax_local(0.0), merged(0),
-    ahead(0), planar_quiet(0), energy_local(0.0), energy_all(0.0), energy_summed(0)
+    run_grain(nullptr), nrun_(0), ncache(-1), maxcache(0), rmax_local(0.0), merged(0), ahead(0), planar_quiet(0),
+    energy_local(0.0), energy_all(0.0), energy_summed(0)
 {
   int have_plane[3] = {0, 0, 0};
   int iarg = 3;

@@ -53,7 +53,7 @@ from shakerdeck.regime.plan import (
 from shakerdeck.specification.schema import Spec
 from shakerdeck.studies.knobs import Knob
 from shakerdeck.studies.plan import format_value
-from shakerdeck.studies.results import PointResult, analyse_points
+from shakerdeck.studies.results import PointResult, analyse_points, require_dumps
 from shakerdeck.studies.runner import check_options, interrupted_reference_runs
 
 CSV_FILE, MD_FILE, PNG_FILE, BOUNDARY_FILE = "map.csv", "map.md", "map.png", "boundary.csv"
@@ -306,6 +306,8 @@ def run_map(
             notes += [n for n in sub.notes if n not in notes]
         statuses = sweep_status(sweep)
         states = {s.point.id: (s.state, s.reason) for s in statuses}
+        if report_only:
+            require_dumps(sp.points, root, states, phases=phases)
         results = analyse_points(sp.points, root, states, phases=phases, progress=progress)
         rows = with_point_stats(plan, [map_row(plan, p, r) for p, r in zip(points, results, strict=True)])
         # with --report-only a cancelled point (an interrupted map) is one not run yet: a rerun resumes it

@@ -91,3 +91,31 @@ def analyse_points(
             res.pattern, res.phases, res.note = None, None, note
         out.append(res)
     return out
+
+
+def require_dumps(
+    points: Sequence[StudyPoint],
+    root: Path,
+    states: dict[str, tuple[str, str | None]],
+    *,
+    phases: int | None = None,
+) -> None:
+    """For ``--report-only``: a :class:`UserError` naming the dump files of the done points whose analysis must be
+    made (again) but whose dump is gone, before anything is analysed or written (the folder's tables, analyses
+    and records stay as they are). ``states`` and ``phases`` as for :func:`analyse_points`."""
+    from shakerdeck.analysis.pipeline import run_manifest
+
+    gone: list[Path] = []
+    for p in points:
+        rundir = root / p.id
+        if states.get(p.id, ("pending", None))[0] != "done" or is_current(rundir, averaging="period", phases=phases):
+            continue
+        dump = run_manifest(rundir).dump
+        if dump is not None and dump.file and not (rundir / dump.file).is_file():
+            gone.append(rundir / dump.file)
+    if gone:
+        shown = ", ".join(str(d) for d in gone[:3]) + (f" and {len(gone) - 3} more" if len(gone) > 3 else "")
+        raise UserError(
+            f"--report-only: {len(gone)} finished point(s) have no dump file to analyse: {shown}; restore the "
+            "dump file(s) and report again (nothing was written)"
+        )

@@ -25,7 +25,7 @@ from shakerdeck.specification.schema import Spec
 from shakerdeck.studies.folder import STUDY_FILE, open_study, read_study
 from shakerdeck.studies.knobs import Knob
 from shakerdeck.studies.plan import StudyPlan, plan_study
-from shakerdeck.studies.results import PointResult, analyse_points
+from shakerdeck.studies.results import PointResult, analyse_points, require_dumps
 
 CSV_FILE, MD_FILE, PNG_FILE = "study.csv", "study.md", "study.png"
 
@@ -252,6 +252,8 @@ def run_plan(
         notes += sub.notes
     statuses = sweep_status(sweep)
     states = {s.point.id: (s.state, s.reason) for s in statuses}
+    if report_only:
+        require_dumps(plan.points, sweep.path, states, phases=phases)
     results = analyse_points(plan.points, sweep.path, states, phases=phases, progress=progress)
     if report_only:  # everything not finished, cancelled (resumable) points too
         waiting = [s.point.id for s in statuses if s.state not in ("done", "failed")]

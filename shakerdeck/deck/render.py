@@ -13,6 +13,7 @@ import hashlib
 import json
 import os
 import shutil
+import textwrap
 import warnings
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,7 @@ import jinja2
 import numpy as np
 
 from shakerdeck import __version__
-from shakerdeck.deck import geometry
+from shakerdeck.deck import geometry, meshes
 from shakerdeck.deck.manifest_layout import MANIFEST_FILE, MANIFEST_SCHEMA
 from shakerdeck.deck.stock import class_ids, flat_plate_coefficients, liggghts_matrices, stock_coefficients
 from shakerdeck.deck.strings import deck_text, deck_word, escaped_strings
@@ -239,9 +240,11 @@ WALLS_ELSEWHERE = ("side", "bottom", "side_radius", "bottom_radius", "upper", "h
 SLAB_ELSEWHERE = ("depth", "front", "n_grains_per")
 
 
-def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -> dict[str, Any] | None:
-    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D. ``model``: the deck's
-    (the stock decks' smooth plates are another fix)."""
+def slab_block(
+    spec: Spec, conf: geometry.Configuration, model: str = "exact", engine: str = "lammps"
+) -> dict[str, Any] | None:
+    """A 3D slab as the deck header and the manifest describe it (cm); ``None`` in 2D. ``model``, ``engine``: the
+    deck's (the stock LAMMPS deck's smooth plates are a region's faces, the LIGGGHTS deck's two meshes)."""
     if spec.system.dimension == 2:
         return None
     front = spec.walls.front
@@ -257,6 +260,9 @@ def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -
         "smooth": (
             "flat plates z = 0 and z = D of the same contact law (the flat walls' zplane), moving with the drive"
             if model == "exact"
+            else "flat plates z = 0 and z = D, two triangle meshes (STL files in meshes/) moving with the drive "
+            "(fix move/mesh, fix wall/gran mesh: the stock law, see the deviation below)"
+            if engine == "liggghts"
             else "flat plates z = 0 and z = D, the z faces of a region "
             "moving with the drive (fix wall/gran/region: the stock law, see the deviation below)"
         ),
@@ -280,21 +286,41 @@ def slab_block(spec: Spec, conf: geometry.Configuration, model: str = "exact") -
     }
 
 
-def _three_d_supported(spec: Spec, engine: str, model: str) -> None:
-    """A 3D slab has every deck but one: smooth plates need a flat wall that moves with the drive, which the
-    LIGGGHTS deck does not have (one-line error); the stock LAMMPS deck has it (a moving region's walls)."""
-    if spec.system.dimension == 3 and spec.walls.front == "smooth" and engine == "liggghts":
-        raise UserError(
-            f'{spec.source}: [walls] front = "smooth" cannot be expressed by the LIGGGHTS deck (its '
-            "flat walls, fix wall/gran primitive zplane, cannot move with the drive: LIGGGHTS moves only "
-            'mesh walls, which this deck has no files for); use front = "rough" or "periodic", '
-            "--model stock or --engine lammps --model exact"
-        )
+#: the exact deck's remark on a slab's work per grain (``lammps_exact.in.j2``, which the stock LAMMPS deck extends;
+#: its bytes enter every exact deck's template hash, so it stays as written): true of rough plates only
+SLAB_WORK_ROUGH = (
+    "and more work per grain (in a thin\n#   slab every grain has plate particles within its cutoff; the paper's "
+    "slab at D = 3 mean diameters ran a shaken\n#   cycle in ~30 x the 2D box's time, 2990 grains and 28993 wall "
+    "particles on one core)"
+)
+_PAPER_SLAB = (
+    "rough plates put plate particles within every grain's cutoff: the paper's slab at D = 3 mean diameters ran a "
+    "shaken cycle in ~30 x the 2D box's time, 2990 grains and 28993_wall_particles_on_one_core)"
+)
+_SLAB_WORK_OTHER = {
+    "smooth-liggghts": "the plates are two meshes, no plate particles: every grain is tested against their 4 "
+    "triangles each step",
+    "smooth-lammps": "the plates are a region's faces, no plate particles: every grain is tested against the region "
+    "each step, once per radius class's fix",
+    "periodic": "no plates: the grains near z = 0 and z = D interact with the ghost images of those across the period",
+}
+
+
+def slab_work(spec: Spec, engine: str) -> str:
+    """The approximate decks' remark on a 3D slab's work per grain (the header's ``expected cost`` line), for their
+    plates (``walls.front``); the rough plates' is the exact deck's (:data:`SLAB_WORK_ROUGH`)."""
+    front = str(spec.walls.front)
+    if front == "rough":
+        return SLAB_WORK_ROUGH
+    what = _SLAB_WORK_OTHER[front if front == "periodic" else f"{front}-{engine}"]
+    lines = textwrap.wrap(f"packing ({what}; {_PAPER_SLAB}", 110, break_on_hyphens=False)
+    return "and the work per grain of a 3D\n#   " + "\n#   ".join(lines).replace("_", " ")
 
 
 def stock_plates(spec: Spec, d: dict[str, Any], model: str) -> dict[str, Any] | None:
-    """The stock LAMMPS deck's smooth front and back plates (3D, ``walls.front = "smooth"``): the faces z = 0 and
-    z = D (cm) of a region that moves with the drive, and each radius class's coefficients against it
+    """The stock decks' smooth front and back plates (3D, ``walls.front = "smooth"``): the planes z = 0 and z = D
+    (cm) moving with the drive (stock LAMMPS: the faces of a moving region; LIGGGHTS: two moving meshes,
+    :mod:`shakerdeck.deck.meshes`), and each radius class's coefficients against them
     (:func:`shakerdeck.deck.stock.flat_plate_coefficients`); ``None`` otherwise."""
     if model != "stock" or spec.system.dimension == 2 or spec.walls.front != "smooth":
         return None
@@ -352,12 +378,18 @@ def render(
     H = conf.wall_height
     walls = walls_block(spec, conf)
     plates = stock_plates(spec, d, model)
+    plate_meshes = meshes.plates(spec, H, conf.depth) if engine == "liggghts" else []
+    # the LIGGGHTS plates' material: one type past the grains' and walls', declared by the data file, no atom's
+    mesh_type = stock["n_types"] + 1 if plate_meshes and stock is not None else None
     if stock is not None:  # the stock decks have no plugin flat walls: their plates are a region's walls
         walls = {**walls, "flat": None}
     ctx = {
         "walls": walls,
         "plates": plates,
-        "slab": slab_block(spec, conf, model),
+        "slab": slab_block(spec, conf, model, engine),
+        "slab_work": slab_work(spec, engine) if spec.system.dimension == 3 else "",
+        "meshes": [{**dataclasses.asdict(p), "fix_id": p.fix_id} for p in plate_meshes],
+        "mesh_type": mesh_type,
         "version": __version__,
         # every string a user controls passes deck_text (control characters escaped): the spec's values, and
         # the spec file's name, which the header keeps readable
@@ -382,9 +414,14 @@ def render(
         "movie": movie_dump(spec, d),
         "stock": stock,
         "class_ids": class_ids(conf, stock) if stock is not None else {},
-        "matrices": liggghts_matrices(stock) if stock is not None else {},
+        "matrices": liggghts_matrices(stock, plates if mesh_type else None) if stock is not None else {},
+        "n_material_types": mesh_type or (stock["n_types"] if stock is not None else 0),
     }
     text = template.render(**ctx)
+    if engine == "lammps" and stock is not None and spec.system.dimension == 3 and spec.walls.front != "rough":
+        # the stock deck extends the exact one, whose header line is true of rough plates only (see SLAB_WORK_ROUGH)
+        assert text.count(SLAB_WORK_ROUGH) == 1, "the exact template's slab remark changed"
+        text = text.replace(SLAB_WORK_ROUGH, ctx["slab_work"])
     hasher = hashlib.sha256()
     for used in template_files(engine, model):
         hasher.update((templates_dir() / used).read_bytes())
@@ -439,7 +476,6 @@ def generate(
     target = Path(rundir).resolve()
     _check_target(target, force)
 
-    _three_d_supported(spec, engine, model)
     spec = _particle_walls_only(spec, engine, model)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)  # an overflow is refused by check_limits, by name
@@ -454,7 +490,11 @@ def generate(
     grain_types = [c["type"] for c in stock["classes"]] if stock is not None else [1]
     # schema 2 (docs/CONTRACTS.md): each fact once, the inputs in `spec`, the derived quantities in `derived`
     walls = {k: v for k, v in walls_block(spec, conf).items() if k not in WALLS_ELSEWHERE}
-    slab = slab_block(spec, conf, model)
+    slab = slab_block(spec, conf, model, engine)
+    plate_meshes = meshes.plates(spec, conf.wall_height, conf.depth) if engine == "liggghts" else []
+    files: dict[str, Any] = {"deck": deck_name, "data": DATA_NAME}
+    if plate_meshes:  # the LIGGGHTS deck's smooth plates: STL files the deck reads
+        files["meshes"] = [p.file for p in plate_meshes]
     manifest: dict[str, Any] = {
         "manifest_schema": MANIFEST_SCHEMA,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
@@ -476,7 +516,7 @@ def generate(
         "versions": _versions(engine, model),
         "template": template_name(engine, model),
         "template_hash": template_hash,
-        "files": {"deck": deck_name, "data": DATA_NAME},
+        "files": files,
     }
     if stock is not None:
         manifest["approximation"] = {
@@ -499,10 +539,12 @@ def generate(
             box=box,
             density=spec.system.density,
             wall_density=wall_density,
-            n_types=stock["n_types"] if engine == "liggghts" and stock else 2,
+            # LIGGGHTS: one more type for the plates' meshes (a mesh's material needs an atom type)
+            n_types=stock["n_types"] + (1 if plate_meshes else 0) if engine == "liggghts" and stock else 2,
             title=f"shakerdeck {__version__} initial configuration, seed {seed}",
         )
         (tmp / deck_name).write_text(text)
+        meshes.write_plates(tmp, plate_meshes)
         (tmp / "dumps").mkdir()
         (tmp / "restart").mkdir()
         (tmp / MANIFEST_FILE).write_text(json.dumps(manifest, indent=1, allow_nan=False) + "\n")

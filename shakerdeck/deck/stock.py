@@ -129,7 +129,8 @@ def flat_plate_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
     A flat, infinitely heavy wall has R_eff = R_i and m_eff = m_i (eqs. (1)-(4) as the plugin's flat walls):
     η₀ = γ_n / m_rep makes the normal damping exact for the class representative r_rep (other radii: B' = B m_i /
     m_rep), x_γ = γ_s / (η₀ a_ref) the tangential damping γ_s m_i at the contact radius a_ref = √(r_rep ξ_max) of
-    an impact at v₀ = A ω. One entry per class: the deck gives each class its own fix.
+    an impact at v₀ = A ω (LIGGGHTS: γ_t = γ_s / a_ref). One entry per class: the stock LAMMPS deck gives each class
+    its own fix, the LIGGGHTS deck its own entry of the per-type-pair matrices.
     """
     m = spec.material
     v0 = d["v_drive"]
@@ -153,6 +154,7 @@ def flat_plate_coefficients(spec: Spec, d: dict[str, Any]) -> dict[str, Any]:
                 "kn": float(contact.hertz_stiffness(m.y_reduced, 1.0)),
                 "eta_n0": eta0,
                 "x_gamma_t": m.gamma_s / (eta0 * a_ref),
+                "gamma_t": m.gamma_s / a_ref,
                 "a_ref": a_ref,
                 "mu": m.mu,
                 "eps_dev_max": dev,
@@ -179,12 +181,17 @@ def class_ids(conf: geometry.Configuration, stock: dict[str, Any]) -> dict[int, 
     return out
 
 
-def liggghts_matrices(stock: dict[str, Any]) -> dict[str, str]:
-    """Row-major per-type-pair matrices for LIGGGHTS ``property/global ... peratomtypepair``."""
-    n = stock["n_types"]
+def liggghts_matrices(stock: dict[str, Any], plates: dict[str, Any] | None = None) -> dict[str, str]:
+    """Row-major per-type-pair matrices for LIGGGHTS ``property/global ... peratomtypepair``; with ``plates``
+    (:func:`flat_plate_coefficients`) one more type, the smooth plates' mesh, with each class's flat-plate
+    coefficients against it."""
+    n = stock["n_types"] + (1 if plates is not None else 0)
     mats = {name: np.zeros((n, n)) for name in ("kn", "kt", "gamman", "gammat", "mu")}
-    mats["kn"][:] = stock["pairs"][0]["kn"]  # the wall-wall entry is never used (excluded)
-    for p in stock["pairs"]:
+    mats["kn"][:] = stock["pairs"][0]["kn"]  # the wall-wall (and plate-wall) entries are never used
+    pairs = list(stock["pairs"])
+    if plates is not None:
+        pairs += [{**c, "i": c["type"], "j": n} for c in plates["classes"]]
+    for p in pairs:
         for a, b in ((p["i"] - 1, p["j"] - 1), (p["j"] - 1, p["i"] - 1)):
             mats["gamman"][a, b] = p["eta_n0"]
             mats["gammat"][a, b] = p["gamma_t"]

@@ -2,9 +2,10 @@
 from the tiny slab spec. Both are 3D (no enforce2d), move the rough plates' particles with the side walls (fix
 move wiggle, z held 0.0), run in their engine with no grain lost or escaped, every grain between the plates,
 grains exploring the depth and the wall particles keeping their z; their settled bed height is the exact deck's;
-their header states N, D, the wall particles and the expected cost as the exact deck's. Smooth plates: the stock
-deck's are the z faces of a region moving with the drive (the contact law checked against eqs. (1) and (3)); the
-LIGGGHTS deck, which cannot move a flat wall with the drive, refuses them with one line."""
+their header states N, D, the wall particles and the expected cost as the exact deck's, and the work per grain
+their plates cost. Smooth plates: the stock deck's are the z faces of a region moving with the drive, the LIGGGHTS
+deck's two STL meshes (written by generate) moved by fix move/mesh from the side walls' step; both checked against
+eqs. (1) and (3) against a plate moving in phase with the side walls."""
 
 from __future__ import annotations
 
@@ -20,7 +21,6 @@ from helpers.manifests import manifest_view
 from helpers.slab import read_data_file, slab_spec, tiny_2d
 
 from shakerdeck.deck.render import generate
-from shakerdeck.errors import UserError
 from shakerdeck.plugins.lammps_runtime import new_lammps
 from shakerdeck.run.engine import run_rundir
 from shakerdeck.rundir.dumps import read_final_dump
@@ -28,7 +28,7 @@ from shakerdeck.specification import sizes
 
 ENGINES = ["liggghts", "lammps"]  # both with model = "stock" (LIGGGHTS has no other)
 FRONTS = ["rough", "periodic"]
-VARIANTS = [(e, f) for e in ENGINES for f in FRONTS] + [("lammps", "smooth")]  # engine, walls.front
+VARIANTS = [(e, f) for e in ENGINES for f in [*FRONTS, "smooth"]]  # engine, walls.front
 DECK = {"liggghts": "in.liggghts", "lammps": "in.lammps"}
 
 
@@ -77,7 +77,10 @@ def test_approx_deck_is_3d(tmp_path: Path, engine: str, front: str) -> None:
     assert m["walls"]["flat"] == (
         {"xplane": None, "ymin": None, "yplane": None, "zplane": [0.0, 6.0]} if front == "smooth" else None
     )
-    assert any(" wall/gran/region " in c for c in cmds) == (front == "smooth")
+    assert any(" wall/gran/region " in c for c in cmds) == (front == "smooth" and engine == "lammps")
+    meshes = [c for c in cmds if " mesh/surface " in c]
+    assert len(meshes) == (2 if front == "smooth" and engine == "liggghts" else 0)
+    assert (rundir / "meshes").exists() == bool(meshes)
     if front == "rough":
         assert data["y"][plates].max() == pytest.approx(m["container"]["wall_height"])
     else:
@@ -91,7 +94,24 @@ def _slab_header(deck: str) -> list[str]:
     return lines[k : end + 1]
 
 
-@pytest.mark.parametrize("front", FRONTS)
+def _work_remark(head: list[str]) -> str:
+    """The header's words on the work per grain: from the expected cost line's "x the atoms of the 2D box of the
+    same spec, " to the end of the slab block, comment marks and line breaks taken out."""
+    k = next(i for i, ln in enumerate(head) if "expected cost" in ln)
+    text = " ".join(ln.removeprefix("#").strip() for ln in head[k:])
+    return text.split("x the atoms of the 2D box of the same spec, ")[1]
+
+
+#: what each deck's plates cost per grain, as its header must say it (the rough plates' words are the exact deck's)
+WORK = {
+    "rough": "in a thin slab every grain has plate particles within its cutoff",
+    "periodic": "no plates: the grains near z = 0 and z = D interact with the ghost images",
+    "smooth-lammps": "the plates are a region's faces, no plate particles: every grain is tested against the region",
+    "smooth-liggghts": "the plates are two meshes, no plate particles: every grain is tested against their 4 triangles",
+}
+
+
+@pytest.mark.parametrize("front", [*FRONTS, "smooth"])
 def test_header_states_n_depth_walls_and_cost(tmp_path: Path, front: str) -> None:
     decks = {e: (_generate(tmp_path / e, e, walls__front=front) / DECK[e]).read_text() for e in ENGINES}
     data = read_data_file(tmp_path / "lammps" / "initial.data")
@@ -111,19 +131,22 @@ def test_header_states_n_depth_walls_and_cost(tmp_path: Path, front: str) -> Non
         cost = re.search(r"expected cost: about ([0-9.]+) x the atoms of the 2D box", "\n".join(head))
         assert cost and float(cost.group(1)) == pytest.approx(ratio, rel=0.05)
         assert "# Horizontally shaken 3D slab" in deck
-    # one text for all decks: the exact deck of the same walls (particles up to the lid) writes the same lines
-    exact = generate(slab_spec(walls__front=front, walls__upper="particles"), tmp_path / "exact")
-    assert (
-        _slab_header(decks["liggghts"])
-        == _slab_header(decks["lammps"])
-        == _slab_header((exact / "in.lammps").read_text())
-    )
-
-
-def test_liggghts_smooth_plates_are_refused_with_one_line(tmp_path: Path) -> None:
-    with pytest.raises(UserError, match=r'\[walls\] front = "smooth" cannot be expressed by the LIGGGHTS') as exc:
-        _generate(tmp_path / "R", "liggghts", walls__front="smooth")
-    assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
+        # the work per grain of this deck's plates, and no other deck's words
+        work = _work_remark(head)
+        key = f"{front}-{engine}" if f"{front}-{engine}" in WORK else front
+        assert [k for k, words in WORK.items() if words in work] == [key], (engine, work)
+        assert "2990 grains and 28993 wall particles on one core" in work  # the measured rough slab, as reference
+    # the same walls in the exact deck (particles up to the lid): the same lines, its work remark the rough plates'
+    exact_deck = generate(slab_spec(walls__front=front, walls__upper="particles"), tmp_path / "exact") / "in.lammps"
+    exact = _slab_header(exact_deck.read_text())
+    assert WORK["rough"] in _work_remark(exact)
+    if front == "rough":
+        assert _slab_header(decks["liggghts"]) == _slab_header(decks["lammps"]) == exact
+    else:  # the lines before the plates' description are the exact deck's
+        for engine in ENGINES:
+            assert _slab_header(decks[engine])[:2] == exact[:2]
+        if front == "periodic":
+            assert _slab_header(decks["liggghts"]) == _slab_header(decks["lammps"])
 
 
 @pytest.fixture(scope="module", params=VARIANTS, ids=lambda p: "-".join(p))
@@ -324,3 +347,216 @@ def test_stock_smooth_plate_is_the_law_against_a_plate_moving_with_the_drive(tmp
     f_t = -spec.material.gamma_s * mass * (v_g - v_w)
     assert abs(f_t) < spec.material.mu * f_n and abs(v_w) > 100.0  # the viscous branch, a fast plate
     np.testing.assert_allclose(force, [f_t, 0.0, f_n], rtol=1e-9, atol=1e-9 * f_n)
+
+
+def _stl_triangles(path: Path) -> np.ndarray:
+    """The triangles of an ASCII STL file, shape (n, 3, 3) (cm)."""
+    vertices = [ln.split()[1:4] for ln in path.read_text().splitlines() if ln.split()[:1] == ["vertex"]]
+    return np.array(vertices, float).reshape(-1, 3, 3)
+
+
+def test_liggghts_smooth_plates_are_two_meshes_that_cover_the_container(tmp_path: Path) -> None:
+    """The STL files generate writes: planes z = 0 and z = D facing the slab, two triangles each, covering the
+    container's x and y extent plus r_max at every phase of the drive (they move with the container) and inside
+    the simulation box at the drive's extremes; named by the deck's fix mesh/surface lines and the manifest."""
+    rundir = _generate(tmp_path / "R", "liggghts", walls__front="smooth")
+    m, spec = _manifest(rundir), slab_spec()
+    L, H, D, r, A = spec.system.width, m["container"]["wall_height"], 6.0, spec.system.radius_max, 4.0
+    assert m["files"]["meshes"] == ["meshes/plate_front.stl", "meshes/plate_back.stl"]
+    assert sorted(p.name for p in (rundir / "meshes").iterdir()) == ["plate_back.stl", "plate_front.stl"]
+    cmds = _commands((rundir / "in.liggghts").read_text())
+    n_types = int(next(c for c in cmds if c.startswith("fix m_kn ")).split()[6])
+    assert f"{n_types} atom types" in (rundir / "initial.data").read_text()  # the mesh's type is declared
+    box = m["box"]
+    for name, z, normal in (("front", 0.0, 1.0), ("back", D, -1.0)):
+        assert f"fix plate_{name} grains mesh/surface file meshes/plate_{name}.stl type {n_types}" in cmds
+        tri = _stl_triangles(rundir / "meshes" / f"plate_{name}.stl")
+        assert tri.shape == (2, 3, 3) and np.all(tri[:, :, 2] == z)
+        normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        assert np.all(np.sign(normals[:, 2]) == normal)  # counter-clockwise seen from the slab
+        area = 0.5 * np.abs(normals[:, 2]).sum()
+        lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
+        assert area == pytest.approx((hi[0] - lo[0]) * (hi[1] - lo[1]), rel=1e-12)  # a full rectangle
+        assert lo[0] < -r and hi[0] > L + r and lo[1] < -r and hi[1] > H + r  # every grain centre, at rest
+        assert lo[0] - A > box["xlo"] and hi[0] + A < box["xhi"] and box["ylo"] < lo[1] and hi[1] < box["yhi"]
+    (wall,) = [c for c in cmds if " wall/gran " in c]
+    assert wall == (
+        "fix plates grains wall/gran model hertz/stiffness tangential no_history mesh n_meshes 2 meshes "
+        "plate_front plate_back"
+    )
+    # moved from the transient phase on, right after the side walls' drive, with the same amplitude and period
+    text = (rundir / "in.liggghts").read_text()
+    transient = _commands(text.split("# shakerdeck:phase transient")[1].split("\nrun ")[0])
+    assert transient == [
+        "fix shake walls move wiggle 4.0 0.0 0.0 0.1 units box",
+        "fix plate_front_shake all move/mesh mesh plate_front wiggle amplitude 4.0 0.0 0.0 period 0.1",
+        "fix plate_back_shake all move/mesh mesh plate_back wiggle amplitude 4.0 0.0 0.0 period 0.1",
+    ]
+    assert not any(" move/mesh " in c for c in _commands(text.split("# shakerdeck:phase transient")[0]))
+
+
+def _liggghts_probe(
+    rundir: Path, atoms: list[str], steps: int, *, run: list[str], dt: float | None = None, drive: bool = True
+) -> None:
+    """Run LIGGGHTS in ``rundir`` on a box of ``atoms`` (``create_atoms``/``set`` lines) with the deck's own
+    per-type-pair coefficients, pair style, plates and (``drive``) drive lines, no gravity, the grains integrated
+    by the deck's integrator only without the drive (else held where the atoms put them), ``steps`` steps after
+    the drive's lines, then the ``run`` lines."""
+    m = _manifest(rundir)
+    cmds = [ln for ln in (rundir / "in.liggghts").read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    pick = ("fix             m_", "pair_style", "pair_coeff", "neighbor", "neigh_modify")
+    setup = [ln for ln in cmds if ln.startswith(pick)]
+    plates = [ln for ln in cmds if " mesh/surface " in ln or " wall/gran " in ln]
+    moves = [ln for ln in cmds if ln.startswith("fix             shake") or " move/mesh " in ln]
+    integrate = [ln for ln in cmds if ln.startswith("fix             integrate")]
+    n_types = int(setup[0].split()[6])
+    b = m["box"]
+    lines = [
+        "units cgs",
+        "dimension 3",
+        "atom_style granular",
+        "atom_modify map array",
+        "boundary f f f",
+        "newton off",
+        "communicate single vel yes",
+        f"region box block {b['xlo']} {b['xhi']} {b['ylo']} {b['yhi']} {b['zlo']} {b['zhi']} units box",
+        f"create_box {n_types} box",
+        *atoms,
+        "group grains type 1",
+        "group walls type 2",
+        *setup,
+        *plates,
+        f"timestep {dt or m['derived']['timestep']!r}",
+        *(moves if drive else integrate),
+        f"run {steps}",
+        *run,
+    ]
+    (rundir / "in.probe").write_text("\n".join(lines) + "\n")
+    proc = subprocess.run(
+        ["liggghts", "-in", "in.probe", "-log", "log.probe", "-screen", "/dev/null"],
+        cwd=rundir,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, (rundir / "log.probe").read_text(errors="replace")[-2000:]
+
+
+@pytest.mark.integration
+@pytest.mark.liggghts
+def test_liggghts_smooth_plate_is_the_law_against_a_plate_moving_with_the_side_walls(tmp_path: Path) -> None:
+    """Grains of the first class's representative radius held (not integrated) pressed into each mesh plate by
+    the Hertz compression of an impact at v0 = A omega, moving into it at 10 cm/s and sliding 5 cm/s faster than
+    the side walls move at that step (one also over the shared edge of the plate's two triangles), with the
+    deck's own coefficient, plate and drive lines, 437 steps after the drive starts: the force of eq. (1) (elastic
+    and damping, exact for r_rep) and the viscous shear force of eq. (3), gamma_s m v_rel, against a plate whose
+    velocity is the side walls' A omega cos(omega t), read off a wall particle moved by the deck's fix move (a
+    plate a quarter period out, A omega sin, would give 10 times that force); the meshes' x (dump mesh/stl)
+    is LIGGGHTS's Euler sum of that velocity, within A omega dt of A sin(omega t) and far from A cos."""
+    _liggghts_present("liggghts")
+    rundir = _generate(tmp_path / "R", "liggghts", walls__front="smooth")
+    m, spec = _manifest(rundir), slab_spec()
+    d = m["derived"]
+    r = m["approximation"]["radius_classes"][0]["r_rep"]
+    mass = 4.0 / 3.0 * np.pi * r**3 * spec.system.density
+    from shakerdeck.model import contact
+
+    xi = float(contact.hertz_max_compression(d["v_drive"], r, mass, spec.material.y_reduced))
+    D, A, omega, dt, n = 6.0, spec.drive.amplitude, d["omega"], d["timestep"], 437
+    v_w = float(A * omega * np.cos(omega * n * dt))
+    v_g, vz_in = v_w + 5.0, 10.0
+    # (x, y, z, vz): front plate, back plate, back plate over the diagonal of its triangles, one touching nothing
+    x0, y0 = _stl_triangles(rundir / "meshes" / "plate_back.stl").reshape(-1, 3).min(axis=0)[:2]
+    x1, y1 = _stl_triangles(rundir / "meshes" / "plate_back.stl").reshape(-1, 3).max(axis=0)[:2]
+    on_edge = (10.0, float(y0 + (10.0 - x0) * (y1 - y0) / (x1 - x0)))
+    grains: list[tuple[float, ...]] = [
+        (5.0, 5.0, r - xi, -vz_in),
+        (12.0, 3.0, D - r + xi, vz_in),
+        (*on_edge, D - r + xi, vz_in),
+    ]
+    grains.append((10.0, 30.0, 3.0, 0.0))
+    atoms = []
+    for k, (x, y, z, vz) in enumerate(grains, start=1):
+        atoms += [f"create_atoms 1 single {x!r} {y!r} {z!r} units box", f"set atom {k} vx {v_g!r} vz {vz!r}"]
+    atoms += ["create_atoms 2 single 10.0 100.0 3.0 units box", f"set group all diameter {2 * r!r}"]
+    atoms.append(f"set group all density {spec.system.density!r}")
+    fmt = " ".join(["%d %d"] + ["%.17g"] * 9)
+    _liggghts_probe(
+        rundir,
+        atoms,
+        n,
+        run=[
+            f'write_dump all custom f.dump id type x y z vx vy vz fx fy fz modify sort id format "{fmt}"',
+            "dump plates all mesh/stl 1 plates_*.stl plate_front plate_back",
+            "run 0",
+            "undump plates",
+            "run 1000",  # later in the cycle: at 0.48 T where the step above is at 0.15 T
+            "dump plates all mesh/stl 1 plates_*.stl plate_front plate_back",
+            "run 0",
+        ],
+    )
+    out = read_final_dump(rundir / "f.dump")
+    force = np.stack([out["fx"], out["fy"], out["fz"]], axis=1)
+    # the side walls' velocity at this step: the deck's drive, in phase with the meshes' below
+    assert out["vx"][4] == pytest.approx(v_w, rel=1e-12) and abs(v_w) > 100.0
+    f_n = spec.material.y_reduced * np.sqrt(r) * (2.0 / 3.0 * xi**1.5 + d["B"] * np.sqrt(xi) * vz_in)  # eq. (1)
+    f_t = -spec.material.gamma_s * mass * (v_g - v_w)  # eq. (3), the viscous branch
+    assert abs(f_t) < spec.material.mu * f_n
+    want = np.array([[f_t, 0.0, f_n], [f_t, 0.0, -f_n], [f_t, 0.0, -f_n], [0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(force[:4], want, rtol=1e-9, atol=1e-9 * f_n)
+    quarter = -spec.material.gamma_s * mass * (v_g - A * omega * np.sin(omega * n * dt))
+    assert abs(quarter - f_t) > 9 * abs(f_t)
+    # the meshes' x at two phases: both plates moved alike, by LIGGGHTS's sum of A omega cos(omega k dt) dt over
+    # k = 1..step, within A omega dt of the walls' A sin(omega t); a quarter period out (-+A cos) is centimetres off
+    rest = _stl_triangles(rundir / "meshes" / "plate_front.stl")[:, :, 0].min()
+    for step in (n, n + 1000):
+        moved = _stl_triangles(rundir / f"plates_{step}.stl")
+        euler = A * omega * dt * np.cos(omega * dt * np.arange(1, step + 1)).sum()
+        assert moved.shape == (4, 3, 3)
+        np.testing.assert_allclose(moved[:, :, 0].min(axis=1) - rest, euler, atol=2e-5)  # the dump's 6 digits
+        assert abs(euler - A * np.sin(omega * step * dt)) <= A * omega * dt
+    assert abs(euler - A * np.cos(omega * step * dt)) > 4.0 and abs(euler + A * np.cos(omega * n * dt)) > 2.0
+
+
+@pytest.mark.integration
+@pytest.mark.liggghts
+def test_liggghts_smooth_plate_stops_a_grain_and_throws_it_back(tmp_path: Path) -> None:
+    """A grain of the first class's representative radius thrown head on at the resting front plate at v0 = A
+    omega (integrated, no gravity, the deck's coefficients and plates, a 20 times finer step): it is stopped and
+    thrown back with the restitution of eq. (1)'s normal force against a flat, heavy wall (R_eff = r, m_eff = m;
+    the contact ends at zero overlap: LIGGGHTS without limitForce), integrated here independently."""
+    from scipy.integrate import solve_ivp
+
+    _liggghts_present("liggghts")
+    rundir = _generate(tmp_path / "R", "liggghts", walls__front="smooth")
+    m, spec = _manifest(rundir), slab_spec()
+    d = m["derived"]
+    r = m["approximation"]["radius_classes"][0]["r_rep"]
+    mass = 4.0 / 3.0 * np.pi * r**3 * spec.system.density
+    v0, dt = d["v_drive"], d["timestep"] / 20.0
+    atoms = [
+        f"create_atoms 1 single 5.0 5.0 {r + 2.0 * v0 * dt!r} units box",
+        f"set atom 1 vz {-v0!r}",
+        f"set group all diameter {2 * r!r}",
+        f"set group all density {spec.system.density!r}",
+    ]
+    steps = round(3.0 * d["t_contact_min"] * 4 / dt)  # a few contact times: the grain is gone again
+    fmt = " ".join(["%d %d"] + ["%.17g"] * 9)
+    dump = f'write_dump all custom b.dump id type x y z vx vy vz fx fy fz modify sort id format "{fmt}"'
+    _liggghts_probe(rundir, atoms, steps, run=[dump], dt=dt, drive=False)  # the plate at rest
+    out = read_final_dump(rundir / "b.dump")
+    y, b = spec.material.y_reduced, d["B"]
+
+    def rhs(_t: float, s: np.ndarray) -> list[float]:
+        xi, v = max(s[0], 0.0), s[1]
+        return [v, -y * np.sqrt(r) * (2.0 / 3.0 * xi**1.5 + b * np.sqrt(xi) * v) / mass]
+
+    def ends(_t: float, s: np.ndarray) -> float:
+        return s[0]
+
+    ends.terminal, ends.direction = True, -1
+    sol = solve_ivp(rhs, (0.0, 1.0), [1e-300, v0], events=ends, rtol=1e-11, atol=1e-16, max_step=1e-6)
+    eps = -sol.y_events[0][0][1] / v0
+    assert 0.3 < eps < 0.95 and out["z"][0] > r  # it came back, off the plate
+    assert out["vz"][0] / v0 == pytest.approx(eps, abs=2e-4)  # measured 3e-5 off; the Pade form (force-ends) 1.4e-2
+    assert np.all(out["fz"] == 0.0) and out["vx"][0] == 0.0

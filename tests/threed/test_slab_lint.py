@@ -1,6 +1,7 @@
 """Lint on 3D decks: the generated slab decks (exact, stock LAMMPS, LIGGGHTS) are clean (no enforce2d finding,
-dimension 3 read from the deck, their engine parses them), and a NULL component of ``fix move`` that the grains
-push along (z in 3D; x or y in 2D) is a warning, a NULL z in 2D is not."""
+dimension 3 read from the deck, their engine parses them, the LIGGGHTS deck's plate meshes included), and a NULL
+component of ``fix move`` that the grains push along (z in 3D; x or y in 2D) is a warning, a NULL z in 2D is
+not."""
 
 from __future__ import annotations
 
@@ -33,6 +34,7 @@ DECKS = [
     ("lammps", "stock", "smooth", "stock"),
     ("liggghts", "stock", "rough", "stock"),
     ("liggghts", "stock", "periodic", "stock"),
+    ("liggghts", "stock", "smooth", "stock"),
 ]
 
 
@@ -56,13 +58,17 @@ def test_every_3d_deck_is_clean_and_read_as_3d(
 
 @pytest.mark.integration
 @pytest.mark.parametrize(
-    "engine, model, front, integrator", [d for d in DECKS if d[2] == "rough" or d[:3] == ("lammps", "stock", "smooth")]
+    "engine, model, front, integrator", [d for d in DECKS if d[2] == "rough" or d[1:3] == ("stock", "smooth")]
 )
 def test_engine_parses_every_3d_deck(tmp_path: Path, engine: str, model: str, front: str, integrator: str) -> None:
     if engine == "liggghts":
         assert shutil.which("liggghts"), "the Debian liggghts binary is needed (make sysdeps)"
     rundir = generate(slab_spec(walls__front=front, integrator=integrator), tmp_path / "R", engine=engine, model=model)
     assert [str(f) for f in lint(rundir, engine_check=True)] == []
+    if engine == "liggghts" and front == "smooth":  # the engine read the plates' mesh files: without them it fails
+        shutil.rmtree(rundir / "meshes")
+        found = [f for f in lint(rundir, engine_check=True) if f.rule == "engine"]
+        assert len(found) == 1 and "Cannot open mesh file meshes/plate_front.stl" in found[0].message
 
 
 @pytest.mark.parametrize(

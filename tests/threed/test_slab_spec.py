@@ -78,17 +78,14 @@ def test_too_thin_a_slab_is_refused(tmp_path) -> None:
     assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
 
 
-def test_3d_smooth_plates_have_no_liggghts_deck(tmp_path) -> None:
-    with pytest.raises(UserError, match=r'front = "smooth" cannot be expressed by the LIGGGHTS deck') as exc:
-        generate(slab_spec(walls__front="smooth"), tmp_path / "R", engine="liggghts")
-    assert "\n" not in str(exc.value) and not (tmp_path / "R").exists()
-    for engine, model, front in (
-        ("liggghts", "stock", "rough"),
-        ("liggghts", "stock", "periodic"),
-        ("lammps", "stock", "smooth"),
-        ("lammps", "exact", "smooth"),
-    ):
-        generate(slab_spec(walls__front=front), tmp_path / f"{engine}-{model}-{front}", engine=engine, model=model)
+def test_every_front_has_every_deck(tmp_path) -> None:
+    """Each plate kind generates with each engine and model (LIGGGHTS's smooth plates: two mesh files)."""
+    for engine, model in (("liggghts", "stock"), ("lammps", "stock"), ("lammps", "exact")):
+        for front in ("rough", "smooth", "periodic"):
+            rundir = generate(
+                slab_spec(walls__front=front), tmp_path / f"{engine}-{model}-{front}", engine=engine, model=model
+            )
+            assert (rundir / "meshes").is_dir() == (engine == "liggghts" and front == "smooth")
 
 
 def test_unknown_front_is_refused() -> None:

@@ -560,3 +560,66 @@ def test_liggghts_smooth_plate_stops_a_grain_and_throws_it_back(tmp_path: Path) 
     assert 0.3 < eps < 0.95 and out["z"][0] > r  # it came back, off the plate
     assert out["vz"][0] / v0 == pytest.approx(eps, abs=2e-4)  # measured 3e-5 off; the Pade form (force-ends) 1.4e-2
     assert np.all(out["fz"] == 0.0) and out["vx"][0] == 0.0
+
+
+KILL_AFTER_CHUNK = r"""
+import os, signal, sys
+from pathlib import Path
+from shakerdeck.run import progress
+from shakerdeck.run.engine import run_rundir
+
+rundir, n = Path(sys.argv[1]), int(sys.argv[2])
+calls = {"n": 0}
+orig_chunk = progress.Progress.chunk
+def chunk(self, *a, **k):
+    orig_chunk(self, *a, **k)
+    calls["n"] += 1
+    if calls["n"] >= n:
+        os.kill(os.getpid(), signal.SIGKILL)
+progress.Progress.chunk = chunk
+run_rundir(rundir, progress=False)
+"""
+
+
+def m_shake(rundir: Path) -> int:
+    """The step the drive starts at."""
+    return int(_manifest(rundir)["derived"]["shake_start_step"])
+
+
+def _frames(path: Path) -> dict[int, str]:
+    """A text dump's frames by step (the frame's text)."""
+    return {int(b.split("\n", 1)[0]): b for b in path.read_text().split("ITEM: TIMESTEP\n")[1:]}
+
+
+@pytest.mark.integration
+@pytest.mark.liggghts
+def test_liggghts_smooth_plates_resume(tmp_path: Path) -> None:
+    """kill -9 after a chunk, then ``run --resume``. In the settle phase (plates at rest) the resumed run is byte
+    for byte the uninterrupted one. Once the drive runs, LIGGGHTS's restart files hold the meshes' positions and
+    the drive's time but not the meshes' velocity (a property it does not restart), so the first half step after
+    the resume sees the plates at rest and the run goes on along another trajectory: the frames up to the restart
+    are the uninterrupted run's, and the run ends with every grain between the plates."""
+    _liggghts_present("liggghts")
+    import sys
+
+    ref = _generate(tmp_path / "ref", "liggghts", walls__front="smooth")
+    assert run_rundir(ref, progress=False).state == "done"
+    for n, identical in ((2, True), (5, False)):  # 3 settle chunks, 1 transient, 2 averaged
+        rundir = _generate(tmp_path / f"k{n}", "liggghts", walls__front="smooth")
+        killed = subprocess.run(
+            [sys.executable, "-c", KILL_AFTER_CHUNK, str(rundir), str(n)], capture_output=True, text=True, timeout=300
+        )
+        assert killed.returncode == -9, killed.stderr[-2000:]
+        # the newest restart the run recorded (its side file): where the resume starts
+        restart_step = max(int(f.name.split(".")[1]) for f in (rundir / "restart").glob("restart.*.json"))
+        outcome = run_rundir(rundir, resume=True, progress=False)
+        assert outcome.state == "done" and outcome.lost_atoms in (0, None) and outcome.escaped_grains == 0
+        same = (rundir / "final.dump").read_bytes() == (ref / "final.dump").read_bytes()
+        assert same == identical, n
+        frames, ref_frames = _frames(rundir / "dumps/dump.avg.txt"), _frames(ref / "dumps/dump.avg.txt")
+        assert sorted(frames) == sorted(ref_frames)
+        assert all(frames[s] == ref_frames[s] for s in frames if identical or s <= restart_step)
+        assert identical or restart_step > m_shake(rundir)  # the second kill: after the drive started
+        end = read_final_dump(rundir / "final.dump")
+        g = end["type"] != 2
+        assert np.all((end["z"][g] > 0.0) & (end["z"][g] < 6.0))

@@ -552,7 +552,8 @@ def generate(
         if target.exists():
             _check_target(target, force)
             old = target.with_name(f".{target.name}.old-{os.getpid()}")
-            kept = user_entries(target, {p.name for p in tmp.iterdir()})
+            # the mesh folder is generate's even where the new deck has none (an old LIGGGHTS smooth-plate deck's)
+            kept = user_entries(target, {p.name for p in tmp.iterdir()} | {meshes.MESH_DIR})
             with run_lock(target):  # no run can start in the old folder while it is swapped out
                 target.rename(old)
                 tmp.rename(target)

@@ -42,7 +42,7 @@ one; unknown sections or keys are errors.
     draws exactly the walls every run folder had before this field existed).
     3D only: ``front`` ("rough": attached particles of the side walls' radii on the front and back plates
     z = 0 and z = D; "smooth": flat plates of the same contact law, ``zplane`` of the plugin's flat walls (the
-    stock LAMMPS deck: a moving region's faces, the stock law; the LIGGGHTS deck refuses them);
+    stock LAMMPS deck: a moving region's faces, the stock law; the LIGGGHTS deck: two moving STL meshes);
     "periodic": no plates, z periodic with period D).
 ``[drive]``
     ``amplitude`` A (cm, 4), ``frequency`` f (Hz, 10); x_wall(t) = A sin(2π f t) along x.

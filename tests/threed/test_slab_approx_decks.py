@@ -395,6 +395,27 @@ def test_liggghts_smooth_plates_are_two_meshes_that_cover_the_container(tmp_path
     assert not any(" move/mesh " in c for c in _commands(text.split("# shakerdeck:phase transient")[0]))
 
 
+def test_generate_force_replaces_the_plate_meshes(tmp_path: Path) -> None:
+    """``generate --force`` over a LIGGGHTS smooth-plate folder: the new deck's meshes, or none (no stale plates
+    kept as if they were the user's), while a file of the user's stays."""
+    import warnings
+
+    rundir = _generate(tmp_path / "R", "liggghts", walls__front="smooth")
+    (rundir / "meshes" / "plate_front.stl").write_text("solid stale\nendsolid stale\n")
+    (rundir / "notes.txt").write_text("mine")
+    with pytest.warns(UserWarning, match="kept notes.txt"):
+        generate(slab_spec(walls__front="smooth"), rundir, engine="liggghts", model="stock", force=True)
+    assert _stl_triangles(rundir / "meshes" / "plate_front.stl").shape == (2, 3, 3)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        generate(slab_spec(walls__front="rough"), rundir, engine="liggghts", model="stock", force=True)
+    assert not (rundir / "meshes").exists() and (rundir / "notes.txt").read_text() == "mine"
+    assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+        "--force kept notes.txt (not written by shakerdeck) in the new run folder"
+    ]
+    assert "meshes" not in _manifest(rundir)["files"]
+
+
 def _liggghts_probe(
     rundir: Path, atoms: list[str], steps: int, *, run: list[str], dt: float | None = None, drive: bool = True
 ) -> None:

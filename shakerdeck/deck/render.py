@@ -420,7 +420,8 @@ def render(
     text = template.render(**ctx)
     if engine == "lammps" and stock is not None and spec.system.dimension == 3 and spec.walls.front != "rough":
         # the stock deck extends the exact one, whose header line is true of rough plates only (see SLAB_WORK_ROUGH)
-        assert text.count(SLAB_WORK_ROUGH) == 1, "the exact template's slab remark changed"
+        if text.count(SLAB_WORK_ROUGH) != 1:
+            raise RuntimeError("lammps_exact.in.j2's slab remark is not SLAB_WORK_ROUGH any more: update both")
         text = text.replace(SLAB_WORK_ROUGH, ctx["slab_work"])
     hasher = hashlib.sha256()
     for used in template_files(engine, model):

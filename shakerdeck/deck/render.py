@@ -13,7 +13,6 @@ import hashlib
 import json
 import os
 import shutil
-import textwrap
 import warnings
 from pathlib import Path
 from typing import Any
@@ -286,35 +285,37 @@ def slab_block(
     }
 
 
-#: the exact deck's remark on a slab's work per grain (``lammps_exact.in.j2``, which the stock LAMMPS deck extends;
-#: its bytes enter every exact deck's template hash, so it stays as written): true of rough plates only
-SLAB_WORK_ROUGH = (
-    "and more work per grain (in a thin\n#   slab every grain has plate particles within its cutoff; the paper's "
-    "slab at D = 3 mean diameters ran a shaken\n#   cycle in ~30 x the 2D box's time, 2990 grains and 28993 wall "
-    "particles on one core)"
-)
+#: the header's remark on a 3D slab's work per grain (the ``expected cost`` line), by its plates and deck; each
+#: is the text after "the atoms of the 2D box of the same spec, ", its lines broken as the header's ("\n#   ")
 _PAPER_SLAB = (
-    "rough plates put plate particles within every grain's cutoff: the paper's slab at D = 3 mean diameters ran a "
-    "shaken cycle in ~30 x the 2D box's time, 2990 grains and 28993_wall_particles_on_one_core)"
+    "the paper's slab at D = 3 mean diameters between rough plates ran a shaken cycle in ~30 x the 2D\n"
+    "#   box's time, 2990 grains and 28993 wall particles on one core"
 )
-_SLAB_WORK_OTHER = {
-    "smooth-liggghts": "the plates are two meshes, no plate particles: every grain is tested against their 4 "
-    "triangles each step",
-    "smooth-lammps": "the plates are a region's faces, no plate particles: every grain is tested against the region "
-    "each step, once per radius class's fix",
-    "periodic": "no plates: the grains near z = 0 and z = D interact with the ghost images of those across the period",
+_SLAB_WORK = {
+    "rough": (
+        "and more work per grain (in a thin\n#   slab every grain has plate particles within its cutoff; the paper's "
+        "slab at D = 3 mean diameters ran a shaken\n#   cycle in ~30 x the 2D box's time, 2990 grains and 28993 wall "
+        "particles on one core)"
+    ),
+    "smooth-exact": "and the work per grain of a 3D\n#   packing (the plates are the plugin's flat walls, no plate "
+    "particles: each grain near a plate is tested against\n#   its plane each step;\n#   ",
+    "smooth-stock-lammps": "and the work per grain of a 3D\n#   packing (the plates are a region's faces, no plate "
+    "particles: every grain is tested against the region each step,\n#   once per radius class's fix;\n#   ",
+    "smooth-stock-liggghts": "and the work per grain of a 3D\n#   packing (the plates are two meshes, no plate "
+    "particles: every grain is tested against their 4 triangles each step;\n#   ",
+    "periodic": "and the work per grain of a 3D\n#   packing (no plates: the grains near z = 0 and z = D interact "
+    "with the ghost images of those across the period;\n#   ",
 }
 
 
-def slab_work(spec: Spec, engine: str) -> str:
-    """The approximate decks' remark on a 3D slab's work per grain (the header's ``expected cost`` line), for their
-    plates (``walls.front``); the rough plates' is the exact deck's (:data:`SLAB_WORK_ROUGH`)."""
+def slab_work(spec: Spec, engine: str, model: str) -> str:
+    """The deck header's remark on a 3D slab's work per grain, true of its plates (``walls.front``) and of the deck
+    (``engine``, ``model``: the smooth plates are the plugin's walls, a region's faces or two meshes)."""
     front = str(spec.walls.front)
     if front == "rough":
-        return SLAB_WORK_ROUGH
-    what = _SLAB_WORK_OTHER[front if front == "periodic" else f"{front}-{engine}"]
-    lines = textwrap.wrap(f"packing ({what}; {_PAPER_SLAB}", 110, break_on_hyphens=False)
-    return "and the work per grain of a 3D\n#   " + "\n#   ".join(lines).replace("_", " ")
+        return _SLAB_WORK["rough"]
+    key = front if front == "periodic" else f"smooth-{model}" if model == "exact" else f"smooth-stock-{engine}"
+    return _SLAB_WORK[key] + _PAPER_SLAB + ")"
 
 
 def stock_plates(spec: Spec, d: dict[str, Any], model: str) -> dict[str, Any] | None:
@@ -387,7 +388,7 @@ def render(
         "walls": walls,
         "plates": plates,
         "slab": slab_block(spec, conf, model, engine),
-        "slab_work": slab_work(spec, engine) if spec.system.dimension == 3 else "",
+        "slab_work": slab_work(spec, engine, model) if spec.system.dimension == 3 else "",
         "meshes": [{**dataclasses.asdict(p), "fix_id": p.fix_id} for p in plate_meshes],
         "mesh_type": mesh_type,
         "version": __version__,
@@ -418,11 +419,6 @@ def render(
         "n_material_types": mesh_type or (stock["n_types"] if stock is not None else 0),
     }
     text = template.render(**ctx)
-    if engine == "lammps" and stock is not None and spec.system.dimension == 3 and spec.walls.front != "rough":
-        # the stock deck extends the exact one, whose header line is true of rough plates only (see SLAB_WORK_ROUGH)
-        if text.count(SLAB_WORK_ROUGH) != 1:
-            raise RuntimeError("lammps_exact.in.j2's slab remark is not SLAB_WORK_ROUGH any more: update both")
-        text = text.replace(SLAB_WORK_ROUGH, ctx["slab_work"])
     hasher = hashlib.sha256()
     for used in template_files(engine, model):
         hasher.update((templates_dir() / used).read_bytes())

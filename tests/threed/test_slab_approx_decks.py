@@ -102,8 +102,9 @@ def _work_remark(head: list[str]) -> str:
     return text.split("x the atoms of the 2D box of the same spec, ")[1]
 
 
-#: what each deck's plates cost per grain, as its header must say it (the rough plates' words are the exact deck's)
+#: what each deck's plates cost per grain, as its header must say it (rough plates and the periodic z: every deck alike)
 WORK = {
+    "smooth-exact": "the plates are the plugin's flat walls, no plate particles: each grain near a plate is tested",
     "rough": "in a thin slab every grain has plate particles within its cutoff",
     "periodic": "no plates: the grains near z = 0 and z = D interact with the ghost images",
     "smooth-lammps": "the plates are a region's faces, no plate particles: every grain is tested against the region",
@@ -136,10 +137,11 @@ def test_header_states_n_depth_walls_and_cost(tmp_path: Path, front: str) -> Non
         key = f"{front}-{engine}" if f"{front}-{engine}" in WORK else front
         assert [k for k, words in WORK.items() if words in work] == [key], (engine, work)
         assert "2990 grains and 28993 wall particles on one core" in work  # the measured rough slab, as reference
-    # the same walls in the exact deck (particles up to the lid): the same lines, its work remark the rough plates'
+    # the same walls in the exact deck (particles up to the lid): the same lines, the work remark of its own plates
     exact_deck = generate(slab_spec(walls__front=front, walls__upper="particles"), tmp_path / "exact") / "in.lammps"
     exact = _slab_header(exact_deck.read_text())
-    assert WORK["rough"] in _work_remark(exact)
+    key = "smooth-exact" if front == "smooth" else front
+    assert [k for k, words in WORK.items() if words in _work_remark(exact)] == [key]
     if front == "rough":
         assert _slab_header(decks["liggghts"]) == _slab_header(decks["lammps"]) == exact
     else:  # the lines before the plates' description are the exact deck's

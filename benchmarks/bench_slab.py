@@ -12,7 +12,6 @@ timing here drifts with the machine's other jobs (rerun on an idle machine befor
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import statistics
@@ -21,6 +20,7 @@ from pathlib import Path
 
 from shakerdeck.deck.render import generate
 from shakerdeck.run.engine import run_rundir
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.specification.schema import Spec, load_spec, spec_from_dict, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
@@ -43,20 +43,22 @@ def specs() -> tuple[Spec, Spec]:
 
 def shaken_cycle_seconds(rundir: Path) -> tuple[float, list[float]]:
     """Median and all loop times (s) of the shaken cycles of a finished run folder."""
-    m = json.loads((rundir / "manifest.json").read_text())
-    d = m["derived"]
-    settle_chunks = -(-d["settle_steps"] // d["steps_per_cycle"])
+    m = Manifest.read(rundir)
+    settle, per_cycle = m.phases.settle_steps if m.phases else None, m.steps_per_cycle
+    if settle is None or per_cycle is None:
+        raise RuntimeError(f"{rundir}: manifest without settle_steps or steps_per_cycle")
+    settle_chunks = -(-settle // per_cycle)
     loops = [float(g.group(1)) for g in LOOP.finditer((rundir / "log.lammps").read_text())][settle_chunks:]
     return statistics.median(loops), loops
 
 
-def _point(spec: Spec, root: Path, name: str, np_: int) -> tuple[float, dict]:
+def _point(spec: Spec, root: Path, name: str, np_: int) -> tuple[float, Manifest]:
     rundir = generate(spec, root / name)
     out = run_rundir(rundir, np=np_, progress=False)
     if out.state != "done":
         raise RuntimeError(f"{rundir}: {out.state}: {out.reason}")
     s, _ = shaken_cycle_seconds(rundir)
-    return s, json.loads((rundir / "manifest.json").read_text())
+    return s, Manifest.read(rundir)
 
 
 def main() -> None:
@@ -66,16 +68,19 @@ def main() -> None:
         s2d, m2 = _point(flat, root, "2d", 1)
         s3d, m3 = _point(slab, root, "3d", 1)
         s3d2, _ = _point(slab, root, "3d-np2", 2)
-    c2, c3 = m2["container"], m3["container"]
-    spc = m3["derived"]["steps_per_cycle"]
+    c2, c3 = m2.container, m3.container
+    spc = m3.steps_per_cycle
+    slab_block = m3.slab or {}
+    if c2 is None or c3 is None:
+        raise RuntimeError("a benchmark run's manifest has no container block")
     settle_cycles = STUDY_SETTLE_S * slab.drive.frequency
     print(
-        f"2D: {c2['n_grains']} grains + {c2['n_wall_particles']} wall particles; 3D slab (depth "
-        f"{m3['slab']['depth']:g} cm, front {m3['slab']['front']}): {c3['n_grains']} grains + "
-        f"{c3['n_wall_particles']} wall particles; {spc} steps per cycle"
+        f"2D: {c2.n_grains} grains + {c2.n_wall_particles} wall particles; 3D slab (depth "
+        f"{m3.depth:g} cm, front {m3.slab_front}): {c3.n_grains} grains + "
+        f"{c3.n_wall_particles} wall particles; {spc} steps per cycle"
     )
     print(f"seconds per shaken cycle: 2D {s2d:.3f}, 3D {s3d:.3f} (1 core), 3D {s3d2:.3f} (--np 2)")
-    print(f"ratio 3D / 2D (1 core): {s3d / s2d:.1f}x (the deck header's estimate: {m3['slab']['cost_ratio']:.1f}x)")
+    print(f"ratio 3D / 2D (1 core): {s3d / s2d:.1f}x (the deck header's estimate: {slab_block['cost_ratio']:.1f}x)")
     print(f"speed-up of --np 2 on the slab: {s3d / s3d2:.2f}x")
     for what, s in (("2D", s2d), ("3D, 1 core", s3d), ("3D, --np 2", s3d2)):
         print(

@@ -48,6 +48,7 @@ from typing import Any
 from shakerdeck.deck.parse import read_commands
 from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import new_lammps
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.specification.schema import Spec, load_spec, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
@@ -142,9 +143,10 @@ def shaken_state(root: Path, spec: Spec | None = None) -> Path:
 
 
 def _steps_per_cycle(rundir: Path) -> int:
-    import json
-
-    return int(json.loads((rundir / "manifest.json").read_text())["derived"]["steps_per_cycle"])
+    spc = Manifest.read(rundir).steps_per_cycle
+    if spc is None:
+        raise RuntimeError(f"{rundir}: manifest without steps_per_cycle")
+    return spc
 
 
 def parse_last_run(log: str) -> tuple[float, int, int, dict[str, float]]:

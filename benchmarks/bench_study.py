@@ -39,6 +39,7 @@ import numpy as np
 
 from shakerdeck.deck.render import generate
 from shakerdeck.plugins.lammps_runtime import lmp_argv, lmp_env
+from shakerdeck.rundir.manifest import Manifest
 from shakerdeck.specification.derived import derived
 from shakerdeck.specification.schema import load_spec, with_overrides
 
@@ -90,7 +91,7 @@ def _make(root: Path, name: str, overrides: dict[str, object], **run: object) ->
     rundir = generate(spec, root / name, force=True)
     if overrides is FIRST_ROUND:
         _first_round_deck(rundir)
-    return rundir, json.loads((rundir / "manifest.json").read_text())
+    return rundir, Manifest.read(rundir).as_layout1()
 
 
 def cost_per_cycle(root: Path) -> dict[str, list[float]]:
@@ -132,7 +133,10 @@ def _frames(rundir: Path):
     """The averaging dump's frames (the manifest's file, text or binary) as column arrays, atoms sorted by id."""
     from shakerdeck.analysis.dump import iter_frames
 
-    dump = json.loads((rundir / "manifest.json").read_text())["dump"]["file"]
+    block = Manifest.read(rundir).dump
+    if block is None or block.file is None:
+        raise RuntimeError(f"{rundir}: manifest without an averaging dump")
+    dump = block.file
     for fr in iter_frames(rundir / dump, ("mass", "vx", "vy")):
         yield {"y": fr.positions[:, 1], **fr.data}
 
@@ -202,7 +206,7 @@ def main() -> None:
         )
 
         slow = concurrency_slowdown(root, cores) if cores > 1 else 1.0
-        man = json.loads((root / "today" / "manifest.json").read_text())
+        man = Manifest.read(root / "today").as_layout1()
         settle_cycles = load_spec(PAPER).run.settle_time * load_spec(PAPER).drive.frequency
         per_point = (settle_cycles + STUDY_CYCLES) * statistics.median(cost["today"]) * slow
         waves = math.ceil(STUDY_POINTS / cores)

@@ -288,13 +288,13 @@ def slab_block(
 #: the header's remark on a 3D slab's work per grain (the ``expected cost`` line), by its plates and deck; each
 #: is the text after "the atoms of the 2D box of the same spec, ", its lines broken as the header's ("\n#   ")
 _PAPER_SLAB = (
-    "the paper's slab at D = 3 mean diameters between rough plates ran a shaken cycle in ~30 x the 2D\n"
+    "the paper's slab at D = 3 mean diameters between rough plates ran a shaken cycle in ~17 x the 2D\n"
     "#   box's time, 2990 grains and 28993 wall particles on one core"
 )
 _SLAB_WORK = {
     "rough": (
         "and more work per grain (in a thin\n#   slab every grain has plate particles within its cutoff; the paper's "
-        "slab at D = 3 mean diameters ran a shaken\n#   cycle in ~30 x the 2D box's time, 2990 grains and 28993 wall "
+        "slab at D = 3 mean diameters ran a shaken\n#   cycle in ~17 x the 2D box's time, 2990 grains and 28993 wall "
         "particles on one core)"
     ),
     "smooth-exact": "and the work per grain of a 3D\n#   packing (the plates are the plugin's flat walls, no plate "

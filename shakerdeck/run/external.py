@@ -45,9 +45,10 @@ def render_engine_deck(plan: Plan, actions: list[Action], resume: RestartPoint |
         "variable sd_step equal step",
         "variable sd_atoms equal atoms",
     ]
-    if plan.dimension == 2 and not any(c.name == "processors" for c in plan.commands):
-        # a tall 2D box split along y puts the whole bed on one rank: split along x only
-        out.append("processors * 1 1")
+    if not any(c.name == "processors" for c in plan.commands):
+        # a tall box split along y puts the whole bed on one rank: never split the height (a 3D slab may be
+        # split along its depth too, which LAMMPS does only where that cuts less surface than x)
+        out.append("processors * 1 1" if plan.dimension == 2 else "processors * 1 *")
     started = False
     for act in actions:
         if isinstance(act, Chunk):

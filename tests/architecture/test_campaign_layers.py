@@ -86,6 +86,19 @@ def test_no_module_reads_a_manifest_by_hand():
     assert picked == [], picked
 
 
+def test_the_benchmarks_read_manifests_through_manifest():
+    """``benchmarks/`` too: a hand-parsed ``manifest.json`` broke ``bench_slab`` when the layout changed."""
+    parsed = [
+        f"{path.name}: {ast.unparse(node)}"
+        for path in sorted((PACKAGE.parent / "benchmarks").glob("*.py"))
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Call)
+        and ast.unparse(node.func) in ("json.loads", "json.load")
+        and "manifest" in ast.unparse(node).lower()
+    ]
+    assert parsed == [], parsed
+
+
 @pytest.mark.parametrize("name", ["_normal", "_generate_missing", "sweep_of", "_adopt_new_schema"])
 def test_the_folder_life_cycle_is_written_once(name):
     """The copies of the campaign core (``sweep/campaign.py``) in the campaigns are gone."""

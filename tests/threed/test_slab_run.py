@@ -222,6 +222,8 @@ def test_two_ranks_run_the_slab(tmp_path: Path) -> None:
     rundir = generate(slab_spec(), tmp_path / "R")
     outcome = run_rundir(rundir, np=2, progress=False)
     assert outcome.state == "done" and outcome.escaped_grains == 0
+    # the height is never split (a bed at the bottom of a tall box would sit on one rank): x, the long side
+    assert "2 by 1 by 1 MPI processor grid" in (rundir / "log.lammps").read_text()
     start, end = read_data_file(rundir / "initial.data"), read_final_dump(rundir / "final.dump")
     w = start["type"] == 2
     assert end["id"].size == start["id"].size and np.array_equal(end["z"][w], start["z"][w])

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 TESTS = Path(__file__).resolve().parent.parent / "tests"
-CORPUS = TESTS / "lint" / "corpus"
+CORPUS = TESTS / "deckcheck" / "corpus"
 if str(TESTS) not in sys.path:  # the corpus harness lives with the tests (helpers/lint_corpus.py)
     sys.path.insert(0, str(TESTS))
 

@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--settle-steps", type=int, default=30000)
     ap.add_argument("--steps", type=int, default=10000)
     ap.add_argument("--repeat", type=int, default=3, help="alternating timings per engine (best counts)")
-    args = ap.parse_args(argv)
+    args = ap.parse_args([] if argv is None else argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from shakerdeck.deck import render as deck
     from shakerdeck.plugins.lammps_runtime import new_lammps

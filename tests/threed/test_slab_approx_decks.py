@@ -202,6 +202,18 @@ def test_grains_explore_the_depth(slab_run) -> None:
     assert np.abs(end["vz"][g]).mean() > 0.1 * np.abs(end["vx"][g]).mean() > 0.0
 
 
+def _liggghts(rundir: Path, name: str) -> None:
+    """Run ``rundir/in.NAME`` in LIGGGHTS (log ``log.NAME``); its log's tail if it fails."""
+    proc = subprocess.run(
+        ["liggghts", "-in", f"in.{name}", "-log", f"log.{name}", "-screen", "/dev/null"],
+        cwd=rundir,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, (rundir / f"log.{name}").read_text(errors="replace")[-2000:]
+
+
 def _settled(rundir: Path, engine: str) -> dict[str, np.ndarray]:
     """The grains at the end of the deck's settle phase: the deck up to its transient phase, then a dump."""
     text = (rundir / DECK[engine]).read_text().split("# shakerdeck:phase transient")[0]
@@ -209,14 +221,7 @@ def _settled(rundir: Path, engine: str) -> dict[str, np.ndarray]:
         text + "write_dump grains custom settled.dump id type x y z vx vy vz radius modify sort id\n"
     )
     if engine == "liggghts":
-        proc = subprocess.run(
-            ["liggghts", "-in", "in.settle", "-log", "log.settle", "-screen", "/dev/null"],
-            cwd=rundir,
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        assert proc.returncode == 0, (rundir / "log.settle").read_text()[-2000:]
+        _liggghts(rundir, "settle")
     else:
         here = Path.cwd()
         os.chdir(rundir)
@@ -455,14 +460,7 @@ def _liggghts_probe(
         *run,
     ]
     (rundir / "in.probe").write_text("\n".join(lines) + "\n")
-    proc = subprocess.run(
-        ["liggghts", "-in", "in.probe", "-log", "log.probe", "-screen", "/dev/null"],
-        cwd=rundir,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, (rundir / "log.probe").read_text(errors="replace")[-2000:]
+    _liggghts(rundir, "probe")
 
 
 @pytest.mark.integration

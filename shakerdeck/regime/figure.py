@@ -206,7 +206,8 @@ def map_png(plan: MapPlan, rows: Sequence[dict], bounds: Sequence[dict], path: P
         ticks(centres, [f"{v:g}" if isinstance(v, float) else str(v) for v in axis.values])
     ax.set_xlim(xe[0], xe[-1])
     ax.set_ylim(ye[0], ye[-1])
-    ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=4, frameon=False)
+    if ax.get_legend_handles_labels()[0]:  # a map with no crossing has nothing to explain
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=4, frameon=False)
     ax.set_title(title or "regime map: hatched = undecided (|u_y| < 2 SE)", fontsize=8)
     fig.tight_layout()
     return _save(fig, path)

@@ -13,7 +13,10 @@ for an intended change of behaviour, and say so in the commit) with
     .venv/bin/python tests/helpers/identity.py --write
 
 The numbers in the tables follow LAMMPS's trajectories, which are bit-identical on one machine; on another CPU
-they may differ (docs/CROSSCHECK.md): regenerate the golden there from the commit before the change.
+(another instruction set, C library, LAMMPS or numpy build: :func:`platform_fingerprint`, which the golden
+records) they are another draw of a chaotic bed. There the test compares the snapshots with every number masked
+(:func:`masked`): the CLI's exit codes, the files written, their keys, columns, rows and words; to compare the
+numbers too, regenerate the golden on that machine from the commit before the change.
 """
 
 from __future__ import annotations
@@ -278,6 +281,49 @@ def _study_reference(root: Path, log: list[dict[str, Any]]) -> None:
     )
 
 
+PLATFORM_KEY = "_platform"
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|\bnan\b|\binf\b")
+HASH = re.compile(r"sha256:[0-9a-f]+")
+
+
+def platform_fingerprint() -> dict[str, Any]:
+    """What the snapshot's numbers depend on besides the code: the machine's instruction set, the C library (its
+    libm picks FMA or plain code paths by CPU), the LAMMPS and numpy builds and the SIMD paths numpy dispatches
+    to (its sums and reductions round by them)."""
+    import platform
+
+    import lammps
+    import numpy as np
+
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as features
+    return {
+        "machine": platform.machine(),
+        "libc": list(platform.libc_ver()),
+        "lammps": str(getattr(lammps, "__version__", "")),
+        "numpy": np.__version__,
+        "cpu_features": sorted(k for k, on in features.items() if on),
+    }
+
+
+def masked(value: Any) -> Any:
+    """``value`` with every number replaced by ``#`` (in strings too; hashes as ``<hash>``): what must not change
+    on a machine where the trajectories, and every number drawn from them, are another draw."""
+    if isinstance(value, dict):
+        return {k: masked(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [masked(v) for v in value]
+    if isinstance(value, bool) or value is None:
+        return value
+    if isinstance(value, int | float):
+        return "#"
+    if isinstance(value, str):
+        return NUMBER.sub("#", HASH.sub("<hash>", value))
+    return value
+
+
 def snapshot(root: Path, names: list[str] | None = None) -> dict[str, Any]:
     """Run the campaigns (all, or ``names``) in ``root``; their cleaned outputs."""
     result: dict[str, Any] = {}
@@ -293,7 +339,8 @@ def snapshot(root: Path, names: list[str] | None = None) -> dict[str, Any]:
 def main(argv: list[str]) -> int:
     names = [a for a in argv if not a.startswith("-")] or None
     with tempfile.TemporaryDirectory(prefix="sd-identity-") as tmp:
-        snap = snapshot(Path(tmp), names)
+        snap: dict[str, Any] = snapshot(Path(tmp), names)
+    snap[PLATFORM_KEY] = platform_fingerprint()
     text = json.dumps(snap, indent=1, sort_keys=True) + "\n"
     if "--write" in argv:
         GOLDEN.parent.mkdir(parents=True, exist_ok=True)

@@ -389,7 +389,7 @@ def render(
         "plates": plates,
         "slab": slab_block(spec, conf, model, engine),
         "slab_work": slab_work(spec, engine, model) if spec.system.dimension == 3 else "",
-        "meshes": [{**dataclasses.asdict(p), "fix_id": p.fix_id} for p in plate_meshes],
+        "meshes": plate_meshes,  # Plate objects: the template reads .file, .fix_id, .x, .y
         "mesh_type": mesh_type,
         "version": __version__,
         # every string a user controls passes deck_text (control characters escaped): the spec's values, and
